@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(parasim VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(PARASIM_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(PARASIM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PARASIM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+# Warnings for project code only (generated and third-party code is not ours to fix).
+add_library(parasim_warnings INTERFACE)
+target_compile_options(parasim_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                                  $<$<BOOL:${PARASIM_WERROR}>:-Werror>)
+
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS ida kinsol nvecserial sunmatrixdense sunlinsoldense)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+enable_testing()
+
+add_subdirectory(server)
+if(PARASIM_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(PARASIM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,6 @@
+# Mission files: YAML and CSV tables in, validated immutable Mission out.
+add_library(parasim_mission
+  table_io.cc
+  mission_loader.cc
+)
+target_link_libraries(parasim_mission PUBLIC parasim_physics PRIVATE yaml-cpp parasim_warnings)

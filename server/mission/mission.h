@@ -1,0 +1,172 @@
+// The validated, immutable description of one mission: what a mission file says, in SI units,
+// body-frame positions in metres from the body reference point (the heat-shield nose on the axis).
+// Made by LoadMission (mission_loader.h); shared read-only by every simulation of the mission.
+// Field-by-field documentation for users: docs/mission-format.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "physics/aero_table.h"
+#include "physics/atmosphere.h"
+#include "physics/wind.h"
+
+namespace parasim::mission {
+
+enum class AtmosphereModel { kUsStandard1976, kCubicFit, kTable };
+enum class GravityModel { kConstant, kInverseSquare };
+
+struct Environment {
+  AtmosphereModel atmosphere_model = AtmosphereModel::kUsStandard1976;
+  std::string atmosphere_table_path;               ///< resolved path, kTable only
+  std::shared_ptr<const physics::Atmosphere> atmosphere;  ///< built by the loader, never null
+  physics::WindProfile wind;
+  GravityModel gravity_model = GravityModel::kConstant;
+  double gravity_m_s2 = 9.80665;                   ///< at sea level
+  double earth_radius_m = 6356766.0;               ///< for the inverse-square model
+};
+
+/// Mass, inertia and CG of the payload. Inertia about the CG in body axes, the full tensor
+/// [Ixx -Ixy -Ixz; -Ixy Iyy -Iyz; -Ixz -Iyz Izz] (products of inertia with the usual sign).
+struct MassProperties {
+  double mass_kg = 0;
+  Eigen::Matrix3d inertia_kg_m2 = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d cg_B_m = Eigen::Vector3d::Zero();
+};
+
+/// A partial change of mass properties made by an event: fields not given keep their value.
+struct MassChange {
+  std::optional<double> mass_kg;
+  std::optional<Eigen::Matrix3d> inertia_kg_m2;
+  std::optional<Eigen::Vector3d> cg_B_m;
+};
+
+/// A mass change spread linearly over an altitude range (bags emptying, ablation): the mass moves
+/// by delta_mass_kg while the altitude goes from start_altitude_m down to end_altitude_m; inertia
+/// scales with mass.
+struct AltitudeMassRamp {
+  double start_altitude_m = 0;
+  double end_altitude_m = 0;
+  double delta_mass_kg = 0;
+};
+
+struct Aerodynamics {
+  double reference_diameter_m = 0;     ///< d; S = pi d^2 / 4
+  std::string table_path;              ///< resolved path; empty when constant coefficients
+  physics::AeroTable table;            ///< loaded table (or constant coefficients)
+  Eigen::Vector3d reference_cg_B_m = Eigen::Vector3d::Zero();  ///< where the table's moments are
+};
+
+struct Vehicle {
+  std::string name;
+  MassProperties mass;
+  std::vector<AltitudeMassRamp> mass_ramps;
+  Aerodynamics aero;
+};
+
+/// One reefing stage (eq. 14): adds `fraction` of the full drag area over its fill time with
+/// growth exponent `exponent`.
+struct ReefingStage {
+  double fraction = 1;
+  std::optional<double> fill_time_s;   ///< empty: Knacke's rule t_f = 8 D / V^0.9
+  double exponent = 2;
+};
+
+/// The load path from the canopy to the payload: riser in series with n_b parallel bridles.
+struct Suspension {
+  double unstretched_length_m = 0;     ///< l_0, riser plus lines
+  double riser_stiffness_N_m = 0;      ///< k_r
+  double bridle_stiffness_N_m = 0;     ///< k_b, one bridle
+  int bridle_count = 1;                ///< n_b
+  std::optional<double> damping_ratio;     ///< zeta of eq. 3 ...
+  std::optional<double> damping_N_s_m;     ///< ... or c given directly (exactly one of the two)
+  Eigen::Vector3d attachment_B_m = Eigen::Vector3d::Zero();  ///< r_P, riser attachment point
+};
+
+struct Parachute {
+  std::string name;
+  int canopy_count = 1;                ///< n_P, canopies in the cluster
+  double nominal_diameter_m = 0;       ///< D_0 of one canopy
+  double drag_area_m2 = 0;             ///< (C_D S)_0 of one canopy, fully open
+  double cluster_efficiency = 1;       ///< applied to the cluster's drag area
+  double wake_efficiency = 1;          ///< eta (0.70-0.75 for a drogue in the payload wake)
+  double porosity = 0;                 ///< p of the added-mass coefficient k_a(p)
+  double inflated_radius_m = 0;        ///< R of one inflated canopy
+  double inflated_height_m = 0;        ///< h_c of one inflated canopy
+  double mass_kg = 0;                  ///< m_P of the whole cluster (canopies, lines, riser)
+  bool added_mass_follows_inflation = false;
+  bool keep_added_mass_rate = true;    ///< keep the V_p dm_a/dt term
+  double deployment_velocity_deficit_m_s = 0;
+  std::vector<ReefingStage> stages;    ///< fractions sum to 1
+  Suspension suspension;
+};
+
+enum class TriggerKind { kTime, kAltitude, kAfterEvent };
+
+struct Trigger {
+  TriggerKind kind = TriggerKind::kTime;
+  double time_s = 0;                   ///< kTime: time since the first event (t = 0)
+  double altitude_m = 0;               ///< kAltitude: fires when descending through it
+  std::string after_event;             ///< kAfterEvent: name of the other event ...
+  double delay_s = 0;                  ///< ... plus this delay
+};
+
+enum class ActionKind {
+  kMark,         ///< nothing happens but the record (e.g. mortar fire, cover separation)
+  kSnatch,       ///< line stretch of `parachute`: its state starts, stage 1 begins filling
+  kDisreef,      ///< `parachute` starts its next reefing stage
+  kRelease,      ///< `parachute` is released (riser cut): it leaves the simulation
+  kBridleCut,    ///< `count` bridles of `parachute` are cut; with none left it is released
+  kMassChange,   ///< payload mass properties change (mass_change)
+};
+
+struct Action {
+  ActionKind kind = ActionKind::kMark;
+  std::string parachute;               ///< for snatch, disreef, release, bridle cut
+  int count = 1;                       ///< bridles cut
+  MassChange mass_change;              ///< kMassChange
+};
+
+struct Event {
+  std::string name;
+  Trigger trigger;
+  std::vector<Action> actions;
+};
+
+struct InitialState {
+  bool trim = false;                   ///< compute (V, alpha, theta) by KINSOL trim
+  double altitude_m = 0;
+  double north_m = 0, east_m = 0;
+  // Given state (trim == false):
+  double airspeed_m_s = 0;             ///< trim: initial guess (0: none)
+  double flight_path_angle_deg = -90;  ///< positive climbing; trim: used when gamma is fixed
+  bool trim_fix_flight_path = false;   ///< trim: hold gamma at flight_path_angle_deg
+  double heading_deg = 0;              ///< of the velocity, from north towards east
+  Eigen::Vector3d euler_deg = Eigen::Vector3d::Zero();  ///< (roll, pitch, yaw), 3-2-1
+  Eigen::Vector3d body_rates_rad_s = Eigen::Vector3d::Zero();  ///< (p, q, r)
+};
+
+struct Integrator {
+  double relative_tolerance = 1e-7;
+  double absolute_tolerance = 1e-7;
+  double output_interval_s = 0.01;
+  double max_time_s = 3600;            ///< safety stop
+  double max_step_s = 0;               ///< 0: no limit
+  double ground_altitude_m = 0;        ///< the run ends there
+};
+
+struct Mission {
+  std::string name;
+  std::string source_path;             ///< the file it came from
+  Environment environment;
+  Vehicle vehicle;
+  std::vector<Parachute> parachutes;
+  std::vector<Event> events;           ///< in file order
+  InitialState initial;
+  Integrator integrator;
+};
+
+}  // namespace parasim::mission

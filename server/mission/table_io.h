@@ -1,0 +1,23 @@
+// Reading the CSV tables a mission refers to. Formats in docs/mission-format.md.
+// Every function throws parasim::InputError naming the file, the line, the column and what is
+// allowed (e.g. "capsule.csv:14: alpha_deg: must increase strictly, got 120 after 125").
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "physics/aero_table.h"
+#include "physics/atmosphere.h"
+#include "physics/wind.h"
+
+namespace parasim::mission {
+
+/// Aerodynamic table: header row with column names, '#' comment lines allowed.
+/// Required columns: alpha_deg, CX, CZ, CM; optional: CXq, CZq, CMq, Clp (missing: 0).
+physics::AeroTable LoadAeroTableCsv(const std::string& path);
+
+/// Tabulated atmosphere: columns altitude_m, density_kg_m3, speed_of_sound_m_s required;
+/// pressure_Pa, temperature_K optional.
+std::vector<physics::AtmosphereSample> LoadAtmosphereCsv(const std::string& path);
+
+}  // namespace parasim::mission

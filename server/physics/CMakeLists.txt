@@ -1,0 +1,11 @@
+# Pure physics: functions of (time, state, parameters). No I/O, no solver handles.
+add_library(parasim_physics
+  atmosphere.cc
+  aero_table.cc
+  wind.cc
+  quaternion.cc
+  parachute.cc
+  riser.cc
+  sm1.cc
+)
+target_link_libraries(parasim_physics PUBLIC parasim_common PRIVATE parasim_warnings)

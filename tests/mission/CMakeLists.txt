@@ -1,0 +1,2 @@
+parasim_add_test(table_io_test SOURCES table_io_test.cc LIBS parasim_mission)
+parasim_add_test(mission_loader_test SOURCES mission_loader_test.cc LIBS parasim_mission)
