@@ -1,1 +1,301 @@
-// placeholder: being written
+// Reading the CSV tables a mission refers to (formats: docs/tables-format.md).
+#include "mission/table_io.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "common/error.h"
+
+namespace parasim::mission {
+namespace {
+
+// Used only to fill the optional atmosphere columns (a^2 = gamma R T, p = rho R T); the same
+// constants as the U.S. Standard Atmosphere 1976 in physics/atmosphere.cc.
+constexpr double kR_J_kgK = 287.05287;
+constexpr double kGamma = 1.4;
+
+struct ColumnSpec {
+  const char* name;
+  bool required;
+};
+
+std::string_view Trim(std::string_view s) {
+  const auto is_space = [](char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
+  };
+  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> SplitFields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    fields.push_back(Trim(line.substr(start, comma - start)));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return fields;
+}
+
+/// The columns a table may have, in the order its loader indexes them.
+struct Columns {
+  const ColumnSpec* spec;
+  std::size_t count;
+
+  std::string Names(bool required_only) const {
+    std::string out;
+    for (std::size_t k = 0; k < count; ++k) {
+      if (required_only && !spec[k].required) continue;
+      if (!out.empty()) out += ", ";
+      out += spec[k].name;
+    }
+    return out;
+  }
+};
+
+/// The header row: which spec column each field of a line holds, and the names as written.
+struct Header {
+  int line = 0;
+  std::vector<std::size_t> column_of_field;
+  std::vector<std::string> names;
+};
+
+Header ParseHeader(const std::string& path, int line_no,
+                   const std::vector<std::string_view>& fields, const Columns& columns) {
+  Header header;
+  header.line = line_no;
+  std::vector<bool> seen(columns.count, false);
+  for (const std::string_view name : fields) {
+    std::size_t k = 0;
+    while (k < columns.count && name != columns.spec[k].name) ++k;
+    if (k == columns.count) {
+      const std::string shown =
+          name.empty() ? "column " + std::to_string(header.names.size() + 1) : std::string(name);
+      throw InputError(FormatInputError(
+          path, line_no, shown,
+          "unknown column (names are case-sensitive); allowed: " + columns.Names(false)));
+    }
+    if (seen[k]) {
+      throw InputError(FormatInputError(
+          path, line_no, std::string(name),
+          "column given twice; each of " + columns.Names(false) + " may appear at most once"));
+    }
+    seen[k] = true;
+    header.column_of_field.push_back(k);
+    header.names.emplace_back(name);
+  }
+  for (std::size_t k = 0; k < columns.count; ++k) {
+    if (columns.spec[k].required && !seen[k]) {
+      throw InputError(
+          FormatInputError(path, line_no, columns.spec[k].name,
+                           "missing required column; required: " + columns.Names(true) +
+                               "; optional columns may be left out"));
+    }
+  }
+  return header;
+}
+
+/// Parses the whole of text as a finite double (std::from_chars: no locale, no trailing garbage).
+double ParseNumber(const std::string& path, int line_no, const std::string& column,
+                   std::string_view text) {
+  // from_chars takes no leading '+'; allow one before a digit or '.'.
+  std::string_view digits = text;
+  if (digits.size() > 1 && digits[0] == '+' && digits[1] != '-' && digits[1] != '+') {
+    digits.remove_prefix(1);
+  }
+  double value = 0;
+  const char* const end = digits.data() + digits.size();
+  const auto [ptr, ec] = std::from_chars(digits.data(), end, value);
+  if (digits.empty() || ec == std::errc::invalid_argument || ptr != end) {
+    throw InputError(
+        FormatInputError(path, line_no, column,
+                         "not a number: '" + std::string(text) +
+                             "'; allowed: a decimal number such as 0.85, -12.5 or 1.2e-3"));
+  }
+  if (ec == std::errc::result_out_of_range) {
+    throw InputError(FormatInputError(
+        path, line_no, column,
+        "'" + std::string(text) + "' is out of the range of a double (about 1e-308 to 1e308)"));
+  }
+  if (!std::isfinite(value)) {
+    throw InputError(FormatInputError(path, line_no, column,
+                                      "must be a finite number, got '" + std::string(text) + "'"));
+  }
+  return value;
+}
+
+/// One data line: the values of the spec's columns (absent optional columns: nullopt) and the text
+/// of each field as written, for messages.
+struct Row {
+  int line = 0;
+  std::vector<std::optional<double>> values;
+  std::vector<std::string> texts;
+};
+
+/// Reads a CSV file whose columns are named in its header row (any order, names trimmed), skipping
+/// blank lines and lines whose first non-blank character is '#'. Parses every field strictly as a
+/// finite number. Throws InputError naming file, line, column and what is allowed.
+std::vector<Row> ReadCsv(const std::string& path, const Columns& columns) {
+  std::error_code fs_error;
+  if (std::filesystem::is_directory(path, fs_error)) {
+    throw InputError(FormatInputError(path, 0, "", "is a folder; a CSV file is needed"));
+  }
+  std::ifstream in(path);
+  if (!in) {
+    throw InputError(FormatInputError(
+        path, 0, "", "cannot open the file for reading (check that it exists and is readable)"));
+  }
+
+  std::optional<Header> header;
+  std::vector<Row> rows;
+  std::string line_text;
+  int line_no = 0;
+  while (std::getline(in, line_text)) {
+    ++line_no;
+    const std::string_view line = Trim(line_text);
+    if (line.empty() || line.front() == '#') continue;
+    const std::vector<std::string_view> fields = SplitFields(line);
+    if (!header) {
+      header = ParseHeader(path, line_no, fields, columns);
+      continue;
+    }
+    if (fields.size() != header->names.size()) {
+      std::string names;
+      for (const std::string& n : header->names) names += (names.empty() ? "" : ", ") + n;
+      throw InputError(FormatInputError(path, line_no, "",
+                                        "wrong number of fields: expected " +
+                                            std::to_string(header->names.size()) + " (" + names +
+                                            "), got " + std::to_string(fields.size())));
+    }
+    Row row;
+    row.line = line_no;
+    row.values.assign(columns.count, std::nullopt);
+    row.texts.assign(columns.count, std::string());
+    for (std::size_t f = 0; f < fields.size(); ++f) {
+      const std::size_t k = header->column_of_field[f];
+      row.values[k] = ParseNumber(path, line_no, header->names[f], fields[f]);
+      row.texts[k] = std::string(fields[f]);
+    }
+    rows.push_back(std::move(row));
+  }
+  if (in.bad()) {
+    throw InputError(FormatInputError(path, line_no, "", "read error"));
+  }
+  if (!header) {
+    throw InputError(FormatInputError(
+        path, 0, "",
+        "empty table: needs a header row naming the columns (required: " + columns.Names(true) +
+            ") and at least one data row"));
+  }
+  if (rows.empty()) {
+    throw InputError(FormatInputError(path, header->line, "",
+                                      "empty table: the header is not followed by any data row; "
+                                      "at least one row is needed"));
+  }
+  return rows;
+}
+
+/// Throws unless column k of every row increases strictly.
+void RequireStrictlyIncreasing(const std::string& path, const std::vector<Row>& rows, std::size_t k,
+                               const char* column) {
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    if (!(*rows[i].values[k] > *rows[i - 1].values[k])) {
+      throw InputError(FormatInputError(
+          path, rows[i].line, column,
+          "must increase strictly, got " + rows[i].texts[k] + " after " + rows[i - 1].texts[k]));
+    }
+  }
+}
+
+/// Throws unless column k (if present) is positive on every row.
+void RequirePositive(const std::string& path, const std::vector<Row>& rows, std::size_t k,
+                     const char* column) {
+  for (const Row& r : rows) {
+    if (r.values[k] && !(*r.values[k] > 0.0)) {
+      throw InputError(
+          FormatInputError(path, r.line, column, "must be positive (> 0), got " + r.texts[k]));
+    }
+  }
+}
+
+}  // namespace
+
+physics::AeroTable LoadAeroTableCsv(const std::string& path) {
+  enum : std::size_t { kAlpha, kCx, kCz, kCm, kCxq, kCzq, kCmq, kClp };
+  static constexpr ColumnSpec kColumns[] = {
+      {"alpha_deg", true}, {"CX", true},   {"CZ", true},   {"CM", true},
+      {"CXq", false},      {"CZq", false}, {"CMq", false}, {"Clp", false},
+  };
+  const std::vector<Row> rows = ReadCsv(path, {kColumns, std::size(kColumns)});
+  for (const Row& r : rows) {
+    const double alpha_deg = *r.values[kAlpha];
+    if (alpha_deg < 0.0 || alpha_deg > 360.0) {
+      throw InputError(FormatInputError(
+          path, r.line, "alpha_deg",
+          "must be in [0, 360] deg (alpha = atan2(w, u), heat shield first near 180), got " +
+              r.texts[kAlpha]));
+    }
+  }
+  RequireStrictlyIncreasing(path, rows, kAlpha, "alpha_deg");
+
+  std::vector<physics::AeroTableRow> table;
+  table.reserve(rows.size());
+  for (const Row& r : rows) {
+    const auto v = [&r](std::size_t k) { return r.values[k].value_or(0.0); };
+    physics::AeroTableRow row;
+    row.alpha_deg = v(kAlpha);
+    row.c.cx = v(kCx);
+    row.c.cz = v(kCz);
+    row.c.cm = v(kCm);
+    row.c.cxq = v(kCxq);
+    row.c.czq = v(kCzq);
+    row.c.cmq = v(kCmq);
+    row.c.clp = v(kClp);
+    table.push_back(row);
+  }
+  return physics::AeroTable(std::move(table));
+}
+
+std::vector<physics::AtmosphereSample> LoadAtmosphereCsv(const std::string& path) {
+  enum : std::size_t { kAltitude, kDensity, kSound, kPressure, kTemperature };
+  static constexpr ColumnSpec kColumns[] = {
+      {"altitude_m", true},   {"density_kg_m3", true},  {"speed_of_sound_m_s", true},
+      {"pressure_Pa", false}, {"temperature_K", false},
+  };
+  const std::vector<Row> rows = ReadCsv(path, {kColumns, std::size(kColumns)});
+  RequireStrictlyIncreasing(path, rows, kAltitude, "altitude_m");
+  RequirePositive(path, rows, kDensity, "density_kg_m3");
+  RequirePositive(path, rows, kSound, "speed_of_sound_m_s");
+  RequirePositive(path, rows, kPressure, "pressure_Pa");
+  RequirePositive(path, rows, kTemperature, "temperature_K");
+
+  std::vector<physics::AtmosphereSample> samples;
+  samples.reserve(rows.size());
+  for (const Row& r : rows) {
+    physics::AtmosphereSample s;
+    s.altitude_m = *r.values[kAltitude];
+    s.density_kg_m3 = *r.values[kDensity];
+    s.speed_of_sound_m_s = *r.values[kSound];
+    // Optional columns left out: ideal gas, T = a^2 / (gamma R), p = rho R T.
+    s.temperature_K = r.values[kTemperature].value_or(s.speed_of_sound_m_s * s.speed_of_sound_m_s /
+                                                      (kGamma * kR_J_kgK));
+    s.pressure_Pa = r.values[kPressure].value_or(s.density_kg_m3 * kR_J_kgK * s.temperature_K);
+    samples.push_back(s);
+  }
+  return samples;
+}
+
+}  // namespace parasim::mission

@@ -1,1 +1,75 @@
-// placeholder: being written
+// Payload aerodynamic coefficients versus angle of attack (MODEL.md, "SM1: Payload").
+#include "physics/aero_table.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iterator>
+#include <utility>
+
+namespace parasim::physics {
+namespace {
+
+// Broken invariants abort (STYLE.md, error tier 1): the loader validates user input first.
+void Demand(bool condition, const char* what) {
+  if (!condition) {
+    std::fprintf(stderr, "parasim: aero table: invariant violated: %s\n", what);
+    std::abort();
+  }
+}
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * kPi;
+constexpr double kDegPerRad = 180.0 / kPi;
+
+LongitudinalCoefficients Lerp(const LongitudinalCoefficients& a, const LongitudinalCoefficients& b,
+                              double t) {
+  LongitudinalCoefficients c;
+  c.cx = a.cx + t * (b.cx - a.cx);
+  c.cz = a.cz + t * (b.cz - a.cz);
+  c.cm = a.cm + t * (b.cm - a.cm);
+  c.cxq = a.cxq + t * (b.cxq - a.cxq);
+  c.czq = a.czq + t * (b.czq - a.czq);
+  c.cmq = a.cmq + t * (b.cmq - a.cmq);
+  c.clp = a.clp + t * (b.clp - a.clp);
+  return c;
+}
+
+}  // namespace
+
+AeroTable AeroTable::Constant(const LongitudinalCoefficients& c) {
+  // One row: Evaluate holds it at every angle.
+  return AeroTable({AeroTableRow{0.0, c}});
+}
+
+AeroTable::AeroTable(std::vector<AeroTableRow> rows) : rows_(std::move(rows)) {
+  Demand(!rows_.empty(), "needs at least one row");
+  for (std::size_t i = 0; i < rows_.size(); ++i) {
+    Demand(std::isfinite(rows_[i].alpha_deg), "alpha_deg not finite");
+    Demand(i == 0 || rows_[i].alpha_deg > rows_[i - 1].alpha_deg,
+           "alpha_deg must increase strictly");
+  }
+}
+
+LongitudinalCoefficients AeroTable::Evaluate(double alpha_rad) const {
+  // Wrap into [0, 2 pi): fmod keeps the sign of alpha_rad; a tiny negative remainder plus 2 pi can
+  // round to 2 pi itself, which is the same angle as 0.
+  double wrapped_rad = std::fmod(alpha_rad, kTwoPi);
+  if (wrapped_rad < 0.0) wrapped_rad += kTwoPi;
+  if (wrapped_rad >= kTwoPi) wrapped_rad = 0.0;
+  const double alpha_deg = wrapped_rad * kDegPerRad;
+
+  // Hold the end rows outside the table's range.
+  if (alpha_deg <= rows_.front().alpha_deg) return rows_.front().c;
+  if (alpha_deg >= rows_.back().alpha_deg) return rows_.back().c;
+  // Segment [lo, hi] with lo.alpha < alpha <= hi.alpha (binary search, no allocation).
+  const auto hi_it =
+      std::lower_bound(rows_.begin() + 1, rows_.end(), alpha_deg,
+                       [](const AeroTableRow& r, double a_deg) { return r.alpha_deg < a_deg; });
+  const AeroTableRow& hi = *hi_it;
+  const AeroTableRow& lo = *std::prev(hi_it);
+  return Lerp(lo.c, hi.c, (alpha_deg - lo.alpha_deg) / (hi.alpha_deg - lo.alpha_deg));
+}
+
+}  // namespace parasim::physics

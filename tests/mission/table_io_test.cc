@@ -1,1 +1,312 @@
-// placeholder: being written
+// Tests of server/mission/table_io.cc: good files load, every kind of bad input is reported with
+// file, line, column and what is allowed; the project's ARD capsule table has the published
+// trim-point properties (ARD.md, "Payload aerodynamics").
+#include "mission/table_io.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "common/error.h"
+
+namespace parasim::mission {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+double Rad(double deg) { return deg * kPi / 180.0; }
+
+/// A file in the temporary folder with a unique name, removed at the end of the test.
+class TempFile {
+ public:
+  explicit TempFile(const std::string& contents) {
+    static std::atomic<int> counter{0};
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = (std::filesystem::temp_directory_path() /
+             ("parasim_table_io_" + std::string(info->name()) + "_" + std::to_string(::getpid()) +
+              "_" + std::to_string(counter++) + ".csv"))
+                .string();
+    std::ofstream(path_, std::ios::binary) << contents;
+  }
+  ~TempFile() {
+    std::error_code ignored;
+    std::filesystem::remove(path_, ignored);
+  }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+/// The InputError message thrown by load(path), or a failure if none is thrown.
+template <typename Load>
+std::string ErrorOf(Load load, const std::string& path) {
+  try {
+    load(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError for " << path;
+  return "";
+}
+
+std::string AeroError(const std::string& contents) {
+  const TempFile file(contents);
+  std::string message = ErrorOf(LoadAeroTableCsv, file.path());
+  // Every message starts with the file's name.
+  EXPECT_EQ(message.rfind(file.path(), 0), 0u) << message;
+  return message;
+}
+
+std::string AtmosphereError(const std::string& contents) {
+  const TempFile file(contents);
+  std::string message = ErrorOf(LoadAtmosphereCsv, file.path());
+  EXPECT_EQ(message.rfind(file.path(), 0), 0u) << message;
+  return message;
+}
+
+#define EXPECT_CONTAINS(haystack, needle) \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
+
+// ------------------------------------------------------------------------------------------------
+TEST(LoadAeroTableCsv, LoadsAGoodFile) {
+  // Columns in any order with spaces around names and values, comments, blank lines, CRLF, one
+  // optional column given and the others left out (0).
+  const TempFile file(
+      "# a comment\n"
+      "\n"
+      " CM , alpha_deg,CX ,  CZ, CMq\r\n"
+      "  # indented comment\n"
+      "0.1, 90, 0.3, 0.2, -0.25\r\n"
+      "0.0, 180, 0.9, 0.0, +0.04\n"
+      "\n"
+      "-0.1, 270, 0.3, -0.2, -2.5e-1\n");
+  const physics::AeroTable table = LoadAeroTableCsv(file.path());
+  ASSERT_EQ(table.rows().size(), 3u);
+  EXPECT_EQ(table.rows()[1].alpha_deg, 180);
+  EXPECT_EQ(table.rows()[1].c.cx, 0.9);
+  EXPECT_EQ(table.rows()[1].c.cmq, 0.04);
+  EXPECT_EQ(table.rows()[2].c.cm, -0.1);
+  EXPECT_EQ(table.rows()[2].c.cmq, -0.25);
+  EXPECT_EQ(table.rows()[0].c.cz, 0.2);
+  EXPECT_EQ(table.rows()[0].c.cxq, 0.0);
+  EXPECT_EQ(table.rows()[0].c.czq, 0.0);
+  EXPECT_EQ(table.rows()[0].c.clp, 0.0);
+  EXPECT_NEAR(table.Evaluate(Rad(135)).cx, 0.6, 1e-12);
+}
+
+TEST(LoadAeroTableCsv, UnreadableFile) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "parasim_table_io_does_not_exist.csv").string();
+  const std::string m = ErrorOf(LoadAeroTableCsv, path);
+  EXPECT_CONTAINS(m, path);
+  EXPECT_CONTAINS(m, "cannot open the file for reading");
+  const std::string folder = ErrorOf(LoadAeroTableCsv, std::filesystem::temp_directory_path());
+  EXPECT_CONTAINS(folder, "is a folder");
+}
+
+TEST(LoadAeroTableCsv, UnknownColumn) {
+  const std::string m = AeroError("# header next\nalpha_deg,CX,CZ,CM,CL\n180,0.9,0,0,0\n");
+  EXPECT_CONTAINS(m, ":2: CL: unknown column");
+  EXPECT_CONTAINS(m, "allowed: alpha_deg, CX, CZ, CM, CXq, CZq, CMq, Clp");
+  // Names are case-sensitive.
+  EXPECT_CONTAINS(AeroError("alpha_deg,cx,CZ,CM\n"), ":1: cx: unknown column");
+}
+
+TEST(LoadAeroTableCsv, ColumnGivenTwice) {
+  const std::string m = AeroError("alpha_deg,CX,CZ,CM,CX\n");
+  EXPECT_CONTAINS(m, ":1: CX: column given twice");
+  EXPECT_CONTAINS(m, "alpha_deg, CX, CZ, CM, CXq, CZq, CMq, Clp");
+}
+
+TEST(LoadAeroTableCsv, MissingRequiredColumn) {
+  const std::string m = AeroError("\n\nalpha_deg,CX,CZ,CMq\n180,0.9,0,0\n");
+  EXPECT_CONTAINS(m, ":3: CM: missing required column");
+  EXPECT_CONTAINS(m, "required: alpha_deg, CX, CZ, CM");
+}
+
+TEST(LoadAeroTableCsv, WrongNumberOfFields) {
+  const std::string m = AeroError("alpha_deg,CX,CZ,CM\n90,0.3,0.2,0.1\n180,0.9,0\n");
+  EXPECT_CONTAINS(m, ":3: wrong number of fields");
+  EXPECT_CONTAINS(m, "expected 4 (alpha_deg, CX, CZ, CM), got 3");
+  EXPECT_CONTAINS(AeroError("alpha_deg,CX,CZ,CM\n90,0.3,0.2,0.1,\n"), ":2: wrong number");
+}
+
+TEST(LoadAeroTableCsv, NotANumber) {
+  const std::string m = AeroError("alpha_deg,CX,CZ,CM\n90,0.3,1.2x,0.1\n");
+  EXPECT_CONTAINS(m, ":2: CZ: not a number: '1.2x'");
+  EXPECT_CONTAINS(m, "allowed: a decimal number");
+  EXPECT_CONTAINS(AeroError("alpha_deg,CX,CZ,CM\n90,,0.2,0.1\n"), ":2: CX: not a number: ''");
+  EXPECT_CONTAINS(AeroError("alpha_deg,CX,CZ,CM\n90,0.3,0.2,0x1\n"), ":2: CM: not a number");
+  EXPECT_CONTAINS(AeroError("alpha_deg,CX,CZ,CM\n90,0.3,0.2,1 2\n"), ":2: CM: not a number");
+  EXPECT_CONTAINS(AeroError("alpha_deg,CX,CZ,CM\n90,0.3,0.2,1e999\n"),
+                  ":2: CM: '1e999' is out of the range");
+}
+
+TEST(LoadAeroTableCsv, NanAndInf) {
+  EXPECT_CONTAINS(AeroError("alpha_deg,CX,CZ,CM\n90,nan,0.2,0.1\n"),
+                  ":2: CX: must be a finite number, got 'nan'");
+  EXPECT_CONTAINS(AeroError("alpha_deg,CX,CZ,CM\n90,0.3,-inf,0.1\n"),
+                  ":2: CZ: must be a finite number, got '-inf'");
+}
+
+TEST(LoadAeroTableCsv, AlphaMustIncreaseStrictly) {
+  const std::string m = AeroError("alpha_deg,CX,CZ,CM\n# one\n125,0.9,0,0\n# two\n120,0.9,0,0\n");
+  EXPECT_CONTAINS(m, ":5: alpha_deg: must increase strictly, got 120 after 125");
+  EXPECT_CONTAINS(AeroError("alpha_deg,CX,CZ,CM\n90,0.9,0,0\n90.0,0.9,0,0\n"),
+                  ":3: alpha_deg: must increase strictly, got 90.0 after 90");
+}
+
+TEST(LoadAeroTableCsv, AlphaMustBeInZeroTo360) {
+  const std::string m = AeroError("alpha_deg,CX,CZ,CM\n-10,0.9,0,0\n");
+  EXPECT_CONTAINS(m, ":2: alpha_deg: must be in [0, 360] deg");
+  EXPECT_CONTAINS(m, "got -10");
+}
+
+TEST(LoadAeroTableCsv, EmptyTable) {
+  const std::string header_only = AeroError("# nothing\nalpha_deg,CX,CZ,CM\n\n");
+  EXPECT_CONTAINS(header_only, ":2: empty table");
+  EXPECT_CONTAINS(header_only, "at least one row");
+  const std::string nothing = AeroError("# only a comment\n");
+  EXPECT_CONTAINS(nothing, "empty table: needs a header row");
+  EXPECT_CONTAINS(nothing, "required: alpha_deg, CX, CZ, CM");
+}
+
+// ------------------------------------------------------------------------------------------------
+TEST(LoadAtmosphereCsv, LoadsAGoodFileAndFillsOptionalColumns) {
+  const TempFile file(
+      "# flight-day profile\n"
+      "speed_of_sound_m_s, altitude_m, density_kg_m3, temperature_K\n"
+      "340.29, 0, 1.225, 288.15\n"
+      "332.53, 2000, 1.00655, 275.154\n");
+  const std::vector<physics::AtmosphereSample> s = LoadAtmosphereCsv(file.path());
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[1].altitude_m, 2000);
+  EXPECT_EQ(s[1].density_kg_m3, 1.00655);
+  EXPECT_EQ(s[1].speed_of_sound_m_s, 332.53);
+  EXPECT_EQ(s[1].temperature_K, 275.154);
+  // Pressure left out: p = rho R T.
+  EXPECT_NEAR(s[0].pressure_Pa, 101325, 1.0);
+
+  const TempFile minimal("altitude_m,density_kg_m3,speed_of_sound_m_s\n0,1.225,340.294\n");
+  const physics::AtmosphereSample m = LoadAtmosphereCsv(minimal.path()).at(0);
+  EXPECT_NEAR(m.temperature_K, 288.15, 0.01);  // a^2 / (gamma R)
+  EXPECT_NEAR(m.pressure_Pa, 101325, 10.0);
+}
+
+TEST(LoadAtmosphereCsv, UnknownAndMissingColumns) {
+  const std::string unknown = AtmosphereError("altitude_m,density,speed_of_sound_m_s\n");
+  EXPECT_CONTAINS(unknown, ":1: density: unknown column");
+  EXPECT_CONTAINS(unknown,
+                  "allowed: altitude_m, density_kg_m3, speed_of_sound_m_s, pressure_Pa, "
+                  "temperature_K");
+  const std::string missing = AtmosphereError("altitude_m,density_kg_m3\n0,1.2\n");
+  EXPECT_CONTAINS(missing, ":1: speed_of_sound_m_s: missing required column");
+  EXPECT_CONTAINS(missing, "required: altitude_m, density_kg_m3, speed_of_sound_m_s");
+}
+
+TEST(LoadAtmosphereCsv, AltitudeMustIncreaseStrictly) {
+  EXPECT_CONTAINS(AtmosphereError("altitude_m,density_kg_m3,speed_of_sound_m_s\n"
+                                  "0,1.2,340\n1000,1.1,336\n500,1.15,338\n"),
+                  ":4: altitude_m: must increase strictly, got 500 after 1000");
+}
+
+TEST(LoadAtmosphereCsv, NonPositiveDensityOrSpeedOfSound) {
+  EXPECT_CONTAINS(AtmosphereError("altitude_m,density_kg_m3,speed_of_sound_m_s\n"
+                                  "0,1.2,340\n1000,0,336\n"),
+                  ":3: density_kg_m3: must be positive (> 0), got 0");
+  EXPECT_CONTAINS(AtmosphereError("altitude_m,density_kg_m3,speed_of_sound_m_s\n"
+                                  "0,1.2,-340\n"),
+                  ":2: speed_of_sound_m_s: must be positive (> 0), got -340");
+  EXPECT_CONTAINS(AtmosphereError("altitude_m,density_kg_m3,speed_of_sound_m_s,temperature_K\n"
+                                  "0,1.2,340,-1\n"),
+                  ":2: temperature_K: must be positive (> 0), got -1");
+}
+
+TEST(LoadAtmosphereCsv, NotANumberNanInfWrongFieldsAndEmpty) {
+  const std::string header = "altitude_m,density_kg_m3,speed_of_sound_m_s\n";
+  EXPECT_CONTAINS(AtmosphereError(header + "0,1.2kg,340\n"),
+                  ":2: density_kg_m3: not a number: '1.2kg'");
+  EXPECT_CONTAINS(AtmosphereError(header + "0,1.2,inf\n"),
+                  ":2: speed_of_sound_m_s: must be a finite number, got 'inf'");
+  EXPECT_CONTAINS(AtmosphereError(header + "NaN,1.2,340\n"),
+                  ":2: altitude_m: must be a finite number, got 'NaN'");
+  EXPECT_CONTAINS(AtmosphereError(header + "0,1.2\n"),
+                  ":2: wrong number of fields: expected 3 (altitude_m, density_kg_m3, "
+                  "speed_of_sound_m_s), got 2");
+  EXPECT_CONTAINS(AtmosphereError(header), ":1: empty table");
+}
+
+// ------------------------------------------------------------------------------------------------
+// The project's synthetic ARD capsule table (config/aero/ard_capsule.csv,
+// scripts/make_ard_aero_table.py).
+class ArdCapsuleTable : public ::testing::Test {
+ protected:
+  static physics::AeroTable Load() {
+    return LoadAeroTableCsv(std::string(PARASIM_SOURCE_DIR) + "/config/aero/ard_capsule.csv");
+  }
+  const physics::AeroTable table_ = Load();
+};
+
+TEST_F(ArdCapsuleTable, Covers90To270DegreesEvery2Point5) {
+  ASSERT_EQ(table_.rows().size(), 73u);
+  EXPECT_EQ(table_.rows().front().alpha_deg, 90);
+  EXPECT_EQ(table_.rows().back().alpha_deg, 270);
+}
+
+TEST_F(ArdCapsuleTable, ReproducesThePublishedMach04TrimPoint) {
+  // ARD.md: Apollo, Mach 0.40, alpha_trim 167.17 deg, CL 0.2440, CD 0.8531.
+  const double alpha = Rad(167.17);
+  const physics::LongitudinalCoefficients c = table_.Evaluate(alpha);
+  const double cl = c.cx * std::sin(alpha) - c.cz * std::cos(alpha);
+  const double cd = -c.cx * std::cos(alpha) - c.cz * std::sin(alpha);
+  EXPECT_NEAR(cl, 0.244, 0.02);
+  EXPECT_NEAR(cd, 0.853, 0.02);
+  // With the CG offset by +0.04 d in body z, C_M(cg) = C_M(ref) - C_X (z_cg - z_ref) = 0 there.
+  EXPECT_NEAR(c.cm - c.cx * 0.04, 0.0, 1e-3);
+  // Mildly dynamically unstable near trim.
+  EXPECT_GT(c.cmq, 0.0);
+}
+
+TEST_F(ArdCapsuleTable, StaticallyStableAbout180AtTheReferenceCg) {
+  const physics::AeroTableRow& middle = table_.rows()[36];
+  ASSERT_EQ(middle.alpha_deg, 180);
+  EXPECT_EQ(middle.c.cm, 0.0);
+  EXPECT_EQ(middle.c.cz, 0.0);
+  EXPECT_NEAR(table_.Evaluate(kPi).cm, 0.0, 1e-12);
+  for (double deg = 92.5; deg < 270; deg += 2.5) {
+    const double cm = table_.Evaluate(Rad(deg)).cm;
+    if (deg < 180) {
+      EXPECT_GT(cm, 0.0) << deg;  // nose-up moment, back towards 180 deg
+    } else if (deg > 180) {
+      EXPECT_LT(cm, 0.0) << deg;
+    }
+    EXPECT_LE(std::abs(cm), 0.165) << deg;
+  }
+}
+
+TEST_F(ArdCapsuleTable, UpperHalfMirrorsTheLowerHalf) {
+  const auto& rows = table_.rows();
+  for (std::size_t i = 0, j = rows.size() - 1; i < j; ++i, --j) {
+    SCOPED_TRACE(rows[i].alpha_deg);
+    EXPECT_EQ(rows[i].alpha_deg - 180, 180 - rows[j].alpha_deg);
+    EXPECT_EQ(rows[i].c.cx, rows[j].c.cx);    // even
+    EXPECT_EQ(rows[i].c.cz, -rows[j].c.cz);   // odd
+    EXPECT_EQ(rows[i].c.cm, -rows[j].c.cm);   // odd
+    EXPECT_EQ(rows[i].c.cmq, rows[j].c.cmq);  // even
+    EXPECT_EQ(rows[i].c.cxq, 0.0);
+    EXPECT_EQ(rows[i].c.czq, 0.0);
+    EXPECT_EQ(rows[i].c.clp, rows[j].c.clp);
+  }
+}
+
+}  // namespace
+}  // namespace parasim::mission

@@ -1,1 +1,232 @@
-// placeholder: being written
+// Tests of server/physics/atmosphere.cc against the published U.S. Standard Atmosphere 1976
+// values (ARD.md, "Atmosphere check values"), closed forms and finite differences.
+#include "physics/atmosphere.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+namespace parasim::physics {
+namespace {
+
+constexpr double kR0_m = 6356766.0;
+double GeometricFromGeopotential(double h_m) { return kR0_m * h_m / (kR0_m - h_m); }
+
+struct CheckRow {
+  double z_km, t_K, p_Pa, rho_kg_m3, a_m_s;
+};
+
+// ARD.md, "Atmosphere check values (U.S. Standard Atmosphere 1976, geometric altitude)".
+constexpr CheckRow kCheckTable[] = {
+    {0, 288.150, 101325, 1.22500, 340.29}, {2, 275.154, 79501, 1.00655, 332.53},
+    {4, 262.166, 61660, 0.81935, 324.59},  {6, 249.187, 47218, 0.66011, 316.45},
+    {8, 236.215, 35652, 0.52579, 308.11},  {10, 223.252, 26500, 0.41351, 299.53},
+    {12, 216.650, 19399, 0.31194, 295.07}, {14, 216.650, 14170, 0.22786, 295.07},
+    {16, 216.650, 10353, 0.16647, 295.07},
+};
+
+TEST(UsStandard1976, ReproducesThePublishedTable) {
+  const auto atm = MakeUsStandard1976();
+  for (const CheckRow& row : kCheckTable) {
+    SCOPED_TRACE(row.z_km);
+    const AirProperties air = atm->At(row.z_km * 1000.0);
+    // The table gives T to 1 mK, p to 5 digits, rho to 5-6 digits, a to 0.01 m/s.
+    EXPECT_NEAR(air.temperature_K, row.t_K, 0.0015);
+    EXPECT_NEAR(air.pressure_Pa / row.p_Pa, 1.0, 1e-4);  // 0.01 %, i.e. the table's last digit
+    EXPECT_NEAR(air.density_kg_m3 / row.rho_kg_m3, 1.0, 1e-4);
+    EXPECT_NEAR(air.speed_of_sound_m_s, row.a_m_s, 0.006);
+  }
+}
+
+TEST(UsStandard1976, BasePressuresMatchTheStandardsTable4) {
+  // Geopotential base altitudes and pressures of the seven layers (standard, table 4).
+  const double base_h_m[] = {11000, 20000, 32000, 47000, 51000, 71000};
+  const double base_p_Pa[] = {22632.06, 5474.889, 868.0187, 110.9063, 66.93887, 3.956420};
+  const auto atm = MakeUsStandard1976();
+  for (int i = 0; i < 6; ++i) {
+    SCOPED_TRACE(base_h_m[i]);
+    EXPECT_NEAR(atm->At(GeometricFromGeopotential(base_h_m[i])).pressure_Pa / base_p_Pa[i], 1.0,
+                1e-5);
+  }
+}
+
+TEST(UsStandard1976, IdealGasAndSpeedOfSoundAreConsistent) {
+  const auto atm = MakeUsStandard1976();
+  for (double z_m = -500; z_m <= 86000; z_m += 1500) {
+    const AirProperties air = atm->At(z_m);
+    EXPECT_NEAR(air.pressure_Pa / (air.density_kg_m3 * 287.05287 * air.temperature_K), 1.0, 1e-12);
+    EXPECT_NEAR(air.speed_of_sound_m_s, std::sqrt(1.4 * 287.05287 * air.temperature_K), 1e-9);
+  }
+}
+
+TEST(UsStandard1976, GradientMatchesCentralDifference) {
+  const auto atm = MakeUsStandard1976();
+  const std::vector<double> kinks = atm->KinkAltitudes();
+  const double step_m = 1.0;
+  for (double z_m = -1000; z_m <= 85000; z_m += 250) {
+    // Skip points whose difference stencil straddles a layer boundary.
+    if (std::any_of(kinks.begin(), kinks.end(),
+                    [&](double k) { return std::abs(k - z_m) <= step_m; })) {
+      continue;
+    }
+    SCOPED_TRACE(z_m);
+    const double fd =
+        (atm->At(z_m + step_m).density_kg_m3 - atm->At(z_m - step_m).density_kg_m3) / (2 * step_m);
+    const double analytic = atm->At(z_m).density_gradient_kg_m4;
+    ASSERT_LT(analytic, 0.0);
+    EXPECT_NEAR(analytic / fd, 1.0, 1e-6);
+  }
+}
+
+TEST(UsStandard1976, ContinuousAtLayerBoundariesWithKinkedGradient) {
+  const auto atm = MakeUsStandard1976();
+  const std::vector<double> kinks = atm->KinkAltitudes();
+  ASSERT_EQ(kinks.size(), 7u);
+  for (std::size_t i = 0; i + 1 < kinks.size(); ++i) {  // the last one is the top (held above)
+    SCOPED_TRACE(kinks[i]);
+    const double dz_m = 1e-6;
+    const AirProperties below = atm->At(kinks[i] - dz_m);
+    const AirProperties above = atm->At(kinks[i] + dz_m);
+    EXPECT_NEAR(above.temperature_K / below.temperature_K, 1.0, 1e-9);
+    EXPECT_NEAR(above.pressure_Pa / below.pressure_Pa, 1.0, 1e-9);
+    EXPECT_NEAR(above.density_kg_m3 / below.density_kg_m3, 1.0, 1e-9);
+    // The lapse rate changes at every boundary, so the density gradient jumps (a kink).
+    EXPECT_GT(std::abs(above.density_gradient_kg_m4 / below.density_gradient_kg_m4 - 1.0), 1e-3);
+  }
+}
+
+TEST(UsStandard1976, KinksAreTheLayerBoundariesInGeometricAltitude) {
+  const std::vector<double> kinks = MakeUsStandard1976()->KinkAltitudes();
+  ASSERT_TRUE(std::is_sorted(kinks.begin(), kinks.end()));
+  // 11 km and 20 km geopotential are 11.019 km and 20.063 km geometric.
+  const auto contains = [&](double z_m) {
+    return std::any_of(kinks.begin(), kinks.end(), [&](double k) { return std::abs(k - z_m) < 1; });
+  };
+  EXPECT_TRUE(contains(11019.07));
+  EXPECT_TRUE(contains(20063.1));
+  EXPECT_NEAR(kinks.back(), 86000, 1.0);  // 84.852 km geopotential, the top of the model
+}
+
+TEST(UsStandard1976, FirstLayerExtendsBelowSeaLevel) {
+  const auto atm = MakeUsStandard1976();
+  const double z_m = -400;
+  const double h_m = kR0_m * z_m / (kR0_m + z_m);
+  const double t_K = 288.15 - 0.0065 * h_m;
+  const AirProperties air = atm->At(z_m);
+  EXPECT_NEAR(air.temperature_K, t_K, 1e-9);
+  EXPECT_NEAR(air.pressure_Pa, 101325 * std::pow(288.15 / t_K, 9.80665 / (287.05287 * -0.0065)),
+              1e-6);
+  EXPECT_GT(air.density_kg_m3, 1.225);
+}
+
+TEST(UsStandard1976, HeldAboveTheTop) {
+  const auto atm = MakeUsStandard1976();
+  const AirProperties top = atm->At(MakeUsStandard1976()->KinkAltitudes().back());
+  const AirProperties high = atm->At(120000);
+  EXPECT_DOUBLE_EQ(high.density_kg_m3, top.density_kg_m3);
+  EXPECT_DOUBLE_EQ(high.temperature_K, top.temperature_K);
+  EXPECT_EQ(high.density_gradient_kg_m4, 0.0);
+  EXPECT_NEAR(top.temperature_K, 186.946, 0.001);  // standard, table 4: T_M at 84.852 km
+}
+
+// ------------------------------------------------------------------------------------------------
+TEST(CubicFitAtmosphere, WithinTwoPercentOfTheStandardOver0To16Km) {
+  const auto fit = MakeCubicFitAtmosphere();
+  const auto standard = MakeUsStandard1976();
+  double worst_rho = 0, worst_a = 0;
+  for (double z_m = 0; z_m <= 20000; z_m += 50) {
+    const AirProperties f = fit->At(z_m);
+    const AirProperties s = standard->At(z_m);
+    const double e_rho = std::abs(f.density_kg_m3 / s.density_kg_m3 - 1);
+    const double e_a = std::abs(f.speed_of_sound_m_s / s.speed_of_sound_m_s - 1);
+    if (z_m <= 16000) {
+      EXPECT_LT(e_rho, 0.02) << z_m;
+      EXPECT_LT(e_a, 0.02) << z_m;
+    }
+    worst_rho = std::max(worst_rho, e_rho);
+    worst_a = std::max(worst_a, e_a);
+  }
+  // The bounds the fit's comment states for 0-20 km.
+  EXPECT_LT(worst_rho, 0.0136);
+  EXPECT_LT(worst_a, 0.0089);
+}
+
+TEST(CubicFitAtmosphere, GradientMatchesCentralDifferenceAndIsHeldAbove20Km) {
+  const auto fit = MakeCubicFitAtmosphere();
+  for (double z_m = -200; z_m <= 19900; z_m += 300) {
+    const double fd = (fit->At(z_m + 1).density_kg_m3 - fit->At(z_m - 1).density_kg_m3) / 2.0;
+    EXPECT_NEAR(fit->At(z_m).density_gradient_kg_m4 / fd, 1.0, 1e-7) << z_m;
+  }
+  EXPECT_EQ(fit->At(25000).density_kg_m3, fit->At(20000).density_kg_m3);
+  EXPECT_EQ(fit->At(25000).density_gradient_kg_m4, 0.0);
+  EXPECT_EQ(fit->KinkAltitudes(), std::vector<double>{20000});
+}
+
+TEST(CubicFitAtmosphere, TemperatureAndPressureFollowFromTheFittedQuantities) {
+  const AirProperties air = MakeCubicFitAtmosphere()->At(5000);
+  EXPECT_NEAR(air.speed_of_sound_m_s, std::sqrt(1.4 * 287.05287 * air.temperature_K), 1e-9);
+  EXPECT_NEAR(air.pressure_Pa, air.density_kg_m3 * 287.05287 * air.temperature_K, 1e-6);
+}
+
+// ------------------------------------------------------------------------------------------------
+std::vector<AtmosphereSample> ThreeRows() {
+  return {{0, 1.2, 100000, 288, 340}, {1000, 1.0, 90000, 282, 336}, {3000, 0.8, 70000, 270, 330}};
+}
+
+TEST(TabulatedAtmosphere, ReproducesItsRows) {
+  const auto rows = ThreeRows();
+  const auto atm = MakeTabulatedAtmosphere(rows);
+  for (const AtmosphereSample& s : rows) {
+    const AirProperties air = atm->At(s.altitude_m);
+    EXPECT_DOUBLE_EQ(air.density_kg_m3, s.density_kg_m3);
+    EXPECT_DOUBLE_EQ(air.pressure_Pa, s.pressure_Pa);
+    EXPECT_DOUBLE_EQ(air.temperature_K, s.temperature_K);
+    EXPECT_DOUBLE_EQ(air.speed_of_sound_m_s, s.speed_of_sound_m_s);
+  }
+}
+
+TEST(TabulatedAtmosphere, InterpolatesDensityLogLinearlyAndTheRestLinearly) {
+  const auto atm = MakeTabulatedAtmosphere(ThreeRows());
+  const double z_m = 1500;  // a quarter of the way from 1000 to 3000 m
+  const AirProperties air = atm->At(z_m);
+  EXPECT_NEAR(air.density_kg_m3, 1.0 * std::pow(0.8 / 1.0, 0.25), 1e-14);
+  EXPECT_NEAR(air.density_kg_m3, std::exp(0.75 * std::log(1.0) + 0.25 * std::log(0.8)), 1e-14);
+  EXPECT_NEAR(air.pressure_Pa, 85000, 1e-9);
+  EXPECT_NEAR(air.temperature_K, 279, 1e-12);
+  EXPECT_NEAR(air.speed_of_sound_m_s, 334.5, 1e-12);
+  // Gradient of that interpolation: rho ln(rho_hi / rho_lo) / dz.
+  EXPECT_NEAR(air.density_gradient_kg_m4, air.density_kg_m3 * std::log(0.8) / 2000, 1e-15);
+  const double fd = (atm->At(z_m + 0.5).density_kg_m3 - atm->At(z_m - 0.5).density_kg_m3);
+  EXPECT_NEAR(air.density_gradient_kg_m4 / fd, 1.0, 1e-7);
+}
+
+TEST(TabulatedAtmosphere, HoldsTheEndRowsAndKinksAtEveryRow) {
+  const auto atm = MakeTabulatedAtmosphere(ThreeRows());
+  EXPECT_DOUBLE_EQ(atm->At(-100).density_kg_m3, 1.2);
+  EXPECT_DOUBLE_EQ(atm->At(5000).density_kg_m3, 0.8);
+  EXPECT_DOUBLE_EQ(atm->At(5000).speed_of_sound_m_s, 330);
+  EXPECT_EQ(atm->At(-100).density_gradient_kg_m4, 0.0);
+  EXPECT_EQ(atm->At(5000).density_gradient_kg_m4, 0.0);
+  // Interior rows join two segments; the end rows join a segment to the held value.
+  EXPECT_EQ(atm->KinkAltitudes(), (std::vector<double>{0, 1000, 3000}));
+}
+
+TEST(TabulatedAtmosphere, OneRowIsConstantWithoutKinks) {
+  const auto atm = MakeTabulatedAtmosphere({{500, 1.1, 95000, 285, 338}});
+  EXPECT_DOUBLE_EQ(atm->At(0).density_kg_m3, 1.1);
+  EXPECT_DOUBLE_EQ(atm->At(9000).speed_of_sound_m_s, 338);
+  EXPECT_TRUE(atm->KinkAltitudes().empty());
+}
+
+TEST(TabulatedAtmosphereDeathTest, AbortsOnBrokenInvariants) {
+  EXPECT_DEATH(MakeTabulatedAtmosphere({}), "at least one row");
+  EXPECT_DEATH(MakeTabulatedAtmosphere({{0, 1.2, 0, 0, 340}, {0, 1.1, 0, 0, 340}}),
+               "increase strictly");
+  EXPECT_DEATH(MakeTabulatedAtmosphere({{0, 0.0, 0, 0, 340}}), "positive");
+}
+
+}  // namespace
+}  // namespace parasim::physics
