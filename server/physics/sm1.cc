@@ -1,1 +1,199 @@
-// placeholder: being written
+#include "physics/sm1.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "physics/quaternion.h"
+#include "physics/riser.h"
+
+namespace parasim::physics {
+
+namespace {
+constexpr double kStandardGravity_m_s2 = 9.80665;
+using L = Sm1StateLayout;
+}  // namespace
+
+double WrapTwoPi(double angle_rad) {
+  double a = std::fmod(angle_rad, 2 * M_PI);
+  if (a < 0) a += 2 * M_PI;
+  return a;
+}
+
+Sm1Model::Sm1Model(Sm1Parameters parameters)
+    : parameters_(std::move(parameters)),
+      reference_area_m2_(M_PI * parameters_.reference_diameter_m *
+                         parameters_.reference_diameter_m / 4) {
+  layout_.parachute_count = static_cast<int>(parameters_.parachutes.size());
+}
+
+void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
+                                 Sm1Quantities* out) const {
+  const Sm1Parameters& P = parameters_;
+  Sm1Quantities& Q = *out;
+
+  // 1. Kinematics. The DCM is built from the normalised quaternion so that a small norm drift
+  // between restarts never scales forces.
+  const Quaternion e = Eigen::Map<const Eigen::Vector4d>(y + L::kE0).normalized();
+  Q.C_BE = EarthToBody(e);
+  Q.v_B_m_s = Eigen::Map<const Eigen::Vector3d>(y + L::kU);
+  Q.w_B_rad_s = Eigen::Map<const Eigen::Vector3d>(y + L::kP);
+  Q.v_E_m_s = Q.C_BE.transpose() * Q.v_B_m_s;
+
+  // 2. Environment.
+  Q.altitude_m = -y[L::kDown];
+  Q.air = P.atmosphere->At(Q.altitude_m);
+  Q.wind_E_m_s = P.wind.VelocityE(Q.altitude_m);
+  Q.gravity_m_s2 = P.gravity_m_s2;
+  if (P.inverse_square_gravity) {
+    const double ratio = P.earth_radius_m / (P.earth_radius_m + Q.altitude_m);
+    Q.gravity_m_s2 *= ratio * ratio;
+  }
+  double mass_kg = mode.mass.mass_kg;
+  for (const MassRamp& ramp : P.mass_ramps) {
+    const double span = ramp.start_altitude_m - ramp.end_altitude_m;
+    const double done = std::clamp((ramp.start_altitude_m - Q.altitude_m) / span, 0.0, 1.0);
+    mass_kg += done * ramp.delta_mass_kg;
+  }
+  Q.mass_kg = mass_kg;
+  Q.inertia_kg_m2 = mode.mass.inertia_kg_m2 * (mass_kg / mode.mass.mass_kg);
+
+  Q.v_air_E_m_s = Q.v_E_m_s - Q.wind_E_m_s;
+  Q.v_air_B_m_s = Q.C_BE * Q.v_air_E_m_s;
+  const double u = Q.v_air_B_m_s[0], v = Q.v_air_B_m_s[1], w = Q.v_air_B_m_s[2];
+  const double V = Q.v_air_B_m_s.norm();
+  Q.airspeed_m_s = V;
+  Q.alpha_rad = WrapTwoPi(std::atan2(w, u));
+  Q.beta_rad = V > 0 ? std::asin(std::clamp(v / V, -1.0, 1.0)) : 0.0;
+  Q.flight_path_rad = std::atan2(-Q.v_E_m_s[2], std::hypot(Q.v_E_m_s[0], Q.v_E_m_s[1]));
+  Q.air_flight_path_rad =
+      std::atan2(-Q.v_air_E_m_s[2], std::hypot(Q.v_air_E_m_s[0], Q.v_air_E_m_s[1]));
+
+  // 3. Aerodynamics (MODEL.md, "SM1: Payload"). Forces 1/2 rho V S (V C + C_q q d), moments
+  // times d. The lateral plane takes the longitudinal table by symmetry of the axisymmetric
+  // body: rotating the pitch plane by -90 deg about x maps z to y, y to -z and q to -r, so at
+  // the lateral plane's angle alpha_lat = atan2(v, sign(u) sqrt(u^2 + w^2)) (180 deg - beta for a
+  // capsule flying heat shield first): C_Y = C_Z, C_Yr = -C_Zq, C_N = -C_M, C_Nr = C_Mq, C_l = 0.
+  const double d = P.reference_diameter_m;
+  const double qbar_S = 0.5 * Q.air.density_kg_m3 * V * reference_area_m2_;  // 1/2 rho V S
+  const double p_rate = Q.w_B_rad_s[0], q_rate = Q.w_B_rad_s[1], r_rate = Q.w_B_rad_s[2];
+  const LongitudinalCoefficients lon = P.aero.Evaluate(Q.alpha_rad);
+  const double alpha_lat = std::atan2(v, std::copysign(std::hypot(u, w), u));
+  const LongitudinalCoefficients lat = P.aero.Evaluate(alpha_lat);
+  const Eigen::Vector3d force_B(qbar_S * (V * lon.cx + lon.cxq * q_rate * d),
+                                qbar_S * (V * lat.cz - lat.czq * r_rate * d),
+                                qbar_S * (V * lon.cz + lon.czq * q_rate * d));
+  const Eigen::Vector3d moment_ref_B(qbar_S * d * (lon.clp * p_rate * d),
+                                     qbar_S * d * (V * lon.cm + lon.cmq * q_rate * d),
+                                     qbar_S * d * (-V * lat.cm + lat.cmq * r_rate * d));
+  // Transfer from the reference CG to the current CG: M_cg = M_ref + (r_ref - r_cg) x F.
+  Q.aero_force_B_N = force_B;
+  Q.aero_moment_B_Nm =
+      moment_ref_B + (P.aero_reference_cg_B_m - mode.mass.cg_B_m).cross(force_B);
+
+  // 4. Suspension (MODEL.md, "Riser" and "Parachute (SM1)").
+  Q.parachutes.resize(P.parachutes.size());
+  Q.riser_force_B_N.setZero();
+  Q.riser_moment_B_Nm.setZero();
+  const Eigen::Vector3d along_path_B = V > 0 ? Eigen::Vector3d(Q.v_air_B_m_s / V)
+                                             : Eigen::Vector3d(-1, 0, 0);
+  const double altitude_rate_m_s = -Q.v_E_m_s[2];
+  const double density_rate = Q.air.density_gradient_kg_m4 * altitude_rate_m_s;
+  for (size_t i = 0; i < P.parachutes.size(); ++i) {
+    const Sm1ParachuteParameters& chute = P.parachutes[i];
+    const ParachuteMode& m = mode.parachutes[i];
+    ParachuteQuantities& pq = Q.parachutes[i];
+    pq = ParachuteQuantities{};
+    if (!m.active()) continue;
+    const double separation = y[L::Separation(static_cast<int>(i))];
+    const double Vp = y[L::ParachuteSpeed(static_cast<int>(i))];
+    pq.speed_m_s = Vp;
+    pq.elongation_m = separation - chute.unstretched_length_m;
+    pq.elongation_rate_m_s = V - Vp;
+    const double fraction = DragAreaFraction(m.fill, t_s);
+    pq.drag_area_m2 = chute.full_drag_area_m2 * fraction;
+    pq.drag_N = 0.5 * Q.air.density_kg_m3 * Vp * std::abs(Vp) * pq.drag_area_m2 *
+                chute.wake_efficiency;
+    // Added mass, eq. 10, per unit density (the canopy geometry is frozen) ...
+    const double added_per_density =
+        AddedMassKg(chute.canopy_count, chute.porosity, 1.0, chute.inflated_radius_m,
+                    chute.inflated_height_m);
+    if (chute.added_mass_follows_inflation) {
+      // ... or, if asked, growing with the inflated volume, ~ (drag-area fraction)^(3/2).
+      const double rate = DragAreaFractionRate(m.fill, t_s);
+      const double f15 = fraction * std::sqrt(fraction);
+      pq.added_mass_kg = added_per_density * Q.air.density_kg_m3 * f15;
+      pq.added_mass_rate_kg_s =
+          added_per_density * (density_rate * f15 +
+                               Q.air.density_kg_m3 * 1.5 * std::sqrt(fraction) * rate);
+    } else {
+      pq.added_mass_kg = added_per_density * Q.air.density_kg_m3;
+      pq.added_mass_rate_kg_s = added_per_density * density_rate;
+    }
+    pq.riser_force_N = RiserForceN(m.taut, m.stiffness_N_m, m.damping_N_s_m, pq.elongation_m,
+                                   pq.elongation_rate_m_s);
+    // The riser pulls against the air-relative velocity: F_R,B = -F_R (u, v, w) / V, at the
+    // attachment point; its moment is (r_P - r_CG) x F_R,B.
+    const Eigen::Vector3d riser_B = -pq.riser_force_N * along_path_B;
+    Q.riser_force_B_N += riser_B;
+    Q.riser_moment_B_Nm += (chute.attachment_B_m - mode.mass.cg_B_m).cross(riser_B);
+  }
+
+  Q.load_factor_g =
+      (Q.aero_force_B_N + Q.riser_force_B_N).norm() / (Q.mass_kg * kStandardGravity_m_s2);
+}
+
+void Sm1Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,
+                                const Sm1Quantities& Q, double* residual) const {
+  const Sm1Parameters& P = parameters_;
+  Eigen::Map<const Eigen::Vector3d> v_dot(yp + L::kU);
+  Eigen::Map<const Eigen::Vector3d> w_dot(yp + L::kP);
+  const Eigen::Vector3d& v = Q.v_B_m_s;
+  const Eigen::Vector3d& w = Q.w_B_rad_s;
+  const double m = Q.mass_kg;
+
+  // Newton in body axes: m (v' + w x v) = F_aero + F_riser + m g C_BE e_z.
+  Eigen::Map<Eigen::Vector3d>(residual + L::kU) =
+      m * (v_dot + w.cross(v)) - Q.aero_force_B_N - Q.riser_force_B_N -
+      m * Q.gravity_m_s2 * Q.C_BE.col(2);
+  // Euler: I w' + w x (I w) = M.
+  Eigen::Map<Eigen::Vector3d>(residual + L::kP) = Q.inertia_kg_m2 * w_dot +
+                                                   w.cross(Q.inertia_kg_m2 * w) -
+                                                   Q.aero_moment_B_Nm - Q.riser_moment_B_Nm;
+  // Quaternion kinematics with norm stabilisation.
+  const Eigen::Map<const Eigen::Vector4d> e(y + L::kE0);
+  Eigen::Map<Eigen::Vector4d>(residual + L::kE0) =
+      Eigen::Map<const Eigen::Vector4d>(yp + L::kE0) -
+      QuaternionRate(e, w, P.quaternion_norm_gain_1_s);
+  // Position (NED) and path length.
+  Eigen::Map<Eigen::Vector3d>(residual + L::kNorth) =
+      Eigen::Map<const Eigen::Vector3d>(yp + L::kNorth) - Q.v_E_m_s;
+  residual[L::kPath] = yp[L::kPath] - Q.airspeed_m_s;
+
+  // Parachutes on the path: separation rate and eq. 9 in momentum form,
+  // (m_P + m_a) V_p' = F_R - D_P - m_P g sin(gamma) - V_p m_a'.
+  for (size_t i = 0; i < P.parachutes.size(); ++i) {
+    const int is = L::Separation(static_cast<int>(i));
+    const int iv = L::ParachuteSpeed(static_cast<int>(i));
+    if (!mode.parachutes[i].active()) {
+      residual[is] = yp[is];
+      residual[iv] = yp[iv];
+      continue;
+    }
+    const Sm1ParachuteParameters& chute = P.parachutes[i];
+    const ParachuteQuantities& pq = Q.parachutes[i];
+    residual[is] = yp[is] - pq.elongation_rate_m_s;
+    const double rate_term =
+        chute.keep_added_mass_rate ? pq.speed_m_s * pq.added_mass_rate_kg_s : 0.0;
+    residual[iv] = (chute.mass_kg + pq.added_mass_kg) * yp[iv] -
+                   (pq.riser_force_N - pq.drag_N -
+                    chute.mass_kg * Q.gravity_m_s2 * std::sin(Q.air_flight_path_rad) - rate_term);
+  }
+}
+
+void Sm1Model::Residual(double t_s, const double* y, const double* yp, const Sm1Mode& mode,
+                        Sm1Quantities* scratch, double* residual) const {
+  ComputeQuantities(t_s, y, mode, scratch);
+  AssembleResidual(y, yp, mode, *scratch, residual);
+}
+
+}  // namespace parasim::physics

@@ -1,1 +1,9 @@
-# simulation
+# One simulation: model + integrator + timeline, stepping and outputs. No threads, no DDS.
+add_library(parasim_sim
+  sm1_setup.cc
+  trim.cc
+  simulation.cc
+  results.cc
+)
+target_link_libraries(parasim_sim PUBLIC parasim_mission parasim_solver parasim_physics
+                                  PRIVATE spdlog::spdlog parasim_warnings)

@@ -1,1 +1,157 @@
-// placeholder: being written
+#include "physics/sm1.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "physics/quaternion.h"
+#include "test_utilities/fake_atmosphere.h"
+
+namespace parasim::physics {
+namespace {
+
+using L = Sm1StateLayout;
+
+Sm1Parameters Parameters(const AeroTable& table) {
+  Sm1Parameters p;
+  p.reference_diameter_m = 2.0;
+  p.aero = table;
+  p.aero_reference_cg_B_m = Eigen::Vector3d(0.6, 0.0, 0.0);
+  p.atmosphere = std::make_shared<parasim::testing::ConstantAtmosphere>(0.5);
+  return p;
+}
+
+Sm1Mode Mode(const Eigen::Vector3d& cg) {
+  Sm1Mode mode;
+  mode.mass.mass_kg = 1000;
+  mode.mass.inertia_kg_m2 = Eigen::Vector3d(500, 400, 300).asDiagonal();
+  mode.mass.cg_B_m = cg;
+  return mode;
+}
+
+// A state with air-relative body velocity (u, v, w), rates and level attitude.
+std::vector<double> State(const Eigen::Vector3d& v_B, const Eigen::Vector3d& w_B, int chutes = 0) {
+  std::vector<double> y(static_cast<size_t>(L{chutes}.size()), 0.0);
+  for (int i = 0; i < 3; ++i) {
+    y[L::kU + i] = v_B[i];
+    y[L::kP + i] = w_B[i];
+  }
+  y[L::kE0] = 1.0;
+  y[L::kDown] = -5000;
+  return y;
+}
+
+TEST(Sm1AerodynamicsTest, MomentAboutTheCurrentCgMatchesTheDirectComputation) {
+  // C_M(cg) = C_M(ref) + C_Z (x_cg - x_ref) - C_X (z_cg - z_ref), in units of d (MODEL.md).
+  LongitudinalCoefficients c;
+  c.cx = 0.9;
+  c.cz = 0.2;
+  c.cm = -0.05;
+  const Sm1Model model(Parameters(AeroTable::Constant(c)));
+  const Eigen::Vector3d cg(0.9, 0.0, 0.15);
+  const Sm1Mode mode = Mode(cg);
+  const double V = 100;
+  const std::vector<double> y = State(Eigen::Vector3d(-V * std::cos(0.2), 0, -V * std::sin(0.2)),
+                                      Eigen::Vector3d::Zero());
+  Sm1Quantities q;
+  model.ComputeQuantities(0.0, y.data(), mode, &q);
+  const double d = 2.0, S = M_PI * d * d / 4, qbar = 0.5 * 0.5 * V * V;
+  const double x_ref = 0.6 / d, z_ref = 0.0, x_cg = 0.9 / d, z_cg = 0.15 / d;
+  const double cm_cg = c.cm + c.cz * (x_cg - x_ref) - c.cx * (z_cg - z_ref);
+  EXPECT_NEAR(q.aero_moment_B_Nm[1], qbar * S * d * cm_cg, 1e-9 * qbar * S * d);
+  EXPECT_NEAR(q.aero_force_B_N[0], qbar * S * c.cx, 1e-9 * qbar * S);
+  EXPECT_NEAR(q.aero_force_B_N[2], qbar * S * c.cz, 1e-9 * qbar * S);
+}
+
+TEST(Sm1AerodynamicsTest, PitchDampingUsesRateTimesDiameterOverSpeed) {
+  LongitudinalCoefficients c;
+  c.cmq = -0.4;
+  c.czq = 0.3;
+  const Sm1Model model(Parameters(AeroTable::Constant(c)));
+  const Sm1Mode mode = Mode(Eigen::Vector3d(0.6, 0, 0));  // at the reference CG
+  const double V = 80, q_rate = 0.25;
+  const std::vector<double> y = State(Eigen::Vector3d(-V, 0, 0), Eigen::Vector3d(0, q_rate, 0));
+  Sm1Quantities q;
+  model.ComputeQuantities(0.0, y.data(), mode, &q);
+  const double d = 2.0, S = M_PI, half_rho_V_S = 0.5 * 0.5 * V * S;
+  EXPECT_NEAR(q.aero_moment_B_Nm[1], half_rho_V_S * d * c.cmq * q_rate * d, 1e-9);
+  EXPECT_NEAR(q.aero_force_B_N[2], half_rho_V_S * c.czq * q_rate * d, 1e-9);
+}
+
+TEST(Sm1AerodynamicsTest, LateralPlaneIsThePitchPlaneRotated) {
+  // An axisymmetric body: sideslip beta gives the side force and yawing moment that the same
+  // angle in the pitch plane gives as normal force and pitching moment (with the signs of a
+  // -90 deg rotation about x: Y = Z, N = -M).
+  std::vector<AeroTableRow> rows;
+  for (int a = 90; a <= 270; a += 10) {
+    const double eps = (a - 180) * M_PI / 180;
+    rows.push_back({static_cast<double>(a), {0.9, -0.2 * std::sin(eps), -0.15 * std::sin(eps)}});
+  }
+  const Sm1Model model(Parameters(AeroTable(rows)));
+  const Sm1Mode mode = Mode(Eigen::Vector3d(0.6, 0, 0));
+  const double V = 50, angle = 0.15;
+  Sm1Quantities pitch, yaw;
+  const std::vector<double> y_pitch =
+      State(Eigen::Vector3d(-V * std::cos(angle), 0, V * std::sin(angle)), Eigen::Vector3d::Zero());
+  const std::vector<double> y_yaw =
+      State(Eigen::Vector3d(-V * std::cos(angle), V * std::sin(angle), 0), Eigen::Vector3d::Zero());
+  model.ComputeQuantities(0.0, y_pitch.data(), mode, &pitch);
+  model.ComputeQuantities(0.0, y_yaw.data(), mode, &yaw);
+  EXPECT_NEAR(yaw.beta_rad, angle, 1e-12);
+  EXPECT_NEAR(yaw.aero_force_B_N[1], pitch.aero_force_B_N[2], 1e-9);
+  EXPECT_NEAR(yaw.aero_moment_B_Nm[2], -pitch.aero_moment_B_Nm[1], 1e-9);
+  EXPECT_NEAR(yaw.aero_moment_B_Nm[0], 0.0, 1e-12);  // C_l = 0 in SM1
+  // And the restoring sense: both turn the heat shield back into the flow.
+  // alpha = 180 - angle (w > 0 with u < 0): the moment raises alpha back (M > 0), and the
+  // yawing moment turns the heat shield into the sideslip.
+  EXPECT_GT(pitch.aero_moment_B_Nm[1], 0);
+}
+
+TEST(Sm1ResidualTest, ZeroForTheDerivativesOfAFreeFall) {
+  // No aerodynamics (zero coefficients): u' = g along the body axis that points down.
+  const Sm1Model model(Parameters(AeroTable::Constant({})));
+  const Sm1Mode mode = Mode(Eigen::Vector3d(0.6, 0, 0));
+  std::vector<double> y = State(Eigen::Vector3d(0, 0, 10), Eigen::Vector3d::Zero());
+  std::vector<double> yp(y.size(), 0.0), r(y.size(), 0.0);
+  yp[L::kW] = 9.80665;    // body z is down at level attitude
+  yp[L::kDown] = 10;      // z' = w
+  yp[L::kPath] = 10;      // s' = V
+  Sm1Quantities q;
+  model.Residual(0.0, y.data(), yp.data(), mode, &q, r.data());
+  for (double value : r) EXPECT_NEAR(value, 0.0, 1e-12);
+}
+
+TEST(Sm1ResidualTest, RiserPullsAgainstTheAirVelocityAtTheAttachment) {
+  Sm1Parameters p = Parameters(AeroTable::Constant({}));
+  Sm1ParachuteParameters chute;
+  chute.full_drag_area_m2 = 10;
+  chute.mass_kg = 5;
+  chute.unstretched_length_m = 20;
+  chute.attachment_B_m = Eigen::Vector3d(2.0, 0, 0);
+  p.parachutes.push_back(chute);
+  const Sm1Model model(p);
+  Sm1Mode mode = Mode(Eigen::Vector3d(0.6, 0, 0.1));
+  ParachuteMode pm;
+  pm.status = CanopyStatus::kOpen;
+  pm.taut = true;
+  pm.stiffness_N_m = 1000;
+  pm.damping_N_s_m = 0;
+  pm.fill = StageFill{0, 1, 1, 1, 2};
+  mode.parachutes.push_back(pm);
+  const double V = 30;
+  std::vector<double> y = State(Eigen::Vector3d(-V * std::cos(0.1), 0, -V * std::sin(0.1)),
+                                Eigen::Vector3d::Zero(), 1);
+  y[L::Separation(0)] = 20.5;  // 0.5 m stretch
+  y[L::ParachuteSpeed(0)] = V;
+  Sm1Quantities q;
+  model.ComputeQuantities(0.0, y.data(), mode, &q);
+  EXPECT_NEAR(q.parachutes[0].riser_force_N, 500.0, 1e-9);
+  const Eigen::Vector3d expected_force = -500.0 * Eigen::Vector3d(-std::cos(0.1), 0, -std::sin(0.1));
+  EXPECT_LT((q.riser_force_B_N - expected_force).norm(), 1e-9);
+  const Eigen::Vector3d arm = Eigen::Vector3d(2.0, 0, 0) - Eigen::Vector3d(0.6, 0, 0.1);
+  EXPECT_LT((q.riser_moment_B_Nm - arm.cross(expected_force)).norm(), 1e-9);
+}
+
+}  // namespace
+}  // namespace parasim::physics

@@ -1,0 +1,164 @@
+// SM1: a 6-DOF payload, parachutes on the payload's flight path, elastic risers
+// (MODEL.md, "SM1"; Guglieri 2012, section 3).
+//
+// The model is a const object (parameters); the mode (mass properties and each parachute's
+// discrete state) changes only at events; the state y, y' lives in the integrator. The residual
+// F(t, y, y') = 0 is assembled in named stages, each computing a part of Sm1Quantities:
+//   1. kinematics      y -> attitude matrix, air-relative velocity, V, alpha, beta, gamma
+//   2. environment     altitude -> air properties, wind, gravity
+//   3. aerodynamics    -> payload aero force and moment about the current CG (tables at the
+//                         reference CG, lateral plane by symmetry)
+//   4. suspension      -> per parachute drag area, drag, added mass, riser force; the risers'
+//                         force and moment on the payload
+//   5. dynamics        y, y', quantities -> residual rows
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Dense>
+#include <memory>
+#include <vector>
+
+#include "physics/aero_table.h"
+#include "physics/atmosphere.h"
+#include "physics/parachute.h"
+#include "physics/sm1_state.h"
+#include "physics/wind.h"
+
+namespace parasim::physics {
+
+struct PayloadMass {
+  double mass_kg = 1;
+  Eigen::Matrix3d inertia_kg_m2 = Eigen::Matrix3d::Identity();  ///< about the CG, body axes
+  Eigen::Vector3d cg_B_m = Eigen::Vector3d::Zero();             ///< from the body origin
+};
+
+struct Sm1ParachuteParameters {
+  int canopy_count = 1;
+  double full_drag_area_m2 = 0;   ///< (C_D S)_0 of the cluster incl. cluster efficiency
+  double wake_efficiency = 1;
+  double porosity = 0;
+  double inflated_radius_m = 0;
+  double inflated_height_m = 0;
+  double mass_kg = 0;             ///< m_P
+  bool added_mass_follows_inflation = false;
+  bool keep_added_mass_rate = true;
+  double unstretched_length_m = 0;  ///< l_0
+  Eigen::Vector3d attachment_B_m = Eigen::Vector3d::Zero();
+};
+
+/// A payload mass change spread linearly over a descending altitude range; inertia scales with
+/// mass (MODEL.md, "Events and the mission table").
+struct MassRamp {
+  double start_altitude_m = 0;
+  double end_altitude_m = 0;
+  double delta_mass_kg = 0;
+};
+
+struct Sm1Parameters {
+  double reference_diameter_m = 1;
+  std::vector<MassRamp> mass_ramps;
+  AeroTable aero;
+  Eigen::Vector3d aero_reference_cg_B_m = Eigen::Vector3d::Zero();
+  std::shared_ptr<const Atmosphere> atmosphere;
+  WindProfile wind;
+  double gravity_m_s2 = 9.80665;
+  bool inverse_square_gravity = false;
+  double earth_radius_m = 6356766.0;
+  double quaternion_norm_gain_1_s = 1.0;
+  std::vector<Sm1ParachuteParameters> parachutes;
+};
+
+enum class CanopyStatus { kStowed, kInflating, kOpen, kReleased };
+
+/// Discrete state of one parachute; changes only at events.
+struct ParachuteMode {
+  CanopyStatus status = CanopyStatus::kStowed;
+  int stage = -1;                  ///< index of the reefing stage in progress (-1: none)
+  StageFill fill;                  ///< the stage in progress
+  bool taut = false;
+  double stiffness_N_m = 0;        ///< k of the load path (eq. 2) with the bridles left
+  double damping_N_s_m = 0;        ///< c (eq. 3 or given)
+  int bridles_left = 0;
+
+  bool active() const {
+    return status == CanopyStatus::kInflating || status == CanopyStatus::kOpen;
+  }
+};
+
+struct Sm1Mode {
+  PayloadMass mass;
+  std::vector<ParachuteMode> parachutes;
+};
+
+struct ParachuteQuantities {
+  double drag_area_m2 = 0;         ///< (C_D S)(t) eta-free, cluster
+  double drag_N = 0;               ///< D_P
+  double added_mass_kg = 0;        ///< m_a
+  double added_mass_rate_kg_s = 0; ///< m_a'
+  double elongation_m = 0;         ///< delta = s_c - s_p - l_0
+  double elongation_rate_m_s = 0;  ///< delta' = V_c - V_p
+  double riser_force_N = 0;        ///< F_R >= 0
+  double speed_m_s = 0;            ///< V_p
+};
+
+/// Everything the residual and the outputs need, computed from (t, y, mode) alone.
+struct Sm1Quantities {
+  // 1. kinematics
+  Eigen::Matrix3d C_BE;                 ///< Earth to body
+  Eigen::Vector3d v_B_m_s;              ///< inertial velocity, body axes
+  Eigen::Vector3d w_B_rad_s;            ///< body rates
+  Eigen::Vector3d v_E_m_s;              ///< inertial velocity, NED
+  Eigen::Vector3d v_air_B_m_s;          ///< air-relative velocity, body axes
+  Eigen::Vector3d v_air_E_m_s;          ///< air-relative velocity, NED
+  double airspeed_m_s = 0;              ///< V
+  double alpha_rad = 0;                 ///< atan2(w, u) in [0, 2 pi)
+  double beta_rad = 0;                  ///< asin(v / V)
+  double flight_path_rad = 0;           ///< gamma of the inertial velocity, positive climbing
+  double air_flight_path_rad = 0;       ///< gamma of the air-relative velocity (parachute eq.)
+  // 2. environment
+  double altitude_m = 0;
+  AirProperties air;
+  Eigen::Vector3d wind_E_m_s;
+  double gravity_m_s2 = 0;
+  double mass_kg = 0;                   ///< payload mass with the altitude ramps applied
+  Eigen::Matrix3d inertia_kg_m2;        ///< scaled with mass by the ramps
+  // 3. aerodynamics, about the current CG
+  Eigen::Vector3d aero_force_B_N;
+  Eigen::Vector3d aero_moment_B_Nm;
+  // 4. suspension
+  std::vector<ParachuteQuantities> parachutes;
+  Eigen::Vector3d riser_force_B_N;
+  Eigen::Vector3d riser_moment_B_Nm;
+  // derived
+  double load_factor_g = 0;             ///< |aero + riser force| / (m g0)
+};
+
+class Sm1Model {
+ public:
+  explicit Sm1Model(Sm1Parameters parameters);
+
+  const Sm1Parameters& parameters() const { return parameters_; }
+  Sm1StateLayout layout() const { return layout_; }
+
+  /// Stages 1-4. quantities->parachutes must have one entry per parachute (resized if not).
+  void ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
+                         Sm1Quantities* quantities) const;
+
+  /// Stage 5: the residual rows F(t, y, y') from precomputed quantities.
+  void AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,
+                        const Sm1Quantities& quantities, double* residual) const;
+
+  /// Both, for the integrator. scratch is reused across calls (no allocation once sized).
+  void Residual(double t_s, const double* y, const double* yp, const Sm1Mode& mode,
+                Sm1Quantities* scratch, double* residual) const;
+
+ private:
+  Sm1Parameters parameters_;
+  Sm1StateLayout layout_;
+  double reference_area_m2_;
+};
+
+/// Wraps an angle into [0, 2 pi).
+double WrapTwoPi(double angle_rad);
+
+}  // namespace parasim::physics

@@ -1,0 +1,34 @@
+// The one place that defines the SM1 state vector y (and y') of the DAE integrated by IDA.
+//
+//   index           symbol      meaning                                        unit
+//   0..2            u, v, w     payload inertial velocity, body axes           m/s
+//   3..5            p, q, r     payload angular rate, body axes                rad/s
+//   6..9            e0..e3      attitude quaternion, Earth (NED) to body       -
+//   10..12          x, y, z     payload position, NED (altitude h = -z)        m
+//   13              s_c         payload air-relative path length               m
+//   14 + 2i         d_i         riser separation s_c - s_p of parachute i      m
+//   15 + 2i         V_p,i       air-relative speed of parachute i on the path  m/s
+//
+// The separation d_i = s_c - s_p is integrated directly, not s_p: the difference of two path
+// lengths of 15 km would lose digits and show up as riser-force noise (MODEL.md, "Riser").
+// Every component is differential (IDA id = 1).
+#pragma once
+
+namespace parasim::physics {
+
+struct Sm1StateLayout {
+  static constexpr int kU = 0, kV = 1, kW = 2;
+  static constexpr int kP = 3, kQ = 4, kR = 5;
+  static constexpr int kE0 = 6;  ///< e0..e3 at 6..9
+  static constexpr int kNorth = 10, kEast = 11, kDown = 12;
+  static constexpr int kPath = 13;
+  static constexpr int kPayloadSize = 14;
+
+  int parachute_count = 0;
+
+  static constexpr int Separation(int parachute) { return kPayloadSize + 2 * parachute; }
+  static constexpr int ParachuteSpeed(int parachute) { return kPayloadSize + 2 * parachute + 1; }
+  constexpr int size() const { return kPayloadSize + 2 * parachute_count; }
+};
+
+}  // namespace parasim::physics

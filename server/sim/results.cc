@@ -1,0 +1,107 @@
+#include "sim/results.h"
+
+#include <iomanip>
+
+namespace parasim::sim {
+
+const char* CanopyStatusName(physics::CanopyStatus status) {
+  switch (status) {
+    case physics::CanopyStatus::kStowed: return "stowed";
+    case physics::CanopyStatus::kInflating: return "inflating";
+    case physics::CanopyStatus::kOpen: return "open";
+    case physics::CanopyStatus::kReleased: return "released";
+  }
+  return "?";
+}
+
+void Peaks::Update(const Sample& s) {
+  auto update = [&s](Peak* peak, double value) {
+    if (value > peak->value) *peak = Peak{value, s.time_s, s.altitude_m};
+  };
+  update(&load_factor_g, s.load_factor_g);
+  riser_force_N.resize(s.parachutes.size());
+  canopy_force_N.resize(s.parachutes.size());
+  for (size_t i = 0; i < s.parachutes.size(); ++i) {
+    update(&riser_force_N[i], s.parachutes[i].riser_force_N);
+    update(&canopy_force_N[i], s.parachutes[i].canopy_force_N);
+  }
+}
+
+std::vector<std::string> CsvWriter::ColumnNames(const std::vector<std::string>& names) {
+  std::vector<std::string> columns = {
+      "time_s",        "north_m",        "east_m",         "altitude_m",   "v_north_m_s",
+      "v_east_m_s",    "v_down_m_s",     "airspeed_m_s",   "mach",         "dynamic_pressure_Pa",
+      "density_kg_m3", "alpha_deg",      "beta_deg",       "flight_path_deg", "roll_deg",
+      "pitch_deg",     "yaw_deg",        "e0",             "e1",           "e2",
+      "e3",            "p_deg_s",        "q_deg_s",        "r_deg_s",      "load_factor_g",
+      "mass_kg",       "path_length_m"};
+  for (const std::string& n : names) {
+    for (const char* c : {".status", ".stage", ".drag_area_m2", ".canopy_force_N",
+                          ".riser_force_N", ".strain", ".speed_m_s", ".added_mass_kg"}) {
+      columns.push_back(n + c);
+    }
+  }
+  return columns;
+}
+
+CsvWriter::CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_names)
+    : file_(file), parachute_count_(parachute_names.size()) {
+  const std::vector<std::string> columns = ColumnNames(parachute_names);
+  for (size_t i = 0; i < columns.size(); ++i) {
+    std::fputs(columns[i].c_str(), file_);
+    std::fputc(i + 1 < columns.size() ? ',' : '\n', file_);
+  }
+}
+
+void CsvWriter::Write(const Sample& s) {
+  // %.9g keeps every quantity to better than its physical meaning and the file compact; time
+  // gets more digits so that 1 ms samples over an hour stay exact.
+  std::fprintf(file_,
+               "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,"
+               "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g",
+               s.time_s, s.north_m, s.east_m, s.altitude_m, s.v_north_m_s, s.v_east_m_s,
+               s.v_down_m_s, s.airspeed_m_s, s.mach, s.dynamic_pressure_Pa, s.density_kg_m3,
+               s.alpha_deg, s.beta_deg, s.flight_path_deg, s.roll_deg, s.pitch_deg, s.yaw_deg,
+               s.e0, s.e1, s.e2, s.e3, s.p_deg_s, s.q_deg_s, s.r_deg_s, s.load_factor_g,
+               s.mass_kg, s.path_length_m);
+  for (size_t i = 0; i < parachute_count_; ++i) {
+    const ParachuteSample& p = s.parachutes[i];
+    std::fprintf(file_, ",%s,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", CanopyStatusName(p.status),
+                 p.stage, p.drag_area_m2, p.canopy_force_N, p.riser_force_N, p.strain,
+                 p.speed_m_s, p.added_mass_kg);
+  }
+  std::fputc('\n', file_);
+}
+
+void PrintEventTable(std::ostream& os, const std::vector<EventRecord>& events) {
+  os << "Events\n";
+  os << std::left << std::setw(26) << "  event" << std::right << std::setw(10) << "time s"
+     << std::setw(12) << "altitude m" << std::setw(13) << "airspeed m/s" << std::setw(10)
+     << "load g" << std::setw(14) << "riser kN" << "  actions\n";
+  for (const EventRecord& e : events) {
+    os << "  " << std::left << std::setw(24) << e.name << std::right << std::fixed
+       << std::setprecision(2) << std::setw(10) << e.time_s << std::setprecision(1)
+       << std::setw(12) << e.altitude_m << std::setw(13) << e.airspeed_m_s
+       << std::setprecision(2) << std::setw(10) << e.load_factor_g << std::setw(14)
+       << e.riser_force_N / 1000 << "  " << e.what << "\n";
+  }
+  os.unsetf(std::ios::floatfield);
+}
+
+void PrintPeaks(std::ostream& os, const Peaks& peaks, const std::vector<std::string>& names) {
+  os << "Peaks\n" << std::fixed;
+  os << "  load factor     " << std::setprecision(2) << std::setw(9)
+     << peaks.load_factor_g.value << " g   at t = " << std::setprecision(2)
+     << peaks.load_factor_g.time_s << " s, h = " << std::setprecision(0)
+     << peaks.load_factor_g.altitude_m << " m\n";
+  for (size_t i = 0; i < names.size() && i < peaks.riser_force_N.size(); ++i) {
+    os << "  " << std::left << std::setw(10) << names[i] << std::right << " riser  "
+       << std::setprecision(1) << std::setw(8) << peaks.riser_force_N[i].value / 1000
+       << " kN  at t = " << std::setprecision(2) << peaks.riser_force_N[i].time_s << " s;  canopy "
+       << std::setprecision(1) << std::setw(8) << peaks.canopy_force_N[i].value / 1000
+       << " kN  at t = " << std::setprecision(2) << peaks.canopy_force_N[i].time_s << " s\n";
+  }
+  os.unsetf(std::ios::floatfield);
+}
+
+}  // namespace parasim::sim

@@ -1,0 +1,86 @@
+// What a simulation produces (MODEL.md, "Results"): samples at the output rate, the event log,
+// the peaks; and their text forms (CSV time history, event table).
+#pragma once
+
+#include <cstdio>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "physics/sm1.h"
+
+namespace parasim::sim {
+
+struct ParachuteSample {
+  physics::CanopyStatus status = physics::CanopyStatus::kStowed;
+  int stage = 0;                  ///< 1-based reefing stage in progress, 0 before snatch
+  double drag_area_m2 = 0;        ///< C_D S of the cluster (efficiencies applied but eta)
+  double canopy_force_N = 0;      ///< canopy drag D_P
+  double riser_force_N = 0;
+  double strain = 0;              ///< delta / l_0
+  double speed_m_s = 0;           ///< V_p
+  double added_mass_kg = 0;
+  bool taut = false;
+};
+
+struct Sample {
+  double time_s = 0;
+  double north_m = 0, east_m = 0, altitude_m = 0;
+  double v_north_m_s = 0, v_east_m_s = 0, v_down_m_s = 0;
+  double airspeed_m_s = 0;
+  double mach = 0;
+  double dynamic_pressure_Pa = 0;
+  double density_kg_m3 = 0;
+  double alpha_deg = 0, beta_deg = 0, flight_path_deg = 0;
+  double roll_deg = 0, pitch_deg = 0, yaw_deg = 0;
+  double e0 = 1, e1 = 0, e2 = 0, e3 = 0;
+  double p_deg_s = 0, q_deg_s = 0, r_deg_s = 0;
+  double load_factor_g = 0;
+  double mass_kg = 0;
+  double path_length_m = 0;
+  std::vector<ParachuteSample> parachutes;
+};
+
+struct EventRecord {
+  std::string name;
+  std::string what;               ///< the actions, e.g. "snatch drogue; mass 2690 kg"
+  double time_s = 0;
+  double altitude_m = 0;
+  double airspeed_m_s = 0;
+  double load_factor_g = 0;
+  double riser_force_N = 0;       ///< total riser force on the payload
+};
+
+struct Peak {
+  double value = 0;
+  double time_s = 0;
+  double altitude_m = 0;
+};
+
+struct Peaks {
+  Peak load_factor_g;
+  std::vector<Peak> riser_force_N;    ///< per parachute
+  std::vector<Peak> canopy_force_N;   ///< per parachute
+  void Update(const Sample& s);
+};
+
+const char* CanopyStatusName(physics::CanopyStatus status);
+
+/// CSV time history: one header line of column names with units (`altitude_m`,
+/// `drogue.riser_force_N`, ...), then one line per sample.
+class CsvWriter {
+ public:
+  CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_names);
+  void Write(const Sample& sample);
+  static std::vector<std::string> ColumnNames(const std::vector<std::string>& parachute_names);
+
+ private:
+  std::FILE* file_;
+  size_t parachute_count_;
+};
+
+void PrintEventTable(std::ostream& os, const std::vector<EventRecord>& events);
+void PrintPeaks(std::ostream& os, const Peaks& peaks,
+                const std::vector<std::string>& parachute_names);
+
+}  // namespace parasim::sim

@@ -1,0 +1,623 @@
+#include "sim/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "physics/quaternion.h"
+#include "physics/riser.h"
+#include "sim/sm1_setup.h"
+#include "sim/trim.h"
+
+namespace parasim::sim {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Two times closer than this are the same instant (well below any physical time scale and far
+// above the round-off of times of a few thousand seconds).
+constexpr double kSameTime_s = 1e-9;
+using L = physics::Sm1StateLayout;
+
+std::string FormatNumber(double value, int precision = 4) {
+  std::ostringstream os;
+  os.precision(precision);
+  os << value;
+  return os.str();
+}
+
+}  // namespace
+
+Simulation::Simulation(std::shared_ptr<const mission::Mission> mission, SimulationOptions options)
+    : mission_(std::move(mission)), options_(options) {}
+
+Simulation::~Simulation() = default;
+
+std::vector<std::string> Simulation::parachute_names() const {
+  std::vector<std::string> names;
+  for (const mission::Parachute& p : mission_->parachutes) names.push_back(p.name);
+  return names;
+}
+
+solver::IdaStats Simulation::solver_stats() const {
+  return integrator_ ? integrator_->stats() : solver::IdaStats{};
+}
+
+int Simulation::ParachuteIndex(const std::string& name) const {
+  for (size_t i = 0; i < mission_->parachutes.size(); ++i) {
+    if (mission_->parachutes[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+Status Simulation::InitialState(std::vector<double>* y) {
+  const mission::InitialState& init = mission_->initial;
+  if (!init.trim) {
+    *y = MakeGivenInitialState(*mission_, *model_);
+    return OkStatus();
+  }
+  TrimRequest request;
+  request.altitude_m = init.altitude_m;
+  request.heading_deg = init.heading_deg;
+  request.north_m = init.north_m;
+  request.east_m = init.east_m;
+  request.airspeed_guess_m_s = init.airspeed_m_s;
+  request.fix_flight_path = init.trim_fix_flight_path;
+  request.flight_path_angle_deg = init.flight_path_angle_deg;
+  StatusOr<TrimResult> trim = TrimStabilisedFall(*model_, mode_, request);
+  if (!trim.ok()) return trim.status();
+  *y = trim->state;
+  return OkStatus();
+}
+
+Status Simulation::Initialize() {
+  if (initialized_) return FailedPreconditionError("simulation already initialized");
+  const mission::Mission& m = *mission_;
+  model_ = std::make_unique<physics::Sm1Model>(MakeSm1Parameters(m));
+  mode_ = MakeInitialMode(m);
+  output_interval_s_ = options_.output_interval_s.value_or(m.integrator.output_interval_s);
+  max_time_s_ = options_.max_time_s.value_or(m.integrator.max_time_s);
+  if (!(output_interval_s_ > 0)) return InvalidArgumentError("output interval must be > 0 s");
+
+  std::vector<double> y;
+  if (Status s = InitialState(&y); !s.ok()) return s;
+  const double h0 = -y[L::kDown];
+  for (double kink : m.environment.atmosphere->KinkAltitudes()) {
+    if (kink > m.integrator.ground_altitude_m && kink < h0 + 1000) {
+      atmosphere_kinks_m_.push_back(kink);
+    }
+  }
+
+  event_fired_.assign(m.events.size(), false);
+  event_due_s_.assign(m.events.size(), std::nullopt);
+  fill_end_s_.assign(m.parachutes.size(), kInf);
+  for (size_t i = 0; i < m.events.size(); ++i) {
+    const mission::Trigger& trigger = m.events[i].trigger;
+    if (trigger.kind == mission::TriggerKind::kTime) event_due_s_[i] = trigger.time_s;
+    // An altitude event above the start altitude has passed already: it fires at once.
+    if (trigger.kind == mission::TriggerKind::kAltitude && trigger.altitude_m >= h0) {
+      event_due_s_[i] = 0.0;
+      warnings_.push_back("event '" + m.events[i].name + "' at " +
+                          FormatNumber(trigger.altitude_m) + " m is at or above the start (" +
+                          FormatNumber(h0) + " m): fired at t = 0");
+    }
+  }
+
+  mission::Integrator settings = m.integrator;
+  solver::IdaSettings ida;
+  ida.relative_tolerance = settings.relative_tolerance;
+  ida.absolute_tolerance = settings.absolute_tolerance;
+  ida.max_step_s = settings.max_step_s;
+  integrator_ = std::make_unique<solver::IdaIntegrator>(static_cast<solver::DaeSystem*>(this), model_->layout().size(), ida);
+  scratch_.parachutes.resize(m.parachutes.size());
+
+  initialized_ = true;
+  if (Status s = ProcessDueTimes(0.0, &y); !s.ok()) return s;
+  if (Status s = RestartHere(0.0, y); !s.ok()) return s;
+  y_work_ = y;
+  MakeSample(0.0, y.data(), &current_);
+  peaks_.Update(current_);
+  return OkStatus();
+}
+
+void Simulation::RebuildRoots() {
+  const mission::Mission& m = *mission_;
+  roots_.clear();
+  roots_.push_back({RootKind::kGround, 0, m.integrator.ground_altitude_m, -1});
+  if (options_.stop_altitude_m) {
+    roots_.push_back({RootKind::kStopAltitude, 0, *options_.stop_altitude_m, -1});
+  }
+  for (size_t i = 0; i < m.events.size(); ++i) {
+    const mission::Trigger& trigger = m.events[i].trigger;
+    if (trigger.kind == mission::TriggerKind::kAltitude && !event_fired_[i] &&
+        !event_due_s_[i]) {
+      roots_.push_back({RootKind::kAltitudeEvent, static_cast<int>(i), trigger.altitude_m, -1});
+    }
+  }
+  for (double kink : atmosphere_kinks_m_) roots_.push_back({RootKind::kAtmosphereKink, 0, kink, 0});
+  for (const mission::AltitudeMassRamp& ramp : m.vehicle.mass_ramps) {
+    roots_.push_back({RootKind::kMassRamp, 0, ramp.start_altitude_m, 0});
+    roots_.push_back({RootKind::kMassRamp, 0, ramp.end_altitude_m, 0});
+  }
+  for (size_t i = 0; i < mode_.parachutes.size(); ++i) {
+    const physics::ParachuteMode& p = mode_.parachutes[i];
+    if (p.active()) {
+      roots_.push_back({RootKind::kRiser, static_cast<int>(i), 0, p.taut ? -1 : +1});
+    }
+  }
+}
+
+Status Simulation::RestartHere(double t, const std::vector<double>& y) {
+  RebuildRoots();
+  // Renormalise the quaternion at every restart (MODEL.md, "Frames and conventions").
+  std::vector<double> y0 = y;
+  Eigen::Map<Eigen::Vector4d> e(y0.data() + L::kE0);
+  e.normalize();
+  t_restart_ = t;
+  return integrator_->Restart(t, y0.data(), nullptr, t + output_interval_s_);
+}
+
+double Simulation::NextStopTime() const {
+  const double now = integrator_->t();
+  double next = kInf;
+  for (size_t i = 0; i < event_due_s_.size(); ++i) {
+    if (event_due_s_[i] && *event_due_s_[i] > now + kSameTime_s) {
+      next = std::min(next, *event_due_s_[i]);
+    }
+  }
+  for (double t : fill_end_s_) {
+    if (t > now + kSameTime_s) next = std::min(next, t);
+  }
+  return next;
+}
+
+Status Simulation::ProcessDueTimes(double t, std::vector<double>* y) {
+  const mission::Mission& m = *mission_;
+  bool changed = true;
+  while (changed) {  // an event may schedule others at the same instant
+    changed = false;
+    for (size_t i = 0; i < mode_.parachutes.size(); ++i) {
+      if (fill_end_s_[i] <= t + kSameTime_s) {
+        fill_end_s_[i] = kInf;
+        physics::ParachuteMode& p = mode_.parachutes[i];
+        if (p.status == physics::CanopyStatus::kInflating &&
+            p.stage + 1 == static_cast<int>(m.parachutes[i].stages.size())) {
+          p.status = physics::CanopyStatus::kOpen;
+        }
+        changed = true;
+      }
+    }
+    for (size_t i = 0; i < m.events.size(); ++i) {
+      if (!event_fired_[i] && event_due_s_[i] && *event_due_s_[i] <= t + kSameTime_s) {
+        if (Status s = FireEvent(static_cast<int>(i), t, y); !s.ok()) return s;
+        changed = true;
+      }
+    }
+  }
+  return OkStatus();
+}
+
+Status Simulation::FireEvent(int event_index, double t, std::vector<double>* y) {
+  const mission::Mission& m = *mission_;
+  const mission::Event& event = m.events[static_cast<size_t>(event_index)];
+  event_fired_[static_cast<size_t>(event_index)] = true;
+  event_due_s_[static_cast<size_t>(event_index)] = std::nullopt;
+  std::string what;
+  for (const mission::Action& action : event.actions) {
+    std::string one;
+    if (Status s = ApplyAction(action, t, y, &one); !s.ok()) {
+      return Status(s.code(), "event '" + event.name + "': " + s.message());
+    }
+    if (!what.empty()) what += "; ";
+    what += one;
+  }
+  RecordEvent(event.name, what, t, *y);
+  for (size_t j = 0; j < m.events.size(); ++j) {
+    const mission::Trigger& trigger = m.events[j].trigger;
+    if (!event_fired_[j] && trigger.kind == mission::TriggerKind::kAfterEvent &&
+        trigger.after_event == event.name) {
+      event_due_s_[j] = t + trigger.delay_s;
+    }
+  }
+  return OkStatus();
+}
+
+Status Simulation::StartStage(int index, int stage, double t, const std::vector<double>& y,
+                              std::string* what) {
+  const mission::Parachute& chute = mission_->parachutes[static_cast<size_t>(index)];
+  physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(index)];
+  const double start_fraction = p.stage >= 0 ? physics::DragAreaFraction(p.fill, t) : 0.0;
+  double target = 0;
+  for (int k = 0; k <= stage; ++k) target += chute.stages[static_cast<size_t>(k)].fraction;
+  const mission::ReefingStage& spec = chute.stages[static_cast<size_t>(stage)];
+  double fill_time_s = 0;
+  if (spec.fill_time_s) {
+    fill_time_s = *spec.fill_time_s;
+  } else {
+    // Knacke's rule with the diameter this stage opens to, D_0 sqrt(sum lambda) of one canopy
+    // (MODEL.md, "Inflation and reefing"), and the canopy's speed at the stage start.
+    const double diameter_m = chute.nominal_diameter_m * std::sqrt(target);
+    const double speed_m_s = std::abs(y[static_cast<size_t>(L::ParachuteSpeed(index))]);
+    fill_time_s = physics::KnackeFillTimeS(diameter_m, std::max(speed_m_s, 1.0));
+    if (!physics::KnackeRuleInRange(diameter_m, speed_m_s)) {
+      warnings_.push_back("Knacke's fill-time rule used outside its range for " + chute.name +
+                          " stage " + std::to_string(stage + 1) + " (D = " +
+                          FormatNumber(diameter_m) + " m, V = " + FormatNumber(speed_m_s) +
+                          " m/s)");
+    }
+  }
+  p.stage = stage;
+  p.status = physics::CanopyStatus::kInflating;
+  p.fill = physics::StageFill{t, fill_time_s, start_fraction, target, spec.exponent};
+  fill_end_s_[static_cast<size_t>(index)] = t + fill_time_s;
+  *what = chute.name + " stage " + std::to_string(stage + 1) + " fills in " +
+          FormatNumber(fill_time_s, 3) + " s";
+  return OkStatus();
+}
+
+Status Simulation::ApplyAction(const mission::Action& action, double t, std::vector<double>* y,
+                               std::string* what) {
+  const mission::Mission& m = *mission_;
+  if (action.kind == mission::ActionKind::kMark) {
+    *what = "";
+    return OkStatus();
+  }
+  if (action.kind == mission::ActionKind::kMassChange) {
+    const mission::MassChange& c = action.mass_change;
+    if (c.mass_kg) mode_.mass.mass_kg = *c.mass_kg;
+    if (c.inertia_kg_m2) mode_.mass.inertia_kg_m2 = *c.inertia_kg_m2;
+    if (c.cg_B_m) mode_.mass.cg_B_m = *c.cg_B_m;
+    *what = "mass " + FormatNumber(mode_.mass.mass_kg, 6) + " kg";
+    return OkStatus();
+  }
+  const int index = ParachuteIndex(action.parachute);
+  if (index < 0) return NotFoundError("no parachute named '" + action.parachute + "'");
+  const mission::Parachute& chute = m.parachutes[static_cast<size_t>(index)];
+  physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(index)];
+  const mission::Suspension& sus = chute.suspension;
+  auto set_load_path = [&]() {
+    p.stiffness_N_m = physics::SeriesStiffnessN_m(sus.riser_stiffness_N_m,
+                                                  sus.bridle_stiffness_N_m, p.bridles_left);
+    p.damping_N_s_m = sus.damping_N_s_m
+                          ? *sus.damping_N_s_m
+                          : physics::DampingFromRatioN_s_m(sus.damping_ratio.value_or(0),
+                                                           p.stiffness_N_m, chute.mass_kg);
+  };
+  switch (action.kind) {
+    case mission::ActionKind::kSnatch: {
+      if (p.status != physics::CanopyStatus::kStowed) {
+        return FailedPreconditionError(chute.name + " is " + CanopyStatusName(p.status) +
+                                       ", not stowed: it cannot be deployed");
+      }
+      // Line stretch: s_p = s_c - l_0, V_p = V_c minus the deployment deficit.
+      model_->ComputeQuantities(t, y->data(), mode_, &scratch_);
+      (*y)[static_cast<size_t>(L::Separation(index))] = sus.unstretched_length_m;
+      (*y)[static_cast<size_t>(L::ParachuteSpeed(index))] =
+          scratch_.airspeed_m_s - chute.deployment_velocity_deficit_m_s;
+      set_load_path();
+      std::string stage_text;
+      if (Status s = StartStage(index, 0, t, *y, &stage_text); !s.ok()) return s;
+      // At line stretch delta = 0 exactly, on the switching surface: the riser loads if the
+      // separation grows, i.e. if delta' = deficit > 0, or with no deficit if the canopy
+      // decelerates faster than the payload (delta'' > 0, evaluated with the riser slack).
+      // Deciding here matters: a root function that starts at zero is not watched by IDA until
+      // it has moved away from zero.
+      p.taut = false;
+      if (chute.deployment_velocity_deficit_m_s > 0) {
+        p.taut = true;
+      } else {
+        model_->ComputeQuantities(t, y->data(), mode_, &scratch_);
+        const physics::Sm1Quantities& q = scratch_;
+        const Eigen::Vector3d path_B = q.v_air_B_m_s / std::max(q.airspeed_m_s, 1e-9);
+        const double payload_accel =
+            path_B.dot(q.aero_force_B_N + q.riser_force_B_N) / q.mass_kg +
+            q.gravity_m_s2 * path_B.dot(q.C_BE.col(2));
+        const physics::ParachuteQuantities& pq = q.parachutes[static_cast<size_t>(index)];
+        const double canopy_accel =
+            (-pq.drag_N - chute.mass_kg * q.gravity_m_s2 * std::sin(q.air_flight_path_rad)) /
+            (chute.mass_kg + pq.added_mass_kg);
+        p.taut = payload_accel > canopy_accel;
+      }
+      *what = "snatch " + chute.name + ", " + stage_text;
+      return OkStatus();
+    }
+    case mission::ActionKind::kDisreef: {
+      if (!p.active()) {
+        return FailedPreconditionError(chute.name + " is " +
+                                       std::string(CanopyStatusName(p.status)) +
+                                       ": only a deployed parachute can be disreefed");
+      }
+      if (p.stage + 1 >= static_cast<int>(chute.stages.size())) {
+        return FailedPreconditionError(chute.name + " is already in its last stage (" +
+                                       std::to_string(chute.stages.size()) + ")");
+      }
+      return StartStage(index, p.stage + 1, t, *y, what);
+    }
+    case mission::ActionKind::kRelease: {
+      if (!p.active()) {
+        return FailedPreconditionError(chute.name + " is " +
+                                       std::string(CanopyStatusName(p.status)) +
+                                       ": only a deployed parachute can be released");
+      }
+      p.status = physics::CanopyStatus::kReleased;
+      p.taut = false;
+      fill_end_s_[static_cast<size_t>(index)] = kInf;
+      *what = "release " + chute.name;
+      return OkStatus();
+    }
+    case mission::ActionKind::kBridleCut: {
+      if (p.status == physics::CanopyStatus::kReleased) {
+        return FailedPreconditionError(chute.name + " is released already");
+      }
+      if (action.count < 1 || action.count > p.bridles_left) {
+        return InvalidArgumentError("cannot cut " + std::to_string(action.count) +
+                                    " bridles of " + chute.name + ": " +
+                                    std::to_string(p.bridles_left) + " left");
+      }
+      p.bridles_left -= action.count;
+      *what = "cut " + std::to_string(action.count) + " bridle(s) of " + chute.name;
+      if (p.bridles_left == 0) {
+        if (p.active()) {
+          p.status = physics::CanopyStatus::kReleased;
+          p.taut = false;
+          fill_end_s_[static_cast<size_t>(index)] = kInf;
+          *what += ": released";
+        }
+      } else {
+        set_load_path();
+      }
+      return OkStatus();
+    }
+    default:
+      return InternalError("unhandled action");
+  }
+}
+
+void Simulation::RecordEvent(const std::string& name, const std::string& what, double t,
+                             const std::vector<double>& y) {
+  model_->ComputeQuantities(t, y.data(), mode_, &scratch_);
+  EventRecord record;
+  record.name = name;
+  record.what = what;
+  record.time_s = t;
+  record.altitude_m = scratch_.altitude_m;
+  record.airspeed_m_s = scratch_.airspeed_m_s;
+  record.load_factor_g = scratch_.load_factor_g;
+  for (const physics::ParachuteQuantities& pq : scratch_.parachutes) {
+    record.riser_force_N += pq.riser_force_N;
+  }
+  events_.push_back(record);
+}
+
+void Simulation::MakeSample(double t, const double* y, Sample* s) {
+  model_->ComputeQuantities(t, y, mode_, &scratch_);
+  const physics::Sm1Quantities& q = scratch_;
+  s->time_s = t;
+  s->north_m = y[L::kNorth];
+  s->east_m = y[L::kEast];
+  s->altitude_m = q.altitude_m;
+  s->v_north_m_s = q.v_E_m_s[0];
+  s->v_east_m_s = q.v_E_m_s[1];
+  s->v_down_m_s = q.v_E_m_s[2];
+  s->airspeed_m_s = q.airspeed_m_s;
+  s->mach = q.airspeed_m_s / q.air.speed_of_sound_m_s;
+  s->density_kg_m3 = q.air.density_kg_m3;
+  s->dynamic_pressure_Pa = 0.5 * q.air.density_kg_m3 * q.airspeed_m_s * q.airspeed_m_s;
+  s->alpha_deg = q.alpha_rad * kRadToDeg;
+  s->beta_deg = q.beta_rad * kRadToDeg;
+  s->flight_path_deg = q.flight_path_rad * kRadToDeg;
+  const Eigen::Vector4d e = Eigen::Map<const Eigen::Vector4d>(y + L::kE0).normalized();
+  const Eigen::Vector3d euler = physics::EulerFromQuaternion(e);
+  s->roll_deg = euler[0] * kRadToDeg;
+  s->pitch_deg = euler[1] * kRadToDeg;
+  s->yaw_deg = euler[2] * kRadToDeg;
+  s->e0 = e[0];
+  s->e1 = e[1];
+  s->e2 = e[2];
+  s->e3 = e[3];
+  s->p_deg_s = q.w_B_rad_s[0] * kRadToDeg;
+  s->q_deg_s = q.w_B_rad_s[1] * kRadToDeg;
+  s->r_deg_s = q.w_B_rad_s[2] * kRadToDeg;
+  s->load_factor_g = q.load_factor_g;
+  s->mass_kg = q.mass_kg;
+  s->path_length_m = y[L::kPath];
+  s->parachutes.resize(mode_.parachutes.size());
+  for (size_t i = 0; i < mode_.parachutes.size(); ++i) {
+    const physics::ParachuteMode& m = mode_.parachutes[i];
+    const physics::ParachuteQuantities& pq = q.parachutes[i];
+    ParachuteSample& out = s->parachutes[i];
+    out.status = m.status;
+    out.stage = m.stage + 1;
+    out.drag_area_m2 = pq.drag_area_m2;
+    out.canopy_force_N = pq.drag_N;
+    out.riser_force_N = pq.riser_force_N;
+    out.strain = m.active() ? pq.elongation_m / mission_->parachutes[i].suspension.unstretched_length_m
+                            : 0.0;
+    out.speed_m_s = pq.speed_m_s;
+    out.added_mass_kg = pq.added_mass_kg;
+    out.taut = m.active() && m.taut;
+  }
+}
+
+Status Simulation::Finish(const std::string& reason, double t, const double* y) {
+  finished_ = true;
+  finish_reason_ = reason;
+  y_work_.assign(y, y + integrator_->size());
+  MakeSample(t, y, &current_);
+  peaks_.Update(current_);
+  return OkStatus();
+}
+
+int Simulation::Residual(double t, const double* y, const double* yp, double* r) {
+  model_->Residual(t, y, yp, mode_, &scratch_, r);
+  for (int i = 0; i < integrator_->size(); ++i) {
+    if (!std::isfinite(r[i])) return 1;  // recoverable: IDA retries with a smaller step
+  }
+  return 0;
+}
+
+void Simulation::Roots(double t, const double* y, const double* /*yp*/, double* g) {
+  const double altitude_m = -y[L::kDown];
+  bool have_quantities = false;
+  for (size_t i = 0; i < roots_.size(); ++i) {
+    const RootSpec& root = roots_[i];
+    if (root.kind != RootKind::kRiser) {
+      g[i] = altitude_m - root.altitude_m;
+      continue;
+    }
+    if (!have_quantities) {
+      model_->ComputeQuantities(t, y, mode_, &scratch_);
+      have_quantities = true;
+    }
+    const physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(root.index)];
+    const physics::ParachuteQuantities& pq = scratch_.parachutes[static_cast<size_t>(root.index)];
+    g[i] = physics::RiserSwitchFunction(p.stiffness_N_m, p.damping_N_s_m, pq.elongation_m,
+                                        pq.elongation_rate_m_s);
+  }
+}
+
+void Simulation::RootDirections(int* directions) const {
+  for (size_t i = 0; i < roots_.size(); ++i) directions[i] = roots_[i].direction;
+}
+
+StatusOr<bool> Simulation::Advance() {
+  if (!initialized_) return FailedPreconditionError("Initialize() first");
+  if (finished_) return false;
+  double target = static_cast<double>(sample_index_ + 1) * output_interval_s_;
+  const bool last = target >= max_time_s_;
+  if (last) target = max_time_s_;
+  while (true) {
+    const double stop = NextStopTime();
+    if (stop <= target + kSameTime_s) {
+      integrator_->SetStopTime(stop);
+    } else {
+      integrator_->ClearStopTime();
+    }
+    StatusOr<solver::AdvanceResult> result = integrator_->Advance(std::min(target, stop));
+    if (!result.ok()) {
+      finished_ = true;
+      finish_reason_ = "fault: " + result.status().message();
+      return result.status();
+    }
+    const double t = result->t;
+    const double* y = integrator_->y();
+    y_work_.assign(y, y + integrator_->size());
+    using Outcome = solver::AdvanceResult::Outcome;
+    if (result->outcome == Outcome::kRoot) {
+      bool restart = false;
+      for (size_t i = 0; i < result->roots_found.size() && i < roots_.size(); ++i) {
+        if (result->roots_found[i] == 0) continue;
+        const RootSpec root = roots_[i];
+        switch (root.kind) {
+          case RootKind::kGround:
+            RecordEvent("ground", "end of run", t, y_work_);
+            return Finish("ground reached", t, y_work_.data()).ok();
+          case RootKind::kStopAltitude:
+            RecordEvent("stop_altitude", "end of run", t, y_work_);
+            return Finish("stop altitude reached", t, y_work_.data()).ok();
+          case RootKind::kAltitudeEvent:
+            if (Status s = FireEvent(root.index, t, &y_work_); !s.ok()) {
+              finished_ = true;
+              finish_reason_ = "fault: " + s.message();
+              return s;
+            }
+            restart = true;
+            break;
+          case RootKind::kAtmosphereKink:
+          case RootKind::kMassRamp:
+            restart = true;
+            break;
+          case RootKind::kRiser: {
+            physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(root.index)];
+            p.taut = !p.taut;
+            ++riser_switches_;
+            restart = true;
+            break;
+          }
+        }
+      }
+      // Events at the same instant scheduled by what just fired (after-event, zero delay).
+      if (Status s = ProcessDueTimes(t, &y_work_); !s.ok()) return s;
+      if (restart) {
+        if (Status s = RestartHere(t, y_work_); !s.ok()) return s;
+      }
+      continue;
+    }
+    // IDA may report reaching the target rather than the stop time when the two coincide: what
+    // is due is processed either way.
+    if (result->outcome == Outcome::kReachedStop || stop <= t + kSameTime_s) {
+      if (Status s = ProcessDueTimes(t, &y_work_); !s.ok()) {
+        finished_ = true;
+        finish_reason_ = "fault: " + s.message();
+        return s;
+      }
+      if (Status s = RestartHere(t, y_work_); !s.ok()) return s;
+      if (std::abs(t - target) > kSameTime_s) continue;
+    }
+    // At the sample time.
+    ++sample_index_;
+    if (last) return Finish("maximum time reached", t, y_work_.data()).ok();
+    MakeSample(t, y_work_.data(), &current_);
+    peaks_.Update(current_);
+    return true;
+  }
+}
+
+Status Simulation::Run(const std::function<void(const Sample&)>& on_sample) {
+  if (!initialized_) {
+    if (Status s = Initialize(); !s.ok()) return s;
+  }
+  if (on_sample) on_sample(current_);
+  while (true) {
+    StatusOr<bool> more = Advance();
+    if (!more.ok()) return more.status();
+    if (!*more) return OkStatus();
+    if (on_sample) on_sample(current_);
+  }
+}
+
+Status Simulation::ApplyCommand(const mission::Action& action, const std::string& name) {
+  if (!initialized_) return FailedPreconditionError("simulation not initialized");
+  if (finished_) return FailedPreconditionError("the run has ended (" + finish_reason_ + ")");
+  const double t = current_.time_s;
+  std::vector<double> y = y_work_;
+  std::string what;
+  if (Status s = ApplyAction(action, t, &y, &what); !s.ok()) return s;
+  RecordEvent(name, what, t, y);
+  y_work_ = y;
+  if (Status s = ProcessDueTimes(t, &y_work_); !s.ok()) return s;
+  return RestartHere(t, y_work_);
+}
+
+Status Simulation::Deploy(const std::string& parachute) {
+  mission::Action a;
+  a.kind = mission::ActionKind::kSnatch;
+  a.parachute = parachute;
+  return ApplyCommand(a, "command_deploy");
+}
+
+Status Simulation::Disreef(const std::string& parachute) {
+  mission::Action a;
+  a.kind = mission::ActionKind::kDisreef;
+  a.parachute = parachute;
+  return ApplyCommand(a, "command_disreef");
+}
+
+Status Simulation::Release(const std::string& parachute) {
+  mission::Action a;
+  a.kind = mission::ActionKind::kRelease;
+  a.parachute = parachute;
+  return ApplyCommand(a, "command_release");
+}
+
+Status Simulation::CutBridles(const std::string& parachute, int count) {
+  mission::Action a;
+  a.kind = mission::ActionKind::kBridleCut;
+  a.parachute = parachute;
+  a.count = count;
+  return ApplyCommand(a, "command_cut_bridles");
+}
+
+}  // namespace parasim::sim

@@ -1,0 +1,130 @@
+// One simulation of one mission: the SM1 model, the IDA integrator and the mission timeline.
+// No threads, no I/O: the caller pulls output samples one at a time (offline runs pull them as
+// fast as they can; a server session paces or steps them) and may inject commands between
+// samples (deploy, disreef, release, cut), which act at the current time.
+//
+// Every discontinuity stops the integrator exactly where it happens and restarts it with
+// consistent derivatives (MODEL.md, "Events and the mission table"): time events, ends of
+// reefing fills and after-event delays are stop times; altitude events, atmosphere layer
+// boundaries, mass-ramp ends, the ground and riser slack/taut transitions are roots.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "mission/mission.h"
+#include "physics/sm1.h"
+#include "sim/results.h"
+#include "solver/ida_integrator.h"
+
+namespace parasim::sim {
+
+struct SimulationOptions {
+  std::optional<double> output_interval_s;  ///< overrides the mission's
+  std::optional<double> stop_altitude_m;    ///< end the run when descending through it
+  std::optional<double> max_time_s;         ///< overrides the mission's
+};
+
+class Simulation : private solver::DaeSystem {
+ public:
+  Simulation(std::shared_ptr<const mission::Mission> mission, SimulationOptions options = {});
+  ~Simulation() override;
+
+  /// Computes the initial state (given or trimmed), fires the events due at t = 0 and starts
+  /// the integrator. Must succeed before Advance.
+  Status Initialize();
+
+  /// Integrates to the next output sample (or to the end of the run, if that comes first) and
+  /// makes it current(). Returns false when the run has ended (no new sample).
+  StatusOr<bool> Advance();
+
+  /// Runs to the end, calling on_sample for every sample (the initial one included).
+  Status Run(const std::function<void(const Sample&)>& on_sample);
+
+  // Commands, acting now (between samples); each is logged as an event named after it.
+  Status Deploy(const std::string& parachute);      ///< snatch now
+  Status Disreef(const std::string& parachute);     ///< start the next reefing stage now
+  Status Release(const std::string& parachute);     ///< cut the riser now
+  Status CutBridles(const std::string& parachute, int count);
+
+  const Sample& current() const { return current_; }
+  bool finished() const { return finished_; }
+  const std::string& finish_reason() const { return finish_reason_; }
+  const std::vector<EventRecord>& events() const { return events_; }
+  const Peaks& peaks() const { return peaks_; }
+  const mission::Mission& mission() const { return *mission_; }
+  std::vector<std::string> parachute_names() const;
+  solver::IdaStats solver_stats() const;
+  /// Warnings met so far (e.g. Knacke's rule used outside its range).
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  /// Number of riser slack/taut switches located.
+  long riser_switches() const { return riser_switches_; }
+  const physics::Sm1Mode& mode() const { return mode_; }
+
+ private:
+  // solver::DaeSystem
+  int Residual(double t, const double* y, const double* yp, double* r) override;
+  int RootCount() const override { return static_cast<int>(roots_.size()); }
+  void Roots(double t, const double* y, const double* yp, double* g) override;
+  void RootDirections(int* directions) const override;
+
+  enum class RootKind { kGround, kStopAltitude, kAltitudeEvent, kAtmosphereKink, kMassRamp, kRiser };
+  struct RootSpec {
+    RootKind kind;
+    int index = 0;         ///< event, parachute
+    double altitude_m = 0; ///< for altitude roots
+    int direction = 0;
+  };
+
+  Status InitialState(std::vector<double>* y);
+  void RebuildRoots();
+  Status RestartHere(double t, const std::vector<double>& y);
+  double NextStopTime() const;
+  /// Handles everything due at time t (stop-time discontinuities); true if the mode changed.
+  Status ProcessDueTimes(double t, std::vector<double>* y);
+  Status FireEvent(int event_index, double t, std::vector<double>* y);
+  Status ApplyAction(const mission::Action& action, double t, std::vector<double>* y,
+                     std::string* what);
+  Status StartStage(int parachute, int stage, double t, const std::vector<double>& y,
+                    std::string* what);
+  void RecordEvent(const std::string& name, const std::string& what, double t,
+                   const std::vector<double>& y);
+  void MakeSample(double t, const double* y, Sample* sample);
+  Status Finish(const std::string& reason, double t, const double* y);
+  int ParachuteIndex(const std::string& name) const;
+  Status ApplyCommand(const mission::Action& action, const std::string& name);
+
+  std::shared_ptr<const mission::Mission> mission_;
+  SimulationOptions options_;
+  std::unique_ptr<physics::Sm1Model> model_;
+  physics::Sm1Mode mode_;
+  physics::Sm1Quantities scratch_;
+  std::unique_ptr<solver::IdaIntegrator> integrator_;
+  std::vector<RootSpec> roots_;
+  std::vector<double> atmosphere_kinks_m_;
+
+  // Timeline.
+  std::vector<bool> event_fired_;
+  std::vector<std::optional<double>> event_due_s_;  ///< scheduled time of pending events
+  std::vector<double> fill_end_s_;                  ///< per parachute, pending fill end (or inf)
+  double output_interval_s_ = 0.01;
+  double max_time_s_ = 3600;
+  long sample_index_ = 0;
+  double t_restart_ = 0;
+
+  Sample current_;
+  std::vector<EventRecord> events_;
+  Peaks peaks_;
+  std::vector<std::string> warnings_;
+  bool initialized_ = false;
+  bool finished_ = false;
+  std::string finish_reason_;
+  long riser_switches_ = 0;
+  std::vector<double> y_work_;
+};
+
+}  // namespace parasim::sim

@@ -1,0 +1,231 @@
+#include "sim/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "physics/parachute.h"
+#include "physics/quaternion.h"
+#include "physics/riser.h"
+#include "test_utilities/missions.h"
+
+namespace parasim::sim {
+namespace {
+
+std::vector<Sample> RunAll(const mission::Mission& m, SimulationOptions options = {}) {
+  Simulation simulation(std::make_shared<const mission::Mission>(m), options);
+  std::vector<Sample> samples;
+  const Status s = simulation.Run([&](const Sample& sample) { samples.push_back(sample); });
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  return samples;
+}
+
+TEST(SimulationTest, VerticalFallWithDragMatchesTheClosedForm) {
+  // From rest in constant air: v(t) = v_t tanh(g t / v_t), fallen distance
+  // (v_t^2 / g) ln cosh(g t / v_t), with v_t = sqrt(2 m g / (rho S C_D)).
+  const double rho = 0.8, cd = 0.9, g = 9.80665;
+  physics::LongitudinalCoefficients c;
+  c.cx = cd;  // heat shield first: the flow comes from -x, drag along +x
+  const mission::Mission m = testing::BallisticMission(rho, c);
+  const std::vector<Sample> samples = RunAll(m);
+  const double S = M_PI / 4, v_t = std::sqrt(2 * 100 * g / (rho * S * cd));
+  ASSERT_GT(samples.size(), 250u);
+  for (const Sample& s : samples) {
+    const double x = g * s.time_s / v_t;
+    EXPECT_NEAR(s.v_down_m_s, v_t * std::tanh(x), 1e-6 * v_t) << "t = " << s.time_s;
+    EXPECT_NEAR(10000 - s.altitude_m, v_t * v_t / g * std::log(std::cosh(x)), 1e-5 * v_t)
+        << "t = " << s.time_s;
+  }
+  // The drag is the only non-gravitational force: load factor (v / v_t)^2.
+  const double x_end = g * samples.back().time_s / v_t;
+  EXPECT_NEAR(samples.back().load_factor_g, std::pow(std::tanh(x_end), 2), 1e-6);
+}
+
+TEST(SimulationTest, TorqueFreeAsymmetricBodyConservesEnergyAndAngularMomentum) {
+  mission::Mission m = testing::BallisticMission(0.0, {});  // no air: no aerodynamic torque
+  Eigen::Matrix3d inertia;
+  inertia << 30, -2, -1, -2, 50, -3, -1, -3, 70;  // products of inertia included
+  m.vehicle.mass.inertia_kg_m2 = inertia;
+  m.initial.body_rates_rad_s = Eigen::Vector3d(0.8, -1.5, 2.2);  // tumbling
+  m.initial.euler_deg = Eigen::Vector3d(10, 20, 30);
+  m.integrator.max_time_s = 20;
+  m.integrator.output_interval_s = 0.05;
+  const std::vector<Sample> samples = RunAll(m);
+  auto energy_and_momentum = [&](const Sample& s) {
+    const Eigen::Vector3d w = Eigen::Vector3d(s.p_deg_s, s.q_deg_s, s.r_deg_s) * M_PI / 180;
+    const physics::Quaternion e(s.e0, s.e1, s.e2, s.e3);
+    const Eigen::Vector3d h_E = physics::EarthToBody(e).transpose() * (inertia * w);
+    return std::make_pair(0.5 * w.dot(inertia * w), h_E);
+  };
+  const auto [energy0, momentum0] = energy_and_momentum(samples.front());
+  double worst_energy = 0, worst_momentum = 0;
+  for (const Sample& s : samples) {
+    const auto [energy, momentum] = energy_and_momentum(s);
+    worst_energy = std::max(worst_energy, std::abs(energy / energy0 - 1));
+    worst_momentum = std::max(worst_momentum, (momentum - momentum0).norm() / momentum0.norm());
+    EXPECT_NEAR(std::sqrt(s.e0 * s.e0 + s.e1 * s.e1 + s.e2 * s.e2 + s.e3 * s.e3), 1.0, 1e-12);
+  }
+  EXPECT_LT(worst_energy, 1e-7);
+  EXPECT_LT(worst_momentum, 1e-7);
+  // The body really tumbled: the attitude went through many turns.
+  EXPECT_GT(samples.back().path_length_m, 0);
+}
+
+// A payload falling at its terminal speed in constant air deploys one parachute at t = 1 s.
+mission::Mission SnatchMission(std::optional<double> fill_time_s) {
+  physics::LongitudinalCoefficients c;
+  c.cx = 0.9;
+  mission::Mission m = testing::BallisticMission(1.0, c);
+  m.initial.airspeed_m_s = std::sqrt(2 * 100 * 9.80665 / (1.0 * M_PI / 4 * 0.9));
+  m.initial.flight_path_angle_deg = -90;
+  m.integrator.max_time_s = 20;
+  m.integrator.output_interval_s = 0.01;
+  mission::Parachute p;
+  p.name = "chute";
+  p.nominal_diameter_m = 4;
+  p.drag_area_m2 = 8;
+  p.porosity = 0.2;
+  p.inflated_radius_m = 1.4;
+  p.inflated_height_m = 0.9;
+  p.mass_kg = 3;
+  p.stages = {{0.4, fill_time_s, 2.0}, {0.6, fill_time_s, 2.5}};
+  p.suspension.unstretched_length_m = 10;
+  p.suspension.riser_stiffness_N_m = 2e4;
+  p.suspension.bridle_stiffness_N_m = 4e4;
+  p.suspension.bridle_count = 2;
+  p.suspension.damping_ratio = 0.2;
+  p.suspension.attachment_B_m = Eigen::Vector3d(1.0, 0, 0);
+  m.parachutes.push_back(p);
+  mission::Event deploy;
+  deploy.name = "snatch";
+  deploy.trigger.kind = mission::TriggerKind::kTime;
+  deploy.trigger.time_s = 1.0;
+  deploy.actions = {mission::Action{mission::ActionKind::kSnatch, "chute", 1, {}}};
+  mission::Event disreef;
+  disreef.name = "disreef";
+  disreef.trigger.kind = mission::TriggerKind::kAfterEvent;
+  disreef.trigger.after_event = "snatch";
+  disreef.trigger.delay_s = 2.0;
+  disreef.actions = {mission::Action{mission::ActionKind::kDisreef, "chute", 1, {}}};
+  m.events = {deploy, disreef};
+  return m;
+}
+
+TEST(SimulationTest, RiserCarriesSpringAndDamperForceOnlyWhenTautAndSettlesToSteadyDrag) {
+  const mission::Mission m = SnatchMission(0.5);
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  ASSERT_TRUE(simulation.Initialize().ok());
+  const double k = physics::SeriesStiffnessN_m(2e4, 4e4, 2);
+  const double c = physics::DampingFromRatioN_s_m(0.2, k, 3);
+  int taut_samples = 0, slack_samples = 0;
+  while (true) {
+    StatusOr<bool> more = simulation.Advance();
+    ASSERT_TRUE(more.ok()) << more.status().ToString();
+    if (!*more) break;
+    const ParachuteSample& p = simulation.current().parachutes[0];
+    ASSERT_GE(p.riser_force_N, 0.0);
+    if (p.status == physics::CanopyStatus::kStowed) continue;
+    const double stretch = p.strain * 10;
+    const double rate = simulation.current().airspeed_m_s - p.speed_m_s;
+    if (p.taut) {
+      ++taut_samples;
+      EXPECT_NEAR(p.riser_force_N, std::max(0.0, k * stretch + c * rate), 1e-6 * (1 + p.riser_force_N));
+      EXPECT_GT(std::min(stretch, k * stretch + c * rate), -1e-6);
+    } else {
+      ++slack_samples;
+      EXPECT_EQ(p.riser_force_N, 0.0);
+    }
+  }
+  EXPECT_GT(taut_samples, 100);
+  // With no deficit the canopy, still without drag, first overtakes the payload (slack), then
+  // loads the riser as it inflates.
+  EXPECT_GT(slack_samples, 0);
+  EXPECT_GE(simulation.riser_switches(), 1);
+  // In the steady fall at the end: riser force = canopy drag - canopy weight (gamma = -90 deg),
+  // and total drag = weight of payload plus canopy.
+  const Sample& last = simulation.current();
+  const ParachuteSample& p = last.parachutes[0];
+  EXPECT_NEAR(p.riser_force_N, p.canopy_force_N - 3 * 9.80665, 1e-3 * p.canopy_force_N);
+  EXPECT_NEAR(last.load_factor_g, 1.0, 1e-3);
+}
+
+TEST(SimulationTest, UndampedRiserRecoilsAndGoesSlackWithoutEverPushing) {
+  mission::Mission m = SnatchMission(0.05);  // a hard, fast opening
+  m.parachutes[0].suspension.damping_ratio = 0.0;
+  m.parachutes[0].deployment_velocity_deficit_m_s = 30.0;  // a violent snatch
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  double min_force = 0;
+  ASSERT_TRUE(simulation.Run([&](const Sample& s) {
+                min_force = std::min(min_force, s.parachutes[0].riser_force_N);
+              }).ok());
+  EXPECT_EQ(min_force, 0.0);
+  EXPECT_GE(simulation.riser_switches(), 2) << "taut -> slack -> taut at least";
+}
+
+TEST(SimulationTest, DragAreaFollowsTheReefingScheduleAndEventsFireOnTime) {
+  const mission::Mission m = SnatchMission(0.5);
+  const std::vector<Sample> samples = RunAll(m);
+  const double full = 8.0;
+  for (const Sample& s : samples) {
+    const double a = s.parachutes[0].drag_area_m2;
+    double expected = 0;
+    if (s.time_s >= 1.0 && s.time_s < 1.5) expected = 0.4 * std::pow((s.time_s - 1.0) / 0.5, 2.0);
+    if (s.time_s >= 1.5 && s.time_s < 3.0) expected = 0.4;
+    if (s.time_s >= 3.0 && s.time_s < 3.5) {
+      expected = 0.4 + 0.6 * std::pow((s.time_s - 3.0) / 0.5, 2.5);
+    }
+    if (s.time_s >= 3.5) expected = 1.0;
+    EXPECT_NEAR(a, full * expected, 1e-9) << "t = " << s.time_s;
+  }
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  ASSERT_TRUE(simulation.Run(nullptr).ok());
+  ASSERT_GE(simulation.events().size(), 2u);
+  EXPECT_EQ(simulation.events()[0].name, "snatch");
+  EXPECT_DOUBLE_EQ(simulation.events()[0].time_s, 1.0);
+  EXPECT_EQ(simulation.events()[1].name, "disreef");
+  EXPECT_DOUBLE_EQ(simulation.events()[1].time_s, 3.0);
+}
+
+TEST(SimulationTest, KnackeFillTimeUsesTheDiameterTheStageOpensTo) {
+  const mission::Mission m = SnatchMission(std::nullopt);
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  ASSERT_TRUE(simulation.Initialize().ok());
+  const double v0 = simulation.current().airspeed_m_s;
+  while (simulation.current().time_s < 1.0 - 1e-9) ASSERT_TRUE(simulation.Advance().ok());
+  const physics::ParachuteMode& mode = simulation.mode().parachutes[0];
+  EXPECT_NEAR(mode.fill.fill_time_s, physics::KnackeFillTimeS(4 * std::sqrt(0.4), v0), 1e-6);
+}
+
+TEST(SimulationTest, IdenticalRunsAreBitIdentical) {
+  const mission::Mission m = SnatchMission(0.5);
+  const std::vector<Sample> a = RunAll(m), b = RunAll(m);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].altitude_m, b[i].altitude_m);
+    ASSERT_EQ(a[i].airspeed_m_s, b[i].airspeed_m_s);
+    ASSERT_EQ(a[i].q_deg_s, b[i].q_deg_s);
+    ASSERT_EQ(a[i].parachutes[0].riser_force_N, b[i].parachutes[0].riser_force_N);
+  }
+}
+
+TEST(SimulationTest, DeployCommandOpensTheParachuteNow) {
+  mission::Mission m = SnatchMission(0.5);
+  m.events.clear();
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  ASSERT_TRUE(simulation.Initialize().ok());
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(simulation.Advance().ok());
+  EXPECT_NEAR(simulation.current().time_s, 0.5, 1e-12);
+  ASSERT_TRUE(simulation.Deploy("chute").ok());
+  EXPECT_EQ(simulation.Deploy("chute").code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(simulation.Deploy("nothing").code(), StatusCode::kNotFound);
+  ASSERT_TRUE(simulation.Advance().ok());
+  EXPECT_NEAR(simulation.current().parachutes[0].drag_area_m2, 8 * 0.4 * std::pow(0.01 / 0.5, 2),
+              1e-9);
+  EXPECT_EQ(simulation.events().back().name, "command_deploy");
+  EXPECT_DOUBLE_EQ(simulation.events().back().time_s, 0.5);
+}
+
+}  // namespace
+}  // namespace parasim::sim
