@@ -1,1 +1,971 @@
-// placeholder: being written
+// Mission file loading: YAML text -> validated mission::Mission. The schema and every check are
+// documented for users in docs/mission-format.md. The first problem found throws an InputError
+// "file:line: field.path: what was found; what is allowed". yaml-cpp is used only through
+// non-throwing calls (type tests, convert<T>::decode, const lookups), so no yaml-cpp exception
+// escapes from a well-formed document; a last catch converts any that would.
+#include "mission/mission_loader.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/error.h"
+#include "mission/table_io.h"
+
+namespace parasim::mission {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kFractionSumTolerance = 1e-9;
+
+std::string FormatNumber(double v) {
+  std::ostringstream out;
+  out << std::setprecision(12) << v;
+  return out.str();
+}
+
+std::string Quote(const std::string& s) { return "`" + s + "`"; }
+
+/// "`a`, `b`, `c`" (or "(none)").
+std::string JoinQuoted(const std::vector<std::string>& items) {
+  if (items.empty()) return "(none)";
+  std::string out;
+  for (const std::string& item : items) out += (out.empty() ? "" : ", ") + Quote(item);
+  return out;
+}
+
+/// Levenshtein distance, for "did you mean" suggestions.
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+/// " did you mean `x`?" when an allowed word is within edit distance 2 of `word`, else "".
+std::string Suggestion(const std::string& word, const std::vector<std::string>& allowed) {
+  const std::string* best = nullptr;
+  std::size_t best_distance = 3;
+  for (const std::string& candidate : allowed) {
+    const std::size_t d = EditDistance(word, candidate);
+    if (d < best_distance) {
+      best_distance = d;
+      best = &candidate;
+    }
+  }
+  return best ? " did you mean " + Quote(*best) + "?" : "";
+}
+
+/// What a node holds, for "expected ..., got ..." messages.
+std::string DescribeNode(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+      return "an empty value";
+    case YAML::NodeType::Scalar:
+      return node.Tag() == "!" ? "the quoted string \"" + node.Scalar() + "\""
+                               : Quote(node.Scalar());
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a map";
+    case YAML::NodeType::Undefined:
+      break;
+  }
+  return "nothing";
+}
+
+/// A plain (unquoted, untagged) scalar: the only kind read as a number or a bool.
+bool IsPlainScalar(const YAML::Node& node) { return node.IsScalar() && node.Tag() == "?"; }
+
+int LineOf(const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  return mark.is_null() ? 0 : mark.line + 1;
+}
+
+std::string Child(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+std::string Index(const std::string& path, std::size_t i) {
+  return path + "[" + std::to_string(i) + "]";
+}
+
+/// Allowed values of a number: an interval, each end open or closed, possibly unbounded.
+struct Range {
+  double lo = -kInf;
+  bool lo_open = true;
+  double hi = kInf;
+  bool hi_open = true;
+
+  static Range Any() { return {}; }
+  static Range Positive() { return {0, true, kInf, true}; }
+  static Range NonNegative() { return {0, false, kInf, true}; }
+  static Range OpenClosed(double a, double b) { return {a, true, b, false}; }
+  static Range Closed(double a, double b) { return {a, false, b, false}; }
+
+  bool Contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  std::string Describe() const {
+    if (hi == kInf) return std::string(lo_open ? "> " : ">= ") + FormatNumber(lo);
+    if (lo == -kInf) return std::string(hi_open ? "< " : "<= ") + FormatNumber(hi);
+    return "in " + std::string(lo_open ? "(" : "[") + FormatNumber(lo) + ", " + FormatNumber(hi) +
+           (hi_open ? ")" : "]");
+  }
+};
+
+/// One node of the document with its field path and the line to report for it.
+struct Field {
+  const YAML::Node node;  ///< const: assigning to a YAML::Node writes through into the document
+  std::string path;
+  int line = 0;
+};
+
+/// The field at `key` of a map already read through a MapView (so the key is present).
+Field KeyField(const Field& map, const std::string& key) {
+  const YAML::Node node = map.node[key];
+  return {node, Child(map.path, key), LineOf(node)};
+}
+
+class MapView;
+
+/// Where an action's parachute reference sits in the file (for checks over the whole timeline).
+struct ActionSource {
+  std::optional<Field> parachute;  ///< the field naming the parachute (none for mass changes)
+  std::optional<Field> count;      ///< bridle_cut.count, when given
+};
+
+/// An event with the places of its name and references in the file.
+struct ParsedEvent {
+  Event event;
+  Field name;
+  std::optional<Field> after;
+  std::vector<ActionSource> actions;  ///< parallel to event.actions
+};
+
+/// Reads one document into a Mission; knows the origin and base folder for messages and paths.
+class Loader {
+ public:
+  Loader(std::string origin, std::string base_dir)
+      : origin_(std::move(origin)), base_dir_(std::move(base_dir)) {}
+
+  Mission Load(const YAML::Node& root) const;
+
+  [[noreturn]] void Fail(int line, const std::string& path, const std::string& what) const {
+    throw InputError(FormatInputError(origin_, line, path, what));
+  }
+  [[noreturn]] void Fail(const Field& f, const std::string& what) const {
+    Fail(f.line, f.path, what);
+  }
+  [[noreturn]] void WrongType(const Field& f, const std::string& expected) const {
+    Fail(f, "expected " + expected + ", got " + DescribeNode(f.node));
+  }
+
+  // Typed reads of one field; each fails with the field's path and line.
+  double Number(const Field& f, const Range& range = Range::Any()) const;
+  int Integer(const Field& f, int min) const;
+  std::string String(const Field& f) const;
+  std::string Name(const Field& f) const;  ///< non-empty string
+  bool Bool(const Field& f) const;
+  Eigen::Vector3d Vector3(const Field& f) const;
+  std::vector<Field> List(const Field& f) const;
+  /// Index of f's string value in `choices`.
+  std::size_t Choice(const Field& f, const std::vector<std::string>& choices) const;
+  std::string ResolvePath(const Field& f) const;  ///< a file path relative to base_dir
+  MapView Map(const Field& f, std::vector<std::string> allowed) const;
+
+ private:
+  Environment ParseEnvironment(const MapView& root) const;
+  std::shared_ptr<const physics::Atmosphere> ParseAtmosphere(const MapView& env,
+                                                             Environment& out) const;
+  physics::WindProfile ParseWind(const Field& f) const;
+  Vehicle ParseVehicle(const MapView& root) const;
+  Eigen::Matrix3d ParseInertia(const Field& f) const;
+  Aerodynamics ParseAerodynamics(const MapView& vehicle) const;
+  Parachute ParseParachute(const Field& f) const;
+  std::vector<ReefingStage> ParseStages(const Field& f) const;
+  Suspension ParseSuspension(const Field& f) const;
+  ParsedEvent ParseEvent(const Field& f) const;
+  Trigger ParseTrigger(const Field& f) const;
+  Action ParseAction(const Field& f, std::vector<ActionSource>& sources) const;
+  MassChange ParseMassChange(const Field& f) const;
+  InitialState ParseInitialState(const MapView& state) const;
+  Integrator ParseIntegrator(const MapView& root) const;
+
+  /// `names[i]` was read from `fields[i]`, item i of the list at `list_path`: no two equal.
+  void CheckUnique(const std::string& what, const std::vector<std::string>& names,
+                   const std::vector<Field>& fields, const std::string& list_path) const;
+  void CheckEventReferences(const std::vector<ParsedEvent>& events,
+                            const std::vector<Parachute>& parachutes) const;
+
+  std::string origin_;
+  std::string base_dir_;
+};
+
+/// A YAML map checked on construction: every key a distinct, allowed, plain name. Lookups of
+/// absent required keys fail at the map's line.
+class MapView {
+ public:
+  MapView(const Loader& loader, const Field& self, std::vector<std::string> allowed)
+      : loader_(&loader), self_(self), allowed_(std::move(allowed)) {
+    if (!self.node.IsMap()) loader.WrongType(self, "a map");
+    for (const auto& kv : self.node) {
+      if (!kv.first.IsScalar()) {
+        loader.Fail(LineOf(kv.first), self.path,
+                    "keys must be names, got " + DescribeNode(kv.first));
+      }
+      const std::string key = kv.first.Scalar();
+      const Field field{kv.second, Child(self.path, key),
+                        // A null value's mark points at the next token: report the key's line.
+                        kv.second.IsNull() ? LineOf(kv.first) : LineOf(kv.second)};
+      if (std::find(allowed_.begin(), allowed_.end(), key) == allowed_.end()) {
+        loader.Fail(LineOf(kv.first), field.path,
+                    "unknown key " + Quote(key) + ";" + Suggestion(key, allowed_) +
+                        " allowed keys here: " + JoinQuoted(allowed_));
+      }
+      for (const auto& [seen, seen_field] : entries_) {
+        if (seen == key) {
+          loader.Fail(LineOf(kv.first), field.path,
+                      "duplicate key " + Quote(key) + " (first given at line " +
+                          std::to_string(seen_field.line) + ")");
+        }
+      }
+      entries_.emplace_back(key, field);
+    }
+  }
+
+  std::string Path(const std::string& key) const { return Child(self_.path, key); }
+
+  const Field* Find(const std::string& key) const {
+    for (const auto& [name, field] : entries_) {
+      if (name == key) return &field;
+    }
+    return nullptr;
+  }
+  bool Has(const std::string& key) const { return Find(key) != nullptr; }
+  const Field& Require(const std::string& key) const {
+    const Field* f = Find(key);
+    if (!f) loader_->Fail(self_.line, Path(key), "missing required field " + Quote(key));
+    return *f;
+  }
+  /// Fails at `key` when it is present: it does not fit with the rest of the map.
+  void Forbid(const std::string& key, const std::string& reason) const {
+    if (const Field* f = Find(key)) loader_->Fail(*f, Quote(key) + " is not allowed " + reason);
+  }
+  /// Exactly one of `keys` is present: returns it.
+  std::string ExactlyOne(const std::vector<std::string>& keys) const {
+    std::vector<std::string> present;
+    for (const std::string& key : keys) {
+      if (Has(key)) present.push_back(key);
+    }
+    if (present.size() == 1) return present.front();
+    std::string choices;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      choices += (i == 0 ? "" : i + 1 == keys.size() ? " and " : ", ") + Quote(keys[i]);
+    }
+    if (present.empty()) loader_->Fail(self_, "give exactly one of " + choices + ", found none");
+    std::string found;
+    for (std::size_t i = 0; i < present.size(); ++i) {
+      found += (i == 0 ? "" : i + 1 == present.size() ? " and " : ", ") + Quote(present[i]);
+    }
+    loader_->Fail(*Find(present[1]), "give exactly one of " + choices + ", found " + found);
+  }
+
+  double Number(const std::string& key, const Range& range = Range::Any()) const {
+    return loader_->Number(Require(key), range);
+  }
+  double NumberOr(const std::string& key, double fallback, const Range& range) const {
+    const Field* f = Find(key);
+    return f ? loader_->Number(*f, range) : fallback;
+  }
+  std::optional<double> OptionalNumber(const std::string& key, const Range& range) const {
+    const Field* f = Find(key);
+    if (!f) return std::nullopt;
+    return loader_->Number(*f, range);
+  }
+  int IntegerOr(const std::string& key, int fallback, int min) const {
+    const Field* f = Find(key);
+    return f ? loader_->Integer(*f, min) : fallback;
+  }
+  bool BoolOr(const std::string& key, bool fallback) const {
+    const Field* f = Find(key);
+    return f ? loader_->Bool(*f) : fallback;
+  }
+  Eigen::Vector3d Vector3(const std::string& key) const { return loader_->Vector3(Require(key)); }
+  Eigen::Vector3d Vector3Or(const std::string& key, const Eigen::Vector3d& fallback) const {
+    const Field* f = Find(key);
+    return f ? loader_->Vector3(*f) : fallback;
+  }
+  /// The items of an optional list (none when absent).
+  std::vector<Field> ListOrEmpty(const std::string& key) const {
+    const Field* f = Find(key);
+    return f ? loader_->List(*f) : std::vector<Field>{};
+  }
+  MapView Map(const std::string& key, std::vector<std::string> allowed) const {
+    return MapView(*loader_, Require(key), std::move(allowed));
+  }
+  std::optional<MapView> OptionalMap(const std::string& key,
+                                     std::vector<std::string> allowed) const {
+    const Field* f = Find(key);
+    if (!f) return std::nullopt;
+    return MapView(*loader_, *f, std::move(allowed));
+  }
+
+ private:
+  const Loader* loader_;
+  Field self_;
+  std::vector<std::string> allowed_;
+  std::vector<std::pair<std::string, Field>> entries_;
+};
+
+// ---- Typed reads ---------------------------------------------------------------------------
+
+double Loader::Number(const Field& f, const Range& range) const {
+  if (!IsPlainScalar(f.node)) WrongType(f, "a number");
+  double value = 0;
+  if (!YAML::convert<double>::decode(f.node, value)) {
+    // yaml-cpp rejects a literal beyond the double range: say so rather than "not a number".
+    const std::string& text = f.node.Scalar();
+    char* end = nullptr;
+    errno = 0;
+    std::strtod(text.c_str(), &end);
+    if (errno == ERANGE && end == text.c_str() + text.size()) {
+      Fail(f, "must be a finite number, got " + text + " (beyond the range of a double)");
+    }
+    WrongType(f, "a number");
+  }
+  if (!std::isfinite(value)) Fail(f, "must be a finite number, got " + f.node.Scalar());
+  if (!range.Contains(value)) Fail(f, "must be " + range.Describe() + ", got " + f.node.Scalar());
+  return value;
+}
+
+int Loader::Integer(const Field& f, int min) const {
+  int value = 0;
+  if (!IsPlainScalar(f.node) || !YAML::convert<int>::decode(f.node, value)) {
+    WrongType(f, "an integer");
+  }
+  if (value < min)
+    Fail(f, "must be an integer >= " + std::to_string(min) + ", got " + f.node.Scalar());
+  return value;
+}
+
+std::string Loader::String(const Field& f) const {
+  if (!f.node.IsScalar()) WrongType(f, "a string");
+  return f.node.Scalar();
+}
+
+std::string Loader::Name(const Field& f) const {
+  std::string name = String(f);
+  if (name.empty()) Fail(f, "must be a non-empty name, got an empty string");
+  return name;
+}
+
+bool Loader::Bool(const Field& f) const {
+  bool value = false;
+  if (!IsPlainScalar(f.node) || !YAML::convert<bool>::decode(f.node, value)) {
+    WrongType(f, "a bool (true or false)");
+  }
+  return value;
+}
+
+std::vector<Field> Loader::List(const Field& f) const {
+  if (!f.node.IsSequence()) WrongType(f, "a list");
+  std::vector<Field> items;
+  items.reserve(f.node.size());
+  for (std::size_t i = 0; i < f.node.size(); ++i) {
+    const YAML::Node item = f.node[i];
+    items.push_back({item, Index(f.path, i), item.IsNull() ? f.line : LineOf(item)});
+  }
+  return items;
+}
+
+Eigen::Vector3d Loader::Vector3(const Field& f) const {
+  if (!f.node.IsSequence()) WrongType(f, "a list of 3 numbers [x, y, z]");
+  if (f.node.size() != 3) {
+    Fail(f,
+         "expected a list of 3 numbers [x, y, z], got a list of " + std::to_string(f.node.size()));
+  }
+  const std::vector<Field> items = List(f);
+  return {Number(items[0]), Number(items[1]), Number(items[2])};
+}
+
+std::size_t Loader::Choice(const Field& f, const std::vector<std::string>& choices) const {
+  const std::string value = String(f);
+  const auto it = std::find(choices.begin(), choices.end(), value);
+  if (it == choices.end()) {
+    Fail(f, "unknown value " + Quote(value) + ";" + Suggestion(value, choices) +
+                " allowed: " + JoinQuoted(choices));
+  }
+  return static_cast<std::size_t>(it - choices.begin());
+}
+
+std::string Loader::ResolvePath(const Field& f) const {
+  const std::string text = Name(f);
+  const fs::path path(text);
+  const fs::path resolved =
+      (path.is_absolute() || base_dir_.empty() ? path : fs::path(base_dir_) / path)
+          .lexically_normal();
+  std::error_code ec;
+  if (!fs::is_regular_file(resolved, ec)) {
+    Fail(f, "file " + Quote(text) + " not found (looked for " + resolved.string() +
+                ", relative to the mission file's folder)");
+  }
+  return resolved.string();
+}
+
+MapView Loader::Map(const Field& f, std::vector<std::string> allowed) const {
+  return MapView(*this, f, std::move(allowed));
+}
+
+// ---- Sections ------------------------------------------------------------------------------
+
+Mission Loader::Load(const YAML::Node& root_node) const {
+  const MapView root = Map(
+      {root_node, "", LineOf(root_node)},
+      {"name", "environment", "vehicle", "parachutes", "events", "initial_state", "integrator"});
+  Mission mission;
+  mission.name = Name(root.Require("name"));
+  mission.source_path = origin_;
+  mission.environment = ParseEnvironment(root);
+  mission.vehicle = ParseVehicle(root);
+
+  std::vector<std::string> chute_names;
+  std::vector<Field> chute_name_fields;
+  for (const Field& item : root.ListOrEmpty("parachutes")) {
+    mission.parachutes.push_back(ParseParachute(item));
+    chute_names.push_back(mission.parachutes.back().name);
+    chute_name_fields.push_back(KeyField(item, "name"));
+  }
+  CheckUnique("parachute", chute_names, chute_name_fields, "parachutes");
+
+  std::vector<ParsedEvent> events;
+  for (const Field& item : root.ListOrEmpty("events")) events.push_back(ParseEvent(item));
+  CheckEventReferences(events, mission.parachutes);
+  for (ParsedEvent& e : events) mission.events.push_back(std::move(e.event));
+
+  const MapView state = root.Map(
+      "initial_state",
+      {"altitude_m", "north_m", "east_m", "airspeed_m_s", "flight_path_angle_deg", "heading_deg",
+       "attitude_deg", "angle_of_attack_deg", "body_rates_rad_s", "trim", "fix_flight_path"});
+  mission.initial = ParseInitialState(state);
+  mission.integrator = ParseIntegrator(root);
+  if (mission.initial.altitude_m <= mission.integrator.ground_altitude_m) {
+    Fail(state.Require("altitude_m"), "must be above integrator.ground_altitude_m (" +
+                                          FormatNumber(mission.integrator.ground_altitude_m) +
+                                          " m), got " + FormatNumber(mission.initial.altitude_m));
+  }
+  return mission;
+}
+
+Environment Loader::ParseEnvironment(const MapView& root) const {
+  Environment env;
+  const std::optional<MapView> m =
+      root.OptionalMap("environment", {"atmosphere", "gravity", "wind"});
+  if (!m) {
+    env.atmosphere = physics::MakeUsStandard1976();
+    return env;
+  }
+  env.atmosphere = ParseAtmosphere(*m, env);
+  if (const std::optional<MapView> g =
+          m->OptionalMap("gravity", {"model", "g0_m_s2", "earth_radius_m"})) {
+    if (const Field* model = g->Find("model")) {
+      env.gravity_model = Choice(*model, {"constant", "inverse_square"}) == 0
+                              ? GravityModel::kConstant
+                              : GravityModel::kInverseSquare;
+    }
+    env.gravity_m_s2 = g->NumberOr("g0_m_s2", env.gravity_m_s2, Range::Positive());
+    env.earth_radius_m = g->NumberOr("earth_radius_m", env.earth_radius_m, Range::Positive());
+  }
+  if (const Field* wind = m->Find("wind")) env.wind = ParseWind(*wind);
+  return env;
+}
+
+std::shared_ptr<const physics::Atmosphere> Loader::ParseAtmosphere(const MapView& env,
+                                                                   Environment& out) const {
+  const std::optional<MapView> m = env.OptionalMap("atmosphere", {"model", "table"});
+  if (!m) return physics::MakeUsStandard1976();
+  if (const Field* model = m->Find("model")) {
+    constexpr AtmosphereModel kModels[] = {AtmosphereModel::kUsStandard1976,
+                                           AtmosphereModel::kCubicFit, AtmosphereModel::kTable};
+    out.atmosphere_model = kModels[Choice(*model, {"us1976", "cubic_fit", "table"})];
+  }
+  if (out.atmosphere_model != AtmosphereModel::kTable) {
+    m->Forbid("table", "unless model is `table`");
+    return out.atmosphere_model == AtmosphereModel::kCubicFit ? physics::MakeCubicFitAtmosphere()
+                                                              : physics::MakeUsStandard1976();
+  }
+  out.atmosphere_table_path = ResolvePath(m->Require("table"));
+  return physics::MakeTabulatedAtmosphere(LoadAtmosphereCsv(out.atmosphere_table_path));
+}
+
+physics::WindProfile Loader::ParseWind(const Field& f) const {
+  std::vector<physics::WindSample> samples;
+  for (const Field& item : List(f)) {
+    const MapView m = Map(item, {"altitude_m", "north_m_s", "east_m_s"});
+    physics::WindSample s;
+    s.altitude_m = m.Number("altitude_m");
+    if (!samples.empty() && s.altitude_m <= samples.back().altitude_m) {
+      Fail(m.Require("altitude_m"), "wind altitudes must increase strictly, got " +
+                                        FormatNumber(s.altitude_m) + " after " +
+                                        FormatNumber(samples.back().altitude_m));
+    }
+    s.north_m_s = m.NumberOr("north_m_s", 0, Range::Any());
+    s.east_m_s = m.NumberOr("east_m_s", 0, Range::Any());
+    samples.push_back(s);
+  }
+  return physics::WindProfile(std::move(samples));
+}
+
+Eigen::Matrix3d Loader::ParseInertia(const Field& f) const {
+  const MapView m = Map(f, {"Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz"});
+  const double ixx = m.Number("Ixx", Range::Positive());
+  const double iyy = m.Number("Iyy", Range::Positive());
+  const double izz = m.Number("Izz", Range::Positive());
+  const double ixy = m.NumberOr("Ixy", 0, Range::Any());
+  const double ixz = m.NumberOr("Ixz", 0, Range::Any());
+  const double iyz = m.NumberOr("Iyz", 0, Range::Any());
+  Eigen::Matrix3d inertia;
+  inertia << ixx, -ixy, -ixz, -ixy, iyy, -iyz, -ixz, -iyz, izz;
+  const double smallest =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly)
+          .eigenvalues()
+          .minCoeff();
+  if (!(smallest > 0)) {
+    Fail(f,
+         "the inertia tensor [Ixx -Ixy -Ixz; -Ixy Iyy -Iyz; -Ixz -Iyz Izz] must be positive "
+         "definite, got a smallest principal moment of " +
+             FormatNumber(smallest) + " kg m^2 (the products of inertia are too large)");
+  }
+  return inertia;
+}
+
+Vehicle Loader::ParseVehicle(const MapView& root) const {
+  const MapView m = root.Map("vehicle", {"name", "mass", "mass_ramps", "aerodynamics"});
+  Vehicle vehicle;
+  if (const Field* name = m.Find("name")) vehicle.name = String(*name);
+
+  const MapView mass = m.Map("mass", {"mass_kg", "inertia_kg_m2", "cg_m"});
+  vehicle.mass.mass_kg = mass.Number("mass_kg", Range::Positive());
+  vehicle.mass.inertia_kg_m2 = ParseInertia(mass.Require("inertia_kg_m2"));
+  vehicle.mass.cg_B_m = mass.Vector3("cg_m");
+
+  for (const Field& item : m.ListOrEmpty("mass_ramps")) {
+    const MapView r = Map(item, {"start_altitude_m", "end_altitude_m", "delta_mass_kg"});
+    AltitudeMassRamp ramp;
+    ramp.start_altitude_m = r.Number("start_altitude_m");
+    ramp.end_altitude_m = r.Number("end_altitude_m");
+    ramp.delta_mass_kg = r.Number("delta_mass_kg");
+    if (!(ramp.start_altitude_m > ramp.end_altitude_m)) {
+      Fail(r.Require("end_altitude_m"),
+           "must be below start_altitude_m (a ramp runs while descending), got start " +
+               FormatNumber(ramp.start_altitude_m) + " m and end " +
+               FormatNumber(ramp.end_altitude_m) + " m");
+    }
+    vehicle.mass_ramps.push_back(ramp);
+  }
+  vehicle.aero = ParseAerodynamics(m);
+  return vehicle;
+}
+
+Aerodynamics Loader::ParseAerodynamics(const MapView& vehicle) const {
+  const MapView m = vehicle.Map(
+      "aerodynamics", {"reference_diameter_m", "reference_cg_m", "table", "coefficients"});
+  Aerodynamics aero;
+  aero.reference_diameter_m = m.Number("reference_diameter_m", Range::Positive());
+  aero.reference_cg_B_m = m.Vector3("reference_cg_m");
+  if (m.ExactlyOne({"table", "coefficients"}) == "table") {
+    aero.table_path = ResolvePath(m.Require("table"));
+    aero.table = LoadAeroTableCsv(aero.table_path);
+  } else {
+    const MapView c = m.Map("coefficients", {"CX", "CZ", "CM", "CXq", "CZq", "CMq", "Clp"});
+    physics::LongitudinalCoefficients k;
+    k.cx = c.NumberOr("CX", 0, Range::Any());
+    k.cz = c.NumberOr("CZ", 0, Range::Any());
+    k.cm = c.NumberOr("CM", 0, Range::Any());
+    k.cxq = c.NumberOr("CXq", 0, Range::Any());
+    k.czq = c.NumberOr("CZq", 0, Range::Any());
+    k.cmq = c.NumberOr("CMq", 0, Range::Any());
+    k.clp = c.NumberOr("Clp", 0, Range::Any());
+    aero.table = physics::AeroTable::Constant(k);
+  }
+  return aero;
+}
+
+Parachute Loader::ParseParachute(const Field& f) const {
+  const MapView m = Map(f, {"name", "canopy_count", "nominal_diameter_m", "drag_area_m2",
+                            "drag_coefficient", "cluster_efficiency", "wake_efficiency", "porosity",
+                            "inflated_radius_m", "inflated_height_m", "mass_kg", "added_mass",
+                            "deployment_velocity_deficit_m_s", "stages", "suspension"});
+  const Range efficiency = Range::OpenClosed(0, 1);
+  Parachute p;
+  p.name = Name(m.Require("name"));
+  p.canopy_count = m.IntegerOr("canopy_count", 1, 1);
+  p.nominal_diameter_m = m.Number("nominal_diameter_m", Range::Positive());
+  if (m.ExactlyOne({"drag_area_m2", "drag_coefficient"}) == "drag_area_m2") {
+    p.drag_area_m2 = m.Number("drag_area_m2", Range::Positive());
+  } else {
+    const double cd = m.Number("drag_coefficient", Range::Positive());
+    p.drag_area_m2 = cd * kPi * p.nominal_diameter_m * p.nominal_diameter_m / 4;
+  }
+  p.cluster_efficiency = m.NumberOr("cluster_efficiency", 1, efficiency);
+  p.wake_efficiency = m.NumberOr("wake_efficiency", 1, efficiency);
+  p.porosity = m.Number("porosity", Range::Closed(0, 0.5));
+  p.inflated_radius_m = m.Number("inflated_radius_m", Range::Positive());
+  p.inflated_height_m = m.Number("inflated_height_m", Range::Positive());
+  p.mass_kg = m.Number("mass_kg", Range::Positive());
+  if (const std::optional<MapView> a =
+          m.OptionalMap("added_mass", {"follows_inflation", "keep_rate_term"})) {
+    p.added_mass_follows_inflation = a->BoolOr("follows_inflation", false);
+    p.keep_added_mass_rate = a->BoolOr("keep_rate_term", true);
+  }
+  p.deployment_velocity_deficit_m_s =
+      m.NumberOr("deployment_velocity_deficit_m_s", 0, Range::NonNegative());
+  p.stages = ParseStages(m.Require("stages"));
+  p.suspension = ParseSuspension(m.Require("suspension"));
+  return p;
+}
+
+std::vector<ReefingStage> Loader::ParseStages(const Field& f) const {
+  const std::vector<Field> items = List(f);
+  if (items.empty()) Fail(f, "needs at least one reefing stage, got an empty list");
+  std::vector<ReefingStage> stages;
+  double sum = 0;
+  std::string terms;
+  for (const Field& item : items) {
+    const MapView m = Map(item, {"fraction", "fill_time_s", "exponent"});
+    ReefingStage stage;
+    stage.fraction = m.Number("fraction", Range::OpenClosed(0, 1));
+    stage.fill_time_s = m.OptionalNumber("fill_time_s", Range::Positive());
+    stage.exponent = m.NumberOr("exponent", 2, Range::Positive());
+    sum += stage.fraction;
+    terms += (terms.empty() ? "" : " + ") + m.Require("fraction").node.Scalar();
+    stages.push_back(stage);
+  }
+  if (std::abs(sum - 1) > kFractionSumTolerance) {
+    Fail(f, "stage fractions must sum to 1 (within 1e-9), got " + FormatNumber(sum) + " (" + terms +
+                ")");
+  }
+  return stages;
+}
+
+Suspension Loader::ParseSuspension(const Field& f) const {
+  const MapView m = Map(f, {"unstretched_length_m", "riser_stiffness_N_m", "bridle_stiffness_N_m",
+                            "bridle_count", "damping_ratio", "damping_N_s_m", "attachment_m"});
+  Suspension s;
+  s.unstretched_length_m = m.Number("unstretched_length_m", Range::Positive());
+  s.riser_stiffness_N_m = m.Number("riser_stiffness_N_m", Range::Positive());
+  s.bridle_stiffness_N_m = m.Number("bridle_stiffness_N_m", Range::Positive());
+  s.bridle_count = Integer(m.Require("bridle_count"), 1);
+  if (m.ExactlyOne({"damping_ratio", "damping_N_s_m"}) == "damping_ratio") {
+    s.damping_ratio = m.Number("damping_ratio", Range::NonNegative());
+  } else {
+    s.damping_N_s_m = m.Number("damping_N_s_m", Range::NonNegative());
+  }
+  s.attachment_B_m = m.Vector3("attachment_m");
+  return s;
+}
+
+ParsedEvent Loader::ParseEvent(const Field& f) const {
+  const MapView m = Map(f, {"name", "at", "actions"});
+  Event event;
+  event.name = Name(m.Require("name"));
+  event.trigger = ParseTrigger(m.Require("at"));
+  std::vector<ActionSource> sources;
+  for (const Field& item : m.ListOrEmpty("actions")) {
+    event.actions.push_back(ParseAction(item, sources));
+  }
+  std::optional<Field> after;
+  if (event.trigger.kind == TriggerKind::kAfterEvent)
+    after.emplace(KeyField(m.Require("at"), "after"));
+  return {std::move(event), m.Require("name"), std::move(after), std::move(sources)};
+}
+
+Trigger Loader::ParseTrigger(const Field& f) const {
+  const MapView m = Map(f, {"time_s", "altitude_m", "after", "delay_s"});
+  Trigger t;
+  const std::string kind = m.ExactlyOne({"time_s", "altitude_m", "after"});
+  if (kind == "after") {
+    t.kind = TriggerKind::kAfterEvent;
+    t.after_event = Name(m.Require("after"));
+    t.delay_s = m.NumberOr("delay_s", 0, Range::NonNegative());
+    return t;
+  }
+  m.Forbid("delay_s", "without `after`");
+  if (kind == "time_s") {
+    t.kind = TriggerKind::kTime;
+    t.time_s = m.Number("time_s", Range::NonNegative());
+  } else {
+    t.kind = TriggerKind::kAltitude;
+    t.altitude_m = m.Number("altitude_m");
+  }
+  return t;
+}
+
+Action Loader::ParseAction(const Field& f, std::vector<ActionSource>& sources) const {
+  const std::vector<std::string> kinds = {"mass", "snatch", "disreef", "release", "bridle_cut"};
+  const MapView m = Map(f, kinds);
+  const std::string kind = m.ExactlyOne(kinds);
+  const Field& value = m.Require(kind);
+  Action a;
+  ActionSource& source = sources.emplace_back();
+  if (kind == "mass") {
+    a.kind = ActionKind::kMassChange;
+    a.mass_change = ParseMassChange(value);
+  } else if (kind == "bridle_cut") {
+    a.kind = ActionKind::kBridleCut;
+    const MapView cut = Map(value, {"parachute", "count"});
+    a.parachute = Name(cut.Require("parachute"));
+    a.count = cut.IntegerOr("count", 1, 1);
+    source.parachute.emplace(cut.Require("parachute"));
+    if (const Field* count = cut.Find("count")) source.count.emplace(*count);
+  } else {
+    a.kind = kind == "snatch"    ? ActionKind::kSnatch
+             : kind == "disreef" ? ActionKind::kDisreef
+                                 : ActionKind::kRelease;
+    a.parachute = Name(value);
+    source.parachute.emplace(value);
+  }
+  return a;
+}
+
+MassChange Loader::ParseMassChange(const Field& f) const {
+  const MapView m = Map(f, {"mass_kg", "inertia_kg_m2", "cg_m"});
+  if (!m.Has("mass_kg") && !m.Has("inertia_kg_m2") && !m.Has("cg_m")) {
+    Fail(f, "give at least one of `mass_kg`, `inertia_kg_m2` and `cg_m`, found none");
+  }
+  MassChange c;
+  c.mass_kg = m.OptionalNumber("mass_kg", Range::Positive());
+  if (const Field* inertia = m.Find("inertia_kg_m2")) c.inertia_kg_m2 = ParseInertia(*inertia);
+  if (m.Has("cg_m")) c.cg_B_m = m.Vector3("cg_m");
+  return c;
+}
+
+void Loader::CheckUnique(const std::string& what, const std::vector<std::string>& names,
+                         const std::vector<Field>& fields, const std::string& list_path) const {
+  std::map<std::string, std::size_t> first;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const auto [it, inserted] = first.emplace(names[i], i);
+    if (!inserted) {
+      Fail(fields[i], "duplicate " + what + " name " + Quote(names[i]) + " (also " +
+                          Index(list_path, it->second) + ", line " +
+                          std::to_string(fields[it->second].line) + ")");
+    }
+  }
+}
+
+void Loader::CheckEventReferences(const std::vector<ParsedEvent>& events,
+                                  const std::vector<Parachute>& parachutes) const {
+  std::vector<std::string> names;
+  std::vector<Field> name_fields;
+  for (const ParsedEvent& e : events) {
+    names.push_back(e.event.name);
+    name_fields.push_back(e.name);
+  }
+  CheckUnique("event", names, name_fields, "events");
+
+  // Each event names at most one predecessor, so a walk from any event either ends at a time or
+  // altitude trigger or enters a cycle.
+  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::vector<std::size_t> next(events.size(), kNone);
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    if (!events[i].after) continue;
+    const std::string& after = events[i].event.trigger.after_event;
+    const auto it = std::find(names.begin(), names.end(), after);
+    if (it == names.end()) {
+      Fail(*events[i].after, "unknown event " + Quote(after) + ";" + Suggestion(after, names) +
+                                 " known events: " + JoinQuoted(names));
+    }
+    next[i] = static_cast<std::size_t>(it - names.begin());
+  }
+  for (std::size_t start = 0; start < events.size(); ++start) {
+    std::vector<std::size_t> walk;
+    std::size_t i = start;
+    while (i != kNone && std::find(walk.begin(), walk.end(), i) == walk.end()) {
+      walk.push_back(i);
+      i = next[i];
+    }
+    if (i == start) {  // back at the start: `start` is the first event of a cycle
+      std::string chain;
+      for (std::size_t k : walk) chain += names[k] + " -> ";
+      Fail(*events[start].after, "the `after` chain loops: " + chain + names[start] +
+                                     "; a chain must end at an event triggered by time_s or "
+                                     "altitude_m");
+    }
+  }
+
+  // Parachute actions, counted over the whole timeline (whatever order the events fire in).
+  struct Usage {
+    int snatches = 0, disreefs = 0, releases = 0, bridles_cut = 0;
+    std::optional<Field> needs_snatch;  ///< the first disreef, release or cut
+  };
+  std::vector<std::string> chute_names;
+  for (const Parachute& p : parachutes) chute_names.push_back(p.name);
+  std::vector<Usage> usage(parachutes.size());
+  for (const ParsedEvent& e : events) {
+    for (std::size_t k = 0; k < e.event.actions.size(); ++k) {
+      const Action& a = e.event.actions[k];
+      if (!e.actions[k].parachute) continue;  // a mass change
+      const Field& at = *e.actions[k].parachute;
+      const auto it = std::find(chute_names.begin(), chute_names.end(), a.parachute);
+      if (it == chute_names.end()) {
+        Fail(at, "unknown parachute " + Quote(a.parachute) + ";" +
+                     Suggestion(a.parachute, chute_names) +
+                     " known parachutes: " + JoinQuoted(chute_names));
+      }
+      const Parachute& p = parachutes[static_cast<std::size_t>(it - chute_names.begin())];
+      Usage& u = usage[static_cast<std::size_t>(it - chute_names.begin())];
+      if (a.kind != ActionKind::kSnatch && !u.needs_snatch) u.needs_snatch.emplace(at);
+      const int stages = static_cast<int>(p.stages.size());
+      if (a.kind == ActionKind::kSnatch && ++u.snatches > 1) {
+        Fail(at, "parachute " + Quote(p.name) +
+                     " is snatched a second time; a parachute deploys "
+                     "once");
+      }
+      if (a.kind == ActionKind::kDisreef && ++u.disreefs > stages - 1) {
+        Fail(at, "parachute " + Quote(p.name) + " has " + std::to_string(stages) +
+                     " reefing stage(s), so at most " + std::to_string(stages - 1) +
+                     " disreef(s) over the mission; this is disreef number " +
+                     std::to_string(u.disreefs) + ": no stage is left to start");
+      }
+      if (a.kind == ActionKind::kRelease && ++u.releases > 1) {
+        Fail(at, "parachute " + Quote(p.name) + " is released a second time");
+      }
+      if (a.kind == ActionKind::kBridleCut &&
+          (u.bridles_cut += a.count) > p.suspension.bridle_count) {
+        Fail(e.actions[k].count ? *e.actions[k].count : at,
+             "cuts " + std::to_string(u.bridles_cut) + " bridle(s) of " + Quote(p.name) +
+                 " over the mission (this action " + std::to_string(a.count) +
+                 "), but it has bridle_count " + std::to_string(p.suspension.bridle_count));
+      }
+    }
+  }
+  for (std::size_t c = 0; c < parachutes.size(); ++c) {
+    if (usage[c].snatches == 0 && usage[c].needs_snatch) {
+      Fail(*usage[c].needs_snatch, "parachute " + Quote(parachutes[c].name) +
+                                       " is never snatched (no `snatch: " + parachutes[c].name +
+                                       "` action), so it cannot be disreefed, released or cut");
+    }
+  }
+}
+
+InitialState Loader::ParseInitialState(const MapView& m) const {
+  InitialState s;
+  const Range angle = Range::Closed(-90, 90);
+  s.trim = m.BoolOr("trim", false);
+  s.altitude_m = m.Number("altitude_m");
+  s.north_m = m.NumberOr("north_m", 0, Range::Any());
+  s.east_m = m.NumberOr("east_m", 0, Range::Any());
+  s.heading_deg = m.NumberOr("heading_deg", 0, Range::Any());
+  s.body_rates_rad_s = m.Vector3Or("body_rates_rad_s", Eigen::Vector3d::Zero());
+  if (s.trim) {
+    const std::string reason = "with trim: true (the trim computes the attitude)";
+    m.Forbid("attitude_deg", reason);
+    m.Forbid("angle_of_attack_deg", reason);
+    s.trim_fix_flight_path = m.BoolOr("fix_flight_path", false);
+    s.airspeed_m_s = m.NumberOr("airspeed_m_s", 0, Range::Positive());
+    s.flight_path_angle_deg = s.trim_fix_flight_path
+                                  ? m.Number("flight_path_angle_deg", angle)
+                                  : m.NumberOr("flight_path_angle_deg", -90, angle);
+    return s;
+  }
+  m.Forbid("fix_flight_path", "without trim: true");
+  s.airspeed_m_s = m.Number("airspeed_m_s", Range::Positive());
+  s.flight_path_angle_deg = m.Number("flight_path_angle_deg", angle);
+  if (m.ExactlyOne({"attitude_deg", "angle_of_attack_deg"}) == "attitude_deg") {
+    const MapView a = m.Map("attitude_deg", {"roll", "pitch", "yaw"});
+    s.euler_deg = {a.Number("roll"), a.Number("pitch"), a.Number("yaw")};
+  } else {
+    // Wings level in the vertical plane of the velocity: theta = gamma + alpha, psi = heading.
+    const double alpha_deg = m.Number("angle_of_attack_deg");
+    s.euler_deg = {0, s.flight_path_angle_deg + alpha_deg, s.heading_deg};
+  }
+  return s;
+}
+
+Integrator Loader::ParseIntegrator(const MapView& root) const {
+  Integrator in;
+  const std::optional<MapView> m = root.OptionalMap(
+      "integrator", {"relative_tolerance", "absolute_tolerance", "output_interval_s", "max_time_s",
+                     "max_step_s", "ground_altitude_m"});
+  if (!m) return in;
+  in.relative_tolerance =
+      m->NumberOr("relative_tolerance", in.relative_tolerance, Range::Positive());
+  in.absolute_tolerance =
+      m->NumberOr("absolute_tolerance", in.absolute_tolerance, Range::Positive());
+  in.output_interval_s = m->NumberOr("output_interval_s", in.output_interval_s, Range::Positive());
+  in.max_time_s = m->NumberOr("max_time_s", in.max_time_s, Range::Positive());
+  in.max_step_s = m->NumberOr("max_step_s", in.max_step_s, Range::NonNegative());
+  in.ground_altitude_m = m->NumberOr("ground_altitude_m", in.ground_altitude_m, Range::Any());
+  return in;
+}
+
+}  // namespace
+
+Mission LoadMissionFromString(const std::string& yaml_text, const std::string& origin,
+                              const std::string& base_dir) {
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(yaml_text);
+  } catch (const YAML::Exception& e) {
+    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
+    const std::string column =
+        e.mark.is_null() ? "" : " (column " + std::to_string(e.mark.column + 1) + ")";
+    throw InputError(FormatInputError(origin, line, "", "YAML syntax error: " + e.msg + column));
+  }
+  if (documents.empty()) {
+    throw InputError(FormatInputError(origin, 0, "", "the mission file is empty"));
+  }
+  if (documents.size() > 1) {
+    throw InputError(FormatInputError(
+        origin, LineOf(documents[1]), "",
+        "a mission file holds one YAML document, found " + std::to_string(documents.size())));
+  }
+  try {
+    return Loader(origin, base_dir).Load(documents.front());
+  } catch (const YAML::Exception& e) {  // not expected: every read above is non-throwing
+    throw InputError(FormatInputError(origin, e.mark.is_null() ? 0 : e.mark.line + 1, "",
+                                      std::string("unexpected YAML error: ") + e.what()));
+  }
+}
+
+Mission LoadMission(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw InputError(FormatInputError(
+        path, 0, "", std::string("cannot open the mission file: ") + std::strerror(errno)));
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) {
+    throw InputError(FormatInputError(path, 0, "", "cannot read the mission file"));
+  }
+  return LoadMissionFromString(text.str(), path, fs::path(path).parent_path().string());
+}
+
+}  // namespace parasim::mission

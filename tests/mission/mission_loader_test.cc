@@ -1,1 +1,731 @@
-// placeholder: being written
+// Tests of server/mission/mission_loader.cc: a complete mission maps onto the Mission struct, the
+// shipped check mission loads, and every kind of bad input gives one InputError naming the origin,
+// the line, the field path and what was found / allowed. Bad inputs are small edits of kBase.
+#include "mission/mission_loader.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <string>
+
+#include "common/error.h"
+
+namespace parasim::mission {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kPi = 3.14159265358979323846;
+const char* const kOrigin = "test.yaml";
+
+// A valid mission using every feature that needs no table file.
+const std::string kBase = R"(name: test mission
+environment:
+  atmosphere: {model: us1976}
+  gravity: {model: constant, g0_m_s2: 9.80665}
+  wind:
+    - {altitude_m: 0, north_m_s: 0, east_m_s: 5}
+    - {altitude_m: 10000, north_m_s: 2, east_m_s: 10}
+vehicle:
+  name: capsule
+  mass:
+    mass_kg: 2716
+    inertia_kg_m2: {Ixx: 1970, Iyy: 1750, Izz: 1570, Ixy: 10, Ixz: -20, Iyz: 5}
+    cg_m: [0.812, 0, 0.112]
+  aerodynamics:
+    reference_diameter_m: 2.8
+    reference_cg_m: [0.812, 0, 0]
+    coefficients: {CX: 0.9, CMq: -0.1}
+parachutes:
+  - name: drogue
+    nominal_diameter_m: 5.8
+    drag_area_m2: 14.5
+    wake_efficiency: 0.72
+    porosity: 0.2
+    inflated_radius_m: 2.0
+    inflated_height_m: 1.4
+    mass_kg: 25
+    stages:
+      - {fraction: 0.3, fill_time_s: 1.0, exponent: 2}
+      - {fraction: 0.7, exponent: 2.5}
+    suspension:
+      unstretched_length_m: 30
+      riser_stiffness_N_m: 2.0e5
+      bridle_stiffness_N_m: 5.0e5
+      bridle_count: 3
+      damping_ratio: 0.3
+      attachment_m: [2.05, 0, 0]
+  - name: main
+    canopy_count: 3
+    nominal_diameter_m: 22.9
+    drag_coefficient: 0.6
+    cluster_efficiency: 0.9
+    porosity: 0.15
+    inflated_radius_m: 8
+    inflated_height_m: 5
+    mass_kg: 90
+    added_mass: {follows_inflation: true, keep_rate_term: false}
+    deployment_velocity_deficit_m_s: 3
+    stages:
+      - {fraction: 0.1, fill_time_s: 2}
+      - {fraction: 0.3}
+      - {fraction: 0.6, exponent: 2.5}
+    suspension:
+      unstretched_length_m: 40
+      riser_stiffness_N_m: 1.0e6
+      bridle_stiffness_N_m: 6.0e5
+      bridle_count: 3
+      damping_N_s_m: 1500
+      attachment_m: [2.05, 0.1, 0]
+events:
+  - name: mortar_fire
+    at: {time_s: 0}
+  - name: cover_separation
+    at: {altitude_m: 13666}
+    actions:
+      - mass: {mass_kg: 2690}
+  - name: drogue_snatch
+    at: {time_s: 3.34}
+    actions: [{snatch: drogue}]
+  - name: drogue_disreef
+    at: {after: drogue_snatch, delay_s: 6}
+    actions: [{disreef: drogue}]
+  - name: drogue_cut
+    at: {altitude_m: 6461}
+    actions:
+      - bridle_cut: {parachute: drogue, count: 3}
+      - snatch: main
+  - name: main_disreef_1
+    at: {after: drogue_cut, delay_s: 6}
+    actions: [{disreef: main}]
+  - name: main_disreef_2
+    at: {after: main_disreef_1}
+    actions:
+      - disreef: main
+      - mass: {inertia_kg_m2: {Ixx: 1900, Iyy: 1700, Izz: 1500}, cg_m: [0.8, 0, 0.1]}
+  - name: main_bridle_cut
+    at: {altitude_m: 5360}
+    actions:
+      - bridle_cut: {parachute: main}
+initial_state:
+  altitude_m: 13994
+  north_m: 100
+  east_m: -50
+  airspeed_m_s: 170
+  flight_path_angle_deg: -75
+  heading_deg: 30
+  attitude_deg: {roll: 1, pitch: 92, yaw: 3}
+  body_rates_rad_s: [0.01, -0.02, 0.03]
+integrator:
+  relative_tolerance: 1.0e-6
+  output_interval_s: 0.001
+  max_step_s: 0.5
+  ground_altitude_m: 10
+)";
+
+/// `text` with its single occurrence of `from` replaced by `to`.
+std::string Replace(const std::string& text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
+    ADD_FAILURE() << "`" << from << "` must occur exactly once in the base mission";
+    return text;
+  }
+  return text.substr(0, at) + to + text.substr(at + from.size());
+}
+
+/// 1-based line of the first occurrence of `needle`.
+int LineOf(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  EXPECT_NE(at, std::string::npos) << "`" << needle << "` not in the text";
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+}
+
+Mission Load(const std::string& text, const std::string& base_dir = "") {
+  return LoadMissionFromString(text, kOrigin, base_dir);
+}
+
+/// The InputError message for `text` ("" and a failure when it loads).
+std::string ErrorOf(const std::string& text, const std::string& base_dir = "") {
+  try {
+    Load(text, base_dir);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "loaded without error:\n" << text;
+  return "";
+}
+
+/// The message starts "test.yaml:LINE: PATH: " and contains every fragment.
+void ExpectError(const std::string& message, int line, const std::string& path,
+                 std::initializer_list<std::string> fragments) {
+  const std::string head = std::string(kOrigin) + (line > 0 ? ":" + std::to_string(line) : "") +
+                           ": " + (path.empty() ? "" : path + ": ");
+  EXPECT_EQ(message.rfind(head, 0), 0u) << "expected prefix `" << head << "` in:\n" << message;
+  for (const std::string& fragment : fragments) {
+    EXPECT_NE(message.find(fragment), std::string::npos) << "expected `" << fragment << "` in:\n"
+                                                         << message;
+  }
+}
+
+/// Edit kBase (replace `from` by `to`) and expect an error at the line of `to`'s first line.
+void ExpectEditError(const std::string& from, const std::string& to, const std::string& path,
+                     std::initializer_list<std::string> fragments) {
+  SCOPED_TRACE("edit `" + from + "` -> `" + to + "`");
+  const std::string text = Replace(kBase, from, to);
+  ExpectError(ErrorOf(text), LineOf(text, to.substr(0, to.find('\n'))), path, fragments);
+}
+
+/// A scratch folder holding table files, removed at the end of the test.
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fs::path(::testing::TempDir()) /
+            ("mission_loader_test_" + std::to_string(::getpid()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+  void Write(const std::string& relative, const std::string& text) const {
+    fs::create_directories((path_ / relative).parent_path());
+    std::ofstream(path_ / relative) << text;
+  }
+
+ private:
+  fs::path path_;
+};
+
+const char* const kAeroCsv =
+    "# synthetic test table\n"
+    "alpha_deg,CX,CZ,CM,CMq\n"
+    "90,0.1,-1.0,0.1,-0.05\n"
+    "180,0.9,0,0,-0.1\n"
+    "270,0.1,1.0,-0.1,-0.05\n";
+const char* const kAtmosphereCsv =
+    "altitude_m,density_kg_m3,speed_of_sound_m_s\n"
+    "0,1.225,340.29\n"
+    "10000,0.41351,299.53\n"
+    "20000,0.08891,295.07\n";
+
+// ---- Valid input ---------------------------------------------------------------------------
+
+TEST(MissionLoader, CompleteMissionMapsOntoTheStruct) {
+  TempDir dir;
+  dir.Write("aero/capsule.csv", kAeroCsv);
+  dir.Write("missions/atm/day.csv", kAtmosphereCsv);
+  std::string text = Replace(kBase, "{model: us1976}", "{model: table, table: atm/day.csv}");
+  text = Replace(text, "coefficients: {CX: 0.9, CMq: -0.1}", "table: ../aero/capsule.csv");
+  text = Replace(text, "  aerodynamics:\n",
+                 "  mass_ramps:\n"
+                 "    - {start_altitude_m: 13000, end_altitude_m: 12000, delta_mass_kg: -4}\n"
+                 "  aerodynamics:\n");
+  const std::string base_dir = (dir.path() / "missions").string();
+  const Mission m = Load(text, base_dir);
+
+  EXPECT_EQ(m.name, "test mission");
+  EXPECT_EQ(m.source_path, kOrigin);
+
+  // Environment; table paths resolved against the mission's folder.
+  EXPECT_EQ(m.environment.atmosphere_model, AtmosphereModel::kTable);
+  EXPECT_EQ(m.environment.atmosphere_table_path, (dir.path() / "missions/atm/day.csv").string());
+  ASSERT_NE(m.environment.atmosphere, nullptr);
+  EXPECT_NEAR(m.environment.atmosphere->At(0).density_kg_m3, 1.225, 1e-9);
+  EXPECT_EQ(m.environment.gravity_model, GravityModel::kConstant);
+  EXPECT_DOUBLE_EQ(m.environment.gravity_m_s2, 9.80665);
+  ASSERT_EQ(m.environment.wind.samples().size(), 2u);
+  EXPECT_DOUBLE_EQ(m.environment.wind.samples()[1].altitude_m, 10000);
+  EXPECT_DOUBLE_EQ(m.environment.wind.samples()[1].north_m_s, 2);
+  EXPECT_DOUBLE_EQ(m.environment.wind.samples()[1].east_m_s, 10);
+
+  // Vehicle; products of inertia enter the tensor with a minus sign.
+  const Vehicle& v = m.vehicle;
+  EXPECT_EQ(v.name, "capsule");
+  EXPECT_DOUBLE_EQ(v.mass.mass_kg, 2716);
+  Eigen::Matrix3d inertia;
+  inertia << 1970, -10, 20, -10, 1750, -5, 20, -5, 1570;
+  EXPECT_EQ(v.mass.inertia_kg_m2, inertia);
+  EXPECT_EQ(v.mass.cg_B_m, Eigen::Vector3d(0.812, 0, 0.112));
+  ASSERT_EQ(v.mass_ramps.size(), 1u);
+  EXPECT_DOUBLE_EQ(v.mass_ramps[0].start_altitude_m, 13000);
+  EXPECT_DOUBLE_EQ(v.mass_ramps[0].end_altitude_m, 12000);
+  EXPECT_DOUBLE_EQ(v.mass_ramps[0].delta_mass_kg, -4);
+  EXPECT_DOUBLE_EQ(v.aero.reference_diameter_m, 2.8);
+  EXPECT_EQ(v.aero.reference_cg_B_m, Eigen::Vector3d(0.812, 0, 0));
+  EXPECT_EQ(v.aero.table_path, (dir.path() / "aero/capsule.csv").string());
+  ASSERT_EQ(v.aero.table.rows().size(), 3u);
+  EXPECT_DOUBLE_EQ(v.aero.table.rows()[1].alpha_deg, 180);
+  EXPECT_DOUBLE_EQ(v.aero.table.rows()[1].c.cx, 0.9);
+
+  // Parachutes: given values, defaults, and drag_coefficient -> drag area of one canopy.
+  ASSERT_EQ(m.parachutes.size(), 2u);
+  const Parachute& drogue = m.parachutes[0];
+  EXPECT_EQ(drogue.name, "drogue");
+  EXPECT_EQ(drogue.canopy_count, 1);
+  EXPECT_DOUBLE_EQ(drogue.drag_area_m2, 14.5);
+  EXPECT_DOUBLE_EQ(drogue.cluster_efficiency, 1);
+  EXPECT_DOUBLE_EQ(drogue.wake_efficiency, 0.72);
+  EXPECT_DOUBLE_EQ(drogue.porosity, 0.2);
+  EXPECT_DOUBLE_EQ(drogue.inflated_radius_m, 2.0);
+  EXPECT_DOUBLE_EQ(drogue.inflated_height_m, 1.4);
+  EXPECT_DOUBLE_EQ(drogue.mass_kg, 25);
+  EXPECT_FALSE(drogue.added_mass_follows_inflation);
+  EXPECT_TRUE(drogue.keep_added_mass_rate);
+  EXPECT_DOUBLE_EQ(drogue.deployment_velocity_deficit_m_s, 0);
+  ASSERT_EQ(drogue.stages.size(), 2u);
+  EXPECT_DOUBLE_EQ(drogue.stages[0].fraction, 0.3);
+  ASSERT_TRUE(drogue.stages[0].fill_time_s.has_value());
+  EXPECT_DOUBLE_EQ(*drogue.stages[0].fill_time_s, 1.0);
+  EXPECT_DOUBLE_EQ(drogue.stages[0].exponent, 2);
+  EXPECT_FALSE(drogue.stages[1].fill_time_s.has_value());  // Knacke's rule
+  EXPECT_DOUBLE_EQ(drogue.stages[1].exponent, 2.5);
+  EXPECT_DOUBLE_EQ(drogue.suspension.unstretched_length_m, 30);
+  EXPECT_DOUBLE_EQ(drogue.suspension.riser_stiffness_N_m, 2.0e5);
+  EXPECT_DOUBLE_EQ(drogue.suspension.bridle_stiffness_N_m, 5.0e5);
+  EXPECT_EQ(drogue.suspension.bridle_count, 3);
+  EXPECT_EQ(drogue.suspension.damping_ratio, std::optional<double>(0.3));
+  EXPECT_FALSE(drogue.suspension.damping_N_s_m.has_value());
+  EXPECT_EQ(drogue.suspension.attachment_B_m, Eigen::Vector3d(2.05, 0, 0));
+
+  const Parachute& main = m.parachutes[1];
+  EXPECT_EQ(main.canopy_count, 3);
+  EXPECT_NEAR(main.drag_area_m2, 0.6 * kPi * 22.9 * 22.9 / 4, 1e-9);
+  EXPECT_DOUBLE_EQ(main.cluster_efficiency, 0.9);
+  EXPECT_DOUBLE_EQ(main.wake_efficiency, 1);
+  EXPECT_TRUE(main.added_mass_follows_inflation);
+  EXPECT_FALSE(main.keep_added_mass_rate);
+  EXPECT_DOUBLE_EQ(main.deployment_velocity_deficit_m_s, 3);
+  ASSERT_EQ(main.stages.size(), 3u);
+  EXPECT_DOUBLE_EQ(main.stages[1].exponent, 2);  // default
+  EXPECT_FALSE(main.suspension.damping_ratio.has_value());
+  EXPECT_EQ(main.suspension.damping_N_s_m, std::optional<double>(1500));
+
+  // Events in file order with their triggers and actions.
+  ASSERT_EQ(m.events.size(), 8u);
+  EXPECT_EQ(m.events[0].name, "mortar_fire");
+  EXPECT_EQ(m.events[0].trigger.kind, TriggerKind::kTime);
+  EXPECT_DOUBLE_EQ(m.events[0].trigger.time_s, 0);
+  EXPECT_TRUE(m.events[0].actions.empty());
+  EXPECT_EQ(m.events[1].trigger.kind, TriggerKind::kAltitude);
+  EXPECT_DOUBLE_EQ(m.events[1].trigger.altitude_m, 13666);
+  ASSERT_EQ(m.events[1].actions.size(), 1u);
+  EXPECT_EQ(m.events[1].actions[0].kind, ActionKind::kMassChange);
+  EXPECT_EQ(m.events[1].actions[0].mass_change.mass_kg, std::optional<double>(2690));
+  EXPECT_FALSE(m.events[1].actions[0].mass_change.inertia_kg_m2.has_value());
+  EXPECT_FALSE(m.events[1].actions[0].mass_change.cg_B_m.has_value());
+  EXPECT_EQ(m.events[2].actions[0].kind, ActionKind::kSnatch);
+  EXPECT_EQ(m.events[2].actions[0].parachute, "drogue");
+  EXPECT_EQ(m.events[3].trigger.kind, TriggerKind::kAfterEvent);
+  EXPECT_EQ(m.events[3].trigger.after_event, "drogue_snatch");
+  EXPECT_DOUBLE_EQ(m.events[3].trigger.delay_s, 6);
+  EXPECT_EQ(m.events[3].actions[0].kind, ActionKind::kDisreef);
+  ASSERT_EQ(m.events[4].actions.size(), 2u);
+  EXPECT_EQ(m.events[4].actions[0].kind, ActionKind::kBridleCut);
+  EXPECT_EQ(m.events[4].actions[0].parachute, "drogue");
+  EXPECT_EQ(m.events[4].actions[0].count, 3);
+  EXPECT_EQ(m.events[4].actions[1].kind, ActionKind::kSnatch);
+  EXPECT_DOUBLE_EQ(m.events[6].trigger.delay_s, 0);  // default
+  const MassChange& change = m.events[6].actions[1].mass_change;
+  EXPECT_FALSE(change.mass_kg.has_value());
+  ASSERT_TRUE(change.inertia_kg_m2.has_value());
+  EXPECT_EQ(*change.inertia_kg_m2, Eigen::Vector3d(1900, 1700, 1500).asDiagonal().toDenseMatrix());
+  EXPECT_EQ(change.cg_B_m, std::optional<Eigen::Vector3d>(Eigen::Vector3d(0.8, 0, 0.1)));
+  EXPECT_EQ(m.events[7].actions[0].count, 1);  // default
+
+  // Initial state and integrator (given values and defaults).
+  EXPECT_FALSE(m.initial.trim);
+  EXPECT_DOUBLE_EQ(m.initial.altitude_m, 13994);
+  EXPECT_DOUBLE_EQ(m.initial.north_m, 100);
+  EXPECT_DOUBLE_EQ(m.initial.east_m, -50);
+  EXPECT_DOUBLE_EQ(m.initial.airspeed_m_s, 170);
+  EXPECT_DOUBLE_EQ(m.initial.flight_path_angle_deg, -75);
+  EXPECT_DOUBLE_EQ(m.initial.heading_deg, 30);
+  EXPECT_EQ(m.initial.euler_deg, Eigen::Vector3d(1, 92, 3));  // (roll, pitch, yaw)
+  EXPECT_EQ(m.initial.body_rates_rad_s, Eigen::Vector3d(0.01, -0.02, 0.03));
+  EXPECT_DOUBLE_EQ(m.integrator.relative_tolerance, 1e-6);
+  EXPECT_DOUBLE_EQ(m.integrator.absolute_tolerance, 1e-7);
+  EXPECT_DOUBLE_EQ(m.integrator.output_interval_s, 0.001);
+  EXPECT_DOUBLE_EQ(m.integrator.max_time_s, 3600);
+  EXPECT_DOUBLE_EQ(m.integrator.max_step_s, 0.5);
+  EXPECT_DOUBLE_EQ(m.integrator.ground_altitude_m, 10);
+}
+
+TEST(MissionLoader, ConstantCoefficientsAndDefaults) {
+  const Mission m = Load(kBase);
+  EXPECT_TRUE(m.vehicle.aero.table_path.empty());
+  const physics::LongitudinalCoefficients c = m.vehicle.aero.table.Evaluate(kPi);
+  EXPECT_DOUBLE_EQ(c.cx, 0.9);
+  EXPECT_DOUBLE_EQ(c.cz, 0);
+  EXPECT_DOUBLE_EQ(c.cmq, -0.1);
+  EXPECT_EQ(m.environment.atmosphere_model, AtmosphereModel::kUsStandard1976);
+  ASSERT_NE(m.environment.atmosphere, nullptr);
+  EXPECT_TRUE(m.environment.atmosphere_table_path.empty());
+
+  // Without an environment section: US 1976, constant standard gravity, calm.
+  const std::string bare = Replace(
+      kBase,
+      kBase.substr(kBase.find("environment:"), kBase.find("vehicle:") - kBase.find("environment:")),
+      "");
+  const Mission d = Load(bare);
+  ASSERT_NE(d.environment.atmosphere, nullptr);
+  EXPECT_EQ(d.environment.atmosphere_model, AtmosphereModel::kUsStandard1976);
+  EXPECT_EQ(d.environment.gravity_model, GravityModel::kConstant);
+  EXPECT_DOUBLE_EQ(d.environment.gravity_m_s2, 9.80665);
+  EXPECT_DOUBLE_EQ(d.environment.earth_radius_m, 6356766);
+  EXPECT_TRUE(d.environment.wind.calm());
+
+  const Mission g =
+      Load(Replace(kBase, "{model: constant, g0_m_s2: 9.80665}",
+                   "{model: inverse_square, g0_m_s2: 9.81, earth_radius_m: 6371000}"));
+  EXPECT_EQ(g.environment.gravity_model, GravityModel::kInverseSquare);
+  EXPECT_DOUBLE_EQ(g.environment.gravity_m_s2, 9.81);
+  EXPECT_DOUBLE_EQ(g.environment.earth_radius_m, 6371000);
+  const Mission cubic = Load(Replace(kBase, "{model: us1976}", "{model: cubic_fit}"));
+  EXPECT_EQ(cubic.environment.atmosphere_model, AtmosphereModel::kCubicFit);
+  ASSERT_NE(cubic.environment.atmosphere, nullptr);
+}
+
+TEST(MissionLoader, AngleOfAttackGivesPitchFromFlightPathAngle) {
+  const Mission m = Load(
+      Replace(kBase, "attitude_deg: {roll: 1, pitch: 92, yaw: 3}", "angle_of_attack_deg: 167"));
+  // euler = (roll 0, pitch gamma + alpha, yaw heading) = (0, -75 + 167, 30).
+  EXPECT_EQ(m.initial.euler_deg, Eigen::Vector3d(0, 92, 30));
+}
+
+TEST(MissionLoader, TrimmedInitialState) {
+  std::string text =
+      Replace(kBase, "  airspeed_m_s: 170\n", "  trim: true\n  fix_flight_path: true\n");
+  text = Replace(text, "  attitude_deg: {roll: 1, pitch: 92, yaw: 3}\n", "");
+  const Mission m = Load(text);
+  EXPECT_TRUE(m.initial.trim);
+  EXPECT_TRUE(m.initial.trim_fix_flight_path);
+  EXPECT_DOUBLE_EQ(m.initial.flight_path_angle_deg, -75);
+  EXPECT_DOUBLE_EQ(m.initial.airspeed_m_s, 0);  // no guess
+
+  // Trim computes the attitude: giving one is an error.
+  const std::string with_attitude = Replace(kBase, "  airspeed_m_s: 170\n", "  trim: true\n");
+  ExpectError(ErrorOf(with_attitude), LineOf(with_attitude, "attitude_deg"),
+              "initial_state.attitude_deg", {"not allowed with trim: true"});
+}
+
+TEST(MissionLoader, BallisticCheckMissionLoads) {
+  const std::string path = std::string(PARASIM_SOURCE_DIR) + "/config/missions/ballistic.yaml";
+  const Mission m = LoadMission(path);
+  EXPECT_EQ(m.name, "ballistic");
+  EXPECT_EQ(m.source_path, path);
+  EXPECT_TRUE(m.parachutes.empty());
+  EXPECT_TRUE(m.events.empty());
+  EXPECT_TRUE(m.vehicle.aero.table_path.empty());
+  EXPECT_DOUBLE_EQ(m.vehicle.aero.table.Evaluate(kPi).cx, 0.5);
+  EXPECT_DOUBLE_EQ(m.vehicle.aero.table.Evaluate(0.3).cm, 0);
+  EXPECT_DOUBLE_EQ(m.initial.altitude_m, 3000);
+  EXPECT_DOUBLE_EQ(m.initial.flight_path_angle_deg, -90);
+  EXPECT_GT(m.initial.airspeed_m_s, 0);
+  ASSERT_NE(m.environment.atmosphere, nullptr);
+}
+
+TEST(MissionLoader, NoEventsIsAllowed) {
+  const std::size_t from = kBase.find("events:");
+  const std::size_t to = kBase.find("initial_state:");
+  const Mission none = Load(kBase.substr(0, from) + kBase.substr(to));
+  EXPECT_TRUE(none.events.empty());
+  const Mission empty = Load(kBase.substr(0, from) + "events: []\n" + kBase.substr(to));
+  EXPECT_TRUE(empty.events.empty());
+}
+
+TEST(MissionLoader, MissingFileNamesIt) {
+  try {
+    LoadMission("/nonexistent/folder/mission.yaml");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/folder/mission.yaml"), std::string::npos);
+  }
+}
+
+// ---- One test per kind of bad input ----------------------------------------------------------
+
+TEST(MissionLoaderError, YamlSyntax) {
+  const std::string text = Replace(kBase, "  name: capsule\n", "  name: capsule\n   oops: 1\n");
+  ExpectError(ErrorOf(text), LineOf(text, "oops"), "", {"YAML syntax error"});
+  ExpectError(ErrorOf(""), 0, "", {"empty"});
+  const std::string two = kBase + "---\nname: second\n";
+  ExpectError(ErrorOf(two), LineOf(two, "name: second"), "", {"one YAML document, found 2"});
+}
+
+TEST(MissionLoaderError, UnknownKeyListsAllowedAndSuggestsClosest) {
+  ExpectEditError("    mass_kg: 2716", "    mas_kg: 2716", "vehicle.mass.mas_kg",
+                  {"unknown key `mas_kg`", "did you mean `mass_kg`?",
+                   "`mass_kg`, `inertia_kg_m2`, "
+                   "`cg_m`"});
+  // Far from every allowed key: no suggestion.
+  const std::string text =
+      Replace(kBase, "name: test mission\n", "name: test mission\ncolour: 1\n");
+  const std::string message = ErrorOf(text);
+  ExpectError(message, 2, "colour", {"unknown key `colour`", "`initial_state`", "`integrator`"});
+  EXPECT_EQ(message.find("did you mean"), std::string::npos) << message;
+}
+
+TEST(MissionLoaderError, MissingRequiredField) {
+  // Reported at the parent map (the parachute item starts at its `name` line).
+  const std::string text = Replace(kBase, "    porosity: 0.2\n", "");
+  ExpectError(ErrorOf(text), LineOf(text, "- name: drogue"), "parachutes[0].porosity",
+              {"missing required field `porosity`"});
+}
+
+TEST(MissionLoaderError, WrongType) {
+  struct Case {
+    std::string from, to, path, expected;
+  };
+  const Case cases[] = {
+      {"mass_kg: 2716", "mass_kg: heavy", "vehicle.mass.mass_kg", "expected a number, got `heavy`"},
+      {"mass_kg: 2716", "mass_kg: \"2716\"", "vehicle.mass.mass_kg",
+       "expected a number, got the quoted string \"2716\""},
+      {"bridle_count: 3\n      damping_ratio", "bridle_count: 2.5\n      damping_ratio",
+       "parachutes[0].suspension.bridle_count", "expected an integer, got `2.5`"},
+      {"name: test mission", "name: [test]", "name", "expected a string, got a list"},
+      {"    stages:\n      - {fraction: 0.3, fill_time_s: 1.0, exponent: 2}\n"
+       "      - {fraction: 0.7, exponent: 2.5}\n",
+       "    stages: {fraction: 1}\n", "parachutes[0].stages", "expected a list, got a map"},
+      {"  mass:\n    mass_kg: 2716\n"
+       "    inertia_kg_m2: {Ixx: 1970, Iyy: 1750, Izz: 1570, Ixy: 10, Ixz: -20, Iyz: 5}\n"
+       "    cg_m: [0.812, 0, 0.112]\n",
+       "  mass: 5\n", "vehicle.mass", "expected a map, got `5`"},
+      {"follows_inflation: true", "follows_inflation: maybe",
+       "parachutes[1].added_mass.follows_inflation",
+       "expected a bool (true or false), got `maybe`"},
+      {"cg_m: [0.812, 0, 0.112]", "cg_m: [0.812, 0]", "vehicle.mass.cg_m",
+       "expected a list of 3 numbers [x, y, z], got a list of 2"},
+      {"reference_diameter_m: 2.8", "reference_diameter_m:",
+       "vehicle.aerodynamics."
+       "reference_diameter_m",
+       "expected a number, got an empty value"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.to);
+    const std::string text = Replace(kBase, c.from, c.to);
+    ExpectError(ErrorOf(text), LineOf(text, c.to.substr(0, c.to.find('\n'))), c.path, {c.expected});
+  }
+}
+
+TEST(MissionLoaderError, NegativeMass) {
+  ExpectEditError("mass_kg: 25\n", "mass_kg: -25\n", "parachutes[0].mass_kg",
+                  {"must be > 0, got -25"});
+}
+
+TEST(MissionLoaderError, ZeroDiameter) {
+  ExpectEditError("reference_diameter_m: 2.8", "reference_diameter_m: 0",
+                  "vehicle.aerodynamics.reference_diameter_m", {"must be > 0, got 0"});
+}
+
+TEST(MissionLoaderError, FractionOutsideUnitInterval) {
+  ExpectEditError("{fraction: 0.3, fill_time_s: 1.0", "{fraction: 1.3, fill_time_s: 1.0",
+                  "parachutes[0].stages[0].fraction", {"must be in (0, 1], got 1.3"});
+  ExpectEditError("{fraction: 0.1,", "{fraction: 0,", "parachutes[1].stages[0].fraction",
+                  {"must be in (0, 1], got 0"});
+}
+
+TEST(MissionLoaderError, EfficiencyOutsideUnitInterval) {
+  ExpectEditError("cluster_efficiency: 0.9", "cluster_efficiency: 1.2",
+                  "parachutes[1].cluster_efficiency", {"must be in (0, 1], got 1.2"});
+  ExpectEditError("wake_efficiency: 0.72", "wake_efficiency: 0", "parachutes[0].wake_efficiency",
+                  {"must be in (0, 1], got 0"});
+}
+
+TEST(MissionLoaderError, PorosityOutsideRange) {
+  ExpectEditError("porosity: 0.15", "porosity: 0.6", "parachutes[1].porosity",
+                  {"must be in [0, 0.5], got 0.6"});
+}
+
+TEST(MissionLoaderError, InertiaNotPositiveDefinite) {
+  // Every diagonal element positive, but the products make the tensor indefinite.
+  ExpectEditError("Ixy: 10, Ixz: -20", "Ixy: 1900, Ixz: -20", "vehicle.mass.inertia_kg_m2",
+                  {"must be positive definite", "smallest principal moment of -"});
+}
+
+TEST(MissionLoaderError, NonFiniteNumber) {
+  ExpectEditError("inflated_radius_m: 8", "inflated_radius_m: .inf",
+                  "parachutes[1].inflated_radius_m", {"must be a finite number, got .inf"});
+  ExpectEditError("altitude_m: 13994", "altitude_m: .nan", "initial_state.altitude_m",
+                  {"must be a finite number, got .nan"});
+  ExpectEditError("max_step_s: 0.5", "max_step_s: 1e999", "integrator.max_step_s",
+                  {"must be a finite number, got 1e999"});
+}
+
+TEST(MissionLoaderError, ExclusivePairBothGiven) {
+  const std::string text = Replace(kBase, "    drag_area_m2: 14.5\n",
+                                   "    drag_area_m2: 14.5\n    drag_coefficient: 0.55\n");
+  ExpectError(ErrorOf(text), LineOf(text, "drag_coefficient: 0.55"),
+              "parachutes[0].drag_coefficient",
+              {"give exactly one of `drag_area_m2` and `drag_coefficient`",
+               "found `drag_area_m2` and `drag_coefficient`"});
+}
+
+TEST(MissionLoaderError, ExclusivePairNeitherGiven) {
+  const std::string text = Replace(kBase, "      damping_N_s_m: 1500\n", "");
+  // The suspension map starts at its first key.
+  ExpectError(ErrorOf(text), LineOf(text, "unstretched_length_m: 40"), "parachutes[1].suspension",
+              {"give exactly one of `damping_ratio` and `damping_N_s_m`, found none"});
+}
+
+TEST(MissionLoaderError, FractionsDoNotSumToOne) {
+  const std::string text = Replace(kBase, "{fraction: 0.7, exponent: 2.5}", "{fraction: 0.6}");
+  ExpectError(ErrorOf(text), LineOf(text, "{fraction: 0.3"), "parachutes[0].stages",
+              {"must sum to 1", "got 0.9 (0.3 + 0.6)"});
+}
+
+TEST(MissionLoaderError, WindAltitudesNotIncreasing) {
+  ExpectEditError("{altitude_m: 10000, north_m_s: 2", "{altitude_m: 0, north_m_s: 2",
+                  "environment.wind[1].altitude_m", {"must increase strictly, got 0 after 0"});
+}
+
+TEST(MissionLoaderError, UnknownAfterEvent) {
+  ExpectEditError("{after: drogue_snatch, delay_s: 6}", "{after: drogue_snach, delay_s: 6}",
+                  "events[3].at.after",
+                  {"unknown event `drogue_snach`", "did you mean `drogue_snatch`?",
+                   "known events: `mortar_fire`, `cover_separation`, `drogue_snatch`"});
+}
+
+TEST(MissionLoaderError, AfterChainWithCycle) {
+  const std::string text =
+      Replace(kBase, "{after: drogue_cut, delay_s: 6}", "{after: main_disreef_2, delay_s: 6}");
+  ExpectError(ErrorOf(text), LineOf(text, "{after: main_disreef_2"), "events[5].at.after",
+              {"loops: main_disreef_1 -> main_disreef_2 -> main_disreef_1"});
+  // An event after itself is the shortest cycle.
+  ExpectEditError("{after: main_disreef_1}", "{after: main_disreef_2}", "events[6].at.after",
+                  {"loops: main_disreef_2 -> main_disreef_2"});
+}
+
+TEST(MissionLoaderError, DuplicateEventName) {
+  const std::string text = Replace(kBase, "  - name: main_bridle_cut", "  - name: drogue_cut");
+  ExpectError(ErrorOf(text), LineOf(text, "  - name: drogue_cut\n    at: {altitude_m: 5360}"),
+              "events[7].name",
+              {"duplicate event name `drogue_cut`",
+               "also events[4], line " + std::to_string(LineOf(text, "  - name: drogue_cut"))});
+}
+
+TEST(MissionLoaderError, DuplicateParachuteName) {
+  const std::string text = Replace(kBase, "  - name: main\n", "  - name: drogue\n");
+  const int second = LineOf(text, "  - name: drogue\n    canopy_count");
+  ExpectError(ErrorOf(text), second, "parachutes[1].name",
+              {"duplicate parachute name `drogue`", "also parachutes[0]"});
+}
+
+TEST(MissionLoaderError, ActionNamesUnknownParachute) {
+  ExpectEditError("[{snatch: drogue}]", "[{snatch: drouge}]", "events[2].actions[0].snatch",
+                  {"unknown parachute `drouge`", "did you mean `drogue`?",
+                   "known parachutes: `drogue`, `main`"});
+  ExpectEditError("{parachute: main}", "{parachute: mains2}",
+                  "events[7].actions[0].bridle_cut.parachute",
+                  {"unknown parachute `mains2`", "known parachutes: `drogue`, `main`"});
+}
+
+TEST(MissionLoaderError, DisreefWithNoStageLeft) {
+  // The drogue has two stages: one disreef is allowed, a second has nothing to start.
+  const std::string text =
+      Replace(kBase, "      - snatch: main\n", "      - snatch: main\n      - disreef: drogue\n");
+  ExpectError(
+      ErrorOf(text), LineOf(text, "      - disreef: drogue"), "events[4].actions[2].disreef",
+      {"`drogue` has 2 reefing stage(s), so at most 1 disreef(s)", "this is disreef number 2"});
+}
+
+TEST(MissionLoaderError, BridleCutAboveBridleCount) {
+  ExpectEditError("{parachute: drogue, count: 3}", "{parachute: drogue, count: 4}",
+                  "events[4].actions[0].bridle_cut.count",
+                  {"cuts 4 bridle(s) of `drogue`", "bridle_count 3"});
+  // Counted over the whole timeline: 3 + 1 more on `drogue`.
+  const std::string text = Replace(kBase, "{parachute: main}", "{parachute: drogue}");
+  ExpectError(ErrorOf(text), LineOf(text, "{parachute: drogue}"),
+              "events[7].actions[0].bridle_cut.parachute", {"cuts 4 bridle(s) of `drogue`"});
+}
+
+// ---- Further checks --------------------------------------------------------------------------
+
+TEST(MissionLoaderError, ExclusiveChoicesAndContext) {
+  ExpectEditError("at: {time_s: 3.34}", "at: {time_s: 3.34, altitude_m: 13000}",
+                  "events[2].at.altitude_m",
+                  {"give exactly one of `time_s`, `altitude_m` and `after`"});
+  ExpectEditError("at: {time_s: 3.34}", "at: {time_s: 3.34, delay_s: 1}", "events[2].at.delay_s",
+                  {"not allowed without `after`"});
+  ExpectEditError("{model: us1976}", "{model: us1967}", "environment.atmosphere.model",
+                  {"unknown value `us1967`", "did you mean `us1976`?",
+                   "allowed: `us1976`, `cubic_fit`, `table`"});
+  ExpectEditError("      - mass: {mass_kg: 2690}", "      - mass: {}", "events[1].actions[0].mass",
+                  {"at least one of `mass_kg`, `inertia_kg_m2` and `cg_m`"});
+  ExpectEditError("[{disreef: drogue}]", "[{disreef: drogue, release: drogue}]",
+                  "events[3].actions[0].release", {"give exactly one of `mass`, `snatch`"});
+  const std::string low = Replace(kBase, "ground_altitude_m: 10", "ground_altitude_m: 14000");
+  ExpectError(ErrorOf(low), LineOf(low, "altitude_m: 13994"), "initial_state.altitude_m",
+              {"must be above integrator.ground_altitude_m (14000 m), got 13994"});
+  const std::string twice =
+      Replace(kBase, "    mass_kg: 2716\n", "    mass_kg: 2716\n    mass_kg: 2700\n");
+  ExpectError(ErrorOf(twice), LineOf(twice, "mass_kg: 2700"), "vehicle.mass.mass_kg",
+              {"duplicate key `mass_kg` (first given at line " +
+               std::to_string(LineOf(twice, "mass_kg: 2716")) + ")"});
+}
+
+TEST(MissionLoaderError, ParachuteActionNeedsASnatch) {
+  const std::string text = Replace(kBase, "[{snatch: drogue}]", "[]");
+  ExpectError(ErrorOf(text), LineOf(text, "[{disreef: drogue}]"), "events[3].actions[0].disreef",
+              {"`drogue` is never snatched"});
+  const std::string twice =
+      Replace(kBase, "      - snatch: main\n", "      - snatch: main\n      - snatch: drogue\n");
+  ExpectError(ErrorOf(twice), LineOf(twice, "- snatch: drogue"), "events[4].actions[2].snatch",
+              {"`drogue` is snatched a second time"});
+}
+
+TEST(MissionLoaderError, TableFiles) {
+  TempDir dir;
+  // A missing table is reported at the mission line that names it.
+  const std::string missing =
+      Replace(kBase, "{model: us1976}", "{model: table, table: nowhere.csv}");
+  ExpectError(ErrorOf(missing, dir.path().string()), LineOf(missing, "nowhere.csv"),
+              "environment.atmosphere.table", {"`nowhere.csv` not found"});
+  ExpectEditError("{model: us1976}", "{model: table}", "environment.atmosphere.table",
+                  {"missing required field `table`"});
+  // A malformed table: table_io's own error (its file and line) comes through unchanged.
+  dir.Write("bad.csv", "alpha_deg,CX,CZ,CM\n90,0.1,oops,0\n");
+  try {
+    Load(Replace(kBase, "coefficients: {CX: 0.9, CMq: -0.1}", "table: bad.csv"),
+         dir.path().string());
+    ADD_FAILURE() << "no error for a malformed table";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:2"), std::string::npos) << e.what();
+  }
+}
+
+// Whatever the input, the loader returns a mission or throws InputError: never anything else.
+TEST(MissionLoaderRobustness, EveryTruncationAndLineEditGivesMissionOrInputError) {
+  const auto load = [](const std::string& text) {
+    try {
+      Load(text);
+    } catch (const InputError&) {
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "unexpected " << e.what() << " for:\n" << text;
+    }
+  };
+  for (std::size_t n = 0; n <= kBase.size(); n += 7) load(kBase.substr(0, n));
+  const char* const values[] = {"~", "[]", "{}", "[1, 2, 3]", "-1", "0", ".nan", "\"x\"", "&a *a"};
+  std::size_t start = 0;
+  while (start < kBase.size()) {
+    const std::size_t end = kBase.find('\n', start);
+    const std::string before = kBase.substr(0, start), after = kBase.substr(end);
+    const std::string line = kBase.substr(start, end - start);
+    load(before + after.substr(1));  // line deleted
+    const std::size_t colon = line.find(": ");
+    if (colon != std::string::npos) {
+      for (const char* value : values) load(before + line.substr(0, colon + 2) + value + after);
+    }
+    start = end + 1;
+  }
+}
+
+}  // namespace
+}  // namespace parasim::mission
