@@ -1,9 +1,10 @@
 # Executables. `parasim`: offline runs and tools.
 add_library(parasim_app_lib
   run_command.cc
+  calibrate_command.cc
   progress.cc
 )
-target_link_libraries(parasim_app_lib PUBLIC parasim_sim PRIVATE spdlog::spdlog parasim_warnings)
+target_link_libraries(parasim_app_lib PUBLIC parasim_sim PRIVATE yaml-cpp spdlog::spdlog parasim_warnings)
 target_compile_definitions(parasim_app_lib PRIVATE PARASIM_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_run.py")
 
 add_executable(parasim parasim_main.cc)

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "app/calibrate_command.h"
 #include "app/run_command.h"
 
 int main(int argc, char** argv) {
@@ -29,6 +30,14 @@ int main(int argc, char** argv) {
                       "Render the figures (PNG) into this folder (needs python3-matplotlib)");
   run_cmd->add_flag("--quiet,-q", run.quiet, "Print nothing but errors and warnings");
 
+  std::string calibration_path;
+  CLI::App* calibrate_cmd = app.add_subcommand(
+      "calibrate", "Fit mission parameters to published event altitudes (see the calibration "
+                   "file's format in docs/calibration.md)");
+  calibrate_cmd->add_option("calibration", calibration_path, "Calibration file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -36,5 +45,6 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   if (*run_cmd) return parasim::app::RunMission(run, std::cout, std::cerr);
+  if (*calibrate_cmd) return parasim::app::RunCalibrate(calibration_path, std::cout, std::cerr);
   return 2;
 }

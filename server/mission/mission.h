@@ -108,7 +108,7 @@ enum class TriggerKind { kTime, kAltitude, kAfterEvent };
 
 struct Trigger {
   TriggerKind kind = TriggerKind::kTime;
-  double time_s = 0;                   ///< kTime: time since the first event (t = 0)
+  double time_s = 0;                   ///< kTime: time since the start of the run (t = 0)
   double altitude_m = 0;               ///< kAltitude: fires when descending through it
   std::string after_event;             ///< kAfterEvent: name of the other event ...
   double delay_s = 0;                  ///< ... plus this delay

@@ -1,4 +1,4 @@
-// Reading the CSV tables a mission refers to. Formats in docs/mission-format.md.
+// Reading the CSV tables a mission refers to. Formats in docs/tables-format.md.
 // Every function throws parasim::InputError naming the file, the line, the column and what is
 // allowed (e.g. "capsule.csv:14: alpha_deg: must increase strictly, got 120 after 125").
 #pragma once

@@ -1,1 +1,5 @@
-
+parasim_add_test(ard_reference_test SOURCES ard_reference_test.cc LIBS parasim_app_lib parasim_mission)
+parasim_add_test(calibrate_command_test SOURCES calibrate_command_test.cc LIBS parasim_app_lib parasim_mission)
+parasim_add_test(parasim_cli_test SOURCES parasim_cli_test.cc LIBS parasim_sim)
+target_compile_definitions(parasim_cli_test PRIVATE PARASIM_EXE="$<TARGET_FILE:parasim>")
+add_dependencies(parasim_cli_test parasim)

@@ -1,0 +1,324 @@
+#include "app/calibrate_command.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <ostream>
+#include <regex>
+
+#include "common/error.h"
+#include "mission/mission_loader.h"
+#include "sim/simulation.h"
+
+namespace parasim::app {
+
+namespace {
+
+int LineOf(const YAML::Node& node) { return node.Mark().is_null() ? 0 : node.Mark().line + 1; }
+
+[[noreturn]] void Fail(const std::string& file, const YAML::Node& node, const std::string& field,
+                       const std::string& what) {
+  throw InputError(FormatInputError(file, LineOf(node), field, what));
+}
+
+const char* kParameterHelp =
+    "initial_state.airspeed_m_s, initial_state.flight_path_angle_deg, "
+    "parachutes.NAME.drag_area_m2, parachutes.NAME.stages[I].fraction";
+
+// A parameter name resolved against a mission.
+struct ParameterRef {
+  enum class Kind { kAirspeed, kFlightPath, kDragArea, kStageFraction } kind;
+  int parachute = -1;
+  int stage = -1;
+};
+
+StatusOr<ParameterRef> Resolve(const mission::Mission& mission, const std::string& name) {
+  if (name == "initial_state.airspeed_m_s") return ParameterRef{ParameterRef::Kind::kAirspeed};
+  if (name == "initial_state.flight_path_angle_deg") {
+    return ParameterRef{ParameterRef::Kind::kFlightPath};
+  }
+  static const std::regex kDragArea(R"(parachutes\.([^.\[\]]+)\.drag_area_m2)");
+  static const std::regex kStage(R"(parachutes\.([^.\[\]]+)\.stages\[(\d+)\]\.fraction)");
+  std::smatch match;
+  const bool drag = std::regex_match(name, match, kDragArea);
+  const bool stage = !drag && std::regex_match(name, match, kStage);
+  if (!drag && !stage) {
+    return InvalidArgumentError("unknown parameter '" + name + "'; allowed: " + kParameterHelp);
+  }
+  ParameterRef ref{drag ? ParameterRef::Kind::kDragArea : ParameterRef::Kind::kStageFraction};
+  for (size_t i = 0; i < mission.parachutes.size(); ++i) {
+    if (mission.parachutes[i].name == match[1].str()) ref.parachute = static_cast<int>(i);
+  }
+  if (ref.parachute < 0) return NotFoundError("no parachute named '" + match[1].str() + "'");
+  if (stage) {
+    const int count = static_cast<int>(mission.parachutes[static_cast<size_t>(ref.parachute)].stages.size());
+    ref.stage = std::stoi(match[2].str());
+    if (ref.stage >= count - 1) {
+      return InvalidArgumentError(name + ": stage index must be 0.." + std::to_string(count - 2) +
+                                  " (the last stage takes the remainder)");
+    }
+  }
+  return ref;
+}
+
+double AltitudeAt(const sim::Simulation& simulation, const std::string& event, bool* found) {
+  for (const sim::EventRecord& e : simulation.events()) {
+    if (e.name == event) {
+      *found = true;
+      return e.altitude_m;
+    }
+  }
+  *found = false;
+  return 0;
+}
+
+}  // namespace
+
+StatusOr<double> GetParameter(const mission::Mission& mission, const std::string& name) {
+  StatusOr<ParameterRef> ref = Resolve(mission, name);
+  if (!ref.ok()) return ref.status();
+  switch (ref->kind) {
+    case ParameterRef::Kind::kAirspeed: return mission.initial.airspeed_m_s;
+    case ParameterRef::Kind::kFlightPath: return mission.initial.flight_path_angle_deg;
+    case ParameterRef::Kind::kDragArea:
+      return mission.parachutes[static_cast<size_t>(ref->parachute)].drag_area_m2;
+    case ParameterRef::Kind::kStageFraction:
+      return mission.parachutes[static_cast<size_t>(ref->parachute)]
+          .stages[static_cast<size_t>(ref->stage)]
+          .fraction;
+  }
+  return InternalError("unreachable");
+}
+
+Status SetParameter(mission::Mission* mission, const std::string& name, double value) {
+  StatusOr<ParameterRef> ref = Resolve(*mission, name);
+  if (!ref.ok()) return ref.status();
+  switch (ref->kind) {
+    case ParameterRef::Kind::kAirspeed:
+      if (!(value > 0)) return InvalidArgumentError(name + " must stay > 0");
+      mission->initial.airspeed_m_s = value;
+      return OkStatus();
+    case ParameterRef::Kind::kFlightPath:
+      mission->initial.flight_path_angle_deg = value;
+      return OkStatus();
+    case ParameterRef::Kind::kDragArea:
+      if (!(value > 0)) return InvalidArgumentError(name + " must stay > 0");
+      mission->parachutes[static_cast<size_t>(ref->parachute)].drag_area_m2 = value;
+      return OkStatus();
+    case ParameterRef::Kind::kStageFraction: {
+      auto& stages = mission->parachutes[static_cast<size_t>(ref->parachute)].stages;
+      stages[static_cast<size_t>(ref->stage)].fraction = value;
+      double others = 0;
+      for (size_t k = 0; k + 1 < stages.size(); ++k) others += stages[k].fraction;
+      if (!(value > 0) || !(others < 1)) {
+        return InvalidArgumentError(name + " = " + std::to_string(value) +
+                                    " leaves no positive fraction for the last stage");
+      }
+      stages.back().fraction = 1 - others;
+      return OkStatus();
+    }
+  }
+  return InternalError("unreachable");
+}
+
+CalibrationSpec LoadCalibrationSpec(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(FormatInputError(path, 0, "", "cannot read the file"));
+  } catch (const YAML::ParserException& e) {
+    throw InputError(FormatInputError(path, e.mark.line + 1, "", e.msg));
+  }
+  if (!root.IsMap()) Fail(path, root, "", "expected a map with mission, targets");
+  CalibrationSpec spec;
+  auto number = [&](const YAML::Node& node, const std::string& field) {
+    try {
+      return node.as<double>();
+    } catch (const YAML::Exception&) {
+      Fail(path, node, field, "expected a number");
+    }
+  };
+  auto text = [&](const YAML::Node& node, const std::string& field) {
+    if (!node.IsScalar()) Fail(path, node, field, "expected a string");
+    return node.as<std::string>();
+  };
+  for (const auto& item : root) {
+    const std::string key = item.first.as<std::string>();
+    const YAML::Node& value = item.second;
+    if (key == "mission") {
+      const std::filesystem::path p(text(value, key));
+      spec.mission_path =
+          p.is_absolute() ? p.string() : (std::filesystem::path(path).parent_path() / p).string();
+    } else if (key == "tolerance_m") {
+      spec.tolerance_m = number(value, key);
+      if (!(spec.tolerance_m > 0)) Fail(path, value, key, "must be > 0");
+    } else if (key == "max_sweeps") {
+      spec.max_sweeps = static_cast<int>(number(value, key));
+      if (spec.max_sweeps < 1) Fail(path, value, key, "must be >= 1");
+    } else if (key == "targets") {
+      if (!value.IsSequence()) Fail(path, value, key, "expected a list");
+      for (size_t i = 0; i < value.size(); ++i) {
+        const YAML::Node& t = value[i];
+        const std::string field = "targets[" + std::to_string(i) + "]";
+        if (!t.IsMap()) Fail(path, t, field, "expected a map with event, altitude_m, parameter");
+        CalibrationTarget target;
+        for (const auto& kv : t) {
+          const std::string k = kv.first.as<std::string>();
+          if (k == "event") {
+            target.event = text(kv.second, field + ".event");
+          } else if (k == "altitude_m") {
+            target.altitude_m = number(kv.second, field + ".altitude_m");
+          } else if (k == "parameter") {
+            target.parameter = text(kv.second, field + ".parameter");
+          } else {
+            Fail(path, kv.first, field + "." + k,
+                 "unknown key; allowed: event, altitude_m, parameter");
+          }
+        }
+        if (target.event.empty() || target.parameter.empty()) {
+          Fail(path, t, field, "needs event, altitude_m and parameter");
+        }
+        spec.targets.push_back(target);
+      }
+    } else {
+      Fail(path, item.first, key, "unknown key; allowed: mission, tolerance_m, max_sweeps, targets");
+    }
+  }
+  if (spec.mission_path.empty()) Fail(path, root, "mission", "missing (the mission file to calibrate)");
+  if (spec.targets.empty()) Fail(path, root, "targets", "missing or empty");
+  return spec;
+}
+
+StatusOr<CalibrationResult> Calibrate(const CalibrationSpec& spec, mission::Mission mission) {
+  CalibrationResult result;
+  for (const CalibrationTarget& t : spec.targets) {
+    StatusOr<double> v = GetParameter(mission, t.parameter);
+    if (!v.ok()) return v.status();
+    result.initial_values.push_back(*v);
+  }
+  // One run to the last target event; returns each target event's altitude.
+  auto run = [&](const mission::Mission& m) -> StatusOr<std::vector<double>> {
+    ++result.runs;
+    sim::Simulation simulation(std::make_shared<const mission::Mission>(m));
+    if (Status s = simulation.Initialize(); !s.ok()) return s;
+    std::vector<double> altitudes(spec.targets.size(), 0.0);
+    std::vector<bool> seen(spec.targets.size(), false);
+    size_t found = 0;
+    while (found < spec.targets.size()) {
+      StatusOr<bool> more = simulation.Advance();
+      if (!more.ok()) return more.status();
+      found = 0;
+      for (size_t i = 0; i < spec.targets.size(); ++i) {
+        bool hit = false;
+        altitudes[i] = AltitudeAt(simulation, spec.targets[i].event, &hit);
+        seen[i] = hit;
+        found += hit ? 1 : 0;
+      }
+      if (!*more) break;
+    }
+    for (size_t i = 0; i < spec.targets.size(); ++i) {
+      if (!seen[i]) return NotFoundError("event '" + spec.targets[i].event + "' never fired");
+    }
+    return altitudes;
+  };
+
+  StatusOr<std::vector<double>> altitudes = run(mission);
+  if (!altitudes.ok()) return altitudes.status();
+  for (result.sweeps = 1; result.sweeps <= spec.max_sweeps; ++result.sweeps) {
+    for (size_t i = 0; i < spec.targets.size(); ++i) {
+      const CalibrationTarget& target = spec.targets[i];
+      // Secant iteration on this target's parameter, the others held.
+      double x0 = *GetParameter(mission, target.parameter);
+      double f0 = (*altitudes)[i] - target.altitude_m;
+      if (std::abs(f0) < spec.tolerance_m / 4) continue;
+      // The largest value the parameter may take (a stage fraction must leave some of the
+      // last stage's fraction).
+      double upper = 1e300;
+      if (target.parameter.find(".stages[") != std::string::npos) {
+        double others = 0;
+        for (const mission::Parachute& p : mission.parachutes) {
+          if (target.parameter.rfind("parachutes." + p.name + ".stages[", 0) == 0) {
+            for (size_t k = 0; k + 1 < p.stages.size(); ++k) others += p.stages[k].fraction;
+          }
+        }
+        upper = x0 + 0.95 * (1 - others);
+      }
+      double x1 = std::min(x0 * 1.01, (x0 + upper) / 2);
+      for (int iteration = 0; iteration < 30; ++iteration) {
+        if (Status s = SetParameter(&mission, target.parameter, x1); !s.ok()) return s;
+        altitudes = run(mission);
+        if (!altitudes.ok()) return altitudes.status();
+        const double f1 = (*altitudes)[i] - target.altitude_m;
+        if (std::abs(f1) < spec.tolerance_m / 4 || f1 == f0) break;
+        const double x2 = x1 - f1 * (x1 - x0) / (f1 - f0);
+        x0 = x1;
+        f0 = f1;
+        // Keep a step within a factor of two: the response is monotonic but not linear.
+        x1 = std::clamp(x2, x1 / 2, std::min(x1 * 2, upper));
+      }
+    }
+    bool all = true;
+    for (size_t i = 0; i < spec.targets.size(); ++i) {
+      all = all && std::abs((*altitudes)[i] - spec.targets[i].altitude_m) < spec.tolerance_m;
+    }
+    if (all) {
+      result.converged = true;
+      break;
+    }
+  }
+  result.sweeps = std::min(result.sweeps, spec.max_sweeps);
+  for (const CalibrationTarget& t : spec.targets) result.values.push_back(*GetParameter(mission, t.parameter));
+  result.altitudes_m = *altitudes;
+  return result;
+}
+
+int RunCalibrate(const std::string& path, std::ostream& out, std::ostream& err) {
+  CalibrationSpec spec;
+  mission::Mission mission;
+  try {
+    spec = LoadCalibrationSpec(path);
+    mission = mission::LoadMission(spec.mission_path);
+  } catch (const InputError& e) {
+    err << "error: " << e.what() << "\n";
+    return 2;
+  }
+  for (const CalibrationTarget& t : spec.targets) {
+    if (StatusOr<double> v = GetParameter(mission, t.parameter); !v.ok()) {
+      err << "error: " << path << ": " << v.status().message() << "\n";
+      return 2;
+    }
+  }
+  StatusOr<CalibrationResult> result = Calibrate(spec, mission);
+  if (!result.ok()) {
+    err << "error: calibration run failed: " << result.status().message() << "\n";
+    return 1;
+  }
+  char line[256];
+  out << "Calibration of " << spec.mission_path << " (" << result->runs << " runs, "
+      << result->sweeps << " sweeps)\n\n";
+  std::snprintf(line, sizeof line, "  %-20s %12s %12s %8s   %-40s %12s %12s\n", "event", "target m",
+                "simulated m", "error %", "parameter", "was", "calibrated");
+  out << line;
+  for (size_t i = 0; i < spec.targets.size(); ++i) {
+    const CalibrationTarget& t = spec.targets[i];
+    std::snprintf(line, sizeof line, "  %-20s %12.1f %12.1f %8.3f   %-40s %12.6g %12.6g\n",
+                  t.event.c_str(), t.altitude_m, result->altitudes_m[i],
+                  100 * (result->altitudes_m[i] - t.altitude_m) / t.altitude_m,
+                  t.parameter.c_str(), result->initial_values[i], result->values[i]);
+    out << line;
+  }
+  if (!result->converged) {
+    err << "error: not within " << spec.tolerance_m << " m after " << spec.max_sweeps
+        << " sweeps\n";
+    return 1;
+  }
+  out << "\nAll targets within " << spec.tolerance_m
+      << " m. Put the calibrated values into the mission file.\n";
+  return 0;
+}
+
+}  // namespace parasim::app

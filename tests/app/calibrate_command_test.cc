@@ -1,0 +1,81 @@
+#include "app/calibrate_command.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/error.h"
+#include "mission/mission_loader.h"
+
+namespace parasim::app {
+namespace {
+
+const std::string kSpecPath =
+    std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.calibration.yaml";
+
+TEST(CalibrateTest, TheReferenceMissionHoldsTheCalibratedValues) {
+  const CalibrationSpec spec = LoadCalibrationSpec(kSpecPath);
+  ASSERT_EQ(spec.targets.size(), 5u);
+  const mission::Mission mission = mission::LoadMission(spec.mission_path);
+  StatusOr<CalibrationResult> result = Calibrate(spec, mission);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_TRUE(result->converged);
+  for (size_t i = 0; i < spec.targets.size(); ++i) {
+    EXPECT_NEAR(result->values[i], result->initial_values[i], 1e-3 * result->initial_values[i])
+        << spec.targets[i].parameter << ": the mission file is not calibrated";
+    EXPECT_NEAR(result->altitudes_m[i], spec.targets[i].altitude_m, spec.tolerance_m);
+  }
+}
+
+TEST(CalibrateTest, ReproducesTheValuesFromAPerturbedStart) {
+  const CalibrationSpec spec = LoadCalibrationSpec(kSpecPath);
+  const mission::Mission reference = mission::LoadMission(spec.mission_path);
+  mission::Mission perturbed = reference;
+  for (const CalibrationTarget& t : spec.targets) {
+    ASSERT_TRUE(SetParameter(&perturbed, t.parameter, 0.97 * *GetParameter(reference, t.parameter)).ok());
+  }
+  StatusOr<CalibrationResult> result = Calibrate(spec, perturbed);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  ASSERT_TRUE(result->converged);
+  for (size_t i = 0; i < spec.targets.size(); ++i) {
+    const double expected = *GetParameter(reference, spec.targets[i].parameter);
+    EXPECT_NEAR(result->values[i], expected, 5e-3 * expected) << spec.targets[i].parameter;
+  }
+}
+
+TEST(CalibrateTest, StageFractionsKeepSummingToOne) {
+  mission::Mission m = mission::LoadMission(std::string(PARASIM_SOURCE_DIR) +
+                                            "/config/missions/ard.yaml");
+  ASSERT_TRUE(SetParameter(&m, "parachutes.main.stages[0].fraction", 0.1).ok());
+  double sum = 0;
+  for (const auto& s : m.parachutes[1].stages) sum += s.fraction;
+  EXPECT_NEAR(sum, 1.0, 1e-15);
+  EXPECT_EQ(SetParameter(&m, "parachutes.main.stages[0].fraction", 0.95).code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(SetParameter(&m, "parachutes.main.stages[2].fraction", 0.1).code(),
+            StatusCode::kInvalidArgument);  // the last stage takes the remainder
+  EXPECT_EQ(GetParameter(m, "parachutes.pilot.drag_area_m2").status().code(),
+            StatusCode::kNotFound);
+  const Status unknown = SetParameter(&m, "vehicle.mass_kg", 1);
+  EXPECT_EQ(unknown.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(unknown.message().find("allowed: initial_state.airspeed_m_s"), std::string::npos);
+}
+
+TEST(CalibrateTest, BadCalibrationFileNamesFileLineAndField) {
+  const std::string path = ::testing::TempDir() + "/bad_calibration.yaml";
+  FILE* f = std::fopen(path.c_str(), "w");
+  std::fputs("mission: ard.yaml\ntargets:\n  - {event: x, altitude_m: 1, paramter: y}\n", f);
+  std::fclose(f);
+  try {
+    LoadCalibrationSpec(path);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("bad_calibration.yaml:3"), std::string::npos) << m;
+    EXPECT_NE(m.find("targets[0].paramter"), std::string::npos) << m;
+    EXPECT_NE(m.find("allowed: event, altitude_m, parameter"), std::string::npos) << m;
+  }
+}
+
+}  // namespace
+}  // namespace parasim::app

@@ -1,0 +1,128 @@
+// The `parasim` executable as a user runs it: a separate process, its exit code, its output.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+const std::string kExe = PARASIM_EXE;
+const std::string kSource = PARASIM_SOURCE_DIR;
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result RunParasim(const std::string& args) {
+  Result r;
+  const std::string command = kExe + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::array<char, 4096> buffer{};
+  size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::path(::testing::TempDir()) / name).string();
+}
+
+TEST(ParasimCliTest, HelpListsTheCommands) {
+  const Result r = RunParasim("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.output.find("run"), std::string::npos);
+  EXPECT_NE(r.output.find("calibrate"), std::string::npos);
+  const Result run_help = RunParasim("run --help");
+  EXPECT_EQ(run_help.exit_code, 0);
+  for (const char* option : {"--model", "--out", "--rate", "--until-altitude", "--plot"}) {
+    EXPECT_NE(run_help.output.find(option), std::string::npos) << option;
+  }
+}
+
+TEST(ParasimCliTest, BallisticRunWritesTheTimeHistoryAndTheTables) {
+  const std::string csv = TempPath("ballistic.csv");
+  const Result r = RunParasim("run " + kSource + "/config/missions/ballistic.yaml --out " + csv +
+                       " --rate 10");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("Events"), std::string::npos);
+  EXPECT_NE(r.output.find("ground"), std::string::npos);
+  EXPECT_NE(r.output.find("Peaks"), std::string::npos);
+  const std::string text = ReadFile(csv);
+  const std::string header = text.substr(0, text.find('\n'));
+  for (const char* column : {"time_s", "altitude_m", "airspeed_m_s", "load_factor_g",
+                             "flight_path_deg", "alpha_deg", "beta_deg", "north_m", "east_m"}) {
+    EXPECT_NE(header.find(column), std::string::npos) << column;
+  }
+  // 10 Hz: the second data line is at t = 0.1 s.
+  std::istringstream lines(text);
+  std::string line;
+  std::getline(lines, line);
+  std::getline(lines, line);
+  EXPECT_EQ(line.rfind("0.000000,", 0), 0u) << line;
+  std::getline(lines, line);
+  EXPECT_EQ(line.rfind("0.100000,", 0), 0u) << line;
+}
+
+TEST(ParasimCliTest, TwoIdenticalRunsGiveBitIdenticalOutput) {
+  const std::string a = TempPath("ard_a.csv"), b = TempPath("ard_b.csv");
+  const std::string mission = kSource + "/config/missions/ard.yaml --until-altitude 5000 -q";
+  ASSERT_EQ(RunParasim("run " + mission + " --out " + a).exit_code, 0);
+  ASSERT_EQ(RunParasim("run " + mission + " --out " + b).exit_code, 0);
+  const std::string text_a = ReadFile(a);
+  EXPECT_GT(text_a.size(), 100000u);
+  EXPECT_TRUE(text_a == ReadFile(b)) << "the two time histories differ";
+}
+
+TEST(ParasimCliTest, BadMissionIsExitCodeTwoWithFileLineAndField) {
+  const std::string path = TempPath("bad.yaml");
+  std::string text = ReadFile(kSource + "/config/missions/ballistic.yaml");
+  text.replace(text.find("mass_kg: 100"), 12, "mass_kg: -100");
+  std::ofstream(path) << text;
+  const Result r = RunParasim("run " + path);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.yaml:12"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("vehicle.mass.mass_kg"), std::string::npos) << r.output;
+}
+
+TEST(ParasimCliTest, BadOptionsAreExitCodeTwo) {
+  EXPECT_EQ(RunParasim("run /no/such/mission.yaml").exit_code, 2);
+  EXPECT_EQ(RunParasim("run " + kSource + "/config/missions/ballistic.yaml --model sm9").exit_code, 2);
+  EXPECT_EQ(RunParasim("run " + kSource + "/config/missions/ballistic.yaml --rate -5").exit_code, 2);
+  EXPECT_EQ(RunParasim("fly").exit_code, 2);
+}
+
+TEST(ParasimCliTest, UntilAltitudeStopsThere) {
+  const Result r = RunParasim("run " + kSource + "/config/missions/ballistic.yaml --until-altitude 2000");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("stop altitude reached"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("h = 2000.0 m"), std::string::npos) << r.output;
+}
+
+TEST(ParasimCliTest, PlotWritesTheFigures) {
+  const std::string dir = TempPath("plots");
+  std::filesystem::remove_all(dir);
+  const Result r = RunParasim("run " + kSource + "/config/missions/ard.yaml --rate 10 -q --plot " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  int png = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() == ".png" && entry.file_size() > 10000) ++png;
+  }
+  EXPECT_GE(png, 6) << "airspeed, load factor, flight path, loads, ground track, angles";
+}
+
+}  // namespace
