@@ -1,1 +1,2 @@
-
+parasim_add_test(ida_integrator_test SOURCES ida_integrator_test.cc LIBS parasim_solver)
+parasim_add_test(kinsol_solver_test SOURCES kinsol_solver_test.cc LIBS parasim_solver)

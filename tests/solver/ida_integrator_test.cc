@@ -1,0 +1,101 @@
+#include "solver/ida_integrator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace parasim::solver {
+namespace {
+
+// The harmonic oscillator x'' = -w^2 x in residual form, with a root where x crosses zero
+// downwards: closed form x = cos(w t), v = -w sin(w t).
+class Oscillator : public DaeSystem {
+ public:
+  explicit Oscillator(double w) : w_(w) {}
+  int Residual(double, const double* y, const double* yp, double* r) override {
+    ++calls;
+    if (fail_after > 0 && calls > fail_after) return -1;
+    r[0] = yp[0] - y[1];
+    r[1] = yp[1] + w_ * w_ * y[0];
+    return 0;
+  }
+  int RootCount() const override { return roots; }
+  void Roots(double, const double* y, const double*, double* g) override { g[0] = y[0]; }
+  void RootDirections(int* d) const override { d[0] = -1; }
+
+  int roots = 1;
+  long calls = 0;
+  long fail_after = 0;
+
+ private:
+  double w_;
+};
+
+TEST(IdaIntegratorTest, OscillatorMatchesTheClosedFormAndFindsItsZeroCrossings) {
+  const double w = 2.0;
+  Oscillator system(w);
+  IdaSettings settings;
+  settings.relative_tolerance = 1e-10;
+  settings.absolute_tolerance = 1e-10;
+  IdaIntegrator ida(&system, 2, settings);
+  const double y0[2] = {1.0, 0.0};
+  ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 0.1).ok());
+  EXPECT_NEAR(ida.yp()[1], -w * w, 1e-9);  // consistent derivatives from IDACalcIC
+  // Downward zero crossings at w t = pi/2 + 2 k pi.
+  std::vector<double> crossings;
+  double t_out = 0;
+  while (t_out < 10.0) {
+    t_out += 0.25;
+    while (true) {
+      StatusOr<AdvanceResult> r = ida.Advance(t_out);
+      ASSERT_TRUE(r.ok()) << r.status().ToString();
+      if (r->outcome != AdvanceResult::Outcome::kRoot) break;
+      EXPECT_EQ(r->roots_found[0], -1);
+      crossings.push_back(r->t);
+    }
+    EXPECT_NEAR(ida.y()[0], std::cos(w * t_out), 1e-7) << t_out;
+    EXPECT_NEAR(ida.y()[1], -w * std::sin(w * t_out), 1e-7) << t_out;
+  }
+  ASSERT_EQ(crossings.size(), 3u);  // (pi/2 + 2 k pi) / w for k = 0, 1, 2 (t < 10)
+  for (size_t k = 0; k < crossings.size(); ++k) {
+    EXPECT_NEAR(crossings[k], (M_PI / 2 + 2 * M_PI * k) / w, 1e-8);
+  }
+  EXPECT_GT(ida.stats().steps, 10);
+}
+
+TEST(IdaIntegratorTest, StopsExactlyAtTheStopTimeAndRestartsThere) {
+  Oscillator system(1.0);
+  system.roots = 0;
+  IdaIntegrator ida(&system, 2, IdaSettings{});
+  const double y0[2] = {1.0, 0.0};
+  ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 0.1).ok());
+  ida.SetStopTime(0.7);
+  StatusOr<AdvanceResult> r = ida.Advance(5.0);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->outcome, AdvanceResult::Outcome::kReachedStop);
+  EXPECT_DOUBLE_EQ(r->t, 0.7);
+  // Restart with a kick (a discontinuity), then continue: the new solution is the shifted one.
+  const double y1[2] = {ida.y()[0], ida.y()[1] + 1.0};
+  ASSERT_TRUE(ida.Restart(0.7, y1, nullptr, 0.8).ok());
+  ida.ClearStopTime();
+  ASSERT_TRUE(ida.Advance(2.0).ok());
+  const double x = y1[0] * std::cos(1.3) + y1[1] * std::sin(1.3);
+  EXPECT_NEAR(ida.y()[0], x, 1e-5);
+  EXPECT_EQ(ida.stats().restarts, 2);
+}
+
+TEST(IdaIntegratorTest, ResidualFailureIsAStatusNotACrash) {
+  Oscillator system(1.0);
+  IdaIntegrator ida(&system, 2, IdaSettings{});
+  const double y0[2] = {1.0, 0.0};
+  ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 0.1).ok());
+  system.fail_after = system.calls + 5;
+  StatusOr<AdvanceResult> r = ida.Advance(10.0);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInternal);
+  EXPECT_NE(r.status().message().find("integration failed at t ="), std::string::npos)
+      << r.status().message();
+}
+
+}  // namespace
+}  // namespace parasim::solver
