@@ -1,5 +1,6 @@
 #include "sim/results.h"
 
+#include <charconv>
 #include <iomanip>
 
 namespace parasim::sim {
@@ -54,21 +55,38 @@ CsvWriter::CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_
 }
 
 void CsvWriter::Write(const Sample& s) {
-  // %.9g keeps every quantity to better than its physical meaning and the file compact; time
-  // gets more digits so that 1 ms samples over an hour stay exact.
-  std::fprintf(file_,
-               "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,"
-               "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g",
-               s.time_s, s.north_m, s.east_m, s.altitude_m, s.v_north_m_s, s.v_east_m_s,
-               s.v_down_m_s, s.airspeed_m_s, s.mach, s.dynamic_pressure_Pa, s.density_kg_m3,
-               s.alpha_deg, s.beta_deg, s.flight_path_deg, s.roll_deg, s.pitch_deg, s.yaw_deg,
-               s.e0, s.e1, s.e2, s.e3, s.p_deg_s, s.q_deg_s, s.r_deg_s, s.load_factor_g,
-               s.mass_kg, s.path_length_m);
+  // std::to_chars with 9 significant digits: every quantity to better than its physical meaning,
+  // locale-independent, and several times faster than printf (output dominates a 100 Hz run).
+  // Time gets fixed notation with microseconds so that 1 ms samples over an hour stay exact.
+  char line[2048];
+  char* out = line;
+  char* const end = line + sizeof line;
+  auto put = [&](double value) {
+    *out++ = ',';
+    out = std::to_chars(out, end, value, std::chars_format::general, 9).ptr;
+  };
+  out = std::to_chars(out, end, s.time_s, std::chars_format::fixed, 6).ptr;
+  for (double value : {s.north_m, s.east_m, s.altitude_m, s.v_north_m_s, s.v_east_m_s,
+                       s.v_down_m_s, s.airspeed_m_s, s.mach, s.dynamic_pressure_Pa,
+                       s.density_kg_m3, s.alpha_deg, s.beta_deg, s.flight_path_deg, s.roll_deg,
+                       s.pitch_deg, s.yaw_deg, s.e0, s.e1, s.e2, s.e3, s.p_deg_s, s.q_deg_s,
+                       s.r_deg_s, s.load_factor_g, s.mass_kg, s.path_length_m}) {
+    put(value);
+  }
+  std::fwrite(line, 1, static_cast<size_t>(out - line), file_);
   for (size_t i = 0; i < parachute_count_; ++i) {
     const ParachuteSample& p = s.parachutes[i];
-    std::fprintf(file_, ",%s,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", CanopyStatusName(p.status),
-                 p.stage, p.drag_area_m2, p.canopy_force_N, p.riser_force_N, p.strain,
-                 p.speed_m_s, p.added_mass_kg);
+    out = line;
+    *out++ = ',';
+    const char* status = CanopyStatusName(p.status);
+    while (*status) *out++ = *status++;
+    *out++ = ',';
+    out = std::to_chars(out, end, p.stage).ptr;
+    for (double value : {p.drag_area_m2, p.canopy_force_N, p.riser_force_N, p.strain, p.speed_m_s,
+                         p.added_mass_kg}) {
+      put(value);
+    }
+    std::fwrite(line, 1, static_cast<size_t>(out - line), file_);
   }
   std::fputc('\n', file_);
 }

@@ -9,6 +9,7 @@
 #include "physics/parachute.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
+#include "physics/atmosphere.h"
 #include "test_utilities/missions.h"
 
 namespace parasim::sim {
@@ -225,6 +226,95 @@ TEST(SimulationTest, DeployCommandOpensTheParachuteNow) {
               1e-9);
   EXPECT_EQ(simulation.events().back().name, "command_deploy");
   EXPECT_DOUBLE_EQ(simulation.events().back().time_s, 0.5);
+}
+
+TEST(SimulationTest, BodyInASteadyWindDriftsWithIt) {
+  physics::LongitudinalCoefficients c;
+  c.cx = 0.9;
+  mission::Mission m = testing::BallisticMission(1.0, c);
+  m.environment.wind = physics::WindProfile({{-1e7, 3.0, -4.0}, {1e7, 3.0, -4.0}});
+  m.initial.airspeed_m_s = 1.0;
+  m.integrator.max_time_s = 60;
+  const std::vector<Sample> samples = RunAll(m);
+  // Drag acts on the air-relative velocity: the horizontal ground speed tends to the wind's.
+  EXPECT_NEAR(samples.back().v_north_m_s, 3.0, 1e-3);
+  EXPECT_NEAR(samples.back().v_east_m_s, -4.0, 1e-3);
+  EXPECT_NEAR(samples.back().flight_path_deg, -std::atan2(samples.back().v_down_m_s, 5.0) * 180 / M_PI, 1e-6);
+}
+
+TEST(SimulationTest, InverseSquareGravityWeakensWithAltitude) {
+  mission::Mission m = testing::BallisticMission(0.0, {});  // vacuum: free fall
+  m.environment.gravity_model = mission::GravityModel::kInverseSquare;
+  m.initial.altitude_m = 100000;
+  m.integrator.max_time_s = 1.0;
+  m.integrator.output_interval_s = 1.0;
+  const std::vector<Sample> samples = RunAll(m);
+  const double R = m.environment.earth_radius_m;
+  const double g = 9.80665 * std::pow(R / (R + 100000), 2);
+  EXPECT_NEAR(samples.back().v_down_m_s, g * 1.0, 1e-3 * g);  // g changes little over 5 m
+  EXPECT_LT(samples.back().v_down_m_s, 9.80665 * 0.97);
+}
+
+TEST(SimulationTest, MassRampAndMassEventChangeTheMass) {
+  physics::LongitudinalCoefficients c;
+  c.cx = 0.9;
+  mission::Mission m = testing::BallisticMission(1.0, c);
+  m.initial.airspeed_m_s = 40;
+  m.initial.flight_path_angle_deg = -90;
+  m.vehicle.mass_ramps = {{9900, 9700, -20}};  // 20 kg lost between 9900 m and 9700 m
+  mission::Event drop;
+  drop.name = "drop";
+  drop.trigger.kind = mission::TriggerKind::kAltitude;
+  drop.trigger.altitude_m = 9500;
+  mission::Action a;
+  a.kind = mission::ActionKind::kMassChange;
+  a.mass_change.mass_kg = 90;  // base mass set: 90, minus the ramp's 20
+  drop.actions = {a};
+  m.events = {drop};
+  m.integrator.max_time_s = 20;
+  for (const Sample& s : RunAll(m)) {
+    double expected = 100;
+    if (s.altitude_m < 9900) expected -= 20 * std::min(1.0, (9900 - s.altitude_m) / 200);
+    if (s.altitude_m < 9500 - 1e-6) expected = 70;
+    EXPECT_NEAR(s.mass_kg, expected, 1e-9) << "h = " << s.altitude_m;
+  }
+}
+
+TEST(SimulationTest, AtmosphereLayerBoundaryIsAnIntegratorStop) {
+  physics::LongitudinalCoefficients c;
+  c.cx = 0.9;
+  mission::Mission m = testing::BallisticMission(1.0, c);
+  m.environment.atmosphere = physics::MakeUsStandard1976();
+  m.initial.altitude_m = 11300;  // above the tropopause at 11019 m
+  m.initial.airspeed_m_s = 100;
+  m.initial.flight_path_angle_deg = -90;
+  m.integrator.max_time_s = 6;
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  ASSERT_TRUE(simulation.Run(nullptr).ok());
+  EXPECT_LT(simulation.current().altitude_m, 11000);
+  EXPECT_EQ(simulation.solver_stats().restarts, 2) << "start, and the layer boundary";
+}
+
+TEST(SimulationTest, TrimmedStartStaysTrimmed) {
+  mission::Mission m = testing::BallisticMission(1.0, {});
+  std::vector<physics::AeroTableRow> rows;
+  for (int a = 90; a <= 270; a += 5) {
+    const double eps = (a - 180) * M_PI / 180;
+    rows.push_back({double(a), {0.9 - 0.6 * std::sin(eps) * std::sin(eps), -0.2 * std::sin(eps),
+                                -0.15 * std::sin(eps), 0, 0, -0.3, 0}});
+  }
+  m.vehicle.aero.table = physics::AeroTable(rows);
+  m.vehicle.mass.cg_B_m = Eigen::Vector3d(0, 0, 0.04);  // trims away from 180 deg
+  m.initial.trim = true;
+  m.integrator.max_time_s = 5;
+  const std::vector<Sample> samples = RunAll(m);
+  const double alpha0 = samples.front().alpha_deg;
+  EXPECT_LT(alpha0, 179.0);
+  for (const Sample& s : samples) {
+    EXPECT_NEAR(s.alpha_deg, alpha0, 1e-3) << s.time_s;  // constant density: a true equilibrium
+    EXPECT_NEAR(s.airspeed_m_s, samples.front().airspeed_m_s, 1e-4 * s.airspeed_m_s);
+    EXPECT_NEAR(s.load_factor_g, 1.0, 1e-6);
+  }
 }
 
 }  // namespace
