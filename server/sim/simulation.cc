@@ -204,16 +204,19 @@ Status Simulation::FireEvent(int event_index, double t, std::vector<double>* y) 
   const mission::Event& event = m.events[static_cast<size_t>(event_index)];
   event_fired_[static_cast<size_t>(event_index)] = true;
   event_due_s_[static_cast<size_t>(event_index)] = std::nullopt;
+  // The record holds the state at the instant the event fires, before its actions (the load a
+  // release cuts, not the zero after it).
+  RecordEvent(event.name, "", t, *y);
   std::string what;
   for (const mission::Action& action : event.actions) {
     std::string one;
     if (Status s = ApplyAction(action, t, y, &one); !s.ok()) {
       return Status(s.code(), "event '" + event.name + "': " + s.message());
     }
-    if (!what.empty()) what += "; ";
+    if (!what.empty() && !one.empty()) what += "; ";
     what += one;
   }
-  RecordEvent(event.name, what, t, *y);
+  events_.back().what = what;
   for (size_t j = 0; j < m.events.size(); ++j) {
     const mission::Trigger& trigger = m.events[j].trigger;
     if (!event_fired_[j] && trigger.kind == mission::TriggerKind::kAfterEvent &&
@@ -584,8 +587,12 @@ Status Simulation::ApplyCommand(const mission::Action& action, const std::string
   const double t = current_.time_s;
   std::vector<double> y = y_work_;
   std::string what;
-  if (Status s = ApplyAction(action, t, &y, &what); !s.ok()) return s;
-  RecordEvent(name, what, t, y);
+  RecordEvent(name, "", t, y);
+  if (Status s = ApplyAction(action, t, &y, &what); !s.ok()) {
+    events_.pop_back();
+    return s;
+  }
+  events_.back().what = what;
   y_work_ = y;
   if (Status s = ProcessDueTimes(t, &y_work_); !s.ok()) return s;
   return RestartHere(t, y_work_);
