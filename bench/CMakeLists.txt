@@ -1,1 +1,10 @@
+# Google Benchmark programs (the root adds this folder when PARASIM_BUILD_BENCH is ON and has
+# found `benchmark`). Run them from any folder; scripts/run-benchmarks.sh builds them in Release
+# and runs them. What the figures mean: bench/README.md.
 
+# SM1: one residual evaluation, the whole ARD mission, memory.
+add_executable(parasim_sm1_bench sm1_bench.cc)
+target_link_libraries(parasim_sm1_bench PRIVATE parasim_sim parasim_mission benchmark::benchmark
+                                                parasim_warnings)
+# The mission files are read from the source tree, wherever the program runs from.
+target_compile_definitions(parasim_sm1_bench PRIVATE PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Builds the benchmark programs in Release and runs them (bench/README.md explains the figures).
+#
+#   scripts/run-benchmarks.sh [benchmark options...]
+#
+# e.g. scripts/run-benchmarks.sh --benchmark_filter=Residual --benchmark_repetitions=5
+# Environment: PARASIM_BENCH_BUILD_DIR (default <source>/build-bench), PARASIM_BENCH_JOBS
+# (parallel compile jobs, default 2).
+set -euo pipefail
+
+source_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="${PARASIM_BENCH_BUILD_DIR:-${source_dir}/build-bench}"
+jobs="${PARASIM_BENCH_JOBS:-2}"
+targets=(parasim_sm1_bench)
+
+generator=()
+if [[ ! -f "${build_dir}/CMakeCache.txt" ]] && command -v ninja >/dev/null; then
+  generator=(-G Ninja)
+fi
+
+echo "== configure (Release) in ${build_dir}"
+cmake -S "${source_dir}" -B "${build_dir}" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release \
+  -DPARASIM_BUILD_BENCH=ON -DPARASIM_BUILD_TESTS=OFF >/dev/null
+echo "== build ${targets[*]}"
+cmake --build "${build_dir}" --target "${targets[@]}" -j "${jobs}"
+
+for target in "${targets[@]}"; do
+  echo "== run ${target}"
+  "${build_dir}/bench/${target}" --benchmark_counters_tabular=true "$@"
+done
