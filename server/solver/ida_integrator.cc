@@ -34,6 +34,10 @@ struct IdaIntegrator::Impl {
     IDAGetNumJacEvals(ida, &s.jacobian_evals);
     IDAGetNumLinResEvals(ida, &lin_res);
     IDAGetNumGEvals(ida, &s.root_evals);
+    IDAGetNumErrTestFails(ida, &s.error_test_failures);
+    IDAGetNumNonlinSolvConvFails(ida, &s.nonlinear_failures);
+    IDAGetLastStep(ida, &s.last_step_s);
+    IDAGetLastOrder(ida, &s.last_order);
     s.residual_evals += lin_res;
     return s;
   }
@@ -122,6 +126,8 @@ Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_gues
   m.finished.residual_evals += before.residual_evals;
   m.finished.jacobian_evals += before.jacobian_evals;
   m.finished.root_evals += before.root_evals;
+  m.finished.error_test_failures += before.error_test_failures;
+  m.finished.nonlinear_failures += before.nonlinear_failures;
   int flag = IDAReInit(m.ida, t0, m.y, m.yp);
   if (flag < 0) return InternalError("IDAReInit failed: " + m.last_error);
   const int roots = system_->RootCount();
@@ -193,6 +199,8 @@ IdaStats IdaIntegrator::stats() const {
   s.residual_evals += impl_->finished.residual_evals;
   s.jacobian_evals += impl_->finished.jacobian_evals;
   s.root_evals += impl_->finished.root_evals;
+  s.error_test_failures += impl_->finished.error_test_failures;
+  s.nonlinear_failures += impl_->finished.nonlinear_failures;
   s.restarts = restarts_;
   return s;
 }
