@@ -142,6 +142,13 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
       (Q.aero_force_B_N + Q.riser_force_B_N).norm() / (Q.mass_kg * kStandardGravity_m_s2);
 }
 
+double Sm1Model::Airspeed(const double* y) const {
+  const Eigen::Map<const Eigen::Vector3d> v_B(y + L::kU);
+  if (parameters_.wind.calm()) return v_B.norm();
+  const Quaternion e = Eigen::Map<const Eigen::Vector4d>(y + L::kE0).normalized();
+  return (v_B - EarthToBody(e) * parameters_.wind.VelocityE(-y[L::kDown])).norm();
+}
+
 void Sm1Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,
                                 const Sm1Quantities& Q, double* residual) const {
   const Sm1Parameters& P = parameters_;

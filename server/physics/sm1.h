@@ -148,6 +148,10 @@ class Sm1Model {
   void AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,
                         const Sm1Quantities& quantities, double* residual) const;
 
+  /// The payload's airspeed V alone (kinematics and wind, no atmosphere or aerodynamics): what
+  /// the riser switching functions need, cheaply, at every step.
+  double Airspeed(const double* y) const;
+
   /// Both, for the integrator. scratch is reused across calls (no allocation once sized).
   void Residual(double t_s, const double* y, const double* yp, const Sm1Mode& mode,
                 Sm1Quantities* scratch, double* residual) const;

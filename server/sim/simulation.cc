@@ -461,23 +461,23 @@ int Simulation::Residual(double t, const double* y, const double* yp, double* r)
   return 0;
 }
 
-void Simulation::Roots(double t, const double* y, const double* /*yp*/, double* g) {
+void Simulation::Roots(double /*t*/, const double* y, const double* /*yp*/, double* g) {
   const double altitude_m = -y[L::kDown];
-  bool have_quantities = false;
+  double airspeed_m_s = -1;  // computed once, only if a riser root needs it
   for (size_t i = 0; i < roots_.size(); ++i) {
     const RootSpec& root = roots_[i];
     if (root.kind != RootKind::kRiser) {
       g[i] = altitude_m - root.altitude_m;
       continue;
     }
-    if (!have_quantities) {
-      model_->ComputeQuantities(t, y, mode_, &scratch_);
-      have_quantities = true;
-    }
-    const physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(root.index)];
-    const physics::ParachuteQuantities& pq = scratch_.parachutes[static_cast<size_t>(root.index)];
-    g[i] = physics::RiserSwitchFunction(p.stiffness_N_m, p.damping_N_s_m, pq.elongation_m,
-                                        pq.elongation_rate_m_s);
+    if (airspeed_m_s < 0) airspeed_m_s = model_->Airspeed(y);
+    const int k = root.index;
+    const physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(k)];
+    const double stretch_m =
+        y[L::Separation(k)] - mission_->parachutes[static_cast<size_t>(k)].suspension.unstretched_length_m;
+    const double stretch_rate_m_s = airspeed_m_s - y[L::ParachuteSpeed(k)];
+    g[i] = physics::RiserSwitchFunction(p.stiffness_N_m, p.damping_N_s_m, stretch_m,
+                                        stretch_rate_m_s);
   }
 }
 
