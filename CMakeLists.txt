@@ -22,9 +22,13 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)  # targets fastrtps, fastcdr (no namespace)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 enable_testing()
 
+add_subdirectory(idl)
 add_subdirectory(server)
 if(PARASIM_BUILD_TESTS)
   find_package(GTest REQUIRED)
