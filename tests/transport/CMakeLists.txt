@@ -1,0 +1,1 @@
+parasim_add_test(key_expr_test SOURCES key_expr_test.cc LIBS parasim_key_expr)
