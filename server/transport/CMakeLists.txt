@@ -3,3 +3,15 @@
 # Key expressions: pure C++, no DDS; shared with clients.
 add_library(parasim_key_expr key_expr.cc)
 target_link_libraries(parasim_key_expr PUBLIC parasim_common PRIVATE parasim_warnings)
+
+add_library(parasim_transport
+  fastdds_log.cc
+  participant.cc
+  qos.cc
+  topics.cc
+)
+target_link_libraries(parasim_transport
+  PUBLIC parasim_key_expr parasim_idl fastrtps fastcdr
+  PRIVATE parasim_warnings)
+target_compile_definitions(parasim_transport
+  PRIVATE PARASIM_DEFAULT_QOS_FILE="${PROJECT_SOURCE_DIR}/config/qos/parasim_qos.xml")

@@ -1,0 +1,14 @@
+// The error the transport layer throws when a Fast DDS call fails while setting up or tearing
+// down entities. The message names the failing call, its arguments and, where known, the fix.
+#pragma once
+
+#include <stdexcept>
+
+namespace parasim::transport {
+
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace parasim::transport

@@ -1,0 +1,285 @@
+#include "transport/participant.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <utility>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TopicDataType.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "transport/dds_error.h"
+#include "transport/qos.h"
+
+namespace parasim::transport {
+namespace {
+
+using eprosima::fastrtps::types::ReturnCode_t;
+
+const char* RcName(const ReturnCode_t& rc) {
+  switch (rc()) {
+    case ReturnCode_t::RETCODE_OK:
+      return "OK";
+    case ReturnCode_t::RETCODE_ERROR:
+      return "ERROR";
+    case ReturnCode_t::RETCODE_UNSUPPORTED:
+      return "UNSUPPORTED";
+    case ReturnCode_t::RETCODE_BAD_PARAMETER:
+      return "BAD_PARAMETER";
+    case ReturnCode_t::RETCODE_PRECONDITION_NOT_MET:
+      return "PRECONDITION_NOT_MET";
+    case ReturnCode_t::RETCODE_OUT_OF_RESOURCES:
+      return "OUT_OF_RESOURCES";
+    case ReturnCode_t::RETCODE_NOT_ENABLED:
+      return "NOT_ENABLED";
+    case ReturnCode_t::RETCODE_IMMUTABLE_POLICY:
+      return "IMMUTABLE_POLICY";
+    case ReturnCode_t::RETCODE_INCONSISTENT_POLICY:
+      return "INCONSISTENT_POLICY";
+    case ReturnCode_t::RETCODE_ALREADY_DELETED:
+      return "ALREADY_DELETED";
+    case ReturnCode_t::RETCODE_TIMEOUT:
+      return "TIMEOUT";
+    case ReturnCode_t::RETCODE_NO_DATA:
+      return "NO_DATA";
+    case ReturnCode_t::RETCODE_ILLEGAL_OPERATION:
+      return "ILLEGAL_OPERATION";
+    default:
+      return "UNKNOWN";
+  }
+}
+
+void Check(const ReturnCode_t& rc, const std::string& call) {
+  if (rc != ReturnCode_t::RETCODE_OK) throw DdsError(call + " returned RETCODE_" + RcName(rc));
+}
+
+template <typename T>
+T* CheckCreated(T* entity, const std::string& call, const char* hint) {
+  if (entity == nullptr) throw DdsError(call + " returned null: " + hint);
+  return entity;
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) {
+    if (!out.empty()) out += ", ";
+    out += "'" + s + "'";
+  }
+  return out;
+}
+
+void CheckPartitions(const std::vector<std::string>& partitions, const char* call) {
+  if (partitions.empty()) {
+    throw DdsError(std::string(call) +
+                   ": no partition given; an empty list would mean DDS' default partition \"\"");
+  }
+}
+
+}  // namespace
+
+Participant::Participant(const ParticipantOptions& options) : domain_id_(options.domain_id) {
+  LoadQosProfiles(options.qos_file.empty() ? DefaultQosFile() : options.qos_file);
+
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos qos;
+  Check(factory->get_participant_qos_from_profile(options.profile, qos),
+        "DomainParticipantFactory::get_participant_qos_from_profile('" + options.profile +
+            "') (is the profile in the QoS file?)");
+  if (!options.name.empty()) qos.name(options.name);
+  participant_ =
+      CheckCreated(factory->create_participant(options.domain_id, qos),
+                   "DomainParticipantFactory::create_participant(domain " +
+                       std::to_string(options.domain_id) + ", profile '" + options.profile + "')",
+                   "domain ids are 0..232; Fast DDS' log says which transport failed");
+}
+
+Participant::~Participant() {
+  while (!entities_.empty()) {
+    const Entity entity = entities_.back();
+    entities_.pop_back();
+    try {
+      DeleteEntity(entity);
+    } catch (const DdsError& e) {
+      // A destructor cannot throw; delete_contained_entities below still cleans up.
+      std::fprintf(stderr, "parasim transport teardown: %s\n", e.what());
+    }
+  }
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  const ReturnCode_t rc =
+      dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  if (rc != ReturnCode_t::RETCODE_OK) {
+    std::fprintf(stderr, "parasim transport teardown: delete_participant returned RETCODE_%s\n",
+                 RcName(rc));
+  }
+}
+
+dds::Topic* Participant::AddTopic(const std::string& topic_name,
+                                  std::unique_ptr<dds::TopicDataType> type) {
+  if (type == nullptr) throw DdsError("AddTopic('" + topic_name + "'): type is null");
+  dds::TypeSupport support(type.release());
+  // Interop with Cyclone DDS: no TYPE_INFORMATION / TYPE_OBJECT in discovery. Must be set before
+  // register_type.
+  support->auto_fill_type_information(false);
+  support->auto_fill_type_object(false);
+  const std::string type_name = support.get_type_name();
+
+  if (participant_->find_type(type_name).empty()) {
+    Check(support.register_type(participant_),
+          "DomainParticipant::register_type('" + type_name + "')");
+  }
+  for (const Entity& entity : entities_) {
+    if (entity.kind != Kind::kTopic) continue;
+    auto* topic = static_cast<dds::Topic*>(entity.ptr);
+    if (topic->get_name() != topic_name) continue;
+    if (topic->get_type_name() != type_name) {
+      throw DdsError("AddTopic('" + topic_name + "', '" + type_name +
+                     "'): the topic exists with type '" + topic->get_type_name() + "'");
+    }
+    return topic;
+  }
+  dds::Topic* topic =
+      CheckCreated(participant_->create_topic(topic_name, type_name, dds::TOPIC_QOS_DEFAULT),
+                   "DomainParticipant::create_topic('" + topic_name + "', '" + type_name + "')",
+                   "the topic name may be in use with another type");
+  entities_.push_back({Kind::kTopic, topic, nullptr});
+  return topic;
+}
+
+dds::Publisher* Participant::CreatePublisher(const std::vector<std::string>& partitions) {
+  CheckPartitions(partitions, "CreatePublisher");
+  dds::PublisherQos qos = participant_->get_default_publisher_qos();
+  for (const std::string& p : partitions) qos.partition().push_back(p.c_str());
+  dds::Publisher* publisher =
+      CheckCreated(participant_->create_publisher(qos),
+                   "DomainParticipant::create_publisher(partitions " + Join(partitions) + ")",
+                   "Fast DDS' log says why");
+  entities_.push_back({Kind::kPublisher, publisher, nullptr});
+  return publisher;
+}
+
+dds::Subscriber* Participant::CreateSubscriber(const std::vector<std::string>& partitions) {
+  CheckPartitions(partitions, "CreateSubscriber");
+  dds::SubscriberQos qos = participant_->get_default_subscriber_qos();
+  for (const std::string& p : partitions) qos.partition().push_back(p.c_str());
+  dds::Subscriber* subscriber =
+      CheckCreated(participant_->create_subscriber(qos),
+                   "DomainParticipant::create_subscriber(partitions " + Join(partitions) + ")",
+                   "Fast DDS' log says why");
+  entities_.push_back({Kind::kSubscriber, subscriber, nullptr});
+  return subscriber;
+}
+
+dds::DataWriter* Participant::CreateWriter(dds::Publisher* publisher, dds::Topic* topic,
+                                           const std::string& profile,
+                                           const std::function<void(dds::DataWriterQos&)>& adjust) {
+  if (publisher == nullptr || topic == nullptr)
+    throw DdsError("CreateWriter: null publisher or topic");
+  dds::DataWriterQos qos;
+  Check(publisher->get_datawriter_qos_from_profile(profile, qos),
+        "Publisher::get_datawriter_qos_from_profile('" + profile +
+            "') (is the profile in the QoS file?)");
+  if (adjust) adjust(qos);
+  dds::DataWriter* writer = CheckCreated(
+      publisher->create_datawriter(topic, qos),
+      "Publisher::create_datawriter(topic '" + topic->get_name() + "', profile '" + profile + "')",
+      "the QoS is inconsistent (e.g. resource limits below the history depth); Fast DDS' log says "
+      "which");
+  entities_.push_back({Kind::kWriter, writer, publisher});
+  return writer;
+}
+
+dds::DataReader* Participant::CreateReader(dds::Subscriber* subscriber, dds::Topic* topic,
+                                           const std::string& profile,
+                                           const std::function<void(dds::DataReaderQos&)>& adjust) {
+  if (subscriber == nullptr || topic == nullptr)
+    throw DdsError("CreateReader: null subscriber or topic");
+  dds::DataReaderQos qos;
+  Check(subscriber->get_datareader_qos_from_profile(profile, qos),
+        "Subscriber::get_datareader_qos_from_profile('" + profile +
+            "') (is the profile in the QoS file?)");
+  if (adjust) adjust(qos);
+  dds::DataReader* reader = CheckCreated(
+      subscriber->create_datareader(topic, qos),
+      "Subscriber::create_datareader(topic '" + topic->get_name() + "', profile '" + profile + "')",
+      "the QoS is inconsistent (e.g. resource limits below the history depth); Fast DDS' log says "
+      "which");
+  entities_.push_back({Kind::kReader, reader, subscriber});
+  return reader;
+}
+
+void Participant::DeleteEntity(const Entity& entity) {
+  switch (entity.kind) {
+    case Kind::kWriter:
+      Check(static_cast<dds::Publisher*>(entity.parent)
+                ->delete_datawriter(static_cast<dds::DataWriter*>(entity.ptr)),
+            "Publisher::delete_datawriter");
+      return;
+    case Kind::kReader:
+      Check(static_cast<dds::Subscriber*>(entity.parent)
+                ->delete_datareader(static_cast<dds::DataReader*>(entity.ptr)),
+            "Subscriber::delete_datareader");
+      return;
+    case Kind::kPublisher:
+      Check(participant_->delete_publisher(static_cast<dds::Publisher*>(entity.ptr)),
+            "DomainParticipant::delete_publisher");
+      return;
+    case Kind::kSubscriber:
+      Check(participant_->delete_subscriber(static_cast<dds::Subscriber*>(entity.ptr)),
+            "DomainParticipant::delete_subscriber");
+      return;
+    case Kind::kTopic:
+      Check(participant_->delete_topic(static_cast<dds::Topic*>(entity.ptr)),
+            "DomainParticipant::delete_topic");
+      return;
+  }
+}
+
+void Participant::Forget(void* ptr, Kind kind, const char* call) {
+  const auto it = std::find_if(entities_.begin(), entities_.end(),
+                               [&](const Entity& e) { return e.ptr == ptr && e.kind == kind; });
+  if (it == entities_.end()) {
+    throw DdsError(std::string(call) + ": the entity was not created by this Participant");
+  }
+  const Entity entity = *it;
+  // Children first, newest first: writers of a publisher, readers of a subscriber.
+  for (auto child = entities_.end(); child != entities_.begin();) {
+    --child;
+    if (child->parent == ptr) {
+      const Entity c = *child;
+      child = entities_.erase(child);
+      DeleteEntity(c);
+    }
+  }
+  entities_.erase(std::find_if(entities_.begin(), entities_.end(),
+                               [&](const Entity& e) { return e.ptr == ptr && e.kind == kind; }));
+  DeleteEntity(entity);
+}
+
+void Participant::DestroyWriter(dds::DataWriter* writer) {
+  Forget(writer, Kind::kWriter, "DestroyWriter");
+}
+
+void Participant::DestroyReader(dds::DataReader* reader) {
+  Forget(reader, Kind::kReader, "DestroyReader");
+}
+
+void Participant::DestroyPublisher(dds::Publisher* publisher) {
+  Forget(publisher, Kind::kPublisher, "DestroyPublisher");
+}
+
+void Participant::DestroySubscriber(dds::Subscriber* subscriber) {
+  Forget(subscriber, Kind::kSubscriber, "DestroySubscriber");
+}
+
+}  // namespace parasim::transport

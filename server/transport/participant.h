@@ -1,0 +1,102 @@
+// RAII owner of one Fast DDS DomainParticipant and of every entity created through it.
+//
+// Entities are created in the order a caller asks for them and deleted in the reverse order
+// (readers and writers before their subscriber or publisher, those before the topics, the topics
+// before the participant). Every failing Fast DDS call throws DdsError naming the call and its
+// arguments. Not thread-safe: one thread sets up and tears down; the entities themselves may be
+// used from other threads as Fast DDS allows.
+//
+// This header only forward-declares Fast DDS classes, so that including it stays cheap.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace eprosima::fastdds::dds {
+class DataReader;
+class DataReaderQos;
+class DataWriter;
+class DataWriterQos;
+class DomainParticipant;
+class Publisher;
+class Subscriber;
+class Topic;
+class TopicDataType;
+}  // namespace eprosima::fastdds::dds
+
+namespace parasim::transport {
+
+namespace dds = eprosima::fastdds::dds;
+
+struct ParticipantOptions {
+  /// DDS domain id, 0..232 (UDP port arithmetic caps it).
+  int domain_id = 0;
+  /// Profile in the QoS XML file (qos.h: kParticipantProfile, kLoopbackParticipantProfile).
+  std::string profile = "parasim.participant";
+  /// XML profiles to load first; empty means DefaultQosFile().
+  std::string qos_file;
+  /// Participant name announced in discovery; empty keeps the profile's name.
+  std::string name;
+};
+
+class Participant {
+ public:
+  /// Loads the QoS file and creates the participant. Throws DdsError.
+  explicit Participant(const ParticipantOptions& options);
+  /// Deletes every entity still owned, in reverse creation order, then the participant.
+  ~Participant();
+
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  /// Registers `type` under its own (fully qualified) name, unless a type of that name is
+  /// registered already, and creates topic `topic_name`. Type information and type object are
+  /// not sent in discovery (auto_fill_... false): Cyclone DDS rejects Fast DDS 2.9's
+  /// TYPE_INFORMATION (docs/transport.md). Returns the existing topic if `topic_name` was created
+  /// before with the same type; throws if it was created with another type.
+  dds::Topic* AddTopic(const std::string& topic_name, std::unique_ptr<dds::TopicDataType> type);
+
+  /// A publisher (subscriber) whose partition QoS holds `partitions`. Throws if the list is empty:
+  /// that would be DDS' default partition "", which parasim never uses.
+  dds::Publisher* CreatePublisher(const std::vector<std::string>& partitions);
+  dds::Subscriber* CreateSubscriber(const std::vector<std::string>& partitions);
+
+  /// A writer (reader) with the QoS of XML profile `profile`, optionally adjusted by `adjust`
+  /// before creation. Throws if the profile is unknown or the QoS is refused.
+  dds::DataWriter* CreateWriter(dds::Publisher* publisher, dds::Topic* topic,
+                                const std::string& profile,
+                                const std::function<void(dds::DataWriterQos&)>& adjust = {});
+  dds::DataReader* CreateReader(dds::Subscriber* subscriber, dds::Topic* topic,
+                                const std::string& profile,
+                                const std::function<void(dds::DataReaderQos&)>& adjust = {});
+
+  /// Delete one entity early (a session ends). A publisher or subscriber is deleted with the
+  /// writers or readers created in it. Throws DdsError if Fast DDS refuses, or if the entity is not
+  /// owned by this participant.
+  void DestroyWriter(dds::DataWriter* writer);
+  void DestroyReader(dds::DataReader* reader);
+  void DestroyPublisher(dds::Publisher* publisher);
+  void DestroySubscriber(dds::Subscriber* subscriber);
+
+  dds::DomainParticipant* get() const { return participant_; }
+  int domain_id() const { return domain_id_; }
+
+ private:
+  enum class Kind { kTopic, kPublisher, kSubscriber, kWriter, kReader };
+  struct Entity {
+    Kind kind;
+    void* ptr;
+    void* parent;  // publisher of a writer, subscriber of a reader
+  };
+
+  void DeleteEntity(const Entity& entity);
+  void Forget(void* ptr, Kind kind, const char* call);
+
+  int domain_id_ = 0;
+  dds::DomainParticipant* participant_ = nullptr;
+  std::vector<Entity> entities_;  // creation order
+};
+
+}  // namespace parasim::transport

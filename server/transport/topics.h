@@ -1,0 +1,69 @@
+// The parasim topics: names, IDL types and the stream level of the key expressions they carry.
+//
+//   key expression                          topic                  type                  role
+//   parasim/<server>/<session>/state        parasim_state          parasim::idl::State kState
+//   parasim/<server>/<session>/events       parasim_events         parasim::idl::Event kEvents
+//   parasim/<server>/<session>/info         parasim_session_info   parasim::idl::SessionInfo  kInfo
+//   parasim/<server>/server                 parasim_server_info    parasim::idl::ServerInfo   kInfo
+//   parasim/<server>/command                parasim_command        parasim::idl::Command kCommand
+//   parasim/<server>/reply                  parasim_reply          parasim::idl::Reply kReply
+//
+// The partition of a sample is its key without the last level (WriterPartition in key_expr.h);
+// the instance is (server_id, session_id) for the streams, server_id for ServerInfo and
+// request_id for commands and replies. Topic names use only [a-z_] so that every DDS vendor
+// accepts them.
+#pragma once
+
+#include <string_view>
+
+#include "transport/key_expr.h"
+#include "transport/participant.h"
+#include "transport/qos.h"
+
+namespace parasim::transport {
+
+struct TopicSpec {
+  std::string_view stream;     // last level of the key expression
+  std::string_view topic;      // DDS topic name
+  std::string_view type_name;  // registered (fully qualified IDL) type name
+  Role role;
+  bool per_session;  // parasim/<server>/<session>/<stream> rather than parasim/<server>/<stream>
+};
+
+inline constexpr TopicSpec kStateTopic{kStateStream, "parasim_state", "parasim::idl::State",
+                                       Role::kState, true};
+inline constexpr TopicSpec kEventsTopic{kEventsStream, "parasim_events", "parasim::idl::Event",
+                                        Role::kEvents, true};
+inline constexpr TopicSpec kSessionInfoTopic{kInfoStream, "parasim_session_info",
+                                             "parasim::idl::SessionInfo", Role::kInfo, true};
+inline constexpr TopicSpec kServerInfoTopic{kServerInfoStream, "parasim_server_info",
+                                            "parasim::idl::ServerInfo", Role::kInfo, false};
+inline constexpr TopicSpec kCommandTopic{kCommandStream, "parasim_command", "parasim::idl::Command",
+                                         Role::kCommand, false};
+inline constexpr TopicSpec kReplyTopic{kReplyStream, "parasim_reply", "parasim::idl::Reply",
+                                       Role::kReply, false};
+
+inline constexpr TopicSpec kAllTopics[] = {kStateTopic,      kEventsTopic,  kSessionInfoTopic,
+                                           kServerInfoTopic, kCommandTopic, kReplyTopic};
+
+/// True if some key of `pattern` lies on `spec`'s topic, i.e. if a reader of `pattern` needs this
+/// topic: `pattern` intersects parasim/*/*/<stream> (per-session streams) or
+/// parasim/*/<stream> (server-level streams).
+bool TopicMayMatch(const KeyExpr& pattern, const TopicSpec& spec);
+
+/// The topics of one participant.
+struct ParasimTopics {
+  dds::Topic* state = nullptr;
+  dds::Topic* events = nullptr;
+  dds::Topic* session_info = nullptr;
+  dds::Topic* server_info = nullptr;
+  dds::Topic* command = nullptr;
+  dds::Topic* reply = nullptr;
+};
+
+/// Registers the IDL types and creates all six topics. Also registers the generated type objects
+/// once per process, which content-filtered topics need (they stay out of discovery, see
+/// Participant::AddTopic).
+ParasimTopics AddParasimTopics(Participant& participant);
+
+}  // namespace parasim::transport

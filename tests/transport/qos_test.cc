@@ -1,0 +1,179 @@
+// The QoS XML parses into the values docs/transport.md promises, and Fast DDS' log is routed.
+#include "transport/qos.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <gtest/gtest.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include "transport/dds_error.h"
+#include "transport/fastdds_log.h"
+#include "transport/participant.h"
+
+namespace parasim::transport {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+int TestDomain() {
+  if (const char* env = std::getenv("PARASIM_TEST_DOMAIN"); env != nullptr && *env != '\0') {
+    return std::atoi(env);
+  }
+  return 1 + static_cast<int>(getpid() % 200);
+}
+
+struct Expected {
+  Role role;
+  fdds::ReliabilityQosPolicyKind reliability;
+  fdds::DurabilityQosPolicyKind durability;
+  int depth;
+};
+
+const Expected kExpected[] = {
+    {Role::kState, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1},
+    {Role::kEvents, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 32},
+    {Role::kInfo, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1},
+    {Role::kCommand, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1},
+    {Role::kReply, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1},
+};
+
+class QosTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    RouteFastDdsLog(StderrDdsLogSink(), DdsLogLevel::kWarning);
+    ParticipantOptions options;
+    options.domain_id = TestDomain();
+    options.profile = kLoopbackParticipantProfile;
+    participant_ = std::make_unique<Participant>(options);
+  }
+  std::unique_ptr<Participant> participant_;
+};
+
+TEST_F(QosTest, ProfileNamesFollowTheRole) {
+  EXPECT_EQ(WriterProfile(Role::kState), "parasim.state.writer");
+  EXPECT_EQ(ReaderProfile(Role::kReply), "parasim.reply.reader");
+  EXPECT_EQ(ReaderProfile(Role::kInfo), "parasim.info.reader");
+}
+
+TEST_F(QosTest, WriterAndReaderProfilesHaveTheDocumentedValues) {
+  fdds::Publisher* publisher = participant_->CreatePublisher({"parasim/qos_test"});
+  fdds::Subscriber* subscriber = participant_->CreateSubscriber({"parasim/qos_test"});
+  for (const Expected& e : kExpected) {
+    SCOPED_TRACE(RoleName(e.role));
+    fdds::DataWriterQos w;
+    ASSERT_EQ(publisher->get_datawriter_qos_from_profile(WriterProfile(e.role), w),
+              ReturnCode_t::RETCODE_OK);
+    EXPECT_EQ(w.reliability().kind, e.reliability);
+    EXPECT_EQ(w.durability().kind, e.durability);
+    EXPECT_EQ(w.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
+    EXPECT_EQ(w.history().depth, e.depth);
+    EXPECT_EQ(w.resource_limits().max_instances, 0) << "no instance limit";
+    EXPECT_EQ(w.resource_limits().max_samples_per_instance, e.depth);
+    // Late joiners are repaired within about 100 ms instead of Fast DDS' default 3 s.
+    EXPECT_EQ(w.reliable_writer_qos().times.heartbeatPeriod.seconds, 0);
+    EXPECT_EQ(w.reliable_writer_qos().times.heartbeatPeriod.nanosec, 100000000u);
+
+    fdds::DataReaderQos r;
+    ASSERT_EQ(subscriber->get_datareader_qos_from_profile(ReaderProfile(e.role), r),
+              ReturnCode_t::RETCODE_OK);
+    EXPECT_EQ(r.reliability().kind, e.reliability);
+    EXPECT_EQ(r.durability().kind, e.durability);
+    EXPECT_EQ(r.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
+    EXPECT_EQ(r.history().depth, e.depth);
+    EXPECT_EQ(r.resource_limits().max_instances, 0);
+  }
+  fdds::DataReaderQos best_effort;
+  ASSERT_EQ(subscriber->get_datareader_qos_from_profile(kStateReaderBestEffortProfile, best_effort),
+            ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(best_effort.reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(best_effort.durability().kind, fdds::VOLATILE_DURABILITY_QOS);
+}
+
+TEST_F(QosTest, LoopbackParticipantStaysOnTheHost) {
+  fdds::DomainParticipantQos qos;
+  ASSERT_EQ(fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(
+                kLoopbackParticipantProfile, qos),
+            ReturnCode_t::RETCODE_OK);
+  EXPECT_FALSE(qos.transport().use_builtin_transports);
+  ASSERT_EQ(qos.transport().user_transports.size(), 2u);
+  auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
+      qos.transport().user_transports[0]);
+  ASSERT_NE(udp, nullptr);
+  EXPECT_EQ(udp->interfaceWhiteList, std::vector<std::string>{"127.0.0.1"});
+  EXPECT_NE(std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(
+                qos.transport().user_transports[1]),
+            nullptr);
+  const auto& peers = qos.wire_protocol().builtin.initialPeersList;
+  ASSERT_EQ(peers.size(), 1u);
+  EXPECT_EQ(eprosima::fastrtps::rtps::IPLocator::ip_to_string(*peers.begin()), "127.0.0.1");
+}
+
+TEST_F(QosTest, UnknownProfileNamesTheCall) {
+  fdds::Publisher* publisher = participant_->CreatePublisher({"parasim/qos_test"});
+  try {
+    participant_->CreateWriter(publisher, nullptr, "parasim.nope.writer");
+    FAIL() << "no exception";
+  } catch (const DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("CreateWriter"), std::string::npos) << e.what();
+  }
+  ParticipantOptions options;
+  options.domain_id = TestDomain();
+  options.profile = "parasim.nope";
+  try {
+    Participant p(options);
+    FAIL() << "no exception";
+  } catch (const DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("get_participant_qos_from_profile('parasim.nope')"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(participant_->CreatePublisher({}), DdsError);
+}
+
+TEST_F(QosTest, BrokenXmlThrowsAndFastDdsLogIsRoutedWithoutColours) {
+  std::mutex mutex;
+  std::vector<std::string> lines;
+  RouteFastDdsLog(
+      [&](DdsLogLevel, std::string_view category, std::string_view message) {
+        std::lock_guard<std::mutex> lock(mutex);
+        lines.push_back(std::string(category) + ": " + std::string(message));
+      },
+      DdsLogLevel::kWarning);
+  const std::string path =
+      ::testing::TempDir() + "parasim_broken_qos_" + std::to_string(getpid()) + ".xml";
+  {
+    std::ofstream out(path);
+    out << "<dds><profiles><data_writer profile_name=\"x\"><qos><reliability><kind>SOMETIMES"
+           "</kind></reliability></qos></data_writer></profiles></dds>\n";
+  }
+  EXPECT_THROW(LoadQosProfiles(path), DdsError);
+  FlushFastDdsLog();
+  std::remove(path.c_str());
+  RouteFastDdsLog(StderrDdsLogSink(), DdsLogLevel::kWarning);
+
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_FALSE(lines.empty()) << "Fast DDS logged nothing about the broken file";
+  for (const std::string& line : lines) {
+    EXPECT_EQ(line.find('\x1b'), std::string::npos) << line;
+  }
+  EXPECT_THROW(LoadQosProfiles("/nonexistent/parasim_qos.xml"), DdsError);
+}
+
+}  // namespace
+}  // namespace parasim::transport
