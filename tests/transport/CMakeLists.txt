@@ -1,3 +1,12 @@
 parasim_add_test(key_expr_test SOURCES key_expr_test.cc LIBS parasim_key_expr)
 parasim_add_test(qos_test SOURCES qos_test.cc LIBS parasim_transport)
 parasim_add_test(topics_test SOURCES topics_test.cc LIBS parasim_transport)
+
+# Two processes over loopback: the helper writes, the test reads (it starts the helper itself).
+add_executable(dds_loopback_helper dds_loopback_helper.cc state_fixture.cc)
+target_link_libraries(dds_loopback_helper PRIVATE parasim_transport parasim_warnings)
+parasim_add_test(dds_loopback_test SOURCES dds_loopback_test.cc state_fixture.cc
+                 LIBS parasim_transport)
+target_compile_definitions(dds_loopback_test
+  PRIVATE PARASIM_LOOPBACK_HELPER="$<TARGET_FILE:dds_loopback_helper>")
+add_dependencies(dds_loopback_test dds_loopback_helper)
