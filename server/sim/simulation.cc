@@ -488,7 +488,7 @@ void Simulation::RootDirections(int* directions) const {
 StatusOr<bool> Simulation::Advance() {
   if (!initialized_) return FailedPreconditionError("Initialize() first");
   if (finished_) return false;
-  double target = static_cast<double>(sample_index_ + 1) * output_interval_s_;
+  double target = sample_origin_s_ + static_cast<double>(sample_index_ + 1) * output_interval_s_;
   const bool last = target >= max_time_s_;
   if (last) target = max_time_s_;
   while (true) {
@@ -596,6 +596,30 @@ Status Simulation::ApplyCommand(const mission::Action& action, const std::string
   y_work_ = y;
   if (Status s = ProcessDueTimes(t, &y_work_); !s.ok()) return s;
   return RestartHere(t, y_work_);
+}
+
+Status Simulation::SetOutputInterval(double interval_s) {
+  if (!(interval_s > 0) || !std::isfinite(interval_s)) {
+    return InvalidArgumentError("output interval must be a positive number of seconds");
+  }
+  if (!initialized_) {
+    options_.output_interval_s = interval_s;
+    return OkStatus();
+  }
+  sample_origin_s_ = current_.time_s;
+  sample_index_ = 0;
+  output_interval_s_ = interval_s;
+  return OkStatus();
+}
+
+Status Simulation::SetWind(const physics::WindProfile& wind) {
+  if (!initialized_) return FailedPreconditionError("simulation not initialized");
+  if (finished_) return FailedPreconditionError("the run has ended (" + finish_reason_ + ")");
+  physics::Sm1Parameters parameters = model_->parameters();
+  parameters.wind = wind;
+  model_ = std::make_unique<physics::Sm1Model>(std::move(parameters));
+  RecordEvent("command_set_wind", "wind changed", current_.time_s, y_work_);
+  return RestartHere(current_.time_s, y_work_);
 }
 
 Status Simulation::Deploy(const std::string& parachute) {

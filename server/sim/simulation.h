@@ -50,6 +50,11 @@ class Simulation : private solver::DaeSystem {
   Status Disreef(const std::string& parachute);     ///< start the next reefing stage now
   Status Release(const std::string& parachute);     ///< cut the riser now
   Status CutBridles(const std::string& parachute, int count);
+  /// Samples from now on every interval_s (the next one at current time + interval_s).
+  Status SetOutputInterval(double interval_s);
+  /// Replaces the mission's wind from now on (a steady wind, e.g. a ground station's report).
+  Status SetWind(const physics::WindProfile& wind);
+  double output_interval_s() const { return output_interval_s_; }
 
   const Sample& current() const { return current_; }
   bool finished() const { return finished_; }
@@ -113,7 +118,8 @@ class Simulation : private solver::DaeSystem {
   std::vector<double> fill_end_s_;                  ///< per parachute, pending fill end (or inf)
   double output_interval_s_ = 0.01;
   double max_time_s_ = 3600;
-  long sample_index_ = 0;
+  long sample_index_ = 0;         ///< samples since sample_origin_s_
+  double sample_origin_s_ = 0;
   double t_restart_ = 0;
 
   Sample current_;

@@ -1,0 +1,9 @@
+# Sessions: state machine, clock modes, recording, the manager. No DDS.
+add_library(parasim_session
+  session.cc
+  recorder.cc
+  session_manager.cc
+)
+target_link_libraries(parasim_session PUBLIC parasim_sim parasim_key_expr PRIVATE spdlog::spdlog parasim_warnings)
+find_package(Threads REQUIRED)
+target_link_libraries(parasim_session PUBLIC Threads::Threads)

@@ -1,0 +1,436 @@
+#include "session/session.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace parasim::session {
+
+namespace {
+
+constexpr double kSameTime_s = 1e-9;
+
+double SteadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+bool ParseDouble(const std::string& text, double* value) {
+  std::istringstream in(text);
+  in >> *value;
+  return !in.fail() && in.eof() && std::isfinite(*value);
+}
+
+}  // namespace
+
+const char* ClockModeName(ClockMode mode) {
+  switch (mode) {
+    case ClockMode::kRealTime: return "realtime";
+    case ClockMode::kAsFastAsPossible: return "afap";
+    case ClockMode::kLockstep: return "lockstep";
+  }
+  return "?";
+}
+
+const char* SessionStatusName(SessionStatus status) {
+  switch (status) {
+    case SessionStatus::kCreated: return "CREATED";
+    case SessionStatus::kRunning: return "RUNNING";
+    case SessionStatus::kPaused: return "PAUSED";
+    case SessionStatus::kFinished: return "FINISHED";
+    case SessionStatus::kFaulted: return "FAULTED";
+  }
+  return "?";
+}
+
+Session::Session(std::string id, std::shared_ptr<const mission::Mission> mission,
+                 const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
+                 int64_t wall_now_ns)
+    : id_(std::move(id)),
+      mission_(std::move(mission)),
+      settings_(settings),
+      limits_(limits),
+      sink_(sink),
+      created_wall_time_ns_(wall_now_ns) {}
+
+StatusOr<std::unique_ptr<Session>> Session::Create(
+    std::string id, std::shared_ptr<const mission::Mission> mission,
+    const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
+    int64_t wall_now_ns) {
+  if (settings.model != "sm1") {
+    return InvalidArgumentError("model '" + settings.model + "' is not available; allowed: sm1");
+  }
+  if (!(settings.time_scale >= limits.min_time_scale &&
+        settings.time_scale <= limits.max_time_scale)) {
+    std::ostringstream os;
+    os << "time_scale " << settings.time_scale << " is out of range; allowed: "
+       << limits.min_time_scale << " to " << limits.max_time_scale;
+    return InvalidArgumentError(os.str());
+  }
+  if (!(settings.stream_rate_hz > 0 && settings.stream_rate_hz <= limits.max_stream_rate_hz)) {
+    std::ostringstream os;
+    os << "stream_rate_hz " << settings.stream_rate_hz << " is out of range; allowed: > 0 and <= "
+       << limits.max_stream_rate_hz;
+    return InvalidArgumentError(os.str());
+  }
+  std::unique_ptr<Session> session(
+      new Session(std::move(id), std::move(mission), settings, limits, sink, wall_now_ns));
+  if (Status s = session->Build(wall_now_ns); !s.ok()) return s;
+  return session;
+}
+
+Status Session::Build(int64_t wall_now_ns) {
+  sim::SimulationOptions options;
+  options.output_interval_s =
+      std::min(mission_->integrator.output_interval_s, 1.0 / settings_.stream_rate_hz);
+  simulation_ = std::make_unique<sim::Simulation>(mission_, options);
+  if (Status s = simulation_->Initialize(); !s.ok()) {
+    return Status(s.code() == StatusCode::kInternal ? StatusCode::kInvalidArgument : s.code(),
+                  "mission '" + mission_->name + "' cannot start: " + s.message());
+  }
+  ++run_number_;
+  status_ = SessionStatus::kCreated;
+  fault_reason_.clear();
+  events_published_ = 0;
+  last_published_time_s_ = -1;
+  next_stream_time_s_ = 0;
+  lateness_s_.clear();
+  if (sink_) sink_->OnSample(*this, simulation_->current());
+  PublishState(wall_now_ns);
+  PublishNewEvents(wall_now_ns);
+  if (sink_) {
+    ++info_seq_;
+    sink_->OnInfo(*this, wall_now_ns);
+  }
+  return OkStatus();
+}
+
+void Session::SetStatus(SessionStatus status, int64_t wall_now_ns) {
+  if (status == status_) return;
+  const SessionStatus before = status_;
+  status_ = status;
+  Emit("status_" + std::string(SessionStatusName(status)), EventKind::kStatusChanged,
+       std::string(SessionStatusName(before)) + " -> " + SessionStatusName(status), wall_now_ns);
+  if (sink_) {
+    ++info_seq_;
+    sink_->OnInfo(*this, wall_now_ns);
+  }
+}
+
+void Session::Emit(const std::string& name, EventKind kind, const std::string& message,
+                   int64_t wall_now_ns) {
+  if (!sink_) return;
+  const sim::Sample& s = simulation_->current();
+  SessionEvent e;
+  e.seq = ++event_seq_;
+  e.name = name;
+  e.kind = kind;
+  e.message = message;
+  e.sim_time_s = s.time_s;
+  e.altitude_m = s.altitude_m;
+  e.airspeed_m_s = s.airspeed_m_s;
+  e.load_factor_g = s.load_factor_g;
+  for (const sim::ParachuteSample& p : s.parachutes) e.riser_force_N += p.riser_force_N;
+  sink_->OnEvent(*this, e, wall_now_ns);
+}
+
+void Session::PublishNewEvents(int64_t wall_now_ns) {
+  const std::vector<sim::EventRecord>& events = simulation_->events();
+  for (; events_published_ < events.size(); ++events_published_) {
+    const sim::EventRecord& r = events[events_published_];
+    if (!sink_) continue;
+    SessionEvent e;
+    e.seq = ++event_seq_;
+    e.name = r.name;
+    e.kind = r.name.rfind("command_", 0) == 0 ? EventKind::kCommandApplied
+             : (r.name == "ground" || r.name == "stop_altitude") ? EventKind::kTouchdown
+                                                                 : EventKind::kTimeline;
+    e.message = r.what;
+    e.sim_time_s = r.time_s;
+    e.altitude_m = r.altitude_m;
+    e.airspeed_m_s = r.airspeed_m_s;
+    e.load_factor_g = r.load_factor_g;
+    e.riser_force_N = r.riser_force_N;
+    sink_->OnEvent(*this, e, wall_now_ns);
+  }
+}
+
+void Session::PublishState(int64_t wall_now_ns) {
+  const sim::Sample& s = simulation_->current();
+  if (s.time_s == last_published_time_s_) return;
+  last_published_time_s_ = s.time_s;
+  const double period = 1.0 / settings_.stream_rate_hz;
+  while (next_stream_time_s_ <= s.time_s + kSameTime_s) next_stream_time_s_ += period;
+  ++state_seq_;
+  if (record_lateness_ && settings_.clock_mode == ClockMode::kRealTime &&
+      status_ == SessionStatus::kRunning) {
+    const double due_ns = static_cast<double>(anchor_wall_ns_) +
+                          (s.time_s - anchor_sim_s_) / settings_.time_scale * 1e9;
+    lateness_s_.push_back((static_cast<double>(wall_now_ns) - due_ns) * 1e-9);
+  }
+  if (sink_) sink_->OnState(*this, s, state_seq_, wall_now_ns);
+}
+
+Status Session::Fault(const Status& why, int64_t wall_now_ns) {
+  fault_reason_ = why.message();
+  PublishNewEvents(wall_now_ns);
+  Emit("fault", EventKind::kFault, fault_reason_, wall_now_ns);
+  SetStatus(SessionStatus::kFaulted, wall_now_ns);
+  return InternalError("session '" + id_ + "' faulted: " + fault_reason_);
+}
+
+StatusOr<bool> Session::AdvanceOne(int64_t wall_now_ns) {
+  StatusOr<bool> more = simulation_->Advance();
+  if (!more.ok()) return Fault(more.status(), wall_now_ns);
+  if (!*more) {
+    SetStatus(SessionStatus::kFinished, wall_now_ns);
+    return false;
+  }
+  const sim::Sample& s = simulation_->current();
+  if (sink_) sink_->OnSample(*this, s);
+  if (s.time_s + kSameTime_s >= next_stream_time_s_ || simulation_->finished()) {
+    PublishState(wall_now_ns);
+  }
+  PublishNewEvents(wall_now_ns);
+  if (simulation_->finished()) {
+    PublishState(wall_now_ns);
+    SetStatus(SessionStatus::kFinished, wall_now_ns);
+  }
+  return true;
+}
+
+void Session::AnchorClock(int64_t wall_now_ns) {
+  anchor_wall_ns_ = wall_now_ns;
+  anchor_sim_s_ = simulation_->current().time_s;
+}
+
+Status Session::Start(int64_t wall_now_ns) {
+  if (status_ != SessionStatus::kCreated) {
+    return FailedPreconditionError("session '" + id_ + "' is " + SessionStatusName(status_) +
+                                   "; START needs CREATED (RESUME a paused one, RESET to rerun)");
+  }
+  AnchorClock(wall_now_ns);
+  SetStatus(SessionStatus::kRunning, wall_now_ns);
+  return OkStatus();
+}
+
+Status Session::Pause(int64_t wall_now_ns) {
+  if (status_ != SessionStatus::kRunning) {
+    return FailedPreconditionError("session '" + id_ + "' is " + SessionStatusName(status_) +
+                                   "; PAUSE needs RUNNING");
+  }
+  SetStatus(SessionStatus::kPaused, wall_now_ns);
+  return OkStatus();
+}
+
+Status Session::Resume(int64_t wall_now_ns) {
+  if (status_ != SessionStatus::kPaused) {
+    return FailedPreconditionError("session '" + id_ + "' is " + SessionStatusName(status_) +
+                                   "; RESUME needs PAUSED");
+  }
+  AnchorClock(wall_now_ns);
+  SetStatus(SessionStatus::kRunning, wall_now_ns);
+  return OkStatus();
+}
+
+Status Session::RequireMovable(const char* what) const {
+  const bool lockstep = settings_.clock_mode == ClockMode::kLockstep;
+  if (status_ == SessionStatus::kPaused) return OkStatus();
+  if (lockstep && (status_ == SessionStatus::kCreated || status_ == SessionStatus::kRunning)) {
+    return OkStatus();
+  }
+  return FailedPreconditionError(std::string(what) + " needs a LOCKSTEP session (CREATED, RUNNING "
+                                 "or PAUSED) or a PAUSED one; session '" + id_ + "' is " +
+                                 ClockModeName(settings_.clock_mode) + " and " +
+                                 SessionStatusName(status_));
+}
+
+Status Session::Step(int samples, double duration_s, int64_t wall_now_ns) {
+  if (Status s = RequireMovable("STEP"); !s.ok()) return s;
+  if (samples < 0 || (samples == 0 && !(duration_s > 0)) || !std::isfinite(duration_s)) {
+    return InvalidArgumentError("STEP needs step_samples >= 1 or step_duration_s > 0");
+  }
+  if (status_ == SessionStatus::kCreated) SetStatus(SessionStatus::kRunning, wall_now_ns);
+  const double t_end = simulation_->current().time_s + duration_s;
+  for (int n = 0; samples > 0 ? n < samples
+                              : simulation_->current().time_s + kSameTime_s < t_end;
+       ++n) {
+    StatusOr<bool> more = AdvanceOne(wall_now_ns);
+    if (!more.ok()) return more.status();
+    if (!*more || simulation_->finished()) break;
+  }
+  PublishState(wall_now_ns);  // the stream's latest is the state the reply carries
+  return OkStatus();
+}
+
+Status Session::RunUntil(const UntilCondition& until, int64_t wall_now_ns) {
+  if (Status s = RequireMovable("RUN_UNTIL"); !s.ok()) return s;
+  if (status_ == SessionStatus::kCreated) SetStatus(SessionStatus::kRunning, wall_now_ns);
+  const size_t events_before = simulation_->events().size();
+  auto reached = [&]() {
+    const sim::Sample& s = simulation_->current();
+    switch (until.kind) {
+      case UntilCondition::Kind::kSimTime: return s.time_s + kSameTime_s >= until.value;
+      case UntilCondition::Kind::kAltitude: return s.altitude_m <= until.value;
+      case UntilCondition::Kind::kEvent:
+        for (size_t i = events_before; i < simulation_->events().size(); ++i) {
+          if (simulation_->events()[i].name == until.event) return true;
+        }
+        return false;
+    }
+    return true;
+  };
+  while (!reached() && !simulation_->finished()) {
+    StatusOr<bool> more = AdvanceOne(wall_now_ns);
+    if (!more.ok()) return more.status();
+    if (!*more) break;
+  }
+  PublishState(wall_now_ns);
+  return OkStatus();
+}
+
+Status Session::AfterCommand(const Status& s, int64_t wall_now_ns) {
+  if (!s.ok()) {
+    if (s.code() == StatusCode::kInternal) return Fault(s, wall_now_ns);
+    return s;
+  }
+  PublishNewEvents(wall_now_ns);
+  last_published_time_s_ = -1;  // the state changed at the same time: publish it again
+  const double keep = next_stream_time_s_;
+  PublishState(wall_now_ns);
+  next_stream_time_s_ = keep;
+  return OkStatus();
+}
+
+namespace {
+Status NotActive(const std::string& id, SessionStatus status) {
+  return FailedPreconditionError("session '" + id + "' is " + SessionStatusName(status) +
+                                 ": parachute commands need CREATED, RUNNING or PAUSED");
+}
+bool Active(SessionStatus s) {
+  return s == SessionStatus::kCreated || s == SessionStatus::kRunning ||
+         s == SessionStatus::kPaused;
+}
+}  // namespace
+
+Status Session::Deploy(const std::string& parachute, int64_t wall_now_ns) {
+  if (!Active(status_)) return NotActive(id_, status_);
+  return AfterCommand(simulation_->Deploy(parachute), wall_now_ns);
+}
+
+Status Session::Disreef(const std::string& parachute, int64_t wall_now_ns) {
+  if (!Active(status_)) return NotActive(id_, status_);
+  return AfterCommand(simulation_->Disreef(parachute), wall_now_ns);
+}
+
+Status Session::Release(const std::string& parachute, int64_t wall_now_ns) {
+  if (!Active(status_)) return NotActive(id_, status_);
+  return AfterCommand(simulation_->Release(parachute), wall_now_ns);
+}
+
+Status Session::CutBridles(const std::string& parachute, int count, int64_t wall_now_ns) {
+  if (!Active(status_)) return NotActive(id_, status_);
+  return AfterCommand(simulation_->CutBridles(parachute, count), wall_now_ns);
+}
+
+Status Session::Set(const std::string& key, const std::string& value, int64_t wall_now_ns) {
+  if (status_ == SessionStatus::kFaulted) {
+    return FailedPreconditionError("session '" + id_ + "' is FAULTED (" + fault_reason_ +
+                                   "); RESET or DELETE it");
+  }
+  if (key == "time_scale") {
+    double scale = 0;
+    if (!ParseDouble(value, &scale) || scale < limits_.min_time_scale ||
+        scale > limits_.max_time_scale) {
+      std::ostringstream os;
+      os << "time_scale '" << value << "': allowed a number from " << limits_.min_time_scale
+         << " to " << limits_.max_time_scale;
+      return InvalidArgumentError(os.str());
+    }
+    AnchorClock(wall_now_ns);  // the new scale counts from now
+    settings_.time_scale = scale;
+  } else if (key == "stream_rate_hz") {
+    double rate = 0;
+    if (!ParseDouble(value, &rate) || !(rate > 0) || rate > limits_.max_stream_rate_hz) {
+      std::ostringstream os;
+      os << "stream_rate_hz '" << value << "': allowed a number > 0 and <= "
+         << limits_.max_stream_rate_hz;
+      return InvalidArgumentError(os.str());
+    }
+    settings_.stream_rate_hz = rate;
+    if (Status s = simulation_->SetOutputInterval(
+            std::min(mission_->integrator.output_interval_s, 1.0 / rate));
+        !s.ok()) {
+      return s;
+    }
+    next_stream_time_s_ = simulation_->current().time_s + 1.0 / rate;
+  } else if (key == "wind") {
+    const size_t comma = value.find(',');
+    double north = 0, east = 0;
+    if (comma == std::string::npos || !ParseDouble(value.substr(0, comma), &north) ||
+        !ParseDouble(value.substr(comma + 1), &east)) {
+      return InvalidArgumentError("wind '" + value +
+                                  "': allowed 'north_m_s,east_m_s', e.g. '3.5,-2'");
+    }
+    if (!Active(status_)) return NotActive(id_, status_);
+    if (Status s = AfterCommand(
+            simulation_->SetWind(physics::WindProfile({{0.0, north, east}})), wall_now_ns);
+        !s.ok()) {
+      return s;
+    }
+  } else {
+    return InvalidArgumentError("unknown setting '" + key +
+                                "'; allowed: time_scale, stream_rate_hz, wind");
+  }
+  Emit("set_" + key, EventKind::kCommandApplied, key + " = " + value, wall_now_ns);
+  if (sink_) {
+    ++info_seq_;
+    sink_->OnInfo(*this, wall_now_ns);
+  }
+  return OkStatus();
+}
+
+Status Session::Reset(int64_t wall_now_ns) {
+  const SessionStatus before = status_;
+  if (Status s = Build(wall_now_ns); !s.ok()) return s;
+  status_ = before;
+  SetStatus(SessionStatus::kCreated, wall_now_ns);
+  return OkStatus();
+}
+
+std::optional<int64_t> Session::NextDue() const {
+  if (status_ != SessionStatus::kRunning) return std::nullopt;
+  if (settings_.clock_mode == ClockMode::kLockstep) return std::nullopt;
+  if (settings_.clock_mode == ClockMode::kAsFastAsPossible) return anchor_wall_ns_;
+  const double due = static_cast<double>(anchor_wall_ns_) +
+                     (next_stream_time_s_ - anchor_sim_s_) / settings_.time_scale * 1e9;
+  return static_cast<int64_t>(std::ceil(due));
+}
+
+std::optional<int64_t> Session::Tick(int64_t wall_now_ns) {
+  if (status_ != SessionStatus::kRunning || settings_.clock_mode == ClockMode::kLockstep) {
+    return std::nullopt;
+  }
+  if (settings_.clock_mode == ClockMode::kAsFastAsPossible) {
+    const double stop = SteadySeconds() + limits_.afap_slice_wall_s;
+    do {
+      StatusOr<bool> more = AdvanceOne(wall_now_ns);
+      if (!more.ok() || !*more || status_ != SessionStatus::kRunning) return std::nullopt;
+    } while (SteadySeconds() < stop);
+    PublishState(wall_now_ns);
+    anchor_wall_ns_ = wall_now_ns;
+    return wall_now_ns;
+  }
+  // Real time: simulated time follows the wall clock times the time scale.
+  const double target_s =
+      anchor_sim_s_ + static_cast<double>(wall_now_ns - anchor_wall_ns_) * 1e-9 * settings_.time_scale;
+  while (simulation_->current().time_s + simulation_->output_interval_s() <=
+         target_s + kSameTime_s) {
+    StatusOr<bool> more = AdvanceOne(wall_now_ns);
+    if (!more.ok() || !*more || status_ != SessionStatus::kRunning) return std::nullopt;
+  }
+  return NextDue();
+}
+
+}  // namespace parasim::session

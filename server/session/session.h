@@ -1,0 +1,180 @@
+// One simulation session of the server: a mission run with a clock mode, a status and streams.
+//
+// A Session is a state machine fed by commands (Start, Pause, Step, Deploy, ...) and, for
+// real-time and as-fast-as-possible sessions, by Tick(wall time) calls from the scheduler. It has
+// no threads, no locks and no DDS: what it produces goes to a SessionSink (the transport, a
+// recorder, a test). Wall time is always passed in, so that tests drive the clock.
+//
+//   CREATED --Start--> RUNNING <--Pause/Resume--> PAUSED
+//      |                  |  (end of the run)         |
+//      |                  v                           |
+//      +---------------> FINISHED      any --solver failure--> FAULTED
+//   Reset: any status -> CREATED (initial state again)
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "mission/mission.h"
+#include "sim/simulation.h"
+
+namespace parasim::session {
+
+enum class ClockMode { kRealTime, kAsFastAsPossible, kLockstep };
+enum class SessionStatus { kCreated, kRunning, kPaused, kFinished, kFaulted };
+
+const char* ClockModeName(ClockMode mode);
+const char* SessionStatusName(SessionStatus status);
+
+/// Kinds of session events (mirrors the IDL's EventKind).
+enum class EventKind {
+  kTimeline,         ///< a mission timeline entry fired
+  kTouchdown,        ///< the run reached the ground (or its stop altitude)
+  kStatusChanged,
+  kFault,
+  kCommandApplied,   ///< a command changed the simulation (deploy, set, ...)
+};
+
+struct SessionEvent {
+  uint64_t seq = 0;
+  std::string name;
+  EventKind kind = EventKind::kTimeline;
+  std::string message;
+  double sim_time_s = 0;
+  double altitude_m = 0;
+  double airspeed_m_s = 0;
+  double load_factor_g = 0;
+  double riser_force_N = 0;
+};
+
+struct SessionSettings {
+  ClockMode clock_mode = ClockMode::kRealTime;
+  double time_scale = 1.0;       ///< simulated seconds per wall second (real time)
+  double stream_rate_hz = 50.0;  ///< state stream rate
+  std::string model = "sm1";
+};
+
+struct SessionLimits {
+  double min_time_scale = 0.1, max_time_scale = 100.0;
+  double max_stream_rate_hz = 1000.0;
+  /// As fast as possible: at most this much simulated work per Tick, so that one session never
+  /// holds a scheduler thread for long.
+  double afap_slice_wall_s = 0.005;
+};
+
+class Session;
+
+/// Receives what a session produces. Called from whichever thread drives the session.
+class SessionSink {
+ public:
+  virtual ~SessionSink() = default;
+  virtual void OnState(const Session& session, const sim::Sample& sample, uint64_t seq,
+                       int64_t wall_time_ns) = 0;
+  virtual void OnEvent(const Session& session, const SessionEvent& event,
+                       int64_t wall_time_ns) = 0;
+  /// Status or settings changed (the info stream).
+  virtual void OnInfo(const Session& session, int64_t wall_time_ns) = 0;
+  /// Every sample at full rate (recording).
+  virtual void OnSample(const Session& /*session*/, const sim::Sample& /*sample*/) {}
+};
+
+/// When to stop a RunUntil.
+struct UntilCondition {
+  enum class Kind { kSimTime, kAltitude, kEvent } kind = Kind::kSimTime;
+  double value = 0;      ///< sim time (s) or altitude (m)
+  std::string event;     ///< event name
+};
+
+class Session {
+ public:
+  /// Builds the session and its simulation (initial state, trim); a mission that cannot start
+  /// is an error here, not a FAULTED session.
+  static StatusOr<std::unique_ptr<Session>> Create(
+      std::string id, std::shared_ptr<const mission::Mission> mission,
+      const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
+      int64_t wall_now_ns);
+
+  // Commands. Each returns OK or why not (FAILED_PRECONDITION for the wrong status,
+  // INVALID_ARGUMENT for bad values, NOT_FOUND for an unknown parachute, INTERNAL when the
+  // solver failed: the session is then FAULTED).
+  Status Start(int64_t wall_now_ns);
+  Status Pause(int64_t wall_now_ns);
+  Status Resume(int64_t wall_now_ns);
+  /// n output samples, or (n == 0) duration_s of simulated time.
+  Status Step(int samples, double duration_s, int64_t wall_now_ns);
+  Status RunUntil(const UntilCondition& until, int64_t wall_now_ns);
+  Status Deploy(const std::string& parachute, int64_t wall_now_ns);
+  Status Disreef(const std::string& parachute, int64_t wall_now_ns);
+  Status Release(const std::string& parachute, int64_t wall_now_ns);
+  Status CutBridles(const std::string& parachute, int count, int64_t wall_now_ns);
+  /// time_scale, stream_rate_hz, wind ("north_m_s,east_m_s").
+  Status Set(const std::string& key, const std::string& value, int64_t wall_now_ns);
+  Status Reset(int64_t wall_now_ns);
+
+  /// Advances a running real-time or as-fast-as-possible session to the wall clock; returns the
+  /// wall time at which it wants the next Tick, or nothing if it does not advance by itself.
+  std::optional<int64_t> Tick(int64_t wall_now_ns);
+  /// When the next Tick is due (nothing: not clock-driven now).
+  std::optional<int64_t> NextDue() const;
+
+  const std::string& id() const { return id_; }
+  const mission::Mission& mission() const { return *mission_; }
+  const SessionSettings& settings() const { return settings_; }
+  SessionStatus status() const { return status_; }
+  const std::string& fault_reason() const { return fault_reason_; }
+  const sim::Sample& current() const { return simulation_->current(); }
+  int64_t created_wall_time_ns() const { return created_wall_time_ns_; }
+  uint64_t state_seq() const { return state_seq_; }
+  uint64_t info_seq() const { return info_seq_; }
+  std::vector<std::string> parachute_names() const { return simulation_->parachute_names(); }
+  int run_number() const { return run_number_; }
+  /// Lateness of real-time samples: wall time of publication minus the wall time the sample was
+  /// due, in seconds (for the scaling benchmark).
+  const std::vector<double>& lateness_s() const { return lateness_s_; }
+  void set_record_lateness(bool on) { record_lateness_ = on; }
+
+ private:
+  Session(std::string id, std::shared_ptr<const mission::Mission> mission,
+          const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
+          int64_t wall_now_ns);
+  Status Build(int64_t wall_now_ns);
+  void SetStatus(SessionStatus status, int64_t wall_now_ns);
+  /// Pulls one sample; publishes it if it is due on the stream; publishes new events.
+  StatusOr<bool> AdvanceOne(int64_t wall_now_ns);
+  void PublishState(int64_t wall_now_ns);
+  void PublishNewEvents(int64_t wall_now_ns);
+  void Emit(const std::string& name, EventKind kind, const std::string& message,
+            int64_t wall_now_ns);
+  Status Fault(const Status& why, int64_t wall_now_ns);
+  Status RequireMovable(const char* what) const;
+  Status AfterCommand(const Status& s, int64_t wall_now_ns);
+  void AnchorClock(int64_t wall_now_ns);
+
+  std::string id_;
+  std::shared_ptr<const mission::Mission> mission_;
+  SessionSettings settings_;
+  SessionLimits limits_;
+  SessionSink* sink_;
+  std::unique_ptr<sim::Simulation> simulation_;
+  SessionStatus status_ = SessionStatus::kCreated;
+  std::string fault_reason_;
+  int64_t created_wall_time_ns_ = 0;
+  int run_number_ = 0;
+
+  uint64_t state_seq_ = 0, event_seq_ = 0, info_seq_ = 0;
+  size_t events_published_ = 0;
+  double next_stream_time_s_ = 0;
+  double last_published_time_s_ = -1;
+
+  // Real-time clock anchor: sim time anchor_sim_s_ at wall time anchor_wall_ns_.
+  int64_t anchor_wall_ns_ = 0;
+  double anchor_sim_s_ = 0;
+  bool record_lateness_ = false;
+  std::vector<double> lateness_s_;
+};
+
+}  // namespace parasim::session

@@ -1,0 +1,2 @@
+parasim_add_test(session_test SOURCES session_test.cc LIBS parasim_session)
+parasim_add_test(session_manager_test SOURCES session_manager_test.cc LIBS parasim_session)

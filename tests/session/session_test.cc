@@ -1,0 +1,200 @@
+#include "session/session.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "mission/mission_loader.h"
+
+namespace parasim::session {
+namespace {
+
+constexpr int64_t kSecond = 1000000000;
+
+struct RecordingSink : SessionSink {
+  struct State {
+    sim::Sample sample;
+    uint64_t seq;
+    int64_t wall;
+  };
+  std::vector<State> states;
+  std::vector<SessionEvent> events;
+  int infos = 0;
+  long samples = 0;
+  void OnState(const Session&, const sim::Sample& s, uint64_t seq, int64_t wall) override {
+    states.push_back({s, seq, wall});
+  }
+  void OnEvent(const Session&, const SessionEvent& e, int64_t) override { events.push_back(e); }
+  void OnInfo(const Session&, int64_t) override { ++infos; }
+  void OnSample(const Session&, const sim::Sample&) override { ++samples; }
+};
+
+std::shared_ptr<const mission::Mission> Ard() {
+  static const auto mission = std::make_shared<const mission::Mission>(
+      mission::LoadMission(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml"));
+  return mission;
+}
+
+std::unique_ptr<Session> Make(ClockMode mode, RecordingSink* sink, double scale = 1.0,
+                              double rate = 50.0) {
+  SessionSettings settings;
+  settings.clock_mode = mode;
+  settings.time_scale = scale;
+  settings.stream_rate_hz = rate;
+  StatusOr<std::unique_ptr<Session>> s = Session::Create("s1", Ard(), settings, {}, sink, 0);
+  EXPECT_TRUE(s.ok()) << s.status().ToString();
+  return std::move(s).value();
+}
+
+TEST(SessionTest, RealTimeFollowsTheWallClockTimesTheScale) {
+  RecordingSink sink;
+  auto s = Make(ClockMode::kRealTime, &sink, 2.0, 50.0);
+  ASSERT_TRUE(s->Start(10 * kSecond).ok());
+  for (int64_t ms = 0; ms <= 1500; ms += 20) s->Tick(10 * kSecond + ms * 1000000);
+  // 1.5 s of wall time at 2x: 3 s simulated (to the output interval of 10 ms).
+  EXPECT_NEAR(s->current().time_s, 3.0, 0.0100001);
+  // The stream ran at 50 Hz of simulated time: samples 20 ms apart.
+  ASSERT_GT(sink.states.size(), 100u);
+  for (size_t i = 2; i < sink.states.size(); ++i) {
+    EXPECT_NEAR(sink.states[i].sample.time_s - sink.states[i - 1].sample.time_s, 0.02, 1e-9);
+    EXPECT_EQ(sink.states[i].seq, sink.states[i - 1].seq + 1);
+  }
+  EXPECT_EQ(sink.samples, 301);  // full rate for the recording: every 10 ms
+  // The next tick is due when the next stream sample is.
+  const std::optional<int64_t> due = s->NextDue();
+  ASSERT_TRUE(due.has_value());
+  EXPECT_NEAR(static_cast<double>(*due - 10 * kSecond) * 1e-9, (3.02) / 2.0, 1e-6);
+}
+
+TEST(SessionTest, PauseFreezesSimulatedTimeAndResumeContinuesExactly) {
+  RecordingSink sink;
+  auto s = Make(ClockMode::kRealTime, &sink);
+  ASSERT_TRUE(s->Start(0).ok());
+  for (int64_t ms = 0; ms <= 1000; ms += 10) s->Tick(ms * 1000000);
+  ASSERT_TRUE(s->Pause(int64_t{1000} * 1000000).ok());
+  const double frozen = s->current().time_s;
+  const size_t published = sink.states.size();
+  for (int64_t ms = 1000; ms <= 5000; ms += 10) EXPECT_FALSE(s->Tick(ms * 1000000).has_value());
+  EXPECT_EQ(s->current().time_s, frozen);
+  EXPECT_EQ(sink.states.size(), published);
+  EXPECT_FALSE(s->NextDue().has_value());
+  ASSERT_TRUE(s->Resume(int64_t{5000} * 1000000).ok());
+  for (int64_t ms = 5000; ms <= 6000; ms += 10) s->Tick(ms * 1000000);
+  // 1 s before the pause + 1 s after it, the 4 s of pause not counted.
+  EXPECT_NEAR(s->current().time_s, 2.0, 0.0100001);
+  // And the trajectory is the one of an uninterrupted run.
+  RecordingSink other_sink;
+  auto other = Make(ClockMode::kRealTime, &other_sink);
+  ASSERT_TRUE(other->Start(0).ok());
+  for (int64_t ms = 0; ms <= 2000; ms += 10) other->Tick(ms * 1000000);
+  ASSERT_EQ(other->current().time_s, s->current().time_s);
+  EXPECT_EQ(other->current().altitude_m, s->current().altitude_m);
+  EXPECT_EQ(other->current().q_deg_s, s->current().q_deg_s);
+}
+
+TEST(SessionTest, LockstepAdvancesOnlyOnStepsAndIsDeterministic) {
+  RecordingSink sink_a, sink_b;
+  auto a = Make(ClockMode::kLockstep, &sink_a);
+  auto b = Make(ClockMode::kLockstep, &sink_b);
+  ASSERT_TRUE(a->Start(0).ok());
+  EXPECT_FALSE(a->Tick(100 * kSecond).has_value());
+  EXPECT_EQ(a->current().time_s, 0.0);
+  for (int i = 0; i < 50; ++i) {
+    ASSERT_TRUE(a->Step(7, 0, int64_t{i}).ok());
+    ASSERT_TRUE(b->Step(7, 0, 1000 + i * 17).ok());  // other wall times: no effect
+    // The stream's latest sample is exactly the state after the step.
+    EXPECT_EQ(sink_a.states.back().sample.time_s, a->current().time_s);
+    EXPECT_EQ(sink_a.states.back().sample.altitude_m, a->current().altitude_m);
+  }
+  // At 3.5 s the drogue is in its first stage: a commanded disreef, the same in both.
+  ASSERT_TRUE(a->Disreef("drogue", 0).ok());
+  ASSERT_TRUE(b->Disreef("drogue", 0).ok());
+  ASSERT_TRUE(a->Step(0, 2.5, 0).ok());
+  ASSERT_TRUE(b->Step(250, 0, 0).ok());
+  EXPECT_NEAR(a->current().time_s, 50 * 7 * 0.01 + 2.5, 1e-9);
+  EXPECT_EQ(a->current().time_s, b->current().time_s);
+  EXPECT_EQ(a->current().altitude_m, b->current().altitude_m);
+  EXPECT_EQ(a->current().airspeed_m_s, b->current().airspeed_m_s);
+  EXPECT_EQ(a->current().parachutes[0].riser_force_N, b->current().parachutes[0].riser_force_N);
+  EXPECT_EQ(a->current().e1, b->current().e1);
+}
+
+TEST(SessionTest, DeployOpensTheParachuteAtTheCommandedTime) {
+  RecordingSink sink;
+  auto s = Make(ClockMode::kLockstep, &sink);
+  ASSERT_TRUE(s->Step(100, 0, 0).ok());  // t = 1 s, before the timeline's drogue snatch at 3.34
+  ASSERT_NEAR(s->current().time_s, 1.0, 1e-9);
+  EXPECT_EQ(s->current().parachutes[0].drag_area_m2, 0.0);
+  ASSERT_TRUE(s->Deploy("drogue", 0).ok());
+  const SessionEvent& e = sink.events.back();
+  EXPECT_EQ(e.name, "command_deploy");
+  EXPECT_EQ(e.kind, EventKind::kCommandApplied);
+  EXPECT_DOUBLE_EQ(e.sim_time_s, 1.0);
+  ASSERT_TRUE(s->Step(10, 0, 0).ok());
+  EXPECT_GT(s->current().parachutes[0].drag_area_m2, 0.0);
+  EXPECT_EQ(s->current().parachutes[0].status, physics::CanopyStatus::kInflating);
+  // The timeline's own snatch at 3.34 s now fails: the drogue is deployed. That is a timeline
+  // error of this run, which faults the session with the reason.
+  const Status later = s->Step(300, 0, 0);
+  EXPECT_EQ(later.code(), StatusCode::kInternal);
+  EXPECT_EQ(s->status(), SessionStatus::kFaulted);
+  EXPECT_NE(s->fault_reason().find("drogue is inflating"), std::string::npos) << s->fault_reason();
+  EXPECT_EQ(sink.events.back().kind, EventKind::kStatusChanged);
+}
+
+TEST(SessionTest, CommandsInTheWrongStatusOrWithBadValuesSayWhy) {
+  RecordingSink sink;
+  auto s = Make(ClockMode::kRealTime, &sink);
+  EXPECT_EQ(s->Pause(0).code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(s->Resume(0).code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(s->Step(1, 0, 0).code(), StatusCode::kFailedPrecondition);  // real time, not paused
+  ASSERT_TRUE(s->Start(0).ok());
+  EXPECT_EQ(s->Start(0).code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(s->Deploy("nothing", 0).code(), StatusCode::kNotFound);
+  EXPECT_EQ(s->Set("time_scale", "500", 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s->Set("time_scale", "fast", 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s->Set("colour", "red", 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s->Set("stream_rate_hz", "5000", 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s->Set("wind", "3", 0).code(), StatusCode::kInvalidArgument);
+  ASSERT_TRUE(s->Pause(0).ok());
+  EXPECT_TRUE(s->Step(1, 0, 0).ok());  // a paused session may be stepped
+  EXPECT_EQ(s->Step(0, 0, 0).code(), StatusCode::kInvalidArgument);
+  SessionSettings bad;
+  bad.time_scale = 0.01;
+  EXPECT_EQ(Session::Create("x", Ard(), bad, {}, &sink, 0).status().code(),
+            StatusCode::kInvalidArgument);
+  bad = {};
+  bad.model = "sm7";
+  EXPECT_EQ(Session::Create("x", Ard(), bad, {}, &sink, 0).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+TEST(SessionTest, SetChangesTheStreamRateAndTheWind) {
+  RecordingSink sink;
+  auto s = Make(ClockMode::kLockstep, &sink, 1.0, 10.0);
+  ASSERT_TRUE(s->Step(0, 1.0, 0).ok());
+  const size_t at_10hz = sink.states.size();
+  ASSERT_TRUE(s->Set("stream_rate_hz", "200", 0).ok());
+  ASSERT_TRUE(s->Step(0, 1.0, 0).ok());
+  EXPECT_NEAR(static_cast<double>(sink.states.size() - at_10hz), 200, 2);
+  ASSERT_TRUE(s->Set("wind", "0,20", 0).ok());
+  ASSERT_TRUE(s->Step(0, 30.0, 0).ok());
+  EXPECT_GT(s->current().v_east_m_s, 10.0);  // drifting east with the wind
+}
+
+TEST(SessionTest, ResetGoesBackToTheInitialState) {
+  RecordingSink sink;
+  auto s = Make(ClockMode::kLockstep, &sink);
+  const sim::Sample initial = s->current();
+  ASSERT_TRUE(s->Step(500, 0, 0).ok());
+  ASSERT_TRUE(s->Reset(0).ok());
+  EXPECT_EQ(s->status(), SessionStatus::kCreated);
+  EXPECT_EQ(s->run_number(), 2);
+  EXPECT_EQ(s->current().time_s, 0.0);
+  EXPECT_EQ(s->current().altitude_m, initial.altitude_m);
+}
+
+}  // namespace
+}  // namespace parasim::session
