@@ -3,6 +3,9 @@
   parasim QoS profiles for Fast DDS 2.9, one per role; the code asks for them by name
   (server/transport/qos.h). Why each value was chosen: docs/transport.md, "QoS per role".
 
+  Liveliness: the stream and catalog writers assert AUTOMATIC liveliness with a 2 s lease
+  (announced every 0.5 s), so a client notices a server that died within about 2 s.
+
   Durations are written as sec + nanosec. Resource limits: Fast DDS' defaults cap a reader or
   writer at 10 instances; 0 lifts that (a server hosts many sessions, a catalog reader sees all
   of them).
@@ -76,6 +79,17 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </announcement_period>
+        </liveliness>
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
@@ -104,6 +118,13 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+        </liveliness>
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
@@ -128,6 +149,13 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+        </liveliness>
         <reliability>
           <kind>BEST_EFFORT</kind>
         </reliability>
@@ -154,6 +182,17 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </announcement_period>
+        </liveliness>
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
@@ -182,6 +221,13 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+        </liveliness>
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
@@ -208,6 +254,17 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </announcement_period>
+        </liveliness>
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
@@ -236,6 +293,13 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+        </liveliness>
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>

@@ -10,3 +10,10 @@ target_compile_definitions(parasim_app_lib PRIVATE PARASIM_PLOT_SCRIPT="${PROJEC
 add_executable(parasim parasim_main.cc)
 target_link_libraries(parasim PRIVATE parasim_app_lib CLI11::CLI11 spdlog::spdlog parasim_warnings)
 target_compile_definitions(parasim PRIVATE PARASIM_VERSION="${PROJECT_VERSION}")
+
+# `parasim-server`: the long-running simulation server.
+add_executable(parasim-server parasim_server_main.cc server_config.cc)
+target_link_libraries(parasim-server PRIVATE parasim_server_transport parasim_transport
+                      yaml-cpp CLI11::CLI11 spdlog::spdlog parasim_warnings)
+target_compile_definitions(parasim-server PRIVATE PARASIM_VERSION="${PROJECT_VERSION}"
+  PARASIM_DEFAULT_SERVER_CONFIG="${PROJECT_SOURCE_DIR}/config/server.yaml")

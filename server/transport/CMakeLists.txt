@@ -15,3 +15,12 @@ target_link_libraries(parasim_transport
   PRIVATE parasim_warnings)
 target_compile_definitions(parasim_transport
   PRIVATE PARASIM_DEFAULT_QOS_FILE="${PROJECT_SOURCE_DIR}/config/qos/parasim_qos.xml")
+
+# The server's side: the session manager's sink and the command service.
+add_library(parasim_server_transport
+  conversion.cc
+  server_bridge.cc
+)
+target_link_libraries(parasim_server_transport
+  PUBLIC parasim_session
+  PRIVATE parasim_transport parasim_warnings)

@@ -1,0 +1,19 @@
+# parasim-server configuration. Every key may be left out (the defaults are shown) and every one
+# can be overridden on the command line (parasim-server --help). Relative paths are relative to
+# the folder of this file.
+
+server_id: local              # one key-expression level, [A-Za-z0-9_.-]{1,64}: keys parasim/<id>/...
+domain_id: 0                  # DDS domain, 0..232
+network: all                  # all: Fast DDS' builtin transports; loopback: this host only
+data_dir: ../data             # recordings of every session (docs/recording.md); "" for none
+missions_dir: missions        # CREATE by mission name reads <missions_dir>/<name>.yaml
+qos_file: qos/parasim_qos.xml # QoS profiles by role
+default_stream_rate_hz: 50    # state stream rate of a new session unless CREATE gives one
+scheduler_threads: 2          # threads advancing real-time and as-fast-as-possible sessions
+log_level: info               # trace, debug, info, warn, error, off
+limits:
+  max_sessions: 256
+  max_stream_rate_hz: 1000
+  min_time_scale: 0.1
+  max_time_scale: 100
+  max_mission_yaml_bytes: 1048576

@@ -1,0 +1,122 @@
+// parasim-server: hosts many simulation sessions and streams them over DDS.
+#include <signal.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <iostream>
+#include <memory>
+
+#include "app/server_config.h"
+#include "common/error.h"
+#include "session/session_manager.h"
+#include "transport/dds_error.h"
+#include "transport/fastdds_log.h"
+#include "transport/server_bridge.h"
+
+#ifndef PARASIM_DEFAULT_SERVER_CONFIG
+#define PARASIM_DEFAULT_SERVER_CONFIG "config/server.yaml"
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{"parasim-server: simulation sessions of capsules under parachutes, streamed over "
+               "DDS (commands and streams: docs/protocol.md, docs/transport.md)"};
+  app.set_version_flag("--version", PARASIM_VERSION);
+  std::string config_path = PARASIM_DEFAULT_SERVER_CONFIG;
+  app.add_option("--config,-c", config_path, "Server configuration file (YAML)")
+      ->capture_default_str();
+  // Overrides; unset ones keep the configuration file's value.
+  std::optional<std::string> server_id, data_dir, missions_dir, qos_file, log_level;
+  std::optional<int> domain_id, threads;
+  std::optional<double> stream_rate;
+  std::optional<size_t> max_sessions;
+  bool loopback = false;
+  app.add_option("--server-id", server_id, "Server id: keys are parasim/<id>/...");
+  app.add_option("--domain,-d", domain_id, "DDS domain id (0..232)");
+  app.add_flag("--loopback", loopback, "Use this host's loopback interface only");
+  app.add_option("--data-dir", data_dir, "Folder for the recordings (\"\" for none)");
+  app.add_option("--missions-dir", missions_dir, "Folder of the missions CREATE can name");
+  app.add_option("--qos-file", qos_file, "QoS profiles (XML)");
+  app.add_option("--stream-rate", stream_rate, "Default state stream rate (Hz)");
+  app.add_option("--max-sessions", max_sessions, "Most sessions at once");
+  app.add_option("--threads", threads, "Scheduler threads");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+
+  parasim::app::ServerConfig config;
+  try {
+    parasim::app::LoadServerConfig(config_path, &config);
+    if (server_id) config.server_id = *server_id;
+    if (domain_id) config.domain_id = *domain_id;
+    if (loopback) config.loopback_only = true;
+    if (data_dir) config.data_dir = *data_dir;
+    if (missions_dir) config.missions_dir = *missions_dir;
+    if (qos_file) config.qos_file = *qos_file;
+    if (stream_rate) config.default_stream_rate_hz = *stream_rate;
+    if (max_sessions) config.max_sessions = *max_sessions;
+    if (threads) config.scheduler_threads = *threads;
+    if (log_level) config.log_level = *log_level;
+    parasim::app::ValidateServerConfig(config, "command line");
+  } catch (const parasim::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+
+  auto logger = spdlog::stderr_color_mt("parasim-server");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(spdlog::level::from_str(config.log_level));
+  parasim::transport::RouteFastDdsLog(
+      [](parasim::transport::DdsLogLevel level, std::string_view category,
+         std::string_view message) {
+        const auto lvl = level == parasim::transport::DdsLogLevel::kError ? spdlog::level::err
+                         : level == parasim::transport::DdsLogLevel::kWarning
+                             ? spdlog::level::warn
+                             : spdlog::level::debug;
+        spdlog::log(lvl, "fastdds [{}] {}", category, message);
+      });
+
+  // Signals are taken synchronously by the main thread: block them before any thread starts.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  std::unique_ptr<parasim::transport::ServerBridge> bridge;
+  try {
+    parasim::transport::ServerBridgeOptions options;
+    options.server_id = config.server_id;
+    options.domain_id = config.domain_id;
+    options.loopback_only = config.loopback_only;
+    options.qos_file = config.qos_file;
+    options.version = PARASIM_VERSION;
+    bridge = std::make_unique<parasim::transport::ServerBridge>(options);
+  } catch (const std::exception& e) {
+    spdlog::error("cannot set up DDS: {}", e.what());
+    return 1;
+  }
+  parasim::session::SessionManager manager(parasim::app::ToManagerOptions(config), bridge.get());
+  manager.StartScheduler();
+  bridge->Serve(&manager);
+  spdlog::info("parasim-server {} ready: server id '{}', domain {}{}, missions {}, data {}",
+               PARASIM_VERSION, config.server_id, config.domain_id,
+               config.loopback_only ? " (loopback)" : "", config.missions_dir,
+               config.data_dir.empty() ? "(not recorded)" : config.data_dir);
+
+  int signal_number = 0;
+  sigwait(&signals, &signal_number);
+  spdlog::info("{}: shutting down", signal_number == SIGINT ? "SIGINT" : "SIGTERM");
+  bridge->Stop();     // no more commands
+  manager.Stop();     // scheduler threads joined, recordings closed
+  bridge.reset();     // DDS entities torn down in reverse order, shared memory released
+  spdlog::info("stopped cleanly ({} sessions open at shutdown, recordings closed)",
+               manager.session_count());
+  parasim::transport::FlushFastDdsLog();
+  return 0;
+}

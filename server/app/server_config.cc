@@ -1,0 +1,141 @@
+#include "app/server_config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+
+#include "common/error.h"
+#include "transport/key_expr.h"
+
+namespace parasim::app {
+
+namespace {
+
+int LineOf(const YAML::Node& n) { return n.Mark().is_null() ? 0 : n.Mark().line + 1; }
+
+[[noreturn]] void Fail(const std::string& file, const YAML::Node& n, const std::string& key,
+                       const std::string& what) {
+  throw InputError(FormatInputError(file, LineOf(n), key, what));
+}
+
+template <typename T>
+T Scalar(const std::string& file, const YAML::Node& n, const std::string& key, const char* type) {
+  if (!n.IsScalar()) Fail(file, n, key, std::string("expected ") + type);
+  try {
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    Fail(file, n, key, std::string("expected ") + type + ", got '" + n.Scalar() + "'");
+  }
+}
+
+std::string Resolve(const std::string& file, const std::string& path) {
+  if (path.empty() || std::filesystem::path(path).is_absolute()) return path;
+  return (std::filesystem::path(file).parent_path() / path).lexically_normal().string();
+}
+
+}  // namespace
+
+void LoadServerConfig(const std::string& path, ServerConfig* c) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(FormatInputError(path, 0, "", "cannot read the file"));
+  } catch (const YAML::ParserException& e) {
+    throw InputError(FormatInputError(path, e.mark.line + 1, "", e.msg));
+  }
+  if (root.IsNull()) return;
+  if (!root.IsMap()) Fail(path, root, "", "expected a map of settings");
+  const char* allowed =
+      "server_id, domain_id, network, data_dir, missions_dir, qos_file, default_stream_rate_hz, "
+      "scheduler_threads, log_level, limits";
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (key == "server_id") {
+      c->server_id = Scalar<std::string>(path, v, key, "a string");
+    } else if (key == "domain_id") {
+      c->domain_id = Scalar<int>(path, v, key, "an integer");
+    } else if (key == "network") {
+      const std::string n = Scalar<std::string>(path, v, key, "a string");
+      if (n != "all" && n != "loopback") Fail(path, v, key, "'" + n + "'; allowed: all, loopback");
+      c->loopback_only = n == "loopback";
+    } else if (key == "data_dir") {
+      c->data_dir = Resolve(path, v.IsNull() ? "" : Scalar<std::string>(path, v, key, "a string"));
+    } else if (key == "missions_dir") {
+      c->missions_dir = Resolve(path, Scalar<std::string>(path, v, key, "a string"));
+    } else if (key == "qos_file") {
+      c->qos_file = Resolve(path, Scalar<std::string>(path, v, key, "a string"));
+    } else if (key == "default_stream_rate_hz") {
+      c->default_stream_rate_hz = Scalar<double>(path, v, key, "a number");
+    } else if (key == "scheduler_threads") {
+      c->scheduler_threads = Scalar<int>(path, v, key, "an integer");
+    } else if (key == "log_level") {
+      c->log_level = Scalar<std::string>(path, v, key, "a string");
+    } else if (key == "limits") {
+      if (!v.IsMap()) Fail(path, v, key, "expected a map");
+      for (const auto& l : v) {
+        const std::string k = l.first.as<std::string>();
+        const std::string field = "limits." + k;
+        if (k == "max_sessions") {
+          c->max_sessions = Scalar<size_t>(path, l.second, field, "an integer");
+        } else if (k == "max_stream_rate_hz") {
+          c->max_stream_rate_hz = Scalar<double>(path, l.second, field, "a number");
+        } else if (k == "min_time_scale") {
+          c->min_time_scale = Scalar<double>(path, l.second, field, "a number");
+        } else if (k == "max_time_scale") {
+          c->max_time_scale = Scalar<double>(path, l.second, field, "a number");
+        } else if (k == "max_mission_yaml_bytes") {
+          c->max_mission_yaml_bytes = Scalar<size_t>(path, l.second, field, "an integer");
+        } else {
+          Fail(path, l.first, field,
+               "unknown key; allowed: max_sessions, max_stream_rate_hz, min_time_scale, "
+               "max_time_scale, max_mission_yaml_bytes");
+        }
+      }
+    } else {
+      Fail(path, kv.first, key, std::string("unknown key; allowed: ") + allowed);
+    }
+  }
+  ValidateServerConfig(*c, path);
+}
+
+void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
+  auto fail = [&](const std::string& key, const std::string& what) {
+    throw InputError(FormatInputError(origin, 0, key, what));
+  };
+  if (Status s = transport::ValidateChunk(c.server_id, "server id"); !s.ok()) {
+    fail("server_id", s.message());
+  }
+  if (c.domain_id < 0 || c.domain_id > 232) fail("domain_id", "allowed: 0 to 232");
+  if (!(c.default_stream_rate_hz > 0) || c.default_stream_rate_hz > c.max_stream_rate_hz) {
+    fail("default_stream_rate_hz", "allowed: > 0 and <= limits.max_stream_rate_hz");
+  }
+  if (c.scheduler_threads < 1 || c.scheduler_threads > 64) {
+    fail("scheduler_threads", "allowed: 1 to 64");
+  }
+  if (c.log_level != "trace" && c.log_level != "debug" && c.log_level != "info" &&
+      c.log_level != "warn" && c.log_level != "error" && c.log_level != "off") {
+    fail("log_level", "'" + c.log_level + "'; allowed: trace, debug, info, warn, error, off");
+  }
+  if (c.max_sessions < 1) fail("limits.max_sessions", "allowed: >= 1");
+  if (!(c.min_time_scale > 0) || !(c.max_time_scale >= c.min_time_scale)) {
+    fail("limits.min_time_scale", "allowed: 0 < min_time_scale <= max_time_scale");
+  }
+}
+
+session::ManagerOptions ToManagerOptions(const ServerConfig& c) {
+  session::ManagerOptions o;
+  o.missions_dir = c.missions_dir;
+  o.data_dir = c.data_dir;
+  o.max_sessions = c.max_sessions;
+  o.max_mission_yaml_bytes = c.max_mission_yaml_bytes;
+  o.default_stream_rate_hz = c.default_stream_rate_hz;
+  o.limits.max_stream_rate_hz = c.max_stream_rate_hz;
+  o.limits.min_time_scale = c.min_time_scale;
+  o.limits.max_time_scale = c.max_time_scale;
+  o.worker_threads = c.scheduler_threads;
+  return o;
+}
+
+}  // namespace parasim::app

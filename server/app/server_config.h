@@ -1,0 +1,36 @@
+// parasim-server's configuration: config/server.yaml, then command-line overrides.
+#pragma once
+
+#include <string>
+
+#include "session/session_manager.h"
+
+namespace parasim::app {
+
+struct ServerConfig {
+  std::string server_id = "local";
+  int domain_id = 0;
+  bool loopback_only = false;
+  std::string data_dir;
+  std::string missions_dir;
+  std::string qos_file;
+  double default_stream_rate_hz = 50;
+  int scheduler_threads = 2;
+  std::string log_level = "info";
+  size_t max_sessions = 256;
+  double max_stream_rate_hz = 1000;
+  double min_time_scale = 0.1;
+  double max_time_scale = 100;
+  size_t max_mission_yaml_bytes = 1 << 20;
+};
+
+/// Reads a server configuration file over `config`; throws parasim::InputError naming the file,
+/// line, key and the allowed values.
+void LoadServerConfig(const std::string& path, ServerConfig* config);
+
+/// Checks values (ranges, id syntax); throws parasim::InputError naming the key.
+void ValidateServerConfig(const ServerConfig& config, const std::string& origin);
+
+session::ManagerOptions ToManagerOptions(const ServerConfig& config);
+
+}  // namespace parasim::app

@@ -1,0 +1,224 @@
+#include "transport/conversion.h"
+
+#include <cmath>
+
+namespace parasim::transport {
+
+namespace {
+
+idl::ParachuteStatus ToIdlParachuteStatus(physics::CanopyStatus status) {
+  switch (status) {
+    case physics::CanopyStatus::kStowed: return idl::STOWED;
+    case physics::CanopyStatus::kInflating: return idl::INFLATING;
+    case physics::CanopyStatus::kOpen: return idl::OPEN;
+    case physics::CanopyStatus::kReleased: return idl::RELEASED;
+  }
+  return idl::STOWED;
+}
+
+idl::EventKind ToIdlEventKind(session::EventKind kind) {
+  switch (kind) {
+    case session::EventKind::kTimeline: return idl::TIMELINE_EVENT;
+    case session::EventKind::kTouchdown: return idl::TOUCHDOWN;
+    case session::EventKind::kStatusChanged: return idl::SESSION_STATUS_CHANGED;
+    case session::EventKind::kFault: return idl::SESSION_FAULT;
+    case session::EventKind::kCommandApplied: return idl::COMMAND_APPLIED;
+  }
+  return idl::TIMELINE_EVENT;
+}
+
+// Bounded IDL strings would truncate silently: cut explicitly, keeping valid text.
+std::string Bounded(const std::string& text, size_t max) {
+  return text.size() <= max ? text : text.substr(0, max);
+}
+
+}  // namespace
+
+idl::ReplyCode ToIdlCode(StatusCode code) {
+  switch (code) {
+    case StatusCode::kOk: return idl::OK;
+    case StatusCode::kInvalidArgument: return idl::INVALID_ARGUMENT;
+    case StatusCode::kNotFound: return idl::NOT_FOUND;
+    case StatusCode::kAlreadyExists: return idl::ALREADY_EXISTS;
+    case StatusCode::kFailedPrecondition: return idl::FAILED_PRECONDITION;
+    case StatusCode::kResourceExhausted: return idl::RESOURCE_EXHAUSTED;
+    case StatusCode::kInternal: return idl::INTERNAL;
+    case StatusCode::kUnavailable: return idl::UNAVAILABLE;
+    case StatusCode::kDeadlineExceeded: return idl::DEADLINE_EXCEEDED;
+  }
+  return idl::INTERNAL;
+}
+
+idl::ClockMode ToIdlClockMode(session::ClockMode mode) {
+  switch (mode) {
+    case session::ClockMode::kRealTime: return idl::REAL_TIME;
+    case session::ClockMode::kAsFastAsPossible: return idl::AS_FAST_AS_POSSIBLE;
+    case session::ClockMode::kLockstep: return idl::LOCKSTEP;
+  }
+  return idl::REAL_TIME;
+}
+
+idl::SessionStatus ToIdlSessionStatus(session::SessionStatus status) {
+  switch (status) {
+    case session::SessionStatus::kCreated: return idl::CREATED;
+    case session::SessionStatus::kRunning: return idl::RUNNING;
+    case session::SessionStatus::kPaused: return idl::PAUSED;
+    case session::SessionStatus::kFinished: return idl::FINISHED;
+    case session::SessionStatus::kFaulted: return idl::FAULTED;
+  }
+  return idl::FAULTED;
+}
+
+idl::State ToIdlState(const std::string& server_id, const std::string& session_id,
+                      const std::vector<std::string>& parachute_names, const sim::Sample& s,
+                      uint64_t seq, int64_t wall_time_ns) {
+  idl::State out;
+  out.server_id(server_id);
+  out.session_id(session_id);
+  out.seq(seq);
+  out.sim_time_s(s.time_s);
+  out.wall_time_ns(wall_time_ns);
+  out.north_m(s.north_m);
+  out.east_m(s.east_m);
+  out.altitude_m(s.altitude_m);
+  out.v_north_m_s(s.v_north_m_s);
+  out.v_east_m_s(s.v_east_m_s);
+  out.v_down_m_s(s.v_down_m_s);
+  out.airspeed_m_s(s.airspeed_m_s);
+  out.e0(s.e0);
+  out.e1(s.e1);
+  out.e2(s.e2);
+  out.e3(s.e3);
+  out.roll_deg(s.roll_deg);
+  out.pitch_deg(s.pitch_deg);
+  out.yaw_deg(s.yaw_deg);
+  out.p_deg_s(s.p_deg_s);
+  out.q_deg_s(s.q_deg_s);
+  out.r_deg_s(s.r_deg_s);
+  out.alpha_deg(s.alpha_deg);
+  out.beta_deg(s.beta_deg);
+  out.flight_path_deg(s.flight_path_deg);
+  out.load_factor_g(s.load_factor_g);
+  std::vector<idl::ParachuteState> chutes;
+  for (size_t i = 0; i < s.parachutes.size() && i < 8; ++i) {
+    const sim::ParachuteSample& p = s.parachutes[i];
+    idl::ParachuteState c;
+    c.name(Bounded(i < parachute_names.size() ? parachute_names[i] : "", 32));
+    // IDL: 0 = first stage, -1 before deployment; internally 1-based, 0 before.
+    c.stage(static_cast<int16_t>(p.stage - 1));
+    c.status(ToIdlParachuteStatus(p.status));
+    c.drag_area_m2(p.drag_area_m2);
+    c.drag_N(p.canopy_force_N);
+    c.riser_force_N(p.riser_force_N);
+    chutes.push_back(c);
+  }
+  out.parachutes(chutes);
+  return out;
+}
+
+idl::Event ToIdlEvent(const std::string& server_id, const session::SessionInfoView& info,
+                      const session::SessionEvent& e, int64_t wall_time_ns) {
+  idl::Event out;
+  out.server_id(server_id);
+  out.session_id(info.session_id);
+  out.seq(e.seq);
+  out.sim_time_s(e.sim_time_s);
+  out.wall_time_ns(wall_time_ns);
+  out.name(Bounded(e.name, 64));
+  out.kind(ToIdlEventKind(e.kind));
+  out.altitude_m(e.altitude_m);
+  out.airspeed_m_s(e.airspeed_m_s);
+  out.load_factor_g(e.load_factor_g);
+  out.riser_force_N(e.riser_force_N);
+  out.message(Bounded(e.message, 256));
+  return out;
+}
+
+idl::SessionInfo ToIdlSessionInfo(const std::string& server_id,
+                                  const session::SessionInfoView& info, int64_t wall_time_ns) {
+  idl::SessionInfo out;
+  out.server_id(server_id);
+  out.session_id(info.session_id);
+  out.seq(info.seq);
+  out.sim_time_s(info.sim_time_s);
+  out.wall_time_ns(wall_time_ns);
+  out.mission_name(Bounded(info.mission_name, 64));
+  out.model(Bounded(info.model, 32));
+  out.clock_mode(ToIdlClockMode(info.clock_mode));
+  out.time_scale(info.time_scale);
+  out.status(ToIdlSessionStatus(info.status));
+  out.fault_reason(Bounded(info.fault_reason, 256));
+  out.stream_rate_hz(info.stream_rate_hz);
+  out.created_wall_time_ns(info.created_wall_time_ns);
+  out.key_expr_prefix("parasim/" + server_id + "/" + info.session_id);
+  return out;
+}
+
+StatusOr<session::CommandRequest> FromIdlCommand(const idl::Command& c) {
+  session::CommandRequest r;
+  switch (c.kind()) {
+    case idl::CREATE: r.kind = session::CommandKind::kCreate; break;
+    case idl::START: r.kind = session::CommandKind::kStart; break;
+    case idl::PAUSE: r.kind = session::CommandKind::kPause; break;
+    case idl::RESUME: r.kind = session::CommandKind::kResume; break;
+    case idl::STEP: r.kind = session::CommandKind::kStep; break;
+    case idl::RUN_UNTIL: r.kind = session::CommandKind::kRunUntil; break;
+    case idl::DEPLOY: r.kind = session::CommandKind::kDeploy; break;
+    case idl::DISREEF: r.kind = session::CommandKind::kDisreef; break;
+    case idl::RELEASE: r.kind = session::CommandKind::kRelease; break;
+    case idl::CUT_BRIDLE: r.kind = session::CommandKind::kCutBridle; break;
+    case idl::SET: r.kind = session::CommandKind::kSet; break;
+    case idl::RESET: r.kind = session::CommandKind::kReset; break;
+    case idl::DELETE: r.kind = session::CommandKind::kDelete; break;
+    case idl::LIST: r.kind = session::CommandKind::kList; break;
+    case idl::GET: r.kind = session::CommandKind::kGet; break;
+    default:
+      return InvalidArgumentError("unknown command kind " +
+                                  std::to_string(static_cast<uint32_t>(c.kind())));
+  }
+  r.session_id = c.session_id().to_string();
+  r.mission_name = c.mission_name().to_string();
+  r.mission_yaml = c.mission_yaml();
+  r.model = c.model().to_string();
+  switch (c.clock_mode()) {
+    case idl::REAL_TIME: r.clock_mode = session::ClockMode::kRealTime; break;
+    case idl::AS_FAST_AS_POSSIBLE: r.clock_mode = session::ClockMode::kAsFastAsPossible; break;
+    case idl::LOCKSTEP: r.clock_mode = session::ClockMode::kLockstep; break;
+    default: return InvalidArgumentError("unknown clock mode");
+  }
+  r.time_scale = c.time_scale();
+  r.stream_rate_hz = c.stream_rate_hz();
+  if (!std::isfinite(r.time_scale) || !std::isfinite(r.stream_rate_hz) ||
+      !std::isfinite(c.step_duration_s()) || !std::isfinite(c.until_sim_time_s()) ||
+      !std::isfinite(c.until_altitude_m())) {
+    return InvalidArgumentError("numbers in a command must be finite");
+  }
+  if (c.step_samples() > 10000000u) {
+    return InvalidArgumentError("step_samples " + std::to_string(c.step_samples()) +
+                                " is too large; allowed: up to 10000000");
+  }
+  r.step_samples = static_cast<int>(c.step_samples());
+  r.step_duration_s = c.step_duration_s();
+  switch (c.until_kind()) {
+    case idl::UNTIL_SIM_TIME:
+      r.until.kind = session::UntilCondition::Kind::kSimTime;
+      r.until.value = c.until_sim_time_s();
+      break;
+    case idl::UNTIL_ALTITUDE:
+      r.until.kind = session::UntilCondition::Kind::kAltitude;
+      r.until.value = c.until_altitude_m();
+      break;
+    case idl::UNTIL_EVENT:
+      r.until.kind = session::UntilCondition::Kind::kEvent;
+      r.until.event = c.until_event().to_string();
+      break;
+    default: return InvalidArgumentError("unknown until_kind");
+  }
+  r.parachute = c.parachute_name().to_string();
+  r.bridle_count = c.bridle_count();
+  r.set_key = c.set_key().to_string();
+  r.set_value = c.set_value().to_string();
+  return r;
+}
+
+}  // namespace parasim::transport

@@ -1,0 +1,252 @@
+#include "transport/server_bridge.h"
+
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "transport/conversion.h"
+#include "transport/key_expr.h"
+#include "transport/participant.h"
+#include "transport/qos.h"
+#include "transport/topics.h"
+
+namespace parasim::transport {
+
+namespace {
+
+int64_t WallNowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string ServerPartition(const std::string& server_id) {
+  return std::string(kKeyRoot) + "/" + server_id;
+}
+
+}  // namespace
+
+struct ServerBridge::Impl {
+  ServerBridgeOptions options;
+  std::unique_ptr<Participant> participant;
+  ParasimTopics topics;
+  dds::DataWriter* server_info_writer = nullptr;
+  dds::DataWriter* reply_writer = nullptr;
+  dds::DataReader* command_reader = nullptr;
+  int64_t start_wall_ns = 0;
+  uint64_t server_info_seq = 0;
+  session::SessionManager* manager = nullptr;
+
+  // The writers of one session, in a publisher of partition parasim/<server>/<session>.
+  struct SessionWriters {
+    dds::DataWriter* state = nullptr;
+    dds::DataWriter* events = nullptr;
+    dds::DataWriter* info = nullptr;
+  };
+  std::mutex writers_mutex;
+  std::map<std::string, SessionWriters> writers;
+
+  std::deque<idl::Reply> reply_instances;  // oldest first, unregistered beyond the limit
+  std::thread command_thread;
+  dds::GuardCondition stop_condition;
+  std::atomic<bool> stopping{false};
+  std::atomic<long> commands_served{0};
+
+  SessionWriters& WritersFor(const std::string& session_id) {
+    std::lock_guard<std::mutex> lock(writers_mutex);
+    auto it = writers.find(session_id);
+    if (it != writers.end()) return it->second;
+    dds::Publisher* publisher =
+        participant->CreatePublisher({ServerPartition(options.server_id) + "/" + session_id});
+    SessionWriters w;
+    w.state = participant->CreateWriter(publisher, topics.state, WriterProfile(Role::kState));
+    w.events = participant->CreateWriter(publisher, topics.events, WriterProfile(Role::kEvents));
+    w.info = participant->CreateWriter(publisher, topics.session_info, WriterProfile(Role::kInfo));
+    return writers[session_id] = w;
+  }
+
+  void WriteReply(idl::Reply& reply) {
+    reply_writer->write(&reply);
+    reply_instances.push_back(reply);
+    while (reply_instances.size() > options.reply_instances) {
+      reply_writer->unregister_instance(&reply_instances.front(), eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+      reply_instances.pop_front();
+    }
+  }
+
+  void Handle(const idl::Command& command) {
+    idl::Reply reply;
+    reply.request_id(command.request_id());
+    reply.client_id(command.client_id());
+    reply.server_id(options.server_id);
+    reply.session_id(command.session_id());
+    StatusOr<session::CommandRequest> request = FromIdlCommand(command);
+    if (!request.ok()) {
+      reply.code(ToIdlCode(request.status().code()));
+      reply.message(request.status().message());
+    } else if (command.server_id().to_string() != options.server_id) {
+      return;  // addressed to another server sharing the partition pattern
+    } else {
+      const session::CommandResult result = manager->Execute(*request);
+      reply.code(ToIdlCode(result.status.code()));
+      reply.message(result.status.ok() ? "" : result.status.message());
+      if (!result.session_id.empty()) reply.session_id(result.session_id);
+      const int64_t now = WallNowNs();
+      if (result.state) {
+        const session::SessionInfoView* info =
+            result.sessions.empty() ? nullptr : &result.sessions.front();
+        reply.result_state().push_back(ToIdlState(
+            options.server_id, info ? info->session_id : result.session_id,
+            result.parachute_names, *result.state, 0, now));
+      }
+      for (const session::SessionInfoView& info : result.sessions) {
+        reply.sessions().push_back(ToIdlSessionInfo(options.server_id, info, now));
+      }
+      if (request->kind == session::CommandKind::kCreate ||
+          request->kind == session::CommandKind::kDelete) {
+        PublishServerInfo();
+      }
+    }
+    reply.wall_time_ns(WallNowNs());
+    WriteReply(reply);
+    ++commands_served;
+  }
+
+  void PublishServerInfo() {
+    idl::ServerInfo info;
+    info.server_id(options.server_id);
+    info.seq(++server_info_seq);
+    info.wall_time_ns(WallNowNs());
+    info.version(options.version);
+    info.start_wall_time_ns(start_wall_ns);
+    if (manager) {
+      info.session_count(static_cast<uint32_t>(manager->session_count()));
+      info.max_sessions(static_cast<uint32_t>(manager->options().max_sessions));
+      info.max_stream_rate_hz(manager->options().limits.max_stream_rate_hz);
+      info.max_time_scale(manager->options().limits.max_time_scale);
+      info.max_mission_yaml_bytes(static_cast<uint32_t>(manager->options().max_mission_yaml_bytes));
+    }
+    info.key_expr_prefix(ServerPartition(options.server_id));
+    server_info_writer->write(&info);
+  }
+
+  void CommandLoop() {
+    dds::WaitSet wait_set;
+    dds::StatusCondition& data = command_reader->get_statuscondition();
+    data.set_enabled_statuses(dds::StatusMask::data_available());
+    wait_set.attach_condition(data);
+    wait_set.attach_condition(stop_condition);
+    while (!stopping) {
+      dds::ConditionSeq active;
+      wait_set.wait(active, eprosima::fastrtps::Duration_t(1, 0));
+      idl::Command command;
+      dds::SampleInfo info;
+      while (!stopping &&
+             command_reader->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        // One bad command never stops the server: every failure becomes an error reply.
+        try {
+          Handle(command);
+        } catch (const std::exception& e) {
+          idl::Reply reply;
+          reply.request_id(command.request_id());
+          reply.client_id(command.client_id());
+          reply.server_id(options.server_id);
+          reply.code(idl::INTERNAL);
+          reply.message(std::string("internal error: ") + e.what());
+          WriteReply(reply);
+        }
+      }
+    }
+  }
+};
+
+ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.options = options;
+  if (Status s = ValidateChunk(options.server_id, "server id"); !s.ok()) {
+    throw std::invalid_argument(s.message());
+  }
+  m.start_wall_ns = WallNowNs();
+  ParticipantOptions p;
+  p.domain_id = options.domain_id;
+  p.profile = options.loopback_only ? kLoopbackParticipantProfile : kParticipantProfile;
+  p.qos_file = options.qos_file;
+  p.name = "parasim-server " + options.server_id;
+  m.participant = std::make_unique<Participant>(p);
+  m.topics = AddParasimTopics(*m.participant);
+  const std::string partition = ServerPartition(options.server_id);
+  dds::Publisher* publisher = m.participant->CreatePublisher({partition});
+  m.server_info_writer =
+      m.participant->CreateWriter(publisher, m.topics.server_info, WriterProfile(Role::kInfo));
+  m.reply_writer =
+      m.participant->CreateWriter(publisher, m.topics.reply, WriterProfile(Role::kReply));
+  dds::Subscriber* subscriber = m.participant->CreateSubscriber({partition});
+  m.command_reader =
+      m.participant->CreateReader(subscriber, m.topics.command, ReaderProfile(Role::kCommand));
+}
+
+ServerBridge::~ServerBridge() { Stop(); }
+
+void ServerBridge::Serve(session::SessionManager* manager) {
+  impl_->manager = manager;
+  impl_->PublishServerInfo();
+  impl_->command_thread = std::thread([this] { impl_->CommandLoop(); });
+}
+
+void ServerBridge::Stop() {
+  if (!impl_) return;
+  impl_->stopping = true;
+  impl_->stop_condition.set_trigger_value(true);
+  if (impl_->command_thread.joinable()) impl_->command_thread.join();
+}
+
+void ServerBridge::PublishServerInfo() { impl_->PublishServerInfo(); }
+
+long ServerBridge::commands_served() const { return impl_->commands_served; }
+
+void ServerBridge::OnState(const session::SessionInfoView& info,
+                           const std::vector<std::string>& parachutes, const sim::Sample& sample,
+                           uint64_t seq, int64_t wall_time_ns) {
+  idl::State state = ToIdlState(impl_->options.server_id, info.session_id, parachutes, sample, seq,
+                                wall_time_ns);
+  impl_->WritersFor(info.session_id).state->write(&state);
+}
+
+void ServerBridge::OnEvent(const session::SessionInfoView& info,
+                           const session::SessionEvent& event, int64_t wall_time_ns) {
+  idl::Event e = ToIdlEvent(impl_->options.server_id, info, event, wall_time_ns);
+  impl_->WritersFor(info.session_id).events->write(&e);
+}
+
+void ServerBridge::OnInfo(const session::SessionInfoView& info, int64_t wall_time_ns) {
+  idl::SessionInfo i = ToIdlSessionInfo(impl_->options.server_id, info, wall_time_ns);
+  impl_->WritersFor(info.session_id).info->write(&i);
+}
+
+void ServerBridge::OnDeleted(const std::string& session_id, int64_t wall_time_ns) {
+  Impl::SessionWriters w = impl_->WritersFor(session_id);
+  idl::SessionInfo key;
+  key.server_id(impl_->options.server_id);
+  key.session_id(session_id);
+  key.wall_time_ns(wall_time_ns);
+  // The catalog entry is disposed (readers see NOT_ALIVE_DISPOSED); the state and event
+  // instances are unregistered so that writers do not hold them for ever.
+  w.info->dispose(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+  idl::State state;
+  state.server_id(impl_->options.server_id);
+  state.session_id(session_id);
+  w.state->unregister_instance(&state, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+}
+
+}  // namespace parasim::transport

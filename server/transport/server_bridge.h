@@ -1,0 +1,59 @@
+// The server's side of DDS: publishes every session's state, events and info and the server's
+// ServerInfo, and serves the command topic (docs/protocol.md). It implements the session
+// manager's sink; the session layer never sees DDS.
+//
+// Threads: the manager's scheduler threads call the sink (writes are thread-safe in Fast DDS;
+// the per-session writer table has its own lock); one command thread waits on a WaitSet for
+// commands (and a guard condition to stop), executes each on the manager and writes the reply.
+//
+// This header includes no Fast DDS headers (pimpl), so the server's main stays cheap to build.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "session/session_manager.h"
+
+namespace parasim::transport {
+
+struct ServerBridgeOptions {
+  std::string server_id = "local";
+  int domain_id = 0;
+  bool loopback_only = false;   ///< the loopback participant profile (tests, one host)
+  std::string qos_file;         ///< empty: the default QoS file
+  std::string version;
+  /// Replies kept as live instances before the oldest are unregistered.
+  size_t reply_instances = 1024;
+};
+
+class ServerBridge : public session::ManagerSink {
+ public:
+  /// Creates the participant, topics, the server's writers and the command reader. Throws
+  /// DdsError (transport/dds_error.h) if DDS cannot be set up.
+  explicit ServerBridge(const ServerBridgeOptions& options);
+  ~ServerBridge() override;
+
+  /// Serves commands on `manager` until Stop (starts the command thread).
+  void Serve(session::SessionManager* manager);
+  /// Stops the command thread, disposes nothing (sessions stay as they are), idempotent.
+  void Stop();
+  /// Republishes ServerInfo (session count changed).
+  void PublishServerInfo();
+
+  // session::ManagerSink
+  void OnState(const session::SessionInfoView& info, const std::vector<std::string>& parachutes,
+               const sim::Sample& sample, uint64_t seq, int64_t wall_time_ns) override;
+  void OnEvent(const session::SessionInfoView& info, const session::SessionEvent& event,
+               int64_t wall_time_ns) override;
+  void OnInfo(const session::SessionInfoView& info, int64_t wall_time_ns) override;
+  void OnDeleted(const std::string& session_id, int64_t wall_time_ns) override;
+
+  long commands_served() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace parasim::transport
