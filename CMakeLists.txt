@@ -30,6 +30,7 @@ enable_testing()
 
 add_subdirectory(idl)
 add_subdirectory(server)
+add_subdirectory(client_examples)
 if(PARASIM_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
@@ -39,3 +40,7 @@ if(PARASIM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# The configuration (server settings, QoS profiles, missions and their tables) next to the
+# executables: <prefix>/share/parasim/config.
+install(DIRECTORY config/ DESTINATION share/parasim/config)

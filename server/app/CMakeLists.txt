@@ -3,8 +3,10 @@ add_library(parasim_app_lib
   run_command.cc
   calibrate_command.cc
   progress.cc
+  spectrum_command.cc
 )
 target_link_libraries(parasim_app_lib PUBLIC parasim_sim PRIVATE yaml-cpp spdlog::spdlog parasim_warnings)
+target_link_libraries(parasim_app_lib PRIVATE parasim_analysis)
 target_compile_definitions(parasim_app_lib PRIVATE PARASIM_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_run.py")
 
 add_executable(parasim parasim_main.cc)
@@ -17,3 +19,6 @@ target_link_libraries(parasim-server PRIVATE parasim_server_transport parasim_tr
                       yaml-cpp CLI11::CLI11 spdlog::spdlog parasim_warnings)
 target_compile_definitions(parasim-server PRIVATE PARASIM_VERSION="${PROJECT_VERSION}"
   PARASIM_DEFAULT_SERVER_CONFIG="${PROJECT_SOURCE_DIR}/config/server.yaml")
+
+install(TARGETS parasim parasim-server RUNTIME DESTINATION bin)
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_run.py DESTINATION share/parasim)
