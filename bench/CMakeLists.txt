@@ -8,3 +8,10 @@ target_link_libraries(parasim_sm1_bench PRIVATE parasim_sim parasim_mission benc
                                                 parasim_warnings)
 # The mission files are read from the source tree, wherever the program runs from.
 target_compile_definitions(parasim_sm1_bench PRIVATE PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Server: real-time sessions streaming at 50 Hz over the real DDS writers.
+add_executable(parasim_server_scaling_bench server_scaling_bench.cc)
+target_link_libraries(parasim_server_scaling_bench PRIVATE parasim_server_transport
+                      parasim_transport parasim_warnings)
+target_compile_definitions(parasim_server_scaling_bench PRIVATE
+                           PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -136,6 +136,7 @@ class Session {
   /// due, in seconds (for the scaling benchmark).
   const std::vector<double>& lateness_s() const { return lateness_s_; }
   void set_record_lateness(bool on) { record_lateness_ = on; }
+  void clear_lateness() { lateness_s_.clear(); }
 
  private:
   Session(std::string id, std::shared_ptr<const mission::Mission> mission,

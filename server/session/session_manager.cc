@@ -352,6 +352,18 @@ void SessionManager::WorkerLoop() {
   }
 }
 
+void SessionManager::ClearLateness() {
+  std::vector<std::shared_ptr<Entry>> entries;
+  {
+    std::lock_guard<std::mutex> lock(map_mutex_);
+    for (const auto& [id, entry] : sessions_) entries.push_back(entry);
+  }
+  for (const auto& entry : entries) {
+    std::lock_guard<std::mutex> lock(entry->mutex);
+    if (entry->session) entry->session->clear_lateness();
+  }
+}
+
 std::vector<double> SessionManager::CollectLateness() {
   std::vector<std::shared_ptr<Entry>> entries;
   {

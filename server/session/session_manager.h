@@ -115,6 +115,7 @@ class SessionManager {
   const ManagerOptions& options() const { return options_; }
   /// Real-time lateness samples of every session (seconds), for the scaling benchmark.
   std::vector<double> CollectLateness();
+  void ClearLateness();
   void set_record_lateness(bool on) { record_lateness_ = on; }
 
  private:
