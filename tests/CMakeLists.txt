@@ -11,6 +11,7 @@ function(parasim_add_test name)
 endfunction()
 
 add_subdirectory(physics)
+add_subdirectory(analysis)
 add_subdirectory(mission)
 add_subdirectory(solver)
 add_subdirectory(sim)

@@ -4,6 +4,7 @@
 
 #include "app/calibrate_command.h"
 #include "app/run_command.h"
+#include "app/spectrum_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"parasim: flight dynamics of entry capsules under parachutes (SM1)"};
@@ -38,6 +39,34 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
 
+  parasim::app::SpectrumOptions spectrum;
+  CLI::App* spectrum_cmd = app.add_subcommand(
+      "spectrum",
+      "Compare the spectra of one signal in two CSV files (time histories or flight "
+      "logs) by the index of similarity (see docs/spectrum.md)");
+  spectrum_cmd->add_option("a", spectrum.a_path, "Signal a: CSV file (the numerator of I_k)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  spectrum_cmd->add_option("b", spectrum.b_path, "Signal b: CSV file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  spectrum_cmd
+      ->add_option("--signal", spectrum.signal, "Column: a full name (q_deg_s) or a short one (q)")
+      ->capture_default_str();
+  spectrum_cmd->add_option("--from", spectrum.from_s, "Window start (s)")->required();
+  spectrum_cmd->add_option("--to", spectrum.to_s, "Window end (s)")->required();
+  spectrum_cmd
+      ->add_option("--dt", spectrum.dt_s, "Common grid interval (s); default the coarser signal's")
+      ->check(CLI::PositiveNumber);
+  spectrum_cmd->add_option("--window", spectrum.window, "Window function")
+      ->check(CLI::IsMember({"hann", "none"}))
+      ->capture_default_str();
+  spectrum_cmd
+      ->add_option("--max-frequency", spectrum.max_frequency_Hz,
+                   "Sum the indices up to this frequency (Hz); default all lines")
+      ->check(CLI::PositiveNumber);
+  spectrum_cmd->add_option("--out", spectrum.out_path, "Write both amplitude spectra to this CSV");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -46,5 +75,6 @@ int main(int argc, char** argv) {
   }
   if (*run_cmd) return parasim::app::RunMission(run, std::cout, std::cerr);
   if (*calibrate_cmd) return parasim::app::RunCalibrate(calibration_path, std::cout, std::cerr);
+  if (*spectrum_cmd) return parasim::app::RunSpectrum(spectrum, std::cout, std::cerr);
   return 2;
 }

@@ -3,3 +3,6 @@ parasim_add_test(calibrate_command_test SOURCES calibrate_command_test.cc LIBS p
 parasim_add_test(parasim_cli_test SOURCES parasim_cli_test.cc LIBS parasim_sim)
 target_compile_definitions(parasim_cli_test PRIVATE PARASIM_EXE="$<TARGET_FILE:parasim>")
 add_dependencies(parasim_cli_test parasim)
+parasim_add_test(spectrum_cli_test SOURCES spectrum_cli_test.cc)
+target_compile_definitions(spectrum_cli_test PRIVATE PARASIM_EXE="$<TARGET_FILE:parasim>")
+add_dependencies(spectrum_cli_test parasim)

@@ -1,0 +1,1 @@
+parasim_add_test(spectrum_test SOURCES spectrum_test.cc LIBS parasim_analysis)
