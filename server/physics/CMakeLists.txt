@@ -7,5 +7,6 @@ add_library(parasim_physics
   parachute.cc
   riser.cc
   sm1.cc
+  dryden.cc
 )
 target_link_libraries(parasim_physics PUBLIC parasim_common PRIVATE parasim_warnings)

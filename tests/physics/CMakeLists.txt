@@ -5,3 +5,4 @@ parasim_add_test(quaternion_test SOURCES quaternion_test.cc LIBS parasim_physics
 parasim_add_test(parachute_test SOURCES parachute_test.cc LIBS parasim_physics)
 parasim_add_test(riser_test SOURCES riser_test.cc LIBS parasim_physics)
 parasim_add_test(sm1_test SOURCES sm1_test.cc LIBS parasim_physics)
+parasim_add_test(dryden_test SOURCES dryden_test.cc LIBS parasim_physics)
