@@ -1,5 +1,6 @@
 #include "transport/conversion.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace parasim::transport {
@@ -69,10 +70,10 @@ idl::SessionStatus ToIdlSessionStatus(session::SessionStatus status) {
   return idl::FAULTED;
 }
 
-idl::State ToIdlState(const std::string& server_id, const std::string& session_id,
-                      const std::vector<std::string>& parachute_names, const sim::Sample& s,
-                      uint64_t seq, int64_t wall_time_ns) {
-  idl::State out;
+void FillIdlState(const std::string& server_id, const std::string& session_id,
+                  const std::vector<std::string>& parachute_names, const sim::Sample& s,
+                  uint64_t seq, int64_t wall_time_ns, idl::State* out_ptr) {
+  idl::State& out = *out_ptr;
   out.server_id(server_id);
   out.session_id(session_id);
   out.seq(seq);
@@ -99,10 +100,11 @@ idl::State ToIdlState(const std::string& server_id, const std::string& session_i
   out.beta_deg(s.beta_deg);
   out.flight_path_deg(s.flight_path_deg);
   out.load_factor_g(s.load_factor_g);
-  std::vector<idl::ParachuteState> chutes;
-  for (size_t i = 0; i < s.parachutes.size() && i < 8; ++i) {
+  std::vector<idl::ParachuteState>& chutes = out.parachutes();
+  chutes.resize(std::min<size_t>(s.parachutes.size(), 8));  // constructs only when it grows
+  for (size_t i = 0; i < chutes.size(); ++i) {
     const sim::ParachuteSample& p = s.parachutes[i];
-    idl::ParachuteState c;
+    idl::ParachuteState& c = chutes[i];
     c.name(Bounded(i < parachute_names.size() ? parachute_names[i] : "", 32));
     // IDL: 0 = first stage, -1 before deployment; internally 1-based, 0 before.
     c.stage(static_cast<int16_t>(p.stage - 1));
@@ -110,9 +112,14 @@ idl::State ToIdlState(const std::string& server_id, const std::string& session_i
     c.drag_area_m2(p.drag_area_m2);
     c.drag_N(p.canopy_force_N);
     c.riser_force_N(p.riser_force_N);
-    chutes.push_back(c);
   }
-  out.parachutes(chutes);
+}
+
+idl::State ToIdlState(const std::string& server_id, const std::string& session_id,
+                      const std::vector<std::string>& parachute_names, const sim::Sample& s,
+                      uint64_t seq, int64_t wall_time_ns) {
+  idl::State out;
+  FillIdlState(server_id, session_id, parachute_names, s, seq, wall_time_ns, &out);
   return out;
 }
 

@@ -52,6 +52,9 @@ struct ServerBridge::Impl {
     dds::DataWriter* state = nullptr;
     dds::DataWriter* events = nullptr;
     dds::DataWriter* info = nullptr;
+    // Reused for every write of the session (see FillIdlState): a session's samples are
+    // produced one at a time, under the session's lock.
+    std::shared_ptr<idl::State> state_sample = std::make_shared<idl::State>();
   };
   std::mutex writers_mutex;
   std::map<std::string, SessionWriters> writers;
@@ -218,9 +221,10 @@ long ServerBridge::commands_served() const { return impl_->commands_served; }
 void ServerBridge::OnState(const session::SessionInfoView& info,
                            const std::vector<std::string>& parachutes, const sim::Sample& sample,
                            uint64_t seq, int64_t wall_time_ns) {
-  idl::State state = ToIdlState(impl_->options.server_id, info.session_id, parachutes, sample, seq,
-                                wall_time_ns);
-  impl_->WritersFor(info.session_id).state->write(&state);
+  Impl::SessionWriters& w = impl_->WritersFor(info.session_id);
+  FillIdlState(impl_->options.server_id, info.session_id, parachutes, sample, seq, wall_time_ns,
+               w.state_sample.get());
+  w.state->write(w.state_sample.get());
 }
 
 void ServerBridge::OnEvent(const session::SessionInfoView& info,
