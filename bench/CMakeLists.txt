@@ -15,3 +15,13 @@ target_link_libraries(parasim_server_scaling_bench PRIVATE parasim_server_transp
                       parasim_transport parasim_warnings)
 target_compile_definitions(parasim_server_scaling_bench PRIVATE
                            PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Lockstep STEP round trip against a bare Fast DDS ping-pong of the same sample sizes.
+if(TARGET parasim_client)
+  add_executable(parasim_lockstep_bench lockstep_bench.cc)
+  target_link_libraries(parasim_lockstep_bench PRIVATE parasim_client parasim_transport
+                        parasim_warnings)
+  target_compile_definitions(parasim_lockstep_bench PRIVATE
+                             PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>")
+  add_dependencies(parasim_lockstep_bench parasim-server)
+endif()

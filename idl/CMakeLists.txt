@@ -18,7 +18,9 @@ add_custom_command(
   OUTPUT ${PARASIM_IDL_GEN_SOURCES} ${PARASIM_IDL_GEN_HEADERS}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${PARASIM_IDL_GEN_DIR}
   COMMAND ${FASTDDSGEN} -replace -typeobject -d ${PARASIM_IDL_GEN_DIR} ${PARASIM_IDL_FILE}
-  DEPENDS ${PARASIM_IDL_FILE}
+  COMMAND ${CMAKE_COMMAND} -DFILE=${PARASIM_IDL_GEN_DIR}/parasim.cxx
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/drop_constructor_registration.cmake
+  DEPENDS ${PARASIM_IDL_FILE} ${CMAKE_CURRENT_SOURCE_DIR}/drop_constructor_registration.cmake
   COMMENT "fastddsgen: generating type support for parasim.idl"
   VERBATIM
 )

@@ -1,0 +1,247 @@
+// Lockstep step round trip (command to reply with the state) against a bare Fast DDS ping-pong of
+// the same sample sizes, measured in the same run on the same machine.
+//
+//   parasim_lockstep_bench [--steps 10000] [--server PATH]
+//
+// 1. Bare ping-pong: this program starts a copy of itself as the "pong" process; the ping side
+//    writes a Command sample (as a client does) on the command topic, the pong side answers each
+//    with a Reply carrying one State and one SessionInfo (the size of a real STEP reply), both
+//    with parasim's command/reply QoS profiles, over loopback.
+// 2. parasim: a real parasim-server process; the client library creates a LOCKSTEP session of
+//    the ARD mission and sends STEP (1 sample) commands, timing each Call.
+// Reports p50, p90, p99 and max in microseconds for both, and the ratio of the p50s (target:
+// parasim's p50 within 1.5x of the bare ping-pong's).
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "client/parasim_client.h"
+#include "parasim.h"
+#include "transport/fastdds_log.h"
+#include "transport/participant.h"
+#include "transport/qos.h"
+#include "transport/topics.h"
+
+extern char** environ;
+
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+namespace transport = parasim::transport;
+using Clock = std::chrono::steady_clock;
+
+double Percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
+}
+
+void Report(const char* what, const std::vector<double>& us) {
+  std::printf("  %-34s %8zu %9.1f %9.1f %9.1f %9.1f\n", what, us.size(), Percentile(us, 0.5),
+              Percentile(us, 0.9), Percentile(us, 0.99), *std::max_element(us.begin(), us.end()));
+}
+
+// Waits for one sample on `reader` (data_available), up to `timeout`.
+bool WaitData(dds::DataReader* reader, dds::WaitSet& wait_set, std::chrono::milliseconds timeout) {
+  (void)reader;
+  dds::ConditionSeq active;
+  return wait_set.wait(active, eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(timeout.count() * 1000000))) ==
+         ReturnCode_t::RETCODE_OK;
+}
+
+// The pong side: answers every Command with a Reply of real size until stdin closes.
+int Pong(int domain) {
+  transport::ParticipantOptions o;
+  o.domain_id = domain;
+  o.profile = transport::kLoopbackParticipantProfile;
+  transport::Participant p(o);
+  const transport::ParasimTopics topics = transport::AddParasimTopics(p);
+  dds::Subscriber* sub = p.CreateSubscriber({"parasim/pingpong"});
+  dds::Publisher* pub = p.CreatePublisher({"parasim/pingpong"});
+  dds::DataReader* reader =
+      p.CreateReader(sub, topics.command, transport::ReaderProfile(transport::Role::kCommand));
+  dds::DataWriter* writer =
+      p.CreateWriter(pub, topics.reply, transport::WriterProfile(transport::Role::kReply));
+  dds::WaitSet wait_set;
+  dds::StatusCondition& cond = reader->get_statuscondition();
+  cond.set_enabled_statuses(dds::StatusMask::data_available());
+  wait_set.attach_condition(cond);
+  parasim::idl::Reply reply;
+  reply.result_state().resize(1);
+  reply.sessions().resize(1);
+  reply.result_state()[0].parachutes().resize(2);
+  parasim::idl::Command command;
+  dds::SampleInfo info;
+  std::printf("pong ready\n");
+  std::fflush(stdout);
+  while (true) {
+    if (!WaitData(reader, wait_set, std::chrono::milliseconds(2000))) {
+      char c;
+      // Parent gone (stdin closed) ends the loop.
+      if (read(STDIN_FILENO, &c, 0) < 0) break;
+      if (getppid() == 1) break;
+      continue;
+    }
+    while (reader->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      if (command.kind() == parasim::idl::DELETE) return 0;  // the ping side's "stop"
+      reply.request_id(command.request_id());
+      reply.client_id(command.client_id());
+      reply.result_state()[0].seq(reply.result_state()[0].seq() + 1);
+      writer->write(&reply);
+    }
+  }
+  return 0;
+}
+
+std::vector<double> PingPong(const std::string& self, int domain, int steps) {
+  pid_t pid = 0;
+  std::vector<std::string> argv = {self, "--pong", std::to_string(domain)};
+  std::vector<char*> args;
+  for (auto& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  posix_spawn(&pid, self.c_str(), nullptr, nullptr, args.data(), environ);
+  transport::ParticipantOptions o;
+  o.domain_id = domain;
+  o.profile = transport::kLoopbackParticipantProfile;
+  transport::Participant p(o);
+  const transport::ParasimTopics topics = transport::AddParasimTopics(p);
+  dds::Subscriber* sub = p.CreateSubscriber({"parasim/pingpong"});
+  dds::Publisher* pub = p.CreatePublisher({"parasim/pingpong"});
+  dds::DataReader* reader =
+      p.CreateReader(sub, topics.reply, transport::ReaderProfile(transport::Role::kReply));
+  dds::DataWriter* writer =
+      p.CreateWriter(pub, topics.command, transport::WriterProfile(transport::Role::kCommand));
+  // Wait until both directions are matched.
+  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  while (Clock::now() < deadline) {
+    dds::PublicationMatchedStatus pm;
+    dds::SubscriptionMatchedStatus sm;
+    writer->get_publication_matched_status(pm);
+    reader->get_subscription_matched_status(sm);
+    if (pm.current_count > 0 && sm.current_count > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  dds::WaitSet wait_set;
+  dds::StatusCondition& cond = reader->get_statuscondition();
+  cond.set_enabled_statuses(dds::StatusMask::data_available());
+  wait_set.attach_condition(cond);
+  parasim::idl::Command command;
+  command.client_id("bench-ping");
+  command.server_id("pingpong");
+  command.session_id("s1");
+  command.kind(parasim::idl::STEP);
+  command.step_samples(1);
+  parasim::idl::Reply reply;
+  dds::SampleInfo info;
+  std::vector<double> us;
+  for (int i = 0; i < steps + 200; ++i) {
+    command.request_id("bench-ping-" + std::to_string(i));
+    const auto t0 = Clock::now();
+    writer->write(&command);
+    bool got = false;
+    while (!got) {
+      if (!WaitData(reader, wait_set, std::chrono::milliseconds(5000))) break;
+      while (reader->take_next_sample(&reply, &info) == ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data && reply.request_id() == command.request_id()) got = true;
+      }
+    }
+    const double t = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    if (i >= 200) us.push_back(t);  // the first 200 warm up
+  }
+  command.kind(parasim::idl::DELETE);
+  writer->write(&command);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return us;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int steps = 10000;
+  std::string server = PARASIM_SERVER_EXE;
+  if (argc >= 3 && std::string(argv[1]) == "--pong") {
+    transport::SilenceFastDdsLog();
+    return Pong(std::atoi(argv[2]));
+  }
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::string(argv[i]) == "--steps") steps = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--server") server = argv[i + 1];
+  }
+  transport::SilenceFastDdsLog();
+  const int domain = 150 + static_cast<int>(getpid() % 50);
+  std::printf("Lockstep round trip over loopback, %d steps each (after 200 warm-up)\n", steps);
+  std::printf("  %-34s %8s %9s %9s %9s %9s\n", "", "samples", "p50 us", "p90 us", "p99 us",
+              "max us");
+  const std::vector<double> bare = PingPong("/proc/self/exe", domain, steps);
+  Report("bare Fast DDS ping-pong", bare);
+
+  // The real server.
+  const std::string server_id = "lockbench" + std::to_string(getpid());
+  pid_t pid = 0;
+  std::vector<std::string> sargv = {server, "--loopback", "--domain", std::to_string(domain + 1),
+                                    "--server-id", server_id, "--data-dir", "", "--log-level",
+                                    "warn"};
+  std::vector<char*> args;
+  for (auto& a : sargv) args.push_back(a.data());
+  args.push_back(nullptr);
+  if (posix_spawn(&pid, server.c_str(), nullptr, nullptr, args.data(), environ) != 0) {
+    std::fprintf(stderr, "cannot start %s\n", server.c_str());
+    return 1;
+  }
+  std::vector<double> parasim_us;
+  {
+    parasim::client::ClientOptions o;
+    o.domain_id = domain + 1;
+    o.server_id = server_id;
+    o.loopback_only = true;
+    parasim::client::Client client(o);
+    if (!client.WaitForServer(std::chrono::seconds(20)).ok()) {
+      std::fprintf(stderr, "server not found\n");
+      kill(pid, SIGKILL);
+      return 1;
+    }
+    parasim::client::CreateRequest create;
+    create.session_id = "lock";
+    create.mission_name = "ard";
+    create.clock_mode = parasim::client::ClockMode::kLockstep;
+    auto created = client.Create(create);
+    if (!created.ok() || !created->ok()) {
+      std::fprintf(stderr, "create failed\n");
+      kill(pid, SIGKILL);
+      return 1;
+    }
+    for (int i = 0; i < steps + 200; ++i) {
+      const auto t0 = Clock::now();
+      auto r = client.Step("lock", 1);
+      const double t = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+      if (!r.ok() || !r->ok()) {
+        std::fprintf(stderr, "step %d failed\n", i);
+        break;
+      }
+      if (i >= 200) parasim_us.push_back(t);
+    }
+  }
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  Report("parasim STEP (1 sample) + reply", parasim_us);
+  const double ratio = Percentile(parasim_us, 0.5) / Percentile(bare, 0.5);
+  std::printf("\n  p50 ratio parasim / bare: %.2f (target <= 1.5): %s\n", ratio,
+              ratio <= 1.5 ? "met" : "NOT met");
+  return 0;
+}
