@@ -24,4 +24,11 @@ if(TARGET parasim_client)
   target_compile_definitions(parasim_lockstep_bench PRIVATE
                              PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>")
   add_dependencies(parasim_lockstep_bench parasim-server)
+
+  # Fan-out: one session at 1 kHz to 8 subscriber processes, reliable, counting lost samples.
+  add_executable(parasim_fanout_bench fanout_bench.cc)
+  target_link_libraries(parasim_fanout_bench PRIVATE parasim_client parasim_warnings)
+  target_compile_definitions(parasim_fanout_bench PRIVATE
+                             PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>")
+  add_dependencies(parasim_fanout_bench parasim-server)
 endif()

@@ -22,3 +22,9 @@ target_compile_definitions(parasim-server PRIVATE PARASIM_VERSION="${PROJECT_VER
 
 install(TARGETS parasim parasim-server RUNTIME DESTINATION bin)
 install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_run.py DESTINATION share/parasim)
+
+# `parasim-replay`: a recorded session streamed again.
+add_executable(parasim-replay parasim_replay_main.cc)
+target_link_libraries(parasim-replay PRIVATE parasim_server_transport parasim_transport
+                      CLI11::CLI11 spdlog::spdlog parasim_warnings)
+install(TARGETS parasim-replay RUNTIME DESTINATION bin)

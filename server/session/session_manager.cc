@@ -212,6 +212,7 @@ CommandResult SessionManager::Create(const CommandRequest& r) {
   entry->session->set_record_lateness(record_lateness_);
   result.session_id = id;
   result.state = entry->session->current();
+  result.state_seq = entry->session->state_seq();
   result.parachute_names = entry->session->parachute_names();
   result.sessions.push_back(InfoOf(*entry->session));
   return result;
@@ -269,6 +270,7 @@ CommandResult SessionManager::Execute(const CommandRequest& r) {
     result.status = status;
     if (with_state) {
       result.state = s.current();
+      result.state_seq = s.state_seq();
       result.parachute_names = s.parachute_names();
     }
     result.sessions.push_back(InfoOf(s));

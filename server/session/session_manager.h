@@ -69,6 +69,7 @@ struct CommandResult {
   Status status;
   std::string session_id;
   std::optional<sim::Sample> state;
+  uint64_t state_seq = 0;                    ///< seq of `state` on the session's state stream
   std::vector<std::string> parachute_names;  ///< of `state`
   std::vector<SessionInfoView> sessions;
 };

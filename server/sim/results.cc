@@ -1,7 +1,11 @@
 #include "sim/results.h"
 
 #include <charconv>
+#include <fstream>
 #include <iomanip>
+#include <sstream>
+
+#include "common/error.h"
 
 namespace parasim::sim {
 
@@ -89,6 +93,83 @@ void CsvWriter::Write(const Sample& s) {
     std::fwrite(line, 1, static_cast<size_t>(out - line), file_);
   }
   std::fputc('\n', file_);
+}
+
+TimeHistory ReadTimeHistoryCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(FormatInputError(path, 0, "", "cannot read the file"));
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(FormatInputError(path, 1, "", "empty file"));
+  std::vector<std::string> header;
+  {
+    std::stringstream cells(line);
+    std::string cell;
+    while (std::getline(cells, cell, ',')) header.push_back(cell);
+  }
+  TimeHistory history;
+  for (size_t i = 27; i < header.size(); i += 8) {
+    const std::string& c = header[i];
+    const size_t dot = c.rfind('.');
+    if (dot == std::string::npos || c.substr(dot) != ".status") {
+      throw InputError(FormatInputError(path, 1, c, "expected <parachute>.status here"));
+    }
+    history.parachute_names.push_back(c.substr(0, dot));
+  }
+  if (header != CsvWriter::ColumnNames(history.parachute_names)) {
+    throw InputError(FormatInputError(
+        path, 1, "", "not a parasim time history (the columns of `parasim run --out`)"));
+  }
+  int line_number = 1;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.empty()) continue;
+    std::stringstream cells(line);
+    std::string cell;
+    std::vector<std::string> fields;
+    while (std::getline(cells, cell, ',')) fields.push_back(cell);
+    if (fields.size() != header.size()) {
+      throw InputError(FormatInputError(path, line_number, "",
+                                        "expected " + std::to_string(header.size()) +
+                                            " fields, got " + std::to_string(fields.size())));
+    }
+    auto number = [&](size_t i) {
+      char* end = nullptr;
+      const double v = std::strtod(fields[i].c_str(), &end);
+      if (end == fields[i].c_str() || *end != '\0') {
+        throw InputError(FormatInputError(path, line_number, header[i],
+                                          "not a number: '" + fields[i] + "'"));
+      }
+      return v;
+    };
+    Sample s;
+    double* payload[] = {&s.time_s,        &s.north_m,       &s.east_m,        &s.altitude_m,
+                         &s.v_north_m_s,   &s.v_east_m_s,    &s.v_down_m_s,    &s.airspeed_m_s,
+                         &s.mach,          &s.dynamic_pressure_Pa, &s.density_kg_m3, &s.alpha_deg,
+                         &s.beta_deg,      &s.flight_path_deg, &s.roll_deg,    &s.pitch_deg,
+                         &s.yaw_deg,       &s.e0,            &s.e1,            &s.e2,
+                         &s.e3,            &s.p_deg_s,       &s.q_deg_s,       &s.r_deg_s,
+                         &s.load_factor_g, &s.mass_kg,       &s.path_length_m};
+    for (size_t i = 0; i < 27; ++i) *payload[i] = number(i);
+    for (size_t k = 0; k < history.parachute_names.size(); ++k) {
+      const size_t base = 27 + 8 * k;
+      ParachuteSample p;
+      const std::string& status = fields[base];
+      p.status = status == "inflating" ? physics::CanopyStatus::kInflating
+                 : status == "open"    ? physics::CanopyStatus::kOpen
+                 : status == "released" ? physics::CanopyStatus::kReleased
+                                        : physics::CanopyStatus::kStowed;
+      p.stage = static_cast<int>(number(base + 1));
+      p.drag_area_m2 = number(base + 2);
+      p.canopy_force_N = number(base + 3);
+      p.riser_force_N = number(base + 4);
+      p.strain = number(base + 5);
+      p.speed_m_s = number(base + 6);
+      p.added_mass_kg = number(base + 7);
+      s.parachutes.push_back(p);
+    }
+    history.samples.push_back(s);
+  }
+  return history;
 }
 
 void PrintEventTable(std::ostream& os, const std::vector<EventRecord>& events) {

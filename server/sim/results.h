@@ -79,6 +79,16 @@ class CsvWriter {
   size_t parachute_count_;
 };
 
+/// A time history read back from a CSV written by CsvWriter (a `parasim run --out` file or a
+/// server recording): the samples and the parachute names of its columns.
+struct TimeHistory {
+  std::vector<std::string> parachute_names;
+  std::vector<Sample> samples;
+};
+/// Throws parasim::InputError naming the file, line and column for anything that is not such a
+/// file.
+TimeHistory ReadTimeHistoryCsv(const std::string& path);
+
 void PrintEventTable(std::ostream& os, const std::vector<EventRecord>& events);
 void PrintPeaks(std::ostream& os, const Peaks& peaks,
                 const std::vector<std::string>& parachute_names);

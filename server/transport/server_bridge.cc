@@ -110,7 +110,7 @@ struct ServerBridge::Impl {
             result.sessions.empty() ? nullptr : &result.sessions.front();
         reply.result_state().push_back(ToIdlState(
             options.server_id, info ? info->session_id : result.session_id,
-            result.parachute_names, *result.state, 0, now));
+            result.parachute_names, *result.state, result.state_seq, now));
       }
       for (const session::SessionInfoView& info : result.sessions) {
         reply.sessions().push_back(ToIdlSessionInfo(options.server_id, info, now));

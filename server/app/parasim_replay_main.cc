@@ -1,0 +1,121 @@
+// parasim-replay: streams a recorded session (docs/recording.md) again over DDS, as a server
+// would have streamed it: parasim/<server_id>/<session_id>/{state,info}, paced by the recorded
+// simulated time times a time scale.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "common/error.h"
+#include "sim/results.h"
+#include "transport/fastdds_log.h"
+#include "transport/server_bridge.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"parasim-replay: stream a recorded session again (a run folder of a server's "
+               "data directory, or any `parasim run --out` CSV)"};
+  std::string input, server_id = "replay", session_id, qos_file;
+  int domain = 0;
+  bool loopback = false, loop = false;
+  double time_scale = 1.0, rate_hz = 50.0;
+  app.add_option("recording", input, "Run folder (with state.csv) or a time-history CSV")
+      ->required()
+      ->check(CLI::ExistingPath);
+  app.add_option("--domain,-d", domain, "DDS domain id")->capture_default_str();
+  app.add_option("--server-id", server_id, "Server id of the replayed keys")->capture_default_str();
+  app.add_option("--session", session_id, "Session id of the replayed keys (default: the "
+                                          "recording's folder name)");
+  app.add_option("--time-scale", time_scale, "Simulated seconds per wall second (0 = as fast "
+                                             "as possible)")
+      ->capture_default_str();
+  app.add_option("--rate", rate_hz, "State stream rate (Hz)")->capture_default_str();
+  app.add_flag("--loop", loop, "Start again at the end");
+  app.add_flag("--loopback", loopback, "Use this host's loopback interface only");
+  app.add_option("--qos-file", qos_file, "QoS profiles (XML)");
+  CLI11_PARSE(app, argc, argv);
+
+  namespace fs = std::filesystem;
+  fs::path csv = input;
+  if (fs::is_directory(csv)) csv /= "state.csv";
+  if (session_id.empty()) {
+    const fs::path folder = fs::is_directory(input) ? fs::path(input) : fs::path(input).parent_path();
+    session_id = folder.filename().string().rfind("run-", 0) == 0
+                     ? folder.parent_path().filename().string()
+                     : folder.filename().string();
+    if (session_id.empty()) session_id = "replay";
+  }
+  parasim::sim::TimeHistory history;
+  try {
+    history = parasim::sim::ReadTimeHistoryCsv(csv.string());
+  } catch (const parasim::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+  if (history.samples.empty()) {
+    std::cerr << "error: " << csv.string() << ": no samples\n";
+    return 2;
+  }
+  if (!(rate_hz > 0) || time_scale < 0) {
+    std::cerr << "error: --rate must be > 0 and --time-scale >= 0\n";
+    return 2;
+  }
+  parasim::transport::SilenceFastDdsLog();
+  parasim::transport::ServerBridgeOptions options;
+  options.server_id = server_id;
+  options.domain_id = domain;
+  options.loopback_only = loopback;
+  options.qos_file = qos_file;
+  std::unique_ptr<parasim::transport::ServerBridge> bridge;
+  try {
+    bridge = std::make_unique<parasim::transport::ServerBridge>(options);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  parasim::session::SessionInfoView info;
+  info.session_id = session_id;
+  info.mission_name = "replay of " + csv.string();
+  info.model = "replay";
+  info.clock_mode = parasim::session::ClockMode::kRealTime;
+  info.time_scale = time_scale;
+  info.stream_rate_hz = rate_hz;
+  info.status = parasim::session::SessionStatus::kRunning;
+  auto now_ns = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  };
+  info.created_wall_time_ns = now_ns();
+  std::cout << "replaying " << history.samples.size() << " samples of " << csv.string()
+            << " as parasim/" << server_id << "/" << session_id << " on domain " << domain
+            << std::endl;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let readers match
+  uint64_t seq = 0;
+  do {
+    info.seq++;
+    bridge->OnInfo(info, now_ns());
+    const auto wall0 = std::chrono::steady_clock::now();
+    const double t0 = history.samples.front().time_s;
+    double next_stream_s = t0;
+    for (const parasim::sim::Sample& s : history.samples) {
+      if (s.time_s + 1e-9 < next_stream_s && &s != &history.samples.back()) continue;
+      while (next_stream_s <= s.time_s + 1e-9) next_stream_s += 1.0 / rate_hz;
+      if (time_scale > 0) {
+        std::this_thread::sleep_until(wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                  std::chrono::duration<double>((s.time_s - t0) / time_scale)));
+      }
+      info.sim_time_s = s.time_s;
+      bridge->OnState(info, history.parachute_names, s, ++seq, now_ns());
+    }
+  } while (loop);
+  info.status = parasim::session::SessionStatus::kFinished;
+  info.seq++;
+  bridge->OnInfo(info, now_ns());
+  std::cout << "replayed " << seq << " state samples" << std::endl;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let the last ones be acknowledged
+  return 0;
+}
