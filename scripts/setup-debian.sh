@@ -8,6 +8,7 @@ packages=(
   libsundials-dev libeigen3-dev libspdlog-dev libfmt-dev libcli11-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  cyclonedds-dev cyclonedds-tools
   python3 python3-matplotlib python3-numpy
 )
 
