@@ -8,7 +8,8 @@
 // p50, p99, max, and the process CPU use. The target: p99 lateness under 5 ms at N >= 200 on
 // this 2-core machine. Also the server's memory: resident set idle and per session.
 //
-//   parasim_server_scaling_bench [--sessions 50,100,200,300] [--seconds 5] [--threads 2] [--burst]
+//   parasim_server_scaling_bench [--sessions 50,100,200,300] [--seconds 5] [--threads 2]
+//                                [--spread 5 | --burst]
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -64,6 +65,7 @@ int main(int argc, char** argv) {
   double seconds = 5;
   int threads = 2;
   bool burst = false;
+  double spread_s = 5.0;
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--burst") burst = true;
   }
@@ -76,6 +78,7 @@ int main(int argc, char** argv) {
     if (a == "--sessions") counts = ParseList(argv[i + 1]);
     else if (a == "--seconds") seconds = std::stod(argv[i + 1]);
     else if (a == "--threads") threads = std::stoi(argv[i + 1]);
+    else if (a == "--spread") spread_s = std::stod(argv[i + 1]);
   }
   parasim::transport::SilenceFastDdsLog();
   const double rss_start = ResidentMiB();
@@ -96,7 +99,9 @@ int main(int argc, char** argv) {
   std::printf("Server scaling: real-time 1x sessions of the ARD mission streaming at 50 Hz,\n"
               "%d scheduler threads, %.0f s of wall time per step, loopback DDS writers,\n"
               "sessions started %s\n",
-              threads, seconds, burst ? "all at once (equal phases)" : "spread over one period");
+              threads, seconds,
+              burst ? "all at once (equal phases)"
+                    : ("spread over " + std::to_string(spread_s) + " s").c_str());
   std::printf("  resident set: %.1f MiB before the server, %.1f MiB idle server\n\n", rss_start,
               rss_idle);
   std::printf("  %8s %10s %10s %10s %10s %8s %12s  %s\n", "sessions", "samples", "p50 ms",
@@ -128,12 +133,14 @@ int main(int argc, char** argv) {
     created = n;
     const double rss_after = ResidentMiB();
     // Warm up 1 s (discovery, first allocations), then measure.
-    // Sessions start as clients start them: spread over one stream period (20 ms), not all in
-    // the same microsecond (with --burst, all at once: the worst case of equal phases).
+    // Sessions start as clients start them: spread over `spread_s` seconds, so that they are in
+    // different phases of the mission (with --burst, all at once: every session reaches the
+    // drogue snatch, the costliest transient of the run, in the same instant).
     const auto start0 = std::chrono::steady_clock::now();
     for (int i = 0; i < n; ++i) {
       if (!burst) {
-        std::this_thread::sleep_until(start0 + std::chrono::microseconds(20000 * i / n));
+        std::this_thread::sleep_until(
+            start0 + std::chrono::microseconds(static_cast<int64_t>(spread_s * 1e6 * i / n)));
       }
       parasim::session::CommandRequest s;
       s.kind = parasim::session::CommandKind::kStart;

@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
                                                   std::chrono::duration<double>((s.time_s - t0) / time_scale)));
       }
       info.sim_time_s = s.time_s;
-      bridge->OnState(info, history.parachute_names, s, ++seq, now_ns());
+      bridge->OnState(info.session_id, history.parachute_names, s, ++seq, now_ns());
     }
   } while (loop);
   info.status = parasim::session::SessionStatus::kFinished;

@@ -85,6 +85,7 @@ Status Session::Build(int64_t wall_now_ns) {
   options.output_interval_s =
       std::min(mission_->integrator.output_interval_s, 1.0 / settings_.stream_rate_hz);
   simulation_ = std::make_unique<sim::Simulation>(mission_, options);
+  parachute_names_ = simulation_->parachute_names();
   if (Status s = simulation_->Initialize(); !s.ok()) {
     return Status(s.code() == StatusCode::kInternal ? StatusCode::kInvalidArgument : s.code(),
                   "mission '" + mission_->name + "' cannot start: " + s.message());

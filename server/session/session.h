@@ -130,7 +130,7 @@ class Session {
   int64_t created_wall_time_ns() const { return created_wall_time_ns_; }
   uint64_t state_seq() const { return state_seq_; }
   uint64_t info_seq() const { return info_seq_; }
-  std::vector<std::string> parachute_names() const { return simulation_->parachute_names(); }
+  const std::vector<std::string>& parachute_names() const { return parachute_names_; }
   int run_number() const { return run_number_; }
   /// Lateness of real-time samples: wall time of publication minus the wall time the sample was
   /// due, in seconds (for the scaling benchmark).
@@ -161,6 +161,7 @@ class Session {
   SessionLimits limits_;
   SessionSink* sink_;
   std::unique_ptr<sim::Simulation> simulation_;
+  std::vector<std::string> parachute_names_;
   SessionStatus status_ = SessionStatus::kCreated;
   std::string fault_reason_;
   int64_t created_wall_time_ns_ = 0;

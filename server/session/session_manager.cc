@@ -29,7 +29,7 @@ class SessionManager::EntrySink : public SessionSink {
   void OnState(const Session& session, const sim::Sample& sample, uint64_t seq,
                int64_t wall_time_ns) override {
     if (manager_->sink_) {
-      manager_->sink_->OnState(InfoOf(session), session.parachute_names(), sample, seq,
+      manager_->sink_->OnState(session.id(), session.parachute_names(), sample, seq,
                                wall_time_ns);
     }
   }

@@ -78,7 +78,8 @@ struct CommandResult {
 class ManagerSink {
  public:
   virtual ~ManagerSink() = default;
-  virtual void OnState(const SessionInfoView& info, const std::vector<std::string>& parachutes,
+  /// The hot path (every streamed sample): the session id only, no catalog entry.
+  virtual void OnState(const std::string& session_id, const std::vector<std::string>& parachutes,
                        const sim::Sample& sample, uint64_t seq, int64_t wall_time_ns) = 0;
   virtual void OnEvent(const SessionInfoView& info, const SessionEvent& event,
                        int64_t wall_time_ns) = 0;

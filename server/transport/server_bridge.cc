@@ -218,11 +218,11 @@ void ServerBridge::PublishServerInfo() { impl_->PublishServerInfo(); }
 
 long ServerBridge::commands_served() const { return impl_->commands_served; }
 
-void ServerBridge::OnState(const session::SessionInfoView& info,
+void ServerBridge::OnState(const std::string& session_id,
                            const std::vector<std::string>& parachutes, const sim::Sample& sample,
                            uint64_t seq, int64_t wall_time_ns) {
-  Impl::SessionWriters& w = impl_->WritersFor(info.session_id);
-  FillIdlState(impl_->options.server_id, info.session_id, parachutes, sample, seq, wall_time_ns,
+  Impl::SessionWriters& w = impl_->WritersFor(session_id);
+  FillIdlState(impl_->options.server_id, session_id, parachutes, sample, seq, wall_time_ns,
                w.state_sample.get());
   w.state->write(w.state_sample.get());
 }

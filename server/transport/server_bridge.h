@@ -42,7 +42,7 @@ class ServerBridge : public session::ManagerSink {
   void PublishServerInfo();
 
   // session::ManagerSink
-  void OnState(const session::SessionInfoView& info, const std::vector<std::string>& parachutes,
+  void OnState(const std::string& session_id, const std::vector<std::string>& parachutes,
                const sim::Sample& sample, uint64_t seq, int64_t wall_time_ns) override;
   void OnEvent(const session::SessionInfoView& info, const session::SessionEvent& event,
                int64_t wall_time_ns) override;

@@ -17,10 +17,10 @@ struct CountingSink : ManagerSink {
   std::map<std::string, int> states, infos;
   std::vector<std::string> deleted;
   std::map<std::string, SessionStatus> last_status;
-  void OnState(const SessionInfoView& info, const std::vector<std::string>&, const sim::Sample&,
+  void OnState(const std::string& session_id, const std::vector<std::string>&, const sim::Sample&,
                uint64_t, int64_t) override {
     std::lock_guard<std::mutex> lock(mutex);
-    ++states[info.session_id];
+    ++states[session_id];
   }
   void OnEvent(const SessionInfoView&, const SessionEvent&, int64_t) override {}
   void OnInfo(const SessionInfoView& info, int64_t) override {
