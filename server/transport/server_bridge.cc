@@ -4,6 +4,7 @@
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
@@ -149,9 +150,16 @@ struct ServerBridge::Impl {
     data.set_enabled_statuses(dds::StatusMask::data_available());
     wait_set.attach_condition(data);
     wait_set.attach_condition(stop_condition);
+    auto last_assert = std::chrono::steady_clock::now();
+    server_info_writer->assert_liveliness();
     while (!stopping) {
       dds::ConditionSeq active;
-      wait_set.wait(active, eprosima::fastrtps::Duration_t(1, 0));
+      wait_set.wait(active, eprosima::fastrtps::Duration_t(0, 250000000));
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_assert >= std::chrono::milliseconds(500)) {
+        server_info_writer->assert_liveliness();
+        last_assert = now;
+      }
       idl::Command command;
       dds::SampleInfo info;
       while (!stopping &&
@@ -190,8 +198,14 @@ ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make
   m.topics = AddParasimTopics(*m.participant);
   const std::string partition = ServerPartition(options.server_id);
   dds::Publisher* publisher = m.participant->CreatePublisher({partition});
-  m.server_info_writer =
-      m.participant->CreateWriter(publisher, m.topics.server_info, WriterProfile(Role::kInfo));
+  // The ServerInfo writer offers MANUAL_BY_TOPIC liveliness and the command thread asserts it
+  // every 0.5 s (lease 2 s): Fast DDS 2.9 renews every AUTOMATIC writer a reader knows whenever
+  // any participant's liveliness message arrives, so with AUTOMATIC a killed server would go
+  // unnoticed while another server runs (until its 20 s participant lease expires). Readers that
+  // request AUTOMATIC are compatible with it.
+  m.server_info_writer = m.participant->CreateWriter(
+      publisher, m.topics.server_info, WriterProfile(Role::kInfo),
+      [](dds::DataWriterQos& qos) { qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS; });
   m.reply_writer =
       m.participant->CreateWriter(publisher, m.topics.reply, WriterProfile(Role::kReply));
   dds::Subscriber* subscriber = m.participant->CreateSubscriber({partition});
