@@ -1,0 +1,1013 @@
+// The DDS side of parasim_client: participant, readers and writers, WaitSet threads, request
+// matching. Conversions live in idl_conversions.cc, key-expression decisions in
+// subscription_plan.cc.
+#include "client/parasim_client.h"
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <initializer_list>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <thread>
+#include <tuple>
+#include <utility>
+
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include "client/idl_conversions.h"
+#include "client/subscription_plan.h"
+#include "parasim.h"
+#include "transport/dds_error.h"
+#include "transport/fastdds_log.h"
+#include "transport/key_expr.h"
+#include "transport/participant.h"
+#include "transport/qos.h"
+#include "transport/topics.h"
+
+namespace parasim::client {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::Duration_t;
+using eprosima::fastrtps::types::ReturnCode_t;
+using Clock = std::chrono::steady_clock;
+using transport::KeyExpr;
+
+std::int64_t WallNowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+Duration_t ToDuration(Clock::duration d) {
+  if (d <= Clock::duration::zero()) return Duration_t(0, 0);
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(d).count();
+  return Duration_t(static_cast<std::int32_t>(ns / 1000000000),
+                    static_cast<std::uint32_t>(ns % 1000000000));
+}
+
+long long Ms(std::chrono::milliseconds d) { return static_cast<long long>(d.count()); }
+
+bool Triggered(dds::Entity* entity, const dds::StatusMask& mask) {
+  return entity->get_status_changes().is_active(mask);
+}
+
+void AttachStatus(dds::WaitSet& waitset, dds::Entity* entity, const dds::StatusMask& mask) {
+  dds::StatusCondition& condition = entity->get_statuscondition();
+  condition.set_enabled_statuses(mask);
+  waitset.attach_condition(condition);
+}
+
+// StatusMask's operator| gives a plain std::bitset; operator<< adds bits and keeps the type.
+dds::StatusMask Mask(std::initializer_list<dds::StatusMask> masks) {
+  dds::StatusMask out = dds::StatusMask::none();
+  for (const dds::StatusMask& m : masks) out << m;
+  return out;
+}
+
+const dds::StatusMask kReaderStatuses =
+    Mask({dds::StatusMask::data_available(), dds::StatusMask::subscription_matched(),
+          dds::StatusMask::liveliness_changed()});
+const dds::StatusMask kDataAndMatch =
+    Mask({dds::StatusMask::data_available(), dds::StatusMask::subscription_matched()});
+
+// Stream traits: the IDL type, its reader profile and the key fields of a sample.
+std::string SessionIdOf(const idl::State& s) { return s.session_id().to_string(); }
+std::string SessionIdOf(const idl::Event& s) { return s.session_id().to_string(); }
+std::string SessionIdOf(const idl::SessionInfo& s) { return s.session_id().to_string(); }
+std::string SessionIdOf(const idl::ServerInfo&) { return std::string(); }
+
+dds::Topic* TopicFor(const transport::ParasimTopics& topics, Stream stream) {
+  switch (stream) {
+    case Stream::kState:
+      return topics.state;
+    case Stream::kEvents:
+      return topics.events;
+    case Stream::kInfo:
+      return topics.session_info;
+    case Stream::kServerInfo:
+      return topics.server_info;
+  }
+  return nullptr;
+}
+
+std::string ReaderProfileFor(Stream stream, bool best_effort_state) {
+  if (stream == Stream::kState && best_effort_state) {
+    return transport::kStateReaderBestEffortProfile;
+  }
+  return transport::ReaderProfile(detail::TopicOf(stream).role);
+}
+
+// The key of a sample as far as liveliness and disposal reports need it.
+struct SampleKey {
+  std::string server_id;
+  std::string session_id;
+};
+
+}  // namespace
+
+// =============================================================================================
+// Client::Impl: the participant and the client's own endpoints (commands, replies, ServerInfo of
+// its server), with one WaitSet thread serving them.
+
+struct Client::Impl {
+  explicit Impl(ClientOptions opts);
+  ~Impl();
+
+  void Shutdown();  // stops the thread; the participant stays until the last Subscription goes
+  void Run();
+  void HandleReplies();
+  void HandleMatches();
+  void HandleWatch(bool manual);
+  void SetServerState(bool alive, const std::string& reason);
+
+  ClientOptions options;
+
+  // Participant entity creation and deletion (transport::Participant is not thread-safe).
+  std::mutex dds_mutex;
+  std::unique_ptr<transport::Participant> participant;
+  transport::ParasimTopics topics;
+  dds::Subscriber* server_subscriber = nullptr;  // partition parasim/<server_id>
+  dds::Publisher* command_publisher = nullptr;   // partition parasim/<server_id>
+  dds::DataReader* reply_reader = nullptr;
+  // Two readers of the server's ServerInfo watch its liveliness (see the constructor).
+  dds::DataReader* watch_automatic = nullptr;
+  dds::DataReader* watch_manual = nullptr;
+  dds::DataWriter* command_writer = nullptr;
+
+  dds::WaitSet waitset;
+  dds::GuardCondition stop;
+  std::thread thread;
+  bool shut_down = false;
+
+  // Everything below is guarded by `mutex`; `cv` signals matches and replies.
+  struct Pending {
+    std::optional<ReplyResult> reply;
+    Clock::time_point received;
+  };
+  mutable std::mutex mutex;
+  std::condition_variable cv;
+  int reply_matched = 0;
+  int command_matched = 0;
+  std::uint64_t next_request = 0;
+  std::map<std::string, Pending> pending;
+  std::uint64_t foreign_replies = 0;  // replies for requests that are not (or no longer) ours
+
+  enum class ServerState { kUnknown, kAlive, kLost };
+  ServerState server_state = ServerState::kUnknown;
+  int automatic_matched = 0;
+  int manual_matched = 0;
+  std::function<void(const ServerLost&)> on_lost;
+  std::function<void(const std::string&)> on_alive;
+};
+
+Client::Impl::Impl(ClientOptions opts) : options(std::move(opts)) {
+  if (Status s = transport::ValidateChunk(options.server_id, "server id"); !s.ok()) {
+    throw std::invalid_argument(s.message());
+  }
+  if (options.client_id.empty()) options.client_id = DefaultClientId();
+  if (Status s = transport::ValidateChunk(options.client_id, "client id"); !s.ok()) {
+    throw std::invalid_argument(s.message());
+  }
+  if (options.client_id.size() > kMaxClientIdLength) {
+    throw std::invalid_argument("client id '" + options.client_id + "' is " +
+                                std::to_string(options.client_id.size()) +
+                                " characters long; at most " + std::to_string(kMaxClientIdLength) +
+                                " leave room for the request number in a request id");
+  }
+
+  transport::ParticipantOptions popts;
+  popts.domain_id = options.domain_id;
+  popts.profile = options.loopback_only ? transport::kLoopbackParticipantProfile
+                                        : transport::kParticipantProfile;
+  popts.qos_file = options.qos_file;
+  popts.name = options.participant_name.empty() ? "parasim-client " + options.client_id
+                                                : options.participant_name;
+  participant = std::make_unique<transport::Participant>(popts);
+  topics = transport::AddParasimTopics(*participant);
+
+  // The reply reader first, then the command writer: the server then learns of the reader no
+  // later than of the writer, so its reply writer is matched before our first command arrives
+  // (replies are volatile).
+  const std::string partition = transport::WriterPartition(
+      transport::ServerKey(options.server_id, transport::kReplyStream).value());
+  server_subscriber = participant->CreateSubscriber({partition});
+  // Depth 2 per request_id, over the profile's keep-last 1: a server that unregisters a reply
+  // right after writing it would otherwise have the unregistration replace the reply in this
+  // reader's history before our thread took it (seen on loopback with a fake server doing so:
+  // the Call then times out). parasim-server unregisters replies 1024 requests later.
+  reply_reader = participant->CreateReader(
+      server_subscriber, topics.reply, transport::ReaderProfile(transport::Role::kReply),
+      [](dds::DataReaderQos& qos) {
+        qos.history().depth = std::max(qos.history().depth, 2);
+        qos.resource_limits().max_samples_per_instance =
+            std::max(qos.resource_limits().max_samples_per_instance, 2);
+      });
+  // The server's ServerInfo writer, watched for liveliness. Fast DDS 2.9 asserts every AUTOMATIC
+  // writer a reader's participant knows whenever any participant's liveliness message arrives
+  // (fixed upstream in Fast-DDS PR #4501, 2024, not in 2.9.1): a killed server goes unnoticed
+  // while another parasim server runs, until its participant lease (20 s) expires. A
+  // MANUAL_BY_TOPIC reader is tracked per writer and is not affected; it matches only a server
+  // whose ServerInfo writer offers MANUAL_BY_TOPIC (and asserts it), and is then preferred. The
+  // AUTOMATIC reader matches every server (the profile's QoS).
+  watch_automatic = participant->CreateReader(server_subscriber, topics.server_info,
+                                              transport::ReaderProfile(transport::Role::kInfo));
+  watch_manual = participant->CreateReader(
+      server_subscriber, topics.server_info, transport::ReaderProfile(transport::Role::kInfo),
+      [](dds::DataReaderQos& qos) { qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS; });
+  command_publisher = participant->CreatePublisher({partition});
+  command_writer = participant->CreateWriter(command_publisher, topics.command,
+                                             transport::WriterProfile(transport::Role::kCommand));
+
+  AttachStatus(waitset, reply_reader, kDataAndMatch);
+  AttachStatus(waitset, watch_automatic, kReaderStatuses);
+  AttachStatus(waitset, watch_manual, kReaderStatuses);
+  AttachStatus(waitset, command_writer, dds::StatusMask::publication_matched());
+  waitset.attach_condition(stop);
+  thread = std::thread([this] { Run(); });
+}
+
+Client::Impl::~Impl() {
+  Shutdown();
+  std::lock_guard<std::mutex> lock(dds_mutex);
+  participant.reset();  // deletes every entity in reverse creation order
+}
+
+void Client::Impl::Shutdown() {
+  if (shut_down) return;
+  shut_down = true;
+  stop.set_trigger_value(true);
+  if (thread.joinable()) thread.join();
+  dds::ConditionSeq conditions;
+  waitset.get_conditions(conditions);
+  for (dds::Condition* c : conditions) waitset.detach_condition(*c);
+  std::lock_guard<std::mutex> lock(mutex);
+  on_lost = nullptr;
+  on_alive = nullptr;
+}
+
+void Client::Impl::Run() {
+  dds::ConditionSeq active;
+  while (true) {
+    waitset.wait(active, eprosima::fastrtps::c_TimeInfinite);
+    if (stop.get_trigger_value()) return;
+    HandleMatches();
+    HandleReplies();
+    HandleWatch(true);
+    HandleWatch(false);
+  }
+}
+
+void Client::Impl::HandleMatches() {
+  if (Triggered(reply_reader, dds::StatusMask::subscription_matched()) ||
+      Triggered(command_writer, dds::StatusMask::publication_matched())) {
+    dds::SubscriptionMatchedStatus sub;
+    dds::PublicationMatchedStatus pub;
+    reply_reader->get_subscription_matched_status(sub);
+    command_writer->get_publication_matched_status(pub);
+    std::lock_guard<std::mutex> lock(mutex);
+    reply_matched = sub.current_count;
+    command_matched = pub.current_count;
+    cv.notify_all();
+  }
+}
+
+void Client::Impl::HandleReplies() {
+  idl::Reply reply;
+  dds::SampleInfo info;
+  while (reply_reader->take_next_sample(&reply, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;  // the server unregistered or disposed an answered request
+    const Clock::time_point now = Clock::now();
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto it = pending.find(reply.request_id().to_string());
+    if (it == pending.end() || it->second.reply.has_value()) {
+      ++foreign_replies;
+      continue;
+    }
+    it->second.reply = detail::FromIdl(reply);
+    it->second.received = now;
+    cv.notify_all();
+  }
+}
+
+void Client::Impl::HandleWatch(bool manual) {
+  dds::DataReader* reader = manual ? watch_manual : watch_automatic;
+  int& matched = manual ? manual_matched : automatic_matched;
+  const dds::StatusMask changes = reader->get_status_changes();
+  if (changes.is_active(dds::StatusMask::data_available())) {
+    idl::ServerInfo sample;
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+    }
+  }
+  if (changes.is_active(dds::StatusMask::subscription_matched())) {
+    dds::SubscriptionMatchedStatus status;
+    reader->get_subscription_matched_status(status);
+    const int before = matched;
+    matched = status.current_count;
+    if (!manual && status.current_count > before) {
+      SetServerState(true, "");
+    } else if (!manual && status.current_count == 0 && before > 0) {
+      SetServerState(false,
+                     "its ServerInfo writer went away (the server shut down, or its participant "
+                     "lease expired)");
+    }
+  }
+  if (changes.is_active(dds::StatusMask::liveliness_changed())) {
+    dds::LivelinessChangedStatus status;
+    reader->get_liveliness_changed_status(status);
+    // With a MANUAL_BY_TOPIC server, the AUTOMATIC reader's view is the unreliable one.
+    if (!manual && manual_matched > 0) return;
+    if (status.not_alive_count_change > 0 && status.alive_count == 0) {
+      SetServerState(false,
+                     std::string("liveliness lost: its ServerInfo writer did not assert liveliness "
+                                 "within the lease (") +
+                         (manual ? "MANUAL_BY_TOPIC" : "AUTOMATIC") +
+                         "); the server was killed, hangs or is cut off");
+    } else if (status.alive_count_change > 0 && automatic_matched > 0) {
+      SetServerState(true, "");
+    }
+  }
+}
+
+void Client::Impl::SetServerState(bool alive, const std::string& reason) {
+  std::function<void(const ServerLost&)> lost_cb;
+  std::function<void(const std::string&)> alive_cb;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    const ServerState next = alive ? ServerState::kAlive : ServerState::kLost;
+    if (next == server_state) return;
+    // Lost only after having been alive: a server that never appeared is not "lost".
+    if (!alive && server_state != ServerState::kAlive) return;
+    server_state = next;
+    lost_cb = on_lost;
+    alive_cb = on_alive;
+  }
+  if (alive && alive_cb) alive_cb(options.server_id);
+  if (!alive && lost_cb) lost_cb(ServerLost{options.server_id, reason});
+}
+
+// =============================================================================================
+// Subscription::Impl: a subscriber with one reader per planned stream and its own WaitSet thread.
+
+struct Subscription::Impl {
+  struct Reader {
+    Stream stream;
+    dds::DataReader* reader = nullptr;
+    std::map<dds::InstanceHandle_t, SampleKey> instances;  // instance -> key of its samples
+    std::map<dds::InstanceHandle_t, SampleKey> writers;    // publication -> key of its last sample
+    std::set<dds::InstanceHandle_t> lost;                  // writers reported not alive
+  };
+
+  Impl(std::shared_ptr<Client::Impl> c, detail::SubscriptionPlan p, SubscriptionCallbacks cb,
+       SubscribeOptions o)
+      : client(std::move(c)), plan(std::move(p)), callbacks(std::move(cb)), options(o) {}
+  ~Impl() { Stop(); }
+
+  void Start();
+  void Stop();
+  void Run();
+  void Handle(Reader& r);
+  template <typename IdlType, typename Callback>
+  void Drain(Reader& r, const Callback& callback);
+  void HandleLiveliness(Reader& r);
+  void Report(Reader& r, const dds::InstanceHandle_t& writer, bool alive);
+
+  std::shared_ptr<Client::Impl> client;
+  detail::SubscriptionPlan plan;
+  SubscriptionCallbacks callbacks;
+  SubscribeOptions options;
+
+  dds::Subscriber* subscriber = nullptr;
+  std::vector<Reader> readers;
+  dds::WaitSet waitset;
+  dds::GuardCondition stop;
+  std::thread thread;
+  std::thread::id thread_id;
+  bool stopped = false;
+
+  std::atomic<std::uint64_t> received{0};
+  std::atomic<std::uint64_t> delivered{0};
+  std::atomic<std::int32_t> matched{0};
+};
+
+void Subscription::Impl::Start() {
+  if (plan.streams.empty()) return;  // nothing publishable can match: no reader, no thread
+  {
+    std::lock_guard<std::mutex> lock(client->dds_mutex);
+    subscriber = client->participant->CreateSubscriber(plan.partitions);
+    for (Stream stream : plan.streams) {
+      Reader r;
+      r.stream = stream;
+      r.reader =
+          client->participant->CreateReader(subscriber, TopicFor(client->topics, stream),
+                                            ReaderProfileFor(stream, options.best_effort_state));
+      readers.push_back(std::move(r));
+    }
+  }
+  for (Reader& r : readers) AttachStatus(waitset, r.reader, kReaderStatuses);
+  waitset.attach_condition(stop);
+  thread = std::thread([this] { Run(); });
+  thread_id = thread.get_id();
+}
+
+void Subscription::Impl::Stop() {
+  if (stopped) return;
+  stopped = true;
+  if (thread.joinable()) {
+    if (std::this_thread::get_id() == thread_id) {
+      std::fprintf(stderr,
+                   "parasim_client: a Subscription was stopped or destroyed from its own "
+                   "callback; that would join its thread from itself\n");
+      std::abort();
+    }
+    stop.set_trigger_value(true);
+    thread.join();
+  }
+  dds::ConditionSeq conditions;
+  waitset.get_conditions(conditions);
+  for (dds::Condition* c : conditions) waitset.detach_condition(*c);
+  if (subscriber != nullptr) {
+    std::lock_guard<std::mutex> lock(client->dds_mutex);
+    try {
+      client->participant->DestroySubscriber(subscriber);  // and its readers
+    } catch (const transport::DdsError& e) {
+      std::fprintf(stderr, "parasim_client: %s\n", e.what());
+    }
+    subscriber = nullptr;
+  }
+  readers.clear();
+}
+
+void Subscription::Impl::Run() {
+  dds::ConditionSeq active;
+  while (true) {
+    waitset.wait(active, eprosima::fastrtps::c_TimeInfinite);
+    if (stop.get_trigger_value()) return;
+    for (Reader& r : readers) Handle(r);
+  }
+}
+
+void Subscription::Impl::Handle(Reader& r) {
+  const dds::StatusMask changes = r.reader->get_status_changes();
+  if (changes.is_active(dds::StatusMask::subscription_matched())) {
+    dds::SubscriptionMatchedStatus status;
+    r.reader->get_subscription_matched_status(status);
+    matched += status.current_count_change;
+  }
+  if (changes.is_active(dds::StatusMask::data_available())) {
+    switch (r.stream) {
+      case Stream::kState:
+        Drain<idl::State>(r, callbacks.on_state);
+        break;
+      case Stream::kEvents:
+        Drain<idl::Event>(r, callbacks.on_event);
+        break;
+      case Stream::kInfo:
+        Drain<idl::SessionInfo>(r, callbacks.on_info);
+        break;
+      case Stream::kServerInfo:
+        Drain<idl::ServerInfo>(r, callbacks.on_server_info);
+        break;
+    }
+  }
+  if (changes.is_active(dds::StatusMask::liveliness_changed())) HandleLiveliness(r);
+}
+
+template <typename IdlType, typename Callback>
+void Subscription::Impl::Drain(Reader& r, const Callback& callback) {
+  IdlType sample;
+  dds::SampleInfo info;
+  while (r.reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) {
+      // An instance went away: disposed (a deleted session) or no writer left. Fast DDS 2.9 does
+      // not fill the key fields here (get_key_value is unsupported): use what its samples said.
+      const auto it = r.instances.find(info.instance_handle);
+      if (it == r.instances.end()) continue;
+      const SampleKey key = it->second;
+      r.instances.erase(it);
+      if (r.stream == Stream::kInfo && callbacks.on_session_gone &&
+          detail::SampleMatches(plan.pattern, key.server_id, key.session_id, r.stream)) {
+        callbacks.on_session_gone(
+            SessionGone{key.server_id, key.session_id,
+                        info.instance_state == dds::NOT_ALIVE_DISPOSED_INSTANCE_STATE});
+      }
+      continue;
+    }
+    ++received;
+    SampleKey key{sample.server_id().to_string(), SessionIdOf(sample)};
+    r.writers[info.publication_handle] = key;
+    r.lost.erase(info.publication_handle);
+    r.instances[info.instance_handle] = key;
+    if (!detail::SampleMatches(plan.pattern, key.server_id, key.session_id, r.stream)) continue;
+    ++delivered;
+    callback(detail::FromIdl(sample));
+  }
+}
+
+void Subscription::Impl::HandleLiveliness(Reader& r) {
+  dds::LivelinessChangedStatus status;
+  r.reader->get_liveliness_changed_status(status);
+  if (status.not_alive_count_change > 0) {
+    if (status.alive_count == 0) {
+      // Every writer of this reader is down (one server killed): the status names only the
+      // last one, so report all that were alive.
+      for (const auto& [handle, key] : r.writers) Report(r, handle, false);
+    } else {
+      Report(r, status.last_publication_handle, false);
+    }
+  } else if (status.alive_count_change > 0) {
+    Report(r, status.last_publication_handle, true);
+  }
+}
+
+void Subscription::Impl::Report(Reader& r, const dds::InstanceHandle_t& writer, bool alive) {
+  const auto it = r.writers.find(writer);
+  if (it == r.writers.end()) return;  // a writer we never got a sample from
+  const bool was_lost = r.lost.count(writer) != 0;
+  if (alive == !was_lost) return;  // no change
+  if (alive) {
+    r.lost.erase(writer);
+  } else {
+    r.lost.insert(writer);
+  }
+  if (!callbacks.on_liveliness) return;
+  if (!detail::SampleMatches(plan.pattern, it->second.server_id, it->second.session_id, r.stream)) {
+    return;
+  }
+  callbacks.on_liveliness(
+      WriterLiveliness{it->second.server_id, it->second.session_id, r.stream, alive});
+}
+
+Subscription::Subscription() = default;
+Subscription::Subscription(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Subscription::~Subscription() = default;
+Subscription::Subscription(Subscription&&) noexcept = default;
+Subscription& Subscription::operator=(Subscription&&) noexcept = default;
+
+void Subscription::Stop() {
+  if (impl_) impl_->Stop();
+}
+
+bool Subscription::active() const { return impl_ != nullptr && !impl_->stopped; }
+
+const std::string& Subscription::key_expr() const {
+  static const std::string kEmpty;
+  return impl_ ? impl_->plan.pattern.str() : kEmpty;
+}
+
+std::vector<Stream> Subscription::streams() const {
+  return impl_ ? impl_->plan.streams : std::vector<Stream>{};
+}
+
+std::vector<std::string> Subscription::partitions() const {
+  return impl_ ? impl_->plan.partitions : std::vector<std::string>{};
+}
+
+SubscriptionStats Subscription::stats() const {
+  SubscriptionStats s;
+  if (!impl_) return s;
+  s.received = impl_->received.load();
+  s.delivered = impl_->delivered.load();
+  s.filtered = s.received - s.delivered;
+  s.matched_writers = impl_->matched.load();
+  return s;
+}
+
+// =============================================================================================
+// Client
+
+Client::Client(ClientOptions options) : impl_(std::make_shared<Impl>(std::move(options))) {}
+
+Client::~Client() { impl_->Shutdown(); }
+
+const ClientOptions& Client::options() const { return impl_->options; }
+
+StatusOr<Subscription> Client::Subscribe(std::string_view key_expr, SubscriptionCallbacks callbacks,
+                                         SubscribeOptions options) {
+  std::vector<Stream> wanted;
+  if (callbacks.on_state) wanted.push_back(Stream::kState);
+  if (callbacks.on_event) wanted.push_back(Stream::kEvents);
+  if (callbacks.on_info) wanted.push_back(Stream::kInfo);
+  if (callbacks.on_server_info) wanted.push_back(Stream::kServerInfo);
+  if (wanted.empty()) {
+    return InvalidArgumentError("Subscribe('" + std::string(key_expr) +
+                                "'): no callback set; set on_state, on_event, on_info or "
+                                "on_server_info");
+  }
+  StatusOr<detail::SubscriptionPlan> plan = detail::PlanSubscription(key_expr, wanted);
+  if (!plan.ok()) return plan.status();
+  auto impl = std::make_unique<Subscription::Impl>(impl_, std::move(plan).value(),
+                                                   std::move(callbacks), options);
+  try {
+    impl->Start();
+  } catch (const transport::DdsError& e) {
+    return InternalError(e.what());
+  }
+  return Subscription(std::move(impl));
+}
+
+StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::milliseconds timeout) {
+  // After the last new match or sample: the time to wait for writers that have nothing to send,
+  // and the shorter quiet time once every matched writer has delivered.
+  constexpr auto kSettle = std::chrono::milliseconds(400);
+  constexpr auto kQuiet = std::chrono::milliseconds(50);
+
+  const Clock::time_point start = Clock::now();
+  const Clock::time_point deadline = start + timeout;
+  StatusOr<detail::SubscriptionPlan> planned =
+      detail::PlanSubscription(key_expr, std::vector<Stream>(std::begin(detail::kReadableStreams),
+                                                             std::end(detail::kReadableStreams)));
+  if (!planned.ok()) return planned.status();
+  const detail::SubscriptionPlan& plan = planned.value();
+  GetResult result;
+  if (plan.streams.empty()) return result;
+
+  dds::Subscriber* subscriber = nullptr;
+  std::vector<std::pair<Stream, dds::DataReader*>> readers;
+  try {
+    std::lock_guard<std::mutex> lock(impl_->dds_mutex);
+    subscriber = impl_->participant->CreateSubscriber(plan.partitions);
+    for (Stream stream : plan.streams) {
+      readers.emplace_back(
+          stream, impl_->participant->CreateReader(subscriber, TopicFor(impl_->topics, stream),
+                                                   ReaderProfileFor(stream, false)));
+    }
+  } catch (const transport::DdsError& e) {
+    return InternalError(e.what());
+  }
+  dds::WaitSet waitset;
+  for (const auto& [stream, reader] : readers) {
+    AttachStatus(waitset, reader, kDataAndMatch);
+  }
+
+  using Key = std::pair<std::string, std::string>;
+  std::map<Key, StateSample> states;
+  std::map<Key, std::vector<EventSample>> events;
+  std::map<Key, SessionInfoSample> sessions;
+  std::map<std::string, ServerInfoSample> servers;
+  std::set<std::pair<std::size_t, dds::InstanceHandle_t>> delivered_writers;
+  std::vector<int> matched(readers.size(), 0);
+  Clock::time_point last_news = start;
+
+  auto keep = [&](Stream stream, const std::string& server, const std::string& session) {
+    return detail::SampleMatches(plan.pattern, server, session, stream);
+  };
+  auto drain = [&](std::size_t index) {
+    bool news = false;
+    const auto [stream, reader] = readers[index];
+    dds::SampleInfo info;
+    auto taken = [&] {
+      news = true;
+      delivered_writers.emplace(index, info.publication_handle);
+    };
+    switch (stream) {
+      case Stream::kState: {
+        idl::State s;
+        while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+          if (!info.valid_data) continue;
+          taken();
+          StateSample out = detail::FromIdl(s);
+          if (!keep(stream, out.server_id, out.session_id)) continue;
+          Key key{out.server_id, out.session_id};
+          auto it = states.find(key);
+          if (it == states.end() || it->second.seq <= out.seq) states[key] = std::move(out);
+        }
+        break;
+      }
+      case Stream::kEvents: {
+        idl::Event s;
+        while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+          if (!info.valid_data) continue;
+          taken();
+          EventSample out = detail::FromIdl(s);
+          if (!keep(stream, out.server_id, out.session_id)) continue;
+          events[Key{out.server_id, out.session_id}].push_back(std::move(out));
+        }
+        break;
+      }
+      case Stream::kInfo: {
+        idl::SessionInfo s;
+        while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+          if (!info.valid_data) continue;
+          taken();
+          SessionInfoSample out = detail::FromIdl(s);
+          if (!keep(stream, out.server_id, out.session_id)) continue;
+          Key key{out.server_id, out.session_id};
+          auto it = sessions.find(key);
+          if (it == sessions.end() || it->second.seq <= out.seq) sessions[key] = std::move(out);
+        }
+        break;
+      }
+      case Stream::kServerInfo: {
+        idl::ServerInfo s;
+        while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+          if (!info.valid_data) continue;
+          taken();
+          ServerInfoSample out = detail::FromIdl(s);
+          if (!keep(stream, out.server_id, "")) continue;
+          auto it = servers.find(out.server_id);
+          if (it == servers.end() || it->second.seq <= out.seq) {
+            servers[out.server_id] = std::move(out);
+          }
+        }
+        break;
+      }
+    }
+    return news;
+  };
+
+  dds::ConditionSeq active;
+  while (true) {
+    const Clock::time_point now = Clock::now();
+    if (now >= deadline) break;
+    waitset.wait(active, ToDuration(std::min(deadline - now, Clock::duration(kQuiet))));
+    for (std::size_t i = 0; i < readers.size(); ++i) {
+      dds::SubscriptionMatchedStatus status;
+      readers[i].second->get_subscription_matched_status(status);
+      if (status.current_count != matched[i]) {
+        matched[i] = status.current_count;
+        last_news = Clock::now();
+      }
+      if (drain(i)) last_news = Clock::now();
+    }
+    int total = 0;
+    for (int m : matched) total += m;
+    result.matched_writers = total;
+    if (total == 0) continue;
+    const auto quiet = Clock::now() - last_news;
+    if (static_cast<int>(delivered_writers.size()) >= total && quiet >= kQuiet) break;
+    if (quiet >= kSettle) break;
+  }
+
+  dds::ConditionSeq conditions;
+  waitset.get_conditions(conditions);
+  for (dds::Condition* c : conditions) waitset.detach_condition(*c);
+  {
+    std::lock_guard<std::mutex> lock(impl_->dds_mutex);
+    try {
+      impl_->participant->DestroySubscriber(subscriber);
+    } catch (const transport::DdsError& e) {
+      std::fprintf(stderr, "parasim_client: %s\n", e.what());
+    }
+  }
+
+  for (auto& [key, s] : states) result.states.push_back(std::move(s));
+  for (auto& [key, list] : events) {
+    std::sort(list.begin(), list.end(),
+              [](const EventSample& a, const EventSample& b) { return a.seq < b.seq; });
+    for (EventSample& e : list) result.events.push_back(std::move(e));
+  }
+  for (auto& [key, s] : sessions) result.sessions.push_back(std::move(s));
+  for (auto& [key, s] : servers) result.servers.push_back(std::move(s));
+  result.elapsed = std::chrono::duration_cast<std::chrono::milliseconds>(last_news - start);
+  return result;
+}
+
+namespace {
+
+Status NoServer(const ClientOptions& options, int reply_matched, int command_matched,
+                std::chrono::milliseconds timeout) {
+  std::string detail;
+  if (reply_matched > 0) {
+    detail = "; its reply writer was found but no command reader";
+  } else if (command_matched > 0) {
+    detail = "; its command reader was found but no reply writer";
+  }
+  return Status(StatusCode::kUnavailable,
+                "no parasim server with id '" + options.server_id + "' on domain " +
+                    std::to_string(options.domain_id) + " (nothing matched in partition parasim/" +
+                    options.server_id + " within " + std::to_string(Ms(timeout)) + " ms" + detail +
+                    "; is the server running with that id and domain, and is --loopback given "
+                    "to both or neither?)");
+}
+
+}  // namespace
+
+Status Client::WaitForServer(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  const bool matched = impl_->cv.wait_for(
+      lock, timeout, [&] { return impl_->reply_matched > 0 && impl_->command_matched > 0; });
+  if (matched) return OkStatus();
+  return NoServer(impl_->options, impl_->reply_matched, impl_->command_matched, timeout);
+}
+
+StatusOr<ReplyResult> Client::Call(const CommandRequest& request,
+                                   std::chrono::milliseconds timeout) {
+  Impl& impl = *impl_;
+  const Clock::time_point start = Clock::now();
+  const Clock::time_point deadline = start + timeout;
+  std::string request_id;
+  {
+    std::lock_guard<std::mutex> lock(impl.mutex);
+    request_id = impl.options.client_id + "-" + std::to_string(++impl.next_request);
+  }
+  StatusOr<idl::Command> command = detail::ToIdlCommand(request, request_id, impl.options.client_id,
+                                                        impl.options.server_id, WallNowNs());
+  if (!command.ok()) return command.status();
+
+  {
+    std::unique_lock<std::mutex> lock(impl.mutex);
+    const bool matched = impl.cv.wait_until(
+        lock, deadline, [&] { return impl.reply_matched > 0 && impl.command_matched > 0; });
+    if (!matched) {
+      const Status s = NoServer(impl.options, impl.reply_matched, impl.command_matched, timeout);
+      return Status(StatusCode::kUnavailable,
+                    s.message() + " [" + ToString(request.kind) + " not sent]");
+    }
+    impl.pending.emplace(request_id, Impl::Pending{});
+  }
+  const Clock::time_point sent = Clock::now();
+  if (!impl.command_writer->write(&command.value())) {
+    std::lock_guard<std::mutex> lock(impl.mutex);
+    impl.pending.erase(request_id);
+    return Status(StatusCode::kUnavailable, "DataWriter::write of " +
+                                                std::string(ToString(request.kind)) + " request " +
+                                                request_id + " failed (Fast DDS' log says why)");
+  }
+  Impl::Pending done;
+  bool answered = false;
+  {
+    std::unique_lock<std::mutex> lock(impl.mutex);
+    answered = impl.cv.wait_until(lock, deadline,
+                                  [&] { return impl.pending[request_id].reply.has_value(); });
+    done = std::move(impl.pending[request_id]);
+    impl.pending.erase(request_id);
+  }
+  // Each request is its own instance of the command writer: let it go, or the writer's history
+  // grows by one instance per command.
+  impl.command_writer->unregister_instance(&command.value(), dds::HANDLE_NIL);
+  if (!answered) {
+    return Status(StatusCode::kDeadlineExceeded,
+                  "no reply from parasim server '" + impl.options.server_id + "' to " +
+                      ToString(request.kind) +
+                      (request.session_id.empty() ? "" : " " + request.session_id) + " (request " +
+                      request_id + ") within " + std::to_string(Ms(timeout)) + " ms");
+  }
+  ReplyResult reply = std::move(*done.reply);
+  reply.round_trip = std::chrono::duration_cast<std::chrono::nanoseconds>(done.received - sent);
+  return reply;
+}
+
+namespace {
+
+CommandRequest Request(CommandKind kind, const std::string& session_id) {
+  CommandRequest r;
+  r.kind = kind;
+  r.session_id = session_id;
+  return r;
+}
+
+}  // namespace
+
+StatusOr<ReplyResult> Client::Create(const CreateRequest& request,
+                                     std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kCreate, request.session_id);
+  r.mission_name = request.mission_name;
+  r.mission_yaml = request.mission_yaml;
+  r.model = request.model;
+  r.clock_mode = request.clock_mode;
+  r.time_scale = request.time_scale;
+  r.stream_rate_hz = request.stream_rate_hz;
+  return Call(r, timeout);
+}
+
+StatusOr<ReplyResult> Client::Start(const std::string& id, std::chrono::milliseconds timeout) {
+  return Call(Request(CommandKind::kStart, id), timeout);
+}
+StatusOr<ReplyResult> Client::Pause(const std::string& id, std::chrono::milliseconds timeout) {
+  return Call(Request(CommandKind::kPause, id), timeout);
+}
+StatusOr<ReplyResult> Client::Resume(const std::string& id, std::chrono::milliseconds timeout) {
+  return Call(Request(CommandKind::kResume, id), timeout);
+}
+
+StatusOr<ReplyResult> Client::Step(const std::string& id, std::uint32_t samples,
+                                   std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kStep, id);
+  r.step_samples = samples;
+  return Call(r, timeout);
+}
+
+StatusOr<ReplyResult> Client::StepFor(const std::string& id, double duration_s,
+                                      std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kStep, id);
+  r.step_duration_s = duration_s;
+  return Call(r, timeout);
+}
+
+StatusOr<ReplyResult> Client::RunUntilTime(const std::string& id, double sim_time_s,
+                                           std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kRunUntil, id);
+  r.until_kind = UntilKind::kSimTime;
+  r.until_sim_time_s = sim_time_s;
+  return Call(r, timeout);
+}
+
+StatusOr<ReplyResult> Client::RunUntilAltitude(const std::string& id, double altitude_m,
+                                               std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kRunUntil, id);
+  r.until_kind = UntilKind::kAltitude;
+  r.until_altitude_m = altitude_m;
+  return Call(r, timeout);
+}
+
+StatusOr<ReplyResult> Client::RunUntilEvent(const std::string& id, const std::string& event,
+                                            std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kRunUntil, id);
+  r.until_kind = UntilKind::kEvent;
+  r.until_event = event;
+  return Call(r, timeout);
+}
+
+StatusOr<ReplyResult> Client::Deploy(const std::string& id, const std::string& parachute,
+                                     std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kDeploy, id);
+  r.parachute_name = parachute;
+  return Call(r, timeout);
+}
+
+StatusOr<ReplyResult> Client::Disreef(const std::string& id, const std::string& parachute,
+                                      std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kDisreef, id);
+  r.parachute_name = parachute;
+  return Call(r, timeout);
+}
+
+StatusOr<ReplyResult> Client::Release(const std::string& id, const std::string& parachute,
+                                      std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kRelease, id);
+  r.parachute_name = parachute;
+  return Call(r, timeout);
+}
+
+StatusOr<ReplyResult> Client::CutBridle(const std::string& id, const std::string& parachute,
+                                        std::uint16_t count, std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kCutBridle, id);
+  r.parachute_name = parachute;
+  r.bridle_count = count;
+  return Call(r, timeout);
+}
+
+StatusOr<ReplyResult> Client::Set(const std::string& id, const std::string& key,
+                                  const std::string& value, std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kSet, id);
+  r.set_key = key;
+  r.set_value = value;
+  return Call(r, timeout);
+}
+
+StatusOr<ReplyResult> Client::Reset(const std::string& id, std::chrono::milliseconds timeout) {
+  return Call(Request(CommandKind::kReset, id), timeout);
+}
+StatusOr<ReplyResult> Client::Delete(const std::string& id, std::chrono::milliseconds timeout) {
+  return Call(Request(CommandKind::kDelete, id), timeout);
+}
+StatusOr<ReplyResult> Client::List(std::chrono::milliseconds timeout) {
+  return Call(Request(CommandKind::kList, ""), timeout);
+}
+StatusOr<ReplyResult> Client::GetSession(const std::string& id, std::chrono::milliseconds timeout) {
+  return Call(Request(CommandKind::kGet, id), timeout);
+}
+
+void Client::OnServerLost(std::function<void(const ServerLost&)> on_lost,
+                          std::function<void(const std::string&)> on_alive) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->on_lost = std::move(on_lost);
+  impl_->on_alive = std::move(on_alive);
+}
+
+bool Client::ServerAlive() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->server_state == Impl::ServerState::kAlive;
+}
+
+void SetDdsLogging(DdsLogging level) {
+  switch (level) {
+    case DdsLogging::kSilent:
+      transport::SilenceFastDdsLog();
+      return;
+    case DdsLogging::kErrors:
+      transport::RouteFastDdsLog(transport::StderrDdsLogSink(), transport::DdsLogLevel::kError);
+      return;
+    case DdsLogging::kWarnings:
+      transport::RouteFastDdsLog(transport::StderrDdsLogSink(), transport::DdsLogLevel::kWarning);
+      return;
+  }
+}
+
+}  // namespace parasim::client

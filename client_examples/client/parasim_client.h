@@ -1,0 +1,486 @@
+// parasim client library: drive parasim servers and read their streams over DDS without seeing DDS.
+//
+// This header is plain C++17: no Fast DDS header, no generated IDL type. The structs below mirror
+// the types of idl/parasim.idl field by field (same names, same SI-unit suffixes, same enumerator
+// order); client_examples/client/idl_conversions.cc is the one place that converts between them.
+//
+// Addressing follows docs/transport.md: Zenoh-style key expressions over
+//   parasim/<server_id>/<session_id>/{state,events,info}   parasim/<server_id>/server
+// with Zenoh's semantics exactly ('*' one level, '**' any number of levels, zero included):
+// readers are created in the DDS partitions ReaderPartitions(pattern) gives (which may accept more,
+// Fast DDS matches partitions with fnmatch) and every sample is checked with Matches() against the
+// key rebuilt from its own key fields before it is delivered.
+//
+// Commands follow docs/protocol.md: a Command with a fresh request_id "<client_id>-<n>", written
+// only once the client's reply reader is matched with a reply writer of the server, and exactly
+// one Reply with the same request_id.
+//
+// Threads: Client methods may be called from any thread. Subscription callbacks run on a thread
+// owned by that Subscription (a DDS WaitSet with a guard condition to stop it; nothing runs in a
+// Fast DDS listener). OnServerLost callbacks run on the Client's own WaitSet thread. A callback
+// must not destroy the Subscription that called it.
+//
+// Errors: Subscribe, Get and Call return INVALID_ARGUMENT for a bad key expression or request
+// (the message says what is wrong), UNAVAILABLE when no server answered discovery in time and
+// DEADLINE_EXCEEDED when a server was found but did not reply in time. A reply with an error code
+// is not an error of Call: Call succeeds and ReplyResult::code says what the server answered.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/status.h"
+
+namespace parasim::client {
+
+// ---------------------------------------------------------------------------------------------
+// Enumerations, same enumerators and order as idl/parasim.idl.
+
+enum class ParachuteStatus { kStowed, kInflating, kOpen, kReleased };
+enum class ClockMode { kRealTime, kAsFastAsPossible, kLockstep };
+enum class SessionStatus { kCreated, kRunning, kPaused, kFinished, kFaulted };
+enum class EventKind {
+  kTimelineEvent,
+  kParachuteDeployed,
+  kParachuteLineStretch,
+  kParachuteInflated,
+  kParachuteDisreefed,
+  kParachuteReleased,
+  kBridleCut,
+  kPeakLoad,
+  kTouchdown,
+  kSessionStatusChanged,
+  kSessionFault,
+  kCommandApplied,
+};
+enum class CommandKind {
+  kCreate,
+  kStart,
+  kPause,
+  kResume,
+  kStep,
+  kRunUntil,
+  kDeploy,
+  kDisreef,
+  kRelease,
+  kCutBridle,
+  kSet,
+  kReset,
+  kDelete,
+  kList,
+  kGet,
+};
+enum class UntilKind { kSimTime, kAltitude, kEvent };
+
+/// The streams a Subscription or Get reads (the last level of a key expression).
+enum class Stream { kState, kEvents, kInfo, kServerInfo };
+
+/// The IDL enumerator names: "OPEN", "LOCKSTEP", "RUNNING", "PARACHUTE_DEPLOYED", "RUN_UNTIL",
+/// "UNTIL_ALTITUDE"; for Stream the key level: "state", "events", "info", "server".
+const char* ToString(ParachuteStatus value);
+const char* ToString(ClockMode value);
+const char* ToString(SessionStatus value);
+const char* ToString(EventKind value);
+const char* ToString(CommandKind value);
+const char* ToString(UntilKind value);
+const char* ToString(Stream value);
+
+/// "realtime" / "real_time" / "REAL_TIME", "afap" / "as_fast_as_possible", "lockstep" (any case).
+std::optional<ClockMode> ParseClockMode(std::string_view text);
+
+// ---------------------------------------------------------------------------------------------
+// Samples (idl/parasim.idl has the meaning, unit and frame of every field).
+
+struct ParachuteState {
+  std::string name;  // parachute name from the mission file
+  int stage = -1;    // reefing stage, 0 = first; -1 before deployment
+  ParachuteStatus status = ParachuteStatus::kStowed;
+  double drag_area_m2 = 0;   // current C_D * S
+  double drag_N = 0;         // aerodynamic drag on the canopy
+  double riser_force_N = 0;  // riser tension at the vehicle attachment
+};
+
+/// parasim/<server_id>/<session_id>/state
+struct StateSample {
+  std::string server_id;
+  std::string session_id;
+  std::uint64_t seq = 0;  // per-session, from 1
+  double sim_time_s = 0;
+  std::int64_t wall_time_ns = 0;  // when the server produced it, ns since the Unix epoch
+  double north_m = 0;             // NED position of the mission origin...
+  double east_m = 0;
+  double altitude_m = 0;  // ...except altitude, positive up, above mean sea level
+  double v_north_m_s = 0;
+  double v_east_m_s = 0;
+  double v_down_m_s = 0;
+  double airspeed_m_s = 0;
+  double e0 = 1, e1 = 0, e2 = 0, e3 = 0;  // unit quaternion NED -> body, scalar first
+  double roll_deg = 0, pitch_deg = 0, yaw_deg = 0;
+  double p_deg_s = 0, q_deg_s = 0, r_deg_s = 0;  // body rates
+  double alpha_deg = 0;
+  double beta_deg = 0;
+  double flight_path_deg = 0;
+  double load_factor_g = 0;
+  std::vector<ParachuteState> parachutes;  // at most 8
+
+  /// "parasim/<server_id>/<session_id>/state"
+  std::string key_expr() const;
+};
+
+/// parasim/<server_id>/<session_id>/events
+struct EventSample {
+  std::string server_id;
+  std::string session_id;
+  std::uint64_t seq = 0;
+  double sim_time_s = 0;
+  std::int64_t wall_time_ns = 0;
+  std::string name;  // e.g. "drogue_deploy"
+  EventKind kind = EventKind::kTimelineEvent;
+  std::string parachute_name;  // empty if none
+  double altitude_m = 0;
+  double airspeed_m_s = 0;
+  double load_factor_g = 0;
+  double riser_force_N = 0;
+  std::string message;
+
+  std::string key_expr() const;
+};
+
+/// parasim/<server_id>/<session_id>/info
+struct SessionInfoSample {
+  std::string server_id;
+  std::string session_id;
+  std::uint64_t seq = 0;
+  double sim_time_s = 0;
+  std::int64_t wall_time_ns = 0;
+  std::string mission_name;
+  std::string model;
+  ClockMode clock_mode = ClockMode::kRealTime;
+  double time_scale = 1;
+  SessionStatus status = SessionStatus::kCreated;
+  std::string fault_reason;  // empty unless kFaulted
+  double stream_rate_hz = 0;
+  std::int64_t created_wall_time_ns = 0;
+  std::string key_expr_prefix;  // "parasim/<server_id>/<session_id>"
+
+  std::string key_expr() const;
+};
+
+/// parasim/<server_id>/server
+struct ServerInfoSample {
+  std::string server_id;
+  std::uint64_t seq = 0;
+  std::int64_t wall_time_ns = 0;
+  std::string version;
+  std::int64_t start_wall_time_ns = 0;
+  std::uint32_t session_count = 0;
+  std::uint32_t max_sessions = 0;
+  double max_stream_rate_hz = 0;
+  double max_time_scale = 0;
+  std::uint32_t max_mission_yaml_bytes = 0;
+  std::string key_expr_prefix;  // "parasim/<server_id>"
+
+  std::string key_expr() const;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Commands and replies (docs/protocol.md). request_id, client_id, server_id and wall_time_ns of
+// the wire Command are filled in by Client::Call.
+
+struct CommandRequest {
+  CommandKind kind = CommandKind::kList;
+  std::string session_id;  // empty for CREATE (the server chooses) and LIST
+  // CREATE
+  std::string mission_name;  // a mission of the server, or the name of mission_yaml
+  std::string mission_yaml;  // a whole mission file; empty to use mission_name
+  std::string model;         // "sm1"; empty = sm1
+  ClockMode clock_mode = ClockMode::kRealTime;
+  double time_scale = 0;      // 0.1..100, 0 = 1
+  double stream_rate_hz = 0;  // 0 = server default
+  // STEP
+  std::uint32_t step_samples = 0;  // output samples, or 0 to use step_duration_s
+  double step_duration_s = 0;
+  // RUN_UNTIL
+  UntilKind until_kind = UntilKind::kSimTime;
+  double until_sim_time_s = 0;
+  double until_altitude_m = 0;
+  std::string until_event;
+  // DEPLOY, DISREEF, RELEASE, CUT_BRIDLE
+  std::string parachute_name;
+  std::uint16_t bridle_count = 0;
+  // SET
+  std::string set_key;
+  std::string set_value;
+};
+
+/// The server's answer to one command.
+struct ReplyResult {
+  std::string request_id;
+  std::string client_id;
+  std::string server_id;
+  std::string session_id;  // the session concerned (the new one for CREATE)
+  std::int64_t wall_time_ns = 0;
+  StatusCode code = StatusCode::kOk;        // as the server answered it
+  std::string message;                      // empty for OK, else what failed and how to fix it
+  std::optional<StateSample> result_state;  // STEP, RUN_UNTIL, PAUSE, GET, DEPLOY...
+  std::vector<SessionInfoSample> sessions;  // LIST: all; CREATE, GET, START...: the one concerned
+
+  bool ok() const { return code == StatusCode::kOk; }
+  /// code and message as a Status.
+  Status status() const { return Status(code, message); }
+  /// Measured by the client: from writing the command to taking the reply.
+  std::chrono::nanoseconds round_trip{0};
+};
+
+// ---------------------------------------------------------------------------------------------
+// Subscriptions
+
+/// An info instance went away: the session was deleted (disposed == true), or no writer is left
+/// for it (the server stopped or its participant lease expired).
+struct SessionGone {
+  std::string server_id;
+  std::string session_id;
+  bool disposed = false;
+};
+
+/// A writer whose samples this subscription received stopped asserting its liveliness within its
+/// lease (a killed or hung server), or recovered (alive == true).
+struct WriterLiveliness {
+  std::string server_id;   // of the writer's last sample; empty if it never sent one
+  std::string session_id;  // empty for a ServerInfo writer
+  Stream stream = Stream::kState;
+  bool alive = false;
+};
+
+/// Each callback is optional; a stream is read only if its callback is set and the key
+/// expression can match a key of that stream (TopicMayMatch). Called on the Subscription's thread.
+struct SubscriptionCallbacks {
+  std::function<void(const StateSample&)> on_state;
+  std::function<void(const EventSample&)> on_event;
+  std::function<void(const SessionInfoSample&)> on_info;
+  std::function<void(const ServerInfoSample&)> on_server_info;
+  /// Only with on_info set: a session's info instance was disposed or lost its writers.
+  std::function<void(const SessionGone&)> on_session_gone;
+  std::function<void(const WriterLiveliness&)> on_liveliness;
+};
+
+struct SubscribeOptions {
+  /// Read the state stream best effort and volatile (live only: no repairs, no latest value on
+  /// join; profile parasim.state.reader.best_effort). Default: reliable, transient-local.
+  bool best_effort_state = false;
+};
+
+/// Counters of one subscription (for tests and diagnostics).
+struct SubscriptionStats {
+  std::uint64_t received = 0;        // valid samples DDS delivered (partition match)
+  std::uint64_t delivered = 0;       // of those, the ones Matches() accepted and a callback got
+  std::uint64_t filtered = 0;        // received - delivered: the partition over-acceptance
+  std::int32_t matched_writers = 0;  // writers currently matched, over all readers
+};
+
+class Client;
+
+/// A live subscription. Stops (thread joined, readers deleted) when destroyed or on Stop().
+/// Movable; a default-constructed Subscription is inactive.
+class Subscription {
+ public:
+  Subscription();
+  ~Subscription();
+  Subscription(Subscription&&) noexcept;
+  Subscription& operator=(Subscription&&) noexcept;
+  Subscription(const Subscription&) = delete;
+  Subscription& operator=(const Subscription&) = delete;
+
+  /// Stops delivery and deletes the readers. Idempotent. Must not be called from a callback of
+  /// this subscription.
+  void Stop();
+  bool active() const;
+  /// The key expression subscribed to.
+  const std::string& key_expr() const;
+  /// The streams a reader was created for.
+  std::vector<Stream> streams() const;
+  /// The DDS partitions the readers were created in (ReaderPartitions of the expression).
+  std::vector<std::string> partitions() const;
+  SubscriptionStats stats() const;
+
+  struct Impl;
+
+ private:
+  friend class Client;
+  explicit Subscription(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Client
+
+/// "<prefix>-<host>-<pid>", reduced to the key-expression alphabet [A-Za-z0-9_.-] (any other
+/// character becomes '-') and to at most kMaxClientIdLength characters.
+std::string DefaultClientId(std::string_view prefix = "client");
+
+/// A request id is "<client_id>-<n>" and must fit the IDL's string<64>.
+inline constexpr std::size_t kMaxClientIdLength = 44;
+
+struct ClientOptions {
+  int domain_id = 0;                // DDS domain, 0..232
+  std::string server_id = "local";  // the server Call, the wrappers and OnServerLost address
+  std::string client_id;            // empty: DefaultClientId()
+  /// Use the loopback participant profile (unicast discovery via 127.0.0.1 and shared memory;
+  /// nothing leaves the host). Default: the network profile (multicast discovery).
+  bool loopback_only = false;
+  /// Fast DDS XML profiles; empty: $PARASIM_QOS_FILE, else the source tree's
+  /// config/qos/parasim_qos.xml.
+  std::string qos_file;
+  /// Participant name shown in discovery tools; empty: "parasim-client <client_id>".
+  std::string participant_name;
+};
+
+/// Latest values of every instance matching a key expression (Client::Get).
+struct GetResult {
+  std::vector<StateSample> states;          // one per session, the newest
+  std::vector<EventSample> events;          // every event the server still holds (its last 32 per
+                                            // session), oldest first per session
+  std::vector<SessionInfoSample> sessions;  // one per session
+  std::vector<ServerInfoSample> servers;    // one per server
+  /// Discovery statistics: writers matched, and how long until the last sample arrived.
+  int matched_writers = 0;
+  std::chrono::milliseconds elapsed{0};
+  bool empty() const {
+    return states.empty() && events.empty() && sessions.empty() && servers.empty();
+  }
+};
+
+/// The server watched by OnServerLost stopped: its ServerInfo writer lost liveliness (no
+/// assertion within its lease: killed, hung, cut off) or went away (shut down; participant lease
+/// expired).
+struct ServerLost {
+  std::string server_id;
+  std::string reason;
+};
+
+/// What CREATE takes (docs/protocol.md).
+struct CreateRequest {
+  std::string session_id;  // empty: the server chooses s1, s2...
+  std::string mission_name;
+  std::string mission_yaml;
+  std::string model;
+  ClockMode clock_mode = ClockMode::kRealTime;
+  double time_scale = 0;
+  double stream_rate_hz = 0;
+};
+
+inline constexpr std::chrono::milliseconds kDefaultTimeout{5000};
+
+class Client {
+ public:
+  /// Creates the participant (loopback or network profile), the topics, the command writer, the
+  /// reply reader and the ServerInfo reader of options.server_id, and the Client's WaitSet thread.
+  /// Throws std::runtime_error (transport::DdsError) if Fast DDS refuses, std::invalid_argument
+  /// if server_id or client_id is not a valid key-expression level.
+  explicit Client(ClientOptions options);
+  ~Client();
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  /// The options in use (client_id filled in).
+  const ClientOptions& options() const;
+
+  /// Subscribes to `key_expr`. INVALID_ARGUMENT (KeyExpr::Parse's message) for a bad expression,
+  /// or if no callback is set. An expression that can match no parasim key (e.g. "foo/**", or "*":
+  /// every parasim key has at least three levels) gives a valid subscription that reads nothing
+  /// (streams() empty), as in Zenoh.
+  StatusOr<Subscription> Subscribe(std::string_view key_expr, SubscriptionCallbacks callbacks,
+                                   SubscribeOptions options = {});
+
+  /// The latest value of every instance matching `key_expr` (transient-local readers, no lasting
+  /// subscription): waits for discovery and historical data, then returns what matched. Returns
+  /// early once every matched writer has delivered and nothing new came for a short while (or
+  /// 400 ms after the last match if a writer has nothing to deliver); else after `timeout`, with
+  /// whatever arrived (possibly nothing: that is not an error).
+  StatusOr<GetResult> Get(std::string_view key_expr,
+                          std::chrono::milliseconds timeout = kDefaultTimeout);
+
+  /// Sends one command to options().server_id and waits for its reply, `timeout` in all:
+  /// UNAVAILABLE "no parasim server with id X on domain D" if the reply reader and the command
+  /// writer are not both matched with the server in time, DEADLINE_EXCEEDED if the reply does not
+  /// come in time, INVALID_ARGUMENT for a request that does not fit the wire type (an id that is
+  /// not a key-expression level, a string longer than its IDL bound).
+  StatusOr<ReplyResult> Call(const CommandRequest& request,
+                             std::chrono::milliseconds timeout = kDefaultTimeout);
+
+  /// Waits until a server with options().server_id is matched for commands (as Call does before
+  /// it writes). UNAVAILABLE after `timeout`.
+  Status WaitForServer(std::chrono::milliseconds timeout = kDefaultTimeout);
+
+  // One wrapper per command of docs/protocol.md.
+  StatusOr<ReplyResult> Create(const CreateRequest& request,
+                               std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> Start(const std::string& session_id,
+                              std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> Pause(const std::string& session_id,
+                              std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> Resume(const std::string& session_id,
+                               std::chrono::milliseconds timeout = kDefaultTimeout);
+  /// STEP by `samples` output samples.
+  StatusOr<ReplyResult> Step(const std::string& session_id, std::uint32_t samples,
+                             std::chrono::milliseconds timeout = kDefaultTimeout);
+  /// STEP by `duration_s` of simulated time.
+  StatusOr<ReplyResult> StepFor(const std::string& session_id, double duration_s,
+                                std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> RunUntilTime(const std::string& session_id, double sim_time_s,
+                                     std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> RunUntilAltitude(const std::string& session_id, double altitude_m,
+                                         std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> RunUntilEvent(const std::string& session_id, const std::string& event,
+                                      std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> Deploy(const std::string& session_id, const std::string& parachute,
+                               std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> Disreef(const std::string& session_id, const std::string& parachute,
+                                std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> Release(const std::string& session_id, const std::string& parachute,
+                                std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> CutBridle(const std::string& session_id, const std::string& parachute,
+                                  std::uint16_t count,
+                                  std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> Set(const std::string& session_id, const std::string& key,
+                            const std::string& value,
+                            std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> Reset(const std::string& session_id,
+                              std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> Delete(const std::string& session_id,
+                               std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> List(std::chrono::milliseconds timeout = kDefaultTimeout);
+  StatusOr<ReplyResult> GetSession(const std::string& session_id,
+                                   std::chrono::milliseconds timeout = kDefaultTimeout);
+
+  /// Watches options().server_id: `on_lost` is called once when its ServerInfo writer loses
+  /// liveliness (lease 2 s in config/qos/parasim_qos.xml) or goes away, after having been seen
+  /// alive; `on_alive` (optional) when a server with that id is (again) alive. Replaces earlier
+  /// callbacks. Called on the Client's thread. Two readers watch the writer: AUTOMATIC (matches
+  /// any server) and MANUAL_BY_TOPIC (preferred when the server offers it): with Fast DDS 2.9.1,
+  /// AUTOMATIC liveliness of a killed server is renewed by any other live server's liveliness
+  /// messages (docs/clients.md), MANUAL_BY_TOPIC is not.
+  void OnServerLost(std::function<void(const ServerLost&)> on_lost,
+                    std::function<void(const std::string& server_id)> on_alive = {});
+  /// True while a ServerInfo writer of options().server_id is matched and alive.
+  bool ServerAlive() const;
+
+  struct Impl;
+
+ private:
+  std::shared_ptr<Impl> impl_;
+};
+
+/// Fast DDS prints its own warnings (in colour, on stdout) from its logging thread. Programs
+/// call this once to keep them off stdout: kSilent drops them, kErrors and kWarnings write plain
+/// "fastdds <level> [<category>] <message>" lines to stderr. Process-wide; the last call wins.
+enum class DdsLogging { kSilent, kErrors, kWarnings };
+void SetDdsLogging(DdsLogging level);
+
+}  // namespace parasim::client

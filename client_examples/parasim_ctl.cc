@@ -1,0 +1,519 @@
+// parasim-ctl: drive a parasim server from the command line (docs/clients.md).
+//
+//   parasim-ctl [--domain D] [--server ID] [--timeout S] [--loopback] [--json] COMMAND ...
+//
+// One subcommand per command of docs/protocol.md, plus `sub` (stream samples) and `get` (latest
+// values). Human-readable output by default; --json prints one JSON object a line.
+// Exit codes: 0 OK, 1 the server answered with an error code, 2 bad usage, 3 no server / timeout.
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "client/parasim_client.h"
+#include "tools/format.h"
+
+namespace {
+
+namespace client = parasim::client;
+namespace tools = parasim::tools;
+using parasim::Status;
+using parasim::StatusCode;
+using parasim::StatusOr;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_interrupted{false};
+
+void OnSignal(int) { g_interrupted = true; }
+
+struct Globals {
+  int domain = 0;
+  std::string server = "local";
+  double timeout_s = 5.0;
+  bool loopback = false;
+  bool json = false;
+  bool verbose = false;
+  std::string qos_file;
+  std::string client_id;
+
+  std::chrono::milliseconds timeout() const {
+    return std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000.0));
+  }
+};
+
+void PrintError(const Globals& g, const Status& status) {
+  if (g.json) std::printf("%s\n", tools::ToJson(status).c_str());
+  std::fprintf(stderr, "parasim-ctl: %s\n", status.ToString().c_str());
+}
+
+std::unique_ptr<client::Client> MakeClient(const Globals& g) {
+  client::ClientOptions options;
+  options.domain_id = g.domain;
+  options.server_id = g.server;
+  options.client_id = g.client_id.empty() ? client::DefaultClientId("ctl") : g.client_id;
+  options.loopback_only = g.loopback;
+  options.qos_file = g.qos_file;
+  return std::make_unique<client::Client>(options);
+}
+
+void PrintSessionsTable(const std::vector<client::SessionInfoSample>& sessions) {
+  std::printf("%-20s %-9s %-20s %-16s %-6s %10s %8s\n", "SESSION", "STATUS", "CLOCK", "MISSION",
+              "MODEL", "SIM_TIME_S", "RATE_HZ");
+  for (const client::SessionInfoSample& s : sessions) {
+    std::printf("%-20s %-9s %-20s %-16s %-6s %10.3f %8.1f\n", s.session_id.c_str(),
+                client::ToString(s.status), client::ToString(s.clock_mode), s.mission_name.c_str(),
+                s.model.c_str(), s.sim_time_s, s.stream_rate_hz);
+    if (!s.fault_reason.empty()) std::printf("  fault: %s\n", s.fault_reason.c_str());
+  }
+}
+
+void PrintReply(const Globals& g, client::CommandKind kind, const client::ReplyResult& r) {
+  if (g.json) {
+    std::printf("%s\n", tools::ToJson(r).c_str());
+    return;
+  }
+  if (!r.ok()) {
+    std::fprintf(stderr, "parasim-ctl: server '%s' answered %s to %s%s: %s\n", r.server_id.c_str(),
+                 StatusCodeName(r.code), client::ToString(kind),
+                 r.session_id.empty() ? "" : (" " + r.session_id).c_str(), r.message.c_str());
+    return;
+  }
+  if (kind == client::CommandKind::kList) {
+    if (r.sessions.empty()) {
+      std::printf("no sessions on server '%s'\n", r.server_id.c_str());
+    } else {
+      PrintSessionsTable(r.sessions);
+    }
+    return;
+  }
+  std::printf("OK %s%s\n", client::ToString(kind),
+              r.session_id.empty() ? "" : (" " + r.session_id).c_str());
+  if (!r.sessions.empty()) PrintSessionsTable(r.sessions);
+  if (r.result_state) std::printf("%s\n", tools::ToLine(*r.result_state).c_str());
+}
+
+int RunCall(const Globals& g, const client::CommandRequest& request) {
+  std::unique_ptr<client::Client> c = MakeClient(g);
+  const StatusOr<client::ReplyResult> reply = c->Call(request, g.timeout());
+  if (!reply.ok()) {
+    PrintError(g, reply.status());
+    return tools::ExitCodeFor(reply.status());
+  }
+  PrintReply(g, request.kind, reply.value());
+  return reply->ok() ? tools::kExitOk : tools::kExitServerError;
+}
+
+// ------------------------------------------------------------------------------ sub, get
+
+class LinePrinter {
+ public:
+  explicit LinePrinter(bool json) : json_(json) {}
+  template <typename T>
+  void Sample(const T& s) {
+    Print(json_ ? tools::ToJson(s) : tools::ToLine(s));
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++count_;
+    cv_.notify_all();
+  }
+  void Gone(const client::SessionGone& g) {
+    const std::string key = "parasim/" + g.server_id + "/" + g.session_id + "/info";
+    if (json_) {
+      tools::Json j;
+      j.Begin()
+          .Str("key", key)
+          .Str("stream", "info")
+          .Str("event", "gone")
+          .Bool("disposed", g.disposed)
+          .End();
+      Print(j.str());
+    } else {
+      Print(key + (g.disposed ? " gone (deleted)" : " gone (no writer left)"));
+    }
+  }
+  void Liveliness(const client::WriterLiveliness& l) {
+    std::string key = "parasim/" + l.server_id + "/";
+    if (!l.session_id.empty()) key += l.session_id + "/";
+    key += client::ToString(l.stream);
+    if (json_) {
+      tools::Json j;
+      j.Begin()
+          .Str("key", key)
+          .Str("stream", client::ToString(l.stream))
+          .Str("event", "liveliness")
+          .Bool("alive", l.alive)
+          .End();
+      Print(j.str());
+    } else {
+      Print(key + (l.alive ? " writer alive again" : " writer lost liveliness"));
+    }
+  }
+  // Waits until `count` samples were printed (0: no limit), `until`, or an interrupt.
+  bool Wait(std::uint64_t count, Clock::time_point until) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!g_interrupted && Clock::now() < until) {
+      if (count > 0 && count_ >= count) return true;
+      cv_.wait_for(lock, std::chrono::milliseconds(50));
+    }
+    return count == 0 || count_ >= count;
+  }
+
+ private:
+  void Print(const std::string& line) {
+    std::lock_guard<std::mutex> lock(print_mutex_);
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  }
+  bool json_;
+  std::mutex print_mutex_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint64_t count_ = 0;
+};
+
+int RunSub(const Globals& g, const std::string& key_expr, std::uint64_t count, double duration_s,
+           bool best_effort) {
+  std::unique_ptr<client::Client> c = MakeClient(g);
+  LinePrinter printer(g.json);
+  client::SubscriptionCallbacks cb;
+  cb.on_state = [&](const client::StateSample& s) { printer.Sample(s); };
+  cb.on_event = [&](const client::EventSample& s) { printer.Sample(s); };
+  cb.on_info = [&](const client::SessionInfoSample& s) { printer.Sample(s); };
+  cb.on_server_info = [&](const client::ServerInfoSample& s) { printer.Sample(s); };
+  cb.on_session_gone = [&](const client::SessionGone& s) { printer.Gone(s); };
+  cb.on_liveliness = [&](const client::WriterLiveliness& l) { printer.Liveliness(l); };
+  client::SubscribeOptions options;
+  options.best_effort_state = best_effort;
+  StatusOr<client::Subscription> sub = c->Subscribe(key_expr, cb, options);
+  if (!sub.ok()) {
+    PrintError(g, sub.status());
+    return tools::ExitCodeFor(sub.status());
+  }
+  if (sub->streams().empty()) {
+    std::fprintf(stderr,
+                 "parasim-ctl: '%s' matches no parasim key (keys are parasim/<server>/<session>/"
+                 "{state,events,info} and parasim/<server>/server); nothing will arrive\n",
+                 key_expr.c_str());
+  }
+  const Clock::time_point until =
+      duration_s > 0
+          ? Clock::now() + std::chrono::milliseconds(static_cast<long long>(duration_s * 1000.0))
+          : Clock::time_point::max();
+  const bool complete = printer.Wait(count, until);
+  sub.value().Stop();
+  if (!complete && !g_interrupted) {
+    std::fprintf(stderr, "parasim-ctl: fewer than %llu samples within %.3g s\n",
+                 static_cast<unsigned long long>(count), duration_s);
+    return tools::kExitNoServer;
+  }
+  return tools::kExitOk;
+}
+
+int RunGet(const Globals& g, const std::string& key_expr) {
+  std::unique_ptr<client::Client> c = MakeClient(g);
+  const StatusOr<client::GetResult> got = c->Get(key_expr, g.timeout());
+  if (!got.ok()) {
+    PrintError(g, got.status());
+    return tools::ExitCodeFor(got.status());
+  }
+  for (const auto& s : got->servers)
+    std::printf("%s\n", (g.json ? tools::ToJson(s) : tools::ToLine(s)).c_str());
+  for (const auto& s : got->sessions)
+    std::printf("%s\n", (g.json ? tools::ToJson(s) : tools::ToLine(s)).c_str());
+  for (const auto& s : got->states)
+    std::printf("%s\n", (g.json ? tools::ToJson(s) : tools::ToLine(s)).c_str());
+  for (const auto& s : got->events)
+    std::printf("%s\n", (g.json ? tools::ToJson(s) : tools::ToLine(s)).c_str());
+  if (got->empty()) {
+    std::fprintf(stderr, "parasim-ctl: nothing matched '%s' within %.3g s (%d writers matched)\n",
+                 key_expr.c_str(), g.timeout_s, got->matched_writers);
+    return tools::kExitNoServer;
+  }
+  return tools::kExitOk;
+}
+
+bool ReadFile(const std::string& path, std::string* out, std::string* error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *error = "cannot read mission file '" + path + "'";
+    return false;
+  }
+  std::ostringstream s;
+  s << in.rdbuf();
+  *out = s.str();
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Globals g;
+  CLI::App app{
+      "parasim-ctl: drive a parasim server over DDS: create and control simulation sessions, "
+      "stream or read their state (docs/clients.md, docs/protocol.md)",
+      "parasim-ctl"};
+  app.fallthrough();  // global options may also follow the subcommand
+  app.require_subcommand(1);
+  app.add_option("--domain,-d", g.domain, "DDS domain id, 0..232")->capture_default_str();
+  app.add_option("--server,-s", g.server, "Server id (keys parasim/<id>/...)")
+      ->capture_default_str();
+  app.add_option("--timeout,-t", g.timeout_s,
+                 "Seconds to wait for the server (discovery and reply; for get: for data)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--loopback", g.loopback,
+               "Use the loopback participant profile (this host only; give it to the server too)");
+  app.add_flag("--json", g.json, "One JSON object a line (for scripts)");
+  app.add_flag("--verbose,-v", g.verbose, "Show Fast DDS' warnings on stderr");
+  app.add_option("--qos-file", g.qos_file, "Fast DDS XML profiles (default: $PARASIM_QOS_FILE)");
+  app.add_option("--client-id", g.client_id, "Client id (default ctl-<host>-<pid>)");
+  app.footer(
+      "Exit codes: 0 OK; 1 the server answered with an error code (printed with its message);\n"
+      "2 bad usage; 3 no server or timeout.\n"
+      "Examples:\n"
+      "  parasim-ctl --loopback create --mission ard --clock lockstep --id s1\n"
+      "  parasim-ctl --loopback step s1 -n 100\n"
+      "  parasim-ctl --loopback sub 'parasim/local/*/state' --count 10 --json\n"
+      "  parasim-ctl --loopback get 'parasim/local/**'");
+
+  std::function<int()> run;
+  auto id_command = [&](const char* name, client::CommandKind kind, const char* help) {
+    auto* sub = app.add_subcommand(name, help);
+    auto id = std::make_shared<std::string>();
+    sub->add_option("ID", *id, "Session id")->required();
+    sub->callback([&g, &run, kind, id] {
+      run = [&g, kind, id] {
+        client::CommandRequest r;
+        r.kind = kind;
+        r.session_id = *id;
+        return RunCall(g, r);
+      };
+    });
+    return sub;
+  };
+
+  // create
+  auto* create = app.add_subcommand(
+      "create",
+      "Create a session from a mission of the server (--mission) or a local mission file "
+      "(--mission-file). Always allowed (up to the server's max_sessions); the new session is "
+      "CREATED.");
+  auto create_args = std::make_shared<client::CommandRequest>();
+  auto mission_file = std::make_shared<std::string>();
+  auto clock_text = std::make_shared<std::string>("realtime");
+  auto* mission_opt = create->add_option("--mission", create_args->mission_name,
+                                         "Mission name: config/missions/<NAME>.yaml of the server");
+  auto* file_opt = create->add_option("--mission-file", *mission_file,
+                                      "A mission YAML file, sent whole (mission_yaml)");
+  mission_opt->excludes(file_opt);
+  create->add_option("--id", create_args->session_id, "Session id (default: the server chooses)");
+  create->add_option("--clock", *clock_text, "realtime, afap (as fast as possible) or lockstep")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"realtime", "afap", "lockstep"}));
+  create->add_option("--time-scale", create_args->time_scale,
+                     "Sim seconds per wall second in realtime mode, 0.1..100 (0: 1)");
+  create->add_option("--rate", create_args->stream_rate_hz,
+                     "State stream rate in Hz (0: server default, at most 1000)");
+  create->add_option("--model", create_args->model, "Vehicle model (default sm1)");
+  create->callback([&] {
+    run = [&] {
+      client::CommandRequest r = *create_args;
+      r.kind = client::CommandKind::kCreate;
+      r.clock_mode = client::ParseClockMode(*clock_text).value_or(client::ClockMode::kRealTime);
+      if (!mission_file->empty()) {
+        std::string error;
+        if (!ReadFile(*mission_file, &r.mission_yaml, &error)) {
+          std::fprintf(stderr, "parasim-ctl: %s\n", error.c_str());
+          return tools::kExitUsage;
+        }
+        r.mission_name = std::filesystem::path(*mission_file).stem().string();
+      } else if (r.mission_name.empty()) {
+        std::fprintf(stderr, "parasim-ctl create: give --mission NAME or --mission-file FILE\n");
+        return tools::kExitUsage;
+      }
+      return RunCall(g, r);
+    };
+  });
+
+  id_command("start", client::CommandKind::kStart,
+             "Start a CREATED session: RUNNING (realtime and afap sessions start advancing).");
+  id_command("pause", client::CommandKind::kPause,
+             "Pause a RUNNING session: PAUSED, simulated time stops. Prints the state.");
+  id_command("resume", client::CommandKind::kResume,
+             "Resume a PAUSED session: RUNNING from exactly where it stopped.");
+
+  // step
+  auto* step = app.add_subcommand(
+      "step",
+      "Advance by N output samples or by a duration of simulated time and print the state. "
+      "Allowed for LOCKSTEP sessions (CREATED, RUNNING or PAUSED) and any PAUSED session.");
+  auto step_id = std::make_shared<std::string>();
+  auto step_n = std::make_shared<std::uint32_t>(1);
+  auto step_duration = std::make_shared<double>(0.0);
+  step->add_option("ID", *step_id, "Session id")->required();
+  auto* n_opt = step->add_option("-n,--samples", *step_n, "Output samples to advance")
+                    ->capture_default_str()
+                    ->check(CLI::PositiveNumber);
+  auto* d_opt = step->add_option("--duration", *step_duration, "Simulated seconds to advance")
+                    ->check(CLI::PositiveNumber);
+  n_opt->excludes(d_opt);
+  step->callback([&] {
+    run = [&] {
+      client::CommandRequest r;
+      r.kind = client::CommandKind::kStep;
+      r.session_id = *step_id;
+      if (*step_duration > 0) {
+        r.step_duration_s = *step_duration;
+      } else {
+        r.step_samples = *step_n;
+      }
+      return RunCall(g, r);
+    };
+  });
+
+  // run-until
+  auto* until = app.add_subcommand(
+      "run-until",
+      "Advance until a simulated time, an altitude (descending through it) or a named event, "
+      "or the end of the run, and print the state. Allowed as step.");
+  auto until_id = std::make_shared<std::string>();
+  auto until_args = std::make_shared<client::CommandRequest>();
+  until->add_option("ID", *until_id, "Session id")->required();
+  auto* condition = until->add_option_group("condition", "exactly one of");
+  auto* t_opt = condition->add_option("--time", until_args->until_sim_time_s, "Simulated time, s");
+  auto* h_opt = condition->add_option("--altitude", until_args->until_altitude_m, "Altitude, m");
+  auto* e_opt = condition->add_option("--event", until_args->until_event, "Event name");
+  condition->require_option(1);
+  until->callback([&, t_opt, h_opt] {
+    run = [&, t_opt, h_opt] {
+      client::CommandRequest r = *until_args;
+      r.kind = client::CommandKind::kRunUntil;
+      r.session_id = *until_id;
+      r.until_kind = t_opt->count() > 0   ? client::UntilKind::kSimTime
+                     : h_opt->count() > 0 ? client::UntilKind::kAltitude
+                                          : client::UntilKind::kEvent;
+      return RunCall(g, r);
+    };
+  });
+  (void)e_opt;
+
+  // deploy, disreef, release, cut-bridle
+  auto chute_command = [&](const char* name, client::CommandKind kind, const char* help) {
+    auto* sub = app.add_subcommand(name, help);
+    auto args = std::make_shared<client::CommandRequest>();
+    args->kind = kind;
+    sub->add_option("ID", args->session_id, "Session id")->required();
+    sub->add_option("CHUTE", args->parachute_name, "Parachute name (as in the mission)")
+        ->required();
+    if (kind == client::CommandKind::kCutBridle) {
+      args->bridle_count = 1;
+      sub->add_option("-n,--count", args->bridle_count, "Bridle legs to cut")
+          ->capture_default_str()
+          ->check(CLI::Range(1, 65535));
+    }
+    sub->callback([&g, &run, args] { run = [&g, args] { return RunCall(g, *args); }; });
+  };
+  chute_command("deploy", client::CommandKind::kDeploy,
+                "Deploy a parachute now, overriding the timeline. RUNNING or PAUSED sessions.");
+  chute_command("disreef", client::CommandKind::kDisreef,
+                "Move a parachute to its next reefing stage now. RUNNING or PAUSED sessions.");
+  chute_command("release", client::CommandKind::kRelease,
+                "Cut a parachute away now. RUNNING or PAUSED sessions.");
+  chute_command("cut-bridle", client::CommandKind::kCutBridle,
+                "Cut N bridle legs of a parachute now. RUNNING or PAUSED sessions.");
+
+  // set
+  auto* set = app.add_subcommand(
+      "set",
+      "Set a session parameter: time_scale (0.1..100), stream_rate_hz (0 < r <= 1000), wind "
+      "(north_m_s,east_m_s: a steady wind at every altitude from now on). Any status but "
+      "FAULTED.");
+  auto set_args = std::make_shared<client::CommandRequest>();
+  set_args->kind = client::CommandKind::kSet;
+  set->add_option("ID", set_args->session_id, "Session id")->required();
+  set->add_option("KEY", set_args->set_key, "time_scale, stream_rate_hz or wind")->required();
+  set->add_option("VALUE", set_args->set_value, "The value, e.g. 2 or 3.5,-1")->required();
+  set->callback([&] { run = [&] { return RunCall(g, *set_args); }; });
+
+  id_command("reset", client::CommandKind::kReset,
+             "Back to the initial state: CREATED, recording restarted. Any status.");
+  id_command("delete", client::CommandKind::kDelete,
+             "Remove a session; its info instance is disposed. Any status.");
+  id_command("get-session", client::CommandKind::kGet,
+             "Print one session's info and current state. Always allowed.");
+
+  auto* list = app.add_subcommand("list", "List the server's sessions. Always allowed.");
+  list->callback([&] {
+    run = [&] {
+      client::CommandRequest r;
+      r.kind = client::CommandKind::kList;
+      return RunCall(g, r);
+    };
+  });
+
+  // sub
+  auto* sub = app.add_subcommand(
+      "sub",
+      "Stream the samples of a key expression, one line each (key expression, seq, sim time, "
+      "then the main fields): e.g. 'parasim/local/*/state', 'parasim/**/events', "
+      "'parasim/local/s1/*'. '*' is one level, '**' any number. Reads no command.");
+  auto sub_key = std::make_shared<std::string>();
+  auto sub_count = std::make_shared<std::uint64_t>(0);
+  auto sub_duration = std::make_shared<double>(0.0);
+  auto sub_best_effort = std::make_shared<bool>(false);
+  sub->add_option("KEYEXPR", *sub_key, "Key expression")->required();
+  sub->add_option("--count,-c", *sub_count,
+                  "Exit after N samples (exit 3 if --duration ends "
+                  "first)");
+  sub->add_option("--duration", *sub_duration, "Exit after S seconds")->check(CLI::PositiveNumber);
+  sub->add_flag("--best-effort", *sub_best_effort,
+                "Live state only: best effort, no latest value on joining");
+  sub->callback([&] {
+    run = [&] { return RunSub(g, *sub_key, *sub_count, *sub_duration, *sub_best_effort); };
+  });
+
+  // get
+  auto* get = app.add_subcommand(
+      "get",
+      "Print the latest value of every instance matching a key expression (sessions' state and "
+      "info, their last events, ServerInfo) and exit; 3 if nothing matched within --timeout.");
+  auto get_key = std::make_shared<std::string>();
+  get->add_option("KEYEXPR", *get_key, "Key expression")->required();
+  get->callback([&] { run = [&] { return RunGet(g, *get_key); }; });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? tools::kExitOk : tools::kExitUsage;
+  }
+  if (!run) return tools::kExitUsage;
+
+  client::SetDdsLogging(g.verbose ? client::DdsLogging::kWarnings : client::DdsLogging::kErrors);
+  struct sigaction action {};
+  action.sa_handler = OnSignal;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  try {
+    return run();
+  } catch (const std::invalid_argument& e) {  // a bad --server or --client-id
+    std::fprintf(stderr, "parasim-ctl: %s\n", e.what());
+    return tools::kExitUsage;
+  } catch (const std::exception& e) {  // DDS could not be set up
+    std::fprintf(stderr, "parasim-ctl: cannot set up DDS: %s\n", e.what());
+    return tools::kExitNoServer;
+  }
+}

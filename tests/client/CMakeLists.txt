@@ -1,0 +1,24 @@
+# parasim_client: key-expression handling and conversions without traffic, then the library
+# against a fake server process over loopback.
+parasim_add_test(client_unit_test SOURCES client_unit_test.cc
+                 LIBS parasim_client parasim_transport)
+
+# The fake server: canned replies to LIST/GET/CREATE, State/SessionInfo/Event for its sessions.
+add_executable(parasim_fake_server fake_server.cc)
+target_link_libraries(parasim_fake_server PRIVATE parasim_transport parasim_warnings)
+
+foreach(test client_loopback_test client_liveliness_test)
+  parasim_add_test(${test} SOURCES ${test}.cc LIBS parasim_client)
+  target_compile_definitions(${test} PRIVATE PARASIM_FAKE_SERVER="$<TARGET_FILE:parasim_fake_server>")
+  add_dependencies(${test} parasim_fake_server)
+endforeach()
+
+# The programs as a user runs them, against the fake server.
+parasim_add_test(client_tools_test SOURCES client_tools_test.cc LIBS parasim_client)
+target_compile_definitions(client_tools_test PRIVATE
+  PARASIM_FAKE_SERVER="$<TARGET_FILE:parasim_fake_server>"
+  PARASIM_CTL="$<TARGET_FILE:parasim-ctl>"
+  PARASIM_MONITOR="$<TARGET_FILE:parasim-monitor>"
+  PARASIM_LOCKSTEP="$<TARGET_FILE:parasim-lockstep>")
+add_dependencies(client_tools_test parasim_fake_server parasim-ctl parasim-monitor
+                 parasim-lockstep)

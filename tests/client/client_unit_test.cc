@@ -1,0 +1,478 @@
+// parasim_client without DDS traffic: its key-expression handling (which streams get a reader,
+// in which partitions, and the exact sample filter) and the conversions between IDL and plain
+// types.
+#include <fnmatch.h>
+
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "client/idl_conversions.h"
+#include "client/parasim_client.h"
+#include "client/subscription_plan.h"
+#include "transport/key_expr.h"
+
+namespace parasim::client {
+namespace {
+
+using detail::PlanSubscription;
+using detail::SampleMatches;
+using transport::KeyExpr;
+
+const std::vector<Stream> kAll = {Stream::kState, Stream::kEvents, Stream::kInfo,
+                                  Stream::kServerInfo};
+
+std::set<Stream> Streams(const std::string& expr, const std::vector<Stream>& wanted = kAll) {
+  const StatusOr<detail::SubscriptionPlan> plan = PlanSubscription(expr, wanted);
+  EXPECT_TRUE(plan.ok()) << expr << ": " << plan.status().ToString();
+  if (!plan.ok()) return {};
+  return std::set<Stream>(plan->streams.begin(), plan->streams.end());
+}
+
+TEST(SubscriptionPlanTest, ReadsOnlyTheStreamsAKeyOfThePatternCanLieOn) {
+  using S = std::set<Stream>;
+  EXPECT_EQ(Streams("parasim/srv1/*/state"), S({Stream::kState}));
+  EXPECT_EQ(Streams("parasim/srv1/s1/*"), S({Stream::kState, Stream::kEvents, Stream::kInfo}));
+  EXPECT_EQ(Streams("parasim/srv1/*"), S({Stream::kServerInfo}));
+  EXPECT_EQ(Streams("parasim/srv1/server"), S({Stream::kServerInfo}));
+  EXPECT_EQ(Streams("parasim/**"), S(kAll.begin(), kAll.end()));
+  EXPECT_EQ(Streams("**/info"), S({Stream::kInfo}));
+  // Commands and replies are never subscribed to, even by parasim/**.
+  EXPECT_EQ(Streams("parasim/srv1/command"), S());
+  // Only the streams the caller has a callback for.
+  EXPECT_EQ(Streams("parasim/**", {Stream::kInfo}), S({Stream::kInfo}));
+  // Not parasim's keys at all.
+  EXPECT_EQ(Streams("other/**"), S());
+}
+
+TEST(SubscriptionPlanTest, PartitionsAreTheTransportsReaderPartitions) {
+  for (const char* expr : {"parasim/srv1/*/state", "parasim/**/s1/state", "parasim/srv1/**",
+                           "*/s1/state", "parasim/**"}) {
+    const StatusOr<detail::SubscriptionPlan> plan = PlanSubscription(expr, kAll);
+    ASSERT_TRUE(plan.ok()) << expr;
+    EXPECT_EQ(plan->partitions, transport::ReaderPartitions(KeyExpr(expr))) << expr;
+    EXPECT_FALSE(plan->partitions.empty()) << expr;
+  }
+  // Single-level expressions: no writer can publish a matching key, so no reader at all (an
+  // empty partition list would be DDS' default partition "").
+  for (const char* expr : {"*", "state"}) {
+    const StatusOr<detail::SubscriptionPlan> plan = PlanSubscription(expr, kAll);
+    ASSERT_TRUE(plan.ok()) << expr;
+    EXPECT_TRUE(plan->partitions.empty()) << expr;
+    EXPECT_TRUE(plan->streams.empty()) << expr;
+  }
+}
+
+TEST(SubscriptionPlanTest, BadExpressionIsInvalidArgumentWithTheParsersMessage) {
+  for (const char* expr : {"a//b", "parasim/**/*", "parasim/s?", "/parasim", "parasim/a*"}) {
+    const StatusOr<detail::SubscriptionPlan> plan = PlanSubscription(expr, kAll);
+    ASSERT_FALSE(plan.ok()) << expr;
+    EXPECT_EQ(plan.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(plan.status().message(), KeyExpr::Parse(expr).status().message());
+    EXPECT_NE(plan.status().message().find(expr), std::string::npos) << plan.status().message();
+  }
+}
+
+// The filter must be Zenoh's semantics exactly, including where the DDS partition (fnmatch)
+// over-accepts: each row is (pattern, server, session, stream, match).
+TEST(SampleFilterTest, MatchesZenohSemanticsWherePartitionsOverAccept) {
+  struct Row {
+    const char* pattern;
+    const char* server;
+    const char* session;
+    Stream stream;
+    bool match;
+  };
+  const Row rows[] = {
+      {"parasim/srv1/*/state", "srv1", "s1", Stream::kState, true},
+      {"parasim/srv1/*/state", "srv1", "s1", Stream::kInfo, false},
+      {"parasim/srv1/*/state", "srv2", "s1", Stream::kState, false},
+      {"*/s1/state", "srv1", "s1", Stream::kState, false},  // 3 levels, keys have 4
+      {"parasim/*/state", "srv1", "s1", Stream::kState, false},
+      {"parasim/*/s1/state", "srv1", "s1", Stream::kState, true},
+      {"parasim/*/s1/state", "srv1", "s10", Stream::kState, false},
+      {"parasim/**/state", "srv1", "s1", Stream::kState, true},
+      {"parasim/**", "srv1", "", Stream::kServerInfo, true},
+      {"parasim/srv1/**", "srv1", "", Stream::kServerInfo, true},
+      {"parasim/srv1/*", "srv1", "", Stream::kServerInfo, true},
+      {"parasim/srv1/*", "srv1", "s1", Stream::kState, false},
+      {"parasim/*/*/*", "srv1", "", Stream::kServerInfo, false},
+      {"**/s2/**", "srv1", "s2", Stream::kEvents, true},
+      {"**/s2/**", "s2", "s1", Stream::kEvents, true},  // the server is called s2
+      {"**/s2/**", "srv1", "s1", Stream::kEvents, false},
+  };
+  for (const Row& r : rows) {
+    const KeyExpr pattern(r.pattern);
+    EXPECT_EQ(SampleMatches(pattern, r.server, r.session, r.stream), r.match)
+        << r.pattern << " vs " << r.server << "/" << r.session << "/" << ToString(r.stream);
+    if (!r.match) continue;
+    // Superset property of the partitions: a matching sample's partition is always delivered.
+    const std::string partition = r.stream == Stream::kServerInfo
+                                      ? std::string("parasim/") + r.server
+                                      : std::string("parasim/") + r.server + "/" + r.session;
+    bool delivered = false;
+    for (const std::string& p : transport::ReaderPartitions(pattern)) {
+      delivered = delivered || fnmatch(p.c_str(), partition.c_str(), 0) == 0;
+    }
+    EXPECT_TRUE(delivered) << r.pattern << " would not get partition " << partition;
+  }
+  // A sample whose ids are not valid key levels has no key and never matches.
+  EXPECT_FALSE(SampleMatches(KeyExpr("parasim/**"), "bad/id", "s1", Stream::kState));
+  EXPECT_FALSE(SampleMatches(KeyExpr("parasim/**"), "srv1", "", Stream::kState));
+}
+
+TEST(ClientNamesTest, EnumeratorNamesAndClockModeParsing) {
+  EXPECT_STREQ(ToString(ClockMode::kLockstep), "LOCKSTEP");
+  EXPECT_STREQ(ToString(SessionStatus::kFaulted), "FAULTED");
+  EXPECT_STREQ(ToString(CommandKind::kSet), "SET");
+  EXPECT_STREQ(ToString(CommandKind::kRunUntil), "RUN_UNTIL");
+  EXPECT_STREQ(ToString(EventKind::kCommandApplied), "COMMAND_APPLIED");
+  EXPECT_STREQ(ToString(Stream::kServerInfo), "server");
+  EXPECT_EQ(ParseClockMode("realtime"), ClockMode::kRealTime);
+  EXPECT_EQ(ParseClockMode("AFAP"), ClockMode::kAsFastAsPossible);
+  EXPECT_EQ(ParseClockMode("lockstep"), ClockMode::kLockstep);
+  EXPECT_EQ(ParseClockMode("fast"), std::nullopt);
+}
+
+TEST(ClientNamesTest, DefaultClientIdIsAValidKeyLevelWithRoomForARequestNumber) {
+  const std::string id = DefaultClientId("ctl");
+  EXPECT_TRUE(transport::ValidateChunk(id, "client id").ok()) << id;
+  EXPECT_LE(id.size(), kMaxClientIdLength);
+  EXPECT_EQ(id.rfind("ctl-", 0), 0u) << id;
+  EXPECT_NE(id.find("-" + std::to_string(getpid())), std::string::npos) << id;
+  const std::string request_id = id + "-18446744073709551615";
+  EXPECT_TRUE(transport::ValidateChunk(request_id, "request id").ok()) << request_id;
+  // A prefix with characters a key level may not hold, and far too long.
+  const std::string odd = DefaultClientId("my tool/with:odd chars and a very long name indeed");
+  EXPECT_TRUE(transport::ValidateChunk(odd, "client id").ok()) << odd;
+  EXPECT_LE(odd.size(), kMaxClientIdLength);
+  EXPECT_NE(odd.find("-" + std::to_string(getpid())), std::string::npos) << odd;
+}
+
+TEST(SampleKeyTest, KeyExpressionsOfSamples) {
+  StateSample state;
+  state.server_id = "srv1";
+  state.session_id = "s1";
+  EXPECT_EQ(state.key_expr(), "parasim/srv1/s1/state");
+  SessionInfoSample info;
+  info.server_id = "srv1";
+  info.session_id = "s1";
+  EXPECT_EQ(info.key_expr(), "parasim/srv1/s1/info");
+  EventSample event;
+  event.server_id = "srv1";
+  event.session_id = "s1";
+  EXPECT_EQ(event.key_expr(), "parasim/srv1/s1/events");
+  ServerInfoSample server;
+  server.server_id = "srv1";
+  EXPECT_EQ(server.key_expr(), "parasim/srv1/server");
+}
+
+// ------------------------------------------------------------------------------ conversions
+
+// A State where every field has its own value.
+StateSample DistinctState() {
+  StateSample s;
+  s.server_id = "srv1";
+  s.session_id = "s42";
+  s.seq = 123456789012ull;
+  double v = 1.25;
+  for (double* f : {&s.sim_time_s,   &s.north_m,      &s.east_m,
+                    &s.altitude_m,   &s.v_north_m_s,  &s.v_east_m_s,
+                    &s.v_down_m_s,   &s.airspeed_m_s, &s.e0,
+                    &s.e1,           &s.e2,           &s.e3,
+                    &s.roll_deg,     &s.pitch_deg,    &s.yaw_deg,
+                    &s.p_deg_s,      &s.q_deg_s,      &s.r_deg_s,
+                    &s.alpha_deg,    &s.beta_deg,     &s.flight_path_deg,
+                    &s.load_factor_g}) {
+    *f = v;
+    v = v * 1.5 + 0.125;
+  }
+  s.wall_time_ns = 1765700000123456789ll;
+  for (int i = 0; i < 3; ++i) {
+    ParachuteState p;
+    p.name = "main" + std::to_string(i);
+    p.stage = i - 1;
+    p.status = static_cast<ParachuteStatus>(i + 1);
+    p.drag_area_m2 = 10.0 * i + 0.5;
+    p.drag_N = 1000.0 * i + 0.25;
+    p.riser_force_N = 900.0 * i + 0.75;
+    s.parachutes.push_back(p);
+  }
+  return s;
+}
+
+void ExpectSameState(const StateSample& a, const StateSample& b) {
+  EXPECT_EQ(a.server_id, b.server_id);
+  EXPECT_EQ(a.session_id, b.session_id);
+  EXPECT_EQ(a.seq, b.seq);
+  EXPECT_EQ(a.wall_time_ns, b.wall_time_ns);
+  const double StateSample::*fields[] = {
+      &StateSample::sim_time_s,   &StateSample::north_m,      &StateSample::east_m,
+      &StateSample::altitude_m,   &StateSample::v_north_m_s,  &StateSample::v_east_m_s,
+      &StateSample::v_down_m_s,   &StateSample::airspeed_m_s, &StateSample::e0,
+      &StateSample::e1,           &StateSample::e2,           &StateSample::e3,
+      &StateSample::roll_deg,     &StateSample::pitch_deg,    &StateSample::yaw_deg,
+      &StateSample::p_deg_s,      &StateSample::q_deg_s,      &StateSample::r_deg_s,
+      &StateSample::alpha_deg,    &StateSample::beta_deg,     &StateSample::flight_path_deg,
+      &StateSample::load_factor_g};
+  for (std::size_t i = 0; i < std::size(fields); ++i) {
+    EXPECT_EQ(a.*fields[i], b.*fields[i]) << "double field " << i;  // copied, never computed
+  }
+  ASSERT_EQ(a.parachutes.size(), b.parachutes.size());
+  for (std::size_t i = 0; i < a.parachutes.size(); ++i) {
+    EXPECT_EQ(a.parachutes[i].name, b.parachutes[i].name);
+    EXPECT_EQ(a.parachutes[i].stage, b.parachutes[i].stage);
+    EXPECT_EQ(a.parachutes[i].status, b.parachutes[i].status);
+    EXPECT_EQ(a.parachutes[i].drag_area_m2, b.parachutes[i].drag_area_m2);
+    EXPECT_EQ(a.parachutes[i].drag_N, b.parachutes[i].drag_N);
+    EXPECT_EQ(a.parachutes[i].riser_force_N, b.parachutes[i].riser_force_N);
+  }
+}
+
+TEST(ConversionTest, StateRoundTripKeepsEveryField) {
+  const StateSample s = DistinctState();
+  const idl::State wire = detail::ToIdl(s);
+  // Spot checks on the wire type itself, so that a swap in both directions cannot hide.
+  EXPECT_EQ(wire.server_id().to_string(), "srv1");
+  EXPECT_EQ(wire.altitude_m(), s.altitude_m);
+  EXPECT_EQ(wire.e3(), s.e3);
+  EXPECT_EQ(wire.load_factor_g(), s.load_factor_g);
+  ASSERT_EQ(wire.parachutes().size(), 3u);
+  EXPECT_EQ(wire.parachutes()[2].status(), idl::RELEASED);
+  EXPECT_EQ(wire.parachutes()[0].stage(), -1);
+  ExpectSameState(detail::FromIdl(wire), s);
+}
+
+TEST(ConversionTest, EventSessionInfoAndServerInfoFromTheWire) {
+  idl::Event e;
+  e.server_id("srv1");
+  e.session_id("s1");
+  e.seq(7);
+  e.sim_time_s(12.5);
+  e.wall_time_ns(99);
+  e.name("drogue_deploy");
+  e.kind(idl::PARACHUTE_LINE_STRETCH);
+  e.parachute_name("drogue");
+  e.altitude_m(12000.5);
+  e.airspeed_m_s(150.25);
+  e.load_factor_g(3.5);
+  e.riser_force_N(45000.0);
+  e.message("lines taut");
+  const EventSample event = detail::FromIdl(e);
+  EXPECT_EQ(event.key_expr(), "parasim/srv1/s1/events");
+  EXPECT_EQ(event.seq, 7u);
+  EXPECT_EQ(event.sim_time_s, 12.5);
+  EXPECT_EQ(event.wall_time_ns, 99);
+  EXPECT_EQ(event.name, "drogue_deploy");
+  EXPECT_EQ(event.kind, EventKind::kParachuteLineStretch);
+  EXPECT_EQ(event.parachute_name, "drogue");
+  EXPECT_EQ(event.altitude_m, 12000.5);
+  EXPECT_EQ(event.airspeed_m_s, 150.25);
+  EXPECT_EQ(event.load_factor_g, 3.5);
+  EXPECT_EQ(event.riser_force_N, 45000.0);
+  EXPECT_EQ(event.message, "lines taut");
+
+  idl::SessionInfo i;
+  i.server_id("srv1");
+  i.session_id("s1");
+  i.seq(3);
+  i.sim_time_s(4.5);
+  i.wall_time_ns(11);
+  i.mission_name("ard");
+  i.model("SM1");
+  i.clock_mode(idl::LOCKSTEP);
+  i.time_scale(2.5);
+  i.status(idl::FAULTED);
+  i.fault_reason("IDA: error test failed repeatedly");
+  i.stream_rate_hz(50);
+  i.created_wall_time_ns(10);
+  i.key_expr_prefix("parasim/srv1/s1");
+  const SessionInfoSample info = detail::FromIdl(i);
+  EXPECT_EQ(info.seq, 3u);
+  EXPECT_EQ(info.sim_time_s, 4.5);
+  EXPECT_EQ(info.wall_time_ns, 11);
+  EXPECT_EQ(info.mission_name, "ard");
+  EXPECT_EQ(info.model, "SM1");
+  EXPECT_EQ(info.clock_mode, ClockMode::kLockstep);
+  EXPECT_EQ(info.time_scale, 2.5);
+  EXPECT_EQ(info.status, SessionStatus::kFaulted);
+  EXPECT_EQ(info.fault_reason, "IDA: error test failed repeatedly");
+  EXPECT_EQ(info.stream_rate_hz, 50);
+  EXPECT_EQ(info.created_wall_time_ns, 10);
+  EXPECT_EQ(info.key_expr_prefix, "parasim/srv1/s1");
+  const idl::SessionInfo back = detail::ToIdl(info);
+  EXPECT_EQ(back.status(), idl::FAULTED);
+  EXPECT_EQ(back.clock_mode(), idl::LOCKSTEP);
+  EXPECT_EQ(back.fault_reason().to_string(), "IDA: error test failed repeatedly");
+
+  idl::ServerInfo si;
+  si.server_id("srv1");
+  si.seq(2);
+  si.wall_time_ns(5);
+  si.version("0.1.0");
+  si.start_wall_time_ns(4);
+  si.session_count(3);
+  si.max_sessions(64);
+  si.max_stream_rate_hz(1000);
+  si.max_time_scale(100);
+  si.max_mission_yaml_bytes(1048576);
+  si.key_expr_prefix("parasim/srv1");
+  const ServerInfoSample server = detail::FromIdl(si);
+  EXPECT_EQ(server.key_expr(), "parasim/srv1/server");
+  EXPECT_EQ(server.seq, 2u);
+  EXPECT_EQ(server.version, "0.1.0");
+  EXPECT_EQ(server.start_wall_time_ns, 4);
+  EXPECT_EQ(server.session_count, 3u);
+  EXPECT_EQ(server.max_sessions, 64u);
+  EXPECT_EQ(server.max_stream_rate_hz, 1000);
+  EXPECT_EQ(server.max_time_scale, 100);
+  EXPECT_EQ(server.max_mission_yaml_bytes, 1048576u);
+}
+
+TEST(ConversionTest, UnknownEnumeratorsFromANewerPeerAreClamped) {
+  idl::SessionInfo i;
+  i.status(static_cast<idl::SessionStatus>(77));
+  i.clock_mode(static_cast<idl::ClockMode>(9));
+  const SessionInfoSample info = detail::FromIdl(i);
+  EXPECT_EQ(info.status, SessionStatus::kFaulted);
+  EXPECT_EQ(info.clock_mode, ClockMode::kLockstep);
+  EXPECT_EQ(detail::FromIdl(static_cast<idl::ReplyCode>(40)), StatusCode::kInternal);
+}
+
+TEST(ConversionTest, ReplyCodesMapOneToOneOntoStatusCodes) {
+  const std::pair<idl::ReplyCode, StatusCode> pairs[] = {
+      {idl::OK, StatusCode::kOk},
+      {idl::INVALID_ARGUMENT, StatusCode::kInvalidArgument},
+      {idl::NOT_FOUND, StatusCode::kNotFound},
+      {idl::ALREADY_EXISTS, StatusCode::kAlreadyExists},
+      {idl::FAILED_PRECONDITION, StatusCode::kFailedPrecondition},
+      {idl::RESOURCE_EXHAUSTED, StatusCode::kResourceExhausted},
+      {idl::INTERNAL, StatusCode::kInternal},
+      {idl::UNAVAILABLE, StatusCode::kUnavailable},
+      {idl::DEADLINE_EXCEEDED, StatusCode::kDeadlineExceeded},
+  };
+  for (const auto& [wire, code] : pairs) {
+    EXPECT_EQ(detail::FromIdl(wire), code) << StatusCodeName(code);
+    EXPECT_EQ(detail::ToIdl(code), wire) << StatusCodeName(code);
+  }
+}
+
+TEST(ConversionTest, ReplyWithStateAndSessions) {
+  ReplyResult r;
+  r.request_id = "ctl-host-1-7";
+  r.client_id = "ctl-host-1";
+  r.server_id = "srv1";
+  r.session_id = "s42";
+  r.wall_time_ns = 17;
+  r.code = StatusCode::kFailedPrecondition;
+  r.message = std::string(3000, 'x');  // unbounded on the wire
+  r.result_state = DistinctState();
+  for (int i = 0; i < 250; ++i) {
+    SessionInfoSample s;
+    s.server_id = "srv1";
+    s.session_id = "s" + std::to_string(i);
+    r.sessions.push_back(s);
+  }
+  const ReplyResult back = detail::FromIdl(detail::ToIdl(r));
+  EXPECT_EQ(back.request_id, r.request_id);
+  EXPECT_EQ(back.client_id, r.client_id);
+  EXPECT_EQ(back.server_id, r.server_id);
+  EXPECT_EQ(back.session_id, r.session_id);
+  EXPECT_EQ(back.wall_time_ns, 17);
+  EXPECT_EQ(back.code, StatusCode::kFailedPrecondition);
+  EXPECT_FALSE(back.ok());
+  EXPECT_EQ(back.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(back.message, r.message);
+  ASSERT_TRUE(back.result_state.has_value());
+  ExpectSameState(*back.result_state, *r.result_state);
+  ASSERT_EQ(back.sessions.size(), 250u);
+  EXPECT_EQ(back.sessions[249].session_id, "s249");
+
+  ReplyResult empty;
+  EXPECT_FALSE(detail::FromIdl(detail::ToIdl(empty)).result_state.has_value());
+}
+
+TEST(ConversionTest, CommandCarriesEveryRequestField) {
+  CommandRequest r;
+  r.kind = CommandKind::kCutBridle;
+  r.session_id = "s1";
+  r.mission_name = "ard";
+  r.mission_yaml = "mission:\n  name: x\n";
+  r.model = "sm1";
+  r.clock_mode = ClockMode::kAsFastAsPossible;
+  r.time_scale = 2.5;
+  r.stream_rate_hz = 100;
+  r.step_samples = 7;
+  r.step_duration_s = 0.75;
+  r.until_kind = UntilKind::kAltitude;
+  r.until_sim_time_s = 30;
+  r.until_altitude_m = 5000;
+  r.until_event = "touchdown";
+  r.parachute_name = "main1";
+  r.bridle_count = 2;
+  r.set_key = "wind";
+  r.set_value = "3.5,-1";
+  const StatusOr<idl::Command> wire = detail::ToIdlCommand(r, "c-1", "c", "srv1", 42);
+  ASSERT_TRUE(wire.ok()) << wire.status().ToString();
+  EXPECT_EQ(wire->request_id().to_string(), "c-1");
+  EXPECT_EQ(wire->client_id().to_string(), "c");
+  EXPECT_EQ(wire->server_id().to_string(), "srv1");
+  EXPECT_EQ(wire->wall_time_ns(), 42);
+  EXPECT_EQ(wire->kind(), idl::CUT_BRIDLE);
+  EXPECT_EQ(wire->clock_mode(), idl::AS_FAST_AS_POSSIBLE);
+  EXPECT_EQ(wire->until_kind(), idl::UNTIL_ALTITUDE);
+  EXPECT_EQ(wire->bridle_count(), 2);
+  const CommandRequest back = detail::FromIdlCommand(wire.value());
+  EXPECT_EQ(back.kind, r.kind);
+  EXPECT_EQ(back.session_id, r.session_id);
+  EXPECT_EQ(back.mission_name, r.mission_name);
+  EXPECT_EQ(back.mission_yaml, r.mission_yaml);
+  EXPECT_EQ(back.model, r.model);
+  EXPECT_EQ(back.clock_mode, r.clock_mode);
+  EXPECT_EQ(back.time_scale, r.time_scale);
+  EXPECT_EQ(back.stream_rate_hz, r.stream_rate_hz);
+  EXPECT_EQ(back.step_samples, r.step_samples);
+  EXPECT_EQ(back.step_duration_s, r.step_duration_s);
+  EXPECT_EQ(back.until_kind, r.until_kind);
+  EXPECT_EQ(back.until_sim_time_s, r.until_sim_time_s);
+  EXPECT_EQ(back.until_altitude_m, r.until_altitude_m);
+  EXPECT_EQ(back.until_event, r.until_event);
+  EXPECT_EQ(back.parachute_name, r.parachute_name);
+  EXPECT_EQ(back.bridle_count, r.bridle_count);
+  EXPECT_EQ(back.set_key, r.set_key);
+  EXPECT_EQ(back.set_value, r.set_value);
+  // Every CommandKind maps onto the IDL enumerator of the same name and position.
+  EXPECT_EQ(static_cast<int>(idl::SET), static_cast<int>(CommandKind::kSet));
+  EXPECT_EQ(static_cast<int>(idl::GET), static_cast<int>(CommandKind::kGet));
+}
+
+TEST(ConversionTest, CommandThatDoesNotFitTheWireTypeIsRefused) {
+  CommandRequest r;
+  r.kind = CommandKind::kStart;
+  r.session_id = "s 1";
+  StatusOr<idl::Command> wire = detail::ToIdlCommand(r, "c-1", "c", "srv1", 0);
+  ASSERT_FALSE(wire.ok());
+  EXPECT_EQ(wire.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(wire.status().message().find("session id"), std::string::npos)
+      << wire.status().message();
+
+  r.session_id = "s1";
+  r.parachute_name = std::string(33, 'p');  // string<32>: fixed_string would cut it silently
+  wire = detail::ToIdlCommand(r, "c-1", "c", "srv1", 0);
+  ASSERT_FALSE(wire.ok());
+  EXPECT_NE(wire.status().message().find("parachute_name is 33 characters"), std::string::npos)
+      << wire.status().message();
+
+  r.parachute_name = std::string(32, 'p');
+  EXPECT_TRUE(detail::ToIdlCommand(r, "c-1", "c", "srv1", 0).ok());
+  // LIST and CREATE may leave the session empty.
+  r.session_id.clear();
+  EXPECT_TRUE(detail::ToIdlCommand(r, "c-1", "c", "srv1", 0).ok());
+  EXPECT_FALSE(detail::ToIdlCommand(r, "c-1", "c", "srv/1", 0).ok());
+}
+
+}  // namespace
+}  // namespace parasim::client
