@@ -18,6 +18,10 @@
       <transport_descriptor>
         <transport_id>parasim.udp.loopback</transport_id>
         <type>UDPv4</type>
+        <!-- Unicast discovery probes participant ids 0..maxInitialPeersRange-1 on the initial
+             peer: Fast DDS' default of 4 leaves processes with ids of 4 and more unable to find
+             each other (many servers and clients on one host, parallel tests). -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -368,12 +372,12 @@
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>1</depth>
+          <depth>2</depth>
         </historyQos>
         <resourceLimitsQos>
           <max_samples>0</max_samples>
           <max_instances>0</max_instances>
-          <max_samples_per_instance>1</max_samples_per_instance>
+          <max_samples_per_instance>2</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -396,12 +400,12 @@
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>1</depth>
+          <depth>2</depth>
         </historyQos>
         <resourceLimitsQos>
           <max_samples>0</max_samples>
           <max_instances>0</max_instances>
-          <max_samples_per_instance>1</max_samples_per_instance>
+          <max_samples_per_instance>2</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>
       <qos>

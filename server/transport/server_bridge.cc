@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <deque>
 #include <map>
 #include <mutex>
@@ -62,6 +63,19 @@ struct ServerBridge::Impl {
 
   std::deque<idl::Reply> reply_instances;  // oldest first, unregistered beyond the limit
   std::thread command_thread;
+  // Asserts the ServerInfo writer's MANUAL_BY_TOPIC liveliness every 0.5 s, on a thread of its
+  // own so that a long command (a RUN_UNTIL to the ground) never lets the lease run out.
+  std::thread liveliness_thread;
+  std::mutex liveliness_mutex;
+  std::condition_variable liveliness_cv;
+
+  void LivelinessLoop() {
+    std::unique_lock<std::mutex> lock(liveliness_mutex);
+    while (!stopping) {
+      server_info_writer->assert_liveliness();
+      liveliness_cv.wait_for(lock, std::chrono::milliseconds(500), [this] { return stopping.load(); });
+    }
+  }
   dds::GuardCondition stop_condition;
   std::atomic<bool> stopping{false};
   std::atomic<long> commands_served{0};
@@ -150,16 +164,9 @@ struct ServerBridge::Impl {
     data.set_enabled_statuses(dds::StatusMask::data_available());
     wait_set.attach_condition(data);
     wait_set.attach_condition(stop_condition);
-    auto last_assert = std::chrono::steady_clock::now();
-    server_info_writer->assert_liveliness();
     while (!stopping) {
       dds::ConditionSeq active;
-      wait_set.wait(active, eprosima::fastrtps::Duration_t(0, 250000000));
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last_assert >= std::chrono::milliseconds(500)) {
-        server_info_writer->assert_liveliness();
-        last_assert = now;
-      }
+      wait_set.wait(active, eprosima::fastrtps::Duration_t(1, 0));
       idl::Command command;
       dds::SampleInfo info;
       while (!stopping &&
@@ -198,7 +205,7 @@ ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make
   m.topics = AddParasimTopics(*m.participant);
   const std::string partition = ServerPartition(options.server_id);
   dds::Publisher* publisher = m.participant->CreatePublisher({partition});
-  // The ServerInfo writer offers MANUAL_BY_TOPIC liveliness and the command thread asserts it
+  // The ServerInfo writer offers MANUAL_BY_TOPIC liveliness and a thread of its own asserts it
   // every 0.5 s (lease 2 s): Fast DDS 2.9 renews every AUTOMATIC writer a reader knows whenever
   // any participant's liveliness message arrives, so with AUTOMATIC a killed server would go
   // unnoticed while another server runs (until its 20 s participant lease expires). Readers that
@@ -219,13 +226,19 @@ void ServerBridge::Serve(session::SessionManager* manager) {
   impl_->manager = manager;
   impl_->PublishServerInfo();
   impl_->command_thread = std::thread([this] { impl_->CommandLoop(); });
+  impl_->liveliness_thread = std::thread([this] { impl_->LivelinessLoop(); });
 }
 
 void ServerBridge::Stop() {
   if (!impl_) return;
-  impl_->stopping = true;
+  {
+    std::lock_guard<std::mutex> lock(impl_->liveliness_mutex);
+    impl_->stopping = true;
+  }
+  impl_->liveliness_cv.notify_all();
   impl_->stop_condition.set_trigger_value(true);
   if (impl_->command_thread.joinable()) impl_->command_thread.join();
+  if (impl_->liveliness_thread.joinable()) impl_->liveliness_thread.join();
 }
 
 void ServerBridge::PublishServerInfo() { impl_->PublishServerInfo(); }

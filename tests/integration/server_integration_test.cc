@@ -1,0 +1,457 @@
+// The real parasim-server and real clients as separate processes over DDS on loopback, each run
+// on a DDS domain of its own. The test process is one client (the client library); further
+// clients are separate processes (parasim-ctl).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "client/parasim_client.h"
+#include "process.h"
+
+namespace parasim {
+namespace {
+
+using namespace std::chrono_literals;
+using client::Client;
+using client::ClientOptions;
+using client::ClockMode;
+using client::CreateRequest;
+
+const std::string kServerExe = PARASIM_SERVER_EXE;
+const std::string kReplayExe = PARASIM_REPLAY_EXE;
+const std::string kSource = PARASIM_SOURCE_DIR;
+
+struct Server {
+  std::string id;
+  int domain;
+  std::string data_dir;
+  std::unique_ptr<testing::Process> process;
+};
+
+Server StartServer(const std::string& id, int domain) {
+  Server s;
+  s.id = id;
+  s.domain = domain;
+  s.data_dir = ::testing::TempDir() + "/parasim_it_" + id;
+  std::filesystem::remove_all(s.data_dir);
+  s.process = std::make_unique<testing::Process>(
+      std::vector<std::string>{kServerExe, "--loopback", "--domain", std::to_string(domain),
+                               "--server-id", id, "--data-dir", s.data_dir, "--log-level", "info"},
+      ::testing::TempDir() + "/parasim_it_" + id + ".log");
+  EXPECT_TRUE(s.process->WaitForLog("ready", 20s)) << s.process->Log();
+  return s;
+}
+
+std::unique_ptr<Client> MakeClient(const Server& server, const std::string& name = "it") {
+  ClientOptions o;
+  o.domain_id = server.domain;
+  o.server_id = server.id;
+  o.loopback_only = true;
+  o.client_id = name + "-" + std::to_string(getpid());
+  auto c = std::make_unique<Client>(o);
+  EXPECT_TRUE(c->WaitForServer(10s).ok());
+  return c;
+}
+
+client::ReplyResult Must(StatusOr<client::ReplyResult> r) {
+  EXPECT_TRUE(r.ok()) << r.status().ToString();
+  if (!r.ok()) return {};
+  EXPECT_TRUE(r->ok()) << StatusCodeName(r->code) << ": " << r->message;
+  return *r;
+}
+
+CreateRequest Lockstep(const std::string& id) {
+  CreateRequest c;
+  c.session_id = id;
+  c.mission_name = "ard";
+  c.clock_mode = ClockMode::kLockstep;
+  return c;
+}
+
+class ServerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    server_ = new Server(StartServer("it" + std::to_string(getpid()), testing::TestDomain(0)));
+    client_ = MakeClient(*server_).release();
+  }
+  static void TearDownTestSuite() {
+    delete client_;
+    server_->process->Terminate();
+    server_->process->Wait(20s);
+    delete server_;
+  }
+  static Server* server_;
+  static Client* client_;
+};
+Server* ServerTest::server_ = nullptr;
+Client* ServerTest::client_ = nullptr;
+
+TEST_F(ServerTest, SeveralSessionsAtOnce) {
+  Must(client_->Create(Lockstep("many1")));
+  CreateRequest rt;
+  rt.session_id = "many2";
+  rt.mission_name = "ard";
+  rt.clock_mode = ClockMode::kRealTime;
+  rt.time_scale = 5;
+  Must(client_->Create(rt));
+  CreateRequest afap = rt;
+  afap.session_id = "many3";
+  afap.clock_mode = ClockMode::kAsFastAsPossible;
+  Must(client_->Create(afap));
+  Must(client_->Start("many2"));
+  Must(client_->Start("many3"));
+  Must(client_->Step("many1", 100));
+  std::this_thread::sleep_for(1s);
+  const client::ReplyResult list = Must(client_->List());
+  std::set<std::string> ids;
+  for (const auto& s : list.sessions) ids.insert(s.session_id);
+  EXPECT_TRUE(ids.count("many1") && ids.count("many2") && ids.count("many3"));
+  const double t1 = Must(client_->GetSession("many1")).result_state->sim_time_s;
+  const double t2 = Must(client_->GetSession("many2")).result_state->sim_time_s;
+  const client::ReplyResult r3 = Must(client_->GetSession("many3"));
+  EXPECT_NEAR(t1, 1.0, 1e-9);
+  EXPECT_GT(t2, 2.0);   // 5x real time for about a second
+  EXPECT_LT(t2, 10.0);
+  // As fast as possible: far ahead, or already finished on the ground.
+  EXPECT_TRUE(r3.result_state->sim_time_s > 50 ||
+              r3.sessions[0].status == client::SessionStatus::kFinished);
+  for (const char* id : {"many1", "many2", "many3"}) Must(client_->Delete(id));
+}
+
+TEST_F(ServerTest, LockstepStepReturnsTheStateAfterTheStepAndTheStreamAgrees) {
+  Must(client_->Create(Lockstep("ls")));
+  std::mutex mutex;
+  std::vector<client::StateSample> streamed;
+  client::SubscriptionCallbacks callbacks;
+  callbacks.on_state = [&](const client::StateSample& s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    streamed.push_back(s);
+  };
+  StatusOr<client::Subscription> sub =
+      client_->Subscribe("parasim/" + server_->id + "/ls/state", callbacks);
+  ASSERT_TRUE(sub.ok()) << sub.status().ToString();
+  std::this_thread::sleep_for(500ms);
+  for (int i = 1; i <= 20; ++i) {
+    const client::ReplyResult r = Must(client_->Step("ls", 10));
+    ASSERT_TRUE(r.result_state.has_value());
+    EXPECT_NEAR(r.result_state->sim_time_s, i * 0.1, 1e-9);
+    // The stream's newest sample is that state, exactly.
+    const auto deadline = std::chrono::steady_clock::now() + 3s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!streamed.empty() && streamed.back().sim_time_s == r.result_state->sim_time_s) break;
+      }
+      std::this_thread::sleep_for(2ms);
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    ASSERT_FALSE(streamed.empty());
+    EXPECT_EQ(streamed.back().sim_time_s, r.result_state->sim_time_s);
+    EXPECT_EQ(streamed.back().altitude_m, r.result_state->altitude_m);
+    EXPECT_EQ(streamed.back().q_deg_s, r.result_state->q_deg_s);
+  }
+  Must(client_->Delete("ls"));
+}
+
+TEST_F(ServerTest, LockstepIsDeterministicAcrossSessions) {
+  Must(client_->Create(Lockstep("det_a")));
+  Must(client_->Create(Lockstep("det_b")));
+  client::ReplyResult a, b;
+  for (int i = 0; i < 30; ++i) {
+    a = Must(client_->Step("det_a", 17));
+    b = Must(client_->Step("det_b", 17));
+  }
+  EXPECT_EQ(a.result_state->sim_time_s, b.result_state->sim_time_s);
+  EXPECT_EQ(a.result_state->altitude_m, b.result_state->altitude_m);
+  EXPECT_EQ(a.result_state->e1, b.result_state->e1);
+  EXPECT_EQ(a.result_state->parachutes[0].riser_force_N, b.result_state->parachutes[0].riser_force_N);
+  Must(client_->Delete("det_a"));
+  Must(client_->Delete("det_b"));
+}
+
+TEST_F(ServerTest, PauseFreezesSimulatedTime) {
+  CreateRequest rt;
+  rt.session_id = "pz";
+  rt.mission_name = "ard";
+  rt.clock_mode = ClockMode::kRealTime;
+  Must(client_->Create(rt));
+  Must(client_->Start("pz"));
+  std::this_thread::sleep_for(400ms);
+  const client::ReplyResult paused = Must(client_->Pause("pz"));
+  const double t_pause = paused.result_state->sim_time_s;
+  EXPECT_GT(t_pause, 0.2);
+  std::this_thread::sleep_for(700ms);
+  EXPECT_EQ(Must(client_->GetSession("pz")).result_state->sim_time_s, t_pause);
+  Must(client_->Resume("pz"));
+  std::this_thread::sleep_for(300ms);
+  const double t_after = Must(client_->GetSession("pz")).result_state->sim_time_s;
+  EXPECT_GT(t_after, t_pause + 0.15);
+  EXPECT_LT(t_after, t_pause + 0.8);  // the paused 0.7 s did not count
+  Must(client_->Delete("pz"));
+}
+
+TEST_F(ServerTest, DeployOpensTheParachuteAtTheCommandedTime) {
+  Must(client_->Create(Lockstep("dep")));
+  std::mutex mutex;
+  std::vector<client::EventSample> events;
+  client::SubscriptionCallbacks callbacks;
+  callbacks.on_event = [&](const client::EventSample& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    events.push_back(e);
+  };
+  auto sub = client_->Subscribe("parasim/" + server_->id + "/dep/events", callbacks);
+  ASSERT_TRUE(sub.ok());
+  Must(client_->Step("dep", 150));  // 1.5 s, before the timeline's snatch at 3.34 s
+  const client::ReplyResult deployed = Must(client_->Deploy("dep", "drogue"));
+  ASSERT_TRUE(deployed.result_state.has_value());
+  EXPECT_NEAR(deployed.result_state->sim_time_s, 1.5, 1e-9);
+  const client::ReplyResult later = Must(client_->Step("dep", 30));
+  EXPECT_GT(later.result_state->parachutes[0].drag_area_m2, 0.0);
+  EXPECT_EQ(later.result_state->parachutes[0].status, client::ParachuteStatus::kInflating);
+  const auto deadline = std::chrono::steady_clock::now() + 3s;
+  bool seen = false;
+  while (!seen && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& e : events) {
+      if (e.name == "command_deploy") {
+        seen = true;
+        EXPECT_NEAR(e.sim_time_s, 1.5, 1e-9);
+        EXPECT_EQ(e.kind, client::EventKind::kCommandApplied);
+      }
+    }
+  }
+  EXPECT_TRUE(seen) << "no command_deploy event on the stream";
+  Must(client_->Delete("dep"));
+}
+
+TEST_F(ServerTest, BadCommandsGetTheirCodesAndTheServerKeepsServing) {
+  auto code = [](StatusOr<client::ReplyResult> r) {
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return r.ok() ? r->code : StatusCode::kInternal;
+  };
+  EXPECT_EQ(code(client_->Start("nobody")), StatusCode::kNotFound);
+  CreateRequest bad;
+  bad.session_id = "bad1";
+  bad.mission_name = "no_such_mission";
+  EXPECT_EQ(code(client_->Create(bad)), StatusCode::kNotFound);
+  bad.mission_name = "inline";
+  bad.mission_yaml = "name: x\nvehicle: {mass: {mass_kg: -5}}\n";
+  EXPECT_EQ(code(client_->Create(bad)), StatusCode::kInvalidArgument);
+  bad.mission_yaml.clear();
+  bad.mission_name = "ard";
+  bad.time_scale = 1000;
+  EXPECT_EQ(code(client_->Create(bad)), StatusCode::kInvalidArgument);
+  Must(client_->Create(Lockstep("bad2")));
+  EXPECT_EQ(code(client_->Create(Lockstep("bad2"))), StatusCode::kAlreadyExists);
+  EXPECT_EQ(code(client_->Resume("bad2")), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(code(client_->Deploy("bad2", "nothing")), StatusCode::kNotFound);
+  EXPECT_EQ(code(client_->Set("bad2", "colour", "red")), StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(client_->Set("bad2", "time_scale", "-1")), StatusCode::kInvalidArgument);
+  client::CommandRequest step0;
+  step0.kind = client::CommandKind::kStep;
+  step0.session_id = "bad2";
+  EXPECT_EQ(code(client_->Call(step0)), StatusCode::kInvalidArgument);
+  // And it still serves.
+  EXPECT_NEAR(Must(client_->Step("bad2", 5)).result_state->sim_time_s, 0.05, 1e-9);
+  Must(client_->Delete("bad2"));
+}
+
+TEST_F(ServerTest, AFaultedSessionStopsWithItsReasonAndTheOthersRunOn) {
+  Must(client_->Create(Lockstep("f_bad")));
+  Must(client_->Create(Lockstep("f_good")));
+  Must(client_->Step("f_bad", 100));
+  Must(client_->Deploy("f_bad", "drogue"));
+  // The timeline's own drogue snatch at 3.34 s now fails: the session faults.
+  StatusOr<client::ReplyResult> failed = client_->Step("f_bad", 300);
+  ASSERT_TRUE(failed.ok());
+  EXPECT_EQ(failed->code, StatusCode::kInternal);
+  EXPECT_NE(failed->message.find("faulted"), std::string::npos) << failed->message;
+  const client::ReplyResult info = Must(client_->GetSession("f_bad"));
+  ASSERT_EQ(info.sessions.size(), 1u);
+  EXPECT_EQ(info.sessions[0].status, client::SessionStatus::kFaulted);
+  EXPECT_NE(info.sessions[0].fault_reason.find("drogue"), std::string::npos);
+  EXPECT_EQ(client_->Step("f_bad", 1)->code, StatusCode::kFailedPrecondition);
+  // The other session, and the server, carry on.
+  EXPECT_NEAR(Must(client_->Step("f_good", 500)).result_state->sim_time_s, 5.0, 1e-9);
+  StatusOr<client::GetResult> catalog = client_->Get("parasim/" + server_->id + "/f_bad/info", 3s);
+  ASSERT_TRUE(catalog.ok());
+  ASSERT_EQ(catalog->sessions.size(), 1u);
+  EXPECT_EQ(catalog->sessions[0].status, client::SessionStatus::kFaulted);
+  Must(client_->Delete("f_bad"));
+  Must(client_->Delete("f_good"));
+}
+
+TEST_F(ServerTest, LateJoinerGetsTheLatestOfEverySession) {
+  Must(client_->Create(Lockstep("late_a")));
+  Must(client_->Create(Lockstep("late_b")));
+  const double ta = Must(client_->Step("late_a", 40)).result_state->sim_time_s;
+  const double tb = Must(client_->Step("late_b", 70)).result_state->sim_time_s;
+  auto late = MakeClient(*server_, "late");  // a new participant, after the fact
+  StatusOr<client::GetResult> got = late->Get("parasim/" + server_->id + "/*/state", 5s);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  std::map<std::string, double> times;
+  for (const auto& s : got->states) times[s.session_id] = s.sim_time_s;
+  EXPECT_EQ(times["late_a"], ta);
+  EXPECT_EQ(times["late_b"], tb);
+  StatusOr<client::GetResult> info = late->Get("parasim/" + server_->id + "/late_a/info", 5s);
+  ASSERT_TRUE(info.ok());
+  ASSERT_EQ(info->sessions.size(), 1u);
+  EXPECT_EQ(info->sessions[0].mission_name, "ARD");
+  Must(client_->Delete("late_a"));
+  Must(client_->Delete("late_b"));
+}
+
+TEST_F(ServerTest, WildcardsHaveZenohSemanticsOnLiveStreams) {
+  Must(client_->Create(Lockstep("wa")));
+  Must(client_->Create(Lockstep("wb")));
+  Must(client_->Step("wa", 3));
+  Must(client_->Step("wb", 3));
+  const std::string s = server_->id;
+  struct Row {
+    std::string pattern;
+    std::set<std::string> sessions;  // expected sessions among {wa, wb}
+  };
+  const std::vector<Row> table = {
+      {"parasim/" + s + "/*/state", {"wa", "wb"}},
+      {"parasim/" + s + "/wa/state", {"wa"}},
+      {"parasim/*/wb/state", {"wb"}},
+      {"parasim/**/state", {"wa", "wb"}},
+      {"parasim/" + s + "/**", {"wa", "wb"}},
+      {"parasim/" + s + "/wa/*", {"wa"}},
+      {"*/" + s + "/wa/state", {"wa"}},
+      {"parasim/*/state", {}},          // one level only: fnmatch's '*' would take all
+      {"parasim/" + s + "/*", {}},      // server-level keys only, no session state
+      {"*/wa/state", {}},               // three levels: no match
+      {"parasim/" + s + "/w*/state", {}},  // invalid: rejected below
+  };
+  for (const Row& row : table) {
+    StatusOr<client::GetResult> got = client_->Get(row.pattern, 3s);
+    if (row.pattern.find("w*") != std::string::npos) {
+      EXPECT_FALSE(got.ok()) << row.pattern;
+      EXPECT_EQ(got.status().code(), StatusCode::kInvalidArgument);
+      continue;
+    }
+    ASSERT_TRUE(got.ok()) << row.pattern << ": " << got.status().ToString();
+    std::set<std::string> seen;
+    for (const auto& st : got->states) {
+      if (st.session_id == "wa" || st.session_id == "wb") seen.insert(st.session_id);
+    }
+    EXPECT_EQ(seen, row.sessions) << row.pattern;
+  }
+  Must(client_->Delete("wa"));
+  Must(client_->Delete("wb"));
+}
+
+TEST_F(ServerTest, DeletedSessionInfoIsDisposed) {
+  Must(client_->Create(Lockstep("gone")));
+  std::atomic<bool> disposed{false};
+  client::SubscriptionCallbacks callbacks;
+  callbacks.on_info = [](const client::SessionInfoSample&) {};
+  callbacks.on_session_gone = [&](const client::SessionGone& g) {
+    if (g.session_id == "gone" && g.disposed) disposed = true;
+  };
+  auto sub = client_->Subscribe("parasim/" + server_->id + "/gone/info", callbacks);
+  ASSERT_TRUE(sub.ok());
+  std::this_thread::sleep_for(500ms);
+  Must(client_->Delete("gone"));
+  const auto deadline = std::chrono::steady_clock::now() + 3s;
+  while (!disposed && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
+  EXPECT_TRUE(disposed);
+  StatusOr<client::GetResult> after = client_->Get("parasim/" + server_->id + "/gone/info", 1500ms);
+  ASSERT_TRUE(after.ok());
+  EXPECT_TRUE(after->sessions.empty());
+}
+
+// A server of its own: killed, or stopped with SIGTERM.
+TEST(ServerLifecycleTest, SigtermShutsDownCleanlyWithCompleteRecordings) {
+  Server server = StartServer("term" + std::to_string(getpid()), testing::TestDomain(50));
+  {
+    auto c = MakeClient(server);
+    Must(c->Create(Lockstep("rec")));
+    Must(c->Step("rec", 1234));
+  }
+  server.process->Terminate();
+  const std::optional<int> code = server.process->Wait(20s);
+  ASSERT_TRUE(code.has_value()) << "no exit within 20 s after SIGTERM";
+  EXPECT_EQ(*code, 0) << server.process->Log();
+  EXPECT_NE(server.process->Log().find("stopped cleanly"), std::string::npos);
+  std::ifstream state(server.data_dir + "/rec/run-1/state.csv");
+  std::string line, last;
+  int lines = 0;
+  while (std::getline(state, line)) {
+    ++lines;
+    last = line;
+  }
+  EXPECT_EQ(lines, 1 + 1235);  // header, t = 0 and 1234 samples
+  EXPECT_EQ(last.rfind("12.340000,", 0), 0u) << last;
+}
+
+TEST(ServerLifecycleTest, ARecordedSessionIsReplayedAsAStream) {
+  Server server = StartServer("rep" + std::to_string(getpid()), testing::TestDomain(70));
+  auto c = MakeClient(server);
+  Must(c->Create(Lockstep("flight")));
+  const client::ReplyResult last = Must(c->Step("flight", 300));  // 3 s at 100 Hz
+  c.reset();
+  server.process->Terminate();
+  ASSERT_TRUE(server.process->Wait(20s).has_value());
+  // Replay the recording under another server id, 10x real time, at 20 Hz.
+  ClientOptions o;
+  o.domain_id = server.domain;
+  o.server_id = "replay" + std::to_string(getpid());
+  o.loopback_only = true;
+  Client watcher(o);
+  std::mutex mutex;
+  std::vector<client::StateSample> received;
+  client::SubscriptionCallbacks callbacks;
+  callbacks.on_state = [&](const client::StateSample& st) {
+    std::lock_guard<std::mutex> lock(mutex);
+    received.push_back(st);
+  };
+  auto sub = watcher.Subscribe("parasim/" + o.server_id + "/flight/state", callbacks);
+  ASSERT_TRUE(sub.ok());
+  testing::Process replay({kReplayExe, server.data_dir + "/flight/run-1", "--loopback", "--domain",
+                           std::to_string(server.domain), "--server-id", o.server_id,
+                           "--time-scale", "10", "--rate", "20"},
+                          ::testing::TempDir() + "/parasim_it_replay.log");
+  const std::optional<int> code = replay.Wait(30s);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0) << replay.Log();
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_GE(received.size(), 55u) << "3 s at 20 Hz: 61 samples";
+  for (size_t i = 1; i < received.size(); ++i) {
+    EXPECT_NEAR(received[i].sim_time_s - received[i - 1].sim_time_s, 0.05, 1e-6);
+  }
+  // The end of the replay is the state the server stepped to (to the CSV's 9 digits).
+  EXPECT_NEAR(received.back().sim_time_s, last.result_state->sim_time_s, 1e-6);
+  EXPECT_NEAR(received.back().altitude_m, last.result_state->altitude_m,
+              1e-8 * last.result_state->altitude_m);
+  EXPECT_NEAR(received.back().airspeed_m_s, last.result_state->airspeed_m_s, 1e-6);
+}
+
+TEST(ServerLifecycleTest, ClientsNoticeAKilledServerThroughLiveliness) {
+  Server server = StartServer("kill" + std::to_string(getpid()), testing::TestDomain(60));
+  auto c = MakeClient(server);
+  std::atomic<bool> lost{false};
+  c->OnServerLost([&](const client::ServerLost&) { lost = true; });
+  std::this_thread::sleep_for(500ms);
+  ASSERT_TRUE(c->ServerAlive());
+  const auto killed = std::chrono::steady_clock::now();
+  server.process->Kill();
+  while (!lost && std::chrono::steady_clock::now() - killed < 10s) {
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_TRUE(lost) << "not noticed within 10 s";
+  const double after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  EXPECT_LT(after_s, 4.0) << "the liveliness lease is 2 s";
+  std::printf("server loss noticed %.2f s after SIGKILL\n", after_s);
+}
+
+}  // namespace
+}  // namespace parasim
