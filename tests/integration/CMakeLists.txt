@@ -2,5 +2,6 @@
 parasim_add_test(server_integration_test SOURCES server_integration_test.cc LIBS parasim_client)
 target_compile_definitions(server_integration_test PRIVATE
   PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
-  PARASIM_REPLAY_EXE="$<TARGET_FILE:parasim-replay>")
-add_dependencies(server_integration_test parasim-server parasim-replay)
+  PARASIM_REPLAY_EXE="$<TARGET_FILE:parasim-replay>"
+  PARASIM_CTL_EXE="$<TARGET_FILE:parasim-ctl>")
+add_dependencies(server_integration_test parasim-server parasim-replay parasim-ctl)

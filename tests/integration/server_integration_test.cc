@@ -9,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "client/parasim_client.h"
@@ -25,6 +26,7 @@ using client::CreateRequest;
 
 const std::string kServerExe = PARASIM_SERVER_EXE;
 const std::string kReplayExe = PARASIM_REPLAY_EXE;
+const std::string kCtlExe = PARASIM_CTL_EXE;
 const std::string kSource = PARASIM_SOURCE_DIR;
 
 struct Server {
@@ -347,6 +349,101 @@ TEST_F(ServerTest, WildcardsHaveZenohSemanticsOnLiveStreams) {
   }
   Must(client_->Delete("wa"));
   Must(client_->Delete("wb"));
+}
+
+// `parasim-ctl sub` as a separate monitoring process, printing JSON lines of one session's state.
+std::unique_ptr<testing::Process> Monitor(const Server& server, const std::string& session,
+                                          int count, const std::string& log,
+                                          int duration_s = 30) {
+  return std::make_unique<testing::Process>(
+      std::vector<std::string>{kCtlExe, "--loopback", "--domain", std::to_string(server.domain),
+                               "--server", server.id, "--json", "sub",
+                               "parasim/" + server.id + "/" + session + "/state", "--count",
+                               std::to_string(count), "--duration", std::to_string(duration_s)},
+      log);
+}
+
+std::vector<std::string> JsonLines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.front() == '{') lines.push_back(line);
+  }
+  return lines;
+}
+
+// A lockstep session streaming one sample per step (stream rate = the 100 Hz output rate).
+CreateRequest OneSamplePerStep(const std::string& id) {
+  CreateRequest c = Lockstep(id);
+  c.stream_rate_hz = 100;
+  return c;
+}
+
+TEST_F(ServerTest, TwoMonitorsSeeIdenticalStreams) {
+  Must(client_->Create(OneSamplePerStep("mon")));
+  Must(client_->Step("mon", 1));
+  const std::string dir = ::testing::TempDir();
+  auto a = Monitor(*server_, "mon", 100000, dir + "/parasim_it_mon_a.log", 6);
+  auto b = Monitor(*server_, "mon", 100000, dir + "/parasim_it_mon_b.log", 6);
+  std::this_thread::sleep_for(1500ms);  // both matched; each first gets the latest (t = 0.01 s)
+  for (int i = 0; i < 20; ++i) {
+    Must(client_->Step("mon", 1));
+    std::this_thread::sleep_for(30ms);  // a display's pace
+  }
+  ASSERT_TRUE(a->Wait(20s).has_value());
+  ASSERT_TRUE(b->Wait(20s).has_value());
+  const std::vector<std::string> la = JsonLines(a->Log()), lb = JsonLines(b->Log());
+  // Each saw the stream up to its newest sample; a sample both saw is the same, field for field
+  // (keep-last 1 lets a busy display skip one, never change one).
+  ASSERT_GE(la.size(), 15u) << "monitor A got " << la.size() << " samples";
+  ASSERT_GE(lb.size(), 15u) << "monitor B got " << lb.size() << " samples";
+  auto seq_of = [](const std::string& line) {
+    const size_t at = line.find("\"seq\":");
+    return std::stoull(line.substr(at + 6));
+  };
+  std::map<unsigned long long, std::string> by_seq;
+  for (const std::string& l : la) by_seq[seq_of(l)] = l;
+  int common = 0;
+  for (const std::string& l : lb) {
+    auto it = by_seq.find(seq_of(l));
+    if (it == by_seq.end()) continue;
+    ++common;
+    EXPECT_TRUE(it->second == l) << "sample seq " << it->first << " differs";
+  }
+  EXPECT_GE(common, 10);
+  EXPECT_TRUE(la.back() == lb.back());
+  EXPECT_NE(la.back().find("\"sim_time_s\":0.21"), std::string::npos) << la.back().substr(0, 160);
+  Must(client_->Delete("mon"));
+}
+
+TEST_F(ServerTest, AClientKilledWithSigkillDisturbsNoOne) {
+  Must(client_->Create(OneSamplePerStep("kl")));
+  const std::string dir = ::testing::TempDir();
+  auto victim = Monitor(*server_, "kl", 100000, dir + "/parasim_it_victim.log");
+  auto witness = Monitor(*server_, "kl", 100000, dir + "/parasim_it_witness.log", 6);
+  std::this_thread::sleep_for(1500ms);
+  for (int i = 0; i < 10; ++i) {
+    Must(client_->Step("kl", 1));
+    std::this_thread::sleep_for(30ms);  // a display's pace: keep-last 1 keeps only the newest
+  }
+  victim->Kill();
+  ASSERT_TRUE(victim->Wait(5s).has_value());
+  // The server and the other client go on as if nothing happened.
+  for (int i = 0; i < 20; ++i) {
+    Must(client_->Step("kl", 1));
+    std::this_thread::sleep_for(30ms);
+  }
+  ASSERT_TRUE(witness->Wait(20s).has_value());
+  const std::vector<std::string> lines = JsonLines(witness->Log());
+  // The witness followed the stream through the kill to its newest sample (a display reads the
+  // latest value; on a loaded machine it may skip some in between: keep-last 1).
+  ASSERT_GE(lines.size(), 20u) << "the witness got " << lines.size() << " samples";
+  EXPECT_NE(lines.back().find("\"sim_time_s\":0.3"), std::string::npos)
+      << lines.back().substr(0, 160);
+  EXPECT_NE(lines.back().find("\"seq\":31,"), std::string::npos) << lines.back().substr(0, 160);
+  EXPECT_NEAR(Must(client_->Step("kl", 1)).result_state->sim_time_s, 0.31, 1e-9);
+  Must(client_->Delete("kl"));
 }
 
 TEST_F(ServerTest, DeletedSessionInfoIsDisposed) {
