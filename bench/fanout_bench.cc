@@ -63,7 +63,9 @@ int Subscriber(int domain, const std::string& server_id, double seconds) {
     last = s.seq;
     ++received;
   };
-  auto subscribed = client.Subscribe("parasim/" + server_id + "/fan/state", callbacks);
+  parasim::client::SubscribeOptions options;
+  options.state_history_depth = 256;  // a consumer of every sample, not a display
+  auto subscribed = client.Subscribe("parasim/" + server_id + "/fan/state", callbacks, options);
   if (!subscribed.ok()) return 1;
   parasim::client::Subscription sub = std::move(subscribed).value();
   std::printf("subscribed\n");
@@ -130,7 +132,9 @@ int main(int argc, char** argv) {
                                outputs.back()));
     }
     std::this_thread::sleep_for(std::chrono::seconds(2));  // discovery of all subscribers
-    client.Start("fan");
+    if (auto started = client.Start("fan"); !started.ok() || !started->ok()) {
+      std::fprintf(stderr, "start failed\n");
+    }
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
     auto paused = client.Pause("fan");
     const uint64_t published =

@@ -185,7 +185,7 @@ class LinePrinter {
 };
 
 int RunSub(const Globals& g, const std::string& key_expr, std::uint64_t count, double duration_s,
-           bool best_effort) {
+           bool best_effort, double max_rate_hz, int depth) {
   std::unique_ptr<client::Client> c = MakeClient(g);
   LinePrinter printer(g.json);
   client::SubscriptionCallbacks cb;
@@ -197,6 +197,8 @@ int RunSub(const Globals& g, const std::string& key_expr, std::uint64_t count, d
   cb.on_liveliness = [&](const client::WriterLiveliness& l) { printer.Liveliness(l); };
   client::SubscribeOptions options;
   options.best_effort_state = best_effort;
+  options.max_state_rate_hz = max_rate_hz;
+  options.state_history_depth = depth;
   StatusOr<client::Subscription> sub = c->Subscribe(key_expr, cb, options);
   if (!sub.ok()) {
     PrintError(g, sub.status());
@@ -474,6 +476,16 @@ int main(int argc, char** argv) {
   auto sub_count = std::make_shared<std::uint64_t>(0);
   auto sub_duration = std::make_shared<double>(0.0);
   auto sub_best_effort = std::make_shared<bool>(false);
+  auto sub_max_rate = std::make_shared<double>(0.0);
+  auto sub_depth = std::make_shared<int>(1);
+  sub->add_option("--max-rate", *sub_max_rate,
+                  "At most this many state samples per simulated second and session (a display's "
+                  "own rate; 0: every sample)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--depth", *sub_depth,
+                  "State samples held per session until printed (1: newest only; more: lossless "
+                  "at high stream rates)")
+      ->check(CLI::Range(1, 10000));
   sub->add_option("KEYEXPR", *sub_key, "Key expression")->required();
   sub->add_option("--count,-c", *sub_count,
                   "Exit after N samples (exit 3 if --duration ends "
@@ -482,7 +494,10 @@ int main(int argc, char** argv) {
   sub->add_flag("--best-effort", *sub_best_effort,
                 "Live state only: best effort, no latest value on joining");
   sub->callback([&] {
-    run = [&] { return RunSub(g, *sub_key, *sub_count, *sub_duration, *sub_best_effort); };
+    run = [&] {
+      return RunSub(g, *sub_key, *sub_count, *sub_duration, *sub_best_effort, *sub_max_rate,
+                    *sub_depth);
+    };
   });
 
   // get

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
@@ -413,9 +414,15 @@ void Subscription::Impl::Start() {
     for (Stream stream : plan.streams) {
       Reader r;
       r.stream = stream;
-      r.reader =
-          client->participant->CreateReader(subscriber, TopicFor(client->topics, stream),
-                                            ReaderProfileFor(stream, options.best_effort_state));
+      const int depth = stream == Stream::kState ? std::max(1, options.state_history_depth) : 0;
+      r.reader = client->participant->CreateReader(
+          subscriber, TopicFor(client->topics, stream),
+          ReaderProfileFor(stream, options.best_effort_state), [depth](dds::DataReaderQos& qos) {
+            if (depth > 1) {
+              qos.history().depth = depth;
+              qos.resource_limits().max_samples_per_instance = depth;
+            }
+          });
       readers.push_back(std::move(r));
     }
   }
@@ -611,6 +618,25 @@ StatusOr<Subscription> Client::Subscribe(std::string_view key_expr, Subscription
   }
   StatusOr<detail::SubscriptionPlan> plan = detail::PlanSubscription(key_expr, wanted);
   if (!plan.ok()) return plan.status();
+  if (options.max_state_rate_hz < 0 || !std::isfinite(options.max_state_rate_hz)) {
+    return InvalidArgumentError("max_state_rate_hz must be >= 0 (0: every sample)");
+  }
+  if (options.max_state_rate_hz > 0 && callbacks.on_state) {
+    // Decimation by simulated time, per session: at most one sample per 1/rate seconds.
+    auto next_due = std::make_shared<std::map<std::string, double>>();
+    const double period = 1.0 / options.max_state_rate_hz;
+    callbacks.on_state = [inner = std::move(callbacks.on_state), next_due,
+                          period](const StateSample& sample) {
+      const std::string key = sample.server_id + "/" + sample.session_id;
+      auto it = next_due->find(key);
+      if (it != next_due->end() && sample.sim_time_s + 1e-9 < it->second &&
+          sample.sim_time_s >= it->second - 2 * period) {
+        return;  // too soon (a reset, going back in time, is delivered)
+      }
+      (*next_due)[key] = sample.sim_time_s + period;
+      inner(sample);
+    };
+  }
   auto impl = std::make_unique<Subscription::Impl>(impl_, std::move(plan).value(),
                                                    std::move(callbacks), options);
   try {

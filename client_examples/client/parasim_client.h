@@ -274,6 +274,17 @@ struct SubscribeOptions {
   /// Read the state stream best effort and volatile (live only: no repairs, no latest value on
   /// join; profile parasim.state.reader.best_effort). Default: reliable, transient-local.
   bool best_effort_state = false;
+  /// Samples of each session's state the reader keeps until this subscription's thread takes
+  /// them (keep-last N). 1, the default, is a display's "newest value": a busy callback skips
+  /// samples. A consumer that must see every sample at a high stream rate asks for more (e.g.
+  /// 64): the server's writer pushes every sample, the reader holds them.
+  int state_history_depth = 1;
+  /// Per-subscription rate limit of the state stream (Hz of simulated time, per session): a
+  /// display that wants 5 Hz of a 50 Hz session gets every 10th sample. 0: every sample. Done in
+  /// this client, so that each subscriber chooses its own rate and the session's stream (and
+  /// its recording) stay at full rate for the others; on one host the extra samples cost a
+  /// shared-memory copy each.
+  double max_state_rate_hz = 0;
 };
 
 /// Counters of one subscription (for tests and diagnostics).
