@@ -11,7 +11,7 @@ set -euo pipefail
 source_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${PARASIM_BENCH_BUILD_DIR:-${source_dir}/build-bench}"
 jobs="${PARASIM_BENCH_JOBS:-2}"
-targets=(parasim_sm1_bench)
+targets=(parasim_sm1_bench parasim_lockstep_bench parasim_server_scaling_bench parasim_fanout_bench)
 
 generator=()
 if [[ ! -f "${build_dir}/CMakeCache.txt" ]] && command -v ninja >/dev/null; then
@@ -24,7 +24,12 @@ cmake -S "${source_dir}" -B "${build_dir}" "${generator[@]}" -DCMAKE_BUILD_TYPE=
 echo "== build ${targets[*]}"
 cmake --build "${build_dir}" --target "${targets[@]}" -j "${jobs}"
 
-for target in "${targets[@]}"; do
-  echo "== run ${target}"
-  "${build_dir}/bench/${target}" --benchmark_counters_tabular=true "$@"
-done
+echo "== run parasim_sm1_bench"
+"${build_dir}/bench/parasim_sm1_bench" --benchmark_counters_tabular=true "$@"
+# The server benchmarks start real processes over loopback; they print their own tables.
+echo "== run parasim_lockstep_bench"
+"${build_dir}/bench/parasim_lockstep_bench" --steps 10000
+echo "== run parasim_server_scaling_bench"
+"${build_dir}/bench/parasim_server_scaling_bench" --sessions 100,200,300,400 --seconds 8
+echo "== run parasim_fanout_bench"
+"${build_dir}/bench/parasim_fanout_bench" --subscribers 8 --rate 1000 --seconds 10
