@@ -126,7 +126,8 @@ int main(int argc, char** argv) {
     std::vector<std::string> outputs;
     const double listen_s = seconds + 2;
     for (int i = 0; i < subscribers; ++i) {
-      outputs.push_back("/tmp/parasim_fanout_" + std::to_string(getpid()) + "_" + std::to_string(i));
+      outputs.push_back("/tmp/parasim_fanout_" + std::to_string(getpid()) + "_" +
+                        std::to_string(i));
       children.push_back(Spawn({"/proc/self/exe", "--subscriber", std::to_string(domain), server_id,
                                 std::to_string(listen_s)},
                                outputs.back()));
@@ -137,12 +138,12 @@ int main(int argc, char** argv) {
     }
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
     auto paused = client.Pause("fan");
-    const uint64_t published =
-        paused.ok() && paused->result_state ? paused->result_state->seq : 0;
+    const uint64_t published = paused.ok() && paused->result_state ? paused->result_state->seq : 0;
     for (pid_t c : children) waitpid(c, nullptr, 0);
-    std::printf("Fan-out: one real-time session streaming at %.0f Hz, %d subscriber processes, "
-                "reliable state QoS, %.0f s\n",
-                rate, subscribers, seconds);
+    std::printf(
+        "Fan-out: one real-time session streaming at %.0f Hz, %d subscriber processes, "
+        "reliable state QoS, %.0f s\n",
+        rate, subscribers, seconds);
     std::printf("  %-12s %10s %10s %10s %8s %8s\n", "subscriber", "received", "first seq",
                 "last seq", "gaps", "lost");
     unsigned long long total_lost = 0;

@@ -11,15 +11,15 @@
 //    the ARD mission and sends STEP (1 sample) commands, timing each Call.
 // Reports p50, p90, p99 and max in microseconds for both, and the ratio of the p50s (target:
 // parasim's p50 within 1.5x of the bare ping-pong's).
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -58,7 +58,8 @@ void Report(const char* what, const std::vector<double>& us) {
 bool WaitData(dds::DataReader* reader, dds::WaitSet& wait_set, std::chrono::milliseconds timeout) {
   (void)reader;
   dds::ConditionSeq active;
-  return wait_set.wait(active, eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(timeout.count() * 1000000))) ==
+  return wait_set.wait(active, eprosima::fastrtps::Duration_t(
+                                   0, static_cast<uint32_t>(timeout.count() * 1000000))) ==
          ReturnCode_t::RETCODE_OK;
 }
 
@@ -193,9 +194,10 @@ int main(int argc, char** argv) {
   // The real server.
   const std::string server_id = "lockbench" + std::to_string(getpid());
   pid_t pid = 0;
-  std::vector<std::string> sargv = {server, "--loopback", "--domain", std::to_string(domain + 1),
-                                    "--server-id", server_id, "--data-dir", "", "--log-level",
-                                    "warn"};
+  std::vector<std::string> sargv = {
+      server,        "--loopback", "--domain",   std::to_string(domain + 1),
+      "--server-id", server_id,    "--data-dir", "",
+      "--log-level", "warn"};
   std::vector<char*> args;
   for (auto& a : sargv) args.push_back(a.data());
   args.push_back(nullptr);

@@ -75,10 +75,14 @@ int main(int argc, char** argv) {
       --i;
       continue;
     }
-    if (a == "--sessions") counts = ParseList(argv[i + 1]);
-    else if (a == "--seconds") seconds = std::stod(argv[i + 1]);
-    else if (a == "--threads") threads = std::stoi(argv[i + 1]);
-    else if (a == "--spread") spread_s = std::stod(argv[i + 1]);
+    if (a == "--sessions")
+      counts = ParseList(argv[i + 1]);
+    else if (a == "--seconds")
+      seconds = std::stod(argv[i + 1]);
+    else if (a == "--threads")
+      threads = std::stoi(argv[i + 1]);
+    else if (a == "--spread")
+      spread_s = std::stod(argv[i + 1]);
   }
   parasim::transport::SilenceFastDdsLog();
   const double rss_start = ResidentMiB();
@@ -96,16 +100,17 @@ int main(int argc, char** argv) {
   manager.StartScheduler();
   bridge.Serve(&manager);
   const double rss_idle = ResidentMiB();
-  std::printf("Server scaling: real-time 1x sessions of the ARD mission streaming at 50 Hz,\n"
-              "%d scheduler threads, %.0f s of wall time per step, loopback DDS writers,\n"
-              "sessions started %s\n",
-              threads, seconds,
-              burst ? "all at once (equal phases)"
-                    : ("spread over " + std::to_string(spread_s) + " s").c_str());
+  std::printf(
+      "Server scaling: real-time 1x sessions of the ARD mission streaming at 50 Hz,\n"
+      "%d scheduler threads, %.0f s of wall time per step, loopback DDS writers,\n"
+      "sessions started %s\n",
+      threads, seconds,
+      burst ? "all at once (equal phases)"
+            : ("spread over " + std::to_string(spread_s) + " s").c_str());
   std::printf("  resident set: %.1f MiB before the server, %.1f MiB idle server\n\n", rss_start,
               rss_idle);
-  std::printf("  %8s %10s %10s %10s %10s %8s %12s  %s\n", "sessions", "samples", "p50 ms",
-              "p99 ms", "max ms", "CPU %", "MiB/session", "on time (p99 < 5 ms)");
+  std::printf("  %8s %10s %10s %10s %10s %8s %12s  %s\n", "sessions", "samples", "p50 ms", "p99 ms",
+              "max ms", "CPU %", "MiB/session", "on time (p99 < 5 ms)");
   int created = 0;
   int best = 0;
   for (int n : counts) {
@@ -152,7 +157,8 @@ int main(int argc, char** argv) {
     const double cpu0 = CpuSeconds();
     const auto wall0 = std::chrono::steady_clock::now();
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     const double cpu = CpuSeconds() - cpu0;
     std::vector<double> lateness = manager.CollectLateness();
     for (double& l : lateness) l *= 1e3;

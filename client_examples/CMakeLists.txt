@@ -25,3 +25,5 @@ target_link_libraries(parasim-monitor PRIVATE parasim_client_tools CLI11::CLI11 
 
 add_executable(parasim-lockstep parasim_lockstep.cc)
 target_link_libraries(parasim-lockstep PRIVATE parasim_client_tools CLI11::CLI11 parasim_warnings)
+
+install(TARGETS parasim-ctl parasim-monitor parasim-lockstep RUNTIME DESTINATION bin)

@@ -54,7 +54,8 @@ StatusOr<ParameterRef> Resolve(const mission::Mission& mission, const std::strin
   }
   if (ref.parachute < 0) return NotFoundError("no parachute named '" + match[1].str() + "'");
   if (stage) {
-    const int count = static_cast<int>(mission.parachutes[static_cast<size_t>(ref.parachute)].stages.size());
+    const int count =
+        static_cast<int>(mission.parachutes[static_cast<size_t>(ref.parachute)].stages.size());
     ref.stage = std::stoi(match[2].str());
     if (ref.stage >= count - 1) {
       return InvalidArgumentError(name + ": stage index must be 0.." + std::to_string(count - 2) +
@@ -81,8 +82,10 @@ StatusOr<double> GetParameter(const mission::Mission& mission, const std::string
   StatusOr<ParameterRef> ref = Resolve(mission, name);
   if (!ref.ok()) return ref.status();
   switch (ref->kind) {
-    case ParameterRef::Kind::kAirspeed: return mission.initial.airspeed_m_s;
-    case ParameterRef::Kind::kFlightPath: return mission.initial.flight_path_angle_deg;
+    case ParameterRef::Kind::kAirspeed:
+      return mission.initial.airspeed_m_s;
+    case ParameterRef::Kind::kFlightPath:
+      return mission.initial.flight_path_angle_deg;
     case ParameterRef::Kind::kDragArea:
       return mission.parachutes[static_cast<size_t>(ref->parachute)].drag_area_m2;
     case ParameterRef::Kind::kStageFraction:
@@ -185,10 +188,12 @@ CalibrationSpec LoadCalibrationSpec(const std::string& path) {
         spec.targets.push_back(target);
       }
     } else {
-      Fail(path, item.first, key, "unknown key; allowed: mission, tolerance_m, max_sweeps, targets");
+      Fail(path, item.first, key,
+           "unknown key; allowed: mission, tolerance_m, max_sweeps, targets");
     }
   }
-  if (spec.mission_path.empty()) Fail(path, root, "mission", "missing (the mission file to calibrate)");
+  if (spec.mission_path.empty())
+    Fail(path, root, "mission", "missing (the mission file to calibrate)");
   if (spec.targets.empty()) Fail(path, root, "targets", "missing or empty");
   return spec;
 }
@@ -271,7 +276,8 @@ StatusOr<CalibrationResult> Calibrate(const CalibrationSpec& spec, mission::Miss
     }
   }
   result.sweeps = std::min(result.sweeps, spec.max_sweeps);
-  for (const CalibrationTarget& t : spec.targets) result.values.push_back(*GetParameter(mission, t.parameter));
+  for (const CalibrationTarget& t : spec.targets)
+    result.values.push_back(*GetParameter(mission, t.parameter));
   result.altitudes_m = *altitudes;
   return result;
 }
@@ -307,8 +313,8 @@ int RunCalibrate(const std::string& path, std::ostream& out, std::ostream& err) 
     const CalibrationTarget& t = spec.targets[i];
     std::snprintf(line, sizeof line, "  %-20s %12.1f %12.1f %8.3f   %-40s %12.6g %12.6g\n",
                   t.event.c_str(), t.altitude_m, result->altitudes_m[i],
-                  100 * (result->altitudes_m[i] - t.altitude_m) / t.altitude_m,
-                  t.parameter.c_str(), result->initial_values[i], result->values[i]);
+                  100 * (result->altitudes_m[i] - t.altitude_m) / t.altitude_m, t.parameter.c_str(),
+                  result->initial_values[i], result->values[i]);
     out << line;
   }
   if (!result->converged) {

@@ -39,9 +39,9 @@ struct CalibrationSpec {
 };
 
 struct CalibrationResult {
-  std::vector<double> initial_values;   ///< per target's parameter, before
-  std::vector<double> values;           ///< after
-  std::vector<double> altitudes_m;      ///< at each target event, after
+  std::vector<double> initial_values;  ///< per target's parameter, before
+  std::vector<double> values;          ///< after
+  std::vector<double> altitudes_m;     ///< at each target event, after
   int sweeps = 0;
   int runs = 0;
   bool converged = false;

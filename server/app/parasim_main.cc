@@ -13,8 +13,9 @@ int main(int argc, char** argv) {
 
   parasim::app::RunOptions run;
   CLI::App* run_cmd = app.add_subcommand(
-      "run", "Simulate a mission from its initial state to the ground; print the event table "
-             "and the peak loads");
+      "run",
+      "Simulate a mission from its initial state to the ground; print the event table "
+      "and the peak loads");
   run_cmd->add_option("mission", run.mission_path, "Mission file (YAML)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -22,8 +23,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"sm1"}))
       ->capture_default_str();
   run_cmd->add_option("--out", run.csv_path, "Write the time history to this CSV file");
-  run_cmd->add_option("--rate", run.rate_hz,
-                      "Output rate in Hz (default: the mission's integrator.output_interval_s)")
+  run_cmd
+      ->add_option("--rate", run.rate_hz,
+                   "Output rate in Hz (default: the mission's integrator.output_interval_s)")
       ->check(CLI::PositiveNumber);
   run_cmd->add_option("--until-altitude", run.until_altitude_m,
                       "End the run when descending through this altitude (m)");
@@ -32,9 +34,10 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--quiet,-q", run.quiet, "Print nothing but errors and warnings");
 
   std::string calibration_path;
-  CLI::App* calibrate_cmd = app.add_subcommand(
-      "calibrate", "Fit mission parameters to published event altitudes (see the calibration "
-                   "file's format in docs/calibration.md)");
+  CLI::App* calibrate_cmd =
+      app.add_subcommand("calibrate",
+                         "Fit mission parameters to published event altitudes (see the calibration "
+                         "file's format in docs/calibration.md)");
   calibrate_cmd->add_option("calibration", calibration_path, "Calibration file (YAML)")
       ->required()
       ->check(CLI::ExistingFile);

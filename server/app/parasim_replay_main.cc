@@ -16,8 +16,9 @@
 #include "transport/server_bridge.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"parasim-replay: stream a recorded session again (a run folder of a server's "
-               "data directory, or any `parasim run --out` CSV)"};
+  CLI::App app{
+      "parasim-replay: stream a recorded session again (a run folder of a server's "
+      "data directory, or any `parasim run --out` CSV)"};
   std::string input, server_id = "replay", session_id, qos_file;
   int domain = 0;
   bool loopback = false, loop = false;
@@ -27,10 +28,12 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingPath);
   app.add_option("--domain,-d", domain, "DDS domain id")->capture_default_str();
   app.add_option("--server-id", server_id, "Server id of the replayed keys")->capture_default_str();
-  app.add_option("--session", session_id, "Session id of the replayed keys (default: the "
-                                          "recording's folder name)");
-  app.add_option("--time-scale", time_scale, "Simulated seconds per wall second (0 = as fast "
-                                             "as possible)")
+  app.add_option("--session", session_id,
+                 "Session id of the replayed keys (default: the "
+                 "recording's folder name)");
+  app.add_option("--time-scale", time_scale,
+                 "Simulated seconds per wall second (0 = as fast "
+                 "as possible)")
       ->capture_default_str();
   app.add_option("--rate", rate_hz, "State stream rate (Hz)")->capture_default_str();
   app.add_flag("--loop", loop, "Start again at the end");
@@ -42,7 +45,8 @@ int main(int argc, char** argv) {
   fs::path csv = input;
   if (fs::is_directory(csv)) csv /= "state.csv";
   if (session_id.empty()) {
-    const fs::path folder = fs::is_directory(input) ? fs::path(input) : fs::path(input).parent_path();
+    const fs::path folder =
+        fs::is_directory(input) ? fs::path(input) : fs::path(input).parent_path();
     session_id = folder.filename().string().rfind("run-", 0) == 0
                      ? folder.parent_path().filename().string()
                      : folder.filename().string();
@@ -105,8 +109,9 @@ int main(int argc, char** argv) {
       if (s.time_s + 1e-9 < next_stream_s && &s != &history.samples.back()) continue;
       while (next_stream_s <= s.time_s + 1e-9) next_stream_s += 1.0 / rate_hz;
       if (time_scale > 0) {
-        std::this_thread::sleep_until(wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                  std::chrono::duration<double>((s.time_s - t0) / time_scale)));
+        std::this_thread::sleep_until(
+            wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                        std::chrono::duration<double>((s.time_s - t0) / time_scale)));
       }
       info.sim_time_s = s.time_s;
       bridge->OnState(info.session_id, history.parachute_names, s, ++seq, now_ns());

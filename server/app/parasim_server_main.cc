@@ -20,8 +20,9 @@
 #endif
 
 int main(int argc, char** argv) {
-  CLI::App app{"parasim-server: simulation sessions of capsules under parachutes, streamed over "
-               "DDS (commands and streams: docs/protocol.md, docs/transport.md)"};
+  CLI::App app{
+      "parasim-server: simulation sessions of capsules under parachutes, streamed over "
+      "DDS (commands and streams: docs/protocol.md, docs/transport.md)"};
   app.set_version_flag("--version", PARASIM_VERSION);
   std::string config_path = PARASIM_DEFAULT_SERVER_CONFIG;
   app.add_option("--config,-c", config_path, "Server configuration file (YAML)")
@@ -71,15 +72,13 @@ int main(int argc, char** argv) {
   auto logger = spdlog::stderr_color_mt("parasim-server");
   spdlog::set_default_logger(logger);
   spdlog::set_level(spdlog::level::from_str(config.log_level));
-  parasim::transport::RouteFastDdsLog(
-      [](parasim::transport::DdsLogLevel level, std::string_view category,
-         std::string_view message) {
-        const auto lvl = level == parasim::transport::DdsLogLevel::kError ? spdlog::level::err
-                         : level == parasim::transport::DdsLogLevel::kWarning
-                             ? spdlog::level::warn
-                             : spdlog::level::debug;
-        spdlog::log(lvl, "fastdds [{}] {}", category, message);
-      });
+  parasim::transport::RouteFastDdsLog([](parasim::transport::DdsLogLevel level,
+                                         std::string_view category, std::string_view message) {
+    const auto lvl = level == parasim::transport::DdsLogLevel::kError     ? spdlog::level::err
+                     : level == parasim::transport::DdsLogLevel::kWarning ? spdlog::level::warn
+                                                                          : spdlog::level::debug;
+    spdlog::log(lvl, "fastdds [{}] {}", category, message);
+  });
 
   // Signals are taken synchronously by the main thread: block them before any thread starts.
   sigset_t signals;
@@ -112,9 +111,9 @@ int main(int argc, char** argv) {
   int signal_number = 0;
   sigwait(&signals, &signal_number);
   spdlog::info("{}: shutting down", signal_number == SIGINT ? "SIGINT" : "SIGTERM");
-  bridge->Stop();     // no more commands
-  manager.Stop();     // scheduler threads joined, recordings closed
-  bridge.reset();     // DDS entities torn down in reverse order, shared memory released
+  bridge->Stop();  // no more commands
+  manager.Stop();  // scheduler threads joined, recordings closed
+  bridge.reset();  // DDS entities torn down in reverse order, shared memory released
   spdlog::info("stopped cleanly ({} sessions open at shutdown, recordings closed)",
                manager.session_count());
   parasim::transport::FlushFastDdsLog();

@@ -9,8 +9,7 @@ namespace parasim::app {
 
 namespace {
 double NowS() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 }  // namespace
 
@@ -26,8 +25,8 @@ void ProgressBar::Update(double fraction, const std::string& label) {
   const int filled = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * kWidth);
   std::string bar(static_cast<size_t>(filled), '#');
   bar.resize(kWidth, '.');
-  std::fprintf(stream_, "\r[%s] %3.0f%% %s\x1b[K", bar.c_str(), 100 * std::clamp(fraction, 0.0, 1.0),
-               label.c_str());
+  std::fprintf(stream_, "\r[%s] %3.0f%% %s\x1b[K", bar.c_str(),
+               100 * std::clamp(fraction, 0.0, 1.0), label.c_str());
   std::fflush(stream_);
   drawn_ = true;
 }

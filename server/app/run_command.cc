@@ -58,8 +58,7 @@ int RenderPlots(const std::string& csv_path, const std::string& dir, std::ostrea
     _exit(127);
   }
   int status = 0;
-  if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) ||
-      WEXITSTATUS(status) != 0) {
+  if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     err << "error: plotting failed (" << python << " " << script
         << "); is python3-matplotlib installed?\n";
     return 1;
@@ -110,7 +109,8 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     return 1;
   }
   std::unique_ptr<sim::CsvWriter> writer;
-  if (csv_file) writer = std::make_unique<sim::CsvWriter>(csv_file.get(), simulation.parachute_names());
+  if (csv_file)
+    writer = std::make_unique<sim::CsvWriter>(csv_file.get(), simulation.parachute_names());
   ProgressBar progress(stderr);
   const double h0 = simulation.current().altitude_m;
   const double h_end = options.until_altitude_m.value_or(mission->integrator.ground_altitude_m);

@@ -11,11 +11,11 @@ namespace parasim::app {
 struct RunOptions {
   std::string mission_path;
   std::string model = "sm1";
-  std::string csv_path;                  ///< empty: no time history file
-  std::optional<double> rate_hz;         ///< output rate; default from the mission
+  std::string csv_path;           ///< empty: no time history file
+  std::optional<double> rate_hz;  ///< output rate; default from the mission
   std::optional<double> until_altitude_m;
-  std::string plot_dir;                  ///< empty: no figures
-  bool quiet = false;                    ///< no tables on stdout
+  std::string plot_dir;  ///< empty: no figures
+  bool quiet = false;    ///< no tables on stdout
 };
 
 /// Runs it; returns the process exit code: 0 done, 1 simulation failure, 2 bad input.

@@ -21,12 +21,12 @@ enum class GravityModel { kConstant, kInverseSquare };
 
 struct Environment {
   AtmosphereModel atmosphere_model = AtmosphereModel::kUsStandard1976;
-  std::string atmosphere_table_path;               ///< resolved path, kTable only
+  std::string atmosphere_table_path;                      ///< resolved path, kTable only
   std::shared_ptr<const physics::Atmosphere> atmosphere;  ///< built by the loader, never null
   physics::WindProfile wind;
   GravityModel gravity_model = GravityModel::kConstant;
-  double gravity_m_s2 = 9.80665;                   ///< at sea level
-  double earth_radius_m = 6356766.0;               ///< for the inverse-square model
+  double gravity_m_s2 = 9.80665;      ///< at sea level
+  double earth_radius_m = 6356766.0;  ///< for the inverse-square model
 };
 
 /// Mass, inertia and CG of the payload. Inertia about the CG in body axes, the full tensor
@@ -54,9 +54,9 @@ struct AltitudeMassRamp {
 };
 
 struct Aerodynamics {
-  double reference_diameter_m = 0;     ///< d; S = pi d^2 / 4
-  std::string table_path;              ///< resolved path; empty when constant coefficients
-  physics::AeroTable table;            ///< loaded table (or constant coefficients)
+  double reference_diameter_m = 0;  ///< d; S = pi d^2 / 4
+  std::string table_path;           ///< resolved path; empty when constant coefficients
+  physics::AeroTable table;         ///< loaded table (or constant coefficients)
   Eigen::Vector3d reference_cg_B_m = Eigen::Vector3d::Zero();  ///< where the table's moments are
 };
 
@@ -71,36 +71,36 @@ struct Vehicle {
 /// growth exponent `exponent`.
 struct ReefingStage {
   double fraction = 1;
-  std::optional<double> fill_time_s;   ///< empty: Knacke's rule t_f = 8 D / V^0.9
+  std::optional<double> fill_time_s;  ///< empty: Knacke's rule t_f = 8 D / V^0.9
   double exponent = 2;
 };
 
 /// The load path from the canopy to the payload: riser in series with n_b parallel bridles.
 struct Suspension {
-  double unstretched_length_m = 0;     ///< l_0, riser plus lines
-  double riser_stiffness_N_m = 0;      ///< k_r
-  double bridle_stiffness_N_m = 0;     ///< k_b, one bridle
-  int bridle_count = 1;                ///< n_b
-  std::optional<double> damping_ratio;     ///< zeta of eq. 3 ...
-  std::optional<double> damping_N_s_m;     ///< ... or c given directly (exactly one of the two)
+  double unstretched_length_m = 0;      ///< l_0, riser plus lines
+  double riser_stiffness_N_m = 0;       ///< k_r
+  double bridle_stiffness_N_m = 0;      ///< k_b, one bridle
+  int bridle_count = 1;                 ///< n_b
+  std::optional<double> damping_ratio;  ///< zeta of eq. 3 ...
+  std::optional<double> damping_N_s_m;  ///< ... or c given directly (exactly one of the two)
   Eigen::Vector3d attachment_B_m = Eigen::Vector3d::Zero();  ///< r_P, riser attachment point
 };
 
 struct Parachute {
   std::string name;
-  int canopy_count = 1;                ///< n_P, canopies in the cluster
-  double nominal_diameter_m = 0;       ///< D_0 of one canopy
-  double drag_area_m2 = 0;             ///< (C_D S)_0 of one canopy, fully open
-  double cluster_efficiency = 1;       ///< applied to the cluster's drag area
-  double wake_efficiency = 1;          ///< eta (0.70-0.75 for a drogue in the payload wake)
-  double porosity = 0;                 ///< p of the added-mass coefficient k_a(p)
-  double inflated_radius_m = 0;        ///< R of one inflated canopy
-  double inflated_height_m = 0;        ///< h_c of one inflated canopy
-  double mass_kg = 0;                  ///< m_P of the whole cluster (canopies, lines, riser)
+  int canopy_count = 1;           ///< n_P, canopies in the cluster
+  double nominal_diameter_m = 0;  ///< D_0 of one canopy
+  double drag_area_m2 = 0;        ///< (C_D S)_0 of one canopy, fully open
+  double cluster_efficiency = 1;  ///< applied to the cluster's drag area
+  double wake_efficiency = 1;     ///< eta (0.70-0.75 for a drogue in the payload wake)
+  double porosity = 0;            ///< p of the added-mass coefficient k_a(p)
+  double inflated_radius_m = 0;   ///< R of one inflated canopy
+  double inflated_height_m = 0;   ///< h_c of one inflated canopy
+  double mass_kg = 0;             ///< m_P of the whole cluster (canopies, lines, riser)
   bool added_mass_follows_inflation = false;
-  bool keep_added_mass_rate = true;    ///< keep the V_p dm_a/dt term
+  bool keep_added_mass_rate = true;  ///< keep the V_p dm_a/dt term
   double deployment_velocity_deficit_m_s = 0;
-  std::vector<ReefingStage> stages;    ///< fractions sum to 1
+  std::vector<ReefingStage> stages;  ///< fractions sum to 1
   Suspension suspension;
 };
 
@@ -108,26 +108,26 @@ enum class TriggerKind { kTime, kAltitude, kAfterEvent };
 
 struct Trigger {
   TriggerKind kind = TriggerKind::kTime;
-  double time_s = 0;                   ///< kTime: time since the start of the run (t = 0)
-  double altitude_m = 0;               ///< kAltitude: fires when descending through it
-  std::string after_event;             ///< kAfterEvent: name of the other event ...
-  double delay_s = 0;                  ///< ... plus this delay
+  double time_s = 0;        ///< kTime: time since the start of the run (t = 0)
+  double altitude_m = 0;    ///< kAltitude: fires when descending through it
+  std::string after_event;  ///< kAfterEvent: name of the other event ...
+  double delay_s = 0;       ///< ... plus this delay
 };
 
 enum class ActionKind {
-  kMark,         ///< nothing happens but the record (e.g. mortar fire, cover separation)
-  kSnatch,       ///< line stretch of `parachute`: its state starts, stage 1 begins filling
-  kDisreef,      ///< `parachute` starts its next reefing stage
-  kRelease,      ///< `parachute` is released (riser cut): it leaves the simulation
-  kBridleCut,    ///< `count` bridles of `parachute` are cut; with none left it is released
-  kMassChange,   ///< payload mass properties change (mass_change)
+  kMark,        ///< nothing happens but the record (e.g. mortar fire, cover separation)
+  kSnatch,      ///< line stretch of `parachute`: its state starts, stage 1 begins filling
+  kDisreef,     ///< `parachute` starts its next reefing stage
+  kRelease,     ///< `parachute` is released (riser cut): it leaves the simulation
+  kBridleCut,   ///< `count` bridles of `parachute` are cut; with none left it is released
+  kMassChange,  ///< payload mass properties change (mass_change)
 };
 
 struct Action {
   ActionKind kind = ActionKind::kMark;
-  std::string parachute;               ///< for snatch, disreef, release, bridle cut
-  int count = 1;                       ///< bridles cut
-  MassChange mass_change;              ///< kMassChange
+  std::string parachute;   ///< for snatch, disreef, release, bridle cut
+  int count = 1;           ///< bridles cut
+  MassChange mass_change;  ///< kMassChange
 };
 
 struct Event {
@@ -137,7 +137,7 @@ struct Event {
 };
 
 struct InitialState {
-  bool trim = false;                   ///< compute (V, alpha, theta) by KINSOL trim
+  bool trim = false;  ///< compute (V, alpha, theta) by KINSOL trim
   double altitude_m = 0;
   double north_m = 0, east_m = 0;
   // Given state (trim == false):
@@ -145,7 +145,7 @@ struct InitialState {
   double flight_path_angle_deg = -90;  ///< positive climbing; trim: used when gamma is fixed
   bool trim_fix_flight_path = false;   ///< trim: hold gamma at flight_path_angle_deg
   double heading_deg = 0;              ///< of the velocity, from north towards east
-  Eigen::Vector3d euler_deg = Eigen::Vector3d::Zero();  ///< (roll, pitch, yaw), 3-2-1
+  Eigen::Vector3d euler_deg = Eigen::Vector3d::Zero();         ///< (roll, pitch, yaw), 3-2-1
   Eigen::Vector3d body_rates_rad_s = Eigen::Vector3d::Zero();  ///< (p, q, r)
 };
 
@@ -153,18 +153,18 @@ struct Integrator {
   double relative_tolerance = 1e-7;
   double absolute_tolerance = 1e-7;
   double output_interval_s = 0.01;
-  double max_time_s = 3600;            ///< safety stop
-  double max_step_s = 0;               ///< 0: no limit
-  double ground_altitude_m = 0;        ///< the run ends there
+  double max_time_s = 3600;      ///< safety stop
+  double max_step_s = 0;         ///< 0: no limit
+  double ground_altitude_m = 0;  ///< the run ends there
 };
 
 struct Mission {
   std::string name;
-  std::string source_path;             ///< the file it came from
+  std::string source_path;  ///< the file it came from
   Environment environment;
   Vehicle vehicle;
   std::vector<Parachute> parachutes;
-  std::vector<Event> events;           ///< in file order
+  std::vector<Event> events;  ///< in file order
   InitialState initial;
   Integrator integrator;
 };

@@ -6,8 +6,8 @@
 //                            (not q d / 2V, as in the paper's force equations)
 //   C_lp                     roll damping, multiplying p d / V (0 if the file has no column)
 // at alpha in degrees, piecewise linear between rows; outside the table's range the end rows hold.
-// The angle is the body angle of attack alpha = atan2(w, u) in [0, 360) deg: the capsule flying heat
-// shield first sits near 180 deg. A table may cover any sub-range (e.g. 90-270 deg).
+// The angle is the body angle of attack alpha = atan2(w, u) in [0, 360) deg: the capsule flying
+// heat shield first sits near 180 deg. A table may cover any sub-range (e.g. 90-270 deg).
 #pragma once
 
 #include <vector>

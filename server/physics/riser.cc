@@ -12,8 +12,7 @@ double SeriesStiffnessN_m(double riser_stiffness_N_m, double bridle_stiffness_N_
   return riser_stiffness_N_m * kb_total / (riser_stiffness_N_m + kb_total);
 }
 
-double DampingFromRatioN_s_m(double damping_ratio, double stiffness_N_m,
-                             double parachute_mass_kg) {
+double DampingFromRatioN_s_m(double damping_ratio, double stiffness_N_m, double parachute_mass_kg) {
   return 2.0 * damping_ratio * std::sqrt(stiffness_N_m * parachute_mass_kg);
 }
 

@@ -87,15 +87,14 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
                                      qbar_S * d * (-V * lat.cm + lat.cmq * r_rate * d));
   // Transfer from the reference CG to the current CG: M_cg = M_ref + (r_ref - r_cg) x F.
   Q.aero_force_B_N = force_B;
-  Q.aero_moment_B_Nm =
-      moment_ref_B + (P.aero_reference_cg_B_m - mode.mass.cg_B_m).cross(force_B);
+  Q.aero_moment_B_Nm = moment_ref_B + (P.aero_reference_cg_B_m - mode.mass.cg_B_m).cross(force_B);
 
   // 4. Suspension (MODEL.md, "Riser" and "Parachute (SM1)").
   Q.parachutes.resize(P.parachutes.size());
   Q.riser_force_B_N.setZero();
   Q.riser_moment_B_Nm.setZero();
-  const Eigen::Vector3d along_path_B = V > 0 ? Eigen::Vector3d(Q.v_air_B_m_s / V)
-                                             : Eigen::Vector3d(-1, 0, 0);
+  const Eigen::Vector3d along_path_B =
+      V > 0 ? Eigen::Vector3d(Q.v_air_B_m_s / V) : Eigen::Vector3d(-1, 0, 0);
   const double altitude_rate_m_s = -Q.v_E_m_s[2];
   const double density_rate = Q.air.density_gradient_kg_m4 * altitude_rate_m_s;
   for (size_t i = 0; i < P.parachutes.size(); ++i) {
@@ -111,20 +110,19 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
     pq.elongation_rate_m_s = V - Vp;
     const double fraction = DragAreaFraction(m.fill, t_s);
     pq.drag_area_m2 = chute.full_drag_area_m2 * fraction;
-    pq.drag_N = 0.5 * Q.air.density_kg_m3 * Vp * std::abs(Vp) * pq.drag_area_m2 *
-                chute.wake_efficiency;
+    pq.drag_N =
+        0.5 * Q.air.density_kg_m3 * Vp * std::abs(Vp) * pq.drag_area_m2 * chute.wake_efficiency;
     // Added mass, eq. 10, per unit density (the canopy geometry is frozen) ...
-    const double added_per_density =
-        AddedMassKg(chute.canopy_count, chute.porosity, 1.0, chute.inflated_radius_m,
-                    chute.inflated_height_m);
+    const double added_per_density = AddedMassKg(chute.canopy_count, chute.porosity, 1.0,
+                                                 chute.inflated_radius_m, chute.inflated_height_m);
     if (chute.added_mass_follows_inflation) {
       // ... or, if asked, growing with the inflated volume, ~ (drag-area fraction)^(3/2).
       const double rate = DragAreaFractionRate(m.fill, t_s);
       const double f15 = fraction * std::sqrt(fraction);
       pq.added_mass_kg = added_per_density * Q.air.density_kg_m3 * f15;
       pq.added_mass_rate_kg_s =
-          added_per_density * (density_rate * f15 +
-                               Q.air.density_kg_m3 * 1.5 * std::sqrt(fraction) * rate);
+          added_per_density *
+          (density_rate * f15 + Q.air.density_kg_m3 * 1.5 * std::sqrt(fraction) * rate);
     } else {
       pq.added_mass_kg = added_per_density * Q.air.density_kg_m3;
       pq.added_mass_rate_kg_s = added_per_density * density_rate;
@@ -159,18 +157,17 @@ void Sm1Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode
   const double m = Q.mass_kg;
 
   // Newton in body axes: m (v' + w x v) = F_aero + F_riser + m g C_BE e_z.
-  Eigen::Map<Eigen::Vector3d>(residual + L::kU) =
-      m * (v_dot + w.cross(v)) - Q.aero_force_B_N - Q.riser_force_B_N -
-      m * Q.gravity_m_s2 * Q.C_BE.col(2);
+  Eigen::Map<Eigen::Vector3d>(residual + L::kU) = m * (v_dot + w.cross(v)) - Q.aero_force_B_N -
+                                                  Q.riser_force_B_N -
+                                                  m * Q.gravity_m_s2 * Q.C_BE.col(2);
   // Euler: I w' + w x (I w) = M.
   Eigen::Map<Eigen::Vector3d>(residual + L::kP) = Q.inertia_kg_m2 * w_dot +
-                                                   w.cross(Q.inertia_kg_m2 * w) -
-                                                   Q.aero_moment_B_Nm - Q.riser_moment_B_Nm;
+                                                  w.cross(Q.inertia_kg_m2 * w) -
+                                                  Q.aero_moment_B_Nm - Q.riser_moment_B_Nm;
   // Quaternion kinematics with norm stabilisation.
   const Eigen::Map<const Eigen::Vector4d> e(y + L::kE0);
-  Eigen::Map<Eigen::Vector4d>(residual + L::kE0) =
-      Eigen::Map<const Eigen::Vector4d>(yp + L::kE0) -
-      QuaternionRate(e, w, P.quaternion_norm_gain_1_s);
+  Eigen::Map<Eigen::Vector4d>(residual + L::kE0) = Eigen::Map<const Eigen::Vector4d>(yp + L::kE0) -
+                                                   QuaternionRate(e, w, P.quaternion_norm_gain_1_s);
   // Position (NED) and path length.
   Eigen::Map<Eigen::Vector3d>(residual + L::kNorth) =
       Eigen::Map<const Eigen::Vector3d>(yp + L::kNorth) - Q.v_E_m_s;

@@ -34,12 +34,12 @@ struct PayloadMass {
 
 struct Sm1ParachuteParameters {
   int canopy_count = 1;
-  double full_drag_area_m2 = 0;   ///< (C_D S)_0 of the cluster incl. cluster efficiency
+  double full_drag_area_m2 = 0;  ///< (C_D S)_0 of the cluster incl. cluster efficiency
   double wake_efficiency = 1;
   double porosity = 0;
   double inflated_radius_m = 0;
   double inflated_height_m = 0;
-  double mass_kg = 0;             ///< m_P
+  double mass_kg = 0;  ///< m_P
   bool added_mass_follows_inflation = false;
   bool keep_added_mass_rate = true;
   double unstretched_length_m = 0;  ///< l_0
@@ -73,11 +73,11 @@ enum class CanopyStatus { kStowed, kInflating, kOpen, kReleased };
 /// Discrete state of one parachute; changes only at events.
 struct ParachuteMode {
   CanopyStatus status = CanopyStatus::kStowed;
-  int stage = -1;                  ///< index of the reefing stage in progress (-1: none)
-  StageFill fill;                  ///< the stage in progress
+  int stage = -1;  ///< index of the reefing stage in progress (-1: none)
+  StageFill fill;  ///< the stage in progress
   bool taut = false;
-  double stiffness_N_m = 0;        ///< k of the load path (eq. 2) with the bridles left
-  double damping_N_s_m = 0;        ///< c (eq. 3 or given)
+  double stiffness_N_m = 0;  ///< k of the load path (eq. 2) with the bridles left
+  double damping_N_s_m = 0;  ///< c (eq. 3 or given)
   int bridles_left = 0;
 
   bool active() const {
@@ -91,37 +91,37 @@ struct Sm1Mode {
 };
 
 struct ParachuteQuantities {
-  double drag_area_m2 = 0;         ///< (C_D S)(t) eta-free, cluster
-  double drag_N = 0;               ///< D_P
-  double added_mass_kg = 0;        ///< m_a
-  double added_mass_rate_kg_s = 0; ///< m_a'
-  double elongation_m = 0;         ///< delta = s_c - s_p - l_0
-  double elongation_rate_m_s = 0;  ///< delta' = V_c - V_p
-  double riser_force_N = 0;        ///< F_R >= 0
-  double speed_m_s = 0;            ///< V_p
+  double drag_area_m2 = 0;          ///< (C_D S)(t) eta-free, cluster
+  double drag_N = 0;                ///< D_P
+  double added_mass_kg = 0;         ///< m_a
+  double added_mass_rate_kg_s = 0;  ///< m_a'
+  double elongation_m = 0;          ///< delta = s_c - s_p - l_0
+  double elongation_rate_m_s = 0;   ///< delta' = V_c - V_p
+  double riser_force_N = 0;         ///< F_R >= 0
+  double speed_m_s = 0;             ///< V_p
 };
 
 /// Everything the residual and the outputs need, computed from (t, y, mode) alone.
 struct Sm1Quantities {
   // 1. kinematics
-  Eigen::Matrix3d C_BE;                 ///< Earth to body
-  Eigen::Vector3d v_B_m_s;              ///< inertial velocity, body axes
-  Eigen::Vector3d w_B_rad_s;            ///< body rates
-  Eigen::Vector3d v_E_m_s;              ///< inertial velocity, NED
-  Eigen::Vector3d v_air_B_m_s;          ///< air-relative velocity, body axes
-  Eigen::Vector3d v_air_E_m_s;          ///< air-relative velocity, NED
-  double airspeed_m_s = 0;              ///< V
-  double alpha_rad = 0;                 ///< atan2(w, u) in [0, 2 pi)
-  double beta_rad = 0;                  ///< asin(v / V)
-  double flight_path_rad = 0;           ///< gamma of the inertial velocity, positive climbing
-  double air_flight_path_rad = 0;       ///< gamma of the air-relative velocity (parachute eq.)
+  Eigen::Matrix3d C_BE;            ///< Earth to body
+  Eigen::Vector3d v_B_m_s;         ///< inertial velocity, body axes
+  Eigen::Vector3d w_B_rad_s;       ///< body rates
+  Eigen::Vector3d v_E_m_s;         ///< inertial velocity, NED
+  Eigen::Vector3d v_air_B_m_s;     ///< air-relative velocity, body axes
+  Eigen::Vector3d v_air_E_m_s;     ///< air-relative velocity, NED
+  double airspeed_m_s = 0;         ///< V
+  double alpha_rad = 0;            ///< atan2(w, u) in [0, 2 pi)
+  double beta_rad = 0;             ///< asin(v / V)
+  double flight_path_rad = 0;      ///< gamma of the inertial velocity, positive climbing
+  double air_flight_path_rad = 0;  ///< gamma of the air-relative velocity (parachute eq.)
   // 2. environment
   double altitude_m = 0;
   AirProperties air;
   Eigen::Vector3d wind_E_m_s;
   double gravity_m_s2 = 0;
-  double mass_kg = 0;                   ///< payload mass with the altitude ramps applied
-  Eigen::Matrix3d inertia_kg_m2;        ///< scaled with mass by the ramps
+  double mass_kg = 0;             ///< payload mass with the altitude ramps applied
+  Eigen::Matrix3d inertia_kg_m2;  ///< scaled with mass by the ramps
   // 3. aerodynamics, about the current CG
   Eigen::Vector3d aero_force_B_N;
   Eigen::Vector3d aero_moment_B_Nm;
@@ -130,7 +130,7 @@ struct Sm1Quantities {
   Eigen::Vector3d riser_force_B_N;
   Eigen::Vector3d riser_moment_B_Nm;
   // derived
-  double load_factor_g = 0;             ///< |aero + riser force| / (m g0)
+  double load_factor_g = 0;  ///< |aero + riser force| / (m g0)
 };
 
 class Sm1Model {

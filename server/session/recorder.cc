@@ -10,11 +10,16 @@ namespace {
 
 const char* EventKindName(EventKind kind) {
   switch (kind) {
-    case EventKind::kTimeline: return "timeline";
-    case EventKind::kTouchdown: return "touchdown";
-    case EventKind::kStatusChanged: return "status";
-    case EventKind::kFault: return "fault";
-    case EventKind::kCommandApplied: return "command";
+    case EventKind::kTimeline:
+      return "timeline";
+    case EventKind::kTouchdown:
+      return "touchdown";
+    case EventKind::kStatusChanged:
+      return "status";
+    case EventKind::kFault:
+      return "fault";
+    case EventKind::kCommandApplied:
+      return "command";
   }
   return "?";
 }
@@ -64,9 +69,10 @@ Status Recorder::Open(const std::string& data_dir, const Session& session, int r
                static_cast<long long>(session.created_wall_time_ns()));
   std::fclose(info);
   writer_ = std::make_unique<sim::CsvWriter>(state_, session.parachute_names());
-  std::fputs("seq,sim_time_s,wall_time_ns,name,kind,altitude_m,airspeed_m_s,load_factor_g,"
-             "riser_force_N,message\n",
-             events_);
+  std::fputs(
+      "seq,sim_time_s,wall_time_ns,name,kind,altitude_m,airspeed_m_s,load_factor_g,"
+      "riser_force_N,message\n",
+      events_);
   return OkStatus();
 }
 

@@ -12,8 +12,7 @@ namespace {
 constexpr double kSameTime_s = 1e-9;
 
 double SteadySeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 bool ParseDouble(const std::string& text, double* value) {
@@ -26,20 +25,28 @@ bool ParseDouble(const std::string& text, double* value) {
 
 const char* ClockModeName(ClockMode mode) {
   switch (mode) {
-    case ClockMode::kRealTime: return "realtime";
-    case ClockMode::kAsFastAsPossible: return "afap";
-    case ClockMode::kLockstep: return "lockstep";
+    case ClockMode::kRealTime:
+      return "realtime";
+    case ClockMode::kAsFastAsPossible:
+      return "afap";
+    case ClockMode::kLockstep:
+      return "lockstep";
   }
   return "?";
 }
 
 const char* SessionStatusName(SessionStatus status) {
   switch (status) {
-    case SessionStatus::kCreated: return "CREATED";
-    case SessionStatus::kRunning: return "RUNNING";
-    case SessionStatus::kPaused: return "PAUSED";
-    case SessionStatus::kFinished: return "FINISHED";
-    case SessionStatus::kFaulted: return "FAULTED";
+    case SessionStatus::kCreated:
+      return "CREATED";
+    case SessionStatus::kRunning:
+      return "RUNNING";
+    case SessionStatus::kPaused:
+      return "PAUSED";
+    case SessionStatus::kFinished:
+      return "FINISHED";
+    case SessionStatus::kFaulted:
+      return "FAULTED";
   }
   return "?";
 }
@@ -54,24 +61,25 @@ Session::Session(std::string id, std::shared_ptr<const mission::Mission> mission
       sink_(sink),
       created_wall_time_ns_(wall_now_ns) {}
 
-StatusOr<std::unique_ptr<Session>> Session::Create(
-    std::string id, std::shared_ptr<const mission::Mission> mission,
-    const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
-    int64_t wall_now_ns) {
+StatusOr<std::unique_ptr<Session>> Session::Create(std::string id,
+                                                   std::shared_ptr<const mission::Mission> mission,
+                                                   const SessionSettings& settings,
+                                                   const SessionLimits& limits, SessionSink* sink,
+                                                   int64_t wall_now_ns) {
   if (settings.model != "sm1") {
     return InvalidArgumentError("model '" + settings.model + "' is not available; allowed: sm1");
   }
   if (!(settings.time_scale >= limits.min_time_scale &&
         settings.time_scale <= limits.max_time_scale)) {
     std::ostringstream os;
-    os << "time_scale " << settings.time_scale << " is out of range; allowed: "
-       << limits.min_time_scale << " to " << limits.max_time_scale;
+    os << "time_scale " << settings.time_scale
+       << " is out of range; allowed: " << limits.min_time_scale << " to " << limits.max_time_scale;
     return InvalidArgumentError(os.str());
   }
   if (!(settings.stream_rate_hz > 0 && settings.stream_rate_hz <= limits.max_stream_rate_hz)) {
     std::ostringstream os;
-    os << "stream_rate_hz " << settings.stream_rate_hz << " is out of range; allowed: > 0 and <= "
-       << limits.max_stream_rate_hz;
+    os << "stream_rate_hz " << settings.stream_rate_hz
+       << " is out of range; allowed: > 0 and <= " << limits.max_stream_rate_hz;
     return InvalidArgumentError(os.str());
   }
   std::unique_ptr<Session> session(
@@ -144,7 +152,7 @@ void Session::PublishNewEvents(int64_t wall_now_ns) {
     SessionEvent e;
     e.seq = ++event_seq_;
     e.name = r.name;
-    e.kind = r.name.rfind("command_", 0) == 0 ? EventKind::kCommandApplied
+    e.kind = r.name.rfind("command_", 0) == 0                    ? EventKind::kCommandApplied
              : (r.name == "ground" || r.name == "stop_altitude") ? EventKind::kTouchdown
                                                                  : EventKind::kTimeline;
     e.message = r.what;
@@ -241,9 +249,10 @@ Status Session::RequireMovable(const char* what) const {
   if (lockstep && (status_ == SessionStatus::kCreated || status_ == SessionStatus::kRunning)) {
     return OkStatus();
   }
-  return FailedPreconditionError(std::string(what) + " needs a LOCKSTEP session (CREATED, RUNNING "
-                                 "or PAUSED) or a PAUSED one; session '" + id_ + "' is " +
-                                 ClockModeName(settings_.clock_mode) + " and " +
+  return FailedPreconditionError(std::string(what) +
+                                 " needs a LOCKSTEP session (CREATED, RUNNING "
+                                 "or PAUSED) or a PAUSED one; session '" +
+                                 id_ + "' is " + ClockModeName(settings_.clock_mode) + " and " +
                                  SessionStatusName(status_));
 }
 
@@ -254,8 +263,7 @@ Status Session::Step(int samples, double duration_s, int64_t wall_now_ns) {
   }
   if (status_ == SessionStatus::kCreated) SetStatus(SessionStatus::kRunning, wall_now_ns);
   const double t_end = simulation_->current().time_s + duration_s;
-  for (int n = 0; samples > 0 ? n < samples
-                              : simulation_->current().time_s + kSameTime_s < t_end;
+  for (int n = 0; samples > 0 ? n < samples : simulation_->current().time_s + kSameTime_s < t_end;
        ++n) {
     StatusOr<bool> more = AdvanceOne(wall_now_ns);
     if (!more.ok()) return more.status();
@@ -272,8 +280,10 @@ Status Session::RunUntil(const UntilCondition& until, int64_t wall_now_ns) {
   auto reached = [&]() {
     const sim::Sample& s = simulation_->current();
     switch (until.kind) {
-      case UntilCondition::Kind::kSimTime: return s.time_s + kSameTime_s >= until.value;
-      case UntilCondition::Kind::kAltitude: return s.altitude_m <= until.value;
+      case UntilCondition::Kind::kSimTime:
+        return s.time_s + kSameTime_s >= until.value;
+      case UntilCondition::Kind::kAltitude:
+        return s.altitude_m <= until.value;
       case UntilCondition::Kind::kEvent:
         for (size_t i = events_before; i < simulation_->events().size(); ++i) {
           if (simulation_->events()[i].name == until.event) return true;
@@ -355,8 +365,8 @@ Status Session::Set(const std::string& key, const std::string& value, int64_t wa
     double rate = 0;
     if (!ParseDouble(value, &rate) || !(rate > 0) || rate > limits_.max_stream_rate_hz) {
       std::ostringstream os;
-      os << "stream_rate_hz '" << value << "': allowed a number > 0 and <= "
-         << limits_.max_stream_rate_hz;
+      os << "stream_rate_hz '" << value
+         << "': allowed a number > 0 and <= " << limits_.max_stream_rate_hz;
       return InvalidArgumentError(os.str());
     }
     settings_.stream_rate_hz = rate;
@@ -375,8 +385,8 @@ Status Session::Set(const std::string& key, const std::string& value, int64_t wa
                                   "': allowed 'north_m_s,east_m_s', e.g. '3.5,-2'");
     }
     if (!Active(status_)) return NotActive(id_, status_);
-    if (Status s = AfterCommand(
-            simulation_->SetWind(physics::WindProfile({{0.0, north, east}})), wall_now_ns);
+    if (Status s = AfterCommand(simulation_->SetWind(physics::WindProfile({{0.0, north, east}})),
+                                wall_now_ns);
         !s.ok()) {
       return s;
     }
@@ -424,8 +434,8 @@ std::optional<int64_t> Session::Tick(int64_t wall_now_ns) {
     return wall_now_ns;
   }
   // Real time: simulated time follows the wall clock times the time scale.
-  const double target_s =
-      anchor_sim_s_ + static_cast<double>(wall_now_ns - anchor_wall_ns_) * 1e-9 * settings_.time_scale;
+  const double target_s = anchor_sim_s_ + static_cast<double>(wall_now_ns - anchor_wall_ns_) *
+                                              1e-9 * settings_.time_scale;
   while (simulation_->current().time_s + simulation_->output_interval_s() <=
          target_s + kSameTime_s) {
     StatusOr<bool> more = AdvanceOne(wall_now_ns);

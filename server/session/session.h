@@ -32,11 +32,11 @@ const char* SessionStatusName(SessionStatus status);
 
 /// Kinds of session events (mirrors the IDL's EventKind).
 enum class EventKind {
-  kTimeline,         ///< a mission timeline entry fired
-  kTouchdown,        ///< the run reached the ground (or its stop altitude)
+  kTimeline,   ///< a mission timeline entry fired
+  kTouchdown,  ///< the run reached the ground (or its stop altitude)
   kStatusChanged,
   kFault,
-  kCommandApplied,   ///< a command changed the simulation (deploy, set, ...)
+  kCommandApplied,  ///< a command changed the simulation (deploy, set, ...)
 };
 
 struct SessionEvent {
@@ -74,8 +74,7 @@ class SessionSink {
   virtual ~SessionSink() = default;
   virtual void OnState(const Session& session, const sim::Sample& sample, uint64_t seq,
                        int64_t wall_time_ns) = 0;
-  virtual void OnEvent(const Session& session, const SessionEvent& event,
-                       int64_t wall_time_ns) = 0;
+  virtual void OnEvent(const Session& session, const SessionEvent& event, int64_t wall_time_ns) = 0;
   /// Status or settings changed (the info stream).
   virtual void OnInfo(const Session& session, int64_t wall_time_ns) = 0;
   /// Every sample at full rate (recording).
@@ -85,18 +84,19 @@ class SessionSink {
 /// When to stop a RunUntil.
 struct UntilCondition {
   enum class Kind { kSimTime, kAltitude, kEvent } kind = Kind::kSimTime;
-  double value = 0;      ///< sim time (s) or altitude (m)
-  std::string event;     ///< event name
+  double value = 0;   ///< sim time (s) or altitude (m)
+  std::string event;  ///< event name
 };
 
 class Session {
  public:
   /// Builds the session and its simulation (initial state, trim); a mission that cannot start
   /// is an error here, not a FAULTED session.
-  static StatusOr<std::unique_ptr<Session>> Create(
-      std::string id, std::shared_ptr<const mission::Mission> mission,
-      const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
-      int64_t wall_now_ns);
+  static StatusOr<std::unique_ptr<Session>> Create(std::string id,
+                                                   std::shared_ptr<const mission::Mission> mission,
+                                                   const SessionSettings& settings,
+                                                   const SessionLimits& limits, SessionSink* sink,
+                                                   int64_t wall_now_ns);
 
   // Commands. Each returns OK or why not (FAILED_PRECONDITION for the wrong status,
   // INVALID_ARGUMENT for bad values, NOT_FOUND for an unknown parachute, INTERNAL when the

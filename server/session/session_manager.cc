@@ -29,12 +29,10 @@ class SessionManager::EntrySink : public SessionSink {
   void OnState(const Session& session, const sim::Sample& sample, uint64_t seq,
                int64_t wall_time_ns) override {
     if (manager_->sink_) {
-      manager_->sink_->OnState(session.id(), session.parachute_names(), sample, seq,
-                               wall_time_ns);
+      manager_->sink_->OnState(session.id(), session.parachute_names(), sample, seq, wall_time_ns);
     }
   }
-  void OnEvent(const Session& session, const SessionEvent& event,
-               int64_t wall_time_ns) override {
+  void OnEvent(const Session& session, const SessionEvent& event, int64_t wall_time_ns) override {
     Recording(session);
     entry_->recorder.WriteEvent(event, wall_time_ns);
     if (manager_->sink_) manager_->sink_->OnEvent(InfoOf(session), event, wall_time_ns);
@@ -57,8 +55,8 @@ class SessionManager::EntrySink : public SessionSink {
     entry_->recorded_run = session.run_number();
     // A recording that cannot be opened leaves the session running unrecorded (and says so in
     // the event stream via the status message below); it never stops the server.
-    const Status s = entry_->recorder.Open(manager_->options_.data_dir, session,
-                                           session.run_number());
+    const Status s =
+        entry_->recorder.Open(manager_->options_.data_dir, session, session.run_number());
     if (!s.ok()) entry_->recorder.Close();
   }
 
@@ -176,8 +174,8 @@ CommandResult SessionManager::Create(const CommandRequest& r) {
   settings.clock_mode = r.clock_mode;
   settings.model = r.model.empty() ? "sm1" : r.model;
   settings.time_scale = r.time_scale == 0 ? 1.0 : r.time_scale;
-  settings.stream_rate_hz = r.stream_rate_hz == 0 ? options_.default_stream_rate_hz
-                                                  : r.stream_rate_hz;
+  settings.stream_rate_hz =
+      r.stream_rate_hz == 0 ? options_.default_stream_rate_hz : r.stream_rate_hz;
   auto entry = std::make_shared<Entry>();
   entry->sink = std::make_unique<EntrySink>(this, entry.get());
   {
@@ -191,10 +189,10 @@ CommandResult SessionManager::Create(const CommandRequest& r) {
       return result;
     }
     if (sessions_.size() >= options_.max_sessions) {
-      result.status = Status(StatusCode::kResourceExhausted,
-                             "the server holds its maximum of " +
-                                 std::to_string(options_.max_sessions) +
-                                 " sessions; DELETE one first");
+      result.status =
+          Status(StatusCode::kResourceExhausted, "the server holds its maximum of " +
+                                                     std::to_string(options_.max_sessions) +
+                                                     " sessions; DELETE one first");
       return result;
     }
     sessions_[id] = entry;  // reserved; built below without holding the map lock
@@ -228,7 +226,8 @@ CommandResult SessionManager::Execute(const CommandRequest& r) {
   result.session_id = r.session_id;
   std::shared_ptr<Entry> entry = Find(r.session_id);
   if (!entry) {
-    result.status = NotFoundError("no session '" + r.session_id + "' on this server (LIST shows them)");
+    result.status =
+        NotFoundError("no session '" + r.session_id + "' on this server (LIST shows them)");
     return result;
   }
   if (r.kind == CommandKind::kDelete) {
@@ -253,19 +252,47 @@ CommandResult SessionManager::Execute(const CommandRequest& r) {
     Status status;
     bool with_state = true;
     switch (r.kind) {
-      case CommandKind::kStart: status = s.Start(now); with_state = false; break;
-      case CommandKind::kPause: status = s.Pause(now); break;
-      case CommandKind::kResume: status = s.Resume(now); with_state = false; break;
-      case CommandKind::kStep: status = s.Step(r.step_samples, r.step_duration_s, now); break;
-      case CommandKind::kRunUntil: status = s.RunUntil(r.until, now); break;
-      case CommandKind::kDeploy: status = s.Deploy(r.parachute, now); break;
-      case CommandKind::kDisreef: status = s.Disreef(r.parachute, now); break;
-      case CommandKind::kRelease: status = s.Release(r.parachute, now); break;
-      case CommandKind::kCutBridle: status = s.CutBridles(r.parachute, r.bridle_count, now); break;
-      case CommandKind::kSet: status = s.Set(r.set_key, r.set_value, now); with_state = false; break;
-      case CommandKind::kReset: status = s.Reset(now); break;
-      case CommandKind::kGet: break;
-      default: status = InvalidArgumentError("unknown command kind"); break;
+      case CommandKind::kStart:
+        status = s.Start(now);
+        with_state = false;
+        break;
+      case CommandKind::kPause:
+        status = s.Pause(now);
+        break;
+      case CommandKind::kResume:
+        status = s.Resume(now);
+        with_state = false;
+        break;
+      case CommandKind::kStep:
+        status = s.Step(r.step_samples, r.step_duration_s, now);
+        break;
+      case CommandKind::kRunUntil:
+        status = s.RunUntil(r.until, now);
+        break;
+      case CommandKind::kDeploy:
+        status = s.Deploy(r.parachute, now);
+        break;
+      case CommandKind::kDisreef:
+        status = s.Disreef(r.parachute, now);
+        break;
+      case CommandKind::kRelease:
+        status = s.Release(r.parachute, now);
+        break;
+      case CommandKind::kCutBridle:
+        status = s.CutBridles(r.parachute, r.bridle_count, now);
+        break;
+      case CommandKind::kSet:
+        status = s.Set(r.set_key, r.set_value, now);
+        with_state = false;
+        break;
+      case CommandKind::kReset:
+        status = s.Reset(now);
+        break;
+      case CommandKind::kGet:
+        break;
+      default:
+        status = InvalidArgumentError("unknown command kind");
+        break;
     }
     result.status = status;
     if (with_state) {

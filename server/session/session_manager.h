@@ -24,8 +24,21 @@
 namespace parasim::session {
 
 enum class CommandKind {
-  kCreate, kStart, kPause, kResume, kStep, kRunUntil, kDeploy, kDisreef, kRelease, kCutBridle,
-  kSet, kReset, kDelete, kList, kGet,
+  kCreate,
+  kStart,
+  kPause,
+  kResume,
+  kStep,
+  kRunUntil,
+  kDeploy,
+  kDisreef,
+  kRelease,
+  kCutBridle,
+  kSet,
+  kReset,
+  kDelete,
+  kList,
+  kGet,
 };
 
 struct CommandRequest {
@@ -34,10 +47,10 @@ struct CommandRequest {
   // CREATE
   std::string mission_name;
   std::string mission_yaml;
-  std::string model;           ///< empty: sm1
+  std::string model;  ///< empty: sm1
   ClockMode clock_mode = ClockMode::kRealTime;
-  double time_scale = 0;       ///< 0: 1
-  double stream_rate_hz = 0;   ///< 0: the server's default
+  double time_scale = 0;      ///< 0: 1
+  double stream_rate_hz = 0;  ///< 0: the server's default
   // STEP
   int step_samples = 0;
   double step_duration_s = 0;
@@ -89,8 +102,8 @@ class ManagerSink {
 };
 
 struct ManagerOptions {
-  std::string missions_dir;        ///< CREATE by mission name: <missions_dir>/<name>.yaml
-  std::string data_dir;            ///< recordings; empty: none
+  std::string missions_dir;  ///< CREATE by mission name: <missions_dir>/<name>.yaml
+  std::string data_dir;      ///< recordings; empty: none
   size_t max_sessions = 256;
   size_t max_mission_yaml_bytes = 1 << 20;
   double default_stream_rate_hz = 50;

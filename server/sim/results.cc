@@ -11,10 +11,14 @@ namespace parasim::sim {
 
 const char* CanopyStatusName(physics::CanopyStatus status) {
   switch (status) {
-    case physics::CanopyStatus::kStowed: return "stowed";
-    case physics::CanopyStatus::kInflating: return "inflating";
-    case physics::CanopyStatus::kOpen: return "open";
-    case physics::CanopyStatus::kReleased: return "released";
+    case physics::CanopyStatus::kStowed:
+      return "stowed";
+    case physics::CanopyStatus::kInflating:
+      return "inflating";
+    case physics::CanopyStatus::kOpen:
+      return "open";
+    case physics::CanopyStatus::kReleased:
+      return "released";
   }
   return "?";
 }
@@ -33,16 +37,36 @@ void Peaks::Update(const Sample& s) {
 }
 
 std::vector<std::string> CsvWriter::ColumnNames(const std::vector<std::string>& names) {
-  std::vector<std::string> columns = {
-      "time_s",        "north_m",        "east_m",         "altitude_m",   "v_north_m_s",
-      "v_east_m_s",    "v_down_m_s",     "airspeed_m_s",   "mach",         "dynamic_pressure_Pa",
-      "density_kg_m3", "alpha_deg",      "beta_deg",       "flight_path_deg", "roll_deg",
-      "pitch_deg",     "yaw_deg",        "e0",             "e1",           "e2",
-      "e3",            "p_deg_s",        "q_deg_s",        "r_deg_s",      "load_factor_g",
-      "mass_kg",       "path_length_m"};
+  std::vector<std::string> columns = {"time_s",
+                                      "north_m",
+                                      "east_m",
+                                      "altitude_m",
+                                      "v_north_m_s",
+                                      "v_east_m_s",
+                                      "v_down_m_s",
+                                      "airspeed_m_s",
+                                      "mach",
+                                      "dynamic_pressure_Pa",
+                                      "density_kg_m3",
+                                      "alpha_deg",
+                                      "beta_deg",
+                                      "flight_path_deg",
+                                      "roll_deg",
+                                      "pitch_deg",
+                                      "yaw_deg",
+                                      "e0",
+                                      "e1",
+                                      "e2",
+                                      "e3",
+                                      "p_deg_s",
+                                      "q_deg_s",
+                                      "r_deg_s",
+                                      "load_factor_g",
+                                      "mass_kg",
+                                      "path_length_m"};
   for (const std::string& n : names) {
-    for (const char* c : {".status", ".stage", ".drag_area_m2", ".canopy_force_N",
-                          ".riser_force_N", ".strain", ".speed_m_s", ".added_mass_kg"}) {
+    for (const char* c : {".status", ".stage", ".drag_area_m2", ".canopy_force_N", ".riser_force_N",
+                          ".strain", ".speed_m_s", ".added_mass_kg"}) {
       columns.push_back(n + c);
     }
   }
@@ -70,11 +94,32 @@ void CsvWriter::Write(const Sample& s) {
     out = std::to_chars(out, end, value, std::chars_format::general, 9).ptr;
   };
   out = std::to_chars(out, end, s.time_s, std::chars_format::fixed, 6).ptr;
-  for (double value : {s.north_m, s.east_m, s.altitude_m, s.v_north_m_s, s.v_east_m_s,
-                       s.v_down_m_s, s.airspeed_m_s, s.mach, s.dynamic_pressure_Pa,
-                       s.density_kg_m3, s.alpha_deg, s.beta_deg, s.flight_path_deg, s.roll_deg,
-                       s.pitch_deg, s.yaw_deg, s.e0, s.e1, s.e2, s.e3, s.p_deg_s, s.q_deg_s,
-                       s.r_deg_s, s.load_factor_g, s.mass_kg, s.path_length_m}) {
+  for (double value : {s.north_m,
+                       s.east_m,
+                       s.altitude_m,
+                       s.v_north_m_s,
+                       s.v_east_m_s,
+                       s.v_down_m_s,
+                       s.airspeed_m_s,
+                       s.mach,
+                       s.dynamic_pressure_Pa,
+                       s.density_kg_m3,
+                       s.alpha_deg,
+                       s.beta_deg,
+                       s.flight_path_deg,
+                       s.roll_deg,
+                       s.pitch_deg,
+                       s.yaw_deg,
+                       s.e0,
+                       s.e1,
+                       s.e2,
+                       s.e3,
+                       s.p_deg_s,
+                       s.q_deg_s,
+                       s.r_deg_s,
+                       s.load_factor_g,
+                       s.mass_kg,
+                       s.path_length_m}) {
     put(value);
   }
   std::fwrite(line, 1, static_cast<size_t>(out - line), file_);
@@ -136,26 +181,46 @@ TimeHistory ReadTimeHistoryCsv(const std::string& path) {
       char* end = nullptr;
       const double v = std::strtod(fields[i].c_str(), &end);
       if (end == fields[i].c_str() || *end != '\0') {
-        throw InputError(FormatInputError(path, line_number, header[i],
-                                          "not a number: '" + fields[i] + "'"));
+        throw InputError(
+            FormatInputError(path, line_number, header[i], "not a number: '" + fields[i] + "'"));
       }
       return v;
     };
     Sample s;
-    double* payload[] = {&s.time_s,        &s.north_m,       &s.east_m,        &s.altitude_m,
-                         &s.v_north_m_s,   &s.v_east_m_s,    &s.v_down_m_s,    &s.airspeed_m_s,
-                         &s.mach,          &s.dynamic_pressure_Pa, &s.density_kg_m3, &s.alpha_deg,
-                         &s.beta_deg,      &s.flight_path_deg, &s.roll_deg,    &s.pitch_deg,
-                         &s.yaw_deg,       &s.e0,            &s.e1,            &s.e2,
-                         &s.e3,            &s.p_deg_s,       &s.q_deg_s,       &s.r_deg_s,
-                         &s.load_factor_g, &s.mass_kg,       &s.path_length_m};
+    double* payload[] = {&s.time_s,
+                         &s.north_m,
+                         &s.east_m,
+                         &s.altitude_m,
+                         &s.v_north_m_s,
+                         &s.v_east_m_s,
+                         &s.v_down_m_s,
+                         &s.airspeed_m_s,
+                         &s.mach,
+                         &s.dynamic_pressure_Pa,
+                         &s.density_kg_m3,
+                         &s.alpha_deg,
+                         &s.beta_deg,
+                         &s.flight_path_deg,
+                         &s.roll_deg,
+                         &s.pitch_deg,
+                         &s.yaw_deg,
+                         &s.e0,
+                         &s.e1,
+                         &s.e2,
+                         &s.e3,
+                         &s.p_deg_s,
+                         &s.q_deg_s,
+                         &s.r_deg_s,
+                         &s.load_factor_g,
+                         &s.mass_kg,
+                         &s.path_length_m};
     for (size_t i = 0; i < 27; ++i) *payload[i] = number(i);
     for (size_t k = 0; k < history.parachute_names.size(); ++k) {
       const size_t base = 27 + 8 * k;
       ParachuteSample p;
       const std::string& status = fields[base];
-      p.status = status == "inflating" ? physics::CanopyStatus::kInflating
-                 : status == "open"    ? physics::CanopyStatus::kOpen
+      p.status = status == "inflating"  ? physics::CanopyStatus::kInflating
+                 : status == "open"     ? physics::CanopyStatus::kOpen
                  : status == "released" ? physics::CanopyStatus::kReleased
                                         : physics::CanopyStatus::kStowed;
       p.stage = static_cast<int>(number(base + 1));
@@ -176,23 +241,22 @@ void PrintEventTable(std::ostream& os, const std::vector<EventRecord>& events) {
   os << "Events\n";
   os << std::left << std::setw(26) << "  event" << std::right << std::setw(10) << "time s"
      << std::setw(12) << "altitude m" << std::setw(13) << "airspeed m/s" << std::setw(10)
-     << "load g" << std::setw(14) << "riser kN" << "  actions\n";
+     << "load g" << std::setw(14) << "riser kN"
+     << "  actions\n";
   for (const EventRecord& e : events) {
     os << "  " << std::left << std::setw(24) << e.name << std::right << std::fixed
-       << std::setprecision(2) << std::setw(10) << e.time_s << std::setprecision(1)
-       << std::setw(12) << e.altitude_m << std::setw(13) << e.airspeed_m_s
-       << std::setprecision(2) << std::setw(10) << e.load_factor_g << std::setw(14)
-       << e.riser_force_N / 1000 << "  " << e.what << "\n";
+       << std::setprecision(2) << std::setw(10) << e.time_s << std::setprecision(1) << std::setw(12)
+       << e.altitude_m << std::setw(13) << e.airspeed_m_s << std::setprecision(2) << std::setw(10)
+       << e.load_factor_g << std::setw(14) << e.riser_force_N / 1000 << "  " << e.what << "\n";
   }
   os.unsetf(std::ios::floatfield);
 }
 
 void PrintPeaks(std::ostream& os, const Peaks& peaks, const std::vector<std::string>& names) {
   os << "Peaks\n" << std::fixed;
-  os << "  load factor     " << std::setprecision(2) << std::setw(9)
-     << peaks.load_factor_g.value << " g   at t = " << std::setprecision(2)
-     << peaks.load_factor_g.time_s << " s, h = " << std::setprecision(0)
-     << peaks.load_factor_g.altitude_m << " m\n";
+  os << "  load factor     " << std::setprecision(2) << std::setw(9) << peaks.load_factor_g.value
+     << " g   at t = " << std::setprecision(2) << peaks.load_factor_g.time_s
+     << " s, h = " << std::setprecision(0) << peaks.load_factor_g.altitude_m << " m\n";
   for (size_t i = 0; i < names.size() && i < peaks.riser_force_N.size(); ++i) {
     os << "  " << std::left << std::setw(10) << names[i] << std::right << " riser  "
        << std::setprecision(1) << std::setw(8) << peaks.riser_force_N[i].value / 1000

@@ -13,12 +13,12 @@ namespace parasim::sim {
 
 struct ParachuteSample {
   physics::CanopyStatus status = physics::CanopyStatus::kStowed;
-  int stage = 0;                  ///< 1-based reefing stage in progress, 0 before snatch
-  double drag_area_m2 = 0;        ///< C_D S of the cluster (efficiencies applied but eta)
-  double canopy_force_N = 0;      ///< canopy drag D_P
+  int stage = 0;              ///< 1-based reefing stage in progress, 0 before snatch
+  double drag_area_m2 = 0;    ///< C_D S of the cluster (efficiencies applied but eta)
+  double canopy_force_N = 0;  ///< canopy drag D_P
   double riser_force_N = 0;
-  double strain = 0;              ///< delta / l_0
-  double speed_m_s = 0;           ///< V_p
+  double strain = 0;     ///< delta / l_0
+  double speed_m_s = 0;  ///< V_p
   double added_mass_kg = 0;
   bool taut = false;
 };
@@ -43,12 +43,12 @@ struct Sample {
 
 struct EventRecord {
   std::string name;
-  std::string what;               ///< the actions, e.g. "snatch drogue; mass 2690 kg"
+  std::string what;  ///< the actions, e.g. "snatch drogue; mass 2690 kg"
   double time_s = 0;
   double altitude_m = 0;
   double airspeed_m_s = 0;
   double load_factor_g = 0;
-  double riser_force_N = 0;       ///< total riser force on the payload
+  double riser_force_N = 0;  ///< total riser force on the payload
 };
 
 struct Peak {
@@ -59,8 +59,8 @@ struct Peak {
 
 struct Peaks {
   Peak load_factor_g;
-  std::vector<Peak> riser_force_N;    ///< per parachute
-  std::vector<Peak> canopy_force_N;   ///< per parachute
+  std::vector<Peak> riser_force_N;   ///< per parachute
+  std::vector<Peak> canopy_force_N;  ///< per parachute
   void Update(const Sample& s);
 };
 

@@ -110,7 +110,8 @@ Status Simulation::Initialize() {
   ida.relative_tolerance = settings.relative_tolerance;
   ida.absolute_tolerance = settings.absolute_tolerance;
   ida.max_step_s = settings.max_step_s;
-  integrator_ = std::make_unique<solver::IdaIntegrator>(static_cast<solver::DaeSystem*>(this), model_->layout().size(), ida);
+  integrator_ = std::make_unique<solver::IdaIntegrator>(static_cast<solver::DaeSystem*>(this),
+                                                        model_->layout().size(), ida);
   scratch_.parachutes.resize(m.parachutes.size());
 
   initialized_ = true;
@@ -131,8 +132,7 @@ void Simulation::RebuildRoots() {
   }
   for (size_t i = 0; i < m.events.size(); ++i) {
     const mission::Trigger& trigger = m.events[i].trigger;
-    if (trigger.kind == mission::TriggerKind::kAltitude && !event_fired_[i] &&
-        !event_due_s_[i]) {
+    if (trigger.kind == mission::TriggerKind::kAltitude && !event_fired_[i] && !event_due_s_[i]) {
       roots_.push_back({RootKind::kAltitudeEvent, static_cast<int>(i), trigger.altitude_m, -1});
     }
   }
@@ -246,9 +246,9 @@ Status Simulation::StartStage(int index, int stage, double t, const std::vector<
     fill_time_s = physics::KnackeFillTimeS(diameter_m, std::max(speed_m_s, 1.0));
     if (!physics::KnackeRuleInRange(diameter_m, speed_m_s)) {
       warnings_.push_back("Knacke's fill-time rule used outside its range for " + chute.name +
-                          " stage " + std::to_string(stage + 1) + " (D = " +
-                          FormatNumber(diameter_m) + " m, V = " + FormatNumber(speed_m_s) +
-                          " m/s)");
+                          " stage " + std::to_string(stage + 1) +
+                          " (D = " + FormatNumber(diameter_m) +
+                          " m, V = " + FormatNumber(speed_m_s) + " m/s)");
     }
   }
   p.stage = stage;
@@ -281,8 +281,8 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
   physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(index)];
   const mission::Suspension& sus = chute.suspension;
   auto set_load_path = [&]() {
-    p.stiffness_N_m = physics::SeriesStiffnessN_m(sus.riser_stiffness_N_m,
-                                                  sus.bridle_stiffness_N_m, p.bridles_left);
+    p.stiffness_N_m = physics::SeriesStiffnessN_m(sus.riser_stiffness_N_m, sus.bridle_stiffness_N_m,
+                                                  p.bridles_left);
     p.damping_N_s_m = sus.damping_N_s_m
                           ? *sus.damping_N_s_m
                           : physics::DampingFromRatioN_s_m(sus.damping_ratio.value_or(0),
@@ -314,9 +314,8 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
         model_->ComputeQuantities(t, y->data(), mode_, &scratch_);
         const physics::Sm1Quantities& q = scratch_;
         const Eigen::Vector3d path_B = q.v_air_B_m_s / std::max(q.airspeed_m_s, 1e-9);
-        const double payload_accel =
-            path_B.dot(q.aero_force_B_N + q.riser_force_B_N) / q.mass_kg +
-            q.gravity_m_s2 * path_B.dot(q.C_BE.col(2));
+        const double payload_accel = path_B.dot(q.aero_force_B_N + q.riser_force_B_N) / q.mass_kg +
+                                     q.gravity_m_s2 * path_B.dot(q.C_BE.col(2));
         const physics::ParachuteQuantities& pq = q.parachutes[static_cast<size_t>(index)];
         const double canopy_accel =
             (-pq.drag_N - chute.mass_kg * q.gravity_m_s2 * std::sin(q.air_flight_path_rad)) /
@@ -355,9 +354,8 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
         return FailedPreconditionError(chute.name + " is released already");
       }
       if (action.count < 1 || action.count > p.bridles_left) {
-        return InvalidArgumentError("cannot cut " + std::to_string(action.count) +
-                                    " bridles of " + chute.name + ": " +
-                                    std::to_string(p.bridles_left) + " left");
+        return InvalidArgumentError("cannot cut " + std::to_string(action.count) + " bridles of " +
+                                    chute.name + ": " + std::to_string(p.bridles_left) + " left");
       }
       p.bridles_left -= action.count;
       *what = "cut " + std::to_string(action.count) + " bridle(s) of " + chute.name;
@@ -436,8 +434,9 @@ void Simulation::MakeSample(double t, const double* y, Sample* s) {
     out.drag_area_m2 = pq.drag_area_m2;
     out.canopy_force_N = pq.drag_N;
     out.riser_force_N = pq.riser_force_N;
-    out.strain = m.active() ? pq.elongation_m / mission_->parachutes[i].suspension.unstretched_length_m
-                            : 0.0;
+    out.strain = m.active()
+                     ? pq.elongation_m / mission_->parachutes[i].suspension.unstretched_length_m
+                     : 0.0;
     out.speed_m_s = pq.speed_m_s;
     out.added_mass_kg = pq.added_mass_kg;
     out.taut = m.active() && m.taut;
@@ -474,10 +473,11 @@ void Simulation::Roots(double /*t*/, const double* y, const double* /*yp*/, doub
     const int k = root.index;
     const physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(k)];
     const double stretch_m =
-        y[L::Separation(k)] - mission_->parachutes[static_cast<size_t>(k)].suspension.unstretched_length_m;
+        y[L::Separation(k)] -
+        mission_->parachutes[static_cast<size_t>(k)].suspension.unstretched_length_m;
     const double stretch_rate_m_s = airspeed_m_s - y[L::ParachuteSpeed(k)];
-    g[i] = physics::RiserSwitchFunction(p.stiffness_N_m, p.damping_N_s_m, stretch_m,
-                                        stretch_rate_m_s);
+    g[i] =
+        physics::RiserSwitchFunction(p.stiffness_N_m, p.damping_N_s_m, stretch_m, stretch_rate_m_s);
   }
 }
 

@@ -46,9 +46,9 @@ class Simulation : private solver::DaeSystem {
   Status Run(const std::function<void(const Sample&)>& on_sample);
 
   // Commands, acting now (between samples); each is logged as an event named after it.
-  Status Deploy(const std::string& parachute);      ///< snatch now
-  Status Disreef(const std::string& parachute);     ///< start the next reefing stage now
-  Status Release(const std::string& parachute);     ///< cut the riser now
+  Status Deploy(const std::string& parachute);   ///< snatch now
+  Status Disreef(const std::string& parachute);  ///< start the next reefing stage now
+  Status Release(const std::string& parachute);  ///< cut the riser now
   Status CutBridles(const std::string& parachute, int count);
   /// Samples from now on every interval_s (the next one at current time + interval_s).
   Status SetOutputInterval(double interval_s);
@@ -77,11 +77,18 @@ class Simulation : private solver::DaeSystem {
   void Roots(double t, const double* y, const double* yp, double* g) override;
   void RootDirections(int* directions) const override;
 
-  enum class RootKind { kGround, kStopAltitude, kAltitudeEvent, kAtmosphereKink, kMassRamp, kRiser };
+  enum class RootKind {
+    kGround,
+    kStopAltitude,
+    kAltitudeEvent,
+    kAtmosphereKink,
+    kMassRamp,
+    kRiser
+  };
   struct RootSpec {
     RootKind kind;
-    int index = 0;         ///< event, parachute
-    double altitude_m = 0; ///< for altitude roots
+    int index = 0;          ///< event, parachute
+    double altitude_m = 0;  ///< for altitude roots
     int direction = 0;
   };
 
@@ -118,7 +125,7 @@ class Simulation : private solver::DaeSystem {
   std::vector<double> fill_end_s_;                  ///< per parachute, pending fill end (or inf)
   double output_interval_s_ = 0.01;
   double max_time_s_ = 3600;
-  long sample_index_ = 0;         ///< samples since sample_origin_s_
+  long sample_index_ = 0;  ///< samples since sample_origin_s_
   double sample_origin_s_ = 0;
   double t_restart_ = 0;
 

@@ -14,8 +14,8 @@ constexpr double kDegToRad = M_PI / 180.0;
 using L = physics::Sm1StateLayout;
 
 // The SM1 state for a longitudinal candidate (V, alpha, theta) with zero sideslip and rates.
-std::vector<double> StateFor(const physics::Sm1Model& model, const TrimRequest& request,
-                             double V, double alpha, double theta) {
+std::vector<double> StateFor(const physics::Sm1Model& model, const TrimRequest& request, double V,
+                             double alpha, double theta) {
   std::vector<double> y(static_cast<size_t>(model.layout().size()), 0.0);
   const physics::Quaternion e =
       physics::QuaternionFromEuler(0.0, theta, request.heading_deg * kDegToRad);
@@ -44,8 +44,7 @@ Eigen::Vector3d SteadyResidual(const physics::Sm1Model& model, const physics::Sm
 }  // namespace
 
 StatusOr<TrimResult> TrimStabilisedFall(const physics::Sm1Model& model,
-                                        const physics::Sm1Mode& mode,
-                                        const TrimRequest& request) {
+                                        const physics::Sm1Mode& mode, const TrimRequest& request) {
   const physics::Sm1Parameters& P = model.parameters();
   const double rho = P.atmosphere->At(request.altitude_m).density_kg_m3;
   const double area = M_PI * P.reference_diameter_m * P.reference_diameter_m / 4;
@@ -74,9 +73,9 @@ StatusOr<TrimResult> TrimStabilisedFall(const physics::Sm1Model& model,
     fs << 1 / weight_N, 1 / weight_N, 1 / moment_scale;
     auto solved = solver::SolveNonlinear(f, x0, xs, fs);
     if (!solved.ok()) {
-      return Status(StatusCode::kFailedPrecondition,
-                    "trim at " + std::to_string(request.altitude_m) +
-                        " m failed: " + solved.status().message());
+      return Status(StatusCode::kFailedPrecondition, "trim at " +
+                                                         std::to_string(request.altitude_m) +
+                                                         " m failed: " + solved.status().message());
     }
     solution = solved->x;
     result.iterations = solved->iterations;
@@ -113,8 +112,8 @@ StatusOr<TrimResult> TrimStabilisedFall(const physics::Sm1Model& model,
   result.airspeed_m_s = V;
   result.alpha_deg = alpha / kDegToRad;
   result.state = StateFor(model, request, V, alpha, theta);
-  const Eigen::Vector3d pitch = physics::EulerFromQuaternion(
-      Eigen::Map<const Eigen::Vector4d>(result.state.data() + L::kE0));
+  const Eigen::Vector3d pitch =
+      physics::EulerFromQuaternion(Eigen::Map<const Eigen::Vector4d>(result.state.data() + L::kE0));
   result.pitch_deg = pitch[1] / kDegToRad;
   physics::Sm1Quantities q;
   model.ComputeQuantities(0.0, result.state.data(), mode, &q);
@@ -125,10 +124,10 @@ StatusOr<TrimResult> TrimStabilisedFall(const physics::Sm1Model& model,
   result.moment_N_m = rows[2];
   // Static stability: the moment's slope in alpha at fixed flight path (rotate the body only).
   const double h = 1e-4;
-  const double m_plus = -SteadyResidual(model, mode, StateFor(model, request, V, alpha + h,
-                                                              theta + h))[2];
-  const double m_minus = -SteadyResidual(model, mode, StateFor(model, request, V, alpha - h,
-                                                               theta - h))[2];
+  const double m_plus =
+      -SteadyResidual(model, mode, StateFor(model, request, V, alpha + h, theta + h))[2];
+  const double m_minus =
+      -SteadyResidual(model, mode, StateFor(model, request, V, alpha - h, theta - h))[2];
   result.pitch_stiffness_N_m_rad = (m_plus - m_minus) / (2 * h);
   if (!(result.pitch_stiffness_N_m_rad < 0)) {
     std::ostringstream os;

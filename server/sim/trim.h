@@ -18,7 +18,7 @@ struct TrimRequest {
   double altitude_m = 0;
   double heading_deg = 0;
   double north_m = 0, east_m = 0;
-  double airspeed_guess_m_s = 0;      ///< 0: the ballistic terminal speed at the axial drag
+  double airspeed_guess_m_s = 0;  ///< 0: the ballistic terminal speed at the axial drag
   bool fix_flight_path = false;
   double flight_path_angle_deg = -90;
 };
@@ -33,7 +33,7 @@ struct TrimResult {
   /// dC_M/dalpha at trim (per rad) from the moment: negative means statically stable.
   double pitch_stiffness_N_m_rad = 0;
   long iterations = 0;
-  std::vector<double> state;          ///< the full SM1 state at trim
+  std::vector<double> state;  ///< the full SM1 state at trim
 };
 
 StatusOr<TrimResult> TrimStabilisedFall(const physics::Sm1Model& model,

@@ -73,8 +73,8 @@ void ErrorHandler(int error_code, const char* module, const char* function, char
 
 // Checks a SUNDIALS return code at set-up, where a failure is a broken invariant.
 void Check(int flag, const char* call) {
-  if (flag < 0) throw std::logic_error(std::string(call) + " failed with code " +
-                                       std::to_string(flag));
+  if (flag < 0)
+    throw std::logic_error(std::string(call) + " failed with code " + std::to_string(flag));
 }
 
 }  // namespace
@@ -112,8 +112,7 @@ IdaIntegrator::~IdaIntegrator() = default;
 const double* IdaIntegrator::y() const { return N_VGetArrayPointer(impl_->y); }
 const double* IdaIntegrator::yp() const { return N_VGetArrayPointer(impl_->yp); }
 
-Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_guess,
-                              double t_hint) {
+Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_guess, double t_hint) {
   Impl& m = *impl_;
   double* y = N_VGetArrayPointer(m.y);
   double* yp = N_VGetArrayPointer(m.yp);

@@ -37,14 +37,14 @@ struct IdaSettings {
 
 struct IdaStats {
   long steps = 0;
-  long residual_evals = 0;      ///< including those for finite-difference Jacobians
+  long residual_evals = 0;  ///< including those for finite-difference Jacobians
   long jacobian_evals = 0;
   long restarts = 0;
   long root_evals = 0;
   long error_test_failures = 0;
-  long nonlinear_failures = 0;   ///< Newton convergence failures
-  double last_step_s = 0;        ///< size of the last internal step
-  int last_order = 0;            ///< BDF order of the last step
+  long nonlinear_failures = 0;  ///< Newton convergence failures
+  double last_step_s = 0;       ///< size of the last internal step
+  int last_order = 0;           ///< BDF order of the last step
 };
 
 struct AdvanceResult {

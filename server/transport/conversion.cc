@@ -9,21 +9,30 @@ namespace {
 
 idl::ParachuteStatus ToIdlParachuteStatus(physics::CanopyStatus status) {
   switch (status) {
-    case physics::CanopyStatus::kStowed: return idl::STOWED;
-    case physics::CanopyStatus::kInflating: return idl::INFLATING;
-    case physics::CanopyStatus::kOpen: return idl::OPEN;
-    case physics::CanopyStatus::kReleased: return idl::RELEASED;
+    case physics::CanopyStatus::kStowed:
+      return idl::STOWED;
+    case physics::CanopyStatus::kInflating:
+      return idl::INFLATING;
+    case physics::CanopyStatus::kOpen:
+      return idl::OPEN;
+    case physics::CanopyStatus::kReleased:
+      return idl::RELEASED;
   }
   return idl::STOWED;
 }
 
 idl::EventKind ToIdlEventKind(session::EventKind kind) {
   switch (kind) {
-    case session::EventKind::kTimeline: return idl::TIMELINE_EVENT;
-    case session::EventKind::kTouchdown: return idl::TOUCHDOWN;
-    case session::EventKind::kStatusChanged: return idl::SESSION_STATUS_CHANGED;
-    case session::EventKind::kFault: return idl::SESSION_FAULT;
-    case session::EventKind::kCommandApplied: return idl::COMMAND_APPLIED;
+    case session::EventKind::kTimeline:
+      return idl::TIMELINE_EVENT;
+    case session::EventKind::kTouchdown:
+      return idl::TOUCHDOWN;
+    case session::EventKind::kStatusChanged:
+      return idl::SESSION_STATUS_CHANGED;
+    case session::EventKind::kFault:
+      return idl::SESSION_FAULT;
+    case session::EventKind::kCommandApplied:
+      return idl::COMMAND_APPLIED;
   }
   return idl::TIMELINE_EVENT;
 }
@@ -37,35 +46,52 @@ std::string Bounded(const std::string& text, size_t max) {
 
 idl::ReplyCode ToIdlCode(StatusCode code) {
   switch (code) {
-    case StatusCode::kOk: return idl::OK;
-    case StatusCode::kInvalidArgument: return idl::INVALID_ARGUMENT;
-    case StatusCode::kNotFound: return idl::NOT_FOUND;
-    case StatusCode::kAlreadyExists: return idl::ALREADY_EXISTS;
-    case StatusCode::kFailedPrecondition: return idl::FAILED_PRECONDITION;
-    case StatusCode::kResourceExhausted: return idl::RESOURCE_EXHAUSTED;
-    case StatusCode::kInternal: return idl::INTERNAL;
-    case StatusCode::kUnavailable: return idl::UNAVAILABLE;
-    case StatusCode::kDeadlineExceeded: return idl::DEADLINE_EXCEEDED;
+    case StatusCode::kOk:
+      return idl::OK;
+    case StatusCode::kInvalidArgument:
+      return idl::INVALID_ARGUMENT;
+    case StatusCode::kNotFound:
+      return idl::NOT_FOUND;
+    case StatusCode::kAlreadyExists:
+      return idl::ALREADY_EXISTS;
+    case StatusCode::kFailedPrecondition:
+      return idl::FAILED_PRECONDITION;
+    case StatusCode::kResourceExhausted:
+      return idl::RESOURCE_EXHAUSTED;
+    case StatusCode::kInternal:
+      return idl::INTERNAL;
+    case StatusCode::kUnavailable:
+      return idl::UNAVAILABLE;
+    case StatusCode::kDeadlineExceeded:
+      return idl::DEADLINE_EXCEEDED;
   }
   return idl::INTERNAL;
 }
 
 idl::ClockMode ToIdlClockMode(session::ClockMode mode) {
   switch (mode) {
-    case session::ClockMode::kRealTime: return idl::REAL_TIME;
-    case session::ClockMode::kAsFastAsPossible: return idl::AS_FAST_AS_POSSIBLE;
-    case session::ClockMode::kLockstep: return idl::LOCKSTEP;
+    case session::ClockMode::kRealTime:
+      return idl::REAL_TIME;
+    case session::ClockMode::kAsFastAsPossible:
+      return idl::AS_FAST_AS_POSSIBLE;
+    case session::ClockMode::kLockstep:
+      return idl::LOCKSTEP;
   }
   return idl::REAL_TIME;
 }
 
 idl::SessionStatus ToIdlSessionStatus(session::SessionStatus status) {
   switch (status) {
-    case session::SessionStatus::kCreated: return idl::CREATED;
-    case session::SessionStatus::kRunning: return idl::RUNNING;
-    case session::SessionStatus::kPaused: return idl::PAUSED;
-    case session::SessionStatus::kFinished: return idl::FINISHED;
-    case session::SessionStatus::kFaulted: return idl::FAULTED;
+    case session::SessionStatus::kCreated:
+      return idl::CREATED;
+    case session::SessionStatus::kRunning:
+      return idl::RUNNING;
+    case session::SessionStatus::kPaused:
+      return idl::PAUSED;
+    case session::SessionStatus::kFinished:
+      return idl::FINISHED;
+    case session::SessionStatus::kFaulted:
+      return idl::FAULTED;
   }
   return idl::FAULTED;
 }
@@ -164,21 +190,51 @@ idl::SessionInfo ToIdlSessionInfo(const std::string& server_id,
 StatusOr<session::CommandRequest> FromIdlCommand(const idl::Command& c) {
   session::CommandRequest r;
   switch (c.kind()) {
-    case idl::CREATE: r.kind = session::CommandKind::kCreate; break;
-    case idl::START: r.kind = session::CommandKind::kStart; break;
-    case idl::PAUSE: r.kind = session::CommandKind::kPause; break;
-    case idl::RESUME: r.kind = session::CommandKind::kResume; break;
-    case idl::STEP: r.kind = session::CommandKind::kStep; break;
-    case idl::RUN_UNTIL: r.kind = session::CommandKind::kRunUntil; break;
-    case idl::DEPLOY: r.kind = session::CommandKind::kDeploy; break;
-    case idl::DISREEF: r.kind = session::CommandKind::kDisreef; break;
-    case idl::RELEASE: r.kind = session::CommandKind::kRelease; break;
-    case idl::CUT_BRIDLE: r.kind = session::CommandKind::kCutBridle; break;
-    case idl::SET: r.kind = session::CommandKind::kSet; break;
-    case idl::RESET: r.kind = session::CommandKind::kReset; break;
-    case idl::DELETE: r.kind = session::CommandKind::kDelete; break;
-    case idl::LIST: r.kind = session::CommandKind::kList; break;
-    case idl::GET: r.kind = session::CommandKind::kGet; break;
+    case idl::CREATE:
+      r.kind = session::CommandKind::kCreate;
+      break;
+    case idl::START:
+      r.kind = session::CommandKind::kStart;
+      break;
+    case idl::PAUSE:
+      r.kind = session::CommandKind::kPause;
+      break;
+    case idl::RESUME:
+      r.kind = session::CommandKind::kResume;
+      break;
+    case idl::STEP:
+      r.kind = session::CommandKind::kStep;
+      break;
+    case idl::RUN_UNTIL:
+      r.kind = session::CommandKind::kRunUntil;
+      break;
+    case idl::DEPLOY:
+      r.kind = session::CommandKind::kDeploy;
+      break;
+    case idl::DISREEF:
+      r.kind = session::CommandKind::kDisreef;
+      break;
+    case idl::RELEASE:
+      r.kind = session::CommandKind::kRelease;
+      break;
+    case idl::CUT_BRIDLE:
+      r.kind = session::CommandKind::kCutBridle;
+      break;
+    case idl::SET:
+      r.kind = session::CommandKind::kSet;
+      break;
+    case idl::RESET:
+      r.kind = session::CommandKind::kReset;
+      break;
+    case idl::DELETE:
+      r.kind = session::CommandKind::kDelete;
+      break;
+    case idl::LIST:
+      r.kind = session::CommandKind::kList;
+      break;
+    case idl::GET:
+      r.kind = session::CommandKind::kGet;
+      break;
     default:
       return InvalidArgumentError("unknown command kind " +
                                   std::to_string(static_cast<uint32_t>(c.kind())));
@@ -188,10 +244,17 @@ StatusOr<session::CommandRequest> FromIdlCommand(const idl::Command& c) {
   r.mission_yaml = c.mission_yaml();
   r.model = c.model().to_string();
   switch (c.clock_mode()) {
-    case idl::REAL_TIME: r.clock_mode = session::ClockMode::kRealTime; break;
-    case idl::AS_FAST_AS_POSSIBLE: r.clock_mode = session::ClockMode::kAsFastAsPossible; break;
-    case idl::LOCKSTEP: r.clock_mode = session::ClockMode::kLockstep; break;
-    default: return InvalidArgumentError("unknown clock mode");
+    case idl::REAL_TIME:
+      r.clock_mode = session::ClockMode::kRealTime;
+      break;
+    case idl::AS_FAST_AS_POSSIBLE:
+      r.clock_mode = session::ClockMode::kAsFastAsPossible;
+      break;
+    case idl::LOCKSTEP:
+      r.clock_mode = session::ClockMode::kLockstep;
+      break;
+    default:
+      return InvalidArgumentError("unknown clock mode");
   }
   r.time_scale = c.time_scale();
   r.stream_rate_hz = c.stream_rate_hz();
@@ -219,7 +282,8 @@ StatusOr<session::CommandRequest> FromIdlCommand(const idl::Command& c) {
       r.until.kind = session::UntilCondition::Kind::kEvent;
       r.until.event = c.until_event().to_string();
       break;
-    default: return InvalidArgumentError("unknown until_kind");
+    default:
+      return InvalidArgumentError("unknown until_kind");
   }
   r.parachute = c.parachute_name().to_string();
   r.bridle_count = c.bridle_count();

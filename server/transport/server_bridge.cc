@@ -73,7 +73,8 @@ struct ServerBridge::Impl {
     std::unique_lock<std::mutex> lock(liveliness_mutex);
     while (!stopping) {
       server_info_writer->assert_liveliness();
-      liveliness_cv.wait_for(lock, std::chrono::milliseconds(500), [this] { return stopping.load(); });
+      liveliness_cv.wait_for(lock, std::chrono::milliseconds(500),
+                             [this] { return stopping.load(); });
     }
   }
   dds::GuardCondition stop_condition;
@@ -97,7 +98,8 @@ struct ServerBridge::Impl {
     reply_writer->write(&reply);
     reply_instances.push_back(reply);
     while (reply_instances.size() > options.reply_instances) {
-      reply_writer->unregister_instance(&reply_instances.front(), eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+      reply_writer->unregister_instance(&reply_instances.front(),
+                                        eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
       reply_instances.pop_front();
     }
   }
@@ -123,9 +125,9 @@ struct ServerBridge::Impl {
       if (result.state) {
         const session::SessionInfoView* info =
             result.sessions.empty() ? nullptr : &result.sessions.front();
-        reply.result_state().push_back(ToIdlState(
-            options.server_id, info ? info->session_id : result.session_id,
-            result.parachute_names, *result.state, result.state_seq, now));
+        reply.result_state().push_back(
+            ToIdlState(options.server_id, info ? info->session_id : result.session_id,
+                       result.parachute_names, *result.state, result.state_seq, now));
       }
       for (const session::SessionInfoView& info : result.sessions) {
         reply.sessions().push_back(ToIdlSessionInfo(options.server_id, info, now));
@@ -254,8 +256,8 @@ void ServerBridge::OnState(const std::string& session_id,
   w.state->write(w.state_sample.get());
 }
 
-void ServerBridge::OnEvent(const session::SessionInfoView& info,
-                           const session::SessionEvent& event, int64_t wall_time_ns) {
+void ServerBridge::OnEvent(const session::SessionInfoView& info, const session::SessionEvent& event,
+                           int64_t wall_time_ns) {
   idl::Event e = ToIdlEvent(impl_->options.server_id, info, event, wall_time_ns);
   impl_->WritersFor(info.session_id).events->write(&e);
 }

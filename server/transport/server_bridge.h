@@ -20,8 +20,8 @@ namespace parasim::transport {
 struct ServerBridgeOptions {
   std::string server_id = "local";
   int domain_id = 0;
-  bool loopback_only = false;   ///< the loopback participant profile (tests, one host)
-  std::string qos_file;         ///< empty: the default QoS file
+  bool loopback_only = false;  ///< the loopback participant profile (tests, one host)
+  std::string qos_file;        ///< empty: the default QoS file
   std::string version;
   /// Replies kept as live instances before the oldest are unregistered.
   size_t reply_instances = 1024;

@@ -46,8 +46,10 @@ TEST_F(ArdReferenceTest, RunsToTheGround) {
 
 TEST_F(ArdReferenceTest, TimedEventsAreWithinOnePercentOfThePublishedAltitudes) {
   const std::map<std::string, std::pair<double, double>> published = {
-      {"drogue_snatch", {3.34, 13430}}, {"drogue_disreef", {9.34, 12546}},
-      {"main_snatch", {82.30, 6364}},   {"main_stage2", {88.30, 6092}},
+      {"drogue_snatch", {3.34, 13430}},
+      {"drogue_disreef", {9.34, 12546}},
+      {"main_snatch", {82.30, 6364}},
+      {"main_stage2", {88.30, 6092}},
       {"main_stage3", {94.55, 5950}}};
   for (const auto& [name, time_altitude] : published) {
     const sim::EventRecord* e = Event(name);
@@ -62,7 +64,7 @@ TEST_F(ArdReferenceTest, TimedEventsAreWithinOnePercentOfThePublishedAltitudes) 
 
 TEST_F(ArdReferenceTest, EventsFireInThePublishedOrder) {
   const std::vector<std::string> order = {
-      "mortar_fire", "cover_separation", "drogue_snatch", "drogue_disreef", "drogue_bridles_cut",
+      "mortar_fire", "cover_separation", "drogue_snatch", "drogue_disreef",   "drogue_bridles_cut",
       "main_snatch", "main_stage2",      "main_stage3",   "main_bridle1_cut", "ground"};
   std::vector<std::string> fired;
   for (const sim::EventRecord& e : simulation_->events()) fired.push_back(e.name);

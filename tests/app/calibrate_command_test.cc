@@ -32,7 +32,8 @@ TEST(CalibrateTest, ReproducesTheValuesFromAPerturbedStart) {
   const mission::Mission reference = mission::LoadMission(spec.mission_path);
   mission::Mission perturbed = reference;
   for (const CalibrationTarget& t : spec.targets) {
-    ASSERT_TRUE(SetParameter(&perturbed, t.parameter, 0.97 * *GetParameter(reference, t.parameter)).ok());
+    ASSERT_TRUE(
+        SetParameter(&perturbed, t.parameter, 0.97 * *GetParameter(reference, t.parameter)).ok());
   }
   StatusOr<CalibrationResult> result = Calibrate(spec, perturbed);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
@@ -44,8 +45,8 @@ TEST(CalibrateTest, ReproducesTheValuesFromAPerturbedStart) {
 }
 
 TEST(CalibrateTest, StageFractionsKeepSummingToOne) {
-  mission::Mission m = mission::LoadMission(std::string(PARASIM_SOURCE_DIR) +
-                                            "/config/missions/ard.yaml");
+  mission::Mission m =
+      mission::LoadMission(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml");
   ASSERT_TRUE(SetParameter(&m, "parachutes.main.stages[0].fraction", 0.1).ok());
   double sum = 0;
   for (const auto& s : m.parachutes[1].stages) sum += s.fraction;

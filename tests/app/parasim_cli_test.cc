@@ -25,7 +25,8 @@ Result RunParasim(const std::string& args) {
   FILE* pipe = popen(command.c_str(), "r");
   std::array<char, 4096> buffer{};
   size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.output.append(buffer.data(), n);
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    r.output.append(buffer.data(), n);
   const int status = pclose(pipe);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
@@ -56,8 +57,8 @@ TEST(ParasimCliTest, HelpListsTheCommands) {
 
 TEST(ParasimCliTest, BallisticRunWritesTheTimeHistoryAndTheTables) {
   const std::string csv = TempPath("ballistic.csv");
-  const Result r = RunParasim("run " + kSource + "/config/missions/ballistic.yaml --out " + csv +
-                       " --rate 10");
+  const Result r =
+      RunParasim("run " + kSource + "/config/missions/ballistic.yaml --out " + csv + " --rate 10");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("Events"), std::string::npos);
   EXPECT_NE(r.output.find("ground"), std::string::npos);
@@ -101,13 +102,16 @@ TEST(ParasimCliTest, BadMissionIsExitCodeTwoWithFileLineAndField) {
 
 TEST(ParasimCliTest, BadOptionsAreExitCodeTwo) {
   EXPECT_EQ(RunParasim("run /no/such/mission.yaml").exit_code, 2);
-  EXPECT_EQ(RunParasim("run " + kSource + "/config/missions/ballistic.yaml --model sm9").exit_code, 2);
-  EXPECT_EQ(RunParasim("run " + kSource + "/config/missions/ballistic.yaml --rate -5").exit_code, 2);
+  EXPECT_EQ(RunParasim("run " + kSource + "/config/missions/ballistic.yaml --model sm9").exit_code,
+            2);
+  EXPECT_EQ(RunParasim("run " + kSource + "/config/missions/ballistic.yaml --rate -5").exit_code,
+            2);
   EXPECT_EQ(RunParasim("fly").exit_code, 2);
 }
 
 TEST(ParasimCliTest, UntilAltitudeStopsThere) {
-  const Result r = RunParasim("run " + kSource + "/config/missions/ballistic.yaml --until-altitude 2000");
+  const Result r =
+      RunParasim("run " + kSource + "/config/missions/ballistic.yaml --until-altitude 2000");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("stop altitude reached"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("h = 2000.0 m"), std::string::npos) << r.output;
@@ -116,7 +120,8 @@ TEST(ParasimCliTest, UntilAltitudeStopsThere) {
 TEST(ParasimCliTest, PlotWritesTheFigures) {
   const std::string dir = TempPath("plots");
   std::filesystem::remove_all(dir);
-  const Result r = RunParasim("run " + kSource + "/config/missions/ard.yaml --rate 10 -q --plot " + dir);
+  const Result r =
+      RunParasim("run " + kSource + "/config/missions/ard.yaml --rate 10 -q --plot " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   int png = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {

@@ -118,7 +118,7 @@ TEST_F(ServerTest, SeveralSessionsAtOnce) {
   const double t2 = Must(client_->GetSession("many2")).result_state->sim_time_s;
   const client::ReplyResult r3 = Must(client_->GetSession("many3"));
   EXPECT_NEAR(t1, 1.0, 1e-9);
-  EXPECT_GT(t2, 2.0);   // 5x real time for about a second
+  EXPECT_GT(t2, 2.0);  // 5x real time for about a second
   EXPECT_LT(t2, 10.0);
   // As fast as possible: far ahead, or already finished on the ground.
   EXPECT_TRUE(r3.result_state->sim_time_s > 50 ||
@@ -172,7 +172,8 @@ TEST_F(ServerTest, LockstepIsDeterministicAcrossSessions) {
   EXPECT_EQ(a.result_state->sim_time_s, b.result_state->sim_time_s);
   EXPECT_EQ(a.result_state->altitude_m, b.result_state->altitude_m);
   EXPECT_EQ(a.result_state->e1, b.result_state->e1);
-  EXPECT_EQ(a.result_state->parachutes[0].riser_force_N, b.result_state->parachutes[0].riser_force_N);
+  EXPECT_EQ(a.result_state->parachutes[0].riser_force_N,
+            b.result_state->parachutes[0].riser_force_N);
   Must(client_->Delete("det_a"));
   Must(client_->Delete("det_b"));
 }
@@ -328,9 +329,9 @@ TEST_F(ServerTest, WildcardsHaveZenohSemanticsOnLiveStreams) {
       {"parasim/" + s + "/**", {"wa", "wb"}},
       {"parasim/" + s + "/wa/*", {"wa"}},
       {"*/" + s + "/wa/state", {"wa"}},
-      {"parasim/*/state", {}},          // one level only: fnmatch's '*' would take all
-      {"parasim/" + s + "/*", {}},      // server-level keys only, no session state
-      {"*/wa/state", {}},               // three levels: no match
+      {"parasim/*/state", {}},             // one level only: fnmatch's '*' would take all
+      {"parasim/" + s + "/*", {}},         // server-level keys only, no session state
+      {"*/wa/state", {}},                  // three levels: no match
       {"parasim/" + s + "/w*/state", {}},  // invalid: rejected below
   };
   for (const Row& row : table) {
@@ -353,8 +354,7 @@ TEST_F(ServerTest, WildcardsHaveZenohSemanticsOnLiveStreams) {
 
 // `parasim-ctl sub` as a separate monitoring process, printing JSON lines of one session's state.
 std::unique_ptr<testing::Process> Monitor(const Server& server, const std::string& session,
-                                          int count, const std::string& log,
-                                          int duration_s = 30) {
+                                          int count, const std::string& log, int duration_s = 30) {
   return std::make_unique<testing::Process>(
       std::vector<std::string>{kCtlExe, "--loopback", "--domain", std::to_string(server.domain),
                                "--server", server.id, "--json", "sub",
@@ -446,6 +446,38 @@ TEST_F(ServerTest, AClientKilledWithSigkillDisturbsNoOne) {
   Must(client_->Delete("kl"));
 }
 
+TEST_F(ServerTest, ADisplayAsksForItsOwnLowerRate) {
+  Must(client_->Create(OneSamplePerStep("rate")));  // 100 Hz stream
+  std::mutex mutex;
+  std::vector<double> full, slow;
+  client::SubscriptionCallbacks all, few;
+  all.on_state = [&](const client::StateSample& st) {
+    std::lock_guard<std::mutex> lock(mutex);
+    full.push_back(st.sim_time_s);
+  };
+  few.on_state = [&](const client::StateSample& st) {
+    std::lock_guard<std::mutex> lock(mutex);
+    slow.push_back(st.sim_time_s);
+  };
+  client::SubscribeOptions every;
+  every.state_history_depth = 256;
+  client::SubscribeOptions ten_hz = every;
+  ten_hz.max_state_rate_hz = 10;
+  const std::string key = "parasim/" + server_->id + "/rate/state";
+  auto sub_all = client_->Subscribe(key, all, every);
+  auto sub_few = client_->Subscribe(key, few, ten_hz);
+  ASSERT_TRUE(sub_all.ok() && sub_few.ok());
+  std::this_thread::sleep_for(800ms);
+  for (int i = 0; i < 100; ++i) Must(client_->Step("rate", 1));  // 1 s of simulated time
+  std::this_thread::sleep_for(800ms);
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(full.size(), 101u);  // the latest on joining, then every one of the 100
+  ASSERT_GE(slow.size(), 10u);
+  EXPECT_LE(slow.size(), 12u);
+  for (size_t i = 1; i < slow.size(); ++i) EXPECT_GE(slow[i] - slow[i - 1], 0.1 - 1e-9);
+  Must(client_->Delete("rate"));
+}
+
 TEST_F(ServerTest, DeletedSessionInfoIsDisposed) {
   Must(client_->Create(Lockstep("gone")));
   std::atomic<bool> disposed{false};
@@ -459,7 +491,8 @@ TEST_F(ServerTest, DeletedSessionInfoIsDisposed) {
   std::this_thread::sleep_for(500ms);
   Must(client_->Delete("gone"));
   const auto deadline = std::chrono::steady_clock::now() + 3s;
-  while (!disposed && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
+  while (!disposed && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(10ms);
   EXPECT_TRUE(disposed);
   StatusOr<client::GetResult> after = client_->Get("parasim/" + server_->id + "/gone/info", 1500ms);
   ASSERT_TRUE(after.ok());
@@ -545,7 +578,8 @@ TEST(ServerLifecycleTest, ClientsNoticeAKilledServerThroughLiveliness) {
     std::this_thread::sleep_for(20ms);
   }
   ASSERT_TRUE(lost) << "not noticed within 10 s";
-  const double after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  const double after_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
   EXPECT_LT(after_s, 4.0) << "the liveliness lease is 2 s";
   std::printf("server loss noticed %.2f s after SIGKILL\n", after_s);
 }

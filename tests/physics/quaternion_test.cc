@@ -65,11 +65,10 @@ TEST(QuaternionTest, DirectionCosinesAreARotationAndMatchEuler) {
   EXPECT_LT((c * c.transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-14);
   EXPECT_NEAR(c.determinant(), 1.0, 1e-14);
   // C_BE = R_x(roll) R_y(pitch) R_z(yaw) as passive rotations (3-2-1).
-  const Eigen::Matrix3d expected =
-      (Eigen::AngleAxisd(-roll, Eigen::Vector3d::UnitX()) *
-       Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitY()) *
-       Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()))
-          .toRotationMatrix();
+  const Eigen::Matrix3d expected = (Eigen::AngleAxisd(-roll, Eigen::Vector3d::UnitX()) *
+                                    Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitY()) *
+                                    Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()))
+                                       .toRotationMatrix();
   EXPECT_LT((c - expected).norm(), 1e-14);
   const Eigen::Vector3d euler = EulerFromQuaternion(QuaternionFromEuler(roll, pitch, yaw));
   EXPECT_NEAR(euler[0], roll, 1e-12);

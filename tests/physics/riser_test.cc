@@ -38,9 +38,9 @@ TEST(RiserTest, NeverPushes) {
 TEST(RiserTest, SwitchFunctionIsTheSmallerOfStretchAndForce) {
   // Positive only when both the stretch and the linear force are positive.
   EXPECT_GT(RiserSwitchFunction(1000, 50, 0.2, 1.0), 0);
-  EXPECT_LT(RiserSwitchFunction(1000, 50, 0.2, -10.0), 0);  // recoil: force negative
-  EXPECT_LT(RiserSwitchFunction(1000, 50, -0.1, 5.0), 0);   // short, though opening
-  EXPECT_DOUBLE_EQ(RiserSwitchFunction(1000, 50, 0.2, 1.0), 0.2);  // the stretch is smaller
+  EXPECT_LT(RiserSwitchFunction(1000, 50, 0.2, -10.0), 0);           // recoil: force negative
+  EXPECT_LT(RiserSwitchFunction(1000, 50, -0.1, 5.0), 0);            // short, though opening
+  EXPECT_DOUBLE_EQ(RiserSwitchFunction(1000, 50, 0.2, 1.0), 0.2);    // the stretch is smaller
   EXPECT_DOUBLE_EQ(RiserSwitchFunction(1000, 50, 0.2, -3.0), 0.05);  // force / k is smaller
 }
 

@@ -52,8 +52,8 @@ TEST(Sm1AerodynamicsTest, MomentAboutTheCurrentCgMatchesTheDirectComputation) {
   const Eigen::Vector3d cg(0.9, 0.0, 0.15);
   const Sm1Mode mode = Mode(cg);
   const double V = 100;
-  const std::vector<double> y = State(Eigen::Vector3d(-V * std::cos(0.2), 0, -V * std::sin(0.2)),
-                                      Eigen::Vector3d::Zero());
+  const std::vector<double> y =
+      State(Eigen::Vector3d(-V * std::cos(0.2), 0, -V * std::sin(0.2)), Eigen::Vector3d::Zero());
   Sm1Quantities q;
   model.ComputeQuantities(0.0, y.data(), mode, &q);
   const double d = 2.0, S = M_PI * d * d / 4, qbar = 0.5 * 0.5 * V * V;
@@ -114,9 +114,9 @@ TEST(Sm1ResidualTest, ZeroForTheDerivativesOfAFreeFall) {
   const Sm1Mode mode = Mode(Eigen::Vector3d(0.6, 0, 0));
   std::vector<double> y = State(Eigen::Vector3d(0, 0, 10), Eigen::Vector3d::Zero());
   std::vector<double> yp(y.size(), 0.0), r(y.size(), 0.0);
-  yp[L::kW] = 9.80665;    // body z is down at level attitude
-  yp[L::kDown] = 10;      // z' = w
-  yp[L::kPath] = 10;      // s' = V
+  yp[L::kW] = 9.80665;  // body z is down at level attitude
+  yp[L::kDown] = 10;    // z' = w
+  yp[L::kPath] = 10;    // s' = V
   Sm1Quantities q;
   model.Residual(0.0, y.data(), yp.data(), mode, &q, r.data());
   for (double value : r) EXPECT_NEAR(value, 0.0, 1e-12);
@@ -140,14 +140,15 @@ TEST(Sm1ResidualTest, RiserPullsAgainstTheAirVelocityAtTheAttachment) {
   pm.fill = StageFill{0, 1, 1, 1, 2};
   mode.parachutes.push_back(pm);
   const double V = 30;
-  std::vector<double> y = State(Eigen::Vector3d(-V * std::cos(0.1), 0, -V * std::sin(0.1)),
-                                Eigen::Vector3d::Zero(), 1);
+  std::vector<double> y =
+      State(Eigen::Vector3d(-V * std::cos(0.1), 0, -V * std::sin(0.1)), Eigen::Vector3d::Zero(), 1);
   y[L::Separation(0)] = 20.5;  // 0.5 m stretch
   y[L::ParachuteSpeed(0)] = V;
   Sm1Quantities q;
   model.ComputeQuantities(0.0, y.data(), mode, &q);
   EXPECT_NEAR(q.parachutes[0].riser_force_N, 500.0, 1e-9);
-  const Eigen::Vector3d expected_force = -500.0 * Eigen::Vector3d(-std::cos(0.1), 0, -std::sin(0.1));
+  const Eigen::Vector3d expected_force =
+      -500.0 * Eigen::Vector3d(-std::cos(0.1), 0, -std::sin(0.1));
   EXPECT_LT((q.riser_force_B_N - expected_force).norm(), 1e-9);
   const Eigen::Vector3d arm = Eigen::Vector3d(2.0, 0, 0) - Eigen::Vector3d(0.6, 0, 0.1);
   EXPECT_LT((q.riser_moment_B_Nm - arm.cross(expected_force)).norm(), 1e-9);

@@ -6,10 +6,10 @@
 #include <memory>
 #include <vector>
 
+#include "physics/atmosphere.h"
 #include "physics/parachute.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
-#include "physics/atmosphere.h"
 #include "test_utilities/missions.h"
 
 namespace parasim::sim {
@@ -132,7 +132,8 @@ TEST(SimulationTest, RiserCarriesSpringAndDamperForceOnlyWhenTautAndSettlesToSte
     const double rate = simulation.current().airspeed_m_s - p.speed_m_s;
     if (p.taut) {
       ++taut_samples;
-      EXPECT_NEAR(p.riser_force_N, std::max(0.0, k * stretch + c * rate), 1e-6 * (1 + p.riser_force_N));
+      EXPECT_NEAR(p.riser_force_N, std::max(0.0, k * stretch + c * rate),
+                  1e-6 * (1 + p.riser_force_N));
       EXPECT_GT(std::min(stretch, k * stretch + c * rate), -1e-6);
     } else {
       ++slack_samples;
@@ -158,9 +159,11 @@ TEST(SimulationTest, UndampedRiserRecoilsAndGoesSlackWithoutEverPushing) {
   m.parachutes[0].deployment_velocity_deficit_m_s = 30.0;  // a violent snatch
   Simulation simulation(std::make_shared<const mission::Mission>(m));
   double min_force = 0;
-  ASSERT_TRUE(simulation.Run([&](const Sample& s) {
-                min_force = std::min(min_force, s.parachutes[0].riser_force_N);
-              }).ok());
+  ASSERT_TRUE(simulation
+                  .Run([&](const Sample& s) {
+                    min_force = std::min(min_force, s.parachutes[0].riser_force_N);
+                  })
+                  .ok());
   EXPECT_EQ(min_force, 0.0);
   EXPECT_GE(simulation.riser_switches(), 2) << "taut -> slack -> taut at least";
 }
@@ -239,7 +242,8 @@ TEST(SimulationTest, BodyInASteadyWindDriftsWithIt) {
   // Drag acts on the air-relative velocity: the horizontal ground speed tends to the wind's.
   EXPECT_NEAR(samples.back().v_north_m_s, 3.0, 1e-3);
   EXPECT_NEAR(samples.back().v_east_m_s, -4.0, 1e-3);
-  EXPECT_NEAR(samples.back().flight_path_deg, -std::atan2(samples.back().v_down_m_s, 5.0) * 180 / M_PI, 1e-6);
+  EXPECT_NEAR(samples.back().flight_path_deg,
+              -std::atan2(samples.back().v_down_m_s, 5.0) * 180 / M_PI, 1e-6);
 }
 
 TEST(SimulationTest, InverseSquareGravityWeakensWithAltitude) {
@@ -300,8 +304,9 @@ TEST(SimulationTest, TrimmedStartStaysTrimmed) {
   std::vector<physics::AeroTableRow> rows;
   for (int a = 90; a <= 270; a += 5) {
     const double eps = (a - 180) * M_PI / 180;
-    rows.push_back({double(a), {0.9 - 0.6 * std::sin(eps) * std::sin(eps), -0.2 * std::sin(eps),
-                                -0.15 * std::sin(eps), 0, 0, -0.3, 0}});
+    rows.push_back({double(a),
+                    {0.9 - 0.6 * std::sin(eps) * std::sin(eps), -0.2 * std::sin(eps),
+                     -0.15 * std::sin(eps), 0, 0, -0.3, 0}});
   }
   m.vehicle.aero.table = physics::AeroTable(rows);
   m.vehicle.mass.cg_B_m = Eigen::Vector3d(0, 0, 0.04);  // trims away from 180 deg

@@ -14,7 +14,8 @@ namespace {
 physics::Sm1Parameters ArdLikeParameters() {
   physics::Sm1Parameters p;
   p.reference_diameter_m = 2.8;
-  p.aero = mission::LoadAeroTableCsv(std::string(PARASIM_SOURCE_DIR) + "/config/aero/ard_capsule.csv");
+  p.aero =
+      mission::LoadAeroTableCsv(std::string(PARASIM_SOURCE_DIR) + "/config/aero/ard_capsule.csv");
   p.aero_reference_cg_B_m = Eigen::Vector3d(0.812, 0, 0);
   p.atmosphere = physics::MakeUsStandard1976();
   return p;

@@ -50,7 +50,8 @@ const Expected kExpected[] = {
     {Role::kEvents, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 32},
     {Role::kInfo, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1},
     {Role::kCommand, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1},
-    {Role::kReply, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 2},  // see docs/transport.md
+    {Role::kReply, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS,
+     2},  // see docs/transport.md
 };
 
 class QosTest : public ::testing::Test {
