@@ -149,6 +149,7 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     return 1;
   }
   if (!options.plot_dir.empty()) {
+    out << std::flush;  // the tables before the plotting script's own output
     if (RenderPlots(csv_path, options.plot_dir, err) != 0) return 1;
     if (!options.quiet) out << "Figures: " << options.plot_dir << "\n";
   }
