@@ -54,32 +54,48 @@ void Report(const char* what, const std::vector<double>& us) {
               Percentile(us, 0.9), Percentile(us, 0.99), *std::max_element(us.begin(), us.end()));
 }
 
-// Waits for one sample on `reader` (data_available), up to `timeout`.
-bool WaitData(dds::DataReader* reader, dds::WaitSet& wait_set, std::chrono::milliseconds timeout) {
-  (void)reader;
-  dds::ConditionSeq active;
-  return wait_set.wait(active, eprosima::fastrtps::Duration_t(
-                                   0, static_cast<uint32_t>(timeout.count() * 1000000))) ==
-         ReturnCode_t::RETCODE_OK;
-}
+// One side of the bare ping-pong: a loopback participant with a reader of `in` and a writer of
+// `out` in partition parasim/pingpong, with parasim's QoS profiles for those roles, and a WaitSet
+// on the reader's data.
+struct PingPongEnd {
+  transport::Participant participant;
+  transport::ParasimTopics topics;
+  dds::DataReader* reader = nullptr;
+  dds::DataWriter* writer = nullptr;
+  dds::WaitSet wait_set;
+
+  PingPongEnd(int domain, bool pong) : participant(Options(domain)) {
+    topics = transport::AddParasimTopics(participant);
+    dds::Subscriber* sub = participant.CreateSubscriber({"parasim/pingpong"});
+    dds::Publisher* pub = participant.CreatePublisher({"parasim/pingpong"});
+    const transport::Role in = pong ? transport::Role::kCommand : transport::Role::kReply;
+    const transport::Role out = pong ? transport::Role::kReply : transport::Role::kCommand;
+    reader = participant.CreateReader(sub, pong ? topics.command : topics.reply,
+                                      transport::ReaderProfile(in));
+    writer = participant.CreateWriter(pub, pong ? topics.reply : topics.command,
+                                      transport::WriterProfile(out));
+    dds::StatusCondition& cond = reader->get_statuscondition();
+    cond.set_enabled_statuses(dds::StatusMask::data_available());
+    wait_set.attach_condition(cond);
+  }
+  static transport::ParticipantOptions Options(int domain) {
+    transport::ParticipantOptions o;
+    o.domain_id = domain;
+    o.profile = transport::kLoopbackParticipantProfile;
+    return o;
+  }
+  /// Waits for data on the reader, up to `timeout`.
+  bool WaitData(std::chrono::milliseconds timeout) {
+    dds::ConditionSeq active;
+    return wait_set.wait(active, eprosima::fastrtps::Duration_t(
+                                     0, static_cast<uint32_t>(timeout.count() * 1000000))) ==
+           ReturnCode_t::RETCODE_OK;
+  }
+};
 
 // The pong side: answers every Command with a Reply of real size until stdin closes.
 int Pong(int domain) {
-  transport::ParticipantOptions o;
-  o.domain_id = domain;
-  o.profile = transport::kLoopbackParticipantProfile;
-  transport::Participant p(o);
-  const transport::ParasimTopics topics = transport::AddParasimTopics(p);
-  dds::Subscriber* sub = p.CreateSubscriber({"parasim/pingpong"});
-  dds::Publisher* pub = p.CreatePublisher({"parasim/pingpong"});
-  dds::DataReader* reader =
-      p.CreateReader(sub, topics.command, transport::ReaderProfile(transport::Role::kCommand));
-  dds::DataWriter* writer =
-      p.CreateWriter(pub, topics.reply, transport::WriterProfile(transport::Role::kReply));
-  dds::WaitSet wait_set;
-  dds::StatusCondition& cond = reader->get_statuscondition();
-  cond.set_enabled_statuses(dds::StatusMask::data_available());
-  wait_set.attach_condition(cond);
+  PingPongEnd end(domain, /*pong=*/true);
   parasim::idl::Reply reply;
   reply.result_state().resize(1);
   reply.sessions().resize(1);
@@ -89,20 +105,20 @@ int Pong(int domain) {
   std::printf("pong ready\n");
   std::fflush(stdout);
   while (true) {
-    if (!WaitData(reader, wait_set, std::chrono::milliseconds(2000))) {
+    if (!end.WaitData(std::chrono::milliseconds(2000))) {
       char c;
       // Parent gone (stdin closed) ends the loop.
       if (read(STDIN_FILENO, &c, 0) < 0) break;
       if (getppid() == 1) break;
       continue;
     }
-    while (reader->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
+    while (end.reader->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       if (command.kind() == parasim::idl::DELETE) return 0;  // the ping side's "stop"
       reply.request_id(command.request_id());
       reply.client_id(command.client_id());
       reply.result_state()[0].seq(reply.result_state()[0].seq() + 1);
-      writer->write(&reply);
+      end.writer->write(&reply);
     }
   }
   return 0;
@@ -115,17 +131,9 @@ std::vector<double> PingPong(const std::string& self, int domain, int steps) {
   for (auto& a : argv) args.push_back(a.data());
   args.push_back(nullptr);
   posix_spawn(&pid, self.c_str(), nullptr, nullptr, args.data(), environ);
-  transport::ParticipantOptions o;
-  o.domain_id = domain;
-  o.profile = transport::kLoopbackParticipantProfile;
-  transport::Participant p(o);
-  const transport::ParasimTopics topics = transport::AddParasimTopics(p);
-  dds::Subscriber* sub = p.CreateSubscriber({"parasim/pingpong"});
-  dds::Publisher* pub = p.CreatePublisher({"parasim/pingpong"});
-  dds::DataReader* reader =
-      p.CreateReader(sub, topics.reply, transport::ReaderProfile(transport::Role::kReply));
-  dds::DataWriter* writer =
-      p.CreateWriter(pub, topics.command, transport::WriterProfile(transport::Role::kCommand));
+  PingPongEnd end(domain, /*pong=*/false);
+  dds::DataReader* reader = end.reader;
+  dds::DataWriter* writer = end.writer;
   // Wait until both directions are matched.
   const auto deadline = Clock::now() + std::chrono::seconds(20);
   while (Clock::now() < deadline) {
@@ -136,10 +144,6 @@ std::vector<double> PingPong(const std::string& self, int domain, int steps) {
     if (pm.current_count > 0 && sm.current_count > 0) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  dds::WaitSet wait_set;
-  dds::StatusCondition& cond = reader->get_statuscondition();
-  cond.set_enabled_statuses(dds::StatusMask::data_available());
-  wait_set.attach_condition(cond);
   parasim::idl::Command command;
   command.client_id("bench-ping");
   command.server_id("pingpong");
@@ -155,7 +159,7 @@ std::vector<double> PingPong(const std::string& self, int domain, int steps) {
     writer->write(&command);
     bool got = false;
     while (!got) {
-      if (!WaitData(reader, wait_set, std::chrono::milliseconds(5000))) break;
+      if (!end.WaitData(std::chrono::milliseconds(5000))) break;
       while (reader->take_next_sample(&reply, &info) == ReturnCode_t::RETCODE_OK) {
         if (info.valid_data && reply.request_id() == command.request_id()) got = true;
       }
