@@ -9,38 +9,23 @@
 #include <sstream>
 #include <string>
 
+#include "test_utilities/run_command.h"
+
 namespace {
 
 const std::string kExe = PARASIM_EXE;
 const std::string kSource = PARASIM_SOURCE_DIR;
 
-struct Result {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
+using Result = parasim::testing::CommandResult;
+using parasim::testing::TempPath;
 
-Result RunParasim(const std::string& args) {
-  Result r;
-  const std::string command = kExe + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    r.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Result RunParasim(const std::string& args) { return parasim::testing::RunCommand(kExe, args); }
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::path(::testing::TempDir()) / name).string();
 }
 
 TEST(ParasimCliTest, HelpListsTheCommands) {
