@@ -269,6 +269,38 @@ physics::AeroTable LoadAeroTableCsv(const std::string& path) {
   return physics::AeroTable(std::move(table));
 }
 
+physics::CanopyAeroTable LoadCanopyAeroTableCsv(const std::string& path) {
+  enum : std::size_t { kAlpha, kCt, kCn, kCm, kCmq };
+  static constexpr ColumnSpec kColumns[] = {
+      {"alpha_deg", true}, {"CT", true}, {"CN", true}, {"CM", true}, {"CMq", false},
+  };
+  const std::vector<Row> rows = ReadCsv(path, {kColumns, std::size(kColumns)});
+  for (const Row& r : rows) {
+    const double alpha_deg = *r.values[kAlpha];
+    if (alpha_deg < 0.0 || alpha_deg > 180.0) {
+      throw InputError(FormatInputError(
+          path, r.line, "alpha_deg",
+          "must be in [0, 180] deg (total angle of attack acos(u / V), 0 in stable descent), got " +
+              r.texts[kAlpha]));
+    }
+  }
+  RequireStrictlyIncreasing(path, rows, kAlpha, "alpha_deg");
+
+  std::vector<physics::CanopyAeroRow> table;
+  table.reserve(rows.size());
+  for (const Row& r : rows) {
+    const auto v = [&r](std::size_t k) { return r.values[k].value_or(0.0); };
+    physics::CanopyAeroRow row;
+    row.alpha_deg = v(kAlpha);
+    row.c.ct = v(kCt);
+    row.c.cn = v(kCn);
+    row.c.cm = v(kCm);
+    row.c.cmq = v(kCmq);
+    table.push_back(row);
+  }
+  return physics::CanopyAeroTable(std::move(table));
+}
+
 std::vector<physics::AtmosphereSample> LoadAtmosphereCsv(const std::string& path) {
   enum : std::size_t { kAltitude, kDensity, kSound, kPressure, kTemperature };
   static constexpr ColumnSpec kColumns[] = {

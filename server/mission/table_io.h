@@ -8,6 +8,7 @@
 
 #include "physics/aero_table.h"
 #include "physics/atmosphere.h"
+#include "physics/canopy_aero.h"
 #include "physics/wind.h"
 
 namespace parasim::mission {
@@ -15,6 +16,11 @@ namespace parasim::mission {
 /// Aerodynamic table: header row with column names, '#' comment lines allowed.
 /// Required columns: alpha_deg, CX, CZ, CM; optional: CXq, CZq, CMq, Clp (missing: 0).
 physics::AeroTable LoadAeroTableCsv(const std::string& path);
+
+/// Canopy aerodynamic table (physics/canopy_aero.h): header row with column names, '#' comment
+/// lines allowed. Required columns: alpha_deg (total angle of attack, [0, 180] deg, strictly
+/// increasing), CT, CN, CM; optional: CMq (missing: 0).
+physics::CanopyAeroTable LoadCanopyAeroTableCsv(const std::string& path);
 
 /// Tabulated atmosphere: columns altitude_m, density_kg_m3, speed_of_sound_m_s required;
 /// pressure_Pa, temperature_K optional.

@@ -2,6 +2,7 @@
 add_library(parasim_physics
   atmosphere.cc
   aero_table.cc
+  canopy_aero.cc
   wind.cc
   quaternion.cc
   parachute.cc

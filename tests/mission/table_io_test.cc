@@ -66,6 +66,13 @@ std::string AeroError(const std::string& contents) {
   return message;
 }
 
+std::string CanopyError(const std::string& contents) {
+  const TempFile file(contents);
+  std::string message = ErrorOf(LoadCanopyAeroTableCsv, file.path());
+  EXPECT_EQ(message.rfind(file.path(), 0), 0u) << message;
+  return message;
+}
+
 std::string AtmosphereError(const std::string& contents) {
   const TempFile file(contents);
   std::string message = ErrorOf(LoadAtmosphereCsv, file.path());
@@ -244,6 +251,130 @@ TEST(LoadAtmosphereCsv, NotANumberNanInfWrongFieldsAndEmpty) {
                   "speed_of_sound_m_s), got 2");
   EXPECT_CONTAINS(AtmosphereError(header), ":1: empty table");
 }
+
+// ------------------------------------------------------------------------------------------------
+TEST(LoadCanopyAeroTableCsv, LoadsAGoodFileWithCmqLeftOut) {
+  const TempFile file(
+      "# canopy\n"
+      " CN, alpha_deg , CT,CM\r\n"
+      "0, 0, 0.55, 0\n"
+      "# between rows\n"
+      "0.3, 90, 0, -0.25\n"
+      "0, 180, -0.25, 0\n");
+  const physics::CanopyAeroTable table = LoadCanopyAeroTableCsv(file.path());
+  ASSERT_EQ(table.rows().size(), 3u);
+  EXPECT_EQ(table.rows()[0].c.ct, 0.55);
+  EXPECT_EQ(table.rows()[1].alpha_deg, 90);
+  EXPECT_EQ(table.rows()[1].c.cn, 0.3);
+  EXPECT_EQ(table.rows()[1].c.cm, -0.25);
+  EXPECT_EQ(table.rows()[2].c.ct, -0.25);
+  for (const physics::CanopyAeroRow& row : table.rows()) EXPECT_EQ(row.c.cmq, 0.0);
+  EXPECT_NEAR(table.Evaluate(Rad(45)).cm, -0.125, 1e-12);
+
+  const TempFile with_cmq("alpha_deg,CT,CN,CM,CMq\n0,0.6,0,0,-0.1\n");
+  EXPECT_EQ(LoadCanopyAeroTableCsv(with_cmq.path()).rows()[0].c.cmq, -0.1);
+}
+
+TEST(LoadCanopyAeroTableCsv, UnknownColumn) {
+  const std::string m = CanopyError("# c\nalpha_deg,CT,CN,CM,CX\n0,0.5,0,0,0\n");
+  EXPECT_CONTAINS(m, ":2: CX: unknown column");
+  EXPECT_CONTAINS(m, "allowed: alpha_deg, CT, CN, CM, CMq");
+}
+
+TEST(LoadCanopyAeroTableCsv, MissingRequiredColumn) {
+  const std::string m = CanopyError("alpha_deg,CT,CM\n0,0.5,0\n");
+  EXPECT_CONTAINS(m, ":1: CN: missing required column");
+  EXPECT_CONTAINS(m, "required: alpha_deg, CT, CN, CM");
+}
+
+TEST(LoadCanopyAeroTableCsv, BadNumber) {
+  const std::string m = CanopyError("alpha_deg,CT,CN,CM\n0,0.5,0,0\n5,0.5,0.0.1,0\n");
+  EXPECT_CONTAINS(m, ":3: CN: not a number: '0.0.1'");
+  EXPECT_CONTAINS(m, "allowed: a decimal number");
+  EXPECT_CONTAINS(CanopyError("alpha_deg,CT,CN,CM,CMq\n0,0.5,0,0,inf\n"),
+                  ":2: CMq: must be a finite number, got 'inf'");
+}
+
+TEST(LoadCanopyAeroTableCsv, AlphaMustIncreaseStrictly) {
+  const std::string m = CanopyError("alpha_deg,CT,CN,CM\n0,0.5,0,0\n10,0.5,0,0\n# x\n5,0.5,0,0\n");
+  EXPECT_CONTAINS(m, ":5: alpha_deg: must increase strictly, got 5 after 10");
+  EXPECT_CONTAINS(CanopyError("alpha_deg,CT,CN,CM\n10,0.5,0,0\n10.0,0.5,0,0\n"),
+                  ":3: alpha_deg: must increase strictly, got 10.0 after 10");
+}
+
+TEST(LoadCanopyAeroTableCsv, AlphaMustBeInZeroTo180) {
+  const std::string above = CanopyError("alpha_deg,CT,CN,CM\n0,0.5,0,0\n190,-0.2,0,0\n");
+  EXPECT_CONTAINS(above, ":3: alpha_deg: must be in [0, 180] deg");
+  EXPECT_CONTAINS(above, "got 190");
+  EXPECT_CONTAINS(CanopyError("alpha_deg,CT,CN,CM\n-5,0.5,0,0\n"),
+                  ":2: alpha_deg: must be in [0, 180] deg (total angle of attack");
+}
+
+TEST(LoadCanopyAeroTableCsv, EmptyTable) {
+  EXPECT_CONTAINS(CanopyError("alpha_deg,CT,CN,CM\n"), ":1: empty table");
+  EXPECT_CONTAINS(CanopyError("# nothing\n"), "required: alpha_deg, CT, CN, CM");
+}
+
+// ------------------------------------------------------------------------------------------------
+// The shipped default canopy tables (config/aero/*.csv, scripts/make_canopy_aero_tables.py):
+// statically stable, C_T0 in the published C_D0 range of the canopy type (Knacke, "Parachute
+// Recovery Systems Design Manual", Table 5-2).
+struct DefaultCanopy {
+  const char* file;
+  double ct0_min, ct0_max;
+};
+
+class DefaultCanopyTable : public ::testing::TestWithParam<DefaultCanopy> {
+ protected:
+  static physics::CanopyAeroTable Load() {
+    return LoadCanopyAeroTableCsv(std::string(PARASIM_SOURCE_DIR) + "/config/aero/" +
+                                  GetParam().file);
+  }
+  const physics::CanopyAeroTable table_ = Load();
+};
+
+TEST_P(DefaultCanopyTable, Covers0To180Degrees) {
+  EXPECT_EQ(table_.rows().front().alpha_deg, 0);
+  EXPECT_EQ(table_.rows().back().alpha_deg, 180);
+}
+
+TEST_P(DefaultCanopyTable, AxialForceOnTheAxisIsInThePublishedDragRange) {
+  const physics::CanopyCoefficients c0 = table_.Evaluate(0.0);
+  EXPECT_GE(c0.ct, GetParam().ct0_min);
+  EXPECT_LE(c0.ct, GetParam().ct0_max);
+  EXPECT_EQ(c0.cn, 0.0);
+  // Opposes travel in every direction: C_T > 0 below 90 deg, < 0 (force along +x) above.
+  for (const physics::CanopyAeroRow& row : table_.rows()) {
+    if (row.alpha_deg < 90) {
+      EXPECT_GT(row.c.ct, 0.0) << row.alpha_deg;
+    }
+    if (row.alpha_deg > 90) {
+      EXPECT_LT(row.c.ct, 0.0) << row.alpha_deg;
+    }
+  }
+}
+
+TEST_P(DefaultCanopyTable, StaticallyStableWithOneTrimAtZero) {
+  const auto& rows = table_.rows();
+  EXPECT_EQ(rows.front().c.cm, 0.0);
+  // dC_m/dalpha at 0 over the first row, per degree: stable, -0.003 to -0.006 /deg.
+  const double slope_per_deg =
+      (rows[1].c.cm - rows[0].c.cm) / (rows[1].alpha_deg - rows[0].alpha_deg);
+  EXPECT_LE(slope_per_deg, -0.0029);
+  EXPECT_GE(slope_per_deg, -0.0061);
+  // C_m < 0 strictly between 0 and 180 deg: every disturbance turns the canopy back to 0.
+  for (std::size_t i = 1; i + 1 < rows.size(); ++i)
+    EXPECT_LT(rows[i].c.cm, 0.0) << rows[i].alpha_deg;
+  for (const physics::CanopyAeroRow& row : rows) EXPECT_LE(row.c.cmq, 0.0) << row.alpha_deg;
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, DefaultCanopyTable,
+                         ::testing::Values(DefaultCanopy{"drogue_conical_ribbon.csv", 0.50, 0.55},
+                                           DefaultCanopy{"main_slotted.csv", 0.56, 0.65}),
+                         [](const ::testing::TestParamInfo<DefaultCanopy>& param) {
+                           return param.index == 0 ? std::string("DrogueConicalRibbon")
+                                                   : std::string("MainSlotted");
+                         });
 
 // ------------------------------------------------------------------------------------------------
 // The project's synthetic ARD capsule table (config/aero/ard_capsule.csv,

@@ -1,0 +1,94 @@
+// Canopy aerodynamics for SM2 (equations in canopy_aero.h).
+#include "physics/canopy_aero.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iterator>
+#include <utility>
+
+namespace parasim::physics {
+namespace {
+
+// Broken invariants abort (STYLE.md, error tier 1): the loader validates user input first.
+void Demand(bool condition, const char* what) {
+  if (!condition) {
+    std::fprintf(stderr, "parasim: canopy aero table: invariant violated: %s\n", what);
+    std::abort();
+  }
+}
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegPerRad = 180.0 / kPi;
+
+CanopyCoefficients Lerp(const CanopyCoefficients& a, const CanopyCoefficients& b, double t) {
+  CanopyCoefficients c;
+  c.ct = a.ct + t * (b.ct - a.ct);
+  c.cn = a.cn + t * (b.cn - a.cn);
+  c.cm = a.cm + t * (b.cm - a.cm);
+  c.cmq = a.cmq + t * (b.cmq - a.cmq);
+  return c;
+}
+
+}  // namespace
+
+CanopyAeroTable CanopyAeroTable::Constant(const CanopyCoefficients& c) {
+  return CanopyAeroTable({CanopyAeroRow{0.0, c}});
+}
+
+CanopyAeroTable::CanopyAeroTable(std::vector<CanopyAeroRow> rows) : rows_(std::move(rows)) {
+  Demand(!rows_.empty(), "needs at least one row");
+  for (std::size_t i = 0; i < rows_.size(); ++i) {
+    Demand(rows_[i].alpha_deg >= 0.0 && rows_[i].alpha_deg <= 180.0,
+           "alpha_deg must be in [0, 180]");
+    Demand(i == 0 || rows_[i].alpha_deg > rows_[i - 1].alpha_deg,
+           "alpha_deg must increase strictly");
+  }
+}
+
+CanopyCoefficients CanopyAeroTable::Evaluate(double total_alpha_rad) const {
+  const double alpha_deg = total_alpha_rad * kDegPerRad;
+  // Ends held; written so that a NaN angle takes the first row rather than reaching the search.
+  if (!(alpha_deg > rows_.front().alpha_deg)) return rows_.front().c;
+  if (alpha_deg >= rows_.back().alpha_deg) return rows_.back().c;
+  // Segment [lo, hi] with lo.alpha < alpha <= hi.alpha (binary search, no allocation).
+  const auto hi_it =
+      std::lower_bound(rows_.begin() + 1, rows_.end(), alpha_deg,
+                       [](const CanopyAeroRow& r, double a_deg) { return r.alpha_deg < a_deg; });
+  const CanopyAeroRow& hi = *hi_it;
+  const CanopyAeroRow& lo = *std::prev(hi_it);
+  return Lerp(lo.c, hi.c, (alpha_deg - lo.alpha_deg) / (hi.alpha_deg - lo.alpha_deg));
+}
+
+CanopyAeroLoads CanopyAeroLoadsAt(const CanopyAeroTable& table, const Eigen::Vector3d& v_air_C_m_s,
+                                  const Eigen::Vector3d& w_C_rad_s, double density_kg_m3,
+                                  double reference_area_m2, double reference_length_m) {
+  CanopyAeroLoads loads;
+  const double u = v_air_C_m_s.x();
+  const double v = v_air_C_m_s.y();
+  const double w = v_air_C_m_s.z();
+  const double cross_m_s = std::hypot(v, w);
+  const double airspeed_m_s = std::hypot(u, cross_m_s);
+  if (!(airspeed_m_s > 0.0)) return loads;  // no air speed, no load (and no 0/0 below)
+
+  // atan2 rather than acos(u / V): accurate near 0 and pi, and no argument outside [-1, 1].
+  loads.alpha_t_rad = std::atan2(cross_m_s, u);
+  loads.phi_rad = std::atan2(v, w);  // atan2(0, 0) = 0: any roll plane will do without cross-flow
+  const double sin_phi = std::sin(loads.phi_rad);
+  const double cos_phi = std::cos(loads.phi_rad);
+
+  const CanopyCoefficients c = table.Evaluate(loads.alpha_t_rad);
+  const double q_s_N = 0.5 * density_kg_m3 * airspeed_m_s * airspeed_m_s * reference_area_m2;
+  loads.force_C_N = q_s_N * Eigen::Vector3d(-c.ct, -c.cn * sin_phi, -c.cn * cos_phi);
+
+  const double static_Nm = q_s_N * reference_length_m * c.cm;
+  // q_dyn S0 D0 C_mq (D0 / V) = rho V S0 D0^2 C_mq / 2: finite as V -> 0.
+  const double damping_Nm_s = 0.5 * density_kg_m3 * airspeed_m_s * reference_area_m2 *
+                              reference_length_m * reference_length_m * c.cmq;
+  loads.moment_C_Nm = Eigen::Vector3d(0.0, static_Nm * cos_phi + damping_Nm_s * w_C_rad_s.y(),
+                                      -static_Nm * sin_phi + damping_Nm_s * w_C_rad_s.z());
+  return loads;
+}
+
+}  // namespace parasim::physics
