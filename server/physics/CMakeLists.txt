@@ -9,5 +9,6 @@ add_library(parasim_physics
   riser.cc
   sm1.cc
   dryden.cc
+  gust_field.cc
 )
 target_link_libraries(parasim_physics PUBLIC parasim_common PRIVATE parasim_warnings)
