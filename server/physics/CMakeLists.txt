@@ -10,5 +10,6 @@ add_library(parasim_physics
   sm1.cc
   dryden.cc
   gust_field.cc
+  added_mass.cc
 )
 target_link_libraries(parasim_physics PUBLIC parasim_common PRIVATE parasim_warnings)
