@@ -48,6 +48,12 @@ parachutes:
       bridle_count: 3                    # [P] ARD's three-point bridle
       damping_ratio: 0.3                 # [E] nominal zeta of eq. 3
       attachment_m: [2.05, 0, 0]         # [P] the apex: capsule height 2.05 m on the axis
+    sm2:                                 # SM2 only (docs/mission-format.md, "sm2")
+      aero_table: ../aero/drogue_conical_ribbon.csv  # shape [P] C_T0, [E] the rest
+      lines_length_m: 9.0                # [E] canopy centre to confluence, lines ~1.9 D0 at a cone
+      bridle_length_m: 2.0               # [E] the riser takes 25 - 9 - 2 = 14 m
+      # [E] three points on the back cover, 120 deg apart, 0.35 m off the axis
+      bridle_attachments_m: [[1.85, 0, -0.35], [1.85, 0.303, 0.175], [1.85, -0.303, 0.175]]
   - name: main
     canopy_count: 3                      # [P] cluster of three
     nominal_diameter_m: 22.9             # [P] polyconical slotted, S0 = 411.9 m^2 each [D]
@@ -69,6 +75,12 @@ parachutes:
       bridle_count: 3                    # [P] one of them is cut at 5360 m
       damping_ratio: 0.3                 # [E]
       attachment_m: [2.05, 0, 0]         # [P] the apex
+    sm2:
+      aero_table: ../aero/main_slotted.csv  # shape [P] C_T0, [E] the rest
+      lines_length_m: 22.0               # [E] lines ~1.1 D0 at the canopy's cone
+      bridle_length_m: 3.0               # [E] the riser takes 50 - 22 - 3 = 25 m
+      # [E] three points 120 deg apart, 0.5 m off the axis; the last is the one cut at 5360 m
+      bridle_attachments_m: [[1.85, 0, -0.5], [1.85, 0.433, 0.25], [1.85, -0.433, 0.25]]
 
 events:
   - name: mortar_fire                    # [P] t = 0 at 13994 m; the pilot chute's own drag

@@ -19,8 +19,11 @@ int main(int argc, char** argv) {
   run_cmd->add_option("mission", run.mission_path, "Mission file (YAML)")
       ->required()
       ->check(CLI::ExistingFile);
-  run_cmd->add_option("--model", run.model, "Flight-dynamics model")
-      ->check(CLI::IsMember({"sm1"}))
+  run_cmd
+      ->add_option("--model", run.model,
+                   "Flight-dynamics model: sm1 (parachutes on the flight path) or sm2 (6-DOF "
+                   "canopies, added-mass tensor, distributed suspension, turbulence)")
+      ->check(CLI::IsMember({"sm1", "sm2"}))
       ->capture_default_str();
   run_cmd->add_option("--out", run.csv_path, "Write the time history to this CSV file");
   run_cmd

@@ -67,8 +67,9 @@ int RenderPlots(const std::string& csv_path, const std::string& dir, std::ostrea
 }
 
 int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) {
-  if (options.model != "sm1") {
-    err << "error: --model " << options.model << ": not available; allowed: sm1\n";
+  const StatusOr<sim::ModelKind> model = sim::ParseModelName(options.model);
+  if (!model.ok()) {
+    err << "error: --model " << options.model << ": " << model.status().message() << "\n";
     return 2;
   }
   std::shared_ptr<const mission::Mission> mission;
@@ -87,6 +88,7 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     sim_options.output_interval_s = 1.0 / *options.rate_hz;
   }
   sim_options.stop_altitude_m = options.until_altitude_m;
+  sim_options.model = *model;
 
   std::unique_ptr<std::FILE, FileCloser> csv_file;
   std::string csv_path = options.csv_path;
@@ -110,7 +112,8 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   }
   std::unique_ptr<sim::CsvWriter> writer;
   if (csv_file)
-    writer = std::make_unique<sim::CsvWriter>(csv_file.get(), simulation.parachute_names());
+    writer = std::make_unique<sim::CsvWriter>(csv_file.get(), simulation.parachute_names(),
+                                              *model == sim::ModelKind::kSm2);
   ProgressBar progress(stderr);
   const double h0 = simulation.current().altitude_m;
   const double h_end = options.until_altitude_m.value_or(mission->integrator.ground_altitude_m);
@@ -127,7 +130,8 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
 
   for (const std::string& w : simulation.warnings()) err << "warning: " << w << "\n";
   if (!options.quiet) {
-    out << "Mission " << mission->name << " (" << options.mission_path << "), model SM1\n\n";
+    out << "Mission " << mission->name << " (" << options.mission_path << "), model " << (*model == sim::ModelKind::kSm2 ? "SM2" : "SM1")
+        << "\n\n";
     sim::PrintEventTable(out, simulation.events());
     out << "\n";
     sim::PrintPeaks(out, simulation.peaks(), simulation.parachute_names());

@@ -12,6 +12,8 @@
 
 #include "physics/aero_table.h"
 #include "physics/atmosphere.h"
+#include "physics/canopy_aero.h"
+#include "physics/dryden.h"
 #include "physics/wind.h"
 
 namespace parasim::mission {
@@ -86,6 +88,22 @@ struct Suspension {
   Eigen::Vector3d attachment_B_m = Eigen::Vector3d::Zero();  ///< r_P, riser attachment point
 };
 
+/// SM2-only description of one parachute (the `sm2` map of a parachute entry; SM1 ignores it).
+/// Defaults, each an estimate, in docs/mission-format.md.
+struct Sm2Parachute {
+  bool given = false;               ///< the entry has an `sm2` map
+  std::string aero_table_path;      ///< resolved; empty: none given (SM2 then refuses to run)
+  physics::CanopyAeroTable aero;    ///< C_T, C_N, C_m, C_mq versus the canopy's angle of attack
+  double lines_length_m = 0;        ///< canopy centre to confluence point (rigid)
+  double bridle_length_m = 0;       ///< unstretched, before the per-bridle offsets
+  std::vector<Eigen::Vector3d> bridle_attachments_B_m;  ///< one per bridle
+  std::vector<double> bridle_length_offsets_m;          ///< one per bridle (unequal bridles)
+  std::optional<double> normal_added_mass_ratio;        ///< a_n / a_x; empty: Lamb's spheroid
+  std::optional<double> rotational_added_inertia_m2;    ///< i_n / a_x; empty: Lamb's spheroid
+  std::optional<Eigen::Vector2d> inertia_kg_m2;         ///< (axial, transverse); empty: shell
+  double trim_offset_deg = 0;                           ///< canopy aerodynamic axis tilt
+};
+
 struct Parachute {
   std::string name;
   int canopy_count = 1;           ///< n_P, canopies in the cluster
@@ -102,6 +120,7 @@ struct Parachute {
   double deployment_velocity_deficit_m_s = 0;
   std::vector<ReefingStage> stages;  ///< fractions sum to 1
   Suspension suspension;
+  Sm2Parachute sm2;
 };
 
 enum class TriggerKind { kTime, kAltitude, kAfterEvent };
@@ -158,6 +177,12 @@ struct Integrator {
   double ground_altitude_m = 0;  ///< the run ends there
 };
 
+/// SM2-only settings of the whole mission (the top-level `sm2` map).
+struct Sm2Settings {
+  std::optional<physics::DrydenParameters> turbulence;  ///< empty: no turbulence
+  double turbulence_spacing_m = 1.0;                    ///< grid of the frozen gust field
+};
+
 struct Mission {
   std::string name;
   std::string source_path;  ///< the file it came from
@@ -167,6 +192,7 @@ struct Mission {
   std::vector<Event> events;  ///< in file order
   InitialState initial;
   Integrator integrator;
+  Sm2Settings sm2;
 };
 
 }  // namespace parasim::mission

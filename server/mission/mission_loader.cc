@@ -26,6 +26,7 @@
 
 #include "common/error.h"
 #include "mission/table_io.h"
+#include "physics/sm2_state.h"
 
 namespace parasim::mission {
 namespace {
@@ -211,6 +212,8 @@ class Loader {
   Parachute ParseParachute(const Field& f) const;
   std::vector<ReefingStage> ParseStages(const Field& f) const;
   Suspension ParseSuspension(const Field& f) const;
+  Sm2Parachute ParseSm2Parachute(const Field& f, const Parachute& chute) const;
+  Sm2Settings ParseSm2Settings(const MapView& root) const;
   ParsedEvent ParseEvent(const Field& f) const;
   Trigger ParseTrigger(const Field& f) const;
   Action ParseAction(const Field& f, std::vector<ActionSource>& sources) const;
@@ -448,7 +451,8 @@ MapView Loader::Map(const Field& f, std::vector<std::string> allowed) const {
 Mission Loader::Load(const YAML::Node& root_node) const {
   const MapView root = Map(
       {root_node, "", LineOf(root_node)},
-      {"name", "environment", "vehicle", "parachutes", "events", "initial_state", "integrator"});
+      {"name", "environment", "vehicle", "parachutes", "events", "initial_state", "integrator",
+       "sm2"});
   Mission mission;
   mission.name = Name(root.Require("name"));
   mission.source_path = origin_;
@@ -475,6 +479,7 @@ Mission Loader::Load(const YAML::Node& root_node) const {
        "attitude_deg", "angle_of_attack_deg", "body_rates_rad_s", "trim", "fix_flight_path"});
   mission.initial = ParseInitialState(state);
   mission.integrator = ParseIntegrator(root);
+  mission.sm2 = ParseSm2Settings(root);
   if (mission.initial.altitude_m <= mission.integrator.ground_altitude_m) {
     Fail(state.Require("altitude_m"), "must be above integrator.ground_altitude_m (" +
                                           FormatNumber(mission.integrator.ground_altitude_m) +
@@ -621,7 +626,7 @@ Parachute Loader::ParseParachute(const Field& f) const {
   const MapView m = Map(f, {"name", "canopy_count", "nominal_diameter_m", "drag_area_m2",
                             "drag_coefficient", "cluster_efficiency", "wake_efficiency", "porosity",
                             "inflated_radius_m", "inflated_height_m", "mass_kg", "added_mass",
-                            "deployment_velocity_deficit_m_s", "stages", "suspension"});
+                            "deployment_velocity_deficit_m_s", "stages", "suspension", "sm2"});
   const Range efficiency = Range::OpenClosed(0, 1);
   Parachute p;
   p.name = Name(m.Require("name"));
@@ -648,7 +653,93 @@ Parachute Loader::ParseParachute(const Field& f) const {
       m.NumberOr("deployment_velocity_deficit_m_s", 0, Range::NonNegative());
   p.stages = ParseStages(m.Require("stages"));
   p.suspension = ParseSuspension(m.Require("suspension"));
+  if (const Field* sm2 = m.Find("sm2")) p.sm2 = ParseSm2Parachute(*sm2, p);
   return p;
+}
+
+Sm2Parachute Loader::ParseSm2Parachute(const Field& f, const Parachute& chute) const {
+  const MapView m =
+      Map(f, {"aero_table", "lines_length_m", "bridle_length_m", "bridle_attachments_m",
+              "bridle_length_offsets_m", "normal_added_mass_ratio", "rotational_added_inertia_m2",
+              "inertia_kg_m2", "trim_offset_deg"});
+  Sm2Parachute s;
+  s.given = true;
+  if (const Field* table = m.Find("aero_table")) {
+    s.aero_table_path = ResolvePath(*table);
+    s.aero = LoadCanopyAeroTableCsv(s.aero_table_path);
+  }
+  const Suspension& sus = chute.suspension;
+  s.lines_length_m = m.NumberOr("lines_length_m", 0.5 * sus.unstretched_length_m,
+                                Range::Positive());
+  s.bridle_length_m = m.NumberOr("bridle_length_m", 0.1 * sus.unstretched_length_m,
+                                 Range::Positive());
+  const std::size_t n = static_cast<std::size_t>(sus.bridle_count);
+  if (n > static_cast<std::size_t>(physics::kMaxBridles)) {
+    Fail(f, "SM2 takes at most " + std::to_string(physics::kMaxBridles) +
+                " bridles per parachute, suspension.bridle_count is " + std::to_string(n));
+  }
+  if (const Field* list = m.Find("bridle_attachments_m")) {
+    const std::vector<Field> items = List(*list);
+    if (items.size() != n) {
+      Fail(*list, "needs one attachment point per bridle (suspension.bridle_count = " +
+                      std::to_string(n) + "), got " + std::to_string(items.size()));
+    }
+    for (const Field& item : items) s.bridle_attachments_B_m.push_back(Vector3(item));
+  } else {
+    s.bridle_attachments_B_m.assign(n, sus.attachment_B_m);
+  }
+  if (const Field* list = m.Find("bridle_length_offsets_m")) {
+    const std::vector<Field> items = List(*list);
+    if (items.size() != n) {
+      Fail(*list, "needs one offset per bridle (suspension.bridle_count = " + std::to_string(n) +
+                      "), got " + std::to_string(items.size()));
+    }
+    for (const Field& item : items) {
+      s.bridle_length_offsets_m.push_back(
+          Number(item, Range::Closed(-0.5 * s.bridle_length_m, 0.5 * s.bridle_length_m)));
+    }
+  } else {
+    s.bridle_length_offsets_m.assign(n, 0.0);
+  }
+  if (s.lines_length_m + s.bridle_length_m >= sus.unstretched_length_m) {
+    Fail(f, "lines_length_m + bridle_length_m (" + FormatNumber(s.lines_length_m) + " + " +
+                FormatNumber(s.bridle_length_m) +
+                " m) must be shorter than suspension.unstretched_length_m (" +
+                FormatNumber(sus.unstretched_length_m) + " m): the riser takes the rest");
+  }
+  s.normal_added_mass_ratio = m.OptionalNumber("normal_added_mass_ratio", Range::NonNegative());
+  s.rotational_added_inertia_m2 =
+      m.OptionalNumber("rotational_added_inertia_m2", Range::NonNegative());
+  if (const std::optional<MapView> inertia = m.OptionalMap("inertia_kg_m2", {"axial", "transverse"})) {
+    s.inertia_kg_m2 = Eigen::Vector2d(inertia->Number("axial", Range::Positive()),
+                                      inertia->Number("transverse", Range::Positive()));
+  }
+  s.trim_offset_deg = m.NumberOr("trim_offset_deg", 0, Range::Closed(-45, 45));
+  return s;
+}
+
+Sm2Settings Loader::ParseSm2Settings(const MapView& root) const {
+  Sm2Settings out;
+  const std::optional<MapView> m = root.OptionalMap("sm2", {"turbulence"});
+  if (!m) return out;
+  const std::optional<MapView> t = m->OptionalMap(
+      "turbulence", {"seed", "wind_at_20ft_m_s", "exceedance", "high_altitude_sigma_m_s",
+                     "intensity_scale", "spacing_m"});
+  if (!t) return out;
+  physics::DrydenParameters d;
+  d.seed = static_cast<std::uint64_t>(t->IntegerOr("seed", 1, 0));
+  d.wind_at_20ft_m_s = t->NumberOr("wind_at_20ft_m_s", d.wind_at_20ft_m_s, Range::NonNegative());
+  if (const Field* e = t->Find("exceedance")) {
+    const std::size_t k = Choice(*e, {"light", "moderate", "severe"});
+    d.exceedance = k == 0   ? physics::kLightTurbulence
+                   : k == 1 ? physics::kModerateTurbulence
+                            : physics::kSevereTurbulence;
+  }
+  d.high_altitude_sigma_m_s = t->OptionalNumber("high_altitude_sigma_m_s", Range::NonNegative());
+  d.intensity_scale = t->NumberOr("intensity_scale", 1, Range::NonNegative());
+  out.turbulence_spacing_m = t->NumberOr("spacing_m", 1.0, Range::Closed(0.01, 100));
+  out.turbulence = d;
+  return out;
 }
 
 std::vector<ReefingStage> Loader::ParseStages(const Field& f) const {

@@ -8,6 +8,7 @@ add_library(parasim_physics
   parachute.cc
   riser.cc
   sm1.cc
+  sm2.cc
   dryden.cc
   gust_field.cc
   added_mass.cc

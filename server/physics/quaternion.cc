@@ -1,5 +1,7 @@
 #include "physics/quaternion.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 
@@ -33,6 +35,14 @@ Quaternion QuaternionFromEuler(double roll_rad, double pitch_rad, double yaw_rad
   const double cy = std::cos(yaw_rad / 2), sy = std::sin(yaw_rad / 2);
   return Quaternion(cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
                     cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy);
+}
+
+Quaternion QuaternionFromEarthToBody(const Eigen::Matrix3d& C_BE) {
+  // C_BE is the transpose of the body-to-Earth rotation that Eigen's quaternion represents.
+  const Eigen::Quaterniond q(Eigen::Matrix3d(C_BE.transpose()));
+  Quaternion e(q.w(), q.x(), q.y(), q.z());
+  if (e[0] < 0) e = -e;
+  return e.normalized();
 }
 
 Eigen::Vector3d EulerFromQuaternion(const Quaternion& e) {

@@ -20,6 +20,10 @@ Quaternion QuaternionRate(const Quaternion& e, const Eigen::Vector3d& w_B_rad_s,
 /// From Euler angles (roll phi, pitch theta, yaw psi), rotation sequence 3-2-1, radians.
 Quaternion QuaternionFromEuler(double roll_rad, double pitch_rad, double yaw_rad);
 
+/// The unit quaternion (e0 >= 0) of a direction cosine matrix C_BE (Earth to body), by
+/// Shepperd's method (Eigen), well conditioned at every attitude, pitch +-90 deg included.
+Quaternion QuaternionFromEarthToBody(const Eigen::Matrix3d& C_BE);
+
 /// (roll, pitch, yaw) in radians, 3-2-1; pitch in [-pi/2, pi/2].
 Eigen::Vector3d EulerFromQuaternion(const Quaternion& e);
 

@@ -26,11 +26,10 @@ Sm1Model::Sm1Model(Sm1Parameters parameters)
   layout_.parachute_count = static_cast<int>(parameters_.parachutes.size());
 }
 
-void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
-                                 Sm1Quantities* out) const {
+void Sm1Model::ComputePayloadState(const double* y, const Sm1Mode& mode,
+                                   const Eigen::Vector3d& gust_E_m_s, Sm1Quantities* out) const {
   const Sm1Parameters& P = parameters_;
   Sm1Quantities& Q = *out;
-
   // 1. Kinematics. The DCM is built from the normalised quaternion so that a small norm drift
   // between restarts never scales forces.
   const Quaternion e = Eigen::Map<const Eigen::Vector4d>(y + L::kE0).normalized();
@@ -42,7 +41,7 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   // 2. Environment.
   Q.altitude_m = -y[L::kDown];
   Q.air = P.atmosphere->At(Q.altitude_m);
-  Q.wind_E_m_s = P.wind.VelocityE(Q.altitude_m);
+  Q.wind_E_m_s = P.wind.VelocityE(Q.altitude_m) + gust_E_m_s;
   Q.gravity_m_s2 = P.gravity_m_s2;
   if (P.inverse_square_gravity) {
     const double ratio = P.earth_radius_m / (P.earth_radius_m + Q.altitude_m);
@@ -67,6 +66,15 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   Q.flight_path_rad = std::atan2(-Q.v_E_m_s[2], std::hypot(Q.v_E_m_s[0], Q.v_E_m_s[1]));
   Q.air_flight_path_rad =
       std::atan2(-Q.v_air_E_m_s[2], std::hypot(Q.v_air_E_m_s[0], Q.v_air_E_m_s[1]));
+}
+
+void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
+                                 Sm1Quantities* out) const {
+  const Sm1Parameters& P = parameters_;
+  Sm1Quantities& Q = *out;
+  ComputePayloadState(y, mode, Eigen::Vector3d::Zero(), out);
+  const double u = Q.v_air_B_m_s[0], v = Q.v_air_B_m_s[1], w = Q.v_air_B_m_s[2];
+  const double V = Q.airspeed_m_s;
 
   // 3. Aerodynamics (MODEL.md, "SM1: Payload"). Forces 1/2 rho V S (V C + C_q q d), moments
   // times d. The lateral plane takes the longitudinal table by symmetry of the axisymmetric

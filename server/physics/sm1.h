@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Dense>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -79,6 +80,8 @@ struct ParachuteMode {
   double stiffness_N_m = 0;  ///< k of the load path (eq. 2) with the bridles left
   double damping_N_s_m = 0;  ///< c (eq. 3 or given)
   int bridles_left = 0;
+  /// SM2: bit e is set while suspension element e is taut (0 the riser, 1 + i bridle i).
+  std::uint32_t taut_elements = 0;
 
   bool active() const {
     return status == CanopyStatus::kInflating || status == CanopyStatus::kOpen;
@@ -139,6 +142,11 @@ class Sm1Model {
 
   const Sm1Parameters& parameters() const { return parameters_; }
   Sm1StateLayout layout() const { return layout_; }
+
+  /// Stages 1-2 alone (payload kinematics, environment, mass), with a gust added to the
+  /// mission's steady wind; SM2 builds on them.
+  void ComputePayloadState(const double* y, const Sm1Mode& mode, const Eigen::Vector3d& gust_E_m_s,
+                           Sm1Quantities* quantities) const;
 
   /// Stages 1-4. quantities->parachutes must have one entry per parachute (resized if not).
   void ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,

@@ -68,7 +68,8 @@ Status Recorder::Open(const std::string& data_dir, const Session& session, int r
                session.settings().stream_rate_hz,
                static_cast<long long>(session.created_wall_time_ns()));
   std::fclose(info);
-  writer_ = std::make_unique<sim::CsvWriter>(state_, session.parachute_names());
+  writer_ = std::make_unique<sim::CsvWriter>(state_, session.parachute_names(),
+                                             session.model_kind() == sim::ModelKind::kSm2);
   std::fputs(
       "seq,sim_time_s,wall_time_ns,name,kind,altitude_m,airspeed_m_s,load_factor_g,"
       "riser_force_N,message\n",

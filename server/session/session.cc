@@ -66,8 +66,8 @@ StatusOr<std::unique_ptr<Session>> Session::Create(std::string id,
                                                    const SessionSettings& settings,
                                                    const SessionLimits& limits, SessionSink* sink,
                                                    int64_t wall_now_ns) {
-  if (settings.model != "sm1") {
-    return InvalidArgumentError("model '" + settings.model + "' is not available; allowed: sm1");
+  if (StatusOr<sim::ModelKind> model = sim::ParseModelName(settings.model); !model.ok()) {
+    return model.status();
   }
   if (!(settings.time_scale >= limits.min_time_scale &&
         settings.time_scale <= limits.max_time_scale)) {
@@ -90,6 +90,7 @@ StatusOr<std::unique_ptr<Session>> Session::Create(std::string id,
 
 Status Session::Build(int64_t wall_now_ns) {
   sim::SimulationOptions options;
+  options.model = *sim::ParseModelName(settings_.model);
   options.output_interval_s =
       std::min(mission_->integrator.output_interval_s, 1.0 / settings_.stream_rate_hz);
   simulation_ = std::make_unique<sim::Simulation>(mission_, options);

@@ -131,6 +131,7 @@ class Session {
   uint64_t state_seq() const { return state_seq_; }
   uint64_t info_seq() const { return info_seq_; }
   const std::vector<std::string>& parachute_names() const { return parachute_names_; }
+  sim::ModelKind model_kind() const { return *sim::ParseModelName(settings_.model); }
   int run_number() const { return run_number_; }
   /// Lateness of real-time samples: wall time of publication minus the wall time the sample was
   /// due, in seconds (for the scaling benchmark).

@@ -1,6 +1,8 @@
 # One simulation: model + integrator + timeline, stepping and outputs. No threads, no DDS.
 add_library(parasim_sim
   sm1_setup.cc
+  sm2_setup.cc
+  descent_model.cc
   trim.cc
   simulation.cc
   results.cc

@@ -36,7 +36,8 @@ void Peaks::Update(const Sample& s) {
   }
 }
 
-std::vector<std::string> CsvWriter::ColumnNames(const std::vector<std::string>& names) {
+std::vector<std::string> CsvWriter::ColumnNames(const std::vector<std::string>& names,
+                                                bool canopy_attitude) {
   std::vector<std::string> columns = {"time_s",
                                       "north_m",
                                       "east_m",
@@ -70,12 +71,21 @@ std::vector<std::string> CsvWriter::ColumnNames(const std::vector<std::string>& 
       columns.push_back(n + c);
     }
   }
+  if (canopy_attitude) {
+    for (const std::string& n : names) {
+      for (const char* c : {".canopy_alpha_deg", ".canopy_roll_deg", ".canopy_pitch_deg",
+                            ".canopy_yaw_deg", ".bridle_force_N"}) {
+        columns.push_back(n + c);
+      }
+    }
+  }
   return columns;
 }
 
-CsvWriter::CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_names)
-    : file_(file), parachute_count_(parachute_names.size()) {
-  const std::vector<std::string> columns = ColumnNames(parachute_names);
+CsvWriter::CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_names,
+                     bool canopy_attitude)
+    : file_(file), parachute_count_(parachute_names.size()), canopy_attitude_(canopy_attitude) {
+  const std::vector<std::string> columns = ColumnNames(parachute_names, canopy_attitude);
   for (size_t i = 0; i < columns.size(); ++i) {
     std::fputs(columns[i].c_str(), file_);
     std::fputc(i + 1 < columns.size() ? ',' : '\n', file_);
@@ -137,6 +147,17 @@ void CsvWriter::Write(const Sample& s) {
     }
     std::fwrite(line, 1, static_cast<size_t>(out - line), file_);
   }
+  if (canopy_attitude_) {
+    for (size_t i = 0; i < parachute_count_; ++i) {
+      const ParachuteSample& p = s.parachutes[i];
+      out = line;
+      for (double value : {p.canopy_alpha_deg, p.canopy_roll_deg, p.canopy_pitch_deg,
+                           p.canopy_yaw_deg, p.bridle_force_N}) {
+        put(value);
+      }
+      std::fwrite(line, 1, static_cast<size_t>(out - line), file_);
+    }
+  }
   std::fputc('\n', file_);
 }
 
@@ -152,15 +173,22 @@ TimeHistory ReadTimeHistoryCsv(const std::string& path) {
     while (std::getline(cells, cell, ',')) header.push_back(cell);
   }
   TimeHistory history;
+  size_t first_extra = header.size();
   for (size_t i = 27; i < header.size(); i += 8) {
     const std::string& c = header[i];
     const size_t dot = c.rfind('.');
+    if (dot != std::string::npos && c.substr(dot) == ".canopy_alpha_deg" &&
+        !history.parachute_names.empty()) {
+      first_extra = i;  // SM2's canopy columns follow the parachute blocks
+      break;
+    }
     if (dot == std::string::npos || c.substr(dot) != ".status") {
       throw InputError(FormatInputError(path, 1, c, "expected <parachute>.status here"));
     }
     history.parachute_names.push_back(c.substr(0, dot));
   }
-  if (header != CsvWriter::ColumnNames(history.parachute_names)) {
+  const bool canopy_attitude = first_extra < header.size();
+  if (header != CsvWriter::ColumnNames(history.parachute_names, canopy_attitude)) {
     throw InputError(FormatInputError(
         path, 1, "", "not a parasim time history (the columns of `parasim run --out`)"));
   }
@@ -230,6 +258,15 @@ TimeHistory ReadTimeHistoryCsv(const std::string& path) {
       p.strain = number(base + 5);
       p.speed_m_s = number(base + 6);
       p.added_mass_kg = number(base + 7);
+      if (canopy_attitude) {
+        const size_t extra = first_extra + 5 * k;
+        p.has_canopy_attitude = true;
+        p.canopy_alpha_deg = number(extra);
+        p.canopy_roll_deg = number(extra + 1);
+        p.canopy_pitch_deg = number(extra + 2);
+        p.canopy_yaw_deg = number(extra + 3);
+        p.bridle_force_N = number(extra + 4);
+      }
       s.parachutes.push_back(p);
     }
     history.samples.push_back(s);

@@ -21,6 +21,11 @@ struct ParachuteSample {
   double speed_m_s = 0;  ///< V_p
   double added_mass_kg = 0;
   bool taut = false;
+  // SM2 only (has_canopy_attitude): the canopy's own attitude and angle of attack.
+  bool has_canopy_attitude = false;
+  double canopy_alpha_deg = 0;  ///< total angle of attack of the canopy
+  double canopy_roll_deg = 0, canopy_pitch_deg = 0, canopy_yaw_deg = 0;  ///< 3-2-1, Earth to C
+  double bridle_force_N = 0;  ///< sum of the bridle tensions
 };
 
 struct Sample {
@@ -67,16 +72,20 @@ struct Peaks {
 const char* CanopyStatusName(physics::CanopyStatus status);
 
 /// CSV time history: one header line of column names with units (`altitude_m`,
-/// `drogue.riser_force_N`, ...), then one line per sample.
+/// `drogue.riser_force_N`, ...), then one line per sample. With canopy_attitude (SM2), five
+/// columns per parachute follow the others (`drogue.canopy_alpha_deg`, ...).
 class CsvWriter {
  public:
-  CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_names);
+  CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_names,
+            bool canopy_attitude = false);
   void Write(const Sample& sample);
-  static std::vector<std::string> ColumnNames(const std::vector<std::string>& parachute_names);
+  static std::vector<std::string> ColumnNames(const std::vector<std::string>& parachute_names,
+                                              bool canopy_attitude = false);
 
  private:
   std::FILE* file_;
   size_t parachute_count_;
+  bool canopy_attitude_;
 };
 
 /// A time history read back from a CSV written by CsvWriter (a `parasim run --out` file or a

@@ -53,9 +53,13 @@ int Simulation::ParachuteIndex(const std::string& name) const {
 }
 
 Status Simulation::InitialState(std::vector<double>* y) {
+  // Both models share SM1's payload block (sm2_state.h): the payload's initial state, given or
+  // trimmed (payload alone, no parachute open), comes from SM1; the rest starts at zero.
   const mission::InitialState& init = mission_->initial;
+  const physics::Sm1Model sm1(MakeSm1Parameters(*mission_));
   if (!init.trim) {
-    *y = MakeGivenInitialState(*mission_, *model_);
+    *y = MakeGivenInitialState(*mission_, sm1);
+    y->resize(static_cast<size_t>(model_->size()), 0.0);
     return OkStatus();
   }
   TrimRequest request;
@@ -66,16 +70,19 @@ Status Simulation::InitialState(std::vector<double>* y) {
   request.airspeed_guess_m_s = init.airspeed_m_s;
   request.fix_flight_path = init.trim_fix_flight_path;
   request.flight_path_angle_deg = init.flight_path_angle_deg;
-  StatusOr<TrimResult> trim = TrimStabilisedFall(*model_, mode_, request);
+  StatusOr<TrimResult> trim = TrimStabilisedFall(sm1, mode_, request);
   if (!trim.ok()) return trim.status();
   *y = trim->state;
+  y->resize(static_cast<size_t>(model_->size()), 0.0);
   return OkStatus();
 }
 
 Status Simulation::Initialize() {
   if (initialized_) return FailedPreconditionError("simulation already initialized");
   const mission::Mission& m = *mission_;
-  model_ = std::make_unique<physics::Sm1Model>(MakeSm1Parameters(m));
+  StatusOr<std::unique_ptr<DescentModel>> model = MakeDescentModel(options_.model, m);
+  if (!model.ok()) return model.status();
+  model_ = std::move(model).value();
   mode_ = MakeInitialMode(m);
   output_interval_s_ = options_.output_interval_s.value_or(m.integrator.output_interval_s);
   max_time_s_ = options_.max_time_s.value_or(m.integrator.max_time_s);
@@ -111,8 +118,7 @@ Status Simulation::Initialize() {
   ida.absolute_tolerance = settings.absolute_tolerance;
   ida.max_step_s = settings.max_step_s;
   integrator_ = std::make_unique<solver::IdaIntegrator>(static_cast<solver::DaeSystem*>(this),
-                                                        model_->layout().size(), ida);
-  scratch_.parachutes.resize(m.parachutes.size());
+                                                        model_->size(), ida);
 
   initialized_ = true;
   if (Status s = ProcessDueTimes(0.0, &y); !s.ok()) return s;
@@ -126,25 +132,29 @@ Status Simulation::Initialize() {
 void Simulation::RebuildRoots() {
   const mission::Mission& m = *mission_;
   roots_.clear();
-  roots_.push_back({RootKind::kGround, 0, m.integrator.ground_altitude_m, -1});
+  roots_.push_back({RootKind::kGround, 0, 0, m.integrator.ground_altitude_m, -1});
   if (options_.stop_altitude_m) {
-    roots_.push_back({RootKind::kStopAltitude, 0, *options_.stop_altitude_m, -1});
+    roots_.push_back({RootKind::kStopAltitude, 0, 0, *options_.stop_altitude_m, -1});
   }
   for (size_t i = 0; i < m.events.size(); ++i) {
     const mission::Trigger& trigger = m.events[i].trigger;
     if (trigger.kind == mission::TriggerKind::kAltitude && !event_fired_[i] && !event_due_s_[i]) {
-      roots_.push_back({RootKind::kAltitudeEvent, static_cast<int>(i), trigger.altitude_m, -1});
+      roots_.push_back(
+          {RootKind::kAltitudeEvent, static_cast<int>(i), 0, trigger.altitude_m, -1});
     }
   }
-  for (double kink : atmosphere_kinks_m_) roots_.push_back({RootKind::kAtmosphereKink, 0, kink, 0});
+  for (double kink : atmosphere_kinks_m_) {
+    roots_.push_back({RootKind::kAtmosphereKink, 0, 0, kink, 0});
+  }
   for (const mission::AltitudeMassRamp& ramp : m.vehicle.mass_ramps) {
-    roots_.push_back({RootKind::kMassRamp, 0, ramp.start_altitude_m, 0});
-    roots_.push_back({RootKind::kMassRamp, 0, ramp.end_altitude_m, 0});
+    roots_.push_back({RootKind::kMassRamp, 0, 0, ramp.start_altitude_m, 0});
+    roots_.push_back({RootKind::kMassRamp, 0, 0, ramp.end_altitude_m, 0});
   }
   for (size_t i = 0; i < mode_.parachutes.size(); ++i) {
     const physics::ParachuteMode& p = mode_.parachutes[i];
-    if (p.active()) {
-      roots_.push_back({RootKind::kRiser, static_cast<int>(i), 0, p.taut ? -1 : +1});
+    const int index = static_cast<int>(i);
+    for (int e = 0; e < model_->SwitchCount(p, index); ++e) {
+      roots_.push_back({RootKind::kRiser, index, e, 0, model_->SwitchTaut(p, e) ? -1 : +1});
     }
   }
 }
@@ -153,8 +163,7 @@ Status Simulation::RestartHere(double t, const std::vector<double>& y) {
   RebuildRoots();
   // Renormalise the quaternion at every restart (MODEL.md, "Frames and conventions").
   std::vector<double> y0 = y;
-  Eigen::Map<Eigen::Vector4d> e(y0.data() + L::kE0);
-  e.normalize();
+  model_->Normalize(&y0);
   t_restart_ = t;
   return integrator_->Restart(t, y0.data(), nullptr, t + output_interval_s_);
 }
@@ -227,7 +236,7 @@ Status Simulation::FireEvent(int event_index, double t, std::vector<double>* y) 
   return OkStatus();
 }
 
-Status Simulation::StartStage(int index, int stage, double t, const std::vector<double>& y,
+Status Simulation::StartStage(int index, int stage, double t, double speed_m_s,
                               std::string* what) {
   const mission::Parachute& chute = mission_->parachutes[static_cast<size_t>(index)];
   physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(index)];
@@ -242,7 +251,6 @@ Status Simulation::StartStage(int index, int stage, double t, const std::vector<
     // Knacke's rule with the diameter this stage opens to, D_0 sqrt(sum lambda) of one canopy
     // (MODEL.md, "Inflation and reefing"), and the canopy's speed at the stage start.
     const double diameter_m = chute.nominal_diameter_m * std::sqrt(target);
-    const double speed_m_s = std::abs(y[static_cast<size_t>(L::ParachuteSpeed(index))]);
     fill_time_s = physics::KnackeFillTimeS(diameter_m, std::max(speed_m_s, 1.0));
     if (!physics::KnackeRuleInRange(diameter_m, speed_m_s)) {
       warnings_.push_back("Knacke's fill-time rule used outside its range for " + chute.name +
@@ -294,34 +302,15 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
         return FailedPreconditionError(chute.name + " is " + CanopyStatusName(p.status) +
                                        ", not stowed: it cannot be deployed");
       }
-      // Line stretch: s_p = s_c - l_0, V_p = V_c minus the deployment deficit.
-      model_->ComputeQuantities(t, y->data(), mode_, &scratch_);
-      (*y)[static_cast<size_t>(L::Separation(index))] = sus.unstretched_length_m;
-      (*y)[static_cast<size_t>(L::ParachuteSpeed(index))] =
-          scratch_.airspeed_m_s - chute.deployment_velocity_deficit_m_s;
       set_load_path();
+      p.taut_elements = 0;
+      // Stage 1 fills at the canopy's speed at line stretch, the payload's minus the deficit.
+      const double snatch_speed_m_s =
+          std::abs(model_->Observe(t, y->data(), mode_).airspeed_m_s -
+                   chute.deployment_velocity_deficit_m_s);
       std::string stage_text;
-      if (Status s = StartStage(index, 0, t, *y, &stage_text); !s.ok()) return s;
-      // At line stretch delta = 0 exactly, on the switching surface: the riser loads if the
-      // separation grows, i.e. if delta' = deficit > 0, or with no deficit if the canopy
-      // decelerates faster than the payload (delta'' > 0, evaluated with the riser slack).
-      // Deciding here matters: a root function that starts at zero is not watched by IDA until
-      // it has moved away from zero.
-      p.taut = false;
-      if (chute.deployment_velocity_deficit_m_s > 0) {
-        p.taut = true;
-      } else {
-        model_->ComputeQuantities(t, y->data(), mode_, &scratch_);
-        const physics::Sm1Quantities& q = scratch_;
-        const Eigen::Vector3d path_B = q.v_air_B_m_s / std::max(q.airspeed_m_s, 1e-9);
-        const double payload_accel = path_B.dot(q.aero_force_B_N + q.riser_force_B_N) / q.mass_kg +
-                                     q.gravity_m_s2 * path_B.dot(q.C_BE.col(2));
-        const physics::ParachuteQuantities& pq = q.parachutes[static_cast<size_t>(index)];
-        const double canopy_accel =
-            (-pq.drag_N - chute.mass_kg * q.gravity_m_s2 * std::sin(q.air_flight_path_rad)) /
-            (chute.mass_kg + pq.added_mass_kg);
-        p.taut = payload_accel > canopy_accel;
-      }
+      if (Status st = StartStage(index, 0, t, snatch_speed_m_s, &stage_text); !st.ok()) return st;
+      model_->InitializeAtSnatch(t, y, &mode_, index, chute.deployment_velocity_deficit_m_s);
       *what = "snatch " + chute.name + ", " + stage_text;
       return OkStatus();
     }
@@ -335,7 +324,7 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
         return FailedPreconditionError(chute.name + " is already in its last stage (" +
                                        std::to_string(chute.stages.size()) + ")");
       }
-      return StartStage(index, p.stage + 1, t, *y, what);
+      return StartStage(index, p.stage + 1, t, model_->ParachuteSpeed(y->data(), index), what);
     }
     case mission::ActionKind::kRelease: {
       if (!p.active()) {
@@ -345,6 +334,7 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
       }
       p.status = physics::CanopyStatus::kReleased;
       p.taut = false;
+      p.taut_elements = 0;
       fill_end_s_[static_cast<size_t>(index)] = kInf;
       *what = "release " + chute.name;
       return OkStatus();
@@ -358,11 +348,14 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
                                     chute.name + ": " + std::to_string(p.bridles_left) + " left");
       }
       p.bridles_left -= action.count;
+      // Bridles are cut from the last one: their elements (1 + i, i >= bridles_left) go.
+      p.taut_elements &= (2u << p.bridles_left) - 1u;
       *what = "cut " + std::to_string(action.count) + " bridle(s) of " + chute.name;
       if (p.bridles_left == 0) {
         if (p.active()) {
           p.status = physics::CanopyStatus::kReleased;
           p.taut = false;
+          p.taut_elements = 0;
           fill_end_s_[static_cast<size_t>(index)] = kInf;
           *what += ": released";
         }
@@ -378,23 +371,22 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
 
 void Simulation::RecordEvent(const std::string& name, const std::string& what, double t,
                              const std::vector<double>& y) {
-  model_->ComputeQuantities(t, y.data(), mode_, &scratch_);
+  const physics::Sm1Quantities& q = model_->Observe(t, y.data(), mode_);
   EventRecord record;
   record.name = name;
   record.what = what;
   record.time_s = t;
-  record.altitude_m = scratch_.altitude_m;
-  record.airspeed_m_s = scratch_.airspeed_m_s;
-  record.load_factor_g = scratch_.load_factor_g;
-  for (const physics::ParachuteQuantities& pq : scratch_.parachutes) {
+  record.altitude_m = q.altitude_m;
+  record.airspeed_m_s = q.airspeed_m_s;
+  record.load_factor_g = q.load_factor_g;
+  for (const physics::ParachuteQuantities& pq : q.parachutes) {
     record.riser_force_N += pq.riser_force_N;
   }
   events_.push_back(record);
 }
 
 void Simulation::MakeSample(double t, const double* y, Sample* s) {
-  model_->ComputeQuantities(t, y, mode_, &scratch_);
-  const physics::Sm1Quantities& q = scratch_;
+  const physics::Sm1Quantities& q = model_->Observe(t, y, mode_);
   s->time_s = t;
   s->north_m = y[L::kNorth];
   s->east_m = y[L::kEast];
@@ -434,13 +426,12 @@ void Simulation::MakeSample(double t, const double* y, Sample* s) {
     out.drag_area_m2 = pq.drag_area_m2;
     out.canopy_force_N = pq.drag_N;
     out.riser_force_N = pq.riser_force_N;
-    out.strain = m.active()
-                     ? pq.elongation_m / mission_->parachutes[i].suspension.unstretched_length_m
-                     : 0.0;
+    out.strain = m.active() ? pq.elongation_m / model_->StrainLength(static_cast<int>(i)) : 0.0;
     out.speed_m_s = pq.speed_m_s;
     out.added_mass_kg = pq.added_mass_kg;
     out.taut = m.active() && m.taut;
   }
+  model_->CompleteSample(mode_, s);
 }
 
 Status Simulation::Finish(const std::string& reason, double t, const double* y) {
@@ -453,31 +444,27 @@ Status Simulation::Finish(const std::string& reason, double t, const double* y) 
 }
 
 int Simulation::Residual(double t, const double* y, const double* yp, double* r) {
-  model_->Residual(t, y, yp, mode_, &scratch_, r);
+  model_->Residual(t, y, yp, mode_, r);
   for (int i = 0; i < integrator_->size(); ++i) {
     if (!std::isfinite(r[i])) return 1;  // recoverable: IDA retries with a smaller step
   }
   return 0;
 }
 
-void Simulation::Roots(double /*t*/, const double* y, const double* /*yp*/, double* g) {
+void Simulation::Roots(double t, const double* y, const double* /*yp*/, double* g) {
   const double altitude_m = -y[L::kDown];
-  double airspeed_m_s = -1;  // computed once, only if a riser root needs it
+  bool prepared = false;  // the suspension's switch functions, computed once if any is needed
   for (size_t i = 0; i < roots_.size(); ++i) {
     const RootSpec& root = roots_[i];
     if (root.kind != RootKind::kRiser) {
       g[i] = altitude_m - root.altitude_m;
       continue;
     }
-    if (airspeed_m_s < 0) airspeed_m_s = model_->Airspeed(y);
-    const int k = root.index;
-    const physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(k)];
-    const double stretch_m =
-        y[L::Separation(k)] -
-        mission_->parachutes[static_cast<size_t>(k)].suspension.unstretched_length_m;
-    const double stretch_rate_m_s = airspeed_m_s - y[L::ParachuteSpeed(k)];
-    g[i] =
-        physics::RiserSwitchFunction(p.stiffness_N_m, p.damping_N_s_m, stretch_m, stretch_rate_m_s);
+    if (!prepared) {
+      model_->PrepareSwitches(t, y, mode_);
+      prepared = true;
+    }
+    g[i] = model_->Switch(root.index, root.element);
   }
 }
 
@@ -534,7 +521,7 @@ StatusOr<bool> Simulation::Advance() {
             break;
           case RootKind::kRiser: {
             physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(root.index)];
-            p.taut = !p.taut;
+            model_->SetSwitchTaut(&p, root.element, !model_->SwitchTaut(p, root.element));
             ++riser_switches_;
             restart = true;
             break;
@@ -615,9 +602,7 @@ Status Simulation::SetOutputInterval(double interval_s) {
 Status Simulation::SetWind(const physics::WindProfile& wind) {
   if (!initialized_) return FailedPreconditionError("simulation not initialized");
   if (finished_) return FailedPreconditionError("the run has ended (" + finish_reason_ + ")");
-  physics::Sm1Parameters parameters = model_->parameters();
-  parameters.wind = wind;
-  model_ = std::make_unique<physics::Sm1Model>(std::move(parameters));
+  model_->SetWind(wind);
   RecordEvent("command_set_wind", "wind changed", current_.time_s, y_work_);
   return RestartHere(current_.time_s, y_work_);
 }

@@ -1,4 +1,4 @@
-// One simulation of one mission: the SM1 model, the IDA integrator and the mission timeline.
+// One simulation of one mission: the model (SM1 or SM2, sim/descent_model.h), the IDA integrator and the mission timeline.
 // No threads, no I/O: the caller pulls output samples one at a time (offline runs pull them as
 // fast as they can; a server session paces or steps them) and may inject commands between
 // samples (deploy, disreef, release, cut), which act at the current time.
@@ -18,6 +18,7 @@
 #include "common/status.h"
 #include "mission/mission.h"
 #include "physics/sm1.h"
+#include "sim/descent_model.h"
 #include "sim/results.h"
 #include "solver/ida_integrator.h"
 
@@ -27,6 +28,7 @@ struct SimulationOptions {
   std::optional<double> output_interval_s;  ///< overrides the mission's
   std::optional<double> stop_altitude_m;    ///< end the run when descending through it
   std::optional<double> max_time_s;         ///< overrides the mission's
+  ModelKind model = ModelKind::kSm1;
 };
 
 class Simulation : private solver::DaeSystem {
@@ -69,6 +71,7 @@ class Simulation : private solver::DaeSystem {
   /// Number of riser slack/taut switches located.
   long riser_switches() const { return riser_switches_; }
   const physics::Sm1Mode& mode() const { return mode_; }
+  ModelKind model_kind() const { return options_.model; }
 
  private:
   // solver::DaeSystem
@@ -88,6 +91,7 @@ class Simulation : private solver::DaeSystem {
   struct RootSpec {
     RootKind kind;
     int index = 0;          ///< event, parachute
+    int element = 0;        ///< suspension element of a riser root
     double altitude_m = 0;  ///< for altitude roots
     int direction = 0;
   };
@@ -101,8 +105,8 @@ class Simulation : private solver::DaeSystem {
   Status FireEvent(int event_index, double t, std::vector<double>* y);
   Status ApplyAction(const mission::Action& action, double t, std::vector<double>* y,
                      std::string* what);
-  Status StartStage(int parachute, int stage, double t, const std::vector<double>& y,
-                    std::string* what);
+  /// speed_m_s: the canopy's, for Knacke's rule.
+  Status StartStage(int parachute, int stage, double t, double speed_m_s, std::string* what);
   void RecordEvent(const std::string& name, const std::string& what, double t,
                    const std::vector<double>& y);
   void MakeSample(double t, const double* y, Sample* sample);
@@ -112,9 +116,8 @@ class Simulation : private solver::DaeSystem {
 
   std::shared_ptr<const mission::Mission> mission_;
   SimulationOptions options_;
-  std::unique_ptr<physics::Sm1Model> model_;
+  std::unique_ptr<DescentModel> model_;
   physics::Sm1Mode mode_;
-  physics::Sm1Quantities scratch_;
   std::unique_ptr<solver::IdaIntegrator> integrator_;
   std::vector<RootSpec> roots_;
   std::vector<double> atmosphere_kinks_m_;

@@ -1,0 +1,441 @@
+#include "physics/sm2.h"
+
+#include <algorithm>
+#include <Eigen/Geometry>
+#include <array>
+#include <cmath>
+
+#include "physics/parachute.h"
+#include "physics/quaternion.h"
+#include "physics/riser.h"
+
+namespace parasim::physics {
+
+namespace {
+
+constexpr double kStandardGravity_m_s2 = 9.80665;
+using L1 = Sm1StateLayout;
+using L2 = Sm2StateLayout;
+
+Eigen::Vector3d Vec(const double* p) { return Eigen::Map<const Eigen::Vector3d>(p); }
+
+// The payload parameters without parachutes: its SM1 model then assembles the payload rows only.
+Sm1Parameters PayloadOnly(Sm1Parameters p) {
+  p.parachutes.clear();
+  return p;
+}
+
+// One tension-only element between the joint J and a far end X (MODEL.md, "Riser", in 3-D).
+struct ElementGeometry {
+  Eigen::Vector3d far_E_m;        ///< X
+  Eigen::Vector3d far_rate_E_m_s; ///< X'
+  Eigen::Vector3d unit_E;         ///< (J - X) / |J - X|
+  double elongation_m = 0;        ///< |J - X| - l
+  double stiffness_N_m = 0;
+  double damping_N_s_m = 0;
+  bool intact = false;
+  bool taut = false;
+};
+
+}  // namespace
+
+Sm2Model::Sm2Model(Sm2Parameters parameters)
+    : parameters_(std::move(parameters)),
+      payload_model_(PayloadOnly(parameters_.payload)),
+      reference_area_m2_(M_PI * parameters_.payload.reference_diameter_m *
+                         parameters_.payload.reference_diameter_m / 4) {
+  layout_.parachute_count = static_cast<int>(parameters_.parachutes.size());
+}
+
+int Sm2Model::ElementCount(int parachute) const {
+  return 1 + static_cast<int>(
+                 parameters_.parachutes[static_cast<size_t>(parachute)].suspension
+                     .bridle_attachments_B_m.size());
+}
+
+bool Sm2Model::ElementIntact(const ParachuteMode& mode, int element) {
+  if (element == kRiserElement) return mode.active();
+  return mode.active() && element - 1 < mode.bridles_left;
+}
+
+bool Sm2Model::ElementTaut(const ParachuteMode& mode, int element) {
+  return ((mode.taut_elements >> element) & 1u) != 0;
+}
+
+void Sm2Model::SetElementTaut(ParachuteMode* mode, int element, bool taut) {
+  const std::uint32_t bit = 1u << element;
+  mode->taut_elements = taut ? (mode->taut_elements | bit) : (mode->taut_elements & ~bit);
+}
+
+Eigen::Vector3d Sm2Model::AirVelocityE(double altitude_m, double path_m) const {
+  Eigen::Vector3d wind = parameters_.payload.wind.VelocityE(altitude_m);
+  if (parameters_.gusts) wind += parameters_.gusts->GustNed(path_m, altitude_m);
+  return wind;
+}
+
+void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
+                                 Sm2Quantities* out) const {
+  const Sm1Parameters& P = parameters_.payload;
+  Sm1Quantities& Q = out->payload;
+
+  // 1. Payload kinematics and environment; the gust at the payload's place on its air path.
+  const double altitude_m = -y[L1::kDown];
+  const Eigen::Vector3d gust_E =
+      parameters_.gusts ? parameters_.gusts->GustNed(y[L1::kPath], altitude_m)
+                        : Eigen::Vector3d::Zero();
+  payload_model_.ComputePayloadState(y, mode, gust_E, &Q);
+
+  // 2. Payload aerodynamics in total angle of attack alpha_t = acos(u / V) and aerodynamic roll
+  // phi_a = atan2(v, w) (MODEL.md, "SM2", item 1). The table's pitch-plane coefficients at
+  // alpha = alpha_t are those of the plane containing the axis and the velocity; rotating that
+  // plane by phi_a about x puts the normal force along n = (0, sin phi_a, cos phi_a) and the
+  // moment about m = (0, cos phi_a, -sin phi_a). Damping is isotropic across the axis.
+  const double V = Q.airspeed_m_s;
+  const double d = P.reference_diameter_m;
+  const double u = Q.v_air_B_m_s[0], v = Q.v_air_B_m_s[1], w = Q.v_air_B_m_s[2];
+  const double alpha_t = V > 0 ? std::acos(std::clamp(u / V, -1.0, 1.0)) : M_PI;
+  const double phi_a = std::atan2(v, w);
+  const double s_phi = std::sin(phi_a), c_phi = std::cos(phi_a);
+  const Eigen::Vector3d normal_B(0, s_phi, c_phi);
+  const Eigen::Vector3d moment_axis_B(0, c_phi, -s_phi);
+  const LongitudinalCoefficients c = P.aero.Evaluate(alpha_t);
+  const Eigen::Vector3d& rates = Q.w_B_rad_s;
+  const double q_plane = rates.dot(moment_axis_B);
+  const double qbar_S = 0.5 * Q.air.density_kg_m3 * V * reference_area_m2_;  // 1/2 rho V S
+  const Eigen::Vector3d force_B =
+      qbar_S * (Eigen::Vector3d(V * c.cx + c.cxq * q_plane * d, 0, 0) +
+                (V * c.cz + c.czq * q_plane * d) * normal_B);
+  const Eigen::Vector3d moment_ref_B =
+      qbar_S * d *
+      (Eigen::Vector3d(c.clp * rates[0] * d, 0, 0) + V * c.cm * moment_axis_B +
+       c.cmq * d * Eigen::Vector3d(0, rates[1], rates[2]));
+  Q.aero_force_B_N = force_B;
+  Q.aero_moment_B_Nm = moment_ref_B + (P.aero_reference_cg_B_m - mode.mass.cg_B_m).cross(force_B);
+
+  // 3. Parachutes.
+  out->canopies.resize(parameters_.parachutes.size());
+  Q.parachutes.resize(parameters_.parachutes.size());
+  Q.riser_force_B_N.setZero();
+  Q.riser_moment_B_Nm.setZero();
+  for (size_t i = 0; i < parameters_.parachutes.size(); ++i) {
+    ComputeCanopy(t_s, y, mode, static_cast<int>(i), out);
+  }
+  Q.load_factor_g =
+      (Q.aero_force_B_N + Q.riser_force_B_N).norm() / (Q.mass_kg * kStandardGravity_m_s2);
+}
+
+void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, int index,
+                             Sm2Quantities* out) const {
+  const Sm1Parameters& P = parameters_.payload;
+  const Sm2ParachuteParameters& chute = parameters_.parachutes[static_cast<size_t>(index)];
+  const Sm2SuspensionParameters& sus = chute.suspension;
+  const ParachuteMode& m = mode.parachutes[static_cast<size_t>(index)];
+  Sm1Quantities& Q = out->payload;
+  Sm2CanopyQuantities& C = out->canopies[static_cast<size_t>(index)];
+  ParachuteQuantities& pq = Q.parachutes[static_cast<size_t>(index)];
+  pq = ParachuteQuantities{};
+  C.elements.resize(static_cast<size_t>(ElementCount(index)));
+  for (Sm2ElementQuantities& e : C.elements) e = Sm2ElementQuantities{};
+  if (!m.active()) return;
+
+  // Canopy kinematics.
+  const int b = L2::Base(index);
+  const Eigen::Vector3d r_c_E = Vec(y + b + L2::kCanopyPosition);
+  C.v_C_m_s = Vec(y + b + L2::kCanopyVelocity);
+  const Quaternion e_c = Eigen::Map<const Eigen::Vector4d>(y + b + L2::kCanopyQuaternion).normalized();
+  C.C_CE = EarthToBody(e_c);
+  C.w_C_rad_s = Vec(y + b + L2::kCanopyRate);
+  const Eigen::Vector3d joint_E = Vec(y + b + L2::kJointPosition);
+  const Eigen::Vector3d v_c_E = C.C_CE.transpose() * C.v_C_m_s;
+
+  // Environment at the canopy. The frozen gust field is met a separation later on the path.
+  C.altitude_m = -r_c_E[2];
+  const AirProperties air = P.atmosphere->At(C.altitude_m);
+  C.density_kg_m3 = air.density_kg_m3;
+  const Eigen::Vector3d r_p_E = Vec(y + L1::kNorth);
+  const double path_m = y[L1::kPath] - (r_p_E - r_c_E).norm();
+  C.wind_C_m_s = C.C_CE * AirVelocityE(C.altitude_m, path_m);
+  C.v_air_C_m_s = C.v_C_m_s - C.wind_C_m_s;
+  C.airspeed_m_s = C.v_air_C_m_s.norm();
+
+  // Drag-area schedule (eq. 14) and the canopy's aerodynamics: the table gives the shape of the
+  // loads, scaled so that at alpha = 0 the tangential force is SM1's drag 1/2 rho V^2 (C_D S) eta
+  // (MODEL.md, "SM2", item 4): reference area (C_D S)(t) eta / C_T(0).
+  const double fraction = DragAreaFraction(m.fill, t_s);
+  pq.drag_area_m2 = chute.common.full_drag_area_m2 * fraction;
+  const double ct0 = std::max(chute.aero.Evaluate(0.0).ct, 1e-6);
+  const double reference_area_m2 = pq.drag_area_m2 * chute.common.wake_efficiency / ct0;
+  // The aerodynamic axis may be tilted about y_C by the trim offset (an asymmetric canopy).
+  const Eigen::Matrix3d R_AC =
+      Eigen::AngleAxisd(chute.trim_offset_rad, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const CanopyAeroLoads loads =
+      CanopyAeroLoadsAt(chute.aero, R_AC * C.v_air_C_m_s, R_AC * C.w_C_rad_s, air.density_kg_m3,
+                        reference_area_m2, chute.reference_length_m);
+  C.aero_force_C_N = R_AC.transpose() * loads.force_C_N;
+  C.aero_moment_C_Nm = R_AC.transpose() * loads.moment_C_Nm;
+  C.alpha_total_rad = C.airspeed_m_s > 0
+                          ? std::acos(std::clamp(C.v_air_C_m_s[0] / C.airspeed_m_s, -1.0, 1.0))
+                          : 0.0;
+
+  // Added mass (MODEL.md, "SM2", item 3): axial as SM1's m_a (eq. 10), normal and rotational in
+  // proportion; it follows the density (and, if asked, the inflation) of the canopy.
+  const double per_density = AddedMassKg(chute.common.canopy_count, chute.common.porosity, 1.0,
+                                         chute.common.inflated_radius_m,
+                                         chute.common.inflated_height_m);
+  const double density_rate = air.density_gradient_kg_m4 * (-v_c_E[2]);
+  double axial = per_density * air.density_kg_m3;
+  double axial_rate = per_density * density_rate;
+  if (chute.common.added_mass_follows_inflation) {
+    const double f15 = fraction * std::sqrt(fraction);
+    const double rate = DragAreaFractionRate(m.fill, t_s);
+    axial = per_density * air.density_kg_m3 * f15;
+    axial_rate = per_density * (density_rate * f15 +
+                                air.density_kg_m3 * 1.5 * std::sqrt(fraction) * rate);
+  }
+  if (!chute.common.keep_added_mass_rate) axial_rate = 0;
+  C.added = {axial, chute.normal_added_mass_ratio * axial,
+             chute.rotational_added_inertia_m2 * axial};
+  C.added_rate = {axial_rate, chute.normal_added_mass_ratio * axial_rate,
+                  chute.rotational_added_inertia_m2 * axial_rate};
+
+  // Suspension geometry: the confluence point at the end of the rigid lines, the attachment
+  // points on the payload.
+  const Eigen::Vector3d lines_C(sus.lines_length_m, 0, 0);
+  const Eigen::Vector3d confluence_E = r_c_E + C.C_CE.transpose() * lines_C;
+  const Eigen::Vector3d confluence_rate_E =
+      v_c_E + C.C_CE.transpose() * C.w_C_rad_s.cross(lines_C);
+  const int n_elements = ElementCount(index);
+  std::array<ElementGeometry, 1 + kMaxBridles> elements{};
+  Eigen::Vector3d reference_rate_E = Eigen::Vector3d::Zero();
+  int intact_bridles = 0;
+  for (int k = 0; k < n_elements; ++k) {
+    ElementGeometry& g = elements[static_cast<size_t>(k)];
+    g.intact = ElementIntact(m, k);
+    g.taut = g.intact && ElementTaut(m, k);
+    double rest_length_m = 0;
+    if (k == kRiserElement) {
+      g.far_E_m = confluence_E;
+      g.far_rate_E_m_s = confluence_rate_E;
+      rest_length_m = sus.riser_length_m;
+      g.stiffness_N_m = sus.riser_stiffness_N_m;
+      g.damping_N_s_m = sus.riser_damping_N_s_m;
+    } else {
+      const Eigen::Vector3d arm_B =
+          sus.bridle_attachments_B_m[static_cast<size_t>(k - 1)] - mode.mass.cg_B_m;
+      g.far_E_m = r_p_E + Q.C_BE.transpose() * arm_B;
+      g.far_rate_E_m_s = Q.v_E_m_s + Q.C_BE.transpose() * Q.w_B_rad_s.cross(arm_B);
+      rest_length_m = sus.bridle_lengths_m[static_cast<size_t>(k - 1)];
+      g.stiffness_N_m = sus.bridle_stiffness_N_m;
+      g.damping_N_s_m = sus.bridle_damping_N_s_m;
+      if (g.intact) {
+        reference_rate_E += g.far_rate_E_m_s;
+        ++intact_bridles;
+      }
+    }
+    const Eigen::Vector3d span_E = joint_E - g.far_E_m;
+    const double length_m = span_E.norm();
+    g.unit_E = length_m > 1e-9 ? Eigen::Vector3d(span_E / length_m) : Eigen::Vector3d::UnitZ();
+    g.elongation_m = length_m - rest_length_m;
+  }
+  reference_rate_E =
+      intact_bridles > 0 ? Eigen::Vector3d(reference_rate_E / intact_bridles) : Q.v_E_m_s;
+
+  // The massless joint: the forces on it balance, sum_e -T_e u_e + c_reg (X_ref' - J') = 0,
+  // with T_e = k_e delta_e + c_e u_e.(J' - X_e') for every taut element. That is linear in J':
+  //   [c_reg I + sum c_e u_e u_e^T] J' = c_reg X_ref' + sum (c_e u_e.X_e' - k_e delta_e) u_e,
+  // a symmetric positive definite 3x3 system (MODEL.md, "SM2", item 5).
+  Eigen::Matrix3d A = sus.joint_regularisation_N_s_m * Eigen::Matrix3d::Identity();
+  Eigen::Vector3d rhs = sus.joint_regularisation_N_s_m * reference_rate_E;
+  for (int k = 0; k < n_elements; ++k) {
+    const ElementGeometry& g = elements[static_cast<size_t>(k)];
+    if (!g.taut) continue;
+    A += g.damping_N_s_m * g.unit_E * g.unit_E.transpose();
+    rhs += (g.damping_N_s_m * g.unit_E.dot(g.far_rate_E_m_s) - g.stiffness_N_m * g.elongation_m) *
+           g.unit_E;
+  }
+  C.joint_velocity_E_m_s = A.llt().solve(rhs);
+
+  // Tensions, and their loads on the canopy (riser, at the confluence point) and on the payload
+  // (bridles, at the attachment points): each element pulls its far end towards the joint.
+  Eigen::Vector3d canopy_force_E = Eigen::Vector3d::Zero();
+  C.suspension_force_C_N.setZero();
+  C.suspension_moment_C_Nm.setZero();
+  for (int k = 0; k < n_elements; ++k) {
+    const ElementGeometry& g = elements[static_cast<size_t>(k)];
+    Sm2ElementQuantities& eq = C.elements[static_cast<size_t>(k)];
+    if (!g.intact) continue;
+    eq.elongation_m = g.elongation_m;
+    eq.elongation_rate_m_s = g.unit_E.dot(C.joint_velocity_E_m_s - g.far_rate_E_m_s);
+    eq.tension_N = RiserForceN(g.taut, g.stiffness_N_m, g.damping_N_s_m, eq.elongation_m,
+                               eq.elongation_rate_m_s);
+    eq.switch_value = RiserSwitchFunction(g.stiffness_N_m, g.damping_N_s_m, eq.elongation_m,
+                                          eq.elongation_rate_m_s);
+    const Eigen::Vector3d pull_E = eq.tension_N * g.unit_E;
+    if (k == kRiserElement) {
+      canopy_force_E += pull_E;
+    } else {
+      const Eigen::Vector3d pull_B = Q.C_BE * pull_E;
+      const Eigen::Vector3d arm_B =
+          sus.bridle_attachments_B_m[static_cast<size_t>(k - 1)] - mode.mass.cg_B_m;
+      Q.riser_force_B_N += pull_B;
+      Q.riser_moment_B_Nm += arm_B.cross(pull_B);
+    }
+  }
+  C.suspension_force_C_N = C.C_CE * canopy_force_E;
+  C.suspension_moment_C_Nm = lines_C.cross(C.suspension_force_C_N);
+
+  const Sm2ElementQuantities& riser = C.elements[kRiserElement];
+  pq.drag_N = C.aero_force_C_N.norm();
+  pq.added_mass_kg = C.added.axial_kg;
+  pq.added_mass_rate_kg_s = C.added_rate.axial_kg;
+  pq.elongation_m = riser.elongation_m;
+  pq.elongation_rate_m_s = riser.elongation_rate_m_s;
+  pq.riser_force_N = riser.tension_N;
+  pq.speed_m_s = C.airspeed_m_s;
+}
+
+void Sm2Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,
+                                const Sm2Quantities& quantities, double* residual) const {
+  // Payload rows: SM1's (its suspension loads are the bridles').
+  payload_model_.AssembleResidual(y, yp, mode, quantities.payload, residual);
+
+  const Sm1Quantities& Q = quantities.payload;
+  for (size_t i = 0; i < parameters_.parachutes.size(); ++i) {
+    const int b = L2::Base(static_cast<int>(i));
+    double* r = residual + b;
+    const double* dy = yp + b;
+    if (!mode.parachutes[i].active()) {
+      for (int k = 0; k < L2::kParachuteSize; ++k) r[k] = dy[k];
+      continue;
+    }
+    const Sm2ParachuteParameters& chute = parameters_.parachutes[i];
+    const Sm2CanopyQuantities& C = quantities.canopies[i];
+    const Eigen::Vector3d& v = C.v_C_m_s;
+    const Eigen::Vector3d& w = C.w_C_rad_s;
+    const Eigen::Vector3d v_dot = Vec(dy + L2::kCanopyVelocity);
+    const Eigen::Vector3d w_dot = Vec(dy + L2::kCanopyRate);
+
+    // Position: r_c' = C_CE^T v.
+    Eigen::Map<Eigen::Vector3d>(r + L2::kCanopyPosition) =
+        Vec(dy + L2::kCanopyPosition) - C.C_CE.transpose() * v;
+
+    // Kirchhoff's equations about the canopy's centre, body plus entrained fluid (MODEL.md,
+    // "SM2", item 3): with the body's generalised velocity nu = (v, w) (inertial) and the
+    // fluid's nu_r = (v - wind_C, w),
+    //   M_b nu' + M_a nu_r' + K(M_b, nu) + K(M_a, nu_r) + M_a' nu_r = tau,
+    // K(M, nu) = (w x P, w x H + v x P) the Kirchhoff coupling (the fluid's v_r x A v_r is the
+    // Munk moment), nu_r' = nu' + (w x wind_C, 0) for a wind steady in the Earth frame.
+    const Matrix6d M_body = RigidBodyMassMatrix(
+        chute.common.mass_kg, chute.inertia_kg_m2.asDiagonal().toDenseMatrix(),
+        Eigen::Vector3d::Zero());
+    const Matrix6d M_fluid = AddedMassTensor(C.added);
+    const Matrix6d M_fluid_rate = AddedMassTensor(C.added_rate);
+    Vector6d nu, nu_r, nu_dot, nu_r_dot;
+    nu << v, w;
+    nu_r << C.v_air_C_m_s, w;
+    nu_dot << v_dot, w_dot;
+    nu_r_dot << v_dot + w.cross(C.wind_C_m_s), w_dot;
+    Vector6d tau;
+    tau << C.aero_force_C_N + C.suspension_force_C_N +
+               chute.common.mass_kg * Q.gravity_m_s2 * C.C_CE.col(2),
+        C.aero_moment_C_Nm + C.suspension_moment_C_Nm;
+    const Vector6d kirchhoff = M_body * nu_dot + M_fluid * nu_r_dot +
+                               KirchhoffCoupling(M_body, nu) + KirchhoffCoupling(M_fluid, nu_r) +
+                               M_fluid_rate * nu_r - tau;
+    Eigen::Map<Eigen::Vector3d>(r + L2::kCanopyVelocity) = kirchhoff.head<3>();
+    Eigen::Map<Eigen::Vector3d>(r + L2::kCanopyRate) = kirchhoff.tail<3>();
+
+    // Attitude kinematics with norm stabilisation.
+    const Eigen::Map<const Eigen::Vector4d> e(y + b + L2::kCanopyQuaternion);
+    Eigen::Map<Eigen::Vector4d>(r + L2::kCanopyQuaternion) =
+        Eigen::Map<const Eigen::Vector4d>(dy + L2::kCanopyQuaternion) -
+        QuaternionRate(e, w, parameters_.payload.quaternion_norm_gain_1_s);
+
+    // The joint moves as its force balance says.
+    Eigen::Map<Eigen::Vector3d>(r + L2::kJointPosition) =
+        Vec(dy + L2::kJointPosition) - C.joint_velocity_E_m_s;
+  }
+}
+
+void Sm2Model::Residual(double t_s, const double* y, const double* yp, const Sm1Mode& mode,
+                        Sm2Quantities* scratch, double* residual) const {
+  ComputeQuantities(t_s, y, mode, scratch);
+  AssembleResidual(y, yp, mode, *scratch, residual);
+}
+
+void Sm2Model::InitializeAtLineStretch(double t_s, double* y, const Sm1Mode& mode, int index,
+                                       double velocity_deficit_m_s, double slack_m) const {
+  const Sm2ParachuteParameters& chute = parameters_.parachutes[static_cast<size_t>(index)];
+  const Sm2SuspensionParameters& sus = chute.suspension;
+  const ParachuteMode& m = mode.parachutes[static_cast<size_t>(index)];
+  Sm2Quantities q;
+  q.canopies.resize(parameters_.parachutes.size());
+  Sm1Quantities& Q = q.payload;
+  const Eigen::Vector3d gust_E =
+      parameters_.gusts ? parameters_.gusts->GustNed(y[L1::kPath], -y[L1::kDown])
+                        : Eigen::Vector3d::Zero();
+  payload_model_.ComputePayloadState(y, mode, gust_E, &Q);
+  (void)t_s;
+
+  // The path direction (air-relative), straight down if the payload is at rest in the air.
+  const Eigen::Vector3d along_E = Q.airspeed_m_s > 1e-6
+                                      ? Eigen::Vector3d(Q.v_air_E_m_s / Q.airspeed_m_s)
+                                      : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d r_p_E = Vec(y + L1::kNorth);
+  std::vector<Eigen::Vector3d> attach_E;
+  std::vector<double> lengths_m;
+  Eigen::Vector3d centroid_E = Eigen::Vector3d::Zero();
+  for (int k = 0; k < m.bridles_left; ++k) {
+    const Eigen::Vector3d arm_B = sus.bridle_attachments_B_m[static_cast<size_t>(k)] -
+                                  mode.mass.cg_B_m;
+    attach_E.push_back(r_p_E + Q.C_BE.transpose() * arm_B);
+    lengths_m.push_back(sus.bridle_lengths_m[static_cast<size_t>(k)] - slack_m);
+    centroid_E += attach_E.back();
+  }
+  if (!attach_E.empty()) centroid_E /= static_cast<double>(attach_E.size());
+
+  // The joint behind the attachment points on the path, as far as the most stretched bridle
+  // allows: the largest s with max_i(|P - s t - P_i| - l_i) <= 0 (bisection; the function grows
+  // with s beyond the attachment spread).
+  auto overstretch = [&](double s) {
+    double worst = -1e300;
+    for (size_t k = 0; k < attach_E.size(); ++k) {
+      worst = std::max(worst, (centroid_E - s * along_E - attach_E[k]).norm() - lengths_m[k]);
+    }
+    return worst;
+  };
+  double lo = 0, hi = 0;
+  for (size_t k = 0; k < attach_E.size(); ++k) {
+    hi = std::max(hi, lengths_m[k] + (attach_E[k] - centroid_E).norm());
+  }
+  if (!attach_E.empty() && overstretch(0) < 0) {
+    for (int it = 0; it < 200 && hi - lo > 1e-12; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (overstretch(mid) <= 0 ? lo : hi) = mid;
+    }
+  }
+  const Eigen::Vector3d joint_E = centroid_E - lo * along_E;
+  const Eigen::Vector3d confluence_E = joint_E - (sus.riser_length_m - slack_m) * along_E;
+  const Eigen::Vector3d centre_E = confluence_E - sus.lines_length_m * along_E;
+
+  // Canopy axes: x along the path, y as close to the payload's y as possible.
+  const Eigen::Vector3d payload_y_E = Q.C_BE.row(1).transpose();
+  Eigen::Vector3d y_axis = payload_y_E - payload_y_E.dot(along_E) * along_E;
+  if (y_axis.norm() < 1e-6) y_axis = along_E.unitOrthogonal();
+  y_axis.normalize();
+  Eigen::Matrix3d C_CE;
+  C_CE.row(0) = along_E.transpose();
+  C_CE.row(1) = y_axis.transpose();
+  C_CE.row(2) = along_E.cross(y_axis).transpose();
+  const Quaternion e_c = QuaternionFromEarthToBody(C_CE);
+  const Eigen::Vector3d v_c_E = Q.v_E_m_s - velocity_deficit_m_s * along_E;
+
+  double* block = y + L2::Base(index);
+  Eigen::Map<Eigen::Vector3d>(block + L2::kCanopyPosition) = centre_E;
+  Eigen::Map<Eigen::Vector3d>(block + L2::kCanopyVelocity) = C_CE * v_c_E;
+  Eigen::Map<Eigen::Vector4d>(block + L2::kCanopyQuaternion) = e_c;
+  Eigen::Map<Eigen::Vector3d>(block + L2::kCanopyRate).setZero();
+  Eigen::Map<Eigen::Vector3d>(block + L2::kJointPosition) = joint_E;
+}
+
+}  // namespace parasim::physics

@@ -1,0 +1,153 @@
+// SM2: the 6-DOF payload, each open parachute a 6-DOF rigid body in Kirchhoff form with an
+// added-mass tensor, and a distributed suspension (riser, massless joint, n bridles)
+// (MODEL.md, "SM2"; Guglieri 2012, section 3, describes it in outline).
+//
+// Same structure as SM1 (sm1.h): a const model, a mode that changes only at events, the state in
+// the integrator, and the residual assembled in named stages:
+//   1. payload kinematics and environment (as SM1; the wind includes the turbulence)
+//   2. payload aerodynamics in total angle of attack and aerodynamic roll (no plane decoupling)
+//   3. per parachute: canopy kinematics, drag-area schedule, added-mass tensor, canopy
+//      aerodynamics; the suspension geometry; the joint velocity from the joint's force balance;
+//      element tensions; their forces and moments on canopy and payload
+//   4. dynamics: the residual rows.
+//
+// Simplifications, each a documented choice (docs/sm1-vs-sm2.md):
+//   - the canopy's mass, its added mass and its aerodynamic reference point are at one point,
+//     the centre of the inflated canopy (origin of C); the suspension lines are rigid and part of
+//     the canopy body, from that point to the confluence point along +x_C; the riser element
+//     carries the compliance of riser and lines;
+//   - the fluid is at rest relative to the local wind; the wind's own acceleration along the path
+//     (shear, gusts) adds no added-mass force;
+//   - a cluster is one equivalent canopy, as in SM1.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Dense>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "physics/added_mass.h"
+#include "physics/canopy_aero.h"
+#include "physics/gust_field.h"
+#include "physics/sm1.h"
+#include "physics/sm2_state.h"
+
+namespace parasim::physics {
+
+/// Suspension of one parachute: a riser from the confluence point to the joint, then one bridle
+/// per payload attachment point. Each element is a tension-only spring-damper.
+struct Sm2SuspensionParameters {
+  double lines_length_m = 0;  ///< canopy reference point to confluence point (rigid)
+  double riser_length_m = 0;  ///< unstretched
+  double riser_stiffness_N_m = 0;
+  double riser_damping_N_s_m = 0;
+  std::vector<Eigen::Vector3d> bridle_attachments_B_m;  ///< from the body origin
+  std::vector<double> bridle_lengths_m;                 ///< unstretched, one per attachment
+  double bridle_stiffness_N_m = 0;                      ///< each
+  double bridle_damping_N_s_m = 0;                      ///< each
+  /// Weak damper from the joint to the bridles' mean attachment point: keeps the joint's force
+  /// balance regular when every element is slack (MODEL.md, "SM2", item 5).
+  double joint_regularisation_N_s_m = 1;
+};
+
+struct Sm2ParachuteParameters {
+  Sm1ParachuteParameters common;  ///< drag area, efficiencies, SM1 added-mass geometry, mass
+  CanopyAeroTable aero;           ///< shape of C_T, C_N, C_m, C_mq versus alpha (canopy_aero.h)
+  double reference_length_m = 1;  ///< D of the moment coefficients (cluster: equivalent)
+  double normal_added_mass_ratio = 0.5;   ///< a_n / a_x
+  double rotational_added_inertia_m2 = 1;  ///< i_n / a_x
+  Eigen::Vector3d inertia_kg_m2 = Eigen::Vector3d::Ones();  ///< (axial, transverse, transverse)
+  double trim_offset_rad = 0;  ///< aerodynamic axis tilted about y_C by this (asymmetry)
+  Sm2SuspensionParameters suspension;
+};
+
+struct Sm2Parameters {
+  Sm1Parameters payload;  ///< payload, environment, integrator gains; its `parachutes` unused
+  std::vector<Sm2ParachuteParameters> parachutes;
+  /// Turbulence added to the wind (null: none). Extended as the run goes; deterministic for a
+  /// given run (gust_field.h).
+  std::shared_ptr<GustField> gusts;
+};
+
+/// The element index of a suspension: 0 the riser, 1 + i bridle i.
+inline constexpr int kRiserElement = 0;
+inline constexpr int BridleElement(int bridle) { return 1 + bridle; }
+
+struct Sm2ElementQuantities {
+  double elongation_m = 0;
+  double elongation_rate_m_s = 0;
+  double tension_N = 0;
+  double switch_value = 0;  ///< min(delta, k delta + c delta'), the slack/taut root function
+};
+
+struct Sm2CanopyQuantities {
+  Eigen::Matrix3d C_CE = Eigen::Matrix3d::Identity();  ///< Earth to canopy
+  Eigen::Vector3d v_C_m_s = Eigen::Vector3d::Zero();   ///< inertial velocity, canopy axes
+  Eigen::Vector3d w_C_rad_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_air_C_m_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d wind_C_m_s = Eigen::Vector3d::Zero();
+  double airspeed_m_s = 0;
+  double alpha_total_rad = 0;
+  double altitude_m = 0;
+  double density_kg_m3 = 0;
+  AxisymmetricAddedMass added;       ///< at the current density (and inflation, if asked)
+  AxisymmetricAddedMass added_rate;  ///< its time derivative
+  Eigen::Vector3d aero_force_C_N = Eigen::Vector3d::Zero();
+  Eigen::Vector3d aero_moment_C_Nm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d suspension_force_C_N = Eigen::Vector3d::Zero();
+  Eigen::Vector3d suspension_moment_C_Nm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d joint_velocity_E_m_s = Eigen::Vector3d::Zero();  ///< from the force balance
+  std::vector<Sm2ElementQuantities> elements;                      ///< riser, then bridles
+};
+
+struct Sm2Quantities {
+  Sm1Quantities payload;  ///< payload kinematics, environment, aero; riser_* = bridle loads
+  std::vector<Sm2CanopyQuantities> canopies;
+};
+
+class Sm2Model {
+ public:
+  explicit Sm2Model(Sm2Parameters parameters);
+
+  const Sm2Parameters& parameters() const { return parameters_; }
+  Sm2StateLayout layout() const { return layout_; }
+
+  /// Stages 1-3.
+  void ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
+                         Sm2Quantities* quantities) const;
+  /// Stage 4.
+  void AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,
+                        const Sm2Quantities& quantities, double* residual) const;
+  void Residual(double t_s, const double* y, const double* yp, const Sm1Mode& mode,
+                Sm2Quantities* scratch, double* residual) const;
+
+  /// The air velocity (wind plus gust) at a point, NED. path_m: the air-relative path length
+  /// of that point (the payload's s_c, or the canopy's s_c minus its distance behind).
+  Eigen::Vector3d AirVelocityE(double altitude_m, double path_m) const;
+
+  /// Places parachute `index` at line stretch behind the payload along its air-relative
+  /// velocity: every element at its rest length shortened by `slack_m` (0: exactly at rest),
+  /// the canopy's axis along the air-relative velocity, its velocity the payload's minus
+  /// `velocity_deficit_m_s` along the path, no rotation. Writes that block of y.
+  void InitializeAtLineStretch(double t_s, double* y, const Sm1Mode& mode, int index,
+                               double velocity_deficit_m_s, double slack_m) const;
+
+  /// Number of suspension elements of parachute i (riser plus bridles).
+  int ElementCount(int parachute) const;
+  /// Whether element e of a parachute is intact (bridles are cut from the last one).
+  static bool ElementIntact(const ParachuteMode& mode, int element);
+  static bool ElementTaut(const ParachuteMode& mode, int element);
+  static void SetElementTaut(ParachuteMode* mode, int element, bool taut);
+
+ private:
+  void ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, int index,
+                     Sm2Quantities* Q) const;
+
+  Sm2Parameters parameters_;
+  Sm1Model payload_model_;  ///< the payload alone: SM1's kinematics and payload rows
+  Sm2StateLayout layout_;
+  double reference_area_m2_;
+};
+
+}  // namespace parasim::physics

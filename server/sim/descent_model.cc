@@ -1,0 +1,248 @@
+#include "sim/descent_model.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "physics/quaternion.h"
+#include "physics/riser.h"
+#include "physics/sm2.h"
+#include "sim/sm1_setup.h"
+#include "sim/sm2_setup.h"
+
+namespace parasim::sim {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+using L1 = physics::Sm1StateLayout;
+using L2 = physics::Sm2StateLayout;
+
+void NormalizeQuaternionAt(std::vector<double>* y, int index) {
+  Eigen::Map<Eigen::Vector4d> e(y->data() + index);
+  e.normalize();
+}
+
+// ---- SM1 ------------------------------------------------------------------------------------
+
+class Sm1Descent final : public DescentModel {
+ public:
+  explicit Sm1Descent(const mission::Mission& mission)
+      : mission_(mission), model_(std::make_unique<physics::Sm1Model>(MakeSm1Parameters(mission))) {
+    scratch_.parachutes.resize(mission.parachutes.size());
+  }
+
+  ModelKind kind() const override { return ModelKind::kSm1; }
+  int size() const override { return model_->layout().size(); }
+
+  void Residual(double t, const double* y, const double* yp, const physics::Sm1Mode& mode,
+                double* r) override {
+    model_->Residual(t, y, yp, mode, &scratch_, r);
+  }
+
+  const physics::Sm1Quantities& Observe(double t, const double* y,
+                                        const physics::Sm1Mode& mode) override {
+    model_->ComputeQuantities(t, y, mode, &scratch_);
+    return scratch_;
+  }
+  void CompleteSample(const physics::Sm1Mode&, Sample*) const override {}
+  double StrainLength(int index) const override {
+    return mission_.parachutes[static_cast<size_t>(index)].suspension.unstretched_length_m;
+  }
+
+  void InitializeAtSnatch(double t, std::vector<double>* y, physics::Sm1Mode* mode, int index,
+                          double deficit_m_s) override {
+    const mission::Parachute& chute = mission_.parachutes[static_cast<size_t>(index)];
+    physics::ParachuteMode& p = mode->parachutes[static_cast<size_t>(index)];
+    // Line stretch: s_p = s_c - l_0, V_p = V_c minus the deployment deficit.
+    model_->ComputeQuantities(t, y->data(), *mode, &scratch_);
+    (*y)[static_cast<size_t>(L1::Separation(index))] = chute.suspension.unstretched_length_m;
+    (*y)[static_cast<size_t>(L1::ParachuteSpeed(index))] = scratch_.airspeed_m_s - deficit_m_s;
+    // At line stretch delta = 0 exactly, on the switching surface: the riser loads if the
+    // separation grows, i.e. if delta' = deficit > 0, or with no deficit if the canopy
+    // decelerates faster than the payload (delta'' > 0, evaluated with the riser slack).
+    // Deciding here matters: a root function that starts at zero is not watched by IDA until
+    // it has moved away from zero.
+    p.taut = false;
+    if (deficit_m_s > 0) {
+      p.taut = true;
+      return;
+    }
+    model_->ComputeQuantities(t, y->data(), *mode, &scratch_);
+    const physics::Sm1Quantities& q = scratch_;
+    const Eigen::Vector3d path_B = q.v_air_B_m_s / std::max(q.airspeed_m_s, 1e-9);
+    const double payload_accel = path_B.dot(q.aero_force_B_N + q.riser_force_B_N) / q.mass_kg +
+                                 q.gravity_m_s2 * path_B.dot(q.C_BE.col(2));
+    const physics::ParachuteQuantities& pq = q.parachutes[static_cast<size_t>(index)];
+    const double canopy_accel =
+        (-pq.drag_N - chute.mass_kg * q.gravity_m_s2 * std::sin(q.air_flight_path_rad)) /
+        (chute.mass_kg + pq.added_mass_kg);
+    p.taut = payload_accel > canopy_accel;
+  }
+  double ParachuteSpeed(const double* y, int index) const override {
+    return std::abs(y[L1::ParachuteSpeed(index)]);
+  }
+
+  int SwitchCount(const physics::ParachuteMode& mode, int) const override {
+    return mode.active() ? 1 : 0;
+  }
+  void PrepareSwitches(double, const double* y, const physics::Sm1Mode& mode) override {
+    switch_y_ = y;
+    switch_mode_ = &mode;
+    switch_airspeed_m_s_ = model_->Airspeed(y);
+  }
+  double Switch(int index, int) const override {
+    const physics::ParachuteMode& p = switch_mode_->parachutes[static_cast<size_t>(index)];
+    const double stretch_m =
+        switch_y_[L1::Separation(index)] -
+        mission_.parachutes[static_cast<size_t>(index)].suspension.unstretched_length_m;
+    const double stretch_rate_m_s = switch_airspeed_m_s_ - switch_y_[L1::ParachuteSpeed(index)];
+    return physics::RiserSwitchFunction(p.stiffness_N_m, p.damping_N_s_m, stretch_m,
+                                        stretch_rate_m_s);
+  }
+  bool SwitchTaut(const physics::ParachuteMode& mode, int) const override { return mode.taut; }
+  void SetSwitchTaut(physics::ParachuteMode* mode, int, bool taut) const override {
+    mode->taut = taut;
+  }
+
+  void Normalize(std::vector<double>* y) const override { NormalizeQuaternionAt(y, L1::kE0); }
+  void SetWind(const physics::WindProfile& wind) override {
+    physics::Sm1Parameters parameters = model_->parameters();
+    parameters.wind = wind;
+    model_ = std::make_unique<physics::Sm1Model>(std::move(parameters));
+  }
+
+ private:
+  const mission::Mission& mission_;
+  std::unique_ptr<physics::Sm1Model> model_;
+  physics::Sm1Quantities scratch_;
+  const double* switch_y_ = nullptr;
+  const physics::Sm1Mode* switch_mode_ = nullptr;
+  double switch_airspeed_m_s_ = 0;
+};
+
+// ---- SM2 ------------------------------------------------------------------------------------
+
+class Sm2Descent final : public DescentModel {
+ public:
+  Sm2Descent(const mission::Mission& mission, physics::Sm2Parameters parameters)
+      : mission_(mission), model_(std::make_unique<physics::Sm2Model>(std::move(parameters))) {}
+
+  ModelKind kind() const override { return ModelKind::kSm2; }
+  int size() const override { return model_->layout().size(); }
+
+  void Residual(double t, const double* y, const double* yp, const physics::Sm1Mode& mode,
+                double* r) override {
+    model_->Residual(t, y, yp, mode, &scratch_, r);
+  }
+
+  const physics::Sm1Quantities& Observe(double t, const double* y,
+                                        const physics::Sm1Mode& mode) override {
+    model_->ComputeQuantities(t, y, mode, &scratch_);
+    observed_y_.assign(y, y + size());
+    return scratch_.payload;
+  }
+  void CompleteSample(const physics::Sm1Mode& mode, Sample* s) const override {
+    for (size_t i = 0; i < s->parachutes.size() && i < scratch_.canopies.size(); ++i) {
+      ParachuteSample& out = s->parachutes[i];
+      out.has_canopy_attitude = true;
+      if (!mode.parachutes[i].active()) continue;
+      const physics::Sm2CanopyQuantities& c = scratch_.canopies[i];
+      out.canopy_alpha_deg = c.alpha_total_rad * kRadToDeg;
+      const int b = L2::Base(static_cast<int>(i));
+      const Eigen::Vector4d e =
+          Eigen::Map<const Eigen::Vector4d>(observed_y_.data() + b + L2::kCanopyQuaternion)
+              .normalized();
+      const Eigen::Vector3d euler = physics::EulerFromQuaternion(e);
+      out.canopy_roll_deg = euler[0] * kRadToDeg;
+      out.canopy_pitch_deg = euler[1] * kRadToDeg;
+      out.canopy_yaw_deg = euler[2] * kRadToDeg;
+      double bridles_N = 0;
+      for (size_t k = 1; k < c.elements.size(); ++k) bridles_N += c.elements[k].tension_N;
+      out.bridle_force_N = bridles_N;
+    }
+  }
+  double StrainLength(int index) const override {
+    return model_->parameters().parachutes[static_cast<size_t>(index)].suspension.riser_length_m;
+  }
+
+  void InitializeAtSnatch(double t, std::vector<double>* y, physics::Sm1Mode* mode, int index,
+                          double deficit_m_s) override {
+    physics::ParachuteMode& p = mode->parachutes[static_cast<size_t>(index)];
+    // With a deployment deficit the elements load at once: all taut, exactly at rest length.
+    // Without one, all start slack by a millimetre and load when the canopy falls behind (a
+    // root function starting exactly at zero would not be watched by IDA).
+    const bool taut = deficit_m_s > 0;
+    model_->InitializeAtLineStretch(t, y->data(), *mode, index, deficit_m_s, taut ? 0.0 : 1e-3);
+    p.taut_elements = 0;
+    if (taut) {
+      for (int e = 0; e < 1 + p.bridles_left; ++e) physics::Sm2Model::SetElementTaut(&p, e, true);
+    }
+    p.taut = taut;
+  }
+  double ParachuteSpeed(const double* y, int index) const override {
+    return Eigen::Map<const Eigen::Vector3d>(y + L2::Base(index) + L2::kCanopyVelocity).norm();
+  }
+
+  int SwitchCount(const physics::ParachuteMode& mode, int) const override {
+    return mode.active() ? 1 + mode.bridles_left : 0;
+  }
+  void PrepareSwitches(double t, const double* y, const physics::Sm1Mode& mode) override {
+    model_->ComputeQuantities(t, y, mode, &switch_scratch_);
+  }
+  double Switch(int index, int element) const override {
+    return switch_scratch_.canopies[static_cast<size_t>(index)]
+        .elements[static_cast<size_t>(element)]
+        .switch_value;
+  }
+  bool SwitchTaut(const physics::ParachuteMode& mode, int element) const override {
+    return physics::Sm2Model::ElementTaut(mode, element);
+  }
+  void SetSwitchTaut(physics::ParachuteMode* mode, int element, bool taut) const override {
+    physics::Sm2Model::SetElementTaut(mode, element, taut);
+    mode->taut = physics::Sm2Model::ElementTaut(*mode, physics::kRiserElement);
+  }
+
+  void Normalize(std::vector<double>* y) const override {
+    NormalizeQuaternionAt(y, L1::kE0);
+    for (int i = 0; i < model_->layout().parachute_count; ++i) {
+      const int at = L2::Base(i) + L2::kCanopyQuaternion;
+      // A stowed canopy's block is all zeros until its snatch.
+      if (Eigen::Map<Eigen::Vector4d>(y->data() + at).norm() > 0) NormalizeQuaternionAt(y, at);
+    }
+  }
+  void SetWind(const physics::WindProfile& wind) override {
+    physics::Sm2Parameters parameters = model_->parameters();
+    parameters.payload.wind = wind;
+    model_ = std::make_unique<physics::Sm2Model>(std::move(parameters));
+  }
+
+ private:
+  const mission::Mission& mission_;
+  std::unique_ptr<physics::Sm2Model> model_;
+  physics::Sm2Quantities scratch_;
+  physics::Sm2Quantities switch_scratch_;
+  std::vector<double> observed_y_;
+};
+
+}  // namespace
+
+const char* ModelName(ModelKind kind) { return kind == ModelKind::kSm2 ? "sm2" : "sm1"; }
+
+StatusOr<ModelKind> ParseModelName(const std::string& name) {
+  if (name == "sm1") return ModelKind::kSm1;
+  if (name == "sm2") return ModelKind::kSm2;
+  return InvalidArgumentError("unknown model '" + name + "' (allowed: sm1, sm2)");
+}
+
+StatusOr<std::unique_ptr<DescentModel>> MakeDescentModel(ModelKind kind,
+                                                         const mission::Mission& mission) {
+  if (kind == ModelKind::kSm1) {
+    return std::unique_ptr<DescentModel>(std::make_unique<Sm1Descent>(mission));
+  }
+  StatusOr<physics::Sm2Parameters> parameters = MakeSm2Parameters(mission);
+  if (!parameters.ok()) return parameters.status();
+  return std::unique_ptr<DescentModel>(
+      std::make_unique<Sm2Descent>(mission, std::move(parameters).value()));
+}
+
+}  // namespace parasim::sim

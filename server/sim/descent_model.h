@@ -1,0 +1,73 @@
+// The models a Simulation can run (SM1, SM2), behind one interface: the timeline, events,
+// roots and outputs of sim/simulation.cc are the same for both; what differs (the state layout,
+// the residual, how a parachute is placed at line stretch, which suspension elements switch
+// between slack and taut) lives here.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "mission/mission.h"
+#include "physics/sm1.h"
+#include "sim/results.h"
+
+namespace parasim::sim {
+
+enum class ModelKind { kSm1, kSm2 };
+
+/// "sm1" / "sm2".
+const char* ModelName(ModelKind kind);
+/// Parses "sm1" / "sm2"; anything else is an error naming the allowed values.
+StatusOr<ModelKind> ParseModelName(const std::string& name);
+
+class DescentModel {
+ public:
+  virtual ~DescentModel() = default;
+
+  virtual ModelKind kind() const = 0;
+  virtual int size() const = 0;
+
+  /// F(t, y, y') into r.
+  virtual void Residual(double t, const double* y, const double* yp, const physics::Sm1Mode& mode,
+                        double* r) = 0;
+
+  /// The payload's quantities and one ParachuteQuantities per parachute (for samples, event
+  /// records and the snatch decision).
+  virtual const physics::Sm1Quantities& Observe(double t, const double* y,
+                                                const physics::Sm1Mode& mode) = 0;
+  /// What the model adds to a sample beyond the common quantities (SM2: canopy attitude).
+  /// Call after Observe with the same arguments.
+  virtual void CompleteSample(const physics::Sm1Mode& mode, Sample* sample) const = 0;
+  /// The length strain is measured on (SM1: l_0; SM2: the riser's rest length).
+  virtual double StrainLength(int parachute) const = 0;
+
+  /// Puts parachute `index` at line stretch (its state in y, its elements' taut flags in mode);
+  /// the mode's stage, status and bridles are already set.
+  virtual void InitializeAtSnatch(double t, std::vector<double>* y, physics::Sm1Mode* mode,
+                                  int index, double velocity_deficit_m_s) = 0;
+  /// The canopy's speed at the start of a reefing stage (for Knacke's rule).
+  virtual double ParachuteSpeed(const double* y, int index) const = 0;
+
+  /// Suspension elements of an active parachute that switch between slack and taut: element
+  /// e in [0, SwitchCount) has the root function Switch(...) and the flag SwitchTaut(...).
+  virtual int SwitchCount(const physics::ParachuteMode& mode, int index) const = 0;
+  /// Computes what the switch functions need at (t, y) once, before Switch calls.
+  virtual void PrepareSwitches(double t, const double* y, const physics::Sm1Mode& mode) = 0;
+  virtual double Switch(int index, int element) const = 0;
+  virtual bool SwitchTaut(const physics::ParachuteMode& mode, int element) const = 0;
+  virtual void SetSwitchTaut(physics::ParachuteMode* mode, int element, bool taut) const = 0;
+
+  /// Normalises every attitude quaternion of y (at each restart).
+  virtual void Normalize(std::vector<double>* y) const = 0;
+  /// Replaces the steady wind.
+  virtual void SetWind(const physics::WindProfile& wind) = 0;
+};
+
+/// The model of `kind` for a mission. Fails with a clear message when the mission lacks what
+/// the model needs (SM2: each parachute's `sm2.aero_table`).
+StatusOr<std::unique_ptr<DescentModel>> MakeDescentModel(ModelKind kind,
+                                                         const mission::Mission& mission);
+
+}  // namespace parasim::sim
