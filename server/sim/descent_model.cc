@@ -103,6 +103,8 @@ class Sm1Descent final : public DescentModel {
   void SetSwitchTaut(physics::ParachuteMode* mode, int, bool taut) const override {
     mode->taut = taut;
   }
+  // SM1's switch function does not depend on the flag (the separation rate is a state).
+  bool MakeSwitchesConsistent(double, const double*, physics::Sm1Mode*) override { return false; }
 
   void Normalize(std::vector<double>* y) const override { NormalizeQuaternionAt(y, L1::kE0); }
   void SetWind(const physics::WindProfile& wind) override {
@@ -200,6 +202,34 @@ class Sm2Descent final : public DescentModel {
   void SetSwitchTaut(physics::ParachuteMode* mode, int element, bool taut) const override {
     physics::Sm2Model::SetElementTaut(mode, element, taut);
     mode->taut = physics::Sm2Model::ElementTaut(*mode, physics::kRiserElement);
+  }
+
+  // The massless joint's velocity, and with it every element's elongation rate, depends on
+  // which elements are taut: switching one can leave another inconsistent (slack but
+  // stretching, or taut but pushing) with its switch function already past zero, where the
+  // integrator's root finding would never see it. Settle the flags by repeated passes (the
+  // joint's balance is a small linear complementarity problem; a few passes settle it).
+  bool MakeSwitchesConsistent(double t, const double* y, physics::Sm1Mode* mode) override {
+    constexpr double kTolerance_m = 1e-7;  // far above root-location noise, far below any stretch
+    bool changed_any = false;
+    for (int pass = 0; pass < 8; ++pass) {
+      model_->ComputeQuantities(t, y, *mode, &switch_scratch_);
+      bool changed = false;
+      for (size_t i = 0; i < mode->parachutes.size(); ++i) {
+        physics::ParachuteMode& p = mode->parachutes[i];
+        for (int e = 0; e < SwitchCount(p, static_cast<int>(i)); ++e) {
+          const double g = Switch(static_cast<int>(i), e);
+          const bool taut = physics::Sm2Model::ElementTaut(p, e);
+          if ((taut && g < -kTolerance_m) || (!taut && g > kTolerance_m)) {
+            SetSwitchTaut(&p, e, !taut);
+            changed = true;
+          }
+        }
+      }
+      if (!changed) break;
+      changed_any = true;
+    }
+    return changed_any;
   }
 
   void Normalize(std::vector<double>* y) const override {

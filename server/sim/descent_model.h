@@ -59,6 +59,11 @@ class DescentModel {
   virtual bool SwitchTaut(const physics::ParachuteMode& mode, int element) const = 0;
   virtual void SetSwitchTaut(physics::ParachuteMode* mode, int element, bool taut) const = 0;
 
+  /// Sets every element's slack/taut flag consistent with the state where it plainly is not
+  /// (a slack element stretching, a taut one pushing), e.g. after a restart that changed the
+  /// flag of another element. True if a flag changed.
+  virtual bool MakeSwitchesConsistent(double t, const double* y, physics::Sm1Mode* mode) = 0;
+
   /// Normalises every attitude quaternion of y (at each restart).
   virtual void Normalize(std::vector<double>* y) const = 0;
   /// Replaces the steady wind.

@@ -160,10 +160,11 @@ void Simulation::RebuildRoots() {
 }
 
 Status Simulation::RestartHere(double t, const std::vector<double>& y) {
-  RebuildRoots();
-  // Renormalise the quaternion at every restart (MODEL.md, "Frames and conventions").
+  // Renormalise the quaternions at every restart (MODEL.md, "Frames and conventions").
   std::vector<double> y0 = y;
   model_->Normalize(&y0);
+  if (model_->MakeSwitchesConsistent(t, y0.data(), &mode_)) ++riser_switches_;
+  RebuildRoots();
   t_restart_ = t;
   return integrator_->Restart(t, y0.data(), nullptr, t + output_interval_s_);
 }
@@ -546,7 +547,12 @@ StatusOr<bool> Simulation::Advance() {
       if (Status s = RestartHere(t, y_work_); !s.ok()) return s;
       if (std::abs(t - target) > kSameTime_s) continue;
     }
-    // At the sample time.
+    // At the sample time. A slack/taut flag left inconsistent (a transition the root functions
+    // could not see, sm2 only) is corrected here and the integrator restarted.
+    if (model_->MakeSwitchesConsistent(t, y_work_.data(), &mode_)) {
+      ++riser_switches_;
+      if (Status s = RestartHere(t, y_work_); !s.ok()) return s;
+    }
     ++sample_index_;
     if (last) return Finish("maximum time reached", t, y_work_.data()).ok();
     MakeSample(t, y_work_.data(), &current_);
