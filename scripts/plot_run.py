@@ -39,6 +39,8 @@ PAYLOAD_COLUMNS = [
 ]
 # Numeric per-parachute columns (besides `<name>.status`).
 PARACHUTE_COLUMNS = ["drag_area_m2", "canopy_force_N", "riser_force_N"]
+# Written by SM2 runs only (`parasim run --model sm2`): the canopy's own attitude.
+CANOPY_COLUMNS = ["canopy_alpha_deg", "canopy_pitch_deg", "canopy_yaw_deg", "bridle_force_N"]
 STATUS_SUFFIX = ".status"
 DPI = 120
 
@@ -61,6 +63,8 @@ def read_run(path):
             wanted = list(PAYLOAD_COLUMNS)
             for p in parachutes:
                 wanted += [f"{p}.{c}" for c in PARACHUTE_COLUMNS]
+                if f"{p}.{CANOPY_COLUMNS[0]}" in index:
+                    wanted += [f"{p}.{c}" for c in CANOPY_COLUMNS]
             missing = [c for c in wanted if c not in index]
             if missing:
                 raise InputError(
@@ -210,6 +214,30 @@ def plot_all(columns, statuses, parachutes, out):
     ax.set_title(f"Ground track{run}")
     ax.legend()
     out.save(fig, "ground_track.png")
+
+    for p in parachutes:
+        if f"{p}.canopy_alpha_deg" not in columns:
+            continue
+        interval = deployed_interval(t, statuses[p])
+        if interval is None:
+            continue
+        t0, t1 = interval
+        shown = (t >= t0) & (t <= t1)
+        fig, (ax_a, ax_b, ax_c) = out.new(nrows=3, sharex=True, height=8.0)
+        ax_a.plot(t[shown], columns[f"{p}.canopy_alpha_deg"][shown], lw=0.8)
+        ax_a.set_ylabel("canopy angle of attack (deg)")
+        ax_a.set_title(f"{p}: canopy attitude (SM2){run}")
+        ax_b.plot(t[shown], columns[f"{p}.canopy_pitch_deg"][shown], lw=0.8, label="pitch")
+        ax_b.plot(t[shown], columns[f"{p}.canopy_yaw_deg"][shown], lw=0.8, label="yaw")
+        ax_b.set_ylabel("canopy attitude (deg)")
+        ax_b.legend()
+        ax_c.plot(t[shown], columns[f"{p}.riser_force_N"][shown] * 1e-3, lw=0.8, label="riser")
+        ax_c.plot(t[shown], columns[f"{p}.bridle_force_N"][shown] * 1e-3, lw=0.8,
+                  label="bridles (sum of tensions)")
+        ax_c.set_ylabel("force (kN)")
+        ax_c.set_xlabel("time (s)")
+        ax_c.legend()
+        out.save(fig, f"canopy_{safe_name(p)}_vs_time.png")
 
     fig, (ax_a, ax_b) = out.new(nrows=2, sharex=True, height=6.0)
     ax_a.plot(t, columns["alpha_deg"], lw=0.8)

@@ -113,6 +113,22 @@ TEST(ParasimCliTest, PlotWritesTheFigures) {
     if (entry.path().extension() == ".png" && entry.file_size() > 10000) ++png;
   }
   EXPECT_GE(png, 6) << "airspeed, load factor, flight path, loads, ground track, angles";
+  EXPECT_FALSE(std::filesystem::exists(dir + "/canopy_drogue_vs_time.png")) << "SM2 only";
+}
+
+TEST(ParasimCliTest, PlotOfAnSm2RunAddsTheCanopyAttitude) {
+  const std::string dir = TempPath("plots_sm2");
+  std::filesystem::remove_all(dir);
+  const Result r = RunParasim("run " + kSource +
+                              "/config/missions/ard.yaml --model sm2 --until-altitude 6000 "
+                              "--rate 10 -q --plot " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* figure : {"canopy_drogue_vs_time.png", "canopy_main_vs_time.png",
+                             "alpha_beta_vs_time.png"}) {
+    const std::string path = dir + "/" + figure;
+    ASSERT_TRUE(std::filesystem::exists(path)) << path;
+    EXPECT_GT(std::filesystem::file_size(path), 10000u) << path;
+  }
 }
 
 }  // namespace
