@@ -22,8 +22,7 @@ StatusOr<physics::Sm2Parameters> MakeSm2Parameters(const mission::Mission& missi
     const mission::Parachute& chute = mission.parachutes[i];
     const mission::Sm2Parachute& s = chute.sm2;
     if (s.aero_table_path.empty()) {
-      return InvalidArgumentError(mission.source_path + ": parachutes[" + std::to_string(i) +
-                                  "] (" + chute.name +
+      return InvalidArgumentError("parachutes[" + std::to_string(i) + "] (" + chute.name +
                                   "): sm2.aero_table: required by the SM2 model (a canopy "
                                   "table, docs/tables-format.md; e.g. "
                                   "config/aero/drogue_conical_ribbon.csv)");
