@@ -67,8 +67,12 @@ StatusOr<physics::Sm2Parameters> MakeSm2Parameters(const mission::Mission& missi
     const double time_constant_s = c_series / k_series;
     e.riser_damping_N_s_m = time_constant_s * sus.riser_stiffness_N_m;
     e.bridle_damping_N_s_m = time_constant_s * sus.bridle_stiffness_N_m;
+    // The joint's regulariser: 1 % of the stiffest element's damping. Enough to keep the
+    // joint's fast lateral relaxation (time constant c_reg / (T / l)) from dominating the
+    // Newton iterations (0.1 % took 2.7 times the residual evaluations on the ARD mission), small
+    // enough to leave the results unchanged (ARD event altitudes within 0.1 m, peaks 0.1 %).
     e.joint_regularisation_N_s_m =
-        std::max(1.0, 1e-3 * std::max(e.riser_damping_N_s_m, e.bridle_damping_N_s_m));
+        std::max(1.0, 1e-2 * std::max(e.riser_damping_N_s_m, e.bridle_damping_N_s_m));
     e.bridle_attachments_B_m = s.bridle_attachments_B_m;
     for (size_t j = 0; j < s.bridle_attachments_B_m.size(); ++j) {
       e.bridle_lengths_m.push_back(s.bridle_length_m + s.bridle_length_offsets_m[j]);
