@@ -107,8 +107,11 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   sim::Simulation simulation(mission, sim_options);
   const auto wall_start = std::chrono::steady_clock::now();
   if (Status s = simulation.Initialize(); !s.ok()) {
-    err << "error: " << options.mission_path << ": " << s.message() << "\n";
-    return 1;
+    // A mission the chosen model cannot run (SM2 without a canopy table, say) is bad input like a
+    // loader error: exit 2. Anything else (the trim not converging) is a failed simulation.
+    const std::string prefix = options.mission_path + ": ";
+    err << "error: " << (s.message().rfind(prefix, 0) == 0 ? "" : prefix) << s.message() << "\n";
+    return s.code() == StatusCode::kInvalidArgument ? 2 : 1;
   }
   std::unique_ptr<sim::CsvWriter> writer;
   if (csv_file)
@@ -130,8 +133,8 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
 
   for (const std::string& w : simulation.warnings()) err << "warning: " << w << "\n";
   if (!options.quiet) {
-    out << "Mission " << mission->name << " (" << options.mission_path << "), model " << (*model == sim::ModelKind::kSm2 ? "SM2" : "SM1")
-        << "\n\n";
+    out << "Mission " << mission->name << " (" << options.mission_path << "), model "
+        << (*model == sim::ModelKind::kSm2 ? "SM2" : "SM1") << "\n\n";
     sim::PrintEventTable(out, simulation.events());
     out << "\n";
     sim::PrintPeaks(out, simulation.peaks(), simulation.parachute_names());

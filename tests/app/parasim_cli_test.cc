@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -37,6 +38,9 @@ TEST(ParasimCliTest, HelpListsTheCommands) {
   EXPECT_EQ(run_help.exit_code, 0);
   for (const char* option : {"--model", "--out", "--rate", "--until-altitude", "--plot"}) {
     EXPECT_NE(run_help.output.find(option), std::string::npos) << option;
+  }
+  for (const char* model : {"sm1", "sm2"}) {
+    EXPECT_NE(run_help.output.find(model), std::string::npos) << model << "\n" << run_help.output;
   }
 }
 
@@ -92,6 +96,86 @@ TEST(ParasimCliTest, BadOptionsAreExitCodeTwo) {
   EXPECT_EQ(RunParasim("run " + kSource + "/config/missions/ballistic.yaml --rate -5").exit_code,
             2);
   EXPECT_EQ(RunParasim("fly").exit_code, 2);
+}
+
+TEST(ParasimCliTest, Sm2RunWritesTheCanopyColumns) {
+  const std::string csv = TempPath("ard_sm2.csv");
+  const Result r =
+      RunParasim("run " + kSource +
+                 "/config/missions/ard.yaml --model sm2 --until-altitude 12000 --out " + csv);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("model SM2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stop altitude reached"), std::string::npos) << r.output;
+  const std::string text = ReadFile(csv);
+  std::istringstream lines(text);
+  std::string header, line, last;
+  std::getline(lines, header);
+  for (const char* parachute : {"drogue", "main"}) {
+    for (const char* column : {".canopy_alpha_deg", ".canopy_roll_deg", ".canopy_pitch_deg",
+                               ".canopy_yaw_deg", ".bridle_force_N", ".riser_force_N"}) {
+      EXPECT_NE(header.find(std::string(parachute) + column), std::string::npos)
+          << parachute << column << " not in\n"
+          << header;
+    }
+  }
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    last = line;
+  }
+  EXPECT_GT(rows, 100);
+  // Every row has a value for every column.
+  const auto fields = [](const std::string& l) { return std::count(l.begin(), l.end(), ',') + 1; };
+  EXPECT_EQ(fields(last), fields(header)) << last;
+}
+
+TEST(ParasimCliTest, UnknownModelIsRefusedWithTheAllowedValues) {
+  const Result r = RunParasim("run " + kSource + "/config/missions/ballistic.yaml --model sm3");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  for (const char* text : {"sm3", "sm1", "sm2"}) {
+    EXPECT_NE(r.output.find(text), std::string::npos) << text << " not in\n" << r.output;
+  }
+}
+
+// The ARD mission with its `sm2` maps taken out (file paths made absolute).
+std::string ArdWithoutSm2Maps() {
+  std::istringstream in(ReadFile(kSource + "/config/missions/ard.yaml"));
+  std::string text, line;
+  bool in_sm2 = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("    sm2:", 0) == 0) {
+      in_sm2 = true;
+      continue;
+    }
+    if (in_sm2 && line.rfind("      ", 0) == 0) continue;
+    in_sm2 = false;
+    for (std::size_t at = line.find("../aero/"); at != std::string::npos;
+         at = line.find("../aero/")) {
+      line.replace(at, 8, kSource + "/config/aero/");
+    }
+    text += line + "\n";
+  }
+  EXPECT_EQ(text.find("sm2:"), std::string::npos);
+  EXPECT_EQ(text.find("aero_table"), std::string::npos);
+  const std::string path = TempPath("ard_no_sm2.yaml");
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(ParasimCliTest, Sm2WithoutSm2MapsIsBadInputNamingTheField) {
+  const std::string mission = ArdWithoutSm2Maps();
+  const Result r = RunParasim("run " + mission + " --model sm2 -q");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("ard_no_sm2.yaml"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("parachutes[0] (drogue): sm2.aero_table"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("required by the SM2 model"), std::string::npos) << r.output;
+  // The file name once, not twice.
+  EXPECT_EQ(r.output.find("ard_no_sm2.yaml", r.output.find("ard_no_sm2.yaml") + 1),
+            std::string::npos)
+      << r.output;
+  // SM1 ignores the sm2 maps: the same file runs.
+  const Result sm1 = RunParasim("run " + mission + " --model sm1 --until-altitude 13000 -q");
+  EXPECT_EQ(sm1.exit_code, 0) << sm1.output;
 }
 
 TEST(ParasimCliTest, UntilAltitudeStopsThere) {
