@@ -12,6 +12,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
 
@@ -699,6 +700,202 @@ TEST(MissionLoaderError, TableFiles) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.csv:2"), std::string::npos) << e.what();
   }
+}
+
+// ---- SM2 maps -------------------------------------------------------------------------------
+
+const char* const kCanopyCsv =
+    "# synthetic canopy table\n"
+    "alpha_deg,CT,CN,CM,CMq\n"
+    "0,0.55,0,0,-0.1\n"
+    "90,0,0.3,-0.3,-0.1\n"
+    "180,-0.27,0,0,-0.1\n";
+
+/// kBase with `lines` (indented as keys of the drogue's entry) after the drogue's suspension.
+std::string WithDrogueSm2(const std::string& lines, const std::string& text = kBase) {
+  return Replace(text, "      attachment_m: [2.05, 0, 0]\n",
+                 "      attachment_m: [2.05, 0, 0]\n" + lines);
+}
+
+TEST(MissionLoader, Sm2MapsParseIntoTheStruct) {
+  TempDir dir;
+  dir.Write("aero/canopy.csv", kCanopyCsv);
+  std::string text = WithDrogueSm2(
+      "    sm2:\n"
+      "      aero_table: aero/canopy.csv\n"
+      "      lines_length_m: 9\n"
+      "      bridle_length_m: 2\n"
+      "      bridle_attachments_m: [[1.85, 0, -0.35], [1.85, 0.303, 0.175], [1.85, -0.303, "
+      "0.175]]\n"
+      "      bridle_length_offsets_m: [0, 0.5, -1]\n"
+      "      normal_added_mass_ratio: 0.4\n"
+      "      rotational_added_inertia_m2: 2.5\n"
+      "      inertia_kg_m2: {axial: 30, transverse: 20}\n"
+      "      trim_offset_deg: -3\n");
+  // The main's map is empty: every default.
+  text = Replace(text, "      attachment_m: [2.05, 0.1, 0]\n",
+                 "      attachment_m: [2.05, 0.1, 0]\n    sm2: {}\n");
+  text +=
+      "sm2:\n"
+      "  turbulence: {seed: 7, wind_at_20ft_m_s: 15.4, exceedance: moderate,\n"
+      "               high_altitude_sigma_m_s: 2, intensity_scale: 0.5, spacing_m: 0.5}\n";
+  const Mission m = Load(text, dir.path().string());
+
+  const Sm2Parachute& d = m.parachutes[0].sm2;
+  EXPECT_TRUE(d.given);
+  EXPECT_EQ(d.aero_table_path, (dir.path() / "aero/canopy.csv").string());
+  ASSERT_EQ(d.aero.rows().size(), 3u);
+  EXPECT_DOUBLE_EQ(d.aero.rows()[0].c.ct, 0.55);
+  EXPECT_DOUBLE_EQ(d.aero.rows()[1].c.cm, -0.3);
+  EXPECT_DOUBLE_EQ(d.lines_length_m, 9);
+  EXPECT_DOUBLE_EQ(d.bridle_length_m, 2);
+  ASSERT_EQ(d.bridle_attachments_B_m.size(), 3u);
+  EXPECT_EQ(d.bridle_attachments_B_m[0], Eigen::Vector3d(1.85, 0, -0.35));
+  EXPECT_EQ(d.bridle_attachments_B_m[1], Eigen::Vector3d(1.85, 0.303, 0.175));
+  EXPECT_EQ(d.bridle_attachments_B_m[2], Eigen::Vector3d(1.85, -0.303, 0.175));
+  EXPECT_EQ(d.bridle_length_offsets_m, (std::vector<double>{0, 0.5, -1}));  // -1 = -b/2: allowed
+  EXPECT_EQ(d.normal_added_mass_ratio, std::optional<double>(0.4));
+  EXPECT_EQ(d.rotational_added_inertia_m2, std::optional<double>(2.5));
+  ASSERT_TRUE(d.inertia_kg_m2.has_value());
+  EXPECT_EQ(*d.inertia_kg_m2, Eigen::Vector2d(30, 20));
+  EXPECT_DOUBLE_EQ(d.trim_offset_deg, -3);
+
+  // Defaults: lines 0.5 l_0, bridle 0.1 l_0 (l_0 = 40 m), every bridle at the riser attachment.
+  const Sm2Parachute& mn = m.parachutes[1].sm2;
+  EXPECT_TRUE(mn.given);
+  EXPECT_TRUE(mn.aero_table_path.empty());
+  EXPECT_DOUBLE_EQ(mn.lines_length_m, 20);
+  EXPECT_DOUBLE_EQ(mn.bridle_length_m, 4);
+  EXPECT_EQ(mn.bridle_attachments_B_m, (std::vector<Eigen::Vector3d>(3, {2.05, 0.1, 0})));
+  EXPECT_EQ(mn.bridle_length_offsets_m, (std::vector<double>{0, 0, 0}));
+  EXPECT_FALSE(mn.normal_added_mass_ratio.has_value());      // Lamb's spheroid
+  EXPECT_FALSE(mn.rotational_added_inertia_m2.has_value());  // Lamb's spheroid
+  EXPECT_FALSE(mn.inertia_kg_m2.has_value());                // hemispherical shell
+  EXPECT_DOUBLE_EQ(mn.trim_offset_deg, 0);
+
+  ASSERT_TRUE(m.sm2.turbulence.has_value());
+  const physics::DrydenParameters& t = *m.sm2.turbulence;
+  EXPECT_EQ(t.seed, 7u);
+  EXPECT_DOUBLE_EQ(t.wind_at_20ft_m_s, 15.4);
+  EXPECT_EQ(t.exceedance, physics::kModerateTurbulence);
+  EXPECT_EQ(t.high_altitude_sigma_m_s, std::optional<double>(2));
+  EXPECT_DOUBLE_EQ(t.intensity_scale, 0.5);
+  EXPECT_DOUBLE_EQ(m.sm2.turbulence_spacing_m, 0.5);
+
+  // No sm2 maps at all: nothing given, no turbulence. An empty turbulence map: every default.
+  const Mission bare = Load(kBase);
+  EXPECT_FALSE(bare.parachutes[0].sm2.given);
+  EXPECT_FALSE(bare.sm2.turbulence.has_value());
+  const Mission calm = Load(kBase + "sm2: {}\n");
+  EXPECT_FALSE(calm.sm2.turbulence.has_value());
+  const Mission light = Load(kBase + "sm2: {turbulence: {}}\n");
+  ASSERT_TRUE(light.sm2.turbulence.has_value());
+  EXPECT_EQ(light.sm2.turbulence->seed, 1u);
+  EXPECT_EQ(light.sm2.turbulence->exceedance, physics::kLightTurbulence);
+  EXPECT_DOUBLE_EQ(light.sm2.turbulence->wind_at_20ft_m_s, physics::kLightWindAt20Ft_m_s);
+  EXPECT_FALSE(light.sm2.turbulence->high_altitude_sigma_m_s.has_value());
+  EXPECT_DOUBLE_EQ(light.sm2.turbulence->intensity_scale, 1);
+  EXPECT_DOUBLE_EQ(light.sm2.turbulence_spacing_m, 1.0);
+}
+
+TEST(MissionLoaderError, Sm2UnknownKey) {
+  const std::string text = WithDrogueSm2("    sm2:\n      line_length_m: 9\n");
+  ExpectError(ErrorOf(text), LineOf(text, "line_length_m: 9"), "parachutes[0].sm2.line_length_m",
+              {"unknown key `line_length_m`", "did you mean `lines_length_m`?",
+               "allowed keys here: `aero_table`, `lines_length_m`, `bridle_length_m`, "
+               "`bridle_attachments_m`, `bridle_length_offsets_m`, `normal_added_mass_ratio`, "
+               "`rotational_added_inertia_m2`, `inertia_kg_m2`, `trim_offset_deg`"});
+  // The same at the top level's turbulence map.
+  const std::string top = kBase + "sm2:\n  turbulence:\n    sead: 3\n";
+  ExpectError(ErrorOf(top), LineOf(top, "sead: 3"), "sm2.turbulence.sead",
+              {"unknown key `sead`", "did you mean `seed`?", "`exceedance`", "`spacing_m`"});
+}
+
+TEST(MissionLoaderError, Sm2AttachmentsNotOnePerBridle) {
+  const std::string text = WithDrogueSm2(
+      "    sm2:\n      bridle_attachments_m: [[1.85, 0, -0.35], [1.85, 0.303, 0.175]]\n");
+  ExpectError(ErrorOf(text), LineOf(text, "bridle_attachments_m:"),
+              "parachutes[0].sm2.bridle_attachments_m",
+              {"needs one attachment point per bridle (suspension.bridle_count = 3), got 2"});
+  // Each attachment is a position: three numbers.
+  const std::string short_point = WithDrogueSm2(
+      "    sm2:\n      bridle_attachments_m: [[1.85, 0, -0.35], [1.85, 0.3], [1.85, -0.3, 0.2]]\n");
+  ExpectError(ErrorOf(short_point), LineOf(short_point, "bridle_attachments_m:"),
+              "parachutes[0].sm2.bridle_attachments_m[1]",
+              {"expected a list of 3 numbers [x, y, z], got a list of 2"});
+  // And the offsets: one per bridle too.
+  const std::string offsets = WithDrogueSm2("    sm2:\n      bridle_length_offsets_m: [0, 0]\n");
+  ExpectError(ErrorOf(offsets), LineOf(offsets, "bridle_length_offsets_m:"),
+              "parachutes[0].sm2.bridle_length_offsets_m",
+              {"needs one offset per bridle (suspension.bridle_count = 3), got 2"});
+}
+
+TEST(MissionLoaderError, Sm2OffsetOutsideHalfTheBridleLength) {
+  const std::string text = WithDrogueSm2(
+      "    sm2:\n      bridle_length_m: 2\n      bridle_length_offsets_m: [0, 1.5, 0]\n");
+  ExpectError(ErrorOf(text), LineOf(text, "bridle_length_offsets_m:"),
+              "parachutes[0].sm2.bridle_length_offsets_m[1]", {"must be in [-1, 1], got 1.5"});
+  // With the default bridle length 0.1 l_0 = 3 m the range is [-1.5, 1.5].
+  const std::string by_default =
+      WithDrogueSm2("    sm2:\n      bridle_length_offsets_m: [0, 0, -1.6]\n");
+  ExpectError(ErrorOf(by_default), LineOf(by_default, "bridle_length_offsets_m:"),
+              "parachutes[0].sm2.bridle_length_offsets_m[2]", {"must be in [-1.5, 1.5], got -1.6"});
+}
+
+TEST(MissionLoaderError, Sm2LinesAndBridleLeaveNoRiser) {
+  // Reported at the sm2 map (its first key).
+  const std::string text =
+      WithDrogueSm2("    sm2:\n      lines_length_m: 25\n      bridle_length_m: 5\n");
+  ExpectError(ErrorOf(text), LineOf(text, "lines_length_m: 25"), "parachutes[0].sm2",
+              {"lines_length_m + bridle_length_m (25 + 5 m) must be shorter than "
+               "suspension.unstretched_length_m (30 m)",
+               "the riser takes the rest"});
+  // After defaults: 27 m of lines and the default 3 m bridle fill l_0 = 30 m.
+  const std::string by_default = WithDrogueSm2("    sm2: {lines_length_m: 27}\n");
+  ExpectError(ErrorOf(by_default), LineOf(by_default, "sm2: {lines_length_m: 27}"),
+              "parachutes[0].sm2", {"(27 + 3 m) must be shorter", "(30 m)"});
+}
+
+TEST(MissionLoaderError, Sm2AeroTableMissing) {
+  TempDir dir;
+  const std::string text = WithDrogueSm2("    sm2:\n      aero_table: nowhere.csv\n");
+  ExpectError(ErrorOf(text, dir.path().string()), LineOf(text, "aero_table: nowhere.csv"),
+              "parachutes[0].sm2.aero_table",
+              {"file `nowhere.csv` not found", "relative to the mission file's folder"});
+  // A table that is there but wrong: the table reader's message, naming the CSV and its line.
+  dir.Write("bad_canopy.csv", "alpha_deg,CT,CN,CM\n0,0.5,0,0\n200,0.1,0,0\n");
+  try {
+    Load(WithDrogueSm2("    sm2:\n      aero_table: bad_canopy.csv\n"), dir.path().string());
+    ADD_FAILURE() << "no error for a canopy table beyond 180 deg";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_canopy.csv:3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("[0, 180]"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MissionLoaderError, Sm2UnknownTurbulenceExceedance) {
+  const std::string text = kBase + "sm2:\n  turbulence:\n    exceedance: heavy\n";
+  ExpectError(ErrorOf(text), LineOf(text, "exceedance: heavy"), "sm2.turbulence.exceedance",
+              {"unknown value `heavy`", "allowed: `light`, `moderate`, `severe`"});
+  const std::string spacing = kBase + "sm2:\n  turbulence: {spacing_m: 0}\n";
+  ExpectError(ErrorOf(spacing), LineOf(spacing, "turbulence: {spacing_m: 0}"),
+              "sm2.turbulence.spacing_m", {"must be in [0.01, 100], got 0"});
+}
+
+TEST(MissionLoaderError, Sm2MoreThanEightBridles) {
+  const std::string nine = Replace(kBase, "bridle_count: 3\n      damping_ratio",
+                                   "bridle_count: 9\n      damping_ratio");
+  const std::string text = WithDrogueSm2("    sm2:\n      lines_length_m: 9\n", nine);
+  ExpectError(ErrorOf(text), LineOf(text, "lines_length_m: 9"), "parachutes[0].sm2",
+              {"SM2 takes at most 8 bridles per parachute", "suspension.bridle_count is 9"});
+  // Without an sm2 map the limit does not apply (SM1 has none).
+  EXPECT_EQ(Load(nine).parachutes[0].suspension.bridle_count, 9);
+}
+
+TEST(MissionLoaderError, Sm2TrimOffsetOutsideRange) {
+  const std::string text = WithDrogueSm2("    sm2: {trim_offset_deg: 50}\n");
+  ExpectError(ErrorOf(text), LineOf(text, "sm2: {trim_offset_deg: 50}"),
+              "parachutes[0].sm2.trim_offset_deg", {"must be in [-45, 45], got 50"});
 }
 
 // Whatever the input, the loader returns a mission or throws InputError: never anything else.
