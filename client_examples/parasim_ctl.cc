@@ -329,7 +329,10 @@ int main(int argc, char** argv) {
                      "Sim seconds per wall second in realtime mode, 0.1..100 (0: 1)");
   create->add_option("--rate", create_args->stream_rate_hz,
                      "State stream rate in Hz (0: server default, at most 1000)");
-  create->add_option("--model", create_args->model, "Vehicle model (default sm1)");
+  create->add_option("--model", create_args->model,
+                     "Flight-dynamics model: sm1 (parachutes on the flight path) or sm2 (6-DOF "
+                     "canopies, distributed suspension, turbulence); default sm1. The server "
+                     "checks it: another name is refused with the allowed values");
   create->callback([&] {
     run = [&] {
       client::CommandRequest r = *create_args;

@@ -116,6 +116,10 @@ TEST_F(ClientToolsTest, CtlExitCodes) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_TRUE(Has(r.out, "LOCKSTEP")) << r.out;
   EXPECT_TRUE(Has(r.out, "PAUSED")) << r.out;
+  r = Ctl("create --help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_TRUE(Has(r.out, "--model")) << r.out;
+  EXPECT_TRUE(Has(r.out, "sm1") && Has(r.out, "sm2")) << r.out;
 }
 
 TEST_F(ClientToolsTest, CtlSubAndGetPrintOneLinePerSample) {

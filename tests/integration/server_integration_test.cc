@@ -178,6 +178,51 @@ TEST_F(ServerTest, LockstepIsDeterministicAcrossSessions) {
   Must(client_->Delete("det_b"));
 }
 
+// `parasim-ctl create --model sm2` as a separate process; the session then stepped in lockstep.
+TEST_F(ServerTest, Sm2SessionCreatedWithCtlStepsInLockstep) {
+  const std::string dir = ::testing::TempDir();
+  const std::vector<std::string> ctl = {
+      kCtlExe,    "--loopback", "--domain", std::to_string(server_->domain),
+      "--server", server_->id,  "create",   "--mission",
+      "ard",      "--clock",    "lockstep"};
+  std::vector<std::string> create = ctl;
+  for (const char* arg : {"--id", "sm2s", "--model", "sm2"}) create.push_back(arg);
+  testing::Process created(create, dir + "/parasim_it_ctl_sm2.log");
+  const std::optional<int> code = created.Wait(30s);
+  ASSERT_TRUE(code.has_value()) << created.Log();
+  ASSERT_EQ(*code, 0) << created.Log();
+
+  const client::ReplyResult info = Must(client_->GetSession("sm2s"));
+  ASSERT_EQ(info.sessions.size(), 1u);
+  EXPECT_EQ(info.sessions[0].model, "sm2");
+  EXPECT_EQ(info.sessions[0].clock_mode, ClockMode::kLockstep);
+  client::ReplyResult step;
+  for (int i = 1; i <= 5; ++i) {
+    step = Must(client_->Step("sm2s", 10));
+    ASSERT_TRUE(step.result_state.has_value());
+    EXPECT_NEAR(step.result_state->sim_time_s, i * 0.1, 1e-9);
+  }
+  // The latest state sample on the bus is the state after the last step.
+  StatusOr<client::GetResult> got = client_->Get("parasim/" + server_->id + "/sm2s/state", 5s);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  ASSERT_EQ(got->states.size(), 1u);
+  EXPECT_EQ(got->states[0].sim_time_s, step.result_state->sim_time_s);
+  EXPECT_EQ(got->states[0].altitude_m, step.result_state->altitude_m);
+  EXPECT_LT(got->states[0].altitude_m, 13994.0);
+  EXPECT_GT(got->states[0].airspeed_m_s, 0.0);
+
+  // Another model name is refused by the server with the allowed values (ctl exit 1).
+  std::vector<std::string> bad = ctl;
+  for (const char* arg : {"--id", "sm3s", "--model", "sm3"}) bad.push_back(arg);
+  testing::Process refused(bad, dir + "/parasim_it_ctl_sm3.log");
+  const std::optional<int> bad_code = refused.Wait(30s);
+  ASSERT_TRUE(bad_code.has_value()) << refused.Log();
+  EXPECT_EQ(*bad_code, 1) << refused.Log();
+  EXPECT_NE(refused.Log().find("INVALID_ARGUMENT"), std::string::npos) << refused.Log();
+  EXPECT_NE(refused.Log().find("allowed: sm1, sm2"), std::string::npos) << refused.Log();
+  Must(client_->Delete("sm2s"));
+}
+
 TEST_F(ServerTest, PauseFreezesSimulatedTime) {
   CreateRequest rt;
   rt.session_id = "pz";

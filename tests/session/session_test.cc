@@ -171,6 +171,47 @@ TEST(SessionTest, CommandsInTheWrongStatusOrWithBadValuesSayWhy) {
             StatusCode::kInvalidArgument);
 }
 
+TEST(SessionTest, Sm2SessionIsCreatedAndSteppedAndAnUnknownModelIsRefused) {
+  RecordingSink sink;
+  SessionSettings settings;
+  settings.clock_mode = ClockMode::kLockstep;
+  settings.model = "sm2";
+  StatusOr<std::unique_ptr<Session>> created =
+      Session::Create("sm2", Ard(), settings, {}, &sink, 0);
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  std::unique_ptr<Session> s = std::move(created).value();
+  EXPECT_EQ(s->model_kind(), sim::ModelKind::kSm2);
+  for (int i = 1; i <= 3; ++i) {
+    ASSERT_TRUE(s->Step(10, 0, 0).ok());
+    EXPECT_NEAR(s->current().time_s, i * 0.1, 1e-9);
+  }
+  // Past the timeline's drogue snatch at 3.34 s: the canopy is a body of its own.
+  ASSERT_TRUE(s->Step(0, 4.0, 0).ok());
+  EXPECT_NEAR(s->current().time_s, 4.3, 1e-9);
+  ASSERT_FALSE(s->current().parachutes.empty());
+  const sim::ParachuteSample& drogue = s->current().parachutes[0];
+  EXPECT_NE(drogue.status, physics::CanopyStatus::kStowed);
+  EXPECT_TRUE(drogue.has_canopy_attitude);
+  EXPECT_TRUE(std::isfinite(drogue.canopy_alpha_deg));
+  EXPECT_EQ(s->status(), SessionStatus::kRunning);  // lockstep: running between steps
+
+  settings.model = "sm3";
+  const Status refused = Session::Create("sm3", Ard(), settings, {}, &sink, 0).status();
+  EXPECT_EQ(refused.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.message().find("'sm3'"), std::string::npos) << refused.message();
+  EXPECT_NE(refused.message().find("allowed: sm1, sm2"), std::string::npos) << refused.message();
+
+  // A mission without the canopy tables SM2 needs: refused as bad input, naming the field.
+  auto bare = std::make_shared<mission::Mission>(*Ard());
+  for (mission::Parachute& p : bare->parachutes) p.sm2 = {};
+  settings.model = "sm2";
+  const Status no_table = Session::Create("bare", bare, settings, {}, &sink, 0).status();
+  EXPECT_EQ(no_table.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(no_table.message().find("sm2.aero_table"), std::string::npos) << no_table.message();
+  settings.model = "sm1";  // SM1 does not need them
+  EXPECT_TRUE(Session::Create("bare1", bare, settings, {}, &sink, 0).ok());
+}
+
 TEST(SessionTest, SetChangesTheStreamRateAndTheWind) {
   RecordingSink sink;
   auto s = Make(ClockMode::kLockstep, &sink, 1.0, 10.0);
