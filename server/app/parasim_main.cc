@@ -5,6 +5,7 @@
 #include "app/calibrate_command.h"
 #include "app/run_command.h"
 #include "app/spectrum_command.h"
+#include "sim/descent_model.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"parasim: flight dynamics of entry capsules under parachutes (SM1)"};
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
       ->add_option("--model", run.model,
                    "Flight-dynamics model: sm1 (parachutes on the flight path) or sm2 (6-DOF "
                    "canopies, added-mass tensor, distributed suspension, turbulence)")
-      ->check(CLI::IsMember({"sm1", "sm2"}))
+      ->check(CLI::IsMember(parasim::sim::ModelNames()))
       ->capture_default_str();
   run_cmd->add_option("--out", run.csv_path, "Write the time history to this CSV file");
   run_cmd

@@ -258,10 +258,17 @@ class Sm2Descent final : public DescentModel {
 
 const char* ModelName(ModelKind kind) { return kind == ModelKind::kSm2 ? "sm2" : "sm1"; }
 
+std::vector<std::string> ModelNames() {
+  return {ModelName(ModelKind::kSm1), ModelName(ModelKind::kSm2)};
+}
+
 StatusOr<ModelKind> ParseModelName(const std::string& name) {
-  if (name == "sm1") return ModelKind::kSm1;
-  if (name == "sm2") return ModelKind::kSm2;
-  return InvalidArgumentError("unknown model '" + name + "' (allowed: sm1, sm2)");
+  for (ModelKind kind : {ModelKind::kSm1, ModelKind::kSm2}) {
+    if (name == ModelName(kind)) return kind;
+  }
+  std::string allowed;
+  for (const std::string& n : ModelNames()) allowed += (allowed.empty() ? "" : ", ") + n;
+  return InvalidArgumentError("unknown model '" + name + "' (allowed: " + allowed + ")");
 }
 
 StatusOr<std::unique_ptr<DescentModel>> MakeDescentModel(ModelKind kind,

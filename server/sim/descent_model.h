@@ -19,6 +19,8 @@ enum class ModelKind { kSm1, kSm2 };
 
 /// "sm1" / "sm2".
 const char* ModelName(ModelKind kind);
+/// Every model's name, for option checks and messages: {"sm1", "sm2"}.
+std::vector<std::string> ModelNames();
 /// Parses "sm1" / "sm2"; anything else is an error naming the allowed values.
 StatusOr<ModelKind> ParseModelName(const std::string& name);
 
