@@ -9,6 +9,12 @@ target_link_libraries(parasim_sm1_bench PRIVATE parasim_sim parasim_mission benc
 # The mission files are read from the source tree, wherever the program runs from.
 target_compile_definitions(parasim_sm1_bench PRIVATE PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# SM2: the same figures as SM1's (one residual evaluation, the whole ARD mission, memory).
+add_executable(parasim_sm2_bench sm2_bench.cc)
+target_link_libraries(parasim_sm2_bench PRIVATE parasim_sim parasim_mission benchmark::benchmark
+                                                parasim_warnings)
+target_compile_definitions(parasim_sm2_bench PRIVATE PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # Server: real-time sessions streaming at 50 Hz over the real DDS writers.
 add_executable(parasim_server_scaling_bench server_scaling_bench.cc)
 target_link_libraries(parasim_server_scaling_bench PRIVATE parasim_server_transport
