@@ -232,6 +232,15 @@ class Sm2Descent final : public DescentModel {
     return changed_any;
   }
 
+  // A parachute that is not active (stowed, released) has the residual y' on its block and
+  // nothing else reads that block (Sm2Model::ComputeCanopy returns early).
+  void FrozenComponents(const physics::Sm1Mode& mode, bool* frozen) const override {
+    for (int i = 0; i < model_->layout().parachute_count; ++i) {
+      if (mode.parachutes[static_cast<size_t>(i)].active()) continue;
+      for (int k = 0; k < L2::kParachuteSize; ++k) frozen[L2::Base(i) + k] = true;
+    }
+  }
+
   void Normalize(std::vector<double>* y) const override {
     NormalizeQuaternionAt(y, L1::kE0);
     for (int i = 0; i < model_->layout().parachute_count; ++i) {

@@ -66,6 +66,13 @@ class DescentModel {
   /// flag of another element. True if a flag changed.
   virtual bool MakeSwitchesConsistent(double t, const double* y, physics::Sm1Mode* mode) = 0;
 
+  /// Marks the components that stay frozen while `mode` holds (solver::DaeSystem::
+  /// FrozenComponents): frozen[i] for i < size(), all false on entry. Default: none.
+  virtual void FrozenComponents(const physics::Sm1Mode& mode, bool* frozen) const {
+    (void)mode;
+    (void)frozen;
+  }
+
   /// Normalises every attitude quaternion of y (at each restart).
   virtual void Normalize(std::vector<double>* y) const = 0;
   /// Replaces the steady wind.

@@ -79,6 +79,7 @@ class Simulation : private solver::DaeSystem {
   int RootCount() const override { return static_cast<int>(roots_.size()); }
   void Roots(double t, const double* y, const double* yp, double* g) override;
   void RootDirections(int* directions) const override;
+  void FrozenComponents(bool* frozen) const override { model_->FrozenComponents(mode_, frozen); }
 
   enum class RootKind {
     kGround,

@@ -6,6 +6,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <stdexcept>
@@ -13,6 +14,9 @@
 namespace parasim::solver {
 
 struct IdaIntegrator::Impl {
+  DaeSystem* system = nullptr;
+  IdaSettings settings;
+  int size = 0;  // of the whole system
   SUNContext context = nullptr;
   N_Vector y = nullptr;
   N_Vector yp = nullptr;
@@ -25,6 +29,22 @@ struct IdaIntegrator::Impl {
   int root_count = 0;
   bool root_init = false;
   IdaStats finished;  // counters of the runs before the last restart (IDAReInit zeroes them)
+
+  // Frozen components. live: the indices IDA integrates (all of them when nothing is frozen, and
+  // then the vectors below are unused). full_y / full_yp: the whole y, y' the callbacks see and
+  // y()/yp() return, frozen values held, y' = 0 there; full_r: the whole residual.
+  std::vector<int> live;
+  bool packed = false;
+  std::vector<double> full_y, full_yp, full_r;
+
+  void Scatter(N_Vector y_live, N_Vector yp_live) {
+    const double* a = N_VGetArrayPointer(y_live);
+    const double* b = N_VGetArrayPointer(yp_live);
+    for (size_t k = 0; k < live.size(); ++k) {
+      full_y[static_cast<size_t>(live[k])] = a[k];
+      full_yp[static_cast<size_t>(live[k])] = b[k];
+    }
+  }
 
   IdaStats Current() const {
     IdaStats s;
@@ -42,26 +62,55 @@ struct IdaIntegrator::Impl {
     return s;
   }
 
-  ~Impl() {
+  // IDA's memory, vectors, matrix and linear solver for n components (after Free).
+  void Build(int n);
+  // Frees what Build made, in reverse order.
+  void Free() {
     if (ida) IDAFree(&ida);
     if (linear_solver) SUNLinSolFree(linear_solver);
     if (matrix) SUNMatDestroy(matrix);
     if (id) N_VDestroy(id);
     if (yp) N_VDestroy(yp);
     if (y) N_VDestroy(y);
+    ida = nullptr;
+    linear_solver = nullptr;
+    matrix = nullptr;
+    id = yp = y = nullptr;
+    root_init = false;
+    root_count = 0;
+  }
+
+  ~Impl() {
+    Free();
     if (context) SUNContext_Free(&context);
   }
 };
 
 namespace {
 
+using Impl = IdaIntegrator::Impl;
+
 int ResidualAdapter(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* user_data) {
-  auto* system = static_cast<DaeSystem*>(user_data);
-  return system->Residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r));
+  auto* m = static_cast<Impl*>(user_data);
+  if (!m->packed) {
+    return m->system->Residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp),
+                               N_VGetArrayPointer(r));
+  }
+  m->Scatter(y, yp);
+  const int flag = m->system->Residual(t, m->full_y.data(), m->full_yp.data(), m->full_r.data());
+  double* out = N_VGetArrayPointer(r);
+  for (size_t k = 0; k < m->live.size(); ++k) out[k] = m->full_r[static_cast<size_t>(m->live[k])];
+  return flag;
 }
 
 int RootAdapter(realtype t, N_Vector y, N_Vector yp, realtype* g, void* user_data) {
-  static_cast<DaeSystem*>(user_data)->Roots(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), g);
+  auto* m = static_cast<Impl*>(user_data);
+  if (!m->packed) {
+    m->system->Roots(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), g);
+    return 0;
+  }
+  m->Scatter(y, yp);
+  m->system->Roots(t, m->full_y.data(), m->full_yp.data(), g);
   return 0;
 }
 
@@ -79,47 +128,60 @@ void Check(int flag, const char* call) {
 
 }  // namespace
 
+void IdaIntegrator::Impl::Build(int n) {
+  y = N_VNew_Serial(n, context);
+  yp = N_VNew_Serial(n, context);
+  id = N_VNew_Serial(n, context);
+  if (!y || !yp || !id) throw std::bad_alloc();
+  N_VConst(0.0, y);
+  N_VConst(0.0, yp);
+  N_VConst(1.0, id);  // every component differential
+  ida = IDACreate(context);
+  if (!ida) throw std::bad_alloc();
+  Check(IDASetErrHandlerFn(ida, ErrorHandler, &last_error), "IDASetErrHandlerFn");
+  Check(IDAInit(ida, ResidualAdapter, 0.0, y, yp), "IDAInit");
+  Check(IDASetUserData(ida, this), "IDASetUserData");
+  // The whole system's error norms (see the header): frozen components have no error.
+  const double scale = std::sqrt(static_cast<double>(size) / static_cast<double>(n));
+  const double rtol = n == size ? settings.relative_tolerance : settings.relative_tolerance * scale;
+  const double atol = n == size ? settings.absolute_tolerance : settings.absolute_tolerance * scale;
+  Check(IDASStolerances(ida, rtol, atol), "IDASStolerances");
+  Check(IDASetId(ida, id), "IDASetId");
+  Check(IDASetMaxNumSteps(ida, settings.max_num_steps), "IDASetMaxNumSteps");
+  if (settings.max_step_s > 0) Check(IDASetMaxStep(ida, settings.max_step_s), "IDASetMaxStep");
+  matrix = SUNDenseMatrix(n, n, context);
+  linear_solver = SUNLinSol_Dense(y, matrix, context);
+  if (!matrix || !linear_solver) throw std::bad_alloc();
+  Check(IDASetLinearSolver(ida, linear_solver, matrix), "IDASetLinearSolver");
+  Check(IDASetNoInactiveRootWarn(ida), "IDASetNoInactiveRootWarn");
+}
+
 IdaIntegrator::IdaIntegrator(DaeSystem* system, int size, const IdaSettings& settings)
     : impl_(std::make_unique<Impl>()), system_(system), size_(size) {
   Impl& m = *impl_;
+  m.system = system;
+  m.settings = settings;
+  m.size = size;
+  m.live.resize(static_cast<size_t>(size));
+  for (int i = 0; i < size; ++i) m.live[static_cast<size_t>(i)] = i;
+  m.full_y.assign(static_cast<size_t>(size), 0.0);
+  m.full_yp.assign(static_cast<size_t>(size), 0.0);
+  m.full_r.assign(static_cast<size_t>(size), 0.0);
   Check(SUNContext_Create(nullptr, &m.context), "SUNContext_Create");
-  m.y = N_VNew_Serial(size, m.context);
-  m.yp = N_VNew_Serial(size, m.context);
-  m.id = N_VNew_Serial(size, m.context);
-  if (!m.y || !m.yp || !m.id) throw std::bad_alloc();
-  N_VConst(0.0, m.y);
-  N_VConst(0.0, m.yp);
-  N_VConst(1.0, m.id);  // every component differential
-  m.ida = IDACreate(m.context);
-  if (!m.ida) throw std::bad_alloc();
-  Check(IDASetErrHandlerFn(m.ida, ErrorHandler, &m.last_error), "IDASetErrHandlerFn");
-  Check(IDAInit(m.ida, ResidualAdapter, 0.0, m.y, m.yp), "IDAInit");
-  Check(IDASetUserData(m.ida, system_), "IDASetUserData");
-  Check(IDASStolerances(m.ida, settings.relative_tolerance, settings.absolute_tolerance),
-        "IDASStolerances");
-  Check(IDASetId(m.ida, m.id), "IDASetId");
-  Check(IDASetMaxNumSteps(m.ida, settings.max_num_steps), "IDASetMaxNumSteps");
-  if (settings.max_step_s > 0) Check(IDASetMaxStep(m.ida, settings.max_step_s), "IDASetMaxStep");
-  m.matrix = SUNDenseMatrix(size, size, m.context);
-  m.linear_solver = SUNLinSol_Dense(m.y, m.matrix, m.context);
-  if (!m.matrix || !m.linear_solver) throw std::bad_alloc();
-  Check(IDASetLinearSolver(m.ida, m.linear_solver, m.matrix), "IDASetLinearSolver");
-  Check(IDASetNoInactiveRootWarn(m.ida), "IDASetNoInactiveRootWarn");
+  m.Build(size);
 }
 
 IdaIntegrator::~IdaIntegrator() = default;
 
-const double* IdaIntegrator::y() const { return N_VGetArrayPointer(impl_->y); }
-const double* IdaIntegrator::yp() const { return N_VGetArrayPointer(impl_->yp); }
+const double* IdaIntegrator::y() const {
+  return impl_->packed ? impl_->full_y.data() : N_VGetArrayPointer(impl_->y);
+}
+const double* IdaIntegrator::yp() const {
+  return impl_->packed ? impl_->full_yp.data() : N_VGetArrayPointer(impl_->yp);
+}
 
 Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_guess, double t_hint) {
   Impl& m = *impl_;
-  double* y = N_VGetArrayPointer(m.y);
-  double* yp = N_VGetArrayPointer(m.yp);
-  for (int i = 0; i < size_; ++i) {
-    y[i] = y0[i];
-    yp[i] = yp_guess ? yp_guess[i] : 0.0;
-  }
   const IdaStats before = m.Current();
   m.finished.steps += before.steps;
   m.finished.residual_evals += before.residual_evals;
@@ -127,6 +189,39 @@ Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_gues
   m.finished.root_evals += before.root_evals;
   m.finished.error_test_failures += before.error_test_failures;
   m.finished.nonlinear_failures += before.nonlinear_failures;
+
+  // The live components; IDA is rebuilt for them when they change (its counters restart at
+  // zero, as after IDAReInit).
+  std::unique_ptr<bool[]> frozen(new bool[static_cast<size_t>(size_)]());
+  system_->FrozenComponents(frozen.get());
+  std::vector<int> live;
+  live.reserve(static_cast<size_t>(size_));
+  for (int i = 0; i < size_; ++i) {
+    if (!frozen[static_cast<size_t>(i)]) live.push_back(i);
+  }
+  if (live.empty()) return InternalError("every component is frozen: nothing to integrate");
+  if (live != m.live) {
+    m.Free();
+    m.live = std::move(live);
+    m.packed = static_cast<int>(m.live.size()) != size_;
+    m.Build(static_cast<int>(m.live.size()));
+  }
+  for (int i = 0; i < size_; ++i) {
+    m.full_y[static_cast<size_t>(i)] = y0[i];
+    m.full_yp[static_cast<size_t>(i)] = yp_guess ? yp_guess[i] : 0.0;
+  }
+  double* y = N_VGetArrayPointer(m.y);
+  double* yp = N_VGetArrayPointer(m.yp);
+  for (size_t k = 0; k < m.live.size(); ++k) {
+    y[k] = y0[m.live[k]];
+    yp[k] = yp_guess ? yp_guess[m.live[k]] : 0.0;
+  }
+  // Frozen: y' = 0 (their residual rows are y').
+  if (m.packed) {
+    for (int i = 0; i < size_; ++i) {
+      if (frozen[static_cast<size_t>(i)]) m.full_yp[static_cast<size_t>(i)] = 0.0;
+    }
+  }
   int flag = IDAReInit(m.ida, t0, m.y, m.yp);
   if (flag < 0) return InternalError("IDAReInit failed: " + m.last_error);
   const int roots = system_->RootCount();
@@ -151,6 +246,7 @@ Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_gues
   }
   flag = IDAGetConsistentIC(m.ida, m.y, m.yp);
   if (flag < 0) return InternalError("IDAGetConsistentIC failed: " + m.last_error);
+  if (m.packed) m.Scatter(m.y, m.yp);
   t_ = t0;
   ++restarts_;
   return OkStatus();
@@ -177,6 +273,7 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
                          " s: " + m.last_error);
   }
   t_ = t_reached;
+  if (m.packed) m.Scatter(m.y, m.yp);
   AdvanceResult result;
   result.t = t_reached;
   if (flag == IDA_ROOT_RETURN) {

@@ -26,6 +26,12 @@ class DaeSystem {
   virtual void Roots(double t, const double* y, const double* yp, double* g) = 0;
   /// Direction filter per root: +1 only increasing, -1 only decreasing, 0 both.
   virtual void RootDirections(int* directions) const = 0;
+  /// Optional: sets frozen[i] (size() entries, all false on entry) for the components that stay
+  /// frozen until the next restart: y_i constant, y'_i = 0, residual row i is y'_i, and no other
+  /// row depends on y_i or y'_i (e.g. the block of a stowed or released parachute). The
+  /// integrator then leaves them out of IDA, which integrates the others only (see
+  /// IdaIntegrator). Read at every Restart; the default freezes nothing.
+  virtual void FrozenComponents(bool* frozen) const { (void)frozen; }
 };
 
 struct IdaSettings {
@@ -54,6 +60,13 @@ struct AdvanceResult {
   std::vector<int> roots_found;  ///< per root function: 0, +1 (increasing) or -1 (decreasing)
 };
 
+/// Frozen components (DaeSystem::FrozenComponents) are not part of IDA's system: IDA is sized to
+/// the live components (rebuilt when the frozen set changes at a Restart), the residual and root
+/// callbacks see the whole y with the frozen values held and y' = 0 there, and y()/yp() are
+/// always the whole vectors. The error control is kept that of the whole system, in which the
+/// frozen components have no error: the weighted RMS norms divide by the number of all
+/// components, so the tolerances given to IDA are scaled by sqrt(size / live). With nothing
+/// frozen, IDA integrates y itself, as without the hook.
 class IdaIntegrator {
  public:
   IdaIntegrator(DaeSystem* system, int size, const IdaSettings& settings);
@@ -78,8 +91,9 @@ class IdaIntegrator {
   int size() const { return size_; }
   IdaStats stats() const;
 
+  struct Impl;  ///< SUNDIALS' objects (ida_integrator.cc); public for the C callbacks there
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
   DaeSystem* system_;
   int size_;

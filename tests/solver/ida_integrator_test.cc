@@ -97,5 +97,69 @@ TEST(IdaIntegratorTest, ResidualFailureIsAStatusNotACrash) {
       << r.status().message();
 }
 
+// The oscillator in components 0 and 2, a decaying component 1 (y1' = -y1) between them, and
+// component 3 frozen (r = y'); component 1 too while `freeze_middle`. The roots see the whole y.
+class OscillatorWithFrozenParts : public DaeSystem {
+ public:
+  int Residual(double, const double* y, const double* yp, double* r) override {
+    r[0] = yp[0] - y[2];
+    r[1] = freeze_middle ? yp[1] : yp[1] + y[1];
+    r[2] = yp[2] + 4.0 * y[0];
+    r[3] = yp[3];
+    return 0;
+  }
+  int RootCount() const override { return 1; }
+  void Roots(double, const double* y, const double*, double* g) override {
+    g[0] = y[0];
+    seen_frozen = y[3];
+  }
+  void RootDirections(int* d) const override { d[0] = -1; }
+  void FrozenComponents(bool* frozen) const override {
+    frozen[3] = true;
+    frozen[1] = freeze_middle;
+  }
+
+  bool freeze_middle = true;
+  double seen_frozen = 0;
+};
+
+TEST(IdaIntegratorTest, FrozenComponentsAreHeldAndLeftOutOfTheSolver) {
+  OscillatorWithFrozenParts system;
+  IdaSettings settings;
+  settings.relative_tolerance = 1e-10;
+  settings.absolute_tolerance = 1e-10;
+  IdaIntegrator ida(&system, 4, settings);
+  const double y0[4] = {1.0, 5.0, 0.0, 7.0};
+  ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 0.1).ok());
+  double crossing = -1;
+  for (double t_out = 0.25; t_out <= 1.0; t_out += 0.25) {
+    StatusOr<AdvanceResult> r = ida.Advance(t_out);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    if (r->outcome == AdvanceResult::Outcome::kRoot) {
+      crossing = r->t;
+      r = ida.Advance(t_out);
+      ASSERT_TRUE(r.ok());
+    }
+    EXPECT_NEAR(ida.y()[0], std::cos(2.0 * t_out), 1e-7) << t_out;
+    EXPECT_NEAR(ida.y()[2], -2.0 * std::sin(2.0 * t_out), 1e-7) << t_out;
+    EXPECT_EQ(ida.y()[1], 5.0);
+    EXPECT_EQ(ida.y()[3], 7.0);
+    EXPECT_EQ(ida.yp()[3], 0.0);
+  }
+  EXPECT_NEAR(crossing, M_PI / 4, 1e-8);
+  EXPECT_EQ(system.seen_frozen, 7.0);
+
+  // Unfreezing component 1 at a restart: it now decays from where it was held.
+  system.freeze_middle = false;
+  const double t0 = ida.t();
+  std::vector<double> y(ida.y(), ida.y() + 4);
+  ASSERT_TRUE(ida.Restart(t0, y.data(), nullptr, t0 + 0.1).ok());
+  EXPECT_NEAR(ida.yp()[1], -5.0, 1e-8);
+  ASSERT_TRUE(ida.Advance(t0 + 1.0).ok());
+  EXPECT_NEAR(ida.y()[1], 5.0 * std::exp(-1.0), 1e-7);
+  EXPECT_NEAR(ida.y()[0], std::cos(2.0 * (t0 + 1.0)), 1e-7);
+  EXPECT_EQ(ida.y()[3], 7.0);
+}
+
 }  // namespace
 }  // namespace parasim::solver
