@@ -68,15 +68,16 @@ CanopyAeroLoads CanopyAeroLoadsAt(const CanopyAeroTable& table, const Eigen::Vec
   const double u = v_air_C_m_s.x();
   const double v = v_air_C_m_s.y();
   const double w = v_air_C_m_s.z();
-  const double cross_m_s = std::hypot(v, w);
-  const double airspeed_m_s = std::hypot(u, cross_m_s);
+  const double cross_m_s = std::sqrt(v * v + w * w);
+  const double airspeed_m_s = std::sqrt(u * u + cross_m_s * cross_m_s);
   if (!(airspeed_m_s > 0.0)) return loads;  // no air speed, no load (and no 0/0 below)
 
   // atan2 rather than acos(u / V): accurate near 0 and pi, and no argument outside [-1, 1].
   loads.alpha_t_rad = std::atan2(cross_m_s, u);
   loads.phi_rad = std::atan2(v, w);  // atan2(0, 0) = 0: any roll plane will do without cross-flow
-  const double sin_phi = std::sin(loads.phi_rad);
-  const double cos_phi = std::cos(loads.phi_rad);
+  // sin and cos of phi without evaluating them: (v, w) / |(v, w)|, (0, 1) without cross-flow.
+  const double sin_phi = cross_m_s > 0.0 ? v / cross_m_s : 0.0;
+  const double cos_phi = cross_m_s > 0.0 ? w / cross_m_s : 1.0;
 
   const CanopyCoefficients c = table.Evaluate(loads.alpha_t_rad);
   const double q_s_N = 0.5 * density_kg_m3 * airspeed_m_s * airspeed_m_s * reference_area_m2;

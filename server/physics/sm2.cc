@@ -19,6 +19,24 @@ using L2 = Sm2StateLayout;
 
 Eigen::Vector3d Vec(const double* p) { return Eigen::Map<const Eigen::Vector3d>(p); }
 
+// The diagonal of AddedMassTensor(a) (added_mass.h), which is diagonal.
+Vector6d AddedMassDiagonal(const AxisymmetricAddedMass& a) {
+  Vector6d d;
+  d << a.axial_kg, a.normal_kg, a.normal_kg, 0, a.rotational_kg_m2, a.rotational_kg_m2;
+  return d;
+}
+
+// KirchhoffCoupling (added_mass.h) for a diagonal M, given by its diagonal.
+Vector6d KirchhoffCouplingDiagonal(const Vector6d& M_diagonal, const Vector6d& nu) {
+  const Vector6d impulse = M_diagonal.cwiseProduct(nu);
+  const Eigen::Vector3d p = impulse.head<3>(), h = impulse.tail<3>();
+  const Eigen::Vector3d v = nu.head<3>(), w = nu.tail<3>();
+  Vector6d out;
+  out.head<3>() = w.cross(p);
+  out.tail<3>() = w.cross(h) + v.cross(p);
+  return out;
+}
+
 // The payload parameters without parachutes: its SM1 model then assembles the payload rows only.
 Sm1Parameters PayloadOnly(Sm1Parameters p) {
   p.parachutes.clear();
@@ -45,6 +63,21 @@ Sm2Model::Sm2Model(Sm2Parameters parameters)
       reference_area_m2_(M_PI * parameters_.payload.reference_diameter_m *
                          parameters_.payload.reference_diameter_m / 4) {
   layout_.parachute_count = static_cast<int>(parameters_.parachutes.size());
+  for (const Sm2ParachuteParameters& chute : parameters_.parachutes) {
+    ParachuteConstants c;
+    c.ct0 = std::max(chute.aero.Evaluate(0.0).ct, 1e-6);
+    c.has_trim_offset = chute.trim_offset_rad != 0;
+    c.R_AC = Eigen::AngleAxisd(chute.trim_offset_rad, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    c.added_mass_per_density_m3 =
+        AddedMassKg(chute.common.canopy_count, chute.common.porosity, 1.0,
+                    chute.common.inflated_radius_m, chute.common.inflated_height_m);
+    // The canopy's mass and inertia are about its reference point (sm2.h): M_b is diagonal.
+    const Matrix6d M_body = RigidBodyMassMatrix(
+        chute.common.mass_kg, chute.inertia_kg_m2.asDiagonal().toDenseMatrix(),
+        Eigen::Vector3d::Zero());
+    c.body_mass_diagonal = M_body.diagonal();
+    constants_.push_back(c);
+  }
 }
 
 int Sm2Model::ElementCount(int parachute) const {
@@ -94,8 +127,9 @@ void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   const double d = P.reference_diameter_m;
   const double u = Q.v_air_B_m_s[0], v = Q.v_air_B_m_s[1], w = Q.v_air_B_m_s[2];
   const double alpha_t = V > 0 ? std::acos(std::clamp(u / V, -1.0, 1.0)) : M_PI;
-  const double phi_a = std::atan2(v, w);
-  const double s_phi = std::sin(phi_a), c_phi = std::cos(phi_a);
+  // sin and cos of phi_a = atan2(v, w) (phi_a = 0 without cross-flow).
+  const double cross = std::sqrt(v * v + w * w);
+  const double s_phi = cross > 0 ? v / cross : 0.0, c_phi = cross > 0 ? w / cross : 1.0;
   const Eigen::Vector3d normal_B(0, s_phi, c_phi);
   const Eigen::Vector3d moment_axis_B(0, c_phi, -s_phi);
   const LongitudinalCoefficients c = P.aero.Evaluate(alpha_t);
@@ -163,25 +197,29 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
   // (MODEL.md, "SM2", item 4): reference area (C_D S)(t) eta / C_T(0).
   const double fraction = DragAreaFraction(m.fill, t_s);
   pq.drag_area_m2 = chute.common.full_drag_area_m2 * fraction;
-  const double ct0 = std::max(chute.aero.Evaluate(0.0).ct, 1e-6);
-  const double reference_area_m2 = pq.drag_area_m2 * chute.common.wake_efficiency / ct0;
+  const ParachuteConstants& K = constants_[static_cast<size_t>(index)];
+  const double reference_area_m2 = pq.drag_area_m2 * chute.common.wake_efficiency / K.ct0;
   // The aerodynamic axis may be tilted about y_C by the trim offset (an asymmetric canopy).
-  const Eigen::Matrix3d R_AC =
-      Eigen::AngleAxisd(chute.trim_offset_rad, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  const CanopyAeroLoads loads =
-      CanopyAeroLoadsAt(chute.aero, R_AC * C.v_air_C_m_s, R_AC * C.w_C_rad_s, air.density_kg_m3,
-                        reference_area_m2, chute.reference_length_m);
-  C.aero_force_C_N = R_AC.transpose() * loads.force_C_N;
-  C.aero_moment_C_Nm = R_AC.transpose() * loads.moment_C_Nm;
+  if (K.has_trim_offset) {
+    const CanopyAeroLoads loads =
+        CanopyAeroLoadsAt(chute.aero, K.R_AC * C.v_air_C_m_s, K.R_AC * C.w_C_rad_s,
+                          air.density_kg_m3, reference_area_m2, chute.reference_length_m);
+    C.aero_force_C_N = K.R_AC.transpose() * loads.force_C_N;
+    C.aero_moment_C_Nm = K.R_AC.transpose() * loads.moment_C_Nm;
+  } else {
+    const CanopyAeroLoads loads = CanopyAeroLoadsAt(chute.aero, C.v_air_C_m_s, C.w_C_rad_s,
+                                                    air.density_kg_m3, reference_area_m2,
+                                                    chute.reference_length_m);
+    C.aero_force_C_N = loads.force_C_N;
+    C.aero_moment_C_Nm = loads.moment_C_Nm;
+  }
   C.alpha_total_rad = C.airspeed_m_s > 0
                           ? std::acos(std::clamp(C.v_air_C_m_s[0] / C.airspeed_m_s, -1.0, 1.0))
                           : 0.0;
 
   // Added mass (MODEL.md, "SM2", item 3): axial as SM1's m_a (eq. 10), normal and rotational in
   // proportion; it follows the density (and, if asked, the inflation) of the canopy.
-  const double per_density = AddedMassKg(chute.common.canopy_count, chute.common.porosity, 1.0,
-                                         chute.common.inflated_radius_m,
-                                         chute.common.inflated_height_m);
+  const double per_density = K.added_mass_per_density_m3;
   const double density_rate = air.density_gradient_kg_m4 * (-v_c_E[2]);
   double axial = per_density * air.density_kg_m3;
   double axial_rate = per_density * density_rate;
@@ -325,11 +363,10 @@ void Sm2Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode
     //   M_b nu' + M_a nu_r' + K(M_b, nu) + K(M_a, nu_r) + M_a' nu_r = tau,
     // K(M, nu) = (w x P, w x H + v x P) the Kirchhoff coupling (the fluid's v_r x A v_r is the
     // Munk moment), nu_r' = nu' + (w x wind_C, 0) for a wind steady in the Earth frame.
-    const Matrix6d M_body = RigidBodyMassMatrix(
-        chute.common.mass_kg, chute.inertia_kg_m2.asDiagonal().toDenseMatrix(),
-        Eigen::Vector3d::Zero());
-    const Matrix6d M_fluid = AddedMassTensor(C.added);
-    const Matrix6d M_fluid_rate = AddedMassTensor(C.added_rate);
+    // M_b, M_a and M_a' are diagonal (about the canopy's centre, sm2.h): held as diagonals.
+    const Vector6d& M_body = constants_[i].body_mass_diagonal;
+    const Vector6d M_fluid = AddedMassDiagonal(C.added);
+    const Vector6d M_fluid_rate = AddedMassDiagonal(C.added_rate);
     Vector6d nu, nu_r, nu_dot, nu_r_dot;
     nu << v, w;
     nu_r << C.v_air_C_m_s, w;
@@ -339,9 +376,10 @@ void Sm2Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode
     tau << C.aero_force_C_N + C.suspension_force_C_N +
                chute.common.mass_kg * Q.gravity_m_s2 * C.C_CE.col(2),
         C.aero_moment_C_Nm + C.suspension_moment_C_Nm;
-    const Vector6d kirchhoff = M_body * nu_dot + M_fluid * nu_r_dot +
-                               KirchhoffCoupling(M_body, nu) + KirchhoffCoupling(M_fluid, nu_r) +
-                               M_fluid_rate * nu_r - tau;
+    const Vector6d kirchhoff = M_body.cwiseProduct(nu_dot) + M_fluid.cwiseProduct(nu_r_dot) +
+                               KirchhoffCouplingDiagonal(M_body, nu) +
+                               KirchhoffCouplingDiagonal(M_fluid, nu_r) +
+                               M_fluid_rate.cwiseProduct(nu_r) - tau;
     Eigen::Map<Eigen::Vector3d>(r + L2::kCanopyVelocity) = kirchhoff.head<3>();
     Eigen::Map<Eigen::Vector3d>(r + L2::kCanopyRate) = kirchhoff.tail<3>();
 

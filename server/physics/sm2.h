@@ -144,10 +144,21 @@ class Sm2Model {
   void ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, int index,
                      Sm2Quantities* Q) const;
 
+  // What the residual needs of a parachute's parameters that does not change during a run,
+  // computed once by the constructor.
+  struct ParachuteConstants {
+    double ct0 = 1;                                          ///< max(C_T(0), 1e-6)
+    Eigen::Matrix3d R_AC = Eigen::Matrix3d::Identity();      ///< canopy to aerodynamic axes
+    bool has_trim_offset = false;                            ///< R_AC is not the identity
+    double added_mass_per_density_m3 = 0;                    ///< m_a / rho (eq. 10, full canopy)
+    Vector6d body_mass_diagonal = Vector6d::Zero();          ///< M_b (diagonal: mass at the origin)
+  };
+
   Sm2Parameters parameters_;
   Sm1Model payload_model_;  ///< the payload alone: SM1's kinematics and payload rows
   Sm2StateLayout layout_;
   double reference_area_m2_;
+  std::vector<ParachuteConstants> constants_;  ///< one per parachute
 };
 
 }  // namespace parasim::physics
