@@ -152,14 +152,31 @@ void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   Q.riser_force_B_N.setZero();
   Q.riser_moment_B_Nm.setZero();
   for (size_t i = 0; i < parameters_.parachutes.size(); ++i) {
-    ComputeCanopy(t_s, y, mode, static_cast<int>(i), out);
+    ComputeCanopy(t_s, y, mode, static_cast<int>(i), /*suspension_only=*/false, out);
   }
   Q.load_factor_g =
       (Q.aero_force_B_N + Q.riser_force_B_N).norm() / (Q.mass_kg * kStandardGravity_m_s2);
 }
 
+void Sm2Model::ComputeSuspension(double t_s, const double* y, const Sm1Mode& mode,
+                                 Sm2Quantities* out) const {
+  Sm1Quantities& Q = out->payload;
+  // Stage 1 as ComputeQuantities, then each canopy's kinematics and suspension (stage 3).
+  const Eigen::Vector3d gust_E =
+      parameters_.gusts ? parameters_.gusts->GustNed(y[L1::kPath], -y[L1::kDown])
+                        : Eigen::Vector3d::Zero();
+  payload_model_.ComputePayloadState(y, mode, gust_E, &Q);
+  out->canopies.resize(parameters_.parachutes.size());
+  Q.parachutes.resize(parameters_.parachutes.size());
+  Q.riser_force_B_N.setZero();
+  Q.riser_moment_B_Nm.setZero();
+  for (size_t i = 0; i < parameters_.parachutes.size(); ++i) {
+    ComputeCanopy(t_s, y, mode, static_cast<int>(i), /*suspension_only=*/true, out);
+  }
+}
+
 void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, int index,
-                             Sm2Quantities* out) const {
+                             bool suspension_only, Sm2Quantities* out) const {
   const Sm1Parameters& P = parameters_.payload;
   const Sm2ParachuteParameters& chute = parameters_.parachutes[static_cast<size_t>(index)];
   const Sm2SuspensionParameters& sus = chute.suspension;
@@ -182,59 +199,63 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
   const Eigen::Vector3d joint_E = Vec(y + b + L2::kJointPosition);
   const Eigen::Vector3d v_c_E = C.C_CE.transpose() * C.v_C_m_s;
 
-  // Environment at the canopy. The frozen gust field is met a separation later on the path.
-  C.altitude_m = -r_c_E[2];
-  const AirProperties air = P.atmosphere->At(C.altitude_m);
-  C.density_kg_m3 = air.density_kg_m3;
   const Eigen::Vector3d r_p_E = Vec(y + L1::kNorth);
-  const double path_m = y[L1::kPath] - (r_p_E - r_c_E).norm();
-  C.wind_C_m_s = C.C_CE * AirVelocityE(C.altitude_m, path_m);
-  C.v_air_C_m_s = C.v_C_m_s - C.wind_C_m_s;
-  C.airspeed_m_s = C.v_air_C_m_s.norm();
 
-  // Drag-area schedule (eq. 14) and the canopy's aerodynamics: the table gives the shape of the
-  // loads, scaled so that at alpha = 0 the tangential force is SM1's drag 1/2 rho V^2 (C_D S) eta
-  // (MODEL.md, "SM2", item 4): reference area (C_D S)(t) eta / C_T(0).
-  const double fraction = DragAreaFraction(m.fill, t_s);
-  pq.drag_area_m2 = chute.common.full_drag_area_m2 * fraction;
-  const ParachuteConstants& K = constants_[static_cast<size_t>(index)];
-  const double reference_area_m2 = pq.drag_area_m2 * chute.common.wake_efficiency / K.ct0;
-  // The aerodynamic axis may be tilted about y_C by the trim offset (an asymmetric canopy).
-  if (K.has_trim_offset) {
-    const CanopyAeroLoads loads =
-        CanopyAeroLoadsAt(chute.aero, K.R_AC * C.v_air_C_m_s, K.R_AC * C.w_C_rad_s,
-                          air.density_kg_m3, reference_area_m2, chute.reference_length_m);
-    C.aero_force_C_N = K.R_AC.transpose() * loads.force_C_N;
-    C.aero_moment_C_Nm = K.R_AC.transpose() * loads.moment_C_Nm;
-  } else {
-    const CanopyAeroLoads loads = CanopyAeroLoadsAt(chute.aero, C.v_air_C_m_s, C.w_C_rad_s,
-                                                    air.density_kg_m3, reference_area_m2,
-                                                    chute.reference_length_m);
-    C.aero_force_C_N = loads.force_C_N;
-    C.aero_moment_C_Nm = loads.moment_C_Nm;
-  }
-  C.alpha_total_rad = C.airspeed_m_s > 0
-                          ? std::acos(std::clamp(C.v_air_C_m_s[0] / C.airspeed_m_s, -1.0, 1.0))
-                          : 0.0;
+  // The root functions need the suspension only (ComputeSuspension).
+  if (!suspension_only) {
+    // Environment at the canopy. The frozen gust field is met a separation later on the path.
+    C.altitude_m = -r_c_E[2];
+    const AirProperties air = P.atmosphere->At(C.altitude_m);
+    C.density_kg_m3 = air.density_kg_m3;
+    const double path_m = y[L1::kPath] - (r_p_E - r_c_E).norm();
+    C.wind_C_m_s = C.C_CE * AirVelocityE(C.altitude_m, path_m);
+    C.v_air_C_m_s = C.v_C_m_s - C.wind_C_m_s;
+    C.airspeed_m_s = C.v_air_C_m_s.norm();
 
-  // Added mass (MODEL.md, "SM2", item 3): axial as SM1's m_a (eq. 10), normal and rotational in
-  // proportion; it follows the density (and, if asked, the inflation) of the canopy.
-  const double per_density = K.added_mass_per_density_m3;
-  const double density_rate = air.density_gradient_kg_m4 * (-v_c_E[2]);
-  double axial = per_density * air.density_kg_m3;
-  double axial_rate = per_density * density_rate;
-  if (chute.common.added_mass_follows_inflation) {
-    const double f15 = fraction * std::sqrt(fraction);
-    const double rate = DragAreaFractionRate(m.fill, t_s);
-    axial = per_density * air.density_kg_m3 * f15;
-    axial_rate = per_density * (density_rate * f15 +
-                                air.density_kg_m3 * 1.5 * std::sqrt(fraction) * rate);
+    // Drag-area schedule (eq. 14) and the canopy's aerodynamics: the table gives the shape of
+    // the loads, scaled so that at alpha = 0 the tangential force is SM1's drag
+    // 1/2 rho V^2 (C_D S) eta (MODEL.md, "SM2", item 4): reference area (C_D S)(t) eta / C_T(0).
+    const double fraction = DragAreaFraction(m.fill, t_s);
+    pq.drag_area_m2 = chute.common.full_drag_area_m2 * fraction;
+    const ParachuteConstants& K = constants_[static_cast<size_t>(index)];
+    const double reference_area_m2 = pq.drag_area_m2 * chute.common.wake_efficiency / K.ct0;
+    // The aerodynamic axis may be tilted about y_C by the trim offset (an asymmetric canopy).
+    if (K.has_trim_offset) {
+      const CanopyAeroLoads loads =
+          CanopyAeroLoadsAt(chute.aero, K.R_AC * C.v_air_C_m_s, K.R_AC * C.w_C_rad_s,
+                            air.density_kg_m3, reference_area_m2, chute.reference_length_m);
+      C.aero_force_C_N = K.R_AC.transpose() * loads.force_C_N;
+      C.aero_moment_C_Nm = K.R_AC.transpose() * loads.moment_C_Nm;
+    } else {
+      const CanopyAeroLoads loads = CanopyAeroLoadsAt(chute.aero, C.v_air_C_m_s, C.w_C_rad_s,
+                                                      air.density_kg_m3, reference_area_m2,
+                                                      chute.reference_length_m);
+      C.aero_force_C_N = loads.force_C_N;
+      C.aero_moment_C_Nm = loads.moment_C_Nm;
+    }
+    C.alpha_total_rad = C.airspeed_m_s > 0
+                            ? std::acos(std::clamp(C.v_air_C_m_s[0] / C.airspeed_m_s, -1.0, 1.0))
+                            : 0.0;
+
+    // Added mass (MODEL.md, "SM2", item 3): axial as SM1's m_a (eq. 10), normal and rotational in
+    // proportion; it follows the density (and, if asked, the inflation) of the canopy.
+    const double per_density = K.added_mass_per_density_m3;
+    const double density_rate = air.density_gradient_kg_m4 * (-v_c_E[2]);
+    double axial = per_density * air.density_kg_m3;
+    double axial_rate = per_density * density_rate;
+    if (chute.common.added_mass_follows_inflation) {
+      const double f15 = fraction * std::sqrt(fraction);
+      const double rate = DragAreaFractionRate(m.fill, t_s);
+      axial = per_density * air.density_kg_m3 * f15;
+      axial_rate = per_density * (density_rate * f15 +
+                                  air.density_kg_m3 * 1.5 * std::sqrt(fraction) * rate);
+    }
+    if (!chute.common.keep_added_mass_rate) axial_rate = 0;
+    C.added = {axial, chute.normal_added_mass_ratio * axial,
+               chute.rotational_added_inertia_m2 * axial};
+    C.added_rate = {axial_rate, chute.normal_added_mass_ratio * axial_rate,
+                    chute.rotational_added_inertia_m2 * axial_rate};
   }
-  if (!chute.common.keep_added_mass_rate) axial_rate = 0;
-  C.added = {axial, chute.normal_added_mass_ratio * axial,
-             chute.rotational_added_inertia_m2 * axial};
-  C.added_rate = {axial_rate, chute.normal_added_mass_ratio * axial_rate,
-                  chute.rotational_added_inertia_m2 * axial_rate};
 
   // Suspension geometry: the confluence point at the end of the rigid lines, the attachment
   // points on the payload.
@@ -323,6 +344,7 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
   C.suspension_moment_C_Nm = lines_C.cross(C.suspension_force_C_N);
 
   const Sm2ElementQuantities& riser = C.elements[kRiserElement];
+  if (suspension_only) return;
   pq.drag_N = C.aero_force_C_N.norm();
   pq.added_mass_kg = C.added.axial_kg;
   pq.added_mass_rate_kg_s = C.added_rate.axial_kg;

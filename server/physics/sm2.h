@@ -116,6 +116,12 @@ class Sm2Model {
   /// Stages 1-3.
   void ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
                          Sm2Quantities* quantities) const;
+  /// Only what the slack/taut root functions need: stage 1 and, per active canopy, its
+  /// kinematics and the suspension of stage 3 (geometry, joint velocity, element elongations,
+  /// tensions, switch values, the bridle loads on the payload). Skips the aerodynamics, the
+  /// environment at the canopies and the added mass; the fields those give are left unspecified.
+  void ComputeSuspension(double t_s, const double* y, const Sm1Mode& mode,
+                         Sm2Quantities* quantities) const;
   /// Stage 4.
   void AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,
                         const Sm2Quantities& quantities, double* residual) const;
@@ -141,8 +147,9 @@ class Sm2Model {
   static void SetElementTaut(ParachuteMode* mode, int element, bool taut);
 
  private:
+  /// Stage 3 for one parachute; suspension_only: as ComputeSuspension.
   void ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, int index,
-                     Sm2Quantities* Q) const;
+                     bool suspension_only, Sm2Quantities* Q) const;
 
   // What the residual needs of a parachute's parameters that does not change during a run,
   // computed once by the constructor.

@@ -189,7 +189,7 @@ class Sm2Descent final : public DescentModel {
     return mode.active() ? 1 + mode.bridles_left : 0;
   }
   void PrepareSwitches(double t, const double* y, const physics::Sm1Mode& mode) override {
-    model_->ComputeQuantities(t, y, mode, &switch_scratch_);
+    model_->ComputeSuspension(t, y, mode, &switch_scratch_);
   }
   double Switch(int index, int element) const override {
     return switch_scratch_.canopies[static_cast<size_t>(index)]
