@@ -117,6 +117,8 @@ Status Simulation::Initialize() {
   ida.relative_tolerance = settings.relative_tolerance;
   ida.absolute_tolerance = settings.absolute_tolerance;
   ida.max_step_s = settings.max_step_s;
+  // SM2: Eigen's LU (faster on its larger system); SM1 keeps SUNDIALS' (its runs unchanged).
+  if (options_.model == ModelKind::kSm2) ida.linear_solver = solver::DenseLinearSolver::kEigen;
   integrator_ = std::make_unique<solver::IdaIntegrator>(static_cast<solver::DaeSystem*>(this),
                                                         model_->size(), ida);
 

@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "solver/eigen_dense_linear_solver.h"
+
 namespace parasim::solver {
 
 struct IdaIntegrator::Impl {
@@ -90,6 +92,7 @@ namespace {
 
 using Impl = IdaIntegrator::Impl;
 
+
 int ResidualAdapter(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* user_data) {
   auto* m = static_cast<Impl*>(user_data);
   if (!m->packed) {
@@ -150,7 +153,9 @@ void IdaIntegrator::Impl::Build(int n) {
   Check(IDASetMaxNumSteps(ida, settings.max_num_steps), "IDASetMaxNumSteps");
   if (settings.max_step_s > 0) Check(IDASetMaxStep(ida, settings.max_step_s), "IDASetMaxStep");
   matrix = SUNDenseMatrix(n, n, context);
-  linear_solver = SUNLinSol_Dense(y, matrix, context);
+  linear_solver = settings.linear_solver == DenseLinearSolver::kEigen
+                      ? NewEigenDenseLinearSolver(context)
+                      : SUNLinSol_Dense(y, matrix, context);
   if (!matrix || !linear_solver) throw std::bad_alloc();
   Check(IDASetLinearSolver(ida, linear_solver, matrix), "IDASetLinearSolver");
   Check(IDASetNoInactiveRootWarn(ida), "IDASetNoInactiveRootWarn");

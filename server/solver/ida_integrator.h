@@ -34,11 +34,18 @@ class DaeSystem {
   virtual void FrozenComponents(bool* frozen) const { (void)frozen; }
 };
 
+/// The linear solver of IDA's Newton iteration (both dense LU with partial pivoting).
+enum class DenseLinearSolver {
+  kSundials,  ///< SUNLinSol_Dense
+  kEigen,     ///< Eigen's PartialPivLU (eigen_dense_linear_solver.h): faster, rounding differs
+};
+
 struct IdaSettings {
   double relative_tolerance = 1e-7;
   double absolute_tolerance = 1e-7;
   double max_step_s = 0;        ///< 0: no limit
   long max_num_steps = 200000;  ///< per Advance call
+  DenseLinearSolver linear_solver = DenseLinearSolver::kSundials;
 };
 
 struct IdaStats {

@@ -123,11 +123,14 @@ class OscillatorWithFrozenParts : public DaeSystem {
   double seen_frozen = 0;
 };
 
-TEST(IdaIntegratorTest, FrozenComponentsAreHeldAndLeftOutOfTheSolver) {
+class IdaIntegratorSolverTest : public ::testing::TestWithParam<DenseLinearSolver> {};
+
+TEST_P(IdaIntegratorSolverTest, FrozenComponentsAreHeldAndLeftOutOfTheSolver) {
   OscillatorWithFrozenParts system;
   IdaSettings settings;
   settings.relative_tolerance = 1e-10;
   settings.absolute_tolerance = 1e-10;
+  settings.linear_solver = GetParam();
   IdaIntegrator ida(&system, 4, settings);
   const double y0[4] = {1.0, 5.0, 0.0, 7.0};
   ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 0.1).ok());
@@ -160,6 +163,9 @@ TEST(IdaIntegratorTest, FrozenComponentsAreHeldAndLeftOutOfTheSolver) {
   EXPECT_NEAR(ida.y()[0], std::cos(2.0 * (t0 + 1.0)), 1e-7);
   EXPECT_EQ(ida.y()[3], 7.0);
 }
+
+INSTANTIATE_TEST_SUITE_P(BothDenseSolvers, IdaIntegratorSolverTest,
+                         ::testing::Values(DenseLinearSolver::kSundials, DenseLinearSolver::kEigen));
 
 }  // namespace
 }  // namespace parasim::solver
