@@ -213,7 +213,7 @@ class Sm2Descent final : public DescentModel {
     constexpr double kTolerance_m = 1e-7;  // far above root-location noise, far below any stretch
     bool changed_any = false;
     for (int pass = 0; pass < 8; ++pass) {
-      model_->ComputeQuantities(t, y, *mode, &switch_scratch_);
+      PrepareSwitches(t, y, *mode);
       bool changed = false;
       for (size_t i = 0; i < mode->parachutes.size(); ++i) {
         physics::ParachuteMode& p = mode->parachutes[i];

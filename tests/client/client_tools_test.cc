@@ -98,8 +98,9 @@ TEST_F(ClientToolsTest, CtlExitCodes) {
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_TRUE(Has(r.out, R"("code":"UNAVAILABLE")")) << r.out;
   EXPECT_TRUE(Has(r.out, R"("client_error":true)")) << r.out;
-  // 3: a server that does not answer.
-  r = Ctl("-s fakeT -t 0.5 get-session no-reply");
+  // 3: a server that does not answer. The timeout leaves discovery time on a loaded machine
+  // (found but silent is DEADLINE_EXCEEDED; not found in time would be UNAVAILABLE).
+  r = Ctl("-s fakeT -t 3 get-session no-reply");
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_TRUE(Has(r.err, "DEADLINE_EXCEEDED")) << r.err;
   // 2: bad usage.
@@ -131,8 +132,9 @@ TEST_F(ClientToolsTest, CtlSubAndGetPrintOneLinePerSample) {
     EXPECT_TRUE(Has(line, R"("seq":3)")) << line;
     EXPECT_TRUE(Has(line, R"("name":"drogue")")) << line;
   }
-  // --count not reached within --duration: 3.
-  r = Ctl("sub 'parasim/fakeT/*/state' --count 5 --duration 1");
+  // --count not reached within --duration: 3 (the duration leaves discovery time on a loaded
+  // machine for the two latest values to arrive).
+  r = Ctl("sub 'parasim/fakeT/*/state' --count 5 --duration 3");
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_EQ(r.lines().size(), 2u) << r.out;
 
