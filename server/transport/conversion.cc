@@ -138,6 +138,13 @@ void FillIdlState(const std::string& server_id, const std::string& session_id,
     c.drag_area_m2(p.drag_area_m2);
     c.drag_N(p.canopy_force_N);
     c.riser_force_N(p.riser_force_N);
+    // SM2 only; SM1 samples leave them 0 (has_canopy_attitude false), as the IDL documents.
+    const bool attitude = p.has_canopy_attitude;
+    c.canopy_alpha_deg(attitude ? p.canopy_alpha_deg : 0.0);
+    c.canopy_roll_deg(attitude ? p.canopy_roll_deg : 0.0);
+    c.canopy_pitch_deg(attitude ? p.canopy_pitch_deg : 0.0);
+    c.canopy_yaw_deg(attitude ? p.canopy_yaw_deg : 0.0);
+    c.bridle_force_N(attitude ? p.bridle_force_N : 0.0);
   }
 }
 

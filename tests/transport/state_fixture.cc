@@ -76,6 +76,11 @@ idl::State MakeState(const std::string& server_id, const std::string& session_id
     p.drag_area_m2(10.0 * static_cast<double>(i + 1) + k);
     p.drag_N(1000.0 * static_cast<double>(i + 1) + k);
     p.riser_force_N(900.0 * static_cast<double>(i + 1) + k);
+    p.canopy_alpha_deg(2.5 * static_cast<double>(i + 1) + k);
+    p.canopy_roll_deg(-1.5 * static_cast<double>(i + 1) - k);
+    p.canopy_pitch_deg(-70.0 + static_cast<double>(i) + k);
+    p.canopy_yaw_deg(170.0 - static_cast<double>(i) - k);
+    p.bridle_force_N(800.0 * static_cast<double>(i + 1) + k);
     s.parachutes().push_back(p);
   }
   return s;
@@ -121,6 +126,11 @@ std::vector<std::string> StateDifferences(const idl::State& a, const idl::State&
     CompareDouble(out, at + "drag_area_m2", pa.drag_area_m2(), pb.drag_area_m2());
     CompareDouble(out, at + "drag_N", pa.drag_N(), pb.drag_N());
     CompareDouble(out, at + "riser_force_N", pa.riser_force_N(), pb.riser_force_N());
+    CompareDouble(out, at + "canopy_alpha_deg", pa.canopy_alpha_deg(), pb.canopy_alpha_deg());
+    CompareDouble(out, at + "canopy_roll_deg", pa.canopy_roll_deg(), pb.canopy_roll_deg());
+    CompareDouble(out, at + "canopy_pitch_deg", pa.canopy_pitch_deg(), pb.canopy_pitch_deg());
+    CompareDouble(out, at + "canopy_yaw_deg", pa.canopy_yaw_deg(), pb.canopy_yaw_deg());
+    CompareDouble(out, at + "bridle_force_N", pa.bridle_force_N(), pb.bridle_force_N());
   }
   return out;
 }

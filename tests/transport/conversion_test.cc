@@ -1,0 +1,101 @@
+// The server's sample -> IDL conversion of the parachutes (FillIdlState), then the filled State
+// through CDR and back: the SM2 canopy fields are carried exactly, SM1 samples stream them as 0,
+// and a reused State keeps nothing of an earlier sample.
+#include "transport/conversion.h"
+
+#include <fastdds/rtps/common/SerializedPayload.h>
+#include <gtest/gtest.h>
+
+#include "parasimPubSubTypes.h"
+
+namespace parasim::transport {
+namespace {
+
+sim::ParachuteSample Sm2Chute(double k) {
+  sim::ParachuteSample p;
+  p.status = physics::CanopyStatus::kOpen;
+  p.stage = 2;
+  p.drag_area_m2 = 14.5 + k;
+  p.canopy_force_N = 21000.25 + k;
+  p.riser_force_N = 19500.75 + k;
+  p.has_canopy_attitude = true;
+  p.canopy_alpha_deg = 7.125 + k;
+  p.canopy_roll_deg = -2.5 - k;
+  p.canopy_pitch_deg = -76.375 + k;
+  p.canopy_yaw_deg = 3.0625 + k;
+  p.bridle_force_N = 18750.5 + k;
+  return p;
+}
+
+sim::Sample SampleWith(std::vector<sim::ParachuteSample> chutes) {
+  sim::Sample s;
+  s.time_s = 4.0;
+  s.altitude_m = 13300.5;
+  s.parachutes = std::move(chutes);
+  return s;
+}
+
+idl::State RoundTrip(const idl::State& in) {
+  idl::StatePubSubType type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(
+      type.getSerializedSizeProvider(const_cast<idl::State*>(&in))());
+  EXPECT_TRUE(type.serialize(const_cast<idl::State*>(&in), &payload));
+  idl::State out;
+  EXPECT_TRUE(type.deserialize(&payload, &out));
+  return out;
+}
+
+TEST(ServerConversionTest, Sm2CanopyFieldsAreCopiedAndSurviveTheWire) {
+  const sim::Sample s = SampleWith({Sm2Chute(0.0), Sm2Chute(100.0)});
+  idl::State state;
+  FillIdlState("srv1", "s1", {"drogue", "main"}, s, 7, 1765700000000000000, &state);
+  const idl::State wire = RoundTrip(state);
+  EXPECT_TRUE(wire == state);
+  ASSERT_EQ(wire.parachutes().size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    SCOPED_TRACE("parachute " + std::to_string(i));
+    const sim::ParachuteSample& want = s.parachutes[i];
+    const idl::ParachuteState& got = wire.parachutes()[i];
+    EXPECT_EQ(got.stage(), 1);  // 1-based internally, 0-based on the wire
+    EXPECT_EQ(got.status(), idl::OPEN);
+    EXPECT_EQ(got.drag_N(), want.canopy_force_N);
+    EXPECT_EQ(got.riser_force_N(), want.riser_force_N);
+    EXPECT_EQ(got.canopy_alpha_deg(), want.canopy_alpha_deg);
+    EXPECT_EQ(got.canopy_roll_deg(), want.canopy_roll_deg);
+    EXPECT_EQ(got.canopy_pitch_deg(), want.canopy_pitch_deg);
+    EXPECT_EQ(got.canopy_yaw_deg(), want.canopy_yaw_deg);
+    EXPECT_EQ(got.bridle_force_N(), want.bridle_force_N);
+  }
+  EXPECT_EQ(wire.parachutes()[1].name().to_string(), "main");
+}
+
+TEST(ServerConversionTest, SamplesWithoutCanopyAttitudeStreamZeros) {
+  sim::ParachuteSample sm1 = Sm2Chute(0.0);
+  sm1.has_canopy_attitude = false;  // an SM1 sample: the canopy fields are not its own
+  idl::State state;
+  FillIdlState("srv1", "s1", {"drogue"}, SampleWith({sm1}), 1, 0, &state);
+  ASSERT_EQ(state.parachutes().size(), 1u);
+  const idl::ParachuteState& p = state.parachutes()[0];
+  EXPECT_EQ(p.riser_force_N(), sm1.riser_force_N);
+  EXPECT_EQ(p.canopy_alpha_deg(), 0.0);
+  EXPECT_EQ(p.canopy_roll_deg(), 0.0);
+  EXPECT_EQ(p.canopy_pitch_deg(), 0.0);
+  EXPECT_EQ(p.canopy_yaw_deg(), 0.0);
+  EXPECT_EQ(p.bridle_force_N(), 0.0);
+}
+
+TEST(ServerConversionTest, AReusedStateKeepsNoCanopyFieldOfAnEarlierSample) {
+  idl::State state;  // one per stream, as the server reuses it
+  FillIdlState("srv1", "s1", {"drogue"}, SampleWith({Sm2Chute(0.0)}), 1, 0, &state);
+  ASSERT_NE(state.parachutes()[0].canopy_pitch_deg(), 0.0);
+  FillIdlState("srv1", "s1", {"drogue"}, SampleWith({sim::ParachuteSample{}}), 2, 0, &state);
+  ASSERT_EQ(state.parachutes().size(), 1u);
+  EXPECT_EQ(state.parachutes()[0].canopy_alpha_deg(), 0.0);
+  EXPECT_EQ(state.parachutes()[0].canopy_pitch_deg(), 0.0);
+  EXPECT_EQ(state.parachutes()[0].bridle_force_N(), 0.0);
+  EXPECT_EQ(state.parachutes()[0].stage(), -1);
+  EXPECT_EQ(state.parachutes()[0].status(), idl::STOWED);
+}
+
+}  // namespace
+}  // namespace parasim::transport
