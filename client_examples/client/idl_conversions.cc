@@ -20,6 +20,11 @@ ParachuteState FromIdl(const idl::ParachuteState& in) {
   out.drag_area_m2 = in.drag_area_m2();
   out.drag_N = in.drag_N();
   out.riser_force_N = in.riser_force_N();
+  out.canopy_alpha_deg = in.canopy_alpha_deg();
+  out.canopy_roll_deg = in.canopy_roll_deg();
+  out.canopy_pitch_deg = in.canopy_pitch_deg();
+  out.canopy_yaw_deg = in.canopy_yaw_deg();
+  out.bridle_force_N = in.bridle_force_N();
   return out;
 }
 
@@ -31,6 +36,11 @@ idl::ParachuteState ToIdl(const ParachuteState& in) {
   out.drag_area_m2(in.drag_area_m2);
   out.drag_N(in.drag_N);
   out.riser_force_N(in.riser_force_N);
+  out.canopy_alpha_deg(in.canopy_alpha_deg);
+  out.canopy_roll_deg(in.canopy_roll_deg);
+  out.canopy_pitch_deg(in.canopy_pitch_deg);
+  out.canopy_yaw_deg(in.canopy_yaw_deg);
+  out.bridle_force_N(in.bridle_force_N);
   return out;
 }
 

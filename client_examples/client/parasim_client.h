@@ -104,6 +104,13 @@ struct ParachuteState {
   double drag_area_m2 = 0;   // current C_D * S
   double drag_N = 0;         // aerodynamic drag on the canopy
   double riser_force_N = 0;  // riser tension at the vehicle attachment
+  // The canopy's own attitude: SM2 sessions only, 0 in SM1 sessions and while STOWED.
+  // Canopy frame C: x axis from the apex to the confluence point of the suspension lines.
+  double canopy_alpha_deg = 0;  // total angle of attack of the canopy, [0, 180]
+  double canopy_roll_deg = 0;   // 3-2-1 Euler angles, NED -> canopy frame C
+  double canopy_pitch_deg = 0;
+  double canopy_yaw_deg = 0;
+  double bridle_force_N = 0;  // sum of the bridle tensions
 };
 
 /// parasim/<server_id>/<session_id>/state

@@ -173,6 +173,16 @@ TEST_F(ClientLoopbackTest, GetReturnsTheLatestValueOfEachMatchingInstanceForALat
   ASSERT_EQ(got->states[1].parachutes.size(), 1u);
   EXPECT_EQ(got->states[1].parachutes[0].name, "drogue");
   EXPECT_EQ(got->states[1].parachutes[0].status, ParachuteStatus::kOpen);
+  // s2 is an SM2 session of the fake server: its canopy fields arrive; s1's (SM1) stay 0.
+  const ParachuteState& canopy = got->states[1].parachutes[0];
+  EXPECT_EQ(canopy.canopy_alpha_deg, 8.5);
+  EXPECT_EQ(canopy.canopy_roll_deg, -3.25);
+  EXPECT_EQ(canopy.canopy_pitch_deg, -71.375);
+  EXPECT_EQ(canopy.canopy_yaw_deg, 12.75);
+  EXPECT_EQ(canopy.bridle_force_N, 4321.5);
+  ASSERT_EQ(got->states[0].parachutes.size(), 1u);
+  EXPECT_EQ(got->states[0].parachutes[0].canopy_alpha_deg, 0.0);
+  EXPECT_EQ(got->states[0].parachutes[0].bridle_force_N, 0.0);
   ASSERT_EQ(got->sessions.size(), 2u);
   EXPECT_EQ(got->sessions[0].status, SessionStatus::kRunning);
   EXPECT_EQ(got->sessions[1].status, SessionStatus::kPaused);

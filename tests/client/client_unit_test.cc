@@ -199,6 +199,11 @@ StateSample DistinctState() {
     p.drag_area_m2 = 10.0 * i + 0.5;
     p.drag_N = 1000.0 * i + 0.25;
     p.riser_force_N = 900.0 * i + 0.75;
+    p.canopy_alpha_deg = 2.0 * i + 0.125;  // non-zero and distinct, as an SM2 session's
+    p.canopy_roll_deg = -1.0 * i - 0.375;
+    p.canopy_pitch_deg = -70.0 + i + 0.625;
+    p.canopy_yaw_deg = 175.0 - i - 0.875;
+    p.bridle_force_N = 800.0 * i + 0.5;
     s.parachutes.push_back(p);
   }
   return s;
@@ -229,6 +234,11 @@ void ExpectSameState(const StateSample& a, const StateSample& b) {
     EXPECT_EQ(a.parachutes[i].drag_area_m2, b.parachutes[i].drag_area_m2);
     EXPECT_EQ(a.parachutes[i].drag_N, b.parachutes[i].drag_N);
     EXPECT_EQ(a.parachutes[i].riser_force_N, b.parachutes[i].riser_force_N);
+    EXPECT_EQ(a.parachutes[i].canopy_alpha_deg, b.parachutes[i].canopy_alpha_deg);
+    EXPECT_EQ(a.parachutes[i].canopy_roll_deg, b.parachutes[i].canopy_roll_deg);
+    EXPECT_EQ(a.parachutes[i].canopy_pitch_deg, b.parachutes[i].canopy_pitch_deg);
+    EXPECT_EQ(a.parachutes[i].canopy_yaw_deg, b.parachutes[i].canopy_yaw_deg);
+    EXPECT_EQ(a.parachutes[i].bridle_force_N, b.parachutes[i].bridle_force_N);
   }
 }
 
@@ -243,6 +253,11 @@ TEST(ConversionTest, StateRoundTripKeepsEveryField) {
   ASSERT_EQ(wire.parachutes().size(), 3u);
   EXPECT_EQ(wire.parachutes()[2].status(), idl::RELEASED);
   EXPECT_EQ(wire.parachutes()[0].stage(), -1);
+  EXPECT_EQ(wire.parachutes()[1].canopy_alpha_deg(), s.parachutes[1].canopy_alpha_deg);
+  EXPECT_EQ(wire.parachutes()[1].canopy_roll_deg(), s.parachutes[1].canopy_roll_deg);
+  EXPECT_EQ(wire.parachutes()[1].canopy_pitch_deg(), s.parachutes[1].canopy_pitch_deg);
+  EXPECT_EQ(wire.parachutes()[1].canopy_yaw_deg(), s.parachutes[1].canopy_yaw_deg);
+  EXPECT_EQ(wire.parachutes()[1].bridle_force_N(), s.parachutes[1].bridle_force_N);
   ExpectSameState(detail::FromIdl(wire), s);
 }
 

@@ -6,7 +6,8 @@
 // from the IDL types directly (not through the client's conversions, which the tests check):
 // - ServerInfo on parasim/SERVER_ID/server;
 // - per SESSION a publisher in parasim/SERVER_ID/SESSION with State (seq 1..3 written at start),
-//   SessionInfo (seq 1) and one Event;
+//   SessionInfo (seq 1) and one Event; every second session (s2, s4...) is model SM2, its
+//   drogue with the canopy fields set (all 0 in the others, as in an SM1 session);
 // - a command service: LIST, GET, CREATE answered with canned replies, any other kind with
 //   FAILED_PRECONDITION; a command for session "no-reply" is never answered.
 // Writers use the role profiles of config/qos/parasim_qos.xml as they are (the stream and catalog
@@ -82,6 +83,7 @@ struct Session {
   dds::DataWriter* state_writer = nullptr;
   dds::DataWriter* info_writer = nullptr;
   dds::DataWriter* events_writer = nullptr;
+  bool sm2 = false;  // its parachutes carry a canopy attitude, as an SM2 session's do
   idl::State state;
   idl::SessionInfo info;
 };
@@ -151,7 +153,8 @@ class FakeServer {
     s.info.seq(1);
     s.info.wall_time_ns(WallNowNs());
     s.info.mission_name("ard");
-    s.info.model("SM1");
+    s.sm2 = sessions_.size() % 2 == 1;  // s1 SM1, s2 SM2, ...
+    s.info.model(s.sm2 ? "SM2" : "SM1");
     s.info.clock_mode(sessions_.size() % 2 == 0 ? idl::REAL_TIME : idl::LOCKSTEP);
     s.info.time_scale(1.0);
     s.info.status(sessions_.size() % 2 == 0 ? idl::RUNNING : idl::PAUSED);
@@ -235,6 +238,13 @@ class FakeServer {
     drogue.stage(0);
     drogue.status(idl::OPEN);
     drogue.drag_area_m2(12.5);
+    if (s.sm2) {
+      drogue.canopy_alpha_deg(8.5);
+      drogue.canopy_roll_deg(-3.25);
+      drogue.canopy_pitch_deg(-71.375);
+      drogue.canopy_yaw_deg(12.75);
+      drogue.bridle_force_N(4321.5);
+    }
     s.state.parachutes().push_back(drogue);
     s.state_writer->write(&s.state);
   }
