@@ -4,7 +4,8 @@
 //                   [--once | --plain] [--rate HZ] [--timeout S]
 //
 // One row per session: id, status, clock mode, sim time, altitude, airspeed, load factor and the
-// parachutes' status and reefing stage. On a terminal the view is redrawn in place (ANSI) at
+// parachutes' status and reefing stage (and, for SM2 canopies, their angle of attack and pitch:
+// tools::ParachuteSummary). On a terminal the view is redrawn in place (ANSI) at
 // --rate Hz; --once / --plain print one snapshot (the latest values, as `parasim-ctl get` reads
 // them) and exit; with stdout not a terminal, a plain snapshot is printed every second.
 // "SERVER LOST" is shown when the server's writers lose liveliness. The monitor only reads: any

@@ -160,9 +160,20 @@ void Parachutes(Json& j, const std::vector<client::ParachuteState>& chutes) {
         .Num("drag_area_m2", p.drag_area_m2)
         .Num("drag_N", p.drag_N)
         .Num("riser_force_N", p.riser_force_N)
+        .Num("canopy_alpha_deg", p.canopy_alpha_deg)
+        .Num("canopy_roll_deg", p.canopy_roll_deg)
+        .Num("canopy_pitch_deg", p.canopy_pitch_deg)
+        .Num("canopy_yaw_deg", p.canopy_yaw_deg)
+        .Num("bridle_force_N", p.bridle_force_N)
         .End();
   }
   j.EndArray();
+}
+
+// SM2 fills the canopy fields of a deployed parachute; SM1 leaves them all exactly 0.
+bool HasCanopyAttitude(const client::ParachuteState& p) {
+  return p.canopy_alpha_deg != 0 || p.canopy_roll_deg != 0 || p.canopy_pitch_deg != 0 ||
+         p.canopy_yaw_deg != 0 || p.bridle_force_N != 0;
 }
 
 std::string Fixed(double value, int decimals) {
@@ -307,6 +318,10 @@ std::string ParachuteSummary(const std::vector<client::ParachuteState>& chutes) 
   for (const client::ParachuteState& p : chutes) {
     if (!out.empty()) out += ' ';
     out += p.name + " " + ToString(p.status) + "/" + std::to_string(p.stage);
+    if (HasCanopyAttitude(p)) {
+      out += " alpha=" + Fixed(p.canopy_alpha_deg, 1) +
+             "deg pitch=" + Fixed(p.canopy_pitch_deg, 1) + "deg";
+    }
   }
   return out.empty() ? "-" : out;
 }

@@ -131,6 +131,17 @@ TEST_F(ClientToolsTest, CtlSubAndGetPrintOneLinePerSample) {
     EXPECT_TRUE(Has(line, R"("stream":"state")")) << line;
     EXPECT_TRUE(Has(line, R"("seq":3)")) << line;
     EXPECT_TRUE(Has(line, R"("name":"drogue")")) << line;
+    // Every field, the canopy's too (0 for s1, an SM1 session; set for s2, an SM2 one).
+    EXPECT_TRUE(Has(line, R"("canopy_alpha_deg":)")) << line;
+    EXPECT_TRUE(Has(line, R"("bridle_force_N":)")) << line;
+    if (Has(line, R"("session_id":"s2")")) {
+      EXPECT_TRUE(Has(line, R"("canopy_alpha_deg":8.5,"canopy_roll_deg":-3.25,)"
+                            R"("canopy_pitch_deg":-71.375,"canopy_yaw_deg":12.75,)"
+                            R"("bridle_force_N":4321.5})"))
+          << line;
+    } else {
+      EXPECT_TRUE(Has(line, R"("canopy_alpha_deg":0,)")) << line;
+    }
   }
   // --count not reached within --duration: 3 (the duration leaves discovery time on a loaded
   // machine for the two latest values to arrive).
@@ -163,6 +174,8 @@ TEST_F(ClientToolsTest, MonitorOncePrintsOneRowPerSession) {
   EXPECT_TRUE(Has(rows[0], "REAL_TIME")) << rows[0];
   EXPECT_TRUE(Has(rows[0], "13850.0")) << rows[0];
   EXPECT_TRUE(Has(rows[0], "drogue OPEN/0")) << rows[0];
+  EXPECT_FALSE(Has(rows[0], "alpha=")) << "s1 is SM1: no canopy attitude\n" << rows[0];
+  EXPECT_TRUE(Has(rows[1], "drogue OPEN/0 alpha=8.5deg pitch=-71.4deg")) << rows[1];
   EXPECT_TRUE(Has(rows[1], "PAUSED")) << rows[1];
   EXPECT_TRUE(Has(rows[1], "LOCKSTEP")) << rows[1];
   EXPECT_FALSE(Has(r.out, "\x1b[")) << "no ANSI codes in a snapshot";
