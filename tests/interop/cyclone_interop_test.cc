@@ -1,10 +1,10 @@
-// Interoperability with a second DDS implementation: the real parasim-server (Fast DDS) streams a
-// LOCKSTEP session of mission `ard`; cyclone_reader, a separate process written against Eclipse
-// Cyclone DDS (C API, types from idl/parasim.idl by Cyclone's idlc, no Fast DDS linked), reads
-// the state stream and the session catalog and prints every field as JSON. Each decoded field
-// must equal what the Fast DDS client library reads from the same server: doubles exactly
-// (both sides printed with %.17g), strings, enums as integers, the parachutes sequence element
-// by element.
+// Interoperability with a second DDS implementation: the real parasim-server (Fast DDS) streams
+// LOCKSTEP sessions of mission `ard` (SM1, and one SM2 for the canopy fields); cyclone_reader, a
+// separate process written against Eclipse Cyclone DDS (C API, types from idl/parasim.idl by
+// Cyclone's idlc, no Fast DDS linked), reads the state stream and the session catalog and prints
+// every field as JSON. Each decoded field must equal what the Fast DDS client library reads from
+// the same server: doubles exactly (both sides printed with %.17g), strings, enums as integers, the
+// parachutes sequence element by element.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -315,13 +315,20 @@ void ExpectStateEquals(const Json& j, const client::StateSample& s) {
     SCOPED_TRACE("parachutes[" + std::to_string(i) + "]");
     const Json& p = chutes.items[i];
     const client::ParachuteState& want = s.parachutes[i];
-    ExpectKeys(p, {"name", "stage", "status", "drag_area_m2", "drag_N", "riser_force_N"});
+    ExpectKeys(p, {"name", "stage", "status", "drag_area_m2", "drag_N", "riser_force_N",
+                   "canopy_alpha_deg", "canopy_roll_deg", "canopy_pitch_deg", "canopy_yaw_deg",
+                   "bridle_force_N"});
     ExpectString(p, "name", want.name);
     ExpectInt(p, "stage", want.stage);
     ExpectInt(p, "status", static_cast<int>(want.status));
     ExpectDouble(p, "drag_area_m2", want.drag_area_m2);
     ExpectDouble(p, "drag_N", want.drag_N);
     ExpectDouble(p, "riser_force_N", want.riser_force_N);
+    ExpectDouble(p, "canopy_alpha_deg", want.canopy_alpha_deg);
+    ExpectDouble(p, "canopy_roll_deg", want.canopy_roll_deg);
+    ExpectDouble(p, "canopy_pitch_deg", want.canopy_pitch_deg);
+    ExpectDouble(p, "canopy_yaw_deg", want.canopy_yaw_deg);
+    ExpectDouble(p, "bridle_force_N", want.bridle_force_N);
   }
 }
 
@@ -407,6 +414,20 @@ class CycloneInteropTest : public ::testing::Test {
     return Must(client_->Step(id, 25));
   }
 
+  /// A LOCKSTEP `ard` session of model sm2 moved past the timeline's drogue snatch (3.34 s): 4 x
+  /// 100 samples (4.0 s), so that the drogue carries a canopy attitude and bridle loads.
+  static client::ReplyResult PrepareSm2Session(const std::string& id) {
+    CreateRequest c;
+    c.session_id = id;
+    c.mission_name = "ard";
+    c.model = "sm2";
+    c.clock_mode = ClockMode::kLockstep;
+    Must(client_->Create(c));
+    client::ReplyResult last;
+    for (int i = 0; i < 4; ++i) last = Must(client_->Step(id, 100));
+    return last;
+  }
+
   static std::unique_ptr<testing::Process> StartReader(const std::string& partition,
                                                        const std::string& topic, int count,
                                                        int timeout_s, const std::string& tag) {
@@ -436,6 +457,9 @@ TEST_F(CycloneInteropTest, LateJoiningCycloneReaderDecodesTheStateFieldForField)
   EXPECT_NE(drogue.status, client::ParachuteStatus::kStowed);
   EXPECT_GT(drogue.drag_area_m2, 0.0);
   EXPECT_GT(drogue.riser_force_N, 0.0);
+  EXPECT_EQ(drogue.canopy_alpha_deg, 0.0);  // SM1: no canopy attitude
+  EXPECT_EQ(drogue.canopy_pitch_deg, 0.0);
+  EXPECT_EQ(drogue.bridle_force_N, 0.0);
 
   auto reader = StartReader(Partition("cys"), "state", 1, 20, "state");
   const std::optional<int> rc = reader->Wait(30s);
@@ -452,6 +476,35 @@ TEST_F(CycloneInteropTest, LateJoiningCycloneReaderDecodesTheStateFieldForField)
   EXPECT_EQ(fast.sim_time_s, last.result_state->sim_time_s);
   ExpectStateEquals(lines[0], fast);
   Must(client_->Delete("cys"));
+}
+
+// SM1 leaves the canopy fields 0; an SM2 session fills them, and they must decode bit-exact too.
+TEST_F(CycloneInteropTest, CycloneReaderDecodesTheCanopyAttitudeOfAnSm2Session) {
+  const client::ReplyResult last = PrepareSm2Session("cy2");
+  ASSERT_TRUE(last.result_state.has_value());
+  ASSERT_GE(last.result_state->parachutes.size(), 2u);
+  const client::ParachuteState& drogue = last.result_state->parachutes[0];
+  EXPECT_EQ(drogue.name, "drogue");
+  EXPECT_NE(drogue.status, client::ParachuteStatus::kStowed);
+  EXPECT_NE(drogue.canopy_pitch_deg, 0.0);  // about -76 deg: x_C points down the lines
+  EXPECT_GE(drogue.canopy_alpha_deg, 0.0);  // small: the drogue flies with the airflow
+  EXPECT_GT(drogue.bridle_force_N, 0.0);
+
+  auto reader = StartReader(Partition("cy2"), "state", 1, 20, "sm2");
+  const std::optional<int> rc = reader->Wait(30s);
+  ASSERT_TRUE(rc.has_value()) << reader->Log();
+  ASSERT_EQ(*rc, 0) << reader->Log();
+  const std::vector<Json> lines = JsonLines(reader->Log());
+  ASSERT_EQ(lines.size(), 1u) << reader->Log();
+
+  StatusOr<client::GetResult> got = client_->Get("parasim/" + *server_id_ + "/cy2/state", 5s);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  ASSERT_EQ(got->states.size(), 1u);
+  const client::StateSample& fast = got->states[0];
+  EXPECT_EQ(fast.sim_time_s, last.result_state->sim_time_s);
+  EXPECT_EQ(fast.parachutes[0].canopy_pitch_deg, drogue.canopy_pitch_deg);
+  ExpectStateEquals(lines[0], fast);
+  Must(client_->Delete("cy2"));
 }
 
 TEST_F(CycloneInteropTest, LateJoiningCycloneReaderDecodesTheSessionInfoFieldForField) {

@@ -266,6 +266,11 @@ std::string ToJson(const parasim_idl_State& s) {
     j.KeyDouble("drag_area_m2", p.drag_area_m2);
     j.KeyDouble("drag_N", p.drag_N);
     j.KeyDouble("riser_force_N", p.riser_force_N);
+    j.KeyDouble("canopy_alpha_deg", p.canopy_alpha_deg);
+    j.KeyDouble("canopy_roll_deg", p.canopy_roll_deg);
+    j.KeyDouble("canopy_pitch_deg", p.canopy_pitch_deg);
+    j.KeyDouble("canopy_yaw_deg", p.canopy_yaw_deg);
+    j.KeyDouble("bridle_force_N", p.bridle_force_N);
     j.EndObject();
   }
   j.EndArray();
