@@ -161,6 +161,72 @@ TEST_F(ServerTest, LockstepStepReturnsTheStateAfterTheStepAndTheStreamAgrees) {
   Must(client_->Delete("ls"));
 }
 
+// An SM2 session streams the canopy's own attitude once the timeline's drogue snatch (3.34 s)
+// has put the canopy in the air; before it the drogue's canopy fields are 0.
+TEST_F(ServerTest, Sm2SessionStreamsTheCanopyAttitudeAfterTheDrogueSnatch) {
+  CreateRequest sm2 = Lockstep("sm2");
+  sm2.model = "sm2";
+  const client::ReplyResult created = Must(client_->Create(sm2));
+  ASSERT_EQ(created.sessions.size(), 1u);
+  EXPECT_EQ(created.sessions[0].model, "sm2");
+  std::mutex mutex;
+  std::vector<client::StateSample> streamed;
+  client::SubscriptionCallbacks callbacks;
+  callbacks.on_state = [&](const client::StateSample& s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    streamed.push_back(s);
+  };
+  StatusOr<client::Subscription> sub =
+      client_->Subscribe("parasim/" + server_->id + "/sm2/state", callbacks);
+  ASSERT_TRUE(sub.ok()) << sub.status().ToString();
+  std::this_thread::sleep_for(500ms);
+
+  const client::ReplyResult before = Must(client_->Step("sm2", 300));  // 3.0 s: still stowed
+  ASSERT_TRUE(before.result_state.has_value());
+  ASSERT_GE(before.result_state->parachutes.size(), 2u);
+  const client::ParachuteState& stowed = before.result_state->parachutes[0];
+  EXPECT_EQ(stowed.status, client::ParachuteStatus::kStowed);
+  EXPECT_EQ(stowed.canopy_alpha_deg, 0.0);
+  EXPECT_EQ(stowed.canopy_pitch_deg, 0.0);
+  EXPECT_EQ(stowed.bridle_force_N, 0.0);
+
+  const client::ReplyResult after = Must(client_->Step("sm2", 100));  // 4.0 s
+  ASSERT_TRUE(after.result_state.has_value());
+  EXPECT_NEAR(after.result_state->sim_time_s, 4.0, 1e-9);
+  const client::ParachuteState& drogue = after.result_state->parachutes[0];
+  EXPECT_EQ(drogue.name, "drogue");
+  EXPECT_NE(drogue.status, client::ParachuteStatus::kStowed);
+  EXPECT_TRUE(drogue.canopy_alpha_deg != 0 || drogue.canopy_pitch_deg != 0)
+      << "alpha " << drogue.canopy_alpha_deg << " pitch " << drogue.canopy_pitch_deg;
+  EXPECT_GE(drogue.canopy_alpha_deg, 0.0);
+  EXPECT_LE(drogue.canopy_alpha_deg, 180.0);
+  EXPECT_GT(drogue.bridle_force_N, 0.0);  // the drogue decelerates the capsule
+  EXPECT_EQ(after.result_state->parachutes[1].canopy_pitch_deg, 0.0);  // the main: still stowed
+
+  // The stream's newest sample is that state, the canopy fields exactly.
+  const auto deadline = std::chrono::steady_clock::now() + 3s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!streamed.empty() && streamed.back().sim_time_s == after.result_state->sim_time_s) {
+        break;
+      }
+    }
+    std::this_thread::sleep_for(2ms);
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_FALSE(streamed.empty());
+  const client::StateSample& last = streamed.back();
+  ASSERT_EQ(last.sim_time_s, after.result_state->sim_time_s);
+  ASSERT_GE(last.parachutes.size(), 1u);
+  EXPECT_EQ(last.parachutes[0].canopy_alpha_deg, drogue.canopy_alpha_deg);
+  EXPECT_EQ(last.parachutes[0].canopy_roll_deg, drogue.canopy_roll_deg);
+  EXPECT_EQ(last.parachutes[0].canopy_pitch_deg, drogue.canopy_pitch_deg);
+  EXPECT_EQ(last.parachutes[0].canopy_yaw_deg, drogue.canopy_yaw_deg);
+  EXPECT_EQ(last.parachutes[0].bridle_force_N, drogue.bridle_force_N);
+  Must(client_->Delete("sm2"));
+}
+
 TEST_F(ServerTest, LockstepIsDeterministicAcrossSessions) {
   Must(client_->Create(Lockstep("det_a")));
   Must(client_->Create(Lockstep("det_b")));
