@@ -1,6 +1,8 @@
 // parasim-ctl, parasim-monitor and parasim-lockstep as a user runs them, against a fake server:
 // their output (human and --json) and their exit codes (0 OK, 1 server error, 2 bad usage,
 // 3 no server / timeout).
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
 #include <sstream>
@@ -43,7 +45,9 @@ class ClientToolsTest : public testing::FakeServerTest {
 
   // Runs `exe` with the loopback profile, this test's domain and `args`.
   static ToolRun Exec(const std::string& exe, const std::string& args) {
-    const std::string err_path = ::testing::TempDir() + "/client_tools_test.err";
+    // One file per test process: ctest -j runs the cases of this file in parallel processes.
+    const std::string err_path =
+        ::testing::TempDir() + "/client_tools_test." + std::to_string(getpid()) + ".err";
     const std::string command =
         exe + " --loopback -d " + std::to_string(domain_) + " " + args + " 2>" + err_path;
     ToolRun r;
