@@ -170,10 +170,13 @@ void Parachutes(Json& j, const std::vector<client::ParachuteState>& chutes) {
   j.EndArray();
 }
 
-// SM2 fills the canopy fields of a deployed parachute; SM1 leaves them all exactly 0.
+// SM2 fills the canopy fields of a deployed parachute; SM1 leaves them all exactly 0. They mean
+// something only while the canopy flies (INFLATING or OPEN; idl/parasim.idl).
 bool HasCanopyAttitude(const client::ParachuteState& p) {
-  return p.canopy_alpha_deg != 0 || p.canopy_roll_deg != 0 || p.canopy_pitch_deg != 0 ||
-         p.canopy_yaw_deg != 0 || p.bridle_force_N != 0;
+  const bool flying =
+      p.status == client::ParachuteStatus::kInflating || p.status == client::ParachuteStatus::kOpen;
+  return flying && (p.canopy_alpha_deg != 0 || p.canopy_roll_deg != 0 || p.canopy_pitch_deg != 0 ||
+                    p.canopy_yaw_deg != 0 || p.bridle_force_N != 0);
 }
 
 std::string Fixed(double value, int decimals) {

@@ -59,10 +59,10 @@ std::string ToLine(const client::EventSample& s);
 std::string ToLine(const client::SessionInfoSample& s);
 std::string ToLine(const client::ServerInfoSample& s);
 
-/// "drogue OPEN/1 main1 INFLATING/0" (name, status, reefing stage). A parachute with any canopy
-/// field non-zero (a deployed canopy of an SM2 session; SM1 leaves them all 0) adds its total
-/// angle of attack and pitch: "drogue OPEN/0 alpha=12.3deg pitch=-75.4deg". The sample does not
-/// name its model, its values do; SM1 lines stay as they were.
+/// "drogue OPEN/1 main1 INFLATING/0" (name, status, reefing stage). An INFLATING or OPEN
+/// parachute with any canopy field non-zero (an SM2 session's; SM1 leaves them all 0) adds its
+/// total angle of attack and pitch: "drogue OPEN/0 alpha=12.3deg pitch=-75.4deg". The sample
+/// does not name its model, its values do; SM1 lines stay as they were.
 std::string ParachuteSummary(const std::vector<client::ParachuteState>& chutes);
 
 /// Exit codes of the programs (docs/clients.md).

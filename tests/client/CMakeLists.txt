@@ -1,7 +1,7 @@
-# parasim_client: key-expression handling and conversions without traffic, then the library
-# against a fake server process over loopback.
+# parasim_client: key-expression handling, conversions and the tools' output formats without
+# traffic, then the library against a fake server process over loopback.
 parasim_add_test(client_unit_test SOURCES client_unit_test.cc
-                 LIBS parasim_client parasim_transport)
+                 LIBS parasim_client parasim_client_tools parasim_transport)
 
 # The fake server: canned replies to LIST/GET/CREATE, State/SessionInfo/Event for its sessions.
 add_executable(parasim_fake_server fake_server.cc)

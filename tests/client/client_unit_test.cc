@@ -13,6 +13,7 @@
 #include "client/idl_conversions.h"
 #include "client/parasim_client.h"
 #include "client/subscription_plan.h"
+#include "tools/format.h"
 #include "transport/key_expr.h"
 
 namespace parasim::client {
@@ -487,6 +488,26 @@ TEST(ConversionTest, CommandThatDoesNotFitTheWireTypeIsRefused) {
   r.session_id.clear();
   EXPECT_TRUE(detail::ToIdlCommand(r, "c-1", "c", "srv1", 0).ok());
   EXPECT_FALSE(detail::ToIdlCommand(r, "c-1", "c", "srv/1", 0).ok());
+}
+
+TEST(FormatTest, ParachuteSummaryShowsTheCanopyOfAFlyingSm2ParachuteOnly) {
+  ParachuteState sm1;  // SM1: the canopy fields are exactly 0
+  sm1.name = "drogue";
+  sm1.stage = 0;
+  sm1.status = ParachuteStatus::kOpen;
+  EXPECT_EQ(tools::ParachuteSummary({sm1}), "drogue OPEN/0");
+  ParachuteState sm2 = sm1;
+  sm2.canopy_alpha_deg = 8.5;
+  sm2.canopy_pitch_deg = -71.375;
+  sm2.bridle_force_N = 4321.5;
+  ParachuteState stowed;
+  stowed.name = "main";
+  EXPECT_EQ(tools::ParachuteSummary({sm2, stowed}),
+            "drogue OPEN/0 alpha=8.5deg pitch=-71.4deg main STOWED/-1");
+  // A released canopy no longer flies: whatever its fields hold, the line shows none of them.
+  sm2.status = ParachuteStatus::kReleased;
+  EXPECT_EQ(tools::ParachuteSummary({sm2}), "drogue RELEASED/0");
+  EXPECT_EQ(tools::ParachuteSummary({}), "-");
 }
 
 }  // namespace
