@@ -147,7 +147,12 @@ class Sm2Descent final : public DescentModel {
     for (size_t i = 0; i < s->parachutes.size() && i < scratch_.canopies.size(); ++i) {
       ParachuteSample& out = s->parachutes[i];
       out.has_canopy_attitude = true;
-      if (!mode.parachutes[i].active()) continue;
+      if (!mode.parachutes[i].active()) {
+        // Stowed or released: no canopy to describe (the sample object is reused).
+        out.canopy_alpha_deg = out.canopy_roll_deg = out.canopy_pitch_deg = 0;
+        out.canopy_yaw_deg = out.bridle_force_N = 0;
+        continue;
+      }
       const physics::Sm2CanopyQuantities& c = scratch_.canopies[i];
       out.canopy_alpha_deg = c.alpha_total_rad * kRadToDeg;
       const int b = L2::Base(static_cast<int>(i));

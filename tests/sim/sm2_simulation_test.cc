@@ -254,6 +254,17 @@ TEST(Sm2SimulationTest, WithStiffCanopyAlignmentAndNoTurbulenceSm2StaysCloseToSm
     }
   }
   EXPECT_LT(worst_alpha_deg, 2.0);
+  // A released canopy reports nothing (no stale attitude from its last flying sample).
+  int released_samples = 0;
+  for (const Sample& s : sm2.samples) {
+    const ParachuteSample& drogue = s.parachutes[0];
+    if (drogue.status != physics::CanopyStatus::kReleased) continue;
+    ++released_samples;
+    EXPECT_EQ(drogue.canopy_pitch_deg, 0.0);
+    EXPECT_EQ(drogue.canopy_alpha_deg, 0.0);
+    EXPECT_EQ(drogue.bridle_force_N, 0.0);
+  }
+  EXPECT_GT(released_samples, 1000);
 }
 
 mission::Mission TurbulentArd(std::uint64_t seed) {
