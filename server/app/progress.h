@@ -13,6 +13,8 @@ class ProgressBar {
   /// fraction in [0, 1]; redraws at most every 100 ms.
   void Update(double fraction, const std::string& label);
   void Done();
+  /// Whether anything is drawn at all (callers skip formatting labels when not).
+  bool enabled() const { return enabled_; }
 
  private:
   std::FILE* stream_;

@@ -122,6 +122,7 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   const double h_end = options.until_altitude_m.value_or(mission->integrator.ground_altitude_m);
   const Status status = simulation.Run([&](const sim::Sample& sample) {
     if (writer) writer->Write(sample);
+    if (!progress.enabled()) return;  // piped: no bar, no label to format 80,000 times
     char label[64];
     std::snprintf(label, sizeof label, "t = %.1f s, h = %.0f m", sample.time_s, sample.altitude_m);
     progress.Update((h0 - sample.altitude_m) / std::max(1.0, h0 - h_end), label);
