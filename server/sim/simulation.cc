@@ -117,8 +117,10 @@ Status Simulation::Initialize() {
   ida.relative_tolerance = settings.relative_tolerance;
   ida.absolute_tolerance = settings.absolute_tolerance;
   ida.max_step_s = settings.max_step_s;
-  // SM2: Eigen's LU (faster on its larger system); SM1 keeps SUNDIALS' (its runs unchanged).
-  if (options_.model == ModelKind::kSm2) ida.linear_solver = solver::DenseLinearSolver::kEigen;
+  // Eigen's LU for both models: faster than SUNDIALS' dense solver at these sizes (SM1 on the
+  // ARD mission 1,180 -> 1,715 simulated s per wall s, SM2 0.68 -> 0.55 s), results equal to
+  // the integrator's tolerance (ARD event altitudes and peaks unchanged to the printed digits).
+  ida.linear_solver = solver::DenseLinearSolver::kEigen;
   integrator_ = std::make_unique<solver::IdaIntegrator>(static_cast<solver::DaeSystem*>(this),
                                                         model_->size(), ida);
 
