@@ -2,18 +2,20 @@
 # found `benchmark`). Run them from any folder; scripts/run-benchmarks.sh builds them in Release
 # and runs them. What the figures mean: bench/README.md.
 
+# What the SM1 and SM2 benchmarks share: the whole ARD mission, the summary, memory.
+add_library(parasim_engine_bench STATIC engine_bench.cc)
+target_link_libraries(parasim_engine_bench PUBLIC parasim_sim parasim_mission benchmark::benchmark
+                                           PRIVATE parasim_warnings)
+# The mission files are read from the source tree, wherever the program runs from.
+target_compile_definitions(parasim_engine_bench PRIVATE PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # SM1: one residual evaluation, the whole ARD mission, memory.
 add_executable(parasim_sm1_bench sm1_bench.cc)
-target_link_libraries(parasim_sm1_bench PRIVATE parasim_sim parasim_mission benchmark::benchmark
-                                                parasim_warnings)
-# The mission files are read from the source tree, wherever the program runs from.
-target_compile_definitions(parasim_sm1_bench PRIVATE PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(parasim_sm1_bench PRIVATE parasim_engine_bench parasim_warnings)
 
-# SM2: the same figures as SM1's (one residual evaluation, the whole ARD mission, memory).
+# SM2: the same figures as SM1's.
 add_executable(parasim_sm2_bench sm2_bench.cc)
-target_link_libraries(parasim_sm2_bench PRIVATE parasim_sim parasim_mission benchmark::benchmark
-                                                parasim_warnings)
-target_compile_definitions(parasim_sm2_bench PRIVATE PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(parasim_sm2_bench PRIVATE parasim_engine_bench parasim_warnings)
 
 # Server: real-time sessions streaming at 50 Hz over the real DDS writers.
 add_executable(parasim_server_scaling_bench server_scaling_bench.cc)

@@ -6,78 +6,32 @@
 //                     into memory (no file I/O), with the solver's counters
 // and, after the runs, the process's peak resident set and the memory of one initialized
 // Simulation. Target: >= 20000 simulated s per wall s for SM1 on one core.
+// The mission benchmark, the summary and the memory figures are shared (engine_bench.h).
 #include <benchmark/benchmark.h>
-#include <malloc.h>
-#include <time.h>
 
-#include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <exception>
-#include <fstream>
-#include <iostream>
-#include <memory>
-#include <string>
 #include <vector>
 
-#include "mission/mission_loader.h"
+#include "engine_bench.h"
+#include "mission/mission.h"
 #include "physics/riser.h"
-#include "sim/simulation.h"
 #include "sim/sm1_setup.h"
-
-#ifndef PARASIM_SOURCE_DIR
-#error "PARASIM_SOURCE_DIR must name the source tree (see bench/CMakeLists.txt)"
-#endif
 
 namespace {
 
+namespace bench = parasim::bench;
 namespace mission = parasim::mission;
 namespace physics = parasim::physics;
 namespace sim = parasim::sim;
-namespace solver = parasim::solver;
-using Clock = std::chrono::steady_clock;
 
-constexpr double kTargetSimulatedPerWall = 20000;  ///< simulated s per wall s, SM1, one core
-constexpr double kOutputInterval_s = 0.01;         ///< 100 Hz samples
-
-std::string ArdMissionPath() {
-  return std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml";
-}
-
-/// The mission, loaded once (main loads it first, so a bad file is reported before any run).
-const std::shared_ptr<const mission::Mission>& ArdMission() {
-  static const std::shared_ptr<const mission::Mission> ard =
-      std::make_shared<const mission::Mission>(mission::LoadMission(ArdMissionPath()));
-  return ard;
-}
-
-double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
-
-/// CPU time of the calling thread: on a shared machine it is the steadier measure of the work.
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-// What the runs measured, for the summary main prints after the table (negative: not run).
-struct Figures {
-  double residual_ns = -1;
-  double simulated_s = -1;
-  double wall_s = -1;
-  double cpu_s = -1;
-  solver::IdaStats stats;
-  double riser_switches = 0;
-  double samples = 0;
-};
-Figures figures;
+const bench::EngineSpec kSpec{sim::ModelKind::kSm1, "SM1", 20000};
 
 // ---------------------------------------------------------------------------------------------
 // One residual evaluation.
 
 void BM_Sm1Residual(benchmark::State& state) {
   using L = physics::Sm1StateLayout;
-  const mission::Mission& m = *ArdMission();
+  const mission::Mission& m = *bench::ArdMission();
   const physics::Sm1Model model(sim::MakeSm1Parameters(m));
   int drogue = -1;
   for (size_t i = 0; i < m.parachutes.size(); ++i) {
@@ -121,13 +75,13 @@ void BM_Sm1Residual(benchmark::State& state) {
     return;
   }
 
-  const Clock::time_point start = Clock::now();
+  const bench::Clock::time_point start = bench::Clock::now();
   for (auto _ : state) {
     model.Residual(t_s, y.data(), yp.data(), mode, &scratch, r.data());
     benchmark::DoNotOptimize(r.data());
     benchmark::ClobberMemory();
   }
-  const double elapsed_s = Seconds(Clock::now() - start);
+  const double elapsed_s = bench::Seconds(bench::Clock::now() - start);
   for (double v : r) {
     if (!std::isfinite(v)) {
       state.SkipWithError("non-finite residual");
@@ -136,209 +90,14 @@ void BM_Sm1Residual(benchmark::State& state) {
   }
   state.counters["evals/s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  figures.residual_ns = 1e9 * elapsed_s / static_cast<double>(state.iterations());
+  bench::RecordedFigures().residual_ns = 1e9 * elapsed_s / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_Sm1Residual);
 
-// ---------------------------------------------------------------------------------------------
-// The whole ARD mission.
-
-struct CompactSample {  // what the callback keeps of each sample
-  double time_s;
-  double altitude_m;
-  double airspeed_m_s;
-  double load_factor_g;
-  double riser_force_N;
-};
-
-void BM_ArdMissionSm1(benchmark::State& state) {
-  sim::SimulationOptions options;
-  options.output_interval_s = kOutputInterval_s;
-  std::vector<CompactSample> history;
-  history.reserve(1 << 17);  // 1310 s at 100 Hz; ARD needs about 665 s
-
-  double simulated_s = 0, wall_s = 0, cpu_s = 0, riser_switches = 0, samples = 0;
-  solver::IdaStats totals;
-  std::string finish;
-  for (auto _ : state) {
-    history.clear();
-    const Clock::time_point start = Clock::now();
-    const double cpu_start = ThreadCpuSeconds();
-    sim::Simulation simulation(ArdMission(), options);
-    const parasim::Status status = simulation.Run([&history](const sim::Sample& s) {
-      double riser_N = 0;
-      for (const sim::ParachuteSample& p : s.parachutes) riser_N += p.riser_force_N;
-      history.push_back({s.time_s, s.altitude_m, s.airspeed_m_s, s.load_factor_g, riser_N});
-    });
-    const double wall = Seconds(Clock::now() - start);
-    const double cpu = ThreadCpuSeconds() - cpu_start;
-    if (!status.ok()) {
-      state.SkipWithError(("simulation failed: " + status.ToString()).c_str());
-      return;
-    }
-    benchmark::DoNotOptimize(history.data());
-    simulated_s += simulation.current().time_s;
-    wall_s += wall;
-    cpu_s += cpu;
-    const solver::IdaStats st = simulation.solver_stats();
-    totals.steps += st.steps;
-    totals.residual_evals += st.residual_evals;
-    totals.jacobian_evals += st.jacobian_evals;
-    totals.restarts += st.restarts;
-    totals.root_evals += st.root_evals;
-    riser_switches += static_cast<double>(simulation.riser_switches());
-    samples += static_cast<double>(history.size());
-    finish = simulation.finish_reason();
-  }
-
-  // Per run (the mean over the iterations).
-  const double n = static_cast<double>(state.iterations());
-  auto& c = state.counters;
-  c["sim_s"] = simulated_s / n;
-  c["wall_s"] = wall_s / n;
-  c["sim_s/wall_s"] = simulated_s / wall_s;
-  c["sim_s/cpu_s"] = simulated_s / cpu_s;
-  c["steps"] = static_cast<double>(totals.steps) / n;
-  c["res_evals"] = static_cast<double>(totals.residual_evals) / n;
-  c["jac_evals"] = static_cast<double>(totals.jacobian_evals) / n;
-  c["restarts"] = static_cast<double>(totals.restarts) / n;
-  c["riser_switches"] = riser_switches / n;
-  c["samples"] = samples / n;
-  const double rate = simulated_s / wall_s;
-  char label[160];
-  std::snprintf(label, sizeof label, "%s; target >= %.0f sim s/wall s: %s", finish.c_str(),
-                kTargetSimulatedPerWall, rate >= kTargetSimulatedPerWall ? "met" : "MISSED");
-  state.SetLabel(label);
-
-  figures.simulated_s = simulated_s / n;
-  figures.wall_s = wall_s / n;
-  figures.cpu_s = cpu_s / n;
-  figures.stats.steps = static_cast<long>(std::lround(static_cast<double>(totals.steps) / n));
-  figures.stats.residual_evals =
-      static_cast<long>(std::lround(static_cast<double>(totals.residual_evals) / n));
-  figures.stats.jacobian_evals =
-      static_cast<long>(std::lround(static_cast<double>(totals.jacobian_evals) / n));
-  figures.stats.restarts = static_cast<long>(std::lround(static_cast<double>(totals.restarts) / n));
-  figures.stats.root_evals =
-      static_cast<long>(std::lround(static_cast<double>(totals.root_evals) / n));
-  figures.riser_switches = riser_switches / n;
-  figures.samples = samples / n;
-}
+// The whole ARD mission (engine_bench.cc).
+void BM_ArdMissionSm1(benchmark::State& state) { bench::RunArdMission(state, kSpec); }
 BENCHMARK(BM_ArdMissionSm1)->Unit(benchmark::kMillisecond)->Iterations(3);
-
-// ---------------------------------------------------------------------------------------------
-// Memory.
-
-/// A "Vm...:  1234 kB" line of /proc/self/status, in kB (-1 if absent).
-long ProcStatusKb(const std::string& key) {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line)) {
-    if (line.compare(0, key.size(), key) == 0 && line.size() > key.size() &&
-        line[key.size()] == ':') {
-      return std::stol(line.substr(key.size() + 1));
-    }
-  }
-  return -1;
-}
-
-/// Bytes handed out by malloc (arena and mmapped blocks).
-double HeapInUseBytes() {
-#if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 33))
-  const struct mallinfo2 info = mallinfo2();
-  return static_cast<double>(info.uordblks + info.hblkhd);
-#else
-  return -1;
-#endif
-}
-
-void PrintSummary() {
-  std::printf("\nFigures (SM1, %s)\n", ArdMissionPath().c_str());
-  if (figures.residual_ns >= 0) {
-    std::printf("  one residual evaluation             %10.0f ns\n", figures.residual_ns);
-  }
-  if (figures.wall_s > 0) {
-    const solver::IdaStats& st = figures.stats;
-    const double steps = static_cast<double>(st.steps);
-    const double rate = figures.simulated_s / figures.wall_s;
-    std::printf(
-        "  ARD mission, mortar fire to ground  %10.2f simulated s in %.3f s wall"
-        " (%.3f s CPU)\n",
-        figures.simulated_s, figures.wall_s, figures.cpu_s);
-    std::printf("  simulated s per wall s              %10.0f   (per CPU s: %.0f)\n", rate,
-                figures.simulated_s / figures.cpu_s);
-    if (rate >= kTargetSimulatedPerWall) {
-      std::printf("  target >= %.0f simulated s per wall s on one core: met\n",
-                  kTargetSimulatedPerWall);
-    } else {
-      std::printf(
-          "  target >= %.0f simulated s per wall s on one core: MISSED by a factor %.1f"
-          " (the run would have to take %.1f ms)\n",
-          kTargetSimulatedPerWall, kTargetSimulatedPerWall / rate,
-          1e3 * figures.simulated_s / kTargetSimulatedPerWall);
-    }
-    std::printf(
-        "  IDA steps                           %10ld   (%.2f us wall per step, %.1f steps"
-        " per simulated s)\n",
-        st.steps, 1e6 * figures.wall_s / steps, steps / figures.simulated_s);
-    std::printf("  residual evaluations                %10ld   (%.2f per step", st.residual_evals,
-                static_cast<double>(st.residual_evals) / steps);
-    if (figures.residual_ns >= 0) {
-      std::printf("; at the cost above, %.0f %% of the wall time",
-                  100 * static_cast<double>(st.residual_evals) * figures.residual_ns * 1e-9 /
-                      figures.wall_s);
-    }
-    std::printf(")\n");
-    std::printf("  Jacobian evaluations                %10ld\n", st.jacobian_evals);
-    std::printf("  root-function evaluations           %10ld\n", st.root_evals);
-    std::printf("  restarts                            %10ld\n", st.restarts);
-    std::printf("  riser slack/taut switches           %10.0f\n", figures.riser_switches);
-    std::printf("  samples (100 Hz)                    %10.0f\n", figures.samples);
-  }
-  std::printf("  peak resident set (VmHWM)           %10.1f MiB\n",
-              static_cast<double>(ProcStatusKb("VmHWM")) / 1024);
-
-  // One Simulation: the growth of the resident set and of malloc's bytes in use over 100
-  // initialized simulations of the shared mission, divided by 100. malloc_trim first hands
-  // freed pages back, so that new simulations do not hide in memory the runs left behind.
-  constexpr int kCount = 100;
-  sim::SimulationOptions options;
-  options.output_interval_s = kOutputInterval_s;
-  malloc_trim(0);
-  const long rss_before_kb = ProcStatusKb("VmRSS");
-  const double heap_before = HeapInUseBytes();
-  std::vector<std::unique_ptr<sim::Simulation>> simulations;
-  for (int i = 0; i < kCount; ++i) {
-    simulations.push_back(std::make_unique<sim::Simulation>(ArdMission(), options));
-    if (const parasim::Status s = simulations.back()->Initialize(); !s.ok()) {
-      std::printf("  one Simulation: initialization failed: %s\n", s.ToString().c_str());
-      return;
-    }
-  }
-  const long rss_after_kb = ProcStatusKb("VmRSS");
-  const double heap_after = HeapInUseBytes();
-  std::printf("  one initialized Simulation          %10.1f KiB resident (RSS growth / %d)",
-              static_cast<double>(rss_after_kb - rss_before_kb) / kCount, kCount);
-  if (heap_before >= 0) {
-    std::printf(", %.1f KiB of heap", (heap_after - heap_before) / 1024 / kCount);
-  }
-  std::printf("\n");
-}
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  try {
-    ArdMission();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
-  benchmark::RunSpecifiedBenchmarks();
-  std::cout.flush();
-  PrintSummary();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return bench::EngineBenchMain(argc, argv, kSpec); }
