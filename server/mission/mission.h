@@ -91,11 +91,11 @@ struct Suspension {
 /// SM2-only description of one parachute (the `sm2` map of a parachute entry; SM1 ignores it).
 /// Defaults, each an estimate, in docs/mission-format.md.
 struct Sm2Parachute {
-  bool given = false;               ///< the entry has an `sm2` map
-  std::string aero_table_path;      ///< resolved; empty: none given (SM2 then refuses to run)
-  physics::CanopyAeroTable aero;    ///< C_T, C_N, C_m, C_mq versus the canopy's angle of attack
-  double lines_length_m = 0;        ///< canopy centre to confluence point (rigid)
-  double bridle_length_m = 0;       ///< unstretched, before the per-bridle offsets
+  bool given = false;             ///< the entry has an `sm2` map
+  std::string aero_table_path;    ///< resolved; empty: none given (SM2 then refuses to run)
+  physics::CanopyAeroTable aero;  ///< C_T, C_N, C_m, C_mq versus the canopy's angle of attack
+  double lines_length_m = 0;      ///< canopy centre to confluence point (rigid)
+  double bridle_length_m = 0;     ///< unstretched, before the per-bridle offsets
   std::vector<Eigen::Vector3d> bridle_attachments_B_m;  ///< one per bridle
   std::vector<double> bridle_length_offsets_m;          ///< one per bridle (unequal bridles)
   std::optional<double> normal_added_mass_ratio;        ///< a_n / a_x; empty: Lamb's spheroid

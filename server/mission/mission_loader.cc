@@ -449,10 +449,9 @@ MapView Loader::Map(const Field& f, std::vector<std::string> allowed) const {
 // ---- Sections ------------------------------------------------------------------------------
 
 Mission Loader::Load(const YAML::Node& root_node) const {
-  const MapView root = Map(
-      {root_node, "", LineOf(root_node)},
-      {"name", "environment", "vehicle", "parachutes", "events", "initial_state", "integrator",
-       "sm2"});
+  const MapView root =
+      Map({root_node, "", LineOf(root_node)}, {"name", "environment", "vehicle", "parachutes",
+                                               "events", "initial_state", "integrator", "sm2"});
   Mission mission;
   mission.name = Name(root.Require("name"));
   mission.source_path = origin_;
@@ -669,10 +668,10 @@ Sm2Parachute Loader::ParseSm2Parachute(const Field& f, const Parachute& chute) c
     s.aero = LoadCanopyAeroTableCsv(s.aero_table_path);
   }
   const Suspension& sus = chute.suspension;
-  s.lines_length_m = m.NumberOr("lines_length_m", 0.5 * sus.unstretched_length_m,
-                                Range::Positive());
-  s.bridle_length_m = m.NumberOr("bridle_length_m", 0.1 * sus.unstretched_length_m,
-                                 Range::Positive());
+  s.lines_length_m =
+      m.NumberOr("lines_length_m", 0.5 * sus.unstretched_length_m, Range::Positive());
+  s.bridle_length_m =
+      m.NumberOr("bridle_length_m", 0.1 * sus.unstretched_length_m, Range::Positive());
   const std::size_t n = static_cast<std::size_t>(sus.bridle_count);
   if (n > static_cast<std::size_t>(physics::kMaxBridles)) {
     Fail(f, "SM2 takes at most " + std::to_string(physics::kMaxBridles) +
@@ -710,7 +709,8 @@ Sm2Parachute Loader::ParseSm2Parachute(const Field& f, const Parachute& chute) c
   s.normal_added_mass_ratio = m.OptionalNumber("normal_added_mass_ratio", Range::NonNegative());
   s.rotational_added_inertia_m2 =
       m.OptionalNumber("rotational_added_inertia_m2", Range::NonNegative());
-  if (const std::optional<MapView> inertia = m.OptionalMap("inertia_kg_m2", {"axial", "transverse"})) {
+  if (const std::optional<MapView> inertia =
+          m.OptionalMap("inertia_kg_m2", {"axial", "transverse"})) {
     s.inertia_kg_m2 = Eigen::Vector2d(inertia->Number("axial", Range::Positive()),
                                       inertia->Number("transverse", Range::Positive()));
   }
@@ -722,9 +722,9 @@ Sm2Settings Loader::ParseSm2Settings(const MapView& root) const {
   Sm2Settings out;
   const std::optional<MapView> m = root.OptionalMap("sm2", {"turbulence"});
   if (!m) return out;
-  const std::optional<MapView> t = m->OptionalMap(
-      "turbulence", {"seed", "wind_at_20ft_m_s", "exceedance", "high_altitude_sigma_m_s",
-                     "intensity_scale", "spacing_m"});
+  const std::optional<MapView> t =
+      m->OptionalMap("turbulence", {"seed", "wind_at_20ft_m_s", "exceedance",
+                                    "high_altitude_sigma_m_s", "intensity_scale", "spacing_m"});
   if (!t) return out;
   physics::DrydenParameters d;
   d.seed = static_cast<std::uint64_t>(t->IntegerOr("seed", 1, 0));

@@ -1,7 +1,7 @@
 #include "physics/sm2.h"
 
-#include <algorithm>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -45,10 +45,10 @@ Sm1Parameters PayloadOnly(Sm1Parameters p) {
 
 // One tension-only element between the joint J and a far end X (MODEL.md, "Riser", in 3-D).
 struct ElementGeometry {
-  Eigen::Vector3d far_E_m;        ///< X
-  Eigen::Vector3d far_rate_E_m_s; ///< X'
-  Eigen::Vector3d unit_E;         ///< (J - X) / |J - X|
-  double elongation_m = 0;        ///< |J - X| - l
+  Eigen::Vector3d far_E_m;         ///< X
+  Eigen::Vector3d far_rate_E_m_s;  ///< X'
+  Eigen::Vector3d unit_E;          ///< (J - X) / |J - X|
+  double elongation_m = 0;         ///< |J - X| - l
   double stiffness_N_m = 0;
   double damping_N_s_m = 0;
   bool intact = false;
@@ -72,18 +72,17 @@ Sm2Model::Sm2Model(Sm2Parameters parameters)
         AddedMassKg(chute.common.canopy_count, chute.common.porosity, 1.0,
                     chute.common.inflated_radius_m, chute.common.inflated_height_m);
     // The canopy's mass and inertia are about its reference point (sm2.h): M_b is diagonal.
-    const Matrix6d M_body = RigidBodyMassMatrix(
-        chute.common.mass_kg, chute.inertia_kg_m2.asDiagonal().toDenseMatrix(),
-        Eigen::Vector3d::Zero());
+    const Matrix6d M_body =
+        RigidBodyMassMatrix(chute.common.mass_kg, chute.inertia_kg_m2.asDiagonal().toDenseMatrix(),
+                            Eigen::Vector3d::Zero());
     c.body_mass_diagonal = M_body.diagonal();
     constants_.push_back(c);
   }
 }
 
 int Sm2Model::ElementCount(int parachute) const {
-  return 1 + static_cast<int>(
-                 parameters_.parachutes[static_cast<size_t>(parachute)].suspension
-                     .bridle_attachments_B_m.size());
+  return 1 + static_cast<int>(parameters_.parachutes[static_cast<size_t>(parachute)]
+                                  .suspension.bridle_attachments_B_m.size());
 }
 
 bool Sm2Model::ElementIntact(const ParachuteMode& mode, int element) {
@@ -113,9 +112,9 @@ void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
 
   // 1. Payload kinematics and environment; the gust at the payload's place on its air path.
   const double altitude_m = -y[L1::kDown];
-  const Eigen::Vector3d gust_E =
-      parameters_.gusts ? parameters_.gusts->GustNed(y[L1::kPath], altitude_m)
-                        : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d gust_E = parameters_.gusts
+                                     ? parameters_.gusts->GustNed(y[L1::kPath], altitude_m)
+                                     : Eigen::Vector3d::Zero();
   payload_model_.ComputePayloadState(y, mode, gust_E, &Q);
 
   // 2. Payload aerodynamics in total angle of attack alpha_t = acos(u / V) and aerodynamic roll
@@ -136,9 +135,8 @@ void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   const Eigen::Vector3d& rates = Q.w_B_rad_s;
   const double q_plane = rates.dot(moment_axis_B);
   const double qbar_S = 0.5 * Q.air.density_kg_m3 * V * reference_area_m2_;  // 1/2 rho V S
-  const Eigen::Vector3d force_B =
-      qbar_S * (Eigen::Vector3d(V * c.cx + c.cxq * q_plane * d, 0, 0) +
-                (V * c.cz + c.czq * q_plane * d) * normal_B);
+  const Eigen::Vector3d force_B = qbar_S * (Eigen::Vector3d(V * c.cx + c.cxq * q_plane * d, 0, 0) +
+                                            (V * c.cz + c.czq * q_plane * d) * normal_B);
   const Eigen::Vector3d moment_ref_B =
       qbar_S * d *
       (Eigen::Vector3d(c.clp * rates[0] * d, 0, 0) + V * c.cm * moment_axis_B +
@@ -162,9 +160,9 @@ void Sm2Model::ComputeSuspension(double t_s, const double* y, const Sm1Mode& mod
                                  Sm2Quantities* out) const {
   Sm1Quantities& Q = out->payload;
   // Stage 1 as ComputeQuantities, then each canopy's kinematics and suspension (stage 3).
-  const Eigen::Vector3d gust_E =
-      parameters_.gusts ? parameters_.gusts->GustNed(y[L1::kPath], -y[L1::kDown])
-                        : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d gust_E = parameters_.gusts
+                                     ? parameters_.gusts->GustNed(y[L1::kPath], -y[L1::kDown])
+                                     : Eigen::Vector3d::Zero();
   payload_model_.ComputePayloadState(y, mode, gust_E, &Q);
   out->canopies.resize(parameters_.parachutes.size());
   Q.parachutes.resize(parameters_.parachutes.size());
@@ -193,7 +191,8 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
   const int b = L2::Base(index);
   const Eigen::Vector3d r_c_E = Vec(y + b + L2::kCanopyPosition);
   C.v_C_m_s = Vec(y + b + L2::kCanopyVelocity);
-  const Quaternion e_c = Eigen::Map<const Eigen::Vector4d>(y + b + L2::kCanopyQuaternion).normalized();
+  const Quaternion e_c =
+      Eigen::Map<const Eigen::Vector4d>(y + b + L2::kCanopyQuaternion).normalized();
   C.C_CE = EarthToBody(e_c);
   C.w_C_rad_s = Vec(y + b + L2::kCanopyRate);
   const Eigen::Vector3d joint_E = Vec(y + b + L2::kJointPosition);
@@ -227,9 +226,9 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
       C.aero_force_C_N = K.R_AC.transpose() * loads.force_C_N;
       C.aero_moment_C_Nm = K.R_AC.transpose() * loads.moment_C_Nm;
     } else {
-      const CanopyAeroLoads loads = CanopyAeroLoadsAt(chute.aero, C.v_air_C_m_s, C.w_C_rad_s,
-                                                      air.density_kg_m3, reference_area_m2,
-                                                      chute.reference_length_m);
+      const CanopyAeroLoads loads =
+          CanopyAeroLoadsAt(chute.aero, C.v_air_C_m_s, C.w_C_rad_s, air.density_kg_m3,
+                            reference_area_m2, chute.reference_length_m);
       C.aero_force_C_N = loads.force_C_N;
       C.aero_moment_C_Nm = loads.moment_C_Nm;
     }
@@ -247,8 +246,8 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
       const double f15 = fraction * std::sqrt(fraction);
       const double rate = DragAreaFractionRate(m.fill, t_s);
       axial = per_density * air.density_kg_m3 * f15;
-      axial_rate = per_density * (density_rate * f15 +
-                                  air.density_kg_m3 * 1.5 * std::sqrt(fraction) * rate);
+      axial_rate =
+          per_density * (density_rate * f15 + air.density_kg_m3 * 1.5 * std::sqrt(fraction) * rate);
     }
     if (!chute.common.keep_added_mass_rate) axial_rate = 0;
     C.added = {axial, chute.normal_added_mass_ratio * axial,
@@ -261,8 +260,7 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
   // points on the payload.
   const Eigen::Vector3d lines_C(sus.lines_length_m, 0, 0);
   const Eigen::Vector3d confluence_E = r_c_E + C.C_CE.transpose() * lines_C;
-  const Eigen::Vector3d confluence_rate_E =
-      v_c_E + C.C_CE.transpose() * C.w_C_rad_s.cross(lines_C);
+  const Eigen::Vector3d confluence_rate_E = v_c_E + C.C_CE.transpose() * C.w_C_rad_s.cross(lines_C);
   const int n_elements = ElementCount(index);
   std::array<ElementGeometry, 1 + kMaxBridles> elements{};
   Eigen::Vector3d reference_rate_E = Eigen::Vector3d::Zero();
@@ -431,9 +429,9 @@ void Sm2Model::InitializeAtLineStretch(double t_s, double* y, const Sm1Mode& mod
   Sm2Quantities q;
   q.canopies.resize(parameters_.parachutes.size());
   Sm1Quantities& Q = q.payload;
-  const Eigen::Vector3d gust_E =
-      parameters_.gusts ? parameters_.gusts->GustNed(y[L1::kPath], -y[L1::kDown])
-                        : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d gust_E = parameters_.gusts
+                                     ? parameters_.gusts->GustNed(y[L1::kPath], -y[L1::kDown])
+                                     : Eigen::Vector3d::Zero();
   payload_model_.ComputePayloadState(y, mode, gust_E, &Q);
   (void)t_s;
 
@@ -446,8 +444,8 @@ void Sm2Model::InitializeAtLineStretch(double t_s, double* y, const Sm1Mode& mod
   std::vector<double> lengths_m;
   Eigen::Vector3d centroid_E = Eigen::Vector3d::Zero();
   for (int k = 0; k < m.bridles_left; ++k) {
-    const Eigen::Vector3d arm_B = sus.bridle_attachments_B_m[static_cast<size_t>(k)] -
-                                  mode.mass.cg_B_m;
+    const Eigen::Vector3d arm_B =
+        sus.bridle_attachments_B_m[static_cast<size_t>(k)] - mode.mass.cg_B_m;
     attach_E.push_back(r_p_E + Q.C_BE.transpose() * arm_B);
     lengths_m.push_back(sus.bridle_lengths_m[static_cast<size_t>(k)] - slack_m);
     centroid_E += attach_E.back();

@@ -55,8 +55,8 @@ struct Sm2ParachuteParameters {
   Sm1ParachuteParameters common;  ///< drag area, efficiencies, SM1 added-mass geometry, mass
   CanopyAeroTable aero;           ///< shape of C_T, C_N, C_m, C_mq versus alpha (canopy_aero.h)
   double reference_length_m = 1;  ///< D of the moment coefficients (cluster: equivalent)
-  double normal_added_mass_ratio = 0.5;   ///< a_n / a_x
-  double rotational_added_inertia_m2 = 1;  ///< i_n / a_x
+  double normal_added_mass_ratio = 0.5;                     ///< a_n / a_x
+  double rotational_added_inertia_m2 = 1;                   ///< i_n / a_x
   Eigen::Vector3d inertia_kg_m2 = Eigen::Vector3d::Ones();  ///< (axial, transverse, transverse)
   double trim_offset_rad = 0;  ///< aerodynamic axis tilted about y_C by this (asymmetry)
   Sm2SuspensionParameters suspension;
@@ -154,11 +154,11 @@ class Sm2Model {
   // What the residual needs of a parachute's parameters that does not change during a run,
   // computed once by the constructor.
   struct ParachuteConstants {
-    double ct0 = 1;                                          ///< max(C_T(0), 1e-6)
-    Eigen::Matrix3d R_AC = Eigen::Matrix3d::Identity();      ///< canopy to aerodynamic axes
-    bool has_trim_offset = false;                            ///< R_AC is not the identity
-    double added_mass_per_density_m3 = 0;                    ///< m_a / rho (eq. 10, full canopy)
-    Vector6d body_mass_diagonal = Vector6d::Zero();          ///< M_b (diagonal: mass at the origin)
+    double ct0 = 1;                                      ///< max(C_T(0), 1e-6)
+    Eigen::Matrix3d R_AC = Eigen::Matrix3d::Identity();  ///< canopy to aerodynamic axes
+    bool has_trim_offset = false;                        ///< R_AC is not the identity
+    double added_mass_per_density_m3 = 0;                ///< m_a / rho (eq. 10, full canopy)
+    Vector6d body_mass_diagonal = Vector6d::Zero();      ///< M_b (diagonal: mass at the origin)
   };
 
   Sm2Parameters parameters_;

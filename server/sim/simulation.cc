@@ -143,8 +143,7 @@ void Simulation::RebuildRoots() {
   for (size_t i = 0; i < m.events.size(); ++i) {
     const mission::Trigger& trigger = m.events[i].trigger;
     if (trigger.kind == mission::TriggerKind::kAltitude && !event_fired_[i] && !event_due_s_[i]) {
-      roots_.push_back(
-          {RootKind::kAltitudeEvent, static_cast<int>(i), 0, trigger.altitude_m, -1});
+      roots_.push_back({RootKind::kAltitudeEvent, static_cast<int>(i), 0, trigger.altitude_m, -1});
     }
   }
   for (double kink : atmosphere_kinks_m_) {
@@ -241,8 +240,7 @@ Status Simulation::FireEvent(int event_index, double t, std::vector<double>* y) 
   return OkStatus();
 }
 
-Status Simulation::StartStage(int index, int stage, double t, double speed_m_s,
-                              std::string* what) {
+Status Simulation::StartStage(int index, int stage, double t, double speed_m_s, std::string* what) {
   const mission::Parachute& chute = mission_->parachutes[static_cast<size_t>(index)];
   physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(index)];
   const double start_fraction = p.stage >= 0 ? physics::DragAreaFraction(p.fill, t) : 0.0;
@@ -310,9 +308,8 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
       set_load_path();
       p.taut_elements = 0;
       // Stage 1 fills at the canopy's speed at line stretch, the payload's minus the deficit.
-      const double snatch_speed_m_s =
-          std::abs(model_->Observe(t, y->data(), mode_).airspeed_m_s -
-                   chute.deployment_velocity_deficit_m_s);
+      const double snatch_speed_m_s = std::abs(model_->Observe(t, y->data(), mode_).airspeed_m_s -
+                                               chute.deployment_velocity_deficit_m_s);
       std::string stage_text;
       if (Status st = StartStage(index, 0, t, snatch_speed_m_s, &stage_text); !st.ok()) return st;
       model_->InitializeAtSnatch(t, y, &mode_, index, chute.deployment_velocity_deficit_m_s);

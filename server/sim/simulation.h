@@ -1,7 +1,7 @@
-// One simulation of one mission: the model (SM1 or SM2, sim/descent_model.h), the IDA integrator and the mission timeline.
-// No threads, no I/O: the caller pulls output samples one at a time (offline runs pull them as
-// fast as they can; a server session paces or steps them) and may inject commands between
-// samples (deploy, disreef, release, cut), which act at the current time.
+// One simulation of one mission: the model (SM1 or SM2, sim/descent_model.h), the IDA integrator
+// and the mission timeline. No threads, no I/O: the caller pulls output samples one at a time
+// (offline runs pull them as fast as they can; a server session paces or steps them) and may inject
+// commands between samples (deploy, disreef, release, cut), which act at the current time.
 //
 // Every discontinuity stops the integrator exactly where it happens and restarts it with
 // consistent derivatives (MODEL.md, "Events and the mission table"): time events, ends of

@@ -43,9 +43,8 @@ StatusOr<physics::Sm2Parameters> MakeSm2Parameters(const mission::Mission& missi
     // Canopy inertia unless given: a thin hemispherical shell of the equivalent radius about
     // its centre, (2/3) m R^2 about the axis and (5/12) m R^2 across it (estimate).
     const double r_eq = b * std::sqrt(n);
-    const Eigen::Vector2d inertia = s.inertia_kg_m2.value_or(
-        Eigen::Vector2d(2.0 / 3.0 * chute.mass_kg * r_eq * r_eq,
-                        5.0 / 12.0 * chute.mass_kg * r_eq * r_eq));
+    const Eigen::Vector2d inertia = s.inertia_kg_m2.value_or(Eigen::Vector2d(
+        2.0 / 3.0 * chute.mass_kg * r_eq * r_eq, 5.0 / 12.0 * chute.mass_kg * r_eq * r_eq));
     c.inertia_kg_m2 = Eigen::Vector3d(inertia[0], inertia[1], inertia[1]);
     c.trim_offset_rad = s.trim_offset_deg * kDegToRad;
 
@@ -60,10 +59,10 @@ StatusOr<physics::Sm2Parameters> MakeSm2Parameters(const mission::Mission& missi
     e.bridle_stiffness_N_m = sus.bridle_stiffness_N_m;
     const double k_series = physics::SeriesStiffnessN_m(sus.riser_stiffness_N_m,
                                                         sus.bridle_stiffness_N_m, sus.bridle_count);
-    const double c_series =
-        sus.damping_N_s_m ? *sus.damping_N_s_m
-                          : physics::DampingFromRatioN_s_m(sus.damping_ratio.value_or(0), k_series,
-                                                           chute.mass_kg);
+    const double c_series = sus.damping_N_s_m
+                                ? *sus.damping_N_s_m
+                                : physics::DampingFromRatioN_s_m(sus.damping_ratio.value_or(0),
+                                                                 k_series, chute.mass_kg);
     const double time_constant_s = c_series / k_series;
     e.riser_damping_N_s_m = time_constant_s * sus.riser_stiffness_N_m;
     e.bridle_damping_N_s_m = time_constant_s * sus.bridle_stiffness_N_m;

@@ -92,7 +92,6 @@ namespace {
 
 using Impl = IdaIntegrator::Impl;
 
-
 int ResidualAdapter(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* user_data) {
   auto* m = static_cast<Impl*>(user_data);
   if (!m->packed) {

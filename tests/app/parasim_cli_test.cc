@@ -205,10 +205,11 @@ TEST(ParasimCliTest, PlotOfAnSm2RunAddsTheCanopyAttitude) {
   std::filesystem::remove_all(dir);
   const Result r = RunParasim("run " + kSource +
                               "/config/missions/ard.yaml --model sm2 --until-altitude 6000 "
-                              "--rate 10 -q --plot " + dir);
+                              "--rate 10 -q --plot " +
+                              dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* figure : {"canopy_drogue_vs_time.png", "canopy_main_vs_time.png",
-                             "alpha_beta_vs_time.png"}) {
+  for (const char* figure :
+       {"canopy_drogue_vs_time.png", "canopy_main_vs_time.png", "alpha_beta_vs_time.png"}) {
     const std::string path = dir + "/" + figure;
     ASSERT_TRUE(std::filesystem::exists(path)) << path;
     EXPECT_GT(std::filesystem::file_size(path), 10000u) << path;

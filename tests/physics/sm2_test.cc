@@ -117,16 +117,17 @@ TEST(Sm2ModelTest, SuspensionForcesAreEqualAndOppositeAndTheJointBalances) {
   // The bridles' force on the payload has the moment about the CG of forces at the attachment
   // points; recompute it from the element tensions and the geometry alone.
   const Sm2SuspensionParameters& s = model.parameters().parachutes[0].suspension;
-  const Eigen::Vector3d joint_E = Eigen::Map<const Eigen::Vector3d>(
-      y.data() + L2::Base(0) + L2::kJointPosition);
+  const Eigen::Vector3d joint_E =
+      Eigen::Map<const Eigen::Vector3d>(y.data() + L2::Base(0) + L2::kJointPosition);
   const Eigen::Vector3d r_p_E = Eigen::Map<const Eigen::Vector3d>(y.data() + L1::kNorth);
   Eigen::Vector3d moment_B = Eigen::Vector3d::Zero(), force_B = Eigen::Vector3d::Zero();
   for (int k = 0; k < 2; ++k) {
-    const Eigen::Vector3d arm_B = s.bridle_attachments_B_m[static_cast<size_t>(k)] -
-                                  mode.mass.cg_B_m;
+    const Eigen::Vector3d arm_B =
+        s.bridle_attachments_B_m[static_cast<size_t>(k)] - mode.mass.cg_B_m;
     const Eigen::Vector3d point_E = r_p_E + q.payload.C_BE.transpose() * arm_B;
-    const Eigen::Vector3d pull_B = q.payload.C_BE * ((joint_E - point_E).normalized() *
-                                                     c.elements[static_cast<size_t>(1 + k)].tension_N);
+    const Eigen::Vector3d pull_B =
+        q.payload.C_BE *
+        ((joint_E - point_E).normalized() * c.elements[static_cast<size_t>(1 + k)].tension_N);
     force_B += pull_B;
     moment_B += arm_B.cross(pull_B);
   }
@@ -144,16 +145,15 @@ TEST(Sm2ModelTest, JointVelocityMakesTheElementForcesOnTheJointBalance) {
   const Sm2SuspensionParameters& s = model.parameters().parachutes[0].suspension;
   // Recompute each element's tension from the joint velocity by finite differences of the
   // element lengths (independent of the model's unit vectors): delta' = d|J - X| / dt.
-  const Eigen::Vector3d joint_E = Eigen::Map<const Eigen::Vector3d>(
-      y.data() + L2::Base(0) + L2::kJointPosition);
+  const Eigen::Vector3d joint_E =
+      Eigen::Map<const Eigen::Vector3d>(y.data() + L2::Base(0) + L2::kJointPosition);
   const double h = 1e-6;
   // The riser's far end moves with the canopy: confluence point = centre + C^T (l, 0, 0).
-  const Eigen::Vector3d centre_E = Eigen::Map<const Eigen::Vector3d>(
-      y.data() + L2::Base(0) + L2::kCanopyPosition);
+  const Eigen::Vector3d centre_E =
+      Eigen::Map<const Eigen::Vector3d>(y.data() + L2::Base(0) + L2::kCanopyPosition);
   const Eigen::Vector3d lines_C(s.lines_length_m, 0, 0);
   const Eigen::Vector3d far_E = centre_E + c.C_CE.transpose() * lines_C;
-  const Eigen::Vector3d far_rate_E =
-      c.C_CE.transpose() * (c.v_C_m_s + c.w_C_rad_s.cross(lines_C));
+  const Eigen::Vector3d far_rate_E = c.C_CE.transpose() * (c.v_C_m_s + c.w_C_rad_s.cross(lines_C));
   // Central differences: the joint moves fast across the riser (it is massless and out of
   // lateral balance here), so the one-sided difference's O(h) term would show.
   const Eigen::Vector3d span_E = joint_E - far_E;
@@ -169,12 +169,12 @@ TEST(Sm2ModelTest, JointVelocityMakesTheElementForcesOnTheJointBalance) {
   const Eigen::Vector3d r_p_E = Eigen::Map<const Eigen::Vector3d>(y.data() + L1::kNorth);
   Eigen::Vector3d mean_rate_E = Eigen::Vector3d::Zero();
   for (int k = 0; k < 2; ++k) {
-    const Eigen::Vector3d arm_B = s.bridle_attachments_B_m[static_cast<size_t>(k)] -
-                                  mode.mass.cg_B_m;
+    const Eigen::Vector3d arm_B =
+        s.bridle_attachments_B_m[static_cast<size_t>(k)] - mode.mass.cg_B_m;
     const Eigen::Vector3d point_E = r_p_E + q.payload.C_BE.transpose() * arm_B;
     balance -= c.elements[static_cast<size_t>(1 + k)].tension_N * (joint_E - point_E).normalized();
-    mean_rate_E += 0.5 * (q.payload.v_E_m_s +
-                          q.payload.C_BE.transpose() * q.payload.w_B_rad_s.cross(arm_B));
+    mean_rate_E +=
+        0.5 * (q.payload.v_E_m_s + q.payload.C_BE.transpose() * q.payload.w_B_rad_s.cross(arm_B));
   }
   const Eigen::Vector3d regulariser_E =
       s.joint_regularisation_N_s_m * (mean_rate_E - c.joint_velocity_E_m_s);
@@ -232,7 +232,8 @@ TEST(Sm2ModelTest, PayloadAerodynamicsAreAxisymmetricInTotalAngleOfAttack) {
     const double phi = phi_deg * M_PI / 180;
     const auto [f, m] = loads(phi);
     // Rolling the flow by phi about x (from z towards y) rolls the loads by the same rotation.
-    const Eigen::Matrix3d roll = Eigen::AngleAxisd(-phi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const Eigen::Matrix3d roll =
+        Eigen::AngleAxisd(-phi, Eigen::Vector3d::UnitX()).toRotationMatrix();
     EXPECT_LT((f - roll * f0).norm(), 1e-9 * f0.norm()) << phi_deg;
     EXPECT_LT((m - roll * m0).norm(), 1e-9 * m0.norm()) << phi_deg;
   }

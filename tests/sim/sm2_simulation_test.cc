@@ -147,9 +147,9 @@ Drift CutBridleDrift(double side) {
   // Attachments 120 deg apart around the axis; the last one (cut) on the +y side when
   // side = +1, mirrored (y -> -y) when side = -1.
   const double r = 0.4;
-  const std::vector<Eigen::Vector3d> attachments = {
-      {1.0, 0, -r}, {1.0, -side * r * std::sqrt(3.0) / 2, r / 2},
-      {1.0, side * r * std::sqrt(3.0) / 2, r / 2}};
+  const std::vector<Eigen::Vector3d> attachments = {{1.0, 0, -r},
+                                                    {1.0, -side * r * std::sqrt(3.0) / 2, r / 2},
+                                                    {1.0, side * r * std::sqrt(3.0) / 2, r / 2}};
   mission::Mission m = HangMission(attachments);
   m.vehicle.aero.table = mission::LoadAeroTableCsv(Source("config/aero/ard_capsule.csv"));
   m.vehicle.aero.reference_diameter_m = 1.0;
@@ -192,8 +192,8 @@ TEST(Sm2SimulationTest, CuttingABridleSteersThePayloadTheWayItsTiltedLiftPushes)
   // The way the tilted capsule's aerodynamic force points (within 30 deg: the canopy, swinging
   // slowly, drags the payload's drift off the force direction a little).
   const double angle_deg =
-      std::acos(std::clamp(plus.predicted_B.normalized().dot(plus.simulated_B.normalized()), -1.0,
-                           1.0)) *
+      std::acos(
+          std::clamp(plus.predicted_B.normalized().dot(plus.simulated_B.normalized()), -1.0, 1.0)) *
       kRadToDeg;
   EXPECT_LT(angle_deg, 30) << "predicted " << plus.predicted_B.transpose() << ", simulated "
                            << plus.simulated_B.transpose();
@@ -307,7 +307,8 @@ TEST(Sm2SimulationTest, TurbulentRunsRepeatExactlyForASeedAndDifferForAnother) {
   }
   EXPECT_GT(east_difference_m, 0.1);
   // And turbulence is felt at all: a calm run has no east motion.
-  const std::vector<Sample> calm = RunUntil(mission::LoadMission(Source("config/missions/ard.yaml")), 11000);
+  const std::vector<Sample> calm =
+      RunUntil(mission::LoadMission(Source("config/missions/ard.yaml")), 11000);
   EXPECT_LT(std::abs(calm.back().east_m), 1e-6);
   EXPECT_GT(std::abs(a.back().east_m), 0.1);
 }

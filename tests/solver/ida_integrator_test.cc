@@ -165,7 +165,8 @@ TEST_P(IdaIntegratorSolverTest, FrozenComponentsAreHeldAndLeftOutOfTheSolver) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BothDenseSolvers, IdaIntegratorSolverTest,
-                         ::testing::Values(DenseLinearSolver::kSundials, DenseLinearSolver::kEigen));
+                         ::testing::Values(DenseLinearSolver::kSundials,
+                                           DenseLinearSolver::kEigen));
 
 }  // namespace
 }  // namespace parasim::solver
