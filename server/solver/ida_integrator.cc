@@ -138,6 +138,10 @@ void IdaIntegrator::Impl::Build(int n) {
   N_VConst(0.0, y);
   N_VConst(0.0, yp);
   N_VConst(1.0, id);  // every component differential
+  // IDA clones its work vectors from y: with the fused operations enabled, its linear
+  // combinations (prediction, interpolation at every output and root check) are one loop each
+  // instead of a chain of N_VLinearSum calls.
+  Check(N_VEnableFusedOps_Serial(y, SUNTRUE), "N_VEnableFusedOps_Serial");
   ida = IDACreate(context);
   if (!ida) throw std::bad_alloc();
   Check(IDASetErrHandlerFn(ida, ErrorHandler, &last_error), "IDASetErrHandlerFn");
