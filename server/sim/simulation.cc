@@ -117,9 +117,9 @@ Status Simulation::Initialize() {
   ida.relative_tolerance = settings.relative_tolerance;
   ida.absolute_tolerance = settings.absolute_tolerance;
   ida.max_step_s = settings.max_step_s;
-  // Eigen's LU for both models: faster than SUNDIALS' dense solver at these sizes (SM1 on the
-  // ARD mission 1,180 -> 1,715 simulated s per wall s, SM2 0.68 -> 0.55 s), results equal to
-  // the integrator's tolerance (ARD event altitudes and peaks unchanged to the printed digits).
+  // Eigen's LU for both models: faster than SUNDIALS' dense solver at these sizes (measured side
+  // by side on the ARD mission: SM1 11-15 %, SM2 about 20 %), results equal to the integrator's
+  // tolerance (ARD event altitudes and peaks unchanged to the printed digits).
   ida.linear_solver = solver::DenseLinearSolver::kEigen;
   integrator_ = std::make_unique<solver::IdaIntegrator>(static_cast<solver::DaeSystem*>(this),
                                                         model_->size(), ida);
