@@ -6,8 +6,10 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "mission/mission.h"
 #include "sim/descent_model.h"
@@ -46,6 +48,29 @@ struct Figures {
 
 /// The figures of this process's runs (the residual benchmark sets residual_ns).
 Figures& RecordedFigures();
+
+/// Times one residual evaluation: calls evaluate() (which writes r) in the benchmark loop, then
+/// checks r is finite and records the mean time per evaluation in RecordedFigures(). A template,
+/// so the loop body is the evaluation itself (no indirect call inside the timing).
+template <typename Evaluate>
+void TimeResidual(benchmark::State& state, Evaluate&& evaluate, const std::vector<double>& r) {
+  const Clock::time_point start = Clock::now();
+  for (auto _ : state) {
+    evaluate();
+    benchmark::DoNotOptimize(r.data());
+    benchmark::ClobberMemory();
+  }
+  const double elapsed_s = Seconds(Clock::now() - start);
+  for (double v : r) {
+    if (!std::isfinite(v)) {
+      state.SkipWithError("non-finite residual");
+      return;
+    }
+  }
+  state.counters["evals/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  RecordedFigures().residual_ns = 1e9 * elapsed_s / static_cast<double>(state.iterations());
+}
 
 /// The whole ARD mission with spec.model, mortar fire to the ground, 100 Hz samples collected
 /// into memory: the body of BM_ArdMissionSm1/Sm2, counters and label included.

@@ -83,22 +83,8 @@ void BM_Sm2Residual(benchmark::State& state) {
     return;
   }
 
-  const bench::Clock::time_point start = bench::Clock::now();
-  for (auto _ : state) {
-    model.Residual(t_s, y.data(), yp.data(), mode, &scratch, r.data());
-    benchmark::DoNotOptimize(r.data());
-    benchmark::ClobberMemory();
-  }
-  const double elapsed_s = bench::Seconds(bench::Clock::now() - start);
-  for (double v : r) {
-    if (!std::isfinite(v)) {
-      state.SkipWithError("non-finite residual");
-      return;
-    }
-  }
-  state.counters["evals/s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  bench::RecordedFigures().residual_ns = 1e9 * elapsed_s / static_cast<double>(state.iterations());
+  bench::TimeResidual(
+      state, [&] { model.Residual(t_s, y.data(), yp.data(), mode, &scratch, r.data()); }, r);
 }
 BENCHMARK(BM_Sm2Residual);
 
