@@ -44,7 +44,7 @@ class Sm1Descent final : public DescentModel {
     model_->ComputeQuantities(t, y, mode, &scratch_);
     return scratch_;
   }
-  void CompleteSample(const physics::Sm1Mode&, Sample*) const override {}
+  void CompleteSample(const double*, const physics::Sm1Mode&, Sample*) const override {}
   double StrainLength(int index) const override {
     return mission_.parachutes[static_cast<size_t>(index)].suspension.unstretched_length_m;
   }
@@ -140,10 +140,9 @@ class Sm2Descent final : public DescentModel {
   const physics::Sm1Quantities& Observe(double t, const double* y,
                                         const physics::Sm1Mode& mode) override {
     model_->ComputeQuantities(t, y, mode, &scratch_);
-    observed_y_.assign(y, y + size());
     return scratch_.payload;
   }
-  void CompleteSample(const physics::Sm1Mode& mode, Sample* s) const override {
+  void CompleteSample(const double* y, const physics::Sm1Mode& mode, Sample* s) const override {
     for (size_t i = 0; i < s->parachutes.size() && i < scratch_.canopies.size(); ++i) {
       ParachuteSample& out = s->parachutes[i];
       out.has_canopy_attitude = true;
@@ -157,8 +156,7 @@ class Sm2Descent final : public DescentModel {
       out.canopy_alpha_deg = c.alpha_total_rad * kRadToDeg;
       const int b = L2::Base(static_cast<int>(i));
       const Eigen::Vector4d e =
-          Eigen::Map<const Eigen::Vector4d>(observed_y_.data() + b + L2::kCanopyQuaternion)
-              .normalized();
+          Eigen::Map<const Eigen::Vector4d>(y + b + L2::kCanopyQuaternion).normalized();
       const Eigen::Vector3d euler = physics::EulerFromQuaternion(e);
       out.canopy_roll_deg = euler[0] * kRadToDeg;
       out.canopy_pitch_deg = euler[1] * kRadToDeg;
@@ -265,7 +263,6 @@ class Sm2Descent final : public DescentModel {
   std::unique_ptr<physics::Sm2Model> model_;
   physics::Sm2Quantities scratch_;
   physics::Sm2Quantities switch_scratch_;
-  std::vector<double> observed_y_;
 };
 
 }  // namespace

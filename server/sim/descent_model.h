@@ -41,7 +41,8 @@ class DescentModel {
                                                 const physics::Sm1Mode& mode) = 0;
   /// What the model adds to a sample beyond the common quantities (SM2: canopy attitude).
   /// Call after Observe with the same arguments.
-  virtual void CompleteSample(const physics::Sm1Mode& mode, Sample* sample) const = 0;
+  virtual void CompleteSample(const double* y, const physics::Sm1Mode& mode,
+                              Sample* sample) const = 0;
   /// The length strain is measured on (SM1: l_0; SM2: the riser's rest length).
   virtual double StrainLength(int parachute) const = 0;
 

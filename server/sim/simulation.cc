@@ -433,7 +433,7 @@ void Simulation::MakeSample(double t, const double* y, Sample* s) {
     out.added_mass_kg = pq.added_mass_kg;
     out.taut = m.active() && m.taut;
   }
-  model_->CompleteSample(mode_, s);
+  model_->CompleteSample(y, mode_, s);
 }
 
 Status Simulation::Finish(const std::string& reason, double t, const double* y) {
