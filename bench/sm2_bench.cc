@@ -71,7 +71,7 @@ void BM_Sm2Residual(benchmark::State& state) {
   y[L::kDown] = -10500;
   y[L::kPath] = 3500;
   const double t_s = 20;
-  model.InitializeAtLineStretch(t_s, y.data(), mode, drogue, 0.5, -0.05);
+  model.InitializeAtLineStretch(y.data(), mode, drogue, 0.5, -0.05);
   const std::vector<double> yp(y.size(), 0.0);
   std::vector<double> r(y.size(), 0.0);
   physics::Sm2Quantities scratch;

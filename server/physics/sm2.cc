@@ -421,7 +421,7 @@ void Sm2Model::Residual(double t_s, const double* y, const double* yp, const Sm1
   AssembleResidual(y, yp, mode, *scratch, residual);
 }
 
-void Sm2Model::InitializeAtLineStretch(double t_s, double* y, const Sm1Mode& mode, int index,
+void Sm2Model::InitializeAtLineStretch(double* y, const Sm1Mode& mode, int index,
                                        double velocity_deficit_m_s, double slack_m) const {
   const Sm2ParachuteParameters& chute = parameters_.parachutes[static_cast<size_t>(index)];
   const Sm2SuspensionParameters& sus = chute.suspension;
@@ -433,7 +433,6 @@ void Sm2Model::InitializeAtLineStretch(double t_s, double* y, const Sm1Mode& mod
                                      ? parameters_.gusts->GustNed(y[L1::kPath], -y[L1::kDown])
                                      : Eigen::Vector3d::Zero();
   payload_model_.ComputePayloadState(y, mode, gust_E, &Q);
-  (void)t_s;
 
   // The path direction (air-relative), straight down if the payload is at rest in the air.
   const Eigen::Vector3d along_E = Q.airspeed_m_s > 1e-6

@@ -136,7 +136,7 @@ class Sm2Model {
   /// velocity: every element at its rest length shortened by `slack_m` (0: exactly at rest),
   /// the canopy's axis along the air-relative velocity, its velocity the payload's minus
   /// `velocity_deficit_m_s` along the path, no rotation. Writes that block of y.
-  void InitializeAtLineStretch(double t_s, double* y, const Sm1Mode& mode, int index,
+  void InitializeAtLineStretch(double* y, const Sm1Mode& mode, int index,
                                double velocity_deficit_m_s, double slack_m) const;
 
   /// Number of suspension elements of parachute i (riser plus bridles).

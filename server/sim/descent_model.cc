@@ -170,14 +170,14 @@ class Sm2Descent final : public DescentModel {
     return model_->parameters().parachutes[static_cast<size_t>(index)].suspension.riser_length_m;
   }
 
-  void InitializeAtSnatch(double t, std::vector<double>* y, physics::Sm1Mode* mode, int index,
+  void InitializeAtSnatch(double /*t*/, std::vector<double>* y, physics::Sm1Mode* mode, int index,
                           double deficit_m_s) override {
     physics::ParachuteMode& p = mode->parachutes[static_cast<size_t>(index)];
     // With a deployment deficit the elements load at once: all taut, exactly at rest length.
     // Without one, all start slack by a millimetre and load when the canopy falls behind (a
     // root function starting exactly at zero would not be watched by IDA).
     const bool taut = deficit_m_s > 0;
-    model_->InitializeAtLineStretch(t, y->data(), *mode, index, deficit_m_s, taut ? 0.0 : 1e-3);
+    model_->InitializeAtLineStretch(y->data(), *mode, index, deficit_m_s, taut ? 0.0 : 1e-3);
     p.taut_elements = 0;
     if (taut) {
       for (int e = 0; e < 1 + p.bridles_left; ++e) physics::Sm2Model::SetElementTaut(&p, e, true);

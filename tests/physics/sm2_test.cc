@@ -85,7 +85,7 @@ std::vector<double> GenericState(const Sm2Model& model, const Sm1Mode& mode) {
   y[L1::kPath] = 500;
   // Place the canopy at line stretch, then stretch everything by moving it up and giving it
   // its own motion.
-  model.InitializeAtLineStretch(0, y.data(), mode, 0, 0, 0);
+  model.InitializeAtLineStretch(y.data(), mode, 0, 0, 0);
   const int b = L2::Base(0);
   y[static_cast<size_t>(b + L2::kCanopyPosition + 2)] -= 0.05;  // 5 cm higher
   y[static_cast<size_t>(b + L2::kJointPosition + 0)] += 0.01;
