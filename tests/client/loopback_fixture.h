@@ -30,10 +30,12 @@
 
 #include <gtest/gtest.h>
 
-#include "child_process.h"
 #include "client/parasim_client.h"
+#include "test_utilities/child_process.h"
 
 namespace parasim::client::testing {
+
+using parasim::testing::ChildProcess;
 
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;

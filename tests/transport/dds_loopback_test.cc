@@ -5,11 +5,6 @@
 // ctest do not see each other. Both sides use the loopback participant profile (initial peer
 // 127.0.0.1, UDPv4 bound to 127.0.0.1, shared memory): nothing leaves the host.
 #include <fnmatch.h>
-#include <poll.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -28,13 +23,12 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
 #include "state_fixture.h"
+#include "test_utilities/child_process.h"
 #include "transport/fastdds_log.h"
 #include "transport/key_expr.h"
 #include "transport/participant.h"
 #include "transport/qos.h"
 #include "transport/topics.h"
-
-extern char** environ;
 
 namespace parasim::transport {
 namespace {
@@ -63,89 +57,7 @@ double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// A child process with a pipe on its stdin (closed to ask it to stop) and one on its stdout.
-class ChildProcess {
- public:
-  explicit ChildProcess(const std::vector<std::string>& argv) {
-    int in[2];
-    int out[2];
-    if (pipe(in) != 0 || pipe(out) != 0) throw std::runtime_error("pipe failed");
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, in[0], STDIN_FILENO);
-    posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
-    posix_spawn_file_actions_addclose(&actions, in[1]);
-    posix_spawn_file_actions_addclose(&actions, out[0]);
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    const int rc = posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    close(in[0]);
-    close(out[1]);
-    stdin_fd_ = in[1];
-    stdout_fd_ = out[0];
-    if (rc != 0) {
-      pid_ = -1;
-      throw std::runtime_error("posix_spawn(" + argv[0] + ") failed: " + std::to_string(rc));
-    }
-  }
-
-  ~ChildProcess() { Stop(); }
-
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
-
-  // Reads one line from the child's stdout, or returns "" after `timeout`.
-  std::string ReadLine(std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    std::string line;
-    while (Clock::now() < deadline) {
-      const auto left =
-          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-      pollfd fd{stdout_fd_, POLLIN, 0};
-      if (poll(&fd, 1, static_cast<int>(left.count()) + 1) <= 0) continue;
-      char c;
-      if (read(stdout_fd_, &c, 1) != 1) return line;  // child closed stdout
-      if (c == '\n') return line;
-      line.push_back(c);
-    }
-    return "";
-  }
-
-  // Closes the child's stdin (it then tears down and exits), waits up to 10 s, then SIGKILLs it.
-  // Returns the exit status as waitpid reports it.
-  int Stop() {
-    if (pid_ <= 0) return status_;
-    if (stdin_fd_ >= 0) close(stdin_fd_);
-    stdin_fd_ = -1;
-    const auto deadline = Clock::now() + std::chrono::seconds(10);
-    while (true) {
-      const pid_t r = waitpid(pid_, &status_, WNOHANG);
-      if (r == pid_) break;
-      if (Clock::now() > deadline) {
-        kill(pid_, SIGKILL);
-        waitpid(pid_, &status_, 0);
-        killed_ = true;
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    pid_ = -1;
-    if (stdout_fd_ >= 0) close(stdout_fd_);
-    stdout_fd_ = -1;
-    return status_;
-  }
-
-  bool killed() const { return killed_; }
-
- private:
-  pid_t pid_ = -1;
-  int stdin_fd_ = -1;
-  int stdout_fd_ = -1;
-  int status_ = 0;
-  bool killed_ = false;
-};
+using parasim::testing::ChildProcess;
 
 // What a reader received: every valid sample, and the ones the exact key filter accepted.
 struct Received {

@@ -1,6 +1,6 @@
-// A child process for the client tests: pipes on its stdin (lines to it; closed to ask it to
-// stop) and its stdout (lines from it). The destructor stops it: stdin closed, up to 10 s to exit,
-// then SIGKILL. Kill() sends SIGKILL at once (a crashed server).
+// A child process for the tests that drive real processes (client, transport): pipes on its stdin
+// (lines to it; closed to ask it to stop) and its stdout (lines from it). The destructor stops it:
+// stdin closed, up to 10 s to exit, then SIGKILL. Kill() sends SIGKILL at once (a crashed server).
 #pragma once
 
 #include <fcntl.h>
@@ -18,7 +18,7 @@
 
 extern char** environ;
 
-namespace parasim::client::testing {
+namespace parasim::testing {
 
 class ChildProcess {
  public:
@@ -144,4 +144,4 @@ class ChildProcess {
   std::string buffer_;
 };
 
-}  // namespace parasim::client::testing
+}  // namespace parasim::testing
