@@ -481,10 +481,18 @@ StatusOr<bool> Simulation::Advance() {
   const bool last = target >= max_time_s_;
   if (last) target = max_time_s_;
   while (true) {
+    // The next known discontinuity is always IDA's stop time, also beyond this sample: IDA's
+    // steps run ahead of the samples, and must not cross it.
     const double stop = NextStopTime();
-    if (stop <= target + kSameTime_s) {
-      integrator_->SetStopTime(stop);
-    } else {
+    if (stop < kInf) {
+      if (!integrator_->has_stop_time() || integrator_->stop_time() != stop) {
+        if (Status s = integrator_->SetStopTime(stop); !s.ok()) {
+          finished_ = true;
+          finish_reason_ = "fault: " + s.message();
+          return s;
+        }
+      }
+    } else if (integrator_->has_stop_time()) {
       integrator_->ClearStopTime();
     }
     StatusOr<solver::AdvanceResult> result = integrator_->Advance(std::min(target, stop));

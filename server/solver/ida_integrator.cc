@@ -6,6 +6,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <cfloat>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -20,9 +21,14 @@ struct IdaIntegrator::Impl {
   IdaSettings settings;
   int size = 0;  // of the whole system
   SUNContext context = nullptr;
-  N_Vector y = nullptr;
+  N_Vector y = nullptr;  // the delivered solution at IdaIntegrator::t_ (live components)
   N_Vector yp = nullptr;
   N_Vector id = nullptr;
+  // IDA's own output of each IDASolve call (the solution at the step's end, at a root or at the
+  // stop time), kept apart from the delivered solution: an event inside the last step waits
+  // there until the targets before it have been interpolated.
+  N_Vector y_step = nullptr;
+  N_Vector yp_step = nullptr;
   SUNMatrix matrix = nullptr;
   SUNLinearSolver linear_solver = nullptr;
   void* ida = nullptr;
@@ -31,6 +37,24 @@ struct IdaIntegrator::Impl {
   int root_count = 0;
   bool root_init = false;
   IdaStats finished;  // counters of the runs before the last restart (IDAReInit zeroes them)
+
+  // Where IDA's internal steps have reached (tn): the solution is known by interpolation on the
+  // last step, up to t_step. A root or the stop time found inside that step, not yet delivered
+  // because an earlier target came first: its time, kind and root flags (y_step, yp_step hold
+  // the solution there).
+  double t_step = 0;
+  enum class Pending { kNone, kRoot, kStop } pending = Pending::kNone;
+  double pending_t = 0;
+  std::vector<int> pending_roots;
+
+  void AddCounters(const IdaStats& s) {
+    finished.steps += s.steps;
+    finished.residual_evals += s.residual_evals;
+    finished.jacobian_evals += s.jacobian_evals;
+    finished.root_evals += s.root_evals;
+    finished.error_test_failures += s.error_test_failures;
+    finished.nonlinear_failures += s.nonlinear_failures;
+  }
 
   // Frozen components. live: the indices IDA integrates (all of them when nothing is frozen, and
   // then the vectors below are unused). full_y / full_yp: the whole y, y' the callbacks see and
@@ -71,13 +95,15 @@ struct IdaIntegrator::Impl {
     if (ida) IDAFree(&ida);
     if (linear_solver) SUNLinSolFree(linear_solver);
     if (matrix) SUNMatDestroy(matrix);
+    if (yp_step) N_VDestroy(yp_step);
+    if (y_step) N_VDestroy(y_step);
     if (id) N_VDestroy(id);
     if (yp) N_VDestroy(yp);
     if (y) N_VDestroy(y);
     ida = nullptr;
     linear_solver = nullptr;
     matrix = nullptr;
-    id = yp = y = nullptr;
+    id = yp = y = y_step = yp_step = nullptr;
     root_init = false;
     root_count = 0;
   }
@@ -142,6 +168,9 @@ void IdaIntegrator::Impl::Build(int n) {
   // combinations (prediction, interpolation at every output and root check) are one loop each
   // instead of a chain of N_VLinearSum calls.
   Check(N_VEnableFusedOps_Serial(y, SUNTRUE), "N_VEnableFusedOps_Serial");
+  y_step = N_VClone(y);
+  yp_step = N_VClone(y);
+  if (!y_step || !yp_step) throw std::bad_alloc();
   ida = IDACreate(context);
   if (!ida) throw std::bad_alloc();
   Check(IDASetErrHandlerFn(ida, ErrorHandler, &last_error), "IDASetErrHandlerFn");
@@ -190,13 +219,7 @@ const double* IdaIntegrator::yp() const {
 
 Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_guess, double t_hint) {
   Impl& m = *impl_;
-  const IdaStats before = m.Current();
-  m.finished.steps += before.steps;
-  m.finished.residual_evals += before.residual_evals;
-  m.finished.jacobian_evals += before.jacobian_evals;
-  m.finished.root_evals += before.root_evals;
-  m.finished.error_test_failures += before.error_test_failures;
-  m.finished.nonlinear_failures += before.nonlinear_failures;
+  m.AddCounters(m.Current());
 
   // The live components; IDA is rebuilt for them when they change (its counters restart at
   // zero, as after IDAReInit).
@@ -256,14 +279,30 @@ Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_gues
   if (flag < 0) return InternalError("IDAGetConsistentIC failed: " + m.last_error);
   if (m.packed) m.Scatter(m.y, m.yp);
   t_ = t0;
+  m.t_step = t0;
+  m.pending = Impl::Pending::kNone;
   ++restarts_;
   return OkStatus();
 }
 
-void IdaIntegrator::SetStopTime(double t_stop) {
+Status IdaIntegrator::SetStopTime(double t_stop) {
+  Impl& m = *impl_;
+  if (!(t_stop > t_)) {
+    return InvalidArgumentError("stop time " + std::to_string(t_stop) +
+                                " s is not after the current time " + std::to_string(t_) + " s");
+  }
+  // IDA's steps may already have passed t_stop (they run ahead of the delivered time t_): then
+  // IDA restarts from the delivered solution, so that it cannot integrate across the
+  // discontinuity at t_stop.
+  if (t_stop < m.t_step || (m.pending != Impl::Pending::kNone && t_stop < m.pending_t)) {
+    if (Status s = Rewind(); !s.ok()) return s;
+  }
   has_stop_time_ = true;
   stop_time_ = t_stop;
-  IDASetStopTime(impl_->ida, t_stop);
+  if (IDASetStopTime(m.ida, t_stop) < 0) {
+    return InternalError("IDASetStopTime failed: " + m.last_error);
+  }
+  return OkStatus();
 }
 
 void IdaIntegrator::ClearStopTime() {
@@ -272,28 +311,83 @@ void IdaIntegrator::ClearStopTime() {
   IDASetStopTime(impl_->ida, 1e300);
 }
 
+Status IdaIntegrator::Rewind() {
+  Impl& m = *impl_;
+  m.AddCounters(m.Current());
+  // The delivered y, y' are IDA's interpolant at t_: consistent to the integration's accuracy,
+  // so no IDACalcIC is needed.
+  if (IDAReInit(m.ida, t_, m.y, m.yp) < 0)
+    return InternalError("IDAReInit failed: " + m.last_error);
+  m.t_step = t_;
+  m.pending = Impl::Pending::kNone;
+  return OkStatus();
+}
+
+// IDA runs in its one-step mode: each IDASolve call takes one internal step, and the targets
+// inside that step are interpolated (IDAGetDky) without further calls. In IDA's normal mode
+// every target would also cut the root search's interval there, one more evaluation of every
+// root function per target; at 100 Hz samples and a few steps per sample, that was a tenth of
+// an ARD run.
 StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
   Impl& m = *impl_;
-  realtype t_reached = t_;
-  const int flag = IDASolve(m.ida, t_target, &t_reached, m.y, m.yp, IDA_NORMAL);
-  if (flag < 0) {
-    return InternalError("integration failed at t = " + std::to_string(t_reached) +
-                         " s: " + m.last_error);
+  // Times within this distance are the same instant (IDA's own fuzz for t is 100 ulp).
+  const double fuzz = 100 * DBL_EPSILON * (std::abs(t_target) + std::abs(m.t_step - t_) + 1.0);
+  if (t_target < t_ - fuzz) {
+    return InvalidArgumentError("Advance: target " + std::to_string(t_target) +
+                                " s is before the current time " + std::to_string(t_) + " s");
   }
-  t_ = t_reached;
-  if (m.packed) m.Scatter(m.y, m.yp);
   AdvanceResult result;
-  result.t = t_reached;
-  if (flag == IDA_ROOT_RETURN) {
-    result.outcome = AdvanceResult::Outcome::kRoot;
-    result.roots_found.assign(static_cast<size_t>(m.root_count), 0);
-    IDAGetRootInfo(m.ida, result.roots_found.data());
-  } else if (flag == IDA_TSTOP_RETURN) {
-    result.outcome = AdvanceResult::Outcome::kReachedStop;
-    has_stop_time_ = false;  // IDA clears a reached stop time
-  } else {
-    result.outcome = AdvanceResult::Outcome::kReachedTarget;
+  while (true) {
+    // A root or the stop time in the last step, at or before the target: delivered first.
+    if (m.pending != Impl::Pending::kNone && m.pending_t <= t_target + fuzz) {
+      N_VScale(1.0, m.y_step, m.y);
+      N_VScale(1.0, m.yp_step, m.yp);
+      t_ = m.pending_t;
+      if (m.pending == Impl::Pending::kRoot) {
+        result.outcome = AdvanceResult::Outcome::kRoot;
+        result.roots_found = m.pending_roots;
+      } else {
+        result.outcome = AdvanceResult::Outcome::kReachedStop;
+      }
+      m.pending = Impl::Pending::kNone;
+      break;
+    }
+    // The target within the steps taken: interpolated on the last one.
+    if (t_target <= t_ + fuzz) {
+      result.outcome = AdvanceResult::Outcome::kReachedTarget;
+      break;
+    }
+    if (t_target <= m.t_step) {
+      if (IDAGetDky(m.ida, t_target, 0, m.y) < 0 || IDAGetDky(m.ida, t_target, 1, m.yp) < 0) {
+        return InternalError("interpolation failed at t = " + std::to_string(t_target) +
+                             " s: " + m.last_error);
+      }
+      t_ = t_target;
+      result.outcome = AdvanceResult::Outcome::kReachedTarget;
+      break;
+    }
+    // One more step.
+    realtype t_reached = m.t_step;
+    const int flag = IDASolve(m.ida, t_target, &t_reached, m.y_step, m.yp_step, IDA_ONE_STEP);
+    if (flag < 0) {
+      if (m.packed) m.Scatter(m.y, m.yp);  // the callbacks may have left a trial state there
+      return InternalError("integration failed at t = " + std::to_string(t_reached) +
+                           " s: " + m.last_error);
+    }
+    IDAGetCurrentTime(m.ida, &m.t_step);
+    if (flag == IDA_ROOT_RETURN) {
+      m.pending = Impl::Pending::kRoot;
+      m.pending_t = t_reached;
+      m.pending_roots.assign(static_cast<size_t>(m.root_count), 0);
+      IDAGetRootInfo(m.ida, m.pending_roots.data());
+    } else if (flag == IDA_TSTOP_RETURN) {
+      m.pending = Impl::Pending::kStop;
+      m.pending_t = t_reached;
+      has_stop_time_ = false;  // IDA clears a reached stop time
+    }
   }
+  result.t = t_;
+  if (m.packed) m.Scatter(m.y, m.yp);
   return result;
 }
 

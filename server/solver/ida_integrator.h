@@ -87,10 +87,16 @@ class IdaIntegrator {
   Status Restart(double t0, const double* y0, const double* yp_guess, double t_hint);
 
   /// Integrates to t_target (returning y there by interpolation), or stops earlier at the stop
-  /// time or at a root. The solution is then in y()/yp() at time t().
+  /// time or at a root. The solution is then in y()/yp() at time t(). IDA's internal steps run
+  /// ahead of t(); targets inside the last step cost one interpolation. After a root, Advance
+  /// continues from it (or Restart starts afresh).
   StatusOr<AdvanceResult> Advance(double t_target);
-  void SetStopTime(double t_stop);
+  /// IDA will not step past t_stop (> t()): Advance returns there with kReachedStop. If its
+  /// steps already have, IDA restarts from the solution at t() first.
+  Status SetStopTime(double t_stop);
   void ClearStopTime();
+  bool has_stop_time() const { return has_stop_time_; }
+  double stop_time() const { return stop_time_; }
 
   double t() const { return t_; }
   const double* y() const;
@@ -101,6 +107,9 @@ class IdaIntegrator {
   struct Impl;  ///< SUNDIALS' objects (ida_integrator.cc); public for the C callbacks there
 
  private:
+  // IDA restarted at t() from the delivered solution (steps taken beyond t() are dropped).
+  Status Rewind();
+
   std::unique_ptr<Impl> impl_;
   DaeSystem* system_;
   int size_;

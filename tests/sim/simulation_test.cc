@@ -284,6 +284,51 @@ TEST(SimulationTest, MassRampAndMassEventChangeTheMass) {
   }
 }
 
+// A timed event between two samples, in a smooth fall where IDA's steps are longer than the
+// sample interval: it fires at its own time, not at the next sample, and the mass it sets acts
+// from there on. Closed form for constant density and drag: v' = g - k v^2 / m.
+TEST(SimulationTest, TimedEventBetweenSamplesFiresAtItsOwnTime) {
+  physics::LongitudinalCoefficients c;
+  c.cx = 0.9;
+  mission::Mission m = testing::BallisticMission(1.0, c);
+  m.initial.airspeed_m_s = 0;
+  m.integrator.relative_tolerance = 1e-6;
+  m.integrator.absolute_tolerance = 1e-6;
+  m.integrator.output_interval_s = 0.01;
+  m.integrator.max_time_s = 6;
+  mission::Event drop;
+  drop.name = "drop";
+  drop.trigger.kind = mission::TriggerKind::kTime;
+  drop.trigger.time_s = 2.537;
+  mission::Action a;
+  a.kind = mission::ActionKind::kMassChange;
+  a.mass_change.mass_kg = 50;
+  drop.actions = {a};
+  m.events = {drop};
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  std::vector<Sample> samples;
+  ASSERT_TRUE(simulation.Run([&](const Sample& s) { samples.push_back(s); }).ok());
+  ASSERT_EQ(simulation.events().size(), 1u);
+  EXPECT_DOUBLE_EQ(simulation.events()[0].time_s, 2.537);
+  EXPECT_GT(simulation.solver_stats().steps, 0);
+
+  // v(t) = v_t tanh(g t / v_t) from rest, v_t = sqrt(m g / k), k = 1/2 rho S C_X; after the
+  // drop the same law continues from v(2.537) with the new mass.
+  const double g = 9.80665;
+  const double k = 0.5 * 1.0 * (M_PI / 4) * 0.9;
+  const double vt1 = std::sqrt(100 * g / k), vt2 = std::sqrt(50 * g / k);
+  const double v_drop = vt1 * std::tanh(g * 2.537 / vt1);
+  for (const Sample& s : samples) {
+    double v = 0;
+    if (s.time_s <= 2.537) {
+      v = vt1 * std::tanh(g * s.time_s / vt1);
+    } else {  // v' = (g/vt2^2)(vt2^2 - v^2): v = vt2 tanh(g (t - t0) / vt2 + atanh(v0 / vt2))
+      v = vt2 * std::tanh(g * (s.time_s - 2.537) / vt2 + std::atanh(v_drop / vt2));
+    }
+    EXPECT_NEAR(s.v_down_m_s, v, 1e-3) << "t = " << s.time_s;
+  }
+}
+
 TEST(SimulationTest, AtmosphereLayerBoundaryIsAnIntegratorStop) {
   physics::LongitudinalCoefficients c;
   c.cx = 0.9;

@@ -69,7 +69,7 @@ TEST(IdaIntegratorTest, StopsExactlyAtTheStopTimeAndRestartsThere) {
   IdaIntegrator ida(&system, 2, IdaSettings{});
   const double y0[2] = {1.0, 0.0};
   ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 0.1).ok());
-  ida.SetStopTime(0.7);
+  ASSERT_TRUE(ida.SetStopTime(0.7).ok());
   StatusOr<AdvanceResult> r = ida.Advance(5.0);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->outcome, AdvanceResult::Outcome::kReachedStop);
@@ -82,6 +82,38 @@ TEST(IdaIntegratorTest, StopsExactlyAtTheStopTimeAndRestartsThere) {
   const double x = y1[0] * std::cos(1.3) + y1[1] * std::sin(1.3);
   EXPECT_NEAR(ida.y()[0], x, 1e-5);
   EXPECT_EQ(ida.stats().restarts, 2);
+}
+
+// IDA's steps run ahead of the delivered time; a stop time set inside the last step (behind
+// IDA's own time) is still honoured exactly, and the samples before it are unaffected.
+TEST(IdaIntegratorTest, StopTimeInsideTheLastStepIsStillExact) {
+  Oscillator system(1.0);
+  system.roots = 0;
+  IdaSettings settings;
+  settings.relative_tolerance = 1e-9;
+  settings.absolute_tolerance = 1e-9;
+  IdaIntegrator ida(&system, 2, settings);
+  const double y0[2] = {1.0, 0.0};
+  ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 0.1).ok());
+  ASSERT_TRUE(ida.Advance(1.0).ok());
+  const long calls_at_1 = system.calls;
+  // Targets just after 1.0 are inside the step that reached past it: no residual evaluations.
+  ASSERT_TRUE(ida.Advance(1.0 + 1e-6).ok());
+  EXPECT_EQ(system.calls, calls_at_1);
+  EXPECT_NEAR(ida.y()[0], std::cos(1.0 + 1e-6), 1e-7);
+  ASSERT_TRUE(ida.SetStopTime(1.0 + 2e-6).ok());
+  StatusOr<AdvanceResult> r = ida.Advance(2.0);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->outcome, AdvanceResult::Outcome::kReachedStop);
+  EXPECT_DOUBLE_EQ(r->t, 1.0 + 2e-6);
+  EXPECT_NEAR(ida.y()[0], std::cos(1.0 + 2e-6), 1e-7);
+  EXPECT_NEAR(ida.y()[1], -std::sin(1.0 + 2e-6), 1e-7);
+  // A stop time in the past is refused, and a target in the past too.
+  EXPECT_EQ(ida.SetStopTime(0.5).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(ida.Advance(0.5).status().code(), StatusCode::kInvalidArgument);
+  ida.ClearStopTime();
+  ASSERT_TRUE(ida.Advance(3.0).ok());
+  EXPECT_NEAR(ida.y()[0], std::cos(3.0), 1e-6);
 }
 
 TEST(IdaIntegratorTest, ResidualFailureIsAStatusNotACrash) {
