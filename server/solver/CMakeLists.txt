@@ -3,6 +3,7 @@ add_library(parasim_solver
   eigen_dense_linear_solver.cc
   ida_integrator.cc
   kinsol_solver.cc
+  serial_vector_ops.cc
 )
 target_link_libraries(parasim_solver
   PUBLIC parasim_common

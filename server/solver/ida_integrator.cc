@@ -10,9 +10,11 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <initializer_list>
 #include <stdexcept>
 
 #include "solver/eigen_dense_linear_solver.h"
+#include "solver/serial_vector_ops.h"
 
 namespace parasim::solver {
 
@@ -161,13 +163,13 @@ void IdaIntegrator::Impl::Build(int n) {
   yp = N_VNew_Serial(n, context);
   id = N_VNew_Serial(n, context);
   if (!y || !yp || !id) throw std::bad_alloc();
+  // IDA clones its work vectors from y, with its operation table: the compiled operations
+  // (serial_vector_ops.h), fused ones included, so that its linear combinations (prediction,
+  // interpolation, error test) are one loop each instead of a chain of N_VLinearSum calls.
+  for (N_Vector v : {y, yp, id}) InstallCompiledSerialOps(v);
   N_VConst(0.0, y);
   N_VConst(0.0, yp);
   N_VConst(1.0, id);  // every component differential
-  // IDA clones its work vectors from y: with the fused operations enabled, its linear
-  // combinations (prediction, interpolation at every output and root check) are one loop each
-  // instead of a chain of N_VLinearSum calls.
-  Check(N_VEnableFusedOps_Serial(y, SUNTRUE), "N_VEnableFusedOps_Serial");
   y_step = N_VClone(y);
   yp_step = N_VClone(y);
   if (!y_step || !yp_step) throw std::bad_alloc();

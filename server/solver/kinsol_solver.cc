@@ -6,8 +6,11 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <initializer_list>
 #include <sstream>
 #include <string>
+
+#include "solver/serial_vector_ops.h"
 
 namespace parasim::solver {
 
@@ -65,6 +68,7 @@ StatusOr<NonlinearResult> SolveNonlinear(const NonlinearFunction& f, const Eigen
   k.u = N_VNew_Serial(n, k.context);
   k.u_scale = N_VNew_Serial(n, k.context);
   k.f_scale = N_VNew_Serial(n, k.context);
+  for (N_Vector v : {k.u, k.u_scale, k.f_scale}) InstallCompiledSerialOps(v);
   Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(k.u), n) = x0;
   Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(k.u_scale), n) = x_scale;
   Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(k.f_scale), n) = f_scale;
