@@ -206,9 +206,8 @@ booleantype InvTest(N_Vector x, N_Vector z) {
   return no_zero_found;
 }
 
-// z = sum c[i] X[i]. Element by element (one pass over z), each element summed in the order
-// i = 0, 1, ... as nvector_serial.c does vector by vector; if z is one of X[1..], that order of
-// passes matters, and the serial code's is kept.
+// z = sum c[i] X[i], vector by vector as nvector_serial.c does (each element summed in the
+// order i = 0, 1, ...): each pass is a loop the compiler vectorises.
 int LinearCombination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
   if (nvec < 1) return -1;
   if (nvec == 1) {
@@ -221,25 +220,15 @@ int LinearCombination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
   }
   const sunindextype n = Length(z);
   realtype* zd = Data(z);
-  bool z_in_tail = false;
-  for (int i = 1; i < nvec; ++i) z_in_tail = z_in_tail || X[i] == z;
-  if (z_in_tail) {
-    if (X[0] != z || c[0] != 1.0) {
-      const realtype* x0 = Data(X[0]);
-      for (sunindextype j = 0; j < n; ++j) zd[j] = c[0] * x0[j];
-    }
-    for (int i = 1; i < nvec; ++i) {
-      const realtype* xd = Data(X[i]);
-      for (sunindextype j = 0; j < n; ++j) zd[j] += c[i] * xd[j];
-    }
-    return 0;
+  if (X[0] != z || c[0] != 1.0) {  // else z += sum_{i >= 1} c[i] X[i]
+    const realtype c0 = c[0];
+    const realtype* x0 = Data(X[0]);
+    for (sunindextype j = 0; j < n; ++j) zd[j] = c0 * x0[j];
   }
-  const bool add_to_z = X[0] == z && c[0] == 1.0;  // z += sum_{i >= 1} c[i] X[i]
-  const realtype* x0 = Data(X[0]);
-  for (sunindextype j = 0; j < n; ++j) {
-    realtype sum = add_to_z ? zd[j] : c[0] * x0[j];
-    for (int i = 1; i < nvec; ++i) sum += c[i] * Data(X[i])[j];
-    zd[j] = sum;
+  for (int i = 1; i < nvec; ++i) {
+    const realtype ci = c[i];
+    const realtype* xd = Data(X[i]);
+    for (sunindextype j = 0; j < n; ++j) zd[j] += ci * xd[j];
   }
   return 0;
 }
