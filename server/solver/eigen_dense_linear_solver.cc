@@ -12,6 +12,10 @@ namespace {
 
 struct EigenDenseLu {
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  // The inverse, formed from the LU at each setup: IDA solves with one factorisation some 50 to
+  // 150 times (its Newton iterations reuse the iteration matrix over many steps), and at these
+  // sizes one matrix-vector product costs a fraction of two of Eigen's blocked triangular solves.
+  Eigen::MatrixXd inverse;
   Eigen::VectorXd rhs;  // b, kept when x and b are one vector
   sunindextype last_flag = 0;
 };
@@ -36,6 +40,7 @@ int LuSetup(SUNLinearSolver s, SUNMatrix a) {
       return SUNLS_LUFACT_FAIL;
     }
   }
+  c.inverse = c.lu.inverse();
   c.last_flag = 0;
   return SUNLS_SUCCESS;
 }
@@ -44,7 +49,7 @@ int LuSolve(SUNLinearSolver s, SUNMatrix a, N_Vector x, N_Vector b, realtype) {
   const sunindextype n = SUNDenseMatrix_Rows(a);
   Eigen::Map<Eigen::VectorXd> out(N_VGetArrayPointer(x), n);
   c.rhs = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n);
-  out = c.lu.solve(c.rhs);
+  out.noalias() = c.inverse * c.rhs;
   c.last_flag = 0;
   return SUNLS_SUCCESS;
 }
