@@ -213,7 +213,6 @@ class Sm2Descent final : public DescentModel {
   // integrator's root finding would never see it. Settle the flags by repeated passes (the
   // joint's balance is a small linear complementarity problem; a few passes settle it).
   bool MakeSwitchesConsistent(double t, const double* y, physics::Sm1Mode* mode) override {
-    constexpr double kTolerance_m = 1e-7;  // far above root-location noise, far below any stretch
     bool changed_any = false;
     for (int pass = 0; pass < 8; ++pass) {
       PrepareSwitches(t, y, *mode);
@@ -221,9 +220,8 @@ class Sm2Descent final : public DescentModel {
       for (size_t i = 0; i < mode->parachutes.size(); ++i) {
         physics::ParachuteMode& p = mode->parachutes[i];
         for (int e = 0; e < SwitchCount(p, static_cast<int>(i)); ++e) {
-          const double g = Switch(static_cast<int>(i), e);
           const bool taut = physics::Sm2Model::ElementTaut(p, e);
-          if ((taut && g < -kTolerance_m) || (!taut && g > kTolerance_m)) {
+          if (PlainlyInconsistent(taut, Switch(static_cast<int>(i), e))) {
             SetSwitchTaut(&p, e, !taut);
             changed = true;
           }
@@ -233,6 +231,16 @@ class Sm2Descent final : public DescentModel {
       changed_any = true;
     }
     return changed_any;
+  }
+  bool ObservedSwitchesConsistent(const physics::Sm1Mode& mode) const override {
+    for (size_t i = 0; i < mode.parachutes.size(); ++i) {
+      const physics::ParachuteMode& p = mode.parachutes[i];
+      for (int e = 0; e < SwitchCount(p, static_cast<int>(i)); ++e) {
+        const double g = scratch_.canopies[i].elements[static_cast<size_t>(e)].switch_value;
+        if (PlainlyInconsistent(physics::Sm2Model::ElementTaut(p, e), g)) return false;
+      }
+    }
+    return true;
   }
 
   // A parachute that is not active (stowed, released) has the residual y' on its block and
@@ -259,6 +267,12 @@ class Sm2Descent final : public DescentModel {
   }
 
  private:
+  // A slack element stretching or a taut one pushing, by more than root-location noise (far
+  // below any real stretch).
+  static bool PlainlyInconsistent(bool taut, double switch_value) {
+    constexpr double kTolerance_m = 1e-7;
+    return taut ? switch_value < -kTolerance_m : switch_value > kTolerance_m;
+  }
   const mission::Mission& mission_;
   std::unique_ptr<physics::Sm2Model> model_;
   physics::Sm2Quantities scratch_;

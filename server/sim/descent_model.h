@@ -66,6 +66,13 @@ class DescentModel {
   /// (a slack element stretching, a taut one pushing), e.g. after a restart that changed the
   /// flag of another element. True if a flag changed.
   virtual bool MakeSwitchesConsistent(double t, const double* y, physics::Sm1Mode* mode) = 0;
+  /// After Observe(t, y, mode): false if MakeSwitchesConsistent(t, y, &mode) would change a
+  /// flag, judged from the observed quantities (so that the check at every sample costs no
+  /// second evaluation of the suspension). Default: always consistent.
+  virtual bool ObservedSwitchesConsistent(const physics::Sm1Mode& mode) const {
+    (void)mode;
+    return true;
+  }
 
   /// Marks the components that stay frozen while `mode` holds (solver::DaeSystem::
   /// FrozenComponents): frozen[i] for i < size(), all false on entry. Default: none.

@@ -557,14 +557,17 @@ StatusOr<bool> Simulation::Advance() {
       if (std::abs(t - target) > kSameTime_s) continue;
     }
     // At the sample time. A slack/taut flag left inconsistent (a transition the root functions
-    // could not see, sm2 only) is corrected here and the integrator restarted.
-    if (model_->MakeSwitchesConsistent(t, y_work_.data(), &mode_)) {
+    // could not see, sm2 only) is corrected here and the integrator restarted; the sample's
+    // own quantities show whether one is.
+    MakeSample(t, y_work_.data(), &current_);
+    if (!model_->ObservedSwitchesConsistent(mode_) &&
+        model_->MakeSwitchesConsistent(t, y_work_.data(), &mode_)) {
       ++riser_switches_;
       if (Status s = RestartHere(t, y_work_); !s.ok()) return s;
+      MakeSample(t, y_work_.data(), &current_);
     }
     ++sample_index_;
     if (last) return Finish("maximum time reached", t, y_work_.data()).ok();
-    MakeSample(t, y_work_.data(), &current_);
     peaks_.Update(current_);
     return true;
   }

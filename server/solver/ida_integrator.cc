@@ -66,12 +66,23 @@ struct IdaIntegrator::Impl {
   std::vector<double> full_y, full_yp, full_r;
 
   void Scatter(N_Vector y_live, N_Vector yp_live) {
-    const double* a = N_VGetArrayPointer(y_live);
-    const double* b = N_VGetArrayPointer(yp_live);
-    for (size_t k = 0; k < live.size(); ++k) {
-      full_y[static_cast<size_t>(live[k])] = a[k];
-      full_yp[static_cast<size_t>(live[k])] = b[k];
-    }
+    ScatterOne(y_live, &full_y);
+    ScatterOne(yp_live, &full_yp);
+  }
+  void ScatterOne(N_Vector live_values, std::vector<double>* full) {
+    const double* a = N_VGetArrayPointer(live_values);
+    for (size_t k = 0; k < live.size(); ++k) (*full)[static_cast<size_t>(live[k])] = a[k];
+  }
+
+  // The delivered y' is interpolated only when asked for (yp()): the samples need y alone.
+  // True while yp does not yet hold y' at the delivered time t.
+  bool yp_stale = false;
+  double t_delivered = 0;
+  void RefreshYp() {
+    if (!yp_stale) return;
+    IDAGetDky(ida, t_delivered, 1, yp);  // t_delivered is inside the last step: cannot fail
+    if (packed) ScatterOne(yp, &full_yp);
+    yp_stale = false;
   }
 
   IdaStats Current() const {
@@ -216,6 +227,7 @@ const double* IdaIntegrator::y() const {
   return impl_->packed ? impl_->full_y.data() : N_VGetArrayPointer(impl_->y);
 }
 const double* IdaIntegrator::yp() const {
+  impl_->RefreshYp();
   return impl_->packed ? impl_->full_yp.data() : N_VGetArrayPointer(impl_->yp);
 }
 
@@ -282,6 +294,7 @@ Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_gues
   if (m.packed) m.Scatter(m.y, m.yp);
   t_ = t0;
   m.t_step = t0;
+  m.yp_stale = false;
   m.pending = Impl::Pending::kNone;
   ++restarts_;
   return OkStatus();
@@ -318,6 +331,7 @@ Status IdaIntegrator::Rewind() {
   m.AddCounters(m.Current());
   // The delivered y, y' are IDA's interpolant at t_: consistent to the integration's accuracy,
   // so no IDACalcIC is needed.
+  m.RefreshYp();
   if (IDAReInit(m.ida, t_, m.y, m.yp) < 0)
     return InternalError("IDAReInit failed: " + m.last_error);
   m.t_step = t_;
@@ -344,6 +358,7 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
     if (m.pending != Impl::Pending::kNone && m.pending_t <= t_target + fuzz) {
       N_VScale(1.0, m.y_step, m.y);
       N_VScale(1.0, m.yp_step, m.yp);
+      m.yp_stale = false;
       t_ = m.pending_t;
       if (m.pending == Impl::Pending::kRoot) {
         result.outcome = AdvanceResult::Outcome::kRoot;
@@ -360,19 +375,26 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
       break;
     }
     if (t_target <= m.t_step) {
-      if (IDAGetDky(m.ida, t_target, 0, m.y) < 0 || IDAGetDky(m.ida, t_target, 1, m.yp) < 0) {
+      if (IDAGetDky(m.ida, t_target, 0, m.y) < 0) {
         return InternalError("interpolation failed at t = " + std::to_string(t_target) +
                              " s: " + m.last_error);
       }
       t_ = t_target;
+      m.t_delivered = t_target;
+      m.yp_stale = true;
       result.outcome = AdvanceResult::Outcome::kReachedTarget;
       break;
     }
-    // One more step.
+    // One more step. A stale y' is interpolated first, while its step is still IDA's last
+    // (should this step fail, y() and yp() must still be the solution at t()).
+    m.RefreshYp();
     realtype t_reached = m.t_step;
     const int flag = IDASolve(m.ida, t_target, &t_reached, m.y_step, m.yp_step, IDA_ONE_STEP);
     if (flag < 0) {
-      if (m.packed) m.Scatter(m.y, m.yp);  // the callbacks may have left a trial state there
+      if (m.packed) {  // the callbacks may have left a trial state there
+        m.ScatterOne(m.y, &m.full_y);
+        if (!m.yp_stale) m.ScatterOne(m.yp, &m.full_yp);
+      }
       return InternalError("integration failed at t = " + std::to_string(t_reached) +
                            " s: " + m.last_error);
     }
@@ -389,7 +411,10 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
     }
   }
   result.t = t_;
-  if (m.packed) m.Scatter(m.y, m.yp);
+  if (m.packed) {
+    m.ScatterOne(m.y, &m.full_y);
+    if (!m.yp_stale) m.ScatterOne(m.yp, &m.full_yp);
+  }
   return result;
 }
 

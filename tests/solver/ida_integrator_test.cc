@@ -55,6 +55,9 @@ TEST(IdaIntegratorTest, OscillatorMatchesTheClosedFormAndFindsItsZeroCrossings) 
     }
     EXPECT_NEAR(ida.y()[0], std::cos(w * t_out), 1e-7) << t_out;
     EXPECT_NEAR(ida.y()[1], -w * std::sin(w * t_out), 1e-7) << t_out;
+    // y' too, interpolated on demand at the same time.
+    EXPECT_NEAR(ida.yp()[0], -w * std::sin(w * t_out), 1e-6) << t_out;
+    EXPECT_NEAR(ida.yp()[1], -w * w * std::cos(w * t_out), 1e-6) << t_out;
   }
   ASSERT_EQ(crossings.size(), 3u);  // (pi/2 + 2 k pi) / w for k = 0, 1, 2 (t < 10)
   for (size_t k = 0; k < crossings.size(); ++k) {
