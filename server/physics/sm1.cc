@@ -58,11 +58,19 @@ void Sm1Model::ComputePayloadState(const double* y, const Sm1Mode& mode,
 
   Q.v_air_E_m_s = Q.v_E_m_s - Q.wind_E_m_s;
   Q.v_air_B_m_s = Q.C_BE * Q.v_air_E_m_s;
-  const double u = Q.v_air_B_m_s[0], v = Q.v_air_B_m_s[1], w = Q.v_air_B_m_s[2];
+  const double u = Q.v_air_B_m_s[0], w = Q.v_air_B_m_s[2];
   const double V = Q.v_air_B_m_s.norm();
   Q.airspeed_m_s = V;
   Q.alpha_rad = WrapTwoPi(std::atan2(w, u));
-  Q.beta_rad = V > 0 ? std::asin(std::clamp(v / V, -1.0, 1.0)) : 0.0;
+  // sin(gamma_air) = -V_down / V (|v_air_E| = V: a rotation keeps the norm); 0 at rest, where
+  // atan2(0, 0) = 0 would give the same.
+  Q.sin_air_flight_path = V > 0 ? -Q.v_air_E_m_s[2] / V : 0.0;
+}
+
+void Sm1Model::CompleteOutputAngles(Sm1Quantities* out) {
+  Sm1Quantities& Q = *out;
+  const double V = Q.airspeed_m_s;
+  Q.beta_rad = V > 0 ? std::asin(std::clamp(Q.v_air_B_m_s[1] / V, -1.0, 1.0)) : 0.0;
   Q.flight_path_rad = std::atan2(-Q.v_E_m_s[2], std::hypot(Q.v_E_m_s[0], Q.v_E_m_s[1]));
   Q.air_flight_path_rad =
       std::atan2(-Q.v_air_E_m_s[2], std::hypot(Q.v_air_E_m_s[0], Q.v_air_E_m_s[1]));
@@ -198,7 +206,7 @@ void Sm1Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode
         chute.keep_added_mass_rate ? pq.speed_m_s * pq.added_mass_rate_kg_s : 0.0;
     residual[iv] = (chute.mass_kg + pq.added_mass_kg) * yp[iv] -
                    (pq.riser_force_N - pq.drag_N -
-                    chute.mass_kg * Q.gravity_m_s2 * std::sin(Q.air_flight_path_rad) - rate_term);
+                    chute.mass_kg * Q.gravity_m_s2 * Q.sin_air_flight_path - rate_term);
   }
 }
 

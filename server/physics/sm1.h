@@ -115,9 +115,12 @@ struct Sm1Quantities {
   Eigen::Vector3d v_air_E_m_s;     ///< air-relative velocity, NED
   double airspeed_m_s = 0;         ///< V
   double alpha_rad = 0;            ///< atan2(w, u) in [0, 2 pi)
+  double sin_air_flight_path = 0;  ///< sin(gamma) of the air-relative velocity (parachute eq.)
+  // Angles for outputs only, filled by CompleteOutputAngles (the residual needs none of them,
+  // and their inverse trigonometric functions were a tenth of an SM2 evaluation).
   double beta_rad = 0;             ///< asin(v / V)
   double flight_path_rad = 0;      ///< gamma of the inertial velocity, positive climbing
-  double air_flight_path_rad = 0;  ///< gamma of the air-relative velocity (parachute eq.)
+  double air_flight_path_rad = 0;  ///< gamma of the air-relative velocity
   // 2. environment
   double altitude_m = 0;
   AirProperties air;
@@ -147,6 +150,9 @@ class Sm1Model {
   /// mission's steady wind; SM2 builds on them.
   void ComputePayloadState(const double* y, const Sm1Mode& mode, const Eigen::Vector3d& gust_E_m_s,
                            Sm1Quantities* quantities) const;
+
+  /// The output-only angles of quantities already computed (beta, flight-path angles).
+  static void CompleteOutputAngles(Sm1Quantities* quantities);
 
   /// Stages 1-4. quantities->parachutes must have one entry per parachute (resized if not).
   void ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,

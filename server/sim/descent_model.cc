@@ -42,6 +42,7 @@ class Sm1Descent final : public DescentModel {
   const physics::Sm1Quantities& Observe(double t, const double* y,
                                         const physics::Sm1Mode& mode) override {
     model_->ComputeQuantities(t, y, mode, &scratch_);
+    physics::Sm1Model::CompleteOutputAngles(&scratch_);
     return scratch_;
   }
   void CompleteSample(const double*, const physics::Sm1Mode&, Sample*) const override {}
@@ -74,7 +75,7 @@ class Sm1Descent final : public DescentModel {
                                  q.gravity_m_s2 * path_B.dot(q.C_BE.col(2));
     const physics::ParachuteQuantities& pq = q.parachutes[static_cast<size_t>(index)];
     const double canopy_accel =
-        (-pq.drag_N - chute.mass_kg * q.gravity_m_s2 * std::sin(q.air_flight_path_rad)) /
+        (-pq.drag_N - chute.mass_kg * q.gravity_m_s2 * q.sin_air_flight_path) /
         (chute.mass_kg + pq.added_mass_kg);
     p.taut = payload_accel > canopy_accel;
   }
@@ -140,6 +141,7 @@ class Sm2Descent final : public DescentModel {
   const physics::Sm1Quantities& Observe(double t, const double* y,
                                         const physics::Sm1Mode& mode) override {
     model_->ComputeQuantities(t, y, mode, &scratch_);
+    physics::Sm1Model::CompleteOutputAngles(&scratch_.payload);
     return scratch_.payload;
   }
   void CompleteSample(const double* y, const physics::Sm1Mode& mode, Sample* s) const override {

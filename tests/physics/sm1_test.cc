@@ -98,7 +98,10 @@ TEST(Sm1AerodynamicsTest, LateralPlaneIsThePitchPlaneRotated) {
       State(Eigen::Vector3d(-V * std::cos(angle), V * std::sin(angle), 0), Eigen::Vector3d::Zero());
   model.ComputeQuantities(0.0, y_pitch.data(), mode, &pitch);
   model.ComputeQuantities(0.0, y_yaw.data(), mode, &yaw);
+  Sm1Model::CompleteOutputAngles(&yaw);
   EXPECT_NEAR(yaw.beta_rad, angle, 1e-12);
+  // The parachute equation's sin(gamma_air), computed without the angle, is the angle's sine.
+  EXPECT_NEAR(yaw.sin_air_flight_path, std::sin(yaw.air_flight_path_rad), 1e-15);
   EXPECT_NEAR(yaw.aero_force_B_N[1], pitch.aero_force_B_N[2], 1e-9);
   EXPECT_NEAR(yaw.aero_moment_B_Nm[2], -pitch.aero_moment_B_Nm[1], 1e-9);
   EXPECT_NEAR(yaw.aero_moment_B_Nm[0], 0.0, 1e-12);  // C_l = 0 in SM1
