@@ -195,6 +195,16 @@ void IdaIntegrator::Impl::Build(int n) {
   const double atol = n == size ? settings.absolute_tolerance : settings.absolute_tolerance * scale;
   Check(IDASStolerances(ida, rtol, atol), "IDASStolerances");
   Check(IDASetId(ida, id), "IDASetId");
+  // Step-size adaptivity. By default IDA keeps its step unless it could double it (fixed-step
+  // bounds [1, 2]): on the long smooth oscillations of a descent (the capsule's pitch cycle, the
+  // spin under the mains) the step then lags well behind what the error test allows. Growing it
+  // by 20 % and more cuts the ARD steps by a third (SM1 119k -> 82k, SM2 36k -> 27k). A step
+  // changed more often moves the Newton matrix's cj more often: refreshing the matrix only when
+  // cj has changed by half (default a quarter) keeps the factorisations to the previous count.
+  // Measured in instructions per ARD run (callgrind): SM1 -10 %, SM2 -7 %; the results stay
+  // within the tolerances (same event table at its printed precision).
+  Check(IDASetEtaFixedStepBounds(ida, 1.0, 1.2), "IDASetEtaFixedStepBounds");
+  Check(IDASetDeltaCjLSetup(ida, 0.5), "IDASetDeltaCjLSetup");
   Check(IDASetMaxNumSteps(ida, settings.max_num_steps), "IDASetMaxNumSteps");
   if (settings.max_step_s > 0) Check(IDASetMaxStep(ida, settings.max_step_s), "IDASetMaxStep");
   matrix = SUNDenseMatrix(n, n, context);
