@@ -1,6 +1,7 @@
 #include "physics/sm2.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -310,7 +311,9 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
     rhs += (g.damping_N_s_m * g.unit_E.dot(g.far_rate_E_m_s) - g.stiffness_N_m * g.elongation_m) *
            g.unit_E;
   }
-  C.joint_velocity_E_m_s = A.llt().solve(rhs);
+  // Eigen's closed-form 3x3 inverse (cofactors): A is well conditioned, its smallest eigenvalue
+  // at least the regulariser, and this costs a fraction of a Cholesky factorisation's loops.
+  C.joint_velocity_E_m_s = A.inverse() * rhs;
 
   // Tensions, and their loads on the canopy (riser, at the confluence point) and on the payload
   // (bridles, at the attachment points): each element pulls its far end towards the joint.

@@ -11,6 +11,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <initializer_list>
+#include <limits>
 #include <stdexcept>
 
 #include "solver/eigen_dense_linear_solver.h"
@@ -395,16 +396,17 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
       result.outcome = AdvanceResult::Outcome::kReachedTarget;
       break;
     }
-    // One more step. A stale y' is interpolated first, while its step is still IDA's last
-    // (should this step fail, y() and yp() must still be the solution at t()).
-    m.RefreshYp();
+    // One more step.
     realtype t_reached = m.t_step;
     const int flag = IDASolve(m.ida, t_target, &t_reached, m.y_step, m.yp_step, IDA_ONE_STEP);
     if (flag < 0) {
-      if (m.packed) {  // the callbacks may have left a trial state there
-        m.ScatterOne(m.y, &m.full_y);
-        if (!m.yp_stale) m.ScatterOne(m.yp, &m.full_yp);
+      // y() stays the solution at t(); a y' not yet interpolated there cannot be any more (the
+      // step it lay in may no longer be IDA's last): NaN says so.
+      if (m.yp_stale) {
+        N_VConst(std::numeric_limits<double>::quiet_NaN(), m.yp);
+        m.yp_stale = false;
       }
+      if (m.packed) m.Scatter(m.y, m.yp);  // the callbacks may have left a trial state there
       return InternalError("integration failed at t = " + std::to_string(t_reached) +
                            " s: " + m.last_error);
     }

@@ -88,8 +88,9 @@ class IdaIntegrator {
 
   /// Integrates to t_target (returning y there by interpolation), or stops earlier at the stop
   /// time or at a root. The solution is then in y()/yp() at time t(). IDA's internal steps run
-  /// ahead of t(); targets inside the last step cost one interpolation. After a root, Advance
-  /// continues from it (or Restart starts afresh).
+  /// ahead of t(); targets inside the last step cost one interpolation (of y; y' is interpolated
+  /// when yp() asks for it). After a root, Advance continues from it (or Restart starts afresh).
+  /// After a failure y() is still the solution at t(), and yp() is that too or NaN.
   StatusOr<AdvanceResult> Advance(double t_target);
   /// IDA will not step past t_stop (> t()): Advance returns there with kReachedStop. If its
   /// steps already have, IDA restarts from the solution at t() first.

@@ -132,6 +132,22 @@ TEST(IdaIntegratorTest, ResidualFailureIsAStatusNotACrash) {
       << r.status().message();
 }
 
+TEST(IdaIntegratorTest, AfterAFailureTheSolutionAtTheLastTimeRemains) {
+  Oscillator system(1.0);
+  system.roots = 0;
+  IdaIntegrator ida(&system, 2, IdaSettings{});
+  const double y0[2] = {1.0, 0.0};
+  ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 0.1).ok());
+  ASSERT_TRUE(ida.Advance(0.5).ok());
+  system.fail_after = system.calls;  // every further residual fails
+  ASSERT_FALSE(ida.Advance(10.0).ok());
+  EXPECT_DOUBLE_EQ(ida.t(), 0.5);
+  EXPECT_NEAR(ida.y()[0], std::cos(0.5), 1e-5);
+  EXPECT_NEAR(ida.y()[1], -std::sin(0.5), 1e-5);
+  // y' at 0.5 was not asked for before the failure: not available any more, and says so.
+  EXPECT_TRUE(std::isnan(ida.yp()[0]) || std::abs(ida.yp()[0] + std::sin(0.5)) < 1e-5);
+}
+
 // The oscillator in components 0 and 2, a decaying component 1 (y1' = -y1) between them, and
 // component 3 frozen (r = y'); component 1 too while `freeze_middle`. The roots see the whole y.
 class OscillatorWithFrozenParts : public DaeSystem {
