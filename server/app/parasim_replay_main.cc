@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   std::string input, server_id = "replay", session_id, qos_file;
   int domain = 0;
   bool loopback = false, loop = false;
-  double time_scale = 1.0, rate_hz = 50.0;
+  double time_scale = 1.0, rate_hz = 50.0, start_delay_s = 0.5;
   app.add_option("recording", input, "Run folder (with state.csv) or a time-history CSV")
       ->required()
       ->check(CLI::ExistingPath);
@@ -36,6 +36,11 @@ int main(int argc, char** argv) {
                  "as possible)")
       ->capture_default_str();
   app.add_option("--rate", rate_hz, "State stream rate (Hz)")->capture_default_str();
+  app.add_option("--start-delay", start_delay_s,
+                 "Seconds to wait before the first sample, for readers to discover the "
+                 "stream (its samples are not kept for late joiners)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3600.0));
   app.add_flag("--loop", loop, "Start again at the end");
   app.add_flag("--loopback", loopback, "Use this host's loopback interface only");
   app.add_option("--qos-file", qos_file, "QoS profiles (XML)");
@@ -97,7 +102,7 @@ int main(int argc, char** argv) {
   std::cout << "replaying " << history.samples.size() << " samples of " << csv.string()
             << " as parasim/" << server_id << "/" << session_id << " on domain " << domain
             << std::endl;
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let readers match
+  std::this_thread::sleep_for(std::chrono::duration<double>(start_delay_s));  // readers match
   uint64_t seq = 0;
   do {
     info.seq++;

@@ -447,10 +447,11 @@ Status Simulation::Finish(const std::string& reason, double t, const double* y) 
 
 int Simulation::Residual(double t, const double* y, const double* yp, double* r) {
   model_->Residual(t, y, yp, mode_, r);
-  for (int i = 0; i < integrator_->size(); ++i) {
-    if (!std::isfinite(r[i])) return 1;  // recoverable: IDA retries with a smaller step
-  }
-  return 0;
+  // A NaN or infinity anywhere makes the probe NaN (x * 0 is NaN for both, 0 otherwise): one
+  // loop without branches instead of a test per row.
+  double probe = 0.0;
+  for (int i = 0; i < integrator_->size(); ++i) probe += r[i] * 0.0;
+  return std::isfinite(probe) ? 0 : 1;  // recoverable: IDA retries with a smaller step
 }
 
 void Simulation::Roots(double t, const double* y, const double* /*yp*/, double* g) {

@@ -6,6 +6,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <cstdarg>
@@ -13,6 +14,7 @@
 #include <initializer_list>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "solver/eigen_dense_linear_solver.h"
 #include "solver/serial_vector_ops.h"
@@ -70,9 +72,33 @@ struct IdaIntegrator::Impl {
     ScatterOne(y_live, &full_y);
     ScatterOne(yp_live, &full_yp);
   }
+  // The live components as runs of consecutive indices (a parachute's block is frozen or
+  // live as a whole): (first index in the whole vector, length), in order.
+  std::vector<std::pair<int, int>> live_runs;
+  void SetLive(std::vector<int> indices) {
+    live = std::move(indices);
+    live_runs.clear();
+    for (size_t k = 0; k < live.size(); ++k) {
+      if (k > 0 && live[k] == live[k - 1] + 1) {
+        ++live_runs.back().second;
+      } else {
+        live_runs.emplace_back(live[k], 1);
+      }
+    }
+  }
   void ScatterOne(N_Vector live_values, std::vector<double>* full) {
     const double* a = N_VGetArrayPointer(live_values);
-    for (size_t k = 0; k < live.size(); ++k) (*full)[static_cast<size_t>(live[k])] = a[k];
+    for (const auto& [first, length] : live_runs) {
+      std::copy(a, a + length, full->data() + first);
+      a += length;
+    }
+  }
+  void Gather(const std::vector<double>& full, N_Vector live_values) {
+    double* a = N_VGetArrayPointer(live_values);
+    for (const auto& [first, length] : live_runs) {
+      std::copy(full.data() + first, full.data() + first + length, a);
+      a += length;
+    }
   }
 
   // The delivered y' is interpolated only when asked for (yp()): the samples need y alone.
@@ -140,8 +166,7 @@ int ResidualAdapter(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* user_
   }
   m->Scatter(y, yp);
   const int flag = m->system->Residual(t, m->full_y.data(), m->full_yp.data(), m->full_r.data());
-  double* out = N_VGetArrayPointer(r);
-  for (size_t k = 0; k < m->live.size(); ++k) out[k] = m->full_r[static_cast<size_t>(m->live[k])];
+  m->Gather(m->full_r, r);
   return flag;
 }
 
@@ -223,8 +248,9 @@ IdaIntegrator::IdaIntegrator(DaeSystem* system, int size, const IdaSettings& set
   m.system = system;
   m.settings = settings;
   m.size = size;
-  m.live.resize(static_cast<size_t>(size));
-  for (int i = 0; i < size; ++i) m.live[static_cast<size_t>(i)] = i;
+  std::vector<int> all(static_cast<size_t>(size));
+  for (int i = 0; i < size; ++i) all[static_cast<size_t>(i)] = i;
+  m.SetLive(std::move(all));
   m.full_y.assign(static_cast<size_t>(size), 0.0);
   m.full_yp.assign(static_cast<size_t>(size), 0.0);
   m.full_r.assign(static_cast<size_t>(size), 0.0);
@@ -258,7 +284,7 @@ Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_gues
   if (live.empty()) return InternalError("every component is frozen: nothing to integrate");
   if (live != m.live) {
     m.Free();
-    m.live = std::move(live);
+    m.SetLive(std::move(live));
     m.packed = static_cast<int>(m.live.size()) != size_;
     m.Build(static_cast<int>(m.live.size()));
   }

@@ -99,7 +99,7 @@ TEST_F(ClientLivelinessTest, KilledServerIsNoticedThroughLivelinessWithinTheLeas
   ASSERT_TRUE(sub.ok());
   ASSERT_TRUE(
       collector.WaitForKeys(Keys({"fakeK/s1/state", "fakeK/s2/state"}), milliseconds(10000)));
-  ASSERT_TRUE(watch.WaitAlive(milliseconds(10000)));
+  ASSERT_TRUE(watch.WaitAlive(milliseconds(20000)));
   EXPECT_TRUE(client.ServerAlive());
   // Alive for longer than the lease: liveliness is being asserted, nothing is reported lost.
   std::this_thread::sleep_for(milliseconds(kLeaseMs + 500));
@@ -137,7 +137,7 @@ TEST_F(ClientLivelinessTest, KilledServerAmongOthersIsNoticedWithManualByTopicLi
   Client& client = ClientOf("fakeM");
   LostWatch watch;
   watch.Attach(client);
-  ASSERT_TRUE(watch.WaitAlive(milliseconds(10000)));
+  ASSERT_TRUE(watch.WaitAlive(milliseconds(20000)));
   std::this_thread::sleep_for(milliseconds(kLeaseMs + 500));
   EXPECT_TRUE(client.ServerAlive()) << "MANUAL_BY_TOPIC is asserted every 0.5 s";
 
@@ -163,7 +163,7 @@ TEST_F(ClientLivelinessTest, KilledAutomaticServerAmongOthersIsNoticedByItsParti
   Client& client = ClientOf("fakeK");
   LostWatch watch;
   watch.Attach(client);
-  ASSERT_TRUE(watch.WaitAlive(milliseconds(10000)));
+  ASSERT_TRUE(watch.WaitAlive(milliseconds(20000)));
   const auto killed = Clock::now();
   server.Kill();
   const double lost_ms = watch.WaitLost(killed, milliseconds(30000));

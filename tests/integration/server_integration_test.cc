@@ -642,7 +642,9 @@ TEST(ServerLifecycleTest, ARecordedSessionIsReplayedAsAStream) {
   c.reset();
   server.process->Terminate();
   ASSERT_TRUE(server.process->Wait(20s).has_value());
-  // Replay the recording under another server id, 10x real time, at 20 Hz.
+  // Replay the recording under another server id, 10x real time, at 20 Hz (the whole replay
+  // takes 0.3 s: it starts after 3 s, time enough for the watcher to discover it on a loaded
+  // machine).
   ClientOptions o;
   o.domain_id = server.domain;
   o.server_id = "replay" + std::to_string(getpid());
@@ -659,7 +661,7 @@ TEST(ServerLifecycleTest, ARecordedSessionIsReplayedAsAStream) {
   ASSERT_TRUE(sub.ok());
   testing::Process replay({kReplayExe, server.data_dir + "/flight/run-1", "--loopback", "--domain",
                            std::to_string(server.domain), "--server-id", o.server_id,
-                           "--time-scale", "10", "--rate", "20"},
+                           "--time-scale", "10", "--rate", "20", "--start-delay", "3"},
                           ::testing::TempDir() + "/parasim_it_replay.log");
   const std::optional<int> code = replay.Wait(30s);
   ASSERT_TRUE(code.has_value());
