@@ -1,12 +1,12 @@
-// A direct SUNLinearSolver for SUNDIALS' dense matrix (SUNMATRIX_DENSE, column-major): LU with
-// partial pivoting by Eigen (PartialPivLU), the algorithm of SUNLinSol_Dense, with Eigen's
-// vectorised kernels. On IDA's 14-46 component iteration matrices of SM2 it factors and solves
-// several times faster than SUNLinSol_Dense's loops. Each solve multiplies by the inverse formed
-// from the factors at setup (one matrix-vector product instead of two triangular solves: IDA
-// solves many times per factorisation); the results differ from SUNLinSol_Dense's by rounding
-// only. A zero pivot is reported as SUNLinSol_Dense reports it (SUNLS_LUFACT_FAIL, recoverable;
-// the 1-based column in SUNLinSolLastFlag). Scratch is allocated at the first factorisation of a
-// size and reused.
+// A direct SUNLinearSolver for SUNDIALS' dense matrix (SUNMATRIX_DENSE, column-major). Set-up
+// inverts the matrix by Gauss-Jordan elimination with partial pivoting (the pivots of
+// SUNLinSol_Dense's LU); each solve is then one matrix-vector product (Eigen), since IDA solves
+// many times with one iteration matrix. On IDA's 14-46 component matrices this is several times
+// faster than SUNLinSol_Dense's loops (Debian's SUNDIALS is built without optimisation) and than
+// Eigen's blocked LU and triangular solves; the results differ from SUNLinSol_Dense's by
+// rounding only. A zero pivot is reported as SUNLinSol_Dense reports it (SUNLS_LUFACT_FAIL,
+// recoverable; the 1-based column in SUNLinSolLastFlag). Scratch is allocated at the first
+// set-up of a size and reused.
 #pragma once
 
 #include <sundials/sundials_linearsolver.h>
