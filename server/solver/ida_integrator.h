@@ -34,10 +34,11 @@ class DaeSystem {
   virtual void FrozenComponents(bool* frozen) const { (void)frozen; }
 };
 
-/// The linear solver of IDA's Newton iteration (both dense LU with partial pivoting).
+/// The linear solver of IDA's Newton iteration (both dense, with partial pivoting).
 enum class DenseLinearSolver {
   kSundials,  ///< SUNLinSol_Dense
-  kEigen,     ///< Eigen's PartialPivLU (eigen_dense_linear_solver.h): faster, rounding differs
+  kEigen,     ///< inverse by Gauss-Jordan at set-up (eigen_dense_linear_solver.h): faster,
+              ///< rounding differs
 };
 
 struct IdaSettings {
