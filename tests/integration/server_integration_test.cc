@@ -642,9 +642,10 @@ TEST(ServerLifecycleTest, ARecordedSessionIsReplayedAsAStream) {
   c.reset();
   server.process->Terminate();
   ASSERT_TRUE(server.process->Wait(20s).has_value());
-  // Replay the recording under another server id, 10x real time, at 20 Hz (the whole replay
-  // takes 0.3 s: it starts after 3 s, time enough for the watcher to discover it on a loaded
-  // machine).
+  // Replay the recording under another server id, 2x real time, at 20 Hz: a sample every
+  // 25 ms of wall time (the state stream keeps only the latest sample, so a reader slowed down
+  // by a loaded machine must not fall a sample behind; at 10x, every 5 ms, it sometimes did).
+  // It starts after 3 s, time enough for the watcher to discover it.
   ClientOptions o;
   o.domain_id = server.domain;
   o.server_id = "replay" + std::to_string(getpid());
@@ -661,7 +662,7 @@ TEST(ServerLifecycleTest, ARecordedSessionIsReplayedAsAStream) {
   ASSERT_TRUE(sub.ok());
   testing::Process replay({kReplayExe, server.data_dir + "/flight/run-1", "--loopback", "--domain",
                            std::to_string(server.domain), "--server-id", o.server_id,
-                           "--time-scale", "10", "--rate", "20", "--start-delay", "3"},
+                           "--time-scale", "2", "--rate", "20", "--start-delay", "3"},
                           ::testing::TempDir() + "/parasim_it_replay.log");
   const std::optional<int> code = replay.Wait(30s);
   ASSERT_TRUE(code.has_value());
