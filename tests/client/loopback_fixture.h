@@ -32,6 +32,7 @@
 
 #include "client/parasim_client.h"
 #include "test_utilities/child_process.h"
+#include "test_utilities/test_domain.h"
 
 namespace parasim::client::testing {
 
@@ -40,12 +41,7 @@ using parasim::testing::ChildProcess;
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 
-inline int TestDomain() {
-  if (const char* env = std::getenv("PARASIM_TEST_DOMAIN"); env != nullptr && *env != '\0') {
-    return std::atoi(env);
-  }
-  return 1 + static_cast<int>(getpid() % 200);
-}
+inline int TestDomain() { return parasim::testing::ClaimTestDomain(); }
 
 inline double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();

@@ -17,6 +17,8 @@
 #include <thread>
 #include <vector>
 
+#include "test_utilities/test_domain.h"
+
 extern char** environ;
 
 namespace parasim::testing {
@@ -90,11 +92,9 @@ class Process {
   std::optional<int> exit_code_;
 };
 
-/// A DDS domain id of this test run's own (so parallel runs never cross): from the PID, or
-/// $PARASIM_TEST_DOMAIN. `offset` separates the suites of one run.
-inline int TestDomain(int offset = 0) {
-  if (const char* env = std::getenv("PARASIM_TEST_DOMAIN")) return std::atoi(env) + offset;
-  return 1 + static_cast<int>((getpid() * 7 + offset) % 200);
-}
+/// A DDS domain id of this test process's own (test_utilities/test_domain.h: no other test
+/// process holds it at the same time), or $PARASIM_TEST_DOMAIN. `offset` separates the suites
+/// of one process.
+inline int TestDomain(int offset = 0) { return ClaimTestDomain(offset); }
 
 }  // namespace parasim::testing

@@ -24,6 +24,7 @@
 
 #include "state_fixture.h"
 #include "test_utilities/child_process.h"
+#include "test_utilities/test_domain.h"
 #include "transport/fastdds_log.h"
 #include "transport/key_expr.h"
 #include "transport/participant.h"
@@ -46,12 +47,7 @@ std::vector<std::string> Srv2Sessions() {
   return out;
 }
 
-int TestDomain() {
-  if (const char* env = std::getenv("PARASIM_TEST_DOMAIN"); env != nullptr && *env != '\0') {
-    return std::atoi(env);
-  }
-  return 1 + static_cast<int>(getpid() % 200);
-}
+int TestDomain() { return parasim::testing::ClaimTestDomain(); }
 
 double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();

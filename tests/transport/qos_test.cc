@@ -21,6 +21,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
+#include "test_utilities/test_domain.h"
 #include "transport/dds_error.h"
 #include "transport/fastdds_log.h"
 #include "transport/participant.h"
@@ -31,12 +32,7 @@ namespace {
 namespace fdds = eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
 
-int TestDomain() {
-  if (const char* env = std::getenv("PARASIM_TEST_DOMAIN"); env != nullptr && *env != '\0') {
-    return std::atoi(env);
-  }
-  return 1 + static_cast<int>(getpid() % 200);
-}
+int TestDomain() { return parasim::testing::ClaimTestDomain(); }
 
 struct Expected {
   Role role;
