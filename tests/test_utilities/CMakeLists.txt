@@ -1,0 +1,1 @@
+parasim_add_test(test_domain_test SOURCES test_domain_test.cc)
