@@ -82,13 +82,7 @@ Matrix6d ShiftReferencePoint(const Matrix6d& M_O, const Eigen::Vector3d& r_OQ) {
 }
 
 Vector6d KirchhoffCoupling(const Matrix6d& M, const Vector6d& nu) {
-  const Vector6d impulse = M * nu;
-  const Eigen::Vector3d p = impulse.head<3>(), h = impulse.tail<3>();
-  const Eigen::Vector3d v = nu.head<3>(), w = nu.tail<3>();
-  Vector6d out;
-  out.head<3>() = w.cross(p);
-  out.tail<3>() = w.cross(h) + v.cross(p);
-  return out;
+  return KirchhoffCouplingFromImpulse(M * nu, nu);
 }
 
 double KineticEnergy(const Matrix6d& M, const Vector6d& nu) { return 0.5 * nu.dot(M * nu); }

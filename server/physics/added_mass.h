@@ -20,6 +20,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace parasim::physics {
 
@@ -62,6 +63,17 @@ Matrix6d ShiftReferencePoint(const Matrix6d& M_O, const Eigen::Vector3d& r_OQ);
 /// with P, H from M and nu as above; so that M nu' = [F; Mom] - KirchhoffCoupling(M, nu) for a
 /// constant M. Units N and N m.
 Vector6d KirchhoffCoupling(const Matrix6d& M, const Vector6d& nu);
+
+/// The same terms from the generalised momentum [P; H] = M nu already formed (e.g. from a
+/// diagonal M as M_diagonal .* nu, without the 6x6 product). Inline: the SM2 residual's hot path.
+inline Vector6d KirchhoffCouplingFromImpulse(const Vector6d& impulse, const Vector6d& nu) {
+  const Eigen::Vector3d p = impulse.head<3>(), h = impulse.tail<3>();
+  const Eigen::Vector3d v = nu.head<3>(), w = nu.tail<3>();
+  Vector6d out;
+  out.head<3>() = w.cross(p);
+  out.tail<3>() = w.cross(h) + v.cross(p);
+  return out;
+}
 
 /// T = 1/2 nu^T M nu, in J: the kinetic energy of the body and, for added mass, of the fluid.
 double KineticEnergy(const Matrix6d& M, const Vector6d& nu);

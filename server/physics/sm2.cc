@@ -29,13 +29,7 @@ Vector6d AddedMassDiagonal(const AxisymmetricAddedMass& a) {
 
 // KirchhoffCoupling (added_mass.h) for a diagonal M, given by its diagonal.
 Vector6d KirchhoffCouplingDiagonal(const Vector6d& M_diagonal, const Vector6d& nu) {
-  const Vector6d impulse = M_diagonal.cwiseProduct(nu);
-  const Eigen::Vector3d p = impulse.head<3>(), h = impulse.tail<3>();
-  const Eigen::Vector3d v = nu.head<3>(), w = nu.tail<3>();
-  Vector6d out;
-  out.head<3>() = w.cross(p);
-  out.tail<3>() = w.cross(h) + v.cross(p);
-  return out;
+  return KirchhoffCouplingFromImpulse(M_diagonal.cwiseProduct(nu), nu);
 }
 
 // The payload parameters without parachutes: its SM1 model then assembles the payload rows only.
