@@ -254,6 +254,20 @@ class Sm2Descent final : public DescentModel {
     }
   }
 
+  // The riser-bridle joints of the open parachutes: massless, held in force balance by their
+  // elements' stiff spring-dampers (MODEL.md, "SM2", item 5). A joint's position is a
+  // quasi-static function of the payload's and canopy's states; its error shows in the element
+  // tensions, and so in those states, which the error test controls. Testing the joint as well
+  // made the joint, not the bodies, set the step size under the mains after the bridle cut (two
+  // steps in five); without it, the same ARD run takes 18 % fewer steps, and its loads and
+  // attitudes differ from a run at rtol = atol = 1e-10 by as much as before (bench/README.md).
+  void ExcludedFromErrorTest(const physics::Sm1Mode& mode, bool* excluded) const override {
+    for (int i = 0; i < model_->layout().parachute_count; ++i) {
+      if (!mode.parachutes[static_cast<size_t>(i)].active()) continue;
+      for (int k = 0; k < 3; ++k) excluded[L2::Base(i) + L2::kJointPosition + k] = true;
+    }
+  }
+
   void Normalize(std::vector<double>* y) const override {
     NormalizeQuaternionAt(y, L1::kE0);
     for (int i = 0; i < model_->layout().parachute_count; ++i) {

@@ -81,6 +81,14 @@ class DescentModel {
     (void)frozen;
   }
 
+  /// Marks the components left out of the integrator's error test while `mode` holds
+  /// (solver::DaeSystem::ExcludedFromErrorTest): excluded[i] for i < size(), all false on entry.
+  /// Default: none.
+  virtual void ExcludedFromErrorTest(const physics::Sm1Mode& mode, bool* excluded) const {
+    (void)mode;
+    (void)excluded;
+  }
+
   /// Normalises every attitude quaternion of y (at each restart).
   virtual void Normalize(std::vector<double>* y) const = 0;
   /// Replaces the steady wind.

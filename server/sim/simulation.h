@@ -80,6 +80,9 @@ class Simulation : private solver::DaeSystem {
   void Roots(double t, const double* y, const double* yp, double* g) override;
   void RootDirections(int* directions) const override;
   void FrozenComponents(bool* frozen) const override { model_->FrozenComponents(mode_, frozen); }
+  void ExcludedFromErrorTest(bool* excluded) const override {
+    model_->ExcludedFromErrorTest(mode_, excluded);
+  }
 
   enum class RootKind {
     kGround,

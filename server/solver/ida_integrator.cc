@@ -61,6 +61,27 @@ struct IdaIntegrator::Impl {
     finished.nonlinear_failures += s.nonlinear_failures;
   }
 
+  // Components excluded from the error test (DaeSystem::ExcludedFromErrorTest), as IDA's id
+  // vector over the live ones: 0 excluded, 1 tested. suppressing: IDA has that id and
+  // IDASetSuppressAlg on; otherwise id is all ones (every component differential), as IDACalcIC
+  // needs it.
+  bool suppressing = false;
+  Status SetErrorTestExclusions(const bool* excluded_whole) {
+    double* ids = N_VGetArrayPointer(id);
+    bool any = false;
+    for (size_t k = 0; k < live.size(); ++k) {
+      const bool excluded = excluded_whole != nullptr && excluded_whole[live[k]];
+      ids[k] = excluded ? 0.0 : 1.0;
+      any = any || excluded;
+    }
+    if (!any && !suppressing) return OkStatus();
+    if (IDASetId(ida, id) < 0 || IDASetSuppressAlg(ida, any ? SUNTRUE : SUNFALSE) < 0) {
+      return InternalError("could not set the components of the error test: " + last_error);
+    }
+    suppressing = any;
+    return OkStatus();
+  }
+
   // Frozen components. live: the indices IDA integrates (all of them when nothing is frozen, and
   // then the vectors below are unused). full_y / full_yp: the whole y, y' the callbacks see and
   // y()/yp() return, frozen values held, y' = 0 there; full_r: the whole residual.
@@ -141,6 +162,7 @@ struct IdaIntegrator::Impl {
     if (yp) N_VDestroy(yp);
     if (y) N_VDestroy(y);
     ida = nullptr;
+    suppressing = false;
     linear_solver = nullptr;
     matrix = nullptr;
     id = yp = y = y_step = yp_step = nullptr;
@@ -276,6 +298,8 @@ Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_gues
   // zero, as after IDAReInit).
   std::unique_ptr<bool[]> frozen(new bool[static_cast<size_t>(size_)]());
   system_->FrozenComponents(frozen.get());
+  std::unique_ptr<bool[]> excluded(new bool[static_cast<size_t>(size_)]());
+  system_->ExcludedFromErrorTest(excluded.get());
   std::vector<int> live;
   live.reserve(static_cast<size_t>(size_));
   for (int i = 0; i < size_; ++i) {
@@ -320,7 +344,9 @@ Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_gues
     if (flag < 0) return InternalError("IDASetRootDirection failed: " + m.last_error);
   }
   if (has_stop_time_) IDASetStopTime(m.ida, stop_time_);
-  // All components are differential: IDA_YA_YDP_INIT then computes y' for the given y.
+  // All components are differential: IDA_YA_YDP_INIT then computes y' for the given y. The
+  // error test's exclusions are set after it (they would make it solve for those y instead).
+  if (Status s = m.SetErrorTestExclusions(nullptr); !s.ok()) return s;
   flag = IDACalcIC(m.ida, IDA_YA_YDP_INIT, t_hint);
   if (flag < 0) {
     return InternalError("could not make initial derivatives consistent at t = " +
@@ -328,6 +354,7 @@ Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_gues
   }
   flag = IDAGetConsistentIC(m.ida, m.y, m.yp);
   if (flag < 0) return InternalError("IDAGetConsistentIC failed: " + m.last_error);
+  if (Status s = m.SetErrorTestExclusions(excluded.get()); !s.ok()) return s;
   if (m.packed) m.Scatter(m.y, m.yp);
   t_ = t0;
   m.t_step = t0;

@@ -32,6 +32,13 @@ class DaeSystem {
   /// integrator then leaves them out of IDA, which integrates the others only (see
   /// IdaIntegrator). Read at every Restart; the default freezes nothing.
   virtual void FrozenComponents(bool* frozen) const { (void)frozen; }
+  /// Optional: sets excluded[i] (size() entries, all false on entry) for the components left out
+  /// of IDA's local error test until the next restart: quasi-static ones, such as the position of
+  /// a massless joint that its elements' stiff springs hold in force balance. Their error shows
+  /// in the loads on the bodies they join, whose states are tested; testing them as well would
+  /// make IDA resolve a fast relaxation that carries no information. They stay in the Newton
+  /// iteration (solved to its tolerance at every step). Read at every Restart; default none.
+  virtual void ExcludedFromErrorTest(bool* excluded) const { (void)excluded; }
 };
 
 /// The linear solver of IDA's Newton iteration (both dense, with partial pivoting).
@@ -75,6 +82,9 @@ struct AdvanceResult {
 /// frozen components have no error: the weighted RMS norms divide by the number of all
 /// components, so the tolerances given to IDA are scaled by sqrt(size / live). With nothing
 /// frozen, IDA integrates y itself, as without the hook.
+/// Components excluded from the error test (DaeSystem::ExcludedFromErrorTest) are marked
+/// algebraic (id = 0) for IDA's suppressed error test (IDASetSuppressAlg) after the consistent
+/// initial conditions are computed, for which every component stays differential.
 class IdaIntegrator {
  public:
   IdaIntegrator(DaeSystem* system, int size, const IdaSettings& settings);

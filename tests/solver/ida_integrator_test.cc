@@ -215,6 +215,91 @@ TEST_P(IdaIntegratorSolverTest, FrozenComponentsAreHeldAndLeftOutOfTheSolver) {
   EXPECT_EQ(ida.y()[3], 7.0);
 }
 
+// A slow oscillator x'' = -x (components 0 and 2, closed form x = cos t), a frozen component 1
+// between them, and a quasi-static component 3 that follows a faster forcing through a stiff
+// relaxation, eps z' + z = cos(5 t): after its start, z = (cos 5t + 5 eps sin 5t) / (1 + 25 eps^2),
+// within 5 eps of cos 5t. Tested, z sets the step size; excluded, the oscillator does.
+class OscillatorWithQuasiStaticPart : public DaeSystem {
+ public:
+  static constexpr double kEps = 1e-6;
+  int Residual(double t, const double* y, const double* yp, double* r) override {
+    r[0] = yp[0] - y[2];
+    r[1] = yp[1];
+    r[2] = yp[2] + y[0];
+    r[3] = kEps * yp[3] + y[3] - std::cos(5.0 * t);
+    return 0;
+  }
+  int RootCount() const override { return 0; }
+  void Roots(double, const double*, const double*, double*) override {}
+  void RootDirections(int*) const override {}
+  void FrozenComponents(bool* frozen) const override { frozen[1] = true; }
+  void ExcludedFromErrorTest(bool* excluded) const override { excluded[3] = exclude; }
+
+  bool exclude = true;
+};
+
+TEST_P(IdaIntegratorSolverTest, ComponentsExcludedFromTheErrorTestDoNotSetTheStep) {
+  auto run = [](bool exclude, IdaStats* stats) {
+    OscillatorWithQuasiStaticPart system;
+    system.exclude = exclude;
+    IdaSettings settings;
+    settings.relative_tolerance = 1e-8;
+    settings.absolute_tolerance = 1e-8;
+    settings.linear_solver = GetParam();
+    IdaIntegrator ida(&system, 4, settings);
+    const double z0 = 1.0 / (1.0 + 25 * OscillatorWithQuasiStaticPart::kEps *
+                                       OscillatorWithQuasiStaticPart::kEps);
+    const double y0[4] = {1.0, 3.0, 0.0, z0};
+    ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 0.01).ok());
+    // Consistent derivatives for every component, the excluded one too: z'(0) = (1 - z0) / eps,
+    // to IDACalcIC's Newton tolerance.
+    const double zp0 = (1.0 - z0) / OscillatorWithQuasiStaticPart::kEps;
+    EXPECT_NEAR(ida.yp()[3], zp0, 1e-2 * zp0);
+    for (double t_out = 0.1; t_out <= 10.0 + 1e-9; t_out += 0.1) {
+      StatusOr<AdvanceResult> r = ida.Advance(t_out);
+      ASSERT_TRUE(r.ok()) << r.status().ToString();
+      EXPECT_NEAR(ida.y()[0], std::cos(t_out), 1e-6) << t_out;
+      EXPECT_NEAR(ida.y()[2], -std::sin(t_out), 1e-6) << t_out;
+      EXPECT_EQ(ida.y()[1], 3.0);
+      // Still solved at every step, and its interpolation on the larger steps is still close.
+      EXPECT_NEAR(ida.y()[3], std::cos(5.0 * t_out), exclude ? 1e-3 : 1e-5) << t_out;
+    }
+    *stats = ida.stats();
+  };
+  IdaStats tested, excluded;
+  run(false, &tested);
+  run(true, &excluded);
+  // The quasi-static component's faster forcing needs several times the steps of the slow
+  // oscillator: 5x the frequency at order up to 5.
+  EXPECT_LT(2 * excluded.steps, tested.steps)
+      << "tested " << tested.steps << ", excluded " << excluded.steps;
+}
+
+TEST_P(IdaIntegratorSolverTest, ErrorTestExclusionsFollowTheRestarts) {
+  OscillatorWithQuasiStaticPart system;
+  IdaSettings settings;
+  settings.relative_tolerance = 1e-8;
+  settings.absolute_tolerance = 1e-8;
+  settings.linear_solver = GetParam();
+  IdaIntegrator ida(&system, 4, settings);
+  const double y0[4] = {1.0, 3.0, 0.0, 1.0};
+  long steps_excluded = 0, steps_tested = 0;
+  for (int k = 0; k < 4; ++k) {
+    // Alternately excluded and tested, over 2 s each; the consistent start recomputed each time.
+    system.exclude = k % 2 == 0;
+    const double t0 = 2.0 * k;
+    std::vector<double> y(y0, y0 + 4);
+    if (k > 0) y.assign(ida.y(), ida.y() + 4);
+    ASSERT_TRUE(ida.Restart(t0, y.data(), nullptr, t0 + 0.01).ok());
+    const long before = ida.stats().steps;
+    ASSERT_TRUE(ida.Advance(t0 + 2.0).ok());
+    EXPECT_NEAR(ida.y()[0], std::cos(t0 + 2.0), 1e-6);
+    (system.exclude ? steps_excluded : steps_tested) += ida.stats().steps - before;
+  }
+  EXPECT_LT(2 * steps_excluded, steps_tested)
+      << "tested " << steps_tested << ", excluded " << steps_excluded;
+}
+
 INSTANTIATE_TEST_SUITE_P(BothDenseSolvers, IdaIntegratorSolverTest,
                          ::testing::Values(DenseLinearSolver::kSundials,
                                            DenseLinearSolver::kEigen));
