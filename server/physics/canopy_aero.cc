@@ -74,8 +74,8 @@ CanopyAeroLoads CanopyAeroLoadsAt(const CanopyAeroTable& table, const Eigen::Vec
 
   // atan2 rather than acos(u / V): accurate near 0 and pi, and no argument outside [-1, 1].
   loads.alpha_t_rad = std::atan2(cross_m_s, u);
-  loads.phi_rad = std::atan2(v, w);  // atan2(0, 0) = 0: any roll plane will do without cross-flow
-  // sin and cos of phi without evaluating them: (v, w) / |(v, w)|, (0, 1) without cross-flow.
+  // sin and cos of the aerodynamic roll phi = atan2(v, w) without evaluating the angle:
+  // (v, w) / |(v, w)|, and (0, 1) without cross-flow (any roll plane will do there).
   const double sin_phi = cross_m_s > 0.0 ? v / cross_m_s : 0.0;
   const double cos_phi = cross_m_s > 0.0 ? w / cross_m_s : 1.0;
 

@@ -71,7 +71,6 @@ struct CanopyAeroLoads {
   Eigen::Vector3d force_C_N = Eigen::Vector3d::Zero();    ///< at the reference point, frame C
   Eigen::Vector3d moment_C_Nm = Eigen::Vector3d::Zero();  ///< about the reference point, frame C
   double alpha_t_rad = 0;                                 ///< total angle of attack, [0, pi]
-  double phi_rad = 0;  ///< aerodynamic roll atan2(v, w), (-pi, pi]; 0 when there is no cross-flow
 };
 
 /// Loads of the header's equations for the air-relative velocity v_air_C_m_s of the reference

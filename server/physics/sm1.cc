@@ -26,9 +26,7 @@ Sm1Model::Sm1Model(Sm1Parameters parameters)
   layout_.parachute_count = static_cast<int>(parameters_.parachutes.size());
 }
 
-void Sm1Model::ComputePayloadState(const double* y, const Sm1Mode& mode,
-                                   const Eigen::Vector3d& gust_E_m_s, Sm1Quantities* out) const {
-  const Sm1Parameters& P = parameters_;
+void Sm1Model::ComputePayloadKinematics(const double* y, Sm1Quantities* out) {
   Sm1Quantities& Q = *out;
   // 1. Kinematics. The DCM is built from the normalised quaternion so that a small norm drift
   // between restarts never scales forces.
@@ -37,6 +35,13 @@ void Sm1Model::ComputePayloadState(const double* y, const Sm1Mode& mode,
   Q.v_B_m_s = Eigen::Map<const Eigen::Vector3d>(y + L::kU);
   Q.w_B_rad_s = Eigen::Map<const Eigen::Vector3d>(y + L::kP);
   Q.v_E_m_s = Q.C_BE.transpose() * Q.v_B_m_s;
+}
+
+void Sm1Model::ComputePayloadState(const double* y, const Sm1Mode& mode,
+                                   const Eigen::Vector3d& gust_E_m_s, Sm1Quantities* out) const {
+  const Sm1Parameters& P = parameters_;
+  Sm1Quantities& Q = *out;
+  ComputePayloadKinematics(y, out);
 
   // 2. Environment.
   Q.altitude_m = -y[L::kDown];
@@ -58,10 +63,8 @@ void Sm1Model::ComputePayloadState(const double* y, const Sm1Mode& mode,
 
   Q.v_air_E_m_s = Q.v_E_m_s - Q.wind_E_m_s;
   Q.v_air_B_m_s = Q.C_BE * Q.v_air_E_m_s;
-  const double u = Q.v_air_B_m_s[0], w = Q.v_air_B_m_s[2];
   const double V = Q.v_air_B_m_s.norm();
   Q.airspeed_m_s = V;
-  Q.alpha_rad = WrapTwoPi(std::atan2(w, u));
   // sin(gamma_air) = -V_down / V (|v_air_E| = V: a rotation keeps the norm); 0 at rest, where
   // atan2(0, 0) = 0 would give the same.
   Q.sin_air_flight_path = V > 0 ? -Q.v_air_E_m_s[2] / V : 0.0;
@@ -72,8 +75,14 @@ void Sm1Model::CompleteOutputAngles(Sm1Quantities* out) {
   const double V = Q.airspeed_m_s;
   Q.beta_rad = V > 0 ? std::asin(std::clamp(Q.v_air_B_m_s[1] / V, -1.0, 1.0)) : 0.0;
   Q.flight_path_rad = std::atan2(-Q.v_E_m_s[2], std::hypot(Q.v_E_m_s[0], Q.v_E_m_s[1]));
-  Q.air_flight_path_rad =
-      std::atan2(-Q.v_air_E_m_s[2], std::hypot(Q.v_air_E_m_s[0], Q.v_air_E_m_s[1]));
+}
+
+double Sm1Model::PitchPlaneAlphaRad(const Eigen::Vector3d& v_air_B_m_s) {
+  return WrapTwoPi(std::atan2(v_air_B_m_s[2], v_air_B_m_s[0]));
+}
+
+double Sm1Model::AirFlightPathRad(const Sm1Quantities& Q) {
+  return std::atan2(-Q.v_air_E_m_s[2], std::hypot(Q.v_air_E_m_s[0], Q.v_air_E_m_s[1]));
 }
 
 void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
@@ -81,6 +90,7 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   const Sm1Parameters& P = parameters_;
   Sm1Quantities& Q = *out;
   ComputePayloadState(y, mode, Eigen::Vector3d::Zero(), out);
+  Q.alpha_rad = PitchPlaneAlphaRad(Q.v_air_B_m_s);
   const double u = Q.v_air_B_m_s[0], v = Q.v_air_B_m_s[1], w = Q.v_air_B_m_s[2];
   const double V = Q.airspeed_m_s;
 

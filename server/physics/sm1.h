@@ -107,20 +107,22 @@ struct ParachuteQuantities {
 /// Everything the residual and the outputs need, computed from (t, y, mode) alone.
 struct Sm1Quantities {
   // 1. kinematics
-  Eigen::Matrix3d C_BE;            ///< Earth to body
-  Eigen::Vector3d v_B_m_s;         ///< inertial velocity, body axes
-  Eigen::Vector3d w_B_rad_s;       ///< body rates
-  Eigen::Vector3d v_E_m_s;         ///< inertial velocity, NED
-  Eigen::Vector3d v_air_B_m_s;     ///< air-relative velocity, body axes
-  Eigen::Vector3d v_air_E_m_s;     ///< air-relative velocity, NED
-  double airspeed_m_s = 0;         ///< V
-  double alpha_rad = 0;            ///< atan2(w, u) in [0, 2 pi)
+  Eigen::Matrix3d C_BE;         ///< Earth to body
+  Eigen::Vector3d v_B_m_s;      ///< inertial velocity, body axes
+  Eigen::Vector3d w_B_rad_s;    ///< body rates
+  Eigen::Vector3d v_E_m_s;      ///< inertial velocity, NED
+  Eigen::Vector3d v_air_B_m_s;  ///< air-relative velocity, body axes
+  Eigen::Vector3d v_air_E_m_s;  ///< air-relative velocity, NED
+  double airspeed_m_s = 0;      ///< V
+  /// atan2(w, u) in [0, 2 pi) (PitchPlaneAlphaRad): set by SM1's ComputeQuantities, whose
+  /// aerodynamics use it; for SM2, whose aerodynamics use the total angle of attack, an output
+  /// angle that ComputeQuantities leaves alone.
+  double alpha_rad = 0;
   double sin_air_flight_path = 0;  ///< sin(gamma) of the air-relative velocity (parachute eq.)
   // Angles for outputs only, filled by CompleteOutputAngles (the residual needs none of them,
   // and their inverse trigonometric functions were a tenth of an SM2 evaluation).
-  double beta_rad = 0;             ///< asin(v / V)
-  double flight_path_rad = 0;      ///< gamma of the inertial velocity, positive climbing
-  double air_flight_path_rad = 0;  ///< gamma of the air-relative velocity
+  double beta_rad = 0;         ///< asin(v / V)
+  double flight_path_rad = 0;  ///< gamma of the inertial velocity, positive climbing
   // 2. environment
   double altitude_m = 0;
   AirProperties air;
@@ -146,13 +148,20 @@ class Sm1Model {
   const Sm1Parameters& parameters() const { return parameters_; }
   Sm1StateLayout layout() const { return layout_; }
 
+  /// Stage 1 alone (payload kinematics: C_BE, v_B, w_B, v_E), what SM2's suspension needs.
+  static void ComputePayloadKinematics(const double* y, Sm1Quantities* quantities);
+
   /// Stages 1-2 alone (payload kinematics, environment, mass), with a gust added to the
   /// mission's steady wind; SM2 builds on them.
   void ComputePayloadState(const double* y, const Sm1Mode& mode, const Eigen::Vector3d& gust_E_m_s,
                            Sm1Quantities* quantities) const;
 
-  /// The output-only angles of quantities already computed (beta, flight-path angles).
+  /// The output-only angles of quantities already computed (beta, flight-path angle).
   static void CompleteOutputAngles(Sm1Quantities* quantities);
+  /// atan2(w, u) of an air-relative velocity in body axes, wrapped into [0, 2 pi).
+  static double PitchPlaneAlphaRad(const Eigen::Vector3d& v_air_B_m_s);
+  /// gamma of the air-relative velocity, positive climbing (trim reports it).
+  static double AirFlightPathRad(const Sm1Quantities& quantities);
 
   /// Stages 1-4. quantities->parachutes must have one entry per parachute (resized if not).
   void ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,

@@ -154,11 +154,9 @@ void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
 void Sm2Model::ComputeSuspension(double t_s, const double* y, const Sm1Mode& mode,
                                  Sm2Quantities* out) const {
   Sm1Quantities& Q = out->payload;
-  // Stage 1 as ComputeQuantities, then each canopy's kinematics and suspension (stage 3).
-  const Eigen::Vector3d gust_E = parameters_.gusts
-                                     ? parameters_.gusts->GustNed(y[L1::kPath], -y[L1::kDown])
-                                     : Eigen::Vector3d::Zero();
-  payload_model_.ComputePayloadState(y, mode, gust_E, &Q);
+  // The payload's kinematics (stage 1), then each canopy's kinematics and suspension (stage 3):
+  // the elements' geometry and tensions need no air.
+  Sm1Model::ComputePayloadKinematics(y, &Q);
   out->canopies.resize(parameters_.parachutes.size());
   Q.parachutes.resize(parameters_.parachutes.size());
   Q.riser_force_B_N.setZero();
@@ -227,9 +225,6 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
       C.aero_force_C_N = loads.force_C_N;
       C.aero_moment_C_Nm = loads.moment_C_Nm;
     }
-    C.alpha_total_rad = C.airspeed_m_s > 0
-                            ? std::acos(std::clamp(C.v_air_C_m_s[0] / C.airspeed_m_s, -1.0, 1.0))
-                            : 0.0;
 
     // Added mass (MODEL.md, "SM2", item 3): axial as SM1's m_a (eq. 10), normal and rotational in
     // proportion; it follows the density (and, if asked, the inflation) of the canopy.

@@ -88,7 +88,6 @@ struct Sm2CanopyQuantities {
   Eigen::Vector3d v_air_C_m_s = Eigen::Vector3d::Zero();
   Eigen::Vector3d wind_C_m_s = Eigen::Vector3d::Zero();
   double airspeed_m_s = 0;
-  double alpha_total_rad = 0;
   double altitude_m = 0;
   double density_kg_m3 = 0;
   AxisymmetricAddedMass added;       ///< at the current density (and inflation, if asked)
@@ -116,10 +115,11 @@ class Sm2Model {
   /// Stages 1-3.
   void ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
                          Sm2Quantities* quantities) const;
-  /// Only what the slack/taut root functions need: stage 1 and, per active canopy, its
-  /// kinematics and the suspension of stage 3 (geometry, joint velocity, element elongations,
-  /// tensions, switch values, the bridle loads on the payload). Skips the aerodynamics, the
-  /// environment at the canopies and the added mass; the fields those give are left unspecified.
+  /// Only what the slack/taut root functions need: the payload's kinematics (stage 1 without its
+  /// environment) and, per active canopy, its kinematics and the suspension of stage 3
+  /// (geometry, joint velocity, element elongations, tensions, switch values, the bridle loads on
+  /// the payload). Skips the air at the payload and the canopies, the aerodynamics and the added
+  /// mass; the fields those give are left unspecified.
   void ComputeSuspension(double t_s, const double* y, const Sm1Mode& mode,
                          Sm2Quantities* quantities) const;
   /// Stage 4.

@@ -142,6 +142,8 @@ class Sm2Descent final : public DescentModel {
                                         const physics::Sm1Mode& mode) override {
     model_->ComputeQuantities(t, y, mode, &scratch_);
     physics::Sm1Model::CompleteOutputAngles(&scratch_.payload);
+    scratch_.payload.alpha_rad =
+        physics::Sm1Model::PitchPlaneAlphaRad(scratch_.payload.v_air_B_m_s);
     return scratch_.payload;
   }
   void CompleteSample(const double* y, const physics::Sm1Mode& mode, Sample* s) const override {
@@ -155,7 +157,12 @@ class Sm2Descent final : public DescentModel {
         continue;
       }
       const physics::Sm2CanopyQuantities& c = scratch_.canopies[i];
-      out.canopy_alpha_deg = c.alpha_total_rad * kRadToDeg;
+      // The total angle of attack of the canopy's axis (with a trim offset, not the one its
+      // aerodynamics see).
+      out.canopy_alpha_deg =
+          c.airspeed_m_s > 0
+              ? std::acos(std::clamp(c.v_air_C_m_s[0] / c.airspeed_m_s, -1.0, 1.0)) * kRadToDeg
+              : 0.0;
       const int b = L2::Base(static_cast<int>(i));
       const Eigen::Vector4d e =
           Eigen::Map<const Eigen::Vector4d>(y + b + L2::kCanopyQuaternion).normalized();

@@ -117,8 +117,7 @@ StatusOr<TrimResult> TrimStabilisedFall(const physics::Sm1Model& model,
   result.pitch_deg = pitch[1] / kDegToRad;
   physics::Sm1Quantities q;
   model.ComputeQuantities(0.0, result.state.data(), mode, &q);
-  physics::Sm1Model::CompleteOutputAngles(&q);
-  result.flight_path_angle_deg = q.air_flight_path_rad / kDegToRad;
+  result.flight_path_angle_deg = physics::Sm1Model::AirFlightPathRad(q) / kDegToRad;
   const Eigen::Vector3d rows = SteadyResidual(model, mode, result.state);
   result.force_x_N = rows[0];
   result.force_z_N = rows[1];

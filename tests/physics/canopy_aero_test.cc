@@ -45,8 +45,7 @@ Eigen::Vector3d Velocity(double speed_m_s, double alpha_deg, double phi_deg) {
 double TotalAlpha(const Eigen::Vector3d& v) { return std::acos(v.x() / v.norm()); }
 
 bool AllFinite(const CanopyAeroLoads& l) {
-  return l.force_C_N.allFinite() && l.moment_C_Nm.allFinite() && std::isfinite(l.alpha_t_rad) &&
-         std::isfinite(l.phi_rad);
+  return l.force_C_N.allFinite() && l.moment_C_Nm.allFinite() && std::isfinite(l.alpha_t_rad);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -86,7 +85,8 @@ TEST(CanopyAeroLoadsAt, AnglesFollowTheConvention) {
   const Eigen::Vector3d v(3.0, -4.0, 12.0);
   const CanopyAeroLoads l = CanopyAeroLoadsAt(table, v, Eigen::Vector3d::Zero(), kRho, kS0, kD0);
   EXPECT_NEAR(l.alpha_t_rad, std::acos(3.0 / 13.0), 1e-14);
-  EXPECT_NEAR(l.phi_rad, std::atan2(-4.0, 12.0), 1e-14);
+  // The normal force -C_N (0, sin phi, cos phi) (C_N > 0 here) in the roll plane atan2(v, w).
+  EXPECT_NEAR(std::atan2(-l.force_C_N.y(), -l.force_C_N.z()), std::atan2(-4.0, 12.0), 1e-14);
 }
 
 TEST(CanopyAeroLoadsAt, AlongTheAxisIsPureAxialDrag) {

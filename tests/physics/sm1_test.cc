@@ -101,7 +101,7 @@ TEST(Sm1AerodynamicsTest, LateralPlaneIsThePitchPlaneRotated) {
   Sm1Model::CompleteOutputAngles(&yaw);
   EXPECT_NEAR(yaw.beta_rad, angle, 1e-12);
   // The parachute equation's sin(gamma_air), computed without the angle, is the angle's sine.
-  EXPECT_NEAR(yaw.sin_air_flight_path, std::sin(yaw.air_flight_path_rad), 1e-15);
+  EXPECT_NEAR(yaw.sin_air_flight_path, std::sin(Sm1Model::AirFlightPathRad(yaw)), 1e-15);
   EXPECT_NEAR(yaw.aero_force_B_N[1], pitch.aero_force_B_N[2], 1e-9);
   EXPECT_NEAR(yaw.aero_moment_B_Nm[2], -pitch.aero_moment_B_Nm[1], 1e-9);
   EXPECT_NEAR(yaw.aero_moment_B_Nm[0], 0.0, 1e-12);  // C_l = 0 in SM1
