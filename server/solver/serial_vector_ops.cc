@@ -5,6 +5,7 @@
 
 #include <nvector/nvector_serial.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace parasim::solver {
@@ -208,6 +209,44 @@ booleantype InvTest(N_Vector x, N_Vector z) {
 
 // z = sum c[i] X[i], vector by vector as nvector_serial.c does (each element summed in the
 // order i = 0, 1, ...): each pass is a loop the compiler vectorises.
+// z = sum_i c[i] X[i] as nvector_serial.c computes it: z = c[0] X[0] (or z *= c[0], or nothing
+// when X[0] is z and c[0] = 1), then z += c[i] X[i] for i = 1, 2, ... in turn. Here up to three
+// terms are added per pass over z (the first pass also forms c[0] X[0]), so that z is loaded and
+// stored once per pass rather than once per term; every element sees the same operations in
+// the same order, so the result is the same to the last bit.
+void AddTerms(sunindextype n, int count, const realtype* c, N_Vector* X, const realtype* first,
+              realtype c_first, realtype* zd) {
+  const realtype* a = Data(X[0]);
+  const realtype ca = c[0];
+  if (count == 1) {
+    if (first) {
+      for (sunindextype j = 0; j < n; ++j) zd[j] = c_first * first[j] + ca * a[j];
+    } else {
+      for (sunindextype j = 0; j < n; ++j) zd[j] += ca * a[j];
+    }
+    return;
+  }
+  const realtype* b = Data(X[1]);
+  const realtype cb = c[1];
+  if (count == 2) {
+    if (first) {
+      for (sunindextype j = 0; j < n; ++j) zd[j] = (c_first * first[j] + ca * a[j]) + cb * b[j];
+    } else {
+      for (sunindextype j = 0; j < n; ++j) zd[j] = (zd[j] + ca * a[j]) + cb * b[j];
+    }
+    return;
+  }
+  const realtype* d = Data(X[2]);
+  const realtype cd = c[2];
+  if (first) {
+    for (sunindextype j = 0; j < n; ++j) {
+      zd[j] = ((c_first * first[j] + ca * a[j]) + cb * b[j]) + cd * d[j];
+    }
+  } else {
+    for (sunindextype j = 0; j < n; ++j) zd[j] = ((zd[j] + ca * a[j]) + cb * b[j]) + cd * d[j];
+  }
+}
+
 int LinearCombination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
   if (nvec < 1) return -1;
   if (nvec == 1) {
@@ -220,15 +259,27 @@ int LinearCombination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
   }
   const sunindextype n = Length(z);
   realtype* zd = Data(z);
-  if (X[0] != z || c[0] != 1.0) {  // else z += sum_{i >= 1} c[i] X[i]
-    const realtype c0 = c[0];
-    const realtype* x0 = Data(X[0]);
-    for (sunindextype j = 0; j < n; ++j) zd[j] = c0 * x0[j];
+  bool aliased = false;  // a later term read after z changed: term by term, as the serial code
+  for (int i = 1; i < nvec; ++i) aliased = aliased || X[i] == z;
+  if (aliased) {
+    if (X[0] != z || c[0] != 1.0) {
+      const realtype c0 = c[0];
+      const realtype* x0 = Data(X[0]);
+      for (sunindextype j = 0; j < n; ++j) zd[j] = c0 * x0[j];
+    }
+    for (int i = 1; i < nvec; ++i) {
+      const realtype ci = c[i];
+      const realtype* xd = Data(X[i]);
+      for (sunindextype j = 0; j < n; ++j) zd[j] += ci * xd[j];
+    }
+    return 0;
   }
-  for (int i = 1; i < nvec; ++i) {
-    const realtype ci = c[i];
-    const realtype* xd = Data(X[i]);
-    for (sunindextype j = 0; j < n; ++j) zd[j] += ci * xd[j];
+  // The first pass forms c[0] X[0] too, unless z already is X[0] with c[0] = 1.
+  const bool z_is_first_term = X[0] == z && c[0] == 1.0;
+  const realtype* first = z_is_first_term ? nullptr : Data(X[0]);
+  for (int i = 1; i < nvec; i += 3) {
+    AddTerms(n, std::min(3, nvec - i), c + i, X + i, first, c[0], zd);
+    first = nullptr;
   }
   return 0;
 }

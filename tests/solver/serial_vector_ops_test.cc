@@ -121,25 +121,26 @@ TEST_F(SerialVectorOpsTest, ReductionsAndNorms) {
 }
 
 TEST_F(SerialVectorOpsTest, FusedOperationsAsIdaCallsThem) {
-  double c[6] = {1.0, -0.37, 2.5, 1e-3, -1.0, 0.5};
-  for (int nvec = 1; nvec <= 6; ++nvec) {
+  double c[8] = {1.0, -0.37, 2.5, 1e-3, -1.0, 0.5, 7.25, -0.125};
+  // Up to 8 terms: the compiled code adds three per pass over z (IDA uses up to 6).
+  for (int nvec = 1; nvec <= 8; ++nvec) {
     // z apart; z = X[0] with c[0] = 1 (IDA's predictor form); z = X[0] with another c[0].
     ExpectSame(
         [&](std::vector<N_Vector>& v) {
-          N_Vector X[6] = {v[0], v[1], v[2], v[3], v[4], v[5]};
+          N_Vector X[8] = {v[0], v[1], v[2], v[3], v[4], v[5], v[1], v[2]};
           N_VLinearCombination(nvec, c, X, v[6]);
         },
         "linear combination");
     ExpectSame(
         [&](std::vector<N_Vector>& v) {
-          N_Vector X[6] = {v[6], v[1], v[2], v[3], v[4], v[5]};
+          N_Vector X[8] = {v[6], v[1], v[2], v[3], v[4], v[5], v[0], v[2]};
           N_VLinearCombination(nvec, c, X, v[6]);
         },
         "linear combination into X[0]");
-    double c2[6] = {0.8, -0.37, 2.5, 1e-3, -1.0, 0.5};
+    double c2[8] = {0.8, -0.37, 2.5, 1e-3, -1.0, 0.5, 7.25, -0.125};
     ExpectSame(
         [&](std::vector<N_Vector>& v) {
-          N_Vector X[6] = {v[5], v[1], v[2], v[3], v[4], v[0]};
+          N_Vector X[8] = {v[5], v[1], v[2], v[3], v[4], v[0], v[6], v[2]};
           N_VLinearCombination(nvec, c2, X, v[5]);
         },
         "linear combination into X[0], scaled");
