@@ -4,7 +4,12 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <utility>
 #include <vector>
+
+#include "solver/vector_clones.h"
 
 namespace parasim::solver {
 
@@ -22,44 +27,70 @@ struct EigenDenseLu {
 };
 
 // In-place Gauss-Jordan inversion with partial pivoting (the sweep form: each pivot step turns
-// column k into the inverse's column, so no identity matrix is carried). Pivot candidates are
-// those of LU with partial pivoting, so a zero pivot shows in the same column. Returns 0, or
-// the 1-based column of a zero pivot. About n^3 multiply-adds in column-wise loops: at 16-46
-// components several times faster than Eigen's blocked LU and inverse (callgrind, SM2 ARD:
-// 218k instructions per set-up at n = 30).
-sunindextype InvertInPlace(Eigen::MatrixXd* matrix, Eigen::VectorXd* column,
-                           std::vector<Eigen::Index>* swapped_with) {
-  Eigen::MatrixXd& a = *matrix;
-  const Eigen::Index n = a.rows();
-  swapped_with->resize(static_cast<size_t>(n));
-  column->resize(n);
+// column k into the inverse's column, so no identity matrix is carried) of the column-major
+// n x n matrix a. Pivot candidates are those of LU with partial pivoting (the first of the
+// largest magnitudes), so a zero pivot shows in the same column. Returns 0, or the 1-based
+// column of a zero pivot. About n^3 multiply-adds in contiguous column loops: at 16-46
+// components several times faster than Eigen's blocked LU and inverse.
+PARASIM_VECTOR_CLONES sunindextype InvertInPlace(Eigen::Index n, double* a, double* column,
+                                                 Eigen::Index* swapped_with) {
   for (Eigen::Index k = 0; k < n; ++k) {
+    double* a_k = a + k * n;  // column k
     Eigen::Index p = k;
-    a.col(k).tail(n - k).cwiseAbs().maxCoeff(&p);
-    p += k;
-    if (a(p, k) == 0.0) return k + 1;
-    (*swapped_with)[static_cast<size_t>(k)] = p;
-    if (p != k) a.row(p).swap(a.row(k));
-    const double inverse_pivot = 1.0 / a(k, k);
-    *column = a.col(k);
-    (*column)[k] = 0.0;  // row k is only scaled
-    a(k, k) = 1.0;
-    a.row(k) *= inverse_pivot;
-    // A(i, j) -= A(i, k) A(k, j) / p for i != k, column by column (contiguous).
+    double largest = std::abs(a_k[k]);
+    for (Eigen::Index i = k + 1; i < n; ++i) {
+      if (std::abs(a_k[i]) > largest) {
+        largest = std::abs(a_k[i]);
+        p = i;
+      }
+    }
+    if (a_k[p] == 0.0) return k + 1;
+    swapped_with[k] = p;
+    if (p != k) {
+      for (Eigen::Index j = 0; j < n; ++j) std::swap(a[j * n + p], a[j * n + k]);
+    }
+    const double inverse_pivot = 1.0 / a_k[k];
+    std::copy(a_k, a_k + n, column);
+    column[k] = 0.0;  // row k is only scaled
+    a_k[k] = 1.0;
+    for (Eigen::Index j = 0; j < n; ++j) a[j * n + k] *= inverse_pivot;
+    // A(i, j) -= A(k, j) column(i) for i != k, column by column.
     for (Eigen::Index j = 0; j < n; ++j) {
       if (j == k) continue;
-      const double a_kj = a(k, j);
-      if (a_kj != 0.0) a.col(j) -= a_kj * *column;
+      double* a_j = a + j * n;
+      const double a_kj = a_j[k];
+      if (a_kj == 0.0) continue;
+      for (Eigen::Index i = 0; i < n; ++i) a_j[i] -= a_kj * column[i];
     }
-    a.col(k) = -inverse_pivot * *column;
-    a(k, k) = inverse_pivot;
+    for (Eigen::Index i = 0; i < n; ++i) a_k[i] = -inverse_pivot * column[i];
+    a_k[k] = inverse_pivot;
   }
   // Row exchanges of the matrix are column exchanges of the inverse, undone in reverse order.
   for (Eigen::Index k = n - 1; k >= 0; --k) {
-    const Eigen::Index p = (*swapped_with)[static_cast<size_t>(k)];
-    if (p != k) a.col(p).swap(a.col(k));
+    const Eigen::Index p = swapped_with[k];
+    if (p != k) std::swap_ranges(a + p * n, a + p * n + n, a + k * n);
   }
   return 0;
+}
+
+// x = A b for the column-major n x n matrix a: x = sum_j A(:, j) b_j, the columns added in turn
+// to every element, three per pass over x (x is loaded and stored once per pass).
+PARASIM_VECTOR_CLONES void MultiplyColumnMajor(Eigen::Index n, const double* __restrict a,
+                                               const double* __restrict b, double* __restrict x) {
+  for (Eigen::Index i = 0; i < n; ++i) x[i] = a[i] * b[0];
+  Eigen::Index j = 1;
+  for (; j + 2 < n; j += 3) {
+    const double* a0 = a + j * n;
+    const double* a1 = a0 + n;
+    const double* a2 = a1 + n;
+    const double b0 = b[j], b1 = b[j + 1], b2 = b[j + 2];
+    for (Eigen::Index i = 0; i < n; ++i) x[i] = ((x[i] + a0[i] * b0) + a1[i] * b1) + a2[i] * b2;
+  }
+  for (; j < n; ++j) {
+    const double* a0 = a + j * n;
+    const double b0 = b[j];
+    for (Eigen::Index i = 0; i < n; ++i) x[i] += a0[i] * b0;
+  }
 }
 
 EigenDenseLu& Content(SUNLinearSolver s) { return *static_cast<EigenDenseLu*>(s->content); }
@@ -74,16 +105,17 @@ int LuSetup(SUNLinearSolver s, SUNMatrix a) {
   EigenDenseLu& c = Content(s);
   const sunindextype n = SUNDenseMatrix_Rows(a);
   c.inverse = Eigen::Map<const Eigen::MatrixXd>(SUNDenseMatrix_Data(a), n, n);
+  c.column.resize(n);
+  c.swapped_with.resize(static_cast<size_t>(n));
   // A zero pivot: singular, as SUNLinSol_Dense reports it (recoverable, the column in lastflag).
-  c.last_flag = InvertInPlace(&c.inverse, &c.column, &c.swapped_with);
+  c.last_flag = InvertInPlace(n, c.inverse.data(), c.column.data(), c.swapped_with.data());
   return c.last_flag == 0 ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;
 }
 int LuSolve(SUNLinearSolver s, SUNMatrix a, N_Vector x, N_Vector b, realtype) {
   EigenDenseLu& c = Content(s);
   const sunindextype n = SUNDenseMatrix_Rows(a);
-  Eigen::Map<Eigen::VectorXd> out(N_VGetArrayPointer(x), n);
   c.rhs = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n);
-  out.noalias() = c.inverse * c.rhs;
+  MultiplyColumnMajor(n, c.inverse.data(), c.rhs.data(), N_VGetArrayPointer(x));
   c.last_flag = 0;
   return SUNLS_SUCCESS;
 }
