@@ -1,6 +1,7 @@
 // The serial N_Vector's operations compiled with the project's flags (serial_vector_ops.h).
 // Each follows SUNDIALS 6.4's nvector_serial.c case by case, so that rounding is the same: in
-// particular N_VLinearSum's a == b and a == -b cases factor the coefficient out.
+// particular N_VLinearSum's a == b and a == -b cases factor the coefficient out. The
+// element-wise ones are compiled for AVX2 too (vector_clones.h), with the same results.
 #include "solver/serial_vector_ops.h"
 
 #include <nvector/nvector_serial.h>
@@ -8,13 +9,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "solver/vector_clones.h"
+
 namespace parasim::solver {
 namespace {
 
 inline sunindextype Length(N_Vector v) { return NV_LENGTH_S(v); }
 inline realtype* Data(N_Vector v) { return NV_DATA_S(v); }
 
-void LinearSum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
+PARASIM_VECTOR_CLONES void LinearSum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
   const sunindextype n = Length(x);
   const realtype* xd = Data(x);
   const realtype* yd = Data(y);
@@ -67,48 +70,48 @@ void LinearSum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
   for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
 }
 
-void Const(realtype c, N_Vector z) {
+PARASIM_VECTOR_CLONES void Const(realtype c, N_Vector z) {
   const sunindextype n = Length(z);
   realtype* zd = Data(z);
   for (sunindextype i = 0; i < n; ++i) zd[i] = c;
 }
 
-void Prod(N_Vector x, N_Vector y, N_Vector z) {
+PARASIM_VECTOR_CLONES void Prod(N_Vector x, N_Vector y, N_Vector z) {
   const sunindextype n = Length(x);
   const realtype *xd = Data(x), *yd = Data(y);
   realtype* zd = Data(z);
   for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] * yd[i];
 }
 
-void Div(N_Vector x, N_Vector y, N_Vector z) {
+PARASIM_VECTOR_CLONES void Div(N_Vector x, N_Vector y, N_Vector z) {
   const sunindextype n = Length(x);
   const realtype *xd = Data(x), *yd = Data(y);
   realtype* zd = Data(z);
   for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] / yd[i];
 }
 
-void Scale(realtype c, N_Vector x, N_Vector z) {
+PARASIM_VECTOR_CLONES void Scale(realtype c, N_Vector x, N_Vector z) {
   const sunindextype n = Length(x);
   const realtype* xd = Data(x);
   realtype* zd = Data(z);
   for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];  // c = +-1 give the same bits
 }
 
-void Abs(N_Vector x, N_Vector z) {
+PARASIM_VECTOR_CLONES void Abs(N_Vector x, N_Vector z) {
   const sunindextype n = Length(x);
   const realtype* xd = Data(x);
   realtype* zd = Data(z);
   for (sunindextype i = 0; i < n; ++i) zd[i] = std::fabs(xd[i]);
 }
 
-void Inv(N_Vector x, N_Vector z) {
+PARASIM_VECTOR_CLONES void Inv(N_Vector x, N_Vector z) {
   const sunindextype n = Length(x);
   const realtype* xd = Data(x);
   realtype* zd = Data(z);
   for (sunindextype i = 0; i < n; ++i) zd[i] = 1.0 / xd[i];
 }
 
-void AddConst(N_Vector x, realtype b, N_Vector z) {
+PARASIM_VECTOR_CLONES void AddConst(N_Vector x, realtype b, N_Vector z) {
   const sunindextype n = Length(x);
   const realtype* xd = Data(x);
   realtype* zd = Data(z);
@@ -214,8 +217,8 @@ booleantype InvTest(N_Vector x, N_Vector z) {
 // terms are added per pass over z (the first pass also forms c[0] X[0]), so that z is loaded and
 // stored once per pass rather than once per term; every element sees the same operations in
 // the same order, so the result is the same to the last bit.
-void AddTerms(sunindextype n, int count, const realtype* c, N_Vector* X, const realtype* first,
-              realtype c_first, realtype* zd) {
+PARASIM_VECTOR_CLONES void AddTerms(sunindextype n, int count, const realtype* c, N_Vector* X,
+                                    const realtype* first, realtype c_first, realtype* zd) {
   const realtype* a = Data(X[0]);
   const realtype ca = c[0];
   if (count == 1) {
@@ -247,7 +250,7 @@ void AddTerms(sunindextype n, int count, const realtype* c, N_Vector* X, const r
   }
 }
 
-int LinearCombination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
+PARASIM_VECTOR_CLONES int LinearCombination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
   if (nvec < 1) return -1;
   if (nvec == 1) {
     Scale(c[0], X[0], z);
@@ -285,7 +288,8 @@ int LinearCombination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
 }
 
 // Z[i] = a[i] x + Y[i].
-int ScaleAddMulti(int nvec, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+PARASIM_VECTOR_CLONES int ScaleAddMulti(int nvec, realtype* a, N_Vector x, N_Vector* Y,
+                                        N_Vector* Z) {
   if (nvec < 1) return -1;
   if (nvec == 1) {
     LinearSum(a[0], x, 1.0, Y[0], Z[0]);
