@@ -14,7 +14,8 @@ using L = Sm1StateLayout;
 }  // namespace
 
 double WrapTwoPi(double angle_rad) {
-  double a = std::fmod(angle_rad, 2 * M_PI);
+  // fmod returns an angle of magnitude below 2 pi as it is: skipped for those (every atan2).
+  double a = std::abs(angle_rad) < 2 * M_PI ? angle_rad : std::fmod(angle_rad, 2 * M_PI);
   if (a < 0) a += 2 * M_PI;
   return a;
 }
