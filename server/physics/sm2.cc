@@ -39,16 +39,35 @@ Sm1Parameters PayloadOnly(Sm1Parameters p) {
 }
 
 // One tension-only element between the joint J and a far end X (MODEL.md, "Riser", in 3-D).
+// Every field is set for each element in use before it is read (no initialisers: ComputeCanopy
+// makes nine of these per call).
 struct ElementGeometry {
   Eigen::Vector3d far_E_m;         ///< X
   Eigen::Vector3d far_rate_E_m_s;  ///< X'
+  Eigen::Vector3d arm_E_m;         ///< X - payload CG, Earth axes (bridles)
   Eigen::Vector3d unit_E;          ///< (J - X) / |J - X|
-  double elongation_m = 0;         ///< |J - X| - l
-  double stiffness_N_m = 0;
-  double damping_N_s_m = 0;
-  bool intact = false;
-  bool taut = false;
+  double elongation_m;             ///< |J - X| - l
+  double stiffness_N_m;
+  double damping_N_s_m;
+  bool intact;
+  bool taut;
 };
+
+// x = A^-1 b for a symmetric positive definite 3x3 A given by its upper triangle, by cofactors
+// (the adjugate is symmetric too).
+Eigen::Vector3d SolveSymmetric3(double a00, double a01, double a02, double a11, double a12,
+                                double a22, const Eigen::Vector3d& b) {
+  const double c00 = a11 * a22 - a12 * a12;
+  const double c01 = a02 * a12 - a01 * a22;
+  const double c02 = a01 * a12 - a02 * a11;
+  const double c11 = a00 * a22 - a02 * a02;
+  const double c12 = a01 * a02 - a00 * a12;
+  const double c22 = a00 * a11 - a01 * a01;
+  const double inverse_det = 1.0 / (a00 * c00 + a01 * c01 + a02 * c02);
+  return inverse_det * Eigen::Vector3d(c00 * b[0] + c01 * b[1] + c02 * b[2],
+                                       c01 * b[0] + c11 * b[1] + c12 * b[2],
+                                       c02 * b[0] + c12 * b[1] + c22 * b[2]);
+}
 
 }  // namespace
 
@@ -176,9 +195,13 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
   Sm2CanopyQuantities& C = out->canopies[static_cast<size_t>(index)];
   ParachuteQuantities& pq = Q.parachutes[static_cast<size_t>(index)];
   pq = ParachuteQuantities{};
+  // Each element's quantities are all set below; those of cut elements, and all of them while
+  // the parachute is not active, are zero.
   C.elements.resize(static_cast<size_t>(ElementCount(index)));
-  for (Sm2ElementQuantities& e : C.elements) e = Sm2ElementQuantities{};
-  if (!m.active()) return;
+  if (!m.active()) {
+    for (Sm2ElementQuantities& e : C.elements) e = Sm2ElementQuantities{};
+    return;
+  }
 
   // Canopy kinematics.
   const int b = L2::Base(index);
@@ -247,12 +270,15 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
   }
 
   // Suspension geometry: the confluence point at the end of the rigid lines, the attachment
-  // points on the payload.
+  // points on the payload. The payload's lever arms and rates are taken to Earth axes once:
+  // C^T (w x a) = (C^T w) x (C^T a).
   const Eigen::Vector3d lines_C(sus.lines_length_m, 0, 0);
   const Eigen::Vector3d confluence_E = r_c_E + C.C_CE.transpose() * lines_C;
   const Eigen::Vector3d confluence_rate_E = v_c_E + C.C_CE.transpose() * C.w_C_rad_s.cross(lines_C);
+  const Eigen::Matrix3d C_EB = Q.C_BE.transpose();
+  const Eigen::Vector3d w_payload_E = C_EB * Q.w_B_rad_s;
   const int n_elements = ElementCount(index);
-  std::array<ElementGeometry, 1 + kMaxBridles> elements{};
+  std::array<ElementGeometry, 1 + kMaxBridles> elements;
   Eigen::Vector3d reference_rate_E = Eigen::Vector3d::Zero();
   int intact_bridles = 0;
   for (int k = 0; k < n_elements; ++k) {
@@ -263,14 +289,15 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
     if (k == kRiserElement) {
       g.far_E_m = confluence_E;
       g.far_rate_E_m_s = confluence_rate_E;
+      g.arm_E_m.setZero();
       rest_length_m = sus.riser_length_m;
       g.stiffness_N_m = sus.riser_stiffness_N_m;
       g.damping_N_s_m = sus.riser_damping_N_s_m;
     } else {
-      const Eigen::Vector3d arm_B =
-          sus.bridle_attachments_B_m[static_cast<size_t>(k - 1)] - mode.mass.cg_B_m;
-      g.far_E_m = r_p_E + Q.C_BE.transpose() * arm_B;
-      g.far_rate_E_m_s = Q.v_E_m_s + Q.C_BE.transpose() * Q.w_B_rad_s.cross(arm_B);
+      g.arm_E_m =
+          C_EB * (sus.bridle_attachments_B_m[static_cast<size_t>(k - 1)] - mode.mass.cg_B_m);
+      g.far_E_m = r_p_E + g.arm_E_m;
+      g.far_rate_E_m_s = Q.v_E_m_s + w_payload_E.cross(g.arm_E_m);
       rest_length_m = sus.bridle_lengths_m[static_cast<size_t>(k - 1)];
       g.stiffness_N_m = sus.bridle_stiffness_N_m;
       g.damping_N_s_m = sus.bridle_damping_N_s_m;
@@ -281,7 +308,8 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
     }
     const Eigen::Vector3d span_E = joint_E - g.far_E_m;
     const double length_m = span_E.norm();
-    g.unit_E = length_m > 1e-9 ? Eigen::Vector3d(span_E / length_m) : Eigen::Vector3d::UnitZ();
+    g.unit_E =
+        length_m > 1e-9 ? Eigen::Vector3d(span_E * (1.0 / length_m)) : Eigen::Vector3d::UnitZ();
     g.elongation_m = length_m - rest_length_m;
   }
   reference_rate_E =
@@ -290,29 +318,39 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
   // The massless joint: the forces on it balance, sum_e -T_e u_e + c_reg (X_ref' - J') = 0,
   // with T_e = k_e delta_e + c_e u_e.(J' - X_e') for every taut element. That is linear in J':
   //   [c_reg I + sum c_e u_e u_e^T] J' = c_reg X_ref' + sum (c_e u_e.X_e' - k_e delta_e) u_e,
-  // a symmetric positive definite 3x3 system (MODEL.md, "SM2", item 5).
-  Eigen::Matrix3d A = sus.joint_regularisation_N_s_m * Eigen::Matrix3d::Identity();
-  Eigen::Vector3d rhs = sus.joint_regularisation_N_s_m * reference_rate_E;
+  // a symmetric positive definite 3x3 system (MODEL.md, "SM2", item 5), its smallest eigenvalue
+  // at least the regulariser: solved by cofactors from its upper triangle.
+  const double c_reg = sus.joint_regularisation_N_s_m;
+  double a00 = c_reg, a01 = 0, a02 = 0, a11 = c_reg, a12 = 0, a22 = c_reg;
+  Eigen::Vector3d rhs = c_reg * reference_rate_E;
   for (int k = 0; k < n_elements; ++k) {
     const ElementGeometry& g = elements[static_cast<size_t>(k)];
     if (!g.taut) continue;
-    A += g.damping_N_s_m * g.unit_E * g.unit_E.transpose();
-    rhs += (g.damping_N_s_m * g.unit_E.dot(g.far_rate_E_m_s) - g.stiffness_N_m * g.elongation_m) *
-           g.unit_E;
+    const Eigen::Vector3d& u = g.unit_E;
+    const Eigen::Vector3d cu = g.damping_N_s_m * u;
+    a00 += cu[0] * u[0];
+    a01 += cu[0] * u[1];
+    a02 += cu[0] * u[2];
+    a11 += cu[1] * u[1];
+    a12 += cu[1] * u[2];
+    a22 += cu[2] * u[2];
+    rhs += (cu.dot(g.far_rate_E_m_s) - g.stiffness_N_m * g.elongation_m) * u;
   }
-  // Eigen's closed-form 3x3 inverse (cofactors): A is well conditioned, its smallest eigenvalue
-  // at least the regulariser, and this costs a fraction of a Cholesky factorisation's loops.
-  C.joint_velocity_E_m_s = A.inverse() * rhs;
+  C.joint_velocity_E_m_s = SolveSymmetric3(a00, a01, a02, a11, a12, a22, rhs);
 
   // Tensions, and their loads on the canopy (riser, at the confluence point) and on the payload
-  // (bridles, at the attachment points): each element pulls its far end towards the joint.
+  // (bridles, at the attachment points, summed in Earth axes): each element pulls its far end
+  // towards the joint.
   Eigen::Vector3d canopy_force_E = Eigen::Vector3d::Zero();
-  C.suspension_force_C_N.setZero();
-  C.suspension_moment_C_Nm.setZero();
+  Eigen::Vector3d bridle_force_E = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bridle_moment_E = Eigen::Vector3d::Zero();
   for (int k = 0; k < n_elements; ++k) {
     const ElementGeometry& g = elements[static_cast<size_t>(k)];
     Sm2ElementQuantities& eq = C.elements[static_cast<size_t>(k)];
-    if (!g.intact) continue;
+    if (!g.intact) {
+      eq = Sm2ElementQuantities{};
+      continue;
+    }
     eq.elongation_m = g.elongation_m;
     eq.elongation_rate_m_s = g.unit_E.dot(C.joint_velocity_E_m_s - g.far_rate_E_m_s);
     eq.tension_N = RiserForceN(g.taut, g.stiffness_N_m, g.damping_N_s_m, eq.elongation_m,
@@ -323,13 +361,12 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
     if (k == kRiserElement) {
       canopy_force_E += pull_E;
     } else {
-      const Eigen::Vector3d pull_B = Q.C_BE * pull_E;
-      const Eigen::Vector3d arm_B =
-          sus.bridle_attachments_B_m[static_cast<size_t>(k - 1)] - mode.mass.cg_B_m;
-      Q.riser_force_B_N += pull_B;
-      Q.riser_moment_B_Nm += arm_B.cross(pull_B);
+      bridle_force_E += pull_E;
+      bridle_moment_E += g.arm_E_m.cross(pull_E);
     }
   }
+  Q.riser_force_B_N += Q.C_BE * bridle_force_E;
+  Q.riser_moment_B_Nm += Q.C_BE * bridle_moment_E;
   C.suspension_force_C_N = C.C_CE * canopy_force_E;
   C.suspension_moment_C_Nm = lines_C.cross(C.suspension_force_C_N);
 
