@@ -46,7 +46,10 @@ Quaternion QuaternionFromEarthToBody(const Eigen::Matrix3d& C_BE) {
 }
 
 Eigen::Vector3d EulerFromQuaternion(const Quaternion& e) {
-  const Eigen::Matrix3d c = EarthToBody(e);
+  return EulerFromEarthToBody(EarthToBody(e));
+}
+
+Eigen::Vector3d EulerFromEarthToBody(const Eigen::Matrix3d& c) {
   const double pitch = std::asin(std::clamp(-c(0, 2), -1.0, 1.0));
   const double roll = std::atan2(c(1, 2), c(2, 2));
   const double yaw = std::atan2(c(0, 1), c(0, 0));

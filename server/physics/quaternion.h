@@ -26,5 +26,8 @@ Quaternion QuaternionFromEarthToBody(const Eigen::Matrix3d& C_BE);
 
 /// (roll, pitch, yaw) in radians, 3-2-1; pitch in [-pi/2, pi/2].
 Eigen::Vector3d EulerFromQuaternion(const Quaternion& e);
+/// The same angles from the Earth-to-body matrix (EarthToBody(e) gives the same bits as
+/// EulerFromQuaternion(e)).
+Eigen::Vector3d EulerFromEarthToBody(const Eigen::Matrix3d& c);
 
 }  // namespace parasim::physics

@@ -146,7 +146,7 @@ class Sm2Descent final : public DescentModel {
         physics::Sm1Model::PitchPlaneAlphaRad(scratch_.payload.v_air_B_m_s);
     return scratch_.payload;
   }
-  void CompleteSample(const double* y, const physics::Sm1Mode& mode, Sample* s) const override {
+  void CompleteSample(const double* /*y*/, const physics::Sm1Mode& mode, Sample* s) const override {
     for (size_t i = 0; i < s->parachutes.size() && i < scratch_.canopies.size(); ++i) {
       ParachuteSample& out = s->parachutes[i];
       out.has_canopy_attitude = true;
@@ -163,10 +163,9 @@ class Sm2Descent final : public DescentModel {
           c.airspeed_m_s > 0
               ? std::acos(std::clamp(c.v_air_C_m_s[0] / c.airspeed_m_s, -1.0, 1.0)) * kRadToDeg
               : 0.0;
-      const int b = L2::Base(static_cast<int>(i));
-      const Eigen::Vector4d e =
-          Eigen::Map<const Eigen::Vector4d>(y + b + L2::kCanopyQuaternion).normalized();
-      const Eigen::Vector3d euler = physics::EulerFromQuaternion(e);
+      // C_CE was made by Observe from this y's normalised quaternion: its angles are
+      // EulerFromQuaternion's.
+      const Eigen::Vector3d euler = physics::EulerFromEarthToBody(c.C_CE);
       out.canopy_roll_deg = euler[0] * kRadToDeg;
       out.canopy_pitch_deg = euler[1] * kRadToDeg;
       out.canopy_yaw_deg = euler[2] * kRadToDeg;
