@@ -10,6 +10,7 @@ function(parasim_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+add_subdirectory(common)
 add_subdirectory(physics)
 add_subdirectory(analysis)
 add_subdirectory(mission)

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "common/all_finite.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
 #include "sim/sm1_setup.h"
@@ -448,11 +449,8 @@ Status Simulation::Finish(const std::string& reason, double t, const double* y) 
 
 int Simulation::Residual(double t, const double* y, const double* yp, double* r) {
   model_->Residual(t, y, yp, mode_, r);
-  // A NaN or infinity anywhere makes the probe NaN (x * 0 is NaN for both, 0 otherwise): one
-  // loop without branches instead of a test per row.
-  double probe = 0.0;
-  for (int i = 0; i < integrator_->size(); ++i) probe += r[i] * 0.0;
-  return std::isfinite(probe) ? 0 : 1;  // recoverable: IDA retries with a smaller step
+  // A NaN or an infinity anywhere: recoverable, IDA retries with a smaller step.
+  return AllFinite(r, integrator_->size()) ? 0 : 1;
 }
 
 void Simulation::Roots(double t, const double* y, const double* /*yp*/, double* g) {

@@ -1,0 +1,1 @@
+parasim_add_test(all_finite_test SOURCES all_finite_test.cc LIBS parasim_common)
