@@ -8,6 +8,8 @@
 #include <iterator>
 #include <utility>
 
+#include "common/vector_clones.h"
+
 namespace parasim::physics {
 namespace {
 
@@ -61,9 +63,12 @@ CanopyCoefficients CanopyAeroTable::Evaluate(double total_alpha_rad) const {
   return Lerp(lo.c, hi.c, (alpha_deg - lo.alpha_deg) / (hi.alpha_deg - lo.alpha_deg));
 }
 
-CanopyAeroLoads CanopyAeroLoadsAt(const CanopyAeroTable& table, const Eigen::Vector3d& v_air_C_m_s,
-                                  const Eigen::Vector3d& w_C_rad_s, double density_kg_m3,
-                                  double reference_area_m2, double reference_length_m) {
+PARASIM_VECTOR_CLONES CanopyAeroLoads CanopyAeroLoadsAt(const CanopyAeroTable& table,
+                                                        const Eigen::Vector3d& v_air_C_m_s,
+                                                        const Eigen::Vector3d& w_C_rad_s,
+                                                        double density_kg_m3,
+                                                        double reference_area_m2,
+                                                        double reference_length_m) {
   CanopyAeroLoads loads;
   const double u = v_air_C_m_s.x();
   const double v = v_air_C_m_s.y();
