@@ -8,8 +8,6 @@
 #include <iterator>
 #include <utility>
 
-#include "common/vector_clones.h"
-
 namespace parasim::physics {
 namespace {
 
@@ -63,12 +61,9 @@ CanopyCoefficients CanopyAeroTable::Evaluate(double total_alpha_rad) const {
   return Lerp(lo.c, hi.c, (alpha_deg - lo.alpha_deg) / (hi.alpha_deg - lo.alpha_deg));
 }
 
-PARASIM_VECTOR_CLONES CanopyAeroLoads CanopyAeroLoadsAt(const CanopyAeroTable& table,
-                                                        const Eigen::Vector3d& v_air_C_m_s,
-                                                        const Eigen::Vector3d& w_C_rad_s,
-                                                        double density_kg_m3,
-                                                        double reference_area_m2,
-                                                        double reference_length_m) {
+CanopyAeroLoads CanopyAeroLoadsAt(const CanopyAeroTable& table, const Eigen::Vector3d& v_air_C_m_s,
+                                  const Eigen::Vector3d& w_C_rad_s, double density_kg_m3,
+                                  double reference_area_m2, double reference_length_m) {
   CanopyAeroLoads loads;
   const double u = v_air_C_m_s.x();
   const double v = v_air_C_m_s.y();

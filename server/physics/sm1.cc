@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/vector_clones.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
 
@@ -39,9 +38,8 @@ void Sm1Model::ComputePayloadKinematics(const double* y, Sm1Quantities* out) {
   Q.v_E_m_s = Q.C_BE.transpose() * Q.v_B_m_s;
 }
 
-PARASIM_VECTOR_CLONES void Sm1Model::ComputePayloadState(const double* y, const Sm1Mode& mode,
-                                                         const Eigen::Vector3d& gust_E_m_s,
-                                                         Sm1Quantities* out) const {
+void Sm1Model::ComputePayloadState(const double* y, const Sm1Mode& mode,
+                                   const Eigen::Vector3d& gust_E_m_s, Sm1Quantities* out) const {
   const Sm1Parameters& P = parameters_;
   Sm1Quantities& Q = *out;
   ComputePayloadKinematics(y, out);
@@ -88,9 +86,8 @@ double Sm1Model::AirFlightPathRad(const Sm1Quantities& Q) {
   return std::atan2(-Q.v_air_E_m_s[2], std::hypot(Q.v_air_E_m_s[0], Q.v_air_E_m_s[1]));
 }
 
-PARASIM_VECTOR_CLONES void Sm1Model::ComputeQuantities(double t_s, const double* y,
-                                                       const Sm1Mode& mode,
-                                                       Sm1Quantities* out) const {
+void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
+                                 Sm1Quantities* out) const {
   const Sm1Parameters& P = parameters_;
   Sm1Quantities& Q = *out;
   ComputePayloadState(y, mode, Eigen::Vector3d::Zero(), out);
@@ -177,9 +174,8 @@ double Sm1Model::Airspeed(const double* y) const {
   return (v_B - EarthToBody(e) * parameters_.wind.VelocityE(-y[L::kDown])).norm();
 }
 
-PARASIM_VECTOR_CLONES void Sm1Model::AssembleResidual(const double* y, const double* yp,
-                                                      const Sm1Mode& mode, const Sm1Quantities& Q,
-                                                      double* residual) const {
+void Sm1Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,
+                                const Sm1Quantities& Q, double* residual) const {
   const Sm1Parameters& P = parameters_;
   Eigen::Map<const Eigen::Vector3d> v_dot(yp + L::kU);
   Eigen::Map<const Eigen::Vector3d> w_dot(yp + L::kP);

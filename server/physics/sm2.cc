@@ -6,7 +6,6 @@
 #include <array>
 #include <cmath>
 
-#include "common/vector_clones.h"
 #include "physics/parachute.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
@@ -120,9 +119,8 @@ Eigen::Vector3d Sm2Model::AirVelocityE(double altitude_m, double path_m) const {
   return wind;
 }
 
-PARASIM_VECTOR_CLONES void Sm2Model::ComputeQuantities(double t_s, const double* y,
-                                                       const Sm1Mode& mode,
-                                                       Sm2Quantities* out) const {
+void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
+                                 Sm2Quantities* out) const {
   const Sm1Parameters& P = parameters_.payload;
   Sm1Quantities& Q = out->payload;
 
@@ -187,9 +185,8 @@ void Sm2Model::ComputeSuspension(double t_s, const double* y, const Sm1Mode& mod
   }
 }
 
-PARASIM_VECTOR_CLONES void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode,
-                                                   int index, bool suspension_only,
-                                                   Sm2Quantities* out) const {
+void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, int index,
+                             bool suspension_only, Sm2Quantities* out) const {
   const Sm1Parameters& P = parameters_.payload;
   const Sm2ParachuteParameters& chute = parameters_.parachutes[static_cast<size_t>(index)];
   const Sm2SuspensionParameters& sus = chute.suspension;
@@ -384,10 +381,8 @@ PARASIM_VECTOR_CLONES void Sm2Model::ComputeCanopy(double t_s, const double* y, 
   pq.speed_m_s = C.airspeed_m_s;
 }
 
-PARASIM_VECTOR_CLONES void Sm2Model::AssembleResidual(const double* y, const double* yp,
-                                                      const Sm1Mode& mode,
-                                                      const Sm2Quantities& quantities,
-                                                      double* residual) const {
+void Sm2Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,
+                                const Sm2Quantities& quantities, double* residual) const {
   // Payload rows: SM1's (its suspension loads are the bridles').
   payload_model_.AssembleResidual(y, yp, mode, quantities.payload, residual);
 

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "common/vector_clones.h"
+#include "solver/vector_clones.h"
 
 namespace parasim::solver {
 

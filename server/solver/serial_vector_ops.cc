@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/vector_clones.h"
+#include "solver/vector_clones.h"
 
 namespace parasim::solver {
 namespace {
