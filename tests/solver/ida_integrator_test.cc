@@ -174,14 +174,21 @@ class OscillatorWithFrozenParts : public DaeSystem {
   double seen_frozen = 0;
 };
 
-class IdaIntegratorSolverTest : public ::testing::TestWithParam<DenseLinearSolver> {};
+class IdaIntegratorSolverTest : public ::testing::TestWithParam<DenseLinearSolver> {
+ protected:
+  // rtol = atol = tolerance, with the dense solver of the test's parameter.
+  static IdaSettings Settings(double tolerance) {
+    IdaSettings settings;
+    settings.relative_tolerance = tolerance;
+    settings.absolute_tolerance = tolerance;
+    settings.linear_solver = GetParam();
+    return settings;
+  }
+};
 
 TEST_P(IdaIntegratorSolverTest, FrozenComponentsAreHeldAndLeftOutOfTheSolver) {
   OscillatorWithFrozenParts system;
-  IdaSettings settings;
-  settings.relative_tolerance = 1e-10;
-  settings.absolute_tolerance = 1e-10;
-  settings.linear_solver = GetParam();
+  const IdaSettings settings = Settings(1e-10);
   IdaIntegrator ida(&system, 4, settings);
   const double y0[4] = {1.0, 5.0, 0.0, 7.0};
   ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 0.1).ok());
@@ -242,10 +249,7 @@ TEST_P(IdaIntegratorSolverTest, ComponentsExcludedFromTheErrorTestDoNotSetTheSte
   auto run = [](bool exclude, IdaStats* stats) {
     OscillatorWithQuasiStaticPart system;
     system.exclude = exclude;
-    IdaSettings settings;
-    settings.relative_tolerance = 1e-8;
-    settings.absolute_tolerance = 1e-8;
-    settings.linear_solver = GetParam();
+    const IdaSettings settings = Settings(1e-8);
     IdaIntegrator ida(&system, 4, settings);
     const double z0 = 1.0 / (1.0 + 25 * OscillatorWithQuasiStaticPart::kEps *
                                        OscillatorWithQuasiStaticPart::kEps);
@@ -277,10 +281,7 @@ TEST_P(IdaIntegratorSolverTest, ComponentsExcludedFromTheErrorTestDoNotSetTheSte
 
 TEST_P(IdaIntegratorSolverTest, ErrorTestExclusionsFollowTheRestarts) {
   OscillatorWithQuasiStaticPart system;
-  IdaSettings settings;
-  settings.relative_tolerance = 1e-8;
-  settings.absolute_tolerance = 1e-8;
-  settings.linear_solver = GetParam();
+  const IdaSettings settings = Settings(1e-8);
   IdaIntegrator ida(&system, 4, settings);
   const double y0[4] = {1.0, 3.0, 0.0, 1.0};
   long steps_excluded = 0, steps_tested = 0;
