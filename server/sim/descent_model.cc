@@ -264,8 +264,8 @@ class Sm2Descent final : public DescentModel {
   // elements' stiff spring-dampers (MODEL.md, "SM2", item 5). A joint's position is a
   // quasi-static function of the payload's and canopy's states; its error shows in the element
   // tensions, and so in those states, which the error test controls. Testing the joint as well
-  // made the joint, not the bodies, set the step size under the mains after the bridle cut (two
-  // steps in five); without it, the same ARD run takes 18 % fewer steps, and its loads and
+  // made the joint, not the bodies, set the step size under the mains after the bridle cut (more
+  // than half of the steps); without it, the same ARD run takes 18 % fewer steps, and its loads and
   // attitudes differ from a run at rtol = atol = 1e-10 by as much as before (bench/README.md).
   void ExcludedFromErrorTest(const physics::Sm1Mode& mode, bool* excluded) const override {
     for (int i = 0; i < model_->layout().parachute_count; ++i) {
