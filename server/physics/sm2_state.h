@@ -3,11 +3,13 @@
 // The payload block is SM1's (sm1_state.h), indices 0..13, so that trim, initial states and
 // ground/altitude roots serve both models. Then 16 components per parachute i, from
 // base = 14 + 16 i:
-//   base + 0..2     x_c, y_c, z_c   canopy reference point (centre of the inflated canopy), NED  m
-//   base + 3..5     u_c, v_c, w_c   canopy inertial velocity, canopy axes C                    m/s
-//   base + 6..9     e0..e3          canopy attitude quaternion, Earth (NED) to C               -
-//   base + 10..12   p_c, q_c, r_c   canopy angular rate, canopy axes rad/s base + 13..15   x_j,
-//   y_j, z_j   riser-bridle joint, NED (massless: force balance)          m
+// clang-format off
+//   base + 0..2     x_c, y_c, z_c   canopy reference point (centre of the canopy), NED   m
+//   base + 3..5     u_c, v_c, w_c   canopy inertial velocity, canopy axes C              m/s
+//   base + 6..9     e0..e3          canopy attitude quaternion, Earth (NED) to C         -
+//   base + 10..12   p_c, q_c, r_c   canopy angular rate, canopy axes C                   rad/s
+//   base + 13..15   x_j, y_j, z_j   riser-bridle joint, NED (massless: force balance)    m
+// clang-format on
 //
 // Canopy axes C: x along the symmetry axis from the apex towards the suspension-line confluence
 // point (the direction of travel in stable descent), y and z completing a right-handed frame.
