@@ -13,9 +13,11 @@
 //
 // Canopy axes C: x along the symmetry axis from the apex towards the suspension-line confluence
 // point (the direction of travel in stable descent), y and z completing a right-handed frame.
-// Every component is differential for IDA (id = 1): the joint's row is a force balance that
-// contains the joint velocity through the element dampers and a weak regularising damper
-// (MODEL.md, "SM2", item 5), so its iteration matrix is never singular.
+// Every component is differential for IDA (id = 1 for its consistent initial conditions): the
+// joint's row is a force balance that contains the joint velocity through the element dampers
+// and a weak regularising damper (MODEL.md, "SM2", item 5), so its iteration matrix is never
+// singular. The joint's position is quasi-static and left out of IDA's error test
+// (sim/descent_model.cc, Sm2Descent::ExcludedFromErrorTest).
 #pragma once
 
 #include "physics/sm1_state.h"
