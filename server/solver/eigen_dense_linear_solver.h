@@ -5,9 +5,9 @@
 // compiled for AVX2 (solver/vector_clones.h; the results do not depend on the CPU). On IDA's
 // 14-46 component matrices this is several times faster than SUNLinSol_Dense's loops (Debian's
 // SUNDIALS is built without optimisation) and than Eigen's blocked LU and triangular solves; the
-// results differ from SUNLinSol_Dense's by rounding only. A zero pivot is reported as SUNLinSol_Dense reports it (SUNLS_LUFACT_FAIL,
-// recoverable; the 1-based column in SUNLinSolLastFlag). Scratch is allocated at the first
-// set-up of a size and reused.
+// results differ from SUNLinSol_Dense's by rounding only. A zero pivot is reported as
+// SUNLinSol_Dense reports it (SUNLS_LUFACT_FAIL, recoverable; the 1-based column in
+// SUNLinSolLastFlag). Scratch is allocated at the first set-up of a size and reused.
 #pragma once
 
 #include <sundials/sundials_linearsolver.h>
