@@ -8,6 +8,8 @@
 #include <iterator>
 #include <utility>
 
+#include "physics/angles.h"
+
 namespace parasim::physics {
 namespace {
 
@@ -53,15 +55,9 @@ AeroTable::AeroTable(std::vector<AeroTableRow> rows) : rows_(std::move(rows)) {
 }
 
 LongitudinalCoefficients AeroTable::Evaluate(double alpha_rad) const {
-  // Wrap into [0, 2 pi): fmod keeps the sign of alpha_rad; a tiny negative remainder plus 2 pi can
-  // round to 2 pi itself, which is the same angle as 0. Angles already in range (SM2's total
-  // angle of attack always is) are what fmod would return, and skip it.
-  double wrapped_rad = alpha_rad;
-  if (!(alpha_rad >= 0.0 && alpha_rad < kTwoPi)) {
-    wrapped_rad = std::fmod(alpha_rad, kTwoPi);
-    if (wrapped_rad < 0.0) wrapped_rad += kTwoPi;
-    if (wrapped_rad >= kTwoPi) wrapped_rad = 0.0;
-  }
+  // Wrap into [0, 2 pi): WrapTwoPi, and 2 pi itself (a tiny negative angle's wrap) taken as 0.
+  double wrapped_rad = WrapTwoPi(alpha_rad);
+  if (wrapped_rad >= kTwoPi) wrapped_rad = 0.0;
   const double alpha_deg = wrapped_rad * kDegPerRad;
 
   // Hold the end rows outside the table's range.

@@ -13,13 +13,6 @@ constexpr double kStandardGravity_m_s2 = 9.80665;
 using L = Sm1StateLayout;
 }  // namespace
 
-double WrapTwoPi(double angle_rad) {
-  // fmod returns an angle of magnitude below 2 pi as it is: skipped for those (every atan2).
-  double a = std::abs(angle_rad) < 2 * M_PI ? angle_rad : std::fmod(angle_rad, 2 * M_PI);
-  if (a < 0) a += 2 * M_PI;
-  return a;
-}
-
 Sm1Model::Sm1Model(Sm1Parameters parameters)
     : parameters_(std::move(parameters)),
       reference_area_m2_(M_PI * parameters_.reference_diameter_m *

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "physics/aero_table.h"
+#include "physics/angles.h"
 #include "physics/atmosphere.h"
 #include "physics/parachute.h"
 #include "physics/sm1_state.h"
@@ -184,8 +185,5 @@ class Sm1Model {
   Sm1StateLayout layout_;
   double reference_area_m2_;
 };
-
-/// Wraps an angle into [0, 2 pi).
-double WrapTwoPi(double angle_rad);
 
 }  // namespace parasim::physics
