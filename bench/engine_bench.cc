@@ -108,6 +108,8 @@ void PrintSummary(const EngineSpec& spec) {
     }
     std::printf(")\n");
     std::printf("  Jacobian evaluations                %10ld\n", st.jacobian_evals);
+    std::printf("  error-test / Newton failures        %10ld / %ld\n", st.error_test_failures,
+                st.nonlinear_failures);
     std::printf("  root-function evaluations           %10ld\n", st.root_evals);
     std::printf("  restarts                            %10ld\n", st.restarts);
     std::printf("  riser slack/taut switches           %10.0f\n", figures.riser_switches);
@@ -188,6 +190,8 @@ void RunArdMission(benchmark::State& state, const EngineSpec& spec) {
     totals.steps += st.steps;
     totals.residual_evals += st.residual_evals;
     totals.jacobian_evals += st.jacobian_evals;
+    totals.error_test_failures += st.error_test_failures;
+    totals.nonlinear_failures += st.nonlinear_failures;
     totals.restarts += st.restarts;
     totals.root_evals += st.root_evals;
     riser_switches += static_cast<double>(simulation.riser_switches());
@@ -224,6 +228,10 @@ void RunArdMission(benchmark::State& state, const EngineSpec& spec) {
       static_cast<long>(std::lround(static_cast<double>(totals.residual_evals) / n));
   RecordedFigures().stats.jacobian_evals =
       static_cast<long>(std::lround(static_cast<double>(totals.jacobian_evals) / n));
+  RecordedFigures().stats.error_test_failures =
+      static_cast<long>(std::lround(static_cast<double>(totals.error_test_failures) / n));
+  RecordedFigures().stats.nonlinear_failures =
+      static_cast<long>(std::lround(static_cast<double>(totals.nonlinear_failures) / n));
   RecordedFigures().stats.restarts =
       static_cast<long>(std::lround(static_cast<double>(totals.restarts) / n));
   RecordedFigures().stats.root_evals =

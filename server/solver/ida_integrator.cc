@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "solver/eigen_dense_linear_solver.h"
+#include "solver/ida_interpolation.h"
 #include "solver/serial_vector_ops.h"
 
 namespace parasim::solver {
@@ -439,7 +440,7 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
       break;
     }
     if (t_target <= m.t_step) {
-      if (IDAGetDky(m.ida, t_target, 0, m.y) < 0) {
+      if (InterpolateOnLastStep(m.ida, t_target, m.y) < 0) {
         return InternalError("interpolation failed at t = " + std::to_string(t_target) +
                              " s: " + m.last_error);
       }
