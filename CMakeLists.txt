@@ -12,6 +12,16 @@ option(PARASIM_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF
 option(PARASIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PARASIM_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
+# Link-time optimisation of the optimised (Release) builds: every residual evaluation calls small
+# functions of other files (quaternion, riser, aerodynamic tables, atmosphere), which only the
+# link can inline. It changes no result: no option that reorders floating-point arithmetic is on.
+include(CheckIPOSupported)
+check_ipo_supported(RESULT parasim_ipo_supported LANGUAGES CXX)
+option(PARASIM_LTO "Link-time optimisation in Release builds" ${parasim_ipo_supported})
+if(PARASIM_LTO)
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION_RELEASE ON)
+endif()
+
 # Warnings for project code only (generated and third-party code is not ours to fix).
 add_library(parasim_warnings INTERFACE)
 target_compile_options(parasim_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
