@@ -10,6 +10,7 @@
 //    density interpolated in log space.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -40,6 +41,26 @@ class Atmosphere {
   /// Altitudes (m) where the density gradient has a kink (layer boundaries, table rows inside the
   /// descent range); the integrator stops there.
   virtual std::vector<double> KinkAltitudes() const = 0;
+};
+
+/// The air at the altitude asked last, kept with the quantities of a model evaluation: the
+/// columns of a finite-difference Jacobian, one evaluation per state component, leave a body's
+/// altitude alone in all but one column. At() returns atmosphere.At(altitude_m), the same bits,
+/// and computes it only when the atmosphere or the altitude differs from the last call's.
+struct AirAtLastAltitude {
+  const AirProperties& At(const Atmosphere& atmosphere, double altitude_m) {
+    if (&atmosphere != source || !(altitude_m == last_altitude_m)) {
+      air = atmosphere.At(altitude_m);
+      source = &atmosphere;
+      last_altitude_m = altitude_m;
+    }
+    return air;
+  }
+
+ private:
+  const Atmosphere* source = nullptr;
+  double last_altitude_m = std::numeric_limits<double>::quiet_NaN();  // equals no altitude
+  AirProperties air;
 };
 
 std::unique_ptr<Atmosphere> MakeUsStandard1976();

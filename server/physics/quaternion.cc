@@ -7,28 +7,6 @@
 
 namespace parasim::physics {
 
-Eigen::Matrix3d EarthToBody(const Quaternion& e) {
-  const double e0 = e[0], e1 = e[1], e2 = e[2], e3 = e[3];
-  Eigen::Matrix3d c;
-  c << e0 * e0 + e1 * e1 - e2 * e2 - e3 * e3, 2 * (e1 * e2 + e0 * e3), 2 * (e1 * e3 - e0 * e2),
-      2 * (e1 * e2 - e0 * e3), e0 * e0 - e1 * e1 + e2 * e2 - e3 * e3, 2 * (e2 * e3 + e0 * e1),
-      2 * (e0 * e2 + e1 * e3), 2 * (e2 * e3 - e0 * e1), e0 * e0 - e1 * e1 - e2 * e2 + e3 * e3;
-  return c;
-}
-
-Quaternion QuaternionRate(const Quaternion& e, const Eigen::Vector3d& w_B_rad_s,
-                          double norm_gain_1_s) {
-  const double p = w_B_rad_s[0], q = w_B_rad_s[1], r = w_B_rad_s[2];
-  Quaternion rate;
-  rate << -p * e[1] - q * e[2] - r * e[3],  //
-      p * e[0] + r * e[2] - q * e[3],       //
-      q * e[0] - r * e[1] + p * e[3],       //
-      r * e[0] + q * e[1] - p * e[2];
-  rate *= 0.5;
-  rate += norm_gain_1_s * (1.0 - e.squaredNorm()) * e;
-  return rate;
-}
-
 Quaternion QuaternionFromEuler(double roll_rad, double pitch_rad, double yaw_rad) {
   const double cr = std::cos(roll_rad / 2), sr = std::sin(roll_rad / 2);
   const double cp = std::cos(pitch_rad / 2), sp = std::sin(pitch_rad / 2);

@@ -9,13 +9,33 @@ namespace parasim::physics {
 
 using Quaternion = Eigen::Vector4d;  ///< (e0, e1, e2, e3), scalar first
 
+// EarthToBody and QuaternionRate are defined here, inline: every residual evaluation calls
+// them for each body.
+
 /// C_BE, rotating Earth-frame (NED) components into body components: v_B = C_BE v_E.
-Eigen::Matrix3d EarthToBody(const Quaternion& e);
+inline Eigen::Matrix3d EarthToBody(const Quaternion& e) {
+  const double e0 = e[0], e1 = e[1], e2 = e[2], e3 = e[3];
+  Eigen::Matrix3d c;
+  c << e0 * e0 + e1 * e1 - e2 * e2 - e3 * e3, 2 * (e1 * e2 + e0 * e3), 2 * (e1 * e3 - e0 * e2),
+      2 * (e1 * e2 - e0 * e3), e0 * e0 - e1 * e1 + e2 * e2 - e3 * e3, 2 * (e2 * e3 + e0 * e1),
+      2 * (e0 * e2 + e1 * e3), 2 * (e2 * e3 - e0 * e1), e0 * e0 - e1 * e1 - e2 * e2 + e3 * e3;
+  return c;
+}
 
 /// e' = 1/2 Omega(w) e + k (1 - |e|^2) e, with w = (p, q, r) body rates in rad/s. The second
 /// term (gain k, 1/s) pulls the norm back to 1 without changing the attitude it encodes.
-Quaternion QuaternionRate(const Quaternion& e, const Eigen::Vector3d& w_B_rad_s,
-                          double norm_gain_1_s);
+inline Quaternion QuaternionRate(const Quaternion& e, const Eigen::Vector3d& w_B_rad_s,
+                                 double norm_gain_1_s) {
+  const double p = w_B_rad_s[0], q = w_B_rad_s[1], r = w_B_rad_s[2];
+  Quaternion rate;
+  rate << -p * e[1] - q * e[2] - r * e[3],  //
+      p * e[0] + r * e[2] - q * e[3],       //
+      q * e[0] - r * e[1] + p * e[3],       //
+      r * e[0] + q * e[1] - p * e[2];
+  rate *= 0.5;
+  rate += norm_gain_1_s * (1.0 - e.squaredNorm()) * e;
+  return rate;
+}
 
 /// From Euler angles (roll phi, pitch theta, yaw psi), rotation sequence 3-2-1, radians.
 Quaternion QuaternionFromEuler(double roll_rad, double pitch_rad, double yaw_rad);

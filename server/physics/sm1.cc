@@ -39,7 +39,7 @@ void Sm1Model::ComputePayloadState(const double* y, const Sm1Mode& mode,
 
   // 2. Environment.
   Q.altitude_m = -y[L::kDown];
-  Q.air = P.atmosphere->At(Q.altitude_m);
+  Q.air = Q.air_at_last_altitude.At(*P.atmosphere, Q.altitude_m);
   Q.wind_E_m_s = P.wind.VelocityE(Q.altitude_m) + gust_E_m_s;
   Q.gravity_m_s2 = P.gravity_m_s2;
   if (P.inverse_square_gravity) {

@@ -127,6 +127,7 @@ struct Sm1Quantities {
   // 2. environment
   double altitude_m = 0;
   AirProperties air;
+  AirAtLastAltitude air_at_last_altitude;  ///< what `air` is computed with
   Eigen::Vector3d wind_E_m_s;
   double gravity_m_s2 = 0;
   double mass_kg = 0;             ///< payload mass with the altitude ramps applied

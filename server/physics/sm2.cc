@@ -164,6 +164,10 @@ void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   Q.riser_force_B_N.setZero();
   Q.riser_moment_B_Nm.setZero();
   for (size_t i = 0; i < parameters_.parachutes.size(); ++i) {
+    if (!mode.parachutes[i].active()) {
+      ClearCanopy(static_cast<int>(i), out);
+      continue;
+    }
     ComputeCanopy(t_s, y, mode, static_cast<int>(i), /*suspension_only=*/false, out);
   }
   Q.load_factor_g =
@@ -181,8 +185,19 @@ void Sm2Model::ComputeSuspension(double t_s, const double* y, const Sm1Mode& mod
   Q.riser_force_B_N.setZero();
   Q.riser_moment_B_Nm.setZero();
   for (size_t i = 0; i < parameters_.parachutes.size(); ++i) {
+    if (!mode.parachutes[i].active()) {
+      ClearCanopy(static_cast<int>(i), out);
+      continue;
+    }
     ComputeCanopy(t_s, y, mode, static_cast<int>(i), /*suspension_only=*/true, out);
   }
+}
+
+void Sm2Model::ClearCanopy(int index, Sm2Quantities* out) const {
+  out->payload.parachutes[static_cast<size_t>(index)] = ParachuteQuantities{};
+  std::vector<Sm2ElementQuantities>& elements = out->canopies[static_cast<size_t>(index)].elements;
+  elements.resize(static_cast<size_t>(ElementCount(index)));
+  std::fill(elements.begin(), elements.end(), Sm2ElementQuantities{});
 }
 
 void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, int index,
@@ -195,13 +210,8 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
   Sm2CanopyQuantities& C = out->canopies[static_cast<size_t>(index)];
   ParachuteQuantities& pq = Q.parachutes[static_cast<size_t>(index)];
   pq = ParachuteQuantities{};
-  // Each element's quantities are all set below; those of cut elements, and all of them while
-  // the parachute is not active, are zero.
+  // Each element's quantities are all set below; those of cut elements are zero.
   C.elements.resize(static_cast<size_t>(ElementCount(index)));
-  if (!m.active()) {
-    for (Sm2ElementQuantities& e : C.elements) e = Sm2ElementQuantities{};
-    return;
-  }
 
   // Canopy kinematics.
   const int b = L2::Base(index);
@@ -220,7 +230,7 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
   if (!suspension_only) {
     // Environment at the canopy. The frozen gust field is met a separation later on the path.
     C.altitude_m = -r_c_E[2];
-    const AirProperties air = P.atmosphere->At(C.altitude_m);
+    const AirProperties& air = C.air_at_last_altitude.At(*P.atmosphere, C.altitude_m);
     C.density_kg_m3 = air.density_kg_m3;
     const double path_m = y[L1::kPath] - (r_p_E - r_c_E).norm();
     C.wind_C_m_s = C.C_CE * AirVelocityE(C.altitude_m, path_m);

@@ -90,8 +90,9 @@ struct Sm2CanopyQuantities {
   double airspeed_m_s = 0;
   double altitude_m = 0;
   double density_kg_m3 = 0;
-  AxisymmetricAddedMass added;       ///< at the current density (and inflation, if asked)
-  AxisymmetricAddedMass added_rate;  ///< its time derivative
+  AirAtLastAltitude air_at_last_altitude;  ///< the air at the canopy
+  AxisymmetricAddedMass added;             ///< at the current density (and inflation, if asked)
+  AxisymmetricAddedMass added_rate;        ///< its time derivative
   Eigen::Vector3d aero_force_C_N = Eigen::Vector3d::Zero();
   Eigen::Vector3d aero_moment_C_Nm = Eigen::Vector3d::Zero();
   Eigen::Vector3d suspension_force_C_N = Eigen::Vector3d::Zero();
@@ -147,7 +148,10 @@ class Sm2Model {
   static void SetElementTaut(ParachuteMode* mode, int element, bool taut);
 
  private:
-  /// Stage 3 for one parachute; suspension_only: as ComputeSuspension.
+  /// Stage 3 for a parachute that is not active (stowed or released): its quantities and its
+  /// elements' are zero.
+  void ClearCanopy(int index, Sm2Quantities* out) const;
+  /// Stage 3 for one active parachute; suspension_only: as ComputeSuspension.
   void ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, int index,
                      bool suspension_only, Sm2Quantities* Q) const;
 

@@ -11,10 +11,16 @@
 #pragma once
 
 #include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_matrix.h>
 
 namespace parasim::solver {
 
 /// A new solver (free it with SUNLinSolFree); nullptr if out of memory.
 SUNLinearSolver NewEigenDenseLinearSolver(SUNContext context);
+
+/// Replaces the zeroing operation of dense matrix a (from SUNDenseMatrix) by a compiled one:
+/// IDA zeroes its iteration matrix before every finite-difference Jacobian, and Debian's
+/// SUNMatZero_Dense is an unoptimised loop. The same result (every element +0.0).
+void InstallCompiledDenseMatrixZero(SUNMatrix a);
 
 }  // namespace parasim::solver
