@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -226,6 +228,25 @@ TEST(TabulatedAtmosphereDeathTest, AbortsOnBrokenInvariants) {
   EXPECT_DEATH(MakeTabulatedAtmosphere({{0, 1.2, 0, 0, 340}, {0, 1.1, 0, 0, 340}}),
                "increase strictly");
   EXPECT_DEATH(MakeTabulatedAtmosphere({{0, 0.0, 0, 0, 340}}), "positive");
+}
+
+// The kept air is the atmosphere's own at every call: repeated, changed and repeated again
+// altitudes, another atmosphere at the same altitude, and a NaN altitude (which equals none).
+TEST(AirAtLastAltitude, GivesTheAtmospheresOwnAirAtEveryCall) {
+  const std::unique_ptr<Atmosphere> standard = MakeUsStandard1976();
+  const std::unique_ptr<Atmosphere> fit = MakeCubicFitAtmosphere();
+  AirAtLastAltitude kept;
+  auto expect_same = [](const AirProperties& a, const AirProperties& b, const char* what) {
+    EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << what;
+  };
+  for (double z : {5000.0, 5000.0, 1200.5, 1200.5, 5000.0, -10.0}) {
+    expect_same(kept.At(*standard, z), standard->At(z), "standard");
+  }
+  expect_same(kept.At(*fit, -10.0), fit->At(-10.0), "another atmosphere, same altitude");
+  expect_same(kept.At(*standard, -10.0), standard->At(-10.0), "back to the first");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  expect_same(kept.At(*standard, nan), standard->At(nan), "a NaN altitude");
+  expect_same(kept.At(*standard, 3000.0), standard->At(3000.0), "after a NaN");
 }
 
 }  // namespace
