@@ -52,6 +52,9 @@ AeroTable::AeroTable(std::vector<AeroTableRow> rows) : rows_(std::move(rows)) {
     Demand(i == 0 || rows_[i].alpha_deg > rows_[i - 1].alpha_deg,
            "alpha_deg must increase strictly");
   }
+  std::vector<double> knots_deg;
+  for (const AeroTableRow& row : rows_) knots_deg.push_back(row.alpha_deg);
+  segment_ = GridSegment(std::move(knots_deg));
 }
 
 LongitudinalCoefficients AeroTable::Evaluate(double alpha_rad) const {
@@ -60,15 +63,13 @@ LongitudinalCoefficients AeroTable::Evaluate(double alpha_rad) const {
   if (wrapped_rad >= kTwoPi) wrapped_rad = 0.0;
   const double alpha_deg = wrapped_rad * kDegPerRad;
 
-  // Hold the end rows outside the table's range.
-  if (alpha_deg <= rows_.front().alpha_deg) return rows_.front().c;
+  // Hold the end rows outside the table's range (a one-row table is a constant).
+  if (rows_.size() == 1 || alpha_deg <= rows_.front().alpha_deg) return rows_.front().c;
   if (alpha_deg >= rows_.back().alpha_deg) return rows_.back().c;
-  // Segment [lo, hi] with lo.alpha < alpha <= hi.alpha (binary search, no allocation).
-  const auto hi_it =
-      std::lower_bound(rows_.begin() + 1, rows_.end(), alpha_deg,
-                       [](const AeroTableRow& r, double a_deg) { return r.alpha_deg < a_deg; });
-  const AeroTableRow& hi = *hi_it;
-  const AeroTableRow& lo = *std::prev(hi_it);
+  // Segment [lo, hi] with lo.alpha < alpha <= hi.alpha (grid_segment.h, no allocation).
+  const std::size_t upper = segment_.UpperIndex(alpha_deg);
+  const AeroTableRow& hi = rows_[upper];
+  const AeroTableRow& lo = rows_[upper - 1];
   return Lerp(lo.c, hi.c, (alpha_deg - lo.alpha_deg) / (hi.alpha_deg - lo.alpha_deg));
 }
 

@@ -12,6 +12,8 @@
 
 #include <vector>
 
+#include "physics/grid_segment.h"
+
 namespace parasim::physics {
 
 struct LongitudinalCoefficients {
@@ -39,6 +41,7 @@ class AeroTable {
 
  private:
   std::vector<AeroTableRow> rows_;
+  GridSegment segment_;  ///< over the rows' alpha_deg
 };
 
 }  // namespace parasim::physics

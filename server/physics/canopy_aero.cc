@@ -45,6 +45,9 @@ CanopyAeroTable::CanopyAeroTable(std::vector<CanopyAeroRow> rows) : rows_(std::m
     Demand(i == 0 || rows_[i].alpha_deg > rows_[i - 1].alpha_deg,
            "alpha_deg must increase strictly");
   }
+  std::vector<double> knots_deg;
+  for (const CanopyAeroRow& row : rows_) knots_deg.push_back(row.alpha_deg);
+  segment_ = GridSegment(std::move(knots_deg));
 }
 
 CanopyCoefficients CanopyAeroTable::Evaluate(double total_alpha_rad) const {
@@ -52,12 +55,10 @@ CanopyCoefficients CanopyAeroTable::Evaluate(double total_alpha_rad) const {
   // Ends held; written so that a NaN angle takes the first row rather than reaching the search.
   if (!(alpha_deg > rows_.front().alpha_deg)) return rows_.front().c;
   if (alpha_deg >= rows_.back().alpha_deg) return rows_.back().c;
-  // Segment [lo, hi] with lo.alpha < alpha <= hi.alpha (binary search, no allocation).
-  const auto hi_it =
-      std::lower_bound(rows_.begin() + 1, rows_.end(), alpha_deg,
-                       [](const CanopyAeroRow& r, double a_deg) { return r.alpha_deg < a_deg; });
-  const CanopyAeroRow& hi = *hi_it;
-  const CanopyAeroRow& lo = *std::prev(hi_it);
+  // Segment [lo, hi] with lo.alpha < alpha <= hi.alpha (grid_segment.h, no allocation).
+  const std::size_t upper = segment_.UpperIndex(alpha_deg);
+  const CanopyAeroRow& hi = rows_[upper];
+  const CanopyAeroRow& lo = rows_[upper - 1];
   return Lerp(lo.c, hi.c, (alpha_deg - lo.alpha_deg) / (hi.alpha_deg - lo.alpha_deg));
 }
 

@@ -34,6 +34,8 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "physics/grid_segment.h"
+
 namespace parasim::physics {
 
 struct CanopyCoefficients {
@@ -64,6 +66,7 @@ class CanopyAeroTable {
 
  private:
   std::vector<CanopyAeroRow> rows_;
+  GridSegment segment_;  ///< over the rows' alpha_deg
 };
 
 /// Aerodynamic loads on a canopy and the angles they were evaluated at.

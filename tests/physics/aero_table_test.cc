@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace parasim::physics {
@@ -67,6 +68,16 @@ TEST(AeroTable, ConstantHoldsAtEveryAngle) {
     ExpectNear(table.Evaluate(Rad(deg)), Coefficients(0.5), 0);
   }
   ExpectNear(AeroTable().Evaluate(1.0), LongitudinalCoefficients{}, 0);
+  // Even at a NaN angle (a one-row table has no segment to search).
+  ExpectNear(table.Evaluate(std::numeric_limits<double>::quiet_NaN()), Coefficients(0.5), 0);
+}
+
+// A NaN angle in a table of several rows gives NaN coefficients, which the residual's finite
+// check turns into a recoverable failure (sim/simulation.cc), as before the grid lookup.
+TEST(AeroTable, NanAngleGivesNanCoefficients) {
+  const AeroTable table(
+      {{0.0, Coefficients(0.1)}, {10.0, Coefficients(0.2)}, {20.0, Coefficients(0.4)}});
+  EXPECT_TRUE(std::isnan(table.Evaluate(std::numeric_limits<double>::quiet_NaN()).cx));
 }
 
 TEST(AeroTableDeathTest, AbortsOnBrokenInvariants) {
