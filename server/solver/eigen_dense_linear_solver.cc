@@ -23,6 +23,7 @@ struct EigenDenseLu {
   Eigen::VectorXd column;                  // scratch: the pivot column of the elimination
   Eigen::VectorXd rhs;                     // b, kept when x and b are one vector
   std::vector<Eigen::Index> swapped_with;  // the row exchanged with row k at pivot k
+  std::vector<Eigen::Index> to_update;     // scratch: the columns a pivot step changes
   sunindextype last_flag = 0;
 };
 
@@ -32,7 +33,22 @@ struct EigenDenseLu {
 // largest magnitudes), so a zero pivot shows in the same column. Returns 0, or the 1-based
 // column of a zero pivot. About n^3 multiply-adds in contiguous column loops: at 16-46
 // components several times faster than Eigen's blocked LU and inverse.
+// a_j(i) -= a_j(k) column(i) for three distinct columns a_0, a_1, a_2 (their factors read
+// before the loop; column(k) is zero, so row k is left as it is).
+inline void UpdateThreeColumns(Eigen::Index n, Eigen::Index k, const double* __restrict column,
+                               double* __restrict a0, double* __restrict a1,
+                               double* __restrict a2) {
+  const double f0 = a0[k], f1 = a1[k], f2 = a2[k];
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double c = column[i];
+    a0[i] -= f0 * c;
+    a1[i] -= f1 * c;
+    a2[i] -= f2 * c;
+  }
+}
+
 PARASIM_VECTOR_CLONES sunindextype InvertInPlace(Eigen::Index n, double* a, double* column,
+                                                 Eigen::Index* to_update,
                                                  Eigen::Index* swapped_with) {
   for (Eigen::Index k = 0; k < n; ++k) {
     double* a_k = a + k * n;  // column k
@@ -54,12 +70,21 @@ PARASIM_VECTOR_CLONES sunindextype InvertInPlace(Eigen::Index n, double* a, doub
     column[k] = 0.0;  // row k is only scaled
     a_k[k] = 1.0;
     for (Eigen::Index j = 0; j < n; ++j) a[j * n + k] *= inverse_pivot;
-    // A(i, j) -= A(k, j) column(i) for i != k, column by column.
+    // A(i, j) -= A(k, j) column(i) for i != k, for the columns j != k with A(k, j) != 0,
+    // three columns per pass over `column` (each element gets the same operation as one
+    // column at a time: the same bits).
+    Eigen::Index count = 0;
     for (Eigen::Index j = 0; j < n; ++j) {
-      if (j == k) continue;
-      double* a_j = a + j * n;
+      if (j != k && a[j * n + k] != 0.0) to_update[count++] = j;
+    }
+    Eigen::Index t = 0;
+    for (; t + 2 < count; t += 3) {
+      UpdateThreeColumns(n, k, column, a + to_update[t] * n, a + to_update[t + 1] * n,
+                         a + to_update[t + 2] * n);
+    }
+    for (; t < count; ++t) {
+      double* a_j = a + to_update[t] * n;
       const double a_kj = a_j[k];
-      if (a_kj == 0.0) continue;
       for (Eigen::Index i = 0; i < n; ++i) a_j[i] -= a_kj * column[i];
     }
     for (Eigen::Index i = 0; i < n; ++i) a_k[i] = -inverse_pivot * column[i];
@@ -107,8 +132,10 @@ int LuSetup(SUNLinearSolver s, SUNMatrix a) {
   c.inverse = Eigen::Map<const Eigen::MatrixXd>(SUNDenseMatrix_Data(a), n, n);
   c.column.resize(n);
   c.swapped_with.resize(static_cast<size_t>(n));
+  c.to_update.resize(static_cast<size_t>(n));
   // A zero pivot: singular, as SUNLinSol_Dense reports it (recoverable, the column in lastflag).
-  c.last_flag = InvertInPlace(n, c.inverse.data(), c.column.data(), c.swapped_with.data());
+  c.last_flag = InvertInPlace(n, c.inverse.data(), c.column.data(), c.to_update.data(),
+                              c.swapped_with.data());
   return c.last_flag == 0 ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;
 }
 int LuSolve(SUNLinearSolver s, SUNMatrix a, N_Vector x, N_Vector b, realtype) {
