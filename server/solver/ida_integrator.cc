@@ -406,10 +406,10 @@ Status IdaIntegrator::Rewind() {
 }
 
 // IDA runs in its one-step mode: each IDASolve call takes one internal step, and the targets
-// inside that step are interpolated (IDAGetDky) without further calls. In IDA's normal mode
-// every target would also cut the root search's interval there, one more evaluation of every
-// root function per target; at 100 Hz samples, several per step, that was a tenth of
-// an ARD run.
+// inside that step are interpolated (solver/ida_interpolation.h: IDAGetDky's arithmetic) without
+// further calls. In IDA's normal mode every target would also cut the root search's interval
+// there, one more evaluation of every root function per target; at 100 Hz samples, several per
+// step, that was a tenth of an ARD run.
 StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
   Impl& m = *impl_;
   // Times within this distance are the same instant (IDA's own fuzz for t is 100 ulp).
