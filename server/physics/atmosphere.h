@@ -47,7 +47,8 @@ class Atmosphere {
 /// columns of a finite-difference Jacobian, one evaluation per state component, leave a body's
 /// altitude alone in all but one column. At() returns atmosphere.At(altitude_m), the same bits,
 /// and computes it only when the atmosphere or the altitude differs from the last call's.
-struct AirAtLastAltitude {
+class AirAtLastAltitude {
+ public:
   const AirProperties& At(const Atmosphere& atmosphere, double altitude_m) {
     if (&atmosphere != source || !(altitude_m == last_altitude_m)) {
       air = atmosphere.At(altitude_m);
