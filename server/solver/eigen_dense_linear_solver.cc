@@ -27,12 +27,6 @@ struct EigenDenseLu {
   sunindextype last_flag = 0;
 };
 
-// In-place Gauss-Jordan inversion with partial pivoting (the sweep form: each pivot step turns
-// column k into the inverse's column, so no identity matrix is carried) of the column-major
-// n x n matrix a. Pivot candidates are those of LU with partial pivoting (the first of the
-// largest magnitudes), so a zero pivot shows in the same column. Returns 0, or the 1-based
-// column of a zero pivot. About n^3 multiply-adds in contiguous column loops: at 16-46
-// components several times faster than Eigen's blocked LU and inverse.
 // a_j(i) -= a_j(k) column(i) for three distinct columns a_0, a_1, a_2 (their factors read
 // before the loop; column(k) is zero, so row k is left as it is).
 inline void UpdateThreeColumns(Eigen::Index n, Eigen::Index k, const double* __restrict column,
@@ -47,6 +41,12 @@ inline void UpdateThreeColumns(Eigen::Index n, Eigen::Index k, const double* __r
   }
 }
 
+// In-place Gauss-Jordan inversion with partial pivoting (the sweep form: each pivot step turns
+// column k into the inverse's column, so no identity matrix is carried) of the column-major
+// n x n matrix a. Pivot candidates are those of LU with partial pivoting (the first of the
+// largest magnitudes), so a zero pivot shows in the same column. Returns 0, or the 1-based
+// column of a zero pivot. About n^3 multiply-adds in contiguous column loops: at 16-46
+// components several times faster than Eigen's blocked LU and inverse.
 PARASIM_VECTOR_CLONES sunindextype InvertInPlace(Eigen::Index n, double* a, double* column,
                                                  Eigen::Index* to_update,
                                                  Eigen::Index* swapped_with) {
