@@ -1012,9 +1012,19 @@ StatusOr<ReplyResult> Client::GetSession(const std::string& id, std::chrono::mil
 
 void Client::OnServerLost(std::function<void(const ServerLost&)> on_lost,
                           std::function<void(const std::string&)> on_alive) {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
-  impl_->on_lost = std::move(on_lost);
-  impl_->on_alive = std::move(on_alive);
+  // A server already seen alive is reported to the new on_alive at once: otherwise a watch set
+  // up just after discovery (a race with the Client's thread) would never hear of it. Decided
+  // under the lock that SetServerState takes, so the callback runs exactly once either way.
+  std::function<void(const std::string&)> alive_now;
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->on_lost = std::move(on_lost);
+    impl_->on_alive = std::move(on_alive);
+    if (impl_->on_alive && impl_->server_state == Impl::ServerState::kAlive) {
+      alive_now = impl_->on_alive;
+    }
+  }
+  if (alive_now) alive_now(impl_->options.server_id);
 }
 
 bool Client::ServerAlive() const {

@@ -480,10 +480,11 @@ class Client {
   /// Watches options().server_id: `on_lost` is called once when its ServerInfo writer loses
   /// liveliness (lease 2 s in config/qos/parasim_qos.xml) or goes away, after having been seen
   /// alive; `on_alive` (optional) when a server with that id is (again) alive. Replaces earlier
-  /// callbacks. Called on the Client's thread. Two readers watch the writer: AUTOMATIC (matches
-  /// any server) and MANUAL_BY_TOPIC (preferred when the server offers it): with Fast DDS 2.9.1,
-  /// AUTOMATIC liveliness of a killed server is renewed by any other live server's liveliness
-  /// messages (docs/clients.md), MANUAL_BY_TOPIC is not.
+  /// callbacks. Called on the Client's thread, except that a server already alive when this is
+  /// called is reported to `on_alive` once from this call, before it returns. Two readers watch the
+  /// writer: AUTOMATIC (matches any server) and MANUAL_BY_TOPIC (preferred when the server offers
+  /// it): with Fast DDS 2.9.1, AUTOMATIC liveliness of a killed server is renewed by any other live
+  /// server's liveliness messages (docs/clients.md), MANUAL_BY_TOPIC is not.
   void OnServerLost(std::function<void(const ServerLost&)> on_lost,
                     std::function<void(const std::string& server_id)> on_alive = {});
   /// True while a ServerInfo writer of options().server_id is matched and alive.

@@ -131,6 +131,22 @@ TEST_F(ClientLivelinessTest, KilledServerIsNoticedThroughLivelinessWithinTheLeas
   EXPECT_EQ(collector.Liveliness().size(), 2u);
 }
 
+// A watch set up after the Client has already seen the server alive hears of it at once (the
+// race the other tests could lose when discovery beat their OnServerLost: their WaitAlive then
+// waited for an event that had passed).
+TEST_F(ClientLivelinessTest, WatchSetUpAfterTheServerIsAliveIsToldItIsAlive) {
+  Server("fakeK");
+  Client& client = ClientOf("fakeK");
+  const auto deadline = Clock::now() + milliseconds(20000);
+  while (!client.ServerAlive() && Clock::now() < deadline) {
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  ASSERT_TRUE(client.ServerAlive());
+  LostWatch watch;
+  watch.Attach(client);
+  EXPECT_TRUE(watch.WaitAlive(milliseconds(0))) << "on_alive not called by OnServerLost itself";
+}
+
 TEST_F(ClientLivelinessTest, KilledServerAmongOthersIsNoticedWithManualByTopicLiveliness) {
   Server("fakeA");  // another server: its liveliness messages would mask an AUTOMATIC writer
   ChildProcess& server = Server("fakeM", {"--manual-liveliness"});
