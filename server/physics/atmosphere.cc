@@ -59,21 +59,101 @@ PressureTemperature InLayer(double base_p_Pa, double base_t_K, double lapse_K_m,
   return {base_p_Pa * std::pow(base_t_K / t_K, kG0_m_s2 / (kR_J_kgK * lapse_K_m)), t_K};
 }
 
+// The standard's layer base temperatures and pressures: from the sea-level values by integrating
+// each layer to its top, so that T and p are exactly continuous. With R = 287.05287 they agree with
+// the standard's table 4 (22632.06, 5474.889, 868.0187, 110.9063, 66.93887, 3.956420 Pa) to 1e-5.
+struct LayerBases {
+  std::array<double, kLayers> t_K{};
+  std::array<double, kLayers> p_Pa{};
+};
+LayerBases MakeLayerBases() {
+  LayerBases bases;
+  bases.t_K[0] = kSeaLevelT_K;
+  bases.p_Pa[0] = kSeaLevelP_Pa;
+  for (int i = 0; i + 1 < kLayers; ++i) {
+    const PressureTemperature top =
+        InLayer(bases.p_Pa[i], bases.t_K[i], kLapse_K_m[i], kBaseH_m[i + 1] - kBaseH_m[i]);
+    bases.p_Pa[i + 1] = top.p_Pa;
+    bases.t_K[i + 1] = top.t_K;
+  }
+  return bases;
+}
+
+// The pressure of eqs. 33a/33b in segments of kPressureSegment_m of geopotential altitude, each a
+// quintic Hermite interpolant of p and its first two derivatives at the segment's ends, so that
+// the hot path (every model evaluation at a new altitude) needs no pow or exp. The layer bases
+// are multiples of the segment, so no segment straddles a layer. The interpolation error is
+// p^(6) s^3 (1 - s)^3 D^6 / 6! (D the segment, s in [0, 1]); with p^(n) = p (g0 / (R T))^n at
+// most (1 / 6300 m)^n at the coldest 186.9 K, it is below 1e-17 p at D = 50 m, under the
+// rounding of the double p (checked against a long double evaluation in the tests).
+constexpr double kPressureSegment_m = 50;
+constexpr double kPressureTableTop_m = 84800;  // the last whole segment below the model's top
+constexpr int kPressureSegments = static_cast<int>(kPressureTableTop_m / kPressureSegment_m);
+
+struct PressureSegment {
+  std::array<double, 6> c;  // p(s) = sum c_k s^k, s = (H - H_0) / kPressureSegment_m
+  int layer;
+};
+
+// p, dp/dH = -p g0 / (R T) (hydrostatics with the ideal gas), and d2p/dH2 = -(g0 / R)(p' T - p L)
+// / T^2 in layer i at dh_m above its base, in long double.
+struct PressureDerivatives {
+  long double p, dp, d2p;
+};
+PressureDerivatives PressureInLayer(const LayerBases& bases, int i, long double dh_m) {
+  const long double g0_R = static_cast<long double>(kG0_m_s2) / kR_J_kgK;
+  const long double lapse = kLapse_K_m[static_cast<size_t>(i)];
+  const long double base_t = bases.t_K[static_cast<size_t>(i)];
+  const long double base_p = bases.p_Pa[static_cast<size_t>(i)];
+  const long double t = base_t + lapse * dh_m;
+  const long double p = lapse == 0 ? base_p * std::exp(-g0_R * dh_m / base_t)
+                                   : base_p * std::pow(base_t / t, g0_R / lapse);
+  const long double dp = -p * g0_R / t;
+  const long double d2p = -g0_R * (dp * t - p * lapse) / (t * t);
+  return {p, dp, d2p};
+}
+
+std::vector<PressureSegment> MakePressureSegments(const LayerBases& bases) {
+  std::vector<PressureSegment> segments(static_cast<size_t>(kPressureSegments));
+  const long double D = kPressureSegment_m;
+  for (int j = 0; j < kPressureSegments; ++j) {
+    const double h0_m = j * kPressureSegment_m;
+    const int i =
+        static_cast<int>(std::upper_bound(kBaseH_m.begin() + 1, kBaseH_m.begin() + kLayers, h0_m) -
+                         (kBaseH_m.begin() + 1));
+    const long double dh0 = static_cast<long double>(h0_m) - kBaseH_m[static_cast<size_t>(i)];
+    const PressureDerivatives a = PressureInLayer(bases, i, dh0);
+    const PressureDerivatives b = PressureInLayer(bases, i, dh0 + D);
+    // Quintic with value, slope and curvature (in s) a at s = 0 and b at s = 1.
+    const long double c0 = a.p, c1 = D * a.dp, c2 = D * D * a.d2p / 2;
+    const long double A = b.p - c0 - c1 - c2;
+    const long double B = D * b.dp - c1 - 2 * c2;
+    const long double C = D * D * b.d2p - 2 * c2;
+    PressureSegment& s = segments[static_cast<size_t>(j)];
+    s.c = {static_cast<double>(c0),
+           static_cast<double>(c1),
+           static_cast<double>(c2),
+           static_cast<double>(10 * A - 4 * B + C / 2),
+           static_cast<double>(-15 * A + 7 * B - C),
+           static_cast<double>(6 * A - 3 * B + C / 2)};
+    s.layer = i;
+  }
+  return segments;
+}
+
+// Built once for every instance (about 95 KB).
+struct UsStandard1976Tables {
+  LayerBases bases = MakeLayerBases();
+  std::vector<PressureSegment> pressure = MakePressureSegments(bases);
+};
+const UsStandard1976Tables& StandardTables() {
+  static const UsStandard1976Tables tables;
+  return tables;
+}
+
 class UsStandard1976 final : public Atmosphere {
  public:
-  UsStandard1976() {
-    // Base temperatures and pressures follow from the sea-level values by integrating each layer
-    // to its top, so that T and p are exactly continuous. With R = 287.05287 they agree with the
-    // standard's table 4 (22632.06, 5474.889, 868.0187, 110.9063, 66.93887, 3.956420 Pa) to 1e-5.
-    base_t_K_[0] = kSeaLevelT_K;
-    base_p_Pa_[0] = kSeaLevelP_Pa;
-    for (int i = 0; i + 1 < kLayers; ++i) {
-      const PressureTemperature top =
-          InLayer(base_p_Pa_[i], base_t_K_[i], kLapse_K_m[i], kBaseH_m[i + 1] - kBaseH_m[i]);
-      base_p_Pa_[i + 1] = top.p_Pa;
-      base_t_K_[i + 1] = top.t_K;
-    }
-  }
+  UsStandard1976() : tables_(StandardTables()) {}
 
   AirProperties At(double altitude_m) const override {
     // Below 0 m the first layer is extended. Above the top of the last layer (84.852 km
@@ -82,25 +162,45 @@ class UsStandard1976 final : public Atmosphere {
     const double h_m = GeopotentialFromGeometric(altitude_m);
     const bool above_top = h_m > kBaseH_m[kLayers];
     const double h_used_m = above_top ? kBaseH_m[kLayers] : h_m;
-    // Layer i with kBaseH_m[i] <= h < kBaseH_m[i + 1]; layer 0 below 0 m, the last at the top.
-    const auto first_boundary = kBaseH_m.begin() + 1;
-    const auto i =
-        std::upper_bound(first_boundary, kBaseH_m.begin() + kLayers, h_used_m) - first_boundary;
-    const PressureTemperature pt =
-        InLayer(base_p_Pa_[i], base_t_K_[i], kLapse_K_m[i], h_used_m - kBaseH_m[i]);
+    int i;  // layer i with kBaseH_m[i] <= h < kBaseH_m[i + 1]; layer 0 below 0 m, the last at the
+            // top
+    double p_Pa;
+    if (h_used_m >= 0 && h_used_m < kPressureTableTop_m) {
+      // The segment holding h (the product may round onto a neighbouring knot: corrected).
+      int j = static_cast<int>(h_used_m * (1.0 / kPressureSegment_m));
+      if (j * kPressureSegment_m > h_used_m) --j;
+      if (j + 1 < kPressureSegments && (j + 1) * kPressureSegment_m <= h_used_m) ++j;
+      const PressureSegment& seg = tables_.pressure[static_cast<size_t>(j)];
+      const double s = (h_used_m - j * kPressureSegment_m) * (1.0 / kPressureSegment_m);
+      const std::array<double, 6>& c = seg.c;
+      p_Pa = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
+      i = seg.layer;
+    } else {
+      const auto first_boundary = kBaseH_m.begin() + 1;
+      i = static_cast<int>(std::upper_bound(first_boundary, kBaseH_m.begin() + kLayers, h_used_m) -
+                           first_boundary);
+      p_Pa = InLayer(tables_.bases.p_Pa[static_cast<size_t>(i)],
+                     tables_.bases.t_K[static_cast<size_t>(i)], kLapse_K_m[static_cast<size_t>(i)],
+                     h_used_m - kBaseH_m[static_cast<size_t>(i)])
+                 .p_Pa;
+    }
+    const double t_K =
+        tables_.bases.t_K[static_cast<size_t>(i)] +
+        kLapse_K_m[static_cast<size_t>(i)] * (h_used_m - kBaseH_m[static_cast<size_t>(i)]);
 
     AirProperties air;
     // Molecular-scale temperature T_M, which density and speed of sound use; the kinetic
     // temperature T = T_M M/M0 equals it below 80 km and is at most 0.05 % lower at 80-86 km
     // (M/M0 = 0.99958 at 86 km), a difference neglected here.
-    air.temperature_K = pt.t_K;
-    air.pressure_Pa = pt.p_Pa;
-    air.density_kg_m3 = pt.p_Pa / (kR_J_kgK * pt.t_K);               // eq. 42
-    air.speed_of_sound_m_s = std::sqrt(kGamma * kR_J_kgK * pt.t_K);  // eq. 50
+    air.temperature_K = t_K;
+    air.pressure_Pa = p_Pa;
+    air.density_kg_m3 = p_Pa / (kR_J_kgK * t_K);                  // eq. 42
+    air.speed_of_sound_m_s = std::sqrt(kGamma * kR_J_kgK * t_K);  // eq. 50
     if (!above_top) {
       // rho = p / (R T): d ln rho / dH = d ln p / dH - d ln T / dH = -(g0 / R + L) / T
       // (hydrostatic dp/dH = -rho g0); chain rule dH/dz = (r0 / (r0 + z))^2.
-      const double drho_dh = -air.density_kg_m3 * (kG0_m_s2 / kR_J_kgK + kLapse_K_m[i]) / pt.t_K;
+      const double drho_dh =
+          -air.density_kg_m3 * (kG0_m_s2 / kR_J_kgK + kLapse_K_m[static_cast<size_t>(i)]) / t_K;
       const double dh_dz = kEarthRadius_m / (kEarthRadius_m + altitude_m);
       air.density_gradient_kg_m4 = drho_dh * dh_dz * dh_dz;
     }
@@ -114,8 +214,7 @@ class UsStandard1976 final : public Atmosphere {
   }
 
  private:
-  std::array<double, kLayers> base_t_K_{};
-  std::array<double, kLayers> base_p_Pa_{};
+  const UsStandard1976Tables& tables_;
 };
 
 // ----------------------------------------------------------------------------------------------

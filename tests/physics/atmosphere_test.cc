@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -52,6 +53,54 @@ TEST(UsStandard1976, BasePressuresMatchTheStandardsTable4) {
     SCOPED_TRACE(base_h_m[i]);
     EXPECT_NEAR(atm->At(GeometricFromGeopotential(base_h_m[i])).pressure_Pa / base_p_Pa[i], 1.0,
                 1e-5);
+  }
+}
+
+// The closed form of the standard (eqs. 33a, 33b) in long double, with the layer bases of table 4
+// integrated from sea level in double as the model does. The model's pressure, interpolated
+// between 50 m knots, must be within the rounding of a double of it.
+long double ClosedFormPressurePa(double z_m) {
+  constexpr double kBaseH_m[] = {0, 11000, 20000, 32000, 47000, 51000, 71000};
+  constexpr double kLapse_K_m[] = {-6.5e-3, 0.0, 1.0e-3, 2.8e-3, 0.0, -2.8e-3, -2.0e-3};
+  constexpr double kG0 = 9.80665, kR = 287.05287;
+  double base_t[7] = {288.15}, base_p[7] = {101325};
+  for (int i = 0; i < 6; ++i) {
+    const double dh = kBaseH_m[i + 1] - kBaseH_m[i];
+    base_t[i + 1] = base_t[i] + kLapse_K_m[i] * dh;
+    base_p[i + 1] = kLapse_K_m[i] == 0.0 ? base_p[i] * std::exp(-kG0 * dh / (kR * base_t[i]))
+                                         : base_p[i] * std::pow(base_t[i] / base_t[i + 1],
+                                                                kG0 / (kR * kLapse_K_m[i]));
+  }
+  const double h_m = kR0_m * z_m / (kR0_m + z_m);
+  int i = 0;
+  while (i < 6 && h_m >= kBaseH_m[i + 1]) ++i;
+  const long double dh = static_cast<long double>(h_m) - kBaseH_m[i];
+  const long double g0_R = static_cast<long double>(kG0) / kR;
+  if (kLapse_K_m[i] == 0.0) return base_p[i] * std::exp(-g0_R * dh / base_t[i]);
+  const long double t = base_t[i] + static_cast<long double>(kLapse_K_m[i]) * dh;
+  return base_p[i] * std::pow(base_t[i] / t, g0_R / kLapse_K_m[i]);
+}
+
+TEST(UsStandard1976, PressureIsTheClosedFormToTheRoundingOfADouble) {
+  const auto atm = MakeUsStandard1976();
+  // Every 0.37 m from 0 to 84.8 km geopotential (85.94 km geometric), where the model
+  // interpolates: knots, segment interiors, layer bases.
+  double worst = 0, worst_z_m = 0;
+  for (double z_m = 0; z_m < GeometricFromGeopotential(84800); z_m += 0.37) {
+    const long double exact = ClosedFormPressurePa(z_m);
+    const double error = static_cast<double>(std::abs(atm->At(z_m).pressure_Pa / exact - 1));
+    if (error > worst) worst = error, worst_z_m = z_m;
+  }
+  // Two units in the last place (2.2e-16 each); an interpolant one order too low would be off
+  // by 1e-13 and more.
+  EXPECT_LT(worst, 4.5e-16) << "at z = " << worst_z_m << " m";
+  std::printf("pressure: largest relative error %.3g at z = %.2f m\n", worst, worst_z_m);
+  // Below sea level and in the last 52 m of the model the closed form is evaluated in double:
+  // its rounding of T is raised to the power g0 / (R L) (up to 17 in magnitude).
+  for (double z_m : {-400.0, -0.01, GeometricFromGeopotential(84800) + 0.01, 85999.0}) {
+    SCOPED_TRACE(z_m);
+    EXPECT_NEAR(static_cast<double>(atm->At(z_m).pressure_Pa / ClosedFormPressurePa(z_m)), 1.0,
+                1e-14);
   }
 }
 
