@@ -8,6 +8,8 @@
 #include <iterator>
 #include <utility>
 
+#include "physics/inverse_trig.h"
+
 namespace parasim::physics {
 namespace {
 
@@ -74,7 +76,7 @@ CanopyAeroLoads CanopyAeroLoadsAt(const CanopyAeroTable& table, const Eigen::Vec
   if (!(airspeed_m_s > 0.0)) return loads;  // no air speed, no load (and no 0/0 below)
 
   // atan2 rather than acos(u / V): accurate near 0 and pi, and no argument outside [-1, 1].
-  loads.alpha_t_rad = std::atan2(cross_m_s, u);
+  loads.alpha_t_rad = FastAtan2(cross_m_s, u);
   // sin and cos of the aerodynamic roll phi = atan2(v, w) without evaluating the angle:
   // (v, w) / |(v, w)|, and (0, 1) without cross-flow (any roll plane will do there).
   const double sin_phi = cross_m_s > 0.0 ? v / cross_m_s : 0.0;

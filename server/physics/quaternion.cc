@@ -2,8 +2,9 @@
 
 #include <Eigen/Geometry>
 
-#include <algorithm>
 #include <cmath>
+
+#include "physics/inverse_trig.h"
 
 namespace parasim::physics {
 
@@ -28,9 +29,11 @@ Eigen::Vector3d EulerFromQuaternion(const Quaternion& e) {
 }
 
 Eigen::Vector3d EulerFromEarthToBody(const Eigen::Matrix3d& c) {
-  const double pitch = std::asin(std::clamp(-c(0, 2), -1.0, 1.0));
-  const double roll = std::atan2(c(1, 2), c(2, 2));
-  const double yaw = std::atan2(c(0, 1), c(0, 0));
+  // pitch = asin(-c02) as atan2(-c02, sqrt(c12^2 + c22^2)) (the two are cos(pitch) times the
+  // roll's sine and cosine): the same angle, accurate near +-90 deg, where asin is not.
+  const double pitch = FastAtan2(-c(0, 2), std::sqrt(c(1, 2) * c(1, 2) + c(2, 2) * c(2, 2)));
+  const double roll = FastAtan2(c(1, 2), c(2, 2));
+  const double yaw = FastAtan2(c(0, 1), c(0, 0));
   return Eigen::Vector3d(roll, pitch, yaw);
 }
 

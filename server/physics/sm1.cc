@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "physics/inverse_trig.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
 
@@ -67,16 +68,20 @@ void Sm1Model::ComputePayloadState(const double* y, const Sm1Mode& mode,
 void Sm1Model::CompleteOutputAngles(Sm1Quantities* out) {
   Sm1Quantities& Q = *out;
   const double V = Q.airspeed_m_s;
-  Q.beta_rad = V > 0 ? std::asin(std::clamp(Q.v_air_B_m_s[1] / V, -1.0, 1.0)) : 0.0;
-  Q.flight_path_rad = std::atan2(-Q.v_E_m_s[2], std::hypot(Q.v_E_m_s[0], Q.v_E_m_s[1]));
+  // beta = asin(v / V) as atan2(v, sqrt(u^2 + w^2)): the same angle, accurate near +-90 deg.
+  const Eigen::Vector3d& v_air = Q.v_air_B_m_s;
+  Q.beta_rad =
+      V > 0 ? FastAtan2(v_air[1], std::sqrt(v_air[0] * v_air[0] + v_air[2] * v_air[2])) : 0.0;
+  Q.flight_path_rad = FastAtan2(
+      -Q.v_E_m_s[2], std::sqrt(Q.v_E_m_s[0] * Q.v_E_m_s[0] + Q.v_E_m_s[1] * Q.v_E_m_s[1]));
 }
 
 double Sm1Model::PitchPlaneAlphaRad(const Eigen::Vector3d& v_air_B_m_s) {
-  return WrapTwoPi(std::atan2(v_air_B_m_s[2], v_air_B_m_s[0]));
+  return WrapTwoPi(FastAtan2(v_air_B_m_s[2], v_air_B_m_s[0]));
 }
 
 double Sm1Model::AirFlightPathRad(const Sm1Quantities& Q) {
-  return std::atan2(-Q.v_air_E_m_s[2], std::hypot(Q.v_air_E_m_s[0], Q.v_air_E_m_s[1]));
+  return FastAtan2(-Q.v_air_E_m_s[2], std::hypot(Q.v_air_E_m_s[0], Q.v_air_E_m_s[1]));
 }
 
 void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
@@ -97,7 +102,7 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   const double qbar_S = 0.5 * Q.air.density_kg_m3 * V * reference_area_m2_;  // 1/2 rho V S
   const double p_rate = Q.w_B_rad_s[0], q_rate = Q.w_B_rad_s[1], r_rate = Q.w_B_rad_s[2];
   const LongitudinalCoefficients lon = P.aero.Evaluate(Q.alpha_rad);
-  const double alpha_lat = std::atan2(v, std::copysign(std::hypot(u, w), u));
+  const double alpha_lat = FastAtan2(v, std::copysign(std::hypot(u, w), u));
   const LongitudinalCoefficients lat = P.aero.Evaluate(alpha_lat);
   const Eigen::Vector3d force_B(qbar_S * (V * lon.cx + lon.cxq * q_rate * d),
                                 qbar_S * (V * lat.cz - lat.czq * r_rate * d),

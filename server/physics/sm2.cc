@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 
+#include "physics/inverse_trig.h"
 #include "physics/parachute.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
@@ -139,9 +140,10 @@ void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   const double V = Q.airspeed_m_s;
   const double d = P.reference_diameter_m;
   const double u = Q.v_air_B_m_s[0], v = Q.v_air_B_m_s[1], w = Q.v_air_B_m_s[2];
-  const double alpha_t = V > 0 ? std::acos(std::clamp(u / V, -1.0, 1.0)) : M_PI;
-  // sin and cos of phi_a = atan2(v, w) (phi_a = 0 without cross-flow).
+  // alpha_t as atan2(cross-flow, u): the same angle, accurate near 0 and pi.
   const double cross = std::sqrt(v * v + w * w);
+  const double alpha_t = V > 0 ? FastAtan2(cross, u) : M_PI;
+  // sin and cos of phi_a = atan2(v, w) (phi_a = 0 without cross-flow).
   const double s_phi = cross > 0 ? v / cross : 0.0, c_phi = cross > 0 ? w / cross : 1.0;
   const Eigen::Vector3d normal_B(0, s_phi, c_phi);
   const Eigen::Vector3d moment_axis_B(0, c_phi, -s_phi);

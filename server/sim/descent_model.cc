@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "physics/inverse_trig.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
 #include "physics/sm2.h"
@@ -160,9 +161,11 @@ class Sm2Descent final : public DescentModel {
       // The total angle of attack of the canopy's axis (with a trim offset, not the one its
       // aerodynamics see).
       out.canopy_alpha_deg =
-          c.airspeed_m_s > 0
-              ? std::acos(std::clamp(c.v_air_C_m_s[0] / c.airspeed_m_s, -1.0, 1.0)) * kRadToDeg
-              : 0.0;
+          c.airspeed_m_s > 0 ? physics::FastAtan2(std::sqrt(c.v_air_C_m_s[1] * c.v_air_C_m_s[1] +
+                                                            c.v_air_C_m_s[2] * c.v_air_C_m_s[2]),
+                                                  c.v_air_C_m_s[0]) *
+                                   kRadToDeg
+                             : 0.0;
       // C_CE was made by Observe from this y's normalised quaternion: its angles are
       // EulerFromQuaternion's.
       const Eigen::Vector3d euler = physics::EulerFromEarthToBody(c.C_CE);
