@@ -22,6 +22,15 @@ inline Eigen::Matrix3d EarthToBody(const Quaternion& e) {
   return c;
 }
 
+/// C_BE of the unit quaternion q / |q| for any q != 0. EarthToBody is a quadratic form in e, so
+/// C(q / |q|) = C(q) / |q|^2: no square root, and one division that runs beside the products
+/// (the models' states drift off the unit norm between restarts; this keeps a drift from ever
+/// scaling a force).
+inline Eigen::Matrix3d EarthToBodyNormalised(const Quaternion& q) {
+  const double inverse_norm2 = 1.0 / q.squaredNorm();
+  return EarthToBody(q) * inverse_norm2;
+}
+
 /// e' = 1/2 Omega(w) e + k (1 - |e|^2) e, with w = (p, q, r) body rates in rad/s. The second
 /// term (gain k, 1/s) pulls the norm back to 1 without changing the attitude it encodes.
 inline Quaternion QuaternionRate(const Quaternion& e, const Eigen::Vector3d& w_B_rad_s,

@@ -23,10 +23,9 @@ Sm1Model::Sm1Model(Sm1Parameters parameters)
 
 void Sm1Model::ComputePayloadKinematics(const double* y, Sm1Quantities* out) {
   Sm1Quantities& Q = *out;
-  // 1. Kinematics. The DCM is built from the normalised quaternion so that a small norm drift
+  // 1. Kinematics. The DCM is that of the normalised quaternion, so that a small norm drift
   // between restarts never scales forces.
-  const Quaternion e = Eigen::Map<const Eigen::Vector4d>(y + L::kE0).normalized();
-  Q.C_BE = EarthToBody(e);
+  Q.C_BE = EarthToBodyNormalised(Eigen::Map<const Eigen::Vector4d>(y + L::kE0));
   Q.v_B_m_s = Eigen::Map<const Eigen::Vector3d>(y + L::kU);
   Q.w_B_rad_s = Eigen::Map<const Eigen::Vector3d>(y + L::kP);
   Q.v_E_m_s = Q.C_BE.transpose() * Q.v_B_m_s;
@@ -168,8 +167,8 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
 double Sm1Model::Airspeed(const double* y) const {
   const Eigen::Map<const Eigen::Vector3d> v_B(y + L::kU);
   if (parameters_.wind.calm()) return v_B.norm();
-  const Quaternion e = Eigen::Map<const Eigen::Vector4d>(y + L::kE0).normalized();
-  return (v_B - EarthToBody(e) * parameters_.wind.VelocityE(-y[L::kDown])).norm();
+  const Eigen::Matrix3d C_BE = EarthToBodyNormalised(Eigen::Map<const Eigen::Vector4d>(y + L::kE0));
+  return (v_B - C_BE * parameters_.wind.VelocityE(-y[L::kDown])).norm();
 }
 
 void Sm1Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,

@@ -219,9 +219,7 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
   const int b = L2::Base(index);
   const Eigen::Vector3d r_c_E = Vec(y + b + L2::kCanopyPosition);
   C.v_C_m_s = Vec(y + b + L2::kCanopyVelocity);
-  const Quaternion e_c =
-      Eigen::Map<const Eigen::Vector4d>(y + b + L2::kCanopyQuaternion).normalized();
-  C.C_CE = EarthToBody(e_c);
+  C.C_CE = EarthToBodyNormalised(Eigen::Map<const Eigen::Vector4d>(y + b + L2::kCanopyQuaternion));
   C.w_C_rad_s = Vec(y + b + L2::kCanopyRate);
   const Eigen::Vector3d joint_E = Vec(y + b + L2::kJointPosition);
   const Eigen::Vector3d v_c_E = C.C_CE.transpose() * C.v_C_m_s;

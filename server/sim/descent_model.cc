@@ -166,8 +166,8 @@ class Sm2Descent final : public DescentModel {
                                                   c.v_air_C_m_s[0]) *
                                    kRadToDeg
                              : 0.0;
-      // C_CE was made by Observe from this y's normalised quaternion: its angles are
-      // EulerFromQuaternion's.
+      // C_CE was made by Observe from this y's quaternion, normalised: its angles are
+      // EulerFromQuaternion's (to rounding).
       const Eigen::Vector3d euler = physics::EulerFromEarthToBody(c.C_CE);
       out.canopy_roll_deg = euler[0] * kRadToDeg;
       out.canopy_pitch_deg = euler[1] * kRadToDeg;

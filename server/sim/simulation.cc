@@ -405,7 +405,7 @@ void Simulation::MakeSample(double t, const double* y, Sample* s) {
   s->beta_deg = q.beta_rad * kRadToDeg;
   s->flight_path_deg = q.flight_path_rad * kRadToDeg;
   const Eigen::Vector4d e = Eigen::Map<const Eigen::Vector4d>(y + L::kE0).normalized();
-  // q.C_BE is EarthToBody(e) for this y: its angles are EulerFromQuaternion(e)'s.
+  // q.C_BE is EarthToBody(e) for this y (to rounding): its angles are EulerFromQuaternion(e)'s.
   const Eigen::Vector3d euler = physics::EulerFromEarthToBody(q.C_BE);
   s->roll_deg = euler[0] * kRadToDeg;
   s->pitch_deg = euler[1] * kRadToDeg;

@@ -82,5 +82,19 @@ TEST(QuaternionTest, GravityPointsAlongBodyXWhenTheNoseIsDown) {
   EXPECT_NEAR(g_B[0], 1.0, 1e-14);
 }
 
+TEST(QuaternionTest, NormalisingDirectionCosinesAreThoseOfTheUnitQuaternion) {
+  // C(q / |q|) = C(q) / |q|^2 for a quaternion off the unit norm by any factor.
+  const Quaternion unit = QuaternionFromEuler(0.7, -0.4, 2.9);
+  for (double scale : {1.0, 1.0 + 1e-9, 0.97, 3.5, 1e-3}) {
+    SCOPED_TRACE(scale);
+    const Eigen::Matrix3d expected = EarthToBody(unit);
+    const Eigen::Matrix3d got = EarthToBodyNormalised(scale * unit);
+    EXPECT_LT((got - expected).cwiseAbs().maxCoeff(), 4e-16);
+    EXPECT_LT((got * got.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-15);
+  }
+  // Not merely a scaled matrix: the unnormalised quaternion's own C is off by |q|^2.
+  EXPECT_GT((EarthToBody(0.97 * unit) - EarthToBody(unit)).cwiseAbs().maxCoeff(), 1e-2);
+}
+
 }  // namespace
 }  // namespace parasim::physics
