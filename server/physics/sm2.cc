@@ -114,12 +114,6 @@ void Sm2Model::SetElementTaut(ParachuteMode* mode, int element, bool taut) {
   mode->taut_elements = taut ? (mode->taut_elements | bit) : (mode->taut_elements & ~bit);
 }
 
-Eigen::Vector3d Sm2Model::AirVelocityE(double altitude_m, double path_m) const {
-  Eigen::Vector3d wind = parameters_.payload.wind.VelocityE(altitude_m);
-  if (parameters_.gusts) wind += parameters_.gusts->GustNed(path_m, altitude_m);
-  return wind;
-}
-
 void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
                                  Sm2Quantities* out) const {
   const Sm1Parameters& P = parameters_.payload;
@@ -196,10 +190,13 @@ void Sm2Model::ComputeSuspension(double t_s, const double* y, const Sm1Mode& mod
 }
 
 void Sm2Model::ClearCanopy(int index, Sm2Quantities* out) const {
+  Sm2CanopyQuantities& C = out->canopies[static_cast<size_t>(index)];
+  // Only ComputeCanopy writes these: a canopy that stays inactive is cleared once.
+  if (C.cleared) return;
   out->payload.parachutes[static_cast<size_t>(index)] = ParachuteQuantities{};
-  std::vector<Sm2ElementQuantities>& elements = out->canopies[static_cast<size_t>(index)].elements;
-  elements.resize(static_cast<size_t>(ElementCount(index)));
-  std::fill(elements.begin(), elements.end(), Sm2ElementQuantities{});
+  C.elements.resize(static_cast<size_t>(ElementCount(index)));
+  std::fill(C.elements.begin(), C.elements.end(), Sm2ElementQuantities{});
+  C.cleared = true;
 }
 
 void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, int index,
@@ -212,6 +209,7 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
   Sm2CanopyQuantities& C = out->canopies[static_cast<size_t>(index)];
   ParachuteQuantities& pq = Q.parachutes[static_cast<size_t>(index)];
   pq = ParachuteQuantities{};
+  C.cleared = false;
   // Each element's quantities are all set below; those of cut elements are zero.
   C.elements.resize(static_cast<size_t>(ElementCount(index)));
 
@@ -232,8 +230,14 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
     C.altitude_m = -r_c_E[2];
     const AirProperties& air = C.air_at_last_altitude.At(*P.atmosphere, C.altitude_m);
     C.density_kg_m3 = air.density_kg_m3;
-    const double path_m = y[L1::kPath] - (r_p_E - r_c_E).norm();
-    C.wind_C_m_s = C.C_CE * AirVelocityE(C.altitude_m, path_m);
+    // The air's velocity (wind plus gust), NED; the gust at the canopy's place on the air path,
+    // the payload's s_c less the canopy's distance behind it.
+    Eigen::Vector3d air_velocity_E = P.wind.VelocityE(C.altitude_m);
+    if (parameters_.gusts) {
+      air_velocity_E +=
+          parameters_.gusts->GustNed(y[L1::kPath] - (r_p_E - r_c_E).norm(), C.altitude_m);
+    }
+    C.wind_C_m_s = C.C_CE * air_velocity_E;
     C.v_air_C_m_s = C.v_C_m_s - C.wind_C_m_s;
     C.airspeed_m_s = C.v_air_C_m_s.norm();
 

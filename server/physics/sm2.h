@@ -99,6 +99,7 @@ struct Sm2CanopyQuantities {
   Eigen::Vector3d suspension_moment_C_Nm = Eigen::Vector3d::Zero();
   Eigen::Vector3d joint_velocity_E_m_s = Eigen::Vector3d::Zero();  ///< from the force balance
   std::vector<Sm2ElementQuantities> elements;                      ///< riser, then bridles
+  bool cleared = false;  ///< zeroed by ClearCanopy and not computed since
 };
 
 struct Sm2Quantities {
@@ -128,10 +129,6 @@ class Sm2Model {
                         const Sm2Quantities& quantities, double* residual) const;
   void Residual(double t_s, const double* y, const double* yp, const Sm1Mode& mode,
                 Sm2Quantities* scratch, double* residual) const;
-
-  /// The air velocity (wind plus gust) at a point, NED. path_m: the air-relative path length
-  /// of that point (the payload's s_c, or the canopy's s_c minus its distance behind).
-  Eigen::Vector3d AirVelocityE(double altitude_m, double path_m) const;
 
   /// Places parachute `index` at line stretch behind the payload along its air-relative
   /// velocity: every element at its rest length shortened by `slack_m` (0: exactly at rest),
