@@ -116,6 +116,84 @@ void Sm2Model::SetElementTaut(ParachuteMode* mode, int element, bool taut) {
 
 void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
                                  Sm2Quantities* out) const {
+  ComputePayload(y, mode, out);
+  Sm1Quantities& Q = out->payload;
+
+  // 3. Parachutes.
+  out->canopies.resize(parameters_.parachutes.size());
+  Q.parachutes.resize(parameters_.parachutes.size());
+  Q.riser_force_B_N.setZero();
+  Q.riser_moment_B_Nm.setZero();
+  for (size_t i = 0; i < parameters_.parachutes.size(); ++i) {
+    if (!mode.parachutes[i].active()) {
+      ClearCanopy(static_cast<int>(i), out);
+      continue;
+    }
+    ComputeCanopy(t_s, y, mode, static_cast<int>(i), /*suspension_only=*/false, out);
+  }
+  Q.load_factor_g =
+      (Q.aero_force_B_N + Q.riser_force_B_N).norm() / (Q.mass_kg * kStandardGravity_m_s2);
+}
+
+void Sm2Model::BeginColumns(double t_s, const double* y, const Sm1Mode& mode,
+                            Sm2Columns* columns) const {
+  ComputeQuantities(t_s, y, mode, &columns->base);
+  columns->work = columns->base;
+  columns->payload_changed = false;
+  columns->canopy_changed.assign(parameters_.parachutes.size(), false);
+}
+
+void Sm2Model::ColumnResidual(double t_s, const double* y, const double* yp, const Sm1Mode& mode,
+                              int j, Sm2Columns* columns, double* residual) const {
+  Sm2Quantities& work = columns->work;
+  const size_t n_chutes = parameters_.parachutes.size();
+  // With a gust field a canopy's air depends on the payload's place on the air path: every
+  // part is evaluated (and work restored from base at the next column).
+  bool whole = parameters_.gusts || j < 0 || j >= layout_.size() ||
+               columns->canopy_changed.size() != n_chutes;
+  int perturbed_canopy = -1;  // the canopy whose own state (not its joint's) y_j is part of
+  if (!whole && j >= L2::kPayloadSize) {
+    const int i = (j - L2::kPayloadSize) / L2::kParachuteSize;
+    // A parachute that is not active is frozen and never has a column; evaluated whole if asked.
+    whole = !mode.parachutes[static_cast<size_t>(i)].active();
+    if ((j - L2::kPayloadSize) % L2::kParachuteSize < L2::kJointPosition) perturbed_canopy = i;
+  }
+  if (whole) {
+    Residual(t_s, y, yp, mode, &work, residual);
+    columns->payload_changed = true;
+    columns->canopy_changed.assign(n_chutes, true);
+    return;
+  }
+  // Stages 1-2 depend on the payload's state alone; each canopy's own quantities (stage 3: its
+  // air, aerodynamics and added mass) on its own state alone; the suspension on the payload's,
+  // the canopy's and the joint's. work holds base's values of what this column does not
+  // recompute: those a column before changed are restored (the columns come block by block, so
+  // that happens a few times per matrix). The loads on the payload are summed again in canopy
+  // order, as ComputeQuantities sums them.
+  if (j < L2::kPayloadSize) {
+    ComputePayload(y, mode, &work);
+    columns->payload_changed = true;
+  } else if (columns->payload_changed) {
+    work.payload = columns->base.payload;
+    columns->payload_changed = false;
+  }
+  Sm1Quantities& Q = work.payload;
+  Q.riser_force_B_N.setZero();
+  Q.riser_moment_B_Nm.setZero();
+  for (size_t i = 0; i < n_chutes; ++i) {
+    if (!mode.parachutes[i].active()) continue;  // cleared in base
+    const bool own = static_cast<int>(i) == perturbed_canopy;
+    if (!own && columns->canopy_changed[i]) {
+      work.canopies[i] = columns->base.canopies[i];
+      columns->canopy_changed[i] = false;
+    }
+    ComputeCanopy(t_s, y, mode, static_cast<int>(i), /*suspension_only=*/!own, &work);
+    if (own) columns->canopy_changed[i] = true;
+  }
+  AssembleResidual(y, yp, mode, work, residual);
+}
+
+void Sm2Model::ComputePayload(const double* y, const Sm1Mode& mode, Sm2Quantities* out) const {
   const Sm1Parameters& P = parameters_.payload;
   Sm1Quantities& Q = out->payload;
 
@@ -153,21 +231,6 @@ void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
        c.cmq * d * Eigen::Vector3d(0, rates[1], rates[2]));
   Q.aero_force_B_N = force_B;
   Q.aero_moment_B_Nm = moment_ref_B + (P.aero_reference_cg_B_m - mode.mass.cg_B_m).cross(force_B);
-
-  // 3. Parachutes.
-  out->canopies.resize(parameters_.parachutes.size());
-  Q.parachutes.resize(parameters_.parachutes.size());
-  Q.riser_force_B_N.setZero();
-  Q.riser_moment_B_Nm.setZero();
-  for (size_t i = 0; i < parameters_.parachutes.size(); ++i) {
-    if (!mode.parachutes[i].active()) {
-      ClearCanopy(static_cast<int>(i), out);
-      continue;
-    }
-    ComputeCanopy(t_s, y, mode, static_cast<int>(i), /*suspension_only=*/false, out);
-  }
-  Q.load_factor_g =
-      (Q.aero_force_B_N + Q.riser_force_B_N).norm() / (Q.mass_kg * kStandardGravity_m_s2);
 }
 
 void Sm2Model::ComputeSuspension(double t_s, const double* y, const Sm1Mode& mode,

@@ -107,6 +107,14 @@ struct Sm2Quantities {
   std::vector<Sm2CanopyQuantities> canopies;
 };
 
+/// Sm2Model::ColumnResidual's state: the unperturbed point's quantities and a working copy.
+struct Sm2Columns {
+  Sm2Quantities base;
+  Sm2Quantities work;
+  bool payload_changed = false;      ///< work's stages 1-2 are not base's
+  std::vector<bool> canopy_changed;  ///< work's canopy i own quantities are not base's
+};
+
 class Sm2Model {
  public:
   explicit Sm2Model(Sm2Parameters parameters);
@@ -129,6 +137,14 @@ class Sm2Model {
                         const Sm2Quantities& quantities, double* residual) const;
   void Residual(double t_s, const double* y, const double* yp, const Sm1Mode& mode,
                 Sm2Quantities* scratch, double* residual) const;
+  /// The columns of a difference-quotient Jacobian: BeginColumns at the unperturbed point,
+  /// then ColumnResidual at points that differ from it in component j alone, the same bits as
+  /// Residual there. The payload's quantities and each canopy's own (air, aerodynamics, added
+  /// mass) are taken from the unperturbed point where they do not depend on y_j; the
+  /// suspension is evaluated again. With a gust field, Residual.
+  void BeginColumns(double t_s, const double* y, const Sm1Mode& mode, Sm2Columns* columns) const;
+  void ColumnResidual(double t_s, const double* y, const double* yp, const Sm1Mode& mode, int j,
+                      Sm2Columns* columns, double* residual) const;
 
   /// Places parachute `index` at line stretch behind the payload along its air-relative
   /// velocity: every element at its rest length shortened by `slack_m` (0: exactly at rest),
@@ -145,6 +161,8 @@ class Sm2Model {
   static void SetElementTaut(ParachuteMode* mode, int element, bool taut);
 
  private:
+  /// Stages 1-2: the payload's kinematics, environment and aerodynamics.
+  void ComputePayload(const double* y, const Sm1Mode& mode, Sm2Quantities* out) const;
   /// Stage 3 for a parachute that is not active (stowed or released): its quantities and its
   /// elements' are zero.
   void ClearCanopy(int index, Sm2Quantities* out) const;

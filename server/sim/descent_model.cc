@@ -138,6 +138,16 @@ class Sm2Descent final : public DescentModel {
                 double* r) override {
     model_->Residual(t, y, yp, mode, &scratch_, r);
   }
+  // With a gust field every part of a column depends on the payload's path: IDA's own
+  // difference quotients then.
+  bool HasColumnResiduals() const override { return !model_->parameters().gusts; }
+  void BeginColumns(double t, const double* y, const physics::Sm1Mode& mode) override {
+    model_->BeginColumns(t, y, mode, &columns_);
+  }
+  void ColumnResidual(double t, const double* y, const double* yp, const physics::Sm1Mode& mode,
+                      int j, double* r) override {
+    model_->ColumnResidual(t, y, yp, mode, j, &columns_, r);
+  }
 
   const physics::Sm1Quantities& Observe(double t, const double* y,
                                         const physics::Sm1Mode& mode) override {
@@ -301,6 +311,7 @@ class Sm2Descent final : public DescentModel {
   const mission::Mission& mission_;
   std::unique_ptr<physics::Sm2Model> model_;
   physics::Sm2Quantities scratch_;
+  physics::Sm2Columns columns_;  // the iteration matrix's columns (BeginColumns)
   physics::Sm2Quantities switch_scratch_;
 };
 

@@ -34,6 +34,18 @@ class DescentModel {
   /// F(t, y, y') into r.
   virtual void Residual(double t, const double* y, const double* yp, const physics::Sm1Mode& mode,
                         double* r) = 0;
+  /// For the iteration matrix's columns (solver::DaeSystem::ColumnResidual): the residual at a
+  /// point that differs from the last BeginColumns' in component j alone, the same bits as
+  /// Residual there. The default evaluates Residual.
+  virtual bool HasColumnResiduals() const { return false; }
+  virtual void BeginColumns(double t, const double* y, const physics::Sm1Mode& mode) {
+    (void)t, (void)y, (void)mode;
+  }
+  virtual void ColumnResidual(double t, const double* y, const double* yp,
+                              const physics::Sm1Mode& mode, int j, double* r) {
+    (void)j;
+    Residual(t, y, yp, mode, r);
+  }
 
   /// The payload's quantities and one ParachuteQuantities per parachute (for samples, event
   /// records and the snatch decision).

@@ -453,6 +453,11 @@ int Simulation::Residual(double t, const double* y, const double* yp, double* r)
   return AllFinite(r, integrator_->size()) ? 0 : 1;
 }
 
+int Simulation::ColumnResidual(double t, const double* y, const double* yp, int j, double* r) {
+  model_->ColumnResidual(t, y, yp, mode_, j, r);
+  return AllFinite(r, integrator_->size()) ? 0 : 1;  // as Residual
+}
+
 void Simulation::Roots(double t, const double* y, const double* /*yp*/, double* g) {
   const double altitude_m = -y[L::kDown];
   bool prepared = false;  // the suspension's switch functions, computed once if any is needed

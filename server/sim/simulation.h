@@ -76,6 +76,11 @@ class Simulation : private solver::DaeSystem {
  private:
   // solver::DaeSystem
   int Residual(double t, const double* y, const double* yp, double* r) override;
+  bool HasColumnResiduals() const override { return model_->HasColumnResiduals(); }
+  void BeginColumns(double t, const double* y, const double* /*yp*/) override {
+    model_->BeginColumns(t, y, mode_);
+  }
+  int ColumnResidual(double t, const double* y, const double* yp, int j, double* r) override;
   int RootCount() const override { return static_cast<int>(roots_.size()); }
   void Roots(double t, const double* y, const double* yp, double* g) override;
   void RootDirections(int* directions) const override;

@@ -43,6 +43,10 @@ struct IdaIntegrator::Impl {
   int root_count = 0;
   bool root_init = false;
   IdaStats finished;  // counters of the runs before the last restart (IDAReInit zeroes them)
+  // Residual evaluations of the iteration matrices formed here (ColumnJacobian), since the last
+  // restart: IDA counts its own difference quotients' (IDAGetNumLinResEvals), not these.
+  long column_residual_evals = 0;
+  N_Vector error_weights = nullptr;  // IDA's, copied for ColumnJacobian
 
   // Where IDA's internal steps have reached (tn): the solution is known by interpolation on the
   // last step, up to t_step. A root or the stop time found inside that step, not yet delivered
@@ -146,7 +150,7 @@ struct IdaIntegrator::Impl {
     IDAGetNumNonlinSolvConvFails(ida, &s.nonlinear_failures);
     IDAGetLastStep(ida, &s.last_step_s);
     IDAGetLastOrder(ida, &s.last_order);
-    s.residual_evals += lin_res;
+    s.residual_evals += lin_res + column_residual_evals;
     return s;
   }
 
@@ -162,6 +166,8 @@ struct IdaIntegrator::Impl {
     if (id) N_VDestroy(id);
     if (yp) N_VDestroy(yp);
     if (y) N_VDestroy(y);
+    if (error_weights) N_VDestroy(error_weights);
+    error_weights = nullptr;
     ida = nullptr;
     suppressing = false;
     linear_solver = nullptr;
@@ -191,6 +197,63 @@ int ResidualAdapter(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* user_
   const int flag = m->system->Residual(t, m->full_y.data(), m->full_yp.data(), m->full_r.data());
   m->Gather(m->full_r, r);
   return flag;
+}
+
+// The iteration matrix dF/dy + c_j dF/dy' by difference quotients, column by column, as IDA's
+// own idaLsDenseDQJac (SUNDIALS 6.4, ida_ls.c) forms it: the same increment for each component
+// (from sqrt(unit roundoff) |y_j|, |h y'_j| and 1 / ewt_j, signed as h y'_j, rounded through
+// y_j + inc), y'_j moved by c_j inc, and the quotient (F(y + inc e_j) - F(y)) / inc as IDA's
+// N_VLinearSum(1/inc, F+, -1/inc, F) computes it, 1/inc (F+ - F). The residual of each column
+// comes from the system's ColumnResidual, which may reuse what does not depend on y_j; the
+// matrix is then that of IDA to the last bit. No constraints are set on IDA (IDASetConstraints),
+// so none adjust the increments.
+int ColumnJacobian(realtype t, realtype c_j, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J,
+                   void* user_data, N_Vector, N_Vector, N_Vector) {
+  auto* m = static_cast<Impl*>(user_data);
+  double h = 0;
+  if (IDAGetCurrentStep(m->ida, &h) != IDA_SUCCESS) return -1;
+  if (IDAGetErrWeights(m->ida, m->error_weights) != IDA_SUCCESS) return -1;
+  const double srur = std::sqrt(DBL_EPSILON);  // SUNRsqrt(uround), uround = DBL_EPSILON
+  const double* ewt = N_VGetArrayPointer(m->error_weights);
+  const double* y_live = N_VGetArrayPointer(y);
+  const double* yp_live = N_VGetArrayPointer(yp);
+  const double* r_live = N_VGetArrayPointer(r);
+  const int n = static_cast<int>(N_VGetLength(y));
+  if (m->packed) {
+    m->Scatter(y, yp);
+  } else {
+    std::copy(y_live, y_live + n, m->full_y.begin());
+    std::copy(yp_live, yp_live + n, m->full_yp.begin());
+  }
+  double* full_y = m->full_y.data();
+  double* full_yp = m->full_yp.data();
+  const double* full_r = m->full_r.data();
+  m->system->BeginColumns(t, full_y, full_yp);
+  for (int k = 0; k < n; ++k) {
+    const int j = m->packed ? m->live[static_cast<size_t>(k)] : k;
+    const double yj = y_live[k], ypj = yp_live[k];
+    const double scaled = std::abs(yj) > std::abs(h * ypj) ? std::abs(yj) : std::abs(h * ypj);
+    double inc = srur * scaled > 1.0 / ewt[k] ? srur * scaled : 1.0 / ewt[k];
+    if (h * ypj < 0) inc = -inc;
+    inc = (yj + inc) - yj;
+    full_y[j] = yj + inc;
+    full_yp[j] = ypj + c_j * inc;
+    const int flag = m->system->ColumnResidual(t, full_y, full_yp, j, m->full_r.data());
+    ++m->column_residual_evals;
+    full_y[j] = yj;
+    full_yp[j] = ypj;
+    if (flag != 0) return flag;
+    const double inc_inv = 1.0 / inc;
+    double* column = SUNDenseMatrix_Column(J, k);
+    if (m->packed) {
+      for (int i = 0; i < n; ++i) {
+        column[i] = inc_inv * (full_r[m->live[static_cast<size_t>(i)]] - r_live[i]);
+      }
+    } else {
+      for (int i = 0; i < n; ++i) column[i] = inc_inv * (full_r[i] - r_live[i]);
+    }
+  }
+  return 0;
 }
 
 int RootAdapter(realtype t, N_Vector y, N_Vector yp, realtype* g, void* user_data) {
@@ -264,6 +327,11 @@ void IdaIntegrator::Impl::Build(int n) {
   if (!matrix || !linear_solver) throw std::bad_alloc();
   Check(IDASetLinearSolver(ida, linear_solver, matrix), "IDASetLinearSolver");
   Check(IDASetNoInactiveRootWarn(ida), "IDASetNoInactiveRootWarn");
+  if (system->HasColumnResiduals()) {
+    error_weights = N_VClone(y);
+    if (!error_weights) throw std::bad_alloc();
+    Check(IDASetJacFn(ida, ColumnJacobian), "IDASetJacFn");
+  }
 }
 
 IdaIntegrator::IdaIntegrator(DaeSystem* system, int size, const IdaSettings& settings)
@@ -295,6 +363,7 @@ const double* IdaIntegrator::yp() const {
 Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_guess, double t_hint) {
   Impl& m = *impl_;
   m.AddCounters(m.Current());
+  m.column_residual_evals = 0;  // IDA's counters restart with IDAReInit below
 
   // The live components; IDA is rebuilt for them when they change (its counters restart at
   // zero, as after IDAReInit).
@@ -395,6 +464,7 @@ void IdaIntegrator::ClearStopTime() {
 Status IdaIntegrator::Rewind() {
   Impl& m = *impl_;
   m.AddCounters(m.Current());
+  m.column_residual_evals = 0;  // IDA's counters restart with IDAReInit below
   // The delivered y, y' are IDA's interpolant at t_: consistent to the integration's accuracy,
   // so no IDACalcIC is needed.
   m.RefreshYp();

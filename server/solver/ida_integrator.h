@@ -39,6 +39,20 @@ class DaeSystem {
   /// make IDA resolve a fast relaxation that carries no information. They stay in the Newton
   /// iteration (solved to its tolerance at every step). Read at every Restart; default none.
   virtual void ExcludedFromErrorTest(bool* excluded) const { (void)excluded; }
+
+  /// Optional, for the iteration matrix's difference quotients: the residual at a point that
+  /// differs from (t, y, y') of the last BeginColumns in component j alone (y_j and y'_j), which
+  /// a system may evaluate from what BeginColumns kept, for the parts that do not depend on
+  /// component j. It must give the bits of Residual at the same point. The integrator then
+  /// forms the matrix itself, with IDA's own increments and quotients (same bits as IDA's).
+  virtual bool HasColumnResiduals() const { return false; }
+  virtual void BeginColumns(double t, const double* y, const double* yp) {
+    (void)t, (void)y, (void)yp;
+  }
+  virtual int ColumnResidual(double t, const double* y, const double* yp, int j, double* r) {
+    (void)j;
+    return Residual(t, y, yp, r);
+  }
 };
 
 /// The linear solver of IDA's Newton iteration (both dense, with partial pivoting).

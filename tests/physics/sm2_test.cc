@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "physics/quaternion.h"
@@ -263,6 +265,69 @@ TEST(Sm2ModelTest, CanopyAtRestInCalmVacuumHasOnlyGravityInItsRows) {
     EXPECT_NEAR(r[static_cast<size_t>(b + L2::kCanopyRate + i)], 0, 1e-12);
   }
   for (const Sm2ElementQuantities& e : q.canopies[0].elements) EXPECT_EQ(e.tension_N, 0.0);
+}
+
+// The difference-quotient Jacobian's columns: ColumnResidual at a point that differs from
+// BeginColumns' in component j alone gives the bits of Residual there, for every component of
+// the payload, both canopies and both joints, in the order the integrator takes them, in reverse
+// and shuffled (which restore the parts a column before changed), with a stowed parachute in
+// between.
+TEST(Sm2ModelTest, ColumnResidualsAreTheResidualsBitsInAnyOrder) {
+  Sm2Parameters parameters = TwoBridleParameters();
+  parameters.parachutes.push_back(parameters.parachutes[0]);  // stowed
+  parameters.parachutes.push_back(parameters.parachutes[0]);
+  parameters.parachutes[2].suspension.riser_length_m = 6;
+  parameters.parachutes[2].common.full_drag_area_m2 = 30;
+  const Sm2Model model(parameters);
+  Sm1Mode mode = OpenMode();
+  mode.parachutes.push_back(mode.parachutes[0]);
+  mode.parachutes[1].status = CanopyStatus::kStowed;
+  mode.parachutes.push_back(mode.parachutes[0]);
+  std::vector<double> y = GenericState(model, mode);
+  model.InitializeAtLineStretch(y.data(), mode, 2, 0.5, 0);
+  const int b2 = L2::Base(2);
+  y[static_cast<size_t>(b2 + L2::kCanopyPosition + 2)] -= 0.08;
+  y[static_cast<size_t>(b2 + L2::kCanopyRate + 0)] = 0.2;
+  std::vector<double> yp(y.size());
+  for (size_t i = 0; i < yp.size(); ++i) yp[i] = 0.01 * static_cast<double>(i % 7) - 0.02;
+
+  Sm2Columns columns;
+  model.BeginColumns(0.3, y.data(), mode, &columns);
+  const int n = model.layout().size();
+  std::vector<int> forward(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) forward[static_cast<size_t>(k)] = k;
+  std::vector<int> backward(forward.rbegin(), forward.rend());
+  std::vector<int> shuffled = forward;
+  std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937(7));
+  for (const std::vector<int>* order : {&forward, &backward, &shuffled}) {
+    for (const int j : *order) {
+      if (j >= L2::Base(1) && j < L2::Base(2)) continue;  // the stowed one's frozen block
+      SCOPED_TRACE(::testing::Message() << "component " << j << ", order "
+                                        << (order == &forward    ? "forward"
+                                            : order == &backward ? "backward"
+                                                                 : "shuffled"));
+      std::vector<double> y_j = y, yp_j = yp;
+      const double inc = 1e-7 * std::max(1.0, std::abs(y[static_cast<size_t>(j)]));
+      y_j[static_cast<size_t>(j)] += inc;
+      yp_j[static_cast<size_t>(j)] += 3.0 * inc;
+      std::vector<double> expected(y.size()), got(y.size());
+      Sm2Quantities q;
+      model.Residual(0.3, y_j.data(), yp_j.data(), mode, &q, expected.data());
+      model.ColumnResidual(0.3, y_j.data(), yp_j.data(), mode, j, &columns, got.data());
+      for (size_t i = 0; i < expected.size(); ++i) {
+        ASSERT_EQ(std::memcmp(&got[i], &expected[i], sizeof(double)), 0)
+            << "row " << i << ": " << got[i] << " against " << expected[i];
+      }
+    }
+  }
+  // The unperturbed point's residual differs from a perturbed one's (the test sees the columns).
+  std::vector<double> r0(y.size()), r1(y.size());
+  Sm2Quantities q;
+  model.Residual(0.3, y.data(), yp.data(), mode, &q, r0.data());
+  std::vector<double> y_j = y;
+  y_j[L1::kU] += 1e-3;
+  model.ColumnResidual(0.3, y_j.data(), yp.data(), mode, L1::kU, &columns, r1.data());
+  EXPECT_NE(r0[L1::kU], r1[L1::kU]);
 }
 
 TEST(QuaternionTest, FromEarthToBodyInvertsEarthToBodyAtEveryAttitudeIncludingVertical) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 namespace parasim::solver {
 namespace {
@@ -299,6 +300,103 @@ TEST_P(IdaIntegratorSolverTest, ErrorTestExclusionsFollowTheRestarts) {
   }
   EXPECT_LT(2 * steps_excluded, steps_tested)
       << "tested " << steps_tested << ", excluded " << steps_excluded;
+}
+
+// A nonlinear system (a damped pendulum with a drag term, components 0-1, and a decaying
+// component 3 coupled to it) with component 2 frozen, whose iteration matrix the integrator forms
+// itself from ColumnResidual while `columns`: it must be IDA's own difference-quotient matrix to
+// the last bit, so that the whole run is. `skew` makes ColumnResidual differ from Residual by a
+// part in 1e12, which the comparison must see.
+class PendulumWithColumns : public DaeSystem {
+ public:
+  int Residual(double, const double* y, const double* yp, double* r) override {
+    r[0] = yp[0] - y[1];
+    r[1] = yp[1] + 9.81 * std::sin(y[0]) + 0.3 * y[1] * std::abs(y[1]);
+    r[2] = yp[2];
+    r[3] = yp[3] + 2.0 * y[3] - std::cos(y[0]);
+    return 0;
+  }
+  int RootCount() const override { return 0; }
+  void Roots(double, const double*, const double*, double*) override {}
+  void RootDirections(int*) const override {}
+  void FrozenComponents(bool* frozen) const override { frozen[2] = freeze; }
+  bool HasColumnResiduals() const override { return columns; }
+  void BeginColumns(double, const double* y, const double* yp) override {
+    ++begins;
+    // The whole state: the frozen component at its value, y' = 0 there.
+    EXPECT_EQ(y[2], 3.0);
+    if (freeze) {
+      EXPECT_EQ(yp[2], 0.0);
+    }
+    base_y0 = y[0];
+  }
+  int ColumnResidual(double t, const double* y, const double* yp, int j, double* r) override {
+    ++column_calls;
+    if (freeze) {
+      EXPECT_NE(j, 2) << "a frozen component has no column";
+    }
+    // Only component j differs from BeginColumns' point.
+    if (j != 0) {
+      EXPECT_EQ(y[0], base_y0);
+    }
+    const int flag = Residual(t, y, yp, r);
+    if (skew) r[1] *= 1.0 + 1e-12;
+    return flag;
+  }
+
+  bool columns = true;
+  bool freeze = true;  // component 2 frozen (IDA integrates 0, 1, 3) or integrated (r = y')
+  bool skew = false;
+  long begins = 0;
+  long column_calls = 0;
+  double base_y0 = 0;
+};
+
+std::vector<double> RunPendulum(PendulumWithColumns* system, const IdaSettings& settings,
+                                IdaStats* stats) {
+  IdaIntegrator ida(system, 4, settings);
+  const double y0[4] = {2.5, 0.0, 3.0, 0.0};
+  EXPECT_TRUE(ida.Restart(0.0, y0, nullptr, 0.01).ok());
+  std::vector<double> history;
+  for (int k = 1; k <= 100; ++k) {
+    EXPECT_TRUE(ida.Advance(0.05 * k).ok());
+    history.insert(history.end(), ida.y(), ida.y() + 4);
+  }
+  *stats = ida.stats();
+  return history;
+}
+
+TEST_P(IdaIntegratorSolverTest, MatrixFromColumnResidualsIsIdasOwnToTheLastBit) {
+  for (bool freeze : {true, false}) {
+    SCOPED_TRACE(freeze ? "component 2 frozen" : "nothing frozen");
+    const IdaSettings settings = Settings(1e-8);
+    PendulumWithColumns own, ida_dq;
+    own.freeze = ida_dq.freeze = freeze;
+    ida_dq.columns = false;
+    IdaStats own_stats, ida_stats;
+    const std::vector<double> a = RunPendulum(&own, settings, &own_stats);
+    const std::vector<double> b = RunPendulum(&ida_dq, settings, &ida_stats);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "output " << i / 4;
+    EXPECT_EQ(own_stats.steps, ida_stats.steps);
+    EXPECT_EQ(own_stats.jacobian_evals, ida_stats.jacobian_evals);
+    // The columns' residuals are counted as IDA counts its own difference quotients'.
+    EXPECT_EQ(own_stats.residual_evals, ida_stats.residual_evals);
+    EXPECT_GT(own_stats.jacobian_evals, 3);
+    EXPECT_EQ(own.begins, own_stats.jacobian_evals);
+    EXPECT_EQ(own.column_calls, (freeze ? 3 : 4) * own_stats.jacobian_evals);  // live components
+    EXPECT_EQ(ida_dq.column_calls, 0);
+
+    // A column residual off by a part in 1e12 changes the run: the comparison above can fail.
+    PendulumWithColumns skewed;
+    skewed.freeze = freeze;
+    skewed.skew = true;
+    IdaStats skewed_stats;
+    const std::vector<double> c = RunPendulum(&skewed, settings, &skewed_stats);
+    bool any_difference = false;
+    for (size_t i = 0; i < a.size(); ++i) any_difference = any_difference || a[i] != c[i];
+    EXPECT_TRUE(any_difference);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(BothDenseSolvers, IdaIntegratorSolverTest,
