@@ -117,20 +117,8 @@ void Sm2Model::SetElementTaut(ParachuteMode* mode, int element, bool taut) {
 void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
                                  Sm2Quantities* out) const {
   ComputePayload(y, mode, out);
+  ComputeCanopies(t_s, y, mode, /*suspension_only=*/false, out);  // 3. Parachutes.
   Sm1Quantities& Q = out->payload;
-
-  // 3. Parachutes.
-  out->canopies.resize(parameters_.parachutes.size());
-  Q.parachutes.resize(parameters_.parachutes.size());
-  Q.riser_force_B_N.setZero();
-  Q.riser_moment_B_Nm.setZero();
-  for (size_t i = 0; i < parameters_.parachutes.size(); ++i) {
-    if (!mode.parachutes[i].active()) {
-      ClearCanopy(static_cast<int>(i), out);
-      continue;
-    }
-    ComputeCanopy(t_s, y, mode, static_cast<int>(i), /*suspension_only=*/false, out);
-  }
   Q.load_factor_g =
       (Q.aero_force_B_N + Q.riser_force_B_N).norm() / (Q.mass_kg * kStandardGravity_m_s2);
 }
@@ -239,6 +227,12 @@ void Sm2Model::ComputeSuspension(double t_s, const double* y, const Sm1Mode& mod
   // The payload's kinematics (stage 1), then each canopy's kinematics and suspension (stage 3):
   // the elements' geometry and tensions need no air.
   Sm1Model::ComputePayloadKinematics(y, &Q);
+  ComputeCanopies(t_s, y, mode, /*suspension_only=*/true, out);
+}
+
+void Sm2Model::ComputeCanopies(double t_s, const double* y, const Sm1Mode& mode,
+                               bool suspension_only, Sm2Quantities* out) const {
+  Sm1Quantities& Q = out->payload;
   out->canopies.resize(parameters_.parachutes.size());
   Q.parachutes.resize(parameters_.parachutes.size());
   Q.riser_force_B_N.setZero();
@@ -248,7 +242,7 @@ void Sm2Model::ComputeSuspension(double t_s, const double* y, const Sm1Mode& mod
       ClearCanopy(static_cast<int>(i), out);
       continue;
     }
-    ComputeCanopy(t_s, y, mode, static_cast<int>(i), /*suspension_only=*/true, out);
+    ComputeCanopy(t_s, y, mode, static_cast<int>(i), suspension_only, out);
   }
 }
 

@@ -163,6 +163,9 @@ class Sm2Model {
  private:
   /// Stages 1-2: the payload's kinematics, environment and aerodynamics.
   void ComputePayload(const double* y, const Sm1Mode& mode, Sm2Quantities* out) const;
+  /// Stage 3 for every parachute, the loads on the payload summed in their order.
+  void ComputeCanopies(double t_s, const double* y, const Sm1Mode& mode, bool suspension_only,
+                       Sm2Quantities* out) const;
   /// Stage 3 for a parachute that is not active (stowed or released): its quantities and its
   /// elements' are zero.
   void ClearCanopy(int index, Sm2Quantities* out) const;
