@@ -120,17 +120,27 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   ProgressBar progress(stderr);
   const double h0 = simulation.current().altitude_m;
   const double h_end = options.until_altitude_m.value_or(mission->integrator.ground_altitude_m);
+  // The time spent formatting and writing the time history, reported apart from the
+  // simulation's: 100 Hz rows of 50-odd numbers cost more than integrating them.
+  std::chrono::steady_clock::duration writing{0};
   const Status status = simulation.Run([&](const sim::Sample& sample) {
-    if (writer) writer->Write(sample);
+    if (writer) {
+      const auto write_start = std::chrono::steady_clock::now();
+      writer->Write(sample);
+      writing += std::chrono::steady_clock::now() - write_start;
+    }
     if (!progress.enabled()) return;  // piped: no bar, no label to format 80,000 times
     char label[64];
     std::snprintf(label, sizeof label, "t = %.1f s, h = %.0f m", sample.time_s, sample.altitude_m);
     progress.Update((h0 - sample.altitude_m) / std::max(1.0, h0 - h_end), label);
   });
   progress.Done();
+  const auto flush_start = std::chrono::steady_clock::now();
+  csv_file.reset();
+  writing += std::chrono::steady_clock::now() - flush_start;
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  csv_file.reset();
+  const double writing_s = std::chrono::duration<double>(writing).count();
 
   for (const std::string& w : simulation.warnings()) err << "warning: " << w << "\n";
   if (!options.quiet) {
@@ -141,15 +151,23 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     sim::PrintPeaks(out, simulation.peaks(), simulation.parachute_names());
     const solver::IdaStats stats = simulation.solver_stats();
     const double t_end = simulation.current().time_s;
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "\nEnd: %s at t = %.2f s, h = %.1f m, airspeed %.2f m/s\n"
-                  "Solver: %ld steps, %ld residual and %ld Jacobian evaluations, %ld restarts; "
-                  "%.3f s wall, %.0f simulated s per wall s\n",
-                  simulation.finish_reason().c_str(), t_end, simulation.current().altitude_m,
-                  simulation.current().airspeed_m_s, stats.steps, stats.residual_evals,
-                  stats.jacobian_evals, stats.restarts, wall_s, t_end / std::max(wall_s, 1e-9));
-    out << line;
+    char line[384];
+    int length =
+        std::snprintf(line, sizeof line,
+                      "\nEnd: %s at t = %.2f s, h = %.1f m, airspeed %.2f m/s\n"
+                      "Solver: %ld steps, %ld residual and %ld Jacobian evaluations, %ld restarts; "
+                      "%.3f s wall, %.0f simulated s per wall s",
+                      simulation.finish_reason().c_str(), t_end, simulation.current().altitude_m,
+                      simulation.current().airspeed_m_s, stats.steps, stats.residual_evals,
+                      stats.jacobian_evals, stats.restarts, wall_s, t_end / std::max(wall_s, 1e-9));
+    if (writer && length > 0 && static_cast<size_t>(length) < sizeof line) {
+      // The simulation alone, as the benchmarks measure it.
+      const double simulating_s = std::max(wall_s - writing_s, 1e-9);
+      std::snprintf(line + length, sizeof line - static_cast<size_t>(length),
+                    " (%.3f s of it writing the time history; the simulation alone %.0f)",
+                    writing_s, t_end / simulating_s);
+    }
+    out << line << "\n";
     if (!csv_path.empty()) out << "Time history: " << csv_path << "\n";
   }
   if (!status.ok()) {

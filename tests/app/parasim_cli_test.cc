@@ -68,6 +68,34 @@ TEST(ParasimCliTest, BallisticRunWritesTheTimeHistoryAndTheTables) {
   EXPECT_EQ(line.rfind("0.100000,", 0), 0u) << line;
 }
 
+// The solver line reports the time spent writing the time history apart, and the simulation's
+// own speed without it; a run without --out writes nothing and says nothing of it.
+TEST(ParasimCliTest, SolverLineReportsTheWritingApart) {
+  const std::string csv = TempPath("ballistic_timing.csv");
+  const Result r = RunParasim("run " + kSource + "/config/missions/ballistic.yaml --out " + csv);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const size_t at = r.output.find("Solver:");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const std::string line = r.output.substr(at, r.output.find('\n', at) - at);
+  const size_t wall_at = line.find("restarts; ");
+  ASSERT_NE(wall_at, std::string::npos) << line;
+  double wall_s = 0, total_rate = 0, writing_s = 0, alone_rate = 0;
+  ASSERT_EQ(std::sscanf(line.c_str() + wall_at,
+                        "restarts; %lf s wall, %lf simulated s per wall s (%lf s of it writing "
+                        "the time history; the simulation alone %lf)",
+                        &wall_s, &total_rate, &writing_s, &alone_rate),
+            4)
+      << line;
+  EXPECT_GT(writing_s, 0.0) << line;
+  EXPECT_LE(writing_s, wall_s) << line;
+  EXPECT_GE(alone_rate, total_rate) << line;
+
+  const Result quiet_disk = RunParasim("run " + kSource + "/config/missions/ballistic.yaml");
+  ASSERT_EQ(quiet_disk.exit_code, 0) << quiet_disk.output;
+  EXPECT_EQ(quiet_disk.output.find("writing the time history"), std::string::npos)
+      << quiet_disk.output;
+}
+
 TEST(ParasimCliTest, TwoIdenticalRunsGiveBitIdenticalOutput) {
   const std::string a = TempPath("ard_a.csv"), b = TempPath("ard_b.csv");
   const std::string mission = kSource + "/config/missions/ard.yaml --until-altitude 5000 -q";
