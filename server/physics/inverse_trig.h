@@ -48,17 +48,19 @@ inline double AtanOfRatio(double num, double den) {
 /// atan2(y, x) in [-pi, pi], within 2 ulp of std::atan2; the same signed zeros and pi for
 /// x = -0. Non-finite arguments go to std::atan2.
 inline double FastAtan2(double y, double x) {
+  if (!std::isfinite(x) || !std::isfinite(y)) return std::atan2(y, x);
   const double ay = std::abs(y), ax = std::abs(x);
-  if (!(ax <= 1.7976931348623157e308 && ay <= 1.7976931348623157e308)) return std::atan2(y, x);
   // Folded onto the first octant: atan(min / max), then pi/2 minus it above the diagonal.
   const bool steep = ay > ax;
   double num = steep ? ax : ay, den = steep ? ay : ax;
   // Subnormal pairs scaled exactly by a power of two, so that 0.66 * den below is exact enough.
   if (den < 0x1p-900) num *= 0x1p900, den *= 0x1p900;
   double angle = den > 0 ? inverse_trig_internal::AtanOfRatio(num, den) : 0.0;
-  // pi/2 and pi with their doubles' rounding errors (6.1e-17, 1.2e-16) put back.
-  if (steep) angle = (1.5707963267948966 - angle) + 6.123233995736766e-17;
-  if (std::signbit(x)) angle = (3.141592653589793 - angle) + 1.2246467991473532e-16;
+  // pi/2 and pi with their doubles' rounding errors put back.
+  constexpr double kPiOver2 = 1.5707963267948966, kPiOver2Tail = 6.123233995736766e-17;
+  constexpr double kPi = 3.141592653589793, kPiTail = 1.2246467991473532e-16;
+  if (steep) angle = (kPiOver2 - angle) + kPiOver2Tail;
+  if (std::signbit(x)) angle = (kPi - angle) + kPiTail;
   return std::copysign(angle, y);
 }
 
