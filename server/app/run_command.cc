@@ -168,6 +168,8 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
                     writing_s, t_end / simulating_s);
     }
     out << line << "\n";
+    out << "Anomalies: " << simulation.anomalies().size()
+        << (simulation.anomalies().empty() ? "" : " (see the event table; exit code 3)") << "\n";
     if (!csv_path.empty()) out << "Time history: " << csv_path << "\n";
   }
   if (!status.ok()) {
@@ -179,7 +181,9 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     if (RenderPlots(csv_path, options.plot_dir, err) != 0) return 1;
     if (!options.quiet) out << "Figures: " << options.plot_dir << "\n";
   }
-  return 0;
+  // A run that ended but whose results are physically implausible (a parachute that never
+  // loaded, a riser stretched past any textile's breaking strain) must not pass for a good one.
+  return simulation.anomalies().empty() ? 0 : 3;
 }
 
 }  // namespace parasim::app

@@ -86,6 +86,9 @@ struct Suspension {
   std::optional<double> damping_ratio;  ///< zeta of eq. 3 ...
   std::optional<double> damping_N_s_m;  ///< ... or c given directly (exactly one of the two)
   Eigen::Vector3d attachment_B_m = Eigen::Vector3d::Zero();  ///< r_P, riser attachment point
+  /// SM1: the riser's stretch measured from the CG (the paper's eq. 1, for reproducing its
+  /// figures) instead of from the attachment point (the energy-consistent default).
+  bool stretch_measured_at_cg = false;
 };
 
 /// SM2-only description of one parachute (the `sm2` map of a parachute entry; SM1 ignores it).

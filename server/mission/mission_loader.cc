@@ -766,8 +766,9 @@ std::vector<ReefingStage> Loader::ParseStages(const Field& f) const {
 }
 
 Suspension Loader::ParseSuspension(const Field& f) const {
-  const MapView m = Map(f, {"unstretched_length_m", "riser_stiffness_N_m", "bridle_stiffness_N_m",
-                            "bridle_count", "damping_ratio", "damping_N_s_m", "attachment_m"});
+  const MapView m =
+      Map(f, {"unstretched_length_m", "riser_stiffness_N_m", "bridle_stiffness_N_m", "bridle_count",
+              "damping_ratio", "damping_N_s_m", "attachment_m", "stretch_measured_at"});
   Suspension s;
   s.unstretched_length_m = m.Number("unstretched_length_m", Range::Positive());
   s.riser_stiffness_N_m = m.Number("riser_stiffness_N_m", Range::Positive());
@@ -779,6 +780,9 @@ Suspension Loader::ParseSuspension(const Field& f) const {
     s.damping_N_s_m = m.Number("damping_N_s_m", Range::NonNegative());
   }
   s.attachment_B_m = m.Vector3("attachment_m");
+  if (const Field* at = m.Find("stretch_measured_at")) {
+    s.stretch_measured_at_cg = Choice(*at, {"attachment_point", "cg"}) == 1;
+  }
   return s;
 }
 

@@ -131,7 +131,8 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
     const double Vp = y[L::ParachuteSpeed(static_cast<int>(i))];
     pq.speed_m_s = Vp;
     pq.elongation_m = separation - chute.unstretched_length_m;
-    pq.elongation_rate_m_s = V - Vp;
+    pq.elongation_rate_m_s =
+        RiserEndPathSpeedM_s(static_cast<int>(i), Q.v_air_B_m_s, V, Q.w_B_rad_s, mode.mass) - Vp;
     const double fraction = DragAreaFraction(m.fill, t_s);
     pq.drag_area_m2 = chute.full_drag_area_m2 * fraction;
     pq.drag_N =
@@ -154,7 +155,9 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
     pq.riser_force_N = RiserForceN(m.taut, m.stiffness_N_m, m.damping_N_s_m, pq.elongation_m,
                                    pq.elongation_rate_m_s);
     // The riser pulls against the air-relative velocity: F_R,B = -F_R (u, v, w) / V, at the
-    // attachment point; its moment is (r_P - r_CG) x F_R,B.
+    // attachment point; its moment is (r_P - r_CG) x F_R,B. With the stretch measured at P, the
+    // power of this force on the payload, F_R,B . (v + omega x r), and of F_R on the parachute,
+    // F_R V_p, add up to -F_R delta': the riser's work is exactly the spring's and the damper's.
     const Eigen::Vector3d riser_B = -pq.riser_force_N * along_path_B;
     Q.riser_force_B_N += riser_B;
     Q.riser_moment_B_Nm += (chute.attachment_B_m - mode.mass.cg_B_m).cross(riser_B);
@@ -164,11 +167,27 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
       (Q.aero_force_B_N + Q.riser_force_B_N).norm() / (Q.mass_kg * kStandardGravity_m_s2);
 }
 
-double Sm1Model::Airspeed(const double* y) const {
+Eigen::Vector3d Sm1Model::AirVelocityB(const double* y) const {
   const Eigen::Map<const Eigen::Vector3d> v_B(y + L::kU);
-  if (parameters_.wind.calm()) return v_B.norm();
+  if (parameters_.wind.calm()) return v_B;
   const Eigen::Matrix3d C_BE = EarthToBodyNormalised(Eigen::Map<const Eigen::Vector4d>(y + L::kE0));
-  return (v_B - C_BE * parameters_.wind.VelocityE(-y[L::kDown])).norm();
+  return v_B - C_BE * parameters_.wind.VelocityE(-y[L::kDown]);
+}
+
+double Sm1Model::RiserEndPathSpeedM_s(int index, const Eigen::Vector3d& v_air_B_m_s,
+                                      double airspeed_m_s, const Eigen::Vector3d& w_B_rad_s,
+                                      const PayloadMass& mass) const {
+  const Sm1ParachuteParameters& chute = parameters_.parachutes[static_cast<size_t>(index)];
+  if (chute.stretch_reference == RiserStretchReference::kCentreOfGravity || !(airspeed_m_s > 0)) {
+    return airspeed_m_s;
+  }
+  // MODEL.md, "Riser": the attachment point's air-relative velocity is v_air + omega x r_P, and
+  // its component along the path (the unit vector v_air / V, away from the parachute) is the
+  // rate at which P runs away from a parachute trailing on the path. The term of the path's
+  // own turning (e_R' . r_P) is left out on purpose: the riser force acts along e_R at P, so
+  // its power on the two bodies is -F_R times exactly this rate, and the energy account closes.
+  const Eigen::Vector3d arm_B_m = chute.attachment_B_m - mass.cg_B_m;
+  return airspeed_m_s + v_air_B_m_s.dot(w_B_rad_s.cross(arm_B_m)) / airspeed_m_s;
 }
 
 void Sm1Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,

@@ -34,6 +34,18 @@ struct PayloadMass {
   Eigen::Vector3d cg_B_m = Eigen::Vector3d::Zero();             ///< from the body origin
 };
 
+/// Where SM1 measures the riser's stretch (MODEL.md, "Riser").
+enum class RiserStretchReference {
+  /// Between the attachment point P and the parachute: P's motion from the capsule's rotation
+  /// (omega x r_P) stretches the spring and works the damper, so the riser's torque has an energy
+  /// account. The default.
+  kAttachmentPoint,
+  /// Between the CG and the parachute (delta' = V_c - V_p), as in Guglieri 2012, eq. 1: kept to
+  /// reproduce the paper's figures. Its torque on the capsule is a follower torque that does work
+  /// no spring stores; under the mains it drives a large pitch limit cycle.
+  kCentreOfGravity,
+};
+
 struct Sm1ParachuteParameters {
   int canopy_count = 1;
   double full_drag_area_m2 = 0;  ///< (C_D S)_0 of the cluster incl. cluster efficiency
@@ -46,6 +58,7 @@ struct Sm1ParachuteParameters {
   bool keep_added_mass_rate = true;
   double unstretched_length_m = 0;  ///< l_0
   Eigen::Vector3d attachment_B_m = Eigen::Vector3d::Zero();
+  RiserStretchReference stretch_reference = RiserStretchReference::kAttachmentPoint;
 };
 
 /// A payload mass change spread linearly over a descending altitude range; inertia scales with
@@ -99,10 +112,13 @@ struct ParachuteQuantities {
   double drag_N = 0;                ///< D_P
   double added_mass_kg = 0;         ///< m_a
   double added_mass_rate_kg_s = 0;  ///< m_a'
-  double elongation_m = 0;          ///< delta = s_c - s_p - l_0
-  double elongation_rate_m_s = 0;   ///< delta' = V_c - V_p
-  double riser_force_N = 0;         ///< F_R >= 0
-  double speed_m_s = 0;             ///< V_p
+  /// delta = d - l_0, d the separation state (attachment point to parachute along the path)
+  double elongation_m = 0;
+  /// delta' = V_P - V_p: V_P the attachment point's air-relative speed along the path,
+  /// V + (v_air / V) . (omega x (r_P - r_CG)) (V alone with the paper's CG reference)
+  double elongation_rate_m_s = 0;
+  double riser_force_N = 0;  ///< F_R >= 0
+  double speed_m_s = 0;      ///< V_p
 };
 
 /// Everything the residual and the outputs need, computed from (t, y, mode) alone.
@@ -173,9 +189,15 @@ class Sm1Model {
   void AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,
                         const Sm1Quantities& quantities, double* residual) const;
 
-  /// The payload's airspeed V alone (kinematics and wind, no atmosphere or aerodynamics): what
-  /// the riser switching functions need, cheaply, at every step.
-  double Airspeed(const double* y) const;
+  /// The payload's air-relative velocity in body axes alone (kinematics and wind, no atmosphere
+  /// or aerodynamics): what the riser switching functions need, cheaply, at every step.
+  Eigen::Vector3d AirVelocityB(const double* y) const;
+
+  /// The air-relative speed along the flight path of parachute `index`'s attachment point, or of
+  /// the CG with the paper's stretch reference: the rate at which the payload end of the riser
+  /// runs away from the parachute (MODEL.md, "Riser").
+  double RiserEndPathSpeedM_s(int index, const Eigen::Vector3d& v_air_B_m_s, double airspeed_m_s,
+                              const Eigen::Vector3d& w_B_rad_s, const PayloadMass& mass) const;
 
   /// Both, for the integrator. scratch is reused across calls (no allocation once sized).
   void Residual(double t_s, const double* y, const double* yp, const Sm1Mode& mode,

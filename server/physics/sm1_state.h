@@ -6,11 +6,15 @@
 //   6..9            e0..e3      attitude quaternion, Earth (NED) to body       -
 //   10..12          x, y, z     payload position, NED (altitude h = -z)        m
 //   13              s_c         payload air-relative path length               m
-//   14 + 2i         d_i         riser separation s_c - s_p of parachute i      m
+//   14 + 2i         d_i         separation of parachute i from its attachment  m
+//                               point along the path (riser stretch + l_0)
 //   15 + 2i         V_p,i       air-relative speed of parachute i on the path  m/s
 //
-// The separation d_i = s_c - s_p is integrated directly, not s_p: the difference of two path
-// lengths of 15 km would lose digits and show up as riser-force noise (MODEL.md, "Riser").
+// The separation d_i is integrated directly, with d_i' = V_P - V_p (V_P the attachment point's
+// speed along the path), not s_p: the difference of two path lengths of 15 km would lose digits
+// and show up as riser-force noise, and integrating the attachment point's own separation makes
+// the riser's work on the payload and the parachute exactly the spring's and the damper's
+// (MODEL.md, "Riser"). With the paper's CG reference, d_i' = V_c - V_p: d_i = s_c - s_p.
 // Every component is differential (IDA id = 1).
 #pragma once
 

@@ -55,15 +55,18 @@ class Sm1Descent final : public DescentModel {
                           double deficit_m_s) override {
     const mission::Parachute& chute = mission_.parachutes[static_cast<size_t>(index)];
     physics::ParachuteMode& p = mode->parachutes[static_cast<size_t>(index)];
-    // Line stretch: s_p = s_c - l_0, V_p = V_c minus the deployment deficit.
+    // Line stretch: the parachute trails its attachment point by l_0 (delta = 0), with the
+    // point's path speed minus the deployment deficit (delta' = deficit).
     model_->ComputeQuantities(t, y->data(), *mode, &scratch_);
     (*y)[static_cast<size_t>(L1::Separation(index))] = chute.suspension.unstretched_length_m;
-    (*y)[static_cast<size_t>(L1::ParachuteSpeed(index))] = scratch_.airspeed_m_s - deficit_m_s;
+    (*y)[static_cast<size_t>(L1::ParachuteSpeed(index))] =
+        model_->RiserEndPathSpeedM_s(index, scratch_.v_air_B_m_s, scratch_.airspeed_m_s,
+                                     scratch_.w_B_rad_s, mode->mass) -
+        deficit_m_s;
     // At line stretch delta = 0 exactly, on the switching surface: the riser loads if the
     // separation grows, i.e. if delta' = deficit > 0, or with no deficit if the canopy
-    // decelerates faster than the payload (delta'' > 0, evaluated with the riser slack).
-    // Deciding here matters: a root function that starts at zero is not watched by IDA until
-    // it has moved away from zero.
+    // decelerates faster than the payload (delta'' > 0, evaluated with the riser slack). The
+    // switch functions' hysteresis (Switch) catches a transition this first guess gets wrong.
     p.taut = false;
     if (deficit_m_s > 0) {
       p.taut = true;
@@ -90,23 +93,50 @@ class Sm1Descent final : public DescentModel {
   void PrepareSwitches(double, const double* y, const physics::Sm1Mode& mode) override {
     switch_y_ = y;
     switch_mode_ = &mode;
-    switch_airspeed_m_s_ = model_->Airspeed(y);
+    switch_v_air_B_m_s_ = model_->AirVelocityB(y);
+    switch_airspeed_m_s_ = switch_v_air_B_m_s_.norm();
   }
+  // The root function of a riser, offset by a hysteresis band towards the flag's side: a slack
+  // riser is watched for its stretch rising through +band, a taut one for its force falling
+  // through -band (in metres of stretch). The function therefore never starts at exactly zero
+  // (at a snatch, delta = 0 on the switching surface), where IDA stops watching it until it has
+  // moved away and then takes its first sign as the reference: a slack riser that starts to
+  // stretch at once would never be seen to load (MODEL.md, "Riser"). After a switch it starts
+  // 2 bands away from zero on the new side, so the same root is never found again.
   double Switch(int index, int) const override {
-    const physics::ParachuteMode& p = switch_mode_->parachutes[static_cast<size_t>(index)];
-    const double stretch_m =
-        switch_y_[L1::Separation(index)] -
-        mission_.parachutes[static_cast<size_t>(index)].suspension.unstretched_length_m;
-    const double stretch_rate_m_s = switch_airspeed_m_s_ - switch_y_[L1::ParachuteSpeed(index)];
-    return physics::RiserSwitchFunction(p.stiffness_N_m, p.damping_N_s_m, stretch_m,
-                                        stretch_rate_m_s);
+    const bool taut = switch_mode_->parachutes[static_cast<size_t>(index)].taut;
+    return RawSwitch(index) + (taut ? kSwitchBand_m : -kSwitchBand_m);
   }
   bool SwitchTaut(const physics::ParachuteMode& mode, int) const override { return mode.taut; }
   void SetSwitchTaut(physics::ParachuteMode* mode, int, bool taut) const override {
     mode->taut = taut;
   }
-  // SM1's switch function does not depend on the flag (the separation rate is a state).
-  bool MakeSwitchesConsistent(double, const double*, physics::Sm1Mode*) override { return false; }
+  // A flag plainly contradicted by the state (a slack riser stretched by more than the band, a
+  // taut one pushing), e.g. after a restart that moved a state: set it right.
+  bool MakeSwitchesConsistent(double t, const double* y, physics::Sm1Mode* mode) override {
+    PrepareSwitches(t, y, *mode);
+    bool changed = false;
+    for (size_t i = 0; i < mode->parachutes.size(); ++i) {
+      physics::ParachuteMode& p = mode->parachutes[i];
+      if (!p.active()) continue;
+      if (PlainlyInconsistent(p.taut, RawSwitch(static_cast<int>(i)))) {
+        p.taut = !p.taut;
+        changed = true;
+      }
+    }
+    return changed;
+  }
+  bool ObservedSwitchesConsistent(const physics::Sm1Mode& mode) const override {
+    for (size_t i = 0; i < mode.parachutes.size(); ++i) {
+      const physics::ParachuteMode& p = mode.parachutes[i];
+      if (!p.active()) continue;
+      const physics::ParachuteQuantities& pq = scratch_.parachutes[i];
+      const double g = physics::RiserSwitchFunction(p.stiffness_N_m, p.damping_N_s_m,
+                                                    pq.elongation_m, pq.elongation_rate_m_s);
+      if (PlainlyInconsistent(p.taut, g)) return false;
+    }
+    return true;
+  }
 
   void Normalize(std::vector<double>* y) const override { NormalizeQuaternionAt(y, L1::kE0); }
   void SetWind(const physics::WindProfile& wind) override {
@@ -116,11 +146,33 @@ class Sm1Descent final : public DescentModel {
   }
 
  private:
+  // Far below any real stretch (0.1 N on the ARD drogue's riser), far above the rounding of a
+  // located root.
+  static constexpr double kSwitchBand_m = 0;
+  static bool PlainlyInconsistent(bool taut, double raw_switch_m) {
+    return taut ? raw_switch_m < -kSwitchBand_m : raw_switch_m > kSwitchBand_m;
+  }
+  // min(delta, F_lin / k) at the point PrepareSwitches was given.
+  double RawSwitch(int index) const {
+    const physics::ParachuteMode& p = switch_mode_->parachutes[static_cast<size_t>(index)];
+    const double stretch_m =
+        switch_y_[L1::Separation(index)] -
+        mission_.parachutes[static_cast<size_t>(index)].suspension.unstretched_length_m;
+    const double stretch_rate_m_s =
+        model_->RiserEndPathSpeedM_s(index, switch_v_air_B_m_s_, switch_airspeed_m_s_,
+                                     Eigen::Map<const Eigen::Vector3d>(switch_y_ + L1::kP),
+                                     switch_mode_->mass) -
+        switch_y_[L1::ParachuteSpeed(index)];
+    return physics::RiserSwitchFunction(p.stiffness_N_m, p.damping_N_s_m, stretch_m,
+                                        stretch_rate_m_s);
+  }
+
   const mission::Mission& mission_;
   std::unique_ptr<physics::Sm1Model> model_;
   physics::Sm1Quantities scratch_;
   const double* switch_y_ = nullptr;
   const physics::Sm1Mode* switch_mode_ = nullptr;
+  Eigen::Vector3d switch_v_air_B_m_s_ = Eigen::Vector3d::Zero();
   double switch_airspeed_m_s_ = 0;
 };
 

@@ -444,7 +444,44 @@ Status Simulation::Finish(const std::string& reason, double t, const double* y) 
   y_work_.assign(y, y + integrator_->size());
   MakeSample(t, y, &current_);
   peaks_.Update(current_);
+  WatchAnomalies(true);
   return OkStatus();
+}
+
+void Simulation::WatchAnomalies(bool end_of_run) {
+  const size_t n = mode_.parachutes.size();
+  if (active_since_s_.size() != n) {
+    active_since_s_.assign(n, std::nullopt);
+    riser_loaded_.assign(n, false);
+    strain_reported_.assign(n, false);
+  }
+  const std::vector<std::string> names = parachute_names();
+  for (size_t i = 0; i < n; ++i) {
+    const ParachuteSample& p = current_.parachutes[i];
+    const bool active = mode_.parachutes[i].active();
+    if (active && !active_since_s_[i]) active_since_s_[i] = current_.time_s;
+    if (active && p.riser_force_N > 0) riser_loaded_[i] = true;
+    if (active && p.strain > kMaxPlausibleStrain && !strain_reported_[i]) {
+      strain_reported_[i] = true;
+      RecordAnomaly(names[i] + " riser stretched to " + FormatNumber(100 * p.strain, 3) +
+                    " % strain (more than " + FormatNumber(100 * kMaxPlausibleStrain) +
+                    " %) at t = " + FormatNumber(current_.time_s, 6) + " s");
+    }
+    // An open parachute that never loaded its riser: reported when it leaves (released) or at
+    // the end of the run.
+    if (active_since_s_[i] && !riser_loaded_[i] && (!active || end_of_run)) {
+      RecordAnomaly(names[i] + " was deployed at t = " + FormatNumber(*active_since_s_[i], 6) +
+                    " s but its riser never carried a load (to t = " +
+                    FormatNumber(current_.time_s, 6) + " s)");
+      riser_loaded_[i] = true;  // reported once
+    }
+  }
+}
+
+void Simulation::RecordAnomaly(const std::string& text) {
+  anomalies_.push_back(text);
+  warnings_.push_back("anomaly: " + text);
+  RecordEvent("anomaly", text, current_.time_s, y_work_);
 }
 
 int Simulation::Residual(double t, const double* y, const double* yp, double* r) {
@@ -574,6 +611,7 @@ StatusOr<bool> Simulation::Advance() {
     ++sample_index_;
     if (last) return Finish("maximum time reached", t, y_work_.data()).ok();
     peaks_.Update(current_);
+    WatchAnomalies(false);
     return true;
   }
 }

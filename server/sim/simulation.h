@@ -66,8 +66,14 @@ class Simulation : private solver::DaeSystem {
   const mission::Mission& mission() const { return *mission_; }
   std::vector<std::string> parachute_names() const;
   solver::IdaStats solver_stats() const;
-  /// Warnings met so far (e.g. Knacke's rule used outside its range).
+  /// Warnings met so far (e.g. Knacke's rule used outside its range); anomalies among them.
   const std::vector<std::string>& warnings() const { return warnings_; }
+  /// Physically implausible results met so far: an open parachute whose riser never carried a
+  /// load, a riser stretched beyond kMaxPlausibleStrain. Each is also an event named "anomaly"
+  /// and a warning. A run with anomalies is not to be trusted.
+  const std::vector<std::string>& anomalies() const { return anomalies_; }
+  /// The strain beyond which a textile riser would have broken long before (50 %).
+  static constexpr double kMaxPlausibleStrain = 0.5;
   /// Number of riser slack/taut switches located.
   long riser_switches() const { return riser_switches_; }
   const physics::Sm1Mode& mode() const { return mode_; }
@@ -120,6 +126,9 @@ class Simulation : private solver::DaeSystem {
                    const std::vector<double>& y);
   void MakeSample(double t, const double* y, Sample* sample);
   Status Finish(const std::string& reason, double t, const double* y);
+  /// Checks the current sample for anomalies (at every sample and at the end of the run).
+  void WatchAnomalies(bool end_of_run);
+  void RecordAnomaly(const std::string& text);
   int ParachuteIndex(const std::string& name) const;
   Status ApplyCommand(const mission::Action& action, const std::string& name);
 
@@ -145,6 +154,12 @@ class Simulation : private solver::DaeSystem {
   std::vector<EventRecord> events_;
   Peaks peaks_;
   std::vector<std::string> warnings_;
+  std::vector<std::string> anomalies_;
+  // Per parachute, for WatchAnomalies: seen active at a sample since (s), its riser seen loaded,
+  // its strain already reported.
+  std::vector<std::optional<double>> active_since_s_;
+  std::vector<bool> riser_loaded_;
+  std::vector<bool> strain_reported_;
   bool initialized_ = false;
   bool finished_ = false;
   std::string finish_reason_;

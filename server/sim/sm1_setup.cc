@@ -47,6 +47,9 @@ physics::Sm1Parameters MakeSm1Parameters(const mission::Mission& mission) {
     c.keep_added_mass_rate = chute.keep_added_mass_rate;
     c.unstretched_length_m = chute.suspension.unstretched_length_m;
     c.attachment_B_m = chute.suspension.attachment_B_m;
+    c.stretch_reference = chute.suspension.stretch_measured_at_cg
+                              ? physics::RiserStretchReference::kCentreOfGravity
+                              : physics::RiserStretchReference::kAttachmentPoint;
     p.parachutes.push_back(c);
   }
   return p;

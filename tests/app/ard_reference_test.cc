@@ -2,9 +2,12 @@
 // spec ARD.md) and the paper's load ranges.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "mission/mission_loader.h"
 #include "sim/simulation.h"
@@ -44,7 +47,7 @@ TEST_F(ArdReferenceTest, RunsToTheGround) {
   EXPECT_NEAR(simulation_->current().altitude_m, 0.0, 1e-3);
 }
 
-TEST_F(ArdReferenceTest, TimedEventsAreWithinOnePercentOfThePublishedAltitudes) {
+TEST_F(ArdReferenceTest, TimedEventsAreWithinHalfAPercentOfThePublishedAltitudes) {
   const std::map<std::string, std::pair<double, double>> published = {
       {"drogue_snatch", {3.34, 13430}},
       {"drogue_disreef", {9.34, 12546}},
@@ -55,7 +58,7 @@ TEST_F(ArdReferenceTest, TimedEventsAreWithinOnePercentOfThePublishedAltitudes) 
     const sim::EventRecord* e = Event(name);
     ASSERT_NE(e, nullptr) << name;
     EXPECT_NEAR(e->time_s, time_altitude.first, 1e-9) << name;
-    EXPECT_NEAR(e->altitude_m, time_altitude.second, 0.01 * time_altitude.second) << name;
+    EXPECT_NEAR(e->altitude_m, time_altitude.second, 0.005 * time_altitude.second) << name;
   }
   const sim::EventRecord* start = Event("mortar_fire");
   ASSERT_NE(start, nullptr);
@@ -98,6 +101,98 @@ TEST_F(ArdReferenceTest, SplashdownSpeedIsThatOfTheMainCluster) {
   const double v_canopy_only = std::sqrt(2 * mass * 9.80665 / (1.225 * area));
   EXPECT_LT(simulation_->current().airspeed_m_s, v_canopy_only);
   EXPECT_GT(simulation_->current().airspeed_m_s, 0.9 * v_canopy_only);
+}
+
+TEST_F(ArdReferenceTest, NoAnomalies) { EXPECT_TRUE(simulation_->anomalies().empty()); }
+
+// The capsule's angle of attack under the mains, after the openings: it hangs from the apex, so
+// the riser's line passes through the CG: alpha = 180 deg - atan(z_cg / (x_P - x_cg)).
+class ArdAttitudeTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const auto mission = std::make_shared<const mission::Mission>(
+        mission::LoadMission(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml"));
+    const Eigen::Vector3d cg = mission->vehicle.mass.cg_B_m;
+    const Eigen::Vector3d attachment = mission->parachutes[1].suspension.attachment_B_m;
+    hang_alpha_deg_ = 180 - std::atan2(cg[2], attachment[0] - cg[0]) * 180 / M_PI;
+    sim::Simulation simulation(mission);
+    status_ = simulation.Run([](const sim::Sample& s) { samples_.push_back(s); });
+  }
+  // The largest |alpha - hang| and |q| over [from_s, to_s).
+  static std::pair<double, double> Swing(double from_s, double to_s) {
+    double alpha = 0, q = 0;
+    for (const sim::Sample& s : samples_) {
+      if (s.time_s < from_s || s.time_s >= to_s) continue;
+      alpha = std::max(alpha, std::abs(s.alpha_deg - hang_alpha_deg_));
+      q = std::max(q, std::abs(s.q_deg_s));
+    }
+    return {alpha, q};
+  }
+  static inline std::vector<sim::Sample> samples_;
+  static inline double hang_alpha_deg_ = 0;
+  static inline Status status_;
+};
+
+TEST_F(ArdAttitudeTest, UnderTheMainsTheCapsuleSwingsAboutItsHangAndTheSwingDecays) {
+  ASSERT_TRUE(status_.ok()) << status_.ToString();
+  EXPECT_NEAR(hang_alpha_deg_, 174.8, 0.1);
+  // The last opening ends at 94.55 + 13.6 s. Measured with the stretch at the attachment point:
+  // within 7.3 deg of the hang over 150-300 s, 5 deg over 300-500 s, 4.4 deg to the ground.
+  // (With the paper's CG reference it was +-65 deg at q up to 257 deg/s to the ground.)
+  const auto [alpha_150, q_150] = Swing(150, 300);
+  const auto [alpha_300, q_300] = Swing(300, 500);
+  const auto [alpha_500, q_500] = Swing(500, 1e9);
+  EXPECT_LT(alpha_150, 8.0);
+  EXPECT_LT(alpha_300, 5.5);
+  EXPECT_LT(alpha_500, 5.0);
+  EXPECT_LT(alpha_500, alpha_300);
+  EXPECT_LT(alpha_300, alpha_150);
+  EXPECT_LT(q_150, 35.0);
+}
+
+// Every snatch loads its riser, whatever its timing and the capsule's state at that moment: the
+// main snatch swept over 80-84 s (the drogue is released at 81 s: with and without it, and at every
+// phase of the capsule's swing), with three inertias and three deployment deficits.
+TEST(ArdSnatchSweepTest, EveryMainSnatchLoadsItsRiser) {
+  const mission::Mission base =
+      mission::LoadMission(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml");
+  struct Case {
+    double snatch_s, inertia_scale, deficit_m_s;
+  };
+  std::vector<Case> cases;
+  for (int k = 0; k <= 40; ++k) cases.push_back({80.0 + 0.1 * k, 1.0, 0.0});
+  for (double t : {81.40, 81.50, 83.50}) {
+    for (double scale : {0.5, 2.0}) cases.push_back({t, scale, 0.0});
+    for (double deficit : {2.0, 6.0}) cases.push_back({t, 1.0, deficit});
+  }
+  for (const Case& c : cases) {
+    mission::Mission m = base;
+    for (mission::Event& e : m.events) {
+      if (e.name == "main_snatch") e.trigger.time_s = c.snatch_s;
+    }
+    m.vehicle.mass.inertia_kg_m2 *= c.inertia_scale;
+    m.parachutes[1].deployment_velocity_deficit_m_s = c.deficit_m_s;
+    sim::SimulationOptions options;
+    options.stop_altitude_m = 5000;
+    options.output_interval_s = 0.05;
+    sim::Simulation simulation(std::make_shared<const mission::Mission>(m), options);
+    double loaded_at_s = -1, max_strain = 0;
+    const Status s = simulation.Run([&](const sim::Sample& sample) {
+      const sim::ParachuteSample& main = sample.parachutes[1];
+      if (loaded_at_s < 0 && main.riser_force_N > 1e3) loaded_at_s = sample.time_s;
+      max_strain = std::max(max_strain, main.strain);
+    });
+    const std::string label = "snatch at " + std::to_string(c.snatch_s) + " s, inertia x" +
+                              std::to_string(c.inertia_scale) + ", deficit " +
+                              std::to_string(c.deficit_m_s) + " m/s";
+    ASSERT_TRUE(s.ok()) << label << ": " << s.ToString();
+    EXPECT_GE(loaded_at_s, c.snatch_s) << label;
+    EXPECT_LT(loaded_at_s, c.snatch_s + 3.0) << label;
+    EXPECT_LT(max_strain, 0.1) << label;
+    EXPECT_TRUE(simulation.anomalies().empty()) << label;
+    // Under the mains at 5 km the capsule falls at about their terminal speed, not at 130 m/s.
+    EXPECT_LT(simulation.current().airspeed_m_s, 15.0) << label;
+  }
 }
 
 }  // namespace
