@@ -3,9 +3,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <ostream>
@@ -27,6 +29,47 @@ struct FileCloser {
   void operator()(std::FILE* f) const {
     if (f) std::fclose(f);
   }
+};
+
+// A stalled run: less than kStallRate simulated seconds per wall second, sustained over
+// kStallWindow_s of wall time (the ARD mission runs at several thousand).
+constexpr double kStallRate = 1e-3;
+constexpr double kStallWindow_s = 10;
+
+/// The wall-clock side of the stall check, fed the simulated time by the simulation's
+/// progress_check hook: the simulation itself reads no clock.
+class StallWatch {
+ public:
+  using Clock = std::chrono::steady_clock;
+  Status Check(double t_s) {
+    const Clock::time_point now = Clock::now();
+    if (!started_) {
+      started_ = true;
+      window_wall_ = now;
+      window_t_s_ = t_s;
+      return OkStatus();
+    }
+    const double wall_s = std::chrono::duration<double>(now - window_wall_).count();
+    if (wall_s < kStallWindow_s) return OkStatus();
+    const double advanced_s = t_s - window_t_s_;
+    if (advanced_s < kStallRate * wall_s) {
+      char text[256];
+      std::snprintf(text, sizeof text,
+                    "no progress: the simulated time advanced %.3g s in the last %.1f s of wall "
+                    "time (from t = %.6g s to %.6g s; at least %g simulated s per wall s are "
+                    "needed): the step size has collapsed",
+                    advanced_s, wall_s, window_t_s_, t_s, kStallRate);
+      return Status(StatusCode::kResourceExhausted, text);
+    }
+    window_wall_ = now;
+    window_t_s_ = t_s;
+    return OkStatus();
+  }
+
+ private:
+  bool started_ = false;
+  Clock::time_point window_wall_;
+  double window_t_s_ = 0;
 };
 
 std::string FindPlotScript() {
@@ -72,6 +115,26 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     err << "error: --model " << options.model << ": " << model.status().message() << "\n";
     return 2;
   }
+  // The options first (a bad one costs no loading); numbers as CLI11 read them, NaN and
+  // infinity included.
+  if (options.rate_hz && (!(*options.rate_hz > 0) || !std::isfinite(*options.rate_hz))) {
+    err << "error: --rate " << *options.rate_hz << ": must be a finite positive number of Hz\n";
+    return 2;
+  }
+  if (options.until_altitude_m && !std::isfinite(*options.until_altitude_m)) {
+    err << "error: --until-altitude " << *options.until_altitude_m
+        << ": must be a finite altitude in m\n";
+    return 2;
+  }
+  if (!options.plot_dir.empty()) {
+    std::error_code ec;
+    const auto status = std::filesystem::status(options.plot_dir, ec);
+    if (std::filesystem::exists(status) && !std::filesystem::is_directory(status)) {
+      err << "error: --plot " << options.plot_dir
+          << ": exists and is not a folder; give a folder for the figures (created if missing)\n";
+      return 2;
+    }
+  }
   std::shared_ptr<const mission::Mission> mission;
   try {
     mission = std::make_shared<const mission::Mission>(mission::LoadMission(options.mission_path));
@@ -81,19 +144,33 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   }
   sim::SimulationOptions sim_options;
   if (options.rate_hz) {
-    if (!(*options.rate_hz > 0) || !std::isfinite(*options.rate_hz)) {
-      err << "error: --rate " << *options.rate_hz << ": must be a positive number of Hz\n";
+    sim_options.output_interval_s = 1.0 / *options.rate_hz;
+    const double samples = mission->integrator.max_time_s * *options.rate_hz;
+    if (!(samples <= mission::kMaxOutputSamples)) {
+      err << "error: --rate " << *options.rate_hz << ": " << samples
+          << " output samples over the mission's integrator.max_time_s ("
+          << mission->integrator.max_time_s << " s); at most " << mission::kMaxOutputSamples
+          << " are allowed, so at most "
+          << mission::kMaxOutputSamples / mission->integrator.max_time_s << " Hz\n";
       return 2;
     }
-    sim_options.output_interval_s = 1.0 / *options.rate_hz;
   }
   sim_options.stop_altitude_m = options.until_altitude_m;
   sim_options.model = *model;
+  // A run whose simulated time per wall second collapses for kStallWall_s ends (exit 1).
+  StallWatch stall;
+  sim_options.progress_check = [&stall](double t_s) { return stall.Check(t_s); };
 
   std::unique_ptr<std::FILE, FileCloser> csv_file;
   std::string csv_path = options.csv_path;
   if (csv_path.empty() && !options.plot_dir.empty()) {
-    std::filesystem::create_directories(options.plot_dir);
+    std::error_code ec;
+    std::filesystem::create_directories(options.plot_dir, ec);
+    if (ec) {
+      err << "error: --plot " << options.plot_dir << ": cannot create the folder: " << ec.message()
+          << "\n";
+      return 2;
+    }
     csv_path = (std::filesystem::path(options.plot_dir) / "run.csv").string();
   }
   if (!csv_path.empty()) {
@@ -123,21 +200,45 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   // The time spent formatting and writing the time history, reported apart from the
   // simulation's: 100 Hz rows of 50-odd numbers cost more than integrating them.
   std::chrono::steady_clock::duration writing{0};
-  const Status status = simulation.Run([&](const sim::Sample& sample) {
+  // The run, sample by sample: a failed write ends it at once (a full disk, an I/O error).
+  std::string write_error;
+  const auto on_sample = [&](const sim::Sample& sample) {
     if (writer) {
       const auto write_start = std::chrono::steady_clock::now();
-      writer->Write(sample);
+      if (!writer->Write(sample)) write_error = std::strerror(errno);
       writing += std::chrono::steady_clock::now() - write_start;
     }
     if (!progress.enabled()) return;  // piped: no bar, no label to format 80,000 times
     char label[64];
     std::snprintf(label, sizeof label, "t = %.1f s, h = %.0f m", sample.time_s, sample.altitude_m);
     progress.Update((h0 - sample.altitude_m) / std::max(1.0, h0 - h_end), label);
-  });
+  };
+  Status status = OkStatus();
+  if (writer && !writer->ok()) write_error = std::strerror(errno);  // the header row
+  if (write_error.empty()) on_sample(simulation.current());
+  while (write_error.empty()) {
+    StatusOr<bool> more = simulation.Advance();
+    if (!more.ok()) {
+      status = more.status();
+      break;
+    }
+    if (!*more) break;
+    on_sample(simulation.current());
+  }
   progress.Done();
   const auto flush_start = std::chrono::steady_clock::now();
-  csv_file.reset();
+  if (csv_file) {
+    // The buffered tail is written by fclose: its result counts like any write's.
+    const int closed = std::fclose(csv_file.release());
+    if (closed != 0 && write_error.empty()) write_error = std::strerror(errno);
+  }
   writing += std::chrono::steady_clock::now() - flush_start;
+  if (!write_error.empty()) {
+    err << "error: " << (options.csv_path.empty() ? "--plot " : "--out ") << csv_path
+        << ": write failed at t = " << simulation.current().time_s << " s: " << write_error
+        << "; the time history is incomplete\n";
+    return 1;
+  }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const double writing_s = std::chrono::duration<double>(writing).count();
@@ -171,7 +272,9 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     if (!csv_path.empty()) out << "Time history: " << csv_path << "\n";
   }
   if (!status.ok()) {
-    err << "error: simulation failed: " << status.message() << "\n";
+    const sim::Sample& at = simulation.current();
+    err << "error: simulation failed: " << status.message() << " (last sample t = " << at.time_s
+        << " s, h = " << at.altitude_m << " m)\n";
     return 1;
   }
   if (!options.plot_dir.empty()) {

@@ -1,5 +1,6 @@
 # Mission files: YAML and CSV tables in, validated immutable Mission out.
 add_library(parasim_mission
+  text_file.cc
   table_io.cc
   mission_loader.cc
 )

@@ -25,6 +25,11 @@ struct Environment {
   AtmosphereModel atmosphere_model = AtmosphereModel::kUsStandard1976;
   std::string atmosphere_table_path;                      ///< resolved path, kTable only
   std::shared_ptr<const physics::Atmosphere> atmosphere;  ///< built by the loader, never null
+  /// Where the atmosphere model is defined (m): U.S. 1976 -5 to 86 km (its first layer extended
+  /// below sea level), the cubic fits -5 to 20 km, a table its first to its last row. The
+  /// start and the ground must lie inside; outside, the air is held at the nearest end.
+  double atmosphere_min_altitude_m = -5000;
+  double atmosphere_max_altitude_m = 86000;
   physics::WindProfile wind;
   GravityModel gravity_model = GravityModel::kConstant;
   double gravity_m_s2 = 9.80665;      ///< at sea level
@@ -167,6 +172,14 @@ struct InitialState {
   Eigen::Vector3d euler_deg = Eigen::Vector3d::Zero();         ///< (roll, pitch, yaw), 3-2-1
   Eigen::Vector3d body_rates_rad_s = Eigen::Vector3d::Zero();  ///< (p, q, r)
 };
+
+/// Allowed integrator tolerances (relative and absolute): [kMinTolerance, kMaxTolerance]. The
+/// floor is about 50 machine epsilons, below which IDA's steps collapse in round-off; above the
+/// ceiling the error control means nothing.
+constexpr double kMinTolerance = 1e-14;
+constexpr double kMaxTolerance = 0.1;
+/// Most output samples (max_time_s / output_interval_s) and steps of max_step_s in one run.
+constexpr double kMaxOutputSamples = 1e8;
 
 struct Integrator {
   double relative_tolerance = 1e-7;

@@ -14,7 +14,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <map>
@@ -26,6 +25,7 @@
 
 #include "common/error.h"
 #include "mission/table_io.h"
+#include "mission/text_file.h"
 #include "physics/sm2_state.h"
 
 namespace parasim::mission {
@@ -44,6 +44,23 @@ std::string FormatNumber(double v) {
 }
 
 std::string Quote(const std::string& s) { return "`" + s + "`"; }
+
+/// For a YAML syntax error at 1-based `line`: a hint when that line holds a tab, which YAML
+/// allows in few places (yaml-cpp's own message does not say so).
+std::string TabHint(const std::string& text, int line) {
+  if (line <= 0) return "";
+  std::size_t start = 0;
+  for (int l = 1; l < line && start != std::string::npos; ++l) {
+    start = text.find('\n', start);
+    if (start != std::string::npos) ++start;
+  }
+  if (start == std::string::npos) return "";
+  const std::size_t end = text.find('\n', start);
+  const std::size_t tab = text.find('\t', start);
+  if (tab == std::string::npos || (end != std::string::npos && tab > end)) return "";
+  return "; the line holds a tab character (column " + std::to_string(tab - start + 1) +
+         "): YAML separates and indents with spaces";
+}
 
 /// "`a`, `b`, `c`" (or "(none)").
 std::string JoinQuoted(const std::vector<std::string>& items) {
@@ -199,6 +216,9 @@ class Loader {
   /// Index of f's string value in `choices`.
   std::size_t Choice(const Field& f, const std::vector<std::string>& choices) const;
   std::string ResolvePath(const Field& f) const;  ///< a file path relative to base_dir
+  /// load(resolved) for the table file named by f; its errors say which field named it.
+  template <typename LoadFn>
+  auto LoadTable(const Field& f, const std::string& resolved, LoadFn load) const;
   MapView Map(const Field& f, std::vector<std::string> allowed) const;
 
  private:
@@ -435,11 +455,35 @@ std::string Loader::ResolvePath(const Field& f) const {
       (path.is_absolute() || base_dir_.empty() ? path : fs::path(base_dir_) / path)
           .lexically_normal();
   std::error_code ec;
-  if (!fs::is_regular_file(resolved, ec)) {
+  if (!fs::exists(resolved, ec)) {
     Fail(f, "file " + Quote(text) + " not found (looked for " + resolved.string() +
                 ", relative to the mission file's folder)");
   }
+  if (const std::string kind = DescribeSpecialFile(resolved.string()); !kind.empty()) {
+    Fail(f, Quote(text) + " (" + resolved.string() + ") is " + kind +
+                "; a table must be a regular CSV file");
+  }
   return resolved.string();
+}
+
+template <typename LoadFn>
+auto Loader::LoadTable(const Field& f, const std::string& resolved, LoadFn load) const {
+  try {
+    return load(resolved);
+  } catch (const InputError& e) {
+    // The table's own message (its file, line and column) first; then which field of the
+    // mission named it, and where the path led when that is outside the mission's folder.
+    std::string where =
+        "; the table is " + f.path + " at " + origin_ + ":" + std::to_string(f.line);
+    if (!base_dir_.empty()) {
+      const fs::path relative =
+          fs::path(resolved).lexically_relative(fs::path(base_dir_).lexically_normal());
+      if (relative.empty() || *relative.begin() == "..") {
+        where += ", " + Quote(f.node.Scalar()) + ", outside the mission's folder";
+      }
+    }
+    throw InputError(std::string(e.what()) + where);
+  }
 }
 
 MapView Loader::Map(const Field& f, std::vector<std::string> allowed) const {
@@ -479,6 +523,31 @@ Mission Loader::Load(const YAML::Node& root_node) const {
   mission.initial = ParseInitialState(state);
   mission.integrator = ParseIntegrator(root);
   mission.sm2 = ParseSm2Settings(root);
+  // The start and the ground inside the atmosphere model's range (beyond it the air would be
+  // held at the end value: a run through made-up air).
+  const Environment& env = mission.environment;
+  const auto check_in_atmosphere = [&](const Field* f, const std::string& path, double value) {
+    if (value >= env.atmosphere_min_altitude_m && value <= env.atmosphere_max_altitude_m) return;
+    const std::string model =
+        env.atmosphere_model == AtmosphereModel::kTable
+            ? "the atmosphere table " + env.atmosphere_table_path
+            : (env.atmosphere_model == AtmosphereModel::kCubicFit ? "the cubic_fit atmosphere"
+                                                                  : "the us1976 atmosphere");
+    const std::string what =
+        "must be inside " + model + "'s range [" + FormatNumber(env.atmosphere_min_altitude_m) +
+        ", " + FormatNumber(env.atmosphere_max_altitude_m) + "] m, got " + FormatNumber(value);
+    if (f) Fail(*f, what);
+    Fail(root.Find("integrator") ? root.Find("integrator")->line : 0, path, what);
+  };
+  check_in_atmosphere(&state.Require("altitude_m"), "initial_state.altitude_m",
+                      mission.initial.altitude_m);
+  std::optional<Field> ground;  // the field, when the file gives it
+  if (const Field* integrator = root.Find("integrator");
+      integrator && integrator->node.IsMap() && integrator->node["ground_altitude_m"]) {
+    ground.emplace(KeyField(*integrator, "ground_altitude_m"));
+  }
+  check_in_atmosphere(ground ? &*ground : nullptr, "integrator.ground_altitude_m",
+                      mission.integrator.ground_altitude_m);
   if (mission.initial.altitude_m <= mission.integrator.ground_altitude_m) {
     Fail(state.Require("altitude_m"), "must be above integrator.ground_altitude_m (" +
                                           FormatNumber(mission.integrator.ground_altitude_m) +
@@ -521,11 +590,18 @@ std::shared_ptr<const physics::Atmosphere> Loader::ParseAtmosphere(const MapView
   }
   if (out.atmosphere_model != AtmosphereModel::kTable) {
     m->Forbid("table", "unless model is `table`");
-    return out.atmosphere_model == AtmosphereModel::kCubicFit ? physics::MakeCubicFitAtmosphere()
-                                                              : physics::MakeUsStandard1976();
+    if (out.atmosphere_model == AtmosphereModel::kCubicFit) {
+      out.atmosphere_max_altitude_m = 20000;  // Guglieri's fits cover 0-20 km
+      return physics::MakeCubicFitAtmosphere();
+    }
+    return physics::MakeUsStandard1976();
   }
   out.atmosphere_table_path = ResolvePath(m->Require("table"));
-  return physics::MakeTabulatedAtmosphere(LoadAtmosphereCsv(out.atmosphere_table_path));
+  std::vector<physics::AtmosphereSample> rows =
+      LoadTable(m->Require("table"), out.atmosphere_table_path, LoadAtmosphereCsv);
+  out.atmosphere_min_altitude_m = rows.front().altitude_m;
+  out.atmosphere_max_altitude_m = rows.back().altitude_m;
+  return physics::MakeTabulatedAtmosphere(std::move(rows));
 }
 
 physics::WindProfile Loader::ParseWind(const Field& f) const {
@@ -556,15 +632,26 @@ Eigen::Matrix3d Loader::ParseInertia(const Field& f) const {
   const double iyz = m.NumberOr("Iyz", 0, Range::Any());
   Eigen::Matrix3d inertia;
   inertia << ixx, -ixy, -ixz, -ixy, iyy, -iyz, -ixz, -iyz, izz;
-  const double smallest =
+  const Eigen::Vector3d principal =
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly)
-          .eigenvalues()
-          .minCoeff();
+          .eigenvalues();  // ascending
+  const double smallest = principal[0];
   if (!(smallest > 0)) {
     Fail(f,
          "the inertia tensor [Ixx -Ixy -Ixz; -Ixy Iyy -Iyz; -Ixz -Iyz Izz] must be positive "
          "definite, got a smallest principal moment of " +
              FormatNumber(smallest) + " kg m^2 (the products of inertia are too large)");
+  }
+  // A rigid body's principal moments obey the triangle inequality I1 + I2 >= I3 (each is an
+  // integral of r^2 - x_i^2 over the mass; equality for a flat plate): the largest may not exceed
+  // the sum of the other two. Relative slack 1e-9 for the round-off of a plate's given moments.
+  if (principal[0] + principal[1] < principal[2] * (1 - 1e-9)) {
+    Fail(f, "the principal moments of inertia " + FormatNumber(principal[0]) + ", " +
+                FormatNumber(principal[1]) + " and " + FormatNumber(principal[2]) +
+                " kg m^2 break the triangle inequality: the largest must be at most the sum of "
+                "the other two (" +
+                FormatNumber(principal[0] + principal[1]) +
+                " kg m^2); no rigid body has such an inertia");
   }
   return inertia;
 }
@@ -605,7 +692,7 @@ Aerodynamics Loader::ParseAerodynamics(const MapView& vehicle) const {
   aero.reference_cg_B_m = m.Vector3("reference_cg_m");
   if (m.ExactlyOne({"table", "coefficients"}) == "table") {
     aero.table_path = ResolvePath(m.Require("table"));
-    aero.table = LoadAeroTableCsv(aero.table_path);
+    aero.table = LoadTable(m.Require("table"), aero.table_path, LoadAeroTableCsv);
   } else {
     const MapView c = m.Map("coefficients", {"CX", "CZ", "CM", "CXq", "CZq", "CMq", "Clp"});
     physics::LongitudinalCoefficients k;
@@ -665,7 +752,7 @@ Sm2Parachute Loader::ParseSm2Parachute(const Field& f, const Parachute& chute) c
   s.given = true;
   if (const Field* table = m.Find("aero_table")) {
     s.aero_table_path = ResolvePath(*table);
-    s.aero = LoadCanopyAeroTableCsv(s.aero_table_path);
+    s.aero = LoadTable(*table, s.aero_table_path, LoadCanopyAeroTableCsv);
   }
   const Suspension& sus = chute.suspension;
   s.lines_length_m =
@@ -1005,14 +1092,31 @@ Integrator Loader::ParseIntegrator(const MapView& root) const {
       "integrator", {"relative_tolerance", "absolute_tolerance", "output_interval_s", "max_time_s",
                      "max_step_s", "ground_altitude_m"});
   if (!m) return in;
-  in.relative_tolerance =
-      m->NumberOr("relative_tolerance", in.relative_tolerance, Range::Positive());
-  in.absolute_tolerance =
-      m->NumberOr("absolute_tolerance", in.absolute_tolerance, Range::Positive());
+  // Below ~100 ulp IDA cannot meet the tolerance (its steps collapse); above a few per cent the
+  // error control no longer means anything.
+  const Range tolerance = Range::Closed(kMinTolerance, kMaxTolerance);
+  in.relative_tolerance = m->NumberOr("relative_tolerance", in.relative_tolerance, tolerance);
+  in.absolute_tolerance = m->NumberOr("absolute_tolerance", in.absolute_tolerance, tolerance);
   in.output_interval_s = m->NumberOr("output_interval_s", in.output_interval_s, Range::Positive());
   in.max_time_s = m->NumberOr("max_time_s", in.max_time_s, Range::Positive());
   in.max_step_s = m->NumberOr("max_step_s", in.max_step_s, Range::NonNegative());
   in.ground_altitude_m = m->NumberOr("ground_altitude_m", in.ground_altitude_m, Range::Any());
+  // A bounded run: at most kMaxOutputSamples samples and as many steps of max_step_s.
+  const double samples = in.max_time_s / in.output_interval_s;
+  if (!(samples <= kMaxOutputSamples)) {
+    const Field& f =
+        m->Has("output_interval_s") ? *m->Find("output_interval_s") : *m->Find("max_time_s");
+    Fail(f, "max_time_s / output_interval_s = " + FormatNumber(in.max_time_s) + " / " +
+                FormatNumber(in.output_interval_s) + " = " + FormatNumber(samples) +
+                " output samples; at most " + FormatNumber(kMaxOutputSamples) +
+                " are allowed (give a larger output_interval_s or a smaller max_time_s)");
+  }
+  if (in.max_step_s > 0 && !(in.max_time_s / in.max_step_s <= kMaxOutputSamples)) {
+    Fail(*m->Find("max_step_s"),
+         "must be 0 (no limit) or at least max_time_s / " + FormatNumber(kMaxOutputSamples) +
+             " = " + FormatNumber(in.max_time_s / kMaxOutputSamples) +
+             " s (a run of at most that many steps), got " + FormatNumber(in.max_step_s));
+  }
   return in;
 }
 
@@ -1020,6 +1124,19 @@ Integrator Loader::ParseIntegrator(const MapView& root) const {
 
 Mission LoadMissionFromString(const std::string& yaml_text, const std::string& origin,
                               const std::string& base_dir) {
+  // Two faults yaml-cpp reports only vaguely (or not at all), found before it parses.
+  if (const TextFault nul = FindNulByte(yaml_text); nul.line > 0) {
+    throw InputError(FormatInputError(
+        origin, nul.line, "",
+        "a NUL byte at column " + std::to_string(nul.column) +
+            ": a mission file is YAML text (UTF-8); is this a binary or a corrupted file?"));
+  }
+  if (const TextFault tab = FindIndentationTab(yaml_text); tab.line > 0) {
+    throw InputError(FormatInputError(
+        origin, tab.line, "",
+        "a tab character in the indentation (column " + std::to_string(tab.column) +
+            "): YAML indents with spaces only; replace the tab by spaces"));
+  }
   std::vector<YAML::Node> documents;
   try {
     documents = YAML::LoadAll(yaml_text);
@@ -1027,7 +1144,8 @@ Mission LoadMissionFromString(const std::string& yaml_text, const std::string& o
     const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
     const std::string column =
         e.mark.is_null() ? "" : " (column " + std::to_string(e.mark.column + 1) + ")";
-    throw InputError(FormatInputError(origin, line, "", "YAML syntax error: " + e.msg + column));
+    throw InputError(FormatInputError(
+        origin, line, "", "YAML syntax error: " + e.msg + column + TabHint(yaml_text, line)));
   }
   if (documents.empty()) {
     throw InputError(FormatInputError(origin, 0, "", "the mission file is empty"));
@@ -1046,17 +1164,8 @@ Mission LoadMissionFromString(const std::string& yaml_text, const std::string& o
 }
 
 Mission LoadMission(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw InputError(FormatInputError(
-        path, 0, "", std::string("cannot open the mission file: ") + std::strerror(errno)));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) {
-    throw InputError(FormatInputError(path, 0, "", "cannot read the mission file"));
-  }
-  return LoadMissionFromString(text.str(), path, fs::path(path).parent_path().string());
+  const std::string text = ReadRegularTextFile(path, kMaxMissionFileBytes, "mission file");
+  return LoadMissionFromString(text, path, fs::path(path).parent_path().string());
 }
 
 }  // namespace parasim::mission

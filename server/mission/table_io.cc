@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstddef>
 #include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <optional>
 #include <string>
@@ -15,6 +14,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "mission/text_file.h"
 
 namespace parasim::mission {
 namespace {
@@ -82,8 +82,10 @@ Header ParseHeader(const std::string& path, int line_no,
     std::size_t k = 0;
     while (k < columns.count && name != columns.spec[k].name) ++k;
     if (k == columns.count) {
-      const std::string shown =
-          name.empty() ? "column " + std::to_string(header.names.size() + 1) : std::string(name);
+      // The name as written, cut and escaped: a file that is not a table at all (a binary, some
+      // other text) must not be echoed whole to the terminal.
+      const std::string shown = name.empty() ? "column " + std::to_string(header.names.size() + 1)
+                                             : Excerpt(std::string(name));
       throw InputError(FormatInputError(
           path, line_no, shown,
           "unknown column (names are case-sensitive); allowed: " + columns.Names(false)));
@@ -122,13 +124,14 @@ double ParseNumber(const std::string& path, int line_no, const std::string& colu
   if (digits.empty() || ec == std::errc::invalid_argument || ptr != end) {
     throw InputError(
         FormatInputError(path, line_no, column,
-                         "not a number: '" + std::string(text) +
+                         "not a number: '" + Excerpt(std::string(text)) +
                              "'; allowed: a decimal number such as 0.85, -12.5 or 1.2e-3"));
   }
   if (ec == std::errc::result_out_of_range) {
-    throw InputError(FormatInputError(
-        path, line_no, column,
-        "'" + std::string(text) + "' is out of the range of a double (about 1e-308 to 1e308)"));
+    throw InputError(
+        FormatInputError(path, line_no, column,
+                         "'" + Excerpt(std::string(text)) +
+                             "' is out of the range of a double (about 1e-308 to 1e308)"));
   }
   if (!std::isfinite(value)) {
     throw InputError(FormatInputError(path, line_no, column,
@@ -149,21 +152,23 @@ struct Row {
 /// blank lines and lines whose first non-blank character is '#'. Parses every field strictly as a
 /// finite number. Throws InputError naming file, line, column and what is allowed.
 std::vector<Row> ReadCsv(const std::string& path, const Columns& columns) {
-  std::error_code fs_error;
-  if (std::filesystem::is_directory(path, fs_error)) {
-    throw InputError(FormatInputError(path, 0, "", "is a folder; a CSV file is needed"));
-  }
-  std::ifstream in(path);
-  if (!in) {
-    throw InputError(FormatInputError(
-        path, 0, "", "cannot open the file for reading (check that it exists and is readable)"));
+  // Only a regular file of bounded size is read (folders, FIFOs, devices are refused first).
+  const std::string text = ReadRegularTextFile(path, kMaxTableFileBytes, "table");
+  if (const TextFault nul = FindNulByte(text); nul.line > 0) {
+    throw InputError(
+        FormatInputError(path, nul.line, "",
+                         "a NUL byte at column " + std::to_string(nul.column) +
+                             ": a table is CSV text; is this a binary or a corrupted file?"));
   }
 
   std::optional<Header> header;
   std::vector<Row> rows;
-  std::string line_text;
   int line_no = 0;
-  while (std::getline(in, line_text)) {
+  for (std::size_t start = 0; start < text.size();) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view line_text(text.data() + start, end - start);
+    start = end + 1;
     ++line_no;
     const std::string_view line = Trim(line_text);
     if (line.empty() || line.front() == '#') continue;
@@ -191,21 +196,29 @@ std::vector<Row> ReadCsv(const std::string& path, const Columns& columns) {
     }
     rows.push_back(std::move(row));
   }
-  if (in.bad()) {
-    throw InputError(FormatInputError(path, line_no, "", "read error"));
-  }
   if (!header) {
     throw InputError(FormatInputError(
         path, 0, "",
         "empty table: needs a header row naming the columns (required: " + columns.Names(true) +
-            ") and at least one data row"));
+            ") and at least two data rows"));
   }
   if (rows.empty()) {
     throw InputError(FormatInputError(path, header->line, "",
                                       "empty table: the header is not followed by any data row; "
-                                      "at least one row is needed"));
+                                      "a table needs at least two rows to interpolate between"));
   }
   return rows;
+}
+
+/// Throws unless there are two rows or more: one row cannot be interpolated (it would be a
+/// constant in disguise; constant coefficients are written as such in the mission). Checked after
+/// the rows' own values, whose errors come first.
+void RequireTwoRows(const std::string& path, const std::vector<Row>& rows) {
+  if (rows.size() < 2) {
+    throw InputError(FormatInputError(
+        path, rows.front().line, "",
+        "only one data row; a table needs at least two rows to interpolate between"));
+  }
 }
 
 /// Throws unless column k of every row increases strictly.
@@ -250,6 +263,7 @@ physics::AeroTable LoadAeroTableCsv(const std::string& path) {
     }
   }
   RequireStrictlyIncreasing(path, rows, kAlpha, "alpha_deg");
+  RequireTwoRows(path, rows);
 
   std::vector<physics::AeroTableRow> table;
   table.reserve(rows.size());
@@ -285,6 +299,7 @@ physics::CanopyAeroTable LoadCanopyAeroTableCsv(const std::string& path) {
     }
   }
   RequireStrictlyIncreasing(path, rows, kAlpha, "alpha_deg");
+  RequireTwoRows(path, rows);
 
   std::vector<physics::CanopyAeroRow> table;
   table.reserve(rows.size());
@@ -313,6 +328,7 @@ std::vector<physics::AtmosphereSample> LoadAtmosphereCsv(const std::string& path
   RequirePositive(path, rows, kSound, "speed_of_sound_m_s");
   RequirePositive(path, rows, kPressure, "pressure_Pa");
   RequirePositive(path, rows, kTemperature, "temperature_K");
+  RequireTwoRows(path, rows);
 
   std::vector<physics::AtmosphereSample> samples;
   samples.reserve(rows.size());

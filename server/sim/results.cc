@@ -92,7 +92,7 @@ CsvWriter::CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_
   }
 }
 
-void CsvWriter::Write(const Sample& s) {
+bool CsvWriter::Write(const Sample& s) {
   // std::to_chars with 9 significant digits: every quantity to better than its physical meaning,
   // locale-independent, and several times faster than printf (output dominates a 100 Hz run).
   // Time gets fixed notation with microseconds so that 1 ms samples over an hour stay exact.
@@ -159,6 +159,7 @@ void CsvWriter::Write(const Sample& s) {
     }
   }
   std::fputc('\n', file_);
+  return ok();
 }
 
 TimeHistory ReadTimeHistoryCsv(const std::string& path) {

@@ -78,7 +78,11 @@ class CsvWriter {
  public:
   CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_names,
             bool canopy_attitude = false);
-  void Write(const Sample& sample);
+  /// Returns false once any write to the file has failed (the stream's error indicator, set by
+  /// every failing fputs/fputc/fwrite, including a buffer flush: disk full, I/O error); errno then
+  /// holds the reason. The header row's writes are checked the same way.
+  bool Write(const Sample& sample);
+  bool ok() const { return std::ferror(file_) == 0; }
   static std::vector<std::string> ColumnNames(const std::vector<std::string>& parachute_names,
                                               bool canopy_attitude = false);
 

@@ -20,6 +20,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Two times closer than this are the same instant (well below any physical time scale and far
 // above the round-off of times of a few thousand seconds).
 constexpr double kSameTime_s = 1e-9;
+// Most integrator returns (roots, stop times) between two samples before the run is declared
+// stalled: far above any mission's events and riser switches in one output interval.
+constexpr long kMaxReturnsPerSample = 100000;
 using L = physics::Sm1StateLayout;
 
 std::string FormatNumber(double value, int precision = 4) {
@@ -443,8 +446,31 @@ Status Simulation::Finish(const std::string& reason, double t, const double* y) 
   finish_reason_ = reason;
   y_work_.assign(y, y + integrator_->size());
   MakeSample(t, y, &current_);
+  CheckAeroTableCoverage(current_);
   peaks_.Update(current_);
   return OkStatus();
+}
+
+void Simulation::CheckAeroTableCoverage(const Sample& s) {
+  const mission::Aerodynamics& aero = mission_->vehicle.aero;
+  const std::vector<physics::AeroTableRow>& rows = aero.table.rows();
+  if (rows.size() < 2) return;                       // constant coefficients: any angle
+  double alpha_deg = std::fmod(s.alpha_deg, 360.0);  // the table's [0, 360) convention
+  if (alpha_deg < 0) alpha_deg += 360.0;
+  if (alpha_deg >= rows.front().alpha_deg && alpha_deg <= rows.back().alpha_deg) return;
+  if (aero_outside_samples_++ == 0) {
+    aero_first_outside_ = {s.time_s, s.altitude_m, alpha_deg};
+    warnings_.emplace_back();
+    aero_warning_index_ = warnings_.size() - 1;
+  }
+  warnings_[aero_warning_index_] =
+      "the capsule's angle of attack left the range of its aerodynamic table " + aero.table_path +
+      " (alpha_deg " + FormatNumber(rows.front().alpha_deg) + " to " +
+      FormatNumber(rows.back().alpha_deg) +
+      "), first at t = " + FormatNumber(aero_first_outside_[0], 6) +
+      " s, h = " + FormatNumber(aero_first_outside_[1], 6) + " m (alpha " +
+      FormatNumber(aero_first_outside_[2]) + " deg); " + std::to_string(aero_outside_samples_) +
+      " output sample(s) outside it, where the end rows' coefficients were held";
 }
 
 int Simulation::Residual(double t, const double* y, const double* yp, double* r) {
@@ -485,6 +511,7 @@ StatusOr<bool> Simulation::Advance() {
   double target = sample_origin_s_ + static_cast<double>(sample_index_ + 1) * output_interval_s_;
   const bool last = target >= max_time_s_;
   if (last) target = max_time_s_;
+  long returns_this_sample = 0;
   while (true) {
     // The next known discontinuity is always IDA's stop time, also beyond this sample: IDA's
     // steps run ahead of the samples, and must not cross it.
@@ -509,6 +536,25 @@ StatusOr<bool> Simulation::Advance() {
     const double t = result->t;
     const double* y = integrator_->y();
     y_work_.assign(y, y + integrator_->size());
+    if (options_.progress_check) {
+      if (Status s = options_.progress_check(t); !s.ok()) {
+        finished_ = true;
+        finish_reason_ = "fault: " + s.message();
+        return s;
+      }
+    }
+    // Restarts at roots and stop times are bounded per sample too: endless switching (a riser
+    // chattering between slack and taut at one instant) ends the run instead of looping.
+    if (++returns_this_sample > kMaxReturnsPerSample) {
+      finished_ = true;
+      finish_reason_ = "fault: no progress";
+      return Status(StatusCode::kResourceExhausted,
+                    "no progress: " + std::to_string(kMaxReturnsPerSample) +
+                        " events, riser switches and restarts within one output interval, "
+                        "at t = " +
+                        FormatNumber(t, 9) + " s, h = " + FormatNumber(-y_work_[L::kDown], 7) +
+                        " m");
+    }
     using Outcome = solver::AdvanceResult::Outcome;
     if (result->outcome == Outcome::kRoot) {
       bool restart = false;
@@ -571,6 +617,7 @@ StatusOr<bool> Simulation::Advance() {
       if (Status s = RestartHere(t, y_work_); !s.ok()) return s;
       MakeSample(t, y_work_.data(), &current_);
     }
+    CheckAeroTableCoverage(current_);
     ++sample_index_;
     if (last) return Finish("maximum time reached", t, y_work_.data()).ok();
     peaks_.Update(current_);

@@ -9,6 +9,7 @@
 // boundaries, mass-ramp ends, the ground and riser slack/taut transitions are roots.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -29,6 +30,11 @@ struct SimulationOptions {
   std::optional<double> stop_altitude_m;    ///< end the run when descending through it
   std::optional<double> max_time_s;         ///< overrides the mission's
   ModelKind model = ModelKind::kSm1;
+  /// Optional: called with the simulated time after every return of the integrator inside
+  /// Advance (a sample, an event, a riser switch, a stop time); a status that is not OK ends the
+  /// run with it (a fault). The caller's progress check: e.g. `parasim run` ends a run whose
+  /// simulated time per wall second has collapsed. The simulation itself reads no clock.
+  std::function<Status(double t_s)> progress_check;
 };
 
 class Simulation : private solver::DaeSystem {
@@ -120,6 +126,9 @@ class Simulation : private solver::DaeSystem {
                    const std::vector<double>& y);
   void MakeSample(double t, const double* y, Sample* sample);
   Status Finish(const std::string& reason, double t, const double* y);
+  /// Counts a sample whose angle of attack lies outside the aerodynamic table's rows, in one
+  /// warning (the table's end rows hold there: a warning, the run stays meaningful).
+  void CheckAeroTableCoverage(const Sample& sample);
   int ParachuteIndex(const std::string& name) const;
   Status ApplyCommand(const mission::Action& action, const std::string& name);
 
@@ -149,6 +158,9 @@ class Simulation : private solver::DaeSystem {
   bool finished_ = false;
   std::string finish_reason_;
   long riser_switches_ = 0;
+  long aero_outside_samples_ = 0;
+  std::array<double, 3> aero_first_outside_{};  ///< t s, altitude m, alpha deg
+  size_t aero_warning_index_ = 0;
   std::vector<double> y_work_;
 };
 

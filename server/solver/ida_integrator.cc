@@ -14,6 +14,7 @@
 #include <initializer_list>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "solver/eigen_dense_linear_solver.h"
@@ -21,6 +22,15 @@
 #include "solver/serial_vector_ops.h"
 
 namespace parasim::solver {
+
+namespace {
+/// A time or step size for messages: 6 significant digits, any magnitude.
+std::string FormatSeconds(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", s);
+  return text;
+}
+}  // namespace
 
 struct IdaIntegrator::Impl {
   DaeSystem* system = nullptr;
@@ -489,6 +499,11 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
                                 " s is before the current time " + std::to_string(t_) + " s");
   }
   AdvanceResult result;
+  // IDA's own step limit (IDASetMaxNumSteps) counts the steps of one IDASolve call, one in its
+  // one-step mode: the limit per Advance call is counted here, so that a step size that has
+  // collapsed (or a t + h that no longer moves in round-off) ends the call instead of looping.
+  long steps_this_call = 0;
+  const double t_start = t_;
   while (true) {
     // A root or the stop time in the last step, at or before the target: delivered first.
     if (m.pending != Impl::Pending::kNone && m.pending_t <= t_target + fuzz) {
@@ -522,6 +537,15 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
       break;
     }
     // One more step.
+    if (++steps_this_call > m.settings.max_num_steps) {
+      realtype h = 0;
+      IDAGetLastStep(m.ida, &h);
+      return Status(StatusCode::kResourceExhausted,
+                    "the step size collapsed: " + std::to_string(m.settings.max_num_steps) +
+                        " steps took the solution only from t = " + FormatSeconds(t_start) +
+                        " s to " + FormatSeconds(m.t_step) + " s, short of " +
+                        FormatSeconds(t_target) + " s (last step " + FormatSeconds(h) + " s)");
+    }
     realtype t_reached = m.t_step;
     const int flag = IDASolve(m.ida, t_target, &t_reached, m.y_step, m.yp_step, IDA_ONE_STEP);
     if (flag < 0) {

@@ -181,7 +181,7 @@ TEST(LoadAeroTableCsv, AlphaMustBeInZeroTo360) {
 TEST(LoadAeroTableCsv, EmptyTable) {
   const std::string header_only = AeroError("# nothing\nalpha_deg,CX,CZ,CM\n\n");
   EXPECT_CONTAINS(header_only, ":2: empty table");
-  EXPECT_CONTAINS(header_only, "at least one row");
+  EXPECT_CONTAINS(header_only, "at least two rows");
   const std::string nothing = AeroError("# only a comment\n");
   EXPECT_CONTAINS(nothing, "empty table: needs a header row");
   EXPECT_CONTAINS(nothing, "required: alpha_deg, CX, CZ, CM");
@@ -203,7 +203,8 @@ TEST(LoadAtmosphereCsv, LoadsAGoodFileAndFillsOptionalColumns) {
   // Pressure left out: p = rho R T.
   EXPECT_NEAR(s[0].pressure_Pa, 101325, 1.0);
 
-  const TempFile minimal("altitude_m,density_kg_m3,speed_of_sound_m_s\n0,1.225,340.294\n");
+  const TempFile minimal(
+      "altitude_m,density_kg_m3,speed_of_sound_m_s\n0,1.225,340.294\n1000,1.112,336.43\n");
   const physics::AtmosphereSample m = LoadAtmosphereCsv(minimal.path()).at(0);
   EXPECT_NEAR(m.temperature_K, 288.15, 0.01);  // a^2 / (gamma R)
   EXPECT_NEAR(m.pressure_Pa, 101325, 10.0);
@@ -271,7 +272,7 @@ TEST(LoadCanopyAeroTableCsv, LoadsAGoodFileWithCmqLeftOut) {
   for (const physics::CanopyAeroRow& row : table.rows()) EXPECT_EQ(row.c.cmq, 0.0);
   EXPECT_NEAR(table.Evaluate(Rad(45)).cm, -0.125, 1e-12);
 
-  const TempFile with_cmq("alpha_deg,CT,CN,CM,CMq\n0,0.6,0,0,-0.1\n");
+  const TempFile with_cmq("alpha_deg,CT,CN,CM,CMq\n0,0.6,0,0,-0.1\n90,0,0.3,-0.3,-0.1\n");
   EXPECT_EQ(LoadCanopyAeroTableCsv(with_cmq.path()).rows()[0].c.cmq, -0.1);
 }
 
