@@ -460,8 +460,9 @@ std::string Loader::ResolvePath(const Field& f) const {
                 ", relative to the mission file's folder)");
   }
   if (const std::string kind = DescribeSpecialFile(resolved.string()); !kind.empty()) {
-    Fail(f, Quote(text) + " (" + resolved.string() + ") is " + kind +
-                "; a table must be a regular CSV file");
+    const std::string shown =
+        resolved.string() == text ? Quote(text) : Quote(text) + " (" + resolved.string() + ")";
+    Fail(f, shown + " is " + kind + "; a table must be a regular CSV file");
   }
   return resolved.string();
 }

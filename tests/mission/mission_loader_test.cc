@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 #include <algorithm>
 #include <cmath>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "mission/text_file.h"
 
 namespace parasim::mission {
 namespace {
@@ -700,6 +702,167 @@ TEST(MissionLoaderError, TableFiles) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.csv:2"), std::string::npos) << e.what();
   }
+}
+
+// ---- Files that are not text, not regular or too large (issue 12) ---------------------------
+
+/// The InputError message of LoadMission(path) ("" and a failure when it loads).
+std::string FileErrorOf(const std::string& path) {
+  try {
+    LoadMission(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "loaded without error: " << path;
+  return "";
+}
+
+void ExpectContains(const std::string& message, std::initializer_list<std::string> fragments) {
+  for (const std::string& fragment : fragments) {
+    EXPECT_NE(message.find(fragment), std::string::npos) << "expected `" << fragment << "` in:\n"
+                                                         << message;
+  }
+}
+
+TEST(MissionLoaderError, MissionThatIsNotARegularFileIsNotRead) {
+  // Each would block or never end if read: refused from its type, at once.
+  ExpectContains(FileErrorOf("/dev/zero"),
+                 {"/dev/zero: ", "is a character device", "must be a regular file"});
+  TempDir dir;
+  ExpectContains(FileErrorOf(dir.path().string()),
+                 {dir.path().string() + ": ", "is a folder", "must be a regular file"});
+  const std::string fifo = (dir.path() / "mission.yaml").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);  // no writer: an open for reading would wait
+  ExpectContains(FileErrorOf(fifo), {fifo + ": ", "is a FIFO", "must be a regular file"});
+}
+
+TEST(MissionLoaderError, MissionLargerThanTheLimit) {
+  TempDir dir;
+  const fs::path path = dir.path() / "huge.yaml";
+  std::ofstream(path) << kBase;
+  fs::resize_file(path, kMaxMissionFileBytes + 1);  // sparse: no 16 MiB written
+  ExpectContains(FileErrorOf(path.string()),
+                 {path.string() + ": ", std::to_string(kMaxMissionFileBytes + 1) + " bytes",
+                  "at most 16 MiB"});
+}
+
+TEST(MissionLoaderError, TabInIndentationNamesTheLine) {
+  const std::string text = Replace(kBase, "    mass_kg: 2716", "\tmass_kg: 2716");
+  ExpectError(ErrorOf(text), LineOf(text, "\tmass_kg"), "",
+              {"a tab character in the indentation (column 1)", "YAML indents with spaces only"});
+  // A tab inside a value's text is allowed YAML; a tab where yaml-cpp trips gets a hint.
+  const std::string in_flow = Replace(kBase, "{CX: 0.9, CMq: -0.1}", "{CX:\t0.9, CMq: -0.1}");
+  EXPECT_NO_THROW(Load(in_flow));
+}
+
+TEST(MissionLoaderError, NulByteNamesTheLineAndColumn) {
+  std::string text = Replace(kBase, "  name: capsule\n", "  name: caps");
+  text = Replace(text, "  name: caps", std::string("  name: caps\0ule\n", 16));
+  ExpectError(ErrorOf(text), LineOf(text, "  name: caps"), "",
+              {"a NUL byte at column 13", "a mission file is YAML text"});
+}
+
+TEST(MissionLoaderError, ToleranceOutsideItsRange) {
+  ExpectEditError("relative_tolerance: 1.0e-6", "relative_tolerance: 1",
+                  "integrator.relative_tolerance", {"must be in [1e-14, 0.1], got 1"});
+  const std::string atol = Replace(kBase, "relative_tolerance: 1.0e-6",
+                                   "relative_tolerance: 1.0e-6\n  absolute_tolerance: 1e-17");
+  ExpectError(ErrorOf(atol), LineOf(atol, "absolute_tolerance"), "integrator.absolute_tolerance",
+              {"must be in [1e-14, 0.1], got 1e-17"});
+  // The ends are allowed.
+  EXPECT_NO_THROW(Load(Replace(kBase, "relative_tolerance: 1.0e-6", "relative_tolerance: 1e-14")));
+  EXPECT_NO_THROW(Load(Replace(kBase, "relative_tolerance: 1.0e-6", "relative_tolerance: 0.1")));
+}
+
+TEST(MissionLoaderError, InertiaBreakingTheTriangleInequality) {
+  // Principal moments 1750, 1570 and 3500 (no products): 1750 + 1570 < 3500.
+  ExpectEditError("{Ixx: 1970, Iyy: 1750, Izz: 1570, Ixy: 10, Ixz: -20, Iyz: 5}",
+                  "{Ixx: 3500, Iyy: 1750, Izz: 1570}", "vehicle.mass.inertia_kg_m2",
+                  {"principal moments of inertia 1570, 1750 and 3500 kg m^2",
+                   "break the triangle inequality", "at most the sum of the other two (3320"});
+  // At a mass-change event too.
+  ExpectEditError("{inertia_kg_m2: {Ixx: 1900, Iyy: 1700, Izz: 1500}",
+                  "{inertia_kg_m2: {Ixx: 1, Iyy: 1, Izz: 5}",
+                  "events[6].actions[1].mass.inertia_kg_m2", {"break the triangle inequality"});
+  // A flat plate (equality) is a rigid body.
+  EXPECT_NO_THROW(
+      Load(Replace(kBase, "{Ixx: 1970, Iyy: 1750, Izz: 1570, Ixy: 10, Ixz: -20, Iyz: 5}",
+                   "{Ixx: 1, Iyy: 2, Izz: 3}")));
+}
+
+TEST(MissionLoaderError, AltitudesOutsideTheAtmosphere) {
+  ExpectEditError("altitude_m: 13994", "altitude_m: 90000", "initial_state.altitude_m",
+                  {"must be inside the us1976 atmosphere's range [-5000, 86000] m, got 90000"});
+  ExpectEditError("ground_altitude_m: 10", "ground_altitude_m: -6000",
+                  "integrator.ground_altitude_m",
+                  {"must be inside the us1976 atmosphere's range [-5000, 86000] m, got -6000"});
+  const std::string cubic = Replace(Replace(kBase, "{model: us1976}", "{model: cubic_fit}"),
+                                    "altitude_m: 13994", "altitude_m: 21000");
+  ExpectError(ErrorOf(cubic), LineOf(cubic, "altitude_m: 21000"), "initial_state.altitude_m",
+              {"must be inside the cubic_fit atmosphere's range [-5000, 20000] m, got 21000"});
+  TempDir dir;
+  dir.Write("day.csv", kAtmosphereCsv);  // 0 to 20 km
+  const std::string text =
+      Replace(Replace(kBase, "{model: us1976}", "{model: table, table: day.csv}"),
+              "altitude_m: 13994", "altitude_m: 25000");
+  ExpectError(ErrorOf(text, dir.path().string()), LineOf(text, "altitude_m: 25000"),
+              "initial_state.altitude_m",
+              {"must be inside the atmosphere table", "day.csv's range [0, 20000] m, got 25000"});
+}
+
+TEST(MissionLoaderError, TooManyOutputSamplesOrSteps) {
+  // kBase: the default max_time_s, 3600 s.
+  ExpectEditError("output_interval_s: 0.001", "output_interval_s: 1e-300",
+                  "integrator.output_interval_s",
+                  {"3600 / 1e-300 = 3.6e+303 output samples", "at most 100000000 are allowed"});
+  ExpectEditError(
+      "max_step_s: 0.5", "max_step_s: 1e-300", "integrator.max_step_s",
+      {"must be 0 (no limit) or at least max_time_s / 100000000 = 3.6e-05 s", "got 1e-300"});
+}
+
+TEST(MissionLoaderError, TableWithOneRow) {
+  TempDir dir;
+  dir.Write("one.csv", "alpha_deg,CX,CZ,CM\n180,0.9,0,0\n");
+  const std::string text = Replace(kBase, "coefficients: {CX: 0.9, CMq: -0.1}", "table: one.csv");
+  const std::string message = ErrorOf(text, dir.path().string());
+  ExpectContains(message, {"one.csv:2: only one data row", "at least two rows",
+                           "the table is vehicle.aerodynamics.table at test.yaml:" +
+                               std::to_string(LineOf(text, "table: one.csv"))});
+}
+
+TEST(MissionLoaderError, TableThatIsAFolderOrADevice) {
+  TempDir dir;
+  fs::create_directories(dir.path() / "folder.csv");
+  const std::string folder =
+      Replace(kBase, "coefficients: {CX: 0.9, CMq: -0.1}", "table: folder.csv");
+  ExpectError(ErrorOf(folder, dir.path().string()), LineOf(folder, "folder.csv"),
+              "vehicle.aerodynamics.table",
+              {"`folder.csv` (" + (dir.path() / "folder.csv").string() + ") is a folder",
+               "a table must be a regular CSV file"});
+  const std::string device =
+      Replace(kBase, "coefficients: {CX: 0.9, CMq: -0.1}", "table: /dev/zero");
+  ExpectError(ErrorOf(device), LineOf(device, "/dev/zero"), "vehicle.aerodynamics.table",
+              {"`/dev/zero` is a character device", "a table must be a regular CSV file"});
+}
+
+TEST(MissionLoaderError, TableOutsideTheMissionFolder) {
+  // Sharing tables in a sibling folder is allowed (the ARD mission does: ../aero/).
+  TempDir dir;
+  dir.Write("aero/capsule.csv", kAeroCsv);
+  const std::string shared =
+      Replace(kBase, "coefficients: {CX: 0.9, CMq: -0.1}", "table: ../aero/capsule.csv");
+  EXPECT_NO_THROW(Load(shared, (dir.path() / "missions").string()));
+  // A file there that is not a table: the error says which field named it and that it lies
+  // outside the mission's folder, and echoes at most 40 characters of the file.
+  dir.Write("aero/notes.csv", std::string(300, 'x') + "\n1,2\n");
+  const std::string wrong =
+      Replace(kBase, "coefficients: {CX: 0.9, CMq: -0.1}", "table: ../aero/notes.csv");
+  const std::string message = ErrorOf(wrong, (dir.path() / "missions").string());
+  ExpectContains(message, {"notes.csv:1: " + std::string(40, 'x') + "...: unknown column",
+                           "the table is vehicle.aerodynamics.table at test.yaml:" +
+                               std::to_string(LineOf(wrong, "notes.csv")),
+                           "`../aero/notes.csv`, outside the mission's folder"});
+  EXPECT_EQ(message.find(std::string(41, 'x')), std::string::npos) << message;
 }
 
 // ---- SM2 maps -------------------------------------------------------------------------------
