@@ -133,6 +133,7 @@ Status Simulation::Initialize() {
   if (Status s = RestartHere(0.0, y); !s.ok()) return s;
   y_work_ = y;
   MakeSample(0.0, y.data(), &current_);
+  CheckAeroTableCoverage(current_);
   peaks_.Update(current_);
   return OkStatus();
 }

@@ -1,14 +1,19 @@
 // The `parasim` executable as a user runs it: a separate process, its exit code, its output.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "test_utilities/run_command.h"
 
@@ -242,6 +247,235 @@ TEST(ParasimCliTest, PlotOfAnSm2RunAddsTheCanopyAttitude) {
     ASSERT_TRUE(std::filesystem::exists(path)) << path;
     EXPECT_GT(std::filesystem::file_size(path), 10000u) << path;
   }
+}
+
+// ---- Issue 12: bad input and runs that never end. Every run is bounded in time by timeout(1)
+// (exit 124 if it hangs), and every test asserts the exit code and the message. -------------
+
+/// `parasim args` killed after `seconds` (exit 124 then): a hang fails the test, not the suite.
+Result RunParasimWithin(int seconds, const std::string& args) {
+  return parasim::testing::RunCommand("timeout -k 5 " + std::to_string(seconds) + " " + kExe, args);
+}
+
+void ExpectIn(const Result& r, std::initializer_list<std::string> fragments) {
+  for (const std::string& fragment : fragments) {
+    EXPECT_NE(r.output.find(fragment), std::string::npos) << "`" << fragment << "` not in\n"
+                                                          << r.output;
+  }
+}
+
+/// The ballistic check mission with `from` replaced by `to`, written as `name` in `dir`.
+std::string BallisticWith(const std::string& from, const std::string& to, const std::string& name,
+                          const std::string& dir = "") {
+  std::string text = ReadFile(kSource + "/config/missions/ballistic.yaml");
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  const std::string folder = dir.empty() ? TempPath("issue12") : dir;
+  std::filesystem::create_directories(folder);
+  const std::string path = folder + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string Ballistic() { return kSource + "/config/missions/ballistic.yaml"; }
+
+TEST(ParasimCliBadInput, EndlessOrSpecialFileAsMissionIsRefusedAtOnce) {
+  const Result zero = RunParasimWithin(10, "run /dev/zero -q");
+  EXPECT_EQ(zero.exit_code, 2) << zero.output;
+  ExpectIn(zero, {"/dev/zero: is a character device", "must be a regular file"});
+  const std::string fifo = TempPath("issue12_fifo.yaml");
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const Result pipe = RunParasimWithin(10, "run " + fifo + " -q");
+  EXPECT_EQ(pipe.exit_code, 2) << pipe.output;
+  ExpectIn(pipe, {fifo + ": is a FIFO (named pipe)", "must be a regular file"});
+  std::filesystem::remove(fifo);
+  const Result stdin_pipe = RunParasimWithin(10, "run /dev/stdin -q < /dev/zero");
+  EXPECT_EQ(stdin_pipe.exit_code, 2) << stdin_pipe.output;
+  ExpectIn(stdin_pipe, {"/dev/stdin: is a character device", "must be a regular file"});
+}
+
+TEST(ParasimCliBadInput, OversizedMissionNamesTheLimit) {
+  const std::string path = TempPath("issue12_huge.yaml");
+  std::ofstream(path) << ReadFile(Ballistic());
+  std::filesystem::resize_file(path, (16u << 20) + 1);  // sparse
+  const Result r = RunParasimWithin(10, "run " + path + " -q");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  ExpectIn(r, {path + ": the mission file is 16777217 bytes; at most 16 MiB is read"});
+}
+
+TEST(ParasimCliBadInput, TabOrNulInYamlNamesTheLine) {
+  const Result tab = RunParasimWithin(
+      10, "run " + BallisticWith("    mass_kg: 100", "\tmass_kg: 100", "tab.yaml"));
+  EXPECT_EQ(tab.exit_code, 2) << tab.output;
+  ExpectIn(tab, {"tab.yaml:12: a tab character in the indentation (column 1)",
+                 "YAML indents with spaces only"});
+  const Result nul = RunParasimWithin(
+      10,
+      "run " + BallisticWith("name: ballistic", std::string("name: ball\0istic", 16), "nul.yaml"));
+  EXPECT_EQ(nul.exit_code, 2) << nul.output;
+  ExpectIn(nul, {"nul.yaml:5: a NUL byte at column 11", "a mission file is YAML text"});
+}
+
+TEST(ParasimCliBadInput, TableThatIsAFolderOrASpecialFile) {
+  const std::string dir = TempPath("issue12_tables");
+  std::filesystem::create_directories(dir + "/folder.csv");
+  const Result folder = RunParasimWithin(
+      10, "run " + BallisticWith("coefficients: {CX: 0.5}", "table: folder.csv", "m.yaml", dir));
+  EXPECT_EQ(folder.exit_code, 2) << folder.output;
+  ExpectIn(folder, {"m.yaml:21: vehicle.aerodynamics.table: `folder.csv` (", "is a folder",
+                    "a table must be a regular CSV file"});
+  const Result device = RunParasimWithin(
+      10, "run " + BallisticWith("coefficients: {CX: 0.5}", "table: /dev/zero", "d.yaml", dir));
+  EXPECT_EQ(device.exit_code, 2) << device.output;
+  ExpectIn(device, {"d.yaml:21: vehicle.aerodynamics.table: `/dev/zero` is a character device"});
+}
+
+TEST(ParasimCliBadInput, TableOutsideTheMissionFolderIsNamedNotEchoed) {
+  const std::string root = TempPath("issue12_outside");
+  std::filesystem::create_directories(root + "/shared");
+  std::ofstream(root + "/shared/notes.csv") << std::string(500, 'z') << "\n1,2\n";
+  const std::string mission =
+      BallisticWith("coefficients: {CX: 0.5}", "table: ../shared/notes.csv", "m.yaml", root + "/m");
+  const Result r = RunParasimWithin(10, "run " + mission + " -q");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  ExpectIn(r, {"notes.csv:1: " + std::string(40, 'z') + "...: unknown column",
+               "allowed: alpha_deg, CX, CZ, CM",
+               "the table is vehicle.aerodynamics.table at " + mission + ":21",
+               "`../shared/notes.csv`, outside the mission's folder"});
+  EXPECT_EQ(r.output.find(std::string(41, 'z')), std::string::npos) << r.output;
+}
+
+TEST(ParasimCliBadInput, OneRowTableIsRefused) {
+  const std::string dir = TempPath("issue12_one_row");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/one.csv") << "alpha_deg,CX,CZ,CM\n180,0.5,0,0\n";
+  const Result r = RunParasimWithin(
+      10, "run " + BallisticWith("coefficients: {CX: 0.5}", "table: one.csv", "m.yaml", dir));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  ExpectIn(r, {"one.csv:2: only one data row; a table needs at least two rows",
+               "the table is vehicle.aerodynamics.table at"});
+}
+
+TEST(ParasimCliBadInput, TableNotCoveringTheFlightIsAWarning) {
+  // The ballistic body falls at alpha = 180 deg; a table of 170-175 deg leaves every sample
+  // outside, with the same coefficients held: the run is meaningful, and says so.
+  const std::string dir = TempPath("issue12_coverage");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/narrow.csv") << "alpha_deg,CX,CZ,CM\n170,0.5,0,0\n175,0.5,0,0\n";
+  const Result r = RunParasimWithin(
+      60, "run " + BallisticWith("coefficients: {CX: 0.5}", "table: narrow.csv", "m.yaml", dir) +
+              " -q --until-altitude 2900 --rate 10");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  ExpectIn(r, {"warning: the capsule's angle of attack left the range of its aerodynamic table",
+               "narrow.csv (alpha_deg 170 to 175), first at t = 0 s", "(alpha 180 deg)",
+               "output sample(s) outside it"});
+}
+
+TEST(ParasimCliBadInput, ToleranceOutsideItsRange) {
+  const Result one = RunParasimWithin(
+      10, "run " + BallisticWith("relative_tolerance: 1.0e-7", "relative_tolerance: 1", "r.yaml"));
+  EXPECT_EQ(one.exit_code, 2) << one.output;
+  ExpectIn(one, {"r.yaml:31: integrator.relative_tolerance: must be in [1e-14, 0.1], got 1"});
+  const Result tiny = RunParasimWithin(
+      10,
+      "run " + BallisticWith("absolute_tolerance: 1.0e-7", "absolute_tolerance: 1e-17", "a.yaml"));
+  EXPECT_EQ(tiny.exit_code, 2) << tiny.output;
+  ExpectIn(tiny, {"a.yaml:32: integrator.absolute_tolerance: must be in [1e-14, 0.1], got 1e-17"});
+}
+
+TEST(ParasimCliBadInput, InertiaBreakingTheTriangleInequality) {
+  const Result r = RunParasimWithin(
+      10,
+      "run " + BallisticWith("{Ixx: 10, Iyy: 10, Izz: 10}", "{Ixx: 1, Iyy: 1, Izz: 10}", "i.yaml"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  ExpectIn(r, {"i.yaml:14: vehicle.mass.inertia_kg_m2: the principal moments of inertia 1, 1 and "
+               "10 kg m^2 break the triangle inequality"});
+}
+
+TEST(ParasimCliBadInput, AltitudeOutsideTheAtmosphere) {
+  const Result r = RunParasimWithin(
+      10, "run " + BallisticWith("altitude_m: 3000", "altitude_m: 90000", "h.yaml"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  ExpectIn(r, {"h.yaml:23: initial_state.altitude_m: must be inside the us1976 atmosphere's range "
+               "[-5000, 86000] m, got 90000"});
+}
+
+TEST(ParasimCliBadInput, NonFiniteOptionsAreExitTwo) {
+  for (const char* option : {"--rate nan", "--rate inf", "--rate -inf"}) {
+    const Result r = RunParasimWithin(10, "run " + Ballistic() + " -q " + option);
+    EXPECT_EQ(r.exit_code, 2) << option << "\n" << r.output;
+    EXPECT_NE(r.output.find("--rate"), std::string::npos) << r.output;
+  }
+  const Result nan = RunParasimWithin(10, "run " + Ballistic() + " -q --rate nan");
+  ExpectIn(nan, {"--rate nan: must be a finite positive number of Hz"});
+  for (const char* value : {"inf", "nan", "-inf"}) {
+    const Result r = RunParasimWithin(10, "run " + Ballistic() + " -q --until-altitude " + value);
+    EXPECT_EQ(r.exit_code, 2) << value << "\n" << r.output;
+    ExpectIn(r, {"--until-altitude " + std::string(value) + ": must be a finite altitude in m"});
+  }
+}
+
+TEST(ParasimCliBadInput, OutputSamplesAndStepsAreBounded) {
+  const Result rate = RunParasimWithin(10, "run " + Ballistic() + " -q --rate 1e300");
+  EXPECT_EQ(rate.exit_code, 2) << rate.output;
+  ExpectIn(rate,
+           {"--rate 1e+300:", "output samples over the mission's integrator.max_time_s (600 s)",
+            "at most 1e+08 are allowed, so at most 166667 Hz"});
+  const Result interval = RunParasimWithin(
+      10, "run " + BallisticWith("output_interval_s: 0.01", "output_interval_s: 1e-300", "o.yaml"));
+  EXPECT_EQ(interval.exit_code, 2) << interval.output;
+  ExpectIn(interval, {"o.yaml:33: integrator.output_interval_s: max_time_s / output_interval_s",
+                      "at most 100000000 are allowed"});
+  const Result step = RunParasimWithin(
+      10,
+      "run " + BallisticWith("max_time_s: 600", "max_time_s: 600\n  max_step_s: 1e-300", "s.yaml"));
+  EXPECT_EQ(step.exit_code, 2) << step.output;
+  ExpectIn(step, {"s.yaml:35: integrator.max_step_s: must be 0 (no limit) or at least max_time_s / "
+                  "100000000 = 6e-06 s"});
+}
+
+TEST(ParasimCliBadInput, WriteErrorOnOutIsExitOne) {
+  const Result r = RunParasimWithin(30, "run " + Ballistic() + " -q --out /dev/full");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  ExpectIn(r, {"error: --out /dev/full: write failed at t = ", "No space left on device",
+               "the time history is incomplete"});
+}
+
+TEST(ParasimCliBadInput, PlotNamingAFileIsExitTwo) {
+  const std::string file = TempPath("issue12_plot_file.txt");
+  std::ofstream(file) << "not a folder\n";
+  const Result r = RunParasimWithin(10, "run " + Ballistic() + " -q --plot " + file);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  ExpectIn(r, {"error: --plot " + file + ": exists and is not a folder"});
+  EXPECT_EQ(ReadFile(file), "not a folder\n");  // left alone
+}
+
+TEST(ParasimCliBadInput, CollapsedStepSizeEndsTheRunWithExitOne) {
+  // A restoring pitching moment on a body of 1e-12 kg m^2: a pitch oscillation of about 1e7
+  // rad/s that BDF must resolve; the step falls to ~1e-11 s. The run ends within seconds.
+  const std::string dir = TempPath("issue12_stall");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/restoring.csv")
+      << "alpha_deg,CX,CZ,CM\n90,0.5,0,0.5\n180,0.5,0,0\n270,0.5,0,-0.5\n";
+  std::string text = ReadFile(Ballistic());
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"coefficients: {CX: 0.5}", "table: restoring.csv"},
+           {"{Ixx: 10, Iyy: 10, Izz: 10}", "{Ixx: 1e-12, Iyy: 1e-12, Izz: 1e-12}"},
+           {"pitch: 90", "pitch: 80"}}) {
+    text.replace(text.find(from), from.size(), to);
+  }
+  std::ofstream(dir + "/stall.yaml") << text;
+  const auto start = std::chrono::steady_clock::now();
+  const Result r = RunParasimWithin(60, "run " + dir + "/stall.yaml -q");
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  ExpectIn(r, {"error: simulation failed: the step size collapsed: 200000 steps took the "
+               "solution only from t = 0 s to ",
+               "(last sample t = 0 s, h = 3000 m)"});
+  EXPECT_LT(wall_s, 30.0);
 }
 
 }  // namespace
