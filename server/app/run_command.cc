@@ -13,6 +13,7 @@
 #include <ostream>
 
 #include "app/progress.h"
+#include "app/stall_watch.h"
 #include "common/error.h"
 #include "mission/mission_loader.h"
 #include "sim/simulation.h"
@@ -29,47 +30,6 @@ struct FileCloser {
   void operator()(std::FILE* f) const {
     if (f) std::fclose(f);
   }
-};
-
-// A stalled run: less than kStallRate simulated seconds per wall second, sustained over
-// kStallWindow_s of wall time (the ARD mission runs at several thousand).
-constexpr double kStallRate = 1e-3;
-constexpr double kStallWindow_s = 10;
-
-/// The wall-clock side of the stall check, fed the simulated time by the simulation's
-/// progress_check hook: the simulation itself reads no clock.
-class StallWatch {
- public:
-  using Clock = std::chrono::steady_clock;
-  Status Check(double t_s) {
-    const Clock::time_point now = Clock::now();
-    if (!started_) {
-      started_ = true;
-      window_wall_ = now;
-      window_t_s_ = t_s;
-      return OkStatus();
-    }
-    const double wall_s = std::chrono::duration<double>(now - window_wall_).count();
-    if (wall_s < kStallWindow_s) return OkStatus();
-    const double advanced_s = t_s - window_t_s_;
-    if (advanced_s < kStallRate * wall_s) {
-      char text[256];
-      std::snprintf(text, sizeof text,
-                    "no progress: the simulated time advanced %.3g s in the last %.1f s of wall "
-                    "time (from t = %.6g s to %.6g s; at least %g simulated s per wall s are "
-                    "needed): the step size has collapsed",
-                    advanced_s, wall_s, window_t_s_, t_s, kStallRate);
-      return Status(StatusCode::kResourceExhausted, text);
-    }
-    window_wall_ = now;
-    window_t_s_ = t_s;
-    return OkStatus();
-  }
-
- private:
-  bool started_ = false;
-  Clock::time_point window_wall_;
-  double window_t_s_ = 0;
 };
 
 std::string FindPlotScript() {
@@ -158,7 +118,7 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   sim_options.stop_altitude_m = options.until_altitude_m;
   sim_options.model = *model;
   // A run whose simulated time per wall second collapses for kStallWall_s ends (exit 1).
-  StallWatch stall;
+  StallWatch<> stall;
   sim_options.progress_check = [&stall](double t_s) { return stall.Check(t_s); };
 
   std::unique_ptr<std::FILE, FileCloser> csv_file;
