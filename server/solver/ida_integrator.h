@@ -66,7 +66,7 @@ struct IdaSettings {
   double relative_tolerance = 1e-7;
   double absolute_tolerance = 1e-7;
   double max_step_s = 0;        ///< 0: no limit
-  long max_num_steps = 200000;  ///< per Advance call
+  long max_num_steps = 200000;  ///< per Advance call; more: RESOURCE_EXHAUSTED (steps collapsed)
   DenseLinearSolver linear_solver = DenseLinearSolver::kSundials;
 };
 

@@ -133,6 +133,27 @@ TEST(IdaIntegratorTest, ResidualFailureIsAStatusNotACrash) {
       << r.status().message();
 }
 
+// IDA runs in its one-step mode, where its own step limit counts one step per call: the
+// adapter bounds the steps of one Advance, so a collapsed step size ends it with a status.
+TEST(IdaIntegratorTest, TooManyStepsInOneAdvanceIsAStatusNamingTheProgress) {
+  Oscillator system(1000.0);  // a period of 6.3 ms: far more than 50 steps to t = 10 s
+  system.roots = 0;
+  IdaSettings settings;
+  settings.max_num_steps = 50;
+  IdaIntegrator ida(&system, 2, settings);
+  const double y0[2] = {1.0, 0.0};
+  ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 0.1).ok());
+  StatusOr<AdvanceResult> r = ida.Advance(10.0);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kResourceExhausted);
+  for (const char* fragment :
+       {"the step size collapsed: 50 steps took the solution only from t = 0 s", "short of 10 s",
+        "last step"}) {
+    EXPECT_NE(r.status().message().find(fragment), std::string::npos) << r.status().message();
+  }
+  EXPECT_LT(ida.t(), 10.0);
+}
+
 TEST(IdaIntegratorTest, AfterAFailureTheSolutionAtTheLastTimeRemains) {
   Oscillator system(1.0);
   system.roots = 0;
