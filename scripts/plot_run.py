@@ -1,18 +1,29 @@
 #!/usr/bin/python3
 """Figures of one parasim run, after Guglieri 2012 (figures of the ARD descent).
 
-Usage: /usr/bin/python3 scripts/plot_run.py RUN.csv OUT_DIR
+Usage: /usr/bin/python3 scripts/plot_run.py RUN.csv OUT_DIR [--run RUN.json] [--quiet]
 
-RUN.csv is the time history written by `parasim run --out` (one header line of column names with
-their units, `time_s`, `altitude_m`, ..., and per parachute `<name>.status`, `<name>.riser_force_N`,
-...). The PNG figures are written into OUT_DIR (created if needed) and their paths printed, one a
-line. Exit status: 0 done, 2 bad input (missing or unreadable CSV, missing columns, unparsable
-rows, output folder not writable).
+RUN.csv is the time history written by `parasim run --out` or a server recording's state.csv (one
+header line of column names with their units, `time_s`, `altitude_m`, ..., and per parachute
+`<name>.status`, `<name>.stage`, `<name>.riser_force_N`, ...). The PNG figures are written into
+OUT_DIR (created if needed) and their paths printed, one a line (nothing with --quiet).
+
+RUN.json (written by `parasim run --plot`) names the mission and the model for the titles and lists
+the events for the markers:
+    {"mission": "ARD", "mission_file": "config/missions/ard.yaml", "model": "SM1",
+     "events": [{"name": "drogue_snatch", "time_s": 3.34, "altitude_m": 13430.0, "what": "..."}]}
+Without it the titles name the CSV file and the model its columns imply (SM2 writes the canopy
+attitude, SM1 does not), and the markers are the status and stage changes of the parachutes.
+
+Exit status: 0 done, 2 bad input (missing or unreadable files, missing columns, unparsable rows,
+output folder not writable).
 
 Needs matplotlib (Agg backend) and numpy only: Debian's python3-matplotlib, hence /usr/bin/python3.
 """
 
+import argparse
 import csv
+import json
 import os
 import re
 import sys
@@ -23,7 +34,10 @@ import matplotlib
 matplotlib.use("Agg")
 
 import numpy as np  # noqa: E402
+from matplotlib import transforms  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.patches import Patch, Rectangle  # noqa: E402
 
 # Payload columns every figure set needs.
 PAYLOAD_COLUMNS = [
@@ -38,15 +52,158 @@ PAYLOAD_COLUMNS = [
     "beta_deg",
 ]
 # Numeric per-parachute columns (besides `<name>.status`).
-PARACHUTE_COLUMNS = ["drag_area_m2", "canopy_force_N", "riser_force_N"]
+PARACHUTE_COLUMNS = ["stage", "drag_area_m2", "canopy_force_N", "riser_force_N"]
 # Written by SM2 runs only (`parasim run --model sm2`): the canopy's own attitude.
 CANOPY_COLUMNS = ["canopy_alpha_deg", "canopy_pitch_deg", "canopy_yaw_deg", "bridle_force_N"]
 STATUS_SUFFIX = ".status"
 DPI = 120
+# Min/max windows across a figure's width: about one per pixel column of the axes (7.5 in at
+# 120 dpi, less the labels), so that an envelope is as sharp as a line where the signal is smooth.
+ENVELOPE_WINDOWS = 700
+# Crests up to this many windows apart are joined by the envelope's edges.
+BRIDGE_REACH = 4
+# Event labels closer than this fraction of the axis share one label.
+LABEL_GAP = 0.018
 
 
 class InputError(Exception):
     """A problem with the input the user can fix; reported as one line, exit status 2."""
+
+
+# ---- Pure helpers (tests/scripts/plot_run_test.py) ----------------------------------------------
+
+
+def envelope(x, y, n_windows):
+    """Min/max of y over n_windows equal windows of x's range: (window centres, min, max), empty
+    windows left out. Drawn as a band, it shows a fast oscillation's extent and every peak where a
+    line through all samples would be a solid smear and a decimated line would miss peaks."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    keep = np.isfinite(x) & np.isfinite(y)
+    x, y = x[keep], y[keep]
+    if x.size == 0:
+        return x, y, y
+    lo, hi = x.min(), x.max()
+    if hi == lo:
+        return np.array([lo]), np.array([y.min()]), np.array([y.max()])
+    width = (hi - lo) / n_windows
+    k = np.minimum(((x - lo) / width).astype(int), n_windows - 1)
+    order = np.argsort(k, kind="stable")
+    k, y = k[order], y[order]
+    starts = np.flatnonzero(np.r_[True, k[1:] != k[:-1]])
+    return lo + (k[starts] + 0.5) * width, np.minimum.reduceat(y, starts), np.maximum.reduceat(
+        y, starts
+    )
+
+
+def bridge_oscillations(lo, hi, reach):
+    """The envelope's edges from the per-window min and max: the upper edge joins the crests of
+    the maxima (a window above its predecessor and not below its successor) at most `reach`
+    windows apart by straight lines, and the lower edge the troughs of the minima likewise.
+    An oscillation whose period is near the window's has crests in some windows and none in their
+    neighbours, which makes the raw edges comb-like; joined, the edges run through its crests and
+    troughs. A monotone stretch has no crests and keeps its edges on itself. A lone narrow peak
+    would still get a trough-to-trough lower edge under it, drawing it as a band: so each edge is
+    joined only where the other one was joined nearby (an oscillation moves both).
+    Returns (lower, upper), lower <= lo and upper >= hi."""
+    lo = np.asarray(lo, dtype=float)
+    hi = np.asarray(hi, dtype=float)
+
+    def join_crests(v):
+        out = v.copy()
+        if v.size < 3:
+            return out
+        crests = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
+        for a, b in zip(crests[:-1], crests[1:]):
+            if b - a <= reach:
+                line = np.linspace(v[a], v[b], b - a + 1)
+                out[a : b + 1] = np.maximum(out[a : b + 1], line)
+        return out
+
+    def near(changed):
+        """Windows within `reach` of a changed one."""
+        if not changed.any():
+            return changed
+        padded = np.concatenate([np.zeros(reach, bool), changed, np.zeros(reach, bool)])
+        return np.lib.stride_tricks.sliding_window_view(padded, 2 * reach + 1).any(axis=1)
+
+    upper = join_crests(hi)
+    lower = -join_crests(-lo)
+    return np.where(near(upper > hi), lower, lo), np.where(near(lower < lo), upper, hi)
+
+
+def opening_window(time_s, status):
+    """(snatch time, full-inflation time, fully_open) of one parachute from its status column:
+    from the first sample out of `stowed` (the snatch starts the fill) to the first `open` one
+    (the last stage's fill ended; `inflating` covers the reefed stages between). A canopy released
+    before it opened fully ends at its last `inflating` sample, fully_open False. None if it was
+    never deployed."""
+    status = np.asarray(status)
+    inflating = np.flatnonzero(status == "inflating")
+    if inflating.size == 0:
+        opened = np.flatnonzero(status == "open")
+        if opened.size == 0:
+            return None
+        return time_s[opened[0]], time_s[opened[0]], True
+    start = inflating[0]
+    opened = np.flatnonzero(status[start:] == "open")
+    if opened.size:
+        return time_s[start], time_s[start + opened[0]], True
+    return time_s[start], time_s[inflating[-1]], False
+
+
+def canopy_axis_angles(pitch_deg, yaw_deg):
+    """The canopy axis from the vertical, from its 3-2-1 Euler angles (Earth NED to frame C, x_C
+    from the apex towards the confluence point): (tilt, lean north, lean east) in degrees.
+
+    The axis from the confluence point to the apex is a = -x_C; x_C in Earth axes is the first row
+    of the direction-cosine matrix, (cos th cos psi, cos th sin psi, -sin th). A canopy hanging
+    straight above its payload has pitch -90 deg, where roll and yaw are undefined (gimbal lock)
+    and jump by 180 deg as the canopy swings through the vertical; these angles are smooth there:
+    tilt = angle(a, up) in [0, 180]; lean north and east = atan2(a_north, a_up) and
+    atan2(a_east, a_up), the swing seen in the vertical planes facing east and north (signed,
+    positive when the apex leans north or east). Roll is not needed: it spins the canopy about
+    its own axis."""
+    th = np.radians(np.asarray(pitch_deg, dtype=float))
+    psi = np.radians(np.asarray(yaw_deg, dtype=float))
+    a_north = -np.cos(th) * np.cos(psi)
+    a_east = -np.cos(th) * np.sin(psi)
+    a_up = -np.sin(th)
+    tilt = np.degrees(np.arctan2(np.hypot(a_north, a_east), a_up))
+    return tilt, np.degrees(np.arctan2(a_north, a_up)), np.degrees(np.arctan2(a_east, a_up))
+
+
+def group_close(positions, min_gap):
+    """Indices of positions grouped so that each group spans less than min_gap (sorted by
+    position): events too close for separate labels share one."""
+    order = sorted(range(len(positions)), key=lambda i: positions[i])
+    groups = []
+    for i in order:
+        if groups and positions[i] - positions[groups[-1][0]] < min_gap:
+            groups[-1].append(i)
+        else:
+            groups.append([i])
+    return groups
+
+
+def events_from_statuses(time_s, statuses, stages):
+    """Events for the markers when no run description is given: every parachute's status and
+    stage changes, as (name, time_s, index of the sample)."""
+    events = []
+    for p, status in statuses.items():
+        stage = stages[p]
+        for i in range(1, len(time_s)):
+            if status[i] != status[i - 1]:
+                word = {"inflating": "snatch", "open": "open", "released": "released"}.get(
+                    status[i], status[i]
+                )
+                events.append((f"{p}_{word}", time_s[i], i))
+            elif stage[i] != stage[i - 1]:
+                events.append((f"{p}_stage{int(stage[i])}", time_s[i], i))
+    return sorted(events, key=lambda e: e[1])
+
+
+# ---- Input --------------------------------------------------------------------------------------
 
 
 def read_run(path):
@@ -100,6 +257,292 @@ def read_run(path):
     return columns, statuses, parachutes
 
 
+def read_run_info(path):
+    """The run description (module docstring): (mission, model, [(event name, time_s)])."""
+    try:
+        with open(path) as f:
+            info = json.load(f)
+    except OSError as e:
+        raise InputError(f"{path}: cannot read: {e.strerror}") from None
+    except (ValueError, UnicodeDecodeError) as e:
+        raise InputError(f"{path}: not a run description (JSON): {e}") from None
+    try:
+        events = [(str(e["name"]), float(e["time_s"])) for e in info.get("events", [])]
+        return str(info["mission"]), str(info["model"]), events
+    except (KeyError, TypeError, ValueError) as e:
+        raise InputError(
+            f"{path}: expected {{\"mission\", \"model\", \"events\": [{{\"name\", \"time_s\"}}]}}: "
+            f"bad or missing {e}"
+        ) from None
+
+
+# ---- Drawing ------------------------------------------------------------------------------------
+
+
+def safe_name(name):
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
+
+
+def trace(ax, x, y, label=None, color=None, vertical=False, lw=1.0):
+    """Draws y against x (against y on the vertical axis with vertical, x then being the
+    altitude): a line where the samples are sparse enough to read, otherwise the min/max envelope
+    over ENVELOPE_WINDOWS windows, a band with its edges, which a smooth signal turns into a line
+    and an oscillation into its extent. Returns a legend handle."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    label = label if label else "_nolegend_"
+    if color is None:
+        # The colour cycle, counted per axes (lines and bands alike).
+        cycle = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
+        n = getattr(ax, "_parasim_traces", 0)
+        ax._parasim_traces = n + 1
+        color = cycle[n % len(cycle)]
+    if np.count_nonzero(np.isfinite(y)) <= 2 * ENVELOPE_WINDOWS:
+        if vertical:
+            (line,) = ax.plot(y, x, lw=lw, color=color, label=label)
+        else:
+            (line,) = ax.plot(x, y, lw=lw, color=color, label=label)
+        return line
+    c, lo, hi = envelope(x, y, ENVELOPE_WINDOWS)
+    lo, hi = bridge_oscillations(lo, hi, BRIDGE_REACH)
+    # Each window drawn over its own width (a staircase finer than the pixels).
+    half = 0.5 * (np.nanmax(x) - np.nanmin(x)) / ENVELOPE_WINDOWS
+    xs = np.column_stack([c - half, c + half]).ravel()
+    lo, hi = np.repeat(lo, 2), np.repeat(hi, 2)
+    if vertical:
+        ax.fill_betweenx(xs, lo, hi, color=color, alpha=0.35, lw=0)
+        ax.plot(lo, xs, color=color, lw=0.7 * lw)
+        ax.plot(hi, xs, color=color, lw=0.7 * lw)
+    else:
+        ax.fill_between(xs, lo, hi, color=color, alpha=0.35, lw=0)
+        ax.plot(xs, lo, color=color, lw=0.7 * lw)
+        ax.plot(xs, hi, color=color, lw=0.7 * lw)
+    ax._parasim_window = (2 * half, vertical)
+    return Patch(facecolor=color, edgecolor=color, alpha=0.6, label=label)
+
+
+def legend(ax, handles, **kwargs):
+    """A legend of the labelled handles (an envelope is always labelled as one), if any."""
+    handles = [h for h in handles if h is not None and not h.get_label().startswith("_")]
+    if handles:
+        ax.legend(handles=handles, fontsize=8, **kwargs)
+
+
+def mark_events(axes, events, labels=True, vertical=False):
+    """Event lines across every axes (vertical at their time, or with vertical horizontal at
+    their altitude); labels on the first axes, those too close to read apart sharing one."""
+    ax0 = axes[0]
+    lo, hi = ax0.get_ylim() if vertical else ax0.get_xlim()
+    shown = [(name, pos) for name, pos in events if lo <= pos <= hi]
+    for ax in axes:
+        limits = ax.get_ylim() if vertical else ax.get_xlim()
+        for _, pos in shown:
+            if vertical:
+                ax.axhline(pos, color="0.45", lw=0.6, ls="--", zorder=0.5)
+            else:
+                ax.axvline(pos, color="0.45", lw=0.6, ls="--", zorder=0.5)
+        if vertical:
+            ax.set_ylim(limits)
+        else:
+            ax.set_xlim(limits)
+    if not labels or not shown:
+        return
+    span = abs(hi - lo) or 1.0
+    box = dict(boxstyle="square,pad=0.15", facecolor="white", edgecolor="none", alpha=0.75)
+    renderer = ax0.figure.canvas.get_renderer()
+    for group in group_close([abs(pos - lo) / span for _, pos in shown], LABEL_GAP):
+        text = "\n".join(shown[i][0] for i in sorted(group))
+        pos = min(shown[i][1] for i in group)
+        if vertical:
+            tr = transforms.blended_transform_factory(ax0.transAxes, ax0.transData)
+            label = ax0.text(0.99, pos, text.replace("\n", ", "), transform=tr, ha="right",
+                             va="bottom", fontsize=6.5, color="0.25", bbox=box, zorder=5)
+        else:
+            tr = transforms.blended_transform_factory(ax0.transData, ax0.transAxes)
+            label = ax0.text(pos, 0.98, text, transform=tr, rotation=90, ha="right", va="top",
+                             fontsize=6.5, color="0.25", bbox=box, zorder=5, linespacing=1.1)
+        # An invisible rectangle over the label: a legend placed "best" avoids rectangles, not
+        # texts.
+        extent = label.get_window_extent(renderer).transformed(ax0.transAxes.inverted())
+        if not vertical and extent.x0 < 0:  # past the left edge: to the right of its line
+            label.set_horizontalalignment("left")
+            extent = label.get_window_extent(renderer).transformed(ax0.transAxes.inverted())
+        ax0.add_patch(Rectangle((extent.x0, extent.y0), extent.width, extent.height,
+                                transform=ax0.transAxes, visible=False))
+
+
+def mark_peak(ax, t, y, unit):
+    """Marks the largest value of y; returns its legend handle (value and time)."""
+    if y.size == 0 or not np.isfinite(y).any():
+        return None
+    i = int(np.nanargmax(y))
+    (marker,) = ax.plot(t[i], y[i], "v", color="k", ms=5, zorder=6, ls="none",
+                        label=f"peak {y[i]:.1f} {unit} at {t[i]:.2f} s")
+    return marker
+
+
+class FigureWriter:
+    def __init__(self, out_dir, mission, model):
+        self.out_dir = out_dir
+        self.run = f"{mission}, {model}"
+        self.written = []
+
+    def new(self, nrows=1, sharex=False, height=4.8):
+        fig = Figure(figsize=(7.5, height), layout="constrained")
+        FigureCanvasAgg(fig)  # a renderer to measure the event labels with
+        axes = fig.subplots(nrows, 1, sharex=sharex, squeeze=False)[:, 0]
+        for ax in axes:
+            ax.grid(True, alpha=0.4)
+        return fig, axes
+
+    def title(self, ax, what):
+        ax.set_title(f"{self.run}: {what}", fontsize=10)
+
+    def save(self, fig, name):
+        windows = [getattr(ax, "_parasim_window", None) for ax in fig.axes]
+        windows = [w for w in windows if w is not None]
+        if windows:
+            width, vertical = windows[0]
+            unit = "m of altitude" if vertical else "s"
+            fig.supxlabel(f"bands: min and max over windows of {width:.3g} {unit} "
+                          "(the samples are denser than the pixels)", x=0.995, ha="right",
+                          fontsize=6.5, color="0.35")
+        path = os.path.join(self.out_dir, name)
+        try:
+            fig.savefig(path, dpi=DPI)
+        except OSError as e:
+            raise InputError(f"{path}: cannot write: {e.strerror}") from None
+        self.written.append(path)
+
+
+def plot_all(columns, statuses, parachutes, events, out):
+    """events: [(name, time_s)]."""
+    t = columns["time_s"]
+    h = columns["altitude_m"]
+    # Where the payload was at each event, for the figures against altitude.
+    event_altitudes = [(name, float(np.interp(te, t, h))) for name, te in events]
+
+    def vs_altitude(key, xlabel, title, name):
+        fig, (ax,) = out.new()
+        legend(ax, [trace(ax, h, columns[key], vertical=True)])
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("altitude (m)")
+        out.title(ax, f"{title} vs altitude")
+        mark_events([ax], event_altitudes, vertical=True)
+        out.save(fig, name)
+
+    vs_altitude("airspeed_m_s", "airspeed (m/s)", "airspeed", "airspeed_vs_altitude.png")
+    vs_altitude("load_factor_g", "load factor (g)", "load factor", "load_factor_vs_altitude.png")
+    vs_altitude(
+        "flight_path_deg", "flight-path angle (deg)", "flight-path angle",
+        "flight_path_vs_altitude.png",
+    )
+
+    fig, (ax,) = out.new()
+    legend(ax, [trace(ax, t, h)])
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("altitude (m)")
+    out.title(ax, "altitude vs time")
+    mark_events([ax], events)
+    out.save(fig, "altitude_vs_time.png")
+
+    def per_parachute_vs_time(key, scale, ylabel, title, name):
+        if not parachutes:
+            return  # a ballistic run: nothing to show
+        fig, (ax,) = out.new()
+        handles = [trace(ax, t, columns[f"{p}.{key}"] * scale, label=p) for p in parachutes]
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(ylabel)
+        out.title(ax, title)
+        legend(ax, handles)
+        mark_events([ax], events)
+        out.save(fig, name)
+
+    per_parachute_vs_time(
+        "riser_force_N", 1e-3, "riser force (kN)", "riser force", "riser_force_vs_time.png"
+    )
+    per_parachute_vs_time(
+        "canopy_force_N", 1e-3, "canopy force (kN)", "canopy drag force",
+        "canopy_force_vs_time.png",
+    )
+    per_parachute_vs_time(
+        "drag_area_m2", 1.0, "drag area $C_D S$ (m$^2$)", "drag area", "drag_area_vs_time.png"
+    )
+
+    for p in parachutes:
+        plot_opening(columns, statuses, p, events, out)
+        plot_deployed_forces(columns, statuses, p, events, out)
+        plot_canopy_attitude(columns, statuses, p, events, out)
+
+    fig, (ax,) = out.new(height=6.0)
+    ax.plot(columns["east_m"], columns["north_m"], lw=1.0, label="track")
+    ax.plot(columns["east_m"][0], columns["north_m"][0], "o", label="start")
+    ax.plot(columns["east_m"][-1], columns["north_m"][-1], "s", label="end")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    out.title(ax, "ground track")
+    ax.legend()
+    out.save(fig, "ground_track.png")
+
+    fig, (ax_a, ax_b) = out.new(nrows=2, sharex=True, height=6.0)
+    legend(ax_a, [trace(ax_a, t, columns["alpha_deg"], lw=0.8)])
+    ax_a.set_ylabel("angle of attack (deg)\n180: heat shield first")
+    out.title(ax_a, "payload angle of attack and sideslip")
+    legend(ax_b, [trace(ax_b, t, columns["beta_deg"], lw=0.8)])
+    ax_b.set_ylabel("sideslip (deg)")
+    ax_b.set_xlabel("time (s)")
+    mark_events([ax_a, ax_b], events)
+    out.save(fig, "alpha_beta_vs_time.png")
+
+
+def in_window(t, t0, t1):
+    """Samples from t0 to t1, with one on each side so that lines reach the axes' edges."""
+    i0 = max(int(np.searchsorted(t, t0)) - 1, 0)
+    i1 = min(int(np.searchsorted(t, t1, side="right")) + 1, len(t))
+    return slice(i0, i1)
+
+
+def plot_opening(columns, statuses, p, events, out):
+    """The opening zoomed: snatch to full inflation, riser force, canopy force and drag area."""
+    t = columns["time_s"]
+    window = opening_window(t, statuses[p])
+    if window is None:
+        return
+    t0, t1, fully_open = window
+    margin = max(0.05 * (t1 - t0), 0.2)
+    lo, hi = t0 - margin, t1 + margin
+    s = in_window(t, lo, hi)
+    fig, axes = out.new(nrows=3, sharex=True, height=8.0)
+    for ax, key, scale, ylabel in (
+        (axes[0], "riser_force_N", 1e-3, "riser force (kN)"),
+        (axes[1], "canopy_force_N", 1e-3, "canopy drag force (kN)"),
+        (axes[2], "drag_area_m2", 1.0, "drag area $C_D S$ (m$^2$)"),
+    ):
+        y = columns[f"{p}.{key}"][s] * scale
+        handles = [trace(ax, t[s], y)]
+        ax.set_ylabel(ylabel)
+        if key != "drag_area_m2":
+            shown = (t[s] >= lo) & (t[s] <= hi)
+            handles.append(mark_peak(ax, t[s][shown], y[shown], "kN"))
+        legend(ax, handles)
+    ax = axes[2]
+    final = columns[f"{p}.drag_area_m2"][np.searchsorted(t, t1)]
+    ax.annotate(
+        f"{final:.1f} m$^2$ at {t1:.2f} s" + ("" if fully_open else " (released)"),
+        (t1, final), xytext=(-6, -10), textcoords="offset points", ha="right", fontsize=7,
+    )
+    axes[2].set_xlabel("time (s)")
+    axes[0].set_xlim(lo, hi)
+    end = "full inflation" if fully_open else "release before full inflation"
+    out.title(axes[0], f"{p} opening, snatch at {t0:.2f} s to {end} at {t1:.2f} s")
+    marks = list(events)
+    if fully_open and not any(abs(te - t1) < 1e-6 for _, te in events):
+        marks.append((f"{p} fully open", t1))
+    mark_events(axes, marks)
+    out.save(fig, f"opening_{safe_name(p)}.png")
+
+
 def deployed_interval(time_s, status):
     """(first, last) time at which the parachute is inflating or open, or None if never."""
     active = (status == "inflating") | (status == "open")
@@ -109,170 +552,117 @@ def deployed_interval(time_s, status):
     return time_s[where[0]], time_s[where[-1]]
 
 
-def safe_name(name):
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
-
-
-class FigureWriter:
-    def __init__(self, out_dir, mission_label):
-        self.out_dir = out_dir
-        self.label = mission_label
-        self.written = []
-
-    def new(self, nrows=1, sharex=False, height=4.8):
-        fig = Figure(figsize=(7.5, height), layout="constrained")
-        axes = fig.subplots(nrows, 1, sharex=sharex, squeeze=False)[:, 0]
-        for ax in axes:
-            ax.grid(True, alpha=0.4)
-        return fig, axes
-
-    def save(self, fig, name):
-        path = os.path.join(self.out_dir, name)
-        try:
-            fig.savefig(path, dpi=DPI)
-        except OSError as e:
-            raise InputError(f"{path}: cannot write: {e.strerror}") from None
-        self.written.append(path)
-
-
-def plot_all(columns, statuses, parachutes, out):
+def plot_deployed_forces(columns, statuses, p, events, out):
+    """One figure per parachute over the time it is deployed: the drogue's loads are an order of
+    magnitude below the mains' and would be lost in the common figure."""
     t = columns["time_s"]
-    h = columns["altitude_m"]
-    run = out.label
-
-    def vs_altitude(key, xlabel, title, name):
-        fig, (ax,) = out.new()
-        ax.plot(columns[key], h, lw=1.0)
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel("altitude (m)")
-        ax.set_title(f"{title} vs altitude{run}")
-        out.save(fig, name)
-
-    vs_altitude("airspeed_m_s", "airspeed (m/s)", "Airspeed", "airspeed_vs_altitude.png")
-    vs_altitude("load_factor_g", "load factor (g)", "Load factor", "load_factor_vs_altitude.png")
-    vs_altitude(
-        "flight_path_deg", "flight-path angle (deg)", "Flight-path angle",
-        "flight_path_vs_altitude.png",
-    )
-
+    interval = deployed_interval(t, statuses[p])
     fig, (ax,) = out.new()
-    ax.plot(t, h, lw=1.0)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("altitude (m)")
-    ax.set_title(f"Altitude vs time{run}")
-    out.save(fig, "altitude_vs_time.png")
-
-    def per_parachute_vs_time(key, scale, ylabel, title, name):
-        if not parachutes:
-            return  # a ballistic run: nothing to show
-        fig, (ax,) = out.new()
-        for p in parachutes:
-            ax.plot(t, columns[f"{p}.{key}"] * scale, lw=1.0, label=p)
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel(ylabel)
-        ax.set_title(f"{title}{run}")
-        ax.legend()
-        out.save(fig, name)
-
-    per_parachute_vs_time(
-        "riser_force_N", 1e-3, "riser force (kN)", "Riser force", "riser_force_vs_time.png"
-    )
-    per_parachute_vs_time(
-        "canopy_force_N", 1e-3, "canopy force (kN)", "Canopy drag force",
-        "canopy_force_vs_time.png",
-    )
-    per_parachute_vs_time(
-        "drag_area_m2", 1.0, "drag area $C_D S$ (m$^2$)", "Drag area", "drag_area_vs_time.png"
-    )
-
-    # One figure per parachute over the time it is deployed: the drogue's loads are an order of
-    # magnitude below the mains' and would be lost in the common figure.
-    for p in parachutes:
-        interval = deployed_interval(t, statuses[p])
-        fig, (ax,) = out.new()
-        ax.plot(t, columns[f"{p}.riser_force_N"] * 1e-3, lw=1.0, label="riser force")
-        ax.plot(t, columns[f"{p}.canopy_force_N"] * 1e-3, lw=1.0, label="canopy drag force")
-        if interval is not None:
-            t0, t1 = interval
-            margin = max(0.02 * (t1 - t0), 0.5)
-            ax.set_xlim(t0 - margin, t1 + margin)
-            ax.set_title(f"{p}: riser and canopy force, deployed {t0:.2f}-{t1:.2f} s{run}")
-        else:
-            ax.set_title(f"{p}: riser and canopy force, never deployed{run}")
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel("force (kN)")
-        ax.legend()
-        out.save(fig, f"forces_{safe_name(p)}_vs_time.png")
-
-    fig, (ax,) = out.new(height=6.0)
-    ax.plot(columns["east_m"], columns["north_m"], lw=1.0, label="track")
-    ax.plot(columns["east_m"][0], columns["north_m"][0], "o", label="start")
-    ax.plot(columns["east_m"][-1], columns["north_m"][-1], "s", label="end")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("east (m)")
-    ax.set_ylabel("north (m)")
-    ax.set_title(f"Ground track{run}")
-    ax.legend()
-    out.save(fig, "ground_track.png")
-
-    for p in parachutes:
-        if f"{p}.canopy_alpha_deg" not in columns:
-            continue
-        interval = deployed_interval(t, statuses[p])
-        if interval is None:
-            continue
+    s = slice(None)
+    if interval is not None:
         t0, t1 = interval
-        shown = (t >= t0) & (t <= t1)
-        fig, (ax_a, ax_b, ax_c) = out.new(nrows=3, sharex=True, height=8.0)
-        ax_a.plot(t[shown], columns[f"{p}.canopy_alpha_deg"][shown], lw=0.8)
-        ax_a.set_ylabel("canopy angle of attack (deg)")
-        ax_a.set_title(f"{p}: canopy attitude (SM2){run}")
-        ax_b.plot(t[shown], columns[f"{p}.canopy_pitch_deg"][shown], lw=0.8, label="pitch")
-        ax_b.plot(t[shown], columns[f"{p}.canopy_yaw_deg"][shown], lw=0.8, label="yaw")
-        ax_b.set_ylabel("canopy attitude (deg)")
-        ax_b.legend()
-        ax_c.plot(t[shown], columns[f"{p}.riser_force_N"][shown] * 1e-3, lw=0.8, label="riser")
-        ax_c.plot(t[shown], columns[f"{p}.bridle_force_N"][shown] * 1e-3, lw=0.8,
-                  label="bridles (sum of tensions)")
-        ax_c.set_ylabel("force (kN)")
-        ax_c.set_xlabel("time (s)")
-        ax_c.legend()
-        out.save(fig, f"canopy_{safe_name(p)}_vs_time.png")
+        margin = max(0.02 * (t1 - t0), 0.5)
+        s = in_window(t, t0 - margin, t1 + margin)
+    handles = [
+        trace(ax, t[s], columns[f"{p}.riser_force_N"][s] * 1e-3, label="riser force"),
+        trace(ax, t[s], columns[f"{p}.canopy_force_N"][s] * 1e-3, label="canopy drag force"),
+    ]
+    if interval is not None:
+        ax.set_xlim(t0 - margin, t1 + margin)
+        out.title(ax, f"{p} riser and canopy force, deployed {t0:.2f}-{t1:.2f} s")
+    else:
+        out.title(ax, f"{p} riser and canopy force, never deployed")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("force (kN)")
+    legend(ax, handles)
+    mark_events([ax], events)
+    out.save(fig, f"forces_{safe_name(p)}_vs_time.png")
 
-    fig, (ax_a, ax_b) = out.new(nrows=2, sharex=True, height=6.0)
-    ax_a.plot(t, columns["alpha_deg"], lw=0.8)
-    ax_a.set_ylabel("angle of attack (deg)")
-    ax_a.set_title(f"Angle of attack and sideslip{run}")
-    ax_b.plot(t, columns["beta_deg"], lw=0.8)
-    ax_b.set_ylabel("sideslip (deg)")
-    ax_b.set_xlabel("time (s)")
-    out.save(fig, "alpha_beta_vs_time.png")
+
+def plot_canopy_attitude(columns, statuses, p, events, out):
+    """SM2: the canopy's total angle of attack, its axis from the vertical and the suspension
+    forces while it is deployed."""
+    if f"{p}.canopy_alpha_deg" not in columns:
+        return
+    t = columns["time_s"]
+    interval = deployed_interval(t, statuses[p])
+    if interval is None:
+        return
+    t0, t1 = interval
+    status = statuses[p]
+    active = (status == "inflating") | (status == "open")
+    shown = (t >= t0) & (t <= t1) & active
+    ts = t[shown]
+    tilt, lean_n, lean_e = canopy_axis_angles(
+        columns[f"{p}.canopy_pitch_deg"][shown], columns[f"{p}.canopy_yaw_deg"][shown]
+    )
+    fig, axes = out.new(nrows=4, sharex=True, height=9.5)
+    legend(axes[0], [trace(axes[0], ts, columns[f"{p}.canopy_alpha_deg"][shown], lw=0.8)])
+    axes[0].set_ylabel("total angle\nof attack (deg)")
+    out.title(axes[0], f"{p} canopy attitude")
+    legend(axes[1], [trace(axes[1], ts, tilt, lw=0.8)])
+    axes[1].set_ylabel("axis tilt from\nthe vertical (deg)")
+    handles = [
+        trace(axes[2], ts, lean_n, label="apex towards north", lw=0.8),
+        trace(axes[2], ts, lean_e, label="apex towards east", lw=0.8),
+    ]
+    axes[2].set_ylabel("axis lean (deg)")
+    legend(axes[2], handles)
+    handles = [
+        trace(axes[3], ts, columns[f"{p}.riser_force_N"][shown] * 1e-3, label="riser", lw=0.8),
+        trace(axes[3], ts, columns[f"{p}.bridle_force_N"][shown] * 1e-3,
+              label="bridles (sum of tensions)", lw=0.8),
+    ]
+    axes[3].set_ylabel("force (kN)")
+    axes[3].set_xlabel("time (s)")
+    legend(axes[3], handles)
+    axes[0].set_xlim(t0, t1)
+    mark_events(axes, events)
+    out.save(fig, f"canopy_{safe_name(p)}_vs_time.png")
 
 
 def main(argv):
-    if len(argv) != 3:
-        print(f"usage: {argv[0]} RUN.csv OUT_DIR", file=sys.stderr)
-        return 2
-    csv_path, out_dir = argv[1], argv[2]
+    parser = argparse.ArgumentParser(
+        prog=os.path.basename(argv[0]), description="Figures of one parasim run."
+    )
+    parser.add_argument("csv", metavar="RUN.csv", help="time history (parasim run --out)")
+    parser.add_argument("out_dir", metavar="OUT_DIR", help="folder for the PNG figures")
+    parser.add_argument("--run", metavar="RUN.json", help="mission, model and events")
+    parser.add_argument("--quiet", "-q", action="store_true", help="print nothing but errors")
+    args = parser.parse_args(argv[1:])
+    if args.quiet:
+        warnings.simplefilter("ignore")
     try:
-        if os.path.isdir(csv_path):
-            raise InputError(f"{csv_path}: is a folder, not a CSV file")
-        if not os.path.exists(csv_path):
-            raise InputError(f"{csv_path}: no such file")
-        columns, statuses, parachutes = read_run(csv_path)
+        if os.path.isdir(args.csv):
+            raise InputError(f"{args.csv}: is a folder, not a CSV file")
+        if not os.path.exists(args.csv):
+            raise InputError(f"{args.csv}: no such file")
+        columns, statuses, parachutes = read_run(args.csv)
+        if args.run:
+            mission, model, events = read_run_info(args.run)
+        else:
+            mission = os.path.splitext(os.path.basename(args.csv))[0]
+            sm2 = any(f"{p}.{CANOPY_COLUMNS[0]}" in columns for p in parachutes)
+            model = "SM2" if sm2 else "SM1"
+            stages = {p: columns[f"{p}.stage"] for p in parachutes}
+            events = [
+                (name, te)
+                for name, te, _ in events_from_statuses(columns["time_s"], statuses, stages)
+            ]
         try:
-            os.makedirs(out_dir, exist_ok=True)
+            os.makedirs(args.out_dir, exist_ok=True)
         except OSError as e:
-            raise InputError(f"{out_dir}: cannot create the output folder: {e.strerror}") from None
-        # Titles name the run after its file, unless it is the `run.csv` of `parasim run --plot`.
-        stem = os.path.splitext(os.path.basename(csv_path))[0]
-        out = FigureWriter(out_dir, "" if stem == "run" else f" ({stem})")
-        plot_all(columns, statuses, parachutes, out)
+            raise InputError(
+                f"{args.out_dir}: cannot create the output folder: {e.strerror}"
+            ) from None
+        out = FigureWriter(args.out_dir, mission, model)
+        plot_all(columns, statuses, parachutes, events, out)
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    for path in out.written:
-        print(path)
+    if not args.quiet:
+        for path in out.written:
+            print(path)
     return 0
 
 

@@ -1,14 +1,23 @@
 #include "app/run_command.h"
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <ostream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "app/progress.h"
 #include "common/error.h"
@@ -41,9 +50,89 @@ std::string FindPlotScript() {
   return PARASIM_PLOT_SCRIPT;
 }
 
+/// A fresh folder under the system's temporary directory, removed with everything in it when
+/// this object goes (the time history and the run description the figures are made from).
+class TempDir {
+ public:
+  TempDir() {
+    std::error_code ec;
+    std::string pattern =
+        (std::filesystem::temp_directory_path(ec) / "parasim-plot-XXXXXX").string();
+    if (ec) pattern = "/tmp/parasim-plot-XXXXXX";
+    if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  bool ok() const { return !path_.empty(); }
+  std::string File(const char* name) const {
+    return (std::filesystem::path(path_) / name).string();
+  }
+
+ private:
+  std::string path_;
+};
+
+void PutJsonString(std::ostream& os, const std::string& s) {
+  os << '"';
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      os << '\\' << c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\u%04x", static_cast<unsigned>(c));
+      os << escaped;
+    } else {
+      os << c;
+    }
+  }
+  os << '"';
+}
+
+void PutJsonNumber(std::ostream& os, double value) {
+  if (!std::isfinite(value)) {
+    os << "null";  // JSON has no NaN or infinity
+    return;
+  }
+  char text[32];
+  os.write(text, std::to_chars(text, text + sizeof text, value).ptr - text);
+}
+
+/// What the figures need beyond the time history: the mission and model for their titles and
+/// the events for their markers (the format is described in scripts/plot_run.py).
+bool WriteRunInfo(const std::string& path, const std::string& mission_name,
+                  const std::string& mission_path, const std::string& model,
+                  const std::vector<sim::EventRecord>& events) {
+  std::ofstream os(path);
+  os << "{\"mission\": ";
+  PutJsonString(os, mission_name);
+  os << ", \"mission_file\": ";
+  PutJsonString(os, mission_path);
+  os << ", \"model\": ";
+  PutJsonString(os, model);
+  os << ",\n \"events\": [";
+  for (size_t i = 0; i < events.size(); ++i) {
+    const sim::EventRecord& e = events[i];
+    os << (i ? ",\n  " : "\n  ") << "{\"name\": ";
+    PutJsonString(os, e.name);
+    os << ", \"time_s\": ";
+    PutJsonNumber(os, e.time_s);
+    os << ", \"altitude_m\": ";
+    PutJsonNumber(os, e.altitude_m);
+    os << ", \"what\": ";
+    PutJsonString(os, e.what);
+    os << "}";
+  }
+  os << "]}\n";
+  return static_cast<bool>(os.flush());
+}
+
 }  // namespace
 
-int RenderPlots(const std::string& csv_path, const std::string& dir, std::ostream& err) {
+int RenderPlots(const PlotInputs& inputs, std::ostream& err) {
   const std::string script = FindPlotScript();
   if (script.empty() || !std::filesystem::exists(script)) {
     err << "error: plotting script not found (set PARASIM_PLOT_SCRIPT)\n";
@@ -51,14 +140,34 @@ int RenderPlots(const std::string& csv_path, const std::string& dir, std::ostrea
   }
   // Debian's interpreter first: it is the one python3-matplotlib is installed for.
   const char* python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  // Quiet: the script's output (and anything matplotlib prints) goes to a log, shown only if the
+  // plotting fails.
+  const std::string log_path = inputs.quiet ? inputs.log_path : std::string();
+  std::vector<std::string> args = {python, script, inputs.csv_path, inputs.dir};
+  if (!inputs.run_info_path.empty()) args.insert(args.end(), {"--run", inputs.run_info_path});
+  if (inputs.quiet) args.emplace_back("--quiet");
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
   const pid_t pid = fork();
   if (pid == 0) {
-    execlp(python, python, script.c_str(), csv_path.c_str(), dir.c_str(),
-           static_cast<char*>(nullptr));
+    if (!log_path.empty()) {
+      const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      if (fd < 0) _exit(126);
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    execvp(python, argv.data());
     _exit(127);
   }
   int status = 0;
   if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    if (!log_path.empty()) {
+      std::stringstream log;
+      log << std::ifstream(log_path).rdbuf();
+      err << log.str();
+    }
     err << "error: plotting failed (" << python << " " << script
         << "); is python3-matplotlib installed?\n";
     return 1;
@@ -89,12 +198,20 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   }
   sim_options.stop_altitude_m = options.until_altitude_m;
   sim_options.model = *model;
+  const std::string model_name = *model == sim::ModelKind::kSm2 ? "SM2" : "SM1";
 
   std::unique_ptr<std::FILE, FileCloser> csv_file;
   std::string csv_path = options.csv_path;
-  if (csv_path.empty() && !options.plot_dir.empty()) {
-    std::filesystem::create_directories(options.plot_dir);
-    csv_path = (std::filesystem::path(options.plot_dir) / "run.csv").string();
+  // The figures are made from files in a temporary folder (the time history too, unless --out
+  // keeps it), removed when the run ends: nothing but the figures lands in the plot folder.
+  std::unique_ptr<TempDir> plot_temp;
+  if (!options.plot_dir.empty()) {
+    plot_temp = std::make_unique<TempDir>();
+    if (!plot_temp->ok()) {
+      err << "error: --plot: cannot create a temporary folder: " << std::strerror(errno) << "\n";
+      return 1;
+    }
+    if (csv_path.empty()) csv_path = plot_temp->File("run.csv");
   }
   if (!csv_path.empty()) {
     csv_file.reset(std::fopen(csv_path.c_str(), "w"));
@@ -144,8 +261,8 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
 
   for (const std::string& w : simulation.warnings()) err << "warning: " << w << "\n";
   if (!options.quiet) {
-    out << "Mission " << mission->name << " (" << options.mission_path << "), model "
-        << (*model == sim::ModelKind::kSm2 ? "SM2" : "SM1") << "\n\n";
+    out << "Mission " << mission->name << " (" << options.mission_path << "), model " << model_name
+        << "\n\n";
     sim::PrintEventTable(out, simulation.events());
     out << "\n";
     sim::PrintPeaks(out, simulation.peaks(), simulation.parachute_names());
@@ -168,15 +285,26 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
                     writing_s, t_end / simulating_s);
     }
     out << line << "\n";
-    if (!csv_path.empty()) out << "Time history: " << csv_path << "\n";
+    if (!options.csv_path.empty()) out << "Time history: " << csv_path << "\n";
   }
   if (!status.ok()) {
     err << "error: simulation failed: " << status.message() << "\n";
     return 1;
   }
-  if (!options.plot_dir.empty()) {
+  if (plot_temp) {
+    PlotInputs plot;
+    plot.csv_path = csv_path;
+    plot.dir = options.plot_dir;
+    plot.run_info_path = plot_temp->File("run.json");
+    plot.log_path = plot_temp->File("plot.log");
+    plot.quiet = options.quiet;
+    if (!WriteRunInfo(plot.run_info_path, mission->name, options.mission_path, model_name,
+                      simulation.events())) {
+      err << "error: --plot: cannot write " << plot.run_info_path << "\n";
+      return 1;
+    }
     out << std::flush;  // the tables before the plotting script's own output
-    if (RenderPlots(csv_path, options.plot_dir, err) != 0) return 1;
+    if (RenderPlots(plot, err) != 0) return 1;
     if (!options.quiet) out << "Figures: " << options.plot_dir << "\n";
   }
   return 0;

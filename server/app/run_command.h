@@ -21,8 +21,17 @@ struct RunOptions {
 /// Runs it; returns the process exit code: 0 done, 1 simulation failure, 2 bad input.
 int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err);
 
-/// Renders the paper's figures from a CSV time history into dir with the plotting script;
+/// What RenderPlots works from.
+struct PlotInputs {
+  std::string csv_path;       ///< the time history (CsvWriter's columns)
+  std::string dir;            ///< the figures' folder, created if needed
+  std::string run_info_path;  ///< mission, model and events (JSON); empty: none
+  std::string log_path;       ///< quiet: where the script's output goes, shown only on failure
+  bool quiet = false;         ///< print nothing on success
+};
+
+/// Renders the figures from a CSV time history into inputs.dir with scripts/plot_run.py;
 /// returns 0 on success, otherwise writes why to err.
-int RenderPlots(const std::string& csv_path, const std::string& dir, std::ostream& err);
+int RenderPlots(const PlotInputs& inputs, std::ostream& err);
 
 }  // namespace parasim::app
