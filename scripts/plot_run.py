@@ -162,8 +162,8 @@ def canopy_axis_angles(pitch_deg, yaw_deg):
     and jump by 180 deg as the canopy swings through the vertical; these angles are smooth there:
     tilt = angle(a, up) in [0, 180]; lean north and east = atan2(a_north, a_up) and
     atan2(a_east, a_up), the swing seen in the vertical planes facing east and north (signed,
-    positive when the apex leans north or east). Roll is not needed: it spins the canopy about
-    its own axis."""
+    positive when the apex leans north or east; undefined only for a horizontal axis). Roll is
+    not needed: it spins the canopy about its own axis."""
     th = np.radians(np.asarray(pitch_deg, dtype=float))
     psi = np.radians(np.asarray(yaw_deg, dtype=float))
     a_north = -np.cos(th) * np.cos(psi)

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "test_utilities/run_command.h"
 
@@ -214,18 +215,72 @@ TEST(ParasimCliTest, UntilAltitudeStopsThere) {
   EXPECT_NE(r.output.find("h = 2000.0 m"), std::string::npos) << r.output;
 }
 
-TEST(ParasimCliTest, PlotWritesTheFigures) {
-  const std::string dir = TempPath("plots");
-  std::filesystem::remove_all(dir);
-  const Result r =
-      RunParasim("run " + kSource + "/config/missions/ard.yaml --rate 10 -q --plot " + dir);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  int png = 0;
+// A PNG file: the eight-byte signature, then an IHDR chunk (the PNG specification, 5.2-5.3).
+bool IsPng(const std::string& path) {
+  const std::string bytes = ReadFile(path);
+  return bytes.size() > 10000 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 &&
+         bytes.compare(12, 4, "IHDR") == 0;
+}
+
+std::vector<std::string> FilesIn(const std::string& dir) {
+  std::vector<std::string> names;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-    if (entry.path().extension() == ".png" && entry.file_size() > 10000) ++png;
+    names.push_back(entry.path().filename().string());
   }
-  EXPECT_GE(png, 6) << "airspeed, load factor, flight path, loads, ground track, angles";
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += n + " ";
+  return s;
+}
+
+// The figures of every run, whatever the model.
+const char* const kFigures[] = {
+    "airspeed_vs_altitude.png",  "load_factor_vs_altitude.png", "flight_path_vs_altitude.png",
+    "altitude_vs_time.png",      "riser_force_vs_time.png",     "canopy_force_vs_time.png",
+    "drag_area_vs_time.png",     "opening_drogue.png",          "opening_main.png",
+    "forces_drogue_vs_time.png", "forces_main_vs_time.png",     "ground_track.png",
+    "alpha_beta_vs_time.png"};
+
+TEST(ParasimCliTest, PlotWritesTheFiguresAndNothingElse) {
+  const std::string dir = TempPath("plots");
+  const std::string tmp = TempPath("plots_tmpdir");  // where the run's temporary files go
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(tmp);
+  std::filesystem::create_directories(tmp);
+  const Result r = parasim::testing::RunCommand(
+      "TMPDIR=" + tmp + " " + kExe,
+      "run " + kSource + "/config/missions/ard.yaml --rate 10 -q --plot " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output, "") << "-q: the plotting prints nothing either";
+  for (const std::string& name : FilesIn(tmp)) {
+    EXPECT_NE(name.rfind("parasim-plot-", 0), 0u) << "temporary folder left behind: " << name;
+  }
+  const std::vector<std::string> files = FilesIn(dir);
+  for (const char* figure : kFigures) {
+    EXPECT_TRUE(IsPng(dir + "/" + figure)) << figure << " in " << Join(files);
+  }
+  EXPECT_EQ(files.size(), std::size(kFigures)) << "only the figures, no run.csv: " << Join(files);
   EXPECT_FALSE(std::filesystem::exists(dir + "/canopy_drogue_vs_time.png")) << "SM2 only";
+}
+
+TEST(ParasimCliTest, PlotWithoutQuietListsTheFiguresAndKeepsOutOnlyIfAsked) {
+  const std::string dir = TempPath("plots_listed");
+  const std::string csv = TempPath("plots_listed.csv");
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove(csv);
+  const Result r = RunParasim("run " + kSource + "/config/missions/ard.yaml --rate 10 --out " +
+                              csv + " --plot " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find(dir + "/opening_main.png"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Figures: " + dir), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Time history: " + csv), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(csv));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/run.csv"));
+  EXPECT_EQ(FilesIn(dir).size(), std::size(kFigures)) << Join(FilesIn(dir));
 }
 
 TEST(ParasimCliTest, PlotOfAnSm2RunAddsTheCanopyAttitude) {
@@ -236,12 +291,28 @@ TEST(ParasimCliTest, PlotOfAnSm2RunAddsTheCanopyAttitude) {
                               "--rate 10 -q --plot " +
                               dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* figure :
-       {"canopy_drogue_vs_time.png", "canopy_main_vs_time.png", "alpha_beta_vs_time.png"}) {
-    const std::string path = dir + "/" + figure;
-    ASSERT_TRUE(std::filesystem::exists(path)) << path;
-    EXPECT_GT(std::filesystem::file_size(path), 10000u) << path;
+  EXPECT_EQ(r.output, "");
+  for (const char* figure : {"canopy_drogue_vs_time.png", "canopy_main_vs_time.png",
+                             "opening_main.png", "alpha_beta_vs_time.png"}) {
+    EXPECT_TRUE(IsPng(dir + "/" + figure)) << figure << " in " << Join(FilesIn(dir));
   }
+  EXPECT_EQ(FilesIn(dir).size(), std::size(kFigures) + 2) << Join(FilesIn(dir));
+}
+
+TEST(ParasimCliTest, QuietPlotFailureStillSaysWhy) {
+  const std::string dir = TempPath("plots_failing");
+  std::filesystem::remove_all(dir);
+  const std::string script = TempPath("failing_plot.py");
+  {
+    std::ofstream out(script);
+    out << "import sys\nprint('the failing script speaks', file=sys.stderr)\nsys.exit(2)\n";
+  }
+  const Result r = parasim::testing::RunCommand(
+      "PARASIM_PLOT_SCRIPT=" + script + " " + kExe,
+      "run " + kSource + "/config/missions/ballistic.yaml --rate 1 -q --plot " + dir);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("the failing script speaks"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("error: plotting failed"), std::string::npos) << r.output;
 }
 
 }  // namespace
