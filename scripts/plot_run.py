@@ -35,9 +35,8 @@ matplotlib.use("Agg")
 
 import numpy as np  # noqa: E402
 from matplotlib import transforms  # noqa: E402
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.patches import Patch, Rectangle  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
 
 # Payload columns every figure set needs.
 PAYLOAD_COLUMNS = [
@@ -62,8 +61,10 @@ DPI = 120
 ENVELOPE_WINDOWS = 700
 # Crests up to this many windows apart are joined by the envelope's edges.
 BRIDGE_REACH = 4
-# Event labels closer than this fraction of the axis share one label.
+# Event labels closer than this fraction of the axis share one label: a column of vertical text
+# across a figure's width, a line of text up its height.
 LABEL_GAP = 0.018
+LABEL_GAP_UP = 0.03
 
 
 class InputError(Exception):
@@ -97,38 +98,47 @@ def envelope(x, y, n_windows):
 
 
 def bridge_oscillations(lo, hi, reach):
-    """The envelope's edges from the per-window min and max: the upper edge joins the crests of
-    the maxima (a window above its predecessor and not below its successor) at most `reach`
-    windows apart by straight lines, and the lower edge the troughs of the minima likewise.
-    An oscillation whose period is near the window's has crests in some windows and none in their
-    neighbours, which makes the raw edges comb-like; joined, the edges run through its crests and
-    troughs. A monotone stretch has no crests and keeps its edges on itself. A lone narrow peak
-    would still get a trough-to-trough lower edge under it, drawing it as a band: so each edge is
-    joined only where the other one was joined nearby (an oscillation moves both).
-    Returns (lower, upper), lower <= lo and upper >= hi."""
+    """The envelope's edges from the per-window min and max. An oscillation whose period is near
+    the window's has its crests in some windows and not in their neighbours, which makes the raw
+    edges comb-like; the upper edge is therefore the larger of
+      - the maxima closed (mathematical morphology: dilated, then eroded, over reach + 1
+        windows), which fills every valley narrower than that and keeps peaks and monotone
+        stretches as they are, and
+      - straight lines joining the crests of the maxima (a window above its predecessor and not
+        below its successor) at most `reach` windows apart, which follow a trend where closing
+        would leave steps;
+    and the lower edge likewise from the minima. A lone narrow peak would still get a lower edge
+    bridged under it, drawing it as a band: so each edge is bridged only where the other one was
+    bridged nearby (an oscillation moves both). Returns (lower, upper), lower <= lo, upper >= hi.
+    """
     lo = np.asarray(lo, dtype=float)
     hi = np.asarray(hi, dtype=float)
+    if reach < 1 or hi.size < 3:
+        return lo, hi
+    half = max(reach // 2, 1)
 
-    def join_crests(v):
-        out = v.copy()
-        if v.size < 3:
-            return out
+    def sliding(values, reduce, pad, h):
+        padded = np.concatenate([np.full(h, pad), values, np.full(h, pad)])
+        return reduce(np.lib.stride_tricks.sliding_window_view(padded, 2 * h + 1), axis=1)
+
+    def bridge_upper(v):
+        # Dilated over the ends too (the maxima padded with -inf), then eroded back to the
+        # windows: closing is then exact at the ends as well.
+        padded = np.concatenate([np.full(half, -np.inf), v, np.full(half, -np.inf)])
+        dilated = sliding(padded, np.max, -np.inf, half)
+        closed = np.min(np.lib.stride_tricks.sliding_window_view(dilated, 2 * half + 1), axis=1)
+        joined = v.copy()
         crests = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
         for a, b in zip(crests[:-1], crests[1:]):
-            if b - a <= reach:
-                line = np.linspace(v[a], v[b], b - a + 1)
-                out[a : b + 1] = np.maximum(out[a : b + 1], line)
-        return out
+            if 1 < b - a <= reach:
+                joined[a : b + 1] = np.maximum(joined[a : b + 1], np.linspace(v[a], v[b], b - a + 1))
+        return np.maximum(closed, joined)
 
     def near(changed):
-        """Windows within `reach` of a changed one."""
-        if not changed.any():
-            return changed
-        padded = np.concatenate([np.zeros(reach, bool), changed, np.zeros(reach, bool)])
-        return np.lib.stride_tricks.sliding_window_view(padded, 2 * reach + 1).any(axis=1)
+        return sliding(changed.astype(float), np.max, 0.0, reach) > 0
 
-    upper = join_crests(hi)
-    lower = -join_crests(-lo)
+    upper = bridge_upper(hi)
+    lower = -bridge_upper(-lo)
     return np.where(near(upper > hi), lower, lo), np.where(near(lower < lo), upper, hi)
 
 
@@ -173,16 +183,20 @@ def canopy_axis_angles(pitch_deg, yaw_deg):
     return tilt, np.degrees(np.arctan2(a_north, a_up)), np.degrees(np.arctan2(a_east, a_up))
 
 
-def group_close(positions, min_gap):
-    """Indices of positions grouped so that each group spans less than min_gap (sorted by
-    position): events too close for separate labels share one."""
+def group_close(positions, min_gap, side_by_side=True):
+    """Indices of positions grouped for labelling (sorted by position): a group's label starts at
+    its first position and takes min_gap per member (names side by side) or min_gap in all (one
+    line); the next position joins the group if it falls inside that label."""
     order = sorted(range(len(positions)), key=lambda i: positions[i])
     groups = []
     for i in order:
-        if groups and positions[i] - positions[groups[-1][0]] < min_gap:
-            groups[-1].append(i)
-        else:
-            groups.append([i])
+        if groups:
+            group = groups[-1]
+            extent = min_gap * (len(group) if side_by_side else 1)
+            if positions[i] - positions[group[0]] < extent:
+                group.append(i)
+                continue
+        groups.append([i])
     return groups
 
 
@@ -305,18 +319,17 @@ def trace(ax, x, y, label=None, color=None, vertical=False, lw=1.0):
         return line
     c, lo, hi = envelope(x, y, ENVELOPE_WINDOWS)
     lo, hi = bridge_oscillations(lo, hi, BRIDGE_REACH)
-    # Each window drawn over its own width (a staircase finer than the pixels).
-    half = 0.5 * (np.nanmax(x) - np.nanmin(x)) / ENVELOPE_WINDOWS
-    xs = np.column_stack([c - half, c + half]).ravel()
-    lo, hi = np.repeat(lo, 2), np.repeat(hi, 2)
+    # Edges through the windows' centres: a staircase would draw an oscillation of a few windows'
+    # period as a row of bars.
     if vertical:
-        ax.fill_betweenx(xs, lo, hi, color=color, alpha=0.35, lw=0)
-        ax.plot(lo, xs, color=color, lw=0.7 * lw)
-        ax.plot(hi, xs, color=color, lw=0.7 * lw)
+        ax.fill_betweenx(c, lo, hi, color=color, alpha=0.35, lw=0)
+        ax.plot(lo, c, color=color, lw=0.7 * lw)
+        ax.plot(hi, c, color=color, lw=0.7 * lw)
     else:
-        ax.fill_between(xs, lo, hi, color=color, alpha=0.35, lw=0)
-        ax.plot(xs, lo, color=color, lw=0.7 * lw)
-        ax.plot(xs, hi, color=color, lw=0.7 * lw)
+        ax.fill_between(c, lo, hi, color=color, alpha=0.35, lw=0)
+        ax.plot(c, lo, color=color, lw=0.7 * lw)
+        ax.plot(c, hi, color=color, lw=0.7 * lw)
+    half = 0.5 * (np.nanmax(x) - np.nanmin(x)) / ENVELOPE_WINDOWS
     ax._parasim_window = (2 * half, vertical)
     return Patch(facecolor=color, edgecolor=color, alpha=0.6, label=label)
 
@@ -347,28 +360,21 @@ def mark_events(axes, events, labels=True, vertical=False):
             ax.set_xlim(limits)
     if not labels or not shown:
         return
+    # Outside the axes (above them, or right of them for altitude), where they hide no data.
     span = abs(hi - lo) or 1.0
-    box = dict(boxstyle="square,pad=0.15", facecolor="white", edgecolor="none", alpha=0.75)
-    renderer = ax0.figure.canvas.get_renderer()
-    for group in group_close([abs(pos - lo) / span for _, pos in shown], LABEL_GAP):
-        text = "\n".join(shown[i][0] for i in sorted(group))
-        pos = min(shown[i][1] for i in group)
+    fractions = [abs(pos - lo) / span for _, pos in shown]
+    gap = LABEL_GAP_UP if vertical else LABEL_GAP
+    for group in group_close(fractions, gap, side_by_side=not vertical):
+        names = [shown[i][0] for i in sorted(group)]
+        pos = shown[min(group)][1]
+        style = dict(fontsize=6.5, color="0.25", clip_on=False)
         if vertical:
             tr = transforms.blended_transform_factory(ax0.transAxes, ax0.transData)
-            label = ax0.text(0.99, pos, text.replace("\n", ", "), transform=tr, ha="right",
-                             va="bottom", fontsize=6.5, color="0.25", bbox=box, zorder=5)
+            ax0.text(1.01, pos, ", ".join(names), transform=tr, ha="left", va="center", **style)
         else:
             tr = transforms.blended_transform_factory(ax0.transData, ax0.transAxes)
-            label = ax0.text(pos, 0.98, text, transform=tr, rotation=90, ha="right", va="top",
-                             fontsize=6.5, color="0.25", bbox=box, zorder=5, linespacing=1.1)
-        # An invisible rectangle over the label: a legend placed "best" avoids rectangles, not
-        # texts.
-        extent = label.get_window_extent(renderer).transformed(ax0.transAxes.inverted())
-        if not vertical and extent.x0 < 0:  # past the left edge: to the right of its line
-            label.set_horizontalalignment("left")
-            extent = label.get_window_extent(renderer).transformed(ax0.transAxes.inverted())
-        ax0.add_patch(Rectangle((extent.x0, extent.y0), extent.width, extent.height,
-                                transform=ax0.transAxes, visible=False))
+            ax0.text(pos, 1.01, "\n".join(names), transform=tr, rotation=90, ha="left",
+                     va="bottom", linespacing=1.0, **style)
 
 
 def mark_peak(ax, t, y, unit):
@@ -389,14 +395,14 @@ class FigureWriter:
 
     def new(self, nrows=1, sharex=False, height=4.8):
         fig = Figure(figsize=(7.5, height), layout="constrained")
-        FigureCanvasAgg(fig)  # a renderer to measure the event labels with
         axes = fig.subplots(nrows, 1, sharex=sharex, squeeze=False)[:, 0]
         for ax in axes:
             ax.grid(True, alpha=0.4)
         return fig, axes
 
     def title(self, ax, what):
-        ax.set_title(f"{self.run}: {what}", fontsize=10)
+        # A figure title: the event labels take the space above the top axes.
+        ax.figure.suptitle(f"{self.run}: {what}", fontsize=10)
 
     def save(self, fig, name):
         windows = [getattr(ax, "_parasim_window", None) for ax in fig.axes]

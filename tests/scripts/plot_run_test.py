@@ -48,7 +48,9 @@ class BridgeOscillationsTest(unittest.TestCase):
         np.testing.assert_allclose(lower, [0.0, -2.0, -2.5, -3.0, 0.0])
 
     def test_crests_beyond_the_reach_are_not_joined(self):
-        hi = np.array([0.0, 2.0, 1.0, 1.0, 3.0, 0.0])  # crests 3 windows apart
+        # Crests 4 windows apart, a valley 3 windows wide: neither joined nor closed (closing
+        # over reach + 1 = 3 windows fills valleys up to 2 wide).
+        hi = np.array([0.0, 2.0, 1.0, 1.0, 1.0, 3.0, 0.0])
         lower, upper = plot_run.bridge_oscillations(-hi, hi, 2)
         np.testing.assert_allclose(upper, hi)
         np.testing.assert_allclose(lower, -hi)
@@ -61,14 +63,23 @@ class BridgeOscillationsTest(unittest.TestCase):
         np.testing.assert_allclose(lower, lo)
 
     def test_a_lone_peak_is_not_drawn_as_a_band(self):
-        # A snatch load: flat with small dips, one narrow peak. The minima's troughs at 1 and 5
-        # (0.8 either side of 8.9) are 4 windows apart and would be joined under the peak at
-        # 0.8; the maxima have one crest (the peak) and nothing to join, so neither edge moves.
-        hi = np.array([1.0, 0.9, 1.0, 9.0, 1.0, 0.9, 1.0])
+        # A snatch load: flat, one narrow peak, flat. Closing the minima would fill the narrow
+        # "valley" of -lo at the peak (lower 0.9 under 8.9); the maxima have nothing to bridge,
+        # so neither edge moves.
+        hi = np.array([1.0, 1.0, 1.0, 9.0, 1.0, 1.0, 1.0])
         lo = hi - 0.1
         lower, upper = plot_run.bridge_oscillations(lo, hi, 4)
         np.testing.assert_allclose(upper, hi)
         np.testing.assert_allclose(lower, lo)
+
+    def test_a_comb_is_closed(self):
+        # An oscillation near the window's period: most windows hold a crest (10), some none
+        # (4, 6), with ties that give no crest to join; closing over 3 windows fills the gaps.
+        hi = np.array([10.0, 10.0, 4.0, 10.0, 10.0, 10.0, 6.0, 10.0, 10.0])
+        lo = -hi
+        lower, upper = plot_run.bridge_oscillations(lo, hi, 2)
+        np.testing.assert_allclose(upper, np.full(9, 10.0))
+        np.testing.assert_allclose(lower, np.full(9, -10.0))
 
 
 class OpeningWindowTest(unittest.TestCase):
@@ -120,9 +131,15 @@ class CanopyAxisAnglesTest(unittest.TestCase):
 
 
 class GroupCloseTest(unittest.TestCase):
-    def test_groups_span_less_than_the_gap(self):
+    def test_side_by_side_names_widen_the_label(self):
+        # 0.0 takes [0, 0.02); 0.01 joins and the label takes [0, 0.04); 0.025 joins.
         positions = [0.50, 0.0, 0.01, 0.025, 0.9]
-        self.assertEqual(plot_run.group_close(positions, 0.02), [[1, 2], [3], [0], [4]])
+        self.assertEqual(plot_run.group_close(positions, 0.02), [[1, 2, 3], [0], [4]])
+
+    def test_one_line_labels_span_less_than_the_gap(self):
+        positions = [0.50, 0.0, 0.01, 0.025, 0.9]
+        self.assertEqual(plot_run.group_close(positions, 0.02, side_by_side=False),
+                         [[1, 2], [3], [0], [4]])
 
 
 class EventsFromStatusesTest(unittest.TestCase):
