@@ -216,8 +216,9 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   if (!csv_path.empty()) {
     csv_file.reset(std::fopen(csv_path.c_str(), "w"));
     if (!csv_file) {
-      err << "error: --out " << csv_path << ": cannot write: " << std::strerror(errno) << "\n";
-      return 2;
+      err << "error: " << (options.csv_path.empty() ? "--plot: " : "--out ") << csv_path
+          << ": cannot write: " << std::strerror(errno) << "\n";
+      return options.csv_path.empty() ? 1 : 2;  // a temporary file is no input of the user's
     }
   }
 

@@ -1,6 +1,7 @@
 // The `parasim` executable as a user runs it: a separate process, its exit code, its output.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -215,6 +216,21 @@ TEST(ParasimCliTest, UntilAltitudeStopsThere) {
   EXPECT_NE(r.output.find("h = 2000.0 m"), std::string::npos) << r.output;
 }
 
+// A folder or file of this process alone: the machine's temporary folder is shared with other
+// runs of these tests.
+std::string OwnTempPath(const std::string& name) {
+  return TempPath(name + "_" + std::to_string(getpid()));
+}
+
+// Removes its paths when the test ends, passed or not.
+struct RemovedAtEnd {
+  std::vector<std::string> paths;
+  ~RemovedAtEnd() {
+    std::error_code ec;
+    for (const std::string& p : paths) std::filesystem::remove_all(p, ec);
+  }
+};
+
 // A PNG file: the eight-byte signature, then an IHDR chunk (the PNG specification, 5.2-5.3).
 bool IsPng(const std::string& path) {
   const std::string bytes = ReadFile(path);
@@ -246,8 +262,9 @@ const char* const kFigures[] = {
     "alpha_beta_vs_time.png"};
 
 TEST(ParasimCliTest, PlotWritesTheFiguresAndNothingElse) {
-  const std::string dir = TempPath("plots");
-  const std::string tmp = TempPath("plots_tmpdir");  // where the run's temporary files go
+  const std::string dir = OwnTempPath("plots");
+  const std::string tmp = OwnTempPath("plots_tmpdir");  // where the run's temporary files go
+  const RemovedAtEnd cleanup{{dir, tmp}};
   std::filesystem::remove_all(dir);
   std::filesystem::remove_all(tmp);
   std::filesystem::create_directories(tmp);
@@ -268,8 +285,9 @@ TEST(ParasimCliTest, PlotWritesTheFiguresAndNothingElse) {
 }
 
 TEST(ParasimCliTest, PlotWithoutQuietListsTheFiguresAndKeepsOutOnlyIfAsked) {
-  const std::string dir = TempPath("plots_listed");
-  const std::string csv = TempPath("plots_listed.csv");
+  const std::string dir = OwnTempPath("plots_listed");
+  const std::string csv = OwnTempPath("plots_listed.csv");
+  const RemovedAtEnd cleanup{{dir, csv}};
   std::filesystem::remove_all(dir);
   std::filesystem::remove(csv);
   const Result r = RunParasim("run " + kSource + "/config/missions/ard.yaml --rate 10 --out " +
@@ -284,7 +302,8 @@ TEST(ParasimCliTest, PlotWithoutQuietListsTheFiguresAndKeepsOutOnlyIfAsked) {
 }
 
 TEST(ParasimCliTest, PlotOfAnSm2RunAddsTheCanopyAttitude) {
-  const std::string dir = TempPath("plots_sm2");
+  const std::string dir = OwnTempPath("plots_sm2");
+  const RemovedAtEnd cleanup{{dir}};
   std::filesystem::remove_all(dir);
   const Result r = RunParasim("run " + kSource +
                               "/config/missions/ard.yaml --model sm2 --until-altitude 6000 "
@@ -300,9 +319,10 @@ TEST(ParasimCliTest, PlotOfAnSm2RunAddsTheCanopyAttitude) {
 }
 
 TEST(ParasimCliTest, QuietPlotFailureStillSaysWhy) {
-  const std::string dir = TempPath("plots_failing");
+  const std::string dir = OwnTempPath("plots_failing");
   std::filesystem::remove_all(dir);
-  const std::string script = TempPath("failing_plot.py");
+  const std::string script = OwnTempPath("failing_plot.py");
+  const RemovedAtEnd cleanup{{dir, script}};
   {
     std::ofstream out(script);
     out << "import sys\nprint('the failing script speaks', file=sys.stderr)\nsys.exit(2)\n";
