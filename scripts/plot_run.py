@@ -131,7 +131,8 @@ def bridge_oscillations(lo, hi, reach):
         crests = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
         for a, b in zip(crests[:-1], crests[1:]):
             if 1 < b - a <= reach:
-                joined[a : b + 1] = np.maximum(joined[a : b + 1], np.linspace(v[a], v[b], b - a + 1))
+                line = np.linspace(v[a], v[b], b - a + 1)
+                joined[a : b + 1] = np.maximum(joined[a : b + 1], line)
         return np.maximum(closed, joined)
 
     def near(changed):
@@ -535,12 +536,17 @@ def plot_opening(columns, statuses, p, events, out):
     ax = axes[2]
     final = columns[f"{p}.drag_area_m2"][np.searchsorted(t, t1)]
     ax.annotate(
-        f"{final:.1f} m$^2$ at {t1:.2f} s" + ("" if fully_open else " (released)"),
+        f"{final:.1f} m$^2$ at {t1:.2f} s",
         (t1, final), xytext=(-6, -10), textcoords="offset points", ha="right", fontsize=7,
     )
     axes[2].set_xlabel("time (s)")
     axes[0].set_xlim(lo, hi)
-    end = "full inflation" if fully_open else "release before full inflation"
+    if fully_open:
+        end = "full inflation"
+    elif t1 >= t[-1]:
+        end = "the end of the run, not fully inflated"
+    else:
+        end = "release, not fully inflated"
     out.title(axes[0], f"{p} opening, snatch at {t0:.2f} s to {end} at {t1:.2f} s")
     marks = list(events)
     if fully_open and not any(abs(te - t1) < 1e-6 for _, te in events):

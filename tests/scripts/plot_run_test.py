@@ -85,7 +85,9 @@ class BridgeOscillationsTest(unittest.TestCase):
 class OpeningWindowTest(unittest.TestCase):
     def test_snatch_to_the_first_open_sample(self):
         t = np.arange(7.0)
-        status = np.array(["stowed", "stowed", "inflating", "inflating", "open", "open", "released"])
+        status = np.array(
+            ["stowed", "stowed", "inflating", "inflating", "open", "open", "released"]
+        )
         self.assertEqual(plot_run.opening_window(t, status), (2.0, 4.0, True))
 
     def test_released_before_full_inflation(self):
