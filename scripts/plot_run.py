@@ -282,7 +282,12 @@ def read_run_info(path):
     except (ValueError, UnicodeDecodeError) as e:
         raise InputError(f"{path}: not a run description (JSON): {e}") from None
     try:
-        events = [(str(e["name"]), float(e["time_s"])) for e in info.get("events", [])]
+        # A time of null (not finite where it was written) has no place on an axis.
+        events = [
+            (str(e["name"]), float(e["time_s"]))
+            for e in info.get("events", [])
+            if e["time_s"] is not None
+        ]
         return str(info["mission"]), str(info["model"]), events
     except (KeyError, TypeError, ValueError) as e:
         raise InputError(
@@ -336,7 +341,7 @@ def trace(ax, x, y, label=None, color=None, vertical=False, lw=1.0):
 
 
 def legend(ax, handles, **kwargs):
-    """A legend of the labelled handles (an envelope is always labelled as one), if any."""
+    """A legend of the labelled handles, if any."""
     handles = [h for h in handles if h is not None and not h.get_label().startswith("_")]
     if handles:
         ax.legend(handles=handles, fontsize=8, **kwargs)

@@ -4,8 +4,11 @@
 Run by ctest (tests/scripts/CMakeLists.txt): /usr/bin/python3 plot_run_test.py SCRIPTS_DIR
 """
 
+import json
 import math
+import os
 import sys
+import tempfile
 import unittest
 
 import numpy as np
@@ -152,6 +155,28 @@ class EventsFromStatusesTest(unittest.TestCase):
         names = [(n, te) for n, te, _ in plot_run.events_from_statuses(t, statuses, stages)]
         self.assertEqual(names, [("d_snatch", 1.0), ("d_stage2", 2.0), ("d_open", 3.0),
                                  ("d_released", 5.0)])
+
+
+class ReadRunInfoTest(unittest.TestCase):
+    def read(self, info):
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "run.json")
+            with open(path, "w") as f:
+                f.write(info if isinstance(info, str) else json.dumps(info))
+            return plot_run.read_run_info(path)
+
+    def test_mission_model_and_events(self):
+        info = {"mission": 'ARD "1998"', "mission_file": "ard.yaml", "model": "SM2",
+                "events": [{"name": "drogue_snatch", "time_s": 3.34, "altitude_m": 13430.0,
+                            "what": "snatch drogue"},
+                           {"name": "odd", "time_s": None, "altitude_m": None, "what": ""}]}
+        self.assertEqual(self.read(info), ('ARD "1998"', "SM2", [("drogue_snatch", 3.34)]))
+
+    def test_not_a_run_description(self):
+        with self.assertRaises(plot_run.InputError):
+            self.read("{not json")
+        with self.assertRaises(plot_run.InputError):
+            self.read({"mission": "ARD", "events": []})  # no model
 
 
 if __name__ == "__main__":
