@@ -54,6 +54,10 @@ parachutes:
       bridle_length_m: 2.0               # [E] the riser takes 25 - 9 - 2 = 14 m
       # [E] three points on the back cover, 120 deg apart, 0.35 m off the axis
       bridle_attachments_m: [[1.85, 0, -0.35], [1.85, 0.303, 0.175], [1.85, -0.303, 0.175]]
+      # [E] twist of riser and bridles about the riser axis (docs/sm1-vs-sm2.md, "Torsion"):
+      # a 50 mm strap's tension stiffness T b^2 / (12 l) plus 50 N m/rad for the harness, damping
+      # ratio ~0.3 of the twist mode with the canopy (I_eff ~ 50 kg m^2)
+      torsion: {riser_width_m: 0.05, stiffness_N_m_rad: 50, damping_N_m_s_rad: 30}
   - name: main
     canopy_count: 3                      # [P] cluster of three
     nominal_diameter_m: 22.9             # [P] polyconical slotted, S0 = 411.9 m^2 each [D]
@@ -81,6 +85,11 @@ parachutes:
       bridle_length_m: 3.0               # [E] the riser takes 50 - 22 - 3 = 25 m
       # [E] three points 120 deg apart, 0.5 m off the axis; the last is the one cut at 5360 m
       bridle_attachments_m: [[1.85, 0, -0.5], [1.85, 0.433, 0.25], [1.85, -0.433, 0.25]]
+      # [E] as the drogue's, 100 mm strap; damping ratio ~0.3 with I_eff ~ 1660 kg m^2
+      torsion: {riser_width_m: 0.1, stiffness_N_m_rad: 200, damping_N_m_s_rad: 350}
+      # [E] the three canopies, centres ~8.9 m off the axis, resist the cluster's spin as they
+      # resist a cross-flow: C_lp ~ -(8.9 / 39.7)^2 (C_T0 + C_N_alpha ~ 1.3) (docs/sm1-vs-sm2.md)
+      spin_damping_coefficient: -0.065
 
 events:
   - name: mortar_fire                    # [P] t = 0 at 13994 m; the pilot chute's own drag

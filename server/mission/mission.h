@@ -105,6 +105,13 @@ struct Sm2Parachute {
   std::optional<double> rotational_added_inertia_m2;    ///< i_n / a_x; empty: Lamb's spheroid
   std::optional<Eigen::Vector2d> inertia_kg_m2;         ///< (axial, transverse); empty: shell
   double trim_offset_deg = 0;                           ///< canopy aerodynamic axis tilt
+  double spin_damping_coefficient = 0;                  ///< C_lp of the canopy's spin (<= 0)
+  /// Torsion of the suspension about the riser axis (the `torsion` map; all zero: a free
+  /// swivel): a constant stiffness, the width of a flat riser strap (its tension gives it the
+  /// stiffness T b^2 / (12 l)), and a damping.
+  double torsional_stiffness_N_m_rad = 0;
+  double riser_width_m = 0;
+  double torsional_damping_N_m_s_rad = 0;
 };
 
 struct Parachute {

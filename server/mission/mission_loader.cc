@@ -660,7 +660,7 @@ Sm2Parachute Loader::ParseSm2Parachute(const Field& f, const Parachute& chute) c
   const MapView m =
       Map(f, {"aero_table", "lines_length_m", "bridle_length_m", "bridle_attachments_m",
               "bridle_length_offsets_m", "normal_added_mass_ratio", "rotational_added_inertia_m2",
-              "inertia_kg_m2", "trim_offset_deg"});
+              "inertia_kg_m2", "trim_offset_deg", "spin_damping_coefficient", "torsion"});
   Sm2Parachute s;
   s.given = true;
   if (const Field* table = m.Find("aero_table")) {
@@ -715,6 +715,13 @@ Sm2Parachute Loader::ParseSm2Parachute(const Field& f, const Parachute& chute) c
                                       inertia->Number("transverse", Range::Positive()));
   }
   s.trim_offset_deg = m.NumberOr("trim_offset_deg", 0, Range::Closed(-45, 45));
+  s.spin_damping_coefficient = m.NumberOr("spin_damping_coefficient", 0, Range::Closed(-1, 0));
+  if (const std::optional<MapView> t =
+          m.OptionalMap("torsion", {"stiffness_N_m_rad", "riser_width_m", "damping_N_m_s_rad"})) {
+    s.torsional_stiffness_N_m_rad = t->NumberOr("stiffness_N_m_rad", 0, Range::NonNegative());
+    s.riser_width_m = t->NumberOr("riser_width_m", 0, Range::NonNegative());
+    s.torsional_damping_N_m_s_rad = t->NumberOr("damping_N_m_s_rad", 0, Range::NonNegative());
+  }
   return s;
 }
 

@@ -12,5 +12,6 @@ add_library(parasim_physics
   dryden.cc
   gust_field.cc
   added_mass.cc
+  suspension_torsion.cc
 )
 target_link_libraries(parasim_physics PUBLIC parasim_common PRIVATE parasim_warnings)

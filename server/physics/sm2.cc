@@ -10,6 +10,7 @@
 #include "physics/parachute.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
+#include "physics/suspension_torsion.h"
 
 namespace parasim::physics {
 
@@ -319,6 +320,10 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
       C.aero_force_C_N = loads.force_C_N;
       C.aero_moment_C_Nm = loads.moment_C_Nm;
     }
+    // Spin damping: q_dyn S D C_lp p D / V = rho V S D^2 C_lp p / 2.
+    const double D = chute.reference_length_m;
+    C.aero_moment_C_Nm[0] += 0.5 * air.density_kg_m3 * C.airspeed_m_s * reference_area_m2 * D * D *
+                             chute.spin_damping_coefficient * C.w_C_rad_s[0];
 
     // Added mass (MODEL.md, "SM2", item 3): axial as SM1's m_a (eq. 10), normal and rotational in
     // proportion; it follows the density (and, if asked, the inflation) of the canopy.
@@ -436,10 +441,33 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
       bridle_moment_E += g.arm_E_m.cross(pull_E);
     }
   }
+  // Torsion about the riser axis (suspension_torsion.h), while the riser and a bridle hold the
+  // payload: equal and opposite couples on canopy and payload.
+  Eigen::Vector3d twist_moment_on_canopy_E = Eigen::Vector3d::Zero();
+  C.sin_twist = C.twist_rate_rad_s = C.twist_moment_Nm = 0;
+  const bool has_torsion = sus.torsional_stiffness_N_m_rad > 0 ||
+                           sus.torsion_radius_of_gyration_m > 0 ||
+                           sus.torsional_damping_N_m_s_rad > 0;
+  if (has_torsion && intact_bridles > 0) {
+    const Eigen::Vector3d& axis_E = elements[kRiserElement].unit_E;  // canopy towards payload
+    const double r_g = sus.torsion_radius_of_gyration_m;
+    const double riser_tension_N = std::max(C.elements[kRiserElement].tension_N, 0.0);
+    const double stiffness =
+        sus.torsional_stiffness_N_m_rad +
+        (r_g > 0 ? TensionTorsionalStiffnessN_m_rad(riser_tension_N, r_g, sus.riser_length_m) : 0);
+    const SuspensionTwist twist = SuspensionTwistMoment(
+        axis_E, C.C_CE.row(1).transpose(), Q.C_BE.row(1).transpose(),
+        C.C_CE.transpose() * C.w_C_rad_s, w_payload_E, stiffness, sus.torsional_damping_N_m_s_rad);
+    twist_moment_on_canopy_E = twist.moment_on_canopy_E_Nm;
+    C.sin_twist = twist.sin_twist;
+    C.twist_rate_rad_s = twist.twist_rate_rad_s;
+    C.twist_moment_Nm = twist.moment_on_canopy_E_Nm.dot(axis_E);
+  }
   Q.riser_force_B_N += Q.C_BE * bridle_force_E;
-  Q.riser_moment_B_Nm += Q.C_BE * bridle_moment_E;
+  Q.riser_moment_B_Nm += Q.C_BE * (bridle_moment_E - twist_moment_on_canopy_E);
   C.suspension_force_C_N = C.C_CE * canopy_force_E;
-  C.suspension_moment_C_Nm = lines_C.cross(C.suspension_force_C_N);
+  C.suspension_moment_C_Nm =
+      lines_C.cross(C.suspension_force_C_N) + C.C_CE * twist_moment_on_canopy_E;
 
   const Sm2ElementQuantities& riser = C.elements[kRiserElement];
   if (suspension_only) return;

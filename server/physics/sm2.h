@@ -46,6 +46,13 @@ struct Sm2SuspensionParameters {
   std::vector<double> bridle_lengths_m;                 ///< unstretched, one per attachment
   double bridle_stiffness_N_m = 0;                      ///< each
   double bridle_damping_N_s_m = 0;                      ///< each
+  /// Torsion about the riser axis between canopy and payload (suspension_torsion.h): stiffness
+  /// k_t = torsional_stiffness + T_riser r_g^2 / riser_length (a constant part, and the part the
+  /// riser's tension gives a strap of radius of gyration r_g), damping c_t. All zero: the
+  /// payload's roll relative to the canopy is free (a frictionless swivel).
+  double torsional_stiffness_N_m_rad = 0;
+  double torsion_radius_of_gyration_m = 0;
+  double torsional_damping_N_m_s_rad = 0;
   /// Weak damper from the joint to the bridles' mean attachment point: keeps the joint's force
   /// balance regular when every element is slack (MODEL.md, "SM2", item 5).
   double joint_regularisation_N_s_m = 1;
@@ -59,6 +66,10 @@ struct Sm2ParachuteParameters {
   double rotational_added_inertia_m2 = 1;                   ///< i_n / a_x
   Eigen::Vector3d inertia_kg_m2 = Eigen::Vector3d::Ones();  ///< (axial, transverse, transverse)
   double trim_offset_rad = 0;  ///< aerodynamic axis tilted about y_C by this (asymmetry)
+  /// C_lp of the spin about the canopy's axis, M_x = q_dyn S D C_lp (p D / V) with the reference
+  /// area and length of the canopy table (canopy_aero.h has no spin moment; a cluster's canopies
+  /// spread about the axis resist its rotation as they resist a cross-flow). 0: free spin.
+  double spin_damping_coefficient = 0;
   Sm2SuspensionParameters suspension;
 };
 
@@ -98,8 +109,11 @@ struct Sm2CanopyQuantities {
   Eigen::Vector3d suspension_force_C_N = Eigen::Vector3d::Zero();
   Eigen::Vector3d suspension_moment_C_Nm = Eigen::Vector3d::Zero();
   Eigen::Vector3d joint_velocity_E_m_s = Eigen::Vector3d::Zero();  ///< from the force balance
-  std::vector<Sm2ElementQuantities> elements;                      ///< riser, then bridles
-  bool cleared = false;  ///< zeroed by ClearCanopy and not computed since
+  double sin_twist = 0;         ///< of the suspension about the riser axis (canopy from payload)
+  double twist_rate_rad_s = 0;  ///< its rate
+  double twist_moment_Nm = 0;   ///< torsion moment on the canopy about the riser axis
+  std::vector<Sm2ElementQuantities> elements;  ///< riser, then bridles
+  bool cleared = false;                        ///< zeroed by ClearCanopy and not computed since
 };
 
 struct Sm2Quantities {

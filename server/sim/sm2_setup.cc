@@ -47,6 +47,7 @@ StatusOr<physics::Sm2Parameters> MakeSm2Parameters(const mission::Mission& missi
         2.0 / 3.0 * chute.mass_kg * r_eq * r_eq, 5.0 / 12.0 * chute.mass_kg * r_eq * r_eq));
     c.inertia_kg_m2 = Eigen::Vector3d(inertia[0], inertia[1], inertia[1]);
     c.trim_offset_rad = s.trim_offset_deg * kDegToRad;
+    c.spin_damping_coefficient = s.spin_damping_coefficient;
 
     // Suspension: the riser takes what the lines and bridles leave of l_0; elements get
     // SM1's stiffnesses and one time constant c / k, so that riser and bridles in line give
@@ -72,6 +73,10 @@ StatusOr<physics::Sm2Parameters> MakeSm2Parameters(const mission::Mission& missi
     // enough to leave the results unchanged (ARD event altitudes within 0.1 m, peaks 0.1 %).
     e.joint_regularisation_N_s_m =
         std::max(1.0, 1e-2 * std::max(e.riser_damping_N_s_m, e.bridle_damping_N_s_m));
+    // Torsion about the riser axis: a flat strap of width b has r_g = b / sqrt(12).
+    e.torsional_stiffness_N_m_rad = s.torsional_stiffness_N_m_rad;
+    e.torsion_radius_of_gyration_m = s.riser_width_m / std::sqrt(12.0);
+    e.torsional_damping_N_m_s_rad = s.torsional_damping_N_m_s_rad;
     e.bridle_attachments_B_m = s.bridle_attachments_B_m;
     for (size_t j = 0; j < s.bridle_attachments_B_m.size(); ++j) {
       e.bridle_lengths_m.push_back(s.bridle_length_m + s.bridle_length_offsets_m[j]);

@@ -272,8 +272,50 @@ TEST(Sm2ModelTest, CanopyAtRestInCalmVacuumHasOnlyGravityInItsRows) {
 // the payload, both canopies and both joints, in the order the integrator takes them, in reverse
 // and shuffled (which restore the parts a column before changed), with a stowed parachute in
 // between.
+// The torsion about the riser axis (suspension_torsion.h) adds equal and opposite couples about
+// that axis to canopy and payload, and nothing else.
+TEST(Sm2ModelTest, TorsionAddsEqualAndOppositeCouplesAboutTheRiserAxis) {
+  Sm2Parameters plain_parameters = TwoBridleParameters();
+  Sm2Parameters twisted_parameters = plain_parameters;
+  Sm2SuspensionParameters& s = twisted_parameters.parachutes[0].suspension;
+  s.torsional_stiffness_N_m_rad = 40;
+  s.torsion_radius_of_gyration_m = 0.03;
+  s.torsional_damping_N_m_s_rad = 15;
+  const Sm2Model plain(plain_parameters), twisted(twisted_parameters);
+  const Sm1Mode mode = OpenMode();
+  std::vector<double> y = GenericState(plain, mode);
+  // Twist the canopy about its axis by 0.3 rad and spin it: a twist and a twist rate.
+  const int b = L2::Base(0);
+  Eigen::Map<Eigen::Vector4d> e(y.data() + b + L2::kCanopyQuaternion);
+  e = QuaternionFromEarthToBody(
+      Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+      EarthToBody(Quaternion(e)));
+  y[static_cast<size_t>(b + L2::kCanopyRate + 0)] = 0.4;
+  Sm2Quantities q0, q1;
+  plain.ComputeQuantities(0, y.data(), mode, &q0);
+  twisted.ComputeQuantities(0, y.data(), mode, &q1);
+  const Sm2CanopyQuantities &c0 = q0.canopies[0], &c1 = q1.canopies[0];
+  const Eigen::Vector3d on_canopy_E =
+      c1.C_CE.transpose() * (c1.suspension_moment_C_Nm - c0.suspension_moment_C_Nm);
+  const Eigen::Vector3d on_payload_E =
+      q1.payload.C_BE.transpose() * (q1.payload.riser_moment_B_Nm - q0.payload.riser_moment_B_Nm);
+  EXPECT_GT(on_canopy_E.norm(), 1.0);
+  EXPECT_LT((on_canopy_E + on_payload_E).norm(), 1e-9 * on_canopy_E.norm());
+  // About the riser axis, of the size the twist and its rate give.
+  const double k = 40 + c1.elements[0].tension_N * 0.03 * 0.03 / s.riser_length_m;
+  EXPECT_NEAR(c1.twist_moment_Nm, -(k * c1.sin_twist + 15 * c1.twist_rate_rad_s), 1e-9);
+  EXPECT_NEAR(std::abs(c1.twist_moment_Nm), on_canopy_E.norm(), 1e-9);
+  EXPECT_NEAR(std::abs(c1.sin_twist), std::sin(0.3), 0.05);  // the riser is not quite on x_C
+  // Forces unchanged.
+  EXPECT_LT((c1.suspension_force_C_N - c0.suspension_force_C_N).norm(), 1e-12);
+  EXPECT_LT((q1.payload.riser_force_B_N - q0.payload.riser_force_B_N).norm(), 1e-12);
+}
+
 TEST(Sm2ModelTest, ColumnResidualsAreTheResidualsBitsInAnyOrder) {
   Sm2Parameters parameters = TwoBridleParameters();
+  parameters.parachutes[0].suspension.torsional_stiffness_N_m_rad = 40;  // torsion in the columns
+  parameters.parachutes[0].suspension.torsion_radius_of_gyration_m = 0.03;
+  parameters.parachutes[0].suspension.torsional_damping_N_m_s_rad = 15;
   parameters.parachutes.push_back(parameters.parachutes[0]);  // stowed
   parameters.parachutes.push_back(parameters.parachutes[0]);
   parameters.parachutes[2].suspension.riser_length_m = 6;
