@@ -124,6 +124,18 @@ events:
     at: {altitude_m: 5360}
     actions: [{bridle_cut: {parachute: main, count: 1}}]
 
+sm2:
+  # [C] SM2's own calibration to the same published sequence (its capsule hangs near its trim
+  # under the drogue where SM1's swings, so SM1's values put the drogue release after the main
+  # snatch); SM1 ignores it. Reproduce with
+  # `parasim calibrate config/missions/ard.sm2.calibration.yaml`.
+  calibration:
+    initial_state.airspeed_m_s: 170.135                 # to the altitude at drogue snatch
+    "parachutes.drogue.stages[0].fraction": 0.854229    # to the altitude at drogue disreef
+    parachutes.drogue.drag_area_m2: 17.2341             # to the altitude at main snatch
+    "parachutes.main.stages[0].fraction": 0.156986      # to the altitude at main stage 2
+    "parachutes.main.stages[1].fraction": 0.352069      # to the altitude at main stage 3
+
 initial_state:
   altitude_m: 13994                      # [P] at mortar fire
   airspeed_m_s: 170.135                      # [C] to the altitude at drogue snatch (published 150-200)

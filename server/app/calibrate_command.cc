@@ -11,6 +11,7 @@
 
 #include "common/error.h"
 #include "mission/mission_loader.h"
+#include "mission/mission_parameters.h"
 #include "sim/simulation.h"
 
 namespace parasim::app {
@@ -22,47 +23,6 @@ int LineOf(const YAML::Node& node) { return node.Mark().is_null() ? 0 : node.Mar
 [[noreturn]] void Fail(const std::string& file, const YAML::Node& node, const std::string& field,
                        const std::string& what) {
   throw InputError(FormatInputError(file, LineOf(node), field, what));
-}
-
-const char* kParameterHelp =
-    "initial_state.airspeed_m_s, initial_state.flight_path_angle_deg, "
-    "parachutes.NAME.drag_area_m2, parachutes.NAME.stages[I].fraction";
-
-// A parameter name resolved against a mission.
-struct ParameterRef {
-  enum class Kind { kAirspeed, kFlightPath, kDragArea, kStageFraction } kind;
-  int parachute = -1;
-  int stage = -1;
-};
-
-StatusOr<ParameterRef> Resolve(const mission::Mission& mission, const std::string& name) {
-  if (name == "initial_state.airspeed_m_s") return ParameterRef{ParameterRef::Kind::kAirspeed};
-  if (name == "initial_state.flight_path_angle_deg") {
-    return ParameterRef{ParameterRef::Kind::kFlightPath};
-  }
-  static const std::regex kDragArea(R"(parachutes\.([^.\[\]]+)\.drag_area_m2)");
-  static const std::regex kStage(R"(parachutes\.([^.\[\]]+)\.stages\[(\d+)\]\.fraction)");
-  std::smatch match;
-  const bool drag = std::regex_match(name, match, kDragArea);
-  const bool stage = !drag && std::regex_match(name, match, kStage);
-  if (!drag && !stage) {
-    return InvalidArgumentError("unknown parameter '" + name + "'; allowed: " + kParameterHelp);
-  }
-  ParameterRef ref{drag ? ParameterRef::Kind::kDragArea : ParameterRef::Kind::kStageFraction};
-  for (size_t i = 0; i < mission.parachutes.size(); ++i) {
-    if (mission.parachutes[i].name == match[1].str()) ref.parachute = static_cast<int>(i);
-  }
-  if (ref.parachute < 0) return NotFoundError("no parachute named '" + match[1].str() + "'");
-  if (stage) {
-    const int count =
-        static_cast<int>(mission.parachutes[static_cast<size_t>(ref.parachute)].stages.size());
-    ref.stage = std::stoi(match[2].str());
-    if (ref.stage >= count - 1) {
-      return InvalidArgumentError(name + ": stage index must be 0.." + std::to_string(count - 2) +
-                                  " (the last stage takes the remainder)");
-    }
-  }
-  return ref;
 }
 
 double AltitudeAt(const sim::Simulation& simulation, const std::string& event, bool* found) {
@@ -77,55 +37,6 @@ double AltitudeAt(const sim::Simulation& simulation, const std::string& event, b
 }
 
 }  // namespace
-
-StatusOr<double> GetParameter(const mission::Mission& mission, const std::string& name) {
-  StatusOr<ParameterRef> ref = Resolve(mission, name);
-  if (!ref.ok()) return ref.status();
-  switch (ref->kind) {
-    case ParameterRef::Kind::kAirspeed:
-      return mission.initial.airspeed_m_s;
-    case ParameterRef::Kind::kFlightPath:
-      return mission.initial.flight_path_angle_deg;
-    case ParameterRef::Kind::kDragArea:
-      return mission.parachutes[static_cast<size_t>(ref->parachute)].drag_area_m2;
-    case ParameterRef::Kind::kStageFraction:
-      return mission.parachutes[static_cast<size_t>(ref->parachute)]
-          .stages[static_cast<size_t>(ref->stage)]
-          .fraction;
-  }
-  return InternalError("unreachable");
-}
-
-Status SetParameter(mission::Mission* mission, const std::string& name, double value) {
-  StatusOr<ParameterRef> ref = Resolve(*mission, name);
-  if (!ref.ok()) return ref.status();
-  switch (ref->kind) {
-    case ParameterRef::Kind::kAirspeed:
-      if (!(value > 0)) return InvalidArgumentError(name + " must stay > 0");
-      mission->initial.airspeed_m_s = value;
-      return OkStatus();
-    case ParameterRef::Kind::kFlightPath:
-      mission->initial.flight_path_angle_deg = value;
-      return OkStatus();
-    case ParameterRef::Kind::kDragArea:
-      if (!(value > 0)) return InvalidArgumentError(name + " must stay > 0");
-      mission->parachutes[static_cast<size_t>(ref->parachute)].drag_area_m2 = value;
-      return OkStatus();
-    case ParameterRef::Kind::kStageFraction: {
-      auto& stages = mission->parachutes[static_cast<size_t>(ref->parachute)].stages;
-      stages[static_cast<size_t>(ref->stage)].fraction = value;
-      double others = 0;
-      for (size_t k = 0; k + 1 < stages.size(); ++k) others += stages[k].fraction;
-      if (!(value > 0) || !(others < 1)) {
-        return InvalidArgumentError(name + " = " + std::to_string(value) +
-                                    " leaves no positive fraction for the last stage");
-      }
-      stages.back().fraction = 1 - others;
-      return OkStatus();
-    }
-  }
-  return InternalError("unreachable");
-}
 
 CalibrationSpec LoadCalibrationSpec(const std::string& path) {
   YAML::Node root;
@@ -156,6 +67,15 @@ CalibrationSpec LoadCalibrationSpec(const std::string& path) {
       const std::filesystem::path p(text(value, key));
       spec.mission_path =
           p.is_absolute() ? p.string() : (std::filesystem::path(path).parent_path() / p).string();
+    } else if (key == "model") {
+      const std::string model = text(value, key);
+      if (model == "sm1") {
+        spec.model = sim::ModelKind::kSm1;
+      } else if (model == "sm2") {
+        spec.model = sim::ModelKind::kSm2;
+      } else {
+        Fail(path, value, key, "unknown model '" + model + "'; allowed: sm1, sm2");
+      }
     } else if (key == "tolerance_m") {
       spec.tolerance_m = number(value, key);
       if (!(spec.tolerance_m > 0)) Fail(path, value, key, "must be > 0");
@@ -189,7 +109,7 @@ CalibrationSpec LoadCalibrationSpec(const std::string& path) {
       }
     } else {
       Fail(path, item.first, key,
-           "unknown key; allowed: mission, tolerance_m, max_sweeps, targets");
+           "unknown key; allowed: mission, model, tolerance_m, max_sweeps, targets");
     }
   }
   if (spec.mission_path.empty())
@@ -200,6 +120,14 @@ CalibrationSpec LoadCalibrationSpec(const std::string& path) {
 
 StatusOr<CalibrationResult> Calibrate(const CalibrationSpec& spec, mission::Mission mission) {
   CalibrationResult result;
+  sim::SimulationOptions options;
+  options.model = spec.model;
+  if (spec.model == sim::ModelKind::kSm2) {
+    // From SM2's own values; the block emptied, so that it does not undo the parameters varied.
+    StatusOr<mission::Mission> sm2 = mission::WithSm2Calibration(std::move(mission));
+    if (!sm2.ok()) return sm2.status();
+    mission = std::move(sm2).value();
+  }
   for (const CalibrationTarget& t : spec.targets) {
     StatusOr<double> v = GetParameter(mission, t.parameter);
     if (!v.ok()) return v.status();
@@ -208,7 +136,7 @@ StatusOr<CalibrationResult> Calibrate(const CalibrationSpec& spec, mission::Miss
   // One run to the last target event; returns each target event's altitude.
   auto run = [&](const mission::Mission& m) -> StatusOr<std::vector<double>> {
     ++result.runs;
-    sim::Simulation simulation(std::make_shared<const mission::Mission>(m));
+    sim::Simulation simulation(std::make_shared<const mission::Mission>(m), options);
     if (Status s = simulation.Initialize(); !s.ok()) return s;
     std::vector<double> altitudes(spec.targets.size(), 0.0);
     std::vector<bool> seen(spec.targets.size(), false);
@@ -304,8 +232,8 @@ int RunCalibrate(const std::string& path, std::ostream& out, std::ostream& err) 
     return 1;
   }
   char line[256];
-  out << "Calibration of " << spec.mission_path << " (" << result->runs << " runs, "
-      << result->sweeps << " sweeps)\n\n";
+  out << "Calibration of " << spec.mission_path << " with " << sim::ModelName(spec.model) << " ("
+      << result->runs << " runs, " << result->sweeps << " sweeps)\n\n";
   std::snprintf(line, sizeof line, "  %-20s %12s %12s %8s   %-40s %12s %12s\n", "event", "target m",
                 "simulated m", "error %", "parameter", "was", "calibrated");
   out << line;
@@ -322,8 +250,10 @@ int RunCalibrate(const std::string& path, std::ostream& out, std::ostream& err) 
         << " sweeps\n";
     return 1;
   }
-  out << "\nAll targets within " << spec.tolerance_m
-      << " m. Put the calibrated values into the mission file.\n";
+  out << "\nAll targets within " << spec.tolerance_m << " m. Put the calibrated values into "
+      << (spec.model == sim::ModelKind::kSm2 ? "the mission's sm2.calibration map"
+                                             : "the mission file")
+      << ".\n";
   return 0;
 }
 

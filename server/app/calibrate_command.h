@@ -4,6 +4,7 @@
 //
 // Calibration file (YAML):
 //   mission: ard.yaml                # relative to the calibration file
+//   model: sm1                       # or sm2: the model whose runs are fitted (default sm1)
 //   tolerance_m: 0.5                 # stop when every target is within this
 //   max_sweeps: 12
 //   targets:                         # in the order they are solved
@@ -14,6 +15,8 @@
 // within tolerance. Parameters: initial_state.airspeed_m_s, initial_state.flight_path_angle_deg,
 // parachutes.NAME.drag_area_m2, parachutes.NAME.stages[I].fraction (the last stage of that
 // parachute takes 1 minus the others, so the fractions keep summing to 1).
+// With `model: sm2` the fit starts from the mission as SM2 runs it (its `sm2.calibration` values
+// applied) and its result belongs in that map (docs/calibration.md).
 #pragma once
 
 #include <iosfwd>
@@ -22,6 +25,8 @@
 
 #include "common/status.h"
 #include "mission/mission.h"
+#include "mission/mission_parameters.h"
+#include "sim/descent_model.h"
 
 namespace parasim::app {
 
@@ -33,6 +38,7 @@ struct CalibrationTarget {
 
 struct CalibrationSpec {
   std::string mission_path;
+  sim::ModelKind model = sim::ModelKind::kSm1;
   double tolerance_m = 0.5;
   int max_sweeps = 12;
   std::vector<CalibrationTarget> targets;
@@ -51,10 +57,11 @@ struct CalibrationResult {
 CalibrationSpec LoadCalibrationSpec(const std::string& path);
 
 /// Reads or sets a named parameter of a mission (names as above).
-StatusOr<double> GetParameter(const mission::Mission& mission, const std::string& name);
-Status SetParameter(mission::Mission* mission, const std::string& name, double value);
+using mission::GetParameter;  // mission/mission_parameters.h
+using mission::SetParameter;
 
-/// Runs the calibration from the mission's current values.
+/// Runs the calibration from the mission's current values (for SM2, with its sm2.calibration
+/// applied); initial_values and values are those of the model's mission.
 StatusOr<CalibrationResult> Calibrate(const CalibrationSpec& spec, mission::Mission mission);
 
 /// The command: exit code 0 calibrated, 1 did not converge or a run failed, 2 bad input.

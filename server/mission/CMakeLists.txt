@@ -2,5 +2,6 @@
 add_library(parasim_mission
   table_io.cc
   mission_loader.cc
+  mission_parameters.cc
 )
 target_link_libraries(parasim_mission PUBLIC parasim_physics PRIVATE yaml-cpp parasim_warnings)

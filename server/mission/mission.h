@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "physics/aero_table.h"
@@ -191,6 +192,9 @@ struct Integrator {
 struct Sm2Settings {
   std::optional<physics::DrydenParameters> turbulence;  ///< empty: no turbulence
   double turbulence_spacing_m = 1.0;                    ///< grid of the frozen gust field
+  /// SM2's own calibration (the `calibration` map): parameter names of mission_parameters.h and
+  /// the values that replace the file's when the mission runs with SM2, in file order.
+  std::vector<std::pair<std::string, double>> calibration;
 };
 
 struct Mission {

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "mission/mission_parameters.h"
 #include "mission/table_io.h"
 #include "physics/sm2_state.h"
 
@@ -213,7 +214,7 @@ class Loader {
   std::vector<ReefingStage> ParseStages(const Field& f) const;
   Suspension ParseSuspension(const Field& f) const;
   Sm2Parachute ParseSm2Parachute(const Field& f, const Parachute& chute) const;
-  Sm2Settings ParseSm2Settings(const MapView& root) const;
+  Sm2Settings ParseSm2Settings(const MapView& root, const Mission& mission) const;
   ParsedEvent ParseEvent(const Field& f) const;
   Trigger ParseTrigger(const Field& f) const;
   Action ParseAction(const Field& f, std::vector<ActionSource>& sources) const;
@@ -478,7 +479,7 @@ Mission Loader::Load(const YAML::Node& root_node) const {
        "attitude_deg", "angle_of_attack_deg", "body_rates_rad_s", "trim", "fix_flight_path"});
   mission.initial = ParseInitialState(state);
   mission.integrator = ParseIntegrator(root);
-  mission.sm2 = ParseSm2Settings(root);
+  mission.sm2 = ParseSm2Settings(root, mission);
   if (mission.initial.altitude_m <= mission.integrator.ground_altitude_m) {
     Fail(state.Require("altitude_m"), "must be above integrator.ground_altitude_m (" +
                                           FormatNumber(mission.integrator.ground_altitude_m) +
@@ -725,10 +726,26 @@ Sm2Parachute Loader::ParseSm2Parachute(const Field& f, const Parachute& chute) c
   return s;
 }
 
-Sm2Settings Loader::ParseSm2Settings(const MapView& root) const {
+Sm2Settings Loader::ParseSm2Settings(const MapView& root, const Mission& mission) const {
   Sm2Settings out;
-  const std::optional<MapView> m = root.OptionalMap("sm2", {"turbulence"});
+  const std::optional<MapView> m = root.OptionalMap("sm2", {"turbulence", "calibration"});
   if (!m) return out;
+  // SM2's own calibration: parameter names (mission_parameters.h) to the values SM2 runs with.
+  // Each is checked by setting it, in order, on a copy of the mission.
+  if (const Field* c = m->Find("calibration")) {
+    if (!c->node.IsMap()) WrongType(*c, "a map of parameter names to values");
+    Mission check = mission;
+    for (const auto& kv : c->node) {
+      if (!kv.first.IsScalar()) WrongType(*c, "a map of parameter names to values");
+      const std::string key = kv.first.Scalar();
+      const Field field{kv.second, Child(c->path, key), LineOf(kv.second)};
+      const double value = Number(field);
+      if (Status s = SetParameter(&check, key, value); !s.ok()) {
+        Fail(field, s.message() + " (allowed names: " + kParameterNames + ")");
+      }
+      out.calibration.emplace_back(key, value);
+    }
+  }
   const std::optional<MapView> t =
       m->OptionalMap("turbulence", {"seed", "wind_at_20ft_m_s", "exceedance",
                                     "high_altitude_sigma_m_s", "intensity_scale", "spacing_m"});

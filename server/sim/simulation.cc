@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "common/all_finite.h"
+#include "mission/mission_parameters.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
 #include "sim/sm1_setup.h"
@@ -80,6 +81,12 @@ Status Simulation::InitialState(std::vector<double>* y) {
 
 Status Simulation::Initialize() {
   if (initialized_) return FailedPreconditionError("simulation already initialized");
+  // SM2 runs with its own calibration, the mission's sm2.calibration values (mission_parameters.h).
+  if (options_.model == ModelKind::kSm2 && !mission_->sm2.calibration.empty()) {
+    StatusOr<mission::Mission> calibrated = mission::WithSm2Calibration(*mission_);
+    if (!calibrated.ok()) return calibrated.status();
+    mission_ = std::make_shared<const mission::Mission>(std::move(calibrated).value());
+  }
   const mission::Mission& m = *mission_;
   StatusOr<std::unique_ptr<DescentModel>> model = MakeDescentModel(options_.model, m);
   if (!model.ok()) return model.status();

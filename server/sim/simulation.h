@@ -63,6 +63,7 @@ class Simulation : private solver::DaeSystem {
   const std::string& finish_reason() const { return finish_reason_; }
   const std::vector<EventRecord>& events() const { return events_; }
   const Peaks& peaks() const { return peaks_; }
+  /// The mission as run: after Initialize with SM2, with its sm2.calibration values applied.
   const mission::Mission& mission() const { return *mission_; }
   std::vector<std::string> parachute_names() const;
   solver::IdaStats solver_stats() const;

@@ -27,6 +27,42 @@ TEST(CalibrateTest, TheReferenceMissionHoldsTheCalibratedValues) {
   }
 }
 
+// SM2's calibration (model: sm2) against the values SM2 runs with: the mission's sm2.calibration.
+TEST(CalibrateTest, TheReferenceMissionHoldsSm2sOwnCalibration) {
+  const CalibrationSpec spec = LoadCalibrationSpec(std::string(PARASIM_SOURCE_DIR) +
+                                                   "/config/missions/ard.sm2.calibration.yaml");
+  ASSERT_EQ(spec.model, sim::ModelKind::kSm2);
+  ASSERT_EQ(spec.targets.size(), 5u);
+  const mission::Mission mission = mission::LoadMission(spec.mission_path);
+  ASSERT_EQ(mission.sm2.calibration.size(), spec.targets.size());
+  StatusOr<CalibrationResult> result = Calibrate(spec, mission);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_TRUE(result->converged);
+  for (size_t i = 0; i < spec.targets.size(); ++i) {
+    // The starting values are SM2's: the map's, not the file's SM1 values.
+    EXPECT_EQ(mission.sm2.calibration[i].first, spec.targets[i].parameter);
+    EXPECT_DOUBLE_EQ(result->initial_values[i], mission.sm2.calibration[i].second);
+    EXPECT_NEAR(result->values[i], result->initial_values[i], 1e-3 * result->initial_values[i])
+        << spec.targets[i].parameter << ": the mission's sm2.calibration is not SM2's result";
+    EXPECT_NEAR(result->altitudes_m[i], spec.targets[i].altitude_m, spec.tolerance_m);
+  }
+}
+
+TEST(CalibrateTest, ModelMustBeSm1OrSm2) {
+  const std::string path = ::testing::TempDir() + "/bad_model_calibration.yaml";
+  FILE* f = std::fopen(path.c_str(), "w");
+  std::fputs("mission: ard.yaml\nmodel: sm3\ntargets: []\n", f);
+  std::fclose(f);
+  try {
+    LoadCalibrationSpec(path);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("bad_model_calibration.yaml:2"), std::string::npos) << m;
+    EXPECT_NE(m.find("allowed: sm1, sm2"), std::string::npos) << m;
+  }
+}
+
 TEST(CalibrateTest, ReproducesTheValuesFromAPerturbedStart) {
   const CalibrationSpec spec = LoadCalibrationSpec(kSpecPath);
   const mission::Mission reference = mission::LoadMission(spec.mission_path);

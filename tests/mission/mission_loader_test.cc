@@ -925,4 +925,26 @@ TEST(MissionLoaderRobustness, EveryTruncationAndLineEditGivesMissionOrInputError
 }
 
 }  // namespace
+// SM2's calibration: parameter names to values, kept in file order, each checked by the loader;
+// the file's own (SM1's) values are left alone.
+TEST(MissionLoader, Sm2CalibrationIsCheckedAndKeptInOrder) {
+  const Mission m = Load(kBase +
+                         "sm2:\n  calibration:\n    parachutes.drogue.drag_area_m2: 12.5\n"
+                         "    initial_state.airspeed_m_s: 150\n");
+  ASSERT_EQ(m.sm2.calibration.size(), 2u);
+  EXPECT_EQ(m.sm2.calibration[0].first, "parachutes.drogue.drag_area_m2");
+  EXPECT_DOUBLE_EQ(m.sm2.calibration[0].second, 12.5);
+  EXPECT_EQ(m.sm2.calibration[1].first, "initial_state.airspeed_m_s");
+  EXPECT_DOUBLE_EQ(m.sm2.calibration[1].second, 150);
+  EXPECT_NE(m.parachutes[0].drag_area_m2, 12.5);
+  const std::string bad = kBase + "sm2:\n  calibration:\n    parachutes.pilot.drag_area_m2: 3\n";
+  ExpectError(ErrorOf(bad), LineOf(bad, "parachutes.pilot"),
+              "sm2.calibration.parachutes.pilot.drag_area_m2",
+              {"no parachute named 'pilot'", "allowed names: initial_state.airspeed_m_s"});
+  const std::string negative =
+      kBase + "sm2:\n  calibration:\n    parachutes.main.drag_area_m2: -1\n";
+  ExpectError(ErrorOf(negative), LineOf(negative, "parachutes.main.drag_area_m2"),
+              "sm2.calibration.parachutes.main.drag_area_m2", {"must stay > 0"});
+}
+
 }  // namespace parasim::mission
