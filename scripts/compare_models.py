@@ -30,8 +30,8 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-WINDOWS = {"drogue": (20.0, 80.0), "main": (200.0, 700.0)}
-TURBULENCE = "\nsm2:\n  turbulence: {seed: 1, exceedance: light}\n"
+WINDOWS = {"drogue": (20.0, 80.0), "main": (200.0, 650.0)}
+TURBULENCE_ENTRY = "\n  turbulence: {seed: 1, exceedance: light}\n"
 
 
 def run(cmd):
@@ -113,8 +113,13 @@ def main(argv):
                   lambda m: f"{m.group(1)}: {os.path.normpath(os.path.join(mission_dir, m.group(2)))}",
                   text)
     turbulent = os.path.join(out_dir, "mission_turbulent.yaml")
+    # Light turbulence into the mission's top-level `sm2` map (added if it has none).
+    if re.search(r"^sm2:\s*$", text, re.M):
+        text = re.sub(r"^sm2:\s*$", "sm2:" + TURBULENCE_ENTRY, text, count=1, flags=re.M)
+    else:
+        text += "\nsm2:" + TURBULENCE_ENTRY
     with open(turbulent, "w") as f:
-        f.write(text + TURBULENCE)
+        f.write(text)
 
     runs = {}
     for name, model, path in (("SM1", "sm1", mission), ("SM2", "sm2", mission),
@@ -169,6 +174,22 @@ def main(argv):
     for key in peak_tables["SM1"]:
         print(f"| {key} | " + " | ".join(f"{peak_tables[n].get(key, float('nan')):g}"
                                           for n in names) + " |")
+    print()
+    print("| window | " + " | ".join(f"alpha, {n} (deg)" for n in names) +
+          " | q rms (deg/s), " + " / ".join(names) + " | largest abs(p) (deg/s), " +
+          " / ".join(names) + " |")
+    print("|---|" + "---|" * (len(names) + 2))
+    for window_name, (t0, t1) in WINDOWS.items():
+        cells, q_rms, p_max = [], [], []
+        for n in names:
+            d = runs[n][2]
+            sel = (d["time_s"] >= t0) & (d["time_s"] < t1)
+            a = d["alpha_deg"][sel]
+            cells.append(f"{a.min():.1f} to {a.max():.1f}")
+            q_rms.append(f"{np.sqrt(np.mean(d['q_deg_s'][sel] ** 2)):.3g}")
+            p_max.append(f"{np.max(np.abs(d['p_deg_s'][sel])):.3g}")
+        print(f"| {window_name} {t0:g}-{t1:g} s | " + " | ".join(cells) + " | " +
+              " / ".join(q_rms) + " | " + " / ".join(p_max) + " |")
     print()
     print("| window | pair (a / b) | I1 | I2 | I3 |")
     print("|---|---|---|---|---|")
