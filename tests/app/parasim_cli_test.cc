@@ -165,11 +165,12 @@ TEST(ParasimCliTest, UnknownModelIsRefusedWithTheAllowedValues) {
   }
 }
 
-// The ARD mission with its `sm2` maps taken out (file paths made absolute).
+// The ARD mission with its `sm2` maps taken out, the parachutes' and the top-level one (SM2's
+// calibration); file paths made absolute.
 std::string ArdWithoutSm2Maps() {
   std::istringstream in(ReadFile(kSource + "/config/missions/ard.yaml"));
   std::string text, line;
-  bool in_sm2 = false;
+  bool in_sm2 = false, in_top_sm2 = false;
   while (std::getline(in, line)) {
     if (line.rfind("    sm2:", 0) == 0) {
       in_sm2 = true;
@@ -177,6 +178,12 @@ std::string ArdWithoutSm2Maps() {
     }
     if (in_sm2 && line.rfind("      ", 0) == 0) continue;
     in_sm2 = false;
+    if (line.rfind("sm2:", 0) == 0) {
+      in_top_sm2 = true;
+      continue;
+    }
+    if (in_top_sm2 && line.rfind(" ", 0) == 0) continue;
+    in_top_sm2 = false;
     for (std::size_t at = line.find("../aero/"); at != std::string::npos;
          at = line.find("../aero/")) {
       line.replace(at, 8, kSource + "/config/aero/");
