@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "physics/aero_table.h"
@@ -110,6 +111,13 @@ struct Sm2Parachute {
   std::optional<double> rotational_added_inertia_m2;    ///< i_n / a_x; empty: Lamb's spheroid
   std::optional<Eigen::Vector2d> inertia_kg_m2;         ///< (axial, transverse); empty: shell
   double trim_offset_deg = 0;                           ///< canopy aerodynamic axis tilt
+  double spin_damping_coefficient = 0;                  ///< C_lp of the canopy's spin (<= 0)
+  /// Torsion of the suspension about the riser axis (the `torsion` map; all zero: a free
+  /// swivel): a constant stiffness, the width of a flat riser strap (its tension gives it the
+  /// stiffness T b^2 / (12 l)), and a damping.
+  double torsional_stiffness_N_m_rad = 0;
+  double riser_width_m = 0;
+  double torsional_damping_N_m_s_rad = 0;
 };
 
 struct Parachute {
@@ -197,6 +205,9 @@ struct Integrator {
 struct Sm2Settings {
   std::optional<physics::DrydenParameters> turbulence;  ///< empty: no turbulence
   double turbulence_spacing_m = 1.0;                    ///< grid of the frozen gust field
+  /// SM2's own calibration (the `calibration` map): parameter names of mission_parameters.h and
+  /// the values that replace the file's when the mission runs with SM2, in file order.
+  std::vector<std::pair<std::string, double>> calibration;
 };
 
 struct Mission {

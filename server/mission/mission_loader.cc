@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "mission/mission_parameters.h"
 #include "mission/table_io.h"
 #include "mission/text_file.h"
 #include "physics/sm2_state.h"
@@ -233,7 +234,7 @@ class Loader {
   std::vector<ReefingStage> ParseStages(const Field& f) const;
   Suspension ParseSuspension(const Field& f) const;
   Sm2Parachute ParseSm2Parachute(const Field& f, const Parachute& chute) const;
-  Sm2Settings ParseSm2Settings(const MapView& root) const;
+  Sm2Settings ParseSm2Settings(const MapView& root, const Mission& mission) const;
   ParsedEvent ParseEvent(const Field& f) const;
   Trigger ParseTrigger(const Field& f) const;
   Action ParseAction(const Field& f, std::vector<ActionSource>& sources) const;
@@ -523,7 +524,7 @@ Mission Loader::Load(const YAML::Node& root_node) const {
        "attitude_deg", "angle_of_attack_deg", "body_rates_rad_s", "trim", "fix_flight_path"});
   mission.initial = ParseInitialState(state);
   mission.integrator = ParseIntegrator(root);
-  mission.sm2 = ParseSm2Settings(root);
+  mission.sm2 = ParseSm2Settings(root, mission);
   // The start and the ground inside the atmosphere model's range (beyond it the air would be
   // held at the end value: a run through made-up air).
   const Environment& env = mission.environment;
@@ -748,7 +749,7 @@ Sm2Parachute Loader::ParseSm2Parachute(const Field& f, const Parachute& chute) c
   const MapView m =
       Map(f, {"aero_table", "lines_length_m", "bridle_length_m", "bridle_attachments_m",
               "bridle_length_offsets_m", "normal_added_mass_ratio", "rotational_added_inertia_m2",
-              "inertia_kg_m2", "trim_offset_deg"});
+              "inertia_kg_m2", "trim_offset_deg", "spin_damping_coefficient", "torsion"});
   Sm2Parachute s;
   s.given = true;
   if (const Field* table = m.Find("aero_table")) {
@@ -803,13 +804,36 @@ Sm2Parachute Loader::ParseSm2Parachute(const Field& f, const Parachute& chute) c
                                       inertia->Number("transverse", Range::Positive()));
   }
   s.trim_offset_deg = m.NumberOr("trim_offset_deg", 0, Range::Closed(-45, 45));
+  s.spin_damping_coefficient = m.NumberOr("spin_damping_coefficient", 0, Range::Closed(-1, 0));
+  if (const std::optional<MapView> t =
+          m.OptionalMap("torsion", {"stiffness_N_m_rad", "riser_width_m", "damping_N_m_s_rad"})) {
+    s.torsional_stiffness_N_m_rad = t->NumberOr("stiffness_N_m_rad", 0, Range::NonNegative());
+    s.riser_width_m = t->NumberOr("riser_width_m", 0, Range::NonNegative());
+    s.torsional_damping_N_m_s_rad = t->NumberOr("damping_N_m_s_rad", 0, Range::NonNegative());
+  }
   return s;
 }
 
-Sm2Settings Loader::ParseSm2Settings(const MapView& root) const {
+Sm2Settings Loader::ParseSm2Settings(const MapView& root, const Mission& mission) const {
   Sm2Settings out;
-  const std::optional<MapView> m = root.OptionalMap("sm2", {"turbulence"});
+  const std::optional<MapView> m = root.OptionalMap("sm2", {"turbulence", "calibration"});
   if (!m) return out;
+  // SM2's own calibration: parameter names (mission_parameters.h) to the values SM2 runs with.
+  // Each is checked by setting it, in order, on a copy of the mission.
+  if (const Field* c = m->Find("calibration")) {
+    if (!c->node.IsMap()) WrongType(*c, "a map of parameter names to values");
+    Mission check = mission;
+    for (const auto& kv : c->node) {
+      if (!kv.first.IsScalar()) WrongType(*c, "a map of parameter names to values");
+      const std::string key = kv.first.Scalar();
+      const Field field{kv.second, Child(c->path, key), LineOf(kv.second)};
+      const double value = Number(field);
+      if (Status s = SetParameter(&check, key, value); !s.ok()) {
+        Fail(field, s.message() + " (allowed names: " + kParameterNames + ")");
+      }
+      out.calibration.emplace_back(key, value);
+    }
+  }
   const std::optional<MapView> t =
       m->OptionalMap("turbulence", {"seed", "wind_at_20ft_m_s", "exceedance",
                                     "high_altitude_sigma_m_s", "intensity_scale", "spacing_m"});
