@@ -56,9 +56,16 @@ struct AltitudeMassRamp {
 };
 
 struct Aerodynamics {
-  double reference_diameter_m = 0;  ///< d; S = pi d^2 / 4
-  std::string table_path;           ///< resolved path; empty when constant coefficients
-  physics::AeroTable table;         ///< loaded table (or constant coefficients)
+  double reference_diameter_m = 0;  ///< d; S = pi d^2 / 4 unless reference_area_m2 is given
+  double reference_area_m2 = 0;     ///< S given (0: pi d^2 / 4)
+  double span_m = 0;                ///< b (0: d)
+  double chord_m = 0;               ///< c (0: d)
+  bool half_length_rates = false;   ///< p b / 2V, q c / 2V, r b / 2V instead of p d / V
+  double cd = 0;                    ///< drag along the air velocity (constant coefficients)
+  std::optional<double> cnr;        ///< yaw damping of its own (constant coefficients)
+  double cy_beta = 0, cl_beta = 0, cn_beta = 0;  ///< per radian of sideslip
+  std::string table_path;    ///< resolved path; empty when constant coefficients
+  physics::AeroTable table;  ///< loaded table (or constant coefficients)
   Eigen::Vector3d reference_cg_B_m = Eigen::Vector3d::Zero();  ///< where the table's moments are
 };
 

@@ -599,15 +599,28 @@ Vehicle Loader::ParseVehicle(const MapView& root) const {
 
 Aerodynamics Loader::ParseAerodynamics(const MapView& vehicle) const {
   const MapView m = vehicle.Map(
-      "aerodynamics", {"reference_diameter_m", "reference_cg_m", "table", "coefficients"});
+      "aerodynamics", {"reference_diameter_m", "reference_cg_m", "reference_area_m2", "span_m",
+                       "chord_m", "rate_normalisation", "table", "coefficients"});
   Aerodynamics aero;
   aero.reference_diameter_m = m.Number("reference_diameter_m", Range::Positive());
   aero.reference_cg_B_m = m.Vector3("reference_cg_m");
+  aero.reference_area_m2 = m.NumberOr("reference_area_m2", 0, Range::Positive());
+  aero.span_m = m.NumberOr("span_m", 0, Range::Positive());
+  aero.chord_m = m.NumberOr("chord_m", 0, Range::Positive());
+  if (const Field* norm = m.Find("rate_normalisation")) {
+    aero.half_length_rates = Choice(*norm, {"diameter", "half_length"}) == 1;
+  }
   if (m.ExactlyOne({"table", "coefficients"}) == "table") {
     aero.table_path = ResolvePath(m.Require("table"));
     aero.table = LoadAeroTableCsv(aero.table_path);
   } else {
-    const MapView c = m.Map("coefficients", {"CX", "CZ", "CM", "CXq", "CZq", "CMq", "Clp"});
+    const MapView c = m.Map("coefficients", {"CX", "CZ", "CM", "CXq", "CZq", "CMq", "Clp", "CD",
+                                             "Cnr", "CYbeta", "Clbeta", "Cnbeta"});
+    aero.cd = c.NumberOr("CD", 0, Range::Any());
+    aero.cnr = c.OptionalNumber("Cnr", Range::Any());
+    aero.cy_beta = c.NumberOr("CYbeta", 0, Range::Any());
+    aero.cl_beta = c.NumberOr("Clbeta", 0, Range::Any());
+    aero.cn_beta = c.NumberOr("Cnbeta", 0, Range::Any());
     physics::LongitudinalCoefficients k;
     k.cx = c.NumberOr("CX", 0, Range::Any());
     k.cz = c.NumberOr("CZ", 0, Range::Any());

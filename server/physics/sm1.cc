@@ -19,6 +19,14 @@ Sm1Model::Sm1Model(Sm1Parameters parameters)
       reference_area_m2_(M_PI * parameters_.reference_diameter_m *
                          parameters_.reference_diameter_m / 4) {
   layout_.parachute_count = static_cast<int>(parameters_.parachutes.size());
+  const PayloadAeroOptions& o = parameters_.aero_options;
+  const double d = parameters_.reference_diameter_m;
+  if (o.area_m2 > 0) reference_area_m2_ = o.area_m2;
+  span_m_ = o.span_m > 0 ? o.span_m : d;
+  chord_m_ = o.chord_m > 0 ? o.chord_m : d;
+  // Defaults give b = c = d exactly: the products below are those of the paper's d / V form.
+  rate_span_m_ = o.half_length_rates ? 0.5 * span_m_ : span_m_;
+  rate_chord_m_ = o.half_length_rates ? 0.5 * chord_m_ : chord_m_;
 }
 
 void Sm1Model::ComputePayloadKinematics(const double* y, Sm1Quantities* out) {
@@ -97,18 +105,31 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   // body: rotating the pitch plane by -90 deg about x maps z to y, y to -z and q to -r, so at
   // the lateral plane's angle alpha_lat = atan2(v, sign(u) sqrt(u^2 + w^2)) (180 deg - beta for a
   // capsule flying heat shield first): C_Y = C_Z, C_Yr = -C_Zq, C_N = -C_M, C_Nr = C_Mq, C_l = 0.
-  const double d = P.reference_diameter_m;
+  // Moments use b (roll, yaw) and c (pitch), rates p b_r / V, q c_r / V, r b_r / V with b_r, c_r
+  // the lengths or their halves (PayloadAeroOptions); by default b = c = b_r = c_r = d.
+  const PayloadAeroOptions& o = P.aero_options;
+  const double b = span_m_, c = chord_m_, b_r = rate_span_m_, c_r = rate_chord_m_;
   const double qbar_S = 0.5 * Q.air.density_kg_m3 * V * reference_area_m2_;  // 1/2 rho V S
   const double p_rate = Q.w_B_rad_s[0], q_rate = Q.w_B_rad_s[1], r_rate = Q.w_B_rad_s[2];
   const LongitudinalCoefficients lon = P.aero.Evaluate(Q.alpha_rad);
   const double alpha_lat = FastAtan2(v, std::copysign(std::hypot(u, w), u));
   const LongitudinalCoefficients lat = P.aero.Evaluate(alpha_lat);
-  const Eigen::Vector3d force_B(qbar_S * (V * lon.cx + lon.cxq * q_rate * d),
-                                qbar_S * (V * lat.cz - lat.czq * r_rate * d),
-                                qbar_S * (V * lon.cz + lon.czq * q_rate * d));
-  const Eigen::Vector3d moment_ref_B(qbar_S * d * (lon.clp * p_rate * d),
-                                     qbar_S * d * (V * lon.cm + lon.cmq * q_rate * d),
-                                     qbar_S * d * (-V * lat.cm + lat.cmq * r_rate * d));
+  const double cnr = o.cnr ? *o.cnr : lat.cmq;
+  Eigen::Vector3d force_B(qbar_S * (V * lon.cx + lon.cxq * q_rate * c_r),
+                          qbar_S * (V * lat.cz - lat.czq * r_rate * b_r),
+                          qbar_S * (V * lon.cz + lon.czq * q_rate * c_r));
+  Eigen::Vector3d moment_ref_B(qbar_S * b * (lon.clp * p_rate * b_r),
+                               qbar_S * c * (V * lon.cm + lon.cmq * q_rate * c_r),
+                               qbar_S * b * (-V * lat.cm + cnr * r_rate * b_r));
+  if (o.any_extra()) {
+    // Drag along the air velocity: 1/2 rho V S C_D (u, v, w), of magnitude 1/2 rho V^2 S C_D
+    // at any attitude. Sideslip derivatives at beta = asin(v / V).
+    const double beta = V > 0 ? FastAtan2(v, std::hypot(u, w)) : 0.0;
+    force_B -= (qbar_S * o.cd) * Q.v_air_B_m_s;
+    force_B[1] += qbar_S * V * o.cy_beta * beta;
+    moment_ref_B[0] += qbar_S * V * b * o.cl_beta * beta;
+    moment_ref_B[2] += qbar_S * V * b * o.cn_beta * beta;
+  }
   // Transfer from the reference CG to the current CG: M_cg = M_ref + (r_ref - r_cg) x F.
   Q.aero_force_B_N = force_B;
   Q.aero_moment_B_Nm = moment_ref_B + (P.aero_reference_cg_B_m - mode.mass.cg_B_m).cross(force_B);

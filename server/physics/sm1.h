@@ -17,6 +17,7 @@
 #include <Eigen/Dense>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "physics/aero_table.h"
@@ -56,8 +57,29 @@ struct MassRamp {
   double delta_mass_kg = 0;
 };
 
+/// What the axisymmetric pitch-plane table cannot say about a body (MODEL.md, "SM1: Payload";
+/// the NASA check cases' brick and sphere, NASA/TM-2015-218675). Every default leaves the
+/// table's aerodynamics exactly as they were.
+struct PayloadAeroOptions {
+  double area_m2 = 0;  ///< S; 0: pi d^2 / 4
+  double span_m = 0;   ///< b, for the roll and yaw moments and the p, r rates; 0: d
+  double chord_m = 0;  ///< c, for the pitching moment and the q rate; 0: d
+  /// Rates as p b / 2V, q c / 2V, r b / 2V (aircraft practice) instead of p d / V (the paper's).
+  bool half_length_rates = false;
+  /// Drag along the air-relative velocity, F = -1/2 rho V S C_D v_air (a sphere's): independent
+  /// of attitude, so no sideslip can inflate it.
+  double cd = 0;
+  /// Yaw damping C_nr of its own (else C_Mq of the lateral plane, by symmetry).
+  std::optional<double> cnr;
+  /// Sideslip derivatives per radian of beta = asin(v / V) (else 0).
+  double cy_beta = 0, cl_beta = 0, cn_beta = 0;
+
+  bool any_extra() const { return cd != 0 || cy_beta != 0 || cl_beta != 0 || cn_beta != 0; }
+};
+
 struct Sm1Parameters {
   double reference_diameter_m = 1;
+  PayloadAeroOptions aero_options;
   std::vector<MassRamp> mass_ramps;
   AeroTable aero;
   Eigen::Vector3d aero_reference_cg_B_m = Eigen::Vector3d::Zero();
@@ -185,6 +207,8 @@ class Sm1Model {
   Sm1Parameters parameters_;
   Sm1StateLayout layout_;
   double reference_area_m2_;
+  double span_m_, chord_m_;            ///< b, c of the moments
+  double rate_span_m_, rate_chord_m_;  ///< the lengths the rates are made non-dimensional with
 };
 
 }  // namespace parasim::physics

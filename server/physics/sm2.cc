@@ -78,6 +78,9 @@ Sm2Model::Sm2Model(Sm2Parameters parameters)
       reference_area_m2_(M_PI * parameters_.payload.reference_diameter_m *
                          parameters_.payload.reference_diameter_m / 4) {
   layout_.parachute_count = static_cast<int>(parameters_.parachutes.size());
+  if (parameters_.payload.aero_options.area_m2 > 0) {
+    reference_area_m2_ = parameters_.payload.aero_options.area_m2;
+  }
   for (const Sm2ParachuteParameters& chute : parameters_.parachutes) {
     ParachuteConstants c;
     c.ct0 = std::max(chute.aero.Evaluate(0.0).ct, 1e-6);
@@ -211,8 +214,11 @@ void Sm2Model::ComputePayload(const double* y, const Sm1Mode& mode, Sm2Quantitie
   const Eigen::Vector3d& rates = Q.w_B_rad_s;
   const double q_plane = rates.dot(moment_axis_B);
   const double qbar_S = 0.5 * Q.air.density_kg_m3 * V * reference_area_m2_;  // 1/2 rho V S
-  const Eigen::Vector3d force_B = qbar_S * (Eigen::Vector3d(V * c.cx + c.cxq * q_plane * d, 0, 0) +
-                                            (V * c.cz + c.czq * q_plane * d) * normal_B);
+  Eigen::Vector3d force_B = qbar_S * (Eigen::Vector3d(V * c.cx + c.cxq * q_plane * d, 0, 0) +
+                                      (V * c.cz + c.czq * q_plane * d) * normal_B);
+  // Drag along the air velocity (PayloadAeroOptions::cd), as in SM1: a sphere is the same body
+  // in both models.
+  if (P.aero_options.cd != 0) force_B -= (qbar_S * P.aero_options.cd) * Q.v_air_B_m_s;
   const Eigen::Vector3d moment_ref_B =
       qbar_S * d *
       (Eigen::Vector3d(c.clp * rates[0] * d, 0, 0) + V * c.cm * moment_axis_B +

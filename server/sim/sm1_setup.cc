@@ -25,6 +25,16 @@ physics::Sm1Parameters MakeSm1Parameters(const mission::Mission& mission) {
   p.reference_diameter_m = vehicle.aero.reference_diameter_m;
   p.aero = vehicle.aero.table;
   p.aero_reference_cg_B_m = vehicle.aero.reference_cg_B_m;
+  physics::PayloadAeroOptions& o = p.aero_options;
+  o.area_m2 = vehicle.aero.reference_area_m2;
+  o.span_m = vehicle.aero.span_m;
+  o.chord_m = vehicle.aero.chord_m;
+  o.half_length_rates = vehicle.aero.half_length_rates;
+  o.cd = vehicle.aero.cd;
+  o.cnr = vehicle.aero.cnr;
+  o.cy_beta = vehicle.aero.cy_beta;
+  o.cl_beta = vehicle.aero.cl_beta;
+  o.cn_beta = vehicle.aero.cn_beta;
   for (const mission::AltitudeMassRamp& ramp : vehicle.mass_ramps) {
     p.mass_ramps.push_back({ramp.start_altitude_m, ramp.end_altitude_m, ramp.delta_mass_kg});
   }

@@ -111,6 +111,71 @@ TEST(Sm1AerodynamicsTest, LateralPlaneIsThePitchPlaneRotated) {
   EXPECT_GT(pitch.aero_moment_B_Nm[1], 0);
 }
 
+TEST(Sm1AerodynamicsTest, SphereDragIsAlongTheAirVelocityWhateverTheSideslip) {
+  // A sphere (C_D along the air velocity, NASA/TM-2015-218675 check case 6): |F| = 1/2 rho V^2
+  // S C_D at any attitude, opposite to the air velocity; no moment about its centre.
+  Sm1Parameters p = Parameters(AeroTable::Constant({}));
+  p.aero_options.cd = 0.47;
+  p.aero_reference_cg_B_m.setZero();
+  const Sm1Model model(p);
+  const Sm1Mode mode = Mode(Eigen::Vector3d::Zero());
+  const double S = M_PI, rho = 0.5;
+  for (const Eigen::Vector3d& v_B : {Eigen::Vector3d(-60, 0, 0), Eigen::Vector3d(-40, 30, 20),
+                                     Eigen::Vector3d(5, -70, 1), Eigen::Vector3d(0, 0, 55)}) {
+    const std::vector<double> y = State(v_B, Eigen::Vector3d::Zero());
+    Sm1Quantities q;
+    model.ComputeQuantities(0.0, y.data(), mode, &q);
+    const double V = v_B.norm();
+    EXPECT_NEAR(q.aero_force_B_N.norm(), 0.5 * rho * V * V * S * 0.47, 1e-9 * V * V);
+    EXPECT_NEAR(q.aero_force_B_N.normalized().dot(v_B.normalized()), -1.0, 1e-12);
+    EXPECT_NEAR(q.aero_moment_B_Nm.norm(), 0.0, 1e-9);
+  }
+}
+
+TEST(Sm1AerodynamicsTest, PerAxisLengthsAndHalfLengthRatesGiveAircraftDamping) {
+  // The NASA brick (NASA/TM-2015-218675, case 3): L = qbar S b C_lp p b / 2V,
+  // M = qbar S c C_mq q c / 2V, N = qbar S b C_nr r b / 2V, with C_nr of its own.
+  LongitudinalCoefficients c;
+  c.clp = -1.0;
+  c.cmq = -0.8;
+  Sm1Parameters p = Parameters(AeroTable::Constant(c));
+  p.aero_options.area_m2 = 0.0206;
+  p.aero_options.span_m = 0.1016;
+  p.aero_options.chord_m = 0.2032;
+  p.aero_options.half_length_rates = true;
+  p.aero_options.cnr = -0.6;
+  const Sm1Model model(p);
+  const Sm1Mode mode = Mode(Eigen::Vector3d(0.6, 0, 0));  // at the reference CG
+  const double V = 90, rho = 0.5;
+  const Eigen::Vector3d w(0.3, -0.5, 0.7);
+  const std::vector<double> y = State(Eigen::Vector3d(-V, 0, 0), w);
+  Sm1Quantities q;
+  model.ComputeQuantities(0.0, y.data(), mode, &q);
+  const double qbar_S = 0.5 * rho * V * V * 0.0206, b = 0.1016, cc = 0.2032;
+  EXPECT_NEAR(q.aero_moment_B_Nm[0], qbar_S * b * -1.0 * w[0] * b / (2 * V), 1e-12);
+  EXPECT_NEAR(q.aero_moment_B_Nm[1], qbar_S * cc * -0.8 * w[1] * cc / (2 * V), 1e-12);
+  EXPECT_NEAR(q.aero_moment_B_Nm[2], qbar_S * b * -0.6 * w[2] * b / (2 * V), 1e-12);
+}
+
+TEST(Sm1AerodynamicsTest, SideslipDerivativesActPerRadianOfBeta) {
+  Sm1Parameters p = Parameters(AeroTable::Constant({}));
+  p.aero_options.cy_beta = -0.5;
+  p.aero_options.cl_beta = -0.1;
+  p.aero_options.cn_beta = 0.2;
+  p.aero_reference_cg_B_m.setZero();
+  const Sm1Model model(p);
+  const Sm1Mode mode = Mode(Eigen::Vector3d::Zero());
+  const double V = 70, beta = 0.1, rho = 0.5, d = 2.0, S = M_PI;
+  const std::vector<double> y =
+      State(Eigen::Vector3d(V * std::cos(beta), V * std::sin(beta), 0), Eigen::Vector3d::Zero());
+  Sm1Quantities q;
+  model.ComputeQuantities(0.0, y.data(), mode, &q);
+  const double qbar_S = 0.5 * rho * V * V * S;
+  EXPECT_NEAR(q.aero_force_B_N[1], qbar_S * -0.5 * beta, 1e-9);
+  EXPECT_NEAR(q.aero_moment_B_Nm[0], qbar_S * d * -0.1 * beta, 1e-9);
+  EXPECT_NEAR(q.aero_moment_B_Nm[2], qbar_S * d * 0.2 * beta, 1e-9);
+}
+
 TEST(Sm1ResidualTest, ZeroForTheDerivativesOfAFreeFall) {
   // No aerodynamics (zero coefficients): u' = g along the body axis that points down.
   const Sm1Model model(Parameters(AeroTable::Constant({})));

@@ -110,6 +110,34 @@ Eigen::Vector3d ClosedFormHangDirection(const Eigen::Vector3d& p1, const Eigen::
   return (joint - cg).normalized();
 }
 
+TEST(Sm2SimulationTest, ATumblingSphereFallsTheSameInBothModels) {
+  // A sphere (drag along the air velocity) tumbling in a cross wind: the drag depends on
+  // neither attitude nor sideslip, so SM1 and SM2 fly it alike; the old pitch-plane tables
+  // gave SM1 |F| ~ sqrt(1 + v^2 / V^2) too much under sideslip.
+  mission::Mission m = testing::BallisticMission(1.0, {});
+  m.vehicle.aero.cd = 0.5;
+  m.vehicle.mass.cg_B_m.setZero();
+  m.vehicle.aero.reference_cg_B_m.setZero();
+  m.initial.airspeed_m_s = 40;
+  m.initial.flight_path_angle_deg = -30;
+  m.initial.body_rates_rad_s = Eigen::Vector3d(0.5, 1.2, -0.8);
+  m.environment.wind = physics::WindProfile({physics::WindSample{0.0, 0.0, 15.0}});
+  m.integrator.relative_tolerance = 1e-9;
+  m.integrator.absolute_tolerance = 1e-9;
+  m.integrator.max_time_s = 30;
+  const RunResult sm1 = RunAll(m, ModelKind::kSm1);
+  const RunResult sm2 = RunAll(m, ModelKind::kSm2);
+  ASSERT_EQ(sm1.samples.size(), sm2.samples.size());
+  const Sample& a = sm1.samples.back();
+  const Sample& b = sm2.samples.back();
+  EXPECT_NEAR(a.altitude_m, b.altitude_m, 1e-4);
+  EXPECT_NEAR(a.north_m, b.north_m, 1e-4);
+  EXPECT_NEAR(a.east_m, b.east_m, 1e-4);
+  EXPECT_NEAR(a.v_down_m_s, b.v_down_m_s, 1e-5);
+  // And the closed form's terminal speed relative to the air, sqrt(2 m g / (rho S C_D)).
+  EXPECT_NEAR(a.airspeed_m_s, std::sqrt(2 * 100 * kG / (1.0 * M_PI / 4 * 0.5)), 0.1);
+}
+
 TEST(Sm2SimulationTest, StaticHangAngleOfOffsetAttachmentsMatchesTheClosedForm) {
   const Eigen::Vector3d p1(1.0, 0.45, 0.05), p2(1.0, 0.15, 0.4);  // both off the axis
   const RunResult run = RunAll(HangMission({p1, p2}), ModelKind::kSm2);
