@@ -115,8 +115,9 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   }
   std::unique_ptr<sim::CsvWriter> writer;
   if (csv_file)
-    writer = std::make_unique<sim::CsvWriter>(csv_file.get(), simulation.parachute_names(),
-                                              *model == sim::ModelKind::kSm2);
+    writer = std::make_unique<sim::CsvWriter>(
+        csv_file.get(), simulation.parachute_names(), *model == sim::ModelKind::kSm2,
+        mission->environment.earth.model != mission::EarthModel::kFlat);
   ProgressBar progress(stderr);
   const double h0 = simulation.current().altitude_m;
   const double h_end = options.until_altitude_m.value_or(mission->integrator.ground_altitude_m);

@@ -21,7 +21,20 @@ namespace parasim::mission {
 enum class AtmosphereModel { kUsStandard1976, kCubicFit, kTable };
 enum class GravityModel { kConstant, kInverseSquare };
 
+/// The Earth the vehicle flies over (physics/earth.h). Flat: NED is inertial and gravity is
+/// the `gravity` map's. Round (sphere or WGS-84): the state is Earth-fixed position with the
+/// Earth's rotation in the kinematics; gravity is GM / r^2 with J2 if asked.
+enum class EarthModel { kFlat, kSphere, kWgs84 };
+
+struct EarthSettings {
+  EarthModel model = EarthModel::kFlat;
+  bool rotating = true;            ///< round Earth only
+  bool j2 = true;                  ///< round Earth only: J2 term of the gravitation
+  double radius_m = 6371007.1809;  ///< sphere only (mean radius of WGS-84)
+};
+
 struct Environment {
+  EarthSettings earth;
   AtmosphereModel atmosphere_model = AtmosphereModel::kUsStandard1976;
   std::string atmosphere_table_path;                      ///< resolved path, kTable only
   std::shared_ptr<const physics::Atmosphere> atmosphere;  ///< built by the loader, never null
@@ -163,9 +176,10 @@ struct Event {
 };
 
 struct InitialState {
-  bool trim = false;  ///< compute (V, alpha, theta) by KINSOL trim
-  double altitude_m = 0;
-  double north_m = 0, east_m = 0;
+  bool trim = false;               ///< compute (V, alpha, theta) by KINSOL trim
+  double altitude_m = 0;           ///< above the ground plane (flat) or geodetic (round Earth)
+  double north_m = 0, east_m = 0;  ///< flat Earth
+  double latitude_deg = 0, longitude_deg = 0;  ///< round Earth (geodetic)
   // Given state (trim == false):
   double airspeed_m_s = 0;             ///< trim: initial guess (0: none)
   double flight_path_angle_deg = -90;  ///< positive climbing; trim: used when gamma is fixed

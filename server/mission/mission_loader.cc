@@ -473,10 +473,22 @@ Mission Loader::Load(const YAML::Node& root_node) const {
   for (ParsedEvent& e : events) mission.events.push_back(std::move(e.event));
 
   const MapView state = root.Map(
-      "initial_state",
-      {"altitude_m", "north_m", "east_m", "airspeed_m_s", "flight_path_angle_deg", "heading_deg",
-       "attitude_deg", "angle_of_attack_deg", "body_rates_rad_s", "trim", "fix_flight_path"});
+      "initial_state", {"altitude_m", "north_m", "east_m", "latitude_deg", "longitude_deg",
+                        "airspeed_m_s", "flight_path_angle_deg", "heading_deg", "attitude_deg",
+                        "angle_of_attack_deg", "body_rates_rad_s", "trim", "fix_flight_path"});
   mission.initial = ParseInitialState(state);
+  if (mission.environment.earth.model == EarthModel::kFlat) {
+    const std::string reason = "over a flat Earth (give north_m, east_m)";
+    state.Forbid("latitude_deg", reason);
+    state.Forbid("longitude_deg", reason);
+  } else {
+    const std::string reason = "over a round Earth (give latitude_deg, longitude_deg)";
+    state.Forbid("north_m", reason);
+    state.Forbid("east_m", reason);
+    state.Forbid("trim", "over a round Earth (the trim is a flat-Earth one)");
+    mission.initial.latitude_deg = state.NumberOr("latitude_deg", 0, Range::Closed(-90, 90));
+    mission.initial.longitude_deg = state.NumberOr("longitude_deg", 0, Range::Closed(-180, 180));
+  }
   mission.integrator = ParseIntegrator(root);
   mission.sm2 = ParseSm2Settings(root);
   if (mission.initial.altitude_m <= mission.integrator.ground_altitude_m) {
@@ -490,12 +502,36 @@ Mission Loader::Load(const YAML::Node& root_node) const {
 Environment Loader::ParseEnvironment(const MapView& root) const {
   Environment env;
   const std::optional<MapView> m =
-      root.OptionalMap("environment", {"atmosphere", "gravity", "wind"});
+      root.OptionalMap("environment", {"atmosphere", "gravity", "wind", "earth"});
   if (!m) {
     env.atmosphere = physics::MakeUsStandard1976();
     return env;
   }
   env.atmosphere = ParseAtmosphere(*m, env);
+  if (const std::optional<MapView> e =
+          m->OptionalMap("earth", {"model", "rotating", "j2", "radius_m"})) {
+    EarthSettings& earth = env.earth;
+    if (const Field* model = e->Find("model")) {
+      constexpr EarthModel kModels[] = {EarthModel::kFlat, EarthModel::kSphere, EarthModel::kWgs84};
+      earth.model = kModels[Choice(*model, {"flat", "sphere", "wgs84"})];
+    }
+    if (earth.model == EarthModel::kFlat) {
+      const std::string reason = "with earth model 'flat' (a round Earth's setting)";
+      e->Forbid("rotating", reason);
+      e->Forbid("j2", reason);
+      e->Forbid("radius_m", reason);
+    } else {
+      earth.rotating = e->BoolOr("rotating", true);
+      // J2 belongs to the ellipsoid; a sphere's gravity is the point mass's unless asked.
+      earth.j2 = e->BoolOr("j2", earth.model == EarthModel::kWgs84);
+      if (earth.model == EarthModel::kWgs84) {
+        e->Forbid("radius_m", "with earth model 'wgs84' (its axes are fixed)");
+      }
+      earth.radius_m = e->NumberOr("radius_m", earth.radius_m, Range::Positive());
+      // Gravity comes from the round Earth (GM / r^2, J2): the flat Earth's map would be ignored.
+      m->Forbid("gravity", "with a round Earth (its gravity is GM / r^2 with J2 if asked)");
+    }
+  }
   if (const std::optional<MapView> g =
           m->OptionalMap("gravity", {"model", "g0_m_s2", "earth_radius_m"})) {
     if (const Field* model = g->Find("model")) {
@@ -999,7 +1035,8 @@ InitialState Loader::ParseInitialState(const MapView& m) const {
     return s;
   }
   m.Forbid("fix_flight_path", "without trim: true");
-  s.airspeed_m_s = m.Number("airspeed_m_s", Range::Positive());
+  // At rest is allowed (a dropped body); the flight-path angle then only orients nothing.
+  s.airspeed_m_s = m.Number("airspeed_m_s", Range::NonNegative());
   s.flight_path_angle_deg = m.Number("flight_path_angle_deg", angle);
   if (m.ExactlyOne({"attitude_deg", "angle_of_attack_deg"}) == "attitude_deg") {
     const MapView a = m.Map("attitude_deg", {"roll", "pitch", "yaw"});

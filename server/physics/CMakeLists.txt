@@ -4,6 +4,7 @@ add_library(parasim_physics
   aero_table.cc
   canopy_aero.cc
   wind.cc
+  earth.cc
   quaternion.cc
   parachute.cc
   riser.cc

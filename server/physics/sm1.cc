@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "physics/earth.h"
 #include "physics/inverse_trig.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
@@ -45,12 +46,27 @@ void Sm1Model::ComputePayloadState(const double* y, const Sm1Mode& mode,
   Sm1Quantities& Q = *out;
   ComputePayloadKinematics(y, out);
 
+  if (P.round_earth) {
+    // Round Earth: the quaternion is ECEF to body; re-express everything in local NED so that
+    // the stages below are those of the flat Earth (C_BE = C_BN, v_E Earth-relative in NED).
+    Q.C_BF = Q.C_BE;
+    Q.r_F_m = Eigen::Map<const Eigen::Vector3d>(y + L::kNorth);
+    Q.geodetic = EcefToGeodetic(Q.r_F_m, P.earth.ellipsoid);
+    const Eigen::Matrix3d C_NF = EcefToNed(Q.geodetic.latitude_rad, Q.geodetic.longitude_rad);
+    const Eigen::Vector3d omega_F = EarthRateEcef(P.earth);
+    Q.r_rate_F_m_s = Q.C_BF.transpose() * Q.v_B_m_s - omega_F.cross(Q.r_F_m);
+    Q.earth_rate_B_rad_s = Q.C_BF * omega_F;
+    Q.v_E_m_s = C_NF * Q.r_rate_F_m_s;
+    Q.C_BE = Q.C_BF * C_NF.transpose();
+    Q.gravity_N_m_s2 = C_NF * GravitationEcef(Q.r_F_m, P.earth);
+  }
+
   // 2. Environment.
-  Q.altitude_m = -y[L::kDown];
+  Q.altitude_m = P.round_earth ? Q.geodetic.altitude_m : -y[L::kDown];
   Q.air = Q.air_at_last_altitude.At(*P.atmosphere, Q.altitude_m);
   Q.wind_E_m_s = P.wind.VelocityE(Q.altitude_m) + gust_E_m_s;
-  Q.gravity_m_s2 = P.gravity_m_s2;
-  if (P.inverse_square_gravity) {
+  Q.gravity_m_s2 = P.round_earth ? Q.gravity_N_m_s2.norm() : P.gravity_m_s2;
+  if (P.inverse_square_gravity && !P.round_earth) {
     const double ratio = P.earth_radius_m / (P.earth_radius_m + Q.altitude_m);
     Q.gravity_m_s2 *= ratio * ratio;
   }
@@ -185,8 +201,25 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
       (Q.aero_force_B_N + Q.riser_force_B_N).norm() / (Q.mass_kg * kStandardGravity_m_s2);
 }
 
+double Sm1Model::AltitudeM(const double* y) const {
+  if (!parameters_.round_earth) return -y[L::kDown];
+  return EcefToGeodetic(Eigen::Map<const Eigen::Vector3d>(y + L::kNorth),
+                        parameters_.earth.ellipsoid)
+      .altitude_m;
+}
+
 double Sm1Model::Airspeed(const double* y) const {
   const Eigen::Map<const Eigen::Vector3d> v_B(y + L::kU);
+  if (parameters_.round_earth) {
+    const Eigen::Matrix3d C_BF =
+        EarthToBodyNormalised(Eigen::Map<const Eigen::Vector4d>(y + L::kE0));
+    const Eigen::Map<const Eigen::Vector3d> r_F(y + L::kNorth);
+    const Geodetic g = EcefToGeodetic(r_F, parameters_.earth.ellipsoid);
+    const Eigen::Matrix3d C_BN = C_BF * EcefToNed(g.latitude_rad, g.longitude_rad).transpose();
+    return (v_B - C_BF * EarthRateEcef(parameters_.earth).cross(r_F) -
+            C_BN * parameters_.wind.VelocityE(g.altitude_m))
+        .norm();
+  }
   if (parameters_.wind.calm()) return v_B.norm();
   const Eigen::Matrix3d C_BE = EarthToBodyNormalised(Eigen::Map<const Eigen::Vector4d>(y + L::kE0));
   return (v_B - C_BE * parameters_.wind.VelocityE(-y[L::kDown])).norm();
@@ -201,21 +234,32 @@ void Sm1Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode
   const Eigen::Vector3d& w = Q.w_B_rad_s;
   const double m = Q.mass_kg;
 
-  // Newton in body axes: m (v' + w x v) = F_aero + F_riser + m g C_BE e_z.
-  Eigen::Map<Eigen::Vector3d>(residual + L::kU) = m * (v_dot + w.cross(v)) - Q.aero_force_B_N -
-                                                  Q.riser_force_B_N -
-                                                  m * Q.gravity_m_s2 * Q.C_BE.col(2);
+  // Newton in body axes: m (v' + w x v) = F_aero + F_riser + m g C_BE e_z (flat), or
+  // + m C_BN g_N with the J2 gravitation (round: v, w inertial, so no apparent forces).
+  if (P.round_earth) {
+    Eigen::Map<Eigen::Vector3d>(residual + L::kU) = m * (v_dot + w.cross(v)) - Q.aero_force_B_N -
+                                                    Q.riser_force_B_N -
+                                                    m * (Q.C_BE * Q.gravity_N_m_s2);
+  } else {
+    Eigen::Map<Eigen::Vector3d>(residual + L::kU) = m * (v_dot + w.cross(v)) - Q.aero_force_B_N -
+                                                    Q.riser_force_B_N -
+                                                    m * Q.gravity_m_s2 * Q.C_BE.col(2);
+  }
   // Euler: I w' + w x (I w) = M.
   Eigen::Map<Eigen::Vector3d>(residual + L::kP) = Q.inertia_kg_m2 * w_dot +
                                                   w.cross(Q.inertia_kg_m2 * w) -
                                                   Q.aero_moment_B_Nm - Q.riser_moment_B_Nm;
-  // Quaternion kinematics with norm stabilisation.
+  // Quaternion kinematics with norm stabilisation; over a round Earth the quaternion is ECEF to
+  // body and turns with the body's rate relative to the Earth, w - C_BF omega.
   const Eigen::Map<const Eigen::Vector4d> e(y + L::kE0);
-  Eigen::Map<Eigen::Vector4d>(residual + L::kE0) = Eigen::Map<const Eigen::Vector4d>(yp + L::kE0) -
-                                                   QuaternionRate(e, w, P.quaternion_norm_gain_1_s);
-  // Position (NED) and path length.
+  const Eigen::Vector3d w_rel = P.round_earth ? Eigen::Vector3d(w - Q.earth_rate_B_rad_s) : w;
+  Eigen::Map<Eigen::Vector4d>(residual + L::kE0) =
+      Eigen::Map<const Eigen::Vector4d>(yp + L::kE0) -
+      QuaternionRate(e, w_rel, P.quaternion_norm_gain_1_s);
+  // Position (NED, or ECEF with dr/dt = C_FB v - omega x r) and path length.
   Eigen::Map<Eigen::Vector3d>(residual + L::kNorth) =
-      Eigen::Map<const Eigen::Vector3d>(yp + L::kNorth) - Q.v_E_m_s;
+      Eigen::Map<const Eigen::Vector3d>(yp + L::kNorth) -
+      (P.round_earth ? Q.r_rate_F_m_s : Q.v_E_m_s);
   residual[L::kPath] = yp[L::kPath] - Q.airspeed_m_s;
 
   // Parachutes on the path: separation rate and eq. 9 in momentum form,

@@ -23,6 +23,7 @@
 #include "physics/aero_table.h"
 #include "physics/angles.h"
 #include "physics/atmosphere.h"
+#include "physics/earth.h"
 #include "physics/parachute.h"
 #include "physics/sm1_state.h"
 #include "physics/wind.h"
@@ -88,6 +89,12 @@ struct Sm1Parameters {
   double gravity_m_s2 = 9.80665;
   bool inverse_square_gravity = false;
   double earth_radius_m = 6356766.0;
+  /// false: flat Earth, NED inertial, position in NED, the quaternion NED to body (every
+  /// existing result). true: position in ECEF (state slots x, y, z), the quaternion ECEF to
+  /// body, the velocity and rates inertial, gravity and rotation from `earth` (physics/README.md,
+  /// "Round Earth").
+  bool round_earth = false;
+  RoundEarth earth;
   double quaternion_norm_gain_1_s = 1.0;
   std::vector<Sm1ParachuteParameters> parachutes;
 };
@@ -163,6 +170,14 @@ struct Sm1Quantities {
   Eigen::Vector3d riser_moment_B_Nm;
   // derived
   double load_factor_g = 0;  ///< |aero + riser force| / (m g0)
+  // Round Earth only (Sm1Parameters::round_earth): there C_BE is NED to body and v_E_m_s the
+  // velocity relative to the Earth in NED; these hold the rest.
+  Eigen::Matrix3d C_BF;                ///< ECEF to body (the state's quaternion)
+  Eigen::Vector3d r_F_m;               ///< position, ECEF
+  Geodetic geodetic;                   ///< of r_F_m
+  Eigen::Vector3d gravity_N_m_s2;      ///< gravitation, NED
+  Eigen::Vector3d earth_rate_B_rad_s;  ///< the Earth's rotation, body axes
+  Eigen::Vector3d r_rate_F_m_s;        ///< dr_F/dt = C_FB v_B - omega x r_F
 };
 
 class Sm1Model {
@@ -198,6 +213,9 @@ class Sm1Model {
   /// The payload's airspeed V alone (kinematics and wind, no atmosphere or aerodynamics): what
   /// the riser switching functions need, cheaply, at every step.
   double Airspeed(const double* y) const;
+
+  /// The altitude of a state: -z over a flat Earth, geodetic over a round one.
+  double AltitudeM(const double* y) const;
 
   /// Both, for the integrator. scratch is reused across calls (no allocation once sized).
   void Residual(double t_s, const double* y, const double* yp, const Sm1Mode& mode,

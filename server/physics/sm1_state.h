@@ -12,6 +12,10 @@
 // The separation d_i = s_c - s_p is integrated directly, not s_p: the difference of two path
 // lengths of 15 km would lose digits and show up as riser-force noise (MODEL.md, "Riser").
 // Every component is differential (IDA id = 1).
+//
+// Over a round Earth (Sm1Parameters::round_earth) slots 6..9 are the quaternion ECEF to body and
+// 10..12 the ECEF position (x, y, z) in m; u, v, w and p, q, r are inertial (physics/README.md,
+// "Round Earth"). The altitude is then geodetic: Sm1Model::AltitudeM, never -y[kDown].
 #pragma once
 
 namespace parasim::physics {

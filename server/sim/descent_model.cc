@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "physics/earth.h"
 #include "physics/inverse_trig.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
@@ -22,6 +23,8 @@ void NormalizeQuaternionAt(std::vector<double>* y, int index) {
   Eigen::Map<Eigen::Vector4d> e(y->data() + index);
   e.normalize();
 }
+
+constexpr double kDegToRad = M_PI / 180.0;
 
 // ---- SM1 ------------------------------------------------------------------------------------
 
@@ -46,7 +49,26 @@ class Sm1Descent final : public DescentModel {
     physics::Sm1Model::CompleteOutputAngles(&scratch_);
     return scratch_;
   }
-  void CompleteSample(const double*, const physics::Sm1Mode&, Sample*) const override {}
+  void CompleteSample(const double* y, const physics::Sm1Mode&, Sample* s) const override {
+    if (!model_->parameters().round_earth) return;
+    // Round Earth: geodetic position, and north / east as arcs on the ellipsoid from the start
+    // (meridian and prime-vertical radii at the current latitude: for plots, not geodesy).
+    const physics::Ellipsoid& e = model_->parameters().earth.ellipsoid;
+    const physics::Geodetic g =
+        physics::EcefToGeodetic(Eigen::Map<const Eigen::Vector3d>(y + L1::kNorth), e);
+    const double e2 = e.f * (2 - e.f), sp = std::sin(g.latitude_rad);
+    const double w = 1 - e2 * sp * sp;
+    const double N = e.a_m / std::sqrt(w), M = e.a_m * (1 - e2) / (w * std::sqrt(w));
+    const double lat0 = mission_.initial.latitude_deg * kDegToRad;
+    const double lon0 = mission_.initial.longitude_deg * kDegToRad;
+    s->has_geodetic = true;
+    s->latitude_deg = g.latitude_rad / kDegToRad;
+    s->longitude_deg = g.longitude_rad / kDegToRad;
+    s->north_m = (g.latitude_rad - lat0) * (M + g.altitude_m);
+    s->east_m = std::remainder(g.longitude_rad - lon0, 2 * M_PI) * (N + g.altitude_m) *
+                std::cos(g.latitude_rad);
+  }
+  double AltitudeM(const double* y) const override { return model_->AltitudeM(y); }
   double StrainLength(int index) const override {
     return mission_.parachutes[static_cast<size_t>(index)].suspension.unstretched_length_m;
   }

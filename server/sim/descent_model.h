@@ -57,6 +57,8 @@ class DescentModel {
                               Sample* sample) const = 0;
   /// The length strain is measured on (SM1: l_0; SM2: the riser's rest length).
   virtual double StrainLength(int parachute) const = 0;
+  /// The altitude of a state (-z over the flat Earth; SM1 over a round Earth: geodetic).
+  virtual double AltitudeM(const double* y) const { return -y[physics::Sm1StateLayout::kDown]; }
 
   /// Puts parachute `index` at line stretch (its state in y, its elements' taut flags in mode);
   /// the mode's stage, status and bridles are already set.

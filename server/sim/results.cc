@@ -37,7 +37,7 @@ void Peaks::Update(const Sample& s) {
 }
 
 std::vector<std::string> CsvWriter::ColumnNames(const std::vector<std::string>& names,
-                                                bool canopy_attitude) {
+                                                bool canopy_attitude, bool geodetic) {
   std::vector<std::string> columns = {"time_s",
                                       "north_m",
                                       "east_m",
@@ -79,13 +79,20 @@ std::vector<std::string> CsvWriter::ColumnNames(const std::vector<std::string>& 
       }
     }
   }
+  if (geodetic) {
+    columns.push_back("latitude_deg");
+    columns.push_back("longitude_deg");
+  }
   return columns;
 }
 
 CsvWriter::CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_names,
-                     bool canopy_attitude)
-    : file_(file), parachute_count_(parachute_names.size()), canopy_attitude_(canopy_attitude) {
-  const std::vector<std::string> columns = ColumnNames(parachute_names, canopy_attitude);
+                     bool canopy_attitude, bool geodetic)
+    : file_(file),
+      parachute_count_(parachute_names.size()),
+      canopy_attitude_(canopy_attitude),
+      geodetic_(geodetic) {
+  const std::vector<std::string> columns = ColumnNames(parachute_names, canopy_attitude, geodetic);
   for (size_t i = 0; i < columns.size(); ++i) {
     std::fputs(columns[i].c_str(), file_);
     std::fputc(i + 1 < columns.size() ? ',' : '\n', file_);
@@ -158,6 +165,12 @@ void CsvWriter::Write(const Sample& s) {
       std::fwrite(line, 1, static_cast<size_t>(out - line), file_);
     }
   }
+  if (geodetic_) {
+    out = line;
+    put(s.latitude_deg);
+    put(s.longitude_deg);
+    std::fwrite(line, 1, static_cast<size_t>(out - line), file_);
+  }
   std::fputc('\n', file_);
 }
 
@@ -173,8 +186,12 @@ TimeHistory ReadTimeHistoryCsv(const std::string& path) {
     while (std::getline(cells, cell, ',')) header.push_back(cell);
   }
   TimeHistory history;
-  size_t first_extra = header.size();
-  for (size_t i = 27; i < header.size(); i += 8) {
+  // A round Earth's run ends with latitude_deg, longitude_deg.
+  const bool geodetic = header.size() >= 29 && header[header.size() - 2] == "latitude_deg" &&
+                        header.back() == "longitude_deg";
+  const size_t blocks_end = geodetic ? header.size() - 2 : header.size();
+  size_t first_extra = blocks_end;
+  for (size_t i = 27; i < blocks_end; i += 8) {
     const std::string& c = header[i];
     const size_t dot = c.rfind('.');
     if (dot != std::string::npos && c.substr(dot) == ".canopy_alpha_deg" &&
@@ -187,8 +204,8 @@ TimeHistory ReadTimeHistoryCsv(const std::string& path) {
     }
     history.parachute_names.push_back(c.substr(0, dot));
   }
-  const bool canopy_attitude = first_extra < header.size();
-  if (header != CsvWriter::ColumnNames(history.parachute_names, canopy_attitude)) {
+  const bool canopy_attitude = first_extra < blocks_end;
+  if (header != CsvWriter::ColumnNames(history.parachute_names, canopy_attitude, geodetic)) {
     throw InputError(FormatInputError(
         path, 1, "", "not a parasim time history (the columns of `parasim run --out`)"));
   }
@@ -268,6 +285,11 @@ TimeHistory ReadTimeHistoryCsv(const std::string& path) {
         p.bridle_force_N = number(extra + 4);
       }
       s.parachutes.push_back(p);
+    }
+    if (geodetic) {
+      s.has_geodetic = true;
+      s.latitude_deg = number(header.size() - 2);
+      s.longitude_deg = number(header.size() - 1);
     }
     history.samples.push_back(s);
   }

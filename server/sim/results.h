@@ -43,6 +43,9 @@ struct Sample {
   double load_factor_g = 0;
   double mass_kg = 0;
   double path_length_m = 0;
+  /// Round Earth only (north_m, east_m are then arcs from the start; altitude_m geodetic).
+  bool has_geodetic = false;
+  double latitude_deg = 0, longitude_deg = 0;
   std::vector<ParachuteSample> parachutes;
 };
 
@@ -73,19 +76,21 @@ const char* CanopyStatusName(physics::CanopyStatus status);
 
 /// CSV time history: one header line of column names with units (`altitude_m`,
 /// `drogue.riser_force_N`, ...), then one line per sample. With canopy_attitude (SM2), five
-/// columns per parachute follow the others (`drogue.canopy_alpha_deg`, ...).
+/// columns per parachute follow the others (`drogue.canopy_alpha_deg`, ...). With geodetic (a
+/// round Earth), `latitude_deg` and `longitude_deg` end the line.
 class CsvWriter {
  public:
   CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_names,
-            bool canopy_attitude = false);
+            bool canopy_attitude = false, bool geodetic = false);
   void Write(const Sample& sample);
   static std::vector<std::string> ColumnNames(const std::vector<std::string>& parachute_names,
-                                              bool canopy_attitude = false);
+                                              bool canopy_attitude = false, bool geodetic = false);
 
  private:
   std::FILE* file_;
   size_t parachute_count_;
   bool canopy_attitude_;
+  bool geodetic_;
 };
 
 /// A time history read back from a CSV written by CsvWriter (a `parasim run --out` file or a

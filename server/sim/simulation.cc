@@ -91,7 +91,7 @@ Status Simulation::Initialize() {
 
   std::vector<double> y;
   if (Status s = InitialState(&y); !s.ok()) return s;
-  const double h0 = -y[L::kDown];
+  const double h0 = model_->AltitudeM(y.data());
   for (double kink : m.environment.atmosphere->KinkAltitudes()) {
     if (kink > m.integrator.ground_altitude_m && kink < h0 + 1000) {
       atmosphere_kinks_m_.push_back(kink);
@@ -459,7 +459,7 @@ int Simulation::ColumnResidual(double t, const double* y, const double* yp, int 
 }
 
 void Simulation::Roots(double t, const double* y, const double* /*yp*/, double* g) {
-  const double altitude_m = -y[L::kDown];
+  const double altitude_m = model_->AltitudeM(y);
   bool prepared = false;  // the suspension's switch functions, computed once if any is needed
   for (size_t i = 0; i < roots_.size(); ++i) {
     const RootSpec& root = roots_[i];

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "physics/earth.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
 
@@ -44,6 +45,14 @@ physics::Sm1Parameters MakeSm1Parameters(const mission::Mission& mission) {
   p.gravity_m_s2 = env.gravity_m_s2;
   p.inverse_square_gravity = env.gravity_model == mission::GravityModel::kInverseSquare;
   p.earth_radius_m = env.earth_radius_m;
+  if (env.earth.model != mission::EarthModel::kFlat) {
+    p.round_earth = true;
+    if (env.earth.model == mission::EarthModel::kSphere) {
+      p.earth.ellipsoid = physics::Ellipsoid{env.earth.radius_m, 0.0};
+    }
+    if (!env.earth.j2) p.earth.j2 = 0;
+    if (!env.earth.rotating) p.earth.rotation_rad_s = 0;
+  }
   for (const mission::Parachute& chute : mission.parachutes) {
     physics::Sm1ParachuteParameters c;
     c.canopy_count = chute.canopy_count;
@@ -90,6 +99,24 @@ std::vector<double> MakeGivenInitialState(const mission::Mission& mission,
   for (int i = 0; i < 3; ++i) {
     y[L::kU + i] = v_B[i];
     y[L::kP + i] = init.body_rates_rad_s[i];
+  }
+  if (model.parameters().round_earth) {
+    // Round Earth: position in ECEF, the attitude ECEF to body (C_BF = C_BN C_NF), the velocity
+    // inertial, v = C_BN v_E + C_BF (omega x r); the body rates given are inertial.
+    const physics::RoundEarth& earth = model.parameters().earth;
+    const physics::Geodetic g{init.latitude_deg * kDegToRad, init.longitude_deg * kDegToRad,
+                              init.altitude_m};
+    const Eigen::Vector3d r_F = physics::GeodeticToEcef(g, earth.ellipsoid);
+    const Eigen::Matrix3d C_NF = physics::EcefToNed(g.latitude_rad, g.longitude_rad);
+    const Eigen::Matrix3d C_BF = physics::EarthToBody(e) * C_NF;
+    const physics::Quaternion e_F = physics::QuaternionFromEarthToBody(C_BF);
+    const Eigen::Vector3d v_inertial_B = v_B + C_BF * physics::EarthRateEcef(earth).cross(r_F);
+    for (int i = 0; i < 3; ++i) {
+      y[L::kU + i] = v_inertial_B[i];
+      y[L::kNorth + i] = r_F[i];
+    }
+    for (int i = 0; i < 4; ++i) y[L::kE0 + i] = e_F[i];
+    return y;
   }
   for (int i = 0; i < 4; ++i) y[L::kE0 + i] = e[i];
   y[L::kNorth] = init.north_m;

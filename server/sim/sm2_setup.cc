@@ -16,6 +16,20 @@ constexpr double kDegToRad = M_PI / 180.0;
 StatusOr<physics::Sm2Parameters> MakeSm2Parameters(const mission::Mission& mission) {
   physics::Sm2Parameters p;
   p.payload = MakeSm1Parameters(mission);
+  // SM2's payload aerodynamics are those of an axisymmetric body in d / V: it takes S and C_D
+  // (drag along the air velocity) but not the per-axis options of the NASA check bodies.
+  const physics::PayloadAeroOptions& o = p.payload.aero_options;
+  if (o.span_m > 0 || o.chord_m > 0 || o.half_length_rates || o.cnr || o.cy_beta != 0 ||
+      o.cl_beta != 0 || o.cn_beta != 0) {
+    return InvalidArgumentError(
+        "vehicle.aerodynamics: span_m, chord_m, rate_normalisation, Cnr, CYbeta, Clbeta and "
+        "Cnbeta are SM1 only (run with --model sm1, or leave them out for SM2)");
+  }
+  if (mission.environment.earth.model != mission::EarthModel::kFlat) {
+    return InvalidArgumentError(
+        "environment.earth.model: SM2 runs over a flat Earth only (run "
+        "with --model sm1, or use earth model 'flat')");
+  }
   const std::vector<physics::Sm1ParachuteParameters> common = p.payload.parachutes;
   p.payload.parachutes.clear();
   for (size_t i = 0; i < mission.parachutes.size(); ++i) {

@@ -9,6 +9,7 @@ parasim_add_test(quaternion_test SOURCES quaternion_test.cc LIBS parasim_physics
 parasim_add_test(parachute_test SOURCES parachute_test.cc LIBS parasim_physics)
 parasim_add_test(riser_test SOURCES riser_test.cc LIBS parasim_physics)
 parasim_add_test(sm1_test SOURCES sm1_test.cc LIBS parasim_physics)
+parasim_add_test(earth_test SOURCES earth_test.cc LIBS parasim_physics)
 parasim_add_test(dryden_test SOURCES dryden_test.cc LIBS parasim_physics)
 parasim_add_test(gust_field_test SOURCES gust_field_test.cc LIBS parasim_physics)
 parasim_add_test(added_mass_test SOURCES added_mass_test.cc LIBS parasim_physics)
