@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "sim/results.h"
 #include "test_utilities/run_command.h"
 
 namespace {
@@ -204,6 +206,27 @@ TEST(ParasimCliTest, Sm2WithoutSm2MapsIsBadInputNamingTheField) {
   // SM1 ignores the sm2 maps: the same file runs.
   const Result sm1 = RunParasim("run " + mission + " --model sm1 --until-altitude 13000 -q");
   EXPECT_EQ(sm1.exit_code, 0) << sm1.output;
+}
+
+TEST(ParasimCliTest, RoundEarthRunWritesGeodeticColumnsAndSm2RefusesIt) {
+  const std::string mission = kSource + "/config/validation/nesc_06_sphere_with_drag.yaml";
+  const std::string csv = TempPath("nesc_06.csv");
+  const Result r = RunParasim("run " + mission + " -q --out " + csv);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const parasim::sim::TimeHistory history = parasim::sim::ReadTimeHistoryCsv(csv);
+  ASSERT_GT(history.samples.size(), 100u);
+  const parasim::sim::Sample& end = history.samples.back();
+  EXPECT_TRUE(end.has_geodetic);
+  // Dropped over the equator and the prime meridian: the Coriolis drift is eastward, so the
+  // longitude grows from 0 and the latitude stays 0 (J2 pulls in the meridian plane only).
+  EXPECT_GT(end.longitude_deg, 0.0);
+  EXPECT_NEAR(end.latitude_deg, 0.0, 1e-9);
+  EXPECT_NEAR(end.east_m, end.longitude_deg * M_PI / 180 * (6378137.0 + end.altitude_m), 1e-6);
+  const Result sm2 = RunParasim("run " + mission + " --model sm2 -q");
+  EXPECT_EQ(sm2.exit_code, 2) << sm2.output;
+  EXPECT_NE(sm2.output.find("environment.earth.model: SM2 runs over a flat Earth only"),
+            std::string::npos)
+      << sm2.output;
 }
 
 TEST(ParasimCliTest, UntilAltitudeStopsThere) {
