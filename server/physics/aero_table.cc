@@ -57,6 +57,14 @@ AeroTable::AeroTable(std::vector<AeroTableRow> rows) : rows_(std::move(rows)) {
   segment_ = GridSegment(std::move(knots_deg));
 }
 
+bool AeroTable::Covers(double alpha_rad) const {
+  if (rows_.size() == 1) return true;
+  double wrapped_rad = WrapTwoPi(alpha_rad);
+  if (wrapped_rad >= kTwoPi) wrapped_rad = 0.0;
+  const double alpha_deg = wrapped_rad * kDegPerRad;
+  return alpha_deg >= rows_.front().alpha_deg && alpha_deg <= rows_.back().alpha_deg;
+}
+
 LongitudinalCoefficients AeroTable::Evaluate(double alpha_rad) const {
   // Wrap into [0, 2 pi): WrapTwoPi, and 2 pi itself (a tiny negative angle's wrap) taken as 0.
   double wrapped_rad = WrapTwoPi(alpha_rad);

@@ -37,6 +37,12 @@ class AeroTable {
 
   /// Coefficients at alpha_rad (any real value: it is wrapped into [0, 2 pi)).
   LongitudinalCoefficients Evaluate(double alpha_rad) const;
+  /// Whether alpha_rad (wrapped into [0, 2 pi)) lies within the rows' range, where Evaluate
+  /// interpolates rather than holds an end row. A one-row table (constant) covers every angle.
+  bool Covers(double alpha_rad) const;
+  /// The rows' range of alpha, degrees.
+  double first_alpha_deg() const { return rows_.front().alpha_deg; }
+  double last_alpha_deg() const { return rows_.back().alpha_deg; }
   const std::vector<AeroTableRow>& rows() const { return rows_; }
 
  private:

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <utility>
 
+#include "physics/angles.h"
 #include "physics/earth.h"
 #include "physics/inverse_trig.h"
 #include "physics/quaternion.h"
@@ -26,12 +30,54 @@ void NormalizeQuaternionAt(std::vector<double>* y, int index) {
 
 constexpr double kDegToRad = M_PI / 180.0;
 
+/// Watches, at the observed (output) samples, the angles the payload's table is looked up at:
+/// outside the rows' range the table holds its end row, which is no data (a capsule table of
+/// 90-270 deg met by a body flying apex first gives a side force at zero sideslip). The run
+/// goes on; its warnings say where and how often.
+class TableRangeWatch {
+ public:
+  TableRangeWatch(const physics::AeroTable& table, std::string path)
+      : table_(&table), path_(std::move(path)) {}
+
+  void Watch(double t, double angle_rad, const char* what) {
+    if (table_->Covers(angle_rad)) return;
+    if (count_ == 0) {
+      first_t_ = t;
+      first_deg_ = physics::WrapTwoPi(angle_rad) * kRadToDeg;
+      first_what_ = what;
+    }
+    ++count_;
+  }
+
+  std::vector<std::string> Warnings() const {
+    if (count_ == 0) return {};
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "the payload's aerodynamic table %s covers alpha %.6g..%.6g deg, but the %s "
+                  "angle was %.4g deg at t = %.6g s (%ld observed samples outside its range); "
+                  "its end rows were held there: extend the table (any range in [0, 360] deg "
+                  "is accepted)",
+                  path_.c_str(), table_->first_alpha_deg(), table_->last_alpha_deg(), first_what_,
+                  first_deg_, first_t_, count_);
+    return {text};
+  }
+
+ private:
+  const physics::AeroTable* table_;
+  std::string path_;
+  long count_ = 0;
+  double first_t_ = 0, first_deg_ = 0;
+  const char* first_what_ = "";
+};
+
 // ---- SM1 ------------------------------------------------------------------------------------
 
 class Sm1Descent final : public DescentModel {
  public:
   explicit Sm1Descent(const mission::Mission& mission)
-      : mission_(mission), model_(std::make_unique<physics::Sm1Model>(MakeSm1Parameters(mission))) {
+      : mission_(mission),
+        model_(std::make_unique<physics::Sm1Model>(MakeSm1Parameters(mission))),
+        table_watch_(mission.vehicle.aero.table, mission.vehicle.aero.table_path) {
     scratch_.parachutes.resize(mission.parachutes.size());
   }
 
@@ -47,8 +93,17 @@ class Sm1Descent final : public DescentModel {
                                         const physics::Sm1Mode& mode) override {
     model_->ComputeQuantities(t, y, mode, &scratch_);
     physics::Sm1Model::CompleteOutputAngles(&scratch_);
+    // SM1 looks its table up at the pitch-plane angle and at the lateral plane's (sm1.cc).
+    const Eigen::Vector3d& v_air = scratch_.v_air_B_m_s;
+    if (scratch_.airspeed_m_s > 0) {
+      table_watch_.Watch(t, scratch_.alpha_rad, "pitch-plane");
+      table_watch_.Watch(
+          t, physics::FastAtan2(v_air[1], std::copysign(std::hypot(v_air[0], v_air[2]), v_air[0])),
+          "lateral-plane");
+    }
     return scratch_;
   }
+  std::vector<std::string> Warnings() const override { return table_watch_.Warnings(); }
   void CompleteSample(const double* y, const physics::Sm1Mode&, Sample* s) const override {
     if (!model_->parameters().round_earth) return;
     // Round Earth: geodetic position, and north / east as arcs on the ellipsoid from the start
@@ -141,6 +196,7 @@ class Sm1Descent final : public DescentModel {
   const mission::Mission& mission_;
   std::unique_ptr<physics::Sm1Model> model_;
   physics::Sm1Quantities scratch_;
+  TableRangeWatch table_watch_;
   const double* switch_y_ = nullptr;
   const physics::Sm1Mode* switch_mode_ = nullptr;
   double switch_airspeed_m_s_ = 0;
@@ -151,7 +207,9 @@ class Sm1Descent final : public DescentModel {
 class Sm2Descent final : public DescentModel {
  public:
   Sm2Descent(const mission::Mission& mission, physics::Sm2Parameters parameters)
-      : mission_(mission), model_(std::make_unique<physics::Sm2Model>(std::move(parameters))) {}
+      : mission_(mission),
+        model_(std::make_unique<physics::Sm2Model>(std::move(parameters))),
+        table_watch_(mission.vehicle.aero.table, mission.vehicle.aero.table_path) {}
 
   ModelKind kind() const override { return ModelKind::kSm2; }
   int size() const override { return model_->layout().size(); }
@@ -177,8 +235,14 @@ class Sm2Descent final : public DescentModel {
     physics::Sm1Model::CompleteOutputAngles(&scratch_.payload);
     scratch_.payload.alpha_rad =
         physics::Sm1Model::PitchPlaneAlphaRad(scratch_.payload.v_air_B_m_s);
+    // SM2 looks the payload's table up at the total angle of attack (sm2.cc).
+    const Eigen::Vector3d& v_air = scratch_.payload.v_air_B_m_s;
+    if (scratch_.payload.airspeed_m_s > 0) {
+      table_watch_.Watch(t, physics::FastAtan2(std::hypot(v_air[1], v_air[2]), v_air[0]), "total");
+    }
     return scratch_.payload;
   }
+  std::vector<std::string> Warnings() const override { return table_watch_.Warnings(); }
   void CompleteSample(const double* /*y*/, const physics::Sm1Mode& mode, Sample* s) const override {
     for (size_t i = 0; i < s->parachutes.size() && i < scratch_.canopies.size(); ++i) {
       ParachuteSample& out = s->parachutes[i];
@@ -333,6 +397,7 @@ class Sm2Descent final : public DescentModel {
   const mission::Mission& mission_;
   std::unique_ptr<physics::Sm2Model> model_;
   physics::Sm2Quantities scratch_;
+  TableRangeWatch table_watch_;
   physics::Sm2Columns columns_;  // the iteration matrix's columns (BeginColumns)
   physics::Sm2Quantities switch_scratch_;
 };

@@ -103,6 +103,10 @@ class DescentModel {
     (void)excluded;
   }
 
+  /// What the model noticed while observed (a table left its range, ...), for the run's
+  /// warnings. Default: nothing.
+  virtual std::vector<std::string> Warnings() const { return {}; }
+
   /// Normalises every attitude quaternion of y (at each restart).
   virtual void Normalize(std::vector<double>* y) const = 0;
   /// Replaces the steady wind.

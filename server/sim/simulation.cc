@@ -444,6 +444,7 @@ Status Simulation::Finish(const std::string& reason, double t, const double* y) 
   y_work_.assign(y, y + integrator_->size());
   MakeSample(t, y, &current_);
   peaks_.Update(current_);
+  for (const std::string& w : model_->Warnings()) warnings_.push_back(w);
   return OkStatus();
 }
 

@@ -80,6 +80,20 @@ TEST(AeroTable, NanAngleGivesNanCoefficients) {
   EXPECT_TRUE(std::isnan(table.Evaluate(std::numeric_limits<double>::quiet_NaN()).cx));
 }
 
+TEST(AeroTable, CoversExactlyItsRowsRangeAfterTheWrap) {
+  const AeroTable table = ThreeRows();
+  EXPECT_TRUE(table.Covers(Rad(90)));
+  EXPECT_TRUE(table.Covers(Rad(180)));
+  EXPECT_TRUE(table.Covers(Rad(270)));
+  EXPECT_TRUE(table.Covers(Rad(-100)));  // 260 deg
+  EXPECT_FALSE(table.Covers(Rad(60)));
+  EXPECT_FALSE(table.Covers(Rad(-10)));  // 350 deg
+  EXPECT_FALSE(table.Covers(Rad(0)));
+  EXPECT_EQ(table.first_alpha_deg(), 90);
+  EXPECT_EQ(table.last_alpha_deg(), 270);
+  EXPECT_TRUE(AeroTable::Constant(Coefficients(1)).Covers(Rad(0)));  // the same at every angle
+}
+
 TEST(AeroTableDeathTest, AbortsOnBrokenInvariants) {
   EXPECT_DEATH(AeroTable(std::vector<AeroTableRow>{}), "at least one row");
   EXPECT_DEATH(AeroTable({{100, {}}, {90, {}}}), "increase strictly");

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "physics/atmosphere.h"
@@ -42,6 +43,32 @@ TEST(SimulationTest, VerticalFallWithDragMatchesTheClosedForm) {
   // The drag is the only non-gravitational force: load factor (v / v_t)^2.
   const double x_end = g * samples.back().time_s / v_t;
   EXPECT_NEAR(samples.back().load_factor_g, std::pow(std::tanh(x_end), 2), 1e-6);
+}
+
+TEST(SimulationTest, FlyingOutsideTheTablesRangeIsReportedAsAWarning) {
+  // A capsule table of 90-270 deg: heat shield first (alpha = 180 deg) it is data; apex first
+  // (alpha = 0 deg) the table only holds its end row, which the run must say.
+  physics::LongitudinalCoefficients c;
+  c.cx = 0.9;
+  std::vector<physics::AeroTableRow> rows;
+  for (double alpha_deg : {90.0, 180.0, 270.0}) rows.push_back({alpha_deg, c});
+  mission::Mission m = testing::BallisticMission(0.8, c);
+  m.vehicle.aero.table = physics::AeroTable(rows);
+  m.vehicle.aero.table_path = "capsule.csv";
+  m.integrator.max_time_s = 5;
+  m.initial.airspeed_m_s = 30;
+  auto warnings_of = [](const mission::Mission& mission) {
+    Simulation simulation(std::make_shared<const mission::Mission>(mission), {});
+    EXPECT_TRUE(simulation.Run([](const Sample&) {}).ok());
+    return simulation.warnings();
+  };
+  EXPECT_TRUE(warnings_of(m).empty());
+  m.initial.euler_deg = Eigen::Vector3d(0, -90, 0);  // axis down: apex first
+  const std::vector<std::string> warnings = warnings_of(m);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("capsule.csv covers alpha 90..270 deg"), std::string::npos)
+      << warnings[0];
+  EXPECT_NE(warnings[0].find("the pitch-plane angle was"), std::string::npos) << warnings[0];
 }
 
 TEST(SimulationTest, TorqueFreeAsymmetricBodyConservesEnergyAndAngularMomentum) {
