@@ -394,6 +394,69 @@ TEST(MissionLoader, ConstantCoefficientsAndDefaults) {
   ASSERT_NE(cubic.environment.atmosphere, nullptr);
 }
 
+TEST(MissionLoader, PerAxisAerodynamicsAndSphereDrag) {
+  const Mission m = Load(Replace(
+      kBase, "    coefficients: {CX: 0.9, CMq: -0.1}\n",
+      "    reference_area_m2: 0.0206\n    span_m: 0.1016\n    chord_m: 0.2032\n"
+      "    rate_normalisation: half_length\n"
+      "    coefficients: {CD: 0.1, Clp: -1, CMq: -1, Cnr: -0.5, CYbeta: -0.2, Clbeta: -0.3, "
+      "Cnbeta: 0.4}\n"));
+  const Aerodynamics& a = m.vehicle.aero;
+  EXPECT_DOUBLE_EQ(a.reference_area_m2, 0.0206);
+  EXPECT_DOUBLE_EQ(a.span_m, 0.1016);
+  EXPECT_DOUBLE_EQ(a.chord_m, 0.2032);
+  EXPECT_TRUE(a.half_length_rates);
+  EXPECT_DOUBLE_EQ(a.cd, 0.1);
+  ASSERT_TRUE(a.cnr.has_value());
+  EXPECT_DOUBLE_EQ(*a.cnr, -0.5);
+  EXPECT_DOUBLE_EQ(a.cy_beta, -0.2);
+  EXPECT_DOUBLE_EQ(a.cl_beta, -0.3);
+  EXPECT_DOUBLE_EQ(a.cn_beta, 0.4);
+  // Defaults: the paper's d / V, S = pi d^2 / 4, yaw damping by symmetry.
+  const Mission d = Load(kBase);
+  EXPECT_FALSE(d.vehicle.aero.half_length_rates);
+  EXPECT_EQ(d.vehicle.aero.reference_area_m2, 0);
+  EXPECT_FALSE(d.vehicle.aero.cnr.has_value());
+  ExpectEditError("    coefficients: {CX: 0.9, CMq: -0.1}\n",
+                  "    rate_normalisation: half\n    coefficients: {CX: 0.9}\n",
+                  "vehicle.aerodynamics.rate_normalisation", {"`diameter`", "`half_length`"});
+}
+
+TEST(MissionLoader, RoundEarthTakesGeodeticStartAndRefusesFlatEarthKeys) {
+  const std::string round =
+      Replace(Replace(kBase, "  gravity: {model: constant, g0_m_s2: 9.80665}\n",
+                      "  earth: {model: wgs84}\n"),
+              "  north_m: 100\n  east_m: -50\n", "  latitude_deg: 43.6\n  longitude_deg: 1.4\n");
+  const Mission m = Load(round);
+  EXPECT_EQ(m.environment.earth.model, EarthModel::kWgs84);
+  EXPECT_TRUE(m.environment.earth.rotating);
+  EXPECT_TRUE(m.environment.earth.j2);
+  EXPECT_DOUBLE_EQ(m.initial.latitude_deg, 43.6);
+  EXPECT_DOUBLE_EQ(m.initial.longitude_deg, 1.4);
+  const Mission sphere =
+      Load(Replace(round, "{model: wgs84}", "{model: sphere, rotating: false, radius_m: 6371000}"));
+  EXPECT_EQ(sphere.environment.earth.model, EarthModel::kSphere);
+  EXPECT_FALSE(sphere.environment.earth.rotating);
+  EXPECT_FALSE(sphere.environment.earth.j2);  // a sphere's default: point mass
+  EXPECT_DOUBLE_EQ(sphere.environment.earth.radius_m, 6371000);
+  EXPECT_EQ(Load(kBase).environment.earth.model, EarthModel::kFlat);  // the default
+
+  const std::string with_north = Replace(round, "  latitude_deg: 43.6\n", "  north_m: 5\n");
+  ExpectError(ErrorOf(with_north), LineOf(with_north, "north_m: 5"), "initial_state.north_m",
+              {"not allowed over a round Earth"});
+  const std::string with_gravity =
+      Replace(round, "  earth: {model: wgs84}\n",
+              "  earth: {model: wgs84}\n  gravity: {model: constant}\n");
+  ExpectError(ErrorOf(with_gravity), LineOf(with_gravity, "gravity:"), "environment.gravity",
+              {"not allowed with a round Earth"});
+  const std::string flat_latitude = Replace(kBase, "  north_m: 100\n", "  latitude_deg: 10\n");
+  ExpectError(ErrorOf(flat_latitude), LineOf(flat_latitude, "latitude_deg"),
+              "initial_state.latitude_deg", {"not allowed over a flat Earth"});
+  const std::string wgs_radius = Replace(round, "{model: wgs84}", "{model: wgs84, radius_m: 1}");
+  ExpectError(ErrorOf(wgs_radius), LineOf(wgs_radius, "radius_m: 1"), "environment.earth.radius_m",
+              {"not allowed with earth model 'wgs84'"});
+}
+
 TEST(MissionLoader, AngleOfAttackGivesPitchFromFlightPathAngle) {
   const Mission m = Load(
       Replace(kBase, "attitude_deg: {roll: 1, pitch: 92, yaw: 3}", "angle_of_attack_deg: 167"));

@@ -26,6 +26,21 @@ TEST(EarthTest, EquatorAndPoleLieOnTheWgs84Axes) {
   EXPECT_NEAR(east[1], 6379137.0, 1e-6);
 }
 
+TEST(EarthTest, HandComputedPointAt45Degrees) {
+  // phi = lambda = 45 deg, h = 1000 m, by hand in 40-digit decimal arithmetic:
+  // N = a / sqrt(1 - e^2 / 2) = 6388838.2901211 m, x = y = (N + h) / 2 = 3194919.1450606 m,
+  // z = (N (1 - e^2) + h) / sqrt(2) = 4488055.5156471 m.
+  const Eigen::Vector3d r = GeodeticToEcef({45 * kDeg, 45 * kDeg, 1000}, kWgs84);
+  EXPECT_NEAR(r[0], 3194919.1450606, 1e-6);
+  EXPECT_NEAR(r[1], 3194919.1450606, 1e-6);
+  EXPECT_NEAR(r[2], 4488055.5156471, 1e-6);
+  const Geodetic g =
+      EcefToGeodetic(Eigen::Vector3d(3194919.1450606, 3194919.1450606, 4488055.5156471), kWgs84);
+  EXPECT_NEAR(g.latitude_rad, 45 * kDeg, 1e-12);
+  EXPECT_NEAR(g.longitude_rad, 45 * kDeg, 1e-14);
+  EXPECT_NEAR(g.altitude_m, 1000, 1e-6);
+}
+
 TEST(EarthTest, GeodeticOfAxisPointsAndRoundTrips) {
   Geodetic g = EcefToGeodetic(Eigen::Vector3d(6378137.0 + 9144, 0, 0), kWgs84);
   EXPECT_NEAR(g.latitude_rad, 0, 1e-14);
