@@ -22,7 +22,20 @@ namespace parasim::mission {
 enum class AtmosphereModel { kUsStandard1976, kCubicFit, kTable };
 enum class GravityModel { kConstant, kInverseSquare };
 
+/// The Earth the vehicle flies over (physics/earth.h). Flat: NED is inertial and gravity is
+/// the `gravity` map's. Round (sphere or WGS-84): the state is Earth-fixed position with the
+/// Earth's rotation in the kinematics; gravity is GM / r^2 with J2 if asked.
+enum class EarthModel { kFlat, kSphere, kWgs84 };
+
+struct EarthSettings {
+  EarthModel model = EarthModel::kFlat;
+  bool rotating = true;            ///< round Earth only
+  bool j2 = true;                  ///< round Earth only: J2 term of the gravitation
+  double radius_m = 6371007.1809;  ///< sphere only (mean radius of WGS-84)
+};
+
 struct Environment {
+  EarthSettings earth;
   AtmosphereModel atmosphere_model = AtmosphereModel::kUsStandard1976;
   std::string atmosphere_table_path;                      ///< resolved path, kTable only
   std::shared_ptr<const physics::Atmosphere> atmosphere;  ///< built by the loader, never null
@@ -62,9 +75,16 @@ struct AltitudeMassRamp {
 };
 
 struct Aerodynamics {
-  double reference_diameter_m = 0;  ///< d; S = pi d^2 / 4
-  std::string table_path;           ///< resolved path; empty when constant coefficients
-  physics::AeroTable table;         ///< loaded table (or constant coefficients)
+  double reference_diameter_m = 0;  ///< d; S = pi d^2 / 4 unless reference_area_m2 is given
+  double reference_area_m2 = 0;     ///< S given (0: pi d^2 / 4)
+  double span_m = 0;                ///< b (0: d)
+  double chord_m = 0;               ///< c (0: d)
+  bool half_length_rates = false;   ///< p b / 2V, q c / 2V, r b / 2V instead of p d / V
+  double cd = 0;                    ///< drag along the air velocity (constant coefficients)
+  std::optional<double> cnr;        ///< yaw damping of its own (constant coefficients)
+  double cy_beta = 0, cl_beta = 0, cn_beta = 0;  ///< per radian of sideslip
+  std::string table_path;    ///< resolved path; empty when constant coefficients
+  physics::AeroTable table;  ///< loaded table (or constant coefficients)
   Eigen::Vector3d reference_cg_B_m = Eigen::Vector3d::Zero();  ///< where the table's moments are
 };
 
@@ -172,9 +192,10 @@ struct Event {
 };
 
 struct InitialState {
-  bool trim = false;  ///< compute (V, alpha, theta) by KINSOL trim
-  double altitude_m = 0;
-  double north_m = 0, east_m = 0;
+  bool trim = false;               ///< compute (V, alpha, theta) by KINSOL trim
+  double altitude_m = 0;           ///< above the ground plane (flat) or geodetic (round Earth)
+  double north_m = 0, east_m = 0;  ///< flat Earth
+  double latitude_deg = 0, longitude_deg = 0;  ///< round Earth (geodetic)
   // Given state (trim == false):
   double airspeed_m_s = 0;             ///< trim: initial guess (0: none)
   double flight_path_angle_deg = -90;  ///< positive climbing; trim: used when gamma is fixed

@@ -519,10 +519,22 @@ Mission Loader::Load(const YAML::Node& root_node) const {
   for (ParsedEvent& e : events) mission.events.push_back(std::move(e.event));
 
   const MapView state = root.Map(
-      "initial_state",
-      {"altitude_m", "north_m", "east_m", "airspeed_m_s", "flight_path_angle_deg", "heading_deg",
-       "attitude_deg", "angle_of_attack_deg", "body_rates_rad_s", "trim", "fix_flight_path"});
+      "initial_state", {"altitude_m", "north_m", "east_m", "latitude_deg", "longitude_deg",
+                        "airspeed_m_s", "flight_path_angle_deg", "heading_deg", "attitude_deg",
+                        "angle_of_attack_deg", "body_rates_rad_s", "trim", "fix_flight_path"});
   mission.initial = ParseInitialState(state);
+  if (mission.environment.earth.model == EarthModel::kFlat) {
+    const std::string reason = "over a flat Earth (give north_m, east_m)";
+    state.Forbid("latitude_deg", reason);
+    state.Forbid("longitude_deg", reason);
+  } else {
+    const std::string reason = "over a round Earth (give latitude_deg, longitude_deg)";
+    state.Forbid("north_m", reason);
+    state.Forbid("east_m", reason);
+    state.Forbid("trim", "over a round Earth (the trim is a flat-Earth one)");
+    mission.initial.latitude_deg = state.NumberOr("latitude_deg", 0, Range::Closed(-90, 90));
+    mission.initial.longitude_deg = state.NumberOr("longitude_deg", 0, Range::Closed(-180, 180));
+  }
   mission.integrator = ParseIntegrator(root);
   mission.sm2 = ParseSm2Settings(root, mission);
   // The start and the ground inside the atmosphere model's range (beyond it the air would be
@@ -561,12 +573,36 @@ Mission Loader::Load(const YAML::Node& root_node) const {
 Environment Loader::ParseEnvironment(const MapView& root) const {
   Environment env;
   const std::optional<MapView> m =
-      root.OptionalMap("environment", {"atmosphere", "gravity", "wind"});
+      root.OptionalMap("environment", {"atmosphere", "gravity", "wind", "earth"});
   if (!m) {
     env.atmosphere = physics::MakeUsStandard1976();
     return env;
   }
   env.atmosphere = ParseAtmosphere(*m, env);
+  if (const std::optional<MapView> e =
+          m->OptionalMap("earth", {"model", "rotating", "j2", "radius_m"})) {
+    EarthSettings& earth = env.earth;
+    if (const Field* model = e->Find("model")) {
+      constexpr EarthModel kModels[] = {EarthModel::kFlat, EarthModel::kSphere, EarthModel::kWgs84};
+      earth.model = kModels[Choice(*model, {"flat", "sphere", "wgs84"})];
+    }
+    if (earth.model == EarthModel::kFlat) {
+      const std::string reason = "with earth model 'flat' (a round Earth's setting)";
+      e->Forbid("rotating", reason);
+      e->Forbid("j2", reason);
+      e->Forbid("radius_m", reason);
+    } else {
+      earth.rotating = e->BoolOr("rotating", true);
+      // J2 belongs to the ellipsoid; a sphere's gravity is the point mass's unless asked.
+      earth.j2 = e->BoolOr("j2", earth.model == EarthModel::kWgs84);
+      if (earth.model == EarthModel::kWgs84) {
+        e->Forbid("radius_m", "with earth model 'wgs84' (its axes are fixed)");
+      }
+      earth.radius_m = e->NumberOr("radius_m", earth.radius_m, Range::Positive());
+      // Gravity comes from the round Earth (GM / r^2, J2): the flat Earth's map would be ignored.
+      m->Forbid("gravity", "with a round Earth (its gravity is GM / r^2 with J2 if asked)");
+    }
+  }
   if (const std::optional<MapView> g =
           m->OptionalMap("gravity", {"model", "g0_m_s2", "earth_radius_m"})) {
     if (const Field* model = g->Find("model")) {
@@ -688,15 +724,28 @@ Vehicle Loader::ParseVehicle(const MapView& root) const {
 
 Aerodynamics Loader::ParseAerodynamics(const MapView& vehicle) const {
   const MapView m = vehicle.Map(
-      "aerodynamics", {"reference_diameter_m", "reference_cg_m", "table", "coefficients"});
+      "aerodynamics", {"reference_diameter_m", "reference_cg_m", "reference_area_m2", "span_m",
+                       "chord_m", "rate_normalisation", "table", "coefficients"});
   Aerodynamics aero;
   aero.reference_diameter_m = m.Number("reference_diameter_m", Range::Positive());
   aero.reference_cg_B_m = m.Vector3("reference_cg_m");
+  aero.reference_area_m2 = m.NumberOr("reference_area_m2", 0, Range::Positive());
+  aero.span_m = m.NumberOr("span_m", 0, Range::Positive());
+  aero.chord_m = m.NumberOr("chord_m", 0, Range::Positive());
+  if (const Field* norm = m.Find("rate_normalisation")) {
+    aero.half_length_rates = Choice(*norm, {"diameter", "half_length"}) == 1;
+  }
   if (m.ExactlyOne({"table", "coefficients"}) == "table") {
     aero.table_path = ResolvePath(m.Require("table"));
     aero.table = LoadTable(m.Require("table"), aero.table_path, LoadAeroTableCsv);
   } else {
-    const MapView c = m.Map("coefficients", {"CX", "CZ", "CM", "CXq", "CZq", "CMq", "Clp"});
+    const MapView c = m.Map("coefficients", {"CX", "CZ", "CM", "CXq", "CZq", "CMq", "Clp", "CD",
+                                             "Cnr", "CYbeta", "Clbeta", "Cnbeta"});
+    aero.cd = c.NumberOr("CD", 0, Range::Any());
+    aero.cnr = c.OptionalNumber("Cnr", Range::Any());
+    aero.cy_beta = c.NumberOr("CYbeta", 0, Range::Any());
+    aero.cl_beta = c.NumberOr("Clbeta", 0, Range::Any());
+    aero.cn_beta = c.NumberOr("Cnbeta", 0, Range::Any());
     physics::LongitudinalCoefficients k;
     k.cx = c.NumberOr("CX", 0, Range::Any());
     k.cz = c.NumberOr("CZ", 0, Range::Any());
@@ -1102,7 +1151,8 @@ InitialState Loader::ParseInitialState(const MapView& m) const {
     return s;
   }
   m.Forbid("fix_flight_path", "without trim: true");
-  s.airspeed_m_s = m.Number("airspeed_m_s", Range::Positive());
+  // At rest is allowed (a dropped body); the flight-path angle then only orients nothing.
+  s.airspeed_m_s = m.Number("airspeed_m_s", Range::NonNegative());
   s.flight_path_angle_deg = m.Number("flight_path_angle_deg", angle);
   if (m.ExactlyOne({"attitude_deg", "angle_of_attack_deg"}) == "attitude_deg") {
     const MapView a = m.Map("attitude_deg", {"roll", "pitch", "yaw"});

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "physics/earth.h"
 #include "physics/inverse_trig.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
@@ -19,6 +20,14 @@ Sm1Model::Sm1Model(Sm1Parameters parameters)
       reference_area_m2_(M_PI * parameters_.reference_diameter_m *
                          parameters_.reference_diameter_m / 4) {
   layout_.parachute_count = static_cast<int>(parameters_.parachutes.size());
+  const PayloadAeroOptions& o = parameters_.aero_options;
+  const double d = parameters_.reference_diameter_m;
+  if (o.area_m2 > 0) reference_area_m2_ = o.area_m2;
+  span_m_ = o.span_m > 0 ? o.span_m : d;
+  chord_m_ = o.chord_m > 0 ? o.chord_m : d;
+  // Defaults give b = c = d exactly: the products below are those of the paper's d / V form.
+  rate_span_m_ = o.half_length_rates ? 0.5 * span_m_ : span_m_;
+  rate_chord_m_ = o.half_length_rates ? 0.5 * chord_m_ : chord_m_;
 }
 
 void Sm1Model::ComputePayloadKinematics(const double* y, Sm1Quantities* out) {
@@ -37,12 +46,27 @@ void Sm1Model::ComputePayloadState(const double* y, const Sm1Mode& mode,
   Sm1Quantities& Q = *out;
   ComputePayloadKinematics(y, out);
 
+  if (P.round_earth) {
+    // Round Earth: the quaternion is ECEF to body; re-express everything in local NED so that
+    // the stages below are those of the flat Earth (C_BE = C_BN, v_E Earth-relative in NED).
+    Q.C_BF = Q.C_BE;
+    Q.r_F_m = Eigen::Map<const Eigen::Vector3d>(y + L::kNorth);
+    Q.geodetic = EcefToGeodetic(Q.r_F_m, P.earth.ellipsoid);
+    const Eigen::Matrix3d C_NF = EcefToNed(Q.geodetic.latitude_rad, Q.geodetic.longitude_rad);
+    const Eigen::Vector3d omega_F = EarthRateEcef(P.earth);
+    Q.r_rate_F_m_s = Q.C_BF.transpose() * Q.v_B_m_s - omega_F.cross(Q.r_F_m);
+    Q.earth_rate_B_rad_s = Q.C_BF * omega_F;
+    Q.v_E_m_s = C_NF * Q.r_rate_F_m_s;
+    Q.C_BE = Q.C_BF * C_NF.transpose();
+    Q.gravity_N_m_s2 = C_NF * GravitationEcef(Q.r_F_m, P.earth);
+  }
+
   // 2. Environment.
-  Q.altitude_m = -y[L::kDown];
+  Q.altitude_m = P.round_earth ? Q.geodetic.altitude_m : -y[L::kDown];
   Q.air = Q.air_at_last_altitude.At(*P.atmosphere, Q.altitude_m);
   Q.wind_E_m_s = P.wind.VelocityE(Q.altitude_m) + gust_E_m_s;
-  Q.gravity_m_s2 = P.gravity_m_s2;
-  if (P.inverse_square_gravity) {
+  Q.gravity_m_s2 = P.round_earth ? Q.gravity_N_m_s2.norm() : P.gravity_m_s2;
+  if (P.inverse_square_gravity && !P.round_earth) {
     const double ratio = P.earth_radius_m / (P.earth_radius_m + Q.altitude_m);
     Q.gravity_m_s2 *= ratio * ratio;
   }
@@ -97,18 +121,31 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   // body: rotating the pitch plane by -90 deg about x maps z to y, y to -z and q to -r, so at
   // the lateral plane's angle alpha_lat = atan2(v, sign(u) sqrt(u^2 + w^2)) (180 deg - beta for a
   // capsule flying heat shield first): C_Y = C_Z, C_Yr = -C_Zq, C_N = -C_M, C_Nr = C_Mq, C_l = 0.
-  const double d = P.reference_diameter_m;
+  // Moments use b (roll, yaw) and c (pitch), rates p b_r / V, q c_r / V, r b_r / V with b_r, c_r
+  // the lengths or their halves (PayloadAeroOptions); by default b = c = b_r = c_r = d.
+  const PayloadAeroOptions& o = P.aero_options;
+  const double b = span_m_, c = chord_m_, b_r = rate_span_m_, c_r = rate_chord_m_;
   const double qbar_S = 0.5 * Q.air.density_kg_m3 * V * reference_area_m2_;  // 1/2 rho V S
   const double p_rate = Q.w_B_rad_s[0], q_rate = Q.w_B_rad_s[1], r_rate = Q.w_B_rad_s[2];
   const LongitudinalCoefficients lon = P.aero.Evaluate(Q.alpha_rad);
   const double alpha_lat = FastAtan2(v, std::copysign(std::hypot(u, w), u));
   const LongitudinalCoefficients lat = P.aero.Evaluate(alpha_lat);
-  const Eigen::Vector3d force_B(qbar_S * (V * lon.cx + lon.cxq * q_rate * d),
-                                qbar_S * (V * lat.cz - lat.czq * r_rate * d),
-                                qbar_S * (V * lon.cz + lon.czq * q_rate * d));
-  const Eigen::Vector3d moment_ref_B(qbar_S * d * (lon.clp * p_rate * d),
-                                     qbar_S * d * (V * lon.cm + lon.cmq * q_rate * d),
-                                     qbar_S * d * (-V * lat.cm + lat.cmq * r_rate * d));
+  const double cnr = o.cnr ? *o.cnr : lat.cmq;
+  Eigen::Vector3d force_B(qbar_S * (V * lon.cx + lon.cxq * q_rate * c_r),
+                          qbar_S * (V * lat.cz - lat.czq * r_rate * b_r),
+                          qbar_S * (V * lon.cz + lon.czq * q_rate * c_r));
+  Eigen::Vector3d moment_ref_B(qbar_S * b * (lon.clp * p_rate * b_r),
+                               qbar_S * c * (V * lon.cm + lon.cmq * q_rate * c_r),
+                               qbar_S * b * (-V * lat.cm + cnr * r_rate * b_r));
+  if (o.any_extra()) {
+    // Drag along the air velocity: 1/2 rho V S C_D (u, v, w), of magnitude 1/2 rho V^2 S C_D
+    // at any attitude. Sideslip derivatives at beta = asin(v / V).
+    const double beta = V > 0 ? FastAtan2(v, std::hypot(u, w)) : 0.0;
+    force_B -= (qbar_S * o.cd) * Q.v_air_B_m_s;
+    force_B[1] += qbar_S * V * o.cy_beta * beta;
+    moment_ref_B[0] += qbar_S * V * b * o.cl_beta * beta;
+    moment_ref_B[2] += qbar_S * V * b * o.cn_beta * beta;
+  }
   // Transfer from the reference CG to the current CG: M_cg = M_ref + (r_ref - r_cg) x F.
   Q.aero_force_B_N = force_B;
   Q.aero_moment_B_Nm = moment_ref_B + (P.aero_reference_cg_B_m - mode.mass.cg_B_m).cross(force_B);
@@ -167,8 +204,24 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
       (Q.aero_force_B_N + Q.riser_force_B_N).norm() / (Q.mass_kg * kStandardGravity_m_s2);
 }
 
+double Sm1Model::AltitudeM(const double* y) const {
+  if (!parameters_.round_earth) return -y[L::kDown];
+  return EcefToGeodetic(Eigen::Map<const Eigen::Vector3d>(y + L::kNorth),
+                        parameters_.earth.ellipsoid)
+      .altitude_m;
+}
+
 Eigen::Vector3d Sm1Model::AirVelocityB(const double* y) const {
   const Eigen::Map<const Eigen::Vector3d> v_B(y + L::kU);
+  if (parameters_.round_earth) {
+    const Eigen::Matrix3d C_BF =
+        EarthToBodyNormalised(Eigen::Map<const Eigen::Vector4d>(y + L::kE0));
+    const Eigen::Map<const Eigen::Vector3d> r_F(y + L::kNorth);
+    const Geodetic g = EcefToGeodetic(r_F, parameters_.earth.ellipsoid);
+    const Eigen::Matrix3d C_BN = C_BF * EcefToNed(g.latitude_rad, g.longitude_rad).transpose();
+    return v_B - C_BF * EarthRateEcef(parameters_.earth).cross(r_F) -
+           C_BN * parameters_.wind.VelocityE(g.altitude_m);
+  }
   if (parameters_.wind.calm()) return v_B;
   const Eigen::Matrix3d C_BE = EarthToBodyNormalised(Eigen::Map<const Eigen::Vector4d>(y + L::kE0));
   return v_B - C_BE * parameters_.wind.VelocityE(-y[L::kDown]);
@@ -199,21 +252,32 @@ void Sm1Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode
   const Eigen::Vector3d& w = Q.w_B_rad_s;
   const double m = Q.mass_kg;
 
-  // Newton in body axes: m (v' + w x v) = F_aero + F_riser + m g C_BE e_z.
-  Eigen::Map<Eigen::Vector3d>(residual + L::kU) = m * (v_dot + w.cross(v)) - Q.aero_force_B_N -
-                                                  Q.riser_force_B_N -
-                                                  m * Q.gravity_m_s2 * Q.C_BE.col(2);
+  // Newton in body axes: m (v' + w x v) = F_aero + F_riser + m g C_BE e_z (flat), or
+  // + m C_BN g_N with the J2 gravitation (round: v, w inertial, so no apparent forces).
+  if (P.round_earth) {
+    Eigen::Map<Eigen::Vector3d>(residual + L::kU) = m * (v_dot + w.cross(v)) - Q.aero_force_B_N -
+                                                    Q.riser_force_B_N -
+                                                    m * (Q.C_BE * Q.gravity_N_m_s2);
+  } else {
+    Eigen::Map<Eigen::Vector3d>(residual + L::kU) = m * (v_dot + w.cross(v)) - Q.aero_force_B_N -
+                                                    Q.riser_force_B_N -
+                                                    m * Q.gravity_m_s2 * Q.C_BE.col(2);
+  }
   // Euler: I w' + w x (I w) = M.
   Eigen::Map<Eigen::Vector3d>(residual + L::kP) = Q.inertia_kg_m2 * w_dot +
                                                   w.cross(Q.inertia_kg_m2 * w) -
                                                   Q.aero_moment_B_Nm - Q.riser_moment_B_Nm;
-  // Quaternion kinematics with norm stabilisation.
+  // Quaternion kinematics with norm stabilisation; over a round Earth the quaternion is ECEF to
+  // body and turns with the body's rate relative to the Earth, w - C_BF omega.
   const Eigen::Map<const Eigen::Vector4d> e(y + L::kE0);
-  Eigen::Map<Eigen::Vector4d>(residual + L::kE0) = Eigen::Map<const Eigen::Vector4d>(yp + L::kE0) -
-                                                   QuaternionRate(e, w, P.quaternion_norm_gain_1_s);
-  // Position (NED) and path length.
+  const Eigen::Vector3d w_rel = P.round_earth ? Eigen::Vector3d(w - Q.earth_rate_B_rad_s) : w;
+  Eigen::Map<Eigen::Vector4d>(residual + L::kE0) =
+      Eigen::Map<const Eigen::Vector4d>(yp + L::kE0) -
+      QuaternionRate(e, w_rel, P.quaternion_norm_gain_1_s);
+  // Position (NED, or ECEF with dr/dt = C_FB v - omega x r) and path length.
   Eigen::Map<Eigen::Vector3d>(residual + L::kNorth) =
-      Eigen::Map<const Eigen::Vector3d>(yp + L::kNorth) - Q.v_E_m_s;
+      Eigen::Map<const Eigen::Vector3d>(yp + L::kNorth) -
+      (P.round_earth ? Q.r_rate_F_m_s : Q.v_E_m_s);
   residual[L::kPath] = yp[L::kPath] - Q.airspeed_m_s;
 
   // Parachutes on the path: separation rate and eq. 9 in momentum form,

@@ -17,11 +17,13 @@
 #include <Eigen/Dense>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "physics/aero_table.h"
 #include "physics/angles.h"
 #include "physics/atmosphere.h"
+#include "physics/earth.h"
 #include "physics/parachute.h"
 #include "physics/sm1_state.h"
 #include "physics/wind.h"
@@ -69,8 +71,29 @@ struct MassRamp {
   double delta_mass_kg = 0;
 };
 
+/// What the axisymmetric pitch-plane table cannot say about a body (MODEL.md, "SM1: Payload";
+/// the NASA check cases' brick and sphere, NASA/TM-2015-218675). Every default leaves the
+/// table's aerodynamics exactly as they were.
+struct PayloadAeroOptions {
+  double area_m2 = 0;  ///< S; 0: pi d^2 / 4
+  double span_m = 0;   ///< b, for the roll and yaw moments and the p, r rates; 0: d
+  double chord_m = 0;  ///< c, for the pitching moment and the q rate; 0: d
+  /// Rates as p b / 2V, q c / 2V, r b / 2V (aircraft practice) instead of p d / V (the paper's).
+  bool half_length_rates = false;
+  /// Drag along the air-relative velocity, F = -1/2 rho V S C_D v_air (a sphere's): independent
+  /// of attitude, so no sideslip can inflate it.
+  double cd = 0;
+  /// Yaw damping C_nr of its own (else C_Mq of the lateral plane, by symmetry).
+  std::optional<double> cnr;
+  /// Sideslip derivatives per radian of beta = asin(v / V) (else 0).
+  double cy_beta = 0, cl_beta = 0, cn_beta = 0;
+
+  bool any_extra() const { return cd != 0 || cy_beta != 0 || cl_beta != 0 || cn_beta != 0; }
+};
+
 struct Sm1Parameters {
   double reference_diameter_m = 1;
+  PayloadAeroOptions aero_options;
   std::vector<MassRamp> mass_ramps;
   AeroTable aero;
   Eigen::Vector3d aero_reference_cg_B_m = Eigen::Vector3d::Zero();
@@ -79,6 +102,12 @@ struct Sm1Parameters {
   double gravity_m_s2 = 9.80665;
   bool inverse_square_gravity = false;
   double earth_radius_m = 6356766.0;
+  /// false: flat Earth, NED inertial, position in NED, the quaternion NED to body (every
+  /// existing result). true: position in ECEF (state slots x, y, z), the quaternion ECEF to
+  /// body, the velocity and rates inertial, gravity and rotation from `earth` (physics/README.md,
+  /// "Round Earth").
+  bool round_earth = false;
+  RoundEarth earth;
   double quaternion_norm_gain_1_s = 1.0;
   std::vector<Sm1ParachuteParameters> parachutes;
 };
@@ -157,6 +186,14 @@ struct Sm1Quantities {
   Eigen::Vector3d riser_moment_B_Nm;
   // derived
   double load_factor_g = 0;  ///< |aero + riser force| / (m g0)
+  // Round Earth only (Sm1Parameters::round_earth): there C_BE is NED to body and v_E_m_s the
+  // velocity relative to the Earth in NED; these hold the rest.
+  Eigen::Matrix3d C_BF;                ///< ECEF to body (the state's quaternion)
+  Eigen::Vector3d r_F_m;               ///< position, ECEF
+  Geodetic geodetic;                   ///< of r_F_m
+  Eigen::Vector3d gravity_N_m_s2;      ///< gravitation, NED
+  Eigen::Vector3d earth_rate_B_rad_s;  ///< the Earth's rotation, body axes
+  Eigen::Vector3d r_rate_F_m_s;        ///< dr_F/dt = C_FB v_B - omega x r_F
 };
 
 class Sm1Model {
@@ -199,6 +236,9 @@ class Sm1Model {
   double RiserEndPathSpeedM_s(int index, const Eigen::Vector3d& v_air_B_m_s, double airspeed_m_s,
                               const Eigen::Vector3d& w_B_rad_s, const PayloadMass& mass) const;
 
+  /// The altitude of a state: -z over a flat Earth, geodetic over a round one.
+  double AltitudeM(const double* y) const;
+
   /// Both, for the integrator. scratch is reused across calls (no allocation once sized).
   void Residual(double t_s, const double* y, const double* yp, const Sm1Mode& mode,
                 Sm1Quantities* scratch, double* residual) const;
@@ -207,6 +247,8 @@ class Sm1Model {
   Sm1Parameters parameters_;
   Sm1StateLayout layout_;
   double reference_area_m2_;
+  double span_m_, chord_m_;            ///< b, c of the moments
+  double rate_span_m_, rate_chord_m_;  ///< the lengths the rates are made non-dimensional with
 };
 
 }  // namespace parasim::physics

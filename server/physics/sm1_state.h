@@ -16,6 +16,10 @@
 // the riser's work on the payload and the parachute exactly the spring's and the damper's
 // (MODEL.md, "Riser"). With the paper's CG reference, d_i' = V_c - V_p: d_i = s_c - s_p.
 // Every component is differential (IDA id = 1).
+//
+// Over a round Earth (Sm1Parameters::round_earth) slots 6..9 are the quaternion ECEF to body and
+// 10..12 the ECEF position (x, y, z) in m; u, v, w and p, q, r are inertial (physics/README.md,
+// "Round Earth"). The altitude is then geodetic: Sm1Model::AltitudeM, never -y[kDown].
 #pragma once
 
 namespace parasim::physics {

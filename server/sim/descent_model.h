@@ -57,6 +57,8 @@ class DescentModel {
                               Sample* sample) const = 0;
   /// The length strain is measured on (SM1: l_0; SM2: the riser's rest length).
   virtual double StrainLength(int parachute) const = 0;
+  /// The altitude of a state (-z over the flat Earth; SM1 over a round Earth: geodetic).
+  virtual double AltitudeM(const double* y) const { return -y[physics::Sm1StateLayout::kDown]; }
 
   /// Puts parachute `index` at line stretch (its state in y, its elements' taut flags in mode);
   /// the mode's stage, status and bridles are already set.
@@ -100,6 +102,10 @@ class DescentModel {
     (void)mode;
     (void)excluded;
   }
+
+  /// What the model noticed while observed (a table left its range, ...), for the run's
+  /// warnings. Default: nothing.
+  virtual std::vector<std::string> Warnings() const { return {}; }
 
   /// Normalises every attitude quaternion of y (at each restart).
   virtual void Normalize(std::vector<double>* y) const = 0;

@@ -43,6 +43,9 @@ struct Sample {
   double load_factor_g = 0;
   double mass_kg = 0;
   double path_length_m = 0;
+  /// Round Earth only (north_m, east_m are then arcs from the start; altitude_m geodetic).
+  bool has_geodetic = false;
+  double latitude_deg = 0, longitude_deg = 0;
   std::vector<ParachuteSample> parachutes;
 };
 
@@ -73,23 +76,25 @@ const char* CanopyStatusName(physics::CanopyStatus status);
 
 /// CSV time history: one header line of column names with units (`altitude_m`,
 /// `drogue.riser_force_N`, ...), then one line per sample. With canopy_attitude (SM2), five
-/// columns per parachute follow the others (`drogue.canopy_alpha_deg`, ...).
+/// columns per parachute follow the others (`drogue.canopy_alpha_deg`, ...). With geodetic (a
+/// round Earth), `latitude_deg` and `longitude_deg` end the line.
 class CsvWriter {
  public:
   CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_names,
-            bool canopy_attitude = false);
+            bool canopy_attitude = false, bool geodetic = false);
   /// Returns false once any write to the file has failed (the stream's error indicator, set by
   /// every failing fputs/fputc/fwrite, including a buffer flush: disk full, I/O error); errno then
   /// holds the reason. The header row's writes are checked the same way.
   bool Write(const Sample& sample);
   bool ok() const { return std::ferror(file_) == 0; }
   static std::vector<std::string> ColumnNames(const std::vector<std::string>& parachute_names,
-                                              bool canopy_attitude = false);
+                                              bool canopy_attitude = false, bool geodetic = false);
 
  private:
   std::FILE* file_;
   size_t parachute_count_;
   bool canopy_attitude_;
+  bool geodetic_;
 };
 
 /// A time history read back from a CSV written by CsvWriter (a `parasim run --out` file or a

@@ -101,7 +101,7 @@ Status Simulation::Initialize() {
 
   std::vector<double> y;
   if (Status s = InitialState(&y); !s.ok()) return s;
-  const double h0 = -y[L::kDown];
+  const double h0 = model_->AltitudeM(y.data());
   for (double kink : m.environment.atmosphere->KinkAltitudes()) {
     if (kink > m.integrator.ground_altitude_m && kink < h0 + 1000) {
       atmosphere_kinks_m_.push_back(kink);
@@ -140,7 +140,6 @@ Status Simulation::Initialize() {
   if (Status s = RestartHere(0.0, y); !s.ok()) return s;
   y_work_ = y;
   MakeSample(0.0, y.data(), &current_);
-  CheckAeroTableCoverage(current_);
   peaks_.Update(current_);
   return OkStatus();
 }
@@ -454,9 +453,9 @@ Status Simulation::Finish(const std::string& reason, double t, const double* y) 
   finish_reason_ = reason;
   y_work_.assign(y, y + integrator_->size());
   MakeSample(t, y, &current_);
-  CheckAeroTableCoverage(current_);
   peaks_.Update(current_);
   WatchAnomalies(true);
+  for (const std::string& w : model_->Warnings()) warnings_.push_back(w);
   return OkStatus();
 }
 
@@ -496,28 +495,6 @@ void Simulation::RecordAnomaly(const std::string& text) {
   RecordEvent("anomaly", text, current_.time_s, y_work_);
 }
 
-void Simulation::CheckAeroTableCoverage(const Sample& s) {
-  const mission::Aerodynamics& aero = mission_->vehicle.aero;
-  const std::vector<physics::AeroTableRow>& rows = aero.table.rows();
-  if (rows.size() < 2) return;                       // constant coefficients: any angle
-  double alpha_deg = std::fmod(s.alpha_deg, 360.0);  // the table's [0, 360) convention
-  if (alpha_deg < 0) alpha_deg += 360.0;
-  if (alpha_deg >= rows.front().alpha_deg && alpha_deg <= rows.back().alpha_deg) return;
-  if (aero_outside_samples_++ == 0) {
-    aero_first_outside_ = {s.time_s, s.altitude_m, alpha_deg};
-    warnings_.emplace_back();
-    aero_warning_index_ = warnings_.size() - 1;
-  }
-  warnings_[aero_warning_index_] =
-      "the capsule's angle of attack left the range of its aerodynamic table " + aero.table_path +
-      " (alpha_deg " + FormatNumber(rows.front().alpha_deg) + " to " +
-      FormatNumber(rows.back().alpha_deg) +
-      "), first at t = " + FormatNumber(aero_first_outside_[0], 6) +
-      " s, h = " + FormatNumber(aero_first_outside_[1], 6) + " m (alpha " +
-      FormatNumber(aero_first_outside_[2]) + " deg); " + std::to_string(aero_outside_samples_) +
-      " output sample(s) outside it, where the end rows' coefficients were held";
-}
-
 int Simulation::Residual(double t, const double* y, const double* yp, double* r) {
   model_->Residual(t, y, yp, mode_, r);
   // A NaN or an infinity anywhere: recoverable, IDA retries with a smaller step.
@@ -530,7 +507,7 @@ int Simulation::ColumnResidual(double t, const double* y, const double* yp, int 
 }
 
 void Simulation::Roots(double t, const double* y, const double* /*yp*/, double* g) {
-  const double altitude_m = -y[L::kDown];
+  const double altitude_m = model_->AltitudeM(y);
   bool prepared = false;  // the suspension's switch functions, computed once if any is needed
   for (size_t i = 0; i < roots_.size(); ++i) {
     const RootSpec& root = roots_[i];
@@ -662,8 +639,7 @@ StatusOr<bool> Simulation::Advance() {
       if (Status s = RestartHere(t, y_work_); !s.ok()) return s;
       MakeSample(t, y_work_.data(), &current_);
     }
-    CheckAeroTableCoverage(current_);
-    ++sample_index_;
+      ++sample_index_;
     if (last) return Finish("maximum time reached", t, y_work_.data()).ok();
     peaks_.Update(current_);
     WatchAnomalies(false);

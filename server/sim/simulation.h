@@ -136,9 +136,6 @@ class Simulation : private solver::DaeSystem {
   /// Checks the current sample for anomalies (at every sample and at the end of the run).
   void WatchAnomalies(bool end_of_run);
   void RecordAnomaly(const std::string& text);
-  /// Counts a sample whose angle of attack lies outside the aerodynamic table's rows, in one
-  /// warning (the table's end rows hold there: a warning, the run stays meaningful).
-  void CheckAeroTableCoverage(const Sample& sample);
   int ParachuteIndex(const std::string& name) const;
   Status ApplyCommand(const mission::Action& action, const std::string& name);
 
@@ -174,9 +171,6 @@ class Simulation : private solver::DaeSystem {
   bool finished_ = false;
   std::string finish_reason_;
   long riser_switches_ = 0;
-  long aero_outside_samples_ = 0;
-  std::array<double, 3> aero_first_outside_{};  ///< t s, altitude m, alpha deg
-  size_t aero_warning_index_ = 0;
   std::vector<double> y_work_;
 };
 
