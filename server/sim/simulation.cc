@@ -639,7 +639,7 @@ StatusOr<bool> Simulation::Advance() {
       if (Status s = RestartHere(t, y_work_); !s.ok()) return s;
       MakeSample(t, y_work_.data(), &current_);
     }
-      ++sample_index_;
+    ++sample_index_;
     if (last) return Finish("maximum time reached", t, y_work_.data()).ok();
     peaks_.Update(current_);
     WatchAnomalies(false);
