@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "physics/aero_table.h"
+#include "physics/aero_table_2d.h"
 #include "physics/atmosphere.h"
 #include "physics/canopy_aero.h"
 #include "physics/dryden.h"
@@ -83,8 +84,10 @@ struct Aerodynamics {
   double cd = 0;                    ///< drag along the air velocity (constant coefficients)
   std::optional<double> cnr;        ///< yaw damping of its own (constant coefficients)
   double cy_beta = 0, cl_beta = 0, cn_beta = 0;  ///< per radian of sideslip
-  std::string table_path;    ///< resolved path; empty when constant coefficients
+  std::string table_path;    ///< resolved path of `table` or `table_2d`; empty when constants
   physics::AeroTable table;  ///< loaded table (or constant coefficients)
+  /// `table_2d`: coefficients over (alpha, beta), replacing `table` in SM1 (null otherwise).
+  std::shared_ptr<const physics::AeroTable2D> table_2d;
   Eigen::Vector3d reference_cg_B_m = Eigen::Vector3d::Zero();  ///< where the table's moments are
 };
 

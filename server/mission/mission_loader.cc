@@ -725,7 +725,7 @@ Vehicle Loader::ParseVehicle(const MapView& root) const {
 Aerodynamics Loader::ParseAerodynamics(const MapView& vehicle) const {
   const MapView m = vehicle.Map(
       "aerodynamics", {"reference_diameter_m", "reference_cg_m", "reference_area_m2", "span_m",
-                       "chord_m", "rate_normalisation", "table", "coefficients"});
+                       "chord_m", "rate_normalisation", "table", "table_2d", "coefficients"});
   Aerodynamics aero;
   aero.reference_diameter_m = m.Number("reference_diameter_m", Range::Positive());
   aero.reference_cg_B_m = m.Vector3("reference_cg_m");
@@ -735,9 +735,14 @@ Aerodynamics Loader::ParseAerodynamics(const MapView& vehicle) const {
   if (const Field* norm = m.Find("rate_normalisation")) {
     aero.half_length_rates = Choice(*norm, {"diameter", "half_length"}) == 1;
   }
-  if (m.ExactlyOne({"table", "coefficients"}) == "table") {
+  const std::string source = m.ExactlyOne({"table", "table_2d", "coefficients"});
+  if (source == "table") {
     aero.table_path = ResolvePath(m.Require("table"));
     aero.table = LoadTable(m.Require("table"), aero.table_path, LoadAeroTableCsv);
+  } else if (source == "table_2d") {
+    aero.table_path = ResolvePath(m.Require("table_2d"));
+    aero.table_2d = std::make_shared<const physics::AeroTable2D>(
+        LoadTable(m.Require("table_2d"), aero.table_path, LoadAeroTable2DCsv));
   } else {
     const MapView c = m.Map("coefficients", {"CX", "CZ", "CM", "CXq", "CZq", "CMq", "Clp", "CD",
                                              "Cnr", "CYbeta", "Clbeta", "Cnbeta"});

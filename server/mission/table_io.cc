@@ -247,10 +247,25 @@ void RequirePositive(const std::string& path, const std::vector<Row>& rows, std:
 }  // namespace
 
 physics::AeroTable LoadAeroTableCsv(const std::string& path) {
-  enum : std::size_t { kAlpha, kCx, kCz, kCm, kCxq, kCzq, kCmq, kClp };
+  enum : std::size_t {
+    kAlpha,
+    kCx,
+    kCz,
+    kCm,
+    kCxq,
+    kCzq,
+    kCmq,
+    kClp,
+    kCnr,
+    kCyBeta,
+    kClBeta,
+    kCnBeta,
+    kCd
+  };
   static constexpr ColumnSpec kColumns[] = {
-      {"alpha_deg", true}, {"CX", true},   {"CZ", true},   {"CM", true},
-      {"CXq", false},      {"CZq", false}, {"CMq", false}, {"Clp", false},
+      {"alpha_deg", true}, {"CX", true},      {"CZ", true},   {"CM", true},   {"CXq", false},
+      {"CZq", false},      {"CMq", false},    {"Clp", false}, {"Cnr", false}, {"CYbeta", false},
+      {"Clbeta", false},   {"Cnbeta", false}, {"CD", false},
   };
   const std::vector<Row> rows = ReadCsv(path, {kColumns, std::size(kColumns)});
   for (const Row& r : rows) {
@@ -265,7 +280,17 @@ physics::AeroTable LoadAeroTableCsv(const std::string& path) {
   RequireStrictlyIncreasing(path, rows, kAlpha, "alpha_deg");
   RequireTwoRows(path, rows);
 
+  // A column is in the header or not: every row has it or none does (ReadCsv's field count).
+  const auto held = [&rows](std::size_t k) { return rows.front().values[k].has_value(); };
+  physics::LateralColumns lateral;
+  lateral.cnr = held(kCnr);
+  lateral.cy_beta = held(kCyBeta);
+  lateral.cl_beta = held(kClBeta);
+  lateral.cn_beta = held(kCnBeta);
+  lateral.cd = held(kCd);
+
   std::vector<physics::AeroTableRow> table;
+  std::vector<physics::LateralDerivatives> lateral_rows;
   table.reserve(rows.size());
   for (const Row& r : rows) {
     const auto v = [&r](std::size_t k) { return r.values[k].value_or(0.0); };
@@ -279,8 +304,143 @@ physics::AeroTable LoadAeroTableCsv(const std::string& path) {
     row.c.cmq = v(kCmq);
     row.c.clp = v(kClp);
     table.push_back(row);
+    physics::LateralDerivatives d;
+    d.cnr = v(kCnr);
+    d.cy_beta = v(kCyBeta);
+    d.cl_beta = v(kClBeta);
+    d.cn_beta = v(kCnBeta);
+    d.cd = v(kCd);
+    lateral_rows.push_back(d);
   }
-  return physics::AeroTable(std::move(table));
+  if (!lateral.any()) return physics::AeroTable(std::move(table));
+  return physics::AeroTable::WithLateral(std::move(table), std::move(lateral_rows), lateral);
+}
+
+physics::AeroTable2D LoadAeroTable2DCsv(const std::string& path) {
+  enum : std::size_t {
+    kAlpha,
+    kBeta,
+    kCx,
+    kCy,
+    kCz,
+    kCl,
+    kCm,
+    kCn,
+    kCxq,
+    kCzq,
+    kCmq,
+    kCyr,
+    kCnr,
+    kClp
+  };
+  static constexpr ColumnSpec kColumns[] = {
+      {"alpha_deg", true}, {"beta_deg", true}, {"CX", true},   {"CY", true},   {"CZ", true},
+      {"Cl", true},        {"Cm", true},       {"Cn", true},   {"CXq", false}, {"CZq", false},
+      {"Cmq", false},      {"CYr", false},     {"Cnr", false}, {"Clp", false},
+  };
+  const std::vector<Row> rows = ReadCsv(path, {kColumns, std::size(kColumns)});
+  for (const Row& r : rows) {
+    const double alpha_deg = *r.values[kAlpha];
+    if (alpha_deg < 0.0 || alpha_deg > 360.0) {
+      throw InputError(FormatInputError(
+          path, r.line, "alpha_deg",
+          "must be in [0, 360] deg (alpha = atan2(w, u), heat shield first near 180), got " +
+              r.texts[kAlpha]));
+    }
+    const double beta_deg = *r.values[kBeta];
+    if (beta_deg < -90.0 || beta_deg > 90.0) {
+      throw InputError(FormatInputError(
+          path, r.line, "beta_deg",
+          "must be in [-90, 90] deg (sideslip beta = asin(v / V)), got " + r.texts[kBeta]));
+    }
+  }
+
+  // The grid: rows grouped by alpha_deg (increasing), each group the first group's beta_deg
+  // values in the same, strictly increasing, order.
+  const std::string grid_rule =
+      "the rows must form a rectangular grid: grouped by alpha_deg in increasing order, each "
+      "group listing the same beta_deg values in strictly increasing order";
+  std::vector<double> alpha_deg, beta_deg;
+  std::vector<std::string> beta_texts;
+  const auto axis_text = [&beta_texts] {
+    return std::to_string(beta_texts.size()) + " values, " + beta_texts.front() + " to " +
+           beta_texts.back();
+  };
+  const auto group_too_short = [&](const Row& last, const Row& next) {
+    return InputError(FormatInputError(
+        path, last.line, "beta_deg",
+        "non-rectangular grid: the rows of alpha_deg " + last.texts[kAlpha] + " end at beta_deg " +
+            last.texts[kBeta] + (next.line > 0 ? "" : " (end of file)") +
+            ", but the first group lists beta_deg " + axis_text() + "; " + grid_rule));
+  };
+  std::size_t group_start = 0, beta_count = 0;  // beta_count: 0 until the first group ends
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
+    if (i == 0) {
+      alpha_deg.push_back(*r.values[kAlpha]);
+    } else if (*r.values[kAlpha] < *rows[i - 1].values[kAlpha]) {
+      throw InputError(FormatInputError(path, r.line, "alpha_deg",
+                                        "must not decrease, got " + r.texts[kAlpha] + " after " +
+                                            rows[i - 1].texts[kAlpha] + "; " + grid_rule));
+    } else if (*r.values[kAlpha] != *rows[i - 1].values[kAlpha]) {
+      if (beta_count == 0) {
+        beta_count = i;
+      } else if (i - group_start != beta_count) {
+        throw group_too_short(rows[i - 1], r);
+      }
+      group_start = i;
+      alpha_deg.push_back(*r.values[kAlpha]);
+    }
+    const std::size_t j = i - group_start;
+    if (beta_count == 0) {
+      // The first group sets the beta axis.
+      if (j > 0 && !(*r.values[kBeta] > *rows[i - 1].values[kBeta])) {
+        throw InputError(FormatInputError(
+            path, r.line, "beta_deg",
+            "must increase strictly within the rows of alpha_deg " + r.texts[kAlpha] + ", got " +
+                r.texts[kBeta] + " after " + rows[i - 1].texts[kBeta] + "; " + grid_rule));
+      }
+      beta_deg.push_back(*r.values[kBeta]);
+      beta_texts.push_back(r.texts[kBeta]);
+    } else if (j >= beta_count || *r.values[kBeta] != beta_deg[j]) {
+      const std::string expected = j >= beta_count
+                                       ? "a new alpha_deg after beta_deg " + beta_texts.back()
+                                       : "beta_deg " + beta_texts[j];
+      throw InputError(FormatInputError(path, r.line, "beta_deg",
+                                        "non-rectangular grid: expected " + expected + ", got " +
+                                            r.texts[kBeta] + " (the first group lists beta_deg " +
+                                            axis_text() + "); " + grid_rule));
+    }
+  }
+  if (beta_count == 0 || beta_count < 2) {
+    throw InputError(FormatInputError(
+        path, rows.front().line, "",
+        "a 2-D table needs two alpha_deg values or more and two beta_deg values or more, got " +
+            std::to_string(alpha_deg.size()) + " and " + std::to_string(beta_deg.size()) + "; " +
+            grid_rule));
+  }
+  if (rows.size() - group_start != beta_count) throw group_too_short(rows.back(), Row{});
+
+  std::vector<physics::CoupledCoefficients> nodes;
+  nodes.reserve(rows.size());
+  for (const Row& r : rows) {
+    const auto v = [&r](std::size_t k) { return r.values[k].value_or(0.0); };
+    physics::CoupledCoefficients c;
+    c.cx = v(kCx);
+    c.cy = v(kCy);
+    c.cz = v(kCz);
+    c.cl = v(kCl);
+    c.cm = v(kCm);
+    c.cn = v(kCn);
+    c.cxq = v(kCxq);
+    c.czq = v(kCzq);
+    c.cmq = v(kCmq);
+    c.cyr = v(kCyr);
+    c.cnr = v(kCnr);
+    c.clp = v(kClp);
+    nodes.push_back(c);
+  }
+  return physics::AeroTable2D(std::move(alpha_deg), std::move(beta_deg), std::move(nodes));
 }
 
 physics::CanopyAeroTable LoadCanopyAeroTableCsv(const std::string& path) {

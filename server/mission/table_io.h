@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "physics/aero_table.h"
+#include "physics/aero_table_2d.h"
 #include "physics/atmosphere.h"
 #include "physics/canopy_aero.h"
 #include "physics/wind.h"
@@ -14,8 +15,16 @@
 namespace parasim::mission {
 
 /// Aerodynamic table: header row with column names, '#' comment lines allowed.
-/// Required columns: alpha_deg, CX, CZ, CM; optional: CXq, CZq, CMq, Clp (missing: 0).
+/// Required columns: alpha_deg, CX, CZ, CM; optional: CXq, CZq, CMq, Clp (missing: 0) and the
+/// lateral columns Cnr, CYbeta, Clbeta, Cnbeta, CD (missing: not held, see
+/// physics::LateralColumns).
 physics::AeroTable LoadAeroTableCsv(const std::string& path);
+
+/// Two-dimensional payload table (physics/aero_table_2d.h): columns alpha_deg, beta_deg, CX, CY,
+/// CZ, Cl, Cm, Cn required; CXq, CZq, Cmq, CYr, Cnr, Clp optional (missing: 0). Rows grouped by
+/// alpha_deg in increasing order, each group with the same strictly increasing beta_deg values:
+/// a rectangular grid of two values or more on each axis.
+physics::AeroTable2D LoadAeroTable2DCsv(const std::string& path);
 
 /// Canopy aerodynamic table (physics/canopy_aero.h): header row with column names, '#' comment
 /// lines allowed. Required columns: alpha_deg (total angle of attack, [0, 180] deg, strictly

@@ -2,6 +2,7 @@
 add_library(parasim_physics
   atmosphere.cc
   aero_table.cc
+  aero_table_2d.cc
   canopy_aero.cc
   wind.cc
   earth.cc

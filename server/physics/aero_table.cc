@@ -38,6 +38,16 @@ LongitudinalCoefficients Lerp(const LongitudinalCoefficients& a, const Longitudi
   return c;
 }
 
+LateralDerivatives Lerp(const LateralDerivatives& a, const LateralDerivatives& b, double t) {
+  LateralDerivatives d;
+  d.cnr = a.cnr + t * (b.cnr - a.cnr);
+  d.cy_beta = a.cy_beta + t * (b.cy_beta - a.cy_beta);
+  d.cl_beta = a.cl_beta + t * (b.cl_beta - a.cl_beta);
+  d.cn_beta = a.cn_beta + t * (b.cn_beta - a.cn_beta);
+  d.cd = a.cd + t * (b.cd - a.cd);
+  return d;
+}
+
 }  // namespace
 
 AeroTable AeroTable::Constant(const LongitudinalCoefficients& c) {
@@ -57,6 +67,23 @@ AeroTable::AeroTable(std::vector<AeroTableRow> rows) : rows_(std::move(rows)) {
   segment_ = GridSegment(std::move(knots_deg));
 }
 
+AeroTable AeroTable::WithLateral(std::vector<AeroTableRow> rows,
+                                 std::vector<LateralDerivatives> lateral, LateralColumns held) {
+  AeroTable table(std::move(rows));
+  Demand(lateral.size() == table.rows_.size(), "one set of lateral derivatives per row");
+  // Columns not held read as 0 (EvaluateLateral's contract), whatever was given.
+  for (LateralDerivatives& d : lateral) {
+    if (!held.cnr) d.cnr = 0;
+    if (!held.cy_beta) d.cy_beta = 0;
+    if (!held.cl_beta) d.cl_beta = 0;
+    if (!held.cn_beta) d.cn_beta = 0;
+    if (!held.cd) d.cd = 0;
+  }
+  table.lateral_rows_ = std::move(lateral);
+  table.lateral_ = held;
+  return table;
+}
+
 bool AeroTable::Covers(double alpha_rad) const {
   if (rows_.size() == 1) return true;
   double wrapped_rad = WrapTwoPi(alpha_rad);
@@ -65,20 +92,42 @@ bool AeroTable::Covers(double alpha_rad) const {
   return alpha_deg >= rows_.front().alpha_deg && alpha_deg <= rows_.back().alpha_deg;
 }
 
-LongitudinalCoefficients AeroTable::Evaluate(double alpha_rad) const {
+void AeroTable::Bracket(double alpha_rad, std::size_t* lo, std::size_t* hi, double* t) const {
   // Wrap into [0, 2 pi): WrapTwoPi, and 2 pi itself (a tiny negative angle's wrap) taken as 0.
   double wrapped_rad = WrapTwoPi(alpha_rad);
   if (wrapped_rad >= kTwoPi) wrapped_rad = 0.0;
   const double alpha_deg = wrapped_rad * kDegPerRad;
-
+  *t = 0.0;
   // Hold the end rows outside the table's range (a one-row table is a constant).
-  if (rows_.size() == 1 || alpha_deg <= rows_.front().alpha_deg) return rows_.front().c;
-  if (alpha_deg >= rows_.back().alpha_deg) return rows_.back().c;
+  if (rows_.size() == 1 || alpha_deg <= rows_.front().alpha_deg) {
+    *lo = *hi = 0;
+    return;
+  }
+  if (alpha_deg >= rows_.back().alpha_deg) {
+    *lo = *hi = rows_.size() - 1;
+    return;
+  }
   // Segment [lo, hi] with lo.alpha < alpha <= hi.alpha (grid_segment.h, no allocation).
-  const std::size_t upper = segment_.UpperIndex(alpha_deg);
-  const AeroTableRow& hi = rows_[upper];
-  const AeroTableRow& lo = rows_[upper - 1];
-  return Lerp(lo.c, hi.c, (alpha_deg - lo.alpha_deg) / (hi.alpha_deg - lo.alpha_deg));
+  *hi = segment_.UpperIndex(alpha_deg);
+  *lo = *hi - 1;
+  *t = (alpha_deg - rows_[*lo].alpha_deg) / (rows_[*hi].alpha_deg - rows_[*lo].alpha_deg);
+}
+
+LongitudinalCoefficients AeroTable::Evaluate(double alpha_rad) const {
+  std::size_t lo = 0, hi = 0;
+  double t = 0;
+  Bracket(alpha_rad, &lo, &hi, &t);
+  if (lo == hi) return rows_[lo].c;
+  return Lerp(rows_[lo].c, rows_[hi].c, t);
+}
+
+LateralDerivatives AeroTable::EvaluateLateral(double alpha_rad) const {
+  if (lateral_rows_.empty()) return {};
+  std::size_t lo = 0, hi = 0;
+  double t = 0;
+  Bracket(alpha_rad, &lo, &hi, &t);
+  if (lo == hi) return lateral_rows_[lo];
+  return Lerp(lateral_rows_[lo], lateral_rows_[hi], t);
 }
 
 }  // namespace parasim::physics

@@ -127,24 +127,47 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   const double b = span_m_, c = chord_m_, b_r = rate_span_m_, c_r = rate_chord_m_;
   const double qbar_S = 0.5 * Q.air.density_kg_m3 * V * reference_area_m2_;  // 1/2 rho V S
   const double p_rate = Q.w_B_rad_s[0], q_rate = Q.w_B_rad_s[1], r_rate = Q.w_B_rad_s[2];
-  const LongitudinalCoefficients lon = P.aero.Evaluate(Q.alpha_rad);
-  const double alpha_lat = FastAtan2(v, std::copysign(std::hypot(u, w), u));
-  const LongitudinalCoefficients lat = P.aero.Evaluate(alpha_lat);
-  const double cnr = o.cnr ? *o.cnr : lat.cmq;
-  Eigen::Vector3d force_B(qbar_S * (V * lon.cx + lon.cxq * q_rate * c_r),
-                          qbar_S * (V * lat.cz - lat.czq * r_rate * b_r),
-                          qbar_S * (V * lon.cz + lon.czq * q_rate * c_r));
-  Eigen::Vector3d moment_ref_B(qbar_S * b * (lon.clp * p_rate * b_r),
-                               qbar_S * c * (V * lon.cm + lon.cmq * q_rate * c_r),
-                               qbar_S * b * (-V * lat.cm + cnr * r_rate * b_r));
-  if (o.any_extra()) {
-    // Drag along the air velocity: 1/2 rho V S C_D (u, v, w), of magnitude 1/2 rho V^2 S C_D
-    // at any attitude. Sideslip derivatives at beta = asin(v / V).
+  Eigen::Vector3d force_B, moment_ref_B;
+  if (P.aero_2d) {
+    // A 2-D table (aero_table_2d.h): the coupled coefficients at the flight's (alpha, beta),
+    // beta = asin(v / V), with the same normalisation as the symmetry rule below.
     const double beta = V > 0 ? FastAtan2(v, std::hypot(u, w)) : 0.0;
-    force_B -= (qbar_S * o.cd) * Q.v_air_B_m_s;
-    force_B[1] += qbar_S * V * o.cy_beta * beta;
-    moment_ref_B[0] += qbar_S * V * b * o.cl_beta * beta;
-    moment_ref_B[2] += qbar_S * V * b * o.cn_beta * beta;
+    const CoupledCoefficients k = P.aero_2d->Evaluate(Q.alpha_rad, beta);
+    force_B = Eigen::Vector3d(qbar_S * (V * k.cx + k.cxq * q_rate * c_r),
+                              qbar_S * (V * k.cy + k.cyr * r_rate * b_r),
+                              qbar_S * (V * k.cz + k.czq * q_rate * c_r));
+    moment_ref_B = Eigen::Vector3d(qbar_S * b * (V * k.cl + k.clp * p_rate * b_r),
+                                   qbar_S * c * (V * k.cm + k.cmq * q_rate * c_r),
+                                   qbar_S * b * (V * k.cn + k.cnr * r_rate * b_r));
+  } else {
+    const LongitudinalCoefficients lon = P.aero.Evaluate(Q.alpha_rad);
+    const double alpha_lat = FastAtan2(v, std::copysign(std::hypot(u, w), u));
+    const LongitudinalCoefficients lat = P.aero.Evaluate(alpha_lat);
+    // Lateral columns of the table (docs/tables-format.md) are functions of the pitch-plane
+    // alpha, as an aircraft's C_nr(alpha); each replaces the symmetry rule or the constant.
+    const LateralColumns& held = P.aero.lateral_columns();
+    const LateralDerivatives tab =
+        held.any() ? P.aero.EvaluateLateral(Q.alpha_rad) : LateralDerivatives{};
+    const double cnr = held.cnr ? tab.cnr : o.cnr ? *o.cnr : lat.cmq;
+    const double cd = held.cd ? tab.cd : o.cd;
+    const double cy_beta = held.cy_beta ? tab.cy_beta : o.cy_beta;
+    const double cl_beta = held.cl_beta ? tab.cl_beta : o.cl_beta;
+    const double cn_beta = held.cn_beta ? tab.cn_beta : o.cn_beta;
+    force_B = Eigen::Vector3d(qbar_S * (V * lon.cx + lon.cxq * q_rate * c_r),
+                              qbar_S * (V * lat.cz - lat.czq * r_rate * b_r),
+                              qbar_S * (V * lon.cz + lon.czq * q_rate * c_r));
+    moment_ref_B = Eigen::Vector3d(qbar_S * b * (lon.clp * p_rate * b_r),
+                                   qbar_S * c * (V * lon.cm + lon.cmq * q_rate * c_r),
+                                   qbar_S * b * (-V * lat.cm + cnr * r_rate * b_r));
+    if (cd != 0 || cy_beta != 0 || cl_beta != 0 || cn_beta != 0) {
+      // Drag along the air velocity: 1/2 rho V S C_D (u, v, w), of magnitude 1/2 rho V^2 S C_D
+      // at any attitude. Sideslip derivatives at beta = asin(v / V).
+      const double beta = V > 0 ? FastAtan2(v, std::hypot(u, w)) : 0.0;
+      force_B -= (qbar_S * cd) * Q.v_air_B_m_s;
+      force_B[1] += qbar_S * V * cy_beta * beta;
+      moment_ref_B[0] += qbar_S * V * b * cl_beta * beta;
+      moment_ref_B[2] += qbar_S * V * b * cn_beta * beta;
+    }
   }
   // Transfer from the reference CG to the current CG: M_cg = M_ref + (r_ref - r_cg) x F.
   Q.aero_force_B_N = force_B;

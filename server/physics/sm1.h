@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "physics/aero_table.h"
+#include "physics/aero_table_2d.h"
 #include "physics/angles.h"
 #include "physics/atmosphere.h"
 #include "physics/earth.h"
@@ -96,6 +97,9 @@ struct Sm1Parameters {
   PayloadAeroOptions aero_options;
   std::vector<MassRamp> mass_ramps;
   AeroTable aero;
+  /// If set, the coupled coefficients at (alpha, beta) replace `aero` and its two-plane symmetry
+  /// rule (and the sideslip and drag options, which a 2-D table states itself).
+  std::shared_ptr<const AeroTable2D> aero_2d;
   Eigen::Vector3d aero_reference_cg_B_m = Eigen::Vector3d::Zero();
   std::shared_ptr<const Atmosphere> atmosphere;
   WindProfile wind;

@@ -36,22 +36,33 @@ constexpr double kDegToRad = M_PI / 180.0;
 /// goes on; its warnings say where and how often.
 class TableRangeWatch {
  public:
-  TableRangeWatch(const physics::AeroTable& table, std::string path)
-      : table_(&table), path_(std::move(path)) {}
+  explicit TableRangeWatch(const mission::Aerodynamics& aero)
+      : table_(&aero.table), table_2d_(aero.table_2d.get()), path_(aero.table_path) {}
 
   void Watch(double t, double angle_rad, const char* what) {
-    if (table_->Covers(angle_rad)) return;
-    if (count_ == 0) {
-      first_t_ = t;
-      first_deg_ = physics::WrapTwoPi(angle_rad) * kRadToDeg;
-      first_what_ = what;
-    }
-    ++count_;
+    if (table_2d_ != nullptr || table_->Covers(angle_rad)) return;
+    Record(t, angle_rad, 0.0, what);
+  }
+  /// For a 2-D table: both angles of the lookup.
+  void Watch2D(double t, double alpha_rad, double beta_rad) {
+    if (table_2d_ == nullptr || table_2d_->Covers(alpha_rad, beta_rad)) return;
+    Record(t, alpha_rad, beta_rad, "");
   }
 
   std::vector<std::string> Warnings() const {
     if (count_ == 0) return {};
     char text[512];
+    if (table_2d_ != nullptr) {
+      std::snprintf(text, sizeof text,
+                    "the payload's 2-D aerodynamic table %s covers alpha %.6g..%.6g deg and beta "
+                    "%.6g..%.6g deg, but the flight was at alpha %.4g deg, beta %.4g deg at t = "
+                    "%.6g s (%ld observed samples outside its range); the angles were clamped to "
+                    "the grid there: extend the table (alpha in [0, 360], beta in [-90, 90] deg)",
+                    path_.c_str(), table_2d_->first_alpha_deg(), table_2d_->last_alpha_deg(),
+                    table_2d_->first_beta_deg(), table_2d_->last_beta_deg(), first_deg_,
+                    first_beta_deg_, first_t_, count_);
+      return {text};
+    }
     std::snprintf(text, sizeof text,
                   "the payload's aerodynamic table %s covers alpha %.6g..%.6g deg, but the %s "
                   "angle was %.4g deg at t = %.6g s (%ld observed samples outside its range); "
@@ -63,10 +74,21 @@ class TableRangeWatch {
   }
 
  private:
+  void Record(double t, double angle_rad, double beta_rad, const char* what) {
+    if (count_ == 0) {
+      first_t_ = t;
+      first_deg_ = physics::WrapTwoPi(angle_rad) * kRadToDeg;
+      first_beta_deg_ = beta_rad * kRadToDeg;
+      first_what_ = what;
+    }
+    ++count_;
+  }
+
   const physics::AeroTable* table_;
+  const physics::AeroTable2D* table_2d_;  ///< null unless the mission gives `table_2d`
   std::string path_;
   long count_ = 0;
-  double first_t_ = 0, first_deg_ = 0;
+  double first_t_ = 0, first_deg_ = 0, first_beta_deg_ = 0;
   const char* first_what_ = "";
 };
 
@@ -77,7 +99,7 @@ class Sm1Descent final : public DescentModel {
   explicit Sm1Descent(const mission::Mission& mission)
       : mission_(mission),
         model_(std::make_unique<physics::Sm1Model>(MakeSm1Parameters(mission))),
-        table_watch_(mission.vehicle.aero.table, mission.vehicle.aero.table_path) {
+        table_watch_(mission.vehicle.aero) {
     scratch_.parachutes.resize(mission.parachutes.size());
   }
 
@@ -96,6 +118,7 @@ class Sm1Descent final : public DescentModel {
     // SM1 looks its table up at the pitch-plane angle and at the lateral plane's (sm1.cc).
     const Eigen::Vector3d& v_air = scratch_.v_air_B_m_s;
     if (scratch_.airspeed_m_s > 0) {
+      table_watch_.Watch2D(t, scratch_.alpha_rad, scratch_.beta_rad);
       table_watch_.Watch(t, scratch_.alpha_rad, "pitch-plane");
       table_watch_.Watch(
           t, physics::FastAtan2(v_air[1], std::copysign(std::hypot(v_air[0], v_air[2]), v_air[0])),
@@ -261,7 +284,7 @@ class Sm2Descent final : public DescentModel {
   Sm2Descent(const mission::Mission& mission, physics::Sm2Parameters parameters)
       : mission_(mission),
         model_(std::make_unique<physics::Sm2Model>(std::move(parameters))),
-        table_watch_(mission.vehicle.aero.table, mission.vehicle.aero.table_path) {}
+        table_watch_(mission.vehicle.aero) {}
 
   ModelKind kind() const override { return ModelKind::kSm2; }
   int size() const override { return model_->layout().size(); }

@@ -25,6 +25,7 @@ physics::Sm1Parameters MakeSm1Parameters(const mission::Mission& mission) {
   const mission::Vehicle& vehicle = mission.vehicle;
   p.reference_diameter_m = vehicle.aero.reference_diameter_m;
   p.aero = vehicle.aero.table;
+  p.aero_2d = vehicle.aero.table_2d;
   p.aero_reference_cg_B_m = vehicle.aero.reference_cg_B_m;
   physics::PayloadAeroOptions& o = p.aero_options;
   o.area_m2 = vehicle.aero.reference_area_m2;

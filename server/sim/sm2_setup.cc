@@ -25,6 +25,20 @@ StatusOr<physics::Sm2Parameters> MakeSm2Parameters(const mission::Mission& missi
         "vehicle.aerodynamics: span_m, chord_m, rate_normalisation, Cnr, CYbeta, Clbeta and "
         "Cnbeta are SM1 only (run with --model sm1, or leave them out for SM2)");
   }
+  // SM2 looks its table up at the total angle of attack alone: a table's lateral columns or a
+  // 2-D table would be silently dropped, so they are refused (docs/tables-format.md).
+  if (p.payload.aero_2d) {
+    return InvalidArgumentError(
+        "vehicle.aerodynamics.table_2d: " + mission.vehicle.aero.table_path +
+        ": a 2-D (alpha, beta) table is SM1 only (run with --model sm1, or "
+        "give SM2 a 1-D `table`)");
+  }
+  if (p.payload.aero.lateral_columns().any()) {
+    return InvalidArgumentError(
+        "vehicle.aerodynamics.table: " + mission.vehicle.aero.table_path +
+        ": the columns Cnr, CYbeta, Clbeta, Cnbeta and CD are SM1 only (run with --model sm1, or "
+        "leave them out of the table for SM2)");
+  }
   if (mission.environment.earth.model != mission::EarthModel::kFlat) {
     return InvalidArgumentError(
         "environment.earth.model: SM2 runs over a flat Earth only (run "

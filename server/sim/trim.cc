@@ -53,7 +53,8 @@ StatusOr<TrimResult> TrimStabilisedFall(const physics::Sm1Model& model,
   if (V0 <= 0) {
     // Start from the ballistic terminal speed with the axial force at alpha = 180 deg, heat
     // shield first: the statically stable branch, so the solve does not find a tumbling state.
-    const double cx = std::max(0.05, std::abs(P.aero.Evaluate(M_PI).cx));
+    const double cx_180 = P.aero_2d ? P.aero_2d->Evaluate(M_PI, 0.0).cx : P.aero.Evaluate(M_PI).cx;
+    const double cx = std::max(0.05, std::abs(cx_180));
     V0 = std::sqrt(2 * weight_N / (rho * area * cx));
   }
   const double gamma_fixed = request.flight_path_angle_deg * kDegToRad;

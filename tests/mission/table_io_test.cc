@@ -187,6 +187,151 @@ TEST(LoadAeroTableCsv, EmptyTable) {
   EXPECT_CONTAINS(nothing, "required: alpha_deg, CX, CZ, CM");
 }
 
+TEST(LoadAeroTableCsv, LateralColumnsAreHeldOnlyWhenGiven) {
+  // Cnr and Cnbeta given, CYbeta, Clbeta and CD left out: only the given ones are held
+  // (docs/tables-format.md, "Lateral columns"), linear in alpha between rows like the others.
+  const TempFile file(
+      "alpha_deg,CX,CZ,CM,Cnr,Cnbeta\n"
+      "150,0.8,0.1,0.02,-0.10,0.05\n"
+      "210,0.8,-0.1,-0.02,-0.30,0.15\n");
+  const physics::AeroTable table = LoadAeroTableCsv(file.path());
+  EXPECT_TRUE(table.lateral_columns().cnr);
+  EXPECT_TRUE(table.lateral_columns().cn_beta);
+  EXPECT_FALSE(table.lateral_columns().cy_beta);
+  EXPECT_FALSE(table.lateral_columns().cl_beta);
+  EXPECT_FALSE(table.lateral_columns().cd);
+  // At 165 deg, a quarter of the way: -0.10 + 0.25 (-0.20), 0.05 + 0.25 (0.10).
+  const physics::LateralDerivatives d = table.EvaluateLateral(Rad(165));
+  EXPECT_NEAR(d.cnr, -0.15, 1e-12);
+  EXPECT_NEAR(d.cn_beta, 0.075, 1e-12);
+  EXPECT_EQ(d.cy_beta, 0.0);
+  EXPECT_EQ(d.cd, 0.0);
+  // Without any lateral column nothing is held.
+  const TempFile plain("alpha_deg,CX,CZ,CM\n150,0.8,0.1,0.02\n210,0.8,-0.1,-0.02\n");
+  EXPECT_FALSE(LoadAeroTableCsv(plain.path()).lateral_columns().any());
+}
+
+TEST(LoadAeroTableCsv, MalformedLateralColumnsNameFileLineAndColumn) {
+  EXPECT_CONTAINS(AeroError("alpha_deg,CX,CZ,CM,CYbeta\n150,0.8,0.1,0.02,-0.5\n"
+                            "210,0.8,-0.1,-0.02,abc\n"),
+                  ":3: CYbeta: not a number: 'abc'");
+  EXPECT_CONTAINS(AeroError("alpha_deg,CX,CZ,CM,Clbeta\n150,0.8,0.1,0.02,nan\n"),
+                  ":2: Clbeta: must be a finite number");
+  EXPECT_CONTAINS(AeroError("alpha_deg,CX,CZ,CM,Cnr,Cnr\n"), ":1: Cnr: column given twice");
+  // Misspelt: the allowed list names the lateral columns too.
+  const std::string m = AeroError("alpha_deg,CX,CZ,CM,CNr\n");
+  EXPECT_CONTAINS(m, ":1: CNr: unknown column");
+  EXPECT_CONTAINS(m, "Cnr, CYbeta, Clbeta, Cnbeta, CD");
+  EXPECT_CONTAINS(AeroError("alpha_deg,CX,CZ,CM,CD\n150,0.8,0.1,0.02\n"),
+                  ":2: wrong number of fields: expected 5");
+}
+
+// ------------------------------------------------------------------------------------------------
+std::string Aero2DError(const std::string& contents) {
+  const TempFile file(contents);
+  std::string message = ErrorOf(LoadAeroTable2DCsv, file.path());
+  EXPECT_EQ(message.rfind(file.path(), 0), 0u) << message;
+  return message;
+}
+
+TEST(LoadAeroTable2DCsv, LoadsARectangularGridAndInterpolatesBilinearly) {
+  // Optional rate columns: Cnr given, the others 0. Comments between groups are allowed.
+  const TempFile file(
+      "alpha_deg,beta_deg,CX,CY,CZ,Cl,Cm,Cn,Cnr\n"
+      "160,-10,1.0,0.2,0.1,0.01,0.03,-0.02,-0.1\n"
+      "160, 10,1.2,-0.2,0.1,-0.01,0.03,0.02,-0.2\n"
+      "# next alpha\n"
+      "200,-10,1.4,0.2,-0.1,0.01,-0.03,-0.02,-0.3\n"
+      "200, 10,2.0,-0.2,-0.1,-0.01,-0.03,0.02,-0.6\n");
+  const physics::AeroTable2D table = LoadAeroTable2DCsv(file.path());
+  ASSERT_EQ(table.alpha_deg().size(), 2u);
+  ASSERT_EQ(table.beta_deg().size(), 2u);
+  EXPECT_EQ(table.Node(1, 0).cx, 1.4);
+  EXPECT_EQ(table.Node(0, 1).cnr, -0.2);
+  EXPECT_EQ(table.Node(0, 1).cmq, 0.0);
+  // At (170, 5) deg: t_alpha = 1/4, t_beta = 3/4. By hand, CX = (1 - 1/4)(1/4) 1.0 +
+  // (1 - 1/4)(3/4) 1.2 + (1/4)(1/4) 1.4 + (1/4)(3/4) 2.0 = 0.1875 + 0.675 + 0.0875 + 0.375.
+  const physics::CoupledCoefficients c = table.Evaluate(Rad(170), Rad(5));
+  EXPECT_NEAR(c.cx, 1.325, 1e-12);
+  // Cnr: 0.1875 (-0.1) + 0.5625 (-0.2) + 0.0625 (-0.3) + 0.1875 (-0.6) = -0.2625.
+  EXPECT_NEAR(c.cnr, -0.2625, 1e-12);
+  EXPECT_NEAR(c.cy, -0.1, 1e-12);   // linear in beta only
+  EXPECT_NEAR(c.cm, 0.015, 1e-12);  // linear in alpha only
+  EXPECT_TRUE(table.Covers(Rad(170), Rad(5)));
+  // Outside the grid the angles clamp (and Covers says so).
+  EXPECT_FALSE(table.Covers(Rad(170), Rad(30)));
+  EXPECT_FALSE(table.Covers(Rad(100), Rad(0)));
+  EXPECT_NEAR(table.Evaluate(Rad(100), Rad(30)).cx, 1.2, 1e-12);
+}
+
+TEST(LoadAeroTable2DCsv, MissingColumn) {
+  const std::string m = Aero2DError("alpha_deg,beta_deg,CX,CY,CZ,Cl,Cm\n");
+  EXPECT_CONTAINS(m, ":1: Cn: missing required column");
+  EXPECT_CONTAINS(m, "required: alpha_deg, beta_deg, CX, CY, CZ, Cl, Cm, Cn");
+  EXPECT_CONTAINS(Aero2DError("alpha_deg,beta_deg,CX,CY,CZ,Cl,Cm,Cn,CMq\n"),
+                  "allowed: alpha_deg, beta_deg, CX, CY, CZ, Cl, Cm, Cn, CXq, CZq, Cmq, CYr, "
+                  "Cnr, Clp");
+}
+
+TEST(LoadAeroTable2DCsv, NonRectangularGrid) {
+  const std::string h = "alpha_deg,beta_deg,CX,CY,CZ,Cl,Cm,Cn\n";
+  // The second group stops short of the first group's beta axis.
+  const std::string short_group = Aero2DError(h +
+                                              "160,-10,1,0,0,0,0,0\n"
+                                              "160,0,1,0,0,0,0,0\n"
+                                              "160,10,1,0,0,0,0,0\n"
+                                              "200,-10,1,0,0,0,0,0\n"
+                                              "200,0,1,0,0,0,0,0\n"
+                                              "240,-10,1,0,0,0,0,0\n");
+  EXPECT_CONTAINS(short_group,
+                  ":6: beta_deg: non-rectangular grid: the rows of alpha_deg 200 end "
+                  "at beta_deg 0");
+  EXPECT_CONTAINS(short_group, "3 values, -10 to 10");
+  EXPECT_CONTAINS(short_group, "grouped by alpha_deg in increasing order");
+  // A different beta value in a later group.
+  EXPECT_CONTAINS(Aero2DError(h + "160,-10,1,0,0,0,0,0\n"
+                                  "160,10,1,0,0,0,0,0\n"
+                                  "200,-10,1,0,0,0,0,0\n"
+                                  "200,5,1,0,0,0,0,0\n"),
+                  ":5: beta_deg: non-rectangular grid: expected beta_deg 10, got 5");
+  // A group too long.
+  EXPECT_CONTAINS(Aero2DError(h + "160,-10,1,0,0,0,0,0\n"
+                                  "160,10,1,0,0,0,0,0\n"
+                                  "200,-10,1,0,0,0,0,0\n"
+                                  "200,10,1,0,0,0,0,0\n"
+                                  "200,20,1,0,0,0,0,0\n"),
+                  ":6: beta_deg: non-rectangular grid: expected a new alpha_deg after beta_deg 10");
+  // The last group short, at the end of the file.
+  EXPECT_CONTAINS(Aero2DError(h + "160,-10,1,0,0,0,0,0\n"
+                                  "160,10,1,0,0,0,0,0\n"
+                                  "200,-10,1,0,0,0,0,0\n"),
+                  ":4: beta_deg: non-rectangular grid: the rows of alpha_deg 200 end at beta_deg "
+                  "-10 (end of file)");
+  // One alpha (or one beta) is no grid.
+  EXPECT_CONTAINS(Aero2DError(h + "160,-10,1,0,0,0,0,0\n160,10,1,0,0,0,0,0\n"),
+                  ":2: a 2-D table needs two alpha_deg values or more and two beta_deg values or "
+                  "more, got 1 and 2");
+  EXPECT_CONTAINS(Aero2DError(h + "160,0,1,0,0,0,0,0\n200,0,1,0,0,0,0,0\n"), "got 2 and 1");
+}
+
+TEST(LoadAeroTable2DCsv, UnsortedAxes) {
+  const std::string h = "alpha_deg,beta_deg,CX,CY,CZ,Cl,Cm,Cn\n";
+  const std::string alpha = Aero2DError(h +
+                                        "200,-10,1,0,0,0,0,0\n"
+                                        "200,10,1,0,0,0,0,0\n"
+                                        "160,-10,1,0,0,0,0,0\n"
+                                        "160,10,1,0,0,0,0,0\n");
+  EXPECT_CONTAINS(alpha, ":4: alpha_deg: must not decrease, got 160 after 200");
+  EXPECT_CONTAINS(alpha, "rectangular grid");
+  EXPECT_CONTAINS(Aero2DError(h + "160,10,1,0,0,0,0,0\n"
+                                  "160,-10,1,0,0,0,0,0\n"),
+                  ":3: beta_deg: must increase strictly within the rows of alpha_deg 160, got -10 "
+                  "after 10");
+  EXPECT_CONTAINS(Aero2DError(h + "160,95,1,0,0,0,0,0\n"),
+                  ":2: beta_deg: must be in [-90, 90] deg");
+  EXPECT_CONTAINS(Aero2DError(h + "361,0,1,0,0,0,0,0\n"), ":2: alpha_deg: must be in [0, 360]");
+}
+
 // ------------------------------------------------------------------------------------------------
 TEST(LoadAtmosphereCsv, LoadsAGoodFileAndFillsOptionalColumns) {
   const TempFile file(

@@ -1,6 +1,7 @@
 parasim_add_test(atmosphere_test SOURCES atmosphere_test.cc LIBS parasim_physics)
 parasim_add_test(wind_test SOURCES wind_test.cc LIBS parasim_physics)
 parasim_add_test(aero_table_test SOURCES aero_table_test.cc LIBS parasim_physics)
+parasim_add_test(aero_table_2d_test SOURCES aero_table_2d_test.cc LIBS parasim_physics)
 parasim_add_test(angles_test SOURCES angles_test.cc LIBS parasim_physics)
 parasim_add_test(inverse_trig_test SOURCES inverse_trig_test.cc LIBS parasim_physics)
 parasim_add_test(grid_segment_test SOURCES grid_segment_test.cc LIBS parasim_physics)

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
+#include <utility>
 #include <vector>
 
 #include "physics/quaternion.h"
@@ -174,6 +176,136 @@ TEST(Sm1AerodynamicsTest, SideslipDerivativesActPerRadianOfBeta) {
   EXPECT_NEAR(q.aero_force_B_N[1], qbar_S * -0.5 * beta, 1e-9);
   EXPECT_NEAR(q.aero_moment_B_Nm[0], qbar_S * d * -0.1 * beta, 1e-9);
   EXPECT_NEAR(q.aero_moment_B_Nm[2], qbar_S * d * 0.2 * beta, 1e-9);
+}
+
+// A 1-D capsule-like table over 90-270 deg every 30 deg with coefficients that vary from row to
+// row (no symmetry assumed of them), for the comparisons below.
+std::vector<AeroTableRow> VaryingRows() {
+  std::vector<AeroTableRow> rows;
+  for (int i = 0; i <= 6; ++i) {
+    const double k = i - 3.0;
+    AeroTableRow row;
+    row.alpha_deg = 90.0 + 30.0 * i;
+    row.c.cx = 0.9 - 0.05 * k * k;
+    row.c.cz = -0.12 * k;
+    row.c.cm = 0.03 * k - 0.004 * k * k;
+    row.c.cxq = 0.01 * k;
+    row.c.czq = -0.2 + 0.02 * k;
+    row.c.cmq = -0.1 - 0.01 * k * k;
+    row.c.clp = -0.02 + 0.003 * k;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// Air velocity at angle of attack alpha = atan2(w, u) and sideslip beta = asin(v / V).
+Eigen::Vector3d AirVelocity(double V, double alpha_deg, double beta_deg) {
+  const double a = alpha_deg * M_PI / 180, b = beta_deg * M_PI / 180;
+  return V * Eigen::Vector3d(std::cos(b) * std::cos(a), std::sin(b), std::cos(b) * std::sin(a));
+}
+
+void ExpectSameLoads(const Sm1Model& a, const Sm1Model& b, const Eigen::Vector3d& v_B,
+                     const Eigen::Vector3d& w_B) {
+  const Sm1Mode mode = Mode(Eigen::Vector3d(0.8, 0.05, -0.1));
+  const std::vector<double> y = State(v_B, w_B);
+  Sm1Quantities qa, qb;
+  a.ComputeQuantities(0.0, y.data(), mode, &qa);
+  b.ComputeQuantities(0.0, y.data(), mode, &qb);
+  const double scale = 0.5 * 0.5 * v_B.squaredNorm() * M_PI;  // qbar S, d = 2 m
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(qa.aero_force_B_N[i], qb.aero_force_B_N[i], 1e-9 * scale) << "force " << i;
+    EXPECT_NEAR(qa.aero_moment_B_Nm[i], qb.aero_moment_B_Nm[i], 1e-9 * scale) << "moment " << i;
+  }
+}
+
+TEST(Sm1AerodynamicsTest, TableLateralColumnsGiveTheLoadsOfTheEquivalentConstants) {
+  // The same lateral derivatives on every row of the table, or as the mission's constants
+  // (PayloadAeroOptions): the same forces and moments at any attitude and rate.
+  LateralDerivatives d;
+  d.cnr = -0.4;
+  d.cy_beta = -0.3;
+  d.cl_beta = -0.05;
+  d.cn_beta = 0.12;
+  d.cd = 0.1;
+  const std::vector<AeroTableRow> rows = VaryingRows();
+  LateralColumns all;
+  all.cnr = all.cy_beta = all.cl_beta = all.cn_beta = all.cd = true;
+  const Sm1Model tabulated(Parameters(
+      AeroTable::WithLateral(rows, std::vector<LateralDerivatives>(rows.size(), d), all)));
+  Sm1Parameters p = Parameters(AeroTable(rows));
+  p.aero_options.cnr = d.cnr;
+  p.aero_options.cy_beta = d.cy_beta;
+  p.aero_options.cl_beta = d.cl_beta;
+  p.aero_options.cn_beta = d.cn_beta;
+  p.aero_options.cd = d.cd;
+  const Sm1Model constants(p);
+  const Eigen::Vector3d w_B(0.2, -0.3, 0.5);
+  for (const auto& [alpha, beta] : {std::pair{180.0, 0.0}, std::pair{165.0, 8.0},
+                                    std::pair{200.0, -20.0}, std::pair{120.0, 35.0}}) {
+    ExpectSameLoads(tabulated, constants, AirVelocity(80, alpha, beta), w_B);
+  }
+}
+
+TEST(Sm1AerodynamicsTest, TableLateralColumnsAreFunctionsOfThePitchPlaneAlpha) {
+  // C_nr varies with alpha, the rest of the lateral columns not held: at alpha = 165 deg,
+  // halfway between the rows at 150 and 180, the table acts as the constant C_nr halfway
+  // between their values, whatever the sideslip; the columns not held keep the symmetry rule.
+  const std::vector<AeroTableRow> rows = VaryingRows();
+  std::vector<LateralDerivatives> lateral(rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    lateral[i].cnr = -0.2 - 0.1 * static_cast<double>(i);
+  LateralColumns cnr_only;
+  cnr_only.cnr = true;
+  const Sm1Model tabulated(Parameters(AeroTable::WithLateral(rows, lateral, cnr_only)));
+  Sm1Parameters p = Parameters(AeroTable(rows));
+  p.aero_options.cnr = 0.5 * (lateral[2].cnr + lateral[3].cnr);  // rows at 150 and 180 deg
+  const Sm1Model constants(p);
+  for (const double beta : {0.0, 10.0, -25.0}) {
+    ExpectSameLoads(tabulated, constants, AirVelocity(60, 165.0, beta),
+                    Eigen::Vector3d(0.1, 0.2, -0.6));
+  }
+}
+
+TEST(Sm1AerodynamicsTest, TwoDimensionalTableFromTheSymmetryRuleReproducesTheOneDimensional) {
+  // The 2-D table built node by node from the two-plane rule (sm1.cc, stage 3): longitudinal
+  // coefficients at alpha, lateral ones at the lateral-plane angle 180 deg - beta (|alpha - 180|
+  // < 90 deg, heat shield first), C_l = 0. On the 1-D table's knots (alpha) and their images
+  // 180 - alpha (beta) the rule is linear in each cell, so bilinear interpolation is exact.
+  const std::vector<AeroTableRow> rows = VaryingRows();
+  const AeroTable one_d(rows);
+  std::vector<double> alpha_deg, beta_deg;
+  for (const AeroTableRow& r : rows) alpha_deg.push_back(r.alpha_deg);
+  for (auto it = rows.rbegin(); it != rows.rend(); ++it) beta_deg.push_back(180.0 - it->alpha_deg);
+  std::vector<CoupledCoefficients> nodes;
+  for (const double a : alpha_deg) {
+    for (const double b : beta_deg) {
+      const LongitudinalCoefficients lon = one_d.Evaluate(a * M_PI / 180);
+      const LongitudinalCoefficients lat = one_d.Evaluate((180.0 - b) * M_PI / 180);
+      CoupledCoefficients c;
+      c.cx = lon.cx;
+      c.cz = lon.cz;
+      c.cm = lon.cm;
+      c.cxq = lon.cxq;
+      c.czq = lon.czq;
+      c.cmq = lon.cmq;
+      c.clp = lon.clp;
+      c.cy = lat.cz;
+      c.cyr = -lat.czq;
+      c.cn = -lat.cm;
+      c.cnr = lat.cmq;
+      nodes.push_back(c);
+    }
+  }
+  Sm1Parameters p = Parameters(AeroTable::Constant({}));
+  p.aero_2d = std::make_shared<const AeroTable2D>(alpha_deg, beta_deg, nodes);
+  const Sm1Model two_d(p);
+  const Sm1Model reference(Parameters(one_d));
+  const Eigen::Vector3d w_B(0.3, -0.4, 0.25);
+  for (const auto& [alpha, beta] :
+       {std::pair{180.0, 0.0}, std::pair{172.5, 4.0}, std::pair{205.0, -17.0},
+        std::pair{133.0, 41.0}, std::pair{250.0, -70.0}, std::pair{100.0, 85.0}}) {
+    ExpectSameLoads(two_d, reference, AirVelocity(75, alpha, beta), w_B);
+  }
 }
 
 TEST(Sm1ResidualTest, ZeroForTheDerivativesOfAFreeFall) {
