@@ -883,6 +883,47 @@ TEST(MissionLoaderError, TooManyOutputSamplesOrSteps) {
       {"must be 0 (no limit) or at least max_time_s / 100000000 = 3.6e-05 s", "got 1e-300"});
 }
 
+TEST(MissionLoader, TableLateralColumnsAndTwoDimensionalTable) {
+  TempDir dir;
+  // A 1-D table with lateral columns: held, and read as functions of alpha.
+  dir.Write("lateral.csv",
+            "alpha_deg,CX,CZ,CM,Cnr,CYbeta\n150,0.8,0.1,0.02,-0.1,-0.2\n210,0.8,-0.1,-0.02,-0.3,"
+            "-0.4\n");
+  const Mission m = Load(Replace(kBase, "coefficients: {CX: 0.9, CMq: -0.1}", "table: lateral.csv"),
+                         dir.path().string());
+  EXPECT_TRUE(m.vehicle.aero.table.lateral_columns().cnr);
+  EXPECT_TRUE(m.vehicle.aero.table.lateral_columns().cy_beta);
+  EXPECT_FALSE(m.vehicle.aero.table.lateral_columns().cd);
+  EXPECT_NEAR(m.vehicle.aero.table.EvaluateLateral(M_PI).cnr, -0.2, 1e-12);
+  EXPECT_EQ(m.vehicle.aero.table_2d, nullptr);
+  // A 2-D table under `table_2d`.
+  dir.Write("grid.csv",
+            "alpha_deg,beta_deg,CX,CY,CZ,Cl,Cm,Cn\n"
+            "160,-10,1,0.1,0,0,0,0\n160,10,1,-0.1,0,0,0,0\n"
+            "200,-10,1,0.1,0,0,0,0\n200,10,1,-0.1,0,0,0,0\n");
+  const Mission g = Load(Replace(kBase, "coefficients: {CX: 0.9, CMq: -0.1}", "table_2d: grid.csv"),
+                         dir.path().string());
+  ASSERT_NE(g.vehicle.aero.table_2d, nullptr);
+  EXPECT_EQ(g.vehicle.aero.table_2d->alpha_deg().size(), 2u);
+  EXPECT_NE(g.vehicle.aero.table_path.find("grid.csv"), std::string::npos);
+  // A malformed 2-D table: its file and line, then which field named it.
+  dir.Write("ragged.csv",
+            "alpha_deg,beta_deg,CX,CY,CZ,Cl,Cm,Cn\n"
+            "160,-10,1,0,0,0,0,0\n160,10,1,0,0,0,0,0\n200,-10,1,0,0,0,0,0\n");
+  const std::string ragged =
+      Replace(kBase, "coefficients: {CX: 0.9, CMq: -0.1}", "table_2d: ragged.csv");
+  ExpectContains(ErrorOf(ragged, dir.path().string()),
+                 {"ragged.csv:4: beta_deg: non-rectangular grid",
+                  "the table is vehicle.aerodynamics.table_2d at test.yaml:" +
+                      std::to_string(LineOf(ragged, "table_2d: ragged.csv"))});
+  // At most one of table, table_2d and coefficients.
+  const std::string both = Replace(kBase, "coefficients: {CX: 0.9, CMq: -0.1}",
+                                   "coefficients: {CX: 0.9}\n    table_2d: grid.csv");
+  const std::string message = ErrorOf(both, dir.path().string());
+  EXPECT_NE(message.find("table_2d"), std::string::npos) << message;
+  EXPECT_NE(message.find("coefficients"), std::string::npos) << message;
+}
+
 TEST(MissionLoaderError, TableWithOneRow) {
   TempDir dir;
   dir.Write("one.csv", "alpha_deg,CX,CZ,CM\n180,0.9,0,0\n");

@@ -71,6 +71,39 @@ TEST(SimulationTest, FlyingOutsideTheTablesRangeIsReportedAsAWarning) {
   EXPECT_NE(warnings[0].find("the pitch-plane angle was"), std::string::npos) << warnings[0];
 }
 
+TEST(SimulationTest, FlyingOutsideATwoDimensionalTableIsReportedAsAWarning) {
+  // A 2-D table over alpha 150..210 deg and beta -10..10 deg (CX = 0.9 everywhere): heat shield
+  // first it is data; apex first the angles are clamped to the grid, which the run must say.
+  physics::CoupledCoefficients c;
+  c.cx = 0.9;
+  mission::Mission m = testing::BallisticMission(0.8, {});
+  m.vehicle.aero.table_2d = std::make_shared<const physics::AeroTable2D>(
+      std::vector<double>{150, 210}, std::vector<double>{-10, 10},
+      std::vector<physics::CoupledCoefficients>(4, c));
+  m.vehicle.aero.table_path = "grid.csv";
+  m.integrator.max_time_s = 5;
+  m.initial.airspeed_m_s = 30;
+  auto run = [](const mission::Mission& mission, std::vector<Sample>* samples) {
+    Simulation simulation(std::make_shared<const mission::Mission>(mission), {});
+    EXPECT_TRUE(simulation.Run([&](const Sample& s) { samples->push_back(s); }).ok());
+    return simulation.warnings();
+  };
+  std::vector<Sample> samples;
+  EXPECT_TRUE(run(m, &samples).empty());
+  // The drag of CX = 0.9 acts as the 1-D table's: the speed grows less than in free fall.
+  ASSERT_FALSE(samples.empty());
+  EXPECT_LT(samples.back().v_down_m_s, 30 + 9.80665 * samples.back().time_s - 1.0);
+  m.initial.euler_deg = Eigen::Vector3d(0, -90, 0);  // axis down: apex first
+  samples.clear();
+  const std::vector<std::string> warnings = run(m, &samples);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("2-D aerodynamic table grid.csv covers alpha 150..210 deg and beta "
+                             "-10..10 deg"),
+            std::string::npos)
+      << warnings[0];
+  EXPECT_NE(warnings[0].find("clamped"), std::string::npos) << warnings[0];
+}
+
 TEST(SimulationTest, TorqueFreeAsymmetricBodyConservesEnergyAndAngularMomentum) {
   mission::Mission m = testing::BallisticMission(0.0, {});  // no air: no aerodynamic torque
   Eigen::Matrix3d inertia;

@@ -12,6 +12,7 @@
 #include "mission/table_io.h"
 #include "physics/quaternion.h"
 #include "sim/simulation.h"
+#include "sim/sm2_setup.h"
 #include "test_utilities/missions.h"
 
 namespace parasim::sim {
@@ -108,6 +109,32 @@ Eigen::Vector3d ClosedFormHangDirection(const Eigen::Vector3d& p1, const Eigen::
   away -= away.dot(axis) * axis;
   const Eigen::Vector3d joint = mid + radius * away.normalized();
   return (joint - cg).normalized();
+}
+
+TEST(Sm2SimulationTest, RefusesTheSm1OnlyPayloadTables) {
+  // SM2 looks its payload table up at the total angle of attack alone: a 2-D (alpha, beta)
+  // table or a 1-D table's lateral columns would be dropped without a word, so they are refused.
+  mission::Mission m = testing::BallisticMission(0.8, {});
+  m.vehicle.aero.table_path = "payload.csv";
+  m.vehicle.aero.table_2d = std::make_shared<const physics::AeroTable2D>(
+      std::vector<double>{150, 210}, std::vector<double>{-10, 10},
+      std::vector<physics::CoupledCoefficients>(4));
+  const StatusOr<physics::Sm2Parameters> two_d = MakeSm2Parameters(m);
+  ASSERT_FALSE(two_d.ok());
+  EXPECT_NE(two_d.status().ToString().find("table_2d: payload.csv: a 2-D (alpha, beta) table is "
+                                           "SM1 only"),
+            std::string::npos)
+      << two_d.status().ToString();
+  m.vehicle.aero.table_2d = nullptr;
+  physics::LateralColumns cnr;
+  cnr.cnr = true;
+  m.vehicle.aero.table = physics::AeroTable::WithLateral(
+      {{150, {}}, {210, {}}}, std::vector<physics::LateralDerivatives>(2), cnr);
+  const StatusOr<physics::Sm2Parameters> lateral = MakeSm2Parameters(m);
+  ASSERT_FALSE(lateral.ok());
+  EXPECT_NE(lateral.status().ToString().find("Cnr, CYbeta, Clbeta, Cnbeta and CD are SM1 only"),
+            std::string::npos)
+      << lateral.status().ToString();
 }
 
 TEST(Sm2SimulationTest, ATumblingSphereFallsTheSameInBothModels) {
