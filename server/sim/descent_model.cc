@@ -51,7 +51,7 @@ class TableRangeWatch {
 
   std::vector<std::string> Warnings() const {
     if (count_ == 0) return {};
-    char text[512];
+    char text[1024];
     if (table_2d_ != nullptr) {
       std::snprintf(text, sizeof text,
                     "the payload's 2-D aerodynamic table %s covers alpha %.6g..%.6g deg and beta "
@@ -66,8 +66,9 @@ class TableRangeWatch {
     std::snprintf(text, sizeof text,
                   "the payload's aerodynamic table %s covers alpha %.6g..%.6g deg, but the %s "
                   "angle was %.4g deg at t = %.6g s (%ld observed samples outside its range); "
-                  "its end rows were held there: extend the table (any range in [0, 360] deg "
-                  "is accepted)",
+                  "its end rows were held there (unless equal, they meet with a jump at alpha = 0 "
+                  "= 360 deg, where a run can chatter until the step size collapses): extend the "
+                  "table (any range in [0, 360] deg is accepted)",
                   path_.c_str(), table_->first_alpha_deg(), table_->last_alpha_deg(), first_what_,
                   first_deg_, first_t_, count_);
     return {text};

@@ -455,8 +455,14 @@ Status Simulation::Finish(const std::string& reason, double t, const double* y) 
   MakeSample(t, y, &current_);
   peaks_.Update(current_);
   WatchAnomalies(true);
-  for (const std::string& w : model_->Warnings()) warnings_.push_back(w);
+  CollectModelWarnings();
   return OkStatus();
+}
+
+void Simulation::CollectModelWarnings() {
+  // Also when the run fails: a table looked up outside its range (end rows held, or a 2-D grid
+  // clamped) is a likely cause of a collapsed step, and the message must not be lost with it.
+  for (const std::string& w : model_->Warnings()) warnings_.push_back(w);
 }
 
 void Simulation::WatchAnomalies(bool end_of_run) {
@@ -553,6 +559,7 @@ StatusOr<bool> Simulation::Advance() {
     if (!result.ok()) {
       finished_ = true;
       finish_reason_ = "fault: " + result.status().message();
+      CollectModelWarnings();
       return result.status();
     }
     const double t = result->t;
@@ -562,6 +569,7 @@ StatusOr<bool> Simulation::Advance() {
       if (Status s = options_.progress_check(t); !s.ok()) {
         finished_ = true;
         finish_reason_ = "fault: " + s.message();
+        CollectModelWarnings();
         return s;
       }
     }
@@ -570,6 +578,7 @@ StatusOr<bool> Simulation::Advance() {
     if (++returns_this_sample > kMaxReturnsPerSample) {
       finished_ = true;
       finish_reason_ = "fault: no progress";
+      CollectModelWarnings();
       return Status(StatusCode::kResourceExhausted,
                     "no progress: " + std::to_string(kMaxReturnsPerSample) +
                         " events, riser switches and restarts within one output interval, "
@@ -639,7 +648,7 @@ StatusOr<bool> Simulation::Advance() {
       if (Status s = RestartHere(t, y_work_); !s.ok()) return s;
       MakeSample(t, y_work_.data(), &current_);
     }
-      ++sample_index_;
+    ++sample_index_;
     if (last) return Finish("maximum time reached", t, y_work_.data()).ok();
     peaks_.Update(current_);
     WatchAnomalies(false);

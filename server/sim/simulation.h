@@ -132,6 +132,8 @@ class Simulation : private solver::DaeSystem {
   void RecordEvent(const std::string& name, const std::string& what, double t,
                    const std::vector<double>& y);
   void MakeSample(double t, const double* y, Sample* sample);
+  /// The model's warnings (the payload table's range) into warnings_, at the end of a run.
+  void CollectModelWarnings();
   Status Finish(const std::string& reason, double t, const double* y);
   /// Checks the current sample for anomalies (at every sample and at the end of the run).
   void WatchAnomalies(bool end_of_run);

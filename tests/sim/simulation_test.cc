@@ -71,6 +71,30 @@ TEST(SimulationTest, FlyingOutsideTheTablesRangeIsReportedAsAWarning) {
   EXPECT_NE(warnings[0].find("the pitch-plane angle was"), std::string::npos) << warnings[0];
 }
 
+TEST(SimulationTest, AFailedRunStillReportsThatItLeftTheTablesRange) {
+  // A table looked up outside its range is a likely cause of a failed run (an unstable 90-270
+  // deg capsule table flown apex first chatters across the end rows' seam at alpha = 0 until the
+  // step size collapses): the range warning comes with the failure, not only with a finished run.
+  // The failure here is the progress check's, at t = 1 s, which ends a run the same way.
+  physics::LongitudinalCoefficients c;
+  c.cx = 0.9;
+  mission::Mission m = testing::BallisticMission(0.8, c);
+  m.vehicle.aero.table = physics::AeroTable({{90.0, c}, {270.0, c}});
+  m.vehicle.aero.table_path = "capsule.csv";
+  m.initial.airspeed_m_s = 30;
+  m.initial.euler_deg = Eigen::Vector3d(0, -90, 0);  // axis down: apex first, alpha = 0
+  SimulationOptions options;
+  options.progress_check = [](double t_s) {
+    return t_s > 1.0 ? Status(StatusCode::kResourceExhausted, "stalled") : OkStatus();
+  };
+  Simulation simulation(std::make_shared<const mission::Mission>(m), options);
+  EXPECT_FALSE(simulation.Run([](const Sample&) {}).ok());
+  const std::vector<std::string>& warnings = simulation.warnings();
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("capsule.csv covers alpha 90..270 deg"), std::string::npos)
+      << warnings[0];
+}
+
 TEST(SimulationTest, FlyingOutsideATwoDimensionalTableIsReportedAsAWarning) {
   // A 2-D table over alpha 150..210 deg and beta -10..10 deg (CX = 0.9 everywhere): heat shield
   // first it is data; apex first the angles are clamped to the grid, which the run must say.
