@@ -492,6 +492,56 @@ TEST(ParasimCliBadInput, TableNotCoveringTheFlightIsAWarning) {
                "angle was 180 deg at t = 0 s", "observed samples outside its range"});
 }
 
+/// The ballistic mission with each (from, to) replaced once, written as dir/name.
+std::string BallisticWithAll(const std::vector<std::pair<std::string, std::string>>& edits,
+                             const std::string& name, const std::string& dir) {
+  std::string text = ReadFile(kSource + "/config/missions/ballistic.yaml");
+  for (const auto& [from, to] : edits) {
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+  }
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(ParasimCliBadInput, TableWhoseHeldEndRowsChatterEndsWithAnErrorAndTheRangeWarning) {
+  // "Some tables hang the run" (issue 12): a 90-270 deg table with an unstable moment tips the
+  // body apex first, where the held end rows meet with a jump at alpha = 0 = 360 deg and push
+  // towards it from both sides. The run chatters there until the step limit ends it (exit 1),
+  // and says that the table was left, and where.
+  const std::string dir = TempPath("issue12_seam");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/unstable.csv") << "alpha_deg,CX,CZ,CM\n90,0.5,0,-0.5\n270,0.5,0,0.5\n";
+  const std::string mission = BallisticWithAll({{"coefficients: {CX: 0.5}", "table: unstable.csv"},
+                                                {"attitude_deg: {roll: 0, pitch: 90, yaw: 0}",
+                                                 "attitude_deg: {roll: 0, pitch: 80, yaw: 5}"}},
+                                               "m.yaml", dir);
+  const Result r = RunParasimWithin(120, "run " + mission + " -q");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  ExpectIn(r, {"warning: the payload's aerodynamic table", "unstable.csv covers alpha 90..270 deg",
+               "jump at alpha = 0 = 360 deg", "error: simulation failed: the step size collapsed"});
+}
+
+TEST(ParasimCliBadInput, TwoDimensionalTableRunsUnderSm1AndIsRefusedBySm2) {
+  const std::string dir = TempPath("issue12_table_2d");
+  std::filesystem::create_directories(dir);
+  // CX = 0.5 over the whole grid: the ballistic body's drag, whatever the attitude.
+  std::ofstream(dir + "/grid.csv") << "alpha_deg,beta_deg,CX,CY,CZ,Cl,Cm,Cn\n"
+                                      "0,-90,0.5,0,0,0,0,0\n0,90,0.5,0,0,0,0,0\n"
+                                      "360,-90,0.5,0,0,0,0,0\n360,90,0.5,0,0,0,0,0\n";
+  const std::string mission =
+      BallisticWith("coefficients: {CX: 0.5}", "table_2d: grid.csv", "m.yaml", dir);
+  const Result sm1 = RunParasimWithin(60, "run " + mission + " -q --until-altitude 2900");
+  EXPECT_EQ(sm1.exit_code, 0) << sm1.output;
+  EXPECT_EQ(sm1.output.find("warning"), std::string::npos) << sm1.output;
+  const Result sm2 = RunParasimWithin(60, "run " + mission + " --model sm2 -q");
+  EXPECT_EQ(sm2.exit_code, 2) << sm2.output;
+  ExpectIn(sm2, {"vehicle.aerodynamics.table_2d", "a 2-D (alpha, beta) table is SM1 only"});
+}
+
 TEST(ParasimCliBadInput, ToleranceOutsideItsRange) {
   const Result one = RunParasimWithin(
       10, "run " + BallisticWith("relative_tolerance: 1.0e-7", "relative_tolerance: 1", "r.yaml"));
