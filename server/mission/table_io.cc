@@ -244,6 +244,20 @@ void RequirePositive(const std::string& path, const std::vector<Row>& rows, std:
   }
 }
 
+// Every alpha_deg of a payload table in [0, 360] deg.
+void RequireAlphaInCircle(const std::string& path, const std::vector<Row>& rows,
+                          std::size_t alpha_column) {
+  for (const Row& r : rows) {
+    const double alpha_deg = *r.values[alpha_column];
+    if (alpha_deg < 0.0 || alpha_deg > 360.0) {
+      throw InputError(FormatInputError(
+          path, r.line, "alpha_deg",
+          "must be in [0, 360] deg (alpha = atan2(w, u), heat shield first near 180), got " +
+              r.texts[alpha_column]));
+    }
+  }
+}
+
 }  // namespace
 
 physics::AeroTable LoadAeroTableCsv(const std::string& path) {
@@ -268,15 +282,7 @@ physics::AeroTable LoadAeroTableCsv(const std::string& path) {
       {"Clbeta", false},   {"Cnbeta", false}, {"CD", false},
   };
   const std::vector<Row> rows = ReadCsv(path, {kColumns, std::size(kColumns)});
-  for (const Row& r : rows) {
-    const double alpha_deg = *r.values[kAlpha];
-    if (alpha_deg < 0.0 || alpha_deg > 360.0) {
-      throw InputError(FormatInputError(
-          path, r.line, "alpha_deg",
-          "must be in [0, 360] deg (alpha = atan2(w, u), heat shield first near 180), got " +
-              r.texts[kAlpha]));
-    }
-  }
+  RequireAlphaInCircle(path, rows, kAlpha);
   RequireStrictlyIncreasing(path, rows, kAlpha, "alpha_deg");
   RequireTwoRows(path, rows);
 
@@ -339,14 +345,8 @@ physics::AeroTable2D LoadAeroTable2DCsv(const std::string& path) {
       {"Cmq", false},      {"CYr", false},     {"Cnr", false}, {"Clp", false},
   };
   const std::vector<Row> rows = ReadCsv(path, {kColumns, std::size(kColumns)});
+  RequireAlphaInCircle(path, rows, kAlpha);
   for (const Row& r : rows) {
-    const double alpha_deg = *r.values[kAlpha];
-    if (alpha_deg < 0.0 || alpha_deg > 360.0) {
-      throw InputError(FormatInputError(
-          path, r.line, "alpha_deg",
-          "must be in [0, 360] deg (alpha = atan2(w, u), heat shield first near 180), got " +
-              r.texts[kAlpha]));
-    }
     const double beta_deg = *r.values[kBeta];
     if (beta_deg < -90.0 || beta_deg > 90.0) {
       throw InputError(FormatInputError(

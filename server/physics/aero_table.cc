@@ -21,10 +21,6 @@ void Demand(bool condition, const char* what) {
   }
 }
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kTwoPi = 2.0 * kPi;
-constexpr double kDegPerRad = 180.0 / kPi;
-
 LongitudinalCoefficients Lerp(const LongitudinalCoefficients& a, const LongitudinalCoefficients& b,
                               double t) {
   LongitudinalCoefficients c;
@@ -86,17 +82,12 @@ AeroTable AeroTable::WithLateral(std::vector<AeroTableRow> rows,
 
 bool AeroTable::Covers(double alpha_rad) const {
   if (rows_.size() == 1) return true;
-  double wrapped_rad = WrapTwoPi(alpha_rad);
-  if (wrapped_rad >= kTwoPi) wrapped_rad = 0.0;
-  const double alpha_deg = wrapped_rad * kDegPerRad;
+  const double alpha_deg = TableAlphaDeg(alpha_rad);
   return alpha_deg >= rows_.front().alpha_deg && alpha_deg <= rows_.back().alpha_deg;
 }
 
 void AeroTable::Bracket(double alpha_rad, std::size_t* lo, std::size_t* hi, double* t) const {
-  // Wrap into [0, 2 pi): WrapTwoPi, and 2 pi itself (a tiny negative angle's wrap) taken as 0.
-  double wrapped_rad = WrapTwoPi(alpha_rad);
-  if (wrapped_rad >= kTwoPi) wrapped_rad = 0.0;
-  const double alpha_deg = wrapped_rad * kDegPerRad;
+  const double alpha_deg = TableAlphaDeg(alpha_rad);
   *t = 0.0;
   // Hold the end rows outside the table's range (a one-row table is a constant).
   if (rows_.size() == 1 || alpha_deg <= rows_.front().alpha_deg) {

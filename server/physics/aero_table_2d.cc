@@ -21,14 +21,7 @@ void Demand(bool condition, const char* what) {
 }
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kDegPerRad = 180.0 / kPi;
-
-double WrappedDeg(double alpha_rad) {
-  double wrapped_rad = WrapTwoPi(alpha_rad);
-  if (wrapped_rad >= kTwoPi) wrapped_rad = 0.0;  // a tiny negative angle's wrap
-  return wrapped_rad * kDegPerRad;
-}
 
 void RequireAxis(const std::vector<double>& axis, const char* what) {
   Demand(axis.size() >= 2, what);
@@ -88,7 +81,7 @@ AeroTable2D::AeroTable2D(std::vector<double> alpha_deg, std::vector<double> beta
 }
 
 bool AeroTable2D::Covers(double alpha_rad, double beta_rad) const {
-  const double a = WrappedDeg(alpha_rad), b = beta_rad * kDegPerRad;
+  const double a = TableAlphaDeg(alpha_rad), b = beta_rad * kDegPerRad;
   return a >= alpha_deg_.front() && a <= alpha_deg_.back() && b >= beta_deg_.front() &&
          b <= beta_deg_.back();
 }
@@ -96,7 +89,7 @@ bool AeroTable2D::Covers(double alpha_rad, double beta_rad) const {
 CoupledCoefficients AeroTable2D::Evaluate(double alpha_rad, double beta_rad) const {
   std::size_t i = 0, j = 0;
   double ta = 0, tb = 0;
-  Locate(alpha_deg_, alpha_segment_, WrappedDeg(alpha_rad), &i, &ta);
+  Locate(alpha_deg_, alpha_segment_, TableAlphaDeg(alpha_rad), &i, &ta);
   Locate(beta_deg_, beta_segment_, beta_rad * kDegPerRad, &j, &tb);
   return Blend(Node(i, j), Node(i, j + 1), Node(i + 1, j), Node(i + 1, j + 1), ta, tb);
 }

@@ -15,4 +15,12 @@ inline double WrapTwoPi(double angle_rad) {
   return a;
 }
 
+/// An angle of attack as the aerodynamic tables index it: in degrees in [0, 360), WrapTwoPi's
+/// 2 pi itself (a tiny negative angle's wrap) taken as 0.
+inline double TableAlphaDeg(double alpha_rad) {
+  double wrapped_rad = WrapTwoPi(alpha_rad);
+  if (wrapped_rad >= 2 * M_PI) wrapped_rad = 0.0;
+  return wrapped_rad * (180.0 / M_PI);
+}
+
 }  // namespace parasim::physics
