@@ -2,21 +2,23 @@
 
 #include <string_view>
 
+#include "transport/idl_enums.h"
 #include "transport/key_expr.h"
 
 namespace parasim::client::detail {
 namespace {
 
-template <typename Enum>
-Enum CastEnum(std::uint32_t value, Enum last) {
-  return value <= static_cast<std::uint32_t>(last) ? static_cast<Enum>(value) : last;
+// A number a newer peer may send that this build does not know reads as `fallback`.
+template <typename IdlEnum, typename Enum>
+Enum FromWire(IdlEnum value, Enum fallback) {
+  return transport::FromIdl(value).value_or(fallback);
 }
 
 ParachuteState FromIdl(const idl::ParachuteState& in) {
   ParachuteState out;
   out.name = in.name().to_string();
   out.stage = in.stage();
-  out.status = CastEnum(in.status(), ParachuteStatus::kReleased);
+  out.status = FromWire(in.status(), ParachuteStatus::kReleased);
   out.drag_area_m2 = in.drag_area_m2();
   out.drag_N = in.drag_N();
   out.riser_force_N = in.riser_force_N();
@@ -32,7 +34,7 @@ idl::ParachuteState ToIdl(const ParachuteState& in) {
   idl::ParachuteState out;
   out.name(in.name);
   out.stage(static_cast<std::int16_t>(in.stage));
-  out.status(static_cast<idl::ParachuteStatus>(in.status));
+  out.status(transport::ToIdl(in.status));
   out.drag_area_m2(in.drag_area_m2);
   out.drag_N(in.drag_N);
   out.riser_force_N(in.riser_force_N);
@@ -54,14 +56,9 @@ Status CheckBound(const std::string& value, std::size_t bound, const char* field
 
 }  // namespace
 
-StatusCode FromIdl(idl::ReplyCode code) {
-  if (static_cast<std::uint32_t>(code) > static_cast<std::uint32_t>(idl::DEADLINE_EXCEEDED)) {
-    return StatusCode::kInternal;
-  }
-  return static_cast<StatusCode>(code);
-}
+StatusCode FromIdl(idl::ReplyCode code) { return FromWire(code, StatusCode::kInternal); }
 
-idl::ReplyCode ToIdl(StatusCode code) { return static_cast<idl::ReplyCode>(code); }
+idl::ReplyCode ToIdl(StatusCode code) { return transport::ToIdl(code); }
 
 StateSample FromIdl(const idl::State& in) {
   StateSample out;
@@ -136,7 +133,7 @@ EventSample FromIdl(const idl::Event& in) {
   out.sim_time_s = in.sim_time_s();
   out.wall_time_ns = in.wall_time_ns();
   out.name = in.name().to_string();
-  out.kind = CastEnum(in.kind(), EventKind::kCommandApplied);
+  out.kind = FromWire(in.kind(), EventKind::kCommandApplied);
   out.parachute_name = in.parachute_name().to_string();
   out.altitude_m = in.altitude_m();
   out.airspeed_m_s = in.airspeed_m_s();
@@ -154,7 +151,7 @@ idl::Event ToIdl(const EventSample& in) {
   out.sim_time_s(in.sim_time_s);
   out.wall_time_ns(in.wall_time_ns);
   out.name(in.name);
-  out.kind(static_cast<idl::EventKind>(in.kind));
+  out.kind(transport::ToIdl(in.kind));
   out.parachute_name(in.parachute_name);
   out.altitude_m(in.altitude_m);
   out.airspeed_m_s(in.airspeed_m_s);
@@ -173,9 +170,9 @@ SessionInfoSample FromIdl(const idl::SessionInfo& in) {
   out.wall_time_ns = in.wall_time_ns();
   out.mission_name = in.mission_name().to_string();
   out.model = in.model().to_string();
-  out.clock_mode = CastEnum(in.clock_mode(), ClockMode::kLockstep);
+  out.clock_mode = FromWire(in.clock_mode(), ClockMode::kLockstep);
   out.time_scale = in.time_scale();
-  out.status = CastEnum(in.status(), SessionStatus::kFaulted);
+  out.status = FromWire(in.status(), SessionStatus::kFaulted);
   out.fault_reason = in.fault_reason().to_string();
   out.stream_rate_hz = in.stream_rate_hz();
   out.created_wall_time_ns = in.created_wall_time_ns();
@@ -192,9 +189,9 @@ idl::SessionInfo ToIdl(const SessionInfoSample& in) {
   out.wall_time_ns(in.wall_time_ns);
   out.mission_name(in.mission_name);
   out.model(in.model);
-  out.clock_mode(static_cast<idl::ClockMode>(in.clock_mode));
+  out.clock_mode(transport::ToIdl(in.clock_mode));
   out.time_scale(in.time_scale);
-  out.status(static_cast<idl::SessionStatus>(in.status));
+  out.status(transport::ToIdl(in.status));
   out.fault_reason(in.fault_reason);
   out.stream_rate_hz(in.stream_rate_hz);
   out.created_wall_time_ns(in.created_wall_time_ns);
@@ -299,16 +296,16 @@ StatusOr<idl::Command> ToIdlCommand(const CommandRequest& request, const std::st
   out.server_id(server_id);
   out.session_id(request.session_id);
   out.wall_time_ns(wall_time_ns);
-  out.kind(static_cast<idl::CommandKind>(request.kind));
+  out.kind(transport::ToIdl(request.kind));
   out.mission_name(request.mission_name);
   out.mission_yaml(request.mission_yaml);
   out.model(request.model);
-  out.clock_mode(static_cast<idl::ClockMode>(request.clock_mode));
+  out.clock_mode(transport::ToIdl(request.clock_mode));
   out.time_scale(request.time_scale);
   out.stream_rate_hz(request.stream_rate_hz);
   out.step_samples(request.step_samples);
   out.step_duration_s(request.step_duration_s);
-  out.until_kind(static_cast<idl::UntilKind>(request.until_kind));
+  out.until_kind(transport::ToIdl(request.until_kind));
   out.until_sim_time_s(request.until_sim_time_s);
   out.until_altitude_m(request.until_altitude_m);
   out.until_event(request.until_event);
@@ -321,17 +318,17 @@ StatusOr<idl::Command> ToIdlCommand(const CommandRequest& request, const std::st
 
 CommandRequest FromIdlCommand(const idl::Command& in) {
   CommandRequest out;
-  out.kind = CastEnum(in.kind(), CommandKind::kGet);
+  out.kind = FromWire(in.kind(), CommandKind::kGet);
   out.session_id = in.session_id().to_string();
   out.mission_name = in.mission_name().to_string();
   out.mission_yaml = in.mission_yaml();
   out.model = in.model().to_string();
-  out.clock_mode = CastEnum(in.clock_mode(), ClockMode::kLockstep);
+  out.clock_mode = FromWire(in.clock_mode(), ClockMode::kLockstep);
   out.time_scale = in.time_scale();
   out.stream_rate_hz = in.stream_rate_hz();
   out.step_samples = in.step_samples();
   out.step_duration_s = in.step_duration_s();
-  out.until_kind = CastEnum(in.until_kind(), UntilKind::kEvent);
+  out.until_kind = FromWire(in.until_kind(), UntilKind::kEvent);
   out.until_sim_time_s = in.until_sim_time_s();
   out.until_altitude_m = in.until_altitude_m();
   out.until_event = in.until_event().to_string();

@@ -11,123 +11,33 @@
 namespace parasim::client {
 
 const char* ToString(ParachuteStatus value) {
-  switch (value) {
-    case ParachuteStatus::kStowed:
-      return "STOWED";
-    case ParachuteStatus::kInflating:
-      return "INFLATING";
-    case ParachuteStatus::kOpen:
-      return "OPEN";
-    case ParachuteStatus::kReleased:
-      return "RELEASED";
-  }
-  return "UNKNOWN";
+  const char* name = protocol::IdlName(value);
+  return name ? name : "UNKNOWN";
 }
 
 const char* ToString(ClockMode value) {
-  switch (value) {
-    case ClockMode::kRealTime:
-      return "REAL_TIME";
-    case ClockMode::kAsFastAsPossible:
-      return "AS_FAST_AS_POSSIBLE";
-    case ClockMode::kLockstep:
-      return "LOCKSTEP";
-  }
-  return "UNKNOWN";
+  const char* name = protocol::IdlName(value);
+  return name ? name : "UNKNOWN";
 }
 
 const char* ToString(SessionStatus value) {
-  switch (value) {
-    case SessionStatus::kCreated:
-      return "CREATED";
-    case SessionStatus::kRunning:
-      return "RUNNING";
-    case SessionStatus::kPaused:
-      return "PAUSED";
-    case SessionStatus::kFinished:
-      return "FINISHED";
-    case SessionStatus::kFaulted:
-      return "FAULTED";
-  }
-  return "UNKNOWN";
+  const char* name = protocol::IdlName(value);
+  return name ? name : "UNKNOWN";
 }
 
 const char* ToString(EventKind value) {
-  switch (value) {
-    case EventKind::kTimelineEvent:
-      return "TIMELINE_EVENT";
-    case EventKind::kParachuteDeployed:
-      return "PARACHUTE_DEPLOYED";
-    case EventKind::kParachuteLineStretch:
-      return "PARACHUTE_LINE_STRETCH";
-    case EventKind::kParachuteInflated:
-      return "PARACHUTE_INFLATED";
-    case EventKind::kParachuteDisreefed:
-      return "PARACHUTE_DISREEFED";
-    case EventKind::kParachuteReleased:
-      return "PARACHUTE_RELEASED";
-    case EventKind::kBridleCut:
-      return "BRIDLE_CUT";
-    case EventKind::kPeakLoad:
-      return "PEAK_LOAD";
-    case EventKind::kTouchdown:
-      return "TOUCHDOWN";
-    case EventKind::kSessionStatusChanged:
-      return "SESSION_STATUS_CHANGED";
-    case EventKind::kSessionFault:
-      return "SESSION_FAULT";
-    case EventKind::kCommandApplied:
-      return "COMMAND_APPLIED";
-  }
-  return "UNKNOWN";
+  const char* name = protocol::IdlName(value);
+  return name ? name : "UNKNOWN";
 }
 
 const char* ToString(CommandKind value) {
-  switch (value) {
-    case CommandKind::kCreate:
-      return "CREATE";
-    case CommandKind::kStart:
-      return "START";
-    case CommandKind::kPause:
-      return "PAUSE";
-    case CommandKind::kResume:
-      return "RESUME";
-    case CommandKind::kStep:
-      return "STEP";
-    case CommandKind::kRunUntil:
-      return "RUN_UNTIL";
-    case CommandKind::kDeploy:
-      return "DEPLOY";
-    case CommandKind::kDisreef:
-      return "DISREEF";
-    case CommandKind::kRelease:
-      return "RELEASE";
-    case CommandKind::kCutBridle:
-      return "CUT_BRIDLE";
-    case CommandKind::kSet:
-      return "SET";
-    case CommandKind::kReset:
-      return "RESET";
-    case CommandKind::kDelete:
-      return "DELETE";
-    case CommandKind::kList:
-      return "LIST";
-    case CommandKind::kGet:
-      return "GET";
-  }
-  return "UNKNOWN";
+  const char* name = protocol::IdlName(value);
+  return name ? name : "UNKNOWN";
 }
 
 const char* ToString(UntilKind value) {
-  switch (value) {
-    case UntilKind::kSimTime:
-      return "UNTIL_SIM_TIME";
-    case UntilKind::kAltitude:
-      return "UNTIL_ALTITUDE";
-    case UntilKind::kEvent:
-      return "UNTIL_EVENT";
-  }
-  return "UNKNOWN";
+  const char* name = protocol::IdlName(value);
+  return name ? name : "UNKNOWN";
 }
 
 const char* ToString(Stream value) {

@@ -35,48 +35,21 @@
 #include <string_view>
 #include <vector>
 
+#include "common/protocol.h"
 #include "common/status.h"
 
 namespace parasim::client {
 
 // ---------------------------------------------------------------------------------------------
-// Enumerations, same enumerators and order as idl/parasim.idl.
+// Enumerations: the protocol's (common/protocol.h), the same types the server uses, each with the
+// enumerators of idl/parasim.idl in its order.
 
-enum class ParachuteStatus { kStowed, kInflating, kOpen, kReleased };
-enum class ClockMode { kRealTime, kAsFastAsPossible, kLockstep };
-enum class SessionStatus { kCreated, kRunning, kPaused, kFinished, kFaulted };
-enum class EventKind {
-  kTimelineEvent,
-  kParachuteDeployed,
-  kParachuteLineStretch,
-  kParachuteInflated,
-  kParachuteDisreefed,
-  kParachuteReleased,
-  kBridleCut,
-  kPeakLoad,
-  kTouchdown,
-  kSessionStatusChanged,
-  kSessionFault,
-  kCommandApplied,
-};
-enum class CommandKind {
-  kCreate,
-  kStart,
-  kPause,
-  kResume,
-  kStep,
-  kRunUntil,
-  kDeploy,
-  kDisreef,
-  kRelease,
-  kCutBridle,
-  kSet,
-  kReset,
-  kDelete,
-  kList,
-  kGet,
-};
-enum class UntilKind { kSimTime, kAltitude, kEvent };
+using protocol::ClockMode;
+using protocol::CommandKind;
+using protocol::EventKind;
+using protocol::ParachuteStatus;
+using protocol::SessionStatus;
+using protocol::UntilKind;
 
 /// The streams a Subscription or Get reads (the last level of a key expression).
 enum class Stream { kState, kEvents, kInfo, kServerInfo };

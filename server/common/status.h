@@ -1,11 +1,7 @@
-// Recoverable errors as values, after abseil's Status: a canonical code and a message.
-// Rules for choosing a code (same as abseil's):
-//   kInvalidArgument    the caller's input is wrong whatever the state (bad field, bad value)
-//   kNotFound           a named thing does not exist
-//   kAlreadyExists      a thing to create exists
-//   kFailedPrecondition the system is not in a state where the operation is allowed
-//   kResourceExhausted  a limit was reached
-//   kInternal           an invariant broke (solver failure, numerical fault)
+// Recoverable errors as values, after abseil's Status: a canonical code and a message. The codes
+// are the protocol's reply codes (common/protocol.h, PARASIM_STATUS_CODES, which says when to
+// choose each); a session's model or timeline failure is kSessionFaulted, never kInternal, which
+// is kept for broken invariants of the program itself.
 #pragma once
 
 #include <optional>
@@ -13,42 +9,20 @@
 #include <utility>
 #include <variant>
 
+#include "common/protocol.h"
+
 namespace parasim {
 
-enum class StatusCode {
-  kOk = 0,
-  kInvalidArgument,
-  kNotFound,
-  kAlreadyExists,
-  kFailedPrecondition,
-  kResourceExhausted,
-  kInternal,
-  kUnavailable,
-  kDeadlineExceeded,
-};
+#define PARASIM_ENUMERATOR(cpp, idl, meaning) cpp,
+enum class StatusCode { PARASIM_STATUS_CODES(PARASIM_ENUMERATOR) };
+#undef PARASIM_ENUMERATOR
+
+// IdlName, Meaning and CountOf of a StatusCode, found by argument-dependent lookup.
+PARASIM_DEFINE_NAMES(StatusCode, PARASIM_STATUS_CODES)
 
 inline const char* StatusCodeName(StatusCode code) {
-  switch (code) {
-    case StatusCode::kOk:
-      return "OK";
-    case StatusCode::kInvalidArgument:
-      return "INVALID_ARGUMENT";
-    case StatusCode::kNotFound:
-      return "NOT_FOUND";
-    case StatusCode::kAlreadyExists:
-      return "ALREADY_EXISTS";
-    case StatusCode::kFailedPrecondition:
-      return "FAILED_PRECONDITION";
-    case StatusCode::kResourceExhausted:
-      return "RESOURCE_EXHAUSTED";
-    case StatusCode::kInternal:
-      return "INTERNAL";
-    case StatusCode::kUnavailable:
-      return "UNAVAILABLE";
-    case StatusCode::kDeadlineExceeded:
-      return "DEADLINE_EXCEEDED";
-  }
-  return "UNKNOWN";
+  const char* name = IdlName(code);
+  return name ? name : "UNKNOWN";
 }
 
 class [[nodiscard]] Status {

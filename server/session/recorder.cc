@@ -10,18 +10,21 @@ namespace {
 
 const char* EventKindName(EventKind kind) {
   switch (kind) {
-    case EventKind::kTimeline:
+    case EventKind::kTimelineEvent:
       return "timeline";
     case EventKind::kTouchdown:
       return "touchdown";
-    case EventKind::kStatusChanged:
+    case EventKind::kSessionStatusChanged:
       return "status";
-    case EventKind::kFault:
+    case EventKind::kSessionFault:
       return "fault";
     case EventKind::kCommandApplied:
       return "command";
+    default:
+      break;
   }
-  return "?";
+  const char* name = protocol::IdlName(kind);
+  return name ? name : "?";
 }
 
 // CSV field: quoted, with quotes doubled, so that messages with commas stay one field.

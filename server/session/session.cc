@@ -120,7 +120,7 @@ void Session::SetStatus(SessionStatus status, int64_t wall_now_ns) {
   if (status == status_) return;
   const SessionStatus before = status_;
   status_ = status;
-  Emit("status_" + std::string(SessionStatusName(status)), EventKind::kStatusChanged,
+  Emit("status_" + std::string(SessionStatusName(status)), EventKind::kSessionStatusChanged,
        std::string(SessionStatusName(before)) + " -> " + SessionStatusName(status), wall_now_ns);
   if (sink_) {
     ++info_seq_;
@@ -155,7 +155,7 @@ void Session::PublishNewEvents(int64_t wall_now_ns) {
     e.name = r.name;
     e.kind = r.name.rfind("command_", 0) == 0                    ? EventKind::kCommandApplied
              : (r.name == "ground" || r.name == "stop_altitude") ? EventKind::kTouchdown
-                                                                 : EventKind::kTimeline;
+                                                                 : EventKind::kTimelineEvent;
     e.message = r.what;
     e.sim_time_s = r.time_s;
     e.altitude_m = r.altitude_m;
@@ -178,6 +178,7 @@ void Session::PublishState(int64_t wall_now_ns) {
     const double due_ns = static_cast<double>(anchor_wall_ns_) +
                           (s.time_s - anchor_sim_s_) / settings_.time_scale * 1e9;
     lateness_s_.push_back((static_cast<double>(wall_now_ns) - due_ns) * 1e-9);
+    if (lateness_s_.size() > kLatenessWindow) lateness_s_.pop_front();
   }
   if (sink_) sink_->OnState(*this, s, state_seq_, wall_now_ns);
 }
@@ -185,9 +186,14 @@ void Session::PublishState(int64_t wall_now_ns) {
 Status Session::Fault(const Status& why, int64_t wall_now_ns) {
   fault_reason_ = why.message();
   PublishNewEvents(wall_now_ns);
-  Emit("fault", EventKind::kFault, fault_reason_, wall_now_ns);
+  Emit("fault", EventKind::kSessionFault, fault_reason_, wall_now_ns);
   SetStatus(SessionStatus::kFaulted, wall_now_ns);
-  return InternalError("session '" + id_ + "' faulted: " + fault_reason_);
+  return Status(StatusCode::kSessionFaulted, "session '" + id_ + "' faulted: " + fault_reason_);
+}
+
+void Session::ForceFault(const std::string& why, int64_t now_ns) {
+  if (status_ == SessionStatus::kFaulted) return;
+  (void)Fault(Status(StatusCode::kSessionFaulted, why), now_ns);
 }
 
 StatusOr<bool> Session::AdvanceOne(int64_t wall_now_ns) {
@@ -257,49 +263,94 @@ Status Session::RequireMovable(const char* what) const {
                                  SessionStatusName(status_));
 }
 
-Status Session::Step(int samples, double duration_s, int64_t wall_now_ns) {
+StatusOr<LongCommand> Session::BeginStep(int samples, double duration_s, int64_t wall_now_ns) {
   if (Status s = RequireMovable("STEP"); !s.ok()) return s;
   if (samples < 0 || (samples == 0 && !(duration_s > 0)) || !std::isfinite(duration_s)) {
     return InvalidArgumentError("STEP needs step_samples >= 1 or step_duration_s > 0");
   }
   if (status_ == SessionStatus::kCreated) SetStatus(SessionStatus::kRunning, wall_now_ns);
-  const double t_end = simulation_->current().time_s + duration_s;
-  for (int n = 0; samples > 0 ? n < samples : simulation_->current().time_s + kSameTime_s < t_end;
-       ++n) {
-    StatusOr<bool> more = AdvanceOne(wall_now_ns);
-    if (!more.ok()) return more.status();
-    if (!*more || simulation_->finished()) break;
+  LongCommand command;
+  if (samples > 0) {
+    command.kind = LongCommand::Kind::kStepSamples;
+    command.samples_left = samples;
+  } else {
+    command.kind = LongCommand::Kind::kStepDuration;
+    command.end_time_s = simulation_->current().time_s + duration_s;
   }
-  PublishState(wall_now_ns);  // the stream's latest is the state the reply carries
-  return OkStatus();
+  return command;
 }
 
-Status Session::RunUntil(const UntilCondition& until, int64_t wall_now_ns) {
+StatusOr<LongCommand> Session::BeginRunUntil(const UntilCondition& until, int64_t wall_now_ns) {
   if (Status s = RequireMovable("RUN_UNTIL"); !s.ok()) return s;
+  if (until.kind == UntilCondition::Kind::kEvent && until.event.empty()) {
+    return InvalidArgumentError("RUN_UNTIL until_event needs an event name");
+  }
   if (status_ == SessionStatus::kCreated) SetStatus(SessionStatus::kRunning, wall_now_ns);
-  const size_t events_before = simulation_->events().size();
+  LongCommand command;
+  command.kind = LongCommand::Kind::kRunUntil;
+  command.until = until;
+  command.events_before = simulation_->events().size();
+  return command;
+}
+
+StatusOr<bool> Session::Continue(LongCommand& command,
+                                 std::chrono::steady_clock::time_point deadline,
+                                 int64_t wall_now_ns) {
   auto reached = [&]() {
     const sim::Sample& s = simulation_->current();
-    switch (until.kind) {
+    switch (command.kind) {
+      case LongCommand::Kind::kStepSamples:
+        return command.samples_left <= 0;
+      case LongCommand::Kind::kStepDuration:
+        return s.time_s + kSameTime_s >= command.end_time_s;
+      case LongCommand::Kind::kRunUntil:
+        break;
+    }
+    switch (command.until.kind) {
       case UntilCondition::Kind::kSimTime:
-        return s.time_s + kSameTime_s >= until.value;
+        return s.time_s + kSameTime_s >= command.until.value;
       case UntilCondition::Kind::kAltitude:
-        return s.altitude_m <= until.value;
+        return s.altitude_m <= command.until.value;
       case UntilCondition::Kind::kEvent:
-        for (size_t i = events_before; i < simulation_->events().size(); ++i) {
-          if (simulation_->events()[i].name == until.event) return true;
+        for (size_t i = command.events_before; i < simulation_->events().size(); ++i) {
+          if (simulation_->events()[i].name == command.until.event) return true;
         }
         return false;
     }
     return true;
   };
-  while (!reached() && !simulation_->finished()) {
+  // The deadline is checked every few samples: a sample takes microseconds to a millisecond.
+  constexpr int kSamplesBetweenClockReads = 4;
+  for (int n = 1; !reached() && !simulation_->finished() && status_ != SessionStatus::kFaulted &&
+                  status_ != SessionStatus::kFinished;
+       ++n) {
     StatusOr<bool> more = AdvanceOne(wall_now_ns);
     if (!more.ok()) return more.status();
     if (!*more) break;
+    --command.samples_left;
+    if (n % kSamplesBetweenClockReads == 0 && std::chrono::steady_clock::now() >= deadline &&
+        !reached()) {
+      return false;
+    }
   }
-  PublishState(wall_now_ns);
-  return OkStatus();
+  PublishState(wall_now_ns);  // the stream's latest is the state the reply carries
+  return true;
+}
+
+Status Session::Step(int samples, double duration_s, int64_t wall_now_ns) {
+  StatusOr<LongCommand> command = BeginStep(samples, duration_s, wall_now_ns);
+  if (!command.ok()) return command.status();
+  StatusOr<bool> done =
+      Continue(command.value(), std::chrono::steady_clock::time_point::max(), wall_now_ns);
+  return done.ok() ? OkStatus() : done.status();
+}
+
+Status Session::RunUntil(const UntilCondition& until, int64_t wall_now_ns) {
+  StatusOr<LongCommand> command = BeginRunUntil(until, wall_now_ns);
+  if (!command.ok()) return command.status();
+  StatusOr<bool> done =
+      Continue(command.value(), std::chrono::steady_clock::time_point::max(), wall_now_ns);
+  return done.ok() ? OkStatus() : done.status();
 }
 
 Status Session::AfterCommand(const Status& s, int64_t wall_now_ns) {

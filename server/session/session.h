@@ -12,37 +12,34 @@
 //   Reset: any status -> CREATED (initial state again)
 #pragma once
 
+#include <chrono>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "common/protocol.h"
 #include "common/status.h"
 #include "mission/mission.h"
 #include "sim/simulation.h"
 
 namespace parasim::session {
 
-enum class ClockMode { kRealTime, kAsFastAsPossible, kLockstep };
-enum class SessionStatus { kCreated, kRunning, kPaused, kFinished, kFaulted };
+using protocol::ClockMode;
+using protocol::SessionStatus;
 
 const char* ClockModeName(ClockMode mode);
 const char* SessionStatusName(SessionStatus status);
 
-/// Kinds of session events (mirrors the IDL's EventKind).
-enum class EventKind {
-  kTimeline,   ///< a mission timeline entry fired
-  kTouchdown,  ///< the run reached the ground (or its stop altitude)
-  kStatusChanged,
-  kFault,
-  kCommandApplied,  ///< a command changed the simulation (deploy, set, ...)
-};
+/// Kinds of session events: the protocol's (common/protocol.h).
+using protocol::EventKind;
 
 struct SessionEvent {
   uint64_t seq = 0;
   std::string name;
-  EventKind kind = EventKind::kTimeline;
+  EventKind kind = EventKind::kTimelineEvent;
   std::string message;
   double sim_time_s = 0;
   double altitude_m = 0;
@@ -83,9 +80,21 @@ class SessionSink {
 
 /// When to stop a RunUntil.
 struct UntilCondition {
-  enum class Kind { kSimTime, kAltitude, kEvent } kind = Kind::kSimTime;
+  using Kind = protocol::UntilKind;
+  Kind kind = Kind::kSimTime;
   double value = 0;   ///< sim time (s) or altitude (m)
   std::string event;  ///< event name
+};
+
+/// A STEP or RUN_UNTIL in progress: the scheduler advances it in bounded slices
+/// (Session::Continue), so that one long command never holds a worker, or delays another session,
+/// for more than a slice.
+struct LongCommand {
+  enum class Kind { kStepSamples, kStepDuration, kRunUntil } kind = Kind::kStepSamples;
+  int samples_left = 0;   ///< kStepSamples
+  double end_time_s = 0;  ///< kStepDuration
+  UntilCondition until;   ///< kRunUntil
+  size_t events_before = 0;
 };
 
 class Session {
@@ -104,9 +113,17 @@ class Session {
   Status Start(int64_t wall_now_ns);
   Status Pause(int64_t wall_now_ns);
   Status Resume(int64_t wall_now_ns);
-  /// n output samples, or (n == 0) duration_s of simulated time.
+  /// n output samples, or (n == 0) duration_s of simulated time, to the end in one call.
   Status Step(int samples, double duration_s, int64_t wall_now_ns);
   Status RunUntil(const UntilCondition& until, int64_t wall_now_ns);
+
+  /// The same in slices: Begin* checks the command and returns the work to do; Continue does it
+  /// until it is done (true) or the steady clock passes `deadline` (false: call again). A failure
+  /// of the simulation faults the session and is returned (kSessionFaulted).
+  StatusOr<LongCommand> BeginStep(int samples, double duration_s, int64_t wall_now_ns);
+  StatusOr<LongCommand> BeginRunUntil(const UntilCondition& until, int64_t wall_now_ns);
+  StatusOr<bool> Continue(LongCommand& command, std::chrono::steady_clock::time_point deadline,
+                          int64_t wall_now_ns);
   Status Deploy(const std::string& parachute, int64_t wall_now_ns);
   Status Disreef(const std::string& parachute, int64_t wall_now_ns);
   Status Release(const std::string& parachute, int64_t wall_now_ns);
@@ -135,7 +152,11 @@ class Session {
   int run_number() const { return run_number_; }
   /// Lateness of real-time samples: wall time of publication minus the wall time the sample was
   /// due, in seconds (for the scaling benchmark).
-  const std::vector<double>& lateness_s() const { return lateness_s_; }
+  /// The most recent kLatenessWindow of them.
+  const std::deque<double>& lateness_s() const { return lateness_s_; }
+  static constexpr size_t kLatenessWindow = 4096;
+  /// Faults the session from outside (an exception its owner caught): FAULTED with `why`.
+  void ForceFault(const std::string& why, int64_t now_ns);
   void set_record_lateness(bool on) { record_lateness_ = on; }
   void clear_lateness() { lateness_s_.clear(); }
 
@@ -176,8 +197,8 @@ class Session {
   // Real-time clock anchor: sim time anchor_sim_s_ at wall time anchor_wall_ns_.
   int64_t anchor_wall_ns_ = 0;
   double anchor_sim_s_ = 0;
-  bool record_lateness_ = false;
-  std::vector<double> lateness_s_;
+  bool record_lateness_ = true;
+  std::deque<double> lateness_s_;
 };
 
 }  // namespace parasim::session

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
+#include <future>
 #include <sstream>
 
 #include "common/error.h"
@@ -11,35 +13,107 @@
 
 namespace parasim::session {
 
+namespace {
+
+constexpr size_t kCancellerSlack = 8;
+
+bool IsLong(CommandKind kind) {
+  return kind == CommandKind::kStep || kind == CommandKind::kRunUntil;
+}
+
+// PAUSE, RESET and DELETE cut a STEP or RUN_UNTIL short: an operator who pauses a session that
+// runs to the ground means now, not after it.
+bool Cancels(CommandKind kind) {
+  return kind == CommandKind::kPause || kind == CommandKind::kReset || kind == CommandKind::kDelete;
+}
+
+// Bounded wire strings (idl/parasim.idl): what the server would have to cut is refused instead,
+// with the same words as the client library's check.
+Status CheckBound(const std::string& value, size_t bound, const std::string& field) {
+  if (value.size() <= bound) return OkStatus();
+  return InvalidArgumentError(field + " is " + std::to_string(value.size()) +
+                              " characters long; the wire type allows at most " +
+                              std::to_string(bound));
+}
+
+CommandResult ResultOf(const Status& status, const std::string& session_id) {
+  CommandResult r;
+  r.status = status;
+  r.session_id = session_id;
+  return r;
+}
+
+double Percentile(std::vector<double>& values, double p) {
+  if (values.empty()) return 0;
+  const size_t k = static_cast<size_t>(std::floor(p * static_cast<double>(values.size() - 1)));
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+}  // namespace
+
+struct SessionManager::Pending {
+  CommandRequest request;
+  Completion done;
+};
+
 struct SessionManager::Entry {
+  explicit Entry(std::string session_id) : id(std::move(session_id)) {}
+  const std::string id;
+
+  // Lock 1: the session and everything a worker touches while serving it.
   std::mutex mutex;
   std::unique_ptr<Session> session;
   Recorder recorder;
   int recorded_run = 0;
   std::unique_ptr<EntrySink> sink;
-  std::atomic<uint64_t> generation{0};
+  std::deque<Pending> pending;  // seen by a worker, in arrival order
+  struct Running {
+    LongCommand command;
+    Pending pending;
+  };
+  std::optional<Running> running;  // the STEP or RUN_UNTIL in progress
   bool deleted = false;
+  int64_t created_wall_ns = 0;
+
+  // Lock 2: what Submit and LIST touch without waiting for a slice.
+  std::mutex inbox_mutex;
+  std::deque<Pending> inbox;
+  size_t depth = 0;  // inbox + pending + running
+  std::optional<SessionInfoView> info;
+
+  // Under schedule_mutex_.
+  bool queued = false;
+  std::atomic<bool> tick_due{false};
+  std::atomic<uint64_t> generation{0};
 };
 
-// Fans a session's output out to its recording and to the manager's sink.
+// Fans a session's output out to its recording and to the manager's sink, stamped with the wall
+// clock (the session itself runs on the monotonic one).
 class SessionManager::EntrySink : public SessionSink {
  public:
   EntrySink(SessionManager* manager, Entry* entry) : manager_(manager), entry_(entry) {}
 
   void OnState(const Session& session, const sim::Sample& sample, uint64_t seq,
-               int64_t wall_time_ns) override {
+               int64_t /*steady_ns*/) override {
     if (manager_->sink_) {
-      manager_->sink_->OnState(session.id(), session.parachute_names(), sample, seq, wall_time_ns);
+      manager_->sink_->OnState(session.id(), session.parachute_names(), sample, seq,
+                               manager_->WallNow());
     }
   }
-  void OnEvent(const Session& session, const SessionEvent& event, int64_t wall_time_ns) override {
+  void OnEvent(const Session& session, const SessionEvent& event, int64_t /*steady_ns*/) override {
+    const int64_t wall_ns = manager_->WallNow();
     Recording(session);
-    entry_->recorder.WriteEvent(event, wall_time_ns);
-    if (manager_->sink_) manager_->sink_->OnEvent(InfoOf(session), event, wall_time_ns);
+    entry_->recorder.WriteEvent(event, wall_ns);
+    if (manager_->sink_) {
+      manager_->sink_->OnEvent(manager_->InfoOf(*entry_, session), event, wall_ns);
+    }
   }
-  void OnInfo(const Session& session, int64_t wall_time_ns) override {
-    Recording(session);
-    if (manager_->sink_) manager_->sink_->OnInfo(InfoOf(session), wall_time_ns);
+  void OnInfo(const Session& session, int64_t /*steady_ns*/) override {
+    manager_->RefreshInfo(*entry_, session);
+    if (manager_->sink_) {
+      manager_->sink_->OnInfo(manager_->InfoOf(*entry_, session), manager_->WallNow());
+    }
   }
   void OnSample(const Session& session, const sim::Sample& sample) override {
     Recording(session);
@@ -69,14 +143,25 @@ SessionManager::SessionManager(ManagerOptions options, ManagerSink* sink)
 
 SessionManager::~SessionManager() { Stop(); }
 
-int64_t SessionManager::Now() const {
+int64_t SessionManager::WallNow() const {
   if (options_.clock) return options_.clock();
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
-SessionInfoView SessionManager::InfoOf(const Session& session) {
+int64_t SessionManager::SteadyNow() const {
+  if (options_.steady_clock) return options_.steady_clock();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+SessionInfoView SessionManager::InfoOf(const Entry& entry) const {
+  return InfoOf(entry, *entry.session);
+}
+
+SessionInfoView SessionManager::InfoOf(const Entry& entry, const Session& session) const {
   SessionInfoView v;
   v.session_id = session.id();
   v.seq = session.info_seq();
@@ -88,8 +173,24 @@ SessionInfoView SessionManager::InfoOf(const Session& session) {
   v.status = session.status();
   v.fault_reason = session.fault_reason();
   v.stream_rate_hz = session.settings().stream_rate_hz;
-  v.created_wall_time_ns = session.created_wall_time_ns();
+  v.created_wall_time_ns = entry.created_wall_ns;
   return v;
+}
+
+void SessionManager::RefreshInfo(Entry& entry) {
+  if (entry.session) RefreshInfo(entry, *entry.session);
+}
+
+void SessionManager::RefreshInfo(Entry& entry, const Session& session) {
+  SessionInfoView info = InfoOf(entry, session);
+  std::lock_guard<std::mutex> lock(entry.inbox_mutex);
+  entry.info = std::move(info);
+}
+
+void SessionManager::FillState(const Entry& entry, CommandResult* result) const {
+  result->state = entry.session->current();
+  result->state_seq = entry.session->state_seq();
+  result->parachute_names = entry.session->parachute_names();
 }
 
 size_t SessionManager::session_count() const {
@@ -103,210 +204,476 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Find(const std::string& i
   return it == sessions_.end() ? nullptr : it->second;
 }
 
-std::vector<SessionInfoView> SessionManager::List() const {
+std::vector<std::shared_ptr<SessionManager::Entry>> SessionManager::Entries() const {
   std::vector<std::shared_ptr<Entry>> entries;
-  {
-    std::lock_guard<std::mutex> lock(map_mutex_);
-    for (const auto& [id, entry] : sessions_) entries.push_back(entry);
-  }
+  std::lock_guard<std::mutex> lock(map_mutex_);
+  entries.reserve(sessions_.size());
+  for (const auto& [id, entry] : sessions_) entries.push_back(entry);
+  return entries;
+}
+
+// From the catalog entries the workers keep current: LIST never waits for a slice.
+std::vector<SessionInfoView> SessionManager::List() const {
   std::vector<SessionInfoView> out;
-  for (const auto& entry : entries) {
-    std::lock_guard<std::mutex> lock(entry->mutex);
-    if (!entry->deleted && entry->session) out.push_back(InfoOf(*entry->session));
+  for (const auto& entry : Entries()) {
+    std::lock_guard<std::mutex> lock(entry->inbox_mutex);
+    if (entry->info) out.push_back(*entry->info);
   }
   return out;
 }
 
-CommandResult SessionManager::Create(const CommandRequest& r) {
-  CommandResult result;
-  std::string id = r.session_id;
-  if (!id.empty()) {
-    if (Status s = transport::ValidateChunk(id, "session id"); !s.ok()) {
-      result.status = s;
-      return result;
+bool SessionManager::TakeToken(const std::string& client_id) {
+  const double rate = options_.max_commands_per_s_per_client;
+  if (client_id.empty() || !(rate > 0)) return true;
+  const double burst = 2 * rate;
+  const int64_t now = SteadyNow();
+  std::lock_guard<std::mutex> lock(rate_mutex_);
+  auto [it, fresh] = buckets_.try_emplace(client_id, TokenBucket{burst, now});
+  TokenBucket& b = it->second;
+  if (!fresh) {
+    b.tokens = std::min(burst, b.tokens + static_cast<double>(now - b.refilled_ns) * 1e-9 * rate);
+    b.refilled_ns = now;
+  }
+  // Forget clients that have been quiet long enough to be full again: the map stays as small as
+  // the set of recently active clients.
+  if (buckets_.size() > 4096) {
+    for (auto i = buckets_.begin(); i != buckets_.end();) {
+      const bool full = static_cast<double>(now - i->second.refilled_ns) * 1e-9 * rate >= burst;
+      i = (full && i != it) ? buckets_.erase(i) : std::next(i);
     }
   }
-  // The mission: inline text or a file of the server's mission folder.
-  std::shared_ptr<const mission::Mission> mission;
-  try {
-    if (!r.mission_yaml.empty()) {
-      if (r.mission_yaml.size() > options_.max_mission_yaml_bytes) {
-        result.status = InvalidArgumentError(
-            "mission_yaml is " + std::to_string(r.mission_yaml.size()) + " bytes; allowed: up to " +
-            std::to_string(options_.max_mission_yaml_bytes));
-        return result;
-      }
-      const std::string origin = (r.mission_name.empty() ? "inline" : r.mission_name) + ".yaml";
-      mission = std::make_shared<const mission::Mission>(
-          mission::LoadMissionFromString(r.mission_yaml, origin, options_.missions_dir));
-    } else {
-      if (r.mission_name.empty()) {
-        result.status = InvalidArgumentError("CREATE needs mission_name or mission_yaml");
-        return result;
-      }
-      if (Status s = transport::ValidateChunk(r.mission_name, "mission name"); !s.ok()) {
-        result.status = s;
-        return result;
-      }
-      namespace fs = std::filesystem;
-      const fs::path path = fs::path(options_.missions_dir) / (r.mission_name + ".yaml");
-      if (!fs::exists(path)) {
-        std::string known;
-        std::error_code ec;
-        for (const auto& e : fs::directory_iterator(options_.missions_dir, ec)) {
-          if (e.path().extension() == ".yaml" &&
-              e.path().filename().string().find(".calibration.") == std::string::npos) {
-            known += (known.empty() ? "" : ", ") + e.path().stem().string();
-          }
-        }
-        result.status = NotFoundError("no mission '" + r.mission_name + "' in the server's " +
-                                      "mission folder; known: " + (known.empty() ? "none" : known));
-        return result;
-      }
-      mission = std::make_shared<const mission::Mission>(mission::LoadMission(path.string()));
-    }
-  } catch (const InputError& e) {
-    result.status = InvalidArgumentError(std::string("bad mission: ") + e.what());
-    return result;
+  if (b.tokens < 1) return false;
+  b.tokens -= 1;
+  return true;
+}
+
+void SessionManager::Submit(const CommandRequest& request, Completion done) {
+  if (std::shared_ptr<Entry> entry = Enqueue(request, std::move(done))) MarkReady(entry);
+}
+
+std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequest& r,
+                                                               Completion done) {
+  auto refuse = [&](const Status& status, const std::string& id) {
+    done(ResultOf(status, id));
+    return nullptr;
+  };
+  if (stopped_) return refuse(Status(StatusCode::kUnavailable, "the server is stopping"), "");
+  if (!TakeToken(r.client_id)) {
+    ++commands_refused_;
+    std::ostringstream os;
+    os << "client '" << r.client_id << "' sends more than "
+       << options_.max_commands_per_s_per_client
+       << " commands per second (the server's limit); slow down and retry";
+    return refuse(Status(StatusCode::kResourceExhausted, os.str()), r.session_id);
+  }
+  if (r.kind == CommandKind::kList) {
+    CommandResult result;
+    result.sessions = List();
+    ++commands_done_;
+    done(std::move(result));
+    return nullptr;
   }
 
-  SessionSettings settings;
-  settings.clock_mode = r.clock_mode;
-  settings.model = r.model.empty() ? "sm1" : r.model;
-  settings.time_scale = r.time_scale == 0 ? 1.0 : r.time_scale;
-  settings.stream_rate_hz =
-      r.stream_rate_hz == 0 ? options_.default_stream_rate_hz : r.stream_rate_hz;
-  auto entry = std::make_shared<Entry>();
-  entry->sink = std::make_unique<EntrySink>(this, entry.get());
-  {
+  std::shared_ptr<Entry> entry;
+  if (r.kind == CommandKind::kCreate) {
+    std::string id = r.session_id;
+    if (!id.empty()) {
+      if (Status s = transport::ValidateChunk(id, "session id"); !s.ok()) return refuse(s, id);
+    }
+    if (r.mission_yaml.size() > options_.max_mission_yaml_bytes) {
+      return refuse(
+          InvalidArgumentError("mission_yaml is " + std::to_string(r.mission_yaml.size()) +
+                               " bytes; allowed: up to " +
+                               std::to_string(options_.max_mission_yaml_bytes)),
+          id);
+    }
+    // The id is reserved now, so that a second CREATE of it is refused in order; the session is
+    // built by a worker (loading and trimming a mission takes milliseconds to seconds).
     std::lock_guard<std::mutex> lock(map_mutex_);
     if (id.empty()) {
       while (sessions_.count("s" + std::to_string(next_auto_id_))) ++next_auto_id_;
       id = "s" + std::to_string(next_auto_id_++);
     }
     if (sessions_.count(id)) {
-      result.status = Status(StatusCode::kAlreadyExists, "session '" + id + "' exists already");
-      return result;
+      return refuse(Status(StatusCode::kAlreadyExists, "session '" + id + "' exists already"), id);
     }
     if (sessions_.size() >= options_.max_sessions) {
-      result.status =
+      return refuse(
           Status(StatusCode::kResourceExhausted, "the server holds its maximum of " +
                                                      std::to_string(options_.max_sessions) +
-                                                     " sessions; DELETE one first");
-      return result;
+                                                     " sessions; DELETE one first"),
+          id);
     }
-    sessions_[id] = entry;  // reserved; built below without holding the map lock
+    entry = std::make_shared<Entry>(id);
+    entry->sink = std::make_unique<EntrySink>(this, entry.get());
+    sessions_[id] = entry;
+    CommandRequest create = r;
+    create.session_id = id;
+    std::lock_guard<std::mutex> inbox_lock(entry->inbox_mutex);
+    entry->inbox.push_back(Pending{std::move(create), std::move(done)});
+    entry->depth = 1;
+    return entry;
   }
-  std::lock_guard<std::mutex> lock(entry->mutex);
+
+  entry = Find(r.session_id);
+  if (!entry) {
+    return refuse(
+        NotFoundError("no session '" + r.session_id + "' on this server (LIST shows them)"),
+        r.session_id);
+  }
+  std::lock_guard<std::mutex> lock(entry->inbox_mutex);
+  // PAUSE, RESET and DELETE get a few places beyond the limit: an operator can always stop a
+  // session whose queue a client has filled.
+  const size_t limit = options_.max_queue_depth + (Cancels(r.kind) ? kCancellerSlack : 0);
+  if (entry->depth >= limit) {
+    ++commands_refused_;
+    return refuse(Status(StatusCode::kResourceExhausted,
+                         "session '" + r.session_id + "' has " + std::to_string(entry->depth) +
+                             " commands waiting, the server's limit; wait for their replies"),
+                  r.session_id);
+  }
+  entry->inbox.push_back(Pending{r, std::move(done)});
+  ++entry->depth;
+  return entry;
+}
+
+CommandResult SessionManager::Execute(const CommandRequest& request) {
+  std::promise<CommandResult> promise;
+  std::future<CommandResult> future = promise.get_future();
+  std::shared_ptr<Entry> entry =
+      Enqueue(request, [&promise](CommandResult r) { promise.set_value(std::move(r)); });
+  if (entry) {
+    bool threads = false;
+    {
+      std::lock_guard<std::mutex> lock(schedule_mutex_);
+      threads = !workers_.empty() && !stopping_;
+    }
+    if (threads) {
+      MarkReady(entry);
+    } else {
+      while (future.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+        Service(entry);
+      }
+    }
+  }
+  return future.get();
+}
+
+void SessionManager::MarkReady(const std::shared_ptr<Entry>& entry) {
+  std::lock_guard<std::mutex> lock(schedule_mutex_);
+  if (entry->queued) return;
+  entry->queued = true;
+  ready_.push_back(entry);
+  schedule_cv_.notify_one();
+}
+
+StatusOr<std::shared_ptr<const mission::Mission>> SessionManager::LoadMission(
+    const CommandRequest& r) {
+  // The mission: inline text or a file of the server's mission folder.
+  try {
+    if (!r.mission_yaml.empty()) {
+      const std::string origin = (r.mission_name.empty() ? "inline" : r.mission_name) + ".yaml";
+      return std::make_shared<const mission::Mission>(
+          mission::LoadMissionFromString(r.mission_yaml, origin, options_.missions_dir));
+    }
+    if (r.mission_name.empty()) {
+      return InvalidArgumentError("CREATE needs mission_name or mission_yaml");
+    }
+    if (Status s = transport::ValidateChunk(r.mission_name, "mission name"); !s.ok()) return s;
+    namespace fs = std::filesystem;
+    const fs::path path = fs::path(options_.missions_dir) / (r.mission_name + ".yaml");
+    if (!fs::exists(path)) {
+      std::string known;
+      std::error_code ec;
+      for (const auto& e : fs::directory_iterator(options_.missions_dir, ec)) {
+        if (e.path().extension() == ".yaml" &&
+            e.path().filename().string().find(".calibration.") == std::string::npos) {
+          known += (known.empty() ? "" : ", ") + e.path().stem().string();
+        }
+      }
+      return NotFoundError("no mission '" + r.mission_name + "' in the server's " +
+                           "mission folder; known: " + (known.empty() ? "none" : known));
+    }
+    return std::make_shared<const mission::Mission>(mission::LoadMission(path.string()));
+  } catch (const InputError& e) {
+    return InvalidArgumentError(std::string("bad mission: ") + e.what());
+  }
+}
+
+void SessionManager::BuildSession(Entry& entry, const CommandRequest& r, CommandResult* result) {
+  result->session_id = entry.id;
+  StatusOr<std::shared_ptr<const mission::Mission>> mission = LoadMission(r);
+  if (mission.ok()) {
+    // The names the wire carries in bounded strings (idl/parasim.idl).
+    Status bounds = CheckBound((*mission)->name, 64, "the mission's name");
+    for (const mission::Parachute& p : (*mission)->parachutes) {
+      if (bounds.ok()) bounds = CheckBound(p.name, 32, "parachute name '" + p.name + "'");
+    }
+    if (!bounds.ok()) mission = bounds;
+  }
+  if (!mission.ok()) {
+    result->status = mission.status();
+    return;
+  }
+  SessionSettings settings;
+  settings.clock_mode = r.clock_mode;
+  settings.model = r.model.empty() ? "sm1" : r.model;
+  settings.time_scale = r.time_scale == 0 ? 1.0 : r.time_scale;
+  settings.stream_rate_hz =
+      r.stream_rate_hz == 0 ? options_.default_stream_rate_hz : r.stream_rate_hz;
+  entry.created_wall_ns = WallNow();
   StatusOr<std::unique_ptr<Session>> session =
-      Session::Create(id, mission, settings, options_.limits, entry->sink.get(), Now());
+      Session::Create(entry.id, std::move(mission).value(), settings, options_.limits,
+                      entry.sink.get(), SteadyNow());
   if (!session.ok()) {
-    std::lock_guard<std::mutex> map_lock(map_mutex_);
-    sessions_.erase(id);
-    result.status = session.status();
-    return result;
+    result->status = session.status();
+    return;
   }
-  entry->session = std::move(session).value();
-  entry->session->set_record_lateness(record_lateness_);
-  result.session_id = id;
-  result.state = entry->session->current();
-  result.state_seq = entry->session->state_seq();
-  result.parachute_names = entry->session->parachute_names();
-  result.sessions.push_back(InfoOf(*entry->session));
+  entry.session = std::move(session).value();
+  entry.session->set_record_lateness(record_lateness_);
+  RefreshInfo(entry);
+  FillState(entry, result);
+  result->sessions.push_back(InfoOf(entry));
+}
+
+CommandResult SessionManager::RunQuick(Entry& entry, const CommandRequest& r) {
+  CommandResult result;
+  result.session_id = entry.id;
+  Session& s = *entry.session;
+  const int64_t now = SteadyNow();
+  Status status;
+  bool with_state = true;
+  switch (r.kind) {
+    case CommandKind::kStart:
+      status = s.Start(now);
+      with_state = false;
+      break;
+    case CommandKind::kPause:
+      // Cancelling a STEP of a session already PAUSED is all a PAUSE has to do then.
+      status = s.status() == SessionStatus::kPaused ? OkStatus() : s.Pause(now);
+      break;
+    case CommandKind::kResume:
+      status = s.Resume(now);
+      with_state = false;
+      break;
+    case CommandKind::kDeploy:
+      status = s.Deploy(r.parachute, now);
+      break;
+    case CommandKind::kDisreef:
+      status = s.Disreef(r.parachute, now);
+      break;
+    case CommandKind::kRelease:
+      status = s.Release(r.parachute, now);
+      break;
+    case CommandKind::kCutBridle:
+      status = s.CutBridles(r.parachute, r.bridle_count, now);
+      break;
+    case CommandKind::kSet:
+      status = s.Set(r.set_key, r.set_value, now);
+      with_state = false;
+      break;
+    case CommandKind::kReset:
+      status = s.Reset(now);
+      break;
+    case CommandKind::kGet:
+      break;
+    default:
+      status = Status(StatusCode::kInternal, std::string("command ") + protocol::IdlName(r.kind) +
+                                                 " reached a session's quick path");
+      break;
+  }
+  result.status = status;
+  if (with_state) FillState(entry, &result);
+  result.sessions.push_back(InfoOf(entry));
   return result;
 }
 
-CommandResult SessionManager::Execute(const CommandRequest& r) {
-  if (r.kind == CommandKind::kCreate) return Create(r);
-  CommandResult result;
-  if (r.kind == CommandKind::kList) {
-    result.sessions = List();
-    return result;
+void SessionManager::StartLong(Entry& entry, Pending pending, Replies* replies) {
+  const CommandRequest& r = pending.request;
+  const int64_t now = SteadyNow();
+  StatusOr<LongCommand> command =
+      r.kind == CommandKind::kStep
+          ? entry.session->BeginStep(r.step_samples, r.step_duration_s, now)
+          : entry.session->BeginRunUntil(r.until, now);
+  if (!command.ok()) {
+    CommandResult result = ResultOf(command.status(), entry.id);
+    FillState(entry, &result);
+    result.sessions.push_back(InfoOf(entry));
+    replies->emplace_back(std::move(pending.done), std::move(result));
+    return;
   }
-  result.session_id = r.session_id;
-  std::shared_ptr<Entry> entry = Find(r.session_id);
-  if (!entry) {
-    result.status =
-        NotFoundError("no session '" + r.session_id + "' on this server (LIST shows them)");
-    return result;
+  entry.running = Entry::Running{std::move(command).value(), std::move(pending)};
+}
+
+void SessionManager::FinishLong(Entry& entry, const Status& status, Replies* replies) {
+  CommandResult result = ResultOf(status, entry.id);
+  FillState(entry, &result);
+  result.sessions.push_back(InfoOf(entry));
+  replies->emplace_back(std::move(entry.running->pending.done), std::move(result));
+  entry.running.reset();
+}
+
+void SessionManager::CancelLong(Entry& entry, const std::string& why, Replies* replies) {
+  if (!entry.running) return;
+  std::ostringstream os;
+  os << protocol::IdlName(entry.running->pending.request.kind) << " cancelled by " << why
+     << " at sim time " << entry.session->current().time_s << " s";
+  FinishLong(entry, Status(StatusCode::kCancelled, os.str()), replies);
+}
+
+void SessionManager::DeleteLocked(Entry& entry) {
+  {
+    std::lock_guard<std::mutex> map_lock(map_mutex_);
+    auto it = sessions_.find(entry.id);
+    if (it != sessions_.end() && it->second.get() == &entry) sessions_.erase(it);
   }
-  if (r.kind == CommandKind::kDelete) {
-    {
-      std::lock_guard<std::mutex> map_lock(map_mutex_);
-      sessions_.erase(r.session_id);
-    }
+  entry.deleted = true;
+  entry.recorder.Close();
+  ++entry.generation;  // drops its ticks
+  if (sink_ && entry.session) sink_->OnDeleted(entry.id, WallNow());
+}
+
+void SessionManager::Service(const std::shared_ptr<Entry>& entry) {
+  Replies replies;
+  {
     std::lock_guard<std::mutex> lock(entry->mutex);
-    entry->deleted = true;
-    entry->recorder.Close();
-    if (sink_) sink_->OnDeleted(r.session_id, Now());
-    return result;
+    ServiceLocked(*entry, &replies);
+  }
+  bool more = false;
+  {
+    std::lock_guard<std::mutex> lock(entry->inbox_mutex);
+    entry->depth -= std::min(entry->depth, replies.size());
+    more = !entry->inbox.empty();
   }
   {
     std::lock_guard<std::mutex> lock(entry->mutex);
-    if (entry->deleted || !entry->session) {
-      result.status = NotFoundError("session '" + r.session_id + "' was deleted");
-      return result;
-    }
-    Session& s = *entry->session;
-    const int64_t now = Now();
-    Status status;
-    bool with_state = true;
-    switch (r.kind) {
-      case CommandKind::kStart:
-        status = s.Start(now);
-        with_state = false;
-        break;
-      case CommandKind::kPause:
-        status = s.Pause(now);
-        break;
-      case CommandKind::kResume:
-        status = s.Resume(now);
-        with_state = false;
-        break;
-      case CommandKind::kStep:
-        status = s.Step(r.step_samples, r.step_duration_s, now);
-        break;
-      case CommandKind::kRunUntil:
-        status = s.RunUntil(r.until, now);
-        break;
-      case CommandKind::kDeploy:
-        status = s.Deploy(r.parachute, now);
-        break;
-      case CommandKind::kDisreef:
-        status = s.Disreef(r.parachute, now);
-        break;
-      case CommandKind::kRelease:
-        status = s.Release(r.parachute, now);
-        break;
-      case CommandKind::kCutBridle:
-        status = s.CutBridles(r.parachute, r.bridle_count, now);
-        break;
-      case CommandKind::kSet:
-        status = s.Set(r.set_key, r.set_value, now);
-        with_state = false;
-        break;
-      case CommandKind::kReset:
-        status = s.Reset(now);
-        break;
-      case CommandKind::kGet:
-        break;
-      default:
-        status = InvalidArgumentError("unknown command kind");
-        break;
-    }
-    result.status = status;
-    if (with_state) {
-      result.state = s.current();
-      result.state_seq = s.state_seq();
-      result.parachute_names = s.parachute_names();
-    }
-    result.sessions.push_back(InfoOf(s));
+    more = more || !entry->pending.empty() || entry->running.has_value();
+    if (entry->deleted) more = false;
   }
-  Reschedule(entry);
-  return result;
+  commands_done_ += replies.size();
+  for (auto& [done, result] : replies) done(std::move(result));
+  if (more) {
+    MarkReady(entry);
+  } else {
+    ScheduleTick(entry);
+  }
 }
 
-void SessionManager::Reschedule(const std::shared_ptr<Entry>& entry) {
+void SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
+  {
+    std::lock_guard<std::mutex> lock(entry.inbox_mutex);
+    while (!entry.inbox.empty()) {
+      entry.pending.push_back(std::move(entry.inbox.front()));
+      entry.inbox.pop_front();
+    }
+  }
+  auto gone = [&](Pending& p) {
+    replies->emplace_back(
+        std::move(p.done),
+        ResultOf(NotFoundError("session '" + entry.id + "' was deleted"), entry.id));
+  };
+  if (entry.deleted) {
+    for (Pending& p : entry.pending) gone(p);
+    entry.pending.clear();
+    return;
+  }
+  const auto slice_end = std::chrono::steady_clock::now() +
+                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                             std::chrono::duration<double>(options_.slice_wall_s));
+  try {
+    // A canceller anywhere in the queue cuts the running command and the queued long ones ahead
+    // of it short; quick commands ahead of it still run, in order.
+    auto canceller = std::find_if(entry.pending.begin(), entry.pending.end(),
+                                  [](const Pending& p) { return Cancels(p.request.kind); });
+    if (canceller != entry.pending.end() && entry.session) {
+      const std::string why = protocol::IdlName(canceller->request.kind);
+      CancelLong(entry, why, replies);
+      for (auto it = entry.pending.begin(); it != canceller;) {
+        if (IsLong(it->request.kind)) {
+          CommandResult r = ResultOf(
+              Status(StatusCode::kCancelled, std::string(protocol::IdlName(it->request.kind)) +
+                                                 " cancelled by " + why + " before it started"),
+              entry.id);
+          replies->emplace_back(std::move(it->done), std::move(r));
+          it = entry.pending.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    }
+    // Quick commands run now; a long one starts when none runs; GET answers between slices.
+    for (auto it = entry.pending.begin(); it != entry.pending.end();) {
+      const CommandRequest& r = it->request;
+      if (r.kind == CommandKind::kCreate) {
+        CommandResult result;
+        if (entry.session) {
+          result = ResultOf(Status(StatusCode::kAlreadyExists, "session exists"), entry.id);
+        } else {
+          BuildSession(entry, r, &result);
+          if (!result.status.ok()) {
+            replies->emplace_back(std::move(it->done), std::move(result));
+            entry.pending.erase(it);
+            DeleteLocked(entry);
+            for (Pending& p : entry.pending) gone(p);
+            entry.pending.clear();
+            return;
+          }
+        }
+        replies->emplace_back(std::move(it->done), std::move(result));
+        it = entry.pending.erase(it);
+        continue;
+      }
+      if (!entry.session) return;  // not built yet (cannot happen: CREATE is first)
+      if (r.kind == CommandKind::kDelete) {
+        CommandResult result;
+        result.session_id = entry.id;
+        replies->emplace_back(std::move(it->done), std::move(result));
+        entry.pending.erase(it);
+        DeleteLocked(entry);
+        for (Pending& p : entry.pending) gone(p);
+        entry.pending.clear();
+        return;
+      }
+      if (IsLong(r.kind)) {
+        if (entry.running) break;  // waits its turn; so do the commands behind it
+        Pending p = std::move(*it);
+        it = entry.pending.erase(it);
+        StartLong(entry, std::move(p), replies);
+        if (entry.running) break;
+        continue;
+      }
+      if (entry.running && r.kind != CommandKind::kGet && !Cancels(r.kind)) {
+        // Quick commands keep their order relative to the long one running.
+        break;
+      }
+      replies->emplace_back(std::move(it->done), RunQuick(entry, r));
+      it = entry.pending.erase(it);
+    }
+    if (entry.running) {
+      StatusOr<bool> done = entry.session->Continue(entry.running->command, slice_end, SteadyNow());
+      if (!done.ok()) {
+        FinishLong(entry, done.status(), replies);
+      } else if (*done) {
+        FinishLong(entry, OkStatus(), replies);
+      }
+    } else if (entry.tick_due.exchange(false)) {
+      entry.session->Tick(SteadyNow());
+    }
+  } catch (const std::exception& e) {
+    // A session that throws is FAULTED with the reason; the server and the others run on.
+    const std::string why = std::string("internal error: ") + e.what();
+    if (entry.session) entry.session->ForceFault(why, SteadyNow());
+    if (entry.running) FinishLong(entry, Status(StatusCode::kInternal, why), replies);
+    for (Pending& p : entry.pending) {
+      replies->emplace_back(std::move(p.done),
+                            ResultOf(Status(StatusCode::kInternal, why), entry.id));
+    }
+    entry.pending.clear();
+  }
+  RefreshInfo(entry);
+}
+
+void SessionManager::ScheduleTick(const std::shared_ptr<Entry>& entry) {
   std::optional<int64_t> due;
   {
     std::lock_guard<std::mutex> lock(entry->mutex);
@@ -322,7 +689,7 @@ void SessionManager::Reschedule(const std::shared_ptr<Entry>& entry) {
 
 void SessionManager::StartScheduler() {
   std::lock_guard<std::mutex> lock(schedule_mutex_);
-  if (!workers_.empty()) return;
+  if (!workers_.empty() || stopped_) return;
   stopping_ = false;
   for (int i = 0; i < std::max(1, options_.worker_threads); ++i) {
     workers_.emplace_back([this] { WorkerLoop(); });
@@ -330,6 +697,7 @@ void SessionManager::StartScheduler() {
 }
 
 void SessionManager::Stop() {
+  stopped_ = true;
   {
     std::lock_guard<std::mutex> lock(schedule_mutex_);
     stopping_ = true;
@@ -337,70 +705,92 @@ void SessionManager::Stop() {
   }
   for (std::thread& t : workers_) t.join();
   workers_.clear();
-  std::lock_guard<std::mutex> lock(map_mutex_);
-  for (auto& [id, entry] : sessions_) {
-    std::lock_guard<std::mutex> entry_lock(entry->mutex);
-    entry->recorder.Close();
+  for (const std::shared_ptr<Entry>& entry : Entries()) {
+    Replies replies;
+    {
+      std::lock_guard<std::mutex> lock(entry->mutex);
+      if (entry->session) CancelLong(*entry, "the server's shutdown", &replies);
+      {
+        std::lock_guard<std::mutex> inbox_lock(entry->inbox_mutex);
+        for (Pending& p : entry->inbox) entry->pending.push_back(std::move(p));
+        entry->inbox.clear();
+        entry->depth = 0;
+      }
+      for (Pending& p : entry->pending) {
+        replies.emplace_back(
+            std::move(p.done),
+            ResultOf(Status(StatusCode::kUnavailable, "the server is stopping"), entry->id));
+      }
+      entry->pending.clear();
+      entry->recorder.Close();
+    }
+    for (auto& [done, result] : replies) done(std::move(result));
   }
 }
 
 void SessionManager::WorkerLoop() {
   std::unique_lock<std::mutex> lock(schedule_mutex_);
   while (!stopping_) {
+    if (!ready_.empty()) {
+      std::shared_ptr<Entry> entry = std::move(ready_.front());
+      ready_.pop_front();
+      entry->queued = false;
+      lock.unlock();
+      Service(entry);
+      lock.lock();
+      continue;
+    }
     if (schedule_.empty()) {
       schedule_cv_.wait(lock);
       continue;
     }
-    const int64_t now = Now();
+    const int64_t now = SteadyNow();
     const Due top = schedule_.top();
-    if (top.wall_ns > now) {
-      schedule_cv_.wait_for(lock, std::chrono::nanoseconds(top.wall_ns - now));
+    if (top.steady_ns > now) {
+      schedule_cv_.wait_for(lock, std::chrono::nanoseconds(top.steady_ns - now));
       continue;
     }
     schedule_.pop();
     std::shared_ptr<Entry> entry = top.entry.lock();
     if (!entry || top.generation != entry->generation.load()) continue;  // stale
-    lock.unlock();
-    std::optional<int64_t> next;
-    {
-      std::lock_guard<std::mutex> entry_lock(entry->mutex);
-      if (!entry->deleted && entry->session) {
-        // Tick never throws out of a session: a failing simulation faults its session only.
-        try {
-          next = entry->session->Tick(Now());
-        } catch (const std::exception&) {
-          next = std::nullopt;
-        }
-      }
-    }
-    lock.lock();
-    if (next && top.generation == entry->generation.load()) {
-      const uint64_t generation = ++entry->generation;
-      schedule_.push(Due{*next, generation, entry});
+    entry->tick_due = true;
+    if (!entry->queued) {
+      entry->queued = true;
+      ready_.push_back(entry);
     }
   }
 }
 
-void SessionManager::ClearLateness() {
-  std::vector<std::shared_ptr<Entry>> entries;
-  {
-    std::lock_guard<std::mutex> lock(map_mutex_);
-    for (const auto& [id, entry] : sessions_) entries.push_back(entry);
+ManagerHealth SessionManager::Health() {
+  ManagerHealth h;
+  std::vector<double> lateness;
+  for (const std::shared_ptr<Entry>& entry : Entries()) {
+    ++h.sessions;
+    std::lock_guard<std::mutex> lock(entry->inbox_mutex);
+    h.queued_commands += entry->depth;
+    h.deepest_queue = std::max(h.deepest_queue, entry->depth);
   }
-  for (const auto& entry : entries) {
+  lateness = CollectLateness();
+  h.commands_done = commands_done_;
+  h.commands_refused = commands_refused_;
+  if (!lateness.empty()) {
+    h.lateness_max_s = *std::max_element(lateness.begin(), lateness.end());
+    h.lateness_p99_s = Percentile(lateness, 0.99);
+    h.lateness_p50_s = Percentile(lateness, 0.50);
+  }
+  return h;
+}
+
+void SessionManager::ClearLateness() {
+  for (const auto& entry : Entries()) {
     std::lock_guard<std::mutex> lock(entry->mutex);
     if (entry->session) entry->session->clear_lateness();
   }
 }
 
 std::vector<double> SessionManager::CollectLateness() {
-  std::vector<std::shared_ptr<Entry>> entries;
-  {
-    std::lock_guard<std::mutex> lock(map_mutex_);
-    for (const auto& [id, entry] : sessions_) entries.push_back(entry);
-  }
   std::vector<double> out;
-  for (const auto& entry : entries) {
+  for (const auto& entry : Entries()) {
     std::lock_guard<std::mutex> lock(entry->mutex);
     if (entry->session) {
       const auto& l = entry->session->lateness_s();

@@ -1,12 +1,26 @@
 // The server's sessions: creation by mission name or inline YAML, the commands of the protocol
-// (docs/protocol.md), and the scheduler threads that advance real-time and as-fast-as-possible
-// sessions. Thread-safe: Execute may be called from any thread; each session has its own lock,
-// so a slow or failing session never blocks or takes down the others.
+// (docs/protocol.md), and the scheduler that runs them.
+//
+// Sessions are actors. Submit (any thread: the transport's) checks what it can without touching
+// a session, then queues the command on its session and returns at once; the scheduler's worker
+// threads run each session's commands in order, and its clock-driven advance, in slices of at most
+// ManagerOptions::slice_wall_s, round robin across sessions. A STEP or RUN_UNTIL runs slice by
+// slice and can be cancelled by PAUSE, RESET, DELETE or Stop; quick commands of the same session
+// queued behind it wait, those of other sessions do not. Every command gets exactly one reply,
+// through its completion, called on a worker thread (or on Submit's thread when it is refused at
+// once), never with a lock held.
+//
+// Lock order (a lock is only ever taken after the ones above it):
+//   1. Entry::mutex       a session, its recording and its ordered queue; held for one slice
+//   2. Entry::inbox_mutex commands submitted but not yet seen by a worker, and the catalog entry
+//   3. schedule_mutex_    the ready queue and the timer heap
+//   map_mutex_ is a leaf: nothing else is taken while it is held.
 #pragma once
 
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -23,27 +37,12 @@
 
 namespace parasim::session {
 
-enum class CommandKind {
-  kCreate,
-  kStart,
-  kPause,
-  kResume,
-  kStep,
-  kRunUntil,
-  kDeploy,
-  kDisreef,
-  kRelease,
-  kCutBridle,
-  kSet,
-  kReset,
-  kDelete,
-  kList,
-  kGet,
-};
+using protocol::CommandKind;
 
 struct CommandRequest {
   CommandKind kind = CommandKind::kList;
   std::string session_id;
+  std::string client_id;  ///< who asked (rate limit per client); empty: not limited
   // CREATE
   std::string mission_name;
   std::string mission_yaml;
@@ -106,11 +105,34 @@ struct ManagerOptions {
   std::string data_dir;      ///< recordings; empty: none
   size_t max_sessions = 256;
   size_t max_mission_yaml_bytes = 1 << 20;
+  /// Commands waiting on one session (a STEP in progress included); beyond: RESOURCE_EXHAUSTED.
+  size_t max_queue_depth = 64;
+  /// Commands per second one client_id may send (token bucket with a burst of twice as many);
+  /// beyond: RESOURCE_EXHAUSTED. 0: unlimited.
+  double max_commands_per_s_per_client = 2000;
   double default_stream_rate_hz = 50;
   SessionLimits limits;
   int worker_threads = 2;
-  /// Wall clock, nanoseconds since the epoch (tests may replace it).
+  /// Longest a worker spends on one session before it serves the next (wall seconds).
+  double slice_wall_s = 0.005;
+  /// Wall clock for time stamps, nanoseconds since the epoch (tests may replace it).
   std::function<int64_t()> clock;
+  /// Monotonic clock for pacing and scheduling, nanoseconds (tests may replace it): a step of
+  /// the wall clock (NTP) never stalls or bursts a real-time session.
+  std::function<int64_t()> steady_clock;
+};
+
+/// Called once per command with its outcome.
+using Completion = std::function<void(CommandResult)>;
+
+/// What the manager measures about itself (the health stream).
+struct ManagerHealth {
+  size_t sessions = 0;
+  size_t queued_commands = 0;  ///< over all sessions, long commands in progress included
+  size_t deepest_queue = 0;
+  uint64_t commands_done = 0;
+  uint64_t commands_refused = 0;  ///< RESOURCE_EXHAUSTED from the queue and rate limits
+  double lateness_p50_s = 0, lateness_p99_s = 0, lateness_max_s = 0;  ///< real-time samples
 };
 
 class SessionManager {
@@ -120,13 +142,18 @@ class SessionManager {
 
   /// Starts the scheduler threads (idempotent).
   void StartScheduler();
-  /// Stops them and closes every recording (idempotent).
+  /// Cancels long commands (CANCELLED), answers queued ones (UNAVAILABLE), stops the threads and
+  /// closes every recording (idempotent). Later commands are answered UNAVAILABLE.
   void Stop();
 
+  /// Queues `request`; `done` is called once with its result (see the file comment).
+  void Submit(const CommandRequest& request, Completion done);
+  /// Submit and wait. Without the scheduler running, the calling thread does the work.
   CommandResult Execute(const CommandRequest& request);
 
   size_t session_count() const;
   std::vector<SessionInfoView> List() const;
+  ManagerHealth Health();
   const ManagerOptions& options() const { return options_; }
   /// Real-time lateness samples of every session (seconds), for the scaling benchmark.
   std::vector<double> CollectLateness();
@@ -135,14 +162,35 @@ class SessionManager {
 
  private:
   struct Entry;
+  struct Pending;
   class EntrySink;
+  using Replies = std::vector<std::pair<Completion, CommandResult>>;
 
-  int64_t Now() const;
-  CommandResult Create(const CommandRequest& request);
-  std::shared_ptr<Entry> Find(const std::string& id) const;
-  void Reschedule(const std::shared_ptr<Entry>& entry);
+  int64_t WallNow() const;
+  int64_t SteadyNow() const;
+  /// Queues on the session that serves the request and returns it, or answers at once (null).
+  std::shared_ptr<Entry> Enqueue(const CommandRequest& request, Completion done);
+  bool TakeToken(const std::string& client_id);
+  void MarkReady(const std::shared_ptr<Entry>& entry);
+  /// One slice of a session's work; true if it has more to do now.
+  void Service(const std::shared_ptr<Entry>& entry);
+  void ServiceLocked(Entry& entry, Replies* replies);
+  StatusOr<std::shared_ptr<const mission::Mission>> LoadMission(const CommandRequest& request);
+  void BuildSession(Entry& entry, const CommandRequest& request, CommandResult* result);
+  CommandResult RunQuick(Entry& entry, const CommandRequest& request);
+  void StartLong(Entry& entry, Pending pending, Replies* replies);
+  void FinishLong(Entry& entry, const Status& status, Replies* replies);
+  void CancelLong(Entry& entry, const std::string& why, Replies* replies);
+  void DeleteLocked(Entry& entry);
+  void RefreshInfo(Entry& entry);
+  void RefreshInfo(Entry& entry, const Session& session);
+  void ScheduleTick(const std::shared_ptr<Entry>& entry);
   void WorkerLoop();
-  static SessionInfoView InfoOf(const Session& session);
+  std::shared_ptr<Entry> Find(const std::string& id) const;
+  std::vector<std::shared_ptr<Entry>> Entries() const;
+  SessionInfoView InfoOf(const Entry& entry) const;
+  SessionInfoView InfoOf(const Entry& entry, const Session& session) const;
+  void FillState(const Entry& entry, CommandResult* result) const;
 
   ManagerOptions options_;
   ManagerSink* sink_;
@@ -150,19 +198,30 @@ class SessionManager {
   std::map<std::string, std::shared_ptr<Entry>> sessions_;
   uint64_t next_auto_id_ = 1;
 
-  // Scheduler: a min-heap of (due wall time, entry, generation); stale entries are skipped.
+  struct TokenBucket {
+    double tokens = 0;
+    int64_t refilled_ns = 0;
+  };
+  std::mutex rate_mutex_;
+  std::map<std::string, TokenBucket> buckets_;
+
+  // Scheduler: sessions with work now (FIFO: round robin), and a min-heap of (due steady time,
+  // entry, generation) for clock-driven advance; stale heap entries are skipped.
   struct Due {
-    int64_t wall_ns;
+    int64_t steady_ns;
     uint64_t generation;
     std::weak_ptr<Entry> entry;
-    bool operator>(const Due& other) const { return wall_ns > other.wall_ns; }
+    bool operator>(const Due& other) const { return steady_ns > other.steady_ns; }
   };
   std::mutex schedule_mutex_;
   std::condition_variable schedule_cv_;
+  std::deque<std::shared_ptr<Entry>> ready_;
   std::priority_queue<Due, std::vector<Due>, std::greater<Due>> schedule_;
   std::vector<std::thread> workers_;
   bool stopping_ = false;
-  std::atomic<bool> record_lateness_{false};
+  std::atomic<bool> stopped_{false};
+  std::atomic<bool> record_lateness_{true};
+  std::atomic<uint64_t> commands_done_{0}, commands_refused_{0};
 };
 
 }  // namespace parasim::session

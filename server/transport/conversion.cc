@@ -1,5 +1,7 @@
 #include "transport/conversion.h"
 
+#include "transport/idl_enums.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -21,22 +23,6 @@ idl::ParachuteStatus ToIdlParachuteStatus(physics::CanopyStatus status) {
   return idl::STOWED;
 }
 
-idl::EventKind ToIdlEventKind(session::EventKind kind) {
-  switch (kind) {
-    case session::EventKind::kTimeline:
-      return idl::TIMELINE_EVENT;
-    case session::EventKind::kTouchdown:
-      return idl::TOUCHDOWN;
-    case session::EventKind::kStatusChanged:
-      return idl::SESSION_STATUS_CHANGED;
-    case session::EventKind::kFault:
-      return idl::SESSION_FAULT;
-    case session::EventKind::kCommandApplied:
-      return idl::COMMAND_APPLIED;
-  }
-  return idl::TIMELINE_EVENT;
-}
-
 // Bounded IDL strings would truncate silently: cut explicitly, keeping valid text.
 std::string Bounded(const std::string& text, size_t max) {
   return text.size() <= max ? text : text.substr(0, max);
@@ -44,57 +30,11 @@ std::string Bounded(const std::string& text, size_t max) {
 
 }  // namespace
 
-idl::ReplyCode ToIdlCode(StatusCode code) {
-  switch (code) {
-    case StatusCode::kOk:
-      return idl::OK;
-    case StatusCode::kInvalidArgument:
-      return idl::INVALID_ARGUMENT;
-    case StatusCode::kNotFound:
-      return idl::NOT_FOUND;
-    case StatusCode::kAlreadyExists:
-      return idl::ALREADY_EXISTS;
-    case StatusCode::kFailedPrecondition:
-      return idl::FAILED_PRECONDITION;
-    case StatusCode::kResourceExhausted:
-      return idl::RESOURCE_EXHAUSTED;
-    case StatusCode::kInternal:
-      return idl::INTERNAL;
-    case StatusCode::kUnavailable:
-      return idl::UNAVAILABLE;
-    case StatusCode::kDeadlineExceeded:
-      return idl::DEADLINE_EXCEEDED;
-  }
-  return idl::INTERNAL;
-}
+idl::ReplyCode ToIdlCode(StatusCode code) { return ToIdl(code); }
 
-idl::ClockMode ToIdlClockMode(session::ClockMode mode) {
-  switch (mode) {
-    case session::ClockMode::kRealTime:
-      return idl::REAL_TIME;
-    case session::ClockMode::kAsFastAsPossible:
-      return idl::AS_FAST_AS_POSSIBLE;
-    case session::ClockMode::kLockstep:
-      return idl::LOCKSTEP;
-  }
-  return idl::REAL_TIME;
-}
+idl::ClockMode ToIdlClockMode(session::ClockMode mode) { return ToIdl(mode); }
 
-idl::SessionStatus ToIdlSessionStatus(session::SessionStatus status) {
-  switch (status) {
-    case session::SessionStatus::kCreated:
-      return idl::CREATED;
-    case session::SessionStatus::kRunning:
-      return idl::RUNNING;
-    case session::SessionStatus::kPaused:
-      return idl::PAUSED;
-    case session::SessionStatus::kFinished:
-      return idl::FINISHED;
-    case session::SessionStatus::kFaulted:
-      return idl::FAULTED;
-  }
-  return idl::FAULTED;
-}
+idl::SessionStatus ToIdlSessionStatus(session::SessionStatus status) { return ToIdl(status); }
 
 void FillIdlState(const std::string& server_id, const std::string& session_id,
                   const std::vector<std::string>& parachute_names, const sim::Sample& s,
@@ -165,7 +105,7 @@ idl::Event ToIdlEvent(const std::string& server_id, const session::SessionInfoVi
   out.sim_time_s(e.sim_time_s);
   out.wall_time_ns(wall_time_ns);
   out.name(Bounded(e.name, 64));
-  out.kind(ToIdlEventKind(e.kind));
+  out.kind(ToIdl(e.kind));
   out.altitude_m(e.altitude_m);
   out.airspeed_m_s(e.airspeed_m_s);
   out.load_factor_g(e.load_factor_g);
@@ -196,72 +136,21 @@ idl::SessionInfo ToIdlSessionInfo(const std::string& server_id,
 
 StatusOr<session::CommandRequest> FromIdlCommand(const idl::Command& c) {
   session::CommandRequest r;
-  switch (c.kind()) {
-    case idl::CREATE:
-      r.kind = session::CommandKind::kCreate;
-      break;
-    case idl::START:
-      r.kind = session::CommandKind::kStart;
-      break;
-    case idl::PAUSE:
-      r.kind = session::CommandKind::kPause;
-      break;
-    case idl::RESUME:
-      r.kind = session::CommandKind::kResume;
-      break;
-    case idl::STEP:
-      r.kind = session::CommandKind::kStep;
-      break;
-    case idl::RUN_UNTIL:
-      r.kind = session::CommandKind::kRunUntil;
-      break;
-    case idl::DEPLOY:
-      r.kind = session::CommandKind::kDeploy;
-      break;
-    case idl::DISREEF:
-      r.kind = session::CommandKind::kDisreef;
-      break;
-    case idl::RELEASE:
-      r.kind = session::CommandKind::kRelease;
-      break;
-    case idl::CUT_BRIDLE:
-      r.kind = session::CommandKind::kCutBridle;
-      break;
-    case idl::SET:
-      r.kind = session::CommandKind::kSet;
-      break;
-    case idl::RESET:
-      r.kind = session::CommandKind::kReset;
-      break;
-    case idl::DELETE:
-      r.kind = session::CommandKind::kDelete;
-      break;
-    case idl::LIST:
-      r.kind = session::CommandKind::kList;
-      break;
-    case idl::GET:
-      r.kind = session::CommandKind::kGet;
-      break;
-    default:
-      return InvalidArgumentError("unknown command kind " +
-                                  std::to_string(static_cast<uint32_t>(c.kind())));
+  if (std::optional<session::CommandKind> kind = FromIdl(c.kind())) {
+    r.kind = *kind;
+  } else {
+    return InvalidArgumentError("unknown command kind " +
+                                std::to_string(static_cast<uint32_t>(c.kind())));
   }
   r.session_id = c.session_id().to_string();
   r.mission_name = c.mission_name().to_string();
   r.mission_yaml = c.mission_yaml();
   r.model = c.model().to_string();
-  switch (c.clock_mode()) {
-    case idl::REAL_TIME:
-      r.clock_mode = session::ClockMode::kRealTime;
-      break;
-    case idl::AS_FAST_AS_POSSIBLE:
-      r.clock_mode = session::ClockMode::kAsFastAsPossible;
-      break;
-    case idl::LOCKSTEP:
-      r.clock_mode = session::ClockMode::kLockstep;
-      break;
-    default:
-      return InvalidArgumentError("unknown clock mode");
+  if (std::optional<session::ClockMode> mode = FromIdl(c.clock_mode())) {
+    r.clock_mode = *mode;
+  } else {
+    return InvalidArgumentError("unknown clock mode " +
+                                std::to_string(static_cast<uint32_t>(c.clock_mode())));
   }
   r.time_scale = c.time_scale();
   r.stream_rate_hz = c.stream_rate_hz();
@@ -276,22 +165,15 @@ StatusOr<session::CommandRequest> FromIdlCommand(const idl::Command& c) {
   }
   r.step_samples = static_cast<int>(c.step_samples());
   r.step_duration_s = c.step_duration_s();
-  switch (c.until_kind()) {
-    case idl::UNTIL_SIM_TIME:
-      r.until.kind = session::UntilCondition::Kind::kSimTime;
-      r.until.value = c.until_sim_time_s();
-      break;
-    case idl::UNTIL_ALTITUDE:
-      r.until.kind = session::UntilCondition::Kind::kAltitude;
-      r.until.value = c.until_altitude_m();
-      break;
-    case idl::UNTIL_EVENT:
-      r.until.kind = session::UntilCondition::Kind::kEvent;
-      r.until.event = c.until_event().to_string();
-      break;
-    default:
-      return InvalidArgumentError("unknown until_kind");
+  if (std::optional<protocol::UntilKind> until = FromIdl(c.until_kind())) {
+    r.until.kind = *until;
+  } else {
+    return InvalidArgumentError("unknown until_kind " +
+                                std::to_string(static_cast<uint32_t>(c.until_kind())));
   }
+  r.until.value =
+      r.until.kind == protocol::UntilKind::kAltitude ? c.until_altitude_m() : c.until_sim_time_s();
+  if (r.until.kind == protocol::UntilKind::kEvent) r.until.event = c.until_event().to_string();
   r.parachute = c.parachute_name().to_string();
   r.bridle_count = c.bridle_count();
   r.set_key = c.set_key().to_string();

@@ -51,6 +51,7 @@ struct ServerBridge::Impl {
 
   // The writers of one session, in a publisher of partition parasim/<server>/<session>.
   struct SessionWriters {
+    dds::Publisher* publisher = nullptr;
     dds::DataWriter* state = nullptr;
     dds::DataWriter* events = nullptr;
     dds::DataWriter* info = nullptr;
@@ -60,7 +61,28 @@ struct ServerBridge::Impl {
   };
   std::mutex writers_mutex;
   std::map<std::string, SessionWriters> writers;
+  // Publishers of deleted sessions, destroyed (with their writers) once `due` has passed: the
+  // grace lets the dispose reach the readers before the writers vanish. Under writers_mutex.
+  struct Retired {
+    dds::Publisher* publisher;
+    std::chrono::steady_clock::time_point due;
+  };
+  std::deque<Retired> retired;
 
+  void DestroyRetired(bool all) {
+    std::lock_guard<std::mutex> lock(writers_mutex);
+    const auto now = std::chrono::steady_clock::now();
+    while (!retired.empty() && (all || retired.front().due <= now)) {
+      participant->DestroyPublisher(retired.front().publisher);
+      retired.pop_front();
+    }
+  }
+  size_t live_publishers() {
+    std::lock_guard<std::mutex> lock(writers_mutex);
+    return writers.size() + retired.size();
+  }
+
+  std::mutex reply_mutex;
   std::deque<idl::Reply> reply_instances;  // oldest first, unregistered beyond the limit
   std::thread command_thread;
   // Asserts the ServerInfo writer's MANUAL_BY_TOPIC liveliness every 0.5 s, on a thread of its
@@ -73,6 +95,9 @@ struct ServerBridge::Impl {
     std::unique_lock<std::mutex> lock(liveliness_mutex);
     while (!stopping) {
       server_info_writer->assert_liveliness();
+      lock.unlock();
+      DestroyRetired(/*all=*/false);
+      lock.lock();
       liveliness_cv.wait_for(lock, std::chrono::milliseconds(500),
                              [this] { return stopping.load(); });
     }
@@ -88,13 +113,16 @@ struct ServerBridge::Impl {
     dds::Publisher* publisher =
         participant->CreatePublisher({ServerPartition(options.server_id) + "/" + session_id});
     SessionWriters w;
+    w.publisher = publisher;
     w.state = participant->CreateWriter(publisher, topics.state, WriterProfile(Role::kState));
     w.events = participant->CreateWriter(publisher, topics.events, WriterProfile(Role::kEvents));
     w.info = participant->CreateWriter(publisher, topics.session_info, WriterProfile(Role::kInfo));
     return writers[session_id] = w;
   }
 
+  // Called from the transport thread (refusals) and from the scheduler's workers (results).
   void WriteReply(idl::Reply& reply) {
+    std::lock_guard<std::mutex> lock(reply_mutex);
     reply_writer->write(&reply);
     reply_instances.push_back(reply);
     while (reply_instances.size() > options.reply_instances) {
@@ -104,45 +132,57 @@ struct ServerBridge::Impl {
     }
   }
 
+  // Validates and queues: the command runs on its session's worker, and the reply is written
+  // when it completes, so that no command holds this thread.
   void Handle(const idl::Command& command) {
-    idl::Reply reply;
-    reply.request_id(command.request_id());
-    reply.client_id(command.client_id());
-    reply.server_id(options.server_id);
-    reply.session_id(command.session_id());
+    auto reply = std::make_shared<idl::Reply>();
+    reply->request_id(command.request_id());
+    reply->client_id(command.client_id());
+    reply->server_id(options.server_id);
+    reply->session_id(command.session_id());
     StatusOr<session::CommandRequest> request = FromIdlCommand(command);
     if (!request.ok()) {
-      reply.code(ToIdlCode(request.status().code()));
-      reply.message(request.status().message());
-    } else if (command.server_id().to_string() != options.server_id) {
+      reply->code(ToIdlCode(request.status().code()));
+      reply->message(request.status().message());
+      reply->wall_time_ns(WallNowNs());
+      WriteReply(*reply);
+      ++commands_served;
+      return;
+    }
+    if (command.server_id().to_string() != options.server_id) {
       return;  // addressed to another server sharing the partition pattern
-    } else {
-      const session::CommandResult result = manager->Execute(*request);
-      reply.code(ToIdlCode(result.status.code()));
-      reply.message(result.status.ok() ? "" : result.status.message());
-      if (!result.session_id.empty()) reply.session_id(result.session_id);
+    }
+    session::CommandRequest queued = *request;
+    queued.client_id = command.client_id().to_string();
+    const session::CommandKind kind = queued.kind;
+    manager->Submit(queued, [this, reply, kind](session::CommandResult result) {
+      reply->code(ToIdlCode(result.status.code()));
+      reply->message(result.status.ok() ? "" : result.status.message());
+      if (!result.session_id.empty()) reply->session_id(result.session_id);
       const int64_t now = WallNowNs();
       if (result.state) {
         const session::SessionInfoView* info =
             result.sessions.empty() ? nullptr : &result.sessions.front();
-        reply.result_state().push_back(
+        reply->result_state().push_back(
             ToIdlState(options.server_id, info ? info->session_id : result.session_id,
                        result.parachute_names, *result.state, result.state_seq, now));
       }
       for (const session::SessionInfoView& info : result.sessions) {
-        reply.sessions().push_back(ToIdlSessionInfo(options.server_id, info, now));
+        reply->sessions().push_back(ToIdlSessionInfo(options.server_id, info, now));
       }
-      if (request->kind == session::CommandKind::kCreate ||
-          request->kind == session::CommandKind::kDelete) {
+      if ((kind == session::CommandKind::kCreate || kind == session::CommandKind::kDelete) &&
+          result.status.ok()) {
         PublishServerInfo();
       }
-    }
-    reply.wall_time_ns(WallNowNs());
-    WriteReply(reply);
-    ++commands_served;
+      reply->wall_time_ns(WallNowNs());
+      WriteReply(*reply);
+      ++commands_served;
+    });
   }
 
+  std::mutex server_info_mutex;
   void PublishServerInfo() {
+    std::lock_guard<std::mutex> lock(server_info_mutex);
     idl::ServerInfo info;
     info.server_id(options.server_id);
     info.seq(++server_info_seq);
@@ -247,6 +287,8 @@ void ServerBridge::PublishServerInfo() { impl_->PublishServerInfo(); }
 
 long ServerBridge::commands_served() const { return impl_->commands_served; }
 
+size_t ServerBridge::session_publishers() const { return impl_->live_publishers(); }
+
 void ServerBridge::OnState(const std::string& session_id,
                            const std::vector<std::string>& parachutes, const sim::Sample& sample,
                            uint64_t seq, int64_t wall_time_ns) {
@@ -268,7 +310,16 @@ void ServerBridge::OnInfo(const session::SessionInfoView& info, int64_t wall_tim
 }
 
 void ServerBridge::OnDeleted(const std::string& session_id, int64_t wall_time_ns) {
-  Impl::SessionWriters w = impl_->WritersFor(session_id);
+  Impl::SessionWriters w;
+  {
+    std::lock_guard<std::mutex> lock(impl_->writers_mutex);
+    auto it = impl_->writers.find(session_id);
+    if (it == impl_->writers.end()) return;  // never published anything
+    w = it->second;
+    impl_->writers.erase(it);
+    impl_->retired.push_back(
+        {w.publisher, std::chrono::steady_clock::now() + std::chrono::seconds(2)});
+  }
   idl::SessionInfo key;
   key.server_id(impl_->options.server_id);
   key.session_id(session_id);

@@ -50,6 +50,8 @@ class ServerBridge : public session::ManagerSink {
   void OnDeleted(const std::string& session_id, int64_t wall_time_ns) override;
 
   long commands_served() const;
+  /// Per-session publishers alive (a deleted session's go after a grace of 2 s).
+  size_t session_publishers() const;
 
  private:
   struct Impl;

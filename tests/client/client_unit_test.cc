@@ -369,6 +369,8 @@ TEST(ConversionTest, ReplyCodesMapOneToOneOntoStatusCodes) {
       {idl::INTERNAL, StatusCode::kInternal},
       {idl::UNAVAILABLE, StatusCode::kUnavailable},
       {idl::DEADLINE_EXCEEDED, StatusCode::kDeadlineExceeded},
+      {idl::SESSION_FAULTED, StatusCode::kSessionFaulted},
+      {idl::CANCELLED, StatusCode::kCancelled},
   };
   for (const auto& [wire, code] : pairs) {
     EXPECT_EQ(detail::FromIdl(wire), code) << StatusCodeName(code);

@@ -385,7 +385,7 @@ TEST_F(ServerTest, AFaultedSessionStopsWithItsReasonAndTheOthersRunOn) {
   // The timeline's own drogue snatch at 3.34 s now fails: the session faults.
   StatusOr<client::ReplyResult> failed = client_->Step("f_bad", 300);
   ASSERT_TRUE(failed.ok());
-  EXPECT_EQ(failed->code, StatusCode::kInternal);
+  EXPECT_EQ(failed->code, StatusCode::kSessionFaulted);
   EXPECT_NE(failed->message.find("faulted"), std::string::npos) << failed->message;
   const client::ReplyResult info = Must(client_->GetSession("f_bad"));
   ASSERT_EQ(info.sessions.size(), 1u);

@@ -138,10 +138,10 @@ TEST(SessionTest, DeployOpensTheParachuteAtTheCommandedTime) {
   // The timeline's own snatch at 3.34 s now fails: the drogue is deployed. That is a timeline
   // error of this run, which faults the session with the reason.
   const Status later = s->Step(300, 0, 0);
-  EXPECT_EQ(later.code(), StatusCode::kInternal);
+  EXPECT_EQ(later.code(), StatusCode::kSessionFaulted);
   EXPECT_EQ(s->status(), SessionStatus::kFaulted);
   EXPECT_NE(s->fault_reason().find("drogue is inflating"), std::string::npos) << s->fault_reason();
-  EXPECT_EQ(sink.events.back().kind, EventKind::kStatusChanged);
+  EXPECT_EQ(sink.events.back().kind, EventKind::kSessionStatusChanged);
 }
 
 TEST(SessionTest, CommandsInTheWrongStatusOrWithBadValuesSayWhy) {
