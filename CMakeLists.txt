@@ -12,6 +12,14 @@ option(PARASIM_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF
 option(PARASIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PARASIM_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
+# A sanitizer build (CI runs the concurrent parts of the suite under ThreadSanitizer:
+# scripts/test.sh). Applies to all project code; the Debian libraries are not instrumented.
+set(PARASIM_SANITIZE "" CACHE STRING "Build with -fsanitize=<value> (e.g. thread, address); empty: none")
+if(PARASIM_SANITIZE)
+  add_compile_options(-fsanitize=${PARASIM_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${PARASIM_SANITIZE})
+endif()
+
 # Link-time optimisation of the optimised (Release) builds: every residual evaluation calls small
 # functions of other files (quaternion, riser, aerodynamic tables, atmosphere), which only the
 # link can inline. It changes no result: no option that reorders floating-point arithmetic is on.

@@ -9,7 +9,7 @@ data_dir: ../data             # recordings of every session (docs/recording.md);
 missions_dir: missions        # CREATE by mission name reads <missions_dir>/<name>.yaml
 qos_file: qos/parasim_qos.xml # QoS profiles by role
 default_stream_rate_hz: 50    # state stream rate of a new session unless CREATE gives one
-scheduler_threads: 2          # threads advancing real-time and as-fast-as-possible sessions
+scheduler_threads: 2          # worker threads running the sessions' commands and clocks
 log_level: info               # trace, debug, info, warn, error, off
 limits:
   max_sessions: 256
@@ -17,3 +17,5 @@ limits:
   min_time_scale: 0.1
   max_time_scale: 100
   max_mission_yaml_bytes: 1048576
+  max_queue_depth: 64                  # commands waiting on one session; beyond: RESOURCE_EXHAUSTED
+  max_commands_per_s_per_client: 2000  # per client_id, bursts of twice that; 0: no limit

@@ -874,9 +874,6 @@ StatusOr<ReplyResult> Client::Call(const CommandRequest& request,
     done = std::move(impl.pending[request_id]);
     impl.pending.erase(request_id);
   }
-  // Each request is its own instance of the command writer: let it go, or the writer's history
-  // grows by one instance per command.
-  impl.command_writer->unregister_instance(&command.value(), dds::HANDLE_NIL);
   if (!answered) {
     return Status(StatusCode::kDeadlineExceeded,
                   "no reply from parasim server '" + impl.options.server_id + "' to " +

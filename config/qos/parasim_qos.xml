@@ -315,19 +315,21 @@
 
     <!-- ================================================================ commands and replies -->
     <!-- Request/reply: reliable and volatile (a command is meant for the servers present when it
-         is sent; an old reply is of no use to a new client). Each request_id is its own
-         instance; keep-last 1 per instance keeps the newest copy of a re-sent request. A client
-         waits until its reply reader is matched before it sends a command. -->
+         is sent; an old reply is of no use to a new client). Commands have no key: keep-all with
+         at most 256 samples on both sides is a bounded queue with flow control, so a client that
+         floods the server is slowed down by reliability (its write blocks) instead of growing
+         the server's memory, and no command is dropped. Each reply's request_id is its own
+         instance (the server unregisters the oldest beyond 1024). A client waits until its
+         reply reader is matched before it sends a command. -->
     <data_writer profile_name="parasim.command.writer">
       <topic>
         <historyQos>
-          <kind>KEEP_LAST</kind>
-          <depth>1</depth>
+          <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
-          <max_samples_per_instance>1</max_samples_per_instance>
+          <max_samples>256</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>256</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -349,13 +351,12 @@
     <data_reader profile_name="parasim.command.reader">
       <topic>
         <historyQos>
-          <kind>KEEP_LAST</kind>
-          <depth>1</depth>
+          <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
-          <max_samples_per_instance>1</max_samples_per_instance>
+          <max_samples>256</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>256</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>
       <qos>

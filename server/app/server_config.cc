@@ -1,5 +1,7 @@
 #include "app/server_config.h"
 
+#include <cmath>
+
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
@@ -87,10 +89,15 @@ void LoadServerConfig(const std::string& path, ServerConfig* c) {
           c->max_time_scale = Scalar<double>(path, l.second, field, "a number");
         } else if (k == "max_mission_yaml_bytes") {
           c->max_mission_yaml_bytes = Scalar<size_t>(path, l.second, field, "an integer");
+        } else if (k == "max_queue_depth") {
+          c->max_queue_depth = Scalar<size_t>(path, l.second, field, "an integer");
+        } else if (k == "max_commands_per_s_per_client") {
+          c->max_commands_per_s_per_client = Scalar<double>(path, l.second, field, "a number");
         } else {
           Fail(path, l.first, field,
                "unknown key; allowed: max_sessions, max_stream_rate_hz, min_time_scale, "
-               "max_time_scale, max_mission_yaml_bytes");
+               "max_time_scale, max_mission_yaml_bytes, max_queue_depth, "
+               "max_commands_per_s_per_client");
         }
       }
     } else {
@@ -119,6 +126,12 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
     fail("log_level", "'" + c.log_level + "'; allowed: trace, debug, info, warn, error, off");
   }
   if (c.max_sessions < 1) fail("limits.max_sessions", "allowed: >= 1");
+  if (c.max_queue_depth < 1 || c.max_queue_depth > 100000) {
+    fail("limits.max_queue_depth", "allowed: 1 to 100000");
+  }
+  if (!(c.max_commands_per_s_per_client >= 0) || !std::isfinite(c.max_commands_per_s_per_client)) {
+    fail("limits.max_commands_per_s_per_client", "allowed: a number >= 0 (0: no limit)");
+  }
   if (!(c.min_time_scale > 0) || !(c.max_time_scale >= c.min_time_scale)) {
     fail("limits.min_time_scale", "allowed: 0 < min_time_scale <= max_time_scale");
   }
@@ -135,6 +148,8 @@ session::ManagerOptions ToManagerOptions(const ServerConfig& c) {
   o.limits.min_time_scale = c.min_time_scale;
   o.limits.max_time_scale = c.max_time_scale;
   o.worker_threads = c.scheduler_threads;
+  o.max_queue_depth = c.max_queue_depth;
+  o.max_commands_per_s_per_client = c.max_commands_per_s_per_client;
   return o;
 }
 

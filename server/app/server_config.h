@@ -22,6 +22,8 @@ struct ServerConfig {
   double min_time_scale = 0.1;
   double max_time_scale = 100;
   size_t max_mission_yaml_bytes = 1 << 20;
+  size_t max_queue_depth = 64;
+  double max_commands_per_s_per_client = 2000;
 };
 
 /// Reads a server configuration file over `config`; throws parasim::InputError naming the file,

@@ -770,7 +770,15 @@ ManagerHealth SessionManager::Health() {
     h.queued_commands += entry->depth;
     h.deepest_queue = std::max(h.deepest_queue, entry->depth);
   }
-  lateness = CollectLateness();
+  // The most recent samples of each session: a second or so of a 50 Hz stream.
+  constexpr size_t kRecentPerSession = 64;
+  for (const std::shared_ptr<Entry>& entry : Entries()) {
+    std::lock_guard<std::mutex> lock(entry->mutex);
+    if (!entry->session) continue;
+    const std::deque<double>& l = entry->session->lateness_s();
+    lateness.insert(lateness.end(), l.end() - static_cast<std::ptrdiff_t>(std::min(l.size(), kRecentPerSession)),
+                    l.end());
+  }
   h.commands_done = commands_done_;
   h.commands_refused = commands_refused_;
   if (!lateness.empty()) {

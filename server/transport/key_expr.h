@@ -98,6 +98,7 @@ inline constexpr std::string_view kEventsStream = "events";
 inline constexpr std::string_view kInfoStream = "info";
 /// Server-level streams: parasim/<server>/<stream>.
 inline constexpr std::string_view kServerInfoStream = "server";
+inline constexpr std::string_view kHealthStream = "health";
 inline constexpr std::string_view kCommandStream = "command";
 inline constexpr std::string_view kReplyStream = "reply";
 

@@ -8,7 +8,10 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include <unistd.h>
+
 #include <atomic>
+#include <cstdio>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -32,6 +35,16 @@ int64_t WallNowNs() {
       .count();
 }
 
+// Resident set of this process (Linux: /proc/self/statm counts pages).
+uint64_t ResidentBytes() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0;
+  unsigned long long size = 0, resident = 0;
+  const int n = std::fscanf(f, "%llu %llu", &size, &resident);
+  std::fclose(f);
+  return n == 2 ? resident * static_cast<uint64_t>(sysconf(_SC_PAGESIZE)) : 0;
+}
+
 std::string ServerPartition(const std::string& server_id) {
   return std::string(kKeyRoot) + "/" + server_id;
 }
@@ -43,6 +56,8 @@ struct ServerBridge::Impl {
   std::unique_ptr<Participant> participant;
   ParasimTopics topics;
   dds::DataWriter* server_info_writer = nullptr;
+  dds::DataWriter* health_writer = nullptr;
+  uint64_t health_seq = 0;
   dds::DataWriter* reply_writer = nullptr;
   dds::DataReader* command_reader = nullptr;
   int64_t start_wall_ns = 0;
@@ -93,10 +108,12 @@ struct ServerBridge::Impl {
 
   void LivelinessLoop() {
     std::unique_lock<std::mutex> lock(liveliness_mutex);
+    int beat = 0;
     while (!stopping) {
       server_info_writer->assert_liveliness();
       lock.unlock();
       DestroyRetired(/*all=*/false);
+      if (beat++ % 2 == 0) PublishHealth();  // every second
       lock.lock();
       liveliness_cv.wait_for(lock, std::chrono::milliseconds(500),
                              [this] { return stopping.load(); });
@@ -180,6 +197,26 @@ struct ServerBridge::Impl {
     });
   }
 
+  void PublishHealth() {
+    if (!manager) return;
+    const session::ManagerHealth h = manager->Health();
+    idl::ServerHealth out;
+    out.server_id(options.server_id);
+    out.seq(++health_seq);
+    out.wall_time_ns(WallNowNs());
+    out.session_count(static_cast<uint32_t>(h.sessions));
+    out.queued_commands(static_cast<uint32_t>(h.queued_commands));
+    out.deepest_queue(static_cast<uint32_t>(h.deepest_queue));
+    out.commands_done(h.commands_done);
+    out.commands_refused(h.commands_refused);
+    out.lateness_p50_ms(h.lateness_p50_s * 1e3);
+    out.lateness_p99_ms(h.lateness_p99_s * 1e3);
+    out.lateness_max_ms(h.lateness_max_s * 1e3);
+    out.resident_bytes(ResidentBytes());
+    out.session_publishers(static_cast<uint32_t>(live_publishers()));
+    health_writer->write(&out);
+  }
+
   std::mutex server_info_mutex;
   void PublishServerInfo() {
     std::lock_guard<std::mutex> lock(server_info_mutex);
@@ -257,6 +294,8 @@ ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make
       [](dds::DataWriterQos& qos) { qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS; });
   m.reply_writer =
       m.participant->CreateWriter(publisher, m.topics.reply, WriterProfile(Role::kReply));
+  m.health_writer =
+      m.participant->CreateWriter(publisher, m.topics.health, WriterProfile(Role::kInfo));
   dds::Subscriber* subscriber = m.participant->CreateSubscriber({partition});
   m.command_reader =
       m.participant->CreateReader(subscriber, m.topics.command, ReaderProfile(Role::kCommand));

@@ -34,6 +34,7 @@ ParasimTopics AddParasimTopics(Participant& participant) {
   topics.events = Add<idl::EventPubSubType>(participant, kEventsTopic);
   topics.session_info = Add<idl::SessionInfoPubSubType>(participant, kSessionInfoTopic);
   topics.server_info = Add<idl::ServerInfoPubSubType>(participant, kServerInfoTopic);
+  topics.health = Add<idl::ServerHealthPubSubType>(participant, kHealthTopic);
   topics.command = Add<idl::CommandPubSubType>(participant, kCommandTopic);
   topics.reply = Add<idl::ReplyPubSubType>(participant, kReplyTopic);
   return topics;

@@ -5,12 +5,13 @@
 //   parasim/<server>/<session>/events       parasim_events         parasim::idl::Event kEvents
 //   parasim/<server>/<session>/info         parasim_session_info   parasim::idl::SessionInfo  kInfo
 //   parasim/<server>/server                 parasim_server_info    parasim::idl::ServerInfo   kInfo
+//   parasim/<server>/health                 parasim_server_health  parasim::idl::ServerHealth kInfo
 //   parasim/<server>/command                parasim_command        parasim::idl::Command kCommand
 //   parasim/<server>/reply                  parasim_reply          parasim::idl::Reply kReply
 //
 // The partition of a sample is its key without the last level (WriterPartition in key_expr.h);
 // the instance is (server_id, session_id) for the streams, server_id for ServerInfo and
-// request_id for commands and replies. Topic names use only [a-z_] so that every DDS vendor
+// request_id for replies (commands have no key: they are messages). Topic names use only [a-z_] so that every DDS vendor
 // accepts them.
 #pragma once
 
@@ -43,6 +44,11 @@ inline constexpr TopicSpec kCommandTopic{kCommandStream, "parasim_command", "par
 inline constexpr TopicSpec kReplyTopic{kReplyStream, "parasim_reply", "parasim::idl::Reply",
                                        Role::kReply, false};
 
+// The server's health: not among kAllTopics, which are the topics a client library
+// subscription may need.
+inline constexpr TopicSpec kHealthTopic{kHealthStream, "parasim_server_health",
+                                        "parasim::idl::ServerHealth", Role::kInfo, false};
+
 inline constexpr TopicSpec kAllTopics[] = {kStateTopic,      kEventsTopic,  kSessionInfoTopic,
                                            kServerInfoTopic, kCommandTopic, kReplyTopic};
 
@@ -57,6 +63,7 @@ struct ParasimTopics {
   dds::Topic* events = nullptr;
   dds::Topic* session_info = nullptr;
   dds::Topic* server_info = nullptr;
+  dds::Topic* health = nullptr;
   dds::Topic* command = nullptr;
   dds::Topic* reply = nullptr;
 };

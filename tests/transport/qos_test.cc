@@ -38,14 +38,17 @@ struct Expected {
   Role role;
   fdds::ReliabilityQosPolicyKind reliability;
   fdds::DurabilityQosPolicyKind durability;
-  int depth;
+  int depth;               // keep-last depth; 0: keep-all
+  int max_instances = 0;   // 0: no instance limit
+  int max_samples = 0;     // keep-all: the bounded queue
 };
 
 const Expected kExpected[] = {
     {Role::kState, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1},
     {Role::kEvents, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 32},
     {Role::kInfo, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1},
-    {Role::kCommand, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1},
+    // Commands: a keyless, bounded keep-all queue with flow control (see the QoS file).
+    {Role::kCommand, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 0, 1, 256},
     {Role::kReply, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS,
      2},  // see docs/transport.md
 };
@@ -78,10 +81,15 @@ TEST_F(QosTest, WriterAndReaderProfilesHaveTheDocumentedValues) {
               ReturnCode_t::RETCODE_OK);
     EXPECT_EQ(w.reliability().kind, e.reliability);
     EXPECT_EQ(w.durability().kind, e.durability);
-    EXPECT_EQ(w.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
-    EXPECT_EQ(w.history().depth, e.depth);
-    EXPECT_EQ(w.resource_limits().max_instances, 0) << "no instance limit";
-    EXPECT_EQ(w.resource_limits().max_samples_per_instance, e.depth);
+    if (e.depth > 0) {
+      EXPECT_EQ(w.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
+      EXPECT_EQ(w.history().depth, e.depth);
+      EXPECT_EQ(w.resource_limits().max_samples_per_instance, e.depth);
+    } else {
+      EXPECT_EQ(w.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
+      EXPECT_EQ(w.resource_limits().max_samples, e.max_samples);
+    }
+    EXPECT_EQ(w.resource_limits().max_instances, e.max_instances);
     // Late joiners are repaired within about 100 ms instead of Fast DDS' default 3 s.
     EXPECT_EQ(w.reliable_writer_qos().times.heartbeatPeriod.seconds, 0);
     EXPECT_EQ(w.reliable_writer_qos().times.heartbeatPeriod.nanosec, 100000000u);
@@ -91,9 +99,14 @@ TEST_F(QosTest, WriterAndReaderProfilesHaveTheDocumentedValues) {
               ReturnCode_t::RETCODE_OK);
     EXPECT_EQ(r.reliability().kind, e.reliability);
     EXPECT_EQ(r.durability().kind, e.durability);
-    EXPECT_EQ(r.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
-    EXPECT_EQ(r.history().depth, e.depth);
-    EXPECT_EQ(r.resource_limits().max_instances, 0);
+    if (e.depth > 0) {
+      EXPECT_EQ(r.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
+      EXPECT_EQ(r.history().depth, e.depth);
+    } else {
+      EXPECT_EQ(r.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
+      EXPECT_EQ(r.resource_limits().max_samples, e.max_samples);
+    }
+    EXPECT_EQ(r.resource_limits().max_instances, e.max_instances);
   }
   fdds::DataReaderQos best_effort;
   ASSERT_EQ(subscriber->get_datareader_qos_from_profile(kStateReaderBestEffortProfile, best_effort),
