@@ -322,6 +322,12 @@
          instance (the server unregisters the oldest beyond 1024). A client waits until its
          reply reader is matched before it sends a command. -->
     <data_writer profile_name="parasim.command.writer">
+      <!-- Command and Reply hold unbounded members (mission_yaml, message, sessions): with the
+           default preallocated pool the server's memory grew with every burst of commands
+           (server_resources_test); a pool that grows payloads as needed and reuses them stays
+           flat after the first burst. (DYNAMIC_REUSABLE stalled the reply writer after 1024
+           replies in Fast DDS 2.9.) -->
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
       <topic>
         <historyQos>
           <kind>KEEP_ALL</kind>
@@ -349,6 +355,12 @@
     </data_writer>
 
     <data_reader profile_name="parasim.command.reader">
+      <!-- Command and Reply hold unbounded members (mission_yaml, message, sessions): with the
+           default preallocated pool the server's memory grew with every burst of commands
+           (server_resources_test); a pool that grows payloads as needed and reuses them stays
+           flat after the first burst. (DYNAMIC_REUSABLE stalled the reply writer after 1024
+           replies in Fast DDS 2.9.) -->
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
       <topic>
         <historyQos>
           <kind>KEEP_ALL</kind>
@@ -370,6 +382,12 @@
     </data_reader>
 
     <data_writer profile_name="parasim.reply.writer">
+      <!-- Command and Reply hold unbounded members (mission_yaml, message, sessions): with the
+           default preallocated pool the server's memory grew with every burst of commands
+           (server_resources_test); a pool that grows payloads as needed and reuses them stays
+           flat after the first burst. (DYNAMIC_REUSABLE stalled the reply writer after 1024
+           replies in Fast DDS 2.9.) -->
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
@@ -398,6 +416,12 @@
     </data_writer>
 
     <data_reader profile_name="parasim.reply.reader">
+      <!-- Command and Reply hold unbounded members (mission_yaml, message, sessions): with the
+           default preallocated pool the server's memory grew with every burst of commands
+           (server_resources_test); a pool that grows payloads as needed and reuses them stays
+           flat after the first burst. (DYNAMIC_REUSABLE stalled the reply writer after 1024
+           replies in Fast DDS 2.9.) -->
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>

@@ -776,7 +776,8 @@ ManagerHealth SessionManager::Health() {
     std::lock_guard<std::mutex> lock(entry->mutex);
     if (!entry->session) continue;
     const std::deque<double>& l = entry->session->lateness_s();
-    lateness.insert(lateness.end(), l.end() - static_cast<std::ptrdiff_t>(std::min(l.size(), kRecentPerSession)),
+    lateness.insert(lateness.end(),
+                    l.end() - static_cast<std::ptrdiff_t>(std::min(l.size(), kRecentPerSession)),
                     l.end());
   }
   h.commands_done = commands_done_;

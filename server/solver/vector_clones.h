@@ -8,9 +8,13 @@
 // and AVX2 alone does not let GCC contract a multiply and an add into an FMA (that needs -mfma,
 // which is not asked for); floating-point reductions are not vectorised at all without
 // -ffast-math.
+//
+// Not in sanitizer builds: the IFUNC resolver runs while the dynamic loader relocates, before a
+// sanitizer's runtime is up, and its instrumented code crashes there.
 #pragma once
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
+    !defined(__SANITIZE_THREAD__) && !defined(__SANITIZE_ADDRESS__)
 #define PARASIM_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define PARASIM_VECTOR_CLONES

@@ -5,3 +5,12 @@ target_compile_definitions(server_integration_test PRIVATE
   PARASIM_REPLAY_EXE="$<TARGET_FILE:parasim-replay>"
   PARASIM_CTL_EXE="$<TARGET_FILE:parasim-ctl>")
 add_dependencies(server_integration_test parasim-server parasim-replay parasim-ctl)
+
+# A flooding peer for server_resources_test: raw DDS, no client library.
+add_executable(command_flood command_flood.cc)
+target_link_libraries(command_flood PRIVATE parasim_transport parasim_warnings)
+parasim_add_test(server_resources_test SOURCES server_resources_test.cc LIBS parasim_client)
+target_compile_definitions(server_resources_test PRIVATE
+  PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
+  PARASIM_FLOOD_EXE="$<TARGET_FILE:command_flood>")
+add_dependencies(server_resources_test parasim-server command_flood)

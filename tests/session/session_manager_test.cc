@@ -121,20 +121,25 @@ TEST(SessionManagerTest, SchedulerRunsRealTimeSessionsConcurrently) {
   ManagerOptions options = Options();
   SessionManager manager(options, &sink);
   manager.StartScheduler();
+  std::chrono::steady_clock::time_point a_started;
   for (const char* id : {"a", "b"}) {
     CommandRequest r = Create(id, ClockMode::kRealTime);
     r.time_scale = 10;
     ASSERT_TRUE(manager.Execute(r).status.ok());
+    if (std::string(id) == "a") a_started = std::chrono::steady_clock::now();
     ASSERT_TRUE(manager.Execute(Simple(CommandKind::kStart, id)).status.ok());
   }
   ASSERT_TRUE(manager.Execute(Create("lock")).status.ok());  // lockstep: does not move
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const CommandResult a = manager.Execute(Simple(CommandKind::kGet, "a"));
+  const double a_elapsed_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - a_started).count();
   const CommandResult b = manager.Execute(Simple(CommandKind::kGet, "b"));
   const CommandResult l = manager.Execute(Simple(CommandKind::kGet, "lock"));
-  // 0.5 s at 10x: about 5 s simulated (generous bounds for a loaded machine).
+  // At 10x: ten times the wall time since its START, never ahead of it (generous lower bound
+  // for a loaded machine).
   EXPECT_GT(a.state->time_s, 3.0);
-  EXPECT_LT(a.state->time_s, 6.0);
+  EXPECT_LT(a.state->time_s, 10 * a_elapsed_s + 0.05);
   EXPECT_GT(b.state->time_s, 3.0);
   EXPECT_EQ(l.state->time_s, 0.0);
   ASSERT_TRUE(manager.Execute(Simple(CommandKind::kPause, "a")).status.ok());

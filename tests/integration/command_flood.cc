@@ -1,0 +1,165 @@
+// A client that floods a server with commands, run as a separate process by
+// server_resources_test: it writes COUNT commands of KIND back to back with raw DDS (no client
+// library, no waiting for replies, as a careless or hostile peer would), then collects the
+// replies addressed to it for up to 60 s and prints
+//   SENT <n> REPLIES <n> UNIQUE <n> DUPLICATES <n> RETRIES <n> CODES <code>=<n>...
+// With kind `health` it sends nothing and prints the server's next ServerHealth sample:
+//   HEALTH sessions <n> done <n> refused <n> rss <bytes> publishers <n>
+//
+//   command_flood DOMAIN SERVER_ID CLIENT_ID COUNT [list|get SESSION|health]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include "parasim.h"  // generated from idl/parasim.idl
+
+#include "transport/fastdds_log.h"
+#include "transport/key_expr.h"
+#include "transport/participant.h"
+#include "transport/qos.h"
+#include "transport/topics.h"
+
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+namespace transport = parasim::transport;
+namespace idl = parasim::idl;
+
+int Run(int argc, char** argv) {
+  if (argc < 5) {
+    std::fprintf(stderr, "usage: %s DOMAIN SERVER_ID CLIENT_ID COUNT [list|get SESSION]\n",
+                 argv[0]);
+    return 2;
+  }
+  transport::RouteFastDdsLog(transport::StderrDdsLogSink(), transport::DdsLogLevel::kError);
+  transport::ParticipantOptions options;
+  options.domain_id = std::atoi(argv[1]);
+  options.profile = transport::kLoopbackParticipantProfile;
+  options.name = "command_flood";
+  const std::string server_id = argv[2], client_id = argv[3];
+  const long count = std::atol(argv[4]);
+  const std::string kind = argc > 5 ? argv[5] : "list";
+  const std::string session = argc > 6 ? argv[6] : "";
+
+  transport::Participant participant(options);
+  const transport::ParasimTopics topics = transport::AddParasimTopics(participant);
+  const std::string partition = std::string(transport::kKeyRoot) + "/" + server_id;
+  dds::Subscriber* subscriber = participant.CreateSubscriber({partition});
+  dds::DataReader* replies = participant.CreateReader(
+      subscriber, topics.reply, transport::ReaderProfile(transport::Role::kReply),
+      [](dds::DataReaderQos& qos) {
+        // Keep every reply of the burst until it is counted.
+        qos.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+        qos.resource_limits().max_samples = 0;
+        qos.resource_limits().max_samples_per_instance = 0;
+      });
+  dds::Publisher* publisher = participant.CreatePublisher({partition});
+  dds::DataWriter* commands = participant.CreateWriter(
+      publisher, topics.command, transport::WriterProfile(transport::Role::kCommand));
+
+  // Both matched with the server before the first write (the topics are volatile).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < deadline) {
+    dds::PublicationMatchedStatus pub;
+    dds::SubscriptionMatchedStatus sub;
+    commands->get_publication_matched_status(pub);
+    replies->get_subscription_matched_status(sub);
+    if (pub.current_count > 0 && sub.current_count > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+
+  if (kind == "health") {
+    dds::DataReader* health = participant.CreateReader(
+        subscriber, topics.health, transport::ReaderProfile(transport::Role::kInfo));
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    uint64_t first_seq = 0;
+    while (std::chrono::steady_clock::now() < until) {
+      idl::ServerHealth h;
+      dds::SampleInfo info;
+      if (health->take_next_sample(&h, &info) == ReturnCode_t::RETCODE_OK && info.valid_data) {
+        // The durable one may be up to a second old: wait for the next.
+        if (first_seq == 0) {
+          first_seq = h.seq();
+          continue;
+        }
+        std::printf("HEALTH sessions %u done %llu refused %llu rss %llu publishers %u\n",
+                    h.session_count(), static_cast<unsigned long long>(h.commands_done()),
+                    static_cast<unsigned long long>(h.commands_refused()),
+                    static_cast<unsigned long long>(h.resident_bytes()), h.session_publishers());
+        std::fflush(stdout);
+        return 0;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    std::fprintf(stderr, "command_flood: no ServerHealth within 10 s\n");
+    return 1;
+  }
+
+  long sent = 0, retries = 0;
+  for (long i = 0; i < count; ++i) {
+    idl::Command c;
+    c.request_id(client_id + "-" + std::to_string(i));
+    c.client_id(client_id);
+    c.server_id(server_id);
+    c.kind(kind == "get" ? idl::GET : idl::LIST);
+    c.session_id(session);
+    // A full queue (flow control) makes write give up after its blocking time: retry, as a
+    // client that wants its commands through does; the retries are counted.
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      if (commands->write(&c)) {
+        ++sent;
+        break;
+      }
+      ++retries;
+    }
+  }
+
+  std::set<std::string> seen;
+  long total = 0, duplicates = 0;
+  std::map<int, long> codes;
+  const auto collect_until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (static_cast<long>(seen.size()) < sent &&
+         std::chrono::steady_clock::now() < collect_until) {
+    idl::Reply reply;
+    dds::SampleInfo info;
+    bool any = false;
+    while (replies->take_next_sample(&reply, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || reply.client_id().to_string() != client_id) continue;
+      any = true;
+      ++total;
+      ++codes[static_cast<int>(reply.code())];
+      if (!seen.insert(reply.request_id().to_string()).second) ++duplicates;
+    }
+    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::printf("SENT %ld REPLIES %ld UNIQUE %zu DUPLICATES %ld RETRIES %ld CODES", sent, total,
+              seen.size(), duplicates, retries);
+  for (const auto& [code, n] : codes) std::printf(" %d=%ld", code, n);
+  std::printf("\n");
+  std::fflush(stdout);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const int rc = Run(argc, argv);
+    transport::FlushFastDdsLog();
+    return rc;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "command_flood: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,194 @@
+// The server's resources under load, measured from outside with real processes: a flood of
+// commands from another process (raw DDS, not waiting for replies) is answered once per command
+// and leaves the server's memory bounded; create/run/delete churn leaves it flat.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "client/parasim_client.h"
+#include "process.h"
+#include "test_utilities/test_domain.h"
+
+namespace parasim {
+namespace {
+
+using namespace std::chrono_literals;
+
+const std::string kServerExe = PARASIM_SERVER_EXE;
+const std::string kFloodExe = PARASIM_FLOOD_EXE;
+
+// Resident set of a process, bytes (from /proc: VmRSS is in kB).
+double ResidentBytes(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string key;
+  while (in >> key) {
+    if (key == "VmRSS:") {
+      double kb = 0;
+      in >> kb;
+      return kb * 1024;
+    }
+    in.ignore(1 << 12, '\n');
+  }
+  return 0;
+}
+
+struct FloodResult {
+  long sent = 0, replies = 0, unique = 0, duplicates = 0, retries = 0;
+  std::map<int, long> codes;
+};
+
+FloodResult ParseFlood(const std::string& log) {
+  FloodResult r;
+  std::istringstream in(log.substr(std::min(log.size(), log.find("SENT "))));
+  std::string word;
+  in >> word >> r.sent >> word >> r.replies >> word >> r.unique >> word >> r.duplicates >> word >>
+      r.retries >> word;
+  while (in >> word) {
+    const size_t eq = word.find('=');
+    if (eq == std::string::npos) break;
+    r.codes[std::stoi(word.substr(0, eq))] = std::stol(word.substr(eq + 1));
+  }
+  return r;
+}
+
+class ServerResourcesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    domain_ = testing::TestDomain(7);
+    id_ = "res" + std::to_string(getpid());
+    server_ = std::make_unique<testing::Process>(
+        std::vector<std::string>{kServerExe, "--loopback", "--domain", std::to_string(domain_),
+                                 "--server-id", id_, "--log-level", "warn", "--data-dir",
+                                 DataDir()},
+        ::testing::TempDir() + "/parasim_res_" + id_ + ".log");
+    ASSERT_TRUE(WaitReady()) << server_->Log();
+  }
+  void TearDown() override {
+    server_->Terminate();
+    EXPECT_EQ(server_->Wait(20s), std::optional<int>(0)) << server_->Log();
+    std::filesystem::remove_all(DataDir());
+  }
+  // Recording on, as in the default configuration.
+  std::string DataDir() const { return ::testing::TempDir() + "/parasim_res_data_" + id_; }
+  bool WaitReady() {
+    client::ClientOptions o;
+    o.domain_id = domain_;
+    o.server_id = id_;
+    o.loopback_only = true;
+    o.client_id = "res-" + std::to_string(getpid());
+    client_ = std::make_unique<client::Client>(o);
+    return client_->WaitForServer(20s).ok();
+  }
+  FloodResult Flood(long count, const std::string& client_id) {
+    const std::string log = ::testing::TempDir() + "/parasim_flood_" + client_id + ".log";
+    testing::Process flood(
+        {kFloodExe, std::to_string(domain_), id_, client_id, std::to_string(count)}, log);
+    EXPECT_EQ(flood.Wait(120s), std::optional<int>(0)) << flood.Log();
+    return ParseFlood(flood.Log());
+  }
+
+  struct Health {
+    long sessions = -1, done = -1, refused = -1, publishers = -1;
+    double rss = -1;
+  };
+  Health ReadHealth() {
+    const std::string log = ::testing::TempDir() + "/parasim_health_" + id_ + ".log";
+    testing::Process reader(
+        {kFloodExe, std::to_string(domain_), id_, "health-reader", "0", "health"}, log);
+    EXPECT_EQ(reader.Wait(30s), std::optional<int>(0)) << reader.Log();
+    Health h;
+    std::istringstream in(
+        reader.Log().substr(std::min(reader.Log().size(), reader.Log().find("HEALTH"))));
+    std::string w;
+    in >> w >> w >> h.sessions >> w >> h.done >> w >> h.refused >> w >> h.rss >> w >> h.publishers;
+    return h;
+  }
+
+  int domain_ = 0;
+  std::string id_;
+  std::unique_ptr<testing::Process> server_;
+  std::unique_ptr<client::Client> client_;
+};
+
+TEST_F(ServerResourcesTest, AFloodIsAnsweredOncePerCommandAndMemoryStaysBounded) {
+  constexpr long kBurst = 10000;
+  // The first burst warms the pools up.
+  FloodResult warm = Flood(kBurst, "flood0");
+  EXPECT_EQ(warm.sent, kBurst);
+  EXPECT_EQ(warm.unique, kBurst) << "every command gets a reply";
+  EXPECT_EQ(warm.duplicates, 0);
+  // Answered or refused (beyond the client's rate of 2,000/s, bursts of 4,000), nothing else.
+  EXPECT_EQ(warm.codes[static_cast<int>(StatusCode::kOk)] +
+                warm.codes[static_cast<int>(StatusCode::kResourceExhausted)],
+            kBurst);
+  const double rss_warm = ResidentBytes(server_->pid());
+  for (int burst = 1; burst <= 3; ++burst) {
+    const FloodResult r = Flood(kBurst, "flood" + std::to_string(burst));
+    EXPECT_EQ(r.sent, kBurst);
+    EXPECT_EQ(r.unique, kBurst);
+    EXPECT_EQ(r.duplicates, 0);
+  }
+  const double rss_after = ResidentBytes(server_->pid());
+  RecordProperty("rss_warm_MiB", std::to_string(rss_warm / (1 << 20)));
+  RecordProperty("rss_after_MiB", std::to_string(rss_after / (1 << 20)));
+  std::printf("server RSS after one burst of %ld: %.1f MiB, after three more: %.1f MiB\n", kBurst,
+              rss_warm / (1 << 20), rss_after / (1 << 20));
+  EXPECT_LT(rss_after, rss_warm * 1.10 + 8.0 * (1 << 20));
+  // The server's health stream counts what it did and refused, and reports its own memory.
+  const Health health = ReadHealth();
+  EXPECT_GE(health.done + health.refused, 4 * kBurst);
+  EXPECT_NEAR(health.rss, ResidentBytes(server_->pid()), 0.2 * rss_after);
+  // And it still serves a polite client.
+  StatusOr<client::ReplyResult> list = client_->List();
+  ASSERT_TRUE(list.ok()) << list.status().ToString();
+  EXPECT_TRUE(list->ok()) << list->message;
+}
+
+TEST_F(ServerResourcesTest, CreateRunDeleteChurnKeepsMemoryFlat) {
+  // $PARASIM_CHURN_CYCLES sets the measured cycles (10,000 for the figure in README).
+  const char* env = std::getenv("PARASIM_CHURN_CYCLES");
+  const int cycles = env ? std::atoi(env) : 1500;
+  auto cycle = [&](int i) {
+    client::CreateRequest c;
+    c.session_id = "churn" + std::to_string(i);  // unique ids: nothing is reused
+    c.mission_name = "ard";
+    c.clock_mode = client::ClockMode::kLockstep;
+    StatusOr<client::ReplyResult> created = client_->Create(c);
+    ASSERT_TRUE(created.ok() && created->ok()) << (created.ok() ? created->message : "");
+    StatusOr<client::ReplyResult> step = client_->Step(c.session_id, 10);
+    ASSERT_TRUE(step.ok() && step->ok());
+    StatusOr<client::ReplyResult> deleted = client_->Delete(c.session_id);
+    ASSERT_TRUE(deleted.ok() && deleted->ok());
+  };
+  const int warm_up = 1500;  // DDS and allocator pools fill up over the first thousand or so
+  for (int i = 0; i < warm_up; ++i) ASSERT_NO_FATAL_FAILURE(cycle(i));
+  std::this_thread::sleep_for(3s);  // deleted sessions' writers go after a grace of 2 s
+  const double rss_warm = ResidentBytes(server_->pid());
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = warm_up; i < warm_up + cycles; ++i) ASSERT_NO_FATAL_FAILURE(cycle(i));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::this_thread::sleep_for(3s);
+  const double rss_after = ResidentBytes(server_->pid());
+  std::printf("churn: %d create/step/delete cycles in %.1f s; server RSS %.1f -> %.1f MiB\n",
+              cycles, seconds, rss_warm / (1 << 20), rss_after / (1 << 20));
+  EXPECT_LT(rss_after, rss_warm * 1.05) << "resident memory grew by more than 5 %";
+  StatusOr<client::ReplyResult> list = client_->List();
+  ASSERT_TRUE(list.ok() && list->ok());
+  EXPECT_TRUE(list->sessions.empty());
+  // Every deleted session's DDS publisher is gone (after its grace of 2 s).
+  const Health health = ReadHealth();
+  EXPECT_EQ(health.sessions, 0);
+  EXPECT_EQ(health.publishers, 0);
+}
+
+}  // namespace
+}  // namespace parasim
