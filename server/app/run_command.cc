@@ -115,9 +115,12 @@ bool WriteRunInfo(const std::string& path, const std::string& mission_name,
   os << ", \"model\": ";
   PutJsonString(os, model);
   os << ",\n \"events\": [";
-  for (size_t i = 0; i < events.size(); ++i) {
-    const sim::EventRecord& e = events[i];
-    os << (i ? ",\n  " : "\n  ") << "{\"name\": ";
+  bool first = true;
+  for (const sim::EventRecord& e : events) {
+    // The markers are the run's log, as in the event table (sim::IsRunLogKind).
+    if (!sim::IsRunLogKind(e.kind)) continue;
+    os << (first ? "\n  " : ",\n  ") << "{\"name\": ";
+    first = false;
     PutJsonString(os, e.name);
     os << ", \"time_s\": ";
     PutJsonNumber(os, e.time_s);

@@ -23,6 +23,39 @@ const char* CanopyStatusName(physics::CanopyStatus status) {
   return "?";
 }
 
+const char* EventKindName(EventKind kind) {
+  switch (kind) {
+    case EventKind::kTimeline:
+      return "timeline";
+    case EventKind::kCommand:
+      return "command";
+    case EventKind::kTouchdown:
+      return "touchdown";
+    case EventKind::kAnomaly:
+      return "anomaly";
+    case EventKind::kDeployed:
+      return "deployed";
+    case EventKind::kLineStretch:
+      return "line_stretch";
+    case EventKind::kInflated:
+      return "inflated";
+    case EventKind::kDisreefed:
+      return "disreefed";
+    case EventKind::kReleased:
+      return "released";
+    case EventKind::kBridleCut:
+      return "bridle_cut";
+    case EventKind::kPeakLoad:
+      return "peak_load";
+  }
+  return "?";
+}
+
+bool IsRunLogKind(EventKind kind) {
+  return kind == EventKind::kTimeline || kind == EventKind::kCommand ||
+         kind == EventKind::kTouchdown || kind == EventKind::kAnomaly;
+}
+
 void Peaks::Update(const Sample& s) {
   auto update = [&s](Peak* peak, double value) {
     if (value > peak->value) *peak = Peak{value, s.time_s, s.altitude_m};
@@ -304,6 +337,7 @@ void PrintEventTable(std::ostream& os, const std::vector<EventRecord>& events) {
      << "load g" << std::setw(14) << "riser kN"
      << "  actions\n";
   for (const EventRecord& e : events) {
+    if (!IsRunLogKind(e.kind)) continue;
     os << "  " << std::left << std::setw(24) << e.name << std::right << std::fixed
        << std::setprecision(2) << std::setw(10) << e.time_s << std::setprecision(1) << std::setw(12)
        << e.altitude_m << std::setw(13) << e.airspeed_m_s << std::setprecision(2) << std::setw(10)

@@ -49,14 +49,50 @@ struct Sample {
   std::vector<ParachuteSample> parachutes;
 };
 
+/// What an event record is about, set where the simulation records it. The first group are the
+/// causes, the run's log (`parasim run`'s event table lists them); the parachute kinds are what
+/// happens to a parachute, whether a timeline entry or a command made it happen.
+enum class EventKind {
+  kTimeline,     ///< a mission timeline entry fired (named after it); a skipped action says so
+  kCommand,      ///< an operator command acted (named command_deploy, command_set_wind, ...)
+  kTouchdown,    ///< the end of the descent: the ground ("ground") or the stop altitude
+  kAnomaly,      ///< a physically implausible result ("anomaly"; Simulation::anomalies())
+  kDeployed,     ///< a parachute left its bag: it enters the model at full line length
+  kLineStretch,  ///< its riser first carried load after the deployment: the snatch begins
+  kInflated,     ///< a reefing stage reached its full drag area (the end of its fill)
+  kDisreefed,    ///< the next reefing stage started
+  kReleased,     ///< the parachute left the vehicle (released, or its last bridle cut)
+  kBridleCut,    ///< one or more bridles cut (the last ones: released as well)
+  kPeakLoad,     ///< the largest riser force of one inflation (see EventRecord)
+};
+
+/// "timeline", "command", "touchdown", "anomaly", "deployed", "line_stretch", "inflated",
+/// "disreefed", "released", "bridle_cut", "peak_load".
+const char* EventKindName(EventKind kind);
+/// The causes (timeline, command, touchdown, anomaly): what the run's event table lists.
+bool IsRunLogKind(EventKind kind);
+
+/// One event of a run. Records are kept in the order they are made; all hold the flight
+/// condition at time_s. A kPeakLoad record is made when its inflation ends (at the end of the
+/// stage's fill, when the next stage starts before that, at a release or at the end of the run)
+/// and holds the sample of the largest riser force of that parachute since the inflation began
+/// (its snatch or its disreef): one record per inflation, at the output samples and the
+/// inflation's end, like the run's Peaks; its time is the peak's, earlier than the records made
+/// just before it.
 struct EventRecord {
   std::string name;
+  EventKind kind = EventKind::kTimeline;
+  /// The parachute concerned (its name in the mission), empty if none; a timeline entry's is
+  /// that of its parachute actions when they all concern one parachute.
+  std::string parachute;
   std::string what;  ///< the actions, e.g. "snatch drogue; mass 2690 kg"
   double time_s = 0;
   double altitude_m = 0;
   double airspeed_m_s = 0;
   double load_factor_g = 0;
   double riser_force_N = 0;  ///< total riser force on the payload
+  /// kPeakLoad: the parachute's own riser force at the peak (riser_force_N is the total).
+  double parachute_riser_force_N = 0;
 };
 
 struct Peak {
@@ -107,6 +143,8 @@ struct TimeHistory {
 /// file.
 TimeHistory ReadTimeHistoryCsv(const std::string& path);
 
+/// The records of the run's log (IsRunLogKind), one line each: the parachute records that
+/// follow from them (deployed, line stretch, inflated, peak load, ...) are left out.
 void PrintEventTable(std::ostream& os, const std::vector<EventRecord>& events);
 void PrintPeaks(std::ostream& os, const Peaks& peaks,
                 const std::vector<std::string>& parachute_names);

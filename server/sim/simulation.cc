@@ -111,6 +111,11 @@ Status Simulation::Initialize() {
   event_fired_.assign(m.events.size(), false);
   event_due_s_.assign(m.events.size(), std::nullopt);
   fill_end_s_.assign(m.parachutes.size(), kInf);
+  commanded_.assign(m.parachutes.size(), CommandTrace{});
+  timeline_disreefs_.assign(m.parachutes.size(), 0);
+  timeline_bridles_cut_.assign(m.parachutes.size(), 0);
+  inflations_.assign(m.parachutes.size(), InflationWatch{});
+  line_stretch_pending_.assign(m.parachutes.size(), false);
   for (size_t i = 0; i < m.events.size(); ++i) {
     const mission::Trigger& trigger = m.events[i].trigger;
     if (trigger.kind == mission::TriggerKind::kTime) event_due_s_[i] = trigger.time_s;
@@ -141,6 +146,7 @@ Status Simulation::Initialize() {
   y_work_ = y;
   MakeSample(0.0, y.data(), &current_);
   peaks_.Update(current_);
+  WatchInflations();
   return OkStatus();
 }
 
@@ -178,6 +184,7 @@ Status Simulation::RestartHere(double t, const std::vector<double>& y) {
   std::vector<double> y0 = y;
   model_->Normalize(&y0);
   if (model_->MakeSwitchesConsistent(t, y0.data(), &mode_)) ++riser_switches_;
+  WatchLineStretch(t, y0);
   RebuildRoots();
   t_restart_ = t;
   return integrator_->Restart(t, y0.data(), nullptr, t + output_interval_s_);
@@ -210,6 +217,11 @@ Status Simulation::ProcessDueTimes(double t, std::vector<double>* y) {
             p.stage + 1 == static_cast<int>(m.parachutes[i].stages.size())) {
           p.status = physics::CanopyStatus::kOpen;
         }
+        const int index = static_cast<int>(i);
+        const std::string stage = "stage" + std::to_string(p.stage + 1);
+        RecordEvent(m.parachutes[i].name + "." + stage + "_inflated", EventKind::kInflated, index,
+                    m.parachutes[i].name + " " + stage + " at its full drag area", t, *y);
+        EndInflation(index, t, *y);
         changed = true;
       }
     }
@@ -229,18 +241,28 @@ Status Simulation::FireEvent(int event_index, double t, std::vector<double>* y) 
   event_fired_[static_cast<size_t>(event_index)] = true;
   event_due_s_[static_cast<size_t>(event_index)] = std::nullopt;
   // The record holds the state at the instant the event fires, before its actions (the load a
-  // release cuts, not the zero after it).
-  RecordEvent(event.name, "", t, *y);
+  // release cuts, not the zero after it); the parachute records of its actions follow it.
+  int parachute = -1;
+  for (const mission::Action& action : event.actions) {
+    if (action.kind == mission::ActionKind::kMark ||
+        action.kind == mission::ActionKind::kMassChange) {
+      continue;
+    }
+    const int index = ParachuteIndex(action.parachute);
+    parachute = (parachute == -1 || parachute == index) ? index : -2;  // -2: more than one
+  }
+  const size_t record = events_.size();
+  RecordEvent(event.name, EventKind::kTimeline, std::max(parachute, -1), "", t, *y);
   std::string what;
   for (const mission::Action& action : event.actions) {
     std::string one;
-    if (Status s = ApplyAction(action, t, y, &one); !s.ok()) {
+    if (Status s = ApplyTimelineAction(action, t, y, &one); !s.ok()) {
       return Status(s.code(), "event '" + event.name + "': " + s.message());
     }
     if (!what.empty() && !one.empty()) what += "; ";
     what += one;
   }
-  events_.back().what = what;
+  events_[record].what = what;
   for (size_t j = 0; j < m.events.size(); ++j) {
     const mission::Trigger& trigger = m.events[j].trigger;
     if (!event_fired_[j] && trigger.kind == mission::TriggerKind::kAfterEvent &&
@@ -302,6 +324,14 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
   const mission::Parachute& chute = m.parachutes[static_cast<size_t>(index)];
   physics::ParachuteMode& p = mode_.parachutes[static_cast<size_t>(index)];
   const mission::Suspension& sus = chute.suspension;
+  // The parachute's own record holds the state before the action, as its cause's does.
+  EventRecord effect = MakeRecord("", EventKind::kTimeline, index, "", t, *y);
+  auto record_effect = [&](EventKind kind, const std::string& what_happened) {
+    effect.kind = kind;
+    effect.name = chute.name + "." + EventKindName(kind);
+    effect.what = what_happened;
+    events_.push_back(effect);
+  };
   auto set_load_path = [&]() {
     p.stiffness_N_m = physics::SeriesStiffnessN_m(sus.riser_stiffness_N_m, sus.bridle_stiffness_N_m,
                                                   p.bridles_left);
@@ -325,6 +355,9 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
       if (Status st = StartStage(index, 0, t, snatch_speed_m_s, &stage_text); !st.ok()) return st;
       model_->InitializeAtSnatch(t, y, &mode_, index, chute.deployment_velocity_deficit_m_s);
       *what = "snatch " + chute.name + ", " + stage_text;
+      record_effect(EventKind::kDeployed, *what);
+      StartInflation(index);
+      line_stretch_pending_[static_cast<size_t>(index)] = true;
       return OkStatus();
     }
     case mission::ActionKind::kDisreef: {
@@ -337,7 +370,18 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
         return FailedPreconditionError(chute.name + " is already in its last stage (" +
                                        std::to_string(chute.stages.size()) + ")");
       }
-      return StartStage(index, p.stage + 1, t, model_->ParachuteSpeed(y->data(), index), what);
+      EndInflation(index, t, *y);  // a stage still filling ends here
+      if (Status st =
+              StartStage(index, p.stage + 1, t, model_->ParachuteSpeed(y->data(), index), what);
+          !st.ok()) {
+        return st;
+      }
+      effect.name = chute.name + ".stage" + std::to_string(p.stage + 1) + "_disreefed";
+      effect.kind = EventKind::kDisreefed;
+      effect.what = *what;
+      events_.push_back(effect);
+      StartInflation(index);
+      return OkStatus();
     }
     case mission::ActionKind::kRelease: {
       if (!p.active()) {
@@ -345,11 +389,14 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
                                        std::string(CanopyStatusName(p.status)) +
                                        ": only a deployed parachute can be released");
       }
+      EndInflation(index, t, *y);
       p.status = physics::CanopyStatus::kReleased;
       p.taut = false;
       p.taut_elements = 0;
       fill_end_s_[static_cast<size_t>(index)] = kInf;
+      line_stretch_pending_[static_cast<size_t>(index)] = false;
       *what = "release " + chute.name;
+      record_effect(EventKind::kReleased, *what);
       return OkStatus();
     }
     case mission::ActionKind::kBridleCut: {
@@ -364,17 +411,24 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
       // Bridles are cut from the last one: their elements (1 + i, i >= bridles_left) go.
       p.taut_elements &= (2u << p.bridles_left) - 1u;
       *what = "cut " + std::to_string(action.count) + " bridle(s) of " + chute.name;
+      const std::string cut_text = *what + " (" + std::to_string(p.bridles_left) + " left)";
+      bool released = false;
       if (p.bridles_left == 0) {
         if (p.active()) {
+          EndInflation(index, t, *y);
           p.status = physics::CanopyStatus::kReleased;
           p.taut = false;
           p.taut_elements = 0;
           fill_end_s_[static_cast<size_t>(index)] = kInf;
+          line_stretch_pending_[static_cast<size_t>(index)] = false;
           *what += ": released";
+          released = true;
         }
       } else {
         set_load_path();
       }
+      record_effect(EventKind::kBridleCut, cut_text);
+      if (released) record_effect(EventKind::kReleased, "released: its last bridle cut");
       return OkStatus();
     }
     default:
@@ -382,11 +436,90 @@ Status Simulation::ApplyAction(const mission::Action& action, double t, std::vec
   }
 }
 
-void Simulation::RecordEvent(const std::string& name, const std::string& what, double t,
-                             const std::vector<double>& y) {
+Status Simulation::ApplyTimelineAction(const mission::Action& action, double t,
+                                       std::vector<double>* y, std::string* what) {
+  const int index = ParachuteIndex(action.parachute);
+  if (index < 0 || action.kind == mission::ActionKind::kMark ||
+      action.kind == mission::ActionKind::kMassChange) {
+    return ApplyAction(action, t, y, what);
+  }
+  const size_t i = static_cast<size_t>(index);
+  const mission::Parachute& chute = mission_->parachutes[i];
+  const physics::ParachuteMode& p = mode_.parachutes[i];
+  const CommandTrace& by = commanded_[i];
+  const bool released = p.status == physics::CanopyStatus::kReleased;
+  auto skip = [&](const std::string& action_text, const std::string& why, double command_s) {
+    *what = action_text + " skipped: " + chute.name + " " + why +
+            " by command at t = " + FormatNumber(command_s, 6) + " s";
+    return OkStatus();
+  };
+  switch (action.kind) {
+    case mission::ActionKind::kSnatch:
+      if (p.status != physics::CanopyStatus::kStowed && by.deployed_s) {
+        return skip("snatch " + chute.name, "was already deployed", *by.deployed_s);
+      }
+      break;
+    case mission::ActionKind::kDisreef: {
+      // The timeline's n-th disreef of a parachute is to its stage n + 1 (0-based n).
+      const int target_stage = ++timeline_disreefs_[i];
+      if (released && by.released_s) {
+        return skip("disreef " + chute.name, "was already released", *by.released_s);
+      }
+      if (p.active() && p.stage >= target_stage && by.disreefed_s) {
+        return skip("disreef " + chute.name + " to stage " + std::to_string(target_stage + 1),
+                    "was already in stage " + std::to_string(p.stage + 1) + ", disreefed",
+                    *by.disreefed_s);
+      }
+      break;
+    }
+    case mission::ActionKind::kRelease:
+      if (released && by.released_s) {
+        return skip("release " + chute.name, "was already released", *by.released_s);
+      }
+      break;
+    case mission::ActionKind::kBridleCut: {
+      const int target_left =
+          chute.suspension.bridle_count - (timeline_bridles_cut_[i] += action.count);
+      if (released && by.released_s) {
+        return skip("cut " + std::to_string(action.count) + " bridle(s) of " + chute.name,
+                    "was already released", *by.released_s);
+      }
+      if (by.bridles_cut_s) {
+        const int count = p.bridles_left - std::max(target_left, 0);
+        if (count <= 0) {
+          return skip("cut " + std::to_string(action.count) + " bridle(s) of " + chute.name,
+                      "had only " + std::to_string(p.bridles_left) + " left, cut",
+                      *by.bridles_cut_s);
+        }
+        if (count != action.count) {
+          mission::Action rest = action;
+          rest.count = count;
+          if (Status s = ApplyAction(rest, t, y, what); !s.ok()) return s;
+          *what += " (of " + std::to_string(action.count) +
+                   ": the others were cut by command at t = " + FormatNumber(*by.bridles_cut_s, 6) +
+                   " s)";
+          return OkStatus();
+        }
+      }
+      break;
+    }
+    default:
+      break;
+  }
+  return ApplyAction(action, t, y, what);
+}
+
+EventRecord Simulation::MakeRecord(const std::string& name, EventKind kind, int parachute,
+                                   const std::string& what, double t,
+                                   const std::vector<double>& y) {
   const physics::Sm1Quantities& q = model_->Observe(t, y.data(), mode_);
   EventRecord record;
   record.name = name;
+  record.kind = kind;
+  if (parachute >= 0) {
+    record.parachute = mission_->parachutes[static_cast<size_t>(parachute)].name;
+    record.parachute_riser_force_N = q.parachutes[static_cast<size_t>(parachute)].riser_force_N;
+  }
   record.what = what;
   record.time_s = t;
   record.altitude_m = q.altitude_m;
@@ -395,7 +528,67 @@ void Simulation::RecordEvent(const std::string& name, const std::string& what, d
   for (const physics::ParachuteQuantities& pq : q.parachutes) {
     record.riser_force_N += pq.riser_force_N;
   }
-  events_.push_back(record);
+  return record;
+}
+
+void Simulation::RecordEvent(const std::string& name, EventKind kind, int parachute,
+                             const std::string& what, double t, const std::vector<double>& y) {
+  events_.push_back(MakeRecord(name, kind, parachute, what, t, y));
+}
+
+void Simulation::StartInflation(int parachute) {
+  InflationWatch& w = inflations_[static_cast<size_t>(parachute)];
+  w.open = true;
+  w.stage = mode_.parachutes[static_cast<size_t>(parachute)].stage;
+  w.has_peak = false;
+}
+
+void Simulation::WatchInflations() {
+  for (size_t i = 0; i < inflations_.size() && i < current_.parachutes.size(); ++i) {
+    InflationWatch& w = inflations_[i];
+    const double force_N = current_.parachutes[i].riser_force_N;
+    if (!w.open || (w.has_peak && force_N <= w.peak.parachute_riser_force_N)) continue;
+    w.has_peak = true;
+    w.peak.time_s = current_.time_s;
+    w.peak.altitude_m = current_.altitude_m;
+    w.peak.airspeed_m_s = current_.airspeed_m_s;
+    w.peak.load_factor_g = current_.load_factor_g;
+    w.peak.riser_force_N = 0;
+    for (const ParachuteSample& p : current_.parachutes) w.peak.riser_force_N += p.riser_force_N;
+    w.peak.parachute_riser_force_N = force_N;
+  }
+}
+
+void Simulation::EndInflation(int parachute, double t, const std::vector<double>& y) {
+  InflationWatch& w = inflations_[static_cast<size_t>(parachute)];
+  if (!w.open) return;
+  w.open = false;
+  const std::string& name = mission_->parachutes[static_cast<size_t>(parachute)].name;
+  const std::string stage = "stage" + std::to_string(w.stage + 1);
+  EventRecord last = MakeRecord("", EventKind::kPeakLoad, parachute, "", t, y);
+  EventRecord peak =
+      w.has_peak && w.peak.parachute_riser_force_N >= last.parachute_riser_force_N ? w.peak : last;
+  peak.name = name + "." + stage + "_peak_load";
+  peak.kind = EventKind::kPeakLoad;
+  peak.parachute = name;
+  peak.what = name + " " + stage + " inflation: largest riser force " +
+              FormatNumber(peak.parachute_riser_force_N / 1000, 4) + " kN";
+  events_.push_back(peak);
+}
+
+void Simulation::EndInflations(double t, const std::vector<double>& y) {
+  for (size_t i = 0; i < inflations_.size(); ++i) EndInflation(static_cast<int>(i), t, y);
+}
+
+void Simulation::WatchLineStretch(double t, const std::vector<double>& y) {
+  for (size_t i = 0; i < line_stretch_pending_.size(); ++i) {
+    const physics::ParachuteMode& p = mode_.parachutes[i];
+    if (!line_stretch_pending_[i] || !p.active() || !p.taut) continue;
+    line_stretch_pending_[i] = false;
+    const std::string& name = mission_->parachutes[i].name;
+    RecordEvent(name + ".line_stretch", EventKind::kLineStretch, static_cast<int>(i),
+                name + " riser taut: the snatch load begins", t, y);
+  }
 }
 
 void Simulation::MakeSample(double t, const double* y, Sample* s) {
@@ -454,6 +647,8 @@ Status Simulation::Finish(const std::string& reason, double t, const double* y) 
   y_work_.assign(y, y + integrator_->size());
   MakeSample(t, y, &current_);
   peaks_.Update(current_);
+  WatchInflations();
+  EndInflations(t, y_work_);
   WatchAnomalies(true);
   CollectModelWarnings();
   return OkStatus();
@@ -480,25 +675,27 @@ void Simulation::WatchAnomalies(bool end_of_run) {
     if (active && p.riser_force_N > 0) riser_loaded_[i] = true;
     if (active && p.strain > kMaxPlausibleStrain && !strain_reported_[i]) {
       strain_reported_[i] = true;
-      RecordAnomaly(names[i] + " riser stretched to " + FormatNumber(100 * p.strain, 3) +
-                    " % strain (more than " + FormatNumber(100 * kMaxPlausibleStrain) +
-                    " %) at t = " + FormatNumber(current_.time_s, 6) + " s");
+      RecordAnomaly(static_cast<int>(i),
+                    names[i] + " riser stretched to " + FormatNumber(100 * p.strain, 3) +
+                        " % strain (more than " + FormatNumber(100 * kMaxPlausibleStrain) +
+                        " %) at t = " + FormatNumber(current_.time_s, 6) + " s");
     }
     // An open parachute that never loaded its riser: reported when it leaves (released) or at
     // the end of the run.
     if (active_since_s_[i] && !riser_loaded_[i] && (!active || end_of_run)) {
-      RecordAnomaly(names[i] + " was deployed at t = " + FormatNumber(*active_since_s_[i], 6) +
-                    " s but its riser never carried a load (to t = " +
-                    FormatNumber(current_.time_s, 6) + " s)");
+      RecordAnomaly(static_cast<int>(i),
+                    names[i] + " was deployed at t = " + FormatNumber(*active_since_s_[i], 6) +
+                        " s but its riser never carried a load (to t = " +
+                        FormatNumber(current_.time_s, 6) + " s)");
       riser_loaded_[i] = true;  // reported once
     }
   }
 }
 
-void Simulation::RecordAnomaly(const std::string& text) {
+void Simulation::RecordAnomaly(int parachute, const std::string& text) {
   anomalies_.push_back(text);
   warnings_.push_back("anomaly: " + text);
-  RecordEvent("anomaly", text, current_.time_s, y_work_);
+  RecordEvent("anomaly", EventKind::kAnomaly, parachute, text, current_.time_s, y_work_);
 }
 
 int Simulation::Residual(double t, const double* y, const double* yp, double* r) {
@@ -594,10 +791,12 @@ StatusOr<bool> Simulation::Advance() {
         const RootSpec root = roots_[i];
         switch (root.kind) {
           case RootKind::kGround:
-            RecordEvent("ground", "end of run", t, y_work_);
+            EndInflations(t, y_work_);
+            RecordEvent("ground", EventKind::kTouchdown, -1, "end of run", t, y_work_);
             return Finish("ground reached", t, y_work_.data()).ok();
           case RootKind::kStopAltitude:
-            RecordEvent("stop_altitude", "end of run", t, y_work_);
+            EndInflations(t, y_work_);
+            RecordEvent("stop_altitude", EventKind::kTouchdown, -1, "end of run", t, y_work_);
             return Finish("stop altitude reached", t, y_work_.data()).ok();
           case RootKind::kAltitudeEvent:
             if (Status s = FireEvent(root.index, t, &y_work_); !s.ok()) {
@@ -651,6 +850,7 @@ StatusOr<bool> Simulation::Advance() {
     ++sample_index_;
     if (last) return Finish("maximum time reached", t, y_work_.data()).ok();
     peaks_.Update(current_);
+    WatchInflations();
     WatchAnomalies(false);
     return true;
   }
@@ -675,15 +875,40 @@ Status Simulation::ApplyCommand(const mission::Action& action, const std::string
   const double t = current_.time_s;
   std::vector<double> y = y_work_;
   std::string what;
-  RecordEvent(name, "", t, y);
+  const size_t record = events_.size();
+  RecordEvent(name, EventKind::kCommand, ParachuteIndex(action.parachute), "", t, y);
   if (Status s = ApplyAction(action, t, &y, &what); !s.ok()) {
-    events_.pop_back();
+    events_.resize(record);
     return s;
   }
-  events_.back().what = what;
+  events_[record].what = what;
+  // What the timeline must not redo (ApplyTimelineAction).
+  CommandTrace& trace = commanded_[static_cast<size_t>(ParachuteIndex(action.parachute))];
+  switch (action.kind) {
+    case mission::ActionKind::kSnatch:
+      trace.deployed_s = t;
+      break;
+    case mission::ActionKind::kDisreef:
+      trace.disreefed_s = t;
+      break;
+    case mission::ActionKind::kBridleCut:
+      trace.bridles_cut_s = t;
+      break;
+    default:
+      break;
+  }
+  if (mode_.parachutes[static_cast<size_t>(ParachuteIndex(action.parachute))].status ==
+          physics::CanopyStatus::kReleased &&
+      !trace.released_s) {
+    trace.released_s = t;  // a release, or the last bridles cut
+  }
   y_work_ = y;
   if (Status s = ProcessDueTimes(t, &y_work_); !s.ok()) return s;
-  return RestartHere(t, y_work_);
+  if (Status s = RestartHere(t, y_work_); !s.ok()) return s;
+  // The state right after the command (the parachute deployed, released...), not the sample
+  // before it: it is what a reply to the command shows.
+  MakeSample(t, y_work_.data(), &current_);
+  return OkStatus();
 }
 
 Status Simulation::SetOutputInterval(double interval_s) {
@@ -704,8 +929,11 @@ Status Simulation::SetWind(const physics::WindProfile& wind) {
   if (!initialized_) return FailedPreconditionError("simulation not initialized");
   if (finished_) return FailedPreconditionError("the run has ended (" + finish_reason_ + ")");
   model_->SetWind(wind);
-  RecordEvent("command_set_wind", "wind changed", current_.time_s, y_work_);
-  return RestartHere(current_.time_s, y_work_);
+  RecordEvent("command_set_wind", EventKind::kCommand, -1, "wind changed", current_.time_s,
+              y_work_);
+  if (Status s = RestartHere(current_.time_s, y_work_); !s.ok()) return s;
+  MakeSample(current_.time_s, y_work_.data(), &current_);  // the new wind's airspeed, at once
+  return OkStatus();
 }
 
 Status Simulation::Deploy(const std::string& parachute) {

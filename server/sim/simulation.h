@@ -53,7 +53,18 @@ class Simulation : private solver::DaeSystem {
   /// Runs to the end, calling on_sample for every sample (the initial one included).
   Status Run(const std::function<void(const Sample&)>& on_sample);
 
-  // Commands, acting now (between samples); each is logged as an event named after it.
+  // Commands, acting now (between samples); each is logged as an event named after it (kind
+  // kCommand), followed by the parachute's own record (kDeployed, ...), and current() is the
+  // state right after it.
+  //
+  // A command takes precedence over the timeline: a timeline action it has made moot is skipped,
+  // not a fault, and the timeline entry's record says so. A timeline snatch of a parachute
+  // deployed by command, a release or bridle cut of one released by command, and a disreef to a
+  // stage a command has already reached are skipped; a timeline bridle cut after bridles were cut
+  // by command cuts what remains of its own count (the timeline's target: its cuts so far fewer
+  // bridles left). The entry still fires (its other actions, e.g. a mass change, apply; entries
+  // `after` it are scheduled as usual). Without commands, the timeline runs as written and an
+  // impossible action in it is a fault.
   Status Deploy(const std::string& parachute);   ///< snatch now
   Status Disreef(const std::string& parachute);  ///< start the next reefing stage now
   Status Release(const std::string& parachute);  ///< cut the riser now
@@ -125,19 +136,40 @@ class Simulation : private solver::DaeSystem {
   /// Handles everything due at time t (stop-time discontinuities); true if the mode changed.
   Status ProcessDueTimes(double t, std::vector<double>* y);
   Status FireEvent(int event_index, double t, std::vector<double>* y);
+  /// Applies one action and records the parachute's own event (kDeployed, ...) after the
+  /// record of its cause.
   Status ApplyAction(const mission::Action& action, double t, std::vector<double>* y,
                      std::string* what);
+  /// A timeline entry's action: skipped (with *what saying why) when a command has made it
+  /// moot, else ApplyAction.
+  Status ApplyTimelineAction(const mission::Action& action, double t, std::vector<double>* y,
+                             std::string* what);
   /// speed_m_s: the canopy's, for Knacke's rule.
   Status StartStage(int parachute, int stage, double t, double speed_m_s, std::string* what);
-  void RecordEvent(const std::string& name, const std::string& what, double t,
-                   const std::vector<double>& y);
+  /// The record of an event at (t, y): the flight condition there; with parachute >= 0 its
+  /// name and its own riser force.
+  EventRecord MakeRecord(const std::string& name, EventKind kind, int parachute,
+                         const std::string& what, double t, const std::vector<double>& y);
+  void RecordEvent(const std::string& name, EventKind kind, int parachute, const std::string& what,
+                   double t, const std::vector<double>& y);
+  // One inflation per parachute at a time: from the start of a stage (snatch or disreef) to the
+  // end of its fill, or to whatever ends it first (the next stage, a release, the end of the run).
+  void StartInflation(int parachute);
+  /// Keeps the largest riser force of each inflation in progress, at the current sample.
+  void WatchInflations();
+  /// Ends parachute's inflation, if one is in progress, with its kPeakLoad record (the state
+  /// at (t, y) counts as the inflation's last).
+  void EndInflation(int parachute, double t, const std::vector<double>& y);
+  void EndInflations(double t, const std::vector<double>& y);
+  /// Records kLineStretch for each deployed parachute whose riser has become taut since.
+  void WatchLineStretch(double t, const std::vector<double>& y);
   void MakeSample(double t, const double* y, Sample* sample);
   /// The model's warnings (the payload table's range) into warnings_, at the end of a run.
   void CollectModelWarnings();
   Status Finish(const std::string& reason, double t, const double* y);
   /// Checks the current sample for anomalies (at every sample and at the end of the run).
   void WatchAnomalies(bool end_of_run);
-  void RecordAnomaly(const std::string& text);
+  void RecordAnomaly(int parachute, const std::string& text);
   int ParachuteIndex(const std::string& name) const;
   Status ApplyCommand(const mission::Action& action, const std::string& name);
 
@@ -158,6 +190,23 @@ class Simulation : private solver::DaeSystem {
   long sample_index_ = 0;  ///< samples since sample_origin_s_
   double sample_origin_s_ = 0;
   double t_restart_ = 0;
+
+  // Per parachute: what operators did to it (for the timeline's precedence rules) and what the
+  // timeline itself has done (its disreefs and bridle cuts so far, applied or skipped).
+  struct CommandTrace {
+    std::optional<double> deployed_s, disreefed_s, released_s, bridles_cut_s;
+  };
+  std::vector<CommandTrace> commanded_;
+  std::vector<int> timeline_disreefs_;
+  std::vector<int> timeline_bridles_cut_;
+  struct InflationWatch {
+    bool open = false;
+    int stage = 0;  ///< 0-based stage inflating
+    bool has_peak = false;
+    EventRecord peak;  ///< the sample of the largest riser force so far
+  };
+  std::vector<InflationWatch> inflations_;
+  std::vector<bool> line_stretch_pending_;  ///< deployed, riser not yet taut
 
   Sample current_;
   std::vector<EventRecord> events_;

@@ -16,6 +16,23 @@
 namespace parasim::sim {
 namespace {
 
+/// The run's log (timeline entries, commands, the end, anomalies): what the event table lists.
+std::vector<EventRecord> RunLog(const Simulation& simulation) {
+  std::vector<EventRecord> log;
+  for (const EventRecord& e : simulation.events()) {
+    if (IsRunLogKind(e.kind)) log.push_back(e);
+  }
+  return log;
+}
+
+std::vector<EventRecord> OfKind(const Simulation& simulation, EventKind kind) {
+  std::vector<EventRecord> records;
+  for (const EventRecord& e : simulation.events()) {
+    if (e.kind == kind) records.push_back(e);
+  }
+  return records;
+}
+
 std::vector<Sample> RunAll(const mission::Mission& m, SimulationOptions options = {}) {
   Simulation simulation(std::make_shared<const mission::Mission>(m), options);
   std::vector<Sample> samples;
@@ -269,11 +286,13 @@ TEST(SimulationTest, DragAreaFollowsTheReefingScheduleAndEventsFireOnTime) {
   }
   Simulation simulation(std::make_shared<const mission::Mission>(m));
   ASSERT_TRUE(simulation.Run(nullptr).ok());
-  ASSERT_GE(simulation.events().size(), 2u);
-  EXPECT_EQ(simulation.events()[0].name, "snatch");
-  EXPECT_DOUBLE_EQ(simulation.events()[0].time_s, 1.0);
-  EXPECT_EQ(simulation.events()[1].name, "disreef");
-  EXPECT_DOUBLE_EQ(simulation.events()[1].time_s, 3.0);
+  // The log holds the timeline entries (the parachute's own records are in events() too).
+  const std::vector<EventRecord> log = RunLog(simulation);
+  ASSERT_GE(log.size(), 2u);
+  EXPECT_EQ(log[0].name, "snatch");
+  EXPECT_DOUBLE_EQ(log[0].time_s, 1.0);
+  EXPECT_EQ(log[1].name, "disreef");
+  EXPECT_DOUBLE_EQ(log[1].time_s, 3.0);
 }
 
 TEST(SimulationTest, KnackeFillTimeUsesTheDiameterTheStageOpensTo) {
@@ -311,8 +330,183 @@ TEST(SimulationTest, DeployCommandOpensTheParachuteNow) {
   ASSERT_TRUE(simulation.Advance().ok());
   EXPECT_NEAR(simulation.current().parachutes[0].drag_area_m2, 8 * 0.4 * std::pow(0.01 / 0.5, 2),
               1e-9);
-  EXPECT_EQ(simulation.events().back().name, "command_deploy");
-  EXPECT_DOUBLE_EQ(simulation.events().back().time_s, 0.5);
+  const std::vector<EventRecord> commands = OfKind(simulation, EventKind::kCommand);
+  ASSERT_EQ(commands.size(), 1u);  // the failed deploys left no record
+  EXPECT_EQ(commands[0].name, "command_deploy");
+  EXPECT_EQ(commands[0].parachute, "chute");
+  EXPECT_DOUBLE_EQ(commands[0].time_s, 0.5);
+}
+
+TEST(SimulationTest, AfterADeployCommandTheCurrentStateShowsTheParachuteInflating) {
+  mission::Mission m = SnatchMission(0.5);
+  m.events.clear();
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  ASSERT_TRUE(simulation.Initialize().ok());
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(simulation.Advance().ok());
+  ASSERT_EQ(simulation.current().parachutes[0].status, physics::CanopyStatus::kStowed);
+  ASSERT_TRUE(simulation.Deploy("chute").ok());
+  // The same instant, the state after the command: what a reply to it shows.
+  EXPECT_NEAR(simulation.current().time_s, 0.5, 1e-12);
+  EXPECT_EQ(simulation.current().parachutes[0].status, physics::CanopyStatus::kInflating);
+  EXPECT_EQ(simulation.current().parachutes[0].stage, 1);
+  ASSERT_TRUE(simulation.Release("chute").ok());
+  EXPECT_EQ(simulation.current().parachutes[0].status, physics::CanopyStatus::kReleased);
+}
+
+TEST(SimulationTest, ParachuteRecordsHaveTheirKindsAndTheParachuteAtTheirTimes) {
+  // Snatch at 1 s, stage 1 fills to 1.5 s; disreef at 3 s (2 s after the snatch), stage 2 fills
+  // to 3.5 s.
+  const mission::Mission m = SnatchMission(0.5);
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  std::vector<Sample> samples;
+  ASSERT_TRUE(simulation.Run([&](const Sample& s) { samples.push_back(s); }).ok());
+  for (const EventRecord& e : simulation.events()) {
+    if (e.kind == EventKind::kTimeline || !IsRunLogKind(e.kind)) {
+      EXPECT_EQ(e.parachute, "chute") << e.name;
+    }
+  }
+  const std::vector<EventRecord> deployed = OfKind(simulation, EventKind::kDeployed);
+  ASSERT_EQ(deployed.size(), 1u);
+  EXPECT_EQ(deployed[0].name, "chute.deployed");
+  EXPECT_DOUBLE_EQ(deployed[0].time_s, 1.0);
+  const std::vector<EventRecord> disreefed = OfKind(simulation, EventKind::kDisreefed);
+  ASSERT_EQ(disreefed.size(), 1u);
+  EXPECT_EQ(disreefed[0].name, "chute.stage2_disreefed");
+  EXPECT_DOUBLE_EQ(disreefed[0].time_s, 3.0);
+  const std::vector<EventRecord> inflated = OfKind(simulation, EventKind::kInflated);
+  ASSERT_EQ(inflated.size(), 2u);
+  EXPECT_EQ(inflated[0].name, "chute.stage1_inflated");
+  EXPECT_NEAR(inflated[0].time_s, 1.5, 1e-9);
+  EXPECT_EQ(inflated[1].name, "chute.stage2_inflated");
+  EXPECT_NEAR(inflated[1].time_s, 3.5, 1e-9);
+
+  // Line stretch: the first time the riser is taut after the snatch; no sample before is.
+  const std::vector<EventRecord> stretch = OfKind(simulation, EventKind::kLineStretch);
+  ASSERT_EQ(stretch.size(), 1u);
+  EXPECT_GE(stretch[0].time_s, 1.0);
+  for (const Sample& s : samples) {
+    if (s.time_s < stretch[0].time_s - 1e-9) {
+      EXPECT_FALSE(s.parachutes[0].taut) << s.time_s;
+    }
+  }
+
+  // One peak per inflation: the largest riser force of the time history within it.
+  const std::vector<EventRecord> peaks = OfKind(simulation, EventKind::kPeakLoad);
+  ASSERT_EQ(peaks.size(), 2u);
+  const double windows[2][2] = {{1.0, 1.5}, {3.0, 3.5}};
+  for (int k = 0; k < 2; ++k) {
+    double largest_N = -1, at_s = 0;
+    for (const Sample& s : samples) {
+      if (s.time_s < windows[k][0] - 1e-9 || s.time_s > windows[k][1] + 1e-9) continue;
+      if (s.parachutes[0].riser_force_N > largest_N) {
+        largest_N = s.parachutes[0].riser_force_N;
+        at_s = s.time_s;
+      }
+    }
+    EXPECT_EQ(peaks[k].name, "chute.stage" + std::to_string(k + 1) + "_peak_load");
+    EXPECT_GT(largest_N, 0.0);
+    EXPECT_NEAR(peaks[k].parachute_riser_force_N, largest_N, 1e-9 * largest_N) << k;
+    EXPECT_NEAR(peaks[k].time_s, at_s, 1e-9) << k;
+    EXPECT_NEAR(peaks[k].riser_force_N, largest_N, 1e-9 * largest_N) << "one parachute: the total";
+  }
+  // Each peak is recorded when its inflation ends: right after the stage's inflated record.
+  for (size_t i = 0; i + 1 < simulation.events().size(); ++i) {
+    if (simulation.events()[i].kind == EventKind::kInflated) {
+      EXPECT_EQ(simulation.events()[i + 1].kind, EventKind::kPeakLoad);
+    }
+  }
+}
+
+TEST(SimulationTest, AnInflationCutShortByADisreefOrAReleaseStillGetsItsPeak) {
+  mission::Mission m = SnatchMission(0.5);
+  m.events.resize(1);  // the snatch at 1 s only
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  ASSERT_TRUE(simulation.Initialize().ok());
+  while (simulation.current().time_s < 1.2 - 1e-9) ASSERT_TRUE(simulation.Advance().ok());
+  ASSERT_TRUE(simulation.Disreef("chute").ok());  // stage 1 still filling
+  while (simulation.current().time_s < 1.3 - 1e-9) ASSERT_TRUE(simulation.Advance().ok());
+  ASSERT_TRUE(simulation.Release("chute").ok());  // stage 2 still filling
+  ASSERT_TRUE(simulation.Advance().ok());
+  const std::vector<EventRecord> peaks = OfKind(simulation, EventKind::kPeakLoad);
+  ASSERT_EQ(peaks.size(), 2u);
+  EXPECT_EQ(peaks[0].name, "chute.stage1_peak_load");
+  EXPECT_GE(peaks[0].time_s, 1.0);
+  EXPECT_LE(peaks[0].time_s, 1.2 + 1e-9);
+  EXPECT_EQ(peaks[1].name, "chute.stage2_peak_load");
+  EXPECT_GE(peaks[1].time_s, 1.2 - 1e-9);
+  EXPECT_LE(peaks[1].time_s, 1.3 + 1e-9);
+  EXPECT_TRUE(OfKind(simulation, EventKind::kInflated).empty());  // neither stage filled
+  EXPECT_EQ(OfKind(simulation, EventKind::kReleased).size(), 1u);
+}
+
+TEST(SimulationTest, ACommandTakesPrecedenceOverTheTimeline) {
+  // Deployed by command at 0.5 s: the timeline's snatch at 1 s is skipped, not a fault; the
+  // disreef 2 s after the snatch entry still fires (at 3 s) and opens stage 2.
+  {
+    const mission::Mission m = SnatchMission(0.5);
+    Simulation simulation(std::make_shared<const mission::Mission>(m));
+    ASSERT_TRUE(simulation.Initialize().ok());
+    while (simulation.current().time_s < 0.5 - 1e-9) ASSERT_TRUE(simulation.Advance().ok());
+    ASSERT_TRUE(simulation.Deploy("chute").ok());
+    const Status run = simulation.Run(nullptr);
+    ASSERT_TRUE(run.ok()) << run.ToString();
+    const std::vector<EventRecord> log = RunLog(simulation);
+    ASSERT_GE(log.size(), 3u);
+    EXPECT_EQ(log[0].name, "command_deploy");
+    EXPECT_EQ(log[1].name, "snatch");
+    EXPECT_DOUBLE_EQ(log[1].time_s, 1.0);
+    EXPECT_NE(log[1].what.find("skipped: chute was already deployed by command at t = 0.5 s"),
+              std::string::npos)
+        << log[1].what;
+    EXPECT_EQ(log[2].name, "disreef");
+    EXPECT_DOUBLE_EQ(log[2].time_s, 3.0);
+    EXPECT_EQ(OfKind(simulation, EventKind::kDeployed).size(), 1u);
+    EXPECT_EQ(OfKind(simulation, EventKind::kDisreefed).size(), 1u);
+    EXPECT_EQ(simulation.current().parachutes[0].stage, 2);
+    EXPECT_EQ(simulation.current().parachutes[0].status, physics::CanopyStatus::kOpen);
+  }
+  // Disreefed by command to stage 2 at 2 s: the timeline's disreef to stage 2 is skipped.
+  {
+    const mission::Mission m = SnatchMission(0.5);
+    Simulation simulation(std::make_shared<const mission::Mission>(m));
+    ASSERT_TRUE(simulation.Initialize().ok());
+    while (simulation.current().time_s < 2.0 - 1e-9) ASSERT_TRUE(simulation.Advance().ok());
+    ASSERT_TRUE(simulation.Disreef("chute").ok());
+    ASSERT_TRUE(simulation.Run(nullptr).ok());
+    const std::vector<EventRecord> log = RunLog(simulation);
+    ASSERT_GE(log.size(), 3u);
+    EXPECT_EQ(log[2].name, "disreef");
+    EXPECT_NE(log[2].what.find("skipped: chute was already in stage 2, disreefed by command"),
+              std::string::npos)
+        << log[2].what;
+    EXPECT_EQ(OfKind(simulation, EventKind::kDisreefed).size(), 1u);
+  }
+  // Released by command: the timeline's disreef is skipped.
+  {
+    const mission::Mission m = SnatchMission(0.5);
+    Simulation simulation(std::make_shared<const mission::Mission>(m));
+    ASSERT_TRUE(simulation.Initialize().ok());
+    while (simulation.current().time_s < 2.0 - 1e-9) ASSERT_TRUE(simulation.Advance().ok());
+    ASSERT_TRUE(simulation.Release("chute").ok());
+    ASSERT_TRUE(simulation.Run(nullptr).ok());
+    const std::vector<EventRecord> log = RunLog(simulation);
+    ASSERT_GE(log.size(), 3u);
+    EXPECT_NE(log[2].what.find("skipped: chute was already released by command"), std::string::npos)
+        << log[2].what;
+  }
+}
+
+TEST(SimulationTest, WithoutCommandsAnImpossibleTimelineActionIsStillAFault) {
+  mission::Mission m = SnatchMission(0.5);
+  mission::Event again = m.events[0];
+  again.name = "snatch_again";
+  again.trigger.time_s = 2.0;
+  m.events.push_back(again);
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  const Status run = simulation.Run(nullptr);
+  EXPECT_EQ(run.code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(run.message().find("chute is inflating, not stowed"), std::string::npos)
+      << run.message();
 }
 
 TEST(SimulationTest, BodyInASteadyWindDriftsWithIt) {
