@@ -2,11 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "mission/mission_loader.h"
 #include "physics/atmosphere.h"
 #include "physics/parachute.h"
 #include "physics/quaternion.h"
@@ -494,6 +497,97 @@ TEST(SimulationTest, ACommandTakesPrecedenceOverTheTimeline) {
     EXPECT_NE(log[2].what.find("skipped: chute was already released by command"), std::string::npos)
         << log[2].what;
   }
+}
+
+// The ARD mission (config/missions/ard.yaml) with an operator acting ahead of its timeline: the
+// run reaches the ground, and the timeline entry the command made moot says it was skipped.
+class ArdCommandTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    mission_ = std::make_shared<const mission::Mission>(
+        mission::LoadMission(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml"));
+  }
+  /// Runs to t_s, applies the command, runs to the end.
+  std::unique_ptr<Simulation> RunWith(double t_s,
+                                      const std::function<Status(Simulation&)>& command) {
+    auto simulation = std::make_unique<Simulation>(mission_);
+    EXPECT_TRUE(simulation->Initialize().ok());
+    while (simulation->current().time_s < t_s - 1e-9) {
+      StatusOr<bool> more = simulation->Advance();
+      EXPECT_TRUE(more.ok() && *more);
+      if (!more.ok() || !*more) return simulation;
+    }
+    const Status applied = command(*simulation);
+    EXPECT_TRUE(applied.ok()) << applied.ToString();
+    const Status run = simulation->Run(nullptr);
+    EXPECT_TRUE(run.ok()) << run.ToString();
+    EXPECT_EQ(simulation->finish_reason(), "ground reached");
+    return simulation;
+  }
+  static const EventRecord* Find(const Simulation& simulation, const std::string& name) {
+    for (const EventRecord& e : simulation.events()) {
+      if (e.name == name) return &e;
+    }
+    return nullptr;
+  }
+  static std::shared_ptr<const mission::Mission> mission_;
+};
+std::shared_ptr<const mission::Mission> ArdCommandTest::mission_;
+
+TEST_F(ArdCommandTest, MainDeployedAtHalfASecondSkipsTheTimelinesSnatch) {
+  std::unique_ptr<Simulation> simulation =
+      RunWith(0.5, [](Simulation& s) { return s.Deploy("main"); });
+  const EventRecord* snatch = Find(*simulation, "main_snatch");
+  ASSERT_NE(snatch, nullptr);
+  EXPECT_NEAR(snatch->time_s, 82.30, 1e-9);
+  EXPECT_NE(snatch->what.find("snatch main skipped: main was already deployed by command at t = "
+                              "0.5 s"),
+            std::string::npos)
+      << snatch->what;
+  EXPECT_NE(snatch->what.find("mass 2590 kg"), std::string::npos) << "its other action applies";
+  std::vector<std::string> main_records;
+  for (const EventRecord& e : simulation->events()) {
+    if (e.parachute == "main" && !IsRunLogKind(e.kind)) main_records.push_back(e.name);
+  }
+  // Deployed once (by the command), then disreefed by the timeline's two stages.
+  EXPECT_EQ(std::count(main_records.begin(), main_records.end(), "main.deployed"), 1);
+  EXPECT_EQ(std::count(main_records.begin(), main_records.end(), "main.stage2_disreefed"), 1);
+  EXPECT_EQ(std::count(main_records.begin(), main_records.end(), "main.stage3_disreefed"), 1);
+  EXPECT_EQ(std::count(main_records.begin(), main_records.end(), "main.stage3_inflated"), 1);
+}
+
+TEST_F(ArdCommandTest, DrogueReleasedEarlySkipsTheTimelinesBridleCut) {
+  std::unique_ptr<Simulation> simulation =
+      RunWith(20.0, [](Simulation& s) { return s.Release("drogue"); });
+  const EventRecord* cut = Find(*simulation, "drogue_bridles_cut");
+  ASSERT_NE(cut, nullptr);
+  EXPECT_NE(cut->what.find("skipped: drogue was already released by command at t = 20 s"),
+            std::string::npos)
+      << cut->what;
+  ASSERT_NE(Find(*simulation, "main_snatch"), nullptr);  // the rest of the timeline goes on
+  EXPECT_EQ(simulation->current().parachutes[0].status, physics::CanopyStatus::kReleased);
+}
+
+TEST_F(ArdCommandTest, AllDrogueBridlesCutEarlySkipTheTimelinesCut) {
+  std::unique_ptr<Simulation> simulation =
+      RunWith(20.0, [](Simulation& s) { return s.CutBridles("drogue", 3); });
+  const EventRecord* cut = Find(*simulation, "drogue_bridles_cut");
+  ASSERT_NE(cut, nullptr);
+  EXPECT_NE(cut->what.find("skipped: drogue was already released by command at t = 20 s"),
+            std::string::npos)
+      << cut->what;
+  ASSERT_NE(Find(*simulation, "main_bridle1_cut"), nullptr);
+}
+
+TEST_F(ArdCommandTest, OneDrogueBridleCutEarlyLeavesTheTimelineTheOtherTwo) {
+  std::unique_ptr<Simulation> simulation =
+      RunWith(20.0, [](Simulation& s) { return s.CutBridles("drogue", 1); });
+  const EventRecord* cut = Find(*simulation, "drogue_bridles_cut");
+  ASSERT_NE(cut, nullptr);
+  EXPECT_NE(cut->what.find("cut 2 bridle(s) of drogue: released (of 3: the others were cut by "
+                           "command at t = 20 s)"),
+            std::string::npos)
+      << cut->what;
 }
 
 TEST(SimulationTest, WithoutCommandsAnImpossibleTimelineActionIsStillAFault) {
