@@ -12,6 +12,20 @@ const char* EventKindName(EventKind kind) {
   switch (kind) {
     case EventKind::kTimeline:
       return "timeline";
+    case EventKind::kParachuteDeployed:
+      return "parachute_deployed";
+    case EventKind::kParachuteLineStretch:
+      return "parachute_line_stretch";
+    case EventKind::kParachuteInflated:
+      return "parachute_inflated";
+    case EventKind::kParachuteDisreefed:
+      return "parachute_disreefed";
+    case EventKind::kParachuteReleased:
+      return "parachute_released";
+    case EventKind::kBridleCut:
+      return "bridle_cut";
+    case EventKind::kPeakLoad:
+      return "peak_load";
     case EventKind::kTouchdown:
       return "touchdown";
     case EventKind::kStatusChanged:
@@ -71,7 +85,7 @@ Status Recorder::Open(const std::string& data_dir, const Session& session, int r
   writer_ = std::make_unique<sim::CsvWriter>(state_, session.parachute_names(),
                                              session.model_kind() == sim::ModelKind::kSm2);
   std::fputs(
-      "seq,sim_time_s,wall_time_ns,name,kind,altitude_m,airspeed_m_s,load_factor_g,"
+      "seq,sim_time_s,wall_time_ns,name,kind,parachute,altitude_m,airspeed_m_s,load_factor_g,"
       "riser_force_N,message\n",
       events_);
   return OkStatus();
@@ -83,11 +97,11 @@ void Recorder::WriteSample(const sim::Sample& sample) {
 
 void Recorder::WriteEvent(const SessionEvent& e, int64_t wall_time_ns) {
   if (!events_) return;
-  std::fprintf(events_, "%llu,%.6f,%lld,%s,%s,%.9g,%.9g,%.9g,%.9g,%s\n",
+  std::fprintf(events_, "%llu,%.6f,%lld,%s,%s,%s,%.9g,%.9g,%.9g,%.9g,%s\n",
                static_cast<unsigned long long>(e.seq), e.sim_time_s,
-               static_cast<long long>(wall_time_ns), e.name.c_str(), EventKindName(e.kind),
-               e.altitude_m, e.airspeed_m_s, e.load_factor_g, e.riser_force_N,
-               Quoted(e.message).c_str());
+               static_cast<long long>(wall_time_ns), Quoted(e.name).c_str(), EventKindName(e.kind),
+               Quoted(e.parachute_name).c_str(), e.altitude_m, e.airspeed_m_s, e.load_factor_g,
+               e.riser_force_N, Quoted(e.message).c_str());
   Flush();
 }
 

@@ -51,6 +51,36 @@ const char* SessionStatusName(SessionStatus status) {
   return "?";
 }
 
+EventKind SessionEventKind(sim::EventKind kind) {
+  switch (kind) {
+    case sim::EventKind::kTimeline:
+      return EventKind::kTimeline;
+    case sim::EventKind::kCommand:
+      return EventKind::kCommandApplied;
+    case sim::EventKind::kTouchdown:
+      return EventKind::kTouchdown;
+    case sim::EventKind::kAnomaly:
+      // The IDL has no kind for a physically implausible result: it travels as a timeline-kind
+      // event named "anomaly", with its parachute (docs/protocol.md, "Events").
+      return EventKind::kTimeline;
+    case sim::EventKind::kDeployed:
+      return EventKind::kParachuteDeployed;
+    case sim::EventKind::kLineStretch:
+      return EventKind::kParachuteLineStretch;
+    case sim::EventKind::kInflated:
+      return EventKind::kParachuteInflated;
+    case sim::EventKind::kDisreefed:
+      return EventKind::kParachuteDisreefed;
+    case sim::EventKind::kReleased:
+      return EventKind::kParachuteReleased;
+    case sim::EventKind::kBridleCut:
+      return EventKind::kBridleCut;
+    case sim::EventKind::kPeakLoad:
+      return EventKind::kPeakLoad;
+  }
+  return EventKind::kTimeline;
+}
+
 Session::Session(std::string id, std::shared_ptr<const mission::Mission> mission,
                  const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
                  int64_t wall_now_ns)
@@ -153,9 +183,8 @@ void Session::PublishNewEvents(int64_t wall_now_ns) {
     SessionEvent e;
     e.seq = ++event_seq_;
     e.name = r.name;
-    e.kind = r.name.rfind("command_", 0) == 0                    ? EventKind::kCommandApplied
-             : (r.name == "ground" || r.name == "stop_altitude") ? EventKind::kTouchdown
-                                                                 : EventKind::kTimeline;
+    e.kind = SessionEventKind(r.kind);
+    e.parachute_name = r.parachute;
     e.message = r.what;
     e.sim_time_s = r.time_s;
     e.altitude_m = r.altitude_m;

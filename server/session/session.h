@@ -30,19 +30,30 @@ enum class SessionStatus { kCreated, kRunning, kPaused, kFinished, kFaulted };
 const char* ClockModeName(ClockMode mode);
 const char* SessionStatusName(SessionStatus status);
 
-/// Kinds of session events (mirrors the IDL's EventKind).
+/// Kinds of session events (the IDL's EventKind, in its order; docs/protocol.md, "Events").
 enum class EventKind {
-  kTimeline,   ///< a mission timeline entry fired
-  kTouchdown,  ///< the run reached the ground (or its stop altitude)
+  kTimeline,              ///< a mission timeline entry fired (or an anomaly, named "anomaly")
+  kParachuteDeployed,     ///< a parachute left its bag (by the timeline or a command)
+  kParachuteLineStretch,  ///< its riser first carried load: the snatch begins
+  kParachuteInflated,     ///< a reefing stage reached its full drag area
+  kParachuteDisreefed,    ///< the next reefing stage started
+  kParachuteReleased,     ///< the parachute left the vehicle
+  kBridleCut,             ///< one or more bridles cut
+  kPeakLoad,              ///< the largest riser force of one inflation
+  kTouchdown,             ///< the run reached the ground (or its stop altitude)
   kStatusChanged,
   kFault,
   kCommandApplied,  ///< a command changed the simulation (deploy, set, ...)
 };
 
+/// The session kind of a simulation record (one to one, but anomalies: kTimeline).
+EventKind SessionEventKind(sim::EventKind kind);
+
 struct SessionEvent {
   uint64_t seq = 0;
   std::string name;
   EventKind kind = EventKind::kTimeline;
+  std::string parachute_name;  ///< the parachute concerned, empty if none
   std::string message;
   double sim_time_s = 0;
   double altitude_m = 0;

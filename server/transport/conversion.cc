@@ -25,6 +25,20 @@ idl::EventKind ToIdlEventKind(session::EventKind kind) {
   switch (kind) {
     case session::EventKind::kTimeline:
       return idl::TIMELINE_EVENT;
+    case session::EventKind::kParachuteDeployed:
+      return idl::PARACHUTE_DEPLOYED;
+    case session::EventKind::kParachuteLineStretch:
+      return idl::PARACHUTE_LINE_STRETCH;
+    case session::EventKind::kParachuteInflated:
+      return idl::PARACHUTE_INFLATED;
+    case session::EventKind::kParachuteDisreefed:
+      return idl::PARACHUTE_DISREEFED;
+    case session::EventKind::kParachuteReleased:
+      return idl::PARACHUTE_RELEASED;
+    case session::EventKind::kBridleCut:
+      return idl::BRIDLE_CUT;
+    case session::EventKind::kPeakLoad:
+      return idl::PEAK_LOAD;
     case session::EventKind::kTouchdown:
       return idl::TOUCHDOWN;
     case session::EventKind::kStatusChanged:
@@ -166,6 +180,7 @@ idl::Event ToIdlEvent(const std::string& server_id, const session::SessionInfoVi
   out.wall_time_ns(wall_time_ns);
   out.name(Bounded(e.name, 64));
   out.kind(ToIdlEventKind(e.kind));
+  out.parachute_name(Bounded(e.parachute_name, 32));
   out.altitude_m(e.altitude_m);
   out.airspeed_m_s(e.airspeed_m_s);
   out.load_factor_g(e.load_factor_g);

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "mission/mission_loader.h"
@@ -121,6 +123,13 @@ TEST(SessionTest, LockstepAdvancesOnlyOnStepsAndIsDeterministic) {
   EXPECT_EQ(a->current().e1, b->current().e1);
 }
 
+const SessionEvent* FindEvent(const RecordingSink& sink, const std::string& name) {
+  for (const SessionEvent& e : sink.events) {
+    if (e.name == name) return &e;
+  }
+  return nullptr;
+}
+
 TEST(SessionTest, DeployOpensTheParachuteAtTheCommandedTime) {
   RecordingSink sink;
   auto s = Make(ClockMode::kLockstep, &sink);
@@ -128,20 +137,110 @@ TEST(SessionTest, DeployOpensTheParachuteAtTheCommandedTime) {
   ASSERT_NEAR(s->current().time_s, 1.0, 1e-9);
   EXPECT_EQ(s->current().parachutes[0].drag_area_m2, 0.0);
   ASSERT_TRUE(s->Deploy("drogue", 0).ok());
-  const SessionEvent& e = sink.events.back();
-  EXPECT_EQ(e.name, "command_deploy");
-  EXPECT_EQ(e.kind, EventKind::kCommandApplied);
-  EXPECT_DOUBLE_EQ(e.sim_time_s, 1.0);
+  // What the reply carries and the stream's latest: the state right after the command.
+  EXPECT_EQ(s->current().parachutes[0].status, physics::CanopyStatus::kInflating);
+  EXPECT_EQ(s->current().parachutes[0].stage, 1);
+  EXPECT_EQ(sink.states.back().sample.parachutes[0].status, physics::CanopyStatus::kInflating);
+  EXPECT_DOUBLE_EQ(sink.states.back().sample.time_s, 1.0);
+  const SessionEvent* command = FindEvent(sink, "command_deploy");
+  ASSERT_NE(command, nullptr);
+  EXPECT_EQ(command->kind, EventKind::kCommandApplied);
+  EXPECT_EQ(command->parachute_name, "drogue");
+  EXPECT_DOUBLE_EQ(command->sim_time_s, 1.0);
+  const SessionEvent* deployed = FindEvent(sink, "drogue.deployed");
+  ASSERT_NE(deployed, nullptr);
+  EXPECT_EQ(deployed->kind, EventKind::kParachuteDeployed);
+  EXPECT_EQ(deployed->parachute_name, "drogue");
   ASSERT_TRUE(s->Step(10, 0, 0).ok());
   EXPECT_GT(s->current().parachutes[0].drag_area_m2, 0.0);
   EXPECT_EQ(s->current().parachutes[0].status, physics::CanopyStatus::kInflating);
-  // The timeline's own snatch at 3.34 s now fails: the drogue is deployed. That is a timeline
-  // error of this run, which faults the session with the reason.
-  const Status later = s->Step(300, 0, 0);
-  EXPECT_EQ(later.code(), StatusCode::kInternal);
-  EXPECT_EQ(s->status(), SessionStatus::kFaulted);
-  EXPECT_NE(s->fault_reason().find("drogue is inflating"), std::string::npos) << s->fault_reason();
-  EXPECT_EQ(sink.events.back().kind, EventKind::kStatusChanged);
+  // The command takes precedence over the timeline: its own snatch at 3.34 s is skipped, and
+  // the session runs on (it used to fault here).
+  ASSERT_TRUE(s->Step(300, 0, 0).ok());
+  EXPECT_EQ(s->status(), SessionStatus::kRunning);
+  const SessionEvent* snatch = FindEvent(sink, "drogue_snatch");
+  ASSERT_NE(snatch, nullptr);
+  EXPECT_EQ(snatch->kind, EventKind::kTimeline);
+  EXPECT_NE(snatch->message.find("skipped: drogue was already deployed by command at t = 1 s"),
+            std::string::npos)
+      << snatch->message;
+}
+
+TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
+  // The ARD mission with a SET and an early DEPLOY of the main, run to the ground; and a copy
+  // whose timeline releases a stowed parachute, which faults its session.
+  RecordingSink sink;
+  auto s = Make(ClockMode::kLockstep, &sink);
+  ASSERT_TRUE(s->Step(50, 0, 0).ok());
+  ASSERT_TRUE(s->Set("time_scale", "2", 0).ok());
+  ASSERT_TRUE(s->Deploy("main", 0).ok());
+  UntilCondition until;
+  until.kind = UntilCondition::Kind::kAltitude;
+  until.value = -1e9;  // the end of the run
+  ASSERT_TRUE(s->RunUntil(until, 0).ok());
+  EXPECT_EQ(s->status(), SessionStatus::kFinished);
+
+  mission::Mission faulty = *Ard();
+  mission::Event bad;
+  bad.name = "release_too_soon";
+  bad.trigger.kind = mission::TriggerKind::kTime;
+  bad.trigger.time_s = 1.0;
+  bad.actions = {mission::Action{mission::ActionKind::kRelease, "main", 1, {}}};
+  faulty.events.push_back(bad);
+  RecordingSink faulty_sink;
+  StatusOr<std::unique_ptr<Session>> f =
+      Session::Create("s2", std::make_shared<const mission::Mission>(faulty),
+                      SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, {}, &faulty_sink, 0);
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  EXPECT_EQ((*f)->Step(200, 0, 0).code(), StatusCode::kInternal);
+  EXPECT_EQ((*f)->status(), SessionStatus::kFaulted);
+
+  std::vector<SessionEvent> events = sink.events;
+  events.insert(events.end(), faulty_sink.events.begin(), faulty_sink.events.end());
+  // Every enumerator of idl/parasim.idl's EventKind, in its order.
+  const EventKind all[] = {EventKind::kTimeline,
+                           EventKind::kParachuteDeployed,
+                           EventKind::kParachuteLineStretch,
+                           EventKind::kParachuteInflated,
+                           EventKind::kParachuteDisreefed,
+                           EventKind::kParachuteReleased,
+                           EventKind::kBridleCut,
+                           EventKind::kPeakLoad,
+                           EventKind::kTouchdown,
+                           EventKind::kStatusChanged,
+                           EventKind::kFault,
+                           EventKind::kCommandApplied};
+  const std::vector<std::string> parachutes = s->parachute_names();
+  for (EventKind kind : all) {
+    int count = 0;
+    for (const SessionEvent& e : events) {
+      if (e.kind != kind) continue;
+      ++count;
+      const bool about_a_parachute =
+          kind != EventKind::kTimeline && kind != EventKind::kTouchdown &&
+          kind != EventKind::kStatusChanged && kind != EventKind::kFault &&
+          kind != EventKind::kCommandApplied;
+      if (about_a_parachute) {
+        EXPECT_NE(std::find(parachutes.begin(), parachutes.end(), e.parachute_name),
+                  parachutes.end())
+            << e.name << ": '" << e.parachute_name << "'";
+      }
+    }
+    EXPECT_GT(count, 0) << "no event of kind " << static_cast<int>(kind);
+  }
+  // Both parachutes went through their inflations: one peak load per stage each.
+  int drogue_peaks = 0, main_peaks = 0;
+  for (const SessionEvent& e : sink.events) {
+    if (e.kind != EventKind::kPeakLoad) continue;
+    drogue_peaks += e.parachute_name == "drogue";
+    main_peaks += e.parachute_name == "main";
+  }
+  EXPECT_EQ(drogue_peaks, 2);
+  EXPECT_EQ(main_peaks, 3);
+  // The event sequence numbers count every event once.
+  for (size_t i = 1; i < sink.events.size(); ++i) {
+    EXPECT_EQ(sink.events[i].seq, sink.events[i - 1].seq + 1);
+  }
 }
 
 TEST(SessionTest, CommandsInTheWrongStatusOrWithBadValuesSayWhy) {
