@@ -73,12 +73,12 @@ const char* EventKindName(EventKind kind);
 bool IsRunLogKind(EventKind kind);
 
 /// One event of a run. Records are kept in the order they are made; all hold the flight
-/// condition at time_s. A kPeakLoad record is made when its inflation ends (at the end of the
-/// stage's fill, when the next stage starts before that, at a release or at the end of the run)
-/// and holds the sample of the largest riser force of that parachute since the inflation began
-/// (its snatch or its disreef): one record per inflation, at the output samples and the
-/// inflation's end, like the run's Peaks; its time is the peak's, earlier than the records made
-/// just before it.
+/// condition at time_s. A kPeakLoad record holds the sample of the largest riser force of one
+/// inflation of a parachute: from the start of a stage (its snatch or disreef) through the end
+/// of its fill, and on while the force still rises after it (the elastic riser lags the canopy),
+/// at the output samples and the fill's end, like the run's Peaks. It is made when that
+/// inflation has peaked (or when the next stage, a release or the end of the run cuts it short),
+/// so its time is earlier than that of the records made just before it.
 struct EventRecord {
   std::string name;
   EventKind kind = EventKind::kTimeline;

@@ -218,10 +218,11 @@ Status Simulation::ProcessDueTimes(double t, std::vector<double>* y) {
           p.status = physics::CanopyStatus::kOpen;
         }
         const int index = static_cast<int>(i);
-        const std::string stage = "stage" + std::to_string(p.stage + 1);
-        RecordEvent(m.parachutes[i].name + "." + stage + "_inflated", EventKind::kInflated, index,
-                    m.parachutes[i].name + " " + stage + " at its full drag area", t, *y);
-        EndInflation(index, t, *y);
+        const std::string stage = std::to_string(p.stage + 1);
+        RecordEvent(m.parachutes[i].name + ".stage" + stage + "_inflated", EventKind::kInflated,
+                    index, m.parachutes[i].name + " stage " + stage + " at its full drag area", t,
+                    *y);
+        InflationFilled(index, t, *y);
         changed = true;
       }
     }
@@ -539,39 +540,62 @@ void Simulation::RecordEvent(const std::string& name, EventKind kind, int parach
 void Simulation::StartInflation(int parachute) {
   InflationWatch& w = inflations_[static_cast<size_t>(parachute)];
   w.open = true;
+  w.filled = false;
   w.stage = mode_.parachutes[static_cast<size_t>(parachute)].stage;
   w.has_peak = false;
+}
+
+bool Simulation::OfferPeak(InflationWatch* w, const EventRecord& candidate) {
+  if (w->has_peak && candidate.parachute_riser_force_N <= w->peak.parachute_riser_force_N) {
+    return false;
+  }
+  w->has_peak = true;
+  w->peak = candidate;
+  return true;
 }
 
 void Simulation::WatchInflations() {
   for (size_t i = 0; i < inflations_.size() && i < current_.parachutes.size(); ++i) {
     InflationWatch& w = inflations_[i];
-    const double force_N = current_.parachutes[i].riser_force_N;
-    if (!w.open || (w.has_peak && force_N <= w.peak.parachute_riser_force_N)) continue;
-    w.has_peak = true;
-    w.peak.time_s = current_.time_s;
-    w.peak.altitude_m = current_.altitude_m;
-    w.peak.airspeed_m_s = current_.airspeed_m_s;
-    w.peak.load_factor_g = current_.load_factor_g;
-    w.peak.riser_force_N = 0;
-    for (const ParachuteSample& p : current_.parachutes) w.peak.riser_force_N += p.riser_force_N;
-    w.peak.parachute_riser_force_N = force_N;
+    if (!w.open) continue;
+    EventRecord candidate;
+    candidate.time_s = current_.time_s;
+    candidate.altitude_m = current_.altitude_m;
+    candidate.airspeed_m_s = current_.airspeed_m_s;
+    candidate.load_factor_g = current_.load_factor_g;
+    for (const ParachuteSample& p : current_.parachutes) candidate.riser_force_N += p.riser_force_N;
+    candidate.parachute_riser_force_N = current_.parachutes[i].riser_force_N;
+    // After the fill, the first sample that is no new maximum: the opening load has peaked.
+    if (!OfferPeak(&w, candidate) && w.filled) CloseInflation(static_cast<int>(i));
+  }
+}
+
+void Simulation::InflationFilled(int parachute, double t, const std::vector<double>& y) {
+  InflationWatch& w = inflations_[static_cast<size_t>(parachute)];
+  if (!w.open) return;
+  w.filled = true;
+  if (!OfferPeak(&w, MakeRecord("", EventKind::kPeakLoad, parachute, "", t, y))) {
+    CloseInflation(parachute);
   }
 }
 
 void Simulation::EndInflation(int parachute, double t, const std::vector<double>& y) {
   InflationWatch& w = inflations_[static_cast<size_t>(parachute)];
   if (!w.open) return;
+  OfferPeak(&w, MakeRecord("", EventKind::kPeakLoad, parachute, "", t, y));
+  CloseInflation(parachute);
+}
+
+void Simulation::CloseInflation(int parachute) {
+  InflationWatch& w = inflations_[static_cast<size_t>(parachute)];
   w.open = false;
   const std::string& name = mission_->parachutes[static_cast<size_t>(parachute)].name;
-  const std::string stage = "stage" + std::to_string(w.stage + 1);
-  EventRecord last = MakeRecord("", EventKind::kPeakLoad, parachute, "", t, y);
-  EventRecord peak =
-      w.has_peak && w.peak.parachute_riser_force_N >= last.parachute_riser_force_N ? w.peak : last;
-  peak.name = name + "." + stage + "_peak_load";
+  const std::string stage = std::to_string(w.stage + 1);
+  EventRecord peak = w.peak;
+  peak.name = name + ".stage" + stage + "_peak_load";
   peak.kind = EventKind::kPeakLoad;
   peak.parachute = name;
-  peak.what = name + " " + stage + " inflation: largest riser force " +
+  peak.what = name + " stage " + stage + " inflation: largest riser force " +
               FormatNumber(peak.parachute_riser_force_N / 1000, 4) + " kN";
   events_.push_back(peak);
 }

@@ -152,14 +152,22 @@ class Simulation : private solver::DaeSystem {
                          const std::string& what, double t, const std::vector<double>& y);
   void RecordEvent(const std::string& name, EventKind kind, int parachute, const std::string& what,
                    double t, const std::vector<double>& y);
-  // One inflation per parachute at a time: from the start of a stage (snatch or disreef) to the
-  // end of its fill, or to whatever ends it first (the next stage, a release, the end of the run).
+  // One inflation per parachute at a time, and one kPeakLoad record for it: from the start of a
+  // stage (snatch or disreef) through the end of its fill, and on while the riser force still
+  // rises after it (the elastic riser's response lags the canopy's area: the ARD drogue's
+  // stage 1 load peaks a few hundredths of a second after its fill ends). Whatever comes first,
+  // the next stage, a release or the end of the run, ends it too.
+  struct InflationWatch;
   void StartInflation(int parachute);
-  /// Keeps the largest riser force of each inflation in progress, at the current sample.
+  /// Takes candidate as the peak if its riser force is larger; true if it did.
+  static bool OfferPeak(InflationWatch* w, const EventRecord& candidate);
+  /// At the current sample: the peaks, and the end of the inflations that have peaked.
   void WatchInflations();
-  /// Ends parachute's inflation, if one is in progress, with its kPeakLoad record (the state
-  /// at (t, y) counts as the inflation's last).
+  /// At the end of the parachute's fill, (t, y) its state.
+  void InflationFilled(int parachute, double t, const std::vector<double>& y);
+  /// Ends parachute's inflation now, if one is in progress ((t, y) counts as its last state).
   void EndInflation(int parachute, double t, const std::vector<double>& y);
+  void CloseInflation(int parachute);
   void EndInflations(double t, const std::vector<double>& y);
   /// Records kLineStretch for each deployed parachute whose riser has become taut since.
   void WatchLineStretch(double t, const std::vector<double>& y);
@@ -201,7 +209,8 @@ class Simulation : private solver::DaeSystem {
   std::vector<int> timeline_bridles_cut_;
   struct InflationWatch {
     bool open = false;
-    int stage = 0;  ///< 0-based stage inflating
+    bool filled = false;  ///< the stage's fill has ended: the peak is near
+    int stage = 0;        ///< 0-based stage inflating
     bool has_peak = false;
     EventRecord peak;  ///< the sample of the largest riser force so far
   };

@@ -70,7 +70,10 @@ TEST_F(ArdReferenceTest, EventsFireInThePublishedOrder) {
       "mortar_fire", "cover_separation", "drogue_snatch", "drogue_disreef",   "drogue_bridles_cut",
       "main_snatch", "main_stage2",      "main_stage3",   "main_bridle1_cut", "ground"};
   std::vector<std::string> fired;
-  for (const sim::EventRecord& e : simulation_->events()) fired.push_back(e.name);
+  // The run's log (the parachutes' own records, deployed, inflated..., are in events() too).
+  for (const sim::EventRecord& e : simulation_->events()) {
+    if (sim::IsRunLogKind(e.kind)) fired.push_back(e.name);
+  }
   EXPECT_EQ(fired, order);
   // The altitude-triggered ones fire at their altitudes.
   EXPECT_NEAR(Event("cover_separation")->altitude_m, 13666, 1e-3);

@@ -90,7 +90,10 @@ TEST_F(ArdSm2ReferenceTest, EventsFireInThePublishedOrder) {
       "mortar_fire", "cover_separation", "drogue_snatch", "drogue_disreef",   "drogue_bridles_cut",
       "main_snatch", "main_stage2",      "main_stage3",   "main_bridle1_cut", "ground"};
   std::vector<std::string> fired;
-  for (const sim::EventRecord& e : simulation_->events()) fired.push_back(e.name);
+  // The run's log (the parachutes' own records, deployed, inflated..., are in events() too).
+  for (const sim::EventRecord& e : simulation_->events()) {
+    if (sim::IsRunLogKind(e.kind)) fired.push_back(e.name);
+  }
   EXPECT_EQ(fired, order);
   EXPECT_NEAR(Event("drogue_bridles_cut")->altitude_m, 6461, 1e-3);
   EXPECT_NEAR(Event("main_bridle1_cut")->altitude_m, 5360, 1e-3);

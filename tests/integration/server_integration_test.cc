@@ -325,23 +325,34 @@ TEST_F(ServerTest, DeployOpensTheParachuteAtTheCommandedTime) {
   const client::ReplyResult deployed = Must(client_->Deploy("dep", "drogue"));
   ASSERT_TRUE(deployed.result_state.has_value());
   EXPECT_NEAR(deployed.result_state->sim_time_s, 1.5, 1e-9);
+  // The reply's state is the one right after the command.
+  ASSERT_FALSE(deployed.result_state->parachutes.empty());
+  EXPECT_EQ(deployed.result_state->parachutes[0].status, client::ParachuteStatus::kInflating);
   const client::ReplyResult later = Must(client_->Step("dep", 30));
   EXPECT_GT(later.result_state->parachutes[0].drag_area_m2, 0.0);
   EXPECT_EQ(later.result_state->parachutes[0].status, client::ParachuteStatus::kInflating);
   const auto deadline = std::chrono::steady_clock::now() + 3s;
-  bool seen = false;
-  while (!seen && std::chrono::steady_clock::now() < deadline) {
+  bool seen = false, seen_deployed = false;
+  while (!(seen && seen_deployed) && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(20ms);
     std::lock_guard<std::mutex> lock(mutex);
     for (const auto& e : events) {
-      if (e.name == "command_deploy") {
+      if (e.name == "command_deploy" && !seen) {
         seen = true;
         EXPECT_NEAR(e.sim_time_s, 1.5, 1e-9);
         EXPECT_EQ(e.kind, client::EventKind::kCommandApplied);
+        EXPECT_EQ(e.parachute_name, "drogue");
+      }
+      // The parachute's own event, with its kind and name filled over DDS.
+      if (e.kind == client::EventKind::kParachuteDeployed && !seen_deployed) {
+        seen_deployed = true;
+        EXPECT_EQ(e.parachute_name, "drogue");
+        EXPECT_NEAR(e.sim_time_s, 1.5, 1e-9);
       }
     }
   }
   EXPECT_TRUE(seen) << "no command_deploy event on the stream";
+  EXPECT_TRUE(seen_deployed) << "no PARACHUTE_DEPLOYED event on the stream";
   Must(client_->Delete("dep"));
 }
 

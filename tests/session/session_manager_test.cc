@@ -168,6 +168,13 @@ TEST(SessionManagerTest, RecordsEverySampleAndEventToTheDataDirectory) {
   const std::string events = ReadFile(run + "/events.csv");
   EXPECT_NE(events.find("drogue_snatch"), std::string::npos);
   EXPECT_NE(events.find("cover_separation"), std::string::npos);
+  // Each event with its kind and parachute (the drogue is snatched at 3.34 s, its stage 1
+  // filled by 3.8 s).
+  EXPECT_EQ(events.rfind("seq,sim_time_s,wall_time_ns,name,kind,parachute,altitude_m,", 0), 0u);
+  EXPECT_NE(events.find("\"drogue.deployed\",parachute_deployed,\"drogue\","), std::string::npos)
+      << events;
+  EXPECT_NE(events.find("\"drogue.stage1_peak_load\",peak_load,\"drogue\","), std::string::npos);
+  EXPECT_NE(events.find("\"cover_separation\",timeline,\"\","), std::string::npos);
   EXPECT_NE(ReadFile(run + "/session.yaml").find("mission: ARD"), std::string::npos);
 }
 

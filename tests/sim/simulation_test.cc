@@ -393,16 +393,19 @@ TEST(SimulationTest, ParachuteRecordsHaveTheirKindsAndTheParachuteAtTheirTimes) 
     }
   }
 
-  // One peak per inflation: the largest riser force of the time history within it.
+  // One peak per inflation: the largest riser force of the time history from the stage's start
+  // through its fill, and on while it still rises after the fill.
   const std::vector<EventRecord> peaks = OfKind(simulation, EventKind::kPeakLoad);
   ASSERT_EQ(peaks.size(), 2u);
   const double windows[2][2] = {{1.0, 1.5}, {3.0, 3.5}};
   for (int k = 0; k < 2; ++k) {
     double largest_N = -1, at_s = 0;
     for (const Sample& s : samples) {
-      if (s.time_s < windows[k][0] - 1e-9 || s.time_s > windows[k][1] + 1e-9) continue;
-      if (s.parachutes[0].riser_force_N > largest_N) {
-        largest_N = s.parachutes[0].riser_force_N;
+      if (s.time_s < windows[k][0] - 1e-9) continue;
+      const double force_N = s.parachutes[0].riser_force_N;
+      if (s.time_s > windows[k][1] + 1e-9 && force_N <= largest_N) break;
+      if (force_N > largest_N) {
+        largest_N = force_N;
         at_s = s.time_s;
       }
     }
@@ -412,12 +415,18 @@ TEST(SimulationTest, ParachuteRecordsHaveTheirKindsAndTheParachuteAtTheirTimes) 
     EXPECT_NEAR(peaks[k].time_s, at_s, 1e-9) << k;
     EXPECT_NEAR(peaks[k].riser_force_N, largest_N, 1e-9 * largest_N) << "one parachute: the total";
   }
-  // Each peak is recorded when its inflation ends: right after the stage's inflated record.
-  for (size_t i = 0; i + 1 < simulation.events().size(); ++i) {
-    if (simulation.events()[i].kind == EventKind::kInflated) {
-      EXPECT_EQ(simulation.events()[i + 1].kind, EventKind::kPeakLoad);
+  // Each peak is recorded once its inflation has peaked: after the stage's inflated record, and
+  // the first one before the disreef.
+  std::vector<std::string> order;
+  for (const EventRecord& e : simulation.events()) {
+    if (e.kind == EventKind::kInflated || e.kind == EventKind::kPeakLoad ||
+        e.kind == EventKind::kDisreefed) {
+      order.push_back(e.name);
     }
   }
+  EXPECT_EQ(order, (std::vector<std::string>{"chute.stage1_inflated", "chute.stage1_peak_load",
+                                             "chute.stage2_disreefed", "chute.stage2_inflated",
+                                             "chute.stage2_peak_load"}));
 }
 
 TEST(SimulationTest, AnInflationCutShortByADisreefOrAReleaseStillGetsItsPeak) {
