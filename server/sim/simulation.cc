@@ -565,8 +565,11 @@ void Simulation::WatchInflations() {
     candidate.load_factor_g = current_.load_factor_g;
     for (const ParachuteSample& p : current_.parachutes) candidate.riser_force_N += p.riser_force_N;
     candidate.parachute_riser_force_N = current_.parachutes[i].riser_force_N;
-    // After the fill, the first sample that is no new maximum: the opening load has peaked.
-    if (!OfferPeak(&w, candidate) && w.filled) CloseInflation(static_cast<int>(i));
+    // After the fill, the first later sample that is no new maximum: the opening load has
+    // peaked (the fill's end may be this sample's instant, already offered).
+    if (!OfferPeak(&w, candidate) && w.filled && candidate.time_s > w.peak.time_s + kSameTime_s) {
+      CloseInflation(static_cast<int>(i));
+    }
   }
 }
 

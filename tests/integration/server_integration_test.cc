@@ -389,11 +389,23 @@ TEST_F(ServerTest, BadCommandsGetTheirCodesAndTheServerKeepsServing) {
 }
 
 TEST_F(ServerTest, AFaultedSessionStopsWithItsReasonAndTheOthersRunOn) {
-  Must(client_->Create(Lockstep("f_bad")));
+  // The ARD mission with a timeline that releases the drogue at 1 s, before its snatch at
+  // 3.34 s: an impossible action of the mission itself, which faults the session. (An early
+  // DEPLOY no longer does: the command takes precedence over the timeline's snatch.)
+  std::ifstream file(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml");
+  std::stringstream text;
+  text << file.rdbuf();
+  std::string yaml = text.str();
+  const size_t events_at = yaml.find("\nevents:\n");
+  ASSERT_NE(events_at, std::string::npos);
+  yaml.insert(
+      events_at + 9,
+      "  - name: release_too_soon\n    at: {time_s: 1}\n    actions: [{release: drogue}]\n");
+  CreateRequest bad = Lockstep("f_bad");
+  bad.mission_name = "ard_faulty";
+  bad.mission_yaml = yaml;
+  Must(client_->Create(bad));
   Must(client_->Create(Lockstep("f_good")));
-  Must(client_->Step("f_bad", 100));
-  Must(client_->Deploy("f_bad", "drogue"));
-  // The timeline's own drogue snatch at 3.34 s now fails: the session faults.
   StatusOr<client::ReplyResult> failed = client_->Step("f_bad", 300);
   ASSERT_TRUE(failed.ok());
   EXPECT_EQ(failed->code, StatusCode::kInternal);
