@@ -160,7 +160,7 @@ TEST(SessionTest, DeployOpensTheParachuteAtTheCommandedTime) {
   EXPECT_EQ(s->status(), SessionStatus::kRunning);
   const SessionEvent* snatch = FindEvent(sink, "drogue_snatch");
   ASSERT_NE(snatch, nullptr);
-  EXPECT_EQ(snatch->kind, EventKind::kTimeline);
+  EXPECT_EQ(snatch->kind, EventKind::kTimelineEvent);
   EXPECT_NE(snatch->message.find("skipped: drogue was already deployed by command at t = 1 s"),
             std::string::npos)
       << snatch->message;
@@ -192,13 +192,13 @@ TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
       Session::Create("s2", std::make_shared<const mission::Mission>(faulty),
                       SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, {}, &faulty_sink, 0);
   ASSERT_TRUE(f.ok()) << f.status().ToString();
-  EXPECT_EQ((*f)->Step(200, 0, 0).code(), StatusCode::kInternal);
+  EXPECT_EQ((*f)->Step(200, 0, 0).code(), StatusCode::kSessionFaulted);
   EXPECT_EQ((*f)->status(), SessionStatus::kFaulted);
 
   std::vector<SessionEvent> events = sink.events;
   events.insert(events.end(), faulty_sink.events.begin(), faulty_sink.events.end());
   // Every enumerator of idl/parasim.idl's EventKind, in its order.
-  const EventKind all[] = {EventKind::kTimeline,
+  const EventKind all[] = {EventKind::kTimelineEvent,
                            EventKind::kParachuteDeployed,
                            EventKind::kParachuteLineStretch,
                            EventKind::kParachuteInflated,
@@ -207,8 +207,8 @@ TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
                            EventKind::kBridleCut,
                            EventKind::kPeakLoad,
                            EventKind::kTouchdown,
-                           EventKind::kStatusChanged,
-                           EventKind::kFault,
+                           EventKind::kSessionStatusChanged,
+                           EventKind::kSessionFault,
                            EventKind::kCommandApplied};
   const std::vector<std::string> parachutes = s->parachute_names();
   for (EventKind kind : all) {
@@ -217,8 +217,8 @@ TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
       if (e.kind != kind) continue;
       ++count;
       const bool about_a_parachute =
-          kind != EventKind::kTimeline && kind != EventKind::kTouchdown &&
-          kind != EventKind::kStatusChanged && kind != EventKind::kFault &&
+          kind != EventKind::kTimelineEvent && kind != EventKind::kTouchdown &&
+          kind != EventKind::kSessionStatusChanged && kind != EventKind::kSessionFault &&
           kind != EventKind::kCommandApplied;
       if (about_a_parachute) {
         EXPECT_NE(std::find(parachutes.begin(), parachutes.end(), e.parachute_name),
