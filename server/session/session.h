@@ -36,10 +36,15 @@ const char* SessionStatusName(SessionStatus status);
 /// Kinds of session events: the protocol's (common/protocol.h).
 using protocol::EventKind;
 
+/// The protocol kind of a simulation record: one to one, but an anomaly, which the IDL has no
+/// kind of its own for, travels as kTimelineEvent (named "anomaly").
+EventKind SessionEventKind(sim::EventKind kind);
+
 struct SessionEvent {
   uint64_t seq = 0;
   std::string name;
   EventKind kind = EventKind::kTimelineEvent;
+  std::string parachute_name;  ///< the parachute concerned, empty if none
   std::string message;
   double sim_time_s = 0;
   double altitude_m = 0;

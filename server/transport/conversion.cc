@@ -106,6 +106,7 @@ idl::Event ToIdlEvent(const std::string& server_id, const session::SessionInfoVi
   out.wall_time_ns(wall_time_ns);
   out.name(Bounded(e.name, 64));
   out.kind(ToIdl(e.kind));
+  out.parachute_name(Bounded(e.parachute_name, 32));
   out.altitude_m(e.altitude_m);
   out.airspeed_m_s(e.airspeed_m_s);
   out.load_factor_g(e.load_factor_g);

@@ -2,11 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "mission/mission_loader.h"
 #include "physics/atmosphere.h"
 #include "physics/parachute.h"
 #include "physics/quaternion.h"
@@ -15,6 +18,23 @@
 
 namespace parasim::sim {
 namespace {
+
+/// The run's log (timeline entries, commands, the end, anomalies): what the event table lists.
+std::vector<EventRecord> RunLog(const Simulation& simulation) {
+  std::vector<EventRecord> log;
+  for (const EventRecord& e : simulation.events()) {
+    if (IsRunLogKind(e.kind)) log.push_back(e);
+  }
+  return log;
+}
+
+std::vector<EventRecord> OfKind(const Simulation& simulation, EventKind kind) {
+  std::vector<EventRecord> records;
+  for (const EventRecord& e : simulation.events()) {
+    if (e.kind == kind) records.push_back(e);
+  }
+  return records;
+}
 
 std::vector<Sample> RunAll(const mission::Mission& m, SimulationOptions options = {}) {
   Simulation simulation(std::make_shared<const mission::Mission>(m), options);
@@ -269,11 +289,13 @@ TEST(SimulationTest, DragAreaFollowsTheReefingScheduleAndEventsFireOnTime) {
   }
   Simulation simulation(std::make_shared<const mission::Mission>(m));
   ASSERT_TRUE(simulation.Run(nullptr).ok());
-  ASSERT_GE(simulation.events().size(), 2u);
-  EXPECT_EQ(simulation.events()[0].name, "snatch");
-  EXPECT_DOUBLE_EQ(simulation.events()[0].time_s, 1.0);
-  EXPECT_EQ(simulation.events()[1].name, "disreef");
-  EXPECT_DOUBLE_EQ(simulation.events()[1].time_s, 3.0);
+  // The log holds the timeline entries (the parachute's own records are in events() too).
+  const std::vector<EventRecord> log = RunLog(simulation);
+  ASSERT_GE(log.size(), 2u);
+  EXPECT_EQ(log[0].name, "snatch");
+  EXPECT_DOUBLE_EQ(log[0].time_s, 1.0);
+  EXPECT_EQ(log[1].name, "disreef");
+  EXPECT_DOUBLE_EQ(log[1].time_s, 3.0);
 }
 
 TEST(SimulationTest, KnackeFillTimeUsesTheDiameterTheStageOpensTo) {
@@ -311,8 +333,283 @@ TEST(SimulationTest, DeployCommandOpensTheParachuteNow) {
   ASSERT_TRUE(simulation.Advance().ok());
   EXPECT_NEAR(simulation.current().parachutes[0].drag_area_m2, 8 * 0.4 * std::pow(0.01 / 0.5, 2),
               1e-9);
-  EXPECT_EQ(simulation.events().back().name, "command_deploy");
-  EXPECT_DOUBLE_EQ(simulation.events().back().time_s, 0.5);
+  const std::vector<EventRecord> commands = OfKind(simulation, EventKind::kCommand);
+  ASSERT_EQ(commands.size(), 1u);  // the failed deploys left no record
+  EXPECT_EQ(commands[0].name, "command_deploy");
+  EXPECT_EQ(commands[0].parachute, "chute");
+  EXPECT_DOUBLE_EQ(commands[0].time_s, 0.5);
+}
+
+TEST(SimulationTest, AfterADeployCommandTheCurrentStateShowsTheParachuteInflating) {
+  mission::Mission m = SnatchMission(0.5);
+  m.events.clear();
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  ASSERT_TRUE(simulation.Initialize().ok());
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(simulation.Advance().ok());
+  ASSERT_EQ(simulation.current().parachutes[0].status, physics::CanopyStatus::kStowed);
+  ASSERT_TRUE(simulation.Deploy("chute").ok());
+  // The same instant, the state after the command: what a reply to it shows.
+  EXPECT_NEAR(simulation.current().time_s, 0.5, 1e-12);
+  EXPECT_EQ(simulation.current().parachutes[0].status, physics::CanopyStatus::kInflating);
+  EXPECT_EQ(simulation.current().parachutes[0].stage, 1);
+  ASSERT_TRUE(simulation.Release("chute").ok());
+  EXPECT_EQ(simulation.current().parachutes[0].status, physics::CanopyStatus::kReleased);
+}
+
+TEST(SimulationTest, ParachuteRecordsHaveTheirKindsAndTheParachuteAtTheirTimes) {
+  // Snatch at 1 s, stage 1 fills to 1.5 s; disreef at 3 s (2 s after the snatch), stage 2 fills
+  // to 3.5 s.
+  const mission::Mission m = SnatchMission(0.5);
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  std::vector<Sample> samples;
+  ASSERT_TRUE(simulation.Run([&](const Sample& s) { samples.push_back(s); }).ok());
+  for (const EventRecord& e : simulation.events()) {
+    if (e.kind == EventKind::kTimeline || !IsRunLogKind(e.kind)) {
+      EXPECT_EQ(e.parachute, "chute") << e.name;
+    }
+  }
+  const std::vector<EventRecord> deployed = OfKind(simulation, EventKind::kDeployed);
+  ASSERT_EQ(deployed.size(), 1u);
+  EXPECT_EQ(deployed[0].name, "chute.deployed");
+  EXPECT_DOUBLE_EQ(deployed[0].time_s, 1.0);
+  const std::vector<EventRecord> disreefed = OfKind(simulation, EventKind::kDisreefed);
+  ASSERT_EQ(disreefed.size(), 1u);
+  EXPECT_EQ(disreefed[0].name, "chute.stage2_disreefed");
+  EXPECT_DOUBLE_EQ(disreefed[0].time_s, 3.0);
+  const std::vector<EventRecord> inflated = OfKind(simulation, EventKind::kInflated);
+  ASSERT_EQ(inflated.size(), 2u);
+  EXPECT_EQ(inflated[0].name, "chute.stage1_inflated");
+  EXPECT_NEAR(inflated[0].time_s, 1.5, 1e-9);
+  EXPECT_EQ(inflated[1].name, "chute.stage2_inflated");
+  EXPECT_NEAR(inflated[1].time_s, 3.5, 1e-9);
+
+  // Line stretch: the first time the riser is taut after the snatch; no sample before is.
+  const std::vector<EventRecord> stretch = OfKind(simulation, EventKind::kLineStretch);
+  ASSERT_EQ(stretch.size(), 1u);
+  EXPECT_GE(stretch[0].time_s, 1.0);
+  for (const Sample& s : samples) {
+    if (s.time_s < stretch[0].time_s - 1e-9) {
+      EXPECT_FALSE(s.parachutes[0].taut) << s.time_s;
+    }
+  }
+
+  // One peak per inflation: the largest riser force of the time history from the stage's start
+  // through its fill, and on while it still rises after the fill.
+  const std::vector<EventRecord> peaks = OfKind(simulation, EventKind::kPeakLoad);
+  ASSERT_EQ(peaks.size(), 2u);
+  const double windows[2][2] = {{1.0, 1.5}, {3.0, 3.5}};
+  for (int k = 0; k < 2; ++k) {
+    double largest_N = -1, at_s = 0;
+    for (const Sample& s : samples) {
+      if (s.time_s < windows[k][0] - 1e-9) continue;
+      const double force_N = s.parachutes[0].riser_force_N;
+      if (s.time_s > windows[k][1] + 1e-9 && force_N <= largest_N) break;
+      if (force_N > largest_N) {
+        largest_N = force_N;
+        at_s = s.time_s;
+      }
+    }
+    EXPECT_EQ(peaks[k].name, "chute.stage" + std::to_string(k + 1) + "_peak_load");
+    EXPECT_GT(largest_N, 0.0);
+    EXPECT_NEAR(peaks[k].parachute_riser_force_N, largest_N, 1e-9 * largest_N) << k;
+    EXPECT_NEAR(peaks[k].time_s, at_s, 1e-9) << k;
+    EXPECT_NEAR(peaks[k].riser_force_N, largest_N, 1e-9 * largest_N) << "one parachute: the total";
+  }
+  // Each peak is recorded once its inflation has peaked: after the stage's inflated record, and
+  // the first one before the disreef.
+  std::vector<std::string> order;
+  for (const EventRecord& e : simulation.events()) {
+    if (e.kind == EventKind::kInflated || e.kind == EventKind::kPeakLoad ||
+        e.kind == EventKind::kDisreefed) {
+      order.push_back(e.name);
+    }
+  }
+  EXPECT_EQ(order, (std::vector<std::string>{"chute.stage1_inflated", "chute.stage1_peak_load",
+                                             "chute.stage2_disreefed", "chute.stage2_inflated",
+                                             "chute.stage2_peak_load"}));
+}
+
+TEST(SimulationTest, AnInflationCutShortByADisreefOrAReleaseStillGetsItsPeak) {
+  mission::Mission m = SnatchMission(0.5);
+  m.events.resize(1);  // the snatch at 1 s only
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  ASSERT_TRUE(simulation.Initialize().ok());
+  while (simulation.current().time_s < 1.2 - 1e-9) ASSERT_TRUE(simulation.Advance().ok());
+  ASSERT_TRUE(simulation.Disreef("chute").ok());  // stage 1 still filling
+  while (simulation.current().time_s < 1.3 - 1e-9) ASSERT_TRUE(simulation.Advance().ok());
+  ASSERT_TRUE(simulation.Release("chute").ok());  // stage 2 still filling
+  ASSERT_TRUE(simulation.Advance().ok());
+  const std::vector<EventRecord> peaks = OfKind(simulation, EventKind::kPeakLoad);
+  ASSERT_EQ(peaks.size(), 2u);
+  EXPECT_EQ(peaks[0].name, "chute.stage1_peak_load");
+  EXPECT_GE(peaks[0].time_s, 1.0);
+  EXPECT_LE(peaks[0].time_s, 1.2 + 1e-9);
+  EXPECT_EQ(peaks[1].name, "chute.stage2_peak_load");
+  EXPECT_GE(peaks[1].time_s, 1.2 - 1e-9);
+  EXPECT_LE(peaks[1].time_s, 1.3 + 1e-9);
+  EXPECT_TRUE(OfKind(simulation, EventKind::kInflated).empty());  // neither stage filled
+  EXPECT_EQ(OfKind(simulation, EventKind::kReleased).size(), 1u);
+}
+
+TEST(SimulationTest, ACommandTakesPrecedenceOverTheTimeline) {
+  // Deployed by command at 0.5 s: the timeline's snatch at 1 s is skipped, not a fault; the
+  // disreef 2 s after the snatch entry still fires (at 3 s) and opens stage 2.
+  {
+    const mission::Mission m = SnatchMission(0.5);
+    Simulation simulation(std::make_shared<const mission::Mission>(m));
+    ASSERT_TRUE(simulation.Initialize().ok());
+    while (simulation.current().time_s < 0.5 - 1e-9) ASSERT_TRUE(simulation.Advance().ok());
+    ASSERT_TRUE(simulation.Deploy("chute").ok());
+    const Status run = simulation.Run(nullptr);
+    ASSERT_TRUE(run.ok()) << run.ToString();
+    const std::vector<EventRecord> log = RunLog(simulation);
+    ASSERT_GE(log.size(), 3u);
+    EXPECT_EQ(log[0].name, "command_deploy");
+    EXPECT_EQ(log[1].name, "snatch");
+    EXPECT_DOUBLE_EQ(log[1].time_s, 1.0);
+    EXPECT_NE(log[1].what.find("skipped: chute was already deployed by command at t = 0.5 s"),
+              std::string::npos)
+        << log[1].what;
+    EXPECT_EQ(log[2].name, "disreef");
+    EXPECT_DOUBLE_EQ(log[2].time_s, 3.0);
+    EXPECT_EQ(OfKind(simulation, EventKind::kDeployed).size(), 1u);
+    EXPECT_EQ(OfKind(simulation, EventKind::kDisreefed).size(), 1u);
+    EXPECT_EQ(simulation.current().parachutes[0].stage, 2);
+    EXPECT_EQ(simulation.current().parachutes[0].status, physics::CanopyStatus::kOpen);
+  }
+  // Disreefed by command to stage 2 at 2 s: the timeline's disreef to stage 2 is skipped.
+  {
+    const mission::Mission m = SnatchMission(0.5);
+    Simulation simulation(std::make_shared<const mission::Mission>(m));
+    ASSERT_TRUE(simulation.Initialize().ok());
+    while (simulation.current().time_s < 2.0 - 1e-9) ASSERT_TRUE(simulation.Advance().ok());
+    ASSERT_TRUE(simulation.Disreef("chute").ok());
+    ASSERT_TRUE(simulation.Run(nullptr).ok());
+    const std::vector<EventRecord> log = RunLog(simulation);
+    ASSERT_GE(log.size(), 3u);
+    EXPECT_EQ(log[2].name, "disreef");
+    EXPECT_NE(log[2].what.find("skipped: chute was already in stage 2, disreefed by command"),
+              std::string::npos)
+        << log[2].what;
+    EXPECT_EQ(OfKind(simulation, EventKind::kDisreefed).size(), 1u);
+  }
+  // Released by command: the timeline's disreef is skipped.
+  {
+    const mission::Mission m = SnatchMission(0.5);
+    Simulation simulation(std::make_shared<const mission::Mission>(m));
+    ASSERT_TRUE(simulation.Initialize().ok());
+    while (simulation.current().time_s < 2.0 - 1e-9) ASSERT_TRUE(simulation.Advance().ok());
+    ASSERT_TRUE(simulation.Release("chute").ok());
+    ASSERT_TRUE(simulation.Run(nullptr).ok());
+    const std::vector<EventRecord> log = RunLog(simulation);
+    ASSERT_GE(log.size(), 3u);
+    EXPECT_NE(log[2].what.find("skipped: chute was already released by command"), std::string::npos)
+        << log[2].what;
+  }
+}
+
+// The ARD mission (config/missions/ard.yaml) with an operator acting ahead of its timeline: the
+// run reaches the ground, and the timeline entry the command made moot says it was skipped.
+class ArdCommandTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    mission_ = std::make_shared<const mission::Mission>(
+        mission::LoadMission(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml"));
+  }
+  /// Runs to t_s, applies the command, runs to the end.
+  std::unique_ptr<Simulation> RunWith(double t_s,
+                                      const std::function<Status(Simulation&)>& command) {
+    auto simulation = std::make_unique<Simulation>(mission_);
+    EXPECT_TRUE(simulation->Initialize().ok());
+    while (simulation->current().time_s < t_s - 1e-9) {
+      StatusOr<bool> more = simulation->Advance();
+      EXPECT_TRUE(more.ok() && *more);
+      if (!more.ok() || !*more) return simulation;
+    }
+    const Status applied = command(*simulation);
+    EXPECT_TRUE(applied.ok()) << applied.ToString();
+    const Status run = simulation->Run(nullptr);
+    EXPECT_TRUE(run.ok()) << run.ToString();
+    EXPECT_EQ(simulation->finish_reason(), "ground reached");
+    return simulation;
+  }
+  static const EventRecord* Find(const Simulation& simulation, const std::string& name) {
+    for (const EventRecord& e : simulation.events()) {
+      if (e.name == name) return &e;
+    }
+    return nullptr;
+  }
+  static std::shared_ptr<const mission::Mission> mission_;
+};
+std::shared_ptr<const mission::Mission> ArdCommandTest::mission_;
+
+TEST_F(ArdCommandTest, MainDeployedAtHalfASecondSkipsTheTimelinesSnatch) {
+  std::unique_ptr<Simulation> simulation =
+      RunWith(0.5, [](Simulation& s) { return s.Deploy("main"); });
+  const EventRecord* snatch = Find(*simulation, "main_snatch");
+  ASSERT_NE(snatch, nullptr);
+  EXPECT_NEAR(snatch->time_s, 82.30, 1e-9);
+  EXPECT_NE(snatch->what.find("snatch main skipped: main was already deployed by command at t = "
+                              "0.5 s"),
+            std::string::npos)
+      << snatch->what;
+  EXPECT_NE(snatch->what.find("mass 2590 kg"), std::string::npos) << "its other action applies";
+  std::vector<std::string> main_records;
+  for (const EventRecord& e : simulation->events()) {
+    if (e.parachute == "main" && !IsRunLogKind(e.kind)) main_records.push_back(e.name);
+  }
+  // Deployed once (by the command), then disreefed by the timeline's two stages.
+  EXPECT_EQ(std::count(main_records.begin(), main_records.end(), "main.deployed"), 1);
+  EXPECT_EQ(std::count(main_records.begin(), main_records.end(), "main.stage2_disreefed"), 1);
+  EXPECT_EQ(std::count(main_records.begin(), main_records.end(), "main.stage3_disreefed"), 1);
+  EXPECT_EQ(std::count(main_records.begin(), main_records.end(), "main.stage3_inflated"), 1);
+}
+
+TEST_F(ArdCommandTest, DrogueReleasedEarlySkipsTheTimelinesBridleCut) {
+  std::unique_ptr<Simulation> simulation =
+      RunWith(20.0, [](Simulation& s) { return s.Release("drogue"); });
+  const EventRecord* cut = Find(*simulation, "drogue_bridles_cut");
+  ASSERT_NE(cut, nullptr);
+  EXPECT_NE(cut->what.find("skipped: drogue was already released by command at t = 20 s"),
+            std::string::npos)
+      << cut->what;
+  ASSERT_NE(Find(*simulation, "main_snatch"), nullptr);  // the rest of the timeline goes on
+  EXPECT_EQ(simulation->current().parachutes[0].status, physics::CanopyStatus::kReleased);
+}
+
+TEST_F(ArdCommandTest, AllDrogueBridlesCutEarlySkipTheTimelinesCut) {
+  std::unique_ptr<Simulation> simulation =
+      RunWith(20.0, [](Simulation& s) { return s.CutBridles("drogue", 3); });
+  const EventRecord* cut = Find(*simulation, "drogue_bridles_cut");
+  ASSERT_NE(cut, nullptr);
+  EXPECT_NE(cut->what.find("skipped: drogue was already released by command at t = 20 s"),
+            std::string::npos)
+      << cut->what;
+  ASSERT_NE(Find(*simulation, "main_bridle1_cut"), nullptr);
+}
+
+TEST_F(ArdCommandTest, OneDrogueBridleCutEarlyLeavesTheTimelineTheOtherTwo) {
+  std::unique_ptr<Simulation> simulation =
+      RunWith(20.0, [](Simulation& s) { return s.CutBridles("drogue", 1); });
+  const EventRecord* cut = Find(*simulation, "drogue_bridles_cut");
+  ASSERT_NE(cut, nullptr);
+  EXPECT_NE(cut->what.find("cut 2 bridle(s) of drogue: released (of 3: the others were cut by "
+                           "command at t = 20 s)"),
+            std::string::npos)
+      << cut->what;
+}
+
+TEST(SimulationTest, WithoutCommandsAnImpossibleTimelineActionIsStillAFault) {
+  mission::Mission m = SnatchMission(0.5);
+  mission::Event again = m.events[0];
+  again.name = "snatch_again";
+  again.trigger.time_s = 2.0;
+  m.events.push_back(again);
+  Simulation simulation(std::make_shared<const mission::Mission>(m));
+  const Status run = simulation.Run(nullptr);
+  EXPECT_EQ(run.code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(run.message().find("chute is inflating, not stowed"), std::string::npos)
+      << run.message();
 }
 
 TEST(SimulationTest, BodyInASteadyWindDriftsWithIt) {
