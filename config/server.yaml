@@ -2,7 +2,7 @@
 # can be overridden on the command line (parasim-server --help). Relative paths are relative to
 # the folder of this file.
 
-server_id: local              # one key-expression level, [A-Za-z0-9_.-]{1,64}: keys parasim/<id>/...
+server_id: local              # [A-Za-z0-9_.-]{1,64}, not starting with '.': keys parasim/<id>/...
 domain_id: 0                  # DDS domain, 0..232
 network: all                  # all: Fast DDS' builtin transports; loopback: this host only
 data_dir: ../data             # recordings of every session (docs/recording.md); "" for none

@@ -1,3 +1,7 @@
 add_library(parasim_common INTERFACE)
 target_include_directories(parasim_common INTERFACE ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(parasim_common INTERFACE Eigen3::Eigen)
+
+# The identifier rule (server, session, client, request ids; mission names).
+add_library(parasim_identifier identifier.cc)
+target_link_libraries(parasim_identifier PUBLIC parasim_common PRIVATE parasim_warnings)

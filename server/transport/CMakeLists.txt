@@ -2,7 +2,7 @@
 
 # Key expressions: pure C++, no DDS; shared with clients.
 add_library(parasim_key_expr key_expr.cc)
-target_link_libraries(parasim_key_expr PUBLIC parasim_common PRIVATE parasim_warnings)
+target_link_libraries(parasim_key_expr PUBLIC parasim_common parasim_identifier PRIVATE parasim_warnings)
 
 add_library(parasim_transport
   fastdds_log.cc

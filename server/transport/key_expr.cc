@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "common/identifier.h"
+
 namespace parasim::transport {
 namespace {
 
@@ -218,18 +220,9 @@ KeyExpr::KeyExpr(std::string_view text) {
 }
 
 Status ValidateChunk(std::string_view chunk, std::string_view what) {
-  const std::string prefix = "invalid " + std::string(what) + " '" + std::string(chunk) + "': ";
-  if (chunk.empty()) {
-    return InvalidArgumentError(prefix + "it is empty; use 1 to 64 characters from [A-Za-z0-9_.-]");
-  }
-  if (chunk == kSingleWild || chunk == kDoubleWild) {
-    return InvalidArgumentError(prefix +
-                                "wildcards are not identifiers; use 1 to 64 characters from "
-                                "[A-Za-z0-9_.-]");
-  }
-  const std::string problem = ChunkProblem(chunk);
-  if (!problem.empty()) return InvalidArgumentError(prefix + "it " + problem);
-  return OkStatus();
+  // Identifiers are also file names (recordings, missions): the common rule, stricter than a
+  // key-expression level (no leading '.', so never "." or "..").
+  return ValidateIdentifier(chunk, what);
 }
 
 bool Intersects(const KeyExpr& a, const KeyExpr& b) {

@@ -64,8 +64,9 @@ class KeyExpr {
   bool concrete_ = true;
 };
 
-/// Checks that `chunk` is one valid non-wildcard level (an identifier such as a server or session
-/// id); the error names `what` ("session id") and the rule.
+/// Checks that `chunk` is an identifier (a server, session, client or request id, a mission
+/// name): common/identifier.h's rule, which also makes it a safe file-name component. The error
+/// names `what` ("session id") and the rule.
 Status ValidateChunk(std::string_view chunk, std::string_view what);
 
 /// True if at least one key belongs to both sets (Zenoh's intersection, symmetric).

@@ -1,1 +1,2 @@
 parasim_add_test(all_finite_test SOURCES all_finite_test.cc LIBS parasim_common)
+parasim_add_test(identifier_test SOURCES identifier_test.cc LIBS parasim_identifier)

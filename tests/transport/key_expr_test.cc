@@ -257,6 +257,10 @@ TEST(KeyExprTest, IdentifiersAndSessionKeys) {
   EXPECT_FALSE(ValidateChunk("", "server id").ok());
   EXPECT_FALSE(ValidateChunk("*", "server id").ok());
   EXPECT_FALSE(ValidateChunk(std::string(65, 'a'), "server id").ok());
+  // Identifiers are file names too: a level like ".." is a key level but never an id.
+  EXPECT_TRUE(KeyExpr::Parse("parasim/../state").ok());
+  EXPECT_FALSE(ValidateChunk("..", "session id").ok());
+  EXPECT_FALSE(ValidateChunk(".hidden", "session id").ok());
 
   const StatusOr<KeyExpr> key = SessionKey("srv1", "s42", kStateStream);
   ASSERT_TRUE(key.ok());
