@@ -1,12 +1,21 @@
 #include "session/recorder.h"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
+
+#include <spdlog/spdlog.h>
+
+#include "common/identifier.h"
 
 namespace parasim::session {
 
 namespace {
+
+namespace fs = std::filesystem;
 
 const char* EventKindName(EventKind kind) {
   switch (kind) {
@@ -29,78 +38,229 @@ std::string Quoted(const std::string& text) {
   std::string out = "\"";
   for (char c : text) {
     if (c == '"') out += '"';
-    out += (c == '\n') ? ' ' : c;
+    out += (c == '\n' || c == '\r') ? ' ' : c;
   }
   return out + "\"";
+}
+
+// A YAML double-quoted scalar: a mission name is the client's text and must stay one value.
+std::string YamlQuoted(const std::string& text) {
+  static const char* kHex = "0123456789abcdef";
+  std::string out = "\"";
+  for (char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 0xf];
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// "20261221T211402Z": sorts in time order, and is a valid identifier (no ':').
+std::string UtcName(int64_t wall_time_ns) {
+  const std::time_t seconds = static_cast<std::time_t>(wall_time_ns / 1000000000);
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char text[32];
+  const std::size_t n = std::strftime(text, sizeof text, "%Y%m%dT%H%M%SZ", &utc);
+  return n == 0 ? std::string("unknown-time") : std::string(text, n);
+}
+
+Status Internal(const std::string& what, const fs::path& path, const std::string& why) {
+  return InternalError(what + " " + path.string() + ": " + why);
+}
+
+// The session's folder: <canonical data_dir>/<session id>, a real folder (not a symlink).
+StatusOr<fs::path> SessionFolder(const std::string& data_dir, const std::string& session_id) {
+  if (Status s = ValidateIdentifier(session_id, "session id"); !s.ok()) return s;
+  std::error_code ec;
+  fs::create_directories(data_dir, ec);
+  if (ec) return Internal("cannot create the data directory", data_dir, ec.message());
+  // data_dir is the operator's choice and may itself be (or lie under) a symlink: resolved once,
+  // and everything below is then checked against the resolved folder.
+  const fs::path root = fs::canonical(data_dir, ec);
+  if (ec) return Internal("cannot resolve the data directory", data_dir, ec.message());
+  const fs::path folder = root / session_id;
+  // Defence in depth: the identifier rule already makes this one child of root.
+  if (folder.lexically_normal().parent_path() != root) {
+    return InvalidArgumentError("session id '" + PrintableExcerpt(session_id) +
+                                "' does not name a folder inside the data directory");
+  }
+  fs::create_directory(folder, ec);
+  if (ec) return Internal("cannot create the recording folder", folder, ec.message());
+  const fs::file_status status = fs::symlink_status(folder, ec);
+  if (ec) return Internal("cannot inspect the recording folder", folder, ec.message());
+  if (status.type() != fs::file_type::directory) {
+    return InvalidArgumentError(
+        "the recording folder " + folder.string() +
+        " is not a plain folder (a symbolic link or another kind of file); a recording stays "
+        "inside the data directory, so this session is not recorded");
+  }
+  return folder;
+}
+
+// A new run folder under `session_folder`, made by one exclusive mkdir per candidate name.
+StatusOr<fs::path> NewRunFolder(const fs::path& session_folder, int run, int64_t wall_time_ns) {
+  const std::string base = UtcName(wall_time_ns) + "-run-" + std::to_string(run);
+  constexpr int kMaxAttempts = 1000;
+  for (int attempt = 1; attempt <= kMaxAttempts; ++attempt) {
+    const fs::path folder =
+        session_folder / (attempt == 1 ? base : base + "-" + std::to_string(attempt));
+    std::error_code ec;
+    // create_directory is mkdir(2): exactly one creator succeeds. false without an error: the
+    // name exists as a folder (or a link to one), which is someone else's: try the next name.
+    if (fs::create_directory(folder, ec)) return folder;
+    if (ec && ec != std::errc::file_exists) {
+      return Internal("cannot create the run folder", folder, ec.message());
+    }
+  }
+  return Internal("cannot create a run folder", session_folder / (base + "-*"),
+                  std::to_string(kMaxAttempts) + " names are taken");
+}
+
+std::FILE* CreateExclusive(const fs::path& path) {
+  return std::fopen(path.c_str(), "wx");  // O_CREAT | O_EXCL: never an existing file
 }
 
 }  // namespace
 
 Recorder::~Recorder() { Close(); }
 
-Status Recorder::Open(const std::string& data_dir, const Session& session, int run) {
+Status Recorder::WriteError(const char* file, int error_number) const {
+  return InternalError("cannot write " + (fs::path(folder_) / file).string() + ": " +
+                       std::strerror(error_number));
+}
+
+Status Recorder::Open(const std::string& data_dir, const Session& session, int run,
+                      int64_t wall_time_ns) {
   Close();
-  namespace fs = std::filesystem;
-  const fs::path folder = fs::path(data_dir) / session.id() / ("run-" + std::to_string(run));
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec) {
-    return Status(StatusCode::kInternal,
-                  "cannot create the recording folder " + folder.string() + ": " + ec.message());
-  }
+  StatusOr<fs::path> session_folder = SessionFolder(data_dir, session.id());
+  if (!session_folder.ok()) return session_folder.status();
+  StatusOr<fs::path> run_folder = NewRunFolder(*session_folder, run, wall_time_ns);
+  if (!run_folder.ok()) return run_folder.status();
+  const fs::path& folder = *run_folder;
   folder_ = folder.string();
-  state_ = std::fopen((folder / "state.csv").c_str(), "w");
-  events_ = std::fopen((folder / "events.csv").c_str(), "w");
-  std::FILE* info = std::fopen((folder / "session.yaml").c_str(), "w");
-  if (!state_ || !events_ || !info) {
-    const std::string why = std::strerror(errno);
-    if (info) std::fclose(info);
-    Close();
-    return Status(StatusCode::kInternal, "cannot write in " + folder.string() + ": " + why);
-  }
+
+  std::FILE* info = CreateExclusive(folder / "session.yaml");
+  if (!info) return WriteError("session.yaml", errno);
   std::fprintf(info,
                "session_id: %s\nrun: %d\nmission: %s\nmission_file: %s\nmodel: %s\n"
                "clock_mode: %s\ntime_scale: %.17g\nstream_rate_hz: %.17g\n"
-               "created_wall_time_ns: %lld\n",
-               session.id().c_str(), run, session.mission().name.c_str(),
-               session.mission().source_path.c_str(), session.settings().model.c_str(),
+               "created_wall_time_ns: %lld\nstarted_wall_time_ns: %lld\n",
+               session.id().c_str(), run, YamlQuoted(session.mission().name).c_str(),
+               YamlQuoted(session.mission().source_path).c_str(), session.settings().model.c_str(),
                ClockModeName(session.settings().clock_mode), session.settings().time_scale,
                session.settings().stream_rate_hz,
-               static_cast<long long>(session.created_wall_time_ns()));
-  std::fclose(info);
+               static_cast<long long>(session.created_wall_time_ns()),
+               static_cast<long long>(wall_time_ns));
+  const bool info_failed = std::ferror(info) != 0;
+  const int info_errno = errno;
+  if (std::fclose(info) != 0 || info_failed) {
+    return WriteError("session.yaml", info_failed ? info_errno : errno);
+  }
+
+  state_ = CreateExclusive(folder / "state.csv");
+  if (!state_) return WriteError("state.csv", errno);
+  events_ = CreateExclusive(folder / "events.csv");
+  if (!events_) {
+    const int why = errno;
+    Close();
+    return WriteError("events.csv", why);
+  }
+  // Large enough that stdio never writes part of a row (see the header).
+  std::setvbuf(state_, nullptr, _IOFBF, kStateBufferBytes);
+  std::setvbuf(events_, nullptr, _IOFBF, std::size_t{64} << 10);
   writer_ = std::make_unique<sim::CsvWriter>(state_, session.parachute_names(),
                                              session.model_kind() == sim::ModelKind::kSm2);
   std::fputs(
       "seq,sim_time_s,wall_time_ns,name,kind,altitude_m,airspeed_m_s,load_factor_g,"
       "riser_force_N,message\n",
       events_);
+  return Flush();
+}
+
+Status Recorder::WriteSample(const sim::Sample& sample) {
+  if (!writer_) return OkStatus();
+  if (std::ftell(state_) - state_flushed_bytes_ > static_cast<long>(kStateBufferBytes / 2)) {
+    if (Status s = Flush(); !s.ok()) return s;
+  }
+  if (!writer_->Write(sample)) {
+    state_failed_ = true;
+    return WriteError("state.csv", errno);
+  }
+  if (std::chrono::steady_clock::now() - last_flush_ >=
+      std::chrono::milliseconds(kFlushInterval_ms)) {
+    return Flush();
+  }
   return OkStatus();
 }
 
-void Recorder::WriteSample(const sim::Sample& sample) {
-  if (writer_) writer_->Write(sample);
-}
-
-void Recorder::WriteEvent(const SessionEvent& e, int64_t wall_time_ns) {
-  if (!events_) return;
+Status Recorder::WriteEvent(const SessionEvent& e, int64_t wall_time_ns) {
+  if (!events_) return OkStatus();
   std::fprintf(events_, "%llu,%.6f,%lld,%s,%s,%.9g,%.9g,%.9g,%.9g,%s\n",
                static_cast<unsigned long long>(e.seq), e.sim_time_s,
                static_cast<long long>(wall_time_ns), e.name.c_str(), EventKindName(e.kind),
                e.altitude_m, e.airspeed_m_s, e.load_factor_g, e.riser_force_N,
                Quoted(e.message).c_str());
-  Flush();
+  if (std::ferror(events_)) {
+    events_failed_ = true;
+    return WriteError("events.csv", errno);
+  }
+  return Flush();
 }
 
-void Recorder::Flush() {
-  if (state_) std::fflush(state_);
-  if (events_) std::fflush(events_);
+Status Recorder::Flush() {
+  last_flush_ = std::chrono::steady_clock::now();
+  if (state_) {
+    if (std::fflush(state_) != 0 || std::ferror(state_)) {
+      state_failed_ = true;
+      return WriteError("state.csv", errno);
+    }
+    state_flushed_bytes_ = std::ftell(state_);
+  }
+  if (events_) {
+    if (std::fflush(events_) != 0 || std::ferror(events_)) {
+      events_failed_ = true;
+      return WriteError("events.csv", errno);
+    }
+    events_flushed_bytes_ = std::ftell(events_);
+  }
+  return OkStatus();
 }
 
 void Recorder::Close() {
+  if (Status s = Finish(); !s.ok()) spdlog::warn("recording {}: {}", folder_, s.message());
+}
+
+Status Recorder::Finish() {
+  Status first;
+  auto close = [&](std::FILE*& file, const char* name, bool& write_failed, long& good_bytes) {
+    if (!file) return;
+    const bool failed = std::fflush(file) != 0 || std::ferror(file) != 0 ||
+                        ::fsync(fileno(file)) != 0;  // on disk, not only in the page cache
+    const int why = errno;
+    const bool close_failed = std::fclose(file) != 0;
+    file = nullptr;
+    if ((failed || close_failed) && first.ok()) first = WriteError(name, failed ? why : errno);
+    if (write_failed || failed) {
+      // A short write may have left part of a row: back to the last whole one.
+      std::error_code ec;
+      fs::resize_file(fs::path(folder_) / name, static_cast<std::uintmax_t>(good_bytes), ec);
+    }
+    write_failed = false;
+    good_bytes = 0;
+  };
   writer_.reset();
-  if (state_) std::fclose(state_);
-  if (events_) std::fclose(events_);
-  state_ = events_ = nullptr;
+  close(state_, "state.csv", state_failed_, state_flushed_bytes_);
+  close(events_, "events.csv", events_failed_, events_flushed_bytes_);
+  return first;
 }
 
 }  // namespace parasim::session

@@ -1,11 +1,27 @@
 // Full-rate recording of a session to the data directory, so that nothing a client missed is
 // lost. Layout (docs/recording.md):
-//   <data_dir>/<session_id>/run-<n>/state.csv    every sample, the columns of `parasim run --out`
-//   <data_dir>/<session_id>/run-<n>/events.csv   seq,sim_time_s,wall_time_ns,name,kind,...
-//   <data_dir>/<session_id>/run-<n>/session.yaml mission name, model, clock mode, settings
-// Files are flushed at every event and closed on Close() (or destruction).
+//   <data_dir>/<session_id>/<run>/state.csv    every sample, the columns of `parasim run --out`
+//   <data_dir>/<session_id>/<run>/events.csv   seq,sim_time_s,wall_time_ns,name,kind,...
+//   <data_dir>/<session_id>/<run>/session.yaml mission name, model, clock mode, settings
+// where <run> is "<UTC start, yyyymmddTHHMMSSZ>-run-<n>" (n: the session's run number), with
+// "-2", "-3", ... appended if that folder exists already.
+//
+// Never lost, never overwritten, never outside data_dir:
+// - The session folder is one identifier (common/identifier.h) below data_dir, and must be a real
+//   folder there (a symlink is refused), checked after resolving data_dir's own symlinks.
+// - Every run gets a folder of its own, made with one exclusive mkdir (EEXIST: the next name),
+//   so a later session with the same id (after a server restart too) never reuses it, and its
+//   files are created exclusively ("wx").
+// - Whole lines: every row is formatted into stdio's buffer, which is large enough to take it
+//   whole, and the buffer is written out only between rows (kFlushInterval_ms of wall time since
+//   the last flush, the buffer half full, every event, Close). After a SIGKILL the file ends at
+//   a row boundary, except when the kernel itself writes short (disk full, a file size limit);
+//   readers drop a last line without its newline with a warning. Close() flushes and fsyncs.
+// - Every write is checked: the first failure is returned (and the recording should be closed);
+//   a file whose write failed is cut back, at Close(), to the end of its last whole row.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -18,25 +34,45 @@ namespace parasim::session {
 
 class Recorder {
  public:
+  /// Wall time between two flushes of state.csv while samples arrive (events flush at once).
+  static constexpr int kFlushInterval_ms = 200;
+  /// stdio buffer of state.csv; flushed when half full, so a row (a few KiB) always fits whole.
+  static constexpr std::size_t kStateBufferBytes = std::size_t{1} << 20;
+
   Recorder() = default;
   ~Recorder();
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
 
-  /// Opens run-<run> of the session under data_dir (creating folders). Error if not writable.
-  Status Open(const std::string& data_dir, const Session& session, int run);
-  void WriteSample(const sim::Sample& sample);
-  void WriteEvent(const SessionEvent& event, int64_t wall_time_ns);
-  void Flush();
+  /// Creates a new run folder for run `run` of the session under data_dir (data_dir itself is
+  /// created if missing) and opens its files. INVALID_ARGUMENT if the session id is not an
+  /// identifier or its folder is not a plain folder inside data_dir; INTERNAL if the folder or a
+  /// file cannot be created or written. `wall_time_ns` (since the epoch) names the run folder.
+  Status Open(const std::string& data_dir, const Session& session, int run, int64_t wall_time_ns);
+  /// Appends one row (whole). Not OK once a write failed (the reason, with the file).
+  Status WriteSample(const sim::Sample& sample);
+  /// Appends one event and flushes both files.
+  Status WriteEvent(const SessionEvent& event, int64_t wall_time_ns);
+  Status Flush();
+  /// Flushes, fsyncs and closes; the first failure among those, if any.
+  Status Finish();
+  /// Finish(), with a failure logged as a warning (Delete, shutdown: nobody to answer to).
   void Close();
   bool is_open() const { return state_ != nullptr; }
+  /// The run folder of the open (or last) recording.
   const std::string& folder() const { return folder_; }
 
  private:
+  Status WriteError(const char* file, int error_number) const;
+
   std::FILE* state_ = nullptr;
   std::FILE* events_ = nullptr;
   std::unique_ptr<sim::CsvWriter> writer_;
   std::string folder_;
+  long state_flushed_bytes_ = 0;   ///< ftell(state_) at the last successful flush: a row boundary
+  long events_flushed_bytes_ = 0;  ///< the same for events_
+  bool state_failed_ = false, events_failed_ = false;
+  std::chrono::steady_clock::time_point last_flush_;
 };
 
 }  // namespace parasim::session

@@ -145,6 +145,11 @@ void Session::Emit(const std::string& name, EventKind kind, const std::string& m
   sink_->OnEvent(*this, e, wall_now_ns);
 }
 
+void Session::Report(const std::string& name, EventKind kind, const std::string& message,
+                     int64_t wall_now_ns) {
+  Emit(name, kind, message, wall_now_ns);
+}
+
 void Session::PublishNewEvents(int64_t wall_now_ns) {
   const std::vector<sim::EventRecord>& events = simulation_->events();
   for (; events_published_ < events.size(); ++events_published_) {

@@ -115,6 +115,12 @@ class Session {
   Status Set(const std::string& key, const std::string& value, int64_t wall_now_ns);
   Status Reset(int64_t wall_now_ns);
 
+  /// Publishes an event that does not come from the simulation (e.g. "recording_failed": the
+  /// server could not record the session), numbered in the session's event sequence. A sink may
+  /// call it from a callback once that callback has passed on what it was given.
+  void Report(const std::string& name, EventKind kind, const std::string& message,
+              int64_t wall_now_ns);
+
   /// Advances a running real-time or as-fast-as-possible session to the wall clock; returns the
   /// wall time at which it wants the next Tick, or nothing if it does not advance by itself.
   std::optional<int64_t> Tick(int64_t wall_now_ns);

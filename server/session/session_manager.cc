@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include <spdlog/spdlog.h>
+
 #include "common/error.h"
 #include "mission/mission_loader.h"
 #include "transport/key_expr.h"
@@ -34,17 +36,23 @@ class SessionManager::EntrySink : public SessionSink {
   }
   void OnEvent(const Session& session, const SessionEvent& event, int64_t wall_time_ns) override {
     Recording(session);
-    entry_->recorder.WriteEvent(event, wall_time_ns);
+    Recorded(entry_->recorder.WriteEvent(event, wall_time_ns), session);
     if (manager_->sink_) manager_->sink_->OnEvent(InfoOf(session), event, wall_time_ns);
+    ReportRecordingFailure(wall_time_ns);
   }
   void OnInfo(const Session& session, int64_t wall_time_ns) override {
     Recording(session);
     if (manager_->sink_) manager_->sink_->OnInfo(InfoOf(session), wall_time_ns);
+    ReportRecordingFailure(wall_time_ns);
   }
   void OnSample(const Session& session, const sim::Sample& sample) override {
     Recording(session);
-    entry_->recorder.WriteSample(sample);
+    Recorded(entry_->recorder.WriteSample(sample), session);
+    ReportRecordingFailure(manager_->Now());
   }
+  /// Reports a failure found while Session::Create was building the session (there was no
+  /// session to report through yet); the manager calls it once the entry holds the session.
+  void ReportPending(int64_t wall_time_ns) { ReportRecordingFailure(wall_time_ns); }
 
  private:
   // Opens the recording of the session's current run on its first output.
@@ -53,13 +61,31 @@ class SessionManager::EntrySink : public SessionSink {
       return;
     }
     entry_->recorded_run = session.run_number();
-    // A recording that cannot be opened leaves the session running unrecorded (and says so in
-    // the event stream via the status message below); it never stops the server.
-    const Status s =
-        entry_->recorder.Open(manager_->options_.data_dir, session, session.run_number());
-    if (!s.ok()) entry_->recorder.Close();
+    Recorded(entry_->recorder.Open(manager_->options_.data_dir, session, session.run_number(),
+                                   manager_->Now()),
+             session);
   }
 
+  // A recording that cannot be opened or written is closed, logged and reported once on the
+  // session's event stream; the session keeps running, unrecorded until its next run (RESET)
+  // tries again. It never stops the session or the server.
+  void Recorded(const Status& s, const Session& session) {
+    if (s.ok()) return;
+    entry_->recorder.Close();
+    failure_ = "session '" + session.id() + "' run " + std::to_string(session.run_number()) +
+               " is not recorded from here on (the session keeps running): " + s.message();
+    spdlog::warn("{}", failure_);
+  }
+
+  // After the callback has passed on its own output, so that event numbers stay in order.
+  void ReportRecordingFailure(int64_t wall_time_ns) {
+    if (failure_.empty() || !entry_->session) return;
+    const std::string message = std::move(failure_);
+    failure_.clear();
+    entry_->session->Report("recording_failed", EventKind::kFault, message, wall_time_ns);
+  }
+
+  std::string failure_;  ///< not yet reported
   SessionManager* manager_;
   Entry* entry_;
 };
@@ -207,6 +233,7 @@ CommandResult SessionManager::Create(const CommandRequest& r) {
     return result;
   }
   entry->session = std::move(session).value();
+  entry->sink->ReportPending(Now());
   entry->session->set_record_lateness(record_lateness_);
   result.session_id = id;
   result.state = entry->session->current();

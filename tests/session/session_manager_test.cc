@@ -2,8 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -40,6 +45,65 @@ std::string ReadFile(const std::string& path) {
   s << in.rdbuf();
   return s.str();
 }
+
+// The run folders of a session's recording folder, in name order (that is, in start order).
+std::vector<std::string> RunFolders(const std::string& session_folder) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(session_folder, ec)) {
+    out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Every path below `folder`, recursively (symbolic links not followed).
+std::vector<std::string> Tree(const std::string& folder) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(folder, ec)) {
+    out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+int DataLines(const std::string& csv) {
+  std::istringstream lines(ReadFile(csv));
+  std::string line;
+  int count = -1;  // the header
+  while (std::getline(lines, line)) ++count;
+  return count;
+}
+
+// Keeps every event of every session.
+struct EventSink : ManagerSink {
+  std::mutex mutex;
+  std::vector<SessionEvent> events;
+  void OnState(const std::string&, const std::vector<std::string>&, const sim::Sample&, uint64_t,
+               int64_t) override {}
+  void OnEvent(const SessionInfoView&, const SessionEvent& event, int64_t) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    events.push_back(event);
+  }
+  void OnInfo(const SessionInfoView&, int64_t) override {}
+  void OnDeleted(const std::string&, int64_t) override {}
+  std::vector<SessionEvent> Named(const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex);
+    std::vector<SessionEvent> out;
+    for (const SessionEvent& e : events) {
+      if (e.name == name) out.push_back(e);
+    }
+    return out;
+  }
+  bool SeqIncreasesByOne() {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (size_t i = 1; i < events.size(); ++i) {
+      if (events[i].seq != events[i - 1].seq + 1) return false;
+    }
+    return true;
+  }
+};
 
 ManagerOptions Options(const std::string& data_dir = "") {
   ManagerOptions o;
@@ -156,7 +220,10 @@ TEST(SessionManagerTest, RecordsEverySampleAndEventToTheDataDirectory) {
     ASSERT_TRUE(manager.Execute(step).status.ok());
     manager.Stop();
   }
-  const std::string run = dir + "/rec/run-1";
+  const std::vector<std::string> runs = RunFolders(dir + "/rec");
+  ASSERT_EQ(runs.size(), 1u);
+  const std::string run = runs[0];
+  EXPECT_NE(run.find("-run-1"), std::string::npos) << run;
   const std::string state = ReadFile(run + "/state.csv");
   std::istringstream lines(state);
   std::string line;
@@ -168,7 +235,157 @@ TEST(SessionManagerTest, RecordsEverySampleAndEventToTheDataDirectory) {
   const std::string events = ReadFile(run + "/events.csv");
   EXPECT_NE(events.find("drogue_snatch"), std::string::npos);
   EXPECT_NE(events.find("cover_separation"), std::string::npos);
-  EXPECT_NE(ReadFile(run + "/session.yaml").find("mission: ARD"), std::string::npos);
+  EXPECT_NE(ReadFile(run + "/session.yaml").find("mission: \"ARD\""), std::string::npos);
+  EXPECT_EQ(state.back(), '\n');  // closed on a whole row
+}
+
+TEST(SessionManagerTest, HostileSessionIdsAreRefusedAndNothingIsWrittenOutsideTheDataDirectory) {
+  const std::string top = ::testing::TempDir() + "/parasim_hostile_ids";
+  std::filesystem::remove_all(top);
+  const std::string dir = top + "/data";
+  std::filesystem::create_directories(dir);
+  {
+    SessionManager manager(Options(dir), nullptr);
+    using namespace std::string_literals;
+    for (const std::string& id :
+         std::vector<std::string>{"..", ".", "...", "../x", "a/b", "a\\b", ".hidden", "a\0b"s,
+                                  std::string(65, 'a'), "s\xc3\xa9", "/etc", "~"}) {
+      const CommandResult r = manager.Execute(Create(id));
+      EXPECT_EQ(r.status.code(), StatusCode::kInvalidArgument) << r.status.ToString();
+      EXPECT_NE(r.status.message().find("invalid session id"), std::string::npos)
+          << r.status.message();
+    }
+    EXPECT_EQ(manager.session_count(), 0u);
+    manager.Stop();
+  }
+  EXPECT_EQ(Tree(top), std::vector<std::string>{dir});
+}
+
+TEST(SessionManagerTest, ASymlinkedSessionFolderIsNotFollowedAndTheSessionRunsUnrecorded) {
+  const std::string top = ::testing::TempDir() + "/parasim_symlinked_session";
+  std::filesystem::remove_all(top);
+  const std::string dir = top + "/data", outside = top + "/outside";
+  std::filesystem::create_directories(dir);
+  std::filesystem::create_directories(outside);
+  std::filesystem::create_directory_symlink(outside, dir + "/evil");
+  EventSink sink;
+  {
+    SessionManager manager(Options(dir), &sink);
+    ASSERT_TRUE(manager.Execute(Create("evil")).status.ok());
+    CommandRequest step = Simple(CommandKind::kStep, "evil");
+    step.step_samples = 10;
+    EXPECT_TRUE(manager.Execute(step).status.ok());
+    manager.Stop();
+  }
+  EXPECT_TRUE(Tree(outside).empty());
+  const std::vector<SessionEvent> failed = sink.Named("recording_failed");
+  ASSERT_EQ(failed.size(), 1u);
+  EXPECT_EQ(failed[0].kind, EventKind::kFault);
+  EXPECT_NE(failed[0].message.find("not a plain folder"), std::string::npos) << failed[0].message;
+  EXPECT_TRUE(sink.SeqIncreasesByOne());
+}
+
+TEST(SessionManagerTest, TwoServerLifetimesWithTheSameSessionIdsKeepBothRecordings) {
+  const std::string dir = ::testing::TempDir() + "/parasim_two_lifetimes";
+  std::filesystem::remove_all(dir);
+  // The same wall clock for both lifetimes: the run folders' names collide and must not clash.
+  ManagerOptions options = Options(dir);
+  options.clock = [] { return int64_t{1766351642} * 1000000000; };  // 2025-12-21T21:14:02Z
+  for (int lifetime = 1; lifetime <= 2; ++lifetime) {
+    SessionManager manager(options, nullptr);
+    ASSERT_TRUE(manager.Execute(Create("rec")).status.ok());
+    ASSERT_TRUE(manager.Execute(Create("")).status.ok());  // the automatic "s1"
+    CommandRequest step = Simple(CommandKind::kStep, "rec");
+    step.step_samples = 10 * lifetime;
+    ASSERT_TRUE(manager.Execute(step).status.ok());
+    manager.Stop();
+  }
+  const std::vector<std::string> runs = RunFolders(dir + "/rec");
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0], dir + "/rec/20251221T211402Z-run-1");
+  EXPECT_EQ(runs[1], dir + "/rec/20251221T211402Z-run-1-2");
+  EXPECT_EQ(DataLines(runs[0] + "/state.csv"), 11);  // t = 0 and 10 samples
+  EXPECT_EQ(DataLines(runs[1] + "/state.csv"), 21);
+  EXPECT_EQ(RunFolders(dir + "/s1").size(), 2u);
+}
+
+TEST(SessionManagerTest, EveryRunOfASessionHasItsOwnFolder) {
+  const std::string dir = ::testing::TempDir() + "/parasim_runs";
+  std::filesystem::remove_all(dir);
+  {
+    SessionManager manager(Options(dir), nullptr);
+    ASSERT_TRUE(manager.Execute(Create("r")).status.ok());
+    ASSERT_TRUE(manager.Execute(Simple(CommandKind::kReset, "r")).status.ok());
+    manager.Stop();
+  }
+  const std::vector<std::string> runs = RunFolders(dir + "/r");
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_NE(runs[0].find("-run-1"), std::string::npos) << runs[0];
+  EXPECT_NE(runs[1].find("-run-2"), std::string::npos) << runs[1];
+}
+
+TEST(SessionManagerTest, ARecordingThatCannotBeOpenedIsReportedAndTheSessionRunsOn) {
+  // A data directory under a regular file: no folder can be made there, even by root.
+  const std::string top = ::testing::TempDir() + "/parasim_unrecordable";
+  std::filesystem::remove_all(top);
+  std::filesystem::create_directories(top);
+  std::ofstream(top + "/file") << "a regular file\n";
+  EventSink sink;
+  SessionManager manager(Options(top + "/file/data"), &sink);
+  ASSERT_TRUE(manager.Execute(Create("u")).status.ok());
+  CommandRequest step = Simple(CommandKind::kStep, "u");
+  step.step_samples = 20;
+  const CommandResult stepped = manager.Execute(step);
+  ASSERT_TRUE(stepped.status.ok()) << stepped.status.ToString();
+  EXPECT_NEAR(stepped.state->time_s, 0.2, 1e-9);
+  const std::vector<SessionEvent> failed = sink.Named("recording_failed");
+  ASSERT_EQ(failed.size(), 1u);
+  EXPECT_EQ(failed[0].kind, EventKind::kFault);
+  EXPECT_NE(failed[0].message.find(top + "/file/data"), std::string::npos) << failed[0].message;
+  EXPECT_NE(failed[0].message.find("keeps running"), std::string::npos) << failed[0].message;
+  EXPECT_TRUE(sink.SeqIncreasesByOne());
+  // A RESET tries again (and fails again, and says so again).
+  ASSERT_TRUE(manager.Execute(Simple(CommandKind::kReset, "u")).status.ok());
+  EXPECT_EQ(sink.Named("recording_failed").size(), 2u);
+  manager.Stop();
+}
+
+TEST(SessionManagerTest, AFailingWriteIsReportedAndTheRecordingEndsOnAWholeRow) {
+  // A file size limit makes writes fail with EFBIG whoever runs the test (root included).
+  const std::string dir = ::testing::TempDir() + "/parasim_write_failure";
+  std::filesystem::remove_all(dir);
+  constexpr rlim_t kLimitBytes = 64 * 1024;
+  rlimit before{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &before), 0);
+  if (before.rlim_max != RLIM_INFINITY && before.rlim_max < kLimitBytes) GTEST_SKIP();
+  EventSink sink;
+  CommandResult stepped;
+  {
+    SessionManager manager(Options(dir), &sink);
+    ASSERT_TRUE(manager.Execute(Create("w")).status.ok());
+    const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+    rlimit limited = before;
+    limited.rlim_cur = kLimitBytes;
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &limited), 0);
+    CommandRequest step = Simple(CommandKind::kStep, "w");
+    step.step_samples = 2000;  // far more than 64 KiB of rows
+    stepped = manager.Execute(step);
+    manager.Stop();
+    setrlimit(RLIMIT_FSIZE, &before);
+    std::signal(SIGXFSZ, old_handler);
+  }
+  ASSERT_TRUE(stepped.status.ok()) << stepped.status.ToString();
+  EXPECT_NEAR(stepped.state->time_s, 20, 1e-9);
+  const std::vector<SessionEvent> failed = sink.Named("recording_failed");
+  ASSERT_EQ(failed.size(), 1u);
+  EXPECT_NE(failed[0].message.find("state.csv"), std::string::npos) << failed[0].message;
+  EXPECT_NE(failed[0].message.find(std::strerror(EFBIG)), std::string::npos) << failed[0].message;
+  const std::vector<std::string> runs = RunFolders(dir + "/w");
+  ASSERT_EQ(runs.size(), 1u);
+  const std::string state = ReadFile(runs[0] + "/state.csv");
+  ASSERT_FALSE(state.empty());
+  EXPECT_EQ(state.back(), '\n');  // the rows that made it are whole
+  EXPECT_LE(state.size(), kLimitBytes);
 }
 
 }  // namespace
