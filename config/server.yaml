@@ -7,6 +7,8 @@ domain_id: 0                  # DDS domain, 0..232
 network: all                  # all: Fast DDS' builtin transports; loopback: this host only
 data_dir: ../data             # recordings of every session (docs/recording.md); "" for none
 missions_dir: missions        # CREATE by mission name reads <missions_dir>/<name>.yaml
+table_dirs: [aero]            # besides missions_dir, the only folders whose files an inline
+                              # mission (CREATE with mission_yaml) may name as tables
 qos_file: qos/parasim_qos.xml # QoS profiles by role
 default_stream_rate_hz: 50    # state stream rate of a new session unless CREATE gives one
 scheduler_threads: 2          # threads advancing real-time and as-fast-as-possible sessions

@@ -47,7 +47,8 @@ void LoadServerConfig(const std::string& path, ServerConfig* c) {
   if (root.IsNull()) return;
   if (!root.IsMap()) Fail(path, root, "", "expected a map of settings");
   const char* allowed =
-      "server_id, domain_id, network, data_dir, missions_dir, qos_file, default_stream_rate_hz, "
+      "server_id, domain_id, network, data_dir, missions_dir, table_dirs, qos_file, "
+      "default_stream_rate_hz, "
       "scheduler_threads, log_level, limits";
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
@@ -64,6 +65,14 @@ void LoadServerConfig(const std::string& path, ServerConfig* c) {
       c->data_dir = Resolve(path, v.IsNull() ? "" : Scalar<std::string>(path, v, key, "a string"));
     } else if (key == "missions_dir") {
       c->missions_dir = Resolve(path, Scalar<std::string>(path, v, key, "a string"));
+    } else if (key == "table_dirs") {
+      if (!v.IsSequence()) Fail(path, v, key, "expected a list of folders, e.g. [aero]");
+      c->table_dirs.clear();
+      for (const YAML::Node& item : v) {
+        const std::string folder = Scalar<std::string>(path, item, key, "a folder path");
+        if (folder.empty()) Fail(path, item, key, "an empty folder path; allowed: a folder");
+        c->table_dirs.push_back(Resolve(path, folder));
+      }
     } else if (key == "qos_file") {
       c->qos_file = Resolve(path, Scalar<std::string>(path, v, key, "a string"));
     } else if (key == "default_stream_rate_hz") {
@@ -127,6 +136,7 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
 session::ManagerOptions ToManagerOptions(const ServerConfig& c) {
   session::ManagerOptions o;
   o.missions_dir = c.missions_dir;
+  o.table_dirs = c.table_dirs;
   o.data_dir = c.data_dir;
   o.max_sessions = c.max_sessions;
   o.max_mission_yaml_bytes = c.max_mission_yaml_bytes;

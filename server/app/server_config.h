@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "session/session_manager.h"
 
@@ -13,6 +14,8 @@ struct ServerConfig {
   bool loopback_only = false;
   std::string data_dir;
   std::string missions_dir;
+  /// Besides missions_dir, folders whose files an inline mission may name as tables.
+  std::vector<std::string> table_dirs;
   std::string qos_file;
   double default_stream_rate_hz = 50;
   int scheduler_threads = 2;

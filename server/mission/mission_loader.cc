@@ -191,8 +191,16 @@ struct ParsedEvent {
 /// Reads one document into a Mission; knows the origin and base folder for messages and paths.
 class Loader {
  public:
-  Loader(std::string origin, std::string base_dir)
-      : origin_(std::move(origin)), base_dir_(std::move(base_dir)) {}
+  Loader(std::string origin, std::string base_dir, FileAccess access)
+      : origin_(std::move(origin)), base_dir_(std::move(base_dir)), access_(std::move(access)) {
+    for (const std::string& folder : access_.allowed_folders) {
+      std::error_code ec;
+      const fs::path lexical = fs::absolute(folder, ec).lexically_normal();
+      allowed_lexical_.push_back(lexical);
+      const fs::path canonical = fs::weakly_canonical(lexical, ec);
+      allowed_canonical_.push_back(ec ? lexical : canonical);
+    }
+  }
 
   Mission Load(const YAML::Node& root) const;
 
@@ -248,8 +256,14 @@ class Loader {
   void CheckEventReferences(const std::vector<ParsedEvent>& events,
                             const std::vector<Parachute>& parachutes) const;
 
+  /// Fails unless `resolved` may be read under access_ (see FileAccess).
+  void CheckAccess(const Field& f, const std::string& text, const fs::path& resolved) const;
+
   std::string origin_;
   std::string base_dir_;
+  FileAccess access_;
+  std::vector<fs::path> allowed_lexical_;    ///< absolute, lexically normal
+  std::vector<fs::path> allowed_canonical_;  ///< the same with symbolic links resolved
 };
 
 /// A YAML map checked on construction: every key a distinct, allowed, plain name. Lookups of
@@ -449,13 +463,52 @@ std::size_t Loader::Choice(const Field& f, const std::vector<std::string>& choic
   return static_cast<std::size_t>(it - choices.begin());
 }
 
+namespace {
+
+// True if `path` is `folder` or lies below it; both absolute and lexically normal.
+bool IsUnder(const fs::path& path, const fs::path& folder) {
+  const fs::path relative = path.lexically_relative(folder);
+  return !relative.empty() && *relative.begin() != ".." && relative.is_relative();
+}
+
+}  // namespace
+
+void Loader::CheckAccess(const Field& f, const std::string& text, const fs::path& resolved) const {
+  if (access_.allowed_folders.empty()) return;
+  const auto any_under = [](const fs::path& p, const std::vector<fs::path>& folders) {
+    return std::any_of(folders.begin(), folders.end(),
+                       [&](const fs::path& folder) { return IsUnder(p, folder); });
+  };
+  bool inside = any_under(resolved, allowed_lexical_);
+  if (inside) {
+    // Symbolic links inside the folders must not lead out of them. `resolved` has no "..", so
+    // resolving touches only the allowed folder and what its own links point to.
+    std::error_code ec;
+    const fs::path canonical = fs::weakly_canonical(resolved, ec);
+    inside = !ec && any_under(canonical, allowed_canonical_);
+  }
+  if (inside) return;
+  // One message whatever lies at that path: nothing about the file is told.
+  std::string allowed;
+  for (const std::string& folder : access_.allowed_folders) {
+    allowed += (allowed.empty() ? "" : ", ") + folder;
+  }
+  Fail(f, "table path " + Quote(Excerpt(text, 200)) +
+              " is outside the folders this server reads missions from; allowed: files under " +
+              allowed);
+}
+
 std::string Loader::ResolvePath(const Field& f) const {
   const std::string text = Name(f);
   const fs::path path(text);
-  const fs::path resolved =
-      (path.is_absolute() || base_dir_.empty() ? path : fs::path(base_dir_) / path)
-          .lexically_normal();
+  fs::path resolved = (path.is_absolute() || base_dir_.empty() ? path : fs::path(base_dir_) / path)
+                          .lexically_normal();
   std::error_code ec;
+  if (!access_.allowed_folders.empty()) {
+    // Absolute and without "..": the path checked is the path opened.
+    resolved = fs::absolute(resolved, ec).lexically_normal();
+    CheckAccess(f, text, resolved);
+  }
   if (!fs::exists(resolved, ec)) {
     Fail(f, "file " + Quote(text) + " not found (looked for " + resolved.string() +
                 ", relative to the mission file's folder)");
@@ -1207,7 +1260,7 @@ Integrator Loader::ParseIntegrator(const MapView& root) const {
 }  // namespace
 
 Mission LoadMissionFromString(const std::string& yaml_text, const std::string& origin,
-                              const std::string& base_dir) {
+                              const std::string& base_dir, const FileAccess& access) {
   // Two faults yaml-cpp reports only vaguely (or not at all), found before it parses.
   if (const TextFault nul = FindNulByte(yaml_text); nul.line > 0) {
     throw InputError(FormatInputError(
@@ -1240,7 +1293,7 @@ Mission LoadMissionFromString(const std::string& yaml_text, const std::string& o
         "a mission file holds one YAML document, found " + std::to_string(documents.size())));
   }
   try {
-    return Loader(origin, base_dir).Load(documents.front());
+    return Loader(origin, base_dir, access).Load(documents.front());
   } catch (const YAML::Exception& e) {  // not expected: every read above is non-throwing
     throw InputError(FormatInputError(origin, e.mark.is_null() ? 0 : e.mark.line + 1, "",
                                       std::string("unexpected YAML error: ") + e.what()));

@@ -4,17 +4,30 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "mission/mission.h"
 
 namespace parasim::mission {
 
+/// Which files a mission may name (its tables). The default reads any path: `parasim run` on
+/// the user's own mission. A server reading a client's inline mission lists its folders: every
+/// table path must then lie under one of them, checked on the absolute, lexically normalised
+/// path (no "..": the file opened is that path) and again once symbolic links are resolved. A
+/// path outside is refused with one message that says nothing about the file (whether it exists,
+/// what it holds), so that a client can neither read nor probe the server's other files.
+struct FileAccess {
+  /// Empty: anywhere. Otherwise the allowed folders, as configured (named so in messages).
+  std::vector<std::string> allowed_folders;
+};
+
 /// Reads the mission at path. Table paths inside are relative to the file's folder.
 /// Throws parasim::InputError with "file:line: field.path: what is wrong; allowed: ...".
 Mission LoadMission(const std::string& path);
 
-/// Same, from YAML text; `origin` names it in messages, `base_dir` resolves table paths.
+/// Same, from YAML text; `origin` names it in messages, `base_dir` resolves table paths, `access`
+/// says where those may be.
 Mission LoadMissionFromString(const std::string& yaml_text, const std::string& origin,
-                              const std::string& base_dir);
+                              const std::string& base_dir, const FileAccess& access = {});
 
 }  // namespace parasim::mission

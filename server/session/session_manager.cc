@@ -163,8 +163,13 @@ CommandResult SessionManager::Create(const CommandRequest& r) {
         return result;
       }
       const std::string origin = (r.mission_name.empty() ? "inline" : r.mission_name) + ".yaml";
+      // A client's text: its tables may only be files of the server's own folders.
+      mission::FileAccess access;
+      access.allowed_folders.push_back(options_.missions_dir);
+      access.allowed_folders.insert(access.allowed_folders.end(), options_.table_dirs.begin(),
+                                    options_.table_dirs.end());
       mission = std::make_shared<const mission::Mission>(
-          mission::LoadMissionFromString(r.mission_yaml, origin, options_.missions_dir));
+          mission::LoadMissionFromString(r.mission_yaml, origin, options_.missions_dir, access));
     } else {
       if (r.mission_name.empty()) {
         result.status = InvalidArgumentError("CREATE needs mission_name or mission_yaml");

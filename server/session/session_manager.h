@@ -103,7 +103,10 @@ class ManagerSink {
 
 struct ManagerOptions {
   std::string missions_dir;  ///< CREATE by mission name: <missions_dir>/<name>.yaml
-  std::string data_dir;      ///< recordings; empty: none
+  /// Besides missions_dir, the folders whose files an inline mission (mission_yaml) may name as
+  /// tables; every other path is refused (mission::FileAccess).
+  std::vector<std::string> table_dirs;
+  std::string data_dir;  ///< recordings; empty: none
   size_t max_sessions = 256;
   size_t max_mission_yaml_bytes = 1 << 20;
   double default_stream_rate_hz = 50;

@@ -1191,6 +1191,153 @@ TEST(MissionLoaderRobustness, EveryTruncationAndLineEditGivesMissionOrInputError
   }
 }
 
+// ---- Confinement to the server's folders (FileAccess, issue 13) -----------------------------
+
+/// The InputError message for `text` loaded from `base_dir` with tables confined to `allowed`.
+std::string ConfinedErrorOf(const std::string& text, const std::string& base_dir,
+                            const std::vector<std::string>& allowed) {
+  FileAccess access;
+  access.allowed_folders = allowed;
+  try {
+    LoadMissionFromString(text, kOrigin, base_dir, access);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "loaded without error";
+  return "";
+}
+
+std::string WithTable(const std::string& path) {
+  return Replace(kBase, "coefficients: {CX: 0.9, CMq: -0.1}", "table: " + path);
+}
+
+/// The message the loader must give for a refused path, written out independently.
+std::string Refusal(const std::string& text, const std::string& path, const std::string& field,
+                    const std::string& allowed) {
+  return std::string(kOrigin) + ":" + std::to_string(LineOf(text, path)) + ": " + field +
+         ": table path `" + path +
+         "` is outside the folders this server reads missions from; allowed: files under " +
+         allowed;
+}
+
+TEST(MissionLoaderConfined, TablesInsideTheAllowedFoldersLoad) {
+  TempDir dir;
+  dir.Write("missions/capsule.csv", kAeroCsv);
+  dir.Write("aero/capsule.csv", kAeroCsv);
+  const std::string missions = (dir.path() / "missions").string();
+  const std::string aero = (dir.path() / "aero").string();
+  FileAccess access;
+  access.allowed_folders = {missions, aero};
+  EXPECT_NO_THROW(LoadMissionFromString(WithTable("capsule.csv"), kOrigin, missions, access));
+  // Up and back down into another allowed folder, as the ARD mission names ../aero/.
+  EXPECT_NO_THROW(
+      LoadMissionFromString(WithTable("../aero/capsule.csv"), kOrigin, missions, access));
+  EXPECT_NO_THROW(
+      LoadMissionFromString(WithTable(aero + "/capsule.csv"), kOrigin, missions, access));
+  // A missing file inside keeps its detailed message.
+  ExpectContains(ConfinedErrorOf(WithTable("nowhere.csv"), missions, {missions}),
+                 {"`nowhere.csv` not found"});
+}
+
+TEST(MissionLoaderConfined, OutsidePathsGetOneMessageWhetherOrNotTheFileExists) {
+  TempDir dir;
+  dir.Write("missions/capsule.csv", kAeroCsv);
+  dir.Write("secret/first_line_is_secret.csv", "alpha_deg,CX,CZ,CM\nSECRET-CONTENT\n");
+  const std::string missions = (dir.path() / "missions").string();
+  const std::vector<std::string> allowed = {missions};
+  const std::string existing = dir.path().string() + "/secret/first_line_is_secret.csv";
+  const std::string missing = dir.path().string() + "/secret/no_such_file.csv";
+  const std::string with_existing = WithTable(existing);
+  const std::string with_missing = WithTable(missing);
+  const std::string a = ConfinedErrorOf(with_existing, missions, allowed);
+  const std::string b = ConfinedErrorOf(with_missing, missions, allowed);
+  EXPECT_EQ(a, Refusal(with_existing, existing, "vehicle.aerodynamics.table", missions));
+  EXPECT_EQ(b, Refusal(with_missing, missing, "vehicle.aerodynamics.table", missions));
+  // Byte for byte the same once the path itself is taken out.
+  EXPECT_EQ(a.substr(a.find("` is outside")), b.substr(b.find("` is outside")));
+  EXPECT_EQ(a.find("SECRET"), std::string::npos) << a;
+  // A system file and a system path that does not exist: the same, and nothing of the file.
+  const std::string passwd = ConfinedErrorOf(WithTable("/etc/passwd"), missions, allowed);
+  const std::string nothing =
+      ConfinedErrorOf(WithTable("/etc/no_such_file_here"), missions, allowed);
+  EXPECT_EQ(passwd, Refusal(WithTable("/etc/passwd"), "/etc/passwd", "vehicle.aerodynamics.table",
+                            missions));
+  EXPECT_EQ(passwd.substr(passwd.find("` is outside")),
+            nothing.substr(nothing.find("` is outside")));
+  EXPECT_EQ(passwd.find("root:"), std::string::npos) << passwd;
+  // Devices, folders and special files outside: the same message, nothing opened.
+  for (const std::string path : {"/dev/zero", "/proc/self/environ", "/", "/etc"}) {
+    const std::string text = WithTable(path);
+    EXPECT_EQ(ConfinedErrorOf(text, missions, allowed),
+              Refusal(text, path, "vehicle.aerodynamics.table", missions));
+  }
+}
+
+TEST(MissionLoaderConfined, DotDotAndSymlinkEscapesAreRefused) {
+  TempDir dir;
+  dir.Write("secret/table.csv", kAeroCsv);
+  dir.Write("missions/inside.csv", kAeroCsv);
+  const std::string missions = (dir.path() / "missions").string();
+  const std::vector<std::string> allowed = {missions};
+  // `..` out of the folder, also through a folder inside that does not exist.
+  for (const std::string path :
+       {"../secret/table.csv", "../secret/missing.csv", "no_such_folder/../../secret/table.csv",
+        "./../missions/../secret/table.csv"}) {
+    const std::string text = WithTable(path);
+    EXPECT_EQ(ConfinedErrorOf(text, missions, allowed),
+              Refusal(text, path, "vehicle.aerodynamics.table", missions));
+  }
+  // A prefix of the folder's name is not the folder: missions_evil is not under missions.
+  dir.Write("missions_evil/table.csv", kAeroCsv);
+  const std::string sibling = WithTable("../missions_evil/table.csv");
+  EXPECT_EQ(ConfinedErrorOf(sibling, missions, allowed),
+            Refusal(sibling, "../missions_evil/table.csv", "vehicle.aerodynamics.table", missions));
+  // A symbolic link inside that leads out: to a file, and to a folder.
+  fs::create_symlink(dir.path() / "secret/table.csv", dir.path() / "missions/link.csv");
+  fs::create_directory_symlink(dir.path() / "secret", dir.path() / "missions/linked_folder");
+  for (const std::string path : {"link.csv", "linked_folder/table.csv"}) {
+    const std::string text = WithTable(path);
+    EXPECT_EQ(ConfinedErrorOf(text, missions, allowed),
+              Refusal(text, path, "vehicle.aerodynamics.table", missions));
+  }
+  // A link that stays inside is fine; so is the folder reached through a link to it.
+  fs::create_symlink(dir.path() / "missions/inside.csv", dir.path() / "missions/alias.csv");
+  FileAccess access;
+  access.allowed_folders = allowed;
+  EXPECT_NO_THROW(LoadMissionFromString(WithTable("alias.csv"), kOrigin, missions, access));
+  fs::create_directory_symlink(dir.path() / "missions", dir.path() / "missions_link");
+  access.allowed_folders = {(dir.path() / "missions_link").string()};
+  EXPECT_NO_THROW(LoadMissionFromString(WithTable("inside.csv"), kOrigin,
+                                        (dir.path() / "missions_link").string(), access));
+}
+
+TEST(MissionLoaderConfined, EveryTableFieldIsConfined) {
+  TempDir dir;
+  const std::string missions = (dir.path() / "missions").string();
+  fs::create_directories(missions);
+  const std::vector<std::string> allowed = {missions};
+  const std::string atmosphere =
+      Replace(kBase, "{model: us1976}", "{model: table, table: /etc/passwd}");
+  EXPECT_EQ(ConfinedErrorOf(atmosphere, missions, allowed),
+            Refusal(atmosphere, "/etc/passwd", "environment.atmosphere.table", missions));
+  const std::string grid =
+      Replace(kBase, "coefficients: {CX: 0.9, CMq: -0.1}", "table_2d: /etc/passwd");
+  EXPECT_EQ(ConfinedErrorOf(grid, missions, allowed),
+            Refusal(grid, "/etc/passwd", "vehicle.aerodynamics.table_2d", missions));
+  const std::string canopy = WithDrogueSm2("    sm2:\n      aero_table: /etc/passwd\n");
+  EXPECT_EQ(ConfinedErrorOf(canopy, missions, allowed),
+            Refusal(canopy, "/etc/passwd", "parachutes[0].sm2.aero_table", missions));
+}
+
+TEST(MissionLoaderConfined, WithoutConfinementAnyPathIsRead) {
+  // `parasim run` reads a local user's own mission: its tables may be anywhere.
+  TempDir dir;
+  dir.Write("elsewhere/table.csv", kAeroCsv);
+  const std::string path = (dir.path() / "elsewhere/table.csv").string();
+  EXPECT_NO_THROW(Load(WithTable(path), (dir.path() / "missions").string()));
+  ExpectContains(ErrorOf(WithTable("/etc/passwd")), {"/etc/passwd"});
+}
+
 }  // namespace
 // SM2's calibration: parameter names to values, kept in file order, each checked by the loader;
 // the file's own (SM1's) values are left alone.

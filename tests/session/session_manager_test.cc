@@ -158,6 +158,57 @@ TEST(SessionManagerTest, CreateListGetDeleteWithCanonicalCodes) {
   EXPECT_EQ(manager.session_count(), 2u);
 }
 
+// The ARD mission's text with its capsule table path replaced by `table`.
+std::string ArdWithCapsuleTable(const std::string& table) {
+  std::string text = ReadFile(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml");
+  const std::string from = "table: ../aero/ard_capsule.csv";
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos);
+  return text.replace(at, from.size(), "table: " + table);
+}
+
+TEST(SessionManagerTest, InlineMissionsReadTablesOnlyFromTheServersFolders) {
+  ManagerOptions options = Options();
+  options.table_dirs = {std::string(PARASIM_SOURCE_DIR) + "/config/aero"};
+  SessionManager manager(options, nullptr);
+  CommandRequest r = Create("inline");
+  r.mission_name = "mine";
+  // The shipped mission as text: its tables lie in the configured folders.
+  r.mission_yaml = ArdWithCapsuleTable("../aero/ard_capsule.csv");
+  const CommandResult inside = manager.Execute(r);
+  EXPECT_TRUE(inside.status.ok()) << inside.status.ToString();
+
+  const std::string allowed =
+      options.missions_dir + ", " + std::string(PARASIM_SOURCE_DIR) + "/config/aero";
+  auto refused = [&](const std::string& table) {
+    CommandRequest c = Create("x");
+    c.mission_name = "mine";
+    c.mission_yaml = ArdWithCapsuleTable(table);
+    const CommandResult result = manager.Execute(c);
+    EXPECT_EQ(result.status.code(), StatusCode::kInvalidArgument);
+    return result.status.message();
+  };
+  const std::string passwd = refused("/etc/passwd");
+  const std::string missing = refused("/etc/no_such_file_here");
+  const std::string tail =
+      "` is outside the folders this server reads missions from; allowed: "
+      "files under " +
+      allowed;
+  EXPECT_NE(passwd.find("mine.yaml:"), std::string::npos) << passwd;
+  EXPECT_NE(passwd.find("vehicle.aerodynamics.table: table path `/etc/passwd" + tail),
+            std::string::npos)
+      << passwd;
+  // The same bytes whether the file exists or not, and nothing of its content.
+  EXPECT_EQ(passwd.substr(passwd.find("` is outside")),
+            missing.substr(missing.find("` is outside")));
+  EXPECT_EQ(passwd.find("root"), std::string::npos) << passwd;
+  // `..` out of the folders, and a sibling folder of the source tree.
+  EXPECT_NE(refused("../../CMakeLists.txt").find("table path `../../CMakeLists.txt" + tail),
+            std::string::npos);
+  EXPECT_NE(refused("../validation/../../README.md").find(tail), std::string::npos);
+  EXPECT_EQ(manager.session_count(), 1u);
+}
+
 TEST(SessionManagerTest, BadMissionsAreInvalidArgumentOrNotFound) {
   SessionManager manager(Options(), nullptr);
   CommandRequest r = Create("x");
