@@ -23,6 +23,7 @@ Needs matplotlib (Agg backend) and numpy only: Debian's python3-matplotlib, henc
 
 import argparse
 import csv
+import io
 import json
 import os
 import re
@@ -225,7 +226,20 @@ def read_run(path):
     """Reads the CSV: returns (columns: dict name -> float array, statuses: dict parachute ->
     str array, parachute names in file order)."""
     try:
-        with open(path, newline="") as f:
+        with open(path, newline="") as raw:
+            text = raw.read()
+        # A last line without its end of line is a row cut short (a recording whose server was
+        # killed while writing, docs/recording.md): dropped with a warning.
+        if text and not text.endswith("\n") and "\n" in text:
+            cut = text.rindex("\n") + 1
+            line_number = text.count("\n") + 1
+            print(
+                f"warning: {path}:{line_number}: the last line has no end of line: a row cut "
+                f"short (the writer was stopped while writing); dropped",
+                file=sys.stderr,
+            )
+            text = text[:cut]
+        with io.StringIO(text, newline="") as f:
             header_line = f.readline()
             if not header_line.strip():
                 raise InputError(f"{path}: empty file (expected a header line of column names)")

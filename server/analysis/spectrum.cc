@@ -320,19 +320,31 @@ Signal ParseSignalCsv(std::istream& in, const std::string& source, const std::st
       out.column = header[signal_column];
       continue;
     }
-    if (fields.size() != header.size()) {
-      throw InputError(Where(source, line_number) + ": expected " + std::to_string(header.size()) +
-                       " fields as in the header (line " + std::to_string(header_line) + "), got " +
-                       std::to_string(fields.size()));
-    }
-    const double t =
-        ParseNumber(fields[time_column], Where(source, line_number, time_column + 1), "time_s");
-    const double v = ParseNumber(fields[signal_column],
-                                 Where(source, line_number, signal_column + 1), out.column);
-    if (!out.time_s.empty() && !(t > out.time_s.back())) {
-      throw InputError(Where(source, line_number, time_column + 1) +
-                       ": time_s: times must increase strictly, got " + Number(t) + " after " +
-                       Number(out.time_s.back()));
+    // A last line without its end of line that does not parse is a row cut short (a recording
+    // whose writer was killed): dropped with a warning. One that parses is kept (a hand-written
+    // file whose last line lacks its newline).
+    const bool unterminated = in.eof();
+    double t = 0, v = 0;
+    try {
+      if (fields.size() != header.size()) {
+        throw InputError(Where(source, line_number) + ": expected " +
+                         std::to_string(header.size()) + " fields as in the header (line " +
+                         std::to_string(header_line) + "), got " + std::to_string(fields.size()));
+      }
+      t = ParseNumber(fields[time_column], Where(source, line_number, time_column + 1), "time_s");
+      v = ParseNumber(fields[signal_column], Where(source, line_number, signal_column + 1),
+                      out.column);
+      if (!out.time_s.empty() && !(t > out.time_s.back())) {
+        throw InputError(Where(source, line_number, time_column + 1) +
+                         ": time_s: times must increase strictly, got " + Number(t) + " after " +
+                         Number(out.time_s.back()));
+      }
+    } catch (const InputError& e) {
+      if (!unterminated) throw;
+      out.warnings.push_back(Where(source, line_number) +
+                             ": the last line has no end of line and does not parse (" + e.what() +
+                             "): a row cut short; dropped");
+      break;
     }
     out.time_s.push_back(t);
     out.value.push_back(v);

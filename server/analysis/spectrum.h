@@ -35,6 +35,8 @@ struct Signal {
   std::string column;  ///< the column's name
   std::vector<double> time_s;
   std::vector<double> value;
+  /// What was skipped and why (a torn last line), for the reader to show.
+  std::vector<std::string> warnings;
 };
 
 enum class Window { kNone, kHann };
@@ -87,7 +89,8 @@ std::optional<std::size_t> FindSignalColumn(const std::vector<std::string>& head
 /// layout `time_s,<signal>[,...]` (docs/spectrum.md); '#' starts a comment line, blank lines are
 /// skipped, other columns are not parsed. Throws InputError: missing file, missing column (the
 /// message lists the columns), a field that is not a finite number (file:line:column), times not
-/// strictly increasing, fewer than two rows.
+/// strictly increasing, fewer than two rows. A last line without its end of line that does not
+/// parse is a row cut short (a killed recording): dropped, with a warning in Signal::warnings.
 Signal ReadSignalCsv(const std::string& path, const std::string& signal);
 /// The same from a stream or from text in memory; `source` names it in messages.
 Signal ParseSignalCsv(std::istream& in, const std::string& source, const std::string& signal);

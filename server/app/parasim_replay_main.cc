@@ -52,14 +52,16 @@ int main(int argc, char** argv) {
   if (session_id.empty()) {
     const fs::path folder =
         fs::is_directory(input) ? fs::path(input) : fs::path(input).parent_path();
-    session_id = folder.filename().string().rfind("run-", 0) == 0
-                     ? folder.parent_path().filename().string()
-                     : folder.filename().string();
+    // A run folder (<start>-run-<n>, or run-<n> of older servers) lies in its session's folder.
+    const std::string name = folder.filename().string();
+    const bool run_folder = name.rfind("run-", 0) == 0 || name.find("-run-") != std::string::npos;
+    session_id = run_folder ? folder.parent_path().filename().string() : name;
     if (session_id.empty()) session_id = "replay";
   }
   parasim::sim::TimeHistory history;
   try {
     history = parasim::sim::ReadTimeHistoryCsv(csv.string());
+    for (const std::string& warning : history.warnings) std::cerr << "warning: " << warning << "\n";
   } catch (const parasim::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

@@ -52,6 +52,9 @@ int RunSpectrum(const SpectrumOptions& options, std::ostream& out, std::ostream&
   try {
     const analysis::Signal a = analysis::ReadSignalCsv(options.a_path, options.signal);
     const analysis::Signal b = analysis::ReadSignalCsv(options.b_path, options.signal);
+    for (const analysis::Signal* signal : {&a, &b}) {
+      for (const std::string& warning : signal->warnings) err << "warning: " << warning << "\n";
+    }
     column_a = a.column;
     column_b = b.column;
     c = analysis::CompareSignals(a, b, compare);

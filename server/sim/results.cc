@@ -214,6 +214,13 @@ TimeHistory ReadTimeHistoryCsv(const std::string& path) {
   while (std::getline(in, line)) {
     ++line_number;
     if (line.empty()) continue;
+    if (in.eof()) {  // getline stopped at the end of the file, not at a '\n'
+      history.warnings.push_back(FormatInputError(
+          path, line_number, "",
+          "the last line has no end of line: a row cut short (the writer was stopped while "
+          "writing); dropped"));
+      break;
+    }
     std::stringstream cells(line);
     std::string cell;
     std::vector<std::string> fields;

@@ -102,9 +102,12 @@ class CsvWriter {
 struct TimeHistory {
   std::vector<std::string> parachute_names;
   std::vector<Sample> samples;
+  /// What was skipped and why (a torn last line), for the reader to show.
+  std::vector<std::string> warnings;
 };
 /// Throws parasim::InputError naming the file, line and column for anything that is not such a
-/// file.
+/// file. A last line without its end of line is a row cut short (a recording whose server was
+/// killed while writing, docs/recording.md): it is dropped, with a warning in `warnings`.
 TimeHistory ReadTimeHistoryCsv(const std::string& path);
 
 void PrintEventTable(std::ostream& os, const std::vector<EventRecord>& events);

@@ -310,6 +310,25 @@ TEST(SignalCsv, BadFieldsGiveFileLineAndColumn) {
   EXPECT_NE(ErrorOf("# nothing\n").find("no header line"), std::string::npos);
 }
 
+TEST(SignalCsv, ARowCutShortAtTheEndIsDroppedWithAWarning) {
+  const std::string whole =
+      "time_s,altitude_m,q_deg_s\n"
+      "0.000000,1000,1.5\n"
+      "0.010000,999.5,2\n";
+  // Cut inside the last row (a recording whose server was killed): too few fields.
+  const Signal cut = ParseSignalCsv(whole + "0.020000,99", "state.csv", "q");
+  EXPECT_EQ(cut.time_s, (std::vector<double>{0.0, 0.01}));
+  ASSERT_EQ(cut.warnings.size(), 1u);
+  EXPECT_NE(cut.warnings[0].find("state.csv:4"), std::string::npos) << cut.warnings[0];
+  EXPECT_NE(cut.warnings[0].find("dropped"), std::string::npos) << cut.warnings[0];
+  // A complete last row without its newline (a hand-written file) is kept, silently.
+  const Signal kept = ParseSignalCsv(whole + "0.020000,999,3", "log.csv", "q");
+  EXPECT_EQ(kept.value, (std::vector<double>{1.5, 2.0, 3.0}));
+  EXPECT_TRUE(kept.warnings.empty());
+  // A bad row that does end with its newline is still an error.
+  EXPECT_THROW(ParseSignalCsv(whole + "0.020000,99\n", "state.csv", "q"), InputError);
+}
+
 TEST(SignalCsv, MissingFileIsAnInputError) {
   EXPECT_THROW(ReadSignalCsv("/no/such/file.csv", "q"), InputError);
 }

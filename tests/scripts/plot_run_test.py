@@ -179,5 +179,35 @@ class ReadRunInfoTest(unittest.TestCase):
             self.read({"mission": "ARD", "events": []})  # no model
 
 
+class ReadRunTest(unittest.TestCase):
+    """A time history with one parachute, written out by hand in the columns read_run wants."""
+
+    HEADER = ",".join(plot_run.PAYLOAD_COLUMNS + ["d.status"]
+                      + [f"d.{c}" for c in plot_run.PARACHUTE_COLUMNS])
+
+    def row(self, t):
+        numbers = [t] + [float(i) for i in range(1, len(plot_run.PAYLOAD_COLUMNS))]
+        return ",".join([repr(x) for x in numbers] + ["open", "1", "2.5", "3", "4"])
+
+    def read(self, text):
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "state.csv")
+            with open(path, "w") as f:
+                f.write(text)
+            return plot_run.read_run(path)
+
+    def test_a_torn_last_line_is_dropped(self):
+        whole = self.HEADER + "\n" + self.row(0.0) + "\n" + self.row(0.01) + "\n"
+        columns, statuses, parachutes = self.read(whole + self.row(0.02)[:17])
+        self.assertEqual(parachutes, ["d"])
+        self.assertEqual(list(columns["time_s"]), [0.0, 0.01])
+        self.assertEqual(list(statuses["d"]), ["open", "open"])
+
+    def test_whole_rows_are_all_read(self):
+        whole = self.HEADER + "\n" + self.row(0.0) + "\n" + self.row(0.01) + "\n"
+        columns, _, _ = self.read(whole)
+        self.assertEqual(list(columns["time_s"]), [0.0, 0.01])
+
+
 if __name__ == "__main__":
     unittest.main()
