@@ -14,7 +14,8 @@
 //   files are created exclusively ("wx").
 // - Whole lines: every row is formatted into stdio's buffer, which is large enough to take it
 //   whole, and the buffer is written out only between rows (kFlushInterval_ms of wall time since
-//   the last flush, the buffer half full, every event, Close). After a SIGKILL the file ends at
+//   the last flush, the buffer half full, every event, Close; the manager also flushes after
+//   every command). After a SIGKILL the file ends at
 //   a row boundary, except when the kernel itself writes short (disk full, a file size limit);
 //   readers drop a last line without its newline with a warning. Close() flushes and fsyncs.
 // - Every write is checked: the first failure is returned (and the recording should be closed);

@@ -50,6 +50,12 @@ class SessionManager::EntrySink : public SessionSink {
     Recorded(entry_->recorder.WriteSample(sample), session);
     ReportRecordingFailure(manager_->Now());
   }
+  /// A command has run: its rows are flushed (a lockstep or paused session may write nothing more
+  /// for a long time, and a row must not wait in a buffer for that).
+  void CommandDone(int64_t wall_time_ns) {
+    if (entry_->session) Recorded(entry_->recorder.Flush(), *entry_->session);
+    ReportRecordingFailure(wall_time_ns);
+  }
   /// Reports a failure found while Session::Create was building the session (there was no
   /// session to report through yet); the manager calls it once the entry holds the session.
   void ReportPending(int64_t wall_time_ns) { ReportRecordingFailure(wall_time_ns); }
@@ -327,6 +333,7 @@ CommandResult SessionManager::Execute(const CommandRequest& r) {
         break;
     }
     result.status = status;
+    entry->sink->CommandDone(now);  // its rows are in the files when the client gets the reply
     if (with_state) {
       result.state = s.current();
       result.state_seq = s.state_seq();

@@ -3,6 +3,7 @@
 // clients are separate processes (parasim-ctl).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
@@ -36,18 +37,44 @@ struct Server {
   std::unique_ptr<testing::Process> process;
 };
 
-Server StartServer(const std::string& id, int domain) {
+// keep_data: a later lifetime of a server on the data directory of an earlier one.
+Server StartServer(const std::string& id, int domain, bool keep_data = false) {
   Server s;
   s.id = id;
   s.domain = domain;
   s.data_dir = ::testing::TempDir() + "/parasim_it_" + id;
-  std::filesystem::remove_all(s.data_dir);
+  if (!keep_data) std::filesystem::remove_all(s.data_dir);
   s.process = std::make_unique<testing::Process>(
       std::vector<std::string>{kServerExe, "--loopback", "--domain", std::to_string(domain),
                                "--server-id", id, "--data-dir", s.data_dir, "--log-level", "info"},
       ::testing::TempDir() + "/parasim_it_" + id + ".log");
   EXPECT_TRUE(s.process->WaitForLog("ready", 20s)) << s.process->Log();
   return s;
+}
+
+// The run folders of a session folder of a data directory, in name (that is, start) order.
+std::vector<std::string> RunFolders(const std::string& session_folder) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(session_folder, ec)) {
+    out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The lines of a file, and whether its last one ended with '\n'.
+std::vector<std::string> Lines(const std::string& path, bool* ends_with_newline) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string all = text.str();
+  *ends_with_newline = !all.empty() && all.back() == '\n';
+  std::vector<std::string> out;
+  std::istringstream lines(all);
+  std::string line;
+  while (std::getline(lines, line)) out.push_back(line);
+  return out;
 }
 
 std::unique_ptr<Client> MakeClient(const Server& server, const std::string& name = "it") {
@@ -345,6 +372,40 @@ TEST_F(ServerTest, DeployOpensTheParachuteAtTheCommandedTime) {
   Must(client_->Delete("dep"));
 }
 
+// An inline mission cannot read or probe the server's files: a table outside its folders gets
+// the same answer whether the file exists or not, and nothing of the file.
+TEST_F(ServerTest, InlineMissionsCannotReadOrProbeTheServersFiles) {
+  std::ifstream in(kSource + "/config/missions/ard.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string ard = text.str();
+  auto with_table = [&](const std::string& table) {
+    std::string yaml = ard;
+    const std::string from = "table: ../aero/ard_capsule.csv";
+    return yaml.replace(yaml.find(from), from.size(), "table: " + table);
+  };
+  auto answer = [&](const std::string& id, const std::string& table) {
+    CreateRequest r = Lockstep(id);
+    r.mission_name = "mine";
+    r.mission_yaml = with_table(table);
+    StatusOr<client::ReplyResult> reply = client_->Create(r);
+    EXPECT_TRUE(reply.ok()) << reply.status().ToString();
+    return reply.ok() ? *reply : client::ReplyResult{};
+  };
+  const client::ReplyResult passwd = answer("probe1", "/etc/passwd");
+  const client::ReplyResult missing = answer("probe2", "/etc/no_such_file_here");
+  EXPECT_EQ(passwd.code, StatusCode::kInvalidArgument);
+  EXPECT_EQ(missing.code, StatusCode::kInvalidArgument);
+  EXPECT_NE(passwd.message.find("is outside the folders this server reads missions from"),
+            std::string::npos)
+      << passwd.message;
+  EXPECT_EQ(passwd.message.find("root"), std::string::npos) << passwd.message;
+  EXPECT_EQ(passwd.message.substr(passwd.message.find("` is outside")),
+            missing.message.substr(missing.message.find("` is outside")));
+  // The shipped mission's own tables (config/aero, a table_dirs entry) are fine.
+  EXPECT_TRUE(answer("inline_ard", "../aero/ard_capsule.csv").ok());
+}
+
 TEST_F(ServerTest, BadCommandsGetTheirCodesAndTheServerKeepsServing) {
   auto code = [](StatusOr<client::ReplyResult> r) {
     EXPECT_TRUE(r.ok()) << r.status().ToString();
@@ -623,7 +684,9 @@ TEST(ServerLifecycleTest, SigtermShutsDownCleanlyWithCompleteRecordings) {
   ASSERT_TRUE(code.has_value()) << "no exit within 20 s after SIGTERM";
   EXPECT_EQ(*code, 0) << server.process->Log();
   EXPECT_NE(server.process->Log().find("stopped cleanly"), std::string::npos);
-  std::ifstream state(server.data_dir + "/rec/run-1/state.csv");
+  const std::vector<std::string> runs = RunFolders(server.data_dir + "/rec");
+  ASSERT_EQ(runs.size(), 1u);
+  std::ifstream state(runs[0] + "/state.csv");
   std::string line, last;
   int lines = 0;
   while (std::getline(state, line)) {
@@ -660,10 +723,12 @@ TEST(ServerLifecycleTest, ARecordedSessionIsReplayedAsAStream) {
   };
   auto sub = watcher.Subscribe("parasim/" + o.server_id + "/flight/state", callbacks);
   ASSERT_TRUE(sub.ok());
-  testing::Process replay({kReplayExe, server.data_dir + "/flight/run-1", "--loopback", "--domain",
-                           std::to_string(server.domain), "--server-id", o.server_id,
-                           "--time-scale", "2", "--rate", "20", "--start-delay", "3"},
-                          ::testing::TempDir() + "/parasim_it_replay.log");
+  const std::vector<std::string> runs = RunFolders(server.data_dir + "/flight");
+  ASSERT_EQ(runs.size(), 1u);
+  testing::Process replay(
+      {kReplayExe, runs[0], "--loopback", "--domain", std::to_string(server.domain), "--server-id",
+       o.server_id, "--time-scale", "2", "--rate", "20", "--start-delay", "3"},
+      ::testing::TempDir() + "/parasim_it_replay.log");
   const std::optional<int> code = replay.Wait(30s);
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 0) << replay.Log();
@@ -677,6 +742,43 @@ TEST(ServerLifecycleTest, ARecordedSessionIsReplayedAsAStream) {
   EXPECT_NEAR(received.back().altitude_m, last.result_state->altitude_m,
               1e-8 * last.result_state->altitude_m);
   EXPECT_NEAR(received.back().airspeed_m_s, last.result_state->airspeed_m_s, 1e-6);
+}
+
+// Two lifetimes of a server on one data directory: the first killed, the second reusing the
+// session id. The killed one's rows are whole and complete up to its last reply, and the second
+// lifetime records next to it instead of over it.
+TEST(ServerLifecycleTest, AKilledServersRecordingIsWholeAndARestartDoesNotOverwriteIt) {
+  const std::string id = "life" + std::to_string(getpid());
+  {
+    Server first = StartServer(id, testing::TestDomain(80));
+    auto c = MakeClient(first);
+    Must(c->Create(Lockstep("rec")));
+    Must(c->Step("rec", 1234));
+    c.reset();
+    first.process->Kill();
+    ASSERT_TRUE(first.process->Wait(20s).has_value());
+  }
+  Server second = StartServer(id, testing::TestDomain(80), /*keep_data=*/true);
+  {
+    auto c = MakeClient(second);
+    Must(c->Create(Lockstep("rec")));
+    Must(c->Step("rec", 10));
+  }
+  second.process->Terminate();
+  ASSERT_TRUE(second.process->Wait(20s).has_value());
+  const std::vector<std::string> runs = RunFolders(second.data_dir + "/rec");
+  ASSERT_EQ(runs.size(), 2u);
+  bool whole = false;
+  const std::vector<std::string> killed = Lines(runs[0] + "/state.csv", &whole);
+  EXPECT_TRUE(whole);
+  ASSERT_EQ(killed.size(), 1u + 1235u);  // header, t = 0 and 1234 samples: the step's reply came
+  EXPECT_EQ(killed.back().rfind("12.340000,", 0), 0u) << killed.back();
+  const std::vector<std::string> restarted = Lines(runs[1] + "/state.csv", &whole);
+  EXPECT_TRUE(whole);
+  EXPECT_EQ(restarted.size(), 1u + 11u);
+  // Both runs are number 1 of a session "rec"; the names say which started first.
+  EXPECT_NE(runs[0].find("-run-1"), std::string::npos) << runs[0];
+  EXPECT_NE(runs[1].find("-run-1"), std::string::npos) << runs[1];
 }
 
 TEST(ServerLifecycleTest, ClientsNoticeAKilledServerThroughLiveliness) {
