@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -175,7 +176,12 @@ Status Recorder::Open(const std::string& data_dir, const Session& session, int r
     return WriteError("events.csv", why);
   }
   // Large enough that stdio never writes part of a row (see the header).
-  std::setvbuf(state_, nullptr, _IOFBF, kStateBufferBytes);
+  const std::size_t columns =
+      sim::CsvWriter::ColumnNames(session.parachute_names(),
+                                  session.model_kind() == sim::ModelKind::kSm2)
+          .size();
+  std::setvbuf(state_, nullptr, _IOFBF,
+               std::max(std::size_t{64} << 10, (kFlushRows + 1) * kMaxBytesPerColumn * columns));
   std::setvbuf(events_, nullptr, _IOFBF, std::size_t{64} << 10);
   writer_ = std::make_unique<sim::CsvWriter>(state_, session.parachute_names(),
                                              session.model_kind() == sim::ModelKind::kSm2);
@@ -188,15 +194,12 @@ Status Recorder::Open(const std::string& data_dir, const Session& session, int r
 
 Status Recorder::WriteSample(const sim::Sample& sample) {
   if (!writer_) return OkStatus();
-  if (std::ftell(state_) - state_flushed_bytes_ > static_cast<long>(kStateBufferBytes / 2)) {
-    if (Status s = Flush(); !s.ok()) return s;
-  }
   if (!writer_->Write(sample)) {
     state_failed_ = true;
     return WriteError("state.csv", errno);
   }
-  if (std::chrono::steady_clock::now() - last_flush_ >=
-      std::chrono::milliseconds(kFlushInterval_ms)) {
+  if (++rows_since_flush_ >= kFlushRows || std::chrono::steady_clock::now() - last_flush_ >=
+                                               std::chrono::milliseconds(kFlushInterval_ms)) {
     return Flush();
   }
   return OkStatus();
@@ -218,6 +221,7 @@ Status Recorder::WriteEvent(const SessionEvent& e, int64_t wall_time_ns) {
 
 Status Recorder::Flush() {
   last_flush_ = std::chrono::steady_clock::now();
+  rows_since_flush_ = 0;
   if (state_) {
     if (std::fflush(state_) != 0 || std::ferror(state_)) {
       state_failed_ = true;

@@ -14,8 +14,8 @@
 //   files are created exclusively ("wx").
 // - Whole lines: every row is formatted into stdio's buffer, which is large enough to take it
 //   whole, and the buffer is written out only between rows (kFlushInterval_ms of wall time since
-//   the last flush, the buffer half full, every event, Close; the manager also flushes after
-//   every command). After a SIGKILL the file ends at
+//   the last flush, kFlushRows rows, every event, Close; the manager also flushes after every
+//   command). After a SIGKILL the file ends at
 //   a row boundary, except when the kernel itself writes short (disk full, a file size limit);
 //   readers drop a last line without its newline with a warning. Close() flushes and fsyncs.
 // - Every write is checked: the first failure is returned (and the recording should be closed);
@@ -37,8 +37,11 @@ class Recorder {
  public:
   /// Wall time between two flushes of state.csv while samples arrive (events flush at once).
   static constexpr int kFlushInterval_ms = 200;
-  /// stdio buffer of state.csv; flushed when half full, so a row (a few KiB) always fits whole.
-  static constexpr std::size_t kStateBufferBytes = std::size_t{1} << 20;
+  /// Rows between two flushes of state.csv at most. Its stdio buffer holds that many rows at 32
+  /// bytes per column (a number is at most 17 characters and its comma), so stdio never has to
+  /// write part of a row on its own.
+  static constexpr int kFlushRows = 128;
+  static constexpr std::size_t kMaxBytesPerColumn = 32;
 
   Recorder() = default;
   ~Recorder();
@@ -70,6 +73,7 @@ class Recorder {
   std::FILE* events_ = nullptr;
   std::unique_ptr<sim::CsvWriter> writer_;
   std::string folder_;
+  int rows_since_flush_ = 0;
   long state_flushed_bytes_ = 0;   ///< ftell(state_) at the last successful flush: a row boundary
   long events_flushed_bytes_ = 0;  ///< the same for events_
   bool state_failed_ = false, events_failed_ = false;

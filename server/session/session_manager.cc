@@ -48,7 +48,7 @@ class SessionManager::EntrySink : public SessionSink {
   void OnSample(const Session& session, const sim::Sample& sample) override {
     Recording(session);
     Recorded(entry_->recorder.WriteSample(sample), session);
-    ReportRecordingFailure(manager_->Now());
+    if (!failure_.empty()) ReportRecordingFailure(manager_->Now());
   }
   /// A command has run: its rows are flushed (a lockstep or paused session may write nothing more
   /// for a long time, and a row must not wait in a buffer for that).
