@@ -1,0 +1,59 @@
+// Tests of server/app/server_config.cc: the shipped configuration, the folders an inline mission
+// may read from, and ids that are not identifiers.
+#include "app/server_config.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "common/error.h"
+
+namespace parasim::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSource = PARASIM_SOURCE_DIR;
+
+// The InputError message of loading `yaml` as a configuration file ("" if it loads).
+std::string ErrorOf(const std::string& yaml) {
+  const std::string path = ::testing::TempDir() + "/server_config_test.yaml";
+  std::ofstream(path) << yaml;
+  ServerConfig config;
+  try {
+    LoadServerConfig(path, &config);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ServerConfigTest, TheShippedConfigurationListsTheFoldersInlineMissionsMayRead) {
+  ServerConfig config;
+  LoadServerConfig(kSource + "/config/server.yaml", &config);
+  EXPECT_EQ(fs::path(config.missions_dir), fs::path(kSource + "/config/missions"));
+  ASSERT_EQ(config.table_dirs.size(), 1u);
+  EXPECT_EQ(fs::path(config.table_dirs[0]), fs::path(kSource + "/config/aero"));
+  const session::ManagerOptions options = ToManagerOptions(config);
+  EXPECT_EQ(options.table_dirs, config.table_dirs);
+}
+
+TEST(ServerConfigTest, TableDirsMustBeAListOfFolders) {
+  const std::string scalar = ErrorOf("table_dirs: aero\n");
+  EXPECT_NE(scalar.find("table_dirs: expected a list of folders"), std::string::npos) << scalar;
+  const std::string empty = ErrorOf("table_dirs: ['']\n");
+  EXPECT_NE(empty.find("table_dirs: an empty folder path"), std::string::npos) << empty;
+  EXPECT_EQ(ErrorOf("table_dirs: []\n"), "");
+}
+
+TEST(ServerConfigTest, AServerIdMustBeAnIdentifier) {
+  for (const std::string id : {"'..'", "'.hidden'", "'a/b'"}) {
+    const std::string message = ErrorOf("server_id: " + id + "\n");
+    EXPECT_NE(message.find("server_id: invalid server id"), std::string::npos) << message;
+  }
+}
+
+}  // namespace
+}  // namespace parasim::app
