@@ -9,8 +9,11 @@
 //    with parasim's command/reply QoS profiles, over loopback.
 // 2. parasim: a real parasim-server process; the client library creates a LOCKSTEP session of
 //    the ARD mission and sends STEP (1 sample) commands, timing each Call.
-// Reports p50, p90, p99 and max in microseconds for both, and the ratio of the p50s (target:
-// parasim's p50 within 1.5x of the bare ping-pong's).
+// The two are interleaved in blocks of 100 round trips, so that both see the same machine.
+// 3. The same STEP while a second client runs RUN_UNTIL to the ground on an SM2 session of the
+//    same server, again and again (sessions are actors: it must not wait for that work).
+// Reports p50, p90, p99 and max in microseconds, the ratios parasim / bare at p50 and p99
+// (target: 1.3) and loaded / idle at p99 (target: 2).
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -22,9 +25,12 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -124,54 +130,70 @@ int Pong(int domain) {
   return 0;
 }
 
-std::vector<double> PingPong(const std::string& self, int domain, int steps) {
-  pid_t pid = 0;
-  std::vector<std::string> argv = {self, "--pong", std::to_string(domain)};
-  std::vector<char*> args;
-  for (auto& a : argv) args.push_back(a.data());
-  args.push_back(nullptr);
-  posix_spawn(&pid, self.c_str(), nullptr, nullptr, args.data(), environ);
-  PingPongEnd end(domain, /*pong=*/false);
-  dds::DataReader* reader = end.reader;
-  dds::DataWriter* writer = end.writer;
-  // Wait until both directions are matched.
-  const auto deadline = Clock::now() + std::chrono::seconds(20);
-  while (Clock::now() < deadline) {
-    dds::PublicationMatchedStatus pm;
-    dds::SubscriptionMatchedStatus sm;
-    writer->get_publication_matched_status(pm);
-    reader->get_subscription_matched_status(sm);
-    if (pm.current_count > 0 && sm.current_count > 0) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+// The ping side of the bare ping-pong, with its pong process.
+class PingPong {
+ public:
+  PingPong(const std::string& self, int domain) : end_(domain, /*pong=*/false) {
+    std::vector<std::string> argv = {self, "--pong", std::to_string(domain)};
+    std::vector<char*> args;
+    for (auto& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    posix_spawn(&pid_, self.c_str(), nullptr, nullptr, args.data(), environ);
+    const auto deadline = Clock::now() + std::chrono::seconds(20);
+    while (Clock::now() < deadline) {
+      dds::PublicationMatchedStatus pm;
+      dds::SubscriptionMatchedStatus sm;
+      end_.writer->get_publication_matched_status(pm);
+      end_.reader->get_subscription_matched_status(sm);
+      if (pm.current_count > 0 && sm.current_count > 0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    command_.client_id("bench-ping");
+    command_.server_id("pingpong");
+    command_.session_id("s1");
+    command_.kind(parasim::idl::STEP);
+    command_.step_samples(1);
   }
-  parasim::idl::Command command;
-  command.client_id("bench-ping");
-  command.server_id("pingpong");
-  command.session_id("s1");
-  command.kind(parasim::idl::STEP);
-  command.step_samples(1);
-  parasim::idl::Reply reply;
-  dds::SampleInfo info;
-  std::vector<double> us;
-  for (int i = 0; i < steps + 200; ++i) {
-    command.request_id("bench-ping-" + std::to_string(i));
+  ~PingPong() {
+    command_.kind(parasim::idl::DELETE);
+    end_.writer->write(&command_);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+  }
+  /// One round trip, microseconds.
+  double RoundTrip() {
+    command_.request_id("bench-ping-" + std::to_string(n_++));
     const auto t0 = Clock::now();
-    writer->write(&command);
+    end_.writer->write(&command_);
     bool got = false;
     while (!got) {
-      if (!end.WaitData(std::chrono::milliseconds(5000))) break;
-      while (reader->take_next_sample(&reply, &info) == ReturnCode_t::RETCODE_OK) {
-        if (info.valid_data && reply.request_id() == command.request_id()) got = true;
+      if (!end_.WaitData(std::chrono::milliseconds(5000))) break;
+      while (end_.reader->take_next_sample(&reply_, &info_) == ReturnCode_t::RETCODE_OK) {
+        if (info_.valid_data && reply_.request_id() == command_.request_id()) got = true;
       }
     }
-    const double t = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-    if (i >= 200) us.push_back(t);  // the first 200 warm up
+    return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
   }
-  command.kind(parasim::idl::DELETE);
-  writer->write(&command);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return us;
+
+ private:
+  PingPongEnd end_;
+  pid_t pid_ = 0;
+  long n_ = 0;
+  parasim::idl::Command command_;
+  parasim::idl::Reply reply_;
+  dds::SampleInfo info_;
+};
+
+double TimedStep(parasim::client::Client& client, const std::string& session) {
+  const auto t0 = Clock::now();
+  auto r = client.Step(session, 1);
+  const double t = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+  if (!r.ok() || !r->ok()) {
+    std::fprintf(stderr, "step failed: %s\n",
+                 r.ok() ? r->message.c_str() : r.status().ToString().c_str());
+    std::exit(1);
+  }
+  return t;
 }
 
 }  // namespace
@@ -189,11 +211,6 @@ int main(int argc, char** argv) {
   }
   transport::SilenceFastDdsLog();
   const int domain = 150 + static_cast<int>(getpid() % 50);
-  std::printf("Lockstep round trip over loopback, %d steps each (after 200 warm-up)\n", steps);
-  std::printf("  %-34s %8s %9s %9s %9s %9s\n", "", "samples", "p50 us", "p90 us", "p99 us",
-              "max us");
-  const std::vector<double> bare = PingPong("/proc/self/exe", domain, steps);
-  Report("bare Fast DDS ping-pong", bare);
 
   // The real server.
   const std::string server_id = "lockbench" + std::to_string(getpid());
@@ -209,45 +226,92 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cannot start %s\n", server.c_str());
     return 1;
   }
-  std::vector<double> parasim_us;
-  {
+  auto make_client = [&](const std::string& name) {
     parasim::client::ClientOptions o;
     o.domain_id = domain + 1;
     o.server_id = server_id;
     o.loopback_only = true;
-    parasim::client::Client client(o);
-    if (!client.WaitForServer(std::chrono::seconds(20)).ok()) {
+    o.client_id = name + "-" + std::to_string(getpid());
+    auto client = std::make_unique<parasim::client::Client>(o);
+    if (!client->WaitForServer(std::chrono::seconds(20)).ok()) {
       std::fprintf(stderr, "server not found\n");
       kill(pid, SIGKILL);
-      return 1;
+      std::exit(1);
     }
-    parasim::client::CreateRequest create;
-    create.session_id = "lock";
-    create.mission_name = "ard";
-    create.clock_mode = parasim::client::ClockMode::kLockstep;
-    auto created = client.Create(create);
+    return client;
+  };
+  auto create = [&](parasim::client::Client& client, const std::string& id, const char* model) {
+    parasim::client::CreateRequest c;
+    c.session_id = id;
+    c.mission_name = "ard";
+    c.model = model;
+    c.clock_mode = parasim::client::ClockMode::kLockstep;
+    auto created = client.Create(c);
     if (!created.ok() || !created->ok()) {
-      std::fprintf(stderr, "create failed\n");
+      std::fprintf(stderr, "create %s failed\n", id.c_str());
       kill(pid, SIGKILL);
-      return 1;
+      std::exit(1);
     }
-    for (int i = 0; i < steps + 200; ++i) {
-      const auto t0 = Clock::now();
-      auto r = client.Step("lock", 1);
-      const double t = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-      if (!r.ok() || !r->ok()) {
-        std::fprintf(stderr, "step %d failed\n", i);
-        break;
-      }
-      if (i >= 200) parasim_us.push_back(t);
+  };
+  std::unique_ptr<parasim::client::Client> hil = make_client("bench-hil");
+  create(*hil, "lock", "sm1");
+
+  std::printf(
+      "Lockstep round trip over loopback, %d steps each (after 200 warm-up), the two\n"
+      "interleaved in blocks of 100\n",
+      steps);
+  std::printf("  %-38s %8s %9s %9s %9s %9s\n", "", "samples", "p50 us", "p90 us", "p99 us",
+              "max us");
+  std::vector<double> bare, parasim_us;
+  {
+    PingPong ping("/proc/self/exe", domain);
+    for (int i = 0; i < 200; ++i) {
+      ping.RoundTrip();
+      TimedStep(*hil, "lock");
+    }
+    constexpr int kBlock = 100;
+    for (int done = 0; done < steps; done += kBlock) {
+      for (int i = 0; i < kBlock; ++i) bare.push_back(ping.RoundTrip());
+      for (int i = 0; i < kBlock; ++i) parasim_us.push_back(TimedStep(*hil, "lock"));
     }
   }
+  Report("bare Fast DDS ping-pong", bare);
+  Report("parasim STEP (1 sample) + reply", parasim_us);
+
+  // The same STEP while a second client runs an SM2 session to the ground, again and again.
+  std::vector<double> loaded_us;
+  {
+    std::unique_ptr<parasim::client::Client> other = make_client("bench-busy");
+    create(*other, "busy", "sm2");
+    std::atomic<bool> stop{false};
+    std::atomic<int> runs{0};
+    std::thread busy([&] {
+      while (!stop) {
+        auto r = other->RunUntilAltitude("busy", 0.0, std::chrono::seconds(120));
+        if (!r.ok() || !r->ok()) break;
+        ++runs;
+        (void)other->Reset("busy");
+      }
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    for (int i = 0; i < steps; ++i) loaded_us.push_back(TimedStep(*hil, "lock"));
+    stop = true;
+    (void)other->Pause("busy");  // cancels the RUN_UNTIL in progress
+    busy.join();
+    Report("parasim STEP, SM2 RUN_UNTIL running", loaded_us);
+    std::printf("  (%d SM2 runs to the ground completed meanwhile)\n", runs.load());
+  }
+  hil.reset();
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);
-  Report("parasim STEP (1 sample) + reply", parasim_us);
-  const double ratio = Percentile(parasim_us, 0.5) / Percentile(bare, 0.5);
-  std::printf("\n  p50 ratio parasim / bare: %.2f (target <= 1.5): %s\n", ratio,
-              ratio <= 1.5 ? "met" : "NOT met");
+
+  const double p50 = Percentile(parasim_us, 0.5) / Percentile(bare, 0.5);
+  const double p99 = Percentile(parasim_us, 0.99) / Percentile(bare, 0.99);
+  const double loaded = Percentile(loaded_us, 0.99) / Percentile(parasim_us, 0.99);
+  std::printf("\n  parasim / bare: p50 %.2f, p99 %.2f (target <= 1.3 both): %s\n", p50, p99,
+              p50 <= 1.3 && p99 <= 1.3 ? "met" : "NOT met");
+  std::printf("  STEP p99 with an SM2 RUN_UNTIL running / idle: %.2f (target <= 2): %s\n", loaded,
+              loaded <= 2 ? "met" : "NOT met");
   return 0;
 }

@@ -318,9 +318,9 @@
          is sent; an old reply is of no use to a new client). Commands have no key: keep-all with
          at most 256 samples on both sides is a bounded queue with flow control, so a client that
          floods the server is slowed down by reliability (its write blocks) instead of growing
-         the server's memory, and no command is dropped. Each reply's request_id is its own
-         instance (the server unregisters the oldest beyond 1024). A client waits until its
-         reply reader is matched before it sends a command. -->
+         the server's memory, and no command is dropped. Replies have no key either (see the
+         reply writer). A client waits until its reply reader is matched before it sends a
+         command. -->
     <data_writer profile_name="parasim.command.writer">
       <!-- Command and Reply hold unbounded members (mission_yaml, message, sessions): with the
            default preallocated pool the server's memory grew with every burst of commands
@@ -389,14 +389,16 @@
            replies in Fast DDS 2.9.) -->
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
       <topic>
+        <!-- The last 4096 replies to all clients: a write never blocks the server's workers on
+             a slow client; a client more than 4096 replies behind loses the oldest. -->
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>2</depth>
+          <depth>4096</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
-          <max_samples_per_instance>2</max_samples_per_instance>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -424,13 +426,12 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
       <topic>
         <historyQos>
-          <kind>KEEP_LAST</kind>
-          <depth>2</depth>
+          <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
-          <max_samples_per_instance>2</max_samples_per_instance>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>
       <qos>

@@ -7,6 +7,8 @@
 #include <future>
 #include <sstream>
 
+#include <spdlog/spdlog.h>
+
 #include "common/error.h"
 #include "mission/mission_loader.h"
 #include "transport/key_expr.h"
@@ -104,21 +106,34 @@ class SessionManager::EntrySink : public SessionSink {
   void OnEvent(const Session& session, const SessionEvent& event, int64_t /*steady_ns*/) override {
     const int64_t wall_ns = manager_->WallNow();
     Recording(session);
-    entry_->recorder.WriteEvent(event, wall_ns);
+    Recorded(entry_->recorder.WriteEvent(event, wall_ns), session);
     if (manager_->sink_) {
       manager_->sink_->OnEvent(manager_->InfoOf(*entry_, session), event, wall_ns);
     }
+    ReportRecordingFailure();
   }
   void OnInfo(const Session& session, int64_t /*steady_ns*/) override {
+    Recording(session);
     manager_->RefreshInfo(*entry_, session);
     if (manager_->sink_) {
       manager_->sink_->OnInfo(manager_->InfoOf(*entry_, session), manager_->WallNow());
     }
+    ReportRecordingFailure();
   }
   void OnSample(const Session& session, const sim::Sample& sample) override {
     Recording(session);
-    entry_->recorder.WriteSample(sample);
+    Recorded(entry_->recorder.WriteSample(sample), session);
+    if (!failure_.empty()) ReportRecordingFailure();
   }
+  /// A command has run: its rows are flushed (a lockstep or paused session may write nothing more
+  /// for a long time, and a row must not wait in a buffer for that).
+  void CommandDone() {
+    if (entry_->session) Recorded(entry_->recorder.Flush(), *entry_->session);
+    ReportRecordingFailure();
+  }
+  /// Reports a failure found while Session::Create was building the session (there was no
+  /// session to report through yet); the manager calls it once the entry holds the session.
+  void ReportPending() { ReportRecordingFailure(); }
 
  private:
   // Opens the recording of the session's current run on its first output.
@@ -127,13 +142,32 @@ class SessionManager::EntrySink : public SessionSink {
       return;
     }
     entry_->recorded_run = session.run_number();
-    // A recording that cannot be opened leaves the session running unrecorded (and says so in
-    // the event stream via the status message below); it never stops the server.
-    const Status s =
-        entry_->recorder.Open(manager_->options_.data_dir, session, session.run_number());
-    if (!s.ok()) entry_->recorder.Close();
+    Recorded(entry_->recorder.Open(manager_->options_.data_dir, session, session.run_number(),
+                                   manager_->WallNow()),
+             session);
   }
 
+  // A recording that cannot be opened or written is closed, logged and reported once on the
+  // session's event stream; the session keeps running, unrecorded until its next run (RESET)
+  // tries again. It never stops the session or the server.
+  void Recorded(const Status& s, const Session& session) {
+    if (s.ok()) return;
+    entry_->recorder.Close();
+    failure_ = "session '" + session.id() + "' run " + std::to_string(session.run_number()) +
+               " is not recorded from here on (the session keeps running): " + s.message();
+    spdlog::warn("{}", failure_);
+  }
+
+  // After the callback has passed on its own output, so that event numbers stay in order.
+  void ReportRecordingFailure() {
+    if (failure_.empty() || !entry_->session) return;
+    const std::string message = std::move(failure_);
+    failure_.clear();
+    entry_->session->Report("recording_failed", EventKind::kSessionFault, message,
+                            manager_->SteadyNow());
+  }
+
+  std::string failure_;  ///< not yet reported
   SessionManager* manager_;
   Entry* entry_;
 };
@@ -373,8 +407,13 @@ StatusOr<std::shared_ptr<const mission::Mission>> SessionManager::LoadMission(
   try {
     if (!r.mission_yaml.empty()) {
       const std::string origin = (r.mission_name.empty() ? "inline" : r.mission_name) + ".yaml";
+      // A client's text: its tables may only be files of the server's own folders.
+      mission::FileAccess access;
+      access.allowed_folders.push_back(options_.missions_dir);
+      access.allowed_folders.insert(access.allowed_folders.end(), options_.table_dirs.begin(),
+                                    options_.table_dirs.end());
       return std::make_shared<const mission::Mission>(
-          mission::LoadMissionFromString(r.mission_yaml, origin, options_.missions_dir));
+          mission::LoadMissionFromString(r.mission_yaml, origin, options_.missions_dir, access));
     }
     if (r.mission_name.empty()) {
       return InvalidArgumentError("CREATE needs mission_name or mission_yaml");
@@ -430,6 +469,7 @@ void SessionManager::BuildSession(Entry& entry, const CommandRequest& r, Command
     return;
   }
   entry.session = std::move(session).value();
+  entry.sink->ReportPending();
   entry.session->set_record_lateness(record_lateness_);
   RefreshInfo(entry);
   FillState(entry, result);
@@ -659,6 +699,8 @@ void SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
     } else if (entry.tick_due.exchange(false)) {
       entry.session->Tick(SteadyNow());
     }
+    // The rows of a command are in the files before its reply goes out.
+    if (!replies->empty() && entry.session) entry.sink->CommandDone();
   } catch (const std::exception& e) {
     // A session that throws is FAULTED with the reason; the server and the others run on.
     const std::string why = std::string("internal error: ") + e.what();

@@ -8,6 +8,7 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -98,7 +99,7 @@ struct ServerBridge::Impl {
   }
 
   std::mutex reply_mutex;
-  std::deque<idl::Reply> reply_instances;  // oldest first, unregistered beyond the limit
+  std::atomic<long> replies_failed{0};
   std::thread command_thread;
   // Asserts the ServerInfo writer's MANUAL_BY_TOPIC liveliness every 0.5 s, on a thread of its
   // own so that a long command (a RUN_UNTIL to the ground) never lets the lease run out.
@@ -113,7 +114,12 @@ struct ServerBridge::Impl {
       server_info_writer->assert_liveliness();
       lock.unlock();
       DestroyRetired(/*all=*/false);
-      if (beat++ % 2 == 0) PublishHealth();  // every second
+      if (beat++ % 2 == 0) {
+        PublishHealth();  // every second
+        // Bursts of commands and replies leave freed memory in the allocator's per-thread
+        // arenas (Fast DDS receives and the workers reply on different threads); give it back.
+        malloc_trim(0);
+      }
       lock.lock();
       liveliness_cv.wait_for(lock, std::chrono::milliseconds(500),
                              [this] { return stopping.load(); });
@@ -140,13 +146,7 @@ struct ServerBridge::Impl {
   // Called from the transport thread (refusals) and from the scheduler's workers (results).
   void WriteReply(idl::Reply& reply) {
     std::lock_guard<std::mutex> lock(reply_mutex);
-    reply_writer->write(&reply);
-    reply_instances.push_back(reply);
-    while (reply_instances.size() > options.reply_instances) {
-      reply_writer->unregister_instance(&reply_instances.front(),
-                                        eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
-      reply_instances.pop_front();
-    }
+    if (!reply_writer->write(&reply)) ++replies_failed;
   }
 
   // Validates and queues: the command runs on its session's worker, and the reply is written

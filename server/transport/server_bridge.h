@@ -23,8 +23,6 @@ struct ServerBridgeOptions {
   bool loopback_only = false;  ///< the loopback participant profile (tests, one host)
   std::string qos_file;        ///< empty: the default QoS file
   std::string version;
-  /// Replies kept as live instances before the oldest are unregistered.
-  size_t reply_instances = 1024;
 };
 
 class ServerBridge : public session::ManagerSink {

@@ -334,22 +334,12 @@ class FakeServer {
     }
     reply.wall_time_ns(WallNowNs());
     reply_writer_->write(&reply);
-    // Not unregistered at once: with the reply profile's keep-last 1 the unregistration would
-    // replace the reply in the writer's history before it reached the client (seen here).
-    answered_.push_back(reply);
-    while (answered_.size() > kLiveReplies) {
-      reply_writer_->unregister_instance(&answered_.front(), dds::HANDLE_NIL);
-      answered_.pop_front();
-    }
   }
-
-  static constexpr std::size_t kLiveReplies = 16;
 
   std::string server_id_;
   bool manual_liveliness_;
   std::atomic<bool> stop_asserting_{false};
   std::thread assert_thread_;
-  std::deque<idl::Reply> answered_;  // oldest first
   std::unique_ptr<transport::Participant> participant_;
   transport::ParasimTopics topics_;
   dds::Publisher* server_publisher_ = nullptr;

@@ -38,9 +38,10 @@ struct Expected {
   Role role;
   fdds::ReliabilityQosPolicyKind reliability;
   fdds::DurabilityQosPolicyKind durability;
-  int depth;               // keep-last depth; 0: keep-all
-  int max_instances = 0;   // 0: no instance limit
-  int max_samples = 0;     // keep-all: the bounded queue
+  int depth;                     // keep-last depth; 0: keep-all
+  int max_instances = 0;         // 0: no instance limit
+  int max_samples = 0;           // keep-all: the bounded queue
+  bool reader_keep_all = false;  // a keep-last writer, a keep-all reader of max_samples
 };
 
 const Expected kExpected[] = {
@@ -49,8 +50,9 @@ const Expected kExpected[] = {
     {Role::kInfo, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1},
     // Commands: a keyless, bounded keep-all queue with flow control (see the QoS file).
     {Role::kCommand, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 0, 1, 256},
-    {Role::kReply, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS,
-     2},  // see docs/transport.md
+    // Replies: keyless, the writer keeps the last 4096 (never blocks), readers keep all of them.
+    {Role::kReply, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 4096, 1, 4096,
+     true},
 };
 
 class QosTest : public ::testing::Test {
@@ -99,7 +101,7 @@ TEST_F(QosTest, WriterAndReaderProfilesHaveTheDocumentedValues) {
               ReturnCode_t::RETCODE_OK);
     EXPECT_EQ(r.reliability().kind, e.reliability);
     EXPECT_EQ(r.durability().kind, e.durability);
-    if (e.depth > 0) {
+    if (e.depth > 0 && !e.reader_keep_all) {
       EXPECT_EQ(r.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
       EXPECT_EQ(r.history().depth, e.depth);
     } else {

@@ -69,8 +69,11 @@ TEST(TopicsTest, KeyedTypesHaveKeys) {
   EXPECT_TRUE(idl::Event::isKeyDefined());
   EXPECT_TRUE(idl::SessionInfo::isKeyDefined());
   EXPECT_TRUE(idl::ServerInfo::isKeyDefined());
-  EXPECT_TRUE(idl::Command::isKeyDefined());
-  EXPECT_TRUE(idl::Reply::isKeyDefined());
+  EXPECT_TRUE(idl::ServerHealth::isKeyDefined());
+  // Commands and replies are messages, not states: no key, so that no reader or writer keeps an
+  // instance per request (idl/parasim.idl).
+  EXPECT_FALSE(idl::Command::isKeyDefined());
+  EXPECT_FALSE(idl::Reply::isKeyDefined());
 }
 
 TEST(TopicsTest, InstanceKeyIsServerAndSession) {
