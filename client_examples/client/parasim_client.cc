@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <future>
 #include <initializer_list>
 #include <map>
 #include <mutex>
@@ -28,6 +29,7 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 
 #include "client/idl_conversions.h"
 #include "client/subscription_plan.h"
@@ -129,10 +131,47 @@ struct Client::Impl {
   explicit Impl(ClientOptions opts);
   ~Impl();
 
+  // The command writer and reply reader of one server: publisher and subscriber in its partition
+  // parasim/<server_id>. Entities are created under dds_mutex; the match counts are guarded by
+  // `mutex`. Links are created on first use (Call to that server, Get) and live as long as the
+  // Client: the WaitSet thread reads them through `links` without dds_mutex.
+  struct ServerLink {
+    std::string server_id;
+    dds::Subscriber* subscriber = nullptr;
+    dds::Publisher* publisher = nullptr;
+    dds::DataReader* reply_reader = nullptr;
+    dds::DataWriter* command_writer = nullptr;
+    int reply_matched = 0;
+    int command_matched = 0;
+    bool ready() const { return reply_matched > 0 && command_matched > 0; }
+  };
+  // A command written and not yet answered.
+  struct Outgoing {
+    ServerLink* link = nullptr;
+    std::string request_id;
+    idl::Command command;
+    CommandKind kind = CommandKind::kList;
+    std::string session_id;
+    Clock::time_point sent;
+  };
+
   void Shutdown();  // stops the thread; the participant stays until the last Subscription goes
   void Run();
-  void HandleReplies();
-  void HandleMatches();
+  void HandleReplies(ServerLink& link);
+  void HandleMatches(ServerLink& link);
+  ServerLink& LinkFor(const std::string& server_id);  // throws DdsError
+  std::vector<ServerLink*> Links() const;
+  std::chrono::milliseconds Resolve(std::chrono::milliseconds timeout) const {
+    return timeout < std::chrono::milliseconds::zero() ? options.default_timeout : timeout;
+  }
+  // Waits until `link` is matched both ways (or `deadline`), then writes the command.
+  StatusOr<Outgoing> Send(ServerLink& link, const CommandRequest& request,
+                          Clock::time_point deadline, std::chrono::milliseconds timeout);
+  // Waits for the reply to `out` until `deadline`; unregisters the command's instance.
+  StatusOr<ReplyResult> Await(Outgoing& out, Clock::time_point deadline,
+                              std::chrono::milliseconds timeout);
+  StatusOr<ReplyResult> Call(const std::string& server_id, const CommandRequest& request,
+                             std::chrono::milliseconds timeout);
   void HandleWatch(bool manual);
   void SetServerState(bool alive, const std::string& reason);
 
@@ -142,13 +181,14 @@ struct Client::Impl {
   std::mutex dds_mutex;
   std::unique_ptr<transport::Participant> participant;
   transport::ParasimTopics topics;
+  // The reply topic seen through the filter client_id = '<client_id>': every reply reader of this
+  // Client reads it, so a server's reply writer sends each reply only to the client that asked
+  // (docs/transport.md, "Replies reach only the client that asked").
+  dds::ContentFilteredTopic* own_replies = nullptr;
   dds::Subscriber* server_subscriber = nullptr;  // partition parasim/<server_id>
-  dds::Publisher* command_publisher = nullptr;   // partition parasim/<server_id>
-  dds::DataReader* reply_reader = nullptr;
   // Two readers of the server's ServerInfo watch its liveliness (see the constructor).
   dds::DataReader* watch_automatic = nullptr;
   dds::DataReader* watch_manual = nullptr;
-  dds::DataWriter* command_writer = nullptr;
 
   dds::WaitSet waitset;
   dds::GuardCondition stop;
@@ -162,11 +202,11 @@ struct Client::Impl {
   };
   mutable std::mutex mutex;
   std::condition_variable cv;
-  int reply_matched = 0;
-  int command_matched = 0;
+  std::map<std::string, std::unique_ptr<ServerLink>> links;  // by server id, never erased
+  ServerLink* main_link = nullptr;                           // options.server_id's
   std::uint64_t next_request = 0;
   std::map<std::string, Pending> pending;
-  std::uint64_t foreign_replies = 0;  // replies for requests that are not (or no longer) ours
+  ClientStats stats;
 
   enum class ServerState { kUnknown, kAlive, kLost };
   ServerState server_state = ServerState::kUnknown;
@@ -201,23 +241,13 @@ Client::Impl::Impl(ClientOptions opts) : options(std::move(opts)) {
   participant = std::make_unique<transport::Participant>(popts);
   topics = transport::AddParasimTopics(*participant);
 
-  // The reply reader first, then the command writer: the server then learns of the reader no
-  // later than of the writer, so its reply writer is matched before our first command arrives
-  // (replies are volatile).
-  const std::string partition = transport::WriterPartition(
-      transport::ServerKey(options.server_id, transport::kReplyStream).value());
-  server_subscriber = participant->CreateSubscriber({partition});
-  // Depth 2 per request_id, over the profile's keep-last 1: a server that unregisters a reply
-  // right after writing it would otherwise have the unregistration replace the reply in this
-  // reader's history before our thread took it (seen on loopback with a fake server doing so:
-  // the Call then times out). parasim-server unregisters replies 1024 requests later.
-  reply_reader = participant->CreateReader(
-      server_subscriber, topics.reply, transport::ReaderProfile(transport::Role::kReply),
-      [](dds::DataReaderQos& qos) {
-        qos.history().depth = std::max(qos.history().depth, 2);
-        qos.resource_limits().max_samples_per_instance =
-            std::max(qos.resource_limits().max_samples_per_instance, 2);
-      });
+  // One filter for every reply reader of this client. Client ids are key-expression chunks
+  // ([A-Za-z0-9_.-]), so quoting them is safe.
+  own_replies =
+      participant->AddContentFilteredTopic("parasim_reply_for_" + options.client_id, topics.reply,
+                                           "client_id = %0", {"'" + options.client_id + "'"});
+  main_link = &LinkFor(options.server_id);
+  server_subscriber = main_link->subscriber;
   // The server's ServerInfo writer, watched for liveliness. Fast DDS 2.9 asserts every AUTOMATIC
   // writer a reader's participant knows whenever any participant's liveliness message arrives
   // (fixed upstream in Fast-DDS PR #4501, 2024, not in 2.9.1): a killed server goes unnoticed
@@ -230,16 +260,58 @@ Client::Impl::Impl(ClientOptions opts) : options(std::move(opts)) {
   watch_manual = participant->CreateReader(
       server_subscriber, topics.server_info, transport::ReaderProfile(transport::Role::kInfo),
       [](dds::DataReaderQos& qos) { qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS; });
-  command_publisher = participant->CreatePublisher({partition});
-  command_writer = participant->CreateWriter(command_publisher, topics.command,
-                                             transport::WriterProfile(transport::Role::kCommand));
 
-  AttachStatus(waitset, reply_reader, kDataAndMatch);
   AttachStatus(waitset, watch_automatic, kReaderStatuses);
   AttachStatus(waitset, watch_manual, kReaderStatuses);
-  AttachStatus(waitset, command_writer, dds::StatusMask::publication_matched());
   waitset.attach_condition(stop);
   thread = std::thread([this] { Run(); });
+}
+
+Client::Impl::ServerLink& Client::Impl::LinkFor(const std::string& server_id) {
+  std::lock_guard<std::mutex> dds_lock(dds_mutex);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = links.find(server_id); it != links.end()) return *it->second;
+  }
+  auto link = std::make_unique<ServerLink>();
+  link->server_id = server_id;
+  // The reply reader first, then the command writer: the server then learns of the reader no
+  // later than of the writer, so its reply writer is matched before our first command arrives
+  // (replies are volatile).
+  const std::string partition =
+      transport::WriterPartition(transport::ServerKey(server_id, transport::kReplyStream).value());
+  link->subscriber = participant->CreateSubscriber({partition});
+  // Depth 2 per request_id, over the profile's keep-last 1: a server that unregisters a reply
+  // right after writing it would otherwise have the unregistration replace the reply in this
+  // reader's history before our thread took it (seen on loopback with a fake server doing so:
+  // the Call then times out). parasim-server unregisters replies 1024 requests later.
+  link->reply_reader = participant->CreateReader(
+      link->subscriber, own_replies, transport::ReaderProfile(transport::Role::kReply),
+      [](dds::DataReaderQos& qos) {
+        qos.history().depth = std::max(qos.history().depth, 2);
+        qos.resource_limits().max_samples_per_instance =
+            std::max(qos.resource_limits().max_samples_per_instance, 2);
+      });
+  link->publisher = participant->CreatePublisher({partition});
+  link->command_writer = participant->CreateWriter(
+      link->publisher, topics.command, transport::WriterProfile(transport::Role::kCommand));
+  ServerLink& out = *link;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    links.emplace(server_id, std::move(link));
+  }
+  // Attached after it is in `links`, so that the thread, woken by a match, finds it.
+  AttachStatus(waitset, out.reply_reader, kDataAndMatch);
+  AttachStatus(waitset, out.command_writer, dds::StatusMask::publication_matched());
+  return out;
+}
+
+std::vector<Client::Impl::ServerLink*> Client::Impl::Links() const {
+  std::lock_guard<std::mutex> lock(mutex);
+  std::vector<ServerLink*> out;
+  out.reserve(links.size());
+  for (const auto& [id, link] : links) out.push_back(link.get());
+  return out;
 }
 
 Client::Impl::~Impl() {
@@ -266,37 +338,41 @@ void Client::Impl::Run() {
   while (true) {
     waitset.wait(active, eprosima::fastrtps::c_TimeInfinite);
     if (stop.get_trigger_value()) return;
-    HandleMatches();
-    HandleReplies();
+    for (ServerLink* link : Links()) {
+      HandleMatches(*link);
+      HandleReplies(*link);
+    }
     HandleWatch(true);
     HandleWatch(false);
   }
 }
 
-void Client::Impl::HandleMatches() {
-  if (Triggered(reply_reader, dds::StatusMask::subscription_matched()) ||
-      Triggered(command_writer, dds::StatusMask::publication_matched())) {
+void Client::Impl::HandleMatches(ServerLink& link) {
+  if (Triggered(link.reply_reader, dds::StatusMask::subscription_matched()) ||
+      Triggered(link.command_writer, dds::StatusMask::publication_matched())) {
     dds::SubscriptionMatchedStatus sub;
     dds::PublicationMatchedStatus pub;
-    reply_reader->get_subscription_matched_status(sub);
-    command_writer->get_publication_matched_status(pub);
+    link.reply_reader->get_subscription_matched_status(sub);
+    link.command_writer->get_publication_matched_status(pub);
     std::lock_guard<std::mutex> lock(mutex);
-    reply_matched = sub.current_count;
-    command_matched = pub.current_count;
+    link.reply_matched = sub.current_count;
+    link.command_matched = pub.current_count;
     cv.notify_all();
   }
 }
 
-void Client::Impl::HandleReplies() {
+void Client::Impl::HandleReplies(ServerLink& link) {
   idl::Reply reply;
   dds::SampleInfo info;
-  while (reply_reader->take_next_sample(&reply, &info) == ReturnCode_t::RETCODE_OK) {
+  while (link.reply_reader->take_next_sample(&reply, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;  // the server unregistered or disposed an answered request
     const Clock::time_point now = Clock::now();
     std::lock_guard<std::mutex> lock(mutex);
+    ++stats.replies_received;
+    if (reply.client_id().to_string() != options.client_id) ++stats.replies_for_other_clients;
     const auto it = pending.find(reply.request_id().to_string());
     if (it == pending.end() || it->second.reply.has_value()) {
-      ++foreign_replies;
+      ++stats.replies_unmatched;
       continue;
     }
     it->second.reply = detail::FromIdl(reply);
@@ -647,12 +723,26 @@ StatusOr<Subscription> Client::Subscribe(std::string_view key_expr, Subscription
   return Subscription(std::move(impl));
 }
 
-StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::milliseconds timeout) {
-  // After the last new match or sample: the time to wait for writers that have nothing to send,
-  // and the shorter quiet time once every matched writer has delivered.
-  constexpr auto kSettle = std::chrono::milliseconds(400);
-  constexpr auto kQuiet = std::chrono::milliseconds(50);
+namespace {
 
+CommandRequest Request(CommandKind kind, const std::string& session_id) {
+  CommandRequest r;
+  r.kind = kind;
+  r.session_id = session_id;
+  return r;
+}
+
+}  // namespace
+
+StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::milliseconds timeout) {
+  // A wildcard server level: the servers found are those whose ServerInfo arrived until every
+  // matched ServerInfo writer has delivered and no new one appeared for this long.
+  constexpr auto kDiscoveryQuiet = std::chrono::milliseconds(150);
+  // Events: after the commands, how long the event reader may stay quiet once it has matched a
+  // writer per live session.
+  constexpr auto kEventsQuiet = std::chrono::milliseconds(50);
+
+  timeout = impl_->Resolve(timeout);
   const Clock::time_point start = Clock::now();
   const Clock::time_point deadline = start + timeout;
   StatusOr<detail::SubscriptionPlan> planned =
@@ -661,132 +751,203 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
   if (!planned.ok()) return planned.status();
   const detail::SubscriptionPlan& plan = planned.value();
   GetResult result;
-  if (plan.streams.empty()) return result;
+  if (plan.streams.empty()) {
+    result.complete = true;  // no parasim key can match: nothing is missing
+    return result;
+  }
+  const KeyExpr& pattern = plan.pattern;
+  auto wants = [&](Stream stream) {
+    return std::find(plan.streams.begin(), plan.streams.end(), stream) != plan.streams.end();
+  };
+  // A server can hold a matching key if parasim/<id>/** meets the pattern.
+  auto server_may_match = [&](const std::string& server_id) {
+    StatusOr<KeyExpr> all =
+        KeyExpr::Parse(std::string(transport::kKeyRoot) + "/" + server_id + "/**");
+    return all.ok() && transport::Intersects(pattern, all.value());
+  };
+  std::optional<std::string> named_server;
+  if (pattern.size() >= 2 && pattern.levels()[0] == transport::kKeyRoot &&
+      pattern.levels()[1] != "*" && pattern.levels()[1] != "**") {
+    named_server = pattern.levels()[1];
+  }
 
-  dds::Subscriber* subscriber = nullptr;
-  std::vector<std::pair<Stream, dds::DataReader*>> readers;
+  // Transient-local readers: every server's ServerInfo (discovery), and the events if wanted.
+  dds::Subscriber* server_subscriber = nullptr;
+  dds::Subscriber* events_subscriber = nullptr;
+  dds::DataReader* server_reader = nullptr;
+  dds::DataReader* events_reader = nullptr;
   try {
     std::lock_guard<std::mutex> lock(impl_->dds_mutex);
-    subscriber = impl_->participant->CreateSubscriber(plan.partitions);
-    for (Stream stream : plan.streams) {
-      readers.emplace_back(
-          stream, impl_->participant->CreateReader(subscriber, TopicFor(impl_->topics, stream),
-                                                   ReaderProfileFor(stream, false)));
+    server_subscriber = impl_->participant->CreateSubscriber(
+        {std::string(transport::kKeyRoot) + "/" + (named_server ? *named_server : "*")});
+    server_reader = impl_->participant->CreateReader(server_subscriber, impl_->topics.server_info,
+                                                     ReaderProfileFor(Stream::kServerInfo, false));
+    if (wants(Stream::kEvents)) {
+      events_subscriber = impl_->participant->CreateSubscriber(plan.partitions);
+      events_reader = impl_->participant->CreateReader(events_subscriber, impl_->topics.events,
+                                                       ReaderProfileFor(Stream::kEvents, false));
     }
   } catch (const transport::DdsError& e) {
     return InternalError(e.what());
   }
   dds::WaitSet waitset;
-  for (const auto& [stream, reader] : readers) {
-    AttachStatus(waitset, reader, kDataAndMatch);
-  }
+  AttachStatus(waitset, server_reader, kDataAndMatch);
+  if (events_reader != nullptr) AttachStatus(waitset, events_reader, kDataAndMatch);
 
-  using Key = std::pair<std::string, std::string>;
-  std::map<Key, StateSample> states;
-  std::map<Key, std::vector<EventSample>> events;
-  std::map<Key, SessionInfoSample> sessions;
   std::map<std::string, ServerInfoSample> servers;
-  std::set<std::pair<std::size_t, dds::InstanceHandle_t>> delivered_writers;
-  std::vector<int> matched(readers.size(), 0);
+  std::set<dds::InstanceHandle_t> server_writers_delivered;
+  using Key = std::pair<std::string, std::string>;
+  std::map<Key, std::vector<EventSample>> events;
+  int server_matched = 0;
+  int events_matched = 0;
   Clock::time_point last_news = start;
-
-  auto keep = [&](Stream stream, const std::string& server, const std::string& session) {
-    return detail::SampleMatches(plan.pattern, server, session, stream);
-  };
-  auto drain = [&](std::size_t index) {
-    bool news = false;
-    const auto [stream, reader] = readers[index];
-    dds::SampleInfo info;
-    auto taken = [&] {
-      news = true;
-      delivered_writers.emplace(index, info.publication_handle);
-    };
-    switch (stream) {
-      case Stream::kState: {
-        idl::State s;
-        while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
-          if (!info.valid_data) continue;
-          taken();
-          StateSample out = detail::FromIdl(s);
-          if (!keep(stream, out.server_id, out.session_id)) continue;
-          Key key{out.server_id, out.session_id};
-          auto it = states.find(key);
-          if (it == states.end() || it->second.seq <= out.seq) states[key] = std::move(out);
-        }
-        break;
-      }
-      case Stream::kEvents: {
-        idl::Event s;
-        while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
-          if (!info.valid_data) continue;
-          taken();
-          EventSample out = detail::FromIdl(s);
-          if (!keep(stream, out.server_id, out.session_id)) continue;
-          events[Key{out.server_id, out.session_id}].push_back(std::move(out));
-        }
-        break;
-      }
-      case Stream::kInfo: {
-        idl::SessionInfo s;
-        while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
-          if (!info.valid_data) continue;
-          taken();
-          SessionInfoSample out = detail::FromIdl(s);
-          if (!keep(stream, out.server_id, out.session_id)) continue;
-          Key key{out.server_id, out.session_id};
-          auto it = sessions.find(key);
-          if (it == sessions.end() || it->second.seq <= out.seq) sessions[key] = std::move(out);
-        }
-        break;
-      }
-      case Stream::kServerInfo: {
-        idl::ServerInfo s;
-        while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
-          if (!info.valid_data) continue;
-          taken();
-          ServerInfoSample out = detail::FromIdl(s);
-          if (!keep(stream, out.server_id, "")) continue;
-          auto it = servers.find(out.server_id);
-          if (it == servers.end() || it->second.seq <= out.seq) {
-            servers[out.server_id] = std::move(out);
-          }
-        }
-        break;
-      }
-    }
-    return news;
-  };
-
   dds::ConditionSeq active;
-  while (true) {
-    const Clock::time_point now = Clock::now();
-    if (now >= deadline) break;
-    waitset.wait(active, ToDuration(std::min(deadline - now, Clock::duration(kQuiet))));
-    for (std::size_t i = 0; i < readers.size(); ++i) {
-      dds::SubscriptionMatchedStatus status;
-      readers[i].second->get_subscription_matched_status(status);
-      if (status.current_count != matched[i]) {
-        matched[i] = status.current_count;
-        last_news = Clock::now();
-      }
-      if (drain(i)) last_news = Clock::now();
+  auto poll = [&](Clock::duration wait) {
+    waitset.wait(active, ToDuration(wait));
+    dds::SubscriptionMatchedStatus status;
+    server_reader->get_subscription_matched_status(status);
+    if (status.current_count != server_matched) {
+      server_matched = status.current_count;
+      last_news = Clock::now();
     }
-    int total = 0;
-    for (int m : matched) total += m;
-    result.matched_writers = total;
-    if (total == 0) continue;
-    const auto quiet = Clock::now() - last_news;
-    if (static_cast<int>(delivered_writers.size()) >= total && quiet >= kQuiet) break;
-    if (quiet >= kSettle) break;
+    idl::ServerInfo si;
+    dds::SampleInfo info;
+    while (server_reader->take_next_sample(&si, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      server_writers_delivered.insert(info.publication_handle);
+      last_news = Clock::now();
+      ServerInfoSample out = detail::FromIdl(si);
+      if (!server_may_match(out.server_id)) continue;
+      auto it = servers.find(out.server_id);
+      if (it == servers.end() || it->second.seq <= out.seq) servers[out.server_id] = std::move(out);
+    }
+    if (events_reader != nullptr) {
+      events_reader->get_subscription_matched_status(status);
+      events_matched = status.current_count;
+      idl::Event ev;
+      while (events_reader->take_next_sample(&ev, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        EventSample out = detail::FromIdl(ev);
+        if (!detail::SampleMatches(pattern, out.server_id, out.session_id, Stream::kEvents)) {
+          continue;
+        }
+        events[Key{out.server_id, out.session_id}].push_back(std::move(out));
+      }
+    }
+  };
+
+  // 1. Which servers: the one the expression names, or those discovered.
+  std::vector<std::string> asked;
+  if (named_server) {
+    asked.push_back(*named_server);
+  } else {
+    while (Clock::now() < deadline) {
+      poll(std::min<Clock::duration>(deadline - Clock::now(), kDiscoveryQuiet));
+      if (server_matched > 0 &&
+          static_cast<int>(server_writers_delivered.size()) >= server_matched &&
+          Clock::now() - last_news >= kDiscoveryQuiet) {
+        break;
+      }
+    }
+    for (const auto& [id, info] : servers) asked.push_back(id);
+  }
+  result.servers_asked = asked;
+
+  // 2. LIST every server (all links first, so that their matching proceeds in parallel).
+  std::vector<Impl::ServerLink*> links;
+  try {
+    for (const std::string& id : asked) links.push_back(&impl_->LinkFor(id));
+  } catch (const transport::DdsError& e) {
+    return InternalError(e.what());
+  }
+  std::map<std::string, std::string> failed;  // server -> reason
+  auto fail = [&](const std::string& server, const Status& status) {
+    failed.emplace(server, status.message().empty() ? std::string(StatusCodeName(status.code()))
+                                                    : status.message());
+  };
+  std::vector<std::pair<std::string, StatusOr<Impl::Outgoing>>> lists;
+  for (Impl::ServerLink* link : links) {
+    lists.emplace_back(link->server_id,
+                       impl_->Send(*link, Request(CommandKind::kList, ""), deadline, timeout));
+  }
+  std::map<Key, SessionInfoSample> sessions;
+  std::size_t event_sessions = 0;
+  std::vector<std::pair<std::string, StatusOr<Impl::Outgoing>>> gets;
+  for (auto& [server, out] : lists) {
+    if (!out.ok()) {
+      fail(server, out.status());
+      continue;
+    }
+    StatusOr<ReplyResult> reply = impl_->Await(out.value(), deadline, timeout);
+    const Status status = CallStatus(reply);
+    if (!status.ok()) {
+      fail(server, status);
+      continue;
+    }
+    for (const SessionInfoSample& info : reply->sessions) {
+      const std::string session = info.session_id;
+      if (detail::SampleMatches(pattern, server, session, Stream::kInfo)) {
+        sessions[Key{server, session}] = info;
+      }
+      if (detail::SampleMatches(pattern, server, session, Stream::kEvents)) ++event_sessions;
+      // 3. GET every live session whose state is wanted.
+      if (wants(Stream::kState) &&
+          detail::SampleMatches(pattern, server, session, Stream::kState)) {
+        Impl::ServerLink& link = impl_->LinkFor(server);
+        gets.emplace_back(
+            server, impl_->Send(link, Request(CommandKind::kGet, session), deadline, timeout));
+      }
+    }
+  }
+  std::map<Key, StateSample> states;
+  for (auto& [server, out] : gets) {
+    if (!out.ok()) {
+      fail(server, out.status());
+      continue;
+    }
+    StatusOr<ReplyResult> reply = impl_->Await(out.value(), deadline, timeout);
+    if (reply.ok() && reply->code == StatusCode::kNotFound) continue;  // deleted since LIST
+    const Status status = CallStatus(reply);
+    if (!status.ok()) {
+      fail(server, status);
+      continue;
+    }
+    if (reply->result_state) {
+      states[Key{server, reply->result_state->session_id}] = *reply->result_state;
+    }
+    for (const SessionInfoSample& info : reply->sessions) {
+      Key key{server, info.session_id};
+      if (sessions.count(key) != 0 && sessions[key].seq <= info.seq) sessions[key] = info;
+    }
   }
 
-  dds::ConditionSeq conditions;
-  waitset.get_conditions(conditions);
-  for (dds::Condition* c : conditions) waitset.detach_condition(*c);
+  // 4. What the transient-local readers hold: ServerInfo of every server asked, the events.
+  auto all_servers_in = [&] {
+    for (const std::string& id : asked) {
+      if (servers.count(id) == 0) return false;
+    }
+    return true;
+  };
+  // One event writer per live session (its publisher holds the session's three writers).
+  auto events_done = [&] {
+    return events_reader == nullptr || (events_matched >= static_cast<int>(event_sessions) &&
+                                        Clock::now() - last_news >= kEventsQuiet);
+  };
+  poll(Clock::duration::zero());
+  last_news = Clock::now();
+  while (Clock::now() < deadline &&
+         !((!wants(Stream::kServerInfo) || all_servers_in()) && events_done())) {
+    poll(std::min<Clock::duration>(deadline - Clock::now(), kEventsQuiet));
+  }
+
   {
+    dds::ConditionSeq conditions;
+    waitset.get_conditions(conditions);
+    for (dds::Condition* c : conditions) waitset.detach_condition(*c);
     std::lock_guard<std::mutex> lock(impl_->dds_mutex);
     try {
-      impl_->participant->DestroySubscriber(subscriber);
+      impl_->participant->DestroySubscriber(server_subscriber);
+      if (events_subscriber != nullptr) impl_->participant->DestroySubscriber(events_subscriber);
     } catch (const transport::DdsError& e) {
       std::fprintf(stderr, "parasim_client: %s\n", e.what());
     }
@@ -798,16 +959,27 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
               [](const EventSample& a, const EventSample& b) { return a.seq < b.seq; });
     for (EventSample& e : list) result.events.push_back(std::move(e));
   }
-  for (auto& [key, s] : sessions) result.sessions.push_back(std::move(s));
-  for (auto& [key, s] : servers) result.servers.push_back(std::move(s));
-  result.elapsed = std::chrono::duration_cast<std::chrono::milliseconds>(last_news - start);
+  if (wants(Stream::kInfo)) {
+    for (auto& [key, s] : sessions) result.sessions.push_back(std::move(s));
+  }
+  if (wants(Stream::kServerInfo)) {
+    for (auto& [id, s] : servers) {
+      if (detail::SampleMatches(pattern, id, "", Stream::kServerInfo)) {
+        result.servers.push_back(std::move(s));
+      }
+    }
+  }
+  for (auto& [server, reason] : failed) result.unanswered.push_back({server, reason});
+  result.complete = !asked.empty() && failed.empty();
+  result.matched_writers = server_matched + events_matched;
+  result.elapsed = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - start);
   return result;
 }
 
 namespace {
 
-Status NoServer(const ClientOptions& options, int reply_matched, int command_matched,
-                std::chrono::milliseconds timeout) {
+Status NoServer(const ClientOptions& options, const std::string& server_id, int reply_matched,
+                int command_matched, std::chrono::milliseconds timeout) {
   std::string detail;
   if (reply_matched > 0) {
     detail = "; its reply writer was found but no command reader";
@@ -815,9 +987,9 @@ Status NoServer(const ClientOptions& options, int reply_matched, int command_mat
     detail = "; its command reader was found but no reply writer";
   }
   return Status(StatusCode::kUnavailable,
-                "no parasim server with id '" + options.server_id + "' on domain " +
+                "no parasim server with id '" + server_id + "' on domain " +
                     std::to_string(options.domain_id) + " (nothing matched in partition parasim/" +
-                    options.server_id + " within " + std::to_string(Ms(timeout)) + " ms" + detail +
+                    server_id + " within " + std::to_string(Ms(timeout)) + " ms" + detail +
                     "; is the server running with that id and domain, and is --loopback given "
                     "to both or neither?)");
 }
@@ -825,80 +997,132 @@ Status NoServer(const ClientOptions& options, int reply_matched, int command_mat
 }  // namespace
 
 Status Client::WaitForServer(std::chrono::milliseconds timeout) {
+  timeout = impl_->Resolve(timeout);
+  Impl::ServerLink& link = *impl_->main_link;
   std::unique_lock<std::mutex> lock(impl_->mutex);
-  const bool matched = impl_->cv.wait_for(
-      lock, timeout, [&] { return impl_->reply_matched > 0 && impl_->command_matched > 0; });
+  const bool matched = impl_->cv.wait_for(lock, timeout, [&] { return link.ready(); });
   if (matched) return OkStatus();
-  return NoServer(impl_->options, impl_->reply_matched, impl_->command_matched, timeout);
+  return NoServer(impl_->options, link.server_id, link.reply_matched, link.command_matched,
+                  timeout);
+}
+
+StatusOr<Client::Impl::Outgoing> Client::Impl::Send(ServerLink& link, const CommandRequest& request,
+                                                    Clock::time_point deadline,
+                                                    std::chrono::milliseconds timeout) {
+  Outgoing out;
+  out.link = &link;
+  out.kind = request.kind;
+  out.session_id = request.session_id;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    out.request_id = options.client_id + "-" + std::to_string(++next_request);
+  }
+  StatusOr<idl::Command> command =
+      detail::ToIdlCommand(request, out.request_id, options.client_id, link.server_id, WallNowNs());
+  if (!command.ok()) return command.status();
+  out.command = std::move(command).value();
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    if (!cv.wait_until(lock, deadline, [&] { return link.ready(); })) {
+      const Status s =
+          NoServer(options, link.server_id, link.reply_matched, link.command_matched, timeout);
+      return Status(StatusCode::kUnavailable,
+                    s.message() + " [" + ToString(request.kind) + " not sent]");
+    }
+    pending.emplace(out.request_id, Pending{});
+  }
+  out.sent = Clock::now();
+  if (!link.command_writer->write(&out.command)) {
+    std::lock_guard<std::mutex> lock(mutex);
+    pending.erase(out.request_id);
+    return Status(StatusCode::kUnavailable,
+                  "DataWriter::write of " + std::string(ToString(request.kind)) + " request " +
+                      out.request_id + " failed (Fast DDS' log says why)");
+  }
+  return out;
+}
+
+StatusOr<ReplyResult> Client::Impl::Await(Outgoing& out, Clock::time_point deadline,
+                                          std::chrono::milliseconds timeout) {
+  Pending done;
+  bool answered = false;
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    answered =
+        cv.wait_until(lock, deadline, [&] { return pending[out.request_id].reply.has_value(); });
+    done = std::move(pending[out.request_id]);
+    pending.erase(out.request_id);
+  }
+  // Each request is its own instance of the command writer: let it go, or the writer's history
+  // grows by one instance per command.
+  out.link->command_writer->unregister_instance(&out.command, dds::HANDLE_NIL);
+  if (!answered) {
+    return Status(StatusCode::kDeadlineExceeded,
+                  "no reply from parasim server '" + out.link->server_id + "' to " +
+                      ToString(out.kind) + (out.session_id.empty() ? "" : " " + out.session_id) +
+                      " (request " + out.request_id + ") within " + std::to_string(Ms(timeout)) +
+                      " ms");
+  }
+  ReplyResult reply = std::move(*done.reply);
+  reply.round_trip = std::chrono::duration_cast<std::chrono::nanoseconds>(done.received - out.sent);
+  return reply;
+}
+
+StatusOr<ReplyResult> Client::Impl::Call(const std::string& server_id,
+                                         const CommandRequest& request,
+                                         std::chrono::milliseconds timeout) {
+  timeout = Resolve(timeout);
+  const Clock::time_point deadline = Clock::now() + timeout;
+  if (Status s = transport::ValidateChunk(server_id, "server id"); !s.ok()) return s;
+  ServerLink* link = nullptr;
+  try {
+    link = &LinkFor(server_id);
+  } catch (const transport::DdsError& e) {
+    return InternalError(e.what());
+  }
+  StatusOr<Outgoing> out = Send(*link, request, deadline, timeout);
+  if (!out.ok()) return out.status();
+  return Await(out.value(), deadline, timeout);
 }
 
 StatusOr<ReplyResult> Client::Call(const CommandRequest& request,
                                    std::chrono::milliseconds timeout) {
-  Impl& impl = *impl_;
-  const Clock::time_point start = Clock::now();
-  const Clock::time_point deadline = start + timeout;
-  std::string request_id;
-  {
-    std::lock_guard<std::mutex> lock(impl.mutex);
-    request_id = impl.options.client_id + "-" + std::to_string(++impl.next_request);
-  }
-  StatusOr<idl::Command> command = detail::ToIdlCommand(request, request_id, impl.options.client_id,
-                                                        impl.options.server_id, WallNowNs());
-  if (!command.ok()) return command.status();
-
-  {
-    std::unique_lock<std::mutex> lock(impl.mutex);
-    const bool matched = impl.cv.wait_until(
-        lock, deadline, [&] { return impl.reply_matched > 0 && impl.command_matched > 0; });
-    if (!matched) {
-      const Status s = NoServer(impl.options, impl.reply_matched, impl.command_matched, timeout);
-      return Status(StatusCode::kUnavailable,
-                    s.message() + " [" + ToString(request.kind) + " not sent]");
-    }
-    impl.pending.emplace(request_id, Impl::Pending{});
-  }
-  const Clock::time_point sent = Clock::now();
-  if (!impl.command_writer->write(&command.value())) {
-    std::lock_guard<std::mutex> lock(impl.mutex);
-    impl.pending.erase(request_id);
-    return Status(StatusCode::kUnavailable, "DataWriter::write of " +
-                                                std::string(ToString(request.kind)) + " request " +
-                                                request_id + " failed (Fast DDS' log says why)");
-  }
-  Impl::Pending done;
-  bool answered = false;
-  {
-    std::unique_lock<std::mutex> lock(impl.mutex);
-    answered = impl.cv.wait_until(lock, deadline,
-                                  [&] { return impl.pending[request_id].reply.has_value(); });
-    done = std::move(impl.pending[request_id]);
-    impl.pending.erase(request_id);
-  }
-  // Each request is its own instance of the command writer: let it go, or the writer's history
-  // grows by one instance per command.
-  impl.command_writer->unregister_instance(&command.value(), dds::HANDLE_NIL);
-  if (!answered) {
-    return Status(StatusCode::kDeadlineExceeded,
-                  "no reply from parasim server '" + impl.options.server_id + "' to " +
-                      ToString(request.kind) +
-                      (request.session_id.empty() ? "" : " " + request.session_id) + " (request " +
-                      request_id + ") within " + std::to_string(Ms(timeout)) + " ms");
-  }
-  ReplyResult reply = std::move(*done.reply);
-  reply.round_trip = std::chrono::duration_cast<std::chrono::nanoseconds>(done.received - sent);
-  return reply;
+  return impl_->Call(impl_->options.server_id, request, timeout);
 }
 
-namespace {
-
-CommandRequest Request(CommandKind kind, const std::string& session_id) {
-  CommandRequest r;
-  r.kind = kind;
-  r.session_id = session_id;
-  return r;
+StatusOr<ReplyResult> Client::CallServer(const std::string& server_id,
+                                         const CommandRequest& request,
+                                         std::chrono::milliseconds timeout) {
+  return impl_->Call(server_id, request, timeout);
 }
 
-}  // namespace
+std::future<StatusOr<ReplyResult>> Client::CallAsync(const CommandRequest& request,
+                                                     std::chrono::milliseconds timeout) {
+  // The task holds the Impl: a Client destroyed meanwhile stops its thread, and the call then
+  // ends with DEADLINE_EXCEEDED at its deadline instead of touching freed memory.
+  return std::async(std::launch::async, [impl = impl_, request, timeout] {
+    return impl->Call(impl->options.server_id, request, timeout);
+  });
+}
+
+void Client::CallAsync(const CommandRequest& request,
+                       std::function<void(StatusOr<ReplyResult>)> on_done,
+                       std::chrono::milliseconds timeout) {
+  std::thread([impl = impl_, request, timeout, on_done = std::move(on_done)] {
+    StatusOr<ReplyResult> result = impl->Call(impl->options.server_id, request, timeout);
+    if (on_done) on_done(std::move(result));
+  }).detach();
+}
+
+ClientStats Client::stats() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->stats;
+}
+
+Status CallStatus(const StatusOr<ReplyResult>& result) {
+  if (!result.ok()) return result.status();
+  return result->status();
+}
 
 StatusOr<ReplyResult> Client::Create(const CreateRequest& request,
                                      std::chrono::milliseconds timeout) {
@@ -995,6 +1219,43 @@ StatusOr<ReplyResult> Client::Set(const std::string& id, const std::string& key,
   r.set_key = key;
   r.set_value = value;
   return Call(r, timeout);
+}
+
+namespace {
+
+std::string FormatDouble(double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+}  // namespace
+
+StatusOr<ReplyResult> Client::SetTimeScale(const std::string& id, double time_scale,
+                                           std::chrono::milliseconds timeout) {
+  if (!(time_scale >= 0.1 && time_scale <= 100)) {
+    return InvalidArgumentError("time_scale " + FormatDouble(time_scale) +
+                                " is out of range; allowed: 0.1 to 100");
+  }
+  return Set(id, "time_scale", FormatDouble(time_scale), timeout);
+}
+
+StatusOr<ReplyResult> Client::SetStreamRate(const std::string& id, double stream_rate_hz,
+                                            std::chrono::milliseconds timeout) {
+  if (!(stream_rate_hz > 0 && stream_rate_hz <= 1000)) {
+    return InvalidArgumentError("stream_rate_hz " + FormatDouble(stream_rate_hz) +
+                                " is out of range; allowed: 0 < stream_rate_hz <= 1000");
+  }
+  return Set(id, "stream_rate_hz", FormatDouble(stream_rate_hz), timeout);
+}
+
+StatusOr<ReplyResult> Client::SetWind(const std::string& id, double north_m_s, double east_m_s,
+                                      std::chrono::milliseconds timeout) {
+  if (!std::isfinite(north_m_s) || !std::isfinite(east_m_s)) {
+    return InvalidArgumentError("wind (" + FormatDouble(north_m_s) + ", " + FormatDouble(east_m_s) +
+                                ") m/s: both components must be finite numbers");
+  }
+  return Set(id, "wind", FormatDouble(north_m_s) + "," + FormatDouble(east_m_s), timeout);
 }
 
 StatusOr<ReplyResult> Client::Reset(const std::string& id, std::chrono::milliseconds timeout) {

@@ -29,6 +29,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -357,16 +358,31 @@ struct ClientOptions {
   std::string qos_file;
   /// Participant name shown in discovery tools; empty: "parasim-client <client_id>".
   std::string participant_name;
+  /// The timeout of every call that is not given one (Call, the wrappers, Get, WaitForServer).
+  std::chrono::milliseconds default_timeout{5000};
+};
+
+/// A server that Get asked and that did not answer in time, or answered with an error.
+struct UnansweredServer {
+  std::string server_id;
+  std::string reason;  // the Status message of the failed LIST or GET
 };
 
 /// Latest values of every instance matching a key expression (Client::Get).
 struct GetResult {
-  std::vector<StateSample> states;          // one per session, the newest
-  std::vector<EventSample> events;          // every event the server still holds (its last 32 per
-                                            // session), oldest first per session
-  std::vector<SessionInfoSample> sessions;  // one per session
-  std::vector<ServerInfoSample> servers;    // one per server
-  /// Discovery statistics: writers matched, and how long until the last sample arrived.
+  std::vector<StateSample> states;          // one per live session: the server's GET answer
+  std::vector<EventSample> events;          // the events the servers still hold (their last 32
+                                            // per session, transient-local), oldest first
+  std::vector<SessionInfoSample> sessions;  // one per live session: the server's LIST answer
+  std::vector<ServerInfoSample> servers;    // one per server found
+  /// True if at least one server was found and every server found answered every command in
+  /// time: states and sessions are then exactly the server's live sessions that match.
+  bool complete = false;
+  /// The servers found that answered no (or an error to a) LIST or GET within the timeout.
+  std::vector<UnansweredServer> unanswered;
+  /// Servers whose keys can match the expression and that were found and asked, in id order.
+  std::vector<std::string> servers_asked;
+  /// Writers of the ServerInfo and event readers matched, and the time Get took.
   int matched_writers = 0;
   std::chrono::milliseconds elapsed{0};
   bool empty() const {
@@ -394,6 +410,19 @@ struct CreateRequest {
 };
 
 inline constexpr std::chrono::milliseconds kDefaultTimeout{5000};
+/// As a timeout argument: ClientOptions::default_timeout.
+inline constexpr std::chrono::milliseconds kOptionsTimeout{-1};
+
+/// Counters of the Client's reply readers (for tests and diagnostics).
+struct ClientStats {
+  std::uint64_t replies_received = 0;           // every valid Reply sample taken
+  std::uint64_t replies_for_other_clients = 0;  // of those, with another client_id (filter: 0)
+  std::uint64_t replies_unmatched = 0;          // of those, for no pending request (late, twice)
+};
+
+/// The Status of a call, whichever way it failed: the call's own (UNAVAILABLE, DEADLINE_EXCEEDED,
+/// INVALID_ARGUMENT...) or, if the call went through, the server's reply code and message.
+Status CallStatus(const StatusOr<ReplyResult>& result);
 
 class Client {
  public:
@@ -416,13 +445,15 @@ class Client {
   StatusOr<Subscription> Subscribe(std::string_view key_expr, SubscriptionCallbacks callbacks,
                                    SubscribeOptions options = {});
 
-  /// The latest value of every instance matching `key_expr` (transient-local readers, no lasting
-  /// subscription): waits for discovery and historical data, then returns what matched. Returns
-  /// early once every matched writer has delivered and nothing new came for a short while (or
-  /// 400 ms after the last match if a writer has nothing to deliver); else after `timeout`, with
-  /// whatever arrived (possibly nothing: that is not an error).
+  /// The latest value of every instance matching `key_expr`, asked of the servers themselves:
+  /// the servers whose keys can match (the one the expression names, else every server whose
+  /// ServerInfo arrived before discovery went quiet for 150 ms) are sent LIST, and every live
+  /// session whose state matches is sent GET. states and sessions are the servers' answers (a
+  /// deleted session is in neither; a finished one is, with its last state); servers and events
+  /// come from transient-local readers. `complete` says whether every server asked answered in
+  /// time, `unanswered` which did not and why. Only a bad expression is an error.
   StatusOr<GetResult> Get(std::string_view key_expr,
-                          std::chrono::milliseconds timeout = kDefaultTimeout);
+                          std::chrono::milliseconds timeout = kOptionsTimeout);
 
   /// Sends one command to options().server_id and waits for its reply, `timeout` in all:
   /// UNAVAILABLE "no parasim server with id X on domain D" if the reply reader and the command
@@ -430,52 +461,76 @@ class Client {
   /// come in time, INVALID_ARGUMENT for a request that does not fit the wire type (an id that is
   /// not a key-expression level, a string longer than its IDL bound).
   StatusOr<ReplyResult> Call(const CommandRequest& request,
-                             std::chrono::milliseconds timeout = kDefaultTimeout);
+                             std::chrono::milliseconds timeout = kOptionsTimeout);
+
+  /// Call to another server than options().server_id (a Get over several servers uses this).
+  StatusOr<ReplyResult> CallServer(const std::string& server_id, const CommandRequest& request,
+                                   std::chrono::milliseconds timeout = kOptionsTimeout);
+
+  /// Call without blocking: the future holds what Call would have returned. The call runs on a
+  /// thread of its own; several may be under way at once.
+  std::future<StatusOr<ReplyResult>> CallAsync(const CommandRequest& request,
+                                               std::chrono::milliseconds timeout = kOptionsTimeout);
+  /// The same with a completion callback, called once on that thread (never from this call).
+  void CallAsync(const CommandRequest& request, std::function<void(StatusOr<ReplyResult>)> on_done,
+                 std::chrono::milliseconds timeout = kOptionsTimeout);
+
+  /// Counters of the reply readers.
+  ClientStats stats() const;
 
   /// Waits until a server with options().server_id is matched for commands (as Call does before
   /// it writes). UNAVAILABLE after `timeout`.
-  Status WaitForServer(std::chrono::milliseconds timeout = kDefaultTimeout);
+  Status WaitForServer(std::chrono::milliseconds timeout = kOptionsTimeout);
 
   // One wrapper per command of docs/protocol.md.
   StatusOr<ReplyResult> Create(const CreateRequest& request,
-                               std::chrono::milliseconds timeout = kDefaultTimeout);
+                               std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> Start(const std::string& session_id,
-                              std::chrono::milliseconds timeout = kDefaultTimeout);
+                              std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> Pause(const std::string& session_id,
-                              std::chrono::milliseconds timeout = kDefaultTimeout);
+                              std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> Resume(const std::string& session_id,
-                               std::chrono::milliseconds timeout = kDefaultTimeout);
+                               std::chrono::milliseconds timeout = kOptionsTimeout);
   /// STEP by `samples` output samples.
   StatusOr<ReplyResult> Step(const std::string& session_id, std::uint32_t samples,
-                             std::chrono::milliseconds timeout = kDefaultTimeout);
+                             std::chrono::milliseconds timeout = kOptionsTimeout);
   /// STEP by `duration_s` of simulated time.
   StatusOr<ReplyResult> StepFor(const std::string& session_id, double duration_s,
-                                std::chrono::milliseconds timeout = kDefaultTimeout);
+                                std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> RunUntilTime(const std::string& session_id, double sim_time_s,
-                                     std::chrono::milliseconds timeout = kDefaultTimeout);
+                                     std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> RunUntilAltitude(const std::string& session_id, double altitude_m,
-                                         std::chrono::milliseconds timeout = kDefaultTimeout);
+                                         std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> RunUntilEvent(const std::string& session_id, const std::string& event,
-                                      std::chrono::milliseconds timeout = kDefaultTimeout);
+                                      std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> Deploy(const std::string& session_id, const std::string& parachute,
-                               std::chrono::milliseconds timeout = kDefaultTimeout);
+                               std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> Disreef(const std::string& session_id, const std::string& parachute,
-                                std::chrono::milliseconds timeout = kDefaultTimeout);
+                                std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> Release(const std::string& session_id, const std::string& parachute,
-                                std::chrono::milliseconds timeout = kDefaultTimeout);
+                                std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> CutBridle(const std::string& session_id, const std::string& parachute,
                                   std::uint16_t count,
-                                  std::chrono::milliseconds timeout = kDefaultTimeout);
+                                  std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> Set(const std::string& session_id, const std::string& key,
                             const std::string& value,
-                            std::chrono::milliseconds timeout = kDefaultTimeout);
+                            std::chrono::milliseconds timeout = kOptionsTimeout);
+  /// SET with a typed value; the value is checked here as the server checks it (INVALID_ARGUMENT
+  /// names the setting and its range): time scale 0.1..100, stream rate 0 < r <= 1000 Hz, a steady
+  /// wind (finite components) at every altitude from now on.
+  StatusOr<ReplyResult> SetTimeScale(const std::string& session_id, double time_scale,
+                                     std::chrono::milliseconds timeout = kOptionsTimeout);
+  StatusOr<ReplyResult> SetStreamRate(const std::string& session_id, double stream_rate_hz,
+                                      std::chrono::milliseconds timeout = kOptionsTimeout);
+  StatusOr<ReplyResult> SetWind(const std::string& session_id, double north_m_s, double east_m_s,
+                                std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> Reset(const std::string& session_id,
-                              std::chrono::milliseconds timeout = kDefaultTimeout);
+                              std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> Delete(const std::string& session_id,
-                               std::chrono::milliseconds timeout = kDefaultTimeout);
-  StatusOr<ReplyResult> List(std::chrono::milliseconds timeout = kDefaultTimeout);
+                               std::chrono::milliseconds timeout = kOptionsTimeout);
+  StatusOr<ReplyResult> List(std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> GetSession(const std::string& session_id,
-                                   std::chrono::milliseconds timeout = kDefaultTimeout);
+                                   std::chrono::milliseconds timeout = kOptionsTimeout);
 
   /// Watches options().server_id: `on_lost` is called once when its ServerInfo writer loses
   /// liveliness (lease 2 s in config/qos/parasim_qos.xml) or goes away, after having been seen

@@ -26,11 +26,6 @@
           <address>127.0.0.1</address>
         </interfaceWhiteList>
       </transport_descriptor>
-      <!-- Shared memory between processes of one host (Fast DDS' default, kept explicitly). -->
-      <transport_descriptor>
-        <transport_id>parasim.shm</transport_id>
-        <type>SHM</type>
-      </transport_descriptor>
     </transport_descriptors>
 
     <!-- ===================================================================== participants -->
@@ -44,7 +39,10 @@
     </participant>
 
     <!-- Tests and single-host setups: unicast discovery through 127.0.0.1 (loopback has no
-         multicast), UDP bound to 127.0.0.1, shared memory allowed. -->
+         multicast), UDP bound to 127.0.0.1, and no shared memory. With Fast DDS 2.9.1's
+         shared-memory transport, a short-lived client (parasim-ctl) took 2.6-3.0 s to match a
+         server in most runs, and a busy server logged "Buffer is being invalidated" warnings by
+         the thousand; over UDP alone a ctl call takes 0.15-0.3 s (docs/transport.md). -->
     <participant profile_name="parasim.participant.loopback">
       <rtps>
         <name>parasim.loopback</name>
@@ -59,7 +57,6 @@
         </builtin>
         <userTransports>
           <transport_id>parasim.udp.loopback</transport_id>
-          <transport_id>parasim.shm</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>

@@ -44,18 +44,35 @@ bool IsPartitionMismatch(const dds::Log::Entry& entry, std::string_view category
          entry.message.find("Different Partitions") != std::string::npos;
 }
 
+// The shared-memory transport warns "Buffer is being invalidated, segment_size may be
+// insufficient" whenever a reader's port ring overflows and the oldest buffer is reclaimed: a
+// slow reader of a fast stream (a display of an as-fast-as-possible session) makes the server log
+// it thousands of times in seconds. Reliability repairs the lost samples (a keep-last-1 reader
+// wants only the newest anyway), and a 4 MiB segment did not stop it, so it is not a warning
+// here: it is passed on as info, seen only at kInfo.
+bool IsShmBufferReclaimed(const dds::Log::Entry& entry, std::string_view category) {
+  return entry.kind == dds::Log::Kind::Warning && category == "RTPS_TRANSPORT_SHM" &&
+         entry.message.find("Buffer is being invalidated") != std::string::npos;
+}
+
 class SinkConsumer final : public dds::LogConsumer {
  public:
-  explicit SinkConsumer(DdsLogSink sink) : sink_(std::move(sink)) {}
+  SinkConsumer(DdsLogSink sink, DdsLogLevel verbosity)
+      : sink_(std::move(sink)), verbosity_(verbosity) {}
 
   void Consume(const dds::Log::Entry& entry) override {
     const char* category = entry.context.category != nullptr ? entry.context.category : "";
     if (IsPartitionMismatch(entry, category)) return;
+    if (IsShmBufferReclaimed(entry, category)) {
+      if (verbosity_ == DdsLogLevel::kInfo) sink_(DdsLogLevel::kInfo, category, entry.message);
+      return;
+    }
     sink_(FromKind(entry.kind), category, entry.message);
   }
 
  private:
   DdsLogSink sink_;
+  DdsLogLevel verbosity_;
 };
 
 const char* LevelName(DdsLogLevel level) {
@@ -74,7 +91,7 @@ const char* LevelName(DdsLogLevel level) {
 
 void RouteFastDdsLog(DdsLogSink sink, DdsLogLevel verbosity) {
   dds::Log::ClearConsumers();
-  dds::Log::RegisterConsumer(std::make_unique<SinkConsumer>(std::move(sink)));
+  dds::Log::RegisterConsumer(std::make_unique<SinkConsumer>(std::move(sink), verbosity));
   dds::Log::SetVerbosity(ToKind(verbosity));
 }
 

@@ -19,6 +19,8 @@ using DdsLogSink =
 /// (kError: errors only; kWarning: errors and warnings; kInfo: everything the library was built
 /// to log). The warning "INCOMPATIBLE QOS ...: Different Partitions" is dropped: partitions are
 /// how parasim separates sessions, so every reader logs it once per session it does not want.
+/// The shared-memory warning "Buffer is being invalidated" (a slow reader's port ring overflowed;
+/// reliability repairs it) is passed on as kInfo, so only a kInfo verbosity shows it.
 /// Safe to call again; the last call wins.
 void RouteFastDdsLog(DdsLogSink sink, DdsLogLevel verbosity = DdsLogLevel::kWarning);
 

@@ -14,6 +14,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
@@ -156,6 +157,20 @@ dds::Topic* Participant::AddTopic(const std::string& topic_name,
   return topic;
 }
 
+dds::ContentFilteredTopic* Participant::AddContentFilteredTopic(
+    const std::string& name, dds::Topic* topic, const std::string& filter_expression,
+    const std::vector<std::string>& parameters) {
+  if (topic == nullptr) throw DdsError("AddContentFilteredTopic('" + name + "'): topic is null");
+  dds::ContentFilteredTopic* filtered = CheckCreated(
+      participant_->create_contentfilteredtopic(name, topic, filter_expression, parameters),
+      "DomainParticipant::create_contentfilteredtopic('" + name + "', topic '" + topic->get_name() +
+          "', filter \"" + filter_expression + "\", parameters " + Join(parameters) + ")",
+      "the name may be in use, or the filter does not parse (string parameters need single "
+      "quotes); Fast DDS' log says which");
+  entities_.push_back({Kind::kFilteredTopic, filtered, nullptr});
+  return filtered;
+}
+
 dds::Publisher* Participant::CreatePublisher(const std::vector<std::string>& partitions) {
   CheckPartitions(partitions, "CreatePublisher");
   dds::PublisherQos qos = participant_->get_default_publisher_qos();
@@ -204,6 +219,21 @@ dds::DataReader* Participant::CreateReader(dds::Subscriber* subscriber, dds::Top
                                            const std::function<void(dds::DataReaderQos&)>& adjust) {
   if (subscriber == nullptr || topic == nullptr)
     throw DdsError("CreateReader: null subscriber or topic");
+  return CreateReaderOn(subscriber, topic, topic->get_name(), profile, adjust);
+}
+
+dds::DataReader* Participant::CreateReader(dds::Subscriber* subscriber,
+                                           dds::ContentFilteredTopic* topic,
+                                           const std::string& profile,
+                                           const std::function<void(dds::DataReaderQos&)>& adjust) {
+  if (subscriber == nullptr || topic == nullptr)
+    throw DdsError("CreateReader: null subscriber or content-filtered topic");
+  return CreateReaderOn(subscriber, topic, topic->get_name(), profile, adjust);
+}
+
+dds::DataReader* Participant::CreateReaderOn(
+    dds::Subscriber* subscriber, dds::TopicDescription* topic, const std::string& topic_name,
+    const std::string& profile, const std::function<void(dds::DataReaderQos&)>& adjust) {
   dds::DataReaderQos qos;
   Check(subscriber->get_datareader_qos_from_profile(profile, qos),
         "Subscriber::get_datareader_qos_from_profile('" + profile +
@@ -211,7 +241,7 @@ dds::DataReader* Participant::CreateReader(dds::Subscriber* subscriber, dds::Top
   if (adjust) adjust(qos);
   dds::DataReader* reader = CheckCreated(
       subscriber->create_datareader(topic, qos),
-      "Subscriber::create_datareader(topic '" + topic->get_name() + "', profile '" + profile + "')",
+      "Subscriber::create_datareader(topic '" + topic_name + "', profile '" + profile + "')",
       "the QoS is inconsistent (e.g. resource limits below the history depth); Fast DDS' log says "
       "which");
   entities_.push_back({Kind::kReader, reader, subscriber});
@@ -241,6 +271,11 @@ void Participant::DeleteEntity(const Entity& entity) {
     case Kind::kTopic:
       Check(participant_->delete_topic(static_cast<dds::Topic*>(entity.ptr)),
             "DomainParticipant::delete_topic");
+      return;
+    case Kind::kFilteredTopic:
+      Check(participant_->delete_contentfilteredtopic(
+                static_cast<dds::ContentFilteredTopic*>(entity.ptr)),
+            "DomainParticipant::delete_contentfilteredtopic");
       return;
   }
 }

@@ -15,6 +15,7 @@
 #include <vector>
 
 namespace eprosima::fastdds::dds {
+class ContentFilteredTopic;
 class DataReader;
 class DataReaderQos;
 class DataWriter;
@@ -24,6 +25,7 @@ class Publisher;
 class Subscriber;
 class Topic;
 class TopicDataType;
+class TopicDescription;
 }  // namespace eprosima::fastdds::dds
 
 namespace parasim::transport {
@@ -58,6 +60,15 @@ class Participant {
   /// before with the same type; throws if it was created with another type.
   dds::Topic* AddTopic(const std::string& topic_name, std::unique_ptr<dds::TopicDataType> type);
 
+  /// A content-filtered view of `topic` with the DDS-SQL filter `filter_expression` (parameters
+  /// %0, %1... from `parameters`; string parameters are written in single quotes). A reader
+  /// created on it sends the filter in discovery, and a Fast DDS writer then filters on its side:
+  /// samples the reader does not want are not sent to it at all. Deleted after its readers and
+  /// before `topic`. Throws DdsError naming the expression if Fast DDS refuses it.
+  dds::ContentFilteredTopic* AddContentFilteredTopic(const std::string& name, dds::Topic* topic,
+                                                     const std::string& filter_expression,
+                                                     const std::vector<std::string>& parameters);
+
   /// A publisher (subscriber) whose partition QoS holds `partitions`. Throws if the list is empty:
   /// that would be DDS' default partition "", which parasim never uses.
   dds::Publisher* CreatePublisher(const std::vector<std::string>& partitions);
@@ -69,6 +80,10 @@ class Participant {
                                 const std::string& profile,
                                 const std::function<void(dds::DataWriterQos&)>& adjust = {});
   dds::DataReader* CreateReader(dds::Subscriber* subscriber, dds::Topic* topic,
+                                const std::string& profile,
+                                const std::function<void(dds::DataReaderQos&)>& adjust = {});
+  /// The same on a content-filtered topic (AddContentFilteredTopic).
+  dds::DataReader* CreateReader(dds::Subscriber* subscriber, dds::ContentFilteredTopic* topic,
                                 const std::string& profile,
                                 const std::function<void(dds::DataReaderQos&)>& adjust = {});
 
@@ -84,7 +99,7 @@ class Participant {
   int domain_id() const { return domain_id_; }
 
  private:
-  enum class Kind { kTopic, kPublisher, kSubscriber, kWriter, kReader };
+  enum class Kind { kTopic, kFilteredTopic, kPublisher, kSubscriber, kWriter, kReader };
   struct Entity {
     Kind kind;
     void* ptr;
@@ -93,6 +108,9 @@ class Participant {
 
   void DeleteEntity(const Entity& entity);
   void Forget(void* ptr, Kind kind, const char* call);
+  dds::DataReader* CreateReaderOn(dds::Subscriber* subscriber, dds::TopicDescription* topic,
+                                  const std::string& topic_name, const std::string& profile,
+                                  const std::function<void(dds::DataReaderQos&)>& adjust);
 
   int domain_id_ = 0;
   dds::DomainParticipant* participant_ = nullptr;

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
@@ -108,14 +109,18 @@ TEST_F(QosTest, LoopbackParticipantStaysOnTheHost) {
                 kLoopbackParticipantProfile, qos),
             ReturnCode_t::RETCODE_OK);
   EXPECT_FALSE(qos.transport().use_builtin_transports);
-  ASSERT_EQ(qos.transport().user_transports.size(), 2u);
+  // UDPv4 on 127.0.0.1 only: no shared memory, which delayed discovery of short-lived clients
+  // by seconds (config/qos/parasim_qos.xml says why).
+  ASSERT_EQ(qos.transport().user_transports.size(), 1u);
   auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
       qos.transport().user_transports[0]);
   ASSERT_NE(udp, nullptr);
   EXPECT_EQ(udp->interfaceWhiteList, std::vector<std::string>{"127.0.0.1"});
-  EXPECT_NE(std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(
-                qos.transport().user_transports[1]),
-            nullptr);
+  for (const auto& transport : qos.transport().user_transports) {
+    EXPECT_EQ(
+        std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(transport),
+        nullptr);
+  }
   const auto& peers = qos.wire_protocol().builtin.initialPeersList;
   ASSERT_EQ(peers.size(), 1u);
   EXPECT_EQ(eprosima::fastrtps::rtps::IPLocator::ip_to_string(*peers.begin()), "127.0.0.1");
@@ -141,6 +146,40 @@ TEST_F(QosTest, UnknownProfileNamesTheCall) {
         << e.what();
   }
   EXPECT_THROW(participant_->CreatePublisher({}), DdsError);
+}
+
+// The shared-memory transport's "Buffer is being invalidated" warning (a slow reader's ring
+// overflowed; reliability repairs it) reaches the sink only at kInfo, as info; any other warning
+// of that category stays a warning.
+TEST_F(QosTest, SharedMemoryBufferReclaimedIsInfoNotWarning) {
+  for (const DdsLogLevel verbosity : {DdsLogLevel::kWarning, DdsLogLevel::kInfo}) {
+    std::mutex mutex;
+    std::vector<std::pair<DdsLogLevel, std::string>> lines;
+    RouteFastDdsLog(
+        [&](DdsLogLevel level, std::string_view, std::string_view message) {
+          std::lock_guard<std::mutex> lock(mutex);
+          lines.emplace_back(level, std::string(message));
+        },
+        verbosity);
+    EPROSIMA_LOG_WARNING(RTPS_TRANSPORT_SHM,
+                         "Buffer is being invalidated, segment_size may be insufficient");
+    EPROSIMA_LOG_WARNING(RTPS_TRANSPORT_SHM, "some other shared-memory trouble");
+    FlushFastDdsLog();
+    RouteFastDdsLog(StderrDdsLogSink(), DdsLogLevel::kWarning);
+    std::lock_guard<std::mutex> lock(mutex);
+    int reclaimed = 0, other = 0;
+    for (const auto& [level, message] : lines) {
+      if (message.find("Buffer is being invalidated") != std::string::npos) {
+        ++reclaimed;
+        EXPECT_EQ(level, DdsLogLevel::kInfo);
+      } else if (message.find("some other") != std::string::npos) {
+        ++other;
+        EXPECT_EQ(level, DdsLogLevel::kWarning);
+      }
+    }
+    EXPECT_EQ(reclaimed, verbosity == DdsLogLevel::kInfo ? 1 : 0);
+    EXPECT_EQ(other, 1);
+  }
 }
 
 TEST_F(QosTest, BrokenXmlThrowsAndFastDdsLogIsRoutedWithoutColours) {
