@@ -40,3 +40,13 @@ if(TARGET parasim_client)
                              PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>")
   add_dependencies(parasim_fanout_bench parasim-server)
 endif()
+
+# One `parasim-ctl list` against an idle server, as a user runs it (process start to exit).
+if(TARGET parasim-ctl)
+  add_executable(parasim_ctl_latency_bench ctl_latency_bench.cc)
+  target_link_libraries(parasim_ctl_latency_bench PRIVATE parasim_warnings)
+  target_compile_definitions(parasim_ctl_latency_bench PRIVATE
+                             PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
+                             PARASIM_CTL_EXE="$<TARGET_FILE:parasim-ctl>")
+  add_dependencies(parasim_ctl_latency_bench parasim-server parasim-ctl)
+endif()

@@ -239,6 +239,12 @@ int RunGet(const Globals& g, const std::string& key_expr) {
     std::printf("%s\n", (g.json ? tools::ToJson(s) : tools::ToLine(s)).c_str());
   for (const auto& s : got->events)
     std::printf("%s\n", (g.json ? tools::ToJson(s) : tools::ToLine(s)).c_str());
+  // What was printed is partial: say which servers did not answer (stderr, the output stays
+  // one sample per line).
+  for (const auto& u : got->unanswered) {
+    std::fprintf(stderr, "parasim-ctl: incomplete: server '%s' did not answer: %s\n",
+                 u.server_id.c_str(), u.reason.c_str());
+  }
   if (got->empty()) {
     std::fprintf(stderr, "parasim-ctl: nothing matched '%s' within %.3g s (%d writers matched)\n",
                  key_expr.c_str(), g.timeout_s, got->matched_writers);

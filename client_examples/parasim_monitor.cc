@@ -57,12 +57,17 @@ class Model {
     Row& row = rows_[{s.server_id, s.session_id}];
     row.state = s;
     row.lost = false;
+    // A server whose samples arrive is alive, whatever a liveliness status said: under an
+    // as-fast-as-possible session the server's liveliness messages can come late (its cores
+    // are busy) while its data flows, and Fast DDS then reports a live writer as lost.
+    lost_servers_.erase(s.server_id);
   }
   void Info(const client::SessionInfoSample& s) {
     std::lock_guard<std::mutex> lock(mutex_);
     Row& row = rows_[{s.server_id, s.session_id}];
     row.info = s;
     row.lost = false;
+    lost_servers_.erase(s.server_id);
   }
   void Server(const client::ServerInfoSample& s) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -274,7 +279,8 @@ int main(int argc, char** argv) {
     while (!g_interrupted) {
       const std::string view = model.Render(Title(pattern, domain), terminal);
       if (terminal) {
-        std::printf("\x1b[H%s\x1b[J", view.c_str());  // home, view, clear the rest
+        // Home, the view with every line cleared to its end, then clear the rest of the screen.
+        std::printf("\x1b[H%s\x1b[J", tools::ClearingLineEnds(view).c_str());
       } else {
         std::printf("%s\n", view.c_str());
       }

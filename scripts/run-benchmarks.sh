@@ -11,7 +11,7 @@ set -euo pipefail
 source_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${PARASIM_BENCH_BUILD_DIR:-${source_dir}/build-bench}"
 jobs="${PARASIM_BENCH_JOBS:-2}"
-targets=(parasim_sm1_bench parasim_sm2_bench parasim_lockstep_bench parasim_server_scaling_bench parasim_fanout_bench)
+targets=(parasim_sm1_bench parasim_sm2_bench parasim_lockstep_bench parasim_server_scaling_bench parasim_fanout_bench parasim_ctl_latency_bench)
 
 generator=()
 if [[ ! -f "${build_dir}/CMakeCache.txt" ]] && command -v ninja >/dev/null; then
@@ -33,5 +33,7 @@ echo "== run parasim_lockstep_bench"
 "${build_dir}/bench/parasim_lockstep_bench" --steps 10000
 echo "== run parasim_server_scaling_bench"
 "${build_dir}/bench/parasim_server_scaling_bench" --sessions 100,200,300,400 --seconds 8
+echo "== run parasim_ctl_latency_bench"
+"${build_dir}/bench/parasim_ctl_latency_bench" --runs 20
 echo "== run parasim_fanout_bench"
 "${build_dir}/bench/parasim_fanout_bench" --subscribers 8 --rate 1000 --seconds 10

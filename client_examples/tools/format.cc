@@ -367,4 +367,15 @@ int ExitCodeFor(const Status& client_error) {
   return kExitNoServer;
 }
 
+std::string ClearingLineEnds(const std::string& view) {
+  std::string out;
+  out.reserve(view.size() + view.size() / 16 + 4);
+  for (char c : view) {
+    if (c == '\n') out += "\x1b[K";
+    out.push_back(c);
+  }
+  if (!view.empty() && view.back() != '\n') out += "\x1b[K";
+  return out;
+}
+
 }  // namespace parasim::tools

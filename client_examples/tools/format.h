@@ -65,6 +65,10 @@ std::string ToLine(const client::ServerInfoSample& s);
 /// does not name its model, its values do; SM1 lines stay as they were.
 std::string ParachuteSummary(const std::vector<client::ParachuteState>& chutes);
 
+/// `view` with "ESC[K" (erase to the end of the line) before every newline and at its end: a
+/// view redrawn from the top of the screen then leaves nothing of a longer earlier line.
+std::string ClearingLineEnds(const std::string& view);
+
 /// Exit codes of the programs (docs/clients.md).
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitServerError = 1;  // the server answered with an error code

@@ -54,6 +54,16 @@
               </udpv4>
             </locator>
           </initialPeersList>
+          <!-- A new participant is often found only at the other side's next periodic
+               announcement (Fast DDS' default period: 3 s): a short-lived parasim-ctl then took
+               up to 3 s. Every 0.25 s it takes 0.2-0.5 s; the cost is one small datagram per
+               initial-peer port (32) per period and participant, on loopback only. -->
+          <discovery_config>
+            <leaseAnnouncement>
+              <sec>0</sec>
+              <nanosec>250000000</nanosec>
+            </leaseAnnouncement>
+          </discovery_config>
         </builtin>
         <userTransports>
           <transport_id>parasim.udp.loopback</transport_id>

@@ -481,6 +481,9 @@ TEST(ConversionTest, CommandThatDoesNotFitTheWireTypeIsRefused) {
   ASSERT_FALSE(wire.ok());
   EXPECT_NE(wire.status().message().find("parachute_name is 33 characters"), std::string::npos)
       << wire.status().message();
+  // The message names the bound as well as the field.
+  EXPECT_NE(wire.status().message().find("at most 32"), std::string::npos)
+      << wire.status().message();
 
   r.parachute_name = std::string(32, 'p');
   EXPECT_TRUE(detail::ToIdlCommand(r, "c-1", "c", "srv1", 0).ok());
@@ -488,6 +491,37 @@ TEST(ConversionTest, CommandThatDoesNotFitTheWireTypeIsRefused) {
   r.session_id.clear();
   EXPECT_TRUE(detail::ToIdlCommand(r, "c-1", "c", "srv1", 0).ok());
   EXPECT_FALSE(detail::ToIdlCommand(r, "c-1", "c", "srv/1", 0).ok());
+}
+
+// Redrawing from the top of the screen: every line must clear what a longer line drew there
+// before, or its tail stays on screen.
+TEST(FormatTest, TerminalLinesClearTheirRest) {
+  EXPECT_EQ(tools::ClearingLineEnds("ab\nc\n"), "ab\x1b[K\nc\x1b[K\n");
+  EXPECT_EQ(tools::ClearingLineEnds("last"), "last\x1b[K");
+  EXPECT_EQ(tools::ClearingLineEnds(""), "");
+  // Whatever a line was before, after printing the new view over it only the new text remains:
+  // a tiny terminal model that honours ESC[K.
+  auto draw = [](std::vector<std::string> screen, const std::string& text) {
+    std::size_t row = 0, col = 0;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      if (text.compare(i, 3, "\x1b[K") == 0) {
+        if (row < screen.size()) screen[row].resize(std::min(screen[row].size(), col));
+        i += 2;
+      } else if (text[i] == '\n') {
+        ++row;
+        col = 0;
+      } else {
+        if (row >= screen.size()) screen.resize(row + 1);
+        if (screen[row].size() <= col) screen[row].resize(col + 1, ' ');
+        screen[row][col++] = text[i];
+      }
+    }
+    return screen;
+  };
+  const std::vector<std::string> before = {"s1  RUNNING  1234.5  [lost]", "s2  RUNNING"};
+  const std::vector<std::string> after = draw(before, tools::ClearingLineEnds("s1  PAUSED\ns2\n"));
+  EXPECT_EQ(after[0], "s1  PAUSED");
+  EXPECT_EQ(after[1], "s2");
 }
 
 TEST(FormatTest, ParachuteSummaryShowsTheCanopyOfAFlyingSm2ParachuteOnly) {

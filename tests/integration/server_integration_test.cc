@@ -3,7 +3,9 @@
 // clients are separate processes (parasim-ctl).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -420,6 +422,130 @@ TEST_F(ServerTest, LateJoinerGetsTheLatestOfEverySession) {
   EXPECT_EQ(info->sessions[0].mission_name, "ARD");
   Must(client_->Delete("late_a"));
   Must(client_->Delete("late_b"));
+}
+
+// Two clients, each on its own participant, calling at the same time: each reply reader takes
+// exactly the replies to its own requests (the content filter on client_id), none of the other's.
+TEST_F(ServerTest, EachClientsReplyReaderReceivesOnlyItsOwnReplies) {
+  auto a = MakeClient(*server_, "filter-a");
+  auto b = MakeClient(*server_, "filter-b");
+  constexpr int kCalls = 20;
+  auto calls = [](Client& c) {
+    for (int i = 0; i < kCalls; ++i) Must(c.List());
+  };
+  std::thread ta([&] { calls(*a); });
+  std::thread tb([&] { calls(*b); });
+  ta.join();
+  tb.join();
+  std::this_thread::sleep_for(300ms);  // a stray reply would have arrived by now
+  for (Client* c : {a.get(), b.get()}) {
+    const client::ClientStats stats = c->stats();
+    EXPECT_EQ(stats.replies_received, static_cast<std::uint64_t>(kCalls)) << c->options().client_id;
+    EXPECT_EQ(stats.replies_for_other_clients, 0u) << c->options().client_id;
+    EXPECT_EQ(stats.replies_unmatched, 0u) << c->options().client_id;
+  }
+}
+
+// parasim-ctl against an idle server: discovery, one LIST and exit. The 0.5 s figure is
+// bench/ctl_latency_bench's; here only a bound that a loaded CI machine keeps.
+TEST_F(ServerTest, CtlListAnswersQuicklyOnAnIdleServer) {
+  std::vector<double> seconds;
+  for (int i = 0; i < 8; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    testing::Process ctl({kCtlExe, "--loopback", "--domain", std::to_string(server_->domain),
+                          "--server", server_->id, "list"},
+                         ::testing::TempDir() + "/parasim_it_ctl_latency.log");
+    const std::optional<int> code = ctl.Wait(20s);
+    ASSERT_TRUE(code.has_value()) << ctl.Log();
+    ASSERT_EQ(*code, 0) << ctl.Log();
+    seconds.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::sort(seconds.begin(), seconds.end());
+  const double p50 = seconds[seconds.size() / 2];
+  std::printf("[ latency  ] parasim-ctl list x%zu: p50 %.3f s, max %.3f s\n", seconds.size(), p50,
+              seconds.back());
+  EXPECT_LT(p50, 2.0);
+}
+
+// Get asks the server: the state of a live session is the server's latest, a deleted session is
+// nowhere, and the result says it is complete. A server that does not exist is named as the one
+// that did not answer.
+TEST_F(ServerTest, GetAsksTheServerAndSaysWhetherItIsComplete) {
+  Must(client_->Create(Lockstep("get_live")));
+  Must(client_->Create(Lockstep("get_gone")));
+  Must(client_->Step("get_live", 100));  // 100 samples at the 100 Hz default: 1.0 s
+  Must(client_->Step("get_gone", 10));
+  Must(client_->Delete("get_gone"));
+  auto late = MakeClient(*server_, "getter");
+  for (const std::string& expr :
+       {"parasim/" + server_->id + "/**", std::string("parasim/*/*/state")}) {
+    StatusOr<client::GetResult> got = late->Get(expr, 5s);
+    ASSERT_TRUE(got.ok()) << got.status().ToString();
+    EXPECT_TRUE(got->complete) << expr;
+    EXPECT_TRUE(got->unanswered.empty()) << expr;
+    EXPECT_EQ(got->servers_asked, std::vector<std::string>{server_->id}) << expr;
+    std::map<std::string, double> times;
+    for (const auto& st : got->states) times[st.session_id] = st.sim_time_s;
+    EXPECT_EQ(times.count("get_gone"), 0u) << expr;
+    ASSERT_EQ(times.count("get_live"), 1u) << expr;
+    EXPECT_NEAR(times["get_live"], 1.0, 1e-9) << expr;
+    for (const auto& info : got->sessions) EXPECT_NE(info.session_id, "get_gone") << expr;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  StatusOr<client::GetResult> nobody = late->Get("parasim/nobody/**", 1s);
+  ASSERT_TRUE(nobody.ok()) << nobody.status().ToString();
+  EXPECT_FALSE(nobody->complete);
+  ASSERT_EQ(nobody->unanswered.size(), 1u);
+  EXPECT_EQ(nobody->unanswered[0].server_id, "nobody");
+  EXPECT_NE(nobody->unanswered[0].reason.find("nobody"), std::string::npos)
+      << nobody->unanswered[0].reason;
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 3s);
+  Must(client_->Delete("get_live"));
+}
+
+// A subscriber that joins a finished session gets one state sample, the last one, and then
+// nothing: keep-last 1 on both sides, transient-local.
+TEST_F(ServerTest, ALateSubscriberToAFinishedSessionGetsExactlyTheLatestSample) {
+  CreateRequest afap;
+  afap.session_id = "done";
+  afap.mission_name = "ard";
+  afap.clock_mode = ClockMode::kAsFastAsPossible;
+  Must(client_->Create(afap));
+  Must(client_->Start("done"));
+  client::ReplyResult last;
+  const auto give_up = std::chrono::steady_clock::now() + 120s;
+  do {
+    std::this_thread::sleep_for(200ms);
+    last = Must(client_->GetSession("done"));
+    ASSERT_EQ(last.sessions.size(), 1u);
+  } while (last.sessions[0].status != client::SessionStatus::kFinished &&
+           std::chrono::steady_clock::now() < give_up);
+  ASSERT_EQ(last.sessions[0].status, client::SessionStatus::kFinished);
+  ASSERT_TRUE(last.result_state.has_value());
+
+  for (int round = 0; round < 3; ++round) {
+    auto late = MakeClient(*server_, "finished" + std::to_string(round));
+    std::mutex mutex;
+    std::vector<client::StateSample> got;
+    client::SubscriptionCallbacks callbacks;
+    callbacks.on_state = [&](const client::StateSample& st) {
+      std::lock_guard<std::mutex> lock(mutex);
+      got.push_back(st);
+    };
+    StatusOr<client::Subscription> sub =
+        late->Subscribe("parasim/" + server_->id + "/done/state", callbacks);
+    ASSERT_TRUE(sub.ok()) << sub.status().ToString();
+    std::this_thread::sleep_for(1500ms);
+    client::Subscription live = std::move(sub).value();
+    live.Stop();
+    std::lock_guard<std::mutex> lock(mutex);
+    ASSERT_EQ(got.size(), 1u) << "round " << round << ": first seq "
+                              << (got.empty() ? 0 : got.front().seq);
+    EXPECT_EQ(got[0].seq, last.result_state->seq);
+    EXPECT_EQ(got[0].sim_time_s, last.result_state->sim_time_s);
+  }
+  Must(client_->Delete("done"));
 }
 
 TEST_F(ServerTest, WildcardsHaveZenohSemanticsOnLiveStreams) {
