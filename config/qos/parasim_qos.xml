@@ -26,11 +26,6 @@
           <address>127.0.0.1</address>
         </interfaceWhiteList>
       </transport_descriptor>
-      <!-- Shared memory between processes of one host (Fast DDS' default, kept explicitly). -->
-      <transport_descriptor>
-        <transport_id>parasim.shm</transport_id>
-        <type>SHM</type>
-      </transport_descriptor>
     </transport_descriptors>
 
     <!-- ===================================================================== participants -->
@@ -44,7 +39,10 @@
     </participant>
 
     <!-- Tests and single-host setups: unicast discovery through 127.0.0.1 (loopback has no
-         multicast), UDP bound to 127.0.0.1, shared memory allowed. -->
+         multicast), UDP bound to 127.0.0.1, and no shared memory. With Fast DDS 2.9.1's
+         shared-memory transport, a short-lived client (parasim-ctl) took 2.6-3.0 s to match a
+         server in most runs, and a busy server logged "Buffer is being invalidated" warnings by
+         the thousand; over UDP alone a ctl call takes 0.15-0.3 s (docs/transport.md). -->
     <participant profile_name="parasim.participant.loopback">
       <rtps>
         <name>parasim.loopback</name>
@@ -56,10 +54,19 @@
               </udpv4>
             </locator>
           </initialPeersList>
+          <!-- A new participant is often found only at the other side's next periodic
+               announcement (Fast DDS' default period: 3 s): a short-lived parasim-ctl then took
+               up to 3 s. Every 0.25 s it takes 0.2-0.5 s; the cost is one small datagram per
+               initial-peer port (32) per period and participant, on loopback only. -->
+          <discovery_config>
+            <leaseAnnouncement>
+              <sec>0</sec>
+              <nanosec>250000000</nanosec>
+            </leaseAnnouncement>
+          </discovery_config>
         </builtin>
         <userTransports>
           <transport_id>parasim.udp.loopback</transport_id>
-          <transport_id>parasim.shm</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>

@@ -228,6 +228,17 @@ TEST(SessionManagerTest, BadMissionsAreInvalidArgumentOrNotFound) {
   EXPECT_TRUE(manager.Execute(r).status.ok());  // inline text works
   r.session_id = "bad id!";
   EXPECT_EQ(manager.Execute(r).status.code(), StatusCode::kInvalidArgument);
+  // A name the wire cannot carry (string<64>) is refused, with the words of the client's check,
+  // rather than cut in every catalog entry.
+  r.session_id = "long_name";
+  const std::string long_name(70, 'n');
+  r.mission_yaml.replace(r.mission_yaml.find("name: ballistic"), 15, "name: " + long_name);
+  const CommandResult too_long = manager.Execute(r);
+  EXPECT_EQ(too_long.status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(too_long.status.message().find(
+                "the mission's name is 70 characters long; the wire type allows at most 64"),
+            std::string::npos)
+      << too_long.status.message();
   EXPECT_EQ(manager.session_count(), 1u);
 }
 

@@ -257,6 +257,14 @@ TEST(SessionTest, CommandsInTheWrongStatusOrWithBadValuesSayWhy) {
   EXPECT_EQ(s->Set("colour", "red", 0).code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(s->Set("stream_rate_hz", "5000", 0).code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(s->Set("wind", "3", 0).code(), StatusCode::kInvalidArgument);
+  // An absurd wind is refused, not left to fault the solver; the session runs on.
+  const Status absurd = s->Set("wind", "1e300,0", 0);
+  EXPECT_EQ(absurd.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(absurd.message().find("allowed: a speed of 0 to 150 m/s"), std::string::npos)
+      << absurd.message();
+  EXPECT_EQ(s->Set("wind", "130,-80", 0).code(), StatusCode::kInvalidArgument);  // 152.6 m/s
+  EXPECT_TRUE(s->Set("wind", "100,-80", 0).ok());
+  EXPECT_EQ(s->status(), SessionStatus::kRunning);
   ASSERT_TRUE(s->Pause(0).ok());
   EXPECT_TRUE(s->Step(1, 0, 0).ok());  // a paused session may be stepped
   EXPECT_EQ(s->Step(0, 0, 0).code(), StatusCode::kInvalidArgument);
