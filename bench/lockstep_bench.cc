@@ -184,6 +184,8 @@ class PingPong {
   dds::SampleInfo info_;
 };
 
+pid_t g_server_pid = 0;  // killed on a failure, so that no server outlives the bench
+
 double TimedStep(parasim::client::Client& client, const std::string& session) {
   const auto t0 = Clock::now();
   auto r = client.Step(session, 1);
@@ -191,6 +193,7 @@ double TimedStep(parasim::client::Client& client, const std::string& session) {
   if (!r.ok() || !r->ok()) {
     std::fprintf(stderr, "step failed: %s\n",
                  r.ok() ? r->message.c_str() : r.status().ToString().c_str());
+    if (g_server_pid > 0) kill(g_server_pid, SIGKILL);
     std::exit(1);
   }
   return t;
@@ -226,6 +229,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cannot start %s\n", server.c_str());
     return 1;
   }
+  g_server_pid = pid;
   auto make_client = [&](const std::string& name) {
     parasim::client::ClientOptions o;
     o.domain_id = domain + 1;
