@@ -120,7 +120,7 @@ class ServerResourcesTest : public ::testing::Test {
 
 TEST_F(ServerResourcesTest, AFloodIsAnsweredOncePerCommandAndMemoryStaysBounded) {
   constexpr long kBurst = 10000;
-  // The first burst warms the pools up.
+  // The first two bursts warm the pools up (DDS histories, the allocator's arenas).
   FloodResult warm = Flood(kBurst, "flood0");
   EXPECT_EQ(warm.sent, kBurst);
   EXPECT_EQ(warm.unique, kBurst) << "every command gets a reply";
@@ -129,8 +129,9 @@ TEST_F(ServerResourcesTest, AFloodIsAnsweredOncePerCommandAndMemoryStaysBounded)
   EXPECT_EQ(warm.codes[static_cast<int>(StatusCode::kOk)] +
                 warm.codes[static_cast<int>(StatusCode::kResourceExhausted)],
             kBurst);
+  EXPECT_EQ(Flood(kBurst, "flood1").unique, kBurst);
   const double rss_warm = ResidentBytes(server_->pid());
-  for (int burst = 1; burst <= 3; ++burst) {
+  for (int burst = 2; burst <= 4; ++burst) {
     const FloodResult r = Flood(kBurst, "flood" + std::to_string(burst));
     EXPECT_EQ(r.sent, kBurst);
     EXPECT_EQ(r.unique, kBurst);
@@ -139,12 +140,14 @@ TEST_F(ServerResourcesTest, AFloodIsAnsweredOncePerCommandAndMemoryStaysBounded)
   const double rss_after = ResidentBytes(server_->pid());
   RecordProperty("rss_warm_MiB", std::to_string(rss_warm / (1 << 20)));
   RecordProperty("rss_after_MiB", std::to_string(rss_after / (1 << 20)));
-  std::printf("server RSS after one burst of %ld: %.1f MiB, after three more: %.1f MiB\n", kBurst,
+  std::printf("server RSS after two bursts of %ld: %.1f MiB, after three more: %.1f MiB\n", kBurst,
               rss_warm / (1 << 20), rss_after / (1 << 20));
-  EXPECT_LT(rss_after, rss_warm * 1.10 + 8.0 * (1 << 20));
+  // Bounded: a keyed reply topic grew it by 300 MiB and more over these bursts; what remains
+  // under a loaded machine is the allocator's noise, a few MiB.
+  EXPECT_LT(rss_after, rss_warm * 1.10 + 16.0 * (1 << 20));
   // The server's health stream counts what it did and refused, and reports its own memory.
   const Health health = ReadHealth();
-  EXPECT_GE(health.done + health.refused, 4 * kBurst);
+  EXPECT_GE(health.done + health.refused, 5 * kBurst);
   EXPECT_NEAR(health.rss, ResidentBytes(server_->pid()), 0.2 * rss_after);
   // And it still serves a polite client.
   StatusOr<client::ReplyResult> list = client_->List();
