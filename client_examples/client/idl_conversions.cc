@@ -2,6 +2,7 @@
 
 #include <string_view>
 
+#include "common/wire_bound.h"
 #include "transport/idl_enums.h"
 #include "transport/key_expr.h"
 
@@ -44,14 +45,6 @@ idl::ParachuteState ToIdl(const ParachuteState& in) {
   out.canopy_yaw_deg(in.canopy_yaw_deg);
   out.bridle_force_N(in.bridle_force_N);
   return out;
-}
-
-// A bounded IDL string: the generated fixed_string<N> would cut a longer one without a word.
-Status CheckBound(const std::string& value, std::size_t bound, const char* field) {
-  if (value.size() <= bound) return OkStatus();
-  return InvalidArgumentError(std::string(field) + " is " + std::to_string(value.size()) +
-                              " characters long; the wire type allows at most " +
-                              std::to_string(bound));
 }
 
 }  // namespace
@@ -285,7 +278,7 @@ StatusOr<idl::Command> ToIdlCommand(const CommandRequest& request, const std::st
       // session_id may be empty: CREATE lets the server choose, LIST concerns no session.
       if (f.value == &request.session_id && f.value->empty()) continue;
       if (Status s = transport::ValidateChunk(*f.value, f.name); !s.ok()) return s;
-    } else if (Status s = CheckBound(*f.value, f.bound, f.name); !s.ok()) {
+    } else if (Status s = CheckWireBound(*f.value, f.bound, f.name); !s.ok()) {
       return s;
     }
   }

@@ -371,20 +371,19 @@ StatusOr<bool> Session::Continue(LongCommand& command,
   return true;
 }
 
-Status Session::Step(int samples, double duration_s, int64_t wall_now_ns) {
-  StatusOr<LongCommand> command = BeginStep(samples, duration_s, wall_now_ns);
+Status Session::RunToEnd(StatusOr<LongCommand> command, int64_t wall_now_ns) {
   if (!command.ok()) return command.status();
   StatusOr<bool> done =
       Continue(command.value(), std::chrono::steady_clock::time_point::max(), wall_now_ns);
   return done.ok() ? OkStatus() : done.status();
 }
 
+Status Session::Step(int samples, double duration_s, int64_t wall_now_ns) {
+  return RunToEnd(BeginStep(samples, duration_s, wall_now_ns), wall_now_ns);
+}
+
 Status Session::RunUntil(const UntilCondition& until, int64_t wall_now_ns) {
-  StatusOr<LongCommand> command = BeginRunUntil(until, wall_now_ns);
-  if (!command.ok()) return command.status();
-  StatusOr<bool> done =
-      Continue(command.value(), std::chrono::steady_clock::time_point::max(), wall_now_ns);
-  return done.ok() ? OkStatus() : done.status();
+  return RunToEnd(BeginRunUntil(until, wall_now_ns), wall_now_ns);
 }
 
 Status Session::AfterCommand(const Status& s, int64_t wall_now_ns) {

@@ -176,6 +176,8 @@ class Session {
           const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
           int64_t wall_now_ns);
   Status Build(int64_t wall_now_ns);
+  /// A long command in one call (Step, RunUntil).
+  Status RunToEnd(StatusOr<LongCommand> command, int64_t wall_now_ns);
   void SetStatus(SessionStatus status, int64_t wall_now_ns);
   /// Pulls one sample; publishes it if it is due on the stream; publishes new events.
   StatusOr<bool> AdvanceOne(int64_t wall_now_ns);

@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/error.h"
+#include "common/wire_bound.h"
 #include "mission/mission_loader.h"
 #include "transport/key_expr.h"
 
@@ -27,15 +28,6 @@ bool IsLong(CommandKind kind) {
 // runs to the ground means now, not after it.
 bool Cancels(CommandKind kind) {
   return kind == CommandKind::kPause || kind == CommandKind::kReset || kind == CommandKind::kDelete;
-}
-
-// Bounded wire strings (idl/parasim.idl): what the server would have to cut is refused instead,
-// with the same words as the client library's check.
-Status CheckBound(const std::string& value, size_t bound, const std::string& field) {
-  if (value.size() <= bound) return OkStatus();
-  return InvalidArgumentError(field + " is " + std::to_string(value.size()) +
-                              " characters long; the wire type allows at most " +
-                              std::to_string(bound));
 }
 
 CommandResult ResultOf(const Status& status, const std::string& session_id) {
@@ -444,9 +436,9 @@ void SessionManager::BuildSession(Entry& entry, const CommandRequest& r, Command
   StatusOr<std::shared_ptr<const mission::Mission>> mission = LoadMission(r);
   if (mission.ok()) {
     // The names the wire carries in bounded strings (idl/parasim.idl).
-    Status bounds = CheckBound((*mission)->name, 64, "the mission's name");
+    Status bounds = CheckWireBound((*mission)->name, 64, "the mission's name");
     for (const mission::Parachute& p : (*mission)->parachutes) {
-      if (bounds.ok()) bounds = CheckBound(p.name, 32, "parachute name '" + p.name + "'");
+      if (bounds.ok()) bounds = CheckWireBound(p.name, 32, "parachute name '" + p.name + "'");
     }
     if (!bounds.ok()) mission = bounds;
   }
@@ -806,16 +798,16 @@ void SessionManager::WorkerLoop() {
 ManagerHealth SessionManager::Health() {
   ManagerHealth h;
   std::vector<double> lateness;
-  for (const std::shared_ptr<Entry>& entry : Entries()) {
-    ++h.sessions;
-    std::lock_guard<std::mutex> lock(entry->inbox_mutex);
-    h.queued_commands += entry->depth;
-    h.deepest_queue = std::max(h.deepest_queue, entry->depth);
-  }
   // The most recent samples of each session: a second or so of a 50 Hz stream.
   constexpr size_t kRecentPerSession = 64;
   for (const std::shared_ptr<Entry>& entry : Entries()) {
-    std::lock_guard<std::mutex> lock(entry->mutex);
+    ++h.sessions;
+    std::lock_guard<std::mutex> lock(entry->mutex);  // then the inbox: the lock order
+    {
+      std::lock_guard<std::mutex> inbox_lock(entry->inbox_mutex);
+      h.queued_commands += entry->depth;
+      h.deepest_queue = std::max(h.deepest_queue, entry->depth);
+    }
     if (!entry->session) continue;
     const std::deque<double>& l = entry->session->lateness_s();
     lateness.insert(lateness.end(),

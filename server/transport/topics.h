@@ -11,8 +11,8 @@
 //
 // The partition of a sample is its key without the last level (WriterPartition in key_expr.h);
 // the instance is (server_id, session_id) for the streams, server_id for ServerInfo and
-// request_id for replies (commands have no key: they are messages). Topic names use only [a-z_] so that every DDS vendor
-// accepts them.
+// request_id for replies (commands have no key: they are messages). Topic names use only [a-z_] so
+// that every DDS vendor accepts them.
 #pragma once
 
 #include <string_view>
