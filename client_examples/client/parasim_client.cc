@@ -39,6 +39,7 @@
 #include "transport/key_expr.h"
 #include "transport/participant.h"
 #include "transport/qos.h"
+#include "transport/reply_filter.h"
 #include "transport/topics.h"
 
 namespace parasim::client {
@@ -167,7 +168,7 @@ struct Client::Impl {
   // Waits until `link` is matched both ways (or `deadline`), then writes the command.
   StatusOr<Outgoing> Send(ServerLink& link, const CommandRequest& request,
                           Clock::time_point deadline, std::chrono::milliseconds timeout);
-  // Waits for the reply to `out` until `deadline`; unregisters the command's instance.
+  // Waits for the reply to `out` until `deadline`.
   StatusOr<ReplyResult> Await(Outgoing& out, Clock::time_point deadline,
                               std::chrono::milliseconds timeout);
   StatusOr<ReplyResult> Call(const std::string& server_id, const CommandRequest& request,
@@ -241,11 +242,12 @@ Client::Impl::Impl(ClientOptions opts) : options(std::move(opts)) {
   participant = std::make_unique<transport::Participant>(popts);
   topics = transport::AddParasimTopics(*participant);
 
-  // One filter for every reply reader of this client. Client ids are key-expression chunks
-  // ([A-Za-z0-9_.-]), so quoting them is safe.
-  own_replies =
-      participant->AddContentFilteredTopic("parasim_reply_for_" + options.client_id, topics.reply,
-                                           "client_id = %0", {"'" + options.client_id + "'"});
+  // One filter for every reply reader of this client, of the project's own class that reads
+  // client_id from the serialized reply (transport/reply_filter.h). Client ids are
+  // key-expression chunks ([A-Za-z0-9_.-]), so quoting them is safe.
+  own_replies = participant->AddContentFilteredTopic(
+      "parasim_reply_for_" + options.client_id, topics.reply, transport::kClientIdFilterExpression,
+      {"'" + options.client_id + "'"}, transport::kClientIdFilterClass);
   main_link = &LinkFor(options.server_id);
   server_subscriber = main_link->subscriber;
   // The server's ServerInfo writer, watched for liveliness. Fast DDS 2.9 asserts every AUTOMATIC

@@ -8,6 +8,7 @@ add_library(parasim_transport
   fastdds_log.cc
   participant.cc
   qos.cc
+  reply_filter.cc
   topics.cc
 )
 target_link_libraries(parasim_transport

@@ -21,6 +21,7 @@
 
 #include "transport/dds_error.h"
 #include "transport/qos.h"
+#include "transport/reply_filter.h"
 
 namespace parasim::transport {
 namespace {
@@ -102,6 +103,12 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
                    "DomainParticipantFactory::create_participant(domain " +
                        std::to_string(options.domain_id) + ", profile '" + options.profile + "')",
                    "domain ids are 0..232; Fast DDS' log says which transport failed");
+  // Every parasim participant knows the reply filter, so that its writers filter replies on
+  // their side (transport/reply_filter.h).
+  Check(participant_->register_content_filter_factory(kClientIdFilterClass,
+                                                      &ClientIdFilterFactory()),
+        std::string("DomainParticipant::register_content_filter_factory('") +
+            kClientIdFilterClass + "')");
 }
 
 Participant::~Participant() {
@@ -117,6 +124,7 @@ Participant::~Participant() {
   }
   if (participant_ == nullptr) return;
   participant_->delete_contained_entities();
+  participant_->unregister_content_filter_factory(kClientIdFilterClass);
   const ReturnCode_t rc =
       dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   if (rc != ReturnCode_t::RETCODE_OK) {
@@ -159,12 +167,16 @@ dds::Topic* Participant::AddTopic(const std::string& topic_name,
 
 dds::ContentFilteredTopic* Participant::AddContentFilteredTopic(
     const std::string& name, dds::Topic* topic, const std::string& filter_expression,
-    const std::vector<std::string>& parameters) {
+    const std::vector<std::string>& parameters, const std::string& filter_class) {
   if (topic == nullptr) throw DdsError("AddContentFilteredTopic('" + name + "'): topic is null");
   dds::ContentFilteredTopic* filtered = CheckCreated(
-      participant_->create_contentfilteredtopic(name, topic, filter_expression, parameters),
+      filter_class.empty()
+          ? participant_->create_contentfilteredtopic(name, topic, filter_expression, parameters)
+          : participant_->create_contentfilteredtopic(name, topic, filter_expression, parameters,
+                                                      filter_class.c_str()),
       "DomainParticipant::create_contentfilteredtopic('" + name + "', topic '" + topic->get_name() +
-          "', filter \"" + filter_expression + "\", parameters " + Join(parameters) + ")",
+          "', filter \"" + filter_expression + "\", parameters " + Join(parameters) +
+          (filter_class.empty() ? std::string() : ", class " + filter_class) + ")",
       "the name may be in use, or the filter does not parse (string parameters need single "
       "quotes); Fast DDS' log says which");
   entities_.push_back({Kind::kFilteredTopic, filtered, nullptr});

@@ -65,9 +65,12 @@ class Participant {
   /// created on it sends the filter in discovery, and a Fast DDS writer then filters on its side:
   /// samples the reader does not want are not sent to it at all. Deleted after its readers and
   /// before `topic`. Throws DdsError naming the expression if Fast DDS refuses it.
+  /// `filter_class` names a custom filter class registered in the participant (e.g.
+  /// kClientIdFilterClass, which every Participant registers); empty means DDS-SQL.
   dds::ContentFilteredTopic* AddContentFilteredTopic(const std::string& name, dds::Topic* topic,
                                                      const std::string& filter_expression,
-                                                     const std::vector<std::string>& parameters);
+                                                     const std::vector<std::string>& parameters,
+                                                     const std::string& filter_class = {});
 
   /// A publisher (subscriber) whose partition QoS holds `partitions`. Throws if the list is empty:
   /// that would be DDS' default partition "", which parasim never uses.
