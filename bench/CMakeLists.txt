@@ -20,17 +20,24 @@ target_link_libraries(parasim_sm2_bench PRIVATE parasim_engine_bench parasim_war
 # Server: real-time sessions streaming at 50 Hz over the real DDS writers.
 add_executable(parasim_server_scaling_bench server_scaling_bench.cc)
 target_link_libraries(parasim_server_scaling_bench PRIVATE parasim_server_transport
-                      parasim_transport parasim_warnings)
+                      parasim_transport parasim_client parasim_warnings)
 target_compile_definitions(parasim_server_scaling_bench PRIVATE
                            PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The engine's cost of each real-time tick along the mission (what a burst of sessions meets).
+add_executable(parasim_tick_cost_bench tick_cost_bench.cc)
+target_link_libraries(parasim_tick_cost_bench PRIVATE parasim_session parasim_warnings)
+target_compile_definitions(parasim_tick_cost_bench PRIVATE
+                           PARASIM_MISSIONS_DIR="${PROJECT_SOURCE_DIR}/config/missions")
 
 # Lockstep STEP round trip against a bare Fast DDS ping-pong of the same sample sizes.
 if(TARGET parasim_client)
   add_executable(parasim_lockstep_bench lockstep_bench.cc)
   target_link_libraries(parasim_lockstep_bench PRIVATE parasim_client parasim_transport
-                        parasim_warnings)
+                        parasim_session parasim_warnings)
   target_compile_definitions(parasim_lockstep_bench PRIVATE
-                             PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>")
+                             PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
+                             PARASIM_MISSIONS_DIR="${PROJECT_SOURCE_DIR}/config/missions")
   add_dependencies(parasim_lockstep_bench parasim-server)
 
   # Fan-out: one session at 1 kHz to 8 subscriber processes, reliable, counting lost samples.

@@ -12,6 +12,10 @@
 // The two are interleaved in blocks of 100 round trips, so that both see the same machine.
 // 3. The same STEP while a second client runs RUN_UNTIL to the ground on an SM2 session of the
 //    same server, again and again (sessions are actors: it must not wait for that work).
+// 4. The server's own share, in this process without DDS: the same STEP (1 sample) run by the
+//    session manager on the calling thread, and submitted to its scheduler (a worker thread runs
+//    it and completes it), so that the round trip above splits into the step, the hand-off to a
+//    worker, and the transport.
 // Reports p50, p90, p99 and max in microseconds, the ratios parasim / bare at p50 and p99
 // (target: 1.3) and loaded / idle at p99 (target: 2).
 #include <signal.h>
@@ -37,6 +41,7 @@
 
 #include "client/parasim_client.h"
 #include "parasim.h"
+#include "session/session_manager.h"
 #include "transport/fastdds_log.h"
 #include "transport/participant.h"
 #include "transport/qos.h"
@@ -199,6 +204,54 @@ double TimedStep(parasim::client::Client& client, const std::string& session) {
   return t;
 }
 
+// A sink that drops everything: the in-process share has no transport.
+struct NullSink : parasim::session::ManagerSink {
+  void OnState(const std::string&, const std::vector<std::string>&, const parasim::sim::Sample&,
+               uint64_t, int64_t) override {}
+  void OnEvent(const parasim::session::SessionInfoView&, const parasim::session::SessionEvent&,
+               int64_t) override {}
+  void OnInfo(const parasim::session::SessionInfoView&, int64_t) override {}
+  void OnDeleted(const std::string&, int64_t) override {}
+};
+
+// Section 4: STEP (1 sample) of a lockstep SM1 ARD session in this process, run on the calling
+// thread (`scheduled` false) or by the scheduler's worker (true).
+std::vector<double> InProcessSteps(int steps, bool scheduled) {
+  namespace session = parasim::session;
+  NullSink sink;
+  session::ManagerOptions o;
+  o.missions_dir = PARASIM_MISSIONS_DIR;
+  o.max_commands_per_s_per_client = 0;
+  session::SessionManager manager(o, &sink);
+  if (scheduled) manager.StartScheduler();
+  session::CommandRequest create;
+  create.kind = session::CommandKind::kCreate;
+  create.session_id = "lock";
+  create.mission_name = "ard";
+  create.clock_mode = session::ClockMode::kLockstep;
+  if (!manager.Execute(create).status.ok()) {
+    std::fprintf(stderr, "in-process create failed\n");
+    std::exit(1);
+  }
+  session::CommandRequest step;
+  step.kind = session::CommandKind::kStep;
+  step.session_id = "lock";
+  step.step_samples = 1;
+  std::vector<double> us;
+  for (int i = 0; i < steps + 200; ++i) {
+    const auto t0 = Clock::now();
+    const session::CommandResult r = manager.Execute(step);
+    const double t = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    if (!r.status.ok()) {
+      std::fprintf(stderr, "in-process step failed: %s\n", r.status.message().c_str());
+      std::exit(1);
+    }
+    if (i >= 200) us.push_back(t);
+  }
+  manager.Stop();
+  return us;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -309,6 +362,10 @@ int main(int argc, char** argv) {
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);
+
+  std::printf("\n  the server's own share, in one process without DDS:\n");
+  Report("STEP run on the calling thread", InProcessSteps(steps, /*scheduled=*/false));
+  Report("STEP through the scheduler", InProcessSteps(steps, /*scheduled=*/true));
 
   const double p50 = Percentile(parasim_us, 0.5) / Percentile(bare, 0.5);
   const double p99 = Percentile(parasim_us, 0.99) / Percentile(bare, 0.99);

@@ -1,31 +1,49 @@
 // Session scaling of the server: how many real-time sessions streaming at 50 Hz the server
-// sustains with every sample on time, with the real DDS writers (loopback participant; no reader
-// needed for the writer's cost, and one optional monitoring reader can run alongside).
+// sustains with every sample on time, as the server runs by default: the real DDS writers
+// (loopback participant), every session recorded to disk at full rate, and one display process
+// subscribed to the state of every session (reliable, keeping every sample) that counts what
+// it receives and the gaps in each session's sequence numbers.
 //
 // For each session count N it creates N real-time (1x) sessions of the ARD mission at 50 Hz,
-// runs them for a few seconds of wall time on the scheduler threads, and reports the lateness of
-// every published state sample (wall time of publication minus the wall time it was due):
-// p50, p99, max, and the process CPU use. The target: p99 lateness under 5 ms at N >= 200 on
-// this 2-core machine. Also the server's memory: resident set idle and per session.
+// starts them together (one START after the other, as fast as the manager takes them; the
+// server spreads their phases over the 20 ms period), runs them for a few seconds of wall time
+// and reports the lateness of every published state sample (wall time of publication minus the
+// wall time it was due on the session's own clock): p50, p99, max, the process CPU, the memory
+// per session, and what the display received and lost. Target: p99 lateness under 5 ms and no
+// sample lost with N >= 500 on this 2-core machine; 1,000 if the CPU allows.
 //
-//   parasim_server_scaling_bench [--sessions 50,100,200,300] [--seconds 5] [--threads 2]
-//                                [--spread 5 | --burst]
+//   parasim_server_scaling_bench [--sessions 200,500,1000] [--seconds 5] [--threads 2]
+//                                [--spread S] [--no-record] [--no-display]
+//
+// --spread S starts the sessions over S seconds instead (different mission phases, as sessions
+// started by different clients are).
+#include <signal.h>
+#include <spawn.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "client/parasim_client.h"
 #include "session/session_manager.h"
 #include "transport/fastdds_log.h"
 #include "transport/server_bridge.h"
+
+extern char** environ;
 
 namespace {
 
@@ -58,34 +76,150 @@ std::vector<int> ParseList(const std::string& text) {
   return out;
 }
 
+// The display: a child process subscribed to parasim/<server>/*/state, reliable, keeping 256
+// samples per session (it must see every one). On each line "report" on its stdin it prints
+// "received R lost L" for the time since the previous report (L: the gaps in each session's
+// seq) and starts counting again; it ends when stdin closes.
+int Display(int domain, const std::string& server_id) {
+  parasim::client::ClientOptions o;
+  o.domain_id = domain;
+  o.server_id = server_id;
+  o.loopback_only = true;
+  o.client_id = "bench-display-" + std::to_string(getpid());
+  parasim::client::Client client(o);
+  std::mutex mutex;
+  std::map<std::string, uint64_t> last_seq;
+  uint64_t received = 0, lost = 0;
+  parasim::client::SubscriptionCallbacks callbacks;
+  callbacks.on_state = [&](const parasim::client::StateSample& s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++received;
+    uint64_t& last = last_seq[s.session_id];
+    if (last != 0 && s.seq > last + 1) lost += s.seq - last - 1;
+    if (s.seq > last) last = s.seq;
+  };
+  parasim::client::SubscribeOptions options;
+  options.state_history_depth = 256;
+  auto sub = client.Subscribe("parasim/" + server_id + "/*/state", callbacks, options);
+  if (!sub.ok()) {
+    std::fprintf(stderr, "display: %s\n", sub.status().ToString().c_str());
+    return 1;
+  }
+  std::printf("display ready\n");
+  std::fflush(stdout);
+  std::string line;
+  while (std::getline(std::cin, line)) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (line == "forget") {
+      last_seq.clear();  // the next sessions reuse the ids
+    } else {
+      std::printf("received %llu lost %llu\n", static_cast<unsigned long long>(received),
+                  static_cast<unsigned long long>(lost));
+    }
+    std::fflush(stdout);
+    received = lost = 0;
+  }
+  return 0;
+}
+
+// The display child, driven through two pipes.
+class DisplayProcess {
+ public:
+  DisplayProcess(const char* self, int domain, const std::string& server_id) {
+    int to_child[2], from_child[2];
+    if (pipe(to_child) != 0 || pipe(from_child) != 0) std::exit(1);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, to_child[0], STDIN_FILENO);
+    posix_spawn_file_actions_adddup2(&actions, from_child[1], STDOUT_FILENO);
+    posix_spawn_file_actions_addclose(&actions, to_child[1]);
+    posix_spawn_file_actions_addclose(&actions, from_child[0]);
+    std::vector<std::string> argv = {self, "--display", std::to_string(domain), server_id};
+    std::vector<char*> args;
+    for (auto& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    if (posix_spawn(&pid_, self, &actions, nullptr, args.data(), environ) != 0) std::exit(1);
+    posix_spawn_file_actions_destroy(&actions);
+    close(to_child[0]);
+    close(from_child[1]);
+    to_ = fdopen(to_child[1], "w");
+    from_ = fdopen(from_child[0], "r");
+    if (ReadLine().rfind("display ready", 0) != 0) {
+      std::fprintf(stderr, "the display did not start\n");
+      std::exit(1);
+    }
+  }
+  ~DisplayProcess() {
+    std::fclose(to_);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    std::fclose(from_);
+  }
+  void Say(const char* what) {
+    std::fprintf(to_, "%s\n", what);
+    std::fflush(to_);
+  }
+  // Received and lost since the previous report.
+  std::pair<uint64_t, uint64_t> Report() {
+    Say("report");
+    unsigned long long received = 0, lost = 0;
+    std::sscanf(ReadLine().c_str(), "received %llu lost %llu", &received, &lost);
+    return {received, lost};
+  }
+
+ private:
+  std::string ReadLine() {
+    char buffer[256] = {0};
+    if (std::fgets(buffer, sizeof buffer, from_) == nullptr) return "";
+    return buffer;
+  }
+  pid_t pid_ = 0;
+  std::FILE* to_ = nullptr;
+  std::FILE* from_ = nullptr;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<int> counts = {50, 100, 200, 300};
+  if (argc == 4 && std::string(argv[1]) == "--display") {
+    parasim::transport::SilenceFastDdsLog();
+    return Display(std::atoi(argv[2]), argv[3]);
+  }
+  std::vector<int> counts = {200, 500, 1000};
   double seconds = 5;
   int threads = 2;
-  bool burst = false;
-  double spread_s = 5.0;
+  double spread_s = 0;
+  bool record = true, display = true;
   for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--burst") burst = true;
-  }
-  for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--burst") {
-      --i;
-      continue;
+    const bool has_value = i + 1 < argc;
+    if (a == "--no-record") {
+      record = false;
+    } else if (a == "--no-display") {
+      display = false;
+    } else if (a == "--sessions" && has_value) {
+      counts = ParseList(argv[++i]);
+    } else if (a == "--seconds" && has_value) {
+      seconds = std::stod(argv[++i]);
+    } else if (a == "--threads" && has_value) {
+      threads = std::stoi(argv[++i]);
+    } else if (a == "--spread" && has_value) {
+      spread_s = std::stod(argv[++i]);
+    } else {
+      std::fprintf(stderr,
+                   "usage: %s [--sessions 200,500,1000] [--seconds 5] [--threads 2] [--spread S] "
+                   "[--no-record] [--no-display]\n",
+                   argv[0]);
+      return 2;
     }
-    if (a == "--sessions")
-      counts = ParseList(argv[i + 1]);
-    else if (a == "--seconds")
-      seconds = std::stod(argv[i + 1]);
-    else if (a == "--threads")
-      threads = std::stoi(argv[i + 1]);
-    else if (a == "--spread")
-      spread_s = std::stod(argv[i + 1]);
   }
   parasim::transport::SilenceFastDdsLog();
   const double rss_start = ResidentMiB();
+  const std::string data_dir =
+      record ? (std::filesystem::temp_directory_path() /
+                ("parasim_scaling_" + std::to_string(getpid())))
+                   .string()
+             : std::string();
   parasim::transport::ServerBridgeOptions bridge_options;
   bridge_options.server_id = "bench";
   bridge_options.domain_id = 200 + static_cast<int>(getpid() % 30);
@@ -93,24 +227,33 @@ int main(int argc, char** argv) {
   parasim::transport::ServerBridge bridge(bridge_options);
   parasim::session::ManagerOptions options;
   options.missions_dir = std::string(PARASIM_SOURCE_DIR) + "/config/missions";
+  options.data_dir = data_dir;
   options.max_sessions = 100000;
   options.worker_threads = threads;
+  options.max_commands_per_s_per_client = 0;
   parasim::session::SessionManager manager(options, &bridge);
   manager.set_record_lateness(true);
   manager.StartScheduler();
   bridge.Serve(&manager);
   const double rss_idle = ResidentMiB();
+  std::unique_ptr<DisplayProcess> viewer;
+  if (display) {
+    viewer = std::make_unique<DisplayProcess>(argv[0], bridge_options.domain_id,
+                                              bridge_options.server_id);
+  }
   std::printf(
       "Server scaling: real-time 1x sessions of the ARD mission streaming at 50 Hz,\n"
-      "%d scheduler threads, %.0f s of wall time per step, loopback DDS writers,\n"
-      "sessions started %s\n",
-      threads, seconds,
-      burst ? "all at once (equal phases)"
-            : ("spread over " + std::to_string(spread_s) + " s").c_str());
+      "%d scheduler threads, %.0f s of wall time per step, loopback DDS writers, recording %s,\n"
+      "%s, sessions started %s\n",
+      threads, seconds, record ? "on" : "off",
+      display ? "one display process subscribed to every session's state (reliable)"
+              : "no display",
+      spread_s > 0 ? ("over " + std::to_string(spread_s) + " s").c_str() : "together");
   std::printf("  resident set: %.1f MiB before the server, %.1f MiB idle server\n\n", rss_start,
               rss_idle);
-  std::printf("  %8s %10s %10s %10s %10s %8s %12s  %s\n", "sessions", "samples", "p50 ms", "p99 ms",
-              "max ms", "CPU %", "MiB/session", "on time (p99 < 5 ms)");
+  std::printf("  %8s %10s %9s %9s %9s %6s %11s %10s %6s  %s\n", "sessions", "samples", "p50 ms",
+              "p99 ms", "max ms", "CPU %", "MiB/session", "displayed", "lost",
+              "on time (p99 < 5 ms, none lost)");
   int created = 0;
   int best = 0;
   for (int n : counts) {
@@ -121,6 +264,7 @@ int main(int argc, char** argv) {
       del.session_id = "b" + std::to_string(i);
       manager.Execute(del);
     }
+    if (viewer) viewer->Say("forget");
     const double rss_before = ResidentMiB();
     for (int i = 0; i < n; ++i) {
       parasim::session::CommandRequest r;
@@ -137,13 +281,11 @@ int main(int argc, char** argv) {
     }
     created = n;
     const double rss_after = ResidentMiB();
-    // Warm up 1 s (discovery, first allocations), then measure.
-    // Sessions start as clients start them: spread over `spread_s` seconds, so that they are in
-    // different phases of the mission (with --burst, all at once: every session reaches the
-    // drogue snatch, the costliest transient of the run, in the same instant).
+    // Let the display discover the new writers, then start.
+    std::this_thread::sleep_for(std::chrono::seconds(2));
     const auto start0 = std::chrono::steady_clock::now();
     for (int i = 0; i < n; ++i) {
-      if (!burst) {
+      if (spread_s > 0) {
         std::this_thread::sleep_until(
             start0 + std::chrono::microseconds(static_cast<int64_t>(spread_s * 1e6 * i / n)));
       }
@@ -152,8 +294,10 @@ int main(int argc, char** argv) {
       s.session_id = "b" + std::to_string(i);
       manager.Execute(s);
     }
+    // Warm up 1 s (the first allocations, the drogue's mortar fire), then measure.
     std::this_thread::sleep_for(std::chrono::seconds(1));
     manager.ClearLateness();  // the measured window starts now
+    if (viewer) viewer->Report();
     const double cpu0 = CpuSeconds();
     const auto wall0 = std::chrono::steady_clock::now();
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
@@ -161,18 +305,27 @@ int main(int argc, char** argv) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     const double cpu = CpuSeconds() - cpu0;
     std::vector<double> lateness = manager.CollectLateness();
+    // What the display got of the window, once the samples in flight have arrived.
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    const auto [displayed, lost] = viewer ? viewer->Report() : std::pair<uint64_t, uint64_t>{0, 0};
     for (double& l : lateness) l *= 1e3;
     const double p99 = Percentile(lateness, 0.99);
-    const bool ok = p99 < 5.0 && lateness.size() > static_cast<size_t>(0.9 * n * 50 * seconds);
+    const bool ok = p99 < 5.0 && lateness.size() > static_cast<size_t>(0.9 * n * 50 * seconds) &&
+                    lost == 0;
     if (ok) best = std::max(best, n);
-    std::printf("  %8d %10zu %10.3f %10.3f %10.3f %8.0f %12.3f  %s\n", n, lateness.size(),
-                Percentile(lateness, 0.5), p99,
+    std::printf("  %8d %10zu %9.3f %9.3f %9.3f %6.0f %11.3f %10llu %6llu  %s\n", n,
+                lateness.size(), Percentile(lateness, 0.5), p99,
                 lateness.empty() ? 0.0 : *std::max_element(lateness.begin(), lateness.end()),
-                100 * cpu / wall, (rss_after - rss_before) / n, ok ? "yes" : "NO");
+                100 * cpu / wall, (rss_after - rss_before) / n,
+                static_cast<unsigned long long>(displayed), static_cast<unsigned long long>(lost),
+                ok ? "yes" : "NO");
+    std::fflush(stdout);
   }
-  std::printf("\n  most sessions with every sample on time: %d (target >= 200): %s\n", best,
-              best >= 200 ? "met" : "NOT met");
+  std::printf("\n  most sessions with every sample on time: %d (target >= 500): %s\n", best,
+              best >= 500 ? "met" : "NOT met");
+  viewer.reset();
   bridge.Stop();
   manager.Stop();
+  if (!data_dir.empty()) std::filesystem::remove_all(data_dir);
   return 0;
 }

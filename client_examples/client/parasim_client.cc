@@ -27,6 +27,7 @@
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
@@ -136,8 +137,18 @@ struct Client::Impl {
   // parasim/<server_id>. Entities are created under dds_mutex; the match counts are guarded by
   // `mutex`. Links are created on first use (Call to that server, Get) and live as long as the
   // Client: the WaitSet thread reads them through `links` without dds_mutex.
+  // Replies are taken on Fast DDS' receive thread, in the reply reader's listener, and handed
+  // to the waiting caller: one wake-up per round trip, as a bare DDS reader has, instead of two
+  // through a thread of our own.
+  struct ServerLink;
+  struct ReplyListener : dds::DataReaderListener {
+    Impl* impl = nullptr;
+    ServerLink* link = nullptr;
+    void on_data_available(dds::DataReader* /*reader*/) override;
+  };
   struct ServerLink {
     std::string server_id;
+    ReplyListener reply_listener;
     dds::Subscriber* subscriber = nullptr;
     dds::Publisher* publisher = nullptr;
     dds::DataReader* reply_reader = nullptr;
@@ -194,7 +205,9 @@ struct Client::Impl {
   dds::WaitSet waitset;
   dds::GuardCondition stop;
   std::thread thread;
-  bool shut_down = false;
+  std::atomic<bool> shut_down{false};
+  // Held while a reply listener takes replies; Shutdown takes it after detaching the listeners.
+  std::mutex reply_take_mutex;
 
   // Everything below is guarded by `mutex`; `cv` signals matches and replies.
   struct Pending {
@@ -295,7 +308,10 @@ Client::Impl::ServerLink& Client::Impl::LinkFor(const std::string& server_id) {
     links.emplace(server_id, std::move(link));
   }
   // Attached after it is in `links`, so that the thread, woken by a match, finds it.
-  AttachStatus(waitset, out.reply_reader, kDataAndMatch);
+  out.reply_listener.impl = this;
+  out.reply_listener.link = &out;
+  out.reply_reader->set_listener(&out.reply_listener, dds::StatusMask::data_available());
+  AttachStatus(waitset, out.reply_reader, dds::StatusMask::subscription_matched());
   AttachStatus(waitset, out.command_writer, dds::StatusMask::publication_matched());
   return out;
 }
@@ -319,6 +335,8 @@ void Client::Impl::Shutdown() {
   shut_down = true;
   stop.set_trigger_value(true);
   if (thread.joinable()) thread.join();
+  for (ServerLink* link : Links()) link->reply_reader->set_listener(nullptr, dds::StatusMask::none());
+  { std::lock_guard<std::mutex> wait_for_callback(reply_take_mutex); }
   dds::ConditionSeq conditions;
   waitset.get_conditions(conditions);
   for (dds::Condition* c : conditions) waitset.detach_condition(*c);
@@ -332,10 +350,7 @@ void Client::Impl::Run() {
   while (true) {
     waitset.wait(active, eprosima::fastrtps::c_TimeInfinite);
     if (stop.get_trigger_value()) return;
-    for (ServerLink* link : Links()) {
-      HandleMatches(*link);
-      HandleReplies(*link);
-    }
+    for (ServerLink* link : Links()) HandleMatches(*link);
     HandleWatch(true);
     HandleWatch(false);
   }
@@ -355,7 +370,13 @@ void Client::Impl::HandleMatches(ServerLink& link) {
   }
 }
 
+void Client::Impl::ReplyListener::on_data_available(dds::DataReader* /*reader*/) {
+  impl->HandleReplies(*link);
+}
+
 void Client::Impl::HandleReplies(ServerLink& link) {
+  std::lock_guard<std::mutex> take_lock(reply_take_mutex);
+  if (shut_down) return;
   idl::Reply reply;
   dds::SampleInfo info;
   while (link.reply_reader->take_next_sample(&reply, &info) == ReturnCode_t::RETCODE_OK) {
@@ -1091,12 +1112,29 @@ StatusOr<Client::Impl::Outgoing> Client::Impl::Send(ServerLink& link, const Comm
     pending.emplace(out.request_id, Pending{});
   }
   out.sent = Clock::now();
-  if (!link.command_writer->write(&out.command)) {
+  // Flow control: a full queue of unacknowledged commands makes write fail after the profile's
+  // short blocking time (Fast DDS 2.9 does not end that wait when acknowledgements arrive, so
+  // a long one stalls every full queue by its whole length); wait for the server's
+  // acknowledgements instead, which ends as soon as they come, and write again, until the
+  // call's deadline.
+  ReturnCode_t written = link.command_writer->write(&out.command, dds::HANDLE_NIL);
+  while (written == ReturnCode_t::RETCODE_TIMEOUT && Clock::now() < deadline) {
+    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
+    (void)link.command_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+        static_cast<int32_t>(left.count() / 1000000000),
+        static_cast<uint32_t>(left.count() % 1000000000)));
+    written = link.command_writer->write(&out.command, dds::HANDLE_NIL);
+  }
+  if (written != ReturnCode_t::RETCODE_OK) {
     std::lock_guard<std::mutex> lock(mutex);
     pending.erase(out.request_id);
     return Status(StatusCode::kUnavailable,
                   "DataWriter::write of " + std::string(ToString(request.kind)) + " request " +
-                      out.request_id + " failed (Fast DDS' log says why)");
+                      out.request_id + " returned RETCODE_" + transport::RetcodeName(written) +
+                      (written == ReturnCode_t::RETCODE_TIMEOUT
+                           ? ": the queue of unacknowledged commands stayed full (the server "
+                             "does not keep up, or no longer answers)"
+                           : " (Fast DDS' log says why)"));
   }
   return out;
 }

@@ -348,15 +348,27 @@
       <qos>
         <reliability>
           <kind>RELIABLE</kind>
+          <!-- A full queue makes write fail after 5 ms: Fast DDS 2.9 does not end the wait
+               when acknowledgements arrive, so every full queue stalled the writer for the
+               whole blocking time (its default 0.1 s, and a failed STEP after it). The client
+               library then waits for the acknowledgements (DataWriter::wait_for_acknowledgments
+               returns as they come) and writes again, within the call's timeout. -->
+          <max_blocking_time>
+            <sec>0</sec>
+            <nanosec>5000000</nanosec>
+          </max_blocking_time>
         </reliability>
         <durability>
           <kind>VOLATILE</kind>
         </durability>
       </qos>
       <times>
+        <!-- The server acknowledges commands when a heartbeat asks; a client stepping every
+             0.2 ms fills the queue of 256 in 50 ms, so the heartbeat comes every 10 ms (only
+             while commands are unacknowledged). -->
         <heartbeatPeriod>
           <sec>0</sec>
-          <nanosec>100000000</nanosec>
+          <nanosec>10000000</nanosec>
         </heartbeatPeriod>
       </times>
     </data_writer>
@@ -397,7 +409,10 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
       <topic>
         <!-- The last 4096 replies to all clients: a write never blocks the server's workers on
-             a slow client; a client more than 4096 replies behind loses the oldest. -->
+             a slow client; a client more than 4096 replies behind loses the oldest. Replies
+             are acknowledged every heartbeat (10 ms, as commands are), and in that time a
+             client has at most 256 commands in flight (the command writer's queue), so the
+             replies to what clients can send are never overwritten before they arrive. -->
         <historyQos>
           <kind>KEEP_LAST</kind>
           <depth>4096</depth>
@@ -419,7 +434,7 @@
       <times>
         <heartbeatPeriod>
           <sec>0</sec>
-          <nanosec>100000000</nanosec>
+          <nanosec>10000000</nanosec>
         </heartbeatPeriod>
       </times>
     </data_writer>

@@ -255,12 +255,21 @@ void Session::AnchorClock(int64_t wall_now_ns) {
   anchor_sim_s_ = simulation_->current().time_s;
 }
 
-Status Session::Start(int64_t wall_now_ns) {
+void Session::AnchorClockWithPhase(int64_t wall_now_ns, double phase) {
+  if (settings_.clock_mode != ClockMode::kRealTime || !(phase > 0 && phase < 1)) {
+    AnchorClock(wall_now_ns);
+    return;
+  }
+  const double period_wall_ns = 1e9 / (settings_.stream_rate_hz * settings_.time_scale);
+  AnchorClock(wall_now_ns + static_cast<int64_t>(phase * period_wall_ns));
+}
+
+Status Session::Start(int64_t wall_now_ns, double phase) {
   if (status_ != SessionStatus::kCreated) {
     return FailedPreconditionError("session '" + id_ + "' is " + SessionStatusName(status_) +
                                    "; START needs CREATED (RESUME a paused one, RESET to rerun)");
   }
-  AnchorClock(wall_now_ns);
+  AnchorClockWithPhase(wall_now_ns, phase);
   SetStatus(SessionStatus::kRunning, wall_now_ns);
   return OkStatus();
 }
@@ -274,12 +283,12 @@ Status Session::Pause(int64_t wall_now_ns) {
   return OkStatus();
 }
 
-Status Session::Resume(int64_t wall_now_ns) {
+Status Session::Resume(int64_t wall_now_ns, double phase) {
   if (status_ != SessionStatus::kPaused) {
     return FailedPreconditionError("session '" + id_ + "' is " + SessionStatusName(status_) +
                                    "; RESUME needs PAUSED");
   }
-  AnchorClock(wall_now_ns);
+  AnchorClockWithPhase(wall_now_ns, phase);
   SetStatus(SessionStatus::kRunning, wall_now_ns);
   return OkStatus();
 }

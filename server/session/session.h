@@ -115,9 +115,13 @@ class Session {
   // Commands. Each returns OK or why not (FAILED_PRECONDITION for the wrong status,
   // INVALID_ARGUMENT for bad values, NOT_FOUND for an unknown parachute, INTERNAL when the
   // solver failed: the session is then FAULTED).
-  Status Start(int64_t wall_now_ns);
+  /// START and RESUME. A real-time session's clock starts `phase` (0 <= phase < 1) of one
+  /// stream period after `wall_now_ns`: the manager gives sessions different phases, so that
+  /// sessions started together publish at different instants of the period instead of all at
+  /// once (docs/server.md, "Real-time sessions"). Other clock modes ignore it.
+  Status Start(int64_t wall_now_ns, double phase = 0);
   Status Pause(int64_t wall_now_ns);
-  Status Resume(int64_t wall_now_ns);
+  Status Resume(int64_t wall_now_ns, double phase = 0);
   /// n output samples, or (n == 0) duration_s of simulated time, to the end in one call.
   Status Step(int samples, double duration_s, int64_t wall_now_ns);
   Status RunUntil(const UntilCondition& until, int64_t wall_now_ns);
@@ -189,6 +193,8 @@ class Session {
   Status RequireMovable(const char* what) const;
   Status AfterCommand(const Status& s, int64_t wall_now_ns);
   void AnchorClock(int64_t wall_now_ns);
+  /// AnchorClock(wall_now_ns + phase of a stream period) for a real-time session.
+  void AnchorClockWithPhase(int64_t wall_now_ns, double phase);
 
   std::string id_;
   std::shared_ptr<const mission::Mission> mission_;

@@ -468,6 +468,19 @@ void SessionManager::BuildSession(Entry& entry, const CommandRequest& r, Command
   result->sessions.push_back(InfoOf(entry));
 }
 
+double SpreadPhase(uint64_t k) {
+  // The golden-ratio sequence frac(k / phi): however many sessions start, their phases stay
+  // spread over the period (each new one falls in one of the widest gaps; the three-gap
+  // theorem), so a burst of STARTs does not make every session due at the same instant.
+  constexpr double kInverseGoldenRatio = 0.6180339887498949;
+  const double phase = static_cast<double>(k) * kInverseGoldenRatio;
+  return phase - std::floor(phase);
+}
+
+double SessionManager::NextPhase() {
+  return SpreadPhase(phases_given_.fetch_add(1, std::memory_order_relaxed));
+}
+
 CommandResult SessionManager::RunQuick(Entry& entry, const CommandRequest& r) {
   CommandResult result;
   result.session_id = entry.id;
@@ -477,7 +490,7 @@ CommandResult SessionManager::RunQuick(Entry& entry, const CommandRequest& r) {
   bool with_state = true;
   switch (r.kind) {
     case CommandKind::kStart:
-      status = s.Start(now);
+      status = s.Start(now, NextPhase());
       with_state = false;
       break;
     case CommandKind::kPause:
@@ -485,7 +498,7 @@ CommandResult SessionManager::RunQuick(Entry& entry, const CommandRequest& r) {
       status = s.status() == SessionStatus::kPaused ? OkStatus() : s.Pause(now);
       break;
     case CommandKind::kResume:
-      status = s.Resume(now);
+      status = s.Resume(now, NextPhase());
       with_state = false;
       break;
     case CommandKind::kDeploy:

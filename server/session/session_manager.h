@@ -125,6 +125,10 @@ struct ManagerOptions {
   std::function<int64_t()> steady_clock;
 };
 
+/// The phase (0 <= phase < 1, of a stream period) of the k-th real-time START or RESUME: any n
+/// consecutive ones are spread over the period with no gap wider than 3/n (Session::Start).
+double SpreadPhase(uint64_t k);
+
 /// Called once per command with its outcome.
 using Completion = std::function<void(CommandResult)>;
 
@@ -181,6 +185,8 @@ class SessionManager {
   StatusOr<std::shared_ptr<const mission::Mission>> LoadMission(const CommandRequest& request);
   void BuildSession(Entry& entry, const CommandRequest& request, CommandResult* result);
   CommandResult RunQuick(Entry& entry, const CommandRequest& request);
+  /// The phase (0..1 of a stream period) of the next real-time START or RESUME.
+  double NextPhase();
   void StartLong(Entry& entry, Pending pending, Replies* replies);
   void FinishLong(Entry& entry, const Status& status, Replies* replies);
   void CancelLong(Entry& entry, const std::string& why, Replies* replies);
@@ -225,6 +231,7 @@ class SessionManager {
   std::atomic<bool> stopped_{false};
   std::atomic<bool> record_lateness_{true};
   std::atomic<uint64_t> commands_done_{0}, commands_refused_{0};
+  std::atomic<uint64_t> phases_given_{0};
 };
 
 }  // namespace parasim::session

@@ -4,7 +4,12 @@
 
 #include <stdexcept>
 
+#include <fastrtps/types/TypesBase.h>
+
 namespace parasim::transport {
+
+/// "OK", "TIMEOUT", ...: the name of a Fast DDS return code, for messages.
+const char* RetcodeName(const eprosima::fastrtps::types::ReturnCode_t& rc);
 
 class DdsError : public std::runtime_error {
  public:

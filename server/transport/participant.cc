@@ -28,7 +28,9 @@ namespace {
 
 using eprosima::fastrtps::types::ReturnCode_t;
 
-const char* RcName(const ReturnCode_t& rc) {
+}  // namespace
+
+const char* RetcodeName(const ReturnCode_t& rc) {
   switch (rc()) {
     case ReturnCode_t::RETCODE_OK:
       return "OK";
@@ -61,8 +63,10 @@ const char* RcName(const ReturnCode_t& rc) {
   }
 }
 
+namespace {
+
 void Check(const ReturnCode_t& rc, const std::string& call) {
-  if (rc != ReturnCode_t::RETCODE_OK) throw DdsError(call + " returned RETCODE_" + RcName(rc));
+  if (rc != ReturnCode_t::RETCODE_OK) throw DdsError(call + " returned RETCODE_" + RetcodeName(rc));
 }
 
 template <typename T>
@@ -129,7 +133,7 @@ Participant::~Participant() {
       dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   if (rc != ReturnCode_t::RETCODE_OK) {
     std::fprintf(stderr, "parasim transport teardown: delete_participant returned RETCODE_%s\n",
-                 RcName(rc));
+                 RetcodeName(rc));
   }
 }
 

@@ -1,11 +1,9 @@
 #include "transport/server_bridge.h"
 
-#include <fastdds/dds/core/condition/GuardCondition.hpp>
-#include <fastdds/dds/core/condition/StatusCondition.hpp>
-#include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include <malloc.h>
@@ -100,7 +98,6 @@ struct ServerBridge::Impl {
 
   std::mutex reply_mutex;
   std::atomic<long> replies_failed{0};
-  std::thread command_thread;
   // Asserts the ServerInfo writer's MANUAL_BY_TOPIC liveliness every 0.5 s, on a thread of its
   // own so that a long command (a RUN_UNTIL to the ground) never lets the lease run out.
   std::thread liveliness_thread;
@@ -125,7 +122,6 @@ struct ServerBridge::Impl {
                              [this] { return stopping.load(); });
     }
   }
-  dds::GuardCondition stop_condition;
   std::atomic<bool> stopping{false};
   std::atomic<long> commands_served{0};
 
@@ -237,32 +233,36 @@ struct ServerBridge::Impl {
     server_info_writer->write(&info);
   }
 
-  void CommandLoop() {
-    dds::WaitSet wait_set;
-    dds::StatusCondition& data = command_reader->get_statuscondition();
-    data.set_enabled_statuses(dds::StatusMask::data_available());
-    wait_set.attach_condition(data);
-    wait_set.attach_condition(stop_condition);
-    while (!stopping) {
-      dds::ConditionSeq active;
-      wait_set.wait(active, eprosima::fastrtps::Duration_t(1, 0));
-      idl::Command command;
-      dds::SampleInfo info;
-      while (!stopping &&
-             command_reader->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
-        if (!info.valid_data) continue;
-        // One bad command never stops the server: every failure becomes an error reply.
-        try {
-          Handle(command);
-        } catch (const std::exception& e) {
-          idl::Reply reply;
-          reply.request_id(command.request_id());
-          reply.client_id(command.client_id());
-          reply.server_id(options.server_id);
-          reply.code(idl::INTERNAL);
-          reply.message(std::string("internal error: ") + e.what());
-          WriteReply(reply);
-        }
+  // Commands are taken on Fast DDS' receive thread, in the reader's listener: checking and
+  // queueing a command is short, and the hop to a thread of our own would add a wake-up to
+  // every round trip (a lockstep STEP's included). The work runs on the scheduler's workers.
+  struct CommandListener : dds::DataReaderListener {
+    Impl* impl = nullptr;
+    void on_data_available(dds::DataReader* /*reader*/) override { impl->TakeCommands(); }
+  };
+  CommandListener command_listener;
+  // Held while commands are taken; Stop takes it after detaching the listener, so that no
+  // callback is in flight once Stop returns.
+  std::mutex take_mutex;
+
+  void TakeCommands() {
+    std::lock_guard<std::mutex> lock(take_mutex);
+    idl::Command command;
+    dds::SampleInfo info;
+    while (!stopping &&
+           command_reader->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      // One bad command never stops the server: every failure becomes an error reply.
+      try {
+        Handle(command);
+      } catch (const std::exception& e) {
+        idl::Reply reply;
+        reply.request_id(command.request_id());
+        reply.client_id(command.client_id());
+        reply.server_id(options.server_id);
+        reply.code(idl::INTERNAL);
+        reply.message(std::string("internal error: ") + e.what());
+        WriteReply(reply);
       }
     }
   }
@@ -306,7 +306,10 @@ ServerBridge::~ServerBridge() { Stop(); }
 void ServerBridge::Serve(session::SessionManager* manager) {
   impl_->manager = manager;
   impl_->PublishServerInfo();
-  impl_->command_thread = std::thread([this] { impl_->CommandLoop(); });
+  impl_->command_listener.impl = impl_.get();
+  impl_->command_reader->set_listener(&impl_->command_listener,
+                                      dds::StatusMask::data_available());
+  impl_->TakeCommands();  // those that arrived before the listener was set
   impl_->liveliness_thread = std::thread([this] { impl_->LivelinessLoop(); });
 }
 
@@ -317,8 +320,10 @@ void ServerBridge::Stop() {
     impl_->stopping = true;
   }
   impl_->liveliness_cv.notify_all();
-  impl_->stop_condition.set_trigger_value(true);
-  if (impl_->command_thread.joinable()) impl_->command_thread.join();
+  if (impl_->command_reader != nullptr) {
+    impl_->command_reader->set_listener(nullptr, dds::StatusMask::none());
+    std::lock_guard<std::mutex> wait_for_callback(impl_->take_mutex);
+  }
   if (impl_->liveliness_thread.joinable()) impl_->liveliness_thread.join();
 }
 

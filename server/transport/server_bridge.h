@@ -3,8 +3,9 @@
 // manager's sink; the session layer never sees DDS.
 //
 // Threads: the manager's scheduler threads call the sink (writes are thread-safe in Fast DDS;
-// the per-session writer table has its own lock); one command thread waits on a WaitSet for
-// commands (and a guard condition to stop), executes each on the manager and writes the reply.
+// the per-session writer table has its own lock); the command reader's listener, on Fast DDS'
+// receive thread, takes each command, checks it and submits it to the manager, whose worker
+// writes the reply when the command completes (refusals are answered at once).
 //
 // This header includes no Fast DDS headers (pimpl), so the server's main stays cheap to build.
 #pragma once
@@ -32,9 +33,10 @@ class ServerBridge : public session::ManagerSink {
   explicit ServerBridge(const ServerBridgeOptions& options);
   ~ServerBridge() override;
 
-  /// Serves commands on `manager` until Stop (starts the command thread).
+  /// Serves commands on `manager` until Stop (attaches the command reader's listener).
   void Serve(session::SessionManager* manager);
-  /// Stops the command thread, disposes nothing (sessions stay as they are), idempotent.
+  /// Detaches the listener (no command is taken after it returns), disposes nothing (sessions
+  /// stay as they are), idempotent.
   void Stop();
   /// Republishes ServerInfo (session count changed).
   void PublishServerInfo();

@@ -114,14 +114,15 @@ int Run(int argc, char** argv) {
     c.server_id(server_id);
     c.kind(kind == "get" ? idl::GET : idl::LIST);
     c.session_id(session);
-    // A full queue (flow control) makes write give up after its blocking time: retry, as a
-    // client that wants its commands through does; the retries are counted.
+    // A full queue (flow control) makes write give up after its blocking time: wait for the
+    // server's acknowledgements and retry, as the client library does; the retries are counted.
     for (int attempt = 0; attempt < 100; ++attempt) {
       if (commands->write(&c)) {
         ++sent;
         break;
       }
       ++retries;
+      (void)commands->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
     }
   }
 

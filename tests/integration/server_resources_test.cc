@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "client/parasim_client.h"
 #include "process.h"
@@ -38,6 +40,18 @@ double ResidentBytes(pid_t pid) {
     in.ignore(1 << 12, '\n');
   }
   return 0;
+}
+
+// What the server keeps, not what a burst has in flight: the least resident size over 2.5 s of
+// idleness (the server hands freed memory back to the system every second, so a single reading
+// right after a burst says more about the moment than about the bound).
+double SettledResidentBytes(pid_t pid) {
+  double least = ResidentBytes(pid);
+  for (int i = 0; i < 10; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    least = std::min(least, ResidentBytes(pid));
+  }
+  return least;
 }
 
 struct FloodResult {
@@ -130,14 +144,14 @@ TEST_F(ServerResourcesTest, AFloodIsAnsweredOncePerCommandAndMemoryStaysBounded)
                 warm.codes[static_cast<int>(StatusCode::kResourceExhausted)],
             kBurst);
   EXPECT_EQ(Flood(kBurst, "flood1").unique, kBurst);
-  const double rss_warm = ResidentBytes(server_->pid());
+  const double rss_warm = SettledResidentBytes(server_->pid());
   for (int burst = 2; burst <= 4; ++burst) {
     const FloodResult r = Flood(kBurst, "flood" + std::to_string(burst));
     EXPECT_EQ(r.sent, kBurst);
     EXPECT_EQ(r.unique, kBurst);
     EXPECT_EQ(r.duplicates, 0);
   }
-  const double rss_after = ResidentBytes(server_->pid());
+  const double rss_after = SettledResidentBytes(server_->pid());
   RecordProperty("rss_warm_MiB", std::to_string(rss_warm / (1 << 20)));
   RecordProperty("rss_after_MiB", std::to_string(rss_after / (1 << 20)));
   std::printf("server RSS after two bursts of %ld: %.1f MiB, after three more: %.1f MiB\n", kBurst,
@@ -174,13 +188,13 @@ TEST_F(ServerResourcesTest, CreateRunDeleteChurnKeepsMemoryFlat) {
   const int warm_up = 1500;  // DDS and allocator pools fill up over the first thousand or so
   for (int i = 0; i < warm_up; ++i) ASSERT_NO_FATAL_FAILURE(cycle(i));
   std::this_thread::sleep_for(3s);  // deleted sessions' writers go after a grace of 2 s
-  const double rss_warm = ResidentBytes(server_->pid());
+  const double rss_warm = SettledResidentBytes(server_->pid());
   const auto t0 = std::chrono::steady_clock::now();
   for (int i = warm_up; i < warm_up + cycles; ++i) ASSERT_NO_FATAL_FAILURE(cycle(i));
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::this_thread::sleep_for(3s);
-  const double rss_after = ResidentBytes(server_->pid());
+  const double rss_after = SettledResidentBytes(server_->pid());
   std::printf("churn: %d create/step/delete cycles in %.1f s; server RSS %.1f -> %.1f MiB\n",
               cycles, seconds, rss_warm / (1 << 20), rss_after / (1 << 20));
   EXPECT_LT(rss_after, rss_warm * 1.05) << "resident memory grew by more than 5 %";

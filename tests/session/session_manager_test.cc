@@ -242,6 +242,26 @@ TEST(SessionManagerTest, BadMissionsAreInvalidArgumentOrNotFound) {
   EXPECT_EQ(manager.session_count(), 1u);
 }
 
+TEST(SessionManagerTest, StartPhasesOfAnyBurstAreSpreadOverThePeriod) {
+  // Any n consecutive STARTs (wherever the sequence is) leave no gap wider than 3/n between
+  // neighbouring phases around the period: sessions started together do not tick together.
+  for (uint64_t first : {uint64_t{0}, uint64_t{1}, uint64_t{12345}}) {
+    for (int n : {2, 3, 10, 100, 500, 1000}) {
+      std::vector<double> phases;
+      for (int i = 0; i < n; ++i) {
+        const double p = SpreadPhase(first + static_cast<uint64_t>(i));
+        ASSERT_GE(p, 0.0);
+        ASSERT_LT(p, 1.0);
+        phases.push_back(p);
+      }
+      std::sort(phases.begin(), phases.end());
+      double widest = 1.0 - phases.back() + phases.front();  // the gap across 1 -> 0
+      for (int i = 1; i < n; ++i) widest = std::max(widest, phases[i] - phases[i - 1]);
+      EXPECT_LT(widest, 3.0 / n) << n << " starts from the " << first << "th";
+    }
+  }
+}
+
 TEST(SessionManagerTest, SchedulerRunsRealTimeSessionsConcurrently) {
   CountingSink sink;
   ManagerOptions options = Options();

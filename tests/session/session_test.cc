@@ -70,6 +70,34 @@ TEST(SessionTest, RealTimeFollowsTheWallClockTimesTheScale) {
   EXPECT_NEAR(static_cast<double>(*due - 10 * kSecond) * 1e-9, (3.02) / 2.0, 1e-6);
 }
 
+TEST(SessionTest, APhaseDelaysARealTimeClockByThatShareOfOneStreamPeriod) {
+  // 50 Hz at 2x: a stream period is 10 ms of wall time; phase 0.3 starts the clock 3 ms later.
+  RecordingSink sink_a, sink_b;
+  auto a = Make(ClockMode::kRealTime, &sink_a, 2.0, 50.0);
+  auto b = Make(ClockMode::kRealTime, &sink_b, 2.0, 50.0);
+  ASSERT_TRUE(a->Start(10 * kSecond).ok());
+  ASSERT_TRUE(b->Start(10 * kSecond, 0.3).ok());
+  ASSERT_TRUE(a->NextDue().has_value() && b->NextDue().has_value());
+  EXPECT_EQ(*b->NextDue() - *a->NextDue(), 3000000);
+  // The same trajectory, 3 ms later: after 1 s of ticks b is one 10 ms sample behind at most.
+  for (int64_t ms = 0; ms <= 1000; ++ms) {
+    a->Tick(10 * kSecond + ms * 1000000);
+    b->Tick(10 * kSecond + ms * 1000000);
+  }
+  EXPECT_NEAR(a->current().time_s, 2.0, 0.0100001);
+  EXPECT_NEAR(b->current().time_s, a->current().time_s - 0.01, 0.0100001);
+  // A pause and a resume with a phase re-anchor the clock the same way.
+  ASSERT_TRUE(b->Pause(20 * kSecond).ok());
+  ASSERT_TRUE(b->Resume(30 * kSecond, 0.5).ok());
+  ASSERT_TRUE(b->NextDue().has_value());
+  EXPECT_GE(*b->NextDue(), 30 * kSecond + 5000000);
+  // Lockstep sessions have no clock to shift.
+  RecordingSink sink_c;
+  auto c = Make(ClockMode::kLockstep, &sink_c);
+  ASSERT_TRUE(c->Start(0, 0.5).ok());
+  EXPECT_FALSE(c->NextDue().has_value());
+}
+
 TEST(SessionTest, PauseFreezesSimulatedTimeAndResumeContinuesExactly) {
   RecordingSink sink;
   auto s = Make(ClockMode::kRealTime, &sink);

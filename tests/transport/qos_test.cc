@@ -93,9 +93,18 @@ TEST_F(QosTest, WriterAndReaderProfilesHaveTheDocumentedValues) {
       EXPECT_EQ(w.resource_limits().max_samples, e.max_samples);
     }
     EXPECT_EQ(w.resource_limits().max_instances, e.max_instances);
-    // Late joiners are repaired within about 100 ms instead of Fast DDS' default 3 s.
+    // Late joiners are repaired within about 100 ms instead of Fast DDS' default 3 s; commands
+    // and replies are acknowledged every 10 ms, so that a fast lockstep client never fills its
+    // queue and no reply is overwritten before it arrives, and a full command queue fails a
+    // write after 5 ms (the client then waits for the acknowledgements and writes again).
+    const bool request_reply = e.role == Role::kCommand || e.role == Role::kReply;
     EXPECT_EQ(w.reliable_writer_qos().times.heartbeatPeriod.seconds, 0);
-    EXPECT_EQ(w.reliable_writer_qos().times.heartbeatPeriod.nanosec, 100000000u);
+    EXPECT_EQ(w.reliable_writer_qos().times.heartbeatPeriod.nanosec,
+              request_reply ? 10000000u : 100000000u);
+    if (e.role == Role::kCommand) {
+      EXPECT_EQ(w.reliability().max_blocking_time.seconds, 0);
+      EXPECT_EQ(w.reliability().max_blocking_time.nanosec, 5000000u);
+    }
 
     fdds::DataReaderQos r;
     ASSERT_EQ(subscriber->get_datareader_qos_from_profile(ReaderProfile(e.role), r),
