@@ -45,7 +45,8 @@
   X(kTouchdown, TOUCHDOWN, "altitude reached ground level or the stop altitude")    \
   X(kSessionStatusChanged, SESSION_STATUS_CHANGED, "the session's status changed")  \
   X(kSessionFault, SESSION_FAULT, "the session faulted; message holds the reason")  \
-  X(kCommandApplied, COMMAND_APPLIED, "a command changed the simulation")
+  X(kCommandApplied, COMMAND_APPLIED, "a command changed the simulation")           \
+  X(kAnomaly, ANOMALY, "a physically implausible result: the run is not to be trusted")
 
 #define PARASIM_COMMAND_KINDS(X)                                             \
   X(kCreate, CREATE, "create a session")                                     \

@@ -44,6 +44,8 @@ const char* EventKindName(EventKind kind) {
       return "fault";
     case EventKind::kCommandApplied:
       return "command";
+    case EventKind::kAnomaly:
+      return "anomaly";
     default:
       break;
   }

@@ -60,9 +60,7 @@ EventKind SessionEventKind(sim::EventKind kind) {
     case sim::EventKind::kTouchdown:
       return EventKind::kTouchdown;
     case sim::EventKind::kAnomaly:
-      // The IDL has no kind for a physically implausible result: it travels as a timeline-kind
-      // event named "anomaly", with its parachute (docs/protocol.md, "Events").
-      return EventKind::kTimelineEvent;
+      return EventKind::kAnomaly;
     case sim::EventKind::kDeployed:
       return EventKind::kParachuteDeployed;
     case sim::EventKind::kLineStretch:

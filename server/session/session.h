@@ -36,8 +36,7 @@ const char* SessionStatusName(SessionStatus status);
 /// Kinds of session events: the protocol's (common/protocol.h).
 using protocol::EventKind;
 
-/// The protocol kind of a simulation record: one to one, but an anomaly, which the IDL has no
-/// kind of its own for, travels as kTimelineEvent (named "anomaly").
+/// The protocol kind of a simulation record, one to one.
 EventKind SessionEventKind(sim::EventKind kind);
 
 struct SessionEvent {

@@ -76,8 +76,8 @@ TEST_F(ProtocolTest, NamesParseBackAndUnknownNumbersAreRefused) {
   EXPECT_EQ(FromIdlName<EventKind>("PARACHUTE_DEPLOYED"), EventKind::kParachuteDeployed);
   EXPECT_EQ(FromIdlName<CommandKind>("SET"), CommandKind::kSet);
   EXPECT_EQ(FromIdlName<ClockMode>("lockstep"), std::nullopt);  // exact spelling only
-  EXPECT_TRUE(IsValid<EventKind>(11));
-  EXPECT_FALSE(IsValid<EventKind>(12));
+  EXPECT_TRUE(IsValid<EventKind>(12));
+  EXPECT_FALSE(IsValid<EventKind>(13));
   EXPECT_FALSE(IsValid<EventKind>(-1));
   EXPECT_STREQ(StatusCodeName(StatusCode::kSessionFaulted), "SESSION_FAULTED");
   EXPECT_STREQ(StatusCodeName(static_cast<StatusCode>(99)), "UNKNOWN");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -166,9 +167,31 @@ TEST(SessionTest, DeployOpensTheParachuteAtTheCommandedTime) {
       << snatch->message;
 }
 
+// The first column of the kinds table under "## Events" in docs/protocol.md, in its order.
+std::vector<std::string> DocumentedEventKinds() {
+  std::ifstream in(std::string(PARASIM_SOURCE_DIR) + "/docs/protocol.md");
+  EXPECT_TRUE(in) << "cannot read docs/protocol.md";
+  std::vector<std::string> kinds;
+  std::string line;
+  bool in_section = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("## ", 0) == 0) in_section = line == "## Events";
+    if (!in_section || line.rfind("| ", 0) != 0) continue;
+    const std::string cell = line.substr(2, line.find(" |", 2) - 2);
+    if (cell == "kind" ||
+        cell.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ_") != std::string::npos) {
+      continue;  // the header
+    }
+    kinds.push_back(cell);
+  }
+  return kinds;
+}
+
 TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
-  // The ARD mission with a SET and an early DEPLOY of the main, run to the ground; and a copy
-  // whose timeline releases a stowed parachute, which faults its session.
+  // The ARD mission with a SET and an early DEPLOY of the main, run to the ground; a copy whose
+  // timeline releases a stowed parachute, which faults its session; and a copy whose drogue
+  // hangs on a riser as soft as a rubber band, stretched far beyond the plausible 50 % at its
+  // snatch: an anomaly.
   RecordingSink sink;
   auto s = Make(ClockMode::kLockstep, &sink);
   ASSERT_TRUE(s->Step(50, 0, 0).ok());
@@ -195,21 +218,37 @@ TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
   EXPECT_EQ((*f)->Step(200, 0, 0).code(), StatusCode::kSessionFaulted);
   EXPECT_EQ((*f)->status(), SessionStatus::kFaulted);
 
+  mission::Mission soft = *Ard();
+  soft.parachutes[0].suspension.riser_stiffness_N_m = 200;  // ARD's drogue: 1e5 N/m
+  RecordingSink soft_sink;
+  StatusOr<std::unique_ptr<Session>> a =
+      Session::Create("s3", std::make_shared<const mission::Mission>(soft),
+                      SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, {}, &soft_sink, 0);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  UntilCondition anomaly;
+  anomaly.kind = UntilCondition::Kind::kEvent;
+  anomaly.event = "anomaly";
+  ASSERT_TRUE((*a)->RunUntil(anomaly, 0).ok());
+  const SessionEvent* stretched = FindEvent(soft_sink, "anomaly");
+  ASSERT_NE(stretched, nullptr);
+  EXPECT_EQ(stretched->kind, EventKind::kAnomaly);
+  EXPECT_EQ(stretched->parachute_name, "drogue");
+  EXPECT_NE(stretched->message.find("drogue riser stretched to"), std::string::npos)
+      << stretched->message;
+
   std::vector<SessionEvent> events = sink.events;
   events.insert(events.end(), faulty_sink.events.begin(), faulty_sink.events.end());
-  // Every enumerator of idl/parasim.idl's EventKind, in its order.
-  const EventKind all[] = {EventKind::kTimelineEvent,
-                           EventKind::kParachuteDeployed,
-                           EventKind::kParachuteLineStretch,
-                           EventKind::kParachuteInflated,
-                           EventKind::kParachuteDisreefed,
-                           EventKind::kParachuteReleased,
-                           EventKind::kBridleCut,
-                           EventKind::kPeakLoad,
-                           EventKind::kTouchdown,
-                           EventKind::kSessionStatusChanged,
-                           EventKind::kSessionFault,
-                           EventKind::kCommandApplied};
+  events.insert(events.end(), soft_sink.events.begin(), soft_sink.events.end());
+  // Every enumerator of the protocol's EventKind table (which protocol_test checks against
+  // idl/parasim.idl), and the docs' table of event kinds lists exactly those: a kind added to the
+  // IDL and never produced, or promised by the docs and not in the IDL, fails here.
+  std::vector<EventKind> all;
+  for (size_t i = 0; i < protocol::kCount<EventKind>; ++i) {
+    all.push_back(static_cast<EventKind>(i));
+  }
+  std::vector<std::string> table_names, doc_names = DocumentedEventKinds();
+  for (EventKind kind : all) table_names.push_back(protocol::IdlName(kind));
+  EXPECT_EQ(doc_names, table_names);
   const std::vector<std::string> parachutes = s->parachute_names();
   for (EventKind kind : all) {
     int count = 0;
@@ -226,7 +265,7 @@ TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
             << e.name << ": '" << e.parachute_name << "'";
       }
     }
-    EXPECT_GT(count, 0) << "no event of kind " << static_cast<int>(kind);
+    EXPECT_GT(count, 0) << "no event of kind " << protocol::IdlName(kind);
   }
   // Both parachutes went through their inflations: one peak load per stage each.
   int drogue_peaks = 0, main_peaks = 0;
