@@ -57,6 +57,7 @@ StateSample FromIdl(const idl::State& in) {
   StateSample out;
   out.server_id = in.server_id().to_string();
   out.session_id = in.session_id().to_string();
+  out.run = in.run();
   out.seq = in.seq();
   out.sim_time_s = in.sim_time_s();
   out.wall_time_ns = in.wall_time_ns();
@@ -90,6 +91,7 @@ idl::State ToIdl(const StateSample& in) {
   idl::State out;
   out.server_id(in.server_id);
   out.session_id(in.session_id);
+  out.run(in.run);
   out.seq(in.seq);
   out.sim_time_s(in.sim_time_s);
   out.wall_time_ns(in.wall_time_ns);
@@ -122,6 +124,7 @@ EventSample FromIdl(const idl::Event& in) {
   EventSample out;
   out.server_id = in.server_id().to_string();
   out.session_id = in.session_id().to_string();
+  out.run = in.run();
   out.seq = in.seq();
   out.sim_time_s = in.sim_time_s();
   out.wall_time_ns = in.wall_time_ns();
@@ -140,6 +143,7 @@ idl::Event ToIdl(const EventSample& in) {
   idl::Event out;
   out.server_id(in.server_id);
   out.session_id(in.session_id);
+  out.run(in.run);
   out.seq(in.seq);
   out.sim_time_s(in.sim_time_s);
   out.wall_time_ns(in.wall_time_ns);
@@ -158,6 +162,7 @@ SessionInfoSample FromIdl(const idl::SessionInfo& in) {
   SessionInfoSample out;
   out.server_id = in.server_id().to_string();
   out.session_id = in.session_id().to_string();
+  out.run = in.run();
   out.seq = in.seq();
   out.sim_time_s = in.sim_time_s();
   out.wall_time_ns = in.wall_time_ns();
@@ -177,6 +182,7 @@ idl::SessionInfo ToIdl(const SessionInfoSample& in) {
   idl::SessionInfo out;
   out.server_id(in.server_id);
   out.session_id(in.session_id);
+  out.run(in.run);
   out.seq(in.seq);
   out.sim_time_s(in.sim_time_s);
   out.wall_time_ns(in.wall_time_ns);

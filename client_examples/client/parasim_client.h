@@ -91,7 +91,8 @@ struct ParachuteState {
 struct StateSample {
   std::string server_id;
   std::string session_id;
-  std::uint64_t seq = 0;  // per-session, from 1
+  std::uint32_t run = 0;  // the session's run: higher after a RESET, or a DELETE and CREATE
+  std::uint64_t seq = 0;  // per-session, from 1 at CREATE; (run, seq) orders the samples
   double sim_time_s = 0;
   std::int64_t wall_time_ns = 0;  // when the server produced it, ns since the Unix epoch
   double north_m = 0;             // NED position of the mission origin...
@@ -118,6 +119,7 @@ struct StateSample {
 struct EventSample {
   std::string server_id;
   std::string session_id;
+  std::uint32_t run = 0;
   std::uint64_t seq = 0;
   double sim_time_s = 0;
   std::int64_t wall_time_ns = 0;
@@ -137,6 +139,7 @@ struct EventSample {
 struct SessionInfoSample {
   std::string server_id;
   std::string session_id;
+  std::uint32_t run = 0;
   std::uint64_t seq = 0;
   double sim_time_s = 0;
   std::int64_t wall_time_ns = 0;

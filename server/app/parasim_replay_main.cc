@@ -8,9 +8,11 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "common/error.h"
+#include "session/recorder.h"
 #include "sim/results.h"
 #include "transport/fastdds_log.h"
 #include "transport/server_bridge.h"
@@ -49,13 +51,14 @@ int main(int argc, char** argv) {
   namespace fs = std::filesystem;
   fs::path csv = input;
   if (fs::is_directory(csv)) csv /= "state.csv";
+  const fs::path folder = fs::is_directory(input) ? fs::path(input) : fs::path(input).parent_path();
+  // A run folder (<start>-run-<n>, or run-<n> of older servers) lies in its session's folder;
+  // its samples are replayed as that run.
+  const std::optional<uint32_t> recorded_run =
+      parasim::session::RunOfFolderName(folder.filename().string());
   if (session_id.empty()) {
-    const fs::path folder =
-        fs::is_directory(input) ? fs::path(input) : fs::path(input).parent_path();
-    // A run folder (<start>-run-<n>, or run-<n> of older servers) lies in its session's folder.
     const std::string name = folder.filename().string();
-    const bool run_folder = name.rfind("run-", 0) == 0 || name.find("-run-") != std::string::npos;
-    session_id = run_folder ? folder.parent_path().filename().string() : name;
+    session_id = recorded_run ? folder.parent_path().filename().string() : name;
     if (session_id.empty()) session_id = "replay";
   }
   parasim::sim::TimeHistory history;
@@ -89,6 +92,7 @@ int main(int argc, char** argv) {
   }
   parasim::session::SessionInfoView info;
   info.session_id = session_id;
+  info.run = recorded_run.value_or(1);
   info.mission_name = "replay of " + csv.string();
   info.model = "replay";
   info.clock_mode = parasim::session::ClockMode::kRealTime;
@@ -121,7 +125,7 @@ int main(int argc, char** argv) {
                         std::chrono::duration<double>((s.time_s - t0) / time_scale)));
       }
       info.sim_time_s = s.time_s;
-      bridge->OnState(info.session_id, history.parachute_names, s, ++seq, now_ns());
+      bridge->OnState(info.session_id, info.run, history.parachute_names, s, ++seq, now_ns());
     }
   } while (loop);
   info.status = parasim::session::SessionStatus::kFinished;

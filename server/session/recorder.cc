@@ -127,7 +127,8 @@ StatusOr<fs::path> SessionFolder(const std::string& data_dir, const std::string&
 }
 
 // A new run folder under `session_folder`, made by one exclusive mkdir per candidate name.
-StatusOr<fs::path> NewRunFolder(const fs::path& session_folder, int run, int64_t wall_time_ns) {
+StatusOr<fs::path> NewRunFolder(const fs::path& session_folder, uint32_t run,
+                                int64_t wall_time_ns) {
   const std::string base = UtcName(wall_time_ns) + "-run-" + std::to_string(run);
   constexpr int kMaxAttempts = 1000;
   for (int attempt = 1; attempt <= kMaxAttempts; ++attempt) {
@@ -151,6 +152,60 @@ std::FILE* CreateExclusive(const fs::path& path) {
 
 }  // namespace
 
+std::optional<uint32_t> RunOfFolderName(const std::string& name) {
+  // <start>-run-<n>[-<k>]; <start> is a UTC stamp (or "unknown-time"); older servers: run-<n>.
+  auto digits = [&name](std::size_t from, std::size_t to) {
+    if (from >= to) return false;
+    for (std::size_t i = from; i < to; ++i) {
+      if (name[i] < '0' || name[i] > '9') return false;
+    }
+    return true;
+  };
+  std::size_t begin = std::string::npos;
+  if (name.rfind("run-", 0) == 0) begin = 4;
+  if (const std::size_t at = name.rfind("-run-"); at != std::string::npos) begin = at + 5;
+  if (begin == std::string::npos) return std::nullopt;
+  const std::size_t dash = name.find('-', begin);
+  const std::size_t end = dash == std::string::npos ? name.size() : dash;
+  if (!digits(begin, end) || (dash != std::string::npos && !digits(dash + 1, name.size()))) {
+    return std::nullopt;
+  }
+  if (end - begin > 10) return std::nullopt;
+  const uint64_t run = std::stoull(name.substr(begin, end - begin));
+  if (run > UINT32_MAX) return std::nullopt;
+  return static_cast<uint32_t>(run);
+}
+
+uint32_t HighestRecordedRun(const std::string& data_dir) {
+  uint32_t highest = 0;
+  if (data_dir.empty()) return highest;
+  std::error_code ec;
+  if (!fs::exists(data_dir, ec)) return highest;
+  auto unreadable = [](const fs::path& path, const std::error_code& why) {
+    spdlog::warn("cannot read {} for its run numbers: {}", path.string(), why.message());
+  };
+  fs::directory_iterator sessions(data_dir, ec);
+  if (ec) {
+    unreadable(data_dir, ec);
+    return highest;
+  }
+  for (const fs::directory_entry& session : sessions) {
+    // A session folder that is a link is refused by Open, so it holds no run of this server.
+    if (!session.is_directory(ec) || session.is_symlink(ec)) continue;
+    fs::directory_iterator runs(session.path(), ec);
+    if (ec) {
+      unreadable(session.path(), ec);
+      continue;
+    }
+    for (const fs::directory_entry& run : runs) {
+      if (std::optional<uint32_t> n = RunOfFolderName(run.path().filename().string())) {
+        highest = std::max(highest, *n);
+      }
+    }
+  }
+  return highest;
+}
+
 Recorder::~Recorder() { Close(); }
 
 Status Recorder::WriteError(const char* file, int error_number) const {
@@ -158,7 +213,7 @@ Status Recorder::WriteError(const char* file, int error_number) const {
                        std::strerror(error_number));
 }
 
-Status Recorder::Open(const std::string& data_dir, const Session& session, int run,
+Status Recorder::Open(const std::string& data_dir, const Session& session, uint32_t run,
                       int64_t wall_time_ns) {
   Close();
   StatusOr<fs::path> session_folder = SessionFolder(data_dir, session.id());
@@ -171,7 +226,7 @@ Status Recorder::Open(const std::string& data_dir, const Session& session, int r
   std::FILE* info = CreateExclusive(folder / "session.yaml");
   if (!info) return WriteError("session.yaml", errno);
   std::fprintf(info,
-               "session_id: %s\nrun: %d\nmission: %s\nmission_file: %s\nmodel: %s\n"
+               "session_id: %s\nrun: %u\nmission: %s\nmission_file: %s\nmodel: %s\n"
                "clock_mode: %s\ntime_scale: %.17g\nstream_rate_hz: %.17g\n"
                "created_wall_time_ns: %lld\nstarted_wall_time_ns: %lld\n",
                session.id().c_str(), run, YamlQuoted(session.mission().name).c_str(),

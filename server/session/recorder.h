@@ -3,8 +3,9 @@
 //   <data_dir>/<session_id>/<run>/state.csv    every sample, the columns of `parasim run --out`
 //   <data_dir>/<session_id>/<run>/events.csv   seq,sim_time_s,wall_time_ns,name,kind,...
 //   <data_dir>/<session_id>/<run>/session.yaml mission name, model, clock mode, settings
-// where <run> is "<UTC start, yyyymmddTHHMMSSZ>-run-<n>" (n: the session's run number), with
-// "-2", "-3", ... appended if that folder exists already.
+// where <run> is "<UTC start, yyyymmddTHHMMSSZ>-run-<n>" (n: the run number, Session::run_number),
+// with "-2", "-3", ... appended if that folder exists already. The folders are also the server's
+// memory of the run numbers it has used (HighestRecordedRun).
 //
 // Never lost, never overwritten, never outside data_dir:
 // - The session folder is one identifier (common/identifier.h) below data_dir, and must be a real
@@ -26,12 +27,22 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "session/session.h"
 #include "sim/results.h"
 
 namespace parasim::session {
+
+/// The run number in the name of a run folder ("20261221T211402Z-run-7", "...-run-7-2": 7), or
+/// nothing for a name that is not one.
+std::optional<uint32_t> RunOfFolderName(const std::string& name);
+
+/// The highest run number among the run folders <data_dir>/<session id>/<run> (0 if none, or if
+/// data_dir does not exist). Symbolic links are not followed; folders that cannot be read are
+/// skipped with a warning. A server starts its run numbers above it.
+uint32_t HighestRecordedRun(const std::string& data_dir);
 
 class Recorder {
  public:
@@ -52,7 +63,8 @@ class Recorder {
   /// created if missing) and opens its files. INVALID_ARGUMENT if the session id is not an
   /// identifier or its folder is not a plain folder inside data_dir; INTERNAL if the folder or a
   /// file cannot be created or written. `wall_time_ns` (since the epoch) names the run folder.
-  Status Open(const std::string& data_dir, const Session& session, int run, int64_t wall_time_ns);
+  Status Open(const std::string& data_dir, const Session& session, uint32_t run,
+              int64_t wall_time_ns);
   /// Appends one row (whole). Not OK once a write failed (the reason, with the file).
   Status WriteSample(const sim::Sample& sample);
   /// Appends one event and flushes both files.

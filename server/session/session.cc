@@ -81,19 +81,20 @@ EventKind SessionEventKind(sim::EventKind kind) {
 
 Session::Session(std::string id, std::shared_ptr<const mission::Mission> mission,
                  const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
-                 int64_t wall_now_ns)
+                 int64_t wall_now_ns, RunNumbers* runs)
     : id_(std::move(id)),
       mission_(std::move(mission)),
       settings_(settings),
       limits_(limits),
       sink_(sink),
-      created_wall_time_ns_(wall_now_ns) {}
+      created_wall_time_ns_(wall_now_ns),
+      runs_(runs) {}
 
 StatusOr<std::unique_ptr<Session>> Session::Create(std::string id,
                                                    std::shared_ptr<const mission::Mission> mission,
                                                    const SessionSettings& settings,
                                                    const SessionLimits& limits, SessionSink* sink,
-                                                   int64_t wall_now_ns) {
+                                                   int64_t wall_now_ns, RunNumbers* runs) {
   if (StatusOr<sim::ModelKind> model = sim::ParseModelName(settings.model); !model.ok()) {
     return model.status();
   }
@@ -111,7 +112,7 @@ StatusOr<std::unique_ptr<Session>> Session::Create(std::string id,
     return InvalidArgumentError(os.str());
   }
   std::unique_ptr<Session> session(
-      new Session(std::move(id), std::move(mission), settings, limits, sink, wall_now_ns));
+      new Session(std::move(id), std::move(mission), settings, limits, sink, wall_now_ns, runs));
   if (Status s = session->Build(wall_now_ns); !s.ok()) return s;
   return session;
 }
@@ -127,7 +128,7 @@ Status Session::Build(int64_t wall_now_ns) {
     return Status(s.code() == StatusCode::kInternal ? StatusCode::kInvalidArgument : s.code(),
                   "mission '" + mission_->name + "' cannot start: " + s.message());
   }
-  ++run_number_;
+  run_number_ = runs_ ? runs_->Next() : run_number_ + 1;
   status_ = SessionStatus::kCreated;
   fault_reason_.clear();
   events_published_ = 0;
@@ -161,6 +162,7 @@ void Session::Emit(const std::string& name, EventKind kind, const std::string& m
   if (!sink_) return;
   const sim::Sample& s = simulation_->current();
   SessionEvent e;
+  e.run = run_number_;
   e.seq = ++event_seq_;
   e.name = name;
   e.kind = kind;
@@ -173,6 +175,8 @@ void Session::Emit(const std::string& name, EventKind kind, const std::string& m
   sink_->OnEvent(*this, e, wall_now_ns);
 }
 
+void Session::PublishCurrent(int64_t wall_now_ns) { PublishState(wall_now_ns); }
+
 void Session::Report(const std::string& name, EventKind kind, const std::string& message,
                      int64_t wall_now_ns) {
   Emit(name, kind, message, wall_now_ns);
@@ -184,6 +188,7 @@ void Session::PublishNewEvents(int64_t wall_now_ns) {
     const sim::EventRecord& r = events[events_published_];
     if (!sink_) continue;
     SessionEvent e;
+    e.run = run_number_;
     e.seq = ++event_seq_;
     e.name = r.name;
     e.kind = SessionEventKind(r.kind);

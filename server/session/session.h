@@ -12,6 +12,7 @@
 //   Reset: any status -> CREATED (initial state again)
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -40,6 +41,7 @@ using protocol::EventKind;
 EventKind SessionEventKind(sim::EventKind kind);
 
 struct SessionEvent {
+  uint32_t run = 0;  ///< the session's run (Session::run_number) that produced it
   uint64_t seq = 0;
   std::string name;
   EventKind kind = EventKind::kTimelineEvent;
@@ -65,6 +67,20 @@ struct SessionLimits {
   /// As fast as possible: at most this much simulated work per Tick, so that one session never
   /// holds a scheduler thread for long.
   double afap_slice_wall_s = 0.005;
+};
+
+/// Issues run numbers (docs/protocol.md, "Runs and sequence numbers"): every Next() is larger than
+/// every number this issuer gave before, whichever session asked. A server's sessions share one,
+/// started above the highest run recorded in its data directory, so that no run number of a session
+/// id repeats: not after DELETE and CREATE of the same id, not after RESET, not after a restart.
+class RunNumbers {
+ public:
+  explicit RunNumbers(uint32_t last_issued = 0) : last_(last_issued) {}
+  uint32_t Next() { return ++last_; }
+  uint32_t last_issued() const { return last_; }
+
+ private:
+  std::atomic<uint32_t> last_;
 };
 
 class Session;
@@ -104,12 +120,13 @@ struct LongCommand {
 class Session {
  public:
   /// Builds the session and its simulation (initial state, trim); a mission that cannot start
-  /// is an error here, not a FAULTED session.
+  /// is an error here, not a FAULTED session. Its runs (this first one, and one per Reset) take
+  /// their numbers from `runs`, or count 1, 2, ... without one.
   static StatusOr<std::unique_ptr<Session>> Create(std::string id,
                                                    std::shared_ptr<const mission::Mission> mission,
                                                    const SessionSettings& settings,
                                                    const SessionLimits& limits, SessionSink* sink,
-                                                   int64_t wall_now_ns);
+                                                   int64_t wall_now_ns, RunNumbers* runs = nullptr);
 
   // Commands. Each returns OK or why not (FAILED_PRECONDITION for the wrong status,
   // INVALID_ARGUMENT for bad values, NOT_FOUND for an unknown parachute, INTERNAL when the
@@ -134,7 +151,14 @@ class Session {
   Status CutBridles(const std::string& parachute, int count, int64_t wall_now_ns);
   /// time_scale, stream_rate_hz, wind ("north_m_s,east_m_s").
   Status Set(const std::string& key, const std::string& value, int64_t wall_now_ns);
+  /// Back to the initial state: a new run (run_number() changes), status CREATED. The stream
+  /// sequences go on: seq never repeats within one Session.
   Status Reset(int64_t wall_now_ns);
+
+  /// Publishes the current state on the state stream unless it is the stream's latest already
+  /// (a running session streams at its rate, and its state may be a sample or so past that): so
+  /// that a reply can carry the very sample the stream has.
+  void PublishCurrent(int64_t wall_now_ns);
 
   /// Publishes an event that does not come from the simulation (e.g. "recording_failed": the
   /// server could not record the session), numbered in the session's event sequence. A sink may
@@ -159,7 +183,9 @@ class Session {
   uint64_t info_seq() const { return info_seq_; }
   const std::vector<std::string>& parachute_names() const { return parachute_names_; }
   sim::ModelKind model_kind() const { return *sim::ParseModelName(settings_.model); }
-  int run_number() const { return run_number_; }
+  /// The current run (docs/protocol.md, "Runs and sequence numbers"): from Create's RunNumbers, a
+  /// new one at every Reset. A run is what a recording folder holds (<id>/<UTC>-run-<n>).
+  uint32_t run_number() const { return run_number_; }
   /// Lateness of real-time samples: wall time of publication minus the wall time the sample was
   /// due, in seconds (for the scaling benchmark).
   /// The most recent kLatenessWindow of them.
@@ -173,7 +199,7 @@ class Session {
  private:
   Session(std::string id, std::shared_ptr<const mission::Mission> mission,
           const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
-          int64_t wall_now_ns);
+          int64_t wall_now_ns, RunNumbers* runs);
   Status Build(int64_t wall_now_ns);
   /// A long command in one call (Step, RunUntil).
   Status RunToEnd(StatusOr<LongCommand> command, int64_t wall_now_ns);
@@ -199,7 +225,8 @@ class Session {
   SessionStatus status_ = SessionStatus::kCreated;
   std::string fault_reason_;
   int64_t created_wall_time_ns_ = 0;
-  int run_number_ = 0;
+  RunNumbers* runs_;  ///< not owned; null: runs count from 1
+  uint32_t run_number_ = 0;
 
   uint64_t state_seq_ = 0, event_seq_ = 0, info_seq_ = 0;
   size_t events_published_ = 0;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <future>
 #include <sstream>
+#include <stdexcept>
 
 #include <spdlog/spdlog.h>
 
@@ -59,7 +60,16 @@ struct SessionManager::Entry {
   std::mutex mutex;
   std::unique_ptr<Session> session;
   Recorder recorder;
-  int recorded_run = 0;
+  uint32_t recorded_run = 0;
+  // The latest sample of the session's state stream, as the sink was given it: what a reply
+  // carries as result_state, so that it is the very sample subscribers have.
+  struct Streamed {
+    sim::Sample sample;
+    uint32_t run = 0;
+    uint64_t seq = 0;
+    int64_t wall_time_ns = 0;
+  };
+  std::optional<Streamed> streamed;
   std::unique_ptr<EntrySink> sink;
   std::deque<Pending> pending;  // seen by a worker, in arrival order
   struct Running {
@@ -90,9 +100,16 @@ class SessionManager::EntrySink : public SessionSink {
 
   void OnState(const Session& session, const sim::Sample& sample, uint64_t seq,
                int64_t /*steady_ns*/) override {
+    const int64_t wall_ns = manager_->WallNow();
+    if (!entry_->streamed) entry_->streamed.emplace();
+    Entry::Streamed& latest = *entry_->streamed;
+    latest.sample = sample;  // reuses its parachutes' storage: no allocation per sample
+    latest.run = session.run_number();
+    latest.seq = seq;
+    latest.wall_time_ns = wall_ns;
     if (manager_->sink_) {
-      manager_->sink_->OnState(session.id(), session.parachute_names(), sample, seq,
-                               manager_->WallNow());
+      manager_->sink_->OnState(session.id(), session.run_number(), session.parachute_names(),
+                               sample, seq, wall_ns);
     }
   }
   void OnEvent(const Session& session, const SessionEvent& event, int64_t /*steady_ns*/) override {
@@ -165,7 +182,7 @@ class SessionManager::EntrySink : public SessionSink {
 };
 
 SessionManager::SessionManager(ManagerOptions options, ManagerSink* sink)
-    : options_(std::move(options)), sink_(sink) {}
+    : options_(std::move(options)), sink_(sink), runs_(HighestRecordedRun(options_.data_dir)) {}
 
 SessionManager::~SessionManager() { Stop(); }
 
@@ -190,6 +207,7 @@ SessionInfoView SessionManager::InfoOf(const Entry& entry) const {
 SessionInfoView SessionManager::InfoOf(const Entry& entry, const Session& session) const {
   SessionInfoView v;
   v.session_id = session.id();
+  v.run = session.run_number();
   v.seq = session.info_seq();
   v.sim_time_s = session.current().time_s;
   v.mission_name = session.mission().name;
@@ -213,9 +231,16 @@ void SessionManager::RefreshInfo(Entry& entry, const Session& session) {
   entry.info = std::move(info);
 }
 
-void SessionManager::FillState(const Entry& entry, CommandResult* result) const {
-  result->state = entry.session->current();
-  result->state_seq = entry.session->state_seq();
+void SessionManager::FillState(Entry& entry, CommandResult* result, bool publish) {
+  if (publish) entry.session->PublishCurrent(SteadyNow());
+  // A built session has streamed its initial state at least; if not, an invariant broke (the
+  // worker faults the session with this and answers INTERNAL).
+  if (!entry.streamed) throw std::logic_error("session '" + entry.id + "' has streamed no state");
+  const Entry::Streamed& latest = *entry.streamed;
+  result->state = latest.sample;
+  result->state_run = latest.run;
+  result->state_seq = latest.seq;
+  result->state_wall_time_ns = latest.wall_time_ns;
   result->parachute_names = entry.session->parachute_names();
 }
 
@@ -455,7 +480,7 @@ void SessionManager::BuildSession(Entry& entry, const CommandRequest& r, Command
   entry.created_wall_ns = WallNow();
   StatusOr<std::unique_ptr<Session>> session =
       Session::Create(entry.id, std::move(mission).value(), settings, options_.limits,
-                      entry.sink.get(), SteadyNow());
+                      entry.sink.get(), SteadyNow(), &runs_);
   if (!session.ok()) {
     result->status = session.status();
     return;
@@ -464,7 +489,7 @@ void SessionManager::BuildSession(Entry& entry, const CommandRequest& r, Command
   entry.sink->ReportPending();
   entry.session->set_record_lateness(record_lateness_);
   RefreshInfo(entry);
-  FillState(entry, result);
+  FillState(entry, result, /*publish=*/false);  // the new run's first sample is streamed
   result->sessions.push_back(InfoOf(entry));
 }
 
@@ -515,7 +540,9 @@ CommandResult SessionManager::RunQuick(Entry& entry, const CommandRequest& r) {
       break;
   }
   result.status = status;
-  if (with_state) FillState(entry, &result);
+  // What a command did to the simulation is on the stream before its reply: the reply then
+  // carries that sample. GET and a refused command only read the stream's latest.
+  if (with_state) FillState(entry, &result, status.ok() && r.kind != CommandKind::kGet);
   result.sessions.push_back(InfoOf(entry));
   return result;
 }
@@ -529,7 +556,7 @@ void SessionManager::StartLong(Entry& entry, Pending pending, Replies* replies) 
           : entry.session->BeginRunUntil(r.until, now);
   if (!command.ok()) {
     CommandResult result = ResultOf(command.status(), entry.id);
-    FillState(entry, &result);
+    FillState(entry, &result, /*publish=*/false);
     result.sessions.push_back(InfoOf(entry));
     replies->emplace_back(std::move(pending.done), std::move(result));
     return;
@@ -537,9 +564,10 @@ void SessionManager::StartLong(Entry& entry, Pending pending, Replies* replies) 
   entry.running = Entry::Running{std::move(command).value(), std::move(pending)};
 }
 
-void SessionManager::FinishLong(Entry& entry, const Status& status, Replies* replies) {
+void SessionManager::FinishLong(Entry& entry, const Status& status, Replies* replies,
+                                bool publish) {
   CommandResult result = ResultOf(status, entry.id);
-  FillState(entry, &result);
+  FillState(entry, &result, publish);  // where it stopped, cancelled or faulted too
   result.sessions.push_back(InfoOf(entry));
   replies->emplace_back(std::move(entry.running->pending.done), std::move(result));
   entry.running.reset();
@@ -697,7 +725,10 @@ void SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
     // A session that throws is FAULTED with the reason; the server and the others run on.
     const std::string why = std::string("internal error: ") + e.what();
     if (entry.session) entry.session->ForceFault(why, SteadyNow());
-    if (entry.running) FinishLong(entry, Status(StatusCode::kInternal, why), replies);
+    // Its state is not published once more for the reply: the sink may be what threw.
+    if (entry.running) {
+      FinishLong(entry, Status(StatusCode::kInternal, why), replies, /*publish=*/false);
+    }
     for (Pending& p : entry.pending) {
       replies->emplace_back(std::move(p.done),
                             ResultOf(Status(StatusCode::kInternal, why), entry.id));

@@ -65,6 +65,7 @@ struct CommandRequest {
 /// A session's catalog entry (the info stream, LIST and GET replies).
 struct SessionInfoView {
   std::string session_id;
+  uint32_t run = 0;  ///< the session's current run (docs/protocol.md, "Runs and sequence numbers")
   uint64_t seq = 0;
   double sim_time_s = 0;
   std::string mission_name;
@@ -80,8 +81,13 @@ struct SessionInfoView {
 struct CommandResult {
   Status status;
   std::string session_id;
+  /// The latest sample of the session's state stream, exactly: run, seq, values and the wall
+  /// time it was stamped with (a command that moved or changed the simulation publishes its
+  /// result first; GET and refused commands publish nothing).
   std::optional<sim::Sample> state;
-  uint64_t state_seq = 0;                    ///< seq of `state` on the session's state stream
+  uint32_t state_run = 0;
+  uint64_t state_seq = 0;
+  int64_t state_wall_time_ns = 0;
   std::vector<std::string> parachute_names;  ///< of `state`
   std::vector<SessionInfoView> sessions;
 };
@@ -90,9 +96,10 @@ struct CommandResult {
 class ManagerSink {
  public:
   virtual ~ManagerSink() = default;
-  /// The hot path (every streamed sample): the session id only, no catalog entry.
-  virtual void OnState(const std::string& session_id, const std::vector<std::string>& parachutes,
-                       const sim::Sample& sample, uint64_t seq, int64_t wall_time_ns) = 0;
+  /// The hot path (every streamed sample): the session id and run only, no catalog entry.
+  virtual void OnState(const std::string& session_id, uint32_t run,
+                       const std::vector<std::string>& parachutes, const sim::Sample& sample,
+                       uint64_t seq, int64_t wall_time_ns) = 0;
   virtual void OnEvent(const SessionInfoView& info, const SessionEvent& event,
                        int64_t wall_time_ns) = 0;
   virtual void OnInfo(const SessionInfoView& info, int64_t wall_time_ns) = 0;
@@ -140,6 +147,7 @@ struct ManagerHealth {
 
 class SessionManager {
  public:
+  /// Reads data_dir's run folders once, to start the run numbers above them.
   SessionManager(ManagerOptions options, ManagerSink* sink);
   ~SessionManager();
 
@@ -158,6 +166,8 @@ class SessionManager {
   std::vector<SessionInfoView> List() const;
   ManagerHealth Health();
   const ManagerOptions& options() const { return options_; }
+  /// The highest run number given to a session so far (or found in data_dir at the start).
+  uint32_t last_run() const { return runs_.last_issued(); }
   /// Real-time lateness samples of every session (seconds), for the scaling benchmark.
   std::vector<double> CollectLateness();
   void ClearLateness();
@@ -182,7 +192,8 @@ class SessionManager {
   void BuildSession(Entry& entry, const CommandRequest& request, CommandResult* result);
   CommandResult RunQuick(Entry& entry, const CommandRequest& request);
   void StartLong(Entry& entry, Pending pending, Replies* replies);
-  void FinishLong(Entry& entry, const Status& status, Replies* replies);
+  /// Answers the STEP or RUN_UNTIL in progress; `publish`: its state on the stream first.
+  void FinishLong(Entry& entry, const Status& status, Replies* replies, bool publish = true);
   void CancelLong(Entry& entry, const std::string& why, Replies* replies);
   void DeleteLocked(Entry& entry);
   void RefreshInfo(Entry& entry);
@@ -193,13 +204,17 @@ class SessionManager {
   std::vector<std::shared_ptr<Entry>> Entries() const;
   SessionInfoView InfoOf(const Entry& entry) const;
   SessionInfoView InfoOf(const Entry& entry, const Session& session) const;
-  void FillState(const Entry& entry, CommandResult* result) const;
+  /// The stream's latest sample into `result`; `publish`: the current state first (see
+  /// CommandResult::state).
+  void FillState(Entry& entry, CommandResult* result, bool publish);
 
   ManagerOptions options_;
   ManagerSink* sink_;
   mutable std::mutex map_mutex_;
   std::map<std::string, std::shared_ptr<Entry>> sessions_;
   uint64_t next_auto_id_ = 1;
+  /// The run numbers of all sessions, started above those recorded in data_dir.
+  RunNumbers runs_;
 
   struct TokenBucket {
     double tokens = 0;

@@ -36,12 +36,13 @@ idl::ClockMode ToIdlClockMode(session::ClockMode mode) { return ToIdl(mode); }
 
 idl::SessionStatus ToIdlSessionStatus(session::SessionStatus status) { return ToIdl(status); }
 
-void FillIdlState(const std::string& server_id, const std::string& session_id,
+void FillIdlState(const std::string& server_id, const std::string& session_id, uint32_t run,
                   const std::vector<std::string>& parachute_names, const sim::Sample& s,
                   uint64_t seq, int64_t wall_time_ns, idl::State* out_ptr) {
   idl::State& out = *out_ptr;
   out.server_id(server_id);
   out.session_id(session_id);
+  out.run(run);
   out.seq(seq);
   out.sim_time_s(s.time_s);
   out.wall_time_ns(wall_time_ns);
@@ -88,11 +89,11 @@ void FillIdlState(const std::string& server_id, const std::string& session_id,
   }
 }
 
-idl::State ToIdlState(const std::string& server_id, const std::string& session_id,
+idl::State ToIdlState(const std::string& server_id, const std::string& session_id, uint32_t run,
                       const std::vector<std::string>& parachute_names, const sim::Sample& s,
                       uint64_t seq, int64_t wall_time_ns) {
   idl::State out;
-  FillIdlState(server_id, session_id, parachute_names, s, seq, wall_time_ns, &out);
+  FillIdlState(server_id, session_id, run, parachute_names, s, seq, wall_time_ns, &out);
   return out;
 }
 
@@ -101,6 +102,7 @@ idl::Event ToIdlEvent(const std::string& server_id, const session::SessionInfoVi
   idl::Event out;
   out.server_id(server_id);
   out.session_id(info.session_id);
+  out.run(e.run);
   out.seq(e.seq);
   out.sim_time_s(e.sim_time_s);
   out.wall_time_ns(wall_time_ns);
@@ -120,6 +122,7 @@ idl::SessionInfo ToIdlSessionInfo(const std::string& server_id,
   idl::SessionInfo out;
   out.server_id(server_id);
   out.session_id(info.session_id);
+  out.run(info.run);
   out.seq(info.seq);
   out.sim_time_s(info.sim_time_s);
   out.wall_time_ns(wall_time_ns);

@@ -13,10 +13,10 @@ namespace parasim::transport {
 /// Fills `out` in place. Reuse one `out` per stream: with type objects, fastddsgen's
 /// constructors of every IDL type call registerparasimTypes(), a search through Fast DDS' type
 /// object registry that costs far more than the write itself.
-void FillIdlState(const std::string& server_id, const std::string& session_id,
+void FillIdlState(const std::string& server_id, const std::string& session_id, uint32_t run,
                   const std::vector<std::string>& parachute_names, const sim::Sample& sample,
                   uint64_t seq, int64_t wall_time_ns, idl::State* out);
-idl::State ToIdlState(const std::string& server_id, const std::string& session_id,
+idl::State ToIdlState(const std::string& server_id, const std::string& session_id, uint32_t run,
                       const std::vector<std::string>& parachute_names, const sim::Sample& sample,
                       uint64_t seq, int64_t wall_time_ns);
 idl::Event ToIdlEvent(const std::string& server_id, const session::SessionInfoView& info,

@@ -180,9 +180,11 @@ struct ServerBridge::Impl {
       if (result.state) {
         const session::SessionInfoView* info =
             result.sessions.empty() ? nullptr : &result.sessions.front();
-        reply->result_state().push_back(
-            ToIdlState(options.server_id, info ? info->session_id : result.session_id,
-                       result.parachute_names, *result.state, result.state_seq, now));
+        // The stream's latest sample, with the wall time it was streamed with: the same sample
+        // a subscriber has (docs/protocol.md, "Runs and sequence numbers").
+        reply->result_state().push_back(ToIdlState(
+            options.server_id, info ? info->session_id : result.session_id, result.state_run,
+            result.parachute_names, *result.state, result.state_seq, result.state_wall_time_ns));
       }
       for (const session::SessionInfoView& info : result.sessions) {
         reply->sessions().push_back(ToIdlSessionInfo(options.server_id, info, now));
@@ -328,11 +330,11 @@ long ServerBridge::commands_served() const { return impl_->commands_served; }
 
 size_t ServerBridge::session_publishers() const { return impl_->live_publishers(); }
 
-void ServerBridge::OnState(const std::string& session_id,
+void ServerBridge::OnState(const std::string& session_id, uint32_t run,
                            const std::vector<std::string>& parachutes, const sim::Sample& sample,
                            uint64_t seq, int64_t wall_time_ns) {
   Impl::SessionWriters& w = impl_->WritersFor(session_id);
-  FillIdlState(impl_->options.server_id, session_id, parachutes, sample, seq, wall_time_ns,
+  FillIdlState(impl_->options.server_id, session_id, run, parachutes, sample, seq, wall_time_ns,
                w.state_sample.get());
   w.state->write(w.state_sample.get());
 }

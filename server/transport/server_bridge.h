@@ -40,8 +40,9 @@ class ServerBridge : public session::ManagerSink {
   void PublishServerInfo();
 
   // session::ManagerSink
-  void OnState(const std::string& session_id, const std::vector<std::string>& parachutes,
-               const sim::Sample& sample, uint64_t seq, int64_t wall_time_ns) override;
+  void OnState(const std::string& session_id, uint32_t run,
+               const std::vector<std::string>& parachutes, const sim::Sample& sample, uint64_t seq,
+               int64_t wall_time_ns) override;
   void OnEvent(const session::SessionInfoView& info, const session::SessionEvent& event,
                int64_t wall_time_ns) override;
   void OnInfo(const session::SessionInfoView& info, int64_t wall_time_ns) override;

@@ -185,6 +185,20 @@ TEST_F(ServerTest, LockstepStepReturnsTheStateAfterTheStepAndTheStreamAgrees) {
     EXPECT_EQ(streamed.back().sim_time_s, r.result_state->sim_time_s);
     EXPECT_EQ(streamed.back().altitude_m, r.result_state->altitude_m);
     EXPECT_EQ(streamed.back().q_deg_s, r.result_state->q_deg_s);
+    // The very sample: its run, seq and the wall time it was streamed with.
+    EXPECT_EQ(streamed.back().run, r.result_state->run);
+    EXPECT_EQ(streamed.back().seq, r.result_state->seq);
+    EXPECT_EQ(streamed.back().wall_time_ns, r.result_state->wall_time_ns);
+  }
+  // A GET later carries that sample too, not one stamped with the GET's own time.
+  std::this_thread::sleep_for(50ms);
+  const client::ReplyResult got = Must(client_->GetSession("ls"));
+  ASSERT_TRUE(got.result_state.has_value());
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(got.result_state->seq, streamed.back().seq);
+    EXPECT_EQ(got.result_state->wall_time_ns, streamed.back().wall_time_ns);
+    EXPECT_LT(got.result_state->wall_time_ns, got.wall_time_ns - 40000000);  // 40 ms before
   }
   Must(client_->Delete("ls"));
 }
@@ -848,8 +862,11 @@ TEST(ServerLifecycleTest, SigtermShutsDownCleanlyWithCompleteRecordings) {
 TEST(ServerLifecycleTest, ARecordedSessionIsReplayedAsAStream) {
   Server server = StartServer("rep" + std::to_string(getpid()), testing::TestDomain(70));
   auto c = MakeClient(server);
+  Must(c->Create(Lockstep("before")));  // takes run 1: the flight's is 2
   Must(c->Create(Lockstep("flight")));
   const client::ReplyResult last = Must(c->Step("flight", 300));  // 3 s at 100 Hz
+  ASSERT_TRUE(last.result_state.has_value());
+  EXPECT_EQ(last.result_state->run, 2u);
   c.reset();
   server.process->Terminate();
   ASSERT_TRUE(server.process->Wait(20s).has_value());
@@ -885,7 +902,9 @@ TEST(ServerLifecycleTest, ARecordedSessionIsReplayedAsAStream) {
   for (size_t i = 1; i < received.size(); ++i) {
     EXPECT_NEAR(received[i].sim_time_s - received[i - 1].sim_time_s, 0.05, 1e-6);
   }
-  // The end of the replay is the state the server stepped to (to the CSV's 9 digits).
+  // The end of the replay is the state the server stepped to (to the CSV's 9 digits), as the
+  // run the recording's folder names.
+  EXPECT_EQ(received.back().run, last.result_state->run);
   EXPECT_NEAR(received.back().sim_time_s, last.result_state->sim_time_s, 1e-6);
   EXPECT_NEAR(received.back().altitude_m, last.result_state->altitude_m,
               1e-8 * last.result_state->altitude_m);
@@ -924,9 +943,136 @@ TEST(ServerLifecycleTest, AKilledServersRecordingIsWholeAndARestartDoesNotOverwr
   const std::vector<std::string> restarted = Lines(runs[1] + "/state.csv", &whole);
   EXPECT_TRUE(whole);
   EXPECT_EQ(restarted.size(), 1u + 11u);
-  // Both runs are number 1 of a session "rec"; the names say which started first.
-  EXPECT_NE(runs[0].find("-run-1"), std::string::npos) << runs[0];
-  EXPECT_NE(runs[1].find("-run-1"), std::string::npos) << runs[1];
+  // The restarted server numbers its runs above the killed one's, which it read from the data
+  // directory: run 1, then run 2.
+  EXPECT_EQ(runs[0].substr(runs[0].size() - 6), "-run-1") << runs[0];
+  EXPECT_EQ(runs[1].substr(runs[1].size() - 6), "-run-2") << runs[1];
+}
+
+// A session id used again (DELETE and CREATE, RESET, a restart of the server on its data
+// directory) gets a new run each time, so that a display can tell the old samples from the new:
+// (run, seq) never repeats for (server, session), and seq restarts at 1 with every CREATE.
+TEST(ServerLifecycleTest, AReusedSessionIdStartsANewRunEveryTimeAndRestartsDoNotReuseOne) {
+  const std::string id = "runs" + std::to_string(getpid());
+  const int domain = testing::TestDomain(90);
+  std::vector<uint32_t> runs;
+  std::mutex mutex;
+  std::vector<client::StateSample> streamed;
+  std::vector<client::EventSample> events;
+  uint64_t first_step_seq = 0;
+  {
+    Server server = StartServer(id, domain);
+    auto c = MakeClient(server);
+    client::SubscriptionCallbacks callbacks;
+    callbacks.on_state = [&](const client::StateSample& s) {
+      std::lock_guard<std::mutex> lock(mutex);
+      streamed.push_back(s);
+    };
+    callbacks.on_event = [&](const client::EventSample& e) {
+      std::lock_guard<std::mutex> lock(mutex);
+      events.push_back(e);
+    };
+    client::SubscribeOptions every;
+    every.state_history_depth = 256;
+    auto sub = c->Subscribe("parasim/" + id + "/s1/*", callbacks, every);
+    ASSERT_TRUE(sub.ok()) << sub.status().ToString();
+    std::this_thread::sleep_for(500ms);
+    // Until the subscriber has a state of the run and its first event (seq 1): a new session's
+    // writers are discovered anew, which a loaded machine may take longer for than a lifetime.
+    auto wait_for_run = [&](uint32_t run, uint64_t first_event_seq) {
+      const auto deadline = std::chrono::steady_clock::now() + 10s;
+      while (std::chrono::steady_clock::now() < deadline) {
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          const bool state =
+              std::any_of(streamed.begin(), streamed.end(),
+                          [&](const client::StateSample& s) { return s.run == run; });
+          const bool event =
+              std::any_of(events.begin(), events.end(), [&](const client::EventSample& e) {
+                return e.run == run && e.seq == first_event_seq;
+              });
+          if (state && event) return;
+        }
+        std::this_thread::sleep_for(10ms);
+      }
+      ADD_FAILURE() << "run " << run << " did not reach the subscriber";
+    };
+    for (int lifetime = 0; lifetime < 2; ++lifetime) {
+      const client::ReplyResult created = Must(c->Create(Lockstep("s1")));
+      ASSERT_EQ(created.sessions.size(), 1u);
+      runs.push_back(created.sessions[0].run);
+      const client::ReplyResult stepped = Must(c->Step("s1", 10));
+      ASSERT_TRUE(stepped.result_state.has_value());
+      EXPECT_EQ(stepped.result_state->run, runs.back());
+      // The same mission and commands: the same seq, counted from 1 again.
+      if (lifetime == 0) first_step_seq = stepped.result_state->seq;
+      EXPECT_EQ(stepped.result_state->seq, first_step_seq);
+      wait_for_run(runs.back(), 1);
+      if (lifetime == 0) Must(c->Delete("s1"));
+    }
+    const client::ReplyResult reset = Must(c->Reset("s1"));
+    ASSERT_TRUE(reset.result_state.has_value());
+    runs.push_back(reset.result_state->run);
+    EXPECT_EQ(reset.sessions.at(0).run, runs.back());
+    EXPECT_GT(reset.result_state->seq, first_step_seq) << "seq goes on across a RESET";
+    // The stream says so too (the reset run's events go on from the last seq of the run before).
+    {
+      const auto deadline = std::chrono::steady_clock::now() + 10s;
+      while (std::chrono::steady_clock::now() < deadline) {
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!streamed.empty() && streamed.back().run == runs.back()) break;
+        }
+        std::this_thread::sleep_for(10ms);
+      }
+    }
+    sub.value().Stop();
+    c.reset();
+    server.process->Terminate();
+    ASSERT_TRUE(server.process->Wait(20s).has_value());
+  }
+  {
+    Server again = StartServer(id, domain, /*keep_data=*/true);
+    auto c = MakeClient(again);
+    const client::ReplyResult created = Must(c->Create(Lockstep("s1")));
+    ASSERT_EQ(created.sessions.size(), 1u);
+    runs.push_back(created.sessions[0].run);
+    ASSERT_TRUE(created.result_state.has_value());
+    EXPECT_EQ(created.result_state->seq, 1u);
+    c.reset();
+    again.process->Terminate();
+    ASSERT_TRUE(again.process->Wait(20s).has_value());
+  }
+  ASSERT_EQ(runs.size(), 4u);
+  for (size_t i = 1; i < runs.size(); ++i) EXPECT_GT(runs[i], runs[i - 1]) << i;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    ASSERT_FALSE(streamed.empty());
+    EXPECT_EQ(streamed.back().run, runs[2]);
+    std::set<std::pair<uint32_t, uint64_t>> seen;
+    std::set<uint32_t> stream_runs;
+    for (const client::StateSample& s : streamed) {
+      EXPECT_TRUE(seen.insert({s.run, s.seq}).second) << "run " << s.run << " seq " << s.seq;
+      stream_runs.insert(s.run);
+    }
+    EXPECT_EQ(stream_runs, (std::set<uint32_t>{runs[0], runs[1], runs[2]}));
+    std::set<std::pair<uint32_t, uint64_t>> seen_events;
+    for (const client::EventSample& e : events) {
+      EXPECT_TRUE(seen_events.insert({e.run, e.seq}).second) << e.name;
+      EXPECT_TRUE(e.run == runs[0] || e.run == runs[1] || e.run == runs[2]) << e.run;
+    }
+    // The first CREATE's events and the second's both start at seq 1, told apart by the run.
+    EXPECT_EQ(seen_events.count({runs[0], 1}), 1u);
+    EXPECT_EQ(seen_events.count({runs[1], 1}), 1u);
+  }
+  // One recording folder per run, named with its number.
+  const std::vector<std::string> folders =
+      RunFolders(::testing::TempDir() + "/parasim_it_" + id + "/s1");
+  ASSERT_EQ(folders.size(), runs.size());
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const std::string suffix = "-run-" + std::to_string(runs[i]);
+    EXPECT_EQ(folders[i].substr(folders[i].size() - suffix.size()), suffix) << folders[i];
+  }
 }
 
 TEST(ServerLifecycleTest, ClientsNoticeAKilledServerThroughLiveliness) {

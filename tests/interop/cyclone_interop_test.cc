@@ -257,6 +257,7 @@ void ExpectStateEquals(const Json& j, const client::StateSample& s) {
   SCOPED_TRACE("State seq " + std::to_string(s.seq));
   ExpectKeys(j, {"server_id",
                  "session_id",
+                 "run",
                  "seq",
                  "sim_time_s",
                  "wall_time_ns",
@@ -284,6 +285,7 @@ void ExpectStateEquals(const Json& j, const client::StateSample& s) {
                  "parachutes"});
   ExpectString(j, "server_id", s.server_id);
   ExpectString(j, "session_id", s.session_id);
+  ExpectUint(j, "run", s.run);
   ExpectUint(j, "seq", s.seq);
   ExpectDouble(j, "sim_time_s", s.sim_time_s);
   ExpectInt(j, "wall_time_ns", s.wall_time_ns);
@@ -334,11 +336,12 @@ void ExpectStateEquals(const Json& j, const client::StateSample& s) {
 
 void ExpectInfoEquals(const Json& j, const client::SessionInfoSample& s) {
   SCOPED_TRACE("SessionInfo seq " + std::to_string(s.seq));
-  ExpectKeys(j, {"server_id", "session_id", "seq", "sim_time_s", "wall_time_ns", "mission_name",
-                 "model", "clock_mode", "time_scale", "status", "fault_reason", "stream_rate_hz",
-                 "created_wall_time_ns", "key_expr_prefix"});
+  ExpectKeys(j, {"server_id", "session_id", "run", "seq", "sim_time_s", "wall_time_ns",
+                 "mission_name", "model", "clock_mode", "time_scale", "status", "fault_reason",
+                 "stream_rate_hz", "created_wall_time_ns", "key_expr_prefix"});
   ExpectString(j, "server_id", s.server_id);
   ExpectString(j, "session_id", s.session_id);
+  ExpectUint(j, "run", s.run);
   ExpectUint(j, "seq", s.seq);
   ExpectDouble(j, "sim_time_s", s.sim_time_s);
   ExpectInt(j, "wall_time_ns", s.wall_time_ns);

@@ -230,6 +230,7 @@ std::string ToJson(const parasim_idl_State& s) {
   j.BeginObject();
   j.KeyString("server_id", s.server_id);
   j.KeyString("session_id", s.session_id);
+  j.KeyUint("run", s.run);
   j.KeyUint("seq", s.seq);
   j.KeyDouble("sim_time_s", s.sim_time_s);
   j.KeyInt("wall_time_ns", s.wall_time_ns);
@@ -283,6 +284,7 @@ std::string ToJson(const parasim_idl_SessionInfo& s) {
   j.BeginObject();
   j.KeyString("server_id", s.server_id);
   j.KeyString("session_id", s.session_id);
+  j.KeyUint("run", s.run);
   j.KeyUint("seq", s.seq);
   j.KeyDouble("sim_time_s", s.sim_time_s);
   j.KeyInt("wall_time_ns", s.wall_time_ns);

@@ -34,8 +34,8 @@ struct SlowSink : ManagerSink {
   std::vector<std::string> deleted;
   std::map<std::string, SessionStatus> status;
 
-  void OnState(const std::string& id, const std::vector<std::string>&, const sim::Sample&, uint64_t,
-               int64_t) override {
+  void OnState(const std::string& id, uint32_t, const std::vector<std::string>&, const sim::Sample&,
+               uint64_t, int64_t) override {
     if (slow.count(id)) std::this_thread::sleep_for(state_delay);
     if (throwing.count(id)) throw std::runtime_error("the display's buffer broke");
   }

@@ -14,6 +14,8 @@
 #include <sstream>
 #include <thread>
 
+#include "mission/mission_loader.h"
+
 namespace parasim::session {
 namespace {
 
@@ -22,8 +24,8 @@ struct CountingSink : ManagerSink {
   std::map<std::string, int> states, infos;
   std::vector<std::string> deleted;
   std::map<std::string, SessionStatus> last_status;
-  void OnState(const std::string& session_id, const std::vector<std::string>&, const sim::Sample&,
-               uint64_t, int64_t) override {
+  void OnState(const std::string& session_id, uint32_t, const std::vector<std::string>&,
+               const sim::Sample&, uint64_t, int64_t) override {
     std::lock_guard<std::mutex> lock(mutex);
     ++states[session_id];
   }
@@ -80,8 +82,8 @@ int DataLines(const std::string& csv) {
 struct EventSink : ManagerSink {
   std::mutex mutex;
   std::vector<SessionEvent> events;
-  void OnState(const std::string&, const std::vector<std::string>&, const sim::Sample&, uint64_t,
-               int64_t) override {}
+  void OnState(const std::string&, uint32_t, const std::vector<std::string>&, const sim::Sample&,
+               uint64_t, int64_t) override {}
   void OnEvent(const SessionInfoView&, const SessionEvent& event, int64_t) override {
     std::lock_guard<std::mutex> lock(mutex);
     events.push_back(event);
@@ -374,13 +376,235 @@ TEST(SessionManagerTest, TwoServerLifetimesWithTheSameSessionIdsKeepBothRecordin
     ASSERT_TRUE(manager.Execute(step).status.ok());
     manager.Stop();
   }
+  // The second lifetime numbers its runs above the first's (rec 1, s1 2): 3 and 4.
   const std::vector<std::string> runs = RunFolders(dir + "/rec");
   ASSERT_EQ(runs.size(), 2u);
   EXPECT_EQ(runs[0], dir + "/rec/20251221T211402Z-run-1");
-  EXPECT_EQ(runs[1], dir + "/rec/20251221T211402Z-run-1-2");
+  EXPECT_EQ(runs[1], dir + "/rec/20251221T211402Z-run-3");
   EXPECT_EQ(DataLines(runs[0] + "/state.csv"), 11);  // t = 0 and 10 samples
   EXPECT_EQ(DataLines(runs[1] + "/state.csv"), 21);
-  EXPECT_EQ(RunFolders(dir + "/s1").size(), 2u);
+  EXPECT_EQ(RunFolders(dir + "/s1"),
+            (std::vector<std::string>{dir + "/s1/20251221T211402Z-run-2",
+                                      dir + "/s1/20251221T211402Z-run-4"}));
+}
+
+TEST(SessionManagerTest, ARunFolderNameThatIsTakenGetsTheNextFreeName) {
+  // Run numbers do not repeat, so only another writer (a second server on the same data
+  // directory) can have taken a name: the exclusive mkdir then moves on to the next.
+  const std::string dir = ::testing::TempDir() + "/parasim_taken_run_folder";
+  std::filesystem::remove_all(dir);
+  const auto mission = std::make_shared<const mission::Mission>(
+      mission::LoadMission(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml"));
+  StatusOr<std::unique_ptr<Session>> session = Session::Create(
+      "rec", mission, SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, {}, nullptr, 0);
+  ASSERT_TRUE(session.ok()) << session.status().ToString();
+  const int64_t wall_ns = int64_t{1766351642} * 1000000000;  // 2025-12-21T21:14:02Z
+  for (int i = 0; i < 3; ++i) {
+    Recorder recorder;
+    ASSERT_TRUE(recorder.Open(dir, **session, 7, wall_ns).ok());
+    ASSERT_TRUE(recorder.Finish().ok());
+  }
+  EXPECT_EQ(RunFolders(dir + "/rec"), (std::vector<std::string>{
+                                          dir + "/rec/20251221T211402Z-run-7",
+                                          dir + "/rec/20251221T211402Z-run-7-2",
+                                          dir + "/rec/20251221T211402Z-run-7-3",
+                                      }));
+  EXPECT_EQ(HighestRecordedRun(dir), 7u);
+}
+
+TEST(SessionManagerTest, RunFolderNamesParseToTheirRunNumber) {
+  EXPECT_EQ(RunOfFolderName("20251221T211402Z-run-1"), 1u);
+  EXPECT_EQ(RunOfFolderName("20251221T211402Z-run-42-3"), 42u);
+  EXPECT_EQ(RunOfFolderName("unknown-time-run-9"), 9u);
+  EXPECT_EQ(RunOfFolderName("run-5"), 5u);  // older servers
+  EXPECT_EQ(RunOfFolderName("20251221T211402Z-run-4294967295"), 4294967295u);
+  for (const char* not_a_run :
+       {"", "run-", "20251221T211402Z-run-", "20251221T211402Z-run-x", "20251221T211402Z-run-1-",
+        "20251221T211402Z-run-1-x", "20251221T211402Z-run-4294967296", "state.csv", "s1"}) {
+    EXPECT_EQ(RunOfFolderName(not_a_run), std::nullopt) << not_a_run;
+  }
+}
+
+TEST(SessionManagerTest, HighestRecordedRunReadsEverySessionFolderAndNothingElse) {
+  const std::string top = ::testing::TempDir() + "/parasim_highest_run";
+  std::filesystem::remove_all(top);
+  const std::string dir = top + "/data";
+  EXPECT_EQ(HighestRecordedRun(dir), 0u);  // no data directory yet
+  EXPECT_EQ(HighestRecordedRun(""), 0u);
+  for (const char* run : {"a/20251221T211402Z-run-3", "a/20251221T211403Z-run-12-2",
+                          "b/20251221T211404Z-run-7", "b/notes", "c"}) {
+    std::filesystem::create_directories(dir + "/" + run);
+  }
+  std::ofstream(dir + "/stray-run-99") << "a file at the top is no session folder\n";
+  // A linked session folder is refused by the recorder: what it points to is not counted.
+  std::filesystem::create_directories(top + "/elsewhere/20251221T211402Z-run-500");
+  std::filesystem::create_directory_symlink(top + "/elsewhere", dir + "/linked");
+  EXPECT_EQ(HighestRecordedRun(dir), 12u);
+}
+
+// Keeps the run, seq and wall time of every state the sink was given.
+struct StreamSink : ManagerSink {
+  struct Streamed {
+    std::string session_id;
+    uint32_t run;
+    uint64_t seq;
+    int64_t wall_ns;
+    sim::Sample sample;
+  };
+  std::mutex mutex;
+  std::vector<Streamed> states;
+  std::vector<SessionEvent> events;
+  void OnState(const std::string& session_id, uint32_t run, const std::vector<std::string>&,
+               const sim::Sample& sample, uint64_t seq, int64_t wall_ns) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    states.push_back({session_id, run, seq, wall_ns, sample});
+  }
+  void OnEvent(const SessionInfoView& info, const SessionEvent& event, int64_t) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(info.run, event.run) << event.name;
+    events.push_back(event);
+  }
+  void OnInfo(const SessionInfoView&, int64_t) override {}
+  void OnDeleted(const std::string&, int64_t) override {}
+  Streamed Last() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return states.back();
+  }
+  size_t count() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return states.size();
+  }
+};
+
+TEST(SessionManagerTest, RunNumbersNeverRepeatForASessionIdAndSeqRestartsWithEachSession) {
+  const std::string dir = ::testing::TempDir() + "/parasim_run_numbers";
+  std::filesystem::remove_all(dir);
+  StreamSink sink;
+  CommandRequest step = Simple(CommandKind::kStep, "s1");
+  step.step_samples = 10;
+  std::vector<uint32_t> runs;
+  uint64_t seq_before_reset = 0;
+  {
+    SessionManager manager(Options(dir), &sink);
+    EXPECT_EQ(manager.last_run(), 0u);
+    // CREATE s1, STEP, DELETE, CREATE s1 again, STEP, RESET.
+    for (int lifetime = 0; lifetime < 2; ++lifetime) {
+      const CommandResult created = manager.Execute(Create("s1"));
+      ASSERT_TRUE(created.status.ok()) << created.status.ToString();
+      ASSERT_EQ(created.sessions.size(), 1u);
+      runs.push_back(created.sessions[0].run);
+      EXPECT_EQ(created.state_run, runs.back());
+      EXPECT_EQ(created.state_seq, 1u) << "seq starts at 1 with every CREATE";
+      const CommandResult stepped = manager.Execute(step);
+      ASSERT_TRUE(stepped.status.ok()) << stepped.status.ToString();
+      EXPECT_EQ(stepped.state_run, runs.back());
+      EXPECT_GT(stepped.state_seq, 1u);
+      seq_before_reset = stepped.state_seq;
+      if (lifetime == 0) {
+        ASSERT_TRUE(manager.Execute(Simple(CommandKind::kDelete, "s1")).status.ok());
+      }
+    }
+    const CommandResult reset = manager.Execute(Simple(CommandKind::kReset, "s1"));
+    ASSERT_TRUE(reset.status.ok()) << reset.status.ToString();
+    runs.push_back(reset.sessions[0].run);
+    EXPECT_EQ(reset.state_run, runs.back());
+    EXPECT_GT(reset.state_seq, seq_before_reset) << "seq goes on across a RESET";
+    EXPECT_EQ(manager.last_run(), runs.back());
+    manager.Stop();
+  }
+  // A restart on the same data directory goes on above them.
+  {
+    SessionManager manager(Options(dir), &sink);
+    EXPECT_EQ(manager.last_run(), runs.back());
+    const CommandResult created = manager.Execute(Create("s1"));
+    ASSERT_TRUE(created.status.ok()) << created.status.ToString();
+    runs.push_back(created.sessions[0].run);
+    EXPECT_EQ(created.state_seq, 1u);
+    manager.Stop();
+  }
+  EXPECT_EQ(runs, (std::vector<uint32_t>{1, 2, 3, 4}));
+  // Every streamed state and event carries the run it belongs to, and (run, seq) only grows.
+  for (size_t i = 1; i < sink.states.size(); ++i) {
+    const StreamSink::Streamed& a = sink.states[i - 1];
+    const StreamSink::Streamed& b = sink.states[i];
+    EXPECT_TRUE(b.run > a.run || (b.run == a.run && b.seq == a.seq + 1))
+        << "state " << i << ": run " << a.run << " seq " << a.seq << " -> run " << b.run << " seq "
+        << b.seq;
+  }
+  for (size_t i = 1; i < sink.events.size(); ++i) {
+    const SessionEvent& a = sink.events[i - 1];
+    const SessionEvent& b = sink.events[i];
+    EXPECT_TRUE(b.run > a.run || (b.run == a.run && b.seq == a.seq + 1))
+        << b.name << ": run " << a.run << " seq " << a.seq << " -> run " << b.run << " seq "
+        << b.seq;
+  }
+  // One recording folder per run, named with it, and its session.yaml says which.
+  const std::vector<std::string> folders = RunFolders(dir + "/s1");
+  ASSERT_EQ(folders.size(), 4u);
+  for (size_t i = 0; i < folders.size(); ++i) {
+    const std::string suffix = "-run-" + std::to_string(runs[i]);
+    EXPECT_EQ(folders[i].substr(folders[i].size() - suffix.size()), suffix) << folders[i];
+    EXPECT_NE(
+        ReadFile(folders[i] + "/session.yaml").find("\nrun: " + std::to_string(runs[i]) + "\n"),
+        std::string::npos)
+        << folders[i];
+  }
+}
+
+TEST(SessionManagerTest, WithoutADataDirectoryRunsStillNeverRepeatWithinAServer) {
+  SessionManager manager(Options(), nullptr);
+  std::vector<uint32_t> runs;
+  for (int i = 0; i < 3; ++i) {
+    const CommandResult created = manager.Execute(Create("s1"));
+    ASSERT_TRUE(created.status.ok()) << created.status.ToString();
+    runs.push_back(created.sessions[0].run);
+    ASSERT_TRUE(manager.Execute(Simple(CommandKind::kDelete, "s1")).status.ok());
+  }
+  // Another session in between takes a number of its own.
+  ASSERT_TRUE(manager.Execute(Create("other")).status.ok());
+  const CommandResult again = manager.Execute(Create("s1"));
+  runs.push_back(again.sessions[0].run);
+  EXPECT_EQ(runs, (std::vector<uint32_t>{1, 2, 3, 5}));
+  manager.Stop();
+}
+
+TEST(SessionManagerTest, AReplysStateIsTheStreamsLatestSampleWithItsWallTime) {
+  StreamSink sink;
+  ManagerOptions options = Options();
+  // A wall clock that moves on at every reading: a reply stamped at its own time would differ.
+  auto wall_ns = std::make_shared<std::atomic<int64_t>>(int64_t{1766351642} * 1000000000);
+  options.clock = [wall_ns] { return wall_ns->fetch_add(1000000) + 1000000; };
+  SessionManager manager(options, &sink);
+  ASSERT_TRUE(manager.Execute(Create("g")).status.ok());
+  CommandRequest step = Simple(CommandKind::kStep, "g");
+  step.step_samples = 7;
+  const CommandResult stepped = manager.Execute(step);
+  ASSERT_TRUE(stepped.status.ok());
+  const StreamSink::Streamed last = sink.Last();
+  const size_t streamed = sink.count();
+  for (const CommandResult& r : {stepped, manager.Execute(Simple(CommandKind::kGet, "g")),
+                                 manager.Execute(Simple(CommandKind::kGet, "g"))}) {
+    ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+    ASSERT_TRUE(r.state.has_value());
+    EXPECT_EQ(r.state_run, last.run);
+    EXPECT_EQ(r.state_seq, last.seq);
+    EXPECT_EQ(r.state_wall_time_ns, last.wall_ns);
+    EXPECT_EQ(r.state->time_s, last.sample.time_s);
+    EXPECT_EQ(r.state->altitude_m, last.sample.altitude_m);
+    EXPECT_EQ(r.state->v_down_m_s, last.sample.v_down_m_s);
+  }
+  EXPECT_EQ(sink.count(), streamed) << "a GET publishes nothing";
+  EXPECT_NEAR(last.sample.time_s, 0.07, 1e-9);
+  // A refused command carries the stream's latest too, and publishes nothing.
+  CommandRequest deploy = Simple(CommandKind::kDeploy, "g");
+  deploy.parachute = "nothing";
+  const CommandResult refused = manager.Execute(deploy);
+  EXPECT_EQ(refused.status.code(), StatusCode::kNotFound);
+  ASSERT_TRUE(refused.state.has_value());
+  EXPECT_EQ(refused.state_seq, last.seq);
+  EXPECT_EQ(refused.state_wall_time_ns, last.wall_ns);
+  EXPECT_EQ(sink.count(), streamed);
+  manager.Stop();
 }
 
 TEST(SessionManagerTest, EveryRunOfASessionHasItsOwnFolder) {

@@ -371,6 +371,55 @@ TEST(SessionTest, SetChangesTheStreamRateAndTheWind) {
   EXPECT_GT(s->current().v_east_m_s, 10.0);  // drifting east with the wind
 }
 
+TEST(SessionTest, PublishCurrentStreamsAStateThatTheStreamRateSkippedOnce) {
+  RecordingSink sink;
+  auto s = Make(ClockMode::kRealTime, &sink, 1.0, 10.0);  // samples every 10 ms, streamed 100 ms
+  ASSERT_EQ(sink.states.size(), 1u);                      // the initial state
+  ASSERT_TRUE(s->Start(0).ok());
+  s->Tick(20 * 1000000);
+  EXPECT_NEAR(s->current().time_s, 0.02, 1e-9);
+  ASSERT_EQ(sink.states.size(), 1u) << "not due on the stream yet";
+  s->PublishCurrent(20 * 1000000);
+  ASSERT_EQ(sink.states.size(), 2u);
+  EXPECT_EQ(sink.states.back().seq, 2u);
+  EXPECT_EQ(sink.states.back().sample.time_s, s->current().time_s);
+  EXPECT_EQ(s->state_seq(), 2u);
+  s->PublishCurrent(21 * 1000000);
+  EXPECT_EQ(sink.states.size(), 2u) << "the stream's latest already";
+}
+
+TEST(SessionTest, ResetStartsANewRunAndTheSequencesGoOn) {
+  RecordingSink sink;
+  auto s = Make(ClockMode::kLockstep, &sink);
+  EXPECT_EQ(s->run_number(), 1u);
+  ASSERT_TRUE(s->Step(50, 0, 0).ok());
+  const uint64_t state_seq = s->state_seq();
+  const size_t events = sink.events.size();
+  ASSERT_GT(events, 0u);
+  ASSERT_TRUE(s->Reset(0).ok());
+  EXPECT_EQ(s->run_number(), 2u);
+  EXPECT_EQ(sink.states.back().seq, state_seq + 1);  // the new run's initial state
+  ASSERT_GT(sink.events.size(), events);
+  EXPECT_EQ(sink.events[events - 1].run, 1u);
+  EXPECT_EQ(sink.events[events].run, 2u);
+  EXPECT_EQ(sink.events[events].seq, sink.events[events - 1].seq + 1);
+  // With a shared issuer, the numbers come from it: two sessions never get the same one.
+  RunNumbers runs(41);
+  RecordingSink other_sink;
+  StatusOr<std::unique_ptr<Session>> a =
+      Session::Create("a", Ard(), SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, {},
+                      &other_sink, 0, &runs);
+  StatusOr<std::unique_ptr<Session>> b =
+      Session::Create("b", Ard(), SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, {},
+                      &other_sink, 0, &runs);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ((*a)->run_number(), 42u);
+  EXPECT_EQ((*b)->run_number(), 43u);
+  ASSERT_TRUE((*a)->Reset(0).ok());
+  EXPECT_EQ((*a)->run_number(), 44u);
+  EXPECT_EQ(runs.last_issued(), 44u);
+}
+
 TEST(SessionTest, ResetGoesBackToTheInitialState) {
   RecordingSink sink;
   auto s = Make(ClockMode::kLockstep, &sink);
@@ -378,7 +427,7 @@ TEST(SessionTest, ResetGoesBackToTheInitialState) {
   ASSERT_TRUE(s->Step(500, 0, 0).ok());
   ASSERT_TRUE(s->Reset(0).ok());
   EXPECT_EQ(s->status(), SessionStatus::kCreated);
-  EXPECT_EQ(s->run_number(), 2);
+  EXPECT_EQ(s->run_number(), 2u);
   EXPECT_EQ(s->current().time_s, 0.0);
   EXPECT_EQ(s->current().altitude_m, initial.altitude_m);
 }

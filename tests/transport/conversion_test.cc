@@ -48,9 +48,12 @@ idl::State RoundTrip(const idl::State& in) {
 TEST(ServerConversionTest, Sm2CanopyFieldsAreCopiedAndSurviveTheWire) {
   const sim::Sample s = SampleWith({Sm2Chute(0.0), Sm2Chute(100.0)});
   idl::State state;
-  FillIdlState("srv1", "s1", {"drogue", "main"}, s, 7, 1765700000000000000, &state);
+  FillIdlState("srv1", "s1", 4, {"drogue", "main"}, s, 7, 1765700000000000000, &state);
   const idl::State wire = RoundTrip(state);
   EXPECT_TRUE(wire == state);
+  EXPECT_EQ(wire.run(), 4u);
+  EXPECT_EQ(wire.seq(), 7u);
+  EXPECT_EQ(wire.wall_time_ns(), 1765700000000000000);
   ASSERT_EQ(wire.parachutes().size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
     SCOPED_TRACE("parachute " + std::to_string(i));
@@ -73,7 +76,7 @@ TEST(ServerConversionTest, SamplesWithoutCanopyAttitudeStreamZeros) {
   sim::ParachuteSample sm1 = Sm2Chute(0.0);
   sm1.has_canopy_attitude = false;  // an SM1 sample: the canopy fields are not its own
   idl::State state;
-  FillIdlState("srv1", "s1", {"drogue"}, SampleWith({sm1}), 1, 0, &state);
+  FillIdlState("srv1", "s1", 1, {"drogue"}, SampleWith({sm1}), 1, 0, &state);
   ASSERT_EQ(state.parachutes().size(), 1u);
   const idl::ParachuteState& p = state.parachutes()[0];
   EXPECT_EQ(p.riser_force_N(), sm1.riser_force_N);
@@ -86,15 +89,40 @@ TEST(ServerConversionTest, SamplesWithoutCanopyAttitudeStreamZeros) {
 
 TEST(ServerConversionTest, AReusedStateKeepsNoCanopyFieldOfAnEarlierSample) {
   idl::State state;  // one per stream, as the server reuses it
-  FillIdlState("srv1", "s1", {"drogue"}, SampleWith({Sm2Chute(0.0)}), 1, 0, &state);
+  FillIdlState("srv1", "s1", 1, {"drogue"}, SampleWith({Sm2Chute(0.0)}), 1, 0, &state);
   ASSERT_NE(state.parachutes()[0].canopy_pitch_deg(), 0.0);
-  FillIdlState("srv1", "s1", {"drogue"}, SampleWith({sim::ParachuteSample{}}), 2, 0, &state);
+  FillIdlState("srv1", "s1", 1, {"drogue"}, SampleWith({sim::ParachuteSample{}}), 2, 0, &state);
   ASSERT_EQ(state.parachutes().size(), 1u);
   EXPECT_EQ(state.parachutes()[0].canopy_alpha_deg(), 0.0);
   EXPECT_EQ(state.parachutes()[0].canopy_pitch_deg(), 0.0);
   EXPECT_EQ(state.parachutes()[0].bridle_force_N(), 0.0);
   EXPECT_EQ(state.parachutes()[0].stage(), -1);
   EXPECT_EQ(state.parachutes()[0].status(), idl::STOWED);
+}
+
+TEST(ServerConversionTest, EventsAndInfoCarryTheirRunAndAnAnomalyItsOwnKind) {
+  session::SessionInfoView info;
+  info.session_id = "s1";
+  info.run = 9;
+  info.seq = 4;
+  session::SessionEvent e;
+  e.run = 9;
+  e.seq = 17;
+  e.name = "anomaly";
+  e.kind = protocol::EventKind::kAnomaly;
+  e.parachute_name = "drogue";
+  e.message = "drogue riser stretched to 612 % strain (more than 50 %) at t = 1.2 s";
+  const idl::Event event = ToIdlEvent("srv1", info, e, 1765700000000000000);
+  EXPECT_EQ(event.kind(), idl::ANOMALY);
+  EXPECT_EQ(event.run(), 9u);
+  EXPECT_EQ(event.seq(), 17u);
+  EXPECT_EQ(event.parachute_name().to_string(), "drogue");
+  // The last enumerator of EventKind, appended: the ones before keep their positions.
+  EXPECT_EQ(static_cast<uint32_t>(idl::ANOMALY), 12u);
+  EXPECT_EQ(static_cast<uint32_t>(idl::COMMAND_APPLIED), 11u);
+  const idl::SessionInfo wire_info = ToIdlSessionInfo("srv1", info, 0);
+  EXPECT_EQ(wire_info.run(), 9u);
+  EXPECT_EQ(wire_info.seq(), 4u);
 }
 
 }  // namespace

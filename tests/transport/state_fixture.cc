@@ -43,6 +43,7 @@ idl::State MakeState(const std::string& server_id, const std::string& session_id
   idl::State s;
   s.server_id(server_id);
   s.session_id(session_id);
+  s.run(static_cast<uint32_t>(3 + seq % 5));
   s.seq(seq);
   s.sim_time_s(12.5 + k);
   s.wall_time_ns(INT64_C(1700000000123456789) + static_cast<std::int64_t>(seq));
@@ -90,6 +91,7 @@ std::vector<std::string> StateDifferences(const idl::State& a, const idl::State&
   std::vector<std::string> out;
   Compare(out, "server_id", a.server_id().to_string(), b.server_id().to_string());
   Compare(out, "session_id", a.session_id().to_string(), b.session_id().to_string());
+  Compare(out, "run", a.run(), b.run());
   Compare(out, "seq", a.seq(), b.seq());
   CompareDouble(out, "sim_time_s", a.sim_time_s(), b.sim_time_s());
   Compare(out, "wall_time_ns", a.wall_time_ns(), b.wall_time_ns());
