@@ -768,12 +768,10 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
   dds::Subscriber* events_subscriber = nullptr;
   dds::DataReader* server_reader = nullptr;
   dds::DataReader* events_reader = nullptr;
-  // The streamed state too: a GET reply's state has the same seq and values but the wall time
-  // of the reply; where the streamed sample of that seq arrived, it is returned instead, so that
-  // Get and a subscriber see the very same sample.
-  dds::DataReader* state_reader = nullptr;
-  // Likewise the catalog: LIST says which sessions are live, the streamed SessionInfo (the
-  // catalog entry every subscriber has) is what is returned for each where it arrived.
+  // A GET reply's state is the stream's latest sample itself (run, seq, values, wall time), so
+  // states come from the replies. The catalog: LIST says which sessions are live, the streamed
+  // SessionInfo (the catalog entry every subscriber has) is what is returned for each where it
+  // arrived.
   dds::DataReader* info_reader = nullptr;
   try {
     std::lock_guard<std::mutex> lock(impl_->dds_mutex);
@@ -781,7 +779,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
         {std::string(transport::kKeyRoot) + "/" + (named_server ? *named_server : "*")});
     server_reader = impl_->participant->CreateReader(server_subscriber, impl_->topics.server_info,
                                                      ReaderProfileFor(Stream::kServerInfo, false));
-    if (wants(Stream::kEvents) || wants(Stream::kState) || wants(Stream::kInfo)) {
+    if (wants(Stream::kEvents) || wants(Stream::kInfo)) {
       events_subscriber = impl_->participant->CreateSubscriber(plan.partitions);
     }
     if (wants(Stream::kEvents)) {
@@ -791,10 +789,6 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
     if (wants(Stream::kInfo)) {
       info_reader = impl_->participant->CreateReader(events_subscriber, impl_->topics.session_info,
                                                      ReaderProfileFor(Stream::kInfo, false));
-    }
-    if (wants(Stream::kState)) {
-      state_reader = impl_->participant->CreateReader(events_subscriber, impl_->topics.state,
-                                                      ReaderProfileFor(Stream::kState, false));
     }
   } catch (const transport::DdsError& e) {
     return InternalError(e.what());
@@ -806,7 +800,6 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
   std::map<std::string, ServerInfoSample> servers;
   std::set<dds::InstanceHandle_t> server_writers_delivered;
   using Key = std::pair<std::string, std::string>;
-  std::map<Key, StateSample> streamed;
   std::map<Key, SessionInfoSample> streamed_info;
   std::map<Key, std::vector<EventSample>> events;
   int server_matched = 0;
@@ -842,16 +835,6 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
         if (it == streamed_info.end() || it->second.seq <= out.seq) {
           streamed_info[key] = std::move(out);
         }
-      }
-    }
-    if (state_reader != nullptr) {
-      idl::State st;
-      while (state_reader->take_next_sample(&st, &info) == ReturnCode_t::RETCODE_OK) {
-        if (!info.valid_data) continue;
-        StateSample out = detail::FromIdl(st);
-        Key key{out.server_id, out.session_id};
-        auto it = streamed.find(key);
-        if (it == streamed.end() || it->second.seq <= out.seq) streamed[key] = std::move(out);
       }
     }
     if (events_reader != nullptr) {
@@ -966,15 +949,11 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
     return events_reader == nullptr || (events_matched >= static_cast<int>(event_sessions) &&
                                         Clock::now() - last_news >= kEventsQuiet);
   };
-  // The streamed copy of each answered state: usually here already (the GET came after it);
-  // waited for at most 200 ms, else the GET reply's copy is returned.
+  // The streamed copy of each catalog entry: usually here already (the answers came after it);
+  // waited for at most 200 ms, else the reply's copy is returned.
   const Clock::time_point stream_deadline = Clock::now() + std::chrono::milliseconds(200);
   auto streams_done = [&] {
     if (Clock::now() >= stream_deadline) return true;
-    for (const auto& [key, st] : states) {
-      const auto it = streamed.find(key);
-      if (it == streamed.end() || it->second.seq < st.seq) return false;
-    }
     if (info_reader != nullptr) {
       for (const auto& [key, in] : sessions) {
         if (streamed_info.count(key) == 0) return false;
@@ -1002,11 +981,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
     }
   }
 
-  for (auto& [key, s] : states) {
-    const auto it = streamed.find(key);
-    if (it != streamed.end() && it->second.seq == s.seq) s = std::move(it->second);
-    result.states.push_back(std::move(s));
-  }
+  for (auto& [key, s] : states) result.states.push_back(std::move(s));
   for (auto& [key, list] : events) {
     std::sort(list.begin(), list.end(),
               [](const EventSample& a, const EventSample& b) { return a.seq < b.seq; });
