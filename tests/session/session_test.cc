@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -194,9 +195,31 @@ TEST(SessionTest, DeployOpensTheParachuteAtTheCommandedTime) {
       << snatch->message;
 }
 
+// The first column of the kinds table under "## Events" in docs/protocol.md, in its order.
+std::vector<std::string> DocumentedEventKinds() {
+  std::ifstream in(std::string(PARASIM_SOURCE_DIR) + "/docs/protocol.md");
+  EXPECT_TRUE(in) << "cannot read docs/protocol.md";
+  std::vector<std::string> kinds;
+  std::string line;
+  bool in_section = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("## ", 0) == 0) in_section = line == "## Events";
+    if (!in_section || line.rfind("| ", 0) != 0) continue;
+    const std::string cell = line.substr(2, line.find(" |", 2) - 2);
+    if (cell == "kind" ||
+        cell.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ_") != std::string::npos) {
+      continue;  // the header
+    }
+    kinds.push_back(cell);
+  }
+  return kinds;
+}
+
 TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
-  // The ARD mission with a SET and an early DEPLOY of the main, run to the ground; and a copy
-  // whose timeline releases a stowed parachute, which faults its session.
+  // The ARD mission with a SET and an early DEPLOY of the main, run to the ground; a copy whose
+  // timeline releases a stowed parachute, which faults its session; and a copy whose drogue
+  // hangs on a riser as soft as a rubber band, stretched far beyond the plausible 50 % at its
+  // snatch: an anomaly.
   RecordingSink sink;
   auto s = Make(ClockMode::kLockstep, &sink);
   ASSERT_TRUE(s->Step(50, 0, 0).ok());
@@ -223,21 +246,37 @@ TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
   EXPECT_EQ((*f)->Step(200, 0, 0).code(), StatusCode::kSessionFaulted);
   EXPECT_EQ((*f)->status(), SessionStatus::kFaulted);
 
+  mission::Mission soft = *Ard();
+  soft.parachutes[0].suspension.riser_stiffness_N_m = 200;  // ARD's drogue: 1e5 N/m
+  RecordingSink soft_sink;
+  StatusOr<std::unique_ptr<Session>> a =
+      Session::Create("s3", std::make_shared<const mission::Mission>(soft),
+                      SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, {}, &soft_sink, 0);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  UntilCondition anomaly;
+  anomaly.kind = UntilCondition::Kind::kEvent;
+  anomaly.event = "anomaly";
+  ASSERT_TRUE((*a)->RunUntil(anomaly, 0).ok());
+  const SessionEvent* stretched = FindEvent(soft_sink, "anomaly");
+  ASSERT_NE(stretched, nullptr);
+  EXPECT_EQ(stretched->kind, EventKind::kAnomaly);
+  EXPECT_EQ(stretched->parachute_name, "drogue");
+  EXPECT_NE(stretched->message.find("drogue riser stretched to"), std::string::npos)
+      << stretched->message;
+
   std::vector<SessionEvent> events = sink.events;
   events.insert(events.end(), faulty_sink.events.begin(), faulty_sink.events.end());
-  // Every enumerator of idl/parasim.idl's EventKind, in its order.
-  const EventKind all[] = {EventKind::kTimelineEvent,
-                           EventKind::kParachuteDeployed,
-                           EventKind::kParachuteLineStretch,
-                           EventKind::kParachuteInflated,
-                           EventKind::kParachuteDisreefed,
-                           EventKind::kParachuteReleased,
-                           EventKind::kBridleCut,
-                           EventKind::kPeakLoad,
-                           EventKind::kTouchdown,
-                           EventKind::kSessionStatusChanged,
-                           EventKind::kSessionFault,
-                           EventKind::kCommandApplied};
+  events.insert(events.end(), soft_sink.events.begin(), soft_sink.events.end());
+  // Every enumerator of the protocol's EventKind table (which protocol_test checks against
+  // idl/parasim.idl), and the docs' table of event kinds lists exactly those: a kind added to the
+  // IDL and never produced, or promised by the docs and not in the IDL, fails here.
+  std::vector<EventKind> all;
+  for (size_t i = 0; i < protocol::kCount<EventKind>; ++i) {
+    all.push_back(static_cast<EventKind>(i));
+  }
+  std::vector<std::string> table_names, doc_names = DocumentedEventKinds();
+  for (EventKind kind : all) table_names.push_back(protocol::IdlName(kind));
+  EXPECT_EQ(doc_names, table_names);
   const std::vector<std::string> parachutes = s->parachute_names();
   for (EventKind kind : all) {
     int count = 0;
@@ -254,7 +293,7 @@ TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
             << e.name << ": '" << e.parachute_name << "'";
       }
     }
-    EXPECT_GT(count, 0) << "no event of kind " << static_cast<int>(kind);
+    EXPECT_GT(count, 0) << "no event of kind " << protocol::IdlName(kind);
   }
   // Both parachutes went through their inflations: one peak load per stage each.
   int drogue_peaks = 0, main_peaks = 0;
@@ -360,6 +399,55 @@ TEST(SessionTest, SetChangesTheStreamRateAndTheWind) {
   EXPECT_GT(s->current().v_east_m_s, 10.0);  // drifting east with the wind
 }
 
+TEST(SessionTest, PublishCurrentStreamsAStateThatTheStreamRateSkippedOnce) {
+  RecordingSink sink;
+  auto s = Make(ClockMode::kRealTime, &sink, 1.0, 10.0);  // samples every 10 ms, streamed 100 ms
+  ASSERT_EQ(sink.states.size(), 1u);                      // the initial state
+  ASSERT_TRUE(s->Start(0).ok());
+  s->Tick(20 * 1000000);
+  EXPECT_NEAR(s->current().time_s, 0.02, 1e-9);
+  ASSERT_EQ(sink.states.size(), 1u) << "not due on the stream yet";
+  s->PublishCurrent(20 * 1000000);
+  ASSERT_EQ(sink.states.size(), 2u);
+  EXPECT_EQ(sink.states.back().seq, 2u);
+  EXPECT_EQ(sink.states.back().sample.time_s, s->current().time_s);
+  EXPECT_EQ(s->state_seq(), 2u);
+  s->PublishCurrent(21 * 1000000);
+  EXPECT_EQ(sink.states.size(), 2u) << "the stream's latest already";
+}
+
+TEST(SessionTest, ResetStartsANewRunAndTheSequencesGoOn) {
+  RecordingSink sink;
+  auto s = Make(ClockMode::kLockstep, &sink);
+  EXPECT_EQ(s->run_number(), 1u);
+  ASSERT_TRUE(s->Step(50, 0, 0).ok());
+  const uint64_t state_seq = s->state_seq();
+  const size_t events = sink.events.size();
+  ASSERT_GT(events, 0u);
+  ASSERT_TRUE(s->Reset(0).ok());
+  EXPECT_EQ(s->run_number(), 2u);
+  EXPECT_EQ(sink.states.back().seq, state_seq + 1);  // the new run's initial state
+  ASSERT_GT(sink.events.size(), events);
+  EXPECT_EQ(sink.events[events - 1].run, 1u);
+  EXPECT_EQ(sink.events[events].run, 2u);
+  EXPECT_EQ(sink.events[events].seq, sink.events[events - 1].seq + 1);
+  // With a shared issuer, the numbers come from it: two sessions never get the same one.
+  RunNumbers runs(41);
+  RecordingSink other_sink;
+  StatusOr<std::unique_ptr<Session>> a =
+      Session::Create("a", Ard(), SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, {},
+                      &other_sink, 0, &runs);
+  StatusOr<std::unique_ptr<Session>> b =
+      Session::Create("b", Ard(), SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, {},
+                      &other_sink, 0, &runs);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ((*a)->run_number(), 42u);
+  EXPECT_EQ((*b)->run_number(), 43u);
+  ASSERT_TRUE((*a)->Reset(0).ok());
+  EXPECT_EQ((*a)->run_number(), 44u);
+  EXPECT_EQ(runs.last_issued(), 44u);
+}
+
 TEST(SessionTest, ResetGoesBackToTheInitialState) {
   RecordingSink sink;
   auto s = Make(ClockMode::kLockstep, &sink);
@@ -367,7 +455,7 @@ TEST(SessionTest, ResetGoesBackToTheInitialState) {
   ASSERT_TRUE(s->Step(500, 0, 0).ok());
   ASSERT_TRUE(s->Reset(0).ok());
   EXPECT_EQ(s->status(), SessionStatus::kCreated);
-  EXPECT_EQ(s->run_number(), 2);
+  EXPECT_EQ(s->run_number(), 2u);
   EXPECT_EQ(s->current().time_s, 0.0);
   EXPECT_EQ(s->current().altitude_m, initial.altitude_m);
 }
