@@ -206,7 +206,7 @@ double TimedStep(parasim::client::Client& client, const std::string& session) {
 
 // A sink that drops everything: the in-process share has no transport.
 struct NullSink : parasim::session::ManagerSink {
-  void OnState(const std::string&, const std::vector<std::string>&, const parasim::sim::Sample&,
+  void OnState(const std::string&, uint32_t, const std::vector<std::string>&, const parasim::sim::Sample&,
                uint64_t, int64_t) override {}
   void OnEvent(const parasim::session::SessionInfoView&, const parasim::session::SessionEvent&,
                int64_t) override {}

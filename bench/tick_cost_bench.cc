@@ -20,7 +20,7 @@ namespace session = parasim::session;
 using Clock = std::chrono::steady_clock;
 
 struct NullSink : session::ManagerSink {
-  void OnState(const std::string&, const std::vector<std::string>&, const parasim::sim::Sample&,
+  void OnState(const std::string&, uint32_t, const std::vector<std::string>&, const parasim::sim::Sample&,
                uint64_t, int64_t) override {}
   void OnEvent(const session::SessionInfoView&, const session::SessionEvent&, int64_t) override {}
   void OnInfo(const session::SessionInfoView&, int64_t) override {}

@@ -82,6 +82,7 @@ struct ServerBridge::Impl {
     std::chrono::steady_clock::time_point due;
   };
   std::deque<Retired> retired;
+  static constexpr size_t kMaxRetired = 16;
 
   void DestroyRetired(bool all) {
     std::lock_guard<std::mutex> lock(writers_mutex);
@@ -365,6 +366,13 @@ void ServerBridge::OnDeleted(const std::string& session_id, int64_t wall_time_ns
     impl_->writers.erase(it);
     impl_->retired.push_back(
         {w.publisher, std::chrono::steady_clock::now() + std::chrono::seconds(2)});
+    // Under create/delete churn the grace would keep hundreds of publishers alive at once, and
+    // the memory they held stays with the process after they go (the allocator cannot give
+    // back what is fragmented): the oldest beyond kMaxRetired go now, their dispose long sent.
+    while (impl_->retired.size() > Impl::kMaxRetired) {
+      impl_->participant->DestroyPublisher(impl_->retired.front().publisher);
+      impl_->retired.pop_front();
+    }
   }
   idl::SessionInfo key;
   key.server_id(impl_->options.server_id);
