@@ -134,7 +134,7 @@ class Session {
   /// START and RESUME. A real-time session's clock starts `phase` (0 <= phase < 1) of one
   /// stream period after `wall_now_ns`: the manager gives sessions different phases, so that
   /// sessions started together publish at different instants of the period instead of all at
-  /// once (docs/server.md, "Real-time sessions"). Other clock modes ignore it.
+  /// once (docs/protocol.md, "How the server runs commands"). Other clock modes ignore it.
   Status Start(int64_t wall_now_ns, double phase = 0);
   Status Pause(int64_t wall_now_ns);
   Status Resume(int64_t wall_now_ns, double phase = 0);
