@@ -17,7 +17,7 @@
 #include <thread>
 #include <vector>
 
-#include "client/parasim_client.h"
+#include "parasim/client/parasim_client.h"
 
 extern char** environ;
 

@@ -35,8 +35,8 @@
 #include <thread>
 #include <vector>
 
-#include "client/parasim_client.h"
 #include "parasim.h"
+#include "parasim/client/parasim_client.h"
 #include "transport/fastdds_log.h"
 #include "transport/participant.h"
 #include "transport/qos.h"

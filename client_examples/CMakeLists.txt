@@ -1,13 +1,18 @@
 # The client side of parasim: a library that hides DDS behind plain C++ types, and the example
 # programs built on it. Only the library's .cc files that talk to DDS include Fast DDS headers;
-# the programs include parasim_client.h alone.
+# the programs include "parasim/client/parasim_client.h" alone.
 add_library(parasim_client
   client/idl_conversions.cc
   client/names.cc
   client/parasim_client.cc
   client/subscription_plan.cc
 )
-target_include_directories(parasim_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The public header has an include root of its own (client/include): users see
+# "parasim/client/..." and nothing else of the library; its internal headers ("client/...")
+# are private to it.
+target_include_directories(parasim_client
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/client/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(parasim_client
   PUBLIC parasim_common
   PRIVATE parasim_transport parasim_warnings)

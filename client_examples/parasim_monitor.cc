@@ -28,7 +28,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "client/parasim_client.h"
+#include "parasim/client/parasim_client.h"
 #include "tools/format.h"
 
 namespace {

@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <string>
 
-#include "client/parasim_client.h"
 #include "common/status.h"
 #include "parasim.h"
+#include "parasim/client/parasim_client.h"
 
 namespace parasim::client::detail {
 

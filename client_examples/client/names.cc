@@ -6,7 +6,7 @@
 #include <cctype>
 #include <string>
 
-#include "client/parasim_client.h"
+#include "parasim/client/parasim_client.h"
 
 namespace parasim::client {
 

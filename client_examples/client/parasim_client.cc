@@ -1,7 +1,7 @@
 // The DDS side of parasim_client: participant, readers and writers, WaitSet threads, request
 // matching. Conversions live in idl_conversions.cc, key-expression decisions in
 // subscription_plan.cc.
-#include "client/parasim_client.h"
+#include "parasim/client/parasim_client.h"
 
 #include <algorithm>
 #include <atomic>

@@ -7,8 +7,8 @@
 #include <string_view>
 #include <vector>
 
-#include "client/parasim_client.h"
 #include "common/status.h"
+#include "parasim/client/parasim_client.h"
 #include "transport/key_expr.h"
 #include "transport/topics.h"
 

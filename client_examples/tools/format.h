@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "client/parasim_client.h"
+#include "parasim/client/parasim_client.h"
 
 namespace parasim::tools {
 

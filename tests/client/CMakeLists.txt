@@ -2,6 +2,8 @@
 # traffic, then the library against a fake server process over loopback.
 parasim_add_test(client_unit_test SOURCES client_unit_test.cc
                  LIBS parasim_client parasim_client_tools parasim_transport)
+# The unit test also reaches the library's internal headers (client/idl_conversions.h...).
+target_include_directories(client_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/client_examples)
 
 # The fake server: canned replies to LIST/GET/CREATE, State/SessionInfo/Event for its sessions.
 add_executable(parasim_fake_server fake_server.cc)

@@ -21,8 +21,8 @@
 
 #include <gtest/gtest.h>
 
-#include "client/parasim_client.h"
 #include "loopback_fixture.h"
+#include "parasim/client/parasim_client.h"
 
 namespace parasim::client {
 namespace {

@@ -11,8 +11,8 @@
 #include <gtest/gtest.h>
 
 #include "client/idl_conversions.h"
-#include "client/parasim_client.h"
 #include "client/subscription_plan.h"
+#include "parasim/client/parasim_client.h"
 #include "tools/format.h"
 #include "transport/key_expr.h"
 

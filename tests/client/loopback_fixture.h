@@ -30,7 +30,7 @@
 
 #include <gtest/gtest.h>
 
-#include "client/parasim_client.h"
+#include "parasim/client/parasim_client.h"
 #include "test_utilities/child_process.h"
 #include "test_utilities/test_domain.h"
 

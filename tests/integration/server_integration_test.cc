@@ -14,7 +14,7 @@
 #include <sstream>
 #include <thread>
 
-#include "client/parasim_client.h"
+#include "parasim/client/parasim_client.h"
 #include "process.h"
 
 namespace parasim {

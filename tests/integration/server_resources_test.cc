@@ -13,7 +13,7 @@
 #include <sstream>
 #include <string>
 
-#include "client/parasim_client.h"
+#include "parasim/client/parasim_client.h"
 #include "process.h"
 #include "test_utilities/test_domain.h"
 

@@ -20,8 +20,8 @@
 #include <utility>
 #include <vector>
 
-#include "client/parasim_client.h"
 #include "integration/process.h"
+#include "parasim/client/parasim_client.h"
 
 namespace parasim {
 namespace {
