@@ -1,6 +1,6 @@
-// The DDS side of parasim_client: participant, readers and writers, WaitSet threads, request
-// matching. Conversions live in idl_conversions.cc, key-expression decisions in
-// subscription_plan.cc.
+// The DDS side of parasim_client: participant, readers and writers, the Client's three threads
+// (its WaitSet thread, the intake, the dispatch thread), request matching, pull handlers.
+// Conversions live in idl_conversions.cc, key-expression decisions in subscription_plan.cc.
 #include "parasim/client/parasim_client.h"
 
 #include <algorithm>
@@ -9,8 +9,11 @@
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
+#include <exception>
 #include <future>
 #include <initializer_list>
+#include <list>
 #include <map>
 #include <mutex>
 #include <set>
@@ -18,6 +21,7 @@
 #include <thread>
 #include <tuple>
 #include <utility>
+#include <variant>
 
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
@@ -121,11 +125,117 @@ struct SampleKey {
   std::string session_id;
 };
 
+// "parasim/<server>/<session>/<stream>", or "parasim/<server>/server": the key_expr() of a
+// sample of that stream with those ids.
+std::string KeyText(Stream stream, const SampleKey& key) {
+  if (stream == Stream::kServerInfo) return "parasim/" + key.server_id + "/server";
+  return "parasim/" + key.server_id + "/" + key.session_id + "/" + ToString(stream);
+}
+
+// The Client's dispatch thread: runs the tasks posted to it one at a time, in order. Tasks are
+// application callbacks; nothing here holds a lock while one runs, so a callback may post again
+// or call any Client method. On Shutdown, tasks not yet started are dropped unless must_run
+// (CallAsync completions, which are promised to run exactly once); those run even if posted
+// after the thread has ended (then on the posting thread).
+class Dispatcher {
+ public:
+  void Start() {
+    thread_ = std::thread([this] { Run(); });
+    thread_id_ = thread_.get_id();
+  }
+
+  void Post(std::function<void()> task, bool must_run = false) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!finished_) {
+        if (stopping_ && !must_run) return;
+        tasks_.push_back(Task{std::move(task), must_run});
+        cv_.notify_one();
+        return;
+      }
+    }
+    if (must_run) RunGuarded(task);
+  }
+
+  bool OnThread() const { return std::this_thread::get_id() == thread_id_; }
+
+  void Shutdown() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stopping_) return;
+      stopping_ = true;
+      cv_.notify_one();
+    }
+    if (thread_.joinable()) {
+      if (OnThread()) {
+        std::fprintf(stderr,
+                     "parasim_client: a Client was destroyed from one of its own callbacks; that "
+                     "would join its dispatch thread from itself\n");
+        std::abort();
+      }
+      thread_.join();
+    }
+    std::deque<Task> left;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      finished_ = true;
+      left.swap(tasks_);
+    }
+    for (Task& t : left) {
+      if (t.must_run) RunGuarded(t.run);
+    }
+  }
+
+ private:
+  struct Task {
+    std::function<void()> run;
+    bool must_run = false;
+  };
+
+  static void RunGuarded(const std::function<void()>& task) {
+    try {
+      task();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "parasim_client: a callback threw: %s\n", e.what());
+    } catch (...) {
+      std::fprintf(stderr, "parasim_client: a callback threw a non-standard exception\n");
+    }
+  }
+
+  void Run() {
+    while (true) {
+      Task task;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [&] { return stopping_ || !tasks_.empty(); });
+        if (tasks_.empty()) return;  // stopping, nothing left
+        task = std::move(tasks_.front());
+        tasks_.pop_front();
+        if (stopping_ && !task.must_run) continue;
+      }
+      RunGuarded(task.run);
+    }
+  }
+
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Task> tasks_;
+  bool stopping_ = false;
+  bool finished_ = false;  // the thread has ended: must_run tasks run on the poster
+  std::thread thread_;
+  std::thread::id thread_id_;
+};
+
 }  // namespace
 
 // =============================================================================================
 // Client::Impl: the participant and the client's own endpoints (commands, replies, ServerInfo of
-// its server), with one WaitSet thread serving them.
+// its server) with the WaitSet thread serving them; the intake thread that reads every
+// subscription; the dispatch thread that runs every callback.
+//
+// Locks, in the order they may be taken: intake_mutex, then a Subscription's mutex, then a pull
+// handler's or the dispatcher's; dds_mutex, then `mutex`. No lock is held while application code
+// runs, and no internal thread ever waits for the dispatch thread.
 
 struct Client::Impl {
   explicit Impl(ClientOptions opts);
@@ -155,10 +265,26 @@ struct Client::Impl {
     Clock::time_point sent;
   };
 
-  void Shutdown();  // stops the thread; the participant stays until the last Subscription goes
+  // Stops the three threads and completes every CallAsync still waiting with CANCELLED; the
+  // participant stays until the last Subscription goes.
+  void Shutdown();
   void Run();
   void HandleReplies(ServerLink& link);
   void HandleMatches(ServerLink& link);
+  // CallAsync: registers the call and writes it now if the link is matched, else once it is
+  // (HandleMatches). `done` is called exactly once, from an internal thread (never from here),
+  // and must not block.
+  using Completion = std::function<void(StatusOr<ReplyResult>)>;
+  void StartAsync(const std::string& server_id, const CommandRequest& request,
+                  std::chrono::milliseconds timeout, Completion done);
+  // Writes `command` of the registered async call `request_id`; completes it on failure.
+  void WriteAsync(ServerLink& link, const std::string& request_id, const idl::Command& command);
+  // Completes the async calls whose deadline has passed; returns the time to the next deadline.
+  Clock::duration ExpireAsync();
+  // The intake thread: takes the samples of every registered subscription.
+  void RunIntake();
+  void Register(const std::shared_ptr<Subscription::Impl>& sub);
+  void Unregister(const Subscription::Impl* sub);
   ServerLink& LinkFor(const std::string& server_id);  // throws DdsError
   std::vector<ServerLink*> Links() const;
   std::chrono::milliseconds Resolve(std::chrono::milliseconds timeout) const {
@@ -192,14 +318,36 @@ struct Client::Impl {
 
   dds::WaitSet waitset;
   dds::GuardCondition stop;
+  dds::GuardCondition wake;  // a CallAsync deadline to wait for
   std::thread thread;
-  bool shut_down = false;
 
-  // Everything below is guarded by `mutex`; `cv` signals matches and replies.
+  // The intake: one WaitSet over the readers of every live Subscription; intake_mutex guards
+  // `intake` and is held while the thread takes samples, so that a Subscription unregistered
+  // under it is no longer touched.
+  dds::WaitSet intake_waitset;
+  dds::GuardCondition intake_stop;
+  std::thread intake_thread;
+  std::mutex intake_mutex;
+  std::vector<std::shared_ptr<Subscription::Impl>> intake;
+  bool intake_closed = false;  // under intake_mutex: Shutdown has run
+
+  Dispatcher dispatcher;
+
+  // Everything below is guarded by `mutex`; `cv` signals matches, replies and shutdown.
   struct Pending {
     std::optional<ReplyResult> reply;
     Clock::time_point received;
+    // CallAsync only (`done` set): completed by whichever thread resolves it, then erased.
+    Completion done;
+    ServerLink* link = nullptr;
+    CommandKind kind = CommandKind::kList;
+    std::string session_id;
+    std::chrono::milliseconds timeout{0};
+    std::optional<idl::Command> unsent;  // waiting for the link to match
+    Clock::time_point sent;
   };
+  bool shut_down = false;
+  std::multimap<Clock::time_point, std::string> async_deadlines;  // -> request id
   mutable std::mutex mutex;
   std::condition_variable cv;
   std::map<std::string, std::unique_ptr<ServerLink>> links;  // by server id, never erased
@@ -215,6 +363,38 @@ struct Client::Impl {
   std::function<void(const ServerLost&)> on_lost;
   std::function<void(const std::string&)> on_alive;
 };
+
+namespace {
+
+Status NoServer(const ClientOptions& options, const std::string& server_id, int reply_matched,
+                int command_matched, std::chrono::milliseconds timeout) {
+  std::string detail;
+  if (reply_matched > 0) {
+    detail = "; its reply writer was found but no command reader";
+  } else if (command_matched > 0) {
+    detail = "; its command reader was found but no reply writer";
+  }
+  return Status(StatusCode::kUnavailable,
+                "no parasim server with id '" + server_id + "' on domain " +
+                    std::to_string(options.domain_id) + " (nothing matched in partition parasim/" +
+                    server_id + " within " + std::to_string(Ms(timeout)) + " ms" + detail +
+                    "; is the server running with that id and domain, and is --loopback given "
+                    "to both or neither?)");
+}
+
+Status NoReply(const std::string& server_id, CommandKind kind, const std::string& session_id,
+               const std::string& request_id, std::chrono::milliseconds timeout) {
+  return Status(StatusCode::kDeadlineExceeded,
+                "no reply from parasim server '" + server_id + "' to " + ToString(kind) +
+                    (session_id.empty() ? "" : " " + session_id) + " (request " + request_id +
+                    ") within " + std::to_string(Ms(timeout)) + " ms");
+}
+
+Status ShutDown() {
+  return Status(StatusCode::kCancelled, "the parasim client was destroyed before the reply came");
+}
+
+}  // namespace
 
 Client::Impl::Impl(ClientOptions opts) : options(std::move(opts)) {
   if (Status s = transport::ValidateChunk(options.server_id, "server id"); !s.ok()) {
@@ -264,6 +444,10 @@ Client::Impl::Impl(ClientOptions opts) : options(std::move(opts)) {
   AttachStatus(waitset, watch_automatic, kReaderStatuses);
   AttachStatus(waitset, watch_manual, kReaderStatuses);
   waitset.attach_condition(stop);
+  waitset.attach_condition(wake);
+  intake_waitset.attach_condition(intake_stop);
+  dispatcher.Start();
+  intake_thread = std::thread([this] { RunIntake(); });
   thread = std::thread([this] { Run(); });
 }
 
@@ -313,29 +497,63 @@ Client::Impl::~Impl() {
 }
 
 void Client::Impl::Shutdown() {
-  if (shut_down) return;
-  shut_down = true;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (shut_down) return;
+    shut_down = true;  // a Call waiting now ends with CANCELLED
+    cv.notify_all();
+  }
   stop.set_trigger_value(true);
   if (thread.joinable()) thread.join();
+  intake_stop.set_trigger_value(true);
+  if (intake_thread.joinable()) intake_thread.join();
   dds::ConditionSeq conditions;
   waitset.get_conditions(conditions);
   for (dds::Condition* c : conditions) waitset.detach_condition(*c);
-  std::lock_guard<std::mutex> lock(mutex);
-  on_lost = nullptr;
-  on_alive = nullptr;
+  std::vector<std::shared_ptr<Subscription::Impl>> registered;  // released unlocked
+  {
+    std::lock_guard<std::mutex> lock(intake_mutex);
+    intake_waitset.get_conditions(conditions);
+    for (dds::Condition* c : conditions) intake_waitset.detach_condition(*c);
+    registered.swap(intake);  // the Subscriptions keep their readers until they stop
+    intake_closed = true;
+  }
+  registered.clear();
+  // Every CallAsync still waiting: CANCELLED, its callback queued as must-run.
+  std::vector<Completion> cancelled;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (auto it = pending.begin(); it != pending.end();) {
+      if (it->second.done) {
+        cancelled.push_back(std::move(it->second.done));
+        it = pending.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    async_deadlines.clear();
+    on_lost = nullptr;
+    on_alive = nullptr;
+  }
+  for (Completion& done : cancelled) done(ShutDown());
+  dispatcher.Shutdown();
 }
 
 void Client::Impl::Run() {
   dds::ConditionSeq active;
+  Clock::duration next = Clock::duration::max();
   while (true) {
-    waitset.wait(active, eprosima::fastrtps::c_TimeInfinite);
+    waitset.wait(active, next == Clock::duration::max() ? eprosima::fastrtps::c_TimeInfinite
+                                                        : ToDuration(next));
     if (stop.get_trigger_value()) return;
+    wake.set_trigger_value(false);
     for (ServerLink* link : Links()) {
       HandleMatches(*link);
       HandleReplies(*link);
     }
     HandleWatch(true);
     HandleWatch(false);
+    next = ExpireAsync();
   }
 }
 
@@ -346,16 +564,31 @@ void Client::Impl::HandleMatches(ServerLink& link) {
     dds::PublicationMatchedStatus pub;
     link.reply_reader->get_subscription_matched_status(sub);
     link.command_writer->get_publication_matched_status(pub);
-    std::lock_guard<std::mutex> lock(mutex);
-    link.reply_matched = sub.current_count;
-    link.command_matched = pub.current_count;
-    cv.notify_all();
+    // CallAsync commands that waited for this link: written now that it is matched.
+    std::vector<std::pair<std::string, idl::Command>> ready;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      link.reply_matched = sub.current_count;
+      link.command_matched = pub.current_count;
+      cv.notify_all();
+      if (link.ready()) {
+        const Clock::time_point now = Clock::now();
+        for (auto& [id, p] : pending) {
+          if (p.link != &link || !p.unsent) continue;
+          ready.emplace_back(id, std::move(*p.unsent));
+          p.unsent.reset();
+          p.sent = now;
+        }
+      }
+    }
+    for (const auto& [id, command] : ready) WriteAsync(link, id, command);
   }
 }
 
 void Client::Impl::HandleReplies(ServerLink& link) {
   idl::Reply reply;
   dds::SampleInfo info;
+  std::vector<std::pair<Completion, ReplyResult>> completed;  // CallAsync's, run unlocked
   while (link.reply_reader->take_next_sample(&reply, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;  // the server unregistered or disposed an answered request
     const Clock::time_point now = Clock::now();
@@ -367,10 +600,123 @@ void Client::Impl::HandleReplies(ServerLink& link) {
       ++stats.replies_unmatched;
       continue;
     }
+    if (it->second.done) {
+      ReplyResult result = detail::FromIdl(reply);
+      result.round_trip =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(now - it->second.sent);
+      completed.emplace_back(std::move(it->second.done), std::move(result));
+      pending.erase(it);
+      continue;
+    }
     it->second.reply = detail::FromIdl(reply);
     it->second.received = now;
     cv.notify_all();
   }
+  for (auto& [done, result] : completed) done(std::move(result));
+}
+
+void Client::Impl::StartAsync(const std::string& server_id, const CommandRequest& request,
+                              std::chrono::milliseconds timeout, Completion done) {
+  timeout = Resolve(timeout);
+  const Clock::time_point deadline = Clock::now() + timeout;
+  if (Status s = transport::ValidateChunk(server_id, "server id"); !s.ok()) {
+    done(s);
+    return;
+  }
+  ServerLink* link = nullptr;
+  try {
+    link = &LinkFor(server_id);
+  } catch (const transport::DdsError& e) {
+    done(InternalError(e.what()));
+    return;
+  }
+  std::string request_id;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    request_id = options.client_id + "-" + std::to_string(++next_request);
+  }
+  StatusOr<idl::Command> command =
+      detail::ToIdlCommand(request, request_id, options.client_id, link->server_id, WallNowNs());
+  if (!command.ok()) {
+    done(command.status());
+    return;
+  }
+  bool write_now = false;
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    if (shut_down) {
+      lock.unlock();
+      done(ShutDown());
+      return;
+    }
+    Pending& p = pending[request_id];
+    p.done = std::move(done);
+    p.link = link;
+    p.kind = request.kind;
+    p.session_id = request.session_id;
+    p.timeout = timeout;
+    write_now = link->ready();
+    if (write_now) {
+      p.sent = Clock::now();
+    } else {
+      p.unsent = command.value();
+    }
+    async_deadlines.emplace(deadline, request_id);
+  }
+  wake.set_trigger_value(true);  // the Client's thread waits for the new deadline too
+  if (write_now) WriteAsync(*link, request_id, command.value());
+}
+
+void Client::Impl::WriteAsync(ServerLink& link, const std::string& request_id,
+                              const idl::Command& command) {
+  idl::Command copy = command;  // DataWriter::write takes a non-const pointer
+  if (link.command_writer->write(&copy)) return;
+  Completion done;
+  CommandKind kind = CommandKind::kList;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto it = pending.find(request_id);
+    if (it == pending.end()) return;  // completed meanwhile (cannot be a reply: not written)
+    done = std::move(it->second.done);
+    kind = it->second.kind;
+    pending.erase(it);
+  }
+  done(Status(StatusCode::kUnavailable, "DataWriter::write of " + std::string(ToString(kind)) +
+                                            " request " + request_id +
+                                            " failed (Fast DDS' log says why)"));
+}
+
+Clock::duration Client::Impl::ExpireAsync() {
+  std::vector<std::pair<Completion, Status>> expired;
+  Clock::duration next = Clock::duration::max();
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    const Clock::time_point now = Clock::now();
+    while (!async_deadlines.empty()) {
+      const auto first = async_deadlines.begin();
+      if (first->first > now) {
+        next = first->first - now;
+        break;
+      }
+      const auto it = pending.find(first->second);
+      if (it != pending.end() && it->second.done) {
+        const Pending& p = it->second;
+        Status status =
+            p.unsent ? NoServer(options, p.link->server_id, p.link->reply_matched,
+                                p.link->command_matched, p.timeout)
+                     : NoReply(p.link->server_id, p.kind, p.session_id, it->first, p.timeout);
+        if (p.unsent) {
+          status = Status(StatusCode::kUnavailable,
+                          status.message() + " [" + ToString(p.kind) + " not sent]");
+        }
+        expired.emplace_back(std::move(it->second.done), std::move(status));
+        pending.erase(it);
+      }
+      async_deadlines.erase(first);
+    }
+  }
+  for (auto& [done, status] : expired) done(std::move(status));
+  return next;
 }
 
 void Client::Impl::HandleWatch(bool manual) {
@@ -426,56 +772,255 @@ void Client::Impl::SetServerState(bool alive, const std::string& reason) {
     lost_cb = on_lost;
     alive_cb = on_alive;
   }
-  if (alive && alive_cb) alive_cb(options.server_id);
-  if (!alive && lost_cb) lost_cb(ServerLost{options.server_id, reason});
+  if (alive && alive_cb) {
+    dispatcher.Post([alive_cb, id = options.server_id] { alive_cb(id); });
+  }
+  if (!alive && lost_cb) {
+    dispatcher.Post([lost_cb, lost = ServerLost{options.server_id, reason}] { lost_cb(lost); });
+  }
 }
 
 // =============================================================================================
-// Subscription::Impl: a subscriber with one reader per planned stream and its own WaitSet thread.
+// Pull handlers: the samples of one pulled stream, filled by the intake thread, polled by the
+// application from any thread.
 
-struct Subscription::Impl {
+template <typename Sample>
+struct PullHandler<Sample>::Impl {
+  explicit Impl(PullOptions o) : options(o) {}
+
+  // Intake thread.
+  void Push(std::string key, Sample sample) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++pushed;
+      if (options.mode == PullOptions::Mode::kLatest) {
+        auto [it, inserted] = latest.try_emplace(key, Entry{});
+        if (!inserted && it->second.fresh) {
+          ++dropped;  // superseded before anyone took it; keeps its place in `fresh`
+        } else {
+          it->second.fresh = true;
+          fresh.push_back(std::move(key));
+        }
+        it->second.sample = std::move(sample);
+      } else {
+        latest[key].sample = sample;
+        fifo.push_back(std::move(sample));
+        if (fifo.size() > options.capacity) {
+          fifo.pop_front();
+          ++dropped;
+        }
+      }
+    }
+    cv.notify_all();
+  }
+  // The key's instance went away: it is no longer anyone's latest value.
+  void Forget(const std::string& key) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (latest.erase(key) == 0) return;
+    fresh.erase(std::remove(fresh.begin(), fresh.end(), key), fresh.end());
+  }
+  void Close() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      closed = true;
+    }
+    cv.notify_all();
+  }
+
+  // Under `mutex`.
+  std::optional<Sample> PopLocked() {
+    if (options.mode == PullOptions::Mode::kFifo) {
+      if (fifo.empty()) return std::nullopt;
+      Sample out = std::move(fifo.front());
+      fifo.pop_front();
+      return out;
+    }
+    if (fresh.empty()) return std::nullopt;
+    Entry& e = latest.at(fresh.front());
+    fresh.pop_front();
+    e.fresh = false;
+    return e.sample;
+  }
+  std::size_t SizeLocked() const {
+    return options.mode == PullOptions::Mode::kFifo ? fifo.size() : fresh.size();
+  }
+
+  struct Entry {
+    Sample sample;
+    bool fresh = false;  // kLatest: updated and not yet taken
+  };
+  const PullOptions options;
+  mutable std::mutex mutex;
+  std::condition_variable cv;
+  std::map<std::string, Entry, std::less<>> latest;  // key -> newest sample of a live instance
+  std::deque<std::string> fresh;                     // kLatest: keys to take, oldest update first
+  std::deque<Sample> fifo;                           // kFifo: held samples, oldest first
+  std::uint64_t pushed = 0;
+  std::uint64_t dropped = 0;
+  bool closed = false;
+};
+
+template <typename Sample>
+std::optional<Sample> PullHandler<Sample>::TryPop() {
+  if (!impl_) return std::nullopt;
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->PopLocked();
+}
+
+template <typename Sample>
+std::optional<Sample> PullHandler<Sample>::PopFor(std::chrono::milliseconds timeout) {
+  if (!impl_) return std::nullopt;
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  impl_->cv.wait_for(lock, timeout, [&] { return impl_->closed || impl_->SizeLocked() > 0; });
+  return impl_->PopLocked();
+}
+
+template <typename Sample>
+std::optional<Sample> PullHandler<Sample>::Latest(std::string_view key) const {
+  if (!impl_) return std::nullopt;
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  const auto it = impl_->latest.find(key);
+  if (it == impl_->latest.end()) return std::nullopt;
+  return it->second.sample;
+}
+
+template <typename Sample>
+std::vector<Sample> PullHandler<Sample>::LatestAll() const {
+  std::vector<Sample> out;
+  if (!impl_) return out;
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  out.reserve(impl_->latest.size());
+  for (const auto& [key, entry] : impl_->latest) out.push_back(entry.sample);
+  return out;
+}
+
+template <typename Sample>
+std::size_t PullHandler<Sample>::size() const {
+  if (!impl_) return 0;
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->SizeLocked();
+}
+
+template <typename Sample>
+std::uint64_t PullHandler<Sample>::pushed() const {
+  if (!impl_) return 0;
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->pushed;
+}
+
+template <typename Sample>
+std::uint64_t PullHandler<Sample>::dropped() const {
+  if (!impl_) return 0;
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->dropped;
+}
+
+template <typename Sample>
+bool PullHandler<Sample>::active() const {
+  if (!impl_) return false;
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return !impl_->closed;
+}
+
+template <typename Sample>
+PullOptions PullHandler<Sample>::options() const {
+  return impl_ ? impl_->options : PullOptions{};
+}
+
+template class PullHandler<StateSample>;
+template class PullHandler<EventSample>;
+template class PullHandler<SessionInfoSample>;
+template class PullHandler<ServerInfoSample>;
+
+// =============================================================================================
+// Subscription::Impl: a subscriber with one reader per planned stream, read by the Client's
+// intake thread. Each sample goes to its stream's pull handler or, for a called-back stream, to
+// the subscription's callback queue, which the dispatch thread empties. Shared (shared_ptr) by
+// the Subscription, the intake registry and a dispatch task under way, so that a callback may
+// destroy its own Subscription.
+
+struct Subscription::Impl : std::enable_shared_from_this<Subscription::Impl> {
   struct Reader {
     Stream stream;
     dds::DataReader* reader = nullptr;
+    std::size_t queue_depth = 1;  // callback queue bound per key: the reader's history depth
     std::map<dds::InstanceHandle_t, SampleKey> instances;  // instance -> key of its samples
     std::map<dds::InstanceHandle_t, SampleKey> writers;    // publication -> key of its last sample
     std::set<dds::InstanceHandle_t> lost;                  // writers reported not alive
   };
+  using Delivery = std::variant<StateSample, EventSample, SessionInfoSample, ServerInfoSample,
+                                SessionGone, WriterLiveliness>;
+  struct Queued {
+    std::string key;  // the sample's key_expr(); empty for reports, which are not bounded
+    Delivery delivery;
+  };
 
   Impl(std::shared_ptr<Client::Impl> c, detail::SubscriptionPlan p, SubscriptionCallbacks cb,
-       SubscribeOptions o)
-      : client(std::move(c)), plan(std::move(p)), callbacks(std::move(cb)), options(o) {}
+       const PullStreams& pull, SubscribeOptions o)
+      : client(std::move(c)), plan(std::move(p)), callbacks(std::move(cb)), options(o) {
+    if (pull.state) state_pull = std::make_shared<PullHandler<StateSample>::Impl>(*pull.state);
+    if (pull.events) event_pull = std::make_shared<PullHandler<EventSample>::Impl>(*pull.events);
+    if (pull.info) info_pull = std::make_shared<PullHandler<SessionInfoSample>::Impl>(*pull.info);
+    if (pull.server_info) {
+      server_pull = std::make_shared<PullHandler<ServerInfoSample>::Impl>(*pull.server_info);
+    }
+  }
   ~Impl() { Stop(); }
 
   void Start();
   void Stop();
-  void Run();
+  // Intake thread, under intake_mutex.
   void Handle(Reader& r);
-  template <typename IdlType, typename Callback>
-  void Drain(Reader& r, const Callback& callback);
+  template <typename IdlType>
+  void Drain(Reader& r);
+  void Route(Reader& r, StateSample s);
+  void Route(Reader& r, EventSample s);
+  void Route(Reader& r, SessionInfoSample s);
+  void Route(Reader& r, ServerInfoSample s);
+  template <typename Sample>
+  void RouteTo(const std::shared_ptr<typename PullHandler<Sample>::Impl>& pull, Reader& r,
+               Sample s);
+  void Gone(Reader& r, const SampleKey& key, bool disposed);
   void HandleLiveliness(Reader& r);
   void Report(Reader& r, const dds::InstanceHandle_t& writer, bool alive);
+  void Enqueue(std::string key, Delivery delivery, std::size_t bound);
+  // Dispatch thread.
+  void RunCallbacks();
+  void Deliver(const Delivery& d);
+  void ClosePulls();
 
   std::shared_ptr<Client::Impl> client;
   detail::SubscriptionPlan plan;
   SubscriptionCallbacks callbacks;
   SubscribeOptions options;
+  std::shared_ptr<PullHandler<StateSample>::Impl> state_pull;
+  std::shared_ptr<PullHandler<EventSample>::Impl> event_pull;
+  std::shared_ptr<PullHandler<SessionInfoSample>::Impl> info_pull;
+  std::shared_ptr<PullHandler<ServerInfoSample>::Impl> server_pull;
 
+  // Created by Start, deleted by Stop; read by the intake thread only while registered.
   dds::Subscriber* subscriber = nullptr;
   std::vector<Reader> readers;
-  dds::WaitSet waitset;
-  dds::GuardCondition stop;
-  std::thread thread;
-  std::thread::id thread_id;
+  std::map<std::string, double> next_due;  // max_state_rate_hz: session -> next sim time due
+
+  // The callback queue, guarded by `mutex`; `cv` signals the end of a running callback.
+  mutable std::mutex mutex;
+  std::condition_variable cv;
+  std::list<Queued> queue;
+  std::map<std::string, std::deque<std::list<Queued>::iterator>> queued_by_key;
+  bool scheduled = false;  // a dispatch task for this subscription is posted or running
+  bool running = false;    // a callback of it is running
+  std::thread::id running_on;
   bool stopped = false;
 
   std::atomic<std::uint64_t> received{0};
   std::atomic<std::uint64_t> delivered{0};
+  std::atomic<std::uint64_t> dropped{0};
   std::atomic<std::int32_t> matched{0};
 };
 
 void Subscription::Impl::Start() {
-  if (plan.streams.empty()) return;  // nothing publishable can match: no reader, no thread
+  if (plan.streams.empty()) return;  // nothing publishable can match: no reader
   {
     std::lock_guard<std::mutex> lock(client->dds_mutex);
     subscriber = client->participant->CreateSubscriber(plan.partitions);
@@ -491,31 +1036,34 @@ void Subscription::Impl::Start() {
               qos.resource_limits().max_samples_per_instance = depth;
             }
           });
+      // A busy callback holds as many samples per key as the reader would have.
+      const dds::DataReaderQos qos = r.reader->get_qos();
+      r.queue_depth = qos.history().kind == dds::KEEP_LAST_HISTORY_QOS
+                          ? static_cast<std::size_t>(std::max(1, qos.history().depth))
+                          : static_cast<std::size_t>(
+                                std::max(1, qos.resource_limits().max_samples_per_instance));
       readers.push_back(std::move(r));
     }
   }
-  for (Reader& r : readers) AttachStatus(waitset, r.reader, kReaderStatuses);
-  waitset.attach_condition(stop);
-  thread = std::thread([this] { Run(); });
-  thread_id = thread.get_id();
+  client->Register(shared_from_this());
 }
 
 void Subscription::Impl::Stop() {
-  if (stopped) return;
-  stopped = true;
-  if (thread.joinable()) {
-    if (std::this_thread::get_id() == thread_id) {
-      std::fprintf(stderr,
-                   "parasim_client: a Subscription was stopped or destroyed from its own "
-                   "callback; that would join its thread from itself\n");
-      std::abort();
-    }
-    stop.set_trigger_value(true);
-    thread.join();
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (stopped) return;
+    stopped = true;
+    queue.clear();
+    queued_by_key.clear();
   }
-  dds::ConditionSeq conditions;
-  waitset.get_conditions(conditions);
-  for (dds::Condition* c : conditions) waitset.detach_condition(*c);
+  client->Unregister(this);  // the intake no longer touches `readers`
+  ClosePulls();
+  {
+    // After Stop no callback of this subscription starts; one running on another thread is
+    // waited for (on the dispatch thread itself, it is the caller: nothing to wait for).
+    std::unique_lock<std::mutex> lock(mutex);
+    cv.wait(lock, [&] { return !running || running_on == std::this_thread::get_id(); });
+  }
   if (subscriber != nullptr) {
     std::lock_guard<std::mutex> lock(client->dds_mutex);
     try {
@@ -528,12 +1076,42 @@ void Subscription::Impl::Stop() {
   readers.clear();
 }
 
-void Subscription::Impl::Run() {
+void Subscription::Impl::ClosePulls() {
+  if (state_pull) state_pull->Close();
+  if (event_pull) event_pull->Close();
+  if (info_pull) info_pull->Close();
+  if (server_pull) server_pull->Close();
+}
+
+void Client::Impl::Register(const std::shared_ptr<Subscription::Impl>& sub) {
+  std::lock_guard<std::mutex> lock(intake_mutex);
+  if (intake_closed) return;  // the Client is being destroyed: nothing will read it
+  intake.push_back(sub);
+  for (Subscription::Impl::Reader& r : sub->readers) {
+    AttachStatus(intake_waitset, r.reader, kReaderStatuses);
+  }
+}
+
+void Client::Impl::Unregister(const Subscription::Impl* sub) {
+  std::lock_guard<std::mutex> lock(intake_mutex);
+  const auto it =
+      std::find_if(intake.begin(), intake.end(), [&](const auto& p) { return p.get() == sub; });
+  if (it == intake.end()) return;
+  for (const Subscription::Impl::Reader& r : sub->readers) {
+    intake_waitset.detach_condition(r.reader->get_statuscondition());
+  }
+  intake.erase(it);
+}
+
+void Client::Impl::RunIntake() {
   dds::ConditionSeq active;
   while (true) {
-    waitset.wait(active, eprosima::fastrtps::c_TimeInfinite);
-    if (stop.get_trigger_value()) return;
-    for (Reader& r : readers) Handle(r);
+    intake_waitset.wait(active, eprosima::fastrtps::c_TimeInfinite);
+    if (intake_stop.get_trigger_value()) return;
+    std::lock_guard<std::mutex> lock(intake_mutex);
+    for (const std::shared_ptr<Subscription::Impl>& sub : intake) {
+      for (Subscription::Impl::Reader& r : sub->readers) sub->Handle(r);
+    }
   }
 }
 
@@ -547,24 +1125,24 @@ void Subscription::Impl::Handle(Reader& r) {
   if (changes.is_active(dds::StatusMask::data_available())) {
     switch (r.stream) {
       case Stream::kState:
-        Drain<idl::State>(r, callbacks.on_state);
+        Drain<idl::State>(r);
         break;
       case Stream::kEvents:
-        Drain<idl::Event>(r, callbacks.on_event);
+        Drain<idl::Event>(r);
         break;
       case Stream::kInfo:
-        Drain<idl::SessionInfo>(r, callbacks.on_info);
+        Drain<idl::SessionInfo>(r);
         break;
       case Stream::kServerInfo:
-        Drain<idl::ServerInfo>(r, callbacks.on_server_info);
+        Drain<idl::ServerInfo>(r);
         break;
     }
   }
   if (changes.is_active(dds::StatusMask::liveliness_changed())) HandleLiveliness(r);
 }
 
-template <typename IdlType, typename Callback>
-void Subscription::Impl::Drain(Reader& r, const Callback& callback) {
+template <typename IdlType>
+void Subscription::Impl::Drain(Reader& r) {
   IdlType sample;
   dds::SampleInfo info;
   while (r.reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
@@ -575,12 +1153,7 @@ void Subscription::Impl::Drain(Reader& r, const Callback& callback) {
       if (it == r.instances.end()) continue;
       const SampleKey key = it->second;
       r.instances.erase(it);
-      if (r.stream == Stream::kInfo && callbacks.on_session_gone &&
-          detail::SampleMatches(plan.pattern, key.server_id, key.session_id, r.stream)) {
-        callbacks.on_session_gone(
-            SessionGone{key.server_id, key.session_id,
-                        info.instance_state == dds::NOT_ALIVE_DISPOSED_INSTANCE_STATE});
-      }
+      Gone(r, key, info.instance_state == dds::NOT_ALIVE_DISPOSED_INSTANCE_STATE);
       continue;
     }
     ++received;
@@ -590,7 +1163,64 @@ void Subscription::Impl::Drain(Reader& r, const Callback& callback) {
     r.instances[info.instance_handle] = key;
     if (!detail::SampleMatches(plan.pattern, key.server_id, key.session_id, r.stream)) continue;
     ++delivered;
-    callback(detail::FromIdl(sample));
+    Route(r, detail::FromIdl(sample));
+  }
+}
+
+template <typename Sample>
+void Subscription::Impl::RouteTo(const std::shared_ptr<typename PullHandler<Sample>::Impl>& pull,
+                                 Reader& r, Sample s) {
+  std::string key = s.key_expr();
+  if (pull) {
+    pull->Push(std::move(key), std::move(s));
+  } else {
+    Enqueue(std::move(key), std::move(s), r.queue_depth);
+  }
+}
+
+void Subscription::Impl::Route(Reader& r, StateSample s) {
+  if (options.max_state_rate_hz > 0) {
+    // Decimation by simulated time, per session: at most one sample per 1/rate seconds.
+    const double period = 1.0 / options.max_state_rate_hz;
+    const std::string session = s.server_id + "/" + s.session_id;
+    const auto it = next_due.find(session);
+    if (it != next_due.end() && s.sim_time_s + 1e-9 < it->second &&
+        s.sim_time_s >= it->second - 2 * period) {
+      return;  // too soon (a reset, going back in time, is delivered)
+    }
+    next_due[session] = s.sim_time_s + period;
+  }
+  RouteTo<StateSample>(state_pull, r, std::move(s));
+}
+void Subscription::Impl::Route(Reader& r, EventSample s) {
+  RouteTo<EventSample>(event_pull, r, std::move(s));
+}
+void Subscription::Impl::Route(Reader& r, SessionInfoSample s) {
+  RouteTo<SessionInfoSample>(info_pull, r, std::move(s));
+}
+void Subscription::Impl::Route(Reader& r, ServerInfoSample s) {
+  RouteTo<ServerInfoSample>(server_pull, r, std::move(s));
+}
+
+void Subscription::Impl::Gone(Reader& r, const SampleKey& key, bool disposed) {
+  if (!detail::SampleMatches(plan.pattern, key.server_id, key.session_id, r.stream)) return;
+  const std::string text = KeyText(r.stream, key);
+  switch (r.stream) {
+    case Stream::kState:
+      if (state_pull) state_pull->Forget(text);
+      break;
+    case Stream::kEvents:
+      if (event_pull) event_pull->Forget(text);
+      break;
+    case Stream::kInfo:
+      if (info_pull) info_pull->Forget(text);
+      break;
+    case Stream::kServerInfo:
+      if (server_pull) server_pull->Forget(text);
+      break;
+  }
+  if (r.stream == Stream::kInfo && callbacks.on_session_gone) {
+    Enqueue("", SessionGone{key.server_id, key.session_id, disposed}, 0);
   }
 }
 
@@ -624,21 +1254,115 @@ void Subscription::Impl::Report(Reader& r, const dds::InstanceHandle_t& writer, 
   if (!detail::SampleMatches(plan.pattern, it->second.server_id, it->second.session_id, r.stream)) {
     return;
   }
-  callbacks.on_liveliness(
-      WriterLiveliness{it->second.server_id, it->second.session_id, r.stream, alive});
+  Enqueue("", WriterLiveliness{it->second.server_id, it->second.session_id, r.stream, alive}, 0);
+}
+
+void Subscription::Impl::Enqueue(std::string key, Delivery delivery, std::size_t bound) {
+  bool post = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (stopped) return;
+    queue.push_back(Queued{key, std::move(delivery)});
+    if (!key.empty()) {
+      std::deque<std::list<Queued>::iterator>& of_key = queued_by_key[key];
+      of_key.push_back(std::prev(queue.end()));
+      if (of_key.size() > bound) {
+        // The callback is behind: the oldest sample of this key gives way, as the reader's
+        // keep-last history would have made it.
+        queue.erase(of_key.front());
+        of_key.pop_front();
+        ++dropped;
+      }
+    }
+    post = !scheduled;
+    scheduled = true;
+  }
+  if (post) {
+    client->dispatcher.Post([self = shared_from_this()] { self->RunCallbacks(); });
+  }
+}
+
+void Subscription::Impl::RunCallbacks() {
+  // A batch, then the task goes to the back of the line: one busy subscription does not keep
+  // the others' callbacks waiting for more than a batch.
+  constexpr int kBatch = 64;
+  for (int n = 0; n < kBatch; ++n) {
+    Queued item;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (stopped || queue.empty()) {
+        scheduled = false;
+        return;
+      }
+      item = std::move(queue.front());
+      queue.pop_front();
+      if (!item.key.empty()) {
+        const auto it = queued_by_key.find(item.key);
+        it->second.pop_front();  // the oldest of its key is the oldest of all
+        if (it->second.empty()) queued_by_key.erase(it);
+      }
+      running = true;
+      running_on = std::this_thread::get_id();
+    }
+    try {
+      Deliver(item.delivery);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "parasim_client: a callback of subscription '%s' threw: %s\n",
+                   plan.pattern.str().c_str(), e.what());
+    } catch (...) {
+      std::fprintf(stderr, "parasim_client: a callback of subscription '%s' threw\n",
+                   plan.pattern.str().c_str());
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    running = false;
+    cv.notify_all();
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (stopped || queue.empty()) {
+      scheduled = false;
+      return;
+    }
+  }
+  client->dispatcher.Post([self = shared_from_this()] { self->RunCallbacks(); });
+}
+
+void Subscription::Impl::Deliver(const Delivery& d) {
+  struct Visitor {
+    const SubscriptionCallbacks& cb;
+    void operator()(const StateSample& s) const { cb.on_state(s); }
+    void operator()(const EventSample& s) const { cb.on_event(s); }
+    void operator()(const SessionInfoSample& s) const { cb.on_info(s); }
+    void operator()(const ServerInfoSample& s) const { cb.on_server_info(s); }
+    void operator()(const SessionGone& g) const { cb.on_session_gone(g); }
+    void operator()(const WriterLiveliness& l) const { cb.on_liveliness(l); }
+  };
+  std::visit(Visitor{callbacks}, d);
 }
 
 Subscription::Subscription() = default;
-Subscription::Subscription(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
-Subscription::~Subscription() = default;
+Subscription::Subscription(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Subscription::~Subscription() {
+  if (impl_) impl_->Stop();
+}
 Subscription::Subscription(Subscription&&) noexcept = default;
-Subscription& Subscription::operator=(Subscription&&) noexcept = default;
+Subscription& Subscription::operator=(Subscription&& other) noexcept {
+  if (this != &other) {
+    if (impl_) impl_->Stop();
+    impl_ = std::move(other.impl_);
+  }
+  return *this;
+}
 
 void Subscription::Stop() {
   if (impl_) impl_->Stop();
 }
 
-bool Subscription::active() const { return impl_ != nullptr && !impl_->stopped; }
+bool Subscription::active() const {
+  if (!impl_) return false;
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return !impl_->stopped;
+}
 
 const std::string& Subscription::key_expr() const {
   static const std::string kEmpty;
@@ -659,8 +1383,46 @@ SubscriptionStats Subscription::stats() const {
   s.received = impl_->received.load();
   s.delivered = impl_->delivered.load();
   s.filtered = s.received - s.delivered;
+  s.dropped = impl_->dropped.load();
+  if (impl_->state_pull) s.dropped += PullHandler<StateSample>(impl_->state_pull).dropped();
+  if (impl_->event_pull) s.dropped += PullHandler<EventSample>(impl_->event_pull).dropped();
+  if (impl_->info_pull) s.dropped += PullHandler<SessionInfoSample>(impl_->info_pull).dropped();
+  if (impl_->server_pull) {
+    s.dropped += PullHandler<ServerInfoSample>(impl_->server_pull).dropped();
+  }
   s.matched_writers = impl_->matched.load();
   return s;
+}
+
+namespace {
+
+// A handler for a stream only if it has a reader.
+template <typename Sample>
+PullHandler<Sample> HandlerIf(const std::shared_ptr<typename PullHandler<Sample>::Impl>& impl,
+                              const detail::SubscriptionPlan& plan, Stream stream) {
+  if (!impl || std::find(plan.streams.begin(), plan.streams.end(), stream) == plan.streams.end()) {
+    return PullHandler<Sample>();
+  }
+  return PullHandler<Sample>(impl);
+}
+
+}  // namespace
+
+PullHandler<StateSample> Subscription::states() const {
+  return impl_ ? HandlerIf<StateSample>(impl_->state_pull, impl_->plan, Stream::kState)
+               : PullHandler<StateSample>();
+}
+PullHandler<EventSample> Subscription::events() const {
+  return impl_ ? HandlerIf<EventSample>(impl_->event_pull, impl_->plan, Stream::kEvents)
+               : PullHandler<EventSample>();
+}
+PullHandler<SessionInfoSample> Subscription::infos() const {
+  return impl_ ? HandlerIf<SessionInfoSample>(impl_->info_pull, impl_->plan, Stream::kInfo)
+               : PullHandler<SessionInfoSample>();
+}
+PullHandler<ServerInfoSample> Subscription::server_infos() const {
+  return impl_ ? HandlerIf<ServerInfoSample>(impl_->server_pull, impl_->plan, Stream::kServerInfo)
+               : PullHandler<ServerInfoSample>();
 }
 
 // =============================================================================================
@@ -674,39 +1436,52 @@ const ClientOptions& Client::options() const { return impl_->options; }
 
 StatusOr<Subscription> Client::Subscribe(std::string_view key_expr, SubscriptionCallbacks callbacks,
                                          SubscribeOptions options) {
+  return Subscribe(key_expr, std::move(callbacks), PullStreams{}, options);
+}
+
+StatusOr<Subscription> Client::Subscribe(std::string_view key_expr, PullStreams pull,
+                                         SubscribeOptions options) {
+  return Subscribe(key_expr, SubscriptionCallbacks{}, std::move(pull), options);
+}
+
+StatusOr<Subscription> Client::Subscribe(std::string_view key_expr, SubscriptionCallbacks callbacks,
+                                         PullStreams pull, SubscribeOptions options) {
+  const std::string what = "Subscribe('" + std::string(key_expr) + "')";
+  struct Wanted {
+    Stream stream;
+    bool called_back;
+    const std::optional<PullOptions>& pulled;
+  };
+  const Wanted streams[] = {
+      {Stream::kState, static_cast<bool>(callbacks.on_state), pull.state},
+      {Stream::kEvents, static_cast<bool>(callbacks.on_event), pull.events},
+      {Stream::kInfo, static_cast<bool>(callbacks.on_info), pull.info},
+      {Stream::kServerInfo, static_cast<bool>(callbacks.on_server_info), pull.server_info},
+  };
   std::vector<Stream> wanted;
-  if (callbacks.on_state) wanted.push_back(Stream::kState);
-  if (callbacks.on_event) wanted.push_back(Stream::kEvents);
-  if (callbacks.on_info) wanted.push_back(Stream::kInfo);
-  if (callbacks.on_server_info) wanted.push_back(Stream::kServerInfo);
+  for (const Wanted& w : streams) {
+    if (w.called_back && w.pulled) {
+      return InvalidArgumentError(what + ": the " + ToString(w.stream) +
+                                  " stream has a callback and a pull handler; choose one");
+    }
+    if (w.pulled && w.pulled->mode == PullOptions::Mode::kFifo && w.pulled->capacity == 0) {
+      return InvalidArgumentError(what + ": the " + ToString(w.stream) +
+                                  " stream's FIFO capacity is 0; give at least 1");
+    }
+    if (w.called_back || w.pulled) wanted.push_back(w.stream);
+  }
   if (wanted.empty()) {
-    return InvalidArgumentError("Subscribe('" + std::string(key_expr) +
-                                "'): no callback set; set on_state, on_event, on_info or "
-                                "on_server_info");
+    return InvalidArgumentError(what +
+                                ": no callback set and nothing pulled; set on_state, on_event, "
+                                "on_info or on_server_info, or a PullStreams member");
   }
   StatusOr<detail::SubscriptionPlan> plan = detail::PlanSubscription(key_expr, wanted);
   if (!plan.ok()) return plan.status();
   if (options.max_state_rate_hz < 0 || !std::isfinite(options.max_state_rate_hz)) {
     return InvalidArgumentError("max_state_rate_hz must be >= 0 (0: every sample)");
   }
-  if (options.max_state_rate_hz > 0 && callbacks.on_state) {
-    // Decimation by simulated time, per session: at most one sample per 1/rate seconds.
-    auto next_due = std::make_shared<std::map<std::string, double>>();
-    const double period = 1.0 / options.max_state_rate_hz;
-    callbacks.on_state = [inner = std::move(callbacks.on_state), next_due,
-                          period](const StateSample& sample) {
-      const std::string key = sample.server_id + "/" + sample.session_id;
-      auto it = next_due->find(key);
-      if (it != next_due->end() && sample.sim_time_s + 1e-9 < it->second &&
-          sample.sim_time_s >= it->second - 2 * period) {
-        return;  // too soon (a reset, going back in time, is delivered)
-      }
-      (*next_due)[key] = sample.sim_time_s + period;
-      inner(sample);
-    };
-  }
-  auto impl = std::make_unique<Subscription::Impl>(impl_, std::move(plan).value(),
-                                                   std::move(callbacks), options);
+  auto impl = std::make_shared<Subscription::Impl>(impl_, std::move(plan).value(),
+                                                   std::move(callbacks), pull, options);
   try {
     impl->Start();
   } catch (const transport::DdsError& e) {
@@ -1033,26 +1808,6 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
   return result;
 }
 
-namespace {
-
-Status NoServer(const ClientOptions& options, const std::string& server_id, int reply_matched,
-                int command_matched, std::chrono::milliseconds timeout) {
-  std::string detail;
-  if (reply_matched > 0) {
-    detail = "; its reply writer was found but no command reader";
-  } else if (command_matched > 0) {
-    detail = "; its command reader was found but no reply writer";
-  }
-  return Status(StatusCode::kUnavailable,
-                "no parasim server with id '" + server_id + "' on domain " +
-                    std::to_string(options.domain_id) + " (nothing matched in partition parasim/" +
-                    server_id + " within " + std::to_string(Ms(timeout)) + " ms" + detail +
-                    "; is the server running with that id and domain, and is --loopback given "
-                    "to both or neither?)");
-}
-
-}  // namespace
-
 Status Client::WaitForServer(std::chrono::milliseconds timeout) {
   timeout = impl_->Resolve(timeout);
   Impl::ServerLink& link = *impl_->main_link;
@@ -1080,12 +1835,13 @@ StatusOr<Client::Impl::Outgoing> Client::Impl::Send(ServerLink& link, const Comm
   out.command = std::move(command).value();
   {
     std::unique_lock<std::mutex> lock(mutex);
-    if (!cv.wait_until(lock, deadline, [&] { return link.ready(); })) {
+    if (!cv.wait_until(lock, deadline, [&] { return link.ready() || shut_down; })) {
       const Status s =
           NoServer(options, link.server_id, link.reply_matched, link.command_matched, timeout);
       return Status(StatusCode::kUnavailable,
                     s.message() + " [" + ToString(request.kind) + " not sent]");
     }
+    if (shut_down) return ShutDown();
     pending.emplace(out.request_id, Pending{});
   }
   out.sent = Clock::now();
@@ -1103,19 +1859,18 @@ StatusOr<ReplyResult> Client::Impl::Await(Outgoing& out, Clock::time_point deadl
                                           std::chrono::milliseconds timeout) {
   Pending done;
   bool answered = false;
+  bool cancelled = false;
   {
     std::unique_lock<std::mutex> lock(mutex);
-    answered =
-        cv.wait_until(lock, deadline, [&] { return pending[out.request_id].reply.has_value(); });
+    answered = cv.wait_until(
+        lock, deadline, [&] { return pending[out.request_id].reply.has_value() || shut_down; });
     done = std::move(pending[out.request_id]);
     pending.erase(out.request_id);
+    cancelled = shut_down && !done.reply.has_value();
   }
+  if (cancelled) return ShutDown();
   if (!answered) {
-    return Status(StatusCode::kDeadlineExceeded,
-                  "no reply from parasim server '" + out.link->server_id + "' to " +
-                      ToString(out.kind) + (out.session_id.empty() ? "" : " " + out.session_id) +
-                      " (request " + out.request_id + ") within " + std::to_string(Ms(timeout)) +
-                      " ms");
+    return NoReply(out.link->server_id, out.kind, out.session_id, out.request_id, timeout);
   }
   ReplyResult reply = std::move(*done.reply);
   reply.round_trip = std::chrono::duration_cast<std::chrono::nanoseconds>(done.received - out.sent);
@@ -1152,20 +1907,36 @@ StatusOr<ReplyResult> Client::CallServer(const std::string& server_id,
 
 std::future<StatusOr<ReplyResult>> Client::CallAsync(const CommandRequest& request,
                                                      std::chrono::milliseconds timeout) {
-  // The task holds the Impl: a Client destroyed meanwhile stops its thread, and the call then
-  // ends with DEADLINE_EXCEEDED at its deadline instead of touching freed memory.
-  return std::async(std::launch::async, [impl = impl_, request, timeout] {
-    return impl->Call(impl->options.server_id, request, timeout);
-  });
+  // The promise is set by whichever internal thread resolves the call (its reply, its deadline,
+  // the Client's shutdown), never through the dispatch thread: a slow callback does not delay
+  // a future.
+  auto promise = std::make_shared<std::promise<StatusOr<ReplyResult>>>();
+  std::future<StatusOr<ReplyResult>> future = promise->get_future();
+  impl_->StartAsync(
+      impl_->options.server_id, request, timeout,
+      [promise](StatusOr<ReplyResult> result) { promise->set_value(std::move(result)); });
+  return future;
 }
 
 void Client::CallAsync(const CommandRequest& request,
                        std::function<void(StatusOr<ReplyResult>)> on_done,
                        std::chrono::milliseconds timeout) {
-  std::thread([impl = impl_, request, timeout, on_done = std::move(on_done)] {
-    StatusOr<ReplyResult> result = impl->Call(impl->options.server_id, request, timeout);
-    if (on_done) on_done(std::move(result));
-  }).detach();
+  // Completed on the dispatch thread, as must-run: it runs even if the Client is destroyed
+  // first (with CANCELLED), exactly once.
+  std::weak_ptr<Impl> weak = impl_;
+  auto callback = std::make_shared<std::function<void(StatusOr<ReplyResult>)>>(std::move(on_done));
+  impl_->StartAsync(impl_->options.server_id, request, timeout,
+                    [weak, callback](StatusOr<ReplyResult> result) {
+                      std::shared_ptr<Impl> impl = weak.lock();
+                      auto run = [callback, result = std::move(result)]() mutable {
+                        if (*callback) (*callback)(std::move(result));
+                      };
+                      if (impl) {
+                        impl->dispatcher.Post(std::move(run), /*must_run=*/true);
+                      } else {
+                        run();
+                      }
+                    });
 }
 
 ClientStats Client::stats() const {
@@ -1308,6 +2079,13 @@ StatusOr<ReplyResult> Client::SetWind(const std::string& id, double north_m_s, d
   if (!std::isfinite(north_m_s) || !std::isfinite(east_m_s)) {
     return InvalidArgumentError("wind (" + FormatDouble(north_m_s) + ", " + FormatDouble(east_m_s) +
                                 ") m/s: both components must be finite numbers");
+  }
+  // The server's bound (session.cc): beyond the strongest winds measured, a typing error.
+  constexpr double kMaxWind_m_s = 150;
+  if (std::hypot(north_m_s, east_m_s) > kMaxWind_m_s) {
+    return InvalidArgumentError("wind (" + FormatDouble(north_m_s) + ", " + FormatDouble(east_m_s) +
+                                ") m/s: its speed is above 150 m/s; allowed: a speed of 0 to 150 "
+                                "m/s");
   }
   return Set(id, "wind", FormatDouble(north_m_s) + "," + FormatDouble(east_m_s), timeout);
 }

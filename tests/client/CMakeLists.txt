@@ -24,3 +24,9 @@ target_compile_definitions(client_tools_test PRIVATE
   PARASIM_LOCKSTEP="$<TARGET_FILE:parasim-lockstep>")
 add_dependencies(client_tools_test parasim_fake_server parasim-ctl parasim-monitor
                  parasim-lockstep)
+
+# The library against the real parasim-server (a separate process): pull handlers, the shared
+# dispatch thread, CallAsync, the default timeout, the typed setters.
+parasim_add_test(client_server_test SOURCES client_server_test.cc LIBS parasim_client)
+target_compile_definitions(client_server_test PRIVATE PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>")
+add_dependencies(client_server_test parasim-server)

@@ -4,6 +4,7 @@
 #include <fnmatch.h>
 
 #include <cmath>
+#include <iterator>
 #include <set>
 #include <string>
 #include <vector>
@@ -376,6 +377,58 @@ TEST(ConversionTest, ReplyCodesMapOneToOneOntoStatusCodes) {
     EXPECT_EQ(detail::FromIdl(wire), code) << StatusCodeName(code);
     EXPECT_EQ(detail::ToIdl(code), wire) << StatusCodeName(code);
   }
+}
+
+// CallStatus folds both ways a call can end into one Status: each code a server can answer (as
+// the wire carries it) keeps its code and message, a call that failed in the client keeps its own.
+TEST(CallStatusTest, FoldsEveryServerReplyCodeAndTheClientsOwnErrors) {
+  struct Case {
+    idl::ReplyCode wire;
+    StatusCode code;
+    const char* name;
+  };
+  const Case cases[] = {
+      {idl::OK, StatusCode::kOk, "OK"},
+      {idl::INVALID_ARGUMENT, StatusCode::kInvalidArgument, "INVALID_ARGUMENT"},
+      {idl::NOT_FOUND, StatusCode::kNotFound, "NOT_FOUND"},
+      {idl::ALREADY_EXISTS, StatusCode::kAlreadyExists, "ALREADY_EXISTS"},
+      {idl::FAILED_PRECONDITION, StatusCode::kFailedPrecondition, "FAILED_PRECONDITION"},
+      {idl::RESOURCE_EXHAUSTED, StatusCode::kResourceExhausted, "RESOURCE_EXHAUSTED"},
+      {idl::INTERNAL, StatusCode::kInternal, "INTERNAL"},
+      {idl::UNAVAILABLE, StatusCode::kUnavailable, "UNAVAILABLE"},
+      {idl::DEADLINE_EXCEEDED, StatusCode::kDeadlineExceeded, "DEADLINE_EXCEEDED"},
+      {idl::SESSION_FAULTED, StatusCode::kSessionFaulted, "SESSION_FAULTED"},
+      {idl::CANCELLED, StatusCode::kCancelled, "CANCELLED"},
+  };
+  // Every code of the protocol is here (a new one must be added to this table).
+  ASSERT_EQ(std::size(cases), protocol::kCount<StatusCode>);
+  for (const Case& c : cases) {
+    idl::Reply wire;
+    wire.request_id("t-1");
+    wire.code(c.wire);
+    const std::string message = c.code == StatusCode::kOk ? "" : std::string("why: ") + c.name;
+    wire.message(message);
+    const StatusOr<ReplyResult> answered = detail::FromIdl(wire);
+    ASSERT_TRUE(answered.ok()) << "the call itself went through";
+    const Status folded = CallStatus(answered);
+    EXPECT_EQ(folded.code(), c.code) << c.name;
+    EXPECT_EQ(folded.ok(), c.code == StatusCode::kOk) << c.name;
+    EXPECT_EQ(folded.message(), message) << c.name;
+    EXPECT_EQ(folded.ToString(),
+              c.code == StatusCode::kOk ? std::string("OK") : c.name + std::string(": ") + message);
+  }
+  // The client's own failures: the reply never came, so its Status is the call's.
+  for (StatusCode own : {StatusCode::kUnavailable, StatusCode::kDeadlineExceeded,
+                         StatusCode::kInvalidArgument, StatusCode::kCancelled}) {
+    const StatusOr<ReplyResult> failed = Status(own, "client side");
+    const Status folded = CallStatus(failed);
+    EXPECT_EQ(folded.code(), own);
+    EXPECT_EQ(folded.message(), "client side");
+  }
+  // A server's OK with a message (none is sent today) is still OK.
+  ReplyResult ok;
+  ok.message = "note";
+  EXPECT_TRUE(CallStatus(StatusOr<ReplyResult>(ok)).ok());
 }
 
 TEST(ConversionTest, ReplyWithStateAndSessions) {

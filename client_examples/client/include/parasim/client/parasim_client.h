@@ -15,10 +15,26 @@
 // only once the client's reply reader is matched with a reply writer of the server, and exactly
 // one Reply with the same request_id.
 //
-// Threads: Client methods may be called from any thread. Subscription callbacks run on a thread
-// owned by that Subscription (a DDS WaitSet with a guard condition to stop it; nothing runs in a
-// Fast DDS listener). OnServerLost callbacks run on the Client's own WaitSet thread. A callback
-// must not destroy the Subscription that called it.
+// Threads (the contract; docs/clients.md has the picture). A Client owns three threads and no
+// more, however many subscriptions it has:
+//   - its own WaitSet thread: replies, matches, the ServerInfo watch, CallAsync deadlines;
+//   - the intake thread: one WaitSet over the readers of every Subscription; it takes each sample
+//     as it arrives, filters it and puts it in its pull handler or its subscription's callback
+//     queue. It never runs application code, so a slow callback does not hold DDS up;
+//   - the dispatch thread: every callback of the Client runs there, one at a time, in arrival
+//     order per subscription: SubscriptionCallbacks of all subscriptions, CallAsync's on_done and
+//     OnServerLost's callbacks. Nothing runs in a Fast DDS listener.
+// Client methods may be called from any thread, callbacks included: a callback may Call (it then
+// holds the other callbacks up for the round trip; CallAsync does not), CallAsync, Subscribe, Get,
+// and Stop or destroy any Subscription, its own included. Stop from another thread waits for a
+// callback of that subscription that is running to return; after Stop no callback of it starts.
+// A busy callback does not make its queue grow: each key (server, session, stream) holds at most
+// the reader's history depth (state: SubscribeOptions::state_history_depth, events 32, info 1),
+// the oldest is dropped and counted (SubscriptionStats::dropped). An exception thrown by a
+// callback is reported on stderr and the dispatch thread goes on. Destroying the Client stops the
+// three threads: callbacks not yet started are dropped, except CallAsync's, which all run (those
+// still waiting with CANCELLED) before the destructor returns; it must not be called from a
+// callback (that aborts with a message). Pull handlers are polled from any thread.
 //
 // Errors: Subscribe, Get and Call return INVALID_ARGUMENT for a bad key expression or request
 // (the message says what is wrong), UNAVAILABLE when no server answered discovery in time and
@@ -239,47 +255,142 @@ struct WriterLiveliness {
   bool alive = false;
 };
 
-/// Each callback is optional; a stream is read only if its callback is set and the key
-/// expression can match a key of that stream (TopicMayMatch). Called on the Subscription's thread.
+/// Each callback is optional; a stream is read only if its callback is set (or it is pulled, see
+/// PullStreams) and the key expression can match a key of that stream (TopicMayMatch). Called on
+/// the Client's dispatch thread.
 struct SubscriptionCallbacks {
   std::function<void(const StateSample&)> on_state;
   std::function<void(const EventSample&)> on_event;
   std::function<void(const SessionInfoSample&)> on_info;
   std::function<void(const ServerInfoSample&)> on_server_info;
-  /// Only with on_info set: a session's info instance was disposed or lost its writers.
+  /// Only with the info stream read (on_info set or info pulled): a session's info instance was
+  /// disposed or lost its writers.
   std::function<void(const SessionGone&)> on_session_gone;
   std::function<void(const WriterLiveliness&)> on_liveliness;
 };
+
+/// How a pulled stream holds its samples until the application takes them.
+struct PullOptions {
+  enum class Mode {
+    /// The newest sample of each key (server, session, stream) and nothing else: a new sample
+    /// replaces the one before it, taken or not, so the handler never backs up however rarely
+    /// it is polled. TryPop gives each key's newest sample once per update; Latest peeks. A
+    /// display's mode.
+    kLatest,
+    /// The last `capacity` samples of all keys together, oldest first; a sample arriving when it
+    /// is full pushes the oldest out, which is counted (dropped()). For a consumer that must see
+    /// every sample (a logger, a rig) and wants to know when it could not.
+    kFifo,
+  };
+  Mode mode = Mode::kLatest;
+  std::size_t capacity = 256;  // kFifo only; at least 1
+
+  static PullOptions Latest() { return PullOptions{}; }
+  static PullOptions Fifo(std::size_t capacity) { return PullOptions{Mode::kFifo, capacity}; }
+};
+
+/// The streams a subscription pulls instead of calling back, each optional. A stream may be
+/// pulled or called back, not both.
+struct PullStreams {
+  std::optional<PullOptions> state;
+  std::optional<PullOptions> events;
+  std::optional<PullOptions> info;
+  std::optional<PullOptions> server_info;
+
+  /// One stream pulled: Subscribe(key, PullStreams::State()), ...::Events(PullOptions::Fifo(64)).
+  static PullStreams State(PullOptions o = {}) { return With(&PullStreams::state, o); }
+  static PullStreams Events(PullOptions o = {}) { return With(&PullStreams::events, o); }
+  static PullStreams Info(PullOptions o = {}) { return With(&PullStreams::info, o); }
+  static PullStreams ServerInfo(PullOptions o = {}) { return With(&PullStreams::server_info, o); }
+
+ private:
+  static PullStreams With(std::optional<PullOptions> PullStreams::*member, PullOptions o) {
+    PullStreams p;
+    p.*member = o;
+    return p;
+  }
+};
+
+/// The application's end of a pulled stream (Subscription::states(), events(), infos(),
+/// server_infos()). A cheap handle: copies share the same samples, every method is thread-safe
+/// and never blocks on DDS. The subscription's intake fills it; the handler keeps what it holds
+/// after the subscription stopped (active() false), and a default-constructed one is empty.
+/// A key is a sample's key_expr(), e.g. "parasim/local/s1/state". A key whose DDS instance goes
+/// away (disposed: a deleted session; or no live writer left: a server gone) leaves Latest at
+/// once, until a new sample of it arrives; in kFifo mode the samples of it already held stay.
+template <typename Sample>
+class PullHandler {
+ public:
+  PullHandler() = default;
+
+  /// Takes the next sample, if there is one. kFifo: the oldest held. kLatest: the newest sample
+  /// of the key whose update has waited longest; a key updated again before it was taken is
+  /// given once, with its newest sample.
+  std::optional<Sample> TryPop();
+  /// TryPop, waiting up to `timeout` for a sample to arrive; nothing after the timeout, or at
+  /// once when the subscription has stopped and nothing is held.
+  std::optional<Sample> PopFor(std::chrono::milliseconds timeout);
+  /// The newest sample received of `key` (taken or not), if its instance is live.
+  std::optional<Sample> Latest(std::string_view key) const;
+  /// The newest sample of every live key, in key order.
+  std::vector<Sample> LatestAll() const;
+
+  /// Samples TryPop would give now (kLatest: keys updated since they were last taken).
+  std::size_t size() const;
+  /// Samples the subscription put in, and of those the ones that left without being taken:
+  /// kFifo pushed out at capacity; kLatest superseded by a newer sample of their key.
+  std::uint64_t pushed() const;
+  std::uint64_t dropped() const;
+  /// True while its subscription fills it.
+  bool active() const;
+  PullOptions options() const;
+
+  struct Impl;
+  explicit PullHandler(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+ private:
+  std::shared_ptr<Impl> impl_;
+};
+
+extern template class PullHandler<StateSample>;
+extern template class PullHandler<EventSample>;
+extern template class PullHandler<SessionInfoSample>;
+extern template class PullHandler<ServerInfoSample>;
 
 struct SubscribeOptions {
   /// Read the state stream best effort and volatile (live only: no repairs, no latest value on
   /// join; profile parasim.state.reader.best_effort). Default: reliable, transient-local.
   bool best_effort_state = false;
-  /// Samples of each session's state the reader keeps until this subscription's thread takes
-  /// them (keep-last N). 1, the default, is a display's "newest value": a busy callback skips
-  /// samples. A consumer that must see every sample at a high stream rate asks for more (e.g.
-  /// 64): the server's writer pushes every sample, the reader holds them.
+  /// Samples of each session's state held for a callback that has not taken them yet (keep-last
+  /// N, in the DDS reader and in the subscription's callback queue). 1, the default, is a
+  /// display's "newest value": a busy callback skips samples (counted in stats().dropped). A
+  /// consumer that must see every sample at a high stream rate asks for more (e.g. 64) or pulls
+  /// with PullOptions::Fifo.
   int state_history_depth = 1;
   /// Per-subscription rate limit of the state stream (Hz of simulated time, per session): a
   /// display that wants 5 Hz of a 50 Hz session gets every 10th sample. 0: every sample. Done in
   /// this client, so that each subscriber chooses its own rate and the session's stream (and
   /// its recording) stay at full rate for the others; on one host the extra samples cost a
-  /// shared-memory copy each.
+  /// shared-memory copy each. Applies to callbacks and pull handlers alike.
   double max_state_rate_hz = 0;
 };
 
 /// Counters of one subscription (for tests and diagnostics).
 struct SubscriptionStats {
   std::uint64_t received = 0;        // valid samples DDS delivered (partition match)
-  std::uint64_t delivered = 0;       // of those, the ones Matches() accepted and a callback got
+  std::uint64_t delivered = 0;       // of those, the ones Matches() accepted (for a callback or
+                                     // a pull handler; before max_state_rate_hz)
   std::uint64_t filtered = 0;        // received - delivered: the partition over-acceptance
+  std::uint64_t dropped = 0;         // delivered but superseded before a callback or a TryPop
+                                     // took them (callback queue bound, pull handlers' dropped())
   std::int32_t matched_writers = 0;  // writers currently matched, over all readers
 };
 
 class Client;
 
-/// A live subscription. Stops (thread joined, readers deleted) when destroyed or on Stop().
-/// Movable; a default-constructed Subscription is inactive.
+/// A live subscription. Stops (its readers leave the intake and are deleted, its pull handlers
+/// become inactive) when destroyed or on Stop(). Movable; a default-constructed Subscription is
+/// inactive.
 class Subscription {
  public:
   Subscription();
@@ -289,8 +400,9 @@ class Subscription {
   Subscription(const Subscription&) = delete;
   Subscription& operator=(const Subscription&) = delete;
 
-  /// Stops delivery and deletes the readers. Idempotent. Must not be called from a callback of
-  /// this subscription.
+  /// Stops delivery and deletes the readers. Idempotent. May be called from any callback, this
+  /// subscription's own included; from another thread it waits for a running callback of this
+  /// subscription to return.
   void Stop();
   bool active() const;
   /// The key expression subscribed to.
@@ -301,12 +413,19 @@ class Subscription {
   std::vector<std::string> partitions() const;
   SubscriptionStats stats() const;
 
+  /// The pull handlers of the pulled streams; an empty, inactive handler for a stream that is not
+  /// pulled (or has no reader: see streams()).
+  PullHandler<StateSample> states() const;
+  PullHandler<EventSample> events() const;
+  PullHandler<SessionInfoSample> infos() const;
+  PullHandler<ServerInfoSample> server_infos() const;
+
   struct Impl;
 
  private:
   friend class Client;
-  explicit Subscription(std::unique_ptr<Impl> impl);
-  std::unique_ptr<Impl> impl_;
+  explicit Subscription(std::shared_ptr<Impl> impl);
+  std::shared_ptr<Impl> impl_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -412,11 +531,20 @@ class Client {
   const ClientOptions& options() const;
 
   /// Subscribes to `key_expr`. INVALID_ARGUMENT (KeyExpr::Parse's message) for a bad expression,
-  /// or if no callback is set. An expression that can match no parasim key (e.g. "foo/**", or "*":
-  /// every parasim key has at least three levels) gives a valid subscription that reads nothing
-  /// (streams() empty), as in Zenoh.
+  /// if no stream is called back or pulled, if a stream is both, or for a bad option. An
+  /// expression that can match no parasim key (e.g. "foo/**", or "*": every parasim key has at
+  /// least three levels) gives a valid subscription that reads nothing (streams() empty), as in
+  /// Zenoh. Callbacks run on the dispatch thread (see the threading contract above).
   StatusOr<Subscription> Subscribe(std::string_view key_expr, SubscriptionCallbacks callbacks,
                                    SubscribeOptions options = {});
+  /// Subscribes with pull handlers (Subscription::states()...) instead of callbacks:
+  ///   auto sub = client.Subscribe("parasim/local/*/state", PullStreams::State());
+  ///   if (auto s = sub->states().PopFor(100ms)) ...
+  StatusOr<Subscription> Subscribe(std::string_view key_expr, PullStreams pull,
+                                   SubscribeOptions options = {});
+  /// Both: the streams with a callback are called back, the pulled ones pulled.
+  StatusOr<Subscription> Subscribe(std::string_view key_expr, SubscriptionCallbacks callbacks,
+                                   PullStreams pull, SubscribeOptions options = {});
 
   /// The latest value of every instance matching `key_expr`, asked of the servers themselves:
   /// the servers whose keys can match (the one the expression names, else every server whose
@@ -440,11 +568,15 @@ class Client {
   StatusOr<ReplyResult> CallServer(const std::string& server_id, const CommandRequest& request,
                                    std::chrono::milliseconds timeout = kOptionsTimeout);
 
-  /// Call without blocking: the future holds what Call would have returned. The call runs on a
-  /// thread of its own; several may be under way at once.
+  /// Call without blocking: the future holds what Call would have returned, with the same
+  /// errors at the same deadline (UNAVAILABLE if the server was not matched in time,
+  /// DEADLINE_EXCEEDED if its reply did not come), or CANCELLED if the Client is destroyed first.
+  /// No thread is started: the command is written at once (or as soon as the server is matched),
+  /// the Client's own thread hands over the reply or the timeout. Any number may be under way.
   std::future<StatusOr<ReplyResult>> CallAsync(const CommandRequest& request,
                                                std::chrono::milliseconds timeout = kOptionsTimeout);
-  /// The same with a completion callback, called once on that thread (never from this call).
+  /// The same with a completion callback, called exactly once on the dispatch thread (never from
+  /// this call, even for a request refused at once).
   void CallAsync(const CommandRequest& request, std::function<void(StatusOr<ReplyResult>)> on_done,
                  std::chrono::milliseconds timeout = kOptionsTimeout);
 
@@ -488,9 +620,11 @@ class Client {
   StatusOr<ReplyResult> Set(const std::string& session_id, const std::string& key,
                             const std::string& value,
                             std::chrono::milliseconds timeout = kOptionsTimeout);
-  /// SET with a typed value; the value is checked here as the server checks it (INVALID_ARGUMENT
-  /// names the setting and its range): time scale 0.1..100, stream rate 0 < r <= 1000 Hz, a steady
-  /// wind (finite components) at every altitude from now on.
+  /// SET with a typed value, checked here against the protocol's ranges before anything is sent
+  /// (INVALID_ARGUMENT names the setting and its range; no command is written): time scale
+  /// 0.1..100, stream rate 0 < r <= 1000 Hz, a steady wind of finite components and a speed of
+  /// at most 150 m/s at every altitude from now on. A server configured with narrower limits
+  /// (config/server.yaml) answers INVALID_ARGUMENT itself.
   StatusOr<ReplyResult> SetTimeScale(const std::string& session_id, double time_scale,
                                      std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> SetStreamRate(const std::string& session_id, double stream_rate_hz,
@@ -508,7 +642,7 @@ class Client {
   /// Watches options().server_id: `on_lost` is called once when its ServerInfo writer loses
   /// liveliness (lease 2 s in config/qos/parasim_qos.xml) or goes away, after having been seen
   /// alive; `on_alive` (optional) when a server with that id is (again) alive. Replaces earlier
-  /// callbacks. Called on the Client's thread, except that a server already alive when this is
+  /// callbacks. Called on the dispatch thread, except that a server already alive when this is
   /// called is reported to `on_alive` once from this call, before it returns. Two readers watch the
   /// writer: AUTOMATIC (matches any server) and MANUAL_BY_TOPIC (preferred when the server offers
   /// it): with Fast DDS 2.9.1, AUTOMATIC liveliness of a killed server is renewed by any other live
