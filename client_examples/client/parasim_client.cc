@@ -814,10 +814,16 @@ struct PullHandler<Sample>::Impl {
     cv.notify_all();
   }
   // The key's instance went away: it is no longer anyone's latest value.
+  // A fresh sample of it leaves untaken: dropped.
   void Forget(const std::string& key) {
     std::lock_guard<std::mutex> lock(mutex);
-    if (latest.erase(key) == 0) return;
-    fresh.erase(std::remove(fresh.begin(), fresh.end(), key), fresh.end());
+    const auto it = latest.find(key);
+    if (it == latest.end()) return;
+    if (options.mode == PullOptions::Mode::kLatest && it->second.fresh) {
+      fresh.erase(std::remove(fresh.begin(), fresh.end(), key), fresh.end());
+      ++dropped;
+    }
+    latest.erase(it);
   }
   void Close() {
     {

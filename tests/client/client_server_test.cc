@@ -185,11 +185,17 @@ TEST_F(ClientServerTest, PullLatestAfterABurstGivesOnlyTheLastSampleAndForgetsAD
               static_cast<unsigned long long>(states.pushed() - 1),
               static_cast<unsigned long long>(states.dropped()));
 
-  // A deleted session is nobody's latest value.
+  // A deleted session is nobody's latest value, even one not taken yet (which is then dropped).
+  const std::uint64_t fresh = Must(client_->Step("burst", 10)).result_state->seq;
+  ASSERT_TRUE(Eventually([&] { return LatestSeq(states, key) == fresh; }, 5s));
+  EXPECT_EQ(states.size(), 1u);
   Must(client_->Delete("burst"));
   EXPECT_TRUE(Eventually([&] { return !states.Latest(key).has_value(); }, 5s))
       << "the deleted session's state is still there";
   EXPECT_TRUE(states.LatestAll().empty());
+  EXPECT_EQ(states.size(), 0u);
+  EXPECT_FALSE(states.TryPop().has_value());
+  EXPECT_EQ(states.pushed(), states.dropped() + pops);
 
   // Stopped, the handler keeps nothing coming and says so; a waiting PopFor returns at once.
   sub.value().Stop();

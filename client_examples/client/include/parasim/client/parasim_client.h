@@ -364,8 +364,8 @@ struct SubscribeOptions {
   /// Samples of each session's state held for a callback that has not taken them yet (keep-last
   /// N, in the DDS reader and in the subscription's callback queue). 1, the default, is a
   /// display's "newest value": a busy callback skips samples (counted in stats().dropped). A
-  /// consumer that must see every sample at a high stream rate asks for more (e.g. 64) or pulls
-  /// with PullOptions::Fifo.
+  /// consumer that must see every sample at a high stream rate asks for more (e.g. 64), whether
+  /// it is called back or pulls with PullOptions::Fifo.
   int state_history_depth = 1;
   /// Per-subscription rate limit of the state stream (Hz of simulated time, per session): a
   /// display that wants 5 Hz of a 50 Hz session gets every 10th sample. 0: every sample. Done in
