@@ -47,7 +47,8 @@ struct Row {
   bool lost = false;  // its writers lost liveliness
 };
 
-// Everything the view shows; filled from the subscription's thread, drawn from the main thread.
+// Everything the view shows; filled from the client's dispatch thread (the callbacks), drawn
+// from the main thread.
 class Model {
  public:
   using Key = std::pair<std::string, std::string>;  // server id, session id
