@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <string>
 #include <thread>
@@ -315,6 +316,8 @@ TEST_F(ClientLoopbackTest, ConcurrentCallsEachGetTheirOwnReplyAndRoundTripIsMeas
   // Four threads at once: each reply goes to the call that sent the request.
   std::atomic<int> wrong{0};
   std::atomic<int> failed{0};
+  std::mutex first_failure_mutex;
+  std::string first_failure;
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t) {
     threads.emplace_back([&, t] {
@@ -322,7 +325,10 @@ TEST_F(ClientLoopbackTest, ConcurrentCallsEachGetTheirOwnReplyAndRoundTripIsMeas
       for (int i = 0; i < 25; ++i) {
         StatusOr<ReplyResult> r = client.GetSession(session);
         if (!r.ok()) {
-          ++failed;
+          if (++failed == 1) {
+            std::lock_guard<std::mutex> lock(first_failure_mutex);
+            first_failure = r.status().ToString();
+          }
           continue;
         }
         const bool right = r->session_id == session &&
@@ -332,7 +338,7 @@ TEST_F(ClientLoopbackTest, ConcurrentCallsEachGetTheirOwnReplyAndRoundTripIsMeas
     });
   }
   for (std::thread& t : threads) t.join();
-  EXPECT_EQ(failed.load(), 0);
+  EXPECT_EQ(failed.load(), 0) << "the first: " << first_failure;
   EXPECT_EQ(wrong.load(), 0);
 }
 
