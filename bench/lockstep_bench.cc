@@ -39,8 +39,8 @@
 #include <thread>
 #include <vector>
 
-#include "client/parasim_client.h"
 #include "parasim.h"
+#include "parasim/client/parasim_client.h"
 #include "session/session_manager.h"
 #include "transport/fastdds_log.h"
 #include "transport/participant.h"

@@ -38,7 +38,7 @@
 #include <thread>
 #include <vector>
 
-#include "client/parasim_client.h"
+#include "parasim/client/parasim_client.h"
 #include "session/session_manager.h"
 #include "transport/fastdds_log.h"
 #include "transport/server_bridge.h"

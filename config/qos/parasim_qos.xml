@@ -401,12 +401,14 @@
     </data_reader>
 
     <data_writer profile_name="parasim.reply.writer">
-      <!-- Command and Reply hold unbounded members (mission_yaml, message, sessions): with the
-           default preallocated pool the server's memory grew with every burst of commands
-           (server_resources_test); a pool that grows payloads as needed and reuses them stays
-           flat after the first burst. (DYNAMIC_REUSABLE stalled the reply writer after 1024
-           replies in Fast DDS 2.9.) -->
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <!-- Each reply's payload is allocated at its own size and freed when the reply leaves
+           the history. Fast DDS sizes preallocated payloads by the type's bound, and the
+           generated bound of Reply's unbounded members (a sequence counts as 100 elements) is
+           86 KB: with PREALLOCATED_WITH_REALLOC the 4096 replies kept grew the server (and
+           every client's reader) towards 350 MB under a flood (server_resources_test: 190-260
+           MiB; with this policy 22 MiB, flat). DYNAMIC_REUSABLE stalled the reply writer after
+           1024 replies in Fast DDS 2.9. -->
+      <historyMemoryPolicy>DYNAMIC</historyMemoryPolicy>
       <topic>
         <!-- The last 4096 replies to all clients: a write never blocks the server's workers on
              a slow client; a client more than 4096 replies behind loses the oldest. Replies
@@ -440,12 +442,14 @@
     </data_writer>
 
     <data_reader profile_name="parasim.reply.reader">
-      <!-- Command and Reply hold unbounded members (mission_yaml, message, sessions): with the
-           default preallocated pool the server's memory grew with every burst of commands
-           (server_resources_test); a pool that grows payloads as needed and reuses them stays
-           flat after the first burst. (DYNAMIC_REUSABLE stalled the reply writer after 1024
-           replies in Fast DDS 2.9.) -->
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <!-- Each reply's payload is allocated at its own size and freed when the reply leaves
+           the history. Fast DDS sizes preallocated payloads by the type's bound, and the
+           generated bound of Reply's unbounded members (a sequence counts as 100 elements) is
+           86 KB: with PREALLOCATED_WITH_REALLOC the 4096 replies kept grew the server (and
+           every client's reader) towards 350 MB under a flood (server_resources_test: 190-260
+           MiB; with this policy 22 MiB, flat). DYNAMIC_REUSABLE stalled the reply writer after
+           1024 replies in Fast DDS 2.9. -->
+      <historyMemoryPolicy>DYNAMIC</historyMemoryPolicy>
       <topic>
         <historyQos>
           <kind>KEEP_ALL</kind>

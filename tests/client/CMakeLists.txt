@@ -2,6 +2,8 @@
 # traffic, then the library against a fake server process over loopback.
 parasim_add_test(client_unit_test SOURCES client_unit_test.cc
                  LIBS parasim_client parasim_client_tools parasim_transport)
+# The unit test also reaches the library's internal headers (client/idl_conversions.h...).
+target_include_directories(client_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/client_examples)
 
 # The fake server: canned replies to LIST/GET/CREATE, State/SessionInfo/Event for its sessions.
 add_executable(parasim_fake_server fake_server.cc)
@@ -22,3 +24,9 @@ target_compile_definitions(client_tools_test PRIVATE
   PARASIM_LOCKSTEP="$<TARGET_FILE:parasim-lockstep>")
 add_dependencies(client_tools_test parasim_fake_server parasim-ctl parasim-monitor
                  parasim-lockstep)
+
+# The library against the real parasim-server (a separate process): pull handlers, the shared
+# dispatch thread, CallAsync, the default timeout, the typed setters.
+parasim_add_test(client_server_test SOURCES client_server_test.cc LIBS parasim_client)
+target_compile_definitions(client_server_test PRIVATE PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>")
+add_dependencies(client_server_test parasim-server)

@@ -15,7 +15,7 @@
 #include <string>
 #include <thread>
 
-#include "client/parasim_client.h"
+#include "parasim/client/parasim_client.h"
 #include "process.h"
 #include "test_utilities/test_domain.h"
 
