@@ -102,7 +102,8 @@ class ServerResourcesTest : public ::testing::Test {
     return client_->WaitForServer(20s).ok();
   }
   FloodResult Flood(long count, const std::string& client_id) {
-    const std::string log = ::testing::TempDir() + "/parasim_flood_" + client_id + ".log";
+    const std::string log =
+        ::testing::TempDir() + "/parasim_flood_" + id_ + "_" + client_id + ".log";
     testing::Process flood(
         {kFloodExe, std::to_string(domain_), id_, client_id, std::to_string(count)}, log);
     EXPECT_EQ(flood.Wait(120s), std::optional<int>(0)) << flood.Log();
