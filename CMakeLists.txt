@@ -35,7 +35,60 @@ add_library(parasim_warnings INTERFACE)
 target_compile_options(parasim_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                                   $<$<BOOL:${PARASIM_WERROR}>:-Werror>)
 
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS ida kinsol nvecserial sunmatrixdense sunlinsoldense)
+# SUNDIALS. Debian 12's libsundials-dev is compiled without optimisation; scripts/build-sundials.sh
+# builds the same release from Debian's source package with optimisation into a project-local
+# prefix (which scripts/test.sh, scripts/reference-run.sh and scripts/run-benchmarks.sh run first).
+#   auto     the project-local build if it is complete (its stamp file exists), else the system's
+#            (with a warning: on Debian 12 that one is unoptimised)
+#   bundled  the project-local build; configuring fails if it is missing
+#   system   the system's (find_package's own search, or SUNDIALS_DIR): for distributions whose
+#            SUNDIALS >= 6.4 is optimised
+set(PARASIM_SUNDIALS auto CACHE STRING "Which SUNDIALS to build against: auto, bundled or system")
+set_property(CACHE PARASIM_SUNDIALS PROPERTY STRINGS auto bundled system)
+set(PARASIM_SUNDIALS_PREFIX "${CMAKE_CURRENT_SOURCE_DIR}/.deps/sundials-6.4.1" CACHE PATH
+    "Prefix of the project-local SUNDIALS (scripts/build-sundials.sh PREFIX)")
+set(parasim_sundials_components ida kinsol nvecserial sunmatrixdense sunlinsoldense)
+set(parasim_sundials_stamp "${PARASIM_SUNDIALS_PREFIX}/parasim-build.stamp")
+if(NOT PARASIM_SUNDIALS MATCHES "^(auto|bundled|system)$")
+  message(FATAL_ERROR "PARASIM_SUNDIALS must be auto, bundled or system, not '${PARASIM_SUNDIALS}'")
+endif()
+if(PARASIM_SUNDIALS STREQUAL "bundled" OR
+   (PARASIM_SUNDIALS STREQUAL "auto" AND EXISTS "${parasim_sundials_stamp}"))
+  set(parasim_sundials_choice "bundled:${PARASIM_SUNDIALS_PREFIX}")
+else()
+  set(parasim_sundials_choice system)
+endif()
+# find_package keeps the folder it found in SUNDIALS_DIR: forget it when the choice changes (e.g.
+# the project-local build appeared after a first configuration against the system's).
+if(DEFINED PARASIM_SUNDIALS_CHOSEN AND NOT PARASIM_SUNDIALS_CHOSEN STREQUAL parasim_sundials_choice)
+  unset(SUNDIALS_DIR CACHE)
+endif()
+set(PARASIM_SUNDIALS_CHOSEN "${parasim_sundials_choice}" CACHE INTERNAL "")
+if(parasim_sundials_choice STREQUAL "system")
+  find_package(SUNDIALS 6.4 COMPONENTS ${parasim_sundials_components})
+  if(NOT SUNDIALS_FOUND)
+    message(FATAL_ERROR "No SUNDIALS >= 6.4 with ${parasim_sundials_components} found: run "
+                        "scripts/build-sundials.sh (the project-local build, found automatically), "
+                        "or set SUNDIALS_DIR to the folder of an installed SUNDIALSConfig.cmake")
+  endif()
+  message(STATUS "SUNDIALS ${SUNDIALS_VERSION}: the system's (${SUNDIALS_DIR})")
+  if(PARASIM_SUNDIALS STREQUAL "auto")
+    message(WARNING "Building against the system's SUNDIALS (${SUNDIALS_DIR}). Debian 12's is "
+                    "compiled without optimisation: run scripts/build-sundials.sh for an optimised "
+                    "build of the same release (found automatically), or configure with "
+                    "-DPARASIM_SUNDIALS=system to say that this one is meant.")
+  endif()
+else()
+  if(NOT EXISTS "${parasim_sundials_stamp}")
+    message(FATAL_ERROR "No complete SUNDIALS build in ${PARASIM_SUNDIALS_PREFIX}: run "
+                        "scripts/build-sundials.sh ${PARASIM_SUNDIALS_PREFIX}")
+  endif()
+  find_package(SUNDIALS 6.4.1 EXACT REQUIRED COMPONENTS ${parasim_sundials_components}
+               PATHS "${PARASIM_SUNDIALS_PREFIX}" NO_DEFAULT_PATH)
+  # Any change of the project-local build (rebuilt with other flags) configures again.
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${parasim_sundials_stamp}")
+  message(STATUS "SUNDIALS ${SUNDIALS_VERSION}: the project-local build (${PARASIM_SUNDIALS_PREFIX})")
+endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)

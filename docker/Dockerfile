@@ -8,9 +8,13 @@ ENV DEBIAN_FRONTEND=noninteractive
 WORKDIR /src
 COPY scripts/setup-debian.sh scripts/setup-debian.sh
 RUN scripts/setup-debian.sh && rm -rf /var/lib/apt/lists/*
+# SUNDIALS with optimisation from Debian's source package, in its own layer (static libraries,
+# linked into the executables: the runtime stage needs no SUNDIALS package).
+COPY scripts/build-sundials.sh scripts/build-sundials.sh
+RUN scripts/build-sundials.sh
 COPY . .
 RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPARASIM_BUILD_TESTS=OFF \
-          -DPARASIM_BUILD_BENCH=OFF -DCMAKE_INSTALL_PREFIX=/opt/parasim \
+          -DPARASIM_BUILD_BENCH=OFF -DPARASIM_SUNDIALS=bundled -DCMAKE_INSTALL_PREFIX=/opt/parasim \
  && cmake --build /build -j "$(nproc)" \
  && cmake --install /build
 
@@ -21,8 +25,7 @@ ENV DEBIAN_FRONTEND=noninteractive
 RUN apt-get update -qq \
  && apt-get install -y -qq --no-install-recommends \
       libfastrtps2.9 libfastcdr1 libfoonathan-memory0.7.2 libtinyxml2-9 libssl3 libsqlite3-0 \
-      libsundials-ida6 libsundials-kinsol6 libsundials-nvecserial6 libsundials-sunlinsol3 \
-      libsundials-sunmatrix4 libyaml-cpp0.7 libspdlog1.10 libfmt9 \
+      libyaml-cpp0.7 libspdlog1.10 libfmt9 \
       python3-minimal python3-matplotlib \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/parasim /opt/parasim

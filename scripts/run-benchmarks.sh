@@ -18,9 +18,10 @@ if [[ ! -f "${build_dir}/CMakeCache.txt" ]] && command -v ninja >/dev/null; then
   generator=(-G Ninja)
 fi
 
+"${source_dir}/scripts/build-sundials.sh"
 echo "== configure (Release) in ${build_dir}"
 cmake -S "${source_dir}" -B "${build_dir}" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release \
-  -DPARASIM_BUILD_BENCH=ON -DPARASIM_BUILD_TESTS=OFF >/dev/null
+  -DPARASIM_SUNDIALS=bundled -DPARASIM_BUILD_BENCH=ON -DPARASIM_BUILD_TESTS=OFF >/dev/null
 echo "== build ${targets[*]}"
 cmake --build "${build_dir}" --target "${targets[@]}" -j "${jobs}"
 

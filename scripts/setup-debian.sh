@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages parasim needs to build, test, benchmark and plot.
 # Idempotent: packages already present are left alone; safe to run again.
+# SUNDIALS is not among them: Debian 12's is compiled without optimisation, and
+# scripts/build-sundials.sh builds the same release from Debian's source package instead (it
+# needs build-essential's dpkg-dev, cmake and ninja from here).
 set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
-  libsundials-dev libeigen3-dev libspdlog-dev libfmt-dev libcli11-dev libyaml-cpp-dev
+  libeigen3-dev libspdlog-dev libfmt-dev libcli11-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
