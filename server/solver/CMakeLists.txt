@@ -2,7 +2,6 @@
 add_library(parasim_solver
   eigen_dense_linear_solver.cc
   ida_integrator.cc
-  ida_interpolation.cc
   kinsol_solver.cc
   serial_vector_ops.cc
 )

@@ -18,7 +18,6 @@
 #include <utility>
 
 #include "solver/eigen_dense_linear_solver.h"
-#include "solver/ida_interpolation.h"
 #include "solver/serial_vector_ops.h"
 
 namespace parasim::solver {
@@ -486,8 +485,7 @@ Status IdaIntegrator::Rewind() {
 }
 
 // IDA runs in its one-step mode: each IDASolve call takes one internal step, and the targets
-// inside that step are interpolated (solver/ida_interpolation.h: IDAGetDky's arithmetic) without
-// further calls. In IDA's normal mode every target would also cut the root search's interval
+// inside that step are interpolated on it (IDAGetDky) without further steps. In IDA's normal mode every target would also cut the root search's interval
 // there, one more evaluation of every root function per target; at 100 Hz samples, several per
 // step, that was a tenth of an ARD run.
 StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
@@ -526,7 +524,7 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
       break;
     }
     if (t_target <= m.t_step) {
-      if (InterpolateOnLastStep(m.ida, t_target, m.y) < 0) {
+      if (IDAGetDky(m.ida, t_target, 0, m.y) < 0) {
         return InternalError("interpolation failed at t = " + std::to_string(t_target) +
                              " s: " + m.last_error);
       }

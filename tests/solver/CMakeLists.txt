@@ -4,6 +4,3 @@ parasim_add_test(eigen_dense_linear_solver_test SOURCES eigen_dense_linear_solve
                  LIBS parasim_solver SUNDIALS::nvecserial SUNDIALS::sunmatrixdense)
 parasim_add_test(serial_vector_ops_test SOURCES serial_vector_ops_test.cc
                  LIBS parasim_solver SUNDIALS::nvecserial)
-parasim_add_test(ida_interpolation_test SOURCES ida_interpolation_test.cc
-                 LIBS parasim_solver SUNDIALS::ida SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
-                      SUNDIALS::sunlinsoldense)
