@@ -155,15 +155,7 @@ int LuFree(SUNLinearSolver s) {
   return SUNLS_SUCCESS;
 }
 
-int ZeroDense(SUNMatrix a) {
-  if (SUNMatGetID(a) != SUNMATRIX_DENSE) return SUNMAT_ILL_INPUT;
-  std::fill_n(SUNDenseMatrix_Data(a), SUNDenseMatrix_LData(a), 0.0);
-  return SUNMAT_SUCCESS;
-}
-
 }  // namespace
-
-void InstallCompiledDenseMatrixZero(SUNMatrix a) { a->ops->zero = ZeroDense; }
 
 SUNLinearSolver NewEigenDenseLinearSolver(SUNContext context) {
   SUNLinearSolver s = SUNLinSolNewEmpty(context);

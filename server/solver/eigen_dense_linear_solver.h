@@ -18,9 +18,4 @@ namespace parasim::solver {
 /// A new solver (free it with SUNLinSolFree); nullptr if out of memory.
 SUNLinearSolver NewEigenDenseLinearSolver(SUNContext context);
 
-/// Replaces the zeroing operation of dense matrix a (from SUNDenseMatrix) by a compiled one:
-/// IDA zeroes its iteration matrix before every finite-difference Jacobian, and Debian's
-/// SUNMatZero_Dense is an unoptimised loop. The same result (every element +0.0).
-void InstallCompiledDenseMatrixZero(SUNMatrix a);
-
 }  // namespace parasim::solver

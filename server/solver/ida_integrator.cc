@@ -329,7 +329,6 @@ void IdaIntegrator::Impl::Build(int n) {
   Check(IDASetMaxNumSteps(ida, settings.max_num_steps), "IDASetMaxNumSteps");
   if (settings.max_step_s > 0) Check(IDASetMaxStep(ida, settings.max_step_s), "IDASetMaxStep");
   matrix = SUNDenseMatrix(n, n, context);
-  if (matrix) InstallCompiledDenseMatrixZero(matrix);
   linear_solver = settings.linear_solver == DenseLinearSolver::kEigen
                       ? NewEigenDenseLinearSolver(context)
                       : SUNLinSol_Dense(y, matrix, context);

@@ -7,7 +7,6 @@
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <limits>
 #include <random>
 
 namespace parasim::solver {
@@ -111,36 +110,6 @@ TEST(EigenDenseLinearSolverTest, MatchesEigensLuOnRandomSystemsAndFindsTheZeroPi
   EXPECT_EQ(SUNLinSolSetup(ls, a), SUNLS_LUFACT_FAIL);
   EXPECT_EQ(SUNLinSolLastFlag(ls), 2);
   SUNLinSolFree(ls);
-  SUNMatDestroy(a);
-  SUNContext_Free(&context);
-}
-
-// IDA zeroes its matrix through SUNMatZero before each finite-difference Jacobian: with the
-// compiled operation installed, every element of every column is +0.0 afterwards, negative
-// zeros and NaNs included, and a clone keeps the operation.
-TEST(EigenDenseLinearSolverTest, CompiledMatrixZeroClearsEveryElement) {
-  SUNContext context = nullptr;
-  ASSERT_EQ(SUNContext_Create(nullptr, &context), 0);
-  constexpr sunindextype kRows = 7, kColumns = 5;
-  SUNMatrix a = SUNDenseMatrix(kRows, kColumns, context);
-  InstallCompiledDenseMatrixZero(a);
-  SUNMatrix b = SUNMatClone(a);
-  std::mt19937 random(7);
-  std::uniform_real_distribution<double> value(-1e3, 1e3);
-  for (SUNMatrix m : {a, b}) {
-    double* data = SUNDenseMatrix_Data(m);
-    for (sunindextype i = 0; i < kRows * kColumns; ++i) data[i] = value(random);
-    data[3] = -0.0;
-    data[11] = std::numeric_limits<double>::quiet_NaN();
-    ASSERT_EQ(SUNMatZero(m), SUNMAT_SUCCESS);
-    for (sunindextype j = 0; j < kColumns; ++j) {
-      for (sunindextype i = 0; i < kRows; ++i) {
-        const double x = SM_ELEMENT_D(m, i, j);
-        EXPECT_TRUE(x == 0.0 && !std::signbit(x)) << "(" << i << ", " << j << ") = " << x;
-      }
-    }
-  }
-  SUNMatDestroy(b);
   SUNMatDestroy(a);
   SUNContext_Free(&context);
 }
