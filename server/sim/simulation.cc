@@ -133,10 +133,11 @@ Status Simulation::Initialize() {
   ida.relative_tolerance = settings.relative_tolerance;
   ida.absolute_tolerance = settings.absolute_tolerance;
   ida.max_step_s = settings.max_step_s;
-  // Eigen's LU for both models: faster than SUNDIALS' dense solver at these sizes (measured side
-  // by side on the ARD mission: SM1 11-15 %, SM2 about 20 %), results equal to the integrator's
-  // tolerance (ARD event altitudes and peaks unchanged to the printed digits).
-  ida.linear_solver = solver::DenseLinearSolver::kEigen;
+  // The Gauss-Jordan inverse for both models: faster than SUNDIALS' dense solver (compiled with
+  // optimisation) at these sizes, whose triangular solves are scalar loops. Measured side by side
+  // on the ARD mission: SUNDIALS' takes 22 % (SM1) and 29 % (SM2) more instructions and 21 % and
+  // 20 % more wall time; results equal to the integrator's tolerance.
+  ida.linear_solver = solver::DenseLinearSolver::kGaussJordan;
   integrator_ = std::make_unique<solver::IdaIntegrator>(static_cast<solver::DaeSystem*>(this),
                                                         model_->size(), ida);
 

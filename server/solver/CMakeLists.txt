@@ -1,6 +1,6 @@
 # Adapters around SUNDIALS: IDA for the DAE, KINSOL for trim.
 add_library(parasim_solver
-  eigen_dense_linear_solver.cc
+  gauss_jordan_dense_linear_solver.cc
   ida_integrator.cc
   kinsol_solver.cc
   serial_vector_ops.cc

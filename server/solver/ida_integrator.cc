@@ -17,7 +17,7 @@
 #include <string>
 #include <utility>
 
-#include "solver/eigen_dense_linear_solver.h"
+#include "solver/gauss_jordan_dense_linear_solver.h"
 #include "solver/serial_vector_ops.h"
 
 namespace parasim::solver {
@@ -329,8 +329,8 @@ void IdaIntegrator::Impl::Build(int n) {
   Check(IDASetMaxNumSteps(ida, settings.max_num_steps), "IDASetMaxNumSteps");
   if (settings.max_step_s > 0) Check(IDASetMaxStep(ida, settings.max_step_s), "IDASetMaxStep");
   matrix = SUNDenseMatrix(n, n, context);
-  linear_solver = settings.linear_solver == DenseLinearSolver::kEigen
-                      ? NewEigenDenseLinearSolver(context)
+  linear_solver = settings.linear_solver == DenseLinearSolver::kGaussJordan
+                      ? NewGaussJordanDenseLinearSolver(context)
                       : SUNLinSol_Dense(y, matrix, context);
   if (!matrix || !linear_solver) throw std::bad_alloc();
   Check(IDASetLinearSolver(ida, linear_solver, matrix), "IDASetLinearSolver");
@@ -484,9 +484,9 @@ Status IdaIntegrator::Rewind() {
 }
 
 // IDA runs in its one-step mode: each IDASolve call takes one internal step, and the targets
-// inside that step are interpolated on it (IDAGetDky) without further steps. In IDA's normal mode every target would also cut the root search's interval
-// there, one more evaluation of every root function per target; at 100 Hz samples, several per
-// step, that was a tenth of an ARD run.
+// inside that step are interpolated on it (IDAGetDky) without further steps. In IDA's normal mode
+// every target would also cut the root search's interval there, one more evaluation of every root
+// function per target; at 100 Hz samples, several per step, that was a tenth of an ARD run.
 StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
   Impl& m = *impl_;
   // Times within this distance are the same instant (IDA's own fuzz for t is 100 ulp).

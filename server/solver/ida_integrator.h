@@ -57,9 +57,9 @@ class DaeSystem {
 
 /// The linear solver of IDA's Newton iteration (both dense, with partial pivoting).
 enum class DenseLinearSolver {
-  kSundials,  ///< SUNLinSol_Dense
-  kEigen,     ///< inverse by Gauss-Jordan at set-up (eigen_dense_linear_solver.h): faster,
-              ///< rounding differs
+  kSundials,     ///< SUNLinSol_Dense
+  kGaussJordan,  ///< inverse by Gauss-Jordan at set-up (gauss_jordan_dense_linear_solver.h):
+                 ///< faster, rounding differs
 };
 
 struct IdaSettings {

@@ -422,7 +422,7 @@ TEST_P(IdaIntegratorSolverTest, MatrixFromColumnResidualsIsIdasOwnToTheLastBit) 
 
 INSTANTIATE_TEST_SUITE_P(BothDenseSolvers, IdaIntegratorSolverTest,
                          ::testing::Values(DenseLinearSolver::kSundials,
-                                           DenseLinearSolver::kEigen));
+                                           DenseLinearSolver::kGaussJordan));
 
 }  // namespace
 }  // namespace parasim::solver

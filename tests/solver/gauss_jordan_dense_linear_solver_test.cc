@@ -1,4 +1,4 @@
-#include "solver/eigen_dense_linear_solver.h"
+#include "solver/gauss_jordan_dense_linear_solver.h"
 
 #include <gtest/gtest.h>
 #include <nvector/nvector_serial.h>
@@ -13,13 +13,13 @@ namespace parasim::solver {
 namespace {
 
 // A 3x3 system that needs pivoting (zero in the first pivot position), and a singular one.
-TEST(EigenDenseLinearSolverTest, SolvesWithPivotingAndReportsASingularMatrix) {
+TEST(GaussJordanDenseLinearSolverTest, SolvesWithPivotingAndReportsASingularMatrix) {
   SUNContext context = nullptr;
   ASSERT_EQ(SUNContext_Create(nullptr, &context), 0);
   SUNMatrix a = SUNDenseMatrix(3, 3, context);
   N_Vector x = N_VNew_Serial(3, context);
   N_Vector b = N_VNew_Serial(3, context);
-  SUNLinearSolver ls = NewEigenDenseLinearSolver(context);
+  SUNLinearSolver ls = NewGaussJordanDenseLinearSolver(context);
   ASSERT_NE(ls, nullptr);
   EXPECT_EQ(SUNLinSolGetType(ls), SUNLINEARSOLVER_DIRECT);
   EXPECT_EQ(SUNLinSolInitialize(ls), SUNLS_SUCCESS);
@@ -57,7 +57,7 @@ TEST(EigenDenseLinearSolverTest, SolvesWithPivotingAndReportsASingularMatrix) {
 
 // Random systems of IDA's sizes, with a permutation that forces row exchanges at every size:
 // the solution against Eigen's own LU solve, and a matrix that turns singular at its third pivot.
-TEST(EigenDenseLinearSolverTest, MatchesEigensLuOnRandomSystemsAndFindsTheZeroPivotColumn) {
+TEST(GaussJordanDenseLinearSolverTest, MatchesEigensLuOnRandomSystemsAndFindsTheZeroPivotColumn) {
   SUNContext context = nullptr;
   ASSERT_EQ(SUNContext_Create(nullptr, &context), 0);
   std::mt19937_64 random(7);
@@ -66,7 +66,7 @@ TEST(EigenDenseLinearSolverTest, MatchesEigensLuOnRandomSystemsAndFindsTheZeroPi
     SUNMatrix a = SUNDenseMatrix(n, n, context);
     N_Vector x = N_VNew_Serial(n, context);
     N_Vector b = N_VNew_Serial(n, context);
-    SUNLinearSolver ls = NewEigenDenseLinearSolver(context);
+    SUNLinearSolver ls = NewGaussJordanDenseLinearSolver(context);
     Eigen::MatrixXd m(n, n);
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) m(i, j) = normal(random);
@@ -102,7 +102,7 @@ TEST(EigenDenseLinearSolverTest, MatchesEigensLuOnRandomSystemsAndFindsTheZeroPi
   }
   // An exact zero pivot at column 2 (integers: no rounding).
   SUNMatrix a = SUNDenseMatrix(3, 3, context);
-  SUNLinearSolver ls = NewEigenDenseLinearSolver(context);
+  SUNLinearSolver ls = NewGaussJordanDenseLinearSolver(context);
   const double entries[3][3] = {{1, 2, 3}, {2, 4, 1}, {3, 6, 2}};  // column 1 = 2 column 0
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) SM_ELEMENT_D(a, i, j) = entries[i][j];

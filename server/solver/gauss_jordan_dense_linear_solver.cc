@@ -1,4 +1,4 @@
-#include "solver/eigen_dense_linear_solver.h"
+#include "solver/gauss_jordan_dense_linear_solver.h"
 
 #include <sundials/sundials_nvector.h>
 #include <sunmatrix/sunmatrix_dense.h>
@@ -15,7 +15,7 @@ namespace parasim::solver {
 
 namespace {
 
-struct EigenDenseLu {
+struct GaussJordanInverse {
   // The inverse of the last matrix set up: IDA solves with one iteration matrix some 50 to 150
   // times (its Newton iterations reuse it over many steps), and at these sizes one
   // matrix-vector product costs a fraction of two triangular solves.
@@ -118,7 +118,9 @@ PARASIM_VECTOR_CLONES void MultiplyColumnMajor(Eigen::Index n, const double* __r
   }
 }
 
-EigenDenseLu& Content(SUNLinearSolver s) { return *static_cast<EigenDenseLu*>(s->content); }
+GaussJordanInverse& Content(SUNLinearSolver s) {
+  return *static_cast<GaussJordanInverse*>(s->content);
+}
 
 SUNLinearSolver_Type LuGetType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
 SUNLinearSolver_ID LuGetId(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
@@ -127,7 +129,7 @@ int LuInitialize(SUNLinearSolver s) {
   return SUNLS_SUCCESS;
 }
 int LuSetup(SUNLinearSolver s, SUNMatrix a) {
-  EigenDenseLu& c = Content(s);
+  GaussJordanInverse& c = Content(s);
   const sunindextype n = SUNDenseMatrix_Rows(a);
   c.inverse = Eigen::Map<const Eigen::MatrixXd>(SUNDenseMatrix_Data(a), n, n);
   c.column.resize(n);
@@ -139,7 +141,7 @@ int LuSetup(SUNLinearSolver s, SUNMatrix a) {
   return c.last_flag == 0 ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;
 }
 int LuSolve(SUNLinearSolver s, SUNMatrix a, N_Vector x, N_Vector b, realtype) {
-  EigenDenseLu& c = Content(s);
+  GaussJordanInverse& c = Content(s);
   const sunindextype n = SUNDenseMatrix_Rows(a);
   c.rhs = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n);
   MultiplyColumnMajor(n, c.inverse.data(), c.rhs.data(), N_VGetArrayPointer(x));
@@ -149,7 +151,7 @@ int LuSolve(SUNLinearSolver s, SUNMatrix a, N_Vector x, N_Vector b, realtype) {
 sunindextype LuLastFlag(SUNLinearSolver s) { return Content(s).last_flag; }
 int LuFree(SUNLinearSolver s) {
   if (!s) return SUNLS_SUCCESS;
-  delete static_cast<EigenDenseLu*>(s->content);
+  delete static_cast<GaussJordanInverse*>(s->content);
   s->content = nullptr;
   SUNLinSolFreeEmpty(s);
   return SUNLS_SUCCESS;
@@ -157,7 +159,7 @@ int LuFree(SUNLinearSolver s) {
 
 }  // namespace
 
-SUNLinearSolver NewEigenDenseLinearSolver(SUNContext context) {
+SUNLinearSolver NewGaussJordanDenseLinearSolver(SUNContext context) {
   SUNLinearSolver s = SUNLinSolNewEmpty(context);
   if (!s) return nullptr;
   s->ops->gettype = LuGetType;
@@ -167,7 +169,7 @@ SUNLinearSolver NewEigenDenseLinearSolver(SUNContext context) {
   s->ops->solve = LuSolve;
   s->ops->lastflag = LuLastFlag;
   s->ops->free = LuFree;
-  s->content = new EigenDenseLu;
+  s->content = new GaussJordanInverse;
   return s;
 }
 
