@@ -131,7 +131,11 @@ apt_options=(
 [[ "$(id -u)" -eq 0 ]] && apt_options+=(-o "APT::Sandbox::User=root")
 
 echo "build-sundials: fetching Debian's source package of SUNDIALS from ${mirror} (${codename})"
-apt-get "${apt_options[@]}" -qq update
+apt-get "${apt_options[@]}" -qq --error-on=any update || {
+  echo "build-sundials: could not read bookworm's source index from ${mirror} (network? another" \
+    "mirror with PARASIM_DEBIAN_MIRROR)" >&2
+  exit 1
+}
 debian_version="$(apt-cache "${apt_options[@]}" showsrc sundials |
   awk '$1 == "Version:" { print $2; exit }')"
 if [[ "${debian_version}" != "${version}"+* ]]; then
