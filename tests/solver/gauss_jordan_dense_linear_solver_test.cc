@@ -1,4 +1,4 @@
-#include "solver/eigen_dense_linear_solver.h"
+#include "solver/gauss_jordan_dense_linear_solver.h"
 
 #include <gtest/gtest.h>
 #include <nvector/nvector_serial.h>
@@ -7,20 +7,19 @@
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <limits>
 #include <random>
 
 namespace parasim::solver {
 namespace {
 
 // A 3x3 system that needs pivoting (zero in the first pivot position), and a singular one.
-TEST(EigenDenseLinearSolverTest, SolvesWithPivotingAndReportsASingularMatrix) {
+TEST(GaussJordanDenseLinearSolverTest, SolvesWithPivotingAndReportsASingularMatrix) {
   SUNContext context = nullptr;
   ASSERT_EQ(SUNContext_Create(nullptr, &context), 0);
   SUNMatrix a = SUNDenseMatrix(3, 3, context);
   N_Vector x = N_VNew_Serial(3, context);
   N_Vector b = N_VNew_Serial(3, context);
-  SUNLinearSolver ls = NewEigenDenseLinearSolver(context);
+  SUNLinearSolver ls = NewGaussJordanDenseLinearSolver(context);
   ASSERT_NE(ls, nullptr);
   EXPECT_EQ(SUNLinSolGetType(ls), SUNLINEARSOLVER_DIRECT);
   EXPECT_EQ(SUNLinSolInitialize(ls), SUNLS_SUCCESS);
@@ -58,7 +57,7 @@ TEST(EigenDenseLinearSolverTest, SolvesWithPivotingAndReportsASingularMatrix) {
 
 // Random systems of IDA's sizes, with a permutation that forces row exchanges at every size:
 // the solution against Eigen's own LU solve, and a matrix that turns singular at its third pivot.
-TEST(EigenDenseLinearSolverTest, MatchesEigensLuOnRandomSystemsAndFindsTheZeroPivotColumn) {
+TEST(GaussJordanDenseLinearSolverTest, MatchesEigensLuOnRandomSystemsAndFindsTheZeroPivotColumn) {
   SUNContext context = nullptr;
   ASSERT_EQ(SUNContext_Create(nullptr, &context), 0);
   std::mt19937_64 random(7);
@@ -67,7 +66,7 @@ TEST(EigenDenseLinearSolverTest, MatchesEigensLuOnRandomSystemsAndFindsTheZeroPi
     SUNMatrix a = SUNDenseMatrix(n, n, context);
     N_Vector x = N_VNew_Serial(n, context);
     N_Vector b = N_VNew_Serial(n, context);
-    SUNLinearSolver ls = NewEigenDenseLinearSolver(context);
+    SUNLinearSolver ls = NewGaussJordanDenseLinearSolver(context);
     Eigen::MatrixXd m(n, n);
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) m(i, j) = normal(random);
@@ -103,7 +102,7 @@ TEST(EigenDenseLinearSolverTest, MatchesEigensLuOnRandomSystemsAndFindsTheZeroPi
   }
   // An exact zero pivot at column 2 (integers: no rounding).
   SUNMatrix a = SUNDenseMatrix(3, 3, context);
-  SUNLinearSolver ls = NewEigenDenseLinearSolver(context);
+  SUNLinearSolver ls = NewGaussJordanDenseLinearSolver(context);
   const double entries[3][3] = {{1, 2, 3}, {2, 4, 1}, {3, 6, 2}};  // column 1 = 2 column 0
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) SM_ELEMENT_D(a, i, j) = entries[i][j];
@@ -111,36 +110,6 @@ TEST(EigenDenseLinearSolverTest, MatchesEigensLuOnRandomSystemsAndFindsTheZeroPi
   EXPECT_EQ(SUNLinSolSetup(ls, a), SUNLS_LUFACT_FAIL);
   EXPECT_EQ(SUNLinSolLastFlag(ls), 2);
   SUNLinSolFree(ls);
-  SUNMatDestroy(a);
-  SUNContext_Free(&context);
-}
-
-// IDA zeroes its matrix through SUNMatZero before each finite-difference Jacobian: with the
-// compiled operation installed, every element of every column is +0.0 afterwards, negative
-// zeros and NaNs included, and a clone keeps the operation.
-TEST(EigenDenseLinearSolverTest, CompiledMatrixZeroClearsEveryElement) {
-  SUNContext context = nullptr;
-  ASSERT_EQ(SUNContext_Create(nullptr, &context), 0);
-  constexpr sunindextype kRows = 7, kColumns = 5;
-  SUNMatrix a = SUNDenseMatrix(kRows, kColumns, context);
-  InstallCompiledDenseMatrixZero(a);
-  SUNMatrix b = SUNMatClone(a);
-  std::mt19937 random(7);
-  std::uniform_real_distribution<double> value(-1e3, 1e3);
-  for (SUNMatrix m : {a, b}) {
-    double* data = SUNDenseMatrix_Data(m);
-    for (sunindextype i = 0; i < kRows * kColumns; ++i) data[i] = value(random);
-    data[3] = -0.0;
-    data[11] = std::numeric_limits<double>::quiet_NaN();
-    ASSERT_EQ(SUNMatZero(m), SUNMAT_SUCCESS);
-    for (sunindextype j = 0; j < kColumns; ++j) {
-      for (sunindextype i = 0; i < kRows; ++i) {
-        const double x = SM_ELEMENT_D(m, i, j);
-        EXPECT_TRUE(x == 0.0 && !std::signbit(x)) << "(" << i << ", " << j << ") = " << x;
-      }
-    }
-  }
-  SUNMatDestroy(b);
   SUNMatDestroy(a);
   SUNContext_Free(&context);
 }
