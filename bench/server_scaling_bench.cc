@@ -1,7 +1,7 @@
 // Session scaling of the server: how many real-time sessions streaming at 50 Hz the server
 // sustains with every sample on time, as the server runs by default: the real DDS writers
 // (loopback participant), every session recorded to disk at full rate, and one display process
-// subscribed to the state of every session (reliable, keeping every sample) that counts what
+// subscribed to the state of every session (reliable, 8 samples a session) that counts what
 // it receives and the gaps in each session's sequence numbers.
 //
 // For each session count N it creates N real-time (1x) sessions of the ARD mission at 50 Hz,
@@ -76,7 +76,7 @@ std::vector<int> ParseList(const std::string& text) {
   return out;
 }
 
-// The display: a child process subscribed to parasim/<server>/*/state, reliable, keeping 256
+// The display: a child process subscribed to parasim/<server>/*/state, reliable, keeping 8
 // samples per session (it must see every one). On each line "report" on its stdin it prints
 // "received R lost L" for the time since the previous report (L: the gaps in each session's
 // seq) and starts counting again; it ends when stdin closes.
@@ -99,7 +99,7 @@ int Display(int domain, const std::string& server_id) {
     if (s.seq > last) last = s.seq;
   };
   parasim::client::SubscribeOptions options;
-  options.state_history_depth = 256;
+  options.state_history_depth = 8;
   auto sub = client.Subscribe("parasim/" + server_id + "/*/state", callbacks, options);
   if (!sub.ok()) {
     std::fprintf(stderr, "display: %s\n", sub.status().ToString().c_str());
