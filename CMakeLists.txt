@@ -19,6 +19,11 @@ if(PARASIM_SANITIZE)
   add_compile_options(-fsanitize=${PARASIM_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${PARASIM_SANITIZE})
 endif()
+if(PARASIM_SANITIZE STREQUAL "thread")
+  # Fast DDS' timed mutex locks made visible to the sanitizer (see the file); in every program.
+  add_library(parasim_tsan_clocklock OBJECT cmake/tsan_clocklock.cc)
+  link_libraries(parasim_tsan_clocklock)
+endif()
 
 # Link-time optimisation of the optimised (Release) builds: every residual evaluation calls small
 # functions of other files (quaternion, riser, aerodynamic tables, atmosphere), which only the
