@@ -244,12 +244,41 @@ struct ServerBridge::Impl {
     void on_data_available(dds::DataReader* /*reader*/) override { impl->TakeCommands(); }
   };
   CommandListener command_listener;
-  // Held while commands are taken; Stop takes it after detaching the listener, so that no
-  // callback is in flight once Stop returns.
+  // One thread at a time drains the command reader, so that commands are submitted in the
+  // order they arrived: the listener's and Serve's first drain. take_mutex guards `draining`
+  // and `drain_again` only and is never held across a Fast DDS call: Fast DDS 2.9 calls the
+  // listener with the reader's mutex held and take locks that mutex, so holding ours across
+  // take would order the two mutexes one way on Serve's thread and the other way on the
+  // receive thread (a deadlock if a command arrives during Serve's first drain). A drain that
+  // finds another under way asks it for one more pass and returns; Stop waits for the drain
+  // under way to end (drain_done), so that no callback takes a command once Stop returns.
   std::mutex take_mutex;
+  std::condition_variable drain_done;
+  bool draining = false;
+  bool drain_again = false;
 
   void TakeCommands() {
-    std::lock_guard<std::mutex> lock(take_mutex);
+    {
+      std::lock_guard<std::mutex> lock(take_mutex);
+      if (draining) {
+        drain_again = true;
+        return;
+      }
+      draining = true;
+    }
+    while (true) {
+      DrainCommands();
+      std::lock_guard<std::mutex> lock(take_mutex);
+      if (!drain_again || stopping) {
+        draining = false;
+        drain_done.notify_all();
+        return;
+      }
+      drain_again = false;
+    }
+  }
+
+  void DrainCommands() {
     idl::Command command;
     dds::SampleInfo info;
     while (!stopping &&
@@ -325,7 +354,8 @@ void ServerBridge::Stop() {
   impl_->liveliness_cv.notify_all();
   if (impl_->command_reader != nullptr) {
     impl_->command_reader->set_listener(nullptr, dds::StatusMask::none());
-    std::lock_guard<std::mutex> wait_for_callback(impl_->take_mutex);
+    std::unique_lock<std::mutex> lock(impl_->take_mutex);
+    impl_->drain_done.wait(lock, [this] { return !impl_->draining; });
   }
   if (impl_->liveliness_thread.joinable()) impl_->liveliness_thread.join();
 }
