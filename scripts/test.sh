@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs the dependencies (Debian 12), builds parasim with warnings as errors and runs the
 # whole test suite. This is what CI runs.
-# Then builds the concurrent parts (the session manager and its scheduler) again under
-# ThreadSanitizer and runs their tests there.
+# Then builds the concurrent parts (the session manager and its scheduler, the server transport,
+# the client library and the integration suite) again under ThreadSanitizer and runs their tests.
 #   scripts/test.sh [BUILD_DIR]        (default: build-ci; the sanitizer build: BUILD_DIR-tsan)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,13 +12,29 @@ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPARASIM_
 cmake --build "$build_dir" -j "$(nproc)"
 ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
 
-# ThreadSanitizer: the session and scheduler tests (the Debian libraries are not instrumented,
-# so the DDS tests stay out of it).
+# ThreadSanitizer: the session and scheduler tests, then the DDS tests of the server transport,
+# the client library and the integration suite (real server processes, built in the sanitizer
+# build too). Debian's Fast DDS is not instrumented: its pthread calls are seen, its atomics are
+# not; tests/tsan.supp lists the reports that come from that, and cmake/tsan_clocklock.cc makes
+# its timed mutex locks visible. A child process's reports fail the test that started it
+# (tests/integration/process.h, tests/test_utilities/child_process.h).
 tsan_dir="${build_dir}-tsan"
 cmake -S . -B "$tsan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPARASIM_WERROR=ON \
   -DPARASIM_SANITIZE=thread -DPARASIM_BUILD_BENCH=OFF
 cmake --build "$tsan_dir" -j "$(nproc)" \
-  --target session_test session_manager_test session_manager_actor_test
+  --target session_test session_manager_test session_manager_actor_test \
+  conversion_test dds_loopback_test client_unit_test client_loopback_test \
+  client_liveliness_test client_tools_test server_integration_test
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
   ctest --test-dir "$tsan_dir" -R "^Session(Test|ManagerTest|ManagerActorTest)\\." \
   --output-on-failure -j "$(nproc)"
+# The whole server integration suite but two: it takes about 2 min here. Left out are
+# ServerResourcesTest (its flood and churn take 7 min under the sanitizer; concurrent commands
+# reach the server in ServerTest's two-client and several-session tests, SIGTERM with sessions
+# open in ServerLifecycleTest, and DELETE during ticks and Stop with commands in flight are
+# SessionManagerActorTest's) and TwoMonitorsSeeIdenticalStreams (its 1.5 s for two monitors to
+# match is too short for two sanitizer-slowed processes).
+TSAN_OPTIONS="halt_on_error=0 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp" \
+  ctest --test-dir "$tsan_dir" --output-on-failure -j "$(nproc)" \
+  -R "^(ConversionTest|DdsLoopbackTest|SubscriptionPlanTest|SampleFilterTest|ClientNamesTest|SampleKeyTest|FormatTest|ClientLoopbackTest|ClientLivelinessTest|ClientToolsTest|ServerTest|ServerLifecycleTest)\\." \
+  -E "^ServerTest\\.TwoMonitorsSeeIdenticalStreams$"

@@ -1,5 +1,7 @@
 // A child process for the integration tests: spawned with its stdout and stderr in a log file,
 // stopped with SIGTERM (Terminate) or SIGKILL (Kill), waited for with a timeout.
+// In a ThreadSanitizer build a child's race reports land in its log (its stderr); the destructor
+// fails the test that ran it if there is one, so that a race in a server is not missed.
 #pragma once
 
 #include <fcntl.h>
@@ -16,6 +18,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "test_utilities/test_domain.h"
 
@@ -44,6 +48,13 @@ class Process {
       kill(pid_, SIGKILL);
       waitpid(pid_, nullptr, 0);
     }
+#if defined(__SANITIZE_THREAD__)
+    const std::string log = Log();
+    if (const size_t at = log.find("WARNING: ThreadSanitizer"); at != std::string::npos) {
+      ADD_FAILURE() << "ThreadSanitizer report in the child's log " << log_ << ":\n"
+                    << log.substr(at, 6000);
+    }
+#endif
   }
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;

@@ -1,6 +1,8 @@
 // A child process for the tests that drive real processes (client, transport): pipes on its stdin
 // (lines to it; closed to ask it to stop) and its stdout (lines from it). The destructor stops it:
 // stdin closed, up to 10 s to exit, then SIGKILL. Kill() sends SIGKILL at once (a crashed server).
+// In a ThreadSanitizer build the child's race reports go to the shared stderr, and a child that
+// reported any exits with the sanitizer's exit code: Stop fails the test that ran it.
 #pragma once
 
 #include <fcntl.h>
@@ -15,6 +17,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 extern char** environ;
 
@@ -122,6 +126,12 @@ class ChildProcess {
     }
     pid_ = -1;
     CloseFds();
+#if defined(__SANITIZE_THREAD__)
+    // 66: ThreadSanitizer's exit code (TSAN_OPTIONS exitcode) when it reported at least once.
+    if (!killed_ && WIFEXITED(status_) && WEXITSTATUS(status_) == 66) {
+      ADD_FAILURE() << "the child exited with ThreadSanitizer's exit code: see its reports above";
+    }
+#endif
     return status_;
   }
 
