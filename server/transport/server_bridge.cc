@@ -394,27 +394,29 @@ void ServerBridge::OnDeleted(const std::string& session_id, int64_t wall_time_ns
     if (it == impl_->writers.end()) return;  // never published anything
     w = it->second;
     impl_->writers.erase(it);
-    impl_->retired.push_back(
-        {w.publisher, std::chrono::steady_clock::now() + std::chrono::seconds(2)});
-    // Under create/delete churn the grace would keep hundreds of publishers alive at once, and
-    // the memory they held stays with the process after they go (the allocator cannot give
-    // back what is fragmented): the oldest beyond kMaxRetired go now, their dispose long sent.
-    while (impl_->retired.size() > Impl::kMaxRetired) {
-      impl_->participant->DestroyPublisher(impl_->retired.front().publisher);
-      impl_->retired.pop_front();
-    }
   }
   idl::SessionInfo key;
   key.server_id(impl_->options.server_id);
   key.session_id(session_id);
   key.wall_time_ns(wall_time_ns);
   // The catalog entry is disposed (readers see NOT_ALIVE_DISPOSED); the state and event
-  // instances are unregistered so that writers do not hold them for ever.
+  // instances are unregistered so that writers do not hold them for ever. Before the publisher
+  // is retired: once retired, another deletion may destroy it (the cap below).
   w.info->dispose(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
   idl::State state;
   state.server_id(impl_->options.server_id);
   state.session_id(session_id);
   w.state->unregister_instance(&state, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+  std::lock_guard<std::mutex> lock(impl_->writers_mutex);
+  impl_->retired.push_back(
+      {w.publisher, std::chrono::steady_clock::now() + std::chrono::seconds(2)});
+  // Under create/delete churn the grace would keep hundreds of publishers alive at once, and
+  // the memory they held stays with the process after they go (the allocator cannot give back
+  // what is fragmented): the oldest beyond kMaxRetired go now, their dispose long sent.
+  while (impl_->retired.size() > Impl::kMaxRetired) {
+    impl_->participant->DestroyPublisher(impl_->retired.front().publisher);
+    impl_->retired.pop_front();
+  }
 }
 
 }  // namespace parasim::transport
