@@ -20,4 +20,4 @@ limits:
   max_time_scale: 100
   max_mission_yaml_bytes: 1048576
   max_queue_depth: 64                  # commands waiting on one session; beyond: RESOURCE_EXHAUSTED
-  max_commands_per_s_per_client: 2000  # per client_id, bursts of twice that; 0: no limit
+  max_commands_per_s_per_client: 20000  # per client_id, bursts of twice that; 0: no limit (a lockstep client stepping as fast as it can sends about 10,000 STEPs a second)

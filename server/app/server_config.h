@@ -26,7 +26,7 @@ struct ServerConfig {
   double max_time_scale = 100;
   size_t max_mission_yaml_bytes = 1 << 20;
   size_t max_queue_depth = 64;
-  double max_commands_per_s_per_client = 2000;
+  double max_commands_per_s_per_client = 20000;
 };
 
 /// Reads a server configuration file over `config`; throws parasim::InputError naming the file,

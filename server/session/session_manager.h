@@ -119,7 +119,7 @@ struct ManagerOptions {
   size_t max_queue_depth = 64;
   /// Commands per second one client_id may send (token bucket with a burst of twice as many);
   /// beyond: RESOURCE_EXHAUSTED. 0: unlimited.
-  double max_commands_per_s_per_client = 2000;
+  double max_commands_per_s_per_client = 20000;
   double default_stream_rate_hz = 50;
   SessionLimits limits;
   int worker_threads = 2;

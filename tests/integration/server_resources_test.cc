@@ -140,7 +140,7 @@ TEST_F(ServerResourcesTest, AFloodIsAnsweredOncePerCommandAndMemoryStaysBounded)
   EXPECT_EQ(warm.sent, kBurst);
   EXPECT_EQ(warm.unique, kBurst) << "every command gets a reply";
   EXPECT_EQ(warm.duplicates, 0);
-  // Answered or refused (beyond the client's rate of 2,000/s, bursts of 4,000), nothing else.
+  // Answered or refused (beyond the client's rate of 20,000/s, bursts of 40,000), nothing else.
   EXPECT_EQ(warm.codes[static_cast<int>(StatusCode::kOk)] +
                 warm.codes[static_cast<int>(StatusCode::kResourceExhausted)],
             kBurst);
