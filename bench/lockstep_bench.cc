@@ -206,8 +206,8 @@ double TimedStep(parasim::client::Client& client, const std::string& session) {
 
 // A sink that drops everything: the in-process share has no transport.
 struct NullSink : parasim::session::ManagerSink {
-  void OnState(const std::string&, uint32_t, const std::vector<std::string>&, const parasim::sim::Sample&,
-               uint64_t, int64_t) override {}
+  void OnState(const std::string&, uint32_t, const std::vector<std::string>&,
+               const parasim::sim::Sample&, uint64_t, int64_t) override {}
   void OnEvent(const parasim::session::SessionInfoView&, const parasim::session::SessionEvent&,
                int64_t) override {}
   void OnInfo(const parasim::session::SessionInfoView&, int64_t) override {}

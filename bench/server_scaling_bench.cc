@@ -215,11 +215,10 @@ int main(int argc, char** argv) {
   }
   parasim::transport::SilenceFastDdsLog();
   const double rss_start = ResidentMiB();
-  const std::string data_dir =
-      record ? (std::filesystem::temp_directory_path() /
-                ("parasim_scaling_" + std::to_string(getpid())))
-                   .string()
-             : std::string();
+  const std::string data_dir = record ? (std::filesystem::temp_directory_path() /
+                                         ("parasim_scaling_" + std::to_string(getpid())))
+                                            .string()
+                                      : std::string();
   parasim::transport::ServerBridgeOptions bridge_options;
   bridge_options.server_id = "bench";
   bridge_options.domain_id = 200 + static_cast<int>(getpid() % 30);
@@ -246,8 +245,7 @@ int main(int argc, char** argv) {
       "%d scheduler threads, %.0f s of wall time per step, loopback DDS writers, recording %s,\n"
       "%s, sessions started %s\n",
       threads, seconds, record ? "on" : "off",
-      display ? "one display process subscribed to every session's state (reliable)"
-              : "no display",
+      display ? "one display process subscribed to every session's state (reliable)" : "no display",
       spread_s > 0 ? ("over " + std::to_string(spread_s) + " s").c_str() : "together");
   std::printf("  resident set: %.1f MiB before the server, %.1f MiB idle server\n\n", rss_start,
               rss_idle);
@@ -310,11 +308,11 @@ int main(int argc, char** argv) {
     const auto [displayed, lost] = viewer ? viewer->Report() : std::pair<uint64_t, uint64_t>{0, 0};
     for (double& l : lateness) l *= 1e3;
     const double p99 = Percentile(lateness, 0.99);
-    const bool ok = p99 < 5.0 && lateness.size() > static_cast<size_t>(0.9 * n * 50 * seconds) &&
-                    lost == 0;
+    const bool ok =
+        p99 < 5.0 && lateness.size() > static_cast<size_t>(0.9 * n * 50 * seconds) && lost == 0;
     if (ok) best = std::max(best, n);
-    std::printf("  %8d %10zu %9.3f %9.3f %9.3f %6.0f %11.3f %10llu %6llu  %s\n", n,
-                lateness.size(), Percentile(lateness, 0.5), p99,
+    std::printf("  %8d %10zu %9.3f %9.3f %9.3f %6.0f %11.3f %10llu %6llu  %s\n", n, lateness.size(),
+                Percentile(lateness, 0.5), p99,
                 lateness.empty() ? 0.0 : *std::max_element(lateness.begin(), lateness.end()),
                 100 * cpu / wall, (rss_after - rss_before) / n,
                 static_cast<unsigned long long>(displayed), static_cast<unsigned long long>(lost),

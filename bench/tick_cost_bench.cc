@@ -20,8 +20,8 @@ namespace session = parasim::session;
 using Clock = std::chrono::steady_clock;
 
 struct NullSink : session::ManagerSink {
-  void OnState(const std::string&, uint32_t, const std::vector<std::string>&, const parasim::sim::Sample&,
-               uint64_t, int64_t) override {}
+  void OnState(const std::string&, uint32_t, const std::vector<std::string>&,
+               const parasim::sim::Sample&, uint64_t, int64_t) override {}
   void OnEvent(const session::SessionInfoView&, const session::SessionEvent&, int64_t) override {}
   void OnInfo(const session::SessionInfoView&, int64_t) override {}
   void OnDeleted(const std::string&, int64_t) override {}
@@ -97,8 +97,8 @@ int main(int argc, char** argv) {
   std::printf("%s ARD, one tick = %.0f ms of simulated time, %zu ticks to %.1f s\n", model.c_str(),
               1e3 / rate_hz, ticks.size(), sim_time_s);
   std::printf("  per tick: mean %.1f us, p50 %.1f, p99 %.1f, max %.1f\n",
-              total / static_cast<double>(ticks.size()), Percentile(us, 0.5),
-              Percentile(us, 0.99), *std::max_element(us.begin(), us.end()));
+              total / static_cast<double>(ticks.size()), Percentile(us, 0.5), Percentile(us, 0.99),
+              *std::max_element(us.begin(), us.end()));
   std::sort(ticks.begin(), ticks.end(), [](const Tick& a, const Tick& b) { return a.us > b.us; });
   std::printf("  the %d costliest ticks (ending at simulated time):\n", top);
   for (int i = 0; i < top && i < static_cast<int>(ticks.size()); ++i) {

@@ -523,7 +523,8 @@ void Client::Impl::Shutdown() {
   }
   stop.set_trigger_value(true);
   if (thread.joinable()) thread.join();
-  for (ServerLink* link : Links()) link->reply_reader->set_listener(nullptr, dds::StatusMask::none());
+  for (ServerLink* link : Links())
+    link->reply_reader->set_listener(nullptr, dds::StatusMask::none());
   { std::lock_guard<std::mutex> wait_for_callback(reply_take_mutex); }
   intake_stop.set_trigger_value(true);
   if (intake_thread.joinable()) intake_thread.join();
@@ -1860,9 +1861,9 @@ StatusOr<Client::Impl::Outgoing> Client::Impl::Send(ServerLink& link, const Comm
   ReturnCode_t written = link.command_writer->write(&out.command, dds::HANDLE_NIL);
   while (written == ReturnCode_t::RETCODE_TIMEOUT && Clock::now() < deadline) {
     const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
-    (void)link.command_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
-        static_cast<int32_t>(left.count() / 1000000000),
-        static_cast<uint32_t>(left.count() % 1000000000)));
+    (void)link.command_writer->wait_for_acknowledgments(
+        eprosima::fastrtps::Duration_t(static_cast<int32_t>(left.count() / 1000000000),
+                                       static_cast<uint32_t>(left.count() % 1000000000)));
     written = link.command_writer->write(&out.command, dds::HANDLE_NIL);
   }
   if (written != ReturnCode_t::RETCODE_OK) {

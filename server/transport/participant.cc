@@ -109,10 +109,10 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
                    "domain ids are 0..232; Fast DDS' log says which transport failed");
   // Every parasim participant knows the reply filter, so that its writers filter replies on
   // their side (transport/reply_filter.h).
-  Check(participant_->register_content_filter_factory(kClientIdFilterClass,
-                                                      &ClientIdFilterFactory()),
-        std::string("DomainParticipant::register_content_filter_factory('") +
-            kClientIdFilterClass + "')");
+  Check(
+      participant_->register_content_filter_factory(kClientIdFilterClass, &ClientIdFilterFactory()),
+      std::string("DomainParticipant::register_content_filter_factory('") + kClientIdFilterClass +
+          "')");
 }
 
 Participant::~Participant() {

@@ -339,8 +339,7 @@ void ServerBridge::Serve(session::SessionManager* manager) {
   impl_->manager = manager;
   impl_->PublishServerInfo();
   impl_->command_listener.impl = impl_.get();
-  impl_->command_reader->set_listener(&impl_->command_listener,
-                                      dds::StatusMask::data_available());
+  impl_->command_reader->set_listener(&impl_->command_listener, dds::StatusMask::data_available());
   impl_->TakeCommands();  // those that arrived before the listener was set
   impl_->liveliness_thread = std::thread([this] { impl_->LivelinessLoop(); });
 }

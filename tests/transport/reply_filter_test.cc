@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
+#include <fastdds/rtps/common/SerializedPayload.h>
+#include <gtest/gtest.h>
 #include <fastdds/dds/core/StackAllocatedSequence.hpp>
 #include <fastdds/dds/topic/IContentFilter.hpp>
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>
-#include <fastdds/rtps/common/SerializedPayload.h>
-#include <gtest/gtest.h>
 
 #include "parasimPubSubTypes.h"
 
@@ -61,7 +61,7 @@ TEST(ReplyFilterTest, ReadsBigEndianCdr) {
   // The reply of client "ab" with request "x", written by a big-endian peer by hand.
   const std::vector<std::uint8_t> bytes = {0x00, 0x00, 0x00, 0x00,  // CDR_BE, options
                                            0x00, 0x00, 0x00, 0x02, 'x', 0x00, 0x00, 0x00,
-                                           0x00, 0x00, 0x00, 0x03, 'a', 'b', 0x00, 0x00};
+                                           0x00, 0x00, 0x00, 0x03, 'a', 'b',  0x00, 0x00};
   EXPECT_TRUE(Accepts(bytes, "ab"));
   EXPECT_FALSE(Accepts(bytes, "x"));
   std::vector<std::uint8_t> little = bytes;
