@@ -41,6 +41,7 @@
 
 #include "parasim.h"
 #include "parasim/client/parasim_client.h"
+#include "null_sink.h"
 #include "session/session_manager.h"
 #include "transport/fastdds_log.h"
 #include "transport/participant.h"
@@ -204,21 +205,11 @@ double TimedStep(parasim::client::Client& client, const std::string& session) {
   return t;
 }
 
-// A sink that drops everything: the in-process share has no transport.
-struct NullSink : parasim::session::ManagerSink {
-  void OnState(const std::string&, uint32_t, const std::vector<std::string>&,
-               const parasim::sim::Sample&, uint64_t, int64_t) override {}
-  void OnEvent(const parasim::session::SessionInfoView&, const parasim::session::SessionEvent&,
-               int64_t) override {}
-  void OnInfo(const parasim::session::SessionInfoView&, int64_t) override {}
-  void OnDeleted(const std::string&, int64_t) override {}
-};
-
 // Section 4: STEP (1 sample) of a lockstep SM1 ARD session in this process, run on the calling
 // thread (`scheduled` false) or by the scheduler's worker (true).
 std::vector<double> InProcessSteps(int steps, bool scheduled) {
   namespace session = parasim::session;
-  NullSink sink;
+  parasim::bench::NullSink sink;
   session::ManagerOptions o;
   o.missions_dir = PARASIM_MISSIONS_DIR;
   o.max_commands_per_s_per_client = 0;

@@ -12,20 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "null_sink.h"
 #include "session/session_manager.h"
 
 namespace {
 
 namespace session = parasim::session;
 using Clock = std::chrono::steady_clock;
-
-struct NullSink : session::ManagerSink {
-  void OnState(const std::string&, uint32_t, const std::vector<std::string>&,
-               const parasim::sim::Sample&, uint64_t, int64_t) override {}
-  void OnEvent(const session::SessionInfoView&, const session::SessionEvent&, int64_t) override {}
-  void OnInfo(const session::SessionInfoView&, int64_t) override {}
-  void OnDeleted(const std::string&, int64_t) override {}
-};
 
 double Percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -54,7 +47,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  NullSink sink;
+  parasim::bench::NullSink sink;
   session::ManagerOptions o;
   o.missions_dir = PARASIM_MISSIONS_DIR;
   o.max_commands_per_s_per_client = 0;
