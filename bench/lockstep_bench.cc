@@ -39,9 +39,9 @@
 #include <thread>
 #include <vector>
 
+#include "null_sink.h"
 #include "parasim.h"
 #include "parasim/client/parasim_client.h"
-#include "null_sink.h"
 #include "session/session_manager.h"
 #include "transport/fastdds_log.h"
 #include "transport/participant.h"
