@@ -2,9 +2,9 @@
 
 #include <string_view>
 
+#include "common/key_expr.h"
 #include "common/wire_bound.h"
 #include "transport/idl_enums.h"
-#include "transport/key_expr.h"
 
 namespace parasim::client::detail {
 namespace {
@@ -283,7 +283,7 @@ StatusOr<idl::Command> ToIdlCommand(const CommandRequest& request, const std::st
     if (f.bound == 0) {
       // session_id may be empty: CREATE lets the server choose, LIST concerns no session.
       if (f.value == &request.session_id && f.value->empty()) continue;
-      if (Status s = transport::ValidateChunk(*f.value, f.name); !s.ok()) return s;
+      if (Status s = ValidateChunk(*f.value, f.name); !s.ok()) return s;
     } else if (Status s = CheckWireBound(*f.value, f.bound, f.name); !s.ok()) {
       return s;
     }

@@ -38,10 +38,10 @@
 
 #include "client/idl_conversions.h"
 #include "client/subscription_plan.h"
+#include "common/key_expr.h"
 #include "parasim.h"
 #include "transport/dds_error.h"
 #include "transport/fastdds_log.h"
-#include "transport/key_expr.h"
 #include "transport/participant.h"
 #include "transport/qos.h"
 #include "transport/reply_filter.h"
@@ -54,7 +54,6 @@ namespace dds = eprosima::fastdds::dds;
 using eprosima::fastrtps::Duration_t;
 using eprosima::fastrtps::types::ReturnCode_t;
 using Clock = std::chrono::steady_clock;
-using transport::KeyExpr;
 
 std::int64_t WallNowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -411,11 +410,11 @@ Status ShutDown() {
 }  // namespace
 
 Client::Impl::Impl(ClientOptions opts) : options(std::move(opts)) {
-  if (Status s = transport::ValidateChunk(options.server_id, "server id"); !s.ok()) {
+  if (Status s = ValidateChunk(options.server_id, "server id"); !s.ok()) {
     throw std::invalid_argument(s.message());
   }
   if (options.client_id.empty()) options.client_id = DefaultClientId();
-  if (Status s = transport::ValidateChunk(options.client_id, "client id"); !s.ok()) {
+  if (Status s = ValidateChunk(options.client_id, "client id"); !s.ok()) {
     throw std::invalid_argument(s.message());
   }
   if (options.client_id.size() > kMaxClientIdLength) {
@@ -477,8 +476,7 @@ Client::Impl::ServerLink& Client::Impl::LinkFor(const std::string& server_id) {
   // The reply reader first, then the command writer: the server then learns of the reader no
   // later than of the writer, so its reply writer is matched before our first command arrives
   // (replies are volatile).
-  const std::string partition =
-      transport::WriterPartition(transport::ServerKey(server_id, transport::kReplyStream).value());
+  const std::string partition = WriterPartition(ServerKey(server_id, kReplyStream).value());
   link->subscriber = participant->CreateSubscriber({partition});
   // Replies have no key: the profile's reader keeps all of them (up to 4096) until taken.
   link->reply_reader = participant->CreateReader(link->subscriber, own_replies,
@@ -646,7 +644,7 @@ void Client::Impl::StartAsync(const std::string& server_id, const CommandRequest
                               std::chrono::milliseconds timeout, Completion done) {
   timeout = Resolve(timeout);
   const Clock::time_point deadline = Clock::now() + timeout;
-  if (Status s = transport::ValidateChunk(server_id, "server id"); !s.ok()) {
+  if (Status s = ValidateChunk(server_id, "server id"); !s.ok()) {
     done(s);
     return;
   }
@@ -1561,13 +1559,12 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
   };
   // A server can hold a matching key if parasim/<id>/** meets the pattern.
   auto server_may_match = [&](const std::string& server_id) {
-    StatusOr<KeyExpr> all =
-        KeyExpr::Parse(std::string(transport::kKeyRoot) + "/" + server_id + "/**");
-    return all.ok() && transport::Intersects(pattern, all.value());
+    StatusOr<KeyExpr> all = KeyExpr::Parse(std::string(kKeyRoot) + "/" + server_id + "/**");
+    return all.ok() && Intersects(pattern, all.value());
   };
   std::optional<std::string> named_server;
-  if (pattern.size() >= 2 && pattern.levels()[0] == transport::kKeyRoot &&
-      pattern.levels()[1] != "*" && pattern.levels()[1] != "**") {
+  if (pattern.size() >= 2 && pattern.levels()[0] == kKeyRoot && pattern.levels()[1] != "*" &&
+      pattern.levels()[1] != "**") {
     named_server = pattern.levels()[1];
   }
 
@@ -1584,7 +1581,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
   try {
     std::lock_guard<std::mutex> lock(impl_->dds_mutex);
     server_subscriber = impl_->participant->CreateSubscriber(
-        {std::string(transport::kKeyRoot) + "/" + (named_server ? *named_server : "*")});
+        {std::string(kKeyRoot) + "/" + (named_server ? *named_server : "*")});
     server_reader = impl_->participant->CreateReader(server_subscriber, impl_->topics.server_info,
                                                      ReaderProfileFor(Stream::kServerInfo, false));
     if (wants(Stream::kEvents) || wants(Stream::kInfo)) {
@@ -1907,7 +1904,7 @@ StatusOr<ReplyResult> Client::Impl::Call(const std::string& server_id,
                                          std::chrono::milliseconds timeout) {
   timeout = Resolve(timeout);
   const Clock::time_point deadline = Clock::now() + timeout;
-  if (Status s = transport::ValidateChunk(server_id, "server id"); !s.ok()) return s;
+  if (Status s = ValidateChunk(server_id, "server id"); !s.ok()) return s;
   ServerLink* link = nullptr;
   try {
     link = &LinkFor(server_id);

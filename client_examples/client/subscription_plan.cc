@@ -20,10 +20,10 @@ const transport::TopicSpec& TopicOf(Stream stream) {
 
 StatusOr<SubscriptionPlan> PlanSubscription(std::string_view key_expr,
                                             const std::vector<Stream>& wanted) {
-  StatusOr<transport::KeyExpr> parsed = transport::KeyExpr::Parse(key_expr);
+  StatusOr<KeyExpr> parsed = KeyExpr::Parse(key_expr);
   if (!parsed.ok()) return parsed.status();
   SubscriptionPlan plan{std::move(parsed).value(), {}, {}};
-  plan.partitions = transport::ReaderPartitions(plan.pattern);
+  plan.partitions = ReaderPartitions(plan.pattern);
   if (plan.partitions.empty()) return plan;
   for (Stream stream : kReadableStreams) {
     if (std::find(wanted.begin(), wanted.end(), stream) == wanted.end()) continue;
@@ -32,13 +32,12 @@ StatusOr<SubscriptionPlan> PlanSubscription(std::string_view key_expr,
   return plan;
 }
 
-bool SampleMatches(const transport::KeyExpr& pattern, std::string_view server_id,
-                   std::string_view session_id, Stream stream) {
-  const StatusOr<transport::KeyExpr> key =
-      stream == Stream::kServerInfo
-          ? transport::ServerKey(server_id, TopicOf(stream).stream)
-          : transport::SessionKey(server_id, session_id, TopicOf(stream).stream);
-  return key.ok() && transport::Matches(pattern, key.value());
+bool SampleMatches(const KeyExpr& pattern, std::string_view server_id, std::string_view session_id,
+                   Stream stream) {
+  const StatusOr<KeyExpr> key = stream == Stream::kServerInfo
+                                    ? ServerKey(server_id, TopicOf(stream).stream)
+                                    : SessionKey(server_id, session_id, TopicOf(stream).stream);
+  return key.ok() && Matches(pattern, key.value());
 }
 
 }  // namespace parasim::client::detail

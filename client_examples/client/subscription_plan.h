@@ -7,9 +7,9 @@
 #include <string_view>
 #include <vector>
 
+#include "common/key_expr.h"
 #include "common/status.h"
 #include "parasim/client/parasim_client.h"
-#include "transport/key_expr.h"
 #include "transport/topics.h"
 
 namespace parasim::client::detail {
@@ -22,7 +22,7 @@ inline constexpr Stream kReadableStreams[] = {Stream::kState, Stream::kEvents, S
 const transport::TopicSpec& TopicOf(Stream stream);
 
 struct SubscriptionPlan {
-  transport::KeyExpr pattern;
+  KeyExpr pattern;
   /// ReaderPartitions(pattern): the subscriber's partition list; empty if no key can match.
   std::vector<std::string> partitions;
   /// The streams that get a reader: wanted by the caller and TopicMayMatch(pattern, topic).
@@ -38,7 +38,7 @@ StatusOr<SubscriptionPlan> PlanSubscription(std::string_view key_expr,
 /// The exact filter: Matches(pattern, key of the sample), the key being rebuilt from the sample's
 /// key fields (SessionKey for per-session streams, ServerKey for kServerInfo, which ignores
 /// `session_id`). False if an id is not a valid key level (such a sample has no key).
-bool SampleMatches(const transport::KeyExpr& pattern, std::string_view server_id,
-                   std::string_view session_id, Stream stream);
+bool SampleMatches(const KeyExpr& pattern, std::string_view server_id, std::string_view session_id,
+                   Stream stream);
 
 }  // namespace parasim::client::detail

@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "common/error.h"
-#include "transport/key_expr.h"
+#include "common/key_expr.h"
 
 namespace parasim::app {
 
@@ -120,7 +120,7 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
   auto fail = [&](const std::string& key, const std::string& what) {
     throw InputError(FormatInputError(origin, 0, key, what));
   };
-  if (Status s = transport::ValidateChunk(c.server_id, "server id"); !s.ok()) {
+  if (Status s = ValidateChunk(c.server_id, "server id"); !s.ok()) {
     fail("server_id", s.message());
   }
   if (c.domain_id < 0 || c.domain_id > 232) fail("domain_id", "allowed: 0 to 232");

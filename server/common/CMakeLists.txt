@@ -5,3 +5,8 @@ target_link_libraries(parasim_common INTERFACE Eigen3::Eigen)
 # The identifier rule (server, session, client, request ids; mission names).
 add_library(parasim_identifier identifier.cc)
 target_link_libraries(parasim_identifier PUBLIC parasim_common PRIVATE parasim_warnings)
+
+# Key expressions (addressing of every stream) and their DDS partition mapping: pure C++, no DDS;
+# shared by the session layer, the transport and the clients.
+add_library(parasim_key_expr key_expr.cc)
+target_link_libraries(parasim_key_expr PUBLIC parasim_common parasim_identifier PRIVATE parasim_warnings)

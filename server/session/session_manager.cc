@@ -11,9 +11,9 @@
 #include <spdlog/spdlog.h>
 
 #include "common/error.h"
+#include "common/key_expr.h"
 #include "common/wire_bound.h"
 #include "mission/mission_loader.h"
-#include "transport/key_expr.h"
 
 namespace parasim::session {
 
@@ -329,7 +329,7 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
   if (r.kind == CommandKind::kCreate) {
     std::string id = r.session_id;
     if (!id.empty()) {
-      if (Status s = transport::ValidateChunk(id, "session id"); !s.ok()) return refuse(s, id);
+      if (Status s = ValidateChunk(id, "session id"); !s.ok()) return refuse(s, id);
     }
     if (r.mission_yaml.size() > options_.max_mission_yaml_bytes) {
       return refuse(
@@ -435,7 +435,7 @@ StatusOr<std::shared_ptr<const mission::Mission>> SessionManager::LoadMission(
     if (r.mission_name.empty()) {
       return InvalidArgumentError("CREATE needs mission_name or mission_yaml");
     }
-    if (Status s = transport::ValidateChunk(r.mission_name, "mission name"); !s.ok()) return s;
+    if (Status s = ValidateChunk(r.mission_name, "mission name"); !s.ok()) return s;
     namespace fs = std::filesystem;
     const fs::path path = fs::path(options_.missions_dir) / (r.mission_name + ".yaml");
     if (!fs::exists(path)) {

@@ -18,8 +18,8 @@
 #include <mutex>
 #include <thread>
 
+#include "common/key_expr.h"
 #include "transport/conversion.h"
-#include "transport/key_expr.h"
 #include "transport/participant.h"
 #include "transport/qos.h"
 #include "transport/topics.h"

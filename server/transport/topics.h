@@ -17,7 +17,7 @@
 
 #include <string_view>
 
-#include "transport/key_expr.h"
+#include "common/key_expr.h"
 #include "transport/participant.h"
 #include "transport/qos.h"
 

@@ -13,16 +13,15 @@
 
 #include "client/idl_conversions.h"
 #include "client/subscription_plan.h"
+#include "common/key_expr.h"
 #include "parasim/client/parasim_client.h"
 #include "tools/format.h"
-#include "transport/key_expr.h"
 
 namespace parasim::client {
 namespace {
 
 using detail::PlanSubscription;
 using detail::SampleMatches;
-using transport::KeyExpr;
 
 const std::vector<Stream> kAll = {Stream::kState, Stream::kEvents, Stream::kInfo,
                                   Stream::kServerInfo};
@@ -55,7 +54,7 @@ TEST(SubscriptionPlanTest, PartitionsAreTheTransportsReaderPartitions) {
                            "*/s1/state", "parasim/**"}) {
     const StatusOr<detail::SubscriptionPlan> plan = PlanSubscription(expr, kAll);
     ASSERT_TRUE(plan.ok()) << expr;
-    EXPECT_EQ(plan->partitions, transport::ReaderPartitions(KeyExpr(expr))) << expr;
+    EXPECT_EQ(plan->partitions, ReaderPartitions(KeyExpr(expr))) << expr;
     EXPECT_FALSE(plan->partitions.empty()) << expr;
   }
   // Single-level expressions: no writer can publish a matching key, so no reader at all (an
@@ -116,7 +115,7 @@ TEST(SampleFilterTest, MatchesZenohSemanticsWherePartitionsOverAccept) {
                                       ? std::string("parasim/") + r.server
                                       : std::string("parasim/") + r.server + "/" + r.session;
     bool delivered = false;
-    for (const std::string& p : transport::ReaderPartitions(pattern)) {
+    for (const std::string& p : ReaderPartitions(pattern)) {
       delivered = delivered || fnmatch(p.c_str(), partition.c_str(), 0) == 0;
     }
     EXPECT_TRUE(delivered) << r.pattern << " would not get partition " << partition;
@@ -141,15 +140,15 @@ TEST(ClientNamesTest, EnumeratorNamesAndClockModeParsing) {
 
 TEST(ClientNamesTest, DefaultClientIdIsAValidKeyLevelWithRoomForARequestNumber) {
   const std::string id = DefaultClientId("ctl");
-  EXPECT_TRUE(transport::ValidateChunk(id, "client id").ok()) << id;
+  EXPECT_TRUE(ValidateChunk(id, "client id").ok()) << id;
   EXPECT_LE(id.size(), kMaxClientIdLength);
   EXPECT_EQ(id.rfind("ctl-", 0), 0u) << id;
   EXPECT_NE(id.find("-" + std::to_string(getpid())), std::string::npos) << id;
   const std::string request_id = id + "-18446744073709551615";
-  EXPECT_TRUE(transport::ValidateChunk(request_id, "request id").ok()) << request_id;
+  EXPECT_TRUE(ValidateChunk(request_id, "request id").ok()) << request_id;
   // A prefix with characters a key level may not hold, and far too long.
   const std::string odd = DefaultClientId("my tool/with:odd chars and a very long name indeed");
-  EXPECT_TRUE(transport::ValidateChunk(odd, "client id").ok()) << odd;
+  EXPECT_TRUE(ValidateChunk(odd, "client id").ok()) << odd;
   EXPECT_LE(odd.size(), kMaxClientIdLength);
   EXPECT_NE(odd.find("-" + std::to_string(getpid())), std::string::npos) << odd;
 }

@@ -24,8 +24,8 @@
 
 #include "parasim.h"  // generated from idl/parasim.idl
 
+#include "common/key_expr.h"
 #include "transport/fastdds_log.h"
-#include "transport/key_expr.h"
 #include "transport/participant.h"
 #include "transport/qos.h"
 #include "transport/topics.h"
@@ -54,7 +54,7 @@ int Run(int argc, char** argv) {
 
   transport::Participant participant(options);
   const transport::ParasimTopics topics = transport::AddParasimTopics(participant);
-  const std::string partition = std::string(transport::kKeyRoot) + "/" + server_id;
+  const std::string partition = std::string(parasim::kKeyRoot) + "/" + server_id;
   dds::Subscriber* subscriber = participant.CreateSubscriber({partition});
   dds::DataReader* replies = participant.CreateReader(
       subscriber, topics.reply, transport::ReaderProfile(transport::Role::kReply),

@@ -18,16 +18,16 @@
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
 
+#include "common/key_expr.h"
 #include "state_fixture.h"
 #include "transport/fastdds_log.h"
-#include "transport/key_expr.h"
 #include "transport/participant.h"
 #include "transport/qos.h"
 #include "transport/topics.h"
 
 namespace {
 
-using parasim::transport::KeyExpr;
+using parasim::KeyExpr;
 
 // Blocks until stdin is closed (or reads something, which is ignored) or `timeout_ms` passes.
 void WaitForStdinClosed(int timeout_ms) {
@@ -72,8 +72,8 @@ int Run(int argc, char** argv) {
       return 2;
     }
     Stream s{arg.substr(0, slash), arg.substr(slash + 1), nullptr};
-    const KeyExpr key = transport::SessionKey(s.server, s.session, transport::kStateStream).value();
-    auto* publisher = participant.CreatePublisher({transport::WriterPartition(key)});
+    const KeyExpr key = parasim::SessionKey(s.server, s.session, parasim::kStateStream).value();
+    auto* publisher = participant.CreatePublisher({parasim::WriterPartition(key)});
     s.writer = participant.CreateWriter(publisher, topics.state,
                                         transport::WriterProfile(transport::Role::kState));
     streams.push_back(s);

@@ -22,11 +22,11 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
+#include "common/key_expr.h"
 #include "state_fixture.h"
 #include "test_utilities/child_process.h"
 #include "test_utilities/test_domain.h"
 #include "transport/fastdds_log.h"
-#include "transport/key_expr.h"
 #include "transport/participant.h"
 #include "transport/qos.h"
 #include "transport/topics.h"

@@ -1,4 +1,4 @@
-#include "transport/key_expr.h"
+#include "common/key_expr.h"
 
 #include <algorithm>
 #include <stdexcept>
@@ -6,7 +6,7 @@
 
 #include "common/identifier.h"
 
-namespace parasim::transport {
+namespace parasim {
 namespace {
 
 constexpr std::string_view kSingleWild = "*";
@@ -294,4 +294,4 @@ StatusOr<KeyExpr> ServerKey(std::string_view server_id, std::string_view stream)
   return KeyExpr::Parse(text);
 }
 
-}  // namespace parasim::transport
+}  // namespace parasim

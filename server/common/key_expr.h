@@ -1,6 +1,6 @@
 // Zenoh-style key expressions and their mapping onto DDS partitions.
 //
-// Pure C++: no DDS here, so clients can share this file with the server.
+// Pure C++: no DDS here; the session layer, the transport and the clients share it.
 //
 // Grammar (a subset of Zenoh's key-expression language, docs/transport.md):
 //   key_expr := level ( '/' level )*
@@ -32,7 +32,7 @@
 
 #include "common/status.h"
 
-namespace parasim::transport {
+namespace parasim {
 
 class KeyExpr {
  public:
@@ -114,4 +114,4 @@ StatusOr<KeyExpr> SessionKey(std::string_view server_id, std::string_view sessio
 /// "parasim/<server_id>/<stream>"; INVALID_ARGUMENT if server_id is not a valid chunk.
 StatusOr<KeyExpr> ServerKey(std::string_view server_id, std::string_view stream);
 
-}  // namespace parasim::transport
+}  // namespace parasim

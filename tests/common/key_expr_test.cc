@@ -1,5 +1,5 @@
 // Key expressions: Zenoh's semantics, validation, and the DDS partition mapping.
-#include "transport/key_expr.h"
+#include "common/key_expr.h"
 
 #include <fnmatch.h>
 
@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-namespace parasim::transport {
+namespace parasim {
 namespace {
 
 KeyExpr K(const std::string& text) { return KeyExpr(text); }
@@ -408,4 +408,4 @@ TEST(KeyExprTest, ExhaustiveAgainstReferenceAndSuperset) {
 }
 
 }  // namespace
-}  // namespace parasim::transport
+}  // namespace parasim
