@@ -1427,6 +1427,13 @@ SubscriptionStats Subscription::stats() const {
 
 namespace {
 
+// True if `older` is not after `newer` in a stream's order, (run, seq) (docs/protocol.md): seq
+// starts at 1 again when a deleted id is created again, so seq alone would prefer the old run.
+template <typename Sample>
+bool NotNewer(const Sample& older, const Sample& newer) {
+  return std::tie(older.run, older.seq) <= std::tie(newer.run, newer.seq);
+}
+
 // A handler for a stream only if it has a reader.
 template <typename Sample>
 PullHandler<Sample> HandlerIf(const std::shared_ptr<typename PullHandler<Sample>::Impl>& impl,
@@ -1637,7 +1644,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
         SessionInfoSample out = detail::FromIdl(in);
         Key key{out.server_id, out.session_id};
         auto it = streamed_info.find(key);
-        if (it == streamed_info.end() || it->second.seq <= out.seq) {
+        if (it == streamed_info.end() || NotNewer(it->second, out)) {
           streamed_info[key] = std::move(out);
         }
       }
@@ -1738,7 +1745,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
     }
     for (const SessionInfoSample& info : reply->sessions) {
       Key key{server, info.session_id};
-      if (sessions.count(key) != 0 && sessions[key].seq <= info.seq) sessions[key] = info;
+      if (sessions.count(key) != 0 && NotNewer(sessions[key], info)) sessions[key] = info;
     }
   }
 
@@ -1788,8 +1795,9 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
 
   for (auto& [key, s] : states) result.states.push_back(std::move(s));
   for (auto& [key, list] : events) {
-    std::sort(list.begin(), list.end(),
-              [](const EventSample& a, const EventSample& b) { return a.seq < b.seq; });
+    std::sort(list.begin(), list.end(), [](const EventSample& a, const EventSample& b) {
+      return std::tie(a.run, a.seq) < std::tie(b.run, b.seq);
+    });
     for (EventSample& e : list) result.events.push_back(std::move(e));
   }
   if (wants(Stream::kInfo)) {
