@@ -1,7 +1,7 @@
 // Lockstep step round trip (command to reply with the state) against a bare Fast DDS ping-pong of
 // the same sample sizes, measured in the same run on the same machine.
 //
-//   parasim_lockstep_bench [--steps 10000] [--server PATH]
+//   parasim_lockstep_bench [--steps 10000] [--server PATH] [--bulk-threads N]
 //
 // 1. Bare ping-pong: this program starts a copy of itself as the "pong" process; the ping side
 //    writes a Command sample (as a client does) on the command topic, the pong side answers each
@@ -248,6 +248,7 @@ std::vector<double> InProcessSteps(int steps, bool scheduled) {
 int main(int argc, char** argv) {
   int steps = 10000;
   std::string server = PARASIM_SERVER_EXE;
+  std::string bulk_threads;  // empty: the server's default
   if (argc >= 3 && std::string(argv[1]) == "--pong") {
     transport::SilenceFastDdsLog();
     return Pong(std::atoi(argv[2]));
@@ -255,6 +256,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::string(argv[i]) == "--steps") steps = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--server") server = argv[i + 1];
+    if (std::string(argv[i]) == "--bulk-threads") bulk_threads = argv[i + 1];
   }
   transport::SilenceFastDdsLog();
   const int domain = 150 + static_cast<int>(getpid() % 50);
@@ -266,6 +268,10 @@ int main(int argc, char** argv) {
       server,        "--loopback", "--domain",   std::to_string(domain + 1),
       "--server-id", server_id,    "--data-dir", "",
       "--log-level", "warn"};
+  if (!bulk_threads.empty()) {
+    sargv.push_back("--bulk-threads");
+    sargv.push_back(bulk_threads);
+  }
   std::vector<char*> args;
   for (auto& a : sargv) args.push_back(a.data());
   args.push_back(nullptr);

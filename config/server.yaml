@@ -12,6 +12,9 @@ table_dirs: [aero]            # besides missions_dir, the only folders whose fil
 qos_file: qos/parasim_qos.xml # QoS profiles by role
 default_stream_rate_hz: 50    # state stream rate of a new session unless CREATE gives one
 scheduler_threads: 2          # worker threads running the sessions' commands and clocks
+bulk_threads: 2               # threads for bulk work (long STEP / RUN_UNTIL past their first
+                              # slice, as-fast-as-possible sessions); 0: the workers do it
+bulk_nice: 10                 # their nice value (0-19): interactive work preempts them
 log_level: info               # trace, debug, info, warn, error, off
 limits:
   max_sessions: 256

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   // Overrides; unset ones keep the configuration file's value.
   std::optional<std::string> server_id, data_dir, missions_dir, qos_file, log_level;
-  std::optional<int> domain_id, threads;
+  std::optional<int> domain_id, threads, bulk_threads;
   std::optional<double> stream_rate;
   std::optional<size_t> max_sessions;
   bool loopback = false;
@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
   app.add_option("--stream-rate", stream_rate, "Default state stream rate (Hz)");
   app.add_option("--max-sessions", max_sessions, "Most sessions at once");
   app.add_option("--threads", threads, "Scheduler threads");
+  app.add_option("--bulk-threads", bulk_threads,
+                 "Lower-priority threads for bulk work (0: the scheduler threads do it)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
   try {
     app.parse(argc, argv);
@@ -62,6 +64,7 @@ int main(int argc, char** argv) {
     if (stream_rate) config.default_stream_rate_hz = *stream_rate;
     if (max_sessions) config.max_sessions = *max_sessions;
     if (threads) config.scheduler_threads = *threads;
+    if (bulk_threads) config.bulk_threads = *bulk_threads;
     if (log_level) config.log_level = *log_level;
     parasim::app::ValidateServerConfig(config, "command line");
   } catch (const parasim::InputError& e) {

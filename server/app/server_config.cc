@@ -51,7 +51,7 @@ void LoadServerConfig(const std::string& path, ServerConfig* c) {
   const char* allowed =
       "server_id, domain_id, network, data_dir, missions_dir, table_dirs, qos_file, "
       "default_stream_rate_hz, "
-      "scheduler_threads, log_level, limits";
+      "scheduler_threads, bulk_threads, bulk_nice, log_level, limits";
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
@@ -81,6 +81,10 @@ void LoadServerConfig(const std::string& path, ServerConfig* c) {
       c->default_stream_rate_hz = Scalar<double>(path, v, key, "a number");
     } else if (key == "scheduler_threads") {
       c->scheduler_threads = Scalar<int>(path, v, key, "an integer");
+    } else if (key == "bulk_threads") {
+      c->bulk_threads = Scalar<int>(path, v, key, "an integer");
+    } else if (key == "bulk_nice") {
+      c->bulk_nice = Scalar<int>(path, v, key, "an integer");
     } else if (key == "log_level") {
       c->log_level = Scalar<std::string>(path, v, key, "a string");
     } else if (key == "limits") {
@@ -130,6 +134,8 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
   if (c.scheduler_threads < 1 || c.scheduler_threads > 64) {
     fail("scheduler_threads", "allowed: 1 to 64");
   }
+  if (c.bulk_threads < 0 || c.bulk_threads > 64) fail("bulk_threads", "allowed: 0 to 64");
+  if (c.bulk_nice < 0 || c.bulk_nice > 19) fail("bulk_nice", "allowed: 0 to 19");
   if (c.log_level != "trace" && c.log_level != "debug" && c.log_level != "info" &&
       c.log_level != "warn" && c.log_level != "error" && c.log_level != "off") {
     fail("log_level", "'" + c.log_level + "'; allowed: trace, debug, info, warn, error, off");
@@ -158,6 +164,8 @@ session::ManagerOptions ToManagerOptions(const ServerConfig& c) {
   o.limits.min_time_scale = c.min_time_scale;
   o.limits.max_time_scale = c.max_time_scale;
   o.worker_threads = c.scheduler_threads;
+  o.bulk_threads = c.bulk_threads;
+  o.bulk_nice = c.bulk_nice;
   o.max_queue_depth = c.max_queue_depth;
   o.max_commands_per_s_per_client = c.max_commands_per_s_per_client;
   return o;

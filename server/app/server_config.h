@@ -19,6 +19,9 @@ struct ServerConfig {
   std::string qos_file;
   double default_stream_rate_hz = 50;
   int scheduler_threads = 2;
+  /// Lower-priority threads for bulk work (session::ManagerOptions::bulk_threads) and their nice.
+  int bulk_threads = 2;
+  int bulk_nice = 10;
   std::string log_level = "info";
   size_t max_sessions = 256;
   double max_stream_rate_hz = 1000;

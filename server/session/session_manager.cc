@@ -1,12 +1,16 @@
 #include "session/session_manager.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <future>
 #include <sstream>
 #include <stdexcept>
+
+#include <sys/resource.h>
 
 #include <spdlog/spdlog.h>
 
@@ -88,6 +92,7 @@ struct SessionManager::Entry {
 
   // Under schedule_mutex_.
   bool queued = false;
+  bool bulk = false;  // its last slice was bulk work: queued in bulk_ready_ (if queued)
   std::atomic<bool> tick_due{false};
   std::atomic<uint64_t> generation{0};
 };
@@ -299,7 +304,7 @@ bool SessionManager::TakeToken(const std::string& client_id) {
 }
 
 void SessionManager::Submit(const CommandRequest& request, Completion done) {
-  if (std::shared_ptr<Entry> entry = Enqueue(request, std::move(done))) MarkReady(entry);
+  if (std::shared_ptr<Entry> entry = Enqueue(request, std::move(done))) MarkReady(entry, false);
 }
 
 std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequest& r,
@@ -400,7 +405,7 @@ CommandResult SessionManager::Execute(const CommandRequest& request) {
       threads = !workers_.empty() && !stopping_;
     }
     if (threads) {
-      MarkReady(entry);
+      MarkReady(entry, false);
     } else {
       while (future.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
         Service(entry);
@@ -410,12 +415,24 @@ CommandResult SessionManager::Execute(const CommandRequest& request) {
   return future.get();
 }
 
-void SessionManager::MarkReady(const std::shared_ptr<Entry>& entry) {
+void SessionManager::MarkReady(const std::shared_ptr<Entry>& entry, bool bulk) {
   std::lock_guard<std::mutex> lock(schedule_mutex_);
-  if (entry->queued) return;
+  bulk = bulk && bulk_lane_;
+  if (entry->queued) {
+    if (bulk || !entry->bulk) return;
+    // A command for a session waiting for a bulk thread: the workers serve it now.
+    auto it = std::find(bulk_ready_.begin(), bulk_ready_.end(), entry);
+    if (it != bulk_ready_.end()) bulk_ready_.erase(it);
+  }
   entry->queued = true;
-  ready_.push_back(entry);
-  schedule_cv_.notify_one();
+  entry->bulk = bulk;
+  if (bulk) {
+    bulk_ready_.push_back(entry);
+    bulk_cv_.notify_one();
+  } else {
+    ready_.push_back(entry);
+    schedule_cv_.notify_one();
+  }
 }
 
 StatusOr<std::shared_ptr<const mission::Mission>> SessionManager::LoadMission(
@@ -608,9 +625,10 @@ void SessionManager::DeleteLocked(Entry& entry) {
 
 void SessionManager::Service(const std::shared_ptr<Entry>& entry) {
   Replies replies;
+  bool bulk = false;
   {
     std::lock_guard<std::mutex> lock(entry->mutex);
-    ServiceLocked(*entry, &replies);
+    bulk = ServiceLocked(*entry, &replies);
   }
   bool more = false;
   {
@@ -626,13 +644,14 @@ void SessionManager::Service(const std::shared_ptr<Entry>& entry) {
   commands_done_ += replies.size();
   for (auto& [done, result] : replies) done(std::move(result));
   if (more) {
-    MarkReady(entry);
+    MarkReady(entry, bulk);
   } else {
-    ScheduleTick(entry);
+    ScheduleTick(entry, bulk);
   }
 }
 
-void SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
+bool SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
+  bool bulk = false;
   {
     std::lock_guard<std::mutex> lock(entry.inbox_mutex);
     while (!entry.inbox.empty()) {
@@ -648,7 +667,7 @@ void SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
   if (entry.deleted) {
     for (Pending& p : entry.pending) gone(p);
     entry.pending.clear();
-    return;
+    return bulk;
   }
   const auto slice_end = std::chrono::steady_clock::now() +
                          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -689,14 +708,14 @@ void SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
             DeleteLocked(entry);
             for (Pending& p : entry.pending) gone(p);
             entry.pending.clear();
-            return;
+            return bulk;
           }
         }
         replies->emplace_back(std::move(it->done), std::move(result));
         it = entry.pending.erase(it);
         continue;
       }
-      if (!entry.session) return;  // not built yet (cannot happen: CREATE is first)
+      if (!entry.session) return bulk;  // not built yet (cannot happen: CREATE is first)
       if (r.kind == CommandKind::kDelete) {
         CommandResult result;
         result.session_id = entry.id;
@@ -705,7 +724,7 @@ void SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
         DeleteLocked(entry);
         for (Pending& p : entry.pending) gone(p);
         entry.pending.clear();
-        return;
+        return bulk;
       }
       if (IsLong(r.kind)) {
         if (entry.running) break;  // waits its turn; so do the commands behind it
@@ -728,9 +747,12 @@ void SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
         FinishLong(entry, done.status(), replies);
       } else if (*done) {
         FinishLong(entry, OkStatus(), replies);
+      } else {
+        bulk = true;  // it used its whole slice and goes on
       }
     } else if (entry.tick_due.exchange(false)) {
       entry.session->Tick(SteadyNow());
+      bulk = entry.session->settings().clock_mode == ClockMode::kAsFastAsPossible;
     }
     // The rows of a command are in the files before its reply goes out.
     if (!replies->empty() && entry.session) entry.sink->CommandDone();
@@ -749,9 +771,10 @@ void SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
     entry.pending.clear();
   }
   RefreshInfo(entry);
+  return bulk;
 }
 
-void SessionManager::ScheduleTick(const std::shared_ptr<Entry>& entry) {
+void SessionManager::ScheduleTick(const std::shared_ptr<Entry>& entry, bool bulk) {
   std::optional<int64_t> due;
   {
     std::lock_guard<std::mutex> lock(entry->mutex);
@@ -760,6 +783,7 @@ void SessionManager::ScheduleTick(const std::shared_ptr<Entry>& entry) {
   }
   if (!due) return;
   std::lock_guard<std::mutex> lock(schedule_mutex_);
+  entry->bulk = bulk && bulk_lane_;
   const uint64_t generation = ++entry->generation;
   schedule_.push(Due{*due, generation, entry});
   schedule_cv_.notify_one();
@@ -772,6 +796,10 @@ void SessionManager::StartScheduler() {
   for (int i = 0; i < std::max(1, options_.worker_threads); ++i) {
     workers_.emplace_back([this] { WorkerLoop(); });
   }
+  for (int i = 0; i < std::max(0, options_.bulk_threads); ++i) {
+    bulk_workers_.emplace_back([this] { BulkWorkerLoop(); });
+  }
+  bulk_lane_ = !bulk_workers_.empty();
 }
 
 void SessionManager::Stop() {
@@ -779,10 +807,14 @@ void SessionManager::Stop() {
   {
     std::lock_guard<std::mutex> lock(schedule_mutex_);
     stopping_ = true;
+    bulk_lane_ = false;
     schedule_cv_.notify_all();
+    bulk_cv_.notify_all();
   }
   for (std::thread& t : workers_) t.join();
   workers_.clear();
+  for (std::thread& t : bulk_workers_) t.join();
+  bulk_workers_.clear();
   for (const std::shared_ptr<Entry>& entry : Entries()) {
     Replies replies;
     {
@@ -834,8 +866,39 @@ void SessionManager::WorkerLoop() {
     entry->tick_due = true;
     if (!entry->queued) {
       entry->queued = true;
-      ready_.push_back(entry);
+      if (entry->bulk) {
+        bulk_ready_.push_back(entry);
+        bulk_cv_.notify_one();
+      } else {
+        ready_.push_back(entry);
+      }
     }
+  }
+}
+
+void SessionManager::BulkWorkerLoop() {
+  // Lower priority for this thread only (Linux: a nice value is per thread); raising a nice value
+  // needs no privilege. If it fails the thread runs at the workers' priority, which is correct,
+  // only slower for interactive work.
+  errno = 0;
+  const int nice_now = getpriority(PRIO_PROCESS, 0);
+  if (errno == 0 && options_.bulk_nice > nice_now &&
+      setpriority(PRIO_PROCESS, 0, std::min(19, options_.bulk_nice)) != 0) {
+    spdlog::warn("bulk thread: cannot lower its priority to nice {}: {}", options_.bulk_nice,
+                 std::strerror(errno));
+  }
+  std::unique_lock<std::mutex> lock(schedule_mutex_);
+  while (!stopping_) {
+    if (bulk_ready_.empty()) {
+      bulk_cv_.wait(lock);
+      continue;
+    }
+    std::shared_ptr<Entry> entry = std::move(bulk_ready_.front());
+    bulk_ready_.pop_front();
+    entry->queued = false;
+    lock.unlock();
+    Service(entry);
+    lock.lock();
   }
 }
 

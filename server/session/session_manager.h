@@ -8,7 +8,8 @@
 // slice and can be cancelled by PAUSE, RESET, DELETE or Stop; quick commands of the same session
 // queued behind it wait, those of other sessions do not. Every command gets exactly one reply,
 // through its completion, called on a worker thread (or on Submit's thread when it is refused at
-// once), never with a lock held.
+// once), never with a lock held. Bulk work (ManagerOptions::bulk_threads) runs on threads of
+// lower priority, so that the kernel preempts it for interactive work.
 //
 // Lock order (a lock is only ever taken after the ones above it):
 //   1. Entry::mutex       a session, its recording and its ordered queue; held for one slice
@@ -123,6 +124,14 @@ struct ManagerOptions {
   double default_stream_rate_hz = 50;
   SessionLimits limits;
   int worker_threads = 2;
+  /// Threads that run bulk work only: the slices after the first of a STEP or RUN_UNTIL that
+  /// outlasts one slice, and the advance of as-fast-as-possible sessions. They run at nice value
+  /// `bulk_nice` (lower priority than the workers and the transport), so that interactive work
+  /// (a lockstep STEP, a real-time session's tick, a command's reply, a client on the same host)
+  /// takes the CPU from bulk work as soon as it wakes instead of waiting for the kernel's time
+  /// slice. 0: the workers run bulk work too, at their own priority.
+  int bulk_threads = 2;
+  int bulk_nice = 10;
   /// Longest a worker spends on one session before it serves the next (wall seconds).
   double slice_wall_s = 0.005;
   /// Wall clock for time stamps, nanoseconds since the epoch (tests may replace it).
@@ -188,10 +197,13 @@ class SessionManager {
   /// Queues on the session that serves the request and returns it, or answers at once (null).
   std::shared_ptr<Entry> Enqueue(const CommandRequest& request, Completion done);
   bool TakeToken(const std::string& client_id);
-  void MarkReady(const std::shared_ptr<Entry>& entry);
+  /// Queues `entry` for a worker; `bulk`: for a bulk thread (ManagerOptions::bulk_threads). A
+  /// session queued for bulk work that gets a command moves to the workers' queue.
+  void MarkReady(const std::shared_ptr<Entry>& entry, bool bulk);
   /// One slice of a session's work; true if it has more to do now.
   void Service(const std::shared_ptr<Entry>& entry);
-  void ServiceLocked(Entry& entry, Replies* replies);
+  /// Returns true if the slice was bulk work (see ManagerOptions::bulk_threads).
+  bool ServiceLocked(Entry& entry, Replies* replies);
   StatusOr<std::shared_ptr<const mission::Mission>> LoadMission(const CommandRequest& request);
   void BuildSession(Entry& entry, const CommandRequest& request, CommandResult* result);
   CommandResult RunQuick(Entry& entry, const CommandRequest& request);
@@ -204,8 +216,9 @@ class SessionManager {
   void DeleteLocked(Entry& entry);
   void RefreshInfo(Entry& entry);
   void RefreshInfo(Entry& entry, const Session& session);
-  void ScheduleTick(const std::shared_ptr<Entry>& entry);
+  void ScheduleTick(const std::shared_ptr<Entry>& entry, bool bulk);
   void WorkerLoop();
+  void BulkWorkerLoop();
   std::shared_ptr<Entry> Find(const std::string& id) const;
   std::vector<std::shared_ptr<Entry>> Entries() const;
   SessionInfoView InfoOf(const Entry& entry) const;
@@ -240,6 +253,10 @@ class SessionManager {
   std::mutex schedule_mutex_;
   std::condition_variable schedule_cv_;
   std::deque<std::shared_ptr<Entry>> ready_;
+  std::deque<std::shared_ptr<Entry>> bulk_ready_;  // served by the bulk threads only
+  std::condition_variable bulk_cv_;
+  std::vector<std::thread> bulk_workers_;
+  bool bulk_lane_ = false;  // bulk threads run (under schedule_mutex_)
   std::priority_queue<Due, std::vector<Due>, std::greater<Due>> schedule_;
   std::vector<std::thread> workers_;
   bool stopping_ = false;

@@ -1,5 +1,5 @@
 // Tests of server/app/server_config.cc: the shipped configuration, the folders an inline mission
-// may read from, and ids that are not identifiers.
+// may read from, ids that are not identifiers, and the scheduler's bulk threads.
 #include "app/server_config.h"
 
 #include <gtest/gtest.h>
@@ -53,6 +53,23 @@ TEST(ServerConfigTest, AServerIdMustBeAnIdentifier) {
     const std::string message = ErrorOf("server_id: " + id + "\n");
     EXPECT_NE(message.find("server_id: invalid server id"), std::string::npos) << message;
   }
+}
+
+TEST(ServerConfigTest, BulkThreadsAndTheirNiceValueReachTheManagerWithinTheirRanges) {
+  const std::string path = ::testing::TempDir() + "/server_config_bulk.yaml";
+  std::ofstream(path) << "bulk_threads: 3\nbulk_nice: 15\n";
+  ServerConfig config;
+  LoadServerConfig(path, &config);
+  const session::ManagerOptions options = ToManagerOptions(config);
+  EXPECT_EQ(options.bulk_threads, 3);
+  EXPECT_EQ(options.bulk_nice, 15);
+  EXPECT_EQ(ErrorOf("bulk_threads: 0\n"), "");  // the workers do bulk work
+  const std::string threads = ErrorOf("bulk_threads: -1\n");
+  EXPECT_NE(threads.find("bulk_threads: allowed: 0 to 64"), std::string::npos) << threads;
+  const std::string nice = ErrorOf("bulk_nice: 20\n");
+  EXPECT_NE(nice.find("bulk_nice: allowed: 0 to 19"), std::string::npos) << nice;
+  const std::string typo = ErrorOf("bulk_nices: 3\n");
+  EXPECT_NE(typo.find("bulk_threads, bulk_nice"), std::string::npos) << typo;
 }
 
 }  // namespace

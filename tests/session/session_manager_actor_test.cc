@@ -2,6 +2,9 @@
 // long command never delays another's, PAUSE / RESET / DELETE / Stop cut it short, every command
 // gets exactly one reply, and a session that throws faults alone.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <atomic>
@@ -50,11 +53,12 @@ struct SlowSink : ManagerSink {
   }
 };
 
-ManagerOptions Options(int workers = 1) {
+ManagerOptions Options(int workers = 1, int bulk_threads = ManagerOptions().bulk_threads) {
   ManagerOptions o;
   o.missions_dir = std::string(PARASIM_SOURCE_DIR) + "/config/missions";
   o.max_sessions = 16;
   o.worker_threads = workers;
+  o.bulk_threads = bulk_threads;
   o.max_commands_per_s_per_client = 0;
   return o;
 }
@@ -106,7 +110,8 @@ CommandResult Wait(std::future<CommandResult>& f, double timeout_s = 60) {
 TEST(SessionManagerActorTest, ALongRunUntilDoesNotDelayAnotherSessionsSteps) {
   SlowSink sink;
   sink.slow = {"long"};
-  SessionManager manager(Options(/*workers=*/1), &sink);  // one worker: the hardest case
+  // One worker and no bulk threads: the hardest case for the slices.
+  SessionManager manager(Options(/*workers=*/1, /*bulk_threads=*/0), &sink);
   manager.StartScheduler();
   ASSERT_TRUE(manager.Execute(Create("long")).status.ok());
   ASSERT_TRUE(manager.Execute(Create("hil")).status.ok());
@@ -131,6 +136,75 @@ TEST(SessionManagerActorTest, ALongRunUntilDoesNotDelayAnotherSessionsSteps) {
   // One slice (5 ms) of the other session, plus a sample or two of overshoot; the bound leaves
   // room for a loaded test machine, and is far below the 1.25 s the old design took.
   EXPECT_LT(round_trips_s.back(), 0.1) << "p50 " << round_trips_s[round_trips_s.size() / 2];
+}
+
+// The nice value of the calling thread (Linux: per thread).
+int ThreadNice() {
+  errno = 0;
+  const int nice = getpriority(PRIO_PROCESS, 0);
+  return errno == 0 ? nice : -100;
+}
+
+// Records the nice value of the thread each session's samples are streamed from.
+struct PrioritySink : ManagerSink {
+  std::mutex mutex;
+  std::map<std::string, std::map<int, int>> nice_counts;  // session -> nice -> samples
+
+  void OnState(const std::string& id, uint32_t, const std::vector<std::string>&, const sim::Sample&,
+               uint64_t, int64_t) override {
+    const int nice = ThreadNice();
+    std::lock_guard<std::mutex> lock(mutex);
+    ++nice_counts[id][nice];
+  }
+  void OnEvent(const SessionInfoView&, const SessionEvent&, int64_t) override {}
+  void OnInfo(const SessionInfoView&, int64_t) override {}
+  void OnDeleted(const std::string&, int64_t) override {}
+};
+
+// Bulk work (a RUN_UNTIL past its first slice, an as-fast-as-possible session) runs on the bulk
+// threads at their lower priority; interactive work (a lockstep STEP) stays at the workers'; a
+// command for a session waiting for a bulk thread is served at once.
+TEST(SessionManagerActorTest, BulkWorkRunsAtLowerPriorityAndInteractiveWorkDoesNot) {
+  const int base = ThreadNice();
+  ManagerOptions options = Options(/*workers=*/1, /*bulk_threads=*/1);
+  options.bulk_nice = base + 7;
+  if (options.bulk_nice > 19) GTEST_SKIP() << "the test runs at nice " << base;
+  PrioritySink sink;
+  SessionManager manager(options, &sink);
+  manager.StartScheduler();
+  ASSERT_TRUE(manager.Execute(Create("long")).status.ok());
+  ASSERT_TRUE(manager.Execute(Create("hil")).status.ok());
+  ASSERT_TRUE(manager.Execute(Create("afap", ClockMode::kAsFastAsPossible)).status.ok());
+  ASSERT_TRUE(manager.Execute(Request(CommandKind::kStart, "afap")).status.ok());
+  std::future<CommandResult> run = SubmitAsync(manager, RunUntilTime("long", 700.0));
+  int steps = 0;  // a rig stepping at about 1 kHz meanwhile
+  while (run.wait_for(std::chrono::seconds(0)) != std::future_status::ready && steps < 5000) {
+    ASSERT_TRUE(manager.Execute(Step("hil", 1)).status.ok());
+    ++steps;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const CommandResult done = Wait(run, 60);
+  ASSERT_TRUE(done.status.ok()) << done.status.ToString();
+  ASSERT_GE(steps, 20) << "the RUN_UNTIL must outlast many steps for the test to mean much";
+  // A PAUSE reaches a session queued for the bulk thread at once.
+  const Clock::time_point paused_at = Clock::now();
+  const CommandResult paused = manager.Execute(Request(CommandKind::kPause, "afap"));
+  EXPECT_LT(SecondsSince(paused_at), 1.0);
+  ASSERT_TRUE(paused.status.ok()) << paused.status.ToString();
+  EXPECT_EQ(paused.sessions.at(0).status, SessionStatus::kPaused);
+
+  std::lock_guard<std::mutex> lock(sink.mutex);
+  // Every lockstep sample (CREATE's and each STEP's) streamed from a worker, at its priority.
+  EXPECT_EQ(sink.nice_counts["hil"], (std::map<int, int>{{base, steps + 1}}));
+  // The RUN_UNTIL's first slice ran on the worker, the rest on the bulk thread; so did the
+  // as-fast-as-possible session's advance after its first tick.
+  for (const char* id : {"long", "afap"}) {
+    const std::map<int, int>& counts = sink.nice_counts[id];
+    const int at_base = counts.count(base) ? counts.at(base) : 0;
+    ASSERT_EQ(counts.count(options.bulk_nice), 1u) << id;
+    EXPECT_GT(counts.at(options.bulk_nice), 3 * at_base) << id;
+    EXPECT_EQ(counts.size(), at_base ? 2u : 1u) << id;
+  }
 }
 
 TEST(SessionManagerActorTest, PauseResetAndDeleteCancelALongCommand) {
