@@ -39,6 +39,7 @@
 #include "client/idl_conversions.h"
 #include "client/subscription_plan.h"
 #include "common/key_expr.h"
+#include "common/protocol.h"
 #include "parasim.h"
 #include "transport/dds_error.h"
 #include "transport/fastdds_log.h"
@@ -2088,18 +2089,22 @@ std::string FormatDouble(double value) {
 
 StatusOr<ReplyResult> Client::SetTimeScale(const std::string& id, double time_scale,
                                            std::chrono::milliseconds timeout) {
-  if (!(time_scale >= 0.1 && time_scale <= 100)) {
+  // The range is the server's (limits in its configuration): it answers INVALID_ARGUMENT with
+  // it. What no server accepts is refused here.
+  if (!(time_scale > 0) || !std::isfinite(time_scale)) {
     return InvalidArgumentError("time_scale " + FormatDouble(time_scale) +
-                                " is out of range; allowed: 0.1 to 100");
+                                " is out of range; allowed: a finite number > 0 within the "
+                                "server's limits (by default 0.1 to 100)");
   }
   return Set(id, "time_scale", FormatDouble(time_scale), timeout);
 }
 
 StatusOr<ReplyResult> Client::SetStreamRate(const std::string& id, double stream_rate_hz,
                                             std::chrono::milliseconds timeout) {
-  if (!(stream_rate_hz > 0 && stream_rate_hz <= 1000)) {
+  if (!(stream_rate_hz > 0) || !std::isfinite(stream_rate_hz)) {
     return InvalidArgumentError("stream_rate_hz " + FormatDouble(stream_rate_hz) +
-                                " is out of range; allowed: 0 < stream_rate_hz <= 1000");
+                                " is out of range; allowed: a finite number > 0 up to the "
+                                "server's limit (by default 1000 Hz)");
   }
   return Set(id, "stream_rate_hz", FormatDouble(stream_rate_hz), timeout);
 }
@@ -2110,12 +2115,11 @@ StatusOr<ReplyResult> Client::SetWind(const std::string& id, double north_m_s, d
     return InvalidArgumentError("wind (" + FormatDouble(north_m_s) + ", " + FormatDouble(east_m_s) +
                                 ") m/s: both components must be finite numbers");
   }
-  // The server's bound (session.cc): beyond the strongest winds measured, a typing error.
-  constexpr double kMaxWind_m_s = 150;
-  if (std::hypot(north_m_s, east_m_s) > kMaxWind_m_s) {
+  if (std::hypot(north_m_s, east_m_s) > protocol::kMaxWindSpeed_m_s) {
+    const std::string bound = std::to_string(static_cast<int>(protocol::kMaxWindSpeed_m_s));
     return InvalidArgumentError("wind (" + FormatDouble(north_m_s) + ", " + FormatDouble(east_m_s) +
-                                ") m/s: its speed is above 150 m/s; allowed: a speed of 0 to 150 "
-                                "m/s");
+                                ") m/s: its speed is above " + bound +
+                                " m/s; allowed: a speed of 0 to " + bound + " m/s");
   }
   return Set(id, "wind", FormatDouble(north_m_s) + "," + FormatDouble(east_m_s), timeout);
 }

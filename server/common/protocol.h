@@ -147,4 +147,9 @@ constexpr bool IsValid(std::underlying_type_t<Enum> raw) {
   return raw >= 0 && static_cast<std::size_t>(raw) < kCount<Enum>;
 }
 
+/// SET wind: the highest steady wind speed a session accepts (m/s). The strongest winds measured
+/// near the ground are about 113 m/s (a gust, 1996); beyond this bound a value is a typing error,
+/// and 1e300 would fault the session's solver. Not configurable: the client checks it too.
+inline constexpr double kMaxWindSpeed_m_s = 150;
+
 }  // namespace parasim::protocol

@@ -481,13 +481,10 @@ Status Session::Set(const std::string& key, const std::string& value, int64_t wa
       return InvalidArgumentError("wind '" + value +
                                   "': allowed 'north_m_s,east_m_s', e.g. '3.5,-2'");
     }
-    // The strongest winds measured near the ground are about 113 m/s (a gust, 1996); a wind
-    // beyond that is a typing error, and 1e300 would fault the session's solver.
-    constexpr double kMaxWind_m_s = 150;
-    if (std::hypot(north, east) > kMaxWind_m_s) {
-      return InvalidArgumentError("wind '" + value + "': its speed is above " +
-                                  std::to_string(static_cast<int>(kMaxWind_m_s)) +
-                                  " m/s; allowed: a speed of 0 to 150 m/s");
+    if (std::hypot(north, east) > protocol::kMaxWindSpeed_m_s) {
+      const std::string bound = std::to_string(static_cast<int>(protocol::kMaxWindSpeed_m_s));
+      return InvalidArgumentError("wind '" + value + "': its speed is above " + bound +
+                                  " m/s; allowed: a speed of 0 to " + bound + " m/s");
     }
     if (!Active(status_)) return NotActive(id_, status_);
     if (Status s = AfterCommand(simulation_->SetWind(physics::WindProfile({{0.0, north, east}})),

@@ -683,7 +683,7 @@ TEST_F(ClientServerTest, TypedSettersChangeTheSession) {
   EXPECT_NEAR(windy.result_state->v_east_m_s, calm.result_state->v_east_m_s, 1e-6);
 }
 
-TEST_F(ClientServerTest, TypedSettersRefuseBadValuesBeforeSendingAndAcceptTheBounds) {
+TEST_F(ClientServerTest, TypedSettersRefuseWhatNoServerAcceptsAndLeaveTheRangesToTheServer) {
   Must(client_->Create(Lockstep("bad")));
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
@@ -693,10 +693,10 @@ TEST_F(ClientServerTest, TypedSettersRefuseBadValuesBeforeSendingAndAcceptTheBou
     EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << what;
     EXPECT_EQ(CallStatus(r).code(), StatusCode::kInvalidArgument) << what;
   };
-  for (double scale : {0.05, 0.0, -1.0, 100.5, nan, inf}) {
+  for (double scale : {0.0, -1.0, nan, inf}) {
     refused(client_->SetTimeScale("bad", scale), "time scale");
   }
-  for (double rate : {0.0, -5.0, 1000.5, nan, inf}) {
+  for (double rate : {0.0, -5.0, nan, inf}) {
     refused(client_->SetStreamRate("bad", rate), "stream rate");
   }
   refused(client_->SetWind("bad", nan, 0), "wind NaN");
@@ -706,6 +706,17 @@ TEST_F(ClientServerTest, TypedSettersRefuseBadValuesBeforeSendingAndAcceptTheBou
   EXPECT_NE(client_->SetWind("bad", 1e300, 0).status().message().find("150 m/s"),
             std::string::npos);
   EXPECT_EQ(client_->stats().replies_received, replies) << "a refused value was sent";
+
+  // Outside the server's limits (this server's are the defaults) the server refuses, naming
+  // its range: the client does not assume another server's limits.
+  for (const auto& [reply, range] : {std::pair{client_->SetTimeScale("bad", 0.05), "0.1"},
+                                     std::pair{client_->SetTimeScale("bad", 100.5), "100"},
+                                     std::pair{client_->SetStreamRate("bad", 1000.5), "1000"}}) {
+    ASSERT_TRUE(reply.ok()) << reply.status().ToString();
+    EXPECT_EQ(reply->code, StatusCode::kInvalidArgument) << reply->message;
+    EXPECT_NE(reply->message.find(range), std::string::npos) << reply->message;
+  }
+  EXPECT_EQ(client_->stats().replies_received, replies + 3);
 
   // The bounds themselves: the client and the server agree that they are allowed (the wind
   // needs a running session).

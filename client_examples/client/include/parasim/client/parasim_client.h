@@ -624,10 +624,12 @@ class Client {
                             const std::string& value,
                             std::chrono::milliseconds timeout = kOptionsTimeout);
   /// SET with a typed value, checked here against the protocol's ranges before anything is sent
-  /// (INVALID_ARGUMENT names the setting and its range; no command is written): time scale
-  /// 0.1..100, stream rate 0 < r <= 1000 Hz, a steady wind of finite components and a speed of
-  /// at most 150 m/s at every altitude from now on. A server configured with narrower limits
-  /// (config/server.yaml) answers INVALID_ARGUMENT itself.
+  /// (INVALID_ARGUMENT names the setting and its range; no command is written): a time scale or
+  /// stream rate that is not a finite number > 0, a wind whose components are not finite or
+  /// whose speed is above 150 m/s (the protocol's bound; the wind holds at every altitude from
+  /// now on). The time scale and stream rate ranges are the server's (config/server.yaml limits,
+  /// by default 0.1..100 and up to 1000 Hz): outside them it answers INVALID_ARGUMENT naming
+  /// them.
   StatusOr<ReplyResult> SetTimeScale(const std::string& session_id, double time_scale,
                                      std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> SetStreamRate(const std::string& session_id, double stream_rate_hz,
