@@ -3,6 +3,7 @@
 #include <malloc.h>
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -107,7 +108,14 @@ void PrintSummary(const EngineSpec& spec) {
                       figures.wall_s);
     }
     std::printf(")\n");
-    std::printf("  Jacobian evaluations                %10ld\n", st.jacobian_evals);
+    std::printf("    of which for the Jacobians        %10ld   (%.1f %%)\n",
+                st.jacobian_residual_evals,
+                100 * static_cast<double>(st.jacobian_residual_evals) /
+                    static_cast<double>(std::max(st.residual_evals, 1L)));
+    std::printf("  Newton iterations (linear solves)   %10ld   (%.2f per step)\n",
+                st.nonlinear_iterations, static_cast<double>(st.nonlinear_iterations) / steps);
+    std::printf("  Jacobian evaluations                %10ld   (%ld matrix set-ups)\n",
+                st.jacobian_evals, st.linear_setups);
     std::printf("  error-test / Newton failures        %10ld / %ld\n", st.error_test_failures,
                 st.nonlinear_failures);
     std::printf("  root-function evaluations           %10ld\n", st.root_evals);
@@ -190,6 +198,9 @@ void RunArdMission(benchmark::State& state, const EngineSpec& spec) {
     totals.steps += st.steps;
     totals.residual_evals += st.residual_evals;
     totals.jacobian_evals += st.jacobian_evals;
+    totals.jacobian_residual_evals += st.jacobian_residual_evals;
+    totals.nonlinear_iterations += st.nonlinear_iterations;
+    totals.linear_setups += st.linear_setups;
     totals.error_test_failures += st.error_test_failures;
     totals.nonlinear_failures += st.nonlinear_failures;
     totals.restarts += st.restarts;
@@ -209,6 +220,8 @@ void RunArdMission(benchmark::State& state, const EngineSpec& spec) {
   c["steps"] = static_cast<double>(totals.steps) / n;
   c["res_evals"] = static_cast<double>(totals.residual_evals) / n;
   c["jac_evals"] = static_cast<double>(totals.jacobian_evals) / n;
+  c["jac_res_evals"] = static_cast<double>(totals.jacobian_residual_evals) / n;
+  c["newton_iters"] = static_cast<double>(totals.nonlinear_iterations) / n;
   c["restarts"] = static_cast<double>(totals.restarts) / n;
   c["riser_switches"] = riser_switches / n;
   c["samples"] = samples / n;
@@ -228,6 +241,12 @@ void RunArdMission(benchmark::State& state, const EngineSpec& spec) {
       static_cast<long>(std::lround(static_cast<double>(totals.residual_evals) / n));
   RecordedFigures().stats.jacobian_evals =
       static_cast<long>(std::lround(static_cast<double>(totals.jacobian_evals) / n));
+  RecordedFigures().stats.jacobian_residual_evals =
+      static_cast<long>(std::lround(static_cast<double>(totals.jacobian_residual_evals) / n));
+  RecordedFigures().stats.nonlinear_iterations =
+      static_cast<long>(std::lround(static_cast<double>(totals.nonlinear_iterations) / n));
+  RecordedFigures().stats.linear_setups =
+      static_cast<long>(std::lround(static_cast<double>(totals.linear_setups) / n));
   RecordedFigures().stats.error_test_failures =
       static_cast<long>(std::lround(static_cast<double>(totals.error_test_failures) / n));
   RecordedFigures().stats.nonlinear_failures =

@@ -70,6 +70,9 @@ struct IdaIntegrator::Impl {
     finished.steps += s.steps;
     finished.residual_evals += s.residual_evals;
     finished.jacobian_evals += s.jacobian_evals;
+    finished.jacobian_residual_evals += s.jacobian_residual_evals;
+    finished.nonlinear_iterations += s.nonlinear_iterations;
+    finished.linear_setups += s.linear_setups;
     finished.root_evals += s.root_evals;
     finished.error_test_failures += s.error_test_failures;
     finished.nonlinear_failures += s.nonlinear_failures;
@@ -154,12 +157,15 @@ struct IdaIntegrator::Impl {
     IDAGetNumResEvals(ida, &s.residual_evals);
     IDAGetNumJacEvals(ida, &s.jacobian_evals);
     IDAGetNumLinResEvals(ida, &lin_res);
+    IDAGetNumNonlinSolvIters(ida, &s.nonlinear_iterations);
+    IDAGetNumLinSolvSetups(ida, &s.linear_setups);
     IDAGetNumGEvals(ida, &s.root_evals);
     IDAGetNumErrTestFails(ida, &s.error_test_failures);
     IDAGetNumNonlinSolvConvFails(ida, &s.nonlinear_failures);
     IDAGetLastStep(ida, &s.last_step_s);
     IDAGetLastOrder(ida, &s.last_order);
-    s.residual_evals += lin_res + column_residual_evals;
+    s.jacobian_residual_evals = lin_res + column_residual_evals;
+    s.residual_evals += s.jacobian_residual_evals;
     return s;
   }
 
@@ -581,6 +587,9 @@ IdaStats IdaIntegrator::stats() const {
   s.steps += impl_->finished.steps;
   s.residual_evals += impl_->finished.residual_evals;
   s.jacobian_evals += impl_->finished.jacobian_evals;
+  s.jacobian_residual_evals += impl_->finished.jacobian_residual_evals;
+  s.nonlinear_iterations += impl_->finished.nonlinear_iterations;
+  s.linear_setups += impl_->finished.linear_setups;
   s.root_evals += impl_->finished.root_evals;
   s.error_test_failures += impl_->finished.error_test_failures;
   s.nonlinear_failures += impl_->finished.nonlinear_failures;

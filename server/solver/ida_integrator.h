@@ -74,6 +74,11 @@ struct IdaStats {
   long steps = 0;
   long residual_evals = 0;  ///< including those for finite-difference Jacobians
   long jacobian_evals = 0;
+  long jacobian_residual_evals = 0;  ///< the part of residual_evals that formed Jacobians
+  /// Newton iterations of the steps (each one residual evaluation and one linear solve with the
+  /// dense solvers); the consistent initial conditions' iterations are not counted.
+  long nonlinear_iterations = 0;
+  long linear_setups = 0;  ///< factorisations (inversions) of the iteration matrix
   long restarts = 0;
   long root_evals = 0;
   long error_test_failures = 0;

@@ -331,6 +331,7 @@ TEST_P(IdaIntegratorSolverTest, ErrorTestExclusionsFollowTheRestarts) {
 class PendulumWithColumns : public DaeSystem {
  public:
   int Residual(double, const double* y, const double* yp, double* r) override {
+    ++residual_calls;
     r[0] = yp[0] - y[1];
     r[1] = yp[1] + 9.81 * std::sin(y[0]) + 0.3 * y[1] * std::abs(y[1]);
     r[2] = yp[2];
@@ -370,6 +371,7 @@ class PendulumWithColumns : public DaeSystem {
   bool skew = false;
   long begins = 0;
   long column_calls = 0;
+  long residual_calls = 0;  ///< every evaluation, the columns' included
   double base_y0 = 0;
 };
 
@@ -417,6 +419,46 @@ TEST_P(IdaIntegratorSolverTest, MatrixFromColumnResidualsIsIdasOwnToTheLastBit) 
     bool any_difference = false;
     for (size_t i = 0; i < a.size(); ++i) any_difference = any_difference || a[i] != c[i];
     EXPECT_TRUE(any_difference);
+  }
+}
+
+// The counters against the system's own count of its evaluations, over restarts (IDA's counters
+// restart with each): every residual is counted, those of the Jacobians apart, and each Newton
+// iteration of a step costs one residual.
+TEST_P(IdaIntegratorSolverTest, CountersMatchTheSystemsEvaluations) {
+  for (bool columns : {true, false}) {
+    SCOPED_TRACE(columns ? "column residuals" : "IDA's difference quotients");
+    PendulumWithColumns system;
+    system.columns = columns;
+    IdaIntegrator ida(&system, 4, Settings(1e-8));
+    const double y0[4] = {2.5, 0.0, 3.0, 0.0};
+    ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 0.01).ok());
+    long ic_residuals = 0;  // those of the consistent initial conditions, not Newton's of a step
+    ic_residuals += system.residual_calls;
+    for (int k = 1; k <= 100; ++k) {
+      ASSERT_TRUE(ida.Advance(0.05 * k).ok());
+      if (k == 40 || k == 70) {
+        const long before = system.residual_calls;
+        ASSERT_TRUE(ida.Restart(ida.t(), ida.y(), ida.yp(), ida.t() + 0.01).ok());
+        ic_residuals += system.residual_calls - before;
+      }
+    }
+    const IdaStats stats = ida.stats();
+    EXPECT_EQ(stats.restarts, 3);
+    EXPECT_EQ(stats.residual_evals, system.residual_calls);
+    EXPECT_GT(stats.jacobian_evals, 3);
+    EXPECT_EQ(stats.jacobian_residual_evals, 3 * stats.jacobian_evals);  // 3 live components
+    if (columns) {
+      EXPECT_EQ(stats.jacobian_residual_evals, system.column_calls);
+    }
+    EXPECT_GE(stats.nonlinear_iterations, stats.steps);
+    // IDACalcIC forms Jacobians too: its residuals are the rest, the Newton iterations' and the
+    // Jacobians' of the steps apart.
+    EXPECT_GT(stats.nonlinear_iterations, 0);
+    EXPECT_LE(stats.nonlinear_iterations + stats.jacobian_residual_evals, stats.residual_evals);
+    EXPECT_GE(stats.nonlinear_iterations + stats.jacobian_residual_evals + ic_residuals,
+              stats.residual_evals);
+    EXPECT_GE(stats.linear_setups, stats.jacobian_evals);
   }
 }
 
