@@ -695,8 +695,9 @@ void Simulation::WatchAnomalies(bool end_of_run) {
     riser_loaded_.assign(n, false);
     strain_reported_.assign(n, false);
   }
-  const std::vector<std::string> names = parachute_names();
+  // Called at every sample: the names are read in place (a copy of them was 7 % of an SM1 run).
   for (size_t i = 0; i < n; ++i) {
+    const std::string& name = mission_->parachutes[i].name;
     const ParachuteSample& p = current_.parachutes[i];
     const bool active = mode_.parachutes[i].active();
     if (active && !active_since_s_[i]) active_since_s_[i] = current_.time_s;
@@ -704,7 +705,7 @@ void Simulation::WatchAnomalies(bool end_of_run) {
     if (active && p.strain > kMaxPlausibleStrain && !strain_reported_[i]) {
       strain_reported_[i] = true;
       RecordAnomaly(static_cast<int>(i),
-                    names[i] + " riser stretched to " + FormatNumber(100 * p.strain, 3) +
+                    name + " riser stretched to " + FormatNumber(100 * p.strain, 3) +
                         " % strain (more than " + FormatNumber(100 * kMaxPlausibleStrain) +
                         " %) at t = " + FormatNumber(current_.time_s, 6) + " s");
     }
@@ -712,7 +713,7 @@ void Simulation::WatchAnomalies(bool end_of_run) {
     // the end of the run.
     if (active_since_s_[i] && !riser_loaded_[i] && (!active || end_of_run)) {
       RecordAnomaly(static_cast<int>(i),
-                    names[i] + " was deployed at t = " + FormatNumber(*active_since_s_[i], 6) +
+                    name + " was deployed at t = " + FormatNumber(*active_since_s_[i], 6) +
                         " s but its riser never carried a load (to t = " +
                         FormatNumber(current_.time_s, 6) + " s)");
       riser_loaded_[i] = true;  // reported once
