@@ -107,6 +107,12 @@
         <durability>
           <kind>TRANSIENT_LOCAL</kind>
         </durability>
+        <!-- No heartbeat in every sample's datagram: with one sample kept there is nothing to
+             repair but the newest, and each piggybacked heartbeat made every reader answer with
+             an acknowledgement, a datagram back per sample and reader (100 sessions at 50 Hz
+             and one display: 20 % fewer datagrams without). The periodic heartbeat below
+             still repairs a lost last sample. -->
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
       </qos>
       <times>
         <heartbeatPeriod>

@@ -101,6 +101,9 @@ TEST_F(QosTest, WriterAndReaderProfilesHaveTheDocumentedValues) {
     EXPECT_EQ(w.reliable_writer_qos().times.heartbeatPeriod.seconds, 0);
     EXPECT_EQ(w.reliable_writer_qos().times.heartbeatPeriod.nanosec,
               request_reply ? 10000000u : 100000000u);
+    // The state stream keeps one sample: a heartbeat in each sample's datagram would only make
+    // every reader send an acknowledgement back per sample.
+    EXPECT_EQ(w.reliable_writer_qos().disable_heartbeat_piggyback, e.role == Role::kState);
     if (e.role == Role::kCommand) {
       EXPECT_EQ(w.reliability().max_blocking_time.seconds, 0);
       EXPECT_EQ(w.reliability().max_blocking_time.nanosec, 5000000u);
