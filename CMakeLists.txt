@@ -96,6 +96,8 @@ else()
 endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
+# Dragonbox (header-only): the shortest round-trip digits of a double, for the time histories.
+find_package(dragonbox REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(fastcdr REQUIRED)

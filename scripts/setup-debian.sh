@@ -8,7 +8,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
-  libeigen3-dev libspdlog-dev libfmt-dev libcli11-dev libyaml-cpp-dev
+  libeigen3-dev libspdlog-dev libfmt-dev libcli11-dev libyaml-cpp-dev libdragonbox-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools

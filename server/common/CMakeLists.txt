@@ -5,3 +5,8 @@ target_link_libraries(parasim_common INTERFACE Eigen3::Eigen)
 # The identifier rule (server, session, client, request ids; mission names).
 add_library(parasim_identifier identifier.cc)
 target_link_libraries(parasim_identifier PUBLIC parasim_common PRIVATE parasim_warnings)
+
+# Shortest round-trip text of doubles (the time histories' numbers).
+add_library(parasim_number_format number_format.cc)
+target_link_libraries(parasim_number_format PUBLIC parasim_common
+                      PRIVATE dragonbox::dragonbox parasim_warnings)

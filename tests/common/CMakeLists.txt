@@ -1,3 +1,4 @@
 parasim_add_test(all_finite_test SOURCES all_finite_test.cc LIBS parasim_common)
 parasim_add_test(protocol_test SOURCES protocol_test.cc LIBS parasim_common)
 parasim_add_test(identifier_test SOURCES identifier_test.cc LIBS parasim_identifier)
+parasim_add_test(number_format_test SOURCES number_format_test.cc LIBS parasim_number_format)
