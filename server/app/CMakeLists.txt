@@ -1,11 +1,14 @@
 # Executables. `parasim`: offline runs and tools.
 add_library(parasim_app_lib
   run_command.cc
+  background_csv_writer.cc
   calibrate_command.cc
   progress.cc
   spectrum_command.cc
 )
-target_link_libraries(parasim_app_lib PUBLIC parasim_sim PRIVATE yaml-cpp spdlog::spdlog parasim_warnings)
+find_package(Threads REQUIRED)
+target_link_libraries(parasim_app_lib PUBLIC parasim_sim Threads::Threads
+                                      PRIVATE yaml-cpp spdlog::spdlog parasim_warnings)
 target_link_libraries(parasim_app_lib PRIVATE parasim_analysis)
 target_compile_definitions(parasim_app_lib PRIVATE PARASIM_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_run.py")
 

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "app/background_csv_writer.h"
 #include "app/progress.h"
 #include "app/stall_watch.h"
 #include "common/error.h"
@@ -33,10 +34,29 @@ namespace parasim::app {
 
 namespace {
 
-struct FileCloser {
-  void operator()(std::FILE* f) const {
-    if (f) std::fclose(f);
+// The time history's file descriptor, closed on every way out (the normal one checks close).
+class OutputFile {
+ public:
+  OutputFile() = default;
+  ~OutputFile() {
+    if (fd_ >= 0) ::close(fd_);
   }
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+  bool Open(const std::string& path) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    return fd_ >= 0;
+  }
+  int fd() const { return fd_; }
+  /// close(2)'s result (-1 with errno set on failure).
+  int Close() {
+    const int fd = fd_;
+    fd_ = -1;
+    return ::close(fd);
+  }
+
+ private:
+  int fd_ = -1;
 };
 
 std::string FindPlotScript() {
@@ -232,7 +252,7 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   sim_options.progress_check = [&stall](double t_s) { return stall.Check(t_s); };
   const std::string model_name = *model == sim::ModelKind::kSm2 ? "SM2" : "SM1";
 
-  std::unique_ptr<std::FILE, FileCloser> csv_file;
+  OutputFile csv_file;
   std::string csv_path = options.csv_path;
   // The figures are made from files in a temporary folder (the time history too, unless --out
   // keeps it), removed when the run ends: nothing but the figures lands in the plot folder.
@@ -246,8 +266,7 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     if (csv_path.empty()) csv_path = plot_temp->File("run.csv");
   }
   if (!csv_path.empty()) {
-    csv_file.reset(std::fopen(csv_path.c_str(), "w"));
-    if (!csv_file) {
+    if (!csv_file.Open(csv_path)) {
       err << "error: " << (options.csv_path.empty() ? "--plot: " : "--out ") << csv_path
           << ": cannot write: " << std::strerror(errno) << "\n";
       return options.csv_path.empty() ? 1 : 2;  // a temporary file is no input of the user's
@@ -263,23 +282,23 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     err << "error: " << (s.message().rfind(prefix, 0) == 0 ? "" : prefix) << s.message() << "\n";
     return s.code() == StatusCode::kInvalidArgument ? 2 : 1;
   }
-  std::unique_ptr<sim::CsvWriter> writer;
-  if (csv_file)
-    writer = std::make_unique<sim::CsvWriter>(
-        csv_file.get(), simulation.parachute_names(), *model == sim::ModelKind::kSm2,
+  std::unique_ptr<BackgroundCsvWriter> writer;
+  if (csv_file.fd() >= 0)
+    writer = std::make_unique<BackgroundCsvWriter>(
+        csv_file.fd(), simulation.parachute_names(), *model == sim::ModelKind::kSm2,
         mission->environment.earth.model != mission::EarthModel::kFlat);
   ProgressBar progress(stderr);
   const double h0 = simulation.current().altitude_m;
   const double h_end = options.until_altitude_m.value_or(mission->integrator.ground_altitude_m);
-  // The time spent formatting and writing the time history, reported apart from the
-  // simulation's: 100 Hz rows of 50-odd numbers cost more than integrating them.
+  // The time the run spends on the time history, reported apart from the simulation's: handing
+  // the samples to the writer's thread, waiting for it when it is behind, and at the end.
   std::chrono::steady_clock::duration writing{0};
   // The run, sample by sample: a failed write ends it at once (a full disk, an I/O error).
   std::string write_error;
   const auto on_sample = [&](const sim::Sample& sample) {
     if (writer) {
       const auto write_start = std::chrono::steady_clock::now();
-      if (!writer->Write(sample)) write_error = std::strerror(errno);
+      if (!writer->Write(sample)) write_error = std::strerror(writer->error());
       writing += std::chrono::steady_clock::now() - write_start;
     }
     if (!progress.enabled()) return;  // piped: no bar, no label to format 80,000 times
@@ -288,8 +307,7 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     progress.Update((h0 - sample.altitude_m) / std::max(1.0, h0 - h_end), label);
   };
   Status status = OkStatus();
-  if (writer && !writer->ok()) write_error = std::strerror(errno);  // the header row
-  if (write_error.empty()) on_sample(simulation.current());
+  on_sample(simulation.current());
   while (write_error.empty()) {
     StatusOr<bool> more = simulation.Advance();
     if (!more.ok()) {
@@ -301,10 +319,12 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   }
   progress.Done();
   const auto flush_start = std::chrono::steady_clock::now();
-  if (csv_file) {
-    // The buffered tail is written by fclose: its result counts like any write's.
-    const int closed = std::fclose(csv_file.release());
-    if (closed != 0 && write_error.empty()) write_error = std::strerror(errno);
+  const bool csv_written = writer != nullptr;
+  if (writer) {
+    // The rows still queued, and close(2)'s result, count like any write's.
+    if (!writer->Finish() && write_error.empty()) write_error = std::strerror(writer->error());
+    writer.reset();
+    if (csv_file.Close() != 0 && write_error.empty()) write_error = std::strerror(errno);
   }
   writing += std::chrono::steady_clock::now() - flush_start;
   if (!write_error.empty()) {
@@ -335,7 +355,7 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
                       simulation.finish_reason().c_str(), t_end, simulation.current().altitude_m,
                       simulation.current().airspeed_m_s, stats.steps, stats.residual_evals,
                       stats.jacobian_evals, stats.restarts, wall_s, t_end / std::max(wall_s, 1e-9));
-    if (writer && length > 0 && static_cast<size_t>(length) < sizeof line) {
+    if (csv_written && length > 0 && static_cast<size_t>(length) < sizeof line) {
       // The simulation alone, as the benchmarks measure it.
       const double simulating_s = std::max(wall_s - writing_s, 1e-9);
       std::snprintf(line + length, sizeof line - static_cast<size_t>(length),

@@ -1,5 +1,6 @@
 #include "session/recorder.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -241,24 +242,20 @@ Status Recorder::Open(const std::string& data_dir, const Session& session, uint3
     return WriteError("session.yaml", info_failed ? info_errno : errno);
   }
 
-  state_ = CreateExclusive(folder / "state.csv");
-  if (!state_) return WriteError("state.csv", errno);
+  // O_EXCL as "wx" below: never an existing file.
+  state_fd_ = ::open((folder / "state.csv").c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (state_fd_ < 0) return WriteError("state.csv", errno);
   events_ = CreateExclusive(folder / "events.csv");
   if (!events_) {
     const int why = errno;
     Close();
     return WriteError("events.csv", why);
   }
-  // Large enough that stdio never writes part of a row (see the header).
-  const std::size_t columns =
-      sim::CsvWriter::ColumnNames(session.parachute_names(),
-                                  session.model_kind() == sim::ModelKind::kSm2)
-          .size();
-  std::setvbuf(state_, nullptr, _IOFBF,
-               std::max(std::size_t{64} << 10, (kFlushRows + 1) * kMaxBytesPerColumn * columns));
   std::setvbuf(events_, nullptr, _IOFBF, std::size_t{64} << 10);
-  writer_ = std::make_unique<sim::CsvWriter>(state_, session.parachute_names(),
-                                             session.model_kind() == sim::ModelKind::kSm2);
+  // The columns of `parasim run --out` for this session's mission and model.
+  writer_ = std::make_unique<sim::CsvWriter>(
+      state_fd_, session.parachute_names(), session.model_kind() == sim::ModelKind::kSm2,
+      session.mission().environment.earth.model != mission::EarthModel::kFlat);
   std::fputs(
       "seq,sim_time_s,wall_time_ns,name,kind,parachute,altitude_m,airspeed_m_s,load_factor_g,"
       "riser_force_N,message\n",
@@ -270,7 +267,7 @@ Status Recorder::WriteSample(const sim::Sample& sample) {
   if (!writer_) return OkStatus();
   if (!writer_->Write(sample)) {
     state_failed_ = true;
-    return WriteError("state.csv", errno);
+    return WriteError("state.csv", writer_->error());
   }
   if (++rows_since_flush_ >= kFlushRows || std::chrono::steady_clock::now() - last_flush_ >=
                                                std::chrono::milliseconds(kFlushInterval_ms)) {
@@ -296,12 +293,9 @@ Status Recorder::WriteEvent(const SessionEvent& e, int64_t wall_time_ns) {
 Status Recorder::Flush() {
   last_flush_ = std::chrono::steady_clock::now();
   rows_since_flush_ = 0;
-  if (state_) {
-    if (std::fflush(state_) != 0 || std::ferror(state_)) {
-      state_failed_ = true;
-      return WriteError("state.csv", errno);
-    }
-    state_flushed_bytes_ = std::ftell(state_);
+  if (writer_ && !writer_->Flush()) {
+    state_failed_ = true;
+    return WriteError("state.csv", writer_->error());
   }
   if (events_) {
     if (std::fflush(events_) != 0 || std::ferror(events_)) {
@@ -319,25 +313,44 @@ void Recorder::Close() {
 
 Status Recorder::Finish() {
   Status first;
-  auto close = [&](std::FILE*& file, const char* name, bool& write_failed, long& good_bytes) {
-    if (!file) return;
-    const bool failed = std::fflush(file) != 0 || std::ferror(file) != 0 ||
-                        ::fsync(fileno(file)) != 0;  // on disk, not only in the page cache
-    const int why = errno;
-    const bool close_failed = std::fclose(file) != 0;
-    file = nullptr;
-    if ((failed || close_failed) && first.ok()) first = WriteError(name, failed ? why : errno);
-    if (write_failed || failed) {
-      // A short write may have left part of a row: back to the last whole one.
-      std::error_code ec;
-      fs::resize_file(fs::path(folder_) / name, static_cast<std::uintmax_t>(good_bytes), ec);
-    }
-    write_failed = false;
-    good_bytes = 0;
+  // A short write may have left part of a row: back to the last whole one.
+  auto cut_back = [this](const char* name, std::uintmax_t good_bytes) {
+    std::error_code ec;
+    fs::resize_file(fs::path(folder_) / name, good_bytes, ec);
   };
-  writer_.reset();
-  close(state_, "state.csv", state_failed_, state_flushed_bytes_);
-  close(events_, "events.csv", events_failed_, events_flushed_bytes_);
+  if (state_fd_ >= 0) {
+    bool failed = state_failed_;
+    int why = 0;
+    if (writer_ && !writer_->Flush()) {
+      failed = true;
+      why = writer_->error();
+    } else if (::fsync(state_fd_) != 0) {  // on disk, not only in the page cache
+      failed = true;
+      why = errno;
+    }
+    const std::uintmax_t good_bytes = writer_ ? writer_->whole_row_bytes() : 0;
+    writer_.reset();
+    if (::close(state_fd_) != 0 && why == 0) why = errno;
+    state_fd_ = -1;
+    if (why != 0) first = WriteError("state.csv", why);
+    if (failed) cut_back("state.csv", good_bytes);
+    state_failed_ = false;
+  }
+  if (events_) {
+    const bool failed =
+        std::fflush(events_) != 0 || std::ferror(events_) != 0 || ::fsync(fileno(events_)) != 0;
+    const int why = errno;
+    const bool close_failed = std::fclose(events_) != 0;
+    events_ = nullptr;
+    if ((failed || close_failed) && first.ok()) {
+      first = WriteError("events.csv", failed ? why : errno);
+    }
+    if (events_failed_ || failed) {
+      cut_back("events.csv", static_cast<std::uintmax_t>(events_flushed_bytes_));
+    }
+    events_failed_ = false;
+    events_flushed_bytes_ = 0;
+  }
   return first;
 }
 

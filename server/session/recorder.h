@@ -13,12 +13,12 @@
 // - Every run gets a folder of its own, made with one exclusive mkdir (EEXIST: the next name),
 //   so a later session with the same id (after a server restart too) never reuses it, and its
 //   files are created exclusively ("wx").
-// - Whole lines: every row is formatted into stdio's buffer, which is large enough to take it
-//   whole, and the buffer is written out only between rows (kFlushInterval_ms of wall time since
-//   the last flush, kFlushRows rows, every event, Close; the manager also flushes after every
-//   command). After a SIGKILL the file ends at
-//   a row boundary, except when the kernel itself writes short (disk full, a file size limit);
-//   readers drop a last line without its newline with a warning. Close() flushes and fsyncs.
+// - Whole lines: state.csv's rows are formatted by sim::CsvWriter (the writer of `parasim run
+//   --out`) into its buffer and written out only as whole rows (kFlushInterval_ms of wall time
+//   since the last flush, kFlushRows rows, a full buffer, every event, Close; the manager also
+//   flushes after every command). After a SIGKILL the file ends at a row boundary, except when
+//   the kernel itself writes short (disk full, a file size limit); readers drop a last line
+//   without its newline with a warning. Close() flushes and fsyncs.
 // - Every write is checked: the first failure is returned (and the recording should be closed);
 //   a file whose write failed is cut back, at Close(), to the end of its last whole row.
 #pragma once
@@ -48,11 +48,8 @@ class Recorder {
  public:
   /// Wall time between two flushes of state.csv while samples arrive (events flush at once).
   static constexpr int kFlushInterval_ms = 200;
-  /// Rows between two flushes of state.csv at most. Its stdio buffer holds that many rows at 32
-  /// bytes per column (a number is at most 17 characters and its comma), so stdio never has to
-  /// write part of a row on its own.
+  /// Rows between two flushes of state.csv at most.
   static constexpr int kFlushRows = 128;
-  static constexpr std::size_t kMaxBytesPerColumn = 32;
 
   Recorder() = default;
   ~Recorder();
@@ -74,20 +71,19 @@ class Recorder {
   Status Finish();
   /// Finish(), with a failure logged as a warning (Delete, shutdown: nobody to answer to).
   void Close();
-  bool is_open() const { return state_ != nullptr; }
+  bool is_open() const { return state_fd_ >= 0; }
   /// The run folder of the open (or last) recording.
   const std::string& folder() const { return folder_; }
 
  private:
   Status WriteError(const char* file, int error_number) const;
 
-  std::FILE* state_ = nullptr;
+  int state_fd_ = -1;
   std::FILE* events_ = nullptr;
-  std::unique_ptr<sim::CsvWriter> writer_;
+  std::unique_ptr<sim::CsvWriter> writer_;  ///< state.csv's rows, while state_fd_ is open
   std::string folder_;
   int rows_since_flush_ = 0;
-  long state_flushed_bytes_ = 0;   ///< ftell(state_) at the last successful flush: a row boundary
-  long events_flushed_bytes_ = 0;  ///< the same for events_
+  long events_flushed_bytes_ = 0;  ///< ftell(events_) at the last successful flush: a row boundary
   bool state_failed_ = false, events_failed_ = false;
   std::chrono::steady_clock::time_point last_flush_;
 };

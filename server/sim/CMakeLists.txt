@@ -8,4 +8,4 @@ add_library(parasim_sim
   results.cc
 )
 target_link_libraries(parasim_sim PUBLIC parasim_mission parasim_solver parasim_physics
-                                  PRIVATE spdlog::spdlog parasim_warnings)
+                                  PRIVATE parasim_number_format spdlog::spdlog parasim_warnings)

@@ -1,11 +1,17 @@
 #include "sim/results.h"
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
 
 #include "common/error.h"
+#include "common/number_format.h"
 
 namespace parasim::sim {
 
@@ -119,32 +125,61 @@ std::vector<std::string> CsvWriter::ColumnNames(const std::vector<std::string>& 
   return columns;
 }
 
-CsvWriter::CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_names,
-                     bool canopy_attitude, bool geodetic)
-    : file_(file),
+CsvWriter::CsvWriter(int fd, const std::vector<std::string>& parachute_names, bool canopy_attitude,
+                     bool geodetic, std::size_t buffer_bytes)
+    : fd_(fd),
       parachute_count_(parachute_names.size()),
       canopy_attitude_(canopy_attitude),
       geodetic_(geodetic) {
   const std::vector<std::string> columns = ColumnNames(parachute_names, canopy_attitude, geodetic);
-  for (size_t i = 0; i < columns.size(); ++i) {
-    std::fputs(columns[i].c_str(), file_);
-    std::fputc(i + 1 < columns.size() ? ',' : '\n', file_);
+  std::size_t header_bytes = 0;
+  for (const std::string& c : columns) header_bytes += c.size() + 1;
+  // A number is at most 24 characters and its comma; a status at most 9 ("inflating"), a stage
+  // an int's 11. The room lets the last number's formatting write its scratch.
+  static_assert(kCellCopyBytes >= kShortestDoubleMaxChars && kCellCopyBytes <= kShortestDoubleRoom);
+  max_row_bytes_ = columns.size() * (kShortestDoubleMaxChars + 1) + kShortestDoubleRoom;
+  // Three rows at least: the row written at the start after a flush never reaches the one before
+  // it, at the end, whose texts it may copy.
+  capacity_ = std::max({buffer_bytes, 3 * max_row_bytes_, header_bytes + max_row_bytes_});
+  // Not zeroed: only the pages that rows reach are touched (a recording flushes often).
+  buffer_.reset(new char[capacity_]);
+  cells_.resize(columns.size() - 2 * parachute_count_);  // all but status and stage
+  numbers_.resize(cells_.size());
+  statuses_.resize(parachute_count_);
+  stages_.resize(parachute_count_);
+  char* out = buffer_.get();
+  for (const std::string& c : columns) {
+    std::memcpy(out, c.data(), c.size());
+    out += c.size();
+    *out++ = ',';
   }
+  out[-1] = '\n';
+  used_ = static_cast<std::size_t>(out - buffer_.get());
 }
 
-bool CsvWriter::Write(const Sample& s) {
-  // std::to_chars with 9 significant digits: every quantity to better than its physical meaning,
-  // locale-independent, and several times faster than printf (output dominates a 100 Hz run).
-  // Time gets fixed notation with microseconds so that 1 ms samples over an hour stay exact.
-  char line[2048];
-  char* out = line;
-  char* const end = line + sizeof line;
-  auto put = [&](double value) {
-    *out++ = ',';
-    out = std::to_chars(out, end, value, std::chars_format::general, 9).ptr;
-  };
-  out = std::to_chars(out, end, s.time_s, std::chars_format::fixed, 6).ptr;
-  for (double value : {s.north_m,
+CsvWriter::~CsvWriter() { Flush(); }
+
+char* CsvWriter::PutNumber(char* out, double value, Cell& cell) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &value, sizeof bits);
+  if (bits != cell.bits) {
+    cell.bits = bits;
+    cell.length = static_cast<std::size_t>(FormatShortest(out, value) - out);
+  } else {
+    // The same bits: the same text, copied whole (a fixed-size copy is a few moves). Rows are
+    // longer than kCellCopyBytes, so the text a row back and `out` never overlap.
+    std::memcpy(out, cell.text, kCellCopyBytes);
+  }
+  cell.text = out;
+  out += cell.length;
+  *out++ = ',';
+  return out;
+}
+
+void CsvWriter::Gather(const Sample& s, double* numbers, physics::CanopyStatus* statuses,
+                       int* stages) const {
+  for (double value : {s.time_s,
+                       s.north_m,
                        s.east_m,
                        s.altitude_m,
                        s.v_north_m_s,
@@ -170,42 +205,92 @@ bool CsvWriter::Write(const Sample& s) {
                        s.load_factor_g,
                        s.mass_kg,
                        s.path_length_m}) {
-    put(value);
+    *numbers++ = value;
   }
-  std::fwrite(line, 1, static_cast<size_t>(out - line), file_);
-  for (size_t i = 0; i < parachute_count_; ++i) {
+  for (std::size_t i = 0; i < parachute_count_; ++i) {
     const ParachuteSample& p = s.parachutes[i];
-    out = line;
-    *out++ = ',';
-    const char* status = CanopyStatusName(p.status);
-    while (*status) *out++ = *status++;
-    *out++ = ',';
-    out = std::to_chars(out, end, p.stage).ptr;
+    statuses[i] = p.status;
+    stages[i] = p.stage;
     for (double value : {p.drag_area_m2, p.canopy_force_N, p.riser_force_N, p.strain, p.speed_m_s,
                          p.added_mass_kg}) {
-      put(value);
+      *numbers++ = value;
     }
-    std::fwrite(line, 1, static_cast<size_t>(out - line), file_);
   }
   if (canopy_attitude_) {
-    for (size_t i = 0; i < parachute_count_; ++i) {
+    for (std::size_t i = 0; i < parachute_count_; ++i) {
       const ParachuteSample& p = s.parachutes[i];
-      out = line;
       for (double value : {p.canopy_alpha_deg, p.canopy_roll_deg, p.canopy_pitch_deg,
                            p.canopy_yaw_deg, p.bridle_force_N}) {
-        put(value);
+        *numbers++ = value;
       }
-      std::fwrite(line, 1, static_cast<size_t>(out - line), file_);
     }
   }
   if (geodetic_) {
-    out = line;
-    put(s.latitude_deg);
-    put(s.longitude_deg);
-    std::fwrite(line, 1, static_cast<size_t>(out - line), file_);
+    *numbers++ = s.latitude_deg;
+    *numbers++ = s.longitude_deg;
   }
-  std::fputc('\n', file_);
-  return ok();
+}
+
+bool CsvWriter::Write(const Sample& s) {
+  Gather(s, numbers_.data(), statuses_.data(), stages_.data());
+  return WriteRow(numbers_.data(), statuses_.data(), stages_.data());
+}
+
+bool CsvWriter::WriteRow(const double* numbers, const physics::CanopyStatus* statuses,
+                         const int* stages) {
+  if (error_ != 0) return false;
+  if (capacity_ - used_ < max_row_bytes_) {
+    // Back to the start only here, with the row before at the end of the buffer: the texts
+    // the new row copies from it stay where they are (an explicit Flush keeps its place).
+    if (!Flush()) return false;
+    used_ = flushed_ = 0;
+  }
+  char* out = buffer_.get() + used_;
+  Cell* cell = cells_.data();
+  constexpr std::size_t kPayloadNumbers = 27, kParachuteNumbers = 6;
+  for (std::size_t k = 0; k < kPayloadNumbers; ++k) out = PutNumber(out, *numbers++, *cell++);
+  for (std::size_t i = 0; i < parachute_count_; ++i) {
+    for (const char* status = CanopyStatusName(statuses[i]); *status != '\0';) *out++ = *status++;
+    *out++ = ',';
+    out = std::to_chars(out, out + 11, stages[i]).ptr;
+    *out++ = ',';
+    for (std::size_t k = 0; k < kParachuteNumbers; ++k) out = PutNumber(out, *numbers++, *cell++);
+  }
+  for (Cell* const end = cells_.data() + cells_.size(); cell != end;) {  // SM2's, geodetic
+    out = PutNumber(out, *numbers++, *cell++);
+  }
+  out[-1] = '\n';
+  used_ = static_cast<std::size_t>(out - buffer_.get());
+  return true;
+}
+
+bool CsvWriter::Flush() {
+  if (error_ != 0) return false;
+  if (flushed_ == used_) return true;
+  const bool written = WriteOut(buffer_.get() + flushed_, used_ - flushed_);
+  flushed_ = used_;
+  return written;
+}
+
+bool CsvWriter::WriteOut(const char* data, std::size_t size) {
+  std::size_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::write(fd_, data + done, size - done);
+    if (n > 0) {
+      done += static_cast<std::size_t>(n);
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    error_ = n < 0 ? errno : EIO;  // 0 bytes of a nonzero count: no progress, and no reason
+    // The file ends after `done` bytes of these rows (those before them were all whole): its
+    // last whole row ends at their last newline, if any.
+    if (const void* newline = done > 0 ? memrchr(data, '\n', done) : nullptr) {
+      whole_row_bytes_ += static_cast<std::uint64_t>(static_cast<const char*>(newline) - data) + 1;
+    }
+    return false;
+  }
+  whole_row_bytes_ += size;
+  return true;
 }
 
 TimeHistory ReadTimeHistoryCsv(const std::string& path) {

@@ -2,7 +2,9 @@
 // the peaks; and their text forms (CSV time history, event table).
 #pragma once
 
-#include <cstdio>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -114,23 +116,83 @@ const char* CanopyStatusName(physics::CanopyStatus status);
 /// `drogue.riser_force_N`, ...), then one line per sample. With canopy_attitude (SM2), five
 /// columns per parachute follow the others (`drogue.canopy_alpha_deg`, ...). With geodetic (a
 /// round Earth), `latitude_deg` and `longitude_deg` end the line.
+///
+/// Every number is the shortest text that reads back as the identical double
+/// (FormatShortest: std::to_chars' shortest form), the time included. The one writer of both
+/// `parasim run --out` and the server's recordings: rows are formatted into a buffer of its own
+/// (allocated once; no allocation per row) and written to the file descriptor with write(2) in
+/// large blocks, always of whole rows: when the buffer cannot take another row, and at Flush.
+/// A column whose value has the same bits as in the row before reuses its text.
 class CsvWriter {
  public:
-  CsvWriter(std::FILE* file, const std::vector<std::string>& parachute_names,
-            bool canopy_attitude = false, bool geodetic = false);
-  /// Returns false once any write to the file has failed (the stream's error indicator, set by
-  /// every failing fputs/fputc/fwrite, including a buffer flush: disk full, I/O error); errno then
-  /// holds the reason. The header row's writes are checked the same way.
+  static constexpr std::size_t kDefaultBufferBytes = std::size_t{256} << 10;
+  /// A repeated number's text is copied as this many bytes (its longest), whatever its length.
+  static constexpr std::size_t kCellCopyBytes = 24;
+
+  /// Writes to `fd`, which stays the caller's (to close, fsync, ...): the file is taken to be
+  /// empty and written only by this writer (whole_row_bytes counts from its start). The header
+  /// row is buffered at once. `buffer_bytes` is raised to hold at least three rows.
+  CsvWriter(int fd, const std::vector<std::string>& parachute_names, bool canopy_attitude = false,
+            bool geodetic = false, std::size_t buffer_bytes = kDefaultBufferBytes);
+  /// Flushes what is buffered (a failure is then lost: call Flush to know).
+  ~CsvWriter();
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+
+  /// Appends one row. False once any write has failed (disk full, I/O error, a file size
+  /// limit: error() tells why); nothing more is written then.
   bool Write(const Sample& sample);
-  bool ok() const { return std::ferror(file_) == 0; }
+
+  /// A row's values in the order of its columns: number_count() numbers, and a status and a
+  /// stage per parachute. Gather copies them out of a sample and touches nothing of the writer
+  /// (another thread may call it while one writes: app::BackgroundCsvWriter); WriteRow appends
+  /// their row, as Write does.
+  std::size_t number_count() const { return cells_.size(); }
+  std::size_t parachute_count() const { return parachute_count_; }
+  void Gather(const Sample& sample, double* numbers, physics::CanopyStatus* statuses,
+              int* stages) const;
+  bool WriteRow(const double* numbers, const physics::CanopyStatus* statuses, const int* stages);
+  /// Writes out every buffered row. False once any write has failed.
+  bool Flush();
+  bool ok() const { return error_ == 0; }
+  /// The errno of the first failed write (0 if none).
+  int error() const { return error_; }
+  /// The length of the file up to the end of its last whole row: the bytes written, or after a
+  /// failed write (which may have written part of a row) the bytes before that part.
+  std::uint64_t whole_row_bytes() const { return whole_row_bytes_; }
+
   static std::vector<std::string> ColumnNames(const std::vector<std::string>& parachute_names,
                                               bool canopy_attitude = false, bool geodetic = false);
 
  private:
-  std::FILE* file_;
-  size_t parachute_count_;
+  // One numeric column of the last row: the bits of its value and where its text is, in the
+  // buffer (a whole row back: long since stored, so it is read back at full speed) or, before
+  // the first row, kZeroText.
+  struct Cell {
+    std::uint64_t bits = 0;  // +0.0
+    const char* text = kZeroText;
+    std::size_t length = 1;
+  };
+  static constexpr char kZeroText[kCellCopyBytes] = "0";
+  char* PutNumber(char* out, double value, Cell& cell);
+  bool WriteOut(const char* data, std::size_t size);
+
+  int fd_;
+  std::size_t parachute_count_;
   bool canopy_attitude_;
   bool geodetic_;
+  std::size_t max_row_bytes_;  ///< a row's longest text, plus FormatShortest's room
+  std::size_t capacity_;
+  std::unique_ptr<char[]> buffer_;
+  std::size_t used_ = 0;     ///< the end of the rows in the buffer
+  std::size_t flushed_ = 0;  ///< the end of those written out (Flush does not rewind)
+  std::vector<Cell> cells_;  ///< one per numeric column, in their order
+  // Write's row, Gathered.
+  std::vector<double> numbers_;
+  std::vector<physics::CanopyStatus> statuses_;
+  std::vector<int> stages_;
+  std::uint64_t whole_row_bytes_ = 0;
+  int error_ = 0;
 };
 
 /// A time history read back from a CSV written by CsvWriter (a `parasim run --out` file or a

@@ -11,3 +11,4 @@ parasim_add_test(ard_sm2_reference_test SOURCES ard_sm2_reference_test.cc LIBS p
 parasim_add_test(server_config_test
   SOURCES server_config_test.cc ${PROJECT_SOURCE_DIR}/server/app/server_config.cc
   LIBS parasim_session yaml-cpp)
+parasim_add_test(background_csv_writer_test SOURCES background_csv_writer_test.cc LIBS parasim_app_lib)

@@ -66,14 +66,14 @@ TEST(ParasimCliTest, BallisticRunWritesTheTimeHistoryAndTheTables) {
                              "flight_path_deg", "alpha_deg", "beta_deg", "north_m", "east_m"}) {
     EXPECT_NE(header.find(column), std::string::npos) << column;
   }
-  // 10 Hz: the second data line is at t = 0.1 s.
+  // 10 Hz: the second data line is at t = 0.1 s (the shortest text of each number).
   std::istringstream lines(text);
   std::string line;
   std::getline(lines, line);
   std::getline(lines, line);
-  EXPECT_EQ(line.rfind("0.000000,", 0), 0u) << line;
+  EXPECT_EQ(line.rfind("0,", 0), 0u) << line;
   std::getline(lines, line);
-  EXPECT_EQ(line.rfind("0.100000,", 0), 0u) << line;
+  EXPECT_EQ(line.rfind("0.1,", 0), 0u) << line;
 }
 
 // The solver line reports the time spent writing the time history apart, and the simulation's

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -856,7 +857,7 @@ TEST(ServerLifecycleTest, SigtermShutsDownCleanlyWithCompleteRecordings) {
     last = line;
   }
   EXPECT_EQ(lines, 1 + 1235);  // header, t = 0 and 1234 samples
-  EXPECT_EQ(last.rfind("12.340000,", 0), 0u) << last;
+  EXPECT_NEAR(std::strtod(last.c_str(), nullptr), 12.34, 1e-9) << last;  // the time column
 }
 
 TEST(ServerLifecycleTest, ARecordedSessionIsReplayedAsAStream) {
@@ -939,7 +940,7 @@ TEST(ServerLifecycleTest, AKilledServersRecordingIsWholeAndARestartDoesNotOverwr
   const std::vector<std::string> killed = Lines(runs[0] + "/state.csv", &whole);
   EXPECT_TRUE(whole);
   ASSERT_EQ(killed.size(), 1u + 1235u);  // header, t = 0 and 1234 samples: the step's reply came
-  EXPECT_EQ(killed.back().rfind("12.340000,", 0), 0u) << killed.back();
+  EXPECT_NEAR(std::strtod(killed.back().c_str(), nullptr), 12.34, 1e-9) << killed.back();
   const std::vector<std::string> restarted = Lines(runs[1] + "/state.csv", &whole);
   EXPECT_TRUE(whole);
   EXPECT_EQ(restarted.size(), 1u + 11u);

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "mission/mission_loader.h"
+#include "sim/results.h"
 
 namespace parasim::session {
 namespace {
@@ -666,6 +667,42 @@ TEST(SessionManagerTest, ARecordingThatCannotBeOpenedIsReportedAndTheSessionRuns
   ASSERT_TRUE(manager.Execute(Simple(CommandKind::kReset, "u")).status.ok());
   EXPECT_EQ(sink.Named("recording_failed").size(), 2u);
   manager.Stop();
+}
+
+// A round Earth's session records the geodetic columns as `parasim run --out` writes them, and
+// every number reads back as the identical double (the last row is the reply's state).
+TEST(SessionManagerTest, ARoundEarthRecordingHasTheGeodeticColumnsAndReadsBackExactly) {
+  const std::string dir = ::testing::TempDir() + "/parasim_geodetic_recording";
+  std::filesystem::remove_all(dir);
+  CommandResult stepped;
+  {
+    SessionManager manager(Options(dir), nullptr);
+    CommandRequest create = Create("geo");
+    create.mission_name.clear();
+    create.mission_yaml = ReadFile(std::string(PARASIM_SOURCE_DIR) +
+                                   "/config/validation/nesc_06_sphere_with_drag.yaml");
+    ASSERT_TRUE(manager.Execute(create).status.ok());
+    CommandRequest step = Simple(CommandKind::kStep, "geo");
+    step.step_samples = 20;
+    stepped = manager.Execute(step);
+    manager.Stop();
+  }
+  ASSERT_TRUE(stepped.status.ok()) << stepped.status.ToString();
+  ASSERT_TRUE(stepped.state.has_value());
+  const std::vector<std::string> runs = RunFolders(dir + "/geo");
+  ASSERT_EQ(runs.size(), 1u);
+  const sim::TimeHistory h = sim::ReadTimeHistoryCsv(runs[0] + "/state.csv");
+  ASSERT_EQ(h.samples.size(), 21u);  // t = 0 and 20 samples
+  const sim::Sample& last = h.samples.back();
+  EXPECT_TRUE(last.has_geodetic);
+  for (const auto& [got, want] : {std::pair{last.time_s, stepped.state->time_s},
+                                  std::pair{last.altitude_m, stepped.state->altitude_m},
+                                  std::pair{last.v_down_m_s, stepped.state->v_down_m_s},
+                                  std::pair{last.latitude_deg, stepped.state->latitude_deg},
+                                  std::pair{last.longitude_deg, stepped.state->longitude_deg}}) {
+    EXPECT_EQ(std::memcmp(&got, &want, sizeof got), 0) << got << " read, " << want << " sent";
+  }
+  EXPECT_NE(last.longitude_deg, 0.0);  // the Earth turns under the falling sphere
 }
 
 TEST(SessionManagerTest, AFailingWriteIsReportedAndTheRecordingEndsOnAWholeRow) {
