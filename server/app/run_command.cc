@@ -8,6 +8,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -266,6 +267,9 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     if (csv_path.empty()) csv_path = plot_temp->File("run.csv");
   }
   if (!csv_path.empty()) {
+    // A file size limit (ulimit -f) then fails the write with EFBIG, reported as any write
+    // error with the file's name, instead of killing the process.
+    std::signal(SIGXFSZ, SIG_IGN);
     if (!csv_file.Open(csv_path)) {
       err << "error: " << (options.csv_path.empty() ? "--plot: " : "--out ") << csv_path
           << ": cannot write: " << std::strerror(errno) << "\n";

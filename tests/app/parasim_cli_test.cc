@@ -612,6 +612,17 @@ TEST(ParasimCliBadInput, WriteErrorOnOutIsExitOne) {
                "the time history is incomplete"});
 }
 
+// A file size limit fails the writes with EFBIG: reported like a full disk, not a kill.
+TEST(ParasimCliBadInput, AFileSizeLimitOnOutIsExitOneNamingTheFile) {
+  const std::string csv = TempPath("size_limited.csv");
+  // 8 blocks of the shell's ulimit (512 or 1024 bytes): far less than the time history.
+  const Result r = parasim::testing::RunCommand("ulimit -f 8; timeout -k 5 30 " + kExe,
+                                                "run " + Ballistic() + " -q --out " + csv);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  ExpectIn(r, {"error: --out " + csv + ": write failed at t = ", std::strerror(EFBIG),
+               "the time history is incomplete"});
+}
+
 TEST(ParasimCliBadInput, PlotNamingAFileIsExitTwo) {
   const std::string file = TempPath("issue12_plot_file.txt");
   std::ofstream(file) << "not a folder\n";
