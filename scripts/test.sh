@@ -15,21 +15,24 @@ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPARASIM_
 cmake --build "$build_dir" -j "$(nproc)"
 ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
 
-# ThreadSanitizer: the session and scheduler tests, then the DDS tests of the server transport,
-# the client library and the integration suite (real server processes, built in the sanitizer
-# build too). Debian's Fast DDS is not instrumented: its pthread calls are seen, its atomics are
-# not; tests/tsan.supp lists the reports that come from that, and cmake/tsan_clocklock.cc makes
-# its timed mutex locks visible. A child process's reports fail the test that started it
-# (tests/integration/process.h, tests/test_utilities/child_process.h).
+# ThreadSanitizer: the session and scheduler tests and `parasim run --out`'s writer thread, then
+# the DDS tests of the server transport, the client library and the integration suite (real
+# server processes, built in the sanitizer build too). Debian's Fast DDS is not instrumented:
+# its pthread calls are seen, its atomics are not; tests/tsan.supp lists the reports that come
+# from that, and cmake/tsan_clocklock.cc makes its timed mutex locks visible. A child process's
+# reports fail the test that started it (tests/integration/process.h,
+# tests/test_utilities/child_process.h).
 tsan_dir="${build_dir}-tsan"
 cmake -S . -B "$tsan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPARASIM_WERROR=ON \
   -DPARASIM_SUNDIALS=bundled -DPARASIM_SANITIZE=thread -DPARASIM_BUILD_BENCH=OFF
 cmake --build "$tsan_dir" -j "$(nproc)" \
   --target session_test session_manager_test session_manager_actor_test \
+  background_csv_writer_test \
   conversion_test dds_loopback_test client_unit_test client_loopback_test \
   client_liveliness_test client_tools_test server_integration_test
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
-  ctest --test-dir "$tsan_dir" -R "^Session(Test|ManagerTest|ManagerActorTest)\\." \
+  ctest --test-dir "$tsan_dir" \
+  -R "^(Session(Test|ManagerTest|ManagerActorTest)|BackgroundCsvWriter)\\." \
   --output-on-failure -j "$(nproc)"
 # The whole server integration suite but two: it takes about 2 min here. Left out are
 # ServerResourcesTest (its flood and churn take 7 min under the sanitizer; concurrent commands
