@@ -17,6 +17,11 @@ target_link_libraries(parasim_sm1_bench PRIVATE parasim_engine_bench parasim_war
 add_executable(parasim_sm2_bench sm2_bench.cc)
 target_link_libraries(parasim_sm2_bench PRIVATE parasim_engine_bench parasim_warnings)
 
+# The time history's cost: the ARD mission with and without `--out`'s writer, interleaved.
+add_executable(parasim_output_bench output_bench.cc)
+target_link_libraries(parasim_output_bench PRIVATE parasim_app_lib parasim_mission parasim_warnings)
+target_compile_definitions(parasim_output_bench PRIVATE PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # Server: real-time sessions streaming at 50 Hz over the real DDS writers.
 add_executable(parasim_server_scaling_bench server_scaling_bench.cc)
 target_link_libraries(parasim_server_scaling_bench PRIVATE parasim_server_transport

@@ -11,7 +11,7 @@ set -euo pipefail
 source_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${PARASIM_BENCH_BUILD_DIR:-${source_dir}/build-bench}"
 jobs="${PARASIM_BENCH_JOBS:-2}"
-targets=(parasim_sm1_bench parasim_sm2_bench parasim_lockstep_bench parasim_server_scaling_bench parasim_fanout_bench parasim_ctl_latency_bench)
+targets=(parasim_sm1_bench parasim_sm2_bench parasim_output_bench parasim_lockstep_bench parasim_server_scaling_bench parasim_fanout_bench parasim_ctl_latency_bench)
 
 generator=()
 if [[ ! -f "${build_dir}/CMakeCache.txt" ]] && command -v ninja >/dev/null; then
@@ -29,6 +29,8 @@ echo "== run parasim_sm1_bench"
 "${build_dir}/bench/parasim_sm1_bench" --benchmark_counters_tabular=true "$@"
 echo "== run parasim_sm2_bench"
 "${build_dir}/bench/parasim_sm2_bench" --benchmark_counters_tabular=true "$@"
+echo "== run parasim_output_bench"
+"${build_dir}/bench/parasim_output_bench" --repetitions 6
 # The server benchmarks start real processes over loopback; they print their own tables.
 echo "== run parasim_lockstep_bench"
 "${build_dir}/bench/parasim_lockstep_bench" --steps 10000
