@@ -10,3 +10,8 @@ target_link_libraries(parasim_identifier PUBLIC parasim_common PRIVATE parasim_w
 # shared by the session layer, the transport and the clients.
 add_library(parasim_key_expr key_expr.cc)
 target_link_libraries(parasim_key_expr PUBLIC parasim_common parasim_identifier PRIVATE parasim_warnings)
+
+# Shortest round-trip text of doubles (the time histories' numbers).
+add_library(parasim_number_format number_format.cc)
+target_link_libraries(parasim_number_format PUBLIC parasim_common
+                      PRIVATE dragonbox::dragonbox parasim_warnings)

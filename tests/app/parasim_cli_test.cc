@@ -66,14 +66,14 @@ TEST(ParasimCliTest, BallisticRunWritesTheTimeHistoryAndTheTables) {
                              "flight_path_deg", "alpha_deg", "beta_deg", "north_m", "east_m"}) {
     EXPECT_NE(header.find(column), std::string::npos) << column;
   }
-  // 10 Hz: the second data line is at t = 0.1 s.
+  // 10 Hz: the second data line is at t = 0.1 s (the shortest text of each number).
   std::istringstream lines(text);
   std::string line;
   std::getline(lines, line);
   std::getline(lines, line);
-  EXPECT_EQ(line.rfind("0.000000,", 0), 0u) << line;
+  EXPECT_EQ(line.rfind("0,", 0), 0u) << line;
   std::getline(lines, line);
-  EXPECT_EQ(line.rfind("0.100000,", 0), 0u) << line;
+  EXPECT_EQ(line.rfind("0.1,", 0), 0u) << line;
 }
 
 // The solver line reports the time spent writing the time history apart, and the simulation's
@@ -609,6 +609,17 @@ TEST(ParasimCliBadInput, WriteErrorOnOutIsExitOne) {
   const Result r = RunParasimWithin(30, "run " + Ballistic() + " -q --out /dev/full");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   ExpectIn(r, {"error: --out /dev/full: write failed at t = ", "No space left on device",
+               "the time history is incomplete"});
+}
+
+// A file size limit fails the writes with EFBIG: reported like a full disk, not a kill.
+TEST(ParasimCliBadInput, AFileSizeLimitOnOutIsExitOneNamingTheFile) {
+  const std::string csv = TempPath("size_limited.csv");
+  // 8 blocks of the shell's ulimit (512 or 1024 bytes): far less than the time history.
+  const Result r = parasim::testing::RunCommand("ulimit -f 8; timeout -k 5 30 " + kExe,
+                                                "run " + Ballistic() + " -q --out " + csv);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  ExpectIn(r, {"error: --out " + csv + ": write failed at t = ", std::strerror(EFBIG),
                "the time history is incomplete"});
 }
 
