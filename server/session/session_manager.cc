@@ -49,6 +49,16 @@ double Percentile(std::vector<double>& values, double p) {
   return values[k];
 }
 
+// A session's latest streamed sample (Entry::streamed). At namespace scope, not nested in Entry:
+// clang cannot use the default member initializers of a class nested in one still being defined
+// (std::optional<T>::emplace() then finds T not default-constructible).
+struct StreamedState {
+  sim::Sample sample;
+  uint32_t run = 0;
+  uint64_t seq = 0;
+  int64_t wall_time_ns = 0;
+};
+
 }  // namespace
 
 struct SessionManager::Pending {
@@ -67,12 +77,7 @@ struct SessionManager::Entry {
   uint32_t recorded_run = 0;
   // The latest sample of the session's state stream, as the sink was given it: what a reply
   // carries as result_state, so that it is the very sample subscribers have.
-  struct Streamed {
-    sim::Sample sample;
-    uint32_t run = 0;
-    uint64_t seq = 0;
-    int64_t wall_time_ns = 0;
-  };
+  using Streamed = StreamedState;
   std::optional<Streamed> streamed;
   std::unique_ptr<EntrySink> sink;
   std::deque<Pending> pending;  // seen by a worker, in arrival order
