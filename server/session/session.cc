@@ -132,6 +132,7 @@ Status Session::Build(int64_t wall_now_ns) {
   status_ = SessionStatus::kCreated;
   fault_reason_.clear();
   events_published_ = 0;
+  run_samples_ = 0;
   last_published_time_s_ = -1;
   next_stream_time_s_ = 0;
   lateness_s_.clear();
@@ -248,6 +249,13 @@ StatusOr<bool> Session::AdvanceOne(int64_t wall_now_ns) {
   PublishNewEvents(wall_now_ns);
   if (simulation_->finished()) {
     PublishState(wall_now_ns);
+    SetStatus(SessionStatus::kFinished, wall_now_ns);
+  } else if (limits_.max_run_samples > 0 && ++run_samples_ >= limits_.max_run_samples) {
+    PublishState(wall_now_ns);
+    Emit("run_limit", EventKind::kSessionStatusChanged,
+         "the run ends after " + std::to_string(limits_.max_run_samples) +
+             " output samples, the server's limit per run; RESET to run again",
+         wall_now_ns);
     SetStatus(SessionStatus::kFinished, wall_now_ns);
   }
   return true;

@@ -67,6 +67,10 @@ struct SessionLimits {
   /// As fast as possible: at most this much simulated work per Tick, so that one session never
   /// holds a scheduler thread for long.
   double afap_slice_wall_s = 0.005;
+  /// Output samples of one run (from CREATE or RESET) at most; 0: no limit but the mission's own
+  /// (integrator.max_time_s). A run that reaches it ends there, FINISHED with a "run_limit" event,
+  /// as it would at the mission's max_time_s: it bounds what one session can cost the server.
+  long max_run_samples = 0;
 };
 
 /// Issues run numbers (docs/protocol.md, "Runs and sequence numbers"): every Next() is larger than
@@ -236,6 +240,7 @@ class Session {
 
   uint64_t state_seq_ = 0, event_seq_ = 0, info_seq_ = 0;
   size_t events_published_ = 0;
+  long run_samples_ = 0;  ///< output samples of the current run, for limits_.max_run_samples
   double next_stream_time_s_ = 0;
   double last_published_time_s_ = -1;
 

@@ -460,5 +460,37 @@ TEST(SessionTest, ResetGoesBackToTheInitialState) {
   EXPECT_EQ(s->current().altitude_m, initial.altitude_m);
 }
 
+TEST(SessionTest, ARunEndsAtTheLimitOfOutputSamplesPerRunAndResetRunsAgain) {
+  RecordingSink sink;
+  SessionLimits limits;
+  limits.max_run_samples = 30;
+  // 100 Hz samples (the mission's 0.01 s, finer than the 50 Hz stream): 30 samples are 0.3 s.
+  StatusOr<std::unique_ptr<Session>> made = Session::Create(
+      "s1", Ard(), SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, limits, &sink, 0);
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  Session& s = **made;
+  ASSERT_TRUE(s.Step(20, 0, 0).ok());
+  EXPECT_EQ(s.status(), SessionStatus::kRunning);
+  // Asked for 20 more, the run stops after the 10 it has left: the step ends there, without error.
+  ASSERT_TRUE(s.Step(20, 0, 0).ok());
+  EXPECT_EQ(s.status(), SessionStatus::kFinished);
+  EXPECT_NEAR(s.current().time_s, 0.30, 1e-9);
+  EXPECT_EQ(sink.samples, 1 + 30);  // the initial state and the 30 of the run
+  const auto limit = std::find_if(sink.events.begin(), sink.events.end(),
+                                  [](const SessionEvent& e) { return e.name == "run_limit"; });
+  ASSERT_NE(limit, sink.events.end());
+  EXPECT_NE(limit->message.find("30 output samples"), std::string::npos) << limit->message;
+  EXPECT_NEAR(limit->sim_time_s, 0.30, 1e-9);
+  EXPECT_EQ(sink.states.back().sample.time_s, s.current().time_s);  // streamed where it ended
+  EXPECT_EQ(s.Step(1, 0, 0).code(), StatusCode::kFailedPrecondition);
+  UntilCondition ground{UntilCondition::Kind::kAltitude, 0.0, ""};
+  EXPECT_EQ(s.RunUntil(ground, 0).code(), StatusCode::kFailedPrecondition);
+  // A new run has the whole limit again.
+  ASSERT_TRUE(s.Reset(0).ok());
+  ASSERT_TRUE(s.RunUntil(ground, 0).ok());
+  EXPECT_EQ(s.status(), SessionStatus::kFinished);
+  EXPECT_NEAR(s.current().time_s, 0.30, 1e-9);
+}
+
 }  // namespace
 }  // namespace parasim::session
