@@ -138,6 +138,25 @@ idl::SessionInfo ToIdlSessionInfo(const std::string& server_id,
   return out;
 }
 
+void FillIdlReply(const std::string& server_id, const session::CommandResult& result,
+                  int64_t wall_time_ns, idl::Reply* reply) {
+  reply->code(ToIdlCode(result.status.code()));
+  reply->message(result.status.ok() ? "" : result.status.message());
+  if (!result.session_id.empty()) reply->session_id(result.session_id);
+  if (result.state) {
+    const session::SessionInfoView* info =
+        result.sessions.empty() ? nullptr : &result.sessions.front();
+    // The stream's latest sample, with the wall time it was streamed with: the same sample a
+    // subscriber has (docs/protocol.md, "Runs and sequence numbers").
+    reply->result_state().push_back(ToIdlState(
+        server_id, info ? info->session_id : result.session_id, result.state_run,
+        result.parachute_names, *result.state, result.state_seq, result.state_wall_time_ns));
+  }
+  for (const session::SessionInfoView& info : result.sessions) {
+    reply->sessions().push_back(ToIdlSessionInfo(server_id, info, wall_time_ns));
+  }
+}
+
 StatusOr<session::CommandRequest> FromIdlCommand(const idl::Command& c) {
   session::CommandRequest r;
   if (std::optional<session::CommandKind> kind = FromIdl(c.kind())) {

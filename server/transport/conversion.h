@@ -24,6 +24,12 @@ idl::Event ToIdlEvent(const std::string& server_id, const session::SessionInfoVi
 idl::SessionInfo ToIdlSessionInfo(const std::string& server_id,
                                   const session::SessionInfoView& info, int64_t wall_time_ns);
 
+/// The reply's outcome of a command: code, message, session id (if the result names one), the
+/// resulting state and the catalog entries (stamped wall_time_ns). The caller sets request_id,
+/// client_id, server_id and the reply's own wall time.
+void FillIdlReply(const std::string& server_id, const session::CommandResult& result,
+                  int64_t wall_time_ns, idl::Reply* reply);
+
 /// A command as the session manager takes it; INVALID_ARGUMENT for fields out of their domain.
 StatusOr<session::CommandRequest> FromIdlCommand(const idl::Command& command);
 

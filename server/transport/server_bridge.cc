@@ -170,22 +170,7 @@ struct ServerBridge::Impl {
     queued.client_id = command.client_id().to_string();
     const session::CommandKind kind = queued.kind;
     manager->Submit(queued, [this, reply, kind](session::CommandResult result) {
-      reply->code(ToIdlCode(result.status.code()));
-      reply->message(result.status.ok() ? "" : result.status.message());
-      if (!result.session_id.empty()) reply->session_id(result.session_id);
-      const int64_t now = WallNowNs();
-      if (result.state) {
-        const session::SessionInfoView* info =
-            result.sessions.empty() ? nullptr : &result.sessions.front();
-        // The stream's latest sample, with the wall time it was streamed with: the same sample
-        // a subscriber has (docs/protocol.md, "Runs and sequence numbers").
-        reply->result_state().push_back(ToIdlState(
-            options.server_id, info ? info->session_id : result.session_id, result.state_run,
-            result.parachute_names, *result.state, result.state_seq, result.state_wall_time_ns));
-      }
-      for (const session::SessionInfoView& info : result.sessions) {
-        reply->sessions().push_back(ToIdlSessionInfo(options.server_id, info, now));
-      }
+      FillIdlReply(options.server_id, result, WallNowNs(), reply.get());
       if ((kind == session::CommandKind::kCreate || kind == session::CommandKind::kDelete) &&
           result.status.ok()) {
         PublishServerInfo();

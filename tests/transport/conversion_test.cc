@@ -125,5 +125,49 @@ TEST(ServerConversionTest, EventsAndInfoCarryTheirRunAndAnAnomalyItsOwnKind) {
   EXPECT_EQ(wire_info.seq(), 4u);
 }
 
+// A command's result as the reply carries it (the server's command service writes exactly this).
+TEST(ServerConversionTest, AReplyCarriesTheCodeTheStateAsStreamedAndTheCatalogEntries) {
+  session::CommandResult ok;
+  ok.session_id = "s3";
+  ok.state = SampleWith({Sm2Chute(0)});
+  ok.state_run = 2;
+  ok.state_seq = 41;
+  ok.state_wall_time_ns = 1765700000000000123;
+  ok.parachute_names = {"drogue"};
+  session::SessionInfoView info;
+  info.session_id = "s3";
+  info.run = 2;
+  ok.sessions = {info};
+  idl::Reply reply;
+  reply.request_id("r1");
+  FillIdlReply("srv1", ok, 1765700000000000999, &reply);
+  EXPECT_EQ(reply.request_id().to_string(), "r1") << "the caller's fields stay";
+  EXPECT_EQ(reply.code(), idl::OK);
+  EXPECT_EQ(reply.message(), "");
+  EXPECT_EQ(reply.session_id().to_string(), "s3");
+  ASSERT_EQ(reply.result_state().size(), 1u);
+  const idl::State& state = reply.result_state()[0];
+  EXPECT_EQ(state.session_id().to_string(), "s3");
+  EXPECT_EQ(state.run(), 2u);
+  EXPECT_EQ(state.seq(), 41u);
+  EXPECT_EQ(state.wall_time_ns(), 1765700000000000123) << "the wall time it was streamed with";
+  EXPECT_EQ(state.altitude_m(), 13300.5);
+  ASSERT_EQ(state.parachutes().size(), 1u);
+  EXPECT_EQ(state.parachutes()[0].name().to_string(), "drogue");
+  ASSERT_EQ(reply.sessions().size(), 1u);
+  EXPECT_EQ(reply.sessions()[0].wall_time_ns(), 1765700000000000999);
+
+  session::CommandResult refused;
+  refused.status = Status(StatusCode::kFailedPrecondition, "session 's3' is FINISHED");
+  idl::Reply error;
+  error.session_id("s9");
+  FillIdlReply("srv1", refused, 0, &error);
+  EXPECT_EQ(error.code(), idl::FAILED_PRECONDITION);
+  EXPECT_EQ(error.message(), "session 's3' is FINISHED");
+  EXPECT_EQ(error.session_id().to_string(), "s9") << "a result without a session keeps the ask's";
+  EXPECT_TRUE(error.result_state().empty());
+  EXPECT_TRUE(error.sessions().empty());
+}
+
 }  // namespace
 }  // namespace parasim::transport
