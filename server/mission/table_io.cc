@@ -148,12 +148,10 @@ struct Row {
   std::vector<std::string> texts;
 };
 
-/// Reads a CSV file whose columns are named in its header row (any order, names trimmed), skipping
+/// Reads CSV text whose columns are named in its header row (any order, names trimmed), skipping
 /// blank lines and lines whose first non-blank character is '#'. Parses every field strictly as a
-/// finite number. Throws InputError naming file, line, column and what is allowed.
-std::vector<Row> ReadCsv(const std::string& path, const Columns& columns) {
-  // Only a regular file of bounded size is read (folders, FIFOs, devices are refused first).
-  const std::string text = ReadRegularTextFile(path, kMaxTableFileBytes, "table");
+/// finite number. Throws InputError naming the table (path), line, column and what is allowed.
+std::vector<Row> ReadCsv(const std::string& text, const std::string& path, const Columns& columns) {
   if (const TextFault nul = FindNulByte(text); nul.line > 0) {
     throw InputError(
         FormatInputError(path, nul.line, "",
@@ -260,7 +258,7 @@ void RequireAlphaInCircle(const std::string& path, const std::vector<Row>& rows,
 
 }  // namespace
 
-physics::AeroTable LoadAeroTableCsv(const std::string& path) {
+physics::AeroTable ParseAeroTableCsv(const std::string& text, const std::string& path) {
   enum : std::size_t {
     kAlpha,
     kCx,
@@ -281,7 +279,7 @@ physics::AeroTable LoadAeroTableCsv(const std::string& path) {
       {"CZq", false},      {"CMq", false},    {"Clp", false}, {"Cnr", false}, {"CYbeta", false},
       {"Clbeta", false},   {"Cnbeta", false}, {"CD", false},
   };
-  const std::vector<Row> rows = ReadCsv(path, {kColumns, std::size(kColumns)});
+  const std::vector<Row> rows = ReadCsv(text, path, {kColumns, std::size(kColumns)});
   RequireAlphaInCircle(path, rows, kAlpha);
   RequireStrictlyIncreasing(path, rows, kAlpha, "alpha_deg");
   RequireTwoRows(path, rows);
@@ -322,7 +320,7 @@ physics::AeroTable LoadAeroTableCsv(const std::string& path) {
   return physics::AeroTable::WithLateral(std::move(table), std::move(lateral_rows), lateral);
 }
 
-physics::AeroTable2D LoadAeroTable2DCsv(const std::string& path) {
+physics::AeroTable2D ParseAeroTable2DCsv(const std::string& text, const std::string& path) {
   enum : std::size_t {
     kAlpha,
     kBeta,
@@ -344,7 +342,7 @@ physics::AeroTable2D LoadAeroTable2DCsv(const std::string& path) {
       {"Cl", true},        {"Cm", true},       {"Cn", true},   {"CXq", false}, {"CZq", false},
       {"Cmq", false},      {"CYr", false},     {"Cnr", false}, {"Clp", false},
   };
-  const std::vector<Row> rows = ReadCsv(path, {kColumns, std::size(kColumns)});
+  const std::vector<Row> rows = ReadCsv(text, path, {kColumns, std::size(kColumns)});
   RequireAlphaInCircle(path, rows, kAlpha);
   for (const Row& r : rows) {
     const double beta_deg = *r.values[kBeta];
@@ -443,12 +441,12 @@ physics::AeroTable2D LoadAeroTable2DCsv(const std::string& path) {
   return physics::AeroTable2D(std::move(alpha_deg), std::move(beta_deg), std::move(nodes));
 }
 
-physics::CanopyAeroTable LoadCanopyAeroTableCsv(const std::string& path) {
+physics::CanopyAeroTable ParseCanopyAeroTableCsv(const std::string& text, const std::string& path) {
   enum : std::size_t { kAlpha, kCt, kCn, kCm, kCmq };
   static constexpr ColumnSpec kColumns[] = {
       {"alpha_deg", true}, {"CT", true}, {"CN", true}, {"CM", true}, {"CMq", false},
   };
-  const std::vector<Row> rows = ReadCsv(path, {kColumns, std::size(kColumns)});
+  const std::vector<Row> rows = ReadCsv(text, path, {kColumns, std::size(kColumns)});
   for (const Row& r : rows) {
     const double alpha_deg = *r.values[kAlpha];
     if (alpha_deg < 0.0 || alpha_deg > 180.0) {
@@ -476,13 +474,14 @@ physics::CanopyAeroTable LoadCanopyAeroTableCsv(const std::string& path) {
   return physics::CanopyAeroTable(std::move(table));
 }
 
-std::vector<physics::AtmosphereSample> LoadAtmosphereCsv(const std::string& path) {
+std::vector<physics::AtmosphereSample> ParseAtmosphereCsv(const std::string& text,
+                                                          const std::string& path) {
   enum : std::size_t { kAltitude, kDensity, kSound, kPressure, kTemperature };
   static constexpr ColumnSpec kColumns[] = {
       {"altitude_m", true},   {"density_kg_m3", true},  {"speed_of_sound_m_s", true},
       {"pressure_Pa", false}, {"temperature_K", false},
   };
-  const std::vector<Row> rows = ReadCsv(path, {kColumns, std::size(kColumns)});
+  const std::vector<Row> rows = ReadCsv(text, path, {kColumns, std::size(kColumns)});
   RequireStrictlyIncreasing(path, rows, kAltitude, "altitude_m");
   RequirePositive(path, rows, kDensity, "density_kg_m3");
   RequirePositive(path, rows, kSound, "speed_of_sound_m_s");
@@ -504,6 +503,23 @@ std::vector<physics::AtmosphereSample> LoadAtmosphereCsv(const std::string& path
     samples.push_back(s);
   }
   return samples;
+}
+
+// Only a regular file of bounded size is read (folders, FIFOs, devices are refused first).
+physics::AeroTable LoadAeroTableCsv(const std::string& path) {
+  return ParseAeroTableCsv(ReadRegularTextFile(path, kMaxTableFileBytes, "table"), path);
+}
+
+physics::AeroTable2D LoadAeroTable2DCsv(const std::string& path) {
+  return ParseAeroTable2DCsv(ReadRegularTextFile(path, kMaxTableFileBytes, "table"), path);
+}
+
+physics::CanopyAeroTable LoadCanopyAeroTableCsv(const std::string& path) {
+  return ParseCanopyAeroTableCsv(ReadRegularTextFile(path, kMaxTableFileBytes, "table"), path);
+}
+
+std::vector<physics::AtmosphereSample> LoadAtmosphereCsv(const std::string& path) {
+  return ParseAtmosphereCsv(ReadRegularTextFile(path, kMaxTableFileBytes, "table"), path);
 }
 
 }  // namespace parasim::mission

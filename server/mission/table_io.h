@@ -35,4 +35,13 @@ physics::CanopyAeroTable LoadCanopyAeroTableCsv(const std::string& path);
 /// pressure_Pa, temperature_K optional.
 std::vector<physics::AtmosphereSample> LoadAtmosphereCsv(const std::string& path);
 
+// The same from the text of a table (what the functions above read from the file, a regular file
+// of at most kMaxTableFileBytes: mission/text_file.h); `origin` names it in messages.
+physics::AeroTable ParseAeroTableCsv(const std::string& text, const std::string& origin);
+physics::AeroTable2D ParseAeroTable2DCsv(const std::string& text, const std::string& origin);
+physics::CanopyAeroTable ParseCanopyAeroTableCsv(const std::string& text,
+                                                 const std::string& origin);
+std::vector<physics::AtmosphereSample> ParseAtmosphereCsv(const std::string& text,
+                                                          const std::string& origin);
+
 }  // namespace parasim::mission

@@ -585,5 +585,31 @@ TEST_F(ArdCapsuleTable, UpperHalfMirrorsTheLowerHalf) {
   }
 }
 
+// The text entry points (what the loaders read from the file): the same tables, and messages
+// that name the origin given.
+TEST(TableIoTest, TablesParseFromTextAsFromTheirFile) {
+  const std::string aero = "alpha_deg,CX,CZ,CM\n150,1.0,0.1,0.01\n210,1.2,-0.1,-0.01\n";
+  const TempFile file(aero);
+  const physics::AeroTable from_file = LoadAeroTableCsv(file.path());
+  const physics::AeroTable from_text = ParseAeroTableCsv(aero, "inline.csv");
+  for (const double alpha_deg : {150.0, 170.0, 195.5, 210.0}) {
+    EXPECT_EQ(from_text.Evaluate(Rad(alpha_deg)).cx, from_file.Evaluate(Rad(alpha_deg)).cx);
+    EXPECT_EQ(from_text.Evaluate(Rad(alpha_deg)).cm, from_file.Evaluate(Rad(alpha_deg)).cm);
+  }
+  const std::string bad = "alpha_deg,CT,CN,CM\n0,1,0,0\n0,1,0,0\n";
+  const std::string message =
+      ErrorOf([&](const std::string&) { ParseCanopyAeroTableCsv(bad, "canopy.csv"); }, "");
+  EXPECT_EQ(message.rfind("canopy.csv:3: alpha_deg: must increase strictly", 0), 0u) << message;
+  EXPECT_EQ(ParseAtmosphereCsv("altitude_m,density_kg_m3,speed_of_sound_m_s\n0,1.2,340\n"
+                               "1000,1.1,336\n",
+                               "air.csv")
+                .size(),
+            2u);
+  const std::string grid = "alpha_deg,beta_deg,CX,CY,CZ,Cl,Cm,Cn\n0,-5,1,0,0,0,0,0\n";
+  const std::string grid_message =
+      ErrorOf([&](const std::string&) { ParseAeroTable2DCsv(grid, "grid.csv"); }, "");
+  EXPECT_EQ(grid_message.rfind("grid.csv:", 0), 0u) << grid_message;
+}
+
 }  // namespace
 }  // namespace parasim::mission
