@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "common/key_expr.h"
+#include "mission/text_file.h"
 
 namespace parasim::app {
 
@@ -30,6 +31,13 @@ T Scalar(const std::string& file, const YAML::Node& n, const std::string& key, c
   }
 }
 
+// A key of a map: a name (YAML also allows a list or a map as a key, which no setting is).
+std::string Key(const std::string& file, const YAML::Node& key, const std::string& parent) {
+  if (key.IsScalar()) return key.Scalar();
+  const char* got = key.IsMap() ? "a map" : key.IsSequence() ? "a list" : "an empty key";
+  Fail(file, key, parent, std::string("keys must be names, got ") + got);
+}
+
 std::string Resolve(const std::string& file, const std::string& path) {
   if (path.empty() || std::filesystem::path(path).is_absolute()) return path;
   return (std::filesystem::path(file).parent_path() / path).lexically_normal().string();
@@ -38,11 +46,17 @@ std::string Resolve(const std::string& file, const std::string& path) {
 }  // namespace
 
 void LoadServerConfig(const std::string& path, ServerConfig* c) {
+  // Only a regular file of bounded size is read (a folder, a FIFO or /dev/zero is refused).
+  LoadServerConfigFromString(
+      mission::ReadRegularTextFile(path, kMaxServerConfigBytes, "server configuration"), path, c);
+}
+
+void LoadServerConfigFromString(const std::string& text, const std::string& origin,
+                                ServerConfig* c) {
+  const std::string& path = origin;
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(FormatInputError(path, 0, "", "cannot read the file"));
+    root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw InputError(FormatInputError(path, e.mark.line + 1, "", e.msg));
   }
@@ -53,7 +67,7 @@ void LoadServerConfig(const std::string& path, ServerConfig* c) {
       "default_stream_rate_hz, "
       "scheduler_threads, bulk_threads, bulk_nice, log_level, limits";
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = Key(path, kv.first, "");
     const YAML::Node& v = kv.second;
     if (key == "server_id") {
       c->server_id = Scalar<std::string>(path, v, key, "a string");
@@ -90,7 +104,7 @@ void LoadServerConfig(const std::string& path, ServerConfig* c) {
     } else if (key == "limits") {
       if (!v.IsMap()) Fail(path, v, key, "expected a map");
       for (const auto& l : v) {
-        const std::string k = l.first.as<std::string>();
+        const std::string k = Key(path, l.first, key);
         const std::string field = "limits." + k;
         if (k == "max_sessions") {
           c->max_sessions = Scalar<size_t>(path, l.second, field, "an integer");

@@ -32,9 +32,17 @@ struct ServerConfig {
   double max_commands_per_s_per_client = 20000;
 };
 
+/// Largest server configuration file read (the shipped one is 2 KiB).
+constexpr size_t kMaxServerConfigBytes = size_t{1} << 20;
+
 /// Reads a server configuration file over `config`; throws parasim::InputError naming the file,
 /// line, key and the allowed values.
 void LoadServerConfig(const std::string& path, ServerConfig* config);
+
+/// The same from the file's text; `origin` is its path, which names it in messages and whose
+/// folder relative paths in it are relative to.
+void LoadServerConfigFromString(const std::string& text, const std::string& origin,
+                                ServerConfig* config);
 
 /// Checks values (ranges, id syntax); throws parasim::InputError naming the key.
 void ValidateServerConfig(const ServerConfig& config, const std::string& origin);

@@ -30,6 +30,17 @@ std::string ErrorOf(const std::string& yaml) {
   return "";
 }
 
+// The InputError message of loading the file at `path` ("" if it loads).
+std::string ErrorOfPath(const std::string& path) {
+  ServerConfig config;
+  try {
+    LoadServerConfig(path, &config);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(ServerConfigTest, TheShippedConfigurationListsTheFoldersInlineMissionsMayRead) {
   ServerConfig config;
   LoadServerConfig(kSource + "/config/server.yaml", &config);
@@ -70,6 +81,36 @@ TEST(ServerConfigTest, BulkThreadsAndTheirNiceValueReachTheManagerWithinTheirRan
   EXPECT_NE(nice.find("bulk_nice: allowed: 0 to 19"), std::string::npos) << nice;
   const std::string typo = ErrorOf("bulk_nices: 3\n");
   EXPECT_NE(typo.find("bulk_threads, bulk_nice"), std::string::npos) << typo;
+}
+
+TEST(ServerConfigTest, AKeyThatIsNotANameIsAnErrorNamingItsLine) {
+  // YAML allows a list, a map or nothing as a key; no setting is named so.
+  const std::string list = ErrorOf("server_id: a\n? [x, y]\n: 1\n");
+  EXPECT_NE(list.find("server_config_test.yaml:2: keys must be names, got a list"),
+            std::string::npos)
+      << list;
+  const std::string map = ErrorOf("{a: 1}: 2\n");
+  EXPECT_NE(map.find(":1: keys must be names, got a map"), std::string::npos) << map;
+  const std::string empty = ErrorOf("limits: {~: 3}\n");
+  EXPECT_NE(empty.find("limits: keys must be names, got an empty key"), std::string::npos) << empty;
+}
+
+TEST(ServerConfigTest, TheTextIsReadFromARegularFileOnly) {
+  const std::string folder = ErrorOfPath(::testing::TempDir());
+  EXPECT_NE(folder.find("is a folder; the server configuration must be a regular file"),
+            std::string::npos)
+      << folder;
+  const std::string missing = ErrorOfPath(::testing::TempDir() + "/no_such_server.yaml");
+  EXPECT_NE(missing.find("cannot open the file for reading"), std::string::npos) << missing;
+}
+
+TEST(ServerConfigTest, TextLoadsLikeTheFileItCameFrom) {
+  ServerConfig from_text;
+  LoadServerConfigFromString("missions_dir: m\ntable_dirs: [t]\n", "/srv/parasim/server.yaml",
+                             &from_text);
+  EXPECT_EQ(from_text.missions_dir, "/srv/parasim/m");
+  ASSERT_EQ(from_text.table_dirs.size(), 1u);
+  EXPECT_EQ(from_text.table_dirs[0], "/srv/parasim/t");
 }
 
 }  // namespace
