@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -458,6 +459,60 @@ TEST(SessionTest, ResetGoesBackToTheInitialState) {
   EXPECT_EQ(s->run_number(), 2u);
   EXPECT_EQ(s->current().time_s, 0.0);
   EXPECT_EQ(s->current().altitude_m, initial.altitude_m);
+}
+
+TEST(SessionTest, ARunEndsAtTheLimitOfOutputSamplesPerRunAndResetRunsAgain) {
+  RecordingSink sink;
+  SessionLimits limits;
+  limits.max_run_samples = 30;
+  // 100 Hz samples (the mission's 0.01 s, finer than the 50 Hz stream): 30 samples are 0.3 s.
+  StatusOr<std::unique_ptr<Session>> made = Session::Create(
+      "s1", Ard(), SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, limits, &sink, 0);
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  Session& s = **made;
+  ASSERT_TRUE(s.Step(20, 0, 0).ok());
+  EXPECT_EQ(s.status(), SessionStatus::kRunning);
+  // Asked for 20 more, the run stops after the 10 it has left: the step ends there, without error.
+  ASSERT_TRUE(s.Step(20, 0, 0).ok());
+  EXPECT_EQ(s.status(), SessionStatus::kFinished);
+  EXPECT_NEAR(s.current().time_s, 0.30, 1e-9);
+  EXPECT_EQ(sink.samples, 1 + 30);  // the initial state and the 30 of the run
+  const auto limit = std::find_if(sink.events.begin(), sink.events.end(),
+                                  [](const SessionEvent& e) { return e.name == "run_limit"; });
+  ASSERT_NE(limit, sink.events.end());
+  EXPECT_NE(limit->message.find("30 output samples"), std::string::npos) << limit->message;
+  EXPECT_NEAR(limit->sim_time_s, 0.30, 1e-9);
+  EXPECT_EQ(sink.states.back().sample.time_s, s.current().time_s);  // streamed where it ended
+  EXPECT_EQ(s.Step(1, 0, 0).code(), StatusCode::kFailedPrecondition);
+  UntilCondition ground{UntilCondition::Kind::kAltitude, 0.0, ""};
+  EXPECT_EQ(s.RunUntil(ground, 0).code(), StatusCode::kFailedPrecondition);
+  // A new run has the whole limit again.
+  ASSERT_TRUE(s.Reset(0).ok());
+  ASSERT_TRUE(s.RunUntil(ground, 0).ok());
+  EXPECT_EQ(s.status(), SessionStatus::kFinished);
+  EXPECT_NEAR(s.current().time_s, 0.30, 1e-9);
+}
+
+// A stream rate so low that its period in wall nanoseconds exceeds int64_t (the protocol asks only
+// for a rate > 0): the next sample is due never, not at once. Converting the period was
+// undefined and gave INT64_MIN on x86, a session due since 1970 that the scheduler ticked
+// without pause (found by the command fuzzer: tests/fuzz/corpus/command_fuzzer/regression-*).
+TEST(SessionTest, APeriodBeyondTheClocksRangeIsDueNever) {
+  for (const double rate_hz : {1e-300, 1e-10}) {
+    RecordingSink sink;
+    auto s = Make(ClockMode::kRealTime, &sink, /*scale=*/0.1, rate_hz);
+    const int64_t now = 1700000000 * kSecond;
+    ASSERT_TRUE(s->Start(now, /*phase=*/0.5).ok());
+    const std::optional<int64_t> due = s->NextDue();
+    ASSERT_TRUE(due.has_value());
+    EXPECT_GT(*due, now) << rate_hz;
+    if (rate_hz == 1e-300) {
+      EXPECT_EQ(*due, std::numeric_limits<int64_t>::max());
+    }
+    // Nothing is due at any representable time before it, and a tick then advances nothing.
+    EXPECT_EQ(s->Tick(now + 3600 * kSecond), due);
+    EXPECT_EQ(s->current().time_s, 0.0);
+  }
 }
 
 }  // namespace
