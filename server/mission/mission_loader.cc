@@ -5,6 +5,7 @@
 // escapes from a well-formed document; a last catch converts any that would.
 #include "mission/mission_loader.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Eigenvalues>
@@ -62,6 +63,46 @@ std::string TabHint(const std::string& text, int line) {
   return "; the line holds a tab character (column " + std::to_string(tab - start + 1) +
          "): YAML separates and indents with spaces";
 }
+
+/// Counts the documents of a YAML text with yaml-cpp's parser, building no nodes. yaml-cpp 0.7
+/// (Debian 12's) cannot be asked to load them all: on a document that starts with a token no value
+/// starts with (a lone ","), its parser reports an empty document without consuming the token,
+/// and LoadAll asks again for ever, allocating a node each time (jbeder/yaml-cpp#1040, fixed
+/// upstream in 2024). A document that starts where the one before it started is that case.
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  YAML::Mark previous_start;  ///< where the document before the latest one started
+  YAML::Mark start;           ///< where the latest document started
+  YAML::Mark root;            ///< where the latest document's content starts
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    previous_start = start;
+    start = mark;
+    root = YAML::Mark::null_mark();
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { Node(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { Node(mark); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    Node(mark);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    Node(mark);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    Node(mark);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void Node(const YAML::Mark& mark) {
+    if (root.is_null()) root = mark;
+  }
+};
 
 /// "`a`, `b`, `c`" (or "(none)").
 std::string JoinQuoted(const std::vector<std::string>& items) {
@@ -1274,26 +1315,43 @@ Mission LoadMissionFromString(const std::string& yaml_text, const std::string& o
         "a tab character in the indentation (column " + std::to_string(tab.column) +
             "): YAML indents with spaces only; replace the tab by spaces"));
   }
-  std::vector<YAML::Node> documents;
-  try {
-    documents = YAML::LoadAll(yaml_text);
-  } catch (const YAML::Exception& e) {
-    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
+  const auto syntax_error = [&](const YAML::Mark& mark, const std::string& what) {
+    const int line = mark.is_null() ? 0 : mark.line + 1;
     const std::string column =
-        e.mark.is_null() ? "" : " (column " + std::to_string(e.mark.column + 1) + ")";
-    throw InputError(FormatInputError(
-        origin, line, "", "YAML syntax error: " + e.msg + column + TabHint(yaml_text, line)));
-  }
-  if (documents.empty()) {
-    throw InputError(FormatInputError(origin, 0, "", "the mission file is empty"));
-  }
-  if (documents.size() > 1) {
-    throw InputError(FormatInputError(
-        origin, LineOf(documents[1]), "",
-        "a mission file holds one YAML document, found " + std::to_string(documents.size())));
+        mark.is_null() ? "" : " (column " + std::to_string(mark.column + 1) + ")";
+    return InputError(FormatInputError(
+        origin, line, "", "YAML syntax error: " + what + column + TabHint(yaml_text, line)));
+  };
+  YAML::Node root;
+  try {
+    // The documents are counted first, without yaml-cpp's LoadAll (see DocumentCounter).
+    std::istringstream stream(yaml_text);
+    YAML::Parser parser(stream);
+    DocumentCounter counter;
+    int documents = 0;
+    YAML::Mark second_root;
+    while (parser.HandleNextDocument(counter)) {
+      if (documents > 0 && counter.start.pos == counter.previous_start.pos) {
+        const std::size_t at = static_cast<std::size_t>(std::max(0, counter.start.pos));
+        throw syntax_error(counter.start, "unexpected " + Quote(Excerpt(yaml_text.substr(at, 1))) +
+                                              ": no value starts with it");
+      }
+      if (++documents == 2) second_root = counter.root;
+    }
+    if (documents == 0) {
+      throw InputError(FormatInputError(origin, 0, "", "the mission file is empty"));
+    }
+    if (documents > 1) {
+      throw InputError(FormatInputError(
+          origin, second_root.is_null() ? 0 : second_root.line + 1, "",
+          "a mission file holds one YAML document, found " + std::to_string(documents)));
+    }
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw syntax_error(e.mark, e.msg);
   }
   try {
-    return Loader(origin, base_dir, access).Load(documents.front());
+    return Loader(origin, base_dir, access).Load(root);
   } catch (const YAML::Exception& e) {  // not expected: every read above is non-throwing
     throw InputError(FormatInputError(origin, e.mark.is_null() ? 0 : e.mark.line + 1, "",
                                       std::string("unexpected YAML error: ") + e.what()));

@@ -524,6 +524,19 @@ TEST(MissionLoaderError, YamlSyntax) {
   ExpectError(ErrorOf(""), 0, "", {"empty"});
   const std::string two = kBase + "---\nname: second\n";
   ExpectError(ErrorOf(two), LineOf(two, "name: second"), "", {"one YAML document, found 2"});
+  const std::string three = kBase + "---\n---\nname: third\n";
+  ExpectError(ErrorOf(three), LineOf(three, "name: third") - 1, "", {"one YAML document, found 3"});
+}
+
+// yaml-cpp 0.7 loads a document that starts with "," for ever, allocating as it goes (the
+// fuzzer's mission_loader_fuzzer found it; tests/fuzz/corpus/mission_loader_fuzzer/regression-*).
+TEST(MissionLoaderError, ATokenNoValueStartsWithIsASyntaxErrorNotAHang) {
+  ExpectError(ErrorOf(","), 1, "", {"YAML syntax error: unexpected `,`", "(column 1)"});
+  const std::string text = "# a comment\n, name: x\n";
+  ExpectError(ErrorOf(text), 2, "", {"YAML syntax error: unexpected `,`"});
+  const std::string second = kBase + "---\n,\n";
+  ExpectError(ErrorOf(second), LineOf(second, "---") + 1, "",
+              {"YAML syntax error: unexpected `,`"});
 }
 
 TEST(MissionLoaderError, UnknownKeyListsAllowedAndSuggestsClosest) {
