@@ -268,7 +268,9 @@ struct ServerBridge::Impl {
     dds::SampleInfo info;
     while (!stopping &&
            command_reader->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
+      // A sample that did not deserialize arrives empty (transport/type_support.h): no server
+      // id addresses it, and no reply can name its request.
+      if (!info.valid_data || command.server_id().size() == 0) continue;
       // One bad command never stops the server: every failure becomes an error reply.
       try {
         Handle(command);

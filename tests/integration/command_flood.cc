@@ -5,16 +5,26 @@
 //   SENT <n> REPLIES <n> UNIQUE <n> DUPLICATES <n> RETRIES <n> CODES <code>=<n>...
 // With kind `health` it sends nothing and prints the server's next ServerHealth sample:
 //   HEALTH sessions <n> done <n> refused <n> rss <bytes> publishers <n>
+// With kind `malformed` it first writes COUNT payloads that are no Command at all (a bad CDR
+// encapsulation, a sample cut short, as a buggy or hostile peer might), then one LIST, and
+// prints the replies as above: the LIST must be answered.
 //
-//   command_flood DOMAIN SERVER_ID CLIENT_ID COUNT [list|get SESSION|health]
+//   command_flood DOMAIN SERVER_ID CLIENT_ID COUNT [list|get SESSION|health|malformed]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <functional>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <thread>
+#include <vector>
+
+#include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastdds/dds/topic/TopicDataType.hpp>
 
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -23,6 +33,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
 #include "parasim.h"  // generated from idl/parasim.idl
+#include "parasimPubSubTypes.h"
 
 #include "common/key_expr.h"
 #include "transport/fastdds_log.h"
@@ -35,6 +46,53 @@ namespace {
 namespace dds = eprosima::fastdds::dds;
 namespace transport = parasim::transport;
 namespace idl = parasim::idl;
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+
+// The command topic's type name with a type support that writes the bytes it is given
+// (std::vector<uint8_t>) as the payload, encapsulation included: what no generated type support
+// would write. DDS matches it with the server's reader by name (parasim announces no type
+// objects, transport/participant.cc).
+class RawCommandType : public dds::TopicDataType {
+ public:
+  RawCommandType() {
+    setName("parasim::idl::Command");
+    m_typeSize = 4096;
+    m_isGetKeyDefined = false;
+  }
+  bool serialize(void* data, SerializedPayload_t* payload) override {
+    const auto& bytes = *static_cast<const std::vector<uint8_t>*>(data);
+    if (bytes.size() > payload->max_size) return false;
+    std::copy(bytes.begin(), bytes.end(), payload->data);
+    payload->length = static_cast<uint32_t>(bytes.size());
+    payload->encapsulation = CDR_LE;
+    return true;
+  }
+  bool deserialize(SerializedPayload_t* /*payload*/, void* /*data*/) override { return false; }
+  std::function<uint32_t()> getSerializedSizeProvider(void* data) override {
+    return
+        [data] { return static_cast<uint32_t>(static_cast<std::vector<uint8_t>*>(data)->size()); };
+  }
+  void* createData() override { return new std::vector<uint8_t>(); }
+  void deleteData(void* data) override { delete static_cast<std::vector<uint8_t>*>(data); }
+  bool getKey(void* /*data*/, eprosima::fastrtps::rtps::InstanceHandle_t* /*handle*/,
+              bool /*force_md5*/) override {
+    return false;
+  }
+};
+
+// A LIST as the generated type support serializes it.
+std::vector<uint8_t> ListPayload(const std::string& server_id, const std::string& client_id,
+                                 const std::string& request_id) {
+  idl::Command c;
+  c.request_id(request_id);
+  c.client_id(client_id);
+  c.server_id(server_id);
+  c.kind(idl::LIST);
+  idl::CommandPubSubType type;
+  SerializedPayload_t payload(type.getSerializedSizeProvider(&c)());
+  type.serialize(&c, &payload);
+  return std::vector<uint8_t>(payload.data, payload.data + payload.length);
+}
 
 int Run(int argc, char** argv) {
   if (argc < 5) {
@@ -53,6 +111,10 @@ int Run(int argc, char** argv) {
   const std::string session = argc > 6 ? argv[6] : "";
 
   transport::Participant participant(options);
+  // Malformed: the command topic with the raw type, registered first (AddParasimTopics then
+  // finds the type name taken and keeps it for the command topic).
+  if (kind == "malformed")
+    participant.AddTopic("parasim_command", std::make_unique<RawCommandType>());
   const transport::ParasimTopics topics = transport::AddParasimTopics(participant);
   const std::string partition = std::string(parasim::kKeyRoot) + "/" + server_id;
   dds::Subscriber* subscriber = participant.CreateSubscriber({partition});
@@ -107,7 +169,25 @@ int Run(int argc, char** argv) {
   }
 
   long sent = 0, retries = 0;
-  for (long i = 0; i < count; ++i) {
+  if (kind == "malformed") {
+    std::vector<uint8_t> valid = ListPayload(server_id, client_id, client_id + "-list");
+    std::vector<std::vector<uint8_t>> bad;
+    for (long i = 0; i < count; ++i) {
+      std::vector<uint8_t> b = valid;
+      if (i % 2 == 0) {
+        b[0] = 0x01;  // the first byte of the encapsulation must be 0
+      } else {
+        b.resize(b.size() / 2);  // cut short in the middle of the strings
+      }
+      bad.push_back(b);
+    }
+    for (std::vector<uint8_t>& b : bad) {
+      if (commands->write(&b)) std::printf("WROTE %zu bytes\n", b.size());
+    }
+    (void)commands->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+    if (commands->write(&valid)) ++sent;
+  }
+  for (long i = 0; kind != "malformed" && i < count; ++i) {
     idl::Command c;
     c.request_id(client_id + "-" + std::to_string(i));
     c.client_id(client_id);

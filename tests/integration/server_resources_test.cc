@@ -101,11 +101,11 @@ class ServerResourcesTest : public ::testing::Test {
     client_ = std::make_unique<client::Client>(o);
     return client_->WaitForServer(20s).ok();
   }
-  FloodResult Flood(long count, const std::string& client_id) {
+  FloodResult Flood(long count, const std::string& client_id, const std::string& kind = "list") {
     const std::string log =
         ::testing::TempDir() + "/parasim_flood_" + id_ + "_" + client_id + ".log";
     testing::Process flood(
-        {kFloodExe, std::to_string(domain_), id_, client_id, std::to_string(count)}, log);
+        {kFloodExe, std::to_string(domain_), id_, client_id, std::to_string(count), kind}, log);
     EXPECT_EQ(flood.Wait(120s), std::optional<int>(0)) << flood.Log();
     return ParseFlood(flood.Log());
   }
@@ -165,6 +165,20 @@ TEST_F(ServerResourcesTest, AFloodIsAnsweredOncePerCommandAndMemoryStaysBounded)
   EXPECT_GE(health.done + health.refused, 5 * kBurst);
   EXPECT_NEAR(health.rss, ResidentBytes(server_->pid()), 0.2 * rss_after);
   // And it still serves a polite client.
+  StatusOr<client::ReplyResult> list = client_->List();
+  ASSERT_TRUE(list.ok()) << list.status().ToString();
+  EXPECT_TRUE(list->ok()) << list->message;
+}
+
+// Payloads that are no Command (a bad CDR encapsulation byte, a sample cut short) from a peer on
+// the domain: the first used to terminate the server (an exception out of the generated type
+// support, found by tests/fuzz/command_fuzzer). They are dropped; the command after them is
+// answered, and the server serves on.
+TEST_F(ServerResourcesTest, PayloadsThatAreNoCommandAreDroppedAndTheServerServesOn) {
+  FloodResult r = Flood(4, "malformed", "malformed");
+  EXPECT_EQ(r.sent, 1);  // the LIST after the four bad payloads
+  EXPECT_EQ(r.unique, 1) << "the LIST is answered, and only it";
+  EXPECT_EQ(r.codes[static_cast<int>(StatusCode::kOk)], 1);
   StatusOr<client::ReplyResult> list = client_->List();
   ASSERT_TRUE(list.ok()) << list.status().ToString();
   EXPECT_TRUE(list->ok()) << list->message;

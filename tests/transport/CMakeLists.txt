@@ -12,3 +12,4 @@ parasim_add_test(dds_loopback_test SOURCES dds_loopback_test.cc state_fixture.cc
 target_compile_definitions(dds_loopback_test
   PRIVATE PARASIM_LOOPBACK_HELPER="$<TARGET_FILE:dds_loopback_helper>")
 add_dependencies(dds_loopback_test dds_loopback_helper)
+parasim_add_test(type_support_test SOURCES type_support_test.cc LIBS parasim_transport)
