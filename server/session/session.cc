@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <sstream>
 
 namespace parasim::session {
@@ -13,6 +15,28 @@ constexpr double kSameTime_s = 1e-9;
 
 double SteadySeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Nanoseconds from a double, saturated at the ends of int64_t (NaN: the far end). A stream period
+// of a tiny rate at a small time scale (the protocol bounds neither from below) is beyond them:
+// such a sample is due never, not at once (converting inf or 1e66 is undefined, and on x86 gave
+// INT64_MIN: a session due since the epoch, ticked without pause; found by the command fuzzer).
+int64_t SaturatedNs(double ns) {
+  constexpr double kLimit = 9.2e18;  // below 2^63 = 9.223e18, so that the cast is defined
+  if (!(ns < kLimit)) return std::numeric_limits<int64_t>::max();
+  if (ns < -kLimit) return std::numeric_limits<int64_t>::min();
+  return static_cast<int64_t>(ns);
+}
+
+// a + b without overflow.
+int64_t SaturatedSum(int64_t a, int64_t b) {
+  if (b > 0 && a > std::numeric_limits<int64_t>::max() - b) {
+    return std::numeric_limits<int64_t>::max();
+  }
+  if (b < 0 && a < std::numeric_limits<int64_t>::min() - b) {
+    return std::numeric_limits<int64_t>::min();
+  }
+  return a + b;
 }
 
 bool ParseDouble(const std::string& text, double* value) {
@@ -272,7 +296,7 @@ void Session::AnchorClockWithPhase(int64_t wall_now_ns, double phase) {
     return;
   }
   const double period_wall_ns = 1e9 / (settings_.stream_rate_hz * settings_.time_scale);
-  AnchorClock(wall_now_ns + static_cast<int64_t>(phase * period_wall_ns));
+  AnchorClock(SaturatedSum(wall_now_ns, SaturatedNs(phase * period_wall_ns)));
 }
 
 Status Session::Start(int64_t wall_now_ns, double phase) {
@@ -529,7 +553,7 @@ std::optional<int64_t> Session::NextDue() const {
   if (settings_.clock_mode == ClockMode::kAsFastAsPossible) return anchor_wall_ns_;
   const double due = static_cast<double>(anchor_wall_ns_) +
                      (next_stream_time_s_ - anchor_sim_s_) / settings_.time_scale * 1e9;
-  return static_cast<int64_t>(std::ceil(due));
+  return SaturatedNs(std::ceil(due));
 }
 
 std::optional<int64_t> Session::Tick(int64_t wall_now_ns) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -490,6 +491,28 @@ TEST(SessionTest, ARunEndsAtTheLimitOfOutputSamplesPerRunAndResetRunsAgain) {
   ASSERT_TRUE(s.RunUntil(ground, 0).ok());
   EXPECT_EQ(s.status(), SessionStatus::kFinished);
   EXPECT_NEAR(s.current().time_s, 0.30, 1e-9);
+}
+
+// A stream rate so low that its period in wall nanoseconds exceeds int64_t (the protocol asks only
+// for a rate > 0): the next sample is due never, not at once. Converting the period was
+// undefined and gave INT64_MIN on x86, a session due since 1970 that the scheduler ticked
+// without pause (found by the command fuzzer: tests/fuzz/corpus/command_fuzzer/regression-*).
+TEST(SessionTest, APeriodBeyondTheClocksRangeIsDueNever) {
+  for (const double rate_hz : {1e-300, 1e-10}) {
+    RecordingSink sink;
+    auto s = Make(ClockMode::kRealTime, &sink, /*scale=*/0.1, rate_hz);
+    const int64_t now = 1700000000 * kSecond;
+    ASSERT_TRUE(s->Start(now, /*phase=*/0.5).ok());
+    const std::optional<int64_t> due = s->NextDue();
+    ASSERT_TRUE(due.has_value());
+    EXPECT_GT(*due, now) << rate_hz;
+    if (rate_hz == 1e-300) {
+      EXPECT_EQ(*due, std::numeric_limits<int64_t>::max());
+    }
+    // Nothing is due at any representable time before it, and a tick then advances nothing.
+    EXPECT_EQ(s->Tick(now + 3600 * kSecond), due);
+    EXPECT_EQ(s->current().time_s, 0.0);
+  }
 }
 
 }  // namespace
