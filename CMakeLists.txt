@@ -19,6 +19,27 @@ if(PARASIM_SANITIZE)
   add_compile_options(-fsanitize=${PARASIM_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${PARASIM_SANITIZE})
 endif()
+# libFuzzer harnesses (tests/fuzz, docs/fuzzing.md), in a build directory of their own: all
+# project code is compiled with coverage instrumentation, AddressSanitizer and
+# UndefinedBehaviorSanitizer (any UB report aborts, so that the fuzzer keeps the input), and
+# with assertions on (a broken invariant is a finding too); only the harnesses link libFuzzer.
+option(PARASIM_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang only)" OFF)
+if(PARASIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PARASIM_FUZZ needs clang's libFuzzer, but the C++ compiler is "
+                        "${CMAKE_CXX_COMPILER_ID} (${CMAKE_CXX_COMPILER}). Configure a build "
+                        "directory of its own with -DCMAKE_CXX_COMPILER=clang++-14 (Debian 12: the "
+                        "packages clang-14 and libclang-rt-14-dev), e.g. scripts/fuzz.sh does.")
+  endif()
+  if(PARASIM_SANITIZE)
+    message(FATAL_ERROR "PARASIM_FUZZ brings its own sanitizers (address, undefined); leave "
+                        "PARASIM_SANITIZE empty")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -UNDEBUG)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(PARASIM_SANITIZE STREQUAL "thread")
   # Fast DDS' timed mutex locks made visible to the sanitizer (see the file); in every program.
   add_library(parasim_tsan_clocklock OBJECT cmake/tsan_clocklock.cc)
@@ -111,6 +132,9 @@ if(PARASIM_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(PARASIM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(PARASIM_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages parasim needs to build, test, benchmark and plot.
+# Installs the Debian 12 packages parasim needs to build, test, fuzz, benchmark and plot (clang-14
+# and its runtime libraries, libFuzzer and the sanitizers, for tests/fuzz: docs/fuzzing.md).
 # Idempotent: packages already present are left alone; safe to run again.
 # SUNDIALS is not among them: Debian 12's is compiled without optimisation, and
 # scripts/build-sundials.sh builds the same release from Debian's source package instead (it
@@ -12,6 +13,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
+  clang-14 libclang-rt-14-dev
   python3 python3-matplotlib python3-numpy
 )
 

@@ -4,7 +4,10 @@
 # whole test suite. This is what CI runs.
 # Then builds the concurrent parts (the session manager and its scheduler, the server transport,
 # the client library and the integration suite) again under ThreadSanitizer and runs their tests.
-#   scripts/test.sh [BUILD_DIR]        (default: build-ci; the sanitizer build: BUILD_DIR-tsan)
+# Last, builds the libFuzzer harnesses with clang (docs/fuzzing.md) and runs each a fixed number
+# of times over its seed corpus.
+#   scripts/test.sh [BUILD_DIR]        (default: build-ci; the sanitizer builds: BUILD_DIR-tsan,
+#                                       BUILD_DIR-fuzz)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${1:-build-ci}
@@ -41,3 +44,13 @@ TSAN_OPTIONS="halt_on_error=0 second_deadlock_stack=1 suppressions=$PWD/tests/ts
   ctest --test-dir "$tsan_dir" --output-on-failure -j "$(nproc)" \
   -R "^(ConversionTest|DdsLoopbackTest|SubscriptionPlanTest|SampleFilterTest|ClientNamesTest|SampleKeyTest|FormatTest|ClientLoopbackTest|ClientLivelinessTest|ClientToolsTest|ServerTest|ServerLifecycleTest)\\." \
   -E "^ServerTest\\.TwoMonitorsSeeIdenticalStreams$"
+
+# The fuzz harnesses (tests/fuzz): clang-14 with libFuzzer, AddressSanitizer and UBSan, only the
+# harnesses and what they link; each smoke test runs its harness a fixed number of times from its
+# seed corpus, the regression inputs of past findings included. Not with -Werror: the gcc build
+# above is the warnings gate, and clang's set of warnings differs from gcc's.
+fuzz_dir="${build_dir}-fuzz"
+cmake -S . -B "$fuzz_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DPARASIM_FUZZ=ON -DPARASIM_BUILD_TESTS=OFF -DPARASIM_BUILD_BENCH=OFF -DPARASIM_SUNDIALS=bundled
+cmake --build "$fuzz_dir" -j "$(nproc)" --target parasim_fuzzers
+ctest --test-dir "$fuzz_dir" --output-on-failure -j "$(nproc)"

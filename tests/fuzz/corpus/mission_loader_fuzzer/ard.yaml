@@ -1,0 +1,152 @@
+# The reference mission: ESA's Atmospheric Reentry Demonstrator (ARD), Ariane 503, 21 October
+# 1998, from mortar fire to splashdown under one conical-ribbon drogue (two reefing stages) and a
+# cluster of three polyconical slotted mains (three reefing stages).
+#
+# Sources: the descent sequence, vehicle size and recovery system of G. Guglieri, "Parachute-
+# Payload System Flight Dynamics and Trajectory Simulation", Int. J. Aerospace Engineering 2012,
+# article 182907 (table 1), and the ARD data sheet of this project (spec ARD.md).
+# Tags on each value: [P] published, [D] derived by arithmetic from published values,
+# [E] estimate (with its basis), [C] calibrated (with its target; reproduce with
+# `parasim calibrate config/missions/ard.calibration.yaml`).
+name: ARD
+
+environment:
+  atmosphere: {model: us1976}            # U.S. Standard Atmosphere 1976
+  gravity: {model: constant, g0_m_s2: 9.80665}
+
+vehicle:
+  name: ARD capsule (70 % Apollo shape)
+  mass:
+    mass_kg: 2716                        # [P] mass released onto the ballistic path
+    # [E] Apollo values scaled by m d^2 (ARD.md)
+    inertia_kg_m2: {Ixx: 1970, Iyy: 1750, Izz: 1570}
+    # [E] x = 0.29 d from the heat-shield nose, z = +0.04 d (Apollo analogue; the offset gives the
+    # trim angle of about 167 deg with the synthetic table)
+    cg_m: [0.812, 0, 0.112]
+  aerodynamics:
+    reference_diameter_m: 2.8            # [P] maximum diameter d
+    reference_cg_m: [0.812, 0, 0]        # [E] the synthetic table is given on the axis at x_cg
+    table: ../aero/ard_capsule.csv       # [E] synthetic, fitted to published Apollo trim points
+
+parachutes:
+  - name: drogue
+    canopy_count: 1
+    nominal_diameter_m: 5.8              # [P] conical ribbon, S0 = 26.42 m^2 [D]
+    drag_area_m2: 18.0425                # [C] full C_D S, to the altitude at main snatch (C_D0 0.68)
+    wake_efficiency: 0.72                # [P] 0.70-0.75 in the payload wake (paper)
+    porosity: 0.2                        # [P] the paper's value
+    inflated_radius_m: 1.95              # [E] inflated diameter ~0.67 D0 (ribbon canopies, Knacke)
+    inflated_height_m: 1.2               # [E] ellipsoid third semi-axis ~0.6 R
+    mass_kg: 20                          # [E] canopy, lines and riser
+    stages:
+      - {fraction: 0.810231, exponent: 2}  # [C] fraction: to the altitude at drogue disreef; fill time: Knacke
+      - {fraction: 0.189769, exponent: 2.5}  # [D] 1 - stage 1; exponent [P] 2.5 for the last stage
+    suspension:
+      unstretched_length_m: 25           # [E] lines ~1.9 D0 plus riser
+      riser_stiffness_N_m: 1.0e5         # [E] textile riser, EA ~ 2.5 MN over 25 m
+      bridle_stiffness_N_m: 2.0e5        # [E] short bridles
+      bridle_count: 3                    # [P] ARD's three-point bridle
+      damping_ratio: 0.3                 # [E] nominal zeta of eq. 3
+      attachment_m: [2.05, 0, 0]         # [P] the apex: capsule height 2.05 m on the axis
+    sm2:                                 # SM2 only (docs/mission-format.md, "sm2")
+      aero_table: ../aero/drogue_conical_ribbon.csv  # shape [P] C_T0, [E] the rest
+      lines_length_m: 9.0                # [E] canopy centre to confluence, lines ~1.9 D0 at a cone
+      bridle_length_m: 2.0               # [E] the riser takes 25 - 9 - 2 = 14 m
+      # [E] three points on the back cover, 120 deg apart, 0.35 m off the axis
+      bridle_attachments_m: [[1.85, 0, -0.35], [1.85, 0.303, 0.175], [1.85, -0.303, 0.175]]
+      # [E] twist of riser and bridles about the riser axis (docs/sm1-vs-sm2.md, "Torsion"):
+      # a 50 mm strap's tension stiffness T b^2 / (12 l) plus 50 N m/rad for the harness, damping
+      # ratio ~0.3 of the twist mode with the canopy (I_eff ~ 50 kg m^2)
+      torsion: {riser_width_m: 0.05, stiffness_N_m_rad: 50, damping_N_m_s_rad: 30}
+  - name: main
+    canopy_count: 3                      # [P] cluster of three
+    nominal_diameter_m: 22.9             # [P] polyconical slotted, S0 = 411.9 m^2 each [D]
+    drag_coefficient: 0.72               # [E] C_D0 0.55-0.80; cluster C_D S ~ 800 m^2 with 0.9
+    cluster_efficiency: 0.9              # [E] ARD.md
+    wake_efficiency: 1.0                 # [P] mains are outside the payload wake
+    porosity: 0.2                        # [P]
+    inflated_radius_m: 7.7               # [E] inflated diameter ~0.67 D0
+    inflated_height_m: 4.6               # [E] ~0.6 R
+    mass_kg: 90                          # [E] three canopies with lines and risers
+    stages:
+      - {fraction: 0.165333, exponent: 2}  # [C] to the altitude at main stage 2
+      - {fraction: 0.189247, exponent: 2}  # [C] to the altitude at main stage 3
+      - {fraction: 0.64542, exponent: 2.5}  # [D] 1 - the others
+    suspension:
+      unstretched_length_m: 50           # [E] lines ~1.1 D0 plus riser
+      riser_stiffness_N_m: 2.0e5         # [E]
+      bridle_stiffness_N_m: 4.0e5        # [E]
+      bridle_count: 3                    # [P] one of them is cut at 5360 m
+      damping_ratio: 0.3                 # [E]
+      attachment_m: [2.05, 0, 0]         # [P] the apex
+    sm2:
+      aero_table: ../aero/main_slotted.csv  # shape [P] C_T0, [E] the rest
+      lines_length_m: 22.0               # [E] lines ~1.1 D0 at the canopy's cone
+      bridle_length_m: 3.0               # [E] the riser takes 50 - 22 - 3 = 25 m
+      # [E] three points 120 deg apart, 0.5 m off the axis; the last is the one cut at 5360 m
+      bridle_attachments_m: [[1.85, 0, -0.5], [1.85, 0.433, 0.25], [1.85, -0.433, 0.25]]
+      # [E] as the drogue's, 100 mm strap; damping ratio ~0.3 with I_eff ~ 1660 kg m^2
+      torsion: {riser_width_m: 0.1, stiffness_N_m_rad: 200, damping_N_m_s_rad: 350}
+      # [E] the three canopies, centres ~8.9 m off the axis, resist the cluster's spin as they
+      # resist a cross-flow: C_lp ~ -(8.9 / 39.7)^2 (C_T0 + C_N_alpha ~ 1.3) (docs/sm1-vs-sm2.md)
+      spin_damping_coefficient: -0.065
+
+events:
+  - name: mortar_fire                    # [P] t = 0 at 13994 m; the pilot chute's own drag
+    at: {time_s: 0}                      # (1.07 m, C_D S ~ 0.45 m^2) is neglected
+  - name: cover_separation               # [P] 13666 m
+    at: {altitude_m: 13666}
+    actions:
+      - mass: {mass_kg: 2700}            # [E] back cover ~16 kg
+  - name: drogue_snatch                  # [P] 3.34 s, 13430 m
+    at: {time_s: 3.34}
+    actions:
+      - snatch: drogue
+      - mass: {mass_kg: 2680}            # [E] the drogue leaves its bag
+  - name: drogue_disreef                 # [P] 9.34 s, 12546 m
+    at: {time_s: 9.34}
+    actions: [{disreef: drogue}]
+  - name: drogue_bridles_cut             # [P] 6461 m: the drogue is released
+    at: {altitude_m: 6461}
+    actions: [{bridle_cut: {parachute: drogue, count: 3}}]
+  - name: main_snatch                    # [P] 82.30 s, 6364 m
+    at: {time_s: 82.30}
+    actions:
+      - snatch: main
+      - mass: {mass_kg: 2590}            # [E] the mains leave their bags
+  - name: main_stage2                    # [P] 88.30 s, 6092 m
+    at: {time_s: 88.30}
+    actions: [{disreef: main}]
+  - name: main_stage3                    # [P] 94.55 s, 5950 m
+    at: {time_s: 94.55}
+    actions: [{disreef: main}]
+  - name: main_bridle1_cut               # [P] 5360 m: one of the three main bridles
+    at: {altitude_m: 5360}
+    actions: [{bridle_cut: {parachute: main, count: 1}}]
+
+sm2:
+  # [C] SM2's own calibration to the same published sequence (its capsule hangs near its trim
+  # under the drogue where SM1's swings, so SM1's values put the drogue release after the main
+  # snatch); SM1 ignores it. Reproduce with
+  # `parasim calibrate config/missions/ard.sm2.calibration.yaml`.
+  calibration:
+    initial_state.airspeed_m_s: 170.135                 # to the altitude at drogue snatch
+    "parachutes.drogue.stages[0].fraction": 0.854229    # to the altitude at drogue disreef
+    parachutes.drogue.drag_area_m2: 17.2341             # to the altitude at main snatch
+    "parachutes.main.stages[0].fraction": 0.156986      # to the altitude at main stage 2
+    "parachutes.main.stages[1].fraction": 0.352069      # to the altitude at main stage 3
+
+initial_state:
+  altitude_m: 13994                      # [P] at mortar fire
+  airspeed_m_s: 170.135                      # [C] to the altitude at drogue snatch (published 150-200)
+  flight_path_angle_deg: -75             # [E] published 60-90 deg below the horizon
+  heading_deg: 0
+  angle_of_attack_deg: 167               # [E] near the trim of the synthetic table
+  body_rates_rad_s: [0, 0, 0]
+
+integrator:
+  relative_tolerance: 1.0e-7             # [P] the paper's DASSL settings
+  absolute_tolerance: 1.0e-7
+  output_interval_s: 0.01                # 100 Hz time history
+  max_time_s: 3600
+  ground_altitude_m: 0                   # splashdown

@@ -1,0 +1,26 @@
+# parasim-server configuration. Every key may be left out (the defaults are shown) and every one
+# can be overridden on the command line (parasim-server --help). Relative paths are relative to
+# the folder of this file.
+
+server_id: local              # [A-Za-z0-9_.-]{1,64}, not starting with '.': keys parasim/<id>/...
+domain_id: 0                  # DDS domain, 0..232
+network: all                  # all: Fast DDS' builtin transports; loopback: this host only
+data_dir: ../data             # recordings of every session (docs/recording.md); "" for none
+missions_dir: missions        # CREATE by mission name reads <missions_dir>/<name>.yaml
+table_dirs: [aero]            # besides missions_dir, the only folders whose files an inline
+                              # mission (CREATE with mission_yaml) may name as tables
+qos_file: qos/parasim_qos.xml # QoS profiles by role
+default_stream_rate_hz: 50    # state stream rate of a new session unless CREATE gives one
+scheduler_threads: 2          # worker threads running the sessions' commands and clocks
+bulk_threads: 2               # threads for bulk work (long STEP / RUN_UNTIL past their first
+                              # slice, as-fast-as-possible sessions); 0: the workers do it
+bulk_nice: 10                 # their nice value (0-19): interactive work preempts them
+log_level: info               # trace, debug, info, warn, error, off
+limits:
+  max_sessions: 256
+  max_stream_rate_hz: 1000
+  min_time_scale: 0.1
+  max_time_scale: 100
+  max_mission_yaml_bytes: 1048576
+  max_queue_depth: 64                  # commands waiting on one session; beyond: RESOURCE_EXHAUSTED
+  max_commands_per_s_per_client: 20000  # per client_id, bursts of twice that; 0: no limit (a lockstep client stepping as fast as it can sends about 10,000 STEPs a second)
