@@ -21,8 +21,8 @@
 // DEPLOY or an early event opens.
 //
 // The contract: a command is decoded or dropped (a sample that does not deserialize); a bad
-// command gets an error reply (Status), never a crash, an abort, a hang or unbounded memory; every
-// reply and sample can be serialized for the wire.
+// command gets an error reply (Status) with a message, never a crash, an abort, a hang or
+// unbounded memory; every reply and sample can be serialized for the wire.
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <spdlog/spdlog.h>
 
@@ -138,6 +138,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     reply.wall_time_ns(now_ns);
     Serialize(reply_type, &reply, "Reply");
+    // A refusal says why: an error code with an empty message tells a client nothing.
+    if (reply.code() != idl::OK && reply.message().empty()) {
+      std::fprintf(stderr, "command_fuzzer: reply code %u without a message\n",
+                   static_cast<unsigned>(reply.code()));
+      std::abort();
+    }
     if (std::getenv("PARASIM_FUZZ_VERBOSE")) {
       const auto kind = transport::FromIdl(command.kind());
       std::fprintf(stderr, "%s %s -> code %u %s\n", kind ? protocol::IdlName(*kind) : "?",

@@ -7,11 +7,10 @@
 // may come out (another exception, a crash, a sanitizer report, a hang).
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <string>
 
 #include "common/error.h"
+#include "input_error.h"
 #include "mission/mission_loader.h"
 
 namespace {
@@ -30,8 +29,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     (void)parasim::mission::LoadMissionFromString(text, "inline.yaml", kMissionsDir, access);
   } catch (const parasim::InputError& e) {
-    // The contract: a clear error. Any other exception escapes and is a finding.
-    if (std::getenv("PARASIM_FUZZ_VERBOSE")) std::fprintf(stderr, "%s\n", e.what());
+    // The contract: a clear error, naming the mission or the table at fault (a table's path is
+    // resolved under the folders). Any other exception escapes and is a finding.
+    parasim::fuzz::CheckNamesInput(
+        e.what(), {"inline.yaml:", kMissionsDir + "/", kTablesDir + "/", kFuzzTablesDir + "/"});
   }
   return 0;
 }

@@ -8,14 +8,13 @@
 // 3 atmosphere), then the table's text.
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "common/error.h"
+#include "input_error.h"
 #include "mission/table_io.h"
 
 namespace {
@@ -78,8 +77,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         break;
     }
   } catch (const InputError& e) {
-    // The contract: a clear error. Any other exception escapes and is a finding.
-    if (std::getenv("PARASIM_FUZZ_VERBOSE")) std::fprintf(stderr, "%s\n", e.what());
+    // The contract: a clear error naming the table. Any other exception escapes and is a finding.
+    fuzz::CheckNamesInput(e.what(), {"fuzz.csv:"});
   }
   return 0;
 }
