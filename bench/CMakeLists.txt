@@ -57,3 +57,8 @@ if(TARGET parasim-ctl)
                              PARASIM_CTL_EXE="$<TARGET_FILE:parasim-ctl>")
   add_dependencies(parasim_ctl_latency_bench parasim-server parasim-ctl)
 endif()
+
+# The integrator's step sizes and orders along the ARD descent, and which components set them.
+add_executable(parasim_step_history step_history.cc)
+target_link_libraries(parasim_step_history PRIVATE parasim_sim parasim_mission parasim_warnings)
+target_compile_definitions(parasim_step_history PRIVATE PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

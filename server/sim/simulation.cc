@@ -140,6 +140,11 @@ Status Simulation::Initialize() {
   ida.linear_solver = solver::DenseLinearSolver::kGaussJordan;
   integrator_ = std::make_unique<solver::IdaIntegrator>(static_cast<solver::DaeSystem*>(this),
                                                         model_->size(), ida);
+  if (options_.step_observer) {
+    integrator_->SetStepObserver([this](const solver::IdaIntegrator& integrator) {
+      options_.step_observer(integrator, mode_);
+    });
+  }
 
   initialized_ = true;
   if (Status s = ProcessDueTimes(0.0, &y); !s.ok()) return s;

@@ -35,6 +35,10 @@ struct SimulationOptions {
   /// run with it (a fault). The caller's progress check: e.g. `parasim run` ends a run whose
   /// simulated time per wall second has collapsed. The simulation itself reads no clock.
   std::function<Status(double t_s)> progress_check;
+  /// Optional, for diagnostics (bench/step_history.cc): called after every internal step of the
+  /// integrator (solver::IdaIntegrator::SetStepObserver), with the simulation's mode as it is
+  /// during that step.
+  std::function<void(const solver::IdaIntegrator&, const physics::Sm1Mode&)> step_observer;
 };
 
 class Simulation : private solver::DaeSystem {

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <functional>
 #include <initializer_list>
 #include <limits>
 #include <stdexcept>
@@ -55,7 +56,8 @@ struct IdaIntegrator::Impl {
   // Residual evaluations of the iteration matrices formed here (ColumnJacobian), since the last
   // restart: IDA counts its own difference quotients' (IDAGetNumLinResEvals), not these.
   long column_residual_evals = 0;
-  N_Vector error_weights = nullptr;  // IDA's, copied for ColumnJacobian
+  N_Vector error_weights = nullptr;                         // IDA's, copied for ColumnJacobian
+  std::function<void(const IdaIntegrator&)> step_observer;  // SetStepObserver
 
   // Where IDA's internal steps have reached (tn): the solution is known by interpolation on the
   // last step, up to t_step. A root or the stop time found inside that step, not yet delivered
@@ -563,6 +565,7 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
                            " s: " + m.last_error);
     }
     IDAGetCurrentTime(m.ida, &m.t_step);
+    if (m.step_observer) m.step_observer(*this);
     if (flag == IDA_ROOT_RETURN) {
       m.pending = Impl::Pending::kRoot;
       m.pending_t = t_reached;
@@ -580,6 +583,37 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
     if (!m.yp_stale) m.ScatterOne(m.yp, &m.full_yp);
   }
   return result;
+}
+
+void IdaIntegrator::SetStepObserver(std::function<void(const IdaIntegrator&)> observer) {
+  impl_->step_observer = std::move(observer);
+}
+
+void IdaIntegrator::LastStep(StepDiagnostics* out) const {
+  const Impl& m = *impl_;
+  IDAGetCurrentTime(m.ida, &out->t_s);
+  IDAGetLastStep(m.ida, &out->h_s);
+  IDAGetLastOrder(m.ida, &out->order);
+  const size_t n = static_cast<size_t>(size_);
+  out->error_weights.assign(n, 0.0);
+  out->local_errors.assign(n, 0.0);
+  out->tested.assign(n, false);
+  N_Vector weights = N_VClone(m.y);
+  N_Vector errors = N_VClone(m.y);
+  if (!weights || !errors) throw std::bad_alloc();
+  IDAGetErrWeights(m.ida, weights);
+  IDAGetEstLocalErrors(m.ida, errors);
+  const double* w = N_VGetArrayPointer(weights);
+  const double* e = N_VGetArrayPointer(errors);
+  const double* ids = N_VGetArrayPointer(m.id);
+  for (size_t k = 0; k < m.live.size(); ++k) {
+    const size_t i = static_cast<size_t>(m.live[k]);
+    out->error_weights[i] = w[k];
+    out->local_errors[i] = e[k];
+    out->tested[i] = !m.suppressing || ids[k] != 0.0;
+  }
+  N_VDestroy(errors);
+  N_VDestroy(weights);
 }
 
 IdaStats IdaIntegrator::stats() const {

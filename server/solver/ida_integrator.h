@@ -6,6 +6,7 @@
 // helper that names the failing call.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -87,6 +88,21 @@ struct IdaStats {
   int last_order = 0;           ///< BDF order of the last step
 };
 
+/// What IDA's last internal step was, for diagnostics (IdaIntegrator::LastStep): the step
+/// history, and which components set its size. Per component of the whole y; frozen ones have
+/// weight and error 0 and are not tested.
+struct StepDiagnostics {
+  double t_s = 0;  ///< where the step ended (IDA's tn)
+  double h_s = 0;  ///< its size
+  int order = 0;   ///< its BDF order
+  /// IDA's error weights, 1 / (rtol |y_i| + atol) (scaled as IdaIntegrator's comment says), and
+  /// its estimate of the step's local error (the corrector's total correction times the order's
+  /// error constant): IDA's error test bounds the weighted RMS norm of their products.
+  std::vector<double> error_weights;
+  std::vector<double> local_errors;
+  std::vector<bool> tested;  ///< in the local error test (not frozen, not excluded)
+};
+
 struct AdvanceResult {
   enum class Outcome { kReachedTarget, kReachedStop, kRoot };
   Outcome outcome = Outcome::kReachedTarget;
@@ -128,6 +144,12 @@ class IdaIntegrator {
   void ClearStopTime();
   bool has_stop_time() const { return has_stop_time_; }
   double stop_time() const { return stop_time_; }
+
+  /// Optional, for diagnostics: called after every internal step IDA takes (inside Advance),
+  /// when LastStep describes it. Empty by default; it costs one test per step.
+  void SetStepObserver(std::function<void(const IdaIntegrator&)> observer);
+  /// IDA's last internal step (see StepDiagnostics).
+  void LastStep(StepDiagnostics* out) const;
 
   double t() const { return t_; }
   const double* y() const;
