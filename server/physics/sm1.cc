@@ -128,6 +128,7 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   const double qbar_S = 0.5 * Q.air.density_kg_m3 * V * reference_area_m2_;  // 1/2 rho V S
   const double p_rate = Q.w_B_rad_s[0], q_rate = Q.w_B_rad_s[1], r_rate = Q.w_B_rad_s[2];
   Eigen::Vector3d force_B, moment_ref_B;
+  Q.table_alpha_rad = 0;
   if (P.aero_2d) {
     // A 2-D table (aero_table_2d.h): the coupled coefficients at the flight's (alpha, beta),
     // beta = asin(v / V), with the same normalisation as the symmetry rule below.
@@ -142,6 +143,7 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   } else {
     const LongitudinalCoefficients lon = P.aero.Evaluate(Q.alpha_rad);
     const double alpha_lat = FastAtan2(v, std::copysign(std::hypot(u, w), u));
+    Q.table_alpha_rad = alpha_lat;
     const LongitudinalCoefficients lat = P.aero.Evaluate(alpha_lat);
     // Lateral columns of the table (docs/tables-format.md) are functions of the pitch-plane
     // alpha, as an aircraft's C_nr(alpha); each replaces the symmetry rule or the constant.

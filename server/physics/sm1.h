@@ -169,6 +169,10 @@ struct Sm1Quantities {
   /// angle that ComputeQuantities leaves alone.
   double alpha_rad = 0;
   double sin_air_flight_path = 0;  ///< sin(gamma) of the air-relative velocity (parachute eq.)
+  /// The angle the payload's 1-D table was looked up at besides alpha_rad, for the table's range
+  /// watch: SM1's lateral-plane angle (sm1.cc), SM2's total angle of attack (sm2.cc); 0 with a
+  /// 2-D table.
+  double table_alpha_rad = 0;
   // Angles for outputs only, filled by CompleteOutputAngles (the residual needs none of them,
   // and their inverse trigonometric functions were a tenth of an SM2 evaluation).
   double beta_rad = 0;         ///< asin(v / V)

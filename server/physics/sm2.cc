@@ -121,7 +121,7 @@ void Sm2Model::SetElementTaut(ParachuteMode* mode, int element, bool taut) {
 void Sm2Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
                                  Sm2Quantities* out) const {
   ComputePayload(y, mode, out);
-  ComputeCanopies(t_s, y, mode, /*suspension_only=*/false, out);  // 3. Parachutes.
+  ComputeCanopies(t_s, y, mode, CanopyPart::kAll, out);  // 3. Parachutes.
   Sm1Quantities& Q = out->payload;
   Q.load_factor_g =
       (Q.aero_force_B_N + Q.riser_force_B_N).norm() / (Q.mass_kg * kStandardGravity_m_s2);
@@ -179,7 +179,8 @@ void Sm2Model::ColumnResidual(double t_s, const double* y, const double* yp, con
       work.canopies[i] = columns->base.canopies[i];
       columns->canopy_changed[i] = false;
     }
-    ComputeCanopy(t_s, y, mode, static_cast<int>(i), /*suspension_only=*/!own, &work);
+    ComputeCanopy(t_s, y, mode, static_cast<int>(i),
+                  own ? CanopyPart::kAll : CanopyPart::kSuspension, &work);
     if (own) columns->canopy_changed[i] = true;
   }
   AssembleResidual(y, yp, mode, work, residual);
@@ -207,6 +208,7 @@ void Sm2Model::ComputePayload(const double* y, const Sm1Mode& mode, Sm2Quantitie
   // alpha_t as atan2(cross-flow, u): the same angle, accurate near 0 and pi.
   const double cross = std::sqrt(v * v + w * w);
   const double alpha_t = V > 0 ? FastAtan2(cross, u) : M_PI;
+  Q.table_alpha_rad = alpha_t;
   // sin and cos of phi_a = atan2(v, w) (phi_a = 0 without cross-flow).
   const double s_phi = cross > 0 ? v / cross : 0.0, c_phi = cross > 0 ? w / cross : 1.0;
   const Eigen::Vector3d normal_B(0, s_phi, c_phi);
@@ -234,11 +236,11 @@ void Sm2Model::ComputeSuspension(double t_s, const double* y, const Sm1Mode& mod
   // The payload's kinematics (stage 1), then each canopy's kinematics and suspension (stage 3):
   // the elements' geometry and tensions need no air.
   Sm1Model::ComputePayloadKinematics(y, &Q);
-  ComputeCanopies(t_s, y, mode, /*suspension_only=*/true, out);
+  ComputeCanopies(t_s, y, mode, CanopyPart::kElements, out);
 }
 
-void Sm2Model::ComputeCanopies(double t_s, const double* y, const Sm1Mode& mode,
-                               bool suspension_only, Sm2Quantities* out) const {
+void Sm2Model::ComputeCanopies(double t_s, const double* y, const Sm1Mode& mode, CanopyPart part,
+                               Sm2Quantities* out) const {
   Sm1Quantities& Q = out->payload;
   out->canopies.resize(parameters_.parachutes.size());
   Q.parachutes.resize(parameters_.parachutes.size());
@@ -249,7 +251,7 @@ void Sm2Model::ComputeCanopies(double t_s, const double* y, const Sm1Mode& mode,
       ClearCanopy(static_cast<int>(i), out);
       continue;
     }
-    ComputeCanopy(t_s, y, mode, static_cast<int>(i), suspension_only, out);
+    ComputeCanopy(t_s, y, mode, static_cast<int>(i), part, out);
   }
 }
 
@@ -264,7 +266,7 @@ void Sm2Model::ClearCanopy(int index, Sm2Quantities* out) const {
 }
 
 void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, int index,
-                             bool suspension_only, Sm2Quantities* out) const {
+                             CanopyPart part, Sm2Quantities* out) const {
   const Sm1Parameters& P = parameters_.payload;
   const Sm2ParachuteParameters& chute = parameters_.parachutes[static_cast<size_t>(index)];
   const Sm2SuspensionParameters& sus = chute.suspension;
@@ -288,8 +290,8 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
 
   const Eigen::Vector3d r_p_E = Vec(y + L1::kNorth);
 
-  // The root functions need the suspension only (ComputeSuspension).
-  if (!suspension_only) {
+  // The air, the aerodynamics and the added mass: the canopy's own quantities.
+  if (part == CanopyPart::kAll) {
     // Environment at the canopy. The frozen gust field is met a separation later on the path.
     C.altitude_m = -r_c_E[2];
     const AirProperties& air = C.air_at_last_altitude.At(*P.atmosphere, C.altitude_m);
@@ -439,6 +441,7 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
                                eq.elongation_rate_m_s);
     eq.switch_value = RiserSwitchFunction(g.stiffness_N_m, g.damping_N_s_m, eq.elongation_m,
                                           eq.elongation_rate_m_s);
+    if (part == CanopyPart::kElements) continue;
     const Eigen::Vector3d pull_E = eq.tension_N * g.unit_E;
     if (k == kRiserElement) {
       canopy_force_E += pull_E;
@@ -447,6 +450,7 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
       bridle_moment_E += g.arm_E_m.cross(pull_E);
     }
   }
+  if (part == CanopyPart::kElements) return;
   // Torsion about the riser axis (suspension_torsion.h), while the riser and a bridle hold the
   // payload: equal and opposite couples on canopy and payload.
   Eigen::Vector3d twist_moment_on_canopy_E = Eigen::Vector3d::Zero();
@@ -476,7 +480,7 @@ void Sm2Model::ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, i
       lines_C.cross(C.suspension_force_C_N) + C.C_CE * twist_moment_on_canopy_E;
 
   const Sm2ElementQuantities& riser = C.elements[kRiserElement];
-  if (suspension_only) return;
+  if (part != CanopyPart::kAll) return;
   pq.drag_N = C.aero_force_C_N.norm();
   pq.added_mass_kg = C.added.axial_kg;
   pq.added_mass_rate_kg_s = C.added_rate.axial_kg;

@@ -140,10 +140,11 @@ class Sm2Model {
   void ComputeQuantities(double t_s, const double* y, const Sm1Mode& mode,
                          Sm2Quantities* quantities) const;
   /// Only what the slack/taut root functions need: the payload's kinematics (stage 1 without its
-  /// environment) and, per active canopy, its kinematics and the suspension of stage 3
-  /// (geometry, joint velocity, element elongations, tensions, switch values, the bridle loads on
-  /// the payload). Skips the air at the payload and the canopies, the aerodynamics and the added
-  /// mass; the fields those give are left unspecified.
+  /// environment) and, per active canopy, its kinematics and the suspension's elements of stage
+  /// 3 (geometry, joint velocity, element elongations, tensions, switch values). Skips the air
+  /// at the payload and the canopies, the aerodynamics, the added mass, the suspension's loads on
+  /// the bodies and its torsion (the root functions run after every step: these were a third of
+  /// their cost); the fields those give are left unspecified.
   void ComputeSuspension(double t_s, const double* y, const Sm1Mode& mode,
                          Sm2Quantities* quantities) const;
   /// Stage 4.
@@ -177,15 +178,21 @@ class Sm2Model {
  private:
   /// Stages 1-2: the payload's kinematics, environment and aerodynamics.
   void ComputePayload(const double* y, const Sm1Mode& mode, Sm2Quantities* out) const;
+  /// What ComputeCanopy computes of an active parachute.
+  enum class CanopyPart {
+    kAll,         ///< air, aerodynamics, added mass, the suspension and its loads
+    kSuspension,  ///< the suspension and its loads (an iteration matrix's column of another block)
+    kElements,    ///< the suspension's elements alone (ComputeSuspension)
+  };
   /// Stage 3 for every parachute, the loads on the payload summed in their order.
-  void ComputeCanopies(double t_s, const double* y, const Sm1Mode& mode, bool suspension_only,
+  void ComputeCanopies(double t_s, const double* y, const Sm1Mode& mode, CanopyPart part,
                        Sm2Quantities* out) const;
   /// Stage 3 for a parachute that is not active (stowed or released): its quantities and its
   /// elements' are zero.
   void ClearCanopy(int index, Sm2Quantities* out) const;
-  /// Stage 3 for one active parachute; suspension_only: as ComputeSuspension.
-  void ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, int index,
-                     bool suspension_only, Sm2Quantities* Q) const;
+  /// Stage 3 for one active parachute, the part asked for.
+  void ComputeCanopy(double t_s, const double* y, const Sm1Mode& mode, int index, CanopyPart part,
+                     Sm2Quantities* Q) const;
 
   // What the residual needs of a parachute's parameters that does not change during a run,
   // computed once by the constructor.

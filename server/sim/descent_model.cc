@@ -116,14 +116,12 @@ class Sm1Descent final : public DescentModel {
                                         const physics::Sm1Mode& mode) override {
     model_->ComputeQuantities(t, y, mode, &scratch_);
     physics::Sm1Model::CompleteOutputAngles(&scratch_);
-    // SM1 looks its table up at the pitch-plane angle and at the lateral plane's (sm1.cc).
-    const Eigen::Vector3d& v_air = scratch_.v_air_B_m_s;
+    // SM1 looks its table up at the pitch-plane angle and at the lateral plane's (sm1.cc), which
+    // ComputeQuantities kept.
     if (scratch_.airspeed_m_s > 0) {
       table_watch_.Watch2D(t, scratch_.alpha_rad, scratch_.beta_rad);
       table_watch_.Watch(t, scratch_.alpha_rad, "pitch-plane");
-      table_watch_.Watch(
-          t, physics::FastAtan2(v_air[1], std::copysign(std::hypot(v_air[0], v_air[2]), v_air[0])),
-          "lateral-plane");
+      table_watch_.Watch(t, scratch_.table_alpha_rad, "lateral-plane");
     }
     return scratch_;
   }
@@ -311,10 +309,10 @@ class Sm2Descent final : public DescentModel {
     physics::Sm1Model::CompleteOutputAngles(&scratch_.payload);
     scratch_.payload.alpha_rad =
         physics::Sm1Model::PitchPlaneAlphaRad(scratch_.payload.v_air_B_m_s);
-    // SM2 looks the payload's table up at the total angle of attack (sm2.cc).
-    const Eigen::Vector3d& v_air = scratch_.payload.v_air_B_m_s;
+    // SM2 looks the payload's table up at the total angle of attack (sm2.cc), which
+    // ComputeQuantities kept.
     if (scratch_.payload.airspeed_m_s > 0) {
-      table_watch_.Watch(t, physics::FastAtan2(std::hypot(v_air[1], v_air[2]), v_air[0]), "total");
+      table_watch_.Watch(t, scratch_.payload.table_alpha_rad, "total");
     }
     return scratch_.payload;
   }
