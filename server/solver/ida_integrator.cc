@@ -40,18 +40,19 @@ struct IdaIntegrator::Impl {
   N_Vector y = nullptr;  // the delivered solution at IdaIntegrator::t_ (live components)
   N_Vector yp = nullptr;
   N_Vector id = nullptr;
-  // IDA's own output of each IDASolve call (the solution at the step's end, at a root or at the
-  // stop time), kept apart from the delivered solution: an event inside the last step waits
-  // there until the targets before it have been interpolated.
+  // IDA's own output of each IDASolve call (the solution at the step's end or at the stop time),
+  // kept apart from the delivered solution: a stop time inside the last step waits there until
+  // the targets before it have been interpolated.
   N_Vector y_step = nullptr;
   N_Vector yp_step = nullptr;
+  // The solution at a root found in the last step and not yet delivered, and at a trial time of
+  // the root search (both interpolated on the last step).
+  N_Vector y_root = nullptr, yp_root = nullptr;
+  N_Vector y_trial = nullptr, yp_trial = nullptr;
   SUNMatrix matrix = nullptr;
   SUNLinearSolver linear_solver = nullptr;
   void* ida = nullptr;
   std::string last_error;
-  std::vector<int> directions;
-  int root_count = 0;
-  bool root_init = false;
   IdaStats finished;  // counters of the runs before the last restart (IDAReInit zeroes them)
   // Residual evaluations of the iteration matrices formed here (ColumnJacobian), since the last
   // restart: IDA counts its own difference quotients' (IDAGetNumLinResEvals), not these.
@@ -60,13 +61,59 @@ struct IdaIntegrator::Impl {
   std::function<void(const IdaIntegrator&)> step_observer;  // SetStepObserver
 
   // Where IDA's internal steps have reached (tn): the solution is known by interpolation on the
-  // last step, up to t_step. A root or the stop time found inside that step, not yet delivered
-  // because an earlier target came first: its time, kind and root flags (y_step, yp_step hold
-  // the solution there).
+  // last step, up to t_step. A root, and the stop time, found inside that step and not yet
+  // delivered because an earlier target came first: their times and the root's flags (y_root,
+  // yp_root and y_step, yp_step hold the solution there). A root comes before the stop time.
   double t_step = 0;
-  enum class Pending { kNone, kRoot, kStop } pending = Pending::kNone;
-  double pending_t = 0;
-  std::vector<int> pending_roots;
+  bool root_pending = false;
+  double root_t = 0;
+  std::vector<int> root_flags;
+  bool stop_pending = false;
+  double stop_t = 0;
+  bool pending() const { return root_pending || stop_pending; }
+  double pending_t() const { return root_pending ? root_t : stop_t; }
+
+  // The root search (Advance's comment). g_lo: the root functions at t_lo, up to where they have
+  // been searched; g_step: at t_step. watched: the function has been seen away from zero since
+  // the last restart (one that starts at exactly zero is not watched until it has moved).
+  // probe: some function was zero at the restart and is looked at again inside the first step.
+  int root_count = 0;
+  std::vector<int> directions;
+  std::vector<char> watched;
+  std::vector<double> g_lo, g_step, g_a, g_b, g_trial;
+  double t_lo = 0;
+  bool probe = false;
+  long root_evals = 0;  // since construction (IDA counts none: it has no root functions)
+
+  // g(t) for live y, y' (the whole vectors to the system; full_y, full_yp serve as scratch, as in
+  // the residual's adapter, and Advance restores them).
+  void EvaluateRoots(double t, N_Vector y_live, N_Vector yp_live, double* g) {
+    ++root_evals;
+    if (!packed) {
+      system->Roots(t, N_VGetArrayPointer(y_live), N_VGetArrayPointer(yp_live), g);
+      return;
+    }
+    Scatter(y_live, yp_live);
+    system->Roots(t, full_y.data(), full_yp.data(), g);
+  }
+  // g at a time inside the last step, on IDA's interpolant.
+  void EvaluateRootsAt(double t, double* g) {
+    IDAGetDky(ida, t, 0, y_trial);
+    IDAGetDky(ida, t, 1, yp_trial);
+    EvaluateRoots(t, y_trial, yp_trial, g);
+  }
+  // +1 / -1 if root function i, watched, crosses zero from a to b (reaches it, or changes sign)
+  // increasing / decreasing, in a direction it asks for; else 0.
+  int Crossing(size_t i, double a, double b) const {
+    if (!watched[i]) return 0;
+    if (!((a < 0 && b >= 0) || (a > 0 && b <= 0))) return 0;
+    const int direction = b > a ? 1 : -1;
+    return directions[i] == 0 || directions[i] == direction ? direction : 0;
+  }
+  // (Re)starts the search at t with the solution there.
+  void StartRootSearch(double t, N_Vector y_live, N_Vector yp_live);
+  // Searches (t_lo, t_step]; on a crossing, the first root is pending.
+  void SearchRoots();
 
   void AddCounters(const IdaStats& s) {
     finished.steps += s.steps;
@@ -75,7 +122,6 @@ struct IdaIntegrator::Impl {
     finished.jacobian_residual_evals += s.jacobian_residual_evals;
     finished.nonlinear_iterations += s.nonlinear_iterations;
     finished.linear_setups += s.linear_setups;
-    finished.root_evals += s.root_evals;
     finished.error_test_failures += s.error_test_failures;
     finished.nonlinear_failures += s.nonlinear_failures;
   }
@@ -161,7 +207,6 @@ struct IdaIntegrator::Impl {
     IDAGetNumLinResEvals(ida, &lin_res);
     IDAGetNumNonlinSolvIters(ida, &s.nonlinear_iterations);
     IDAGetNumLinSolvSetups(ida, &s.linear_setups);
-    IDAGetNumGEvals(ida, &s.root_evals);
     IDAGetNumErrTestFails(ida, &s.error_test_failures);
     IDAGetNumNonlinSolvConvFails(ida, &s.nonlinear_failures);
     IDAGetLastStep(ida, &s.last_step_s);
@@ -178,8 +223,9 @@ struct IdaIntegrator::Impl {
     if (ida) IDAFree(&ida);
     if (linear_solver) SUNLinSolFree(linear_solver);
     if (matrix) SUNMatDestroy(matrix);
-    if (yp_step) N_VDestroy(yp_step);
-    if (y_step) N_VDestroy(y_step);
+    for (N_Vector v : {y_root, yp_root, y_trial, yp_trial, yp_step, y_step}) {
+      if (v) N_VDestroy(v);
+    }
     if (id) N_VDestroy(id);
     if (yp) N_VDestroy(yp);
     if (y) N_VDestroy(y);
@@ -190,8 +236,7 @@ struct IdaIntegrator::Impl {
     linear_solver = nullptr;
     matrix = nullptr;
     id = yp = y = y_step = yp_step = nullptr;
-    root_init = false;
-    root_count = 0;
+    y_root = yp_root = y_trial = yp_trial = nullptr;
   }
 
   ~Impl() {
@@ -273,17 +318,6 @@ int ColumnJacobian(realtype t, realtype c_j, N_Vector y, N_Vector yp, N_Vector r
   return 0;
 }
 
-int RootAdapter(realtype t, N_Vector y, N_Vector yp, realtype* g, void* user_data) {
-  auto* m = static_cast<Impl*>(user_data);
-  if (!m->packed) {
-    m->system->Roots(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), g);
-    return 0;
-  }
-  m->Scatter(y, yp);
-  m->system->Roots(t, m->full_y.data(), m->full_yp.data(), g);
-  return 0;
-}
-
 void ErrorHandler(int error_code, const char* module, const char* function, char* msg,
                   void* user_data) {
   auto* last = static_cast<std::string*>(user_data);
@@ -312,7 +346,13 @@ void IdaIntegrator::Impl::Build(int n) {
   N_VConst(1.0, id);  // every component differential
   y_step = N_VClone(y);
   yp_step = N_VClone(y);
-  if (!y_step || !yp_step) throw std::bad_alloc();
+  y_root = N_VClone(y);
+  yp_root = N_VClone(y);
+  y_trial = N_VClone(y);
+  yp_trial = N_VClone(y);
+  if (!y_step || !yp_step || !y_root || !yp_root || !y_trial || !yp_trial) {
+    throw std::bad_alloc();
+  }
   ida = IDACreate(context);
   if (!ida) throw std::bad_alloc();
   Check(IDASetErrHandlerFn(ida, ErrorHandler, &last_error), "IDASetErrHandlerFn");
@@ -342,7 +382,6 @@ void IdaIntegrator::Impl::Build(int n) {
                       : SUNLinSol_Dense(y, matrix, context);
   if (!matrix || !linear_solver) throw std::bad_alloc();
   Check(IDASetLinearSolver(ida, linear_solver, matrix), "IDASetLinearSolver");
-  Check(IDASetNoInactiveRootWarn(ida), "IDASetNoInactiveRootWarn");
   if (system->HasColumnResiduals()) {
     error_weights = N_VClone(y);
     if (!error_weights) throw std::bad_alloc();
@@ -417,18 +456,13 @@ Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_gues
   }
   int flag = IDAReInit(m.ida, t0, m.y, m.yp);
   if (flag < 0) return InternalError("IDAReInit failed: " + m.last_error);
-  const int roots = system_->RootCount();
-  if (roots != m.root_count || !m.root_init) {
-    flag = IDARootInit(m.ida, roots, roots > 0 ? RootAdapter : nullptr);
-    if (flag < 0) return InternalError("IDARootInit failed: " + m.last_error);
-    m.root_count = roots;
-    m.root_init = true;
-  }
-  if (roots > 0) {
-    m.directions.assign(static_cast<size_t>(roots), 0);
-    system_->RootDirections(m.directions.data());
-    flag = IDASetRootDirection(m.ida, m.directions.data());
-    if (flag < 0) return InternalError("IDASetRootDirection failed: " + m.last_error);
+  // The root functions, searched by the integrator itself (Advance).
+  m.root_count = system_->RootCount();
+  const size_t roots = static_cast<size_t>(m.root_count);
+  m.directions.assign(roots, 0);
+  if (roots > 0) system_->RootDirections(m.directions.data());
+  for (std::vector<double>* g : {&m.g_lo, &m.g_step, &m.g_a, &m.g_b, &m.g_trial}) {
+    g->assign(roots, 0.0);
   }
   if (has_stop_time_) IDASetStopTime(m.ida, stop_time_);
   // All components are differential: IDA_YA_YDP_INIT then computes y' for the given y. The
@@ -442,11 +476,13 @@ Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_gues
   flag = IDAGetConsistentIC(m.ida, m.y, m.yp);
   if (flag < 0) return InternalError("IDAGetConsistentIC failed: " + m.last_error);
   if (Status s = m.SetErrorTestExclusions(excluded.get()); !s.ok()) return s;
-  if (m.packed) m.Scatter(m.y, m.yp);
   t_ = t0;
   m.t_step = t0;
   m.yp_stale = false;
-  m.pending = Impl::Pending::kNone;
+  m.root_pending = m.stop_pending = false;
+  m.watched.assign(roots, 0);
+  m.StartRootSearch(t0, m.y, m.yp);
+  if (m.packed) m.Scatter(m.y, m.yp);
   ++restarts_;
   return OkStatus();
 }
@@ -460,7 +496,7 @@ Status IdaIntegrator::SetStopTime(double t_stop) {
   // IDA's steps may already have passed t_stop (they run ahead of the delivered time t_): then
   // IDA restarts from the delivered solution, so that it cannot integrate across the
   // discontinuity at t_stop.
-  if (t_stop < m.t_step || (m.pending != Impl::Pending::kNone && t_stop < m.pending_t)) {
+  if (t_stop < m.t_step || (m.pending() && t_stop < m.pending_t())) {
     if (Status s = Rewind(); !s.ok()) return s;
   }
   has_stop_time_ = true;
@@ -487,14 +523,110 @@ Status IdaIntegrator::Rewind() {
   if (IDAReInit(m.ida, t_, m.y, m.yp) < 0)
     return InternalError("IDAReInit failed: " + m.last_error);
   m.t_step = t_;
-  m.pending = Impl::Pending::kNone;
+  m.root_pending = m.stop_pending = false;
+  m.StartRootSearch(t_, m.y, m.yp);  // the functions watched stay watched
+  if (m.packed) m.Scatter(m.y, m.yp);
   return OkStatus();
+}
+
+void IdaIntegrator::Impl::StartRootSearch(double t, N_Vector y_live, N_Vector yp_live) {
+  t_lo = t;
+  probe = false;
+  if (root_count == 0) return;
+  EvaluateRoots(t, y_live, yp_live, g_lo.data());
+  for (size_t i = 0; i < g_lo.size(); ++i) {
+    if (g_lo[i] != 0) watched[i] = 1;
+    if (!watched[i]) probe = true;
+  }
+}
+
+void IdaIntegrator::Impl::SearchRoots() {
+  const size_t n = g_lo.size();
+  // A function that was zero at the restart is looked at a tenth into the first step (as IDA
+  // does), then at each step's end, and watched from its first value away from zero on.
+  if (probe) {
+    probe = false;
+    EvaluateRootsAt(t_lo + 0.1 * (t_step - t_lo), g_trial.data());
+    for (size_t i = 0; i < n; ++i) {
+      if (!watched[i] && g_trial[i] != 0) {
+        watched[i] = 1;
+        g_lo[i] = g_trial[i];
+      }
+    }
+  }
+  bool crossing = false;
+  for (size_t i = 0; i < n; ++i) {
+    if (!watched[i] && g_step[i] != 0) {
+      watched[i] = 1;
+      g_lo[i] = g_step[i];
+    }
+    if (Crossing(i, g_lo[i], g_step[i]) != 0) crossing = true;
+  }
+  if (!crossing) {
+    t_lo = t_step;
+    g_lo = g_step;
+    return;
+  }
+  // The first crossing in (a, b]: secant steps on the function that seems to cross first, kept
+  // a tenth of the bracket away from its ends, and a bisection whenever the same end has been
+  // kept twice; to IDA's own tolerance, 100 ulp of t plus h. The root is reported at the bracket's
+  // right end, where the function has crossed (the restart there sees its new sign).
+  double h = 0;
+  IDAGetLastStep(ida, &h);
+  const double tolerance = 100 * DBL_EPSILON * (std::abs(t_step) + std::abs(h));
+  double a = t_lo, b = t_step;
+  g_a = g_lo;
+  g_b = g_step;
+  int kept = 0;  // > 0: b kept that many times in a row, < 0: a
+  for (int iteration = 0; iteration < 200 && b - a > tolerance; ++iteration) {
+    double t = 0.5 * (a + b);
+    if (kept > -2 && kept < 2) {
+      double first = b;
+      for (size_t i = 0; i < n; ++i) {
+        if (Crossing(i, g_a[i], g_b[i]) == 0) continue;
+        first = std::min(first, a + (b - a) * (g_a[i] / (g_a[i] - g_b[i])));
+      }
+      const double margin = std::max(0.1 * (b - a), 0.5 * tolerance);
+      t = std::clamp(first, a + margin, b - margin);
+    }
+    EvaluateRootsAt(t, g_trial.data());
+    bool before = false;
+    for (size_t i = 0; i < n && !before; ++i) before = Crossing(i, g_a[i], g_trial[i]) != 0;
+    if (before) {
+      b = t;
+      g_b.swap(g_trial);
+      kept = kept < 0 ? kept - 1 : -1;
+    } else {
+      a = t;
+      g_a.swap(g_trial);
+      kept = kept > 0 ? kept + 1 : 1;
+    }
+  }
+  root_flags.assign(n, 0);
+  for (size_t i = 0; i < n; ++i) root_flags[i] = Crossing(i, g_a[i], g_b[i]);
+  if (b == t_step) {
+    N_VScale(1.0, y_step, y_root);
+    N_VScale(1.0, yp_step, yp_root);
+  } else {
+    IDAGetDky(ida, b, 0, y_root);
+    IDAGetDky(ida, b, 1, yp_root);
+  }
+  root_pending = true;
+  root_t = b;
+  t_lo = b;
+  g_lo = g_b;
 }
 
 // IDA runs in its one-step mode: each IDASolve call takes one internal step, and the targets
 // inside that step are interpolated on it (IDAGetDky) without further steps. In IDA's normal mode
 // every target would also cut the root search's interval there, one more evaluation of every root
 // function per target; at 100 Hz samples, several per step, that was a tenth of an ARD run.
+//
+// The root functions are searched here, not by IDA: after each step they are evaluated once on
+// the solution the step has just computed (IDA's output of the step), and only where one has
+// crossed zero on the step's interpolant. IDA's own search interpolated y and y' at every step's
+// end again first, 5 % of an SM1 run (bench/README.md). A root found inside the last step is
+// delivered first; the rest of that step is searched before the next step (or the stop time).
 StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
   Impl& m = *impl_;
   // Times within this distance are the same instant (IDA's own fuzz for t is 100 ulp).
@@ -510,19 +642,27 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
   long steps_this_call = 0;
   const double t_start = t_;
   while (true) {
+    // The last step not yet searched for roots (all of it after a step, or what follows a root
+    // delivered inside it).
+    if (m.root_count > 0 && !m.root_pending && m.t_lo < m.t_step) m.SearchRoots();
     // A root or the stop time in the last step, at or before the target: delivered first.
-    if (m.pending != Impl::Pending::kNone && m.pending_t <= t_target + fuzz) {
+    if (m.root_pending && m.root_t <= t_target + fuzz) {
+      N_VScale(1.0, m.y_root, m.y);
+      N_VScale(1.0, m.yp_root, m.yp);
+      m.yp_stale = false;
+      t_ = m.root_t;
+      result.outcome = AdvanceResult::Outcome::kRoot;
+      result.roots_found = m.root_flags;
+      m.root_pending = false;
+      break;
+    }
+    if (!m.root_pending && m.stop_pending && m.stop_t <= t_target + fuzz) {
       N_VScale(1.0, m.y_step, m.y);
       N_VScale(1.0, m.yp_step, m.yp);
       m.yp_stale = false;
-      t_ = m.pending_t;
-      if (m.pending == Impl::Pending::kRoot) {
-        result.outcome = AdvanceResult::Outcome::kRoot;
-        result.roots_found = m.pending_roots;
-      } else {
-        result.outcome = AdvanceResult::Outcome::kReachedStop;
-      }
-      m.pending = Impl::Pending::kNone;
+      t_ = m.stop_t;
+      result.outcome = AdvanceResult::Outcome::kReachedStop;
+      m.stop_pending = false;
       break;
     }
     // The target within the steps taken: interpolated on the last one.
@@ -551,6 +691,8 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
                         " s to " + FormatSeconds(m.t_step) + " s, short of " +
                         FormatSeconds(t_target) + " s (last step " + FormatSeconds(h) + " s)");
     }
+    // An observer may read yp(): interpolated while the delivered time is in IDA's last step.
+    if (m.step_observer) m.RefreshYp();
     realtype t_reached = m.t_step;
     const int flag = IDASolve(m.ida, t_target, &t_reached, m.y_step, m.yp_step, IDA_ONE_STEP);
     if (flag < 0) {
@@ -565,17 +707,17 @@ StatusOr<AdvanceResult> IdaIntegrator::Advance(double t_target) {
                            " s: " + m.last_error);
     }
     IDAGetCurrentTime(m.ida, &m.t_step);
-    if (m.step_observer) m.step_observer(*this);
-    if (flag == IDA_ROOT_RETURN) {
-      m.pending = Impl::Pending::kRoot;
-      m.pending_t = t_reached;
-      m.pending_roots.assign(static_cast<size_t>(m.root_count), 0);
-      IDAGetRootInfo(m.ida, m.pending_roots.data());
-    } else if (flag == IDA_TSTOP_RETURN) {
-      m.pending = Impl::Pending::kStop;
-      m.pending_t = t_reached;
+    if (m.step_observer) {
+      if (m.packed) m.Scatter(m.y, m.yp);  // the callbacks left a trial state there
+      m.step_observer(*this);
+    }
+    if (flag == IDA_TSTOP_RETURN) {
+      m.stop_pending = true;
+      m.stop_t = t_reached;
       has_stop_time_ = false;  // IDA clears a reached stop time
     }
+    // The root functions at the step's end, on its own solution (at the stop time, if reached).
+    if (m.root_count > 0) m.EvaluateRoots(m.t_step, m.y_step, m.yp_step, m.g_step.data());
   }
   result.t = t_;
   if (m.packed) {
@@ -624,10 +766,10 @@ IdaStats IdaIntegrator::stats() const {
   s.jacobian_residual_evals += impl_->finished.jacobian_residual_evals;
   s.nonlinear_iterations += impl_->finished.nonlinear_iterations;
   s.linear_setups += impl_->finished.linear_setups;
-  s.root_evals += impl_->finished.root_evals;
   s.error_test_failures += impl_->finished.error_test_failures;
   s.nonlinear_failures += impl_->finished.nonlinear_failures;
   s.restarts = restarts_;
+  s.root_evals = impl_->root_evals;
   return s;
 }
 

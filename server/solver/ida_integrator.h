@@ -1,8 +1,9 @@
 // An adapter around SUNDIALS IDA (variable-order, variable-step BDF for F(t, y, y') = 0) with a
-// dense direct linear solver, root finding for events and stop times for known discontinuities.
+// dense direct linear solver, root finding for events (on IDA's steps, by the adapter) and stop
+// times for known discontinuities.
 // It holds no physics: the system supplies the residual and the root functions.
 // Setup follows the SUNDIALS examples' order (context, vectors, IDACreate/IDAInit, tolerances,
-// matrix and linear solver, roots), teardown the reverse; every return code is checked by one
+// matrix and linear solver), teardown the reverse; every return code is checked by one
 // helper that names the failing call.
 #pragma once
 
@@ -23,7 +24,8 @@ class DaeSystem {
   virtual int Residual(double t, const double* y, const double* yp, double* r) = 0;
   /// Number of root functions; read again at every Restart.
   virtual int RootCount() const = 0;
-  /// g_i(t, y, y'), i < RootCount().
+  /// g_i(t, y, y'), i < RootCount(). A root is where g_i crosses zero (in its direction); one
+  /// that is exactly zero at a restart is watched from where it has moved away.
   virtual void Roots(double t, const double* y, const double* yp, double* g) = 0;
   /// Direction filter per root: +1 only increasing, -1 only decreasing, 0 both.
   virtual void RootDirections(int* directions) const = 0;
@@ -146,7 +148,8 @@ class IdaIntegrator {
   double stop_time() const { return stop_time_; }
 
   /// Optional, for diagnostics: called after every internal step IDA takes (inside Advance),
-  /// when LastStep describes it. Empty by default; it costs one test per step.
+  /// when LastStep describes it; y() and yp() are still the solution delivered last. Empty by
+  /// default; it costs one test per step.
   void SetStepObserver(std::function<void(const IdaIntegrator&)> observer);
   /// IDA's last internal step (see StepDiagnostics).
   void LastStep(StepDiagnostics* out) const;

@@ -67,6 +67,108 @@ TEST(IdaIntegratorTest, OscillatorMatchesTheClosedFormAndFindsItsZeroCrossings) 
   EXPECT_GT(ida.stats().steps, 10);
 }
 
+// x' = 1 from x(0) = 0 (so x = t) with root functions of x chosen by the test: the roots are
+// known exactly, and IDA's steps grow large on this trivial solution, so that several roots and
+// stop times fall inside one step.
+class Clock : public DaeSystem {
+ public:
+  int Residual(double, const double*, const double* yp, double* r) override {
+    r[0] = yp[0] - 1.0;
+    return 0;
+  }
+  int RootCount() const override { return static_cast<int>(crossings.size()); }
+  void Roots(double, const double* y, const double*, double* g) override {
+    ++root_calls;
+    for (size_t i = 0; i < crossings.size(); ++i) g[i] = y[0] - crossings[i];
+  }
+  void RootDirections(int* d) const override {
+    for (size_t i = 0; i < directions.size(); ++i) d[i] = directions[i];
+  }
+  std::vector<double> crossings;  // root i where x = crossings[i]
+  std::vector<int> directions;
+  long root_calls = 0;
+};
+
+// Several roots inside one step, each delivered in order at its own time with its own flag
+// (continuing without a restart), a crossing against a root's direction ignored, and a stop time
+// after them in the same step delivered last.
+TEST(IdaIntegratorTest, RootsInsideOneStepAreDeliveredInOrderBeforeTheStopTime) {
+  Clock system;
+  system.crossings = {0.8, 0.45, 0.5, 0.6};
+  system.directions = {0, 1, -1, 0};  // the third increases: not a root in its direction
+  IdaIntegrator ida(&system, 1, IdaSettings{});
+  std::vector<double> step_ends;
+  ida.SetStepObserver([&step_ends](const IdaIntegrator& integrator) {
+    StepDiagnostics d;
+    integrator.LastStep(&d);
+    step_ends.push_back(d.t_s);
+  });
+  const double y0[1] = {0.0};
+  ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 1.0).ok());
+  ASSERT_TRUE(ida.SetStopTime(0.7).ok());
+  std::vector<std::pair<double, std::vector<int>>> roots;
+  StatusOr<AdvanceResult> r = ida.Advance(10.0);
+  while (r.ok() && r->outcome == AdvanceResult::Outcome::kRoot) {
+    roots.emplace_back(r->t, r->roots_found);
+    EXPECT_NEAR(ida.y()[0], r->t, 1e-12);  // the solution at the root
+    r = ida.Advance(10.0);
+  }
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->outcome, AdvanceResult::Outcome::kReachedStop);
+  EXPECT_DOUBLE_EQ(r->t, 0.7);
+  ASSERT_EQ(roots.size(), 2u);
+  EXPECT_NEAR(roots[0].first, 0.45, 1e-12);
+  EXPECT_EQ(roots[0].second, (std::vector<int>{0, 1, 0, 0}));
+  EXPECT_NEAR(roots[1].first, 0.6, 1e-12);
+  EXPECT_EQ(roots[1].second, (std::vector<int>{0, 0, 0, 1}));
+  // The root is reported where the function has crossed: at its time or just after.
+  EXPECT_GE(roots[0].first, 0.45 - 1e-15);
+  // The premise: both roots and the stop time in the last of IDA's steps so far.
+  ASSERT_GE(step_ends.size(), 2u);
+  EXPECT_DOUBLE_EQ(step_ends.back(), 0.7);
+  EXPECT_LT(step_ends[step_ends.size() - 2], 0.45) << step_ends[step_ends.size() - 2];
+  // On to the last root, past the stop time.
+  ida.ClearStopTime();
+  r = ida.Advance(10.0);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->outcome, AdvanceResult::Outcome::kRoot);
+  EXPECT_NEAR(r->t, 0.8, 1e-12);
+  EXPECT_EQ(r->roots_found, (std::vector<int>{1, 0, 0, 0}));
+  // Once per step and a few times per root located: far fewer evaluations than steps times
+  // functions would suggest, and the counter says how many.
+  EXPECT_EQ(ida.stats().root_evals, system.root_calls);
+}
+
+// A root function that is exactly zero at a restart is not a root there: it is watched from
+// where it has moved away, and its next crossing is found.
+TEST(IdaIntegratorTest, RootFunctionZeroAtTheRestartIsWatchedOnceItHasMoved) {
+  Clock system;
+  system.crossings = {0.0, 0.4};
+  system.directions = {0, 0};
+  IdaIntegrator ida(&system, 1, IdaSettings{});
+  const double y0[1] = {0.0};
+  ASSERT_TRUE(ida.Restart(0.0, y0, nullptr, 1.0).ok());
+  StatusOr<AdvanceResult> r = ida.Advance(1.0);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->outcome, AdvanceResult::Outcome::kRoot);
+  EXPECT_NEAR(r->t, 0.4, 1e-12);
+  EXPECT_EQ(r->roots_found, (std::vector<int>{0, 1}));
+  // Restarted on the second root's zero, and the first function moved back through zero by
+  // changing what it watches: x = 0.9 is a crossing for both now.
+  system.crossings = {0.9, 0.4};
+  const double y1[1] = {ida.y()[0]};
+  ASSERT_TRUE(ida.Restart(r->t, y1, nullptr, 1.0).ok());
+  r = ida.Advance(2.0);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->outcome, AdvanceResult::Outcome::kRoot);
+  EXPECT_NEAR(r->t, 0.9, 1e-12);
+  EXPECT_EQ(r->roots_found, (std::vector<int>{1, 0}));
+  r = ida.Advance(2.0);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->outcome, AdvanceResult::Outcome::kReachedTarget);
+  EXPECT_NEAR(ida.y()[0], 2.0, 1e-12);
+}
+
 TEST(IdaIntegratorTest, StopsExactlyAtTheStopTimeAndRestartsThere) {
   Oscillator system(1.0);
   system.roots = 0;
