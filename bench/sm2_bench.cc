@@ -6,7 +6,8 @@
 //   BM_ArdMissionSm2  the ARD mission from mortar fire to splashdown, 100 Hz samples collected
 //                     into memory (no file I/O), with the solver's counters
 // and, after the runs, the process's peak resident set and the memory of one initialized
-// Simulation. Target: >= 5000 simulated s per wall s for SM2 on one core.
+// Simulation. Target: >= 10000 simulated s per wall s for SM2 on one core (issue 14; it was
+// 5000).
 // The mission benchmark, the summary and the memory figures are shared (engine_bench.h).
 #include <benchmark/benchmark.h>
 
@@ -26,7 +27,7 @@ namespace mission = parasim::mission;
 namespace physics = parasim::physics;
 namespace sim = parasim::sim;
 
-const bench::EngineSpec kSpec{sim::ModelKind::kSm2, "SM2", 5000};
+const bench::EngineSpec kSpec{sim::ModelKind::kSm2, "SM2", 10000};
 
 // ---------------------------------------------------------------------------------------------
 // One residual evaluation.
