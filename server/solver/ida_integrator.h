@@ -1,11 +1,13 @@
 // An adapter around SUNDIALS IDA (variable-order, variable-step BDF for F(t, y, y') = 0) with a
-// dense direct linear solver, root finding for events and stop times for known discontinuities.
+// dense direct linear solver, root finding for events (on IDA's steps, by the adapter) and stop
+// times for known discontinuities.
 // It holds no physics: the system supplies the residual and the root functions.
 // Setup follows the SUNDIALS examples' order (context, vectors, IDACreate/IDAInit, tolerances,
-// matrix and linear solver, roots), teardown the reverse; every return code is checked by one
+// matrix and linear solver), teardown the reverse; every return code is checked by one
 // helper that names the failing call.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,7 +24,8 @@ class DaeSystem {
   virtual int Residual(double t, const double* y, const double* yp, double* r) = 0;
   /// Number of root functions; read again at every Restart.
   virtual int RootCount() const = 0;
-  /// g_i(t, y, y'), i < RootCount().
+  /// g_i(t, y, y'), i < RootCount(). A root is where g_i crosses zero (in its direction); one
+  /// that is exactly zero at a restart is watched from where it has moved away.
   virtual void Roots(double t, const double* y, const double* yp, double* g) = 0;
   /// Direction filter per root: +1 only increasing, -1 only decreasing, 0 both.
   virtual void RootDirections(int* directions) const = 0;
@@ -87,6 +90,21 @@ struct IdaStats {
   int last_order = 0;           ///< BDF order of the last step
 };
 
+/// What IDA's last internal step was, for diagnostics (IdaIntegrator::LastStep): the step
+/// history, and which components set its size. Per component of the whole y; frozen ones have
+/// weight and error 0 and are not tested.
+struct StepDiagnostics {
+  double t_s = 0;  ///< where the step ended (IDA's tn)
+  double h_s = 0;  ///< its size
+  int order = 0;   ///< its BDF order
+  /// IDA's error weights, 1 / (rtol |y_i| + atol) (scaled as IdaIntegrator's comment says), and
+  /// its estimate of the step's local error (the corrector's total correction times the order's
+  /// error constant): IDA's error test bounds the weighted RMS norm of their products.
+  std::vector<double> error_weights;
+  std::vector<double> local_errors;
+  std::vector<bool> tested;  ///< in the local error test (not frozen, not excluded)
+};
+
 struct AdvanceResult {
   enum class Outcome { kReachedTarget, kReachedStop, kRoot };
   Outcome outcome = Outcome::kReachedTarget;
@@ -128,6 +146,13 @@ class IdaIntegrator {
   void ClearStopTime();
   bool has_stop_time() const { return has_stop_time_; }
   double stop_time() const { return stop_time_; }
+
+  /// Optional, for diagnostics: called after every internal step IDA takes (inside Advance),
+  /// when LastStep describes it; y() and yp() are still the solution delivered last. Empty by
+  /// default; it costs one test per step.
+  void SetStepObserver(std::function<void(const IdaIntegrator&)> observer);
+  /// IDA's last internal step (see StepDiagnostics).
+  void LastStep(StepDiagnostics* out) const;
 
   double t() const { return t_; }
   const double* y() const;
