@@ -32,15 +32,15 @@ parachutes:
   - name: drogue
     canopy_count: 1
     nominal_diameter_m: 5.8              # [P] conical ribbon, S0 = 26.42 m^2 [D]
-    drag_area_m2: 18.0425                # [C] full C_D S, to the altitude at main snatch (C_D0 0.68)
+    drag_area_m2: 17.2093                # [C] full C_D S, to the altitude at main snatch (C_D0 0.65)
     wake_efficiency: 0.72                # [P] 0.70-0.75 in the payload wake (paper)
     porosity: 0.2                        # [P] the paper's value
     inflated_radius_m: 1.95              # [E] inflated diameter ~0.67 D0 (ribbon canopies, Knacke)
     inflated_height_m: 1.2               # [E] ellipsoid third semi-axis ~0.6 R
     mass_kg: 20                          # [E] canopy, lines and riser
     stages:
-      - {fraction: 0.810231, exponent: 2}  # [C] fraction: to the altitude at drogue disreef; fill time: Knacke
-      - {fraction: 0.189769, exponent: 2.5}  # [D] 1 - stage 1; exponent [P] 2.5 for the last stage
+      - {fraction: 0.850724, exponent: 2}  # [C] fraction: to the altitude at drogue disreef; fill time: Knacke
+      - {fraction: 0.149276, exponent: 2.5}  # [D] 1 - stage 1; exponent [P] 2.5 for the last stage
     suspension:
       unstretched_length_m: 25           # [E] lines ~1.9 D0 plus riser
       riser_stiffness_N_m: 1.0e5         # [E] textile riser, EA ~ 2.5 MN over 25 m
@@ -69,9 +69,9 @@ parachutes:
     inflated_height_m: 4.6               # [E] ~0.6 R
     mass_kg: 90                          # [E] three canopies with lines and risers
     stages:
-      - {fraction: 0.165333, exponent: 2}  # [C] to the altitude at main stage 2
-      - {fraction: 0.189247, exponent: 2}  # [C] to the altitude at main stage 3
-      - {fraction: 0.64542, exponent: 2.5}  # [D] 1 - the others
+      - {fraction: 0.156013, exponent: 2}  # [C] to the altitude at main stage 2
+      - {fraction: 0.355743, exponent: 2}  # [C] to the altitude at main stage 3
+      - {fraction: 0.488244, exponent: 2.5}  # [D] 1 - the others
     suspension:
       unstretched_length_m: 50           # [E] lines ~1.1 D0 plus riser
       riser_stiffness_N_m: 2.0e5         # [E]

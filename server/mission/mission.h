@@ -118,6 +118,10 @@ struct Suspension {
   /// SM1: the riser's stretch measured from the CG (the paper's eq. 1, for reproducing its
   /// figures) instead of from the attachment point (the energy-consistent default).
   bool stretch_measured_at_cg = false;
+  /// SM1: the riser along the payload's air-relative velocity at every instant (the paper's,
+  /// for reproducing its figures) instead of along the chord from a parachute trailing on its
+  /// riser (the default; MODEL.md, "Riser").
+  bool riser_along_flight_path = false;
 };
 
 /// SM2-only description of one parachute (the `sm2` map of a parachute entry; SM1 ignores it).

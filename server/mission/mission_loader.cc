@@ -1028,7 +1028,8 @@ std::vector<ReefingStage> Loader::ParseStages(const Field& f) const {
 Suspension Loader::ParseSuspension(const Field& f) const {
   const MapView m =
       Map(f, {"unstretched_length_m", "riser_stiffness_N_m", "bridle_stiffness_N_m", "bridle_count",
-              "damping_ratio", "damping_N_s_m", "attachment_m", "stretch_measured_at"});
+              "damping_ratio", "damping_N_s_m", "attachment_m", "stretch_measured_at",
+              "direction"});
   Suspension s;
   s.unstretched_length_m = m.Number("unstretched_length_m", Range::Positive());
   s.riser_stiffness_N_m = m.Number("riser_stiffness_N_m", Range::Positive());
@@ -1042,6 +1043,9 @@ Suspension Loader::ParseSuspension(const Field& f) const {
   s.attachment_B_m = m.Vector3("attachment_m");
   if (const Field* at = m.Find("stretch_measured_at")) {
     s.stretch_measured_at_cg = Choice(*at, {"attachment_point", "cg"}) == 1;
+  }
+  if (const Field* direction = m.Find("direction")) {
+    s.riser_along_flight_path = Choice(*direction, {"trailing", "flight_path"}) == 1;
   }
   return s;
 }

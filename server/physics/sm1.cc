@@ -179,8 +179,8 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
   Q.parachutes.resize(P.parachutes.size());
   Q.riser_force_B_N.setZero();
   Q.riser_moment_B_Nm.setZero();
-  const Eigen::Vector3d along_path_B =
-      V > 0 ? Eigen::Vector3d(Q.v_air_B_m_s / V) : Eigen::Vector3d(-1, 0, 0);
+  const Eigen::Matrix3d& C_B_state = P.round_earth ? Q.C_BF : Q.C_BE;
+  const Eigen::Vector3d down_B = Q.C_BE.col(2);  // C_BE is NED to body over either Earth
   const double altitude_rate_m_s = -Q.v_E_m_s[2];
   const double density_rate = Q.air.density_gradient_kg_m4 * altitude_rate_m_s;
   for (size_t i = 0; i < P.parachutes.size(); ++i) {
@@ -193,8 +193,22 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
     const double Vp = y[L::ParachuteSpeed(static_cast<int>(i))];
     pq.speed_m_s = Vp;
     pq.elongation_m = separation - chute.unstretched_length_m;
+    const int index = static_cast<int>(i);
+    pq.direction_B = RiserDirectionB(index, y, C_B_state, Q.v_air_B_m_s, V);
     pq.elongation_rate_m_s =
-        RiserEndPathSpeedM_s(static_cast<int>(i), Q.v_air_B_m_s, V, Q.w_B_rad_s, mode.mass) - Vp;
+        RiserEndSpeedM_s(index, pq.direction_B, Q.v_air_B_m_s, V, Q.w_B_rad_s, mode.mass) - Vp;
+    pq.sin_path_angle = -pq.direction_B.dot(down_B);
+    if (chute.direction == RiserDirection::kTrailing) {
+      // MODEL.md, "Riser": the parachute moves along its riser, so the chord from it to P turns
+      // only with P's motion across it, at P's transverse air-relative speed over the chord's
+      // length (held above a hundredth of l_0: a parachute that overtakes its payload has no
+      // direction worth the name).
+      const Eigen::Vector3d v_P_B =
+          AttachmentAirVelocityB(index, Q.v_air_B_m_s, Q.w_B_rad_s, mode.mass);
+      const Eigen::Vector3d across_B = v_P_B - pq.direction_B.dot(v_P_B) * pq.direction_B;
+      const double chord_m = std::max(separation, 1e-2 * chute.unstretched_length_m);
+      pq.direction_rate_F = C_B_state.transpose() * across_B / chord_m;
+    }
     const double fraction = DragAreaFraction(m.fill, t_s);
     pq.drag_area_m2 = chute.full_drag_area_m2 * fraction;
     pq.drag_N =
@@ -216,11 +230,12 @@ void Sm1Model::ComputeQuantities(double t_s, const double* y, const Sm1Mode& mod
     }
     pq.riser_force_N = RiserForceN(m.taut, m.stiffness_N_m, m.damping_N_s_m, pq.elongation_m,
                                    pq.elongation_rate_m_s);
-    // The riser pulls against the air-relative velocity: F_R,B = -F_R (u, v, w) / V, at the
-    // attachment point; its moment is (r_P - r_CG) x F_R,B. With the stretch measured at P, the
-    // power of this force on the payload, F_R,B . (v + omega x r), and of F_R on the parachute,
-    // F_R V_p, add up to -F_R delta': the riser's work is exactly the spring's and the damper's.
-    const Eigen::Vector3d riser_B = -pq.riser_force_N * along_path_B;
+    // The riser pulls the payload towards the parachute, F_R,B = -F_R e_R, at the attachment
+    // point; its moment is (r_P - r_CG) x F_R,B. With the stretch measured at P along e_R, the
+    // power of this force on the payload, F_R,B . (v + omega x r), and of F_R on the parachute
+    // moving along e_R at V_p, F_R V_p, add up to -F_R delta': the riser's work is exactly the
+    // spring's and the damper's, however e_R turns.
+    const Eigen::Vector3d riser_B = -pq.riser_force_N * pq.direction_B;
     Q.riser_force_B_N += riser_B;
     Q.riser_moment_B_Nm += (chute.attachment_B_m - mode.mass.cg_B_m).cross(riser_B);
   }
@@ -252,20 +267,53 @@ Eigen::Vector3d Sm1Model::AirVelocityB(const double* y) const {
   return v_B - C_BE * parameters_.wind.VelocityE(-y[L::kDown]);
 }
 
-double Sm1Model::RiserEndPathSpeedM_s(int index, const Eigen::Vector3d& v_air_B_m_s,
-                                      double airspeed_m_s, const Eigen::Vector3d& w_B_rad_s,
-                                      const PayloadMass& mass) const {
+Eigen::Matrix3d Sm1Model::StateFrameToBody(const double* y) {
+  return EarthToBodyNormalised(Eigen::Map<const Eigen::Vector4d>(y + L::kE0));
+}
+
+Eigen::Vector3d Sm1Model::RiserDirectionB(int index, const double* y,
+                                          const Eigen::Matrix3d& C_B_state,
+                                          const Eigen::Vector3d& v_air_B_m_s,
+                                          double airspeed_m_s) const {
   const Sm1ParachuteParameters& chute = parameters_.parachutes[static_cast<size_t>(index)];
-  if (chute.stretch_reference == RiserStretchReference::kCentreOfGravity || !(airspeed_m_s > 0)) {
-    return airspeed_m_s;
+  if (chute.direction == RiserDirection::kTrailing) {
+    const Eigen::Map<const Eigen::Vector3d> e_F(y + L::RiserDirection(index));
+    const double norm = e_F.norm();
+    // Normalised on use: e_R' keeps |e_R| = 1 only to the integrator's tolerance.
+    if (norm > 0) return C_B_state * (e_F / norm);
+  }
+  return airspeed_m_s > 0 ? Eigen::Vector3d(v_air_B_m_s / airspeed_m_s) : Eigen::Vector3d(-1, 0, 0);
+}
+
+Eigen::Vector3d Sm1Model::AttachmentAirVelocityB(int index, const Eigen::Vector3d& v_air_B_m_s,
+                                                 const Eigen::Vector3d& w_B_rad_s,
+                                                 const PayloadMass& mass) const {
+  const Sm1ParachuteParameters& chute = parameters_.parachutes[static_cast<size_t>(index)];
+  return v_air_B_m_s + w_B_rad_s.cross(chute.attachment_B_m - mass.cg_B_m);
+}
+
+double Sm1Model::RiserEndSpeedM_s(int index, const Eigen::Vector3d& direction_B,
+                                  const Eigen::Vector3d& v_air_B_m_s, double airspeed_m_s,
+                                  const Eigen::Vector3d& w_B_rad_s,
+                                  const PayloadMass& mass) const {
+  const Sm1ParachuteParameters& chute = parameters_.parachutes[static_cast<size_t>(index)];
+  if (chute.direction == RiserDirection::kFlightPath) {
+    // The paper's direction, e_R = v_air / V: the CG's speed along it is V itself.
+    if (chute.stretch_reference == RiserStretchReference::kCentreOfGravity ||
+        !(airspeed_m_s > 0)) {
+      return airspeed_m_s;
+    }
+    const Eigen::Vector3d arm_B_m = chute.attachment_B_m - mass.cg_B_m;
+    return airspeed_m_s + v_air_B_m_s.dot(w_B_rad_s.cross(arm_B_m)) / airspeed_m_s;
   }
   // MODEL.md, "Riser": the attachment point's air-relative velocity is v_air + omega x r_P, and
-  // its component along the path (the unit vector v_air / V, away from the parachute) is the
-  // rate at which P runs away from a parachute trailing on the path. The term of the path's
-  // own turning (e_R' . r_P) is left out on purpose: the riser force acts along e_R at P, so
-  // its power on the two bodies is -F_R times exactly this rate, and the energy account closes.
-  const Eigen::Vector3d arm_B_m = chute.attachment_B_m - mass.cg_B_m;
-  return airspeed_m_s + v_air_B_m_s.dot(w_B_rad_s.cross(arm_B_m)) / airspeed_m_s;
+  // its component along e_R is the rate at which P runs away from the parachute. The riser force
+  // acts along e_R at P, so its power on the two bodies is -F_R times exactly this rate, and the
+  // energy account closes.
+  if (chute.stretch_reference == RiserStretchReference::kCentreOfGravity) {
+    return direction_B.dot(v_air_B_m_s);
+  }
+  return direction_B.dot(AttachmentAirVelocityB(index, v_air_B_m_s, w_B_rad_s, mass));
 }
 
 void Sm1Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode& mode,
@@ -305,24 +353,28 @@ void Sm1Model::AssembleResidual(const double* y, const double* yp, const Sm1Mode
       (P.round_earth ? Q.r_rate_F_m_s : Q.v_E_m_s);
   residual[L::kPath] = yp[L::kPath] - Q.airspeed_m_s;
 
-  // Parachutes on the path: separation rate and eq. 9 in momentum form,
-  // (m_P + m_a) V_p' = F_R - D_P - m_P g sin(gamma) - V_p m_a'.
+  // Parachutes along their risers: separation rate, eq. 9 in momentum form,
+  // (m_P + m_a) V_p' = F_R - D_P - m_P g sin(gamma_p) - V_p m_a' (gamma_p the climb angle of the
+  // parachute's motion along e_R), and the riser's direction.
   for (size_t i = 0; i < P.parachutes.size(); ++i) {
     const int is = L::Separation(static_cast<int>(i));
     const int iv = L::ParachuteSpeed(static_cast<int>(i));
+    const int id = L::RiserDirection(static_cast<int>(i));
     if (!mode.parachutes[i].active()) {
       residual[is] = yp[is];
       residual[iv] = yp[iv];
+      for (int k = 0; k < 3; ++k) residual[id + k] = yp[id + k];
       continue;
     }
     const Sm1ParachuteParameters& chute = P.parachutes[i];
     const ParachuteQuantities& pq = Q.parachutes[i];
     residual[is] = yp[is] - pq.elongation_rate_m_s;
+    for (int k = 0; k < 3; ++k) residual[id + k] = yp[id + k] - pq.direction_rate_F[k];
     const double rate_term =
         chute.keep_added_mass_rate ? pq.speed_m_s * pq.added_mass_rate_kg_s : 0.0;
     residual[iv] = (chute.mass_kg + pq.added_mass_kg) * yp[iv] -
                    (pq.riser_force_N - pq.drag_N -
-                    chute.mass_kg * Q.gravity_m_s2 * Q.sin_air_flight_path - rate_term);
+                    chute.mass_kg * Q.gravity_m_s2 * pq.sin_path_angle - rate_term);
   }
 }
 

@@ -49,6 +49,21 @@ enum class RiserStretchReference {
   kCentreOfGravity,
 };
 
+/// The direction the SM1 riser pulls along (MODEL.md, "Riser"; physics/README.md).
+enum class RiserDirection {
+  /// The chord from the parachute to the attachment point P. The parachute moves along its
+  /// riser, so the chord turns only as P moves across it: e_R' = (I - e_R e_R^T) v_P / d. The
+  /// capsule's swing therefore turns the riser by about l theta / d, as a real riser of length d
+  /// turns. The default.
+  kTrailing,
+  /// Along the payload's air-relative velocity at every instant, as in Guglieri 2012 ("the
+  /// parachute trajectory in the SM1 model is aligned instantly with the velocity vector"):
+  /// kept to reproduce the paper. The riser then turns with every wobble of the flight path, so
+  /// its restoring torque acts on the angle of attack, and a blunt capsule's negative lift slope
+  /// feeds its swing (docs/ard-reference.md).
+  kFlightPath,
+};
+
 struct Sm1ParachuteParameters {
   int canopy_count = 1;
   double full_drag_area_m2 = 0;  ///< (C_D S)_0 of the cluster incl. cluster efficiency
@@ -62,6 +77,7 @@ struct Sm1ParachuteParameters {
   double unstretched_length_m = 0;  ///< l_0
   Eigen::Vector3d attachment_B_m = Eigen::Vector3d::Zero();
   RiserStretchReference stretch_reference = RiserStretchReference::kAttachmentPoint;
+  RiserDirection direction = RiserDirection::kTrailing;
 };
 
 /// A payload mass change spread linearly over a descending altitude range; inertia scales with
@@ -145,11 +161,18 @@ struct ParachuteQuantities {
   double drag_N = 0;                ///< D_P
   double added_mass_kg = 0;         ///< m_a
   double added_mass_rate_kg_s = 0;  ///< m_a'
-  /// delta = d - l_0, d the separation state (attachment point to parachute along the path)
+  /// delta = d - l_0, d the separation state (attachment point to parachute along the riser)
   double elongation_m = 0;
-  /// delta' = V_P - V_p: V_P the attachment point's air-relative speed along the path,
-  /// V + (v_air / V) . (omega x (r_P - r_CG)) (V alone with the paper's CG reference)
+  /// delta' = V_P - V_p: V_P the attachment point's air-relative speed along the riser,
+  /// e_R . (v_air + omega x (r_P - r_CG)) (e_R . v_air with the paper's CG reference)
   double elongation_rate_m_s = 0;
+  /// e_R in body axes: the unit vector from the parachute to the attachment point (the way P
+  /// runs away from it); the riser pulls the payload along -e_R.
+  Eigen::Vector3d direction_B = Eigen::Vector3d(-1, 0, 0);
+  /// e_R' in the state's Earth frame (0 unless the direction is kTrailing).
+  Eigen::Vector3d direction_rate_F = Eigen::Vector3d::Zero();
+  /// sin of the climb angle of the parachute's own motion, along e_R (the gravity term of eq. 9)
+  double sin_path_angle = 0;
   double riser_force_N = 0;  ///< F_R >= 0
   double speed_m_s = 0;      ///< V_p
 };
@@ -238,11 +261,26 @@ class Sm1Model {
   /// or aerodynamics): what the riser switching functions need, cheaply, at every step.
   Eigen::Vector3d AirVelocityB(const double* y) const;
 
-  /// The air-relative speed along the flight path of parachute `index`'s attachment point, or of
-  /// the CG with the paper's stretch reference: the rate at which the payload end of the riser
-  /// runs away from the parachute (MODEL.md, "Riser").
-  double RiserEndPathSpeedM_s(int index, const Eigen::Vector3d& v_air_B_m_s, double airspeed_m_s,
-                              const Eigen::Vector3d& w_B_rad_s, const PayloadMass& mass) const;
+  /// e_R of parachute `index` in body axes (unit; from the parachute to the attachment point):
+  /// the state's direction through C_B_state (the quaternion's Earth frame to body), or the
+  /// air-relative velocity's with the paper's kFlightPath (and while the state holds none).
+  Eigen::Vector3d RiserDirectionB(int index, const double* y, const Eigen::Matrix3d& C_B_state,
+                                  const Eigen::Vector3d& v_air_B_m_s, double airspeed_m_s) const;
+
+  /// The air-relative speed along e_R (direction_B) of parachute `index`'s attachment point, or
+  /// of the CG with the paper's stretch reference: the rate at which the payload end of the
+  /// riser runs away from the parachute (MODEL.md, "Riser").
+  double RiserEndSpeedM_s(int index, const Eigen::Vector3d& direction_B,
+                          const Eigen::Vector3d& v_air_B_m_s, double airspeed_m_s,
+                          const Eigen::Vector3d& w_B_rad_s, const PayloadMass& mass) const;
+
+  /// The attachment point's air-relative velocity in body axes, v_air + omega x (r_P - r_CG).
+  Eigen::Vector3d AttachmentAirVelocityB(int index, const Eigen::Vector3d& v_air_B_m_s,
+                                         const Eigen::Vector3d& w_B_rad_s,
+                                         const PayloadMass& mass) const;
+
+  /// The quaternion's Earth frame (NED, or ECEF over a round Earth) to body, from y alone.
+  static Eigen::Matrix3d StateFrameToBody(const double* y);
 
   /// The altitude of a state: -z over a flat Earth, geodetic over a round one.
   double AltitudeM(const double* y) const;

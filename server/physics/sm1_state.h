@@ -6,15 +6,23 @@
 //   6..9            e0..e3      attitude quaternion, Earth (NED) to body       -
 //   10..12          x, y, z     payload position, NED (altitude h = -z)        m
 //   13              s_c         payload air-relative path length               m
-//   14 + 2i         d_i         separation of parachute i from its attachment  m
-//                               point along the path (riser stretch + l_0)
-//   15 + 2i         V_p,i       air-relative speed of parachute i on the path  m/s
+//   14 + 5i         d_i         separation of parachute i from its attachment  m
+//                               point along the riser (riser stretch + l_0)
+//   15 + 5i         V_p,i       air-relative speed of parachute i along the    m/s
+//                               riser, towards the payload
+//   16 + 5i..18+5i  e_R,i       the riser's direction, from parachute i to the -
+//                               attachment point, in the quaternion's Earth
+//                               frame (NED, or ECEF over a round Earth)
 //
 // The separation d_i is integrated directly, with d_i' = V_P - V_p (V_P the attachment point's
-// speed along the path), not s_p: the difference of two path lengths of 15 km would lose digits
+// speed along the riser), not s_p: the difference of two path lengths of 15 km would lose digits
 // and show up as riser-force noise, and integrating the attachment point's own separation makes
 // the riser's work on the payload and the parachute exactly the spring's and the damper's
 // (MODEL.md, "Riser"). With the paper's CG reference, d_i' = V_c - V_p: d_i = s_c - s_p.
+// e_R,i (MODEL.md, "Riser"; physics/README.md, "The riser's direction") is the chord from a
+// parachute that moves along its riser to the attachment point: it turns as P moves across it,
+// e_R' = (I - e_R e_R^T) v_P / d. With the paper's `flight_path` direction it is unused (frozen)
+// and the riser lies along the payload's air-relative velocity.
 // Every component is differential (IDA id = 1).
 //
 // Over a round Earth (Sm1Parameters::round_earth) slots 6..9 are the quaternion ECEF to body and
@@ -34,9 +42,15 @@ struct Sm1StateLayout {
 
   int parachute_count = 0;
 
-  static constexpr int Separation(int parachute) { return kPayloadSize + 2 * parachute; }
-  static constexpr int ParachuteSpeed(int parachute) { return kPayloadSize + 2 * parachute + 1; }
-  constexpr int size() const { return kPayloadSize + 2 * parachute_count; }
+  static constexpr int kParachuteSize = 5;
+
+  static constexpr int Separation(int parachute) {
+    return kPayloadSize + kParachuteSize * parachute;
+  }
+  static constexpr int ParachuteSpeed(int parachute) { return Separation(parachute) + 1; }
+  /// The first of the three components of e_R.
+  static constexpr int RiserDirection(int parachute) { return Separation(parachute) + 2; }
+  constexpr int size() const { return kPayloadSize + kParachuteSize * parachute_count; }
 };
 
 }  // namespace parasim::physics

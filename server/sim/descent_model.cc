@@ -154,13 +154,26 @@ class Sm1Descent final : public DescentModel {
                           double deficit_m_s) override {
     const mission::Parachute& chute = mission_.parachutes[static_cast<size_t>(index)];
     physics::ParachuteMode& p = mode->parachutes[static_cast<size_t>(index)];
-    // Line stretch: the parachute trails its attachment point by l_0 (delta = 0), with the
-    // point's path speed minus the deployment deficit (delta' = deficit).
+    // Line stretch: the parachute trails its attachment point by l_0 (delta = 0) on the point's
+    // own air-relative path (e_R along P's velocity), with the point's speed minus the
+    // deployment deficit (delta' = deficit).
     model_->ComputeQuantities(t, y->data(), *mode, &scratch_);
+    const Eigen::Vector3d v_P_B = model_->AttachmentAirVelocityB(
+        index, scratch_.v_air_B_m_s, scratch_.w_B_rad_s, mode->mass);
+    const double P_speed_m_s = v_P_B.norm();
+    const Eigen::Vector3d e_B = P_speed_m_s > 0 ? Eigen::Vector3d(v_P_B / P_speed_m_s)
+                                                : Eigen::Vector3d(-1, 0, 0);
+    const Eigen::Matrix3d C_B_state = physics::Sm1Model::StateFrameToBody(y->data());
+    const Eigen::Vector3d e_F = C_B_state.transpose() * e_B;
+    for (int k = 0; k < 3; ++k) {
+      (*y)[static_cast<size_t>(L1::RiserDirection(index) + k)] = e_F[k];
+    }
     (*y)[static_cast<size_t>(L1::Separation(index))] = chute.suspension.unstretched_length_m;
+    const Eigen::Vector3d direction_B = model_->RiserDirectionB(
+        index, y->data(), C_B_state, scratch_.v_air_B_m_s, scratch_.airspeed_m_s);
     (*y)[static_cast<size_t>(L1::ParachuteSpeed(index))] =
-        model_->RiserEndPathSpeedM_s(index, scratch_.v_air_B_m_s, scratch_.airspeed_m_s,
-                                     scratch_.w_B_rad_s, mode->mass) -
+        model_->RiserEndSpeedM_s(index, direction_B, scratch_.v_air_B_m_s, scratch_.airspeed_m_s,
+                                 scratch_.w_B_rad_s, mode->mass) -
         deficit_m_s;
     // At line stretch delta = 0 exactly, on the switching surface: the riser loads if the
     // separation grows, i.e. if delta' = deficit > 0, or with no deficit if the canopy
@@ -173,12 +186,12 @@ class Sm1Descent final : public DescentModel {
     }
     model_->ComputeQuantities(t, y->data(), *mode, &scratch_);
     const physics::Sm1Quantities& q = scratch_;
-    const Eigen::Vector3d path_B = q.v_air_B_m_s / std::max(q.airspeed_m_s, 1e-9);
+    const physics::ParachuteQuantities& pq = q.parachutes[static_cast<size_t>(index)];
+    const Eigen::Vector3d& path_B = pq.direction_B;
     const double payload_accel = path_B.dot(q.aero_force_B_N + q.riser_force_B_N) / q.mass_kg +
                                  q.gravity_m_s2 * path_B.dot(q.C_BE.col(2));
-    const physics::ParachuteQuantities& pq = q.parachutes[static_cast<size_t>(index)];
     const double canopy_accel =
-        (-pq.drag_N - chute.mass_kg * q.gravity_m_s2 * q.sin_air_flight_path) /
+        (-pq.drag_N - chute.mass_kg * q.gravity_m_s2 * pq.sin_path_angle) /
         (chute.mass_kg + pq.added_mass_kg);
     p.taut = payload_accel > canopy_accel;
   }
@@ -194,6 +207,7 @@ class Sm1Descent final : public DescentModel {
     switch_mode_ = &mode;
     switch_v_air_B_m_s_ = model_->AirVelocityB(y);
     switch_airspeed_m_s_ = switch_v_air_B_m_s_.norm();
+    switch_C_B_state_ = physics::Sm1Model::StateFrameToBody(y);
   }
   // The root function of a riser, offset by a hysteresis band towards the flag's side: a slack
   // riser is watched for its stretch rising through +band, a taut one for its force falling
@@ -238,6 +252,21 @@ class Sm1Descent final : public DescentModel {
   }
 
   void Normalize(std::vector<double>* y) const override { NormalizeQuaternionAt(y, L1::kE0); }
+
+  // A parachute that is not active (stowed, released) has the residual y' on its block and
+  // nothing reads that block (Sm1Model::ComputeQuantities skips it); with the paper's
+  // flight-path direction nothing reads e_R either.
+  void FrozenComponents(const physics::Sm1Mode& mode, bool* frozen) const override {
+    for (int i = 0; i < model_->layout().parachute_count; ++i) {
+      const bool active = mode.parachutes[static_cast<size_t>(i)].active();
+      const bool trailing = model_->parameters().parachutes[static_cast<size_t>(i)].direction ==
+                            physics::RiserDirection::kTrailing;
+      const int first = active ? L1::RiserDirection(i) : L1::Separation(i);
+      if (active && trailing) continue;
+      for (int k = first; k < L1::Separation(i) + L1::kParachuteSize; ++k) frozen[k] = true;
+    }
+  }
+
   void SetWind(const physics::WindProfile& wind) override {
     physics::Sm1Parameters parameters = model_->parameters();
     parameters.wind = wind;
@@ -257,10 +286,12 @@ class Sm1Descent final : public DescentModel {
     const double stretch_m =
         switch_y_[L1::Separation(index)] -
         mission_.parachutes[static_cast<size_t>(index)].suspension.unstretched_length_m;
+    const Eigen::Vector3d direction_B = model_->RiserDirectionB(
+        index, switch_y_, switch_C_B_state_, switch_v_air_B_m_s_, switch_airspeed_m_s_);
     const double stretch_rate_m_s =
-        model_->RiserEndPathSpeedM_s(index, switch_v_air_B_m_s_, switch_airspeed_m_s_,
-                                     Eigen::Map<const Eigen::Vector3d>(switch_y_ + L1::kP),
-                                     switch_mode_->mass) -
+        model_->RiserEndSpeedM_s(index, direction_B, switch_v_air_B_m_s_, switch_airspeed_m_s_,
+                                 Eigen::Map<const Eigen::Vector3d>(switch_y_ + L1::kP),
+                                 switch_mode_->mass) -
         switch_y_[L1::ParachuteSpeed(index)];
     return physics::RiserSwitchFunction(p.stiffness_N_m, p.damping_N_s_m, stretch_m,
                                         stretch_rate_m_s);
@@ -274,6 +305,7 @@ class Sm1Descent final : public DescentModel {
   const physics::Sm1Mode* switch_mode_ = nullptr;
   Eigen::Vector3d switch_v_air_B_m_s_ = Eigen::Vector3d::Zero();
   double switch_airspeed_m_s_ = 0;
+  Eigen::Matrix3d switch_C_B_state_ = Eigen::Matrix3d::Identity();
 };
 
 // ---- SM2 ------------------------------------------------------------------------------------

@@ -70,6 +70,8 @@ physics::Sm1Parameters MakeSm1Parameters(const mission::Mission& mission) {
     c.stretch_reference = chute.suspension.stretch_measured_at_cg
                               ? physics::RiserStretchReference::kCentreOfGravity
                               : physics::RiserStretchReference::kAttachmentPoint;
+    c.direction = chute.suspension.riser_along_flight_path ? physics::RiserDirection::kFlightPath
+                                                           : physics::RiserDirection::kTrailing;
     p.parachutes.push_back(c);
   }
   return p;

@@ -139,18 +139,32 @@ class ArdAttitudeTest : public ::testing::Test {
 TEST_F(ArdAttitudeTest, UnderTheMainsTheCapsuleSwingsAboutItsHangAndTheSwingDecays) {
   ASSERT_TRUE(status_.ok()) << status_.ToString();
   EXPECT_NEAR(hang_alpha_deg_, 174.8, 0.1);
-  // The last opening ends at 94.55 + 13.6 s. Measured with the stretch at the attachment point:
-  // within 7.3 deg of the hang over 150-300 s, 5 deg over 300-500 s, 4.4 deg to the ground.
-  // (With the paper's CG reference it was +-65 deg at q up to 257 deg/s to the ground.)
+  // The last opening ends at 94.55 + 14.5 s. Measured with the trailing riser (MODEL.md,
+  // "Riser"): within 5.9 deg of the hang over 110-150 s, 4.3 deg over 150-300 s, 2.5 deg over
+  // 300-500 s, 1.8 deg to the ground. (With the riser along the flight path, the paper's, it was
+  // 7.3, 5 and 4.4 deg; with the stretch at the CG as well, +-65 deg to the ground.)
+  const auto [alpha_110, q_110] = Swing(110, 150);
   const auto [alpha_150, q_150] = Swing(150, 300);
   const auto [alpha_300, q_300] = Swing(300, 500);
   const auto [alpha_500, q_500] = Swing(500, 1e9);
-  EXPECT_LT(alpha_150, 8.0);
-  EXPECT_LT(alpha_300, 5.5);
-  EXPECT_LT(alpha_500, 5.0);
+  EXPECT_LT(alpha_110, 6.5);
+  EXPECT_LT(alpha_150, 4.8);
+  EXPECT_LT(alpha_300, 3.0);
+  EXPECT_LT(alpha_500, 2.2);
   EXPECT_LT(alpha_500, alpha_300);
   EXPECT_LT(alpha_300, alpha_150);
-  EXPECT_LT(q_150, 35.0);
+  EXPECT_LT(q_150, 22.0);
+}
+
+TEST_F(ArdAttitudeTest, UnderTheDrogueTheCapsuleHangsNearItsTrim) {
+  // The drogue hangs from the same apex. With the riser along the flight path the capsule's
+  // negative lift slope fed a swing that grew to +-36 deg by the drogue's release
+  // (Sm1SuspensionTest.ABluntCapsulesLiftFeedsTheSwingOnlyWithARiserAlongTheFlightPath); with
+  // the trailing riser it stays within 4.6 deg of the hang over 30-80 s (measured).
+  ASSERT_TRUE(status_.ok()) << status_.ToString();
+  const auto [alpha_30, q_30] = Swing(30, 80);
+  EXPECT_LT(alpha_30, 5.5);
+  EXPECT_LT(q_30, 16.0);
 }
 
 // Every snatch loads its riser, whatever its timing and the capsule's state at that moment: the

@@ -174,46 +174,119 @@ TEST(Sm1SuspensionTest, EnergyNeverIncreasesUnderDragAndDampingWithAerodynamicMo
   EXPECT_TRUE(run.anomalies.empty());
 }
 
-TEST(Sm1SuspensionTest, SmallSwingHasThePendulumFrequencyAboutTheCgAndDoesNotGrow) {
-  // In a steady vertical descent with the capsule's aerodynamics off, the riser carries the
-  // payload's weight, F_R = m g, and always pulls along the (vertical) path: no force moves the
-  // CG sideways, so the capsule swings about its CG under the restoring torque F_R l sin(theta),
-  // l = |r_P - r_CG|: omega = sqrt(F_R l / I_yy) for a swing in the pitch plane. (A pendulum
-  // about a fixed P, sqrt(F_R l / I_P), would need the riser's end to stay put, not the CG.)
-  mission::Mission m = SwingMission(kG, 0.0, 300.0, 0.0, 5000.0);
+// A steady vertical descent at the canopy's terminal speed with the capsule swing_deg off the
+// vertical, no aerodynamic moment on the capsule, and the axial force coefficient `capsule_cx`
+// (0: no aerodynamics at all).
+mission::Mission VerticalSwingMission(double capsule_cx, bool riser_along_flight_path,
+                                      double damping_N_s_m = 5000.0, double swing_deg = 3) {
+  mission::Mission m = SwingMission(kG, capsule_cx, 300.0, 0.0, damping_N_s_m);
   m.vehicle.mass.cg_B_m = Eigen::Vector3d(0.8, 0, 0);
   m.initial.flight_path_angle_deg = -90;
-  m.initial.euler_deg = Eigen::Vector3d(0, -90 + 180 - 3, 0);  // 3 deg off the vertical
+  m.initial.euler_deg = Eigen::Vector3d(0, -90 + 180 - swing_deg, 0);  // off the vertical
   m.initial.body_rates_rad_s = Eigen::Vector3d::Zero();
-  const double v_terminal = std::sqrt(2 * 2600 * kG / (0.6 * 300.0));
-  m.initial.airspeed_m_s = v_terminal;
+  m.initial.airspeed_m_s = std::sqrt(2 * 2600 * kG / (0.6 * 300.0));
   m.parachutes[0].deployment_velocity_deficit_m_s = 0;
   m.parachutes[0].stages = {{1.0, 1e-3, 2.0}};
+  m.parachutes[0].suspension.riser_along_flight_path = riser_along_flight_path;
   m.integrator.max_time_s = 60;
-  const RunResult run = RunAll(m);
-  const double l = 2.05 - 0.8;
-  const double omega = std::sqrt(2600 * kG * l / 1750);
-  // Upward zero crossings of q after the opening transient (t > 20 s).
+  return m;
+}
+
+// Upward zero crossings of q after t_from, and the largest |q| before and after t_split.
+struct SwingFigures {
   std::vector<double> crossings;
   double amplitude_early = 0, amplitude_late = 0;
-  for (size_t i = 1; i < run.samples.size(); ++i) {
-    const Sample& a = run.samples[i - 1];
-    const Sample& b = run.samples[i];
-    if (b.time_s < 20) continue;
-    if (a.q_deg_s < 0 && b.q_deg_s >= 0) {
-      crossings.push_back(a.time_s + (b.time_s - a.time_s) * -a.q_deg_s / (b.q_deg_s - a.q_deg_s));
-    }
-    (b.time_s < 30 ? amplitude_early : amplitude_late) =
-        std::max(b.time_s < 30 ? amplitude_early : amplitude_late, std::abs(b.q_deg_s));
+  double period() const {
+    return (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
   }
-  ASSERT_GE(crossings.size(), 10u);
-  const double period = (crossings.back() - crossings.front()) / (crossings.size() - 1);
-  EXPECT_NEAR(period, 2 * M_PI / omega, 0.01 * 2 * M_PI / omega);
-  EXPECT_GT(amplitude_early, 0.5) << "it swings";
-  EXPECT_LE(amplitude_late, amplitude_early * 1.001) << "and the swing does not grow";
+};
+SwingFigures Swing(const std::vector<Sample>& samples, double t_from, double t_split,
+                   double t_to = 1e9) {
+  SwingFigures f;
+  for (size_t i = 1; i < samples.size(); ++i) {
+    const Sample& a = samples[i - 1];
+    const Sample& b = samples[i];
+    if (b.time_s < t_from || b.time_s > t_to) continue;
+    if (a.q_deg_s < 0 && b.q_deg_s >= 0) {
+      f.crossings.push_back(a.time_s +
+                            (b.time_s - a.time_s) * -a.q_deg_s / (b.q_deg_s - a.q_deg_s));
+    }
+    double& amplitude = b.time_s < t_split ? f.amplitude_early : f.amplitude_late;
+    amplitude = std::max(amplitude, std::abs(b.q_deg_s));
+  }
+  return f;
+}
+
+TEST(Sm1SuspensionTest, SmallSwingHasThePendulumFrequencyOfCapsuleAndRiserAndDoesNotGrow) {
+  // With the capsule's aerodynamics off the riser carries the payload's weight, F_R = m g. The
+  // parachute moves along its riser, so the riser turns only as P moves across it: by
+  // phi = x_P / d, x_P = y - l theta the attachment point's lateral offset (y the CG's, l =
+  // |r_P - r_CG|, d the riser's length). Two degrees of freedom, y and theta:
+  //   m y''     = -F phi
+  //   I theta'' = -F l (theta - phi)
+  // whose swing mode is close to sqrt(F l (1 + l / d) / I), the capsule turning about its CG
+  // (physics/README.md, "The riser's direction"). The closed form below is that 2x2 problem's.
+  const mission::Mission m = VerticalSwingMission(0.0, false);
+  const RunResult run = RunAll(m);
+  const double l = 2.05 - 0.8, mass = 2600, I = 1750, F = mass * kG;
+  const mission::Suspension& s = m.parachutes[0].suspension;
+  const double k = physics::SeriesStiffnessN_m(s.riser_stiffness_N_m, s.bridle_stiffness_N_m,
+                                               s.bridle_count);
+  const double d = s.unstretched_length_m + F / k;
+  // det(K - w^2 M) = 0, K = F [[1/d, -l/d], [-l/d, l (1 + l/d)]], M = diag(m, I).
+  const double a = mass * I, b = -(F / d * I + F * l * (1 + l / d) * mass),
+               c = (F / d) * F * l * (1 + l / d) - (F * l / d) * (F * l / d);
+  const double omega = std::sqrt((-b + std::sqrt(b * b - 4 * a * c)) / (2 * a));
+  const SwingFigures swing = Swing(run.samples, 20, 30);
+  ASSERT_GE(swing.crossings.size(), 10u);
+  EXPECT_NEAR(swing.period(), 2 * M_PI / omega, 1e-3 * 2 * M_PI / omega);
+  EXPECT_GT(swing.amplitude_early, 0.5) << "it swings";
+  EXPECT_LE(swing.amplitude_late, swing.amplitude_early * 1.001) << "and the swing does not grow";
   // The riser carries the weight (the canopy has no mass of its own), to the swing's
   // second-order modulation of the tension.
-  EXPECT_NEAR(run.samples.back().parachutes[0].riser_force_N, 2600 * kG, 5e-3 * 2600 * kG);
+  EXPECT_NEAR(run.samples.back().parachutes[0].riser_force_N, F, 5e-3 * F);
+}
+
+TEST(Sm1SuspensionTest, AlongTheFlightPathTheSwingHasThePeriodAboutTheCg) {
+  // The paper's riser, along the payload's air-relative velocity at every instant, never turns
+  // with P: the capsule swings about its CG under F_R l sin(theta), omega = sqrt(F_R l / I_yy).
+  const RunResult run = RunAll(VerticalSwingMission(0.0, true));
+  const double l = 2.05 - 0.8;
+  const double omega = std::sqrt(2600 * kG * l / 1750);
+  const SwingFigures swing = Swing(run.samples, 20, 30);
+  ASSERT_GE(swing.crossings.size(), 10u);
+  EXPECT_NEAR(swing.period(), 2 * M_PI / omega, 1e-3 * 2 * M_PI / omega);
+  EXPECT_LE(swing.amplitude_late, swing.amplitude_early * 1.001);
+}
+
+TEST(Sm1SuspensionTest, ABluntCapsulesLiftFeedsTheSwingOnlyWithARiserAlongTheFlightPath) {
+  // A blunt capsule's axial force tilts with its axis: its lift slope is dC_L/dalpha = -C_X < 0.
+  // When the riser lies along the flight path its restoring torque acts on the angle of attack
+  // alpha = theta - gamma, and the path's wobble under that lift, gamma' = q S C_L / (m V),
+  // feeds the swing: alpha'' - (|a| + M_q) alpha' + omega^2 alpha = 0 with a = q S C_X / (m V),
+  // so the swing grows at sigma = q S C_X / (2 m V) = rho V S C_X / (4 m) (M_q = 0 here). With a
+  // trailing riser the torque acts on theta against a riser that barely turns, and the same
+  // capsule's swing does not grow. The riser's damper is off: its work on the swing is of
+  // fourth order in the amplitude (c l^2 A^2 / (8 I), 15 % of sigma at 3 deg) and would blur
+  // the first-order figure, as would the canopy drag's damping of the tension's modulation at
+  // twice the swing frequency (also of fourth order): the swing starts 1 deg off the vertical.
+  // Measured: 0.94 sigma (gravity's restoring of the path, g / V, takes 2 % at this omega).
+  const double cx = 1.5;
+  const mission::Mission m = VerticalSwingMission(cx, true, 0.0, 1.0);
+  const RunResult along = RunAll(m);
+  const Sample& steady = along.samples[along.samples.size() / 2];
+  const double S = M_PI * 2.8 * 2.8 / 4;
+  const double sigma = steady.density_kg_m3 * steady.airspeed_m_s * S * cx / (4 * 2600);
+  // The growth of the swing's envelope between two windows of whole cycles, 20-30 s and 50-60 s.
+  const SwingFigures early = Swing(along.samples, 20, 30, 30);
+  const SwingFigures late = Swing(along.samples, 50, 50, 60);
+  const double measured = std::log(late.amplitude_late / early.amplitude_early) / 30;
+  EXPECT_NEAR(measured, sigma, 0.1 * sigma) << "hand estimate " << sigma << " 1/s";
+
+  const RunResult trailing = RunAll(VerticalSwingMission(cx, false, 0.0, 1.0));
+  const SwingFigures t_early = Swing(trailing.samples, 20, 30, 30);
+  const SwingFigures t_late = Swing(trailing.samples, 50, 50, 60);
+  EXPECT_LT(t_late.amplitude_late, t_early.amplitude_early) << "the trailing riser's swing decays";
 }
 
 // A snatch on the switching surface with nothing to tell slack from taut: no gravity, no
