@@ -1026,10 +1026,9 @@ std::vector<ReefingStage> Loader::ParseStages(const Field& f) const {
 }
 
 Suspension Loader::ParseSuspension(const Field& f) const {
-  const MapView m =
-      Map(f, {"unstretched_length_m", "riser_stiffness_N_m", "bridle_stiffness_N_m", "bridle_count",
-              "damping_ratio", "damping_N_s_m", "attachment_m", "stretch_measured_at",
-              "direction"});
+  const MapView m = Map(
+      f, {"unstretched_length_m", "riser_stiffness_N_m", "bridle_stiffness_N_m", "bridle_count",
+          "damping_ratio", "damping_N_s_m", "attachment_m", "stretch_measured_at", "direction"});
   Suspension s;
   s.unstretched_length_m = m.Number("unstretched_length_m", Range::Positive());
   s.riser_stiffness_N_m = m.Number("riser_stiffness_N_m", Range::Positive());

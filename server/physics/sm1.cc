@@ -294,13 +294,11 @@ Eigen::Vector3d Sm1Model::AttachmentAirVelocityB(int index, const Eigen::Vector3
 
 double Sm1Model::RiserEndSpeedM_s(int index, const Eigen::Vector3d& direction_B,
                                   const Eigen::Vector3d& v_air_B_m_s, double airspeed_m_s,
-                                  const Eigen::Vector3d& w_B_rad_s,
-                                  const PayloadMass& mass) const {
+                                  const Eigen::Vector3d& w_B_rad_s, const PayloadMass& mass) const {
   const Sm1ParachuteParameters& chute = parameters_.parachutes[static_cast<size_t>(index)];
   if (chute.direction == RiserDirection::kFlightPath) {
     // The paper's direction, e_R = v_air / V: the CG's speed along it is V itself.
-    if (chute.stretch_reference == RiserStretchReference::kCentreOfGravity ||
-        !(airspeed_m_s > 0)) {
+    if (chute.stretch_reference == RiserStretchReference::kCentreOfGravity || !(airspeed_m_s > 0)) {
       return airspeed_m_s;
     }
     const Eigen::Vector3d arm_B_m = chute.attachment_B_m - mass.cg_B_m;

@@ -158,11 +158,11 @@ class Sm1Descent final : public DescentModel {
     // own air-relative path (e_R along P's velocity), with the point's speed minus the
     // deployment deficit (delta' = deficit).
     model_->ComputeQuantities(t, y->data(), *mode, &scratch_);
-    const Eigen::Vector3d v_P_B = model_->AttachmentAirVelocityB(
-        index, scratch_.v_air_B_m_s, scratch_.w_B_rad_s, mode->mass);
+    const Eigen::Vector3d v_P_B =
+        model_->AttachmentAirVelocityB(index, scratch_.v_air_B_m_s, scratch_.w_B_rad_s, mode->mass);
     const double P_speed_m_s = v_P_B.norm();
-    const Eigen::Vector3d e_B = P_speed_m_s > 0 ? Eigen::Vector3d(v_P_B / P_speed_m_s)
-                                                : Eigen::Vector3d(-1, 0, 0);
+    const Eigen::Vector3d e_B =
+        P_speed_m_s > 0 ? Eigen::Vector3d(v_P_B / P_speed_m_s) : Eigen::Vector3d(-1, 0, 0);
     const Eigen::Matrix3d C_B_state = physics::Sm1Model::StateFrameToBody(y->data());
     const Eigen::Vector3d e_F = C_B_state.transpose() * e_B;
     for (int k = 0; k < 3; ++k) {
@@ -190,9 +190,8 @@ class Sm1Descent final : public DescentModel {
     const Eigen::Vector3d& path_B = pq.direction_B;
     const double payload_accel = path_B.dot(q.aero_force_B_N + q.riser_force_B_N) / q.mass_kg +
                                  q.gravity_m_s2 * path_B.dot(q.C_BE.col(2));
-    const double canopy_accel =
-        (-pq.drag_N - chute.mass_kg * q.gravity_m_s2 * pq.sin_path_angle) /
-        (chute.mass_kg + pq.added_mass_kg);
+    const double canopy_accel = (-pq.drag_N - chute.mass_kg * q.gravity_m_s2 * pq.sin_path_angle) /
+                                (chute.mass_kg + pq.added_mass_kg);
     p.taut = payload_accel > canopy_accel;
   }
   double ParachuteSpeed(const double* y, int index) const override {

@@ -594,6 +594,20 @@ TEST(MissionLoaderError, WrongType) {
   }
 }
 
+TEST(MissionLoader, RiserDirectionIsTrailingUnlessTheFlightPathIsAsked) {
+  EXPECT_FALSE(Load(kBase).parachutes[0].suspension.riser_along_flight_path);
+  const std::string along =
+      Replace(kBase, "      attachment_m: [2.05, 0, 0]\n",
+              "      attachment_m: [2.05, 0, 0]\n      direction: flight_path\n");
+  EXPECT_TRUE(Load(along).parachutes[0].suspension.riser_along_flight_path);
+}
+
+TEST(MissionLoaderError, RiserDirectionNamesTheAllowedValues) {
+  ExpectEditError("      attachment_m: [2.05, 0, 0]\n",
+                  "      direction: sideways\n      attachment_m: [2.05, 0, 0]\n",
+                  "parachutes[0].suspension.direction", {"sideways", "trailing", "flight_path"});
+}
+
 TEST(MissionLoaderError, NegativeMass) {
   ExpectEditError("mass_kg: 25\n", "mass_kg: -25\n", "parachutes[0].mass_kg",
                   {"must be > 0, got -25"});

@@ -230,8 +230,8 @@ TEST(Sm1SuspensionTest, SmallSwingHasThePendulumFrequencyOfCapsuleAndRiserAndDoe
   const RunResult run = RunAll(m);
   const double l = 2.05 - 0.8, mass = 2600, I = 1750, F = mass * kG;
   const mission::Suspension& s = m.parachutes[0].suspension;
-  const double k = physics::SeriesStiffnessN_m(s.riser_stiffness_N_m, s.bridle_stiffness_N_m,
-                                               s.bridle_count);
+  const double k =
+      physics::SeriesStiffnessN_m(s.riser_stiffness_N_m, s.bridle_stiffness_N_m, s.bridle_count);
   const double d = s.unstretched_length_m + F / k;
   // det(K - w^2 M) = 0, K = F [[1/d, -l/d], [-l/d, l (1 + l/d)]], M = diag(m, I).
   const double a = mass * I, b = -(F / d * I + F * l * (1 + l / d) * mass),
