@@ -843,16 +843,21 @@ void SessionManager::Stop() {
   }
 }
 
+void SessionManager::ServeFront(std::deque<std::shared_ptr<Entry>>& lane,
+                                std::unique_lock<std::mutex>& lock) {
+  std::shared_ptr<Entry> entry = std::move(lane.front());
+  lane.pop_front();
+  entry->queued = false;
+  lock.unlock();
+  Service(entry);
+  lock.lock();
+}
+
 void SessionManager::WorkerLoop() {
   std::unique_lock<std::mutex> lock(schedule_mutex_);
   while (!stopping_) {
     if (!ready_.empty()) {
-      std::shared_ptr<Entry> entry = std::move(ready_.front());
-      ready_.pop_front();
-      entry->queued = false;
-      lock.unlock();
-      Service(entry);
-      lock.lock();
+      ServeFront(ready_, lock);
       continue;
     }
     if (schedule_.empty()) {
@@ -898,12 +903,7 @@ void SessionManager::BulkWorkerLoop() {
       bulk_cv_.wait(lock);
       continue;
     }
-    std::shared_ptr<Entry> entry = std::move(bulk_ready_.front());
-    bulk_ready_.pop_front();
-    entry->queued = false;
-    lock.unlock();
-    Service(entry);
-    lock.lock();
+    ServeFront(bulk_ready_, lock);
   }
 }
 

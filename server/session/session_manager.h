@@ -217,6 +217,9 @@ class SessionManager {
   void RefreshInfo(Entry& entry);
   void RefreshInfo(Entry& entry, const Session& session);
   void ScheduleTick(const std::shared_ptr<Entry>& entry, bool bulk);
+  /// Takes the first session of `lane` (ready_ or bulk_ready_; not empty) and runs one slice of
+  /// it with schedule_mutex_ released: `lock` holds it on entry and again on return.
+  void ServeFront(std::deque<std::shared_ptr<Entry>>& lane, std::unique_lock<std::mutex>& lock);
   void WorkerLoop();
   void BulkWorkerLoop();
   std::shared_ptr<Entry> Find(const std::string& id) const;
