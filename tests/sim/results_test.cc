@@ -1,7 +1,8 @@
-// Tests of server/sim/results.cc's CSV time history: every number CsvWriter writes reads back
-// (ReadTimeHistoryCsv) as the identical double, the text is std::to_chars' shortest form, rows
-// are written whole (a failed write names its reason; the file's whole rows are known), and a
-// row cut short at the end (a recording whose server was killed) is dropped with a warning.
+// Tests of server/sim/results.cc's CSV time history: each column holds the quantity its name says,
+// every number CsvWriter writes reads back (ReadTimeHistoryCsv) as the identical double, the text
+// is std::to_chars' shortest form, rows are written whole (a failed write names its reason; the
+// file's whole rows are known), and a row cut short at the end (a recording whose server was
+// killed) is dropped with a warning.
 #include "sim/results.h"
 
 #include <fcntl.h>
@@ -9,6 +10,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -19,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
@@ -44,55 +47,127 @@ std::uint64_t Bits(double value) {
   return bits;
 }
 
-// Every double-valued field of a sample, in the order of the columns (the payload's, each
-// parachute's block, SM2's canopy columns, the geodetic ones).
-std::vector<double*> Fields(Sample& s, bool canopy_attitude, bool geodetic) {
-  std::vector<double*> f = {&s.time_s,
-                            &s.north_m,
-                            &s.east_m,
-                            &s.altitude_m,
-                            &s.v_north_m_s,
-                            &s.v_east_m_s,
-                            &s.v_down_m_s,
-                            &s.airspeed_m_s,
-                            &s.mach,
-                            &s.dynamic_pressure_Pa,
-                            &s.density_kg_m3,
-                            &s.alpha_deg,
-                            &s.beta_deg,
-                            &s.flight_path_deg,
-                            &s.roll_deg,
-                            &s.pitch_deg,
-                            &s.yaw_deg,
-                            &s.e0,
-                            &s.e1,
-                            &s.e2,
-                            &s.e3,
-                            &s.p_deg_s,
-                            &s.q_deg_s,
-                            &s.r_deg_s,
-                            &s.load_factor_g,
-                            &s.mass_kg,
-                            &s.path_length_m};
-  for (ParachuteSample& p : s.parachutes) {
-    for (double* v : {&p.drag_area_m2, &p.canopy_force_N, &p.riser_force_N, &p.strain, &p.speed_m_s,
-                      &p.added_mass_kg}) {
-      f.push_back(v);
+// The quantity each number column holds, by the column's name: the reference the written text is
+// checked against. Only names: the order of the columns is the writer's and the tests take it
+// from the file's header, so a column whose name does not say what it holds is found.
+struct PayloadColumn {
+  const char* name;
+  double Sample::*field;
+};
+const PayloadColumn kPayloadColumns[] = {
+    {"time_s", &Sample::time_s},
+    {"north_m", &Sample::north_m},
+    {"east_m", &Sample::east_m},
+    {"altitude_m", &Sample::altitude_m},
+    {"v_north_m_s", &Sample::v_north_m_s},
+    {"v_east_m_s", &Sample::v_east_m_s},
+    {"v_down_m_s", &Sample::v_down_m_s},
+    {"airspeed_m_s", &Sample::airspeed_m_s},
+    {"mach", &Sample::mach},
+    {"dynamic_pressure_Pa", &Sample::dynamic_pressure_Pa},
+    {"density_kg_m3", &Sample::density_kg_m3},
+    {"alpha_deg", &Sample::alpha_deg},
+    {"beta_deg", &Sample::beta_deg},
+    {"flight_path_deg", &Sample::flight_path_deg},
+    {"roll_deg", &Sample::roll_deg},
+    {"pitch_deg", &Sample::pitch_deg},
+    {"yaw_deg", &Sample::yaw_deg},
+    {"e0", &Sample::e0},
+    {"e1", &Sample::e1},
+    {"e2", &Sample::e2},
+    {"e3", &Sample::e3},
+    {"p_deg_s", &Sample::p_deg_s},
+    {"q_deg_s", &Sample::q_deg_s},
+    {"r_deg_s", &Sample::r_deg_s},
+    {"load_factor_g", &Sample::load_factor_g},
+    {"mass_kg", &Sample::mass_kg},
+    {"path_length_m", &Sample::path_length_m},
+};
+const PayloadColumn kGeodeticColumns[] = {{"latitude_deg", &Sample::latitude_deg},
+                                          {"longitude_deg", &Sample::longitude_deg}};
+struct ParachuteColumn {
+  const char* suffix;  ///< after "<parachute name>"
+  double ParachuteSample::*field;
+};
+const ParachuteColumn kParachuteColumns[] = {
+    {".drag_area_m2", &ParachuteSample::drag_area_m2},
+    {".canopy_force_N", &ParachuteSample::canopy_force_N},
+    {".riser_force_N", &ParachuteSample::riser_force_N},
+    {".strain", &ParachuteSample::strain},
+    {".speed_m_s", &ParachuteSample::speed_m_s},
+    {".added_mass_kg", &ParachuteSample::added_mass_kg},
+};
+const ParachuteColumn kCanopyColumns[] = {
+    {".canopy_alpha_deg", &ParachuteSample::canopy_alpha_deg},
+    {".canopy_roll_deg", &ParachuteSample::canopy_roll_deg},
+    {".canopy_pitch_deg", &ParachuteSample::canopy_pitch_deg},
+    {".canopy_yaw_deg", &ParachuteSample::canopy_yaw_deg},
+    {".bridle_force_N", &ParachuteSample::bridle_force_N},
+};
+
+const std::vector<std::string> kChutes = {"drogue", "main"};
+
+// Every number column of a sample with parachutes kChutes, by name (SM2's canopy columns and the
+// geodetic ones if asked for).
+std::map<std::string, double*> NumberColumns(Sample& s, bool canopy_attitude, bool geodetic) {
+  std::map<std::string, double*> f;
+  for (const PayloadColumn& c : kPayloadColumns) f[c.name] = &(s.*c.field);
+  for (std::size_t i = 0; i < s.parachutes.size(); ++i) {
+    for (const ParachuteColumn& c : kParachuteColumns) {
+      f[kChutes.at(i) + c.suffix] = &(s.parachutes[i].*c.field);
     }
-  }
-  if (canopy_attitude) {
-    for (ParachuteSample& p : s.parachutes) {
-      for (double* v : {&p.canopy_alpha_deg, &p.canopy_roll_deg, &p.canopy_pitch_deg,
-                        &p.canopy_yaw_deg, &p.bridle_force_N}) {
-        f.push_back(v);
+    if (canopy_attitude) {
+      for (const ParachuteColumn& c : kCanopyColumns) {
+        f[kChutes.at(i) + c.suffix] = &(s.parachutes[i].*c.field);
       }
     }
   }
   if (geodetic) {
-    f.push_back(&s.latitude_deg);
-    f.push_back(&s.longitude_deg);
+    for (const PayloadColumn& c : kGeodeticColumns) f[c.name] = &(s.*c.field);
   }
   return f;
+}
+
+std::vector<std::string> Split(const std::string& text, char separator) {
+  std::vector<std::string> parts;
+  std::string::size_type begin = 0;
+  while (true) {
+    const std::string::size_type end = text.find(separator, begin);
+    parts.push_back(text.substr(begin, end - begin));
+    if (end == std::string::npos) return parts;
+    begin = end + 1;
+  }
+}
+
+std::string ShortestText(double v) {
+  char text[64];
+  return std::string(text, std::to_chars(text, text + sizeof text, v).ptr);
+}
+
+// The text a CSV time history of `samples` (parachutes kChutes) must be, column by column in the
+// order of `header`: each number column the shortest text of the quantity its name says, a
+// status column the status's name, a stage column the stage. A column of no other name: "?".
+std::string ExpectedText(const std::vector<std::string>& header, std::vector<Sample> samples,
+                         bool canopy_attitude, bool geodetic) {
+  std::string text;
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    text += header[i] + (i + 1 < header.size() ? "," : "\n");
+  }
+  for (Sample& s : samples) {
+    const std::map<std::string, double*> numbers = NumberColumns(s, canopy_attitude, geodetic);
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      std::string cell = "?";
+      if (const auto it = numbers.find(header[i]); it != numbers.end()) {
+        cell = ShortestText(*it->second);
+      }
+      for (std::size_t p = 0; p < kChutes.size(); ++p) {
+        if (header[i] == kChutes[p] + ".status") cell = CanopyStatusName(s.parachutes[p].status);
+        if (header[i] == kChutes[p] + ".stage") cell = std::to_string(s.parachutes[p].stage);
+      }
+      text += cell + (i + 1 < header.size() ? "," : "\n");
+    }
+  }
+  return text;
 }
 
 // A finite double of any kind: random bits (subnormals and extremes included), and the values
@@ -130,7 +205,9 @@ std::vector<Sample> RandomSamples(int rows, bool canopy_attitude, bool geodetic,
   s.has_geodetic = geodetic;
   for (ParachuteSample& p : s.parachutes) p.has_canopy_attitude = canopy_attitude;
   for (int i = 0; i < rows; ++i) {
-    for (double* v : Fields(s, canopy_attitude, geodetic)) *v = AnyFinite(rng, *v);
+    for (const auto& [name, v] : NumberColumns(s, canopy_attitude, geodetic)) {
+      *v = AnyFinite(rng, *v);
+    }
     for (ParachuteSample& p : s.parachutes) {
       p.status = static_cast<physics::CanopyStatus>(rng() % 4);
       p.stage = static_cast<int>(rng() % 5);
@@ -148,7 +225,7 @@ std::string WriteSamples(const std::string& name, const std::vector<Sample>& sam
   const std::string path = ::testing::TempDir() + "/results_test_" + name + ".csv";
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   EXPECT_GE(fd, 0) << path;
-  CsvWriter writer(fd, {"drogue", "main"}, canopy_attitude, geodetic, buffer_bytes);
+  CsvWriter writer(fd, kChutes, canopy_attitude, geodetic, buffer_bytes);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     EXPECT_TRUE(writer.Write(samples[i]));
     if (flush_every > 0 && (i + 1) % flush_every == 0) {
@@ -207,14 +284,15 @@ TEST(TimeHistoryCsv, EveryNumberReadsBackAsTheIdenticalDouble) {
     ASSERT_EQ(h.samples.size(), samples.size());
     for (std::size_t i = 0; i < samples.size(); ++i) {
       Sample read = h.samples[i];
-      const std::vector<double*> expected =
-          Fields(samples[i], layout.canopy_attitude, layout.geodetic);
-      const std::vector<double*> got = Fields(read, layout.canopy_attitude, layout.geodetic);
+      const std::map<std::string, double*> expected =
+          NumberColumns(samples[i], layout.canopy_attitude, layout.geodetic);
+      const std::map<std::string, double*> got =
+          NumberColumns(read, layout.canopy_attitude, layout.geodetic);
       ASSERT_EQ(got.size(), expected.size());
-      for (std::size_t k = 0; k < got.size(); ++k) {
-        ASSERT_EQ(Bits(*got[k]), Bits(*expected[k]))
-            << "row " << i << " number " << k << ": " << std::hexfloat << *got[k] << " read, "
-            << *expected[k] << " written";
+      for (const auto& [name, value] : expected) {
+        ASSERT_EQ(Bits(*got.at(name)), Bits(*value))
+            << "row " << i << " " << name << ": " << std::hexfloat << *got.at(name) << " read, "
+            << *value << " written";
       }
       for (std::size_t p = 0; p < 2; ++p) {
         EXPECT_EQ(read.parachutes[p].status, samples[i].parachutes[p].status);
@@ -224,36 +302,84 @@ TEST(TimeHistoryCsv, EveryNumberReadsBackAsTheIdenticalDouble) {
   }
 }
 
-// The text itself, against an independent formatting: the column names, then each number as
-// std::to_chars' shortest form, the status names and stages, commas, one line a row. The same
-// bytes whatever the buffer's size (it is written out only between rows) and however often it
-// is flushed (a recording flushes every few rows).
+// A hand-built state whose every quantity has a value of its own, written in each layout and read
+// back as text: every column the header names holds the quantity its name says (status and stage
+// included), each is there once, and there is no other. The orders the documents state hold too:
+// the payload's position first (docs/spectrum.md), each parachute's block of eight columns in its
+// documented order and the geodetic pair last (docs/recording.md).
+TEST(TimeHistoryCsv, EachColumnHoldsTheQuantityItsNameSays) {
+  struct Layout {
+    const char* name;
+    bool canopy_attitude, geodetic;
+  };
+  for (const Layout layout :
+       {Layout{"sm1", false, false}, Layout{"sm2", true, false}, Layout{"geodetic", false, true}}) {
+    SCOPED_TRACE(layout.name);
+    Sample s;
+    s.parachutes.resize(2);
+    s.parachutes[0].status = physics::CanopyStatus::kOpen;
+    s.parachutes[0].stage = 3;
+    s.parachutes[1].status = physics::CanopyStatus::kInflating;
+    s.parachutes[1].stage = 1;
+    s.has_geodetic = layout.geodetic;
+    std::map<std::string, double> value;  // by column name: k + 0.25, each different
+    int k = 0;
+    for (const auto& [name, field] : NumberColumns(s, layout.canopy_attitude, layout.geodetic)) {
+      *field = ++k + 0.25;
+      value[name] = *field;
+    }
+    const std::string text = ReadFile(WriteSamples(std::string("named_") + layout.name, {s},
+                                                   layout.canopy_attitude, layout.geodetic));
+    const std::vector<std::string> lines = Split(text, '\n');
+    ASSERT_EQ(lines.size(), 3u) << "a header, one row and the end of line:\n" << text;
+    EXPECT_EQ(lines[2], "");
+    const std::vector<std::string> header = Split(lines[0], ',');
+    const std::vector<std::string> row = Split(lines[1], ',');
+    ASSERT_EQ(row.size(), header.size());
+    std::map<std::string, std::string> cell;
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      EXPECT_TRUE(cell.emplace(header[i], row[i]).second) << header[i] << " twice";
+    }
+    EXPECT_EQ(cell.size(), value.size() + 4) << "the number columns, and status and stage twice";
+    for (const auto& [name, v] : value) {
+      ASSERT_EQ(cell.count(name), 1u) << name << " missing";
+      EXPECT_EQ(std::strtod(cell[name].c_str(), nullptr), v) << name << ": " << cell[name];
+    }
+    EXPECT_EQ(cell["drogue.status"], "open");
+    EXPECT_EQ(cell["drogue.stage"], "3");
+    EXPECT_EQ(cell["main.status"], "inflating");
+    EXPECT_EQ(cell["main.stage"], "1");
+    ASSERT_GE(header.size(), 4u);
+    EXPECT_EQ(std::vector<std::string>(header.begin(), header.begin() + 4),
+              (std::vector<std::string>{"time_s", "north_m", "east_m", "altitude_m"}));
+    for (const std::string& chute : kChutes) {
+      const auto at = std::find(header.begin(), header.end(), chute + ".status");
+      ASSERT_LE(at + 8, header.end()) << chute;
+      std::vector<std::string> block;
+      for (const char* c : {".status", ".stage", ".drag_area_m2", ".canopy_force_N",
+                            ".riser_force_N", ".strain", ".speed_m_s", ".added_mass_kg"}) {
+        block.push_back(chute + c);
+      }
+      EXPECT_EQ(std::vector<std::string>(at, at + 8), block);
+    }
+    if (layout.geodetic) {
+      EXPECT_EQ(std::vector<std::string>(header.end() - 2, header.end()),
+                (std::vector<std::string>{"latitude_deg", "longitude_deg"}));
+    }
+  }
+}
+
+// The text itself, against an independent formatting: the header's columns, then in each row the
+// quantity each column's name says as std::to_chars' shortest form, the status names and stages,
+// commas, one line a row. The same bytes whatever the buffer's size (it is written out only
+// between rows) and however often it is flushed (a recording flushes every few rows).
 TEST(TimeHistoryCsv, RowsAreToCharsShortestTextWhateverTheBufferAndFlushes) {
   const std::vector<Sample> samples = RandomSamples(2000, true, false, 5);
-  std::string expected;
-  const std::vector<std::string> columns = CsvWriter::ColumnNames({"drogue", "main"}, true);
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    expected += columns[i] + (i + 1 < columns.size() ? "," : "\n");
-  }
-  for (Sample s : samples) {
-    const std::vector<double*> fields = Fields(s, true, false);
-    std::string row;
-    auto number = [&row](double v) {
-      char text[64];
-      row.append(text, std::to_chars(text, text + sizeof text, v).ptr);
-      row += ',';
-    };
-    for (std::size_t k = 0; k < 27; ++k) number(*fields[k]);
-    for (std::size_t p = 0; p < 2; ++p) {
-      row += std::string(CanopyStatusName(s.parachutes[p].status)) + "," +
-             std::to_string(s.parachutes[p].stage) + ",";
-      for (std::size_t k = 0; k < 6; ++k) number(*fields[27 + 6 * p + k]);
-    }
-    for (std::size_t k = 39; k < fields.size(); ++k) number(*fields[k]);
-    row.back() = '\n';
-    expected += row;
-  }
-  EXPECT_TRUE(ReadFile(WriteSamples("text", samples, true, false)) == expected);
+  const std::string text = ReadFile(WriteSamples("text", samples, true, false));
+  const std::vector<std::string> header = Split(text.substr(0, text.find('\n')), ',');
+  ASSERT_EQ(header.size(), 27u + 2 * (8 + 5));
+  const std::string expected = ExpectedText(header, samples, true, false);
+  EXPECT_TRUE(text == expected);
   // 1 byte asked: raised to three rows' worth, so the buffer is written out every row or two.
   EXPECT_TRUE(ReadFile(WriteSamples("text_small", samples, true, false, 1)) == expected);
   for (const std::size_t every : {1, 2, 3, 128}) {
