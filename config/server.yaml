@@ -24,3 +24,5 @@ limits:
   max_mission_yaml_bytes: 1048576
   max_queue_depth: 64                  # commands waiting on one session; beyond: RESOURCE_EXHAUSTED
   max_commands_per_s_per_client: 20000  # per client_id, bursts of twice that; 0: no limit (a lockstep client stepping as fast as it can sends about 10,000 STEPs a second)
+  max_run_samples: 0                    # output samples of one run (from CREATE or RESET) at most:
+                                        # the run then ends FINISHED (event run_limit); 0: no limit

@@ -120,11 +120,13 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
           c->max_queue_depth = Scalar<size_t>(path, l.second, field, "an integer");
         } else if (k == "max_commands_per_s_per_client") {
           c->max_commands_per_s_per_client = Scalar<double>(path, l.second, field, "a number");
+        } else if (k == "max_run_samples") {
+          c->max_run_samples = Scalar<long>(path, l.second, field, "an integer");
         } else {
           Fail(path, l.first, field,
                "unknown key; allowed: max_sessions, max_stream_rate_hz, min_time_scale, "
                "max_time_scale, max_mission_yaml_bytes, max_queue_depth, "
-               "max_commands_per_s_per_client");
+               "max_commands_per_s_per_client, max_run_samples");
         }
       }
     } else {
@@ -161,6 +163,9 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
   if (!(c.max_commands_per_s_per_client >= 0) || !std::isfinite(c.max_commands_per_s_per_client)) {
     fail("limits.max_commands_per_s_per_client", "allowed: a number >= 0 (0: no limit)");
   }
+  if (c.max_run_samples < 0) {
+    fail("limits.max_run_samples", "allowed: an integer >= 0 (0: no limit)");
+  }
   if (!(c.min_time_scale > 0) || !(c.max_time_scale >= c.min_time_scale)) {
     fail("limits.min_time_scale", "allowed: 0 < min_time_scale <= max_time_scale");
   }
@@ -177,6 +182,7 @@ session::ManagerOptions ToManagerOptions(const ServerConfig& c) {
   o.limits.max_stream_rate_hz = c.max_stream_rate_hz;
   o.limits.min_time_scale = c.min_time_scale;
   o.limits.max_time_scale = c.max_time_scale;
+  o.limits.max_run_samples = c.max_run_samples;
   o.worker_threads = c.scheduler_threads;
   o.bulk_threads = c.bulk_threads;
   o.bulk_nice = c.bulk_nice;

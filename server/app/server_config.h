@@ -30,6 +30,8 @@ struct ServerConfig {
   size_t max_mission_yaml_bytes = 1 << 20;
   size_t max_queue_depth = 64;
   double max_commands_per_s_per_client = 20000;
+  /// Output samples of one run at most (session::SessionLimits::max_run_samples); 0: no limit.
+  long max_run_samples = 0;
 };
 
 /// Largest server configuration file read (the shipped one is 2 KiB).

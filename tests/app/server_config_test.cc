@@ -1,11 +1,14 @@
-// Tests of server/app/server_config.cc: the shipped configuration, the folders an inline mission
-// may read from, ids that are not identifiers, and the scheduler's bulk threads.
+// Tests of server/app/server_config.cc: the shipped configuration (it documents every key), the
+// folders an inline mission may read from, ids that are not identifiers, the scheduler's bulk
+// threads and the limits.
 #include "app/server_config.h"
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "common/error.h"
@@ -49,6 +52,55 @@ TEST(ServerConfigTest, TheShippedConfigurationListsTheFoldersInlineMissionsMayRe
   EXPECT_EQ(fs::path(config.table_dirs[0]), fs::path(kSource + "/config/aero"));
   const session::ManagerOptions options = ToManagerOptions(config);
   EXPECT_EQ(options.table_dirs, config.table_dirs);
+}
+
+// The keys an "unknown key; allowed: a, b, c" message of the loader lists.
+std::vector<std::string> AllowedKeys(const std::string& message) {
+  const std::string marker = "allowed: ";
+  const size_t at = message.find(marker);
+  EXPECT_NE(at, std::string::npos) << message;
+  std::vector<std::string> keys;
+  if (at == std::string::npos) return keys;
+  std::stringstream list(message.substr(at + marker.size()));
+  std::string key;
+  while (std::getline(list, key, ',')) {
+    key.erase(0, key.find_first_not_of(' '));
+    keys.push_back(key);
+  }
+  return keys;
+}
+
+// config/server.yaml says it shows every key: each key the loader knows, at the top and under
+// `limits`, is in it.
+TEST(ServerConfigTest, TheShippedConfigurationDocumentsEveryKey) {
+  const YAML::Node shipped = YAML::LoadFile(kSource + "/config/server.yaml");
+  const std::vector<std::string> top = AllowedKeys(ErrorOf("no_such_key: 1\n"));
+  const std::vector<std::string> limits = AllowedKeys(ErrorOf("limits: {no_such_key: 1}\n"));
+  EXPECT_GE(top.size(), 13u);
+  EXPECT_GE(limits.size(), 8u);
+  for (const std::string& key : top) EXPECT_TRUE(shipped[key]) << key << " is not in the file";
+  for (const std::string& key : limits) {
+    EXPECT_TRUE(shipped["limits"][key]) << "limits." << key << " is not in the file";
+  }
+}
+
+TEST(ServerConfigTest, MaxRunSamplesReachesTheSessionsLimitsAndIsNotNegative) {
+  ServerConfig shipped;
+  LoadServerConfig(kSource + "/config/server.yaml", &shipped);
+  EXPECT_EQ(shipped.max_run_samples, ServerConfig{}.max_run_samples)
+      << "the file shows the default";
+  EXPECT_EQ(ToManagerOptions(shipped).limits.max_run_samples, 0) << "0: no limit";
+  const std::string path = ::testing::TempDir() + "/server_config_run_samples.yaml";
+  std::ofstream(path) << "limits:\n  max_run_samples: 500\n";
+  ServerConfig config;
+  LoadServerConfig(path, &config);
+  EXPECT_EQ(ToManagerOptions(config).limits.max_run_samples, 500);
+  const std::string negative = ErrorOf("limits: {max_run_samples: -1}\n");
+  EXPECT_NE(negative.find("limits.max_run_samples: allowed: an integer >= 0"), std::string::npos)
+      << negative;
+  const std::string fraction = ErrorOf("limits: {max_run_samples: 2.5}\n");
+  EXPECT_NE(fraction.find("limits.max_run_samples: expected an integer"), std::string::npos)
+      << fraction;
 }
 
 TEST(ServerConfigTest, TableDirsMustBeAListOfFolders) {
