@@ -12,6 +12,7 @@
 #include "common/error.h"
 #include "mission/mission_loader.h"
 #include "mission/mission_parameters.h"
+#include "mission/text_file.h"
 #include "sim/simulation.h"
 
 namespace parasim::app {
@@ -39,11 +40,13 @@ double AltitudeAt(const sim::Simulation& simulation, const std::string& event, b
 }  // namespace
 
 CalibrationSpec LoadCalibrationSpec(const std::string& path) {
+  // Only a regular file of bounded size is read (a folder, a FIFO or /dev/zero is refused before
+  // any byte is read), as a mission file is.
+  const std::string yaml_text =
+      mission::ReadRegularTextFile(path, kMaxCalibrationFileBytes, "calibration file");
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(FormatInputError(path, 0, "", "cannot read the file"));
+    root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
     throw InputError(FormatInputError(path, e.mark.line + 1, "", e.msg));
   }

@@ -19,6 +19,7 @@
 // applied) and its result belongs in that map (docs/calibration.md).
 #pragma once
 
+#include <cstddef>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -53,7 +54,11 @@ struct CalibrationResult {
   bool converged = false;
 };
 
-/// Reads a calibration file; throws parasim::InputError (file, line, field, allowed values).
+/// Largest calibration file read (the shipped ones are under 1 KiB).
+constexpr std::size_t kMaxCalibrationFileBytes = std::size_t{1} << 20;
+
+/// Reads a calibration file, a regular file of at most kMaxCalibrationFileBytes; throws
+/// parasim::InputError (file, line, field, allowed values).
 CalibrationSpec LoadCalibrationSpec(const std::string& path);
 
 /// Reads or sets a named parameter of a mission (names as above).

@@ -1,8 +1,12 @@
 #include "app/calibrate_command.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
 
 #include "common/error.h"
 #include "mission/mission_loader.h"
@@ -112,6 +116,43 @@ TEST(CalibrateTest, BadCalibrationFileNamesFileLineAndField) {
     EXPECT_NE(m.find("targets[0].paramter"), std::string::npos) << m;
     EXPECT_NE(m.find("allowed: event, altitude_m, parameter"), std::string::npos) << m;
   }
+}
+
+// The InputError message of LoadCalibrationSpec(path) ("" if it loads).
+std::string ErrorOf(const std::string& path) {
+  try {
+    LoadCalibrationSpec(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void ExpectContains(const std::string& message, std::initializer_list<std::string> fragments) {
+  for (const std::string& fragment : fragments) {
+    EXPECT_NE(message.find(fragment), std::string::npos) << "expected `" << fragment << "` in:\n"
+                                                         << message;
+  }
+}
+
+// Each would block or never end if read (a FIFO without a writer, /dev/zero): refused from its
+// type before a byte is read, as a mission file is, with the file's name.
+TEST(CalibrateTest, ACalibrationFileThatIsNotARegularFileIsNotRead) {
+  ExpectContains(ErrorOf("/dev/zero"), {"/dev/zero: is a character device",
+                                        "the calibration file must be a regular file"});
+  const std::filesystem::path dir = ::testing::TempDir() + "/calibrate_special";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "folder.yaml");
+  ExpectContains(ErrorOf((dir / "folder.yaml").string()),
+                 {(dir / "folder.yaml").string() + ": is a folder", "must be a regular file"});
+  const std::string fifo = (dir / "fifo.yaml").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);  // no writer: an open for reading would wait
+  ExpectContains(ErrorOf(fifo), {fifo + ": is a FIFO (named pipe)", "must be a regular file"});
+  const std::string huge = (dir / "huge.yaml").string();
+  std::ofstream(huge) << "mission: ard.yaml\n";
+  std::filesystem::resize_file(huge, kMaxCalibrationFileBytes + 1);  // sparse
+  ExpectContains(ErrorOf(huge), {huge + ": the calibration file is 1048577 bytes; at most 1 MiB"});
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

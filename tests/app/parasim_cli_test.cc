@@ -416,6 +416,27 @@ TEST(ParasimCliBadInput, EndlessOrSpecialFileAsMissionIsRefusedAtOnce) {
   ExpectIn(stdin_pipe, {"/dev/stdin: is a character device", "must be a regular file"});
 }
 
+// `parasim calibrate` reads its calibration file as `run` reads a mission: a folder, a FIFO or a
+// device is refused at once (exit 2) with the file's name, never read.
+TEST(ParasimCliBadInput, SpecialFileAsCalibrationFileIsRefusedAtOnce) {
+  const std::string dir = TempPath("issue15_calibration");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir + "/folder.yaml");
+  const Result folder = RunParasimWithin(10, "calibrate " + dir + "/folder.yaml");
+  EXPECT_EQ(folder.exit_code, 2) << folder.output;
+  ExpectIn(folder, {"is actually a directory: " + dir + "/folder.yaml"});
+  const std::string fifo = dir + "/fifo.yaml";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const Result pipe = RunParasimWithin(10, "calibrate " + fifo);
+  EXPECT_EQ(pipe.exit_code, 2) << pipe.output;
+  ExpectIn(pipe,
+           {fifo + ": is a FIFO (named pipe)", "the calibration file must be a regular file"});
+  const Result zero = RunParasimWithin(10, "calibrate /dev/zero");
+  EXPECT_EQ(zero.exit_code, 2) << zero.output;
+  ExpectIn(zero, {"/dev/zero: is a character device", "must be a regular file"});
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ParasimCliBadInput, OversizedMissionNamesTheLimit) {
   const std::string path = TempPath("issue12_huge.yaml");
   std::ofstream(path) << ReadFile(Ballistic());
