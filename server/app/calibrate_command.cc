@@ -26,6 +26,13 @@ int LineOf(const YAML::Node& node) { return node.Mark().is_null() ? 0 : node.Mar
   throw InputError(FormatInputError(file, LineOf(node), field, what));
 }
 
+// A key of a map: a name (YAML also allows a list or a map as a key, which no field is).
+std::string Key(const std::string& file, const YAML::Node& key, const std::string& parent) {
+  if (key.IsScalar()) return key.Scalar();
+  const char* got = key.IsMap() ? "a map" : key.IsSequence() ? "a list" : "an empty key";
+  Fail(file, key, parent, std::string("keys must be names, got ") + got);
+}
+
 double AltitudeAt(const sim::Simulation& simulation, const std::string& event, bool* found) {
   for (const sim::EventRecord& e : simulation.events()) {
     if (e.name == event) {
@@ -64,7 +71,7 @@ CalibrationSpec LoadCalibrationSpec(const std::string& path) {
     return node.as<std::string>();
   };
   for (const auto& item : root) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = Key(path, item.first, "");
     const YAML::Node& value = item.second;
     if (key == "mission") {
       const std::filesystem::path p(text(value, key));
@@ -83,8 +90,12 @@ CalibrationSpec LoadCalibrationSpec(const std::string& path) {
       spec.tolerance_m = number(value, key);
       if (!(spec.tolerance_m > 0)) Fail(path, value, key, "must be > 0");
     } else if (key == "max_sweeps") {
-      spec.max_sweeps = static_cast<int>(number(value, key));
-      if (spec.max_sweeps < 1) Fail(path, value, key, "must be >= 1");
+      // Checked before the conversion: a double beyond int's range does not convert.
+      const double sweeps = number(value, key);
+      if (!(sweeps >= 1 && sweeps <= 1000) || sweeps != std::floor(sweeps)) {
+        Fail(path, value, key, "must be an integer from 1 to 1000");
+      }
+      spec.max_sweeps = static_cast<int>(sweeps);
     } else if (key == "targets") {
       if (!value.IsSequence()) Fail(path, value, key, "expected a list");
       for (size_t i = 0; i < value.size(); ++i) {
@@ -93,7 +104,7 @@ CalibrationSpec LoadCalibrationSpec(const std::string& path) {
         if (!t.IsMap()) Fail(path, t, field, "expected a map with event, altitude_m, parameter");
         CalibrationTarget target;
         for (const auto& kv : t) {
-          const std::string k = kv.first.as<std::string>();
+          const std::string k = Key(path, kv.first, field);
           if (k == "event") {
             target.event = text(kv.second, field + ".event");
           } else if (k == "altitude_m") {

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <sstream>
+#include <utility>
 
 #include "common/error.h"
 #include "mission/mission_loader.h"
@@ -153,6 +155,32 @@ TEST(CalibrateTest, ACalibrationFileThatIsNotARegularFileIsNotRead) {
   std::filesystem::resize_file(huge, kMaxCalibrationFileBytes + 1);  // sparse
   ExpectContains(ErrorOf(huge), {huge + ": the calibration file is 1048577 bytes; at most 1 MiB"});
   std::filesystem::remove_all(dir);
+}
+
+// Keys that are no names, and a sweep count that is no int, are bad input (exit code 2) with the
+// line, not an abort from yaml-cpp's conversion or an undefined one.
+TEST(CalibrateTest, KeysThatAreNoNamesAndSweepsBeyondTheRangeAreBadInput) {
+  const std::string path = ::testing::TempDir() + "/calibrate_keys.yaml";
+  auto run = [&](const std::string& yaml) {
+    std::ofstream(path) << yaml;
+    std::ostringstream out, err;
+    const int code = RunCalibrate(path, out, err);
+    return std::make_pair(code, err.str());
+  };
+  const auto [map_code, map_key] = run("mission: ard.yaml\n{a: 1}: 2\n");
+  EXPECT_EQ(map_code, 2);
+  ExpectContains(map_key, {"calibrate_keys.yaml:2: keys must be names, got a map"});
+  const auto [list_code, list_key] =
+      run("mission: ard.yaml\ntargets:\n  - event: x\n    ? [p]\n    : 1\n");
+  EXPECT_EQ(list_code, 2);
+  ExpectContains(list_key, {"calibrate_keys.yaml:4: targets[0]: keys must be names, got a list"});
+  for (const char* sweeps : {"1e30", "0", "2.5", "-3"}) {
+    const auto [code, message] =
+        run(std::string("mission: ard.yaml\nmax_sweeps: ") + sweeps + "\n");
+    EXPECT_EQ(code, 2) << sweeps;
+    ExpectContains(message,
+                   {"calibrate_keys.yaml:2: max_sweeps: must be an integer from 1 to 1000"});
+  }
 }
 
 }  // namespace
