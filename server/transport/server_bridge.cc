@@ -149,6 +149,10 @@ struct ServerBridge::Impl {
   // Validates and queues: the command runs on its session's worker, and the reply is written
   // when it completes, so that no command holds this thread.
   void Handle(const idl::Command& command) {
+    // First: a command addressed to another server (one whose writer reaches several servers'
+    // partitions) is that server's to answer, even when it is malformed; every server on the
+    // domain answering it with an error would bury the one reply that counts.
+    if (command.server_id().to_string() != options.server_id) return;
     auto reply = std::make_shared<idl::Reply>();
     reply->request_id(command.request_id());
     reply->client_id(command.client_id());
@@ -162,9 +166,6 @@ struct ServerBridge::Impl {
       WriteReply(*reply);
       ++commands_served;
       return;
-    }
-    if (command.server_id().to_string() != options.server_id) {
-      return;  // addressed to another server sharing the partition pattern
     }
     session::CommandRequest queued = *request;
     queued.client_id = command.client_id().to_string();

@@ -8,10 +8,19 @@
 // With kind `malformed` it first writes COUNT payloads that are no Command at all (a bad CDR
 // encapsulation, a sample cut short, as a buggy or hostile peer might), then one LIST, and
 // prints the replies as above: the LIST must be answered.
+// With kind `misaddressed OTHER_ID` its writer and reader sit in the partitions of both servers,
+// SERVER_ID's and OTHER_ID's, so that each server receives every command: it writes COUNT
+// commands addressed to SERVER_ID that no server can run (a number that is not finite), then
+// a LIST to each server, and prints every reply it gets until both LISTs are answered, one a line:
+//   REPLY <server_id> <request_id> <code>
+// A server answers in the order it takes the commands, so once its LIST is answered, any reply
+// it gave to the commands before has arrived.
 //
-//   command_flood DOMAIN SERVER_ID CLIENT_ID COUNT [list|get SESSION|health|malformed]
+//   command_flood DOMAIN SERVER_ID CLIENT_ID COUNT [list|get SESSION|health|malformed|
+//                                                   misaddressed OTHER_ID]
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -117,7 +126,10 @@ int Run(int argc, char** argv) {
     participant.AddTopic("parasim_command", std::make_unique<RawCommandType>());
   const transport::ParasimTopics topics = transport::AddParasimTopics(participant);
   const std::string partition = std::string(parasim::kKeyRoot) + "/" + server_id;
-  dds::Subscriber* subscriber = participant.CreateSubscriber({partition});
+  std::vector<std::string> partitions = {partition};
+  const std::string other_id = kind == "misaddressed" ? session : "";
+  if (!other_id.empty()) partitions.push_back(std::string(parasim::kKeyRoot) + "/" + other_id);
+  dds::Subscriber* subscriber = participant.CreateSubscriber(partitions);
   dds::DataReader* replies = participant.CreateReader(
       subscriber, topics.reply, transport::ReaderProfile(transport::Role::kReply),
       [](dds::DataReaderQos& qos) {
@@ -126,7 +138,7 @@ int Run(int argc, char** argv) {
         qos.resource_limits().max_samples = 0;
         qos.resource_limits().max_samples_per_instance = 0;
       });
-  dds::Publisher* publisher = participant.CreatePublisher({partition});
+  dds::Publisher* publisher = participant.CreatePublisher(partitions);
   dds::DataWriter* commands = participant.CreateWriter(
       publisher, topics.command, transport::WriterProfile(transport::Role::kCommand));
 
@@ -137,7 +149,8 @@ int Run(int argc, char** argv) {
     dds::SubscriptionMatchedStatus sub;
     commands->get_publication_matched_status(pub);
     replies->get_subscription_matched_status(sub);
-    if (pub.current_count > 0 && sub.current_count > 0) break;
+    const int servers = static_cast<int>(partitions.size());
+    if (pub.current_count >= servers && sub.current_count >= servers) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
 
@@ -166,6 +179,42 @@ int Run(int argc, char** argv) {
     }
     std::fprintf(stderr, "command_flood: no ServerHealth within 10 s\n");
     return 1;
+  }
+
+  if (kind == "misaddressed") {
+    auto command = [&](const std::string& to, const std::string& request_id, double time_scale) {
+      idl::Command c;
+      c.request_id(request_id);
+      c.client_id(client_id);
+      c.server_id(to);
+      c.kind(idl::LIST);
+      c.time_scale(time_scale);
+      if (!commands->write(&c))
+        std::fprintf(stderr, "command_flood: %s not written\n", request_id.c_str());
+    };
+    for (long i = 0; i < count; ++i) {
+      command(server_id, client_id + "-bad-" + std::to_string(i), std::nan(""));
+    }
+    command(server_id, client_id + "-list-" + server_id, 0);
+    command(other_id, client_id + "-list-" + other_id, 0);
+    std::set<std::string> lists;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (lists.size() < 2 && std::chrono::steady_clock::now() < until) {
+      idl::Reply reply;
+      dds::SampleInfo info;
+      bool any = false;
+      while (replies->take_next_sample(&reply, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data || reply.client_id().to_string() != client_id) continue;
+        any = true;
+        const std::string request = reply.request_id().to_string();
+        if (request.find("-list-") != std::string::npos) lists.insert(request);
+        std::printf("REPLY %s %s %d\n", reply.server_id().c_str(), request.c_str(),
+                    static_cast<int>(reply.code()));
+      }
+      if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::fflush(stdout);
+    return lists.size() == 2 ? 0 : 1;
   }
 
   long sent = 0, retries = 0;

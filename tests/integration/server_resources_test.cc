@@ -184,6 +184,54 @@ TEST_F(ServerResourcesTest, PayloadsThatAreNoCommandAreDroppedAndTheServerServes
   EXPECT_TRUE(list->ok()) << list->message;
 }
 
+// Two servers on one domain, and a peer whose writer reaches both (its publisher in both
+// servers' partitions): commands addressed to the fixture's server that no server can run are
+// answered by that server alone, with their error; the other server ignores them silently and
+// answers only the LIST addressed to it.
+TEST_F(ServerResourcesTest, ACommandForAnotherServerIsIgnoredEvenWhenMalformed) {
+  const std::string other_id = id_ + "b";
+  testing::Process other({kServerExe, "--loopback", "--domain", std::to_string(domain_),
+                          "--server-id", other_id, "--log-level", "warn", "--data-dir", ""},
+                         ::testing::TempDir() + "/parasim_res_" + other_id + ".log");
+  {
+    client::ClientOptions o;
+    o.domain_id = domain_;
+    o.server_id = other_id;
+    o.loopback_only = true;
+    o.client_id = "res-other-" + std::to_string(getpid());
+    client::Client other_client(o);
+    ASSERT_TRUE(other_client.WaitForServer(20s).ok()) << other.Log();
+  }
+  constexpr int kBad = 3;
+  const std::string log = ::testing::TempDir() + "/parasim_flood_" + id_ + "_misaddressed.log";
+  testing::Process flood({kFloodExe, std::to_string(domain_), id_, "misaddressed",
+                          std::to_string(kBad), "misaddressed", other_id},
+                         log);
+  ASSERT_EQ(flood.Wait(90s), std::optional<int>(0)) << flood.Log();
+  std::map<std::string, std::map<std::string, int>> replies;  // server, request: code
+  std::istringstream in(flood.Log());
+  std::string word, server, request;
+  int code = 0;
+  while (in >> word) {
+    if (word != "REPLY") continue;
+    in >> server >> request >> code;
+    EXPECT_TRUE(replies[server].emplace(request, code).second) << server << " " << request;
+  }
+  ASSERT_EQ(replies[id_].size(), kBad + 1u) << flood.Log();
+  for (int i = 0; i < kBad; ++i) {
+    EXPECT_EQ(replies[id_]["misaddressed-bad-" + std::to_string(i)],
+              static_cast<int>(StatusCode::kInvalidArgument))
+        << flood.Log();
+  }
+  EXPECT_EQ(replies[id_]["misaddressed-list-" + id_], static_cast<int>(StatusCode::kOk));
+  EXPECT_EQ(replies[other_id], (std::map<std::string, int>{{"misaddressed-list-" + other_id,
+                                                            static_cast<int>(StatusCode::kOk)}}))
+      << "the other server answers its own LIST only\n"
+      << flood.Log();
+  other.Terminate();
+  EXPECT_EQ(other.Wait(20s), std::optional<int>(0)) << other.Log();
+}
+
 TEST_F(ServerResourcesTest, CreateRunDeleteChurnKeepsMemoryFlat) {
   // $PARASIM_CHURN_CYCLES sets the measured cycles (10,000 for the figure in README).
   const char* env = std::getenv("PARASIM_CHURN_CYCLES");
