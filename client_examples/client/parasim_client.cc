@@ -1435,33 +1435,33 @@ bool NotNewer(const Sample& older, const Sample& newer) {
   return std::tie(older.run, older.seq) <= std::tie(newer.run, newer.seq);
 }
 
-// A handler for a stream only if it has a reader.
+// The handler of `sub`'s pulled stream `stream` (the member `pull`), or an empty one if there is
+// no subscription, the stream is not pulled, or it has no reader.
 template <typename Sample>
-PullHandler<Sample> HandlerIf(const std::shared_ptr<typename PullHandler<Sample>::Impl>& impl,
-                              const detail::SubscriptionPlan& plan, Stream stream) {
-  if (!impl || std::find(plan.streams.begin(), plan.streams.end(), stream) == plan.streams.end()) {
+PullHandler<Sample> HandlerIf(
+    const Subscription::Impl* sub,
+    std::shared_ptr<typename PullHandler<Sample>::Impl> Subscription::Impl::*pull, Stream stream) {
+  if (sub == nullptr || !(sub->*pull)) return PullHandler<Sample>();
+  const std::vector<Stream>& streams = sub->plan.streams;
+  if (std::find(streams.begin(), streams.end(), stream) == streams.end()) {
     return PullHandler<Sample>();
   }
-  return PullHandler<Sample>(impl);
+  return PullHandler<Sample>(sub->*pull);
 }
 
 }  // namespace
 
 PullHandler<StateSample> Subscription::states() const {
-  return impl_ ? HandlerIf<StateSample>(impl_->state_pull, impl_->plan, Stream::kState)
-               : PullHandler<StateSample>();
+  return HandlerIf<StateSample>(impl_.get(), &Impl::state_pull, Stream::kState);
 }
 PullHandler<EventSample> Subscription::events() const {
-  return impl_ ? HandlerIf<EventSample>(impl_->event_pull, impl_->plan, Stream::kEvents)
-               : PullHandler<EventSample>();
+  return HandlerIf<EventSample>(impl_.get(), &Impl::event_pull, Stream::kEvents);
 }
 PullHandler<SessionInfoSample> Subscription::infos() const {
-  return impl_ ? HandlerIf<SessionInfoSample>(impl_->info_pull, impl_->plan, Stream::kInfo)
-               : PullHandler<SessionInfoSample>();
+  return HandlerIf<SessionInfoSample>(impl_.get(), &Impl::info_pull, Stream::kInfo);
 }
 PullHandler<ServerInfoSample> Subscription::server_infos() const {
-  return impl_ ? HandlerIf<ServerInfoSample>(impl_->server_pull, impl_->plan, Stream::kServerInfo)
-               : PullHandler<ServerInfoSample>();
+  return HandlerIf<ServerInfoSample>(impl_.get(), &Impl::server_pull, Stream::kServerInfo);
 }
 
 // =============================================================================================

@@ -125,6 +125,20 @@ TEST(SampleFilterTest, MatchesZenohSemanticsWherePartitionsOverAccept) {
   EXPECT_FALSE(SampleMatches(KeyExpr("parasim/**"), "srv1", "", Stream::kState));
 }
 
+// A default-constructed (or moved-from) Subscription has no streams: each of its pull handlers is
+// the empty one, inactive and holding nothing.
+TEST(SubscriptionTest, AnInactiveSubscriptionsPullHandlersAreEmpty) {
+  Subscription none;
+  EXPECT_FALSE(none.active());
+  EXPECT_FALSE(none.states().active());
+  EXPECT_FALSE(none.events().active());
+  EXPECT_FALSE(none.infos().active());
+  EXPECT_FALSE(none.server_infos().active());
+  EXPECT_EQ(none.states().size(), 0u);
+  EXPECT_FALSE(none.states().TryPop().has_value());
+  EXPECT_TRUE(none.streams().empty());
+}
+
 TEST(ClientNamesTest, EnumeratorNamesAndClockModeParsing) {
   EXPECT_STREQ(ToString(ClockMode::kLockstep), "LOCKSTEP");
   EXPECT_STREQ(ToString(SessionStatus::kFaulted), "FAULTED");
