@@ -1,8 +1,14 @@
 #include "app/calibrate_command.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <sstream>
+#include <utility>
 
 #include "common/error.h"
 #include "mission/mission_loader.h"
@@ -111,6 +117,69 @@ TEST(CalibrateTest, BadCalibrationFileNamesFileLineAndField) {
     EXPECT_NE(m.find("bad_calibration.yaml:3"), std::string::npos) << m;
     EXPECT_NE(m.find("targets[0].paramter"), std::string::npos) << m;
     EXPECT_NE(m.find("allowed: event, altitude_m, parameter"), std::string::npos) << m;
+  }
+}
+
+// The InputError message of LoadCalibrationSpec(path) ("" if it loads).
+std::string ErrorOf(const std::string& path) {
+  try {
+    LoadCalibrationSpec(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void ExpectContains(const std::string& message, std::initializer_list<std::string> fragments) {
+  for (const std::string& fragment : fragments) {
+    EXPECT_NE(message.find(fragment), std::string::npos) << "expected `" << fragment << "` in:\n"
+                                                         << message;
+  }
+}
+
+// Each would block or never end if read (a FIFO without a writer, /dev/zero): refused from its
+// type before a byte is read, as a mission file is, with the file's name.
+TEST(CalibrateTest, ACalibrationFileThatIsNotARegularFileIsNotRead) {
+  ExpectContains(ErrorOf("/dev/zero"), {"/dev/zero: is a character device",
+                                        "the calibration file must be a regular file"});
+  const std::filesystem::path dir = ::testing::TempDir() + "/calibrate_special";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "folder.yaml");
+  ExpectContains(ErrorOf((dir / "folder.yaml").string()),
+                 {(dir / "folder.yaml").string() + ": is a folder", "must be a regular file"});
+  const std::string fifo = (dir / "fifo.yaml").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);  // no writer: an open for reading would wait
+  ExpectContains(ErrorOf(fifo), {fifo + ": is a FIFO (named pipe)", "must be a regular file"});
+  const std::string huge = (dir / "huge.yaml").string();
+  std::ofstream(huge) << "mission: ard.yaml\n";
+  std::filesystem::resize_file(huge, kMaxCalibrationFileBytes + 1);  // sparse
+  ExpectContains(ErrorOf(huge), {huge + ": the calibration file is 1048577 bytes; at most 1 MiB"});
+  std::filesystem::remove_all(dir);
+}
+
+// Keys that are no names, and a sweep count that is no int, are bad input (exit code 2) with the
+// line, not an abort from yaml-cpp's conversion or an undefined one.
+TEST(CalibrateTest, KeysThatAreNoNamesAndSweepsBeyondTheRangeAreBadInput) {
+  const std::string path = ::testing::TempDir() + "/calibrate_keys.yaml";
+  auto run = [&](const std::string& yaml) {
+    std::ofstream(path) << yaml;
+    std::ostringstream out, err;
+    const int code = RunCalibrate(path, out, err);
+    return std::make_pair(code, err.str());
+  };
+  const auto [map_code, map_key] = run("mission: ard.yaml\n{a: 1}: 2\n");
+  EXPECT_EQ(map_code, 2);
+  ExpectContains(map_key, {"calibrate_keys.yaml:2: keys must be names, got a map"});
+  const auto [list_code, list_key] =
+      run("mission: ard.yaml\ntargets:\n  - event: x\n    ? [p]\n    : 1\n");
+  EXPECT_EQ(list_code, 2);
+  ExpectContains(list_key, {"calibrate_keys.yaml:4: targets[0]: keys must be names, got a list"});
+  for (const char* sweeps : {"1e30", "0", "2.5", "-3"}) {
+    const auto [code, message] =
+        run(std::string("mission: ard.yaml\nmax_sweeps: ") + sweeps + "\n");
+    EXPECT_EQ(code, 2) << sweeps;
+    ExpectContains(message,
+                   {"calibrate_keys.yaml:2: max_sweeps: must be an integer from 1 to 1000"});
   }
 }
 
