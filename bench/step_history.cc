@@ -17,6 +17,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -50,8 +51,10 @@ std::vector<std::string> ComponentNames(sim::ModelKind model, const mission::Mis
                                     "e1", "e2", "e3", "north", "east", "down", "path"};
   for (const mission::Parachute& p : m.parachutes) {
     if (model == sim::ModelKind::kSm1) {
-      names.push_back(p.name + ".separation");
-      names.push_back(p.name + ".speed");
+      // Sm1StateLayout: separation, speed, then the riser's direction (3).
+      for (const char* c : {"separation", "speed", "riser_n", "riser_e", "riser_d"}) {
+        names.push_back(p.name + "." + c);
+      }
       continue;
     }
     for (const char* c : {"x_c", "y_c", "z_c", "u_c", "v_c", "w_c", "e0_c", "e1_c", "e2_c", "e3_c",
@@ -215,6 +218,11 @@ int main(int argc, char** argv) {
       if (!linearised) {
         auto made = sim::MakeDescentModel(model, running->mission());
         if (made.ok()) linearised = std::move(made).value();
+      }
+      if (linearised && static_cast<size_t>(linearised->size()) != names.size()) {
+        std::fprintf(stderr, "component names (%zu) do not match the state (%d): fix ComponentNames\n",
+                     names.size(), linearised->size());
+        std::exit(1);
       }
       if (linearised) {
         const std::vector<double> y(integrator.y(), integrator.y() + integrator.size());
