@@ -44,6 +44,7 @@
 #include "transport/dds_error.h"
 #include "transport/fastdds_log.h"
 #include "transport/participant.h"
+#include "transport/key_expr_filter.h"
 #include "transport/qos.h"
 #include "transport/reply_filter.h"
 #include "transport/topics.h"
@@ -125,6 +126,9 @@ std::string ReaderProfileFor(Stream stream, bool best_effort_state) {
 struct SampleKey {
   std::string server_id;
   std::string session_id;
+  bool operator<(const SampleKey& o) const {
+    return std::tie(server_id, session_id) < std::tie(o.server_id, o.session_id);
+  }
 };
 
 // "parasim/<server>/<session>/<stream>", or "parasim/<server>/server": the key_expr() of a
@@ -317,6 +321,7 @@ struct Client::Impl {
 
   // Participant entity creation and deletion (transport::Participant is not thread-safe).
   std::mutex dds_mutex;
+  std::uint64_t filtered_topic_count = 0;  // names each subscription's filtered topics; dds_mutex
   std::unique_ptr<transport::Participant> participant;
   transport::ParasimTopics topics;
   // The reply topic seen through the filter client_id = '<client_id>': every reply reader of this
@@ -977,8 +982,10 @@ struct Subscription::Impl : std::enable_shared_from_this<Subscription::Impl> {
     dds::DataReader* reader = nullptr;
     std::size_t queue_depth = 1;  // callback queue bound per key: the reader's history depth
     std::map<dds::InstanceHandle_t, SampleKey> instances;  // instance -> key of its samples
-    std::map<dds::InstanceHandle_t, SampleKey> writers;    // publication -> key of its last sample
-    std::set<dds::InstanceHandle_t> lost;                  // writers reported not alive
+    // publication -> the keys of the samples it delivered (one writer carries every session of
+    // its server: a writer that dies is reported once for each of them)
+    std::map<dds::InstanceHandle_t, std::set<SampleKey>> writers;
+    std::set<dds::InstanceHandle_t> lost;  // writers reported not alive
   };
   using Delivery = std::variant<StateSample, EventSample, SessionInfoSample, ServerInfoSample,
                                 SessionGone, WriterLiveliness>;
@@ -1032,6 +1039,7 @@ struct Subscription::Impl : std::enable_shared_from_this<Subscription::Impl> {
 
   // Created by Start, deleted by Stop; read by the intake thread only while registered.
   dds::Subscriber* subscriber = nullptr;
+  std::vector<dds::ContentFilteredTopic*> filtered_topics;  // deleted after `subscriber`
   std::vector<Reader> readers;
   std::map<std::string, double> next_due;  // max_state_rate_hz: session -> next sim time due
 
@@ -1060,14 +1068,27 @@ void Subscription::Impl::Start() {
       Reader r;
       r.stream = stream;
       const int depth = stream == Stream::kState ? std::max(1, options.state_history_depth) : 0;
-      r.reader = client->participant->CreateReader(
-          subscriber, TopicFor(client->topics, stream),
-          ReaderProfileFor(stream, options.best_effort_state), [depth](dds::DataReaderQos& qos) {
-            if (depth > 1) {
-              qos.history().depth = depth;
-              qos.resource_limits().max_samples_per_instance = depth;
-            }
-          });
+      auto adjust = [depth](dds::DataReaderQos& qos) {
+        if (depth > 1) {
+          qos.history().depth = depth;
+          qos.resource_limits().max_samples_per_instance = depth;
+        }
+      };
+      const std::string profile = ReaderProfileFor(stream, options.best_effort_state);
+      if (std::find(plan.filtered.begin(), plan.filtered.end(), stream) != plan.filtered.end()) {
+        // The server's writer evaluates the key expression and sends this reader only the
+        // sessions it wants (transport/key_expr_filter.h). Key expressions hold no quote.
+        dds::ContentFilteredTopic* topic = client->participant->AddContentFilteredTopic(
+            std::string(detail::TopicOf(stream).topic) + "_where_" +
+                std::to_string(client->filtered_topic_count++),
+            TopicFor(client->topics, stream), transport::kKeyExprFilterExpression,
+            {"'" + plan.pattern.str() + "'"}, transport::kKeyExprFilterClass);
+        filtered_topics.push_back(topic);
+        r.reader = client->participant->CreateReader(subscriber, topic, profile, adjust);
+      } else {
+        r.reader = client->participant->CreateReader(subscriber, TopicFor(client->topics, stream),
+                                                     profile, adjust);
+      }
       // A busy callback holds as many samples per key as the reader would have.
       const dds::DataReaderQos qos = r.reader->get_qos();
       r.queue_depth = qos.history().kind == dds::KEEP_LAST_HISTORY_QOS
@@ -1100,10 +1121,14 @@ void Subscription::Impl::Stop() {
     std::lock_guard<std::mutex> lock(client->dds_mutex);
     try {
       client->participant->DestroySubscriber(subscriber);  // and its readers
+      for (dds::ContentFilteredTopic* topic : filtered_topics) {
+        client->participant->DestroyContentFilteredTopic(topic);
+      }
     } catch (const transport::DdsError& e) {
       std::fprintf(stderr, "parasim_client: %s\n", e.what());
     }
     subscriber = nullptr;
+    filtered_topics.clear();
   }
   readers.clear();
 }
@@ -1190,7 +1215,7 @@ void Subscription::Impl::Drain(Reader& r) {
     }
     ++received;
     SampleKey key{sample.server_id().to_string(), SessionIdOf(sample)};
-    r.writers[info.publication_handle] = key;
+    r.writers[info.publication_handle].insert(key);
     r.lost.erase(info.publication_handle);
     r.instances[info.instance_handle] = key;
     if (!detail::SampleMatches(plan.pattern, key.server_id, key.session_id, r.stream)) continue;
@@ -1283,10 +1308,10 @@ void Subscription::Impl::Report(Reader& r, const dds::InstanceHandle_t& writer, 
     r.lost.insert(writer);
   }
   if (!callbacks.on_liveliness) return;
-  if (!detail::SampleMatches(plan.pattern, it->second.server_id, it->second.session_id, r.stream)) {
-    return;
+  for (const SampleKey& key : it->second) {
+    if (!detail::SampleMatches(plan.pattern, key.server_id, key.session_id, r.stream)) continue;
+    Enqueue("", WriterLiveliness{key.server_id, key.session_id, r.stream, alive}, 0);
   }
-  Enqueue("", WriterLiveliness{it->second.server_id, it->second.session_id, r.stream, alive}, 0);
 }
 
 void Subscription::Impl::Enqueue(std::string key, Delivery delivery, std::size_t bound) {
@@ -1657,6 +1682,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
       while (events_reader->take_next_sample(&ev, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
         EventSample out = detail::FromIdl(ev);
+        last_news = Clock::now();  // a server's held events come one after the other
         if (!detail::SampleMatches(pattern, out.server_id, out.session_id, Stream::kEvents)) {
           continue;
         }
@@ -1700,7 +1726,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
                        impl_->Send(*link, Request(CommandKind::kList, ""), deadline, timeout));
   }
   std::map<Key, SessionInfoSample> sessions;
-  std::size_t event_sessions = 0;
+  std::set<std::string> event_servers;  // servers with a matching session: one events writer each
   std::vector<std::pair<std::string, StatusOr<Impl::Outgoing>>> gets;
   for (auto& [server, out] : lists) {
     if (!out.ok()) {
@@ -1718,7 +1744,9 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
       if (detail::SampleMatches(pattern, server, session, Stream::kInfo)) {
         sessions[Key{server, session}] = info;
       }
-      if (detail::SampleMatches(pattern, server, session, Stream::kEvents)) ++event_sessions;
+      if (detail::SampleMatches(pattern, server, session, Stream::kEvents)) {
+        event_servers.insert(server);
+      }
       // 3. GET every live session whose state is wanted.
       if (wants(Stream::kState) &&
           detail::SampleMatches(pattern, server, session, Stream::kState)) {
@@ -1757,10 +1785,11 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
     }
     return true;
   };
-  // One event writer per live session (its publisher holds the session's three writers).
+  // One event writer per server, carrying every session's events.
   auto events_done = [&] {
-    return events_reader == nullptr || (events_matched >= static_cast<int>(event_sessions) &&
-                                        Clock::now() - last_news >= kEventsQuiet);
+    return events_reader == nullptr ||
+           (events_matched >= static_cast<int>(event_servers.size()) &&
+            Clock::now() - last_news >= kEventsQuiet);
   };
   // The streamed copy of each catalog entry: usually here already (the answers came after it);
   // waited for at most 200 ms, else the reply's copy is returned.

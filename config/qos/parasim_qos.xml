@@ -22,6 +22,14 @@
              peer: Fast DDS' default of 4 leaves processes with ids of 4 and more unable to find
              each other (many servers and clients on one host, parallel tests). -->
         <maxInitialPeersRange>32</maxInitialPeersRange>
+        <!-- Socket buffers of 4 MiB instead of the system's default (212992 bytes on Debian 12):
+             a server's state writer sends the samples of many sessions in datagrams of up to
+             64 KB, and a display that falls behind for a few milliseconds (a busy core) lost
+             whole datagrams at 200 sessions (about 200 a second, "RcvbufErrors" in
+             /proc/net/snmp). The kernel caps both at net.core.rmem_max / wmem_max (4 MiB here)
+             and takes the memory only as data waits. -->
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -35,6 +43,10 @@
     <participant profile_name="parasim.participant">
       <rtps>
         <name>parasim</name>
+        <!-- The builtin transports' socket buffers, for the same reason as the loopback
+             transport's below. -->
+        <sendSocketBufferSize>4194304</sendSocketBufferSize>
+        <listenSocketBufferSize>4194304</listenSocketBufferSize>
       </rtps>
     </participant>
 
@@ -113,6 +125,13 @@
              and one display: 20 % fewer datagrams without). The periodic heartbeat below
              still repairs a lost last sample. -->
         <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
+        <!-- One writer carries every session of a server. Asynchronous: write() only adds the
+             sample to the history, and Fast DDS' sending thread puts the samples that are
+             waiting when it runs into one datagram (up to 64 KB), instead of one datagram per
+             sample sent from the simulation's worker. -->
+        <publishMode>
+          <kind>ASYNCHRONOUS</kind>
+        </publishMode>
       </qos>
       <times>
         <heartbeatPeriod>

@@ -1,6 +1,7 @@
 #include "common/key_expr.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <stdexcept>
 #include <utility>
 
@@ -134,26 +135,6 @@ bool IncludeLevels(const std::vector<std::string>& a, const std::vector<std::str
   return true;
 }
 
-// fnmatch pattern (no FNM_PATHNAME) accepting at least every key of `levels[0, count)`.
-std::string ToFnmatch(const std::vector<std::string>& levels, std::size_t count) {
-  std::string out;
-  bool skip_separator = false;
-  for (std::size_t i = 0; i < count; ++i) {
-    const std::string& level = levels[i];
-    if (level == kDoubleWild) {
-      // '**' may stand for no level at all: glue its '*' to the previous level ("a/**/b" ->
-      // "a*/b"), or for a leading '**' to the next one ("**/b" -> "*b").
-      if (out.empty() || out.back() != '*') out += '*';
-      skip_separator = (i == 0);
-      continue;
-    }
-    if (i > 0 && !skip_separator) out += '/';
-    skip_separator = false;
-    out += level;  // a chunk has no fnmatch special characters; '*' stays '*'
-  }
-  return out;
-}
-
 }  // namespace
 
 StatusOr<KeyExpr> KeyExpr::Parse(std::string_view text) {
@@ -241,37 +222,71 @@ bool Matches(const KeyExpr& pattern, const KeyExpr& key) {
   return IntersectLevels(pattern.levels(), key.levels());
 }
 
+bool MatchesLevels(const KeyExpr& pattern, const std::string_view* key, std::size_t count) {
+  // The set of key positions the pattern's levels so far can end at, as bits: no allocation, for
+  // per-sample filters. Keys longer than 63 levels cannot exist (255 characters at most).
+  if (count == 0 || count > 63) return false;
+  const std::uint64_t all =
+      count == 63 ? ~std::uint64_t{0} : (std::uint64_t{1} << (count + 1)) - 1;
+  std::uint64_t at = 1;  // position 0
+  for (const std::string& level : pattern.levels()) {
+    if (level == kDoubleWild) {
+      // Any number of levels: every position from the lowest reached on.
+      at = at == 0 ? 0 : all & ~((at & (~at + 1)) - 1);
+    } else if (level == kSingleWild) {
+      at = (at << 1) & all;
+    } else {
+      std::uint64_t next = 0;
+      for (std::size_t j = 0; j < count; ++j) {
+        if ((at >> j & 1) != 0 && key[j] == level) next |= std::uint64_t{1} << (j + 1);
+      }
+      at = next;
+    }
+    if (at == 0) return false;
+  }
+  return (at >> count & 1) != 0;
+}
+
+bool MatchesSessionKey(const KeyExpr& pattern, std::string_view server_id,
+                       std::string_view session_id, std::string_view stream) {
+  if (!IsIdentifier(server_id) || !IsIdentifier(session_id)) return false;
+  const std::string_view levels[] = {kKeyRoot, server_id, session_id, stream};
+  return MatchesLevels(pattern, levels, 4);
+}
+
+bool MatchesServerKey(const KeyExpr& pattern, std::string_view server_id,
+                      std::string_view stream) {
+  if (!IsIdentifier(server_id)) return false;
+  const std::string_view levels[] = {kKeyRoot, server_id, stream};
+  return MatchesLevels(pattern, levels, 3);
+}
+
 std::string WriterPartition(const KeyExpr& key) {
   if (!key.IsConcrete()) {
     throw std::invalid_argument("WriterPartition: '" + key.str() +
                                 "' has a wildcard; a writer publishes on a concrete key");
   }
-  if (key.size() < 2) {
+  if (key.size() < 3) {
     throw std::invalid_argument("WriterPartition: '" + key.str() +
-                                "' has a single level; a publishable key needs a partition and a "
-                                "stream level, e.g. parasim/srv1/s42/state");
+                                "' has fewer than 3 levels; a publishable key is "
+                                "<root>/<server>/<stream> or <root>/<server>/<session>/<stream>, "
+                                "e.g. parasim/srv1/s42/state");
   }
-  return key.str().substr(0, key.str().rfind('/'));
+  return key.levels()[0] + "/" + key.levels()[1];
 }
 
 std::vector<std::string> ReaderPartitions(const KeyExpr& pattern) {
   const std::vector<std::string>& levels = pattern.levels();
-  const std::size_t n = levels.size();
-  std::vector<std::string> out;
-  if (levels.back() != kDoubleWild) {
-    // The last level matches the stream level of the key exactly once.
-    if (n >= 2) out.push_back(ToFnmatch(levels, n - 1));
-    return out;
-  }
-  // Trailing '**': it covers the stream level and possibly more, so the partition matches the whole
-  // pattern...
-  out.push_back(ToFnmatch(levels, n));
-  // ...or it covers no level, and the level before it (never '**' in canon form) is the stream.
-  if (n >= 3) {
-    std::string shorter = ToFnmatch(levels, n - 2);
-    if (shorter != out.front()) out.push_back(std::move(shorter));
-  }
-  return out;
+  const bool any_double =
+      std::find(levels.begin(), levels.end(), std::string(kDoubleWild)) != levels.end();
+  // Without '**' the pattern matches keys of exactly its own length only.
+  if (!any_double && levels.size() < 3) return {};
+  // A leading '**' may stand for the root and the server level, or for none of them.
+  if (levels[0] == kDoubleWild) return {"*"};
+  // The first level is the root (a chunk or '*', as fnmatch writes it too). The second is the
+  // server's, unless it is '**', which may stand for any number of levels.
+  if (levels[1] == kDoubleWild) return {levels[0] + "/*"};
+  return {levels[0] + "/" + levels[1]};
 }
 
 StatusOr<KeyExpr> SessionKey(std::string_view server_id, std::string_view session_id,

@@ -18,11 +18,12 @@
 //
 // A key is a key expression without wildcards (IsConcrete()).
 //
-// DDS mapping: a writer publishing on key "a/b/c/stream" sits in partition "a/b/c"
-// (WriterPartition) on the topic named after the last level (the stream). Fast DDS matches
-// partitions with fnmatch(3) without FNM_PATHNAME, so its '*' also crosses '/'. A reader therefore
-// asks for ReaderPartitions(pattern), a set of fnmatch patterns that accepts at least every
-// partition a matching key can live in, and then filters each sample exactly with Matches().
+// DDS mapping (docs/transport.md): every stream of a server lives in one partition, the key's
+// first two levels "parasim/<server>" (WriterPartition), on the topic named after the last level
+// (the stream); sessions are instances of that topic, not partitions. Fast DDS matches partitions
+// with fnmatch(3) without FNM_PATHNAME, so a reader asks for ReaderPartitions(pattern), which
+// accepts at least the partition of every key the pattern matches, and then filters each sample
+// exactly (MatchesSessionKey, writer-side where a content filter can do it).
 #pragma once
 
 #include <cstddef>
@@ -79,18 +80,31 @@ bool Includes(const KeyExpr& a, const KeyExpr& b);
 /// wildcard (that is a pattern, use Intersects or Includes).
 bool Matches(const KeyExpr& pattern, const KeyExpr& key);
 
-/// The DDS partition of a writer publishing on the concrete `key`: every level but the last one,
-/// e.g. "parasim/srv1/s42" for "parasim/srv1/s42/state". Throws std::invalid_argument if `key`
-/// has a wildcard or fewer than two levels (the partition would be DDS' default partition "").
+/// Matches(pattern, key) for the concrete key made of `levels[0, count)`, without building a
+/// KeyExpr and without allocating: for per-sample filters. The levels are taken as they are (the
+/// caller checks they are chunks).
+bool MatchesLevels(const KeyExpr& pattern, const std::string_view* levels, std::size_t count);
+
+/// Matches(pattern, SessionKey(server_id, session_id, stream)) without allocating; false if an id
+/// is not an identifier (such a sample has no key).
+bool MatchesSessionKey(const KeyExpr& pattern, std::string_view server_id,
+                       std::string_view session_id, std::string_view stream);
+/// Matches(pattern, ServerKey(server_id, stream)) without allocating; false for a bad id.
+bool MatchesServerKey(const KeyExpr& pattern, std::string_view server_id, std::string_view stream);
+
+/// The DDS partition of a writer publishing on the concrete `key`: its first two levels, the
+/// root and the server, e.g. "parasim/srv1" for "parasim/srv1/s42/state" and for
+/// "parasim/srv1/command". One partition per server: a server's sessions are instances of its
+/// stream writers, so that one writer carries the samples of every session (docs/transport.md).
+/// Throws std::invalid_argument if `key` has a wildcard or fewer than three levels.
 std::string WriterPartition(const KeyExpr& key);
 
-/// The fnmatch partition patterns a reader of `pattern` must ask for: for every key K with
-/// Matches(pattern, K), fnmatch(p, WriterPartition(K), 0) == 0 for at least one returned p.
-/// '*' and '**' levels become fnmatch '*' (merged with one neighbouring '/' for '**', which may
-/// match no level); a trailing '**' adds the partition where it matches no level. The result may
-/// accept more (fnmatch's '*' crosses '/'), so the reader filters samples with Matches. An empty
-/// result means that no publishable key can match: create no reader (an empty partition list
-/// would be DDS' default partition).
+/// The fnmatch partition patterns a reader of `pattern` must ask for: for every key K of at least
+/// three levels with Matches(pattern, K), fnmatch(p, WriterPartition(K), 0) == 0 for at least one
+/// returned p. The pattern's first two levels as they are when neither is '**' ("parasim/srv1",
+/// "parasim/*"); "<first>/*" when the second is '**'; "*" when the first is. The result may
+/// accept more, so the reader filters samples exactly. An empty result means that no publishable
+/// key can match: create no reader (an empty partition list would be DDS' default partition).
 std::vector<std::string> ReaderPartitions(const KeyExpr& pattern);
 
 /// Stream names: the last level of a session's keys, parasim/<server>/<session>/<stream>.

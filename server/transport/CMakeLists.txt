@@ -2,6 +2,7 @@
 
 add_library(parasim_transport
   fastdds_log.cc
+  key_expr_filter.cc
   participant.cc
   qos.cc
   reply_filter.cc

@@ -21,6 +21,7 @@
 
 #include "transport/dds_error.h"
 #include "transport/qos.h"
+#include "transport/key_expr_filter.h"
 #include "transport/reply_filter.h"
 
 namespace parasim::transport {
@@ -107,11 +108,16 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
                    "DomainParticipantFactory::create_participant(domain " +
                        std::to_string(options.domain_id) + ", profile '" + options.profile + "')",
                    "domain ids are 0..232; Fast DDS' log says which transport failed");
-  // Every parasim participant knows the reply filter, so that its writers filter replies on
-  // their side (transport/reply_filter.h).
+  // Every parasim participant knows the reply filter and the key-expression filter, so that its
+  // writers filter replies and per-session streams on their side (transport/reply_filter.h,
+  // transport/key_expr_filter.h).
   Check(
       participant_->register_content_filter_factory(kClientIdFilterClass, &ClientIdFilterFactory()),
       std::string("DomainParticipant::register_content_filter_factory('") + kClientIdFilterClass +
+          "')");
+  Check(
+      participant_->register_content_filter_factory(kKeyExprFilterClass, &KeyExprFilterFactory()),
+      std::string("DomainParticipant::register_content_filter_factory('") + kKeyExprFilterClass +
           "')");
 }
 
@@ -129,6 +135,7 @@ Participant::~Participant() {
   if (participant_ == nullptr) return;
   participant_->delete_contained_entities();
   participant_->unregister_content_filter_factory(kClientIdFilterClass);
+  participant_->unregister_content_filter_factory(kKeyExprFilterClass);
   const ReturnCode_t rc =
       dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   if (rc != ReturnCode_t::RETCODE_OK) {
@@ -331,6 +338,10 @@ void Participant::DestroyPublisher(dds::Publisher* publisher) {
 
 void Participant::DestroySubscriber(dds::Subscriber* subscriber) {
   Forget(subscriber, Kind::kSubscriber, "DestroySubscriber");
+}
+
+void Participant::DestroyContentFilteredTopic(dds::ContentFilteredTopic* topic) {
+  Forget(topic, Kind::kFilteredTopic, "DestroyContentFilteredTopic");
 }
 
 }  // namespace parasim::transport

@@ -66,7 +66,8 @@ class Participant {
   /// samples the reader does not want are not sent to it at all. Deleted after its readers and
   /// before `topic`. Throws DdsError naming the expression if Fast DDS refuses it.
   /// `filter_class` names a custom filter class registered in the participant (e.g.
-  /// kClientIdFilterClass, which every Participant registers); empty means DDS-SQL.
+  /// kClientIdFilterClass or kKeyExprFilterClass, which every Participant registers); empty means
+  /// DDS-SQL.
   dds::ContentFilteredTopic* AddContentFilteredTopic(const std::string& name, dds::Topic* topic,
                                                      const std::string& filter_expression,
                                                      const std::vector<std::string>& parameters,
@@ -97,6 +98,8 @@ class Participant {
   void DestroyReader(dds::DataReader* reader);
   void DestroyPublisher(dds::Publisher* publisher);
   void DestroySubscriber(dds::Subscriber* subscriber);
+  /// Fast DDS refuses while a reader of it exists: destroy its readers (their subscriber) first.
+  void DestroyContentFilteredTopic(dds::ContentFilteredTopic* topic);
 
   dds::DomainParticipant* get() const { return participant_; }
   int domain_id() const { return domain_id_; }

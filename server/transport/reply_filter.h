@@ -34,6 +34,14 @@ inline constexpr char kClientIdFilterExpression[] = "client_id = %0";
 /// its client. A payload that does not parse (truncated, unknown encapsulation) is not accepted.
 bool ReplyIsForClient(const std::uint8_t* data, std::size_t size, std::string_view client_id);
 
+/// The first two strings of a CDR-encoded sample of a @final type that begins with two strings
+/// (encapsulation header included), as views into `data` without their terminating NUL: Reply's
+/// request_id and client_id, State's, Event's and SessionInfo's server_id and session_id. False
+/// if the payload does not parse that far (truncated, unknown encapsulation, a string without
+/// its NUL).
+bool LeadingStrings(const std::uint8_t* data, std::size_t size, std::string_view* first,
+                    std::string_view* second);
+
 /// The factory of kClientIdFilterClass; one per process, never destroyed (participants hold a
 /// pointer to it until they are deleted).
 eprosima::fastdds::dds::IContentFilterFactory& ClientIdFilterFactory();

@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <algorithm>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
@@ -63,38 +64,124 @@ struct ServerBridge::Impl {
   uint64_t server_info_seq = 0;
   session::SessionManager* manager = nullptr;
 
-  // The writers of one session, in a publisher of partition parasim/<server>/<session>.
-  struct SessionWriters {
-    dds::Publisher* publisher = nullptr;
-    dds::DataWriter* state = nullptr;
-    dds::DataWriter* events = nullptr;
-    dds::DataWriter* info = nullptr;
-    // Reused for every write of the session (see FillIdlState): a session's samples are
-    // produced one at a time, under the session's lock.
-    std::shared_ptr<idl::State> state_sample = std::make_shared<idl::State>();
-  };
+  // One writer per stream for all sessions of the server, in the server's partition
+  // parasim/<server>: a session is an instance (key server_id, session_id), not a partition.
+  // One writer lets Fast DDS send the samples of many sessions in one datagram (the state writer
+  // publishes asynchronously), and a reader matches three writers per server instead of three
+  // per session (docs/transport.md, "One writer per server").
+  dds::DataWriter* state_writer = nullptr;
+  dds::DataWriter* events_writer = nullptr;
+  dds::DataWriter* info_writer = nullptr;
+
+  struct SessionStreams {};
   std::mutex writers_mutex;
-  std::map<std::string, SessionWriters> writers;
-  // Publishers of deleted sessions, destroyed (with their writers) once `due` has passed: the
-  // grace lets the dispose reach the readers before the writers vanish. Under writers_mutex.
+  std::map<std::string, SessionStreams> sessions;
+  // Deleted sessions whose catalog instance is disposed but still registered: it is unregistered
+  // once `due` has passed, so that the dispose reaches every reader first (a reader whose
+  // instance loses its writer before it saw the dispose would report "no writer", not
+  // "deleted"). Unregistered, the writer forgets the instance once every reader acknowledged
+  // it. Under writers_mutex.
   struct Retired {
-    dds::Publisher* publisher;
+    std::string session_id;
     std::chrono::steady_clock::time_point due;
   };
   std::deque<Retired> retired;
-  static constexpr size_t kMaxRetired = 16;
 
-  void DestroyRetired(bool all) {
+  SessionStreams& StreamsFor(const std::string& session_id) {
+    std::lock_guard<std::mutex> lock(writers_mutex);
+    auto it = sessions.find(session_id);
+    if (it != sessions.end()) return it->second;
+    // A deleted id created again: its instance is live again, keep it registered.
+    retired.erase(std::remove_if(retired.begin(), retired.end(),
+                                 [&](const Retired& r) { return r.session_id == session_id; }),
+                  retired.end());
+    return sessions[session_id];
+  }
+
+  void UnregisterRetired(bool all) {
     std::lock_guard<std::mutex> lock(writers_mutex);
     const auto now = std::chrono::steady_clock::now();
     while (!retired.empty() && (all || retired.front().due <= now)) {
-      participant->DestroyPublisher(retired.front().publisher);
+      idl::SessionInfo key;
+      key.server_id(options.server_id);
+      key.session_id(retired.front().session_id);
+      info_writer->unregister_instance(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
       retired.pop_front();
     }
   }
-  size_t live_publishers() {
+  size_t session_instances() {
     std::lock_guard<std::mutex> lock(writers_mutex);
-    return writers.size() + retired.size();
+    return sessions.size() + retired.size();
+  }
+
+  // The state stream's writes are handed from the scheduler's workers to one thread of the
+  // bridge, which writes what has gathered for kBatchWindow in one go. Fast DDS' sending thread
+  // (the writer publishes asynchronously) then puts those samples into as few datagrams as they
+  // fit, where samples written one by one as the workers produce them, spread over the period,
+  // went out one datagram each. A worker never waits for DDS: it fills a slot and goes on.
+  // The slots keep their memory (a State's parachute list) from one batch to the next.
+  static constexpr std::chrono::microseconds kBatchWindow{1000};
+  struct PendingState {
+    bool unregister = false;  // the session was deleted: unregister its instance, in order
+    idl::State state;
+  };
+  std::mutex publish_mutex;
+  std::condition_variable publish_cv;
+  std::vector<PendingState> pending;  // [0, pending_count) are waiting; under publish_mutex
+  std::size_t pending_count = 0;
+  std::chrono::steady_clock::time_point first_pending;
+  bool publisher_stopping = false;  // under publish_mutex
+  bool publisher_running = false;   // under publish_mutex
+  std::thread publisher_thread;
+
+  // Under publish_mutex: the next free slot, whose `state` the caller fills.
+  PendingState& NextSlot() {
+    if (pending_count == pending.size()) pending.emplace_back();
+    PendingState& slot = pending[pending_count++];
+    slot.unregister = false;
+    if (pending_count == 1) {
+      first_pending = std::chrono::steady_clock::now();
+      publish_cv.notify_one();
+    }
+    return slot;
+  }
+
+  void WriteState(PendingState& p) {
+    if (p.unregister) {
+      state_writer->unregister_instance(&p.state,
+                                        eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+    } else {
+      state_writer->write(&p.state);
+    }
+  }
+
+  void PublisherLoop() {
+    std::vector<PendingState> writing;
+    std::unique_lock<std::mutex> lock(publish_mutex);
+    while (true) {
+      publish_cv.wait(lock, [this] { return pending_count > 0 || publisher_stopping; });
+      if (pending_count == 0) return;  // stopping, nothing left
+      // Gather the samples of the next kBatchWindow (never more: the stream's delay is bounded).
+      publish_cv.wait_until(lock, first_pending + kBatchWindow,
+                            [this] { return publisher_stopping; });
+      std::swap(pending, writing);
+      const std::size_t n = pending_count;
+      pending_count = 0;
+      lock.unlock();
+      for (std::size_t i = 0; i < n; ++i) WriteState(writing[i]);
+      lock.lock();
+    }
+  }
+
+  void StopPublisher() {
+    {
+      std::lock_guard<std::mutex> lock(publish_mutex);
+      if (!publisher_running) return;
+      publisher_stopping = true;
+      publisher_running = false;
+    }
+    publish_cv.notify_all();
+    publisher_thread.join();  // it writes what was pending first
   }
 
   std::mutex reply_mutex;
@@ -111,7 +198,7 @@ struct ServerBridge::Impl {
     while (!stopping) {
       server_info_writer->assert_liveliness();
       lock.unlock();
-      DestroyRetired(/*all=*/false);
+      UnregisterRetired(/*all=*/false);
       if (beat++ % 2 == 0) {
         PublishHealth();  // every second
         // Bursts of commands and replies leave freed memory in the allocator's per-thread
@@ -125,20 +212,6 @@ struct ServerBridge::Impl {
   }
   std::atomic<bool> stopping{false};
   std::atomic<long> commands_served{0};
-
-  SessionWriters& WritersFor(const std::string& session_id) {
-    std::lock_guard<std::mutex> lock(writers_mutex);
-    auto it = writers.find(session_id);
-    if (it != writers.end()) return it->second;
-    dds::Publisher* publisher =
-        participant->CreatePublisher({ServerPartition(options.server_id) + "/" + session_id});
-    SessionWriters w;
-    w.publisher = publisher;
-    w.state = participant->CreateWriter(publisher, topics.state, WriterProfile(Role::kState));
-    w.events = participant->CreateWriter(publisher, topics.events, WriterProfile(Role::kEvents));
-    w.info = participant->CreateWriter(publisher, topics.session_info, WriterProfile(Role::kInfo));
-    return writers[session_id] = w;
-  }
 
   // Called from the transport thread (refusals) and from the scheduler's workers (results).
   void WriteReply(idl::Reply& reply) {
@@ -198,7 +271,7 @@ struct ServerBridge::Impl {
     out.lateness_p99_ms(h.lateness_p99_s * 1e3);
     out.lateness_max_ms(h.lateness_max_s * 1e3);
     out.resident_bytes(ResidentBytes());
-    out.session_publishers(static_cast<uint32_t>(live_publishers()));
+    out.session_publishers(static_cast<uint32_t>(session_instances()));
     health_writer->write(&out);
   }
 
@@ -316,12 +389,23 @@ ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make
       m.participant->CreateWriter(publisher, m.topics.reply, WriterProfile(Role::kReply));
   m.health_writer =
       m.participant->CreateWriter(publisher, m.topics.health, WriterProfile(Role::kInfo));
+  m.state_writer =
+      m.participant->CreateWriter(publisher, m.topics.state, WriterProfile(Role::kState));
+  m.events_writer =
+      m.participant->CreateWriter(publisher, m.topics.events, WriterProfile(Role::kEvents));
+  m.info_writer =
+      m.participant->CreateWriter(publisher, m.topics.session_info, WriterProfile(Role::kInfo));
   dds::Subscriber* subscriber = m.participant->CreateSubscriber({partition});
   m.command_reader =
       m.participant->CreateReader(subscriber, m.topics.command, ReaderProfile(Role::kCommand));
+  m.publisher_running = true;
+  m.publisher_thread = std::thread([&m] { m.PublisherLoop(); });
 }
 
-ServerBridge::~ServerBridge() { Stop(); }
+ServerBridge::~ServerBridge() {
+  Stop();
+  impl_->StopPublisher();
+}
 
 void ServerBridge::Serve(session::SessionManager* manager) {
   impl_->manager = manager;
@@ -351,59 +435,72 @@ void ServerBridge::PublishServerInfo() { impl_->PublishServerInfo(); }
 
 long ServerBridge::commands_served() const { return impl_->commands_served; }
 
-size_t ServerBridge::session_publishers() const { return impl_->live_publishers(); }
+size_t ServerBridge::session_publishers() const { return impl_->session_instances(); }
 
 void ServerBridge::OnState(const std::string& session_id, uint32_t run,
                            const std::vector<std::string>& parachutes, const sim::Sample& sample,
                            uint64_t seq, int64_t wall_time_ns) {
-  Impl::SessionWriters& w = impl_->WritersFor(session_id);
+  impl_->StreamsFor(session_id);
+  std::unique_lock<std::mutex> lock(impl_->publish_mutex);
+  if (!impl_->publisher_running) {  // the bridge is being destroyed: write it here
+    lock.unlock();
+    Impl::PendingState p;
+    FillIdlState(impl_->options.server_id, session_id, run, parachutes, sample, seq, wall_time_ns,
+                 &p.state);
+    impl_->WriteState(p);
+    return;
+  }
   FillIdlState(impl_->options.server_id, session_id, run, parachutes, sample, seq, wall_time_ns,
-               w.state_sample.get());
-  w.state->write(w.state_sample.get());
+               &impl_->NextSlot().state);
 }
 
 void ServerBridge::OnEvent(const session::SessionInfoView& info, const session::SessionEvent& event,
                            int64_t wall_time_ns) {
+  impl_->StreamsFor(info.session_id);
   idl::Event e = ToIdlEvent(impl_->options.server_id, info, event, wall_time_ns);
-  impl_->WritersFor(info.session_id).events->write(&e);
+  impl_->events_writer->write(&e);
 }
 
 void ServerBridge::OnInfo(const session::SessionInfoView& info, int64_t wall_time_ns) {
+  impl_->StreamsFor(info.session_id);
   idl::SessionInfo i = ToIdlSessionInfo(impl_->options.server_id, info, wall_time_ns);
-  impl_->WritersFor(info.session_id).info->write(&i);
+  impl_->info_writer->write(&i);
 }
 
 void ServerBridge::OnDeleted(const std::string& session_id, int64_t wall_time_ns) {
-  Impl::SessionWriters w;
-  {
-    std::lock_guard<std::mutex> lock(impl_->writers_mutex);
-    auto it = impl_->writers.find(session_id);
-    if (it == impl_->writers.end()) return;  // never published anything
-    w = it->second;
-    impl_->writers.erase(it);
-  }
+  std::lock_guard<std::mutex> lock(impl_->writers_mutex);
+  if (impl_->sessions.erase(session_id) == 0) return;  // never published anything
+  // The catalog entry is disposed now (readers see NOT_ALIVE_DISPOSED) and unregistered after the
+  // grace; the state and event instances are unregistered now: with keep-last 1 the state
+  // writer then holds no sample of the session for a late joiner, and once every reader has
+  // acknowledged an unregistration Fast DDS removes the instance from the writer's history, so
+  // that create/delete churn leaves nothing behind.
   idl::SessionInfo key;
   key.server_id(impl_->options.server_id);
   key.session_id(session_id);
   key.wall_time_ns(wall_time_ns);
-  // The catalog entry is disposed (readers see NOT_ALIVE_DISPOSED); the state and event
-  // instances are unregistered so that writers do not hold them for ever. Before the publisher
-  // is retired: once retired, another deletion may destroy it (the cap below).
-  w.info->dispose(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
-  idl::State state;
-  state.server_id(impl_->options.server_id);
-  state.session_id(session_id);
-  w.state->unregister_instance(&state, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
-  std::lock_guard<std::mutex> lock(impl_->writers_mutex);
-  impl_->retired.push_back(
-      {w.publisher, std::chrono::steady_clock::now() + std::chrono::seconds(2)});
-  // Under create/delete churn the grace would keep hundreds of publishers alive at once, and
-  // the memory they held stays with the process after they go (the allocator cannot give back
-  // what is fragmented): the oldest beyond kMaxRetired go now, their dispose long sent.
-  while (impl_->retired.size() > Impl::kMaxRetired) {
-    impl_->participant->DestroyPublisher(impl_->retired.front().publisher);
-    impl_->retired.pop_front();
+  impl_->info_writer->dispose(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+  {
+    // After the session's last state, which may still wait for the publisher thread.
+    std::unique_lock<std::mutex> publish_lock(impl_->publish_mutex);
+    Impl::PendingState unregister;
+    Impl::PendingState* slot = &unregister;
+    if (impl_->publisher_running) slot = &impl_->NextSlot();
+    slot->unregister = true;
+    slot->state.server_id(impl_->options.server_id);
+    slot->state.session_id(session_id);
+    if (slot == &unregister) {
+      publish_lock.unlock();
+      impl_->WriteState(unregister);
+    }
   }
+  idl::Event event;
+  event.server_id(impl_->options.server_id);
+  event.session_id(session_id);
+  impl_->events_writer->unregister_instance(&event,
+                                            eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+  impl_->retired.push_back(
+      {session_id, std::chrono::steady_clock::now() + std::chrono::seconds(2)});
 }
 
 }  // namespace parasim::transport

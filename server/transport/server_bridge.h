@@ -3,7 +3,7 @@
 // manager's sink; the session layer never sees DDS.
 //
 // Threads: the manager's scheduler threads call the sink (writes are thread-safe in Fast DDS;
-// the per-session writer table has its own lock); the command reader's listener, on Fast DDS'
+// the session table has its own lock); the command reader's listener, on Fast DDS'
 // receive thread, takes each command, checks it and submits it to the manager, whose worker
 // writes the reply when the command completes (refusals are answered at once).
 //
@@ -51,7 +51,8 @@ class ServerBridge : public session::ManagerSink {
   void OnDeleted(const std::string& session_id, int64_t wall_time_ns) override;
 
   long commands_served() const;
-  /// Per-session publishers alive (a deleted session's go after a grace of 2 s).
+  /// Sessions whose instances the stream writers hold: the live ones and the deleted ones whose
+  /// catalog instance is still registered (for a grace of 2 s after the DELETE).
   size_t session_publishers() const;
 
  private:

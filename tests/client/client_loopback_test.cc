@@ -44,13 +44,13 @@ TEST_F(ClientLoopbackTest, SubscribeWithWildcardsGetsExactlyTheMatchingKeys) {
   const std::vector<Case> cases = {
       {"parasim/fakeA/*/state", Keys({"fakeA/s1/state", "fakeA/s2/state"}), 0},
       {"parasim/*/s1/state", Keys({"fakeA/s1/state", "fakeB/s1/state"}), 0},
-      // Partitions "parasim*/s2*" and "parasim*" (the trailing '**' may stand for no level, and
-      // the one before s2 for any number): DDS delivers every session of both servers and both
-      // ServerInfo samples; Matches keeps the 6 keys of the two s2 sessions and refuses 8.
+      // Partition "parasim/*": every stream of both servers. The per-session streams are read
+      // through the key-expression filter, so only the s2 sessions' samples arrive; the
+      // ServerInfo stream has no filter (one instance per server), and Matches refuses its 2.
       {"parasim/**/s2/**",
        Keys({"fakeA/s2/state", "fakeA/s2/info", "fakeA/s2/events", "fakeB/s2/state",
              "fakeB/s2/info", "fakeB/s2/events"}),
-       8},
+       2},
       // "*/s1/state" and "parasim/*/state" are over-accepted by their partitions ("*/s1",
       // "parasim/*": fnmatch's '*' crosses '/'), but no key on the state topic has 3 levels:
       // TopicMayMatch leaves them without a reader, so nothing even reaches the client.
@@ -106,12 +106,10 @@ TEST_F(ClientLoopbackTest, SubscribeWithWildcardsGetsExactlyTheMatchingKeys) {
   const unsigned long long seq = PublishState("fakeA", "s1");
   EXPECT_TRUE(collectors[0]->WaitForSeq("parasim/fakeA/s1/state", seq, milliseconds(5000)));
   EXPECT_TRUE(collectors[1]->WaitForSeq("parasim/fakeA/s1/state", seq, milliseconds(5000)));
-  // parasim/**/s2/** gets the live s1 sample from DDS too, and refuses it.
-  const auto deadline = Clock::now() + milliseconds(5000);
-  while (subscriptions[2].stats().filtered < 9 && Clock::now() < deadline) {
-    std::this_thread::sleep_for(milliseconds(5));
-  }
-  EXPECT_EQ(subscriptions[2].stats().filtered, 9u);
+  // parasim/**/s2/** does not even receive the live s1 sample: the key filter keeps it out.
+  std::this_thread::sleep_for(milliseconds(300));
+  EXPECT_EQ(subscriptions[2].stats().filtered, 2u);
+  EXPECT_EQ(subscriptions[2].stats().received, 8u);
   EXPECT_EQ(collectors[2]->Keys(), cases[2].expected);
   for (std::size_t i : {3, 4}) {
     EXPECT_TRUE(subscriptions[i].streams().empty()) << cases[i].pattern;
@@ -127,7 +125,7 @@ TEST_F(ClientLoopbackTest, SubscriptionStreamsAndPartitionsFollowThePattern) {
   StatusOr<Subscription> sub = client.Subscribe("parasim/fakeA/**", state_only);
   ASSERT_TRUE(sub.ok());
   EXPECT_EQ(sub->streams(), std::vector<Stream>{Stream::kState});
-  EXPECT_EQ(sub->partitions(), (std::vector<std::string>{"parasim/fakeA*", "parasim"}));
+  EXPECT_EQ(sub->partitions(), std::vector<std::string>{"parasim/fakeA"});
   EXPECT_EQ(sub->key_expr(), "parasim/fakeA/**");
 
   // Bad expression: INVALID_ARGUMENT with the parser's message; no callback: INVALID_ARGUMENT.

@@ -111,9 +111,7 @@ TEST(SampleFilterTest, MatchesZenohSemanticsWherePartitionsOverAccept) {
         << r.pattern << " vs " << r.server << "/" << r.session << "/" << ToString(r.stream);
     if (!r.match) continue;
     // Superset property of the partitions: a matching sample's partition is always delivered.
-    const std::string partition = r.stream == Stream::kServerInfo
-                                      ? std::string("parasim/") + r.server
-                                      : std::string("parasim/") + r.server + "/" + r.session;
+    const std::string partition = std::string("parasim/") + r.server;  // every stream
     bool delivered = false;
     for (const std::string& p : ReaderPartitions(pattern)) {
       delivered = delivered || fnmatch(p.c_str(), partition.c_str(), 0) == 0;

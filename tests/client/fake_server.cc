@@ -5,8 +5,9 @@
 // It speaks the wire protocol of docs/transport.md and docs/protocol.md with canned content, built
 // from the IDL types directly (not through the client's conversions, which the tests check):
 // - ServerInfo on parasim/SERVER_ID/server;
-// - per SESSION a publisher in parasim/SERVER_ID/SESSION with State (seq 1..3 written at start),
-//   SessionInfo (seq 1) and one Event; every second session (s2, s4...) is model SM2, its
+// - per SESSION an instance of the server's State, SessionInfo and Event writers (one of each,
+//   in partition parasim/SERVER_ID, as parasim-server has them): State seq 1..3 written at
+//   start, SessionInfo seq 1 and one Event; every second session (s2, s4...) is model SM2, its
 //   drogue with the canopy fields set (all 0 in the others, as in an SM1 session);
 // - a command service: LIST, GET, CREATE answered with canned replies, any other kind with
 //   FAILED_PRECONDITION; a command for session "no-reply" is never answered.
@@ -21,7 +22,8 @@
 // Stdin, one command a line (answers on stdout):
 //   state SESSION     write the next State of SESSION          -> "STATE SESSION SEQ"
 //   add SESSION       a new session (info, 3 states, 1 event)    -> "ADDED SESSION"
-//   remove SESSION    dispose its info instance, delete writers  -> "REMOVED SESSION"
+//   remove SESSION    dispose its info instance, unregister its state and events instances
+//                                                                -> "REMOVED SESSION"
 // It prints "READY" once everything is written, "COMMAND KIND REQUEST_ID" per command received,
 // and exits cleanly when stdin closes (or after 120 s).
 #include <poll.h>
@@ -79,8 +81,7 @@ void Print(const std::string& line) {
 
 struct Session {
   std::string id;
-  dds::Publisher* publisher = nullptr;
-  dds::DataWriter* state_writer = nullptr;
+  dds::DataWriter* state_writer = nullptr;  // the server's writers, shared by every session
   dds::DataWriter* info_writer = nullptr;
   dds::DataWriter* events_writer = nullptr;
   bool sm2 = false;  // its parachutes carry a canopy attitude, as an SM2 session's do
@@ -108,6 +109,12 @@ class FakeServer {
         });
     reply_writer_ = participant_->CreateWriter(server_publisher_, topics_.reply,
                                                transport::WriterProfile(transport::Role::kReply));
+    state_writer_ = participant_->CreateWriter(server_publisher_, topics_.state,
+                                               transport::WriterProfile(transport::Role::kState));
+    info_writer_ = participant_->CreateWriter(server_publisher_, topics_.session_info,
+                                              transport::WriterProfile(transport::Role::kInfo));
+    events_writer_ = participant_->CreateWriter(
+        server_publisher_, topics_.events, transport::WriterProfile(transport::Role::kEvents));
     dds::Subscriber* subscriber = participant_->CreateSubscriber({partition});
     command_reader_ = participant_->CreateReader(
         subscriber, topics_.command, transport::ReaderProfile(transport::Role::kCommand));
@@ -140,13 +147,9 @@ class FakeServer {
     std::lock_guard<std::mutex> lock(mutex_);
     Session s;
     s.id = id;
-    s.publisher = participant_->CreatePublisher({"parasim/" + server_id_ + "/" + id});
-    s.state_writer = participant_->CreateWriter(s.publisher, topics_.state,
-                                                transport::WriterProfile(transport::Role::kState));
-    s.info_writer = participant_->CreateWriter(s.publisher, topics_.session_info,
-                                               transport::WriterProfile(transport::Role::kInfo));
-    s.events_writer = participant_->CreateWriter(
-        s.publisher, topics_.events, transport::WriterProfile(transport::Role::kEvents));
+    s.state_writer = state_writer_;
+    s.info_writer = info_writer_;
+    s.events_writer = events_writer_;
 
     s.info.server_id(server_id_);
     s.info.session_id(id);
@@ -188,9 +191,11 @@ class FakeServer {
     auto it = sessions_.find(id);
     if (it == sessions_.end()) return;
     it->second.info_writer->dispose(&it->second.info, dds::HANDLE_NIL);
-    // Give the dispose time to reach readers before the writers go (reliable, acked).
-    it->second.info_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-    participant_->DestroyPublisher(it->second.publisher);
+    it->second.state_writer->unregister_instance(&it->second.state, dds::HANDLE_NIL);
+    idl::Event key;
+    key.server_id(server_id_);
+    key.session_id(id);
+    it->second.events_writer->unregister_instance(&key, dds::HANDLE_NIL);
     sessions_.erase(it);
   }
 
@@ -343,6 +348,9 @@ class FakeServer {
   std::unique_ptr<transport::Participant> participant_;
   transport::ParasimTopics topics_;
   dds::Publisher* server_publisher_ = nullptr;
+  dds::DataWriter* state_writer_ = nullptr;
+  dds::DataWriter* info_writer_ = nullptr;
+  dds::DataWriter* events_writer_ = nullptr;
   dds::DataWriter* server_info_writer_ = nullptr;
   dds::DataWriter* reply_writer_ = nullptr;
   dds::DataReader* command_reader_ = nullptr;

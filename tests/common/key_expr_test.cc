@@ -270,31 +270,60 @@ TEST(KeyExprTest, IdentifiersAndSessionKeys) {
   EXPECT_FALSE(ServerKey("a b", kServerInfoStream).ok());
 }
 
-TEST(KeyExprTest, WriterPartitionIsTheKeyWithoutItsStream) {
-  EXPECT_EQ(WriterPartition(K("parasim/srv1/s42/state")), "parasim/srv1/s42");
+TEST(KeyExprTest, WriterPartitionIsTheRootAndTheServer) {
+  EXPECT_EQ(WriterPartition(K("parasim/srv1/s42/state")), "parasim/srv1");
   EXPECT_EQ(WriterPartition(K("parasim/srv1/command")), "parasim/srv1");
-  EXPECT_EQ(WriterPartition(K("a/b")), "a");
+  EXPECT_EQ(WriterPartition(K("a/b/c/d/e")), "a/b");
+  EXPECT_THROW(WriterPartition(K("a/b")), std::invalid_argument);
   EXPECT_THROW(WriterPartition(K("a")), std::invalid_argument);
   EXPECT_THROW(WriterPartition(K("a/*/b")), std::invalid_argument);
 }
 
 TEST(KeyExprTest, ReaderPartitions) {
   using V = std::vector<std::string>;
-  EXPECT_EQ(ReaderPartitions(K("parasim/srv1/s42/state")), V{"parasim/srv1/s42"});
-  EXPECT_EQ(ReaderPartitions(K("parasim/srv1/*/state")), V{"parasim/srv1/*"});
-  EXPECT_EQ(ReaderPartitions(K("parasim/*/*/state")), V{"parasim/*/*"});
-  EXPECT_EQ(ReaderPartitions(K("parasim/**/state")), V{"parasim*"});
-  EXPECT_EQ(ReaderPartitions(K("parasim/**/s1/state")), V{"parasim*/s1"});
-  EXPECT_EQ(ReaderPartitions(K("**/s1/state")), V{"*s1"});
-  EXPECT_EQ(ReaderPartitions(K("parasim/srv1/*/*")), V{"parasim/srv1/*"});
-  // A trailing '**' may cover the stream level and more, or no level at all.
-  EXPECT_EQ(ReaderPartitions(K("parasim/srv1/**")), (V{"parasim/srv1*", "parasim"}));
-  EXPECT_EQ(ReaderPartitions(K("parasim/**")), V{"parasim*"});
+  EXPECT_EQ(ReaderPartitions(K("parasim/srv1/s42/state")), V{"parasim/srv1"});
+  EXPECT_EQ(ReaderPartitions(K("parasim/srv1/*/state")), V{"parasim/srv1"});
+  EXPECT_EQ(ReaderPartitions(K("parasim/srv1/**")), V{"parasim/srv1"});
+  EXPECT_EQ(ReaderPartitions(K("parasim/srv1/server")), V{"parasim/srv1"});
+  EXPECT_EQ(ReaderPartitions(K("parasim/*/*/state")), V{"parasim/*"});
+  EXPECT_EQ(ReaderPartitions(K("*/srv1/*/state")), V{"*/srv1"});
+  // '**' in the server's place may stand for any number of levels.
+  EXPECT_EQ(ReaderPartitions(K("parasim/**/state")), V{"parasim/*"});
+  EXPECT_EQ(ReaderPartitions(K("parasim/**/s1/state")), V{"parasim/*"});
+  EXPECT_EQ(ReaderPartitions(K("parasim/**")), V{"parasim/*"});
+  EXPECT_EQ(ReaderPartitions(K("**/s1/state")), V{"*"});
   EXPECT_EQ(ReaderPartitions(K("**")), V{"*"});
-  EXPECT_EQ(ReaderPartitions(K("*/**")), V{"*"});
-  // Single-level patterns match only single-level keys, which no writer can publish.
+  EXPECT_EQ(ReaderPartitions(K("*/**")), V{"*/*"});
+  // Patterns of one or two levels without '**' match only keys no writer can publish.
   EXPECT_TRUE(ReaderPartitions(K("state")).empty());
   EXPECT_TRUE(ReaderPartitions(K("*")).empty());
+  EXPECT_TRUE(ReaderPartitions(K("parasim/srv1")).empty());
+  EXPECT_TRUE(ReaderPartitions(K("*/*")).empty());
+}
+
+// The allocation-free form the per-sample filters use is Matches on the rebuilt key, and refuses
+// ids that are no identifiers, as SessionKey does.
+TEST(KeyExprTest, MatchesSessionKeyIsMatchesOfTheRebuiltKey) {
+  const std::vector<std::string> patterns = {"parasim/srv1/*/state", "parasim/**",   "**/s1/state",
+                                             "parasim/*/s1/*",       "*/srv1/**",    "parasim/srv1/s1",
+                                             "parasim/srv1/s1/state/**", "**/server"};
+  const std::vector<std::pair<std::string, std::string>> ids = {
+      {"srv1", "s1"}, {"srv1", "s2"}, {"srv2", "s1"}, {"srv1", ".."}, {"a b", "s1"}, {"srv1", ""}};
+  for (const std::string& text : patterns) {
+    const KeyExpr pattern = K(text);
+    for (const auto& [server, session] : ids) {
+      for (const std::string_view stream : {kStateStream, kEventsStream, kServerInfoStream}) {
+        const StatusOr<KeyExpr> key = SessionKey(server, session, stream);
+        EXPECT_EQ(MatchesSessionKey(pattern, server, session, stream),
+                  key.ok() && Matches(pattern, key.value()))
+            << text << " vs " << server << "/" << session << "/" << stream;
+        const StatusOr<KeyExpr> server_key = ServerKey(server, stream);
+        EXPECT_EQ(MatchesServerKey(pattern, server, stream),
+                  server_key.ok() && Matches(pattern, server_key.value()))
+            << text << " vs " << server << "/" << stream;
+      }
+    }
+  }
 }
 
 // Every (pattern, key) that Matches is also accepted by fnmatch on the partitions, so a reader
@@ -304,11 +333,11 @@ TEST(KeyExprTest, ReaderPartitionsAreASupersetOnTheTable) {
   for (const MatchRow& row : kMatchTable) {
     const KeyExpr pattern = K(row.pattern);
     const KeyExpr key = K(row.key);
-    if (key.size() < 2 || !Matches(pattern, key)) continue;
+    if (key.size() < 3 || !Matches(pattern, key)) continue;
     EXPECT_TRUE(AnyPartitionMatches(pattern, key)) << row.pattern << " vs " << row.key;
     ++checked;
   }
-  EXPECT_GE(checked, 20);
+  EXPECT_GE(checked, 14);  // the rows whose keys have a server level
   // The single-partition form the brief states: fnmatch(reader pattern, writer partition).
   EXPECT_EQ(fnmatch(ReaderPartitions(K("parasim/srv1/*/state"))[0].c_str(),
                     WriterPartition(K("parasim/srv1/s42/state")).c_str(), 0),
@@ -377,7 +406,11 @@ TEST(KeyExprTest, ExhaustiveAgainstReferenceAndSuperset) {
       if (m != ReferenceMatch(pattern.levels(), 0, "", key.str())) {
         ADD_FAILURE() << pattern.str() << " vs " << key.str() << ": Matches says " << m;
       }
-      if (m && key.size() >= 2) {
+      std::vector<std::string_view> levels(key.levels().begin(), key.levels().end());
+      if (MatchesLevels(pattern, levels.data(), levels.size()) != m) {
+        ADD_FAILURE() << pattern.str() << " vs " << key.str() << ": MatchesLevels says " << !m;
+      }
+      if (m && key.size() >= 3) {
         ++superset_checked;
         if (!AnyPartitionMatches(pattern, key)) {
           ADD_FAILURE() << "superset broken: " << pattern.str() << " vs " << key.str();

@@ -1,6 +1,7 @@
 parasim_add_test(qos_test SOURCES qos_test.cc LIBS parasim_transport)
 parasim_add_test(topics_test SOURCES topics_test.cc LIBS parasim_transport)
 parasim_add_test(reply_filter_test SOURCES reply_filter_test.cc LIBS parasim_transport)
+parasim_add_test(key_expr_filter_test SOURCES key_expr_filter_test.cc LIBS parasim_transport)
 parasim_add_test(conversion_test SOURCES conversion_test.cc
                  LIBS parasim_server_transport parasim_transport)
 

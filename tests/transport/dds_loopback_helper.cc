@@ -2,9 +2,10 @@
 //
 //   dds_loopback_helper DOMAIN SAMPLES SERVER/SESSION...
 //
-// For each SERVER/SESSION it creates a publisher in partition parasim/SERVER/SESSION with a State
-// writer (profile parasim.state.writer: reliable, transient-local, keep-last 1), writes SAMPLES
-// samples (seq 1..SAMPLES, from MakeState) on it, prints "READY" on stdout and then keeps the
+// For each SERVER it creates a publisher in partition parasim/SERVER with one State writer
+// (profile parasim.state.writer: reliable, transient-local, keep-last 1), as parasim-server has
+// it; each of the SERVER's SESSIONs is an instance of that writer. It writes SAMPLES samples of
+// every session (seq 1..SAMPLES, from MakeState), prints "READY" on stdout and then keeps the
 // writers alive until its stdin reaches end of file (the test closes the pipe), or for 120 s at
 // most. It then tears down cleanly, so no shared-memory segment is left behind.
 #include <poll.h>
@@ -13,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -64,6 +66,7 @@ int Run(int argc, char** argv) {
     eprosima::fastdds::dds::DataWriter* writer;
   };
   std::vector<Stream> streams;
+  std::map<std::string, eprosima::fastdds::dds::DataWriter*> writers;  // one per server
   for (int i = 3; i < argc; ++i) {
     const std::string arg = argv[i];
     const std::size_t slash = arg.find('/');
@@ -73,9 +76,13 @@ int Run(int argc, char** argv) {
     }
     Stream s{arg.substr(0, slash), arg.substr(slash + 1), nullptr};
     const KeyExpr key = parasim::SessionKey(s.server, s.session, parasim::kStateStream).value();
-    auto* publisher = participant.CreatePublisher({parasim::WriterPartition(key)});
-    s.writer = participant.CreateWriter(publisher, topics.state,
+    eprosima::fastdds::dds::DataWriter*& writer = writers[s.server];
+    if (writer == nullptr) {
+      auto* publisher = participant.CreatePublisher({parasim::WriterPartition(key)});
+      writer = participant.CreateWriter(publisher, topics.state,
                                         transport::WriterProfile(transport::Role::kState));
+    }
+    s.writer = writer;
     streams.push_back(s);
   }
 
@@ -90,6 +97,10 @@ int Run(int argc, char** argv) {
     }
   }
 
+  // The writer publishes asynchronously: READY once every sample has reached the network.
+  for (const auto& [server, writer] : writers) {
+    writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 200000000));
+  }
   std::printf("READY\n");
   std::fflush(stdout);
   WaitForStdinClosed(120000);

@@ -7,6 +7,7 @@
 #include <fnmatch.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -27,6 +28,7 @@
 #include "test_utilities/child_process.h"
 #include "test_utilities/test_domain.h"
 #include "transport/fastdds_log.h"
+#include "transport/key_expr_filter.h"
 #include "transport/participant.h"
 #include "transport/qos.h"
 #include "transport/topics.h"
@@ -157,16 +159,29 @@ class DdsLoopbackTest : public ::testing::Test {
   // The readers of one test go away with it.
   void TearDown() override {
     for (dds::Subscriber* subscriber : subscribers_) participant_->DestroySubscriber(subscriber);
+    for (dds::ContentFilteredTopic* topic : filtered_topics_) {
+      participant_->DestroyContentFilteredTopic(topic);
+    }
   }
 
-  // A late-joining reader of `pattern` on the state topic, in the partitions the pattern maps to.
+  // A late-joining reader of `pattern` on the state topic, in the partitions the pattern maps to;
+  // with `key_filter`, through a ContentFilteredTopic of the key-expression filter class, which
+  // the helper's writers evaluate.
   dds::DataReader* StateReader(const KeyExpr& pattern, const std::string& profile,
-                               const std::function<void(dds::DataReaderQos&)>& adjust = {}) {
+                               const std::function<void(dds::DataReaderQos&)>& adjust = {},
+                               bool key_filter = false) {
     const std::vector<std::string> partitions = ReaderPartitions(pattern);
     EXPECT_FALSE(partitions.empty());
     dds::Subscriber* subscriber = participant_->CreateSubscriber(partitions);
     subscribers_.push_back(subscriber);
-    return participant_->CreateReader(subscriber, topics_.state, profile, adjust);
+    if (!key_filter) return participant_->CreateReader(subscriber, topics_.state, profile, adjust);
+    dds::ContentFilteredTopic* topic = participant_->AddContentFilteredTopic(
+        "parasim_state_where_" + std::to_string(filtered_topics_.size()) + "_" +
+            std::to_string(reinterpret_cast<std::uintptr_t>(this)),
+        topics_.state, kKeyExprFilterExpression, {"'" + pattern.str() + "'"},
+        kKeyExprFilterClass);
+    filtered_topics_.push_back(topic);
+    return participant_->CreateReader(subscriber, topic, profile, adjust);
   }
 
   static int domain_;
@@ -178,6 +193,7 @@ class DdsLoopbackTest : public ::testing::Test {
 
   Clock::time_point joined_;  // when this test's readers were about to be created
   std::vector<dds::Subscriber*> subscribers_;
+  std::vector<dds::ContentFilteredTopic*> filtered_topics_;
 };
 
 int DdsLoopbackTest::domain_ = 0;
@@ -189,7 +205,7 @@ ParasimTopics DdsLoopbackTest::topics_;
 
 TEST_F(DdsLoopbackTest, LateJoinerGetsExactlyTheLatestSampleOfEachSession) {
   const KeyExpr pattern("parasim/srv1/*/state");
-  ASSERT_EQ(ReaderPartitions(pattern), std::vector<std::string>{"parasim/srv1/*"});
+  ASSERT_EQ(ReaderPartitions(pattern), std::vector<std::string>{"parasim/srv1"});
   dds::DataReader* reader = StateReader(pattern, ReaderProfile(Role::kState));
   // A probe with room for 10 samples per instance: if the writer kept older samples it would
   // deliver them here, so exactly one per session proves keep-last 1 on the writer side too.
@@ -205,7 +221,7 @@ TEST_F(DdsLoopbackTest, LateJoinerGetsExactlyTheLatestSampleOfEachSession) {
   eprosima::fastdds::dds::SubscriptionMatchedStatus status;
   while (MsSince(joined_) < 10000) {
     reader->get_subscription_matched_status(status);
-    if (status.current_count >= static_cast<int>(kSrv1Sessions.size())) {
+    if (status.current_count >= 1) {  // one writer carries every session of srv1
       matched_ms = MsSince(participant_created_);
       break;
     }
@@ -222,7 +238,7 @@ TEST_F(DdsLoopbackTest, LateJoinerGetsExactlyTheLatestSampleOfEachSession) {
   const Received probed = Collect(probe, pattern, kSrv1Sessions.size(), std::chrono::seconds(5),
                                   std::chrono::milliseconds(300));
   std::printf(
-      "[ measure  ] late joiner: participant created -> 2 writers matched %.1f ms, -> "
+      "[ measure  ] late joiner: participant created -> the writer matched %.1f ms, -> "
       "both samples %.1f ms (%.1f ms after the reader)\n",
       matched_ms, received_ms, received_after_reader_ms);
   RecordProperty("matched_ms", std::to_string(matched_ms));
@@ -234,37 +250,41 @@ TEST_F(DdsLoopbackTest, LateJoinerGetsExactlyTheLatestSampleOfEachSession) {
   ExpectLatestOfEach(probed.accepted, "srv1", kSrv1Sessions);
 }
 
-TEST_F(DdsLoopbackTest, PartitionOverAcceptanceIsFilteredByMatches) {
+TEST_F(DdsLoopbackTest, PartitionsSelectServersAndTheKeyFilterSelectsSessions) {
   struct Case {
     const char* pattern;
+    bool key_filter;           // read through the key-expression filter
     const char* partition;     // what ReaderPartitions gives
-    std::size_t raw;           // samples DDS delivers (fnmatch on partitions)
+    std::size_t raw;           // samples DDS delivers
     std::set<std::string> ok;  // "server/session" accepted by Matches
   };
   const std::vector<Case> cases = {
-      // fnmatch's '*' crosses '/': "*/s1" matches partition "parasim/srv1/s1", but the key
-      // parasim/srv1/s1/state has 4 levels and the pattern 3.
-      {"*/s1/state", "*/s1", 1, {}},
-      // "parasim/*" matches every session partition; the pattern wants 3-level keys only.
-      {"parasim/*/state", "parasim/*", 14, {}},
-      // Exact: one level between parasim and s2.
-      {"parasim/*/s2/state", "parasim/*/s2", 1, {"srv1/s2"}},
+      // fnmatch's '*' crosses '/', but "*/s1" still needs a partition ending in "/s1": none.
+      {"*/s1/state", false, "*/s1", 0, {}},
+      // "parasim/*" is every server's partition; the pattern wants 3-level keys only.
+      {"parasim/*/state", false, "parasim/*", 14, {}},
+      // Without the filter, a reader of the partitions gets every session of every server...
+      {"parasim/*/s2/state", false, "parasim/*", 14, {"srv1/s2"}},
+      // ...with it, the writers send it exactly the matching one.
+      {"parasim/*/s2/state", true, "parasim/*", 1, {"srv1/s2"}},
+      {"parasim/srv2/m1/state", true, "parasim/srv2", 0, {}},  // no session m1 (m01 is one)
+      {"**/m07/state", true, "*", 1, {"srv2/m07"}},
       // '**' takes any number of levels: all 14 sessions.
-      {"parasim/**/state", "parasim*", 14, {}},
+      {"parasim/**/state", false, "parasim/*", 14, {}},
   };
   std::vector<std::pair<const Case*, dds::DataReader*>> readers;
   for (const Case& c : cases) {
     const KeyExpr pattern(c.pattern);
     ASSERT_EQ(ReaderPartitions(pattern), std::vector<std::string>{c.partition}) << c.pattern;
-    readers.emplace_back(&c, StateReader(pattern, ReaderProfile(Role::kState)));
+    readers.emplace_back(&c, StateReader(pattern, ReaderProfile(Role::kState), {}, c.key_filter));
   }
   for (const auto& [c, reader] : readers) {
     const KeyExpr pattern(c->pattern);
     const Received got =
         Collect(reader, pattern, c->raw, std::chrono::seconds(10), std::chrono::milliseconds(300));
-    std::printf("[ measure  ] %-20s %2zu samples delivered, %2zu accepted by Matches\n", c->pattern,
-                got.raw.size(), got.accepted.size());
-    EXPECT_EQ(got.raw.size(), c->raw) << c->pattern << ": DDS partition matching";
+    std::printf("[ measure  ] %-20s %-9s %2zu samples delivered, %2zu accepted by Matches\n",
+                c->pattern, c->key_filter ? "filtered" : "", got.raw.size(), got.accepted.size());
+    EXPECT_EQ(got.raw.size(), c->raw) << c->pattern << (c->key_filter ? " (filtered)" : "");
     std::set<std::string> accepted;
     for (const idl::State& s : got.accepted) {
       accepted.insert(s.server_id().to_string() + "/" + s.session_id().to_string());
@@ -278,10 +298,9 @@ TEST_F(DdsLoopbackTest, PartitionOverAcceptanceIsFilteredByMatches) {
     } else {
       EXPECT_EQ(accepted, c->ok) << c->pattern;
     }
-    // The samples DDS delivered but Matches refused are exactly those fnmatch over-accepts.
+    // Every sample DDS delivered lives in a partition the reader asked for.
     for (const idl::State& s : got.raw) {
-      const std::string partition =
-          "parasim/" + s.server_id().to_string() + "/" + s.session_id().to_string();
+      const std::string partition = "parasim/" + s.server_id().to_string();
       EXPECT_EQ(fnmatch(c->partition, partition.c_str(), 0), 0) << partition;
     }
   }
@@ -303,7 +322,7 @@ TEST_F(DdsLoopbackTest, CatalogReaderSeesMoreSessionsThanFastDdsDefaultInstanceL
 
 TEST_F(DdsLoopbackTest, ReaderOfAnotherServerGetsNothing) {
   const KeyExpr pattern("parasim/srv3/**");
-  EXPECT_EQ(ReaderPartitions(pattern), (std::vector<std::string>{"parasim/srv3*", "parasim"}));
+  EXPECT_EQ(ReaderPartitions(pattern), std::vector<std::string>{"parasim/srv3"});
   dds::DataReader* reader = StateReader(pattern, ReaderProfile(Role::kState));
   const Received got =
       Collect(reader, pattern, 0, std::chrono::milliseconds(0), std::chrono::milliseconds(1000));
