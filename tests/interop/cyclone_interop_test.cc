@@ -398,7 +398,9 @@ class CycloneInteropTest : public ::testing::Test {
     server_id_ = nullptr;
   }
 
-  static std::string Partition(const std::string& session) {
+  // The server's partition, where its one writer per topic carries every session.
+  static std::string Partition() { return "parasim/" + *server_id_; }
+  static std::string KeyPrefix(const std::string& session) {
     return "parasim/" + *server_id_ + "/" + session;
   }
 
@@ -431,13 +433,14 @@ class CycloneInteropTest : public ::testing::Test {
     return last;
   }
 
-  static std::unique_ptr<testing::Process> StartReader(const std::string& partition,
+  // A Cyclone reader of the server's partition that keeps the samples of `session`.
+  static std::unique_ptr<testing::Process> StartReader(const std::string& session,
                                                        const std::string& topic, int count,
                                                        int timeout_s, const std::string& tag) {
     return std::make_unique<testing::Process>(
         std::vector<std::string>{kReaderExe, "--domain", std::to_string(domain_), "--partition",
-                                 partition, "--topic", topic, "--count", std::to_string(count),
-                                 "--timeout", std::to_string(timeout_s)},
+                                 Partition(), "--session", session, "--topic", topic, "--count",
+                                 std::to_string(count), "--timeout", std::to_string(timeout_s)},
         ::testing::TempDir() + "/parasim_cy_" + *server_id_ + "_" + tag + ".log");
   }
 
@@ -464,7 +467,7 @@ TEST_F(CycloneInteropTest, LateJoiningCycloneReaderDecodesTheStateFieldForField)
   EXPECT_EQ(drogue.canopy_pitch_deg, 0.0);
   EXPECT_EQ(drogue.bridle_force_N, 0.0);
 
-  auto reader = StartReader(Partition("cys"), "state", 1, 20, "state");
+  auto reader = StartReader("cys", "state", 1, 20, "state");
   const std::optional<int> rc = reader->Wait(30s);
   ASSERT_TRUE(rc.has_value()) << reader->Log();
   ASSERT_EQ(*rc, 0) << reader->Log();
@@ -493,7 +496,7 @@ TEST_F(CycloneInteropTest, CycloneReaderDecodesTheCanopyAttitudeOfAnSm2Session) 
   EXPECT_GE(drogue.canopy_alpha_deg, 0.0);  // small: the drogue flies with the airflow
   EXPECT_GT(drogue.bridle_force_N, 0.0);
 
-  auto reader = StartReader(Partition("cy2"), "state", 1, 20, "sm2");
+  auto reader = StartReader("cy2", "state", 1, 20, "sm2");
   const std::optional<int> rc = reader->Wait(30s);
   ASSERT_TRUE(rc.has_value()) << reader->Log();
   ASSERT_EQ(*rc, 0) << reader->Log();
@@ -512,7 +515,7 @@ TEST_F(CycloneInteropTest, CycloneReaderDecodesTheCanopyAttitudeOfAnSm2Session) 
 
 TEST_F(CycloneInteropTest, LateJoiningCycloneReaderDecodesTheSessionInfoFieldForField) {
   PrepareSession("cyi");
-  auto reader = StartReader(Partition("cyi"), "info", 1, 20, "info");
+  auto reader = StartReader("cyi", "info", 1, 20, "info");
   const std::optional<int> rc = reader->Wait(30s);
   ASSERT_TRUE(rc.has_value()) << reader->Log();
   ASSERT_EQ(*rc, 0) << reader->Log();
@@ -525,7 +528,7 @@ TEST_F(CycloneInteropTest, LateJoiningCycloneReaderDecodesTheSessionInfoFieldFor
   const client::SessionInfoSample& fast = got->sessions[0];
   EXPECT_EQ(fast.clock_mode, ClockMode::kLockstep);
   EXPECT_EQ(fast.status, client::SessionStatus::kRunning);
-  EXPECT_EQ(fast.key_expr_prefix, Partition("cyi"));
+  EXPECT_EQ(fast.key_expr_prefix, KeyPrefix("cyi"));
   ExpectInfoEquals(lines[0], fast);
   Must(client_->Delete("cyi"));
 }
@@ -538,7 +541,7 @@ TEST_F(CycloneInteropTest, CycloneReaderFollowsTheLiveStateStream) {
   const client::ReplyResult before = PrepareSession("cyl");
   ASSERT_TRUE(before.result_state.has_value());
   constexpr int kLiveSteps = 5;
-  auto reader = StartReader(Partition("cyl"), "state", 1 + kLiveSteps, 30, "live");
+  auto reader = StartReader("cyl", "state", 1 + kLiveSteps, 30, "live");
   auto lines_seen = [&]() { return JsonLines(reader->Log()); };
   auto wait_for_lines = [&](size_t n) {
     const auto deadline = std::chrono::steady_clock::now() + 15s;
@@ -576,7 +579,7 @@ TEST_F(CycloneInteropTest, CycloneReaderFollowsTheLiveStateStream) {
 }
 
 TEST_F(CycloneInteropTest, CycloneReaderExitsWithThreeOnTimeout) {
-  auto reader = StartReader(Partition("no_such_session"), "state", 1, 1, "timeout");
+  auto reader = StartReader("no_such_session", "state", 1, 1, "timeout");
   const std::optional<int> rc = reader->Wait(20s);
   ASSERT_TRUE(rc.has_value()) << reader->Log();
   EXPECT_EQ(*rc, 3) << reader->Log();

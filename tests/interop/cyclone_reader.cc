@@ -2,7 +2,12 @@
 // types generated from idl/parasim.idl by Cyclone's `idlc -l c`), not with Fast DDS, and prints
 // every valid sample it takes as one JSON line on stdout, with every field of the IDL type.
 //
-//   cyclone_reader --domain D --partition P --topic state|info --count N --timeout S
+//   cyclone_reader --domain D --partition P --session S --topic state|info --count N --timeout S
+//
+// A parasim server publishes every session of one server with one writer per topic, in the
+// partition parasim/<server_id>, the sessions being instances (docs/transport.md). Its writers
+// filter for Fast DDS readers of the project's key-expression filter class; a Cyclone reader
+// gets every session of the server and keeps those of session S itself (all if S is "*").
 //
 // Exits 0 after N samples, 3 if fewer came within S seconds, 2 for bad arguments, 1 if Cyclone
 // DDS refused a call. Diagnostics go to stderr, one line each, prefixed "cyclone_reader:".
@@ -13,7 +18,7 @@
 //     set, in which case Cyclone reads that instead;
 //   - topics parasim_state / parasim_session_info with the type names idlc gives,
 //     parasim::idl::State / parasim::idl::SessionInfo (the names Fast DDS registers);
-//   - a subscriber in partition P; reader QoS reliable, transient-local, keep-last 1, automatic
+//   - a subscriber in partition P (parasim/<server_id>); reader QoS reliable, transient-local, keep-last 1, automatic
 //     liveliness with an infinite lease (a writer's offered 2 s lease is compatible), data
 //     representation XCDR1 (the types are @final; Fast DDS 2.9 writes XCDR1).
 #include <dds/dds.h>
@@ -60,6 +65,7 @@ constexpr const char* kLoopbackConfig =
 struct Options {
   int domain = -1;
   std::string partition;
+  std::string session = "*";
   std::string topic;
   long count = 1;
   double timeout_s = 10;
@@ -67,8 +73,8 @@ struct Options {
 
 void Usage() {
   std::fprintf(stderr,
-               "usage: cyclone_reader --domain D --partition P --topic state|info --count N "
-               "--timeout S\n");
+               "usage: cyclone_reader --domain D --partition P [--session S] --topic state|info "
+               "--count N --timeout S\n");
 }
 
 bool ParseLong(const char* text, long* out) {
@@ -106,6 +112,8 @@ bool ParseArgs(int argc, char** argv, Options* o) {
       o->domain = static_cast<int>(n);
     } else if (arg == "--partition") {
       o->partition = value;
+    } else if (arg == "--session") {
+      o->session = value;
     } else if (arg == "--topic") {
       o->topic = value;
       if (o->topic != "state" && o->topic != "info") {
@@ -381,8 +389,8 @@ int Run(const Options& o) {
       !Check(dds_waitset_attach(waitset, reader, reader), "dds_waitset_attach")) {
     return kExitDdsError;
   }
-  std::fprintf(stderr, "cyclone_reader: reading %s in partition '%s' on domain %d\n", topic_name,
-               o.partition.c_str(), o.domain);
+  std::fprintf(stderr, "cyclone_reader: reading %s in partition '%s' (session %s) on domain %d\n",
+               topic_name, o.partition.c_str(), o.session.c_str(), o.domain);
 
   const dds_time_t deadline = dds_time() + static_cast<dds_duration_t>(o.timeout_s * 1e9);
   long printed = 0;
@@ -405,7 +413,7 @@ int Run(const Options& o) {
     if (status & DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS) {
       dds_requested_incompatible_qos_status_t q;
       dds_get_requested_incompatible_qos_status(reader, &q);
-      // Partition: a writer of another session of the same topic (normal, as with Fast DDS).
+      // Partition: a writer of another server on the same topic (normal, as with Fast DDS).
       std::fprintf(stderr,
                    "cyclone_reader: %u incompatible writer(s) so far, the last one by %s (policy "
                    "id %u)\n",
@@ -420,6 +428,10 @@ int Run(const Options& o) {
       if (n == 0) break;
       for (dds_return_t i = 0; i < n && printed < o.count; ++i) {
         if (!infos[i].valid_data) continue;
+        const char* session_id =
+            state ? static_cast<const parasim_idl_State*>(samples[i])->session_id
+                  : static_cast<const parasim_idl_SessionInfo*>(samples[i])->session_id;
+        if (o.session != "*" && o.session != session_id) continue;  // another session's
         const std::string line =
             state ? ToJson(*static_cast<const parasim_idl_State*>(samples[i]))
                   : ToJson(*static_cast<const parasim_idl_SessionInfo*>(samples[i]));
