@@ -9,7 +9,8 @@
 // server spreads their phases over the 20 ms period), runs them for a few seconds of wall time
 // and reports the lateness of every published state sample (wall time of publication minus the
 // wall time it was due on the session's own clock): p50, p99, max, the process CPU, the memory
-// per session, and what the display received and lost. Target: p99 lateness under 5 ms and no
+// per session, what the display received and lost, and the machine's UDP datagrams sent per
+// second and dropped at a full receive buffer (/proc/net/snmp: other processes count too). Target: p99 lateness under 5 ms and no
 // sample lost with N >= 500 on this 2-core machine; 1,000 if the CPU allows.
 //
 //   parasim_server_scaling_bench [--sessions 200,500,1000] [--seconds 5] [--threads 2]
@@ -62,6 +63,31 @@ double CpuSeconds() {
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
+// UDP counters of the whole machine (/proc/net/snmp): datagrams sent, and datagrams dropped
+// because a receiver's socket buffer was full. Other processes count too: read them on an
+// otherwise quiet loopback.
+struct UdpCounters {
+  unsigned long long out = 0;
+  unsigned long long rcvbuf_errors = 0;
+};
+UdpCounters ReadUdpCounters() {
+  std::ifstream in("/proc/net/snmp");
+  std::string names, values;
+  while (std::getline(in, names)) {
+    if (names.rfind("Udp:", 0) != 0) continue;
+    std::getline(in, values);
+    std::istringstream n(names), v(values);
+    std::string name, value;
+    UdpCounters c;
+    while (n >> name && v >> value) {
+      if (name == "OutDatagrams") c.out = std::stoull(value);
+      if (name == "RcvbufErrors") c.rcvbuf_errors = std::stoull(value);
+    }
+    return c;
+  }
+  return {};
+}
+
 double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -79,7 +105,8 @@ std::vector<int> ParseList(const std::string& text) {
 // The display: a child process subscribed to parasim/<server>/*/state, reliable, keeping 8
 // samples per session (it must see every one). On each line "report" on its stdin it prints
 // "received R lost L" for the time since the previous report (L: the gaps in each session's
-// seq) and starts counting again; it ends when stdin closes.
+// seq) and the process' CPU seconds in that time, and starts counting again; it ends when stdin
+// closes.
 int Display(int domain, const std::string& server_id) {
   parasim::client::ClientOptions o;
   o.domain_id = domain;
@@ -108,16 +135,18 @@ int Display(int domain, const std::string& server_id) {
   std::printf("display ready\n");
   std::fflush(stdout);
   std::string line;
+  double cpu_before = CpuSeconds();
   while (std::getline(std::cin, line)) {
     std::lock_guard<std::mutex> lock(mutex);
     if (line == "forget") {
       last_seq.clear();  // the next sessions reuse the ids
     } else {
-      std::printf("received %llu lost %llu\n", static_cast<unsigned long long>(received),
-                  static_cast<unsigned long long>(lost));
+      std::printf("received %llu lost %llu cpu %.3f\n", static_cast<unsigned long long>(received),
+                  static_cast<unsigned long long>(lost), CpuSeconds() - cpu_before);
     }
     std::fflush(stdout);
     received = lost = 0;
+    cpu_before = CpuSeconds();
   }
   return 0;
 }
@@ -159,12 +188,18 @@ class DisplayProcess {
     std::fprintf(to_, "%s\n", what);
     std::fflush(to_);
   }
-  // Received and lost since the previous report.
-  std::pair<uint64_t, uint64_t> Report() {
+  struct Counts {
+    uint64_t received = 0;
+    uint64_t lost = 0;
+    double cpu_s = 0;
+  };
+  // Received, lost and the display's CPU seconds since the previous report.
+  Counts Report() {
     Say("report");
     unsigned long long received = 0, lost = 0;
-    std::sscanf(ReadLine().c_str(), "received %llu lost %llu", &received, &lost);
-    return {received, lost};
+    double cpu = 0;
+    std::sscanf(ReadLine().c_str(), "received %llu lost %llu cpu %lf", &received, &lost, &cpu);
+    return {received, lost, cpu};
   }
 
  private:
@@ -249,9 +284,9 @@ int main(int argc, char** argv) {
       spread_s > 0 ? ("over " + std::to_string(spread_s) + " s").c_str() : "together");
   std::printf("  resident set: %.1f MiB before the server, %.1f MiB idle server\n\n", rss_start,
               rss_idle);
-  std::printf("  %8s %10s %9s %9s %9s %6s %11s %10s %6s  %s\n", "sessions", "samples", "p50 ms",
-              "p99 ms", "max ms", "CPU %", "MiB/session", "displayed", "lost",
-              "on time (p99 < 5 ms, none lost)");
+  std::printf("  %8s %10s %9s %9s %9s %6s %11s %10s %6s %6s %9s %8s  %s\n", "sessions",
+              "samples", "p50 ms", "p99 ms", "max ms", "CPU %", "MiB/session", "displayed", "lost",
+              "disp %", "UDP out/s", "UDP drop", "on time (p99 < 5 ms, none lost)");
   int created = 0;
   int best = 0;
   for (int n : counts) {
@@ -296,27 +331,32 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::seconds(1));
     manager.ClearLateness();  // the measured window starts now
     if (viewer) viewer->Report();
+    const UdpCounters udp0 = ReadUdpCounters();
     const double cpu0 = CpuSeconds();
     const auto wall0 = std::chrono::steady_clock::now();
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     const double cpu = CpuSeconds() - cpu0;
+    const UdpCounters udp1 = ReadUdpCounters();
     std::vector<double> lateness = manager.CollectLateness();
     // What the display got of the window, once the samples in flight have arrived.
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    const auto [displayed, lost] = viewer ? viewer->Report() : std::pair<uint64_t, uint64_t>{0, 0};
+    const DisplayProcess::Counts shown = viewer ? viewer->Report() : DisplayProcess::Counts{};
+    const uint64_t displayed = shown.received, lost = shown.lost;
     for (double& l : lateness) l *= 1e3;
     const double p99 = Percentile(lateness, 0.99);
     const bool ok =
         p99 < 5.0 && lateness.size() > static_cast<size_t>(0.9 * n * 50 * seconds) && lost == 0;
     if (ok) best = std::max(best, n);
-    std::printf("  %8d %10zu %9.3f %9.3f %9.3f %6.0f %11.3f %10llu %6llu  %s\n", n, lateness.size(),
-                Percentile(lateness, 0.5), p99,
+    std::printf("  %8d %10zu %9.3f %9.3f %9.3f %6.0f %11.3f %10llu %6llu %6.0f %9.0f %8llu  %s\n",
+                n, lateness.size(), Percentile(lateness, 0.5), p99,
                 lateness.empty() ? 0.0 : *std::max_element(lateness.begin(), lateness.end()),
                 100 * cpu / wall, (rss_after - rss_before) / n,
                 static_cast<unsigned long long>(displayed), static_cast<unsigned long long>(lost),
-                ok ? "yes" : "NO");
+                100 * shown.cpu_s / (wall + 0.5),
+                static_cast<double>(udp1.out - udp0.out) / wall,
+                udp1.rcvbuf_errors - udp0.rcvbuf_errors, ok ? "yes" : "NO");
     std::fflush(stdout);
   }
   std::printf("\n  most sessions with every sample on time: %d (target >= 500): %s\n", best,

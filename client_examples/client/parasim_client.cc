@@ -1726,7 +1726,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
                        impl_->Send(*link, Request(CommandKind::kList, ""), deadline, timeout));
   }
   std::map<Key, SessionInfoSample> sessions;
-  std::set<std::string> event_servers;  // servers with a matching session: one events writer each
+  std::size_t event_sessions = 0;
   std::vector<std::pair<std::string, StatusOr<Impl::Outgoing>>> gets;
   for (auto& [server, out] : lists) {
     if (!out.ok()) {
@@ -1744,9 +1744,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
       if (detail::SampleMatches(pattern, server, session, Stream::kInfo)) {
         sessions[Key{server, session}] = info;
       }
-      if (detail::SampleMatches(pattern, server, session, Stream::kEvents)) {
-        event_servers.insert(server);
-      }
+      if (detail::SampleMatches(pattern, server, session, Stream::kEvents)) ++event_sessions;
       // 3. GET every live session whose state is wanted.
       if (wants(Stream::kState) &&
           detail::SampleMatches(pattern, server, session, Stream::kState)) {
@@ -1785,11 +1783,10 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
     }
     return true;
   };
-  // One event writer per server, carrying every session's events.
+  // One event writer per live session (docs/transport.md).
   auto events_done = [&] {
-    return events_reader == nullptr ||
-           (events_matched >= static_cast<int>(event_servers.size()) &&
-            Clock::now() - last_news >= kEventsQuiet);
+    return events_reader == nullptr || (events_matched >= static_cast<int>(event_sessions) &&
+                                        Clock::now() - last_news >= kEventsQuiet);
   };
   // The streamed copy of each catalog entry: usually here already (the answers came after it);
   // waited for at most 200 ms, else the reply's copy is returned.

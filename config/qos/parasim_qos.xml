@@ -125,12 +125,14 @@
              and one display: 20 % fewer datagrams without). The periodic heartbeat below
              still repairs a lost last sample. -->
         <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
-        <!-- One writer carries every session of a server. Asynchronous: write() only adds the
-             sample to the history, and Fast DDS' sending thread puts the samples that are
-             waiting when it runs into one datagram (up to 64 KB), instead of one datagram per
-             sample sent from the simulation's worker. -->
+        <!-- One writer carries every session of a server. Synchronous: each sample leaves as
+             its own datagram, from the server's publishing thread. Asynchronous publishing put
+             many sessions' samples into one datagram, but with keep-last 1 a sample that Fast
+             DDS' sending thread had not sent yet was replaced by the next one of its session:
+             a burst (a lockstep STEP of 100 samples, a 1 kHz stream) reached a reader that
+             keeps 256 samples as its last sample only (docs/transport.md). -->
         <publishMode>
-          <kind>ASYNCHRONOUS</kind>
+          <kind>SYNCHRONOUS</kind>
         </publishMode>
       </qos>
       <times>

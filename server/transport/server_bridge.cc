@@ -64,50 +64,79 @@ struct ServerBridge::Impl {
   uint64_t server_info_seq = 0;
   session::SessionManager* manager = nullptr;
 
-  // One writer per stream for all sessions of the server, in the server's partition
-  // parasim/<server>: a session is an instance (key server_id, session_id), not a partition.
-  // One writer lets Fast DDS send the samples of many sessions in one datagram (the state writer
-  // publishes asynchronously), and a reader matches three writers per server instead of three
-  // per session (docs/transport.md, "One writer per server").
+  // The sessions' streams, in the server's partition parasim/<server>: a session is an instance
+  // (key server_id, session_id), not a partition. One State and one SessionInfo writer carry
+  // every session, so that a reader matches two writers per server instead of two per session
+  // (docs/transport.md, "One writer per server"). Events keep their last 32 per session, and
+  // Fast DDS 2.9 loops for ever in StatefulWriter::check_acked_status when an acknowledged
+  // unregistration removes an instance that still holds several samples (the events of a
+  // deleted session): each session has an events writer of its own, in the same partition,
+  // destroyed after the grace below. Events are rare, so the readers' cost of matching a writer
+  // per session does not grow with the stream's rate.
+  dds::Publisher* publisher = nullptr;
   dds::DataWriter* state_writer = nullptr;
-  dds::DataWriter* events_writer = nullptr;
   dds::DataWriter* info_writer = nullptr;
 
-  struct SessionStreams {};
+  struct SessionStreams {
+    dds::DataWriter* events = nullptr;
+  };
   std::mutex writers_mutex;
   std::map<std::string, SessionStreams> sessions;
   // Deleted sessions whose catalog instance is disposed but still registered: it is unregistered
   // once `due` has passed, so that the dispose reaches every reader first (a reader whose
   // instance loses its writer before it saw the dispose would report "no writer", not
-  // "deleted"). Unregistered, the writer forgets the instance once every reader acknowledged
-  // it. Under writers_mutex.
+  // "deleted"), and the session's events writer is destroyed. Unregistered, the writer forgets
+  // the instance once every reader acknowledged it. Under writers_mutex.
   struct Retired {
     std::string session_id;
     std::chrono::steady_clock::time_point due;
+    dds::DataWriter* events = nullptr;
+    bool unregister_info = true;  // false once the id is a live session again
   };
   std::deque<Retired> retired;
+  // Under create/delete churn the grace would keep hundreds of events writers alive at once;
+  // beyond this many the oldest go early (their dispose long sent).
+  static constexpr size_t kMaxRetired = 16;
 
   SessionStreams& StreamsFor(const std::string& session_id) {
     std::lock_guard<std::mutex> lock(writers_mutex);
+    return StreamsForLocked(session_id);
+  }
+  SessionStreams& StreamsForLocked(const std::string& session_id) {
     auto it = sessions.find(session_id);
     if (it != sessions.end()) return it->second;
-    // A deleted id created again: its instance is live again, keep it registered.
-    retired.erase(std::remove_if(retired.begin(), retired.end(),
-                                 [&](const Retired& r) { return r.session_id == session_id; }),
-                  retired.end());
-    return sessions[session_id];
+    // A deleted id created again: its catalog instance is live again, keep it registered.
+    for (Retired& r : retired) {
+      if (r.session_id == session_id) r.unregister_info = false;
+    }
+    // With the session's first sample of any stream, as a client's Get expects one events
+    // writer per live session.
+    SessionStreams& streams = sessions[session_id];
+    streams.events =
+        participant->CreateWriter(publisher, topics.events, WriterProfile(Role::kEvents));
+    return streams;
+  }
+  dds::DataWriter* EventsWriterFor(const std::string& session_id) {
+    std::lock_guard<std::mutex> lock(writers_mutex);
+    return StreamsForLocked(session_id).events;
   }
 
+  // Under writers_mutex.
+  void RetireFront() {
+    Retired& r = retired.front();
+    if (r.unregister_info) {
+      idl::SessionInfo key;
+      key.server_id(options.server_id);
+      key.session_id(r.session_id);
+      info_writer->unregister_instance(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+    }
+    if (r.events != nullptr) participant->DestroyWriter(r.events);
+    retired.pop_front();
+  }
   void UnregisterRetired(bool all) {
     std::lock_guard<std::mutex> lock(writers_mutex);
     const auto now = std::chrono::steady_clock::now();
-    while (!retired.empty() && (all || retired.front().due <= now)) {
-      idl::SessionInfo key;
-      key.server_id(options.server_id);
-      key.session_id(retired.front().session_id);
-      info_writer->unregister_instance(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
-      retired.pop_front();
-    }
+    while (!retired.empty() && (all || retired.front().due <= now)) RetireFront();
   }
   size_t session_instances() {
     std::lock_guard<std::mutex> lock(writers_mutex);
@@ -115,11 +144,11 @@ struct ServerBridge::Impl {
   }
 
   // The state stream's writes are handed from the scheduler's workers to one thread of the
-  // bridge, which writes what has gathered for kBatchWindow in one go. Fast DDS' sending thread
-  // (the writer publishes asynchronously) then puts those samples into as few datagrams as they
-  // fit, where samples written one by one as the workers produce them, spread over the period,
-  // went out one datagram each. A worker never waits for DDS: it fills a slot and goes on.
-  // The slots keep their memory (a State's parachute list) from one batch to the next.
+  // bridge, which writes what has gathered for kBatchWindow in one go: a worker never waits for
+  // DDS (a write sends a datagram) and goes on with the next session's tick, and the thread
+  // wakes once per batch rather than once per sample. Samples of one session stay in order,
+  // and a deleted session's unregistration comes after its last sample. The slots keep their
+  // memory (a State's parachute list) from one batch to the next.
   static constexpr std::chrono::microseconds kBatchWindow{1000};
   struct PendingState {
     bool unregister = false;  // the session was deleted: unregister its instance, in order
@@ -389,10 +418,9 @@ ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make
       m.participant->CreateWriter(publisher, m.topics.reply, WriterProfile(Role::kReply));
   m.health_writer =
       m.participant->CreateWriter(publisher, m.topics.health, WriterProfile(Role::kInfo));
+  m.publisher = publisher;
   m.state_writer =
       m.participant->CreateWriter(publisher, m.topics.state, WriterProfile(Role::kState));
-  m.events_writer =
-      m.participant->CreateWriter(publisher, m.topics.events, WriterProfile(Role::kEvents));
   m.info_writer =
       m.participant->CreateWriter(publisher, m.topics.session_info, WriterProfile(Role::kInfo));
   dds::Subscriber* subscriber = m.participant->CreateSubscriber({partition});
@@ -456,9 +484,9 @@ void ServerBridge::OnState(const std::string& session_id, uint32_t run,
 
 void ServerBridge::OnEvent(const session::SessionInfoView& info, const session::SessionEvent& event,
                            int64_t wall_time_ns) {
-  impl_->StreamsFor(info.session_id);
+  dds::DataWriter* writer = impl_->EventsWriterFor(info.session_id);
   idl::Event e = ToIdlEvent(impl_->options.server_id, info, event, wall_time_ns);
-  impl_->events_writer->write(&e);
+  writer->write(&e);
 }
 
 void ServerBridge::OnInfo(const session::SessionInfoView& info, int64_t wall_time_ns) {
@@ -469,12 +497,15 @@ void ServerBridge::OnInfo(const session::SessionInfoView& info, int64_t wall_tim
 
 void ServerBridge::OnDeleted(const std::string& session_id, int64_t wall_time_ns) {
   std::lock_guard<std::mutex> lock(impl_->writers_mutex);
-  if (impl_->sessions.erase(session_id) == 0) return;  // never published anything
+  const auto it = impl_->sessions.find(session_id);
+  if (it == impl_->sessions.end()) return;  // never published anything
+  dds::DataWriter* events = it->second.events;
+  impl_->sessions.erase(it);
   // The catalog entry is disposed now (readers see NOT_ALIVE_DISPOSED) and unregistered after the
-  // grace; the state and event instances are unregistered now: with keep-last 1 the state
-  // writer then holds no sample of the session for a late joiner, and once every reader has
-  // acknowledged an unregistration Fast DDS removes the instance from the writer's history, so
-  // that create/delete churn leaves nothing behind.
+  // grace; the state instance is unregistered now: with keep-last 1 the state writer then holds
+  // no sample of the session for a late joiner, and once every reader has acknowledged an
+  // unregistration Fast DDS removes the instance from the writer's history, so that
+  // create/delete churn leaves nothing behind.
   idl::SessionInfo key;
   key.server_id(impl_->options.server_id);
   key.session_id(session_id);
@@ -494,13 +525,10 @@ void ServerBridge::OnDeleted(const std::string& session_id, int64_t wall_time_ns
       impl_->WriteState(unregister);
     }
   }
-  idl::Event event;
-  event.server_id(impl_->options.server_id);
-  event.session_id(session_id);
-  impl_->events_writer->unregister_instance(&event,
-                                            eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+  // The events writer goes after the grace (readers then see its instance without a writer).
   impl_->retired.push_back(
-      {session_id, std::chrono::steady_clock::now() + std::chrono::seconds(2)});
+      {session_id, std::chrono::steady_clock::now() + std::chrono::seconds(2), events, true});
+  while (impl_->retired.size() > Impl::kMaxRetired) impl_->RetireFront();
 }
 
 }  // namespace parasim::transport

@@ -97,7 +97,7 @@ int Run(int argc, char** argv) {
     }
   }
 
-  // The writer publishes asynchronously: READY once every sample has reached the network.
+  // READY once every sample has reached the network.
   for (const auto& [server, writer] : writers) {
     writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 200000000));
   }

@@ -7,9 +7,11 @@
 // Addressing follows docs/transport.md: Zenoh-style key expressions over
 //   parasim/<server_id>/<session_id>/{state,events,info}   parasim/<server_id>/server
 // with Zenoh's semantics exactly ('*' one level, '**' any number of levels, zero included):
-// readers are created in the DDS partitions ReaderPartitions(pattern) gives (which may accept more,
-// Fast DDS matches partitions with fnmatch) and every sample is checked with Matches() against the
-// key rebuilt from its own key fields before it is delivered.
+// readers are created in the servers' DDS partitions ReaderPartitions(pattern) gives (which may
+// accept more, Fast DDS matches partitions with fnmatch), read through a key-expression content
+// filter that the servers' writers evaluate when the pattern wants only some sessions, and every
+// sample is checked with Matches() against the key rebuilt from its own key fields before it is
+// delivered.
 //
 // Commands follow docs/protocol.md: a Command with a fresh request_id "<client_id>-<n>", written
 // only once the client's reply reader is matched with a reply writer of the server, and exactly
@@ -380,10 +382,11 @@ struct SubscribeOptions {
 
 /// Counters of one subscription (for tests and diagnostics).
 struct SubscriptionStats {
-  std::uint64_t received = 0;        // valid samples DDS delivered (partition match)
+  std::uint64_t received = 0;        // valid samples DDS delivered (partition and key filter)
   std::uint64_t delivered = 0;       // of those, the ones Matches() accepted (for a callback or
                                      // a pull handler; before max_state_rate_hz)
-  std::uint64_t filtered = 0;        // received - delivered: the partition over-acceptance
+  std::uint64_t filtered = 0;        // received - delivered: what the partitions and the
+                                     // writers' filter let through and Matches() refused
   std::uint64_t dropped = 0;         // delivered but superseded before a callback or a TryPop
                                      // took them (callback queue bound, pull handlers' dropped())
   std::int32_t matched_writers = 0;  // writers currently matched, over all readers
@@ -412,7 +415,8 @@ class Subscription {
   const std::string& key_expr() const;
   /// The streams a reader was created for.
   std::vector<Stream> streams() const;
-  /// The DDS partitions the readers were created in (ReaderPartitions of the expression).
+  /// The DDS partitions the readers were created in (ReaderPartitions of the expression: the
+  /// servers' partitions, e.g. "parasim/local").
   std::vector<std::string> partitions() const;
   SubscriptionStats stats() const;
 
