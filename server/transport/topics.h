@@ -9,9 +9,9 @@
 //   parasim/<server>/command                parasim_command        parasim::idl::Command kCommand
 //   parasim/<server>/reply                  parasim_reply          parasim::idl::Reply kReply
 //
-// The partition of a sample is its key without the last level (WriterPartition in key_expr.h);
-// the instance is (server_id, session_id) for the streams, server_id for ServerInfo and
-// request_id for replies (commands have no key: they are messages). Topic names use only [a-z_] so
+// The partition of a sample is its key's first two levels, the server's parasim/<server>
+// (WriterPartition in key_expr.h); the instance is (server_id, session_id) for the per-session
+// streams, server_id for ServerInfo (commands and replies have no key: they are messages). Topic names use only [a-z_] so
 // that every DDS vendor accepts them.
 #pragma once
 
