@@ -117,9 +117,24 @@ bool LeadingStrings(const std::uint8_t* data, std::size_t size, std::string_view
 }
 
 bool ReplyIsForClient(const std::uint8_t* data, std::size_t size, std::string_view client_id) {
-  std::string_view request_id, reply_client_id;
-  if (!LeadingStrings(data, size, &request_id, &reply_client_id)) return false;
-  return !reply_client_id.empty() && reply_client_id == client_id;
+  if (data == nullptr || size < kEncapsulationSize + 4) return false;
+  // Byte 0 is 0 for plain CDR; byte 1 says the byte order.
+  if (data[0] != 0x00 || (data[1] != kCdrBigEndian && data[1] != kCdrLittleEndian)) return false;
+  const bool little_endian = data[1] == kCdrLittleEndian;
+  const std::uint8_t* body = data + kEncapsulationSize;
+  const std::size_t body_size = size - kEncapsulationSize;
+
+  // request_id: uint32 length (the terminating NUL included), the characters.
+  const std::size_t request_id_length = ReadUint32(body, little_endian);
+  if (request_id_length > body_size - 4) return false;
+  // client_id starts at the next multiple of 4 (CDR aligns from the end of the header).
+  const std::size_t client_id_at = (4 + request_id_length + 3) & ~std::size_t{3};
+  if (client_id_at > body_size - 4) return false;
+  const std::size_t client_id_length = ReadUint32(body + client_id_at, little_endian);
+  if (client_id_length == 0 || client_id_length > body_size - client_id_at - 4) return false;
+  const char* characters = reinterpret_cast<const char*>(body + client_id_at + 4);
+  return client_id_length - 1 == client_id.size() &&
+         std::memcmp(characters, client_id.data(), client_id.size()) == 0;
 }
 
 dds::IContentFilterFactory& ClientIdFilterFactory() {

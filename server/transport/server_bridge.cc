@@ -79,6 +79,9 @@ struct ServerBridge::Impl {
 
   struct SessionStreams {
     dds::DataWriter* events = nullptr;
+    // Reused for every write of the session (see FillIdlState): a session's samples are
+    // produced one at a time, under the session's lock.
+    std::shared_ptr<idl::State> state_sample = std::make_shared<idl::State>();
   };
   std::mutex writers_mutex;
   std::map<std::string, SessionStreams> sessions;
@@ -101,6 +104,12 @@ struct ServerBridge::Impl {
   SessionStreams& StreamsFor(const std::string& session_id) {
     std::lock_guard<std::mutex> lock(writers_mutex);
     return StreamsForLocked(session_id);
+  }
+  // Before Serve.
+  void CreateStreamWriters() {
+    state_writer = participant->CreateWriter(publisher, topics.state, WriterProfile(Role::kState));
+    info_writer =
+        participant->CreateWriter(publisher, topics.session_info, WriterProfile(Role::kInfo));
   }
   SessionStreams& StreamsForLocked(const std::string& session_id) {
     auto it = sessions.find(session_id);
@@ -141,76 +150,6 @@ struct ServerBridge::Impl {
   size_t session_instances() {
     std::lock_guard<std::mutex> lock(writers_mutex);
     return sessions.size() + retired.size();
-  }
-
-  // The state stream's writes are handed from the scheduler's workers to one thread of the
-  // bridge, which writes what has gathered for kBatchWindow in one go: a worker never waits for
-  // DDS (a write sends a datagram) and goes on with the next session's tick, and the thread
-  // wakes once per batch rather than once per sample. Samples of one session stay in order,
-  // and a deleted session's unregistration comes after its last sample. The slots keep their
-  // memory (a State's parachute list) from one batch to the next.
-  static constexpr std::chrono::microseconds kBatchWindow{1000};
-  struct PendingState {
-    bool unregister = false;  // the session was deleted: unregister its instance, in order
-    idl::State state;
-  };
-  std::mutex publish_mutex;
-  std::condition_variable publish_cv;
-  std::vector<PendingState> pending;  // [0, pending_count) are waiting; under publish_mutex
-  std::size_t pending_count = 0;
-  std::chrono::steady_clock::time_point first_pending;
-  bool publisher_stopping = false;  // under publish_mutex
-  bool publisher_running = false;   // under publish_mutex
-  std::thread publisher_thread;
-
-  // Under publish_mutex: the next free slot, whose `state` the caller fills.
-  PendingState& NextSlot() {
-    if (pending_count == pending.size()) pending.emplace_back();
-    PendingState& slot = pending[pending_count++];
-    slot.unregister = false;
-    if (pending_count == 1) {
-      first_pending = std::chrono::steady_clock::now();
-      publish_cv.notify_one();
-    }
-    return slot;
-  }
-
-  void WriteState(PendingState& p) {
-    if (p.unregister) {
-      state_writer->unregister_instance(&p.state,
-                                        eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
-    } else {
-      state_writer->write(&p.state);
-    }
-  }
-
-  void PublisherLoop() {
-    std::vector<PendingState> writing;
-    std::unique_lock<std::mutex> lock(publish_mutex);
-    while (true) {
-      publish_cv.wait(lock, [this] { return pending_count > 0 || publisher_stopping; });
-      if (pending_count == 0) return;  // stopping, nothing left
-      // Gather the samples of the next kBatchWindow (never more: the stream's delay is bounded).
-      publish_cv.wait_until(lock, first_pending + kBatchWindow,
-                            [this] { return publisher_stopping; });
-      std::swap(pending, writing);
-      const std::size_t n = pending_count;
-      pending_count = 0;
-      lock.unlock();
-      for (std::size_t i = 0; i < n; ++i) WriteState(writing[i]);
-      lock.lock();
-    }
-  }
-
-  void StopPublisher() {
-    {
-      std::lock_guard<std::mutex> lock(publish_mutex);
-      if (!publisher_running) return;
-      publisher_stopping = true;
-      publisher_running = false;
-    }
-    publish_cv.notify_all();
-    publisher_thread.join();  // it writes what was pending first
   }
 
   std::mutex reply_mutex;
@@ -419,21 +358,13 @@ ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make
   m.health_writer =
       m.participant->CreateWriter(publisher, m.topics.health, WriterProfile(Role::kInfo));
   m.publisher = publisher;
-  m.state_writer =
-      m.participant->CreateWriter(publisher, m.topics.state, WriterProfile(Role::kState));
-  m.info_writer =
-      m.participant->CreateWriter(publisher, m.topics.session_info, WriterProfile(Role::kInfo));
+  m.CreateStreamWriters();
   dds::Subscriber* subscriber = m.participant->CreateSubscriber({partition});
   m.command_reader =
       m.participant->CreateReader(subscriber, m.topics.command, ReaderProfile(Role::kCommand));
-  m.publisher_running = true;
-  m.publisher_thread = std::thread([&m] { m.PublisherLoop(); });
 }
 
-ServerBridge::~ServerBridge() {
-  Stop();
-  impl_->StopPublisher();
-}
+ServerBridge::~ServerBridge() { Stop(); }
 
 void ServerBridge::Serve(session::SessionManager* manager) {
   impl_->manager = manager;
@@ -468,18 +399,10 @@ size_t ServerBridge::session_publishers() const { return impl_->session_instance
 void ServerBridge::OnState(const std::string& session_id, uint32_t run,
                            const std::vector<std::string>& parachutes, const sim::Sample& sample,
                            uint64_t seq, int64_t wall_time_ns) {
-  impl_->StreamsFor(session_id);
-  std::unique_lock<std::mutex> lock(impl_->publish_mutex);
-  if (!impl_->publisher_running) {  // the bridge is being destroyed: write it here
-    lock.unlock();
-    Impl::PendingState p;
-    FillIdlState(impl_->options.server_id, session_id, run, parachutes, sample, seq, wall_time_ns,
-                 &p.state);
-    impl_->WriteState(p);
-    return;
-  }
+  Impl::SessionStreams& streams = impl_->StreamsFor(session_id);
   FillIdlState(impl_->options.server_id, session_id, run, parachutes, sample, seq, wall_time_ns,
-               &impl_->NextSlot().state);
+               streams.state_sample.get());
+  impl_->state_writer->write(streams.state_sample.get());
 }
 
 void ServerBridge::OnEvent(const session::SessionInfoView& info, const session::SessionEvent& event,
@@ -511,20 +434,11 @@ void ServerBridge::OnDeleted(const std::string& session_id, int64_t wall_time_ns
   key.session_id(session_id);
   key.wall_time_ns(wall_time_ns);
   impl_->info_writer->dispose(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
-  {
-    // After the session's last state, which may still wait for the publisher thread.
-    std::unique_lock<std::mutex> publish_lock(impl_->publish_mutex);
-    Impl::PendingState unregister;
-    Impl::PendingState* slot = &unregister;
-    if (impl_->publisher_running) slot = &impl_->NextSlot();
-    slot->unregister = true;
-    slot->state.server_id(impl_->options.server_id);
-    slot->state.session_id(session_id);
-    if (slot == &unregister) {
-      publish_lock.unlock();
-      impl_->WriteState(unregister);
-    }
-  }
+  idl::State state;
+  state.server_id(impl_->options.server_id);
+  state.session_id(session_id);
+  impl_->state_writer->unregister_instance(&state,
+                                           eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
   // The events writer goes after the grace (readers then see its instance without a writer).
   impl_->retired.push_back(
       {session_id, std::chrono::steady_clock::now() + std::chrono::seconds(2), events, true});
