@@ -1545,8 +1545,12 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
   // matched ServerInfo writer has delivered and no new one appeared for this long.
   constexpr auto kDiscoveryQuiet = std::chrono::milliseconds(150);
   // Events: after the commands, how long the event reader may stay quiet once it has matched a
-  // writer per live session.
-  constexpr auto kEventsQuiet = std::chrono::milliseconds(50);
+  // writer per live session: at least this, and twice the slowest LIST round trip, since a
+  // matched writer's history arrives after one heartbeat and acknowledgement exchange, which
+  // takes about as long as a command's round trip (seconds on a loaded machine under a
+  // sanitizer, where a fixed 50 ms let events be missed).
+  constexpr auto kEventsQuietMin = std::chrono::milliseconds(50);
+  Clock::duration events_quiet = kEventsQuietMin;
 
   timeout = impl_->Resolve(timeout);
   const Clock::time_point start = Clock::now();
@@ -1695,6 +1699,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
                                                     : status.message());
   };
   std::vector<std::pair<std::string, StatusOr<Impl::Outgoing>>> lists;
+  const Clock::time_point lists_sent = Clock::now();
   for (Impl::ServerLink* link : links) {
     lists.emplace_back(link->server_id,
                        impl_->Send(*link, Request(CommandKind::kList, ""), deadline, timeout));
@@ -1708,6 +1713,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
       continue;
     }
     StatusOr<ReplyResult> reply = impl_->Await(out.value(), deadline, timeout);
+    events_quiet = std::max(events_quiet, 2 * (Clock::now() - lists_sent));
     const Status status = CallStatus(reply);
     if (!status.ok()) {
       fail(server, status);
@@ -1760,7 +1766,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
   // One event writer per live session (its publisher holds the session's three writers).
   auto events_done = [&] {
     return events_reader == nullptr || (events_matched >= static_cast<int>(event_sessions) &&
-                                        Clock::now() - last_news >= kEventsQuiet);
+                                        Clock::now() - last_news >= events_quiet);
   };
   // The streamed copy of each catalog entry: usually here already (the answers came after it);
   // waited for at most 200 ms, else the reply's copy is returned.
@@ -1778,7 +1784,7 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
   last_news = Clock::now();
   while (Clock::now() < deadline &&
          !((!wants(Stream::kServerInfo) || all_servers_in()) && events_done() && streams_done())) {
-    poll(std::min<Clock::duration>(deadline - Clock::now(), kEventsQuiet));
+    poll(std::min<Clock::duration>(deadline - Clock::now(), events_quiet));
   }
 
   {

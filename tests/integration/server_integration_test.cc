@@ -145,13 +145,24 @@ TEST_F(ServerTest, SeveralSessionsAtOnce) {
   EXPECT_TRUE(ids.count("many1") && ids.count("many2") && ids.count("many3"));
   const double t1 = Must(client_->GetSession("many1")).result_state->sim_time_s;
   const double t2 = Must(client_->GetSession("many2")).result_state->sim_time_s;
-  const client::ReplyResult r3 = Must(client_->GetSession("many3"));
   EXPECT_NEAR(t1, 1.0, 1e-9);
   EXPECT_GT(t2, 2.0);  // 5x real time for about a second
   EXPECT_LT(t2, 10.0);
-  // As fast as possible: far ahead, or already finished on the ground.
-  EXPECT_TRUE(r3.result_state->sim_time_s > 50 ||
-              r3.sessions[0].status == client::SessionStatus::kFinished);
+  // As fast as possible: ahead of the 5x real-time session, far ahead soon, or on the ground.
+  // (Polled, bounded: under a sanitizer on a loaded machine the simulation itself runs tens of
+  // times slower, so a fixed second is not enough to be far ahead.)
+  const auto far_ahead = [](const client::ReplyResult& r) {
+    return r.result_state->sim_time_s > 50 ||
+           r.sessions[0].status == client::SessionStatus::kFinished;
+  };
+  client::ReplyResult r3 = Must(client_->GetSession("many3"));
+  const double t2_then = Must(client_->GetSession("many2")).result_state->sim_time_s;
+  EXPECT_TRUE(r3.result_state->sim_time_s > t2_then || far_ahead(r3));
+  for (int i = 0; i < 300 && !far_ahead(r3); ++i) {
+    std::this_thread::sleep_for(100ms);
+    r3 = Must(client_->GetSession("many3"));
+  }
+  EXPECT_TRUE(far_ahead(r3)) << "t = " << r3.result_state->sim_time_s;
   for (const char* id : {"many1", "many2", "many3"}) Must(client_->Delete(id));
 }
 
