@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "common/error.h"
+#include "common/text_file.h"
 
 namespace parasim::analysis {
 namespace {
@@ -279,9 +280,9 @@ std::optional<std::size_t> FindSignalColumn(const std::vector<std::string>& head
 }
 
 Signal ReadSignalCsv(const std::string& path, const std::string& signal) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the file");
-  return ParseSignalCsv(in, path, signal);
+  // A regular file of bounded size only: a FIFO or a device would block or never end.
+  return ParseSignalCsv(ReadRegularTextFile(path, kMaxTimeHistoryFileBytes, "time history"), path,
+                        signal);
 }
 
 Signal ParseSignalCsv(const std::string& text, const std::string& source,

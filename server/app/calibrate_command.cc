@@ -12,7 +12,7 @@
 #include "common/error.h"
 #include "mission/mission_loader.h"
 #include "mission/mission_parameters.h"
-#include "mission/text_file.h"
+#include "common/text_file.h"
 #include "sim/simulation.h"
 
 namespace parasim::app {
@@ -50,7 +50,7 @@ CalibrationSpec LoadCalibrationSpec(const std::string& path) {
   // Only a regular file of bounded size is read (a folder, a FIFO or /dev/zero is refused before
   // any byte is read), as a mission file is.
   const std::string yaml_text =
-      mission::ReadRegularTextFile(path, kMaxCalibrationFileBytes, "calibration file");
+      ReadRegularTextFile(path, kMaxCalibrationFileBytes, "calibration file");
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);

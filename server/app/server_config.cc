@@ -8,7 +8,7 @@
 
 #include "common/error.h"
 #include "common/key_expr.h"
-#include "mission/text_file.h"
+#include "common/text_file.h"
 
 namespace parasim::app {
 
@@ -48,7 +48,7 @@ std::string Resolve(const std::string& file, const std::string& path) {
 void LoadServerConfig(const std::string& path, ServerConfig* c) {
   // Only a regular file of bounded size is read (a folder, a FIFO or /dev/zero is refused).
   LoadServerConfigFromString(
-      mission::ReadRegularTextFile(path, kMaxServerConfigBytes, "server configuration"), path, c);
+      ReadRegularTextFile(path, kMaxServerConfigBytes, "server configuration"), path, c);
 }
 
 void LoadServerConfigFromString(const std::string& text, const std::string& origin,

@@ -15,3 +15,8 @@ target_link_libraries(parasim_key_expr PUBLIC parasim_common parasim_identifier 
 add_library(parasim_number_format number_format.cc)
 target_link_libraries(parasim_number_format PUBLIC parasim_common
                       PRIVATE dragonbox::dragonbox parasim_warnings)
+
+# Reading a user's input file whole and safely (regular files of bounded size only): missions,
+# tables, configurations, time histories.
+add_library(parasim_text_file text_file.cc)
+target_link_libraries(parasim_text_file PUBLIC parasim_common PRIVATE parasim_warnings)

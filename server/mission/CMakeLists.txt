@@ -1,8 +1,7 @@
 # Mission files: YAML and CSV tables in, validated immutable Mission out.
 add_library(parasim_mission
-  text_file.cc
   table_io.cc
   mission_loader.cc
   mission_parameters.cc
 )
-target_link_libraries(parasim_mission PUBLIC parasim_physics PRIVATE yaml-cpp parasim_warnings)
+target_link_libraries(parasim_mission PUBLIC parasim_physics parasim_text_file PRIVATE yaml-cpp parasim_warnings)

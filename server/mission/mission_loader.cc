@@ -27,7 +27,7 @@
 #include "common/error.h"
 #include "mission/mission_parameters.h"
 #include "mission/table_io.h"
-#include "mission/text_file.h"
+#include "common/text_file.h"
 #include "physics/sm2_state.h"
 
 namespace parasim::mission {

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "common/error.h"
-#include "mission/text_file.h"
+#include "common/text_file.h"
 
 namespace parasim::mission {
 namespace {

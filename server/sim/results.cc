@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/text_file.h"
 #include "common/number_format.h"
 
 namespace parasim::sim {
@@ -294,8 +295,8 @@ bool CsvWriter::WriteOut(const char* data, std::size_t size) {
 }
 
 TimeHistory ReadTimeHistoryCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(FormatInputError(path, 0, "", "cannot read the file"));
+  // A regular file of bounded size only: a FIFO or a device would block or never end.
+  std::istringstream in(ReadRegularTextFile(path, kMaxTimeHistoryFileBytes, "time history"));
   std::string line;
   if (!std::getline(in, line)) throw InputError(FormatInputError(path, 1, "", "empty file"));
   std::vector<std::string> header;

@@ -4,6 +4,8 @@
 #include "analysis/spectrum.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <complex>
@@ -53,6 +55,23 @@ std::string ErrorOf(const std::string& text, const std::string& signal = "q") {
 }
 
 // --- the transform -----------------------------------------------------------------------------
+
+TEST(SignalCsv, OnlyARegularFileIsRead) {
+  // A FIFO without a writer would block a reader for ever, a device never end: both are refused
+  // before any byte is read, naming the file and what it is.
+  const std::string fifo = ::testing::TempDir() + "/spectrum_test_fifo_" + std::to_string(getpid());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    ReadSignalCsv(fifo, "q_deg_s");
+    ADD_FAILURE() << "a FIFO was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(fifo), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("FIFO"), std::string::npos) << e.what();
+  }
+  ::unlink(fifo.c_str());
+  EXPECT_THROW(ReadSignalCsv("/dev/zero", "q_deg_s"), InputError);
+  EXPECT_THROW(ReadSignalCsv(::testing::TempDir(), "q_deg_s"), InputError);
+}
 
 TEST(Dft, MatchesTheDefinitionForAnyLength) {
   for (std::size_t n : {1u, 2u, 3u, 5u, 8u, 12u, 17u, 64u, 100u, 1000u, 1024u}) {

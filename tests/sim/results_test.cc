@@ -6,6 +6,7 @@
 #include "sim/results.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -449,6 +450,20 @@ TEST(TimeHistoryCsv, AShortWriteKnowsTheFilesLastWholeRow) {
   EXPECT_TRUE(h.warnings.empty());
   ASSERT_FALSE(h.samples.empty());
   EXPECT_EQ(Bits(h.samples.back().altitude_m), Bits(samples[h.samples.size() - 1].altitude_m));
+}
+
+TEST(TimeHistoryCsv, OnlyARegularFileIsReadBack) {
+  const std::string fifo = ::testing::TempDir() + "/results_test_fifo_" + std::to_string(getpid());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    ReadTimeHistoryCsv(fifo);
+    ADD_FAILURE() << "a FIFO was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(fifo), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("FIFO"), std::string::npos) << e.what();
+  }
+  ::unlink(fifo.c_str());
+  EXPECT_THROW(ReadTimeHistoryCsv("/dev/zero"), InputError);
 }
 
 TEST(TimeHistoryCsv, WholeRowsReadBack) {

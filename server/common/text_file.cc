@@ -1,4 +1,4 @@
-#include "mission/text_file.h"
+#include "common/text_file.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -10,7 +10,7 @@
 
 #include "common/error.h"
 
-namespace parasim::mission {
+namespace parasim {
 namespace {
 
 std::string KindOf(mode_t mode) {
@@ -137,4 +137,4 @@ TextFault FindIndentationTab(const std::string& text) {
   return {};
 }
 
-}  // namespace parasim::mission
+}  // namespace parasim

@@ -1,4 +1,4 @@
-// Reading a user's input file (a mission, a table) whole, safely: only a regular file is read (a
+// Reading a user's input file (a mission, a table, a time history) whole, safely: only a regular file is read (a
 // folder, a FIFO, a device such as /dev/zero or a terminal behind /dev/stdin is refused before
 // any byte is read, so an endless source cannot hang or exhaust memory), and only up to a stated
 // size. Every refusal is a parasim::InputError naming the file and what is allowed.
@@ -7,12 +7,15 @@
 #include <cstddef>
 #include <string>
 
-namespace parasim::mission {
+namespace parasim {
 
 /// Largest mission file read (16 MiB: the reference mission is 6 KiB).
 constexpr std::size_t kMaxMissionFileBytes = std::size_t{16} << 20;
 /// Largest table file read (64 MiB: a 1-degree aerodynamic table is 30 KiB).
 constexpr std::size_t kMaxTableFileBytes = std::size_t{64} << 20;
+/// Largest time history read back (`parasim spectrum`, replays; 1 GiB: the ARD mission's at
+/// 100 Hz is 38-56 MB).
+constexpr std::size_t kMaxTimeHistoryFileBytes = std::size_t{1} << 30;
 
 /// The whole content of the regular file at path, at most max_bytes long. `what` names the kind
 /// of file in messages ("mission file", "table"). Throws InputError otherwise.
@@ -37,4 +40,4 @@ struct TextFault {
 TextFault FindNulByte(const std::string& text);
 TextFault FindIndentationTab(const std::string& text);
 
-}  // namespace parasim::mission
+}  // namespace parasim
