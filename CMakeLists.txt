@@ -109,8 +109,18 @@ else()
     message(FATAL_ERROR "No complete SUNDIALS build in ${PARASIM_SUNDIALS_PREFIX}: run "
                         "scripts/build-sundials.sh ${PARASIM_SUNDIALS_PREFIX}")
   endif()
+  # A SUNDIALS_DIR left in the cache from elsewhere (a build folder first configured before the
+  # choice existed) would win over PATHS even with NO_DEFAULT_PATH: forget it unless it is the
+  # prefix's, and check what was found.
+  if(SUNDIALS_DIR AND NOT SUNDIALS_DIR MATCHES "^${PARASIM_SUNDIALS_PREFIX}/")
+    unset(SUNDIALS_DIR CACHE)
+  endif()
   find_package(SUNDIALS 6.4.1 EXACT REQUIRED COMPONENTS ${parasim_sundials_components}
                PATHS "${PARASIM_SUNDIALS_PREFIX}" NO_DEFAULT_PATH)
+  if(NOT SUNDIALS_DIR MATCHES "^${PARASIM_SUNDIALS_PREFIX}/")
+    message(FATAL_ERROR "SUNDIALS was found in ${SUNDIALS_DIR}, not in the project-local build "
+                        "${PARASIM_SUNDIALS_PREFIX}; remove SUNDIALS_DIR from the cache")
+  endif()
   # Any change of the project-local build (rebuilt with other flags) configures again.
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${parasim_sundials_stamp}")
   message(STATUS "SUNDIALS ${SUNDIALS_VERSION}: the project-local build (${PARASIM_SUNDIALS_PREFIX})")
