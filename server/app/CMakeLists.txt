@@ -3,13 +3,14 @@ add_library(parasim_app_lib
   run_command.cc
   background_csv_writer.cc
   calibrate_command.cc
+  campaign_command.cc
   progress.cc
   spectrum_command.cc
 )
 find_package(Threads REQUIRED)
 target_link_libraries(parasim_app_lib PUBLIC parasim_sim Threads::Threads
                                       PRIVATE yaml-cpp spdlog::spdlog parasim_warnings)
-target_link_libraries(parasim_app_lib PRIVATE parasim_analysis)
+target_link_libraries(parasim_app_lib PRIVATE parasim_analysis parasim_campaign parasim_number_format)
 target_compile_definitions(parasim_app_lib PRIVATE PARASIM_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_run.py")
 
 add_executable(parasim parasim_main.cc)

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "app/calibrate_command.h"
+#include "app/campaign_command.h"
 #include "app/run_command.h"
 #include "app/spectrum_command.h"
 #include "sim/descent_model.h"
@@ -74,6 +75,29 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   spectrum_cmd->add_option("--out", spectrum.out_path, "Write both amplitude spectra to this CSV");
 
+  parasim::app::CampaignOptions campaign;
+  long campaign_only = -1;
+  CLI::App* campaign_cmd = app.add_subcommand(
+      "campaign",
+      "Run a Monte Carlo dispersion campaign: every run of the campaign file's dispersions of the "
+      "mission, on all cores; one row per run and a summary (see docs/campaign.md)");
+  campaign_cmd->add_option("campaign", campaign.campaign_path, "Campaign file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  campaign_cmd->add_option("--out", campaign.out_dir, "Folder for runs.csv and summary.md")
+      ->required();
+  campaign_cmd
+      ->add_option("--jobs,-j", campaign.jobs, "Runs at once (default: one per hardware thread)")
+      ->check(CLI::Range(1, 1024));
+  campaign_cmd
+      ->add_option("--model", campaign.model, "sm1 or sm2 (default: the campaign file's, else sm1)")
+      ->check(CLI::IsMember(parasim::sim::ModelNames()));
+  campaign_cmd
+      ->add_option("--only", campaign_only,
+                   "Run only this run index (0-based) and write its time history run-I.csv")
+      ->check(CLI::NonNegativeNumber);
+  campaign_cmd->add_flag("--quiet,-q", campaign.quiet, "No progress bar, no closing line");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -83,5 +107,9 @@ int main(int argc, char** argv) {
   if (*run_cmd) return parasim::app::RunMission(run, std::cout, std::cerr);
   if (*calibrate_cmd) return parasim::app::RunCalibrate(calibration_path, std::cout, std::cerr);
   if (*spectrum_cmd) return parasim::app::RunSpectrum(spectrum, std::cout, std::cerr);
+  if (*campaign_cmd) {
+    if (campaign_only >= 0) campaign.only = campaign_only;
+    return parasim::app::RunCampaign(campaign, std::cout, std::cerr);
+  }
   return 2;
 }

@@ -1,0 +1,347 @@
+#include "app/campaign_command.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "app/progress.h"
+#include "campaign/campaign.h"
+#include "campaign/random.h"
+#include "campaign/statistics.h"
+#include "common/error.h"
+#include "common/number_format.h"
+#include "common/text_file.h"
+#include "mission/mission_loader.h"
+#include "sim/descent_model.h"
+#include "sim/results.h"
+#include "sim/simulation.h"
+
+namespace parasim::app {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// What one run gave: its sampled inputs and its outcomes, in the columns' order.
+struct RunOutcome {
+  std::vector<double> inputs;
+  std::vector<double> outcomes;  ///< NaN where the run did not give it
+  std::string status = "ok";     ///< "ok", "anomaly", or the failure's reason
+  int anomalies = 0;
+};
+
+// The outcome columns of a mission: landing, touchdown, peaks, then each timeline event.
+struct OutcomeColumns {
+  std::vector<std::string> names;
+  std::vector<std::string> parachutes;
+  std::vector<std::string> events;
+};
+
+OutcomeColumns ColumnsOf(const mission::Mission& m) {
+  OutcomeColumns c;
+  c.names = {"ground_time_s",          "ground_north_m",       "ground_east_m",
+             "touchdown_airspeed_m_s", "touchdown_v_down_m_s", "peak_load_factor_g"};
+  for (const mission::Parachute& p : m.parachutes) {
+    c.parachutes.push_back(p.name);
+    c.names.push_back(p.name + ".peak_riser_force_N");
+    c.names.push_back(p.name + ".peak_canopy_force_N");
+  }
+  for (const mission::Event& e : m.events) {
+    c.events.push_back(e.name);
+    c.names.push_back(e.name + ".time_s");
+    c.names.push_back(e.name + ".altitude_m");
+  }
+  return c;
+}
+
+// Runs one sampled mission to the ground (or to its end) and fills `out`.
+void RunOne(const campaign::Campaign& campaign, const YAML::Node& base, const std::string& base_dir,
+            const OutcomeColumns& columns, sim::ModelKind model, long index, int only_fd,
+            RunOutcome* out) {
+  out->outcomes.assign(columns.names.size(), kNaN);
+  out->inputs.assign(campaign.dispersions.size(), kNaN);
+  try {
+    const std::vector<double> offsets =
+        campaign::SampleRun(campaign, static_cast<std::uint64_t>(index));
+    const YAML::Node doc = campaign::ApplyRun(campaign, base, offsets, &out->inputs);
+    YAML::Emitter emitter;
+    emitter.SetDoublePrecision(17);
+    emitter << doc;
+    const auto mission = std::make_shared<const mission::Mission>(mission::LoadMissionFromString(
+        emitter.c_str(), campaign.mission_path + " (campaign run " + std::to_string(index) + ")",
+        base_dir));
+    sim::SimulationOptions options;
+    options.model = model;
+    sim::Simulation simulation(mission, options);
+    std::unique_ptr<sim::CsvWriter> writer;
+    if (only_fd >= 0) {
+      writer = std::make_unique<sim::CsvWriter>(only_fd, simulation.parachute_names(),
+                                                model == sim::ModelKind::kSm2);
+    }
+    const Status status = simulation.Run([&](const sim::Sample& s) {
+      if (writer) writer->Write(s);
+    });
+    if (writer && !writer->Flush()) throw InputError("cannot write the run's time history");
+    const sim::Sample& end = simulation.current();
+    const bool ground = simulation.finish_reason().find("ground") != std::string::npos;
+    std::size_t k = 0;
+    out->outcomes[k++] = ground ? end.time_s : kNaN;
+    out->outcomes[k++] = ground ? end.north_m : kNaN;
+    out->outcomes[k++] = ground ? end.east_m : kNaN;
+    out->outcomes[k++] = ground ? end.airspeed_m_s : kNaN;
+    out->outcomes[k++] = ground ? end.v_down_m_s : kNaN;
+    const sim::Peaks& peaks = simulation.peaks();
+    out->outcomes[k++] = peaks.load_factor_g.value;
+    for (std::size_t p = 0; p < columns.parachutes.size(); ++p) {
+      out->outcomes[k++] = peaks.riser_force_N[p].value;
+      out->outcomes[k++] = peaks.canopy_force_N[p].value;
+    }
+    for (const std::string& name : columns.events) {
+      double t = kNaN, h = kNaN;
+      for (const sim::EventRecord& e : simulation.events()) {
+        if (e.kind == sim::EventKind::kTimeline && e.name == name) {
+          t = e.time_s;
+          h = e.altitude_m;
+          break;
+        }
+      }
+      out->outcomes[k++] = t;
+      out->outcomes[k++] = h;
+    }
+    out->anomalies = static_cast<int>(simulation.anomalies().size());
+    if (!status.ok()) {
+      out->status = "failed: " + status.ToString();
+    } else if (!ground) {
+      out->status = "failed: did not reach the ground (" + simulation.finish_reason() + ")";
+    } else if (out->anomalies > 0) {
+      out->status = "anomaly: " + simulation.anomalies().front();
+    }
+  } catch (const std::exception& e) {
+    out->status = std::string("failed: ") + e.what();
+  }
+}
+
+std::string Shortest(double v) {
+  char text[kShortestDoubleRoom];
+  return std::string(text, FormatShortest(text, v));
+}
+
+std::string Fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return "-";
+  char text[48];
+  std::snprintf(text, sizeof text, "%.*f", decimals, v);
+  return text;
+}
+
+std::string Cell(double v) { return std::isfinite(v) ? Shortest(v) : ""; }
+
+std::string Quoted(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+  return q + "\"";
+}
+
+}  // namespace
+
+int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream& err) {
+  campaign::Campaign campaign;
+  YAML::Node base;
+  std::string base_dir;
+  OutcomeColumns columns;
+  sim::ModelKind model = sim::ModelKind::kSm1;
+  try {
+    campaign = campaign::LoadCampaign(options.campaign_path);
+    if (!options.model.empty()) campaign.model = options.model;
+    const StatusOr<sim::ModelKind> parsed = sim::ParseModelName(campaign.model);
+    if (!parsed.ok()) throw InputError(parsed.status().message());
+    model = *parsed;
+    // The base mission: loaded once to check it and learn its columns, kept as YAML to disperse.
+    const mission::Mission nominal = mission::LoadMission(campaign.mission_path);
+    columns = ColumnsOf(nominal);
+    const std::string text =
+        ReadRegularTextFile(campaign.mission_path, kMaxMissionFileBytes, "mission file");
+    base = YAML::Load(text);
+    base_dir = fs::path(campaign.mission_path).parent_path().string();
+    // Every path must name a number of the base mission (a clear error now, not in every run).
+    for (const campaign::Dispersion& d : campaign.dispersions) {
+      campaign::FindNumber(base, d.path, campaign.file, d.line);
+    }
+    if (options.only && (*options.only < 0 || *options.only >= campaign.runs)) {
+      throw InputError(options.campaign_path + ": --only " + std::to_string(*options.only) +
+                       ": the campaign has runs 0 to " + std::to_string(campaign.runs - 1));
+    }
+  } catch (const InputError& e) {
+    err << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const YAML::Exception& e) {
+    err << "error: " << campaign.mission_path << ": " << e.what() << "\n";
+    return 2;
+  }
+  std::error_code ec;
+  fs::create_directories(options.out_dir, ec);
+  if (ec || !fs::is_directory(options.out_dir)) {
+    err << "error: --out " << options.out_dir << ": cannot make the folder"
+        << (ec ? ": " + ec.message() : std::string()) << "\n";
+    return 1;
+  }
+
+  const long first = options.only ? *options.only : 0;
+  const long count = options.only ? 1 : campaign.runs;
+  std::vector<RunOutcome> results(static_cast<std::size_t>(count));
+  int only_fd = -1;
+  std::string only_path;
+  if (options.only) {
+    only_path = (fs::path(options.out_dir) / ("run-" + std::to_string(first) + ".csv")).string();
+    only_fd = ::open(only_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (only_fd < 0) {
+      err << "error: " << only_path << ": cannot write: " << std::strerror(errno) << "\n";
+      return 1;
+    }
+  }
+  const int jobs = std::max(
+      1, options.jobs > 0 ? options.jobs : static_cast<int>(std::thread::hardware_concurrency()));
+  std::atomic<long> next{0};
+  std::atomic<long> done{0};
+  std::atomic<long> failed{0};
+  const auto start = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    for (long k = next++; k < count; k = next++) {
+      RunOutcome& r = results[static_cast<std::size_t>(k)];
+      RunOne(campaign, base, base_dir, columns, model, first + k, only_fd, &r);
+      if (r.status != "ok") ++failed;
+      ++done;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < std::min<long>(jobs, count); ++t) threads.emplace_back(worker);
+  ProgressBar bar(stderr);  // draws only on a terminal
+  const bool show = !options.quiet && bar.enabled();
+  while (show && done.load() < count) {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const long d = done.load();
+    std::ostringstream label;
+    label << d << "/" << count << " runs, " << failed.load() << " not ok";
+    if (d > 0)
+      label << ", ETA " << std::fixed << std::setprecision(0) << elapsed / d * (count - d) << " s";
+    bar.Update(static_cast<double>(d) / static_cast<double>(count), label.str());
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  for (std::thread& t : threads) t.join();
+  if (show) bar.Done();
+  if (only_fd >= 0) ::close(only_fd);
+
+  // runs.csv: one row per run, in the runs' order (independent of jobs and completion order).
+  const std::string runs_path =
+      (fs::path(options.out_dir) /
+       (options.only ? "run-" + std::to_string(first) + "-row.csv" : std::string("runs.csv")))
+          .string();
+  {
+    std::ofstream csv(runs_path);
+    csv << "run,seed,status,anomalies";
+    for (const campaign::Dispersion& d : campaign.dispersions) csv << "," << d.path;
+    for (const std::string& name : columns.names) csv << "," << name;
+    csv << "\n";
+    for (long k = 0; k < count; ++k) {
+      const RunOutcome& r = results[static_cast<std::size_t>(k)];
+      char seed[24];
+      std::snprintf(seed, sizeof seed, "%016llx",
+                    static_cast<unsigned long long>(
+                        campaign::RunSeed(campaign.seed, static_cast<std::uint64_t>(first + k))));
+      csv << first + k << "," << seed << "," << Quoted(r.status) << "," << r.anomalies;
+      for (double v : r.inputs) csv << "," << Cell(v);
+      for (double v : r.outcomes) csv << "," << Cell(v);
+      csv << "\n";
+    }
+    csv.flush();
+    if (!csv) {
+      err << "error: " << runs_path << ": cannot write\n";
+      return 1;
+    }
+  }
+
+  // summary.md: per column mean, sigma, percentiles; the landing ellipse; the sensitivities.
+  const std::string summary_path =
+      (fs::path(options.out_dir) /
+       (options.only ? "run-" + std::to_string(first) + "-summary.md" : std::string("summary.md")))
+          .string();
+  {
+    std::ofstream md(summary_path);
+    md << "# Campaign " << options.campaign_path << "\n\n";
+    md << "Mission " << campaign.mission_path << ", model " << campaign.model << ", " << count
+       << " run(s), master seed " << campaign.seed << "; " << failed.load()
+       << " not ok (failed or with anomalies).\n\n";
+    auto column = [&](bool input, std::size_t j) {
+      std::vector<double> v;
+      for (const RunOutcome& r : results) v.push_back(input ? r.inputs[j] : r.outcomes[j]);
+      return v;
+    };
+    md << "| column | n | mean | sigma | min | p1 | p50 | p99 | max "
+          "|\n|---|---|---|---|---|---|---|---|---|\n";
+    auto row = [&](const std::string& name, const std::vector<double>& v) {
+      const campaign::ColumnSummary s = campaign::Summarise(v);
+      md << "| " << name << " | " << s.count;
+      for (double x : {s.mean, s.sigma, s.min, s.p01, s.p50, s.p99, s.max}) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%.6g", x);  // for reading; runs.csv has every digit
+        md << " | " << (std::isfinite(x) ? text : "-");
+      }
+      md << " |\n";
+    };
+    for (std::size_t j = 0; j < campaign.dispersions.size(); ++j)
+      row(campaign.dispersions[j].path, column(true, j));
+    for (std::size_t j = 0; j < columns.names.size(); ++j) row(columns.names[j], column(false, j));
+    const campaign::Ellipse e =
+        campaign::DispersionEllipse(column(false, 1), column(false, 2), 3.0);
+    md << "\nLanding 3-sigma ellipse (" << e.count << " runs on the ground): centre north "
+       << Fixed(e.centre_north_m, 1) << " m, east " << Fixed(e.centre_east_m, 1) << " m; semi-axes "
+       << Fixed(e.semi_major_m, 1) << " m and " << Fixed(e.semi_minor_m, 1) << " m; major axis "
+       << Fixed(e.orientation_deg, 1)
+       << " deg from north towards east (a bivariate normal puts 98.9 % of the points inside).\n\n";
+    md << "Sensitivity (Spearman rank correlation of each input with each outcome):\n\n| input |";
+    for (const std::string& name : columns.names) md << " " << name << " |";
+    md << "\n|---|";
+    for (std::size_t j = 0; j < columns.names.size(); ++j) md << "---|";
+    md << "\n";
+    for (std::size_t i = 0; i < campaign.dispersions.size(); ++i) {
+      md << "| " << campaign.dispersions[i].path << " |";
+      for (std::size_t j = 0; j < columns.names.size(); ++j) {
+        const double rho = campaign::RankCorrelation(column(true, i), column(false, j));
+        char text[16];
+        std::snprintf(text, sizeof text, "%.2f", rho);
+        md << " " << (std::isfinite(rho) ? text : "-") << " |";
+      }
+      md << "\n";
+    }
+    md.flush();
+    if (!md) {
+      err << "error: " << summary_path << ": cannot write\n";
+      return 1;
+    }
+  }
+  if (!options.quiet) {
+    out << count << " run(s), " << failed.load() << " not ok; " << runs_path << ", "
+        << summary_path;
+    if (options.only) out << ", " << only_path;
+    out << "\n";
+  }
+  return failed.load() > 0 ? 3 : 0;
+}
+
+}  // namespace parasim::app

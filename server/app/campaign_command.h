@@ -1,0 +1,23 @@
+// `parasim campaign`: a Monte Carlo dispersion campaign on all cores (docs/campaign.md).
+#pragma once
+
+#include <optional>
+#include <ostream>
+#include <string>
+
+namespace parasim::app {
+
+struct CampaignOptions {
+  std::string campaign_path;
+  std::string out_dir;
+  int jobs = 0;              ///< 0: one per hardware thread
+  std::string model;         ///< overrides the campaign file's (empty: the file's, else sm1)
+  std::optional<long> only;  ///< run only this index, and write its time history
+  bool quiet = false;
+};
+
+/// Exit codes: 0 every run ended on the ground without anomaly; 3 some runs failed or had
+/// anomalies (all rows written, the summary says which); 2 bad input; 1 an output error.
+int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream& err);
+
+}  // namespace parasim::app

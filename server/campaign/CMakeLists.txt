@@ -1,0 +1,9 @@
+# Monte Carlo dispersion campaigns: the campaign file, the sampling of each run's inputs, their
+# application to the mission, and the summary statistics (no simulation: app/ runs them).
+add_library(parasim_campaign
+  campaign.cc
+  random.cc
+  statistics.cc
+)
+target_link_libraries(parasim_campaign PUBLIC parasim_common yaml-cpp
+                      PRIVATE parasim_text_file parasim_warnings)

@@ -1,0 +1,132 @@
+// `parasim campaign` end to end on the ballistic check mission: the rows do not depend on how
+// many runs go at once, any run re-runs alone to the same row, and bad input exits 2.
+#include "app/campaign_command.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace parasim::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+class CampaignCommandTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / ("campaign_test_" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string WriteCampaign(const std::string& dispersions, int runs = 12) {
+    const fs::path path = dir_ / "c.yaml";
+    std::ofstream(path) << "mission: " << PARASIM_SOURCE_DIR << "/config/missions/ballistic.yaml\n"
+                        << "runs: " << runs << "\nseed: 42\ndispersions:\n"
+                        << dispersions;
+    return path.string();
+  }
+  int Run(CampaignOptions o, const std::string& out) {
+    o.out_dir = (dir_ / out).string();
+    o.quiet = true;
+    return RunCampaign(o, out_, err_);
+  }
+  static std::string Read(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  static std::vector<std::string> Lines(const std::string& text) {
+    std::vector<std::string> lines;
+    std::stringstream s(text);
+    for (std::string line; std::getline(s, line);) lines.push_back(line);
+    return lines;
+  }
+
+  fs::path dir_;
+  std::ostringstream out_, err_;
+};
+
+constexpr char kDispersions[] =
+    "  - {path: vehicle.mass.mass_kg, normal: {sigma: 10, truncate_sigma: 3}}\n"
+    "  - {path: initial_state.flight_path_angle_deg, uniform: {min: 5, max: 15}}\n"
+    "  - {path: initial_state.airspeed_m_s, triangular: {min: -5, mode: 0, max: 10}}\n";
+
+TEST_F(CampaignCommandTest, RowsDoNotDependOnTheNumberOfJobs) {
+  CampaignOptions o;
+  o.campaign_path = WriteCampaign(kDispersions);
+  o.jobs = 1;
+  ASSERT_EQ(Run(o, "one"), 0) << err_.str();
+  o.jobs = 3;
+  ASSERT_EQ(Run(o, "three"), 0) << err_.str();
+  const std::string one = Read(dir_ / "one" / "runs.csv");
+  EXPECT_EQ(one, Read(dir_ / "three" / "runs.csv"));
+  const std::vector<std::string> rows = Lines(one);
+  ASSERT_EQ(rows.size(), 13u);  // header and 12 runs
+  EXPECT_EQ(rows[0].rfind("run,seed,status,anomalies,vehicle.mass.mass_kg,", 0), 0u) << rows[0];
+  // Every run reached the ground, at different distances (the path angle is dispersed).
+  std::vector<std::string> distances;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_NE(rows[i].find(",\"ok\",0,"), std::string::npos) << rows[i];
+    distances.push_back(rows[i]);
+  }
+  EXPECT_NE(distances[0], distances[1]);
+  const std::string summary = Read(dir_ / "one" / "summary.md");
+  EXPECT_NE(summary.find("Landing 3-sigma ellipse (12 runs on the ground)"), std::string::npos)
+      << summary;
+  EXPECT_NE(summary.find("| vehicle.mass.mass_kg | 12 |"), std::string::npos) << summary;
+}
+
+TEST_F(CampaignCommandTest, AnyRunReRunsAloneToTheSameRowAndWritesItsTimeHistory) {
+  CampaignOptions o;
+  o.campaign_path = WriteCampaign(kDispersions);
+  ASSERT_EQ(Run(o, "all"), 0) << err_.str();
+  o.only = 7;
+  ASSERT_EQ(Run(o, "seven"), 0) << err_.str();
+  const std::vector<std::string> all = Lines(Read(dir_ / "all" / "runs.csv"));
+  const std::vector<std::string> alone = Lines(Read(dir_ / "seven" / "run-7-row.csv"));
+  ASSERT_EQ(alone.size(), 2u);
+  EXPECT_EQ(alone[0], all[0]);
+  EXPECT_EQ(alone[1], all[8]);  // run 7 is the 8th row after the header
+  const std::vector<std::string> history = Lines(Read(dir_ / "seven" / "run-7.csv"));
+  ASSERT_GT(history.size(), 100u);
+  EXPECT_EQ(history[0].rfind("time_s,", 0), 0u) << history[0];
+  o.only = 12;
+  EXPECT_EQ(Run(o, "none"), 2);
+  EXPECT_NE(err_.str().find("--only 12: the campaign has runs 0 to 11"), std::string::npos)
+      << err_.str();
+}
+
+TEST_F(CampaignCommandTest, APathTheMissionDoesNotHaveIsBadInput) {
+  CampaignOptions o;
+  o.campaign_path = WriteCampaign("  - {path: vehicle.mass.mass_lb, normal: {sigma: 1}}\n");
+  EXPECT_EQ(Run(o, "bad"), 2);
+  EXPECT_NE(err_.str().find(o.campaign_path + ":5: path: 'vehicle.mass.mass_lb': the mission has "
+                                              "no 'vehicle.mass.mass_lb'"),
+            std::string::npos)
+      << err_.str();
+  EXPECT_FALSE(fs::exists(dir_ / "bad" / "runs.csv"));
+}
+
+TEST_F(CampaignCommandTest, TheArdCampaignFileNamesFieldsOfTheMissionAndItsRunsLand) {
+  // config/campaigns/ard_dispersions.yaml: every path exists in the ARD mission (checked before
+  // any run), and one of its runs lands with every event fired.
+  CampaignOptions o;
+  o.campaign_path = std::string(PARASIM_SOURCE_DIR) + "/config/campaigns/ard_dispersions.yaml";
+  o.only = 3;
+  ASSERT_EQ(Run(o, "ard"), 0) << err_.str();
+  const std::vector<std::string> rows = Lines(Read(dir_ / "ard" / "run-3-row.csv"));
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_NE(rows[1].find(",\"ok\",0,"), std::string::npos) << rows[1];
+  EXPECT_EQ(rows[1].find(",,"), std::string::npos) << "no empty outcome: " << rows[1];
+}
+
+}  // namespace
+}  // namespace parasim::app

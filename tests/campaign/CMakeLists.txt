@@ -1,0 +1,2 @@
+parasim_add_test(campaign_test SOURCES campaign_test.cc LIBS parasim_campaign)
+parasim_add_test(statistics_test SOURCES statistics_test.cc LIBS parasim_campaign)

@@ -1,0 +1,202 @@
+// The campaign file, the sampling of runs against the distributions' closed-form moments, and
+// the application of a run's values to a mission document.
+#include "campaign/campaign.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "campaign/random.h"
+#include "common/error.h"
+
+namespace parasim::campaign {
+namespace {
+
+constexpr char kOrigin[] = "test.campaign.yaml";
+
+Campaign Parse(const std::string& text) { return ParseCampaign(text, kOrigin, "/base"); }
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    Parse(text);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "parsed without error:\n" << text;
+  return "";
+}
+
+constexpr char kHead[] = "mission: m.yaml\nruns: 20000\nseed: 7\n";
+
+// Mean and variance of column j over n runs.
+std::pair<double, double> Moments(const Campaign& c, std::size_t j, int n) {
+  double sum = 0, squares = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = SampleRun(c, static_cast<std::uint64_t>(i))[j];
+    sum += x;
+    squares += x * x;
+  }
+  const double mean = sum / n;
+  return {mean, squares / n - mean * mean};
+}
+
+TEST(CampaignSampling, EveryRunDependsOnTheSeedAndItsIndexAlone) {
+  const Campaign c = Parse(std::string(kHead) +
+                           "dispersions:\n  - {path: a, normal: {sigma: 1}}\n"
+                           "  - {path: b, uniform: {min: 0, max: 1}}\n");
+  EXPECT_EQ(SampleRun(c, 12345), SampleRun(c, 12345));
+  EXPECT_NE(SampleRun(c, 12345), SampleRun(c, 12346));
+  Campaign other = c;
+  other.seed = 8;
+  EXPECT_NE(SampleRun(c, 3), SampleRun(other, 3));
+  // Seeds of neighbouring runs are unrelated (no shared bits beyond chance).
+  EXPECT_NE(RunSeed(7, 0), RunSeed(7, 1));
+}
+
+TEST(CampaignSampling, MomentsMatchTheDistributions) {
+  const Campaign c = Parse(std::string(kHead) +
+                           "dispersions:\n"
+                           "  - {path: n, normal: {sigma: 2}}\n"
+                           "  - {path: t, normal: {sigma: 1, truncate_sigma: 1}}\n"
+                           "  - {path: u, uniform: {min: -1, max: 3}}\n"
+                           "  - {path: tri, triangular: {min: 0, mode: 1, max: 4}}\n");
+  const int n = 20000;
+  // Tolerances: 5 standard errors of the estimates.
+  const auto [nm, nv] = Moments(c, 0, n);
+  EXPECT_NEAR(nm, 0.0, 5 * 2 / std::sqrt(n));
+  EXPECT_NEAR(nv, 4.0, 5 * 4.0 * std::sqrt(2.0 / n));
+  // A normal truncated at +-1 sigma: variance 1 - 2 phi(1) / (2 Phi(1) - 1) = 0.291125.
+  const auto [tm, tv] = Moments(c, 1, n);
+  EXPECT_NEAR(tm, 0.0, 5 * std::sqrt(0.291125 / n));
+  EXPECT_NEAR(tv, 0.291125, 0.01);
+  for (int i = 0; i < 2000; ++i) EXPECT_LE(std::abs(SampleRun(c, i)[1]), 1.0);
+  // Uniform on [-1, 3]: mean 1, variance 16 / 12.
+  const auto [um, uv] = Moments(c, 2, n);
+  EXPECT_NEAR(um, 1.0, 5 * std::sqrt(16.0 / 12 / n));
+  EXPECT_NEAR(uv, 16.0 / 12, 0.03);
+  // Triangular (0, 1, 4): mean (a + b + c) / 3, variance (a^2 + b^2 + c^2 - ab - ac - bc) / 18.
+  const auto [rm, rv] = Moments(c, 3, n);
+  EXPECT_NEAR(rm, 5.0 / 3, 5 * std::sqrt(13.0 / 18 / n));
+  EXPECT_NEAR(rv, 13.0 / 18, 0.02);
+}
+
+TEST(CampaignSampling, ChoicesFollowTheirWeightsAndCorrelatedPairsTheirRho) {
+  const Campaign c = Parse(std::string(kHead) +
+                           "dispersions:\n"
+                           "  - {path: c, choice: {values: [10, 20, 30], weights: [1, 2, 1]}}\n"
+                           "  - {path: x, normal: {sigma: 1}}\n"
+                           "  - {path: y, normal: {sigma: 3}}\n"
+                           "correlations:\n  - {between: [x, y], rho: 0.6}\n");
+  const int n = 20000;
+  int counts[3] = {0, 0, 0};
+  double sxy = 0, sxx = 0, syy = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::vector<double> s = SampleRun(c, static_cast<std::uint64_t>(i));
+    ++counts[static_cast<int>(s[0] / 10) - 1];
+    sxy += s[1] * s[2];
+    sxx += s[1] * s[1];
+    syy += s[2] * s[2];
+  }
+  EXPECT_NEAR(counts[0] / double(n), 0.25, 0.015);
+  EXPECT_NEAR(counts[1] / double(n), 0.50, 0.015);
+  EXPECT_NEAR(counts[2] / double(n), 0.25, 0.015);
+  EXPECT_NEAR(sxy / std::sqrt(sxx * syy), 0.6, 0.02);
+  EXPECT_NEAR(std::sqrt(syy / n), 3.0, 0.1) << "the correlated member keeps its sigma";
+}
+
+TEST(CampaignFile, ErrorsNameTheFileLineFieldAndWhatIsAllowed) {
+  const std::string d = "dispersions:\n  - {path: a, normal: {sigma: 1}}\n";
+  auto expect = [](const std::string& message, const std::vector<std::string>& parts) {
+    EXPECT_EQ(message.rfind(kOrigin, 0), 0u) << message;
+    for (const std::string& p : parts) EXPECT_NE(message.find(p), std::string::npos) << message;
+  };
+  expect(ErrorOf("mission: m.yaml\nseed: 1\n" + d), {"runs", "missing"});
+  expect(ErrorOf("mission: m.yaml\nruns: 2.5\nseed: 1\n" + d), {":2:", "runs", "integer"});
+  expect(ErrorOf(std::string(kHead) + "dispersion:\n  - {}\n"), {"dispersion", "allowed"});
+  expect(ErrorOf(std::string(kHead) + "dispersions:\n  - {path: a, gauss: {sigma: 1}}\n"),
+         {":5:", "dispersions[0].gauss", "allowed: path, normal, uniform, triangular, choice"});
+  expect(ErrorOf(std::string(kHead) + "dispersions:\n  - {path: a}\n"),
+         {"exactly one distribution"});
+  expect(ErrorOf(std::string(kHead) + "dispersions:\n  - {path: a, uniform: {min: 2, max: 1}}\n"),
+         {"min < max"});
+  expect(ErrorOf(std::string(kHead) + "model: sm3\n" + d), {"model", "sm1, sm2"});
+  expect(ErrorOf(std::string(kHead) + d + "correlations:\n  - {between: [a, b], rho: 0.5}\n"),
+         {"'b' is not among the dispersions"});
+  expect(ErrorOf(std::string(kHead) + d +
+                 "  - {path: b, normal: {sigma: 1}}\n"
+                 "correlations:\n  - {between: [a, b], rho: 1}\n"),
+         {"rho", "(-1, 1)"});
+  expect(ErrorOf(std::string(kHead) + "dispersions:\n  - {path: a, normal: {sigma: 1}}\n"
+                                      "  - {path: a, normal: {sigma: 2}}\n"),
+         {"dispersed twice"});
+}
+
+constexpr char kMission[] = R"(
+vehicle:
+  mass: {mass_kg: 100, cg_m: [0.5, 0, 0.1]}
+parachutes:
+  - name: drogue
+    drag_area_m2: 10
+    stages:
+      - {fraction: 0.3}
+      - {fraction: 0.7}
+events:
+  - name: snatch
+    at: {time_s: 3.0}
+)";
+
+TEST(CampaignApply, PathsByKeyIndexAndNameAndTheLastStageTakesTheRest) {
+  const Campaign c =
+      Parse(std::string(kHead) +
+            "dispersions:\n"
+            "  - {path: vehicle.mass.mass_kg, normal: {sigma: 1}}\n"
+            "  - {path: 'vehicle.mass.cg_m[2]', normal: {sigma: 1}}\n"
+            "  - {path: parachutes.drogue.drag_area_m2, normal: {sigma: 0.1, relative: true}}\n"
+            "  - {path: 'parachutes[0].stages[0].fraction', uniform: {min: -0.1, max: 0.1}}\n"
+            "  - {path: events.snatch.at.time_s, choice: {values: [4.5]}}\n");
+  const YAML::Node mission = YAML::Load(kMission);
+  const std::vector<double> offsets = {2.0, -0.05, 0.1, 0.05, 4.5};
+  std::vector<double> values;
+  const YAML::Node doc = ApplyRun(c, mission, offsets, &values);
+  EXPECT_DOUBLE_EQ(doc["vehicle"]["mass"]["mass_kg"].as<double>(), 102.0);
+  EXPECT_DOUBLE_EQ(doc["vehicle"]["mass"]["cg_m"][2].as<double>(), 0.1 - 0.05);
+  EXPECT_DOUBLE_EQ(doc["parachutes"][0]["drag_area_m2"].as<double>(), 11.0);  // x (1 + 0.1)
+  EXPECT_DOUBLE_EQ(doc["parachutes"][0]["stages"][0]["fraction"].as<double>(), 0.35);
+  EXPECT_DOUBLE_EQ(doc["parachutes"][0]["stages"][1]["fraction"].as<double>(), 0.65);
+  EXPECT_DOUBLE_EQ(doc["events"][0]["at"]["time_s"].as<double>(), 4.5);
+  EXPECT_EQ(values, (std::vector<double>{102.0, 0.05, 11.0, 0.35, 4.5}));
+  // The base document is left alone.
+  EXPECT_DOUBLE_EQ(mission["vehicle"]["mass"]["mass_kg"].as<double>(), 100.0);
+  EXPECT_DOUBLE_EQ(mission["parachutes"][0]["stages"][1]["fraction"].as<double>(), 0.7);
+}
+
+TEST(CampaignApply, ABadPathSaysWhatTheMissionHas) {
+  const YAML::Node mission = YAML::Load(kMission);
+  auto error = [&](const std::string& path) {
+    try {
+      FindNumber(mission, path, kOrigin, 9);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("vehicle.mass.mas_kg")
+                .find("test.campaign.yaml:9: path: 'vehicle.mass.mas_kg': the mission has no "
+                      "'vehicle.mass.mas_kg'"),
+            std::string::npos)
+      << error("vehicle.mass.mas_kg");
+  EXPECT_NE(error("parachutes.main.drag_area_m2").find("no 'parachutes.main'"), std::string::npos);
+  EXPECT_NE(error("vehicle.mass.cg_m[3]").find("has no element [3] (it has 3)"), std::string::npos);
+  EXPECT_NE(error("vehicle.mass").find("is not a number"), std::string::npos);
+  EXPECT_NE(error("parachutes.drogue.name").find("is not a number"), std::string::npos);
+  const Campaign last = Parse(
+      std::string(kHead) +
+      "dispersions:\n  - {path: 'parachutes.drogue.stages[1].fraction', normal: {sigma: 0.01}}\n");
+  std::vector<double> values;
+  EXPECT_THROW(ApplyRun(last, mission, {0.01}, &values), InputError);
+}
+
+}  // namespace
+}  // namespace parasim::campaign
