@@ -13,6 +13,8 @@ dispersions:
     normal: {sigma: 5, truncate_sigma: 3}
   - path: initial_state.flight_path_angle_deg        # [E]
     uniform: {min: -3, max: 3}
+  - path: initial_state.heading_deg                  # [E] the ballistic path's azimuth
+    normal: {sigma: 3}
   - path: parachutes.drogue.drag_area_m2             # [E] +-5 %, drag areas
     normal: {sigma: 0.05, relative: true, truncate_sigma: 3}
   - path: parachutes.main.drag_coefficient

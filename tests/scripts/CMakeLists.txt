@@ -3,3 +3,6 @@
 add_test(NAME plot_run_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_run_test.py
                  ${PROJECT_SOURCE_DIR}/scripts)
+add_test(NAME plot_campaign_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_campaign_test.py
+                 ${PROJECT_SOURCE_DIR}/scripts)
