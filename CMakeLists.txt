@@ -130,6 +130,10 @@ find_package(spdlog REQUIRED)
 # Dragonbox (header-only): the shortest round-trip digits of a double, for the time histories.
 find_package(dragonbox REQUIRED)
 find_package(CLI11 REQUIRED)
+# HDF5 (C library): the campaigns' columnar output (server/campaign/hdf5_table.h says why).
+# FindHDF5 compiles a C probe: enable C (SUNDIALS' build already needs a C compiler).
+enable_language(C)
+find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(yaml-cpp REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(fastrtps 2.9 REQUIRED)  # targets fastrtps, fastcdr (no namespace)

@@ -11,6 +11,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libspdlog-dev libfmt-dev libcli11-dev libyaml-cpp-dev libdragonbox-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libhdf5-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
   clang-14 libclang-rt-14-dev

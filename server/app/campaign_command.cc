@@ -22,6 +22,7 @@
 
 #include "app/progress.h"
 #include "campaign/campaign.h"
+#include "campaign/hdf5_table.h"
 #include "campaign/random.h"
 #include "campaign/statistics.h"
 #include "common/error.h"
@@ -276,6 +277,46 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
     }
   }
 
+  // runs.h5: the same rows as columns (hdf5_table.h).
+  const std::string h5_path =
+      (fs::path(options.out_dir) /
+       (options.only ? "run-" + std::to_string(first) + "-row.h5" : std::string("runs.h5")))
+          .string();
+  {
+    campaign::Hdf5Table table;
+    table.number_names = {"run", "anomalies"};
+    table.number_columns.assign(2, {});
+    table.text_names = {"seed", "status"};
+    table.text_columns.assign(2, {});
+    for (const campaign::Dispersion& d : campaign.dispersions) table.number_names.push_back(d.path);
+    for (const std::string& name : columns.names) table.number_names.push_back(name);
+    table.number_columns.resize(table.number_names.size());
+    for (long k = 0; k < count; ++k) {
+      const RunOutcome& r = results[static_cast<std::size_t>(k)];
+      char seed[24];
+      std::snprintf(seed, sizeof seed, "%016llx",
+                    static_cast<unsigned long long>(
+                        campaign::RunSeed(campaign.seed, static_cast<std::uint64_t>(first + k))));
+      table.text_columns[0].push_back(seed);
+      table.text_columns[1].push_back(r.status);
+      table.number_columns[0].push_back(static_cast<double>(first + k));
+      table.number_columns[1].push_back(r.anomalies);
+      std::size_t c = 2;
+      for (double v : r.inputs) table.number_columns[c++].push_back(v);
+      for (double v : r.outcomes) table.number_columns[c++].push_back(v);
+    }
+    table.attributes = {{"campaign_file", options.campaign_path},
+                        {"mission_file", campaign.mission_path},
+                        {"model", campaign.model},
+                        {"master_seed", std::to_string(campaign.seed)},
+                        {"runs", std::to_string(campaign.runs)}};
+    const Status written = campaign::WriteHdf5Table(h5_path, table);
+    if (!written.ok()) {
+      err << "error: " << written.message() << "\n";
+      return 1;
+    }
+  }
+
   // summary.md: per column mean, sigma, percentiles; the landing ellipse; the sensitivities.
   const std::string summary_path =
       (fs::path(options.out_dir) /
@@ -336,8 +377,8 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
     }
   }
   if (!options.quiet) {
-    out << count << " run(s), " << failed.load() << " not ok; " << runs_path << ", "
-        << summary_path;
+    out << count << " run(s), " << failed.load() << " not ok; " << runs_path << ", " << h5_path
+        << ", " << summary_path;
     if (options.only) out << ", " << only_path;
     out << "\n";
   }

@@ -2,8 +2,9 @@
 # application to the mission, and the summary statistics (no simulation: app/ runs them).
 add_library(parasim_campaign
   campaign.cc
+  hdf5_table.cc
   random.cc
   statistics.cc
 )
 target_link_libraries(parasim_campaign PUBLIC parasim_common yaml-cpp
-                      PRIVATE parasim_text_file parasim_warnings)
+                      PRIVATE parasim_text_file HDF5::HDF5 parasim_warnings)

@@ -12,4 +12,4 @@ parasim_add_test(server_config_test
   SOURCES server_config_test.cc ${PROJECT_SOURCE_DIR}/server/app/server_config.cc
   LIBS parasim_session yaml-cpp)
 parasim_add_test(background_csv_writer_test SOURCES background_csv_writer_test.cc LIBS parasim_app_lib)
-parasim_add_test(campaign_command_test SOURCES campaign_command_test.cc LIBS parasim_app_lib)
+parasim_add_test(campaign_command_test SOURCES campaign_command_test.cc LIBS parasim_app_lib parasim_campaign)

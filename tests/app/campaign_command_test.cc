@@ -1,10 +1,12 @@
 // `parasim campaign` end to end on the ballistic check mission: the rows do not depend on how
 // many runs go at once, any run re-runs alone to the same row, and bad input exits 2.
 #include "app/campaign_command.h"
+#include "campaign/hdf5_table.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -43,6 +45,13 @@ class CampaignCommandTest : public ::testing::Test {
     s << in.rdbuf();
     return s.str();
   }
+  // The cells of a CSV row without quoted commas (the statuses here are "ok").
+  static std::vector<std::string> Split(const std::string& row) {
+    std::vector<std::string> cells;
+    std::stringstream s(row);
+    for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
+    return cells;
+  }
   static std::vector<std::string> Lines(const std::string& text) {
     std::vector<std::string> lines;
     std::stringstream s(text);
@@ -78,6 +87,18 @@ TEST_F(CampaignCommandTest, RowsDoNotDependOnTheNumberOfJobs) {
     distances.push_back(rows[i]);
   }
   EXPECT_NE(distances[0], distances[1]);
+  // runs.h5 holds the same numbers, bit for bit (CSV numbers are shortest round-trip text).
+  const auto h5 = campaign::ReadHdf5Column((dir_ / "one" / "runs.h5").string(), "ground_north_m");
+  ASSERT_TRUE(h5.ok()) << h5.status().ToString();
+  ASSERT_EQ(h5->size(), 12u);
+  const std::vector<std::string> header = Split(rows[0]);
+  const std::size_t north = static_cast<std::size_t>(
+      std::find(header.begin(), header.end(), "ground_north_m") - header.begin());
+  ASSERT_LT(north, header.size());
+  for (std::size_t i = 0; i < 12; ++i) {
+    EXPECT_EQ(std::stod(Split(rows[i + 1])[north]), (*h5)[i]) << "run " << i;
+  }
+  EXPECT_FALSE(campaign::ReadHdf5Column((dir_ / "one" / "runs.h5").string(), "nothing").ok());
   const std::string summary = Read(dir_ / "one" / "summary.md");
   EXPECT_NE(summary.find("Landing 3-sigma ellipse (12 runs on the ground)"), std::string::npos)
       << summary;
