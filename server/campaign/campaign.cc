@@ -64,8 +64,9 @@ void CheckKeys(const std::string& file, const YAML::Node& map, const std::string
 
 Dispersion ParseDispersion(const std::string& file, const YAML::Node& node,
                            const std::string& field) {
-  static const std::vector<std::string> kKinds = {"normal", "uniform", "triangular", "choice"};
-  CheckKeys(file, node, field, {"path", "normal", "uniform", "triangular", "choice"});
+  static const std::vector<std::string> kKinds = {"normal", "uniform", "triangular", "choice",
+                                                  "seed"};
+  CheckKeys(file, node, field, {"path", "normal", "uniform", "triangular", "choice", "seed"});
   Dispersion d;
   d.line = LineOf(node);
   if (!node["path"]) Fail(file, node, field + ".path", "missing (the mission field to disperse)");
@@ -111,6 +112,9 @@ Dispersion ParseDispersion(const std::string& file, const YAML::Node& node,
         }
         break;
       }
+      case DistributionKind::kSeed:
+        if (!spec.IsMap() || spec.size() != 0) Fail(file, spec, f, "expected {} (no settings)");
+        break;
       case DistributionKind::kChoice: {
         CheckKeys(file, spec, f, {"values", "weights"});
         const YAML::Node values = spec["values"];
@@ -133,7 +137,8 @@ Dispersion ParseDispersion(const std::string& file, const YAML::Node& node,
         break;
       }
     }
-    if (d.kind != DistributionKind::kChoice && spec["relative"]) {
+    if (d.kind != DistributionKind::kChoice && d.kind != DistributionKind::kSeed &&
+        spec["relative"]) {
       const YAML::Node r = spec["relative"];
       try {
         d.relative = r.as<bool>();
@@ -144,7 +149,7 @@ Dispersion ParseDispersion(const std::string& file, const YAML::Node& node,
   }
   if (kinds != 1) {
     Fail(file, node, field,
-         "give exactly one distribution: normal, uniform, triangular or choice (found " +
+         "give exactly one distribution: normal, uniform, triangular, choice or seed (found " +
              std::to_string(kinds) + ")");
   }
   return d;
@@ -285,6 +290,9 @@ std::vector<double> SampleRun(const Campaign& campaign, std::uint64_t index) {
                            : b - std::sqrt((1 - u) * (b - a) * (b - m));
         break;
       }
+      case DistributionKind::kSeed:
+        out[i] = static_cast<double>(random.Next() >> 33);  // 31 bits: any int seed field
+        break;
       case DistributionKind::kChoice: {
         double total = 0;
         for (std::size_t k = 0; k < d.choices.size(); ++k) {
@@ -390,7 +398,7 @@ YAML::Node ApplyRun(const Campaign& campaign, const YAML::Node& mission,
     YAML::Node node = FindNumber(doc, d.path, campaign.file, d.line);
     const double nominal = node.as<double>();
     double value = offsets[i];
-    if (d.kind != DistributionKind::kChoice) {
+    if (d.kind != DistributionKind::kChoice && d.kind != DistributionKind::kSeed) {
       value = d.relative ? nominal * (1 + offsets[i]) : nominal + offsets[i];
     }
     // A reefing fraction's change comes out of the parachute's last stage (sum stays 1).

@@ -12,7 +12,9 @@
 
 namespace parasim::campaign {
 
-enum class DistributionKind { kNormal, kUniform, kTriangular, kChoice };
+/// kSeed: an integer in [0, 2^31 - 1] from the run's own stream, for a mission's random seed
+/// (e.g. the turbulence's, `sm2.turbulence.seed`): each run its own, reproducible.
+enum class DistributionKind { kNormal, kUniform, kTriangular, kChoice, kSeed };
 
 /// One dispersed input. Values are absolute (in the field's own unit) unless `relative`: then
 /// a normal's sigma and the bounds of the others are fractions of the nominal value, applied as

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -106,6 +107,22 @@ TEST(CampaignSampling, ChoicesFollowTheirWeightsAndCorrelatedPairsTheirRho) {
   EXPECT_NEAR(std::sqrt(syy / n), 3.0, 0.1) << "the correlated member keeps its sigma";
 }
 
+TEST(CampaignSampling, ASeedIsAWholeNumberOfItsOwnPerRun) {
+  const Campaign c = Parse(std::string(kHead) + "dispersions:\n  - {path: s, seed: {}}\n");
+  std::set<double> seen;
+  for (int i = 0; i < 1000; ++i) {
+    const double s = SampleRun(c, static_cast<std::uint64_t>(i))[0];
+    EXPECT_EQ(s, std::floor(s));
+    EXPECT_GE(s, 0);
+    EXPECT_LE(s, 2147483647.0);
+    seen.insert(s);
+  }
+  EXPECT_EQ(seen.size(), 1000u) << "31-bit seeds of 1000 runs: a repeat has odds of 2e-4";
+  EXPECT_NE(ErrorOf(std::string(kHead) + "dispersions:\n  - {path: s, seed: {max: 3}}\n")
+                .find("expected {}"),
+            std::string::npos);
+}
+
 TEST(CampaignFile, ErrorsNameTheFileLineFieldAndWhatIsAllowed) {
   const std::string d = "dispersions:\n  - {path: a, normal: {sigma: 1}}\n";
   auto expect = [](const std::string& message, const std::vector<std::string>& parts) {
@@ -115,8 +132,9 @@ TEST(CampaignFile, ErrorsNameTheFileLineFieldAndWhatIsAllowed) {
   expect(ErrorOf("mission: m.yaml\nseed: 1\n" + d), {"runs", "missing"});
   expect(ErrorOf("mission: m.yaml\nruns: 2.5\nseed: 1\n" + d), {":2:", "runs", "integer"});
   expect(ErrorOf(std::string(kHead) + "dispersion:\n  - {}\n"), {"dispersion", "allowed"});
-  expect(ErrorOf(std::string(kHead) + "dispersions:\n  - {path: a, gauss: {sigma: 1}}\n"),
-         {":5:", "dispersions[0].gauss", "allowed: path, normal, uniform, triangular, choice"});
+  expect(
+      ErrorOf(std::string(kHead) + "dispersions:\n  - {path: a, gauss: {sigma: 1}}\n"),
+      {":5:", "dispersions[0].gauss", "allowed: path, normal, uniform, triangular, choice, seed"});
   expect(ErrorOf(std::string(kHead) + "dispersions:\n  - {path: a}\n"),
          {"exactly one distribution"});
   expect(ErrorOf(std::string(kHead) + "dispersions:\n  - {path: a, uniform: {min: 2, max: 1}}\n"),
