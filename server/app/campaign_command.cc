@@ -41,6 +41,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // What one run gave: its sampled inputs and its outcomes, in the columns' order.
 struct RunOutcome {
+  long run = 0;
   std::vector<double> inputs;
   std::vector<double> outcomes;  ///< NaN where the run did not give it
   std::string status = "ok";     ///< "ok", "anomaly", or the failure's reason
@@ -158,6 +159,115 @@ std::string Quoted(const std::string& s) {
   return q + "\"";
 }
 
+// The cells of one runs.csv line: commas separate, a quoted cell may hold commas and "".
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> cells(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cells.back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cells.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      cells.emplace_back();
+    } else {
+      cells.back() += c;
+    }
+  }
+  return cells;
+}
+
+// The rows of the shards' runs.csv files (--merge), into `results` by run: every run of the
+// campaign exactly once, each shard written for this campaign (the same columns and seeds).
+bool ReadShards(const std::vector<std::string>& dirs, const campaign::Campaign& campaign,
+                const OutcomeColumns& columns, std::vector<RunOutcome>* results,
+                std::string* error) {
+  std::string header = "run,seed,status,anomalies";
+  for (const campaign::Dispersion& d : campaign.dispersions) header += "," + d.path;
+  for (const std::string& name : columns.names) header += "," + name;
+  const std::size_t inputs = campaign.dispersions.size(), outcomes = columns.names.size();
+  std::vector<bool> seen(results->size(), false);
+  for (const std::string& dir : dirs) {
+    const std::string path = (fs::path(dir) / "runs.csv").string();
+    std::string text;
+    try {
+      text = ReadRegularTextFile(path, kMaxTimeHistoryFileBytes, "shard's runs.csv");
+    } catch (const InputError& e) {
+      *error = e.what();
+      return false;
+    }
+    std::istringstream lines(text);
+    std::string line;
+    std::getline(lines, line);
+    if (line != header) {
+      *error = path + ":1: not a shard of " + campaign.file + " (its columns differ)";
+      return false;
+    }
+    for (int number = 2; std::getline(lines, line); ++number) {
+      const std::vector<std::string> cells = SplitCsvLine(line);
+      const std::string where = path + ":" + std::to_string(number) + ": ";
+      if (cells.size() != 4 + inputs + outcomes) {
+        *error = where + std::to_string(cells.size()) + " cells, the header has " +
+                 std::to_string(4 + inputs + outcomes);
+        return false;
+      }
+      char* end = nullptr;
+      const long run = std::strtol(cells[0].c_str(), &end, 10);
+      if (*end != '\0' || run < 0 || run >= static_cast<long>(results->size())) {
+        *error = where + "run '" + cells[0] + "' is not one of 0 to " +
+                 std::to_string(results->size() - 1);
+        return false;
+      }
+      char seed[24];
+      std::snprintf(seed, sizeof seed, "%016llx",
+                    static_cast<unsigned long long>(
+                        campaign::RunSeed(campaign.seed, static_cast<std::uint64_t>(run))));
+      if (cells[1] != seed) {
+        *error = where + "run " + cells[0] + " has seed " + cells[1] + ", the campaign's is " +
+                 seed + " (another master seed?)";
+        return false;
+      }
+      if (seen[static_cast<std::size_t>(run)]) {
+        *error = where + "run " + cells[0] + " is in more than one shard";
+        return false;
+      }
+      seen[static_cast<std::size_t>(run)] = true;
+      RunOutcome& r = (*results)[static_cast<std::size_t>(run)];
+      r.run = run;
+      r.status = cells[2];
+      r.anomalies = std::atoi(cells[3].c_str());
+      r.inputs.clear();
+      r.outcomes.clear();
+      for (std::size_t c = 4; c < cells.size(); ++c) {
+        double v = kNaN;
+        if (!cells[c].empty()) {
+          v = std::strtod(cells[c].c_str(), &end);
+          if (*end != '\0') {
+            *error = where + "'" + cells[c] + "' is not a number";
+            return false;
+          }
+        }
+        (c < 4 + inputs ? r.inputs : r.outcomes).push_back(v);
+      }
+    }
+  }
+  for (std::size_t run = 0; run < seen.size(); ++run) {
+    if (!seen[run]) {
+      *error = "run " + std::to_string(run) + " is in none of the shards given to --merge";
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream& err) {
@@ -183,6 +293,17 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
     for (const campaign::Dispersion& d : campaign.dispersions) {
       campaign::FindNumber(base, d.path, campaign.file, d.line);
     }
+    if (!(options.shard_count >= 1 && options.shard_index >= 0 &&
+          options.shard_index < options.shard_count)) {
+      throw InputError("--shard " + std::to_string(options.shard_index) + "/" +
+                       std::to_string(options.shard_count) +
+                       ": K/N with N >= 1 and K from 0 to N - 1");
+    }
+    if ((options.only ? 1 : 0) + (options.shard_count > 1 ? 1 : 0) +
+            (options.merge_dirs.empty() ? 0 : 1) >
+        1) {
+      throw InputError("--only, --shard and --merge exclude one another");
+    }
     if (options.only && (*options.only < 0 || *options.only >= campaign.runs)) {
       throw InputError(options.campaign_path + ": --only " + std::to_string(*options.only) +
                        ": the campaign has runs 0 to " + std::to_string(campaign.runs - 1));
@@ -202,9 +323,25 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
     return 1;
   }
 
+  // The runs to make: one (--only), a shard's (--shard K/N: every N-th from K), or all.
+  std::vector<long> indices;
+  if (options.only) {
+    indices.push_back(*options.only);
+  } else {
+    for (long i = options.shard_index; i < campaign.runs; i += options.shard_count) {
+      indices.push_back(i);
+    }
+  }
   const long first = options.only ? *options.only : 0;
-  const long count = options.only ? 1 : campaign.runs;
+  const long count = static_cast<long>(indices.size());
   std::vector<RunOutcome> results(static_cast<std::size_t>(count));
+  if (!options.merge_dirs.empty()) {
+    std::string error;
+    if (!ReadShards(options.merge_dirs, campaign, columns, &results, &error)) {
+      err << "error: " << error << "\n";
+      return 2;
+    }
+  }
   int only_fd = -1;
   std::string only_path;
   if (options.only) {
@@ -224,13 +361,19 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
   auto worker = [&] {
     for (long k = next++; k < count; k = next++) {
       RunOutcome& r = results[static_cast<std::size_t>(k)];
-      RunOne(campaign, base, base_dir, columns, model, first + k, only_fd, &r);
+      r.run = indices[static_cast<std::size_t>(k)];
+      RunOne(campaign, base, base_dir, columns, model, r.run, only_fd, &r);
       if (r.status != "ok") ++failed;
       ++done;
     }
   };
   std::vector<std::thread> threads;
-  for (int t = 0; t < std::min<long>(jobs, count); ++t) threads.emplace_back(worker);
+  if (options.merge_dirs.empty()) {
+    for (int t = 0; t < std::min<long>(jobs, count); ++t) threads.emplace_back(worker);
+  } else {
+    for (const RunOutcome& r : results) failed += r.status != "ok";
+    done = count;
+  }
   ProgressBar bar(stderr);  // draws only on a terminal
   const bool show = !options.quiet && bar.enabled();
   while (show && done.load() < count) {
@@ -264,8 +407,8 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
       char seed[24];
       std::snprintf(seed, sizeof seed, "%016llx",
                     static_cast<unsigned long long>(
-                        campaign::RunSeed(campaign.seed, static_cast<std::uint64_t>(first + k))));
-      csv << first + k << "," << seed << "," << Quoted(r.status) << "," << r.anomalies;
+                        campaign::RunSeed(campaign.seed, static_cast<std::uint64_t>(r.run))));
+      csv << r.run << "," << seed << "," << Quoted(r.status) << "," << r.anomalies;
       for (double v : r.inputs) csv << "," << Cell(v);
       for (double v : r.outcomes) csv << "," << Cell(v);
       csv << "\n";
@@ -296,10 +439,10 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
       char seed[24];
       std::snprintf(seed, sizeof seed, "%016llx",
                     static_cast<unsigned long long>(
-                        campaign::RunSeed(campaign.seed, static_cast<std::uint64_t>(first + k))));
+                        campaign::RunSeed(campaign.seed, static_cast<std::uint64_t>(r.run))));
       table.text_columns[0].push_back(seed);
       table.text_columns[1].push_back(r.status);
-      table.number_columns[0].push_back(static_cast<double>(first + k));
+      table.number_columns[0].push_back(static_cast<double>(r.run));
       table.number_columns[1].push_back(r.anomalies);
       std::size_t c = 2;
       for (double v : r.inputs) table.number_columns[c++].push_back(v);

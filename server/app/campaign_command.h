@@ -4,6 +4,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace parasim::app {
 
@@ -13,6 +14,10 @@ struct CampaignOptions {
   int jobs = 0;              ///< 0: one per hardware thread
   std::string model;         ///< overrides the campaign file's (empty: the file's, else sm1)
   std::optional<long> only;  ///< run only this index, and write its time history
+  /// --shard K/N: only the runs i with i mod N = K (a job of a cluster's array; N = 1: all).
+  long shard_index = 0, shard_count = 1;
+  /// --merge: make no run; read these shards' runs.csv and write the whole campaign's outputs.
+  std::vector<std::string> merge_dirs;
   bool quiet = false;
 };
 

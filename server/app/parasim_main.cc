@@ -1,5 +1,6 @@
 // parasim: offline runs and tools for the parachute-payload flight-dynamics engine.
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <iostream>
 
 #include "app/calibrate_command.h"
@@ -96,6 +97,13 @@ int main(int argc, char** argv) {
       ->add_option("--only", campaign_only,
                    "Run only this run index (0-based) and write its time history run-I.csv")
       ->check(CLI::NonNegativeNumber);
+  std::string campaign_shard;
+  campaign_cmd->add_option("--shard", campaign_shard,
+                           "K/N: only the runs i with i mod N = K, e.g. one job of a Slurm array "
+                           "(scripts/slurm-campaign.sh); merge the shards with --merge");
+  campaign_cmd->add_option("--merge", campaign.merge_dirs,
+                           "Make no run: read the runs.csv of these shards' folders and write the "
+                           "whole campaign's runs.csv, runs.h5 and summary.md into --out");
   campaign_cmd->add_flag("--quiet,-q", campaign.quiet, "No progress bar, no closing line");
 
   try {
@@ -109,6 +117,15 @@ int main(int argc, char** argv) {
   if (*spectrum_cmd) return parasim::app::RunSpectrum(spectrum, std::cout, std::cerr);
   if (*campaign_cmd) {
     if (campaign_only >= 0) campaign.only = campaign_only;
+    if (!campaign_shard.empty()) {
+      char* end = nullptr;
+      campaign.shard_index = std::strtol(campaign_shard.c_str(), &end, 10);
+      campaign.shard_count = *end == '/' ? std::strtol(end + 1, &end, 10) : 0;
+      if (*end != '\0' || campaign.shard_count < 1) {
+        std::cerr << "error: --shard " << campaign_shard << ": expected K/N, e.g. 3/16\n";
+        return 2;
+      }
+    }
     return parasim::app::RunCampaign(campaign, std::cout, std::cerr);
   }
   return 2;

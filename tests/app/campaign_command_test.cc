@@ -125,6 +125,36 @@ TEST_F(CampaignCommandTest, AnyRunReRunsAloneToTheSameRowAndWritesItsTimeHistory
       << err_.str();
 }
 
+TEST_F(CampaignCommandTest, ShardsMergeIntoTheWholeCampaign) {
+  // As a cluster runs it: three array jobs (--shard K/3), then one merge of their folders.
+  CampaignOptions o;
+  o.campaign_path = WriteCampaign(kDispersions, 10);
+  ASSERT_EQ(Run(o, "whole"), 0) << err_.str();
+  std::vector<std::string> shards;
+  for (long k = 0; k < 3; ++k) {
+    CampaignOptions s = o;
+    s.shard_index = k;
+    s.shard_count = 3;
+    const std::string name = "shard" + std::to_string(k);
+    ASSERT_EQ(Run(s, name), 0) << err_.str();
+    shards.push_back((dir_ / name).string());
+    EXPECT_EQ(Lines(Read(dir_ / name / "runs.csv")).size(), k == 0 ? 5u : 4u);  // 4, 3, 3 runs
+  }
+  CampaignOptions m = o;
+  m.merge_dirs = shards;
+  ASSERT_EQ(Run(m, "merged"), 0) << err_.str();
+  EXPECT_EQ(Read(dir_ / "merged" / "runs.csv"), Read(dir_ / "whole" / "runs.csv"));
+  EXPECT_EQ(Read(dir_ / "merged" / "summary.md"), Read(dir_ / "whole" / "summary.md"));
+  // A shard missing, or given twice: refused with the reason.
+  m.merge_dirs = {shards[0], shards[1]};
+  EXPECT_EQ(Run(m, "partial"), 2);
+  EXPECT_NE(err_.str().find("run 2 is in none of the shards given to --merge"), std::string::npos)
+      << err_.str();
+  m.merge_dirs = {shards[0], shards[1], shards[2], shards[0]};
+  EXPECT_EQ(Run(m, "twice"), 2);
+  EXPECT_NE(err_.str().find("is in more than one shard"), std::string::npos) << err_.str();
+}
+
 TEST_F(CampaignCommandTest, APathTheMissionDoesNotHaveIsBadInput) {
   CampaignOptions o;
   o.campaign_path = WriteCampaign("  - {path: vehicle.mass.mass_lb, normal: {sigma: 1}}\n");
