@@ -21,6 +21,10 @@ dispersions:
     normal: {sigma: 0.05, relative: true, truncate_sigma: 3}
   - path: "parachutes.main.stages[0].fraction"       # [E] reefing
     triangular: {min: -0.01, mode: 0, max: 0.01}
+  - path: vehicle.aerodynamics.scale.CX              # [E] the synthetic table's axial force
+    normal: {sigma: 0.05, truncate_sigma: 3}
+  - path: vehicle.aerodynamics.scale.CMq             # [E] its pitch damping, poorly known
+    uniform: {min: -0.5, max: 0.5}
   - path: events.main_snatch.at.time_s               # [E] event timing
     uniform: {min: -0.3, max: 0.3}
 correlations:

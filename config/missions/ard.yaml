@@ -27,6 +27,7 @@ vehicle:
     reference_diameter_m: 2.8            # [P] maximum diameter d
     reference_cg_m: [0.812, 0, 0]        # [E] the synthetic table is given on the axis at x_cg
     table: ../aero/ard_capsule.csv       # [E] synthetic, fitted to published Apollo trim points
+    scale: {CX: 1, CZ: 1, CM: 1, CMq: 1}  # factors on the table (1: as is), for campaigns to disperse
 
 parachutes:
   - name: drogue

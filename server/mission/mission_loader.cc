@@ -25,9 +25,9 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/text_file.h"
 #include "mission/mission_parameters.h"
 #include "mission/table_io.h"
-#include "common/text_file.h"
 #include "physics/sm2_state.h"
 
 namespace parasim::mission {
@@ -817,9 +817,10 @@ Vehicle Loader::ParseVehicle(const MapView& root) const {
 }
 
 Aerodynamics Loader::ParseAerodynamics(const MapView& vehicle) const {
-  const MapView m = vehicle.Map(
-      "aerodynamics", {"reference_diameter_m", "reference_cg_m", "reference_area_m2", "span_m",
-                       "chord_m", "rate_normalisation", "table", "table_2d", "coefficients"});
+  const MapView m =
+      vehicle.Map("aerodynamics",
+                  {"reference_diameter_m", "reference_cg_m", "reference_area_m2", "span_m",
+                   "chord_m", "rate_normalisation", "table", "table_2d", "coefficients", "scale"});
   Aerodynamics aero;
   aero.reference_diameter_m = m.Number("reference_diameter_m", Range::Positive());
   aero.reference_cg_B_m = m.Vector3("reference_cg_m");
@@ -854,6 +855,22 @@ Aerodynamics Loader::ParseAerodynamics(const MapView& vehicle) const {
     k.cmq = c.NumberOr("CMq", 0, Range::Any());
     k.clp = c.NumberOr("Clp", 0, Range::Any());
     aero.table = physics::AeroTable::Constant(k);
+  }
+  // Factors on the coefficients (1 if not given): what a dispersion campaign varies
+  // (docs/campaign.md) without editing the table's file.
+  if (const std::optional<MapView> s =
+          m.OptionalMap("scale", {"CX", "CZ", "CM", "CXq", "CZq", "CMq", "Clp"})) {
+    if (source == "table_2d")
+      m.Forbid("scale", "with `table_2d` (scale the 1-D `table` or `coefficients`)");
+    physics::LongitudinalCoefficients f;
+    f.cx = s->NumberOr("CX", 1, Range::NonNegative());
+    f.cz = s->NumberOr("CZ", 1, Range::NonNegative());
+    f.cm = s->NumberOr("CM", 1, Range::NonNegative());
+    f.cxq = s->NumberOr("CXq", 1, Range::NonNegative());
+    f.czq = s->NumberOr("CZq", 1, Range::NonNegative());
+    f.cmq = s->NumberOr("CMq", 1, Range::NonNegative());
+    f.clp = s->NumberOr("Clp", 1, Range::NonNegative());
+    aero.table = aero.table.Scaled(f);
   }
   return aero;
 }

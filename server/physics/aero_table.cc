@@ -63,6 +63,21 @@ AeroTable::AeroTable(std::vector<AeroTableRow> rows) : rows_(std::move(rows)) {
   segment_ = GridSegment(std::move(knots_deg));
 }
 
+AeroTable AeroTable::Scaled(const LongitudinalCoefficients& f) const {
+  AeroTable table = *this;
+  for (AeroTableRow& row : table.rows_) {
+    LongitudinalCoefficients& c = row.c;
+    c.cx *= f.cx;
+    c.cz *= f.cz;
+    c.cm *= f.cm;
+    c.cxq *= f.cxq;
+    c.czq *= f.czq;
+    c.cmq *= f.cmq;
+    c.clp *= f.clp;
+  }
+  return table;
+}
+
 AeroTable AeroTable::WithLateral(std::vector<AeroTableRow> rows,
                                  std::vector<LateralDerivatives> lateral, LateralColumns held) {
   AeroTable table(std::move(rows));

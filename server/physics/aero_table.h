@@ -71,6 +71,10 @@ class AeroTable {
   double first_alpha_deg() const { return rows_.front().alpha_deg; }
   double last_alpha_deg() const { return rows_.back().alpha_deg; }
   const std::vector<AeroTableRow>& rows() const { return rows_; }
+  /// The same table with every longitudinal coefficient multiplied by its factor in `factors`
+  /// (the mission's `aerodynamics.scale`, e.g. a dispersion of C_X by a few per cent); the
+  /// lateral columns are kept as they are.
+  AeroTable Scaled(const LongitudinalCoefficients& factors) const;
 
  private:
   /// The bracketing rows of alpha_rad and the weight of the upper one (lo == hi: an end held).

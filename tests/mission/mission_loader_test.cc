@@ -424,6 +424,23 @@ TEST(MissionLoader, PerAxisAerodynamicsAndSphereDrag) {
                   "vehicle.aerodynamics.rate_normalisation", {"`diameter`", "`half_length`"});
 }
 
+TEST(MissionLoader, AerodynamicScaleFactorsMultiplyTheCoefficients) {
+  // `scale` multiplies each longitudinal coefficient of the table (here the constant one);
+  // those it does not name stay as they are.
+  const Mission m = Load(Replace(kBase, "    coefficients: {CX: 0.9, CMq: -0.1}\n",
+                                 "    coefficients: {CX: 0.9, CMq: -0.1}\n"
+                                 "    scale: {CX: 1.1, CMq: 2}\n"));
+  ASSERT_EQ(m.vehicle.aero.table.rows().size(), 1u);
+  EXPECT_DOUBLE_EQ(m.vehicle.aero.table.rows()[0].c.cx, 0.9 * 1.1);
+  EXPECT_DOUBLE_EQ(m.vehicle.aero.table.rows()[0].c.cmq, -0.2);
+  ExpectEditError("    coefficients: {CX: 0.9, CMq: -0.1}\n",
+                  "    scale: {CY: 1.1}\n    coefficients: {CX: 0.9, CMq: -0.1}\n",
+                  "vehicle.aerodynamics.scale.CY", {"unknown key", "CX"});
+  ExpectEditError("    coefficients: {CX: 0.9, CMq: -0.1}\n",
+                  "    scale: {CX: -1}\n    coefficients: {CX: 0.9, CMq: -0.1}\n",
+                  "vehicle.aerodynamics.scale.CX", {">= 0"});
+}
+
 TEST(MissionLoader, RoundEarthTakesGeodeticStartAndRefusesFlatEarthKeys) {
   const std::string round =
       Replace(Replace(kBase, "  gravity: {model: constant, g0_m_s2: 9.80665}\n",
