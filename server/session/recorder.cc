@@ -8,9 +8,11 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 
 #include <spdlog/spdlog.h>
 
+#include "common/error.h"
 #include "common/identifier.h"
 
 namespace parasim::session {
@@ -207,6 +209,116 @@ uint32_t HighestRecordedRun(const std::string& data_dir) {
   return highest;
 }
 
+namespace {
+
+// The fields of one events.csv row: Quoted()'s fields unquoted (a doubled quote is one quote),
+// the others as they are. False if a quoted field is not closed or is followed by anything but
+// a comma.
+bool SplitCsvRow(const std::string& line, std::vector<std::string>* fields) {
+  fields->clear();
+  std::size_t i = 0;
+  while (true) {
+    std::string field;
+    if (i < line.size() && line[i] == '"') {
+      ++i;
+      while (true) {
+        if (i >= line.size()) return false;  // no closing quote
+        if (line[i] == '"') {
+          if (i + 1 < line.size() && line[i + 1] == '"') {
+            field += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        field += line[i++];
+      }
+      if (i < line.size() && line[i] != ',') return false;
+    } else {
+      const std::size_t comma = line.find(',', i);
+      const std::size_t end = comma == std::string::npos ? line.size() : comma;
+      field = line.substr(i, end - i);
+      i = end;
+    }
+    fields->push_back(std::move(field));
+    if (i >= line.size()) return true;
+    ++i;  // the comma
+  }
+}
+
+}  // namespace
+
+RecordedEvents ReadEventsCsv(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(FormatInputError(path, 0, "", "cannot read the file"));
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(FormatInputError(path, 1, "", "empty file"));
+  if (line != kEventsCsvHeader) {
+    throw InputError(FormatInputError(path, 1, "",
+                                      "not a recording's events.csv (expected the header '" +
+                                          std::string(kEventsCsvHeader) + "')"));
+  }
+  std::vector<std::string> header;
+  SplitCsvRow(line, &header);
+  RecordedEvents out;
+  std::vector<std::string> f;
+  int line_number = 1;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (in.eof()) {  // getline stopped at the end of the file, not at a '\n'
+      out.warnings.push_back(FormatInputError(
+          path, line_number, "",
+          "the last line has no end of line: a row cut short (the writer was stopped while "
+          "writing); dropped"));
+      break;
+    }
+    if (!SplitCsvRow(line, &f)) {
+      throw InputError(FormatInputError(path, line_number, "", "a quoted field is not closed"));
+    }
+    if (f.size() != header.size()) {
+      throw InputError(FormatInputError(path, line_number, "",
+                                        "expected " + std::to_string(header.size()) +
+                                            " fields, got " + std::to_string(f.size())));
+    }
+    auto bad = [&](std::size_t i, const char* what) {
+      return InputError(
+          FormatInputError(path, line_number, header[i], what + (": '" + f[i] + "'")));
+    };
+    auto real = [&](std::size_t i) {
+      char* end = nullptr;
+      const double v = std::strtod(f[i].c_str(), &end);
+      if (f[i].empty() || *end != '\0') throw bad(i, "not a number");
+      return v;
+    };
+    auto integer = [&](std::size_t i, bool is_signed) {
+      char* end = nullptr;
+      errno = 0;
+      const long long v = is_signed ? std::strtoll(f[i].c_str(), &end, 10)
+                                    : static_cast<long long>(std::strtoull(f[i].c_str(), &end, 10));
+      if (f[i].empty() || *end != '\0' || errno == ERANGE || (!is_signed && f[i][0] == '-')) {
+        throw bad(i, "not an integer");
+      }
+      return v;
+    };
+    RecordedEvent e;
+    e.seq = static_cast<uint64_t>(integer(0, false));
+    e.sim_time_s = real(1);
+    e.wall_time_ns = static_cast<int64_t>(integer(2, true));
+    e.name = f[3];
+    e.kind = f[4];
+    if (e.kind.empty()) throw bad(4, "no event kind");
+    e.parachute = f[5];
+    e.altitude_m = real(6);
+    e.airspeed_m_s = real(7);
+    e.load_factor_g = real(8);
+    e.riser_force_N = real(9);
+    e.message = f[10];
+    out.events.push_back(std::move(e));
+  }
+  return out;
+}
+
 Recorder::~Recorder() { Close(); }
 
 Status Recorder::WriteError(const char* file, int error_number) const {
@@ -256,10 +368,8 @@ Status Recorder::Open(const std::string& data_dir, const Session& session, uint3
   writer_ = std::make_unique<sim::CsvWriter>(
       state_fd_, session.parachute_names(), session.model_kind() == sim::ModelKind::kSm2,
       session.mission().environment.earth.model != mission::EarthModel::kFlat);
-  std::fputs(
-      "seq,sim_time_s,wall_time_ns,name,kind,parachute,altitude_m,airspeed_m_s,load_factor_g,"
-      "riser_force_N,message\n",
-      events_);
+  std::fputs(kEventsCsvHeader, events_);
+  std::fputc('\n', events_);
   return Flush();
 }
 

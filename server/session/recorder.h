@@ -16,9 +16,11 @@
 // - Whole lines: state.csv's rows are formatted by sim::CsvWriter (the writer of `parasim run
 //   --out`) into its buffer and written out only as whole rows (kFlushInterval_ms of wall time
 //   since the last flush, kFlushRows rows, a full buffer, every event, Close; the manager also
-//   flushes after every command). After a SIGKILL the file ends at a row boundary, except when
-//   the kernel itself writes short (disk full, a file size limit); readers drop a last line
-//   without its newline with a warning. Close() flushes and fsyncs.
+//   flushes after every command); events are written out as they come, before they are
+//   streamed. What is written out survives a SIGKILL of the server; Close() also fsyncs. A kill
+//   during a write (the kernel stops copying between pages) or a short write by the kernel (disk
+//   full, a file size limit) can end a file inside a row: readers (sim::ReadTimeHistoryCsv,
+//   ReadEventsCsv) drop a last line without its newline with a warning.
 // - Every write is checked: the first failure is returned (and the recording should be closed);
 //   a file whose write failed is cut back, at Close(), to the end of its last whole row.
 #pragma once
@@ -29,6 +31,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "session/session.h"
 #include "sim/results.h"
@@ -43,6 +46,36 @@ std::optional<uint32_t> RunOfFolderName(const std::string& name);
 /// data_dir does not exist). Symbolic links are not followed; folders that cannot be read are
 /// skipped with a warning. A server starts its run numbers above it.
 uint32_t HighestRecordedRun(const std::string& data_dir);
+
+/// The header line of events.csv (without its newline): written by Recorder, read by
+/// ReadEventsCsv.
+inline constexpr const char* kEventsCsvHeader =
+    "seq,sim_time_s,wall_time_ns,name,kind,parachute,altitude_m,airspeed_m_s,load_factor_g,"
+    "riser_force_N,message";
+
+/// One row of a recording's events.csv, as Recorder::WriteEvent wrote it.
+struct RecordedEvent {
+  uint64_t seq = 0;
+  double sim_time_s = 0;  ///< to the microsecond: the file has 6 decimals
+  int64_t wall_time_ns = 0;
+  std::string name;
+  std::string kind;       ///< "timeline", "parachute_deployed", ... (docs/recording.md)
+  std::string parachute;  ///< empty if none
+  double altitude_m = 0, airspeed_m_s = 0, load_factor_g = 0, riser_force_N = 0;  ///< 9 digits
+  std::string message;
+};
+
+struct RecordedEvents {
+  std::vector<RecordedEvent> events;
+  /// What was skipped and why (a torn last line), for the reader to show.
+  std::vector<std::string> warnings;
+};
+
+/// Reads a recording's events.csv. Throws parasim::InputError naming the file, the line and the
+/// column for anything that is not such a file. A last line without its end of line is a row cut
+/// short (a server killed while writing it, docs/recording.md): dropped, with a warning in
+/// `warnings`, as sim::ReadTimeHistoryCsv does for state.csv.
+RecordedEvents ReadEventsCsv(const std::string& path);
 
 class Recorder {
  public:

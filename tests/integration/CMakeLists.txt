@@ -1,5 +1,6 @@
 # Integration: the real server and real clients as separate processes over DDS on loopback.
-parasim_add_test(server_integration_test SOURCES server_integration_test.cc LIBS parasim_client)
+parasim_add_test(server_integration_test SOURCES server_integration_test.cc
+  LIBS parasim_client parasim_session)
 target_compile_definitions(server_integration_test PRIVATE
   PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
   PARASIM_REPLAY_EXE="$<TARGET_FILE:parasim-replay>"

@@ -11,12 +11,18 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
+#include <random>
 #include <set>
 #include <sstream>
 #include <thread>
 
+#include "common/error.h"
+#include "mission/mission_loader.h"
 #include "parasim/client/parasim_client.h"
 #include "process.h"
+#include "session/recorder.h"
+#include "sim/results.h"
 
 namespace parasim {
 namespace {
@@ -948,6 +954,253 @@ TEST(ServerLifecycleTest, AKilledServersRecordingIsWholeAndARestartDoesNotOverwr
   // directory: run 1, then run 2.
   EXPECT_EQ(runs[0].substr(runs[0].size() - 6), "-run-1") << runs[0];
   EXPECT_EQ(runs[1].substr(runs[1].size() - 6), "-run-2") << runs[1];
+}
+
+// docs/recording.md's durability policy under repeated SIGKILLs at pseudo-random moments (seeded,
+// printed; PARASIM_KILL_SEED repeats a sequence): a server on one data directory, restarted after
+// every kill, runs two real-time sessions (a slow one, whose rows the 200 ms flush writes out, and
+// a fast one, whose rows the 128-row flush does) and a lockstep one stepped over and over. After
+// each kill every recording of every lifetime is read by the project's own readers (those of
+// parasim-replay and `parasim spectrum`: a torn last line is dropped with a warning, never an
+// error) and must be whole rows in time order; the earlier lifetimes' files are untouched. The loss
+// is measured against what the server streamed before it died (each sample carries the wall time
+// the server gave it): every event it streamed is on disk; of the state, at most the rows of one
+// flush period are missing, and the streamed samples that are on disk are there exactly.
+TEST(ServerLifecycleTest, RecordingsSurviveRepeatedKillsWithinTheFlushPolicy) {
+  using session::Recorder;
+  const auto test_start = std::chrono::steady_clock::now();
+  uint64_t seed = std::random_device{}();
+  if (const char* env = std::getenv("PARASIM_KILL_SEED"); env != nullptr && *env != '\0') {
+    seed = std::strtoull(env, nullptr, 10);
+  }
+  std::printf("kill seed %llu (PARASIM_KILL_SEED=%llu repeats these kill times)\n",
+              static_cast<unsigned long long>(seed), static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  // After the first streamed samples: from at once to a few seconds in.
+  std::uniform_real_distribution<double> kill_after_s(0.0, 2.0);
+  constexpr int kKills = 7;
+  // The policy's figures (session/recorder.h) and the recording's sample interval (the mission's
+  // output interval: the sessions ask for no faster stream than that).
+  const double dt_s =
+      mission::LoadMission(kSource + "/config/missions/ard.yaml").integrator.output_interval_s;
+  const double flush_wall_s = Recorder::kFlushInterval_ms * 1e-3;
+  const int flush_rows = Recorder::kFlushRows;
+  struct Rt {
+    const char* id;
+    double time_scale;
+  };
+  // 128 rows take 0.64 s of wall time at 2x (the 200 ms flush comes first) and 51 ms at 25x (the
+  // row count does).
+  const Rt realtime[] = {{"slow", 2.0}, {"fast", 25.0}};
+  // The server stamps a sample with the wall time just after recording its row: what a preemption
+  // of the server between the two may add to the wall time the unflushed samples span.
+  constexpr double kStampAllowance_s = 0.02;
+
+  const std::string id = "crash" + std::to_string(getpid());
+  const int domain = testing::TestDomain(100);
+  std::map<std::string, std::string> earlier;  // file of an earlier lifetime -> its bytes
+  int kills_measured = 0;
+  double worst_rows = 0, worst_span_s = 0;
+  for (int kill = 0; kill < kKills; ++kill) {
+    Server server = StartServer(id, domain, /*keep_data=*/kill > 0);
+    ASSERT_FALSE(server.process->Exited()) << server.process->Log();
+    auto c = MakeClient(server);
+    std::mutex mutex;
+    std::map<uint32_t, std::vector<client::StateSample>> streamed;  // by run
+    std::map<uint32_t, std::vector<client::EventSample>> events;
+    client::SubscriptionCallbacks callbacks;
+    callbacks.on_state = [&](const client::StateSample& s) {
+      std::lock_guard<std::mutex> lock(mutex);
+      streamed[s.run].push_back(s);
+    };
+    callbacks.on_event = [&](const client::EventSample& e) {
+      std::lock_guard<std::mutex> lock(mutex);
+      events[e.run].push_back(e);
+    };
+    client::SubscribeOptions every;
+    every.state_history_depth = 256;
+    auto sub = c->Subscribe("parasim/" + id + "/*/*", callbacks, every);
+    ASSERT_TRUE(sub.ok()) << sub.status().ToString();
+    std::map<std::string, uint32_t> run_of;
+    for (const Rt& rt : realtime) {
+      CreateRequest r;
+      r.session_id = rt.id;
+      r.mission_name = "ard";
+      r.clock_mode = ClockMode::kRealTime;
+      r.time_scale = rt.time_scale;
+      run_of[rt.id] = Must(c->Create(r)).sessions.at(0).run;
+    }
+    run_of["ls"] = Must(c->Create(Lockstep("ls"))).sessions.at(0).run;
+    for (const Rt& rt : realtime) Must(c->Start(rt.id));
+    // The kill's moment counts from the first streamed sample of each real-time session (a new
+    // session's stream is discovered anew, which a loaded machine may take a while for).
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    auto all_streaming = [&] {
+      std::lock_guard<std::mutex> lock(mutex);
+      return !streamed[run_of["slow"]].empty() && !streamed[run_of["fast"]].empty();
+    };
+    while (!all_streaming() && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(5ms);
+    }
+    ASSERT_TRUE(all_streaming()) << "no state sample within 10 s";
+    // The lockstep session: the state of the last STEP answered before the kill.
+    std::atomic<bool> stop{false};
+    std::optional<client::StateSample> last_step;
+    std::thread stepper([&] {
+      while (!stop) {
+        StatusOr<client::ReplyResult> r = c->Step("ls", 3, 1000ms);
+        if (!r.ok() || !r->ok() || !r->result_state) break;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          last_step = r->result_state;
+        }
+        std::this_thread::sleep_for(2ms);  // busy, not a core's worth: other tests run alongside
+      }
+    });
+    const double after_s = kill_after_s(rng);
+    std::this_thread::sleep_for(std::chrono::duration<double>(after_s));
+    server.process->Kill();
+    const bool died = server.process->Wait(20s).has_value();
+    stop = true;
+    stepper.join();  // its STEP in flight fails within its 1 s timeout
+    ASSERT_TRUE(died) << "still running 20 s after SIGKILL";
+    std::this_thread::sleep_for(200ms);  // samples the server sent before it died, still on the way
+    sub.value().Stop();
+
+    // Every recording of every lifetime: readable, whole rows in time order.
+    std::map<std::string, std::string> now;
+    std::map<uint32_t, sim::TimeHistory> state_of_run;
+    std::map<uint32_t, session::RecordedEvents> events_of_run;
+    for (const auto& session_dir : std::filesystem::directory_iterator(server.data_dir)) {
+      for (const std::string& run : RunFolders(session_dir.path().string())) {
+        for (const char* file : {"state.csv", "events.csv"}) {
+          const std::string path = run + "/" + file;
+          std::ifstream in(path, std::ios::binary);
+          std::stringstream bytes;
+          bytes << in.rdbuf();
+          now[path] = bytes.str();
+          const bool whole = !now[path].empty() && now[path].back() == '\n';
+          std::vector<std::string> warnings;
+          std::vector<double> times;
+          try {
+            if (std::string(file) == "state.csv") {
+              sim::TimeHistory h = sim::ReadTimeHistoryCsv(path);
+              for (const sim::Sample& s : h.samples) times.push_back(s.time_s);
+              warnings = h.warnings;
+              if (const auto n = session::RunOfFolderName(std::filesystem::path(run).filename())) {
+                state_of_run[*n] = std::move(h);
+              }
+            } else {
+              session::RecordedEvents e = session::ReadEventsCsv(path);
+              for (size_t i = 1; i < e.events.size(); ++i) {
+                EXPECT_GT(e.events[i].seq, e.events[i - 1].seq) << path << " row " << i + 1;
+              }
+              warnings = e.warnings;
+              if (const auto n = session::RunOfFolderName(std::filesystem::path(run).filename())) {
+                events_of_run[*n] = std::move(e);
+              }
+            }
+          } catch (const InputError& e) {
+            ADD_FAILURE() << "kill " << kill << ": " << e.what();
+            continue;
+          }
+          // A torn last line (a flush the kill cut short) is dropped with a warning; no other.
+          EXPECT_LE(warnings.size(), 1u) << path;
+          EXPECT_EQ(warnings.size(), whole ? 0u : 1u) << path;
+          if (!warnings.empty()) std::printf("  %s\n", warnings[0].c_str());
+          // One row per sample interval (a run that ended may have a shorter last one).
+          for (size_t i = 1; i < times.size(); ++i) {
+            EXPECT_GT(times[i], times[i - 1]) << path << " row " << i + 1;
+            if (i + 1 < times.size()) {
+              EXPECT_NEAR(times[i] - times[i - 1], dt_s, 1e-9) << path << " row " << i + 1;
+            }
+          }
+          // A file of an earlier lifetime is never written to again.
+          if (const auto it = earlier.find(path); it != earlier.end()) {
+            EXPECT_TRUE(it->second == now[path]) << path << " changed after its server died";
+          }
+        }
+      }
+    }
+    earlier = std::move(now);
+
+    // The loss, against what the server streamed before the kill.
+    std::lock_guard<std::mutex> lock(mutex);
+    std::printf("kill %d after %.3f s:", kill, after_s);
+    for (const auto& [session_id, run] : run_of) {
+      ASSERT_EQ(state_of_run.count(run), 1u) << session_id << " run " << run << " not recorded";
+      const std::vector<sim::Sample>& disk = state_of_run[run].samples;
+      const double disk_last_s = disk.empty() ? -1 : disk.back().time_s;
+      // A streamed sample at or before the last row on disk is that row, exactly.
+      std::vector<const client::StateSample*> unflushed;
+      for (const client::StateSample& s : streamed[run]) {
+        if (s.sim_time_s <= disk_last_s) {
+          const auto row =
+              std::lower_bound(disk.begin(), disk.end(), s.sim_time_s,
+                               [](const sim::Sample& d, double t) { return d.time_s < t; });
+          ASSERT_TRUE(row != disk.end() && row->time_s == s.sim_time_s)
+              << session_id << ": streamed t = " << s.sim_time_s << " is not on disk";
+          EXPECT_EQ(row->altitude_m, s.altitude_m) << session_id << " t = " << s.sim_time_s;
+          EXPECT_EQ(row->airspeed_m_s, s.airspeed_m_s) << session_id << " t = " << s.sim_time_s;
+        } else {
+          unflushed.push_back(&s);
+        }
+      }
+      // Every event streamed is on disk (events are written out before they are streamed).
+      const std::vector<session::RecordedEvent>& on_disk = events_of_run[run].events;
+      for (const client::EventSample& e : events[run]) {
+        const auto row =
+            std::find_if(on_disk.begin(), on_disk.end(),
+                         [&](const session::RecordedEvent& r) { return r.seq == e.seq; });
+        ASSERT_TRUE(row != on_disk.end()) << session_id << ": event " << e.seq << " " << e.name
+                                          << " was streamed but is not on disk";
+        EXPECT_EQ(row->name, e.name);
+        EXPECT_NEAR(row->sim_time_s, e.sim_time_s, 5e-7);
+      }
+      if (session_id == "ls") {
+        // Lockstep: everything up to the last STEP answered (rows are written out before the
+        // reply).
+        if (last_step) {
+          EXPECT_GE(disk_last_s, last_step->sim_time_s) << "a STEP's rows were lost";
+        }
+        std::printf(" ls %.2f s on disk (last STEP answered: %.2f s);", disk_last_s,
+                    last_step ? last_step->sim_time_s : -1.0);
+        continue;
+      }
+      double lost_rows = 0, span_s = 0;
+      if (!unflushed.empty()) {
+        // All these rows were recorded since the last whole flush: fewer rows than a flush holds,
+        // and within one flush interval of wall time (plus the wait for the sample that is due
+        // to flush them: the largest gap between two of them, as the server stamped them).
+        lost_rows = (unflushed.back()->sim_time_s - std::max(disk_last_s, 0.0)) / dt_s;
+        EXPECT_LE(lost_rows, flush_rows + 1e-6) << session_id << " lost rows";
+        double gap_s = 0;
+        for (size_t i = 1; i < unflushed.size(); ++i) {
+          gap_s =
+              std::max(gap_s, (unflushed[i]->wall_time_ns - unflushed[i - 1]->wall_time_ns) * 1e-9);
+        }
+        span_s = (unflushed.back()->wall_time_ns - unflushed.front()->wall_time_ns) * 1e-9;
+        EXPECT_LE(span_s, flush_wall_s + gap_s + kStampAllowance_s)
+            << session_id << ": the unflushed samples were streamed over " << span_s
+            << " s of wall time, the largest gap between two " << gap_s << " s";
+        worst_rows = std::max(worst_rows, lost_rows);
+        worst_span_s = std::max(worst_span_s, span_s);
+      }
+      if (!streamed[run].empty()) ++kills_measured;
+      std::printf(" %s %.2f s streamed, %.2f s on disk (%.0f rows, %.0f ms of wall time lost);",
+                  session_id.c_str(),
+                  streamed[run].empty() ? -1.0 : streamed[run].back().sim_time_s, disk_last_s,
+                  lost_rows, span_s * 1e3);
+    }
+    std::printf("\n");
+  }
+  std::printf(
+      "worst loss: %.0f rows (at most %d), %.0f ms of wall time (at most %.0f ms and the "
+      "wait for the next sample)\n",
+      worst_rows, flush_rows, worst_span_s * 1e3, flush_wall_s * 1e3);
+  // Every real-time session had streamed before it was killed: every loss was measured.
+  EXPECT_EQ(kills_measured, 2 * kKills);
+  EXPECT_LT(std::chrono::steady_clock::now() - test_start, 60s);
 }
 
 // A session id used again (DELETE and CREATE, RESET, a restart of the server on its data

@@ -1,3 +1,4 @@
 parasim_add_test(session_test SOURCES session_test.cc LIBS parasim_session)
 parasim_add_test(session_manager_test SOURCES session_manager_test.cc LIBS parasim_session)
 parasim_add_test(session_manager_actor_test SOURCES session_manager_actor_test.cc LIBS parasim_session)
+parasim_add_test(recorder_test SOURCES recorder_test.cc LIBS parasim_session)
