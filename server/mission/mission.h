@@ -241,6 +241,11 @@ struct Sm2Settings {
 struct Mission {
   std::string name;
   std::string source_path;  ///< the file it came from
+  /// What the mission is, as bytes: the fingerprint (common/fingerprint.h) of its YAML text and
+  /// of every table file it read, in order; SetParameter folds each change in. Set by the
+  /// loader; empty for a mission built in code. A checkpoint names the mission it belongs to by
+  /// it (sim/checkpoint.h).
+  std::string fingerprint;
   Environment environment;
   Vehicle vehicle;
   std::vector<Parachute> parachutes;

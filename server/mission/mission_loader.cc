@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/fingerprint.h"
 #include "mission/mission_parameters.h"
 #include "mission/table_io.h"
 #include "mission/text_file.h"
@@ -270,6 +271,8 @@ class Loader {
   template <typename LoadFn>
   auto LoadTable(const Field& f, const std::string& resolved, LoadFn load) const;
   MapView Map(const Field& f, std::vector<std::string> allowed) const;
+  /// The bytes of every table read so far, in order (Mission::fingerprint).
+  const Fingerprint& tables_fingerprint() const { return tables_fingerprint_; }
 
  private:
   Environment ParseEnvironment(const MapView& root) const;
@@ -305,6 +308,7 @@ class Loader {
   FileAccess access_;
   std::vector<fs::path> allowed_lexical_;    ///< absolute, lexically normal
   std::vector<fs::path> allowed_canonical_;  ///< the same with symbolic links resolved
+  mutable Fingerprint tables_fingerprint_;   ///< LoadTable adds every table it reads
 };
 
 /// A YAML map checked on construction: every key a distinct, allowed, plain name. Lookups of
@@ -565,7 +569,9 @@ std::string Loader::ResolvePath(const Field& f) const {
 template <typename LoadFn>
 auto Loader::LoadTable(const Field& f, const std::string& resolved, LoadFn load) const {
   try {
-    return load(resolved);
+    auto table = load(resolved);
+    tables_fingerprint_.AddPart(ReadRegularTextFile(resolved, kMaxTableFileBytes, "table"));
+    return table;
   } catch (const InputError& e) {
     // The table's own message (its file, line and column) first; then which field of the
     // mission named it, and where the path led when that is outside the mission's folder.
@@ -1354,7 +1360,11 @@ Mission LoadMissionFromString(const std::string& yaml_text, const std::string& o
     throw syntax_error(e.mark, e.msg);
   }
   try {
-    return Loader(origin, base_dir, access).Load(root);
+    const Loader loader(origin, base_dir, access);
+    Mission mission = loader.Load(root);
+    mission.fingerprint =
+        Fingerprint().AddPart(yaml_text).AddPart(loader.tables_fingerprint().Text()).Text();
+    return mission;
   } catch (const YAML::Exception& e) {  // not expected: every read above is non-throwing
     throw InputError(FormatInputError(origin, e.mark.is_null() ? 0 : e.mark.line + 1, "",
                                       std::string("unexpected YAML error: ") + e.what()));

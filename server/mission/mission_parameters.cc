@@ -1,6 +1,9 @@
 #include "mission/mission_parameters.h"
 
+#include <cstdio>
 #include <regex>
+
+#include "common/fingerprint.h"
 
 namespace parasim::mission {
 
@@ -67,10 +70,11 @@ StatusOr<double> GetParameter(const Mission& mission, const std::string& name) {
   return InternalError("unreachable");
 }
 
-Status SetParameter(Mission* mission, const std::string& name, double value) {
-  StatusOr<ParameterRef> ref = Resolve(*mission, name);
-  if (!ref.ok()) return ref.status();
-  switch (ref->kind) {
+namespace {
+
+Status SetResolvedParameter(Mission* mission, const ParameterRef& ref, const std::string& name,
+                            double value) {
+  switch (ref.kind) {
     case ParameterRef::Kind::kAirspeed:
       if (!(value > 0)) return InvalidArgumentError(name + " must stay > 0");
       mission->initial.airspeed_m_s = value;
@@ -80,11 +84,11 @@ Status SetParameter(Mission* mission, const std::string& name, double value) {
       return OkStatus();
     case ParameterRef::Kind::kDragArea:
       if (!(value > 0)) return InvalidArgumentError(name + " must stay > 0");
-      mission->parachutes[static_cast<size_t>(ref->parachute)].drag_area_m2 = value;
+      mission->parachutes[static_cast<size_t>(ref.parachute)].drag_area_m2 = value;
       return OkStatus();
     case ParameterRef::Kind::kStageFraction: {
-      auto& stages = mission->parachutes[static_cast<size_t>(ref->parachute)].stages;
-      stages[static_cast<size_t>(ref->stage)].fraction = value;
+      auto& stages = mission->parachutes[static_cast<size_t>(ref.parachute)].stages;
+      stages[static_cast<size_t>(ref.stage)].fraction = value;
       double others = 0;
       for (size_t k = 0; k + 1 < stages.size(); ++k) others += stages[k].fraction;
       if (!(value > 0) || !(others < 1)) {
@@ -96,6 +100,22 @@ Status SetParameter(Mission* mission, const std::string& name, double value) {
     }
   }
   return InternalError("unreachable");
+}
+
+}  // namespace
+
+Status SetParameter(Mission* mission, const std::string& name, double value) {
+  StatusOr<ParameterRef> ref = Resolve(*mission, name);
+  if (!ref.ok()) return ref.status();
+  if (Status s = SetResolvedParameter(mission, *ref, name, value); !s.ok()) return s;
+  // Another mission now: its fingerprint says so (the value exactly, as a hexadecimal float).
+  if (!mission->fingerprint.empty()) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%a", value);
+    mission->fingerprint =
+        Fingerprint().AddPart(mission->fingerprint).AddPart(name).AddPart(text).Text();
+  }
+  return OkStatus();
 }
 
 StatusOr<Mission> WithSm2Calibration(Mission mission) {

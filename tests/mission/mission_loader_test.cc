@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "mission/mission_parameters.h"
 #include "mission/text_file.h"
 
 namespace parasim::mission {
@@ -1386,6 +1387,50 @@ TEST(MissionLoader, Sm2CalibrationIsCheckedAndKeptInOrder) {
       kBase + "sm2:\n  calibration:\n    parachutes.main.drag_area_m2: -1\n";
   ExpectError(ErrorOf(negative), LineOf(negative, "parachutes.main.drag_area_m2"),
               "sm2.calibration.parachutes.main.drag_area_m2", {"must stay > 0"});
+}
+
+// The fingerprint of a mission (Mission::fingerprint): its text and its tables, byte for byte,
+// wherever they are; a parameter set afterwards makes it another mission.
+TEST(MissionLoader, AMissionsFingerprintFollowsItsTextItsTablesAndItsParameters) {
+  const std::string ard = std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml";
+  const Mission original = LoadMission(ard);
+  const std::string fingerprint = original.fingerprint;
+  EXPECT_EQ(fingerprint.rfind("fnv1a64:", 0), 0u) << fingerprint;
+  EXPECT_EQ(fingerprint.size(), 8u + 16u);
+  EXPECT_EQ(LoadMission(ard).fingerprint, fingerprint);
+  std::string text = ReadRegularTextFile(ard, kMaxMissionFileBytes, "mission");
+  text.replace(text.find("name: ARD"), 9, "name: ARD2");
+  EXPECT_NE(
+      LoadMissionFromString(text, "ard2.yaml", std::string(PARASIM_SOURCE_DIR) + "/config/missions")
+          .fingerprint,
+      fingerprint);
+  // The same bytes elsewhere are the same mission; a table's number changed is another.
+  TempDir dir;
+  fs::create_directories(dir.path() / "missions");
+  fs::create_directories(dir.path() / "aero");
+  fs::copy_file(ard, dir.path() / "missions" / "ard.yaml");
+  for (const char* table : {"ard_capsule.csv", "drogue_conical_ribbon.csv", "main_slotted.csv"}) {
+    fs::copy_file(fs::path(PARASIM_SOURCE_DIR) / "config" / "aero" / table,
+                  dir.path() / "aero" / table);
+  }
+  const std::string copy = (dir.path() / "missions" / "ard.yaml").string();
+  EXPECT_EQ(LoadMission(copy).fingerprint, fingerprint);
+  const std::string capsule = (dir.path() / "aero" / "ard_capsule.csv").string();
+  std::string table = ReadRegularTextFile(capsule, kMaxTableFileBytes, "table");
+  const size_t row = table.find("270.0,0.315569");
+  ASSERT_NE(row, std::string::npos);
+  table.replace(row, 14, "270.0,0.315570");
+  std::ofstream(capsule, std::ios::binary) << table;
+  EXPECT_NE(LoadMission(copy).fingerprint, fingerprint);
+  // A parameter changed in memory: another mission (the value exactly), the same value again
+  // the same one.
+  Mission changed = original, again = original;
+  ASSERT_TRUE(SetParameter(&changed, "initial_state.airspeed_m_s", 170.0).ok());
+  ASSERT_TRUE(SetParameter(&again, "initial_state.airspeed_m_s", 170.0).ok());
+  EXPECT_NE(changed.fingerprint, fingerprint);
+  EXPECT_EQ(changed.fingerprint, again.fingerprint);
+  ASSERT_TRUE(SetParameter(&again, "initial_state.airspeed_m_s", 170.0000001).ok());
+  EXPECT_NE(changed.fingerprint, again.fingerprint);
 }
 
 }  // namespace parasim::mission
