@@ -87,6 +87,11 @@ class Xoshiro256StarStar {
   /// Uniform in [0, 1) with 53 random bits.
   double NextUniform();
 
+  /// The generator's whole state, to carry a stream over (a checkpoint); set_state continues it
+  /// exactly. A state of all zeros is not one the generator reaches (it would stay there).
+  const std::array<std::uint64_t, 4>& state() const { return s_; }
+  void set_state(const std::array<std::uint64_t, 4>& state) { s_ = state; }
+
  private:
   std::array<std::uint64_t, 4> s_;
 };
@@ -97,6 +102,19 @@ class NormalGenerator {
  public:
   explicit NormalGenerator(std::uint64_t seed) : uniform_(seed) {}
   double Next();
+
+  /// The whole state (the uniform stream and the deviate kept for the next call).
+  struct State {
+    std::array<std::uint64_t, 4> uniform{};
+    double spare = 0;
+    bool has_spare = false;
+  };
+  State state() const { return {uniform_.state(), spare_, has_spare_}; }
+  void set_state(const State& state) {
+    uniform_.set_state(state.uniform);
+    spare_ = state.spare;
+    has_spare_ = state.has_spare;
+  }
 
  private:
   Xoshiro256StarStar uniform_;
@@ -177,6 +195,24 @@ class DrydenTurbulence {
   const DrydenParameters& parameters() const { return params_; }
   /// Samples returned so far.
   std::int64_t samples() const { return samples_; }
+
+  /// What changes from sample to sample (the parameters and dt_s do not): set_state on a
+  /// realisation made with the same parameters and dt_s continues the one state() was read of.
+  struct State {
+    NormalGenerator::State noise;
+    double x_u = 0;
+    Eigen::Vector2d x_v = Eigen::Vector2d::Zero();
+    Eigen::Vector2d x_w = Eigen::Vector2d::Zero();
+    std::int64_t samples = 0;
+  };
+  State state() const { return {noise_.state(), x_u_, x_v_, x_w_, samples_}; }
+  void set_state(const State& state) {
+    noise_.set_state(state.noise);
+    x_u_ = state.x_u;
+    x_v_ = state.x_v;
+    x_w_ = state.x_w;
+    samples_ = state.samples;
+  }
 
  private:
   DrydenParameters params_;

@@ -37,6 +37,15 @@ GustField::GustField(const GustFieldParameters& p)
   samples_.reserve(kReservedSamples);
 }
 
+void GustField::set_state(const State& state) {
+  Demand(state.samples.size() <= kMaxSamples, "more gust samples than the grid holds");
+  turbulence_.set_state(state.turbulence);
+  samples_ = state.samples;
+  if (samples_.capacity() < kReservedSamples) samples_.reserve(kReservedSamples);
+  invalid_queries_ = state.invalid_queries;
+  clamped_queries_ = state.clamped_queries;
+}
+
 GustField::Location GustField::Locate(double path_m, double altitude_m) {
   Location where;
   if (!std::isfinite(path_m)) {

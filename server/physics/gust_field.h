@@ -105,6 +105,21 @@ class GustField {
   std::size_t clamped_queries() const { return clamped_queries_; }
   const GustFieldParameters& parameters() const { return params_; }
 
+  /// What a run has made of the field so far: the samples generated (with the altitudes they
+  /// were made at, they are not a function of the seed alone), the generator's state and the
+  /// counters. set_state on a field made with the same parameters continues the one state() was
+  /// read of exactly (a checkpoint); it aborts if the samples exceed kMaxSamples (callers check).
+  struct State {
+    DrydenTurbulence::State turbulence;
+    std::vector<Eigen::Vector3d> samples;
+    std::size_t invalid_queries = 0;
+    std::size_t clamped_queries = 0;
+  };
+  State state() const {
+    return {turbulence_.state(), samples_, invalid_queries_, clamped_queries_};
+  }
+  void set_state(const State& state);
+
  private:
   // Where a query falls: interval k, position t in [0, 1), or why it has no interval.
   struct Location {

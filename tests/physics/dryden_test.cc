@@ -245,6 +245,23 @@ TEST(DrydenPsd, IntegratesToTheVariance) {
 
 // --- realisations ------------------------------------------------------------------------------
 
+// The generators' state, read and set: a stream continues exactly, the normal deviate kept for
+// the next call included.
+TEST(DrydenTurbulence, ARealisationGivenAnothersStateContinuesIt) {
+  DrydenParameters p;
+  p.seed = 99;
+  DrydenTurbulence a(p, 0.02);
+  for (int i = 0; i < 333; ++i) a.Next(400 + i, 60);  // some way into the stream
+  DrydenTurbulence b(p, 0.02);
+  b.set_state(a.state());
+  EXPECT_EQ(b.samples(), a.samples());
+  for (int i = 0; i < 1000; ++i) ASSERT_EQ(a.Next(900 - 0.5 * i, 55), b.Next(900 - 0.5 * i, 55));
+  NormalGenerator n(5), m(6);
+  n.Next();  // its spare is now set
+  m.set_state(n.state());
+  for (int i = 0; i < 101; ++i) ASSERT_EQ(n.Next(), m.Next());
+}
+
 TEST(DrydenTurbulence, SameSeedGivesABitIdenticalSequence) {
   DrydenTurbulence a(Moderate(99), 0.01), b(Moderate(99), 0.01);
   for (int i = 0; i < 20000; ++i) {

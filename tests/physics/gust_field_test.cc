@@ -179,6 +179,28 @@ TEST(GustField, CopiesContinueTheSameRealisation) {
   EXPECT_EQ(a.GustNed(500.5, 3000), b.GustNed(500.5, 3000));
 }
 
+// A checkpoint carries a field over as its state: a field of the same parameters given that
+// state continues it bit for bit, wherever the queries go and whatever altitudes they pass
+// (the samples it had were made at other altitudes than the new ones would be).
+TEST(GustField, AFieldGivenAnothersStateContinuesItExactly) {
+  GustField a(Moderate(53, 1.0));
+  for (int k = 0; k < 700; ++k) a.GustNed(k * 1.37, 3000 - 4.0 * k);
+  const GustField::State state = a.state();
+  EXPECT_EQ(state.samples.size(), a.samples_generated());
+  GustField b(Moderate(53, 1.0));
+  b.GustNed(5000, 100);  // whatever b did before is replaced
+  b.set_state(state);
+  EXPECT_EQ(b.samples_generated(), a.samples_generated());
+  for (int k = 0; k < 2000; ++k) {
+    const double s = 900 + k * 2.71, h = 200 + 0.5 * k;
+    ASSERT_EQ(a.GustNed(s, h), b.GustNed(s, h)) << k;
+    ASSERT_EQ(a.GustNedDerivative(s, h), b.GustNedDerivative(s, h)) << k;
+  }
+  // ... and a field made afresh does not: the state is what carries the realisation over.
+  GustField fresh(Moderate(53, 1.0));
+  EXPECT_NE(fresh.GustNed(2000, 300), b.GustNed(2000, 300));
+}
+
 TEST(GustField, DifferentSeedsGiveDifferentFields) {
   GustField a(Moderate(1, 1.0)), b(Moderate(2, 1.0));
   int equal = 0;
