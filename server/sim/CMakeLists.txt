@@ -4,6 +4,7 @@ add_library(parasim_sim
   sm2_setup.cc
   descent_model.cc
   trim.cc
+  checkpoint.cc
   simulation.cc
   results.cc
 )

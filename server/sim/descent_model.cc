@@ -23,6 +23,19 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 using L1 = physics::Sm1StateLayout;
 using L2 = physics::Sm2StateLayout;
 
+// The same wind, bit for bit (a restored model keeps the mission's own when it is).
+bool SameWind(const std::vector<physics::WindSample>& a,
+              const std::vector<physics::WindSample>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i].altitude_m != b[i].altitude_m || a[i].north_m_s != b[i].north_m_s ||
+        a[i].east_m_s != b[i].east_m_s) {
+      return false;
+    }
+  }
+  return true;
+}
+
 void NormalizeQuaternionAt(std::vector<double>* y, int index) {
   Eigen::Map<Eigen::Vector4d> e(y->data() + index);
   e.normalize();
@@ -47,6 +60,27 @@ class TableRangeWatch {
   void Watch2D(double t, double alpha_rad, double beta_rad) {
     if (table_2d_ == nullptr || table_2d_->Covers(alpha_rad, beta_rad)) return;
     Record(t, alpha_rad, beta_rad, "");
+  }
+
+  DescentModelState::TableWatch Save() const {
+    return {count_, first_t_, first_deg_, first_beta_deg_, first_what_};
+  }
+  Status Restore(const DescentModelState::TableWatch& state) {
+    // first_what_ points at one of the names Watch is given.
+    const char* what = nullptr;
+    for (const char* name : {"", "pitch-plane", "lateral-plane", "total"}) {
+      if (state.first_what == name) what = name;
+    }
+    if (what == nullptr || state.count < 0) {
+      return InvalidArgumentError("a table watch of angle '" + state.first_what + "' and count " +
+                                  std::to_string(state.count) + " is none of this model's");
+    }
+    count_ = state.count;
+    first_t_ = state.first_t_s;
+    first_deg_ = state.first_deg;
+    first_beta_deg_ = state.first_beta_deg;
+    first_what_ = what;
+    return OkStatus();
   }
 
   std::vector<std::string> Warnings() const {
@@ -271,6 +305,19 @@ class Sm1Descent final : public DescentModel {
     parameters.wind = wind;
     model_ = std::make_unique<physics::Sm1Model>(std::move(parameters));
   }
+  DescentModelState SaveState() const override {
+    DescentModelState state;
+    state.wind = model_->parameters().wind.samples();
+    state.table_watch = table_watch_.Save();
+    return state;
+  }
+  Status RestoreState(const DescentModelState& state) override {
+    if (state.gusts) return InvalidArgumentError("a gust field, but SM1 has none");
+    if (!SameWind(model_->parameters().wind.samples(), state.wind)) {
+      SetWind(physics::WindProfile(state.wind));
+    }
+    return table_watch_.Restore(state.table_watch);
+  }
 
  private:
   // Far below any real stretch (0.1 N on the ARD drogue's riser), far above the rounding of a
@@ -490,6 +537,30 @@ class Sm2Descent final : public DescentModel {
     physics::Sm2Parameters parameters = model_->parameters();
     parameters.payload.wind = wind;
     model_ = std::make_unique<physics::Sm2Model>(std::move(parameters));
+  }
+  DescentModelState SaveState() const override {
+    DescentModelState state;
+    state.wind = model_->parameters().payload.wind.samples();
+    state.table_watch = table_watch_.Save();
+    if (const auto& gusts = model_->parameters().gusts) state.gusts = gusts->state();
+    return state;
+  }
+  Status RestoreState(const DescentModelState& state) override {
+    const std::shared_ptr<physics::GustField>& gusts = model_->parameters().gusts;
+    if (static_cast<bool>(gusts) != state.gusts.has_value()) {
+      return InvalidArgumentError(gusts ? "no gust field, but this mission's SM2 has turbulence"
+                                        : "a gust field, but this mission's SM2 has no turbulence");
+    }
+    if (gusts) {
+      if (state.gusts->samples.size() > physics::GustField::kMaxSamples) {
+        return InvalidArgumentError("more gust samples than a gust field holds");
+      }
+      gusts->set_state(*state.gusts);
+    }
+    if (!SameWind(model_->parameters().payload.wind.samples(), state.wind)) {
+      SetWind(physics::WindProfile(state.wind));
+    }
+    return table_watch_.Restore(state.table_watch);
   }
 
  private:

@@ -5,12 +5,15 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/status.h"
 #include "mission/mission.h"
+#include "physics/gust_field.h"
 #include "physics/sm1.h"
+#include "physics/wind.h"
 #include "sim/results.h"
 
 namespace parasim::sim {
@@ -23,6 +26,19 @@ const char* ModelName(ModelKind kind);
 std::vector<std::string> ModelNames();
 /// Parses "sm1" / "sm2"; anything else is an error naming the allowed values.
 StatusOr<ModelKind> ParseModelName(const std::string& name);
+
+/// What a descent model holds that changes during a run, beyond the state vector and the mode
+/// (a checkpoint carries it over, sim/checkpoint.h): the steady wind in use (SetWind replaces
+/// the mission's), what the payload table's range watch has seen, SM2's gust field.
+struct DescentModelState {
+  std::vector<physics::WindSample> wind;
+  struct TableWatch {
+    long count = 0;  ///< observed samples outside the table's range
+    double first_t_s = 0, first_deg = 0, first_beta_deg = 0;  ///< the first of them
+    std::string first_what;  ///< which angle: "pitch-plane", "lateral-plane", "total" or ""
+  } table_watch;
+  std::optional<physics::GustField::State> gusts;  ///< SM2 with turbulence only
+};
 
 class DescentModel {
  public:
@@ -111,6 +127,13 @@ class DescentModel {
   virtual void Normalize(std::vector<double>* y) const = 0;
   /// Replaces the steady wind.
   virtual void SetWind(const physics::WindProfile& wind) = 0;
+
+  /// What changes during a run (DescentModelState), and back: RestoreState on a model made
+  /// for the same mission continues the one SaveState was read of. INVALID_ARGUMENT for a state
+  /// that cannot be this model's (a gust field where it has none, or none where it has one, an
+  /// unknown angle name, more gust samples than a field holds).
+  virtual DescentModelState SaveState() const = 0;
+  virtual Status RestoreState(const DescentModelState& state) = 0;
 };
 
 /// The model of `kind` for a mission. Fails with a clear message when the mission lacks what

@@ -36,7 +36,9 @@ std::string FormatNumber(double value, int precision = 4) {
 }  // namespace
 
 Simulation::Simulation(std::shared_ptr<const mission::Mission> mission, SimulationOptions options)
-    : mission_(std::move(mission)), options_(options) {}
+    : mission_(std::move(mission)),
+      mission_fingerprint_(mission_ ? mission_->fingerprint : std::string()),
+      options_(options) {}
 
 Simulation::~Simulation() = default;
 
@@ -47,7 +49,24 @@ std::vector<std::string> Simulation::parachute_names() const {
 }
 
 solver::IdaStats Simulation::solver_stats() const {
-  return integrator_ ? integrator_->stats() : solver::IdaStats{};
+  solver::IdaStats s = earlier_solver_stats_;
+  if (!integrator_) return s;
+  const solver::IdaStats now = integrator_->stats();
+  s.steps += now.steps;
+  s.residual_evals += now.residual_evals;
+  s.jacobian_evals += now.jacobian_evals;
+  s.jacobian_residual_evals += now.jacobian_residual_evals;
+  s.nonlinear_iterations += now.nonlinear_iterations;
+  s.linear_setups += now.linear_setups;
+  s.restarts += now.restarts;
+  s.root_evals += now.root_evals;
+  s.error_test_failures += now.error_test_failures;
+  s.nonlinear_failures += now.nonlinear_failures;
+  if (now.steps > 0) {
+    s.last_step_s = now.last_step_s;
+    s.last_order = now.last_order;
+  }
+  return s;
 }
 
 int Simulation::ParachuteIndex(const std::string& name) const {
@@ -82,8 +101,7 @@ Status Simulation::InitialState(std::vector<double>* y) {
   return OkStatus();
 }
 
-Status Simulation::Initialize() {
-  if (initialized_) return FailedPreconditionError("simulation already initialized");
+Status Simulation::SetUpModel() {
   // SM2 runs with its own calibration, the mission's sm2.calibration values (mission_parameters.h).
   if (options_.model == ModelKind::kSm2 && !mission_->sm2.calibration.empty()) {
     StatusOr<mission::Mission> calibrated = mission::WithSm2Calibration(*mission_);
@@ -94,10 +112,37 @@ Status Simulation::Initialize() {
   StatusOr<std::unique_ptr<DescentModel>> model = MakeDescentModel(options_.model, m);
   if (!model.ok()) return model.status();
   model_ = std::move(model).value();
-  mode_ = MakeInitialMode(m);
   output_interval_s_ = options_.output_interval_s.value_or(m.integrator.output_interval_s);
   max_time_s_ = options_.max_time_s.value_or(m.integrator.max_time_s);
   if (!(output_interval_s_ > 0)) return InvalidArgumentError("output interval must be > 0 s");
+  return OkStatus();
+}
+
+std::unique_ptr<solver::IdaIntegrator> Simulation::NewIntegrator() {
+  const mission::Integrator& settings = mission_->integrator;
+  solver::IdaSettings ida;
+  ida.relative_tolerance = settings.relative_tolerance;
+  ida.absolute_tolerance = settings.absolute_tolerance;
+  ida.max_step_s = settings.max_step_s;
+  // The Gauss-Jordan inverse for both models: faster than SUNDIALS' dense solver (compiled with
+  // optimisation) at these sizes, whose triangular solves are scalar loops. Measured side by side
+  // on the ARD mission: SUNDIALS' takes 22 % (SM1) and 29 % (SM2) more instructions and 21 % and
+  // 20 % more wall time; results equal to the integrator's tolerance.
+  ida.linear_solver = solver::DenseLinearSolver::kGaussJordan;
+  auto integrator = std::make_unique<solver::IdaIntegrator>(static_cast<solver::DaeSystem*>(this),
+                                                            model_->size(), ida);
+  if (options_.step_observer) {
+    integrator->SetStepObserver(
+        [this](const solver::IdaIntegrator& i) { options_.step_observer(i, mode_); });
+  }
+  return integrator;
+}
+
+Status Simulation::Initialize() {
+  if (initialized_) return FailedPreconditionError("simulation already initialized");
+  if (Status s = SetUpModel(); !s.ok()) return s;
+  const mission::Mission& m = *mission_;
+  mode_ = MakeInitialMode(m);
 
   std::vector<double> y;
   if (Status s = InitialState(&y); !s.ok()) return s;
@@ -128,24 +173,7 @@ Status Simulation::Initialize() {
     }
   }
 
-  mission::Integrator settings = m.integrator;
-  solver::IdaSettings ida;
-  ida.relative_tolerance = settings.relative_tolerance;
-  ida.absolute_tolerance = settings.absolute_tolerance;
-  ida.max_step_s = settings.max_step_s;
-  // The Gauss-Jordan inverse for both models: faster than SUNDIALS' dense solver (compiled with
-  // optimisation) at these sizes, whose triangular solves are scalar loops. Measured side by side
-  // on the ARD mission: SUNDIALS' takes 22 % (SM1) and 29 % (SM2) more instructions and 21 % and
-  // 20 % more wall time; results equal to the integrator's tolerance.
-  ida.linear_solver = solver::DenseLinearSolver::kGaussJordan;
-  integrator_ = std::make_unique<solver::IdaIntegrator>(static_cast<solver::DaeSystem*>(this),
-                                                        model_->size(), ida);
-  if (options_.step_observer) {
-    integrator_->SetStepObserver([this](const solver::IdaIntegrator& integrator) {
-      options_.step_observer(integrator, mode_);
-    });
-  }
-
+  integrator_ = NewIntegrator();
   initialized_ = true;
   if (Status s = ProcessDueTimes(0.0, &y); !s.ok()) return s;
   if (Status s = RestartHere(0.0, y); !s.ok()) return s;
@@ -997,6 +1025,182 @@ Status Simulation::CutBridles(const std::string& parachute, int count) {
   a.parachute = parachute;
   a.count = count;
   return ApplyCommand(a, "command_cut_bridles");
+}
+
+}  // namespace parasim::sim
+
+// ---- checkpoints ----------------------------------------------------------------------------
+
+namespace parasim::sim {
+
+SimulationState Simulation::SaveState() const {
+  SimulationState s;
+  s.mission_fingerprint = mission_fingerprint_;
+  s.mission_name = mission_->name;
+  s.model = options_.model;
+  s.stop_altitude_m = options_.stop_altitude_m;
+  s.output_interval_s = output_interval_s_;
+  s.max_time_s = max_time_s_;
+  s.sample_origin_s = sample_origin_s_;
+  s.sample_index = sample_index_;
+  s.t_s = current_.time_s;
+  s.y = y_work_;
+  s.mode = mode_;
+  s.atmosphere_kinks_m = atmosphere_kinks_m_;
+  s.event_fired = event_fired_;
+  s.event_due_s = event_due_s_;
+  s.fill_end_s = fill_end_s_;
+  s.commanded = commanded_;
+  s.timeline_disreefs = timeline_disreefs_;
+  s.timeline_bridles_cut = timeline_bridles_cut_;
+  s.inflations = inflations_;
+  s.line_stretch_pending = line_stretch_pending_;
+  s.current = current_;
+  s.events = events_;
+  s.peaks = peaks_;
+  s.warnings = warnings_;
+  s.anomalies = anomalies_;
+  s.active_since_s = active_since_s_;
+  s.riser_loaded = riser_loaded_;
+  s.strain_reported = strain_reported_;
+  s.riser_switches = riser_switches_;
+  s.solver_stats = solver_stats();
+  s.model_state = model_->SaveState();
+  return s;
+}
+
+Status Simulation::LoadState(SimulationState s) {
+  const mission::Mission& m = *mission_;
+  const size_t parachutes = m.parachutes.size(), events = m.events.size();
+  std::string misfit;
+  auto check = [&misfit](bool ok, const std::string& what) {
+    if (!ok && misfit.empty()) misfit = what;
+  };
+  auto count = [](size_t n) { return std::to_string(n); };
+  check(s.y.size() == static_cast<size_t>(model_->size()),
+        "a state of " + count(s.y.size()) + " components, the model has " +
+            count(static_cast<size_t>(model_->size())));
+  check(AllFinite(s.y.data(), static_cast<int>(s.y.size())), "a state that is not finite");
+  check(std::isfinite(s.t_s) && s.t_s == s.current.time_s && s.t_s <= s.max_time_s,
+        "a time that is not its sample's");
+  check(s.output_interval_s > 0 && std::isfinite(s.output_interval_s) && s.sample_index >= 0,
+        "no output interval");
+  check(s.mode.parachutes.size() == parachutes && s.fill_end_s.size() == parachutes &&
+            s.commanded.size() == parachutes && s.timeline_disreefs.size() == parachutes &&
+            s.timeline_bridles_cut.size() == parachutes && s.inflations.size() == parachutes &&
+            s.line_stretch_pending.size() == parachutes &&
+            s.current.parachutes.size() == parachutes &&
+            s.peaks.riser_force_N.size() == parachutes &&
+            s.peaks.canopy_force_N.size() == parachutes,
+        "parachutes for another count than the mission's " + count(parachutes));
+  const size_t watched = s.active_since_s.size();
+  check((watched == 0 || watched == parachutes) && s.riser_loaded.size() == watched &&
+            s.strain_reported.size() == watched,
+        "anomaly watches for another count of parachutes");
+  check(s.event_fired.size() == events && s.event_due_s.size() == events,
+        "events for another count than the mission's " + count(events));
+  for (size_t i = 0; misfit.empty() && i < s.mode.parachutes.size(); ++i) {
+    const physics::ParachuteMode& p = s.mode.parachutes[i];
+    const int stages = static_cast<int>(m.parachutes[i].stages.size());
+    check(p.stage >= -1 && p.stage < stages && s.inflations[i].stage >= 0 &&
+              s.inflations[i].stage < std::max(stages, 1) && p.bridles_left >= 0 &&
+              p.bridles_left <= m.parachutes[i].suspension.bridle_count,
+          "parachute " + m.parachutes[i].name + " in a stage or with bridles it does not have");
+  }
+  if (!misfit.empty()) {
+    return InvalidArgumentError("the checkpoint does not fit mission '" + m.name + "' with model " +
+                                ModelName(options_.model) + ": " + misfit);
+  }
+  if (Status st = model_->RestoreState(s.model_state); !st.ok()) {
+    return InvalidArgumentError("the checkpoint does not fit mission '" + m.name +
+                                "': " + st.message());
+  }
+  output_interval_s_ = s.output_interval_s;
+  max_time_s_ = s.max_time_s;
+  sample_origin_s_ = s.sample_origin_s;
+  sample_index_ = s.sample_index;
+  y_work_ = std::move(s.y);
+  mode_ = std::move(s.mode);
+  atmosphere_kinks_m_ = std::move(s.atmosphere_kinks_m);
+  event_fired_ = std::move(s.event_fired);
+  event_due_s_ = std::move(s.event_due_s);
+  fill_end_s_ = std::move(s.fill_end_s);
+  commanded_ = std::move(s.commanded);
+  timeline_disreefs_ = std::move(s.timeline_disreefs);
+  timeline_bridles_cut_ = std::move(s.timeline_bridles_cut);
+  inflations_ = std::move(s.inflations);
+  line_stretch_pending_ = std::move(s.line_stretch_pending);
+  current_ = std::move(s.current);
+  events_ = std::move(s.events);
+  peaks_ = std::move(s.peaks);
+  warnings_ = std::move(s.warnings);
+  anomalies_ = std::move(s.anomalies);
+  active_since_s_ = std::move(s.active_since_s);
+  riser_loaded_ = std::move(s.riser_loaded);
+  strain_reported_ = std::move(s.strain_reported);
+  riser_switches_ = s.riser_switches;
+  earlier_solver_stats_ = s.solver_stats;
+  initialized_ = true;
+  return OkStatus();
+}
+
+Status Simulation::RestartFromCheckpoint() {
+  // A fresh integrator in both the run that checkpointed and its restored copies: nothing of
+  // the old one's (its counters aside) can make them differ.
+  if (integrator_) earlier_solver_stats_ = solver_stats();
+  integrator_ = NewIntegrator();
+  if (Status s = RestartHere(current_.time_s, y_work_); !s.ok()) {
+    finished_ = true;
+    finish_reason_ = "fault: " + s.message();
+    return s;
+  }
+  return OkStatus();
+}
+
+Status Simulation::Checkpoint(std::string* blob) {
+  if (!initialized_) return FailedPreconditionError("Initialize() first");
+  if (finished_) {
+    return FailedPreconditionError("the run has ended (" + finish_reason_ +
+                                   "): there is nothing to continue from a checkpoint");
+  }
+  if (mission_fingerprint_.empty()) {
+    return FailedPreconditionError(
+        "mission '" + mission_->name +
+        "' has no fingerprint (it was not read by the mission loader): a checkpoint could not "
+        "name the mission it belongs to");
+  }
+  if (integrator_->t() != current_.time_s) {
+    return InternalError("the integrator is at t = " + FormatNumber(integrator_->t(), 17) +
+                         " s, the current sample at " + FormatNumber(current_.time_s, 17) +
+                         " s: not between samples");
+  }
+  *blob = EncodeCheckpoint(SaveState());
+  return RestartFromCheckpoint();
+}
+
+StatusOr<std::unique_ptr<Simulation>> Simulation::Restore(
+    std::shared_ptr<const mission::Mission> mission, const std::string& blob,
+    SimulationOptions options) {
+  if (!mission) return InvalidArgumentError("no mission to restore a checkpoint onto");
+  StatusOr<SimulationState> state = DecodeCheckpoint(blob);
+  if (!state.ok()) return state.status();
+  if (state->mission_fingerprint != mission->fingerprint) {
+    return InvalidArgumentError(
+        "the checkpoint belongs to mission '" + state->mission_name + "' (" +
+        state->mission_fingerprint + "), not to mission '" + mission->name + "' (" +
+        (mission->fingerprint.empty() ? std::string("no fingerprint: not read by the loader")
+                                      : mission->fingerprint) +
+        "): restore it with the mission file, and tables, it was taken with");
+  }
+  options.model = state->model;
+  options.output_interval_s = state->output_interval_s;
+  options.stop_altitude_m = state->stop_altitude_m;
+  options.max_time_s = state->max_time_s;
+  auto simulation = std::make_unique<Simulation>(std::move(mission), std::move(options));
+  if (Status s = simulation->SetUpModel(); !s.ok()) return s;
+  if (Status s = simulation->LoadState(std::move(state).value()); !s.ok()) return s;
+  if (Status s = simulation->RestartFromCheckpoint(); !s.ok()) return s;
+  return simulation;
 }
 
 }  // namespace parasim::sim

@@ -7,6 +7,9 @@
 // consistent derivatives (MODEL.md, "Events and the mission table"): time events, ends of
 // reefing fills and after-event delays are stop times; altitude events, atmosphere layer
 // boundaries, mass-ramp ends, the ground and riser slack/taut transitions are roots.
+//
+// Between samples a run can be checkpointed, and restored from the checkpoint elsewhere or
+// later, to go on bit for bit as the run that checkpointed does (sim/checkpoint.h).
 #pragma once
 
 #include <array>
@@ -19,6 +22,7 @@
 #include "common/status.h"
 #include "mission/mission.h"
 #include "physics/sm1.h"
+#include "sim/checkpoint.h"
 #include "sim/descent_model.h"
 #include "sim/results.h"
 #include "solver/ida_integrator.h"
@@ -56,6 +60,24 @@ class Simulation : private solver::DaeSystem {
 
   /// Runs to the end, calling on_sample for every sample (the initial one included).
   Status Run(const std::function<void(const Sample&)>& on_sample);
+
+  /// A checkpoint of the run as it is now, between samples (sim/checkpoint.h: the blob). It
+  /// stops the integrator here, at current().time_s, as an event does, and restarts it: from
+  /// then on this run and every simulation Restore makes from the blob compute the same samples
+  /// and events, bit for bit. FAILED_PRECONDITION before Initialize, after the end of the run,
+  /// or for a mission without a fingerprint (one not read by the mission loader, which a
+  /// checkpoint could not name); the restart's own failure as Advance would report it.
+  Status Checkpoint(std::string* blob);
+
+  /// A simulation of `mission` that continues from a checkpoint: initialized, current() the
+  /// checkpoint's sample, events() and peaks() the run's so far; Advance goes on. What the run is
+  /// (model, output interval, stop altitude, maximum time) comes from the checkpoint; only the
+  /// callbacks of `options` (progress_check, step_observer) are used. INVALID_ARGUMENT for a
+  /// blob that is not a checkpoint (DecodeCheckpoint's message), one of another mission (naming
+  /// both), or one whose state does not fit this mission.
+  static StatusOr<std::unique_ptr<Simulation>> Restore(
+      std::shared_ptr<const mission::Mission> mission, const std::string& blob,
+      SimulationOptions options = {});
 
   // Commands, acting now (between samples); each is logged as an event named after it (kind
   // kCommand), followed by the parachute's own record (kDeployed, ...), and current() is the
@@ -133,6 +155,17 @@ class Simulation : private solver::DaeSystem {
     int direction = 0;
   };
 
+  /// The model for the mission and the model kind (SM2 with the mission's calibration applied),
+  /// the output interval and the end time: what Initialize and Restore share.
+  Status SetUpModel();
+  std::unique_ptr<solver::IdaIntegrator> NewIntegrator();
+  /// What a checkpoint holds (sim/checkpoint.h), and back (after SetUpModel; checked against
+  /// the mission).
+  SimulationState SaveState() const;
+  Status LoadState(SimulationState state);
+  /// A fresh integrator started at current().time_s from y_work_: where a checkpointed run and
+  /// its restored copies go on from.
+  Status RestartFromCheckpoint();
   Status InitialState(std::vector<double>* y);
   void RebuildRoots();
   Status RestartHere(double t, const std::vector<double>& y);
@@ -161,7 +194,6 @@ class Simulation : private solver::DaeSystem {
   // rises after it (the elastic riser's response lags the canopy's area: the ARD drogue's
   // stage 1 load peaks a few hundredths of a second after its fill ends). Whatever comes first,
   // the next stage, a release or the end of the run, ends it too.
-  struct InflationWatch;
   void StartInflation(int parachute);
   /// Takes candidate as the peak if its riser force is larger; true if it did.
   static bool OfferPeak(InflationWatch* w, const EventRecord& candidate);
@@ -186,6 +218,7 @@ class Simulation : private solver::DaeSystem {
   Status ApplyCommand(const mission::Action& action, const std::string& name);
 
   std::shared_ptr<const mission::Mission> mission_;
+  std::string mission_fingerprint_;  ///< the given mission's (mission_ is SM2's calibrated copy)
   SimulationOptions options_;
   std::unique_ptr<DescentModel> model_;
   physics::Sm1Mode mode_;
@@ -203,21 +236,12 @@ class Simulation : private solver::DaeSystem {
   double sample_origin_s_ = 0;
   double t_restart_ = 0;
 
-  // Per parachute: what operators did to it (for the timeline's precedence rules) and what the
-  // timeline itself has done (its disreefs and bridle cuts so far, applied or skipped).
-  struct CommandTrace {
-    std::optional<double> deployed_s, disreefed_s, released_s, bridles_cut_s;
-  };
+  // Per parachute: what operators did to it (for the timeline's precedence rules; CommandTrace
+  // and InflationWatch are sim/checkpoint.h's) and what the timeline itself has done (its
+  // disreefs and bridle cuts so far, applied or skipped).
   std::vector<CommandTrace> commanded_;
   std::vector<int> timeline_disreefs_;
   std::vector<int> timeline_bridles_cut_;
-  struct InflationWatch {
-    bool open = false;
-    bool filled = false;  ///< the stage's fill has ended: the peak is near
-    int stage = 0;        ///< 0-based stage inflating
-    bool has_peak = false;
-    EventRecord peak;  ///< the sample of the largest riser force so far
-  };
   std::vector<InflationWatch> inflations_;
   std::vector<bool> line_stretch_pending_;  ///< deployed, riser not yet taut
 
@@ -235,6 +259,8 @@ class Simulation : private solver::DaeSystem {
   bool finished_ = false;
   std::string finish_reason_;
   long riser_switches_ = 0;
+  /// The counters of the integrators a checkpoint replaced (solver_stats() adds the current's).
+  solver::IdaStats earlier_solver_stats_;
   std::vector<double> y_work_;
 };
 
