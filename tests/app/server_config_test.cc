@@ -4,6 +4,8 @@
 #include "app/server_config.h"
 
 #include <gtest/gtest.h>
+
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
@@ -22,7 +24,13 @@ const std::string kSource = PARASIM_SOURCE_DIR;
 
 // The InputError message of loading `yaml` as a configuration file ("" if it loads).
 std::string ErrorOf(const std::string& yaml) {
-  const std::string path = ::testing::TempDir() + "/server_config_test.yaml";
+  // A file of this test's own (ctest runs the tests of this suite in parallel processes), named
+  // server_config_test.yaml as the messages expect.
+  const fs::path folder = fs::path(::testing::TempDir()) /
+                          ("server_config_test_" + std::to_string(::getpid()) + "_" +
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::create_directories(folder);
+  const std::string path = (folder / "server_config_test.yaml").string();
   std::ofstream(path) << yaml;
   ServerConfig config;
   try {
