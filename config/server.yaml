@@ -16,6 +16,8 @@ bulk_threads: 2               # threads for bulk work (long STEP / RUN_UNTIL pas
                               # slice, as-fast-as-possible sessions); 0: the workers do it
 bulk_nice: 10                 # their nice value (0-19): interactive work preempts them
 log_level: info               # trace, debug, info, warn, error, off
+checkpoint_interval_s: 0      # simulated seconds between checkpoints of every session, in its
+                              # run folder as checkpoint.txt (docs/checkpoints.md); 0: none
 limits:
   max_sessions: 256
   max_stream_rate_hz: 1000

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   // Overrides; unset ones keep the configuration file's value.
   std::optional<std::string> server_id, data_dir, missions_dir, qos_file, log_level;
   std::optional<int> domain_id, threads, bulk_threads;
-  std::optional<double> stream_rate;
+  std::optional<double> stream_rate, checkpoint_interval;
   std::optional<size_t> max_sessions;
   bool loopback = false;
   app.add_option("--server-id", server_id, "Server id: keys are parasim/<id>/...");
@@ -45,6 +45,9 @@ int main(int argc, char** argv) {
   app.add_option("--bulk-threads", bulk_threads,
                  "Lower-priority threads for bulk work (0: the scheduler threads do it)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
+  app.add_option("--checkpoint-interval", checkpoint_interval,
+                 "Simulated seconds between checkpoints of every session, next to its "
+                 "recording (0: none)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -66,6 +69,7 @@ int main(int argc, char** argv) {
     if (threads) config.scheduler_threads = *threads;
     if (bulk_threads) config.bulk_threads = *bulk_threads;
     if (log_level) config.log_level = *log_level;
+    if (checkpoint_interval) config.checkpoint_interval_s = *checkpoint_interval;
     parasim::app::ValidateServerConfig(config, "command line");
   } catch (const parasim::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -65,7 +65,7 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
   const char* allowed =
       "server_id, domain_id, network, data_dir, missions_dir, table_dirs, qos_file, "
       "default_stream_rate_hz, "
-      "scheduler_threads, bulk_threads, bulk_nice, log_level, limits";
+      "scheduler_threads, bulk_threads, bulk_nice, log_level, checkpoint_interval_s, limits";
   for (const auto& kv : root) {
     const std::string key = Key(path, kv.first, "");
     const YAML::Node& v = kv.second;
@@ -101,6 +101,8 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
       c->bulk_nice = Scalar<int>(path, v, key, "an integer");
     } else if (key == "log_level") {
       c->log_level = Scalar<std::string>(path, v, key, "a string");
+    } else if (key == "checkpoint_interval_s") {
+      c->checkpoint_interval_s = Scalar<double>(path, v, key, "a number");
     } else if (key == "limits") {
       if (!v.IsMap()) Fail(path, v, key, "expected a map");
       for (const auto& l : v) {
@@ -166,6 +168,9 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
   if (c.max_run_samples < 0) {
     fail("limits.max_run_samples", "allowed: an integer >= 0 (0: no limit)");
   }
+  if (!(c.checkpoint_interval_s >= 0) || !std::isfinite(c.checkpoint_interval_s)) {
+    fail("checkpoint_interval_s", "allowed: a number of simulated seconds >= 0 (0: none)");
+  }
   if (!(c.min_time_scale > 0) || !(c.max_time_scale >= c.min_time_scale)) {
     fail("limits.min_time_scale", "allowed: 0 < min_time_scale <= max_time_scale");
   }
@@ -183,6 +188,7 @@ session::ManagerOptions ToManagerOptions(const ServerConfig& c) {
   o.limits.min_time_scale = c.min_time_scale;
   o.limits.max_time_scale = c.max_time_scale;
   o.limits.max_run_samples = c.max_run_samples;
+  o.limits.checkpoint_interval_s = c.checkpoint_interval_s;
   o.worker_threads = c.scheduler_threads;
   o.bulk_threads = c.bulk_threads;
   o.bulk_nice = c.bulk_nice;

@@ -32,6 +32,9 @@ struct ServerConfig {
   double max_commands_per_s_per_client = 20000;
   /// Output samples of one run at most (session::SessionLimits::max_run_samples); 0: no limit.
   long max_run_samples = 0;
+  /// Simulated seconds between checkpoints of every session, written next to its recording
+  /// (session::SessionLimits::checkpoint_interval_s, docs/checkpoints.md); 0: none.
+  double checkpoint_interval_s = 0;
 };
 
 /// Largest server configuration file read (the shipped one is 2 KiB).

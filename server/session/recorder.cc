@@ -400,6 +400,48 @@ Status Recorder::WriteEvent(const SessionEvent& e, int64_t wall_time_ns) {
   return Flush();
 }
 
+Status Recorder::WriteCheckpoint(const std::string& blob) {
+  if (!is_open()) return OkStatus();
+  if (Status s = Flush(); !s.ok()) return s;
+  const fs::path folder(folder_);
+  const fs::path temporary = folder / ".checkpoint.txt.tmp";
+  const fs::path final_path = folder / "checkpoint.txt";
+  auto failed = [&](const char* what, const fs::path& path, int why) {
+    return InternalError(std::string("cannot ") + what + " " + path.string() + ": " +
+                         std::strerror(why));
+  };
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) return failed("create", temporary, errno);
+  size_t done = 0;
+  while (done < blob.size()) {
+    const ssize_t n = ::write(fd, blob.data() + done, blob.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int why = n < 0 ? errno : EIO;
+      ::close(fd);
+      ::unlink(temporary.c_str());
+      return failed("write", temporary, why);
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    const int why = errno;
+    ::close(fd);
+    ::unlink(temporary.c_str());
+    return failed("fsync", temporary, why);
+  }
+  if (::close(fd) != 0) return failed("close", temporary, errno);
+  if (::rename(temporary.c_str(), final_path.c_str()) != 0) {
+    return failed("rename to checkpoint.txt", temporary, errno);
+  }
+  // The rename itself on the disk: the folder's entry.
+  if (const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
+  }
+  return OkStatus();
+}
+
 Status Recorder::Flush() {
   last_flush_ = std::chrono::steady_clock::now();
   rows_since_flush_ = 0;

@@ -3,6 +3,8 @@
 //   <data_dir>/<session_id>/<run>/state.csv    every sample, the columns of `parasim run --out`
 //   <data_dir>/<session_id>/<run>/events.csv   seq,sim_time_s,wall_time_ns,name,kind,...
 //   <data_dir>/<session_id>/<run>/session.yaml mission name, model, clock mode, settings
+//   <data_dir>/<session_id>/<run>/checkpoint.txt the latest checkpoint of the simulation, if the
+//                                                server takes them (WriteCheckpoint)
 // where <run> is "<UTC start, yyyymmddTHHMMSSZ>-run-<n>" (n: the run number, Session::run_number),
 // with "-2", "-3", ... appended if that folder exists already. The folders are also the server's
 // memory of the run numbers it has used (HighestRecordedRun).
@@ -99,6 +101,13 @@ class Recorder {
   Status WriteSample(const sim::Sample& sample);
   /// Appends one event and flushes both files.
   Status WriteEvent(const SessionEvent& event, int64_t wall_time_ns);
+  /// Replaces the run folder's checkpoint.txt with `blob` (sim/checkpoint.h), atomically: written
+  /// to .checkpoint.txt.tmp, fsynced, renamed over it, the folder fsynced; a kill at any moment
+  /// leaves the previous checkpoint or this one, whole. The recording's rows up to the
+  /// checkpoint's sample are flushed first, so that the recording never ends before its
+  /// checkpoint. INTERNAL with the file and the reason if a step fails (the recording itself
+  /// goes on). Nothing without an open recording.
+  Status WriteCheckpoint(const std::string& blob);
   Status Flush();
   /// Flushes, fsyncs and closes; the first failure among those, if any.
   Status Finish();

@@ -157,6 +157,7 @@ Status Session::Build(int64_t wall_now_ns) {
   fault_reason_.clear();
   events_published_ = 0;
   run_samples_ = 0;
+  next_checkpoint_s_ = limits_.checkpoint_interval_s;
   last_published_time_s_ = -1;
   next_stream_time_s_ = 0;
   lateness_s_.clear();
@@ -228,6 +229,19 @@ void Session::PublishNewEvents(int64_t wall_now_ns) {
   }
 }
 
+Status Session::CheckpointIfDue(int64_t wall_now_ns) {
+  const double interval = limits_.checkpoint_interval_s;
+  const double t = simulation_->current().time_s;
+  if (!(interval > 0) || t + kSameTime_s < next_checkpoint_s_) return OkStatus();
+  // The next one at the first multiple of the interval after this sample (a long sample
+  // interval may pass several).
+  next_checkpoint_s_ = (std::floor((t + kSameTime_s) / interval) + 1) * interval;
+  std::string blob;
+  if (Status s = simulation_->Checkpoint(&blob); !s.ok()) return s;
+  if (sink_) sink_->OnCheckpoint(*this, blob, wall_now_ns);
+  return OkStatus();
+}
+
 void Session::PublishState(int64_t wall_now_ns) {
   const sim::Sample& s = simulation_->current();
   if (s.time_s == last_published_time_s_) return;
@@ -271,6 +285,9 @@ StatusOr<bool> Session::AdvanceOne(int64_t wall_now_ns) {
     PublishState(wall_now_ns);
   }
   PublishNewEvents(wall_now_ns);
+  if (!simulation_->finished()) {
+    if (Status c = CheckpointIfDue(wall_now_ns); !c.ok()) return Fault(c, wall_now_ns);
+  }
   if (simulation_->finished()) {
     PublishState(wall_now_ns);
     SetStatus(SessionStatus::kFinished, wall_now_ns);

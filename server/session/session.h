@@ -71,6 +71,12 @@ struct SessionLimits {
   /// (integrator.max_time_s). A run that reaches it ends there, FINISHED with a "run_limit" event,
   /// as it would at the mission's max_time_s: it bounds what one session can cost the server.
   long max_run_samples = 0;
+  /// Simulated seconds between two checkpoints of the session's simulation (at the first sample
+  /// at or after each multiple of it, counted from the run's start; SessionSink::OnCheckpoint
+  /// receives them); 0: none. Simulated, not wall, time: each checkpoint restarts the
+  /// integrator (sim/checkpoint.h), and a lockstep session must compute the same whatever the
+  /// wall clock did.
+  double checkpoint_interval_s = 0;
 };
 
 /// Issues run numbers (docs/protocol.md, "Runs and sequence numbers"): every Next() is larger than
@@ -100,6 +106,10 @@ class SessionSink {
   virtual void OnInfo(const Session& session, int64_t wall_time_ns) = 0;
   /// Every sample at full rate (recording).
   virtual void OnSample(const Session& /*session*/, const sim::Sample& /*sample*/) {}
+  /// A checkpoint of the simulation (SessionLimits::checkpoint_interval_s), just after the
+  /// sample at its time (OnSample) and its events: the blob of sim::Simulation::Checkpoint.
+  virtual void OnCheckpoint(const Session& /*session*/, const std::string& /*blob*/,
+                            int64_t /*wall_time_ns*/) {}
 };
 
 /// When to stop a RunUntil.
@@ -216,6 +226,8 @@ class Session {
   StatusOr<bool> AdvanceOne(int64_t wall_now_ns);
   void PublishState(int64_t wall_now_ns);
   void PublishNewEvents(int64_t wall_now_ns);
+  /// A checkpoint if one is due at the current sample (SessionLimits::checkpoint_interval_s).
+  Status CheckpointIfDue(int64_t wall_now_ns);
   void Emit(const std::string& name, EventKind kind, const std::string& message,
             int64_t wall_now_ns);
   Status Fault(const Status& why, int64_t wall_now_ns);
@@ -241,6 +253,7 @@ class Session {
   uint64_t state_seq_ = 0, event_seq_ = 0, info_seq_ = 0;
   size_t events_published_ = 0;
   long run_samples_ = 0;  ///< output samples of the current run, for limits_.max_run_samples
+  double next_checkpoint_s_ = 0;  ///< when the next is due (limits_.checkpoint_interval_s)
   double next_stream_time_s_ = 0;
   double last_published_time_s_ = -1;
 

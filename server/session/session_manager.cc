@@ -144,6 +144,21 @@ class SessionManager::EntrySink : public SessionSink {
     Recorded(entry_->recorder.WriteSample(sample), session);
     if (!failure_.empty()) ReportRecordingFailure();
   }
+  // A checkpoint that cannot be written is reported (checkpoint_failed, kind fault) and logged;
+  // the session and its recording go on, and the next checkpoint tries again.
+  void OnCheckpoint(const Session& session, const std::string& blob, int64_t) override {
+    Recording(session);
+    if (Status s = entry_->recorder.WriteCheckpoint(blob); !s.ok()) {
+      const std::string message = "session '" + session.id() + "' run " +
+                                  std::to_string(session.run_number()) +
+                                  ": checkpoint not written (the session goes on): " + s.message();
+      spdlog::warn("{}", message);
+      if (entry_->session) {
+        entry_->session->Report("checkpoint_failed", EventKind::kSessionFault, message,
+                                manager_->SteadyNow());
+      }
+    }
+  }
   /// A command has run: its rows are flushed (a lockstep or paused session may write nothing more
   /// for a long time, and a row must not wait in a buffer for that).
   void CommandDone() {

@@ -111,6 +111,24 @@ TEST(ServerConfigTest, MaxRunSamplesReachesTheSessionsLimitsAndIsNotNegative) {
       << fraction;
 }
 
+TEST(ServerConfigTest, CheckpointIntervalReachesTheSessionsLimitsAndIsNotNegative) {
+  ServerConfig shipped;
+  LoadServerConfig(kSource + "/config/server.yaml", &shipped);
+  EXPECT_EQ(shipped.checkpoint_interval_s, ServerConfig{}.checkpoint_interval_s);
+  EXPECT_EQ(ToManagerOptions(shipped).limits.checkpoint_interval_s, 0) << "0: none";
+  const std::string path = ::testing::TempDir() + "/server_config_checkpoints.yaml";
+  std::ofstream(path) << "checkpoint_interval_s: 12.5\n";
+  ServerConfig config;
+  LoadServerConfig(path, &config);
+  EXPECT_EQ(ToManagerOptions(config).limits.checkpoint_interval_s, 12.5);
+  for (const char* bad : {"checkpoint_interval_s: -1\n", "checkpoint_interval_s: .inf\n"}) {
+    const std::string error = ErrorOf(bad);
+    EXPECT_NE(error.find("checkpoint_interval_s: allowed: a number of simulated seconds >= 0"),
+              std::string::npos)
+        << error;
+  }
+}
+
 TEST(ServerConfigTest, TableDirsMustBeAListOfFolders) {
   const std::string scalar = ErrorOf("table_dirs: aero\n");
   EXPECT_NE(scalar.find("table_dirs: expected a list of folders"), std::string::npos) << scalar;

@@ -23,6 +23,7 @@
 #include "process.h"
 #include "session/recorder.h"
 #include "sim/results.h"
+#include "sim/simulation.h"
 
 namespace parasim {
 namespace {
@@ -45,17 +46,21 @@ struct Server {
   std::unique_ptr<testing::Process> process;
 };
 
-// keep_data: a later lifetime of a server on the data directory of an earlier one.
-Server StartServer(const std::string& id, int domain, bool keep_data = false) {
+// keep_data: a later lifetime of a server on the data directory of an earlier one; extra: more
+// options for the server.
+Server StartServer(const std::string& id, int domain, bool keep_data = false,
+                   const std::vector<std::string>& extra = {}) {
   Server s;
   s.id = id;
   s.domain = domain;
   s.data_dir = ::testing::TempDir() + "/parasim_it_" + id;
   if (!keep_data) std::filesystem::remove_all(s.data_dir);
-  s.process = std::make_unique<testing::Process>(
-      std::vector<std::string>{kServerExe, "--loopback", "--domain", std::to_string(domain),
-                               "--server-id", id, "--data-dir", s.data_dir, "--log-level", "info"},
-      ::testing::TempDir() + "/parasim_it_" + id + ".log");
+  std::vector<std::string> argv = {
+      kServerExe, "--loopback", "--domain", std::to_string(domain), "--server-id",
+      id,         "--data-dir", s.data_dir, "--log-level",          "info"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  s.process =
+      std::make_unique<testing::Process>(argv, ::testing::TempDir() + "/parasim_it_" + id + ".log");
   EXPECT_TRUE(s.process->WaitForLog("ready", 20s)) << s.process->Log();
   return s;
 }
@@ -965,7 +970,9 @@ TEST(ServerLifecycleTest, AKilledServersRecordingIsWholeAndARestartDoesNotOverwr
 // error) and must be whole rows in time order; the earlier lifetimes' files are untouched. The loss
 // is measured against what the server streamed before it died (each sample carries the wall time
 // the server gave it): every event it streamed is on disk; of the state, at most the rows of one
-// flush period are missing, and the streamed samples that are on disk are there exactly.
+// flush period are missing, and the streamed samples that are on disk are there exactly. The
+// server checkpoints its sessions too: every checkpoint.txt is whole and, restored, goes on
+// exactly as the recording after it.
 TEST(ServerLifecycleTest, RecordingsSurviveRepeatedKillsWithinTheFlushPolicy) {
   using session::Recorder;
   const auto test_start = std::chrono::steady_clock::now();
@@ -995,6 +1002,12 @@ TEST(ServerLifecycleTest, RecordingsSurviveRepeatedKillsWithinTheFlushPolicy) {
   // The server stamps a sample with the wall time just after recording its row: what a preemption
   // of the server between the two may add to the wall time the unflushed samples span.
   constexpr double kStampAllowance_s = 0.02;
+  // The server also checkpoints every session (docs/checkpoints.md): each checkpoint.txt left by
+  // a kill is whole, and restored onto the mission it goes on exactly as the recording did.
+  constexpr int kCheckpointInterval_s = 4;
+  const auto ard = std::make_shared<const mission::Mission>(
+      mission::LoadMission(kSource + "/config/missions/ard.yaml"));
+  int checkpoints_checked = 0;
 
   const std::string id = "crash" + std::to_string(getpid());
   const int domain = testing::TestDomain(100);
@@ -1002,7 +1015,8 @@ TEST(ServerLifecycleTest, RecordingsSurviveRepeatedKillsWithinTheFlushPolicy) {
   int kills_measured = 0;
   double worst_rows = 0, worst_span_s = 0;
   for (int kill = 0; kill < kKills; ++kill) {
-    Server server = StartServer(id, domain, /*keep_data=*/kill > 0);
+    Server server = StartServer(id, domain, /*keep_data=*/kill > 0,
+                                {"--checkpoint-interval", std::to_string(kCheckpointInterval_s)});
     ASSERT_FALSE(server.process->Exited()) << server.process->Log();
     auto c = MakeClient(server);
     std::mutex mutex;
@@ -1120,6 +1134,31 @@ TEST(ServerLifecycleTest, RecordingsSurviveRepeatedKillsWithinTheFlushPolicy) {
             EXPECT_TRUE(it->second == now[path]) << path << " changed after its server died";
           }
         }
+        const std::string checkpoint = run + "/checkpoint.txt";
+        if (!std::filesystem::exists(checkpoint)) continue;
+        std::ifstream in(checkpoint, std::ios::binary);
+        std::stringstream blob;
+        blob << in.rdbuf();
+        StatusOr<std::unique_ptr<sim::Simulation>> restored =
+            sim::Simulation::Restore(ard, blob.str());
+        ASSERT_TRUE(restored.ok()) << checkpoint << ": " << restored.status().ToString();
+        const auto n = session::RunOfFolderName(std::filesystem::path(run).filename());
+        ASSERT_TRUE(n && state_of_run.count(*n)) << run;
+        const std::vector<sim::Sample>& rows = state_of_run[*n].samples;
+        sim::Simulation& copy = **restored;
+        auto row = std::find_if(rows.begin(), rows.end(), [&](const sim::Sample& r) {
+          return r.time_s == copy.current().time_s;
+        });
+        // The rows up to the checkpoint were written out before it.
+        ASSERT_TRUE(row != rows.end())
+            << checkpoint << " at t = " << copy.current().time_s << " s is beyond the recording";
+        while (++row != rows.end()) {
+          ASSERT_TRUE(copy.Advance().ok());
+          ASSERT_EQ(copy.current().time_s, row->time_s) << checkpoint;
+          ASSERT_EQ(copy.current().altitude_m, row->altitude_m) << checkpoint << " " << row->time_s;
+          ASSERT_EQ(copy.current().q_deg_s, row->q_deg_s) << checkpoint << " " << row->time_s;
+        }
+        ++checkpoints_checked;
       }
     }
     earlier = std::move(now);
@@ -1200,6 +1239,8 @@ TEST(ServerLifecycleTest, RecordingsSurviveRepeatedKillsWithinTheFlushPolicy) {
       worst_rows, flush_rows, worst_span_s * 1e3, flush_wall_s * 1e3);
   // Every real-time session had streamed before it was killed: every loss was measured.
   EXPECT_EQ(kills_measured, 2 * kKills);
+  std::printf("%d checkpoints restored and continued exactly as recorded\n", checkpoints_checked);
+  EXPECT_GE(checkpoints_checked, kKills) << "a fast session is past 4 s of simulated time before its first sample is seen";
   EXPECT_LT(std::chrono::steady_clock::now() - test_start, 60s);
 }
 

@@ -16,6 +16,7 @@
 
 #include "mission/mission_loader.h"
 #include "sim/results.h"
+#include "sim/simulation.h"
 
 namespace parasim::session {
 namespace {
@@ -334,6 +335,49 @@ TEST(SessionManagerTest, RecordsEverySampleAndEventToTheDataDirectory) {
   EXPECT_NE(events.find("\"cover_separation\",timeline,\"\","), std::string::npos);
   EXPECT_NE(ReadFile(run + "/session.yaml").find("mission: \"ARD\""), std::string::npos);
   EXPECT_EQ(state.back(), '\n');  // closed on a whole row
+}
+
+// With checkpoints by configuration, the run folder holds the latest one (checkpoint.txt,
+// replaced whole): restored onto the mission, it goes on exactly as the session did, row for row
+// of the recording.
+TEST(SessionManagerTest, PeriodicCheckpointsNextToTheRecordingContinueItExactly) {
+  const std::string dir = ::testing::TempDir() + "/parasim_checkpoint_test";
+  std::filesystem::remove_all(dir);
+  ManagerOptions options = Options(dir);
+  options.limits.checkpoint_interval_s = 10;
+  {
+    SessionManager manager(options, nullptr);
+    ASSERT_TRUE(manager.Execute(Create("ck")).status.ok());
+    CommandRequest step = Simple(CommandKind::kStep, "ck");
+    step.step_samples = 2550;  // 25.5 s: checkpoints at 10 and 20 s
+    const CommandResult r = manager.Execute(step);
+    ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+    manager.Stop();
+  }
+  const std::vector<std::string> runs = RunFolders(dir + "/ck");
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_FALSE(std::filesystem::exists(runs[0] + "/.checkpoint.txt.tmp"));
+  const std::string blob = ReadFile(runs[0] + "/checkpoint.txt");
+  const StatusOr<sim::SimulationState> state = sim::DecodeCheckpoint(blob);
+  ASSERT_TRUE(state.ok()) << state.status().ToString();
+  EXPECT_NEAR(state->t_s, 20.0, 1e-9);  // the latest
+  auto mission = std::make_shared<const mission::Mission>(
+      mission::LoadMission(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml"));
+  StatusOr<std::unique_ptr<sim::Simulation>> restored = sim::Simulation::Restore(mission, blob);
+  ASSERT_TRUE(restored.ok()) << restored.status().ToString();
+  const sim::TimeHistory recorded = sim::ReadTimeHistoryCsv(runs[0] + "/state.csv");
+  ASSERT_EQ(recorded.samples.size(), 2551u);
+  size_t row = 2000;
+  ASSERT_EQ(recorded.samples[row].time_s, (*restored)->current().time_s);
+  while (++row < recorded.samples.size()) {
+    ASSERT_TRUE((*restored)->Advance().ok());
+    const sim::Sample& a = recorded.samples[row];
+    const sim::Sample& b = (*restored)->current();
+    ASSERT_EQ(a.time_s, b.time_s);
+    ASSERT_EQ(a.altitude_m, b.altitude_m) << a.time_s;
+    ASSERT_EQ(a.q_deg_s, b.q_deg_s) << a.time_s;
+    ASSERT_EQ(a.parachutes[0].riser_force_N, b.parachutes[0].riser_force_N) << a.time_s;
+  }
 }
 
 TEST(SessionManagerTest, HostileSessionIdsAreRefusedAndNothingIsWrittenOutsideTheDataDirectory) {
