@@ -4,6 +4,8 @@
 #include "app/server_config.h"
 
 #include <gtest/gtest.h>
+
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
@@ -22,7 +24,13 @@ const std::string kSource = PARASIM_SOURCE_DIR;
 
 // The InputError message of loading `yaml` as a configuration file ("" if it loads).
 std::string ErrorOf(const std::string& yaml) {
-  const std::string path = ::testing::TempDir() + "/server_config_test.yaml";
+  // A file of this test's own (ctest runs the tests of this suite in parallel processes), named
+  // server_config_test.yaml as the messages expect.
+  const fs::path folder = fs::path(::testing::TempDir()) /
+                          ("server_config_test_" + std::to_string(::getpid()) + "_" +
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::create_directories(folder);
+  const std::string path = (folder / "server_config_test.yaml").string();
   std::ofstream(path) << yaml;
   ServerConfig config;
   try {
@@ -101,6 +109,24 @@ TEST(ServerConfigTest, MaxRunSamplesReachesTheSessionsLimitsAndIsNotNegative) {
   const std::string fraction = ErrorOf("limits: {max_run_samples: 2.5}\n");
   EXPECT_NE(fraction.find("limits.max_run_samples: expected an integer"), std::string::npos)
       << fraction;
+}
+
+TEST(ServerConfigTest, CheckpointIntervalReachesTheSessionsLimitsAndIsNotNegative) {
+  ServerConfig shipped;
+  LoadServerConfig(kSource + "/config/server.yaml", &shipped);
+  EXPECT_EQ(shipped.checkpoint_interval_s, ServerConfig{}.checkpoint_interval_s);
+  EXPECT_EQ(ToManagerOptions(shipped).limits.checkpoint_interval_s, 0) << "0: none";
+  const std::string path = ::testing::TempDir() + "/server_config_checkpoints.yaml";
+  std::ofstream(path) << "checkpoint_interval_s: 12.5\n";
+  ServerConfig config;
+  LoadServerConfig(path, &config);
+  EXPECT_EQ(ToManagerOptions(config).limits.checkpoint_interval_s, 12.5);
+  for (const char* bad : {"checkpoint_interval_s: -1\n", "checkpoint_interval_s: .inf\n"}) {
+    const std::string error = ErrorOf(bad);
+    EXPECT_NE(error.find("checkpoint_interval_s: allowed: a number of simulated seconds >= 0"),
+              std::string::npos)
+        << error;
+  }
 }
 
 TEST(ServerConfigTest, TableDirsMustBeAListOfFolders) {
