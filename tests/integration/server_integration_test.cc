@@ -794,8 +794,15 @@ TEST_F(ServerTest, AClientKilledWithSigkillDisturbsNoOne) {
   ASSERT_TRUE(witness->Wait(20s).has_value());
   const std::vector<std::string> lines = JsonLines(witness->Log());
   // The witness followed the stream through the kill to its newest sample (a display reads the
-  // latest value; on a loaded machine it may skip some in between: keep-last 1).
-  ASSERT_GE(lines.size(), 20u) << "the witness got " << lines.size() << " samples";
+  // latest value; on a loaded machine, under a sanitizer, it may skip some in between: keep-last
+  // 1): samples kept arriving after the kill (t > 0.10 s), and the last is the newest.
+  std::size_t after_kill = 0;
+  for (const std::string& l : lines) {
+    const std::size_t at = l.find("\"sim_time_s\":");
+    if (at != std::string::npos && std::stod(l.substr(at + 13)) > 0.105) ++after_kill;
+  }
+  ASSERT_GE(after_kill, 5u) << "the witness got " << lines.size() << " samples, " << after_kill
+                            << " after the kill";
   EXPECT_NE(lines.back().find("\"sim_time_s\":0.3"), std::string::npos)
       << lines.back().substr(0, 160);
   EXPECT_NE(lines.back().find("\"seq\":31,"), std::string::npos) << lines.back().substr(0, 160);
