@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages parasim needs to build, test, fuzz, benchmark and plot (clang-14
-# and its runtime libraries, libFuzzer and the sanitizers, for tests/fuzz: docs/fuzzing.md).
+# and its runtime libraries, libFuzzer and the sanitizers, for tests/fuzz: docs/fuzzing.md; openssl
+# for the DDS Security demo, scripts/make-security-demo.sh).
 # Idempotent: packages already present are left alone; safe to run again.
 # SUNDIALS is not among them: Debian 12's is compiled without optimisation, and
 # scripts/build-sundials.sh builds the same release from Debian's source package instead (it
@@ -13,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libhdf5-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  openssl libssl-dev
   cyclonedds-dev cyclonedds-tools
   clang-14 libclang-rt-14-dev
   python3 python3-matplotlib python3-numpy
