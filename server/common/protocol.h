@@ -83,7 +83,10 @@
   X(kDeadlineExceeded, DEADLINE_EXCEEDED, "no answer in time")                                    \
   X(kSessionFaulted, SESSION_FAULTED,                                                             \
     "the simulation failed (solver, model or timeline): the session is FAULTED; RESET or DELETE") \
-  X(kCancelled, CANCELLED, "a STEP or RUN_UNTIL was cut short by PAUSE, RESET, DELETE or shutdown")
+  X(kCancelled, CANCELLED,                                                                        \
+    "a STEP or RUN_UNTIL was cut short by PAUSE, RESET, DELETE or shutdown")                      \
+  X(kPermissionDenied, PERMISSION_DENIED,                                                         \
+    "the sender's role may not give this command (docs/security.md)")
 
 namespace parasim::protocol {
 

@@ -385,6 +385,7 @@ TEST(ConversionTest, ReplyCodesMapOneToOneOntoStatusCodes) {
       {idl::DEADLINE_EXCEEDED, StatusCode::kDeadlineExceeded},
       {idl::SESSION_FAULTED, StatusCode::kSessionFaulted},
       {idl::CANCELLED, StatusCode::kCancelled},
+      {idl::PERMISSION_DENIED, StatusCode::kPermissionDenied},
   };
   for (const auto& [wire, code] : pairs) {
     EXPECT_EQ(detail::FromIdl(wire), code) << StatusCodeName(code);
@@ -412,6 +413,7 @@ TEST(CallStatusTest, FoldsEveryServerReplyCodeAndTheClientsOwnErrors) {
       {idl::DEADLINE_EXCEEDED, StatusCode::kDeadlineExceeded, "DEADLINE_EXCEEDED"},
       {idl::SESSION_FAULTED, StatusCode::kSessionFaulted, "SESSION_FAULTED"},
       {idl::CANCELLED, StatusCode::kCancelled, "CANCELLED"},
+      {idl::PERMISSION_DENIED, StatusCode::kPermissionDenied, "PERMISSION_DENIED"},
   };
   // Every code of the protocol is here (a new one must be added to this table).
   ASSERT_EQ(std::size(cases), protocol::kCount<StatusCode>);
