@@ -14,7 +14,7 @@ target_include_directories(parasim_client
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/client/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(parasim_client
-  PUBLIC parasim_common
+  PUBLIC parasim_common parasim_security_files
   PRIVATE parasim_transport parasim_warnings)
 
 # Output helpers shared by the programs (no DDS).

@@ -49,6 +49,7 @@ struct Globals {
   bool verbose = false;
   std::string qos_file;
   std::string client_id;
+  std::string security_dir;
 
   std::chrono::milliseconds timeout() const {
     return std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000.0));
@@ -67,6 +68,7 @@ std::unique_ptr<client::Client> MakeClient(const Globals& g) {
   options.client_id = g.client_id.empty() ? client::DefaultClientId("ctl") : g.client_id;
   options.loopback_only = g.loopback;
   options.qos_file = g.qos_file;
+  options.security = tools::SecurityFilesForTool(g.security_dir);
   return std::make_unique<client::Client>(options);
 }
 
@@ -288,6 +290,7 @@ int main(int argc, char** argv) {
   app.add_flag("--verbose,-v", g.verbose, "Show Fast DDS' warnings on stderr");
   app.add_option("--qos-file", g.qos_file, "Fast DDS XML profiles (default: $PARASIM_QOS_FILE)");
   app.add_option("--client-id", g.client_id, "Client id (default ctl-<host>-<pid>)");
+  app.add_option("--security-dir", g.security_dir, tools::kSecurityDirHelp);
   app.footer(
       "Exit codes: 0 OK; 1 the server answered with an error code (printed with its message);\n"
       "2 bad usage; 3 no server or timeout.\n"

@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   std::uint32_t warmup = 5;
   double timeout_s = 10;
   std::string qos_file;
+  std::string security_dir;
 
   CLI::App app{
       "parasim-lockstep: hardware-in-the-loop example: step a LOCKSTEP session N times and "
@@ -76,6 +77,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--qos-file", qos_file, "Fast DDS XML profiles (default: $PARASIM_QOS_FILE)");
+  app.add_option("--security-dir", security_dir, tools::kSecurityDirHelp);
   app.add_flag("--verbose,-v", verbose, "Show Fast DDS' warnings on stderr");
   app.footer(
       "Exit codes: 0 OK; 1 the server answered a command with an error; 2 bad usage; 3 no "
@@ -108,6 +110,7 @@ int main(int argc, char** argv) {
     options.server_id = server;
     options.loopback_only = loopback;
     options.qos_file = qos_file;
+    options.security = tools::SecurityFilesForTool(security_dir);
     options.client_id = client::DefaultClientId("lockstep");
     client::Client c(options);
     const auto t0 = Clock::now();

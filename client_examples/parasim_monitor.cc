@@ -193,6 +193,7 @@ int main(int argc, char** argv) {
   double rate_hz = 4;
   double timeout_s = 3;
   std::string qos_file;
+  std::string security_dir;
 
   CLI::App app{
       "parasim-monitor: a live view of the sessions of a parasim server (status, clock mode, "
@@ -214,6 +215,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--qos-file", qos_file, "Fast DDS XML profiles (default: $PARASIM_QOS_FILE)");
+  app.add_option("--security-dir", security_dir, tools::kSecurityDirHelp);
   app.add_flag("--verbose,-v", verbose, "Show Fast DDS' warnings on stderr");
   app.footer("Exit codes: 0 OK; 2 bad usage; 3 nothing found (--once) or DDS unavailable.");
   try {
@@ -236,6 +238,7 @@ int main(int argc, char** argv) {
     options.server_id = server;
     options.loopback_only = loopback;
     options.qos_file = qos_file;
+    options.security = tools::SecurityFilesForTool(security_dir);
     options.client_id = client::DefaultClientId("monitor");
     client::Client c(options);
     Model model;

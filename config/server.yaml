@@ -28,3 +28,14 @@ limits:
   max_commands_per_s_per_client: 20000  # per client_id, bursts of twice that; 0: no limit (a lockstep client stepping as fast as it can sends about 10,000 STEPs a second)
   max_run_samples: 0                    # output samples of one run (from CREATE or RESET) at most:
                                         # the run then ends FINISHED (event run_limit); 0: no limit
+security: {}                            # DDS Security (docs/security.md); {}: off. To turn it on,
+                                        # name the server's files (scripts/make-security-demo.sh
+                                        # DIR makes a demo set in DIR/server), e.g.
+# security:
+#   identity_ca: ../build/security/server/identity_ca.pem       # CA of every identity
+#   certificate: ../build/security/server/cert.pem              # the server's identity
+#   private_key: ../build/security/server/key.pem
+#   permissions_ca: ../build/security/server/permissions_ca.pem # CA of the documents
+#   governance: ../build/security/server/governance.p7s         # the domain's rules, signed
+#   permissions: ../build/security/server/permissions.p7s       # what the server may do, signed
+#   identity_crl: ../build/security/server/identity_crl.pem     # optional: revoked identities

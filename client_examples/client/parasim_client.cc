@@ -263,6 +263,9 @@ struct Client::Impl {
     dds::Publisher* publisher = nullptr;
     dds::DataReader* reply_reader = nullptr;
     dds::DataWriter* command_writer = nullptr;
+    // With DDS Security: why access control refused this client a command writer or a reply
+    // reader (the monitor role); empty if it may command. Set once, when the link is made.
+    std::string commands_refused;
     int reply_matched = 0;
     int command_matched = 0;
     bool ready() const { return reply_matched > 0 && command_matched > 0; }
@@ -404,6 +407,15 @@ Status NoReply(const std::string& server_id, CommandKind kind, const std::string
                     ") within " + std::to_string(Ms(timeout)) + " ms");
 }
 
+// A call on a link whose command writer or reply reader access control refused.
+Status CommandsRefused(const std::string& server_id, CommandKind kind, const std::string& why) {
+  return Status(StatusCode::kPermissionDenied,
+                std::string(ToString(kind)) + " not sent to parasim server '" + server_id +
+                    "': this client's DDS Security permissions grant it no command writer or "
+                    "reply reader (it may only read, as the monitor role; docs/security.md): " +
+                    why);
+}
+
 Status ShutDown() {
   return Status(StatusCode::kCancelled, "the parasim client was destroyed before the reply came");
 }
@@ -432,6 +444,10 @@ Client::Impl::Impl(ClientOptions opts) : options(std::move(opts)) {
   popts.qos_file = options.qos_file;
   popts.name = options.participant_name.empty() ? "parasim-client " + options.client_id
                                                 : options.participant_name;
+  if (Status s = CheckSecurityFiles(options.security, "security."); !s.ok()) {
+    throw std::invalid_argument(s.message());
+  }
+  popts.security = options.security;
   participant = std::make_unique<transport::Participant>(popts);
   topics = transport::AddParasimTopics(*participant);
 
@@ -479,17 +495,27 @@ Client::Impl::ServerLink& Client::Impl::LinkFor(const std::string& server_id) {
   // (replies are volatile).
   const std::string partition = WriterPartition(ServerKey(server_id, kReplyStream).value());
   link->subscriber = participant->CreateSubscriber({partition});
-  // Replies have no key: the profile's reader keeps all of them (up to 4096) until taken.
-  link->reply_reader = participant->CreateReader(link->subscriber, own_replies,
-                                                 transport::ReaderProfile(transport::Role::kReply));
-  link->publisher = participant->CreatePublisher({partition});
-  link->command_writer = participant->CreateWriter(
-      link->publisher, topics.command, transport::WriterProfile(transport::Role::kCommand));
+  try {
+    // Replies have no key: the profile's reader keeps all of them (up to 4096) until taken.
+    link->reply_reader = participant->CreateReader(
+        link->subscriber, own_replies, transport::ReaderProfile(transport::Role::kReply));
+    link->publisher = participant->CreatePublisher({partition});
+    link->command_writer = participant->CreateWriter(
+        link->publisher, topics.command, transport::WriterProfile(transport::Role::kCommand));
+  } catch (const transport::DdsError&) {
+    // Access control refuses the entities that the permissions document does not grant: a
+    // client that may only read (the monitor role) still subscribes; its calls are refused.
+    if (!options.security.enabled()) throw;
+    link->commands_refused = std::string("access control refused its ") +
+                             (link->reply_reader == nullptr ? "reply reader" : "command writer") +
+                             " (Fast DDS' log names the rule)";
+  }
   ServerLink& out = *link;
   {
     std::lock_guard<std::mutex> lock(mutex);
     links.emplace(server_id, std::move(link));
   }
+  if (!out.commands_refused.empty()) return out;
   // Attached after it is in `links`, so that the thread, woken by a match, finds it.
   out.reply_listener.impl = this;
   out.reply_listener.link = &out;
@@ -522,8 +548,11 @@ void Client::Impl::Shutdown() {
   }
   stop.set_trigger_value(true);
   if (thread.joinable()) thread.join();
-  for (ServerLink* link : Links())
-    link->reply_reader->set_listener(nullptr, dds::StatusMask::none());
+  for (ServerLink* link : Links()) {
+    if (link->reply_reader != nullptr) {
+      link->reply_reader->set_listener(nullptr, dds::StatusMask::none());
+    }
+  }
   { std::lock_guard<std::mutex> wait_for_callback(reply_take_mutex); }
   intake_stop.set_trigger_value(true);
   if (intake_thread.joinable()) intake_thread.join();
@@ -575,6 +604,7 @@ void Client::Impl::Run() {
 }
 
 void Client::Impl::HandleMatches(ServerLink& link) {
+  if (!link.commands_refused.empty()) return;
   if (Triggered(link.reply_reader, dds::StatusMask::subscription_matched()) ||
       Triggered(link.command_writer, dds::StatusMask::publication_matched())) {
     dds::SubscriptionMatchedStatus sub;
@@ -654,6 +684,10 @@ void Client::Impl::StartAsync(const std::string& server_id, const CommandRequest
     link = &LinkFor(server_id);
   } catch (const transport::DdsError& e) {
     done(InternalError(e.what()));
+    return;
+  }
+  if (!link->commands_refused.empty()) {
+    done(CommandsRefused(link->server_id, request.kind, link->commands_refused));
     return;
   }
   std::string request_id;
@@ -1831,6 +1865,13 @@ StatusOr<GetResult> Client::Get(std::string_view key_expr, std::chrono::millisec
 Status Client::WaitForServer(std::chrono::milliseconds timeout) {
   timeout = impl_->Resolve(timeout);
   Impl::ServerLink& link = *impl_->main_link;
+  if (!link.commands_refused.empty()) {
+    return Status(StatusCode::kPermissionDenied,
+                  "this client cannot command parasim server '" + link.server_id +
+                      "' (its DDS Security permissions grant no command writer or reply "
+                      "reader), so it never matches one: " +
+                      link.commands_refused);
+  }
   std::unique_lock<std::mutex> lock(impl_->mutex);
   const bool matched = impl_->cv.wait_for(lock, timeout, [&] { return link.ready(); });
   if (matched) return OkStatus();
@@ -1841,6 +1882,9 @@ Status Client::WaitForServer(std::chrono::milliseconds timeout) {
 StatusOr<Client::Impl::Outgoing> Client::Impl::Send(ServerLink& link, const CommandRequest& request,
                                                     Clock::time_point deadline,
                                                     std::chrono::milliseconds timeout) {
+  if (!link.commands_refused.empty()) {
+    return CommandsRefused(link.server_id, request.kind, link.commands_refused);
+  }
   Outgoing out;
   out.link = &link;
   out.kind = request.kind;

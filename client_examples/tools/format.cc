@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace parasim::tools {
 
@@ -379,6 +380,14 @@ std::string ClearingLineEnds(const std::string& view) {
   }
   if (!view.empty() && view.back() != '\n') out += "\x1b[K";
   return out;
+}
+
+SecurityFiles SecurityFilesForTool(const std::string& security_dir_flag) {
+  std::string dir = security_dir_flag;
+  if (dir.empty()) {
+    if (const char* env = std::getenv("PARASIM_SECURITY_DIR")) dir = env;
+  }
+  return dir.empty() ? SecurityFiles() : SecurityFilesInDir(dir);
 }
 
 }  // namespace parasim::tools

@@ -79,4 +79,14 @@ inline constexpr int kExitNoServer = 3;     // no server, timeout, DDS unavailab
 /// is bad usage, anything else (UNAVAILABLE, DEADLINE_EXCEEDED, INTERNAL) is "no server".
 int ExitCodeFor(const Status& client_error);
 
+/// The DDS Security files of a tool (--security-dir DIR): SecurityFilesInDir(DIR), DIR being the
+/// flag's value or else $PARASIM_SECURITY_DIR; no files (security off) if neither is set.
+SecurityFiles SecurityFilesForTool(const std::string& security_dir_flag);
+/// The help text of --security-dir.
+inline constexpr char kSecurityDirHelp[] =
+    "DDS Security: this client's identity folder (identity_ca.pem, cert.pem, key.pem, "
+    "permissions_ca.pem, governance.p7s, permissions.p7s; scripts/make-security-demo.sh DIR makes "
+    "DIR/operator, DIR/monitor, DIR/hil); default $PARASIM_SECURITY_DIR, else security off "
+    "(docs/security.md)";
+
 }  // namespace parasim::tools

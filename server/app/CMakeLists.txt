@@ -20,7 +20,7 @@ target_compile_definitions(parasim PRIVATE PARASIM_VERSION="${PROJECT_VERSION}")
 # `parasim-server`: the long-running simulation server.
 add_executable(parasim-server parasim_server_main.cc server_config.cc)
 target_link_libraries(parasim-server PRIVATE parasim_server_transport parasim_transport
-                      yaml-cpp CLI11::CLI11 spdlog::spdlog parasim_warnings)
+                      parasim_security_files yaml-cpp CLI11::CLI11 spdlog::spdlog parasim_warnings)
 target_compile_definitions(parasim-server PRIVATE PARASIM_VERSION="${PROJECT_VERSION}"
   PARASIM_DEFAULT_SERVER_CONFIG="${PROJECT_SOURCE_DIR}/config/server.yaml")
 

@@ -5,8 +5,12 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <chrono>
 #include <iostream>
+#include <map>
 #include <memory>
+#include <mutex>
+#include <string>
 
 #include "app/server_config.h"
 #include "common/error.h"
@@ -28,7 +32,7 @@ int main(int argc, char** argv) {
   app.add_option("--config,-c", config_path, "Server configuration file (YAML)")
       ->capture_default_str();
   // Overrides; unset ones keep the configuration file's value.
-  std::optional<std::string> server_id, data_dir, missions_dir, qos_file, log_level;
+  std::optional<std::string> server_id, data_dir, missions_dir, qos_file, log_level, security_dir;
   std::optional<int> domain_id, threads, bulk_threads;
   std::optional<double> stream_rate, checkpoint_interval;
   std::optional<size_t> max_sessions;
@@ -48,6 +52,11 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint-interval", checkpoint_interval,
                  "Simulated seconds between checkpoints of every session, next to its "
                  "recording (0: none)");
+  app.add_option("--security-dir", security_dir,
+                 "DDS Security: the server's identity folder (identity_ca.pem, cert.pem, key.pem, "
+                 "permissions_ca.pem, governance.p7s, permissions.p7s, optional "
+                 "identity_crl.pem; scripts/make-security-demo.sh DIR makes DIR/server); replaces "
+                 "the configuration's security files (docs/security.md)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -70,6 +79,7 @@ int main(int argc, char** argv) {
     if (bulk_threads) config.bulk_threads = *bulk_threads;
     if (log_level) config.log_level = *log_level;
     if (checkpoint_interval) config.checkpoint_interval_s = *checkpoint_interval;
+    if (security_dir) config.security = parasim::SecurityFilesInDir(*security_dir);
     parasim::app::ValidateServerConfig(config, "command line");
   } catch (const parasim::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
@@ -79,11 +89,33 @@ int main(int argc, char** argv) {
   auto logger = spdlog::stderr_color_mt("parasim-server");
   spdlog::set_default_logger(logger);
   spdlog::set_level(spdlog::level::from_str(config.log_level));
-  parasim::transport::RouteFastDdsLog([](parasim::transport::DdsLogLevel level,
-                                         std::string_view category, std::string_view message) {
-    const auto lvl = level == parasim::transport::DdsLogLevel::kError     ? spdlog::level::err
-                     : level == parasim::transport::DdsLogLevel::kWarning ? spdlog::level::warn
-                                                                          : spdlog::level::debug;
+  // Fast DDS' security plugins repeat themselves: a refused peer's certificate error comes with
+  // each handshake attempt (every second, for as long as the peer runs), and "No key material
+  // yet" with every packet that arrives while keys are being exchanged or after a peer left. The
+  // first is logged once a minute; the second is expected and is debug output.
+  struct Repeats {
+    std::mutex mutex;
+    std::map<std::string, std::chrono::steady_clock::time_point> last;
+  };
+  auto repeats = std::make_shared<Repeats>();
+  parasim::transport::RouteFastDdsLog([repeats](parasim::transport::DdsLogLevel level,
+                                                std::string_view category,
+                                                std::string_view message) {
+    auto lvl = level == parasim::transport::DdsLogLevel::kError     ? spdlog::level::err
+               : level == parasim::transport::DdsLogLevel::kWarning ? spdlog::level::warn
+                                                                    : spdlog::level::debug;
+    if (category.substr(0, 8) == "SECURITY") {
+      if (message.substr(0, 19) == "No key material yet") lvl = spdlog::level::debug;
+      if (lvl != spdlog::level::debug) {
+        const auto now = std::chrono::steady_clock::now();
+        std::lock_guard<std::mutex> lock(repeats->mutex);
+        if (repeats->last.size() > 1000) repeats->last.clear();
+        auto [it, fresh] =
+            repeats->last.emplace(std::string(category) + " " + std::string(message), now);
+        if (!fresh && now - it->second < std::chrono::minutes(1)) return;
+        it->second = now;
+      }
+    }
     spdlog::log(lvl, "fastdds [{}] {}", category, message);
   });
 
@@ -102,6 +134,10 @@ int main(int argc, char** argv) {
     options.loopback_only = config.loopback_only;
     options.qos_file = config.qos_file;
     options.version = PARASIM_VERSION;
+    options.security = config.security;
+    options.security_log = [](bool warning, const std::string& message) {
+      spdlog::log(warning ? spdlog::level::warn : spdlog::level::info, "{}", message);
+    };
     bridge = std::make_unique<parasim::transport::ServerBridge>(options);
   } catch (const std::exception& e) {
     spdlog::error("cannot set up DDS: {}", e.what());
@@ -110,10 +146,13 @@ int main(int argc, char** argv) {
   parasim::session::SessionManager manager(parasim::app::ToManagerOptions(config), bridge.get());
   manager.StartScheduler();
   bridge->Serve(&manager);
-  spdlog::info("parasim-server {} ready: server id '{}', domain {}{}, missions {}, data {}",
+  spdlog::info("parasim-server {} ready: server id '{}', domain {}{}, missions {}, data {}{}",
                PARASIM_VERSION, config.server_id, config.domain_id,
                config.loopback_only ? " (loopback)" : "", config.missions_dir,
-               config.data_dir.empty() ? "(not recorded)" : config.data_dir);
+               config.data_dir.empty() ? "(not recorded)" : config.data_dir,
+               config.security.enabled()
+                   ? ", DDS Security on (certificate " + config.security.certificate + ")"
+                   : std::string());
 
   int signal_number = 0;
   sigwait(&signals, &signal_number);

@@ -65,7 +65,8 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
   const char* allowed =
       "server_id, domain_id, network, data_dir, missions_dir, table_dirs, qos_file, "
       "default_stream_rate_hz, "
-      "scheduler_threads, bulk_threads, bulk_nice, log_level, checkpoint_interval_s, limits";
+      "scheduler_threads, bulk_threads, bulk_nice, log_level, checkpoint_interval_s, limits, "
+      "security";
   for (const auto& kv : root) {
     const std::string key = Key(path, kv.first, "");
     const YAML::Node& v = kv.second;
@@ -131,6 +132,29 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
                "max_commands_per_s_per_client, max_run_samples");
         }
       }
+    } else if (key == "security") {
+      if (!v.IsMap() && !v.IsNull()) {
+        Fail(path, v, key, "expected a map of files ({} for security off)");
+      }
+      c->security = SecurityFiles();
+      for (const auto& entry : v) {
+        const std::string k = Key(path, entry.first, key);
+        const std::string field = "security." + k;
+        std::string SecurityFiles::*member = nullptr;
+        for (const SecurityFileField& f : SecurityFileFields()) {
+          if (k == f.key) member = f.path;
+        }
+        if (member == nullptr) {
+          std::string keys;
+          for (const SecurityFileField& f : SecurityFileFields()) {
+            keys += keys.empty() ? f.key : std::string(", ") + f.key;
+          }
+          Fail(path, entry.first, field, "unknown key; allowed: " + keys);
+        }
+        const std::string file = Scalar<std::string>(path, entry.second, field, "a file path");
+        if (file.empty()) Fail(path, entry.second, field, "an empty path; allowed: a file");
+        c->security.*member = Resolve(path, file);
+      }
     } else {
       Fail(path, kv.first, key, std::string("unknown key; allowed: ") + allowed);
     }
@@ -173,6 +197,12 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
   }
   if (!(c.min_time_scale > 0) || !(c.max_time_scale >= c.min_time_scale)) {
     fail("limits.min_time_scale", "allowed: 0 < min_time_scale <= max_time_scale");
+  }
+  if (Status s = CheckSecurityFiles(c.security, "security."); !s.ok()) {
+    // The message starts with the key: "security.certificate: '...' does not exist".
+    const std::string& m = s.message();
+    const size_t colon = m.find(": ");
+    fail(m.substr(0, colon), m.substr(colon + 2));
   }
 }
 

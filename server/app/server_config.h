@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "common/security_files.h"
 #include "session/session_manager.h"
 
 namespace parasim::app {
@@ -35,6 +36,9 @@ struct ServerConfig {
   /// Simulated seconds between checkpoints of every session, written next to its recording
   /// (session::SessionLimits::checkpoint_interval_s, docs/checkpoints.md); 0: none.
   double checkpoint_interval_s = 0;
+  /// DDS Security (docs/security.md): the server's identity, the CAs and the signed documents.
+  /// All empty: security off, the participant exactly as without it.
+  SecurityFiles security;
 };
 
 /// Largest server configuration file read (the shipped one is 2 KiB).

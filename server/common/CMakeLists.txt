@@ -20,3 +20,9 @@ target_link_libraries(parasim_number_format PUBLIC parasim_common
 # tables, configurations, time histories.
 add_library(parasim_text_file text_file.cc)
 target_link_libraries(parasim_text_file PUBLIC parasim_common PRIVATE parasim_warnings)
+
+# The files of a DDS Security identity (paths and their checks; no DDS): the server's
+# configuration, the client library and the tools share them.
+add_library(parasim_security_files security_files.cc)
+target_link_libraries(parasim_security_files PUBLIC parasim_common
+                      PRIVATE parasim_text_file parasim_warnings)

@@ -5,11 +5,15 @@ add_library(parasim_transport
   participant.cc
   qos.cc
   reply_filter.cc
+  security.cc
   topics.cc
 )
+# OpenSSL: the subject of a peer's certificate checked against its authenticated GUID
+# (security.h); Fast DDS' security plugins link it already.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(parasim_transport
-  PUBLIC parasim_key_expr parasim_idl fastrtps fastcdr
-  PRIVATE parasim_warnings)
+  PUBLIC parasim_key_expr parasim_idl parasim_security_files fastrtps fastcdr
+  PRIVATE OpenSSL::Crypto parasim_warnings)
 target_compile_definitions(parasim_transport
   PRIVATE PARASIM_DEFAULT_QOS_FILE="${PROJECT_SOURCE_DIR}/config/qos/parasim_qos.xml")
 

@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
+#include <mutex>
+#include <set>
 #include <utility>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -93,6 +97,81 @@ void CheckPartitions(const std::vector<std::string>& partitions, const char* cal
 
 }  // namespace
 
+// Keeps the registry of authenticated peers and reports refusals. Fast DDS 2.9 reports a secure
+// participant's discovery before its authentication, and a refused one again at each handshake
+// attempt (every second): the refusal is logged once per participant. Only discovery and
+// authentication callbacks: the status mask is empty, so that no reader's or writer's status
+// ever ends up here instead of in its own condition or listener.
+class Participant::SecurityListener : public dds::DomainParticipantListener {
+ public:
+  SecurityListener(PeerRegistry* peers, SecurityLog log) : peers_(peers), log_(std::move(log)) {}
+
+  void on_participant_discovery(
+      dds::DomainParticipant* /*participant*/,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const GuidPrefix prefix = PrefixOf(info.info.m_guid);
+    if (info.status == Status::DISCOVERED_PARTICIPANT) {
+      const std::string* subject = eprosima::fastrtps::rtps::DataHolderHelper::find_property_value(
+          info.info.identity_token_, "dds.cert.sn");
+      std::lock_guard<std::mutex> lock(mutex_);
+      names_[prefix] = info.info.m_participantName.to_string();
+      peers_->Discovered(prefix, subject ? *subject : std::string());
+    } else if (info.status == Status::REMOVED_PARTICIPANT ||
+               info.status == Status::DROPPED_PARTICIPANT) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      names_.erase(prefix);
+      refused_.erase(prefix);
+      peers_->Removed(prefix);
+    }
+  }
+
+  void onParticipantAuthentication(
+      dds::DomainParticipant* /*participant*/,
+      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    const GuidPrefix prefix = PrefixOf(info.guid);
+    std::string name;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (const auto it = names_.find(prefix); it != names_.end()) name = " ('" + it->second + "')";
+      if (info.status ==
+          eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT) {
+        peers_->Authorized(prefix);
+      } else if (!refused_.insert(prefix).second) {
+        return;  // said already
+      }
+    }
+    if (info.status ==
+        eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT) {
+      const PeerIdentity peer = peers_->Find(prefix);
+      Log(false, "participant " + FormatGuidPrefix(prefix) + name + " authenticated: " +
+                     (peer.verified ? "'" + peer.subject + "', role '" + peer.role + "'"
+                                    : "its announced subject '" + peer.subject +
+                                          "' does not match its GUID, so it has no role"));
+      return;
+    }
+    Log(true, "participant " + FormatGuidPrefix(prefix) + name +
+                  " refused: it has no identity of this domain's identity CA (security off, "
+                  "another CA, an expired or revoked certificate) or no permissions signed by "
+                  "its permissions CA; Fast DDS' log says which. It sees nothing of this server");
+  }
+
+ private:
+  static GuidPrefix PrefixOf(const eprosima::fastrtps::rtps::GUID_t& guid) {
+    GuidPrefix prefix;
+    std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), prefix.begin());
+    return prefix;
+  }
+  void Log(bool warning, const std::string& message) {
+    if (log_) log_(warning, "DDS Security: " + message);
+  }
+  PeerRegistry* peers_;
+  SecurityLog log_;
+  std::mutex mutex_;
+  std::map<GuidPrefix, std::string> names_;  // participant names, for messages
+  std::set<GuidPrefix> refused_;             // refusals logged
+};
+
 Participant::Participant(const ParticipantOptions& options) : domain_id_(options.domain_id) {
   LoadQosProfiles(options.qos_file.empty() ? DefaultQosFile() : options.qos_file);
 
@@ -102,11 +181,25 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
         "DomainParticipantFactory::get_participant_qos_from_profile('" + options.profile +
             "') (is the profile in the QoS file?)");
   if (!options.name.empty()) qos.name(options.name);
-  participant_ =
-      CheckCreated(factory->create_participant(options.domain_id, qos),
-                   "DomainParticipantFactory::create_participant(domain " +
-                       std::to_string(options.domain_id) + ", profile '" + options.profile + "')",
-                   "domain ids are 0..232; Fast DDS' log says which transport failed");
+  const bool secure = options.security.enabled();
+  if (secure) {
+    AddSecurityProperties(options.security, qos);
+    peers_ = std::make_unique<PeerRegistry>();
+    listener_ = std::make_unique<SecurityListener>(peers_.get(), options.security_log);
+  }
+  const std::string call = "DomainParticipantFactory::create_participant(domain " +
+                           std::to_string(options.domain_id) + ", profile '" + options.profile +
+                           "'" + (secure ? ", DDS Security" : "") + ")";
+  participant_ = CheckCreated(
+      secure ? factory->create_participant(options.domain_id, qos, listener_.get(),
+                                           dds::StatusMask::none())
+             : factory->create_participant(options.domain_id, qos),
+      call,
+      secure ? "DDS Security refused this participant's own files: a certificate not signed by "
+               "identity_ca, expired or revoked, a private key of another certificate, or a "
+               "governance or permissions document not signed by permissions_ca (or one that "
+               "does not allow this domain); Fast DDS' log says which"
+             : "domain ids are 0..232; Fast DDS' log says which transport failed");
   // Every parasim participant knows the reply filter, so that its writers filter replies on
   // their side (transport/reply_filter.h).
   Check(

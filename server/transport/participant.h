@@ -14,6 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "common/security_files.h"
+#include "transport/security.h"
+
 namespace eprosima::fastdds::dds {
 class ContentFilteredTopic;
 class DataReader;
@@ -41,6 +44,12 @@ struct ParticipantOptions {
   std::string qos_file;
   /// Participant name announced in discovery; empty keeps the profile's name.
   std::string name;
+  /// DDS Security (transport/security.h, docs/security.md): all empty (the default) keeps the
+  /// participant exactly as the profile makes it; otherwise the builtin plugins are loaded with
+  /// these files and the participant joins only domains whose governance they satisfy.
+  SecurityFiles security;
+  /// With security on: told of every peer authenticated or refused (Fast DDS' threads).
+  SecurityLog security_log;
 };
 
 class Participant {
@@ -100,6 +109,8 @@ class Participant {
 
   dds::DomainParticipant* get() const { return participant_; }
   int domain_id() const { return domain_id_; }
+  /// The peers DDS Security authenticated; null with security off.
+  const PeerRegistry* peers() const { return peers_.get(); }
 
  private:
   enum class Kind { kTopic, kFilteredTopic, kPublisher, kSubscriber, kWriter, kReader };
@@ -115,7 +126,12 @@ class Participant {
                                   const std::string& topic_name, const std::string& profile,
                                   const std::function<void(dds::DataReaderQos&)>& adjust);
 
+  class SecurityListener;
+
   int domain_id_ = 0;
+  // With security on: filled by the listener, which outlives the participant.
+  std::unique_ptr<PeerRegistry> peers_;
+  std::unique_ptr<SecurityListener> listener_;
   dds::DomainParticipant* participant_ = nullptr;
   std::vector<Entity> entities_;  // creation order
 };

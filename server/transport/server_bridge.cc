@@ -300,6 +300,8 @@ ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make
   p.profile = options.loopback_only ? kLoopbackParticipantProfile : kParticipantProfile;
   p.qos_file = options.qos_file;
   p.name = "parasim-server " + options.server_id;
+  p.security = options.security;
+  p.security_log = options.security_log;
   m.participant = std::make_unique<Participant>(p);
   m.topics = AddParasimTopics(*m.participant);
   const std::string partition = ServerPartition(options.server_id);

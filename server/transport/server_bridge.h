@@ -14,7 +14,9 @@
 #include <memory>
 #include <string>
 
+#include "common/security_files.h"
 #include "session/session_manager.h"
+#include "transport/security.h"
 
 namespace parasim::transport {
 
@@ -24,6 +26,9 @@ struct ServerBridgeOptions {
   bool loopback_only = false;  ///< the loopback participant profile (tests, one host)
   std::string qos_file;        ///< empty: the default QoS file
   std::string version;
+  /// DDS Security (docs/security.md); all empty: off.
+  SecurityFiles security;
+  SecurityLog security_log;  ///< peers authenticated and refused
 };
 
 class ServerBridge : public session::ManagerSink {

@@ -10,6 +10,6 @@ parasim_add_test(stall_watch_test SOURCES stall_watch_test.cc LIBS parasim_commo
 parasim_add_test(ard_sm2_reference_test SOURCES ard_sm2_reference_test.cc LIBS parasim_app_lib parasim_mission)
 parasim_add_test(server_config_test
   SOURCES server_config_test.cc ${PROJECT_SOURCE_DIR}/server/app/server_config.cc
-  LIBS parasim_session yaml-cpp)
+  LIBS parasim_session parasim_security_files yaml-cpp)
 parasim_add_test(background_csv_writer_test SOURCES background_csv_writer_test.cc LIBS parasim_app_lib)
 parasim_add_test(campaign_command_test SOURCES campaign_command_test.cc LIBS parasim_app_lib parasim_campaign)

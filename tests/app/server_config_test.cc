@@ -193,3 +193,65 @@ TEST(ServerConfigTest, TextLoadsLikeTheFileItCameFrom) {
 
 }  // namespace
 }  // namespace parasim::app
+
+namespace parasim::app {
+namespace {
+
+// The security map: off when empty (the shipped file); paths relative to the file; each file must
+// exist and be a regular file, and errors name the key and the file.
+TEST(ServerConfigTest, TheSecurityMapNamesSixFilesOrNone) {
+  ServerConfig shipped;
+  LoadServerConfig(kSource + "/config/server.yaml", &shipped);
+  EXPECT_FALSE(shipped.security.enabled());
+
+  const std::string dir =
+      fs::path(::testing::TempDir() + "/server_config_security").lexically_normal().string();
+  fs::remove_all(dir);
+  fs::create_directories(dir + "/ids");
+  for (const char* f : {"ca.pem", "cert.pem", "key.pem", "pca.pem", "gov.p7s", "perm.p7s"}) {
+    std::ofstream(dir + "/ids/" + f) << "x";
+  }
+  const std::string six =
+      "security:\n"
+      "  identity_ca: ids/ca.pem\n"
+      "  certificate: ids/cert.pem\n"
+      "  private_key: ids/key.pem\n"
+      "  permissions_ca: ids/pca.pem\n"
+      "  governance: ids/gov.p7s\n"
+      "  permissions: ids/perm.p7s\n";
+  std::ofstream(dir + "/server.yaml") << six;
+  ServerConfig config;
+  LoadServerConfig(dir + "/server.yaml", &config);
+  EXPECT_TRUE(config.security.enabled());
+  EXPECT_EQ(fs::path(config.security.certificate), fs::path(dir + "/ids/cert.pem"));
+  EXPECT_EQ(fs::path(config.security.permissions), fs::path(dir + "/ids/perm.p7s"));
+  EXPECT_EQ(config.security.identity_crl, "");
+
+  std::ofstream(dir + "/crl.yaml") << six << "  identity_crl: ids/nope.pem\n";
+  EXPECT_EQ(ErrorOfPath(dir + "/crl.yaml"),
+            dir + "/crl.yaml: security.identity_crl: '" + dir +
+                "/ids/nope.pem' does not exist (scripts/make-security-demo.sh makes a demo set; "
+                "docs/security.md)");
+  std::ofstream(dir + "/partial.yaml") << "security:\n  certificate: ids/cert.pem\n";
+  const std::string partial = ErrorOfPath(dir + "/partial.yaml");
+  EXPECT_NE(partial.find("security.identity_ca: missing"), std::string::npos) << partial;
+  std::string folder_yaml = six;
+  folder_yaml.replace(folder_yaml.find("ids/cert.pem"), 12, "ids");
+  std::ofstream(dir + "/folder.yaml") << folder_yaml;
+  const std::string folder = ErrorOfPath(dir + "/folder.yaml");
+  EXPECT_NE(folder.find("security.certificate: '" + dir + "/ids' is a folder"), std::string::npos)
+      << folder;
+  EXPECT_NE(ErrorOf("security: {password: x}\n")
+                .find("security.password: unknown key; allowed: "
+                      "identity_ca, certificate, private_key, "
+                      "permissions_ca, governance, permissions, "
+                      "identity_crl"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("security: on\n").find("security: expected a map of files"), std::string::npos);
+  EXPECT_NE(ErrorOf("security: {certificate: ''}\n").find("security.certificate: an empty path"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf("security: {}\n"), "");
+}
+
+}  // namespace
+}  // namespace parasim::app

@@ -4,3 +4,4 @@ parasim_add_test(identifier_test SOURCES identifier_test.cc LIBS parasim_identif
 parasim_add_test(key_expr_test SOURCES key_expr_test.cc LIBS parasim_key_expr)
 parasim_add_test(number_format_test SOURCES number_format_test.cc LIBS parasim_number_format)
 parasim_add_test(fingerprint_test SOURCES fingerprint_test.cc LIBS parasim_common)
+parasim_add_test(security_files_test SOURCES security_files_test.cc LIBS parasim_security_files)

@@ -32,7 +32,7 @@ parasim_add_fuzzer(table_io_fuzzer RUNS 50000
   SOURCES table_io_fuzzer.cc LIBS parasim_mission)
 parasim_add_fuzzer(server_config_fuzzer RUNS 20000
   SOURCES server_config_fuzzer.cc ${PROJECT_SOURCE_DIR}/server/app/server_config.cc
-  LIBS parasim_session yaml-cpp)
+  LIBS parasim_session parasim_security_files yaml-cpp)
 # The IDL conversion compiled in, not parasim_server_transport: the command service and the
 # participant code, which the harness does not use, stay out of the build.
 parasim_add_fuzzer(command_fuzzer RUNS 1000

@@ -15,3 +15,10 @@ target_compile_definitions(server_resources_test PRIVATE
   PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
   PARASIM_FLOOD_EXE="$<TARGET_FILE:command_flood>")
 add_dependencies(server_resources_test parasim-server command_flood)
+
+# DDS Security: the demo setup of scripts/make-security-demo.sh, made once per build directory by
+# the SecurityDemoSetup test (a fixture of the tests that use it).
+set(PARASIM_SECURITY_DEMO_DIR ${CMAKE_CURRENT_BINARY_DIR}/security-demo)
+add_test(NAME SecurityDemoSetup
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/make-security-demo.sh ${PARASIM_SECURITY_DEMO_DIR})
+set_tests_properties(SecurityDemoSetup PROPERTIES FIXTURES_SETUP security_demo TIMEOUT 60)

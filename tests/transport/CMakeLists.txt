@@ -13,3 +13,10 @@ target_compile_definitions(dds_loopback_test
   PRIVATE PARASIM_LOOPBACK_HELPER="$<TARGET_FILE:dds_loopback_helper>")
 add_dependencies(dds_loopback_test dds_loopback_helper)
 parasim_add_test(type_support_test SOURCES type_support_test.cc LIBS parasim_transport)
+
+# DDS Security: the properties, and subjects checked against the GUIDs Fast DDS derives from the
+# demo certificates (the SecurityDemoSetup fixture of tests/integration makes them).
+parasim_add_test(transport_security_test SOURCES security_test.cc LIBS parasim_transport
+                 PROPERTIES FIXTURES_REQUIRED security_demo)
+target_compile_definitions(transport_security_test PRIVATE
+  PARASIM_SECURITY_DEMO_DIR="${PROJECT_BINARY_DIR}/tests/integration/security-demo")

@@ -53,6 +53,7 @@
 #include <vector>
 
 #include "common/protocol.h"
+#include "common/security_files.h"
 #include "common/status.h"
 
 namespace parasim::client {
@@ -455,6 +456,13 @@ struct ClientOptions {
   std::string participant_name;
   /// The timeout of every call that is not given one (Call, the wrappers, Get, WaitForServer).
   std::chrono::milliseconds default_timeout{5000};
+  /// DDS Security (docs/security.md): this client's identity, the CAs and the signed documents
+  /// (SecurityFilesInDir(dir) reads a folder of scripts/make-security-demo.sh). All empty (the
+  /// default): off. The constructor throws std::invalid_argument if a file is missing, and
+  /// transport errors if DDS Security refuses the client's own files (an expired certificate).
+  /// A client whose permissions grant no command writer (the monitor role) still subscribes;
+  /// its Call, CallAsync and WaitForServer return PERMISSION_DENIED.
+  SecurityFiles security;
 };
 
 /// A server that Get asked and that did not answer in time, or answered with an error.
