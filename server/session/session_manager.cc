@@ -67,8 +67,10 @@ struct SessionManager::Pending {
 };
 
 struct SessionManager::Entry {
-  explicit Entry(std::string session_id) : id(std::move(session_id)) {}
+  Entry(std::string session_id, std::string creator)
+      : id(std::move(session_id)), owner(std::move(creator)) {}
   const std::string id;
+  const std::string owner;  // CommandRequest::principal of the CREATE
 
   // Lock 1: the session and everything a worker touches while serving it.
   std::mutex mutex;
@@ -380,7 +382,7 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
                                                      " sessions; DELETE one first"),
           id);
     }
-    entry = std::make_shared<Entry>(id);
+    entry = std::make_shared<Entry>(id, r.principal);
     entry->sink = std::make_unique<EntrySink>(this, entry.get());
     sessions_[id] = entry;
     CommandRequest create = r;
@@ -396,6 +398,14 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
     return refuse(
         NotFoundError("no session '" + r.session_id + "' on this server (LIST shows them)"),
         r.session_id);
+  }
+  if (r.own_sessions_only && r.kind != CommandKind::kGet &&
+      (r.principal.empty() || r.principal != entry->owner)) {
+    return refuse(Status(StatusCode::kPermissionDenied,
+                         "session '" + r.session_id +
+                             "' was created by another identity; a client in this role may "
+                             "command only the sessions it created (docs/security.md)"),
+                  r.session_id);
   }
   std::lock_guard<std::mutex> lock(entry->inbox_mutex);
   // PAUSE, RESET and DELETE get a few places beyond the limit: an operator can always stop a

@@ -44,6 +44,13 @@ struct CommandRequest {
   CommandKind kind = CommandKind::kList;
   std::string session_id;
   std::string client_id;  ///< who asked (rate limit per client); empty: not limited
+  /// Who is answerable for the command: with DDS Security, the authenticated identity of the
+  /// sender (transport/security.h); empty without. A session keeps the principal of its CREATE.
+  std::string principal;
+  /// The sender may command only the sessions its principal created (the hil role,
+  /// docs/security.md): a command for another session is refused PERMISSION_DENIED. LIST and GET,
+  /// which change nothing, are not refused.
+  bool own_sessions_only = false;
   // CREATE
   std::string mission_name;
   std::string mission_yaml;

@@ -148,7 +148,7 @@ struct ServerBridge::Impl {
 
   // Validates and queues: the command runs on its session's worker, and the reply is written
   // when it completes, so that no command holds this thread.
-  void Handle(const idl::Command& command) {
+  void Handle(const idl::Command& command, const dds::SampleInfo& info) {
     // First: a command addressed to another server (one whose writer reaches several servers'
     // partitions) is that server's to answer, even when it is malformed; every server on the
     // domain answering it with an error would bury the one reply that counts.
@@ -169,6 +169,16 @@ struct ServerBridge::Impl {
     }
     session::CommandRequest queued = *request;
     queued.client_id = command.client_id().to_string();
+    if (const PeerRegistry* peers = participant->peers()) {
+      if (Status s = Authorize(*peers, info, &queued); !s.ok()) {
+        reply->code(ToIdlCode(s.code()));
+        reply->message(s.message());
+        reply->wall_time_ns(WallNowNs());
+        WriteReply(*reply);
+        ++commands_served;
+        return;
+      }
+    }
     const session::CommandKind kind = queued.kind;
     manager->Submit(queued, [this, reply, kind](session::CommandResult result) {
       FillIdlReply(options.server_id, result, WallNowNs(), reply.get());
@@ -180,6 +190,27 @@ struct ServerBridge::Impl {
       WriteReply(*reply);
       ++commands_served;
     });
+  }
+
+  // With DDS Security: the sender's identity and what its role may do (docs/security.md, Roles).
+  // A writer's GUID prefix is its participant's, whose subject bits DDS Security authenticated.
+  static Status Authorize(const PeerRegistry& peers, const dds::SampleInfo& info,
+                          session::CommandRequest* request) {
+    const eprosima::fastrtps::rtps::GUID_t writer =
+        eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle);
+    GuidPrefix prefix;
+    std::copy(std::begin(writer.guidPrefix.value), std::end(writer.guidPrefix.value),
+              prefix.begin());
+    const PeerIdentity peer = peers.Find(prefix);
+    request->principal = peer.subject_key;
+    if (peer.role == "monitor") {
+      return Status(StatusCode::kPermissionDenied,
+                    "the monitor role may not command (its certificate subject '" + peer.subject +
+                        "'); use an operator or hil identity");
+    }
+    // hil, and an identity whose subject the server could not verify: its own sessions only.
+    request->own_sessions_only = peer.role == "hil" || !peer.verified;
+    return OkStatus();
   }
 
   void PublishHealth() {
@@ -274,7 +305,7 @@ struct ServerBridge::Impl {
       if (!info.valid_data || command.server_id().size() == 0) continue;
       // One bad command never stops the server: every failure becomes an error reply.
       try {
-        Handle(command);
+        Handle(command, info);
       } catch (const std::exception& e) {
         idl::Reply reply;
         reply.request_id(command.request_id());

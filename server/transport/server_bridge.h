@@ -26,7 +26,9 @@ struct ServerBridgeOptions {
   bool loopback_only = false;  ///< the loopback participant profile (tests, one host)
   std::string qos_file;        ///< empty: the default QoS file
   std::string version;
-  /// DDS Security (docs/security.md); all empty: off.
+  /// DDS Security (docs/security.md); all empty: off. With it on, each command's sender is known
+  /// by its authenticated identity: a client in the hil role commands only the sessions its
+  /// identity created, one in the monitor role none (PERMISSION_DENIED).
   SecurityFiles security;
   SecurityLog security_log;  ///< peers authenticated and refused
 };

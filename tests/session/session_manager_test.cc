@@ -162,6 +162,50 @@ TEST(SessionManagerTest, CreateListGetDeleteWithCanonicalCodes) {
   EXPECT_EQ(manager.session_count(), 2u);
 }
 
+// The hil role's rule (docs/security.md): a sender with own_sessions_only commands only the
+// sessions its principal created; LIST and GET are not refused; without the flag (an operator,
+// or security off) every session may be commanded.
+TEST(SessionManagerTest, OwnSessionsOnlyCommandsOnlySessionsOfTheSamePrincipal) {
+  CountingSink sink;
+  SessionManager manager(Options(), &sink);
+  auto as = [](CommandRequest r, const std::string& principal, bool own_only) {
+    r.principal = principal;
+    r.own_sessions_only = own_only;
+    return r;
+  };
+  ASSERT_TRUE(manager.Execute(as(Create("op"), "operator-key", false)).status.ok());
+  ASSERT_TRUE(manager.Execute(as(Create("hil"), "hil-key", true)).status.ok());
+  // The hil on the operator's session: refused before it is queued; the session is untouched.
+  for (CommandKind kind : {CommandKind::kStart, CommandKind::kStep, CommandKind::kSet,
+                           CommandKind::kReset, CommandKind::kDelete}) {
+    const CommandResult r = manager.Execute(as(Simple(kind, "op"), "hil-key", true));
+    EXPECT_EQ(r.status.code(), StatusCode::kPermissionDenied) << IdlName(kind);
+    EXPECT_NE(r.status.message().find("created by another identity"), std::string::npos);
+    EXPECT_EQ(r.session_id, "op");
+  }
+  const CommandResult got = manager.Execute(as(Simple(CommandKind::kGet, "op"), "hil-key", true));
+  ASSERT_TRUE(got.status.ok());
+  ASSERT_EQ(got.sessions.size(), 1u);
+  EXPECT_EQ(got.sessions[0].status, SessionStatus::kCreated);
+  EXPECT_EQ(manager.Execute(as(Simple(CommandKind::kList, ""), "hil-key", true)).sessions.size(),
+            2u);
+  // Another principal with the same restriction may not command the hil's session either, and
+  // an empty principal matches nothing (not even a session created without one).
+  EXPECT_EQ(manager.Execute(as(Simple(CommandKind::kStart, "hil"), "hil2-key", true)).status.code(),
+            StatusCode::kPermissionDenied);
+  ASSERT_TRUE(manager.Execute(Create("anon")).status.ok());
+  EXPECT_EQ(manager.Execute(as(Simple(CommandKind::kStart, "anon"), "", true)).status.code(),
+            StatusCode::kPermissionDenied);
+  // Its own session: everything; a session that does not exist is NOT_FOUND, as for anyone.
+  EXPECT_TRUE(manager.Execute(as(Simple(CommandKind::kStart, "hil"), "hil-key", true)).status.ok());
+  EXPECT_EQ(manager.Execute(as(Simple(CommandKind::kStart, "zz"), "hil-key", true)).status.code(),
+            StatusCode::kNotFound);
+  // Without the restriction the hil's session is anybody's to command.
+  EXPECT_TRUE(
+      manager.Execute(as(Simple(CommandKind::kDelete, "hil"), "operator-key", false)).status.ok());
+  EXPECT_TRUE(manager.Execute(Simple(CommandKind::kStart, "op")).status.ok());
+}
+
 // The ARD mission's text with its capsule table path replaced by `table`.
 std::string ArdWithCapsuleTable(const std::string& table) {
   std::string text = ReadFile(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml");
