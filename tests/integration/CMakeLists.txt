@@ -17,8 +17,19 @@ target_compile_definitions(server_resources_test PRIVATE
 add_dependencies(server_resources_test parasim-server command_flood)
 
 # DDS Security: the demo setup of scripts/make-security-demo.sh, made once per build directory by
-# the SecurityDemoSetup test (a fixture of the tests that use it).
+# the SecurityDemoSetup test (a fixture of the others), and a secured server with clients of each
+# identity.
 set(PARASIM_SECURITY_DEMO_DIR ${CMAKE_CURRENT_BINARY_DIR}/security-demo)
 add_test(NAME SecurityDemoSetup
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/make-security-demo.sh ${PARASIM_SECURITY_DEMO_DIR})
 set_tests_properties(SecurityDemoSetup PROPERTIES FIXTURES_SETUP security_demo TIMEOUT 60)
+add_executable(security_integration_test security_test.cc)
+target_link_libraries(security_integration_test PRIVATE parasim_client GTest::gtest_main parasim_warnings)
+target_include_directories(security_integration_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(security_integration_test PRIVATE
+  PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
+  PARASIM_SECURITY_DEMO_DIR="${PARASIM_SECURITY_DEMO_DIR}")
+add_dependencies(security_integration_test parasim-server)
+gtest_discover_tests(security_integration_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED security_demo)
