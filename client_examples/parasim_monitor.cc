@@ -253,8 +253,35 @@ int main(int argc, char** argv) {
       for (const auto& s : got->servers) model.Server(s);
       for (const auto& s : got->sessions) model.Info(s);
       for (const auto& s : got->states) model.State(s);
+      bool read_only_found = false;
+      if (c.WaitForServer(std::chrono::milliseconds(0)).code() ==
+          parasim::StatusCode::kPermissionDenied) {
+        // A client that may not command (the monitor role under DDS Security, docs/security.md)
+        // gets no LIST or GET answers: the latest values of the transient-local info and state
+        // streams stand in for them, read until nothing new came for 300 ms.
+        client::PullStreams pull;
+        pull.info = client::PullOptions::Latest();
+        pull.state = client::PullOptions::Latest();
+        StatusOr<client::Subscription> latest = c.Subscribe(pattern, pull);
+        if (latest.ok()) {
+          const auto deadline = std::chrono::steady_clock::now() +
+                                std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
+          auto quiet_since = std::chrono::steady_clock::now();
+          uint64_t seen = 0;
+          while (std::chrono::steady_clock::now() < deadline &&
+                 std::chrono::steady_clock::now() - quiet_since < std::chrono::milliseconds(300)) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            const uint64_t now_seen = latest->infos().pushed() + latest->states().pushed();
+            if (now_seen != seen) quiet_since = std::chrono::steady_clock::now();
+            seen = now_seen;
+          }
+          for (const auto& s : latest->infos().LatestAll()) model.Info(s);
+          for (const auto& s : latest->states().LatestAll()) model.State(s);
+          read_only_found = seen > 0;
+        }
+      }
       std::fputs(model.Render(Title(pattern, domain), false).c_str(), stdout);
-      if (got->empty()) {
+      if (got->empty() && !read_only_found) {
         std::fprintf(stderr, "parasim-monitor: nothing matched '%s' within %.3g s\n",
                      pattern.c_str(), timeout_s);
         return tools::kExitNoServer;

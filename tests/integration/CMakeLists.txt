@@ -29,7 +29,8 @@ target_include_directories(security_integration_test PRIVATE ${PROJECT_SOURCE_DI
 target_compile_definitions(security_integration_test PRIVATE
   PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
+  PARASIM_MONITOR_EXE="$<TARGET_FILE:parasim-monitor>"
   PARASIM_SECURITY_DEMO_DIR="${PARASIM_SECURITY_DEMO_DIR}")
-add_dependencies(security_integration_test parasim-server)
+add_dependencies(security_integration_test parasim-server parasim-monitor)
 gtest_discover_tests(security_integration_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED security_demo)

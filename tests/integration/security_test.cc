@@ -13,6 +13,7 @@
 #include <sys/stat.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -35,6 +36,7 @@ using client::PullStreams;
 namespace fs = std::filesystem;
 
 const std::string kServerExe = PARASIM_SERVER_EXE;
+const std::string kMonitorExe = PARASIM_MONITOR_EXE;
 const std::string kScript = std::string(PARASIM_SOURCE_DIR) + "/scripts/make-security-demo.sh";
 // Made once per build by the SecurityDemoSetup test (the CTest fixture), else here.
 const std::string kDemoDir = PARASIM_SECURITY_DEMO_DIR;
@@ -237,6 +239,30 @@ TEST_F(SecurityTest, AMonitorReadsTheStreamsButAccessControlRefusesItsCommands) 
   EXPECT_EQ(last->seq, stepped.result_state->seq);
   EXPECT_GT(sub->stats().matched_writers, 0);
   EXPECT_TRUE(server_->WaitForLog("role 'monitor'", 1s)) << server_->Log();
+}
+
+// parasim-monitor --once of a monitor identity: LIST and GET are refused to it, so the sessions
+// come from the transient-local info and state streams instead.
+TEST_F(SecurityTest, AMonitorsSnapshotShowsTheSessionsFromTheStreams) {
+  auto op = Connect("operator", "op-snap");
+  Must(op->Create(Lockstep("snap1")));
+  Must(op->Start("snap1"));
+  const client::ReplyResult stepped = Must(op->Step("snap1", 7));
+  ASSERT_TRUE(stepped.result_state.has_value());
+  testing::Process monitor(
+      {kMonitorExe, "--loopback", "--domain", std::to_string(domain_), "--server", server_id_,
+       "--security-dir", kDemoDir + "/monitor", "--once", "--timeout", "5"},
+      ::testing::TempDir() + "/parasim_security_monitor_" + server_id_ + ".log");
+  ASSERT_EQ(monitor.Wait(20s), std::optional<int>(0)) << monitor.Log();
+  const std::string out = monitor.Log();
+  const size_t row = out.find("\nsnap1 ");
+  ASSERT_NE(row, std::string::npos) << out;
+  const std::string line = out.substr(row + 1, out.find('\n', row + 1) - row - 1);
+  EXPECT_NE(line.find("RUNNING"), std::string::npos) << line;
+  EXPECT_NE(line.find("LOCKSTEP"), std::string::npos) << line;
+  char sim_time[32];
+  std::snprintf(sim_time, sizeof sim_time, "%.3f", stepped.result_state->sim_time_s);
+  EXPECT_NE(line.find(sim_time), std::string::npos) << line;
 }
 
 TEST_F(SecurityTest, AParticipantWithoutSecuritySeesNothing) {
