@@ -193,6 +193,7 @@ int main(int argc, char** argv) {
   double rate_hz = 4;
   double timeout_s = 3;
   std::string qos_file;
+  std::string security_dir;
 
   CLI::App app{
       "parasim-monitor: a live view of the sessions of a parasim server (status, clock mode, "
@@ -214,6 +215,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--qos-file", qos_file, "Fast DDS XML profiles (default: $PARASIM_QOS_FILE)");
+  app.add_option("--security-dir", security_dir, tools::kSecurityDirHelp);
   app.add_flag("--verbose,-v", verbose, "Show Fast DDS' warnings on stderr");
   app.footer("Exit codes: 0 OK; 2 bad usage; 3 nothing found (--once) or DDS unavailable.");
   try {
@@ -236,6 +238,7 @@ int main(int argc, char** argv) {
     options.server_id = server;
     options.loopback_only = loopback;
     options.qos_file = qos_file;
+    options.security = tools::SecurityFilesForTool(security_dir);
     options.client_id = client::DefaultClientId("monitor");
     client::Client c(options);
     Model model;
@@ -250,8 +253,35 @@ int main(int argc, char** argv) {
       for (const auto& s : got->servers) model.Server(s);
       for (const auto& s : got->sessions) model.Info(s);
       for (const auto& s : got->states) model.State(s);
+      bool read_only_found = false;
+      if (c.WaitForServer(std::chrono::milliseconds(0)).code() ==
+          parasim::StatusCode::kPermissionDenied) {
+        // A client that may not command (the monitor role under DDS Security, docs/security.md)
+        // gets no LIST or GET answers: the latest values of the transient-local info and state
+        // streams stand in for them, read until nothing new came for 300 ms.
+        client::PullStreams pull;
+        pull.info = client::PullOptions::Latest();
+        pull.state = client::PullOptions::Latest();
+        StatusOr<client::Subscription> latest = c.Subscribe(pattern, pull);
+        if (latest.ok()) {
+          const auto deadline = std::chrono::steady_clock::now() +
+                                std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
+          auto quiet_since = std::chrono::steady_clock::now();
+          uint64_t seen = 0;
+          while (std::chrono::steady_clock::now() < deadline &&
+                 std::chrono::steady_clock::now() - quiet_since < std::chrono::milliseconds(300)) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            const uint64_t now_seen = latest->infos().pushed() + latest->states().pushed();
+            if (now_seen != seen) quiet_since = std::chrono::steady_clock::now();
+            seen = now_seen;
+          }
+          for (const auto& s : latest->infos().LatestAll()) model.Info(s);
+          for (const auto& s : latest->states().LatestAll()) model.State(s);
+          read_only_found = seen > 0;
+        }
+      }
       std::fputs(model.Render(Title(pattern, domain), false).c_str(), stdout);
-      if (got->empty()) {
+      if (got->empty() && !read_only_found) {
         std::fprintf(stderr, "parasim-monitor: nothing matched '%s' within %.3g s\n",
                      pattern.c_str(), timeout_s);
         return tools::kExitNoServer;
