@@ -6,5 +6,5 @@ add_library(parasim_campaign
   random.cc
   statistics.cc
 )
-target_link_libraries(parasim_campaign PUBLIC parasim_common yaml-cpp
+target_link_libraries(parasim_campaign PUBLIC parasim_common parasim_physics yaml-cpp
                       PRIVATE parasim_text_file HDF5::HDF5 parasim_warnings)

@@ -3,13 +3,15 @@
 // on how many runs go at once or in which order they finish.
 //
 // The generator is xoshiro256** (Blackman and Vigna, "Scrambled linear pseudorandom number
-// generators", ACM TOMS 2021), seeded through SplitMix64 as its authors advise; normal deviates
-// by the Box-Muller transform. All three are written here, not taken from <random>, whose
-// distributions differ between standard libraries: the same campaign file gives the same runs
+// generators", ACM TOMS 2021, physics/dryden.h's, the turbulence's), seeded through SplitMix64 as
+// its authors advise; normal deviates by the Box-Muller transform. None is taken from <random>,
+// whose distributions differ between standard libraries: the same campaign file gives the same runs
 // with any compiler (to the last bit where the C library's log, sqrt and cos agree).
 #pragma once
 
 #include <cstdint>
+
+#include "physics/dryden.h"
 
 namespace parasim::campaign {
 
@@ -31,33 +33,16 @@ inline std::uint64_t RunSeed(std::uint64_t master_seed, std::uint64_t index) {
 
 class RandomStream {
  public:
-  explicit RandomStream(std::uint64_t seed) {
-    std::uint64_t x = seed;
-    for (std::uint64_t& word : s_) word = SplitMix64(&x);
-  }
+  explicit RandomStream(std::uint64_t seed) : generator_(seed) {}
 
-  /// xoshiro256**.
-  std::uint64_t Next() {
-    const std::uint64_t result = Rotl(s_[1] * 5, 7) * 9;
-    const std::uint64_t t = s_[1] << 17;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = Rotl(s_[3], 45);
-    return result;
-  }
-
+  std::uint64_t Next() { return generator_.NextU64(); }
   /// Uniform in [0, 1), 53 random bits.
-  double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
-
+  double Uniform() { return generator_.NextUniform(); }
   /// Standard normal (Box-Muller; the second deviate of each pair is kept for the next call).
   double Normal();
 
  private:
-  static std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-  std::uint64_t s_[4];
+  physics::Xoshiro256StarStar generator_;  // the turbulence's generator, seeded by SplitMix64
   bool has_spare_ = false;
   double spare_ = 0;
 };
