@@ -220,7 +220,8 @@ int main(int argc, char** argv) {
         if (made.ok()) linearised = std::move(made).value();
       }
       if (linearised && static_cast<size_t>(linearised->size()) != names.size()) {
-        std::fprintf(stderr, "component names (%zu) do not match the state (%d): fix ComponentNames\n",
+        std::fprintf(stderr,
+                     "component names (%zu) do not match the state (%d): fix ComponentNames\n",
                      names.size(), linearised->size());
         std::exit(1);
       }

@@ -10,9 +10,9 @@
 #include <regex>
 
 #include "common/error.h"
+#include "common/text_file.h"
 #include "mission/mission_loader.h"
 #include "mission/mission_parameters.h"
-#include "common/text_file.h"
 #include "sim/simulation.h"
 
 namespace parasim::app {

@@ -1,7 +1,7 @@
-// Reading a user's input file (a mission, a table, a time history) whole, safely: only a regular file is read (a
-// folder, a FIFO, a device such as /dev/zero or a terminal behind /dev/stdin is refused before
-// any byte is read, so an endless source cannot hang or exhaust memory), and only up to a stated
-// size. Every refusal is a parasim::InputError naming the file and what is allowed.
+// Reading a user's input file (a mission, a table, a time history) whole, safely: only a regular
+// file is read (a folder, a FIFO, a device such as /dev/zero or a terminal behind /dev/stdin is
+// refused before any byte is read, so an endless source cannot hang or exhaust memory), and only up
+// to a stated size. Every refusal is a parasim::InputError naming the file and what is allowed.
 #pragma once
 
 #include <cstddef>

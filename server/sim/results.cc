@@ -11,8 +11,8 @@
 #include <sstream>
 
 #include "common/error.h"
-#include "common/text_file.h"
 #include "common/number_format.h"
+#include "common/text_file.h"
 
 namespace parasim::sim {
 

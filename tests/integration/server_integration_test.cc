@@ -1258,7 +1258,8 @@ TEST(ServerLifecycleTest, RecordingsSurviveRepeatedKillsWithinTheFlushPolicy) {
   // Every real-time session had streamed before it was killed: every loss was measured.
   EXPECT_EQ(kills_measured, 2 * kKills);
   std::printf("%d checkpoints restored and continued exactly as recorded\n", checkpoints_checked);
-  EXPECT_GE(checkpoints_checked, kKills) << "a fast session is past 4 s of simulated time before its first sample is seen";
+  EXPECT_GE(checkpoints_checked, kKills)
+      << "a fast session is past 4 s of simulated time before its first sample is seen";
   EXPECT_LT(std::chrono::steady_clock::now() - test_start, 60s);
 }
 
