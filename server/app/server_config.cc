@@ -8,7 +8,7 @@
 
 #include "common/error.h"
 #include "common/key_expr.h"
-#include "mission/text_file.h"
+#include "common/text_file.h"
 
 namespace parasim::app {
 
@@ -48,7 +48,7 @@ std::string Resolve(const std::string& file, const std::string& path) {
 void LoadServerConfig(const std::string& path, ServerConfig* c) {
   // Only a regular file of bounded size is read (a folder, a FIFO or /dev/zero is refused).
   LoadServerConfigFromString(
-      mission::ReadRegularTextFile(path, kMaxServerConfigBytes, "server configuration"), path, c);
+      ReadRegularTextFile(path, kMaxServerConfigBytes, "server configuration"), path, c);
 }
 
 void LoadServerConfigFromString(const std::string& text, const std::string& origin,
@@ -65,7 +65,8 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
   const char* allowed =
       "server_id, domain_id, network, data_dir, missions_dir, table_dirs, qos_file, "
       "default_stream_rate_hz, "
-      "scheduler_threads, bulk_threads, bulk_nice, log_level, limits";
+      "scheduler_threads, bulk_threads, bulk_nice, log_level, checkpoint_interval_s, limits, "
+      "security";
   for (const auto& kv : root) {
     const std::string key = Key(path, kv.first, "");
     const YAML::Node& v = kv.second;
@@ -101,6 +102,8 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
       c->bulk_nice = Scalar<int>(path, v, key, "an integer");
     } else if (key == "log_level") {
       c->log_level = Scalar<std::string>(path, v, key, "a string");
+    } else if (key == "checkpoint_interval_s") {
+      c->checkpoint_interval_s = Scalar<double>(path, v, key, "a number");
     } else if (key == "limits") {
       if (!v.IsMap()) Fail(path, v, key, "expected a map");
       for (const auto& l : v) {
@@ -128,6 +131,29 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
                "max_time_scale, max_mission_yaml_bytes, max_queue_depth, "
                "max_commands_per_s_per_client, max_run_samples");
         }
+      }
+    } else if (key == "security") {
+      if (!v.IsMap() && !v.IsNull()) {
+        Fail(path, v, key, "expected a map of files ({} for security off)");
+      }
+      c->security = SecurityFiles();
+      for (const auto& entry : v) {
+        const std::string k = Key(path, entry.first, key);
+        const std::string field = "security." + k;
+        std::string SecurityFiles::*member = nullptr;
+        for (const SecurityFileField& f : SecurityFileFields()) {
+          if (k == f.key) member = f.path;
+        }
+        if (member == nullptr) {
+          std::string keys;
+          for (const SecurityFileField& f : SecurityFileFields()) {
+            keys += keys.empty() ? f.key : std::string(", ") + f.key;
+          }
+          Fail(path, entry.first, field, "unknown key; allowed: " + keys);
+        }
+        const std::string file = Scalar<std::string>(path, entry.second, field, "a file path");
+        if (file.empty()) Fail(path, entry.second, field, "an empty path; allowed: a file");
+        c->security.*member = Resolve(path, file);
       }
     } else {
       Fail(path, kv.first, key, std::string("unknown key; allowed: ") + allowed);
@@ -166,8 +192,17 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
   if (c.max_run_samples < 0) {
     fail("limits.max_run_samples", "allowed: an integer >= 0 (0: no limit)");
   }
+  if (!(c.checkpoint_interval_s >= 0) || !std::isfinite(c.checkpoint_interval_s)) {
+    fail("checkpoint_interval_s", "allowed: a number of simulated seconds >= 0 (0: none)");
+  }
   if (!(c.min_time_scale > 0) || !(c.max_time_scale >= c.min_time_scale)) {
     fail("limits.min_time_scale", "allowed: 0 < min_time_scale <= max_time_scale");
+  }
+  if (Status s = CheckSecurityFiles(c.security, "security."); !s.ok()) {
+    // The message starts with the key: "security.certificate: '...' does not exist".
+    const std::string& m = s.message();
+    const size_t colon = m.find(": ");
+    fail(m.substr(0, colon), m.substr(colon + 2));
   }
 }
 
@@ -183,6 +218,7 @@ session::ManagerOptions ToManagerOptions(const ServerConfig& c) {
   o.limits.min_time_scale = c.min_time_scale;
   o.limits.max_time_scale = c.max_time_scale;
   o.limits.max_run_samples = c.max_run_samples;
+  o.limits.checkpoint_interval_s = c.checkpoint_interval_s;
   o.worker_threads = c.scheduler_threads;
   o.bulk_threads = c.bulk_threads;
   o.bulk_nice = c.bulk_nice;

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "common/security_files.h"
 #include "session/session_manager.h"
 
 namespace parasim::app {
@@ -32,6 +33,12 @@ struct ServerConfig {
   double max_commands_per_s_per_client = 20000;
   /// Output samples of one run at most (session::SessionLimits::max_run_samples); 0: no limit.
   long max_run_samples = 0;
+  /// Simulated seconds between checkpoints of every session, written next to its recording
+  /// (session::SessionLimits::checkpoint_interval_s, docs/checkpoints.md); 0: none.
+  double checkpoint_interval_s = 0;
+  /// DDS Security (docs/security.md): the server's identity, the CAs and the signed documents.
+  /// All empty: security off, the participant exactly as without it.
+  SecurityFiles security;
 };
 
 /// Largest server configuration file read (the shipped one is 2 KiB).

@@ -25,9 +25,10 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/fingerprint.h"
+#include "common/text_file.h"
 #include "mission/mission_parameters.h"
 #include "mission/table_io.h"
-#include "mission/text_file.h"
 #include "physics/sm2_state.h"
 
 namespace parasim::mission {
@@ -270,6 +271,8 @@ class Loader {
   template <typename LoadFn>
   auto LoadTable(const Field& f, const std::string& resolved, LoadFn load) const;
   MapView Map(const Field& f, std::vector<std::string> allowed) const;
+  /// The bytes of every table read so far, in order (Mission::fingerprint).
+  const Fingerprint& tables_fingerprint() const { return tables_fingerprint_; }
 
  private:
   Environment ParseEnvironment(const MapView& root) const;
@@ -305,6 +308,7 @@ class Loader {
   FileAccess access_;
   std::vector<fs::path> allowed_lexical_;    ///< absolute, lexically normal
   std::vector<fs::path> allowed_canonical_;  ///< the same with symbolic links resolved
+  mutable Fingerprint tables_fingerprint_;   ///< LoadTable adds every table it reads
 };
 
 /// A YAML map checked on construction: every key a distinct, allowed, plain name. Lookups of
@@ -565,7 +569,9 @@ std::string Loader::ResolvePath(const Field& f) const {
 template <typename LoadFn>
 auto Loader::LoadTable(const Field& f, const std::string& resolved, LoadFn load) const {
   try {
-    return load(resolved);
+    auto table = load(resolved);
+    tables_fingerprint_.AddPart(ReadRegularTextFile(resolved, kMaxTableFileBytes, "table"));
+    return table;
   } catch (const InputError& e) {
     // The table's own message (its file, line and column) first; then which field of the
     // mission named it, and where the path led when that is outside the mission's folder.
@@ -817,9 +823,10 @@ Vehicle Loader::ParseVehicle(const MapView& root) const {
 }
 
 Aerodynamics Loader::ParseAerodynamics(const MapView& vehicle) const {
-  const MapView m = vehicle.Map(
-      "aerodynamics", {"reference_diameter_m", "reference_cg_m", "reference_area_m2", "span_m",
-                       "chord_m", "rate_normalisation", "table", "table_2d", "coefficients"});
+  const MapView m =
+      vehicle.Map("aerodynamics",
+                  {"reference_diameter_m", "reference_cg_m", "reference_area_m2", "span_m",
+                   "chord_m", "rate_normalisation", "table", "table_2d", "coefficients", "scale"});
   Aerodynamics aero;
   aero.reference_diameter_m = m.Number("reference_diameter_m", Range::Positive());
   aero.reference_cg_B_m = m.Vector3("reference_cg_m");
@@ -854,6 +861,22 @@ Aerodynamics Loader::ParseAerodynamics(const MapView& vehicle) const {
     k.cmq = c.NumberOr("CMq", 0, Range::Any());
     k.clp = c.NumberOr("Clp", 0, Range::Any());
     aero.table = physics::AeroTable::Constant(k);
+  }
+  // Factors on the coefficients (1 if not given): what a dispersion campaign varies
+  // (docs/campaign.md) without editing the table's file.
+  if (const std::optional<MapView> s =
+          m.OptionalMap("scale", {"CX", "CZ", "CM", "CXq", "CZq", "CMq", "Clp"})) {
+    if (source == "table_2d")
+      m.Forbid("scale", "with `table_2d` (scale the 1-D `table` or `coefficients`)");
+    physics::LongitudinalCoefficients f;
+    f.cx = s->NumberOr("CX", 1, Range::NonNegative());
+    f.cz = s->NumberOr("CZ", 1, Range::NonNegative());
+    f.cm = s->NumberOr("CM", 1, Range::NonNegative());
+    f.cxq = s->NumberOr("CXq", 1, Range::NonNegative());
+    f.czq = s->NumberOr("CZq", 1, Range::NonNegative());
+    f.cmq = s->NumberOr("CMq", 1, Range::NonNegative());
+    f.clp = s->NumberOr("Clp", 1, Range::NonNegative());
+    aero.table = aero.table.Scaled(f);
   }
   return aero;
 }
@@ -1354,7 +1377,11 @@ Mission LoadMissionFromString(const std::string& yaml_text, const std::string& o
     throw syntax_error(e.mark, e.msg);
   }
   try {
-    return Loader(origin, base_dir, access).Load(root);
+    const Loader loader(origin, base_dir, access);
+    Mission mission = loader.Load(root);
+    mission.fingerprint =
+        Fingerprint().AddPart(yaml_text).AddPart(loader.tables_fingerprint().Text()).Text();
+    return mission;
   } catch (const YAML::Exception& e) {  // not expected: every read above is non-throwing
     throw InputError(FormatInputError(origin, e.mark.is_null() ? 0 : e.mark.line + 1, "",
                                       std::string("unexpected YAML error: ") + e.what()));

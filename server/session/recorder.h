@@ -3,6 +3,8 @@
 //   <data_dir>/<session_id>/<run>/state.csv    every sample, the columns of `parasim run --out`
 //   <data_dir>/<session_id>/<run>/events.csv   seq,sim_time_s,wall_time_ns,name,kind,...
 //   <data_dir>/<session_id>/<run>/session.yaml mission name, model, clock mode, settings
+//   <data_dir>/<session_id>/<run>/checkpoint.txt the latest checkpoint of the simulation, if the
+//                                                server takes them (WriteCheckpoint)
 // where <run> is "<UTC start, yyyymmddTHHMMSSZ>-run-<n>" (n: the run number, Session::run_number),
 // with "-2", "-3", ... appended if that folder exists already. The folders are also the server's
 // memory of the run numbers it has used (HighestRecordedRun).
@@ -16,9 +18,11 @@
 // - Whole lines: state.csv's rows are formatted by sim::CsvWriter (the writer of `parasim run
 //   --out`) into its buffer and written out only as whole rows (kFlushInterval_ms of wall time
 //   since the last flush, kFlushRows rows, a full buffer, every event, Close; the manager also
-//   flushes after every command). After a SIGKILL the file ends at a row boundary, except when
-//   the kernel itself writes short (disk full, a file size limit); readers drop a last line
-//   without its newline with a warning. Close() flushes and fsyncs.
+//   flushes after every command); events are written out as they come, before they are
+//   streamed. What is written out survives a SIGKILL of the server; Close() also fsyncs. A kill
+//   during a write (the kernel stops copying between pages) or a short write by the kernel (disk
+//   full, a file size limit) can end a file inside a row: readers (sim::ReadTimeHistoryCsv,
+//   ReadEventsCsv) drop a last line without its newline with a warning.
 // - Every write is checked: the first failure is returned (and the recording should be closed);
 //   a file whose write failed is cut back, at Close(), to the end of its last whole row.
 #pragma once
@@ -29,6 +33,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "session/session.h"
 #include "sim/results.h"
@@ -43,6 +48,36 @@ std::optional<uint32_t> RunOfFolderName(const std::string& name);
 /// data_dir does not exist). Symbolic links are not followed; folders that cannot be read are
 /// skipped with a warning. A server starts its run numbers above it.
 uint32_t HighestRecordedRun(const std::string& data_dir);
+
+/// The header line of events.csv (without its newline): written by Recorder, read by
+/// ReadEventsCsv.
+inline constexpr const char* kEventsCsvHeader =
+    "seq,sim_time_s,wall_time_ns,name,kind,parachute,altitude_m,airspeed_m_s,load_factor_g,"
+    "riser_force_N,message";
+
+/// One row of a recording's events.csv, as Recorder::WriteEvent wrote it.
+struct RecordedEvent {
+  uint64_t seq = 0;
+  double sim_time_s = 0;  ///< to the microsecond: the file has 6 decimals
+  int64_t wall_time_ns = 0;
+  std::string name;
+  std::string kind;       ///< "timeline", "parachute_deployed", ... (docs/recording.md)
+  std::string parachute;  ///< empty if none
+  double altitude_m = 0, airspeed_m_s = 0, load_factor_g = 0, riser_force_N = 0;  ///< 9 digits
+  std::string message;
+};
+
+struct RecordedEvents {
+  std::vector<RecordedEvent> events;
+  /// What was skipped and why (a torn last line), for the reader to show.
+  std::vector<std::string> warnings;
+};
+
+/// Reads a recording's events.csv. Throws parasim::InputError naming the file, the line and the
+/// column for anything that is not such a file. A last line without its end of line is a row cut
+/// short (a server killed while writing it, docs/recording.md): dropped, with a warning in
+/// `warnings`, as sim::ReadTimeHistoryCsv does for state.csv.
+RecordedEvents ReadEventsCsv(const std::string& path);
 
 class Recorder {
  public:
@@ -66,6 +101,13 @@ class Recorder {
   Status WriteSample(const sim::Sample& sample);
   /// Appends one event and flushes both files.
   Status WriteEvent(const SessionEvent& event, int64_t wall_time_ns);
+  /// Replaces the run folder's checkpoint.txt with `blob` (sim/checkpoint.h), atomically: written
+  /// to .checkpoint.txt.tmp, fsynced, renamed over it, the folder fsynced; a kill at any moment
+  /// leaves the previous checkpoint or this one, whole. The recording's rows up to the
+  /// checkpoint's sample are flushed first, so that the recording never ends before its
+  /// checkpoint. INTERNAL with the file and the reason if a step fails (the recording itself
+  /// goes on). Nothing without an open recording.
+  Status WriteCheckpoint(const std::string& blob);
   Status Flush();
   /// Flushes, fsyncs and closes; the first failure among those, if any.
   Status Finish();

@@ -67,8 +67,10 @@ struct SessionManager::Pending {
 };
 
 struct SessionManager::Entry {
-  explicit Entry(std::string session_id) : id(std::move(session_id)) {}
+  Entry(std::string session_id, std::string creator)
+      : id(std::move(session_id)), owner(std::move(creator)) {}
   const std::string id;
+  const std::string owner;  // CommandRequest::principal of the CREATE
 
   // Lock 1: the session and everything a worker touches while serving it.
   std::mutex mutex;
@@ -143,6 +145,21 @@ class SessionManager::EntrySink : public SessionSink {
     Recording(session);
     Recorded(entry_->recorder.WriteSample(sample), session);
     if (!failure_.empty()) ReportRecordingFailure();
+  }
+  // A checkpoint that cannot be written is reported (checkpoint_failed, kind fault) and logged;
+  // the session and its recording go on, and the next checkpoint tries again.
+  void OnCheckpoint(const Session& session, const std::string& blob, int64_t) override {
+    Recording(session);
+    if (Status s = entry_->recorder.WriteCheckpoint(blob); !s.ok()) {
+      const std::string message = "session '" + session.id() + "' run " +
+                                  std::to_string(session.run_number()) +
+                                  ": checkpoint not written (the session goes on): " + s.message();
+      spdlog::warn("{}", message);
+      if (entry_->session) {
+        entry_->session->Report("checkpoint_failed", EventKind::kSessionFault, message,
+                                manager_->SteadyNow());
+      }
+    }
   }
   /// A command has run: its rows are flushed (a lockstep or paused session may write nothing more
   /// for a long time, and a row must not wait in a buffer for that).
@@ -365,7 +382,7 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
                                                      " sessions; DELETE one first"),
           id);
     }
-    entry = std::make_shared<Entry>(id);
+    entry = std::make_shared<Entry>(id, r.principal);
     entry->sink = std::make_unique<EntrySink>(this, entry.get());
     sessions_[id] = entry;
     CommandRequest create = r;
@@ -381,6 +398,14 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
     return refuse(
         NotFoundError("no session '" + r.session_id + "' on this server (LIST shows them)"),
         r.session_id);
+  }
+  if (r.own_sessions_only && r.kind != CommandKind::kGet &&
+      (r.principal.empty() || r.principal != entry->owner)) {
+    return refuse(Status(StatusCode::kPermissionDenied,
+                         "session '" + r.session_id +
+                             "' was created by another identity; a client in this role may "
+                             "command only the sessions it created (docs/security.md)"),
+                  r.session_id);
   }
   std::lock_guard<std::mutex> lock(entry->inbox_mutex);
   // PAUSE, RESET and DELETE get a few places beyond the limit: an operator can always stop a

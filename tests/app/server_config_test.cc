@@ -4,6 +4,8 @@
 #include "app/server_config.h"
 
 #include <gtest/gtest.h>
+
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
@@ -22,7 +24,13 @@ const std::string kSource = PARASIM_SOURCE_DIR;
 
 // The InputError message of loading `yaml` as a configuration file ("" if it loads).
 std::string ErrorOf(const std::string& yaml) {
-  const std::string path = ::testing::TempDir() + "/server_config_test.yaml";
+  // A file of this test's own (ctest runs the tests of this suite in parallel processes), named
+  // server_config_test.yaml as the messages expect.
+  const fs::path folder = fs::path(::testing::TempDir()) /
+                          ("server_config_test_" + std::to_string(::getpid()) + "_" +
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::create_directories(folder);
+  const std::string path = (folder / "server_config_test.yaml").string();
   std::ofstream(path) << yaml;
   ServerConfig config;
   try {
@@ -103,6 +111,24 @@ TEST(ServerConfigTest, MaxRunSamplesReachesTheSessionsLimitsAndIsNotNegative) {
       << fraction;
 }
 
+TEST(ServerConfigTest, CheckpointIntervalReachesTheSessionsLimitsAndIsNotNegative) {
+  ServerConfig shipped;
+  LoadServerConfig(kSource + "/config/server.yaml", &shipped);
+  EXPECT_EQ(shipped.checkpoint_interval_s, ServerConfig{}.checkpoint_interval_s);
+  EXPECT_EQ(ToManagerOptions(shipped).limits.checkpoint_interval_s, 0) << "0: none";
+  const std::string path = ::testing::TempDir() + "/server_config_checkpoints.yaml";
+  std::ofstream(path) << "checkpoint_interval_s: 12.5\n";
+  ServerConfig config;
+  LoadServerConfig(path, &config);
+  EXPECT_EQ(ToManagerOptions(config).limits.checkpoint_interval_s, 12.5);
+  for (const char* bad : {"checkpoint_interval_s: -1\n", "checkpoint_interval_s: .inf\n"}) {
+    const std::string error = ErrorOf(bad);
+    EXPECT_NE(error.find("checkpoint_interval_s: allowed: a number of simulated seconds >= 0"),
+              std::string::npos)
+        << error;
+  }
+}
+
 TEST(ServerConfigTest, TableDirsMustBeAListOfFolders) {
   const std::string scalar = ErrorOf("table_dirs: aero\n");
   EXPECT_NE(scalar.find("table_dirs: expected a list of folders"), std::string::npos) << scalar;
@@ -163,6 +189,68 @@ TEST(ServerConfigTest, TextLoadsLikeTheFileItCameFrom) {
   EXPECT_EQ(from_text.missions_dir, "/srv/parasim/m");
   ASSERT_EQ(from_text.table_dirs.size(), 1u);
   EXPECT_EQ(from_text.table_dirs[0], "/srv/parasim/t");
+}
+
+}  // namespace
+}  // namespace parasim::app
+
+namespace parasim::app {
+namespace {
+
+// The security map: off when empty (the shipped file); paths relative to the file; each file must
+// exist and be a regular file, and errors name the key and the file.
+TEST(ServerConfigTest, TheSecurityMapNamesSixFilesOrNone) {
+  ServerConfig shipped;
+  LoadServerConfig(kSource + "/config/server.yaml", &shipped);
+  EXPECT_FALSE(shipped.security.enabled());
+
+  const std::string dir =
+      fs::path(::testing::TempDir() + "/server_config_security").lexically_normal().string();
+  fs::remove_all(dir);
+  fs::create_directories(dir + "/ids");
+  for (const char* f : {"ca.pem", "cert.pem", "key.pem", "pca.pem", "gov.p7s", "perm.p7s"}) {
+    std::ofstream(dir + "/ids/" + f) << "x";
+  }
+  const std::string six =
+      "security:\n"
+      "  identity_ca: ids/ca.pem\n"
+      "  certificate: ids/cert.pem\n"
+      "  private_key: ids/key.pem\n"
+      "  permissions_ca: ids/pca.pem\n"
+      "  governance: ids/gov.p7s\n"
+      "  permissions: ids/perm.p7s\n";
+  std::ofstream(dir + "/server.yaml") << six;
+  ServerConfig config;
+  LoadServerConfig(dir + "/server.yaml", &config);
+  EXPECT_TRUE(config.security.enabled());
+  EXPECT_EQ(fs::path(config.security.certificate), fs::path(dir + "/ids/cert.pem"));
+  EXPECT_EQ(fs::path(config.security.permissions), fs::path(dir + "/ids/perm.p7s"));
+  EXPECT_EQ(config.security.identity_crl, "");
+
+  std::ofstream(dir + "/crl.yaml") << six << "  identity_crl: ids/nope.pem\n";
+  EXPECT_EQ(ErrorOfPath(dir + "/crl.yaml"),
+            dir + "/crl.yaml: security.identity_crl: '" + dir +
+                "/ids/nope.pem' does not exist (scripts/make-security-demo.sh makes a demo set; "
+                "docs/security.md)");
+  std::ofstream(dir + "/partial.yaml") << "security:\n  certificate: ids/cert.pem\n";
+  const std::string partial = ErrorOfPath(dir + "/partial.yaml");
+  EXPECT_NE(partial.find("security.identity_ca: missing"), std::string::npos) << partial;
+  std::string folder_yaml = six;
+  folder_yaml.replace(folder_yaml.find("ids/cert.pem"), 12, "ids");
+  std::ofstream(dir + "/folder.yaml") << folder_yaml;
+  const std::string folder = ErrorOfPath(dir + "/folder.yaml");
+  EXPECT_NE(folder.find("security.certificate: '" + dir + "/ids' is a folder"), std::string::npos)
+      << folder;
+  EXPECT_NE(ErrorOf("security: {password: x}\n")
+                .find("security.password: unknown key; allowed: "
+                      "identity_ca, certificate, private_key, "
+                      "permissions_ca, governance, permissions, "
+                      "identity_crl"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("security: on\n").find("security: expected a map of files"), std::string::npos);
+  EXPECT_NE(ErrorOf("security: {certificate: ''}\n").find("security.certificate: an empty path"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf("security: {}\n"), "");
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 
 #include "mission/mission_loader.h"
 #include "sim/results.h"
+#include "sim/simulation.h"
 
 namespace parasim::session {
 namespace {
@@ -159,6 +160,50 @@ TEST(SessionManagerTest, CreateListGetDeleteWithCanonicalCodes) {
   EXPECT_EQ(sink.deleted, std::vector<std::string>{"a"});
   EXPECT_EQ(manager.Execute(Simple(CommandKind::kGet, "a")).status.code(), StatusCode::kNotFound);
   EXPECT_EQ(manager.session_count(), 2u);
+}
+
+// The hil role's rule (docs/security.md): a sender with own_sessions_only commands only the
+// sessions its principal created; LIST and GET are not refused; without the flag (an operator,
+// or security off) every session may be commanded.
+TEST(SessionManagerTest, OwnSessionsOnlyCommandsOnlySessionsOfTheSamePrincipal) {
+  CountingSink sink;
+  SessionManager manager(Options(), &sink);
+  auto as = [](CommandRequest r, const std::string& principal, bool own_only) {
+    r.principal = principal;
+    r.own_sessions_only = own_only;
+    return r;
+  };
+  ASSERT_TRUE(manager.Execute(as(Create("op"), "operator-key", false)).status.ok());
+  ASSERT_TRUE(manager.Execute(as(Create("hil"), "hil-key", true)).status.ok());
+  // The hil on the operator's session: refused before it is queued; the session is untouched.
+  for (CommandKind kind : {CommandKind::kStart, CommandKind::kStep, CommandKind::kSet,
+                           CommandKind::kReset, CommandKind::kDelete}) {
+    const CommandResult r = manager.Execute(as(Simple(kind, "op"), "hil-key", true));
+    EXPECT_EQ(r.status.code(), StatusCode::kPermissionDenied) << IdlName(kind);
+    EXPECT_NE(r.status.message().find("created by another identity"), std::string::npos);
+    EXPECT_EQ(r.session_id, "op");
+  }
+  const CommandResult got = manager.Execute(as(Simple(CommandKind::kGet, "op"), "hil-key", true));
+  ASSERT_TRUE(got.status.ok());
+  ASSERT_EQ(got.sessions.size(), 1u);
+  EXPECT_EQ(got.sessions[0].status, SessionStatus::kCreated);
+  EXPECT_EQ(manager.Execute(as(Simple(CommandKind::kList, ""), "hil-key", true)).sessions.size(),
+            2u);
+  // Another principal with the same restriction may not command the hil's session either, and
+  // an empty principal matches nothing (not even a session created without one).
+  EXPECT_EQ(manager.Execute(as(Simple(CommandKind::kStart, "hil"), "hil2-key", true)).status.code(),
+            StatusCode::kPermissionDenied);
+  ASSERT_TRUE(manager.Execute(Create("anon")).status.ok());
+  EXPECT_EQ(manager.Execute(as(Simple(CommandKind::kStart, "anon"), "", true)).status.code(),
+            StatusCode::kPermissionDenied);
+  // Its own session: everything; a session that does not exist is NOT_FOUND, as for anyone.
+  EXPECT_TRUE(manager.Execute(as(Simple(CommandKind::kStart, "hil"), "hil-key", true)).status.ok());
+  EXPECT_EQ(manager.Execute(as(Simple(CommandKind::kStart, "zz"), "hil-key", true)).status.code(),
+            StatusCode::kNotFound);
+  // Without the restriction the hil's session is anybody's to command.
+  EXPECT_TRUE(
+      manager.Execute(as(Simple(CommandKind::kDelete, "hil"), "operator-key", false)).status.ok());
+  EXPECT_TRUE(manager.Execute(Simple(CommandKind::kStart, "op")).status.ok());
 }
 
 // The ARD mission's text with its capsule table path replaced by `table`.
@@ -334,6 +379,49 @@ TEST(SessionManagerTest, RecordsEverySampleAndEventToTheDataDirectory) {
   EXPECT_NE(events.find("\"cover_separation\",timeline,\"\","), std::string::npos);
   EXPECT_NE(ReadFile(run + "/session.yaml").find("mission: \"ARD\""), std::string::npos);
   EXPECT_EQ(state.back(), '\n');  // closed on a whole row
+}
+
+// With checkpoints by configuration, the run folder holds the latest one (checkpoint.txt,
+// replaced whole): restored onto the mission, it goes on exactly as the session did, row for row
+// of the recording.
+TEST(SessionManagerTest, PeriodicCheckpointsNextToTheRecordingContinueItExactly) {
+  const std::string dir = ::testing::TempDir() + "/parasim_checkpoint_test";
+  std::filesystem::remove_all(dir);
+  ManagerOptions options = Options(dir);
+  options.limits.checkpoint_interval_s = 10;
+  {
+    SessionManager manager(options, nullptr);
+    ASSERT_TRUE(manager.Execute(Create("ck")).status.ok());
+    CommandRequest step = Simple(CommandKind::kStep, "ck");
+    step.step_samples = 2550;  // 25.5 s: checkpoints at 10 and 20 s
+    const CommandResult r = manager.Execute(step);
+    ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+    manager.Stop();
+  }
+  const std::vector<std::string> runs = RunFolders(dir + "/ck");
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_FALSE(std::filesystem::exists(runs[0] + "/.checkpoint.txt.tmp"));
+  const std::string blob = ReadFile(runs[0] + "/checkpoint.txt");
+  const StatusOr<sim::SimulationState> state = sim::DecodeCheckpoint(blob);
+  ASSERT_TRUE(state.ok()) << state.status().ToString();
+  EXPECT_NEAR(state->t_s, 20.0, 1e-9);  // the latest
+  auto mission = std::make_shared<const mission::Mission>(
+      mission::LoadMission(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml"));
+  StatusOr<std::unique_ptr<sim::Simulation>> restored = sim::Simulation::Restore(mission, blob);
+  ASSERT_TRUE(restored.ok()) << restored.status().ToString();
+  const sim::TimeHistory recorded = sim::ReadTimeHistoryCsv(runs[0] + "/state.csv");
+  ASSERT_EQ(recorded.samples.size(), 2551u);
+  size_t row = 2000;
+  ASSERT_EQ(recorded.samples[row].time_s, (*restored)->current().time_s);
+  while (++row < recorded.samples.size()) {
+    ASSERT_TRUE((*restored)->Advance().ok());
+    const sim::Sample& a = recorded.samples[row];
+    const sim::Sample& b = (*restored)->current();
+    ASSERT_EQ(a.time_s, b.time_s);
+    ASSERT_EQ(a.altitude_m, b.altitude_m) << a.time_s;
+    ASSERT_EQ(a.q_deg_s, b.q_deg_s) << a.time_s;
+    ASSERT_EQ(a.parachutes[0].riser_force_N, b.parachutes[0].riser_force_N) << a.time_s;
+  }
 }
 
 TEST(SessionManagerTest, HostileSessionIdsAreRefusedAndNothingIsWrittenOutsideTheDataDirectory) {
