@@ -112,6 +112,7 @@ int Display(int domain, const std::string& server_id) {
   o.domain_id = domain;
   o.server_id = server_id;
   o.loopback_only = true;
+  o.receive_buffer_bytes = 4u << 20;  // a display of hundreds of sessions (ClientOptions)
   o.client_id = "bench-display-" + std::to_string(getpid());
   parasim::client::Client client(o);
   std::mutex mutex;

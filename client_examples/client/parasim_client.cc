@@ -453,6 +453,7 @@ Client::Impl::Impl(ClientOptions opts) : options(std::move(opts)) {
     throw std::invalid_argument(s.message());
   }
   popts.security = options.security;
+  popts.receive_buffer_bytes = options.receive_buffer_bytes;
   participant = std::make_unique<transport::Participant>(popts);
   topics = transport::AddParasimTopics(*participant);
 

@@ -22,14 +22,16 @@
              peer: Fast DDS' default of 4 leaves processes with ids of 4 and more unable to find
              each other (many servers and clients on one host, parallel tests). -->
         <maxInitialPeersRange>32</maxInitialPeersRange>
-        <!-- Socket buffers of 4 MiB instead of the system's default (212992 bytes on Debian 12):
-             a server's state writer sends the samples of many sessions in datagrams of up to
-             64 KB, and a display that falls behind for a few milliseconds (a busy core) lost
-             whole datagrams at 200 sessions (about 200 a second, "RcvbufErrors" in
-             /proc/net/snmp). The kernel caps both at net.core.rmem_max / wmem_max (4 MiB here)
-             and takes the memory only as data waits. -->
+        <!-- A send buffer of 4 MiB instead of the system's default (212992 bytes on Debian 12):
+             a server's state writer sends the samples of many sessions, and a burst (a
+             lockstep STEP, a tick of hundreds of sessions) must not wait for the kernel. The
+             receive buffer stays the system's: a large one let a client that flooded the server
+             queue thousands of the reply writer's GAP messages, which Fast DDS 2.9 worked
+             through for minutes (server_resources_test). A display that subscribes to
+             hundreds of sessions asks for a large receive buffer itself
+             (ClientOptions::receive_buffer_bytes). The kernel caps the sizes at
+             net.core.wmem_max / rmem_max and takes the memory only as data waits. -->
         <sendBufferSize>4194304</sendBufferSize>
-        <receiveBufferSize>4194304</receiveBufferSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -43,10 +45,10 @@
     <participant profile_name="parasim.participant">
       <rtps>
         <name>parasim</name>
-        <!-- The builtin transports' socket buffers, for the same reason as the loopback
-             transport's below. -->
+        <!-- The builtin transports' send buffer, for the same reason as the loopback
+             transport's above (and its receive buffer left as the system's, for the same
+             reason). -->
         <sendSocketBufferSize>4194304</sendSocketBufferSize>
-        <listenSocketBufferSize>4194304</listenSocketBufferSize>
       </rtps>
     </participant>
 

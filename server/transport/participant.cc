@@ -22,6 +22,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include "transport/dds_error.h"
 #include "transport/qos.h"
@@ -173,6 +174,25 @@ class Participant::SecurityListener : public dds::DomainParticipantListener {
   std::set<GuidPrefix> refused_;             // refusals logged
 };
 
+namespace {
+
+// The builtin transports' listening sockets and every UDPv4 user transport of the profile. The
+// profile's descriptors are shared with every participant made from it: each is copied before
+// it is changed.
+void SetReceiveBuffer(uint32_t bytes, dds::DomainParticipantQos* qos) {
+  qos->transport().listen_socket_buffer_size = bytes;
+  for (auto& descriptor : qos->transport().user_transports) {
+    const auto* udp =
+        dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(descriptor.get());
+    if (udp == nullptr) continue;
+    auto copy = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(*udp);
+    copy->receiveBufferSize = bytes;
+    descriptor = std::move(copy);
+  }
+}
+
+}  // namespace
+
 Participant::Participant(const ParticipantOptions& options) : domain_id_(options.domain_id) {
   LoadQosProfiles(options.qos_file.empty() ? DefaultQosFile() : options.qos_file);
 
@@ -182,6 +202,7 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
         "DomainParticipantFactory::get_participant_qos_from_profile('" + options.profile +
             "') (is the profile in the QoS file?)");
   if (!options.name.empty()) qos.name(options.name);
+  if (options.receive_buffer_bytes > 0) SetReceiveBuffer(options.receive_buffer_bytes, &qos);
   const bool secure = options.security.enabled();
   if (secure) {
     AddSecurityProperties(options.security, qos);

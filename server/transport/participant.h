@@ -11,6 +11,7 @@
 
 #include <functional>
 #include <memory>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,13 @@ struct ParticipantOptions {
   SecurityFiles security;
   /// With security on: told of every peer authenticated or refused (Fast DDS' threads).
   SecurityLog security_log;
+  /// The receive buffer of this participant's UDP sockets in bytes (the kernel caps it at
+  /// net.core.rmem_max); 0: the system's default. A display that subscribes to hundreds of
+  /// sessions wants megabytes, or its socket overflows while it is briefly descheduled. Not in
+  /// the shared profiles: a large buffer lets a peer that floods queue thousands of datagrams,
+  /// and Fast DDS 2.9 then spends seconds on the backlog of GAP messages of a reply writer
+  /// (server_resources_test's flood stalled for minutes).
+  uint32_t receive_buffer_bytes = 0;
 };
 
 class Participant {

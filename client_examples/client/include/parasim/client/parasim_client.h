@@ -450,8 +450,8 @@ struct ClientOptions {
   int domain_id = 0;                // DDS domain, 0..232
   std::string server_id = "local";  // the server Call, the wrappers and OnServerLost address
   std::string client_id;            // empty: DefaultClientId()
-  /// Use the loopback participant profile (unicast discovery via 127.0.0.1 and shared memory;
-  /// nothing leaves the host). Default: the network profile (multicast discovery).
+  /// Use the loopback participant profile (unicast discovery via 127.0.0.1, UDP on 127.0.0.1
+  /// only; nothing leaves the host). Default: the network profile (multicast discovery).
   bool loopback_only = false;
   /// Fast DDS XML profiles; empty: $PARASIM_QOS_FILE, else the source tree's
   /// config/qos/parasim_qos.xml.
@@ -467,6 +467,12 @@ struct ClientOptions {
   /// A client whose permissions grant no command writer (the monitor role) still subscribes;
   /// its Call, CallAsync and WaitForServer return PERMISSION_DENIED.
   SecurityFiles security;
+  /// The receive buffer of the client's UDP sockets in bytes (capped by the kernel's
+  /// net.core.rmem_max); 0: the system's default. A display subscribed to hundreds of sessions
+  /// wants a few MiB (4 << 20), or its socket overflows whenever it is descheduled for a few
+  /// milliseconds; a client that sends commands in floods should keep the default
+  /// (docs/transport.md).
+  uint32_t receive_buffer_bytes = 0;
 };
 
 /// A server that Get asked and that did not answer in time, or answered with an error.
