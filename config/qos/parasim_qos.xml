@@ -22,6 +22,16 @@
              peer: Fast DDS' default of 4 leaves processes with ids of 4 and more unable to find
              each other (many servers and clients on one host, parallel tests). -->
         <maxInitialPeersRange>32</maxInitialPeersRange>
+        <!-- A send buffer of 4 MiB instead of the system's default (212992 bytes on Debian 12):
+             a server's state writer sends the samples of many sessions, and a burst (a
+             lockstep STEP, a tick of hundreds of sessions) must not wait for the kernel. The
+             receive buffer stays the system's: a large one let a client that flooded the server
+             queue thousands of the reply writer's GAP messages, which Fast DDS 2.9 worked
+             through for minutes (server_resources_test). A display that subscribes to
+             hundreds of sessions asks for a large receive buffer itself
+             (ClientOptions::receive_buffer_bytes). The kernel caps the sizes at
+             net.core.wmem_max / rmem_max and takes the memory only as data waits. -->
+        <sendBufferSize>4194304</sendBufferSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -35,6 +45,10 @@
     <participant profile_name="parasim.participant">
       <rtps>
         <name>parasim</name>
+        <!-- The builtin transports' send buffer, for the same reason as the loopback
+             transport's above (and its receive buffer left as the system's, for the same
+             reason). -->
+        <sendSocketBufferSize>4194304</sendSocketBufferSize>
       </rtps>
     </participant>
 
@@ -113,6 +127,15 @@
              and one display: 20 % fewer datagrams without). The periodic heartbeat below
              still repairs a lost last sample. -->
         <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
+        <!-- One writer carries every session of a server. Synchronous: each sample leaves as
+             its own datagram, from the server's publishing thread. Asynchronous publishing put
+             many sessions' samples into one datagram, but with keep-last 1 a sample that Fast
+             DDS' sending thread had not sent yet was replaced by the next one of its session:
+             a burst (a lockstep STEP of 100 samples, a 1 kHz stream) reached a reader that
+             keeps 256 samples as its last sample only (docs/transport.md). -->
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
       </qos>
       <times>
         <heartbeatPeriod>

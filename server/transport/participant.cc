@@ -22,9 +22,11 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include "transport/dds_error.h"
 #include "transport/qos.h"
+#include "transport/key_expr_filter.h"
 #include "transport/reply_filter.h"
 
 namespace parasim::transport {
@@ -172,6 +174,25 @@ class Participant::SecurityListener : public dds::DomainParticipantListener {
   std::set<GuidPrefix> refused_;             // refusals logged
 };
 
+namespace {
+
+// The builtin transports' listening sockets and every UDPv4 user transport of the profile. The
+// profile's descriptors are shared with every participant made from it: each is copied before
+// it is changed.
+void SetReceiveBuffer(uint32_t bytes, dds::DomainParticipantQos* qos) {
+  qos->transport().listen_socket_buffer_size = bytes;
+  for (auto& descriptor : qos->transport().user_transports) {
+    const auto* udp =
+        dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(descriptor.get());
+    if (udp == nullptr) continue;
+    auto copy = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(*udp);
+    copy->receiveBufferSize = bytes;
+    descriptor = std::move(copy);
+  }
+}
+
+}  // namespace
+
 Participant::Participant(const ParticipantOptions& options) : domain_id_(options.domain_id) {
   LoadQosProfiles(options.qos_file.empty() ? DefaultQosFile() : options.qos_file);
 
@@ -181,6 +202,7 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
         "DomainParticipantFactory::get_participant_qos_from_profile('" + options.profile +
             "') (is the profile in the QoS file?)");
   if (!options.name.empty()) qos.name(options.name);
+  if (options.receive_buffer_bytes > 0) SetReceiveBuffer(options.receive_buffer_bytes, &qos);
   const bool secure = options.security.enabled();
   if (secure) {
     AddSecurityProperties(options.security, qos);
@@ -200,11 +222,16 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
                "governance or permissions document not signed by permissions_ca (or one that "
                "does not allow this domain); Fast DDS' log says which"
              : "domain ids are 0..232; Fast DDS' log says which transport failed");
-  // Every parasim participant knows the reply filter, so that its writers filter replies on
-  // their side (transport/reply_filter.h).
+  // Every parasim participant knows the reply filter and the key-expression filter, so that its
+  // writers filter replies and per-session streams on their side (transport/reply_filter.h,
+  // transport/key_expr_filter.h).
   Check(
       participant_->register_content_filter_factory(kClientIdFilterClass, &ClientIdFilterFactory()),
       std::string("DomainParticipant::register_content_filter_factory('") + kClientIdFilterClass +
+          "')");
+  Check(
+      participant_->register_content_filter_factory(kKeyExprFilterClass, &KeyExprFilterFactory()),
+      std::string("DomainParticipant::register_content_filter_factory('") + kKeyExprFilterClass +
           "')");
 }
 
@@ -222,6 +249,7 @@ Participant::~Participant() {
   if (participant_ == nullptr) return;
   participant_->delete_contained_entities();
   participant_->unregister_content_filter_factory(kClientIdFilterClass);
+  participant_->unregister_content_filter_factory(kKeyExprFilterClass);
   const ReturnCode_t rc =
       dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   if (rc != ReturnCode_t::RETCODE_OK) {
@@ -424,6 +452,10 @@ void Participant::DestroyPublisher(dds::Publisher* publisher) {
 
 void Participant::DestroySubscriber(dds::Subscriber* subscriber) {
   Forget(subscriber, Kind::kSubscriber, "DestroySubscriber");
+}
+
+void Participant::DestroyContentFilteredTopic(dds::ContentFilteredTopic* topic) {
+  Forget(topic, Kind::kFilteredTopic, "DestroyContentFilteredTopic");
 }
 
 }  // namespace parasim::transport

@@ -11,6 +11,7 @@
 
 #include <functional>
 #include <memory>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,13 @@ struct ParticipantOptions {
   SecurityFiles security;
   /// With security on: told of every peer authenticated or refused (Fast DDS' threads).
   SecurityLog security_log;
+  /// The receive buffer of this participant's UDP sockets in bytes (the kernel caps it at
+  /// net.core.rmem_max); 0: the system's default. A display that subscribes to hundreds of
+  /// sessions wants megabytes, or its socket overflows while it is briefly descheduled. Not in
+  /// the shared profiles: a large buffer lets a peer that floods queue thousands of datagrams,
+  /// and Fast DDS 2.9 then spends seconds on the backlog of GAP messages of a reply writer
+  /// (server_resources_test's flood stalled for minutes).
+  uint32_t receive_buffer_bytes = 0;
 };
 
 class Participant {
@@ -75,7 +83,8 @@ class Participant {
   /// samples the reader does not want are not sent to it at all. Deleted after its readers and
   /// before `topic`. Throws DdsError naming the expression if Fast DDS refuses it.
   /// `filter_class` names a custom filter class registered in the participant (e.g.
-  /// kClientIdFilterClass, which every Participant registers); empty means DDS-SQL.
+  /// kClientIdFilterClass or kKeyExprFilterClass, which every Participant registers); empty means
+  /// DDS-SQL.
   dds::ContentFilteredTopic* AddContentFilteredTopic(const std::string& name, dds::Topic* topic,
                                                      const std::string& filter_expression,
                                                      const std::vector<std::string>& parameters,
@@ -106,6 +115,8 @@ class Participant {
   void DestroyReader(dds::DataReader* reader);
   void DestroyPublisher(dds::Publisher* publisher);
   void DestroySubscriber(dds::Subscriber* subscriber);
+  /// Fast DDS refuses while a reader of it exists: destroy its readers (their subscriber) first.
+  void DestroyContentFilteredTopic(dds::ContentFilteredTopic* topic);
 
   dds::DomainParticipant* get() const { return participant_; }
   int domain_id() const { return domain_id_; }

@@ -89,6 +89,33 @@ class Factory final : public dds::IContentFilterFactory {
 
 }  // namespace
 
+bool LeadingStrings(const std::uint8_t* data, std::size_t size, std::string_view* first,
+                    std::string_view* second) {
+  if (data == nullptr || size < kEncapsulationSize + 4) return false;
+  // Byte 0 is 0 for plain CDR; byte 1 says the byte order.
+  if (data[0] != 0x00 || (data[1] != kCdrBigEndian && data[1] != kCdrLittleEndian)) return false;
+  const bool little_endian = data[1] == kCdrLittleEndian;
+  const std::uint8_t* body = data + kEncapsulationSize;
+  const std::size_t body_size = size - kEncapsulationSize;
+
+  // The first string: uint32 length (the terminating NUL included), the characters.
+  const std::size_t first_length = ReadUint32(body, little_endian);
+  if (first_length == 0 || first_length > body_size - 4) return false;
+  // The second starts at the next multiple of 4 (CDR aligns from the end of the header).
+  const std::size_t second_at = (4 + first_length + 3) & ~std::size_t{3};
+  if (second_at > body_size - 4) return false;
+  const std::size_t second_length = ReadUint32(body + second_at, little_endian);
+  if (second_length == 0 || second_length > body_size - second_at - 4) return false;
+  const char* first_chars = reinterpret_cast<const char*>(body + 4);
+  const char* second_chars = reinterpret_cast<const char*>(body + second_at + 4);
+  if (first_chars[first_length - 1] != '\0' || second_chars[second_length - 1] != '\0') {
+    return false;
+  }
+  *first = std::string_view(first_chars, first_length - 1);
+  *second = std::string_view(second_chars, second_length - 1);
+  return true;
+}
+
 bool ReplyIsForClient(const std::uint8_t* data, std::size_t size, std::string_view client_id) {
   if (data == nullptr || size < kEncapsulationSize + 4) return false;
   // Byte 0 is 0 for plain CDR; byte 1 says the byte order.

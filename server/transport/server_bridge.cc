@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <algorithm>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
@@ -63,38 +64,92 @@ struct ServerBridge::Impl {
   uint64_t server_info_seq = 0;
   session::SessionManager* manager = nullptr;
 
-  // The writers of one session, in a publisher of partition parasim/<server>/<session>.
-  struct SessionWriters {
-    dds::Publisher* publisher = nullptr;
-    dds::DataWriter* state = nullptr;
+  // The sessions' streams, in the server's partition parasim/<server>: a session is an instance
+  // (key server_id, session_id), not a partition. One State and one SessionInfo writer carry
+  // every session, so that a reader matches two writers per server instead of two per session
+  // (docs/transport.md, "One writer per server"). Events keep their last 32 per session, and
+  // Fast DDS 2.9 loops for ever in StatefulWriter::check_acked_status when an acknowledged
+  // unregistration removes an instance that still holds several samples (the events of a
+  // deleted session): each session has an events writer of its own, in the same partition,
+  // destroyed after the grace below. Events are rare, so the readers' cost of matching a writer
+  // per session does not grow with the stream's rate.
+  dds::Publisher* publisher = nullptr;
+  dds::DataWriter* state_writer = nullptr;
+  dds::DataWriter* info_writer = nullptr;
+
+  struct SessionStreams {
     dds::DataWriter* events = nullptr;
-    dds::DataWriter* info = nullptr;
     // Reused for every write of the session (see FillIdlState): a session's samples are
     // produced one at a time, under the session's lock.
     std::shared_ptr<idl::State> state_sample = std::make_shared<idl::State>();
   };
   std::mutex writers_mutex;
-  std::map<std::string, SessionWriters> writers;
-  // Publishers of deleted sessions, destroyed (with their writers) once `due` has passed: the
-  // grace lets the dispose reach the readers before the writers vanish. Under writers_mutex.
+  std::map<std::string, SessionStreams> sessions;
+  // Deleted sessions whose catalog instance is disposed but still registered: it is unregistered
+  // once `due` has passed, so that the dispose reaches every reader first (a reader whose
+  // instance loses its writer before it saw the dispose would report "no writer", not
+  // "deleted"), and the session's events writer is destroyed. Unregistered, the writer forgets
+  // the instance once every reader acknowledged it. Under writers_mutex.
   struct Retired {
-    dds::Publisher* publisher;
+    std::string session_id;
     std::chrono::steady_clock::time_point due;
+    dds::DataWriter* events = nullptr;
+    bool unregister_info = true;  // false once the id is a live session again
   };
   std::deque<Retired> retired;
+  // Under create/delete churn the grace would keep hundreds of events writers alive at once;
+  // beyond this many the oldest go early (their dispose long sent).
   static constexpr size_t kMaxRetired = 16;
 
-  void DestroyRetired(bool all) {
+  SessionStreams& StreamsFor(const std::string& session_id) {
+    std::lock_guard<std::mutex> lock(writers_mutex);
+    return StreamsForLocked(session_id);
+  }
+  // Before Serve.
+  void CreateStreamWriters() {
+    state_writer = participant->CreateWriter(publisher, topics.state, WriterProfile(Role::kState));
+    info_writer =
+        participant->CreateWriter(publisher, topics.session_info, WriterProfile(Role::kInfo));
+  }
+  SessionStreams& StreamsForLocked(const std::string& session_id) {
+    auto it = sessions.find(session_id);
+    if (it != sessions.end()) return it->second;
+    // A deleted id created again: its catalog instance is live again, keep it registered.
+    for (Retired& r : retired) {
+      if (r.session_id == session_id) r.unregister_info = false;
+    }
+    // With the session's first sample of any stream, as a client's Get expects one events
+    // writer per live session.
+    SessionStreams& streams = sessions[session_id];
+    streams.events =
+        participant->CreateWriter(publisher, topics.events, WriterProfile(Role::kEvents));
+    return streams;
+  }
+  dds::DataWriter* EventsWriterFor(const std::string& session_id) {
+    std::lock_guard<std::mutex> lock(writers_mutex);
+    return StreamsForLocked(session_id).events;
+  }
+
+  // Under writers_mutex.
+  void RetireFront() {
+    Retired& r = retired.front();
+    if (r.unregister_info) {
+      idl::SessionInfo key;
+      key.server_id(options.server_id);
+      key.session_id(r.session_id);
+      info_writer->unregister_instance(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+    }
+    if (r.events != nullptr) participant->DestroyWriter(r.events);
+    retired.pop_front();
+  }
+  void UnregisterRetired(bool all) {
     std::lock_guard<std::mutex> lock(writers_mutex);
     const auto now = std::chrono::steady_clock::now();
-    while (!retired.empty() && (all || retired.front().due <= now)) {
-      participant->DestroyPublisher(retired.front().publisher);
-      retired.pop_front();
-    }
+    while (!retired.empty() && (all || retired.front().due <= now)) RetireFront();
   }
-  size_t live_publishers() {
+  size_t session_instances() {
     std::lock_guard<std::mutex> lock(writers_mutex);
-    return writers.size() + retired.size();
+    return sessions.size() + retired.size();
   }
 
   std::mutex reply_mutex;
@@ -111,7 +166,7 @@ struct ServerBridge::Impl {
     while (!stopping) {
       server_info_writer->assert_liveliness();
       lock.unlock();
-      DestroyRetired(/*all=*/false);
+      UnregisterRetired(/*all=*/false);
       if (beat++ % 2 == 0) {
         PublishHealth();  // every second
         // Bursts of commands and replies leave freed memory in the allocator's per-thread
@@ -125,20 +180,6 @@ struct ServerBridge::Impl {
   }
   std::atomic<bool> stopping{false};
   std::atomic<long> commands_served{0};
-
-  SessionWriters& WritersFor(const std::string& session_id) {
-    std::lock_guard<std::mutex> lock(writers_mutex);
-    auto it = writers.find(session_id);
-    if (it != writers.end()) return it->second;
-    dds::Publisher* publisher =
-        participant->CreatePublisher({ServerPartition(options.server_id) + "/" + session_id});
-    SessionWriters w;
-    w.publisher = publisher;
-    w.state = participant->CreateWriter(publisher, topics.state, WriterProfile(Role::kState));
-    w.events = participant->CreateWriter(publisher, topics.events, WriterProfile(Role::kEvents));
-    w.info = participant->CreateWriter(publisher, topics.session_info, WriterProfile(Role::kInfo));
-    return writers[session_id] = w;
-  }
 
   // Called from the transport thread (refusals) and from the scheduler's workers (results).
   void WriteReply(idl::Reply& reply) {
@@ -229,7 +270,7 @@ struct ServerBridge::Impl {
     out.lateness_p99_ms(h.lateness_p99_s * 1e3);
     out.lateness_max_ms(h.lateness_max_s * 1e3);
     out.resident_bytes(ResidentBytes());
-    out.session_publishers(static_cast<uint32_t>(live_publishers()));
+    out.session_publishers(static_cast<uint32_t>(session_instances()));
     health_writer->write(&out);
   }
 
@@ -349,6 +390,8 @@ ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make
       m.participant->CreateWriter(publisher, m.topics.reply, WriterProfile(Role::kReply));
   m.health_writer =
       m.participant->CreateWriter(publisher, m.topics.health, WriterProfile(Role::kInfo));
+  m.publisher = publisher;
+  m.CreateStreamWriters();
   dds::Subscriber* subscriber = m.participant->CreateSubscriber({partition});
   m.command_reader =
       m.participant->CreateReader(subscriber, m.topics.command, ReaderProfile(Role::kCommand));
@@ -384,59 +427,55 @@ void ServerBridge::PublishServerInfo() { impl_->PublishServerInfo(); }
 
 long ServerBridge::commands_served() const { return impl_->commands_served; }
 
-size_t ServerBridge::session_publishers() const { return impl_->live_publishers(); }
+size_t ServerBridge::session_publishers() const { return impl_->session_instances(); }
 
 void ServerBridge::OnState(const std::string& session_id, uint32_t run,
                            const std::vector<std::string>& parachutes, const sim::Sample& sample,
                            uint64_t seq, int64_t wall_time_ns) {
-  Impl::SessionWriters& w = impl_->WritersFor(session_id);
+  Impl::SessionStreams& streams = impl_->StreamsFor(session_id);
   FillIdlState(impl_->options.server_id, session_id, run, parachutes, sample, seq, wall_time_ns,
-               w.state_sample.get());
-  w.state->write(w.state_sample.get());
+               streams.state_sample.get());
+  impl_->state_writer->write(streams.state_sample.get());
 }
 
 void ServerBridge::OnEvent(const session::SessionInfoView& info, const session::SessionEvent& event,
                            int64_t wall_time_ns) {
+  dds::DataWriter* writer = impl_->EventsWriterFor(info.session_id);
   idl::Event e = ToIdlEvent(impl_->options.server_id, info, event, wall_time_ns);
-  impl_->WritersFor(info.session_id).events->write(&e);
+  writer->write(&e);
 }
 
 void ServerBridge::OnInfo(const session::SessionInfoView& info, int64_t wall_time_ns) {
+  impl_->StreamsFor(info.session_id);
   idl::SessionInfo i = ToIdlSessionInfo(impl_->options.server_id, info, wall_time_ns);
-  impl_->WritersFor(info.session_id).info->write(&i);
+  impl_->info_writer->write(&i);
 }
 
 void ServerBridge::OnDeleted(const std::string& session_id, int64_t wall_time_ns) {
-  Impl::SessionWriters w;
-  {
-    std::lock_guard<std::mutex> lock(impl_->writers_mutex);
-    auto it = impl_->writers.find(session_id);
-    if (it == impl_->writers.end()) return;  // never published anything
-    w = it->second;
-    impl_->writers.erase(it);
-  }
+  std::lock_guard<std::mutex> lock(impl_->writers_mutex);
+  const auto it = impl_->sessions.find(session_id);
+  if (it == impl_->sessions.end()) return;  // never published anything
+  dds::DataWriter* events = it->second.events;
+  impl_->sessions.erase(it);
+  // The catalog entry is disposed now (readers see NOT_ALIVE_DISPOSED) and unregistered after the
+  // grace; the state instance is unregistered now: with keep-last 1 the state writer then holds
+  // no sample of the session for a late joiner, and once every reader has acknowledged an
+  // unregistration Fast DDS removes the instance from the writer's history, so that
+  // create/delete churn leaves nothing behind.
   idl::SessionInfo key;
   key.server_id(impl_->options.server_id);
   key.session_id(session_id);
   key.wall_time_ns(wall_time_ns);
-  // The catalog entry is disposed (readers see NOT_ALIVE_DISPOSED); the state and event
-  // instances are unregistered so that writers do not hold them for ever. Before the publisher
-  // is retired: once retired, another deletion may destroy it (the cap below).
-  w.info->dispose(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+  impl_->info_writer->dispose(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
   idl::State state;
   state.server_id(impl_->options.server_id);
   state.session_id(session_id);
-  w.state->unregister_instance(&state, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
-  std::lock_guard<std::mutex> lock(impl_->writers_mutex);
+  impl_->state_writer->unregister_instance(&state,
+                                           eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+  // The events writer goes after the grace (readers then see its instance without a writer).
   impl_->retired.push_back(
-      {w.publisher, std::chrono::steady_clock::now() + std::chrono::seconds(2)});
-  // Under create/delete churn the grace would keep hundreds of publishers alive at once, and
-  // the memory they held stays with the process after they go (the allocator cannot give back
-  // what is fragmented): the oldest beyond kMaxRetired go now, their dispose long sent.
-  while (impl_->retired.size() > Impl::kMaxRetired) {
-    impl_->participant->DestroyPublisher(impl_->retired.front().publisher);
-    impl_->retired.pop_front();
-  }
+      {session_id, std::chrono::steady_clock::now() + std::chrono::seconds(2), events, true});
+  while (impl_->retired.size() > Impl::kMaxRetired) impl_->RetireFront();
 }
 
 }  // namespace parasim::transport

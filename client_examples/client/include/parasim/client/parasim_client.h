@@ -7,9 +7,11 @@
 // Addressing follows docs/transport.md: Zenoh-style key expressions over
 //   parasim/<server_id>/<session_id>/{state,events,info}   parasim/<server_id>/server
 // with Zenoh's semantics exactly ('*' one level, '**' any number of levels, zero included):
-// readers are created in the DDS partitions ReaderPartitions(pattern) gives (which may accept more,
-// Fast DDS matches partitions with fnmatch) and every sample is checked with Matches() against the
-// key rebuilt from its own key fields before it is delivered.
+// readers are created in the servers' DDS partitions ReaderPartitions(pattern) gives (which may
+// accept more, Fast DDS matches partitions with fnmatch), read through a key-expression content
+// filter that the servers' writers evaluate when the pattern wants only some sessions, and every
+// sample is checked with Matches() against the key rebuilt from its own key fields before it is
+// delivered.
 //
 // Commands follow docs/protocol.md: a Command with a fresh request_id "<client_id>-<n>", written
 // only once the client's reply reader is matched with a reply writer of the server, and exactly
@@ -381,10 +383,11 @@ struct SubscribeOptions {
 
 /// Counters of one subscription (for tests and diagnostics).
 struct SubscriptionStats {
-  std::uint64_t received = 0;        // valid samples DDS delivered (partition match)
+  std::uint64_t received = 0;        // valid samples DDS delivered (partition and key filter)
   std::uint64_t delivered = 0;       // of those, the ones Matches() accepted (for a callback or
                                      // a pull handler; before max_state_rate_hz)
-  std::uint64_t filtered = 0;        // received - delivered: the partition over-acceptance
+  std::uint64_t filtered = 0;        // received - delivered: what the partitions and the
+                                     // writers' filter let through and Matches() refused
   std::uint64_t dropped = 0;         // delivered but superseded before a callback or a TryPop
                                      // took them (callback queue bound, pull handlers' dropped())
   std::int32_t matched_writers = 0;  // writers currently matched, over all readers
@@ -413,7 +416,8 @@ class Subscription {
   const std::string& key_expr() const;
   /// The streams a reader was created for.
   std::vector<Stream> streams() const;
-  /// The DDS partitions the readers were created in (ReaderPartitions of the expression).
+  /// The DDS partitions the readers were created in (ReaderPartitions of the expression: the
+  /// servers' partitions, e.g. "parasim/local").
   std::vector<std::string> partitions() const;
   SubscriptionStats stats() const;
 
@@ -446,8 +450,8 @@ struct ClientOptions {
   int domain_id = 0;                // DDS domain, 0..232
   std::string server_id = "local";  // the server Call, the wrappers and OnServerLost address
   std::string client_id;            // empty: DefaultClientId()
-  /// Use the loopback participant profile (unicast discovery via 127.0.0.1 and shared memory;
-  /// nothing leaves the host). Default: the network profile (multicast discovery).
+  /// Use the loopback participant profile (unicast discovery via 127.0.0.1, UDP on 127.0.0.1
+  /// only; nothing leaves the host). Default: the network profile (multicast discovery).
   bool loopback_only = false;
   /// Fast DDS XML profiles; empty: $PARASIM_QOS_FILE, else the source tree's
   /// config/qos/parasim_qos.xml.
@@ -463,6 +467,12 @@ struct ClientOptions {
   /// A client whose permissions grant no command writer (the monitor role) still subscribes;
   /// its Call, CallAsync and WaitForServer return PERMISSION_DENIED.
   SecurityFiles security;
+  /// The receive buffer of the client's UDP sockets in bytes (capped by the kernel's
+  /// net.core.rmem_max); 0: the system's default. A display subscribed to hundreds of sessions
+  /// wants a few MiB (4 << 20), or its socket overflows whenever it is descheduled for a few
+  /// milliseconds; a client that sends commands in floods should keep the default
+  /// (docs/transport.md).
+  uint32_t receive_buffer_bytes = 0;
 };
 
 /// A server that Get asked and that did not answer in time, or answered with an error.
