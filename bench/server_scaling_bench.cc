@@ -107,7 +107,7 @@ std::vector<int> ParseList(const std::string& text) {
 // "received R lost L" for the time since the previous report (L: the gaps in each session's
 // seq) and the process' CPU seconds in that time, and starts counting again; it ends when stdin
 // closes.
-int Display(int domain, const std::string& server_id) {
+int Display(int domain, const std::string& server_id, bool frames) {
   parasim::client::ClientOptions o;
   o.domain_id = domain;
   o.server_id = server_id;
@@ -128,6 +128,7 @@ int Display(int domain, const std::string& server_id) {
   };
   parasim::client::SubscribeOptions options;
   options.state_history_depth = 8;
+  options.state_frames = frames;
   auto sub = client.Subscribe("parasim/" + server_id + "/*/state", callbacks, options);
   if (!sub.ok()) {
     std::fprintf(stderr, "display: %s\n", sub.status().ToString().c_str());
@@ -155,7 +156,7 @@ int Display(int domain, const std::string& server_id) {
 // The display child, driven through two pipes.
 class DisplayProcess {
  public:
-  DisplayProcess(const char* self, int domain, const std::string& server_id) {
+  DisplayProcess(const char* self, int domain, const std::string& server_id, bool frames) {
     int to_child[2], from_child[2];
     if (pipe(to_child) != 0 || pipe(from_child) != 0) std::exit(1);
     posix_spawn_file_actions_t actions;
@@ -164,7 +165,8 @@ class DisplayProcess {
     posix_spawn_file_actions_adddup2(&actions, from_child[1], STDOUT_FILENO);
     posix_spawn_file_actions_addclose(&actions, to_child[1]);
     posix_spawn_file_actions_addclose(&actions, from_child[0]);
-    std::vector<std::string> argv = {self, "--display", std::to_string(domain), server_id};
+    std::vector<std::string> argv = {self, "--display", std::to_string(domain), server_id,
+                                     frames ? "frames" : "states"};
     std::vector<char*> args;
     for (auto& a : argv) args.push_back(a.data());
     args.push_back(nullptr);
@@ -217,15 +219,15 @@ class DisplayProcess {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 4 && std::string(argv[1]) == "--display") {
+  if (argc == 5 && std::string(argv[1]) == "--display") {
     parasim::transport::SilenceFastDdsLog();
-    return Display(std::atoi(argv[2]), argv[3]);
+    return Display(std::atoi(argv[2]), argv[3], std::string(argv[4]) == "frames");
   }
   std::vector<int> counts = {200, 500, 1000};
   double seconds = 5;
   int threads = 2;
   double spread_s = 0;
-  bool record = true, display = true;
+  bool record = true, display = true, frames = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -233,6 +235,8 @@ int main(int argc, char** argv) {
       record = false;
     } else if (a == "--no-display") {
       display = false;
+    } else if (a == "--frames") {
+      frames = true;
     } else if (a == "--sessions" && has_value) {
       counts = ParseList(argv[++i]);
     } else if (a == "--seconds" && has_value) {
@@ -244,7 +248,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: %s [--sessions 200,500,1000] [--seconds 5] [--threads 2] [--spread S] "
-                   "[--no-record] [--no-display]\n",
+                   "[--no-record] [--no-display] [--frames]\n",
                    argv[0]);
       return 2;
     }
@@ -274,14 +278,16 @@ int main(int argc, char** argv) {
   std::unique_ptr<DisplayProcess> viewer;
   if (display) {
     viewer = std::make_unique<DisplayProcess>(argv[0], bridge_options.domain_id,
-                                              bridge_options.server_id);
+                                              bridge_options.server_id, frames);
   }
   std::printf(
       "Server scaling: real-time 1x sessions of the ARD mission streaming at 50 Hz,\n"
       "%d scheduler threads, %.0f s of wall time per step, loopback DDS writers, recording %s,\n"
       "%s, sessions started %s\n",
       threads, seconds, record ? "on" : "off",
-      display ? "one display process subscribed to every session's state (reliable)" : "no display",
+      !display ? "no display"
+      : frames ? "one display process subscribed to every session's state (reliable, in frames)"
+               : "one display process subscribed to every session's state (reliable)",
       spread_s > 0 ? ("over " + std::to_string(spread_s) + " s").c_str() : "together");
   std::printf("  resident set: %.1f MiB before the server, %.1f MiB idle server\n\n", rss_start,
               rss_idle);

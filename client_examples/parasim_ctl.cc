@@ -187,7 +187,7 @@ class LinePrinter {
 };
 
 int RunSub(const Globals& g, const std::string& key_expr, std::uint64_t count, double duration_s,
-           bool best_effort, double max_rate_hz, int depth) {
+           bool best_effort, double max_rate_hz, int depth, bool frames) {
   std::unique_ptr<client::Client> c = MakeClient(g);
   LinePrinter printer(g.json);
   client::SubscriptionCallbacks cb;
@@ -201,6 +201,7 @@ int RunSub(const Globals& g, const std::string& key_expr, std::uint64_t count, d
   options.best_effort_state = best_effort;
   options.max_state_rate_hz = max_rate_hz;
   options.state_history_depth = depth;
+  options.state_frames = frames;
   StatusOr<client::Subscription> sub = c->Subscribe(key_expr, cb, options);
   if (!sub.ok()) {
     PrintError(g, sub.status());
@@ -490,6 +491,7 @@ int main(int argc, char** argv) {
   auto sub_best_effort = std::make_shared<bool>(false);
   auto sub_max_rate = std::make_shared<double>(0.0);
   auto sub_depth = std::make_shared<int>(1);
+  auto sub_frames = std::make_shared<bool>(false);
   sub->add_option("--max-rate", *sub_max_rate,
                   "At most this many state samples per simulated second and session (a display's "
                   "own rate; 0: every sample)")
@@ -505,10 +507,14 @@ int main(int argc, char** argv) {
   sub->add_option("--duration", *sub_duration, "Exit after S seconds")->check(CLI::PositiveNumber);
   sub->add_flag("--best-effort", *sub_best_effort,
                 "Live state only: best effort, no latest value on joining");
+  sub->add_flag("--frames", *sub_frames,
+                "Live state in the servers' frames (many sessions' samples a message: for "
+                "hundreds of sessions); no latest value on joining")
+      ->excludes("--best-effort");
   sub->callback([&] {
     run = [&] {
       return RunSub(g, *sub_key, *sub_count, *sub_duration, *sub_best_effort, *sub_max_rate,
-                    *sub_depth);
+                    *sub_depth, *sub_frames);
     };
   });
 

@@ -1021,6 +1021,7 @@ struct Subscription::Impl : std::enable_shared_from_this<Subscription::Impl> {
     // its server: a writer that dies is reported once for each of them)
     std::map<dds::InstanceHandle_t, std::set<SampleKey>> writers;
     std::set<dds::InstanceHandle_t> lost;  // writers reported not alive
+    bool frames = false;  // the state stream through the frame topic (SubscribeOptions)
   };
   using Delivery = std::variant<StateSample, EventSample, SessionInfoSample, ServerInfoSample,
                                 SessionGone, WriterLiveliness>;
@@ -1047,6 +1048,7 @@ struct Subscription::Impl : std::enable_shared_from_this<Subscription::Impl> {
   void Handle(Reader& r);
   template <typename IdlType>
   void Drain(Reader& r);
+  void DrainFrames(Reader& r);
   void Route(Reader& r, StateSample s);
   void Route(Reader& r, EventSample s);
   void Route(Reader& r, SessionInfoSample s);
@@ -1110,6 +1112,17 @@ void Subscription::Impl::Start() {
         }
       };
       const std::string profile = ReaderProfileFor(stream, options.best_effort_state);
+      if (stream == Stream::kState && options.state_frames) {
+        // Every session of the servers in the partitions comes in the frames: the exact filter
+        // (SampleMatches) picks this pattern's sessions out of them.
+        r.frames = true;
+        r.reader = client->participant->CreateReader(subscriber, client->topics.state_frame,
+                                                     transport::ReaderProfile(
+                                                         transport::Role::kStateFrame));
+        r.queue_depth = static_cast<std::size_t>(std::max(1, options.state_history_depth));
+        readers.push_back(std::move(r));
+        continue;
+      }
       if (std::find(plan.filtered.begin(), plan.filtered.end(), stream) != plan.filtered.end()) {
         // The server's writer evaluates the key expression and sends this reader only the
         // sessions it wants (transport/key_expr_filter.h). Key expressions hold no quote.
@@ -1217,7 +1230,11 @@ void Subscription::Impl::Handle(Reader& r) {
   if (changes.is_active(dds::StatusMask::data_available())) {
     switch (r.stream) {
       case Stream::kState:
-        Drain<idl::State>(r);
+        if (r.frames) {
+          DrainFrames(r);
+        } else {
+          Drain<idl::State>(r);
+        }
         break;
       case Stream::kEvents:
         Drain<idl::Event>(r);
@@ -1256,6 +1273,23 @@ void Subscription::Impl::Drain(Reader& r) {
     if (!detail::SampleMatches(plan.pattern, key.server_id, key.session_id, r.stream)) continue;
     ++delivered;
     Route(r, detail::FromIdl(sample));
+  }
+}
+
+void Subscription::Impl::DrainFrames(Reader& r) {
+  idl::StateFrame frame;
+  dds::SampleInfo info;
+  while (r.reader->take_next_sample(&frame, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;  // a server went away: its sessions' info says so
+    for (const idl::State& state : frame.states()) {
+      ++received;
+      if (!detail::SampleMatches(plan.pattern, state.server_id().c_str(),
+                                 state.session_id().c_str(), Stream::kState)) {
+        continue;
+      }
+      ++delivered;
+      Route(r, detail::FromIdl(state));
+    }
   }
 }
 

@@ -499,5 +499,66 @@
       </qos>
     </data_reader>
 
+    <!-- ================================================================ state frames -->
+    <!-- The state stream of a server's sessions in batches (idl::StateFrame, docs/transport.md
+         "State frames"): one frame per pass of the server's scheduler over the sessions due,
+         for displays of hundreds of sessions. Reliable and volatile: a stream, not a latest
+         value (a late joiner gets the newest state of each session from the state topic).
+         Keep-last 16 frames on the writer: at 50 Hz about 0.2 s of repairs for a reader that
+         lost a datagram, and a reader that falls further behind loses whole frames, never
+         blocks the server. Payloads allocated at their size (the type's bound, 256 States, is
+         about 400 KB). -->
+    <data_writer profile_name="parasim.state_frame.writer">
+      <historyMemoryPolicy>DYNAMIC</historyMemoryPolicy>
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>16</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>16</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>16</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>50000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+    </data_writer>
+
+    <data_reader profile_name="parasim.state_frame.reader">
+      <historyMemoryPolicy>DYNAMIC</historyMemoryPolicy>
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>64</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+    </data_reader>
+
   </profiles>
 </dds>

@@ -878,23 +878,41 @@ void SessionManager::ServeFront(std::deque<std::shared_ptr<Entry>>& lane,
   lock.lock();
 }
 
+void SessionManager::IdleUnlocked(std::unique_lock<std::mutex>& lock, int64_t wait_ns) {
+  if (!sink_) return;
+  lock.unlock();
+  sink_->OnIdle(wait_ns);
+  lock.lock();
+}
+
 void SessionManager::WorkerLoop() {
   std::unique_lock<std::mutex> lock(schedule_mutex_);
+  bool idle_reported = false;  // OnIdle told since the last session served
   while (!stopping_) {
     if (!ready_.empty()) {
+      idle_reported = false;
       ServeFront(ready_, lock);
       continue;
     }
     if (schedule_.empty()) {
+      IdleUnlocked(lock, -1);
+      if (!ready_.empty() || !schedule_.empty() || stopping_) continue;
       schedule_cv_.wait(lock);
       continue;
     }
     const int64_t now = SteadyNow();
     const Due top = schedule_.top();
     if (top.steady_ns > now) {
+      if (!idle_reported) {
+        // Once per wait, not per spurious wake-up; then look again (time passed).
+        idle_reported = true;
+        IdleUnlocked(lock, top.steady_ns - now);
+        continue;
+      }
       schedule_cv_.wait_for(lock, std::chrono::nanoseconds(top.steady_ns - now));
       continue;
     }
+    idle_reported = false;
     schedule_.pop();
     std::shared_ptr<Entry> entry = top.entry.lock();
     if (!entry || top.generation != entry->generation.load()) continue;  // stale
@@ -925,6 +943,8 @@ void SessionManager::BulkWorkerLoop() {
   std::unique_lock<std::mutex> lock(schedule_mutex_);
   while (!stopping_) {
     if (bulk_ready_.empty()) {
+      IdleUnlocked(lock, -1);
+      if (!bulk_ready_.empty() || stopping_) continue;
       bulk_cv_.wait(lock);
       continue;
     }

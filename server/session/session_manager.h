@@ -113,6 +113,11 @@ class ManagerSink {
   virtual void OnInfo(const SessionInfoView& info, int64_t wall_time_ns) = 0;
   /// The session was deleted: dispose its instances.
   virtual void OnDeleted(const std::string& session_id, int64_t wall_time_ns) = 0;
+  /// A scheduler thread has served every session that was due and is about to wait, for
+  /// `wait_ns` nanoseconds (its next session's due time) or, if negative, until work arrives:
+  /// what the sink batched from the OnState calls so far may go out now (the state frames of
+  /// transport/server_bridge.h). Called without any of the manager's locks.
+  virtual void OnIdle(int64_t /*wait_ns*/) {}
 };
 
 struct ManagerOptions {
@@ -227,6 +232,9 @@ class SessionManager {
   /// Takes the first session of `lane` (ready_ or bulk_ready_; not empty) and runs one slice of
   /// it with schedule_mutex_ released: `lock` holds it on entry and again on return.
   void ServeFront(std::deque<std::shared_ptr<Entry>>& lane, std::unique_lock<std::mutex>& lock);
+  // Tells the sink that this scheduler thread is about to wait `wait_ns` (negative: until
+  // notified; ManagerSink::OnIdle), with schedule_mutex_ released around the call.
+  void IdleUnlocked(std::unique_lock<std::mutex>& lock, int64_t wait_ns);
   void WorkerLoop();
   void BulkWorkerLoop();
   std::shared_ptr<Entry> Find(const std::string& id) const;

@@ -13,6 +13,7 @@ enum class Role {
   kInfo,     // SessionInfo and ServerInfo: the catalog, latest value per instance
   kCommand,  // Command, request
   kReply,    // Reply, response
+  kStateFrame,  // StateFrame: the state stream of many sessions in batches
 };
 
 const char* RoleName(Role role);
@@ -23,7 +24,7 @@ std::string ReaderProfile(Role role);
 /// Participant on a network: builtin transports, multicast discovery.
 inline constexpr char kParticipantProfile[] = "parasim.participant";
 /// Participant for tests and one-host setups: unicast discovery through 127.0.0.1, UDP bound to
-/// 127.0.0.1, shared memory allowed.
+/// 127.0.0.1, no shared memory.
 inline constexpr char kLoopbackParticipantProfile[] = "parasim.participant.loopback";
 /// A state reader that wants the live stream only (best effort, volatile).
 inline constexpr char kStateReaderBestEffortProfile[] = "parasim.state.reader.best_effort";

@@ -1,6 +1,7 @@
 #include "transport/server_bridge.h"
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -110,6 +111,67 @@ struct ServerBridge::Impl {
     state_writer = participant->CreateWriter(publisher, topics.state, WriterProfile(Role::kState));
     info_writer =
         participant->CreateWriter(publisher, topics.session_info, WriterProfile(Role::kInfo));
+    frame_writer = participant->CreateWriter(publisher, topics.state_frame,
+                                             WriterProfile(Role::kStateFrame));
+    frame_listener.wanted = &frames_wanted;
+    frame_writer->set_listener(&frame_listener, dds::StatusMask::publication_matched());
+    frame.server_id(options.server_id);
+  }
+
+  // State frames (idl::StateFrame, docs/transport.md "State frames"): the states the scheduler's
+  // threads publish are also gathered into one frame, written once it is kFrameLinger old (at
+  // the next OnState or OnIdle after that), when it holds kMaxFrameStates, or when a thread goes
+  // idle for longer than the frame may still wait (OnIdle). The server spreads real-time
+  // sessions' phases over their period, so its threads idle between sessions every few tens of
+  // microseconds: without the linger a frame would hold one or two states. The linger bounds
+  // the latency frames add. Only while some reader is matched (frame_listener).
+  static constexpr size_t kMaxFrameStates = 256;  // the IDL's bound
+  static constexpr std::chrono::milliseconds kFrameLinger{2};
+  dds::DataWriter* frame_writer = nullptr;
+  std::atomic<bool> frames_wanted{false};
+  struct FrameMatchListener : dds::DataWriterListener {
+    std::atomic<bool>* wanted = nullptr;
+    void on_publication_matched(dds::DataWriter* /*writer*/,
+                                const dds::PublicationMatchedStatus& status) override {
+      *wanted = status.current_count > 0;
+    }
+  } frame_listener;
+  std::mutex frame_mutex;
+  idl::StateFrame frame;    // under frame_mutex; its states() reused (their storage kept)
+  size_t frame_states = 0;  // pending in frame.states()[0, frame_states)
+  std::chrono::steady_clock::time_point frame_started;
+  uint64_t frames_written = 0;
+
+  void AddToFrame(const idl::State& state) {
+    std::lock_guard<std::mutex> lock(frame_mutex);
+    const auto now = std::chrono::steady_clock::now();
+    if (frame_states == 0) frame_started = now;
+    std::vector<idl::State>& states = frame.states();
+    if (states.size() <= frame_states) {
+      states.push_back(state);
+    } else {
+      states[frame_states] = state;  // copies into the element's own storage
+    }
+    ++frame_states;
+    if (frame_states >= kMaxFrameStates || now - frame_started >= kFrameLinger) FlushFrameLocked();
+  }
+  void FlushFrameLocked() {
+    if (frame_states == 0) return;
+    frame.states().resize(frame_states);
+    frame.seq(++frames_written);
+    frame.wall_time_ns(WallNowNs());
+    frame_writer->write(&frame);
+    frame_states = 0;
+  }
+  void FlushFrame(int64_t wait_ns) {
+    std::lock_guard<std::mutex> lock(frame_mutex);
+    if (frame_states == 0) return;
+    const auto deadline = frame_started + kFrameLinger;
+    if (wait_ns >= 0 && std::chrono::steady_clock::now() + std::chrono::nanoseconds(wait_ns) <
+                            deadline) {
+      return;  // this thread is back before the frame has to go
+    }
+    FlushFrameLocked();
   }
   SessionStreams& StreamsForLocked(const std::string& session_id) {
     auto it = sessions.find(session_id);
@@ -421,6 +483,7 @@ void ServerBridge::Stop() {
     impl_->drain_done.wait(lock, [this] { return !impl_->draining; });
   }
   if (impl_->liveliness_thread.joinable()) impl_->liveliness_thread.join();
+  if (impl_->frame_writer != nullptr) impl_->frame_writer->set_listener(nullptr);
 }
 
 void ServerBridge::PublishServerInfo() { impl_->PublishServerInfo(); }
@@ -436,7 +499,10 @@ void ServerBridge::OnState(const std::string& session_id, uint32_t run,
   FillIdlState(impl_->options.server_id, session_id, run, parachutes, sample, seq, wall_time_ns,
                streams.state_sample.get());
   impl_->state_writer->write(streams.state_sample.get());
+  if (impl_->frames_wanted) impl_->AddToFrame(*streams.state_sample);
 }
+
+void ServerBridge::OnIdle(int64_t wait_ns) { impl_->FlushFrame(wait_ns); }
 
 void ServerBridge::OnEvent(const session::SessionInfoView& info, const session::SessionEvent& event,
                            int64_t wall_time_ns) {

@@ -56,6 +56,9 @@ class ServerBridge : public session::ManagerSink {
                int64_t wall_time_ns) override;
   void OnInfo(const session::SessionInfoView& info, int64_t wall_time_ns) override;
   void OnDeleted(const std::string& session_id, int64_t wall_time_ns) override;
+  /// Writes the pending state frame (idl::StateFrame) unless it can wait for more states: it is
+  /// younger than the frames' linger and this thread wakes again within it.
+  void OnIdle(int64_t wait_ns) override;
 
   long commands_served() const;
   /// Sessions whose instances the stream writers hold: the live ones and the deleted ones whose

@@ -39,6 +39,7 @@ ParasimTopics AddParasimTopics(Participant& participant) {
   topics.health = Add<idl::ServerHealthPubSubType>(participant, kHealthTopic);
   topics.command = Add<idl::CommandPubSubType>(participant, kCommandTopic);
   topics.reply = Add<idl::ReplyPubSubType>(participant, kReplyTopic);
+  topics.state_frame = Add<idl::StateFramePubSubType>(participant, kStateFrameTopic);
   return topics;
 }
 

@@ -8,6 +8,7 @@
 //   parasim/<server>/health                 parasim_server_health  parasim::idl::ServerHealth kInfo
 //   parasim/<server>/command                parasim_command        parasim::idl::Command kCommand
 //   parasim/<server>/reply                  parasim_reply          parasim::idl::Reply kReply
+//   (parasim/<server>/*/state, in batches)  parasim_state_frame    parasim::idl::StateFrame kStateFrame
 //
 // The partition of a sample is its key's first two levels, the server's parasim/<server>
 // (WriterPartition in key_expr.h); the instance is (server_id, session_id) for the per-session
@@ -49,6 +50,12 @@ inline constexpr TopicSpec kReplyTopic{kReplyStream, "parasim_reply", "parasim::
 inline constexpr TopicSpec kHealthTopic{kHealthStream, "parasim_server_health",
                                         "parasim::idl::ServerHealth", Role::kInfo, false};
 
+// The state stream of a server's sessions in batches (idl::StateFrame): a transport of
+// parasim/<server>/*/state for subscribers that ask for it (SubscribeOptions::state_frames), not a
+// key expression of its own, so not among kAllTopics either.
+inline constexpr TopicSpec kStateFrameTopic{kStateStream, "parasim_state_frame",
+                                            "parasim::idl::StateFrame", Role::kStateFrame, false};
+
 inline constexpr TopicSpec kAllTopics[] = {kStateTopic,      kEventsTopic,  kSessionInfoTopic,
                                            kServerInfoTopic, kCommandTopic, kReplyTopic};
 
@@ -66,9 +73,11 @@ struct ParasimTopics {
   dds::Topic* health = nullptr;
   dds::Topic* command = nullptr;
   dds::Topic* reply = nullptr;
+  dds::Topic* state_frame = nullptr;
 };
 
-/// Registers the IDL types and creates all six topics. Also registers the generated type objects
+/// Registers the IDL types and creates all eight topics (the six of kAllTopics, health and state
+/// frames). Also registers the generated type objects
 /// once per process, which content-filtered topics need (they stay out of discovery, see
 /// Participant::AddTopic).
 ParasimTopics AddParasimTopics(Participant& participant);

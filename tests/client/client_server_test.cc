@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <future>
 #include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -203,6 +204,106 @@ TEST_F(ClientServerTest, PullLatestAfterABurstGivesOnlyTheLastSampleAndForgetsAD
   const auto t0 = Clock::now();
   EXPECT_FALSE(states.PopFor(5s).has_value());
   EXPECT_LT(MsSince(t0), 1000);
+}
+
+// ---------------------------------------------------------------------------------------------
+// State frames (SubscribeOptions::state_frames)
+
+// What a state subscription received, per session: the seq numbers in arrival order.
+class SeqLog {
+ public:
+  SubscriptionCallbacks Callbacks() {
+    SubscriptionCallbacks cb;
+    cb.on_state = [this](const StateSample& s) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      seqs_[s.session_id].push_back(s.seq);
+    };
+    return cb;
+  }
+  std::map<std::string, std::vector<std::uint64_t>> Get() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return seqs_;
+  }
+  std::uint64_t Last(const std::string& session) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = seqs_.find(session);
+    return it == seqs_.end() || it->second.empty() ? 0 : it->second.back();
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::string, std::vector<std::uint64_t>> seqs_;
+};
+
+TEST_F(ClientServerTest, StateFramesCarryEverySampleOfTheMatchedSessionsInOrder) {
+  const std::vector<std::string> ids = {"fa", "fb", "fc"};
+  for (const std::string& id : ids) Must(client_->Create(Lockstep(id)));
+  // Three subscribers: the state topic itself, frames of every session, frames of one session.
+  // Deep enough that no callback queue drops a sample. A session's seq numbers have no gaps, so
+  // the samples a subscriber should get are the range from the first live one to the last.
+  SubscribeOptions plain;
+  plain.state_history_depth = 1024;
+  SubscribeOptions framed = plain;
+  framed.state_frames = true;
+  SeqLog reference, all_frames, one_frame;
+  const std::string every = "parasim/" + id_ + "/*/state";
+  StatusOr<Subscription> ref_sub = client_->Subscribe(every, reference.Callbacks(), plain);
+  StatusOr<Subscription> all_sub = client_->Subscribe(every, all_frames.Callbacks(), framed);
+  StatusOr<Subscription> one_sub =
+      client_->Subscribe(Key("fb", "state"), one_frame.Callbacks(), framed);
+  ASSERT_TRUE(ref_sub.ok() && all_sub.ok() && one_sub.ok());
+  ASSERT_TRUE(Eventually(
+      [&] {
+        return ref_sub->stats().matched_writers > 0 && all_sub->stats().matched_writers > 0 &&
+               one_sub->stats().matched_writers > 0;
+      },
+      10s))
+      << "the subscriptions never matched the server's writers";
+  // The reference also gets each session's initial state (transient local); frames are live
+  // only. Wait for those so that what follows is what all three saw live.
+  for (const std::string& id : ids) {
+    ASSERT_TRUE(Eventually([&] { return reference.Last(id) > 0; }, 5s)) << id;
+  }
+  std::map<std::string, std::uint64_t> first_live;
+  for (const std::string& id : ids) first_live[id] = reference.Last(id) + 1;
+
+  // Bursts from the three sessions, interleaved (STEPs of 600 output samples, 300 streamed, fill
+  // frames past their bound of 256 states), and short STEPs of two samples each.
+  std::map<std::string, std::uint64_t> last;
+  for (int round = 0; round < 3; ++round) {
+    for (const std::string& id : ids) {
+      const ReplyResult r = Must(client_->Step(id, round == 1 ? 2 : 600));
+      ASSERT_TRUE(r.result_state.has_value());
+      last[id] = r.result_state->seq;
+    }
+  }
+  for (const std::string& id : ids) {
+    ASSERT_TRUE(Eventually([&] { return reference.Last(id) == last[id]; }, 10s)) << id;
+    ASSERT_TRUE(Eventually([&] { return all_frames.Last(id) == last[id]; }, 10s))
+        << id << ": frames reached seq " << all_frames.Last(id) << " of " << last[id];
+  }
+  ASSERT_TRUE(Eventually([&] { return one_frame.Last("fb") == last["fb"]; }, 10s));
+  std::this_thread::sleep_for(200ms);  // nothing more may come
+
+  const auto ref = reference.Get(), frames = all_frames.Get(), one = one_frame.Get();
+  for (const std::string& id : ids) {
+    std::vector<std::uint64_t> expected;
+    for (std::uint64_t seq = first_live[id]; seq <= last[id]; ++seq) expected.push_back(seq);
+    // STEP counts output samples (100 Hz) and the stream runs at 50 Hz: half of them stream.
+    ASSERT_GT(expected.size(), 256u) << id << ": some frames must have been cut at their bound";
+    // The state topic's subscriber has the newest sample; it may have missed some of a burst
+    // (its writer keeps one sample per session, for the latest value, and repairs only that).
+    EXPECT_EQ(ref.at(id).back(), last[id]) << id;
+    // Frames: exactly the live samples, each once, in order.
+    EXPECT_EQ(frames.at(id), expected) << id;
+  }
+  EXPECT_EQ(one.size(), 1u) << "the one-session subscription got other sessions' samples";
+  EXPECT_EQ(one.at("fb"), frames.at("fb"));
+  // The frames carried every session's samples to both framed subscriptions; the one-session
+  // one kept a third of them.
+  EXPECT_EQ(all_sub->stats().received, all_sub->stats().delivered);
+  EXPECT_EQ(one_sub->stats().received, all_sub->stats().received);
+  EXPECT_EQ(one_sub->stats().delivered, frames.at("fb").size());
 }
 
 TEST_F(ClientServerTest, PullFifoKeepsItsBoundDropsTheOldestAndCountsThem) {

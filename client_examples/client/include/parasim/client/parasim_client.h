@@ -379,6 +379,16 @@ struct SubscribeOptions {
   /// its recording) stay at full rate for the others; on one host the extra samples cost a
   /// shared-memory copy each. Applies to callbacks and pull handlers alike.
   double max_state_rate_hz = 0;
+  /// Read the state stream in the servers' frames (idl::StateFrame, docs/transport.md "State
+  /// frames"): each server sends the states of all its sessions that one pass of its scheduler
+  /// produced as one message, and this client keeps those the key expression matches. For a
+  /// display of hundreds of sessions: one message per pass instead of one per sample, which is
+  /// what lets one display follow 500 sessions at 50 Hz. Live only, like best_effort_state: no
+  /// latest value on join (Client::Get or a second subscription gives it) and no "session gone"
+  /// from the state stream (the info stream's on_session_gone still comes). The samples and their
+  /// order are those of the state topic; state_history_depth bounds the callback queue per
+  /// session. A server without frames (before this option existed) sends this client nothing.
+  bool state_frames = false;
 };
 
 /// Counters of one subscription (for tests and diagnostics).
