@@ -504,21 +504,22 @@
          "State frames"): one frame per pass of the server's scheduler over the sessions due,
          for displays of hundreds of sessions. Reliable and volatile: a stream, not a latest
          value (a late joiner gets the newest state of each session from the state topic).
-         Keep-last 16 frames on the writer: at 50 Hz about 0.2 s of repairs for a reader that
-         lost a datagram, and a reader that falls further behind loses whole frames, never
-         blocks the server. Payloads allocated at their size (the type's bound, 256 States, is
+         Keep-last 64 frames on the writer: a reader that falls further behind loses whole
+         frames, never blocks the server. Frames go at least every 2 ms while states come, so
+         64 is 0.13 s of a burst (a lockstep STEP of hundreds of samples on a machine so busy
+         that the STEP's thread is descheduled between samples made 16 too few in a test). Payloads allocated at their size (the type's bound, 256 States, is
          about 400 KB). -->
     <data_writer profile_name="parasim.state_frame.writer">
       <historyMemoryPolicy>DYNAMIC</historyMemoryPolicy>
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>16</depth>
+          <depth>64</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>16</max_samples>
+          <max_samples>64</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>16</max_samples_per_instance>
+          <max_samples_per_instance>64</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>
       <qos>
