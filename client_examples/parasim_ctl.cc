@@ -469,6 +469,25 @@ int main(int argc, char** argv) {
   id_command("get-session", client::CommandKind::kGet,
              "Print one session's info and current state. Always allowed.");
 
+  id_command("checkpoint", client::CommandKind::kCheckpoint,
+             "Write the session's checkpoint now, next to its recording; prints the state it "
+             "holds (its run is what restore --run names). Not FINISHED or FAULTED.");
+
+  // restore
+  auto* restore = app.add_subcommand(
+      "restore",
+      "A new session from the latest checkpoint of a run (--run N, a run of the server's data "
+      "directory), or an OFFERED session taken back (ID without --run); PAUSED at the "
+      "checkpoint: resume or step it.");
+  auto restore_args = std::make_shared<client::CommandRequest>();
+  restore_args->kind = client::CommandKind::kRestore;
+  restore->add_option("ID", restore_args->session_id,
+                      "The new session's id (empty: the server chooses), or the OFFERED one");
+  restore->add_option("--run", restore_args->restore_run, "The run whose checkpoint to restore");
+  restore->add_option("--mission", restore_args->mission_name,
+                      "The server's mission to restore it with (default: the run's own)");
+  restore->callback([&] { run = [&] { return RunCall(g, *restore_args); }; });
+
   auto* list = app.add_subcommand("list", "List the server's sessions. Always allowed.");
   list->callback([&] {
     run = [&] {

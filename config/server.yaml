@@ -18,6 +18,9 @@ bulk_nice: 10                 # their nice value (0-19): interactive work preemp
 log_level: info               # trace, debug, info, warn, error, off
 checkpoint_interval_s: 0      # simulated seconds between checkpoints of every session, in its
                               # run folder as checkpoint.txt (docs/checkpoints.md); 0: none
+recording_failure: continue   # a recording that cannot be written (disk full): the session
+                              # keeps running unrecorded (continue) or is PAUSED (pause); either
+                              # way a recording_failed event says so (docs/recording.md)
 limits:
   max_sessions: 256
   max_stream_rate_hz: 1000

@@ -312,6 +312,7 @@ StatusOr<idl::Command> ToIdlCommand(const CommandRequest& request, const std::st
   out.bridle_count(request.bridle_count);
   out.set_key(request.set_key);
   out.set_value(request.set_value);
+  out.restore_run(request.restore_run);
   return out;
 }
 
@@ -335,6 +336,7 @@ CommandRequest FromIdlCommand(const idl::Command& in) {
   out.bridle_count = in.bridle_count();
   out.set_key = in.set_key().to_string();
   out.set_value = in.set_value().to_string();
+  out.restore_run = in.restore_run();
   return out;
 }
 

@@ -2212,6 +2212,17 @@ StatusOr<ReplyResult> Client::List(std::chrono::milliseconds timeout) {
 StatusOr<ReplyResult> Client::GetSession(const std::string& id, std::chrono::milliseconds timeout) {
   return Call(Request(CommandKind::kGet, id), timeout);
 }
+StatusOr<ReplyResult> Client::Checkpoint(const std::string& id, std::chrono::milliseconds timeout) {
+  return Call(Request(CommandKind::kCheckpoint, id), timeout);
+}
+StatusOr<ReplyResult> Client::Restore(const RestoreRequest& request,
+                                      std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kRestore, request.session_id);
+  r.restore_run = request.restore_run;
+  r.mission_name = request.mission_name;
+  r.mission_yaml = request.mission_yaml;
+  return Call(r, timeout);
+}
 
 void Client::OnServerLost(std::function<void(const ServerLost&)> on_lost,
                           std::function<void(const std::string&)> on_alive) {

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   std::optional<std::string> server_id, data_dir, missions_dir, qos_file, log_level, security_dir;
   std::optional<int> domain_id, threads, bulk_threads;
   std::optional<double> stream_rate, checkpoint_interval;
+  std::optional<std::string> recording_failure;
   std::optional<size_t> max_sessions;
   bool loopback = false;
   app.add_option("--server-id", server_id, "Server id: keys are parasim/<id>/...");
@@ -52,6 +53,9 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint-interval", checkpoint_interval,
                  "Simulated seconds between checkpoints of every session, next to its "
                  "recording (0: none)");
+  app.add_option("--recording-failure", recording_failure,
+                 "A recording that cannot be written (disk full): continue (unrecorded) or "
+                 "pause the session");
   app.add_option("--security-dir", security_dir,
                  "DDS Security: the server's identity folder (identity_ca.pem, cert.pem, key.pem, "
                  "permissions_ca.pem, governance.p7s, permissions.p7s, optional "
@@ -79,6 +83,7 @@ int main(int argc, char** argv) {
     if (bulk_threads) config.bulk_threads = *bulk_threads;
     if (log_level) config.log_level = *log_level;
     if (checkpoint_interval) config.checkpoint_interval_s = *checkpoint_interval;
+    if (recording_failure) config.recording_failure = *recording_failure;
     if (security_dir) config.security = parasim::SecurityFilesInDir(*security_dir);
     parasim::app::ValidateServerConfig(config, "command line");
   } catch (const parasim::InputError& e) {

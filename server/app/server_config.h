@@ -36,6 +36,9 @@ struct ServerConfig {
   /// Simulated seconds between checkpoints of every session, written next to its recording
   /// (session::SessionLimits::checkpoint_interval_s, docs/checkpoints.md); 0: none.
   double checkpoint_interval_s = 0;
+  /// What a session does when its recording cannot be written (a full disk): "continue"
+  /// (unrecorded) or "pause" (session::ManagerOptions::pause_on_recording_failure).
+  std::string recording_failure = "continue";
   /// DDS Security (docs/security.md): the server's identity, the CAs and the signed documents.
   /// All empty: security off, the participant exactly as without it.
   SecurityFiles security;

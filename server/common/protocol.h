@@ -26,12 +26,13 @@
   X(kAsFastAsPossible, AS_FAST_AS_POSSIBLE, "no pacing")                       \
   X(kLockstep, LOCKSTEP, "advances only on STEP and RUN_UNTIL")
 
-#define PARASIM_SESSION_STATUSES(X)                        \
-  X(kCreated, CREATED, "mission loaded, not started")      \
-  X(kRunning, RUNNING, "advancing")                        \
-  X(kPaused, PAUSED, "held by PAUSE")                      \
-  X(kFinished, FINISHED, "reached the end of the mission") \
-  X(kFaulted, FAULTED, "stopped by an error, see fault_reason")
+#define PARASIM_SESSION_STATUSES(X)                             \
+  X(kCreated, CREATED, "mission loaded, not started")           \
+  X(kRunning, RUNNING, "advancing")                             \
+  X(kPaused, PAUSED, "held by PAUSE")                           \
+  X(kFinished, FINISHED, "reached the end of the mission")      \
+  X(kFaulted, FAULTED, "stopped by an error, see fault_reason") \
+  X(kOffered, OFFERED, "an earlier lifetime's run at its last checkpoint: RESTORE or DELETE it")
 
 #define PARASIM_EVENT_KINDS(X)                                                      \
   X(kTimelineEvent, TIMELINE_EVENT, "a mission timeline entry fired")               \
@@ -63,7 +64,9 @@
   X(kReset, RESET, "back to the initial conditions; cancels a long command") \
   X(kDelete, DELETE, "destroy the session; cancels a long command")          \
   X(kList, LIST, "list the server's sessions")                               \
-  X(kGet, GET, "current state and info of one session")
+  X(kGet, GET, "current state and info of one session")                      \
+  X(kCheckpoint, CHECKPOINT, "write the session's checkpoint now")           \
+  X(kRestore, RESTORE, "a session from a run's latest checkpoint")
 
 #define PARASIM_UNTIL_KINDS(X)                                   \
   X(kSimTime, UNTIL_SIM_TIME, "sim_time_s >= until_sim_time_s")  \

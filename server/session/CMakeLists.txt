@@ -4,6 +4,6 @@ add_library(parasim_session
   recorder.cc
   session_manager.cc
 )
-target_link_libraries(parasim_session PUBLIC parasim_sim parasim_key_expr parasim_identifier PRIVATE spdlog::spdlog parasim_warnings)
+target_link_libraries(parasim_session PUBLIC parasim_sim parasim_key_expr parasim_identifier PRIVATE spdlog::spdlog yaml-cpp parasim_warnings)
 find_package(Threads REQUIRED)
 target_link_libraries(parasim_session PUBLIC Threads::Threads)

@@ -9,11 +9,15 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 
 #include <spdlog/spdlog.h>
+#include <yaml-cpp/yaml.h>
 
 #include "common/error.h"
 #include "common/identifier.h"
+#include "sim/checkpoint.h"
 
 namespace parasim::session {
 
@@ -209,6 +213,158 @@ uint32_t HighestRecordedRun(const std::string& data_dir) {
   return highest;
 }
 
+StatusOr<RecordedRun> ReadRecordedRun(const std::string& folder) {
+  const fs::path path = fs::path(folder) / "session.yaml";
+  auto bad = [&](const std::string& why) {
+    return InvalidArgumentError("run folder " + folder + ": session.yaml " + why);
+  };
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return bad("is missing");
+  try {
+    const YAML::Node y = YAML::LoadFile(path.string());
+    RecordedRun r;
+    r.folder = folder;
+    r.session_id = y["session_id"].as<std::string>();
+    r.run = y["run"].as<uint32_t>();
+    if (y["restored_from_run"]) r.restored_from_run = y["restored_from_run"].as<uint32_t>();
+    r.mission_name = y["mission"].as<std::string>();
+    r.mission_file = y["mission_file"].as<std::string>();
+    r.model = y["model"].as<std::string>();
+    const std::string mode = y["clock_mode"].as<std::string>();
+    bool known = false;
+    for (ClockMode m : {ClockMode::kRealTime, ClockMode::kAsFastAsPossible, ClockMode::kLockstep}) {
+      if (mode == ClockModeName(m)) {
+        r.clock_mode = m;
+        known = true;
+      }
+    }
+    if (!known) return bad("has an unknown clock_mode '" + mode + "'");
+    r.time_scale = y["time_scale"].as<double>();
+    r.stream_rate_hz = y["stream_rate_hz"].as<double>();
+    r.created_wall_time_ns = y["created_wall_time_ns"].as<int64_t>();
+    r.started_wall_time_ns = y["started_wall_time_ns"].as<int64_t>();
+    return r;
+  } catch (const YAML::Exception& e) {
+    return bad(std::string("cannot be read: ") + e.what());
+  }
+}
+
+namespace {
+
+// The session folders of data_dir (real folders, no links), then their run folders.
+template <typename Visit>
+void ForEachRunFolder(const std::string& data_dir, Visit visit) {
+  std::error_code ec;
+  if (data_dir.empty() || !fs::exists(data_dir, ec)) return;
+  fs::directory_iterator sessions(data_dir, ec);
+  if (ec) return;
+  for (const fs::directory_entry& session : sessions) {
+    if (!session.is_directory(ec) || session.is_symlink(ec)) continue;
+    fs::directory_iterator runs(session.path(), ec);
+    if (ec) continue;
+    for (const fs::directory_entry& run : runs) {
+      if (!run.is_directory(ec) || run.is_symlink(ec)) continue;
+      if (std::optional<uint32_t> n = RunOfFolderName(run.path().filename().string())) {
+        visit(session.path().filename().string(), *n, run.path());
+      }
+    }
+  }
+}
+
+std::string ReadWhole(const fs::path& path, bool* ok) {
+  std::ifstream in(path, std::ios::binary);
+  *ok = static_cast<bool>(in);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return text;
+}
+
+}  // namespace
+
+StatusOr<RecordedRun> FindRecordedRun(const std::string& data_dir, uint32_t run) {
+  std::optional<fs::path> found;
+  ForEachRunFolder(data_dir, [&](const std::string&, uint32_t n, const fs::path& folder) {
+    // "-run-7" before "-run-7-2" (a second server's, by name order): the first made.
+    if (n == run && (!found || folder.filename() < found->filename())) found = folder;
+  });
+  if (!found) {
+    return NotFoundError("no recording of run " + std::to_string(run) +
+                         " in the data directory (a run folder <session>/<start>-run-" +
+                         std::to_string(run) + ")");
+  }
+  return ReadRecordedRun(found->string());
+}
+
+Status AppendEndedRun(const std::string& data_dir, uint32_t run, const std::string& session_id,
+                      const std::string& why) {
+  const fs::path path = fs::path(data_dir) / kEndedRunsFile;
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0666);
+  if (fd < 0) return Internal("cannot open", path, std::strerror(errno));
+  std::string line = std::to_string(run) + " " + session_id + " " + why;
+  for (char& c : line) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  line += '\n';
+  // One write(2) with O_APPEND: whole lines, also with two servers on one data directory.
+  const ssize_t n = ::write(fd, line.data(), line.size());
+  const int write_errno = errno;
+  const bool synced = n == static_cast<ssize_t>(line.size()) && ::fsync(fd) == 0;
+  const int sync_errno = errno;
+  ::close(fd);
+  if (n != static_cast<ssize_t>(line.size())) {
+    return Internal("cannot write", path, n < 0 ? std::strerror(write_errno) : "short write");
+  }
+  if (!synced) return Internal("cannot fsync", path, std::strerror(sync_errno));
+  return OkStatus();
+}
+
+std::vector<OfferedRun> OfferedRuns(const std::string& data_dir) {
+  std::vector<OfferedRun> offers;
+  if (data_dir.empty()) return offers;
+  std::set<uint32_t> ended;
+  {
+    std::ifstream in(fs::path(data_dir) / kEndedRunsFile);
+    std::string line;
+    while (std::getline(in, line)) {
+      // A line cut short by a kill has no newline: its run number may be cut too, and is not
+      // trusted (the run is then offered, which RESTORE or DELETE settles).
+      if (in.eof()) break;
+      try {
+        ended.insert(static_cast<uint32_t>(std::stoul(line)));
+      } catch (const std::exception&) {
+      }
+    }
+  }
+  std::map<std::string, std::pair<uint32_t, fs::path>> newest;
+  ForEachRunFolder(data_dir, [&](const std::string& id, uint32_t n, const fs::path& folder) {
+    auto it = newest.find(id);
+    if (it == newest.end() || n > it->second.first) newest[id] = {n, folder};
+  });
+  for (const auto& [id, run] : newest) {
+    if (ended.count(run.first)) continue;
+    const fs::path checkpoint = run.second / "checkpoint.txt";
+    std::error_code ec;
+    if (!fs::is_regular_file(checkpoint, ec)) continue;
+    StatusOr<RecordedRun> recorded = ReadRecordedRun(run.second.string());
+    if (!recorded.ok()) {
+      spdlog::warn("not offered: {}", recorded.status().message());
+      continue;
+    }
+    OfferedRun offer;
+    bool read = false;
+    offer.checkpoint = ReadWhole(checkpoint, &read);
+    StatusOr<sim::SimulationState> state = sim::DecodeCheckpoint(offer.checkpoint);
+    if (!read || !state.ok()) {
+      spdlog::warn("not offered: {}: {}", checkpoint.string(),
+                   read ? state.status().message() : "cannot be read");
+      continue;
+    }
+    offer.recorded = std::move(recorded).value();
+    offer.sim_time_s = state->t_s;
+    offers.push_back(std::move(offer));
+  }
+  return offers;
+}
+
 namespace {
 
 // The fields of one events.csv row: Quoted()'s fields unquoted (a doubled quote is one quote),
@@ -341,13 +497,13 @@ Status Recorder::Open(const std::string& data_dir, const Session& session, uint3
   std::fprintf(info,
                "session_id: %s\nrun: %u\nmission: %s\nmission_file: %s\nmodel: %s\n"
                "clock_mode: %s\ntime_scale: %.17g\nstream_rate_hz: %.17g\n"
-               "created_wall_time_ns: %lld\nstarted_wall_time_ns: %lld\n",
+               "created_wall_time_ns: %lld\nstarted_wall_time_ns: %lld\nrestored_from_run: %u\n",
                session.id().c_str(), run, YamlQuoted(session.mission().name).c_str(),
                YamlQuoted(session.mission().source_path).c_str(), session.settings().model.c_str(),
                ClockModeName(session.settings().clock_mode), session.settings().time_scale,
                session.settings().stream_rate_hz,
                static_cast<long long>(session.created_wall_time_ns()),
-               static_cast<long long>(wall_time_ns));
+               static_cast<long long>(wall_time_ns), session.restored_from_run());
   const bool info_failed = std::ferror(info) != 0;
   const int info_errno = errno;
   if (std::fclose(info) != 0 || info_failed) {

@@ -79,6 +79,50 @@ struct RecordedEvents {
 /// `warnings`, as sim::ReadTimeHistoryCsv does for state.csv.
 RecordedEvents ReadEventsCsv(const std::string& path);
 
+/// What a run folder's session.yaml says (Recorder::Open wrote it).
+struct RecordedRun {
+  std::string folder;  ///< the run folder
+  std::string session_id;
+  uint32_t run = 0;
+  uint32_t restored_from_run = 0;  ///< the run it continues from a checkpoint (RESTORE), or 0
+  std::string mission_name, mission_file;
+  std::string model;
+  ClockMode clock_mode = ClockMode::kRealTime;
+  double time_scale = 1, stream_rate_hz = 50;
+  int64_t created_wall_time_ns = 0, started_wall_time_ns = 0;
+};
+
+/// Reads <folder>/session.yaml. INVALID_ARGUMENT naming the file for one that is missing or is
+/// not such a file.
+StatusOr<RecordedRun> ReadRecordedRun(const std::string& folder);
+
+/// The run folder of run `run` in data_dir (<data_dir>/<session id>/<start>-run-<run>), read
+/// as ReadRecordedRun does. NOT_FOUND if no session folder holds it. Only folders directly
+/// below data_dir's session folders are looked at, and symbolic links are not followed: a run
+/// number can name nothing outside the data directory.
+StatusOr<RecordedRun> FindRecordedRun(const std::string& data_dir, uint32_t run);
+
+/// The journal of ended runs, <data_dir>/ended_runs.txt: one line "<run> <session id> <why>"
+/// per run that ended (FINISHED, FAULTED, RESET, DELETE, an offer declined). A run that ends
+/// otherwise (the server killed, or stopped by a signal) is not in it, and a restarted server
+/// offers it back from its last checkpoint (OfferedRuns, docs/checkpoints.md).
+inline constexpr const char* kEndedRunsFile = "ended_runs.txt";
+/// Appends one line and fsyncs it. INTERNAL with the file and the reason if it cannot.
+Status AppendEndedRun(const std::string& data_dir, uint32_t run, const std::string& session_id,
+                      const std::string& why);
+
+/// A run a restarted server offers back (docs/checkpoints.md): for every session folder of
+/// data_dir, its newest run (the highest run number) if it has a checkpoint.txt and is not in
+/// the journal of ended runs.
+struct OfferedRun {
+  RecordedRun recorded;
+  std::string checkpoint;  ///< the blob of checkpoint.txt
+  double sim_time_s = 0;   ///< of the checkpoint
+};
+/// The offers, in session id order; a folder that cannot be read (or a checkpoint that does not
+/// decode) is skipped with a warning.
+std::vector<OfferedRun> OfferedRuns(const std::string& data_dir);
+
 class Recorder {
  public:
   /// Wall time between two flushes of state.csv while samples arrive (events flush at once).

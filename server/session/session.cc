@@ -1,5 +1,7 @@
 #include "session/session.h"
 
+#include "sim/checkpoint.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -71,6 +73,8 @@ const char* SessionStatusName(SessionStatus status) {
       return "FINISHED";
     case SessionStatus::kFaulted:
       return "FAULTED";
+    case SessionStatus::kOffered:
+      return "OFFERED";
   }
   return "?";
 }
@@ -141,25 +145,74 @@ StatusOr<std::unique_ptr<Session>> Session::Create(std::string id,
   return session;
 }
 
-Status Session::Build(int64_t wall_now_ns) {
+StatusOr<std::unique_ptr<Session>> Session::Restore(
+    std::string id, std::shared_ptr<const mission::Mission> mission,
+    const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
+    int64_t wall_now_ns, RunNumbers* runs, const std::string& blob, uint32_t restored_from_run) {
+  // The settings' checks are Create's; the model is the checkpoint's, whatever settings say.
+  StatusOr<sim::SimulationState> state = sim::DecodeCheckpoint(blob);
+  if (!state.ok()) return state.status();
+  SessionSettings restored = settings;
+  restored.model = sim::ModelName(state->model);
+  if (!(restored.time_scale >= limits.min_time_scale &&
+        restored.time_scale <= limits.max_time_scale) ||
+      !(restored.stream_rate_hz > 0 && restored.stream_rate_hz <= limits.max_stream_rate_hz)) {
+    std::ostringstream os;
+    os << "the run's time_scale " << restored.time_scale << " or stream_rate_hz "
+       << restored.stream_rate_hz << " is beyond this server's limits";
+    return InvalidArgumentError(os.str());
+  }
+  std::unique_ptr<Session> session(
+      new Session(std::move(id), std::move(mission), restored, limits, sink, wall_now_ns, runs));
+  session->restored_from_run_ = restored_from_run;
+  if (Status s = session->Build(wall_now_ns, &blob); !s.ok()) return s;
+  return session;
+}
+
+Status Session::Build(int64_t wall_now_ns, const std::string* blob) {
   sim::SimulationOptions options;
   options.model = *sim::ParseModelName(settings_.model);
   options.output_interval_s =
       std::min(mission_->integrator.output_interval_s, 1.0 / settings_.stream_rate_hz);
-  simulation_ = std::make_unique<sim::Simulation>(mission_, options);
-  parachute_names_ = simulation_->parachute_names();
-  if (Status s = simulation_->Initialize(); !s.ok()) {
-    return Status(s.code() == StatusCode::kInternal ? StatusCode::kInvalidArgument : s.code(),
-                  "mission '" + mission_->name + "' cannot start: " + s.message());
+  if (blob) {
+    // What the run is (its output interval too) is the checkpoint's.
+    StatusOr<std::unique_ptr<sim::Simulation>> restored =
+        sim::Simulation::Restore(mission_, *blob, options);
+    if (!restored.ok()) {
+      return Status(restored.status().code() == StatusCode::kInternal ? StatusCode::kInvalidArgument
+                                                                      : restored.status().code(),
+                    "cannot restore the checkpoint: " + restored.status().message());
+    }
+    simulation_ = std::move(restored).value();
+  } else {
+    restored_from_run_ = 0;
+    simulation_ = std::make_unique<sim::Simulation>(mission_, options);
+    if (Status s = simulation_->Initialize(); !s.ok()) {
+      return Status(s.code() == StatusCode::kInternal ? StatusCode::kInvalidArgument : s.code(),
+                    "mission '" + mission_->name + "' cannot start: " + s.message());
+    }
   }
+  parachute_names_ = simulation_->parachute_names();
   run_number_ = runs_ ? runs_->Next() : run_number_ + 1;
-  status_ = SessionStatus::kCreated;
+  // A restored run is held at its checkpoint: it has run before, and goes on when told to.
+  status_ = blob ? SessionStatus::kPaused : SessionStatus::kCreated;
   fault_reason_.clear();
-  events_published_ = 0;
+  // The checkpoint's events are the earlier run's: already published there, and in its
+  // recording. The new run's stream and recording start at the checkpoint.
+  events_published_ = blob ? simulation_->events().size() : 0;
   run_samples_ = 0;
-  next_checkpoint_s_ = limits_.checkpoint_interval_s;
+  const double t = simulation_->current().time_s;
+  const double interval = limits_.checkpoint_interval_s;
+  // The next periodic checkpoint where the checkpointed run had its next: the same restarts,
+  // so the same bits.
+  next_checkpoint_s_ =
+      interval > 0 && t > 0 ? (std::floor((t + kSameTime_s) / interval) + 1) * interval : interval;
   last_published_time_s_ = -1;
   next_stream_time_s_ = 0;
+  if (blob && t > 0) {
+    const double period = 1.0 / settings_.stream_rate_hz;
+    next_stream_time_s_ = std::floor(t / period) * period;
+  }
   lateness_s_.clear();
   if (sink_) sink_->OnSample(*this, simulation_->current());
   PublishState(wall_now_ns);
@@ -167,6 +220,27 @@ Status Session::Build(int64_t wall_now_ns) {
   if (sink_) {
     ++info_seq_;
     sink_->OnInfo(*this, wall_now_ns);
+  }
+  if (blob) {
+    std::ostringstream os;
+    os << "run " << run_number_ << " continues run " << restored_from_run_
+       << " from its checkpoint at t = " << t << " s (PAUSED: RESUME or STEP it)";
+    Emit("restored", EventKind::kCommandApplied, os.str(), wall_now_ns);
+    // The restored state is a checkpoint of this run too: a crash before its next one offers it
+    // back from here (docs/checkpoints.md).
+    if (sink_) sink_->OnCheckpoint(*this, *blob, wall_now_ns);
+  }
+  return OkStatus();
+}
+
+Status Session::CheckpointNow(std::string* blob, int64_t wall_now_ns) {
+  if (status_ == SessionStatus::kFinished || status_ == SessionStatus::kFaulted) {
+    return FailedPreconditionError("session '" + id_ + "' is " + SessionStatusName(status_) +
+                                   "; CHECKPOINT needs a run that goes on (RESET for a new one)");
+  }
+  if (Status s = simulation_->Checkpoint(blob); !s.ok()) {
+    if (s.code() == StatusCode::kFailedPrecondition) return s;
+    return Fault(s, wall_now_ns);
   }
   return OkStatus();
 }

@@ -141,6 +141,15 @@ class Session {
                                                    const SessionSettings& settings,
                                                    const SessionLimits& limits, SessionSink* sink,
                                                    int64_t wall_now_ns, RunNumbers* runs = nullptr);
+  /// A session that continues a checkpoint (sim::Simulation::Restore's blob) of `mission` as a
+  /// new run, status PAUSED at the checkpoint's sample: RESUME or STEP go on from there exactly
+  /// as the checkpointed run went on. The model comes from the blob (settings.model is
+  /// replaced); `restored_from_run` names the run it continues (restored_from_run()). Restore's
+  /// refusals (another mission, a corrupted blob) as INVALID_ARGUMENT with its message.
+  static StatusOr<std::unique_ptr<Session>> Restore(
+      std::string id, std::shared_ptr<const mission::Mission> mission,
+      const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
+      int64_t wall_now_ns, RunNumbers* runs, const std::string& blob, uint32_t restored_from_run);
 
   // Commands. Each returns OK or why not (FAILED_PRECONDITION for the wrong status,
   // INVALID_ARGUMENT for bad values, NOT_FOUND for an unknown parachute, INTERNAL when the
@@ -172,6 +181,11 @@ class Session {
   /// Back to the initial state: a new run (run_number() changes), status CREATED. The stream
   /// sequences go on: seq never repeats within one Session.
   Status Reset(int64_t wall_now_ns);
+  /// CHECKPOINT: the simulation's checkpoint now (sim::Simulation::Checkpoint restarts its
+  /// integrator here, so the run goes on as every copy restored from `blob` does); the caller
+  /// stores it. FAILED_PRECONDITION in FINISHED or FAULTED; a failure of the
+  /// integrator's restart faults the session (SESSION_FAULTED).
+  Status CheckpointNow(std::string* blob, int64_t wall_now_ns);
 
   /// Publishes the current state on the state stream unless it is the stream's latest already
   /// (a running session streams at its rate, and its state may be a sample or so past that): so
@@ -204,6 +218,8 @@ class Session {
   /// The current run (docs/protocol.md, "Runs and sequence numbers"): from Create's RunNumbers, a
   /// new one at every Reset. A run is what a recording folder holds (<id>/<UTC>-run-<n>).
   uint32_t run_number() const { return run_number_; }
+  /// The run this run continues from its checkpoint (Restore), or 0 (CREATE, RESET).
+  uint32_t restored_from_run() const { return restored_from_run_; }
   /// Lateness of real-time samples: wall time of publication minus the wall time the sample was
   /// due, in seconds (for the scaling benchmark).
   /// The most recent kLatenessWindow of them.
@@ -218,7 +234,8 @@ class Session {
   Session(std::string id, std::shared_ptr<const mission::Mission> mission,
           const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
           int64_t wall_now_ns, RunNumbers* runs);
-  Status Build(int64_t wall_now_ns);
+  /// The run's simulation: the mission's initial state, or (blob) a checkpoint's.
+  Status Build(int64_t wall_now_ns, const std::string* blob = nullptr);
   /// A long command in one call (Step, RunUntil).
   Status RunToEnd(StatusOr<LongCommand> command, int64_t wall_now_ns);
   void SetStatus(SessionStatus status, int64_t wall_now_ns);
@@ -249,6 +266,7 @@ class Session {
   int64_t created_wall_time_ns_ = 0;
   RunNumbers* runs_;  ///< not owned; null: runs count from 1
   uint32_t run_number_ = 0;
+  uint32_t restored_from_run_ = 0;
 
   uint64_t state_seq_ = 0, event_seq_ = 0, info_seq_ = 0;
   size_t events_published_ = 0;

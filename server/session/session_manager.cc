@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <future>
 #include <sstream>
 #include <stdexcept>
@@ -77,6 +78,10 @@ struct SessionManager::Entry {
   std::unique_ptr<Session> session;
   Recorder recorder;
   uint32_t recorded_run = 0;
+  uint32_t ended_run = 0;  // the last run put in the journal of ended runs (EndRun)
+  // RESTORE of an offered run: the offer, taken from the catalog until the session is built (put
+  // back if it cannot be).
+  std::optional<OfferedRun> offer;
   // The latest sample of the session's state stream, as the sink was given it: what a reply
   // carries as result_state, so that it is the very sample subscribers have.
   using Streamed = StreamedState;
@@ -89,6 +94,7 @@ struct SessionManager::Entry {
   };
   std::optional<Running> running;  // the STEP or RUN_UNTIL in progress
   bool deleted = false;
+  bool pause_for_recording = false;  // ManagerOptions::pause_on_recording_failure, due
   int64_t created_wall_ns = 0;
 
   // Lock 2: what Submit and LIST touch without waiting for a slice.
@@ -135,6 +141,8 @@ class SessionManager::EntrySink : public SessionSink {
   }
   void OnInfo(const Session& session, int64_t /*steady_ns*/) override {
     Recording(session);
+    if (session.status() == SessionStatus::kFinished) manager_->EndRun(*entry_, "finished");
+    if (session.status() == SessionStatus::kFaulted) manager_->EndRun(*entry_, "faulted");
     manager_->RefreshInfo(*entry_, session);
     if (manager_->sink_) {
       manager_->sink_->OnInfo(manager_->InfoOf(*entry_, session), manager_->WallNow());
@@ -177,6 +185,7 @@ class SessionManager::EntrySink : public SessionSink {
     if (manager_->options_.data_dir.empty() || entry_->recorded_run == session.run_number()) {
       return;
     }
+    if (entry_->recorded_run != 0) manager_->EndRun(*entry_, "reset");  // the run it replaces
     entry_->recorded_run = session.run_number();
     Recorded(entry_->recorder.Open(manager_->options_.data_dir, session, session.run_number(),
                                    manager_->WallNow()),
@@ -189,8 +198,13 @@ class SessionManager::EntrySink : public SessionSink {
   void Recorded(const Status& s, const Session& session) {
     if (s.ok()) return;
     entry_->recorder.Close();
+    const bool pause = manager_->options_.pause_on_recording_failure;
     failure_ = "session '" + session.id() + "' run " + std::to_string(session.run_number()) +
-               " is not recorded from here on (the session keeps running): " + s.message();
+               " is not recorded from here on (" +
+               (pause ? "the session is PAUSED (recording_failure: pause); RESUME runs it on"
+                      : "the session keeps running") +
+               "): " + s.message();
+    if (pause) entry_->pause_for_recording = true;
     spdlog::warn("{}", failure_);
   }
 
@@ -209,7 +223,71 @@ class SessionManager::EntrySink : public SessionSink {
 };
 
 SessionManager::SessionManager(ManagerOptions options, ManagerSink* sink)
-    : options_(std::move(options)), sink_(sink), runs_(HighestRecordedRun(options_.data_dir)) {}
+    : options_(std::move(options)), sink_(sink), runs_(HighestRecordedRun(options_.data_dir)) {
+  for (OfferedRun& offer : OfferedRuns(options_.data_dir)) {
+    spdlog::info("offering session '{}' back: run {} at its checkpoint at t = {} s ({})",
+                 offer.recorded.session_id, offer.recorded.run, offer.sim_time_s,
+                 offer.recorded.folder);
+    const std::string id = offer.recorded.session_id;
+    offers_.emplace(id, std::move(offer));
+  }
+}
+
+void SessionManager::EndRun(Entry& entry, const char* why) {
+  if (options_.data_dir.empty() || entry.recorded_run == 0 ||
+      entry.ended_run == entry.recorded_run || entry.recorder.folder().empty()) {
+    return;
+  }
+  entry.ended_run = entry.recorded_run;
+  if (Status s = AppendEndedRun(options_.data_dir, entry.recorded_run, entry.id, why); !s.ok()) {
+    // The run would be offered again after a restart, which DELETE settles: logged, not fatal.
+    spdlog::warn("session '{}' run {}: {}", entry.id, entry.recorded_run, s.message());
+  }
+}
+
+SessionInfoView SessionManager::InfoOf(const OfferedRun& offer) const {
+  SessionInfoView v;
+  const RecordedRun& r = offer.recorded;
+  v.session_id = r.session_id;
+  v.run = r.run;
+  v.seq = 1;
+  v.sim_time_s = offer.sim_time_s;
+  v.mission_name = r.mission_name;
+  v.model = r.model;
+  v.clock_mode = r.clock_mode;
+  v.time_scale = r.time_scale;
+  v.status = SessionStatus::kOffered;
+  v.stream_rate_hz = r.stream_rate_hz;
+  v.created_wall_time_ns = r.created_wall_time_ns;
+  return v;
+}
+
+std::optional<CommandResult> SessionManager::AnswerOffered(const CommandRequest& r) {
+  std::unique_lock<std::mutex> lock(map_mutex_);
+  auto it = offers_.find(r.session_id);
+  if (it == offers_.end()) return std::nullopt;
+  CommandResult result;
+  result.session_id = r.session_id;
+  if (r.kind == CommandKind::kGet) {
+    result.sessions.push_back(InfoOf(it->second));
+    return result;
+  }
+  if (r.kind == CommandKind::kDelete) {
+    const uint32_t run = it->second.recorded.run;
+    offers_.erase(it);
+    lock.unlock();
+    if (Status s = AppendEndedRun(options_.data_dir, run, r.session_id, "declined"); !s.ok()) {
+      spdlog::warn("session '{}' run {}: {}", r.session_id, run, s.message());
+    }
+    if (sink_) sink_->OnDeleted(r.session_id, WallNow());
+    return result;
+  }
+  result.status = FailedPreconditionError(
+      "session '" + r.session_id + "' is OFFERED (run " + std::to_string(it->second.recorded.run) +
+      " of an earlier server, at its checkpoint at t = " + std::to_string(it->second.sim_time_s) +
+      " s): RESTORE it to take it back, or DELETE it to decline it");
+  return result;
+}
 
 SessionManager::~SessionManager() { Stop(); }
 
@@ -297,6 +375,8 @@ std::vector<SessionInfoView> SessionManager::List() const {
     std::lock_guard<std::mutex> lock(entry->inbox_mutex);
     if (entry->info) out.push_back(*entry->info);
   }
+  std::lock_guard<std::mutex> lock(map_mutex_);
+  for (const auto& [id, offer] : offers_) out.push_back(InfoOf(offer));
   return out;
 }
 
@@ -353,7 +433,7 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
   }
 
   std::shared_ptr<Entry> entry;
-  if (r.kind == CommandKind::kCreate) {
+  if (r.kind == CommandKind::kCreate || r.kind == CommandKind::kRestore) {
     std::string id = r.session_id;
     if (!id.empty()) {
       if (Status s = ValidateChunk(id, "session id"); !s.ok()) return refuse(s, id);
@@ -369,11 +449,38 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
     // built by a worker (loading and trimming a mission takes milliseconds to seconds).
     std::lock_guard<std::mutex> lock(map_mutex_);
     if (id.empty()) {
-      while (sessions_.count("s" + std::to_string(next_auto_id_))) ++next_auto_id_;
+      auto taken = [&](const std::string& candidate) {
+        return sessions_.count(candidate) || offers_.count(candidate);
+      };
+      while (taken("s" + std::to_string(next_auto_id_))) ++next_auto_id_;
       id = "s" + std::to_string(next_auto_id_++);
     }
     if (sessions_.count(id)) {
       return refuse(Status(StatusCode::kAlreadyExists, "session '" + id + "' exists already"), id);
+    }
+    std::optional<OfferedRun> offer;
+    if (auto o = offers_.find(id); o != offers_.end()) {
+      if (r.kind == CommandKind::kCreate) {
+        return refuse(Status(StatusCode::kAlreadyExists,
+                             "session '" + id + "' is OFFERED (run " +
+                                 std::to_string(o->second.recorded.run) +
+                                 " of an earlier server): RESTORE it, or DELETE it to decline "
+                                 "it and free the id"),
+                      id);
+      }
+      if (r.restore_run != 0 && r.restore_run != o->second.recorded.run) {
+        return refuse(InvalidArgumentError("session '" + id + "' offers run " +
+                                           std::to_string(o->second.recorded.run) +
+                                           "; RESTORE it with restore_run 0 (or that run), or "
+                                           "restore run " +
+                                           std::to_string(r.restore_run) + " under another id"),
+                      id);
+      }
+    } else if (r.kind == CommandKind::kRestore && r.restore_run == 0) {
+      return refuse(InvalidArgumentError(
+                        "RESTORE needs restore_run (a run of the server's data directory, as "
+                        "State.run and LIST show it) or the id of an OFFERED session"),
+                    id);
     }
     if (sessions_.size() >= options_.max_sessions) {
       return refuse(
@@ -384,6 +491,12 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
     }
     entry = std::make_shared<Entry>(id, r.principal);
     entry->sink = std::make_unique<EntrySink>(this, entry.get());
+    if (auto o = offers_.find(id); o != offers_.end()) {
+      // Taken now, so that a second RESTORE of it is refused in order; put back if the session
+      // cannot be built.
+      entry->offer = std::move(o->second);
+      offers_.erase(o);
+    }
     sessions_[id] = entry;
     CommandRequest create = r;
     create.session_id = id;
@@ -395,6 +508,11 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
 
   entry = Find(r.session_id);
   if (!entry) {
+    if (std::optional<CommandResult> offered = AnswerOffered(r)) {
+      ++commands_done_;
+      done(std::move(*offered));
+      return nullptr;
+    }
     return refuse(
         NotFoundError("no session '" + r.session_id + "' on this server (LIST shows them)"),
         r.session_id);
@@ -507,12 +625,7 @@ void SessionManager::BuildSession(Entry& entry, const CommandRequest& r, Command
   result->session_id = entry.id;
   StatusOr<std::shared_ptr<const mission::Mission>> mission = LoadMission(r);
   if (mission.ok()) {
-    // The names the wire carries in bounded strings (idl/parasim.idl).
-    Status bounds = CheckWireBound((*mission)->name, 64, "the mission's name");
-    for (const mission::Parachute& p : (*mission)->parachutes) {
-      if (bounds.ok()) bounds = CheckWireBound(p.name, 32, "parachute name '" + p.name + "'");
-    }
-    if (!bounds.ok()) mission = bounds;
+    if (Status bounds = CheckMissionBounds(**mission); !bounds.ok()) mission = bounds;
   }
   if (!mission.ok()) {
     result->status = mission.status();
@@ -537,6 +650,78 @@ void SessionManager::BuildSession(Entry& entry, const CommandRequest& r, Command
   entry.session->set_record_lateness(record_lateness_);
   RefreshInfo(entry);
   FillState(entry, result, /*publish=*/false);  // the new run's first sample is streamed
+  result->sessions.push_back(InfoOf(entry));
+}
+
+Status SessionManager::CheckMissionBounds(const mission::Mission& mission) {
+  Status bounds = CheckWireBound(mission.name, 64, "the mission's name");
+  for (const mission::Parachute& p : mission.parachutes) {
+    if (bounds.ok()) bounds = CheckWireBound(p.name, 32, "parachute name '" + p.name + "'");
+  }
+  return bounds;
+}
+
+void SessionManager::BuildRestored(Entry& entry, const CommandRequest& r, CommandResult* result) {
+  namespace fs = std::filesystem;
+  result->session_id = entry.id;
+  auto fail = [&](const Status& s) { result->status = s; };
+  RecordedRun recorded;
+  std::string blob;
+  if (entry.offer) {
+    recorded = entry.offer->recorded;
+    blob = entry.offer->checkpoint;
+  } else {
+    if (options_.data_dir.empty()) {
+      return fail(FailedPreconditionError(
+          "this server has no data directory (data_dir), so no checkpoint to restore"));
+    }
+    StatusOr<RecordedRun> found = FindRecordedRun(options_.data_dir, r.restore_run);
+    if (!found.ok()) return fail(found.status());
+    recorded = std::move(found).value();
+    const fs::path path = fs::path(recorded.folder) / "checkpoint.txt";
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      return fail(NotFoundError("run " + std::to_string(recorded.run) + " of session '" +
+                                recorded.session_id +
+                                "' has no checkpoint (CHECKPOINT takes one; so does the "
+                                "server's checkpoint_interval_s)"));
+    }
+    blob.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  // The mission: the one the request names, else the run's own file, by its name in the
+  // server's mission folder. Either way the checkpoint's fingerprint must be the mission's.
+  CommandRequest by_name = r;
+  if (r.mission_name.empty() && r.mission_yaml.empty()) {
+    by_name.mission_name = fs::path(recorded.mission_file).stem().string();
+  }
+  StatusOr<std::shared_ptr<const mission::Mission>> mission = LoadMission(by_name);
+  if (!mission.ok()) {
+    if (r.mission_name.empty() && r.mission_yaml.empty()) {
+      return fail(Status(mission.status().code(),
+                         "run " + std::to_string(recorded.run) + "'s mission '" +
+                             recorded.mission_name + "' (" + recorded.mission_file +
+                             "): " + mission.status().message() +
+                             "; give the mission with RESTORE (mission_name or mission_yaml)"));
+    }
+    return fail(mission.status());
+  }
+  if (Status bounds = CheckMissionBounds(**mission); !bounds.ok()) return fail(bounds);
+  SessionSettings settings;
+  settings.clock_mode = recorded.clock_mode;
+  settings.model = recorded.model;
+  settings.time_scale = recorded.time_scale;
+  settings.stream_rate_hz = recorded.stream_rate_hz;
+  entry.created_wall_ns = WallNow();
+  StatusOr<std::unique_ptr<Session>> session =
+      Session::Restore(entry.id, std::move(mission).value(), settings, options_.limits,
+                       entry.sink.get(), SteadyNow(), &runs_, blob, recorded.run);
+  if (!session.ok()) return fail(session.status());
+  entry.offer.reset();
+  entry.session = std::move(session).value();
+  entry.sink->ReportPending();
+  entry.session->set_record_lateness(record_lateness_);
+  RefreshInfo(entry);
+  FillState(entry, result, /*publish=*/false);
   result->sessions.push_back(InfoOf(entry));
 }
 
@@ -594,6 +779,26 @@ CommandResult SessionManager::RunQuick(Entry& entry, const CommandRequest& r) {
       break;
     case CommandKind::kGet:
       break;
+    case CommandKind::kCheckpoint: {
+      if (options_.data_dir.empty() || !entry.recorder.is_open()) {
+        status = FailedPreconditionError(
+            options_.data_dir.empty()
+                ? "this server has no data directory (data_dir): a checkpoint has nowhere to go"
+                : "session '" + entry.id + "' run " + std::to_string(s.run_number()) +
+                      " is not recorded (see its recording_failed event): nowhere to write its "
+                      "checkpoint");
+        break;
+      }
+      std::string blob;
+      status = s.CheckpointNow(&blob, now);
+      if (status.ok()) status = entry.recorder.WriteCheckpoint(blob);
+      break;
+    }
+    case CommandKind::kRestore:
+      status = Status(StatusCode::kAlreadyExists, "session '" + entry.id +
+                                                      "' exists; RESTORE makes a new session: give "
+                                                      "another session_id (or none)");
+      break;
     default:
       status = Status(StatusCode::kInternal, std::string("command ") + protocol::IdlName(r.kind) +
                                                  " reached a session's quick path");
@@ -648,6 +853,7 @@ void SessionManager::DeleteLocked(Entry& entry) {
     if (it != sessions_.end() && it->second.get() == &entry) sessions_.erase(it);
   }
   entry.deleted = true;
+  if (entry.session) EndRun(entry, "deleted");
   entry.recorder.Close();
   ++entry.generation;  // drops its ticks
   if (sink_ && entry.session) sink_->OnDeleted(entry.id, WallNow());
@@ -726,16 +932,26 @@ bool SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
     // Quick commands run now; a long one starts when none runs; GET answers between slices.
     for (auto it = entry.pending.begin(); it != entry.pending.end();) {
       const CommandRequest& r = it->request;
-      if (r.kind == CommandKind::kCreate) {
+      if (r.kind == CommandKind::kCreate || (r.kind == CommandKind::kRestore && !entry.session)) {
         CommandResult result;
         if (entry.session) {
           result = ResultOf(Status(StatusCode::kAlreadyExists, "session exists"), entry.id);
         } else {
-          BuildSession(entry, r, &result);
+          if (r.kind == CommandKind::kCreate) {
+            BuildSession(entry, r, &result);
+          } else {
+            BuildRestored(entry, r, &result);
+          }
           if (!result.status.ok()) {
             replies->emplace_back(std::move(it->done), std::move(result));
             entry.pending.erase(it);
             DeleteLocked(entry);
+            if (entry.offer) {
+              // Still on offer: the operator may RESTORE it with the right mission, or DELETE it.
+              std::lock_guard<std::mutex> map_lock(map_mutex_);
+              if (!sessions_.count(entry.id)) offers_.emplace(entry.id, std::move(*entry.offer));
+              entry.offer.reset();
+            }
             for (Pending& p : entry.pending) gone(p);
             entry.pending.clear();
             return bulk;
@@ -786,6 +1002,13 @@ bool SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
     }
     // The rows of a command are in the files before its reply goes out.
     if (!replies->empty() && entry.session) entry.sink->CommandDone();
+    if (entry.pause_for_recording && entry.session) {
+      entry.pause_for_recording = false;
+      CancelLong(entry, "the recording's failure", replies);
+      if (entry.session->status() == SessionStatus::kRunning) {
+        (void)entry.session->Pause(SteadyNow());
+      }
+    }
   } catch (const std::exception& e) {
     // A session that throws is FAULTED with the reason; the server and the others run on.
     const std::string why = std::string("internal error: ") + e.what();
@@ -820,6 +1043,14 @@ void SessionManager::ScheduleTick(const std::shared_ptr<Entry>& entry, bool bulk
 }
 
 void SessionManager::StartScheduler() {
+  if (sink_) {
+    std::vector<SessionInfoView> offered;
+    {
+      std::lock_guard<std::mutex> lock(map_mutex_);
+      for (const auto& [id, offer] : offers_) offered.push_back(InfoOf(offer));
+    }
+    for (const SessionInfoView& info : offered) sink_->OnInfo(info, WallNow());
+  }
   std::lock_guard<std::mutex> lock(schedule_mutex_);
   if (!workers_.empty() || stopped_) return;
   stopping_ = false;

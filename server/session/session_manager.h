@@ -68,6 +68,9 @@ struct CommandRequest {
   int bridle_count = 1;
   // SET
   std::string set_key, set_value;
+  // RESTORE: the run whose latest checkpoint to restore (a run folder of data_dir); 0: the run
+  // the OFFERED session session_id offers.
+  uint32_t restore_run = 0;
 };
 
 /// A session's catalog entry (the info stream, LIST and GET replies).
@@ -121,6 +124,11 @@ struct ManagerOptions {
   /// tables; every other path is refused (mission::FileAccess).
   std::vector<std::string> table_dirs;
   std::string data_dir;  ///< recordings; empty: none
+  /// A recording that cannot be written (a full disk, an I/O error) is reported as a
+  /// recording_failed event either way; with this set the session is also PAUSED (a STEP or
+  /// RUN_UNTIL in progress CANCELLED), so that no unrecorded run goes on unnoticed; RESUME runs
+  /// it on, unrecorded. Unset (the default): it keeps running, unrecorded.
+  bool pause_on_recording_failure = false;
   size_t max_sessions = 256;
   size_t max_mission_yaml_bytes = 1 << 20;
   /// Commands waiting on one session (a STEP in progress included); beyond: RESOURCE_EXHAUSTED.
@@ -167,7 +175,9 @@ struct ManagerHealth {
 
 class SessionManager {
  public:
-  /// Reads data_dir's run folders once, to start the run numbers above them.
+  /// Reads data_dir's run folders once, to start the run numbers above them, and to offer the
+  /// runs an earlier lifetime left unended at their last checkpoint (OfferedRuns): each is a
+  /// catalog entry with status OFFERED until RESTORE takes it or DELETE declines it.
   SessionManager(ManagerOptions options, ManagerSink* sink);
   ~SessionManager();
 
@@ -213,6 +223,17 @@ class SessionManager {
   bool ServiceLocked(Entry& entry, Replies* replies);
   StatusOr<std::shared_ptr<const mission::Mission>> LoadMission(const CommandRequest& request);
   void BuildSession(Entry& entry, const CommandRequest& request, CommandResult* result);
+  /// RESTORE: the entry's session from a run's checkpoint (Entry::offer, or restore_run).
+  void BuildRestored(Entry& entry, const CommandRequest& request, CommandResult* result);
+  /// The names the wire carries in bounded strings (idl/parasim.idl), of a mission.
+  static Status CheckMissionBounds(const mission::Mission& mission);
+  /// The session's run has ended (FINISHED, FAULTED, RESET, DELETE): in the journal of ended
+  /// runs, once, if it was recorded, so that a restart does not offer it.
+  void EndRun(Entry& entry, const char* why);
+  /// Answers a command for an OFFERED session id (GET, DELETE; others refused), or nullopt if
+  /// `id` is not offered. Under no lock.
+  std::optional<CommandResult> AnswerOffered(const CommandRequest& request);
+  SessionInfoView InfoOf(const OfferedRun& offer) const;
   CommandResult RunQuick(Entry& entry, const CommandRequest& request);
   /// The phase (0..1 of a stream period) of the next real-time START or RESUME.
   double NextPhase();
@@ -241,6 +262,9 @@ class SessionManager {
   ManagerSink* sink_;
   mutable std::mutex map_mutex_;
   std::map<std::string, std::shared_ptr<Entry>> sessions_;
+  /// Runs of an earlier lifetime offered back, by session id (under map_mutex_): an id is either
+  /// a session's or an offer's.
+  std::map<std::string, OfferedRun> offers_;
   uint64_t next_auto_id_ = 1;
   /// The run numbers of all sessions, started above those recorded in data_dir.
   RunNumbers runs_;

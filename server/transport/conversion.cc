@@ -201,6 +201,7 @@ StatusOr<session::CommandRequest> FromIdlCommand(const idl::Command& c) {
   r.bridle_count = c.bridle_count();
   r.set_key = c.set_key().to_string();
   r.set_value = c.set_value().to_string();
+  r.restore_run = c.restore_run();
   return r;
 }
 

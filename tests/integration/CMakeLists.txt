@@ -34,3 +34,20 @@ target_compile_definitions(security_integration_test PRIVATE
 add_dependencies(security_integration_test parasim-server parasim-monitor)
 gtest_discover_tests(security_integration_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED security_demo)
+
+# CHECKPOINT, RESTORE and the sessions a killed server offers back, with real processes.
+parasim_add_test(checkpoint_restore_test SOURCES checkpoint_restore_test.cc
+  LIBS parasim_client parasim_session)
+target_compile_definitions(checkpoint_restore_test PRIVATE
+  PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>")
+add_dependencies(checkpoint_restore_test parasim-server)
+
+# Faults that must not take the server down: a reader that never reads, a client killed mid
+# request, a full disk (tmpfs in a private mount namespace), a link cut between network
+# namespaces. The last two skip without root.
+parasim_add_test(server_faults_test SOURCES server_faults_test.cc LIBS parasim_client)
+target_compile_definitions(server_faults_test PRIVATE
+  PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
+  PARASIM_CTL_EXE="$<TARGET_FILE:parasim-ctl>"
+  PARASIM_FLOOD_EXE="$<TARGET_FILE:command_flood>")
+add_dependencies(server_faults_test parasim-server parasim-ctl command_flood)

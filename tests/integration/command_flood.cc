@@ -16,8 +16,13 @@
 // A server answers in the order it takes the commands, so once its LIST is answered, any reply
 // it gave to the commands before has arrived.
 //
+// With kind `silent SECONDS` its reply reader never reads: reliable, keep-all with room for 16
+// replies, so that once those are held it acknowledges nothing more (a client hung in its
+// reply handler, or a hostile one). It writes COUNT LISTs, holds the reader for SECONDS and
+// prints SILENT <sent> HELD <replies held>.
+//
 //   command_flood DOMAIN SERVER_ID CLIENT_ID COUNT [list|get SESSION|health|malformed|
-//                                                   misaddressed OTHER_ID]
+//                                                   misaddressed OTHER_ID|silent SECONDS]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -132,11 +137,13 @@ int Run(int argc, char** argv) {
   dds::Subscriber* subscriber = participant.CreateSubscriber(partitions);
   dds::DataReader* replies = participant.CreateReader(
       subscriber, topics.reply, transport::ReaderProfile(transport::Role::kReply),
-      [](dds::DataReaderQos& qos) {
-        // Keep every reply of the burst until it is counted.
+      [&kind](dds::DataReaderQos& qos) {
+        // Keep every reply of the burst until it is counted; silent: room for 16, never read.
         qos.history().kind = dds::KEEP_ALL_HISTORY_QOS;
-        qos.resource_limits().max_samples = 0;
-        qos.resource_limits().max_samples_per_instance = 0;
+        const int32_t room = kind == "silent" ? 16 : 0;
+        qos.resource_limits().max_samples = room;
+        qos.resource_limits().max_samples_per_instance = room;
+        if (room > 0) qos.resource_limits().allocated_samples = room;
       });
   dds::Publisher* publisher = participant.CreatePublisher(partitions);
   dds::DataWriter* commands = participant.CreateWriter(
@@ -215,6 +222,32 @@ int Run(int argc, char** argv) {
     }
     std::fflush(stdout);
     return lists.size() == 2 ? 0 : 1;
+  }
+
+  if (kind == "silent") {
+    long sent = 0;
+    for (long i = 0; i < count; ++i) {
+      idl::Command c;
+      c.request_id(client_id + "-" + std::to_string(i));
+      c.client_id(client_id);
+      c.server_id(server_id);
+      c.kind(idl::LIST);
+      for (int attempt = 0; attempt < 100; ++attempt) {  // flow control, as below
+        if (commands->write(&c)) {
+          ++sent;
+          break;
+        }
+        (void)commands->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
+      }
+    }
+    std::printf("WRITTEN %ld\n", sent);
+    std::fflush(stdout);
+    std::this_thread::sleep_for(std::chrono::seconds(std::atoi(session.c_str())));
+    // Counted without taking.
+    const uint64_t held = replies->get_unread_count();
+    std::printf("SILENT %ld HELD %llu\n", sent, static_cast<unsigned long long>(held));
+    std::fflush(stdout);
+    return 0;
   }
 
   long sent = 0, retries = 0;

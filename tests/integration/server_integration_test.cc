@@ -1053,6 +1053,14 @@ TEST(ServerLifecycleTest, RecordingsSurviveRepeatedKillsWithinTheFlushPolicy) {
     every.state_history_depth = 256;
     auto sub = c->Subscribe("parasim/" + id + "/*/*", callbacks, every);
     ASSERT_TRUE(sub.ok()) << sub.status().ToString();
+    // The killed lifetime's sessions are offered back at their last checkpoint
+    // (docs/checkpoints.md); this test declines them, to run its sessions anew under their ids.
+    const client::ReplyResult listed = Must(c->List());
+    for (const client::SessionInfoSample& s : listed.sessions) {
+      EXPECT_EQ(s.status, client::SessionStatus::kOffered) << s.session_id;
+      EXPECT_TRUE(kill > 0) << "a fresh data directory offers nothing";
+      Must(c->Delete(s.session_id));
+    }
     std::map<std::string, uint32_t> run_of;
     for (const Rt& rt : realtime) {
       CreateRequest r;

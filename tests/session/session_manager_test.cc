@@ -831,5 +831,74 @@ TEST(SessionManagerTest, AFailingWriteIsReportedAndTheRecordingEndsOnAWholeRow) 
   EXPECT_LE(state.size(), kLimitBytes);
 }
 
+// Which runs a restarted server offers back (docs/checkpoints.md): the newest run of each session
+// id with a checkpoint, unless it ended (finished, faulted, reset, deleted, declined); a stop of
+// the server ends nothing. Offered ids are not free until RESTOREd or DELETEd.
+TEST(SessionManagerTest, OnlyRunsCutOffByTheServersEndAreOfferedBack) {
+  const std::string dir = ::testing::TempDir() + "/parasim_offers_test";
+  std::filesystem::remove_all(dir);
+  ManagerOptions options = Options(dir);
+  options.max_sessions = 8;
+  options.limits.checkpoint_interval_s = 1;
+  auto step = [](const std::string& id, int samples) {
+    CommandRequest r = Simple(CommandKind::kStep, id);
+    r.step_samples = samples;
+    return r;
+  };
+  uint32_t cut_run = 0;
+  {
+    SessionManager manager(options, nullptr);
+    for (const char* id : {"cut", "reset", "deleted", "done", "never"}) {
+      ASSERT_TRUE(manager.Execute(Create(id)).status.ok()) << id;
+    }
+    cut_run = manager.Execute(step("cut", 250)).sessions.at(0).run;
+    ASSERT_TRUE(manager.Execute(step("reset", 250)).status.ok());
+    ASSERT_TRUE(
+        manager.Execute(Simple(CommandKind::kReset, "reset")).status.ok());  // no checkpoint yet
+    ASSERT_TRUE(manager.Execute(step("deleted", 250)).status.ok());
+    ASSERT_TRUE(manager.Execute(Simple(CommandKind::kDelete, "deleted")).status.ok());
+    CommandRequest ground = Simple(CommandKind::kRunUntil, "done");
+    ground.until.kind = protocol::UntilKind::kAltitude;
+    ground.until.value = -1e9;
+    ASSERT_TRUE(manager.Execute(ground).status.ok());
+    manager.Stop();  // "never" never reached a checkpoint
+  }
+  SessionManager restarted(options, nullptr);
+  std::vector<SessionInfoView> listed = restarted.List();
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0].session_id, "cut");
+  EXPECT_EQ(listed[0].status, SessionStatus::kOffered);
+  EXPECT_EQ(listed[0].run, cut_run);
+  EXPECT_NEAR(listed[0].sim_time_s, 2.0, 1e-9);  // the latest of the checkpoints at 1 and 2 s
+  EXPECT_EQ(restarted.Execute(Create("cut")).status.code(), StatusCode::kAlreadyExists);
+  EXPECT_EQ(restarted.Execute(step("cut", 1)).status.code(), StatusCode::kFailedPrecondition);
+  const CommandResult get = restarted.Execute(Simple(CommandKind::kGet, "cut"));
+  EXPECT_TRUE(get.status.ok());
+  EXPECT_FALSE(get.state.has_value());
+  // An automatic id skips it.
+  CommandRequest automatic = Create("");
+  const CommandResult a = restarted.Execute(automatic);
+  ASSERT_TRUE(a.status.ok());
+  EXPECT_NE(a.session_id, "cut");
+  // Taken back: a new run, PAUSED at 2 s, that steps on.
+  CommandRequest restore = Simple(CommandKind::kRestore, "cut");
+  const CommandResult r = restarted.Execute(restore);
+  ASSERT_TRUE(r.status.ok()) << r.status.ToString();
+  EXPECT_EQ(r.sessions.at(0).status, SessionStatus::kPaused);
+  EXPECT_GT(r.sessions.at(0).run, cut_run);
+  ASSERT_TRUE(r.state.has_value());
+  EXPECT_NEAR(r.state->time_s, 2.0, 1e-9);
+  EXPECT_NEAR(restarted.Execute(step("cut", 10)).state->time_s, 2.1, 1e-9);
+  EXPECT_EQ(restarted.Execute(restore).status.code(), StatusCode::kAlreadyExists);
+  restarted.Stop();
+  // The journal names the runs that ended, and why.
+  std::ifstream journal(dir + "/ended_runs.txt");
+  std::stringstream text;
+  text << journal.rdbuf();
+  for (const char* why : {" reset reset", " deleted deleted", " done finished"}) {
+    EXPECT_NE(text.str().find(why), std::string::npos) << why << " in:\n" << text.str();
+  }
+}
+
 }  // namespace
 }  // namespace parasim::session

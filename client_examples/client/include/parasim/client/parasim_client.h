@@ -220,6 +220,9 @@ struct CommandRequest {
   // SET
   std::string set_key;
   std::string set_value;
+  // RESTORE (with session_id, and optionally mission_name or mission_yaml)
+  std::uint32_t restore_run = 0;  // the run whose latest checkpoint to restore; 0: the run an
+                                  // OFFERED session_id offers
 };
 
 /// The server's answer to one command.
@@ -516,6 +519,14 @@ struct CreateRequest {
   double stream_rate_hz = 0;
 };
 
+/// What RESTORE takes (docs/protocol.md, docs/checkpoints.md).
+struct RestoreRequest {
+  std::string session_id;         // the new session; or the OFFERED one to take back
+  std::uint32_t restore_run = 0;  // the run whose checkpoint; 0: session_id's offer
+  std::string mission_name;       // empty: the run's own mission file of the server
+  std::string mission_yaml;       // or the whole mission (its fingerprint must be the run's)
+};
+
 inline constexpr std::chrono::milliseconds kDefaultTimeout{5000};
 /// As a timeout argument: ClientOptions::default_timeout.
 inline constexpr std::chrono::milliseconds kOptionsTimeout{-1};
@@ -655,6 +666,15 @@ class Client {
   StatusOr<ReplyResult> List(std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> GetSession(const std::string& session_id,
                                    std::chrono::milliseconds timeout = kOptionsTimeout);
+  /// CHECKPOINT: the session's checkpoint now, next to its recording; the reply's result_state
+  /// is the checkpoint's sample, and its run the one RESTORE names (docs/checkpoints.md).
+  StatusOr<ReplyResult> Checkpoint(const std::string& session_id,
+                                   std::chrono::milliseconds timeout = kOptionsTimeout);
+  /// RESTORE: a new session `request.session_id` (empty: the server chooses) from the latest
+  /// checkpoint of run `request.restore_run`, or (restore_run 0) the OFFERED session
+  /// request.session_id taken back; PAUSED at the checkpoint.
+  StatusOr<ReplyResult> Restore(const RestoreRequest& request,
+                                std::chrono::milliseconds timeout = kOptionsTimeout);
 
   /// Watches options().server_id: `on_lost` is called once when its ServerInfo writer loses
   /// liveliness (lease 2 s in config/qos/parasim_qos.xml) or goes away, after having been seen
