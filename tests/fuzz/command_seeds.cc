@@ -185,6 +185,17 @@ std::map<std::string, Bytes> Seeds() {
                return c;
              }(),
              RunUntil("s1", idl::UNTIL_SIM_TIME, 1.0), Make(idl::GET, "s1")});
+  seeds["ard-checkpoint-restore"] = Input([&] {
+    idl::Command restore = Make(idl::RESTORE, "f2");
+    restore.restore_run(1);
+    idl::Command other = restore;
+    other.session_id("f3");
+    other.mission_name("ballistic");
+    return std::vector<idl::Command>{Create(s, "ard", idl::LOCKSTEP), Step(s, 25),
+                                     Make(idl::CHECKPOINT, s), restore, other,
+                                     Make(idl::RESTORE, ""), Step("f2", 5), Make(idl::GET, "f2"),
+                                     Make(idl::CHECKPOINT, "nope")};
+  }());
   seeds["errors"] =
       Input({Make(idl::GET, "nope"), Create("", "missing", idl::LOCKSTEP),
              Create("", "../config/missions/ard", idl::LOCKSTEP), Make(idl::CREATE, ""),
