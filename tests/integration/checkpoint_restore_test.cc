@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -200,6 +201,8 @@ TEST(CheckpointRestoreTest, ARestoredCheckpointGoesOnBitIdenticallyToTheRunThatT
         ExpectRowsContinue(RunFolder(server.data_dir, run) + "/state.csv",
                            RunFolder(server.data_dir, restored.sessions[0].run) + "/state.csv");
     EXPECT_GT(rows, 3000u) << "36.5 s at the mission's 100 Hz";
+    std::printf("%s: %zu rows after the checkpoint at %.2f s equal, character for character\n",
+                model.c_str(), rows, t1);
     // The restored run's session.yaml names the run it continues.
     const StatusOr<session::RecordedRun> recorded =
         session::FindRecordedRun(server.data_dir, restored.sessions[0].run);
@@ -395,6 +398,8 @@ TEST(CheckpointRestoreTest, AKilledServerOffersItsSessionsBackAtTheirLastCheckpo
                              RunFolder(server.data_dir, restored_run[session_id]) + "/state.csv");
       EXPECT_GE(static_cast<double>(compared), (last_t - checkpoint_time[session_id]) * 100 - 1)
           << session_id;
+      std::printf("%s: restored at %.2f s, %zu rows to the killed run's last (%.2f s) equal\n",
+                  session_id.c_str(), checkpoint_time[session_id], compared, last_t);
     }
     // The old runs' files are byte for byte what the kill left.
     for (const auto& [path, bytes] : old_files) EXPECT_EQ(ReadFile(path), bytes) << path;
