@@ -1,0 +1,165 @@
+#!/usr/bin/env bash
+# Soak: one parasim-server with many real-time sessions for a long time, clients joining and
+# leaving, commands at random; reports the server's memory over time, faults, and samples lost
+# against the recording policy (docs/recording.md). Not part of the test command.
+#
+#   scripts/soak.sh [--build DIR] [--duration S] [--sessions N] [--domain D] [--out DIR]
+#                   [--seed N] [--time-scale X] [--missions DIR]
+#
+# Defaults: build/, 3600 s, 50 sessions, domain 201, out soak-out/, seed from the clock,
+# time scale 1. Every session is a real-time ARD session; a finished one is RESET (a new run).
+# Every few seconds one of: GET, PAUSE then RESUME, SET time_scale, SET wind, CHECKPOINT, RESET,
+# DELETE and CREATE again (a new run, the id reused), LIST; and subscribers (parasim-ctl sub,
+# for 5 to 20 s) come and go, up to 4 at a time. At the end the server is stopped with SIGTERM
+# (which closes and fsyncs every recording) and every run's state.csv is checked: its rows one
+# sample interval apart in simulated time, none missing (the policy: every sample recorded; a
+# clean stop loses nothing).
+#
+# Output in --out: rss.csv (elapsed s, server RSS kB, sessions, commands sent, refused by the
+# protocol, unanswered), commands.log, server.log, summary.txt (printed too). Exit 0 if the
+# server stayed up, answered every command, no session faulted and no row is missing; 1
+# otherwise.
+set -u
+
+build=build
+duration=3600
+sessions=50
+domain=201
+out=soak-out
+seed=$(date +%s)
+time_scale=1
+missions=$(cd "$(dirname "$0")/.." && pwd)/config/missions
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --build) build=$2; shift 2 ;;
+    --duration) duration=$2; shift 2 ;;
+    --sessions) sessions=$2; shift 2 ;;
+    --domain) domain=$2; shift 2 ;;
+    --out) out=$2; shift 2 ;;
+    --seed) seed=$2; shift 2 ;;
+    --time-scale) time_scale=$2; shift 2 ;;
+    --missions) missions=$2; shift 2 ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
+    *) echo "soak.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+done
+
+server_exe=$build/server/app/parasim-server
+ctl_exe=$build/client_examples/parasim-ctl
+for exe in "$server_exe" "$ctl_exe"; do
+  [[ -x $exe ]] || { echo "soak.sh: $exe not built (cmake --build $build)" >&2; exit 2; }
+done
+rm -rf "$out"
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+RANDOM=$seed
+server_id=soak
+ctl() { "$ctl_exe" --loopback --domain "$domain" --server "$server_id" --timeout 10 "$@"; }
+
+"$server_exe" --loopback --domain "$domain" --server-id "$server_id" --data-dir "$out/data" \
+  --missions-dir "$missions" --checkpoint-interval 30 --max-sessions $((sessions + 8)) \
+  --log-level info >"$out/server.log" 2>&1 &
+server_pid=$!
+for _ in $(seq 100); do
+  grep -q "ready" "$out/server.log" && break
+  sleep 0.2
+done
+grep -q "ready" "$out/server.log" || { echo "soak.sh: the server did not start" >&2; cat "$out/server.log"; exit 1; }
+
+sent=0
+refused=0     # answered with an error code (exit 1): the protocol's refusals, e.g. DEPLOY of an
+              # open parachute, PAUSE of a finished session
+unanswered=0  # no answer in time, or anything else: a fault
+command() {  # logs and counts one ctl call
+  sent=$((sent + 1))
+  ctl "$@" >>"$out/commands.log" 2>&1
+  local rc=$?
+  case $rc in
+    0) echo "$(date +%T) ok $*" >>"$out/commands.log" ;;
+    1) refused=$((refused + 1)); echo "$(date +%T) refused $*" >>"$out/commands.log" ;;
+    *) unanswered=$((unanswered + 1)); echo "$(date +%T) UNANSWERED($rc) $*" >>"$out/commands.log" ;;
+  esac
+}
+create() {
+  command create --id "s$1" --mission ard --clock realtime --time-scale "$time_scale"
+  command start "s$1"
+}
+for i in $(seq 1 "$sessions"); do create "$i"; done
+
+rss_kb() { awk '/^VmRSS:/ {print $2}' "/proc/$server_pid/status" 2>/dev/null || echo 0; }
+echo "elapsed_s,rss_kB,sessions,commands_sent,refused,unanswered" >"$out/rss.csv"
+start=$(date +%s)
+next_rss=0
+subscribers=()
+while :; do
+  now=$(($(date +%s) - start))
+  ((now >= duration)) && break
+  kill -0 "$server_pid" 2>/dev/null || { echo "soak.sh: the server died at ${now}s" >&2; break; }
+  if ((now >= next_rss)); then
+    n=$(ctl list 2>/dev/null | tail -n +2 | wc -l)
+    echo "$now,$(rss_kb),$n,$sent,$refused,$unanswered" >>"$out/rss.csv"
+    next_rss=$((now + 30))
+    # Finished sessions start again (a new run).
+    for id in $(ctl list 2>/dev/null | awk '$2 == "FINISHED" {print $1}'); do
+      command reset "$id"
+      command start "$id"
+    done
+  fi
+  # Subscribers come and go.
+  alive=()
+  for p in "${subscribers[@]}"; do kill -0 "$p" 2>/dev/null && alive+=("$p"); done
+  subscribers=("${alive[@]}")
+  if ((${#subscribers[@]} < 4)); then
+    s=$((RANDOM % sessions + 1))
+    ctl sub "parasim/$server_id/s$s/*" --duration $((5 + RANDOM % 16)) >/dev/null 2>&1 &
+    subscribers+=($!)
+  fi
+  i=$((RANDOM % sessions + 1))
+  case $((RANDOM % 9)) in
+    0) command get-session "s$i" ;;
+    1) command pause "s$i"; sleep 0.$((RANDOM % 9 + 1)); command resume "s$i" ;;
+    2) command set "s$i" time_scale "$time_scale" ;;
+    3) command set "s$i" wind "$((RANDOM % 21 - 10)),$((RANDOM % 21 - 10))" ;;
+    4) command checkpoint "s$i" ;;
+    5) command reset "s$i"; command start "s$i" ;;
+    6) command delete "s$i"; create "$i" ;;
+    7) command list ;;
+    8) command deploy "s$i" drogue ;;
+  esac
+  sleep 1
+done
+elapsed=$(($(date +%s) - start))
+echo "$elapsed,$(rss_kb),$sessions,$sent,$refused,$unanswered" >>"$out/rss.csv"
+final_list=$(ctl list 2>&1)
+for p in "${subscribers[@]}"; do wait "$p" 2>/dev/null; done
+server_alive=yes
+kill -0 "$server_pid" 2>/dev/null || server_alive=no
+kill -TERM "$server_pid" 2>/dev/null
+wait "$server_pid"
+server_rc=$?
+
+faulted=$(grep -c '"fault"\|,fault,' "$out"/data/*/*/events.csv 2>/dev/null | awk -F: '{s += $2} END {print s + 0}')
+# Rows missing against the policy: consecutive rows of a run further apart in simulated time
+# than the run's sample interval (the first difference); PAUSE stops simulated time, so a pause
+# leaves no gap.
+gaps=$(for f in "$out"/data/*/*/state.csv; do
+  awk -F, 'NR == 2 {p = $1} NR == 3 {d = $1 - p} NR > 2 {if ($1 - p > d * 1.5 + 1e-9) g += int(($1 - p) / d + 0.5) - 1; p = $1} END {print g + 0}' "$f"
+done | awk '{s += $1} END {print s + 0}')
+runs=$(ls -d "$out"/data/*/*/ 2>/dev/null | wc -l)
+rows=$(cat "$out"/data/*/*/state.csv 2>/dev/null | wc -l)
+rss_first=$(awk -F, 'NR == 3 {print $2}' "$out/rss.csv")
+rss_min=$(awk -F, 'NR > 2 && ($2 < m || m == "") {m = $2} END {print m}' "$out/rss.csv")
+rss_max=$(awk -F, 'NR > 2 && $2 > m {m = $2} END {print m}' "$out/rss.csv")
+rss_last=$(tail -1 "$out/rss.csv" | cut -d, -f2)
+{
+  echo "soak: $sessions real-time sessions (time scale $time_scale), ${elapsed} s, seed $seed"
+  echo "machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
+  echo "server up to the end: $server_alive; exit code after SIGTERM: $server_rc"
+  echo "commands: $sent sent, $refused refused by the protocol, $unanswered unanswered (commands.log)"
+  echo "server RSS (kB): first sample after 30 s $rss_first, min $rss_min, max $rss_max, last $rss_last"
+  echo "sessions faulted (fault events in the recordings): $faulted"
+  echo "runs recorded: $runs, rows: $rows, rows missing against the policy: $gaps"
+  echo "sessions at the end:"
+  echo "$final_list"
+} | tee "$out/summary.txt"
+[[ $server_alive == yes && $server_rc == 0 && $faulted == 0 && $gaps == 0 && $unanswered == 0 ]]
