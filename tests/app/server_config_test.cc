@@ -111,6 +111,21 @@ TEST(ServerConfigTest, MaxRunSamplesReachesTheSessionsLimitsAndIsNotNegative) {
       << fraction;
 }
 
+TEST(ServerConfigTest, RecordingFailureIsContinueOrPauseAndReachesTheManager) {
+  ServerConfig shipped;
+  LoadServerConfig(kSource + "/config/server.yaml", &shipped);
+  EXPECT_EQ(shipped.recording_failure, "continue") << "the file shows the default";
+  EXPECT_FALSE(ToManagerOptions(shipped).pause_on_recording_failure);
+  const std::string path = ::testing::TempDir() + "/server_config_recording_failure.yaml";
+  std::ofstream(path) << "recording_failure: pause\n";
+  ServerConfig config;
+  LoadServerConfig(path, &config);
+  EXPECT_TRUE(ToManagerOptions(config).pause_on_recording_failure);
+  const std::string bad = ErrorOf("recording_failure: stop\n");
+  EXPECT_NE(bad.find("recording_failure: 'stop'; allowed: continue, pause"), std::string::npos)
+      << bad;
+}
+
 TEST(ServerConfigTest, CheckpointIntervalReachesTheSessionsLimitsAndIsNotNegative) {
   ServerConfig shipped;
   LoadServerConfig(kSource + "/config/server.yaml", &shipped);
