@@ -18,6 +18,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   clang-14 libclang-rt-14-dev
   python3 python3-matplotlib python3-numpy
+  libboost-dev nlohmann-json3-dev
 )
 
 missing=()

@@ -30,3 +30,9 @@ add_dependencies(client_tools_test parasim_fake_server parasim-ctl parasim-monit
 parasim_add_test(client_server_test SOURCES client_server_test.cc LIBS parasim_client)
 target_compile_definitions(client_server_test PRIVATE PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>")
 add_dependencies(client_server_test parasim-server)
+
+# parasim-gateway without a network: the dictionary from the IDL and the missions, the Hub,
+# the recordings read back.
+parasim_add_test(gateway_test SOURCES gateway_test.cc LIBS parasim_gateway_lib)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(gateway_test PRIVATE nlohmann_json::nlohmann_json)
