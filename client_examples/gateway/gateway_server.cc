@@ -167,6 +167,11 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     ++gw_->stats.ws_open;
     ++gw_->stats.ws_accepted;
     beast::get_lowest_layer(ws_).expires_never();  // the websocket's own timeouts from here
+    // A fixed kernel send buffer (Linux would grow it to 4 MiB per connection): what a client
+    // does not read then waits in the gateway, where it is bounded and seen (max_queue_bytes).
+    beast::error_code ignored;
+    beast::get_lowest_layer(ws_).socket().set_option(asio::socket_base::send_buffer_size(256 * 1024),
+                                                     ignored);
     websocket::stream_base::timeout t = websocket::stream_base::timeout::suggested(
         beast::role_type::server);
     t.idle_timeout = std::chrono::milliseconds(
@@ -182,29 +187,42 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
  private:
+  // Reads a message piece by piece: a message over max_message_bytes is read to its end and
+  // dropped as it comes (the memory it takes stays one piece), then answered with an error; one
+  // over max_frame_bytes (Beast's read_message_max) makes Beast close the connection (1009).
   void Read() {
-    buffer_.clear();
-    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t n) {
-      self->OnRead(ec, n);
-    });
+    ws_.async_read_some(buffer_, 16 * 1024,
+                        [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+                          self->OnRead(ec, n);
+                        });
   }
 
   void OnRead(beast::error_code ec, std::size_t bytes) {
-    if (ec) {  // closed, timed out, or a frame over max_frame_bytes (closed by Beast with 1009)
+    if (ec) {  // closed, timed out, or a message over max_frame_bytes
       Shutdown();
       return;
     }
+    message_bytes_ += bytes;
+    if (message_bytes_ > gw_->options.max_message_bytes) buffer_.clear();
+    if (!ws_.is_message_done()) {
+      Read();
+      return;
+    }
     ++gw_->stats.requests;
-    if (bytes > gw_->options.max_message_bytes) {
+    const std::size_t size = message_bytes_;
+    message_bytes_ = 0;
+    if (size > gw_->options.max_message_bytes) {
       Error(nullptr, StatusCode::kInvalidArgument,
-            "message of " + std::to_string(bytes) + " bytes is larger than the gateway's limit of " +
-                std::to_string(gw_->options.max_message_bytes) + " bytes; requests are small JSON objects");
+            "message of " + std::to_string(size) + " bytes is larger than the gateway's limit of " +
+                std::to_string(gw_->options.max_message_bytes) +
+                " bytes; requests are small JSON objects");
     } else if (!ws_.got_text()) {
       Error(nullptr, StatusCode::kInvalidArgument,
             "binary message refused: requests are JSON text messages");
     } else {
       Handle(beast::buffers_to_string(buffer_.data()));
     }
+    buffer_.clear();
     if (!closing_) Read();
   }
 
@@ -750,6 +768,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   std::map<int, Subscription> subs_;
   int last_sub_ = 0;
   std::size_t history_in_flight_ = 0;
+  std::size_t message_bytes_ = 0;  // of the message being read
 };
 
 // ---------------------------------------------------------------------------------------------

@@ -34,7 +34,7 @@ struct GatewayOptions {
   bool allow_commands = false;
   std::size_t max_connections = 256;        // WebSocket connections at once
   std::size_t max_message_bytes = 64 * 1024;  // a larger request: an error reply
-  std::size_t max_frame_bytes = 1024 * 1024;  // a larger message closes the connection (1009)
+  std::size_t max_frame_bytes = 16u << 20;    // a larger message closes the connection (1009)
   std::size_t max_queue_bytes = 16u << 20;    // replies waiting for a client that does not read
   std::size_t max_subscriptions = 64;         // per connection
   std::size_t max_history_rows = 20000;       // per history reply

@@ -36,3 +36,14 @@ add_dependencies(client_server_test parasim-server)
 parasim_add_test(gateway_test SOURCES gateway_test.cc LIBS parasim_gateway_lib)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(gateway_test PRIVATE nlohmann_json::nlohmann_json)
+
+# parasim-gateway with the real server under bad input (node and the `ws` package of
+# client_examples/openmct, installed by scripts/setup-debian.sh; skipped, exit 77, without them).
+find_program(PARASIM_NODE node)
+if(PARASIM_NODE)
+  add_test(NAME gateway_bad_input_test
+           COMMAND ${PARASIM_NODE} --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/gateway_bad_input_test.js)
+  set_tests_properties(gateway_bad_input_test PROPERTIES
+    TIMEOUT 300 SKIP_RETURN_CODE 77
+    ENVIRONMENT "PARASIM_SERVER=$<TARGET_FILE:parasim-server>;PARASIM_GATEWAY=$<TARGET_FILE:parasim-gateway>;NODE_PATH=${PROJECT_SOURCE_DIR}/client_examples/openmct/node_modules")
+endif()
