@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -129,6 +130,38 @@ struct Gateway::Impl : std::enable_shared_from_this<Gateway::Impl> {
   GatewayStats stats;
 
   void Accept();
+
+  // The last recordings read, by folder, file size and the anchors from memory: a layout opens
+  // ten plots of one session at once, and a finished run's file does not change.
+  std::mutex cache_mutex;
+  struct CachedRun {
+    std::string folder;
+    std::uintmax_t size = 0;
+    std::int64_t anchor_ns = 0;
+    std::shared_ptr<const RecordedRun> run;
+  };
+  std::deque<CachedRun> cache;
+  StatusOr<std::shared_ptr<const RecordedRun>> ReadRunCached(const RunFolder& f, const std::string& server,
+                                      const std::string& session,
+                                      const std::vector<WallAnchor>& anchors) {
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(f.path + "/state.csv", ec);
+    const std::int64_t anchor_ns = anchors.empty() ? 0 : anchors.front().wall_time_ns;
+    {
+      std::lock_guard<std::mutex> lock(cache_mutex);
+      for (const CachedRun& c : cache) {
+        if (c.folder == f.path && c.size == size && c.anchor_ns == anchor_ns) return c.run;
+      }
+    }
+    StatusOr<RecordedRun> r = ReadRun(f, server, session, anchors);
+    if (!r.ok()) return r.status();
+    auto run = std::make_shared<const RecordedRun>(std::move(*r));
+    std::lock_guard<std::mutex> lock(cache_mutex);
+    cache.push_back(CachedRun{f.path, size, anchor_ns, run});
+    while (cache.size() > 2) cache.pop_front();
+    return run;
+  }
+
   std::string StatsJson() const {
     const HubStats h = hub->stats();
     return json{{"http_requests", stats.http_requests.load()},
@@ -422,7 +455,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     Hub::History mem = gw.hub->StateHistory(server, session, std::numeric_limits<std::int64_t>::min(),
                                             std::numeric_limits<std::int64_t>::max());
     // The recording of the run asked for (or of the session's current run, or its last one).
-    std::optional<RecordedRun> rec;
+    std::shared_ptr<const RecordedRun> rec;
     std::vector<std::string> warnings;
     if (!gw.options.data_dir.empty() && server == gw.options.server_id) {
       StatusOr<std::vector<RunFolder>> runs = ListRuns(gw.options.data_dir, session);
@@ -437,9 +470,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
               anchors.push_back({r->values[static_cast<std::size_t>(t)], r->wall_time_ns});
             }
           }
-          StatusOr<RecordedRun> r = ReadRun(f, server, session, anchors);
+          StatusOr<std::shared_ptr<const RecordedRun>> r =
+              gw.ReadRunCached(f, server, session, anchors);
           if (r.ok()) {
-            rec = std::move(*r);
+            rec = *r;
             warnings = rec->warnings;
           } else {
             warnings.push_back(r.status().message());

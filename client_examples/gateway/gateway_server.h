@@ -38,7 +38,7 @@ struct GatewayOptions {
   std::size_t max_queue_bytes = 16u << 20;    // replies waiting for a client that does not read
   std::size_t max_subscriptions = 64;         // per connection
   std::size_t max_history_rows = 20000;       // per history reply
-  std::size_t max_history_in_flight = 2;      // per connection
+  std::size_t max_history_in_flight = 4;      // per connection
   double max_rate_hz = 100;                   // of a subscription
   double idle_timeout_s = 30;  // no frame (not even a pong) for this long: the connection is closed
 };
