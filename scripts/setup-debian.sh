@@ -19,7 +19,11 @@ packages=(
   clang-14 libclang-rt-14-dev
   python3 python3-matplotlib python3-numpy
   libboost-dev nlohmann-json3-dev
+  chromium
 )
+# node and npm for the Open MCT app and its tests: Debian's, unless a node with npm is there
+# already (another distribution of it would conflict with Debian's npm package).
+if ! command -v npm >/dev/null; then packages+=(nodejs npm); fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -28,12 +32,19 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup-debian: all ${#packages[@]} packages already installed"
-  exit 0
+else
+  sudo_cmd=()
+  if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+  echo "setup-debian: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -qq
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-sudo_cmd=()
-if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
-echo "setup-debian: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-"${sudo_cmd[@]}" apt-get update -qq
-"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The Open MCT app's npm packages (docs/openmct.md), from its lockfile: Open MCT, and for the
+# tests the ws package and puppeteer-core, which drives Debian's chromium (no browser download).
+app_dir="$(dirname "$0")/../client_examples/openmct"
+if command -v npm >/dev/null && [ ! -f "$app_dir/node_modules/.package-lock.json" ]; then
+  echo "setup-debian: npm ci in client_examples/openmct"
+  (cd "$app_dir" && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --no-audit --no-fund)
+fi

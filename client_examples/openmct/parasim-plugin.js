@@ -22,7 +22,7 @@
       this.bySub = new Map(); // gateway sub number -> handle
       this.queue = [];
       this.connected = false;
-      this.stats = { messages: 0, data: 0, errors: [], historyReplies: [], reconnects: 0 };
+      this.stats = { messages: 0, data: 0, errors: [], historyReplies: [], reconnects: 0, points: {} };
       this.connect();
     }
 
@@ -373,7 +373,12 @@
             (m) => {
               for (const s of m.states || []) {
                 const v = s.values[point];
-                if (v !== undefined && v !== null) callback({ utc: s.utc, value: v });
+                if (v === undefined || v === null) continue;
+                const c = gateway.stats.points[point] || (gateway.stats.points[point] = { n: 0 });
+                c.n++;
+                c.last = v;
+                c.utc = s.utc;
+                callback({ utc: s.utc, value: v });
               }
             });
         }

@@ -47,3 +47,13 @@ if(PARASIM_NODE)
     TIMEOUT 300 SKIP_RETURN_CODE 77
     ENVIRONMENT "PARASIM_SERVER=$<TARGET_FILE:parasim-server>;PARASIM_GATEWAY=$<TARGET_FILE:parasim-gateway>;NODE_PATH=${PROJECT_SOURCE_DIR}/client_examples/openmct/node_modules")
 endif()
+
+# The Open MCT app in Debian's headless Chromium (puppeteer-core), against the real server and
+# gateway; skipped (exit 77) only without Chromium. Screenshots in openmct_screenshots/.
+if(PARASIM_NODE)
+  add_test(NAME openmct_browser_test
+           COMMAND ${PARASIM_NODE} --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/openmct_browser_test.js)
+  set_tests_properties(openmct_browser_test PROPERTIES
+    TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+    ENVIRONMENT "PARASIM_SERVER=$<TARGET_FILE:parasim-server>;PARASIM_GATEWAY=$<TARGET_FILE:parasim-gateway>;PARASIM_CTL=$<TARGET_FILE:parasim-ctl>;PARASIM_SCREENSHOT_DIR=${CMAKE_CURRENT_BINARY_DIR}/openmct_screenshots;NODE_PATH=${PROJECT_SOURCE_DIR}/client_examples/openmct/node_modules")
+endif()
