@@ -134,7 +134,7 @@ StatusOr<IdlModule> ParseIdl(std::string_view text) {
   IdlModule idl;
   enum class In { kNothing, kStruct, kEnum } in = In::kNothing;
   std::string current;
-  std::string block_comment;           // a comment line (or lines) before fields
+  std::string block_comment;            // a comment line (or lines) before fields
   std::size_t last_comment_column = 0;  // of the previous line's trailing comment
   std::string* last_comment = nullptr;  // to which a continuation line is appended
   std::istringstream lines{std::string(text)};
@@ -155,8 +155,10 @@ StatusOr<IdlModule> ParseIdl(std::string_view text) {
           if (!(words >> name)) return LineError(line_no, "a " + w + " without a name");
           current = name;
           in = w == "struct" ? In::kStruct : In::kEnum;
-          if (in == In::kStruct) idl.structs[current];
-          else idl.enums[current];
+          if (in == In::kStruct)
+            idl.structs[current];
+          else
+            idl.enums[current];
           block_comment.clear();
           break;
         }
@@ -195,8 +197,8 @@ StatusOr<IdlModule> ParseIdl(std::string_view text) {
     }
     // A struct member: [@key] type name;
     if (code.back() != ';') {
-      return LineError(line_no, "expected a member of " + current + " ending in ';', got '" +
-                                    code + "'");
+      return LineError(line_no,
+                       "expected a member of " + current + " ending in ';', got '" + code + "'");
     }
     std::string decl = Trim(code.substr(0, code.size() - 1));
     IdlField f;
@@ -295,7 +297,8 @@ StatusOr<Dictionary> BuildDictionary(const IdlModule& idl,
       std::optional<double> lo, hi;
       std::string names;
       for (const MissionFacts& m : missions) {
-        if (m.ground_altitude_m) lo = lo ? std::min(*lo, *m.ground_altitude_m) : *m.ground_altitude_m;
+        if (m.ground_altitude_m)
+          lo = lo ? std::min(*lo, *m.ground_altitude_m) : *m.ground_altitude_m;
         if (m.initial_altitude_m) {
           hi = hi ? std::max(*hi, *m.initial_altitude_m) : *m.initial_altitude_m;
         }

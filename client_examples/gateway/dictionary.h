@@ -45,9 +45,9 @@ std::string_view EmbeddedIdl();
 
 /// A mission as far as the dictionary needs it.
 struct MissionFacts {
-  std::string name;                        // the mission's `name:` ("ARD")
-  std::string file;                        // the mission file's stem ("ard")
-  std::vector<std::string> parachutes;     // in the mission's order
+  std::string name;                     // the mission's `name:` ("ARD")
+  std::string file;                     // the mission file's stem ("ard")
+  std::vector<std::string> parachutes;  // in the mission's order
   std::optional<double> initial_altitude_m;
   std::optional<double> ground_altitude_m;
 };

@@ -82,9 +82,12 @@ json InfoJson(const client::SessionInfoSample& i) {
 }
 
 json ServerJson(const client::ServerInfoSample& s) {
-  return json{{"key", s.key_expr()},         {"server", s.server_id},
-              {"version", s.version},        {"session_count", s.session_count},
-              {"max_sessions", s.max_sessions}, {"max_stream_rate_hz", s.max_stream_rate_hz},
+  return json{{"key", s.key_expr()},
+              {"server", s.server_id},
+              {"version", s.version},
+              {"session_count", s.session_count},
+              {"max_sessions", s.max_sessions},
+              {"max_stream_rate_hz", s.max_stream_rate_hz},
               {"started_utc", WallMs(s.start_wall_time_ns)}};
 }
 
@@ -141,16 +144,23 @@ struct Gateway::Impl : std::enable_shared_from_this<Gateway::Impl> {
     std::shared_ptr<const RecordedRun> run;
   };
   std::deque<CachedRun> cache;
-  StatusOr<std::shared_ptr<const RecordedRun>> ReadRunCached(const RunFolder& f, const std::string& server,
-                                      const std::string& session,
-                                      const std::vector<WallAnchor>& anchors) {
+  StatusOr<std::shared_ptr<const RecordedRun>> ReadRunCached(
+      const RunFolder& f, const std::string& server, const std::string& session,
+      const std::vector<WallAnchor>& anchors) {
     std::error_code ec;
     const std::uintmax_t size = std::filesystem::file_size(f.path + "/state.csv", ec);
     const std::int64_t anchor_ns = anchors.empty() ? 0 : anchors.front().wall_time_ns;
+    // A running session's recording grows, but the rows asked of it end where the gateway's
+    // memory of the run begins (the first anchor): a copy that reaches that far will do.
+    const double needed_until_s = anchors.empty() ? 1e300 : anchors.front().sim_time_s;
     {
       std::lock_guard<std::mutex> lock(cache_mutex);
       for (const CachedRun& c : cache) {
-        if (c.folder == f.path && c.size == size && c.anchor_ns == anchor_ns) return c.run;
+        if (c.folder != f.path || c.anchor_ns != anchor_ns) continue;
+        const int t = c.run->layout->Column("sim_time_s");
+        const bool reaches = !c.run->rows.empty() && t >= 0 &&
+                             c.run->rows.back().values[static_cast<std::size_t>(t)] >= needed_until_s;
+        if (c.size == size || reaches) return c.run;
       }
     }
     StatusOr<RecordedRun> r = ReadRun(f, server, session, anchors);
@@ -203,12 +213,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     // A fixed kernel send buffer (Linux would grow it to 4 MiB per connection): what a client
     // does not read then waits in the gateway, where it is bounded and seen (max_queue_bytes).
     beast::error_code ignored;
-    beast::get_lowest_layer(ws_).socket().set_option(asio::socket_base::send_buffer_size(256 * 1024),
-                                                     ignored);
-    websocket::stream_base::timeout t = websocket::stream_base::timeout::suggested(
-        beast::role_type::server);
-    t.idle_timeout = std::chrono::milliseconds(
-        static_cast<long long>(gw_->options.idle_timeout_s * 1000));
+    beast::get_lowest_layer(ws_).socket().set_option(
+        asio::socket_base::send_buffer_size(256 * 1024), ignored);
+    websocket::stream_base::timeout t =
+        websocket::stream_base::timeout::suggested(beast::role_type::server);
+    t.idle_timeout =
+        std::chrono::milliseconds(static_cast<long long>(gw_->options.idle_timeout_s * 1000));
     t.keep_alive_pings = true;
     ws_.set_option(t);
     ws_.read_message_max(gw_->options.max_frame_bytes);
@@ -224,10 +234,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   // dropped as it comes (the memory it takes stays one piece), then answered with an error; one
   // over max_frame_bytes (Beast's read_message_max) makes Beast close the connection (1009).
   void Read() {
-    ws_.async_read_some(buffer_, 16 * 1024,
-                        [self = shared_from_this()](beast::error_code ec, std::size_t n) {
-                          self->OnRead(ec, n);
-                        });
+    ws_.async_read_some(
+        buffer_, 16 * 1024,
+        [self = shared_from_this()](beast::error_code ec, std::size_t n) { self->OnRead(ec, n); });
   }
 
   void OnRead(beast::error_code ec, std::size_t bytes) {
@@ -272,8 +281,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     }
     const json id = req.contains("id") ? req["id"] : json(nullptr);
     if (!req.contains("op") || !req["op"].is_string()) {
-      Error(id, StatusCode::kInvalidArgument,
-            "no \"op\": one of subscribe, unsubscribe, history, dictionary, sessions, command, ping");
+      Error(
+          id, StatusCode::kInvalidArgument,
+          "no \"op\": one of subscribe, unsubscribe, history, dictionary, sessions, command, ping");
       return;
     }
     const std::string op = req["op"];
@@ -282,8 +292,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       if (op == "unsubscribe") return Unsubscribe(id, req);
       if (op == "history") return History(id, req);
       if (op == "dictionary") {
-        Send("{\"op\":\"dictionary\",\"id\":" + id.dump() + ",\"dictionary\":" +
-             gw_->dictionary_json + "}");
+        Send("{\"op\":\"dictionary\",\"id\":" + id.dump() +
+             ",\"dictionary\":" + gw_->dictionary_json + "}");
         return;
       }
       if (op == "sessions") return SessionsNow(id);
@@ -359,7 +369,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     s.next_due = Clock::now();
     const int sub_id = s.id;
     subs_[sub_id] = std::move(s);
-    Send(json{{"op", "subscribed"}, {"id", id}, {"sub", sub_id}, {"key", subs_[sub_id].pattern.str()},
+    Send(json{{"op", "subscribed"},
+              {"id", id},
+              {"sub", sub_id},
+              {"key", subs_[sub_id].pattern.str()},
               {"rate_hz", subs_[sub_id].rate_hz}}
              .dump());
     Schedule();
@@ -430,8 +443,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     auto self = weak_from_this();
     asio::post(gw->pool, [gw, self, id, server, session, stream, points, start_ms, end_ms, max_rows,
                           run, exec = ws_.get_executor()] {
-      std::string reply = BuildHistory(*gw, id, server, session, stream, points, start_ms, end_ms,
-                                       max_rows, run);
+      std::string reply =
+          BuildHistory(*gw, id, server, session, stream, points, start_ms, end_ms, max_rows, run);
       asio::post(exec, [self, reply = std::move(reply)] {
         if (auto s = self.lock()) {
           --s->history_in_flight_;
@@ -452,8 +465,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       return static_cast<std::int64_t>(ms * 1e6);
     };
     const std::int64_t from_ns = to_ns(start_ms), until_ns = to_ns(end_ms);
-    Hub::History mem = gw.hub->StateHistory(server, session, std::numeric_limits<std::int64_t>::min(),
-                                            std::numeric_limits<std::int64_t>::max());
+    Hub::History mem =
+        gw.hub->StateHistory(server, session, std::numeric_limits<std::int64_t>::min(),
+                             std::numeric_limits<std::int64_t>::max());
     // The recording of the run asked for (or of the session's current run, or its last one).
     std::shared_ptr<const RecordedRun> rec;
     std::vector<std::string> warnings;
@@ -481,8 +495,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         }
       }
     }
-    const bool mem_usable = !mem.rows.empty() && (!run || mem.run == *run) &&
-                            (!rec || rec->run == mem.run);
+    const bool mem_usable =
+        !mem.rows.empty() && (!run || mem.run == *run) && (!rec || rec->run == mem.run);
     if (!rec && !mem_usable && !gw.hub->Knows(server, session)) {
       return ErrorJson(id, StatusCode::kNotFound,
                        "no session '" + session + "' of server '" + server +
@@ -490,7 +504,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
                            (gw.options.data_dir.empty() ? " (the gateway has no --data-dir)" : ""))
           .dump();
     }
-    json out{{"op", "history"}, {"id", id}, {"server", server}, {"session", session},
+    json out{{"op", "history"},
+             {"id", id},
+             {"server", server},
+             {"session", session},
              {"stream", stream}};
     if (stream == "events") {
       std::map<std::pair<std::uint32_t, std::uint64_t>, client::EventSample> events;
@@ -514,8 +531,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     std::size_t from_recording = 0;
     if (rec) {
       const double first_mem_t =
-          mem_usable ? mem.rows.front().values[static_cast<std::size_t>(mem.layout->Column("sim_time_s"))]
-                     : 1e300;
+          mem_usable
+              ? mem.rows.front().values[static_cast<std::size_t>(mem.layout->Column("sim_time_s"))]
+              : 1e300;
       const int t = rec->layout->Column("sim_time_s");
       if (!layout) layout = rec->layout;
       for (const StateRow& r : rec->rows) {
@@ -540,10 +558,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     const std::vector<int> rec_idx = rec ? col_index(*rec->layout) : std::vector<int>{};
     const std::vector<int> mem_idx = mem_usable ? col_index(*mem.layout) : std::vector<int>{};
     // Decimated evenly to max_rows, the last row always kept.
-    const std::size_t stride =
-        rows.size() <= max_rows ? 1
-        : max_rows < 2          ? rows.size()
-                                : (rows.size() - 2) / (max_rows - 1) + 1;
+    const std::size_t stride = rows.size() <= max_rows ? 1
+                               : max_rows < 2          ? rows.size()
+                                                       : (rows.size() - 2) / (max_rows - 1) + 1;
     json jrows = json::array();
     for (std::size_t i = 0; i < rows.size(); ++i) {
       if (i % stride != 0 && i + 1 != rows.size()) continue;
@@ -586,7 +603,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     std::optional<client::CommandKind> k = protocol::FromIdlName<client::CommandKind>(kind);
     if (!k) {
       Error(id, StatusCode::kInvalidArgument,
-            "unknown command kind \"" + kind + "\": the IDL's CommandKind names (PAUSE, RESUME, ...)");
+            "unknown command kind \"" + kind +
+                "\": the IDL's CommandKind names (PAUSE, RESUME, ...)");
       return;
     }
     r.kind = *k;
@@ -657,21 +675,21 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (writing_ || queue_.empty() || closing_) return;
     writing_ = true;
     auto msg = queue_.front();
-    ws_.async_write(asio::buffer(*msg), [self = shared_from_this(), msg](beast::error_code ec,
-                                                                        std::size_t) {
-      self->writing_ = false;
-      self->queued_bytes_ -= msg->size();
-      self->queue_.pop_front();
-      if (ec) {
-        self->Shutdown();
-        return;
-      }
-      if (!self->queue_.empty()) {
-        self->Write();
-      } else {
-        self->Schedule();
-      }
-    });
+    ws_.async_write(asio::buffer(*msg),
+                    [self = shared_from_this(), msg](beast::error_code ec, std::size_t) {
+                      self->writing_ = false;
+                      self->queued_bytes_ -= msg->size();
+                      self->queue_.pop_front();
+                      if (ec) {
+                        self->Shutdown();
+                        return;
+                      }
+                      if (!self->queue_.empty()) {
+                        self->Write();
+                      } else {
+                        self->Schedule();
+                      }
+                    });
   }
 
   // Arms the timer for the earliest due subscription.
@@ -747,8 +765,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       }
       if (s.events_lost != lost_before) out["events_lost"] = s.events_lost;
     }
-    if ((s.wants_catalog || s.wants_servers) &&
-        gw_->hub->catalog_version() != s.catalog_version) {
+    if ((s.wants_catalog || s.wants_servers) && gw_->hub->catalog_version() != s.catalog_version) {
       s.catalog_version = gw_->hub->catalog_version();
       if (s.wants_catalog) {
         json list = json::array();
@@ -835,10 +852,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     parser_->body_limit(16 * 1024);
     parser_->header_limit(16 * 1024);
     stream_.expires_after(std::chrono::seconds(30));
-    http::async_read(stream_, buffer_, *parser_,
-                     [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                       self->OnRead(ec);
-                     });
+    http::async_read(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->OnRead(ec); });
   }
 
   void OnRead(beast::error_code ec) {
@@ -865,13 +881,13 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       }
       if (gw_->stats.ws_open.load() >= gw_->options.max_connections) {
         ++gw_->stats.ws_refused;
-        Respond(Simple(http::status::service_unavailable, "application/json",
-                       ErrorJson(nullptr, StatusCode::kResourceExhausted,
-                                 "the gateway serves " +
-                                     std::to_string(gw_->options.max_connections) +
-                                     " WebSocket connections at most; try again later")
-                           .dump(),
-                       req.version(), false));
+        Respond(
+            Simple(http::status::service_unavailable, "application/json",
+                   ErrorJson(nullptr, StatusCode::kResourceExhausted,
+                             "the gateway serves " + std::to_string(gw_->options.max_connections) +
+                                 " WebSocket connections at most; try again later")
+                       .dump(),
+                   req.version(), false));
         return;
       }
       std::make_shared<WsSession>(stream_.release_socket(), gw_)->Start(std::move(req));
@@ -895,7 +911,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     }
     if (path == "/api/sessions") {
       json sessions = json::array();
-      for (const auto& i : gw_->hub->Sessions(KeyExpr("parasim/**"))) sessions.push_back(InfoJson(i));
+      for (const auto& i : gw_->hub->Sessions(KeyExpr("parasim/**")))
+        sessions.push_back(InfoJson(i));
       Respond(Simple(http::status::ok, "application/json", sessions.dump(), req.version(),
                      req.keep_alive()));
       return;
@@ -936,10 +953,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res->set(http::field::cache_control, "no-cache");
     res->keep_alive(req.keep_alive());
     res->prepare_payload();
-    http::async_write(stream_, *res, [self = shared_from_this(), res](beast::error_code wec,
-                                                                     std::size_t) {
-      self->AfterWrite(wec, res->need_eof());
-    });
+    http::async_write(stream_, *res,
+                      [self = shared_from_this(), res](beast::error_code wec, std::size_t) {
+                        self->AfterWrite(wec, res->need_eof());
+                      });
   }
 
   static std::shared_ptr<http::response<http::string_body>> Simple(http::status status,
@@ -957,10 +974,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void Respond(std::shared_ptr<http::response<http::string_body>> res) {
-    http::async_write(stream_, *res, [self = shared_from_this(), res](beast::error_code ec,
-                                                                     std::size_t) {
-      self->AfterWrite(ec, res->need_eof());
-    });
+    http::async_write(stream_, *res,
+                      [self = shared_from_this(), res](beast::error_code ec, std::size_t) {
+                        self->AfterWrite(ec, res->need_eof());
+                      });
   }
 
   void AfterWrite(beast::error_code ec, bool close) {
@@ -981,12 +998,12 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 }  // namespace
 
 void Gateway::Impl::Accept() {
-  acceptor.async_accept(asio::make_strand(ioc), [self = shared_from_this()](beast::error_code ec,
-                                                                           tcp::socket socket) {
-    if (ec == asio::error::operation_aborted) return;
-    if (!ec) std::make_shared<HttpSession>(std::move(socket), self)->Start();
-    self->Accept();
-  });
+  acceptor.async_accept(asio::make_strand(ioc),
+                        [self = shared_from_this()](beast::error_code ec, tcp::socket socket) {
+                          if (ec == asio::error::operation_aborted) return;
+                          if (!ec) std::make_shared<HttpSession>(std::move(socket), self)->Start();
+                          self->Accept();
+                        });
 }
 
 Gateway::Gateway(GatewayOptions options, std::shared_ptr<const Dictionary> dictionary,

@@ -27,12 +27,12 @@ namespace parasim::gateway {
 
 struct GatewayOptions {
   std::string listen_address = "127.0.0.1";
-  unsigned short port = 8080;  // 0: any free port (Gateway::port() tells which)
-  std::string www_dir;         // static files (the Open MCT app); empty: none
-  std::string data_dir;        // the recordings of `server_id`; empty: none
+  unsigned short port = 8080;       // 0: any free port (Gateway::port() tells which)
+  std::string www_dir;              // static files (the Open MCT app); empty: none
+  std::string data_dir;             // the recordings of `server_id`; empty: none
   std::string server_id = "local";  // whose recordings data_dir holds; commands go there
   bool allow_commands = false;
-  std::size_t max_connections = 256;        // WebSocket connections at once
+  std::size_t max_connections = 256;          // WebSocket connections at once
   std::size_t max_message_bytes = 64 * 1024;  // a larger request: an error reply
   std::size_t max_frame_bytes = 16u << 20;    // a larger message closes the connection (1009)
   std::size_t max_queue_bytes = 16u << 20;    // replies waiting for a client that does not read

@@ -11,20 +11,22 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }
 
 const std::vector<std::string>& RowLayout::StateKeys() {
-  static const std::vector<std::string> keys = {
-      "sim_time_s",   "north_m",     "east_m",    "altitude_m",      "v_north_m_s",
-      "v_east_m_s",   "v_down_m_s",  "airspeed_m_s", "e0",          "e1",
-      "e2",           "e3",          "roll_deg",  "pitch_deg",       "yaw_deg",
-      "p_deg_s",      "q_deg_s",     "r_deg_s",   "alpha_deg",       "beta_deg",
-      "flight_path_deg", "load_factor_g"};
+  static const std::vector<std::string> keys = {"sim_time_s",   "north_m",      "east_m",
+                                                "altitude_m",   "v_north_m_s",  "v_east_m_s",
+                                                "v_down_m_s",   "airspeed_m_s", "e0",
+                                                "e1",           "e2",           "e3",
+                                                "roll_deg",     "pitch_deg",    "yaw_deg",
+                                                "p_deg_s",      "q_deg_s",      "r_deg_s",
+                                                "alpha_deg",    "beta_deg",     "flight_path_deg",
+                                                "load_factor_g"};
   return keys;
 }
 
 const std::vector<std::string>& RowLayout::ParachuteKeys() {
   static const std::vector<std::string> keys = {
-      "stage",           "status",          "drag_area_m2",     "drag_N",
-      "riser_force_N",   "canopy_alpha_deg", "canopy_roll_deg", "canopy_pitch_deg",
-      "canopy_yaw_deg",  "bridle_force_N"};
+      "stage",          "status",           "drag_area_m2",    "drag_N",
+      "riser_force_N",  "canopy_alpha_deg", "canopy_roll_deg", "canopy_pitch_deg",
+      "canopy_yaw_deg", "bridle_force_N"};
   return keys;
 }
 
@@ -57,11 +59,14 @@ StateRow ToRow(const client::StateSample& s, const RowLayout& layout) {
   r.run = s.run;
   r.seq = s.seq;
   r.wall_time_ns = s.wall_time_ns;
-  r.values = {s.sim_time_s,   s.north_m,    s.east_m,    s.altitude_m,     s.v_north_m_s,
-              s.v_east_m_s,   s.v_down_m_s, s.airspeed_m_s, s.e0,          s.e1,
-              s.e2,           s.e3,         s.roll_deg,  s.pitch_deg,      s.yaw_deg,
-              s.p_deg_s,      s.q_deg_s,    s.r_deg_s,   s.alpha_deg,      s.beta_deg,
-              s.flight_path_deg, s.load_factor_g};
+  r.values = {s.sim_time_s,   s.north_m,      s.east_m,
+              s.altitude_m,   s.v_north_m_s,  s.v_east_m_s,
+              s.v_down_m_s,   s.airspeed_m_s, s.e0,
+              s.e1,           s.e2,           s.e3,
+              s.roll_deg,     s.pitch_deg,    s.yaw_deg,
+              s.p_deg_s,      s.q_deg_s,      s.r_deg_s,
+              s.alpha_deg,    s.beta_deg,     s.flight_path_deg,
+              s.load_factor_g};
   r.values.resize(layout.keys.size(), kNaN);
   std::size_t col = RowLayout::StateKeys().size();
   for (const std::string& name : layout.parachutes) {
@@ -130,10 +135,9 @@ void Hub::OnEvent(const client::EventSample& e) {
   SessionData* d = Find({e.server_id, e.session_id}, true);
   if (d == nullptr) return;
   ++stats_.events;
-  const bool repeated = std::any_of(d->events.begin(), d->events.end(),
-                                    [&](const client::EventSample& x) {
-                                      return x.run == e.run && x.seq == e.seq;
-                                    });
+  const bool repeated =
+      std::any_of(d->events.begin(), d->events.end(),
+                  [&](const client::EventSample& x) { return x.run == e.run && x.seq == e.seq; });
   if (repeated) return;
   d->events.push_back(e);
   while (d->events.size() > options_.history_events) d->events.pop_front();

@@ -28,8 +28,8 @@ namespace parasim::gateway {
 /// parachute names. Shared by every session with those parachutes.
 struct RowLayout {
   std::vector<std::string> parachutes;
-  std::vector<std::string> keys;                  // "altitude_m", ..., "drogue.riser_force_N"
-  std::unordered_map<std::string, int> index;     // key -> column
+  std::vector<std::string> keys;               // "altitude_m", ..., "drogue.riser_force_N"
+  std::unordered_map<std::string, int> index;  // key -> column
   /// The column of `key`, or -1.
   int Column(const std::string& key) const;
   static std::shared_ptr<const RowLayout> For(const std::vector<std::string>& parachutes);

@@ -32,8 +32,9 @@ namespace tools = parasim::tools;
 gateway::Gateway* g_gateway = nullptr;
 
 void OnSignal(int) {
-  if (g_gateway != nullptr) g_gateway->Stop();  // io_context::stop is signal-safe enough here:
-                                                 // it only sets a flag and wakes the thread
+  if (g_gateway != nullptr)
+    g_gateway->Stop();  // io_context::stop is signal-safe enough here:
+                        // it only sets a flag and wakes the thread
 }
 
 }  // namespace
@@ -165,9 +166,10 @@ int main(int argc, char** argv) {
   sa.sa_handler = OnSignal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  std::printf("parasim-gateway: listening on http://%s:%u/ (WebSocket /ws), pattern %s, domain %d%s\n",
-              options.listen_address.c_str(), gw->port(), pattern.c_str(), domain,
-              options.allow_commands ? ", commands allowed" : "");
+  std::printf(
+      "parasim-gateway: listening on http://%s:%u/ (WebSocket /ws), pattern %s, domain %d%s\n",
+      options.listen_address.c_str(), gw->port(), pattern.c_str(), domain,
+      options.allow_commands ? ", commands allowed" : "");
   std::fflush(stdout);
   gw->Run();
   g_gateway = nullptr;

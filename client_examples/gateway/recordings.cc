@@ -152,9 +152,8 @@ std::int64_t EstimateWallTime(const std::vector<WallAnchor>& a, double t, double
            static_cast<std::int64_t>((t - a.back().sim_time_s) * ns_per_sim_s);
   }
   // The last anchor at or before t, and the first after it.
-  auto hi = std::upper_bound(a.begin(), a.end(), t, [](double v, const WallAnchor& x) {
-    return v < x.sim_time_s;
-  });
+  auto hi = std::upper_bound(a.begin(), a.end(), t,
+                             [](double v, const WallAnchor& x) { return v < x.sim_time_s; });
   auto lo = hi - 1;
   const double span = hi->sim_time_s - lo->sim_time_s;
   const double f = span > 0 ? (t - lo->sim_time_s) / span : 0;
@@ -264,7 +263,8 @@ StatusOr<RecordedRun> ReadRun(const RunFolder& folder, const std::string& server
     r.values.assign(run.layout->keys.size(), kNaN);
     for (std::size_t i = 0; i < f.size(); ++i) {
       if (target[i] < 0) continue;
-      r.values[static_cast<std::size_t>(target[i])] = is_status[i] ? StatusValue(f[i]) : Number(f[i]);
+      r.values[static_cast<std::size_t>(target[i])] =
+          is_status[i] ? StatusValue(f[i]) : Number(f[i]);
     }
     r.wall_time_ns = EstimateWallTime(anchors, r.values[static_cast<std::size_t>(t_col)], scale);
     run.rows.push_back(std::move(r));

@@ -145,7 +145,8 @@ TEST(GatewayHubTest, RowLayoutCoversTheDictionarysStatePoints) {
     if (p.key == "run" || p.key == "seq" || p.key == "wall_time_ns") continue;  // sample fields
     EXPECT_GE(layout->Column(p.key), 0) << p.key;
   }
-  EXPECT_EQ(layout->keys.size(), RowLayout::StateKeys().size() + 2 * RowLayout::ParachuteKeys().size());
+  EXPECT_EQ(layout->keys.size(),
+            RowLayout::StateKeys().size() + 2 * RowLayout::ParachuteKeys().size());
 }
 
 client::StateSample Sample(const std::string& session, std::uint32_t run, std::uint64_t seq) {
@@ -262,8 +263,10 @@ TEST(GatewayRecordingsTest, ReadsAHandWrittenRunFolder) {
   std::ofstream(dir / "events.csv")
       << "seq,sim_time_s,wall_time_ns,name,kind,parachute,altitude_m,airspeed_m_s,load_factor_g,"
          "riser_force_N,message\n"
-         "1,0.000000,1000000000,\"mortar_fire\",timeline,\"\",1000,50,1,0,\"a, quoted \"\"message\"\"\"\n"
-         "2,1.000000,1500000000,\"drogue.deployed\",parachute_deployed,\"drogue\",990,50,1,0,\"\"\n";
+         "1,0.000000,1000000000,\"mortar_fire\",timeline,\"\",1000,50,1,0,\"a, quoted "
+         "\"\"message\"\"\"\n"
+         "2,1.000000,1500000000,\"drogue.deployed\",parachute_deployed,\"drogue\",990,50,1,0,"
+         "\"\"\n";
   std::ofstream(dir / "state.csv")
       << "time_s,altitude_m,airspeed_m_s,drogue.status,drogue.stage,drogue.riser_force_N\n"
          "0,1000,50,stowed,-1,0\n"

@@ -112,14 +112,20 @@ test('the descent layout: plots receive realtime values, status and events show'
   for (const p of ['airspeed_m_s', 'load_factor_g', 'drogue.riser_force_N', 'drogue.status']) {
     assert.ok((await stats()).points[p]?.n > 0, `realtime values of ${p}`);
   }
-  // The plots drew them: each plot of the layout has a canvas, the status a named value.
-  const view = await page.evaluate(() => ({
-    plots: document.querySelectorAll('.c-object-view canvas').length,
-    text: document.querySelector('.l-shell__main-container')?.innerText || ''
-  }));
-  assert.ok(view.plots >= 4, `${view.plots} canvases`);
-  assert.match(view.text, /drogue status\s+(STOWED|INFLATING|OPEN|RELEASED)/);
-  assert.match(view.text, /TIMELINE_EVENT|PEAK_LOAD|PARACHUTE_[A-Z_]+/);  // the event list
+  // The plots drew them: each plot of the layout has a canvas, the status a named value, the
+  // event list rows (bounded waits: a loaded machine renders late).
+  let lastView = null;
+  const view = await until(async () => {
+    const v = lastView = await page.evaluate(() => ({
+      plots: document.querySelectorAll('.c-object-view canvas').length,
+      text: document.querySelector('.l-shell__main-container')?.innerText || ''
+    }));
+    return v.plots >= 4 && /drogue status\s+(STOWED|INFLATING|OPEN|RELEASED)/.test(v.text) &&
+      /TIMELINE_EVENT|PEAK_LOAD|PARACHUTE_[A-Z_]+/.test(v.text) && v;
+  }, 30000, 'four plots, the parachute status by name and the event list').catch((e) => {
+    throw new Error(`${e.message}: ${lastView && lastView.plots} canvases, text ${JSON.stringify(lastView && lastView.text).slice(0, 1500)}`);
+  });
+  assert.ok(view.plots >= 4);
   await page.screenshot({ path: path.join(shots, '2-descent-layout.png') });
 });
 
@@ -154,8 +160,8 @@ test('a new session appears in the tree', async () => {
   await until(() => treeItem('s1 (', false), 15000, 's1');
   assert.equal(await treeItem('s2 (', false), false);
   ctl('create', '--mission', 'ard', '--id', 's2', '--clock', 'lockstep');
-  await until(() => treeItem('s2 (ARD, CREATED)', false), 15000, 's2 in the tree');
+  await until(() => treeItem('s2 (ARD, CREATED)', false), 30000, 's2 in the tree');
   await page.screenshot({ path: path.join(shots, '4-new-session.png') });
   ctl('delete', 's2');
-  await until(async () => !(await treeItem('s2 (', false)), 15000, 's2 gone from the tree');
+  await until(async () => !(await treeItem('s2 (', false)), 30000, 's2 gone from the tree');
 });
