@@ -30,3 +30,30 @@ add_dependencies(client_tools_test parasim_fake_server parasim-ctl parasim-monit
 parasim_add_test(client_server_test SOURCES client_server_test.cc LIBS parasim_client)
 target_compile_definitions(client_server_test PRIVATE PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>")
 add_dependencies(client_server_test parasim-server)
+
+# parasim-gateway without a network: the dictionary from the IDL and the missions, the Hub,
+# the recordings read back.
+parasim_add_test(gateway_test SOURCES gateway_test.cc LIBS parasim_gateway_lib)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(gateway_test PRIVATE nlohmann_json::nlohmann_json)
+
+# parasim-gateway with the real server under bad input (node and the `ws` package of
+# client_examples/openmct, installed by scripts/setup-debian.sh; skipped, exit 77, without them).
+find_program(PARASIM_NODE node)
+if(PARASIM_NODE)
+  add_test(NAME gateway_bad_input_test
+           COMMAND ${PARASIM_NODE} --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/gateway_bad_input_test.js)
+  set_tests_properties(gateway_bad_input_test PROPERTIES
+    TIMEOUT 300 SKIP_RETURN_CODE 77
+    ENVIRONMENT "PARASIM_SERVER=$<TARGET_FILE:parasim-server>;PARASIM_GATEWAY=$<TARGET_FILE:parasim-gateway>;NODE_PATH=${PROJECT_SOURCE_DIR}/client_examples/openmct/node_modules")
+endif()
+
+# The Open MCT app in Debian's headless Chromium (puppeteer-core), against the real server and
+# gateway; skipped (exit 77) only without Chromium. Screenshots in openmct_screenshots/.
+if(PARASIM_NODE)
+  add_test(NAME openmct_browser_test
+           COMMAND ${PARASIM_NODE} --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/openmct_browser_test.js)
+  set_tests_properties(openmct_browser_test PROPERTIES
+    TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+    ENVIRONMENT "PARASIM_SERVER=$<TARGET_FILE:parasim-server>;PARASIM_GATEWAY=$<TARGET_FILE:parasim-gateway>;PARASIM_CTL=$<TARGET_FILE:parasim-ctl>;PARASIM_SCREENSHOT_DIR=${CMAKE_CURRENT_BINARY_DIR}/openmct_screenshots;NODE_PATH=${PROJECT_SOURCE_DIR}/client_examples/openmct/node_modules")
+endif()
