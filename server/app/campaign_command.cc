@@ -290,9 +290,7 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
     base = YAML::Load(text);
     base_dir = fs::path(campaign.mission_path).parent_path().string();
     // Every path must name a number of the base mission (a clear error now, not in every run).
-    for (const campaign::Dispersion& d : campaign.dispersions) {
-      campaign::FindNumber(base, d.path, campaign.file, d.line);
-    }
+    campaign::CheckAgainstMission(campaign, base);
     if (!(options.shard_count >= 1 && options.shard_index >= 0 &&
           options.shard_index < options.shard_count)) {
       throw InputError("--shard " + std::to_string(options.shard_index) + "/" +

@@ -7,4 +7,5 @@ add_library(parasim_campaign
   statistics.cc
 )
 target_link_libraries(parasim_campaign PUBLIC parasim_common parasim_physics yaml-cpp
+                      PRIVATE parasim_mission
                       PRIVATE parasim_text_file HDF5::HDF5 parasim_warnings)

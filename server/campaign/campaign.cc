@@ -8,6 +8,7 @@
 #include "campaign/random.h"
 #include "common/error.h"
 #include "common/text_file.h"
+#include "mission/table_io.h"
 
 namespace parasim::campaign {
 namespace {
@@ -62,8 +63,15 @@ void CheckKeys(const std::string& file, const YAML::Node& map, const std::string
   }
 }
 
+Target TargetOf(const std::string& path) {
+  if (path == "wind.scale") return Target::kWindScale;
+  if (path == "wind.rotation_deg") return Target::kWindRotation;
+  if (path == "wind.profile") return Target::kWindProfile;
+  return Target::kField;
+}
+
 Dispersion ParseDispersion(const std::string& file, const YAML::Node& node,
-                           const std::string& field) {
+                           const std::string& field, const std::string& base_dir) {
   static const std::vector<std::string> kKinds = {"normal", "uniform", "triangular", "choice",
                                                   "seed"};
   CheckKeys(file, node, field, {"path", "normal", "uniform", "triangular", "choice", "seed"});
@@ -71,6 +79,13 @@ Dispersion ParseDispersion(const std::string& file, const YAML::Node& node,
   d.line = LineOf(node);
   if (!node["path"]) Fail(file, node, field + ".path", "missing (the mission field to disperse)");
   d.path = Text(file, node["path"], field + ".path");
+  d.target = TargetOf(d.path);
+  if (d.target == Target::kField && d.path.rfind("wind.", 0) == 0) {
+    Fail(file, node["path"], field + ".path",
+         "'" + d.path +
+             "': the wind profile is dispersed as wind.scale, wind.rotation_deg or wind.profile "
+             "(its rows as environment.wind[i]....)");
+  }
   int kinds = 0;
   for (std::size_t k = 0; k < kKinds.size(); ++k) {
     const YAML::Node spec = node[kKinds[k]];
@@ -116,13 +131,45 @@ Dispersion ParseDispersion(const std::string& file, const YAML::Node& node,
         if (!spec.IsMap() || spec.size() != 0) Fail(file, spec, f, "expected {} (no settings)");
         break;
       case DistributionKind::kChoice: {
-        CheckKeys(file, spec, f, {"values", "weights"});
-        const YAML::Node values = spec["values"];
+        CheckKeys(file, spec, f, {"values", "names", "files", "weights"});
+        // One list of what may be picked: numbers, names (a text field) or wind profile files.
+        const char* list = d.target == Target::kWindProfile ? "files"
+                           : spec["names"]                  ? "names"
+                                                            : "values";
+        for (const char* other : {"values", "names", "files"}) {
+          if (std::string(other) != list && spec[other]) {
+            Fail(file, spec[other], f + "." + other,
+                 d.target == Target::kWindProfile
+                     ? std::string("wind.profile picks one of its files: give files only")
+                 : std::string(other) == "files"
+                     ? "only wind.profile picks files"
+                     : "give values (numbers) or names (text), not both");
+          }
+        }
+        const YAML::Node values = spec[list];
         if (!values || !values.IsSequence() || values.size() == 0) {
-          Fail(file, values ? values : spec, f + ".values", "expected a non-empty list of numbers");
+          Fail(file, values ? values : spec, f + "." + list,
+               std::string("expected a non-empty list of ") +
+                   (std::string(list) == "files"   ? "wind profile files (CSV)"
+                    : std::string(list) == "names" ? "names"
+                                                   : "numbers"));
         }
         for (std::size_t i = 0; i < values.size(); ++i) {
-          d.choices.push_back(Number(file, values[i], f + ".values[" + std::to_string(i) + "]"));
+          const std::string fi = f + "." + list + "[" + std::to_string(i) + "]";
+          if (std::string(list) == "values") {
+            d.choices.push_back(Number(file, values[i], fi));
+          } else if (std::string(list) == "names") {
+            d.names.push_back(Text(file, values[i], fi));
+          } else {
+            const std::filesystem::path p(Text(file, values[i], fi));
+            d.files.push_back(p.is_absolute() ? p.string()
+                                              : (std::filesystem::path(base_dir) / p).string());
+            try {
+              d.profiles.push_back(mission::LoadWindProfileCsv(d.files.back()));
+            } catch (const InputError& e) {
+              Fail(file, values[i], fi, e.what());
+            }
+          }
         }
         if (const YAML::Node weights = spec["weights"]) {
           if (!weights.IsSequence() || weights.size() != values.size()) {
@@ -151,6 +198,16 @@ Dispersion ParseDispersion(const std::string& file, const YAML::Node& node,
     Fail(file, node, field,
          "give exactly one distribution: normal, uniform, triangular, choice or seed (found " +
              std::to_string(kinds) + ")");
+  }
+  if (d.target == Target::kWindProfile && d.kind != DistributionKind::kChoice) {
+    Fail(file, node, field, "wind.profile picks a file: choice: {files: [a.csv, b.csv, ...]}");
+  }
+  if (d.target != Target::kField && d.kind == DistributionKind::kSeed) {
+    Fail(file, node, field, "'" + d.path + "' is not a seed");
+  }
+  if (d.target == Target::kWindRotation && d.relative) {
+    Fail(file, node, field,
+         "wind.rotation_deg: relative to a nominal of 0 deg is always 0; give degrees");
   }
   return d;
 }
@@ -214,7 +271,7 @@ Campaign ParseCampaign(const std::string& text, const std::string& origin,
   std::map<std::string, std::size_t> by_path;
   for (std::size_t i = 0; i < dispersions.size(); ++i) {
     Dispersion d =
-        ParseDispersion(origin, dispersions[i], "dispersions[" + std::to_string(i) + "]");
+        ParseDispersion(origin, dispersions[i], "dispersions[" + std::to_string(i) + "]", base_dir);
     if (!by_path.emplace(d.path, i).second) {
       Fail(origin, dispersions[i], "dispersions[" + std::to_string(i) + "].path",
            "'" + d.path + "' is dispersed twice");
@@ -294,20 +351,19 @@ std::vector<double> SampleRun(const Campaign& campaign, std::uint64_t index) {
         out[i] = static_cast<double>(random.Next() >> 33);  // 31 bits: any int seed field
         break;
       case DistributionKind::kChoice: {
+        const std::size_t n = std::max({d.choices.size(), d.names.size(), d.files.size()});
         double total = 0;
-        for (std::size_t k = 0; k < d.choices.size(); ++k) {
-          total += d.weights.empty() ? 1.0 : d.weights[k];
-        }
+        for (std::size_t k = 0; k < n; ++k) total += d.weights.empty() ? 1.0 : d.weights[k];
         double u = random.Uniform() * total;
-        std::size_t pick = d.choices.size() - 1;
-        for (std::size_t k = 0; k < d.choices.size(); ++k) {
+        std::size_t pick = n - 1;
+        for (std::size_t k = 0; k < n; ++k) {
           u -= d.weights.empty() ? 1.0 : d.weights[k];
           if (u < 0) {
             pick = k;
             break;
           }
         }
-        out[i] = d.choices[pick];
+        out[i] = d.choices.empty() ? static_cast<double>(pick) : d.choices[pick];
         break;
       }
     }
@@ -329,7 +385,10 @@ std::vector<double> SampleRun(const Campaign& campaign, std::uint64_t index) {
   return out;
 }
 
-YAML::Node FindNumber(YAML::Node mission, const std::string& path, const std::string& file,
+namespace {
+
+// The scalar a path names (FindNumber's walk, without the check that it is a number).
+YAML::Node FindScalar(YAML::Node mission, const std::string& path, const std::string& file,
                       int line) {
   YAML::Node node = mission;
   std::string walked;
@@ -380,6 +439,66 @@ YAML::Node FindNumber(YAML::Node mission, const std::string& path, const std::st
   if (!node.IsScalar()) {
     Fail(file, line, "path", "'" + path + "' is not a number in the mission (a map or a list)");
   }
+  return node;
+}
+
+// The steady wind's rows of a mission document, created empty if absent.
+YAML::Node WindRows(YAML::Node doc) {
+  YAML::Node environment = doc["environment"];
+  if (!environment.IsMap()) {
+    doc["environment"] = YAML::Node(YAML::NodeType::Map);
+    environment.reset(doc["environment"]);
+  }
+  return environment["wind"];
+}
+
+bool HasWind(const YAML::Node& mission) {
+  if (!mission.IsMap()) return false;
+  const YAML::Node environment = mission["environment"];
+  if (!environment.IsDefined() || !environment.IsMap()) return false;
+  const YAML::Node wind = environment["wind"];
+  return wind.IsDefined() && wind.IsSequence() && wind.size() > 0;
+}
+
+// One row's component, 0 if the row leaves it out (the mission loader's default).
+double Component(const YAML::Node& row, const char* key, const std::string& file, int line) {
+  const YAML::Node v = row[key];
+  if (!v) return 0.0;
+  try {
+    return v.as<double>();
+  } catch (const YAML::Exception&) {
+    Fail(file, line, "path", std::string("environment.wind: ") + key + " is not a number");
+  }
+}
+
+// sin and cos of an angle in degrees, exact at multiples of 90 deg (a quarter turn of a profile
+// swaps its components exactly): the angle is reduced to [-45, 45] deg and the quadrant applied.
+void SinCosDeg(double angle_deg, double* s, double* c) {
+  const double r = std::fmod(angle_deg, 360.0);
+  const double quarter = std::nearbyint(r / 90.0);
+  const double x = (r - 90.0 * quarter) * M_PI / 180.0;
+  const double sx = std::sin(x), cx = std::cos(x);
+  switch (((static_cast<int>(quarter) % 4) + 4) % 4) {
+    case 0:
+      *s = sx, *c = cx;
+      break;
+    case 1:
+      *s = cx, *c = -sx;
+      break;
+    case 2:
+      *s = -sx, *c = -cx;
+      break;
+    default:
+      *s = -cx, *c = sx;
+      break;
+  }
+}
+
+}  // namespace
+
+YAML::Node FindNumber(YAML::Node mission, const std::string& path, const std::string& file,
+                      int line) {
+  YAML::Node node = FindScalar(mission, path, file, line);
   try {
     (void)node.as<double>();
   } catch (const YAML::Exception&) {
@@ -389,12 +508,99 @@ YAML::Node FindNumber(YAML::Node mission, const std::string& path, const std::st
   return node;
 }
 
+void CheckAgainstMission(const Campaign& campaign, const YAML::Node& mission) {
+  bool profiles = false;
+  for (const Dispersion& d : campaign.dispersions) profiles |= d.target == Target::kWindProfile;
+  for (const Dispersion& d : campaign.dispersions) {
+    switch (d.target) {
+      case Target::kField:
+        if (d.names.empty()) {
+          FindNumber(mission, d.path, campaign.file, d.line);
+        } else {
+          const YAML::Node node = FindScalar(mission, d.path, campaign.file, d.line);
+          bool number = true;
+          try {
+            (void)node.as<double>();
+          } catch (const YAML::Exception&) {
+            number = false;
+          }
+          if (number) {
+            Fail(campaign.file, d.line, "path",
+                 "'" + d.path + "' is a number in the mission (" + node.Scalar() +
+                     "): pick numbers with choice: {values: [...]}");
+          }
+        }
+        break;
+      case Target::kWindScale:
+      case Target::kWindRotation:
+        if (!profiles && !HasWind(mission)) {
+          Fail(campaign.file, d.line, "path",
+               "'" + d.path +
+                   "': the mission is calm (no environment.wind rows) and no wind.profile is "
+                   "picked: there is no wind to scale or turn");
+        }
+        break;
+      case Target::kWindProfile:
+        break;
+    }
+  }
+}
+
 YAML::Node ApplyRun(const Campaign& campaign, const YAML::Node& mission,
                     const std::vector<double>& offsets, std::vector<double>* values) {
   YAML::Node doc = YAML::Clone(mission);
   values->assign(campaign.dispersions.size(), 0.0);
+  // The profile picked comes first: the scale and the rotation apply to it.
   for (std::size_t i = 0; i < campaign.dispersions.size(); ++i) {
     const Dispersion& d = campaign.dispersions[i];
+    if (d.target != Target::kWindProfile) continue;
+    const std::size_t pick = static_cast<std::size_t>(offsets[i]);
+    YAML::Node rows(YAML::NodeType::Sequence);
+    for (const physics::WindSample& w : d.profiles.at(pick)) {
+      YAML::Node row(YAML::NodeType::Map);
+      row["altitude_m"] = w.altitude_m;
+      row["north_m_s"] = w.north_m_s;
+      row["east_m_s"] = w.east_m_s;
+      rows.push_back(row);
+    }
+    WindRows(doc) = rows;
+    (*values)[i] = offsets[i];
+  }
+  for (std::size_t i = 0; i < campaign.dispersions.size(); ++i) {
+    const Dispersion& d = campaign.dispersions[i];
+    if (d.target == Target::kWindProfile) continue;
+    if (d.target == Target::kWindScale || d.target == Target::kWindRotation) {
+      const bool scale = d.target == Target::kWindScale;
+      const double nominal = scale ? 1.0 : 0.0;
+      const double value = d.kind == DistributionKind::kChoice ? offsets[i]
+                           : d.relative                        ? nominal * (1 + offsets[i])
+                                                               : nominal + offsets[i];
+      if (scale && !(value >= 0)) {
+        Fail(campaign.file, d.line, "path",
+             "wind.scale = " + std::to_string(value) +
+                 ": a negative scale reverses the wind (turn it with wind.rotation_deg); narrow "
+                 "or truncate the dispersion");
+      }
+      // Turned from north towards east by theta: (n, e) -> (n cos - e sin, n sin + e cos).
+      double c = value, sn = 0.0;
+      if (!scale) SinCosDeg(value, &sn, &c);
+      YAML::Node rows = WindRows(doc);
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        YAML::Node row = rows[k];
+        const double n = Component(row, "north_m_s", campaign.file, d.line);
+        const double e = Component(row, "east_m_s", campaign.file, d.line);
+        row["north_m_s"] = c * n - sn * e;
+        row["east_m_s"] = sn * n + c * e;
+      }
+      (*values)[i] = value;
+      continue;
+    }
+    if (!d.names.empty()) {
+      YAML::Node node = FindScalar(doc, d.path, campaign.file, d.line);
+      node = d.names.at(static_cast<std::size_t>(offsets[i]));
+      (*values)[i] = offsets[i];
+      continue;
+    }
     YAML::Node node = FindNumber(doc, d.path, campaign.file, d.line);
     const double nominal = node.as<double>();
     double value = offsets[i];

@@ -505,6 +505,23 @@ std::vector<physics::AtmosphereSample> ParseAtmosphereCsv(const std::string& tex
   return samples;
 }
 
+std::vector<physics::WindSample> ParseWindProfileCsv(const std::string& text,
+                                                     const std::string& path) {
+  enum : std::size_t { kAltitude, kNorth, kEast };
+  static constexpr ColumnSpec kColumns[] = {
+      {"altitude_m", true}, {"north_m_s", false}, {"east_m_s", false}};
+  const std::vector<Row> rows = ReadCsv(text, path, {kColumns, std::size(kColumns)});
+  RequireStrictlyIncreasing(path, rows, kAltitude, "altitude_m");
+  RequireTwoRows(path, rows);
+  std::vector<physics::WindSample> samples;
+  samples.reserve(rows.size());
+  for (const Row& r : rows) {
+    samples.push_back(
+        {*r.values[kAltitude], r.values[kNorth].value_or(0.0), r.values[kEast].value_or(0.0)});
+  }
+  return samples;
+}
+
 // Only a regular file of bounded size is read (folders, FIFOs, devices are refused first).
 physics::AeroTable LoadAeroTableCsv(const std::string& path) {
   return ParseAeroTableCsv(ReadRegularTextFile(path, kMaxTableFileBytes, "table"), path);
@@ -520,6 +537,10 @@ physics::CanopyAeroTable LoadCanopyAeroTableCsv(const std::string& path) {
 
 std::vector<physics::AtmosphereSample> LoadAtmosphereCsv(const std::string& path) {
   return ParseAtmosphereCsv(ReadRegularTextFile(path, kMaxTableFileBytes, "table"), path);
+}
+
+std::vector<physics::WindSample> LoadWindProfileCsv(const std::string& path) {
+  return ParseWindProfileCsv(ReadRegularTextFile(path, kMaxTableFileBytes, "table"), path);
 }
 
 }  // namespace parasim::mission

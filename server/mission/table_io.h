@@ -35,6 +35,11 @@ physics::CanopyAeroTable LoadCanopyAeroTableCsv(const std::string& path);
 /// pressure_Pa, temperature_K optional.
 std::vector<physics::AtmosphereSample> LoadAtmosphereCsv(const std::string& path);
 
+/// Wind profile (a campaign's `wind.profile` set, docs/campaign.md): column altitude_m required
+/// (strictly increasing), north_m_s and east_m_s optional (missing: 0); the rows of a mission's
+/// `environment.wind`.
+std::vector<physics::WindSample> LoadWindProfileCsv(const std::string& path);
+
 // The same from the text of a table (what the functions above read from the file, a regular file
 // of at most kMaxTableFileBytes: common/text_file.h); `origin` names it in messages.
 physics::AeroTable ParseAeroTableCsv(const std::string& text, const std::string& origin);
@@ -43,5 +48,7 @@ physics::CanopyAeroTable ParseCanopyAeroTableCsv(const std::string& text,
                                                  const std::string& origin);
 std::vector<physics::AtmosphereSample> ParseAtmosphereCsv(const std::string& text,
                                                           const std::string& origin);
+std::vector<physics::WindSample> ParseWindProfileCsv(const std::string& text,
+                                                     const std::string& origin);
 
 }  // namespace parasim::mission

@@ -1,6 +1,7 @@
 // `parasim campaign` end to end on the ballistic check mission: the rows do not depend on how
 // many runs go at once, any run re-runs alone to the same row, and bad input exits 2.
 #include "app/campaign_command.h"
+#include "app/run_command.h"
 #include "campaign/hdf5_table.h"
 
 #include <gtest/gtest.h>
@@ -177,6 +178,139 @@ TEST_F(CampaignCommandTest, TheArdCampaignFileNamesFieldsOfTheMissionAndItsRunsL
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_NE(rows[1].find(",\"ok\",0,"), std::string::npos) << rows[1];
   EXPECT_EQ(rows[1].find(",,"), std::string::npos) << "no empty outcome: " << rows[1];
+}
+
+// The ARD mission's text with its tables named by absolute path (so that a copy in another
+// folder loads) and, if given, these steady wind rows.
+std::string ArdMissionText(const std::string& wind_rows) {
+  std::ifstream in(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml");
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string text = s.str();
+  const std::string aero = std::string(PARASIM_SOURCE_DIR) + "/config/aero/";
+  for (std::size_t at = text.find("../aero/"); at != std::string::npos;
+       at = text.find("../aero/", at)) {
+    text.replace(at, 8, aero);
+  }
+  const std::string gravity = "  gravity: {model: constant, g0_m_s2: 9.80665}\n";
+  const std::size_t g = text.find(gravity);
+  EXPECT_NE(g, std::string::npos);
+  if (!wind_rows.empty()) text.insert(g + gravity.size(), "  wind:\n" + wind_rows);
+  return text;
+}
+
+TEST_F(CampaignCommandTest, APickedAndTurnedWindProfileFliesAsTheSameMissionWrittenByHand) {
+  // Two profile files; every run turns the one it picks a quarter turn (north -> east).
+  std::ofstream(dir_ / "west.csv") << "altitude_m,north_m_s,east_m_s\n0,0,-8\n8000,0,-25\n";
+  std::ofstream(dir_ / "north.csv") << "altitude_m,north_m_s\n0,6\n14000,30\n";
+  std::ofstream(dir_ / "base.yaml") << ArdMissionText("");
+  const fs::path campaign = dir_ / "winds.yaml";
+  std::ofstream(campaign) << "mission: base.yaml\nruns: 4\nseed: 3\ndispersions:\n"
+                             "  - {path: wind.rotation_deg, choice: {values: [90]}}\n"
+                             "  - {path: wind.profile, choice: {files: [west.csv, north.csv]}}\n";
+  CampaignOptions o;
+  o.campaign_path = campaign.string();
+  o.jobs = 2;
+  ASSERT_EQ(Run(o, "all"), 0) << err_.str();
+  const std::vector<std::string> rows = Lines(Read(dir_ / "all" / "runs.csv"));
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(rows[0].rfind("run,seed,status,anomalies,wind.rotation_deg,wind.profile,", 0), 0u)
+      << rows[0];
+  // Which file each run picked (its index), and where it landed.
+  std::vector<int> picked;
+  std::vector<double> east;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> cells = Split(rows[i]);
+    EXPECT_EQ(cells[4], "90");
+    picked.push_back(std::stoi(cells[5]));
+    east.push_back(std::stod(cells[8]));  // ground_north_m is cells[7], ground_east_m cells[8]
+  }
+  // The quarter-turned westerly (towards west) blows towards north, the northerly towards
+  // east: only the latter carries the capsule east, by kilometres over its 15-minute descent.
+  for (std::size_t i = 0; i < picked.size(); ++i) {
+    if (picked[i] == 1) {
+      EXPECT_GT(east[i], 5000.0) << "run " << i;
+    } else {
+      EXPECT_LT(std::abs(east[i]), 100.0) << "run " << i;
+    }
+  }
+  // Seed 3 picks west, north, west, north; runs 0 and 1 re-run alone and fly as the same
+  // mission with the picked rows turned a quarter by hand, (n, e) -> (-e, n).
+  ASSERT_EQ(picked, (std::vector<int>{0, 1, 0, 1}));
+  const char* const turned[] = {
+      "    - {altitude_m: 0, north_m_s: 8, east_m_s: 0}\n"
+      "    - {altitude_m: 8000, north_m_s: 25, east_m_s: 0}\n",
+      "    - {altitude_m: 0, north_m_s: 0, east_m_s: 6}\n"
+      "    - {altitude_m: 14000, north_m_s: 0, east_m_s: 30}\n"};
+  for (int run = 0; run < 2; ++run) {
+    o.only = run;
+    ASSERT_EQ(Run(o, "alone"), 0) << err_.str();
+    std::ofstream(dir_ / "by_hand.yaml") << ArdMissionText(turned[run]);
+    RunOptions r;
+    r.mission_path = (dir_ / "by_hand.yaml").string();
+    r.csv_path = (dir_ / "by_hand.csv").string();
+    r.quiet = true;
+    ASSERT_EQ(RunMission(r, out_, err_), 0) << err_.str();
+    const std::string history = Read(dir_ / "alone" / ("run-" + std::to_string(run) + ".csv"));
+    EXPECT_GT(history.size(), 10000u);
+    EXPECT_TRUE(history == Read(dir_ / "by_hand.csv")) << "run " << run << ": histories differ";
+  }
+}
+
+TEST_F(CampaignCommandTest, TheTurbulenceSeedAndIntensityByNameAndScaleReachTheRuns) {
+  // SM2 with the Dryden field on the ballistic body, flown at 60 deg below the horizon.
+  std::ifstream in(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ballistic.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string base = text.str() +
+                           "sm2:\n  turbulence: {seed: 1, exceedance: light, "
+                           "intensity_scale: 1}\n";
+  std::ofstream(dir_ / "gusty.yaml") << base;
+  std::ofstream(dir_ / "turb.yaml")
+      << "mission: gusty.yaml\nruns: 3\nseed: 3\nmodel: sm2\ndispersions:\n"
+         "  - {path: sm2.turbulence.seed, seed: {}}\n"
+         "  - {path: sm2.turbulence.exceedance, choice: {names: [light, moderate, severe]}}\n"
+         "  - {path: sm2.turbulence.intensity_scale, uniform: {min: -0.5, max: 0.5}}\n"
+         "  - {path: initial_state.flight_path_angle_deg, choice: {values: [-60]}}\n";
+  CampaignOptions o;
+  o.campaign_path = (dir_ / "turb.yaml").string();
+  o.only = 2;
+  ASSERT_EQ(Run(o, "turb"), 0) << err_.str();
+  const std::vector<std::string> cells = Split(Lines(Read(dir_ / "turb" / "run-2-row.csv"))[1]);
+  // The run's seed, the index of the curve's name, the intensity scale: flown by hand, the
+  // mission with these values gives the same time history.
+  const char* const names[] = {"light", "moderate", "severe"};
+  const int curve = std::stoi(cells[5]);
+  ASSERT_TRUE(curve >= 0 && curve <= 2) << cells[5];
+  const auto by_hand = [&](const std::string& name, const std::string& intensity) {
+    std::string m = base.substr(0, base.find("sm2:\n")) + "sm2:\n  turbulence: {seed: " + cells[4] +
+                    ", exceedance: " + names[curve] + ", intensity_scale: " + intensity + "}\n";
+    const std::string angle = "flight_path_angle_deg: -90";
+    EXPECT_NE(m.find(angle), std::string::npos);
+    m.replace(m.find(angle), angle.size(), "flight_path_angle_deg: -60");
+    std::ofstream(dir_ / (name + ".yaml")) << m;
+    RunOptions r;
+    r.mission_path = (dir_ / (name + ".yaml")).string();
+    r.model = "sm2";
+    r.csv_path = (dir_ / (name + ".csv")).string();
+    r.quiet = true;
+    EXPECT_EQ(RunMission(r, out_, err_), 0) << err_.str();
+    return Read(r.csv_path);
+  };
+  const std::string history = Read(dir_ / "turb" / "run-2.csv");
+  EXPECT_TRUE(history == by_hand("by_hand", cells[6]));
+  // Without the gusts the run flies otherwise: the turbulence is in the run.
+  EXPECT_FALSE(history == by_hand("calm", "0"));
+}
+
+TEST_F(CampaignCommandTest, TheArdWindCampaignFileLoadsItsProfilesAndARunLands) {
+  CampaignOptions o;
+  o.campaign_path = std::string(PARASIM_SOURCE_DIR) + "/config/campaigns/ard_winds.yaml";
+  o.only = 2;
+  ASSERT_EQ(Run(o, "ard_winds"), 0) << err_.str();
+  const std::vector<std::string> rows = Lines(Read(dir_ / "ard_winds" / "run-2-row.csv"));
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_NE(rows[1].find(",\"ok\",0,"), std::string::npos) << rows[1];
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <set>
 #include <string>
 #include <vector>
@@ -214,6 +216,215 @@ TEST(CampaignApply, ABadPathSaysWhatTheMissionHas) {
       "dispersions:\n  - {path: 'parachutes.drogue.stages[1].fraction', normal: {sigma: 0.01}}\n");
   std::vector<double> values;
   EXPECT_THROW(ApplyRun(last, mission, {0.01}, &values), InputError);
+}
+
+// A mission with a two-row wind profile: 10 m/s towards north at sea level, 5 m/s towards
+// north-north-east-ish (3 north, 4 east) at 1000 m.
+constexpr char kWindyMission[] = R"(
+environment:
+  wind:
+    - {altitude_m: 0, north_m_s: 10}
+    - {altitude_m: 1000, north_m_s: 3, east_m_s: 4}
+sm2:
+  turbulence: {seed: 1, exceedance: light, intensity_scale: 1}
+)";
+
+// The (north, east) rows of a document's environment.wind.
+std::vector<std::pair<double, double>> WindOf(const YAML::Node& doc) {
+  std::vector<std::pair<double, double>> rows;
+  for (const YAML::Node& row : doc["environment"]["wind"]) {
+    rows.emplace_back(row["north_m_s"].as<double>(), row["east_m_s"].as<double>());
+  }
+  return rows;
+}
+
+TEST(CampaignWind, ARotationTurnsEveryRowFromNorthTowardsEast) {
+  const Campaign c = Parse(std::string(kHead) +
+                           "dispersions:\n  - {path: wind.rotation_deg, normal: {sigma: 20}}\n");
+  const YAML::Node mission = YAML::Load(kWindyMission);
+  std::vector<double> values;
+  // 30 deg: (10, 0) -> (10 cos 30, 10 sin 30) = (8.660254, 5); (3, 4) -> (3 cos 30 - 4 sin 30,
+  // 3 sin 30 + 4 cos 30) = (0.598076, 4.964102), still 5 m/s.
+  auto rows = WindOf(ApplyRun(c, mission, {30.0}, &values));
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_NEAR(rows[0].first, 8.6602540378, 1e-9);
+  EXPECT_NEAR(rows[0].second, 5.0, 1e-12);
+  EXPECT_NEAR(rows[1].first, 0.5980762114, 1e-9);
+  EXPECT_NEAR(rows[1].second, 4.9641016151, 1e-9);
+  EXPECT_EQ(values, std::vector<double>{30.0});
+  // A quarter turn is exact: a wind towards north blows towards east, towards east to south.
+  rows = WindOf(ApplyRun(c, mission, {90.0}, &values));
+  EXPECT_EQ(rows[0], std::make_pair(0.0, 10.0));
+  EXPECT_EQ(rows[1], std::make_pair(-4.0, 3.0));
+  rows = WindOf(ApplyRun(c, mission, {-90.0}, &values));
+  EXPECT_EQ(rows[1], std::make_pair(4.0, -3.0));
+  rows = WindOf(ApplyRun(c, mission, {540.0}, &values));  // half a turn, once round
+  EXPECT_EQ(rows[0], std::make_pair(-10.0, 0.0));
+  EXPECT_EQ(rows[1], std::make_pair(-3.0, -4.0));
+  // The altitudes are left as they were, and so is the base document.
+  const YAML::Node doc = ApplyRun(c, mission, {45.0}, &values);
+  EXPECT_EQ(doc["environment"]["wind"][1]["altitude_m"].as<double>(), 1000.0);
+  EXPECT_EQ(mission["environment"]["wind"][0]["north_m_s"].as<double>(), 10.0);
+  EXPECT_FALSE(mission["environment"]["wind"][0]["east_m_s"]);
+}
+
+TEST(CampaignWind, AScaleMultipliesEveryRowAndCommutesWithTheRotation) {
+  const Campaign c = Parse(std::string(kHead) +
+                           "dispersions:\n"
+                           "  - {path: wind.scale, normal: {sigma: 0.2, relative: true}}\n"
+                           "  - {path: wind.rotation_deg, uniform: {min: 0, max: 180}}\n");
+  const YAML::Node mission = YAML::Load(kWindyMission);
+  std::vector<double> values;
+  // Scale 1 + 0.2 = 1.2, then a quarter turn: (12, 0) -> (0, 12); (3.6, 4.8) -> (-4.8, 3.6).
+  const auto rows = WindOf(ApplyRun(c, mission, {0.2, 90.0}, &values));
+  EXPECT_DOUBLE_EQ(rows[0].first, 0.0);
+  EXPECT_DOUBLE_EQ(rows[0].second, 12.0);
+  EXPECT_DOUBLE_EQ(rows[1].first, -4.8);
+  EXPECT_DOUBLE_EQ(rows[1].second, 3.6);
+  EXPECT_EQ(values, (std::vector<double>{1.2, 90.0}));
+  // A draw below -100 % would reverse the wind: that run fails with the reason.
+  try {
+    ApplyRun(c, mission, {-1.5, 0.0}, &values);
+    ADD_FAILURE() << "a negative scale was applied";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("wind.scale = -0.5"), std::string::npos) << e.what();
+  }
+}
+
+class CampaignWindFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::path(::testing::TempDir()) /
+           ("campaign_wind_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+    std::ofstream(dir_ / "calm_aloft.csv") << "# a profile\naltitude_m,north_m_s,east_m_s\n"
+                                              "0,2,0\n5000,0,0\n";
+    std::ofstream(dir_ / "jet.csv") << "altitude_m, east_m_s\n0, 5\n3000, 20\n10000, 40\n";
+    std::ofstream(dir_ / "bad.csv") << "altitude_m,east_m_s\n0,5\n0,6\n";
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  Campaign ParseHere(const std::string& text) {
+    return ParseCampaign(text, kOrigin, dir_.string());
+  }
+  std::string ErrorHere(const std::string& text) {
+    try {
+      ParseHere(text);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "parsed without error";
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(CampaignWindFiles, AProfileIsPickedFromTheSetByItsWeightThenScaled) {
+  const Campaign c =
+      ParseHere(std::string(kHead) +
+                "dispersions:\n"
+                "  - {path: wind.scale, choice: {values: [2]}}\n"
+                "  - {path: wind.profile,\n"
+                "     choice: {files: [calm_aloft.csv, jet.csv], weights: [1, 3]}}\n");
+  ASSERT_EQ(c.dispersions[1].profiles.size(), 2u);
+  const YAML::Node mission = YAML::Load(kWindyMission);
+  std::vector<double> values;
+  // The file replaces the mission's rows (any number of them), and the scale (listed first)
+  // applies to the rows picked; a column the file leaves out is 0.
+  const YAML::Node doc = ApplyRun(c, mission, {2.0, 1.0}, &values);
+  const auto rows = WindOf(doc);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0], std::make_pair(0.0, 10.0));
+  EXPECT_EQ(rows[2], std::make_pair(0.0, 80.0));
+  EXPECT_EQ(doc["environment"]["wind"][1]["altitude_m"].as<double>(), 3000.0);
+  EXPECT_EQ(values, (std::vector<double>{2.0, 1.0}));  // the scale, the index of the file
+  EXPECT_EQ(WindOf(ApplyRun(c, mission, {2.0, 0.0}, &values))[0], std::make_pair(4.0, 0.0));
+  // A mission with no environment at all takes the profile too.
+  EXPECT_EQ(WindOf(ApplyRun(c, YAML::Load("vehicle: {}"), {2.0, 0.0}, &values)).size(), 2u);
+  // Weights 1 : 3 over 8000 runs.
+  int jets = 0;
+  for (int i = 0; i < 8000; ++i) jets += SampleRun(c, static_cast<std::uint64_t>(i))[1] == 1.0;
+  EXPECT_NEAR(jets / 8000.0, 0.75, 0.02);
+}
+
+TEST_F(CampaignWindFiles, ErrorsNameTheFileLineAndWhatIsAllowed) {
+  const std::string head = std::string(kHead) + "dispersions:\n";
+  auto has = [](const std::string& message, const std::string& part) {
+    return message.find(part) != std::string::npos;
+  };
+  std::string e = ErrorHere(head + "  - {path: wind.profile, choice: {files: [bad.csv]}}\n");
+  EXPECT_TRUE(has(e, "test.campaign.yaml:5: dispersions[0].choice.files[0]")) << e;
+  EXPECT_TRUE(has(e, "bad.csv:3: altitude_m: must increase strictly, got 0 after 0")) << e;
+  e = ErrorHere(head + "  - {path: wind.profile, choice: {files: [nowhere.csv]}}\n");
+  EXPECT_TRUE(has(e, "nowhere.csv")) << e;
+  e = ErrorHere(head + "  - {path: wind.profile, normal: {sigma: 1}}\n");
+  EXPECT_TRUE(has(e, "choice: {files:")) << e;
+  e = ErrorHere(head + "  - {path: wind.profile, choice: {values: [1, 2]}}\n");
+  EXPECT_TRUE(has(e, "give files only")) << e;
+  e = ErrorHere(head + "  - {path: vehicle.mass.mass_kg, choice: {files: [jet.csv]}}\n");
+  EXPECT_TRUE(has(e, "only wind.profile picks files")) << e;
+  e = ErrorHere(head + "  - {path: wind.speed, normal: {sigma: 1}}\n");
+  EXPECT_TRUE(has(e, "wind.scale, wind.rotation_deg or wind.profile")) << e;
+  e = ErrorHere(head + "  - {path: wind.rotation_deg, normal: {sigma: 0.1, relative: true}}\n");
+  EXPECT_TRUE(has(e, "give degrees")) << e;
+  e = ErrorHere(head + "  - {path: wind.scale, seed: {}}\n");
+  EXPECT_TRUE(has(e, "is not a seed")) << e;
+  // A calm mission has nothing to scale or turn, unless a profile is picked.
+  const Campaign turn = ParseHere(head + "  - {path: wind.rotation_deg, normal: {sigma: 1}}\n");
+  try {
+    CheckAgainstMission(turn, YAML::Load(kMission));
+    ADD_FAILURE() << "a calm mission's wind was turned";
+  } catch (const InputError& error) {
+    EXPECT_TRUE(has(error.what(),
+                    "test.campaign.yaml:5: path: 'wind.rotation_deg': the mission "
+                    "is calm"))
+        << error.what();
+  }
+  EXPECT_NO_THROW(CheckAgainstMission(turn, YAML::Load(kWindyMission)));
+  const Campaign picked = ParseHere(head +
+                                    "  - {path: wind.rotation_deg, normal: {sigma: 1}}\n"
+                                    "  - {path: wind.profile, choice: {files: [jet.csv]}}\n");
+  EXPECT_NO_THROW(CheckAgainstMission(picked, YAML::Load(kMission)));
+}
+
+TEST(CampaignTurbulence, TheIntensityByNameOrByScaleNextToTheSeed) {
+  const Campaign c =
+      Parse(std::string(kHead) +
+            "dispersions:\n"
+            "  - {path: sm2.turbulence.seed, seed: {}}\n"
+            "  - {path: sm2.turbulence.exceedance,\n"
+            "     choice: {names: [light, moderate, severe], weights: [2, 1, 1]}}\n"
+            "  - {path: sm2.turbulence.intensity_scale, uniform: {min: -0.5, max: 0.5}}\n");
+  const YAML::Node mission = YAML::Load(kWindyMission);
+  EXPECT_NO_THROW(CheckAgainstMission(c, mission));
+  std::vector<double> values;
+  const YAML::Node doc = ApplyRun(c, mission, {12345.0, 2.0, 0.25}, &values);
+  EXPECT_EQ(doc["sm2"]["turbulence"]["seed"].as<int>(), 12345);
+  EXPECT_EQ(doc["sm2"]["turbulence"]["exceedance"].as<std::string>(), "severe");
+  EXPECT_EQ(doc["sm2"]["turbulence"]["intensity_scale"].as<double>(), 1.25);
+  EXPECT_EQ(values, (std::vector<double>{12345.0, 2.0, 1.25}));  // a name's value: its index
+  int light = 0;
+  for (int i = 0; i < 8000; ++i) {
+    const double pick = SampleRun(c, static_cast<std::uint64_t>(i))[1];
+    EXPECT_TRUE(pick == 0.0 || pick == 1.0 || pick == 2.0) << pick;
+    light += pick == 0.0;
+  }
+  EXPECT_NEAR(light / 8000.0, 0.5, 0.02);
+  // Names are for text fields, values for numbers.
+  const Campaign wrong = Parse(std::string(kHead) +
+                               "dispersions:\n  - {path: sm2.turbulence.intensity_scale, "
+                               "choice: {names: [low, high]}}\n");
+  try {
+    CheckAgainstMission(wrong, mission);
+    ADD_FAILURE() << "names were given for a number";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("pick numbers with choice: {values: [...]}"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NE(ErrorOf(std::string(kHead) +
+                    "dispersions:\n  - {path: a, choice: {names: [x], values: [1]}}\n")
+                .find("not both"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -611,5 +611,19 @@ TEST(TableIoTest, TablesParseFromTextAsFromTheirFile) {
   EXPECT_EQ(grid_message.rfind("grid.csv:", 0), 0u) << grid_message;
 }
 
+TEST(LoadWindProfileCsv, ReadsTheRowsAndLeavesAMissingComponentAtZero) {
+  const TempFile file("# sounding\naltitude_m, east_m_s\n0, 5\n3000, 20.5\n");
+  const std::vector<physics::WindSample> s = LoadWindProfileCsv(file.path());
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[1].altitude_m, 3000);
+  EXPECT_EQ(s[1].east_m_s, 20.5);
+  EXPECT_EQ(s[1].north_m_s, 0);
+  const TempFile down("altitude_m,north_m_s\n100,1\n50,2\n");
+  EXPECT_CONTAINS(ErrorOf(LoadWindProfileCsv, down.path()),
+                  ":3: altitude_m: must increase strictly, got 50 after 100");
+  const TempFile speed("altitude_m,speed_m_s\n0,1\n");
+  EXPECT_CONTAINS(ErrorOf(LoadWindProfileCsv, speed.path()), "speed_m_s: unknown column");
+}
+
 }  // namespace
 }  // namespace parasim::mission
