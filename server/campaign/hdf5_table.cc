@@ -45,14 +45,23 @@ Status WriteHdf5Table(const std::string& path, const Hdf5Table& table) {
   QuietErrors quiet;
   Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) return Failed(path, "create the file");
-  Id group(H5Gcreate2(file.get(), "runs", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  // No modification times in the objects' headers: the same table gives the same bytes (the
+  // shards merged on a cluster and a run on one machine write identical files).
+  Id group_plist(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+  Id set_plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (!group_plist.ok() || !set_plist.ok() ||
+      H5Pset_obj_track_times(group_plist.get(), false) < 0 ||
+      H5Pset_obj_track_times(set_plist.get(), false) < 0) {
+    return Failed(path, "make the property lists");
+  }
+  Id group(H5Gcreate2(file.get(), "runs", H5P_DEFAULT, group_plist.get(), H5P_DEFAULT), H5Gclose);
   if (!group.ok()) return Failed(path, "create the group /runs");
   for (std::size_t c = 0; c < table.number_names.size(); ++c) {
     const std::vector<double>& column = table.number_columns[c];
     const hsize_t size = column.size();
     Id space(H5Screate_simple(1, &size, nullptr), H5Sclose);
     Id set(H5Dcreate2(group.get(), table.number_names[c].c_str(), H5T_IEEE_F64LE, space.get(),
-                      H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                      H5P_DEFAULT, set_plist.get(), H5P_DEFAULT),
            H5Dclose);
     if (!space.ok() || !set.ok() ||
         H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, column.data()) < 0) {
@@ -70,7 +79,7 @@ Status WriteHdf5Table(const std::string& path, const Hdf5Table& table) {
     const hsize_t size = cells.size();
     Id space(H5Screate_simple(1, &size, nullptr), H5Sclose);
     Id set(H5Dcreate2(group.get(), table.text_names[c].c_str(), string_type.get(), space.get(),
-                      H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                      H5P_DEFAULT, set_plist.get(), H5P_DEFAULT),
            H5Dclose);
     if (!space.ok() || !set.ok() ||
         H5Dwrite(set.get(), string_type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, cells.data()) < 0) {

@@ -8,10 +8,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace parasim::app {
@@ -143,9 +145,13 @@ TEST_F(CampaignCommandTest, ShardsMergeIntoTheWholeCampaign) {
   }
   CampaignOptions m = o;
   m.merge_dirs = shards;
+  // In another second than the whole run: HDF5 would write the time into each object's header.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
   ASSERT_EQ(Run(m, "merged"), 0) << err_.str();
   EXPECT_EQ(Read(dir_ / "merged" / "runs.csv"), Read(dir_ / "whole" / "runs.csv"));
   EXPECT_EQ(Read(dir_ / "merged" / "summary.md"), Read(dir_ / "whole" / "summary.md"));
+  EXPECT_TRUE(Read(dir_ / "merged" / "runs.h5") == Read(dir_ / "whole" / "runs.h5"))
+      << "runs.h5 differs";
   // A shard missing, or given twice: refused with the reason.
   m.merge_dirs = {shards[0], shards[1]};
   EXPECT_EQ(Run(m, "partial"), 2);
