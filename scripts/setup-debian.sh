@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages parasim needs to build, test, fuzz, benchmark and plot (clang-14
 # and its runtime libraries, libFuzzer and the sanitizers, for tests/fuzz: docs/fuzzing.md; openssl
-# for the DDS Security demo, scripts/make-security-demo.sh).
+# for the DDS Security demo, scripts/make-security-demo.sh; slurm-wlm and munge for the one-node
+# Slurm test of scripts/slurm-campaign.sh, tests/scripts/slurm_campaign_test.sh).
 # Idempotent: packages already present are left alone; safe to run again.
 # SUNDIALS is not among them: Debian 12's is compiled without optimisation, and
 # scripts/build-sundials.sh builds the same release from Debian's source package instead (it
@@ -18,6 +19,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   clang-14 libclang-rt-14-dev
   python3 python3-matplotlib python3-numpy
+  slurm-wlm munge
 )
 
 missing=()

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Runs a parasim campaign on a Slurm cluster: one array job of N shards (each
-# `parasim campaign --shard K/N` on one node's cores), then one merge job that waits for all of
-# them (`parasim campaign --merge`) and writes the whole campaign's runs.csv, runs.h5 and
-# summary.md, identical to a run on one machine (docs/campaign.md, "On a cluster").
+# `parasim campaign --shard K/N` on one node's cores, K read from SLURM_ARRAY_TASK_ID), then one
+# merge job that waits for all of them (`parasim campaign --merge`) and writes the whole
+# campaign's runs.csv, runs.h5 and summary.md, identical to a run on one machine
+# (docs/campaign.md, "On a cluster"). A shard whose runs partly failed still succeeds
+# (--failed-runs-ok: the failures are rows of the tables), so that the merge runs.
 #
 #   scripts/slurm-campaign.sh CAMPAIGN.yaml OUT_DIR SHARDS [sbatch options...]
 #   scripts/slurm-campaign.sh --dry-run CAMPAIGN.yaml OUT_DIR SHARDS   (print, submit nothing)
@@ -17,7 +19,7 @@ if [[ "${1:-}" == "--dry-run" ]]; then
   shift
 fi
 if [[ $# -lt 3 ]]; then
-  sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 fi
 campaign=$1 out=$2 shards=$3
@@ -35,8 +37,8 @@ merge_dirs=""
 for ((k = 0; k < shards; k++)); do merge_dirs+=" $out/shard-$k"; done
 
 array_script="$parasim campaign $campaign --out $out/shard-\$SLURM_ARRAY_TASK_ID \
---shard \$SLURM_ARRAY_TASK_ID/$shards --jobs \${SLURM_CPUS_ON_NODE:-1} --quiet"
-merge_script="$parasim campaign $campaign --out $out --merge$merge_dirs"
+--shard SLURM_ARRAY_TASK_ID/$shards --jobs \${SLURM_CPUS_ON_NODE:-1} --failed-runs-ok --quiet"
+merge_script="$parasim campaign $campaign --out $out --failed-runs-ok --merge$merge_dirs"
 
 if [[ $dry_run == 1 ]]; then
   echo "sbatch --array=0-$((shards - 1)) --exclusive $* --wrap=\"$array_script\""

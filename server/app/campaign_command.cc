@@ -5,9 +5,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -268,7 +270,59 @@ bool ReadShards(const std::vector<std::string>& dirs, const campaign::Campaign& 
   return true;
 }
 
+// A whole number from text, all of it (no sign but '-', no spaces, in long's range).
+bool WholeNumber(const std::string& text, long* value) {
+  if (text.empty() || text.size() > 18) return false;
+  char* end = nullptr;
+  *value = std::strtol(text.c_str(), &end, 10);
+  return *end == '\0' &&
+         (std::isdigit(static_cast<unsigned char>(text[0])) || (text[0] == '-' && text.size() > 1));
+}
+
+bool EnvironmentName(const std::string& text) {
+  if (text.empty() || !(std::isalpha(static_cast<unsigned char>(text[0])) || text[0] == '_')) {
+    return false;
+  }
+  for (char c : text) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+bool ParseShard(const std::string& text, CampaignOptions* options, std::string* error) {
+  const std::size_t slash = text.find('/');
+  const std::string k = text.substr(0, slash);
+  const std::string n = slash == std::string::npos ? std::string() : text.substr(slash + 1);
+  long count = 0;
+  if (slash == std::string::npos || !WholeNumber(n, &count) || count < 1) {
+    *error = "--shard " + text +
+             ": expected K/N with N >= 1, e.g. 3/16, or JOB_COMPLETION_INDEX/16 to read K from "
+             "that environment variable";
+    return false;
+  }
+  long index = 0;
+  if (EnvironmentName(k)) {
+    const char* value = std::getenv(k.c_str());
+    if (value == nullptr) {
+      *error = "--shard " + text + ": the environment variable " + k +
+               " is not set (it holds the shard's index in a job array)";
+      return false;
+    }
+    if (!WholeNumber(value, &index)) {
+      *error = "--shard " + text + ": " + k + "='" + std::string(value).substr(0, 40) +
+               "' is not a whole number";
+      return false;
+    }
+  } else if (!WholeNumber(k, &index)) {
+    *error = "--shard " + text + ": K must be a whole number or an environment variable's name";
+    return false;
+  }
+  options->shard_index = index;
+  options->shard_count = count;
+  return true;
+}
 
 int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream& err) {
   campaign::Campaign campaign;
@@ -523,7 +577,7 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
     if (options.only) out << ", " << only_path;
     out << "\n";
   }
-  return failed.load() > 0 ? 3 : 0;
+  return failed.load() > 0 && !options.failed_runs_ok ? 3 : 0;
 }
 
 }  // namespace parasim::app

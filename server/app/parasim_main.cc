@@ -100,11 +100,16 @@ int main(int argc, char** argv) {
   std::string campaign_shard;
   campaign_cmd->add_option("--shard", campaign_shard,
                            "K/N: only the runs i with i mod N = K, e.g. one job of a Slurm array "
-                           "(scripts/slurm-campaign.sh); merge the shards with --merge");
+                           "(scripts/slurm-campaign.sh); K may name the environment variable "
+                           "holding it (JOB_COMPLETION_INDEX/N in a Kubernetes Indexed Job); "
+                           "merge the shards with --merge");
   campaign_cmd->add_option("--merge", campaign.merge_dirs,
                            "Make no run: read the runs.csv of these shards' folders and write the "
                            "whole campaign's runs.csv, runs.h5 and summary.md into --out");
   campaign_cmd->add_flag("--quiet,-q", campaign.quiet, "No progress bar, no closing line");
+  campaign_cmd->add_flag("--failed-runs-ok", campaign.failed_runs_ok,
+                         "Exit 0 even when runs failed or had anomalies (they are in the tables; "
+                         "default: exit 3), for a job array's shards whose merge waits on them");
 
   try {
     app.parse(argc, argv);
@@ -117,14 +122,11 @@ int main(int argc, char** argv) {
   if (*spectrum_cmd) return parasim::app::RunSpectrum(spectrum, std::cout, std::cerr);
   if (*campaign_cmd) {
     if (campaign_only >= 0) campaign.only = campaign_only;
-    if (!campaign_shard.empty()) {
-      char* end = nullptr;
-      campaign.shard_index = std::strtol(campaign_shard.c_str(), &end, 10);
-      campaign.shard_count = *end == '/' ? std::strtol(end + 1, &end, 10) : 0;
-      if (*end != '\0' || campaign.shard_count < 1) {
-        std::cerr << "error: --shard " << campaign_shard << ": expected K/N, e.g. 3/16\n";
-        return 2;
-      }
+    std::string shard_error;
+    if (!campaign_shard.empty() &&
+        !parasim::app::ParseShard(campaign_shard, &campaign, &shard_error)) {
+      std::cerr << "error: " << shard_error << "\n";
+      return 2;
     }
     return parasim::app::RunCampaign(campaign, std::cout, std::cerr);
   }

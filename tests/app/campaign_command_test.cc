@@ -162,6 +162,31 @@ TEST_F(CampaignCommandTest, ShardsMergeIntoTheWholeCampaign) {
   EXPECT_NE(err_.str().find("is in more than one shard"), std::string::npos) << err_.str();
 }
 
+TEST(CampaignShardTest, TheIndexIsANumberOrAnEnvironmentVariableOfTheJobArray) {
+  CampaignOptions o;
+  std::string error;
+  ASSERT_TRUE(ParseShard("3/16", &o, &error)) << error;
+  EXPECT_EQ(o.shard_index, 3);
+  EXPECT_EQ(o.shard_count, 16);
+  ::setenv("PARASIM_TEST_SHARD_INDEX", "5", 1);
+  ASSERT_TRUE(ParseShard("PARASIM_TEST_SHARD_INDEX/8", &o, &error)) << error;
+  EXPECT_EQ(o.shard_index, 5);
+  EXPECT_EQ(o.shard_count, 8);
+  ::setenv("PARASIM_TEST_SHARD_INDEX", "5x", 1);
+  EXPECT_FALSE(ParseShard("PARASIM_TEST_SHARD_INDEX/8", &o, &error));
+  EXPECT_NE(error.find("PARASIM_TEST_SHARD_INDEX='5x' is not a whole number"), std::string::npos)
+      << error;
+  ::unsetenv("PARASIM_TEST_SHARD_INDEX");
+  EXPECT_FALSE(ParseShard("PARASIM_TEST_SHARD_INDEX/8", &o, &error));
+  EXPECT_NE(error.find("PARASIM_TEST_SHARD_INDEX is not set"), std::string::npos) << error;
+  for (const char* bad : {"3", "3/", "3/0", "/4", "3/4x", "3.5/4", "3-/4"}) {
+    EXPECT_FALSE(ParseShard(bad, &o, &error)) << bad;
+  }
+  // Out of range is the campaign's check (it knows N): exit 2 with K/N in the message.
+  ASSERT_TRUE(ParseShard("-1/4", &o, &error));
+  EXPECT_EQ(o.shard_index, -1);
+}
+
 TEST_F(CampaignCommandTest, APathTheMissionDoesNotHaveIsBadInput) {
   CampaignOptions o;
   o.campaign_path = WriteCampaign("  - {path: vehicle.mass.mass_lb, normal: {sigma: 1}}\n");
