@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages parasim needs to build, test, fuzz, benchmark and plot (clang-14
 # and its runtime libraries, libFuzzer and the sanitizers, for tests/fuzz: docs/fuzzing.md; openssl
 # for the DDS Security demo, scripts/make-security-demo.sh; slurm-wlm and munge for the one-node
-# Slurm test of scripts/slurm-campaign.sh, tests/scripts/slurm_campaign_test.sh).
+# Slurm test of scripts/slurm-campaign.sh, tests/scripts/slurm_campaign_test.sh; python3-yaml to
+# read the Kubernetes manifests, tests/scripts/k8s_manifest_test.py).
 # Idempotent: packages already present are left alone; safe to run again.
 # SUNDIALS is not among them: Debian 12's is compiled without optimisation, and
 # scripts/build-sundials.sh builds the same release from Debian's source package instead (it
@@ -19,7 +20,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   clang-14 libclang-rt-14-dev
   python3 python3-matplotlib python3-numpy
-  slurm-wlm munge
+  slurm-wlm munge python3-yaml
 )
 
 missing=()

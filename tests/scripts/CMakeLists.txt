@@ -14,3 +14,8 @@ add_test(NAME SlurmCampaignTest.FourShardsMergeIntoTheSingleProcessTables
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(SlurmCampaignTest.FourShardsMergeIntoTheSingleProcessTables PROPERTIES
                      SKIP_RETURN_CODE 77 TIMEOUT 300)
+# docker/campaign-job.yaml (a Kubernetes Indexed Job) and docker/campaign-merge-job.yaml: their
+# containers' commands run here as the pods would run them, merged against a single-process run.
+add_test(NAME KubernetesManifestTest.IndexedJobShardsMergeIntoTheSingleProcessTables
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/k8s_manifest_test.py
+                 $<TARGET_FILE:parasim> ${PROJECT_SOURCE_DIR})
