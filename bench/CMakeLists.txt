@@ -67,3 +67,10 @@ endif()
 add_executable(parasim_step_history step_history.cc)
 target_link_libraries(parasim_step_history PRIVATE parasim_sim parasim_mission parasim_warnings)
 target_compile_definitions(parasim_step_history PRIVATE PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Campaigns: runs per hour of `parasim campaign` on the ARD campaign, SM1 and SM2, 1 and 2 jobs,
+# and the campaign machinery's cost against the runs alone.
+add_executable(parasim_campaign_bench campaign_bench.cc)
+target_link_libraries(parasim_campaign_bench PRIVATE parasim_app_lib parasim_campaign
+                      parasim_mission parasim_sim yaml-cpp parasim_warnings)
+target_compile_definitions(parasim_campaign_bench PRIVATE PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

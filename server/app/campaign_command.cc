@@ -74,8 +74,14 @@ OutcomeColumns ColumnsOf(const mission::Mission& m) {
   return c;
 }
 
+std::string Shortest(double v) {
+  char text[kShortestDoubleRoom];
+  return std::string(text, FormatShortest(text, v));
+}
+
 // Runs one sampled mission to the ground (or to its end) and fills `out`.
-void RunOne(const campaign::Campaign& campaign, const YAML::Node& base, const std::string& base_dir,
+void RunOne(const campaign::Campaign& campaign, const YAML::Node& base,
+            const std::string& base_text, const std::string& base_dir,
             const OutcomeColumns& columns, sim::ModelKind model, long index, int only_fd,
             RunOutcome* out) {
   out->outcomes.assign(columns.names.size(), kNaN);
@@ -84,11 +90,12 @@ void RunOne(const campaign::Campaign& campaign, const YAML::Node& base, const st
     const std::vector<double> offsets =
         campaign::SampleRun(campaign, static_cast<std::uint64_t>(index));
     const YAML::Node doc = campaign::ApplyRun(campaign, base, offsets, &out->inputs);
-    YAML::Emitter emitter;
-    emitter.SetDoublePrecision(17);
-    emitter << doc;
-    const auto mission = std::make_shared<const mission::Mission>(mission::LoadMissionFromString(
-        emitter.c_str(), campaign.mission_path + " (campaign run " + std::to_string(index) + ")",
+    // Loaded from the document itself: emitting and parsing it again cost a campaign's run more
+    // than all the rest of its machinery (bench/README.md, "Campaigns").
+    std::string identity = base_text + "\n# campaign run " + std::to_string(index) + ":";
+    for (double v : out->inputs) identity += " " + Shortest(v);
+    const auto mission = std::make_shared<const mission::Mission>(mission::LoadMissionFromNode(
+        doc, identity, campaign.mission_path + " (campaign run " + std::to_string(index) + ")",
         base_dir));
     sim::SimulationOptions options;
     options.model = model;
@@ -139,11 +146,6 @@ void RunOne(const campaign::Campaign& campaign, const YAML::Node& base, const st
   } catch (const std::exception& e) {
     out->status = std::string("failed: ") + e.what();
   }
-}
-
-std::string Shortest(double v) {
-  char text[kShortestDoubleRoom];
-  return std::string(text, FormatShortest(text, v));
 }
 
 std::string Fixed(double v, int decimals) {
@@ -327,7 +329,7 @@ bool ParseShard(const std::string& text, CampaignOptions* options, std::string* 
 int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream& err) {
   campaign::Campaign campaign;
   YAML::Node base;
-  std::string base_dir;
+  std::string base_text, base_dir;
   OutcomeColumns columns;
   sim::ModelKind model = sim::ModelKind::kSm1;
   try {
@@ -339,9 +341,8 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
     // The base mission: loaded once to check it and learn its columns, kept as YAML to disperse.
     const mission::Mission nominal = mission::LoadMission(campaign.mission_path);
     columns = ColumnsOf(nominal);
-    const std::string text =
-        ReadRegularTextFile(campaign.mission_path, kMaxMissionFileBytes, "mission file");
-    base = YAML::Load(text);
+    base_text = ReadRegularTextFile(campaign.mission_path, kMaxMissionFileBytes, "mission file");
+    base = YAML::Load(base_text);
     base_dir = fs::path(campaign.mission_path).parent_path().string();
     // Every path must name a number of the base mission (a clear error now, not in every run).
     campaign::CheckAgainstMission(campaign, base);
@@ -414,7 +415,7 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
     for (long k = next++; k < count; k = next++) {
       RunOutcome& r = results[static_cast<std::size_t>(k)];
       r.run = indices[static_cast<std::size_t>(k)];
-      RunOne(campaign, base, base_dir, columns, model, r.run, only_fd, &r);
+      RunOne(campaign, base, base_text, base_dir, columns, model, r.run, only_fd, &r);
       if (r.status != "ok") ++failed;
       ++done;
     }

@@ -471,6 +471,13 @@ double Component(const YAML::Node& row, const char* key, const std::string& file
   }
 }
 
+// Sets a number as a plain scalar, as a mission file writes it: the mission loader takes only
+// plain scalars for numbers (a quoted "2716" is text), and yaml-cpp tags an assigned one "".
+void SetPlain(YAML::Node node, double value) {
+  node = value;
+  node.SetTag("?");
+}
+
 // sin and cos of an angle in degrees, exact at multiples of 90 deg (a quarter turn of a profile
 // swaps its components exactly): the angle is reduced to [-45, 45] deg and the quadrant applied.
 void SinCosDeg(double angle_deg, double* s, double* c) {
@@ -558,9 +565,9 @@ YAML::Node ApplyRun(const Campaign& campaign, const YAML::Node& mission,
     YAML::Node rows(YAML::NodeType::Sequence);
     for (const physics::WindSample& w : d.profiles.at(pick)) {
       YAML::Node row(YAML::NodeType::Map);
-      row["altitude_m"] = w.altitude_m;
-      row["north_m_s"] = w.north_m_s;
-      row["east_m_s"] = w.east_m_s;
+      SetPlain(row["altitude_m"], w.altitude_m);
+      SetPlain(row["north_m_s"], w.north_m_s);
+      SetPlain(row["east_m_s"], w.east_m_s);
       rows.push_back(row);
     }
     WindRows(doc) = rows;
@@ -589,8 +596,8 @@ YAML::Node ApplyRun(const Campaign& campaign, const YAML::Node& mission,
         YAML::Node row = rows[k];
         const double n = Component(row, "north_m_s", campaign.file, d.line);
         const double e = Component(row, "east_m_s", campaign.file, d.line);
-        row["north_m_s"] = c * n - sn * e;
-        row["east_m_s"] = sn * n + c * e;
+        SetPlain(row["north_m_s"], c * n - sn * e);
+        SetPlain(row["east_m_s"], sn * n + c * e);
       }
       (*values)[i] = value;
       continue;
@@ -598,6 +605,7 @@ YAML::Node ApplyRun(const Campaign& campaign, const YAML::Node& mission,
     if (!d.names.empty()) {
       YAML::Node node = FindScalar(doc, d.path, campaign.file, d.line);
       node = d.names.at(static_cast<std::size_t>(offsets[i]));
+      node.SetTag("?");
       (*values)[i] = offsets[i];
       continue;
     }
@@ -637,9 +645,9 @@ YAML::Node ApplyRun(const Campaign& campaign, const YAML::Node& mission,
              "'" + d.path + "' = " + std::to_string(value) + " leaves the last stage " +
                  std::to_string(rest) + " (it must stay > 0): narrow the dispersion");
       }
-      last = rest;
+      SetPlain(last, rest);
     }
-    node = value;
+    SetPlain(node, value);
     (*values)[i] = value;
   }
   return doc;

@@ -1376,11 +1376,17 @@ Mission LoadMissionFromString(const std::string& yaml_text, const std::string& o
   } catch (const YAML::Exception& e) {
     throw syntax_error(e.mark, e.msg);
   }
+  return LoadMissionFromNode(root, yaml_text, origin, base_dir, access);
+}
+
+Mission LoadMissionFromNode(const YAML::Node& root, const std::string& identity,
+                            const std::string& origin, const std::string& base_dir,
+                            const FileAccess& access) {
   try {
     const Loader loader(origin, base_dir, access);
     Mission mission = loader.Load(root);
     mission.fingerprint =
-        Fingerprint().AddPart(yaml_text).AddPart(loader.tables_fingerprint().Text()).Text();
+        Fingerprint().AddPart(identity).AddPart(loader.tables_fingerprint().Text()).Text();
     return mission;
   } catch (const YAML::Exception& e) {  // not expected: every read above is non-throwing
     throw InputError(FormatInputError(origin, e.mark.is_null() ? 0 : e.mark.line + 1, "",

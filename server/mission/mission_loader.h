@@ -3,6 +3,8 @@
 // reefing fractions that do not sum to 1, triggers naming unknown events.
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
 #include <string>
 #include <vector>
 
@@ -29,5 +31,14 @@ Mission LoadMission(const std::string& path);
 /// says where those may be.
 Mission LoadMissionFromString(const std::string& yaml_text, const std::string& origin,
                               const std::string& base_dir, const FileAccess& access = {});
+
+/// Same, from a parsed document (a campaign's dispersed copy of a mission already read, without
+/// emitting and parsing it again). Messages name `origin` and the field, with a line only where
+/// the node still has its mark (yaml-cpp's Clone drops them). The fingerprint covers `identity`
+/// (what the document is made from, e.g. the base mission's text and the values set in it) and
+/// the tables.
+Mission LoadMissionFromNode(const YAML::Node& root, const std::string& identity,
+                            const std::string& origin, const std::string& base_dir,
+                            const FileAccess& access = {});
 
 }  // namespace parasim::mission
