@@ -57,14 +57,16 @@ struct Times {
   double wall_s = 0, cpu_s = 0;
 };
 
-// A copy of the campaign file with `runs` replaced, next to the original (its mission path is
-// relative to it); removed by the caller.
-std::string CampaignWithRuns(const std::string& path, int runs) {
+// A copy of the campaign file in `dir` with `runs` replaced and the mission's path made absolute
+// (it is relative to the campaign file); removed by the caller.
+std::string CampaignWithRuns(const std::string& path, int runs, const std::string& dir) {
   YAML::Node doc = YAML::LoadFile(path);
   doc["runs"] = runs;
-  const std::string copy =
-      (fs::path(path).parent_path() / (".campaign_bench_" + std::to_string(getpid()) + ".yaml"))
-          .string();
+  const fs::path mission(doc["mission"].as<std::string>());
+  if (mission.is_relative()) {
+    doc["mission"] = (fs::absolute(path).parent_path() / mission).lexically_normal().string();
+  }
+  const std::string copy = dir + ".campaign.yaml";
   YAML::Emitter out;
   out << doc;
   FILE* f = std::fopen(copy.c_str(), "w");
@@ -187,7 +189,7 @@ int main(int argc, char** argv) {
   const char* tmp = std::getenv("TMPDIR");
   const std::string dir = std::string(tmp != nullptr && *tmp ? tmp : "/tmp") +
                           "/parasim_campaign_bench_" + std::to_string(getpid());
-  const std::string path = CampaignWithRuns(campaign, runs);
+  const std::string path = CampaignWithRuns(campaign, runs, dir);
   struct Remove {
     std::string path;
     ~Remove() { std::remove(path.c_str()); }

@@ -9,7 +9,7 @@
 # `image:`). To change the number of shards, change `completions`, the N of `--shard` and the
 # merge job's list of folders together. A shard whose runs partly failed still completes
 # (--failed-runs-ok: the failures are rows of the tables); a pod that fails is retried with the
-# same index.
+# same index, and redoes only the runs its folder's journal does not hold (runs.partial.csv).
 apiVersion: v1
 kind: PersistentVolumeClaim
 metadata:

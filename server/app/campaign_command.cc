@@ -146,6 +146,8 @@ void RunOne(const campaign::Campaign& campaign, const YAML::Node& base,
   } catch (const std::exception& e) {
     out->status = std::string("failed: ") + e.what();
   }
+  // One line, as runs.csv writes it (a row read back from the journal is the same).
+  std::replace(out->status.begin(), out->status.end(), '\n', ' ');
 }
 
 std::string Fixed(double v, int decimals) {
@@ -189,15 +191,81 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
   return cells;
 }
 
+// The header of runs.csv (and of the journal, runs.partial.csv).
+std::string HeaderOf(const campaign::Campaign& campaign, const OutcomeColumns& columns) {
+  std::string header = "run,seed,status,anomalies";
+  for (const campaign::Dispersion& d : campaign.dispersions) header += "," + d.path;
+  for (const std::string& name : columns.names) header += "," + name;
+  return header;
+}
+
+std::string SeedText(const campaign::Campaign& campaign, long run) {
+  char seed[24];
+  std::snprintf(seed, sizeof seed, "%016llx",
+                static_cast<unsigned long long>(
+                    campaign::RunSeed(campaign.seed, static_cast<std::uint64_t>(run))));
+  return seed;
+}
+
+// One run's line of runs.csv, with its end of line.
+std::string RowOf(const campaign::Campaign& campaign, const RunOutcome& r) {
+  std::string row = std::to_string(r.run) + "," + SeedText(campaign, r.run) + "," +
+                    Quoted(r.status) + "," + std::to_string(r.anomalies);
+  for (double v : r.inputs) row += "," + Cell(v);
+  for (double v : r.outcomes) row += "," + Cell(v);
+  return row + "\n";
+}
+
+// One line of a runs.csv written for this campaign into `r` (`where` names it in messages):
+// the cells the header has, a run of the campaign with the campaign's seed, numbers or empty.
+bool ParseRow(const std::string& line, const campaign::Campaign& campaign,
+              const OutcomeColumns& columns, const std::string& where, RunOutcome* r,
+              std::string* error) {
+  const std::size_t inputs = campaign.dispersions.size(), outcomes = columns.names.size();
+  const std::vector<std::string> cells = SplitCsvLine(line);
+  if (cells.size() != 4 + inputs + outcomes) {
+    *error = where + std::to_string(cells.size()) + " cells, the header has " +
+             std::to_string(4 + inputs + outcomes);
+    return false;
+  }
+  char* end = nullptr;
+  const long run = std::strtol(cells[0].c_str(), &end, 10);
+  if (cells[0].empty() || *end != '\0' || run < 0 || run >= campaign.runs) {
+    *error =
+        where + "run '" + cells[0] + "' is not one of 0 to " + std::to_string(campaign.runs - 1);
+    return false;
+  }
+  const std::string seed = SeedText(campaign, run);
+  if (cells[1] != seed) {
+    *error = where + "run " + cells[0] + " has seed " + cells[1] + ", the campaign's is " + seed +
+             " (another master seed?)";
+    return false;
+  }
+  r->run = run;
+  r->status = cells[2];
+  r->anomalies = std::atoi(cells[3].c_str());
+  r->inputs.clear();
+  r->outcomes.clear();
+  for (std::size_t c = 4; c < cells.size(); ++c) {
+    double v = kNaN;
+    if (!cells[c].empty()) {
+      v = std::strtod(cells[c].c_str(), &end);
+      if (*end != '\0') {
+        *error = where + "'" + cells[c] + "' is not a number";
+        return false;
+      }
+    }
+    (c < 4 + inputs ? r->inputs : r->outcomes).push_back(v);
+  }
+  return true;
+}
+
 // The rows of the shards' runs.csv files (--merge), into `results` by run: every run of the
 // campaign exactly once, each shard written for this campaign (the same columns and seeds).
 bool ReadShards(const std::vector<std::string>& dirs, const campaign::Campaign& campaign,
                 const OutcomeColumns& columns, std::vector<RunOutcome>* results,
                 std::string* error) {
-  std::string header = "run,seed,status,anomalies";
-  for (const campaign::Dispersion& d : campaign.dispersions) header += "," + d.path;
-  for (const std::string& name : columns.names) header += "," + name;
-  const std::size_t inputs = campaign.dispersions.size(), outcomes = columns.names.size();
+  const std::string header = HeaderOf(campaign, columns);
   std::vector<bool> seen(results->size(), false);
   for (const std::string& dir : dirs) {
     const std::string path = (fs::path(dir) / "runs.csv").string();
@@ -216,51 +284,18 @@ bool ReadShards(const std::vector<std::string>& dirs, const campaign::Campaign& 
       return false;
     }
     for (int number = 2; std::getline(lines, line); ++number) {
-      const std::vector<std::string> cells = SplitCsvLine(line);
-      const std::string where = path + ":" + std::to_string(number) + ": ";
-      if (cells.size() != 4 + inputs + outcomes) {
-        *error = where + std::to_string(cells.size()) + " cells, the header has " +
-                 std::to_string(4 + inputs + outcomes);
+      RunOutcome r;
+      if (!ParseRow(line, campaign, columns, path + ":" + std::to_string(number) + ": ", &r,
+                    error)) {
         return false;
       }
-      char* end = nullptr;
-      const long run = std::strtol(cells[0].c_str(), &end, 10);
-      if (*end != '\0' || run < 0 || run >= static_cast<long>(results->size())) {
-        *error = where + "run '" + cells[0] + "' is not one of 0 to " +
-                 std::to_string(results->size() - 1);
+      if (seen[static_cast<std::size_t>(r.run)]) {
+        *error = path + ":" + std::to_string(number) + ": run " + std::to_string(r.run) +
+                 " is in more than one shard";
         return false;
       }
-      char seed[24];
-      std::snprintf(seed, sizeof seed, "%016llx",
-                    static_cast<unsigned long long>(
-                        campaign::RunSeed(campaign.seed, static_cast<std::uint64_t>(run))));
-      if (cells[1] != seed) {
-        *error = where + "run " + cells[0] + " has seed " + cells[1] + ", the campaign's is " +
-                 seed + " (another master seed?)";
-        return false;
-      }
-      if (seen[static_cast<std::size_t>(run)]) {
-        *error = where + "run " + cells[0] + " is in more than one shard";
-        return false;
-      }
-      seen[static_cast<std::size_t>(run)] = true;
-      RunOutcome& r = (*results)[static_cast<std::size_t>(run)];
-      r.run = run;
-      r.status = cells[2];
-      r.anomalies = std::atoi(cells[3].c_str());
-      r.inputs.clear();
-      r.outcomes.clear();
-      for (std::size_t c = 4; c < cells.size(); ++c) {
-        double v = kNaN;
-        if (!cells[c].empty()) {
-          v = std::strtod(cells[c].c_str(), &end);
-          if (*end != '\0') {
-            *error = where + "'" + cells[c] + "' is not a number";
-            return false;
-          }
-        }
-        (c < 4 + inputs ? r.inputs : r.outcomes).push_back(v);
-      }
+      seen[static_cast<std::size_t>(r.run)] = true;
+      (*results)[static_cast<std::size_t>(r.run)] = std::move(r);
     }
   }
   for (std::size_t run = 0; run < seen.size(); ++run) {
@@ -268,6 +303,50 @@ bool ReadShards(const std::vector<std::string>& dirs, const campaign::Campaign& 
       *error = "run " + std::to_string(run) + " is in none of the shards given to --merge";
       return false;
     }
+  }
+  return true;
+}
+
+// The journal of an interrupted campaign (runs.partial.csv in --out: the rows of the runs
+// finished, in the order they finished) into `results` and `finished`, by the position of each
+// run in `indices`. Only whole lines count: the last one may have been cut by the interruption.
+bool ReadJournal(const std::string& path, const campaign::Campaign& campaign,
+                 const OutcomeColumns& columns, const std::vector<long>& indices,
+                 std::vector<RunOutcome>* results, std::vector<char>* finished, long* resumed,
+                 std::string* error) {
+  std::string text;
+  try {
+    text = ReadRegularTextFile(path, kMaxTimeHistoryFileBytes, "campaign journal");
+  } catch (const InputError& e) {
+    *error = e.what();
+    return false;
+  }
+  text.resize(text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1);
+  std::map<long, std::size_t> position;
+  for (std::size_t k = 0; k < indices.size(); ++k) position[indices[k]] = k;
+  std::istringstream lines(text);
+  std::string line;
+  if (!std::getline(lines, line)) return true;  // cut before its header: nothing finished
+  if (line != HeaderOf(campaign, columns)) {
+    *error = path +
+             ":1: the journal of another campaign (its columns differ): remove it, or "
+             "give another --out";
+    return false;
+  }
+  for (int number = 2; std::getline(lines, line); ++number) {
+    RunOutcome r;
+    const std::string where = path + ":" + std::to_string(number) + ": ";
+    if (!ParseRow(line, campaign, columns, where, &r, error)) return false;
+    const auto it = position.find(r.run);
+    if (it == position.end()) {
+      *error = where + "run " + std::to_string(r.run) +
+               " is not among the runs asked for (another --shard?)";
+      return false;
+    }
+    if ((*finished)[it->second]) continue;
+    (*finished)[it->second] = 1;
+    (*results)[it->second] = std::move(r);
+    ++*resumed;
   }
   return true;
 }
@@ -395,6 +474,38 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
       return 2;
     }
   }
+  // The journal: each finished run's row, appended as it finishes, so that a campaign
+  // interrupted (a signal, a job's time limit, a node lost) and started again with the same
+  // arguments redoes only the runs it does not hold. Removed once the outputs are written.
+  const bool journaled = options.merge_dirs.empty() && !options.only;
+  const std::string journal_path = (fs::path(options.out_dir) / "runs.partial.csv").string();
+  std::vector<char> finished(static_cast<std::size_t>(count), 0);
+  long resumed = 0;
+  int journal_fd = -1;
+  std::mutex journal_mutex;
+  if (journaled) {
+    std::error_code exists_ec;
+    if (fs::exists(journal_path, exists_ec)) {
+      std::string error;
+      if (!ReadJournal(journal_path, campaign, columns, indices, &results, &finished, &resumed,
+                       &error)) {
+        err << "error: " << error << "\n";
+        return 2;
+      }
+    }
+    // Rewritten whole (the header and the rows read), so that a cut last line is dropped.
+    std::string journal = HeaderOf(campaign, columns) + "\n";
+    for (std::size_t k = 0; k < finished.size(); ++k) {
+      if (finished[k]) journal += RowOf(campaign, results[k]);
+    }
+    journal_fd = ::open(journal_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (journal_fd < 0 || ::write(journal_fd, journal.data(), journal.size()) !=
+                              static_cast<ssize_t>(journal.size())) {
+      err << "error: " << journal_path << ": cannot write: " << std::strerror(errno) << "\n";
+      if (journal_fd >= 0) ::close(journal_fd);
+      return 1;
+    }
+  }
   int only_fd = -1;
   std::string only_path;
   if (options.only) {
@@ -408,15 +519,26 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
   const int jobs = std::max(
       1, options.jobs > 0 ? options.jobs : static_cast<int>(std::thread::hardware_concurrency()));
   std::atomic<long> next{0};
-  std::atomic<long> done{0};
+  std::atomic<long> done{resumed};
   std::atomic<long> failed{0};
+  std::atomic<bool> journal_failed{false};
+  for (std::size_t k = 0; k < finished.size(); ++k)
+    failed += finished[k] && results[k].status != "ok";
   const auto start = std::chrono::steady_clock::now();
   auto worker = [&] {
     for (long k = next++; k < count; k = next++) {
+      if (finished[static_cast<std::size_t>(k)]) continue;
       RunOutcome& r = results[static_cast<std::size_t>(k)];
       r.run = indices[static_cast<std::size_t>(k)];
       RunOne(campaign, base, base_text, base_dir, columns, model, r.run, only_fd, &r);
       if (r.status != "ok") ++failed;
+      if (journal_fd >= 0) {
+        const std::string row = RowOf(campaign, r);
+        const std::lock_guard<std::mutex> lock(journal_mutex);
+        if (::write(journal_fd, row.data(), row.size()) != static_cast<ssize_t>(row.size())) {
+          journal_failed = true;
+        }
+      }
       ++done;
     }
   };
@@ -435,14 +557,20 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
     const long d = done.load();
     std::ostringstream label;
     label << d << "/" << count << " runs, " << failed.load() << " not ok";
-    if (d > 0)
-      label << ", ETA " << std::fixed << std::setprecision(0) << elapsed / d * (count - d) << " s";
+    if (d > resumed) {
+      label << ", ETA " << std::fixed << std::setprecision(0)
+            << elapsed / static_cast<double>(d - resumed) * static_cast<double>(count - d) << " s";
+    }
     bar.Update(static_cast<double>(d) / static_cast<double>(count), label.str());
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   for (std::thread& t : threads) t.join();
   if (show) bar.Done();
   if (only_fd >= 0) ::close(only_fd);
+  if (journal_fd >= 0 && (::close(journal_fd) != 0 || journal_failed)) {
+    err << "error: " << journal_path << ": cannot write\n";
+    return 1;
+  }
 
   // runs.csv: one row per run, in the runs' order (independent of jobs and completion order).
   const std::string runs_path =
@@ -451,21 +579,8 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
           .string();
   {
     std::ofstream csv(runs_path);
-    csv << "run,seed,status,anomalies";
-    for (const campaign::Dispersion& d : campaign.dispersions) csv << "," << d.path;
-    for (const std::string& name : columns.names) csv << "," << name;
-    csv << "\n";
-    for (long k = 0; k < count; ++k) {
-      const RunOutcome& r = results[static_cast<std::size_t>(k)];
-      char seed[24];
-      std::snprintf(seed, sizeof seed, "%016llx",
-                    static_cast<unsigned long long>(
-                        campaign::RunSeed(campaign.seed, static_cast<std::uint64_t>(r.run))));
-      csv << r.run << "," << seed << "," << Quoted(r.status) << "," << r.anomalies;
-      for (double v : r.inputs) csv << "," << Cell(v);
-      for (double v : r.outcomes) csv << "," << Cell(v);
-      csv << "\n";
-    }
+    csv << HeaderOf(campaign, columns) << "\n";
+    for (const RunOutcome& r : results) csv << RowOf(campaign, r);
     csv.flush();
     if (!csv) {
       err << "error: " << runs_path << ": cannot write\n";
@@ -489,11 +604,7 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
     table.number_columns.resize(table.number_names.size());
     for (long k = 0; k < count; ++k) {
       const RunOutcome& r = results[static_cast<std::size_t>(k)];
-      char seed[24];
-      std::snprintf(seed, sizeof seed, "%016llx",
-                    static_cast<unsigned long long>(
-                        campaign::RunSeed(campaign.seed, static_cast<std::uint64_t>(r.run))));
-      table.text_columns[0].push_back(seed);
+      table.text_columns[0].push_back(SeedText(campaign, r.run));
       table.text_columns[1].push_back(r.status);
       table.number_columns[0].push_back(static_cast<double>(r.run));
       table.number_columns[1].push_back(r.anomalies);
@@ -572,7 +683,10 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
       return 1;
     }
   }
+  // Every output written: the journal has served.
+  if (journaled) std::remove(journal_path.c_str());
   if (!options.quiet) {
+    if (resumed > 0) out << resumed << " of the runs from " << journal_path << "; ";
     out << count << " run(s), " << failed.load() << " not ok; " << runs_path << ", " << h5_path
         << ", " << summary_path;
     if (options.only) out << ", " << only_path;

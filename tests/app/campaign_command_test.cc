@@ -5,6 +5,8 @@
 #include "campaign/hdf5_table.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -160,6 +162,91 @@ TEST_F(CampaignCommandTest, ShardsMergeIntoTheWholeCampaign) {
   m.merge_dirs = {shards[0], shards[1], shards[2], shards[0]};
   EXPECT_EQ(Run(m, "twice"), 2);
   EXPECT_NE(err_.str().find("is in more than one shard"), std::string::npos) << err_.str();
+}
+
+TEST_F(CampaignCommandTest, AResumedCampaignTakesTheJournalsRowsAndRunsOnlyTheRest) {
+  CampaignOptions o;
+  o.campaign_path = WriteCampaign(kDispersions, 10);
+  ASSERT_EQ(Run(o, "reference"), 0) << err_.str();
+  const std::vector<std::string> reference = Lines(Read(dir_ / "reference" / "runs.csv"));
+  ASSERT_EQ(reference.size(), 11u);
+  // As an interruption leaves it: three finished runs in the order they finished, run 5's
+  // landing time marked (a run redone would not give it), and a last line cut short.
+  std::string marked = reference[6];  // run 5
+  const std::vector<std::string> cells = Split(reference[6]);
+  const std::size_t ground_time = 4 + 3;  // run, seed, status, anomalies, 3 inputs
+  marked.replace(marked.find(cells[ground_time]), cells[ground_time].size(), "12345");
+  ASSERT_NE(marked, reference[6]);
+  fs::create_directories(dir_ / "resumed");
+  std::ofstream(dir_ / "resumed" / "runs.partial.csv") << reference[0] << "\n"
+                                                       << reference[8] << "\n"
+                                                       << marked << "\n"
+                                                       << reference[3] << "\n"
+                                                       << reference[4].substr(0, 20);
+  o.jobs = 2;
+  o.quiet = false;  // for the closing line
+  o.out_dir = (dir_ / "resumed").string();
+  ASSERT_EQ(RunCampaign(o, out_, err_), 0) << err_.str();
+  EXPECT_NE(out_.str().find("3 of the runs from"), std::string::npos) << out_.str();
+  const std::vector<std::string> resumed = Lines(Read(dir_ / "resumed" / "runs.csv"));
+  ASSERT_EQ(resumed.size(), reference.size());
+  for (std::size_t i = 0; i < resumed.size(); ++i) {
+    EXPECT_EQ(resumed[i], i == 6 ? marked : reference[i]) << "line " << i;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "resumed" / "runs.partial.csv")) << "the journal has served";
+  // A journal of another campaign (other columns) is refused, and left alone.
+  fs::create_directories(dir_ / "other");
+  std::ofstream(dir_ / "other" / "runs.partial.csv") << "run,seed,status,anomalies,x\n";
+  EXPECT_EQ(Run(o, "other"), 2);
+  EXPECT_NE(err_.str().find("runs.partial.csv:1: the journal of another campaign"),
+            std::string::npos)
+      << err_.str();
+  EXPECT_TRUE(fs::exists(dir_ / "other" / "runs.partial.csv"));
+}
+
+TEST_F(CampaignCommandTest, ACampaignKilledMidwayResumesToTheSameBytes) {
+  // ARD runs (a few tenths of a second each) in a child process, killed with SIGKILL once it has
+  // journaled three of them; then resumed, to the outputs of an uninterrupted run, byte for byte.
+  const fs::path path = dir_ / "ard.yaml";
+  std::ofstream(path) << "mission: " << PARASIM_SOURCE_DIR << "/config/missions/ard.yaml\n"
+                      << "runs: 8\nseed: 77\ndispersions:\n"
+                         "  - {path: vehicle.mass.mass_kg, normal: {sigma: 27}}\n"
+                         "  - {path: initial_state.airspeed_m_s, normal: {sigma: 5}}\n";
+  CampaignOptions o;
+  o.campaign_path = path.string();
+  o.jobs = 2;
+  ASSERT_EQ(Run(o, "whole"), 0) << err_.str();
+  const fs::path out = dir_ / "killed";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    CampaignOptions c = o;
+    c.jobs = 1;
+    c.out_dir = out.string();
+    c.quiet = true;
+    std::ostringstream sink;
+    _exit(RunCampaign(c, sink, sink));
+  }
+  const auto journaled = [&] {
+    return static_cast<long>(Lines(Read(out / "runs.partial.csv")).size()) - 1;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (journaled() < 3 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the child ended before it was killed";
+  const long done = journaled();
+  EXPECT_GE(done, 3);
+  EXPECT_LT(done, 8);
+  EXPECT_FALSE(fs::exists(out / "runs.csv"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // another second for runs.h5
+  ASSERT_EQ(Run(o, "killed"), 0) << err_.str();
+  for (const char* table : {"runs.csv", "runs.h5", "summary.md"}) {
+    EXPECT_TRUE(Read(out / table) == Read(dir_ / "whole" / table)) << table << " differs";
+  }
 }
 
 TEST(CampaignShardTest, TheIndexIsANumberOrAnEnvironmentVariableOfTheJobArray) {
