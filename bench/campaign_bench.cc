@@ -156,6 +156,7 @@ double Median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // each model's lines as they come, into a file too
   int runs = 1000, repetitions = 2, jobs = 1;
   std::string models = "sm1,sm2", only,
               campaign = std::string(PARASIM_SOURCE_DIR) + "/config/campaigns/ard_dispersions.yaml";
