@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages parasim needs to build, test, fuzz, benchmark and plot (clang-14
 # and its runtime libraries, libFuzzer and the sanitizers, for tests/fuzz: docs/fuzzing.md; openssl
-# for the DDS Security demo, scripts/make-security-demo.sh).
+# for the DDS Security demo, scripts/make-security-demo.sh; slurm-wlm and munge for the one-node
+# Slurm test of scripts/slurm-campaign.sh, tests/scripts/slurm_campaign_test.sh; python3-yaml to
+# read the Kubernetes manifests, tests/scripts/k8s_manifest_test.py).
 # Idempotent: packages already present are left alone; safe to run again.
 # SUNDIALS is not among them: Debian 12's is compiled without optimisation, and
 # scripts/build-sundials.sh builds the same release from Debian's source package instead (it
@@ -20,6 +22,7 @@ packages=(
   python3 python3-matplotlib python3-numpy
   libboost-dev nlohmann-json3-dev
   chromium
+  slurm-wlm munge python3-yaml
 )
 # node and npm for the Open MCT app and its tests: Debian's, unless a node with npm is there
 # already (another distribution of it would conflict with Debian's npm package).
