@@ -1,6 +1,7 @@
 # Libraries, innermost first; each depends only on the ones above it.
 add_subdirectory(common)
 add_subdirectory(physics)
+add_subdirectory(sensors)
 add_subdirectory(analysis)
 add_subdirectory(mission)
 add_subdirectory(solver)

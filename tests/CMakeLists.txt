@@ -13,6 +13,7 @@ endfunction()
 
 add_subdirectory(common)
 add_subdirectory(physics)
+add_subdirectory(sensors)
 add_subdirectory(analysis)
 add_subdirectory(mission)
 add_subdirectory(solver)
