@@ -51,6 +51,14 @@ if(TARGET parasim_client)
   target_compile_definitions(parasim_fanout_bench PRIVATE
                              PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>")
   add_dependencies(parasim_fanout_bench parasim-server)
+
+  # Hardware in the loop: STEP 1 ms, the IMU's sample, a command, against a real server.
+  add_executable(parasim_hil_loop_bench hil_loop_bench.cc)
+  target_link_libraries(parasim_hil_loop_bench PRIVATE parasim_client parasim_warnings)
+  target_compile_definitions(parasim_hil_loop_bench PRIVATE
+                             PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
+                             PARASIM_MISSIONS_DIR="${PROJECT_SOURCE_DIR}/config/missions")
+  add_dependencies(parasim_hil_loop_bench parasim-server)
 endif()
 
 # One `parasim-ctl list` against an idle server, as a user runs it (process start to exit).

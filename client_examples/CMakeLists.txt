@@ -31,4 +31,8 @@ target_link_libraries(parasim-monitor PRIVATE parasim_client_tools CLI11::CLI11 
 add_executable(parasim-lockstep parasim_lockstep.cc)
 target_link_libraries(parasim-lockstep PRIVATE parasim_client_tools CLI11::CLI11 parasim_warnings)
 
+# Hardware in the loop (docs/hil.md): a deployment computer on the sensor streams and pyro channels.
+add_executable(flight_computer flight_computer.cc)
+target_link_libraries(flight_computer PRIVATE parasim_client_tools CLI11::CLI11 parasim_warnings)
+
 install(TARGETS parasim-ctl parasim-monitor parasim-lockstep RUNTIME DESTINATION bin)

@@ -39,3 +39,9 @@ security: {}                            # DDS Security (docs/security.md); {}: o
 #   governance: ../build/security/server/governance.p7s         # the domain's rules, signed
 #   permissions: ../build/security/server/permissions.p7s       # what the server may do, signed
 #   identity_crl: ../build/security/server/identity_crl.pem     # optional: revoked identities
+# Hardware in the loop (docs/hil.md, "Watchdog"): a lockstep session that gets no STEP (or
+# RUN_UNTIL) within this many wall seconds of the end of the last one reports a
+# LOCKSTEP_WATCHDOG event, once per gap; with the pause, it is also PAUSED and refuses STEPs until
+# a RESUME. 0: no watchdog. A session's own: SET watchdog_s, watchdog_pause.
+lockstep_watchdog_s: 0
+lockstep_watchdog_pause: false

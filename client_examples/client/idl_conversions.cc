@@ -278,6 +278,7 @@ StatusOr<idl::Command> ToIdlCommand(const CommandRequest& request, const std::st
       {&request.parachute_name, "parachute_name", 32},
       {&request.set_key, "set_key", 128},
       {&request.set_value, "set_value", 256},
+      {&request.pyro_channel, "pyro_channel", 64},
   };
   for (const Field& f : fields) {
     if (f.bound == 0) {
@@ -312,6 +313,7 @@ StatusOr<idl::Command> ToIdlCommand(const CommandRequest& request, const std::st
   out.bridle_count(request.bridle_count);
   out.set_key(request.set_key);
   out.set_value(request.set_value);
+  out.pyro_channel(request.pyro_channel);
   return out;
 }
 
@@ -335,6 +337,7 @@ CommandRequest FromIdlCommand(const idl::Command& in) {
   out.bridle_count = in.bridle_count();
   out.set_key = in.set_key().to_string();
   out.set_value = in.set_value().to_string();
+  out.pyro_channel = in.pyro_channel().to_string();
   return out;
 }
 

@@ -77,6 +77,9 @@ std::string SessionKeyText(const std::string& server, const std::string& session
 
 }  // namespace
 
+std::string SensorReading::key_expr() const {
+  return SessionKeyText(server_id, session_id, "sensors") + "/" + sensor_name;
+}
 std::string StateSample::key_expr() const { return SessionKeyText(server_id, session_id, "state"); }
 std::string EventSample::key_expr() const {
   return SessionKeyText(server_id, session_id, "events");

@@ -43,6 +43,7 @@
 #include "parasim.h"
 #include "transport/dds_error.h"
 #include "transport/fastdds_log.h"
+#include "transport/idl_enums.h"
 #include "transport/participant.h"
 #include "transport/key_expr_filter.h"
 #include "transport/qos.h"
@@ -2211,6 +2212,109 @@ StatusOr<ReplyResult> Client::List(std::chrono::milliseconds timeout) {
 }
 StatusOr<ReplyResult> Client::GetSession(const std::string& id, std::chrono::milliseconds timeout) {
   return Call(Request(CommandKind::kGet, id), timeout);
+}
+
+StatusOr<ReplyResult> Client::Fire(const std::string& id, const std::string& channel,
+                                   std::chrono::milliseconds timeout) {
+  CommandRequest r = Request(CommandKind::kFire, id);
+  r.pyro_channel = channel;
+  return Call(r, timeout);
+}
+
+// ---- SensorReader ------------------------------------------------------------------------------
+
+struct SensorReader::Impl {
+  std::shared_ptr<Client::Impl> client;  // keeps the participant
+  std::string server_id;
+  std::string session_id;
+  dds::Subscriber* subscriber = nullptr;
+  dds::DataReader* reader = nullptr;
+  idl::SensorSample sample;  // reused by every take
+
+  ~Impl() {
+    if (!client || !client->participant) return;
+    std::lock_guard<std::mutex> lock(client->dds_mutex);
+    if (reader) client->participant->DestroyReader(reader);
+    if (subscriber) client->participant->DestroySubscriber(subscriber);
+  }
+};
+
+SensorReader::SensorReader() = default;
+SensorReader::~SensorReader() = default;
+SensorReader::SensorReader(SensorReader&&) noexcept = default;
+SensorReader& SensorReader::operator=(SensorReader&&) noexcept = default;
+SensorReader::SensorReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+std::vector<SensorReading> SensorReader::Take() {
+  std::vector<SensorReading> out;
+  if (!impl_ || !impl_->reader) return out;
+  dds::SampleInfo info;
+  idl::SensorSample& in = impl_->sample;
+  while (impl_->reader->take_next_sample(&in, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    if (in.server_id().to_string() != impl_->server_id ||
+        in.session_id().to_string() != impl_->session_id) {
+      continue;  // another session of the server (the partition holds them all)
+    }
+    SensorReading r;
+    r.server_id = impl_->server_id;
+    r.session_id = impl_->session_id;
+    r.sensor_name = in.sensor_name().to_string();
+    r.run = in.run();
+    r.seq = in.seq();
+    r.sim_time_s = in.sim_time_s();
+    r.wall_time_ns = in.wall_time_ns();
+    const auto kind = transport::FromIdl(in.kind());
+    if (!kind) continue;  // a newer server's kind
+    r.kind = *kind;
+    r.specific_force_m_s2[0] = in.specific_force_x_m_s2();
+    r.specific_force_m_s2[1] = in.specific_force_y_m_s2();
+    r.specific_force_m_s2[2] = in.specific_force_z_m_s2();
+    r.angular_rate_rad_s[0] = in.angular_rate_x_rad_s();
+    r.angular_rate_rad_s[1] = in.angular_rate_y_rad_s();
+    r.angular_rate_rad_s[2] = in.angular_rate_z_rad_s();
+    r.saturated = in.saturated();
+    r.pressure_Pa = in.pressure_Pa();
+    r.pressure_altitude_m = in.pressure_altitude_m();
+    r.fix_time_s = in.fix_time_s();
+    r.north_m = in.north_m();
+    r.east_m = in.east_m();
+    r.altitude_m = in.altitude_m();
+    r.v_north_m_s = in.v_north_m_s();
+    r.v_east_m_s = in.v_east_m_s();
+    r.v_down_m_s = in.v_down_m_s();
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+Status SensorReader::WaitForWriter(std::chrono::milliseconds timeout) {
+  if (!impl_ || !impl_->reader) return FailedPreconditionError("the sensor reader is not open");
+  const auto deadline = Clock::now() + timeout;
+  while (true) {
+    dds::SubscriptionMatchedStatus status;
+    impl_->reader->get_subscription_matched_status(status);
+    if (status.current_count > 0) return OkStatus();
+    if (Clock::now() >= deadline) {
+      return Status(StatusCode::kDeadlineExceeded,
+                    "no sensors writer of server '" + impl_->server_id + "' matched in time");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+SensorReader Client::OpenSensors(const std::string& session_id) {
+  auto impl = std::make_unique<SensorReader::Impl>();
+  impl->client = impl_;
+  impl->server_id = impl_->options.server_id;
+  impl->session_id = session_id;
+  std::lock_guard<std::mutex> lock(impl_->dds_mutex);
+  impl->subscriber =
+      impl_->participant->CreateSubscriber({std::string(kKeyRoot) + "/" + impl->server_id});
+  impl->reader = impl_->participant->CreateReader(
+      impl->subscriber, impl_->topics.sensors,
+      transport::ReaderProfile(transport::Role::kSensors));
+  return SensorReader(std::move(impl));
 }
 
 void Client::OnServerLost(std::function<void(const ServerLost&)> on_lost,

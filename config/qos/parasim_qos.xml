@@ -203,6 +203,85 @@
       </qos>
     </data_reader>
 
+    <!-- ==================================================================== sensor streams -->
+    <!-- Hardware in the loop (docs/hil.md): one instance per sensor of a session. The writer is
+         the state writer's (keep-last 1, reliable, transient-local, synchronous: each sample
+         leaves as its own datagram at once, and an unregistration on DELETE is safe), the
+         reader keeps 256 samples per sensor, so that a flight computer stepping 10 ms at a
+         time takes every sample of a 1 kHz IMU. A sample whose datagram is lost and that the
+         writer has already replaced cannot be repaired: seq shows the gap. -->
+    <data_writer profile_name="parasim.sensors.writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </announcement_period>
+        </liveliness>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+    </data_writer>
+
+    <data_reader profile_name="parasim.sensors.reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>256</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>256</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </lease_duration>
+        </liveliness>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+    </data_reader>
+
     <!-- ===================================================================== event stream -->
     <!-- Events are rare and each one matters (a deployment and its line stretch may come a few
          milliseconds apart): reliable, transient-local, the last 32 per session. -->

@@ -66,7 +66,7 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
       "server_id, domain_id, network, data_dir, missions_dir, table_dirs, qos_file, "
       "default_stream_rate_hz, "
       "scheduler_threads, bulk_threads, bulk_nice, log_level, checkpoint_interval_s, limits, "
-      "security";
+      "security, lockstep_watchdog_s, lockstep_watchdog_pause";
   for (const auto& kv : root) {
     const std::string key = Key(path, kv.first, "");
     const YAML::Node& v = kv.second;
@@ -104,6 +104,10 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
       c->log_level = Scalar<std::string>(path, v, key, "a string");
     } else if (key == "checkpoint_interval_s") {
       c->checkpoint_interval_s = Scalar<double>(path, v, key, "a number");
+    } else if (key == "lockstep_watchdog_s") {
+      c->lockstep_watchdog_s = Scalar<double>(path, v, key, "a number");
+    } else if (key == "lockstep_watchdog_pause") {
+      c->lockstep_watchdog_pause = Scalar<bool>(path, v, key, "true or false");
     } else if (key == "limits") {
       if (!v.IsMap()) Fail(path, v, key, "expected a map");
       for (const auto& l : v) {
@@ -192,6 +196,9 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
   if (c.max_run_samples < 0) {
     fail("limits.max_run_samples", "allowed: an integer >= 0 (0: no limit)");
   }
+  if (!(c.lockstep_watchdog_s >= 0) || !(c.lockstep_watchdog_s <= 3600)) {
+    fail("lockstep_watchdog_s", "allowed: wall seconds from 0 (off) to 3600");
+  }
   if (!(c.checkpoint_interval_s >= 0) || !std::isfinite(c.checkpoint_interval_s)) {
     fail("checkpoint_interval_s", "allowed: a number of simulated seconds >= 0 (0: none)");
   }
@@ -219,6 +226,8 @@ session::ManagerOptions ToManagerOptions(const ServerConfig& c) {
   o.limits.max_time_scale = c.max_time_scale;
   o.limits.max_run_samples = c.max_run_samples;
   o.limits.checkpoint_interval_s = c.checkpoint_interval_s;
+  o.limits.lockstep_watchdog_s = c.lockstep_watchdog_s;
+  o.limits.lockstep_watchdog_pause = c.lockstep_watchdog_pause;
   o.worker_threads = c.scheduler_threads;
   o.bulk_threads = c.bulk_threads;
   o.bulk_nice = c.bulk_nice;

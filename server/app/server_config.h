@@ -36,6 +36,11 @@ struct ServerConfig {
   /// Simulated seconds between checkpoints of every session, written next to its recording
   /// (session::SessionLimits::checkpoint_interval_s, docs/checkpoints.md); 0: none.
   double checkpoint_interval_s = 0;
+  /// Lockstep watchdog (session::SessionLimits::lockstep_watchdog_s, docs/hil.md): wall
+  /// seconds a lockstep session may wait for its next STEP; 0: none. With the pause, a session
+  /// that waited longer is PAUSED until a RESUME.
+  double lockstep_watchdog_s = 0;
+  bool lockstep_watchdog_pause = false;
   /// DDS Security (docs/security.md): the server's identity, the CAs and the signed documents.
   /// All empty: security off, the participant exactly as without it.
   SecurityFiles security;

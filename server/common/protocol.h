@@ -46,7 +46,8 @@
   X(kSessionStatusChanged, SESSION_STATUS_CHANGED, "the session's status changed")  \
   X(kSessionFault, SESSION_FAULT, "the session faulted; message holds the reason")  \
   X(kCommandApplied, COMMAND_APPLIED, "a command changed the simulation")           \
-  X(kAnomaly, ANOMALY, "a physically implausible result: the run is not to be trusted")
+  X(kAnomaly, ANOMALY, "a physically implausible result: the run is not to be trusted")    \
+  X(kLockstepWatchdog, LOCKSTEP_WATCHDOG, "a lockstep session got no STEP in its watchdog time")
 
 #define PARASIM_COMMAND_KINDS(X)                                             \
   X(kCreate, CREATE, "create a session")                                     \
@@ -63,7 +64,13 @@
   X(kReset, RESET, "back to the initial conditions; cancels a long command") \
   X(kDelete, DELETE, "destroy the session; cancels a long command")          \
   X(kList, LIST, "list the server's sessions")                               \
-  X(kGet, GET, "current state and info of one session")
+  X(kGet, GET, "current state and info of one session")                     \
+  X(kFire, FIRE, "fire a pyro channel of the mission")
+
+#define PARASIM_SENSOR_KINDS(X)                                     \
+  X(kImu, IMU, "inertial measurement unit: specific force, angular rate") \
+  X(kBarometer, BAROMETER, "static pressure and pressure altitude")       \
+  X(kGnss, GNSS, "position and velocity fix")
 
 #define PARASIM_UNTIL_KINDS(X)                                   \
   X(kSimTime, UNTIL_SIM_TIME, "sim_time_s >= until_sim_time_s")  \
@@ -97,6 +104,7 @@ enum class SessionStatus { PARASIM_SESSION_STATUSES(PARASIM_ENUMERATOR) };
 enum class EventKind { PARASIM_EVENT_KINDS(PARASIM_ENUMERATOR) };
 enum class CommandKind { PARASIM_COMMAND_KINDS(PARASIM_ENUMERATOR) };
 enum class UntilKind { PARASIM_UNTIL_KINDS(PARASIM_ENUMERATOR) };
+enum class SensorKind { PARASIM_SENSOR_KINDS(PARASIM_ENUMERATOR) };
 #undef PARASIM_ENUMERATOR
 
 /// The IDL enumerator's name of a value ("LOCKSTEP", "PARACHUTE_DEPLOYED"), or nullptr for a value
@@ -129,6 +137,7 @@ PARASIM_DEFINE_NAMES(SessionStatus, PARASIM_SESSION_STATUSES)
 PARASIM_DEFINE_NAMES(EventKind, PARASIM_EVENT_KINDS)
 PARASIM_DEFINE_NAMES(CommandKind, PARASIM_COMMAND_KINDS)
 PARASIM_DEFINE_NAMES(UntilKind, PARASIM_UNTIL_KINDS)
+PARASIM_DEFINE_NAMES(SensorKind, PARASIM_SENSOR_KINDS)
 
 /// Every value of an enumeration, in table order.
 template <typename Enum>

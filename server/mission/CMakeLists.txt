@@ -4,4 +4,4 @@ add_library(parasim_mission
   mission_loader.cc
   mission_parameters.cc
 )
-target_link_libraries(parasim_mission PUBLIC parasim_physics parasim_text_file PRIVATE yaml-cpp parasim_warnings)
+target_link_libraries(parasim_mission PUBLIC parasim_physics parasim_sensors parasim_text_file PRIVATE yaml-cpp parasim_identifier parasim_warnings)

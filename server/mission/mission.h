@@ -11,12 +11,14 @@
 #include <utility>
 #include <vector>
 
+#include "common/protocol.h"
 #include "physics/aero_table.h"
 #include "physics/aero_table_2d.h"
 #include "physics/atmosphere.h"
 #include "physics/canopy_aero.h"
 #include "physics/dryden.h"
 #include "physics/wind.h"
+#include "sensors/sensors.h"
 
 namespace parasim::mission {
 
@@ -238,6 +240,30 @@ struct Sm2Settings {
   std::vector<std::pair<std::string, double>> calibration;
 };
 
+/// A simulated sensor of the vehicle (the `sensors` list; docs/hil.md): sampled at its own rate
+/// and published as parasim/<server>/<session>/sensors/<name>. The parameters of its kind are
+/// used, the others ignored.
+using SensorKind = protocol::SensorKind;
+
+struct Sensor {
+  std::string name;  ///< an identifier (one key-expression level)
+  SensorKind kind = SensorKind::kImu;
+  double rate_hz = 100;
+  sensors::ImuParameters imu;
+  sensors::BarometerParameters barometer;
+  sensors::GnssParameters gnss;
+};
+
+/// A pyrotechnic or discrete output of the flight computer (the `pyros` list): firing it applies
+/// its actions `delay_s` later (the device's function time: a mortar's to line stretch, a
+/// reefing-line cutter's), as an operator's command would (it takes precedence over the
+/// timeline). Actions: snatch, disreef, release, bridle_cut.
+struct PyroChannel {
+  std::string name;  ///< an identifier
+  double delay_s = 0;
+  std::vector<Action> actions;
+};
+
 struct Mission {
   std::string name;
   std::string source_path;  ///< the file it came from
@@ -253,6 +279,8 @@ struct Mission {
   InitialState initial;
   Integrator integrator;
   Sm2Settings sm2;
+  std::vector<Sensor> sensors;    ///< in file order
+  std::vector<PyroChannel> pyros;  ///< in file order
 };
 
 }  // namespace parasim::mission

@@ -26,9 +26,11 @@
 
 #include "common/error.h"
 #include "common/fingerprint.h"
+#include "common/identifier.h"
 #include "common/text_file.h"
 #include "mission/mission_parameters.h"
 #include "mission/table_io.h"
+#include "physics/quaternion.h"
 #include "physics/sm2_state.h"
 
 namespace parasim::mission {
@@ -293,6 +295,12 @@ class Loader {
   MassChange ParseMassChange(const Field& f) const;
   InitialState ParseInitialState(const MapView& state) const;
   Integrator ParseIntegrator(const MapView& root) const;
+  /// A name that is also one key-expression level (sensors and pyro channels are streams).
+  std::string Identifier(const Field& f, const std::string& what) const;
+  Sensor ParseSensor(const Field& f) const;
+  sensors::TriadErrors ParseTriad(const Field* f, const std::string& unit,
+                                  const std::string& rate_unit) const;
+  PyroChannel ParsePyro(const Field& f, const std::vector<Parachute>& parachutes) const;
 
   /// `names[i]` was read from `fields[i]`, item i of the list at `list_path`: no two equal.
   void CheckUnique(const std::string& what, const std::vector<std::string>& names,
@@ -597,7 +605,8 @@ MapView Loader::Map(const Field& f, std::vector<std::string> allowed) const {
 Mission Loader::Load(const YAML::Node& root_node) const {
   const MapView root =
       Map({root_node, "", LineOf(root_node)}, {"name", "environment", "vehicle", "parachutes",
-                                               "events", "initial_state", "integrator", "sm2"});
+                                               "events", "initial_state", "integrator", "sm2",
+                                               "sensors", "pyros"});
   Mission mission;
   mission.name = Name(root.Require("name"));
   mission.source_path = origin_;
@@ -637,6 +646,24 @@ Mission Loader::Load(const YAML::Node& root_node) const {
   }
   mission.integrator = ParseIntegrator(root);
   mission.sm2 = ParseSm2Settings(root, mission);
+  {
+    std::vector<std::string> names;
+    std::vector<Field> name_fields;
+    for (const Field& item : root.ListOrEmpty("sensors")) {
+      mission.sensors.push_back(ParseSensor(item));
+      names.push_back(mission.sensors.back().name);
+      name_fields.push_back(KeyField(item, "name"));
+    }
+    CheckUnique("sensor", names, name_fields, "sensors");
+    names.clear();
+    name_fields.clear();
+    for (const Field& item : root.ListOrEmpty("pyros")) {
+      mission.pyros.push_back(ParsePyro(item, mission.parachutes));
+      names.push_back(mission.pyros.back().name);
+      name_fields.push_back(KeyField(item, "name"));
+    }
+    CheckUnique("pyro channel", names, name_fields, "pyros");
+  }
   // The start and the ground inside the atmosphere model's range (beyond it the air would be
   // held at the end value: a run through made-up air).
   const Environment& env = mission.environment;
@@ -1133,6 +1160,132 @@ Action Loader::ParseAction(const Field& f, std::vector<ActionSource>& sources) c
     source.parachute.emplace(value);
   }
   return a;
+}
+
+std::string Loader::Identifier(const Field& f, const std::string& what) const {
+  const std::string name = Name(f);
+  if (Status s = ValidateIdentifier(name, what); !s.ok()) Fail(f, s.message());
+  return name;
+}
+
+sensors::TriadErrors Loader::ParseTriad(const Field* f, const std::string& unit,
+                                        const std::string& rate_unit) const {
+  sensors::TriadErrors e;
+  if (!f) return e;
+  const MapView m = Map(*f, {"bias_" + unit, "scale_factor", "misalignment_rad",
+                             "noise_" + unit + "_per_rt_hz",
+                             "bias_walk_" + rate_unit + "_per_rt_hz", "range_" + unit,
+                             "resolution_" + unit});
+  e.bias = m.Vector3Or("bias_" + unit, Eigen::Vector3d::Zero());
+  e.scale_factor = m.Vector3Or("scale_factor", Eigen::Vector3d::Zero());
+  e.misalignment_rad = m.Vector3Or("misalignment_rad", Eigen::Vector3d::Zero());
+  for (int i = 0; i < 3; ++i) {
+    if (!(std::abs(e.scale_factor[i]) < 0.5)) {
+      Fail(m.Require("scale_factor"), "scale-factor errors must lie in (-0.5, 0.5), got " +
+                                          FormatNumber(e.scale_factor[i]));
+    }
+    if (!(std::abs(e.misalignment_rad[i]) <= 0.1)) {
+      Fail(m.Require("misalignment_rad"),
+           "misalignments are small angles, at most 0.1 rad, got " +
+               FormatNumber(e.misalignment_rad[i]));
+    }
+  }
+  e.noise_density = m.NumberOr("noise_" + unit + "_per_rt_hz", 0, Range::NonNegative());
+  e.bias_random_walk = m.NumberOr("bias_walk_" + rate_unit + "_per_rt_hz", 0, Range::NonNegative());
+  e.range = m.NumberOr("range_" + unit, 0, Range::Positive());
+  e.resolution = m.NumberOr("resolution_" + unit, 0, Range::Positive());
+  return e;
+}
+
+Sensor Loader::ParseSensor(const Field& f) const {
+  const MapView probe(*this, f,
+                      {"name", "type", "rate_hz", "seed", "position_m", "orientation_deg",
+                       "accelerometer", "gyroscope", "time_constant_s", "bias_Pa", "noise_Pa",
+                       "resolution_Pa", "latency_s", "position_noise_m", "velocity_noise_m_s"});
+  Sensor s;
+  s.name = Identifier(probe.Require("name"), "sensor name");
+  const std::vector<std::string> types = {"imu", "barometer", "gnss"};
+  const std::size_t type = Choice(probe.Require("type"), types);
+  s.kind = static_cast<SensorKind>(type);
+  // Each type has its own keys: a key of another type is an error, not silently ignored.
+  std::vector<std::string> common = {"name", "type", "rate_hz", "seed"};
+  std::vector<std::string> own;
+  if (s.kind == SensorKind::kImu) {
+    own = {"position_m", "orientation_deg", "accelerometer", "gyroscope"};
+  } else if (s.kind == SensorKind::kBarometer) {
+    own = {"time_constant_s", "bias_Pa", "noise_Pa", "resolution_Pa"};
+  } else {
+    own = {"latency_s", "position_noise_m", "velocity_noise_m_s"};
+  }
+  common.insert(common.end(), own.begin(), own.end());
+  const MapView m = Map(f, common);
+  s.rate_hz = m.Number("rate_hz", Range::OpenClosed(0, 1000));
+  const std::uint64_t seed = m.Has("seed")
+                                 ? static_cast<std::uint64_t>(Integer(m.Require("seed"), 0))
+                                 : sensors::SeedFromName(s.name);
+  switch (s.kind) {
+    case SensorKind::kImu: {
+      s.imu.rate_hz = s.rate_hz;
+      s.imu.seed = seed;
+      s.imu.position_B_m = m.Vector3Or("position_m", Eigen::Vector3d::Zero());
+      const Eigen::Vector3d deg = m.Vector3Or("orientation_deg", Eigen::Vector3d::Zero());
+      constexpr double kDegToRad = 3.14159265358979323846 / 180;
+      // The sensor axes from the body axes as the attitude is from NED: 3-2-1 angles.
+      s.imu.C_SB = physics::EarthToBody(
+          physics::QuaternionFromEuler(deg[0] * kDegToRad, deg[1] * kDegToRad, deg[2] * kDegToRad));
+      s.imu.accelerometer = ParseTriad(m.Find("accelerometer"), "m_s2", "m_s3");
+      s.imu.gyroscope = ParseTriad(m.Find("gyroscope"), "rad_s", "rad_s2");
+      break;
+    }
+    case SensorKind::kBarometer:
+      s.barometer.rate_hz = s.rate_hz;
+      s.barometer.seed = seed;
+      s.barometer.time_constant_s = m.NumberOr("time_constant_s", 0, Range::NonNegative());
+      s.barometer.bias_Pa = m.NumberOr("bias_Pa", 0, Range::Any());
+      s.barometer.noise_Pa = m.NumberOr("noise_Pa", 0, Range::NonNegative());
+      s.barometer.resolution_Pa = m.NumberOr("resolution_Pa", 0, Range::Positive());
+      break;
+    case SensorKind::kGnss:
+      s.gnss.rate_hz = s.rate_hz;
+      s.gnss.seed = seed;
+      s.gnss.latency_s = m.NumberOr("latency_s", 0, Range::Closed(0, 2));
+      s.gnss.position_noise_m = m.Vector3Or("position_noise_m", Eigen::Vector3d::Zero());
+      for (int i = 0; i < 3; ++i) {
+        if (!(s.gnss.position_noise_m[i] >= 0)) {
+          Fail(m.Require("position_noise_m"), "noise sigmas must be >= 0, got " +
+                                                  FormatNumber(s.gnss.position_noise_m[i]));
+        }
+      }
+      s.gnss.velocity_noise_m_s = m.NumberOr("velocity_noise_m_s", 0, Range::NonNegative());
+      break;
+  }
+  return s;
+}
+
+PyroChannel Loader::ParsePyro(const Field& f, const std::vector<Parachute>& parachutes) const {
+  const MapView m = Map(f, {"name", "delay_s", "actions"});
+  PyroChannel c;
+  c.name = Identifier(m.Require("name"), "pyro channel name");
+  c.delay_s = m.NumberOr("delay_s", 0, Range::Closed(0, 600));
+  std::vector<ActionSource> sources;
+  const std::vector<Field> items = List(m.Require("actions"));
+  if (items.empty()) Fail(m.Require("actions"), "a pyro channel needs at least one action");
+  std::vector<std::string> chute_names;
+  for (const Parachute& p : parachutes) chute_names.push_back(p.name);
+  for (const Field& item : items) {
+    c.actions.push_back(ParseAction(item, sources));
+    if (c.actions.back().kind == ActionKind::kMassChange) {
+      Fail(item, "a pyro channel acts on parachutes (snatch, disreef, release, bridle_cut); "
+                 "put a mass change in the timeline");
+    }
+    const std::string& name = c.actions.back().parachute;
+    if (std::find(chute_names.begin(), chute_names.end(), name) == chute_names.end()) {
+      Fail(*sources.back().parachute, "unknown parachute " + Quote(name) + ";" +
+                                          Suggestion(name, chute_names) +
+                                          " known parachutes: " + JoinQuoted(chute_names));
+    }
+  }
+  return c;
 }
 
 MassChange Loader::ParseMassChange(const Field& f) const {

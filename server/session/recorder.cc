@@ -49,6 +49,8 @@ const char* EventKindName(EventKind kind) {
       return "command";
     case EventKind::kAnomaly:
       return "anomaly";
+    case EventKind::kLockstepWatchdog:
+      return "lockstep_watchdog";
     default:
       break;
   }

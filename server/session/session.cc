@@ -39,6 +39,12 @@ int64_t SaturatedSum(int64_t a, int64_t b) {
   return a + b;
 }
 
+std::string FormatSeconds(double s) {
+  std::ostringstream os;
+  os << s;
+  return os.str();
+}
+
 bool ParseDouble(const std::string& text, double* value) {
   std::istringstream in(text);
   in >> *value;
@@ -144,8 +150,7 @@ StatusOr<std::unique_ptr<Session>> Session::Create(std::string id,
 Status Session::Build(int64_t wall_now_ns) {
   sim::SimulationOptions options;
   options.model = *sim::ParseModelName(settings_.model);
-  options.output_interval_s =
-      std::min(mission_->integrator.output_interval_s, 1.0 / settings_.stream_rate_hz);
+  options.output_interval_s = OutputIntervalFor(settings_.stream_rate_hz);
   simulation_ = std::make_unique<sim::Simulation>(mission_, options);
   parachute_names_ = simulation_->parachute_names();
   if (Status s = simulation_->Initialize(); !s.ok()) {
@@ -164,6 +169,8 @@ Status Session::Build(int64_t wall_now_ns) {
   if (sink_) sink_->OnSample(*this, simulation_->current());
   PublishState(wall_now_ns);
   PublishNewEvents(wall_now_ns);
+  StartSensors();
+  SampleSensors(wall_now_ns);
   if (sink_) {
     ++info_seq_;
     sink_->OnInfo(*this, wall_now_ns);
@@ -233,6 +240,9 @@ Status Session::CheckpointIfDue(int64_t wall_now_ns) {
   const double interval = limits_.checkpoint_interval_s;
   const double t = simulation_->current().time_s;
   if (!(interval > 0) || t + kSameTime_s < next_checkpoint_s_) return OkStatus();
+  // A pyro in flight is not in a checkpoint (sim::Simulation::Checkpoint): the next sample
+  // after it has functioned takes this one's place.
+  if (simulation_->pending_commands() > 0) return OkStatus();
   // The next one at the first multiple of the interval after this sample (a long sample
   // interval may pass several).
   next_checkpoint_s_ = (std::floor((t + kSameTime_s) / interval) + 1) * interval;
@@ -281,6 +291,7 @@ StatusOr<bool> Session::AdvanceOne(int64_t wall_now_ns) {
   }
   const sim::Sample& s = simulation_->current();
   if (sink_) sink_->OnSample(*this, s);
+  SampleSensors(wall_now_ns);
   if (s.time_s + kSameTime_s >= next_stream_time_s_ || simulation_->finished()) {
     PublishState(wall_now_ns);
   }
@@ -331,6 +342,7 @@ Status Session::Pause(int64_t wall_now_ns) {
     return FailedPreconditionError("session '" + id_ + "' is " + SessionStatusName(status_) +
                                    "; PAUSE needs RUNNING");
   }
+  watchdog_due_ns_.reset();
   SetStatus(SessionStatus::kPaused, wall_now_ns);
   return OkStatus();
 }
@@ -340,6 +352,7 @@ Status Session::Resume(int64_t wall_now_ns, double phase) {
     return FailedPreconditionError("session '" + id_ + "' is " + SessionStatusName(status_) +
                                    "; RESUME needs PAUSED");
   }
+  watchdog_paused_ = false;
   AnchorClockWithPhase(wall_now_ns, phase);
   SetStatus(SessionStatus::kRunning, wall_now_ns);
   return OkStatus();
@@ -347,6 +360,12 @@ Status Session::Resume(int64_t wall_now_ns, double phase) {
 
 Status Session::RequireMovable(const char* what) const {
   const bool lockstep = settings_.clock_mode == ClockMode::kLockstep;
+  if (watchdog_paused_) {
+    return FailedPreconditionError(std::string(what) + ": session '" + id_ +
+                                   "' was paused by its lockstep watchdog (no STEP within " +
+                                   FormatSeconds(limits_.lockstep_watchdog_s) +
+                                   " s); RESUME it to step again");
+  }
   if (status_ == SessionStatus::kPaused) return OkStatus();
   if (lockstep && (status_ == SessionStatus::kCreated || status_ == SessionStatus::kRunning)) {
     return OkStatus();
@@ -360,6 +379,7 @@ Status Session::RequireMovable(const char* what) const {
 
 StatusOr<LongCommand> Session::BeginStep(int samples, double duration_s, int64_t wall_now_ns) {
   if (Status s = RequireMovable("STEP"); !s.ok()) return s;
+  watchdog_due_ns_.reset();  // a step arrived
   if (samples < 0 || (samples == 0 && !(duration_s > 0)) || !std::isfinite(duration_s)) {
     return InvalidArgumentError("STEP needs step_samples >= 1 or step_duration_s > 0");
   }
@@ -377,6 +397,7 @@ StatusOr<LongCommand> Session::BeginStep(int samples, double duration_s, int64_t
 
 StatusOr<LongCommand> Session::BeginRunUntil(const UntilCondition& until, int64_t wall_now_ns) {
   if (Status s = RequireMovable("RUN_UNTIL"); !s.ok()) return s;
+  watchdog_due_ns_.reset();
   if (until.kind == UntilCondition::Kind::kEvent && until.event.empty()) {
     return InvalidArgumentError("RUN_UNTIL until_event needs an event name");
   }
@@ -429,7 +450,18 @@ StatusOr<bool> Session::Continue(LongCommand& command,
     }
   }
   PublishState(wall_now_ns);  // the stream's latest is the state the reply carries
+  ArmWatchdog(wall_now_ns);
   return true;
+}
+
+void Session::ArmWatchdog(int64_t now_ns) {
+  last_step_end_ns_ = now_ns;
+  watchdog_due_ns_.reset();
+  if (settings_.clock_mode != ClockMode::kLockstep || !(limits_.lockstep_watchdog_s > 0) ||
+      status_ != SessionStatus::kRunning) {
+    return;
+  }
+  watchdog_due_ns_ = SaturatedSum(now_ns, SaturatedNs(limits_.lockstep_watchdog_s * 1e9));
 }
 
 Status Session::RunToEnd(StatusOr<LongCommand> command, int64_t wall_now_ns) {
@@ -491,6 +523,110 @@ Status Session::CutBridles(const std::string& parachute, int count, int64_t wall
   return AfterCommand(simulation_->CutBridles(parachute, count), wall_now_ns);
 }
 
+Status Session::Fire(const std::string& channel, int64_t wall_now_ns) {
+  if (!Active(status_)) return NotActive(id_, status_);
+  for (const mission::PyroChannel& c : mission_->pyros) {
+    if (c.name != channel) continue;
+    return AfterCommand(simulation_->ScheduleCommand("pyro_" + c.name, c.actions, c.delay_s),
+                        wall_now_ns);
+  }
+  std::string known;
+  for (const mission::PyroChannel& c : mission_->pyros) known += (known.empty() ? "" : ", ") + c.name;
+  return NotFoundError("no pyro channel '" + channel + "' in mission '" + mission_->name + "'" +
+                       (known.empty() ? std::string("; it has none (the mission's `pyros` list)")
+                                      : "; its channels: " + known));
+}
+
+double Session::OutputIntervalFor(double stream_rate_hz) const {
+  double interval = std::min(mission_->integrator.output_interval_s, 1.0 / stream_rate_hz);
+  for (const mission::Sensor& sensor : mission_->sensors) {
+    interval = std::min(interval, 1.0 / sensor.rate_hz);
+  }
+  return interval;
+}
+
+void Session::StartSensors() {
+  const std::vector<mission::Sensor>& list = mission_->sensors;
+  sensor_channels_.resize(list.size());
+  gnss_history_.clear();
+  gnss_history_s_ = 0;
+  for (size_t i = 0; i < list.size(); ++i) {
+    SensorChannel& c = sensor_channels_[i];
+    c.imu = sensors::InitialImuState(list[i].imu);
+    c.barometer = sensors::InitialBarometerState(list[i].barometer);
+    c.gnss = sensors::InitialGnssState(list[i].gnss);
+    c.next_due_s = 0;
+    c.last_time_s = 0;
+    c.sampled = false;
+    if (list[i].kind == mission::SensorKind::kGnss) {
+      gnss_history_s_ = std::max(gnss_history_s_, list[i].gnss.latency_s);
+    }
+  }
+}
+
+void Session::SampleSensors(int64_t wall_now_ns) {
+  const std::vector<mission::Sensor>& list = mission_->sensors;
+  if (list.empty()) return;
+  const sim::Sample& s = simulation_->current();
+  const double t = s.time_s;
+  sensors::GnssTruth truth;
+  truth.time_s = t;
+  truth.north_m = s.north_m;
+  truth.east_m = s.east_m;
+  truth.altitude_m = s.altitude_m;
+  truth.v_E_m_s = {s.v_north_m_s, s.v_east_m_s, s.v_down_m_s};
+  if (gnss_history_s_ > 0) {
+    gnss_history_.push_back(truth);
+    // Keep the newest truth at least the latency old, and nothing older than it.
+    while (gnss_history_.size() > 1 && gnss_history_[1].time_s <= t - gnss_history_s_ + kSameTime_s) {
+      gnss_history_.pop_front();
+    }
+  }
+  sensors::RigidBodyMotion motion;
+  motion.specific_force_B_m_s2 = s.specific_force_B_m_s2;
+  motion.angular_rate_B_rad_s =
+      Eigen::Vector3d(s.p_deg_s, s.q_deg_s, s.r_deg_s) * (3.14159265358979323846 / 180);
+  motion.angular_acceleration_B_rad_s2 = s.angular_acceleration_B_rad_s2;
+  for (size_t i = 0; i < list.size(); ++i) {
+    SensorChannel& c = sensor_channels_[i];
+    if (t + kSameTime_s < c.next_due_s) continue;
+    const mission::Sensor& sensor = list[i];
+    const double period = 1.0 / sensor.rate_hz;
+    // The next due time on the sensor's own grid, past this sample.
+    c.next_due_s = (std::floor((t + kSameTime_s) / period) + 1) * period;
+    const double dt = c.sampled ? t - c.last_time_s : 0.0;
+    c.sampled = true;
+    c.last_time_s = t;
+    SensorSample out;
+    out.run = run_number_;
+    out.seq = ++c.seq;
+    out.sensor = &sensor;
+    out.sim_time_s = t;
+    switch (sensor.kind) {
+      case mission::SensorKind::kImu:
+        out.imu = sensors::SampleImu(sensor.imu, &c.imu, motion, s.cg_B_m, dt);
+        break;
+      case mission::SensorKind::kBarometer:
+        out.barometer =
+            sensors::SampleBarometer(sensor.barometer, &c.barometer, s.static_pressure_Pa, dt);
+        break;
+      case mission::SensorKind::kGnss: {
+        // The latest truth at least latency_s old (the oldest kept, early in the run).
+        const sensors::GnssTruth* delayed = &truth;
+        if (!gnss_history_.empty()) {
+          delayed = &gnss_history_.front();
+          for (const sensors::GnssTruth& h : gnss_history_) {
+            if (h.time_s <= t - sensor.gnss.latency_s + kSameTime_s) delayed = &h;
+          }
+        }
+        out.gnss = sensors::SampleGnss(sensor.gnss, &c.gnss, *delayed);
+        break;
+      }
+    }
+    if (sink_) sink_->OnSensor(*this, out, wall_now_ns);
+  }
+}
+
 Status Session::Set(const std::string& key, const std::string& value, int64_t wall_now_ns) {
   if (status_ == SessionStatus::kFaulted) {
     return FailedPreconditionError("session '" + id_ + "' is FAULTED (" + fault_reason_ +
@@ -516,9 +652,7 @@ Status Session::Set(const std::string& key, const std::string& value, int64_t wa
       return InvalidArgumentError(os.str());
     }
     settings_.stream_rate_hz = rate;
-    if (Status s = simulation_->SetOutputInterval(
-            std::min(mission_->integrator.output_interval_s, 1.0 / rate));
-        !s.ok()) {
+    if (Status s = simulation_->SetOutputInterval(OutputIntervalFor(rate)); !s.ok()) {
       return s;
     }
     next_stream_time_s_ = simulation_->current().time_s + 1.0 / rate;
@@ -541,9 +675,23 @@ Status Session::Set(const std::string& key, const std::string& value, int64_t wa
         !s.ok()) {
       return s;
     }
+  } else if (key == "watchdog_s") {
+    double timeout = 0;
+    if (!ParseDouble(value, &timeout) || timeout < 0 || timeout > 3600) {
+      return InvalidArgumentError("watchdog_s '" + value +
+                                  "': allowed wall seconds from 0 (off) to 3600");
+    }
+    limits_.lockstep_watchdog_s = timeout;
+    if (watchdog_due_ns_) ArmWatchdog(last_step_end_ns_);
+  } else if (key == "watchdog_pause") {
+    if (value != "true" && value != "false") {
+      return InvalidArgumentError("watchdog_pause '" + value + "': allowed true or false");
+    }
+    limits_.lockstep_watchdog_pause = value == "true";
   } else {
-    return InvalidArgumentError("unknown setting '" + key +
-                                "'; allowed: time_scale, stream_rate_hz, wind");
+    return InvalidArgumentError(
+        "unknown setting '" + key +
+        "'; allowed: time_scale, stream_rate_hz, wind, watchdog_s, watchdog_pause");
   }
   Emit("set_" + key, EventKind::kCommandApplied, key + " = " + value, wall_now_ns);
   if (sink_) {
@@ -555,6 +703,8 @@ Status Session::Set(const std::string& key, const std::string& value, int64_t wa
 
 Status Session::Reset(int64_t wall_now_ns) {
   const SessionStatus before = status_;
+  watchdog_due_ns_.reset();
+  watchdog_paused_ = false;
   if (Status s = Build(wall_now_ns); !s.ok()) return s;
   status_ = before;
   SetStatus(SessionStatus::kCreated, wall_now_ns);
@@ -563,7 +713,7 @@ Status Session::Reset(int64_t wall_now_ns) {
 
 std::optional<int64_t> Session::NextDue() const {
   if (status_ != SessionStatus::kRunning) return std::nullopt;
-  if (settings_.clock_mode == ClockMode::kLockstep) return std::nullopt;
+  if (settings_.clock_mode == ClockMode::kLockstep) return watchdog_due_ns_;
   if (settings_.clock_mode == ClockMode::kAsFastAsPossible) return anchor_wall_ns_;
   const double due = static_cast<double>(anchor_wall_ns_) +
                      (next_stream_time_s_ - anchor_sim_s_) / settings_.time_scale * 1e9;
@@ -571,6 +721,25 @@ std::optional<int64_t> Session::NextDue() const {
 }
 
 std::optional<int64_t> Session::Tick(int64_t wall_now_ns) {
+  if (status_ == SessionStatus::kRunning && settings_.clock_mode == ClockMode::kLockstep) {
+    // Never advances by itself; the only clock a lockstep session has is its watchdog.
+    if (watchdog_due_ns_ && wall_now_ns >= *watchdog_due_ns_) {
+      watchdog_due_ns_.reset();
+      const double waited_s = static_cast<double>(wall_now_ns - last_step_end_ns_) * 1e-9;
+      const bool pause = limits_.lockstep_watchdog_pause;
+      Emit("lockstep_watchdog", EventKind::kLockstepWatchdog,
+           "no STEP for " + FormatSeconds(waited_s) + " s (watchdog " +
+               FormatSeconds(limits_.lockstep_watchdog_s) + " s) at sim time " +
+               FormatSeconds(simulation_->current().time_s) + " s" +
+               (pause ? "; paused: RESUME to step again" : ""),
+           wall_now_ns);
+      if (pause) {
+        watchdog_paused_ = true;
+        SetStatus(SessionStatus::kPaused, wall_now_ns);
+      }
+    }
+    return watchdog_due_ns_;
+  }
   if (status_ != SessionStatus::kRunning || settings_.clock_mode == ClockMode::kLockstep) {
     return std::nullopt;
   }

@@ -24,6 +24,7 @@
 #include "common/protocol.h"
 #include "common/status.h"
 #include "mission/mission.h"
+#include "sensors/sensors.h"
 #include "sim/simulation.h"
 
 namespace parasim::session {
@@ -54,6 +55,18 @@ struct SessionEvent {
   double riser_force_N = 0;
 };
 
+/// One sample of one of the mission's sensors (mission::Sensor; docs/hil.md): the reading of its
+/// kind, at the sim time of the output sample it was taken at.
+struct SensorSample {
+  uint32_t run = 0;
+  uint64_t seq = 0;  ///< per sensor, from 1 at the session's creation, across resets
+  const mission::Sensor* sensor = nullptr;  ///< the mission's, never null
+  double sim_time_s = 0;
+  sensors::ImuReading imu;              ///< kImu
+  sensors::BarometerReading barometer;  ///< kBarometer
+  sensors::GnssReading gnss;            ///< kGnss
+};
+
 struct SessionSettings {
   ClockMode clock_mode = ClockMode::kRealTime;
   double time_scale = 1.0;       ///< simulated seconds per wall second (real time)
@@ -77,6 +90,12 @@ struct SessionLimits {
   /// integrator (sim/checkpoint.h), and a lockstep session must compute the same whatever the
   /// wall clock did.
   double checkpoint_interval_s = 0;
+  /// Lockstep sessions (docs/hil.md, "Watchdog"): wall seconds after the end of a STEP or
+  /// RUN_UNTIL within which the next must arrive; beyond, a LOCKSTEP_WATCHDOG event (once per
+  /// gap) and, with lockstep_watchdog_pause, the session PAUSED until a RESUME (a STEP is
+  /// refused meanwhile). 0: no watchdog. SET watchdog_s / watchdog_pause change a session's.
+  double lockstep_watchdog_s = 0;
+  bool lockstep_watchdog_pause = false;
 };
 
 /// Issues run numbers (docs/protocol.md, "Runs and sequence numbers"): every Next() is larger than
@@ -110,6 +129,9 @@ class SessionSink {
   /// sample at its time (OnSample) and its events: the blob of sim::Simulation::Checkpoint.
   virtual void OnCheckpoint(const Session& /*session*/, const std::string& /*blob*/,
                             int64_t /*wall_time_ns*/) {}
+  /// A sample of one of the mission's sensors, at its own rate (docs/hil.md).
+  virtual void OnSensor(const Session& /*session*/, const SensorSample& /*sample*/,
+                        int64_t /*wall_time_ns*/) {}
 };
 
 /// When to stop a RunUntil.
@@ -167,6 +189,12 @@ class Session {
   Status Disreef(const std::string& parachute, int64_t wall_now_ns);
   Status Release(const std::string& parachute, int64_t wall_now_ns);
   Status CutBridles(const std::string& parachute, int count, int64_t wall_now_ns);
+  /// Fires the mission's pyro channel `channel` (mission::PyroChannel) now: its actions apply
+  /// after the channel's delay, at that simulated time exactly (sim::Simulation::
+  /// ScheduleCommand). Between steps of a lockstep session "now" is the step boundary, the
+  /// current sample's time, whatever the wall clock did: the same commands give the same run.
+  /// NOT_FOUND for an unknown channel; FAILED_PRECONDITION unless CREATED, RUNNING or PAUSED.
+  Status Fire(const std::string& channel, int64_t wall_now_ns);
   /// time_scale, stream_rate_hz, wind ("north_m_s,east_m_s").
   Status Set(const std::string& key, const std::string& value, int64_t wall_now_ns);
   /// Back to the initial state: a new run (run_number() changes), status CREATED. The stream
@@ -219,6 +247,13 @@ class Session {
           const SessionSettings& settings, const SessionLimits& limits, SessionSink* sink,
           int64_t wall_now_ns, RunNumbers* runs);
   Status Build(int64_t wall_now_ns);
+  /// The simulation's output interval for a stream rate: the mission's, or shorter for the
+  /// stream and for the fastest sensor (each sensor samples at output samples).
+  double OutputIntervalFor(double stream_rate_hz) const;
+  /// The sensors' states at the start of a run.
+  void StartSensors();
+  /// Samples every sensor due at the current sample (its next due time reached).
+  void SampleSensors(int64_t wall_now_ns);
   /// A long command in one call (Step, RunUntil).
   Status RunToEnd(StatusOr<LongCommand> command, int64_t wall_now_ns);
   void SetStatus(SessionStatus status, int64_t wall_now_ns);
@@ -257,11 +292,32 @@ class Session {
   double next_stream_time_s_ = 0;
   double last_published_time_s_ = -1;
 
+  // Sensors, one per mission::Sensor (in the mission's order).
+  struct SensorChannel {
+    sensors::ImuState imu;
+    sensors::BarometerState barometer;
+    sensors::GnssState gnss;
+    double next_due_s = 0;
+    double last_time_s = 0;
+    bool sampled = false;
+    uint64_t seq = 0;  ///< kept across resets
+  };
+  std::vector<SensorChannel> sensor_channels_;
+  std::deque<sensors::GnssTruth> gnss_history_;  ///< recent truths, for the receivers' latency
+  double gnss_history_s_ = 0;                    ///< how long back it reaches (largest latency)
+
   // Real-time clock anchor: sim time anchor_sim_s_ at wall time anchor_wall_ns_.
   int64_t anchor_wall_ns_ = 0;
   double anchor_sim_s_ = 0;
   bool record_lateness_ = true;
   std::deque<double> lateness_s_;
+
+  // Lockstep watchdog (SessionLimits::lockstep_watchdog_s): armed at the end of each STEP or
+  // RUN_UNTIL, due then plus the timeout; tripped once per gap.
+  void ArmWatchdog(int64_t now_ns);
+  std::optional<int64_t> watchdog_due_ns_;
+  int64_t last_step_end_ns_ = 0;
+  bool watchdog_paused_ = false;
 };
 
 }  // namespace parasim::session

@@ -124,6 +124,10 @@ class SessionManager::EntrySink : public SessionSink {
                                sample, seq, wall_ns);
     }
   }
+  void OnSensor(const Session& session, const SensorSample& sample,
+                int64_t /*steady_ns*/) override {
+    if (manager_->sink_) manager_->sink_->OnSensor(session.id(), sample, manager_->WallNow());
+  }
   void OnEvent(const Session& session, const SessionEvent& event, int64_t /*steady_ns*/) override {
     const int64_t wall_ns = manager_->WallNow();
     Recording(session);
@@ -584,6 +588,9 @@ CommandResult SessionManager::RunQuick(Entry& entry, const CommandRequest& r) {
       break;
     case CommandKind::kCutBridle:
       status = s.CutBridles(r.parachute, r.bridle_count, now);
+      break;
+    case CommandKind::kFire:
+      status = s.Fire(r.pyro_channel, now);
       break;
     case CommandKind::kSet:
       status = s.Set(r.set_key, r.set_value, now);

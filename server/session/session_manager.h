@@ -68,6 +68,8 @@ struct CommandRequest {
   int bridle_count = 1;
   // SET
   std::string set_key, set_value;
+  // FIRE
+  std::string pyro_channel;
 };
 
 /// A session's catalog entry (the info stream, LIST and GET replies).
@@ -113,6 +115,9 @@ class ManagerSink {
   virtual void OnInfo(const SessionInfoView& info, int64_t wall_time_ns) = 0;
   /// The session was deleted: dispose its instances.
   virtual void OnDeleted(const std::string& session_id, int64_t wall_time_ns) = 0;
+  /// A sample of one of the session's sensors (docs/hil.md).
+  virtual void OnSensor(const std::string& /*session_id*/, const SensorSample& /*sample*/,
+                        int64_t /*wall_time_ns*/) {}
 };
 
 struct ManagerOptions {

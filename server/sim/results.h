@@ -45,6 +45,12 @@ struct Sample {
   double load_factor_g = 0;
   double mass_kg = 0;
   double path_length_m = 0;
+  // What sensors respond to (sensors/sensors.h; docs/hil.md). Not in the time history or a
+  // checkpoint: a restored simulation's first sample has them zero.
+  Eigen::Vector3d specific_force_B_m_s2 = Eigen::Vector3d::Zero();  ///< (aero + riser) / m
+  Eigen::Vector3d angular_acceleration_B_rad_s2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d cg_B_m = Eigen::Vector3d::Zero();  ///< the payload's CG now
+  double static_pressure_Pa = 0;
   /// Round Earth only (north_m, east_m are then arcs from the start; altitude_m geodetic).
   bool has_geodetic = false;
   double latitude_deg = 0, longitude_deg = 0;

@@ -235,6 +235,9 @@ double Simulation::NextStopTime() const {
   for (double t : fill_end_s_) {
     if (t > now + kSameTime_s) next = std::min(next, t);
   }
+  for (const PendingCommand& c : pending_commands_) {
+    if (c.due_s > now + kSameTime_s) next = std::min(next, c.due_s);
+  }
   return next;
 }
 
@@ -243,6 +246,7 @@ Status Simulation::ProcessDueTimes(double t, std::vector<double>* y) {
   bool changed = true;
   while (changed) {  // an event may schedule others at the same instant
     changed = false;
+    if (Status s = ApplyDueCommands(t, y, &changed); !s.ok()) return s;
     for (size_t i = 0; i < mode_.parachutes.size(); ++i) {
       if (fill_end_s_[i] <= t + kSameTime_s) {
         fill_end_s_[i] = kInf;
@@ -682,6 +686,16 @@ void Simulation::MakeSample(double t, const double* y, Sample* s) {
   s->q_deg_s = q.w_B_rad_s[1] * kRadToDeg;
   s->r_deg_s = q.w_B_rad_s[2] * kRadToDeg;
   s->load_factor_g = q.load_factor_g;
+  // What the sensors respond to (sensors/sensors.h). The specific force is the same sum as the
+  // load factor's; the angular acceleration is Euler's equation with the moments about the CG.
+  const Eigen::Vector3d force_B = q.aero_force_B_N + q.riser_force_B_N;
+  s->specific_force_B_m_s2 = force_B / q.mass_kg;
+  const Eigen::Vector3d w = q.w_B_rad_s;
+  s->angular_acceleration_B_rad_s2 =
+      q.inertia_kg_m2.ldlt().solve(q.aero_moment_B_Nm + q.riser_moment_B_Nm -
+                                    w.cross(q.inertia_kg_m2 * w));
+  s->cg_B_m = mode_.mass.cg_B_m;
+  s->static_pressure_Pa = q.air.pressure_Pa;
   s->mass_kg = q.mass_kg;
   s->path_length_m = y[L::kPath];
   s->parachutes.resize(mode_.parachutes.size());
@@ -931,19 +945,7 @@ Status Simulation::Run(const std::function<void(const Sample&)>& on_sample) {
   }
 }
 
-Status Simulation::ApplyCommand(const mission::Action& action, const std::string& name) {
-  if (!initialized_) return FailedPreconditionError("simulation not initialized");
-  if (finished_) return FailedPreconditionError("the run has ended (" + finish_reason_ + ")");
-  const double t = current_.time_s;
-  std::vector<double> y = y_work_;
-  std::string what;
-  const size_t record = events_.size();
-  RecordEvent(name, EventKind::kCommand, ParachuteIndex(action.parachute), "", t, y);
-  if (Status s = ApplyAction(action, t, &y, &what); !s.ok()) {
-    events_.resize(record);
-    return s;
-  }
-  events_[record].what = what;
+void Simulation::TraceCommand(const mission::Action& action, double t) {
   // What the timeline must not redo (ApplyTimelineAction).
   CommandTrace& trace = commanded_[static_cast<size_t>(ParachuteIndex(action.parachute))];
   switch (action.kind) {
@@ -964,12 +966,89 @@ Status Simulation::ApplyCommand(const mission::Action& action, const std::string
       !trace.released_s) {
     trace.released_s = t;  // a release, or the last bridles cut
   }
+}
+
+Status Simulation::ApplyCommand(const mission::Action& action, const std::string& name) {
+  if (!initialized_) return FailedPreconditionError("simulation not initialized");
+  if (finished_) return FailedPreconditionError("the run has ended (" + finish_reason_ + ")");
+  const double t = current_.time_s;
+  std::vector<double> y = y_work_;
+  std::string what;
+  const size_t record = events_.size();
+  RecordEvent(name, EventKind::kCommand, ParachuteIndex(action.parachute), "", t, y);
+  if (Status s = ApplyAction(action, t, &y, &what); !s.ok()) {
+    events_.resize(record);
+    return s;
+  }
+  events_[record].what = what;
+  TraceCommand(action, t);
   y_work_ = y;
   if (Status s = ProcessDueTimes(t, &y_work_); !s.ok()) return s;
   if (Status s = RestartHere(t, y_work_); !s.ok()) return s;
   // The state right after the command (the parachute deployed, released...), not the sample
   // before it: it is what a reply to the command shows.
   MakeSample(t, y_work_.data(), &current_);
+  return OkStatus();
+}
+
+Status Simulation::ScheduleCommand(const std::string& name, const std::vector<mission::Action>& actions,
+                                   double delay_s) {
+  if (!initialized_) return FailedPreconditionError("simulation not initialized");
+  if (finished_) return FailedPreconditionError("the run has ended (" + finish_reason_ + ")");
+  if (!(delay_s >= 0) || !std::isfinite(delay_s)) {
+    return InvalidArgumentError("a delay must be a finite number >= 0");
+  }
+  for (const mission::Action& a : actions) {
+    if (ParachuteIndex(a.parachute) < 0) {
+      return NotFoundError("no parachute '" + a.parachute + "' in mission '" + mission_->name +
+                           "'");
+    }
+  }
+  const double t = current_.time_s;
+  const double due = t + delay_s;
+  RecordEvent(name + "_fired", EventKind::kCommand, -1,
+              delay_s > 0 ? "functions at t = " + FormatNumber(due, 9) + " s" : "functions now",
+              t, y_work_);
+  pending_commands_.push_back({due, name, actions});
+  if (delay_s > 0) return OkStatus();
+  // No delay: acts now, as a command, and current() is the state right after it.
+  if (Status s = ProcessDueTimes(t, &y_work_); !s.ok()) return s;
+  if (Status s = RestartHere(t, y_work_); !s.ok()) return s;
+  MakeSample(t, y_work_.data(), &current_);
+  return OkStatus();
+}
+
+Status Simulation::ApplyDueCommands(double t, std::vector<double>* y, bool* changed) {
+  // In the order they were scheduled among those due (a stable pass over the list).
+  for (size_t i = 0; i < pending_commands_.size();) {
+    if (pending_commands_[i].due_s > t + kSameTime_s) {
+      ++i;
+      continue;
+    }
+    const PendingCommand c = pending_commands_[i];
+    pending_commands_.erase(pending_commands_.begin() + static_cast<long>(i));
+    *changed = true;
+    // The record goes before the parachutes' own (kDeployed, ...), as a command's does.
+    const size_t record = events_.size();
+    RecordEvent(c.name, EventKind::kCommand, -1, "", t, *y);
+    std::string what;
+    for (const mission::Action& a : c.actions) {
+      std::string one;
+      std::vector<double> trial = *y;
+      const size_t before = events_.size();
+      // A device that functions into nothing (the parachute already out, no stage left) does
+      // nothing: recorded, not a fault of the run.
+      if (Status s = ApplyAction(a, t, &trial, &one); !s.ok()) {
+        events_.resize(before);
+        one = "no effect (" + s.message() + ")";
+      } else {
+        *y = trial;
+        TraceCommand(a, t);
+      }
+      what += (what.empty() ? "" : "; ") + one;
+    }
+    events_[record].what = what;
+  }
   return OkStatus();
 }
 
@@ -1162,6 +1241,12 @@ Status Simulation::Checkpoint(std::string* blob) {
   if (finished_) {
     return FailedPreconditionError("the run has ended (" + finish_reason_ +
                                    "): there is nothing to continue from a checkpoint");
+  }
+  if (!pending_commands_.empty()) {
+    return FailedPreconditionError(
+        "a pyro channel fired and has not functioned yet (" + pending_commands_.front().name +
+        " at t = " + FormatNumber(pending_commands_.front().due_s, 9) +
+        " s): a checkpoint does not carry it; checkpoint after it");
   }
   if (mission_fingerprint_.empty()) {
     return FailedPreconditionError(

@@ -95,6 +95,17 @@ class Simulation : private solver::DaeSystem {
   Status Disreef(const std::string& parachute);  ///< start the next reefing stage now
   Status Release(const std::string& parachute);  ///< cut the riser now
   Status CutBridles(const std::string& parachute, int count);
+  /// A pyro channel fired now (mission::PyroChannel): an event `<name>_fired` now, and its
+  /// actions applied `delay_s` later, as a command's (precedence over the timeline), in one
+  /// event named `name` (kCommand) followed by the parachutes' own. The integrator stops exactly
+  /// at that time. An action that finds nothing to act on then (the parachute already
+  /// deployed, no reefing stage left) has no effect and the record says so: not a fault.
+  /// With delay 0 the actions apply now and current() is the state right after them.
+  /// NOT_FOUND for an unknown parachute.
+  Status ScheduleCommand(const std::string& name, const std::vector<mission::Action>& actions,
+                         double delay_s);
+  /// Commands scheduled and not yet applied.
+  size_t pending_commands() const { return pending_commands_.size(); }
   /// Samples from now on every interval_s (the next one at current time + interval_s).
   Status SetOutputInterval(double interval_s);
   /// Replaces the mission's wind from now on (a steady wind, e.g. a ground station's report).
@@ -216,6 +227,10 @@ class Simulation : private solver::DaeSystem {
   void RecordAnomaly(int parachute, const std::string& text);
   int ParachuteIndex(const std::string& name) const;
   Status ApplyCommand(const mission::Action& action, const std::string& name);
+  /// The command bookkeeping of an applied action (for ApplyTimelineAction's precedence).
+  void TraceCommand(const mission::Action& action, double t);
+  /// Applies the scheduled commands due at t (ProcessDueTimes); *changed if any was.
+  Status ApplyDueCommands(double t, std::vector<double>* y, bool* changed);
 
   std::shared_ptr<const mission::Mission> mission_;
   std::string mission_fingerprint_;  ///< the given mission's (mission_ is SM2's calibrated copy)
@@ -244,6 +259,12 @@ class Simulation : private solver::DaeSystem {
   std::vector<int> timeline_bridles_cut_;
   std::vector<InflationWatch> inflations_;
   std::vector<bool> line_stretch_pending_;  ///< deployed, riser not yet taut
+  struct PendingCommand {
+    double due_s = 0;
+    std::string name;
+    std::vector<mission::Action> actions;
+  };
+  std::vector<PendingCommand> pending_commands_;  ///< ScheduleCommand's, in order of scheduling
 
   Sample current_;
   std::vector<EventRecord> events_;

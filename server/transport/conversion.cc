@@ -157,6 +157,44 @@ void FillIdlReply(const std::string& server_id, const session::CommandResult& re
   }
 }
 
+idl::SensorSample ToIdlSensorSample(const std::string& server_id, const std::string& session_id,
+                                    const session::SensorSample& sample, int64_t wall_time_ns) {
+  idl::SensorSample out;
+  out.server_id(server_id);
+  out.session_id(session_id);
+  out.sensor_name(Bounded(sample.sensor->name, 64));
+  out.run(sample.run);
+  out.seq(sample.seq);
+  out.sim_time_s(sample.sim_time_s);
+  out.wall_time_ns(wall_time_ns);
+  out.kind(ToIdl(sample.sensor->kind));
+  switch (sample.sensor->kind) {
+    case protocol::SensorKind::kImu:
+      out.specific_force_x_m_s2(sample.imu.specific_force_S_m_s2.x());
+      out.specific_force_y_m_s2(sample.imu.specific_force_S_m_s2.y());
+      out.specific_force_z_m_s2(sample.imu.specific_force_S_m_s2.z());
+      out.angular_rate_x_rad_s(sample.imu.angular_rate_S_rad_s.x());
+      out.angular_rate_y_rad_s(sample.imu.angular_rate_S_rad_s.y());
+      out.angular_rate_z_rad_s(sample.imu.angular_rate_S_rad_s.z());
+      out.saturated(sample.imu.saturated);
+      break;
+    case protocol::SensorKind::kBarometer:
+      out.pressure_Pa(sample.barometer.pressure_Pa);
+      out.pressure_altitude_m(sample.barometer.pressure_altitude_m);
+      break;
+    case protocol::SensorKind::kGnss:
+      out.fix_time_s(sample.gnss.fix_time_s);
+      out.north_m(sample.gnss.north_m);
+      out.east_m(sample.gnss.east_m);
+      out.altitude_m(sample.gnss.altitude_m);
+      out.v_north_m_s(sample.gnss.v_E_m_s.x());
+      out.v_east_m_s(sample.gnss.v_E_m_s.y());
+      out.v_down_m_s(sample.gnss.v_E_m_s.z());
+      break;
+  }
+  return out;
+}
+
 StatusOr<session::CommandRequest> FromIdlCommand(const idl::Command& c) {
   session::CommandRequest r;
   if (std::optional<session::CommandKind> kind = FromIdl(c.kind())) {
@@ -201,6 +239,7 @@ StatusOr<session::CommandRequest> FromIdlCommand(const idl::Command& c) {
   r.bridle_count = c.bridle_count();
   r.set_key = c.set_key().to_string();
   r.set_value = c.set_value().to_string();
+  r.pyro_channel = c.pyro_channel().to_string();
   return r;
 }
 

@@ -19,6 +19,10 @@ void FillIdlState(const std::string& server_id, const std::string& session_id, u
 idl::State ToIdlState(const std::string& server_id, const std::string& session_id, uint32_t run,
                       const std::vector<std::string>& parachute_names, const sim::Sample& sample,
                       uint64_t seq, int64_t wall_time_ns);
+/// A sensor sample of a session as the wire carries it (docs/hil.md).
+idl::SensorSample ToIdlSensorSample(const std::string& server_id, const std::string& session_id,
+                                    const session::SensorSample& sample, int64_t wall_time_ns);
+
 idl::Event ToIdlEvent(const std::string& server_id, const session::SessionInfoView& info,
                       const session::SessionEvent& event, int64_t wall_time_ns);
 idl::SessionInfo ToIdlSessionInfo(const std::string& server_id,

@@ -27,6 +27,8 @@ const char* RoleName(Role role) {
       return "command";
     case Role::kReply:
       return "reply";
+    case Role::kSensors:
+      return "sensors";
   }
   return "unknown";
 }

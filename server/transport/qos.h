@@ -13,6 +13,7 @@ enum class Role {
   kInfo,     // SessionInfo and ServerInfo: the catalog, latest value per instance
   kCommand,  // Command, request
   kReply,    // Reply, response
+  kSensors,  // SensorSample, the last 64 per sensor (docs/hil.md)
 };
 
 const char* RoleName(Role role);

@@ -9,6 +9,7 @@
 #include <malloc.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <algorithm>
@@ -82,6 +83,13 @@ struct ServerBridge::Impl {
     // Reused for every write of the session (see FillIdlState): a session's samples are
     // produced one at a time, under the session's lock.
     std::shared_ptr<idl::State> state_sample = std::make_shared<idl::State>();
+    // Sensors (docs/hil.md): a writer per session that has sensors, made at its first sample.
+    // Not one writer for all sessions: with keep-last 1 per instance, an idle session's last
+    // samples hold the writer's oldest sequence number while the live ones climb, and every
+    // heartbeat then makes a reliable reader process a GAP over the whole range between, one
+    // sequence number at a time on its receive thread (Fast DDS 2.9.1: a gettid system call
+    // each): a flight computer's replies waited behind it for seconds, its steps stalled.
+    dds::DataWriter* sensors = nullptr;
   };
   std::mutex writers_mutex;
   std::map<std::string, SessionStreams> sessions;
@@ -184,7 +192,12 @@ struct ServerBridge::Impl {
   // Called from the transport thread (refusals) and from the scheduler's workers (results).
   void WriteReply(idl::Reply& reply) {
     std::lock_guard<std::mutex> lock(reply_mutex);
-    if (!reply_writer->write(&reply)) ++replies_failed;
+    if (!reply_writer->write(&reply)) {
+      ++replies_failed;
+      // A client waits for every reply: one that could not be written is worth a line.
+      std::fprintf(stderr, "parasim-server: the reply to %s could not be written\n",
+                   reply.request_id().c_str());
+    }
   }
 
   // Validates and queues: the command runs on its session's worker, and the reply is written
@@ -438,6 +451,24 @@ void ServerBridge::OnState(const std::string& session_id, uint32_t run,
   impl_->state_writer->write(streams.state_sample.get());
 }
 
+void ServerBridge::OnSensor(const std::string& session_id, const session::SensorSample& sample,
+                            int64_t wall_time_ns) {
+  dds::DataWriter* writer = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(impl_->writers_mutex);
+    Impl::SessionStreams& streams = impl_->StreamsForLocked(session_id);
+    if (streams.sensors == nullptr) {
+      streams.sensors = impl_->participant->CreateWriter(impl_->publisher, impl_->topics.sensors,
+                                                         WriterProfile(Role::kSensors));
+    }
+    writer = streams.sensors;
+  }
+  // The session's own writer, written and destroyed only from its work (one at a time).
+  idl::SensorSample out = ToIdlSensorSample(impl_->options.server_id, session_id, sample,
+                                            wall_time_ns);
+  writer->write(&out);
+}
+
 void ServerBridge::OnEvent(const session::SessionInfoView& info, const session::SessionEvent& event,
                            int64_t wall_time_ns) {
   dds::DataWriter* writer = impl_->EventsWriterFor(info.session_id);
@@ -456,6 +487,8 @@ void ServerBridge::OnDeleted(const std::string& session_id, int64_t wall_time_ns
   const auto it = impl_->sessions.find(session_id);
   if (it == impl_->sessions.end()) return;  // never published anything
   dds::DataWriter* events = it->second.events;
+  // Its sensors' instances go with their writer (readers see them without a writer).
+  if (it->second.sensors != nullptr) impl_->participant->DestroyWriter(it->second.sensors);
   impl_->sessions.erase(it);
   // The catalog entry is disposed now (readers see NOT_ALIVE_DISPOSED) and unregistered after the
   // grace; the state instance is unregistered now: with keep-last 1 the state writer then holds

@@ -56,6 +56,8 @@ class ServerBridge : public session::ManagerSink {
                int64_t wall_time_ns) override;
   void OnInfo(const session::SessionInfoView& info, int64_t wall_time_ns) override;
   void OnDeleted(const std::string& session_id, int64_t wall_time_ns) override;
+  void OnSensor(const std::string& session_id, const session::SensorSample& sample,
+                int64_t wall_time_ns) override;
 
   long commands_served() const;
   /// Sessions whose instances the stream writers hold: the live ones and the deleted ones whose

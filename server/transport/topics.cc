@@ -39,6 +39,7 @@ ParasimTopics AddParasimTopics(Participant& participant) {
   topics.health = Add<idl::ServerHealthPubSubType>(participant, kHealthTopic);
   topics.command = Add<idl::CommandPubSubType>(participant, kCommandTopic);
   topics.reply = Add<idl::ReplyPubSubType>(participant, kReplyTopic);
+  topics.sensors = Add<idl::SensorSamplePubSubType>(participant, kSensorsTopic);
   return topics;
 }
 

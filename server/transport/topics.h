@@ -49,6 +49,12 @@ inline constexpr TopicSpec kReplyTopic{kReplyStream, "parasim_reply", "parasim::
 inline constexpr TopicSpec kHealthTopic{kHealthStream, "parasim_server_health",
                                         "parasim::idl::ServerHealth", Role::kInfo, false};
 
+// Sensors (docs/hil.md): parasim/<server>/<session>/sensors/<sensor>, one level more than the
+// other per-session streams; not among kAllTopics (the client library reads it with a reader of
+// its own, SensorReader) nor filtered by key expression on the writer's side.
+inline constexpr TopicSpec kSensorsTopic{"sensors", "parasim_sensors",
+                                         "parasim::idl::SensorSample", Role::kSensors, true};
+
 inline constexpr TopicSpec kAllTopics[] = {kStateTopic,      kEventsTopic,  kSessionInfoTopic,
                                            kServerInfoTopic, kCommandTopic, kReplyTopic};
 
@@ -66,6 +72,7 @@ struct ParasimTopics {
   dds::Topic* health = nullptr;
   dds::Topic* command = nullptr;
   dds::Topic* reply = nullptr;
+  dds::Topic* sensors = nullptr;
 };
 
 /// Registers the IDL types and creates all six topics. Also registers the generated type objects

@@ -54,12 +54,12 @@ class ProtocolTest : public ::testing::Test {
 };
 std::map<std::string, std::vector<std::string>> ProtocolTest::enums_;
 
-TEST_F(ProtocolTest, TheIdlHasTheSevenEnumerationsOfTheTables) {
+TEST_F(ProtocolTest, TheIdlHasTheEightEnumerationsOfTheTables) {
   std::vector<std::string> idl_enums;
   for (const auto& [name, values] : enums_) idl_enums.push_back(name);
   EXPECT_EQ(idl_enums,
             (std::vector<std::string>{"ClockMode", "CommandKind", "EventKind", "ParachuteStatus",
-                                      "ReplyCode", "SessionStatus", "UntilKind"}));
+                                      "ReplyCode", "SensorKind", "SessionStatus", "UntilKind"}));
 }
 
 TEST_F(ProtocolTest, EveryTableListsTheIdlEnumeratorsInTheIdlOrder) {
@@ -68,6 +68,7 @@ TEST_F(ProtocolTest, EveryTableListsTheIdlEnumeratorsInTheIdlOrder) {
   EXPECT_EQ(TableNames<SessionStatus>(), enums_["SessionStatus"]);
   EXPECT_EQ(TableNames<EventKind>(), enums_["EventKind"]);
   EXPECT_EQ(TableNames<CommandKind>(), enums_["CommandKind"]);
+  EXPECT_EQ(TableNames<SensorKind>(), enums_["SensorKind"]);
   EXPECT_EQ(TableNames<UntilKind>(), enums_["UntilKind"]);
   EXPECT_EQ(TableNames<StatusCode>(), enums_["ReplyCode"]);
 }
@@ -76,8 +77,8 @@ TEST_F(ProtocolTest, NamesParseBackAndUnknownNumbersAreRefused) {
   EXPECT_EQ(FromIdlName<EventKind>("PARACHUTE_DEPLOYED"), EventKind::kParachuteDeployed);
   EXPECT_EQ(FromIdlName<CommandKind>("SET"), CommandKind::kSet);
   EXPECT_EQ(FromIdlName<ClockMode>("lockstep"), std::nullopt);  // exact spelling only
-  EXPECT_TRUE(IsValid<EventKind>(12));
-  EXPECT_FALSE(IsValid<EventKind>(13));
+  EXPECT_TRUE(IsValid<EventKind>(13));  // LOCKSTEP_WATCHDOG, the last
+  EXPECT_FALSE(IsValid<EventKind>(14));
   EXPECT_FALSE(IsValid<EventKind>(-1));
   EXPECT_STREQ(StatusCodeName(StatusCode::kSessionFaulted), "SESSION_FAULTED");
   EXPECT_STREQ(StatusCodeName(static_cast<StatusCode>(99)), "UNKNOWN");

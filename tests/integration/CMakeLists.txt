@@ -34,3 +34,11 @@ target_compile_definitions(security_integration_test PRIVATE
 add_dependencies(security_integration_test parasim-server parasim-monitor)
 gtest_discover_tests(security_integration_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED security_demo)
+
+# Hardware in the loop: the example flight computer flies the ARD-HIL mission against a real
+# server from its sensor streams and pyro channels (docs/hil.md).
+parasim_add_test(hil_test SOURCES hil_test.cc LIBS parasim_client)
+target_compile_definitions(hil_test PRIVATE
+  PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
+  PARASIM_FLIGHT_COMPUTER_EXE="$<TARGET_FILE:flight_computer>")
+add_dependencies(hil_test parasim-server flight_computer)

@@ -1383,6 +1383,147 @@ TEST(MissionLoaderConfined, WithoutConfinementAnyPathIsRead) {
   ExpectContains(ErrorOf(WithTable("/etc/passwd")), {"/etc/passwd"});
 }
 
+
+// ---- Hardware in the loop: sensors and pyro channels (docs/hil.md) -----------------------------
+
+const std::string kSensorsAndPyros = R"(sensors:
+  - name: imu
+    type: imu
+    rate_hz: 400
+    seed: 7
+    position_m: [1.2, 0.0, 0.15]
+    orientation_deg: [0, 0, 90]
+    accelerometer:
+      bias_m_s2: [0.02, -0.01, 0.015]
+      scale_factor: [3.0e-4, 0, 0]
+      noise_m_s2_per_rt_hz: 6.0e-4
+      range_m_s2: 156.9
+      resolution_m_s2: 4.8e-3
+    gyroscope: {noise_rad_s_per_rt_hz: 8.7e-5, bias_walk_rad_s2_per_rt_hz: 1.0e-6}
+  - name: baro
+    type: barometer
+    rate_hz: 50
+    time_constant_s: 0.05
+    noise_Pa: 2
+  - name: gnss
+    type: gnss
+    rate_hz: 10
+    latency_s: 0.1
+    position_noise_m: [1.5, 1.5, 3]
+pyros:
+  - name: mortar
+    delay_s: 3.34
+    actions: [{snatch: drogue}]
+  - name: cutters
+    actions: [{disreef: main}, {bridle_cut: {parachute: drogue, count: 3}}]
+)";
+
+TEST(MissionLoaderTest, SensorsAndPyroChannelsMapOntoTheMission) {
+  const Mission m = Load(kBase + kSensorsAndPyros);
+  ASSERT_EQ(m.sensors.size(), 3u);
+  const Sensor& imu = m.sensors[0];
+  EXPECT_EQ(imu.name, "imu");
+  EXPECT_EQ(imu.kind, SensorKind::kImu);
+  EXPECT_EQ(imu.rate_hz, 400);
+  EXPECT_EQ(imu.imu.rate_hz, 400);
+  EXPECT_EQ(imu.imu.seed, 7u);
+  EXPECT_EQ(imu.imu.position_B_m, Eigen::Vector3d(1.2, 0.0, 0.15));
+  // Yawed 90 deg: the body's x axis is the sensor's -y, its y the sensor's x.
+  EXPECT_NEAR((imu.imu.C_SB * Eigen::Vector3d::UnitX() - Eigen::Vector3d(0, -1, 0)).norm(), 0,
+              1e-12);
+  EXPECT_NEAR((imu.imu.C_SB * Eigen::Vector3d::UnitY() - Eigen::Vector3d(1, 0, 0)).norm(), 0,
+              1e-12);
+  EXPECT_EQ(imu.imu.accelerometer.bias, Eigen::Vector3d(0.02, -0.01, 0.015));
+  EXPECT_EQ(imu.imu.accelerometer.scale_factor, Eigen::Vector3d(3.0e-4, 0, 0));
+  EXPECT_EQ(imu.imu.accelerometer.noise_density, 6.0e-4);
+  EXPECT_EQ(imu.imu.accelerometer.range, 156.9);
+  EXPECT_EQ(imu.imu.accelerometer.resolution, 4.8e-3);
+  EXPECT_EQ(imu.imu.gyroscope.noise_density, 8.7e-5);
+  EXPECT_EQ(imu.imu.gyroscope.bias_random_walk, 1.0e-6);
+  EXPECT_EQ(imu.imu.gyroscope.range, 0);  // not given: no saturation
+  const Sensor& baro = m.sensors[1];
+  EXPECT_EQ(baro.kind, SensorKind::kBarometer);
+  EXPECT_EQ(baro.barometer.time_constant_s, 0.05);
+  EXPECT_EQ(baro.barometer.noise_Pa, 2);
+  EXPECT_EQ(baro.barometer.seed, sensors::SeedFromName("baro"));  // none given: from the name
+  const Sensor& gnss = m.sensors[2];
+  EXPECT_EQ(gnss.kind, SensorKind::kGnss);
+  EXPECT_EQ(gnss.gnss.latency_s, 0.1);
+  EXPECT_EQ(gnss.gnss.position_noise_m, Eigen::Vector3d(1.5, 1.5, 3));
+  ASSERT_EQ(m.pyros.size(), 2u);
+  EXPECT_EQ(m.pyros[0].name, "mortar");
+  EXPECT_EQ(m.pyros[0].delay_s, 3.34);
+  ASSERT_EQ(m.pyros[0].actions.size(), 1u);
+  EXPECT_EQ(m.pyros[0].actions[0].kind, ActionKind::kSnatch);
+  EXPECT_EQ(m.pyros[0].actions[0].parachute, "drogue");
+  EXPECT_EQ(m.pyros[1].delay_s, 0);
+  ASSERT_EQ(m.pyros[1].actions.size(), 2u);
+  EXPECT_EQ(m.pyros[1].actions[1].kind, ActionKind::kBridleCut);
+  EXPECT_EQ(m.pyros[1].actions[1].count, 3);
+  // Without the lists: none.
+  EXPECT_TRUE(Load(kBase).sensors.empty());
+  EXPECT_TRUE(Load(kBase).pyros.empty());
+}
+
+TEST(MissionLoaderTest, BadSensorsAndPyroChannelsNameTheLineAndTheField) {
+  // Edits of the sensors and pyros part only (kBase has lines of the same text).
+  auto expect = [&](const std::string& from, const std::string& to, const std::string& path,
+                    std::initializer_list<std::string> fragments) {
+    SCOPED_TRACE("edit `" + from + "` -> `" + to + "`");
+    const std::size_t at = kSensorsAndPyros.find(from);
+    ASSERT_NE(at, std::string::npos);
+    const std::string part =
+        kSensorsAndPyros.substr(0, at) + to + kSensorsAndPyros.substr(at + from.size());
+    const int line = static_cast<int>(std::count(kBase.begin(), kBase.end(), '\n') +
+                                      std::count(part.begin(), part.begin() + at, '\n')) +
+                     1;
+    ExpectError(ErrorOf(kBase + part), line, path, fragments);
+  };
+  expect("type: imu", "type: lidar", "sensors[0].type", {"unknown value `lidar`", "`imu`"});
+  expect("rate_hz: 400", "rate_hz: 2000", "sensors[0].rate_hz", {"in (0, 1000]", "2000"});
+  expect("rate_hz: 50", "rate_hz: 0", "sensors[1].rate_hz", {"in (0, 1000]"});
+  expect("time_constant_s: 0.05", "latency_s: 0.05", "sensors[1].latency_s",
+         {"unknown key `latency_s`", "`time_constant_s`"});
+  expect("noise_Pa: 2", "noise_Pa: -2", "sensors[1].noise_Pa", {">= 0"});
+  expect("name: baro", "name: imu", "sensors[1].name", {"duplicate sensor name `imu`"});
+  expect("name: gnss", "name: gnss/1", "sensors[2].name", {"invalid sensor name"});
+  expect("scale_factor: [3.0e-4, 0, 0]", "scale_factor: [0.7, 0, 0]",
+         "sensors[0].accelerometer.scale_factor", {"(-0.5, 0.5)"});
+  expect("noise_m_s2_per_rt_hz: 6.0e-4", "noise_rad_s_per_rt_hz: 6.0e-4",
+         "sensors[0].accelerometer.noise_rad_s_per_rt_hz", {"unknown key"});
+  expect("delay_s: 3.34", "delay_s: -1", "pyros[0].delay_s", {"in [0, 600]"});
+  expect("actions: [{snatch: drogue}]", "actions: [{snatch: drouge}]",
+         "pyros[0].actions[0].snatch", {"unknown parachute `drouge`", "did you mean `drogue`"});
+  expect("actions: [{snatch: drogue}]", "actions: [{mass: {mass_kg: 10}}]", "pyros[0].actions[0]",
+         {"put a mass change in the timeline"});
+  expect("actions: [{snatch: drogue}]", "actions: []", "pyros[0].actions", {"at least one action"});
+  expect("name: cutters", "name: mortar", "pyros[1].name", {"duplicate pyro channel name"});
+}
+
+TEST(MissionLoaderTest, TheHilArdIsTheArdButForItsTimelineSensorsAndPyros) {
+  const std::string dir = std::string(PARASIM_SOURCE_DIR) + "/config/missions";
+  const std::string ard = ReadRegularTextFile(dir + "/ard.yaml", kMaxMissionFileBytes, "mission file");
+  const std::string hil = ReadRegularTextFile(dir + "/ard_hil.yaml", kMaxMissionFileBytes, "mission file");
+  // The vehicle and parachutes (from the line after `name:` to `events:`) and everything from
+  // `sm2:` on, line for line: the calibrated ARD, flown by a flight computer.
+  auto part = [](const std::string& text, const std::string& from, const std::string& to) {
+    const std::size_t a = text.find(from);
+    const std::size_t b = to.empty() ? text.size() : text.find(to, a);
+    EXPECT_NE(a, std::string::npos) << from;
+    EXPECT_NE(b, std::string::npos) << to;
+    return text.substr(a, b - a);
+  };
+  EXPECT_EQ(part(ard, "\nenvironment:", "\nevents:"), part(hil, "\nenvironment:", "\nevents:"));
+  EXPECT_EQ(part(ard, "\nsm2:\n", ""), part(hil, "\nsm2:\n", ""));
+  const Mission m = LoadMission(dir + "/ard_hil.yaml");
+  // No parachute action left in its timeline: every deployment is a pyro channel's.
+  for (const Event& e : m.events) {
+    for (const Action& a : e.actions) EXPECT_EQ(a.kind, ActionKind::kMassChange) << e.name;
+  }
+  EXPECT_EQ(m.sensors.size(), 3u);
+  EXPECT_EQ(m.pyros.size(), 8u);
+}
+
 }  // namespace
 // SM2's calibration: parameter names to values, kept in file order, each checked by the loader;
 // the file's own (SM1's) values are left alone.

@@ -265,7 +265,19 @@ TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
   EXPECT_NE(stretched->message.find("drogue riser stretched to"), std::string::npos)
       << stretched->message;
 
+  // A lockstep session whose controller stops stepping: its watchdog reports it.
+  RecordingSink watched_sink;
+  SessionLimits watched;
+  watched.lockstep_watchdog_s = 0.1;
+  StatusOr<std::unique_ptr<Session>> w = Session::Create(
+      "s4", Ard(), SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, watched,
+      &watched_sink, 0);
+  ASSERT_TRUE(w.ok()) << w.status().ToString();
+  ASSERT_TRUE((*w)->Step(1, 0, 0).ok());
+  (*w)->Tick(kSecond);
+
   std::vector<SessionEvent> events = sink.events;
+  events.insert(events.end(), watched_sink.events.begin(), watched_sink.events.end());
   events.insert(events.end(), faulty_sink.events.begin(), faulty_sink.events.end());
   events.insert(events.end(), soft_sink.events.begin(), soft_sink.events.end());
   // Every enumerator of the protocol's EventKind table (which protocol_test checks against
@@ -287,7 +299,7 @@ TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
       const bool about_a_parachute =
           kind != EventKind::kTimelineEvent && kind != EventKind::kTouchdown &&
           kind != EventKind::kSessionStatusChanged && kind != EventKind::kSessionFault &&
-          kind != EventKind::kCommandApplied;
+          kind != EventKind::kCommandApplied && kind != EventKind::kLockstepWatchdog;
       if (about_a_parachute) {
         EXPECT_NE(std::find(parachutes.begin(), parachutes.end(), e.parachute_name),
                   parachutes.end())
@@ -512,6 +524,211 @@ TEST(SessionTest, APeriodBeyondTheClocksRangeIsDueNever) {
     // Nothing is due at any representable time before it, and a tick then advances nothing.
     EXPECT_EQ(s->Tick(now + 3600 * kSecond), due);
     EXPECT_EQ(s->current().time_s, 0.0);
+  }
+}
+
+
+// ---- Hardware in the loop: sensors and pyro channels (docs/hil.md) -----------------------------
+
+std::shared_ptr<const mission::Mission> ArdHil() {
+  static const auto mission = std::make_shared<const mission::Mission>(
+      mission::LoadMission(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard_hil.yaml"));
+  return mission;
+}
+
+struct HilSink : RecordingSink {
+  struct Reading {
+    std::string sensor;
+    SensorSample sample;
+    sim::Sample truth;  // the session's current sample when the reading was made
+  };
+  std::vector<Reading> readings;
+  const Session* session = nullptr;
+  void OnSensor(const Session& s, const SensorSample& sample, int64_t) override {
+    readings.push_back({sample.sensor->name, sample, s.current()});
+  }
+};
+
+std::unique_ptr<Session> MakeHil(HilSink* sink) {
+  SessionSettings settings;
+  settings.clock_mode = ClockMode::kLockstep;
+  StatusOr<std::unique_ptr<Session>> s = Session::Create("fc", ArdHil(), settings, {}, sink, 0);
+  EXPECT_TRUE(s.ok()) << s.status().ToString();
+  return std::move(s).value();
+}
+
+TEST(SessionTest, SensorsSampleAtTheirOwnRatesStampedWithSimulatedTime) {
+  HilSink sink;
+  auto s = MakeHil(&sink);
+  ASSERT_TRUE(s->Step(0, 1.0, 0).ok());
+  std::vector<const HilSink::Reading*> imu, baro, gnss;
+  for (const HilSink::Reading& r : sink.readings) {
+    (r.sensor == "imu" ? imu : r.sensor == "baro" ? baro : gnss).push_back(&r);
+  }
+  // 0 to 1 s inclusive: 101 IMU samples (100 Hz), 51 baro (50 Hz), 11 GNSS (10 Hz).
+  ASSERT_EQ(imu.size(), 101u);
+  ASSERT_EQ(baro.size(), 51u);
+  ASSERT_EQ(gnss.size(), 11u);
+  for (size_t k = 0; k < imu.size(); ++k) {
+    EXPECT_NEAR(imu[k]->sample.sim_time_s, 0.01 * static_cast<double>(k), 1e-9);
+    EXPECT_EQ(imu[k]->sample.seq, k + 1);
+    EXPECT_EQ(imu[k]->sample.run, s->run_number());
+    // The reading is the specific force at the CG within the IMU's errors (bias 0.02, noise
+    // 0.006 per sample, resolution 0.0048 m/s^2) and its lever arm (body rates of a few deg/s).
+    const Eigen::Vector3d f = imu[k]->truth.specific_force_B_m_s2;
+    EXPECT_NEAR((imu[k]->sample.imu.specific_force_S_m_s2 - f).norm(), 0, 0.1) << k;
+    EXPECT_NEAR(f.norm(), imu[k]->truth.load_factor_g * 9.80665, 1e-9);
+  }
+  for (size_t k = 0; k < baro.size(); ++k) {
+    EXPECT_NEAR(baro[k]->sample.sim_time_s, 0.02 * static_cast<double>(k), 1e-9);
+    // The standard atmosphere is the mission's: the pressure altitude is the altitude but for
+    // the lag (0.05 s at a descent of ~165 m/s: ~8 m high once it has built up), the noise
+    // (2 Pa at 14 km, where 1 m is 2.3 Pa: 0.9 m) and the resolution.
+    const double error = baro[k]->sample.barometer.pressure_altitude_m - baro[k]->truth.altitude_m;
+    if (k == 0) {
+      EXPECT_NEAR(error, 0, 4.0);  // the port starts in equilibrium
+    } else if (k >= 10) {
+      EXPECT_GT(error, 8.2 - 4.0) << k;
+      EXPECT_LT(error, 8.2 + 4.0) << k;
+    }
+  }
+  for (size_t k = 0; k < gnss.size(); ++k) {
+    const double t = 0.1 * static_cast<double>(k);
+    EXPECT_NEAR(gnss[k]->sample.sim_time_s, t, 1e-9);
+    // 0.1 s latency: the fix of t is the truth of t - 0.1 (the first, at 0, is of 0).
+    EXPECT_NEAR(gnss[k]->sample.gnss.fix_time_s, std::max(0.0, t - 0.1), 1e-9);
+  }
+}
+
+// Every published state of a lockstep run of the ARD-HIL with the mortar fired between steps.
+std::vector<sim::Sample> FlyWithMortarAt(int steps_before, int64_t wall_ns_of_fire,
+                                         std::vector<SessionEvent>* events = nullptr) {
+  HilSink sink;
+  auto s = MakeHil(&sink);
+  for (int k = 0; k < steps_before; ++k) EXPECT_TRUE(s->Step(0, 0.02, k * 1000).ok());
+  EXPECT_TRUE(s->Fire("mortar", wall_ns_of_fire).ok());
+  EXPECT_TRUE(s->Step(0, 5.0, wall_ns_of_fire + 7).ok());
+  if (events) *events = sink.events;
+  std::vector<sim::Sample> out;
+  for (const RecordingSink::State& st : sink.states) out.push_back(st.sample);
+  return out;
+}
+
+TEST(SessionTest, AFiredPyroActsAtTheStepBoundaryPlusItsDelayTheSameEveryTime) {
+  std::vector<SessionEvent> events;
+  const std::vector<sim::Sample> a = FlyWithMortarAt(5, 123, &events);
+  // Fired at the boundary t = 0.1 s: an event then, the snatch 3.34 s later exactly.
+  auto find = [&](const std::string& name) -> const SessionEvent* {
+    for (const SessionEvent& e : events) {
+      if (e.name == name) return &e;
+    }
+    ADD_FAILURE() << "no event " << name;
+    return nullptr;
+  };
+  const SessionEvent* fired = find("pyro_mortar_fired");
+  const SessionEvent* acted = find("pyro_mortar");
+  const SessionEvent* deployed = find("drogue.deployed");
+  ASSERT_TRUE(fired && acted && deployed);
+  EXPECT_NEAR(fired->sim_time_s, 0.1, 1e-12);
+  EXPECT_NEAR(acted->sim_time_s, 0.1 + 3.34, 1e-12);
+  EXPECT_EQ(deployed->sim_time_s, acted->sim_time_s);
+  EXPECT_EQ(acted->kind, EventKind::kCommandApplied);
+  // The same commands at other wall times: the same trajectory, bit for bit.
+  const std::vector<sim::Sample> b = FlyWithMortarAt(5, 987654321);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].time_s, b[i].time_s);
+    EXPECT_EQ(a[i].altitude_m, b[i].altitude_m);
+    EXPECT_EQ(a[i].v_down_m_s, b[i].v_down_m_s);
+    EXPECT_EQ(a[i].q_deg_s, b[i].q_deg_s);
+    EXPECT_EQ(a[i].load_factor_g, b[i].load_factor_g);
+  }
+  // Fired one step later: another trajectory (the snatch 20 ms later).
+  const std::vector<sim::Sample> c = FlyWithMortarAt(6, 123);
+  ASSERT_FALSE(c.empty());
+  EXPECT_NE(a.back().altitude_m, c.back().altitude_m);
+}
+
+TEST(SessionTest, FireNamesItsChannelAndAPyroIntoNothingIsRecordedNotAFault) {
+  HilSink sink;
+  auto s = MakeHil(&sink);
+  const Status unknown = s->Fire("mortr", 0);
+  EXPECT_EQ(unknown.code(), StatusCode::kNotFound);
+  EXPECT_NE(unknown.message().find("mortar, drogue_reefing_cutters"), std::string::npos)
+      << unknown.message();
+  // The main's cutters before the main is out: the cutter functions, nothing happens.
+  ASSERT_TRUE(s->Fire("main_reefing_cutters_1", 0).ok());
+  ASSERT_TRUE(s->Step(0, 0.1, 0).ok());
+  EXPECT_EQ(s->status(), SessionStatus::kRunning);
+  bool recorded = false;
+  for (const SessionEvent& e : sink.events) {
+    if (e.name == "pyro_main_reefing_cutters_1") {
+      recorded = true;
+      EXPECT_NE(e.message.find("no effect"), std::string::npos) << e.message;
+      EXPECT_NEAR(e.sim_time_s, 0.01, 1e-12);
+    }
+  }
+  EXPECT_TRUE(recorded);
+}
+
+
+TEST(SessionTest, TheLockstepWatchdogReportsAMissingStepAndOptionallyPauses) {
+  for (bool pause : {false, true}) {
+    SCOPED_TRACE(pause ? "with pause" : "report only");
+    RecordingSink sink;
+    SessionSettings settings;
+    settings.clock_mode = ClockMode::kLockstep;
+    SessionLimits limits;
+    limits.lockstep_watchdog_s = 0.5;
+    limits.lockstep_watchdog_pause = pause;
+    auto s = std::move(Session::Create("w", Ard(), settings, limits, &sink, 0)).value();
+    // Not armed before the controller's first step: a rig may take its time to start.
+    EXPECT_FALSE(s->NextDue().has_value());
+    ASSERT_TRUE(s->Step(1, 0, 10 * kSecond).ok());
+    ASSERT_TRUE(s->NextDue().has_value());
+    EXPECT_EQ(*s->NextDue(), 10 * kSecond + kSecond / 2);
+    auto watchdog_events = [&] {
+      return std::count_if(sink.events.begin(), sink.events.end(), [](const SessionEvent& e) {
+        return e.kind == EventKind::kLockstepWatchdog;
+      });
+    };
+    // In time: nothing; the session never advances on its own.
+    const double t = s->current().time_s;
+    s->Tick(10 * kSecond + kSecond / 4);
+    EXPECT_EQ(watchdog_events(), 0);
+    ASSERT_TRUE(s->Step(1, 0, 10 * kSecond + kSecond / 4).ok());  // re-arms from here
+    EXPECT_EQ(*s->NextDue(), 10 * kSecond + kSecond / 4 + kSecond / 2);
+    s->Tick(10 * kSecond + 7 * kSecond / 10);
+    EXPECT_EQ(watchdog_events(), 0);
+    // Late: one report per gap, the simulation where it was.
+    s->Tick(11 * kSecond);
+    s->Tick(12 * kSecond);
+    EXPECT_EQ(watchdog_events(), 1);
+    EXPECT_NEAR(s->current().time_s, t + 0.01, 1e-9);
+    const SessionEvent& e = *std::find_if(sink.events.begin(), sink.events.end(),
+                                          [](const SessionEvent& x) {
+                                            return x.kind == EventKind::kLockstepWatchdog;
+                                          });
+    EXPECT_EQ(e.name, "lockstep_watchdog");
+    EXPECT_NE(e.message.find("no STEP for 0.75 s (watchdog 0.5 s)"), std::string::npos)
+        << e.message;
+    if (pause) {
+      EXPECT_EQ(s->status(), SessionStatus::kPaused);
+      const Status refused = s->Step(1, 0, 12 * kSecond);
+      EXPECT_EQ(refused.code(), StatusCode::kFailedPrecondition);
+      EXPECT_NE(refused.message().find("RESUME"), std::string::npos);
+      ASSERT_TRUE(s->Resume(13 * kSecond).ok());
+    } else {
+      EXPECT_EQ(s->status(), SessionStatus::kRunning);
+    }
+    ASSERT_TRUE(s->Step(1, 0, 13 * kSecond).ok());
+    EXPECT_EQ(s->status(), SessionStatus::kRunning);
+    // Turned off by SET: no more reports.
+    ASSERT_TRUE(s->Set("watchdog_s", "0", 13 * kSecond).ok());
+    ASSERT_TRUE(s->Step(1, 0, 13 * kSecond).ok());
+    EXPECT_FALSE(s->NextDue().has_value());
+    s->Tick(20 * kSecond);
+    EXPECT_EQ(watchdog_events(), 1);
   }
 }
 

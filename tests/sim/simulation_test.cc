@@ -748,5 +748,43 @@ TEST(SimulationTest, TrimmedStartStaysTrimmed) {
   }
 }
 
+
+// What the sensors respond to (Sample::specific_force_B_m_s2, angular_acceleration_B_rad_s2,
+// static_pressure_Pa): against the trajectory itself. The specific force is C_BE (a - g) with a
+// the velocity's central difference; the angular acceleration the body rates'.
+TEST(SimulationTest, TheSensorTruthIsTheTrajectorysOwnAcceleration) {
+  auto mission = std::make_shared<const mission::Mission>(
+      mission::LoadMission(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml"));
+  SimulationOptions options;
+  options.output_interval_s = 0.001;
+  options.max_time_s = 3.0;  // before the drogue's snatch: smooth
+  Simulation sim(mission, options);
+  std::vector<Sample> samples;
+  ASSERT_TRUE(sim.Run([&](const Sample& s) { samples.push_back(s); }).ok());
+  ASSERT_GT(samples.size(), 2000u);
+  const std::unique_ptr<physics::Atmosphere> us1976 = physics::MakeUsStandard1976();
+  constexpr double kDegToRad = 3.14159265358979323846 / 180;
+  for (size_t k = 100; k + 1 < samples.size(); k += 97) {
+    const Sample& a = samples[k - 1];
+    const Sample& b = samples[k];
+    const Sample& c = samples[k + 1];
+    const double dt = c.time_s - a.time_s;
+    const Eigen::Vector3d accel_E((c.v_north_m_s - a.v_north_m_s) / dt,
+                                  (c.v_east_m_s - a.v_east_m_s) / dt,
+                                  (c.v_down_m_s - a.v_down_m_s) / dt);
+    const Eigen::Matrix3d C_BE = physics::EarthToBody(physics::Quaternion(b.e0, b.e1, b.e2, b.e3));
+    const Eigen::Vector3d f = C_BE * (accel_E - Eigen::Vector3d(0, 0, 9.80665));
+    EXPECT_NEAR((f - b.specific_force_B_m_s2).norm(), 0, 1e-3 * f.norm()) << b.time_s;
+    const Eigen::Vector3d w_dot =
+        Eigen::Vector3d(c.p_deg_s - a.p_deg_s, c.q_deg_s - a.q_deg_s, c.r_deg_s - a.r_deg_s) *
+        kDegToRad / dt;
+    EXPECT_NEAR((w_dot - b.angular_acceleration_B_rad_s2).norm(), 0,
+                1e-3 * std::max(1.0, w_dot.norm()))
+        << b.time_s;
+    EXPECT_NEAR(b.static_pressure_Pa, us1976->At(b.altitude_m).pressure_Pa, 1e-9);
+    EXPECT_EQ(b.cg_B_m, mission->vehicle.mass.cg_B_m);
+  }
+}
+
 }  // namespace
 }  // namespace parasim::sim

@@ -220,6 +220,8 @@ struct CommandRequest {
   // SET
   std::string set_key;
   std::string set_value;
+  // FIRE
+  std::string pyro_channel;  // a channel of the session's mission (`pyros`)
 };
 
 /// The server's answer to one command.
@@ -394,6 +396,7 @@ struct SubscriptionStats {
 };
 
 class Client;
+class SensorReader;
 
 /// A live subscription. Stops (its readers leave the intake and are deleted, its pull handlers
 /// become inactive) when destroyed or on Stop(). Movable; a default-constructed Subscription is
@@ -655,6 +658,10 @@ class Client {
   StatusOr<ReplyResult> List(std::chrono::milliseconds timeout = kOptionsTimeout);
   StatusOr<ReplyResult> GetSession(const std::string& session_id,
                                    std::chrono::milliseconds timeout = kOptionsTimeout);
+  /// FIRE: fires the pyro channel `channel` of the session's mission (docs/hil.md); its actions
+  /// apply after the channel's delay, from the session's current simulated time.
+  StatusOr<ReplyResult> Fire(const std::string& session_id, const std::string& channel,
+                             std::chrono::milliseconds timeout = kOptionsTimeout);
 
   /// Watches options().server_id: `on_lost` is called once when its ServerInfo writer loses
   /// liveliness (lease 2 s in config/qos/parasim_qos.xml) or goes away, after having been seen
@@ -669,10 +676,71 @@ class Client {
   /// True while a ServerInfo writer of options().server_id is matched and alive.
   bool ServerAlive() const;
 
+  /// A reader of the sensor streams of session `session_id` of options().server_id. Throws
+  /// transport::DdsError if DDS refuses the reader.
+  SensorReader OpenSensors(const std::string& session_id);
+
   struct Impl;
 
  private:
   std::shared_ptr<Impl> impl_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Hardware in the loop: the sensor streams parasim/<server>/<session>/sensors/<sensor>
+// (docs/hil.md).
+
+using protocol::SensorKind;
+
+/// One sample of a simulated sensor. Only the fields of `kind` are meaningful.
+struct SensorReading {
+  std::string server_id;
+  std::string session_id;
+  std::string sensor_name;
+  std::uint32_t run = 0;
+  std::uint64_t seq = 0;  // per sensor, from 1 at CREATE
+  double sim_time_s = 0;
+  std::int64_t wall_time_ns = 0;
+  SensorKind kind = SensorKind::kImu;
+  // IMU, sensor axes
+  double specific_force_m_s2[3] = {0, 0, 0};
+  double angular_rate_rad_s[3] = {0, 0, 0};
+  bool saturated = false;
+  // BAROMETER
+  double pressure_Pa = 0;
+  double pressure_altitude_m = 0;
+  // GNSS
+  double fix_time_s = 0;
+  double north_m = 0, east_m = 0, altitude_m = 0;
+  double v_north_m_s = 0, v_east_m_s = 0, v_down_m_s = 0;
+  /// parasim/<server_id>/<session_id>/sensors/<sensor_name>
+  std::string key_expr() const;
+};
+
+/// Reads the sensor streams of one session of the client's server: a reader of its own
+/// (reliable, the last 256 samples per sensor kept until taken), no callback thread. The
+/// session's sensor writer appears with its first samples, at CREATE; the reader, transient-
+/// local, gets the latest of each sensor when it matches it. A flight computer opens it, creates
+/// its session, waits for the writer and takes what arrived after every STEP.
+class SensorReader {
+ public:
+  SensorReader();
+  ~SensorReader();
+  SensorReader(SensorReader&&) noexcept;
+  SensorReader& operator=(SensorReader&&) noexcept;
+
+  /// Every sample of the session received since the last Take, in arrival order (per sensor,
+  /// in seq order).
+  std::vector<SensorReading> Take();
+  /// Waits until the reader has matched a sensors writer of the server (a session's).
+  Status WaitForWriter(std::chrono::milliseconds timeout);
+
+  struct Impl;
+
+ private:
+  friend class Client;
+  explicit SensorReader(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Fast DDS prints its own warnings (in colour, on stdout) from its logging thread. Programs
