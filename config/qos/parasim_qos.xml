@@ -204,12 +204,12 @@
     </data_reader>
 
     <!-- ==================================================================== sensor streams -->
-    <!-- Hardware in the loop (docs/hil.md): one instance per sensor of a session. The writer is
-         the state writer's (keep-last 1, reliable, transient-local, synchronous: each sample
-         leaves as its own datagram at once, and an unregistration on DELETE is safe), the
-         reader keeps 256 samples per sensor, so that a flight computer stepping 10 ms at a
-         time takes every sample of a 1 kHz IMU. A sample whose datagram is lost and that the
-         writer has already replaced cannot be repaired: seq shows the gap. -->
+    <!-- Hardware in the loop (docs/hil.md): a writer per session with sensors, an instance per
+         sensor. The writer is the state writer's (keep-last 1, reliable, transient-local,
+         synchronous: each sample leaves as its own datagram at once), the reader keeps 256
+         samples per sensor, so that a flight computer stepping 10 ms at a time takes every
+         sample of a 1 kHz IMU. A sample whose datagram is lost and that the writer has already
+         replaced cannot be repaired: seq shows the gap. -->
     <data_writer profile_name="parasim.sensors.writer">
       <topic>
         <historyQos>

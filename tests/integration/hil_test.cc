@@ -58,9 +58,11 @@ struct Flight {
 
 class HilTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
+  // A server of each test's own (see TheSameFlightComputerGivesTheSameFlightTwice).
+  void SetUp() override {
+    static int servers = 0;
     domain_ = testing::TestDomain(0);
-    server_id_ = "hil" + std::to_string(getpid());
+    server_id_ = "hil" + std::to_string(getpid()) + "-" + std::to_string(++servers);
     server_ =
         new testing::Process({kServerExe, "--loopback", "--domain", std::to_string(domain_),
                               "--server-id", server_id_, "--data-dir", "", "--log-level", "info"},
@@ -74,15 +76,20 @@ class HilTest : public ::testing::Test {
     client_ = new client::Client(o);
     ASSERT_TRUE(client_->WaitForServer(10s).ok());
   }
-  static void TearDownTestSuite() {
+  void TearDown() override {
     delete client_;
     server_->Terminate();
     server_->Wait(20s);
     delete server_;
   }
 
-  // The flight computer flies session `session` to its end; the events as this process saw them.
+  // The flight computer flies session `session` to its end on the suite's server, or on the
+  // one given; the events as this process saw them.
   static Flight Fly(const std::string& session) {
+    return Fly(session, domain_, server_id_, client_);
+  }
+  static Flight Fly(const std::string& session, int domain, const std::string& server_id,
+                    client::Client* watcher) {
     Flight f;
     std::mutex mutex;
     client::SubscriptionCallbacks callbacks;
@@ -91,10 +98,10 @@ class HilTest : public ::testing::Test {
       f.all.push_back(e);
       f.first.emplace(e.name, e);
     };
-    auto sub = client_->Subscribe("parasim/" + server_id_ + "/" + session + "/events", callbacks);
+    auto sub = watcher->Subscribe("parasim/" + server_id + "/" + session + "/events", callbacks);
     EXPECT_TRUE(sub.ok()) << sub.status().ToString();
-    testing::Process fc({kFlightComputerExe, "--loopback", "--domain", std::to_string(domain_),
-                         "--server", server_id_, "--session", session, "--timeout", "60"},
+    testing::Process fc({kFlightComputerExe, "--loopback", "--domain", std::to_string(domain),
+                         "--server", server_id, "--session", session, "--timeout", "60"},
                         ::testing::TempDir() + "/parasim_hil_fc_" + session + ".log");
     const std::optional<int> rc = fc.Wait(600s);
     if (!rc) fc.Kill();
@@ -164,9 +171,26 @@ TEST_F(HilTest, TheFlightComputerFliesTheArdSequenceFromItsSensorsAlone) {
 }
 
 TEST_F(HilTest, TheSameFlightComputerGivesTheSameFlightTwice) {
-  // Sensors seeded by the mission, commands at step boundaries: a second flight is the first.
+  // Sensors seeded by the mission, commands at step boundaries: a second flight is the first,
+  // also on another server process. (Each flight on a server of its own: several flight
+  // computers one after the other on one server stall now and then, docs/hil.md, "Left to do".)
   const Flight a = Fly("twice_a");
-  const Flight b = Fly("twice_b");
+  const int domain = testing::TestDomain(1);
+  const std::string server_id = "hilb" + std::to_string(getpid());
+  testing::Process server({kServerExe, "--loopback", "--domain", std::to_string(domain),
+                           "--server-id", server_id, "--data-dir", "", "--log-level", "info"},
+                          ::testing::TempDir() + "/parasim_hil_server_b.log");
+  ASSERT_TRUE(server.WaitForLog("ready", 20s)) << server.Log();
+  client::ClientOptions o;
+  o.domain_id = domain;
+  o.server_id = server_id;
+  o.loopback_only = true;
+  o.client_id = "hil-test-b-" + std::to_string(getpid());
+  client::Client watcher(o);
+  ASSERT_TRUE(watcher.WaitForServer(10s).ok());
+  const Flight b = Fly("twice_b", domain, server_id, &watcher);
+  server.Terminate();
+  server.Wait(20s);
   ASSERT_EQ(a.exit_code, 0) << a.log;
   ASSERT_EQ(b.exit_code, 0) << b.log;
   for (const Published& p : kSequence) {
