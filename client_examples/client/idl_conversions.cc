@@ -278,6 +278,7 @@ StatusOr<idl::Command> ToIdlCommand(const CommandRequest& request, const std::st
       {&request.parachute_name, "parachute_name", 32},
       {&request.set_key, "set_key", 128},
       {&request.set_value, "set_value", 256},
+      {&request.pyro_channel, "pyro_channel", 64},
   };
   for (const Field& f : fields) {
     if (f.bound == 0) {
@@ -313,6 +314,7 @@ StatusOr<idl::Command> ToIdlCommand(const CommandRequest& request, const std::st
   out.set_key(request.set_key);
   out.set_value(request.set_value);
   out.restore_run(request.restore_run);
+  out.pyro_channel(request.pyro_channel);
   return out;
 }
 
@@ -337,6 +339,7 @@ CommandRequest FromIdlCommand(const idl::Command& in) {
   out.set_key = in.set_key().to_string();
   out.set_value = in.set_value().to_string();
   out.restore_run = in.restore_run();
+  out.pyro_channel = in.pyro_channel().to_string();
   return out;
 }
 

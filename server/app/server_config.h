@@ -39,6 +39,11 @@ struct ServerConfig {
   /// What a session does when its recording cannot be written (a full disk): "continue"
   /// (unrecorded) or "pause" (session::ManagerOptions::pause_on_recording_failure).
   std::string recording_failure = "continue";
+  /// Lockstep watchdog (session::SessionLimits::lockstep_watchdog_s, docs/hil.md): wall
+  /// seconds a lockstep session may wait for its next STEP; 0: none. With the pause, a session
+  /// that waited longer is PAUSED until a RESUME.
+  double lockstep_watchdog_s = 0;
+  bool lockstep_watchdog_pause = false;
   /// DDS Security (docs/security.md): the server's identity, the CAs and the signed documents.
   /// All empty: security off, the participant exactly as without it.
   SecurityFiles security;

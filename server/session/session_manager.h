@@ -71,6 +71,8 @@ struct CommandRequest {
   // RESTORE: the run whose latest checkpoint to restore (a run folder of data_dir); 0: the run
   // the OFFERED session session_id offers.
   uint32_t restore_run = 0;
+  // FIRE
+  std::string pyro_channel;
 };
 
 /// A session's catalog entry (the info stream, LIST and GET replies).
@@ -121,6 +123,9 @@ class ManagerSink {
   /// what the sink batched from the OnState calls so far may go out now (the state frames of
   /// transport/server_bridge.h). Called without any of the manager's locks.
   virtual void OnIdle(int64_t /*wait_ns*/) {}
+  /// A sample of one of the session's sensors (docs/hil.md).
+  virtual void OnSensor(const std::string& /*session_id*/, const SensorSample& /*sample*/,
+                        int64_t /*wall_time_ns*/) {}
 };
 
 struct ManagerOptions {

@@ -29,6 +29,8 @@ const char* RoleName(Role role) {
       return "reply";
     case Role::kStateFrame:
       return "state_frame";
+    case Role::kSensors:
+      return "sensors";
   }
   return "unknown";
 }

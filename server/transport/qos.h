@@ -14,6 +14,7 @@ enum class Role {
   kCommand,  // Command, request
   kReply,    // Reply, response
   kStateFrame,  // StateFrame: the state stream of many sessions in batches
+  kSensors,  // SensorSample, the last 64 per sensor (docs/hil.md)
 };
 
 const char* RoleName(Role role);

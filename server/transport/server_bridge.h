@@ -59,6 +59,8 @@ class ServerBridge : public session::ManagerSink {
   /// Writes the pending state frame (idl::StateFrame) unless it can wait for more states: it is
   /// younger than the frames' linger and this thread wakes again within it.
   void OnIdle(int64_t wait_ns) override;
+  void OnSensor(const std::string& session_id, const session::SensorSample& sample,
+                int64_t wall_time_ns) override;
 
   long commands_served() const;
   /// Sessions whose instances the stream writers hold: the live ones and the deleted ones whose

@@ -40,6 +40,7 @@ ParasimTopics AddParasimTopics(Participant& participant) {
   topics.command = Add<idl::CommandPubSubType>(participant, kCommandTopic);
   topics.reply = Add<idl::ReplyPubSubType>(participant, kReplyTopic);
   topics.state_frame = Add<idl::StateFramePubSubType>(participant, kStateFrameTopic);
+  topics.sensors = Add<idl::SensorSamplePubSubType>(participant, kSensorsTopic);
   return topics;
 }
 

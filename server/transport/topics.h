@@ -55,6 +55,11 @@ inline constexpr TopicSpec kHealthTopic{kHealthStream, "parasim_server_health",
 // key expression of its own, so not among kAllTopics either.
 inline constexpr TopicSpec kStateFrameTopic{kStateStream, "parasim_state_frame",
                                             "parasim::idl::StateFrame", Role::kStateFrame, false};
+// Sensors (docs/hil.md): parasim/<server>/<session>/sensors/<sensor>, one level more than the
+// other per-session streams; not among kAllTopics (the client library reads it with a reader of
+// its own, SensorReader) nor filtered by key expression on the writer's side.
+inline constexpr TopicSpec kSensorsTopic{"sensors", "parasim_sensors",
+                                         "parasim::idl::SensorSample", Role::kSensors, true};
 
 inline constexpr TopicSpec kAllTopics[] = {kStateTopic,      kEventsTopic,  kSessionInfoTopic,
                                            kServerInfoTopic, kCommandTopic, kReplyTopic};
@@ -74,6 +79,7 @@ struct ParasimTopics {
   dds::Topic* command = nullptr;
   dds::Topic* reply = nullptr;
   dds::Topic* state_frame = nullptr;
+  dds::Topic* sensors = nullptr;
 };
 
 /// Registers the IDL types and creates all eight topics (the six of kAllTopics, health and state

@@ -51,3 +51,11 @@ target_compile_definitions(server_faults_test PRIVATE
   PARASIM_CTL_EXE="$<TARGET_FILE:parasim-ctl>"
   PARASIM_FLOOD_EXE="$<TARGET_FILE:command_flood>")
 add_dependencies(server_faults_test parasim-server parasim-ctl command_flood)
+
+# Hardware in the loop: the example flight computer flies the ARD-HIL mission against a real
+# server from its sensor streams and pyro channels (docs/hil.md).
+parasim_add_test(hil_test SOURCES hil_test.cc LIBS parasim_client)
+target_compile_definitions(hil_test PRIVATE
+  PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
+  PARASIM_FLIGHT_COMPUTER_EXE="$<TARGET_FILE:flight_computer>")
+add_dependencies(hil_test parasim-server flight_computer)
