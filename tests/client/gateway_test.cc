@@ -5,6 +5,8 @@
 // library's sample structs, and files written here by hand.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -54,7 +56,11 @@ TEST(GatewayDictionaryTest, IdlEnumerationsAreTheProtocolTables) {
   ExpectEnumMatchesProtocol<protocol::UntilKind>(idl, "UntilKind");
   EXPECT_EQ(idl.enums.at("ParachuteStatus")[0].comment, "packed, no drag");
   // A comment continued on the next line is one description.
-  EXPECT_NE(idl.enums.at("EventKind").back().comment.find("not to be trusted"), std::string::npos);
+  const std::vector<IdlEnumerator>& kinds = idl.enums.at("EventKind");
+  const auto anomaly = std::find_if(kinds.begin(), kinds.end(),
+                                    [](const IdlEnumerator& e) { return e.name == "ANOMALY"; });
+  ASSERT_NE(anomaly, kinds.end());
+  EXPECT_NE(anomaly->comment.find("not to be trusted"), std::string::npos) << anomaly->comment;
 }
 
 TEST(GatewayDictionaryTest, StateFieldsKeysAndContinuedComments) {
@@ -97,7 +103,8 @@ TEST(GatewayDictionaryTest, EveryStreamedFieldIsAPointWithItsUnit) {
       const Point* p = d->Find(std::string(chute) + "." + f.name);
       ASSERT_NE(p, nullptr) << chute << "." << f.name;
       EXPECT_EQ(p->parachute, chute);
-      EXPECT_EQ(p->missions, std::vector<std::string>{"ARD"});
+      // Every mission of the folder with such a parachute: ARD and its hardware-in-the-loop twin.
+      EXPECT_NE(std::find(p->missions.begin(), p->missions.end(), "ARD"), p->missions.end());
     }
   }
   EXPECT_EQ(d->Find("altitude_m")->unit, "m");
