@@ -266,6 +266,23 @@ SessionInfoView SessionManager::InfoOf(const OfferedRun& offer) const {
   return v;
 }
 
+bool SessionManager::IsOffered(const std::string& session_id) {
+  std::lock_guard<std::mutex> lock(map_mutex_);
+  return offers_.count(session_id) > 0;
+}
+
+void SessionManager::RunOnScheduler(std::function<void()> task) {
+  {
+    std::lock_guard<std::mutex> lock(schedule_mutex_);
+    if (!workers_.empty() && !stopping_) {
+      deferred_.push_back(std::move(task));
+      schedule_cv_.notify_one();
+      return;
+    }
+  }
+  task();  // no scheduler thread (tests that Execute on their own thread, or stopping)
+}
+
 std::optional<CommandResult> SessionManager::AnswerOffered(const CommandRequest& r) {
   std::unique_lock<std::mutex> lock(map_mutex_);
   auto it = offers_.find(r.session_id);
@@ -512,6 +529,21 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
 
   entry = Find(r.session_id);
   if (!entry) {
+    if (r.kind == CommandKind::kDelete && IsOffered(r.session_id)) {
+      // Declining an offer writes the ended-runs file and tells the sink (which creates and
+      // destroys DDS entities under its own lock): not on the caller's thread, which is the
+      // transport's receive thread, inside Fast DDS' locks (a lock-order inversion
+      // ThreadSanitizer found). A scheduler thread does it, then replies.
+      RunOnScheduler([this, r, done = std::move(done)]() mutable {
+        std::optional<CommandResult> declined = AnswerOffered(r);
+        ++commands_done_;
+        done(declined ? std::move(*declined)
+                      : ResultOf(NotFoundError("no session '" + r.session_id +
+                                               "' on this server (LIST shows them)"),
+                                 r.session_id));
+      });
+      return nullptr;
+    }
     if (std::optional<CommandResult> offered = AnswerOffered(r)) {
       ++commands_done_;
       done(std::move(*offered));
@@ -1083,6 +1115,12 @@ void SessionManager::Stop() {
   workers_.clear();
   for (std::thread& t : bulk_workers_) t.join();
   bulk_workers_.clear();
+  std::deque<std::function<void()>> deferred;
+  {
+    std::lock_guard<std::mutex> lock(schedule_mutex_);
+    deferred.swap(deferred_);
+  }
+  for (std::function<void()>& task : deferred) task();  // their replies are owed
   for (const std::shared_ptr<Entry>& entry : Entries()) {
     Replies replies;
     {
@@ -1127,6 +1165,14 @@ void SessionManager::WorkerLoop() {
   std::unique_lock<std::mutex> lock(schedule_mutex_);
   bool idle_reported = false;  // OnIdle told since the last session served
   while (!stopping_) {
+    if (!deferred_.empty()) {
+      std::function<void()> task = std::move(deferred_.front());
+      deferred_.pop_front();
+      lock.unlock();
+      task();
+      lock.lock();
+      continue;
+    }
     if (!ready_.empty()) {
       idle_reported = false;
       ServeFront(ready_, lock);
@@ -1134,7 +1180,7 @@ void SessionManager::WorkerLoop() {
     }
     if (schedule_.empty()) {
       IdleUnlocked(lock, -1);
-      if (!ready_.empty() || !schedule_.empty() || stopping_) continue;
+      if (!ready_.empty() || !schedule_.empty() || !deferred_.empty() || stopping_) continue;
       schedule_cv_.wait(lock);
       continue;
     }

@@ -243,6 +243,9 @@ class SessionManager {
   /// Answers a command for an OFFERED session id (GET, DELETE; others refused), or nullopt if
   /// `id` is not offered. Under no lock.
   std::optional<CommandResult> AnswerOffered(const CommandRequest& request);
+  bool IsOffered(const std::string& session_id);
+  // Runs `task` on a worker (before the sessions it has ready), or here if no worker runs.
+  void RunOnScheduler(std::function<void()> task);
   SessionInfoView InfoOf(const OfferedRun& offer) const;
   CommandResult RunQuick(Entry& entry, const CommandRequest& request);
   /// The phase (0..1 of a stream period) of the next real-time START or RESUME.
@@ -300,6 +303,8 @@ class SessionManager {
   std::mutex schedule_mutex_;
   std::condition_variable schedule_cv_;
   std::deque<std::shared_ptr<Entry>> ready_;
+  // Work for a scheduler thread that is not a session's (RunOnScheduler), under schedule_mutex_.
+  std::deque<std::function<void()>> deferred_;
   std::deque<std::shared_ptr<Entry>> bulk_ready_;  // served by the bulk threads only
   std::condition_variable bulk_cv_;
   std::vector<std::thread> bulk_workers_;
