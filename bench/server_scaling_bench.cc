@@ -10,8 +10,9 @@
 // and reports the lateness of every published state sample (wall time of publication minus the
 // wall time it was due on the session's own clock): p50, p99, max, the process CPU, the memory
 // per session, what the display received and lost, and the machine's UDP datagrams sent per
-// second and dropped at a full receive buffer (/proc/net/snmp: other processes count too). Target: p99 lateness under 5 ms and no
-// sample lost with N >= 500 on this 2-core machine; 1,000 if the CPU allows.
+// second and dropped at a full receive buffer (/proc/net/snmp: other processes count too). Target:
+// p99 lateness under 5 ms and no sample lost with N >= 500 on this 2-core machine; 1,000 if the CPU
+// allows.
 //
 //   parasim_server_scaling_bench [--sessions 200,500,1000] [--seconds 5] [--threads 2]
 //                                [--spread S] [--no-record] [--no-display]
@@ -291,9 +292,9 @@ int main(int argc, char** argv) {
       spread_s > 0 ? ("over " + std::to_string(spread_s) + " s").c_str() : "together");
   std::printf("  resident set: %.1f MiB before the server, %.1f MiB idle server\n\n", rss_start,
               rss_idle);
-  std::printf("  %8s %10s %9s %9s %9s %6s %11s %10s %6s %6s %9s %8s  %s\n", "sessions",
-              "samples", "p50 ms", "p99 ms", "max ms", "CPU %", "MiB/session", "displayed", "lost",
-              "disp %", "UDP out/s", "UDP drop", "on time (p99 < 5 ms, none lost)");
+  std::printf("  %8s %10s %9s %9s %9s %6s %11s %10s %6s %6s %9s %8s  %s\n", "sessions", "samples",
+              "p50 ms", "p99 ms", "max ms", "CPU %", "MiB/session", "displayed", "lost", "disp %",
+              "UDP out/s", "UDP drop", "on time (p99 < 5 ms, none lost)");
   int created = 0;
   int best = 0;
   for (int n : counts) {
@@ -361,8 +362,7 @@ int main(int argc, char** argv) {
                 lateness.empty() ? 0.0 : *std::max_element(lateness.begin(), lateness.end()),
                 100 * cpu / wall, (rss_after - rss_before) / n,
                 static_cast<unsigned long long>(displayed), static_cast<unsigned long long>(lost),
-                100 * shown.cpu_s / (wall + 0.5),
-                static_cast<double>(udp1.out - udp0.out) / wall,
+                100 * shown.cpu_s / (wall + 0.5), static_cast<double>(udp1.out - udp0.out) / wall,
                 udp1.rcvbuf_errors - udp0.rcvbuf_errors, ok ? "yes" : "NO");
     std::fflush(stdout);
   }

@@ -44,8 +44,8 @@
 #include "transport/dds_error.h"
 #include "transport/fastdds_log.h"
 #include "transport/idl_enums.h"
-#include "transport/participant.h"
 #include "transport/key_expr_filter.h"
+#include "transport/participant.h"
 #include "transport/qos.h"
 #include "transport/reply_filter.h"
 #include "transport/topics.h"
@@ -1117,9 +1117,9 @@ void Subscription::Impl::Start() {
         // Every session of the servers in the partitions comes in the frames: the exact filter
         // (SampleMatches) picks this pattern's sessions out of them.
         r.frames = true;
-        r.reader = client->participant->CreateReader(subscriber, client->topics.state_frame,
-                                                     transport::ReaderProfile(
-                                                         transport::Role::kStateFrame));
+        r.reader = client->participant->CreateReader(
+            subscriber, client->topics.state_frame,
+            transport::ReaderProfile(transport::Role::kStateFrame));
         r.queue_depth = static_cast<std::size_t>(std::max(1, options.state_history_depth));
         readers.push_back(std::move(r));
         continue;
@@ -2358,8 +2358,7 @@ SensorReader Client::OpenSensors(const std::string& session_id) {
   impl->subscriber =
       impl_->participant->CreateSubscriber({std::string(kKeyRoot) + "/" + impl->server_id});
   impl->reader = impl_->participant->CreateReader(
-      impl->subscriber, impl_->topics.sensors,
-      transport::ReaderProfile(transport::Role::kSensors));
+      impl->subscriber, impl_->topics.sensors, transport::ReaderProfile(transport::Role::kSensors));
   return SensorReader(std::move(impl));
 }
 

@@ -30,8 +30,8 @@ struct SubscriptionPlan {
   std::vector<Stream> streams;
   /// Of those, the per-session streams whose reader reads through the key-expression content
   /// filter (transport/key_expr_filter.h): the pattern wants only some of the sessions of the
-  /// servers its partitions reach. A pattern that takes every session of them (parasim/srv1/*/state,
-  /// parasim/**) needs no filter, and the writers then evaluate none.
+  /// servers its partitions reach. A pattern that takes every session of them
+  /// (parasim/srv1/*/state, parasim/**) needs no filter, and the writers then evaluate none.
   std::vector<Stream> filtered;
 };
 

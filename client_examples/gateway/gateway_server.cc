@@ -158,8 +158,9 @@ struct Gateway::Impl : std::enable_shared_from_this<Gateway::Impl> {
       for (const CachedRun& c : cache) {
         if (c.folder != f.path || c.anchor_ns != anchor_ns) continue;
         const int t = c.run->layout->Column("sim_time_s");
-        const bool reaches = !c.run->rows.empty() && t >= 0 &&
-                             c.run->rows.back().values[static_cast<std::size_t>(t)] >= needed_until_s;
+        const bool reaches =
+            !c.run->rows.empty() && t >= 0 &&
+            c.run->rows.back().values[static_cast<std::size_t>(t)] >= needed_until_s;
         if (c.size == size || reaches) return c.run;
       }
     }

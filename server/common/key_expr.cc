@@ -226,8 +226,7 @@ bool MatchesLevels(const KeyExpr& pattern, const std::string_view* key, std::siz
   // The set of key positions the pattern's levels so far can end at, as bits: no allocation, for
   // per-sample filters. Keys longer than 63 levels cannot exist (255 characters at most).
   if (count == 0 || count > 63) return false;
-  const std::uint64_t all =
-      count == 63 ? ~std::uint64_t{0} : (std::uint64_t{1} << (count + 1)) - 1;
+  const std::uint64_t all = count == 63 ? ~std::uint64_t{0} : (std::uint64_t{1} << (count + 1)) - 1;
   std::uint64_t at = 1;  // position 0
   for (const std::string& level : pattern.levels()) {
     if (level == kDoubleWild) {
@@ -254,8 +253,7 @@ bool MatchesSessionKey(const KeyExpr& pattern, std::string_view server_id,
   return MatchesLevels(pattern, levels, 4);
 }
 
-bool MatchesServerKey(const KeyExpr& pattern, std::string_view server_id,
-                      std::string_view stream) {
+bool MatchesServerKey(const KeyExpr& pattern, std::string_view server_id, std::string_view stream) {
   if (!IsIdentifier(server_id)) return false;
   const std::string_view levels[] = {kKeyRoot, server_id, stream};
   return MatchesLevels(pattern, levels, 3);
