@@ -11,6 +11,7 @@
 #include "physics/quaternion.h"
 #include "physics/riser.h"
 #include "physics/suspension_torsion.h"
+#include "physics/symmetric3.h"
 
 namespace parasim::physics {
 
@@ -54,22 +55,6 @@ struct ElementGeometry {
   bool intact;
   bool taut;
 };
-
-// x = A^-1 b for a symmetric positive definite 3x3 A given by its upper triangle, by cofactors
-// (the adjugate is symmetric too).
-Eigen::Vector3d SolveSymmetric3(double a00, double a01, double a02, double a11, double a12,
-                                double a22, const Eigen::Vector3d& b) {
-  const double c00 = a11 * a22 - a12 * a12;
-  const double c01 = a02 * a12 - a01 * a22;
-  const double c02 = a01 * a12 - a02 * a11;
-  const double c11 = a00 * a22 - a02 * a02;
-  const double c12 = a01 * a02 - a00 * a12;
-  const double c22 = a00 * a11 - a01 * a01;
-  const double inverse_det = 1.0 / (a00 * c00 + a01 * c01 + a02 * c02);
-  return inverse_det * Eigen::Vector3d(c00 * b[0] + c01 * b[1] + c02 * b[2],
-                                       c01 * b[0] + c11 * b[1] + c12 * b[2],
-                                       c02 * b[0] + c12 * b[1] + c22 * b[2]);
-}
 
 }  // namespace
 

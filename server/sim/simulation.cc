@@ -9,6 +9,7 @@
 #include "mission/mission_parameters.h"
 #include "physics/quaternion.h"
 #include "physics/riser.h"
+#include "physics/symmetric3.h"
 #include "sim/sm1_setup.h"
 #include "sim/trim.h"
 
@@ -691,9 +692,8 @@ void Simulation::MakeSample(double t, const double* y, Sample* s) {
   const Eigen::Vector3d force_B = q.aero_force_B_N + q.riser_force_B_N;
   s->specific_force_B_m_s2 = force_B / q.mass_kg;
   const Eigen::Vector3d w = q.w_B_rad_s;
-  s->angular_acceleration_B_rad_s2 =
-      q.inertia_kg_m2.ldlt().solve(q.aero_moment_B_Nm + q.riser_moment_B_Nm -
-                                    w.cross(q.inertia_kg_m2 * w));
+  s->angular_acceleration_B_rad_s2 = physics::SolveSymmetric3(
+      q.inertia_kg_m2, q.aero_moment_B_Nm + q.riser_moment_B_Nm - w.cross(q.inertia_kg_m2 * w));
   s->cg_B_m = mode_.mass.cg_B_m;
   s->static_pressure_Pa = q.air.pressure_Pa;
   s->mass_kg = q.mass_kg;

@@ -19,9 +19,20 @@ struct GaussJordanInverse {
   // The inverse of the last matrix set up: IDA solves with one iteration matrix some 50 to 150
   // times (its Newton iterations reuse it over many steps), and at these sizes one
   // matrix-vector product costs a fraction of two triangular solves.
-  Eigen::MatrixXd inverse;
+  //
+  // Only over the coupled components: a component whose row and column hold nothing but the
+  // diagonal (a parachute still stowed or already gone: its residual is y' and nothing reads
+  // its state, so its block is cj I) is solved alone, x_i = b_i / a_ii. Under the ARD mission's
+  // mains that leaves 30 of SM2's 46 components and 19 of SM1's 24. Gauss-Jordan on the whole
+  // matrix gives the coupled block the same bits: a decoupled pivot changes no coupled entry,
+  // and a coupled pivot subtracts exact zeros from the decoupled rows and columns.
+  Eigen::MatrixXd inverse;                 // m x m, m = coupled.size()
+  std::vector<Eigen::Index> coupled;       // the components of the inverse, ascending
+  std::vector<Eigen::Index> decoupled;     // the others, ascending
+  Eigen::VectorXd decoupled_inverse;       // 1 / a_ii for each decoupled i
   Eigen::VectorXd column;                  // scratch: the pivot column of the elimination
-  Eigen::VectorXd rhs;                     // b, kept when x and b are one vector
+  Eigen::VectorXd rhs;                     // b on the coupled components
+  Eigen::VectorXd solution;                // x on the coupled components
   std::vector<Eigen::Index> swapped_with;  // the row exchanged with row k at pivot k
   std::vector<Eigen::Index> to_update;     // scratch: the columns a pivot step changes
   sunindextype last_flag = 0;
@@ -128,23 +139,79 @@ int LuInitialize(SUNLinearSolver s) {
   Content(s).last_flag = 0;
   return SUNLS_SUCCESS;
 }
+// True if row i and column i of the column-major n x n matrix a are zero off the diagonal.
+bool IsDecoupled(Eigen::Index n, const double* a, Eigen::Index i) {
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (j != i && (a[j * n + i] != 0.0 || a[i * n + j] != 0.0)) return false;
+  }
+  return true;
+}
+
 int LuSetup(SUNLinearSolver s, SUNMatrix a) {
   GaussJordanInverse& c = Content(s);
   const sunindextype n = SUNDenseMatrix_Rows(a);
-  c.inverse = Eigen::Map<const Eigen::MatrixXd>(SUNDenseMatrix_Data(a), n, n);
-  c.column.resize(n);
-  c.swapped_with.resize(static_cast<size_t>(n));
-  c.to_update.resize(static_cast<size_t>(n));
+  const double* data = SUNDenseMatrix_Data(a);
+  c.coupled.clear();
+  c.decoupled.clear();
+  // The first zero pivot Gauss-Jordan on the whole matrix would meet (1-based), 0 if none.
+  sunindextype zero_pivot = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!IsDecoupled(n, data, i)) {
+      c.coupled.push_back(i);
+      continue;
+    }
+    c.decoupled.push_back(i);
+    if (data[i * n + i] == 0.0 && zero_pivot == 0) zero_pivot = i + 1;
+  }
+  const auto m = static_cast<Eigen::Index>(c.coupled.size());
+  c.decoupled_inverse.resize(static_cast<Eigen::Index>(c.decoupled.size()));
+  for (size_t d = 0; d < c.decoupled.size(); ++d) {
+    const Eigen::Index i = c.decoupled[d];
+    c.decoupled_inverse[static_cast<Eigen::Index>(d)] = 1.0 / data[i * n + i];
+  }
+  if (m == n) {
+    c.inverse = Eigen::Map<const Eigen::MatrixXd>(data, n, n);
+  } else {
+    c.inverse.resize(m, m);
+    for (Eigen::Index col = 0; col < m; ++col) {
+      const double* from = data + c.coupled[static_cast<size_t>(col)] * n;
+      double* to = c.inverse.data() + col * m;
+      for (Eigen::Index row = 0; row < m; ++row) to[row] = from[c.coupled[static_cast<size_t>(row)]];
+    }
+  }
+  c.column.resize(m);
+  c.rhs.resize(m);
+  c.solution.resize(m);
+  c.swapped_with.resize(static_cast<size_t>(m));
+  c.to_update.resize(static_cast<size_t>(m));
   // A zero pivot: singular, as SUNLinSol_Dense reports it (recoverable, the column in lastflag).
-  c.last_flag = InvertInPlace(n, c.inverse.data(), c.column.data(), c.to_update.data(),
-                              c.swapped_with.data());
+  const sunindextype coupled_zero = InvertInPlace(m, c.inverse.data(), c.column.data(),
+                                                  c.to_update.data(), c.swapped_with.data());
+  if (coupled_zero != 0) {
+    const sunindextype column = c.coupled[static_cast<size_t>(coupled_zero - 1)] + 1;
+    zero_pivot = zero_pivot == 0 ? column : std::min(zero_pivot, column);
+  }
+  c.last_flag = zero_pivot;
   return c.last_flag == 0 ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;
 }
 int LuSolve(SUNLinearSolver s, SUNMatrix a, N_Vector x, N_Vector b, realtype) {
   GaussJordanInverse& c = Content(s);
   const sunindextype n = SUNDenseMatrix_Rows(a);
-  c.rhs = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n);
-  MultiplyColumnMajor(n, c.inverse.data(), c.rhs.data(), N_VGetArrayPointer(x));
+  const double* b_data = N_VGetArrayPointer(b);
+  double* x_data = N_VGetArrayPointer(x);  // may be b's
+  const auto m = static_cast<Eigen::Index>(c.coupled.size());
+  if (m == n) {
+    c.rhs = Eigen::Map<const Eigen::VectorXd>(b_data, n);
+    MultiplyColumnMajor(n, c.inverse.data(), c.rhs.data(), x_data);
+  } else {
+    for (Eigen::Index k = 0; k < m; ++k) c.rhs[k] = b_data[c.coupled[static_cast<size_t>(k)]];
+    if (m > 0) MultiplyColumnMajor(m, c.inverse.data(), c.rhs.data(), c.solution.data());
+    for (size_t d = 0; d < c.decoupled.size(); ++d) {
+      const Eigen::Index i = c.decoupled[d];
+      x_data[i] = c.decoupled_inverse[static_cast<Eigen::Index>(d)] * b_data[i];
+    }
+    for (Eigen::Index k = 0; k < m; ++k) x_data[c.coupled[static_cast<size_t>(k)]] = c.solution[k];
+  }
   c.last_flag = 0;
   return SUNLS_SUCCESS;
 }

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
+#include <vector>
 
 namespace parasim::solver {
 namespace {
@@ -110,6 +111,95 @@ TEST(GaussJordanDenseLinearSolverTest, MatchesEigensLuOnRandomSystemsAndFindsThe
   EXPECT_EQ(SUNLinSolSetup(ls, a), SUNLS_LUFACT_FAIL);
   EXPECT_EQ(SUNLinSolLastFlag(ls), 2);
   SUNLinSolFree(ls);
+  SUNMatDestroy(a);
+  SUNContext_Free(&context);
+}
+
+// A matrix with decoupled components (rows and columns zero off the diagonal, as a stowed
+// parachute's cj I block): the solution against Eigen's LU of the whole matrix, the coupled
+// components bit for bit those of the coupled block solved alone, in place too, and zero pivots
+// reported at their column of the whole matrix.
+TEST(GaussJordanDenseLinearSolverTest, SolvesDecoupledComponentsAloneWithTheSameBits) {
+  SUNContext context = nullptr;
+  ASSERT_EQ(SUNContext_Create(nullptr, &context), 0);
+  std::mt19937_64 random(11);
+  std::normal_distribution<double> normal;
+  const int n = 46;
+  // The ARD layout under the mains: the payload's 14 and the main's 16 coupled, the drogue's
+  // 16 (components 14-29) alone; and one more alone at the end, a coupled one between.
+  std::vector<int> coupled, decoupled;
+  for (int i = 0; i < n; ++i) {
+    const bool alone = (i >= 14 && i < 30) || i == 45;
+    (alone ? decoupled : coupled).push_back(i);
+  }
+  const int m = static_cast<int>(coupled.size());
+  Eigen::MatrixXd block(m, m);
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < m; ++j) block(i, j) = normal(random);
+  }
+  block = (block + 4.0 * Eigen::MatrixXd::Identity(m, m)).colwise().reverse().eval();
+  Eigen::MatrixXd whole = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < m; ++j) whole(coupled[i], coupled[j]) = block(i, j);
+  }
+  for (int i : decoupled) whole(i, i) = 3.0 + normal(random);
+  Eigen::VectorXd rhs(n);
+  for (int i = 0; i < n; ++i) rhs[i] = normal(random);
+
+  SUNMatrix a = SUNDenseMatrix(n, n, context);
+  N_Vector x = N_VNew_Serial(n, context);
+  N_Vector b = N_VNew_Serial(n, context);
+  SUNLinearSolver ls = NewGaussJordanDenseLinearSolver(context);
+  Eigen::Map<Eigen::MatrixXd>(SUNDenseMatrix_Data(a), n, n) = whole;
+  Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(b), n) = rhs;
+  ASSERT_EQ(SUNLinSolSetup(ls, a), SUNLS_SUCCESS);
+  ASSERT_EQ(SUNLinSolSolve(ls, a, x, b, 0.0), SUNLS_SUCCESS);
+  const Eigen::VectorXd got = Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(x), n);
+  const Eigen::VectorXd expected = whole.partialPivLu().solve(rhs);
+  EXPECT_LT((got - expected).norm(), 1e-12 * (1.0 + expected.norm()));
+  for (int i : decoupled) EXPECT_EQ(got[i], (1.0 / whole(i, i)) * rhs[i]) << i;
+
+  // The coupled block alone, through the same solver.
+  SUNMatrix a_block = SUNDenseMatrix(m, m, context);
+  N_Vector x_block = N_VNew_Serial(m, context);
+  N_Vector b_block = N_VNew_Serial(m, context);
+  SUNLinearSolver ls_block = NewGaussJordanDenseLinearSolver(context);
+  Eigen::Map<Eigen::MatrixXd>(SUNDenseMatrix_Data(a_block), m, m) = block;
+  for (int i = 0; i < m; ++i) N_VGetArrayPointer(b_block)[i] = rhs[coupled[i]];
+  ASSERT_EQ(SUNLinSolSetup(ls_block, a_block), SUNLS_SUCCESS);
+  ASSERT_EQ(SUNLinSolSolve(ls_block, a_block, x_block, b_block, 0.0), SUNLS_SUCCESS);
+  for (int i = 0; i < m; ++i) EXPECT_EQ(got[coupled[i]], N_VGetArrayPointer(x_block)[i]) << i;
+
+  // In place.
+  ASSERT_EQ(SUNLinSolSolve(ls, a, b, b, 0.0), SUNLS_SUCCESS);
+  for (int i = 0; i < n; ++i) EXPECT_EQ(N_VGetArrayPointer(b)[i], got[i]) << i;
+
+  // A zero decoupled pivot (component 20) is reported at its column, before a zero pivot of
+  // the coupled block at a later column (a coupled column the copy of another).
+  Eigen::MatrixXd singular = whole;
+  singular(20, 20) = 0.0;
+  Eigen::Map<Eigen::MatrixXd>(SUNDenseMatrix_Data(a), n, n) = singular;
+  EXPECT_EQ(SUNLinSolSetup(ls, a), SUNLS_LUFACT_FAIL);
+  EXPECT_EQ(SUNLinSolLastFlag(ls), 21);
+  // A coupled block singular at its second pivot (its first two columns equal; integers and a
+  // first pivot of 8, so the elimination is exact): reported as column 2 of the whole matrix.
+  Eigen::MatrixXd exact = Eigen::MatrixXd::Zero(n, n);
+  for (int i : decoupled) exact(i, i) = 2.0;
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < m; ++j) exact(coupled[i], coupled[j]) = (i == j ? 8.0 : 1.0) + (i + j) % 3;
+  }
+  for (int i = 0; i < m; ++i) exact(coupled[i], coupled[1]) = exact(coupled[i], coupled[0]);
+  Eigen::Map<Eigen::MatrixXd>(SUNDenseMatrix_Data(a), n, n) = exact;
+  EXPECT_EQ(SUNLinSolSetup(ls, a), SUNLS_LUFACT_FAIL);
+  EXPECT_EQ(SUNLinSolLastFlag(ls), 2);
+
+  SUNLinSolFree(ls_block);
+  N_VDestroy(b_block);
+  N_VDestroy(x_block);
+  SUNMatDestroy(a_block);
+  SUNLinSolFree(ls);
+  N_VDestroy(b);
+  N_VDestroy(x);
   SUNMatDestroy(a);
   SUNContext_Free(&context);
 }
