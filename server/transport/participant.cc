@@ -7,6 +7,7 @@
 #include <set>
 #include <utility>
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -22,11 +23,10 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include "transport/dds_error.h"
-#include "transport/qos.h"
 #include "transport/key_expr_filter.h"
+#include "transport/qos.h"
 #include "transport/reply_filter.h"
 
 namespace parasim::transport {
@@ -229,10 +229,9 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
       participant_->register_content_filter_factory(kClientIdFilterClass, &ClientIdFilterFactory()),
       std::string("DomainParticipant::register_content_filter_factory('") + kClientIdFilterClass +
           "')");
-  Check(
-      participant_->register_content_filter_factory(kKeyExprFilterClass, &KeyExprFilterFactory()),
-      std::string("DomainParticipant::register_content_filter_factory('") + kKeyExprFilterClass +
-          "')");
+  Check(participant_->register_content_filter_factory(kKeyExprFilterClass, &KeyExprFilterFactory()),
+        std::string("DomainParticipant::register_content_filter_factory('") + kKeyExprFilterClass +
+            "')");
 }
 
 Participant::~Participant() {
@@ -334,7 +333,8 @@ dds::Subscriber* Participant::CreateSubscriber(const std::vector<std::string>& p
 
 dds::DataWriter* Participant::CreateWriter(dds::Publisher* publisher, dds::Topic* topic,
                                            const std::string& profile,
-                                           const std::function<void(dds::DataWriterQos&)>& adjust) {
+                                           const std::function<void(dds::DataWriterQos&)>& adjust,
+                                           dds::DataWriterListener* listener) {
   if (publisher == nullptr || topic == nullptr)
     throw DdsError("CreateWriter: null publisher or topic");
   dds::DataWriterQos qos;
@@ -343,7 +343,9 @@ dds::DataWriter* Participant::CreateWriter(dds::Publisher* publisher, dds::Topic
             "') (is the profile in the QoS file?)");
   if (adjust) adjust(qos);
   dds::DataWriter* writer = CheckCreated(
-      publisher->create_datawriter(topic, qos),
+      publisher->create_datawriter(
+          topic, qos, listener,
+          listener != nullptr ? dds::StatusMask::publication_matched() : dds::StatusMask::all()),
       "Publisher::create_datawriter(topic '" + topic->get_name() + "', profile '" + profile + "')",
       "the QoS is inconsistent (e.g. resource limits below the history depth); Fast DDS' log says "
       "which");

@@ -9,9 +9,9 @@
 // This header only forward-declares Fast DDS classes, so that including it stays cheap.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
-#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,6 +23,7 @@ class ContentFilteredTopic;
 class DataReader;
 class DataReaderQos;
 class DataWriter;
+class DataWriterListener;
 class DataWriterQos;
 class DomainParticipant;
 class Publisher;
@@ -97,9 +98,11 @@ class Participant {
 
   /// A writer (reader) with the QoS of XML profile `profile`, optionally adjusted by `adjust`
   /// before creation. Throws if the profile is unknown or the QoS is refused.
+  /// A listener given here (publication_matched only) hears every match from the first.
   dds::DataWriter* CreateWriter(dds::Publisher* publisher, dds::Topic* topic,
                                 const std::string& profile,
-                                const std::function<void(dds::DataWriterQos&)>& adjust = {});
+                                const std::function<void(dds::DataWriterQos&)>& adjust = {},
+                                dds::DataWriterListener* listener = nullptr);
   dds::DataReader* CreateReader(dds::Subscriber* subscriber, dds::Topic* topic,
                                 const std::string& profile,
                                 const std::function<void(dds::DataReaderQos&)>& adjust = {});

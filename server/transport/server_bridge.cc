@@ -13,12 +13,12 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <algorithm>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "common/key_expr.h"
@@ -119,8 +119,8 @@ struct ServerBridge::Impl {
     state_writer = participant->CreateWriter(publisher, topics.state, WriterProfile(Role::kState));
     info_writer =
         participant->CreateWriter(publisher, topics.session_info, WriterProfile(Role::kInfo));
-    frame_writer = participant->CreateWriter(publisher, topics.state_frame,
-                                             WriterProfile(Role::kStateFrame));
+    frame_writer =
+        participant->CreateWriter(publisher, topics.state_frame, WriterProfile(Role::kStateFrame));
     frame_listener.wanted = &frames_wanted;
     frame_writer->set_listener(&frame_listener, dds::StatusMask::publication_matched());
     frame.server_id(options.server_id);
@@ -175,8 +175,8 @@ struct ServerBridge::Impl {
     std::lock_guard<std::mutex> lock(frame_mutex);
     if (frame_states == 0) return;
     const auto deadline = frame_started + kFrameLinger;
-    if (wait_ns >= 0 && std::chrono::steady_clock::now() + std::chrono::nanoseconds(wait_ns) <
-                            deadline) {
+    if (wait_ns >= 0 &&
+        std::chrono::steady_clock::now() + std::chrono::nanoseconds(wait_ns) < deadline) {
       return;  // this thread is back before the frame has to go
     }
     FlushFrameLocked();
@@ -233,33 +233,127 @@ struct ServerBridge::Impl {
   void LivelinessLoop() {
     std::unique_lock<std::mutex> lock(liveliness_mutex);
     int beat = 0;
+    auto next_beat = std::chrono::steady_clock::now();
     while (!stopping) {
-      server_info_writer->assert_liveliness();
+      held_replies_ready = false;
       lock.unlock();
-      UnregisterRetired(/*all=*/false);
-      if (beat++ % 2 == 0) {
-        PublishHealth();  // every second
-        // Bursts of commands and replies leave freed memory in the allocator's per-thread
-        // arenas (Fast DDS receives and the workers reply on different threads); give it back.
-        malloc_trim(0);
+      WriteHeldReplies(/*all=*/false);
+      if (std::chrono::steady_clock::now() >= next_beat) {
+        next_beat += std::chrono::milliseconds(500);
+        server_info_writer->assert_liveliness();
+        UnregisterRetired(/*all=*/false);
+        if (beat++ % 2 == 0) {
+          PublishHealth();  // every second
+          // Bursts of commands and replies leave freed memory in the allocator's per-thread
+          // arenas (Fast DDS receives and the workers reply on different threads); give it back.
+          malloc_trim(0);
+        }
       }
       lock.lock();
-      liveliness_cv.wait_for(lock, std::chrono::milliseconds(500),
-                             [this] { return stopping.load(); });
+      liveliness_cv.wait_until(lock, next_beat,
+                               [this] { return stopping.load() || held_replies_ready; });
     }
   }
   std::atomic<bool> stopping{false};
   std::atomic<long> commands_served{0};
 
+  // Replies wait for their asker's reply reader. Discovery matches the two ends of a pair of
+  // endpoints each on its own side: a client that has matched the server's reply writer (and so
+  // sends its command) may not yet be matched by that writer, and a volatile reply written then
+  // reaches no one (with DDS Security, on a loaded machine, seconds pass between the two sides).
+  // A reply whose asking participant has no reply reader matched is held until one matches
+  // (the liveliness thread writes it: a listener must not write) or kReplyHold has passed, when
+  // it is written anyway and logged. Later replies to that participant queue behind it, so its
+  // replies keep their order.
+  static constexpr std::chrono::seconds kReplyHold{10};
+  struct HeldReply {
+    GuidPrefix asker;
+    idl::Reply reply;
+    std::chrono::steady_clock::time_point until;
+  };
+  std::map<GuidPrefix, int> reply_readers;  // matched reply readers per participant; reply_mutex
+  std::deque<HeldReply> held_replies;       // under reply_mutex
+  bool held_replies_ready = false;          // under liveliness_mutex: a held reply's reader came
+  struct ReplyMatchListener : dds::DataWriterListener {
+    Impl* impl = nullptr;
+    void on_publication_matched(dds::DataWriter* /*writer*/,
+                                const dds::PublicationMatchedStatus& status) override {
+      impl->ReplyReaderMatched(status.last_subscription_handle, status.current_count_change);
+    }
+  } reply_listener;
+
+  static GuidPrefix PrefixOf(const eprosima::fastrtps::rtps::InstanceHandle_t& handle) {
+    const eprosima::fastrtps::rtps::GUID_t guid = eprosima::fastrtps::rtps::iHandle2GUID(handle);
+    GuidPrefix prefix;
+    std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), prefix.begin());
+    return prefix;
+  }
+
+  void ReplyReaderMatched(const eprosima::fastrtps::rtps::InstanceHandle_t& reader, int change) {
+    const GuidPrefix prefix = PrefixOf(reader);
+    bool wake = false;
+    {
+      std::lock_guard<std::mutex> lock(reply_mutex);
+      int& count = reply_readers[prefix];
+      count += change;
+      if (count <= 0) {
+        reply_readers.erase(prefix);
+      } else {
+        wake = std::any_of(held_replies.begin(), held_replies.end(),
+                           [&](const HeldReply& h) { return h.asker == prefix; });
+      }
+    }
+    if (!wake) return;
+    {
+      std::lock_guard<std::mutex> lock(liveliness_mutex);
+      held_replies_ready = true;
+    }
+    liveliness_cv.notify_all();
+  }
+
   // Called from the transport thread (refusals) and from the scheduler's workers (results).
-  void WriteReply(idl::Reply& reply) {
+  // asker: the asking participant (the command writer's GUID prefix); nullptr writes at once.
+  void WriteReply(idl::Reply& reply, const GuidPrefix* asker) {
     std::lock_guard<std::mutex> lock(reply_mutex);
+    if (asker != nullptr && (reply_readers.count(*asker) == 0 ||
+                             std::any_of(held_replies.begin(), held_replies.end(),
+                                         [&](const HeldReply& h) { return h.asker == *asker; }))) {
+      held_replies.push_back({*asker, reply, std::chrono::steady_clock::now() + kReplyHold});
+      return;
+    }
+    WriteReplyLocked(reply);
+  }
+  void WriteReplyLocked(idl::Reply& reply) {
     if (!reply_writer->write(&reply)) {
       ++replies_failed;
       // A client waits for every reply: one that could not be written is worth a line.
       std::fprintf(stderr, "parasim-server: the reply to %s could not be written\n",
                    reply.request_id().c_str());
     }
+  }
+  // The held replies whose asker's reader has matched, and those held too long (all: every one).
+  void WriteHeldReplies(bool all) {
+    std::lock_guard<std::mutex> lock(reply_mutex);
+    if (held_replies.empty()) return;
+    const auto now = std::chrono::steady_clock::now();
+    std::deque<HeldReply> still;
+    std::set<GuidPrefix> waiting;  // askers with a reply still held: their later ones wait too
+    for (HeldReply& h : held_replies) {
+      const bool matched = reply_readers.count(h.asker) > 0;
+      if (waiting.count(h.asker) == 0 && (all || matched || now >= h.until)) {
+        if (!matched) {
+          std::fprintf(stderr,
+                       "parasim-server: no reply reader of the participant that sent %s matched "
+                       "within %lld s; the reply is written anyway\n",
+                       h.reply.request_id().c_str(), static_cast<long long>(kReplyHold.count()));
+        }
+        WriteReplyLocked(h.reply);
+      } else {
+        waiting.insert(h.asker);
+        still.push_back(std::move(h));
+      }
+    }
+    held_replies.swap(still);
   }
 
   // Validates and queues: the command runs on its session's worker, and the reply is written
@@ -269,6 +363,7 @@ struct ServerBridge::Impl {
     // partitions) is that server's to answer, even when it is malformed; every server on the
     // domain answering it with an error would bury the one reply that counts.
     if (command.server_id().to_string() != options.server_id) return;
+    const GuidPrefix asker = PrefixOf(info.publication_handle);
     auto reply = std::make_shared<idl::Reply>();
     reply->request_id(command.request_id());
     reply->client_id(command.client_id());
@@ -279,7 +374,7 @@ struct ServerBridge::Impl {
       reply->code(ToIdlCode(request.status().code()));
       reply->message(request.status().message());
       reply->wall_time_ns(WallNowNs());
-      WriteReply(*reply);
+      WriteReply(*reply, &asker);
       ++commands_served;
       return;
     }
@@ -290,20 +385,20 @@ struct ServerBridge::Impl {
         reply->code(ToIdlCode(s.code()));
         reply->message(s.message());
         reply->wall_time_ns(WallNowNs());
-        WriteReply(*reply);
+        WriteReply(*reply, &asker);
         ++commands_served;
         return;
       }
     }
     const session::CommandKind kind = queued.kind;
-    manager->Submit(queued, [this, reply, kind](session::CommandResult result) {
+    manager->Submit(queued, [this, reply, kind, asker](session::CommandResult result) {
       FillIdlReply(options.server_id, result, WallNowNs(), reply.get());
       if ((kind == session::CommandKind::kCreate || kind == session::CommandKind::kDelete) &&
           result.status.ok()) {
         PublishServerInfo();
       }
       reply->wall_time_ns(WallNowNs());
-      WriteReply(*reply);
+      WriteReply(*reply, &asker);
       ++commands_served;
     });
   }
@@ -312,12 +407,7 @@ struct ServerBridge::Impl {
   // A writer's GUID prefix is its participant's, whose subject bits DDS Security authenticated.
   static Status Authorize(const PeerRegistry& peers, const dds::SampleInfo& info,
                           session::CommandRequest* request) {
-    const eprosima::fastrtps::rtps::GUID_t writer =
-        eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle);
-    GuidPrefix prefix;
-    std::copy(std::begin(writer.guidPrefix.value), std::end(writer.guidPrefix.value),
-              prefix.begin());
-    const PeerIdentity peer = peers.Find(prefix);
+    const PeerIdentity peer = peers.Find(PrefixOf(info.publication_handle));
     request->principal = peer.subject_key;
     if (peer.role == "monitor") {
       return Status(StatusCode::kPermissionDenied,
@@ -429,7 +519,8 @@ struct ServerBridge::Impl {
         reply.server_id(options.server_id);
         reply.code(idl::INTERNAL);
         reply.message(std::string("internal error: ") + e.what());
-        WriteReply(reply);
+        const GuidPrefix asker = PrefixOf(info.publication_handle);
+        WriteReply(reply, &asker);
       }
     }
   }
@@ -461,8 +552,9 @@ ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make
   m.server_info_writer = m.participant->CreateWriter(
       publisher, m.topics.server_info, WriterProfile(Role::kInfo),
       [](dds::DataWriterQos& qos) { qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS; });
-  m.reply_writer =
-      m.participant->CreateWriter(publisher, m.topics.reply, WriterProfile(Role::kReply));
+  m.reply_listener.impl = &m;
+  m.reply_writer = m.participant->CreateWriter(publisher, m.topics.reply,
+                                               WriterProfile(Role::kReply), {}, &m.reply_listener);
   m.health_writer =
       m.participant->CreateWriter(publisher, m.topics.health, WriterProfile(Role::kInfo));
   m.publisher = publisher;
@@ -496,6 +588,8 @@ void ServerBridge::Stop() {
     impl_->drain_done.wait(lock, [this] { return !impl_->draining; });
   }
   if (impl_->liveliness_thread.joinable()) impl_->liveliness_thread.join();
+  impl_->WriteHeldReplies(/*all=*/true);
+  if (impl_->reply_writer != nullptr) impl_->reply_writer->set_listener(nullptr);
   if (impl_->frame_writer != nullptr) impl_->frame_writer->set_listener(nullptr);
 }
 
@@ -530,8 +624,8 @@ void ServerBridge::OnSensor(const std::string& session_id, const session::Sensor
     writer = streams.sensors;
   }
   // The session's own writer, written and destroyed only from its work (one at a time).
-  idl::SensorSample out = ToIdlSensorSample(impl_->options.server_id, session_id, sample,
-                                            wall_time_ns);
+  idl::SensorSample out =
+      ToIdlSensorSample(impl_->options.server_id, session_id, sample, wall_time_ns);
   writer->write(&out);
 }
 

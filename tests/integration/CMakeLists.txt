@@ -10,11 +10,15 @@ add_dependencies(server_integration_test parasim-server parasim-replay parasim-c
 # A flooding peer for server_resources_test: raw DDS, no client library.
 add_executable(command_flood command_flood.cc)
 target_link_libraries(command_flood PRIVATE parasim_transport parasim_warnings)
+# A peer whose reply reader comes after its command was answered.
+add_executable(late_reply_reader late_reply_reader.cc)
+target_link_libraries(late_reply_reader PRIVATE parasim_transport parasim_warnings)
 parasim_add_test(server_resources_test SOURCES server_resources_test.cc LIBS parasim_client)
 target_compile_definitions(server_resources_test PRIVATE
   PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
-  PARASIM_FLOOD_EXE="$<TARGET_FILE:command_flood>")
-add_dependencies(server_resources_test parasim-server command_flood)
+  PARASIM_FLOOD_EXE="$<TARGET_FILE:command_flood>"
+  PARASIM_LATE_READER_EXE="$<TARGET_FILE:late_reply_reader>")
+add_dependencies(server_resources_test parasim-server command_flood late_reply_reader)
 
 # DDS Security: the demo setup of scripts/make-security-demo.sh, made once per build directory by
 # the SecurityDemoSetup test (a fixture of the others), and a secured server with clients of each

@@ -26,6 +26,7 @@ using namespace std::chrono_literals;
 
 const std::string kServerExe = PARASIM_SERVER_EXE;
 const std::string kFloodExe = PARASIM_FLOOD_EXE;
+const std::string kLateReaderExe = PARASIM_LATE_READER_EXE;
 
 // Resident set of a process, bytes (from /proc: VmRSS is in kB).
 double ResidentBytes(pid_t pid) {
@@ -182,6 +183,24 @@ TEST_F(ServerResourcesTest, PayloadsThatAreNoCommandAreDroppedAndTheServerServes
   StatusOr<client::ReplyResult> list = client_->List();
   ASSERT_TRUE(list.ok()) << list.status().ToString();
   EXPECT_TRUE(list->ok()) << list->message;
+}
+
+// A peer whose reply reader the server's reply writer matches only after the command was
+// answered (here: created 1.5 s after the command was written) still gets its one reply: the
+// server holds a reply until the asker's reader matches. Meanwhile the server answers others.
+TEST_F(ServerResourcesTest, AReplyWaitsForTheAskersLateReplyReader) {
+  const std::string log = ::testing::TempDir() + "/parasim_late_reader_" + id_ + ".log";
+  testing::Process late({kLateReaderExe, std::to_string(domain_), id_, "late-" + id_, "1500"}, log);
+  std::this_thread::sleep_for(500ms);
+  StatusOr<client::ReplyResult> list = client_->List();  // while the late one's reply is held
+  ASSERT_TRUE(list.ok()) << list.status().ToString();
+  EXPECT_TRUE(list->ok()) << list->message;
+  ASSERT_EQ(late.Wait(60s), std::optional<int>(0)) << late.Log();
+  EXPECT_NE(late.Log().find("REPLY late-" + id_ + "-list " +
+                            std::to_string(static_cast<int>(StatusCode::kOk))),
+            std::string::npos)
+      << late.Log();
+  EXPECT_NE(late.Log().find("REPLIES 1\n"), std::string::npos) << late.Log();
 }
 
 // Two servers on one domain, and a peer whose writer reaches both (its publisher in both
