@@ -1077,8 +1077,12 @@ void SessionManager::ScheduleTick(const std::shared_ptr<Entry>& entry, bool bulk
   std::lock_guard<std::mutex> lock(schedule_mutex_);
   entry->bulk = bulk && bulk_lane_;
   const uint64_t generation = ++entry->generation;
+  // A waiting worker sleeps until the earliest due time it saw, or until there is work if there
+  // was none: only a new earliest one makes it look again. (Waking one for every tick, 25,000 a
+  // second with 500 sessions at 50 Hz, woke the other worker to find nothing due.)
+  const bool earliest = schedule_.empty() || *due < schedule_.top().steady_ns;
   schedule_.push(Due{*due, generation, entry});
-  schedule_cv_.notify_one();
+  if (earliest) schedule_cv_.notify_one();
 }
 
 void SessionManager::StartScheduler() {
