@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <pthread.h>
+#include <sched.h>
 #include <sys/resource.h>
 
 #include <spdlog/spdlog.h>
@@ -1221,6 +1223,18 @@ void SessionManager::BulkWorkerLoop() {
   // Lower priority for this thread only (Linux: a nice value is per thread); raising a nice value
   // needs no privilege. If it fails the thread runs at the workers' priority, which is correct,
   // only slower for interactive work.
+  // A server started with a real-time policy (e.g. chrt -r, for its interactive threads and
+  // Fast DDS', which inherit it) leaves bulk work under the normal one: a real-time bulk thread
+  // would hold its core against every interactive thread of its priority.
+  int policy = SCHED_OTHER;
+  sched_param param{};
+  if (pthread_getschedparam(pthread_self(), &policy, &param) == 0 && policy != SCHED_OTHER &&
+      policy != SCHED_BATCH && policy != SCHED_IDLE) {
+    param.sched_priority = 0;
+    if (pthread_setschedparam(pthread_self(), SCHED_OTHER, &param) != 0) {
+      spdlog::warn("bulk thread: cannot leave the real-time scheduling policy");
+    }
+  }
   errno = 0;
   const int nice_now = getpriority(PRIO_PROCESS, 0);
   if (errno == 0 && options_.bulk_nice > nice_now &&

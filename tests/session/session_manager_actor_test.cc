@@ -2,6 +2,8 @@
 // long command never delays another's, PAUSE / RESET / DELETE / Stop cut it short, every command
 // gets exactly one reply, and a session that throws faults alone.
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/resource.h>
 
 #include <cerrno>
@@ -205,6 +207,53 @@ TEST(SessionManagerActorTest, BulkWorkRunsAtLowerPriorityAndInteractiveWorkDoesN
     EXPECT_GT(counts.at(options.bulk_nice), 3 * at_base) << id;
     EXPECT_EQ(counts.size(), at_base ? 2u : 1u) << id;
   }
+}
+
+// Records the scheduling policy of the thread each session's samples are streamed from.
+struct PolicySink : ManagerSink {
+  std::mutex mutex;
+  std::map<std::string, std::set<int>> policies;  // session -> policies seen
+
+  void OnState(const std::string& id, uint32_t, const std::vector<std::string>&, const sim::Sample&,
+               uint64_t, int64_t) override {
+    const int policy = sched_getscheduler(0);
+    std::lock_guard<std::mutex> lock(mutex);
+    policies[id].insert(policy);
+  }
+  void OnEvent(const SessionInfoView&, const SessionEvent&, int64_t) override {}
+  void OnInfo(const SessionInfoView&, int64_t) override {}
+  void OnDeleted(const std::string&, int64_t) override {}
+};
+
+// A server started under a real-time policy (chrt -r, for a HIL rig's latency) keeps it for
+// its workers, and its bulk threads leave it for the normal one: a real-time bulk thread would
+// hold its core against every interactive thread.
+TEST(SessionManagerActorTest, BulkThreadsLeaveARealTimePolicyAndWorkersKeepIt) {
+  PolicySink sink;
+  std::string skipped;
+  std::thread rig([&] {
+    sched_param param{};
+    param.sched_priority = 1;
+    if (pthread_setschedparam(pthread_self(), SCHED_RR, &param) != 0) {
+      skipped = "no permission for SCHED_RR (CAP_SYS_NICE)";
+      return;
+    }
+    // The manager's threads are made here: they inherit SCHED_RR.
+    SessionManager manager(Options(/*workers=*/1, /*bulk_threads=*/1), &sink);
+    manager.StartScheduler();
+    ASSERT_TRUE(manager.Execute(Create("hil")).status.ok());
+    ASSERT_TRUE(manager.Execute(Create("afap", ClockMode::kAsFastAsPossible)).status.ok());
+    ASSERT_TRUE(manager.Execute(Request(CommandKind::kStart, "afap")).status.ok());
+    for (int i = 0; i < 20; ++i) ASSERT_TRUE(manager.Execute(Step("hil", 1)).status.ok());
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    manager.Stop();
+  });
+  rig.join();
+  if (!skipped.empty()) GTEST_SKIP() << skipped;
+  std::lock_guard<std::mutex> lock(sink.mutex);
+  EXPECT_EQ(sink.policies["hil"], std::set<int>{SCHED_RR});
+  // The as-fast-as-possible session's first tick runs on the worker, the rest on the bulk thread.
+  EXPECT_EQ(sink.policies["afap"].count(SCHED_OTHER), 1u);
 }
 
 TEST(SessionManagerActorTest, PauseResetAndDeleteCancelALongCommand) {
