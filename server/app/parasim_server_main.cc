@@ -2,17 +2,21 @@
 #include <signal.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 
 #include "app/server_config.h"
+#include "app/wedge_watch.h"
 #include "common/error.h"
 #include "session/session_manager.h"
 #include "transport/dds_error.h"
@@ -35,6 +39,7 @@ int main(int argc, char** argv) {
   std::optional<std::string> server_id, data_dir, missions_dir, qos_file, log_level, security_dir;
   std::optional<int> domain_id, threads, bulk_threads;
   std::optional<double> stream_rate, checkpoint_interval;
+  std::optional<int> transport_watchdog;
   std::optional<std::string> recording_failure;
   std::optional<size_t> max_sessions;
   bool loopback = false;
@@ -56,6 +61,9 @@ int main(int argc, char** argv) {
   app.add_option("--recording-failure", recording_failure,
                  "A recording that cannot be written (disk full): continue (unrecorded) or "
                  "pause the session");
+  app.add_option("--transport-watchdog", transport_watchdog,
+                 "Seconds without a pass of the transport's liveliness loop after which the "
+                 "server exits with code 70, for a supervisor to restart it (0: no watch)");
   app.add_option("--security-dir", security_dir,
                  "DDS Security: the server's identity folder (identity_ca.pem, cert.pem, key.pem, "
                  "permissions_ca.pem, governance.p7s, permissions.p7s, optional "
@@ -84,6 +92,7 @@ int main(int argc, char** argv) {
     if (log_level) config.log_level = *log_level;
     if (checkpoint_interval) config.checkpoint_interval_s = *checkpoint_interval;
     if (recording_failure) config.recording_failure = *recording_failure;
+    if (transport_watchdog) config.transport_watchdog_s = *transport_watchdog;
     if (security_dir) config.security = parasim::SecurityFilesInDir(*security_dir);
     parasim::app::ValidateServerConfig(config, "command line");
   } catch (const parasim::InputError& e) {
@@ -159,10 +168,42 @@ int main(int argc, char** argv) {
                    ? ", DDS Security on (certificate " + config.security.certificate + ")"
                    : std::string());
 
+  // The transport's watch (app/wedge_watch.h): a wedged Fast DDS never recovers, so the server
+  // exits for its supervisor to restart it. Written with write(2) and left with _exit: a wedged
+  // process's logger or destructors may block.
+  std::mutex watch_mutex;
+  std::condition_variable watch_cv;
+  bool watch_stop = false;
+  std::thread watch;
+  if (config.transport_watchdog_s > 0) {
+    watch = std::thread([&] {
+      parasim::app::WedgeWatch wedge(config.transport_watchdog_s);
+      std::unique_lock<std::mutex> lock(watch_mutex);
+      while (!watch_cv.wait_for(lock, std::chrono::seconds(1), [&] { return watch_stop; })) {
+        if (!wedge.Check(bridge->liveliness_passes())) continue;
+        const std::string why =
+            "parasim-server: the transport is wedged (no pass of its liveliness loop for " +
+            std::to_string(config.transport_watchdog_s) +
+            " s: a Fast DDS 2.9 deadlock, docs/transport.md); exiting with code 70 for a "
+            "restart\n";
+        (void)!::write(STDERR_FILENO, why.data(), why.size());
+        ::_exit(parasim::app::kWedgedExitCode);
+      }
+    });
+  }
+
   int signal_number = 0;
   sigwait(&signals, &signal_number);
   spdlog::info("{}: shutting down", signal_number == SIGINT ? "SIGINT" : "SIGTERM");
-  bridge->Stop();  // no more commands
+  bridge->Stop();          // no more commands
+  if (watch.joinable()) {  // the loop has stopped, cleanly
+    {
+      std::lock_guard<std::mutex> lock(watch_mutex);
+      watch_stop = true;
+    }
+    watch_cv.notify_all();
+    watch.join();
+  }
   manager.Stop();  // scheduler threads joined, recordings closed
   bridge.reset();  // DDS entities torn down in reverse order, shared memory released
   spdlog::info("stopped cleanly ({} sessions open at shutdown, recordings closed)",

@@ -66,7 +66,8 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
       "server_id, domain_id, network, data_dir, missions_dir, table_dirs, qos_file, "
       "default_stream_rate_hz, "
       "scheduler_threads, bulk_threads, bulk_nice, log_level, checkpoint_interval_s, limits, "
-      "security, recording_failure, lockstep_watchdog_s, lockstep_watchdog_pause";
+      "security, recording_failure, lockstep_watchdog_s, lockstep_watchdog_pause, "
+      "transport_watchdog_s";
   for (const auto& kv : root) {
     const std::string key = Key(path, kv.first, "");
     const YAML::Node& v = kv.second;
@@ -110,6 +111,8 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
       c->lockstep_watchdog_s = Scalar<double>(path, v, key, "a number");
     } else if (key == "lockstep_watchdog_pause") {
       c->lockstep_watchdog_pause = Scalar<bool>(path, v, key, "true or false");
+    } else if (key == "transport_watchdog_s") {
+      c->transport_watchdog_s = Scalar<int>(path, v, key, "an integer");
     } else if (key == "limits") {
       if (!v.IsMap()) Fail(path, v, key, "expected a map");
       for (const auto& l : v) {
@@ -203,6 +206,9 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
   }
   if (!(c.lockstep_watchdog_s >= 0) || !(c.lockstep_watchdog_s <= 3600)) {
     fail("lockstep_watchdog_s", "allowed: wall seconds from 0 (off) to 3600");
+  }
+  if (c.transport_watchdog_s < 0 || c.transport_watchdog_s > 3600) {
+    fail("transport_watchdog_s", "allowed: wall seconds from 0 (off) to 3600");
   }
   if (!(c.checkpoint_interval_s >= 0) || !std::isfinite(c.checkpoint_interval_s)) {
     fail("checkpoint_interval_s", "allowed: a number of simulated seconds >= 0 (0: none)");

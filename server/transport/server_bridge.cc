@@ -249,6 +249,7 @@ struct ServerBridge::Impl {
           malloc_trim(0);
         }
       }
+      liveliness_passes.fetch_add(1, std::memory_order_relaxed);
       lock.lock();
       liveliness_cv.wait_until(lock, next_beat,
                                [this] { return stopping.load() || held_replies_ready; });
@@ -256,6 +257,7 @@ struct ServerBridge::Impl {
   }
   std::atomic<bool> stopping{false};
   std::atomic<long> commands_served{0};
+  std::atomic<uint64_t> liveliness_passes{0};
 
   // Replies wait for their asker's reply reader. Discovery matches the two ends of a pair of
   // endpoints each on its own side: a client that has matched the server's reply writer (and so
@@ -596,6 +598,10 @@ void ServerBridge::Stop() {
 void ServerBridge::PublishServerInfo() { impl_->PublishServerInfo(); }
 
 long ServerBridge::commands_served() const { return impl_->commands_served; }
+
+uint64_t ServerBridge::liveliness_passes() const {
+  return impl_->liveliness_passes.load(std::memory_order_relaxed);
+}
 
 size_t ServerBridge::session_publishers() const { return impl_->session_instances(); }
 

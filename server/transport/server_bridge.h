@@ -62,6 +62,9 @@ class ServerBridge : public session::ManagerSink {
   void OnSensor(const std::string& session_id, const session::SensorSample& sample,
                 int64_t wall_time_ns) override;
 
+  /// Passes of the liveliness loop so far (about two a second while the transport works; see
+  /// app/wedge_watch.h).
+  uint64_t liveliness_passes() const;
   long commands_served() const;
   /// Sessions whose instances the stream writers hold: the live ones and the deleted ones whose
   /// catalog instance is still registered (for a grace of 2 s after the DELETE).

@@ -7,6 +7,7 @@ parasim_add_test(spectrum_cli_test SOURCES spectrum_cli_test.cc)
 target_compile_definitions(spectrum_cli_test PRIVATE PARASIM_EXE="$<TARGET_FILE:parasim>")
 add_dependencies(spectrum_cli_test parasim)
 parasim_add_test(stall_watch_test SOURCES stall_watch_test.cc LIBS parasim_common)
+parasim_add_test(wedge_watch_test SOURCES wedge_watch_test.cc LIBS parasim_common)
 parasim_add_test(ard_sm2_reference_test SOURCES ard_sm2_reference_test.cc LIBS parasim_app_lib parasim_mission)
 parasim_add_test(server_config_test
   SOURCES server_config_test.cc ${PROJECT_SOURCE_DIR}/server/app/server_config.cc

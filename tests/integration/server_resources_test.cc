@@ -80,9 +80,11 @@ class ServerResourcesTest : public ::testing::Test {
     domain_ = testing::TestDomain(7);
     id_ = "res" + std::to_string(getpid());
     server_ = std::make_unique<testing::Process>(
+        // The transport watch at 5 s (the default is 30): the floods and the churn must not
+        // stall the liveliness loop that long (TearDown expects the server's own exit 0).
         std::vector<std::string>{kServerExe, "--loopback", "--domain", std::to_string(domain_),
-                                 "--server-id", id_, "--log-level", "warn", "--data-dir",
-                                 DataDir()},
+                                 "--server-id", id_, "--log-level", "warn", "--data-dir", DataDir(),
+                                 "--transport-watchdog", "5"},
         ::testing::TempDir() + "/parasim_res_" + id_ + ".log");
     ASSERT_TRUE(WaitReady()) << server_->Log();
   }
