@@ -16,6 +16,8 @@ services:
       - parasim-data:/data
     stop_signal: SIGTERM
     stop_grace_period: 10s
+    # A server whose transport wedged exits with code 70 (docs/protocol.md): start it again.
+    restart: on-failure
   monitor:
     image: parasim:latest
     network_mode: host
