@@ -245,6 +245,7 @@ StatusOr<RecordedRun> ReadRecordedRun(const std::string& folder) {
     r.stream_rate_hz = y["stream_rate_hz"].as<double>();
     r.created_wall_time_ns = y["created_wall_time_ns"].as<int64_t>();
     r.started_wall_time_ns = y["started_wall_time_ns"].as<int64_t>();
+    if (y["owner"]) r.owner = y["owner"].as<std::string>();
     return r;
   } catch (const YAML::Exception& e) {
     return bad(std::string("cannot be read: ") + e.what());
@@ -485,7 +486,7 @@ Status Recorder::WriteError(const char* file, int error_number) const {
 }
 
 Status Recorder::Open(const std::string& data_dir, const Session& session, uint32_t run,
-                      int64_t wall_time_ns) {
+                      int64_t wall_time_ns, const std::string& owner) {
   Close();
   StatusOr<fs::path> session_folder = SessionFolder(data_dir, session.id());
   if (!session_folder.ok()) return session_folder.status();
@@ -506,6 +507,7 @@ Status Recorder::Open(const std::string& data_dir, const Session& session, uint3
                session.settings().stream_rate_hz,
                static_cast<long long>(session.created_wall_time_ns()),
                static_cast<long long>(wall_time_ns), session.restored_from_run());
+  if (!owner.empty()) std::fprintf(info, "owner: %s\n", YamlQuoted(owner).c_str());
   const bool info_failed = std::ferror(info) != 0;
   const int info_errno = errno;
   if (std::fclose(info) != 0 || info_failed) {

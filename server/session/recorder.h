@@ -90,6 +90,10 @@ struct RecordedRun {
   ClockMode clock_mode = ClockMode::kRealTime;
   double time_scale = 1, stream_rate_hz = 50;
   int64_t created_wall_time_ns = 0, started_wall_time_ns = 0;
+  /// Who is answerable for the session (CommandRequest::principal of its CREATE, with DDS
+  /// Security; empty without, and in folders written before it was recorded): a restarted
+  /// server offers the run back to this owner (docs/security.md, the hil role).
+  std::string owner;
 };
 
 /// Reads <folder>/session.yaml. INVALID_ARGUMENT naming the file for one that is missing or is
@@ -138,9 +142,10 @@ class Recorder {
   /// Creates a new run folder for run `run` of the session under data_dir (data_dir itself is
   /// created if missing) and opens its files. INVALID_ARGUMENT if the session id is not an
   /// identifier or its folder is not a plain folder inside data_dir; INTERNAL if the folder or a
-  /// file cannot be created or written. `wall_time_ns` (since the epoch) names the run folder.
+  /// file cannot be created or written. `wall_time_ns` (since the epoch) names the run folder;
+  /// `owner` goes into session.yaml (RecordedRun::owner).
   Status Open(const std::string& data_dir, const Session& session, uint32_t run,
-              int64_t wall_time_ns);
+              int64_t wall_time_ns, const std::string& owner = {});
   /// Appends one row (whole). Not OK once a write failed (the reason, with the file).
   Status WriteSample(const sim::Sample& sample);
   /// Appends one event and flushes both files.

@@ -192,7 +192,7 @@ class SessionManager::EntrySink : public SessionSink {
     if (entry_->recorded_run != 0) manager_->EndRun(*entry_, "reset");  // the run it replaces
     entry_->recorded_run = session.run_number();
     Recorded(entry_->recorder.Open(manager_->options_.data_dir, session, session.run_number(),
-                                   manager_->WallNow()),
+                                   manager_->WallNow(), entry_->owner),
              session);
   }
 
@@ -264,6 +264,25 @@ SessionInfoView SessionManager::InfoOf(const OfferedRun& offer) const {
   v.stream_rate_hz = r.stream_rate_hz;
   v.created_wall_time_ns = r.created_wall_time_ns;
   return v;
+}
+
+Status SessionManager::MayTakeOffer(const CommandRequest& r, const OfferedRun& offer) {
+  if (!r.own_sessions_only || (!r.principal.empty() && r.principal == offer.recorded.owner)) {
+    return OkStatus();
+  }
+  return Status(StatusCode::kPermissionDenied,
+                "session '" + r.session_id + "' (OFFERED, run " +
+                    std::to_string(offer.recorded.run) + ") was created by " +
+                    (offer.recorded.owner.empty() ? std::string("no identity known")
+                                                  : std::string("another identity")) +
+                    "; a client in this role may RESTORE or DELETE only the offers of the "
+                    "sessions it created (docs/security.md)");
+}
+
+Status SessionManager::MayTakeOffer(const CommandRequest& r) {
+  std::lock_guard<std::mutex> lock(map_mutex_);
+  auto it = offers_.find(r.session_id);
+  return it == offers_.end() ? OkStatus() : MayTakeOffer(r, it->second);
 }
 
 bool SessionManager::IsOffered(const std::string& session_id) {
@@ -489,6 +508,7 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
                                  "it and free the id"),
                       id);
       }
+      if (Status s = MayTakeOffer(r, o->second); !s.ok()) return refuse(s, id);
       if (r.restore_run != 0 && r.restore_run != o->second.recorded.run) {
         return refuse(InvalidArgumentError("session '" + id + "' offers run " +
                                            std::to_string(o->second.recorded.run) +
@@ -510,9 +530,12 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
                                                      " sessions; DELETE one first"),
           id);
     }
-    entry = std::make_shared<Entry>(id, r.principal);
+    // A restored offer stays its owner's, whoever (the owner or an operator) takes it back.
+    const auto o = offers_.find(id);
+    const bool owned_offer = o != offers_.end() && !o->second.recorded.owner.empty();
+    entry = std::make_shared<Entry>(id, owned_offer ? o->second.recorded.owner : r.principal);
     entry->sink = std::make_unique<EntrySink>(this, entry.get());
-    if (auto o = offers_.find(id); o != offers_.end()) {
+    if (o != offers_.end()) {
       // Taken now, so that a second RESTORE of it is refused in order; put back if the session
       // cannot be built.
       entry->offer = std::move(o->second);
@@ -530,6 +553,7 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
   entry = Find(r.session_id);
   if (!entry) {
     if (r.kind == CommandKind::kDelete && IsOffered(r.session_id)) {
+      if (Status s = MayTakeOffer(r); !s.ok()) return refuse(s, r.session_id);
       // Declining an offer writes the ended-runs file and tells the sink (which creates and
       // destroys DDS entities under its own lock): not on the caller's thread, which is the
       // transport's receive thread, inside Fast DDS' locks (a lock-order inversion
@@ -714,6 +738,13 @@ void SessionManager::BuildRestored(Entry& entry, const CommandRequest& r, Comman
     StatusOr<RecordedRun> found = FindRecordedRun(options_.data_dir, r.restore_run);
     if (!found.ok()) return fail(found.status());
     recorded = std::move(found).value();
+    if (r.own_sessions_only && (r.principal.empty() || r.principal != recorded.owner)) {
+      return fail(Status(StatusCode::kPermissionDenied,
+                         "run " + std::to_string(recorded.run) + " of session '" +
+                             recorded.session_id +
+                             "' was recorded for another identity; a client in this role may "
+                             "RESTORE only the runs of sessions it created (docs/security.md)"));
+    }
     const fs::path path = fs::path(recorded.folder) / "checkpoint.txt";
     std::ifstream in(path, std::ios::binary);
     if (!in) {

@@ -244,6 +244,11 @@ class SessionManager {
   /// `id` is not offered. Under no lock.
   std::optional<CommandResult> AnswerOffered(const CommandRequest& request);
   bool IsOffered(const std::string& session_id);
+  /// The hil rule (CommandRequest::own_sessions_only) for an offer: RESTORE and DELETE only by
+  /// the principal that created the offered run (RecordedRun::owner, from its session.yaml);
+  /// PERMISSION_DENIED otherwise. The second form looks the offer up (OK if none).
+  static Status MayTakeOffer(const CommandRequest& request, const OfferedRun& offer);
+  Status MayTakeOffer(const CommandRequest& request);
   // Runs `task` on a worker (before the sessions it has ready), or here if no worker runs.
   void RunOnScheduler(std::function<void()> task);
   SessionInfoView InfoOf(const OfferedRun& offer) const;

@@ -900,5 +900,100 @@ TEST(SessionManagerTest, OnlyRunsCutOffByTheServersEndAreOfferedBack) {
   }
 }
 
+// The hil rule for offers (docs/security.md): a run offered back after a restart keeps the
+// principal that created its session (session.yaml's owner), and only that principal, or a client
+// without the restriction (an operator), may RESTORE or DELETE it. The restored session stays the
+// owner's, whoever took it back, across further restarts.
+TEST(SessionManagerTest, AnOfferedRunIsItsOwnersUnderTheHilRule) {
+  const std::string dir = ::testing::TempDir() + "/parasim_offer_owner_test";
+  std::filesystem::remove_all(dir);
+  ManagerOptions options = Options(dir);
+  options.max_sessions = 8;
+  options.limits.checkpoint_interval_s = 1;
+  auto as = [](CommandRequest r, const std::string& principal, bool own_only) {
+    r.principal = principal;
+    r.own_sessions_only = own_only;
+    return r;
+  };
+  auto step = [](const std::string& id) {
+    CommandRequest r = Simple(CommandKind::kStep, id);
+    r.step_samples = 150;  // past the checkpoint at 1 s
+    return r;
+  };
+  uint32_t op_run = 0, hil_run = 0;
+  {
+    SessionManager manager(options, nullptr);
+    ASSERT_TRUE(manager.Execute(as(Create("hil"), "hil-key", true)).status.ok());
+    ASSERT_TRUE(manager.Execute(as(Create("op"), "operator-key", false)).status.ok());
+    ASSERT_TRUE(manager.Execute(Create("anon")).status.ok());
+    hil_run = manager.Execute(as(step("hil"), "hil-key", true)).sessions.at(0).run;
+    op_run = manager.Execute(as(step("op"), "operator-key", false)).sessions.at(0).run;
+    ASSERT_TRUE(manager.Execute(step("anon")).status.ok());
+    manager.Stop();  // ends no run: all three are offered back
+  }
+  // The owner is in the run's session.yaml; a session created without a principal has none.
+  StatusOr<RecordedRun> recorded = FindRecordedRun(dir, hil_run);
+  ASSERT_TRUE(recorded.ok()) << recorded.status().ToString();
+  EXPECT_EQ(recorded->owner, "hil-key");
+  EXPECT_NE(ReadFile(recorded->folder + "/session.yaml").find("owner: \"hil-key\"\n"),
+            std::string::npos);
+  ASSERT_TRUE(FindRecordedRun(dir, op_run).ok());
+  EXPECT_EQ(FindRecordedRun(dir, op_run)->owner, "operator-key");
+
+  uint32_t restored_run = 0;
+  {
+    SessionManager restarted(options, nullptr);
+    ASSERT_EQ(restarted.List().size(), 3u);
+    // Another hil may neither take nor decline the hil's offer, nor one of no known owner; GET
+    // is anybody's. Refused offers stay OFFERED.
+    for (CommandKind kind : {CommandKind::kRestore, CommandKind::kDelete}) {
+      for (const char* id : {"hil", "anon", "op"}) {
+        const CommandResult r = restarted.Execute(as(Simple(kind, id), "hil2-key", true));
+        EXPECT_EQ(r.status.code(), StatusCode::kPermissionDenied) << IdlName(kind) << " " << id;
+        EXPECT_EQ(r.session_id, id);
+      }
+    }
+    const CommandResult anon = restarted.Execute(as(Simple(CommandKind::kDelete, "anon"), "", true));
+    EXPECT_EQ(anon.status.code(), StatusCode::kPermissionDenied);
+    EXPECT_NE(anon.status.message().find("no identity known"), std::string::npos)
+        << anon.status.message();
+    EXPECT_TRUE(restarted.Execute(as(Simple(CommandKind::kGet, "hil"), "hil2-key", true)).status.ok());
+    for (const SessionInfoView& v : restarted.List()) {
+      EXPECT_EQ(v.status, SessionStatus::kOffered) << v.session_id;
+    }
+    // A hil may not restore another identity's run by its number either (under a new id).
+    CommandRequest by_run = as(Simple(CommandKind::kRestore, "copy"), "hil-key", true);
+    by_run.restore_run = op_run;
+    const CommandResult copied = restarted.Execute(by_run);
+    EXPECT_EQ(copied.status.code(), StatusCode::kPermissionDenied) << copied.status.ToString();
+    EXPECT_EQ(restarted.Execute(Simple(CommandKind::kGet, "copy")).status.code(),
+              StatusCode::kNotFound);
+    // Its owner takes it back, and it is still the owner's; the operator takes its own.
+    const CommandResult mine = restarted.Execute(as(Simple(CommandKind::kRestore, "hil"), "hil-key", true));
+    ASSERT_TRUE(mine.status.ok()) << mine.status.ToString();
+    restored_run = mine.sessions.at(0).run;
+    EXPECT_TRUE(restarted.Execute(as(step("hil"), "hil-key", true)).status.ok());
+    EXPECT_EQ(restarted.Execute(as(step("hil"), "hil2-key", true)).status.code(),
+              StatusCode::kPermissionDenied);
+    ASSERT_TRUE(
+        restarted.Execute(as(Simple(CommandKind::kRestore, "op"), "operator-key", false)).status.ok());
+    restarted.Stop();
+  }
+  // Cut off again: the restored run is offered with the same owner; an operator takes it back
+  // for it (the hil then commands it), and declines the offer of no known owner.
+  SessionManager third(options, nullptr);
+  ASSERT_EQ(third.Execute(Simple(CommandKind::kGet, "hil")).sessions.at(0).run, restored_run);
+  EXPECT_EQ(third.Execute(as(Simple(CommandKind::kRestore, "hil"), "hil2-key", true)).status.code(),
+            StatusCode::kPermissionDenied);
+  ASSERT_TRUE(
+      third.Execute(as(Simple(CommandKind::kRestore, "hil"), "operator-key", false)).status.ok());
+  EXPECT_TRUE(third.Execute(as(step("hil"), "hil-key", true)).status.ok());
+  EXPECT_EQ(third.Execute(as(step("hil"), "operator-key", true)).status.code(),
+            StatusCode::kPermissionDenied);
+  EXPECT_TRUE(third.Execute(as(Simple(CommandKind::kDelete, "anon"), "operator-key", false)).status.ok());
+  EXPECT_EQ(third.Execute(Simple(CommandKind::kGet, "anon")).status.code(), StatusCode::kNotFound);
+  third.Stop();
+}
+
 }  // namespace
 }  // namespace parasim::session
