@@ -9,11 +9,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -142,6 +144,153 @@ TEST(ServerFaultsTest, DISABLED_AReplyReaderThatNeverReadsHoldsUpNoOneElse) {
   EXPECT_NE(silent.Log().find("SILENT 2000 HELD 16"), std::string::npos) << silent.Log();
   // After it left: the server serves on.
   EXPECT_NEAR(Must(c->Step("ls", 1)).result_state->sim_time_s, 0.41, 1e-9);
+  EXPECT_FALSE(server.Exited());
+  server.Terminate();
+  EXPECT_EQ(server.Wait(20s), std::optional<int>(0)) << server.Log();
+}
+
+// The ARD mission's text with the capsule's mass replaced by `mass`.
+std::string ArdWithMass(const std::string& mass) {
+  std::ifstream in(kSource + "/config/missions/ard.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const std::string from = "mass_kg: 2716 ";
+  const size_t at = yaml.find(from);
+  EXPECT_NE(at, std::string::npos);
+  return yaml.replace(at, from.size(), "mass_kg: " + mass + " ");
+}
+
+// A genuine solver failure in one session, nothing injected: a capsule of 1 g under the ARD's
+// aerodynamics and parachutes. The loader takes it (a mass must be positive, and is), but the
+// drag decelerates it at some 10^8 g, and SUNDIALS IDA's corrector fails to converge on the
+// first steps however small they get (IDASolve returns IDA_CONV_FAIL, -4). Its session must go
+// FAULTED with IDA's own reason, in the reply, GET and its info and event streams; a lockstep
+// session on the same server, stepped before and after, runs on to the ground with its stream
+// whole; and the server answers every command meanwhile and stops cleanly. (Found by trying:
+// tolerances at the loader's floor of 1e-14 only make the step collapse, which the integrator
+// reports itself, not IDA; a riser 10^9 times stiffer, or a pitching moment 10^9 times larger,
+// IDA integrates.)
+TEST(ServerFaultsTest, ASolverFailureFaultsItsSessionAndNoOtherOne) {
+  const std::string id = "idafail" + std::to_string(getpid());
+  const int domain = testing::TestDomain(125);
+  testing::Process server(ServerArgs(id, domain, Temp("idafail")), Temp("idafail") + ".log");
+  ASSERT_TRUE(server.WaitForLog("ready", 20s)) << server.Log();
+  auto c = MakeClient(domain, id);
+  // Every call may wait long: the machine the tests share can be loaded far beyond its cores.
+  constexpr std::chrono::milliseconds kPatient = 90s;
+  std::mutex mutex;
+  std::vector<client::StateSample> states;  // of "ground"
+  std::vector<client::EventSample> events;
+  std::vector<client::SessionInfoSample> infos;
+  client::SubscriptionCallbacks callbacks;
+  callbacks.on_state = [&](const client::StateSample& s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (s.session_id == "ground") states.push_back(s);
+  };
+  callbacks.on_event = [&](const client::EventSample& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    events.push_back(e);
+  };
+  callbacks.on_info = [&](const client::SessionInfoSample& i) {
+    std::lock_guard<std::mutex> lock(mutex);
+    infos.push_back(i);
+  };
+  auto sub = c->Subscribe("parasim/" + id + "/*/*", callbacks);
+  ASSERT_TRUE(sub.ok()) << sub.status().ToString();
+
+  Must(c->Create(Session("ground", ClockMode::kLockstep), kPatient));
+  CreateRequest light = Session("light", ClockMode::kLockstep);
+  light.mission_name = "featherweight";
+  light.mission_yaml = ArdWithMass("1.0e-3");
+  Must(c->Create(light, kPatient));  // valid on load
+  EXPECT_NEAR(Must(c->RunUntilTime("ground", 30, 60s)).result_state->sim_time_s, 30, 1e-9);
+
+  const StatusOr<client::ReplyResult> failed = c->Step("light", 10, 30s);
+  ASSERT_TRUE(failed.ok()) << failed.status().ToString();
+  EXPECT_EQ(failed->code, StatusCode::kSessionFaulted) << failed->message;
+  auto ida_reason = [](const std::string& text) {
+    return text.find("IDA::IDASolve (-4)") != std::string::npos &&
+           text.find("the corrector convergence failed repeatedly") != std::string::npos;
+  };
+  EXPECT_TRUE(ida_reason(failed->message)) << failed->message;
+  const client::ReplyResult got = Must(c->GetSession("light", kPatient));
+  ASSERT_EQ(got.sessions.size(), 1u);
+  EXPECT_EQ(got.sessions[0].status, SessionStatus::kFaulted);
+  EXPECT_TRUE(ida_reason(got.sessions[0].fault_reason)) << got.sessions[0].fault_reason;
+  const StatusOr<client::ReplyResult> again = c->Step("light", 1, kPatient);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->code, StatusCode::kFailedPrecondition) << again->message;
+
+  // The other session, and the server, go on: LIST, then the healthy session to the ground in
+  // STEPs of 20 s, each STEP's last sample on the stream before the next STEP (the state
+  // stream keeps a session's newest sample: nothing overwrites it until the next STEP).
+  const client::ReplyResult listed = Must(c->List(kPatient));
+  EXPECT_EQ(listed.sessions.size(), 2u);
+  auto newest_seq = [&]() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return states.empty() ? uint64_t{0} : states.back().seq;
+  };
+  std::vector<uint64_t> replied;  // the seq of each STEP's result
+  client::ReplyResult landed;
+  for (int i = 0; i < 400; ++i) {
+    landed = Must(c->Step("ground", 2000, kPatient));
+    if (!landed.result_state) break;
+    replied.push_back(landed.result_state->seq);
+    const auto until = std::chrono::steady_clock::now() + 10s;
+    while (newest_seq() < replied.back() && std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(5ms);
+    }
+    if (landed.sessions.empty() || landed.sessions[0].status == SessionStatus::kFinished) break;
+  }
+  ASSERT_TRUE(landed.result_state.has_value());
+  const client::ReplyResult ground = Must(c->GetSession("ground", kPatient));
+  EXPECT_EQ(ground.sessions.at(0).status, SessionStatus::kFinished);
+  EXPECT_TRUE(ground.sessions.at(0).fault_reason.empty());
+  EXPECT_GT(replied.size(), 10u);
+
+  // The streams: the fault on the faulted session's info and events; the healthy session's
+  // states in order, of one run, finite, every STEP's result among them, the last the landing.
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  auto seen = [&]() {
+    std::lock_guard<std::mutex> lock(mutex);
+    bool info = false, event = false;
+    for (const client::SessionInfoSample& i : infos) {
+      info |= i.session_id == "light" && i.status == SessionStatus::kFaulted &&
+              ida_reason(i.fault_reason);
+    }
+    for (const client::EventSample& e : events) {
+      event |= e.session_id == "light" && e.name == "fault" &&
+               e.kind == client::EventKind::kSessionFault && ida_reason(e.message);
+    }
+    return info && event && !states.empty() && states.back().seq == landed.result_state->seq;
+  };
+  while (!seen() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(50ms);
+  EXPECT_TRUE(seen()) << "the fault on the info and event streams, and the last state";
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    ASSERT_FALSE(states.empty());
+    for (size_t i = 1; i < states.size(); ++i) {
+      EXPECT_GT(states[i].seq, states[i - 1].seq) << i;
+      EXPECT_GE(states[i].sim_time_s, states[i - 1].sim_time_s) << i;
+      EXPECT_EQ(states[i].run, states[0].run) << i;
+      EXPECT_TRUE(std::isfinite(states[i].altitude_m)) << i;
+    }
+    std::set<uint64_t> streamed;
+    for (const client::StateSample& st : states) streamed.insert(st.seq);
+    size_t missing = 0;
+    for (uint64_t seq : replied) missing += streamed.count(seq) == 0;
+    EXPECT_EQ(missing, 0u) << "of " << replied.size() << " STEP results, not on the stream";
+    EXPECT_EQ(states.back().sim_time_s, landed.result_state->sim_time_s);
+    EXPECT_LT(states.back().altitude_m, 1.0);
+    for (const client::EventSample& e : events) {
+      EXPECT_FALSE(e.session_id == "ground" && e.kind == client::EventKind::kSessionFault)
+          << e.name << ": " << e.message;
+    }
+  }
+  // A new session is served as ever; SIGTERM stops the server cleanly.
+  Must(c->Create(Session("after", ClockMode::kLockstep), kPatient));
+  EXPECT_NEAR(Must(c->Step("after", 10, kPatient)).result_state->sim_time_s, 0.1, 1e-9);
   EXPECT_FALSE(server.Exited());
   server.Terminate();
   EXPECT_EQ(server.Wait(20s), std::optional<int>(0)) << server.Log();

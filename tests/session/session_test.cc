@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <string>
@@ -730,6 +731,60 @@ TEST(SessionTest, TheLockstepWatchdogReportsAMissingStepAndOptionallyPauses) {
     s->Tick(20 * kSecond);
     EXPECT_EQ(watchdog_events(), 1);
   }
+}
+
+// The ARD mission's text with the capsule's mass replaced by `mass`.
+std::string ArdWithMass(const std::string& mass) {
+  std::ifstream in(std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "mass_kg: 2716 ";
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos);
+  return text.replace(at, from.size(), "mass_kg: " + mass + " ");
+}
+
+// A genuine solver failure, not a fault injected: a capsule of 1 g under the ARD's aerodynamics
+// is a valid mission (the loader asks for a positive mass), but its drag decelerates it at some
+// 10^8 g, and IDA's corrector cannot converge on the first steps however small they get
+// (IDA_CONV_FAIL). The session is FAULTED with IDA's own words, says so on its event stream,
+// and refuses to go on; a session of the same mission with the real mass, stepped before and
+// after, is untouched.
+TEST(SessionTest, ASolverFailureFaultsTheSessionWithIdasReason) {
+  const std::string config = std::string(PARASIM_SOURCE_DIR) + "/config/missions";
+  auto featherweight = std::make_shared<const mission::Mission>(mission::LoadMissionFromString(
+      ArdWithMass("1.0e-3"), "featherweight.yaml", config));
+  RecordingSink healthy_sink;
+  auto healthy = Make(ClockMode::kLockstep, &healthy_sink);
+  ASSERT_TRUE(healthy->Step(100, 0, 0).ok());
+
+  RecordingSink sink;
+  StatusOr<std::unique_ptr<Session>> f =
+      Session::Create("light", featherweight,
+                      SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, {}, &sink, 0);
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  Session& light = **f;
+  const Status stepped = light.Step(100, 0, 0);
+  EXPECT_EQ(stepped.code(), StatusCode::kSessionFaulted) << stepped.ToString();
+  EXPECT_EQ(light.status(), SessionStatus::kFaulted);
+  for (const std::string& text : {stepped.message(), light.fault_reason()}) {
+    EXPECT_NE(text.find("IDA::IDASolve (-4)"), std::string::npos) << text;
+    EXPECT_NE(text.find("the corrector convergence failed repeatedly"), std::string::npos)
+        << text;
+  }
+  EXPECT_LT(light.current().time_s, 0.01) << "it fails on its first steps";
+  const SessionEvent* fault = FindEvent(sink, "fault");
+  ASSERT_NE(fault, nullptr);
+  EXPECT_EQ(fault->kind, EventKind::kSessionFault);
+  EXPECT_EQ(fault->message, light.fault_reason());
+  const Status again = light.Step(1, 0, 0);
+  EXPECT_EQ(again.code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(again.message().find("FAULTED"), std::string::npos) << again.message();
+
+  // The other session runs on: 1 s, then 1 s more, as if nothing had happened.
+  ASSERT_TRUE(healthy->Step(100, 0, 0).ok());
+  EXPECT_EQ(healthy->status(), SessionStatus::kRunning);
+  EXPECT_NEAR(healthy->current().time_s, 2.0, 1e-9);
+  EXPECT_EQ(FindEvent(healthy_sink, "fault"), nullptr);
 }
 
 }  // namespace
