@@ -537,8 +537,16 @@
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
+        <!-- TRANSIENT_LOCAL on the writer only (the reply readers stay VOLATILE, so no client
+             is sent replies older than itself): a volatile writer drops a reply from its
+             history as soon as every reader has acknowledged it, and Fast DDS 2.9 does that
+             also inside matched_reader_remove, holding the writer's locator selectors, through
+             the flow controller whose thread may at that moment hold its own lock and wait for
+             those selectors (resending to a reader that never acknowledges): a deadlock when
+             such a reader leaves (docs/transport.md, "Known faults"). A transient-local writer
+             drops a reply only when the 4096 kept push it out, on the writing thread. -->
         <durability>
-          <kind>VOLATILE</kind>
+          <kind>TRANSIENT_LOCAL</kind>
         </durability>
       </qos>
       <times>

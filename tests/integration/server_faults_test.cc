@@ -104,17 +104,16 @@ int Shell(const std::string& command) {
 // another client's commands are answered at once all along, and the server's memory stays
 // bounded. Then the peer leaves, and the server must serve on.
 //
-// DISABLED: it fails, in the last part. While the peer holds its reader the server is fine (the
-// other client's STEPs take 14 to 70 ms), but when the peer's participant goes away the server
-// deadlocks inside Fast DDS 2.9 and never answers again, nor stops on SIGTERM: the discovery
-// thread, in StatefulWriter::matched_reader_remove -> check_acked_status -> remove_change ->
-// the flow controller, holds the reply writer and waits for the flow controller, whose thread,
-// resending the replies the peer never acknowledged (RTPSMessageGroup::send), holds the flow
-// controller and waits for the writer (a lock-order inversion; upstream eProsima/Fast-DDS#3468,
-// fixed for 2.10 and later by #5432, not in Debian's 2.9). Reproduce: run it with
-// --gtest_also_run_disabled_tests, or `command_flood D ID c 2000 silent 4` against a server, then
-// any command. docs/transport.md, "Known faults".
-TEST(ServerFaultsTest, DISABLED_AReplyReaderThatNeverReadsHoldsUpNoOneElse) {
+// With a volatile reply writer the last part failed in most runs: when the peer's participant
+// went away, the server deadlocked inside Fast DDS 2.9 and never answered again, nor stopped on
+// SIGTERM (the discovery thread, in StatefulWriter::matched_reader_remove -> check_acked_status
+// -> remove_change, holding the writer's locator selector and waiting for the flow controller;
+// the flow controller's thread, resending the replies the peer never acknowledged, holding the
+// flow controller and waiting for that locator selector in RTPSMessageGroup::send). The reply
+// writer is transient-local now, which never removes a reply on acknowledgement, so that
+// matched_reader_remove no longer reaches the flow controller (docs/transport.md, "Known
+// faults"). Also: `command_flood D ID c 2000 silent 4` against a server, then any command.
+TEST(ServerFaultsTest, AReplyReaderThatNeverReadsHoldsUpNoOneElse) {
   const std::string id = "silent" + std::to_string(getpid());
   const int domain = testing::TestDomain(120);
   testing::Process server(ServerArgs(id, domain, Temp("silent")), Temp("silent") + ".log");

@@ -43,6 +43,7 @@ struct Expected {
   int max_instances = 0;         // 0: no instance limit
   int max_samples = 0;           // keep-all: the bounded queue
   bool reader_keep_all = false;  // a keep-last writer, a keep-all reader of max_samples
+  bool writer_transient_local = false;  // the writer TRANSIENT_LOCAL, the reader `durability`
 };
 
 const Expected kExpected[] = {
@@ -51,9 +52,11 @@ const Expected kExpected[] = {
     {Role::kInfo, fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1},
     // Commands: a keyless, bounded keep-all queue with flow control (see the QoS file).
     {Role::kCommand, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 0, 1, 256},
-    // Replies: keyless, the writer keeps the last 4096 (never blocks), readers keep all of them.
+    // Replies: keyless, the writer keeps the last 4096 (never blocks), readers keep all of them;
+    // the writer transient-local so that it never drops a reply on acknowledgement (a Fast DDS
+    // 2.9 deadlock, docs/transport.md), the readers volatile (no reply older than the client).
     {Role::kReply, fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 4096, 1, 4096,
-     true},
+     true, true},
 };
 
 class QosTest : public ::testing::Test {
@@ -83,7 +86,8 @@ TEST_F(QosTest, WriterAndReaderProfilesHaveTheDocumentedValues) {
     ASSERT_EQ(publisher->get_datawriter_qos_from_profile(WriterProfile(e.role), w),
               ReturnCode_t::RETCODE_OK);
     EXPECT_EQ(w.reliability().kind, e.reliability);
-    EXPECT_EQ(w.durability().kind, e.durability);
+    EXPECT_EQ(w.durability().kind,
+              e.writer_transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : e.durability);
     if (e.depth > 0) {
       EXPECT_EQ(w.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
       EXPECT_EQ(w.history().depth, e.depth);
