@@ -325,6 +325,66 @@ TEST_F(SecurityTest, AHilCommandsOnlyTheSessionsItCreated) {
   Must(op->Start("op-owned"));
 }
 
+// The hil rule across a restart (docs/checkpoints.md, "Owners of offered sessions"): a server of
+// its own with a data directory, a checkpointed session of each identity, SIGKILL, a restart.
+// The operator's offer is not the hil's to take back or decline; its own is, and it commands the
+// restored session; the operator takes its own back.
+TEST_F(SecurityTest, AnOfferedSessionIsStillItsOwnersAfterARestart) {
+  const std::string data =
+      ::testing::TempDir() + "/parasim_security_offers_" + std::to_string(getpid());
+  fs::remove_all(data);
+  const std::string id = "secoff" + std::to_string(getpid());
+  const int domain = testing::TestDomain(1);
+  auto start_server = [&](const std::string& log) {
+    return std::make_unique<testing::Process>(
+        std::vector<std::string>{kServerExe, "--loopback", "--domain", std::to_string(domain),
+                                 "--server-id", id, "--data-dir", data, "--log-level", "info",
+                                 "--security-dir", kDemoDir + "/server"},
+        log);
+  };
+  auto connect = [&](const std::string& identity, const std::string& name) {
+    ClientOptions o = Options(kDemoDir + "/" + identity, name);
+    o.domain_id = domain;
+    o.server_id = id;
+    auto c = std::make_unique<Client>(o);
+    EXPECT_TRUE(c->WaitForServer(10s).ok()) << identity;
+    return c;
+  };
+  {
+    auto server = start_server(data + "-1.log");
+    ASSERT_TRUE(server->WaitForLog("ready", 20s)) << server->Log();
+    auto op = connect("operator", "op-off");
+    auto hil = connect("hil", "hil-off");
+    Must(op->Create(Lockstep("op-run")));
+    Must(hil->Create(Lockstep("hil-run")));
+    Must(op->Step("op-run", 10));
+    Must(hil->Step("hil-run", 10));
+    Must(op->Checkpoint("op-run"));
+    Must(hil->Checkpoint("hil-run"));
+    server->Kill();
+    ASSERT_TRUE(server->Wait(10s).has_value());
+  }
+  auto server = start_server(data + "-2.log");
+  ASSERT_TRUE(server->WaitForLog("ready", 20s)) << server->Log();
+  auto hil = connect("hil", "hil-off2");
+  client::RestoreRequest restore;
+  restore.session_id = "op-run";
+  const auto taken = hil->Restore(restore, 30s);
+  ASSERT_TRUE(taken.ok()) << taken.status().ToString();
+  EXPECT_EQ(taken->code, StatusCode::kPermissionDenied) << taken->message;
+  const auto declined = hil->Delete("op-run", 30s);
+  ASSERT_TRUE(declined.ok());
+  EXPECT_EQ(declined->code, StatusCode::kPermissionDenied) << declined->message;
+  restore.session_id = "hil-run";
+  Must(hil->Restore(restore, 30s));
+  EXPECT_NEAR(Must(hil->Step("hil-run", 5, 30s)).result_state->sim_time_s, 0.15, 1e-9);
+  auto op = connect("operator", "op-off2");
+  restore.session_id = "op-run";
+  Must(op->Restore(restore, 30s));
+  server->Terminate();
+  EXPECT_EQ(server->Wait(20s), std::optional<int>(0)) << server->Log();
+}
+
 TEST_F(SecurityTest, TheServerRefusesAMonitorWhosePermissionsWereIssuedTooWide) {
   // Defence in depth: a monitor identity with permissions that grant commands (as an operator's
   // do), signed by the real permissions CA. DDS lets its commands through; the server's own
