@@ -953,11 +953,13 @@ TEST(SessionManagerTest, AnOfferedRunIsItsOwnersUnderTheHilRule) {
         EXPECT_EQ(r.session_id, id);
       }
     }
-    const CommandResult anon = restarted.Execute(as(Simple(CommandKind::kDelete, "anon"), "", true));
+    const CommandResult anon =
+        restarted.Execute(as(Simple(CommandKind::kDelete, "anon"), "", true));
     EXPECT_EQ(anon.status.code(), StatusCode::kPermissionDenied);
     EXPECT_NE(anon.status.message().find("no identity known"), std::string::npos)
         << anon.status.message();
-    EXPECT_TRUE(restarted.Execute(as(Simple(CommandKind::kGet, "hil"), "hil2-key", true)).status.ok());
+    EXPECT_TRUE(
+        restarted.Execute(as(Simple(CommandKind::kGet, "hil"), "hil2-key", true)).status.ok());
     for (const SessionInfoView& v : restarted.List()) {
       EXPECT_EQ(v.status, SessionStatus::kOffered) << v.session_id;
     }
@@ -969,14 +971,15 @@ TEST(SessionManagerTest, AnOfferedRunIsItsOwnersUnderTheHilRule) {
     EXPECT_EQ(restarted.Execute(Simple(CommandKind::kGet, "copy")).status.code(),
               StatusCode::kNotFound);
     // Its owner takes it back, and it is still the owner's; the operator takes its own.
-    const CommandResult mine = restarted.Execute(as(Simple(CommandKind::kRestore, "hil"), "hil-key", true));
+    const CommandResult mine =
+        restarted.Execute(as(Simple(CommandKind::kRestore, "hil"), "hil-key", true));
     ASSERT_TRUE(mine.status.ok()) << mine.status.ToString();
     restored_run = mine.sessions.at(0).run;
     EXPECT_TRUE(restarted.Execute(as(step("hil"), "hil-key", true)).status.ok());
     EXPECT_EQ(restarted.Execute(as(step("hil"), "hil2-key", true)).status.code(),
               StatusCode::kPermissionDenied);
-    ASSERT_TRUE(
-        restarted.Execute(as(Simple(CommandKind::kRestore, "op"), "operator-key", false)).status.ok());
+    ASSERT_TRUE(restarted.Execute(as(Simple(CommandKind::kRestore, "op"), "operator-key", false))
+                    .status.ok());
     restarted.Stop();
   }
   // Cut off again: the restored run is offered with the same owner; an operator takes it back
@@ -990,7 +993,8 @@ TEST(SessionManagerTest, AnOfferedRunIsItsOwnersUnderTheHilRule) {
   EXPECT_TRUE(third.Execute(as(step("hil"), "hil-key", true)).status.ok());
   EXPECT_EQ(third.Execute(as(step("hil"), "operator-key", true)).status.code(),
             StatusCode::kPermissionDenied);
-  EXPECT_TRUE(third.Execute(as(Simple(CommandKind::kDelete, "anon"), "operator-key", false)).status.ok());
+  EXPECT_TRUE(
+      third.Execute(as(Simple(CommandKind::kDelete, "anon"), "operator-key", false)).status.ok());
   EXPECT_EQ(third.Execute(Simple(CommandKind::kGet, "anon")).status.code(), StatusCode::kNotFound);
   third.Stop();
 }

@@ -751,8 +751,8 @@ std::string ArdWithMass(const std::string& mass) {
 // after, is untouched.
 TEST(SessionTest, ASolverFailureFaultsTheSessionWithIdasReason) {
   const std::string config = std::string(PARASIM_SOURCE_DIR) + "/config/missions";
-  auto featherweight = std::make_shared<const mission::Mission>(mission::LoadMissionFromString(
-      ArdWithMass("1.0e-3"), "featherweight.yaml", config));
+  auto featherweight = std::make_shared<const mission::Mission>(
+      mission::LoadMissionFromString(ArdWithMass("1.0e-3"), "featherweight.yaml", config));
   RecordingSink healthy_sink;
   auto healthy = Make(ClockMode::kLockstep, &healthy_sink);
   ASSERT_TRUE(healthy->Step(100, 0, 0).ok());
@@ -768,8 +768,7 @@ TEST(SessionTest, ASolverFailureFaultsTheSessionWithIdasReason) {
   EXPECT_EQ(light.status(), SessionStatus::kFaulted);
   for (const std::string& text : {stepped.message(), light.fault_reason()}) {
     EXPECT_NE(text.find("IDA::IDASolve (-4)"), std::string::npos) << text;
-    EXPECT_NE(text.find("the corrector convergence failed repeatedly"), std::string::npos)
-        << text;
+    EXPECT_NE(text.find("the corrector convergence failed repeatedly"), std::string::npos) << text;
   }
   EXPECT_LT(light.current().time_s, 0.01) << "it fails on its first steps";
   const SessionEvent* fault = FindEvent(sink, "fault");

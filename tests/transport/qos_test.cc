@@ -39,10 +39,10 @@ struct Expected {
   Role role;
   fdds::ReliabilityQosPolicyKind reliability;
   fdds::DurabilityQosPolicyKind durability;
-  int depth;                     // keep-last depth; 0: keep-all
-  int max_instances = 0;         // 0: no instance limit
-  int max_samples = 0;           // keep-all: the bounded queue
-  bool reader_keep_all = false;  // a keep-last writer, a keep-all reader of max_samples
+  int depth;                            // keep-last depth; 0: keep-all
+  int max_instances = 0;                // 0: no instance limit
+  int max_samples = 0;                  // keep-all: the bounded queue
+  bool reader_keep_all = false;         // a keep-last writer, a keep-all reader of max_samples
   bool writer_transient_local = false;  // the writer TRANSIENT_LOCAL, the reader `durability`
 };
 
