@@ -88,6 +88,14 @@ create() {
   command start "s$1"
 }
 for i in $(seq 1 "$sessions"); do create "$i"; done
+# A soak of no sessions measures nothing (a mission that does not load, a wrong --missions).
+created=$(ctl list 2>/dev/null | tail -n +2 | wc -l)
+if ((created < sessions)); then
+  echo "soak.sh: $created of $sessions sessions were created ($out/commands.log says why)" >&2
+  kill "$server_pid" 2>/dev/null
+  wait "$server_pid" 2>/dev/null
+  exit 2
+fi
 
 rss_kb() { awk '/^VmRSS:/ {print $2}' "/proc/$server_pid/status" 2>/dev/null || echo 0; }
 echo "elapsed_s,rss_kB,sessions,commands_sent,refused,unanswered" >"$out/rss.csv"
@@ -97,7 +105,13 @@ subscribers=()
 while :; do
   now=$(($(date +%s) - start))
   ((now >= duration)) && break
-  kill -0 "$server_pid" 2>/dev/null || { echo "soak.sh: the server died at ${now}s" >&2; break; }
+  if ! kill -0 "$server_pid" 2>/dev/null; then
+    wait "$server_pid" 2>/dev/null
+    code=$?
+    echo "soak.sh: the server died at ${now}s, exit code $code$( ((code == 70)) &&
+      echo ' (its transport wedged: docs/protocol.md)')" >&2
+    break
+  fi
   if ((now >= next_rss)); then
     n=$(ctl list 2>/dev/null | tail -n +2 | wc -l)
     echo "$now,$(rss_kb),$n,$sent,$refused,$unanswered" >>"$out/rss.csv"
