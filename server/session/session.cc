@@ -219,11 +219,19 @@ Status Session::Build(int64_t wall_now_ns, const std::string* blob) {
     next_stream_time_s_ = std::floor(t / period) * period;
   }
   lateness_s_.clear();
+  StartSensors();
+  pyro_fired_s_.assign(mission_->pyros.size(), std::nullopt);
+  if (blob) {
+    // The sensors and pyro channels go on as the checkpointed run's: its samples at the
+    // checkpoint's time were taken there, so none is taken again here.
+    StatusOr<sim::SimulationState> state = sim::DecodeCheckpoint(*blob);
+    if (!state.ok()) return state.status();
+    if (Status s = LoadHil(state->hil); !s.ok()) return s;
+  }
   if (sink_) sink_->OnSample(*this, simulation_->current());
   PublishState(wall_now_ns);
   PublishNewEvents(wall_now_ns);
-  StartSensors();
-  SampleSensors(wall_now_ns);
+  if (!blob) SampleSensors(wall_now_ns);
   if (sink_) {
     ++info_seq_;
     sink_->OnInfo(*this, wall_now_ns);
@@ -245,7 +253,7 @@ Status Session::CheckpointNow(std::string* blob, int64_t wall_now_ns) {
     return FailedPreconditionError("session '" + id_ + "' is " + SessionStatusName(status_) +
                                    "; CHECKPOINT needs a run that goes on (RESET for a new one)");
   }
-  if (Status s = simulation_->Checkpoint(blob); !s.ok()) {
+  if (Status s = simulation_->Checkpoint(blob, SaveHil()); !s.ok()) {
     if (s.code() == StatusCode::kFailedPrecondition) return s;
     return Fault(s, wall_now_ns);
   }
@@ -314,14 +322,11 @@ Status Session::CheckpointIfDue(int64_t wall_now_ns) {
   const double interval = limits_.checkpoint_interval_s;
   const double t = simulation_->current().time_s;
   if (!(interval > 0) || t + kSameTime_s < next_checkpoint_s_) return OkStatus();
-  // A pyro in flight is not in a checkpoint (sim::Simulation::Checkpoint): the next sample
-  // after it has functioned takes this one's place.
-  if (simulation_->pending_commands() > 0) return OkStatus();
   // The next one at the first multiple of the interval after this sample (a long sample
   // interval may pass several).
   next_checkpoint_s_ = (std::floor((t + kSameTime_s) / interval) + 1) * interval;
   std::string blob;
-  if (Status s = simulation_->Checkpoint(&blob); !s.ok()) return s;
+  if (Status s = simulation_->Checkpoint(&blob, SaveHil()); !s.ok()) return s;
   if (sink_) sink_->OnCheckpoint(*this, blob, wall_now_ns);
   return OkStatus();
 }
@@ -599,10 +604,18 @@ Status Session::CutBridles(const std::string& parachute, int count, int64_t wall
 
 Status Session::Fire(const std::string& channel, int64_t wall_now_ns) {
   if (!Active(status_)) return NotActive(id_, status_);
-  for (const mission::PyroChannel& c : mission_->pyros) {
+  for (size_t i = 0; i < mission_->pyros.size(); ++i) {
+    const mission::PyroChannel& c = mission_->pyros[i];
     if (c.name != channel) continue;
-    return AfterCommand(simulation_->ScheduleCommand("pyro_" + c.name, c.actions, c.delay_s),
-                        wall_now_ns);
+    if (pyro_fired_s_[i]) {
+      return Status(StatusCode::kOk, "pyro channel '" + c.name + "' already fired at t = " +
+                                         FormatSeconds(*pyro_fired_s_[i]) +
+                                         " s in this run; a channel fires once: not fired again");
+    }
+    const double t = simulation_->current().time_s;
+    Status s = simulation_->ScheduleCommand("pyro_" + c.name, c.actions, c.delay_s);
+    if (s.ok()) pyro_fired_s_[i] = t;
+    return AfterCommand(s, wall_now_ns);
   }
   std::string known;
   for (const mission::PyroChannel& c : mission_->pyros) known += (known.empty() ? "" : ", ") + c.name;
@@ -636,6 +649,32 @@ void Session::StartSensors() {
       gnss_history_s_ = std::max(gnss_history_s_, list[i].gnss.latency_s);
     }
   }
+}
+
+sim::HilState Session::SaveHil() const {
+  sim::HilState hil;
+  hil.sensors.assign(sensor_channels_.begin(), sensor_channels_.end());
+  hil.gnss_history.assign(gnss_history_.begin(), gnss_history_.end());
+  hil.pyro_fired_s = pyro_fired_s_;
+  return hil;
+}
+
+Status Session::LoadHil(const sim::HilState& hil) {
+  if (hil.sensors.size() != mission_->sensors.size() ||
+      hil.pyro_fired_s.size() != mission_->pyros.size()) {
+    return InvalidArgumentError(
+        "cannot restore the checkpoint: it holds the state of " +
+        std::to_string(hil.sensors.size()) + " sensors and " +
+        std::to_string(hil.pyro_fired_s.size()) + " pyro channels, mission '" + mission_->name +
+        "' has " + std::to_string(mission_->sensors.size()) + " and " +
+        std::to_string(mission_->pyros.size()) + " (a checkpoint of a simulation without a session?)");
+  }
+  for (size_t i = 0; i < hil.sensors.size(); ++i) {
+    static_cast<sim::SensorChannelState&>(sensor_channels_[i]) = hil.sensors[i];
+  }
+  gnss_history_.assign(hil.gnss_history.begin(), hil.gnss_history.end());
+  pyro_fired_s_ = hil.pyro_fired_s;
+  return OkStatus();
 }
 
 void Session::SampleSensors(int64_t wall_now_ns) {

@@ -202,6 +202,9 @@ class Session {
   /// after the channel's delay, at that simulated time exactly (sim::Simulation::
   /// ScheduleCommand). Between steps of a lockstep session "now" is the step boundary, the
   /// current sample's time, whatever the wall clock did: the same commands give the same run.
+  /// A channel fires once per run, as a squib does: a FIRE of a channel already fired changes
+  /// nothing, publishes nothing and is OK, with a message that says when it fired (so that a
+  /// controller may repeat a FIRE whose reply it did not get; docs/hil.md).
   /// NOT_FOUND for an unknown channel; FAILED_PRECONDITION unless CREATED, RUNNING or PAUSED.
   Status Fire(const std::string& channel, int64_t wall_now_ns);
   /// time_scale, stream_rate_hz, wind ("north_m_s,east_m_s").
@@ -311,18 +314,21 @@ class Session {
   double last_published_time_s_ = -1;
 
   // Sensors, one per mission::Sensor (in the mission's order).
-  struct SensorChannel {
-    sensors::ImuState imu;
-    sensors::BarometerState barometer;
-    sensors::GnssState gnss;
-    double next_due_s = 0;
-    double last_time_s = 0;
-    bool sampled = false;
+  // What of it a checkpoint holds is sim::SensorChannelState's; its seq is the session's.
+  struct SensorChannel : sim::SensorChannelState {
     uint64_t seq = 0;  ///< kept across resets
   };
   std::vector<SensorChannel> sensor_channels_;
   std::deque<sensors::GnssTruth> gnss_history_;  ///< recent truths, for the receivers' latency
   double gnss_history_s_ = 0;                    ///< how long back it reaches (largest latency)
+  /// Per mission pyro channel (mission::PyroChannel, in its order): the sim time FIRE fired it
+  /// in this run; a channel fires once (Fire).
+  std::vector<std::optional<double>> pyro_fired_s_;
+  /// What a checkpoint of this session holds beyond its simulation (sim::HilState).
+  sim::HilState SaveHil() const;
+  /// Sets the sensors and pyro channels from a checkpoint's; INVALID_ARGUMENT if it is not for
+  /// this mission's sensors and channels.
+  Status LoadHil(const sim::HilState& hil);
 
   // Real-time clock anchor: sim time anchor_sim_s_ at wall time anchor_wall_ns_.
   int64_t anchor_wall_ns_ = 0;

@@ -8,5 +8,5 @@ add_library(parasim_sim
   simulation.cc
   results.cc
 )
-target_link_libraries(parasim_sim PUBLIC parasim_mission parasim_solver parasim_physics
+target_link_libraries(parasim_sim PUBLIC parasim_mission parasim_solver parasim_physics parasim_sensors
                                   PRIVATE parasim_number_format spdlog::spdlog parasim_warnings)

@@ -35,6 +35,10 @@ constexpr Names<EventKind> kEventKinds = {
     {EventKind::kReleased, "released"},   {EventKind::kBridleCut, "bridle_cut"},
     {EventKind::kPeakLoad, "peak_load"}};
 constexpr Names<ModelKind> kModels = {{ModelKind::kSm1, "sm1"}, {ModelKind::kSm2, "sm2"}};
+constexpr Names<mission::ActionKind> kActionKinds = {
+    {mission::ActionKind::kMark, "mark"},           {mission::ActionKind::kSnatch, "snatch"},
+    {mission::ActionKind::kDisreef, "disreef"},     {mission::ActionKind::kRelease, "release"},
+    {mission::ActionKind::kBridleCut, "bridle_cut"}, {mission::ActionKind::kMassChange, "mass_change"}};
 
 std::string DoubleText(double v) {
   char text[48];
@@ -366,6 +370,11 @@ void Visit(A& a, Sample& s) {
                                &s.load_factor_g,
                                &s.mass_kg,
                                &s.path_length_m});
+  a.Doubles("sample.sensor_truth",
+            {&s.specific_force_B_m_s2.x(), &s.specific_force_B_m_s2.y(),
+             &s.specific_force_B_m_s2.z(), &s.angular_acceleration_B_rad_s2.x(),
+             &s.angular_acceleration_B_rad_s2.y(), &s.angular_acceleration_B_rad_s2.z(),
+             &s.cg_B_m.x(), &s.cg_B_m.y(), &s.cg_B_m.z(), &s.static_pressure_Pa});
   a.Bool("sample.has_geodetic", s.has_geodetic);
   a.Doubles("sample.geodetic", {&s.latitude_deg, &s.longitude_deg});
   a.List("sample.parachutes", s.parachutes, [&](ParachuteSample& p) {
@@ -445,6 +454,50 @@ void Visit(A& a, DescentModelState& m) {
   });
 }
 
+// A random stream by its whole state (the writer reads it, the reader sets it).
+template <typename A>
+void Visit(A& a, const char* key, physics::NormalGenerator& g) {
+  physics::NormalGenerator::State state = g.state();
+  const std::string uniform = std::string(key) + ".uniform", spare = std::string(key) + ".spare",
+                    has_spare = std::string(key) + ".has_spare";
+  for (std::uint64_t& word : state.uniform) a.Integer(uniform.c_str(), word);
+  a.Double(spare.c_str(), state.spare);
+  a.Bool(has_spare.c_str(), state.has_spare);
+  g.set_state(state);
+}
+
+template <typename A>
+void Visit(A& a, mission::Action& x) {
+  a.Enum("action.kind", x.kind, kActionKinds);
+  a.String("action.parachute", x.parachute);
+  a.Integer("action.count", x.count);
+  a.Optional("action.mass_kg", x.mass_change.mass_kg);
+  a.Maybe("action.inertia_kg_m2", x.mass_change.inertia_kg_m2,
+          [&](Eigen::Matrix3d& m) { a.Array("inertia", m.data(), 9); });
+  a.Maybe("action.cg_B_m", x.mass_change.cg_B_m,
+          [&](Eigen::Vector3d& v) { a.Array("cg", v.data(), 3); });
+}
+
+template <typename A>
+void Visit(A& a, HilState& h) {
+  a.List("hil.sensors", h.sensors, [&](SensorChannelState& c) {
+    a.Array("sensor.accelerometer_bias", c.imu.accelerometer_bias.data(), 3);
+    a.Array("sensor.gyroscope_bias", c.imu.gyroscope_bias.data(), 3);
+    Visit(a, "sensor.imu_noise", c.imu.noise);
+    a.Bool("sensor.barometer_started", c.barometer.started);
+    a.Double("sensor.barometer_lagged_pressure_Pa", c.barometer.lagged_pressure_Pa);
+    Visit(a, "sensor.barometer_noise", c.barometer.noise);
+    Visit(a, "sensor.gnss_noise", c.gnss.noise);
+    a.Doubles("sensor.grid", {&c.next_due_s, &c.last_time_s});
+    a.Bool("sensor.sampled", c.sampled);
+  });
+  a.List("hil.gnss_history", h.gnss_history, [&](sensors::GnssTruth& g) {
+    a.Doubles("truth", {&g.time_s, &g.north_m, &g.east_m, &g.altitude_m, &g.v_E_m_s.x(),
+                        &g.v_E_m_s.y(), &g.v_E_m_s.z()});
+  });
+  a.OptionalList("hil.pyro_fired_s", h.pyro_fired_s);
+}
+
 template <typename A>
 void Visit(A& a, SimulationState& s) {
   a.String("mission", s.mission_fingerprint);
@@ -494,6 +547,12 @@ void Visit(A& a, SimulationState& s) {
   a.Integer("riser_switches", s.riser_switches);
   Visit(a, s.solver_stats);
   Visit(a, s.model_state);
+  a.List("pending_commands", s.pending_commands, [&](ScheduledCommand& c) {
+    a.Double("pending.due_s", c.due_s);
+    a.String("pending.name", c.name);
+    a.List("pending.actions", c.actions, [&](mission::Action& x) { Visit(a, x); });
+  });
+  Visit(a, s.hil);
 }
 
 std::string ChecksumOf(const std::string& text) { return Fingerprint().Add(text).Text(); }

@@ -11,7 +11,7 @@
 // changes, well within the integrator's tolerances, like a run with one event more.
 //
 // The blob (version kCheckpointVersion) is text, one item per line, "key value ...":
-//   parasim-checkpoint 1
+//   parasim-checkpoint 2
 //   mission "fnv1a64:..."            the mission's fingerprint (mission::Mission::fingerprint)
 //   mission_name "ARD"
 //   model sm1
@@ -28,7 +28,9 @@
 #include <vector>
 
 #include "common/status.h"
+#include "mission/mission.h"
 #include "physics/sm1.h"
+#include "sensors/sensors.h"
 #include "sim/descent_model.h"
 #include "sim/results.h"
 #include "solver/ida_integrator.h"
@@ -36,7 +38,9 @@
 namespace parasim::sim {
 
 /// The version of the blob's format this build writes and reads; a blob of another is refused.
-inline constexpr int kCheckpointVersion = 1;
+/// 2: the pending commands (pyros in flight), the sensor truth of the current sample and the
+/// session's hardware-in-the-loop state (HilState) were added.
+inline constexpr int kCheckpointVersion = 2;
 
 /// Per parachute: what operators did to it, for the timeline's precedence rules (Simulation).
 struct CommandTrace {
@@ -50,6 +54,34 @@ struct InflationWatch {
   int stage = 0;        ///< 0-based stage inflating
   bool has_peak = false;
   EventRecord peak;  ///< the sample of the largest riser force so far
+};
+
+/// A command scheduled and not yet applied (Simulation::ScheduleCommand): a pyro channel fired
+/// whose device has not functioned yet.
+struct ScheduledCommand {
+  double due_s = 0;  ///< when its actions apply
+  std::string name;
+  std::vector<mission::Action> actions;
+};
+
+/// One sensor of a session between two samples (session::Session; docs/hil.md): its walking
+/// biases, its lag, its random streams and where it is on its own sampling grid.
+struct SensorChannelState {
+  sensors::ImuState imu;
+  sensors::BarometerState barometer;
+  sensors::GnssState gnss;
+  double next_due_s = 0;   ///< the next sample at the first output sample at or after this
+  double last_time_s = 0;  ///< of its previous sample (the bias walk's and the lag's dt)
+  bool sampled = false;    ///< it has taken a sample in this run
+};
+
+/// What a hardware-in-the-loop session holds beyond its simulation that its later samples depend
+/// on. The simulation carries it through its checkpoints without reading it; the session checks
+/// it against the mission's sensors and pyro channels.
+struct HilState {
+  std::vector<SensorChannelState> sensors;       ///< per mission sensor, in the mission's order
+  std::vector<sensors::GnssTruth> gnss_history;  ///< the truths the GNSS latency reads, oldest first
+  std::vector<std::optional<double>> pyro_fired_s;  ///< per mission pyro channel: when it fired
 };
 
 /// Everything a Simulation holds that the rest of its run depends on, at an integrator stop
@@ -95,6 +127,9 @@ struct SimulationState {
   solver::IdaStats solver_stats;  ///< the integrator's counters so far (diagnostics)
 
   DescentModelState model_state;
+
+  std::vector<ScheduledCommand> pending_commands;  ///< in order of scheduling
+  HilState hil;  ///< the session's (Simulation::Checkpoint's argument), empty without one
 };
 
 /// The blob of a state (header comment).

@@ -235,7 +235,7 @@ double Simulation::NextStopTime() const {
   for (double t : fill_end_s_) {
     if (t > now + kSameTime_s) next = std::min(next, t);
   }
-  for (const PendingCommand& c : pending_commands_) {
+  for (const ScheduledCommand& c : pending_commands_) {
     if (c.due_s > now + kSameTime_s) next = std::min(next, c.due_s);
   }
   return next;
@@ -1025,7 +1025,7 @@ Status Simulation::ApplyDueCommands(double t, std::vector<double>* y, bool* chan
       ++i;
       continue;
     }
-    const PendingCommand c = pending_commands_[i];
+    const ScheduledCommand c = pending_commands_[i];
     pending_commands_.erase(pending_commands_.begin() + static_cast<long>(i));
     *changed = true;
     // The record goes before the parachutes' own (kDeployed, ...), as a command's does.
@@ -1145,6 +1145,7 @@ SimulationState Simulation::SaveState() const {
   s.riser_switches = riser_switches_;
   s.solver_stats = solver_stats();
   s.model_state = model_->SaveState();
+  s.pending_commands = pending_commands_;
   return s;
 }
 
@@ -1186,6 +1187,16 @@ Status Simulation::LoadState(SimulationState s) {
               p.bridles_left <= m.parachutes[i].suspension.bridle_count,
           "parachute " + m.parachutes[i].name + " in a stage or with bridles it does not have");
   }
+  for (const ScheduledCommand& c : s.pending_commands) {
+    check(std::isfinite(c.due_s) && c.due_s + kSameTime_s >= s.t_s && !c.name.empty(),
+          "a pending command '" + c.name + "' that is not due after the checkpoint's time");
+    for (const mission::Action& a : c.actions) {
+      check(a.kind == mission::ActionKind::kMark || a.kind == mission::ActionKind::kMassChange ||
+                ParachuteIndex(a.parachute) >= 0,
+            "a pending command '" + c.name + "' on a parachute '" + a.parachute +
+                "' the mission does not have");
+    }
+  }
   if (!misfit.empty()) {
     return InvalidArgumentError("the checkpoint does not fit mission '" + m.name + "' with model " +
                                 ModelName(options_.model) + ": " + misfit);
@@ -1219,6 +1230,7 @@ Status Simulation::LoadState(SimulationState s) {
   strain_reported_ = std::move(s.strain_reported);
   riser_switches_ = s.riser_switches;
   earlier_solver_stats_ = s.solver_stats;
+  pending_commands_ = std::move(s.pending_commands);
   initialized_ = true;
   return OkStatus();
 }
@@ -1236,17 +1248,11 @@ Status Simulation::RestartFromCheckpoint() {
   return OkStatus();
 }
 
-Status Simulation::Checkpoint(std::string* blob) {
+Status Simulation::Checkpoint(std::string* blob, const HilState& hil) {
   if (!initialized_) return FailedPreconditionError("Initialize() first");
   if (finished_) {
     return FailedPreconditionError("the run has ended (" + finish_reason_ +
                                    "): there is nothing to continue from a checkpoint");
-  }
-  if (!pending_commands_.empty()) {
-    return FailedPreconditionError(
-        "a pyro channel fired and has not functioned yet (" + pending_commands_.front().name +
-        " at t = " + FormatNumber(pending_commands_.front().due_s, 9) +
-        " s): a checkpoint does not carry it; checkpoint after it");
   }
   if (mission_fingerprint_.empty()) {
     return FailedPreconditionError(
@@ -1259,7 +1265,9 @@ Status Simulation::Checkpoint(std::string* blob) {
                          " s, the current sample at " + FormatNumber(current_.time_s, 17) +
                          " s: not between samples");
   }
-  *blob = EncodeCheckpoint(SaveState());
+  SimulationState state = SaveState();
+  state.hil = hil;
+  *blob = EncodeCheckpoint(state);
   return RestartFromCheckpoint();
 }
 

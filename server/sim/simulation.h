@@ -67,7 +67,10 @@ class Simulation : private solver::DaeSystem {
   /// and events, bit for bit. FAILED_PRECONDITION before Initialize, after the end of the run,
   /// or for a mission without a fingerprint (one not read by the mission loader, which a
   /// checkpoint could not name); the restart's own failure as Advance would report it.
-  Status Checkpoint(std::string* blob);
+  /// Commands scheduled and not yet applied (a pyro in flight) are in it. `hil` is the
+  /// session's state beyond the simulation (sensors, pyro channels fired), carried in the blob
+  /// as given: DecodeCheckpoint gives it back (SimulationState::hil).
+  Status Checkpoint(std::string* blob, const HilState& hil = {});
 
   /// A simulation of `mission` that continues from a checkpoint: initialized, current() the
   /// checkpoint's sample, events() and peaks() the run's so far; Advance goes on. What the run is
@@ -259,12 +262,7 @@ class Simulation : private solver::DaeSystem {
   std::vector<int> timeline_bridles_cut_;
   std::vector<InflationWatch> inflations_;
   std::vector<bool> line_stretch_pending_;  ///< deployed, riser not yet taut
-  struct PendingCommand {
-    double due_s = 0;
-    std::string name;
-    std::vector<mission::Action> actions;
-  };
-  std::vector<PendingCommand> pending_commands_;  ///< ScheduleCommand's, in order of scheduling
+  std::vector<ScheduledCommand> pending_commands_;  ///< ScheduleCommand's, in order of scheduling
 
   Sample current_;
   std::vector<EventRecord> events_;

@@ -141,7 +141,7 @@ idl::SessionInfo ToIdlSessionInfo(const std::string& server_id,
 void FillIdlReply(const std::string& server_id, const session::CommandResult& result,
                   int64_t wall_time_ns, idl::Reply* reply) {
   reply->code(ToIdlCode(result.status.code()));
-  reply->message(result.status.ok() ? "" : result.status.message());
+  reply->message(result.status.message());  // OK: empty, or a note (a FIRE repeated)
   if (!result.session_id.empty()) reply->session_id(result.session_id);
   if (result.state) {
     const session::SessionInfoView* info =

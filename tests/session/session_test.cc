@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <memory>
@@ -671,6 +672,214 @@ TEST(SessionTest, FireNamesItsChannelAndAPyroIntoNothingIsRecordedNotAFault) {
   EXPECT_TRUE(recorded);
 }
 
+
+// A checkpointing sink: the blobs of the periodic checkpoints (SessionLimits).
+struct CheckpointSink : HilSink {
+  std::vector<std::pair<double, std::string>> blobs;  // (sim time, blob)
+  void OnCheckpoint(const Session& s, const std::string& blob, int64_t) override {
+    blobs.emplace_back(s.current().time_s, blob);
+  }
+};
+
+// What a flight after t_from must reproduce: every sensor reading (every field, bit for bit)
+// and every published state (every field the recording writes, compared bit for bit).
+void ExpectSameFlightAfter(double t_from, const HilSink& a, const HilSink& b) {
+  auto readings_after = [&](const HilSink& sink) {
+    std::vector<const HilSink::Reading*> out;
+    for (const HilSink::Reading& r : sink.readings) {
+      if (r.sample.sim_time_s > t_from + 1e-9) out.push_back(&r);
+    }
+    return out;
+  };
+  const auto ra = readings_after(a), rb = readings_after(b);
+  ASSERT_EQ(ra.size(), rb.size());
+  ASSERT_GT(ra.size(), 500u);
+  for (size_t i = 0; i < ra.size(); ++i) {
+    const SensorSample& x = ra[i]->sample;
+    const SensorSample& y = rb[i]->sample;
+    ASSERT_EQ(ra[i]->sensor, rb[i]->sensor) << i;
+    ASSERT_EQ(x.sim_time_s, y.sim_time_s) << i;
+    EXPECT_EQ(x.imu.specific_force_S_m_s2, y.imu.specific_force_S_m_s2) << ra[i]->sensor << " " << x.sim_time_s;
+    EXPECT_EQ(x.imu.angular_rate_S_rad_s, y.imu.angular_rate_S_rad_s) << x.sim_time_s;
+    EXPECT_EQ(x.imu.saturated, y.imu.saturated);
+    EXPECT_EQ(x.barometer.pressure_Pa, y.barometer.pressure_Pa) << x.sim_time_s;
+    EXPECT_EQ(x.barometer.pressure_altitude_m, y.barometer.pressure_altitude_m);
+    EXPECT_EQ(x.gnss.fix_time_s, y.gnss.fix_time_s) << x.sim_time_s;
+    EXPECT_EQ(x.gnss.north_m, y.gnss.north_m) << x.sim_time_s;
+    EXPECT_EQ(x.gnss.east_m, y.gnss.east_m);
+    EXPECT_EQ(x.gnss.altitude_m, y.gnss.altitude_m);
+    EXPECT_EQ(x.gnss.v_E_m_s, y.gnss.v_E_m_s);
+  }
+  auto states_after = [&](const HilSink& sink) {
+    std::vector<const sim::Sample*> out;
+    for (const RecordingSink::State& st : sink.states) {
+      if (st.sample.time_s > t_from + 1e-9) out.push_back(&st.sample);
+    }
+    return out;
+  };
+  const auto sa = states_after(a), sb = states_after(b);
+  ASSERT_EQ(sa.size(), sb.size());
+  for (size_t i = 0; i < sa.size(); ++i) {
+    ASSERT_EQ(sa[i]->time_s, sb[i]->time_s) << i;
+    EXPECT_EQ(sa[i]->altitude_m, sb[i]->altitude_m) << sa[i]->time_s;
+    EXPECT_EQ(sa[i]->v_down_m_s, sb[i]->v_down_m_s);
+    EXPECT_EQ(sa[i]->q_deg_s, sb[i]->q_deg_s);
+    EXPECT_EQ(sa[i]->e1, sb[i]->e1);
+    EXPECT_EQ(sa[i]->load_factor_g, sb[i]->load_factor_g);
+    EXPECT_EQ(sa[i]->specific_force_B_m_s2, sb[i]->specific_force_B_m_s2);
+    ASSERT_EQ(sa[i]->parachutes.size(), sb[i]->parachutes.size());
+    for (size_t p = 0; p < sa[i]->parachutes.size(); ++p) {
+      EXPECT_EQ(sa[i]->parachutes[p].riser_force_N, sb[i]->parachutes[p].riser_force_N);
+      EXPECT_EQ(sa[i]->parachutes[p].stage, sb[i]->parachutes[p].stage);
+    }
+  }
+  auto events_after = [&](const HilSink& sink) {
+    std::vector<std::string> out;
+    for (const SessionEvent& e : sink.events) {
+      if (e.sim_time_s > t_from + 1e-9 && e.kind != EventKind::kSessionStatusChanged) {
+        char t[40];
+        std::snprintf(t, sizeof t, "%a", e.sim_time_s);
+        out.push_back(e.name + " " + t + " " + e.message);
+      }
+    }
+    return out;
+  };
+  EXPECT_EQ(events_after(a), events_after(b));
+}
+
+// The flight computer's program after the checkpoint at 1.0 s: the drogue's cutters fired at
+// 3.0 s (the mortar's snatch, fired at 0.5 s, still in flight at the checkpoint, comes at 3.84 s).
+void FlyOnTo12s(Session* s, int64_t wall_ns) {
+  ASSERT_TRUE(s->Step(0, 2.0, wall_ns).ok());  // to 3.0 s
+  ASSERT_TRUE(s->Fire("drogue_reefing_cutters", wall_ns + 1).ok());
+  ASSERT_TRUE(s->Step(0, 9.0, wall_ns + 2).ok());  // to 12 s
+}
+
+TEST(SessionTest, ACheckpointWithSensorsAndAPyroInFlightRestoresToTheSameSensorsAndFlight) {
+  // Run A: steps to 0.5 s, fires the mortar (3.34 s delay), steps to 1.0 s and checkpoints
+  // with the mortar in flight, then flies on.
+  HilSink a_sink;
+  auto a = MakeHil(&a_sink);
+  ASSERT_TRUE(a->Step(0, 0.5, 0).ok());
+  ASSERT_TRUE(a->Fire("mortar", 1).ok());
+  ASSERT_TRUE(a->Step(0, 0.5, 2).ok());
+  std::string blob;
+  ASSERT_TRUE(a->CheckpointNow(&blob, 3).ok());
+  EXPECT_NE(blob.find("pending.name \"pyro_mortar\""), std::string::npos);
+  EXPECT_NE(blob.find("hil.sensors 3"), std::string::npos);
+  FlyOnTo12s(a.get(), 4);
+
+  // Run B: restored from the blob, at other wall times, the same commands.
+  HilSink b_sink;
+  SessionSettings settings;
+  settings.clock_mode = ClockMode::kLockstep;
+  StatusOr<std::unique_ptr<Session>> b =
+      Session::Restore("fc", ArdHil(), settings, {}, &b_sink, 777, nullptr, blob, 1);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  EXPECT_EQ((*b)->current().time_s, 1.0);
+  // No sensor sample is taken again at the checkpoint's time: run A took those.
+  EXPECT_TRUE(b_sink.readings.empty());
+  // The mortar fired in run A: firing it again is OK and changes nothing.
+  const Status again = (*b)->Fire("mortar", 778);
+  EXPECT_TRUE(again.ok());
+  EXPECT_NE(again.message().find("already fired at t = 0.5 s"), std::string::npos)
+      << again.message();
+  FlyOnTo12s(b->get(), 1000 * kSecond);
+  ExpectSameFlightAfter(1.0, a_sink, b_sink);
+  // The mortar functioned once, after the checkpoint, where it was due.
+  int snatches = 0;
+  for (const SessionEvent& e : b_sink.events) {
+    if (e.name == "pyro_mortar") {
+      ++snatches;
+      EXPECT_NEAR(e.sim_time_s, 0.5 + 3.34, 1e-12);
+    }
+  }
+  EXPECT_EQ(snatches, 1);
+
+  // Without the sensors' states the samples differ: the same blob with the IMU's stream
+  // started again from its seed (its first word put back) is found by the same comparison.
+  StatusOr<sim::SimulationState> decoded = sim::DecodeCheckpoint(blob);
+  ASSERT_TRUE(decoded.ok());
+  sim::SimulationState* state = &decoded.value();
+  state->hil.sensors[0].imu.noise = physics::NormalGenerator(18);
+  HilSink c_sink;
+  auto c = std::move(Session::Restore("fc", ArdHil(), settings, {}, &c_sink, 0, nullptr,
+                                      sim::EncodeCheckpoint(*state), 1))
+               .value();
+  ASSERT_TRUE(c->Step(0, 0.1, 0).ok());
+  bool differs = false;
+  for (size_t i = 0; i < c_sink.readings.size(); ++i) {
+    const HilSink::Reading* r = nullptr;
+    for (const HilSink::Reading& x : b_sink.readings) {
+      if (x.sensor == c_sink.readings[i].sensor &&
+          x.sample.sim_time_s == c_sink.readings[i].sample.sim_time_s) {
+        r = &x;
+      }
+    }
+    ASSERT_NE(r, nullptr);
+    differs |= r->sample.imu.specific_force_S_m_s2 !=
+               c_sink.readings[i].sample.imu.specific_force_S_m_s2;
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(SessionTest, PeriodicCheckpointsAreTakenWithAPyroInFlightAndRestoreExactly) {
+  // Every 2 s of simulated time; the mortar fired at 1.0 s is in flight at the 2 s checkpoint
+  // (it functions at 4.34 s).
+  SessionSettings settings;
+  settings.clock_mode = ClockMode::kLockstep;
+  SessionLimits limits;
+  limits.checkpoint_interval_s = 2;
+  CheckpointSink a_sink;
+  auto a = std::move(Session::Create("fc", ArdHil(), settings, limits, &a_sink, 0)).value();
+  ASSERT_TRUE(a->Step(0, 1.0, 0).ok());
+  ASSERT_TRUE(a->Fire("mortar", 0).ok());
+  ASSERT_TRUE(a->Step(0, 2.0, 0).ok());  // to 3 s: the checkpoint of 2 s
+  ASSERT_FALSE(a_sink.blobs.empty());
+  EXPECT_EQ(a_sink.blobs.front().first, 2.0);
+  const std::string blob = a_sink.blobs.front().second;
+  ASSERT_TRUE(a->Step(0, 9.0, 0).ok());
+  CheckpointSink b_sink;
+  auto b = std::move(Session::Restore("fc", ArdHil(), settings, limits, &b_sink, 0, nullptr,
+                                      blob, 1))
+               .value();
+  ASSERT_TRUE(b->Step(0, 10.0, 0).ok());  // 2 s to 12 s, as A from 3 s
+  ExpectSameFlightAfter(2.0, a_sink, b_sink);
+  // The same later checkpoints, byte for byte (the first of B is the blob it came from).
+  ASSERT_EQ(b_sink.blobs.size(), a_sink.blobs.size());
+  for (size_t i = 1; i < a_sink.blobs.size(); ++i) {
+    EXPECT_EQ(a_sink.blobs[i].first, b_sink.blobs[i].first);
+    EXPECT_TRUE(a_sink.blobs[i].second == b_sink.blobs[i].second) << a_sink.blobs[i].first;
+  }
+}
+
+TEST(SessionTest, AFireOfAChannelAlreadyFiredIsOkAndFiresNothing) {
+  HilSink sink;
+  auto s = MakeHil(&sink);
+  ASSERT_TRUE(s->Step(0, 0.2, 0).ok());
+  ASSERT_TRUE(s->Fire("mortar", 0).ok());
+  EXPECT_TRUE(s->Fire("mortar", 0).message().empty() == false);  // the retry of a lost reply
+  ASSERT_TRUE(s->Step(0, 0.2, 0).ok());
+  const Status late = s->Fire("mortar", 0);
+  EXPECT_TRUE(late.ok());
+  EXPECT_NE(late.message().find("'mortar' already fired at t = 0.2 s"), std::string::npos)
+      << late.message();
+  ASSERT_TRUE(s->Step(0, 4.0, 0).ok());
+  int fired = 0, functioned = 0, deployed = 0;
+  for (const SessionEvent& e : sink.events) {
+    fired += e.name == "pyro_mortar_fired";
+    functioned += e.name == "pyro_mortar";
+    deployed += e.name == "drogue.deployed";
+  }
+  EXPECT_EQ(fired, 1);
+  EXPECT_EQ(functioned, 1);
+  EXPECT_EQ(deployed, 1);
+  // A RESET is a new run: its channels have not fired.
+  ASSERT_TRUE(s->Reset(0).ok());
+  const Status fresh = s->Fire("mortar", 0);
+  EXPECT_TRUE(fresh.ok());
+  EXPECT_TRUE(fresh.message().empty()) << fresh.message();
+}
 
 TEST(SessionTest, TheLockstepWatchdogReportsAMissingStepAndOptionallyPauses) {
   for (bool pause : {false, true}) {

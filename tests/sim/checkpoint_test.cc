@@ -290,6 +290,59 @@ TEST(CheckpointTest, CommandsBeforeTheCheckpointShapeTheRestoredRunAsTheOriginal
   });
 }
 
+// A command scheduled and not yet applied (a pyro in flight: ScheduleCommand) travels with the
+// checkpoint and acts once, at its time, in the original and in every copy: the drogue's
+// reefing cutters fired at 1.5 s with a 6 s delay, in flight at the checkpoints of 3.2 and 6 s.
+TEST(CheckpointTest, ACommandInFlightActsOnceAtItsTimeInTheRestoredRunsToo) {
+  mission::Action disreef;
+  disreef.kind = mission::ActionKind::kDisreef;
+  disreef.parachute = "drogue";
+  ExpectRestoredCopiesContinueExactly(Ard(), {}, {3.2, 6.0, 40.0}, [&](Simulation& s) {
+    for (int i = 0; i < 150; ++i) ASSERT_TRUE(s.Advance().ok());
+    ASSERT_TRUE(s.ScheduleCommand("pyro_cutters", {disreef}, 6.0).ok());
+    EXPECT_EQ(s.pending_commands(), 1u);
+  });
+  // In a copy of the checkpoint at 3.2 s: pending, then applied at 7.5 s exactly, once.
+  Simulation original(Ard());
+  ASSERT_TRUE(original.Initialize().ok());
+  for (int i = 0; i < 150; ++i) ASSERT_TRUE(original.Advance().ok());
+  ASSERT_TRUE(original.ScheduleCommand("pyro_cutters", {disreef}, 6.0).ok());
+  for (int i = 0; i < 170; ++i) ASSERT_TRUE(original.Advance().ok());
+  std::string blob;
+  ASSERT_TRUE(original.Checkpoint(&blob).ok());
+  EXPECT_NE(blob.find("\npending_commands 1\npending.due_s 0x1.ep+2\n"), std::string::npos);
+  StatusOr<std::unique_ptr<Simulation>> copy = Simulation::Restore(Ard(), blob);
+  ASSERT_TRUE(copy.ok()) << copy.status().ToString();
+  EXPECT_EQ((*copy)->pending_commands(), 1u);
+  while ((*copy)->current().time_s < 10) ASSERT_TRUE((*copy)->Advance().ok());
+  EXPECT_EQ((*copy)->pending_commands(), 0u);
+  int applied = 0;
+  for (const EventRecord& e : (*copy)->events()) {
+    if (e.name != "pyro_cutters") continue;
+    ++applied;
+    EXPECT_EQ(e.time_s, 7.5);
+  }
+  EXPECT_EQ(applied, 1);
+  // A pending command on a parachute the mission does not have is refused.
+  const std::string bad = [&] {
+    std::string b = blob;
+    const std::string from = "pending.actions 1\naction.kind disreef\naction.parachute \"drogue\"";
+    const size_t at = b.find(from);
+    EXPECT_NE(at, std::string::npos);
+    b.replace(at, from.size(),
+              "pending.actions 1\naction.kind disreef\naction.parachute \"drogeu\"");
+    const size_t checksum = b.rfind("\nchecksum ");
+    b.resize(checksum + 1);
+    return b + "checksum " + Fingerprint().Add(b).Text() + "\n";
+  }();
+  StatusOr<std::unique_ptr<Simulation>> refused = Simulation::Restore(Ard(), bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("a pending command 'pyro_cutters' on a parachute "
+                                            "'drogeu' the mission does not have"),
+            std::string::npos)
+      << refused.status().message();
+}
+
 // ---- refusals --------------------------------------------------------------------------------
 
 // A blob taken at the drogue's inflation.
@@ -323,7 +376,7 @@ std::string Edited(std::string blob, const std::string& from, const std::string&
 
 TEST(CheckpointTest, ABlobIsSelfDescribingTextWithExactNumbers) {
   const std::string blob = ArdBlob();
-  EXPECT_EQ(blob.rfind("parasim-checkpoint 1\nmission \"fnv1a64:", 0), 0u) << blob.substr(0, 80);
+  EXPECT_EQ(blob.rfind("parasim-checkpoint 2\nmission \"fnv1a64:", 0), 0u) << blob.substr(0, 80);
   EXPECT_NE(blob.find("\nmission_name \"ARD\"\nmodel sm1\n"), std::string::npos);
   EXPECT_NE(blob.find("\nt_s 0x1.cp+1\n"), std::string::npos);  // 3.5 exactly
   EXPECT_NE(blob.find("\nevent.name \"drogue_snatch\"\n"), std::string::npos);
@@ -355,7 +408,11 @@ TEST(CheckpointTest, ATruncatedOrCorruptedBlobIsRefusedWithAClearError) {
             std::string::npos);
   std::string version = blob;
   version.replace(0, 20, "parasim-checkpoint 9");
-  EXPECT_NE(message(RestoreStatus(version)).find("format version '9'; this build reads 1"),
+  EXPECT_NE(message(RestoreStatus(version)).find("format version '9'; this build reads 2"),
+            std::string::npos);
+  // The version before (no pending commands, sensors or pyro channels): refused, not misread.
+  version.replace(0, 20, "parasim-checkpoint 1");
+  EXPECT_NE(message(RestoreStatus(version)).find("(line 1): format version '1'; this build reads 2"),
             std::string::npos);
   // Lines that do not parse, the checksum right: the line and what was expected there.
   EXPECT_NE(message(RestoreStatus(Edited(blob, "\nmodel sm1\n", "\nmodel sm3\n")))
@@ -410,6 +467,53 @@ TEST(CheckpointTest, ABlobOfAnotherMissionIsRefusedNamingBoth) {
   const Status s = unnamed.Checkpoint(&none);
   EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition);
   EXPECT_NE(s.message().find("has no fingerprint"), std::string::npos) << s.message();
+}
+
+// The session's hardware-in-the-loop part (HilState) is carried as given: encoded, decoded and
+// encoded again, the same bytes and the same values, random streams included.
+TEST(CheckpointTest, TheSessionsSensorAndPyroStateRoundTripsExactly) {
+  StatusOr<SimulationState> decoded = DecodeCheckpoint(ArdBlob());
+  ASSERT_TRUE(decoded.ok());
+  SimulationState* state = &decoded.value();
+  SensorChannelState c;
+  c.imu.accelerometer_bias = {0.1, -0.2, 1.0 / 3.0};
+  c.imu.gyroscope_bias = {1e-5, 0, -7e-300};
+  c.imu.noise = physics::NormalGenerator(42);
+  (void)c.imu.noise.Next();  // a deviate kept: the polar method's spare
+  c.barometer.started = true;
+  c.barometer.lagged_pressure_Pa = 14123.456789;
+  c.barometer.noise = physics::NormalGenerator(43);
+  c.gnss.noise = physics::NormalGenerator(44);
+  c.next_due_s = 3.51;
+  c.last_time_s = 3.5;
+  c.sampled = true;
+  state->hil.sensors = {c, SensorChannelState{}};
+  sensors::GnssTruth truth;
+  truth.time_s = 3.4;
+  truth.north_m = 12.5;
+  truth.altitude_m = 13500.25;
+  truth.v_E_m_s = {1, 2, 170.125};
+  state->hil.gnss_history = {truth, truth};
+  state->hil.pyro_fired_s = {0.5, std::nullopt, 3.25};
+  const std::string blob = EncodeCheckpoint(*state);
+  EXPECT_NE(blob.find("\nhil.sensors 2\n"), std::string::npos);
+  EXPECT_NE(blob.find("\nhil.pyro_fired_s 3 0x1p-1 none 0x1.ap+1\n"), std::string::npos);
+  StatusOr<SimulationState> back = DecodeCheckpoint(blob);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(EncodeCheckpoint(*back), blob);
+  ASSERT_EQ(back->hil.sensors.size(), 2u);
+  const SensorChannelState& d = back->hil.sensors[0];
+  EXPECT_EQ(d.imu.accelerometer_bias, c.imu.accelerometer_bias);
+  EXPECT_EQ(d.imu.gyroscope_bias, c.imu.gyroscope_bias);
+  EXPECT_EQ(d.barometer.lagged_pressure_Pa, c.barometer.lagged_pressure_Pa);
+  EXPECT_TRUE(d.barometer.started && d.sampled);
+  EXPECT_EQ(d.next_due_s, 3.51);
+  // The streams go on with the same deviates.
+  physics::NormalGenerator x = c.imu.noise, y = d.imu.noise;
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(x.Next(), y.Next()) << i;
+  EXPECT_EQ(back->hil.gnss_history.size(), 2u);
+  EXPECT_EQ(back->hil.gnss_history[1].v_E_m_s.z(), 170.125);
+  EXPECT_EQ(back->hil.pyro_fired_s, state->hil.pyro_fired_s);
 }
 
 TEST(CheckpointTest, AFinishedRunHasNothingToCheckpoint) {
