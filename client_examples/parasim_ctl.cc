@@ -102,8 +102,9 @@ void PrintReply(const Globals& g, client::CommandKind kind, const client::ReplyR
     }
     return;
   }
-  std::printf("OK %s%s\n", client::ToString(kind),
-              r.session_id.empty() ? "" : (" " + r.session_id).c_str());
+  std::printf("OK %s%s%s%s\n", client::ToString(kind),
+              r.session_id.empty() ? "" : (" " + r.session_id).c_str(),
+              r.message.empty() ? "" : ": ", r.message.c_str());  // a note (a FIRE repeated)
   if (!r.sessions.empty()) PrintSessionsTable(r.sessions);
   if (r.result_state) std::printf("%s\n", tools::ToLine(*r.result_state).c_str());
 }
@@ -298,6 +299,7 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  parasim-ctl --loopback create --mission ard --clock lockstep --id s1\n"
       "  parasim-ctl --loopback step s1 -n 100\n"
+      "  parasim-ctl --loopback fire s1 mortar\n"
       "  parasim-ctl --loopback sub 'parasim/local/*/state' --count 10 --json\n"
       "  parasim-ctl --loopback get 'parasim/local/**'");
 
@@ -488,6 +490,21 @@ int main(int argc, char** argv) {
   restore->add_option("--mission", restore_args->mission_name,
                       "The server's mission to restore it with (default: the run's own)");
   restore->callback([&] { run = [&] { return RunCall(g, *restore_args); }; });
+
+  // fire
+  auto* fire = app.add_subcommand(
+      "fire",
+      "Fire a pyro channel of the session's mission (its `pyros`): its actions apply after the "
+      "channel's delay, from the session's current simulated time (between the steps of a "
+      "lockstep session: that step boundary). A channel fires once per run: firing it again is "
+      "OK, fires nothing, and the reply says when it fired. CREATED, RUNNING or PAUSED "
+      "sessions. Prints the state.");
+  auto fire_args = std::make_shared<client::CommandRequest>();
+  fire_args->kind = client::CommandKind::kFire;
+  fire->add_option("ID", fire_args->session_id, "Session id")->required();
+  fire->add_option("CHANNEL", fire_args->pyro_channel, "Pyro channel name (as in the mission)")
+      ->required();
+  fire->callback([&] { run = [&] { return RunCall(g, *fire_args); }; });
 
   auto* list = app.add_subcommand("list", "List the server's sessions. Always allowed.");
   list->callback([&] {

@@ -566,6 +566,55 @@ TEST_F(ServerTest, EachClientsReplyReaderReceivesOnlyItsOwnReplies) {
   }
 }
 
+// `parasim-ctl fire ID CHANNEL` as a separate process: the channel fires at the session's step
+// boundary, a second fire is OK and fires nothing (its reply says when it fired), an unknown
+// channel is the server's NOT_FOUND (exit 1) naming the mission's channels.
+TEST_F(ServerTest, CtlFireFiresAPyroChannelOnceAndSaysSoWhenFiredAgain) {
+  CreateRequest create = Lockstep("ctlfire");
+  create.mission_name = "ard_hil";
+  Must(client_->Create(create));
+  Must(client_->Step("ctlfire", 10));  // 0.1 s
+  auto ctl = [&](const std::vector<std::string>& args, const std::string& name) {
+    std::vector<std::string> argv = {kCtlExe,   "--loopback", "--domain",
+                                     std::to_string(server_->domain), "--server", server_->id};
+    argv.insert(argv.end(), args.begin(), args.end());
+    testing::Process p(argv, ::testing::TempDir() + "/parasim_it_ctl_fire_" + name + ".log");
+    const std::optional<int> code = p.Wait(30s);
+    return std::make_pair(code.value_or(-1), p.Log());
+  };
+  const auto first = ctl({"fire", "ctlfire", "mortar"}, "first");
+  ASSERT_EQ(first.first, 0) << first.second;
+  EXPECT_NE(first.second.find("OK FIRE ctlfire\n"), std::string::npos) << first.second;
+  const auto again = ctl({"fire", "ctlfire", "mortar"}, "again");
+  ASSERT_EQ(again.first, 0) << again.second;
+  EXPECT_NE(again.second.find("OK FIRE ctlfire: pyro channel 'mortar' already fired at t = 0.1 s"),
+            std::string::npos)
+      << again.second;
+  const auto json = ctl({"--json", "fire", "ctlfire", "mortar"}, "json");
+  ASSERT_EQ(json.first, 0) << json.second;
+  EXPECT_NE(json.second.find("\"ok\":true"), std::string::npos) << json.second;
+  EXPECT_NE(json.second.find("already fired"), std::string::npos) << json.second;
+  const auto unknown = ctl({"fire", "ctlfire", "mortr"}, "unknown");
+  EXPECT_EQ(unknown.first, 1) << unknown.second;
+  EXPECT_NE(unknown.second.find("NOT_FOUND"), std::string::npos) << unknown.second;
+  EXPECT_NE(unknown.second.find("no pyro channel 'mortr'"), std::string::npos) << unknown.second;
+  const auto usage = ctl({"fire", "ctlfire"}, "usage");
+  EXPECT_EQ(usage.first, 2) << usage.second;
+  const auto help = ctl({"fire", "--help"}, "help");
+  EXPECT_EQ(help.first, 0) << help.second;
+  EXPECT_NE(help.second.find("CHANNEL"), std::string::npos) << help.second;
+  // Fired once at 0.1 s: the drogue's line stretch at 0.1 + 3.34 s, one drogue.
+  const client::ReplyResult before = Must(client_->Step("ctlfire", 333));  // to 3.43 s
+  ASSERT_TRUE(before.result_state.has_value());
+  EXPECT_NEAR(before.result_state->sim_time_s, 3.43, 1e-9);
+  ASSERT_FALSE(before.result_state->parachutes.empty());
+  EXPECT_EQ(before.result_state->parachutes[0].name, "drogue");
+  EXPECT_EQ(before.result_state->parachutes[0].status, client::ParachuteStatus::kStowed);
+  const client::ReplyResult after = Must(client_->Step("ctlfire", 2));  // to 3.45 s
+  EXPECT_NE(after.result_state->parachutes[0].status, client::ParachuteStatus::kStowed);
+  Must(client_->Delete("ctlfire"));
+}
+
 // parasim-ctl against an idle server: discovery, one LIST and exit. The 0.5 s figure is
 // bench/ctl_latency_bench's; here only a bound that a loaded CI machine keeps.
 TEST_F(ServerTest, CtlListAnswersQuicklyOnAnIdleServer) {

@@ -235,7 +235,7 @@ struct ReplyResult {
   std::string session_id;  // the session concerned (the new one for CREATE)
   std::int64_t wall_time_ns = 0;
   StatusCode code = StatusCode::kOk;        // as the server answered it
-  std::string message;                      // empty for OK, else what failed and how to fix it
+  std::string message;  // for OK empty or a note (a FIRE repeated), else what failed and the fix
   std::optional<StateSample> result_state;  // STEP, RUN_UNTIL, PAUSE, GET, DEPLOY...
   std::vector<SessionInfoSample> sessions;  // LIST: all; CREATE, GET, START...: the one concerned
 
@@ -695,7 +695,9 @@ class Client {
   StatusOr<ReplyResult> Restore(const RestoreRequest& request,
                                 std::chrono::milliseconds timeout = kOptionsTimeout);
   /// FIRE: fires the pyro channel `channel` of the session's mission (docs/hil.md); its actions
-  /// apply after the channel's delay, from the session's current simulated time.
+  /// apply after the channel's delay, from the session's current simulated time. A channel
+  /// fires once per run: a FIRE of one already fired is OK and fires nothing (its message says
+  /// when it fired), so a FIRE whose reply was lost may be sent again.
   StatusOr<ReplyResult> Fire(const std::string& session_id, const std::string& channel,
                              std::chrono::milliseconds timeout = kOptionsTimeout);
 
