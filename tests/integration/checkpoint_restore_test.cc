@@ -425,5 +425,147 @@ TEST(CheckpointRestoreTest, AKilledServerOffersItsSessionsBackAtTheirLastCheckpo
   for (const auto& [path, bytes] : old_files) EXPECT_EQ(ReadFile(path), bytes) << path;
 }
 
+// Hardware in the loop (docs/hil.md): the sensor streams of a run read on the bus, keyed by
+// (sensor, sim time).
+using Readings = std::map<std::pair<std::string, double>, client::SensorReading>;
+
+// Steps `session` to `until_s` in steps of 0.25 s, taking its sensor samples after each (the
+// reader keeps 256 a sensor: 25 IMU samples a step stay far below) until the IMU's of the
+// boundary is in.
+void StepCollecting(Client& c, client::SensorReader& reader, const std::string& session,
+                    double until_s, Readings* out) {
+  for (int guard = 0; guard < 1000; ++guard) {
+    const client::ReplyResult r = Must(c.StepFor(session, 0.25));
+    if (!r.result_state) return;
+    const double t = r.result_state->sim_time_s;
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    bool boundary = false;
+    while (!boundary && std::chrono::steady_clock::now() < deadline) {
+      for (client::SensorReading& x : reader.Take()) {
+        boundary |= x.sensor_name == "imu" && x.sim_time_s == t;
+        out->emplace(std::make_pair(x.sensor_name, x.sim_time_s), x);
+      }
+      if (!boundary) std::this_thread::sleep_for(1ms);
+    }
+    EXPECT_TRUE(boundary) << session << ": no IMU sample of " << t << " s";
+    if (t + 1e-9 >= until_s) return;
+  }
+}
+
+// Every reading of `b` is `a`'s of the same sensor and time, every field bit for bit, and `b`
+// has all of `a`'s after t_from + 0.02 s (a restored session's sensor writer is new: the reader
+// matches it during its first step). Returns how many were compared.
+size_t ExpectSameReadings(const Readings& a, const Readings& b, double t_from) {
+  size_t compared = 0;
+  for (const auto& [key, y] : b) {
+    EXPECT_GT(key.second, t_from) << "a sample of the checkpoint's time or before";
+    const auto it = a.find(key);
+    if (it == a.end()) {
+      ADD_FAILURE() << key.first << " at " << key.second << " s: not in the original run";
+      continue;
+    }
+    const client::SensorReading& x = it->second;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(x.specific_force_m_s2[i], y.specific_force_m_s2[i]) << key.first << key.second;
+      EXPECT_EQ(x.angular_rate_rad_s[i], y.angular_rate_rad_s[i]) << key.first << key.second;
+    }
+    EXPECT_EQ(x.pressure_Pa, y.pressure_Pa) << key.second;
+    EXPECT_EQ(x.pressure_altitude_m, y.pressure_altitude_m) << key.second;
+    EXPECT_EQ(x.fix_time_s, y.fix_time_s) << key.second;
+    EXPECT_EQ(x.north_m, y.north_m) << key.second;
+    EXPECT_EQ(x.altitude_m, y.altitude_m) << key.second;
+    EXPECT_EQ(x.v_down_m_s, y.v_down_m_s) << key.second;
+    ++compared;
+  }
+  for (const auto& [key, x] : a) {
+    if (key.second > t_from + 0.02 + 1e-9) {
+      EXPECT_TRUE(b.count(key)) << key.first << key.second;
+    }
+  }
+  return compared;
+}
+
+TEST(CheckpointRestoreTest, SensorsAndAPyroInFlightGoOnBitIdenticallyAfterRestoreAndAfterAKill) {
+  const std::string id = "crh" + std::to_string(getpid());
+  const int domain = testing::TestDomain(113);
+  const std::vector<std::string> every_2s = {"--checkpoint-interval", "2"};
+  CreateRequest create = Lockstep("a");
+  create.mission_name = "ard_hil";
+  Readings a, b, k;
+  uint32_t run_a = 0, run_b = 0, run_k = 0;
+  const double t1 = 3.0;
+  {
+    Server server = StartServer(id, domain, false, every_2s, 1);
+    auto c = MakeClient(server);
+    client::SensorReader sensors_a = c->OpenSensors("a");
+    run_a = Must(c->Create(create)).sessions.at(0).run;
+    ASSERT_TRUE(sensors_a.WaitForWriter(10s).ok());
+    StepCollecting(*c, sensors_a, "a", 1.0, &a);
+    // The mortar fired at 1.0 s functions at 4.34 s: in flight at the checkpoints of 2 s
+    // (periodic) and 3 s (CHECKPOINT).
+    Must(c->Fire("a", "mortar"));
+    StepCollecting(*c, sensors_a, "a", t1, &a);
+    const client::ReplyResult checkpointed = Must(c->Checkpoint("a"));
+    ASSERT_TRUE(checkpointed.result_state.has_value());
+    EXPECT_EQ(checkpointed.result_state->sim_time_s, t1);
+    // RESTORE takes the run's latest checkpoint: the copies are made now, before run A's
+    // periodic checkpoints at 4, 6 and 8 s replace it. "b" goes on next to A; "k" is killed
+    // with the server 0.5 s after its restore: its own first checkpoint (the one it was made
+    // from, the mortar in flight) is what the next lifetime offers.
+    client::SensorReader sensors_b = c->OpenSensors("b");
+    RestoreRequest restore;
+    restore.session_id = "b";
+    restore.restore_run = run_a;
+    const client::ReplyResult restored = Must(c->Restore(restore));
+    run_b = restored.sessions.at(0).run;
+    ASSERT_TRUE(restored.result_state.has_value());
+    EXPECT_EQ(restored.result_state->sim_time_s, t1);
+    restore.session_id = "k";
+    const client::ReplyResult restored_k = Must(c->Restore(restore));
+    run_k = restored_k.sessions.at(0).run;
+    Must(c->StepFor("k", 0.5));
+
+    StepCollecting(*c, sensors_a, "a", 8.0, &a);
+    // The mortar has fired in the checkpointed run: the copy's FIRE of it fires nothing.
+    const client::ReplyResult again = Must(c->Fire("b", "mortar"));
+    EXPECT_NE(again.message.find("already fired at t = 1 s"), std::string::npos)
+        << again.message;
+    StepCollecting(*c, sensors_b, "b", 8.0, &b);
+    const size_t readings = ExpectSameReadings(a, b, t1);
+    const size_t rows = ExpectRowsContinue(RunFolder(server.data_dir, run_a) + "/state.csv",
+                                           RunFolder(server.data_dir, run_b) + "/state.csv");
+    EXPECT_GT(readings, 700u);  // 5 s: 500 IMU, 250 baro, 50 GNSS samples, less the first step
+    EXPECT_GE(rows, 500u);
+    std::printf("RESTORE: %zu sensor samples and %zu rows after %.1f s equal, bit for bit\n",
+                readings, rows, t1);
+    server.process->Kill();
+    ASSERT_TRUE(server.process->Wait(20s).has_value());
+  }
+  {
+    Server server = StartServer(id, domain, true, every_2s, 2);
+    auto c = MakeClient(server);
+    const client::ReplyResult list = Must(c->List());
+    const client::SessionInfoSample* offered = Listed(list, "k");
+    ASSERT_NE(offered, nullptr);
+    EXPECT_EQ(offered->status, SessionStatus::kOffered);
+    EXPECT_EQ(offered->run, run_k);
+    EXPECT_EQ(offered->sim_time_s, t1);
+    client::SensorReader sensors_k = c->OpenSensors("k");
+    RestoreRequest take;
+    take.session_id = "k";
+    const uint32_t run_k2 = Must(c->Restore(take)).sessions.at(0).run;
+    StepCollecting(*c, sensors_k, "k", 8.0, &k);
+    const size_t readings = ExpectSameReadings(a, k, t1);
+    const size_t rows = ExpectRowsContinue(RunFolder(server.data_dir, run_a) + "/state.csv",
+                                           RunFolder(server.data_dir, run_k2) + "/state.csv");
+    EXPECT_GT(readings, 700u);
+    EXPECT_GE(rows, 500u);
+    std::printf("offered after a kill: %zu sensor samples and %zu rows after %.1f s equal\n",
+                readings, rows, t1);
+    server.process->Terminate();
+    ASSERT_TRUE(server.process->Wait(20s).has_value());
+  }
+}
+
 }  // namespace
 }  // namespace parasim
