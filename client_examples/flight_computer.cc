@@ -166,6 +166,9 @@ int main(int argc, char** argv) {
   std::string session = "fc-" + std::to_string(::getpid());
   double step_s = 0.02;
   double timeout_s = 10;
+  double fire_timeout_s = 1;
+  int fire_attempts = 5;
+  int lose_fire_replies = 0;
   double max_time_s = 900;
   std::string qos_file, security_dir;
   Settings s;
@@ -209,6 +212,18 @@ int main(int argc, char** argv) {
   app.add_option("--timeout,-t", timeout_s, "Seconds to wait for the server, a reply, a sample")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--fire-timeout", fire_timeout_s,
+                 "Seconds to wait for a FIRE's reply before sending it again")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--fire-attempts", fire_attempts, "FIREs of one channel at most (1: no retry)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
+  app.add_option("--lose-fire-replies", lose_fire_replies,
+                 "For tests: take the first reply to each of the first N channels fired as "
+                 "lost (the server got the FIRE), to exercise the retry")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--qos-file", qos_file, "Fast DDS XML profiles (default: $PARASIM_QOS_FILE)");
   app.add_option("--security-dir", security_dir, tools::kSecurityDirHelp);
   app.add_flag("--verbose,-v", verbose, "Show Fast DDS' warnings on stderr");
@@ -220,6 +235,8 @@ int main(int argc, char** argv) {
   }
   client::SetDdsLogging(verbose ? client::DdsLogging::kWarnings : client::DdsLogging::kErrors);
   const auto timeout = std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
+  const auto fire_timeout =
+      std::chrono::milliseconds(static_cast<long long>(fire_timeout_s * 1000));
   auto fail = [&](const char* what, const StatusOr<client::ReplyResult>& r) {
     const std::string why = !r.ok()
                                 ? r.status().ToString()
@@ -262,6 +279,7 @@ int main(int argc, char** argv) {
     std::vector<double> step_us;
     long missing = 0;
     long lost_replies = 0;
+    long fire_retries = 0;
     // Sensor samples of this run, taken as they come, and the newest time of each sensor.
     std::vector<client::SensorReading> inbox;
     auto take = [&] {
@@ -307,8 +325,32 @@ int main(int argc, char** argv) {
       for (const client::SensorReading& r : batch) logic.Feed(r);
       logic.Tick(t);
       for (const Firing& f : logic.TakeFirings()) {
-        const StatusOr<client::ReplyResult> r = c.Fire(session, f.channel, timeout);
+        // A FIRE whose reply does not come is sent again: the server fires a channel once, and
+        // answers a repeated FIRE with OK and a note (docs/hil.md), so a retry cannot fire
+        // twice. The simulation stands still between steps: a retry acts at the same boundary.
+        auto fire = [&](int attempt) -> StatusOr<client::ReplyResult> {
+          StatusOr<client::ReplyResult> reply = c.Fire(session, f.channel, fire_timeout);
+          if (attempt == 0 && lose_fire_replies > 0) {  // a test's lost reply: the server has it
+            --lose_fire_replies;
+            return parasim::Status(parasim::StatusCode::kDeadlineExceeded,
+                                   "the reply was dropped (--lose-fire-replies)");
+          }
+          return reply;
+        };
+        StatusOr<client::ReplyResult> r = fire(0);
+        for (int attempt = 1; attempt < fire_attempts && !r.ok() &&
+                              r.status().code() == parasim::StatusCode::kDeadlineExceeded;
+             ++attempt) {
+          ++fire_retries;
+          std::fprintf(stderr, "flight_computer: FIRE %s: no reply in %.3f s; sending it again\n",
+                       f.channel.c_str(), fire_timeout_s);
+          r = fire(attempt);
+        }
         if (!r.ok() || !r->ok()) return fail(("FIRE " + f.channel).c_str(), r);
+        if (!r->message.empty()) {
+          std::fprintf(stderr, "flight_computer: FIRE %s: %s\n", f.channel.c_str(),
+                       r->message.c_str());
+        }
         if (!json) {
           std::printf("t = %8.3f s  fire %-24s baro %8.1f m  q~ %7.0f Pa\n", f.sim_time_s,
                       f.channel.c_str(), f.baro_altitude_m, f.q_estimate_Pa);
@@ -356,7 +398,7 @@ int main(int argc, char** argv) {
       tools::Json j;
       j.Begin().Str("server_id", server).Str("session_id", session).Uint("steps", step_us.size());
       j.Num("step_p50_us", p50).Num("step_p99_us", p99).Uint("late_samples", missing);
-      j.Uint("steps_without_reply", lost_replies);
+      j.Uint("steps_without_reply", lost_replies).Uint("fire_retries", fire_retries);
       j.Raw("fired", [&] {
         std::string a = "[";
         for (size_t i = 0; i < logic.fired().size(); ++i) {
@@ -377,8 +419,8 @@ int main(int argc, char** argv) {
     } else {
       std::printf(
           "%zu steps of %.3f s; STEP round trip p50 %.0f us, p99 %.0f us; %ld without a "
-          "reply (their samples came)\n",
-          step_us.size(), step_s, p50, p99, lost_replies);
+          "reply (their samples came); %ld FIREs sent again\n",
+          step_us.size(), step_s, p50, p99, lost_replies, fire_retries);
     }
     if (!keep) {
       const StatusOr<client::ReplyResult> r = c.Delete(session, timeout);

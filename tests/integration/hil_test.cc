@@ -8,8 +8,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <thread>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -21,6 +24,12 @@ namespace parasim {
 namespace {
 
 using namespace std::chrono_literals;
+
+// Wall seconds one flight of the ARD-HIL (7,582 steps) may take with two others at once: 75-82 s
+// were measured on a 2-core machine at a load average of 12-15 (scripts/hil-many.sh), where the
+// same three flights with the reply writer filtering per reader had flown 11-14 s of their 151 s
+// after 150 s and were all but stopped (docs/hil.md, "Several flight computers on one server").
+constexpr double kFlightBound_s = 180;
 
 const std::string kServerExe = PARASIM_SERVER_EXE;
 const std::string kFlightComputerExe = PARASIM_FLIGHT_COMPUTER_EXE;
@@ -85,11 +94,11 @@ class HilTest : public ::testing::Test {
 
   // The flight computer flies session `session` to its end on the suite's server, or on the
   // one given; the events as this process saw them.
-  static Flight Fly(const std::string& session) {
-    return Fly(session, domain_, server_id_, client_);
+  static Flight Fly(const std::string& session, const std::vector<std::string>& extra = {}) {
+    return Fly(session, domain_, server_id_, client_, extra);
   }
   static Flight Fly(const std::string& session, int domain, const std::string& server_id,
-                    client::Client* watcher) {
+                    client::Client* watcher, const std::vector<std::string>& extra = {}) {
     Flight f;
     std::mutex mutex;
     client::SubscriptionCallbacks callbacks;
@@ -100,9 +109,11 @@ class HilTest : public ::testing::Test {
     };
     auto sub = watcher->Subscribe("parasim/" + server_id + "/" + session + "/events", callbacks);
     EXPECT_TRUE(sub.ok()) << sub.status().ToString();
-    testing::Process fc({kFlightComputerExe, "--loopback", "--domain", std::to_string(domain),
-                         "--server", server_id, "--session", session, "--timeout", "60"},
-                        ::testing::TempDir() + "/parasim_hil_fc_" + session + ".log");
+    std::vector<std::string> args = {kFlightComputerExe, "--loopback", "--domain",
+                                     std::to_string(domain), "--server", server_id,
+                                     "--session", session, "--timeout", "60"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    testing::Process fc(args, ::testing::TempDir() + "/parasim_hil_fc_" + session + ".log");
     const std::optional<int> rc = fc.Wait(600s);
     if (!rc) fc.Kill();
     f.exit_code = rc.value_or(-1);
@@ -172,8 +183,8 @@ TEST_F(HilTest, TheFlightComputerFliesTheArdSequenceFromItsSensorsAlone) {
 
 TEST_F(HilTest, TheSameFlightComputerGivesTheSameFlightTwice) {
   // Sensors seeded by the mission, commands at step boundaries: a second flight is the first,
-  // also on another server process. (Each flight on a server of its own: several flight
-  // computers one after the other on one server stall now and then, docs/hil.md, "Left to do".)
+  // also on another server process (several on one server:
+  // ThreeFlightComputersAtOnceAndThreeMoreAfterThemAllFinishInTime).
   const Flight a = Fly("twice_a");
   const int domain = testing::TestDomain(1);
   const std::string server_id = "hilb" + std::to_string(getpid());
@@ -198,6 +209,134 @@ TEST_F(HilTest, TheSameFlightComputerGivesTheSameFlightTwice) {
     EXPECT_EQ(a.first.at(p.event).sim_time_s, b.first.at(p.event).sim_time_s) << p.event;
     EXPECT_EQ(a.first.at(p.event).altitude_m, b.first.at(p.event).altitude_m) << p.event;
     EXPECT_EQ(a.first.at(p.event).riser_force_N, b.first.at(p.event).riser_force_N) << p.event;
+  }
+}
+
+// Several flight computers on one server (docs/hil.md, "Several flight computers on one
+// server"): three at once, then three more one after the other on the same server, each a
+// process of its own. Every flight finishes, within a bound far below the 60 s stalls seen
+// before, with no step that waited for its sensor samples.
+TEST_F(HilTest, ThreeFlightComputersAtOnceAndThreeMoreAfterThemAllFinishInTime) {
+  struct Run {
+    std::string session;
+    std::unique_ptr<testing::Process> process;
+    std::chrono::steady_clock::time_point start;
+    double wall_s = 0;
+    int exit_code = -1;
+  };
+  auto start = [&](const std::string& session) {
+    Run r;
+    r.session = session;
+    r.start = std::chrono::steady_clock::now();
+    r.process = std::make_unique<testing::Process>(
+        std::vector<std::string>{kFlightComputerExe, "--loopback", "--domain",
+                                 std::to_string(domain_), "--server", server_id_, "--session",
+                                 session, "--timeout", "60", "--json"},
+        ::testing::TempDir() + "/parasim_hil_many_" + session + ".log");
+    return r;
+  };
+  auto finish = [&](Run& r) {
+    const std::optional<int> rc = r.process->Wait(600s);
+    if (!rc) r.process->Kill();
+    r.exit_code = rc.value_or(-1);
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
+  };
+  std::vector<Run> runs;
+  for (const char* session : {"many1", "many2", "many3"}) runs.push_back(start(session));
+  for (Run& r : runs) finish(r);
+  for (const char* session : {"after1", "after2", "after3"}) {
+    runs.push_back(start(session));
+    finish(runs.back());
+  }
+  for (const Run& r : runs) {
+    const std::string log = r.process->Log();
+    std::printf("[ flight   ] %s: exit %d, %.1f s wall; %s\n", r.session.c_str(), r.exit_code,
+                r.wall_s, log.substr(0, log.find("\"fired\"")).c_str());
+    EXPECT_EQ(r.exit_code, 0) << r.session << "\n" << log;
+    EXPECT_EQ(log.find("no sensor samples"), std::string::npos) << r.session << "\n" << log;
+    EXPECT_NE(log.find("\"late_samples\":0"), std::string::npos) << r.session << "\n" << log;
+    EXPECT_LT(r.wall_s, kFlightBound_s) << r.session << "\n" << log;
+  }
+}
+
+// FIRE is safe to repeat (docs/hil.md, "Pyro channels"): a channel fires once per run, and a
+// FIRE of a channel already fired is answered OK with a note, firing nothing.
+TEST_F(HilTest, AFireRepeatedFiresOnceAndIsAnsweredOkBothTimes) {
+  std::mutex mutex;
+  std::vector<client::EventSample> events;
+  client::SubscriptionCallbacks callbacks;
+  callbacks.on_event = [&](const client::EventSample& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    events.push_back(e);
+  };
+  auto sub = client_->Subscribe("parasim/" + server_id_ + "/again/events", callbacks);
+  ASSERT_TRUE(sub.ok());
+  client::CreateRequest create;
+  create.session_id = "again";
+  create.mission_name = "ard_hil";
+  create.clock_mode = client::ClockMode::kLockstep;
+  const auto created = client_->Create(create, 10s);
+  ASSERT_TRUE(created.ok() && created->ok()) << (created.ok() ? created->message : "");
+  client::CommandRequest step;
+  step.kind = client::CommandKind::kStep;
+  step.session_id = "again";
+  step.step_duration_s = 0.2;
+  ASSERT_TRUE(client_->Call(step, 10s).ok());
+  const auto first = client_->Fire("again", "mortar", 10s);
+  ASSERT_TRUE(first.ok() && first->ok()) << (first.ok() ? first->message : "");
+  EXPECT_TRUE(first->message.empty()) << first->message;
+  const auto second = client_->Fire("again", "mortar", 10s);  // the retry of a lost reply
+  ASSERT_TRUE(second.ok());
+  EXPECT_EQ(second->code, StatusCode::kOk) << second->message;
+  EXPECT_NE(second->message.find("'mortar' already fired at t = 0.2 s"), std::string::npos)
+      << second->message;
+  // Both replies carry the same state: the second changed nothing.
+  ASSERT_TRUE(first->result_state && second->result_state);
+  EXPECT_EQ(first->result_state->sim_time_s, second->result_state->sim_time_s);
+  step.step_duration_s = 4.0;  // past the mortar's 3.34 s
+  ASSERT_TRUE(client_->Call(step, 10s).ok());
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  auto count = [&](const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex);
+    return std::count_if(events.begin(), events.end(),
+                         [&](const client::EventSample& e) { return e.name == name; });
+  };
+  while (count("drogue.deployed") == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+  }
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(count("pyro_mortar_fired"), 1);
+  EXPECT_EQ(count("pyro_mortar"), 1);
+  EXPECT_EQ(count("drogue.deployed"), 1);
+  EXPECT_TRUE(client_->Delete("again", 10s).ok());
+}
+
+// The flight computer sends a FIRE again when its reply does not come: with the first reply to
+// each of its seven channels taken as lost (the server got each FIRE), it still flies the whole
+// sequence, each channel fired once, and says it sent seven FIREs again.
+TEST_F(HilTest, TheFlightComputerRetriesAFireWhoseReplyWasLost) {
+  const Flight f = Fly("retry", {"--lose-fire-replies", "7", "--fire-timeout", "5"});
+  ASSERT_EQ(f.exit_code, 0) << f.log;
+  EXPECT_NE(f.log.find("FIRE mortar: no reply in 5.000 s; sending it again"), std::string::npos)
+      << f.log;
+  EXPECT_NE(f.log.find("FIRE mortar: pyro channel 'mortar' already fired at t = "),
+            std::string::npos)
+      << f.log;
+  EXPECT_NE(f.log.find("7 FIREs sent again"), std::string::npos) << f.log;
+  std::map<std::string, int> fired;
+  for (const client::EventSample& e : f.all) {
+    if (e.name.rfind("pyro_", 0) == 0) ++fired[e.name];
+  }
+  for (const char* pyro :
+       {"pyro_mortar", "pyro_drogue_reefing_cutters", "pyro_drogue_bridle_cutters",
+        "pyro_main_mortar", "pyro_main_reefing_cutters_1", "pyro_main_reefing_cutters_2",
+        "pyro_main_bridle_cutter"}) {
+    EXPECT_EQ(fired[pyro], 1) << pyro;
+    EXPECT_EQ(fired[std::string(pyro) + "_fired"], 1) << pyro;
+  }
+  for (const Published& p : kSequence) {
+    ASSERT_TRUE(f.first.count(p.event)) << p.event;
+    EXPECT_NEAR(f.first.at(p.event).altitude_m, p.altitude_m, p.tolerance_m) << p.event;
   }
 }
 
