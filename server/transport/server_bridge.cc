@@ -461,8 +461,16 @@ ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make
   m.server_info_writer = m.participant->CreateWriter(
       publisher, m.topics.server_info, WriterProfile(Role::kInfo),
       [](dds::DataWriterQos& qos) { qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS; });
-  m.reply_writer =
-      m.participant->CreateWriter(publisher, m.topics.reply, WriterProfile(Role::kReply));
+  // Replies are filtered by the readers only (each client's reads its own client id), not per
+  // reader here: Fast DDS 2.9's writer-side filtering announced the replies it filtered out as
+  // GAPs, and sent the same GAPs again and again; each costs a client's receive thread a system
+  // call per sequence number, and three flight computers on one server crawled to a stop
+  // (docs/hil.md, "Several flight computers on one server"). Every client receives every reply.
+  m.reply_writer = m.participant->CreateWriter(
+      publisher, m.topics.reply, WriterProfile(Role::kReply), [](dds::DataWriterQos& qos) {
+        qos.writer_resource_limits().reader_filters_allocation =
+            eprosima::fastrtps::ResourceLimitedContainerConfig(0, 0, 0);
+      });
   m.health_writer =
       m.participant->CreateWriter(publisher, m.topics.health, WriterProfile(Role::kInfo));
   m.publisher = publisher;
