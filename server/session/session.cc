@@ -662,12 +662,13 @@ sim::HilState Session::SaveHil() const {
 Status Session::LoadHil(const sim::HilState& hil) {
   if (hil.sensors.size() != mission_->sensors.size() ||
       hil.pyro_fired_s.size() != mission_->pyros.size()) {
-    return InvalidArgumentError(
-        "cannot restore the checkpoint: it holds the state of " +
-        std::to_string(hil.sensors.size()) + " sensors and " +
-        std::to_string(hil.pyro_fired_s.size()) + " pyro channels, mission '" + mission_->name +
-        "' has " + std::to_string(mission_->sensors.size()) + " and " +
-        std::to_string(mission_->pyros.size()) + " (a checkpoint of a simulation without a session?)");
+    return InvalidArgumentError("cannot restore the checkpoint: it holds the state of " +
+                                std::to_string(hil.sensors.size()) + " sensors and " +
+                                std::to_string(hil.pyro_fired_s.size()) +
+                                " pyro channels, mission '" + mission_->name + "' has " +
+                                std::to_string(mission_->sensors.size()) + " and " +
+                                std::to_string(mission_->pyros.size()) +
+                                " (a checkpoint of a simulation without a session?)");
   }
   for (size_t i = 0; i < hil.sensors.size(); ++i) {
     static_cast<sim::SensorChannelState&>(sensor_channels_[i]) = hil.sensors[i];

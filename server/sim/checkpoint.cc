@@ -36,9 +36,12 @@ constexpr Names<EventKind> kEventKinds = {
     {EventKind::kPeakLoad, "peak_load"}};
 constexpr Names<ModelKind> kModels = {{ModelKind::kSm1, "sm1"}, {ModelKind::kSm2, "sm2"}};
 constexpr Names<mission::ActionKind> kActionKinds = {
-    {mission::ActionKind::kMark, "mark"},           {mission::ActionKind::kSnatch, "snatch"},
-    {mission::ActionKind::kDisreef, "disreef"},     {mission::ActionKind::kRelease, "release"},
-    {mission::ActionKind::kBridleCut, "bridle_cut"}, {mission::ActionKind::kMassChange, "mass_change"}};
+    {mission::ActionKind::kMark, "mark"},
+    {mission::ActionKind::kSnatch, "snatch"},
+    {mission::ActionKind::kDisreef, "disreef"},
+    {mission::ActionKind::kRelease, "release"},
+    {mission::ActionKind::kBridleCut, "bridle_cut"},
+    {mission::ActionKind::kMassChange, "mass_change"}};
 
 std::string DoubleText(double v) {
   char text[48];

@@ -79,8 +79,8 @@ struct SensorChannelState {
 /// on. The simulation carries it through its checkpoints without reading it; the session checks
 /// it against the mission's sensors and pyro channels.
 struct HilState {
-  std::vector<SensorChannelState> sensors;       ///< per mission sensor, in the mission's order
-  std::vector<sensors::GnssTruth> gnss_history;  ///< the truths the GNSS latency reads, oldest first
+  std::vector<SensorChannelState> sensors;          ///< per mission sensor, in the mission's order
+  std::vector<sensors::GnssTruth> gnss_history;     ///< what the GNSS latency reads, oldest first
   std::vector<std::optional<double>> pyro_fired_s;  ///< per mission pyro channel: when it fired
 };
 

@@ -528,8 +528,7 @@ TEST(CheckpointRestoreTest, SensorsAndAPyroInFlightGoOnBitIdenticallyAfterRestor
     StepCollecting(*c, sensors_a, "a", 8.0, &a);
     // The mortar has fired in the checkpointed run: the copy's FIRE of it fires nothing.
     const client::ReplyResult again = Must(c->Fire("b", "mortar"));
-    EXPECT_NE(again.message.find("already fired at t = 1 s"), std::string::npos)
-        << again.message;
+    EXPECT_NE(again.message.find("already fired at t = 1 s"), std::string::npos) << again.message;
     StepCollecting(*c, sensors_b, "b", 8.0, &b);
     const size_t readings = ExpectSameReadings(a, b, t1);
     const size_t rows = ExpectRowsContinue(RunFolder(server.data_dir, run_a) + "/state.csv",

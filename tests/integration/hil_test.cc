@@ -10,11 +10,11 @@
 
 #include <algorithm>
 #include <chrono>
-#include <thread>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "parasim/client/parasim_client.h"
@@ -109,9 +109,10 @@ class HilTest : public ::testing::Test {
     };
     auto sub = watcher->Subscribe("parasim/" + server_id + "/" + session + "/events", callbacks);
     EXPECT_TRUE(sub.ok()) << sub.status().ToString();
-    std::vector<std::string> args = {kFlightComputerExe, "--loopback", "--domain",
-                                     std::to_string(domain), "--server", server_id,
-                                     "--session", session, "--timeout", "60"};
+    std::vector<std::string> args = {
+        kFlightComputerExe, "--loopback", "--domain",  std::to_string(domain),
+        "--server",         server_id,    "--session", session,
+        "--timeout",        "60"};
     args.insert(args.end(), extra.begin(), extra.end());
     testing::Process fc(args, ::testing::TempDir() + "/parasim_hil_fc_" + session + ".log");
     const std::optional<int> rc = fc.Wait(600s);

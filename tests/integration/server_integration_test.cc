@@ -575,8 +575,9 @@ TEST_F(ServerTest, CtlFireFiresAPyroChannelOnceAndSaysSoWhenFiredAgain) {
   Must(client_->Create(create));
   Must(client_->Step("ctlfire", 10));  // 0.1 s
   auto ctl = [&](const std::vector<std::string>& args, const std::string& name) {
-    std::vector<std::string> argv = {kCtlExe,   "--loopback", "--domain",
-                                     std::to_string(server_->domain), "--server", server_->id};
+    std::vector<std::string> argv = {kCtlExe,    "--loopback",
+                                     "--domain", std::to_string(server_->domain),
+                                     "--server", server_->id};
     argv.insert(argv.end(), args.begin(), args.end());
     testing::Process p(argv, ::testing::TempDir() + "/parasim_it_ctl_fire_" + name + ".log");
     const std::optional<int> code = p.Wait(30s);

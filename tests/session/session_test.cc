@@ -672,7 +672,6 @@ TEST(SessionTest, FireNamesItsChannelAndAPyroIntoNothingIsRecordedNotAFault) {
   EXPECT_TRUE(recorded);
 }
 
-
 // A checkpointing sink: the blobs of the periodic checkpoints (SessionLimits).
 struct CheckpointSink : HilSink {
   std::vector<std::pair<double, std::string>> blobs;  // (sim time, blob)
@@ -699,7 +698,8 @@ void ExpectSameFlightAfter(double t_from, const HilSink& a, const HilSink& b) {
     const SensorSample& y = rb[i]->sample;
     ASSERT_EQ(ra[i]->sensor, rb[i]->sensor) << i;
     ASSERT_EQ(x.sim_time_s, y.sim_time_s) << i;
-    EXPECT_EQ(x.imu.specific_force_S_m_s2, y.imu.specific_force_S_m_s2) << ra[i]->sensor << " " << x.sim_time_s;
+    EXPECT_EQ(x.imu.specific_force_S_m_s2, y.imu.specific_force_S_m_s2)
+        << ra[i]->sensor << " " << x.sim_time_s;
     EXPECT_EQ(x.imu.angular_rate_S_rad_s, y.imu.angular_rate_S_rad_s) << x.sim_time_s;
     EXPECT_EQ(x.imu.saturated, y.imu.saturated);
     EXPECT_EQ(x.barometer.pressure_Pa, y.barometer.pressure_Pa) << x.sim_time_s;
@@ -817,10 +817,31 @@ TEST(SessionTest, ACheckpointWithSensorsAndAPyroInFlightRestoresToTheSameSensors
       }
     }
     ASSERT_NE(r, nullptr);
-    differs |= r->sample.imu.specific_force_S_m_s2 !=
-               c_sink.readings[i].sample.imu.specific_force_S_m_s2;
+    differs |=
+        r->sample.imu.specific_force_S_m_s2 != c_sink.readings[i].sample.imu.specific_force_S_m_s2;
   }
   EXPECT_TRUE(differs);
+}
+
+// A checkpoint of the simulation alone (no session: no sensor or pyro state in it) cannot
+// continue a HIL session's sensors: refused, naming what it holds and what the mission has.
+TEST(SessionTest, ACheckpointWithoutTheSensorsStateIsRefusedForAMissionWithSensors) {
+  sim::Simulation simulation(ArdHil());
+  ASSERT_TRUE(simulation.Initialize().ok());
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(simulation.Advance().ok());
+  std::string blob;
+  ASSERT_TRUE(simulation.Checkpoint(&blob).ok());
+  SessionSettings settings;
+  settings.clock_mode = ClockMode::kLockstep;
+  HilSink sink;
+  StatusOr<std::unique_ptr<Session>> s =
+      Session::Restore("fc", ArdHil(), settings, {}, &sink, 0, nullptr, blob, 1);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.status().message().find("it holds the state of 0 sensors and 0 pyro channels, "
+                                      "mission 'ARD-HIL' has 3 and 8"),
+            std::string::npos)
+      << s.status().message();
 }
 
 TEST(SessionTest, PeriodicCheckpointsAreTakenWithAPyroInFlightAndRestoreExactly) {
@@ -840,9 +861,9 @@ TEST(SessionTest, PeriodicCheckpointsAreTakenWithAPyroInFlightAndRestoreExactly)
   const std::string blob = a_sink.blobs.front().second;
   ASSERT_TRUE(a->Step(0, 9.0, 0).ok());
   CheckpointSink b_sink;
-  auto b = std::move(Session::Restore("fc", ArdHil(), settings, limits, &b_sink, 0, nullptr,
-                                      blob, 1))
-               .value();
+  auto b =
+      std::move(Session::Restore("fc", ArdHil(), settings, limits, &b_sink, 0, nullptr, blob, 1))
+          .value();
   ASSERT_TRUE(b->Step(0, 10.0, 0).ok());  // 2 s to 12 s, as A from 3 s
   ExpectSameFlightAfter(2.0, a_sink, b_sink);
   // The same later checkpoints, byte for byte (the first of B is the blob it came from).

@@ -412,8 +412,9 @@ TEST(CheckpointTest, ATruncatedOrCorruptedBlobIsRefusedWithAClearError) {
             std::string::npos);
   // The version before (no pending commands, sensors or pyro channels): refused, not misread.
   version.replace(0, 20, "parasim-checkpoint 1");
-  EXPECT_NE(message(RestoreStatus(version)).find("(line 1): format version '1'; this build reads 2"),
-            std::string::npos);
+  EXPECT_NE(
+      message(RestoreStatus(version)).find("(line 1): format version '1'; this build reads 2"),
+      std::string::npos);
   // Lines that do not parse, the checksum right: the line and what was expected there.
   EXPECT_NE(message(RestoreStatus(Edited(blob, "\nmodel sm1\n", "\nmodel sm3\n")))
                 .find("(line 4): 'sm3' is not a value of model"),
