@@ -10,7 +10,7 @@ add_library(parasim_app_lib
 find_package(Threads REQUIRED)
 target_link_libraries(parasim_app_lib PUBLIC parasim_sim Threads::Threads
                                       PRIVATE yaml-cpp spdlog::spdlog parasim_warnings)
-target_link_libraries(parasim_app_lib PRIVATE parasim_analysis parasim_campaign parasim_number_format)
+target_link_libraries(parasim_app_lib PRIVATE parasim_analysis parasim_campaign parasim_campaign_run parasim_number_format)
 target_compile_definitions(parasim_app_lib PRIVATE PARASIM_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_run.py")
 
 add_executable(parasim parasim_main.cc)

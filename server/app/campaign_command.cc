@@ -24,6 +24,7 @@
 
 #include "app/progress.h"
 #include "campaign/campaign.h"
+#include "campaign/campaign_run.h"
 #include "campaign/hdf5_table.h"
 #include "campaign/random.h"
 #include "campaign/statistics.h"
@@ -41,113 +42,31 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// What one run gave: its sampled inputs and its outcomes, in the columns' order.
-struct RunOutcome {
-  long run = 0;
-  std::vector<double> inputs;
-  std::vector<double> outcomes;  ///< NaN where the run did not give it
-  std::string status = "ok";     ///< "ok", "anomaly", or the failure's reason
-  int anomalies = 0;
-};
+using campaign::ColumnsOf;
+using campaign::HeaderOf;
+using campaign::OutcomeColumns;
+using campaign::RowOf;
+using campaign::RunOutcome;
+using campaign::SeedText;
 
-// The outcome columns of a mission: landing, touchdown, peaks, then each timeline event.
-struct OutcomeColumns {
-  std::vector<std::string> names;
-  std::vector<std::string> parachutes;
-  std::vector<std::string> events;
-};
-
-OutcomeColumns ColumnsOf(const mission::Mission& m) {
-  OutcomeColumns c;
-  c.names = {"ground_time_s",          "ground_north_m",       "ground_east_m",
-             "touchdown_airspeed_m_s", "touchdown_v_down_m_s", "peak_load_factor_g"};
-  for (const mission::Parachute& p : m.parachutes) {
-    c.parachutes.push_back(p.name);
-    c.names.push_back(p.name + ".peak_riser_force_N");
-    c.names.push_back(p.name + ".peak_canopy_force_N");
-  }
-  for (const mission::Event& e : m.events) {
-    c.events.push_back(e.name);
-    c.names.push_back(e.name + ".time_s");
-    c.names.push_back(e.name + ".altitude_m");
-  }
-  return c;
-}
-
-std::string Shortest(double v) {
-  char text[kShortestDoubleRoom];
-  return std::string(text, FormatShortest(text, v));
-}
-
-// Runs one sampled mission to the ground (or to its end) and fills `out`.
-void RunOne(const campaign::Campaign& campaign, const YAML::Node& base,
-            const std::string& base_text, const std::string& base_dir,
-            const OutcomeColumns& columns, sim::ModelKind model, long index, int only_fd,
-            RunOutcome* out) {
-  out->outcomes.assign(columns.names.size(), kNaN);
-  out->inputs.assign(campaign.dispersions.size(), kNaN);
-  try {
-    const std::vector<double> offsets =
-        campaign::SampleRun(campaign, static_cast<std::uint64_t>(index));
-    const YAML::Node doc = campaign::ApplyRun(campaign, base, offsets, &out->inputs);
-    // Loaded from the document itself: emitting and parsing it again cost a campaign's run more
-    // than all the rest of its machinery (bench/README.md, "Campaigns").
-    std::string identity = base_text + "\n# campaign run " + std::to_string(index) + ":";
-    for (double v : out->inputs) identity += " " + Shortest(v);
-    const auto mission = std::make_shared<const mission::Mission>(mission::LoadMissionFromNode(
-        doc, identity, campaign.mission_path + " (campaign run " + std::to_string(index) + ")",
-        base_dir));
-    sim::SimulationOptions options;
-    options.model = model;
-    sim::Simulation simulation(mission, options);
-    std::unique_ptr<sim::CsvWriter> writer;
-    if (only_fd >= 0) {
-      writer = std::make_unique<sim::CsvWriter>(only_fd, simulation.parachute_names(),
-                                                model == sim::ModelKind::kSm2);
-    }
-    const Status status = simulation.Run([&](const sim::Sample& s) {
-      if (writer) writer->Write(s);
-    });
-    if (writer && !writer->Flush()) throw InputError("cannot write the run's time history");
-    const sim::Sample& end = simulation.current();
-    const bool ground = simulation.finish_reason().find("ground") != std::string::npos;
-    std::size_t k = 0;
-    out->outcomes[k++] = ground ? end.time_s : kNaN;
-    out->outcomes[k++] = ground ? end.north_m : kNaN;
-    out->outcomes[k++] = ground ? end.east_m : kNaN;
-    out->outcomes[k++] = ground ? end.airspeed_m_s : kNaN;
-    out->outcomes[k++] = ground ? end.v_down_m_s : kNaN;
-    const sim::Peaks& peaks = simulation.peaks();
-    out->outcomes[k++] = peaks.load_factor_g.value;
-    for (std::size_t p = 0; p < columns.parachutes.size(); ++p) {
-      out->outcomes[k++] = peaks.riser_force_N[p].value;
-      out->outcomes[k++] = peaks.canopy_force_N[p].value;
-    }
-    for (const std::string& name : columns.events) {
-      double t = kNaN, h = kNaN;
-      for (const sim::EventRecord& e : simulation.events()) {
-        if (e.kind == sim::EventKind::kTimeline && e.name == name) {
-          t = e.time_s;
-          h = e.altitude_m;
-          break;
-        }
+// Runs one sampled mission to the ground (or to its end) and fills `out` (campaign_run.h, which
+// a campaign session of the server runs too); with only_fd, its time history goes there.
+void RunOne(const campaign::PreparedCampaign& prepared, long index, int only_fd, RunOutcome* out) {
+  std::unique_ptr<sim::CsvWriter> writer;
+  std::function<void(const sim::Sample&)> on_sample;
+  if (only_fd >= 0) {
+    on_sample = [&](const sim::Sample& s) {
+      if (!writer) {
+        writer = std::make_unique<sim::CsvWriter>(only_fd, prepared.columns.parachutes,
+                                                  prepared.model == sim::ModelKind::kSm2);
       }
-      out->outcomes[k++] = t;
-      out->outcomes[k++] = h;
-    }
-    out->anomalies = static_cast<int>(simulation.anomalies().size());
-    if (!status.ok()) {
-      out->status = "failed: " + status.ToString();
-    } else if (!ground) {
-      out->status = "failed: did not reach the ground (" + simulation.finish_reason() + ")";
-    } else if (out->anomalies > 0) {
-      out->status = "anomaly: " + simulation.anomalies().front();
-    }
-  } catch (const std::exception& e) {
-    out->status = std::string("failed: ") + e.what();
+      writer->Write(s);
+    };
   }
-  // One line, as runs.csv writes it (a row read back from the journal is the same).
-  std::replace(out->status.begin(), out->status.end(), '\n', ' ');
+  campaign::CampaignRun run(prepared, index, on_sample);
+  run.RunToEnd();
+  if (writer && !writer->Flush()) run.Fail("cannot write the run's time history");
+  *out = run.outcome();
 }
 
 std::string Fixed(double v, int decimals) {
@@ -155,14 +74,6 @@ std::string Fixed(double v, int decimals) {
   char text[48];
   std::snprintf(text, sizeof text, "%.*f", decimals, v);
   return text;
-}
-
-std::string Cell(double v) { return std::isfinite(v) ? Shortest(v) : ""; }
-
-std::string Quoted(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
-  return q + "\"";
 }
 
 // The cells of one runs.csv line: commas separate, a quoted cell may hold commas and "".
@@ -189,31 +100,6 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
     }
   }
   return cells;
-}
-
-// The header of runs.csv (and of the journal, runs.partial.csv).
-std::string HeaderOf(const campaign::Campaign& campaign, const OutcomeColumns& columns) {
-  std::string header = "run,seed,status,anomalies";
-  for (const campaign::Dispersion& d : campaign.dispersions) header += "," + d.path;
-  for (const std::string& name : columns.names) header += "," + name;
-  return header;
-}
-
-std::string SeedText(const campaign::Campaign& campaign, long run) {
-  char seed[24];
-  std::snprintf(seed, sizeof seed, "%016llx",
-                static_cast<unsigned long long>(
-                    campaign::RunSeed(campaign.seed, static_cast<std::uint64_t>(run))));
-  return seed;
-}
-
-// One run's line of runs.csv, with its end of line.
-std::string RowOf(const campaign::Campaign& campaign, const RunOutcome& r) {
-  std::string row = std::to_string(r.run) + "," + SeedText(campaign, r.run) + "," +
-                    Quoted(r.status) + "," + std::to_string(r.anomalies);
-  for (double v : r.inputs) row += "," + Cell(v);
-  for (double v : r.outcomes) row += "," + Cell(v);
-  return row + "\n";
 }
 
 // One line of a runs.csv written for this campaign into `r` (`where` names it in messages):
@@ -406,25 +292,10 @@ bool ParseShard(const std::string& text, CampaignOptions* options, std::string* 
 }
 
 int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream& err) {
-  campaign::Campaign campaign;
-  YAML::Node base;
-  std::string base_text, base_dir;
-  OutcomeColumns columns;
-  sim::ModelKind model = sim::ModelKind::kSm1;
+  campaign::PreparedCampaign prepared;
   try {
-    campaign = campaign::LoadCampaign(options.campaign_path);
-    if (!options.model.empty()) campaign.model = options.model;
-    const StatusOr<sim::ModelKind> parsed = sim::ParseModelName(campaign.model);
-    if (!parsed.ok()) throw InputError(parsed.status().message());
-    model = *parsed;
-    // The base mission: loaded once to check it and learn its columns, kept as YAML to disperse.
-    const mission::Mission nominal = mission::LoadMission(campaign.mission_path);
-    columns = ColumnsOf(nominal);
-    base_text = ReadRegularTextFile(campaign.mission_path, kMaxMissionFileBytes, "mission file");
-    base = YAML::Load(base_text);
-    base_dir = fs::path(campaign.mission_path).parent_path().string();
-    // Every path must name a number of the base mission (a clear error now, not in every run).
-    campaign::CheckAgainstMission(campaign, base);
+    prepared =
+        campaign::PrepareCampaign(campaign::LoadCampaign(options.campaign_path), options.model);
     if (!(options.shard_count >= 1 && options.shard_index >= 0 &&
           options.shard_index < options.shard_count)) {
       throw InputError("--shard " + std::to_string(options.shard_index) + "/" +
@@ -436,17 +307,20 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
         1) {
       throw InputError("--only, --shard and --merge exclude one another");
     }
-    if (options.only && (*options.only < 0 || *options.only >= campaign.runs)) {
+    if (options.only && (*options.only < 0 || *options.only >= prepared.campaign.runs)) {
       throw InputError(options.campaign_path + ": --only " + std::to_string(*options.only) +
-                       ": the campaign has runs 0 to " + std::to_string(campaign.runs - 1));
+                       ": the campaign has runs 0 to " +
+                       std::to_string(prepared.campaign.runs - 1));
     }
   } catch (const InputError& e) {
     err << "error: " << e.what() << "\n";
     return 2;
   } catch (const YAML::Exception& e) {
-    err << "error: " << campaign.mission_path << ": " << e.what() << "\n";
+    err << "error: " << prepared.campaign.mission_path << ": " << e.what() << "\n";
     return 2;
   }
+  const campaign::Campaign& campaign = prepared.campaign;
+  const OutcomeColumns& columns = prepared.columns;
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
   if (ec || !fs::is_directory(options.out_dir)) {
@@ -530,7 +404,7 @@ int RunCampaign(const CampaignOptions& options, std::ostream& out, std::ostream&
       if (finished[static_cast<std::size_t>(k)]) continue;
       RunOutcome& r = results[static_cast<std::size_t>(k)];
       r.run = indices[static_cast<std::size_t>(k)];
-      RunOne(campaign, base, base_text, base_dir, columns, model, r.run, only_fd, &r);
+      RunOne(prepared, r.run, only_fd, &r);
       if (r.status != "ok") ++failed;
       if (journal_fd >= 0) {
         const std::string row = RowOf(campaign, r);

@@ -58,7 +58,7 @@ void CheckKeys(const std::string& file, const YAML::Node& map, const std::string
     if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
       std::string list;
       for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      Fail(file, kv.first, field + "." + k, "unknown key; allowed: " + list);
+      Fail(file, kv.first, field.empty() ? k : field + "." + k, "unknown key; allowed: " + list);
     }
   }
 }
@@ -70,8 +70,24 @@ Target TargetOf(const std::string& path) {
   return Target::kField;
 }
 
+// A path of the campaign file, relative to its folder; inside access's folders if restricted.
+std::string ResolveFile(const std::string& file, const YAML::Node& node, const std::string& field,
+                        const std::string& text, const std::string& base_dir,
+                        const mission::FileAccess& access) {
+  if (access.allowed_folders.empty()) {
+    const std::filesystem::path p(text);
+    return p.is_absolute() ? p.string() : (std::filesystem::path(base_dir) / p).string();
+  }
+  try {
+    return mission::ResolveAllowedPath(text, base_dir, access);
+  } catch (const InputError& e) {
+    Fail(file, node, field, e.what());
+  }
+}
+
 Dispersion ParseDispersion(const std::string& file, const YAML::Node& node,
-                           const std::string& field, const std::string& base_dir) {
+                           const std::string& field, const std::string& base_dir,
+                           const mission::FileAccess& access) {
   static const std::vector<std::string> kKinds = {"normal", "uniform", "triangular", "choice",
                                                   "seed"};
   CheckKeys(file, node, field, {"path", "normal", "uniform", "triangular", "choice", "seed"});
@@ -161,9 +177,8 @@ Dispersion ParseDispersion(const std::string& file, const YAML::Node& node,
           } else if (std::string(list) == "names") {
             d.names.push_back(Text(file, values[i], fi));
           } else {
-            const std::filesystem::path p(Text(file, values[i], fi));
-            d.files.push_back(p.is_absolute() ? p.string()
-                                              : (std::filesystem::path(base_dir) / p).string());
+            d.files.push_back(
+                ResolveFile(file, values[i], fi, Text(file, values[i], fi), base_dir, access));
             try {
               d.profiles.push_back(mission::LoadWindProfileCsv(d.files.back()));
             } catch (const InputError& e) {
@@ -230,7 +245,7 @@ YAML::Node Child(const YAML::Node& node, const std::string& level) {
 }  // namespace
 
 Campaign ParseCampaign(const std::string& text, const std::string& origin,
-                       const std::string& base_dir) {
+                       const std::string& base_dir, const mission::FileAccess& access) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -242,10 +257,8 @@ Campaign ParseCampaign(const std::string& text, const std::string& origin,
   Campaign c;
   c.file = origin;
   if (!root["mission"]) Fail(origin, root, "mission", "missing (the base mission file)");
-  {
-    const std::filesystem::path p(Text(origin, root["mission"], "mission"));
-    c.mission_path = p.is_absolute() ? p.string() : (std::filesystem::path(base_dir) / p).string();
-  }
+  c.mission_path = ResolveFile(origin, root["mission"], "mission",
+                               Text(origin, root["mission"], "mission"), base_dir, access);
   if (!root["runs"]) Fail(origin, root, "runs", "missing (the number of runs)");
   const double runs = Number(origin, root["runs"], "runs");
   if (!(runs >= 1 && runs <= kMaxRuns) || runs != std::floor(runs)) {
@@ -270,8 +283,8 @@ Campaign ParseCampaign(const std::string& text, const std::string& origin,
   }
   std::map<std::string, std::size_t> by_path;
   for (std::size_t i = 0; i < dispersions.size(); ++i) {
-    Dispersion d =
-        ParseDispersion(origin, dispersions[i], "dispersions[" + std::to_string(i) + "]", base_dir);
+    Dispersion d = ParseDispersion(origin, dispersions[i], "dispersions[" + std::to_string(i) + "]",
+                                   base_dir, access);
     if (!by_path.emplace(d.path, i).second) {
       Fail(origin, dispersions[i], "dispersions[" + std::to_string(i) + "].path",
            "'" + d.path + "' is dispersed twice");

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "mission/mission_loader.h"
 #include "physics/wind.h"
 
 namespace parasim::campaign {
@@ -67,8 +68,11 @@ struct Campaign {
 /// is allowed. Only a regular file of bounded size is read.
 Campaign LoadCampaign(const std::string& path);
 /// The same from text (`origin` names it in messages, `base_dir` resolves the mission path).
+/// With `access` restricted (a client's text in a server), the base mission and the wind
+/// profile files must lie under its folders (mission::ResolveAllowedPath), else InputError
+/// naming the line and field.
 Campaign ParseCampaign(const std::string& text, const std::string& origin,
-                       const std::string& base_dir);
+                       const std::string& base_dir, const mission::FileAccess& access = {});
 
 /// The sampled offsets of run `index`: one value per dispersion, in the campaign's order (the
 /// standard normal deviate times sigma for a normal, the offset for uniform and triangular, the

@@ -48,7 +48,8 @@
   X(kSessionFault, SESSION_FAULT, "the session faulted; message holds the reason")      \
   X(kCommandApplied, COMMAND_APPLIED, "a command changed the simulation")               \
   X(kAnomaly, ANOMALY, "a physically implausible result: the run is not to be trusted") \
-  X(kLockstepWatchdog, LOCKSTEP_WATCHDOG, "a lockstep session got no STEP in its watchdog time")
+  X(kLockstepWatchdog, LOCKSTEP_WATCHDOG, "a lockstep session got no STEP in its watchdog time") \
+  X(kRunFinished, RUN_FINISHED, "a run of a campaign session finished: its outcome")
 
 #define PARASIM_COMMAND_KINDS(X)                                             \
   X(kCreate, CREATE, "create a session")                                     \

@@ -1547,6 +1547,42 @@ Mission LoadMissionFromNode(const YAML::Node& root, const std::string& identity,
   }
 }
 
+std::string ResolveAllowedPath(const std::string& path, const std::string& base_dir,
+                               const FileAccess& access) {
+  const fs::path given(path);
+  fs::path resolved = (given.is_absolute() || base_dir.empty() ? given : fs::path(base_dir) / given)
+                          .lexically_normal();
+  if (access.allowed_folders.empty()) return resolved.string();
+  std::error_code ec;
+  resolved = fs::absolute(resolved, ec).lexically_normal();
+  bool inside = false;
+  for (const std::string& folder : access.allowed_folders) {
+    const fs::path lexical = fs::absolute(folder, ec).lexically_normal();
+    inside = inside || IsUnder(resolved, lexical);
+  }
+  if (inside) {
+    // Symbolic links inside the folders must not lead out of them (Loader::CheckAccess).
+    const fs::path canonical = fs::weakly_canonical(resolved, ec);
+    inside = false;
+    for (const std::string& folder : access.allowed_folders) {
+      std::error_code folder_ec;
+      const fs::path lexical = fs::absolute(folder, folder_ec).lexically_normal();
+      const fs::path canonical_folder = fs::weakly_canonical(lexical, folder_ec);
+      inside = inside || (!ec && IsUnder(canonical, folder_ec ? lexical : canonical_folder));
+    }
+  }
+  if (inside) return resolved.string();
+  // One message whatever lies at that path: nothing about the file is told.
+  std::string allowed;
+  for (const std::string& folder : access.allowed_folders) {
+    allowed += (allowed.empty() ? "" : ", ") + folder;
+  }
+  throw InputError("'" + path.substr(0, 200) +
+                   "' is outside the folders this server reads missions from; allowed: files "
+                   "under " +
+                   allowed);
+}
+
 Mission LoadMission(const std::string& path) {
   const std::string text = ReadRegularTextFile(path, kMaxMissionFileBytes, "mission file");
   return LoadMissionFromString(text, path, fs::path(path).parent_path().string());

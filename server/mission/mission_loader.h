@@ -41,4 +41,11 @@ Mission LoadMissionFromNode(const YAML::Node& root, const std::string& identity,
                             const std::string& origin, const std::string& base_dir,
                             const FileAccess& access = {});
 
+/// The file `path` names (relative to `base_dir`), lexically normal; with `access` restricted,
+/// also absolute, and it must lie under one of access's folders, symbolic links resolved, else
+/// InputError with one message whatever lies there (what an inline mission's table paths get).
+/// For the other files a client's text names (a campaign's base mission and wind profiles).
+std::string ResolveAllowedPath(const std::string& path, const std::string& base_dir,
+                               const FileAccess& access);
+
 }  // namespace parasim::mission

@@ -55,6 +55,8 @@ const char* EventKindName(EventKind kind) {
       return "anomaly";
     case EventKind::kLockstepWatchdog:
       return "lockstep_watchdog";
+    case EventKind::kRunFinished:
+      return "run_finished";
     default:
       break;
   }
@@ -160,6 +162,15 @@ std::FILE* CreateExclusive(const fs::path& path) {
 }
 
 }  // namespace
+
+StatusOr<std::string> MakeRunFolder(const std::string& data_dir, const std::string& session_id,
+                                    uint32_t run, int64_t wall_time_ns) {
+  StatusOr<fs::path> session_folder = SessionFolder(data_dir, session_id);
+  if (!session_folder.ok()) return session_folder.status();
+  StatusOr<fs::path> run_folder = NewRunFolder(*session_folder, run, wall_time_ns);
+  if (!run_folder.ok()) return run_folder.status();
+  return run_folder->string();
+}
 
 std::optional<uint32_t> RunOfFolderName(const std::string& name) {
   // <start>-run-<n>[-<k>]; <start> is a UTC stamp (or "unknown-time"); older servers: run-<n>.

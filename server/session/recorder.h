@@ -44,6 +44,11 @@ namespace parasim::session {
 /// nothing for a name that is not one.
 std::optional<uint32_t> RunOfFolderName(const std::string& name);
 
+/// A new run folder <data_dir>/<session_id>/<UTC>-run-<run> with the checks and names of
+/// Recorder::Open (for a campaign session, which records its runs.csv there): its path.
+StatusOr<std::string> MakeRunFolder(const std::string& data_dir, const std::string& session_id,
+                                    uint32_t run, int64_t wall_time_ns);
+
 /// The highest run number among the run folders <data_dir>/<session id>/<run> (0 if none, or if
 /// data_dir does not exist). Symbolic links are not followed; folders that cannot be read are
 /// skipped with a warning. A server starts its run numbers above it.

@@ -76,6 +76,8 @@ struct SessionManager::Entry {
   // Lock 1: the session and everything a worker touches while serving it.
   std::mutex mutex;
   std::unique_ptr<Session> session;
+  // A campaign session (CREATE with campaign_yaml) has this instead of `session`.
+  std::unique_ptr<CampaignSession> campaign;
   Recorder recorder;
   uint32_t recorded_run = 0;
   uint32_t ended_run = 0;  // the last run put in the journal of ended runs (EndRun)
@@ -466,6 +468,13 @@ std::shared_ptr<SessionManager::Entry> SessionManager::Enqueue(const CommandRequ
                                std::to_string(options_.max_mission_yaml_bytes)),
           id);
     }
+    if (r.campaign_yaml.size() > options_.max_mission_yaml_bytes) {
+      return refuse(
+          InvalidArgumentError("campaign_yaml is " + std::to_string(r.campaign_yaml.size()) +
+                               " bytes; allowed: up to " +
+                               std::to_string(options_.max_mission_yaml_bytes)),
+          id);
+    }
     // The id is reserved now, so that a second CREATE of it is refused in order; the session is
     // built by a worker (loading and trimming a mission takes milliseconds to seconds).
     std::lock_guard<std::mutex> lock(map_mutex_);
@@ -689,6 +698,164 @@ void SessionManager::BuildSession(Entry& entry, const CommandRequest& r, Command
   result->sessions.push_back(InfoOf(entry));
 }
 
+SessionInfoView SessionManager::CampaignInfoOf(const Entry& entry) const {
+  const CampaignSession& c = *entry.campaign;
+  SessionInfoView v;
+  v.session_id = entry.id;
+  v.run = c.run_number();
+  v.seq = c.info_seq();
+  v.sim_time_s = 0;
+  v.mission_name = c.prepared().mission_name;
+  v.model = c.model();
+  v.clock_mode = ClockMode::kAsFastAsPossible;
+  v.time_scale = 1;
+  v.status = c.status();
+  v.fault_reason = c.fault_reason();
+  v.stream_rate_hz = 0;  // no state stream
+  v.created_wall_time_ns = entry.created_wall_ns;
+  return v;
+}
+
+void SessionManager::PublishCampaignProgress(Entry& entry) {
+  if (!sink_) return;
+  entry.campaign->NextProgressSeq();
+  sink_->OnCampaignProgress(entry.campaign->Progress(std::chrono::steady_clock::now()), WallNow());
+}
+
+void SessionManager::PublishCampaignStatus(Entry& entry, SessionStatus before) {
+  CampaignSession& c = *entry.campaign;
+  c.NextInfoSeq();
+  const SessionInfoView info = CampaignInfoOf(entry);
+  {
+    std::lock_guard<std::mutex> lock(entry.inbox_mutex);
+    entry.info = info;
+  }
+  if (sink_) {
+    if (before != c.status()) sink_->OnEvent(info, c.StatusEvent(before), WallNow());
+    sink_->OnInfo(info, WallNow());
+  }
+  PublishCampaignProgress(entry);
+}
+
+void SessionManager::BuildCampaign(Entry& entry, const CommandRequest& r, CommandResult* result) {
+  result->session_id = entry.id;
+  // A client's text: its base mission, wind profiles and tables may only be files of the
+  // server's own folders, as an inline mission's tables.
+  mission::FileAccess access;
+  access.allowed_folders.push_back(options_.missions_dir);
+  access.allowed_folders.insert(access.allowed_folders.end(), options_.table_dirs.begin(),
+                                options_.table_dirs.end());
+  const std::string origin = (r.mission_name.empty() ? "campaign" : r.mission_name) + ".yaml";
+  StatusOr<std::unique_ptr<CampaignSession>> campaign = CampaignSession::Create(
+      entry.id, r.campaign_yaml, origin, options_.missions_dir, access, r.model, runs_.Next());
+  if (!campaign.ok()) {
+    result->status = campaign.status();
+    return;
+  }
+  entry.created_wall_ns = WallNow();
+  entry.campaign = std::move(campaign).value();
+  std::string recording_failure;
+  if (!options_.data_dir.empty()) {
+    if (Status s = entry.campaign->OpenRecording(options_.data_dir, r.campaign_yaml, WallNow());
+        !s.ok()) {
+      (void)entry.campaign->CloseRecording();
+      recording_failure = "campaign '" + entry.id + "' run " +
+                          std::to_string(entry.campaign->run_number()) +
+                          " is not recorded (its runs go on): " + s.message();
+      spdlog::warn("{}", recording_failure);
+    }
+  }
+  PublishCampaignStatus(entry, entry.campaign->status());
+  if (!recording_failure.empty() && sink_) {
+    sink_->OnEvent(
+        CampaignInfoOf(entry),
+        entry.campaign->MakeEvent("recording_failed", EventKind::kSessionFault, recording_failure),
+        WallNow());
+  }
+  result->sessions.push_back(CampaignInfoOf(entry));
+}
+
+bool SessionManager::ServiceCampaign(Entry& entry, Replies* replies,
+                                     std::chrono::steady_clock::time_point slice_end) {
+  CampaignSession& c = *entry.campaign;
+  const auto now = std::chrono::steady_clock::now();
+  for (auto it = entry.pending.begin(); it != entry.pending.end();) {
+    const CommandRequest& r = it->request;
+    if (r.kind == CommandKind::kDelete) {
+      // Cancels the campaign: the run in progress is dropped, runs.csv keeps the finished ones.
+      replies->emplace_back(std::move(it->done), ResultOf(OkStatus(), entry.id));
+      entry.pending.erase(it);
+      DeleteLocked(entry);
+      for (Pending& p : entry.pending) {
+        replies->emplace_back(
+            std::move(p.done),
+            ResultOf(NotFoundError("session '" + entry.id + "' was deleted"), entry.id));
+      }
+      entry.pending.clear();
+      return false;
+    }
+    const SessionStatus before = c.status();
+    Status status;
+    switch (r.kind) {
+      case CommandKind::kStart:
+        status = c.Start(now);
+        break;
+      case CommandKind::kPause:
+        status = c.Pause(now);
+        break;
+      case CommandKind::kResume:
+        status = c.Resume(now);
+        break;
+      case CommandKind::kGet:
+        break;
+      case CommandKind::kRestore:
+        status = Status(StatusCode::kAlreadyExists,
+                        "session '" + entry.id +
+                            "' exists; RESTORE makes a new session: give another session_id");
+        break;
+      default:
+        status = FailedPreconditionError(
+            "session '" + entry.id + "' is a campaign (" +
+            std::to_string(c.prepared().campaign.runs) + " runs of mission '" +
+            c.prepared().mission_name + "'): it takes START, PAUSE, RESUME, GET and DELETE; " +
+            protocol::IdlName(r.kind) + " is for a simulation session");
+        break;
+    }
+    if (c.status() != before) PublishCampaignStatus(entry, before);
+    CommandResult result = ResultOf(status, entry.id);
+    result.sessions.push_back(CampaignInfoOf(entry));
+    replies->emplace_back(std::move(it->done), std::move(result));
+    it = entry.pending.erase(it);
+  }
+  if (!c.wants_slice()) return false;
+  std::vector<campaign::RunOutcome> finished;
+  const Status written = c.Continue(slice_end, &finished);
+  if (sink_ && !finished.empty()) {
+    const SessionInfoView info = CampaignInfoOf(entry);
+    for (const campaign::RunOutcome& outcome : finished) {
+      sink_->OnEvent(info, c.RunFinishedEvent(outcome), WallNow());
+    }
+  }
+  if (!written.ok()) {
+    const std::string message =
+        "campaign '" + entry.id + "' run " + std::to_string(c.run_number()) +
+        ": runs.csv is not written from here on (the runs go on): " + written.message();
+    spdlog::warn("{}", message);
+    if (sink_) {
+      sink_->OnEvent(CampaignInfoOf(entry),
+                     c.MakeEvent("recording_failed", EventKind::kSessionFault, message), WallNow());
+    }
+  }
+  if (c.status() != SessionStatus::kRunning) {
+    if (Status s = c.CloseRecording(); !s.ok())
+      spdlog::warn("campaign '{}': {}", entry.id, s.message());
+    PublishCampaignStatus(entry, SessionStatus::kRunning);  // FINISHED
+  } else if (!finished.empty()) {
+    PublishCampaignProgress(entry);
+  }
+  return true;  // bulk work: the next slice on a bulk thread
+}
+
 Status SessionManager::CheckMissionBounds(const mission::Mission& mission) {
   Status bounds = CheckWireBound(mission.name, 64, "the mission's name");
   for (const mission::Parachute& p : mission.parachutes) {
@@ -894,8 +1061,13 @@ void SessionManager::DeleteLocked(Entry& entry) {
   entry.deleted = true;
   if (entry.session) EndRun(entry, "deleted");
   entry.recorder.Close();
+  if (entry.campaign) {
+    if (Status s = entry.campaign->CloseRecording(); !s.ok()) {
+      spdlog::warn("campaign '{}': {}", entry.id, s.message());
+    }
+  }
   ++entry.generation;  // drops its ticks
-  if (sink_ && entry.session) sink_->OnDeleted(entry.id, WallNow());
+  if (sink_ && (entry.session || entry.campaign)) sink_->OnDeleted(entry.id, WallNow());
 }
 
 void SessionManager::Service(const std::shared_ptr<Entry>& entry) {
@@ -913,7 +1085,8 @@ void SessionManager::Service(const std::shared_ptr<Entry>& entry) {
   }
   {
     std::lock_guard<std::mutex> lock(entry->mutex);
-    more = more || !entry->pending.empty() || entry->running.has_value();
+    more = more || !entry->pending.empty() || entry->running.has_value() ||
+           (entry->campaign && entry->campaign->wants_slice());
     if (entry->deleted) more = false;
   }
   commands_done_ += replies.size();
@@ -973,10 +1146,12 @@ bool SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
       const CommandRequest& r = it->request;
       if (r.kind == CommandKind::kCreate || (r.kind == CommandKind::kRestore && !entry.session)) {
         CommandResult result;
-        if (entry.session) {
+        if (entry.session || entry.campaign) {
           result = ResultOf(Status(StatusCode::kAlreadyExists, "session exists"), entry.id);
         } else {
-          if (r.kind == CommandKind::kCreate) {
+          if (r.kind == CommandKind::kCreate && !r.campaign_yaml.empty()) {
+            BuildCampaign(entry, r, &result);
+          } else if (r.kind == CommandKind::kCreate) {
             BuildSession(entry, r, &result);
           } else {
             BuildRestored(entry, r, &result);
@@ -1000,6 +1175,7 @@ bool SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
         it = entry.pending.erase(it);
         continue;
       }
+      if (entry.campaign) break;        // ServiceCampaign serves its commands
       if (!entry.session) return bulk;  // not built yet (cannot happen: CREATE is first)
       if (r.kind == CommandKind::kDelete) {
         CommandResult result;
@@ -1026,7 +1202,9 @@ bool SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
       replies->emplace_back(std::move(it->done), RunQuick(entry, r));
       it = entry.pending.erase(it);
     }
-    if (entry.running) {
+    if (entry.campaign) {
+      bulk = ServiceCampaign(entry, replies, slice_end);
+    } else if (entry.running) {
       StatusOr<bool> done = entry.session->Continue(entry.running->command, slice_end, SteadyNow());
       if (!done.ok()) {
         FinishLong(entry, done.status(), replies);
@@ -1052,6 +1230,11 @@ bool SessionManager::ServiceLocked(Entry& entry, Replies* replies) {
     // A session that throws is FAULTED with the reason; the server and the others run on.
     const std::string why = std::string("internal error: ") + e.what();
     if (entry.session) entry.session->ForceFault(why, SteadyNow());
+    if (entry.campaign && !entry.deleted) {
+      const SessionStatus before = entry.campaign->status();
+      entry.campaign->ForceFault(why);
+      PublishCampaignStatus(entry, before);
+    }
     // Its state is not published once more for the reply: the sink may be what threw.
     if (entry.running) {
       FinishLong(entry, Status(StatusCode::kInternal, why), replies, /*publish=*/false);
@@ -1139,6 +1322,12 @@ void SessionManager::Stop() {
       }
       entry->pending.clear();
       entry->recorder.Close();
+      if (entry->campaign) {
+        // Cancelled: the rows of the runs finished are in runs.csv, the others are not.
+        if (Status s = entry->campaign->CloseRecording(); !s.ok()) {
+          spdlog::warn("campaign '{}': {}", entry->id, s.message());
+        }
+      }
     }
     for (auto& [done, result] : replies) done(std::move(result));
   }

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "session/campaign_session.h"
 #include "session/recorder.h"
 #include "session/session.h"
 
@@ -73,6 +74,9 @@ struct CommandRequest {
   uint32_t restore_run = 0;
   // FIRE
   std::string pyro_channel;
+  // CREATE of a campaign session (session/campaign_session.h): the campaign file's text; then
+  // `model` (empty: the file's) overrides the file's model and the clock settings are unused.
+  std::string campaign_yaml;
 };
 
 /// A session's catalog entry (the info stream, LIST and GET replies).
@@ -126,6 +130,9 @@ class ManagerSink {
   /// A sample of one of the session's sensors (docs/hil.md).
   virtual void OnSensor(const std::string& /*session_id*/, const SensorSample& /*sample*/,
                         int64_t /*wall_time_ns*/) {}
+  /// A campaign session's progress (after a slice that finished runs, and status changes).
+  virtual void OnCampaignProgress(const CampaignProgressView& /*progress*/,
+                                  int64_t /*wall_time_ns*/) {}
 };
 
 struct ManagerOptions {
@@ -235,6 +242,15 @@ class SessionManager {
   void BuildSession(Entry& entry, const CommandRequest& request, CommandResult* result);
   /// RESTORE: the entry's session from a run's checkpoint (Entry::offer, or restore_run).
   void BuildRestored(Entry& entry, const CommandRequest& request, CommandResult* result);
+  /// CREATE with campaign_yaml: the entry's campaign session.
+  void BuildCampaign(Entry& entry, const CommandRequest& request, CommandResult* result);
+  /// A campaign session's commands and one slice of its runs (ServiceLocked's part for it).
+  bool ServiceCampaign(Entry& entry, Replies* replies,
+                       std::chrono::steady_clock::time_point slice_end);
+  /// A campaign's status change: its event, catalog entry, info and progress.
+  void PublishCampaignStatus(Entry& entry, SessionStatus before);
+  void PublishCampaignProgress(Entry& entry);
+  SessionInfoView CampaignInfoOf(const Entry& entry) const;
   /// The names the wire carries in bounded strings (idl/parasim.idl), of a mission.
   static Status CheckMissionBounds(const mission::Mission& mission);
   /// The session's run has ended (FINISHED, FAULTED, RESET, DELETE): in the journal of ended

@@ -77,8 +77,8 @@ TEST_F(ProtocolTest, NamesParseBackAndUnknownNumbersAreRefused) {
   EXPECT_EQ(FromIdlName<EventKind>("PARACHUTE_DEPLOYED"), EventKind::kParachuteDeployed);
   EXPECT_EQ(FromIdlName<CommandKind>("SET"), CommandKind::kSet);
   EXPECT_EQ(FromIdlName<ClockMode>("lockstep"), std::nullopt);  // exact spelling only
-  EXPECT_TRUE(IsValid<EventKind>(13));  // LOCKSTEP_WATCHDOG, the last
-  EXPECT_FALSE(IsValid<EventKind>(14));
+  EXPECT_TRUE(IsValid<EventKind>(14));                          // RUN_FINISHED, the last
+  EXPECT_FALSE(IsValid<EventKind>(15));
   EXPECT_FALSE(IsValid<EventKind>(-1));
   EXPECT_STREQ(StatusCodeName(StatusCode::kSessionFaulted), "SESSION_FAULTED");
   EXPECT_STREQ(StatusCodeName(static_cast<StatusCode>(99)), "UNKNOWN");
