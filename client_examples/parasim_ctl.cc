@@ -21,6 +21,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 
@@ -256,10 +257,103 @@ int RunGet(const Globals& g, const std::string& key_expr) {
   return tools::kExitOk;
 }
 
+// `progress`: a campaign session's progress (docs/campaign.md, "In the server"), and with `runs`
+// each run's outcome as it finishes (its RUN_FINISHED event).
+int RunProgress(const Globals& g, const std::string& id, bool wait, bool runs) {
+  std::unique_ptr<client::Client> c = MakeClient(g);
+  std::mutex print_mutex;
+  auto print = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(print_mutex);
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  };
+  std::atomic<long> runs_printed{0};
+  std::optional<client::Subscription> events;
+  if (runs) {
+    client::SubscriptionCallbacks cb;
+    cb.on_event = [&](const client::EventSample& e) {
+      const std::optional<client::RunFinished> r = client::ParseRunFinished(e);
+      if (!r) return;
+      if (g.json) {
+        tools::Json j;
+        j.Begin()
+            .Str("key", e.key_expr())
+            .Str("stream", "events")
+            .Str("kind", "RUN_FINISHED")
+            .Uint("seq", e.seq)
+            .Int("run_index", r->run)
+            .Num("ground_time_s", r->ground_time_s)
+            .Num("ground_north_m", r->ground_north_m)
+            .Num("ground_east_m", r->ground_east_m)
+            .Num("touchdown_airspeed_m_s", r->touchdown_airspeed_m_s)
+            .Num("touchdown_v_down_m_s", r->touchdown_v_down_m_s)
+            .Num("peak_load_factor_g", r->peak_load_factor_g)
+            .Int("anomalies", r->anomalies)
+            .Str("status", r->status)
+            .End();
+        print(j.str());
+      } else {
+        char text[256];
+        std::snprintf(text, sizeof text,
+                      "run %ld %s: landed north %.1f m, east %.1f m; touchdown %.2f m/s "
+                      "(v_down %.2f m/s)",
+                      r->run, r->status.c_str(), r->ground_north_m, r->ground_east_m,
+                      r->touchdown_airspeed_m_s, r->touchdown_v_down_m_s);
+        print(e.key_expr() + " " + text);
+      }
+      ++runs_printed;
+    };
+    StatusOr<client::Subscription> sub =
+        c->Subscribe("parasim/" + g.server + "/" + id + "/events", cb);
+    if (!sub.ok()) {
+      PrintError(g, sub.status());
+      return tools::ExitCodeFor(sub.status());
+    }
+    events.emplace(std::move(sub).value());
+  }
+  client::CampaignProgressReader reader = c->OpenCampaignProgress(id);
+  if (Status s = reader.WaitForWriter(g.timeout()); !s.ok()) {
+    PrintError(g, s);
+    return tools::ExitCodeFor(s);
+  }
+  const Clock::time_point first_by = Clock::now() + g.timeout();
+  bool seen = false;
+  while (!g_interrupted) {
+    for (const client::CampaignProgressSample& p : reader.Take()) {
+      seen = true;
+      print(g.json ? tools::ToJson(p) : tools::ToLine(p));
+      const bool ended = p.status == client::SessionStatus::kFinished ||
+                         p.status == client::SessionStatus::kFaulted;
+      if (!wait || ended) {
+        if (runs && ended) {
+          // The last runs' events come on their own writer: give them a moment to arrive.
+          const Clock::time_point by = Clock::now() + std::chrono::seconds(2);
+          while (runs_printed < static_cast<long>(p.runs_done) && Clock::now() < by) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+          }
+        }
+        if (events) events->Stop();
+        return p.status == client::SessionStatus::kFaulted ? tools::kExitServerError
+                                                           : tools::kExitOk;
+      }
+    }
+    if (!seen && Clock::now() > first_by) {
+      std::fprintf(stderr,
+                   "parasim-ctl: no progress of campaign '%s' within %.3g s (is it a "
+                   "campaign session?)\n",
+                   id.c_str(), g.timeout_s);
+      return tools::kExitNoServer;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (events) events->Stop();
+  return tools::kExitOk;
+}
+
 bool ReadFile(const std::string& path, std::string* out, std::string* error) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    *error = "cannot read mission file '" + path + "'";
+    *error = "cannot read file '" + path + "'";
     return false;
   }
   std::ostringstream s;
@@ -331,6 +425,13 @@ int main(int argc, char** argv) {
   auto* file_opt = create->add_option("--mission-file", *mission_file,
                                       "A mission YAML file, sent whole (mission_yaml)");
   mission_opt->excludes(file_opt);
+  auto campaign_file = std::make_shared<std::string>();
+  auto* campaign_opt = create->add_option(
+      "--campaign", *campaign_file,
+      "A Monte Carlo campaign file (docs/campaign.md), sent whole (campaign_yaml): a campaign "
+      "session, whose runs the server makes after START; its mission path is relative to the "
+      "server's missions folder. --model overrides the file's model");
+  campaign_opt->excludes(mission_opt)->excludes(file_opt);
   create->add_option("--id", create_args->session_id, "Session id (default: the server chooses)");
   create->add_option("--clock", *clock_text, "realtime, afap (as fast as possible) or lockstep")
       ->capture_default_str()
@@ -348,7 +449,15 @@ int main(int argc, char** argv) {
       client::CommandRequest r = *create_args;
       r.kind = client::CommandKind::kCreate;
       r.clock_mode = client::ParseClockMode(*clock_text).value_or(client::ClockMode::kRealTime);
-      if (!mission_file->empty()) {
+      if (!campaign_file->empty()) {
+        std::string error;
+        if (!ReadFile(*campaign_file, &r.campaign_yaml, &error)) {
+          std::fprintf(stderr, "parasim-ctl: %s\n", error.c_str());
+          return tools::kExitUsage;
+        }
+        // Names the campaign in the server's messages (<name>.yaml:<line>: <field>: ...).
+        r.mission_name = std::filesystem::path(*campaign_file).stem().string();
+      } else if (!mission_file->empty()) {
         std::string error;
         if (!ReadFile(*mission_file, &r.mission_yaml, &error)) {
           std::fprintf(stderr, "parasim-ctl: %s\n", error.c_str());
@@ -356,12 +465,29 @@ int main(int argc, char** argv) {
         }
         r.mission_name = std::filesystem::path(*mission_file).stem().string();
       } else if (r.mission_name.empty()) {
-        std::fprintf(stderr, "parasim-ctl create: give --mission NAME or --mission-file FILE\n");
+        std::fprintf(stderr,
+                     "parasim-ctl create: give --mission NAME, --mission-file FILE or "
+                     "--campaign FILE\n");
         return tools::kExitUsage;
       }
       return RunCall(g, r);
     };
   });
+
+  // progress
+  auto* progress = app.add_subcommand(
+      "progress",
+      "Show a campaign session's progress (runs done, not ok, the landing point's mean and "
+      "sigma, touchdown speed): its latest, or with --wait every update until it is FINISHED "
+      "(exit 0) or FAULTED (exit 1); --runs also prints each run's outcome as it finishes.");
+  auto progress_id = std::make_shared<std::string>();
+  auto progress_wait = std::make_shared<bool>(false);
+  auto progress_runs = std::make_shared<bool>(false);
+  progress->add_option("ID", *progress_id, "Session id of the campaign")->required();
+  progress->add_flag("--wait", *progress_wait, "Follow it until it ends");
+  progress->add_flag("--runs", *progress_runs, "Also print each finished run's outcome");
+  progress->callback(
+      [&] { run = [&] { return RunProgress(g, *progress_id, *progress_wait, *progress_runs); }; });
 
   id_command("start", client::CommandKind::kStart,
              "Start a CREATED session: RUNNING (realtime and afap sessions start advancing).");

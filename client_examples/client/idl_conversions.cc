@@ -315,6 +315,7 @@ StatusOr<idl::Command> ToIdlCommand(const CommandRequest& request, const std::st
   out.set_value(request.set_value);
   out.restore_run(request.restore_run);
   out.pyro_channel(request.pyro_channel);
+  out.campaign_yaml(request.campaign_yaml);
   return out;
 }
 
@@ -340,6 +341,7 @@ CommandRequest FromIdlCommand(const idl::Command& in) {
   out.set_value = in.set_value().to_string();
   out.restore_run = in.restore_run();
   out.pyro_channel = in.pyro_channel().to_string();
+  out.campaign_yaml = in.campaign_yaml();
   return out;
 }
 

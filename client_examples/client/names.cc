@@ -80,6 +80,9 @@ std::string SessionKeyText(const std::string& server, const std::string& session
 std::string SensorReading::key_expr() const {
   return SessionKeyText(server_id, session_id, "sensors") + "/" + sensor_name;
 }
+std::string CampaignProgressSample::key_expr() const {
+  return SessionKeyText(server_id, session_id, "progress");
+}
 std::string StateSample::key_expr() const { return SessionKeyText(server_id, session_id, "state"); }
 std::string EventSample::key_expr() const {
   return SessionKeyText(server_id, session_id, "events");

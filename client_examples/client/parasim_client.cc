@@ -2101,6 +2101,7 @@ StatusOr<ReplyResult> Client::Create(const CreateRequest& request,
   r.clock_mode = request.clock_mode;
   r.time_scale = request.time_scale;
   r.stream_rate_hz = request.stream_rate_hz;
+  r.campaign_yaml = request.campaign_yaml;
   return Call(r, timeout);
 }
 
@@ -2360,6 +2361,144 @@ SensorReader Client::OpenSensors(const std::string& session_id) {
   impl->reader = impl_->participant->CreateReader(
       impl->subscriber, impl_->topics.sensors, transport::ReaderProfile(transport::Role::kSensors));
   return SensorReader(std::move(impl));
+}
+
+// ---- Campaign sessions ------------------------------------------------------------------------
+
+std::optional<RunFinished> ParseRunFinished(const EventSample& event) {
+  if (event.kind != EventKind::kRunFinished) return std::nullopt;
+  RunFinished r;
+  r.ground_time_s = event.sim_time_s;
+  r.touchdown_airspeed_m_s = event.airspeed_m_s;
+  r.peak_load_factor_g = event.load_factor_g;
+  const std::string& m = event.message;
+  // key=value pairs separated by single spaces; status= takes the rest of the message.
+  bool have_run = false;
+  for (std::size_t at = 0; at < m.size();) {
+    const std::size_t eq = m.find('=', at);
+    if (eq == std::string::npos) return std::nullopt;
+    const std::string key = m.substr(at, eq - at);
+    if (key == "status") {
+      r.status = m.substr(eq + 1);
+      break;
+    }
+    const std::size_t end = std::min(m.find(' ', eq), m.size());
+    const std::string value = m.substr(eq + 1, end - eq - 1);
+    char* stop = nullptr;
+    const double v = std::strtod(value.c_str(), &stop);
+    if (value.empty() || *stop != '\0') return std::nullopt;
+    if (key == "run") {
+      r.run = static_cast<long>(v);
+      have_run = true;
+    } else if (key == "ground_north_m") {
+      r.ground_north_m = v;
+    } else if (key == "ground_east_m") {
+      r.ground_east_m = v;
+    } else if (key == "touchdown_v_down_m_s") {
+      r.touchdown_v_down_m_s = v;
+    } else if (key == "anomalies") {
+      r.anomalies = static_cast<int>(v);
+    }  // keys of a newer server: skipped
+    at = end + 1;
+  }
+  if (!have_run) return std::nullopt;
+  return r;
+}
+
+struct CampaignProgressReader::Impl {
+  std::shared_ptr<Client::Impl> client;  // keeps the participant
+  std::string server_id;
+  std::string session_id;
+  dds::Subscriber* subscriber = nullptr;
+  dds::DataReader* reader = nullptr;
+  idl::CampaignProgress sample;  // reused by every take
+
+  ~Impl() {
+    if (!client || !client->participant) return;
+    std::lock_guard<std::mutex> lock(client->dds_mutex);
+    if (reader) client->participant->DestroyReader(reader);
+    if (subscriber) client->participant->DestroySubscriber(subscriber);
+  }
+};
+
+CampaignProgressReader::CampaignProgressReader() = default;
+CampaignProgressReader::~CampaignProgressReader() = default;
+CampaignProgressReader::CampaignProgressReader(CampaignProgressReader&&) noexcept = default;
+CampaignProgressReader& CampaignProgressReader::operator=(CampaignProgressReader&&) noexcept =
+    default;
+CampaignProgressReader::CampaignProgressReader(std::unique_ptr<Impl> impl)
+    : impl_(std::move(impl)) {}
+
+std::vector<CampaignProgressSample> CampaignProgressReader::Take() {
+  std::vector<CampaignProgressSample> out;
+  if (!impl_ || !impl_->reader) return out;
+  dds::SampleInfo info;
+  idl::CampaignProgress& in = impl_->sample;
+  while (impl_->reader->take_next_sample(&in, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    if (in.server_id().to_string() != impl_->server_id ||
+        in.session_id().to_string() != impl_->session_id) {
+      continue;  // another campaign of the server (the partition holds them all)
+    }
+    const auto status = transport::FromIdl(in.status());
+    if (!status) continue;  // a newer server's status
+    CampaignProgressSample p;
+    p.server_id = impl_->server_id;
+    p.session_id = impl_->session_id;
+    p.run = in.run();
+    p.seq = in.seq();
+    p.wall_time_ns = in.wall_time_ns();
+    p.status = *status;
+    p.fault_reason = in.fault_reason().to_string();
+    p.mission_name = in.mission_name().to_string();
+    p.runs_total = in.runs_total();
+    p.runs_done = in.runs_done();
+    p.runs_not_ok = in.runs_not_ok();
+    p.runs_on_ground = in.runs_on_ground();
+    p.current_run = in.current_run();
+    p.ground_north_mean_m = in.ground_north_mean_m();
+    p.ground_north_sigma_m = in.ground_north_sigma_m();
+    p.ground_east_mean_m = in.ground_east_mean_m();
+    p.ground_east_sigma_m = in.ground_east_sigma_m();
+    p.touchdown_airspeed_mean_m_s = in.touchdown_airspeed_mean_m_s();
+    p.touchdown_airspeed_sigma_m_s = in.touchdown_airspeed_sigma_m_s();
+    p.touchdown_v_down_mean_m_s = in.touchdown_v_down_mean_m_s();
+    p.touchdown_v_down_sigma_m_s = in.touchdown_v_down_sigma_m_s();
+    p.ellipse_semi_major_m = in.ellipse_semi_major_m();
+    p.ellipse_semi_minor_m = in.ellipse_semi_minor_m();
+    p.ellipse_orientation_deg = in.ellipse_orientation_deg();
+    p.elapsed_wall_s = in.elapsed_wall_s();
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+Status CampaignProgressReader::WaitForWriter(std::chrono::milliseconds timeout) {
+  if (!impl_ || !impl_->reader) return FailedPreconditionError("the progress reader is not open");
+  const auto deadline = Clock::now() + timeout;
+  while (true) {
+    dds::SubscriptionMatchedStatus status;
+    impl_->reader->get_subscription_matched_status(status);
+    if (status.current_count > 0) return OkStatus();
+    if (Clock::now() >= deadline) {
+      return Status(StatusCode::kDeadlineExceeded,
+                    "no progress writer of server '" + impl_->server_id + "' matched in time");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+CampaignProgressReader Client::OpenCampaignProgress(const std::string& session_id) {
+  auto impl = std::make_unique<CampaignProgressReader::Impl>();
+  impl->client = impl_;
+  impl->server_id = impl_->options.server_id;
+  impl->session_id = session_id;
+  std::lock_guard<std::mutex> lock(impl_->dds_mutex);
+  impl->subscriber =
+      impl_->participant->CreateSubscriber({std::string(kKeyRoot) + "/" + impl->server_id});
+  impl->reader = impl_->participant->CreateReader(impl->subscriber, impl_->topics.campaign_progress,
+                                                  transport::ReaderProfile(transport::Role::kInfo));
+  return CampaignProgressReader(std::move(impl));
 }
 
 void Client::OnServerLost(std::function<void(const ServerLost&)> on_lost,

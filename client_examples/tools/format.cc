@@ -365,6 +365,57 @@ std::string ToLine(const client::ServerInfoSample& s) {
          " max_rate=" + Fixed(s.max_stream_rate_hz, 0) + "Hz";
 }
 
+std::string ToLine(const client::CampaignProgressSample& s) {
+  std::string line = s.key_expr() + " seq=" + std::to_string(s.seq) +
+                     " status=" + ToString(s.status) + " runs=" + std::to_string(s.runs_done) +
+                     "/" + std::to_string(s.runs_total) +
+                     " not_ok=" + std::to_string(s.runs_not_ok);
+  if (s.runs_on_ground > 0) {
+    line += " landing north=" + Fixed(s.ground_north_mean_m, 1) + "+-" +
+            Fixed(s.ground_north_sigma_m, 1) + "m east=" + Fixed(s.ground_east_mean_m, 1) + "+-" +
+            Fixed(s.ground_east_sigma_m, 1) +
+            "m touchdown=" + Fixed(s.touchdown_airspeed_mean_m_s, 2) + "+-" +
+            Fixed(s.touchdown_airspeed_sigma_m_s, 2) + "m/s";
+  }
+  line += " elapsed=" + Fixed(s.elapsed_wall_s, 1) + "s";
+  if (!s.fault_reason.empty()) line += " fault=\"" + s.fault_reason + "\"";
+  return line;
+}
+
+std::string ToJson(const client::CampaignProgressSample& s) {
+  Json j;
+  j.Begin()
+      .Str("key", s.key_expr())
+      .Str("stream", "progress")
+      .Str("server_id", s.server_id)
+      .Str("session_id", s.session_id)
+      .Uint("run", s.run)
+      .Uint("seq", s.seq)
+      .Int("wall_time_ns", s.wall_time_ns)
+      .Str("status", ToString(s.status))
+      .Str("fault_reason", s.fault_reason)
+      .Str("mission_name", s.mission_name)
+      .Uint("runs_total", s.runs_total)
+      .Uint("runs_done", s.runs_done)
+      .Uint("runs_not_ok", s.runs_not_ok)
+      .Uint("runs_on_ground", s.runs_on_ground)
+      .Int("current_run", s.current_run)
+      .Num("ground_north_mean_m", s.ground_north_mean_m)
+      .Num("ground_north_sigma_m", s.ground_north_sigma_m)
+      .Num("ground_east_mean_m", s.ground_east_mean_m)
+      .Num("ground_east_sigma_m", s.ground_east_sigma_m)
+      .Num("touchdown_airspeed_mean_m_s", s.touchdown_airspeed_mean_m_s)
+      .Num("touchdown_airspeed_sigma_m_s", s.touchdown_airspeed_sigma_m_s)
+      .Num("touchdown_v_down_mean_m_s", s.touchdown_v_down_mean_m_s)
+      .Num("touchdown_v_down_sigma_m_s", s.touchdown_v_down_sigma_m_s)
+      .Num("ellipse_semi_major_m", s.ellipse_semi_major_m)
+      .Num("ellipse_semi_minor_m", s.ellipse_semi_minor_m)
+      .Num("ellipse_orientation_deg", s.ellipse_orientation_deg)
+      .Num("elapsed_wall_s", s.elapsed_wall_s)
+      .End();
+  return j.str();
+}
+
 int ExitCodeFor(const Status& client_error) {
   if (client_error.ok()) return kExitOk;
   if (client_error.code() == StatusCode::kInvalidArgument) return kExitUsage;

@@ -46,6 +46,7 @@ std::string ToJson(const client::StateSample& s);
 std::string ToJson(const client::EventSample& s);
 std::string ToJson(const client::SessionInfoSample& s);
 std::string ToJson(const client::ServerInfoSample& s);
+std::string ToJson(const client::CampaignProgressSample& s);
 /// {"ok":..,"code":"OK","message":..,"request_id":..,"server_id":..,"session_id":..,
 ///  "round_trip_us":..,"state":{..} (if any),"sessions":[..]}
 std::string ToJson(const client::ReplyResult& r);
@@ -58,6 +59,7 @@ std::string ToLine(const client::StateSample& s);
 std::string ToLine(const client::EventSample& s);
 std::string ToLine(const client::SessionInfoSample& s);
 std::string ToLine(const client::ServerInfoSample& s);
+std::string ToLine(const client::CampaignProgressSample& s);
 
 /// "drogue OPEN/1 main1 INFLATING/0" (name, status, reefing stage). An INFLATING or OPEN
 /// parachute with any canopy field non-zero (an SM2 session's; SM1 leaves them all 0) adds its

@@ -241,7 +241,40 @@ StatusOr<session::CommandRequest> FromIdlCommand(const idl::Command& c) {
   r.set_value = c.set_value().to_string();
   r.restore_run = c.restore_run();
   r.pyro_channel = c.pyro_channel().to_string();
+  r.campaign_yaml = c.campaign_yaml();
   return r;
+}
+
+idl::CampaignProgress ToIdlCampaignProgress(const std::string& server_id,
+                                            const session::CampaignProgressView& p,
+                                            int64_t wall_time_ns) {
+  idl::CampaignProgress out;
+  out.server_id(server_id);
+  out.session_id(p.session_id);
+  out.run(p.run);
+  out.seq(p.seq);
+  out.wall_time_ns(wall_time_ns);
+  out.status(ToIdlSessionStatus(p.status));
+  out.fault_reason(Bounded(p.fault_reason, 256));
+  out.mission_name(Bounded(p.mission_name, 64));
+  out.runs_total(p.runs_total);
+  out.runs_done(p.runs_done);
+  out.runs_not_ok(p.runs_not_ok);
+  out.runs_on_ground(p.runs_on_ground);
+  out.current_run(p.current_run);
+  out.ground_north_mean_m(p.ground_north_mean_m);
+  out.ground_north_sigma_m(p.ground_north_sigma_m);
+  out.ground_east_mean_m(p.ground_east_mean_m);
+  out.ground_east_sigma_m(p.ground_east_sigma_m);
+  out.touchdown_airspeed_mean_m_s(p.touchdown_airspeed_mean_m_s);
+  out.touchdown_airspeed_sigma_m_s(p.touchdown_airspeed_sigma_m_s);
+  out.touchdown_v_down_mean_m_s(p.touchdown_v_down_mean_m_s);
+  out.touchdown_v_down_sigma_m_s(p.touchdown_v_down_sigma_m_s);
+  out.ellipse_semi_major_m(p.ellipse_semi_major_m);
+  out.ellipse_semi_minor_m(p.ellipse_semi_minor_m);
+  out.ellipse_orientation_deg(p.ellipse_orientation_deg);
+  out.elapsed_wall_s(p.elapsed_wall_s);
+  return out;
 }
 
 }  // namespace parasim::transport

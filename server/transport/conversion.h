@@ -27,6 +27,9 @@ idl::Event ToIdlEvent(const std::string& server_id, const session::SessionInfoVi
                       const session::SessionEvent& event, int64_t wall_time_ns);
 idl::SessionInfo ToIdlSessionInfo(const std::string& server_id,
                                   const session::SessionInfoView& info, int64_t wall_time_ns);
+idl::CampaignProgress ToIdlCampaignProgress(const std::string& server_id,
+                                            const session::CampaignProgressView& progress,
+                                            int64_t wall_time_ns);
 
 /// The reply's outcome of a command: code, message, session id (if the result names one), the
 /// resulting state and the catalog entries (stamped wall_time_ns). The caller sets request_id,

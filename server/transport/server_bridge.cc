@@ -78,6 +78,8 @@ struct ServerBridge::Impl {
   dds::Publisher* publisher = nullptr;
   dds::DataWriter* state_writer = nullptr;
   dds::DataWriter* info_writer = nullptr;
+  // Campaign sessions' progress (idl::CampaignProgress), one instance per campaign session.
+  dds::DataWriter* progress_writer = nullptr;
 
   struct SessionStreams {
     dds::DataWriter* events = nullptr;
@@ -91,6 +93,7 @@ struct ServerBridge::Impl {
     // sequence number at a time on its receive thread (Fast DDS 2.9.1: a gettid system call
     // each): a flight computer's replies waited behind it for seconds, its steps stalled.
     dds::DataWriter* sensors = nullptr;
+    bool campaign = false;  // has a progress instance
   };
   std::mutex writers_mutex;
   std::map<std::string, SessionStreams> sessions;
@@ -104,6 +107,7 @@ struct ServerBridge::Impl {
     std::chrono::steady_clock::time_point due;
     dds::DataWriter* events = nullptr;
     bool unregister_info = true;  // false once the id is a live session again
+    bool unregister_progress = false;
   };
   std::deque<Retired> retired;
   // Under create/delete churn the grace would keep hundreds of events writers alive at once;
@@ -119,6 +123,8 @@ struct ServerBridge::Impl {
     state_writer = participant->CreateWriter(publisher, topics.state, WriterProfile(Role::kState));
     info_writer =
         participant->CreateWriter(publisher, topics.session_info, WriterProfile(Role::kInfo));
+    progress_writer =
+        participant->CreateWriter(publisher, topics.campaign_progress, WriterProfile(Role::kInfo));
     frame_writer = participant->CreateWriter(publisher, topics.state_frame,
                                              WriterProfile(Role::kStateFrame));
     frame_listener.wanted = &frames_wanted;
@@ -186,7 +192,7 @@ struct ServerBridge::Impl {
     if (it != sessions.end()) return it->second;
     // A deleted id created again: its catalog instance is live again, keep it registered.
     for (Retired& r : retired) {
-      if (r.session_id == session_id) r.unregister_info = false;
+      if (r.session_id == session_id) r.unregister_info = r.unregister_progress = false;
     }
     // With the session's first sample of any stream, as a client's Get expects one events
     // writer per live session.
@@ -208,6 +214,13 @@ struct ServerBridge::Impl {
       key.server_id(options.server_id);
       key.session_id(r.session_id);
       info_writer->unregister_instance(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+    }
+    if (r.unregister_progress) {
+      idl::CampaignProgress key;
+      key.server_id(options.server_id);
+      key.session_id(r.session_id);
+      progress_writer->unregister_instance(&key,
+                                           eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
     }
     if (r.events != nullptr) participant->DestroyWriter(r.events);
     retired.pop_front();
@@ -542,6 +555,17 @@ void ServerBridge::OnEvent(const session::SessionInfoView& info, const session::
   writer->write(&e);
 }
 
+void ServerBridge::OnCampaignProgress(const session::CampaignProgressView& progress,
+                                      int64_t wall_time_ns) {
+  {
+    std::lock_guard<std::mutex> lock(impl_->writers_mutex);
+    impl_->StreamsForLocked(progress.session_id).campaign = true;
+  }
+  idl::CampaignProgress out =
+      ToIdlCampaignProgress(impl_->options.server_id, progress, wall_time_ns);
+  impl_->progress_writer->write(&out);
+}
+
 void ServerBridge::OnInfo(const session::SessionInfoView& info, int64_t wall_time_ns) {
   impl_->StreamsFor(info.session_id);
   idl::SessionInfo i = ToIdlSessionInfo(impl_->options.server_id, info, wall_time_ns);
@@ -553,6 +577,7 @@ void ServerBridge::OnDeleted(const std::string& session_id, int64_t wall_time_ns
   const auto it = impl_->sessions.find(session_id);
   if (it == impl_->sessions.end()) return;  // never published anything
   dds::DataWriter* events = it->second.events;
+  const bool campaign = it->second.campaign;
   // Its sensors' instances go with their writer (readers see them without a writer).
   if (it->second.sensors != nullptr) impl_->participant->DestroyWriter(it->second.sensors);
   impl_->sessions.erase(it);
@@ -566,14 +591,21 @@ void ServerBridge::OnDeleted(const std::string& session_id, int64_t wall_time_ns
   key.session_id(session_id);
   key.wall_time_ns(wall_time_ns);
   impl_->info_writer->dispose(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
-  idl::State state;
-  state.server_id(impl_->options.server_id);
-  state.session_id(session_id);
-  impl_->state_writer->unregister_instance(&state,
-                                           eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+  if (!campaign) {  // a campaign session has no state instance
+    idl::State state;
+    state.server_id(impl_->options.server_id);
+    state.session_id(session_id);
+    impl_->state_writer->unregister_instance(&state,
+                                             eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+  } else {
+    idl::CampaignProgress progress;
+    progress.server_id(impl_->options.server_id);
+    progress.session_id(session_id);
+    impl_->progress_writer->dispose(&progress, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+  }
   // The events writer goes after the grace (readers then see its instance without a writer).
-  impl_->retired.push_back(
-      {session_id, std::chrono::steady_clock::now() + std::chrono::seconds(2), events, true});
+  impl_->retired.push_back({session_id, std::chrono::steady_clock::now() + std::chrono::seconds(2),
+                            events, true, campaign});
   while (impl_->retired.size() > Impl::kMaxRetired) impl_->RetireFront();
 }
 

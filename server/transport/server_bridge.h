@@ -61,6 +61,8 @@ class ServerBridge : public session::ManagerSink {
   void OnIdle(int64_t wait_ns) override;
   void OnSensor(const std::string& session_id, const session::SensorSample& sample,
                 int64_t wall_time_ns) override;
+  void OnCampaignProgress(const session::CampaignProgressView& progress,
+                          int64_t wall_time_ns) override;
 
   long commands_served() const;
   /// Sessions whose instances the stream writers hold: the live ones and the deleted ones whose

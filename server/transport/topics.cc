@@ -41,6 +41,8 @@ ParasimTopics AddParasimTopics(Participant& participant) {
   topics.reply = Add<idl::ReplyPubSubType>(participant, kReplyTopic);
   topics.state_frame = Add<idl::StateFramePubSubType>(participant, kStateFrameTopic);
   topics.sensors = Add<idl::SensorSamplePubSubType>(participant, kSensorsTopic);
+  topics.campaign_progress =
+      Add<idl::CampaignProgressPubSubType>(participant, kCampaignProgressTopic);
   return topics;
 }
 

@@ -8,12 +8,14 @@
 //   parasim/<server>/health                 parasim_server_health  parasim::idl::ServerHealth kInfo
 //   parasim/<server>/command                parasim_command        parasim::idl::Command kCommand
 //   parasim/<server>/reply                  parasim_reply          parasim::idl::Reply kReply
-//   (parasim/<server>/*/state, in batches)  parasim_state_frame    parasim::idl::StateFrame kStateFrame
+//   (parasim/<server>/*/state, in batches)  parasim_state_frame    parasim::idl::StateFrame
+//   kStateFrame parasim/<server>/<session>/progress     parasim_campaign_progress
+//   parasim::idl::CampaignProgress kInfo
 //
 // The partition of a sample is its key's first two levels, the server's parasim/<server>
 // (WriterPartition in key_expr.h); the instance is (server_id, session_id) for the per-session
-// streams, server_id for ServerInfo (commands and replies have no key: they are messages). Topic names use only [a-z_] so
-// that every DDS vendor accepts them.
+// streams, server_id for ServerInfo (commands and replies have no key: they are messages). Topic
+// names use only [a-z_] so that every DDS vendor accepts them.
 #pragma once
 
 #include <string_view>
@@ -61,6 +63,12 @@ inline constexpr TopicSpec kStateFrameTopic{kStateStream, "parasim_state_frame",
 inline constexpr TopicSpec kSensorsTopic{"sensors", "parasim_sensors",
                                          "parasim::idl::SensorSample", Role::kSensors, true};
 
+// A campaign session's progress (docs/campaign.md, "In the server"): parasim/<server>/<session>/
+// progress; not among kAllTopics (the client library reads it with a reader of its own,
+// CampaignProgressReader).
+inline constexpr TopicSpec kCampaignProgressTopic{
+    "progress", "parasim_campaign_progress", "parasim::idl::CampaignProgress", Role::kInfo, true};
+
 inline constexpr TopicSpec kAllTopics[] = {kStateTopic,      kEventsTopic,  kSessionInfoTopic,
                                            kServerInfoTopic, kCommandTopic, kReplyTopic};
 
@@ -80,6 +88,7 @@ struct ParasimTopics {
   dds::Topic* reply = nullptr;
   dds::Topic* state_frame = nullptr;
   dds::Topic* sensors = nullptr;
+  dds::Topic* campaign_progress = nullptr;
 };
 
 /// Registers the IDL types and creates all eight topics (the six of kAllTopics, health and state

@@ -175,6 +175,21 @@ std::map<std::string, Bytes> Seeds() {
   seeds["ballistic-inline-as-fast-as-possible"] =
       Input({CreateInline(s, "ballistic", ballistic, idl::AS_FAST_AS_POSSIBLE), Make(idl::START, s),
              Make(idl::GET, s), Make(idl::PAUSE, s), Step(s, 10), Make(idl::LIST)});
+  seeds["ballistic-campaign"] = Input([&] {
+    idl::Command create = Make(idl::CREATE, s);
+    create.mission_name("mc");
+    create.campaign_yaml(
+        "mission: ballistic.yaml\nruns: 2\nseed: 5\ndispersions:\n"
+        "  - {path: vehicle.mass.mass_kg, normal: {sigma: 10}}\n");
+    return std::vector<idl::Command>{create,
+                                     Step(s, 5),
+                                     Make(idl::START, s),
+                                     Make(idl::GET, s),
+                                     Make(idl::PAUSE, s),
+                                     Make(idl::RESUME, s),
+                                     Make(idl::LIST),
+                                     Make(idl::DELETE, s)};
+  }());
   seeds["ard-inline-sm2"] =
       Input({CreateInline(s, "ard_inline", ard, idl::LOCKSTEP, "sm2"), Step(s, 5),
              Chute(idl::DEPLOY, s, "drogue"), Step(s, 20), Make(idl::GET, s)});

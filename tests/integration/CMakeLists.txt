@@ -59,3 +59,12 @@ target_compile_definitions(hil_test PRIVATE
   PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
   PARASIM_FLIGHT_COMPUTER_EXE="$<TARGET_FILE:flight_computer>")
 add_dependencies(hil_test parasim-server flight_computer)
+
+# A Monte Carlo campaign inside the server, made and watched by parasim-ctl processes and
+# checked against `parasim campaign` (docs/campaign.md, "In the server").
+parasim_add_test(campaign_server_test SOURCES campaign_session_test.cc)
+target_compile_definitions(campaign_server_test PRIVATE
+  PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
+  PARASIM_CTL_EXE="$<TARGET_FILE:parasim-ctl>"
+  PARASIM_EXE="$<TARGET_FILE:parasim>")
+add_dependencies(campaign_server_test parasim-server parasim-ctl parasim)

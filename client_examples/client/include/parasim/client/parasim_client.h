@@ -225,6 +225,9 @@ struct CommandRequest {
                                   // OFFERED session_id offers
   // FIRE
   std::string pyro_channel;  // a channel of the session's mission (`pyros`)
+  // CREATE of a campaign session (docs/campaign.md, "In the server")
+  std::string campaign_yaml;  // a whole campaign file; its paths relative to the server's
+                              // missions folder
 };
 
 /// The server's answer to one command.
@@ -410,6 +413,7 @@ struct SubscriptionStats {
 
 class Client;
 class SensorReader;
+class CampaignProgressReader;
 
 /// A live subscription. Stops (its readers leave the intake and are deleted, its pull handlers
 /// become inactive) when destroyed or on Stop(). Movable; a default-constructed Subscription is
@@ -536,6 +540,9 @@ struct CreateRequest {
   ClockMode clock_mode = ClockMode::kRealTime;
   double time_scale = 0;
   double stream_rate_hz = 0;
+  /// A campaign file's text: a campaign session (docs/campaign.md, "In the server"); then model
+  /// (empty: the file's) overrides the file's and the mission and clock fields are unused.
+  std::string campaign_yaml;
 };
 
 /// What RESTORE takes (docs/protocol.md, docs/checkpoints.md).
@@ -715,6 +722,8 @@ class Client {
   /// A reader of the sensor streams of session `session_id` of options().server_id. Throws
   /// transport::DdsError if DDS refuses the reader.
   SensorReader OpenSensors(const std::string& session_id);
+  /// The progress stream of a campaign session (docs/campaign.md, "In the server").
+  CampaignProgressReader OpenCampaignProgress(const std::string& session_id);
 
   struct Impl;
 
@@ -776,6 +785,67 @@ class SensorReader {
  private:
   friend class Client;
   explicit SensorReader(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Campaign sessions (docs/campaign.md, "In the server"): parasim/<server>/<session>/progress, and
+// each run's outcome as a RUN_FINISHED event on .../events.
+
+/// A campaign session's progress; the summaries are over the runs that reached the ground.
+struct CampaignProgressSample {
+  std::string server_id;
+  std::string session_id;
+  std::uint32_t run = 0;  // the session's run (its recording folder's)
+  std::uint64_t seq = 0;
+  std::int64_t wall_time_ns = 0;
+  SessionStatus status = SessionStatus::kCreated;
+  std::string fault_reason;
+  std::string mission_name;
+  std::uint32_t runs_total = 0, runs_done = 0, runs_not_ok = 0, runs_on_ground = 0;
+  std::int64_t current_run = -1;  // the run in progress, -1 if none
+  double ground_north_mean_m = 0, ground_north_sigma_m = 0;
+  double ground_east_mean_m = 0, ground_east_sigma_m = 0;
+  double touchdown_airspeed_mean_m_s = 0, touchdown_airspeed_sigma_m_s = 0;
+  double touchdown_v_down_mean_m_s = 0, touchdown_v_down_sigma_m_s = 0;
+  double ellipse_semi_major_m = 0, ellipse_semi_minor_m = 0, ellipse_orientation_deg = 0;
+  double elapsed_wall_s = 0;
+  /// parasim/<server_id>/<session_id>/progress
+  std::string key_expr() const;
+};
+
+/// One run's outcome, read from its RUN_FINISHED event (EventSample::message holds it as
+/// key=value pairs; sim_time_s is ground_time_s, airspeed_m_s the touchdown airspeed,
+/// load_factor_g the peak load factor). NaN where the run did not give the value.
+struct RunFinished {
+  long run = -1;
+  double ground_time_s = 0, ground_north_m = 0, ground_east_m = 0;
+  double touchdown_airspeed_m_s = 0, touchdown_v_down_m_s = 0, peak_load_factor_g = 0;
+  int anomalies = 0;
+  std::string status;  // "ok", "anomaly: ...", "failed: ..." (cut at the event's bound)
+};
+/// The outcome of a RUN_FINISHED event; nothing for another kind or a message not of that form.
+std::optional<RunFinished> ParseRunFinished(const EventSample& event);
+
+/// Reads the progress of one campaign session of the client's server: a reader of its own
+/// (reliable, transient-local: the latest progress at once when it matches), no callback thread.
+class CampaignProgressReader {
+ public:
+  CampaignProgressReader();
+  ~CampaignProgressReader();
+  CampaignProgressReader(CampaignProgressReader&&) noexcept;
+  CampaignProgressReader& operator=(CampaignProgressReader&&) noexcept;
+
+  /// The samples of the session received since the last Take, in arrival order.
+  std::vector<CampaignProgressSample> Take();
+  /// Waits until the reader has matched the server's progress writer.
+  Status WaitForWriter(std::chrono::milliseconds timeout);
+
+  struct Impl;
+
+ private:
+  friend class Client;
+  explicit CampaignProgressReader(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 
