@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <iterator>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -499,6 +500,7 @@ TEST(ConversionTest, CommandCarriesEveryRequestField) {
   r.bridle_count = 2;
   r.set_key = "wind";
   r.set_value = "3.5,-1";
+  r.campaign_yaml = "mission: ard.yaml\nruns: 2\n";
   const StatusOr<idl::Command> wire = detail::ToIdlCommand(r, "c-1", "c", "srv1", 42);
   ASSERT_TRUE(wire.ok()) << wire.status().ToString();
   EXPECT_EQ(wire->request_id().to_string(), "c-1");
@@ -528,9 +530,47 @@ TEST(ConversionTest, CommandCarriesEveryRequestField) {
   EXPECT_EQ(back.bridle_count, r.bridle_count);
   EXPECT_EQ(back.set_key, r.set_key);
   EXPECT_EQ(back.set_value, r.set_value);
+  EXPECT_EQ(back.campaign_yaml, r.campaign_yaml);
   // Every CommandKind maps onto the IDL enumerator of the same name and position.
   EXPECT_EQ(static_cast<int>(idl::SET), static_cast<int>(CommandKind::kSet));
   EXPECT_EQ(static_cast<int>(idl::GET), static_cast<int>(CommandKind::kGet));
+}
+
+TEST(CampaignTest, ARunFinishedEventsOutcomeIsRead) {
+  EventSample e;
+  e.kind = EventKind::kRunFinished;
+  e.name = "run_12";
+  e.sim_time_s = 61.25;
+  e.airspeed_m_s = 7.5;
+  e.load_factor_g = 3.125;
+  // As a server writes it (session/campaign_session.cc): numbers shortest, nan when absent, the
+  // status last with its spaces.
+  e.message =
+      "run=12 ground_north_m=-120.5 ground_east_m=33.25 touchdown_v_down_m_s=nan anomalies=1 "
+      "status=anomaly: drogue riser stretched to 53.1 % strain";
+  const std::optional<RunFinished> r = ParseRunFinished(e);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->run, 12);
+  EXPECT_EQ(r->ground_time_s, 61.25);
+  EXPECT_EQ(r->ground_north_m, -120.5);
+  EXPECT_EQ(r->ground_east_m, 33.25);
+  EXPECT_TRUE(std::isnan(r->touchdown_v_down_m_s));
+  EXPECT_EQ(r->touchdown_airspeed_m_s, 7.5);
+  EXPECT_EQ(r->peak_load_factor_g, 3.125);
+  EXPECT_EQ(r->anomalies, 1);
+  EXPECT_EQ(r->status, "anomaly: drogue riser stretched to 53.1 % strain");
+  // A newer server's extra key is skipped; another kind, or a message of another form, is not
+  // an outcome.
+  e.message = "run=3 future_key=1 status=ok";
+  ASSERT_TRUE(ParseRunFinished(e).has_value());
+  EXPECT_EQ(ParseRunFinished(e)->run, 3);
+  e.message = "run=x status=ok";
+  EXPECT_FALSE(ParseRunFinished(e).has_value());
+  e.message = "ground_north_m=1 status=ok";
+  EXPECT_FALSE(ParseRunFinished(e).has_value());
+  e.message = "run=3 status=ok";
+  e.kind = EventKind::kTouchdown;
+  EXPECT_FALSE(ParseRunFinished(e).has_value());
 }
 
 TEST(ConversionTest, CommandThatDoesNotFitTheWireTypeIsRefused) {

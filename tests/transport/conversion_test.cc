@@ -169,5 +169,65 @@ TEST(ServerConversionTest, AReplyCarriesTheCodeTheStateAsStreamedAndTheCatalogEn
   EXPECT_TRUE(error.sessions().empty());
 }
 
+TEST(ServerConversionTest, ACampaignsTextAndProgressCrossTheWire) {
+  // CREATE with a campaign: its text reaches the manager whole, through CDR.
+  idl::Command command;
+  command.kind(idl::CREATE);
+  command.session_id("mc");
+  const std::string text = "mission: ard.yaml\nruns: 8\nseed: 1\ndispersions: []\n";
+  command.campaign_yaml(text);
+  idl::CommandPubSubType command_type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(
+      command_type.getSerializedSizeProvider(&command)());
+  ASSERT_TRUE(command_type.serialize(&command, &payload));
+  idl::Command received;
+  ASSERT_TRUE(command_type.deserialize(&payload, &received));
+  const StatusOr<session::CommandRequest> request = FromIdlCommand(received);
+  ASSERT_TRUE(request.ok());
+  EXPECT_EQ(request->campaign_yaml, text);
+
+  session::CampaignProgressView p;
+  p.session_id = "mc";
+  p.run = 7;
+  p.seq = 3;
+  p.status = session::SessionStatus::kPaused;
+  p.mission_name = "ard";
+  p.runs_total = 8;
+  p.runs_done = 5;
+  p.runs_not_ok = 1;
+  p.runs_on_ground = 4;
+  p.current_run = 5;
+  p.ground_north_mean_m = -120.25;
+  p.ground_east_sigma_m = 33.5;
+  p.touchdown_v_down_mean_m_s = 11.125;
+  p.ellipse_semi_major_m = 410.5;
+  p.ellipse_orientation_deg = 37.75;
+  p.elapsed_wall_s = 2.5;
+  idl::CampaignProgress out = ToIdlCampaignProgress("srv", p, 123);
+  idl::CampaignProgressPubSubType type;
+  eprosima::fastrtps::rtps::SerializedPayload_t progress(type.getSerializedSizeProvider(&out)());
+  ASSERT_TRUE(type.serialize(&out, &progress));
+  idl::CampaignProgress in;
+  ASSERT_TRUE(type.deserialize(&progress, &in));
+  EXPECT_EQ(in.server_id().to_string(), "srv");
+  EXPECT_EQ(in.session_id().to_string(), "mc");
+  EXPECT_EQ(in.run(), 7u);
+  EXPECT_EQ(in.seq(), 3u);
+  EXPECT_EQ(in.wall_time_ns(), 123);
+  EXPECT_EQ(in.status(), idl::PAUSED);
+  EXPECT_EQ(in.mission_name().to_string(), "ard");
+  EXPECT_EQ(in.runs_total(), 8u);
+  EXPECT_EQ(in.runs_done(), 5u);
+  EXPECT_EQ(in.runs_not_ok(), 1u);
+  EXPECT_EQ(in.runs_on_ground(), 4u);
+  EXPECT_EQ(in.current_run(), 5);
+  EXPECT_EQ(in.ground_north_mean_m(), -120.25);
+  EXPECT_EQ(in.ground_east_sigma_m(), 33.5);
+  EXPECT_EQ(in.touchdown_v_down_mean_m_s(), 11.125);
+  EXPECT_EQ(in.ellipse_semi_major_m(), 410.5);
+  EXPECT_EQ(in.ellipse_orientation_deg(), 37.75);
+  EXPECT_EQ(in.elapsed_wall_s(), 2.5);
+}
+
 }  // namespace
 }  // namespace parasim::transport
