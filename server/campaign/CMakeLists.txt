@@ -1,12 +1,13 @@
 # Monte Carlo dispersion campaigns: the campaign file, the sampling of each run's inputs, their
-# application to the mission, and the summary statistics (no simulation: app/ runs them).
+# application to the mission, and the summary statistics (no simulation: parasim_campaign_run).
 add_library(parasim_campaign
   campaign.cc
   hdf5_table.cc
   random.cc
   statistics.cc
 )
-target_link_libraries(parasim_campaign PUBLIC parasim_common parasim_physics parasim_mission yaml-cpp
+target_link_libraries(parasim_campaign PUBLIC parasim_common parasim_physics parasim_mission
+                                             yaml-cpp
                       PRIVATE parasim_text_file HDF5::HDF5 parasim_warnings)
 
 # One run of a campaign and the rows of runs.csv: shared by `parasim campaign` and the server's

@@ -1,7 +1,7 @@
 // A Monte Carlo dispersion campaign (docs/campaign.md): a base mission, a number of runs, a
 // master seed and dispersions of mission fields by path. This file holds the campaign's
 // definition, its loader, the sampling of one run's inputs and their application to the
-// mission's YAML; no simulation (app/campaign_command.h runs them).
+// mission's YAML; no simulation (campaign_run.h runs one, for `parasim campaign` and the server).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
