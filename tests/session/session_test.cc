@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "mission/mission_loader.h"
+#include "session/campaign_session.h"
 
 namespace parasim::session {
 namespace {
@@ -276,7 +278,26 @@ TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
   ASSERT_TRUE((*w)->Step(1, 0, 0).ok());
   (*w)->Tick(kSecond);
 
+  // A campaign session's run (session/campaign_session.h): its RUN_FINISHED.
+  const std::string missions = PARASIM_SOURCE_DIR "/config/missions";
+  StatusOr<std::unique_ptr<CampaignSession>> mc =
+      CampaignSession::Create("s5",
+                              "mission: ballistic.yaml\nruns: 1\nseed: 1\ndispersions:\n"
+                              "  - {path: vehicle.mass.mass_kg, normal: {sigma: 1}}\n",
+                              "c.yaml", missions, mission::FileAccess{{missions}}, "", 5);
+  ASSERT_TRUE(mc.ok()) << mc.status().ToString();
+  ASSERT_TRUE((*mc)->Start(std::chrono::steady_clock::now()).ok());
+  std::vector<campaign::RunOutcome> outcomes;
+  while ((*mc)->wants_slice()) {
+    ASSERT_TRUE(
+        (*mc)
+            ->Continue(std::chrono::steady_clock::now() + std::chrono::seconds(1), &outcomes)
+            .ok());
+  }
+  ASSERT_EQ(outcomes.size(), 1u);
+
   std::vector<SessionEvent> events = sink.events;
+  events.push_back((*mc)->RunFinishedEvent(outcomes[0]));
   events.insert(events.end(), watched_sink.events.begin(), watched_sink.events.end());
   events.insert(events.end(), faulty_sink.events.begin(), faulty_sink.events.end());
   events.insert(events.end(), soft_sink.events.begin(), soft_sink.events.end());
@@ -299,7 +320,8 @@ TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
       const bool about_a_parachute =
           kind != EventKind::kTimelineEvent && kind != EventKind::kTouchdown &&
           kind != EventKind::kSessionStatusChanged && kind != EventKind::kSessionFault &&
-          kind != EventKind::kCommandApplied && kind != EventKind::kLockstepWatchdog;
+          kind != EventKind::kCommandApplied && kind != EventKind::kLockstepWatchdog &&
+          kind != EventKind::kRunFinished;
       if (about_a_parachute) {
         EXPECT_NE(std::find(parachutes.begin(), parachutes.end(), e.parachute_name),
                   parachutes.end())
