@@ -1,7 +1,7 @@
 // A Monte Carlo dispersion campaign (docs/campaign.md): a base mission, a number of runs, a
 // master seed and dispersions of mission fields by path. This file holds the campaign's
 // definition, its loader, the sampling of one run's inputs and their application to the
-// mission's YAML; no simulation (app/campaign_command.h runs them).
+// mission's YAML; no simulation (campaign_run.h runs one, for `parasim campaign` and the server).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "mission/mission_loader.h"
 #include "physics/wind.h"
 
 namespace parasim::campaign {
@@ -67,8 +68,11 @@ struct Campaign {
 /// is allowed. Only a regular file of bounded size is read.
 Campaign LoadCampaign(const std::string& path);
 /// The same from text (`origin` names it in messages, `base_dir` resolves the mission path).
+/// With `access` restricted (a client's text in a server), the base mission and the wind
+/// profile files must lie under its folders (mission::ResolveAllowedPath), else InputError
+/// naming the line and field.
 Campaign ParseCampaign(const std::string& text, const std::string& origin,
-                       const std::string& base_dir);
+                       const std::string& base_dir, const mission::FileAccess& access = {});
 
 /// The sampled offsets of run `index`: one value per dispersion, in the campaign's order (the
 /// standard normal deviate times sigma for a normal, the offset for uniform and triangular, the
