@@ -255,6 +255,21 @@ int main(int argc, char** argv) {
     }
   }
   parasim::transport::SilenceFastDdsLog();
+  // The recordings of runs that were killed before they could remove them (gigabytes each at
+  // 500 sessions): a folder whose process is gone is removed.
+  {
+    std::error_code ec;
+    for (const auto& e :
+         std::filesystem::directory_iterator(std::filesystem::temp_directory_path(), ec)) {
+      const std::string name = e.path().filename().string();
+      const std::string prefix = "parasim_scaling_";
+      if (name.rfind(prefix, 0) != 0) continue;
+      const std::string pid = name.substr(prefix.size());
+      if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+      if (std::filesystem::exists("/proc/" + pid, ec)) continue;
+      std::filesystem::remove_all(e.path(), ec);
+    }
+  }
   const double rss_start = ResidentMiB();
   const std::string data_dir = record ? (std::filesystem::temp_directory_path() /
                                          ("parasim_scaling_" + std::to_string(getpid())))
