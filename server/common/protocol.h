@@ -34,20 +34,20 @@
   X(kFaulted, FAULTED, "stopped by an error, see fault_reason") \
   X(kOffered, OFFERED, "an earlier lifetime's run at its last checkpoint: RESTORE or DELETE it")
 
-#define PARASIM_EVENT_KINDS(X)                                                          \
-  X(kTimelineEvent, TIMELINE_EVENT, "a mission timeline entry fired")                   \
-  X(kParachuteDeployed, PARACHUTE_DEPLOYED, "a parachute left its bag")                 \
-  X(kParachuteLineStretch, PARACHUTE_LINE_STRETCH, "suspension lines taut")             \
-  X(kParachuteInflated, PARACHUTE_INFLATED, "canopy at its full area of the stage")     \
-  X(kParachuteDisreefed, PARACHUTE_DISREEFED, "moved to the next reefing stage")        \
-  X(kParachuteReleased, PARACHUTE_RELEASED, "cut away")                                 \
-  X(kBridleCut, BRIDLE_CUT, "one or more bridle legs cut")                              \
-  X(kPeakLoad, PEAK_LOAD, "the largest riser force of an inflation")                    \
-  X(kTouchdown, TOUCHDOWN, "altitude reached ground level or the stop altitude")        \
-  X(kSessionStatusChanged, SESSION_STATUS_CHANGED, "the session's status changed")      \
-  X(kSessionFault, SESSION_FAULT, "the session faulted; message holds the reason")      \
-  X(kCommandApplied, COMMAND_APPLIED, "a command changed the simulation")               \
-  X(kAnomaly, ANOMALY, "a physically implausible result: the run is not to be trusted") \
+#define PARASIM_EVENT_KINDS(X)                                                                   \
+  X(kTimelineEvent, TIMELINE_EVENT, "a mission timeline entry fired")                            \
+  X(kParachuteDeployed, PARACHUTE_DEPLOYED, "a parachute left its bag")                          \
+  X(kParachuteLineStretch, PARACHUTE_LINE_STRETCH, "suspension lines taut")                      \
+  X(kParachuteInflated, PARACHUTE_INFLATED, "canopy at its full area of the stage")              \
+  X(kParachuteDisreefed, PARACHUTE_DISREEFED, "moved to the next reefing stage")                 \
+  X(kParachuteReleased, PARACHUTE_RELEASED, "cut away")                                          \
+  X(kBridleCut, BRIDLE_CUT, "one or more bridle legs cut")                                       \
+  X(kPeakLoad, PEAK_LOAD, "the largest riser force of an inflation")                             \
+  X(kTouchdown, TOUCHDOWN, "altitude reached ground level or the stop altitude")                 \
+  X(kSessionStatusChanged, SESSION_STATUS_CHANGED, "the session's status changed")               \
+  X(kSessionFault, SESSION_FAULT, "the session faulted; message holds the reason")               \
+  X(kCommandApplied, COMMAND_APPLIED, "a command changed the simulation")                        \
+  X(kAnomaly, ANOMALY, "a physically implausible result: the run is not to be trusted")          \
   X(kLockstepWatchdog, LOCKSTEP_WATCHDOG, "a lockstep session got no STEP in its watchdog time") \
   X(kRunFinished, RUN_FINISHED, "a run of a campaign session finished: its outcome")
 

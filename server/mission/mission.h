@@ -279,7 +279,7 @@ struct Mission {
   InitialState initial;
   Integrator integrator;
   Sm2Settings sm2;
-  std::vector<Sensor> sensors;    ///< in file order
+  std::vector<Sensor> sensors;     ///< in file order
   std::vector<PyroChannel> pyros;  ///< in file order
 };
 

@@ -603,10 +603,9 @@ MapView Loader::Map(const Field& f, std::vector<std::string> allowed) const {
 // ---- Sections ------------------------------------------------------------------------------
 
 Mission Loader::Load(const YAML::Node& root_node) const {
-  const MapView root =
-      Map({root_node, "", LineOf(root_node)}, {"name", "environment", "vehicle", "parachutes",
-                                               "events", "initial_state", "integrator", "sm2",
-                                               "sensors", "pyros"});
+  const MapView root = Map({root_node, "", LineOf(root_node)},
+                           {"name", "environment", "vehicle", "parachutes", "events",
+                            "initial_state", "integrator", "sm2", "sensors", "pyros"});
   Mission mission;
   mission.name = Name(root.Require("name"));
   mission.source_path = origin_;
@@ -1172,22 +1171,20 @@ sensors::TriadErrors Loader::ParseTriad(const Field* f, const std::string& unit,
                                         const std::string& rate_unit) const {
   sensors::TriadErrors e;
   if (!f) return e;
-  const MapView m = Map(*f, {"bias_" + unit, "scale_factor", "misalignment_rad",
-                             "noise_" + unit + "_per_rt_hz",
-                             "bias_walk_" + rate_unit + "_per_rt_hz", "range_" + unit,
-                             "resolution_" + unit});
+  const MapView m =
+      Map(*f, {"bias_" + unit, "scale_factor", "misalignment_rad", "noise_" + unit + "_per_rt_hz",
+               "bias_walk_" + rate_unit + "_per_rt_hz", "range_" + unit, "resolution_" + unit});
   e.bias = m.Vector3Or("bias_" + unit, Eigen::Vector3d::Zero());
   e.scale_factor = m.Vector3Or("scale_factor", Eigen::Vector3d::Zero());
   e.misalignment_rad = m.Vector3Or("misalignment_rad", Eigen::Vector3d::Zero());
   for (int i = 0; i < 3; ++i) {
     if (!(std::abs(e.scale_factor[i]) < 0.5)) {
-      Fail(m.Require("scale_factor"), "scale-factor errors must lie in (-0.5, 0.5), got " +
-                                          FormatNumber(e.scale_factor[i]));
+      Fail(m.Require("scale_factor"),
+           "scale-factor errors must lie in (-0.5, 0.5), got " + FormatNumber(e.scale_factor[i]));
     }
     if (!(std::abs(e.misalignment_rad[i]) <= 0.1)) {
-      Fail(m.Require("misalignment_rad"),
-           "misalignments are small angles, at most 0.1 rad, got " +
-               FormatNumber(e.misalignment_rad[i]));
+      Fail(m.Require("misalignment_rad"), "misalignments are small angles, at most 0.1 rad, got " +
+                                              FormatNumber(e.misalignment_rad[i]));
     }
   }
   e.noise_density = m.NumberOr("noise_" + unit + "_per_rt_hz", 0, Range::NonNegative());
@@ -1252,8 +1249,8 @@ Sensor Loader::ParseSensor(const Field& f) const {
       s.gnss.position_noise_m = m.Vector3Or("position_noise_m", Eigen::Vector3d::Zero());
       for (int i = 0; i < 3; ++i) {
         if (!(s.gnss.position_noise_m[i] >= 0)) {
-          Fail(m.Require("position_noise_m"), "noise sigmas must be >= 0, got " +
-                                                  FormatNumber(s.gnss.position_noise_m[i]));
+          Fail(m.Require("position_noise_m"),
+               "noise sigmas must be >= 0, got " + FormatNumber(s.gnss.position_noise_m[i]));
         }
       }
       s.gnss.velocity_noise_m_s = m.NumberOr("velocity_noise_m_s", 0, Range::NonNegative());
@@ -1275,8 +1272,9 @@ PyroChannel Loader::ParsePyro(const Field& f, const std::vector<Parachute>& para
   for (const Field& item : items) {
     c.actions.push_back(ParseAction(item, sources));
     if (c.actions.back().kind == ActionKind::kMassChange) {
-      Fail(item, "a pyro channel acts on parachutes (snatch, disreef, release, bridle_cut); "
-                 "put a mass change in the timeline");
+      Fail(item,
+           "a pyro channel acts on parachutes (snatch, disreef, release, bridle_cut); "
+           "put a mass change in the timeline");
     }
     const std::string& name = c.actions.back().parachute;
     if (std::find(chute_names.begin(), chute_names.end(), name) == chute_names.end()) {

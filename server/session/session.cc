@@ -618,7 +618,8 @@ Status Session::Fire(const std::string& channel, int64_t wall_now_ns) {
     return AfterCommand(s, wall_now_ns);
   }
   std::string known;
-  for (const mission::PyroChannel& c : mission_->pyros) known += (known.empty() ? "" : ", ") + c.name;
+  for (const mission::PyroChannel& c : mission_->pyros)
+    known += (known.empty() ? "" : ", ") + c.name;
   return NotFoundError("no pyro channel '" + channel + "' in mission '" + mission_->name + "'" +
                        (known.empty() ? std::string("; it has none (the mission's `pyros` list)")
                                       : "; its channels: " + known));
@@ -692,7 +693,8 @@ void Session::SampleSensors(int64_t wall_now_ns) {
   if (gnss_history_s_ > 0) {
     gnss_history_.push_back(truth);
     // Keep the newest truth at least the latency old, and nothing older than it.
-    while (gnss_history_.size() > 1 && gnss_history_[1].time_s <= t - gnss_history_s_ + kSameTime_s) {
+    while (gnss_history_.size() > 1 &&
+           gnss_history_[1].time_s <= t - gnss_history_s_ + kSameTime_s) {
       gnss_history_.pop_front();
     }
   }

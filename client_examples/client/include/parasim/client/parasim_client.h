@@ -237,7 +237,7 @@ struct ReplyResult {
   std::string server_id;
   std::string session_id;  // the session concerned (the new one for CREATE)
   std::int64_t wall_time_ns = 0;
-  StatusCode code = StatusCode::kOk;        // as the server answered it
+  StatusCode code = StatusCode::kOk;  // as the server answered it
   std::string message;  // for OK empty or a note (a FIRE repeated), else what failed and the fix
   std::optional<StateSample> result_state;  // STEP, RUN_UNTIL, PAUSE, GET, DEPLOY...
   std::vector<SessionInfoSample> sessions;  // LIST: all; CREATE, GET, START...: the one concerned
