@@ -2335,19 +2335,29 @@ std::vector<SensorReading> SensorReader::Take() {
   return out;
 }
 
-Status SensorReader::WaitForWriter(std::chrono::milliseconds timeout) {
-  if (!impl_ || !impl_->reader) return FailedPreconditionError("the sensor reader is not open");
+namespace {
+
+// Until `reader` has matched a writer, or DEADLINE_EXCEEDED naming the stream and the server.
+Status WaitForMatchedWriter(dds::DataReader* reader, const std::string& stream,
+                            const std::string& server_id, std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   while (true) {
     dds::SubscriptionMatchedStatus status;
-    impl_->reader->get_subscription_matched_status(status);
+    reader->get_subscription_matched_status(status);
     if (status.current_count > 0) return OkStatus();
     if (Clock::now() >= deadline) {
       return Status(StatusCode::kDeadlineExceeded,
-                    "no sensors writer of server '" + impl_->server_id + "' matched in time");
+                    "no " + stream + " writer of server '" + server_id + "' matched in time");
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+}
+
+}  // namespace
+
+Status SensorReader::WaitForWriter(std::chrono::milliseconds timeout) {
+  if (!impl_ || !impl_->reader) return FailedPreconditionError("the sensor reader is not open");
+  return WaitForMatchedWriter(impl_->reader, "sensors", impl_->server_id, timeout);
 }
 
 SensorReader Client::OpenSensors(const std::string& session_id) {
@@ -2475,17 +2485,7 @@ std::vector<CampaignProgressSample> CampaignProgressReader::Take() {
 
 Status CampaignProgressReader::WaitForWriter(std::chrono::milliseconds timeout) {
   if (!impl_ || !impl_->reader) return FailedPreconditionError("the progress reader is not open");
-  const auto deadline = Clock::now() + timeout;
-  while (true) {
-    dds::SubscriptionMatchedStatus status;
-    impl_->reader->get_subscription_matched_status(status);
-    if (status.current_count > 0) return OkStatus();
-    if (Clock::now() >= deadline) {
-      return Status(StatusCode::kDeadlineExceeded,
-                    "no progress writer of server '" + impl_->server_id + "' matched in time");
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  return WaitForMatchedWriter(impl_->reader, "progress", impl_->server_id, timeout);
 }
 
 CampaignProgressReader Client::OpenCampaignProgress(const std::string& session_id) {
