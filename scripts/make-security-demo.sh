@@ -217,7 +217,7 @@ EOF
 # partitions are its key space, parasim/<server_id>[/<session_id>] (common/key_expr.h), which
 # Fast DDS matches as fnmatch patterns, and "parasim" itself: a reader of parasim/<id>/** asks for
 # that one too (ReaderPartitions), and access control wants every partition of an entity allowed.
-streams="parasim_state parasim_state_frame parasim_events parasim_session_info parasim_server_info parasim_server_health"
+streams="parasim_state parasim_state_frame parasim_events parasim_session_info parasim_server_info parasim_server_health parasim_sensors parasim_campaign_progress"
 criteria() {  # criteria publish|subscribe TOPIC...
   local kind=$1
   shift

@@ -347,8 +347,8 @@ dds::DataWriter* Participant::CreateWriter(dds::Publisher* publisher, dds::Topic
           topic, qos, listener,
           listener != nullptr ? dds::StatusMask::publication_matched() : dds::StatusMask::all()),
       "Publisher::create_datawriter(topic '" + topic->get_name() + "', profile '" + profile + "')",
-      "the QoS is inconsistent (e.g. resource limits below the history depth); Fast DDS' log says "
-      "which");
+      "the QoS is inconsistent (e.g. resource limits below the history depth) or, with DDS "
+      "Security on, the permissions do not grant the topic; Fast DDS' log says which");
   entities_.push_back({Kind::kWriter, writer, publisher});
   return writer;
 }
@@ -381,8 +381,8 @@ dds::DataReader* Participant::CreateReaderOn(
   dds::DataReader* reader = CheckCreated(
       subscriber->create_datareader(topic, qos),
       "Subscriber::create_datareader(topic '" + topic_name + "', profile '" + profile + "')",
-      "the QoS is inconsistent (e.g. resource limits below the history depth); Fast DDS' log says "
-      "which");
+      "the QoS is inconsistent (e.g. resource limits below the history depth) or, with DDS "
+      "Security on, the permissions do not grant the topic; Fast DDS' log says which");
   entities_.push_back({Kind::kReader, reader, subscriber});
   return reader;
 }

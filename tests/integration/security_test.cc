@@ -19,6 +19,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "parasim/client/parasim_client.h"
 #include "process.h"
@@ -79,9 +81,14 @@ client::ReplyResult Must(StatusOr<client::ReplyResult> r) {
 
 class SecurityTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    if (!fs::exists(kDemoDir + "/.complete")) {
-      ASSERT_EQ(Shell(kScript + " " + kDemoDir + " > /dev/null"), 0);
+  // googletest skips every test of a suite whose SetUpTestSuite failed, and CTest counts a
+  // skipped test as no failure: the reason the server did not start is kept here instead and
+  // fails each test (SetUp).
+  static void SetUpTestSuite() { setup_error_ = StartServer(); }
+  static std::string StartServer() {
+    if (!fs::exists(kDemoDir + "/.complete") &&
+        Shell(kScript + " " + kDemoDir + " > /dev/null") != 0) {
+      return kScript + " failed";
     }
     server_id_ = "sec" + std::to_string(getpid());
     domain_ = testing::TestDomain(0);
@@ -90,10 +97,15 @@ class SecurityTest : public ::testing::Test {
         {kServerExe, "--loopback", "--domain", std::to_string(domain_), "--server-id", server_id_,
          "--data-dir", "", "--log-level", "info", "--security-dir", kDemoDir + "/server"},
         log_);
-    ASSERT_TRUE(server_->WaitForLog("ready", 20s)) << server_->Log();
-    ASSERT_NE(server_->Log().find("DDS Security on"), std::string::npos) << server_->Log();
+    if (!server_->WaitForLog("ready", 20s)) return "the server is not ready:\n" + server_->Log();
+    if (server_->Log().find("DDS Security on") == std::string::npos) {
+      return "the server runs without DDS Security:\n" + server_->Log();
+    }
+    return "";
   }
+  void SetUp() override { ASSERT_EQ(setup_error_, ""); }
   static void TearDownTestSuite() {
+    if (server_ == nullptr) return;
     server_->Terminate();
     server_->Wait(20s);
     delete server_;
@@ -158,11 +170,13 @@ class SecurityTest : public ::testing::Test {
         << server_->Log();
   }
 
+  static std::string setup_error_;
   static std::string server_id_;
   static int domain_;
   static std::string log_;
   static testing::Process* server_;
 };
+std::string SecurityTest::setup_error_;
 std::string SecurityTest::server_id_;
 int SecurityTest::domain_ = 0;
 std::string SecurityTest::log_;
@@ -192,6 +206,48 @@ TEST_F(SecurityTest, AnOperatorCommandsASessionAndReceivesItsState) {
   EXPECT_EQ(last->altitude_m, stepped.result_state->altitude_m);
   EXPECT_GT(last->sim_time_s, 0);
   EXPECT_TRUE(server_->WaitForLog("role 'operator'", 1s)) << server_->Log();
+}
+
+// The streams a session makes on demand pass access control too: a HIL mission's sensors (the
+// writer made with the session) and a campaign session's progress.
+TEST_F(SecurityTest, AnOperatorReadsASessionsSensorsAndACampaignsProgress) {
+  auto op = Connect("operator", "op-sp");
+  client::SensorReader sensors = op->OpenSensors("hil1");
+  CreateRequest hil = Lockstep("hil1");
+  hil.mission_name = "ard_hil";
+  Must(op->Create(hil));
+  ASSERT_TRUE(sensors.WaitForWriter(10s).ok());
+  Must(op->Start("hil1"));
+  Must(op->StepFor("hil1", 0.1));
+  std::vector<client::SensorReading> got;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (std::chrono::steady_clock::now() < deadline && got.size() < 10) {
+    for (client::SensorReading& r : sensors.Take()) got.push_back(std::move(r));
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_GE(got.size(), 10u);  // 0.1 s of a 100 Hz IMU at least
+  EXPECT_EQ(got.back().session_id, "hil1");
+
+  client::CampaignProgressReader progress = op->OpenCampaignProgress("mc1");
+  CreateRequest campaign;
+  campaign.session_id = "mc1";
+  campaign.campaign_yaml =
+      "mission: ballistic.yaml\nruns: 2\nseed: 1\ndispersions:\n"
+      "  - {path: vehicle.mass.mass_kg, normal: {sigma: 10, truncate_sigma: 3}}\n";
+  Must(op->Create(campaign));
+  ASSERT_TRUE(progress.WaitForWriter(10s).ok());
+  Must(op->Start("mc1"));
+  std::optional<client::CampaignProgressSample> last;
+  const auto until = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < until &&
+         !(last && last->status == client::SessionStatus::kFinished)) {
+    for (client::CampaignProgressSample& p : progress.Take()) last = std::move(p);
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_TRUE(last.has_value());
+  EXPECT_EQ(last->status, client::SessionStatus::kFinished) << last->fault_reason;
+  EXPECT_EQ(last->runs_done, 2u);
+  EXPECT_EQ(last->runs_total, 2u);
 }
 
 TEST_F(SecurityTest, AMonitorReadsTheStreamsButAccessControlRefusesItsCommands) {

@@ -367,7 +367,11 @@ client::ReplyResult Must(StatusOr<client::ReplyResult> r) {
 
 class CycloneInteropTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
+  // googletest skips every test of a suite whose SetUpTestSuite failed, and CTest counts a
+  // skipped test as no failure: the reason the server or client did not start is kept here
+  // instead and fails each test (SetUp).
+  static void SetUpTestSuite() { setup_error_ = new std::string(StartServerAndClient()); }
+  static std::string StartServerAndClient() {
     server_id_ = new std::string("cy" + std::to_string(getpid()));
     domain_ = testing::TestDomain(3);
     const std::string data_dir = ::testing::TempDir() + "/parasim_cy_" + *server_id_;
@@ -376,16 +380,20 @@ class CycloneInteropTest : public ::testing::Test {
         {kServerExe, "--loopback", "--domain", std::to_string(domain_), "--server-id", *server_id_,
          "--data-dir", data_dir, "--log-level", "info"},
         ::testing::TempDir() + "/parasim_cy_" + *server_id_ + ".log");
-    ASSERT_TRUE(server_->WaitForLog("ready", 20s)) << server_->Log();
+    if (!server_->WaitForLog("ready", 20s)) return "the server is not ready:\n" + server_->Log();
     ClientOptions o;
     o.domain_id = domain_;
     o.server_id = *server_id_;
     o.loopback_only = true;
     o.client_id = "cy-" + std::to_string(getpid());
     client_ = new Client(o);
-    ASSERT_TRUE(client_->WaitForServer(10s).ok());
+    if (const auto s = client_->WaitForServer(10s); !s.ok()) return s.ToString();
+    return "";
   }
+  void SetUp() override { ASSERT_EQ(*setup_error_, ""); }
   static void TearDownTestSuite() {
+    delete setup_error_;
+    setup_error_ = nullptr;
     delete client_;
     client_ = nullptr;
     if (server_) {
@@ -444,11 +452,13 @@ class CycloneInteropTest : public ::testing::Test {
         ::testing::TempDir() + "/parasim_cy_" + *server_id_ + "_" + tag + ".log");
   }
 
+  static std::string* setup_error_;
   static std::string* server_id_;
   static int domain_;
   static testing::Process* server_;
   static Client* client_;
 };
+std::string* CycloneInteropTest::setup_error_ = nullptr;
 std::string* CycloneInteropTest::server_id_ = nullptr;
 int CycloneInteropTest::domain_ = 0;
 testing::Process* CycloneInteropTest::server_ = nullptr;
