@@ -258,8 +258,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "flight_computer: %s\n", st.ToString().c_str());
       return tools::kExitNoServer;
     }
-    // The session's sensor writer comes with its first samples, at CREATE; the reader gets
-    // them when it matches (transient-local: the latest of each sensor).
+    // The session's sensor writer comes with its first catalog entry, at CREATE; the reader
+    // gets its first samples when it matches (transient-local: the latest of each sensor).
     client::SensorReader sensors = c.OpenSensors(session);
     client::CreateRequest create;
     create.session_id = session;

@@ -367,6 +367,7 @@ SessionInfoView SessionManager::InfoOf(const Entry& entry, const Session& sessio
   v.fault_reason = session.fault_reason();
   v.stream_rate_hz = session.settings().stream_rate_hz;
   v.created_wall_time_ns = entry.created_wall_ns;
+  v.has_sensors = !session.mission().sensors.empty();
   return v;
 }
 

@@ -93,6 +93,9 @@ struct SessionInfoView {
   std::string fault_reason;
   double stream_rate_hz = 0;
   int64_t created_wall_time_ns = 0;
+  /// The mission has sensors (docs/hil.md): the transport opens the session's sensor stream with
+  /// its first catalog entry, so that a flight computer can wait for it before its first step.
+  bool has_sensors = false;
 };
 
 struct CommandResult {

@@ -118,6 +118,16 @@ struct ServerBridge::Impl {
     std::lock_guard<std::mutex> lock(writers_mutex);
     return StreamsForLocked(session_id);
   }
+  // The session's sensor writer, created with its first use.
+  dds::DataWriter* SensorsWriterFor(const std::string& session_id) {
+    std::lock_guard<std::mutex> lock(writers_mutex);
+    SessionStreams& streams = StreamsForLocked(session_id);
+    if (streams.sensors == nullptr) {
+      streams.sensors =
+          participant->CreateWriter(publisher, topics.sensors, WriterProfile(Role::kSensors));
+    }
+    return streams.sensors;
+  }
   // Before Serve.
   void CreateStreamWriters() {
     state_writer = participant->CreateWriter(publisher, topics.state, WriterProfile(Role::kState));
@@ -642,16 +652,7 @@ void ServerBridge::OnIdle(int64_t wait_ns) { impl_->FlushFrame(wait_ns); }
 
 void ServerBridge::OnSensor(const std::string& session_id, const session::SensorSample& sample,
                             int64_t wall_time_ns) {
-  dds::DataWriter* writer = nullptr;
-  {
-    std::lock_guard<std::mutex> lock(impl_->writers_mutex);
-    Impl::SessionStreams& streams = impl_->StreamsForLocked(session_id);
-    if (streams.sensors == nullptr) {
-      streams.sensors = impl_->participant->CreateWriter(impl_->publisher, impl_->topics.sensors,
-                                                         WriterProfile(Role::kSensors));
-    }
-    writer = streams.sensors;
-  }
+  dds::DataWriter* writer = impl_->SensorsWriterFor(session_id);
   // The session's own writer, written and destroyed only from its work (one at a time).
   idl::SensorSample out =
       ToIdlSensorSample(impl_->options.server_id, session_id, sample, wall_time_ns);
@@ -677,7 +678,14 @@ void ServerBridge::OnCampaignProgress(const session::CampaignProgressView& progr
 }
 
 void ServerBridge::OnInfo(const session::SessionInfoView& info, int64_t wall_time_ns) {
-  impl_->StreamsFor(info.session_id);
+  // A session with sensors has its sensor writer from its first catalog entry on (CREATE and
+  // RESTORE alike), before its first sample: a reader can match it before the first STEP and miss
+  // none of the samples (the writer keeps only the latest of each sensor for a late joiner).
+  if (info.has_sensors) {
+    impl_->SensorsWriterFor(info.session_id);
+  } else {
+    impl_->StreamsFor(info.session_id);
+  }
   idl::SessionInfo i = ToIdlSessionInfo(impl_->options.server_id, info, wall_time_ns);
   impl_->info_writer->write(&i);
 }

@@ -453,8 +453,9 @@ void StepCollecting(Client& c, client::SensorReader& reader, const std::string& 
 }
 
 // Every reading of `b` is `a`'s of the same sensor and time, every field bit for bit, and `b`
-// has all of `a`'s after t_from + 0.02 s (a restored session's sensor writer is new: the reader
-// matches it during its first step). Returns how many were compared.
+// has all of `a`'s after t_from (a restored session's sensor writer is new, made with its first
+// catalog entry: the reader has matched it before the first step). Returns how many were
+// compared.
 size_t ExpectSameReadings(const Readings& a, const Readings& b, double t_from) {
   size_t compared = 0;
   for (const auto& [key, y] : b) {
@@ -478,7 +479,7 @@ size_t ExpectSameReadings(const Readings& a, const Readings& b, double t_from) {
     ++compared;
   }
   for (const auto& [key, x] : a) {
-    if (key.second > t_from + 0.02 + 1e-9) {
+    if (key.second > t_from + 1e-9) {
       EXPECT_TRUE(b.count(key)) << key.first << key.second;
     }
   }
@@ -518,6 +519,7 @@ TEST(CheckpointRestoreTest, SensorsAndAPyroInFlightGoOnBitIdenticallyAfterRestor
     restore.restore_run = run_a;
     const client::ReplyResult restored = Must(c->Restore(restore));
     run_b = restored.sessions.at(0).run;
+    ASSERT_TRUE(sensors_b.WaitForWriter(10s).ok());
     ASSERT_TRUE(restored.result_state.has_value());
     EXPECT_EQ(restored.result_state->sim_time_s, t1);
     restore.session_id = "k";
@@ -553,6 +555,7 @@ TEST(CheckpointRestoreTest, SensorsAndAPyroInFlightGoOnBitIdenticallyAfterRestor
     RestoreRequest take;
     take.session_id = "k";
     const uint32_t run_k2 = Must(c->Restore(take)).sessions.at(0).run;
+    ASSERT_TRUE(sensors_k.WaitForWriter(10s).ok());
     StepCollecting(*c, sensors_k, "k", 8.0, &k);
     const size_t readings = ExpectSameReadings(a, k, t1);
     const size_t rows = ExpectRowsContinue(RunFolder(server.data_dir, run_a) + "/state.csv",

@@ -766,9 +766,10 @@ struct SensorReading {
 
 /// Reads the sensor streams of one session of the client's server: a reader of its own
 /// (reliable, the last 256 samples per sensor kept until taken), no callback thread. The
-/// session's sensor writer appears with its first samples, at CREATE; the reader, transient-
-/// local, gets the latest of each sensor when it matches it. A flight computer opens it, creates
-/// its session, waits for the writer and takes what arrived after every STEP.
+/// session's sensor writer appears with its first catalog entry, at CREATE or RESTORE; the
+/// reader, transient-local, gets the latest of each sensor when it matches it. A flight computer
+/// opens it, creates (or restores) its session, waits for the writer and takes what arrived
+/// after every STEP.
 class SensorReader {
  public:
   SensorReader();
