@@ -34,14 +34,19 @@ using Clock = std::chrono::steady_clock;
 
 const std::string kMissionsDir = fs::path(PARASIM_SOURCE_DIR "/config/missions").string();
 
-// Three dispersions of the ballistic check mission: 6 runs of about 5000 output samples each.
-constexpr char kDispersions[] =
-    "runs: 6\nseed: 7\ndispersions:\n"
-    "  - {path: vehicle.mass.mass_kg, normal: {sigma: 10, truncate_sigma: 3}}\n"
-    "  - {path: initial_state.flight_path_angle_deg, uniform: {min: 5, max: 15}}\n"
-    "  - {path: initial_state.airspeed_m_s, triangular: {min: -5, mode: 0, max: 10}}\n";
+// Three dispersions of the ballistic check mission: `runs` runs (6 unless told) of about 5000
+// output samples each.
+std::string Dispersions(int runs = 6) {
+  return "runs: " + std::to_string(runs) +
+         "\nseed: 7\ndispersions:\n"
+         "  - {path: vehicle.mass.mass_kg, normal: {sigma: 10, truncate_sigma: 3}}\n"
+         "  - {path: initial_state.flight_path_angle_deg, uniform: {min: 5, max: 15}}\n"
+         "  - {path: initial_state.airspeed_m_s, triangular: {min: -5, mode: 0, max: 10}}\n";
+}
 
-std::string ServerCampaign() { return std::string("mission: ballistic.yaml\n") + kDispersions; }
+std::string ServerCampaign(int runs = 6) {
+  return std::string("mission: ballistic.yaml\n") + Dispersions(runs);
+}
 
 std::string ReadFile(const fs::path& path) {
   std::ifstream in(path);
@@ -137,9 +142,9 @@ class CampaignSessionTest : public ::testing::Test {
 
   // The CLI's runs.csv for the same campaign (its mission by absolute path), and with `only`
   // the time history of that run alone.
-  std::string CliRows(std::optional<long> only = std::nullopt) {
+  std::string CliRows(std::optional<long> only = std::nullopt, int runs = 6) {
     const fs::path file = dir_ / "cli.yaml";
-    std::ofstream(file) << "mission: " << kMissionsDir << "/ballistic.yaml\n" << kDispersions;
+    std::ofstream(file) << "mission: " << kMissionsDir << "/ballistic.yaml\n" << Dispersions(runs);
     app::CampaignOptions o;
     o.campaign_path = file.string();
     o.out_dir = (dir_ / "cli").string();
@@ -175,13 +180,13 @@ class CampaignSessionTest : public ::testing::Test {
   }
 
   // The campaign's runs.csv in its recording folder.
-  std::string RecordedRows(const std::string& id) {
+  std::string RecordedRows(const std::string& id, int run_count = 6) {
     const fs::path session_folder = dir_ / "data" / id;
     std::vector<fs::path> runs;
     for (const auto& e : fs::directory_iterator(session_folder)) runs.push_back(e.path());
     EXPECT_EQ(runs.size(), 1u);
     if (runs.empty()) return "";
-    EXPECT_EQ(ReadFile(runs[0] / "campaign.yaml"), ServerCampaign());
+    EXPECT_EQ(ReadFile(runs[0] / "campaign.yaml"), ServerCampaign(run_count));
     return ReadFile(runs[0] / "runs.csv");
   }
 
@@ -344,11 +349,13 @@ TEST_F(CampaignSessionTest, PauseStopsTheRunsAndResumeGoesOnToTheSameRows) {
 }
 
 TEST_F(CampaignSessionTest, DeleteCancelsMidRunAndKeepsTheFinishedRows) {
-  const std::vector<std::string> cli = Lines(CliRows());
+  // 60 runs: on a fast machine 6 ran to their end between the second's event and the DELETE.
+  constexpr int kRuns = 60;
+  const std::vector<std::string> cli = Lines(CliRows(std::nullopt, kRuns));
   RecordingSink sink;
   SessionManager manager(Options(), &sink);
   manager.StartScheduler();
-  ASSERT_TRUE(manager.Execute(Create("mc", ServerCampaign())).status.ok());
+  ASSERT_TRUE(manager.Execute(Create("mc", ServerCampaign(kRuns))).status.ok());
   ASSERT_TRUE(manager.Execute(Request(CommandKind::kStart, "mc")).status.ok());
   ASSERT_TRUE(sink.WaitFor([](RecordingSink& s) { return s.RunsFinished() >= 2; }));
   const CommandResult deleted = manager.Execute(Request(CommandKind::kDelete, "mc"));
@@ -362,7 +369,7 @@ TEST_F(CampaignSessionTest, DeleteCancelsMidRunAndKeepsTheFinishedRows) {
   EXPECT_EQ(manager.Execute(Request(CommandKind::kGet, "mc")).status.code(), StatusCode::kNotFound);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_EQ(sink.RunEvents().size(), at_delete);  // nothing ran after the DELETE
-  const std::vector<std::string> recorded = Lines(RecordedRows("mc"));
+  const std::vector<std::string> recorded = Lines(RecordedRows("mc", kRuns));
   ASSERT_EQ(recorded.size(), at_delete + 1);  // the header and the finished runs
   ASSERT_LT(recorded.size(), cli.size());
   for (size_t k = 0; k < recorded.size(); ++k) EXPECT_EQ(recorded[k], cli[k]);
