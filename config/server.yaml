@@ -21,10 +21,11 @@ checkpoint_interval_s: 0      # simulated seconds between checkpoints of every s
 recording_failure: continue   # a recording that cannot be written (disk full): the session
                               # keeps running unrecorded (continue) or is PAUSED (pause); either
                               # way a recording_failed event says so (docs/recording.md)
-transport_watchdog_s: 30      # no pass of the transport's liveliness loop for this long: the
-                              # transport is wedged (a Fast DDS 2.9 deadlock, docs/transport.md)
-                              # and the server exits with code 70 for its supervisor to restart
-                              # it; 0: no watch
+transport_watchdog_s: 30      # no pass of the transport's liveliness loop, or no discovery
+                              # probe discovered (one every 10 s; at least 30 s), for this long:
+                              # the transport is wedged (a Fast DDS 2.9 deadlock,
+                              # docs/transport.md) and the server exits with code 70 for its
+                              # supervisor to restart it; 0: no watch
 limits:
   max_sessions: 256
   max_stream_rate_hz: 1000

@@ -31,8 +31,8 @@ cmake -S . -B "$tsan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPARASIM_W
 cmake --build "$tsan_dir" -j "$(nproc)" \
   --target session_test session_manager_test session_manager_actor_test \
   background_csv_writer_test \
-  conversion_test dds_loopback_test client_unit_test client_loopback_test \
-  client_liveliness_test client_tools_test server_integration_test
+  conversion_test participant_test server_bridge_test dds_loopback_test client_unit_test \
+  client_loopback_test client_liveliness_test client_tools_test server_integration_test
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
   ctest --test-dir "$tsan_dir" \
   -R "^(Session(Test|ManagerTest|ManagerActorTest)|BackgroundCsvWriter)\\." \
@@ -47,7 +47,7 @@ TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
 # restarted server sometimes answers its first LIST after the test's 5 s; the gcc build runs it).
 TSAN_OPTIONS="halt_on_error=0 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp" \
   ctest --test-dir "$tsan_dir" --output-on-failure -j "$(nproc)" \
-  -R "^(ConversionTest|DdsLoopbackTest|SubscriptionPlanTest|SampleFilterTest|ClientNamesTest|SampleKeyTest|FormatTest|ClientLoopbackTest|ClientLivelinessTest|ClientToolsTest|ServerTest|ServerLifecycleTest)\\." \
+  -R "^(ConversionTest|ParticipantTest|ServerBridgeTest|DdsLoopbackTest|SubscriptionPlanTest|SampleFilterTest|ClientNamesTest|SampleKeyTest|FormatTest|ClientLoopbackTest|ClientLivelinessTest|ClientToolsTest|ServerTest|ServerLifecycleTest)\\." \
   -E "^(ServerTest\\.TwoMonitorsSeeIdenticalStreams|ServerLifecycleTest\\.RecordingsSurviveRepeatedKillsWithinTheFlushPolicy)$"
 
 # The fuzz harnesses (tests/fuzz): clang-14 with libFuzzer, AddressSanitizer and UBSan, only the

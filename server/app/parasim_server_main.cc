@@ -62,7 +62,8 @@ int main(int argc, char** argv) {
                  "A recording that cannot be written (disk full): continue (unrecorded) or "
                  "pause the session");
   app.add_option("--transport-watchdog", transport_watchdog,
-                 "Seconds without a pass of the transport's liveliness loop after which the "
+                 "Seconds without a pass of the transport's liveliness loop, or without a "
+                 "discovery probe discovered (one every 10 s; at least 30 s), after which the "
                  "server exits with code 70, for a supervisor to restart it (0: no watch)");
   app.add_option("--security-dir", security_dir,
                  "DDS Security: the server's identity folder (identity_ca.pem, cert.pem, key.pem, "
@@ -152,6 +153,9 @@ int main(int argc, char** argv) {
     options.security_log = [](bool warning, const std::string& message) {
       spdlog::log(warning ? spdlog::level::warn : spdlog::level::info, "{}", message);
     };
+    if (config.transport_watchdog_s > 0) {
+      options.discovery_probe_period_s = parasim::app::kDiscoveryProbePeriod_s;
+    }
     bridge = std::make_unique<parasim::transport::ServerBridge>(options);
   } catch (const std::exception& e) {
     spdlog::error("cannot set up DDS: {}", e.what());
@@ -178,14 +182,24 @@ int main(int argc, char** argv) {
   if (config.transport_watchdog_s > 0) {
     watch = std::thread([&] {
       parasim::app::WedgeWatch wedge(config.transport_watchdog_s);
+      const int discovery_limit_s =
+          parasim::app::DiscoveryWatchLimit_s(config.transport_watchdog_s);
+      parasim::app::WedgeWatch discovery(discovery_limit_s);
       std::unique_lock<std::mutex> lock(watch_mutex);
       while (!watch_cv.wait_for(lock, std::chrono::seconds(1), [&] { return watch_stop; })) {
-        if (!wedge.Check(bridge->liveliness_passes())) continue;
-        const std::string why =
-            "parasim-server: the transport is wedged (no pass of its liveliness loop for " +
-            std::to_string(config.transport_watchdog_s) +
-            " s: a Fast DDS 2.9 deadlock, docs/transport.md); exiting with code 70 for a "
-            "restart\n";
+        std::string what;
+        if (wedge.Check(bridge->liveliness_passes())) {
+          what = "no pass of its liveliness loop for " +
+                 std::to_string(config.transport_watchdog_s) + " s";
+        } else if (discovery.Check(bridge->discovery_probes_passed())) {
+          what = "its discovery found none of its probes for " +
+                 std::to_string(discovery_limit_s) + " s: no new client can discover it";
+        } else {
+          continue;
+        }
+        const std::string why = "parasim-server: the transport is wedged (" + what +
+                                "; a Fast DDS 2.9 deadlock, docs/transport.md); exiting with "
+                                "code 70 for a restart\n";
         (void)!::write(STDERR_FILENO, why.data(), why.size());
         ::_exit(parasim::app::kWedgedExitCode);
       }

@@ -44,8 +44,9 @@ struct ServerConfig {
   /// that waited longer is PAUSED until a RESUME.
   double lockstep_watchdog_s = 0;
   bool lockstep_watchdog_pause = false;
-  /// Seconds without a pass of the transport's liveliness loop after which the server exits
-  /// with app::kWedgedExitCode (app/wedge_watch.h); 0: no watch.
+  /// Seconds without a pass of the transport's liveliness loop, or without a discovery probe
+  /// discovered (app::DiscoveryWatchLimit_s), after which the server exits with
+  /// app::kWedgedExitCode (app/wedge_watch.h); 0: no watch and no probe.
   int transport_watchdog_s = 30;
   /// DDS Security (docs/security.md): the server's identity, the CAs and the signed documents.
   /// All empty: security off, the participant exactly as without it.

@@ -8,13 +8,31 @@
 // watch sees the bridge's liveliness loop (a pass every 0.5 s, writing a health sample every
 // second) stop, and the server exits with kWedgedExitCode, for its supervisor to start it again
 // and offer its sessions back at their checkpoints (docs/checkpoints.md).
+// The same deadlock can also take only the thread that processes discovery (the soak: a
+// participant's removal against the builtin writer's flow controller), and the workers stream
+// on to the clients already matched while no new one discovers the server. The bridge's
+// discovery probe (ServerBridge::discovery_probes_passed) makes a participant every
+// kDiscoveryProbePeriod_s and counts those the server discovered; the same watch on that count
+// ends the server when none was for DiscoveryWatchLimit_s.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 
 namespace parasim::app {
 
 inline constexpr int kWedgedExitCode = 70;  // EX_SOFTWARE (sysexits.h): an internal error
+
+/// A discovery probe every 10 s: a participant made and gone (its creation, discovery and
+/// removal cost the server a few milliseconds).
+inline constexpr double kDiscoveryProbePeriod_s = 10;
+
+/// Checks (seconds) without a probe discovered before the server is taken for wedged: the
+/// transport watchdog's, but at least three probe periods, so that a loaded machine's slow
+/// discovery of one probe is no wedge.
+inline int DiscoveryWatchLimit_s(int transport_watchdog_s) {
+  return std::max(transport_watchdog_s, static_cast<int>(3 * kDiscoveryProbePeriod_s));
+}
 
 class WedgeWatch {
  public:

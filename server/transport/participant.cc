@@ -1,6 +1,8 @@
 #include "transport/participant.h"
 
 #include <algorithm>
+#include <array>
+#include <condition_variable>
 #include <cstdio>
 #include <map>
 #include <mutex>
@@ -99,14 +101,16 @@ void CheckPartitions(const std::vector<std::string>& partitions, const char* cal
 
 }  // namespace
 
-// Keeps the registry of authenticated peers and reports refusals. Fast DDS 2.9 reports a secure
+// Remembers the participants discovered last (WaitForDiscoveryOf) and, with security on, keeps
+// the registry of authenticated peers and reports refusals. Fast DDS 2.9 reports a secure
 // participant's discovery before its authentication, and a refused one again at each handshake
 // attempt (every second): the refusal is logged once per participant. Only discovery and
 // authentication callbacks: the status mask is empty, so that no reader's or writer's status
 // ever ends up here instead of in its own condition or listener.
-class Participant::SecurityListener : public dds::DomainParticipantListener {
+class Participant::DiscoveryListener : public dds::DomainParticipantListener {
  public:
-  SecurityListener(PeerRegistry* peers, SecurityLog log) : peers_(peers), log_(std::move(log)) {}
+  // `peers` null: security off.
+  DiscoveryListener(PeerRegistry* peers, SecurityLog log) : peers_(peers), log_(std::move(log)) {}
 
   void on_participant_discovery(
       dds::DomainParticipant* /*participant*/,
@@ -114,13 +118,19 @@ class Participant::SecurityListener : public dds::DomainParticipantListener {
     using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
     const GuidPrefix prefix = PrefixOf(info.info.m_guid);
     if (info.status == Status::DISCOVERED_PARTICIPANT) {
+      {
+        std::lock_guard<std::mutex> lock(discovered_mutex_);
+        discovered_[discovered_next_++ % discovered_.size()] = prefix;
+      }
+      discovered_cv_.notify_all();
+      if (peers_ == nullptr) return;
       const std::string* subject = eprosima::fastrtps::rtps::DataHolderHelper::find_property_value(
           info.info.identity_token_, "dds.cert.sn");
       std::lock_guard<std::mutex> lock(mutex_);
       names_[prefix] = info.info.m_participantName.to_string();
       peers_->Discovered(prefix, subject ? *subject : std::string());
-    } else if (info.status == Status::REMOVED_PARTICIPANT ||
-               info.status == Status::DROPPED_PARTICIPANT) {
+    } else if (peers_ != nullptr && (info.status == Status::REMOVED_PARTICIPANT ||
+                                     info.status == Status::DROPPED_PARTICIPANT)) {
       std::lock_guard<std::mutex> lock(mutex_);
       names_.erase(prefix);
       refused_.erase(prefix);
@@ -128,14 +138,26 @@ class Participant::SecurityListener : public dds::DomainParticipantListener {
     }
   }
 
+  bool WaitForDiscoveryOf(const GuidPrefix& prefix, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(discovered_mutex_);
+    return discovered_cv_.wait_for(lock, timeout, [&] {
+      return std::find(discovered_.begin(), discovered_.end(), prefix) != discovered_.end();
+    });
+  }
+
   void onParticipantAuthentication(
       dds::DomainParticipant* /*participant*/,
       eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    if (peers_ == nullptr) return;
     const GuidPrefix prefix = PrefixOf(info.guid);
     std::string name;
+    bool probe = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (const auto it = names_.find(prefix); it != names_.end()) name = " ('" + it->second + "')";
+      if (const auto it = names_.find(prefix); it != names_.end()) {
+        name = " ('" + it->second + "')";
+        probe = it->second.rfind(kProbeNamePrefix, 0) == 0;
+      }
       if (info.status ==
           eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT) {
         peers_->Authorized(prefix);
@@ -145,6 +167,7 @@ class Participant::SecurityListener : public dds::DomainParticipantListener {
     }
     if (info.status ==
         eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT) {
+      if (probe) return;  // the server's own discovery probe, every few seconds
       const PeerIdentity peer = peers_->Find(prefix);
       Log(false, "participant " + FormatGuidPrefix(prefix) + name + " authenticated: " +
                      (peer.verified ? "'" + peer.subject + "', role '" + peer.role + "'"
@@ -172,6 +195,10 @@ class Participant::SecurityListener : public dds::DomainParticipantListener {
   std::mutex mutex_;
   std::map<GuidPrefix, std::string> names_;  // participant names, for messages
   std::set<GuidPrefix> refused_;             // refusals logged
+  std::mutex discovered_mutex_;
+  std::condition_variable discovered_cv_;
+  std::array<GuidPrefix, 64> discovered_{};  // the last discovered, a ring
+  std::size_t discovered_next_ = 0;
 };
 
 namespace {
@@ -207,15 +234,14 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
   if (secure) {
     AddSecurityProperties(options.security, qos);
     peers_ = std::make_unique<PeerRegistry>();
-    listener_ = std::make_unique<SecurityListener>(peers_.get(), options.security_log);
   }
+  listener_ = std::make_unique<DiscoveryListener>(peers_.get(), options.security_log);
   const std::string call = "DomainParticipantFactory::create_participant(domain " +
                            std::to_string(options.domain_id) + ", profile '" + options.profile +
                            "'" + (secure ? ", DDS Security" : "") + ")";
   participant_ = CheckCreated(
-      secure ? factory->create_participant(options.domain_id, qos, listener_.get(),
-                                           dds::StatusMask::none())
-             : factory->create_participant(options.domain_id, qos),
+      factory->create_participant(options.domain_id, qos, listener_.get(),
+                                  dds::StatusMask::none()),
       call,
       secure ? "DDS Security refused this participant's own files: a certificate not signed by "
                "identity_ca, expired or revoked, a private key of another certificate, or a "
@@ -232,6 +258,18 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
   Check(participant_->register_content_filter_factory(kKeyExprFilterClass, &KeyExprFilterFactory()),
         std::string("DomainParticipant::register_content_filter_factory('") + kKeyExprFilterClass +
             "')");
+}
+
+GuidPrefix Participant::guid_prefix() const {
+  const eprosima::fastrtps::rtps::GuidPrefix_t& own = participant_->guid().guidPrefix;
+  GuidPrefix prefix;
+  std::copy(std::begin(own.value), std::end(own.value), prefix.begin());
+  return prefix;
+}
+
+bool Participant::WaitForDiscoveryOf(const GuidPrefix& prefix,
+                                     std::chrono::milliseconds timeout) const {
+  return listener_->WaitForDiscoveryOf(prefix, timeout);
 }
 
 Participant::~Participant() {

@@ -9,6 +9,7 @@
 // This header only forward-declares Fast DDS classes, so that including it stays cheap.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -60,6 +61,10 @@ struct ParticipantOptions {
   /// (server_resources_test's flood stalled for minutes).
   uint32_t receive_buffer_bytes = 0;
 };
+
+/// The name a server's discovery probe announces, followed by the server id (ServerBridge): a
+/// probe's authentication is not logged.
+inline constexpr char kProbeNamePrefix[] = "parasim-probe ";
 
 class Participant {
  public:
@@ -125,6 +130,13 @@ class Participant {
   int domain_id() const { return domain_id_; }
   /// The peers DDS Security authenticated; null with security off.
   const PeerRegistry* peers() const { return peers_.get(); }
+  /// This participant's GUID prefix, as its peers see it in discovery.
+  GuidPrefix guid_prefix() const;
+  /// Waits until this participant's discovery has reported the participant of `prefix` (Fast
+  /// DDS' discovery callback, on the thread that processed its announcement; the last 64
+  /// discovered are remembered); false after `timeout`. The server's discovery probe
+  /// (ServerBridge) uses it to see that its discovery still works.
+  bool WaitForDiscoveryOf(const GuidPrefix& prefix, std::chrono::milliseconds timeout) const;
 
  private:
   enum class Kind { kTopic, kFilteredTopic, kPublisher, kSubscriber, kWriter, kReader };
@@ -140,12 +152,12 @@ class Participant {
                                   const std::string& topic_name, const std::string& profile,
                                   const std::function<void(dds::DataReaderQos&)>& adjust);
 
-  class SecurityListener;
+  class DiscoveryListener;
 
   int domain_id_ = 0;
   // With security on: filled by the listener, which outlives the participant.
   std::unique_ptr<PeerRegistry> peers_;
-  std::unique_ptr<SecurityListener> listener_;
+  std::unique_ptr<DiscoveryListener> listener_;
   dds::DomainParticipant* participant_ = nullptr;
   std::vector<Entity> entities_;  // creation order
 };

@@ -282,6 +282,47 @@ struct ServerBridge::Impl {
   std::atomic<long> commands_served{0};
   std::atomic<uint64_t> liveliness_passes{0};
 
+  // The discovery probe (ServerBridge::discovery_probes_passed).
+  void DiscoveryProbeLoop() {
+    const auto period = std::chrono::milliseconds(
+        static_cast<int64_t>(options.discovery_probe_period_s * 1000.0));
+    std::unique_lock<std::mutex> lock(liveliness_mutex);
+    while (!stopping) {
+      lock.unlock();
+      const auto start = std::chrono::steady_clock::now();
+      if (ProbeDiscovery(start + period)) {
+        discovery_probes_passed.fetch_add(1, std::memory_order_relaxed);
+      } else if (!stopping) {
+        std::fprintf(stderr,
+                     "parasim-server: discovery probe: a new participant was not discovered "
+                     "within %.0f s\n",
+                     options.discovery_probe_period_s);
+      }
+      lock.lock();
+      liveliness_cv.wait_until(lock, start + period, [this] { return stopping.load(); });
+    }
+  }
+  // One probe: a participant like the server's own; true once the server's participant has
+  // discovered it (before `until`, and before Stop).
+  bool ProbeDiscovery(std::chrono::steady_clock::time_point until) {
+    ParticipantOptions probe_options = participant_options;
+    probe_options.name = kProbeNamePrefix + options.server_id;
+    probe_options.security_log = {};
+    try {
+      Participant probe(probe_options);
+      const GuidPrefix prefix = probe.guid_prefix();
+      while (!stopping && std::chrono::steady_clock::now() < until) {
+        if (participant->WaitForDiscoveryOf(prefix, std::chrono::milliseconds(100))) return true;
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "parasim-server: discovery probe: %s\n", e.what());
+    }
+    return false;
+  }
+  ParticipantOptions participant_options;
+  std::thread probe_thread;
+  std::atomic<uint64_t> discovery_probes_passed{0};
+
   // Replies wait for their asker's reply reader. Discovery matches the two ends of a pair of
   // endpoints each on its own side: a client that has matched the server's reply writer (and so
   // sends its command) may not yet be matched by that writer, and a volatile reply written then
@@ -566,6 +607,7 @@ ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make
   p.security = options.security;
   p.security_log = options.security_log;
   m.participant = std::make_unique<Participant>(p);
+  m.participant_options = p;
   m.topics = AddParasimTopics(*m.participant);
   const std::string partition = ServerPartition(options.server_id);
   dds::Publisher* publisher = m.participant->CreatePublisher({partition});
@@ -608,6 +650,9 @@ void ServerBridge::Serve(session::SessionManager* manager) {
   impl_->command_reader->set_listener(&impl_->command_listener, dds::StatusMask::data_available());
   impl_->TakeCommands();  // those that arrived before the listener was set
   impl_->liveliness_thread = std::thread([this] { impl_->LivelinessLoop(); });
+  if (impl_->options.discovery_probe_period_s > 0) {
+    impl_->probe_thread = std::thread([this] { impl_->DiscoveryProbeLoop(); });
+  }
 }
 
 void ServerBridge::Stop() {
@@ -623,6 +668,7 @@ void ServerBridge::Stop() {
     impl_->drain_done.wait(lock, [this] { return !impl_->draining; });
   }
   if (impl_->liveliness_thread.joinable()) impl_->liveliness_thread.join();
+  if (impl_->probe_thread.joinable()) impl_->probe_thread.join();
   impl_->WriteHeldReplies(/*all=*/true);
   if (impl_->reply_writer != nullptr) impl_->reply_writer->set_listener(nullptr);
   if (impl_->frame_writer != nullptr) impl_->frame_writer->set_listener(nullptr);
@@ -631,6 +677,10 @@ void ServerBridge::Stop() {
 void ServerBridge::PublishServerInfo() { impl_->PublishServerInfo(); }
 
 long ServerBridge::commands_served() const { return impl_->commands_served; }
+
+uint64_t ServerBridge::discovery_probes_passed() const {
+  return impl_->discovery_probes_passed.load(std::memory_order_relaxed);
+}
 
 uint64_t ServerBridge::liveliness_passes() const {
   return impl_->liveliness_passes.load(std::memory_order_relaxed);

@@ -31,6 +31,9 @@ struct ServerBridgeOptions {
   /// identity created, one in the monitor role none (PERMISSION_DENIED).
   SecurityFiles security;
   SecurityLog security_log;  ///< peers authenticated and refused
+  /// The discovery probe (discovery_probes_passed): every this many seconds a participant of
+  /// the server's own kind is created and the server waits for its discovery of it; 0: none.
+  double discovery_probe_period_s = 0;
 };
 
 class ServerBridge : public session::ManagerSink {
@@ -47,6 +50,13 @@ class ServerBridge : public session::ManagerSink {
   void Stop();
   /// Republishes ServerInfo (session count changed).
   void PublishServerInfo();
+  /// How many discovery probes the server's participant discovered. A probe is a participant
+  /// of the server's profile and identity, made for the purpose, that lives until the server
+  /// discovered it (or the probe period passed): Fast DDS 2.9 can deadlock the thread that
+  /// processes discovery while every other thread goes on (docs/transport.md, "Known faults"),
+  /// and then no client discovers the server again; the count then stops. Probes start with
+  /// Serve, one at a time.
+  uint64_t discovery_probes_passed() const;
 
   // session::ManagerSink
   void OnState(const std::string& session_id, uint32_t run,

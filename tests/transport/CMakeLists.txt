@@ -1,8 +1,11 @@
 parasim_add_test(qos_test SOURCES qos_test.cc LIBS parasim_transport)
+parasim_add_test(participant_test SOURCES participant_test.cc LIBS parasim_transport)
 parasim_add_test(topics_test SOURCES topics_test.cc LIBS parasim_transport)
 parasim_add_test(reply_filter_test SOURCES reply_filter_test.cc LIBS parasim_transport)
 parasim_add_test(key_expr_filter_test SOURCES key_expr_filter_test.cc LIBS parasim_transport)
 parasim_add_test(conversion_test SOURCES conversion_test.cc
+                 LIBS parasim_server_transport parasim_transport)
+parasim_add_test(server_bridge_test SOURCES server_bridge_test.cc
                  LIBS parasim_server_transport parasim_transport)
 
 # Two processes over loopback: the helper writes, the test reads (it starts the helper itself).
