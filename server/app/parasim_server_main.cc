@@ -192,8 +192,8 @@ int main(int argc, char** argv) {
           what = "no pass of its liveliness loop for " +
                  std::to_string(config.transport_watchdog_s) + " s";
         } else if (discovery.Check(bridge->discovery_probes_passed())) {
-          what = "its discovery found none of its probes for " +
-                 std::to_string(discovery_limit_s) + " s: no new client can discover it";
+          what = "its discovery found none of its probes for " + std::to_string(discovery_limit_s) +
+                 " s: no new client can discover it";
         } else {
           continue;
         }

@@ -240,8 +240,7 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
                            std::to_string(options.domain_id) + ", profile '" + options.profile +
                            "'" + (secure ? ", DDS Security" : "") + ")";
   participant_ = CheckCreated(
-      factory->create_participant(options.domain_id, qos, listener_.get(),
-                                  dds::StatusMask::none()),
+      factory->create_participant(options.domain_id, qos, listener_.get(), dds::StatusMask::none()),
       call,
       secure ? "DDS Security refused this participant's own files: a certificate not signed by "
                "identity_ca, expired or revoked, a private key of another certificate, or a "

@@ -284,8 +284,8 @@ struct ServerBridge::Impl {
 
   // The discovery probe (ServerBridge::discovery_probes_passed).
   void DiscoveryProbeLoop() {
-    const auto period = std::chrono::milliseconds(
-        static_cast<int64_t>(options.discovery_probe_period_s * 1000.0));
+    const auto period =
+        std::chrono::milliseconds(static_cast<int64_t>(options.discovery_probe_period_s * 1000.0));
     std::unique_lock<std::mutex> lock(liveliness_mutex);
     while (!stopping) {
       lock.unlock();
