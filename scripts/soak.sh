@@ -4,7 +4,7 @@
 # against the recording policy (docs/recording.md). Not part of the test command.
 #
 #   scripts/soak.sh [--build DIR] [--duration S] [--sessions N] [--domain D] [--out DIR]
-#                   [--seed N] [--time-scale X] [--missions DIR]
+#                   [--seed N] [--time-scale X] [--missions DIR] [--restart]
 #
 # Defaults: build/, 3600 s, 50 sessions, domain 201, out soak-out/, seed from the clock,
 # time scale 1. Every session is a real-time ARD session; a finished one is RESET (a new run).
@@ -15,10 +15,16 @@
 # sample interval apart in simulated time, none missing (the policy: every sample recorded; a
 # clean stop loses nothing).
 #
+# --restart plays the server's supervisor (docs/protocol.md): a server that exits with code 70
+# (its transport wedged) is started again on the same data directory, and the sessions it
+# offers back are restored from their checkpoints and resumed. The commands that went
+# unanswered from the last answered one to the exit are then counted apart, as lost to the
+# wedge.
+#
 # Output in --out: rss.csv (elapsed s, server RSS kB, sessions, commands sent, refused by the
 # protocol, unanswered), commands.log, server.log, summary.txt (printed too). Exit 0 if the
-# server stayed up, answered every command, no session faulted and no row is missing; 1
-# otherwise.
+# server stayed up (or, with --restart, came back after every wedge), answered every command
+# (but those lost to a wedge), no session faulted and no row is missing; 1 otherwise.
 set -u
 
 build=build
@@ -29,6 +35,7 @@ out=soak-out
 seed=$(date +%s)
 time_scale=1
 missions=$(cd "$(dirname "$0")/.." && pwd)/config/missions
+restart=no
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --build) build=$2; shift 2 ;;
@@ -39,7 +46,8 @@ while [[ $# -gt 0 ]]; do
     --seed) seed=$2; shift 2 ;;
     --time-scale) time_scale=$2; shift 2 ;;
     --missions) missions=$2; shift 2 ;;
-    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
+    --restart) restart=yes; shift ;;
+    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
     *) echo "soak.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -59,28 +67,38 @@ ctl() { "$ctl_exe" --loopback --domain "$domain" --server "$server_id" --timeout
 # The server runs in --out, so that a core dump of it (ulimit -c, a core_pattern without a
 # path) lands there, apart from the clients'.
 server_exe=$(cd "$(dirname "$server_exe")" && pwd)/$(basename "$server_exe")
-(cd "$out" && exec "$server_exe" --loopback --domain "$domain" --server-id "$server_id" \
-  --data-dir "$out/data" --missions-dir "$missions" --checkpoint-interval 30 \
-  --max-sessions $((sessions + 8)) --log-level info >"$out/server.log" 2>&1) &
-server_pid=$!
-for _ in $(seq 100); do
-  grep -q "ready" "$out/server.log" && break
-  sleep 0.2
-done
-grep -q "ready" "$out/server.log" || { echo "soak.sh: the server did not start" >&2; cat "$out/server.log"; exit 1; }
+start_server() {  # appends to server.log; sets server_pid; 1 if it did not get ready
+  local before
+  before=$(grep -c "ready" "$out/server.log" 2>/dev/null)
+  (cd "$out" && exec "$server_exe" --loopback --domain "$domain" --server-id "$server_id" \
+    --data-dir "$out/data" --missions-dir "$missions" --checkpoint-interval 30 \
+    --max-sessions $((sessions + 8)) --log-level info >>"$out/server.log" 2>&1) &
+  server_pid=$!
+  for _ in $(seq 100); do
+    (($(grep -c "ready" "$out/server.log") > ${before:-0})) && return 0
+    sleep 0.2
+  done
+  return 1
+}
+start_server || { echo "soak.sh: the server did not start" >&2; cat "$out/server.log"; exit 1; }
 
 sent=0
 refused=0     # answered with an error code (exit 1): the protocol's refusals, e.g. DEPLOY of an
               # open parachute, PAUSE of a finished session
 unanswered=0  # no answer in time, or anything else: a fault
+unanswered_since_answer=0
+lost_to_wedges=0  # with --restart: unanswered from the last answer to a wedged server's exit
+restarts=0
 command() {  # logs and counts one ctl call
   sent=$((sent + 1))
   ctl "$@" >>"$out/commands.log" 2>&1
   local rc=$?
   case $rc in
-    0) echo "$(date +%T) ok $*" >>"$out/commands.log" ;;
-    1) refused=$((refused + 1)); echo "$(date +%T) refused $*" >>"$out/commands.log" ;;
-    *) unanswered=$((unanswered + 1)); echo "$(date +%T) UNANSWERED($rc) $*" >>"$out/commands.log" ;;
+    0) unanswered_since_answer=0; echo "$(date +%T) ok $*" >>"$out/commands.log" ;;
+    1) unanswered_since_answer=0; refused=$((refused + 1))
+       echo "$(date +%T) refused $*" >>"$out/commands.log" ;;
+    *) unanswered=$((unanswered + 1)); unanswered_since_answer=$((unanswered_since_answer + 1))
+       echo "$(date +%T) UNANSWERED($rc) $*" >>"$out/commands.log" ;;
   esac
 }
 create() {
@@ -110,7 +128,23 @@ while :; do
     code=$?
     echo "soak.sh: the server died at ${now}s, exit code $code$( ((code == 70)) &&
       echo ' (its transport wedged: docs/protocol.md)')" >&2
-    break
+    [[ $restart == yes && $code == 70 ]] || break
+    restarts=$((restarts + 1))
+    lost_to_wedges=$((lost_to_wedges + unanswered_since_answer))
+    unanswered=$((unanswered - unanswered_since_answer))
+    unanswered_since_answer=0
+    echo "$(date +%T) RESTART after exit 70 at ${now}s" >>"$out/commands.log"
+    start_server || { echo "soak.sh: the server did not start again" >&2; break; }
+    # The sessions come back OFFERED at their last checkpoints: restored PAUSED, then resumed.
+    for id in $(ctl list 2>/dev/null | awk '$2 == "OFFERED" {print $1}'); do
+      command restore "$id"
+      command resume "$id"
+    done
+    # A session without a checkpoint yet (created less than 30 s before) is created again.
+    listed=" $(ctl list 2>/dev/null | awk 'NR > 1 {printf "%s ", $1}')"
+    for i in $(seq 1 "$sessions"); do [[ $listed == *" s$i "* ]] || create "$i"; done
+    echo "soak.sh: restarted; $(ctl list 2>/dev/null | tail -n +2 | wc -l) sessions" >&2
+    continue
   fi
   if ((now >= next_rss)); then
     n=$(ctl list 2>/dev/null | tail -n +2 | wc -l)
@@ -175,7 +209,8 @@ rss_last=$(tail -1 "$out/rss.csv" | cut -d, -f2)
   echo "soak: $sessions real-time sessions (time scale $time_scale), ${elapsed} s, seed $seed"
   echo "machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
   echo "server up to the end: $server_alive; exit code after SIGTERM: $server_rc"
-  echo "commands: $sent sent, $refused refused by the protocol, $unanswered unanswered (commands.log)"
+  echo "restarts after a wedge (exit 70): $restarts"
+  echo "commands: $sent sent, $refused refused by the protocol, $unanswered unanswered (commands.log), $lost_to_wedges lost to wedges"
   echo "server RSS (kB): first sample after 30 s $rss_first, min $rss_min, max $rss_max, last $rss_last"
   echo "sessions faulted (fault events in the recordings): $faulted"
   echo "runs recorded: $runs, rows: $rows, rows missing against the policy: $gaps"

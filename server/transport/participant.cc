@@ -10,6 +10,8 @@
 #include <utility>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/attributes/LibrarySettingsAttributes.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -257,6 +259,13 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
   Check(participant_->register_content_filter_factory(kKeyExprFilterClass, &KeyExprFilterFactory()),
         std::string("DomainParticipant::register_content_filter_factory('") + kKeyExprFilterClass +
             "')");
+}
+
+void Participant::TurnOffIntraprocessDelivery() {
+  eprosima::fastrtps::LibrarySettingsAttributes settings =
+      eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings();
+  settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(settings);
 }
 
 GuidPrefix Participant::guid_prefix() const {

@@ -130,6 +130,12 @@ class Participant {
   int domain_id() const { return domain_id_; }
   /// The peers DDS Security authenticated; null with security off.
   const PeerRegistry* peers() const { return peers_.get(); }
+  /// Turns Fast DDS' intraprocess delivery off for the whole process: its participants then
+  /// talk to one another over their transports, as to other processes. The server's discovery
+  /// probe needs it: with intraprocess delivery, a probe participant deleted while the server's
+  /// discovery writer sent it a GAP in-process crashed the server (a segmentation fault in
+  /// StatefulWriter::intraprocess_gap, Fast DDS 2.9, the soak). Call before any participant.
+  static void TurnOffIntraprocessDelivery();
   /// This participant's GUID prefix, as its peers see it in discovery.
   GuidPrefix guid_prefix() const;
   /// Waits until this participant's discovery has reported the participant of `prefix` (Fast

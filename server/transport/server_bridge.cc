@@ -599,6 +599,7 @@ ServerBridge::ServerBridge(const ServerBridgeOptions& options) : impl_(std::make
     throw std::invalid_argument(s.message());
   }
   m.start_wall_ns = WallNowNs();
+  if (options.discovery_probe_period_s > 0) Participant::TurnOffIntraprocessDelivery();
   ParticipantOptions p;
   p.domain_id = options.domain_id;
   p.profile = options.loopback_only ? kLoopbackParticipantProfile : kParticipantProfile;

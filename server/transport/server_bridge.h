@@ -33,6 +33,8 @@ struct ServerBridgeOptions {
   SecurityLog security_log;  ///< peers authenticated and refused
   /// The discovery probe (discovery_probes_passed): every this many seconds a participant of
   /// the server's own kind is created and the server waits for its discovery of it; 0: none.
+  /// With probes, Fast DDS' intraprocess delivery is off in the whole process
+  /// (Participant::TurnOffIntraprocessDelivery).
   double discovery_probe_period_s = 0;
 };
 
