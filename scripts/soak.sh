@@ -4,7 +4,7 @@
 # against the recording policy (docs/recording.md). Not part of the test command.
 #
 #   scripts/soak.sh [--build DIR] [--duration S] [--sessions N] [--domain D] [--out DIR]
-#                   [--seed N] [--time-scale X] [--missions DIR] [--restart]
+#                   [--seed N] [--time-scale X] [--missions DIR] [--restart] [--no-warm-up]
 #
 # Defaults: build/, 3600 s, 50 sessions, domain 201, out soak-out/, seed from the clock,
 # time scale 1. Every session is a real-time ARD session; a finished one is RESET (a new run).
@@ -14,6 +14,12 @@
 # (which closes and fsyncs every recording) and every run's state.csv is checked: its rows one
 # sample interval apart in simulated time, none missing (the policy: every sample recorded; a
 # clean stop loses nothing).
+#
+# Warm-up: after the CREATEs, before the first RSS sample, 4,200 GETs from one raw client
+# (tests/integration/command_flood, if built) fill the server's reply writer's history, which
+# keeps the last 4,096 replies (docs/transport.md, "Known faults"): without it the RSS grows
+# through the whole hour by about 0.4 MiB per 1,000 replies, until the history is full, and a
+# leak would hide in that. --no-warm-up skips it.
 #
 # --restart plays the server's supervisor (docs/protocol.md): a server that exits with code 70
 # (its transport wedged) is started again on the same data directory, and the sessions it
@@ -36,6 +42,7 @@ seed=$(date +%s)
 time_scale=1
 missions=$(cd "$(dirname "$0")/.." && pwd)/config/missions
 restart=no
+warm_up=yes
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --build) build=$2; shift 2 ;;
@@ -47,7 +54,8 @@ while [[ $# -gt 0 ]]; do
     --time-scale) time_scale=$2; shift 2 ;;
     --missions) missions=$2; shift 2 ;;
     --restart) restart=yes; shift ;;
-    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
+    --no-warm-up) warm_up=no; shift ;;
+    -h|--help) sed -n '2,36p' "$0"; exit 0 ;;
     *) echo "soak.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -116,6 +124,14 @@ if ((created < sessions)); then
 fi
 
 rss_kb() { awk '/^VmRSS:/ {print $2}' "/proc/$server_pid/status" 2>/dev/null || echo 0; }
+flood_exe=$build/tests/integration/command_flood
+if [[ $warm_up == yes ]]; then
+  if [[ -x $flood_exe ]]; then
+    echo "soak.sh: warm-up: RSS $(rss_kb) kB; $("$flood_exe" "$domain" "$server_id" soak-warm-up 4200 get s1 2>&1 | head -c 120); RSS $(rss_kb) kB" | tee "$out/warm-up.txt"
+  else
+    echo "soak.sh: no warm-up ($flood_exe not built): the RSS grows until 4,096 replies were sent" | tee "$out/warm-up.txt"
+  fi
+fi
 echo "elapsed_s,rss_kB,sessions,commands_sent,refused,unanswered" >"$out/rss.csv"
 start=$(date +%s)
 next_rss=0
