@@ -15,10 +15,11 @@
 # sample interval apart in simulated time, none missing (the policy: every sample recorded; a
 # clean stop loses nothing).
 #
-# Warm-up: after the CREATEs, before the first RSS sample, 4,200 GETs from one raw client
+# Warm-up: after the CREATEs, before the first RSS sample, 4,200 LISTs from one raw client
 # (tests/integration/command_flood, if built) fill the server's reply writer's history, which
-# keeps the last 4,096 replies (docs/transport.md, "Known faults"): without it the RSS grows
-# through the whole hour by about 0.4 MiB per 1,000 replies, until the history is full, and a
+# keeps the last 4,096 replies (docs/transport.md, "Known faults"), with the largest replies
+# the soak sends (a LIST of every session): without it the RSS grows through the whole hour as
+# the history fills (about 0.4 MiB per 1,000 small replies, more with LISTs among them), and a
 # leak would hide in that. --no-warm-up skips it.
 #
 # --restart plays the server's supervisor (docs/protocol.md): a server that exits with code 70
@@ -127,7 +128,7 @@ rss_kb() { awk '/^VmRSS:/ {print $2}' "/proc/$server_pid/status" 2>/dev/null || 
 flood_exe=$build/tests/integration/command_flood
 if [[ $warm_up == yes ]]; then
   if [[ -x $flood_exe ]]; then
-    echo "soak.sh: warm-up: RSS $(rss_kb) kB; $("$flood_exe" "$domain" "$server_id" soak-warm-up 4200 get s1 2>&1 | head -c 120); RSS $(rss_kb) kB" | tee "$out/warm-up.txt"
+    echo "soak.sh: warm-up: RSS $(rss_kb) kB; $("$flood_exe" "$domain" "$server_id" soak-warm-up 4200 list 2>&1 | head -c 120); RSS $(rss_kb) kB" | tee "$out/warm-up.txt"
   else
     echo "soak.sh: no warm-up ($flood_exe not built): the RSS grows until 4,096 replies were sent" | tee "$out/warm-up.txt"
   fi
