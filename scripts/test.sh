@@ -37,18 +37,20 @@ TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
   ctest --test-dir "$tsan_dir" \
   -R "^(Session(Test|ManagerTest|ManagerActorTest)|BackgroundCsvWriter)\\." \
   --output-on-failure -j "$(nproc)"
-# The whole server integration suite but two: it takes about 2 min here. Left out are
+# The whole server integration suite but a few: it takes about 2 min here. Left out are
 # ServerResourcesTest (its flood and churn take 7 min under the sanitizer; concurrent commands
 # reach the server in ServerTest's two-client and several-session tests, SIGTERM with sessions
 # open in ServerLifecycleTest, and DELETE during ticks and Stop with commands in flight are
 # SessionManagerActorTest's) and TwoMonitorsSeeIdenticalStreams (its 1.5 s for two monitors to
 # match is too short for two sanitizer-slowed processes), and
 # RecordingsSurviveRepeatedKillsWithinTheFlushPolicy (seven server restarts: under the sanitizer a
-# restarted server sometimes answers its first LIST after the test's 5 s; the gcc build runs it).
+# restarted server sometimes answers its first LIST after the test's 5 s; the gcc build runs it),
+# and CtlListAnswersQuicklyOnAnIdleServer (a bound on wall time: the sanitizer makes parasim-ctl
+# 3 to 4 times slower, 1.2 to 2.4 s at load 6 against the bound of 2 s; the gcc build runs it).
 TSAN_OPTIONS="halt_on_error=0 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp" \
   ctest --test-dir "$tsan_dir" --output-on-failure -j "$(nproc)" \
   -R "^(ConversionTest|ParticipantTest|ServerBridgeTest|DdsLoopbackTest|SubscriptionPlanTest|SampleFilterTest|ClientNamesTest|SampleKeyTest|FormatTest|ClientLoopbackTest|ClientLivelinessTest|ClientToolsTest|ServerTest|ServerLifecycleTest)\\." \
-  -E "^(ServerTest\\.TwoMonitorsSeeIdenticalStreams|ServerLifecycleTest\\.RecordingsSurviveRepeatedKillsWithinTheFlushPolicy)$"
+  -E "^(ServerTest\\.TwoMonitorsSeeIdenticalStreams|ServerTest\\.CtlListAnswersQuicklyOnAnIdleServer|ServerLifecycleTest\\.RecordingsSurviveRepeatedKillsWithinTheFlushPolicy)$"
 
 # The fuzz harnesses (tests/fuzz): clang-14 with libFuzzer, AddressSanitizer and UBSan, only the
 # harnesses and what they link; each smoke test runs its harness a fixed number of times from its
