@@ -991,8 +991,8 @@ Status Simulation::ApplyCommand(const mission::Action& action, const std::string
   return OkStatus();
 }
 
-Status Simulation::ScheduleCommand(const std::string& name, const std::vector<mission::Action>& actions,
-                                   double delay_s) {
+Status Simulation::ScheduleCommand(const std::string& name,
+                                   const std::vector<mission::Action>& actions, double delay_s) {
   if (!initialized_) return FailedPreconditionError("simulation not initialized");
   if (finished_) return FailedPreconditionError("the run has ended (" + finish_reason_ + ")");
   if (!(delay_s >= 0) || !std::isfinite(delay_s)) {
@@ -1007,8 +1007,8 @@ Status Simulation::ScheduleCommand(const std::string& name, const std::vector<mi
   const double t = current_.time_s;
   const double due = t + delay_s;
   RecordEvent(name + "_fired", EventKind::kCommand, -1,
-              delay_s > 0 ? "functions at t = " + FormatNumber(due, 9) + " s" : "functions now",
-              t, y_work_);
+              delay_s > 0 ? "functions at t = " + FormatNumber(due, 9) + " s" : "functions now", t,
+              y_work_);
   pending_commands_.push_back({due, name, actions});
   if (delay_s > 0) return OkStatus();
   // No delay: acts now, as a command, and current() is the state right after it.

@@ -261,7 +261,7 @@ class Simulation : private solver::DaeSystem {
   std::vector<int> timeline_disreefs_;
   std::vector<int> timeline_bridles_cut_;
   std::vector<InflationWatch> inflations_;
-  std::vector<bool> line_stretch_pending_;  ///< deployed, riser not yet taut
+  std::vector<bool> line_stretch_pending_;          ///< deployed, riser not yet taut
   std::vector<ScheduledCommand> pending_commands_;  ///< ScheduleCommand's, in order of scheduling
 
   Sample current_;

@@ -60,8 +60,8 @@ inline constexpr TopicSpec kStateFrameTopic{kStateStream, "parasim_state_frame",
 // Sensors (docs/hil.md): parasim/<server>/<session>/sensors/<sensor>, one level more than the
 // other per-session streams; not among kAllTopics (the client library reads it with a reader of
 // its own, SensorReader) nor filtered by key expression on the writer's side.
-inline constexpr TopicSpec kSensorsTopic{"sensors", "parasim_sensors",
-                                         "parasim::idl::SensorSample", Role::kSensors, true};
+inline constexpr TopicSpec kSensorsTopic{"sensors", "parasim_sensors", "parasim::idl::SensorSample",
+                                         Role::kSensors, true};
 
 // A campaign session's progress (docs/campaign.md, "In the server"): parasim/<server>/<session>/
 // progress; not among kAllTopics (the client library reads it with a reader of its own,

@@ -206,9 +206,14 @@ std::map<std::string, Bytes> Seeds() {
     idl::Command other = restore;
     other.session_id("f3");
     other.mission_name("ballistic");
-    return std::vector<idl::Command>{Create(s, "ard", idl::LOCKSTEP), Step(s, 25),
-                                     Make(idl::CHECKPOINT, s), restore, other,
-                                     Make(idl::RESTORE, ""), Step("f2", 5), Make(idl::GET, "f2"),
+    return std::vector<idl::Command>{Create(s, "ard", idl::LOCKSTEP),
+                                     Step(s, 25),
+                                     Make(idl::CHECKPOINT, s),
+                                     restore,
+                                     other,
+                                     Make(idl::RESTORE, ""),
+                                     Step("f2", 5),
+                                     Make(idl::GET, "f2"),
                                      Make(idl::CHECKPOINT, "nope")};
   }());
   seeds["errors"] =

@@ -273,9 +273,9 @@ TEST(SessionTest, EveryEventKindOfTheProtocolIsProducedByARealRun) {
   RecordingSink watched_sink;
   SessionLimits watched;
   watched.lockstep_watchdog_s = 0.1;
-  StatusOr<std::unique_ptr<Session>> w = Session::Create(
-      "s4", Ard(), SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, watched,
-      &watched_sink, 0);
+  StatusOr<std::unique_ptr<Session>> w =
+      Session::Create("s4", Ard(), SessionSettings{ClockMode::kLockstep, 1.0, 50.0, "sm1"}, watched,
+                      &watched_sink, 0);
   ASSERT_TRUE(w.ok()) << w.status().ToString();
   ASSERT_TRUE((*w)->Step(1, 0, 0).ok());
   (*w)->Tick(kSecond);
@@ -550,7 +550,6 @@ TEST(SessionTest, APeriodBeyondTheClocksRangeIsDueNever) {
     EXPECT_EQ(s->current().time_s, 0.0);
   }
 }
-
 
 // ---- Hardware in the loop: sensors and pyro channels (docs/hil.md) -----------------------------
 
@@ -958,10 +957,9 @@ TEST(SessionTest, TheLockstepWatchdogReportsAMissingStepAndOptionallyPauses) {
     s->Tick(12 * kSecond);
     EXPECT_EQ(watchdog_events(), 1);
     EXPECT_NEAR(s->current().time_s, t + 0.01, 1e-9);
-    const SessionEvent& e = *std::find_if(sink.events.begin(), sink.events.end(),
-                                          [](const SessionEvent& x) {
-                                            return x.kind == EventKind::kLockstepWatchdog;
-                                          });
+    const SessionEvent& e =
+        *std::find_if(sink.events.begin(), sink.events.end(),
+                      [](const SessionEvent& x) { return x.kind == EventKind::kLockstepWatchdog; });
     EXPECT_EQ(e.name, "lockstep_watchdog");
     EXPECT_NE(e.message.find("no STEP for 0.75 s (watchdog 0.5 s)"), std::string::npos)
         << e.message;
