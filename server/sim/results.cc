@@ -241,8 +241,8 @@ bool CsvWriter::WriteRow(const double* numbers, const physics::CanopyStatus* sta
                          const int* stages) {
   if (error_ != 0) return false;
   if (capacity_ - used_ < max_row_bytes_) {
-    // Back to the start only here, with the row before at the end of the buffer: the texts
-    // the new row copies from it stay where they are (an explicit Flush keeps its place).
+    // Back to the start at the end of the buffer, with the row before at its end: the texts
+    // the new row copies from it stay where they are (as Flush does).
     if (!Flush()) return false;
     used_ = flushed_ = 0;
   }
@@ -270,6 +270,12 @@ bool CsvWriter::Flush() {
   if (flushed_ == used_) return true;
   const bool written = WriteOut(buffer_.get() + flushed_, used_ - flushed_);
   flushed_ = used_;
+  // Back to the start once the last row lies wholly past the room of a row at the start: the
+  // texts the next row may copy from it stay where they are, and a writer that is flushed
+  // every few rows (a recording) keeps to the first pages of its buffer. Each page a process
+  // touches first costs a page fault; 500 recordings starting together walking through 256 KiB
+  // each took a fifth of the server's CPU in their first seconds (bench/README.md).
+  if (written && used_ >= 2 * max_row_bytes_) used_ = flushed_ = 0;
   return written;
 }
 

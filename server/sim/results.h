@@ -191,7 +191,7 @@ class CsvWriter {
   std::size_t capacity_;
   std::unique_ptr<char[]> buffer_;
   std::size_t used_ = 0;     ///< the end of the rows in the buffer
-  std::size_t flushed_ = 0;  ///< the end of those written out (Flush does not rewind)
+  std::size_t flushed_ = 0;  ///< the end of those written out (Flush rewinds both if it can)
   std::vector<Cell> cells_;  ///< one per numeric column, in their order
   // Write's row, Gathered.
   std::vector<double> numbers_;

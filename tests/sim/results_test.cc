@@ -392,6 +392,37 @@ TEST(TimeHistoryCsv, RowsAreToCharsShortestTextWhateverTheBufferAndFlushes) {
   }
 }
 
+// A writer flushed every few rows (a recording) goes back to the start of its buffer after each
+// flush, so it touches a few pages of it, not all: counted as the process' first-touch page
+// faults (the buffer is fresh memory of its own mapping, 4 MiB). The same rows written without
+// flushes walk through the buffer: the count sees them.
+TEST(TimeHistoryCsv, AWriterFlushedEveryFewRowsKeepsToTheStartOfItsBuffer) {
+  const std::vector<Sample> samples = RandomSamples(4000, false, false, 8);
+  auto page_faults_writing = [&](std::size_t flush_every) {
+    const int fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    EXPECT_GE(fd, 0);
+    rusage before{}, after{};
+    getrusage(RUSAGE_SELF, &before);
+    {
+      CsvWriter writer(fd, kChutes, false, false, std::size_t{4} << 20);
+      for (std::size_t i = 0; i < samples.size(); ++i) {
+        EXPECT_TRUE(writer.Write(samples[i]));
+        if (flush_every > 0 && (i + 1) % flush_every == 0) {
+          EXPECT_TRUE(writer.Flush());
+        }
+      }
+    }
+    getrusage(RUSAGE_SELF, &after);
+    ::close(fd);
+    return after.ru_minflt - before.ru_minflt;
+  };
+  const long unflushed = page_faults_writing(0);
+  const long flushed = page_faults_writing(10);
+  // 4,000 rows of about 500 bytes are about 490 pages of 4 KiB.
+  EXPECT_GT(unflushed, 300) << "the count does not see the pages the rows touch";
+  EXPECT_LT(flushed, 40) << "unflushed: " << unflushed;
+}
+
 // A full disk: the failure is reported (ENOSPC), the rows that could not be written are not
 // counted as in the file, and nothing more is written.
 TEST(TimeHistoryCsv, AWriteToAFullDiskFailsWithItsReason) {
