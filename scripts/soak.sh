@@ -20,16 +20,18 @@
 # keeps the last 4,096 replies (docs/transport.md, "Known faults"), with the largest replies
 # the soak sends (a LIST of every session): without it the RSS grows through the whole hour as
 # the history fills (about 0.4 MiB per 1,000 small replies, more with LISTs among them), and a
-# leak would hide in that. --no-warm-up skips it.
+# leak would hide in that. A server started again after a wedge (--restart) is warmed up the
+# same way. --no-warm-up skips it.
 #
 # --restart plays the server's supervisor (docs/protocol.md): a server that exits with code 70
 # (its transport wedged) is started again on the same data directory, and the sessions it
 # offers back are restored from their checkpoints and resumed. The commands that went
 # unanswered from the last answered one to the exit are then counted apart, as lost to the
-# wedge.
+# wedge. PARASIM_SOAK_SERVER names another server executable (a wrapper that exits 70 tries
+# this path without a real wedge).
 #
 # Output in --out: rss.csv (elapsed s, server RSS kB, sessions, commands sent, refused by the
-# protocol, unanswered), commands.log, server.log, summary.txt (printed too). Exit 0 if the
+# protocol, unanswered, which server: 0 the first, n the one after the n-th wedge), commands.log, server.log, summary.txt (printed too). Exit 0 if the
 # server stayed up (or, with --restart, came back after every wedge), answered every command
 # (but those lost to a wedge), no session faulted and no row is missing; 1 otherwise.
 set -u
@@ -61,7 +63,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 
-server_exe=$build/server/app/parasim-server
+server_exe=${PARASIM_SOAK_SERVER:-$build/server/app/parasim-server}
 ctl_exe=$build/client_examples/parasim-ctl
 for exe in "$server_exe" "$ctl_exe"; do
   [[ -x $exe ]] || { echo "soak.sh: $exe not built (cmake --build $build)" >&2; exit 2; }
@@ -126,14 +128,17 @@ fi
 
 rss_kb() { awk '/^VmRSS:/ {print $2}' "/proc/$server_pid/status" 2>/dev/null || echo 0; }
 flood_exe=$build/tests/integration/command_flood
-if [[ $warm_up == yes ]]; then
+warm_up_server() {  # the server now running (the first, or one started again after a wedge)
+  [[ $warm_up == yes ]] || return 0
   if [[ -x $flood_exe ]]; then
-    echo "soak.sh: warm-up: RSS $(rss_kb) kB; $("$flood_exe" "$domain" "$server_id" soak-warm-up 4200 list 2>&1 | head -c 120); RSS $(rss_kb) kB" | tee "$out/warm-up.txt"
+    echo "soak.sh: warm-up of server $((restarts + 1)): RSS $(rss_kb) kB; $("$flood_exe" "$domain" "$server_id" "soak-warm-up-$restarts" 4200 list 2>&1 | head -c 120); RSS $(rss_kb) kB" | tee -a "$out/warm-up.txt"
   else
-    echo "soak.sh: no warm-up ($flood_exe not built): the RSS grows until 4,096 replies were sent" | tee "$out/warm-up.txt"
+    echo "soak.sh: no warm-up ($flood_exe not built): the RSS grows until 4,096 replies were sent" | tee -a "$out/warm-up.txt"
   fi
-fi
-echo "elapsed_s,rss_kB,sessions,commands_sent,refused,unanswered" >"$out/rss.csv"
+}
+warm_up_server
+# server: 0 for the first server, n for the one started after the n-th wedge.
+echo "elapsed_s,rss_kB,sessions,commands_sent,refused,unanswered,server" >"$out/rss.csv"
 start=$(date +%s)
 next_rss=0
 subscribers=()
@@ -161,11 +166,13 @@ while :; do
     listed=" $(ctl list 2>/dev/null | awk 'NR > 1 {printf "%s ", $1}')"
     for i in $(seq 1 "$sessions"); do [[ $listed == *" s$i "* ]] || create "$i"; done
     echo "soak.sh: restarted; $(ctl list 2>/dev/null | tail -n +2 | wc -l) sessions" >&2
+    warm_up_server
+    next_rss=0  # a sample of the new server at once
     continue
   fi
   if ((now >= next_rss)); then
     n=$(ctl list 2>/dev/null | tail -n +2 | wc -l)
-    echo "$now,$(rss_kb),$n,$sent,$refused,$unanswered" >>"$out/rss.csv"
+    echo "$now,$(rss_kb),$n,$sent,$refused,$unanswered,$restarts" >>"$out/rss.csv"
     next_rss=$((now + 30))
     # Finished sessions start again (a new run).
     for id in $(ctl list 2>/dev/null | awk '$2 == "FINISHED" {print $1}'); do
@@ -200,7 +207,7 @@ while :; do
   sleep 1
 done
 elapsed=$(($(date +%s) - start))
-echo "$elapsed,$(rss_kb),$sessions,$sent,$refused,$unanswered" >>"$out/rss.csv"
+echo "$elapsed,$(rss_kb),$sessions,$sent,$refused,$unanswered,$restarts" >>"$out/rss.csv"
 final_list=$(ctl list 2>&1)
 for p in "${subscribers[@]}"; do wait "$p" 2>/dev/null; done
 server_alive=yes
@@ -229,6 +236,11 @@ rss_last=$(tail -1 "$out/rss.csv" | cut -d, -f2)
   echo "restarts after a wedge (exit 70): $restarts"
   echo "commands: $sent sent, $refused refused by the protocol, $unanswered unanswered (commands.log), $lost_to_wedges lost to wedges"
   echo "server RSS (kB): first sample after 30 s $rss_first, min $rss_min, max $rss_max, last $rss_last"
+  # Each server on its own (after a wedge the next starts from nothing): its samples from the
+  # second on (the first is taken right after its warm-up), the first, min, max and last.
+  awk -F, 'NR > 1 {n[$7]++; if (n[$7] == 2) f[$7] = $2; if (n[$7] >= 2) {l[$7] = $2; t[$7] = $1;
+    if (!($7 in lo) || $2 < lo[$7]) lo[$7] = $2; if ($2 > hi[$7]) hi[$7] = $2; if (!($7 in t0)) t0[$7] = $1}}
+    END {for (k in n) if (n[k] >= 2) printf "  server %d (%d to %d s): first %d, min %d, max %d, last %d kB\n", k, t0[k], t[k], f[k], lo[k], hi[k], l[k]}' "$out/rss.csv" | sort -n -k2
   echo "sessions faulted (fault events in the recordings): $faulted"
   echo "runs recorded: $runs, rows: $rows, rows missing against the policy: $gaps"
   echo "sessions at the end:"
