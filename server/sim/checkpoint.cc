@@ -88,6 +88,14 @@ class Writer {
     for (int i = 0; i < n; ++i) tokens += (i ? " " : "") + DoubleText(values[i]);
     Line(key, tokens);
   }
+  template <typename Record, std::size_t N>
+  void Columns(const char* key, const Record& r, const NumberColumn<Record> (&columns)[N]) {
+    std::string tokens;
+    for (const NumberColumn<Record>& c : columns) {
+      tokens += (tokens.empty() ? "" : " ") + DoubleText(r.*c.member);
+    }
+    Line(key, tokens);
+  }
   void Optional(const char* key, const std::optional<double>& v) {
     Line(key, v ? DoubleText(*v) : "none");
   }
@@ -162,6 +170,11 @@ class Reader {
   void Array(const char* key, double* values, int n) {
     const std::vector<std::string> t = Tokens(key, static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) values[i] = ParseDouble(t[static_cast<size_t>(i)]);
+  }
+  template <typename Record, std::size_t N>
+  void Columns(const char* key, Record& r, const NumberColumn<Record> (&columns)[N]) {
+    const std::vector<std::string> t = Tokens(key, N);
+    for (std::size_t i = 0; i < N; ++i) r.*columns[i].member = ParseDouble(t[i]);
   }
   void Optional(const char* key, std::optional<double>& v) { v = ParseOptional(One(key)); }
   template <typename Int>
@@ -346,33 +359,8 @@ void Visit(A& a, EventRecord& e) {
 
 template <typename A>
 void Visit(A& a, Sample& s) {
-  a.Doubles("sample.payload", {&s.time_s,
-                               &s.north_m,
-                               &s.east_m,
-                               &s.altitude_m,
-                               &s.v_north_m_s,
-                               &s.v_east_m_s,
-                               &s.v_down_m_s,
-                               &s.airspeed_m_s,
-                               &s.mach,
-                               &s.dynamic_pressure_Pa,
-                               &s.density_kg_m3,
-                               &s.alpha_deg,
-                               &s.beta_deg,
-                               &s.flight_path_deg,
-                               &s.roll_deg,
-                               &s.pitch_deg,
-                               &s.yaw_deg,
-                               &s.e0,
-                               &s.e1,
-                               &s.e2,
-                               &s.e3,
-                               &s.p_deg_s,
-                               &s.q_deg_s,
-                               &s.r_deg_s,
-                               &s.load_factor_g,
-                               &s.mass_kg,
-                               &s.path_length_m});
+  // The time history's columns, in their order (sim/results.h).
+  a.Columns("sample.payload", s, kPayloadColumns);
   a.Doubles("sample.sensor_truth",
             {&s.specific_force_B_m_s2.x(), &s.specific_force_B_m_s2.y(),
              &s.specific_force_B_m_s2.z(), &s.angular_acceleration_B_rad_s2.x(),
@@ -383,13 +371,10 @@ void Visit(A& a, Sample& s) {
   a.List("sample.parachutes", s.parachutes, [&](ParachuteSample& p) {
     a.Enum("sample.parachute.status", p.status, kCanopyStatuses);
     a.Integer("sample.parachute.stage", p.stage);
-    a.Doubles("sample.parachute.loads", {&p.drag_area_m2, &p.canopy_force_N, &p.riser_force_N,
-                                         &p.strain, &p.speed_m_s, &p.added_mass_kg});
+    a.Columns("sample.parachute.loads", p, kParachuteLoadColumns);
     a.Bool("sample.parachute.taut", p.taut);
     a.Bool("sample.parachute.has_canopy_attitude", p.has_canopy_attitude);
-    a.Doubles("sample.parachute.canopy",
-              {&p.canopy_alpha_deg, &p.canopy_roll_deg, &p.canopy_pitch_deg, &p.canopy_yaw_deg,
-               &p.bridle_force_N});
+    a.Columns("sample.parachute.canopy", p, kCanopyColumns);
   });
 }
 

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <iterator>
 #include <sstream>
 
 #include "common/error.h"
@@ -78,44 +79,19 @@ void Peaks::Update(const Sample& s) {
 
 std::vector<std::string> CsvWriter::ColumnNames(const std::vector<std::string>& names,
                                                 bool canopy_attitude, bool geodetic) {
-  std::vector<std::string> columns = {"time_s",
-                                      "north_m",
-                                      "east_m",
-                                      "altitude_m",
-                                      "v_north_m_s",
-                                      "v_east_m_s",
-                                      "v_down_m_s",
-                                      "airspeed_m_s",
-                                      "mach",
-                                      "dynamic_pressure_Pa",
-                                      "density_kg_m3",
-                                      "alpha_deg",
-                                      "beta_deg",
-                                      "flight_path_deg",
-                                      "roll_deg",
-                                      "pitch_deg",
-                                      "yaw_deg",
-                                      "e0",
-                                      "e1",
-                                      "e2",
-                                      "e3",
-                                      "p_deg_s",
-                                      "q_deg_s",
-                                      "r_deg_s",
-                                      "load_factor_g",
-                                      "mass_kg",
-                                      "path_length_m"};
+  std::vector<std::string> columns;
+  for (const NumberColumn<Sample>& c : kPayloadColumns) columns.push_back(c.name);
   for (const std::string& n : names) {
-    for (const char* c : {".status", ".stage", ".drag_area_m2", ".canopy_force_N", ".riser_force_N",
-                          ".strain", ".speed_m_s", ".added_mass_kg"}) {
-      columns.push_back(n + c);
+    columns.push_back(n + ".status");
+    columns.push_back(n + ".stage");
+    for (const NumberColumn<ParachuteSample>& c : kParachuteLoadColumns) {
+      columns.push_back(n + "." + c.name);
     }
   }
   if (canopy_attitude) {
     for (const std::string& n : names) {
-      for (const char* c : {".canopy_alpha_deg", ".canopy_roll_deg", ".canopy_pitch_deg",
-                            ".canopy_yaw_deg", ".bridle_force_N"}) {
-        columns.push_back(n + c);
+      for (const NumberColumn<ParachuteSample>& c : kCanopyColumns) {
+        columns.push_back(n + "." + c.name);
       }
     }
   }
@@ -179,51 +155,17 @@ char* CsvWriter::PutNumber(char* out, double value, Cell& cell) {
 
 void CsvWriter::Gather(const Sample& s, double* numbers, physics::CanopyStatus* statuses,
                        int* stages) const {
-  for (double value : {s.time_s,
-                       s.north_m,
-                       s.east_m,
-                       s.altitude_m,
-                       s.v_north_m_s,
-                       s.v_east_m_s,
-                       s.v_down_m_s,
-                       s.airspeed_m_s,
-                       s.mach,
-                       s.dynamic_pressure_Pa,
-                       s.density_kg_m3,
-                       s.alpha_deg,
-                       s.beta_deg,
-                       s.flight_path_deg,
-                       s.roll_deg,
-                       s.pitch_deg,
-                       s.yaw_deg,
-                       s.e0,
-                       s.e1,
-                       s.e2,
-                       s.e3,
-                       s.p_deg_s,
-                       s.q_deg_s,
-                       s.r_deg_s,
-                       s.load_factor_g,
-                       s.mass_kg,
-                       s.path_length_m}) {
-    *numbers++ = value;
-  }
+  for (const NumberColumn<Sample>& c : kPayloadColumns) *numbers++ = s.*c.member;
   for (std::size_t i = 0; i < parachute_count_; ++i) {
     const ParachuteSample& p = s.parachutes[i];
     statuses[i] = p.status;
     stages[i] = p.stage;
-    for (double value : {p.drag_area_m2, p.canopy_force_N, p.riser_force_N, p.strain, p.speed_m_s,
-                         p.added_mass_kg}) {
-      *numbers++ = value;
-    }
+    for (const NumberColumn<ParachuteSample>& c : kParachuteLoadColumns) *numbers++ = p.*c.member;
   }
   if (canopy_attitude_) {
     for (std::size_t i = 0; i < parachute_count_; ++i) {
       const ParachuteSample& p = s.parachutes[i];
-      for (double value : {p.canopy_alpha_deg, p.canopy_roll_deg, p.canopy_pitch_deg,
-                           p.canopy_yaw_deg, p.bridle_force_N}) {
-        *numbers++ = value;
-      }
+      for (const NumberColumn<ParachuteSample>& c : kCanopyColumns) *numbers++ = p.*c.member;
     }
   }
   if (geodetic_) {
@@ -248,7 +190,8 @@ bool CsvWriter::WriteRow(const double* numbers, const physics::CanopyStatus* sta
   }
   char* out = buffer_.get() + used_;
   Cell* cell = cells_.data();
-  constexpr std::size_t kPayloadNumbers = 27, kParachuteNumbers = 6;
+  constexpr std::size_t kPayloadNumbers = std::size(kPayloadColumns),
+                        kParachuteNumbers = std::size(kParachuteLoadColumns);
   for (std::size_t k = 0; k < kPayloadNumbers; ++k) out = PutNumber(out, *numbers++, *cell++);
   for (std::size_t i = 0; i < parachute_count_; ++i) {
     for (const char* status = CanopyStatusName(statuses[i]); *status != '\0';) *out++ = *status++;
@@ -313,11 +256,14 @@ TimeHistory ReadTimeHistoryCsv(const std::string& path) {
   }
   TimeHistory history;
   // A round Earth's run ends with latitude_deg, longitude_deg.
-  const bool geodetic = header.size() >= 29 && header[header.size() - 2] == "latitude_deg" &&
+  constexpr size_t kPayloadNumbers = std::size(kPayloadColumns);
+  constexpr size_t kPerParachute = 2 + std::size(kParachuteLoadColumns);  // status, stage
+  const bool geodetic = header.size() >= kPayloadNumbers + 2 &&
+                        header[header.size() - 2] == "latitude_deg" &&
                         header.back() == "longitude_deg";
   const size_t blocks_end = geodetic ? header.size() - 2 : header.size();
   size_t first_extra = blocks_end;
-  for (size_t i = 27; i < blocks_end; i += 8) {
+  for (size_t i = kPayloadNumbers; i < blocks_end; i += kPerParachute) {
     const std::string& c = header[i];
     const size_t dot = c.rfind('.');
     if (dot != std::string::npos && c.substr(dot) == ".canopy_alpha_deg" &&
@@ -365,36 +311,9 @@ TimeHistory ReadTimeHistoryCsv(const std::string& path) {
       return v;
     };
     Sample s;
-    double* payload[] = {&s.time_s,
-                         &s.north_m,
-                         &s.east_m,
-                         &s.altitude_m,
-                         &s.v_north_m_s,
-                         &s.v_east_m_s,
-                         &s.v_down_m_s,
-                         &s.airspeed_m_s,
-                         &s.mach,
-                         &s.dynamic_pressure_Pa,
-                         &s.density_kg_m3,
-                         &s.alpha_deg,
-                         &s.beta_deg,
-                         &s.flight_path_deg,
-                         &s.roll_deg,
-                         &s.pitch_deg,
-                         &s.yaw_deg,
-                         &s.e0,
-                         &s.e1,
-                         &s.e2,
-                         &s.e3,
-                         &s.p_deg_s,
-                         &s.q_deg_s,
-                         &s.r_deg_s,
-                         &s.load_factor_g,
-                         &s.mass_kg,
-                         &s.path_length_m};
-    for (size_t i = 0; i < 27; ++i) *payload[i] = number(i);
+    for (size_t i = 0; i < kPayloadNumbers; ++i) s.*kPayloadColumns[i].member = number(i);
     for (size_t k = 0; k < history.parachute_names.size(); ++k) {
-      const size_t base = 27 + 8 * k;
+      const size_t base = kPayloadNumbers + kPerParachute * k;
       ParachuteSample p;
       const std::string& status = fields[base];
       p.status = status == "inflating"  ? physics::CanopyStatus::kInflating
@@ -402,20 +321,15 @@ TimeHistory ReadTimeHistoryCsv(const std::string& path) {
                  : status == "released" ? physics::CanopyStatus::kReleased
                                         : physics::CanopyStatus::kStowed;
       p.stage = static_cast<int>(number(base + 1));
-      p.drag_area_m2 = number(base + 2);
-      p.canopy_force_N = number(base + 3);
-      p.riser_force_N = number(base + 4);
-      p.strain = number(base + 5);
-      p.speed_m_s = number(base + 6);
-      p.added_mass_kg = number(base + 7);
+      for (size_t i = 0; i < std::size(kParachuteLoadColumns); ++i) {
+        p.*kParachuteLoadColumns[i].member = number(base + 2 + i);
+      }
       if (canopy_attitude) {
-        const size_t extra = first_extra + 5 * k;
+        const size_t extra = first_extra + std::size(kCanopyColumns) * k;
         p.has_canopy_attitude = true;
-        p.canopy_alpha_deg = number(extra);
-        p.canopy_roll_deg = number(extra + 1);
-        p.canopy_pitch_deg = number(extra + 2);
-        p.canopy_yaw_deg = number(extra + 3);
-        p.bridle_force_N = number(extra + 4);
+        for (size_t i = 0; i < std::size(kCanopyColumns); ++i) {
+          p.*kCanopyColumns[i].member = number(extra + i);
+        }
       }
       s.parachutes.push_back(p);
     }

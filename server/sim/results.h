@@ -57,6 +57,64 @@ struct Sample {
   std::vector<ParachuteSample> parachutes;
 };
 
+/// A numeric column of a time history: its name (the quantity and its unit) and the member of
+/// the record that holds it.
+template <typename Record>
+struct NumberColumn {
+  const char* name;
+  double Record::*member;
+};
+
+/// The one list of a time history's number columns and their order (sim::CsvWriter writes them,
+/// ReadTimeHistoryCsv reads them, a checkpoint keeps a sample in the same order): first the
+/// payload's, then per parachute its status, its stage and kParachuteLoadColumns (named
+/// "<parachute>.<name>"), then with SM2 kCanopyColumns per parachute, then with a round Earth
+/// latitude_deg and longitude_deg.
+inline constexpr NumberColumn<Sample> kPayloadColumns[] = {
+    {"time_s", &Sample::time_s},
+    {"north_m", &Sample::north_m},
+    {"east_m", &Sample::east_m},
+    {"altitude_m", &Sample::altitude_m},
+    {"v_north_m_s", &Sample::v_north_m_s},
+    {"v_east_m_s", &Sample::v_east_m_s},
+    {"v_down_m_s", &Sample::v_down_m_s},
+    {"airspeed_m_s", &Sample::airspeed_m_s},
+    {"mach", &Sample::mach},
+    {"dynamic_pressure_Pa", &Sample::dynamic_pressure_Pa},
+    {"density_kg_m3", &Sample::density_kg_m3},
+    {"alpha_deg", &Sample::alpha_deg},
+    {"beta_deg", &Sample::beta_deg},
+    {"flight_path_deg", &Sample::flight_path_deg},
+    {"roll_deg", &Sample::roll_deg},
+    {"pitch_deg", &Sample::pitch_deg},
+    {"yaw_deg", &Sample::yaw_deg},
+    {"e0", &Sample::e0},
+    {"e1", &Sample::e1},
+    {"e2", &Sample::e2},
+    {"e3", &Sample::e3},
+    {"p_deg_s", &Sample::p_deg_s},
+    {"q_deg_s", &Sample::q_deg_s},
+    {"r_deg_s", &Sample::r_deg_s},
+    {"load_factor_g", &Sample::load_factor_g},
+    {"mass_kg", &Sample::mass_kg},
+    {"path_length_m", &Sample::path_length_m},
+};
+inline constexpr NumberColumn<ParachuteSample> kParachuteLoadColumns[] = {
+    {"drag_area_m2", &ParachuteSample::drag_area_m2},
+    {"canopy_force_N", &ParachuteSample::canopy_force_N},
+    {"riser_force_N", &ParachuteSample::riser_force_N},
+    {"strain", &ParachuteSample::strain},
+    {"speed_m_s", &ParachuteSample::speed_m_s},
+    {"added_mass_kg", &ParachuteSample::added_mass_kg},
+};
+inline constexpr NumberColumn<ParachuteSample> kCanopyColumns[] = {
+    {"canopy_alpha_deg", &ParachuteSample::canopy_alpha_deg},
+    {"canopy_roll_deg", &ParachuteSample::canopy_roll_deg},
+    {"canopy_pitch_deg", &ParachuteSample::canopy_pitch_deg},
+    {"canopy_yaw_deg", &ParachuteSample::canopy_yaw_deg},
+    {"bridle_force_N", &ParachuteSample::bridle_force_N},
+};
+
 /// What an event record is about, set where the simulation records it. The first group are the
 /// causes, the run's log (`parasim run`'s event table lists them); the parachute kinds are what
 /// happens to a parachute, whether a timeline entry or a command made it happen.
