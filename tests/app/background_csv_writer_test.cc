@@ -2,6 +2,7 @@
 // bytes sim::CsvWriter writes itself (over several batches, and a last batch cut short), and a
 // failed write (a full disk) is reported with its reason.
 #include "app/background_csv_writer.h"
+#include "test_utilities/text_files.h"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -19,12 +20,7 @@
 namespace parasim::app {
 namespace {
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using parasim::test::ReadFile;
 
 // Samples whose numbers change from row to row, some of them only now and then.
 std::vector<sim::Sample> Samples(int rows) {

@@ -19,6 +19,7 @@
 
 #include "sim/results.h"
 #include "test_utilities/run_command.h"
+#include "test_utilities/text_files.h"
 
 namespace {
 
@@ -30,12 +31,7 @@ using parasim::testing::TempPath;
 
 Result RunParasim(const std::string& args) { return parasim::testing::RunCommand(kExe, args); }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using parasim::test::ReadFile;
 
 TEST(ParasimCliTest, HelpListsTheCommands) {
   const Result r = RunParasim("--help");

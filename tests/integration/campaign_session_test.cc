@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "process.h"
+#include "test_utilities/text_files.h"
 
 namespace parasim {
 namespace {
@@ -34,26 +35,9 @@ constexpr char kDispersions[] =
     "  - {path: initial_state.flight_path_angle_deg, uniform: {min: 5, max: 15}}\n"
     "  - {path: initial_state.airspeed_m_s, triangular: {min: -5, mode: 0, max: 10}}\n";
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::stringstream s(text);
-  for (std::string line; std::getline(s, line);) lines.push_back(line);
-  return lines;
-}
-
-std::vector<std::string> Split(const std::string& row) {
-  std::vector<std::string> cells;
-  std::stringstream s(row);
-  for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
-  return cells;
-}
+using parasim::test::ReadFile;
+using parasim::test::Lines;
+using parasim::test::Split;
 
 // The text of a JSON member's value in a one-line object (numbers, or a string's contents).
 std::string Member(const std::string& json, const std::string& key) {

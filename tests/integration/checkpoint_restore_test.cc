@@ -16,6 +16,7 @@
 #include "process.h"
 #include "session/recorder.h"
 #include "sim/checkpoint.h"
+#include "test_utilities/text_files.h"
 
 namespace parasim {
 namespace {
@@ -81,12 +82,7 @@ CreateRequest Lockstep(const std::string& id, const std::string& model = "sm1") 
   return c;
 }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using parasim::test::ReadFile;
 
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> out;

@@ -24,6 +24,7 @@
 
 #include "parasim/client/parasim_client.h"
 #include "process.h"
+#include "test_utilities/text_files.h"
 
 namespace parasim {
 namespace {
@@ -43,12 +44,7 @@ const std::string kScript = std::string(PARASIM_SOURCE_DIR) + "/scripts/make-sec
 // Made once per build by the SecurityDemoSetup test (the CTest fixture), else here.
 const std::string kDemoDir = PARASIM_SECURITY_DEMO_DIR;
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using parasim::test::ReadFile;
 
 int Shell(const std::string& command) {
   const int rc = std::system(command.c_str());

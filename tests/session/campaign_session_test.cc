@@ -25,6 +25,7 @@
 
 #include "app/campaign_command.h"
 #include "session/session_manager.h"
+#include "test_utilities/text_files.h"
 
 namespace parasim::session {
 namespace {
@@ -48,26 +49,9 @@ std::string ServerCampaign(int runs = 6) {
   return std::string("mission: ballistic.yaml\n") + Dispersions(runs);
 }
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::stringstream s(text);
-  for (std::string line; std::getline(s, line);) lines.push_back(line);
-  return lines;
-}
-
-std::vector<std::string> Split(const std::string& row) {
-  std::vector<std::string> cells;
-  std::stringstream s(row);
-  for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
-  return cells;
-}
+using parasim::test::ReadFile;
+using parasim::test::Lines;
+using parasim::test::Split;
 
 // What the manager publishes, kept for the test to wait on.
 struct RecordingSink : ManagerSink {

@@ -17,6 +17,7 @@
 #include "mission/mission_loader.h"
 #include "sim/results.h"
 #include "sim/simulation.h"
+#include "test_utilities/text_files.h"
 
 namespace parasim::session {
 namespace {
@@ -43,12 +44,7 @@ struct CountingSink : ManagerSink {
   }
 };
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using parasim::test::ReadFile;
 
 // The run folders of a session's recording folder, in name order (that is, in start order).
 std::vector<std::string> RunFolders(const std::string& session_folder) {

@@ -29,18 +29,14 @@
 #include <vector>
 
 #include "common/error.h"
+#include "test_utilities/text_files.h"
 
 namespace parasim::sim {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using parasim::test::ReadFile;
 
 std::uint64_t Bits(double value) {
   std::uint64_t bits;
