@@ -155,16 +155,22 @@ char* CsvWriter::PutNumber(char* out, double value, Cell& cell) {
 
 void CsvWriter::Gather(const Sample& s, double* numbers, physics::CanopyStatus* statuses,
                        int* stages) const {
+  // Unrolled, the tables' members fold into plain loads; as a loop each reads its member's
+  // offset from the table first (callgrind of --out's run: 18.9 M instructions in Gather as a
+  // loop, 10.0 M unrolled, 8.4 M for the field-by-field lists before the tables).
+#pragma GCC unroll 32
   for (const NumberColumn<Sample>& c : kPayloadColumns) *numbers++ = s.*c.member;
   for (std::size_t i = 0; i < parachute_count_; ++i) {
     const ParachuteSample& p = s.parachutes[i];
     statuses[i] = p.status;
     stages[i] = p.stage;
+#pragma GCC unroll 8
     for (const NumberColumn<ParachuteSample>& c : kParachuteLoadColumns) *numbers++ = p.*c.member;
   }
   if (canopy_attitude_) {
     for (std::size_t i = 0; i < parachute_count_; ++i) {
       const ParachuteSample& p = s.parachutes[i];
+#pragma GCC unroll 8
       for (const NumberColumn<ParachuteSample>& c : kCanopyColumns) *numbers++ = p.*c.member;
     }
   }
