@@ -49,8 +49,8 @@ std::string ServerCampaign(int runs = 6) {
   return std::string("mission: ballistic.yaml\n") + Dispersions(runs);
 }
 
-using parasim::test::ReadFile;
 using parasim::test::Lines;
+using parasim::test::ReadFile;
 using parasim::test::Split;
 
 // What the manager publishes, kept for the test to wait on.
@@ -298,19 +298,23 @@ TEST_F(CampaignSessionTest, ASliceUsedUpAdvancesOneOutputSampleAndTheRowsStayThe
 }
 
 TEST_F(CampaignSessionTest, PauseStopsTheRunsAndResumeGoesOnToTheSameRows) {
-  const std::string cli = CliRows();
+  // 60 runs: with 6, on a loaded machine all ran to their end between the first's event and
+  // the PAUSE.
+  constexpr int kRuns = 60;
+  const std::string cli = CliRows(std::nullopt, kRuns);
   RecordingSink sink;
   {
     SessionManager manager(Options(), &sink);
     manager.StartScheduler();
-    ASSERT_TRUE(manager.Execute(Create("mc", ServerCampaign())).status.ok());
+    ASSERT_TRUE(manager.Execute(Create("mc", ServerCampaign(kRuns))).status.ok());
     ASSERT_TRUE(manager.Execute(Request(CommandKind::kStart, "mc")).status.ok());
     ASSERT_TRUE(sink.WaitFor([](RecordingSink& s) { return s.RunsFinished() >= 1; }));
     const CommandResult paused = manager.Execute(Request(CommandKind::kPause, "mc"));
     ASSERT_TRUE(paused.status.ok()) << paused.status.ToString();
     EXPECT_EQ(paused.sessions.at(0).status, SessionStatus::kPaused);
     const size_t at_pause = sink.RunEvents().size();
-    ASSERT_LT(at_pause, 6u) << "the campaign ended before its PAUSE: make it longer";
+    ASSERT_LT(at_pause, static_cast<size_t>(kRuns))
+        << "the campaign ended before its PAUSE: make it longer";
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     EXPECT_EQ(sink.RunEvents().size(), at_pause);  // no run ran while PAUSED
     EXPECT_EQ(manager.Execute(Request(CommandKind::kPause, "mc")).status.code(),
@@ -329,7 +333,7 @@ TEST_F(CampaignSessionTest, PauseStopsTheRunsAndResumeGoesOnToTheSameRows) {
       EXPECT_EQ(sink.events[k].seq, sink.events[k - 1].seq + 1);
     }
   }
-  EXPECT_EQ(RecordedRows("mc"), cli);
+  EXPECT_EQ(RecordedRows("mc", kRuns), cli);
 }
 
 TEST_F(CampaignSessionTest, DeleteCancelsMidRunAndKeepsTheFinishedRows) {
