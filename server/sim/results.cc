@@ -272,7 +272,8 @@ TimeHistory ReadTimeHistoryCsv(const std::string& path) {
   for (size_t i = kPayloadNumbers; i < blocks_end; i += kPerParachute) {
     const std::string& c = header[i];
     const size_t dot = c.rfind('.');
-    if (dot != std::string::npos && c.substr(dot) == ".canopy_alpha_deg" &&
+    if (dot != std::string::npos &&
+        c.compare(dot + 1, std::string::npos, kCanopyColumns[0].name) == 0 &&
         !history.parachute_names.empty()) {
       first_extra = i;  // SM2's canopy columns follow the parachute blocks
       break;

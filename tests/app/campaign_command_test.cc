@@ -3,6 +3,7 @@
 #include "app/campaign_command.h"
 #include "app/run_command.h"
 #include "campaign/hdf5_table.h"
+#include "test_utilities/text_files.h"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -22,6 +23,9 @@ namespace parasim::app {
 namespace {
 
 namespace fs = std::filesystem;
+using parasim::test::Lines;
+using parasim::test::ReadFile;
+using parasim::test::Split;
 
 class CampaignCommandTest : public ::testing::Test {
  protected:
@@ -44,26 +48,6 @@ class CampaignCommandTest : public ::testing::Test {
     o.quiet = true;
     return RunCampaign(o, out_, err_);
   }
-  static std::string Read(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  // The cells of a CSV row without quoted commas (the statuses here are "ok").
-  static std::vector<std::string> Split(const std::string& row) {
-    std::vector<std::string> cells;
-    std::stringstream s(row);
-    for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
-    return cells;
-  }
-  static std::vector<std::string> Lines(const std::string& text) {
-    std::vector<std::string> lines;
-    std::stringstream s(text);
-    for (std::string line; std::getline(s, line);) lines.push_back(line);
-    return lines;
-  }
-
   fs::path dir_;
   std::ostringstream out_, err_;
 };
@@ -80,8 +64,8 @@ TEST_F(CampaignCommandTest, RowsDoNotDependOnTheNumberOfJobs) {
   ASSERT_EQ(Run(o, "one"), 0) << err_.str();
   o.jobs = 3;
   ASSERT_EQ(Run(o, "three"), 0) << err_.str();
-  const std::string one = Read(dir_ / "one" / "runs.csv");
-  EXPECT_EQ(one, Read(dir_ / "three" / "runs.csv"));
+  const std::string one = ReadFile(dir_ / "one" / "runs.csv");
+  EXPECT_EQ(one, ReadFile(dir_ / "three" / "runs.csv"));
   const std::vector<std::string> rows = Lines(one);
   ASSERT_EQ(rows.size(), 13u);  // header and 12 runs
   EXPECT_EQ(rows[0].rfind("run,seed,status,anomalies,vehicle.mass.mass_kg,", 0), 0u) << rows[0];
@@ -104,7 +88,7 @@ TEST_F(CampaignCommandTest, RowsDoNotDependOnTheNumberOfJobs) {
     EXPECT_EQ(std::stod(Split(rows[i + 1])[north]), (*h5)[i]) << "run " << i;
   }
   EXPECT_FALSE(campaign::ReadHdf5Column((dir_ / "one" / "runs.h5").string(), "nothing").ok());
-  const std::string summary = Read(dir_ / "one" / "summary.md");
+  const std::string summary = ReadFile(dir_ / "one" / "summary.md");
   EXPECT_NE(summary.find("Landing 3-sigma ellipse (12 runs on the ground)"), std::string::npos)
       << summary;
   EXPECT_NE(summary.find("| vehicle.mass.mass_kg | 12 |"), std::string::npos) << summary;
@@ -116,12 +100,12 @@ TEST_F(CampaignCommandTest, AnyRunReRunsAloneToTheSameRowAndWritesItsTimeHistory
   ASSERT_EQ(Run(o, "all"), 0) << err_.str();
   o.only = 7;
   ASSERT_EQ(Run(o, "seven"), 0) << err_.str();
-  const std::vector<std::string> all = Lines(Read(dir_ / "all" / "runs.csv"));
-  const std::vector<std::string> alone = Lines(Read(dir_ / "seven" / "run-7-row.csv"));
+  const std::vector<std::string> all = Lines(ReadFile(dir_ / "all" / "runs.csv"));
+  const std::vector<std::string> alone = Lines(ReadFile(dir_ / "seven" / "run-7-row.csv"));
   ASSERT_EQ(alone.size(), 2u);
   EXPECT_EQ(alone[0], all[0]);
   EXPECT_EQ(alone[1], all[8]);  // run 7 is the 8th row after the header
-  const std::vector<std::string> history = Lines(Read(dir_ / "seven" / "run-7.csv"));
+  const std::vector<std::string> history = Lines(ReadFile(dir_ / "seven" / "run-7.csv"));
   ASSERT_GT(history.size(), 100u);
   EXPECT_EQ(history[0].rfind("time_s,", 0), 0u) << history[0];
   o.only = 12;
@@ -143,16 +127,16 @@ TEST_F(CampaignCommandTest, ShardsMergeIntoTheWholeCampaign) {
     const std::string name = "shard" + std::to_string(k);
     ASSERT_EQ(Run(s, name), 0) << err_.str();
     shards.push_back((dir_ / name).string());
-    EXPECT_EQ(Lines(Read(dir_ / name / "runs.csv")).size(), k == 0 ? 5u : 4u);  // 4, 3, 3 runs
+    EXPECT_EQ(Lines(ReadFile(dir_ / name / "runs.csv")).size(), k == 0 ? 5u : 4u);  // 4, 3, 3 runs
   }
   CampaignOptions m = o;
   m.merge_dirs = shards;
   // In another second than the whole run: HDF5 would write the time into each object's header.
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));
   ASSERT_EQ(Run(m, "merged"), 0) << err_.str();
-  EXPECT_EQ(Read(dir_ / "merged" / "runs.csv"), Read(dir_ / "whole" / "runs.csv"));
-  EXPECT_EQ(Read(dir_ / "merged" / "summary.md"), Read(dir_ / "whole" / "summary.md"));
-  EXPECT_TRUE(Read(dir_ / "merged" / "runs.h5") == Read(dir_ / "whole" / "runs.h5"))
+  EXPECT_EQ(ReadFile(dir_ / "merged" / "runs.csv"), ReadFile(dir_ / "whole" / "runs.csv"));
+  EXPECT_EQ(ReadFile(dir_ / "merged" / "summary.md"), ReadFile(dir_ / "whole" / "summary.md"));
+  EXPECT_TRUE(ReadFile(dir_ / "merged" / "runs.h5") == ReadFile(dir_ / "whole" / "runs.h5"))
       << "runs.h5 differs";
   // A shard missing, or given twice: refused with the reason.
   m.merge_dirs = {shards[0], shards[1]};
@@ -168,7 +152,7 @@ TEST_F(CampaignCommandTest, AResumedCampaignTakesTheJournalsRowsAndRunsOnlyTheRe
   CampaignOptions o;
   o.campaign_path = WriteCampaign(kDispersions, 10);
   ASSERT_EQ(Run(o, "reference"), 0) << err_.str();
-  const std::vector<std::string> reference = Lines(Read(dir_ / "reference" / "runs.csv"));
+  const std::vector<std::string> reference = Lines(ReadFile(dir_ / "reference" / "runs.csv"));
   ASSERT_EQ(reference.size(), 11u);
   // As an interruption leaves it: three finished runs in the order they finished, run 5's
   // landing time marked (a run redone would not give it), and a last line cut short.
@@ -188,7 +172,7 @@ TEST_F(CampaignCommandTest, AResumedCampaignTakesTheJournalsRowsAndRunsOnlyTheRe
   o.out_dir = (dir_ / "resumed").string();
   ASSERT_EQ(RunCampaign(o, out_, err_), 0) << err_.str();
   EXPECT_NE(out_.str().find("3 of the runs from"), std::string::npos) << out_.str();
-  const std::vector<std::string> resumed = Lines(Read(dir_ / "resumed" / "runs.csv"));
+  const std::vector<std::string> resumed = Lines(ReadFile(dir_ / "resumed" / "runs.csv"));
   ASSERT_EQ(resumed.size(), reference.size());
   for (std::size_t i = 0; i < resumed.size(); ++i) {
     EXPECT_EQ(resumed[i], i == 6 ? marked : reference[i]) << "line " << i;
@@ -228,7 +212,7 @@ TEST_F(CampaignCommandTest, ACampaignKilledMidwayResumesToTheSameBytes) {
     _exit(RunCampaign(c, sink, sink));
   }
   const auto journaled = [&] {
-    return static_cast<long>(Lines(Read(out / "runs.partial.csv")).size()) - 1;
+    return static_cast<long>(Lines(ReadFile(out / "runs.partial.csv")).size()) - 1;
   };
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (journaled() < 3 && std::chrono::steady_clock::now() < deadline) {
@@ -245,7 +229,7 @@ TEST_F(CampaignCommandTest, ACampaignKilledMidwayResumesToTheSameBytes) {
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // another second for runs.h5
   ASSERT_EQ(Run(o, "killed"), 0) << err_.str();
   for (const char* table : {"runs.csv", "runs.h5", "summary.md"}) {
-    EXPECT_TRUE(Read(out / table) == Read(dir_ / "whole" / table)) << table << " differs";
+    EXPECT_TRUE(ReadFile(out / table) == ReadFile(dir_ / "whole" / table)) << table << " differs";
   }
 }
 
@@ -292,7 +276,7 @@ TEST_F(CampaignCommandTest, TheArdCampaignFileNamesFieldsOfTheMissionAndItsRunsL
   o.campaign_path = std::string(PARASIM_SOURCE_DIR) + "/config/campaigns/ard_dispersions.yaml";
   o.only = 3;
   ASSERT_EQ(Run(o, "ard"), 0) << err_.str();
-  const std::vector<std::string> rows = Lines(Read(dir_ / "ard" / "run-3-row.csv"));
+  const std::vector<std::string> rows = Lines(ReadFile(dir_ / "ard" / "run-3-row.csv"));
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_NE(rows[1].find(",\"ok\",0,"), std::string::npos) << rows[1];
   EXPECT_EQ(rows[1].find(",,"), std::string::npos) << "no empty outcome: " << rows[1];
@@ -330,7 +314,7 @@ TEST_F(CampaignCommandTest, APickedAndTurnedWindProfileFliesAsTheSameMissionWrit
   o.campaign_path = campaign.string();
   o.jobs = 2;
   ASSERT_EQ(Run(o, "all"), 0) << err_.str();
-  const std::vector<std::string> rows = Lines(Read(dir_ / "all" / "runs.csv"));
+  const std::vector<std::string> rows = Lines(ReadFile(dir_ / "all" / "runs.csv"));
   ASSERT_EQ(rows.size(), 5u);
   EXPECT_EQ(rows[0].rfind("run,seed,status,anomalies,wind.rotation_deg,wind.profile,", 0), 0u)
       << rows[0];
@@ -369,9 +353,9 @@ TEST_F(CampaignCommandTest, APickedAndTurnedWindProfileFliesAsTheSameMissionWrit
     r.csv_path = (dir_ / "by_hand.csv").string();
     r.quiet = true;
     ASSERT_EQ(RunMission(r, out_, err_), 0) << err_.str();
-    const std::string history = Read(dir_ / "alone" / ("run-" + std::to_string(run) + ".csv"));
+    const std::string history = ReadFile(dir_ / "alone" / ("run-" + std::to_string(run) + ".csv"));
     EXPECT_GT(history.size(), 10000u);
-    EXPECT_TRUE(history == Read(dir_ / "by_hand.csv")) << "run " << run << ": histories differ";
+    EXPECT_TRUE(history == ReadFile(dir_ / "by_hand.csv")) << "run " << run << ": histories differ";
   }
 }
 
@@ -394,7 +378,7 @@ TEST_F(CampaignCommandTest, TheTurbulenceSeedAndIntensityByNameAndScaleReachTheR
   o.campaign_path = (dir_ / "turb.yaml").string();
   o.only = 2;
   ASSERT_EQ(Run(o, "turb"), 0) << err_.str();
-  const std::vector<std::string> cells = Split(Lines(Read(dir_ / "turb" / "run-2-row.csv"))[1]);
+  const std::vector<std::string> cells = Split(Lines(ReadFile(dir_ / "turb" / "run-2-row.csv"))[1]);
   // The run's seed, the index of the curve's name, the intensity scale: flown by hand, the
   // mission with these values gives the same time history.
   const char* const names[] = {"light", "moderate", "severe"};
@@ -413,9 +397,9 @@ TEST_F(CampaignCommandTest, TheTurbulenceSeedAndIntensityByNameAndScaleReachTheR
     r.csv_path = (dir_ / (name + ".csv")).string();
     r.quiet = true;
     EXPECT_EQ(RunMission(r, out_, err_), 0) << err_.str();
-    return Read(r.csv_path);
+    return ReadFile(r.csv_path);
   };
-  const std::string history = Read(dir_ / "turb" / "run-2.csv");
+  const std::string history = ReadFile(dir_ / "turb" / "run-2.csv");
   EXPECT_TRUE(history == by_hand("by_hand", cells[6]));
   // Without the gusts the run flies otherwise: the turbulence is in the run.
   EXPECT_FALSE(history == by_hand("calm", "0"));
@@ -426,7 +410,7 @@ TEST_F(CampaignCommandTest, TheArdWindCampaignFileLoadsItsProfilesAndARunLands) 
   o.campaign_path = std::string(PARASIM_SOURCE_DIR) + "/config/campaigns/ard_winds.yaml";
   o.only = 2;
   ASSERT_EQ(Run(o, "ard_winds"), 0) << err_.str();
-  const std::vector<std::string> rows = Lines(Read(dir_ / "ard_winds" / "run-2-row.csv"));
+  const std::vector<std::string> rows = Lines(ReadFile(dir_ / "ard_winds" / "run-2-row.csv"));
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_NE(rows[1].find(",\"ok\",0,"), std::string::npos) << rows[1];
 }

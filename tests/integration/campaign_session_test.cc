@@ -35,8 +35,8 @@ constexpr char kDispersions[] =
     "  - {path: initial_state.flight_path_angle_deg, uniform: {min: 5, max: 15}}\n"
     "  - {path: initial_state.airspeed_m_s, triangular: {min: -5, mode: 0, max: 10}}\n";
 
-using parasim::test::ReadFile;
 using parasim::test::Lines;
+using parasim::test::ReadFile;
 using parasim::test::Split;
 
 // The text of a JSON member's value in a one-line object (numbers, or a string's contents).

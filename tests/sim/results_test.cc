@@ -6,9 +6,9 @@
 #include "sim/results.h"
 
 #include <fcntl.h>
-#include <sys/stat.h>
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -46,12 +46,13 @@ std::uint64_t Bits(double value) {
 
 // The quantity each number column holds, by the column's name: the reference the written text is
 // checked against. Only names: the order of the columns is the writer's and the tests take it
-// from the file's header, so a column whose name does not say what it holds is found.
+// from the file's header, so a column whose name does not say what it holds is found. Written
+// out here on purpose, apart from sim/results.h's column tables, which it checks.
 struct PayloadColumn {
   const char* name;
   double Sample::*field;
 };
-const PayloadColumn kPayloadColumns[] = {
+const PayloadColumn kExpectedPayloadColumns[] = {
     {"time_s", &Sample::time_s},
     {"north_m", &Sample::north_m},
     {"east_m", &Sample::east_m},
@@ -80,13 +81,13 @@ const PayloadColumn kPayloadColumns[] = {
     {"mass_kg", &Sample::mass_kg},
     {"path_length_m", &Sample::path_length_m},
 };
-const PayloadColumn kGeodeticColumns[] = {{"latitude_deg", &Sample::latitude_deg},
-                                          {"longitude_deg", &Sample::longitude_deg}};
+const PayloadColumn kExpectedGeodeticColumns[] = {{"latitude_deg", &Sample::latitude_deg},
+                                                  {"longitude_deg", &Sample::longitude_deg}};
 struct ParachuteColumn {
   const char* suffix;  ///< after "<parachute name>"
   double ParachuteSample::*field;
 };
-const ParachuteColumn kParachuteColumns[] = {
+const ParachuteColumn kExpectedParachuteColumns[] = {
     {".drag_area_m2", &ParachuteSample::drag_area_m2},
     {".canopy_force_N", &ParachuteSample::canopy_force_N},
     {".riser_force_N", &ParachuteSample::riser_force_N},
@@ -94,7 +95,7 @@ const ParachuteColumn kParachuteColumns[] = {
     {".speed_m_s", &ParachuteSample::speed_m_s},
     {".added_mass_kg", &ParachuteSample::added_mass_kg},
 };
-const ParachuteColumn kCanopyColumns[] = {
+const ParachuteColumn kExpectedCanopyColumns[] = {
     {".canopy_alpha_deg", &ParachuteSample::canopy_alpha_deg},
     {".canopy_roll_deg", &ParachuteSample::canopy_roll_deg},
     {".canopy_pitch_deg", &ParachuteSample::canopy_pitch_deg},
@@ -108,19 +109,19 @@ const std::vector<std::string> kChutes = {"drogue", "main"};
 // geodetic ones if asked for).
 std::map<std::string, double*> NumberColumns(Sample& s, bool canopy_attitude, bool geodetic) {
   std::map<std::string, double*> f;
-  for (const PayloadColumn& c : kPayloadColumns) f[c.name] = &(s.*c.field);
+  for (const PayloadColumn& c : kExpectedPayloadColumns) f[c.name] = &(s.*c.field);
   for (std::size_t i = 0; i < s.parachutes.size(); ++i) {
-    for (const ParachuteColumn& c : kParachuteColumns) {
+    for (const ParachuteColumn& c : kExpectedParachuteColumns) {
       f[kChutes.at(i) + c.suffix] = &(s.parachutes[i].*c.field);
     }
     if (canopy_attitude) {
-      for (const ParachuteColumn& c : kCanopyColumns) {
+      for (const ParachuteColumn& c : kExpectedCanopyColumns) {
         f[kChutes.at(i) + c.suffix] = &(s.parachutes[i].*c.field);
       }
     }
   }
   if (geodetic) {
-    for (const PayloadColumn& c : kGeodeticColumns) f[c.name] = &(s.*c.field);
+    for (const PayloadColumn& c : kExpectedGeodeticColumns) f[c.name] = &(s.*c.field);
   }
   return f;
 }
