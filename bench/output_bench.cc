@@ -47,7 +47,7 @@ double ThreadCpuSeconds() {
 }
 
 struct Times {
-  double wall_s = 0, cpu_s = 0, writing_wall_s = 0;
+  double wall_s = 0, cpu_s = 0;
   double simulated_s = 0;
   std::size_t rows = 0;
   std::uint64_t bytes = 0;
@@ -101,16 +101,14 @@ Times RunOnce(const Setup& setup, Output output, std::vector<sim::Sample>* keep 
           std::make_unique<sim::CsvWriter>(fd, simulation.parachute_names(), sm2, Geodetic(setup));
     }
   }
-  Clock::duration writing{0};
+  // No clock read around the writer's calls: two a row cost as much as a twentieth of the run.
   auto on_sample = [&](const sim::Sample& sample) {
     ++t.rows;
     if (keep) keep->push_back(sample);
     if (output == Output::kNone) return;
-    const Clock::time_point w = Clock::now();
     if (background ? !background->Write(sample) : !inline_writer->Write(sample)) {
       Fail(path + ": " + std::strerror(background ? background->error() : inline_writer->error()));
     }
-    writing += Clock::now() - w;
   };
   on_sample(simulation.current());
   for (;;) {
@@ -120,7 +118,6 @@ Times RunOnce(const Setup& setup, Output output, std::vector<sim::Sample>* keep 
     on_sample(simulation.current());
   }
   if (output != Output::kNone) {
-    const Clock::time_point w = Clock::now();
     if (background && !background->Finish()) Fail(path + ": " + std::strerror(background->error()));
     if (inline_writer && !inline_writer->Flush()) {
       Fail(path + ": " + std::strerror(inline_writer->error()));
@@ -128,11 +125,9 @@ Times RunOnce(const Setup& setup, Output output, std::vector<sim::Sample>* keep 
     background.reset();
     inline_writer.reset();
     if (::close(fd) != 0) Fail(path + ": " + std::strerror(errno));
-    writing += Clock::now() - w;
   }
   t.cpu_s = ThreadCpuSeconds() - cpu_start;
   t.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
-  t.writing_wall_s = std::chrono::duration<double>(writing).count();
   t.simulated_s = simulation.current().time_s;
   if (output != Output::kNone) {
     struct stat st {};

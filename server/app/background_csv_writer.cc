@@ -1,14 +1,54 @@
 #include "app/background_csv_writer.h"
 
+#include <cstdint>
+#include <cstring>
 #include <utility>
 
+#if defined(__SSE2__) && defined(__x86_64__)
+#include <emmintrin.h>
+#endif
+
 namespace parasim::app {
+namespace {
+
+// Copies n values to a batch with non-temporal stores. The batch's lines were last read by the
+// writing thread, on the other core: ordinary stores each wait for their line to be taken back
+// from that core's cache, and the simulation's own stores after them stall behind them
+// (bench/README.md: SM1's ARD run with --out at 0.80 of the speed without it, 0.91 streamed).
+// Streamed stores write whole lines without reading them first; the writing thread then reads
+// them from memory, off the simulation's path.
+// ThreadSanitizer does not see the intrinsics' stores: its builds copy plainly, so that it checks
+// the hand-over of every row.
+template <typename T>
+void StreamCopy(const T* from, std::size_t n, T* to) {
+#if defined(__SSE2__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
+  static_assert(sizeof(T) == 8 || sizeof(T) == 4);
+  for (std::size_t i = 0; i < n; ++i) {
+    if constexpr (sizeof(T) == 8) {
+      long long bits;
+      std::memcpy(&bits, &from[i], 8);
+      _mm_stream_si64(reinterpret_cast<long long*>(&to[i]), bits);
+    } else {
+      int bits;
+      std::memcpy(&bits, &from[i], 4);
+      _mm_stream_si32(reinterpret_cast<int*>(&to[i]), bits);
+    }
+  }
+#else
+  std::memcpy(to, from, n * sizeof(T));
+#endif
+}
+
+}  // namespace
 
 BackgroundCsvWriter::BackgroundCsvWriter(int fd, const std::vector<std::string>& parachute_names,
                                          bool canopy_attitude, bool geodetic)
     : writer_(fd, parachute_names, canopy_attitude, geodetic) {
   Allocate(filling_);
   Allocate(handed_);
+  gathered_numbers_.resize(writer_.number_count());
+  gathered_statuses_.resize(writer_.parachute_count());
+  gathered_stages_.resize(writer_.parachute_count());
   thread_ = std::thread([this] { Run(); });
 }
 
@@ -23,14 +63,21 @@ BackgroundCsvWriter::~BackgroundCsvWriter() { Finish(); }
 bool BackgroundCsvWriter::Write(const sim::Sample& sample) {
   if (finished_ || error() != 0) return false;
   const std::size_t row = filling_.rows++;
-  const std::size_t parachutes = writer_.parachute_count();
-  writer_.Gather(sample, &filling_.numbers[row * writer_.number_count()],
-                 &filling_.statuses[row * parachutes], &filling_.stages[row * parachutes]);
+  const std::size_t parachutes = writer_.parachute_count(), numbers = writer_.number_count();
+  writer_.Gather(sample, gathered_numbers_.data(), gathered_statuses_.data(),
+                 gathered_stages_.data());
+  StreamCopy(gathered_numbers_.data(), numbers, &filling_.numbers[row * numbers]);
+  StreamCopy(gathered_statuses_.data(), parachutes, &filling_.statuses[row * parachutes]);
+  StreamCopy(gathered_stages_.data(), parachutes, &filling_.stages[row * parachutes]);
   if (filling_.rows == kBatchRows) HandOver();
   return error() == 0;
 }
 
 void BackgroundCsvWriter::HandOver() {
+#if defined(__SSE2__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
+  _mm_sfence();  // the streamed rows before the batch is handed over (the lock orders them too)
+#endif
+  const auto start = std::chrono::steady_clock::now();
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock, [this] { return !handed_full_; });
   std::swap(filling_, handed_);
@@ -38,6 +85,7 @@ void BackgroundCsvWriter::HandOver() {
   filling_.rows = 0;
   lock.unlock();
   changed_.notify_all();
+  caller_wait_ += std::chrono::steady_clock::now() - start;
 }
 
 void BackgroundCsvWriter::Run() {
@@ -69,6 +117,7 @@ void BackgroundCsvWriter::Run() {
 bool BackgroundCsvWriter::Finish() {
   if (finished_) return finish_ok_;
   finished_ = true;
+  const auto start = std::chrono::steady_clock::now();
   if (filling_.rows > 0) HandOver();
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -76,6 +125,7 @@ bool BackgroundCsvWriter::Finish() {
   }
   changed_.notify_all();
   thread_.join();
+  caller_wait_ += std::chrono::steady_clock::now() - start;
   finish_ok_ = error() == 0;
   return finish_ok_;
 }

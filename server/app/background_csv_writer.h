@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <mutex>
@@ -39,6 +40,10 @@ class BackgroundCsvWriter {
   bool Finish();
   /// The errno of the first failed write (0 if none).
   int error() const { return error_.load(std::memory_order_acquire); }
+  /// The caller's time in handing batches over (waiting for the thread when it is behind) and
+  /// in Finish: what the time history cost the caller beyond copying each row's values out
+  /// (timed per batch, not per row: two clock reads a row would cost a twentieth of a run).
+  std::chrono::steady_clock::duration caller_wait() const { return caller_wait_; }
 
  private:
   // kBatchRows rows' values, as sim::CsvWriter::Gather gives them: a compact copy (less to
@@ -53,14 +58,20 @@ class BackgroundCsvWriter {
   void HandOver();  // filling_ to handed_, waiting while handed_ is taken
   void Run();       // the thread
 
-  sim::CsvWriter writer_;  ///< the thread's, once started
-  Batch filling_;          ///< the caller's
-  std::mutex mutex_;
+  sim::CsvWriter writer_;  ///< the thread's, once started (its per-row state on lines of its own)
+  // The caller's, on cache lines apart from the thread's (as writer_'s per-row state is).
+  alignas(sim::CsvWriter::kCacheLinePairBytes) Batch filling_;
+  // One row gathered, before it is streamed to filling_.
+  std::vector<double> gathered_numbers_;
+  std::vector<physics::CanopyStatus> gathered_statuses_;
+  std::vector<int> gathered_stages_;
+  alignas(sim::CsvWriter::kCacheLinePairBytes) std::mutex mutex_;
   std::condition_variable changed_;
   Batch handed_;              ///< under mutex_: for the thread to take
   bool handed_full_ = false;  ///< under mutex_
   bool done_ = false;         ///< under mutex_: no batch will follow
   std::atomic<int> error_{0};
+  std::chrono::steady_clock::duration caller_wait_{0};
   bool finished_ = false;
   bool finish_ok_ = false;
   std::thread thread_;

@@ -295,16 +295,13 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
   const double h0 = simulation.current().altitude_m;
   const double h_end = options.until_altitude_m.value_or(mission->integrator.ground_altitude_m);
   // The time the run spends on the time history, reported apart from the simulation's: handing
-  // the samples to the writer's thread, waiting for it when it is behind, and at the end.
+  // the samples' batches to the writer's thread, waiting for it when it is behind, and at the
+  // end (BackgroundCsvWriter::caller_wait: copying each row's values out is not timed).
   std::chrono::steady_clock::duration writing{0};
   // The run, sample by sample: a failed write ends it at once (a full disk, an I/O error).
   std::string write_error;
   const auto on_sample = [&](const sim::Sample& sample) {
-    if (writer) {
-      const auto write_start = std::chrono::steady_clock::now();
-      if (!writer->Write(sample)) write_error = std::strerror(writer->error());
-      writing += std::chrono::steady_clock::now() - write_start;
-    }
+    if (writer && !writer->Write(sample)) write_error = std::strerror(writer->error());
     if (!progress.enabled()) return;  // piped: no bar, no label to format 80,000 times
     char label[64];
     std::snprintf(label, sizeof label, "t = %.1f s, h = %.0f m", sample.time_s, sample.altitude_m);
@@ -322,15 +319,16 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     on_sample(simulation.current());
   }
   progress.Done();
-  const auto flush_start = std::chrono::steady_clock::now();
   const bool csv_written = writer != nullptr;
   if (writer) {
     // The rows still queued, and close(2)'s result, count like any write's.
     if (!writer->Finish() && write_error.empty()) write_error = std::strerror(writer->error());
+    writing += writer->caller_wait();
     writer.reset();
+    const auto close_start = std::chrono::steady_clock::now();
     if (csv_file.Close() != 0 && write_error.empty()) write_error = std::strerror(errno);
+    writing += std::chrono::steady_clock::now() - close_start;
   }
-  writing += std::chrono::steady_clock::now() - flush_start;
   if (!write_error.empty()) {
     err << "error: " << (options.csv_path.empty() ? "--plot " : "--out ") << csv_path
         << ": write failed at t = " << simulation.current().time_s << " s: " << write_error

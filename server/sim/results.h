@@ -192,6 +192,8 @@ class CsvWriter {
   static constexpr std::size_t kDefaultBufferBytes = std::size_t{256} << 10;
   /// A repeated number's text is copied as this many bytes (its longest), whatever its length.
   static constexpr std::size_t kCellCopyBytes = 24;
+  /// Two cache lines: x86's adjacent-line prefetch moves lines in pairs between cores.
+  static constexpr std::size_t kCacheLinePairBytes = 128;
 
   /// Writes to `fd`, which stays the caller's (to close, fsync, ...): the file is taken to be
   /// empty and written only by this writer (whole_row_bytes counts from its start). The header
@@ -241,6 +243,8 @@ class CsvWriter {
   char* PutNumber(char* out, double value, Cell& cell);
   bool WriteOut(const char* data, std::size_t size);
 
+  // Fixed at construction, and all that Gather and the counts read: another thread may read
+  // them for every row while this writer's thread writes rows.
   int fd_;
   std::size_t parachute_count_;
   bool canopy_attitude_;
@@ -248,15 +252,20 @@ class CsvWriter {
   std::size_t max_row_bytes_;  ///< a row's longest text, plus FormatShortest's room
   std::size_t capacity_;
   std::unique_ptr<char[]> buffer_;
-  std::size_t used_ = 0;     ///< the end of the rows in the buffer
-  std::size_t flushed_ = 0;  ///< the end of those written out (Flush rewinds both if it can)
-  std::vector<Cell> cells_;  ///< one per numeric column, in their order
+  std::vector<Cell> cells_;  ///< one per numeric column, in their order (the texts change)
   // Write's row, Gathered.
   std::vector<double> numbers_;
   std::vector<physics::CanopyStatus> statuses_;
   std::vector<int> stages_;
+  // Changed by every row: on cache lines of their own, apart from the fields above, so that a
+  // thread gathering rows does not take a cache miss on each as the writing thread changes
+  // these (the false sharing cost `--out`'s simulation thread about a fifth of its speed).
+  alignas(kCacheLinePairBytes) std::size_t used_ = 0;  ///< the end of the rows in the buffer
+  std::size_t flushed_ = 0;  ///< the end of those written out (Flush rewinds both if it can)
   std::uint64_t whole_row_bytes_ = 0;
   int error_ = 0;
+  // Padding to the end of the pair of lines: what follows the writer is no neighbour of these.
+  alignas(kCacheLinePairBytes) char end_of_row_state_[1] = {};
 };
 
 /// A time history read back from a CSV written by CsvWriter (a `parasim run --out` file or a
