@@ -11,7 +11,9 @@
 //    the ARD mission and sends STEP (1 sample) commands, timing each Call.
 // The two are interleaved in blocks of 100 round trips, so that both see the same machine.
 // 3. The same STEP while a second client runs RUN_UNTIL to the ground on an SM2 session of the
-//    same server, again and again (sessions are actors: it must not wait for that work).
+//    same server, again and again (sessions are actors: it must not wait for that work),
+//    interleaved in blocks of 100 with the bare ping-pong beside the same load (what the
+//    machine does to any DDS round trip while the server's bulk work takes a core).
 // 4. The server's own share, in this process without DDS: the same STEP (1 sample) run by the
 //    session manager on the calling thread, and submitted to its scheduler (a worker thread runs
 //    it and completes it), so that the round trip above splits into the step, the hand-off to a
@@ -333,7 +335,7 @@ int main(int argc, char** argv) {
   Report("parasim STEP (1 sample) + reply", parasim_us);
 
   // The same STEP while a second client runs an SM2 session to the ground, again and again.
-  std::vector<double> loaded_us;
+  std::vector<double> loaded_us, bare_loaded;
   {
     std::unique_ptr<parasim::client::Client> other = make_client("bench-busy");
     create(*other, "busy", "sm2");
@@ -348,10 +350,21 @@ int main(int argc, char** argv) {
       }
     });
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    for (int i = 0; i < steps; ++i) loaded_us.push_back(TimedStep(*hil, "lock"));
+    {
+      // The bare ping-pong beside the same load, interleaved as above: what the machine does to
+      // any DDS round trip while the server's bulk work takes a core.
+      PingPong ping("/proc/self/exe", domain);
+      for (int i = 0; i < 100; ++i) ping.RoundTrip();
+      constexpr int kBlock = 100;
+      for (int done = 0; done < steps; done += kBlock) {
+        for (int i = 0; i < kBlock; ++i) bare_loaded.push_back(ping.RoundTrip());
+        for (int i = 0; i < kBlock; ++i) loaded_us.push_back(TimedStep(*hil, "lock"));
+      }
+    }
     stop = true;
     (void)other->Pause("busy");  // cancels the RUN_UNTIL in progress
     busy.join();
+    Report("bare ping-pong, SM2 RUN_UNTIL running", bare_loaded);
     Report("parasim STEP, SM2 RUN_UNTIL running", loaded_us);
     std::printf("  (%d SM2 runs to the ground completed meanwhile)\n", runs.load());
   }
@@ -371,5 +384,11 @@ int main(int argc, char** argv) {
               p50 <= 1.3 && p99 <= 1.3 ? "met" : "NOT met");
   std::printf("  STEP p99 with an SM2 RUN_UNTIL running / idle: %.2f (target <= 2): %s\n", loaded,
               loaded <= 2 ? "met" : "NOT met");
+  std::printf(
+      "  the bare ping-pong's p99 beside the same RUN_UNTIL / idle: %.2f; parasim / bare under "
+      "that load: p50 %.2f, p99 %.2f\n",
+      Percentile(bare_loaded, 0.99) / Percentile(bare, 0.99),
+      Percentile(loaded_us, 0.5) / Percentile(bare_loaded, 0.5),
+      Percentile(loaded_us, 0.99) / Percentile(bare_loaded, 0.99));
   return 0;
 }
