@@ -28,7 +28,8 @@ transport_watchdog_s: 30      # no pass of the transport's liveliness loop, or n
                               # supervisor to restart it; 0: no watch
 limits:
   max_sessions: 256
-  max_stream_rate_hz: 1000
+  max_stream_rate_hz: 1000     # also the wall-clock cap of a RUN_UNTIL's or an as-fast-as-possible
+                               # session's state stream (docs/protocol.md, "Streams")
   min_time_scale: 0.1
   max_time_scale: 100
   max_mission_yaml_bytes: 1048576

@@ -331,10 +331,16 @@ Status Session::CheckpointIfDue(int64_t wall_now_ns) {
   return OkStatus();
 }
 
+bool Session::StreamAllowsAnother() const {
+  return !thin_stream_ ||
+         SteadySeconds() - last_state_steady_s_ >= 1.0 / limits_.max_stream_rate_hz;
+}
+
 void Session::PublishState(int64_t wall_now_ns) {
   const sim::Sample& s = simulation_->current();
   if (s.time_s == last_published_time_s_) return;
   last_published_time_s_ = s.time_s;
+  if (thin_stream_) last_state_steady_s_ = SteadySeconds();
   const double period = 1.0 / settings_.stream_rate_hz;
   while (next_stream_time_s_ <= s.time_s + kSameTime_s) next_stream_time_s_ += period;
   ++state_seq_;
@@ -371,7 +377,8 @@ StatusOr<bool> Session::AdvanceOne(int64_t wall_now_ns) {
   const sim::Sample& s = simulation_->current();
   if (sink_) sink_->OnSample(*this, s);
   SampleSensors(wall_now_ns);
-  if (s.time_s + kSameTime_s >= next_stream_time_s_ || simulation_->finished()) {
+  if ((s.time_s + kSameTime_s >= next_stream_time_s_ && StreamAllowsAnother()) ||
+      simulation_->finished()) {
     PublishState(wall_now_ns);
   }
   PublishNewEvents(wall_now_ns);
@@ -514,20 +521,34 @@ StatusOr<bool> Session::Continue(LongCommand& command,
     }
     return true;
   };
+  // A RUN_UNTIL past its first slice is bulk work: its stream is thinned to the server's
+  // maximum stream rate in wall time, and the slice's last state ends it. At thousands of
+  // simulated seconds a second it would otherwise write a hundred thousand states a second and
+  // more through the server's one state writer, which every other session's state waits for (its
+  // lock, and Fast DDS' event thread), and which no reader can take: each keeps the latest. A
+  // STEP streams every state due, however long (the states a rig stepped through; docs/
+  // protocol.md, "Streams").
+  thin_stream_ = command.kind == LongCommand::Kind::kRunUntil && command.slices_done++ > 0;
   // The deadline is checked every few samples: a sample takes microseconds to a millisecond.
   constexpr int kSamplesBetweenClockReads = 4;
   for (int n = 1; !reached() && !simulation_->finished() && status_ != SessionStatus::kFaulted &&
                   status_ != SessionStatus::kFinished;
        ++n) {
     StatusOr<bool> more = AdvanceOne(wall_now_ns);
-    if (!more.ok()) return more.status();
+    if (!more.ok()) {
+      thin_stream_ = false;
+      return more.status();
+    }
     if (!*more) break;
     --command.samples_left;
     if (n % kSamplesBetweenClockReads == 0 && std::chrono::steady_clock::now() >= deadline &&
         !reached()) {
+      if (thin_stream_) PublishState(wall_now_ns);  // the slice's last state
+      thin_stream_ = false;
       return false;
     }
   }
+  thin_stream_ = false;
   PublishState(wall_now_ns);  // the stream's latest is the state the reply carries
   ArmWatchdog(wall_now_ns);
   return true;
@@ -860,11 +881,17 @@ std::optional<int64_t> Session::Tick(int64_t wall_now_ns) {
     return std::nullopt;
   }
   if (settings_.clock_mode == ClockMode::kAsFastAsPossible) {
+    // Bulk work: the stream thinned in wall time, as in Continue's later slices.
     const double stop = SteadySeconds() + limits_.afap_slice_wall_s;
+    thin_stream_ = true;
     do {
       StatusOr<bool> more = AdvanceOne(wall_now_ns);
-      if (!more.ok() || !*more || status_ != SessionStatus::kRunning) return std::nullopt;
+      if (!more.ok() || !*more || status_ != SessionStatus::kRunning) {
+        thin_stream_ = false;
+        return std::nullopt;
+      }
     } while (SteadySeconds() < stop);
+    thin_stream_ = false;
     PublishState(wall_now_ns);
     anchor_wall_ns_ = wall_now_ns;
     return wall_now_ns;

@@ -151,6 +151,9 @@ struct LongCommand {
   double end_time_s = 0;  ///< kStepDuration
   UntilCondition until;   ///< kRunUntil
   size_t events_before = 0;
+  /// Slices of a RUN_UNTIL run so far (Session::Continue): from the second on its state stream
+  /// is thinned to the server's maximum stream rate in wall time (docs/protocol.md, "Streams").
+  int slices_done = 0;
 };
 
 class Session {
@@ -280,6 +283,8 @@ class Session {
   /// Pulls one sample; publishes it if it is due on the stream; publishes new events.
   StatusOr<bool> AdvanceOne(int64_t wall_now_ns);
   void PublishState(int64_t wall_now_ns);
+  /// False while bulk work published a state less than 1 / max_stream_rate_hz of wall time ago.
+  bool StreamAllowsAnother() const;
   void PublishNewEvents(int64_t wall_now_ns);
   /// A checkpoint if one is due at the current sample (SessionLimits::checkpoint_interval_s).
   Status CheckpointIfDue(int64_t wall_now_ns);
@@ -312,6 +317,12 @@ class Session {
   double next_checkpoint_s_ = 0;  ///< when the next is due (limits_.checkpoint_interval_s)
   double next_stream_time_s_ = 0;
   double last_published_time_s_ = -1;
+  // Bulk work in progress (a long command past its first slice, an as-fast-as-possible tick):
+  // a sample due on the state stream is published only if limits_.max_stream_rate_hz allows it
+  // in wall time since the last one (steady clock, seconds); the slice publishes its last state
+  // at its end.
+  bool thin_stream_ = false;
+  double last_state_steady_s_ = -1e300;
 
   // Sensors, one per mission::Sensor (in the mission's order).
   // What of it a checkpoint holds is sim::SensorChannelState's; its seq is the session's.

@@ -149,14 +149,22 @@ int ThreadNice() {
 
 // Records the nice value of the thread each session's samples are streamed from.
 struct PrioritySink : ManagerSink {
+  struct Span {  // the simulated times of the states streamed at one nice value
+    double first_s = 1e300, last_s = -1e300;
+    double length_s() const { return last_s - first_s; }
+  };
   std::mutex mutex;
   std::map<std::string, std::map<int, int>> nice_counts;  // session -> nice -> samples
+  std::map<std::string, std::map<int, Span>> nice_spans;  // session -> nice -> simulated times
 
-  void OnState(const std::string& id, uint32_t, const std::vector<std::string>&, const sim::Sample&,
-               uint64_t, int64_t) override {
+  void OnState(const std::string& id, uint32_t, const std::vector<std::string>&,
+               const sim::Sample& sample, uint64_t, int64_t) override {
     const int nice = ThreadNice();
     std::lock_guard<std::mutex> lock(mutex);
     ++nice_counts[id][nice];
+    Span& span = nice_spans[id][nice];
+    span.first_s = std::min(span.first_s, sample.time_s);
+    span.last_s = std::max(span.last_s, sample.time_s);
   }
   void OnEvent(const SessionInfoView&, const SessionEvent&, int64_t) override {}
   void OnInfo(const SessionInfoView&, int64_t) override {}
@@ -199,14 +207,23 @@ TEST(SessionManagerActorTest, BulkWorkRunsAtLowerPriorityAndInteractiveWorkDoesN
   // Every lockstep sample (CREATE's and each STEP's) streamed from a worker, at its priority.
   EXPECT_EQ(sink.nice_counts["hil"], (std::map<int, int>{{base, steps + 1}}));
   // The RUN_UNTIL's first slice ran on the worker, the rest on the bulk thread; so did the
-  // as-fast-as-possible session's advance after its first tick.
+  // as-fast-as-possible session's advance after its first tick. Bulk work streams at most
+  // max_stream_rate_hz states a second (docs/protocol.md, "Streams"), so the states are not
+  // counted but placed: those at the workers' priority all come before the bulk thread's, which
+  // carry most of the simulated time.
   for (const char* id : {"long", "afap"}) {
     const std::map<int, int>& counts = sink.nice_counts[id];
     const int at_base = counts.count(base) ? counts.at(base) : 0;
     ASSERT_EQ(counts.count(options.bulk_nice), 1u) << id;
-    EXPECT_GT(counts.at(options.bulk_nice), 3 * at_base) << id;
     EXPECT_EQ(counts.size(), at_base ? 2u : 1u) << id;
+    const PrioritySink::Span bulk = sink.nice_spans[id][options.bulk_nice];
+    if (at_base) {
+      const PrioritySink::Span first = sink.nice_spans[id][base];
+      EXPECT_LE(first.last_s, bulk.first_s) << id;
+      EXPECT_GT(bulk.length_s(), 3 * first.length_s()) << id;
+    }
   }
+  EXPECT_NEAR(sink.nice_spans["long"][options.bulk_nice].last_s, 700.0, 0.011);
 }
 
 // Records the scheduling policy of the thread each session's samples are streamed from.

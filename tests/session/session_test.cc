@@ -423,6 +423,67 @@ TEST(SessionTest, Sm2SessionIsCreatedAndSteppedAndAnUnknownModelIsRefused) {
   EXPECT_TRUE(Session::Create("bare1", bare, settings, {}, &sink, 0).ok());
 }
 
+// A RUN_UNTIL past its first slice is bulk work: its state stream is thinned to the server's
+// maximum stream rate in wall time, each slice ending on its last state; seq has no gaps, and
+// the recording still gets every sample. A STEP in as many slices streams every state due.
+TEST(SessionTest, ARunUntilPastItsFirstSliceStreamsAtMostTheMaximumRateInWallTime) {
+  const auto run_in_slices = [](bool run_until, RecordingSink* sink, int* slices) {
+    SessionSettings settings;
+    settings.clock_mode = ClockMode::kLockstep;
+    settings.stream_rate_hz = 50;  // every other 100 Hz sample is due on the stream
+    SessionLimits limits;
+    limits.max_stream_rate_hz = 1000;
+    StatusOr<std::unique_ptr<Session>> made =
+        Session::Create("s1", Ard(), settings, limits, sink, 0);
+    ASSERT_TRUE(made.ok()) << made.status().ToString();
+    Session& s = **made;
+    UntilCondition until;
+    until.kind = UntilCondition::Kind::kSimTime;
+    until.value = 60.0;
+    StatusOr<LongCommand> command = run_until ? s.BeginRunUntil(until, 0) : s.BeginStep(6000, 0, 0);
+    ASSERT_TRUE(command.ok()) << command.status().ToString();
+    LongCommand work = *command;
+    *slices = 0;
+    for (;;) {  // slices of about 0.2 ms: the deadline is read every 4 samples
+      ++*slices;
+      StatusOr<bool> done =
+          s.Continue(work, std::chrono::steady_clock::now() + std::chrono::microseconds(200), 0);
+      ASSERT_TRUE(done.ok()) << done.status().ToString();
+      if (*done) break;
+    }
+    EXPECT_NEAR(s.current().time_s, 60.0, 1e-9);
+  };
+  RecordingSink thinned, stepped;
+  int thinned_slices = 0, stepped_slices = 0;
+  const auto start = std::chrono::steady_clock::now();
+  run_in_slices(true, &thinned, &thinned_slices);
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run_in_slices(false, &stepped, &stepped_slices);
+  ASSERT_GT(thinned_slices, 20) << "the run must take many slices for the test to mean much";
+  ASSERT_GT(stepped_slices, 20);
+
+  // The STEP: every state due at 50 Hz of simulated time, 0.02 s apart, the initial one first.
+  ASSERT_EQ(stepped.states.size(), 3001u);
+  for (size_t i = 1; i < stepped.states.size(); ++i) {
+    EXPECT_NEAR(stepped.states[i].sample.time_s - stepped.states[i - 1].sample.time_s, 0.02, 1e-9);
+  }
+  // The RUN_UNTIL: the first slice's states due as the STEP's, then at most one state per
+  // millisecond of wall time besides each slice's last: far fewer than 3001.
+  const size_t bound =
+      static_cast<size_t>(wall_s * 1000) + 2 * static_cast<size_t>(thinned_slices) + 100;
+  EXPECT_LE(thinned.states.size(), bound);
+  EXPECT_LT(thinned.states.size(), stepped.states.size());
+  EXPECT_NEAR(thinned.states.back().sample.time_s, 60.0, 1e-9);  // the reply's state, on the stream
+  for (size_t i = 1; i < thinned.states.size(); ++i) {
+    EXPECT_EQ(thinned.states[i].seq, thinned.states[i - 1].seq + 1) << "seq has no gaps";
+    EXPECT_GT(thinned.states[i].sample.time_s, thinned.states[i - 1].sample.time_s);
+  }
+  // The recording: every 100 Hz sample in both, the initial one included.
+  EXPECT_EQ(thinned.samples, 6001);
+  EXPECT_EQ(stepped.samples, 6001);
+}
+
 TEST(SessionTest, SetChangesTheStreamRateAndTheWind) {
   RecordingSink sink;
   auto s = Make(ClockMode::kLockstep, &sink, 1.0, 10.0);
