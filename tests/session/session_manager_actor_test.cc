@@ -184,7 +184,11 @@ TEST(SessionManagerActorTest, BulkWorkRunsAtLowerPriorityAndInteractiveWorkDoesN
   manager.StartScheduler();
   ASSERT_TRUE(manager.Execute(Create("long")).status.ok());
   ASSERT_TRUE(manager.Execute(Create("hil")).status.ok());
-  ASSERT_TRUE(manager.Execute(Create("afap", ClockMode::kAsFastAsPossible)).status.ok());
+  // SM2, slower per simulated second than SM1's RUN_UNTIL beside it on the one bulk thread: it
+  // is still running (not on the ground) when the RUN_UNTIL ends and the PAUSE below comes.
+  CommandRequest afap = Create("afap", ClockMode::kAsFastAsPossible);
+  afap.model = "sm2";
+  ASSERT_TRUE(manager.Execute(afap).status.ok());
   ASSERT_TRUE(manager.Execute(Request(CommandKind::kStart, "afap")).status.ok());
   std::future<CommandResult> run = SubmitAsync(manager, RunUntilTime("long", 700.0));
   int steps = 0;  // a rig stepping at about 1 kHz meanwhile
