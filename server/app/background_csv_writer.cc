@@ -4,7 +4,10 @@
 #include <cstring>
 #include <utility>
 
-#if defined(__SSE2__) && defined(__x86_64__)
+// Non-temporal stores where x86-64 has them; ThreadSanitizer does not see the intrinsics'
+// stores, so its builds copy plainly and check the hand-over of every row.
+#if defined(__SSE2__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
+#define PARASIM_STREAMED_STORES 1
 #include <emmintrin.h>
 #endif
 
@@ -17,11 +20,9 @@ namespace {
 // (bench/README.md: SM1's ARD run with --out at 0.80 of the speed without it, 0.91 streamed).
 // Streamed stores write whole lines without reading them first; the writing thread then reads
 // them from memory, off the simulation's path.
-// ThreadSanitizer does not see the intrinsics' stores: its builds copy plainly, so that it checks
-// the hand-over of every row.
 template <typename T>
 void StreamCopy(const T* from, std::size_t n, T* to) {
-#if defined(__SSE2__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
+#ifdef PARASIM_STREAMED_STORES
   static_assert(sizeof(T) == 8 || sizeof(T) == 4);
   for (std::size_t i = 0; i < n; ++i) {
     if constexpr (sizeof(T) == 8) {
@@ -74,7 +75,7 @@ bool BackgroundCsvWriter::Write(const sim::Sample& sample) {
 }
 
 void BackgroundCsvWriter::HandOver() {
-#if defined(__SSE2__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
+#ifdef PARASIM_STREAMED_STORES
   _mm_sfence();  // the streamed rows before the batch is handed over (the lock orders them too)
 #endif
   const auto start = std::chrono::steady_clock::now();

@@ -331,6 +331,20 @@ Status Session::CheckpointIfDue(int64_t wall_now_ns) {
   return OkStatus();
 }
 
+namespace {
+// Thins the state stream for one slice of bulk work, on every way out of it.
+class ThinnedStream {
+ public:
+  ThinnedStream(bool* flag, bool on) : flag_(flag) { *flag_ = on; }
+  ~ThinnedStream() { *flag_ = false; }
+  ThinnedStream(const ThinnedStream&) = delete;
+  ThinnedStream& operator=(const ThinnedStream&) = delete;
+
+ private:
+  bool* flag_;
+};
+}  // namespace
+
 bool Session::StreamAllowsAnother() const {
   return !thin_stream_ ||
          SteadySeconds() - last_state_steady_s_ >= 1.0 / limits_.max_stream_rate_hz;
@@ -528,27 +542,23 @@ StatusOr<bool> Session::Continue(LongCommand& command,
   // lock, and Fast DDS' event thread), and which no reader can take: each keeps the latest. A
   // STEP streams every state due, however long (the states a rig stepped through; docs/
   // protocol.md, "Streams").
-  thin_stream_ = command.kind == LongCommand::Kind::kRunUntil && command.slices_done++ > 0;
+  const ThinnedStream thinned(
+      &thin_stream_, command.kind == LongCommand::Kind::kRunUntil && command.slices_done++ > 0);
   // The deadline is checked every few samples: a sample takes microseconds to a millisecond.
   constexpr int kSamplesBetweenClockReads = 4;
   for (int n = 1; !reached() && !simulation_->finished() && status_ != SessionStatus::kFaulted &&
                   status_ != SessionStatus::kFinished;
        ++n) {
     StatusOr<bool> more = AdvanceOne(wall_now_ns);
-    if (!more.ok()) {
-      thin_stream_ = false;
-      return more.status();
-    }
+    if (!more.ok()) return more.status();
     if (!*more) break;
     --command.samples_left;
     if (n % kSamplesBetweenClockReads == 0 && std::chrono::steady_clock::now() >= deadline &&
         !reached()) {
       if (thin_stream_) PublishState(wall_now_ns);  // the slice's last state
-      thin_stream_ = false;
       return false;
     }
   }
-  thin_stream_ = false;
   PublishState(wall_now_ns);  // the stream's latest is the state the reply carries
   ArmWatchdog(wall_now_ns);
   return true;
@@ -883,15 +893,11 @@ std::optional<int64_t> Session::Tick(int64_t wall_now_ns) {
   if (settings_.clock_mode == ClockMode::kAsFastAsPossible) {
     // Bulk work: the stream thinned in wall time, as in Continue's later slices.
     const double stop = SteadySeconds() + limits_.afap_slice_wall_s;
-    thin_stream_ = true;
+    const ThinnedStream thinned(&thin_stream_, true);
     do {
       StatusOr<bool> more = AdvanceOne(wall_now_ns);
-      if (!more.ok() || !*more || status_ != SessionStatus::kRunning) {
-        thin_stream_ = false;
-        return std::nullopt;
-      }
+      if (!more.ok() || !*more || status_ != SessionStatus::kRunning) return std::nullopt;
     } while (SteadySeconds() < stop);
-    thin_stream_ = false;
     PublishState(wall_now_ns);
     anchor_wall_ns_ = wall_now_ns;
     return wall_now_ns;

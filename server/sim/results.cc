@@ -102,6 +102,10 @@ std::vector<std::string> CsvWriter::ColumnNames(const std::vector<std::string>& 
   return columns;
 }
 
+static_assert(alignof(CsvWriter) == CsvWriter::kCacheLinePairBytes &&
+                  sizeof(CsvWriter) % CsvWriter::kCacheLinePairBytes == 0,
+              "the per-row state shares its cache lines with nothing after the writer");
+
 CsvWriter::CsvWriter(int fd, const std::vector<std::string>& parachute_names, bool canopy_attitude,
                      bool geodetic, std::size_t buffer_bytes)
     : fd_(fd),

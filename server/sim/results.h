@@ -259,13 +259,12 @@ class CsvWriter {
   std::vector<int> stages_;
   // Changed by every row: on cache lines of their own, apart from the fields above, so that a
   // thread gathering rows does not take a cache miss on each as the writing thread changes
-  // these (the false sharing cost `--out`'s simulation thread about a fifth of its speed).
+  // these (bench/README.md: `--out` at 0.70 of the speed without it before, 0.77 after). The
+  // alignment also pads the class to a multiple of the pair: nothing after it shares them.
   alignas(kCacheLinePairBytes) std::size_t used_ = 0;  ///< the end of the rows in the buffer
   std::size_t flushed_ = 0;  ///< the end of those written out (Flush rewinds both if it can)
   std::uint64_t whole_row_bytes_ = 0;
   int error_ = 0;
-  // Padding to the end of the pair of lines: what follows the writer is no neighbour of these.
-  alignas(kCacheLinePairBytes) char end_of_row_state_[1] = {};
 };
 
 /// A time history read back from a CSV written by CsvWriter (a `parasim run --out` file or a
