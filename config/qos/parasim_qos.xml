@@ -142,6 +142,22 @@
           <sec>0</sec>
           <nanosec>100000000</nanosec>
         </heartbeatPeriod>
+        <!-- A sent sample is "underway" for 5 ms, in which a NACK for it is not answered
+             (Fast DDS' default: 0). With 0, every write armed a timer that fired at once: an
+             event-thread wake-up and a lock of the writer per sample and reader, competing with
+             the publishing thread for the writer's mutex and for the two cores. The timer is
+             armed by the first write after it last fired and is not pushed back by later ones
+             (Fast DDS 2.9.1, ReaderProxy::add_change and TimedEvent::restart_timer), so a
+             continuous stream's samples are answered again within 5 ms: a lost one is
+             repaired at the next heartbeat after that (100 ms here, 10 ms for commands and
+             replies). Lockstep STEP beside an SM2 RUN_UNTIL (bench/lockstep_bench.cc), p99 in
+             six interleaved pairs: 1.47-1.87 -> 0.80-1.85 ms (medians 1.68 -> 1.20); the bare
+             ping-pong beside the same load 0.61-1.78 -> 0.26-0.34 ms, idle unchanged. Set on
+             every writer of the file. -->
+        <nackSupressionDuration>
+          <sec>0</sec>
+          <nanosec>5000000</nanosec>
+        </nackSupressionDuration>
       </times>
     </data_writer>
 
@@ -252,6 +268,10 @@
           <sec>0</sec>
           <nanosec>100000000</nanosec>
         </heartbeatPeriod>
+        <nackSupressionDuration>
+          <sec>0</sec>
+          <nanosec>5000000</nanosec>
+        </nackSupressionDuration>
       </times>
     </data_writer>
 
@@ -324,6 +344,10 @@
           <sec>0</sec>
           <nanosec>100000000</nanosec>
         </heartbeatPeriod>
+        <nackSupressionDuration>
+          <sec>0</sec>
+          <nanosec>5000000</nanosec>
+        </nackSupressionDuration>
       </times>
     </data_writer>
 
@@ -396,6 +420,10 @@
           <sec>0</sec>
           <nanosec>100000000</nanosec>
         </heartbeatPeriod>
+        <nackSupressionDuration>
+          <sec>0</sec>
+          <nanosec>5000000</nanosec>
+        </nackSupressionDuration>
       </times>
     </data_writer>
 
@@ -478,6 +506,10 @@
           <sec>0</sec>
           <nanosec>10000000</nanosec>
         </heartbeatPeriod>
+        <nackSupressionDuration>
+          <sec>0</sec>
+          <nanosec>5000000</nanosec>
+        </nackSupressionDuration>
       </times>
     </data_writer>
 
@@ -554,6 +586,10 @@
           <sec>0</sec>
           <nanosec>10000000</nanosec>
         </heartbeatPeriod>
+        <nackSupressionDuration>
+          <sec>0</sec>
+          <nanosec>5000000</nanosec>
+        </nackSupressionDuration>
       </times>
     </data_writer>
 
@@ -622,6 +658,10 @@
           <sec>0</sec>
           <nanosec>50000000</nanosec>
         </heartbeatPeriod>
+        <nackSupressionDuration>
+          <sec>0</sec>
+          <nanosec>5000000</nanosec>
+        </nackSupressionDuration>
       </times>
     </data_writer>
 
