@@ -186,19 +186,26 @@ std::string Fixed(double value, int decimals) {
   return buffer;
 }
 
-}  // namespace
-
-std::string ToJson(const client::StateSample& s) {
-  Json j;
-  j.Begin()
+// The fields a session's state, event and info samples open with, in this order (the JSON
+// lines of `parasim-ctl sub --json`).
+template <typename SessionSample>
+Json& BeginSessionSample(Json& j, const SessionSample& s, std::string_view stream) {
+  return j.Begin()
       .Str("key", s.key_expr())
-      .Str("stream", "state")
+      .Str("stream", stream)
       .Str("server_id", s.server_id)
       .Str("session_id", s.session_id)
       .Uint("run", s.run)
       .Uint("seq", s.seq)
       .Num("sim_time_s", s.sim_time_s)
-      .Int("wall_time_ns", s.wall_time_ns)
+      .Int("wall_time_ns", s.wall_time_ns);
+}
+
+}  // namespace
+
+std::string ToJson(const client::StateSample& s) {
+  Json j;
+  BeginSessionSample(j, s, "state")
       .Num("north_m", s.north_m)
       .Num("east_m", s.east_m)
       .Num("altitude_m", s.altitude_m)
@@ -227,15 +234,7 @@ std::string ToJson(const client::StateSample& s) {
 
 std::string ToJson(const client::EventSample& s) {
   Json j;
-  j.Begin()
-      .Str("key", s.key_expr())
-      .Str("stream", "events")
-      .Str("server_id", s.server_id)
-      .Str("session_id", s.session_id)
-      .Uint("run", s.run)
-      .Uint("seq", s.seq)
-      .Num("sim_time_s", s.sim_time_s)
-      .Int("wall_time_ns", s.wall_time_ns)
+  BeginSessionSample(j, s, "events")
       .Str("name", s.name)
       .Str("kind", ToString(s.kind))
       .Str("parachute_name", s.parachute_name)
@@ -250,15 +249,7 @@ std::string ToJson(const client::EventSample& s) {
 
 std::string ToJson(const client::SessionInfoSample& s) {
   Json j;
-  j.Begin()
-      .Str("key", s.key_expr())
-      .Str("stream", "info")
-      .Str("server_id", s.server_id)
-      .Str("session_id", s.session_id)
-      .Uint("run", s.run)
-      .Uint("seq", s.seq)
-      .Num("sim_time_s", s.sim_time_s)
-      .Int("wall_time_ns", s.wall_time_ns)
+  BeginSessionSample(j, s, "info")
       .Str("mission_name", s.mission_name)
       .Str("model", s.model)
       .Str("clock_mode", ToString(s.clock_mode))

@@ -652,5 +652,44 @@ TEST(FormatTest, ParachuteSummaryShowsTheCanopyOfAFlyingSm2ParachuteOnly) {
   EXPECT_EQ(tools::ParachuteSummary({}), "-");
 }
 
+
+// `parasim-ctl sub --json`: a line of any session stream opens with the same fields, in the same
+// order, so that one reader of the lines can route them before it knows the stream.
+TEST(FormatTest, JsonLinesOfEverySessionStreamOpenWithTheSameFields) {
+  auto stamp = [](auto* sample) {
+    sample->server_id = "srv";
+    sample->session_id = "s1";
+    sample->run = 2;
+    sample->seq = 7;
+    sample->sim_time_s = 1.5;
+    sample->wall_time_ns = 123;
+  };
+  auto opening = [](const std::string& stream) {
+    return std::string(R"({"key":"parasim/srv/s1/)") + stream + R"(","stream":")" + stream +
+           R"(","server_id":"srv","session_id":"s1","run":2,"seq":7,"sim_time_s":1.5,)" +
+           R"("wall_time_ns":123,)";
+  };
+  StateSample state;
+  stamp(&state);
+  state.altitude_m = 250;
+  const std::string state_json = tools::ToJson(state);
+  EXPECT_EQ(state_json.rfind(opening("state"), 0), 0u) << state_json;
+  EXPECT_NE(state_json.find(R"("altitude_m":250)"), std::string::npos) << state_json;
+
+  EventSample event;
+  stamp(&event);
+  event.name = "main_snatch";
+  const std::string event_json = tools::ToJson(event);
+  EXPECT_EQ(event_json.rfind(opening("events"), 0), 0u) << event_json;
+  EXPECT_NE(event_json.find(R"("name":"main_snatch")"), std::string::npos) << event_json;
+
+  SessionInfoSample info;
+  stamp(&info);
+  info.mission_name = "ard";
+  const std::string info_json = tools::ToJson(info);
+  EXPECT_EQ(info_json.rfind(opening("info"), 0), 0u) << info_json;
+  EXPECT_NE(info_json.find(R"("mission_name":"ard")"), std::string::npos) << info_json;
+}
+
 }  // namespace
 }  // namespace parasim::client
