@@ -2270,21 +2270,48 @@ StatusOr<ReplyResult> Client::Fire(const std::string& id, const std::string& cha
 
 // ---- SensorReader ------------------------------------------------------------------------------
 
-struct SensorReader::Impl {
+namespace {
+
+// A reader of one session's samples on a stream whose partition holds every session of the
+// server (SensorReader, CampaignProgressReader): its own subscriber, destroyed with it.
+template <typename IdlSample>
+struct OneSessionReader {
   std::shared_ptr<Client::Impl> client;  // keeps the participant
   std::string server_id;
   std::string session_id;
   dds::Subscriber* subscriber = nullptr;
   dds::DataReader* reader = nullptr;
-  idl::SensorSample sample;  // reused by every take
+  IdlSample sample;  // reused by every take
 
-  ~Impl() {
+  OneSessionReader() = default;
+  OneSessionReader(const OneSessionReader&) = delete;
+  OneSessionReader& operator=(const OneSessionReader&) = delete;
+  ~OneSessionReader() {
     if (!client || !client->participant) return;
     std::lock_guard<std::mutex> lock(client->dds_mutex);
     if (reader) client->participant->DestroyReader(reader);
     if (subscriber) client->participant->DestroySubscriber(subscriber);
   }
+
+  // Takes every sample waiting and hands each valid one of this session to `use`; the other
+  // sessions' samples of the partition are dropped.
+  template <typename Use>
+  void TakeEach(Use&& use) {
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      if (sample.server_id().to_string() != server_id ||
+          sample.session_id().to_string() != session_id) {
+        continue;
+      }
+      use(sample);
+    }
+  }
 };
+
+}  // namespace
+
+struct SensorReader::Impl : OneSessionReader<idl::SensorSample> {};
 
 SensorReader::SensorReader() = default;
 SensorReader::~SensorReader() = default;
@@ -2295,14 +2322,7 @@ SensorReader::SensorReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) 
 std::vector<SensorReading> SensorReader::Take() {
   std::vector<SensorReading> out;
   if (!impl_ || !impl_->reader) return out;
-  dds::SampleInfo info;
-  idl::SensorSample& in = impl_->sample;
-  while (impl_->reader->take_next_sample(&in, &info) == ReturnCode_t::RETCODE_OK) {
-    if (!info.valid_data) continue;
-    if (in.server_id().to_string() != impl_->server_id ||
-        in.session_id().to_string() != impl_->session_id) {
-      continue;  // another session of the server (the partition holds them all)
-    }
+  impl_->TakeEach([&](const idl::SensorSample& in) {
     SensorReading r;
     r.server_id = impl_->server_id;
     r.session_id = impl_->session_id;
@@ -2312,7 +2332,7 @@ std::vector<SensorReading> SensorReader::Take() {
     r.sim_time_s = in.sim_time_s();
     r.wall_time_ns = in.wall_time_ns();
     const auto kind = transport::FromIdl(in.kind());
-    if (!kind) continue;  // a newer server's kind
+    if (!kind) return;  // a newer server's kind
     r.kind = *kind;
     r.specific_force_m_s2[0] = in.specific_force_x_m_s2();
     r.specific_force_m_s2[1] = in.specific_force_y_m_s2();
@@ -2331,7 +2351,7 @@ std::vector<SensorReading> SensorReader::Take() {
     r.v_east_m_s = in.v_east_m_s();
     r.v_down_m_s = in.v_down_m_s();
     out.push_back(std::move(r));
-  }
+  });
   return out;
 }
 
@@ -2415,21 +2435,7 @@ std::optional<RunFinished> ParseRunFinished(const EventSample& event) {
   return r;
 }
 
-struct CampaignProgressReader::Impl {
-  std::shared_ptr<Client::Impl> client;  // keeps the participant
-  std::string server_id;
-  std::string session_id;
-  dds::Subscriber* subscriber = nullptr;
-  dds::DataReader* reader = nullptr;
-  idl::CampaignProgress sample;  // reused by every take
-
-  ~Impl() {
-    if (!client || !client->participant) return;
-    std::lock_guard<std::mutex> lock(client->dds_mutex);
-    if (reader) client->participant->DestroyReader(reader);
-    if (subscriber) client->participant->DestroySubscriber(subscriber);
-  }
-};
+struct CampaignProgressReader::Impl : OneSessionReader<idl::CampaignProgress> {};
 
 CampaignProgressReader::CampaignProgressReader() = default;
 CampaignProgressReader::~CampaignProgressReader() = default;
@@ -2442,16 +2448,9 @@ CampaignProgressReader::CampaignProgressReader(std::unique_ptr<Impl> impl)
 std::vector<CampaignProgressSample> CampaignProgressReader::Take() {
   std::vector<CampaignProgressSample> out;
   if (!impl_ || !impl_->reader) return out;
-  dds::SampleInfo info;
-  idl::CampaignProgress& in = impl_->sample;
-  while (impl_->reader->take_next_sample(&in, &info) == ReturnCode_t::RETCODE_OK) {
-    if (!info.valid_data) continue;
-    if (in.server_id().to_string() != impl_->server_id ||
-        in.session_id().to_string() != impl_->session_id) {
-      continue;  // another campaign of the server (the partition holds them all)
-    }
+  impl_->TakeEach([&](const idl::CampaignProgress& in) {
     const auto status = transport::FromIdl(in.status());
-    if (!status) continue;  // a newer server's status
+    if (!status) return;  // a newer server's status
     CampaignProgressSample p;
     p.server_id = impl_->server_id;
     p.session_id = impl_->session_id;
@@ -2479,7 +2478,7 @@ std::vector<CampaignProgressSample> CampaignProgressReader::Take() {
     p.ellipse_orientation_deg = in.ellipse_orientation_deg();
     p.elapsed_wall_s = in.elapsed_wall_s();
     out.push_back(std::move(p));
-  }
+  });
   return out;
 }
 

@@ -652,7 +652,6 @@ TEST(FormatTest, ParachuteSummaryShowsTheCanopyOfAFlyingSm2ParachuteOnly) {
   EXPECT_EQ(tools::ParachuteSummary({}), "-");
 }
 
-
 // `parasim-ctl sub --json`: a line of any session stream opens with the same fields, in the same
 // order, so that one reader of the lines can route them before it knows the stream.
 TEST(FormatTest, JsonLinesOfEverySessionStreamOpenWithTheSameFields) {
