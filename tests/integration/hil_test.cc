@@ -72,30 +72,35 @@ class HilTest : public ::testing::Test {
     static int servers = 0;
     domain_ = testing::TestDomain(0);
     server_id_ = "hil" + std::to_string(getpid()) + "-" + std::to_string(++servers);
-    server_ =
-        new testing::Process({kServerExe, "--loopback", "--domain", std::to_string(domain_),
-                              "--server-id", server_id_, "--data-dir", "", "--log-level", "info"},
-                             ::testing::TempDir() + "/parasim_hil_server.log");
+    server_ = std::make_unique<testing::Process>(
+        std::vector<std::string>{kServerExe, "--loopback", "--domain", std::to_string(domain_),
+                                 "--server-id", server_id_, "--data-dir", "", "--log-level",
+                                 "info"},
+        ::testing::TempDir() + "/parasim_hil_server.log");
     ASSERT_TRUE(server_->WaitForLog("ready", 20s)) << server_->Log();
     client::ClientOptions o;
     o.domain_id = domain_;
     o.server_id = server_id_;
     o.loopback_only = true;
     o.client_id = "hil-test-" + std::to_string(getpid());
-    client_ = new client::Client(o);
+    client_ = std::make_unique<client::Client>(o);
     ASSERT_TRUE(client_->WaitForServer(10s).ok());
   }
+  // Also after a SetUp that failed half-way (the server could not be started, or never became
+  // ready): only what was made is taken down.
   void TearDown() override {
-    delete client_;
-    server_->Terminate();
-    server_->Wait(20s);
-    delete server_;
+    client_.reset();
+    if (server_) {
+      server_->Terminate();
+      server_->Wait(20s);
+      server_.reset();
+    }
   }
 
   // The flight computer flies session `session` to its end on the suite's server, or on the
   // one given; the events as this process saw them.
   static Flight Fly(const std::string& session, const std::vector<std::string>& extra = {}) {
-    return Fly(session, domain_, server_id_, client_, extra);
+    return Fly(session, domain_, server_id_, client_.get(), extra);
   }
   static Flight Fly(const std::string& session, int domain, const std::string& server_id,
                     client::Client* watcher, const std::vector<std::string>& extra = {}) {
@@ -139,14 +144,14 @@ class HilTest : public ::testing::Test {
 
   static int domain_;
   static std::string server_id_;
-  static testing::Process* server_;
-  static client::Client* client_;
+  static std::unique_ptr<testing::Process> server_;
+  static std::unique_ptr<client::Client> client_;
 };
 
 int HilTest::domain_ = 0;
 std::string HilTest::server_id_;
-testing::Process* HilTest::server_ = nullptr;
-client::Client* HilTest::client_ = nullptr;
+std::unique_ptr<testing::Process> HilTest::server_;
+std::unique_ptr<client::Client> HilTest::client_;
 
 TEST_F(HilTest, TheFlightComputerFliesTheArdSequenceFromItsSensorsAlone) {
   const Flight f = Fly("fc1");
