@@ -85,8 +85,10 @@ class ClientServerTest : public ::testing::Test {
   }
   void TearDown() override {
     client_.reset();
-    server_->Terminate();
-    EXPECT_EQ(server_->Wait(20s), std::optional<int>(0)) << server_->Log();
+    if (server_) {  // not made when SetUp could not spawn it
+      server_->Terminate();
+      EXPECT_EQ(server_->Wait(20s), std::optional<int>(0)) << server_->Log();
+    }
     std::filesystem::remove_all(data_dir_);
   }
 

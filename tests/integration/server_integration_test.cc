@@ -124,9 +124,12 @@ class ServerTest : public ::testing::Test {
   }
   static void TearDownTestSuite() {
     delete client_;
+    client_ = nullptr;
+    if (server_ == nullptr) return;  // SetUpTestSuite could not start it
     server_->process->Terminate();
     server_->process->Wait(20s);
     delete server_;
+    server_ = nullptr;
   }
   static Server* server_;
   static Client* client_;

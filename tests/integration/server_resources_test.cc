@@ -89,8 +89,10 @@ class ServerResourcesTest : public ::testing::Test {
     ASSERT_TRUE(WaitReady()) << server_->Log();
   }
   void TearDown() override {
-    server_->Terminate();
-    EXPECT_EQ(server_->Wait(20s), std::optional<int>(0)) << server_->Log();
+    if (server_) {  // not made when SetUp could not spawn it
+      server_->Terminate();
+      EXPECT_EQ(server_->Wait(20s), std::optional<int>(0)) << server_->Log();
+    }
     std::filesystem::remove_all(DataDir());
   }
   // Recording on, as in the default configuration.
