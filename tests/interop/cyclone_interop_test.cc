@@ -452,6 +452,26 @@ class CycloneInteropTest : public ::testing::Test {
         ::testing::TempDir() + "/parasim_cy_" + *server_id_ + "_" + tag + ".log");
   }
 
+  // The newest state of `session` read by a Cyclone late joiner (one JSON line) and by the Fast
+  // DDS client library (also a transient-local late joiner); empty if either did not get it (the
+  // test has failed then).
+  static std::optional<std::pair<Json, client::StateSample>> ReadNewestStateWithBoth(
+      const std::string& session, const std::string& tag) {
+    auto reader = StartReader(session, "state", 1, 20, tag);
+    const std::optional<int> rc = reader->Wait(30s);
+    EXPECT_TRUE(rc.has_value()) << reader->Log();
+    EXPECT_EQ(rc.value_or(-1), 0) << reader->Log();
+    std::vector<Json> lines = JsonLines(reader->Log());
+    EXPECT_EQ(lines.size(), 1u) << reader->Log();
+    StatusOr<client::GetResult> got =
+        client_->Get("parasim/" + *server_id_ + "/" + session + "/state", 5s);
+    EXPECT_TRUE(got.ok()) << got.status().ToString();
+    if (!got.ok()) return std::nullopt;
+    EXPECT_EQ(got->states.size(), 1u);
+    if (!rc || *rc != 0 || lines.size() != 1 || got->states.size() != 1) return std::nullopt;
+    return std::make_pair(std::move(lines[0]), got->states[0]);
+  }
+
   static std::string* setup_error_;
   static std::string* server_id_;
   static int domain_;
@@ -477,20 +497,12 @@ TEST_F(CycloneInteropTest, LateJoiningCycloneReaderDecodesTheStateFieldForField)
   EXPECT_EQ(drogue.canopy_pitch_deg, 0.0);
   EXPECT_EQ(drogue.bridle_force_N, 0.0);
 
-  auto reader = StartReader("cys", "state", 1, 20, "state");
-  const std::optional<int> rc = reader->Wait(30s);
-  ASSERT_TRUE(rc.has_value()) << reader->Log();
-  ASSERT_EQ(*rc, 0) << reader->Log();
-  const std::vector<Json> lines = JsonLines(reader->Log());
-  ASSERT_EQ(lines.size(), 1u) << reader->Log();
-
-  // The same sample, read with the Fast DDS client library (also a transient-local late joiner).
-  StatusOr<client::GetResult> got = client_->Get("parasim/" + *server_id_ + "/cys/state", 5s);
-  ASSERT_TRUE(got.ok()) << got.status().ToString();
-  ASSERT_EQ(got->states.size(), 1u);
-  const client::StateSample& fast = got->states[0];
+  // The same sample read by Cyclone and by the Fast DDS client library.
+  const auto both = ReadNewestStateWithBoth("cys", "state");
+  ASSERT_TRUE(both.has_value());
+  const auto& [cyclone, fast] = *both;
   EXPECT_EQ(fast.sim_time_s, last.result_state->sim_time_s);
-  ExpectStateEquals(lines[0], fast);
+  ExpectStateEquals(cyclone, fast);
   Must(client_->Delete("cys"));
 }
 
@@ -506,20 +518,12 @@ TEST_F(CycloneInteropTest, CycloneReaderDecodesTheCanopyAttitudeOfAnSm2Session) 
   EXPECT_GE(drogue.canopy_alpha_deg, 0.0);  // small: the drogue flies with the airflow
   EXPECT_GT(drogue.bridle_force_N, 0.0);
 
-  auto reader = StartReader("cy2", "state", 1, 20, "sm2");
-  const std::optional<int> rc = reader->Wait(30s);
-  ASSERT_TRUE(rc.has_value()) << reader->Log();
-  ASSERT_EQ(*rc, 0) << reader->Log();
-  const std::vector<Json> lines = JsonLines(reader->Log());
-  ASSERT_EQ(lines.size(), 1u) << reader->Log();
-
-  StatusOr<client::GetResult> got = client_->Get("parasim/" + *server_id_ + "/cy2/state", 5s);
-  ASSERT_TRUE(got.ok()) << got.status().ToString();
-  ASSERT_EQ(got->states.size(), 1u);
-  const client::StateSample& fast = got->states[0];
+  const auto both = ReadNewestStateWithBoth("cy2", "sm2");
+  ASSERT_TRUE(both.has_value());
+  const auto& [cyclone, fast] = *both;
   EXPECT_EQ(fast.sim_time_s, last.result_state->sim_time_s);
   EXPECT_EQ(fast.parachutes[0].canopy_pitch_deg, drogue.canopy_pitch_deg);
-  ExpectStateEquals(lines[0], fast);
+  ExpectStateEquals(cyclone, fast);
   Must(client_->Delete("cy2"));
 }
 
