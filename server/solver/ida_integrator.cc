@@ -368,15 +368,15 @@ void IdaIntegrator::Impl::Build(int n) {
   // bounds [1, 2]): on the long smooth oscillations of a descent (the capsule's pitch cycle, the
   // spin under the mains) the step then lags well behind what the error test allows. Growing it
   // by 20 % and more cuts the ARD steps by a third (SM1 119k -> 82k, SM2 36k -> 27k). Keeping it
-  // while the estimate asks for at most 5 % less (default: any less) spares cuts that the next
-  // steps undo: SM1 29.0k -> 28.0k steps, instructions per ARD run SM1 -1.5 %, SM2 -3.3 %
-  // (callgrind), interleaved wall time +3 % both. A step changed more often moves the Newton
-  // matrix's cj more often: refreshing the matrix only when cj has changed by half (default a
-  // quarter) keeps the factorisations to the previous count. Refreshing it sooner (a fifth:
-  // SM1's Newton iterations 1.81 -> 1.22 a step), or growth held to 1.3x a step, ran SM1 faster
-  // (up to 9 %) but moved the closed-form checks of tests/solver past their bounds (global
-  // errors a few per cent larger), so neither is kept.
-  // The event table and peaks of the ARD run are unchanged at their printed precision.
+  // while the estimate asks for at most 5 % less (by default any less cuts it, and by 10 % at
+  // least: ida.c's eta_low) spares cuts that the next steps undo: SM1 29.0k -> 28.0k steps,
+  // instructions per ARD run SM1 -1.5 %, SM2 -3.3 % (callgrind), interleaved wall time +3 % both. A
+  // step changed more often moves the Newton matrix's cj more often: refreshing the matrix only
+  // when cj has changed by half (default a quarter) keeps the factorisations to the previous count.
+  // Refreshing it sooner (a fifth: SM1's Newton iterations 1.81 -> 1.22 a step), or growth held
+  // to 1.3x a step, ran SM1 faster (up to 9 %) but moved the closed-form checks of tests/solver
+  // past their bounds (global errors a few per cent larger), so neither is kept. The event table
+  // and peaks of the ARD run are unchanged at their printed precision.
   Check(IDASetEtaFixedStepBounds(ida, 0.95, 1.2), "IDASetEtaFixedStepBounds");
   Check(IDASetDeltaCjLSetup(ida, 0.5), "IDASetDeltaCjLSetup");
   Check(IDASetMaxNumSteps(ida, settings.max_num_steps), "IDASetMaxNumSteps");
