@@ -371,12 +371,13 @@ void IdaIntegrator::Impl::Build(int n) {
   // while the estimate asks for at most 5 % less (by default any less cuts it, and by 10 % at
   // least: ida.c's eta_low) spares cuts that the next steps undo: SM1 29.0k -> 28.0k steps,
   // instructions per ARD run SM1 -1.5 %, SM2 -3.3 % (callgrind), interleaved wall time +3 % both. A
-  // step changed more often moves the Newton matrix's cj more often: refreshing the matrix only
-  // when cj has changed by half (default a quarter) keeps the factorisations to the previous count.
-  // Refreshing it sooner (a fifth: SM1's Newton iterations 1.81 -> 1.22 a step), or growth held
-  // to 1.3x a step, ran SM1 faster (up to 9 %) but moved the closed-form checks of tests/solver
-  // past their bounds (global errors a few per cent larger), so neither is kept. The event table
-  // and peaks of the ARD run are unchanged at their printed precision.
+  // step changed more often moves the Newton matrix's cj more often: the matrix is refreshed
+  // only when cj has left [1/3, 3] times the matrix's own (IDASetDeltaCjLSetup 0.5; IDA's default
+  // 0.25 is [0.6, 1.67]), which keeps the factorisations to the previous count. Refreshing it
+  // sooner (0.2, [0.67, 1.5]: SM1's Newton iterations 1.81 -> 1.22 a step), or growth held to
+  // 1.3x a step, ran SM1 faster (up to 9 %) but moved the closed-form checks of tests/solver past
+  // their bounds (global errors a few per cent larger), so neither is kept. The event table and
+  // peaks of the ARD run are unchanged at their printed precision.
   Check(IDASetEtaFixedStepBounds(ida, 0.95, 1.2), "IDASetEtaFixedStepBounds");
   Check(IDASetDeltaCjLSetup(ida, 0.5), "IDASetDeltaCjLSetup");
   Check(IDASetMaxNumSteps(ida, settings.max_num_steps), "IDASetMaxNumSteps");
