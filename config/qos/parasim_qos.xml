@@ -142,8 +142,8 @@
           <sec>0</sec>
           <nanosec>100000000</nanosec>
         </heartbeatPeriod>
-        <!-- A sent sample is "underway" for 5 ms, in which a NACK for it is not answered
-             (Fast DDS' default: 0). With 0, every write armed a timer that fired at once: an
+        <!-- A sent sample is "underway" for at most 5 ms, in which a NACK for it is not
+             answered (Fast DDS' default: 0). With 0, every write armed a timer that fired at once: an
              event-thread wake-up and a lock of the writer per sample and reader, competing with
              the publishing thread for the writer's mutex and for the two cores. The timer is
              armed by the first write after it last fired and is not pushed back by later ones
