@@ -303,13 +303,15 @@ TEST_F(ClientServerTest, StateFramesCarryEverySampleOfTheMatchedSessionsInOrder)
     // Frames: exactly the live samples, each once, in order.
     const std::vector<std::uint64_t>& got = frames.at(id);
     const auto differ = std::mismatch(got.begin(), got.end(), expected.begin(), expected.end());
-    EXPECT_TRUE(got == expected)
-        << id << ": " << got.size() << " samples of " << expected.size() << "; first difference at "
-        << (differ.first - got.begin()) << ": got "
-        << (differ.first == got.end() ? std::string("nothing") : std::to_string(*differ.first))
-        << ", expected "
-        << (differ.second == expected.end() ? std::string("nothing")
-                                            : std::to_string(*differ.second));
+    EXPECT_TRUE(got == expected) << id << ": " << got.size() << " samples of " << expected.size()
+                                 << "; first difference at " << (differ.first - got.begin())
+                                 << ": got "
+                                 << (differ.first == got.end() ? std::string("nothing")
+                                                               : std::to_string(*differ.first))
+                                 << ", expected "
+                                 << (differ.second == expected.end()
+                                         ? std::string("nothing")
+                                         : std::to_string(*differ.second));
   }
   EXPECT_EQ(one.size(), 1u) << "the one-session subscription got other sessions' samples";
   EXPECT_EQ(one.at("fb"), frames.at("fb"));

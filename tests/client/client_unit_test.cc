@@ -668,26 +668,26 @@ TEST(FormatTest, JsonLinesOfEverySessionStreamOpenWithTheSameFields) {
            R"(","server_id":"srv","session_id":"s1","run":2,"seq":7,"sim_time_s":1.5,)" +
            R"("wall_time_ns":123,)";
   };
+  // The line opens with the common fields and still carries the stream's own field.
+  auto expect_line = [&](const std::string& json, const std::string& stream,
+                         const std::string& own_field) {
+    EXPECT_EQ(json.rfind(opening(stream), 0), 0u) << json;
+    EXPECT_NE(json.find(own_field), std::string::npos) << json;
+  };
   StateSample state;
   stamp(&state);
   state.altitude_m = 250;
-  const std::string state_json = tools::ToJson(state);
-  EXPECT_EQ(state_json.rfind(opening("state"), 0), 0u) << state_json;
-  EXPECT_NE(state_json.find(R"("altitude_m":250)"), std::string::npos) << state_json;
+  expect_line(tools::ToJson(state), "state", R"("altitude_m":250)");
 
   EventSample event;
   stamp(&event);
   event.name = "main_snatch";
-  const std::string event_json = tools::ToJson(event);
-  EXPECT_EQ(event_json.rfind(opening("events"), 0), 0u) << event_json;
-  EXPECT_NE(event_json.find(R"("name":"main_snatch")"), std::string::npos) << event_json;
+  expect_line(tools::ToJson(event), "events", R"("name":"main_snatch")");
 
   SessionInfoSample info;
   stamp(&info);
   info.mission_name = "ard";
-  const std::string info_json = tools::ToJson(info);
-  EXPECT_EQ(info_json.rfind(opening("info"), 0), 0u) << info_json;
-  EXPECT_NE(info_json.find(R"("mission_name":"ard")"), std::string::npos) << info_json;
+  expect_line(tools::ToJson(info), "info", R"("mission_name":"ard")");
 }
 
 }  // namespace
