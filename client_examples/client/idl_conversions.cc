@@ -15,6 +15,28 @@ Enum FromWire(IdlEnum value, Enum fallback) {
   return transport::FromIdl(value).value_or(fallback);
 }
 
+// The fields every session stream's sample opens with (State, Event and SessionInfo in
+// idl/parasim.idl), in both directions.
+template <typename IdlSample, typename Sample>
+void SessionFieldsFromIdl(const IdlSample& in, Sample* out) {
+  out->server_id = in.server_id().to_string();
+  out->session_id = in.session_id().to_string();
+  out->run = in.run();
+  out->seq = in.seq();
+  out->sim_time_s = in.sim_time_s();
+  out->wall_time_ns = in.wall_time_ns();
+}
+
+template <typename Sample, typename IdlSample>
+void SessionFieldsToIdl(const Sample& in, IdlSample* out) {
+  out->server_id(in.server_id);
+  out->session_id(in.session_id);
+  out->run(in.run);
+  out->seq(in.seq);
+  out->sim_time_s(in.sim_time_s);
+  out->wall_time_ns(in.wall_time_ns);
+}
+
 ParachuteState FromIdl(const idl::ParachuteState& in) {
   ParachuteState out;
   out.name = in.name().to_string();
@@ -55,12 +77,7 @@ idl::ReplyCode ToIdl(StatusCode code) { return transport::ToIdl(code); }
 
 StateSample FromIdl(const idl::State& in) {
   StateSample out;
-  out.server_id = in.server_id().to_string();
-  out.session_id = in.session_id().to_string();
-  out.run = in.run();
-  out.seq = in.seq();
-  out.sim_time_s = in.sim_time_s();
-  out.wall_time_ns = in.wall_time_ns();
+  SessionFieldsFromIdl(in, &out);
   out.north_m = in.north_m();
   out.east_m = in.east_m();
   out.altitude_m = in.altitude_m();
@@ -89,12 +106,7 @@ StateSample FromIdl(const idl::State& in) {
 
 idl::State ToIdl(const StateSample& in) {
   idl::State out;
-  out.server_id(in.server_id);
-  out.session_id(in.session_id);
-  out.run(in.run);
-  out.seq(in.seq);
-  out.sim_time_s(in.sim_time_s);
-  out.wall_time_ns(in.wall_time_ns);
+  SessionFieldsToIdl(in, &out);
   out.north_m(in.north_m);
   out.east_m(in.east_m);
   out.altitude_m(in.altitude_m);
@@ -122,12 +134,7 @@ idl::State ToIdl(const StateSample& in) {
 
 EventSample FromIdl(const idl::Event& in) {
   EventSample out;
-  out.server_id = in.server_id().to_string();
-  out.session_id = in.session_id().to_string();
-  out.run = in.run();
-  out.seq = in.seq();
-  out.sim_time_s = in.sim_time_s();
-  out.wall_time_ns = in.wall_time_ns();
+  SessionFieldsFromIdl(in, &out);
   out.name = in.name().to_string();
   out.kind = FromWire(in.kind(), EventKind::kCommandApplied);
   out.parachute_name = in.parachute_name().to_string();
@@ -141,12 +148,7 @@ EventSample FromIdl(const idl::Event& in) {
 
 idl::Event ToIdl(const EventSample& in) {
   idl::Event out;
-  out.server_id(in.server_id);
-  out.session_id(in.session_id);
-  out.run(in.run);
-  out.seq(in.seq);
-  out.sim_time_s(in.sim_time_s);
-  out.wall_time_ns(in.wall_time_ns);
+  SessionFieldsToIdl(in, &out);
   out.name(in.name);
   out.kind(transport::ToIdl(in.kind));
   out.parachute_name(in.parachute_name);
@@ -160,12 +162,7 @@ idl::Event ToIdl(const EventSample& in) {
 
 SessionInfoSample FromIdl(const idl::SessionInfo& in) {
   SessionInfoSample out;
-  out.server_id = in.server_id().to_string();
-  out.session_id = in.session_id().to_string();
-  out.run = in.run();
-  out.seq = in.seq();
-  out.sim_time_s = in.sim_time_s();
-  out.wall_time_ns = in.wall_time_ns();
+  SessionFieldsFromIdl(in, &out);
   out.mission_name = in.mission_name().to_string();
   out.model = in.model().to_string();
   out.clock_mode = FromWire(in.clock_mode(), ClockMode::kLockstep);
@@ -180,12 +177,7 @@ SessionInfoSample FromIdl(const idl::SessionInfo& in) {
 
 idl::SessionInfo ToIdl(const SessionInfoSample& in) {
   idl::SessionInfo out;
-  out.server_id(in.server_id);
-  out.session_id(in.session_id);
-  out.run(in.run);
-  out.seq(in.seq);
-  out.sim_time_s(in.sim_time_s);
-  out.wall_time_ns(in.wall_time_ns);
+  SessionFieldsToIdl(in, &out);
   out.mission_name(in.mission_name);
   out.model(in.model);
   out.clock_mode(transport::ToIdl(in.clock_mode));
