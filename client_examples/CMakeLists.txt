@@ -17,10 +17,10 @@ target_link_libraries(parasim_client
   PUBLIC parasim_common parasim_security_files
   PRIVATE parasim_transport parasim_warnings)
 
-# Output helpers shared by the programs (no DDS).
-add_library(parasim_client_tools STATIC tools/format.cc)
+# Output helpers and the connection flags shared by the programs (no DDS).
+add_library(parasim_client_tools STATIC tools/connection.cc tools/format.cc)
 target_include_directories(parasim_client_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(parasim_client_tools PUBLIC parasim_client PRIVATE parasim_warnings)
+target_link_libraries(parasim_client_tools PUBLIC parasim_client CLI11::CLI11 PRIVATE parasim_warnings)
 
 add_executable(parasim-ctl parasim_ctl.cc)
 target_link_libraries(parasim-ctl PRIVATE parasim_client_tools CLI11::CLI11 parasim_warnings)

@@ -35,6 +35,7 @@
 #include <CLI/CLI.hpp>
 
 #include "parasim/client/parasim_client.h"
+#include "tools/connection.h"
 #include "tools/format.h"
 
 namespace {
@@ -159,9 +160,8 @@ class DeploymentLogic {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int domain = 0;
-  std::string server = "local";
-  bool loopback = false, json = false, keep = false, verbose = false;
+  tools::ConnectionFlags connection;
+  bool json = false, keep = false;
   std::string mission = "ard_hil";
   std::string session = "fc-" + std::to_string(::getpid());
   double step_s = 0.02;
@@ -170,7 +170,6 @@ int main(int argc, char** argv) {
   int fire_attempts = 5;
   int lose_fire_replies = 0;
   double max_time_s = 900;
-  std::string qos_file, security_dir;
   Settings s;
 
   CLI::App app{
@@ -178,9 +177,7 @@ int main(int argc, char** argv) {
       "session's IMU and barometer streams only, fires the mission's pyro channels, steps a "
       "LOCKSTEP session",
       "flight_computer"};
-  app.add_option("--domain,-d", domain, "DDS domain id, 0..232")->capture_default_str();
-  app.add_option("--server,-s", server, "Server id")->capture_default_str();
-  app.add_flag("--loopback", loopback, "Use the loopback participant profile (this host only)");
+  tools::AddConnectionFlags(&app, &connection);
   app.add_option("--mission", mission, "Mission of the session to create")->capture_default_str();
   app.add_option("--session", session, "Id of the session to create")->capture_default_str();
   app.add_option("--step-s", step_s, "Control period: simulated seconds per STEP")
@@ -224,16 +221,13 @@ int main(int argc, char** argv) {
                  "lost (the server got the FIRE), to exercise the retry")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--qos-file", qos_file, "Fast DDS XML profiles (default: $PARASIM_QOS_FILE)");
-  app.add_option("--security-dir", security_dir, tools::kSecurityDirHelp);
-  app.add_flag("--verbose,-v", verbose, "Show Fast DDS' warnings on stderr");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? tools::kExitOk : tools::kExitUsage;
   }
-  client::SetDdsLogging(verbose ? client::DdsLogging::kWarnings : client::DdsLogging::kErrors);
+  tools::SetDdsLoggingFor(connection);
   const auto timeout = std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
   const auto fire_timeout =
       std::chrono::milliseconds(static_cast<long long>(fire_timeout_s * 1000));
@@ -246,14 +240,7 @@ int main(int argc, char** argv) {
   };
 
   try {
-    client::ClientOptions options;
-    options.domain_id = domain;
-    options.server_id = server;
-    options.loopback_only = loopback;
-    options.qos_file = qos_file;
-    options.security = tools::SecurityFilesForTool(security_dir);
-    options.client_id = client::DefaultClientId("fc");
-    client::Client c(options);
+    client::Client c(tools::ClientOptionsFor(connection, client::DefaultClientId("fc")));
     if (parasim::Status st = c.WaitForServer(timeout); !st.ok()) {
       std::fprintf(stderr, "flight_computer: %s\n", st.ToString().c_str());
       return tools::kExitNoServer;
@@ -396,7 +383,10 @@ int main(int argc, char** argv) {
     const double p99 = step_us.empty() ? 0 : step_us[step_us.size() * 99 / 100];
     if (json) {
       tools::Json j;
-      j.Begin().Str("server_id", server).Str("session_id", session).Uint("steps", step_us.size());
+      j.Begin()
+          .Str("server_id", connection.server)
+          .Str("session_id", session)
+          .Uint("steps", step_us.size());
       j.Num("step_p50_us", p50).Num("step_p99_us", p99).Uint("late_samples", missing);
       j.Uint("steps_without_reply", lost_replies).Uint("fire_retries", fire_retries);
       j.Raw("fired", [&] {

@@ -26,6 +26,7 @@
 #include <CLI/CLI.hpp>
 
 #include "parasim/client/parasim_client.h"
+#include "tools/connection.h"
 #include "tools/format.h"
 
 namespace {
@@ -42,15 +43,10 @@ std::atomic<bool> g_interrupted{false};
 void OnSignal(int) { g_interrupted = true; }
 
 struct Globals {
-  int domain = 0;
-  std::string server = "local";
+  tools::ConnectionFlags connection;
   double timeout_s = 5.0;
-  bool loopback = false;
   bool json = false;
-  bool verbose = false;
-  std::string qos_file;
   std::string client_id;
-  std::string security_dir;
 
   std::chrono::milliseconds timeout() const {
     return std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000.0));
@@ -63,14 +59,8 @@ void PrintError(const Globals& g, const Status& status) {
 }
 
 std::unique_ptr<client::Client> MakeClient(const Globals& g) {
-  client::ClientOptions options;
-  options.domain_id = g.domain;
-  options.server_id = g.server;
-  options.client_id = g.client_id.empty() ? client::DefaultClientId("ctl") : g.client_id;
-  options.loopback_only = g.loopback;
-  options.qos_file = g.qos_file;
-  options.security = tools::SecurityFilesForTool(g.security_dir);
-  return std::make_unique<client::Client>(options);
+  return std::make_unique<client::Client>(tools::ClientOptionsFor(
+      g.connection, g.client_id.empty() ? client::DefaultClientId("ctl") : g.client_id));
 }
 
 void PrintSessionsTable(const std::vector<client::SessionInfoSample>& sessions) {
@@ -305,7 +295,7 @@ int RunProgress(const Globals& g, const std::string& id, bool wait, bool runs) {
       ++runs_printed;
     };
     StatusOr<client::Subscription> sub =
-        c->Subscribe("parasim/" + g.server + "/" + id + "/events", cb);
+        c->Subscribe("parasim/" + g.connection.server + "/" + id + "/events", cb);
     if (!sub.ok()) {
       PrintError(g, sub.status());
       return tools::ExitCodeFor(sub.status());
@@ -373,20 +363,13 @@ int main(int argc, char** argv) {
       "parasim-ctl"};
   app.fallthrough();  // global options may also follow the subcommand
   app.require_subcommand(1);
-  app.add_option("--domain,-d", g.domain, "DDS domain id, 0..232")->capture_default_str();
-  app.add_option("--server,-s", g.server, "Server id (keys parasim/<id>/...)")
-      ->capture_default_str();
   app.add_option("--timeout,-t", g.timeout_s,
                  "Seconds to wait for the server (discovery and reply; for get: for data)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_flag("--loopback", g.loopback,
-               "Use the loopback participant profile (this host only; give it to the server too)");
+  tools::AddConnectionFlags(&app, &g.connection);
   app.add_flag("--json", g.json, "One JSON object a line (for scripts)");
-  app.add_flag("--verbose,-v", g.verbose, "Show Fast DDS' warnings on stderr");
-  app.add_option("--qos-file", g.qos_file, "Fast DDS XML profiles (default: $PARASIM_QOS_FILE)");
   app.add_option("--client-id", g.client_id, "Client id (default ctl-<host>-<pid>)");
-  app.add_option("--security-dir", g.security_dir, tools::kSecurityDirHelp);
   app.footer(
       "Exit codes: 0 OK; 1 the server answered with an error code (printed with its message);\n"
       "2 bad usage; 3 no server or timeout.\n"
@@ -697,7 +680,7 @@ int main(int argc, char** argv) {
   }
   if (!run) return tools::kExitUsage;
 
-  client::SetDdsLogging(g.verbose ? client::DdsLogging::kWarnings : client::DdsLogging::kErrors);
+  tools::SetDdsLoggingFor(g.connection);
   struct sigaction action {};
   action.sa_handler = OnSignal;
   sigaction(SIGINT, &action, nullptr);

@@ -16,6 +16,7 @@
 #include <CLI/CLI.hpp>
 
 #include "parasim/client/parasim_client.h"
+#include "tools/connection.h"
 #include "tools/format.h"
 
 namespace {
@@ -36,28 +37,21 @@ double Quantile(const std::vector<double>& sorted, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int domain = 0;
-  std::string server = "local";
-  bool loopback = false;
+  tools::ConnectionFlags connection;
   bool json = false;
   bool keep = false;
-  bool verbose = false;
   std::string session;
   std::string mission = "ard";
   std::uint32_t steps = 100;
   std::uint32_t samples_per_step = 1;
   std::uint32_t warmup = 5;
   double timeout_s = 10;
-  std::string qos_file;
-  std::string security_dir;
 
   CLI::App app{
       "parasim-lockstep: hardware-in-the-loop example: step a LOCKSTEP session N times and "
       "report the step round-trip latency and the final state",
       "parasim-lockstep"};
-  app.add_option("--domain,-d", domain, "DDS domain id, 0..232")->capture_default_str();
-  app.add_option("--server,-s", server, "Server id")->capture_default_str();
-  app.add_flag("--loopback", loopback, "Use the loopback participant profile (this host only)");
+  tools::AddConnectionFlags(&app, &connection);
   auto* session_opt = app.add_option(
       "--session", session,
       "Attach to this session (LOCKSTEP, or any PAUSED session) instead of creating one");
@@ -76,9 +70,6 @@ int main(int argc, char** argv) {
   app.add_option("--timeout,-t", timeout_s, "Seconds to wait for the server and for each reply")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--qos-file", qos_file, "Fast DDS XML profiles (default: $PARASIM_QOS_FILE)");
-  app.add_option("--security-dir", security_dir, tools::kSecurityDirHelp);
-  app.add_flag("--verbose,-v", verbose, "Show Fast DDS' warnings on stderr");
   app.footer(
       "Exit codes: 0 OK; 1 the server answered a command with an error; 2 bad usage; 3 no "
       "server or timeout.");
@@ -88,7 +79,7 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? tools::kExitOk : tools::kExitUsage;
   }
-  client::SetDdsLogging(verbose ? client::DdsLogging::kWarnings : client::DdsLogging::kErrors);
+  tools::SetDdsLoggingFor(connection);
   const auto timeout = std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
 
   // A failed call: its exit code, after saying why.
@@ -105,14 +96,7 @@ int main(int argc, char** argv) {
   };
 
   try {
-    client::ClientOptions options;
-    options.domain_id = domain;
-    options.server_id = server;
-    options.loopback_only = loopback;
-    options.qos_file = qos_file;
-    options.security = tools::SecurityFilesForTool(security_dir);
-    options.client_id = client::DefaultClientId("lockstep");
-    client::Client c(options);
+    client::Client c(tools::ClientOptionsFor(connection, client::DefaultClientId("lockstep")));
     const auto t0 = Clock::now();
     if (parasim::Status s = c.WaitForServer(timeout); !s.ok()) {
       if (json) std::printf("%s\n", tools::ToJson(s).c_str());
@@ -161,7 +145,7 @@ int main(int argc, char** argv) {
     if (json) {
       tools::Json j;
       j.Begin()
-          .Str("server_id", server)
+          .Str("server_id", connection.server)
           .Str("session_id", session)
           .Bool("created", created)
           .Uint("steps", us.size())
@@ -179,7 +163,7 @@ int main(int argc, char** argv) {
       std::printf("%s\n", j.str().c_str());
     } else {
       std::printf("session %s on server %s: %zu steps of %u sample(s) (%u untimed first)\n",
-                  session.c_str(), server.c_str(), us.size(), samples_per_step, warmup);
+                  session.c_str(), connection.server.c_str(), us.size(), samples_per_step, warmup);
       std::printf("step round trip, us: p50 %.0f  p90 %.0f  p99 %.0f  max %.0f  (mean %.0f)\n",
                   Quantile(sorted, 0.50), Quantile(sorted, 0.90), Quantile(sorted, 0.99),
                   sorted.empty() ? 0.0 : sorted.back(), mean);

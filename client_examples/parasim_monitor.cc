@@ -29,6 +29,7 @@
 #include <CLI/CLI.hpp>
 
 #include "parasim/client/parasim_client.h"
+#include "tools/connection.h"
 #include "tools/format.h"
 
 namespace {
@@ -183,29 +184,22 @@ std::string Title(const std::string& pattern, int domain) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int domain = 0;
-  std::string server = "local";
+  tools::ConnectionFlags connection;
   std::string pattern;
-  bool loopback = false;
   bool once = false;
   bool plain = false;
-  bool verbose = false;
   double rate_hz = 4;
   double timeout_s = 3;
-  std::string qos_file;
-  std::string security_dir;
 
   CLI::App app{
       "parasim-monitor: a live view of the sessions of a parasim server (status, clock mode, "
       "simulated time, altitude, airspeed, load factor, parachutes), redrawn in place on a "
       "terminal; shows SERVER LOST when the server's writers lose liveliness",
       "parasim-monitor"};
-  app.add_option("--domain,-d", domain, "DDS domain id, 0..232")->capture_default_str();
-  app.add_option("--server,-s", server, "Server id to watch")->capture_default_str();
+  tools::AddConnectionFlags(&app, &connection);
   app.add_option("--pattern,-p", pattern,
                  "Key expression of what to show instead of one server's sessions, e.g. "
                  "'parasim/**' (all servers) or 'parasim/*/s1/*' (default parasim/<server>/**)");
-  app.add_flag("--loopback", loopback, "Use the loopback participant profile (this host only)");
   app.add_flag("--once", once, "Print one snapshot and exit (0 if anything was found, else 3)");
   app.add_flag("--plain", plain, "Like --once (no ANSI codes)");
   app.add_option("--rate", rate_hz, "Redraws per second on a terminal")
@@ -214,9 +208,6 @@ int main(int argc, char** argv) {
   app.add_option("--timeout,-t", timeout_s, "Seconds to wait for data (--once)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--qos-file", qos_file, "Fast DDS XML profiles (default: $PARASIM_QOS_FILE)");
-  app.add_option("--security-dir", security_dir, tools::kSecurityDirHelp);
-  app.add_flag("--verbose,-v", verbose, "Show Fast DDS' warnings on stderr");
   app.footer("Exit codes: 0 OK; 2 bad usage; 3 nothing found (--once) or DDS unavailable.");
   try {
     app.parse(argc, argv);
@@ -224,8 +215,8 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? tools::kExitOk : tools::kExitUsage;
   }
-  if (pattern.empty()) pattern = "parasim/" + server + "/**";
-  client::SetDdsLogging(verbose ? client::DdsLogging::kWarnings : client::DdsLogging::kErrors);
+  if (pattern.empty()) pattern = "parasim/" + connection.server + "/**";
+  tools::SetDdsLoggingFor(connection);
 
   struct sigaction action {};
   action.sa_handler = OnSignal;
@@ -233,14 +224,7 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &action, nullptr);
 
   try {
-    client::ClientOptions options;
-    options.domain_id = domain;
-    options.server_id = server;
-    options.loopback_only = loopback;
-    options.qos_file = qos_file;
-    options.security = tools::SecurityFilesForTool(security_dir);
-    options.client_id = client::DefaultClientId("monitor");
-    client::Client c(options);
+    client::Client c(tools::ClientOptionsFor(connection, client::DefaultClientId("monitor")));
     Model model;
 
     if (once || plain) {
@@ -280,7 +264,7 @@ int main(int argc, char** argv) {
           read_only_found = seen > 0;
         }
       }
-      std::fputs(model.Render(Title(pattern, domain), false).c_str(), stdout);
+      std::fputs(model.Render(Title(pattern, connection.domain), false).c_str(), stdout);
       if (got->empty() && !read_only_found) {
         std::fprintf(stderr, "parasim-monitor: nothing matched '%s' within %.3g s\n",
                      pattern.c_str(), timeout_s);
@@ -308,7 +292,7 @@ int main(int argc, char** argv) {
                                  : std::chrono::milliseconds(1000);
     if (terminal) std::fputs("\x1b[?25l\x1b[2J", stdout);  // hide the cursor, clear
     while (!g_interrupted) {
-      const std::string view = model.Render(Title(pattern, domain), terminal);
+      const std::string view = model.Render(Title(pattern, connection.domain), terminal);
       if (terminal) {
         // Home, the view with every line cleared to its end, then clear the rest of the screen.
         std::printf("\x1b[H%s\x1b[J", tools::ClearingLineEnds(view).c_str());

@@ -428,6 +428,8 @@ Status ShutDown() {
 
 }  // namespace
 
+static_assert(kMaxDomainId == transport::kMaxDomainId);
+
 Client::Impl::Impl(ClientOptions opts) : options(std::move(opts)) {
   if (Status s = ValidateChunk(options.server_id, "server id"); !s.ok()) {
     throw std::invalid_argument(s.message());

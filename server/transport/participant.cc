@@ -7,6 +7,8 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
@@ -223,6 +225,12 @@ void SetReceiveBuffer(uint32_t bytes, dds::DomainParticipantQos* qos) {
 }  // namespace
 
 Participant::Participant(const ParticipantOptions& options) : domain_id_(options.domain_id) {
+  // Refused before Fast DDS sees it: it would log a port overflow for a large id and accept a
+  // negative one, whose participant then never meets anyone.
+  if (options.domain_id < 0 || options.domain_id > kMaxDomainId) {
+    throw std::invalid_argument("domain id " + std::to_string(options.domain_id) +
+                                ": allowed 0 to " + std::to_string(kMaxDomainId));
+  }
   LoadQosProfiles(options.qos_file.empty() ? DefaultQosFile() : options.qos_file);
 
   auto* factory = dds::DomainParticipantFactory::get_instance();
@@ -248,7 +256,7 @@ Participant::Participant(const ParticipantOptions& options) : domain_id_(options
                "identity_ca, expired or revoked, a private key of another certificate, or a "
                "governance or permissions document not signed by permissions_ca (or one that "
                "does not allow this domain); Fast DDS' log says which"
-             : "domain ids are 0..232; Fast DDS' log says which transport failed");
+             : "Fast DDS' log says which transport failed");
   // Every parasim participant knows the reply filter and the key-expression filter, so that its
   // writers filter replies and per-session streams on their side (transport/reply_filter.h,
   // transport/key_expr_filter.h).

@@ -38,8 +38,12 @@ namespace parasim::transport {
 
 namespace dds = eprosima::fastdds::dds;
 
+/// The largest DDS domain id: a participant's well-known UDP ports, 7400 + 250 x domain + offsets
+/// (the RTPS specification's default port numbers), must stay below 65536.
+inline constexpr int kMaxDomainId = 232;
+
 struct ParticipantOptions {
-  /// DDS domain id, 0..232 (UDP port arithmetic caps it).
+  /// DDS domain id, 0..kMaxDomainId; the constructor refuses any other.
   int domain_id = 0;
   /// Profile in the QoS XML file (qos.h: kParticipantProfile, kLoopbackParticipantProfile).
   std::string profile = "parasim.participant";

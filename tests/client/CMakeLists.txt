@@ -21,9 +21,10 @@ target_compile_definitions(client_tools_test PRIVATE
   PARASIM_FAKE_SERVER="$<TARGET_FILE:parasim_fake_server>"
   PARASIM_CTL="$<TARGET_FILE:parasim-ctl>"
   PARASIM_MONITOR="$<TARGET_FILE:parasim-monitor>"
-  PARASIM_LOCKSTEP="$<TARGET_FILE:parasim-lockstep>")
+  PARASIM_LOCKSTEP="$<TARGET_FILE:parasim-lockstep>"
+  PARASIM_FLIGHT_COMPUTER="$<TARGET_FILE:flight_computer>")
 add_dependencies(client_tools_test parasim_fake_server parasim-ctl parasim-monitor
-                 parasim-lockstep)
+                 parasim-lockstep flight_computer)
 
 # The library against the real parasim-server (a separate process): pull handlers, the shared
 # dispatch thread, CallAsync, the default timeout, the typed setters.

@@ -1,6 +1,6 @@
-// parasim-ctl, parasim-monitor and parasim-lockstep as a user runs them, against a fake server:
-// their output (human and --json) and their exit codes (0 OK, 1 server error, 2 bad usage,
-// 3 no server / timeout).
+// parasim-ctl, parasim-monitor, parasim-lockstep (and flight_computer's flags) as a user runs
+// them, against a fake server: their output (human and --json) and their exit codes (0 OK,
+// 1 server error, 2 bad usage, 3 no server / timeout).
 #include <unistd.h>
 
 #include <array>
@@ -45,11 +45,14 @@ class ClientToolsTest : public testing::FakeServerTest {
 
   // Runs `exe` with the loopback profile, this test's domain and `args`.
   static ToolRun Exec(const std::string& exe, const std::string& args) {
+    return Shell(exe + " --loopback -d " + std::to_string(domain_) + " " + args);
+  }
+  // Runs a command line as given, its stderr kept apart.
+  static ToolRun Shell(const std::string& command_line) {
     // One file per test process: ctest -j runs the cases of this file in parallel processes.
     const std::string err_path =
         ::testing::TempDir() + "/client_tools_test." + std::to_string(getpid()) + ".err";
-    const std::string command =
-        exe + " --loopback -d " + std::to_string(domain_) + " " + args + " 2>" + err_path;
+    const std::string command = command_line + " 2>" + err_path;
     ToolRun r;
     FILE* pipe = popen(command.c_str(), "r");
     std::array<char, 4096> buffer{};
@@ -200,6 +203,22 @@ TEST_F(ClientToolsTest, LockstepReportsTheServersRefusalWithExitCode1) {
   EXPECT_TRUE(Has(r.out, R"("steps":0)")) << r.out;
   EXPECT_EQ(Exec(PARASIM_LOCKSTEP, "-s nobody -t 0.5").exit_code, 3);
   EXPECT_EQ(Exec(PARASIM_LOCKSTEP, "--steps 0").exit_code, 2);
+}
+
+TEST_F(ClientToolsTest, EveryToolRefusesADomainOutsideTheRtpsRangeAsBadUsage) {
+  // Fast DDS itself would log a port overflow for 233 and accept -1, whose participant then
+  // meets no one: the tools used to wait out their timeout and report no server.
+  for (const char* exe :
+       {PARASIM_CTL, PARASIM_MONITOR, PARASIM_LOCKSTEP, PARASIM_FLIGHT_COMPUTER}) {
+    for (const char* domain : {"233", "-1"}) {
+      const std::string args = std::string(exe) + " --loopback --domain " + domain +
+                               (exe == std::string(PARASIM_CTL) ? " list" : "");
+      const ToolRun r = Shell(args);
+      EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+      EXPECT_TRUE(Has(r.err, "--domain")) << args << ": " << r.err;
+      EXPECT_TRUE(Has(r.err, "0 to 232")) << args << ": " << r.err;
+    }
+  }
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <stdexcept>
+#include <string>
 
 #include "test_utilities/test_domain.h"
 #include "transport/qos.h"
@@ -20,6 +22,23 @@ ParticipantOptions Loopback(const std::string& name) {
   o.profile = kLoopbackParticipantProfile;
   o.name = name;
   return o;
+}
+
+TEST(ParticipantTest, ADomainIdOutsideTheRtpsRangeIsRefusedByName) {
+  for (const int domain : {-1, kMaxDomainId + 1}) {
+    ParticipantOptions o = Loopback("parasim-test bad domain");
+    o.domain_id = domain;
+    try {
+      Participant p(o);
+      ADD_FAILURE() << "domain " << domain << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()),
+                "domain id " + std::to_string(domain) + ": allowed 0 to 232");
+    }
+  }
+  ParticipantOptions o = Loopback("parasim-test last domain");
+  o.domain_id = kMaxDomainId;  // the largest is a working domain (outside the tests' 1..200)
+  EXPECT_NO_THROW(Participant p(o));
 }
 
 TEST(ParticipantTest, DiscoveryOfANewParticipantIsSeenAndAStrangerIsNot) {

@@ -466,8 +466,11 @@ std::string DefaultClientId(std::string_view prefix = "client");
 /// A request id is "<client_id>-<n>" and must fit the IDL's string<64>.
 inline constexpr std::size_t kMaxClientIdLength = 44;
 
+/// The largest DDS domain id (UDP port arithmetic caps it); a Client refuses any other.
+inline constexpr int kMaxDomainId = 232;
+
 struct ClientOptions {
-  int domain_id = 0;                // DDS domain, 0..232
+  int domain_id = 0;                // DDS domain, 0..kMaxDomainId
   std::string server_id = "local";  // the server Call, the wrappers and OnServerLost address
   std::string client_id;            // empty: DefaultClientId()
   /// Use the loopback participant profile (unicast discovery via 127.0.0.1, UDP on 127.0.0.1
@@ -573,7 +576,8 @@ class Client {
   /// Creates the participant (loopback or network profile), the topics, the command writer, the
   /// reply reader and the ServerInfo reader of options.server_id, and the Client's WaitSet thread.
   /// Throws std::runtime_error (transport::DdsError) if Fast DDS refuses, std::invalid_argument
-  /// if server_id or client_id is not a valid key-expression level.
+  /// if server_id or client_id is not a valid key-expression level or domain_id is outside
+  /// 0..kMaxDomainId.
   explicit Client(ClientOptions options);
   ~Client();
   Client(const Client&) = delete;
