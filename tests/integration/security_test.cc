@@ -214,14 +214,20 @@ TEST_F(SecurityTest, AnOperatorReadsASessionsSensorsAndACampaignsProgress) {
   Must(op->Create(hil));
   ASSERT_TRUE(sensors.WaitForWriter(10s).ok());
   Must(op->Start("hil1"));
-  Must(op->StepFor("hil1", 0.1));
+  // The reader having matched the writer does not mean the server's writer has matched the
+  // reader yet (the two sides' secure handshakes finish apart), and readings written before it
+  // has reach no one: step again until 0.1 s of the 100 Hz IMU has arrived.
   std::vector<client::SensorReading> got;
-  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
   while (std::chrono::steady_clock::now() < deadline && got.size() < 10) {
-    for (client::SensorReading& r : sensors.Take()) got.push_back(std::move(r));
-    std::this_thread::sleep_for(10ms);
+    Must(op->StepFor("hil1", 0.1));
+    const auto collect_until = std::chrono::steady_clock::now() + 500ms;
+    while (std::chrono::steady_clock::now() < collect_until && got.size() < 10) {
+      for (client::SensorReading& r : sensors.Take()) got.push_back(std::move(r));
+      std::this_thread::sleep_for(10ms);
+    }
   }
-  ASSERT_GE(got.size(), 10u);  // 0.1 s of a 100 Hz IMU at least
+  ASSERT_GE(got.size(), 10u);
   EXPECT_EQ(got.back().session_id, "hil1");
 
   client::CampaignProgressReader progress = op->OpenCampaignProgress("mc1");
