@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "integration/client_support.h"
 #include "integration/process.h"
 #include "parasim/client/parasim_client.h"
 
@@ -52,12 +53,7 @@ std::uint64_t LatestSeq(const PullHandler<StateSample>& h, const std::string& ke
   return s ? s->seq : 0;
 }
 
-ReplyResult Must(StatusOr<ReplyResult> r) {
-  EXPECT_TRUE(r.ok()) << r.status().ToString();
-  if (!r.ok()) return {};
-  EXPECT_TRUE(r->ok()) << StatusCodeName(r->code) << ": " << r->message;
-  return std::move(r).value();
-}
+using testing::Must;
 
 CreateRequest Lockstep(const std::string& id, const std::string& model = "") {
   CreateRequest c;

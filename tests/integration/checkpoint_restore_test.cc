@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "integration/client_support.h"
 #include "parasim/client/parasim_client.h"
 #include "process.h"
 #include "session/recorder.h"
@@ -23,7 +24,6 @@ namespace {
 
 using namespace std::chrono_literals;
 using client::Client;
-using client::ClientOptions;
 using client::ClockMode;
 using client::CreateRequest;
 using client::RestoreRequest;
@@ -55,22 +55,10 @@ Server StartServer(const std::string& id, int domain, bool keep_data,
   return s;
 }
 
-std::unique_ptr<Client> MakeClient(const Server& server) {
-  ClientOptions o;
-  o.domain_id = server.domain;
-  o.server_id = server.id;
-  o.loopback_only = true;
-  o.client_id = "cr-" + std::to_string(getpid());
-  auto c = std::make_unique<Client>(o);
-  EXPECT_TRUE(c->WaitForServer(10s).ok());
-  return c;
-}
+using testing::Must;
 
-client::ReplyResult Must(StatusOr<client::ReplyResult> r) {
-  EXPECT_TRUE(r.ok()) << r.status().ToString();
-  if (!r.ok()) return {};
-  EXPECT_TRUE(r->ok()) << StatusCodeName(r->code) << ": " << r->message;
-  return *r;
+std::unique_ptr<Client> MakeClient(const Server& server) {
+  return testing::ConnectedClient(server.domain, server.id, "cr");
 }
 
 CreateRequest Lockstep(const std::string& id, const std::string& model = "sm1") {

@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "integration/client_support.h"
 #include "parasim/client/parasim_client.h"
 #include "process.h"
 
@@ -78,12 +79,8 @@ class HilTest : public ::testing::Test {
                                  "info"},
         ::testing::TempDir() + "/parasim_hil_server.log");
     ASSERT_TRUE(server_->WaitForLog("ready", 20s)) << server_->Log();
-    client::ClientOptions o;
-    o.domain_id = domain_;
-    o.server_id = server_id_;
-    o.loopback_only = true;
-    o.client_id = "hil-test-" + std::to_string(getpid());
-    client_ = std::make_unique<client::Client>(o);
+    client_ = std::make_unique<client::Client>(
+        testing::LoopbackClientOptions(domain_, server_id_, "hil-test"));
     ASSERT_TRUE(client_->WaitForServer(10s).ok());
   }
   // Also after a SetUp that failed half-way (the server could not be started, or never became
@@ -198,12 +195,7 @@ TEST_F(HilTest, TheSameFlightComputerGivesTheSameFlightTwice) {
                            "--server-id", server_id, "--data-dir", "", "--log-level", "info"},
                           ::testing::TempDir() + "/parasim_hil_server_b.log");
   ASSERT_TRUE(server.WaitForLog("ready", 20s)) << server.Log();
-  client::ClientOptions o;
-  o.domain_id = domain;
-  o.server_id = server_id;
-  o.loopback_only = true;
-  o.client_id = "hil-test-b-" + std::to_string(getpid());
-  client::Client watcher(o);
+  client::Client watcher(testing::LoopbackClientOptions(domain, server_id, "hil-test-b"));
   ASSERT_TRUE(watcher.WaitForServer(10s).ok());
   const Flight b = Fly("twice_b", domain, server_id, &watcher);
   server.Terminate();

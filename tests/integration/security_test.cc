@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "integration/client_support.h"
 #include "parasim/client/parasim_client.h"
 #include "process.h"
 #include "test_utilities/text_files.h"
@@ -68,12 +69,7 @@ CreateRequest Lockstep(const std::string& id) {
 }
 
 // The reply of a call that must reach the server and succeed.
-client::ReplyResult Must(StatusOr<client::ReplyResult> r) {
-  EXPECT_TRUE(r.ok()) << r.status().ToString();
-  if (!r.ok()) return {};
-  EXPECT_TRUE(r->ok()) << StatusCodeName(r->code) << ": " << r->message;
-  return *r;
-}
+using testing::Must;
 
 class SecurityTest : public ::testing::Test {
  protected:
@@ -110,11 +106,7 @@ class SecurityTest : public ::testing::Test {
   // A client of identity folder `identity` (empty: security off) named `name` (its client id
   // and, in discovery, its participant name "parasim-client <id>").
   static ClientOptions Options(const std::string& identity, const std::string& name) {
-    ClientOptions o;
-    o.domain_id = domain_;
-    o.server_id = server_id_;
-    o.loopback_only = true;
-    o.client_id = name + "-" + std::to_string(getpid());
+    ClientOptions o = testing::LoopbackClientOptions(domain_, server_id_, name);
     if (!identity.empty()) o.security = SecurityFilesInDir(identity);
     return o;
   }

@@ -19,6 +19,7 @@
 #include <sstream>
 #include <thread>
 
+#include "integration/client_support.h"
 #include "parasim/client/parasim_client.h"
 #include "process.h"
 
@@ -27,7 +28,6 @@ namespace {
 
 using namespace std::chrono_literals;
 using client::Client;
-using client::ClientOptions;
 using client::ClockMode;
 using client::CreateRequest;
 using client::SessionStatus;
@@ -50,22 +50,10 @@ std::vector<std::string> ServerArgs(const std::string& id, int domain, const std
           "--log-level",    "info"};
 }
 
-std::unique_ptr<Client> MakeClient(int domain, const std::string& server_id) {
-  ClientOptions o;
-  o.domain_id = domain;
-  o.server_id = server_id;
-  o.loopback_only = true;
-  o.client_id = "faults-" + std::to_string(getpid());
-  auto c = std::make_unique<Client>(o);
-  EXPECT_TRUE(c->WaitForServer(10s).ok());
-  return c;
-}
+using testing::Must;
 
-client::ReplyResult Must(StatusOr<client::ReplyResult> r) {
-  EXPECT_TRUE(r.ok()) << r.status().ToString();
-  if (!r.ok()) return {};
-  EXPECT_TRUE(r->ok()) << StatusCodeName(r->code) << ": " << r->message;
-  return *r;
+std::unique_ptr<Client> MakeClient(int domain, const std::string& server_id) {
+  return testing::ConnectedClient(domain, server_id, "faults");
 }
 
 CreateRequest Session(const std::string& id, ClockMode mode, const std::string& model = "sm1") {

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "common/error.h"
+#include "integration/client_support.h"
 #include "mission/mission_loader.h"
 #include "parasim/client/parasim_client.h"
 #include "process.h"
@@ -90,22 +91,10 @@ std::vector<std::string> Lines(const std::string& path, bool* ends_with_newline)
   return out;
 }
 
-std::unique_ptr<Client> MakeClient(const Server& server, const std::string& name = "it") {
-  ClientOptions o;
-  o.domain_id = server.domain;
-  o.server_id = server.id;
-  o.loopback_only = true;
-  o.client_id = name + "-" + std::to_string(getpid());
-  auto c = std::make_unique<Client>(o);
-  EXPECT_TRUE(c->WaitForServer(10s).ok());
-  return c;
-}
+using testing::Must;
 
-client::ReplyResult Must(StatusOr<client::ReplyResult> r) {
-  EXPECT_TRUE(r.ok()) << r.status().ToString();
-  if (!r.ok()) return {};
-  EXPECT_TRUE(r->ok()) << StatusCodeName(r->code) << ": " << r->message;
-  return *r;
+std::unique_ptr<Client> MakeClient(const Server& server, const std::string& name = "it") {
+  return testing::ConnectedClient(server.domain, server.id, name);
 }
 
 CreateRequest Lockstep(const std::string& id) {

@@ -15,6 +15,7 @@
 #include <string>
 #include <thread>
 
+#include "integration/client_support.h"
 #include "parasim/client/parasim_client.h"
 #include "process.h"
 #include "test_utilities/test_domain.h"
@@ -98,12 +99,7 @@ class ServerResourcesTest : public ::testing::Test {
   // Recording on, as in the default configuration.
   std::string DataDir() const { return ::testing::TempDir() + "/parasim_res_data_" + id_; }
   bool WaitReady() {
-    client::ClientOptions o;
-    o.domain_id = domain_;
-    o.server_id = id_;
-    o.loopback_only = true;
-    o.client_id = "res-" + std::to_string(getpid());
-    client_ = std::make_unique<client::Client>(o);
+    client_ = std::make_unique<client::Client>(testing::LoopbackClientOptions(domain_, id_, "res"));
     return client_->WaitForServer(20s).ok();
   }
   FloodResult Flood(long count, const std::string& client_id, const std::string& kind = "list") {
@@ -217,12 +213,7 @@ TEST_F(ServerResourcesTest, ACommandForAnotherServerIsIgnoredEvenWhenMalformed) 
                           "--server-id", other_id, "--log-level", "warn", "--data-dir", ""},
                          ::testing::TempDir() + "/parasim_res_" + other_id + ".log");
   {
-    client::ClientOptions o;
-    o.domain_id = domain_;
-    o.server_id = other_id;
-    o.loopback_only = true;
-    o.client_id = "res-other-" + std::to_string(getpid());
-    client::Client other_client(o);
+    client::Client other_client(testing::LoopbackClientOptions(domain_, other_id, "res-other"));
     ASSERT_TRUE(other_client.WaitForServer(20s).ok()) << other.Log();
   }
   constexpr int kBad = 3;

@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "integration/client_support.h"
 #include "integration/process.h"
 #include "parasim/client/parasim_client.h"
 
@@ -358,12 +359,7 @@ void ExpectInfoEquals(const Json& j, const client::SessionInfoSample& s) {
 
 // ---------------------------------------------------------------------------- the processes
 
-client::ReplyResult Must(StatusOr<client::ReplyResult> r) {
-  EXPECT_TRUE(r.ok()) << r.status().ToString();
-  if (!r.ok()) return {};
-  EXPECT_TRUE(r->ok()) << StatusCodeName(r->code) << ": " << r->message;
-  return *r;
-}
+using testing::Must;
 
 class CycloneInteropTest : public ::testing::Test {
  protected:
@@ -381,12 +377,7 @@ class CycloneInteropTest : public ::testing::Test {
          "--data-dir", data_dir, "--log-level", "info"},
         ::testing::TempDir() + "/parasim_cy_" + *server_id_ + ".log");
     if (!server_->WaitForLog("ready", 20s)) return "the server is not ready:\n" + server_->Log();
-    ClientOptions o;
-    o.domain_id = domain_;
-    o.server_id = *server_id_;
-    o.loopback_only = true;
-    o.client_id = "cy-" + std::to_string(getpid());
-    client_ = new Client(o);
+    client_ = new Client(testing::LoopbackClientOptions(domain_, *server_id_, "cy"));
     if (const auto s = client_->WaitForServer(10s); !s.ok()) return s.ToString();
     return "";
   }
