@@ -34,6 +34,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/cli_checks.h"
 #include "parasim/client/parasim_client.h"
 #include "tools/connection.h"
 #include "tools/format.h"
@@ -182,7 +183,7 @@ int main(int argc, char** argv) {
   app.add_option("--session", session, "Id of the session to create")->capture_default_str();
   app.add_option("--step-s", step_s, "Control period: simulated seconds per STEP")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(parasim::cli::kPositive);
   app.add_option("--max-time-s", max_time_s, "Stop at this simulated time at the latest")
       ->capture_default_str();
   app.add_option("--vehicle-mass-kg", s.vehicle_mass_kg)->capture_default_str();
@@ -208,11 +209,11 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "One JSON object with what was fired");
   app.add_option("--timeout,-t", timeout_s, "Seconds to wait for the server, a reply, a sample")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(parasim::cli::kPositive);
   app.add_option("--fire-timeout", fire_timeout_s,
                  "Seconds to wait for a FIRE's reply before sending it again")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(parasim::cli::kPositive);
   app.add_option("--fire-attempts", fire_attempts, "FIREs of one channel at most (1: no retry)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
@@ -220,7 +221,7 @@ int main(int argc, char** argv) {
                  "For tests: take the first reply to each of the first N channels fired as "
                  "lost (the server got the FIRE), to exercise the retry")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(parasim::cli::kNonNegative);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

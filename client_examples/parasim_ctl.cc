@@ -25,6 +25,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/cli_checks.h"
 #include "parasim/client/parasim_client.h"
 #include "tools/connection.h"
 #include "tools/format.h"
@@ -366,7 +367,7 @@ int main(int argc, char** argv) {
   app.add_option("--timeout,-t", g.timeout_s,
                  "Seconds to wait for the server (discovery and reply; for get: for data)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(parasim::cli::kPositive);
   tools::AddConnectionFlags(&app, &g.connection);
   app.add_flag("--json", g.json, "One JSON object a line (for scripts)");
   app.add_option("--client-id", g.client_id, "Client id (default ctl-<host>-<pid>)");
@@ -492,9 +493,9 @@ int main(int argc, char** argv) {
   step->add_option("ID", *step_id, "Session id")->required();
   auto* n_opt = step->add_option("-n,--samples", *step_n, "Output samples to advance")
                     ->capture_default_str()
-                    ->check(CLI::PositiveNumber);
+                    ->check(parasim::cli::kPositive);
   auto* d_opt = step->add_option("--duration", *step_duration, "Simulated seconds to advance")
-                    ->check(CLI::PositiveNumber);
+                    ->check(parasim::cli::kPositive);
   n_opt->excludes(d_opt);
   step->callback([&] {
     run = [&] {
@@ -640,7 +641,7 @@ int main(int argc, char** argv) {
   sub->add_option("--max-rate", *sub_max_rate,
                   "At most this many state samples per simulated second and session (a display's "
                   "own rate; 0: every sample)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(parasim::cli::kNonNegative);
   sub->add_option("--depth", *sub_depth,
                   "State samples held per session until printed (1: newest only; more: lossless "
                   "at high stream rates)")
@@ -649,7 +650,8 @@ int main(int argc, char** argv) {
   sub->add_option("--count,-c", *sub_count,
                   "Exit after N samples (exit 3 if --duration ends "
                   "first)");
-  sub->add_option("--duration", *sub_duration, "Exit after S seconds")->check(CLI::PositiveNumber);
+  sub->add_option("--duration", *sub_duration, "Exit after S seconds")
+      ->check(parasim::cli::kPositive);
   sub->add_flag("--best-effort", *sub_best_effort,
                 "Live state only: best effort, no latest value on joining");
   sub->add_flag("--frames", *sub_frames,

@@ -15,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/cli_checks.h"
 #include "parasim/client/parasim_client.h"
 #include "tools/connection.h"
 #include "tools/format.h"
@@ -60,16 +61,16 @@ int main(int argc, char** argv) {
       ->excludes(session_opt);
   app.add_option("--steps,-n", steps, "STEP commands to time")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(parasim::cli::kPositive);
   app.add_option("--samples-per-step,-k", samples_per_step, "Output samples per STEP")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(parasim::cli::kPositive);
   app.add_option("--warmup", warmup, "Untimed STEPs first")->capture_default_str();
   app.add_flag("--keep", keep, "Keep the session this program created (default: delete it)");
   app.add_flag("--json", json, "One JSON object with the results");
   app.add_option("--timeout,-t", timeout_s, "Seconds to wait for the server and for each reply")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(parasim::cli::kPositive);
   app.footer(
       "Exit codes: 0 OK; 1 the server answered a command with an error; 2 bad usage; 3 no "
       "server or timeout.");

@@ -28,6 +28,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/cli_checks.h"
 #include "parasim/client/parasim_client.h"
 #include "tools/connection.h"
 #include "tools/format.h"
@@ -207,7 +208,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(2.0, 5.0));
   app.add_option("--timeout,-t", timeout_s, "Seconds to wait for data (--once)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(parasim::cli::kPositive);
   app.footer("Exit codes: 0 OK; 2 bad usage; 3 nothing found (--once) or DDS unavailable.");
   try {
     app.parse(argc, argv);

@@ -7,10 +7,11 @@
 #include "app/campaign_command.h"
 #include "app/run_command.h"
 #include "app/spectrum_command.h"
+#include "common/cli_checks.h"
 #include "sim/descent_model.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"parasim: flight dynamics of entry capsules under parachutes (SM1)"};
+  CLI::App app{"parasim: flight dynamics of entry capsules under parachutes (models SM1 and SM2)"};
   app.set_version_flag("--version", PARASIM_VERSION);
   app.require_subcommand(1);
 
@@ -32,7 +33,7 @@ int main(int argc, char** argv) {
   run_cmd
       ->add_option("--rate", run.rate_hz,
                    "Output rate in Hz (default: the mission's integrator.output_interval_s)")
-      ->check(CLI::PositiveNumber);
+      ->check(parasim::cli::kPositive);
   run_cmd->add_option("--until-altitude", run.until_altitude_m,
                       "End the run when descending through this altitude (m)");
   run_cmd->add_option("--plot", run.plot_dir,
@@ -66,14 +67,14 @@ int main(int argc, char** argv) {
   spectrum_cmd->add_option("--to", spectrum.to_s, "Window end (s)")->required();
   spectrum_cmd
       ->add_option("--dt", spectrum.dt_s, "Common grid interval (s); default the coarser signal's")
-      ->check(CLI::PositiveNumber);
+      ->check(parasim::cli::kPositive);
   spectrum_cmd->add_option("--window", spectrum.window, "Window function")
       ->check(CLI::IsMember({"hann", "none"}))
       ->capture_default_str();
   spectrum_cmd
       ->add_option("--max-frequency", spectrum.max_frequency_Hz,
                    "Sum the indices up to this frequency (Hz); default all lines")
-      ->check(CLI::PositiveNumber);
+      ->check(parasim::cli::kPositive);
   spectrum_cmd->add_option("--out", spectrum.out_path, "Write both amplitude spectra to this CSV");
 
   parasim::app::CampaignOptions campaign;
@@ -96,7 +97,7 @@ int main(int argc, char** argv) {
   campaign_cmd
       ->add_option("--only", campaign_only,
                    "Run only this run index (0-based) and write its time history run-I.csv")
-      ->check(CLI::NonNegativeNumber);
+      ->check(parasim::cli::kNonNegative);
   std::string campaign_shard;
   campaign_cmd->add_option("--shard", campaign_shard,
                            "K/N: only the runs i with i mod N = K, e.g. one job of a Slurm array "

@@ -594,8 +594,13 @@ TEST(ParasimCliBadInput, NonFiniteOptionsAreExitTwo) {
     EXPECT_EQ(r.exit_code, 2) << option << "\n" << r.output;
     EXPECT_NE(r.output.find("--rate"), std::string::npos) << r.output;
   }
-  const Result nan = RunParasimWithin(10, "run " + Ballistic() + " -q --rate nan");
-  ExpectIn(nan, {"--rate nan: must be a finite positive number of Hz"});
+  // The flag's own check (common/cli_checks.h), in words: CLI11's PositiveNumber let NaN through
+  // and printed infinity's refusal with the largest double in full.
+  for (const char* value : {"nan", "inf", "0"}) {
+    const Result r = RunParasimWithin(10, "run " + Ballistic() + " -q --rate " + value);
+    ExpectIn(
+        r, {"--rate: `" + std::string(value) + "` is not allowed: a finite number greater than 0"});
+  }
   for (const char* value : {"inf", "nan", "-inf"}) {
     const Result r = RunParasimWithin(10, "run " + Ballistic() + " -q --until-altitude " + value);
     EXPECT_EQ(r.exit_code, 2) << value << "\n" << r.output;

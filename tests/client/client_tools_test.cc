@@ -116,6 +116,11 @@ TEST_F(ClientToolsTest, CtlExitCodes) {
   EXPECT_EQ(Ctl("create").exit_code, 2);
   EXPECT_EQ(Ctl("create --mission-file /no/such/file.yaml").exit_code, 2);
   EXPECT_EQ(Ctl("--server 'bad id' list").exit_code, 2);
+  const ToolRun nan_timeout = Ctl("-t nan list");  // CLI11's own check let NaN through
+  EXPECT_EQ(nan_timeout.exit_code, 2);
+  EXPECT_TRUE(
+      Has(nan_timeout.err, "--timeout: `nan` is not allowed: a finite number greater than 0"))
+      << nan_timeout.err;
   r = Ctl("sub 'a//b'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(Has(r.err, "invalid key expression 'a//b'")) << r.err;
