@@ -96,6 +96,7 @@ int main(int argc, char** argv) {
     if (transport_watchdog) config.transport_watchdog_s = *transport_watchdog;
     if (security_dir) config.security = parasim::SecurityFilesInDir(*security_dir);
     parasim::app::ValidateServerConfig(config, "command line");
+    parasim::app::PrepareFolders(config, data_dir || missions_dir ? "command line" : config_path);
   } catch (const parasim::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

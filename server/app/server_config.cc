@@ -1,12 +1,18 @@
 #include "app/server_config.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 
 #include "common/error.h"
+#include "common/identifier.h"
 #include "common/key_expr.h"
 #include "common/text_file.h"
 
@@ -222,6 +228,37 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
     const size_t colon = m.find(": ");
     fail(m.substr(0, colon), m.substr(colon + 2));
   }
+}
+
+void PrepareFolders(const ServerConfig& c, const std::string& origin) {
+  namespace fs = std::filesystem;
+  auto fail = [&](const std::string& key, const std::string& folder, const std::string& what) {
+    throw InputError(
+        FormatInputError(origin, 0, key, "'" + PrintableExcerpt(folder, 200) + "' " + what));
+  };
+  std::error_code ec;
+  // Folders that sessions read later: a missing one fails here, not at a client's CREATE.
+  auto require_folder = [&](const std::string& key, const std::string& folder) {
+    if (!fs::is_directory(folder, ec)) {
+      fail(key, folder,
+           fs::exists(folder, ec) ? "is not a folder" : "is not a folder (it does not exist)");
+    }
+  };
+  if (!c.missions_dir.empty()) require_folder("missions_dir", c.missions_dir);
+  for (const std::string& folder : c.table_dirs) require_folder("table_dirs", folder);
+  if (c.data_dir.empty()) return;
+  fs::create_directories(c.data_dir, ec);
+  if (ec) fail("data_dir", c.data_dir, "cannot be created: " + ec.message());
+  if (!fs::is_directory(c.data_dir, ec)) fail("data_dir", c.data_dir, "is not a folder");
+  // Permission bits say nothing for root, and a read-only file system shows only on writing.
+  const fs::path probe =
+      fs::path(c.data_dir) / (".parasim-write-probe-" + std::to_string(::getpid()));
+  std::FILE* f = std::fopen(probe.c_str(), "w");
+  if (f == nullptr) {
+    fail("data_dir", c.data_dir, std::string("takes no file: ") + std::strerror(errno));
+  }
+  std::fclose(f);
+  fs::remove(probe, ec);
 }
 
 session::ManagerOptions ToManagerOptions(const ServerConfig& c) {

@@ -68,6 +68,14 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
 /// Checks values (ranges, id syntax); throws parasim::InputError naming the key.
 void ValidateServerConfig(const ServerConfig& config, const std::string& origin);
 
+/// The folders of the final configuration (after the command line's overrides), so that a server
+/// that could not read its missions or keep its recordings says so when it starts, not at a
+/// client's first CREATE: missions_dir and every table_dirs entry must be folders; data_dir
+/// (unless "") is made if it is not there and must take a file (one is written and removed:
+/// permission bits say nothing for root, a read-only file system shows only on writing). Throws
+/// parasim::InputError naming the key, the folder and the reason.
+void PrepareFolders(const ServerConfig& config, const std::string& origin);
+
 session::ManagerOptions ToManagerOptions(const ServerConfig& config);
 
 }  // namespace parasim::app

@@ -152,6 +152,63 @@ TEST(ServerConfigTest, TableDirsMustBeAListOfFolders) {
   EXPECT_EQ(ErrorOf("table_dirs: []\n"), "");
 }
 
+// The InputError message of PrepareFolders ("" if it passes).
+std::string FoldersError(const ServerConfig& config) {
+  try {
+    PrepareFolders(config, "server.yaml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ServerConfigTest, TheShippedFoldersArePreparedAndAMissingDataDirIsMade) {
+  ServerConfig config;
+  LoadServerConfig(kSource + "/config/server.yaml", &config);
+  const fs::path data = fs::path(::testing::TempDir()) /
+                        ("server_config_test_data_" + std::to_string(::getpid())) / "a" / "b";
+  fs::remove_all(data.parent_path().parent_path());
+  config.data_dir = data.string();
+  EXPECT_EQ(FoldersError(config), "");
+  EXPECT_TRUE(fs::is_directory(data));
+  EXPECT_TRUE(fs::is_empty(data)) << "the write probe is left behind";
+  config.data_dir = "";  // no recordings: nothing to make
+  EXPECT_EQ(FoldersError(config), "");
+  fs::remove_all(data.parent_path().parent_path());
+}
+
+TEST(ServerConfigTest, FoldersThatAreNotThereOrAreFilesAreRefusedByKey) {
+  const fs::path root =
+      fs::path(::testing::TempDir()) / ("server_config_test_folders_" + std::to_string(::getpid()));
+  fs::create_directories(root);
+  const std::string file = (root / "plain_file").string();
+  std::ofstream(file) << "not a folder\n";
+  ServerConfig base;
+  base.missions_dir = root.string();
+  base.data_dir = "";
+
+  ServerConfig missions = base;
+  missions.missions_dir = (root / "missing").string();
+  EXPECT_EQ(FoldersError(missions), "server.yaml: missions_dir: '" + missions.missions_dir +
+                                        "' is not a folder (it does not exist)");
+  missions.missions_dir = file;
+  EXPECT_EQ(FoldersError(missions), "server.yaml: missions_dir: '" + file + "' is not a folder");
+
+  ServerConfig tables = base;
+  tables.table_dirs = {root.string(), file};
+  EXPECT_EQ(FoldersError(tables), "server.yaml: table_dirs: '" + file + "' is not a folder");
+
+  // A data directory below a file cannot be made, whoever runs the test (root included).
+  ServerConfig data = base;
+  data.data_dir = file + "/recordings";
+  EXPECT_EQ(FoldersError(data),
+            "server.yaml: data_dir: '" + data.data_dir + "' cannot be created: Not a directory");
+  data.data_dir = file;  // a file where the folder should be
+  EXPECT_EQ(FoldersError(data),
+            "server.yaml: data_dir: '" + file + "' cannot be created: Not a directory");
+  fs::remove_all(root);
+}
+
 TEST(ServerConfigTest, AServerIdMustBeAnIdentifier) {
   for (const std::string id : {"'..'", "'.hidden'", "'a/b'"}) {
     const std::string message = ErrorOf("server_id: " + id + "\n");

@@ -380,6 +380,38 @@ client::SubscriptionCallbacks Collect(Events* events) {
   return callbacks;
 }
 
+// A data directory the server cannot make, or a missions folder that is not there: the server
+// says which and exits 2 at once, instead of serving and failing each session's recording (or
+// each CREATE by mission name) later.
+TEST(ServerFaultsTest, AServerWhoseFoldersAreUnusableSaysWhichAndDoesNotStart) {
+  const std::string file = Temp("plain_file");
+  std::ofstream(file) << "not a folder\n";
+  const int domain = testing::TestDomain(124);
+  struct Case {
+    std::vector<std::string> flags;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"--data-dir", file + "/recordings"},
+       "error: command line: data_dir: '" + file +
+           "/recordings' cannot be created: Not a directory"},
+      {{"--missions-dir", file + "/missions"},
+       "error: command line: missions_dir: '" + file +
+           "/missions' is not a folder (it does not exist)"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> argv = {
+        kServerExe,    "--loopback", "--domain",    std::to_string(domain),
+        "--server-id", "folders",    "--log-level", "info"};
+    argv.insert(argv.end(), c.flags.begin(), c.flags.end());
+    testing::Process server(argv, Temp("folders.log"));
+    EXPECT_EQ(server.Wait(10s), std::optional<int>(2)) << server.Log();
+    EXPECT_NE(server.Log().find(c.message), std::string::npos) << server.Log();
+    EXPECT_EQ(server.Log().find("ready"), std::string::npos) << server.Log();
+  }
+  std::filesystem::remove(file);
+}
+
 TEST(ServerFaultsTest, ADiskFullForRecordingsIsReportedAndTheSessionRunsOnByDefault) {
   const std::string id = "full" + std::to_string(getpid());
   const int domain = testing::TestDomain(122);
