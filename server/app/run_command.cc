@@ -233,6 +233,13 @@ int RunMission(const RunOptions& options, std::ostream& out, std::ostream& err) 
     err << "error: " << e.what() << "\n";
     return 2;
   }
+  // The run ends when it descends through the altitude: at or above the start it never would.
+  if (options.until_altitude_m && !(*options.until_altitude_m < mission->initial.altitude_m)) {
+    err << "error: --until-altitude " << *options.until_altitude_m
+        << ": must be below the mission's initial altitude (initial.altitude_m = "
+        << mission->initial.altitude_m << " m), through which the run descends\n";
+    return 2;
+  }
   sim::SimulationOptions sim_options;
   if (options.rate_hz) {
     sim_options.output_interval_s = 1.0 / *options.rate_hz;

@@ -608,6 +608,17 @@ TEST(ParasimCliBadInput, NonFiniteOptionsAreExitTwo) {
   }
 }
 
+TEST(ParasimCliBadInput, AnUntilAltitudeAtOrAboveTheStartIsRefused) {
+  // The ballistic check mission starts at 3 km; the run would have gone on to the ground.
+  for (const char* value : {"3000", "1e6"}) {
+    const Result r = RunParasimWithin(10, "run " + Ballistic() + " -q --until-altitude " + value);
+    EXPECT_EQ(r.exit_code, 2) << value << "\n" << r.output;
+    ExpectIn(r, {"--until-altitude", "must be below the mission's initial altitude",
+                 "initial.altitude_m = 3000 m"});
+  }
+  EXPECT_EQ(RunParasimWithin(10, "run " + Ballistic() + " -q --until-altitude 2999").exit_code, 0);
+}
+
 TEST(ParasimCliBadInput, OutputSamplesAndStepsAreBounded) {
   const Result rate = RunParasimWithin(10, "run " + Ballistic() + " -q --rate 1e300");
   EXPECT_EQ(rate.exit_code, 2) << rate.output;
