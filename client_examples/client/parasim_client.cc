@@ -2295,6 +2295,18 @@ struct OneSessionReader {
     if (subscriber) client->participant->DestroySubscriber(subscriber);
   }
 
+  // Opens the reader of session `session` of `owner`'s server on `topic` with `role`'s QoS, with
+  // a subscriber of its own in the server's partition.
+  void Open(std::shared_ptr<Client::Impl> owner, const std::string& session, dds::Topic* topic,
+            transport::Role role) {
+    client = std::move(owner);
+    server_id = client->options.server_id;
+    session_id = session;
+    std::lock_guard<std::mutex> lock(client->dds_mutex);
+    subscriber = client->participant->CreateSubscriber({std::string(kKeyRoot) + "/" + server_id});
+    reader = client->participant->CreateReader(subscriber, topic, transport::ReaderProfile(role));
+  }
+
   // Takes every sample waiting and hands each valid one of this session to `use`; the other
   // sessions' samples of the partition are dropped.
   template <typename Use>
@@ -2384,14 +2396,7 @@ Status SensorReader::WaitForWriter(std::chrono::milliseconds timeout) {
 
 SensorReader Client::OpenSensors(const std::string& session_id) {
   auto impl = std::make_unique<SensorReader::Impl>();
-  impl->client = impl_;
-  impl->server_id = impl_->options.server_id;
-  impl->session_id = session_id;
-  std::lock_guard<std::mutex> lock(impl_->dds_mutex);
-  impl->subscriber =
-      impl_->participant->CreateSubscriber({std::string(kKeyRoot) + "/" + impl->server_id});
-  impl->reader = impl_->participant->CreateReader(
-      impl->subscriber, impl_->topics.sensors, transport::ReaderProfile(transport::Role::kSensors));
+  impl->Open(impl_, session_id, impl_->topics.sensors, transport::Role::kSensors);
   return SensorReader(std::move(impl));
 }
 
@@ -2491,14 +2496,7 @@ Status CampaignProgressReader::WaitForWriter(std::chrono::milliseconds timeout) 
 
 CampaignProgressReader Client::OpenCampaignProgress(const std::string& session_id) {
   auto impl = std::make_unique<CampaignProgressReader::Impl>();
-  impl->client = impl_;
-  impl->server_id = impl_->options.server_id;
-  impl->session_id = session_id;
-  std::lock_guard<std::mutex> lock(impl_->dds_mutex);
-  impl->subscriber =
-      impl_->participant->CreateSubscriber({std::string(kKeyRoot) + "/" + impl->server_id});
-  impl->reader = impl_->participant->CreateReader(impl->subscriber, impl_->topics.campaign_progress,
-                                                  transport::ReaderProfile(transport::Role::kInfo));
+  impl->Open(impl_, session_id, impl_->topics.campaign_progress, transport::Role::kInfo);
   return CampaignProgressReader(std::move(impl));
 }
 
