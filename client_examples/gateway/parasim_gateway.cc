@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -17,6 +18,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/cli_checks.h"
 #include "gateway/dictionary.h"
 #include "gateway/gateway_server.h"
 #include "gateway/hub.h"
@@ -64,7 +66,8 @@ int main(int argc, char** argv) {
   app.add_option("--listen", options.listen_address, "address to listen on");
   app.add_option("--port", port, "HTTP and WebSocket port (0: any free one)")
       ->check(CLI::Range(0, 65535));
-  app.add_option("--www", options.www_dir, "folder of static files to serve (the Open MCT app)");
+  app.add_option("--www", options.www_dir, "folder of static files to serve (the Open MCT app)")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--data-dir", options.data_dir,
                  "the server's data directory (its recordings), for history");
   app.add_option("--missions-dir", missions_dir, "mission files for the dictionary");
@@ -72,18 +75,38 @@ int main(int argc, char** argv) {
                "accept commands from displays (off by default)");
   app.add_option("--export-dictionary", export_file,
                  "write the telemetry dictionary to FILE ('-': stdout) and exit");
-  app.add_option("--max-connections", options.max_connections, "WebSocket connections at most");
+  // Limits of 0 (or a negative number, which CLI11 would wrap to a huge unsigned one) would
+  // serve no one or bound nothing: each must be a finite number greater than 0.
+  app.add_option("--max-connections", options.max_connections, "WebSocket connections at most")
+      ->check(parasim::cli::kPositive);
   app.add_option("--max-message-bytes", options.max_message_bytes,
-                 "largest request answered (larger: an error reply)");
+                 "largest request answered (larger: an error reply)")
+      ->check(parasim::cli::kPositive);
   app.add_option("--max-queue-bytes", options.max_queue_bytes,
-                 "replies held for a client that does not read; beyond, it is closed");
+                 "replies held for a client that does not read; beyond, it is closed")
+      ->check(parasim::cli::kPositive);
   app.add_option("--history-samples", hub_options.history_samples,
-                 "recent states kept in memory per session");
-  app.add_option("--max-rate", options.max_rate_hz, "highest rate a subscription may ask (Hz)");
+                 "recent states kept in memory per session")
+      ->check(parasim::cli::kPositive);
+  app.add_option("--max-rate", options.max_rate_hz, "highest rate a subscription may ask (Hz)")
+      ->check(parasim::cli::kPositive);
   app.add_option("--idle-timeout", options.idle_timeout_s,
-                 "seconds without a frame from a client (pings are sent) before it is closed");
+                 "seconds without a frame from a client (pings are sent) before it is closed")
+      ->check(parasim::cli::kPositive);
   app.add_flag("--verbose", verbose, "Fast DDS warnings on stderr");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // The programs' exit codes (docs/clients.md): 2 for bad usage, not CLI11's own numbers.
+    return app.exit(e) == 0 ? tools::kExitOk : tools::kExitUsage;
+  }
+  if (!options.data_dir.empty() && !std::filesystem::is_directory(options.data_dir)) {
+    // Not an error: the server makes its data directory when it starts, maybe after this.
+    std::fprintf(stderr,
+                 "parasim-gateway: warning: --data-dir %s is not a folder (yet): no history "
+                 "from recordings until it is\n",
+                 options.data_dir.c_str());
+  }
   options.server_id = server;
   options.port = static_cast<unsigned short>(port);
 

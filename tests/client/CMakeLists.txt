@@ -22,9 +22,10 @@ target_compile_definitions(client_tools_test PRIVATE
   PARASIM_CTL="$<TARGET_FILE:parasim-ctl>"
   PARASIM_MONITOR="$<TARGET_FILE:parasim-monitor>"
   PARASIM_LOCKSTEP="$<TARGET_FILE:parasim-lockstep>"
-  PARASIM_FLIGHT_COMPUTER="$<TARGET_FILE:flight_computer>")
+  PARASIM_FLIGHT_COMPUTER="$<TARGET_FILE:flight_computer>"
+  PARASIM_GATEWAY="$<TARGET_FILE:parasim-gateway>")
 add_dependencies(client_tools_test parasim_fake_server parasim-ctl parasim-monitor
-                 parasim-lockstep flight_computer)
+                 parasim-lockstep flight_computer parasim-gateway)
 
 # The library against the real parasim-server (a separate process): pull handlers, the shared
 # dispatch thread, CallAsync, the default timeout, the typed setters.
