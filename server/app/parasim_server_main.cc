@@ -17,6 +17,7 @@
 
 #include "app/server_config.h"
 #include "app/wedge_watch.h"
+#include "common/cli_checks.h"
 #include "common/error.h"
 #include "session/session_manager.h"
 #include "transport/dds_error.h"
@@ -50,7 +51,9 @@ int main(int argc, char** argv) {
   app.add_option("--missions-dir", missions_dir, "Folder of the missions CREATE can name");
   app.add_option("--qos-file", qos_file, "QoS profiles (XML)");
   app.add_option("--stream-rate", stream_rate, "Default state stream rate (Hz)");
-  app.add_option("--max-sessions", max_sessions, "Most sessions at once");
+  // Checked as text: CLI11 reads -5 into the unsigned limit as 2^64 - 5 (no limit at all).
+  app.add_option("--max-sessions", max_sessions, "Most sessions at once")
+      ->check(parasim::cli::kPositive);
   app.add_option("--threads", threads, "Scheduler threads");
   app.add_option("--bulk-threads", bulk_threads,
                  "Lower-priority threads for bulk work (0: the scheduler threads do it)");

@@ -380,10 +380,10 @@ client::SubscriptionCallbacks Collect(Events* events) {
   return callbacks;
 }
 
-// A data directory the server cannot make, or a missions folder that is not there: the server
-// says which and exits 2 at once, instead of serving and failing each session's recording (or
-// each CREATE by mission name) later.
-TEST(ServerFaultsTest, AServerWhoseFoldersAreUnusableSaysWhichAndDoesNotStart) {
+// A data directory the server cannot make, a missions folder that is not there, a negative
+// session limit: the server says which and exits 2 at once, instead of serving and failing each
+// session's recording (or each CREATE by mission name) later, or serving without a limit.
+TEST(ServerFaultsTest, AServerWhoseSetUpIsUnusableSaysWhyAndDoesNotStart) {
   const std::string file = Temp("plain_file");
   std::ofstream(file) << "not a folder\n";
   const int domain = testing::TestDomain(124);
@@ -398,6 +398,8 @@ TEST(ServerFaultsTest, AServerWhoseFoldersAreUnusableSaysWhichAndDoesNotStart) {
       {{"--missions-dir", file + "/missions"},
        "error: command line: missions_dir: '" + file +
            "/missions' is not a folder (it does not exist)"},
+      {{"--max-sessions", "-5"},
+       "--max-sessions: `-5` is not allowed: a finite number greater than 0"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> argv = {
