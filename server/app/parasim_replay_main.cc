@@ -11,10 +11,13 @@
 #include <optional>
 #include <thread>
 
+#include "common/cli_checks.h"
 #include "common/error.h"
+#include "common/identifier.h"
 #include "session/recorder.h"
 #include "sim/results.h"
 #include "transport/fastdds_log.h"
+#include "transport/participant.h"
 #include "transport/server_bridge.h"
 
 int main(int argc, char** argv) {
@@ -28,7 +31,9 @@ int main(int argc, char** argv) {
   app.add_option("recording", input, "Run folder (with state.csv) or a time-history CSV")
       ->required()
       ->check(CLI::ExistingPath);
-  app.add_option("--domain,-d", domain, "DDS domain id")->capture_default_str();
+  app.add_option("--domain,-d", domain, "DDS domain id")
+      ->capture_default_str()
+      ->check(CLI::Range(0, parasim::transport::kMaxDomainId));
   app.add_option("--server-id", server_id, "Server id of the replayed keys")->capture_default_str();
   app.add_option("--session", session_id,
                  "Session id of the replayed keys (default: the "
@@ -36,8 +41,11 @@ int main(int argc, char** argv) {
   app.add_option("--time-scale", time_scale,
                  "Simulated seconds per wall second (0 = as fast "
                  "as possible)")
-      ->capture_default_str();
-  app.add_option("--rate", rate_hz, "State stream rate (Hz)")->capture_default_str();
+      ->capture_default_str()
+      ->check(parasim::cli::kNonNegative);
+  app.add_option("--rate", rate_hz, "State stream rate (Hz)")
+      ->capture_default_str()
+      ->check(parasim::cli::kPositive);
   app.add_option("--start-delay", start_delay_s,
                  "Seconds to wait before the first sample, for readers to discover the "
                  "stream (its samples are not kept for late joiners)")
@@ -46,7 +54,11 @@ int main(int argc, char** argv) {
   app.add_flag("--loop", loop, "Start again at the end");
   app.add_flag("--loopback", loopback, "Use this host's loopback interface only");
   app.add_option("--qos-file", qos_file, "QoS profiles (XML)");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // 2: bad usage, as in every parasim program
+  }
 
   namespace fs = std::filesystem;
   fs::path csv = input;
@@ -60,6 +72,19 @@ int main(int argc, char** argv) {
     const std::string name = folder.filename().string();
     session_id = recorded_run ? folder.parent_path().filename().string() : name;
     if (session_id.empty()) session_id = "replay";
+    // A folder's name need not be an identifier ("my run", ".."): say where the id came from.
+    if (parasim::Status s = parasim::ValidateIdentifier(session_id, "session id"); !s.ok()) {
+      std::cerr << "error: " << s.message()
+                << " (from the recording's folder name; give --session ID)\n";
+      return 2;
+    }
+  } else if (parasim::Status s = parasim::ValidateIdentifier(session_id, "session id"); !s.ok()) {
+    std::cerr << "error: --session: " << s.message() << "\n";
+    return 2;
+  }
+  if (parasim::Status s = parasim::ValidateIdentifier(server_id, "server id"); !s.ok()) {
+    std::cerr << "error: --server-id: " << s.message() << "\n";
+    return 2;
   }
   parasim::sim::TimeHistory history;
   try {
@@ -71,10 +96,6 @@ int main(int argc, char** argv) {
   }
   if (history.samples.empty()) {
     std::cerr << "error: " << csv.string() << ": no samples\n";
-    return 2;
-  }
-  if (!(rate_hz > 0) || time_scale < 0) {
-    std::cerr << "error: --rate must be > 0 and --time-scale >= 0\n";
     return 2;
   }
   parasim::transport::SilenceFastDdsLog();

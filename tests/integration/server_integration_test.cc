@@ -25,6 +25,7 @@
 #include "session/recorder.h"
 #include "sim/results.h"
 #include "sim/simulation.h"
+#include "test_utilities/run_command.h"
 
 namespace parasim {
 namespace {
@@ -1033,6 +1034,38 @@ TEST(ServerLifecycleTest, AKilledServersRecordingIsWholeAndARestartDoesNotOverwr
 // flush period are missing, and the streamed samples that are on disk are there exactly. The
 // server checkpoints its sessions too: every checkpoint.txt is whole and, restored, goes on
 // exactly as the recording after it.
+// parasim-replay's bad usage: exit 2 and a message naming the flag, before any DDS is set up
+// (the ids are keys and, as the server's, must be identifiers; a folder's name need not be one).
+TEST(ReplayCliTest, BadUsageExitsTwoNamingTheFlag) {
+  const std::string folder = testing::TempPath("replay cli " + std::to_string(getpid()));
+  std::filesystem::create_directories(folder);
+  std::ofstream(folder + "/state.csv") << "";
+  const std::string quoted = "'" + folder + "'";
+  struct Case {
+    std::string args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"--domain 233 " + quoted, "--domain: Value 233 not in range 0 to 232"},
+      {"--time-scale nan " + quoted,
+       "--time-scale: `nan` is not allowed: a finite number, 0 or more"},
+      {"--rate 0 " + quoted, "--rate: `0` is not allowed: a finite number greater than 0"},
+      {"--session .. " + quoted, "--session: invalid session id '..'"},
+      {"--session ok --server-id .x " + quoted, "--server-id: invalid server id '.x'"},
+      {quoted, "invalid session id 'replay cli " + std::to_string(getpid()) +
+                   "': it contains a space at character 7; allowed: 1 to 64 characters from "
+                   "[A-Za-z0-9_.-], not starting with '.' (from the recording's folder name; "
+                   "give --session ID)"},
+      {"--no-such-flag " + quoted, "--no-such-flag"},
+  };
+  for (const Case& c : cases) {
+    const testing::CommandResult r = testing::RunCommand(kReplayExe, c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+  }
+  std::filesystem::remove_all(folder);
+}
+
 TEST(ServerLifecycleTest, RecordingsSurviveRepeatedKillsWithinTheFlushPolicy) {
   using session::Recorder;
   const auto test_start = std::chrono::steady_clock::now();
