@@ -22,10 +22,9 @@ target_compile_definitions(client_tools_test PRIVATE
   PARASIM_CTL="$<TARGET_FILE:parasim-ctl>"
   PARASIM_MONITOR="$<TARGET_FILE:parasim-monitor>"
   PARASIM_LOCKSTEP="$<TARGET_FILE:parasim-lockstep>"
-  PARASIM_FLIGHT_COMPUTER="$<TARGET_FILE:flight_computer>"
-  PARASIM_GATEWAY="$<TARGET_FILE:parasim-gateway>")
+  PARASIM_FLIGHT_COMPUTER="$<TARGET_FILE:flight_computer>")
 add_dependencies(client_tools_test parasim_fake_server parasim-ctl parasim-monitor
-                 parasim-lockstep flight_computer parasim-gateway)
+                 parasim-lockstep flight_computer)
 
 # The library against the real parasim-server (a separate process): pull handlers, the shared
 # dispatch thread, CallAsync, the default timeout, the typed setters.
@@ -38,6 +37,10 @@ add_dependencies(client_server_test parasim-server)
 parasim_add_test(gateway_test SOURCES gateway_test.cc LIBS parasim_gateway_lib)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(gateway_test PRIVATE nlohmann_json::nlohmann_json)
+# The program's flags too (not in the ThreadSanitizer build: Boost.Asio's fences do not compile
+# under -fsanitize=thread with -Werror).
+target_compile_definitions(gateway_test PRIVATE PARASIM_GATEWAY="$<TARGET_FILE:parasim-gateway>")
+add_dependencies(gateway_test parasim-gateway)
 
 # parasim-gateway with the real server under bad input (node and the `ws` package of
 # client_examples/openmct, installed by scripts/setup-debian.sh; skipped, exit 77, without them).

@@ -226,26 +226,5 @@ TEST_F(ClientToolsTest, EveryToolRefusesADomainOutsideTheRtpsRangeAsBadUsage) {
   }
 }
 
-TEST_F(ClientToolsTest, TheGatewayRefusesBadFlagsAsBadUsage) {
-  struct Case {
-    const char* flags;
-    const char* message;
-  };
-  const Case cases[] = {
-      {"--max-connections 0",
-       "--max-connections: `0` is not allowed: a finite number greater than 0"},
-      // CLI11 alone read -5 into the unsigned limit as 2^64 - 5.
-      {"--max-connections -5", "--max-connections: `-5` is not allowed"},
-      {"--idle-timeout nan", "--idle-timeout: `nan` is not allowed"},
-      {"--www /no/such/folder", "--www: Directory does not exist: /no/such/folder"},
-      {"--no-such-flag", "--no-such-flag"},  // CLI11's exit code was 109
-  };
-  for (const Case& c : cases) {
-    const ToolRun r = Shell(std::string(PARASIM_GATEWAY) + " --loopback --port 0 " + c.flags);
-    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.err;
-    EXPECT_TRUE(Has(r.err, c.message)) << c.flags << ": " << r.err;
-  }
-}
-
 }  // namespace
 }  // namespace parasim::client

@@ -18,6 +18,7 @@
 #include "gateway/dictionary.h"
 #include "gateway/hub.h"
 #include "gateway/recordings.h"
+#include "test_utilities/run_command.h"
 
 namespace parasim::gateway {
 namespace {
@@ -261,7 +262,7 @@ TEST(GatewayRecordingsTest, WallTimeFromAnchors) {
 }
 
 TEST(GatewayRecordingsTest, ReadsAHandWrittenRunFolder) {
-  const fs::path dir = fs::path(testing::TempDir()) /
+  const fs::path dir = fs::path(::testing::TempDir()) /
                        ("gateway_rec_" + std::to_string(::getpid())) / "s1" /
                        "20261224T010203Z-run-4";
   fs::create_directories(dir);
@@ -305,6 +306,28 @@ TEST(GatewayRecordingsTest, ReadsAHandWrittenRunFolder) {
   EXPECT_EQ(r->events[1].kind, client::EventKind::kParachuteDeployed);
   EXPECT_EQ(r->events[1].parachute_name, "drogue");
   EXPECT_EQ(r->events[1].run, 4u);
+}
+
+TEST(GatewayCliTest, BadFlagsAreBadUsageWithAMessage) {
+  struct Case {
+    const char* flags;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"--max-connections 0",
+       "--max-connections: `0` is not allowed: a finite number greater than 0"},
+      // CLI11 alone read -5 into the unsigned limit as 2^64 - 5.
+      {"--max-connections -5", "--max-connections: `-5` is not allowed"},
+      {"--idle-timeout nan", "--idle-timeout: `nan` is not allowed"},
+      {"--www /no/such/folder", "--www: Directory does not exist: /no/such/folder"},
+      {"--no-such-flag", "--no-such-flag"},  // CLI11's exit code was 109
+  };
+  for (const Case& c : cases) {
+    const testing::CommandResult r =
+        testing::RunCommand(PARASIM_GATEWAY, std::string("--loopback --port 0 ") + c.flags);
+    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.flags << ": " << r.output;
+  }
 }
 
 }  // namespace
