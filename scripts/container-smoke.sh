@@ -8,7 +8,7 @@ W=${W:-/tmp/parasim-container}
 IMAGE=localhost/parasim:smoke
 MIRROR=$(awk '/^URIs:/{print $2; exit}' /etc/apt/sources.list.d/debian.sources 2>/dev/null || echo http://deb.debian.org/debian)
 mkdir -p "$W/cfg"
-step() { local s=$(date +%s); "$@"; echo "[time] $(( $(date +%s) - s )) s: $*" >&2; }
+step() { local s; s=$(date +%s); "$@"; echo "[time] $(( $(date +%s) - s )) s: $*" >&2; }
 
 # 1. Tools. runc rather than Debian's default crun, which refuses some hosts' mixed cgroup layout.
 if ! command -v podman >/dev/null || ! command -v runc >/dev/null || ! command -v debootstrap >/dev/null; then

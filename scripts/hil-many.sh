@@ -24,7 +24,6 @@ for _ in $(seq 100); do
   sleep 0.1
 done
 fc="$build/client_examples/flight_computer"
-worst=0
 for r in $(seq "$rounds"); do
   pids=()
   for i in $(seq "$n"); do
