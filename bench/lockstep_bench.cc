@@ -1,7 +1,7 @@
 // Lockstep step round trip (command to reply with the state) against a bare Fast DDS ping-pong of
 // the same sample sizes, measured in the same run on the same machine.
 //
-//   parasim_lockstep_bench [--steps 10000] [--server PATH] [--bulk-threads N]
+//   parasim_lockstep_bench [--steps 10000] [--server PATH] [--bulk-threads N] [--bulk-spare-cpu]
 //
 // 1. Bare ping-pong: this program starts a copy of itself as the "pong" process; the ping side
 //    writes a Command sample (as a client does) on the command topic, the pong side answers each
@@ -251,14 +251,24 @@ int main(int argc, char** argv) {
   int steps = 10000;
   std::string server = PARASIM_SERVER_EXE;
   std::string bulk_threads;  // empty: the server's default
+  bool bulk_spare_cpu = false;
   if (argc >= 3 && std::string(argv[1]) == "--pong") {
     transport::SilenceFastDdsLog();
     return Pong(std::atoi(argv[2]));
   }
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::string(argv[i]) == "--steps") steps = std::atoi(argv[i + 1]);
-    if (std::string(argv[i]) == "--server") server = argv[i + 1];
-    if (std::string(argv[i]) == "--bulk-threads") bulk_threads = argv[i + 1];
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--bulk-spare-cpu") {
+      bulk_spare_cpu = true;
+      continue;
+    }
+    if (i + 1 >= argc) break;
+    if (a == "--steps")
+      steps = std::atoi(argv[++i]);
+    else if (a == "--server")
+      server = argv[++i];
+    else if (a == "--bulk-threads")
+      bulk_threads = argv[++i];
   }
   transport::SilenceFastDdsLog();
   const int domain = 150 + static_cast<int>(getpid() % 50);
@@ -274,6 +284,7 @@ int main(int argc, char** argv) {
     sargv.push_back("--bulk-threads");
     sargv.push_back(bulk_threads);
   }
+  if (bulk_spare_cpu) sargv.push_back("--bulk-spare-cpu");
   std::vector<char*> args;
   for (auto& a : sargv) args.push_back(a.data());
   args.push_back(nullptr);

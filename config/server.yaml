@@ -15,6 +15,8 @@ scheduler_threads: 2          # worker threads running the sessions' commands an
 bulk_threads: 2               # threads for bulk work (long STEP / RUN_UNTIL past their first
                               # slice, as-fast-as-possible sessions); 0: the workers do it
 bulk_nice: 10                 # their nice value (0-19): interactive work preempts them
+bulk_spare_cpu: false         # true: bulk threads keep off the lowest CPU, left to interactive
+                              # work (lockstep STEPs beside a RUN_UNTIL; needs 2+ CPUs)
 log_level: info               # trace, debug, info, warn, error, off
 checkpoint_interval_s: 0      # simulated seconds between checkpoints of every session, in its
                               # run folder as checkpoint.txt (docs/checkpoints.md); 0: none

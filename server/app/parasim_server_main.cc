@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   std::optional<int> transport_watchdog;
   std::optional<std::string> recording_failure;
   std::optional<size_t> max_sessions;
-  bool loopback = false;
+  bool loopback = false, bulk_spare_cpu = false;
   app.add_option("--server-id", server_id, "Server id: keys are parasim/<id>/...");
   app.add_option("--domain,-d", domain_id, "DDS domain id (0..232)");
   app.add_flag("--loopback", loopback, "Use this host's loopback interface only");
@@ -57,6 +57,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "Scheduler threads");
   app.add_option("--bulk-threads", bulk_threads,
                  "Lower-priority threads for bulk work (0: the scheduler threads do it)");
+  app.add_flag("--bulk-spare-cpu", bulk_spare_cpu,
+               "Keep the bulk threads off the lowest CPU, for interactive work (needs 2+ CPUs)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
   app.add_option("--checkpoint-interval", checkpoint_interval,
                  "Simulated seconds between checkpoints of every session, next to its "
@@ -93,6 +95,7 @@ int main(int argc, char** argv) {
     if (max_sessions) config.max_sessions = *max_sessions;
     if (threads) config.scheduler_threads = *threads;
     if (bulk_threads) config.bulk_threads = *bulk_threads;
+    if (bulk_spare_cpu) config.bulk_spare_cpu = true;
     if (log_level) config.log_level = *log_level;
     if (checkpoint_interval) config.checkpoint_interval_s = *checkpoint_interval;
     if (recording_failure) config.recording_failure = *recording_failure;

@@ -71,7 +71,8 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
   const char* allowed =
       "server_id, domain_id, network, data_dir, missions_dir, table_dirs, qos_file, "
       "default_stream_rate_hz, "
-      "scheduler_threads, bulk_threads, bulk_nice, log_level, checkpoint_interval_s, limits, "
+      "scheduler_threads, bulk_threads, bulk_nice, bulk_spare_cpu, log_level, "
+      "checkpoint_interval_s, limits, "
       "security, recording_failure, lockstep_watchdog_s, lockstep_watchdog_pause, "
       "transport_watchdog_s";
   for (const auto& kv : root) {
@@ -107,6 +108,8 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
       c->bulk_threads = Scalar<int>(path, v, key, "an integer");
     } else if (key == "bulk_nice") {
       c->bulk_nice = Scalar<int>(path, v, key, "an integer");
+    } else if (key == "bulk_spare_cpu") {
+      c->bulk_spare_cpu = Scalar<bool>(path, v, key, "true or false");
     } else if (key == "log_level") {
       c->log_level = Scalar<std::string>(path, v, key, "a string");
     } else if (key == "checkpoint_interval_s") {
@@ -280,6 +283,7 @@ session::ManagerOptions ToManagerOptions(const ServerConfig& c) {
   o.worker_threads = c.scheduler_threads;
   o.bulk_threads = c.bulk_threads;
   o.bulk_nice = c.bulk_nice;
+  o.bulk_spare_cpu = c.bulk_spare_cpu;
   o.max_queue_depth = c.max_queue_depth;
   o.max_commands_per_s_per_client = c.max_commands_per_s_per_client;
   return o;

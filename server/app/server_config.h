@@ -23,6 +23,8 @@ struct ServerConfig {
   /// Lower-priority threads for bulk work (session::ManagerOptions::bulk_threads) and their nice.
   int bulk_threads = 2;
   int bulk_nice = 10;
+  /// session::ManagerOptions::bulk_spare_cpu.
+  bool bulk_spare_cpu = false;
   std::string log_level = "info";
   size_t max_sessions = 256;
   double max_stream_rate_hz = 1000;

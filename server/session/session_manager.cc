@@ -1389,6 +1389,7 @@ void SessionManager::IdleUnlocked(std::unique_lock<std::mutex>& lock, int64_t wa
 }
 
 void SessionManager::WorkerLoop() {
+  pthread_setname_np(pthread_self(), "parasim-worker");
   std::unique_lock<std::mutex> lock(schedule_mutex_);
   bool idle_reported = false;  // OnIdle told since the last session served
   while (!stopping_) {
@@ -1440,7 +1441,47 @@ void SessionManager::WorkerLoop() {
   }
 }
 
+std::vector<int> CpusSparingTheLowest(std::vector<int> allowed) {
+  std::sort(allowed.begin(), allowed.end());
+  allowed.erase(std::unique(allowed.begin(), allowed.end()), allowed.end());
+  if (allowed.size() >= 2) allowed.erase(allowed.begin());
+  return allowed;
+}
+
+namespace {
+
+// This thread's CPUs (its affinity mask), in increasing order; empty if it cannot be read.
+std::vector<int> ThisThreadsCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> cpus;
+  if (pthread_getaffinity_np(pthread_self(), sizeof set, &set) != 0) return cpus;
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+    if (CPU_ISSET(cpu, &set)) cpus.push_back(cpu);
+  }
+  return cpus;
+}
+
+}  // namespace
+
 void SessionManager::BulkWorkerLoop() {
+  // A name for top -H, perf and /proc/<pid>/task/*/comm (at most 15 characters).
+  pthread_setname_np(pthread_self(), "parasim-bulk");
+  if (options_.bulk_spare_cpu) {
+    const std::vector<int> allowed = ThisThreadsCpus();
+    const std::vector<int> bulk = CpusSparingTheLowest(allowed);
+    if (bulk.size() == allowed.size()) {
+      spdlog::warn("bulk thread: bulk_spare_cpu needs two or more CPUs, this process has {}",
+                   allowed.size());
+    } else {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      for (int cpu : bulk) CPU_SET(cpu, &set);
+      if (const int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set); rc != 0) {
+        spdlog::warn("bulk thread: cannot keep off CPU {}: {}", allowed.front(), std::strerror(rc));
+      }
+    }
+  }
   // Lower priority for this thread only (Linux: a nice value is per thread); raising a nice value
   // needs no privilege. If it fails the thread runs at the workers' priority, which is correct,
   // only slower for interactive work.

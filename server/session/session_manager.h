@@ -167,6 +167,12 @@ struct ManagerOptions {
   /// slice. 0: the workers run bulk work too, at their own priority.
   int bulk_threads = 2;
   int bulk_nice = 10;
+  /// Keep the bulk threads off the lowest-numbered CPU the process may use (Linux CPU affinity),
+  /// so that the workers, the transport's threads and clients on the same host find that CPU
+  /// free when they wake. The nice value alone does not do it: the kernel often places a waking
+  /// interactive thread on the CPU a bulk thread runs on. Costs the bulk work that CPU (on two
+  /// CPUs, two bulk jobs then share one); with a single CPU it does nothing (a warning says so).
+  bool bulk_spare_cpu = false;
   /// Longest a worker spends on one session before it serves the next (wall seconds).
   double slice_wall_s = 0.005;
   /// Wall clock for time stamps, nanoseconds since the epoch (tests may replace it).
@@ -192,6 +198,10 @@ struct ManagerHealth {
   uint64_t commands_refused = 0;  ///< RESOURCE_EXHAUSTED from the queue and rate limits
   double lateness_p50_s = 0, lateness_p99_s = 0, lateness_max_s = 0;  ///< real-time samples
 };
+
+/// The CPUs of `allowed` but its lowest, if it has two or more; otherwise `allowed` as it is
+/// (ManagerOptions::bulk_spare_cpu).
+std::vector<int> CpusSparingTheLowest(std::vector<int> allowed);
 
 class SessionManager {
  public:

@@ -1066,6 +1066,65 @@ TEST(ReplayCliTest, BadUsageExitsTwoNamingTheFlag) {
   std::filesystem::remove_all(folder);
 }
 
+// The CPUs of a Cpus_allowed_list line of /proc/<pid>/task/<tid>/status ("0-1,4"), or of the
+// process's own status.
+std::vector<int> CpusAllowed(const std::string& status_path) {
+  std::ifstream in(status_path);
+  std::vector<int> cpus;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("Cpus_allowed_list:", 0) != 0) continue;
+    std::istringstream list(line.substr(line.find(':') + 1));
+    for (std::string range; std::getline(list, range, ',');) {
+      const size_t dash = range.find('-');
+      const int first = std::stoi(range.substr(0, dash));
+      const int last = dash == std::string::npos ? first : std::stoi(range.substr(dash + 1));
+      for (int cpu = first; cpu <= last; ++cpu) cpus.push_back(cpu);
+    }
+  }
+  return cpus;
+}
+
+// The CPUs each of the server's bulk threads (named parasim-bulk) may run on.
+std::vector<std::vector<int>> BulkThreadsCpus(pid_t pid) {
+  std::vector<std::vector<int>> out;
+  const std::string tasks = "/proc/" + std::to_string(pid) + "/task";
+  for (const auto& task : std::filesystem::directory_iterator(tasks)) {
+    std::ifstream comm(task.path() / "comm");
+    std::string name;
+    std::getline(comm, name);
+    if (name == "parasim-bulk") out.push_back(CpusAllowed((task.path() / "status").string()));
+  }
+  return out;
+}
+
+// bulk_spare_cpu (--bulk-spare-cpu): the bulk threads keep off the lowest CPU the server may
+// use, and only then; the lockstep benchmark measures what it buys (bench/README.md).
+TEST(ServerLifecycleTest, BulkThreadsSpareTheLowestCpuWhenAsked) {
+  const std::vector<int> mine = CpusAllowed("/proc/self/status");
+  if (mine.size() < 2) GTEST_SKIP() << "needs two CPUs, this process may use " << mine.size();
+  const std::vector<int> spared(mine.begin() + 1, mine.end());
+  const int domain = testing::TestDomain(37);
+  for (const bool spare : {false, true}) {
+    const std::string id = std::string(spare ? "spare" : "nospare") + std::to_string(getpid());
+    Server server = StartServer(
+        id, domain, false,
+        spare ? std::vector<std::string>{"--bulk-spare-cpu"} : std::vector<std::string>{});
+    // The threads name and place themselves when they start, which may be just after "ready".
+    std::vector<std::vector<int>> bulk = BulkThreadsCpus(server.process->pid());
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (std::chrono::steady_clock::now() < deadline &&
+           (bulk.size() != 2 || bulk[0] != (spare ? spared : mine) ||
+            bulk[1] != (spare ? spared : mine))) {
+      std::this_thread::sleep_for(20ms);
+      bulk = BulkThreadsCpus(server.process->pid());
+    }
+    ASSERT_EQ(bulk.size(), 2u) << "the default two bulk threads, named";
+    for (const std::vector<int>& cpus : bulk) EXPECT_EQ(cpus, spare ? spared : mine);
+    server.process->Terminate();
+    EXPECT_EQ(server.process->Wait(20s), std::optional<int>(0)) << server.process->Log();
+  }
+}
+
 TEST(ServerLifecycleTest, RecordingsSurviveRepeatedKillsWithinTheFlushPolicy) {
   using session::Recorder;
   const auto test_start = std::chrono::steady_clock::now();

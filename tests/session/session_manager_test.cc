@@ -129,6 +129,15 @@ CommandRequest Simple(CommandKind kind, const std::string& id) {
   return r;
 }
 
+TEST(SessionManagerTest, TheBulkThreadsSpareTheLowestCpuOnlyWhenThereAreTwoOrMore) {
+  using Cpus = std::vector<int>;
+  EXPECT_EQ(CpusSparingTheLowest({}), Cpus{});
+  EXPECT_EQ(CpusSparingTheLowest({3}), Cpus{3});  // one CPU: nothing to spare
+  EXPECT_EQ(CpusSparingTheLowest({0, 1}), Cpus{1});
+  EXPECT_EQ(CpusSparingTheLowest({5, 2, 7}), (Cpus{5, 7}));  // the lowest, not the first listed
+  EXPECT_EQ(CpusSparingTheLowest({1, 1, 2}), Cpus{2});
+}
+
 TEST(SessionManagerTest, CreateListGetDeleteWithCanonicalCodes) {
   CountingSink sink;
   SessionManager manager(Options(), &sink);
