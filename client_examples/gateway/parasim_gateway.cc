@@ -23,6 +23,7 @@
 #include "gateway/gateway_server.h"
 #include "gateway/hub.h"
 #include "parasim/client/parasim_client.h"
+#include "tools/connection.h"
 #include "tools/format.h"
 
 namespace {
@@ -146,14 +147,15 @@ int main(int argc, char** argv) {
   auto hub = std::make_shared<gateway::Hub>(hub_options);
   std::unique_ptr<client::Client> dds;
   try {
-    client::ClientOptions co;
-    co.domain_id = domain;
-    co.server_id = server;
-    co.client_id = client::DefaultClientId("gateway");
-    co.loopback_only = loopback;
-    co.qos_file = qos_file;
-    co.security = tools::SecurityFilesForTool(security_dir);
-    dds = std::make_unique<client::Client>(co);
+    // Its flags keep their own names and help (docs/gateway.md); the options are the tools'.
+    tools::ConnectionFlags connection;
+    connection.domain = domain;
+    connection.server = server;
+    connection.loopback = loopback;
+    connection.qos_file = qos_file;
+    connection.security_dir = security_dir;
+    dds = std::make_unique<client::Client>(
+        tools::ClientOptionsFor(connection, client::DefaultClientId("gateway")));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "parasim-gateway: DDS: %s\n", e.what());
     return tools::kExitNoServer;

@@ -68,18 +68,17 @@ int main(int argc, char** argv) {
   // its samples are replayed as that run.
   const std::optional<uint32_t> recorded_run =
       parasim::session::RunOfFolderName(folder.filename().string());
-  if (session_id.empty()) {
+  const bool session_given = !session_id.empty();
+  if (!session_given) {
     const std::string name = folder.filename().string();
     session_id = recorded_run ? folder.parent_path().filename().string() : name;
     if (session_id.empty()) session_id = "replay";
-    // A folder's name need not be an identifier ("my run", ".."): say where the id came from.
-    if (parasim::Status s = parasim::ValidateIdentifier(session_id, "session id"); !s.ok()) {
-      std::cerr << "error: " << s.message()
-                << " (from the recording's folder name; give --session ID)\n";
-      return 2;
-    }
-  } else if (parasim::Status s = parasim::ValidateIdentifier(session_id, "session id"); !s.ok()) {
-    std::cerr << "error: --session: " << s.message() << "\n";
+  }
+  // A folder's name need not be an identifier ("my run", ".."): say where the id came from.
+  if (parasim::Status s = parasim::ValidateIdentifier(session_id, "session id"); !s.ok()) {
+    std::cerr << "error: " << (session_given ? "--session: " : "") << s.message()
+              << (session_given ? "" : " (from the recording's folder name; give --session ID)")
+              << "\n";
     return 2;
   }
   if (parasim::Status s = parasim::ValidateIdentifier(server_id, "server id"); !s.ok()) {

@@ -22,6 +22,23 @@ namespace fs = std::filesystem;
 
 const std::string kSource = PARASIM_SOURCE_DIR;
 
+// The message of the InputError `call` throws ("" if it throws none).
+template <typename Call>
+std::string InputErrorOf(Call&& call) {
+  try {
+    call();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The InputError message of loading the file at `path` ("" if it loads).
+std::string ErrorOfPath(const std::string& path) {
+  ServerConfig config;
+  return InputErrorOf([&] { LoadServerConfig(path, &config); });
+}
+
 // The InputError message of loading `yaml` as a configuration file ("" if it loads).
 std::string ErrorOf(const std::string& yaml) {
   // A file of this test's own (ctest runs the tests of this suite in parallel processes), named
@@ -32,24 +49,7 @@ std::string ErrorOf(const std::string& yaml) {
   fs::create_directories(folder);
   const std::string path = (folder / "server_config_test.yaml").string();
   std::ofstream(path) << yaml;
-  ServerConfig config;
-  try {
-    LoadServerConfig(path, &config);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-// The InputError message of loading the file at `path` ("" if it loads).
-std::string ErrorOfPath(const std::string& path) {
-  ServerConfig config;
-  try {
-    LoadServerConfig(path, &config);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return ErrorOfPath(path);
 }
 
 TEST(ServerConfigTest, TheShippedConfigurationListsTheFoldersInlineMissionsMayRead) {
@@ -154,12 +154,7 @@ TEST(ServerConfigTest, TableDirsMustBeAListOfFolders) {
 
 // The InputError message of PrepareFolders ("" if it passes).
 std::string FoldersError(const ServerConfig& config) {
-  try {
-    PrepareFolders(config, "server.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return InputErrorOf([&] { PrepareFolders(config, "server.yaml"); });
 }
 
 TEST(ServerConfigTest, TheShippedFoldersArePreparedAndAMissingDataDirIsMade) {
