@@ -155,6 +155,9 @@ endif()
 if(PARASIM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+  if(PARASIM_BUILD_TESTS)
+    add_subdirectory(tests/bench)
+  endif()
 endif()
 
 # The configuration (server settings, QoS profiles, missions and their tables) next to the

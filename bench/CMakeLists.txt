@@ -82,3 +82,12 @@ add_executable(parasim_campaign_bench campaign_bench.cc)
 target_link_libraries(parasim_campaign_bench PRIVATE parasim_app_lib parasim_campaign
                       parasim_mission parasim_sim yaml-cpp parasim_warnings)
 target_compile_definitions(parasim_campaign_bench PRIVATE PARASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Every program's command line is read with CLI11 (bench_cli.h: --help, bad flags exit 2).
+foreach(program parasim_output_bench parasim_server_scaling_bench parasim_tick_cost_bench
+                parasim_lockstep_bench parasim_fanout_bench parasim_hil_loop_bench
+                parasim_ctl_latency_bench parasim_step_history parasim_campaign_bench)
+  if(TARGET ${program})
+    target_link_libraries(${program} PRIVATE parasim_common CLI11::CLI11)
+  endif()
+endforeach()

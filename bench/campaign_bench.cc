@@ -27,11 +27,13 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "app/campaign_command.h"
+#include "bench_cli.h"
 #include "campaign/campaign.h"
 #include "common/text_file.h"
 #include "mission/mission_loader.h"
@@ -158,34 +160,34 @@ double Median(std::vector<double> v) {
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // each model's lines as they come, into a file too
   int runs = 1000, repetitions = 2, jobs = 1;
-  std::string models = "sm1,sm2", only,
-              campaign = std::string(PARASIM_SOURCE_DIR) + "/config/campaigns/ard_dispersions.yaml";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (a == "--runs" && has_value) {
-      runs = std::atoi(argv[++i]);
-    } else if (a == "--repetitions" && has_value) {
-      repetitions = std::atoi(argv[++i]);
-    } else if ((a == "--models" || a == "--model") && has_value) {
-      models = argv[++i];
-    } else if (a == "--campaign" && has_value) {
-      campaign = argv[++i];
-    } else if (a == "--only" && has_value) {
-      only = argv[++i];
-    } else if (a == "--jobs" && has_value) {
-      jobs = std::atoi(argv[++i]);
-    } else {
-      std::fprintf(stderr,
-                   "usage: %s [--runs 1000] [--models sm1,sm2] [--repetitions 2] [--campaign F]\n"
-                   "       %s --only alone|campaign --model sm1 --runs 20 [--jobs 1]\n",
-                   argv[0], argv[0]);
-      return 2;
-    }
-  }
-  if (runs < 1 || repetitions < 1 || jobs < 1) {
-    std::fprintf(stderr, "--runs, --repetitions and --jobs must be >= 1\n");
-    return 2;
+  std::vector<std::string> model_list = {"sm1", "sm2"};
+  std::string only,
+      campaign = std::string(PARASIM_SOURCE_DIR) + "/config/campaigns/ard_dispersions.yaml";
+  CLI::App app{
+      "Monte Carlo campaigns: runs per hour of `parasim campaign` on the ARD campaign, and what\n"
+      "the campaign machinery costs against the runs alone (bench/README.md, \"Campaigns\")."};
+  app.add_option("--runs", runs, "Runs of the campaign")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
+  app.add_option("--models,--model", model_list, "Models, in this order")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(CLI::IsMember({"sm1", "sm2"}));
+  app.add_option("--repetitions", repetitions, "Rounds of the interleaved comparison")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  app.add_option("--campaign", campaign, "The campaign file")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  app.add_option("--only", only,
+                 "One kind of measurement, once, with callgrind's instrumentation on around it "
+                 "alone (the first model of --models)")
+      ->check(CLI::IsMember({"alone", "campaign"}));
+  app.add_option("--jobs", jobs, "Jobs of the campaign run, with --only campaign")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
+  if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
+    return *exit_code;
   }
   const char* tmp = std::getenv("TMPDIR");
   const std::string dir = std::string(tmp != nullptr && *tmp ? tmp : "/tmp") +
@@ -196,17 +198,6 @@ int main(int argc, char** argv) {
     ~Remove() { std::remove(path.c_str()); }
   } remove_copy{path};
 
-  std::vector<std::string> model_list;
-  for (std::stringstream s(models); s.good();) {
-    std::string m;
-    std::getline(s, m, ',');
-    if (m != "sm1" && m != "sm2") {
-      std::fprintf(stderr, "unknown model '%s': sm1 or sm2\n", m.c_str());
-      return 2;
-    }
-    model_list.push_back(m);
-  }
-
   if (!only.empty()) {
     const sim::ModelKind model =
         model_list.front() == "sm2" ? sim::ModelKind::kSm2 : sim::ModelKind::kSm1;
@@ -215,11 +206,8 @@ int main(int argc, char** argv) {
       int refused = 0;
       const auto missions = SampledMissions(path, &refused);
       t = RunAlone(missions, model, true);
-    } else if (only == "campaign") {
+    } else {  // campaign
       t = RunCampaign(path, model_list.front(), jobs, dir, true);
-    } else {
-      std::fprintf(stderr, "--only alone or campaign\n");
-      return 2;
     }
     std::printf("%s %s, %d runs: %.3f s wall, %.3f s CPU\n", only.c_str(),
                 model_list.front().c_str(), runs, t.wall_s, t.cpu_s);

@@ -14,9 +14,12 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "bench_cli.h"
 
 extern char** environ;
 
@@ -58,16 +61,16 @@ int WaitFor(pid_t pid, std::chrono::seconds timeout) {
 int main(int argc, char** argv) {
   int runs = 20;
   int domain = 150 + getpid() % 50;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i];
-    if (flag == "--runs") {
-      runs = std::max(1, std::atoi(argv[i + 1]));
-    } else if (flag == "--domain") {
-      domain = std::atoi(argv[i + 1]);
-    } else {
-      std::fprintf(stderr, "unknown option %s; allowed: --runs N, --domain D\n", flag.c_str());
-      return 2;
-    }
+  CLI::App app{
+      "How long one `parasim-ctl list` takes against an idle parasim-server on loopback, process\n"
+      "start to exit, run N times one after the other (bench/README.md)."};
+  app.add_option("--runs", runs, "parasim-ctl invocations")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--domain", domain, "DDS domain id (default: 150 + pid % 50)")
+      ->check(CLI::Range(0, 232));
+  if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
+    return *exit_code;
   }
   const std::string dir = "/tmp/parasim_ctl_latency_bench_" + std::to_string(getpid());
   const std::string server_id = "bench";

@@ -260,7 +260,8 @@ void RunArdMission(benchmark::State& state, const EngineSpec& spec) {
 }
 int EngineBenchMain(int argc, char** argv, const EngineSpec& spec) {
   benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  // 2: bad usage, as in every parasim program.
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
   try {
     ArdMission();
   } catch (const std::exception& e) {

@@ -13,10 +13,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "bench_cli.h"
 #include "parasim/client/parasim_client.h"
 
 extern char** environ;
@@ -87,11 +89,20 @@ int main(int argc, char** argv) {
   }
   int subscribers = 8;
   double rate = 1000, seconds = 10;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--subscribers") subscribers = std::atoi(argv[i + 1]);
-    if (a == "--rate") rate = std::atof(argv[i + 1]);
-    if (a == "--seconds") seconds = std::atof(argv[i + 1]);
+  CLI::App app{
+      "Fan-out: one session of a real parasim-server streaming to N subscriber processes with\n"
+      "the reliable state QoS, each counting what it received and lost (bench/README.md)."};
+  app.add_option("--subscribers", subscribers, "Subscriber processes")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--rate", rate, "The session's sample rate, Hz")
+      ->capture_default_str()
+      ->check(parasim::cli::kPositive);
+  app.add_option("--seconds", seconds, "Wall time to stream")
+      ->capture_default_str()
+      ->check(parasim::cli::kPositive);
+  if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
+    return *exit_code;
   }
   parasim::client::SetDdsLogging(parasim::client::DdsLogging::kSilent);
   const int domain = 100 + static_cast<int>(getpid() % 50);

@@ -20,11 +20,13 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "bench_cli.h"
 #include "parasim/client/parasim_client.h"
 
 extern char** environ;
@@ -62,9 +64,17 @@ pid_t g_server = 0;
 int main(int argc, char** argv) {
   int cycles = 5000;
   std::string server = PARASIM_SERVER_EXE;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::string(argv[i]) == "--cycles") cycles = std::atoi(argv[i + 1]);
-    if (std::string(argv[i]) == "--server") server = argv[i + 1];
+  CLI::App app{
+      "A 1 kHz hardware-in-the-loop cycle against a real parasim-server: STEP 1 ms, wait for the\n"
+      "IMU's sample, send one command (docs/hil.md, bench/README.md)."};
+  app.add_option("--cycles", cycles, "Cycles to time")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000000));
+  app.add_option("--server", server, "The parasim-server executable to start")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
+    return *exit_code;
   }
   client::SetDdsLogging(client::DdsLogging::kSilent);
   const int domain = 100 + static_cast<int>(getpid() % 50);

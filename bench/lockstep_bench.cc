@@ -37,10 +37,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "bench_cli.h"
 #include "null_sink.h"
 #include "parasim.h"
 #include "parasim/client/parasim_client.h"
@@ -248,27 +250,28 @@ std::vector<double> InProcessSteps(int steps, bool scheduled) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int steps = 10000;
-  std::string server = PARASIM_SERVER_EXE;
-  std::string bulk_threads;  // empty: the server's default
-  bool bulk_spare_cpu = false;
-  if (argc >= 3 && std::string(argv[1]) == "--pong") {
+  if (argc >= 3 && std::string(argv[1]) == "--pong") {  // the copy of itself this program starts
     transport::SilenceFastDdsLog();
     return Pong(std::atoi(argv[2]));
   }
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--bulk-spare-cpu") {
-      bulk_spare_cpu = true;
-      continue;
-    }
-    if (i + 1 >= argc) break;
-    if (a == "--steps")
-      steps = std::atoi(argv[++i]);
-    else if (a == "--server")
-      server = argv[++i];
-    else if (a == "--bulk-threads")
-      bulk_threads = argv[++i];
+  int steps = 10000;
+  std::string server = PARASIM_SERVER_EXE;
+  int bulk_threads = 0;  // 0: the server's default
+  bool bulk_spare_cpu = false;
+  CLI::App app{
+      "Lockstep STEP round trip against a real parasim-server, interleaved with a bare Fast DDS\n"
+      "ping-pong of the same sample sizes, idle and beside an SM2 RUN_UNTIL (bench/README.md)."};
+  app.add_option("--steps", steps, "Round trips of each kind (in blocks of 100)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000000));
+  app.add_option("--server", server, "The parasim-server executable to start")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  app.add_option("--bulk-threads", bulk_threads, "The server's --bulk-threads (default: its own)")
+      ->check(CLI::Range(1, 256));
+  app.add_flag("--bulk-spare-cpu", bulk_spare_cpu, "Start the server with --bulk-spare-cpu");
+  if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
+    return *exit_code;
   }
   transport::SilenceFastDdsLog();
   const int domain = 150 + static_cast<int>(getpid() % 50);
@@ -280,9 +283,9 @@ int main(int argc, char** argv) {
       server,        "--loopback", "--domain",   std::to_string(domain + 1),
       "--server-id", server_id,    "--data-dir", "",
       "--log-level", "warn"};
-  if (!bulk_threads.empty()) {
+  if (bulk_threads > 0) {
     sargv.push_back("--bulk-threads");
-    sargv.push_back(bulk_threads);
+    sargv.push_back(std::to_string(bulk_threads));
   }
   if (bulk_spare_cpu) sargv.push_back("--bulk-spare-cpu");
   std::vector<char*> args;

@@ -21,10 +21,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "app/background_csv_writer.h"
+#include "bench_cli.h"
 #include "mission/mission_loader.h"
 #include "sim/results.h"
 #include "sim/simulation.h"
@@ -226,23 +228,24 @@ int main(int argc, char** argv) {
   int repetitions = 6;
   const char* tmp = std::getenv("TMPDIR");
   std::string dir = tmp && *tmp ? tmp : "/tmp";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--model" && i + 1 < argc) {
-      model = argv[++i];
-    } else if (a == "--repetitions" && i + 1 < argc) {
-      repetitions = std::max(1, std::atoi(argv[++i]));
-    } else if (a == "--dir" && i + 1 < argc) {
-      dir = argv[++i];
-    } else if (a == "--only" && i + 1 < argc) {
-      only = argv[++i];
-    } else {
-      std::fprintf(stderr,
-                   "usage: %s [--model sm1|sm2|both] [--repetitions 6] [--dir DIR] "
-                   "[--only none|out|inline|rows]\n",
-                   argv[0]);
-      return 2;
-    }
+  CLI::App app{
+      "The cost of writing the 100 Hz time history: the ARD mission without one, with `--out`'s\n"
+      "writer and with the recordings' writer, interleaved (bench/README.md)."};
+  app.add_option("--model", model, "Which model's runs")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"sm1", "sm2", "both"}));
+  app.add_option("--repetitions", repetitions, "Rounds of the comparison")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  app.add_option("--dir", dir, "Folder for the time histories (each removed after its run)")
+      ->capture_default_str()
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--only", only,
+                 "One kind of run (rows: the rows alone, --repetitions times), e.g. for "
+                 "instruction counts")
+      ->check(CLI::IsMember({"none", "out", "inline", "rows"}));
+  if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
+    return *exit_code;
   }
   const std::string mission_path = std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml";
   Setup base;

@@ -15,7 +15,7 @@
 // allows.
 //
 //   parasim_server_scaling_bench [--sessions 200,500,1000] [--seconds 5] [--threads 2]
-//                                [--spread S] [--no-record] [--no-display]
+//                                [--spread S] [--no-record] [--no-display] [--frames]
 //
 // --spread S starts the sessions over S seconds instead (different mission phases, as sessions
 // started by different clients are).
@@ -35,11 +35,13 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "bench_cli.h"
 #include "parasim/client/parasim_client.h"
 #include "session/session_manager.h"
 #include "transport/fastdds_log.h"
@@ -93,14 +95,6 @@ double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
-}
-
-std::vector<int> ParseList(const std::string& text) {
-  std::vector<int> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) out.push_back(std::stoi(item));
-  return out;
 }
 
 // The display: a child process subscribed to parasim/<server>/*/state, reliable, keeping 8
@@ -228,32 +222,32 @@ int main(int argc, char** argv) {
   double seconds = 5;
   int threads = 2;
   double spread_s = 0;
-  bool record = true, display = true, frames = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (a == "--no-record") {
-      record = false;
-    } else if (a == "--no-display") {
-      display = false;
-    } else if (a == "--frames") {
-      frames = true;
-    } else if (a == "--sessions" && has_value) {
-      counts = ParseList(argv[++i]);
-    } else if (a == "--seconds" && has_value) {
-      seconds = std::stod(argv[++i]);
-    } else if (a == "--threads" && has_value) {
-      threads = std::stoi(argv[++i]);
-    } else if (a == "--spread" && has_value) {
-      spread_s = std::stod(argv[++i]);
-    } else {
-      std::fprintf(stderr,
-                   "usage: %s [--sessions 200,500,1000] [--seconds 5] [--threads 2] [--spread S] "
-                   "[--no-record] [--no-display] [--frames]\n",
-                   argv[0]);
-      return 2;
-    }
+  bool no_record = false, no_display = false, frames = false;
+  CLI::App app{
+      "Session scaling: N real-time sessions of the ARD mission at 50 Hz in one server, recorded\n"
+      "and watched by one display process; the lateness of every sample (bench/README.md)."};
+  app.add_option("--sessions", counts, "Session counts to measure, one after the other")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--seconds", seconds, "Wall time each count runs")
+      ->capture_default_str()
+      ->check(parasim::cli::kPositive);
+  app.add_option("--threads", threads, "The server's scheduler threads")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  app.add_option("--spread", spread_s,
+                 "Start the sessions over this many seconds instead of together (different "
+                 "mission phases, as sessions started by different clients are)")
+      ->capture_default_str()
+      ->check(parasim::cli::kNonNegative);
+  app.add_flag("--no-record", no_record, "Do not record the sessions to disk");
+  app.add_flag("--no-display", no_display, "No display process");
+  app.add_flag("--frames", frames, "The display subscribes to state frames instead of states");
+  if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
+    return *exit_code;
   }
+  const bool record = !no_record, display = !no_display;
   parasim::transport::SilenceFastDdsLog();
   // The recordings of runs that were killed before they could remove them (gigabytes each at
   // 500 sessions): a folder whose process is gone is removed.

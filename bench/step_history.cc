@@ -14,6 +14,7 @@
 // residual in y and y') and prints the oscillatory modes of M y' = f(y): frequency, damping
 // ratio and the components that carry them.
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -22,12 +23,15 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 
+#include "bench_cli.h"
+#include "common/error.h"
 #include "mission/mission.h"
 #include "mission/mission_loader.h"
 #include "physics/sm1.h"
@@ -155,40 +159,50 @@ double Percentile(std::vector<double> v, double p) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  sim::ModelKind model = sim::ModelKind::kSm1;
-  std::string csv_path, mission_path;
+  std::string model_name = "sm1", csv_path, mission_path;
   int bands = 4;
   std::vector<double> mode_times;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--model") == 0 && i + 1 < argc) {
-      auto parsed = sim::ParseModelName(argv[++i]);
-      if (!parsed.ok()) {
-        std::fprintf(stderr, "%s\n", parsed.status().ToString().c_str());
-        return 2;
-      }
-      model = *parsed;
-    } else if (std::strcmp(argv[i], "--mission") == 0 && i + 1 < argc) {
-      mission_path = argv[++i];
-    } else if (std::strcmp(argv[i], "--csv") == 0 && i + 1 < argc) {
-      csv_path = argv[++i];
-    } else if (std::strcmp(argv[i], "--modes") == 0 && i + 1 < argc) {
-      std::stringstream list(argv[++i]);
-      std::string item;
-      while (std::getline(list, item, ',')) mode_times.push_back(std::stod(item));
-      std::sort(mode_times.begin(), mode_times.end());
-    } else if (std::strcmp(argv[i], "--bands") == 0 && i + 1 < argc) {
-      bands = std::max(1, std::atoi(argv[++i]));
-    } else {
-      std::fprintf(stderr,
-                   "usage: %s [--model sm1|sm2] [--mission FILE] [--csv FILE] [--bands N] "
-                   "[--modes T1,T2,...]\n",
-                   argv[0]);
+  CLI::App app{
+      "IDA's step sizes and orders along a descent (the ARD mission by default) and the state\n"
+      "components that set them, phase by phase (bench/README.md, \"Where the steps go\")."};
+  app.add_option("--model", model_name, "The model")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"sm1", "sm2"}));
+  app.add_option("--mission", mission_path, "Another mission file than the ARD one")
+      ->check(CLI::ExistingFile);
+  app.add_option("--csv", csv_path, "Write one row per internal step to this file");
+  app.add_option("--bands", bands, "Bands of equal duration the longest phase is split into")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--modes", mode_times,
+                 "Linearise the model at the first step after each of these times (s) and print "
+                 "its oscillatory modes")
+      ->delimiter(',')
+      ->check(parasim::cli::kNonNegative);
+  if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
+    return *exit_code;
+  }
+  std::sort(mode_times.begin(), mode_times.end());
+  const sim::ModelKind model = *sim::ParseModelName(model_name);  // one of IsMember's names
+  // Opened before the run, so that a folder that is not there is said at once, not after it.
+  std::ofstream csv;
+  if (!csv_path.empty()) {
+    csv.open(csv_path);
+    if (!csv) {
+      std::fprintf(stderr, "--csv %s: cannot be written: %s\n", csv_path.c_str(),
+                   std::strerror(errno));
       return 2;
     }
   }
-  const auto ard = std::make_shared<const mission::Mission>(mission::LoadMission(
-      mission_path.empty() ? std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml"
-                           : mission_path));
+  std::shared_ptr<const mission::Mission> ard;
+  try {
+    ard = std::make_shared<const mission::Mission>(mission::LoadMission(
+        mission_path.empty() ? std::string(PARASIM_SOURCE_DIR) + "/config/missions/ard.yaml"
+                             : mission_path));
+  } catch (const parasim::InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  }
   const std::vector<std::string> names = ComponentNames(model, *ard);
   const size_t n = names.size();
 
@@ -274,7 +288,6 @@ int main(int argc, char** argv) {
               total.error_test_failures, total.nonlinear_failures);
 
   if (!csv_path.empty()) {
-    std::ofstream csv(csv_path);
     csv << "t_s,h_s,order,altitude_m,phase,dominant,dominant_share,second,second_share\n";
     for (const Step& s : steps) {
       int second = -1;
@@ -292,6 +305,11 @@ int main(int argc, char** argv) {
                     s.dominant_share, second >= 0 ? names[static_cast<size_t>(second)].c_str() : "",
                     second_share);
       csv << line;
+    }
+    csv.close();
+    if (!csv) {
+      std::fprintf(stderr, "--csv %s: writing failed\n", csv_path.c_str());
+      return 1;
     }
   }
 

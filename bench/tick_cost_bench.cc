@@ -9,9 +9,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "bench_cli.h"
 #include "null_sink.h"
 #include "session/session_manager.h"
 
@@ -31,21 +33,23 @@ int main(int argc, char** argv) {
   std::string model = "sm1";
   double rate_hz = 50, until_s = 60;
   int top = 10;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--model") {
-      model = argv[i + 1];
-    } else if (a == "--rate") {
-      rate_hz = std::atof(argv[i + 1]);
-    } else if (a == "--until") {
-      until_s = std::atof(argv[i + 1]);
-    } else if (a == "--top") {
-      top = std::atoi(argv[i + 1]);
-    } else {
-      std::fprintf(stderr, "usage: %s [--model sm1|sm2] [--rate 50] [--until 60] [--top 10]\n",
-                   argv[0]);
-      return 2;
-    }
+  CLI::App app{
+      "The engine's cost of each real-time tick along the ARD descent, in this process without\n"
+      "DDS, and the costliest ticks (bench/README.md, \"Server benchmarks\")."};
+  app.add_option("--model", model, "The model")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"sm1", "sm2"}));
+  app.add_option("--rate", rate_hz, "Stream rate, Hz (one tick a sample)")
+      ->capture_default_str()
+      ->check(parasim::cli::kPositive);
+  app.add_option("--until", until_s, "Simulated time to run, s")
+      ->capture_default_str()
+      ->check(parasim::cli::kPositive);
+  app.add_option("--top", top, "How many of the costliest ticks to list")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+  if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
+    return *exit_code;
   }
   parasim::bench::NullSink sink;
   session::ManagerOptions o;
