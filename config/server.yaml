@@ -17,6 +17,9 @@ bulk_threads: 2               # threads for bulk work (long STEP / RUN_UNTIL pas
 bulk_nice: 10                 # their nice value (0-19): interactive work preempts them
 bulk_spare_cpu: false         # true: bulk threads keep off the lowest CPU, left to interactive
                               # work (lockstep STEPs beside a RUN_UNTIL; needs 2+ CPUs)
+bulk_policy: nice             # nice: bulk threads at bulk_nice; idle: Linux SCHED_IDLE, CPU
+                              # time only when nothing else wants it (with bulk_spare_cpu, for
+                              # HIL rigs: docs/hil.md)
 log_level: info               # trace, debug, info, warn, error, off
 checkpoint_interval_s: 0      # simulated seconds between checkpoints of every session, in its
                               # run folder as checkpoint.txt (docs/checkpoints.md); 0: none

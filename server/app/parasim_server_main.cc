@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   std::optional<int> domain_id, threads, bulk_threads;
   std::optional<double> stream_rate, checkpoint_interval;
   std::optional<int> transport_watchdog;
-  std::optional<std::string> recording_failure;
+  std::optional<std::string> recording_failure, bulk_policy;
   std::optional<size_t> max_sessions;
   bool loopback = false, bulk_spare_cpu = false;
   app.add_option("--server-id", server_id, "Server id: keys are parasim/<id>/...");
@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
                  "Lower-priority threads for bulk work (0: the scheduler threads do it)");
   app.add_flag("--bulk-spare-cpu", bulk_spare_cpu,
                "Keep the bulk threads off the lowest CPU, for interactive work (needs 2+ CPUs)");
+  app.add_option("--bulk-policy", bulk_policy,
+                 "The bulk threads' scheduling: nice (at bulk_nice) or idle (Linux SCHED_IDLE: "
+                 "CPU time only when nothing else wants it; with --bulk-spare-cpu, for HIL rigs)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
   app.add_option("--checkpoint-interval", checkpoint_interval,
                  "Simulated seconds between checkpoints of every session, next to its "
@@ -96,6 +99,7 @@ int main(int argc, char** argv) {
     if (threads) config.scheduler_threads = *threads;
     if (bulk_threads) config.bulk_threads = *bulk_threads;
     if (bulk_spare_cpu) config.bulk_spare_cpu = true;
+    if (bulk_policy) config.bulk_policy = *bulk_policy;
     if (log_level) config.log_level = *log_level;
     if (checkpoint_interval) config.checkpoint_interval_s = *checkpoint_interval;
     if (recording_failure) config.recording_failure = *recording_failure;

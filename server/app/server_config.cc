@@ -71,7 +71,7 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
   const char* allowed =
       "server_id, domain_id, network, data_dir, missions_dir, table_dirs, qos_file, "
       "default_stream_rate_hz, "
-      "scheduler_threads, bulk_threads, bulk_nice, bulk_spare_cpu, log_level, "
+      "scheduler_threads, bulk_threads, bulk_nice, bulk_spare_cpu, bulk_policy, log_level, "
       "checkpoint_interval_s, limits, "
       "security, recording_failure, lockstep_watchdog_s, lockstep_watchdog_pause, "
       "transport_watchdog_s";
@@ -110,6 +110,8 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
       c->bulk_nice = Scalar<int>(path, v, key, "an integer");
     } else if (key == "bulk_spare_cpu") {
       c->bulk_spare_cpu = Scalar<bool>(path, v, key, "true or false");
+    } else if (key == "bulk_policy") {
+      c->bulk_policy = Scalar<std::string>(path, v, key, "a string");
     } else if (key == "log_level") {
       c->log_level = Scalar<std::string>(path, v, key, "a string");
     } else if (key == "checkpoint_interval_s") {
@@ -196,6 +198,9 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
   }
   if (c.bulk_threads < 0 || c.bulk_threads > 64) fail("bulk_threads", "allowed: 0 to 64");
   if (c.bulk_nice < 0 || c.bulk_nice > 19) fail("bulk_nice", "allowed: 0 to 19");
+  if (c.bulk_policy != "nice" && c.bulk_policy != "idle") {
+    fail("bulk_policy", "'" + c.bulk_policy + "'; allowed: nice, idle");
+  }
   if (c.log_level != "trace" && c.log_level != "debug" && c.log_level != "info" &&
       c.log_level != "warn" && c.log_level != "error" && c.log_level != "off") {
     fail("log_level", "'" + c.log_level + "'; allowed: trace, debug, info, warn, error, off");
@@ -284,6 +289,7 @@ session::ManagerOptions ToManagerOptions(const ServerConfig& c) {
   o.bulk_threads = c.bulk_threads;
   o.bulk_nice = c.bulk_nice;
   o.bulk_spare_cpu = c.bulk_spare_cpu;
+  o.bulk_policy = c.bulk_policy == "idle" ? session::BulkPolicy::kIdle : session::BulkPolicy::kNice;
   o.max_queue_depth = c.max_queue_depth;
   o.max_commands_per_s_per_client = c.max_commands_per_s_per_client;
   return o;

@@ -25,6 +25,8 @@ struct ServerConfig {
   int bulk_nice = 10;
   /// session::ManagerOptions::bulk_spare_cpu.
   bool bulk_spare_cpu = false;
+  /// session::ManagerOptions::bulk_policy: "nice" or "idle".
+  std::string bulk_policy = "nice";
   std::string log_level = "info";
   size_t max_sessions = 256;
   double max_stream_rate_hz = 1000;

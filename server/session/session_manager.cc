@@ -1497,9 +1497,15 @@ void SessionManager::BulkWorkerLoop() {
       spdlog::warn("bulk thread: cannot leave the real-time scheduling policy");
     }
   }
+  if (options_.bulk_policy == BulkPolicy::kIdle) {
+    sched_param idle{};  // SCHED_IDLE has no priority: 0
+    if (const int rc = pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle); rc != 0) {
+      spdlog::warn("bulk thread: cannot take the idle scheduling policy: {}", std::strerror(rc));
+    }
+  }
   errno = 0;
   const int nice_now = getpriority(PRIO_PROCESS, 0);
-  if (errno == 0 && options_.bulk_nice > nice_now &&
+  if (options_.bulk_policy == BulkPolicy::kNice && errno == 0 && options_.bulk_nice > nice_now &&
       setpriority(PRIO_PROCESS, 0, std::min(19, options_.bulk_nice)) != 0) {
     spdlog::warn("bulk thread: cannot lower its priority to nice {}: {}", options_.bulk_nice,
                  std::strerror(errno));

@@ -138,6 +138,9 @@ class ManagerSink {
                                   int64_t /*wall_time_ns*/) {}
 };
 
+/// The scheduling policy of the bulk threads (ManagerOptions::bulk_policy).
+enum class BulkPolicy { kNice, kIdle };
+
 struct ManagerOptions {
   std::string missions_dir;  ///< CREATE by mission name: <missions_dir>/<name>.yaml
   /// Besides missions_dir, the folders whose files an inline mission (mission_yaml) may name as
@@ -173,6 +176,13 @@ struct ManagerOptions {
   /// interactive thread on the CPU a bulk thread runs on. Costs the bulk work that CPU (on two
   /// CPUs, two bulk jobs then share one); with a single CPU it does nothing (a warning says so).
   bool bulk_spare_cpu = false;
+  /// How the bulk threads are scheduled (Linux). kNice: the normal policy at `bulk_nice`.
+  /// kIdle: SCHED_IDLE, CPU time only when no other thread of the machine wants it; a waking
+  /// normal thread preempts a bulk thread at once. With bulk_spare_cpu it halves the remaining
+  /// tail of a lockstep STEP beside a RUN_UNTIL more often than not (bench/README.md); alone it
+  /// does not help (the waking thread still lands on the bulk thread's CPU), and bulk work gets
+  /// less of the CPU (a fifth fewer RUN_UNTILs beside the lockstep benchmark's STEPs).
+  BulkPolicy bulk_policy = BulkPolicy::kNice;
   /// Longest a worker spends on one session before it serves the next (wall seconds).
   double slice_wall_s = 0.005;
   /// Wall clock for time stamps, nanoseconds since the epoch (tests may replace it).

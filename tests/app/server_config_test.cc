@@ -228,6 +228,22 @@ TEST(ServerConfigTest, BulkThreadsAndTheirNiceValueReachTheManagerWithinTheirRan
   EXPECT_NE(typo.find("bulk_threads, bulk_nice"), std::string::npos) << typo;
 }
 
+TEST(ServerConfigTest, TheBulkPolicyIsNiceByDefaultOrIdleAndNothingElse) {
+  EXPECT_EQ(ToManagerOptions(ServerConfig{}).bulk_policy, session::BulkPolicy::kNice);
+  const std::string path = ::testing::TempDir() + "/server_config_bulk_policy.yaml";
+  std::ofstream(path) << "bulk_policy: idle\nbulk_spare_cpu: true\n";
+  ServerConfig config;
+  LoadServerConfig(path, &config);
+  const session::ManagerOptions options = ToManagerOptions(config);
+  EXPECT_EQ(options.bulk_policy, session::BulkPolicy::kIdle);
+  EXPECT_TRUE(options.bulk_spare_cpu);
+  EXPECT_EQ(ErrorOf("bulk_policy: nice\n"), "");
+  const std::string other = ErrorOf("bulk_policy: batch\n");
+  EXPECT_NE(other.find("bulk_policy: 'batch'; allowed: nice, idle"), std::string::npos) << other;
+  const std::string list = ErrorOf("bulk_policy: [idle]\n");
+  EXPECT_NE(list.find("bulk_policy"), std::string::npos) << list;
+}
+
 TEST(ServerConfigTest, AKeyThatIsNotANameIsAnErrorNamingItsLine) {
   // YAML allows a list, a map or nothing as a key; no setting is named so.
   const std::string list = ErrorOf("server_id: a\n? [x, y]\n: 1\n");

@@ -400,6 +400,7 @@ TEST(ServerFaultsTest, AServerWhoseSetUpIsUnusableSaysWhyAndDoesNotStart) {
            "/missions' is not a folder (it does not exist)"},
       {{"--max-sessions", "-5"},
        "--max-sessions: `-5` is not allowed: a finite number greater than 0"},
+      {{"--bulk-policy", "fifo"}, "error: command line: bulk_policy: 'fifo'; allowed: nice, idle"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> argv = {

@@ -1,6 +1,8 @@
 // The real parasim-server and real clients as separate processes over DDS on loopback, each run
 // on a DDS domain of its own. The test process is one client (the client library); further
 // clients are separate processes (parasim-ctl).
+#include <sched.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -1120,6 +1122,54 @@ TEST(ServerLifecycleTest, BulkThreadsSpareTheLowestCpuWhenAsked) {
     }
     ASSERT_EQ(bulk.size(), 2u) << "the default two bulk threads, named";
     for (const std::vector<int>& cpus : bulk) EXPECT_EQ(cpus, spare ? spared : mine);
+    server.process->Terminate();
+    EXPECT_EQ(server.process->Wait(20s), std::optional<int>(0)) << server.process->Log();
+  }
+}
+
+// The scheduling policy of each of the server's threads of one name (field 41 of
+// /proc/<pid>/task/<tid>/stat, after the parenthesised name).
+std::vector<int> ThreadPolicies(pid_t pid, const std::string& thread_name) {
+  std::vector<int> out;
+  const std::string tasks = "/proc/" + std::to_string(pid) + "/task";
+  for (const auto& task : std::filesystem::directory_iterator(tasks)) {
+    std::ifstream comm(task.path() / "comm");
+    std::string name;
+    std::getline(comm, name);
+    if (name != thread_name) continue;
+    std::ifstream stat_file(task.path() / "stat");
+    std::string stat;
+    std::getline(stat_file, stat);
+    std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // from field 3, the state
+    std::string field;
+    for (int i = 3; i <= 41 && fields >> field; ++i) {
+    }
+    out.push_back(std::stoi(field));
+  }
+  return out;
+}
+
+// bulk_policy (--bulk-policy idle): the bulk threads, and only they, run under SCHED_IDLE.
+TEST(ServerLifecycleTest, BulkThreadsTakeTheIdlePolicyWhenAsked) {
+  const int domain = testing::TestDomain(38);
+  for (const bool idle : {false, true}) {
+    const std::string id = std::string(idle ? "idle" : "nice") + std::to_string(getpid());
+    Server server = StartServer(
+        id, domain, false,
+        idle ? std::vector<std::string>{"--bulk-policy", "idle"} : std::vector<std::string>{});
+    const int bulk_policy = idle ? SCHED_IDLE : SCHED_OTHER;
+    // The threads take their policy when they start, which may be just after "ready".
+    std::vector<int> bulk = ThreadPolicies(server.process->pid(), "parasim-bulk");
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (std::chrono::steady_clock::now() < deadline &&
+           (bulk.size() != 2 || bulk[0] != bulk_policy || bulk[1] != bulk_policy)) {
+      std::this_thread::sleep_for(20ms);
+      bulk = ThreadPolicies(server.process->pid(), "parasim-bulk");
+    }
+    EXPECT_EQ(bulk, std::vector<int>(2, bulk_policy)) << "the default two bulk threads";
+    EXPECT_EQ(ThreadPolicies(server.process->pid(), "parasim-worker"),
+              std::vector<int>(2, SCHED_OTHER))
+        << "the workers keep the normal policy";
     server.process->Terminate();
     EXPECT_EQ(server.process->Wait(20s), std::optional<int>(0)) << server.process->Log();
   }
