@@ -178,10 +178,10 @@ struct ManagerOptions {
   bool bulk_spare_cpu = false;
   /// How the bulk threads are scheduled (Linux). kNice: the normal policy at `bulk_nice`.
   /// kIdle: SCHED_IDLE, CPU time only when no other thread of the machine wants it; a waking
-  /// normal thread preempts a bulk thread at once. With bulk_spare_cpu it halves the remaining
-  /// tail of a lockstep STEP beside a RUN_UNTIL more often than not (bench/README.md); alone it
-  /// does not help (the waking thread still lands on the bulk thread's CPU), and bulk work gets
-  /// less of the CPU (a fifth fewer RUN_UNTILs beside the lockstep benchmark's STEPs).
+  /// normal thread preempts a bulk thread at once. With bulk_spare_cpu it brings a lockstep
+  /// STEP's p99 beside a RUN_UNTIL within 2x of idle in most runs (README, "Performance"); alone
+  /// it does not help (the waking thread still lands on the bulk thread's CPU). Bulk work gets
+  /// less of the CPU (about a quarter fewer RUN_UNTILs beside the lockstep benchmark's STEPs).
   BulkPolicy bulk_policy = BulkPolicy::kNice;
   /// Longest a worker spends on one session before it serves the next (wall seconds).
   double slice_wall_s = 0.005;
