@@ -1465,20 +1465,25 @@ std::vector<int> ThisThreadsCpus() {
 }  // namespace
 
 void SessionManager::BulkWorkerLoop() {
+  // Said once for all the bulk threads, which meet the same conditions.
+  auto warn = [this](const std::string& message) {
+    std::lock_guard<std::mutex> lock(bulk_warnings_mutex_);
+    if (bulk_warnings_.insert(message).second) spdlog::warn("bulk threads: {}", message);
+  };
   // A name for top -H, perf and /proc/<pid>/task/*/comm (at most 15 characters).
   pthread_setname_np(pthread_self(), "parasim-bulk");
   if (options_.bulk_spare_cpu) {
     const std::vector<int> allowed = ThisThreadsCpus();
     const std::vector<int> bulk = CpusSparingTheLowest(allowed);
     if (bulk.size() == allowed.size()) {
-      spdlog::warn("bulk thread: bulk_spare_cpu needs two or more CPUs, this process has {}",
-                   allowed.size());
+      warn(fmt::format("bulk_spare_cpu needs two or more CPUs, this process has {}",
+                       allowed.size()));
     } else {
       cpu_set_t set;
       CPU_ZERO(&set);
       for (int cpu : bulk) CPU_SET(cpu, &set);
       if (const int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set); rc != 0) {
-        spdlog::warn("bulk thread: cannot keep off CPU {}: {}", allowed.front(), std::strerror(rc));
+        warn(fmt::format("cannot keep off CPU {}: {}", allowed.front(), std::strerror(rc)));
       }
     }
   }
@@ -1494,21 +1499,21 @@ void SessionManager::BulkWorkerLoop() {
       policy != SCHED_BATCH && policy != SCHED_IDLE) {
     param.sched_priority = 0;
     if (pthread_setschedparam(pthread_self(), SCHED_OTHER, &param) != 0) {
-      spdlog::warn("bulk thread: cannot leave the real-time scheduling policy");
+      warn("cannot leave the real-time scheduling policy");
     }
   }
   if (options_.bulk_policy == BulkPolicy::kIdle) {
     sched_param idle{};  // SCHED_IDLE has no priority: 0
     if (const int rc = pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle); rc != 0) {
-      spdlog::warn("bulk thread: cannot take the idle scheduling policy: {}", std::strerror(rc));
+      warn(fmt::format("cannot take the idle scheduling policy: {}", std::strerror(rc)));
     }
   }
   errno = 0;
   const int nice_now = getpriority(PRIO_PROCESS, 0);
   if (options_.bulk_policy == BulkPolicy::kNice && errno == 0 && options_.bulk_nice > nice_now &&
       setpriority(PRIO_PROCESS, 0, std::min(19, options_.bulk_nice)) != 0) {
-    spdlog::warn("bulk thread: cannot lower its priority to nice {}: {}", options_.bulk_nice,
-                 std::strerror(errno));
+    warn(fmt::format("cannot lower their priority to nice {}: {}", options_.bulk_nice,
+                     std::strerror(errno)));
   }
   std::unique_lock<std::mutex> lock(schedule_mutex_);
   while (!stopping_) {

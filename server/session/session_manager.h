@@ -28,6 +28,7 @@
 #include <mutex>
 #include <optional>
 #include <queue>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -358,6 +359,10 @@ class SessionManager {
   bool stopping_ = false;
   std::atomic<bool> stopped_{false};
   std::atomic<bool> record_lateness_{true};
+  /// The bulk threads' set-up warnings (one CPU only, a policy refused) already logged: every
+  /// bulk thread meets the same, the first to meet one logs it.
+  std::mutex bulk_warnings_mutex_;
+  std::set<std::string> bulk_warnings_;
   std::atomic<uint64_t> commands_done_{0}, commands_refused_{0};
   std::atomic<uint64_t> phases_given_{0};
 };

@@ -1127,9 +1127,9 @@ TEST(ServerLifecycleTest, BulkThreadsSpareTheLowestCpuWhenAsked) {
   }
 }
 
-// The scheduling policy of each of the server's threads of one name (field 41 of
-// /proc/<pid>/task/<tid>/stat, after the parenthesised name).
-std::vector<int> ThreadPolicies(pid_t pid, const std::string& thread_name) {
+// One numeric field of /proc/<pid>/task/<tid>/stat (proc(5): 19 the nice value, 41 the
+// scheduling policy) for each of the server's threads of one name.
+std::vector<int> ThreadStatField(pid_t pid, const std::string& thread_name, int number) {
   std::vector<int> out;
   const std::string tasks = "/proc/" + std::to_string(pid) + "/task";
   for (const auto& task : std::filesystem::directory_iterator(tasks)) {
@@ -1142,11 +1142,42 @@ std::vector<int> ThreadPolicies(pid_t pid, const std::string& thread_name) {
     std::getline(stat_file, stat);
     std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // from field 3, the state
     std::string field;
-    for (int i = 3; i <= 41 && fields >> field; ++i) {
+    for (int i = 3; i <= number && fields >> field; ++i) {
     }
     out.push_back(std::stoi(field));
   }
   return out;
+}
+
+// With one CPU, bulk_spare_cpu cannot spare one: the server says so once (not once per bulk
+// thread) and runs with the bulk threads where they were.
+TEST(ServerLifecycleTest, OnOneCpuBulkSpareCpuIsSaidOnceAndChangesNothing) {
+  const std::string cpu = std::to_string(CpusAllowed("/proc/self/status").front());
+  const std::string id = "onecpu" + std::to_string(getpid());
+  const std::string log = ::testing::TempDir() + "/parasim_it_" + id + ".log";
+  testing::Process server({"/usr/bin/taskset", "-c", cpu, kServerExe, "--loopback", "--domain",
+                           std::to_string(testing::TestDomain(39)), "--server-id", id, "--data-dir",
+                           "", "--log-level", "info", "--bulk-spare-cpu"},
+                          log);
+  ASSERT_TRUE(server.WaitForLog("ready", 20s)) << server.Log();
+  // Both bulk threads are past their set-up once they have lowered their nice value (after the
+  // CPU choice); their affinity is still the one CPU.
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (std::chrono::steady_clock::now() < deadline &&
+         ThreadStatField(server.pid(), "parasim-bulk", 19) != std::vector<int>(2, 10)) {
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_EQ(ThreadStatField(server.pid(), "parasim-bulk", 19), std::vector<int>(2, 10));
+  for (const std::vector<int>& cpus : BulkThreadsCpus(server.pid())) {
+    EXPECT_EQ(cpus, std::vector<int>{std::stoi(cpu)});
+  }
+  const std::string text = server.Log();
+  const std::string warning = "bulk_spare_cpu needs two or more CPUs, this process has 1";
+  const size_t first = text.find(warning);
+  ASSERT_NE(first, std::string::npos) << text;
+  EXPECT_EQ(text.find(warning, first + 1), std::string::npos) << "said once:\n" << text;
+  server.Terminate();
+  EXPECT_EQ(server.Wait(20s), std::optional<int>(0)) << server.Log();
 }
 
 // bulk_policy (--bulk-policy idle): the bulk threads, and only they, run under SCHED_IDLE.
@@ -1159,15 +1190,15 @@ TEST(ServerLifecycleTest, BulkThreadsTakeTheIdlePolicyWhenAsked) {
         idle ? std::vector<std::string>{"--bulk-policy", "idle"} : std::vector<std::string>{});
     const int bulk_policy = idle ? SCHED_IDLE : SCHED_OTHER;
     // The threads take their policy when they start, which may be just after "ready".
-    std::vector<int> bulk = ThreadPolicies(server.process->pid(), "parasim-bulk");
+    std::vector<int> bulk = ThreadStatField(server.process->pid(), "parasim-bulk", 41);
     const auto deadline = std::chrono::steady_clock::now() + 5s;
     while (std::chrono::steady_clock::now() < deadline &&
            (bulk.size() != 2 || bulk[0] != bulk_policy || bulk[1] != bulk_policy)) {
       std::this_thread::sleep_for(20ms);
-      bulk = ThreadPolicies(server.process->pid(), "parasim-bulk");
+      bulk = ThreadStatField(server.process->pid(), "parasim-bulk", 41);
     }
     EXPECT_EQ(bulk, std::vector<int>(2, bulk_policy)) << "the default two bulk threads";
-    EXPECT_EQ(ThreadPolicies(server.process->pid(), "parasim-worker"),
+    EXPECT_EQ(ThreadStatField(server.process->pid(), "parasim-worker", 41),
               std::vector<int>(2, SCHED_OTHER))
         << "the workers keep the normal policy";
     server.process->Terminate();
