@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -106,7 +107,10 @@ int main(int argc, char** argv) {
     if (transport_watchdog) config.transport_watchdog_s = *transport_watchdog;
     if (security_dir) config.security = parasim::SecurityFilesInDir(*security_dir);
     parasim::app::ValidateServerConfig(config, "command line");
-    parasim::app::PrepareFolders(config, data_dir || missions_dir ? "command line" : config_path);
+    std::set<std::string> from_command_line;
+    if (data_dir) from_command_line.insert("data_dir");
+    if (missions_dir) from_command_line.insert("missions_dir");
+    parasim::app::PrepareFolders(config, config_path, from_command_line);
   } catch (const parasim::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

@@ -238,9 +238,11 @@ void ValidateServerConfig(const ServerConfig& c, const std::string& origin) {
   }
 }
 
-void PrepareFolders(const ServerConfig& c, const std::string& origin) {
+void PrepareFolders(const ServerConfig& c, const std::string& file_origin,
+                    const std::set<std::string>& from_command_line) {
   namespace fs = std::filesystem;
   auto fail = [&](const std::string& key, const std::string& folder, const std::string& what) {
+    const std::string& origin = from_command_line.count(key) ? "command line" : file_origin;
     throw InputError(
         FormatInputError(origin, 0, key, "'" + PrintableExcerpt(folder, 200) + "' " + what));
   };

@@ -1,6 +1,7 @@
 // parasim-server's configuration: config/server.yaml, then command-line overrides.
 #pragma once
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -77,8 +78,10 @@ void ValidateServerConfig(const ServerConfig& config, const std::string& origin)
 /// client's first CREATE: missions_dir and every table_dirs entry must be folders; data_dir
 /// (unless "") is made if it is not there and must take a file (one is written and removed:
 /// permission bits say nothing for root, a read-only file system shows only on writing). Throws
-/// parasim::InputError naming the key, the folder and the reason.
-void PrepareFolders(const ServerConfig& config, const std::string& origin);
+/// parasim::InputError naming where the value came from (`file_origin`, or "command line" for
+/// the keys in `from_command_line`), the key, the folder and the reason.
+void PrepareFolders(const ServerConfig& config, const std::string& file_origin,
+                    const std::set<std::string>& from_command_line = {});
 
 session::ManagerOptions ToManagerOptions(const ServerConfig& config);
 

@@ -201,6 +201,17 @@ TEST(ServerConfigTest, FoldersThatAreNotThereOrAreFilesAreRefusedByKey) {
   data.data_dir = file;  // a file where the folder should be
   EXPECT_EQ(FoldersError(data),
             "server.yaml: data_dir: '" + file + "' cannot be created: Not a directory");
+
+  // A folder given on the command line is said to come from there, the file's from the file.
+  ServerConfig both = base;
+  both.missions_dir = (root / "missing").string();
+  both.data_dir = file + "/recordings";
+  EXPECT_EQ(
+      InputErrorOf([&] { PrepareFolders(both, "server.yaml", {"data_dir"}); }),
+      "server.yaml: missions_dir: '" + both.missions_dir + "' is not a folder (it does not exist)");
+  both.missions_dir = root.string();
+  EXPECT_EQ(InputErrorOf([&] { PrepareFolders(both, "server.yaml", {"data_dir"}); }),
+            "command line: data_dir: '" + both.data_dir + "' cannot be created: Not a directory");
   fs::remove_all(root);
 }
 
