@@ -1464,7 +1464,7 @@ std::vector<int> ThisThreadsCpus() {
 
 }  // namespace
 
-void SessionManager::BulkWorkerLoop() {
+void SessionManager::SetUpBulkThread() {
   // Said once for all the bulk threads, which meet the same conditions.
   auto warn = [this](const std::string& message) {
     std::lock_guard<std::mutex> lock(bulk_warnings_mutex_);
@@ -1487,12 +1487,17 @@ void SessionManager::BulkWorkerLoop() {
       }
     }
   }
-  // Lower priority for this thread only (Linux: a nice value is per thread); raising a nice value
-  // needs no privilege. If it fails the thread runs at the workers' priority, which is correct,
-  // only slower for interactive work.
-  // A server started with a real-time policy (e.g. chrt -r, for its interactive threads and
-  // Fast DDS', which inherit it) leaves bulk work under the normal one: a real-time bulk thread
-  // would hold its core against every interactive thread of its priority.
+  // Lower priority for this thread only (Linux: a policy and a nice value are per thread). A
+  // server started with a real-time policy (e.g. chrt -r, for its interactive threads and Fast
+  // DDS', which inherit it) leaves bulk work under a normal one either way: a real-time bulk
+  // thread would hold its core against every interactive thread of its priority.
+  if (options_.bulk_policy == BulkPolicy::kIdle) {
+    sched_param idle{};  // SCHED_IDLE has no priority: 0; it replaces a real-time policy too
+    if (const int rc = pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle); rc != 0) {
+      warn(fmt::format("cannot take the idle scheduling policy: {}", std::strerror(rc)));
+    }
+    return;
+  }
   int policy = SCHED_OTHER;
   sched_param param{};
   if (pthread_getschedparam(pthread_self(), &policy, &param) == 0 && policy != SCHED_OTHER &&
@@ -1502,19 +1507,19 @@ void SessionManager::BulkWorkerLoop() {
       warn("cannot leave the real-time scheduling policy");
     }
   }
-  if (options_.bulk_policy == BulkPolicy::kIdle) {
-    sched_param idle{};  // SCHED_IDLE has no priority: 0
-    if (const int rc = pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle); rc != 0) {
-      warn(fmt::format("cannot take the idle scheduling policy: {}", std::strerror(rc)));
-    }
-  }
+  // Raising a nice value needs no privilege. If it fails the thread runs at the workers'
+  // priority, which is correct, only slower for interactive work.
   errno = 0;
   const int nice_now = getpriority(PRIO_PROCESS, 0);
-  if (options_.bulk_policy == BulkPolicy::kNice && errno == 0 && options_.bulk_nice > nice_now &&
+  if (errno == 0 && options_.bulk_nice > nice_now &&
       setpriority(PRIO_PROCESS, 0, std::min(19, options_.bulk_nice)) != 0) {
     warn(fmt::format("cannot lower their priority to nice {}: {}", options_.bulk_nice,
                      std::strerror(errno)));
   }
+}
+
+void SessionManager::BulkWorkerLoop() {
+  SetUpBulkThread();
   std::unique_lock<std::mutex> lock(schedule_mutex_);
   while (!stopping_) {
     if (bulk_ready_.empty()) {

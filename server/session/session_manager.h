@@ -310,6 +310,8 @@ class SessionManager {
   // notified; ManagerSink::OnIdle), with schedule_mutex_ released around the call.
   void IdleUnlocked(std::unique_lock<std::mutex>& lock, int64_t wait_ns);
   void WorkerLoop();
+  /// A bulk thread's name, CPUs and scheduling (ManagerOptions' bulk_* settings), as it starts.
+  void SetUpBulkThread();
   void BulkWorkerLoop();
   std::shared_ptr<Entry> Find(const std::string& id) const;
   std::vector<std::shared_ptr<Entry>> Entries() const;

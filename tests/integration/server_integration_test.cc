@@ -1086,17 +1086,55 @@ std::vector<int> CpusAllowed(const std::string& status_path) {
   return cpus;
 }
 
-// The CPUs each of the server's bulk threads (named parasim-bulk) may run on.
-std::vector<std::vector<int>> BulkThreadsCpus(pid_t pid) {
-  std::vector<std::vector<int>> out;
+// The /proc/<pid>/task/<tid> folders of the server's threads of one name (their comm).
+std::vector<std::filesystem::path> ThreadsNamed(pid_t pid, const std::string& thread_name) {
+  std::vector<std::filesystem::path> out;
   const std::string tasks = "/proc/" + std::to_string(pid) + "/task";
   for (const auto& task : std::filesystem::directory_iterator(tasks)) {
     std::ifstream comm(task.path() / "comm");
     std::string name;
     std::getline(comm, name);
-    if (name == "parasim-bulk") out.push_back(CpusAllowed((task.path() / "status").string()));
+    if (name == thread_name) out.push_back(task.path());
   }
   return out;
+}
+
+// The CPUs each of the server's bulk threads (named parasim-bulk) may run on.
+std::vector<std::vector<int>> BulkThreadsCpus(pid_t pid) {
+  std::vector<std::vector<int>> out;
+  for (const auto& task : ThreadsNamed(pid, "parasim-bulk")) {
+    out.push_back(CpusAllowed((task / "status").string()));
+  }
+  return out;
+}
+
+// One numeric field of /proc/<pid>/task/<tid>/stat (proc(5): 19 the nice value, 41 the
+// scheduling policy) for each of the server's threads of one name.
+std::vector<int> ThreadStatField(pid_t pid, const std::string& thread_name, int number) {
+  std::vector<int> out;
+  for (const auto& task : ThreadsNamed(pid, thread_name)) {
+    std::ifstream stat_file(task / "stat");
+    std::string stat;
+    std::getline(stat_file, stat);
+    std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // from field 3, the state
+    std::string field;
+    for (int i = 3; i <= number; ++i) fields >> field;
+    out.push_back(std::stoi(field));
+  }
+  return out;
+}
+
+// Calls `read` every 20 ms until `done` holds for what it returned or `timeout` has passed, and
+// returns the last reading (the threads set themselves up as they start, maybe after "ready").
+template <typename Read, typename Done>
+auto PollUntil(Read read, Done done, std::chrono::milliseconds timeout = 5s) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  auto value = read();
+  while (!done(value) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+    value = read();
+  }
+  return value;
 }
 
 // bulk_spare_cpu (--bulk-spare-cpu): the bulk threads keep off the lowest CPU the server may
@@ -1111,42 +1149,17 @@ TEST(ServerLifecycleTest, BulkThreadsSpareTheLowestCpuWhenAsked) {
     Server server = StartServer(
         id, domain, false,
         spare ? std::vector<std::string>{"--bulk-spare-cpu"} : std::vector<std::string>{});
-    // The threads name and place themselves when they start, which may be just after "ready".
-    std::vector<std::vector<int>> bulk = BulkThreadsCpus(server.process->pid());
-    const auto deadline = std::chrono::steady_clock::now() + 5s;
-    while (std::chrono::steady_clock::now() < deadline &&
-           (bulk.size() != 2 || bulk[0] != (spare ? spared : mine) ||
-            bulk[1] != (spare ? spared : mine))) {
-      std::this_thread::sleep_for(20ms);
-      bulk = BulkThreadsCpus(server.process->pid());
-    }
+    const std::vector<int>& expected = spare ? spared : mine;
+    const std::vector<std::vector<int>> bulk =
+        PollUntil([&] { return BulkThreadsCpus(server.process->pid()); },
+                  [&](const auto& cpus) {
+                    return cpus == std::vector{expected, expected};
+                  });
     ASSERT_EQ(bulk.size(), 2u) << "the default two bulk threads, named";
     for (const std::vector<int>& cpus : bulk) EXPECT_EQ(cpus, spare ? spared : mine);
     server.process->Terminate();
     EXPECT_EQ(server.process->Wait(20s), std::optional<int>(0)) << server.process->Log();
   }
-}
-
-// One numeric field of /proc/<pid>/task/<tid>/stat (proc(5): 19 the nice value, 41 the
-// scheduling policy) for each of the server's threads of one name.
-std::vector<int> ThreadStatField(pid_t pid, const std::string& thread_name, int number) {
-  std::vector<int> out;
-  const std::string tasks = "/proc/" + std::to_string(pid) + "/task";
-  for (const auto& task : std::filesystem::directory_iterator(tasks)) {
-    std::ifstream comm(task.path() / "comm");
-    std::string name;
-    std::getline(comm, name);
-    if (name != thread_name) continue;
-    std::ifstream stat_file(task.path() / "stat");
-    std::string stat;
-    std::getline(stat_file, stat);
-    std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // from field 3, the state
-    std::string field;
-    for (int i = 3; i <= number && fields >> field; ++i) {
-    }
-    out.push_back(std::stoi(field));
-  }
-  return out;
 }
 
 // With one CPU, bulk_spare_cpu cannot spare one: the server says so once (not once per bulk
@@ -1162,12 +1175,9 @@ TEST(ServerLifecycleTest, OnOneCpuBulkSpareCpuIsSaidOnceAndChangesNothing) {
   ASSERT_TRUE(server.WaitForLog("ready", 20s)) << server.Log();
   // Both bulk threads are past their set-up once they have lowered their nice value (after the
   // CPU choice); their affinity is still the one CPU.
-  const auto deadline = std::chrono::steady_clock::now() + 5s;
-  while (std::chrono::steady_clock::now() < deadline &&
-         ThreadStatField(server.pid(), "parasim-bulk", 19) != std::vector<int>(2, 10)) {
-    std::this_thread::sleep_for(20ms);
-  }
-  ASSERT_EQ(ThreadStatField(server.pid(), "parasim-bulk", 19), std::vector<int>(2, 10));
+  ASSERT_EQ(PollUntil([&] { return ThreadStatField(server.pid(), "parasim-bulk", 19); },
+                      [](const std::vector<int>& nice) { return nice == std::vector<int>(2, 10); }),
+            std::vector<int>(2, 10));
   for (const std::vector<int>& cpus : BulkThreadsCpus(server.pid())) {
     EXPECT_EQ(cpus, std::vector<int>{std::stoi(cpu)});
   }
@@ -1189,14 +1199,11 @@ TEST(ServerLifecycleTest, BulkThreadsTakeTheIdlePolicyWhenAsked) {
         id, domain, false,
         idle ? std::vector<std::string>{"--bulk-policy", "idle"} : std::vector<std::string>{});
     const int bulk_policy = idle ? SCHED_IDLE : SCHED_OTHER;
-    // The threads take their policy when they start, which may be just after "ready".
-    std::vector<int> bulk = ThreadStatField(server.process->pid(), "parasim-bulk", 41);
-    const auto deadline = std::chrono::steady_clock::now() + 5s;
-    while (std::chrono::steady_clock::now() < deadline &&
-           (bulk.size() != 2 || bulk[0] != bulk_policy || bulk[1] != bulk_policy)) {
-      std::this_thread::sleep_for(20ms);
-      bulk = ThreadStatField(server.process->pid(), "parasim-bulk", 41);
-    }
+    const std::vector<int> bulk =
+        PollUntil([&] { return ThreadStatField(server.process->pid(), "parasim-bulk", 41); },
+                  [&](const std::vector<int>& policies) {
+                    return policies == std::vector<int>(2, bulk_policy);
+                  });
     EXPECT_EQ(bulk, std::vector<int>(2, bulk_policy)) << "the default two bulk threads";
     EXPECT_EQ(ThreadStatField(server.process->pid(), "parasim-worker", 41),
               std::vector<int>(2, SCHED_OTHER))
