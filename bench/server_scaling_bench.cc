@@ -16,9 +16,13 @@
 //
 //   parasim_server_scaling_bench [--sessions 200,500,1000] [--seconds 5] [--threads 2]
 //                                [--spread S] [--no-record] [--no-display] [--frames]
+//                                [--cpu-partition]
 //
 // --spread S starts the sessions over S seconds instead (different mission phases, as sessions
-// started by different clients are).
+// started by different clients are). --cpu-partition splits the CPUs as the server's
+// cpu_partition does (its threads on the lowest CPU, the bulk threads on the others; the
+// display process keeps every CPU), to measure what that costs real-time sessions.
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -27,9 +31,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -176,6 +182,7 @@ class DisplayProcess {
       std::exit(1);
     }
   }
+  pid_t pid() const { return pid_; }
   ~DisplayProcess() {
     std::fclose(to_);
     int status = 0;
@@ -222,7 +229,7 @@ int main(int argc, char** argv) {
   double seconds = 5;
   int threads = 2;
   double spread_s = 0;
-  bool no_record = false, no_display = false, frames = false;
+  bool no_record = false, no_display = false, frames = false, cpu_partition = false;
   CLI::App app{
       "Session scaling: N real-time sessions of the ARD mission at 50 Hz in one server, recorded\n"
       "and watched by one display process; the lateness of every sample (bench/README.md)."};
@@ -244,6 +251,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-record", no_record, "Do not record the sessions to disk");
   app.add_flag("--no-display", no_display, "No display process");
   app.add_flag("--frames", frames, "The display subscribes to state frames instead of states");
+  app.add_flag("--cpu-partition", cpu_partition,
+               "Split the CPUs as the server's cpu_partition does: the server's threads on the "
+               "lowest, the bulk threads on the others (the display keeps every CPU)");
   if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
     return *exit_code;
   }
@@ -269,6 +279,18 @@ int main(int argc, char** argv) {
                                          ("parasim_scaling_" + std::to_string(getpid())))
                                             .string()
                                       : std::string();
+  cpu_set_t every_cpu;
+  CPU_ZERO(&every_cpu);
+  if (sched_getaffinity(0, sizeof every_cpu, &every_cpu) != 0) return 1;
+  parasim::session::CpuPartition partition;
+  if (cpu_partition) {
+    // Before the transport and the workers start: they inherit the pin.
+    partition = parasim::session::PartitionThisThreadsCpus();
+    if (partition.bulk.empty()) {
+      std::fprintf(stderr, "--cpu-partition: %s\n", partition.why_not.c_str());
+      return 1;
+    }
+  }
   parasim::transport::ServerBridgeOptions bridge_options;
   bridge_options.server_id = "bench";
   bridge_options.domain_id = 200 + static_cast<int>(getpid() % 30);
@@ -280,6 +302,7 @@ int main(int argc, char** argv) {
   options.max_sessions = 100000;
   options.worker_threads = threads;
   options.max_commands_per_s_per_client = 0;
+  options.bulk_cpus = partition.bulk;
   parasim::session::SessionManager manager(options, &bridge);
   manager.set_record_lateness(true);
   manager.StartScheduler();
@@ -289,6 +312,11 @@ int main(int argc, char** argv) {
   if (display) {
     viewer = std::make_unique<DisplayProcess>(argv[0], bridge_options.domain_id,
                                               bridge_options.server_id, frames);
+    // A client of its own, as a display on the same host is: not held to the server's CPU.
+    if (cpu_partition && sched_setaffinity(viewer->pid(), sizeof every_cpu, &every_cpu) != 0) {
+      std::fprintf(stderr, "cannot give the display every CPU: %s\n", std::strerror(errno));
+      return 1;
+    }
   }
   std::printf(
       "Server scaling: real-time 1x sessions of the ARD mission streaming at 50 Hz,\n"
@@ -299,6 +327,10 @@ int main(int argc, char** argv) {
       : frames ? "one display process subscribed to every session's state (reliable, in frames)"
                : "one display process subscribed to every session's state (reliable)",
       spread_s > 0 ? ("over " + std::to_string(spread_s) + " s").c_str() : "together");
+  if (cpu_partition) {
+    std::printf("  cpu_partition: the server's threads on CPU %d alone, the display on any\n",
+                partition.interactive);
+  }
   std::printf("  resident set: %.1f MiB before the server, %.1f MiB idle server\n\n", rss_start,
               rss_idle);
   std::printf("  %8s %10s %9s %9s %9s %6s %11s %10s %6s %6s %9s %8s  %s\n", "sessions", "samples",

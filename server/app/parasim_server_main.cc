@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   std::optional<int> transport_watchdog;
   std::optional<std::string> recording_failure, bulk_policy;
   std::optional<size_t> max_sessions;
-  bool loopback = false, bulk_spare_cpu = false;
+  bool loopback = false, bulk_spare_cpu = false, cpu_partition = false;
   app.add_option("--server-id", server_id, "Server id: keys are parasim/<id>/...");
   app.add_option("--domain,-d", domain_id, "DDS domain id (0..232)");
   app.add_flag("--loopback", loopback, "Use this host's loopback interface only");
@@ -60,6 +60,9 @@ int main(int argc, char** argv) {
                  "Lower-priority threads for bulk work (0: the scheduler threads do it)");
   app.add_flag("--bulk-spare-cpu", bulk_spare_cpu,
                "Keep the bulk threads off the lowest CPU, for interactive work (needs 2+ CPUs)");
+  app.add_flag("--cpu-partition", cpu_partition,
+               "Run the server's threads on the lowest CPU and the bulk threads on the others "
+               "(lockstep rigs beside long runs; needs 2+ CPUs; docs/hil.md)");
   app.add_option("--bulk-policy", bulk_policy,
                  "The bulk threads' scheduling: nice (at bulk_nice) or idle (Linux SCHED_IDLE: "
                  "CPU time only when nothing else wants it; with --bulk-spare-cpu, for HIL rigs)");
@@ -101,6 +104,7 @@ int main(int argc, char** argv) {
     if (bulk_threads) config.bulk_threads = *bulk_threads;
     if (bulk_spare_cpu) config.bulk_spare_cpu = true;
     if (bulk_policy) config.bulk_policy = *bulk_policy;
+    if (cpu_partition) config.cpu_partition = true;
     if (log_level) config.log_level = *log_level;
     if (checkpoint_interval) config.checkpoint_interval_s = *checkpoint_interval;
     if (recording_failure) config.recording_failure = *recording_failure;
@@ -119,6 +123,17 @@ int main(int argc, char** argv) {
   auto logger = spdlog::stderr_color_mt("parasim-server");
   spdlog::set_default_logger(logger);
   spdlog::set_level(spdlog::level::from_str(config.log_level));
+  // Before any thread starts (Fast DDS' log thread included): the threads inherit the pin.
+  parasim::session::CpuPartition cpus;
+  if (config.cpu_partition) {
+    cpus = parasim::session::PartitionThisThreadsCpus();
+    if (cpus.bulk.empty()) {
+      spdlog::warn("{}", cpus.why_not);
+    } else {
+      spdlog::info("cpu_partition: the server's threads on CPU {}, the bulk threads on CPU {}",
+                   cpus.interactive, fmt::join(cpus.bulk, ","));
+    }
+  }
   // Fast DDS' security plugins repeat themselves: a refused peer's certificate error comes with
   // each handshake attempt (every second, for as long as the peer runs), and "No key material
   // yet" with every packet that arrives while keys are being exchanged or after a peer left. The
@@ -176,7 +191,9 @@ int main(int argc, char** argv) {
     spdlog::error("cannot set up DDS: {}", e.what());
     return 1;
   }
-  parasim::session::SessionManager manager(parasim::app::ToManagerOptions(config), bridge.get());
+  parasim::session::ManagerOptions manager_options = parasim::app::ToManagerOptions(config);
+  manager_options.bulk_cpus = cpus.bulk;
+  parasim::session::SessionManager manager(manager_options, bridge.get());
   manager.StartScheduler();
   bridge->Serve(&manager);
   spdlog::info("parasim-server {} ready: server id '{}', domain {}{}, missions {}, data {}{}",

@@ -71,8 +71,8 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
   const char* allowed =
       "server_id, domain_id, network, data_dir, missions_dir, table_dirs, qos_file, "
       "default_stream_rate_hz, "
-      "scheduler_threads, bulk_threads, bulk_nice, bulk_spare_cpu, bulk_policy, log_level, "
-      "checkpoint_interval_s, limits, "
+      "scheduler_threads, bulk_threads, bulk_nice, bulk_spare_cpu, bulk_policy, cpu_partition, "
+      "log_level, checkpoint_interval_s, limits, "
       "security, recording_failure, lockstep_watchdog_s, lockstep_watchdog_pause, "
       "transport_watchdog_s";
   for (const auto& kv : root) {
@@ -112,6 +112,8 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
       c->bulk_spare_cpu = Scalar<bool>(path, v, key, "true or false");
     } else if (key == "bulk_policy") {
       c->bulk_policy = Scalar<std::string>(path, v, key, "a string");
+    } else if (key == "cpu_partition") {
+      c->cpu_partition = Scalar<bool>(path, v, key, "true or false");
     } else if (key == "log_level") {
       c->log_level = Scalar<std::string>(path, v, key, "a string");
     } else if (key == "checkpoint_interval_s") {

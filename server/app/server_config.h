@@ -28,6 +28,11 @@ struct ServerConfig {
   bool bulk_spare_cpu = false;
   /// session::ManagerOptions::bulk_policy: "nice" or "idle".
   std::string bulk_policy = "nice";
+  /// Split the CPUs between interactive and bulk work: the server's threads (the transport's,
+  /// the workers) on the lowest CPU it may use, the bulk threads on the others
+  /// (session::PartitionThisThreadsCpus). For lockstep rigs beside long runs; costs real-time
+  /// sessions and commands every CPU but one.
+  bool cpu_partition = false;
   std::string log_level = "info";
   size_t max_sessions = 256;
   double max_stream_rate_hz = 1000;

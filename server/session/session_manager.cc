@@ -1462,7 +1462,36 @@ std::vector<int> ThisThreadsCpus() {
   return cpus;
 }
 
+// Pins the calling thread to `cpus`; an error message, or "" if it is pinned.
+std::string PinThisThread(const std::vector<int>& cpus) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (int cpu : cpus) CPU_SET(cpu, &set);
+  const int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+  return rc == 0 ? std::string() : std::strerror(rc);
+}
+
 }  // namespace
+
+CpuPartition PartitionThisThreadsCpus() {
+  CpuPartition partition;
+  const std::vector<int> allowed = ThisThreadsCpus();
+  const std::vector<int> bulk = CpusSparingTheLowest(allowed);
+  if (bulk.size() == allowed.size()) {
+    partition.why_not = fmt::format(
+        "cpu_partition needs two or more CPUs, this process has {}; every thread runs on every "
+        "CPU",
+        allowed.size());
+  } else if (const std::string error = PinThisThread({allowed.front()}); !error.empty()) {
+    partition.why_not = fmt::format(
+        "cpu_partition cannot pin the server to CPU {}: {}; every thread runs on every CPU",
+        allowed.front(), error);
+  } else {
+    partition.interactive = allowed.front();
+    partition.bulk = bulk;
+  }
+  return partition;
+}
 
 void SessionManager::SetUpBulkThread() {
   // Said once for all the bulk threads, which meet the same conditions.
@@ -1472,19 +1501,18 @@ void SessionManager::SetUpBulkThread() {
   };
   // A name for top -H, perf and /proc/<pid>/task/*/comm (at most 15 characters).
   pthread_setname_np(pthread_self(), "parasim-bulk");
-  if (options_.bulk_spare_cpu) {
+  if (!options_.bulk_cpus.empty()) {
+    if (const std::string error = PinThisThread(options_.bulk_cpus); !error.empty()) {
+      warn(fmt::format("cannot run on CPUs {}: {}", fmt::join(options_.bulk_cpus, ","), error));
+    }
+  } else if (options_.bulk_spare_cpu) {
     const std::vector<int> allowed = ThisThreadsCpus();
     const std::vector<int> bulk = CpusSparingTheLowest(allowed);
     if (bulk.size() == allowed.size()) {
       warn(fmt::format("bulk_spare_cpu needs two or more CPUs, this process has {}",
                        allowed.size()));
-    } else {
-      cpu_set_t set;
-      CPU_ZERO(&set);
-      for (int cpu : bulk) CPU_SET(cpu, &set);
-      if (const int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set); rc != 0) {
-        warn(fmt::format("cannot keep off CPU {}: {}", allowed.front(), std::strerror(rc)));
-      }
+    } else if (const std::string error = PinThisThread(bulk); !error.empty()) {
+      warn(fmt::format("cannot keep off CPU {}: {}", allowed.front(), error));
     }
   }
   // Lower priority for this thread only (Linux: a policy and a nice value are per thread). A

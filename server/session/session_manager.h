@@ -184,6 +184,10 @@ struct ManagerOptions {
   /// it does not help (the waking thread still lands on the bulk thread's CPU). Bulk work gets
   /// less of the CPU (about a quarter fewer RUN_UNTILs beside the lockstep benchmark's STEPs).
   BulkPolicy bulk_policy = BulkPolicy::kNice;
+  /// The CPUs the bulk threads run on when the server splits the CPUs between interactive and
+  /// bulk work (PartitionThisThreadsCpus, ServerConfig::cpu_partition); it then replaces
+  /// bulk_spare_cpu's choice. Empty: bulk_spare_cpu decides.
+  std::vector<int> bulk_cpus;
   /// Longest a worker spends on one session before it serves the next (wall seconds).
   double slice_wall_s = 0.005;
   /// Wall clock for time stamps, nanoseconds since the epoch (tests may replace it).
@@ -213,6 +217,22 @@ struct ManagerHealth {
 /// The CPUs of `allowed` but its lowest, if it has two or more; otherwise `allowed` as it is
 /// (ManagerOptions::bulk_spare_cpu).
 std::vector<int> CpusSparingTheLowest(std::vector<int> allowed);
+
+/// What PartitionThisThreadsCpus did: the CPU the calling thread is pinned to and the CPUs for
+/// the bulk threads (ManagerOptions::bulk_cpus), or, if nothing was pinned, an empty `bulk` and
+/// why not.
+struct CpuPartition {
+  int interactive = -1;
+  std::vector<int> bulk;
+  std::string why_not;
+};
+
+/// Splits the calling thread's CPUs between interactive and bulk work (ServerConfig::
+/// cpu_partition): pins the calling thread to the lowest of them, so that every thread it starts
+/// afterwards (the transport's, the workers) runs there, and leaves the others to the bulk
+/// threads. With fewer than two CPUs, or if the thread cannot be pinned, it pins nothing. Linux
+/// CPU affinity.
+CpuPartition PartitionThisThreadsCpus();
 
 class SessionManager {
  public:

@@ -255,6 +255,21 @@ TEST(ServerConfigTest, TheBulkPolicyIsNiceByDefaultOrIdleAndNothingElse) {
   EXPECT_NE(list.find("bulk_policy"), std::string::npos) << list;
 }
 
+TEST(ServerConfigTest, CpuPartitionIsOffByDefaultAndTrueOrFalse) {
+  EXPECT_FALSE(ServerConfig{}.cpu_partition);
+  const std::string path = ::testing::TempDir() + "/server_config_cpu_partition.yaml";
+  std::ofstream(path) << "cpu_partition: true\n";
+  ServerConfig config;
+  LoadServerConfig(path, &config);
+  EXPECT_TRUE(config.cpu_partition);
+  EXPECT_EQ(ErrorOf("cpu_partition: false\n"), "");
+  const std::string word = ErrorOf("cpu_partition: lowest\n");
+  EXPECT_NE(word.find(":1: cpu_partition"), std::string::npos) << word;
+  EXPECT_NE(word.find("true or false"), std::string::npos) << word;
+  const std::string typo = ErrorOf("cpu_partitions: true\n");
+  EXPECT_NE(typo.find("bulk_policy, cpu_partition, log_level"), std::string::npos) << typo;
+}
+
 TEST(ServerConfigTest, AKeyThatIsNotANameIsAnErrorNamingItsLine) {
   // YAML allows a list, a map or nothing as a key; no setting is named so.
   const std::string list = ErrorOf("server_id: a\n? [x, y]\n: 1\n");

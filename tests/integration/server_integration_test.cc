@@ -1086,15 +1086,24 @@ std::vector<int> CpusAllowed(const std::string& status_path) {
   return cpus;
 }
 
-// The /proc/<pid>/task/<tid> folders of the server's threads of one name (their comm).
-std::vector<std::filesystem::path> ThreadsNamed(pid_t pid, const std::string& thread_name) {
-  std::vector<std::filesystem::path> out;
+// The server's threads: each one's /proc/<pid>/task/<tid> folder and its name (its comm).
+std::vector<std::pair<std::filesystem::path, std::string>> Threads(pid_t pid) {
+  std::vector<std::pair<std::filesystem::path, std::string>> out;
   const std::string tasks = "/proc/" + std::to_string(pid) + "/task";
   for (const auto& task : std::filesystem::directory_iterator(tasks)) {
     std::ifstream comm(task.path() / "comm");
     std::string name;
     std::getline(comm, name);
-    if (name == thread_name) out.push_back(task.path());
+    out.emplace_back(task.path(), name);
+  }
+  return out;
+}
+
+// The /proc/<pid>/task/<tid> folders of the server's threads of one name.
+std::vector<std::filesystem::path> ThreadsNamed(pid_t pid, const std::string& thread_name) {
+  std::vector<std::filesystem::path> out;
+  for (const auto& [task, name] : Threads(pid)) {
+    if (name == thread_name) out.push_back(task);
   }
   return out;
 }
@@ -1162,15 +1171,16 @@ TEST(ServerLifecycleTest, BulkThreadsSpareTheLowestCpuWhenAsked) {
   }
 }
 
-// With one CPU, bulk_spare_cpu cannot spare one: the server says so once (not once per bulk
-// thread) and runs with the bulk threads where they were.
+// With one CPU, bulk_spare_cpu cannot spare one, nor cpu_partition split them: the server says
+// so (bulk_spare_cpu once, not once per bulk thread) and runs with the bulk threads where they
+// were.
 TEST(ServerLifecycleTest, OnOneCpuBulkSpareCpuIsSaidOnceAndChangesNothing) {
   const std::string cpu = std::to_string(CpusAllowed("/proc/self/status").front());
   const std::string id = "onecpu" + std::to_string(getpid());
   const std::string log = ::testing::TempDir() + "/parasim_it_" + id + ".log";
   testing::Process server({"/usr/bin/taskset", "-c", cpu, kServerExe, "--loopback", "--domain",
                            std::to_string(testing::TestDomain(39)), "--server-id", id, "--data-dir",
-                           "", "--log-level", "info", "--bulk-spare-cpu"},
+                           "", "--log-level", "info", "--bulk-spare-cpu", "--cpu-partition"},
                           log);
   ASSERT_TRUE(server.WaitForLog("ready", 20s)) << server.Log();
   // Both bulk threads are past their set-up once they have lowered their nice value (after the
@@ -1186,8 +1196,57 @@ TEST(ServerLifecycleTest, OnOneCpuBulkSpareCpuIsSaidOnceAndChangesNothing) {
   const size_t first = text.find(warning);
   ASSERT_NE(first, std::string::npos) << text;
   EXPECT_EQ(text.find(warning, first + 1), std::string::npos) << "said once:\n" << text;
+  EXPECT_NE(text.find("cpu_partition needs two or more CPUs, this process has 1; every thread "
+                      "runs on every CPU"),
+            std::string::npos)
+      << text;
   server.Terminate();
   EXPECT_EQ(server.Wait(20s), std::optional<int>(0)) << server.Log();
+}
+
+// Every thread of the server but the bulk ones ("<name> <tid>"), with the CPUs it may run on.
+std::map<std::string, std::vector<int>> OtherThreadsCpus(pid_t pid) {
+  std::map<std::string, std::vector<int>> out;
+  for (const auto& [task, name] : Threads(pid)) {
+    if (name == "parasim-bulk") continue;
+    out[name + " " + task.filename().string()] = CpusAllowed((task / "status").string());
+  }
+  return out;
+}
+
+// cpu_partition (--cpu-partition): the bulk threads on every CPU but the lowest, every other
+// thread of the server (its main thread, the workers, Fast DDS') on the lowest alone; the
+// lockstep benchmark measures what it buys (bench/README.md).
+TEST(ServerLifecycleTest, CpuPartitionPutsTheBulkThreadsApartFromEveryOtherThread) {
+  const std::vector<int> mine = CpusAllowed("/proc/self/status");
+  if (mine.size() < 2) GTEST_SKIP() << "needs two CPUs, this process may use " << mine.size();
+  const std::vector<int> bulk_cpus(mine.begin() + 1, mine.end());
+  const std::string id = "partition" + std::to_string(getpid());
+  Server server = StartServer(id, testing::TestDomain(126), false, {"--cpu-partition"});
+  const std::vector<std::vector<int>> bulk =
+      PollUntil([&] { return BulkThreadsCpus(server.process->pid()); },
+                [&](const auto& cpus) {
+                  return cpus == std::vector{bulk_cpus, bulk_cpus};
+                });
+  EXPECT_EQ(bulk, (std::vector{bulk_cpus, bulk_cpus})) << "the default two bulk threads";
+  // A session created and stepped by a client: every thread that serves it has started.
+  std::unique_ptr<Client> client = MakeClient(server);
+  Must(client->Create(Lockstep("p1")));
+  Must(client->Step("p1", 100));
+  const std::map<std::string, std::vector<int>> others = OtherThreadsCpus(server.process->pid());
+  EXPECT_GE(others.size(), 4u) << "the main thread, two workers, Fast DDS' threads";
+  size_t workers = 0;
+  for (const auto& [thread, cpus] : others) {
+    EXPECT_EQ(cpus, std::vector<int>{mine.front()}) << thread;
+    workers += thread.rfind("parasim-worker", 0) == 0;
+  }
+  EXPECT_EQ(workers, 2u);
+  EXPECT_NE(server.process->Log().find("cpu_partition: the server's threads on CPU " +
+                                       std::to_string(mine.front())),
+            std::string::npos)
+      << server.process->Log();
+  server.process->Terminate();
+  EXPECT_EQ(server.process->Wait(20s), std::optional<int>(0)) << server.process->Log();
 }
 
 // bulk_policy (--bulk-policy idle): the bulk threads, and only they, run under SCHED_IDLE.
