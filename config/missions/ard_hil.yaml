@@ -196,5 +196,8 @@ integrator:
   relative_tolerance: 1.0e-7             # [P] the paper's DASSL settings
   absolute_tolerance: 1.0e-7
   output_interval_s: 0.01                # 100 Hz time history
+  restart_step_s: 1.0e-4                 # first step after each event: below the 7e-4 to 4e-2 s
+                                         # IDA's steps settle at after this mission's restarts,
+                                         # far above its own estimate (4e-8 to 6e-7 s)
   max_time_s: 3600
   ground_altitude_m: 0                   # splashdown

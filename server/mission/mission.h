@@ -226,8 +226,11 @@ struct Integrator {
   double relative_tolerance = 1e-7;
   double absolute_tolerance = 1e-7;
   double output_interval_s = 0.01;
-  double max_time_s = 3600;      ///< safety stop
-  double max_step_s = 0;         ///< 0: no limit
+  double max_time_s = 3600;  ///< safety stop
+  double max_step_s = 0;     ///< 0: no limit
+  /// IDA's first step after each start and restart (an event, a command), at order 1; 0: IDA's
+  /// own estimate (solver::IdaSettings::restart_step_s).
+  double restart_step_s = 0;
   double ground_altitude_m = 0;  ///< the run ends there
 };
 

@@ -1445,7 +1445,7 @@ Integrator Loader::ParseIntegrator(const MapView& root) const {
   Integrator in;
   const std::optional<MapView> m = root.OptionalMap(
       "integrator", {"relative_tolerance", "absolute_tolerance", "output_interval_s", "max_time_s",
-                     "max_step_s", "ground_altitude_m"});
+                     "max_step_s", "restart_step_s", "ground_altitude_m"});
   if (!m) return in;
   // Below ~100 ulp IDA cannot meet the tolerance (its steps collapse); above a few per cent the
   // error control no longer means anything.
@@ -1455,6 +1455,7 @@ Integrator Loader::ParseIntegrator(const MapView& root) const {
   in.output_interval_s = m->NumberOr("output_interval_s", in.output_interval_s, Range::Positive());
   in.max_time_s = m->NumberOr("max_time_s", in.max_time_s, Range::Positive());
   in.max_step_s = m->NumberOr("max_step_s", in.max_step_s, Range::NonNegative());
+  in.restart_step_s = m->NumberOr("restart_step_s", in.restart_step_s, Range::NonNegative());
   in.ground_altitude_m = m->NumberOr("ground_altitude_m", in.ground_altitude_m, Range::Any());
   // A bounded run: at most kMaxOutputSamples samples and as many steps of max_step_s.
   const double samples = in.max_time_s / in.output_interval_s;
@@ -1471,6 +1472,17 @@ Integrator Loader::ParseIntegrator(const MapView& root) const {
          "must be 0 (no limit) or at least max_time_s / " + FormatNumber(kMaxOutputSamples) +
              " = " + FormatNumber(in.max_time_s / kMaxOutputSamples) +
              " s (a run of at most that many steps), got " + FormatNumber(in.max_step_s));
+  }
+  // A first step longer than a sample interval (or than the largest step) is no first step.
+  const double restart_limit_s =
+      in.max_step_s > 0 ? std::min(in.max_step_s, in.output_interval_s) : in.output_interval_s;
+  if (in.restart_step_s > restart_limit_s) {
+    Fail(*m->Find("restart_step_s"),
+         "must be 0 (IDA's own estimate) or at most " +
+             std::string(in.max_step_s > 0 && in.max_step_s < in.output_interval_s
+                             ? "max_step_s"
+                             : "output_interval_s") +
+             " = " + FormatNumber(restart_limit_s) + " s, got " + FormatNumber(in.restart_step_s));
   }
   return in;
 }

@@ -125,6 +125,7 @@ std::unique_ptr<solver::IdaIntegrator> Simulation::NewIntegrator() {
   ida.relative_tolerance = settings.relative_tolerance;
   ida.absolute_tolerance = settings.absolute_tolerance;
   ida.max_step_s = settings.max_step_s;
+  ida.restart_step_s = settings.restart_step_s;
   // The Gauss-Jordan inverse for both models: faster than SUNDIALS' dense solver (compiled with
   // optimisation) at these sizes, whose triangular solves are scalar loops. Measured side by side
   // on the ARD mission: SUNDIALS' takes 22 % (SM1) and 29 % (SM2) more instructions and 21 % and

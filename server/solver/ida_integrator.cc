@@ -471,6 +471,9 @@ Status IdaIntegrator::Restart(double t0, const double* y0, const double* yp_gues
     g->assign(roots, 0.0);
   }
   if (has_stop_time_) IDASetStopTime(m.ida, stop_time_);
+  if (IDASetInitStep(m.ida, m.settings.restart_step_s) < 0) {
+    return InternalError("IDASetInitStep failed: " + m.last_error);
+  }
   // All components are differential: IDA_YA_YDP_INIT then computes y' for the given y. The
   // error test's exclusions are set after it (they would make it solve for those y instead).
   if (Status s = m.SetErrorTestExclusions(nullptr); !s.ok()) return s;

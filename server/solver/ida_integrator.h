@@ -68,7 +68,14 @@ enum class DenseLinearSolver {
 struct IdaSettings {
   double relative_tolerance = 1e-7;
   double absolute_tolerance = 1e-7;
-  double max_step_s = 0;        ///< 0: no limit
+  double max_step_s = 0;  ///< 0: no limit
+  /// The first step after each Restart (IDASetInitStep), taken at order 1; 0: IDA's own
+  /// estimate, h with ||h y'|| = 0.5 in the error weights' norm, which after an event is far
+  /// below the step the error test would accept (the components with small values and large
+  /// rates set it): the ARD run's restarts began at 4e-8 to 6e-7 s and took 12-20 steps of
+  /// doubling to reach the 1e-3 to 4e-2 s they settled at. The error test still holds every
+  /// step; a first step it rejects is cut and retried.
+  double restart_step_s = 0;
   long max_num_steps = 200000;  ///< per Advance call; more: RESOURCE_EXHAUSTED (steps collapsed)
   DenseLinearSolver linear_solver = DenseLinearSolver::kSundials;
 };

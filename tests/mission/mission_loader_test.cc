@@ -129,6 +129,7 @@ integrator:
   relative_tolerance: 1.0e-6
   output_interval_s: 0.001
   max_step_s: 0.5
+  restart_step_s: 1.0e-4
   ground_altitude_m: 10
 )";
 
@@ -359,6 +360,7 @@ TEST(MissionLoader, CompleteMissionMapsOntoTheStruct) {
   EXPECT_DOUBLE_EQ(m.integrator.output_interval_s, 0.001);
   EXPECT_DOUBLE_EQ(m.integrator.max_time_s, 3600);
   EXPECT_DOUBLE_EQ(m.integrator.max_step_s, 0.5);
+  EXPECT_DOUBLE_EQ(m.integrator.restart_step_s, 1e-4);
   EXPECT_DOUBLE_EQ(m.integrator.ground_altitude_m, 10);
 }
 
@@ -928,6 +930,18 @@ TEST(MissionLoaderError, TooManyOutputSamplesOrSteps) {
       {"must be 0 (no limit) or at least max_time_s / 100000000 = 3.6e-05 s", "got 1e-300"});
 }
 
+TEST(MissionLoaderError, RestartStepWithinTheSampleIntervalAndTheLargestStep) {
+  // kBase: output_interval_s 0.001, max_step_s 0.5.
+  ExpectEditError(
+      "restart_step_s: 1.0e-4", "restart_step_s: 0.002", "integrator.restart_step_s",
+      {"must be 0 (IDA's own estimate) or at most output_interval_s = 0.001 s", "got 0.002"});
+  const std::string small_steps = Replace(kBase, "max_step_s: 0.5", "max_step_s: 5e-5");
+  ExpectError(ErrorOf(small_steps), LineOf(small_steps, "restart_step_s"),
+              "integrator.restart_step_s", {"at most max_step_s = 5e-05 s", "got 0.0001"});
+  ExpectEditError("restart_step_s: 1.0e-4", "restart_step_s: -1e-4", "integrator.restart_step_s",
+                  {"must be >= 0, got -1e-4"});
+}
+
 TEST(MissionLoader, TableLateralColumnsAndTwoDimensionalTable) {
   TempDir dir;
   // A 1-D table with lateral columns: held, and read as functions of alpha.
@@ -1383,7 +1397,6 @@ TEST(MissionLoaderConfined, WithoutConfinementAnyPathIsRead) {
   ExpectContains(ErrorOf(WithTable("/etc/passwd")), {"/etc/passwd"});
 }
 
-
 // ---- Hardware in the loop: sensors and pyro channels (docs/hil.md) -----------------------------
 
 const std::string kSensorsAndPyros = R"(sensors:
@@ -1492,8 +1505,8 @@ TEST(MissionLoaderTest, BadSensorsAndPyroChannelsNameTheLineAndTheField) {
   expect("noise_m_s2_per_rt_hz: 6.0e-4", "noise_rad_s_per_rt_hz: 6.0e-4",
          "sensors[0].accelerometer.noise_rad_s_per_rt_hz", {"unknown key"});
   expect("delay_s: 3.34", "delay_s: -1", "pyros[0].delay_s", {"in [0, 600]"});
-  expect("actions: [{snatch: drogue}]", "actions: [{snatch: drouge}]",
-         "pyros[0].actions[0].snatch", {"unknown parachute `drouge`", "did you mean `drogue`"});
+  expect("actions: [{snatch: drogue}]", "actions: [{snatch: drouge}]", "pyros[0].actions[0].snatch",
+         {"unknown parachute `drouge`", "did you mean `drogue`"});
   expect("actions: [{snatch: drogue}]", "actions: [{mass: {mass_kg: 10}}]", "pyros[0].actions[0]",
          {"put a mass change in the timeline"});
   expect("actions: [{snatch: drogue}]", "actions: []", "pyros[0].actions", {"at least one action"});
@@ -1502,8 +1515,10 @@ TEST(MissionLoaderTest, BadSensorsAndPyroChannelsNameTheLineAndTheField) {
 
 TEST(MissionLoaderTest, TheHilArdIsTheArdButForItsTimelineSensorsAndPyros) {
   const std::string dir = std::string(PARASIM_SOURCE_DIR) + "/config/missions";
-  const std::string ard = ReadRegularTextFile(dir + "/ard.yaml", kMaxMissionFileBytes, "mission file");
-  const std::string hil = ReadRegularTextFile(dir + "/ard_hil.yaml", kMaxMissionFileBytes, "mission file");
+  const std::string ard =
+      ReadRegularTextFile(dir + "/ard.yaml", kMaxMissionFileBytes, "mission file");
+  const std::string hil =
+      ReadRegularTextFile(dir + "/ard_hil.yaml", kMaxMissionFileBytes, "mission file");
   // The vehicle and parachutes (from the line after `name:` to `events:`) and everything from
   // `sm2:` on, line for line: the calibrated ARD, flown by a flight computer.
   auto part = [](const std::string& text, const std::string& from, const std::string& to) {

@@ -67,6 +67,50 @@ TEST(IdaIntegratorTest, OscillatorMatchesTheClosedFormAndFindsItsZeroCrossings) 
   EXPECT_GT(ida.stats().steps, 10);
 }
 
+// restart_step_s: IDA's first step after a Restart is the one given (its own estimate, from
+// ||h y'||, is far smaller) if the error test accepts it, and a quarter of it at a time until it
+// does; either way the solution keeps to the closed form, and the doubling from a tiny first
+// step is spared. At order 1 the local error is about h^2 / 2 |x''| = 2 h^2 (|x''| <= w^2 = 4),
+// against a tolerance of 1e-8 |x| + 1e-8: 2e-5 s passes, 1e-3 s does not.
+TEST(IdaIntegratorTest, TheRestartStepIsTheFirstStepIfTheErrorTestAcceptsIt) {
+  const double w = 2.0;
+  const double given_s[3] = {0, 2e-5, 1e-3};
+  long steps[3] = {0, 0, 0}, error_test_failures[3] = {0, 0, 0};
+  double first_step_s[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k) {
+    Oscillator system(w);
+    system.roots = 0;
+    IdaSettings settings;
+    settings.relative_tolerance = 1e-8;
+    settings.absolute_tolerance = 1e-8;
+    settings.restart_step_s = given_s[k];
+    IdaIntegrator ida(&system, 2, settings);
+    ida.SetStepObserver([&, k](const IdaIntegrator& i) {
+      StepDiagnostics d;
+      i.LastStep(&d);
+      if (first_step_s[k] == 0) first_step_s[k] = d.h_s;
+    });
+    // Restarted at t0 = 1 on the closed form, as after an event.
+    const double t0 = 1.0;
+    const double y0[2] = {std::cos(w * t0), -w * std::sin(w * t0)};
+    ASSERT_TRUE(ida.Restart(t0, y0, nullptr, 0.1).ok());
+    for (double t_out = t0 + 0.05; t_out < t0 + 2.0; t_out += 0.05) {
+      StatusOr<AdvanceResult> r = ida.Advance(t_out);
+      ASSERT_TRUE(r.ok()) << r.status().ToString();
+      EXPECT_NEAR(ida.y()[0], std::cos(w * t_out), 1e-6) << given_s[k] << " " << t_out;
+      EXPECT_NEAR(ida.y()[1], -w * std::sin(w * t_out), 2e-6) << given_s[k] << " " << t_out;
+    }
+    steps[k] = ida.stats().steps;
+    error_test_failures[k] = ida.stats().error_test_failures;
+  }
+  EXPECT_LT(first_step_s[0], 2e-6) << "IDA's own estimate";
+  EXPECT_DOUBLE_EQ(first_step_s[1], 2e-5);
+  EXPECT_LT(steps[1], steps[0]);
+  EXPECT_LE(error_test_failures[1], error_test_failures[0]);
+  EXPECT_LT(first_step_s[2], 1e-4) << "too long a first step is cut";
+  EXPECT_GE(error_test_failures[2], 1);
+}
+
 // x' = 1 from x(0) = 0 (so x = t) with root functions of x chosen by the test: the roots are
 // known exactly, and IDA's steps grow large on this trivial solution, so that several roots and
 // stop times fall inside one step.
