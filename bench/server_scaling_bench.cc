@@ -279,9 +279,6 @@ int main(int argc, char** argv) {
                                          ("parasim_scaling_" + std::to_string(getpid())))
                                             .string()
                                       : std::string();
-  cpu_set_t every_cpu;
-  CPU_ZERO(&every_cpu);
-  if (sched_getaffinity(0, sizeof every_cpu, &every_cpu) != 0) return 1;
   parasim::session::CpuPartition partition;
   if (cpu_partition) {
     // Before the transport and the workers start: they inherit the pin.
@@ -313,9 +310,15 @@ int main(int argc, char** argv) {
     viewer = std::make_unique<DisplayProcess>(argv[0], bridge_options.domain_id,
                                               bridge_options.server_id, frames);
     // A client of its own, as a display on the same host is: not held to the server's CPU.
-    if (cpu_partition && sched_setaffinity(viewer->pid(), sizeof every_cpu, &every_cpu) != 0) {
-      std::fprintf(stderr, "cannot give the display every CPU: %s\n", std::strerror(errno));
-      return 1;
+    if (cpu_partition) {
+      cpu_set_t every_cpu;
+      CPU_ZERO(&every_cpu);
+      CPU_SET(partition.interactive, &every_cpu);
+      for (int cpu : partition.bulk) CPU_SET(cpu, &every_cpu);
+      if (sched_setaffinity(viewer->pid(), sizeof every_cpu, &every_cpu) != 0) {
+        std::fprintf(stderr, "cannot give the display every CPU: %s\n", std::strerror(errno));
+        return 1;
+      }
     }
   }
   std::printf(

@@ -1474,15 +1474,13 @@ Integrator Loader::ParseIntegrator(const MapView& root) const {
              " s (a run of at most that many steps), got " + FormatNumber(in.max_step_s));
   }
   // A first step longer than a sample interval (or than the largest step) is no first step.
-  const double restart_limit_s =
-      in.max_step_s > 0 ? std::min(in.max_step_s, in.output_interval_s) : in.output_interval_s;
+  const bool step_bound = in.max_step_s > 0 && in.max_step_s < in.output_interval_s;
+  const double restart_limit_s = step_bound ? in.max_step_s : in.output_interval_s;
   if (in.restart_step_s > restart_limit_s) {
-    Fail(*m->Find("restart_step_s"),
-         "must be 0 (IDA's own estimate) or at most " +
-             std::string(in.max_step_s > 0 && in.max_step_s < in.output_interval_s
-                             ? "max_step_s"
-                             : "output_interval_s") +
-             " = " + FormatNumber(restart_limit_s) + " s, got " + FormatNumber(in.restart_step_s));
+    Fail(*m->Find("restart_step_s"), std::string("must be 0 (IDA's own estimate) or at most ") +
+                                         (step_bound ? "max_step_s" : "output_interval_s") + " = " +
+                                         FormatNumber(restart_limit_s) + " s, got " +
+                                         FormatNumber(in.restart_step_s));
   }
   return in;
 }
