@@ -2,7 +2,7 @@
 // the same sample sizes, measured in the same run on the same machine.
 //
 //   parasim_lockstep_bench [--steps 10000] [--server PATH] [--bulk-threads N] [--bulk-spare-cpu]
-//                          [--bulk-policy nice|idle] [--cpu-partition]
+//                          [--bulk-policy nice|idle] [--cpu-partition MODE]
 //
 // 1. Bare ping-pong: this program starts a copy of itself as the "pong" process; the ping side
 //    writes a Command sample (as a client does) on the command topic, the pong side answers each
@@ -258,7 +258,8 @@ int main(int argc, char** argv) {
   int steps = 10000;
   std::string server = PARASIM_SERVER_EXE;
   int bulk_threads = 0;  // 0: the server's default
-  bool bulk_spare_cpu = false, cpu_partition = false;
+  bool bulk_spare_cpu = false;
+  std::string cpu_partition;
   std::string bulk_policy;  // empty: the server's default
   CLI::App app{
       "Lockstep STEP round trip against a real parasim-server, interleaved with a bare Fast DDS\n"
@@ -272,7 +273,8 @@ int main(int argc, char** argv) {
   app.add_option("--bulk-threads", bulk_threads, "The server's --bulk-threads (default: its own)")
       ->check(CLI::Range(1, 256));
   app.add_flag("--bulk-spare-cpu", bulk_spare_cpu, "Start the server with --bulk-spare-cpu");
-  app.add_flag("--cpu-partition", cpu_partition, "Start the server with --cpu-partition");
+  app.add_option("--cpu-partition", cpu_partition, "Start the server with --cpu-partition MODE")
+      ->check(CLI::IsMember({"off", "always", "while_bulk"}));
   app.add_option("--bulk-policy", bulk_policy, "The server's --bulk-policy (default: its own)")
       ->check(CLI::IsMember({"nice", "idle"}));
   if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
@@ -293,7 +295,10 @@ int main(int argc, char** argv) {
     sargv.push_back(std::to_string(bulk_threads));
   }
   if (bulk_spare_cpu) sargv.push_back("--bulk-spare-cpu");
-  if (cpu_partition) sargv.push_back("--cpu-partition");
+  if (!cpu_partition.empty()) {
+    sargv.push_back("--cpu-partition");
+    sargv.push_back(cpu_partition);
+  }
   if (!bulk_policy.empty()) {
     sargv.push_back("--bulk-policy");
     sargv.push_back(bulk_policy);

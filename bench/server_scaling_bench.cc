@@ -16,12 +16,15 @@
 //
 //   parasim_server_scaling_bench [--sessions 200,500,1000] [--seconds 5] [--threads 2]
 //                                [--spread S] [--no-record] [--no-display] [--frames]
-//                                [--cpu-partition]
+//                                [--cpu-partition off|always|while_bulk] [--bulk]
 //
 // --spread S starts the sessions over S seconds instead (different mission phases, as sessions
 // started by different clients are). --cpu-partition splits the CPUs as the server's
-// cpu_partition does (its threads on the lowest CPU, the bulk threads on the others; the
-// display process keeps every CPU), to measure what that costs real-time sessions.
+// cpu_partition does (always: its threads on the lowest CPU, the bulk threads on the others;
+// while_bulk, the server's default: so only while bulk work runs; the display process keeps
+// every CPU), to measure what that costs real-time sessions. --bulk runs bulk work beside
+// them: an SM2 session run to the ground again and again (RUN_UNTIL, then RESET), as another
+// client's long runs are.
 #include <sched.h>
 #include <signal.h>
 #include <spawn.h>
@@ -121,6 +124,9 @@ int Display(int domain, const std::string& server_id, bool frames) {
   uint64_t received = 0, lost = 0;
   parasim::client::SubscriptionCallbacks callbacks;
   callbacks.on_state = [&](const parasim::client::StateSample& s) {
+    // The bulk session (--bulk) streams a RUN_UNTIL, held to the server's wall-clock cap
+    // (docs/protocol.md, "Streams"): its seq skips the samples not streamed by design.
+    if (s.session_id == "bulk") return;
     std::lock_guard<std::mutex> lock(mutex);
     ++received;
     uint64_t& last = last_seq[s.session_id];
@@ -229,7 +235,8 @@ int main(int argc, char** argv) {
   double seconds = 5;
   int threads = 2;
   double spread_s = 0;
-  bool no_record = false, no_display = false, frames = false, cpu_partition = false;
+  bool no_record = false, no_display = false, frames = false, bulk = false;
+  std::string cpu_partition = "while_bulk";  // the server's default (config/server.yaml)
   CLI::App app{
       "Session scaling: N real-time sessions of the ARD mission at 50 Hz in one server, recorded\n"
       "and watched by one display process; the lateness of every sample (bench/README.md)."};
@@ -251,9 +258,15 @@ int main(int argc, char** argv) {
   app.add_flag("--no-record", no_record, "Do not record the sessions to disk");
   app.add_flag("--no-display", no_display, "No display process");
   app.add_flag("--frames", frames, "The display subscribes to state frames instead of states");
-  app.add_flag("--cpu-partition", cpu_partition,
-               "Split the CPUs as the server's cpu_partition does: the server's threads on the "
-               "lowest, the bulk threads on the others (the display keeps every CPU)");
+  app.add_option("--cpu-partition", cpu_partition,
+                 "Split the CPUs as the server's cpu_partition does: the server's threads on "
+                 "the lowest, the bulk threads on the others, always or while_bulk (the "
+                 "server's default), or off (the display keeps every CPU)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"off", "always", "while_bulk"}));
+  app.add_flag("--bulk", bulk,
+               "Bulk work beside the real-time sessions: an SM2 session run to the ground "
+               "again and again");
   if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
     return *exit_code;
   }
@@ -280,7 +293,8 @@ int main(int argc, char** argv) {
                                             .string()
                                       : std::string();
   parasim::session::CpuPartition partition;
-  if (cpu_partition) {
+  const bool always = cpu_partition == "always";
+  if (always) {
     // Before the transport and the workers start: they inherit the pin.
     partition = parasim::session::PartitionThisThreadsCpus();
     if (partition.bulk.empty()) {
@@ -300,6 +314,7 @@ int main(int argc, char** argv) {
   options.worker_threads = threads;
   options.max_commands_per_s_per_client = 0;
   options.bulk_cpus = partition.bulk;
+  options.partition_while_bulk = cpu_partition == "while_bulk";
   parasim::session::SessionManager manager(options, &bridge);
   manager.set_record_lateness(true);
   manager.StartScheduler();
@@ -310,7 +325,7 @@ int main(int argc, char** argv) {
     viewer = std::make_unique<DisplayProcess>(argv[0], bridge_options.domain_id,
                                               bridge_options.server_id, frames);
     // A client of its own, as a display on the same host is: not held to the server's CPU.
-    if (cpu_partition) {
+    if (always) {
       cpu_set_t every_cpu;
       CPU_ZERO(&every_cpu);
       CPU_SET(partition.interactive, &every_cpu);
@@ -330,9 +345,45 @@ int main(int argc, char** argv) {
       : frames ? "one display process subscribed to every session's state (reliable, in frames)"
                : "one display process subscribed to every session's state (reliable)",
       spread_s > 0 ? ("over " + std::to_string(spread_s) + " s").c_str() : "together");
-  if (cpu_partition) {
-    std::printf("  cpu_partition: the server's threads on CPU %d alone, the display on any\n",
-                partition.interactive);
+  if (always) {
+    std::printf(
+        "  cpu_partition always: the server's threads on CPU %d alone, the display on "
+        "any\n",
+        partition.interactive);
+  } else {
+    std::printf("  cpu_partition %s\n", cpu_partition.c_str());
+  }
+  // Bulk work beside the real-time sessions (--bulk): a lockstep SM2 session run to the ground
+  // again and again, as another client's RUN_UNTILs are.
+  std::atomic<bool> bulk_stop{false};
+  std::atomic<int> bulk_runs{0};
+  std::thread bulk_client;
+  if (bulk) {
+    parasim::session::CommandRequest c;
+    c.kind = parasim::session::CommandKind::kCreate;
+    c.session_id = "bulk";
+    c.mission_name = "ard";
+    c.model = "sm2";
+    c.clock_mode = parasim::session::ClockMode::kLockstep;
+    if (const auto r = manager.Execute(c); !r.status.ok()) {
+      std::fprintf(stderr, "create bulk failed: %s\n", r.status.ToString().c_str());
+      return 1;
+    }
+    bulk_client = std::thread([&] {
+      while (!bulk_stop) {
+        parasim::session::CommandRequest run;
+        run.kind = parasim::session::CommandKind::kRunUntil;
+        run.session_id = "bulk";
+        run.until.kind = parasim::protocol::UntilKind::kAltitude;
+        run.until.value = 0;
+        if (manager.Execute(run).status.ok()) ++bulk_runs;
+        parasim::session::CommandRequest reset;
+        reset.kind = parasim::session::CommandKind::kReset;
+        reset.session_id = "bulk";
+        manager.Execute(reset);
+      }
+    });
+    std::printf("  bulk work beside them: an SM2 session run to the ground again and again\n");
   }
   std::printf("  resident set: %.1f MiB before the server, %.1f MiB idle server\n\n", rss_start,
               rss_idle);
@@ -412,9 +463,19 @@ int main(int argc, char** argv) {
   }
   std::printf("\n  most sessions with every sample on time: %d (target >= 500): %s\n", best,
               best >= 500 ? "met" : "NOT met");
+  if (cpu_partition == "while_bulk") {
+    std::printf("  cpu_partition while_bulk: the CPUs split %llu times\n",
+                static_cast<unsigned long long>(manager.CpuPartitionSplits()));
+  }
+  if (bulk) {
+    std::printf("  SM2 runs to the ground beside them: %d\n", bulk_runs.load());
+    bulk_stop = true;
+    // The run in progress ends with the manager's Stop (cancelled), which its Execute returns.
+  }
   viewer.reset();
   bridge.Stop();
   manager.Stop();
+  if (bulk_client.joinable()) bulk_client.join();
   if (!data_dir.empty()) std::filesystem::remove_all(data_dir);
   return 0;
 }

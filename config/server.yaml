@@ -20,10 +20,12 @@ bulk_spare_cpu: false         # true: bulk threads keep off the lowest CPU, left
 bulk_policy: nice             # nice: bulk threads at bulk_nice; idle: Linux SCHED_IDLE, CPU
                               # time only when nothing else wants it (with bulk_spare_cpu, for
                               # HIL rigs: docs/hil.md)
-cpu_partition: false          # true: the server's threads (transport, workers) on the lowest
-                              # CPU alone, the bulk threads on the others: lockstep STEPs beside
-                              # a RUN_UNTIL (HIL rigs, docs/hil.md); real-time sessions and
-                              # commands then have one CPU (needs 2+ CPUs)
+cpu_partition: while_bulk     # while_bulk: while bulk work runs on no more sessions than the
+                              # CPUs but the lowest and the other threads need under 0.4 of a
+                              # CPU, the bulk threads on those CPUs and every other thread on the
+                              # lowest, so lockstep STEPs beside a RUN_UNTIL stay fast; always:
+                              # that split for good (real-time sessions and commands then have
+                              # one CPU); off: every thread on every CPU (docs/hil.md; 2+ CPUs)
 log_level: info               # trace, debug, info, warn, error, off
 checkpoint_interval_s: 0      # simulated seconds between checkpoints of every session, in its
                               # run folder as checkpoint.txt (docs/checkpoints.md); 0: none

@@ -29,13 +29,13 @@ tsan_dir="${build_dir}-tsan"
 cmake -S . -B "$tsan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPARASIM_WERROR=ON \
   -DPARASIM_SUNDIALS=bundled -DPARASIM_SANITIZE=thread -DPARASIM_BUILD_BENCH=OFF
 cmake --build "$tsan_dir" -j "$(nproc)" \
-  --target session_test session_manager_test session_manager_actor_test \
+  --target session_test session_manager_test session_manager_actor_test cpu_partition_test \
   background_csv_writer_test \
   conversion_test participant_test server_bridge_test dds_loopback_test client_unit_test \
   client_loopback_test client_liveliness_test client_tools_test server_integration_test
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
   ctest --test-dir "$tsan_dir" \
-  -R "^(Session(Test|ManagerTest|ManagerActorTest)|BackgroundCsvWriter)\\." \
+  -R "^(Session(Test|ManagerTest|ManagerActorTest)|CpuPartitionTest|BackgroundCsvWriter)\\." \
   --output-on-failure -j "$(nproc)"
 # The whole server integration suite but a few: it takes about 2 min here. Left out are
 # ServerResourcesTest (its flood and churn take 7 min under the sanitizer; concurrent commands

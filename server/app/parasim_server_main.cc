@@ -42,9 +42,9 @@ int main(int argc, char** argv) {
   std::optional<int> domain_id, threads, bulk_threads;
   std::optional<double> stream_rate, checkpoint_interval;
   std::optional<int> transport_watchdog;
-  std::optional<std::string> recording_failure, bulk_policy;
+  std::optional<std::string> recording_failure, bulk_policy, cpu_partition;
   std::optional<size_t> max_sessions;
-  bool loopback = false, bulk_spare_cpu = false, cpu_partition = false;
+  bool loopback = false, bulk_spare_cpu = false;
   app.add_option("--server-id", server_id, "Server id: keys are parasim/<id>/...");
   app.add_option("--domain,-d", domain_id, "DDS domain id (0..232)");
   app.add_flag("--loopback", loopback, "Use this host's loopback interface only");
@@ -60,9 +60,13 @@ int main(int argc, char** argv) {
                  "Lower-priority threads for bulk work (0: the scheduler threads do it)");
   app.add_flag("--bulk-spare-cpu", bulk_spare_cpu,
                "Keep the bulk threads off the lowest CPU, for interactive work (needs 2+ CPUs)");
-  app.add_flag("--cpu-partition", cpu_partition,
-               "Run the server's threads on the lowest CPU and the bulk threads on the others "
-               "(lockstep rigs beside long runs; needs 2+ CPUs; docs/hil.md)");
+  app.add_option("--cpu-partition", cpu_partition,
+                 "Split the CPUs between the server's threads (the lowest CPU) and the bulk "
+                 "threads (the others), for lockstep STEPs beside long runs: off; always (real-"
+                 "time sessions then get one CPU); while_bulk (the shipped configuration's), "
+                 "only while bulk work runs on one session per spare CPU and the server's "
+                 "threads need little CPU (needs 2+ CPUs; docs/hil.md)")
+      ->check(CLI::IsMember({"off", "always", "while_bulk"}));
   app.add_option("--bulk-policy", bulk_policy,
                  "The bulk threads' scheduling: nice (at bulk_nice) or idle (Linux SCHED_IDLE: "
                  "CPU time only when nothing else wants it; with --bulk-spare-cpu, for HIL rigs)");
@@ -104,7 +108,7 @@ int main(int argc, char** argv) {
     if (bulk_threads) config.bulk_threads = *bulk_threads;
     if (bulk_spare_cpu) config.bulk_spare_cpu = true;
     if (bulk_policy) config.bulk_policy = *bulk_policy;
-    if (cpu_partition) config.cpu_partition = true;
+    if (cpu_partition) config.cpu_partition = *cpu_partition;
     if (log_level) config.log_level = *log_level;
     if (checkpoint_interval) config.checkpoint_interval_s = *checkpoint_interval;
     if (recording_failure) config.recording_failure = *recording_failure;
@@ -125,7 +129,7 @@ int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::from_str(config.log_level));
   // Before any thread starts (Fast DDS' log thread included): the threads inherit the pin.
   parasim::session::CpuPartition cpus;
-  if (config.cpu_partition) {
+  if (config.cpu_partition == "always") {
     cpus = parasim::session::PartitionThisThreadsCpus();
     if (cpus.bulk.empty()) {
       spdlog::warn("{}", cpus.why_not);

@@ -113,7 +113,13 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
     } else if (key == "bulk_policy") {
       c->bulk_policy = Scalar<std::string>(path, v, key, "a string");
     } else if (key == "cpu_partition") {
-      c->cpu_partition = Scalar<bool>(path, v, key, "true or false");
+      c->cpu_partition = Scalar<std::string>(path, v, key, "a string");
+      if (c->cpu_partition == "true") c->cpu_partition = "always";
+      if (c->cpu_partition == "false") c->cpu_partition = "off";
+      if (c->cpu_partition != "off" && c->cpu_partition != "always" &&
+          c->cpu_partition != "while_bulk") {
+        Fail(path, v, key, "'" + c->cpu_partition + "'; allowed: off, always, while_bulk");
+      }
     } else if (key == "log_level") {
       c->log_level = Scalar<std::string>(path, v, key, "a string");
     } else if (key == "checkpoint_interval_s") {
@@ -293,6 +299,7 @@ session::ManagerOptions ToManagerOptions(const ServerConfig& c) {
   o.bulk_threads = c.bulk_threads;
   o.bulk_nice = c.bulk_nice;
   o.bulk_spare_cpu = c.bulk_spare_cpu;
+  o.partition_while_bulk = c.cpu_partition == "while_bulk";
   o.bulk_policy = c.bulk_policy == "idle" ? session::BulkPolicy::kIdle : session::BulkPolicy::kNice;
   o.max_queue_depth = c.max_queue_depth;
   o.max_commands_per_s_per_client = c.max_commands_per_s_per_client;

@@ -28,11 +28,14 @@ struct ServerConfig {
   bool bulk_spare_cpu = false;
   /// session::ManagerOptions::bulk_policy: "nice" or "idle".
   std::string bulk_policy = "nice";
-  /// Split the CPUs between interactive and bulk work: the server's threads (the transport's,
-  /// the workers) on the lowest CPU it may use, the bulk threads on the others
-  /// (session::PartitionThisThreadsCpus). For lockstep rigs beside long runs; costs real-time
-  /// sessions and commands every CPU but one.
-  bool cpu_partition = false;
+  /// Split the CPUs between interactive and bulk work (session/cpu_partition.h): "off";
+  /// "always", the server's threads (the transport's, the workers) on the lowest CPU it may use
+  /// for good, the bulk threads on the others (session::PartitionThisThreadsCpus; costs
+  /// real-time sessions and commands every CPU but one); "while_bulk" (the default), the same
+  /// split only while bulk work runs on at most as many sessions as the bulk CPUs and the
+  /// interactive threads need little CPU (session::WhileBulkCpuPartition). YAML's true and
+  /// false read as always and off.
+  std::string cpu_partition = "while_bulk";
   std::string log_level = "info";
   size_t max_sessions = 256;
   double max_stream_rate_hz = 1000;

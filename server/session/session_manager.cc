@@ -1317,6 +1317,24 @@ void SessionManager::StartScheduler() {
   for (int i = 0; i < std::max(1, options_.worker_threads); ++i) {
     workers_.emplace_back([this] { WorkerLoop(); });
   }
+  if (options_.partition_while_bulk && options_.bulk_threads > 0 && !partition_) {
+    // The CPUs of the thread that starts the scheduler (the server's main thread), before any
+    // thread is moved.
+    partition_ =
+        std::make_unique<WhileBulkCpuPartition>(ThisThreadsCpus(), options_.bulk_spare_cpu);
+    if (!partition_->usable()) {
+      // Said at info: while_bulk is the server's default, and one CPU is no fault.
+      spdlog::info("{}", partition_->why_not());
+      partition_.reset();
+    } else {
+      spdlog::info(
+          "cpu_partition while_bulk: while bulk work runs on at most {} session(s) and the "
+          "other threads need less than {} of a CPU, the bulk threads on CPU {} and every other "
+          "thread on CPU {}",
+          partition_->bulk_cpus().size(), kSplitBelowCpus, fmt::join(partition_->bulk_cpus(), ","),
+          partition_->interactive_cpu());
+    }
+  }
   for (int i = 0; i < std::max(0, options_.bulk_threads); ++i) {
     bulk_workers_.emplace_back([this] { BulkWorkerLoop(); });
   }
@@ -1441,58 +1459,6 @@ void SessionManager::WorkerLoop() {
   }
 }
 
-std::vector<int> CpusSparingTheLowest(std::vector<int> allowed) {
-  std::sort(allowed.begin(), allowed.end());
-  allowed.erase(std::unique(allowed.begin(), allowed.end()), allowed.end());
-  if (allowed.size() >= 2) allowed.erase(allowed.begin());
-  return allowed;
-}
-
-namespace {
-
-// This thread's CPUs (its affinity mask), in increasing order; empty if it cannot be read.
-std::vector<int> ThisThreadsCpus() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  std::vector<int> cpus;
-  if (pthread_getaffinity_np(pthread_self(), sizeof set, &set) != 0) return cpus;
-  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
-    if (CPU_ISSET(cpu, &set)) cpus.push_back(cpu);
-  }
-  return cpus;
-}
-
-// Pins the calling thread to `cpus`; an error message, or "" if it is pinned.
-std::string PinThisThread(const std::vector<int>& cpus) {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  for (int cpu : cpus) CPU_SET(cpu, &set);
-  const int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
-  return rc == 0 ? std::string() : std::strerror(rc);
-}
-
-}  // namespace
-
-CpuPartition PartitionThisThreadsCpus() {
-  CpuPartition partition;
-  const std::vector<int> allowed = ThisThreadsCpus();
-  const std::vector<int> bulk = CpusSparingTheLowest(allowed);
-  if (bulk.size() == allowed.size()) {
-    partition.why_not = fmt::format(
-        "cpu_partition needs two or more CPUs, this process has {}; every thread runs on every "
-        "CPU",
-        allowed.size());
-  } else if (const std::string error = PinThisThread({allowed.front()}); !error.empty()) {
-    partition.why_not = fmt::format(
-        "cpu_partition cannot pin the server to CPU {}: {}; every thread runs on every CPU",
-        allowed.front(), error);
-  } else {
-    partition.interactive = allowed.front();
-    partition.bulk = bulk;
-  }
-  return partition;
-}
-
 void SessionManager::SetUpBulkThread() {
   // Said once for all the bulk threads, which meet the same conditions.
   auto warn = [this](const std::string& message) {
@@ -1501,7 +1467,12 @@ void SessionManager::SetUpBulkThread() {
   };
   // A name for top -H, perf and /proc/<pid>/task/*/comm (at most 15 characters).
   pthread_setname_np(pthread_self(), "parasim-bulk");
-  if (!options_.bulk_cpus.empty()) {
+  if (partition_) {
+    if (const std::string error = partition_->AddThisBulkThread(); !error.empty()) {
+      warn(
+          fmt::format("cannot run on CPUs {}: {}", fmt::join(partition_->bulk_cpus(), ","), error));
+    }
+  } else if (!options_.bulk_cpus.empty()) {
     if (const std::string error = PinThisThread(options_.bulk_cpus); !error.empty()) {
       warn(fmt::format("cannot run on CPUs {}: {}", fmt::join(options_.bulk_cpus, ","), error));
     }
@@ -1549,14 +1520,46 @@ void SessionManager::SetUpBulkThread() {
 void SessionManager::BulkWorkerLoop() {
   SetUpBulkThread();
   std::unique_lock<std::mutex> lock(schedule_mutex_);
+  // Tells the partition (if any) whether bulk work runs, with schedule_mutex_ released: it may
+  // move every other thread of the process.
+  auto update_partition = [this, &lock] {
+    // The sessions with bulk work: in a slice, or queued (a session in a slice may be queued
+    // again already, for its next one).
+    int bulk_jobs = static_cast<int>(bulk_in_slice_.size());
+    for (const std::shared_ptr<Entry>& entry : bulk_ready_) {
+      bulk_jobs += std::find(bulk_in_slice_.begin(), bulk_in_slice_.end(), entry.get()) ==
+                   bulk_in_slice_.end();
+    }
+    lock.unlock();
+    partition_->Update(bulk_jobs, std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                      std::chrono::steady_clock::now().time_since_epoch())
+                                      .count());
+    lock.lock();
+  };
   while (!stopping_) {
     if (bulk_ready_.empty()) {
       IdleUnlocked(lock, -1);
       if (!bulk_ready_.empty() || stopping_) continue;
+      if (partition_) {
+        update_partition();
+        if (!bulk_ready_.empty() || stopping_) continue;
+        if (partition_->split()) {
+          // To end the split once the bulk work has ended (WhileBulkCpuPartition::kHold_ns).
+          bulk_cv_.wait_for(lock, std::chrono::nanoseconds(WhileBulkCpuPartition::kHold_ns));
+          continue;
+        }
+      }
       bulk_cv_.wait(lock);
       continue;
     }
+    if (partition_) {
+      update_partition();
+      if (bulk_ready_.empty() || stopping_) continue;
+    }
+    const Entry* serving = bulk_ready_.front().get();
+    bulk_in_slice_.push_back(serving);
     ServeFront(bulk_ready_, lock);
+    bulk_in_slice_.erase(std::find(bulk_in_slice_.begin(), bulk_in_slice_.end(), serving));
   }
 }
 

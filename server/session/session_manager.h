@@ -35,6 +35,7 @@
 
 #include "common/status.h"
 #include "session/campaign_session.h"
+#include "session/cpu_partition.h"
 #include "session/recorder.h"
 #include "session/session.h"
 
@@ -188,6 +189,13 @@ struct ManagerOptions {
   /// bulk work (PartitionThisThreadsCpus, ServerConfig::cpu_partition); it then replaces
   /// bulk_spare_cpu's choice. Empty: bulk_spare_cpu decides.
   std::vector<int> bulk_cpus;
+  /// The CPUs split only while bulk work runs (WhileBulkCpuPartition; ServerConfig::
+  /// cpu_partition "while_bulk", the server's default): while bulk work runs on no more
+  /// sessions than there are CPUs but the lowest, and the other threads need little CPU, the
+  /// bulk threads on every CPU but the lowest and every other thread of the process on the
+  /// lowest. Replaces bulk_cpus; with bulk_spare_cpu the bulk threads keep off the lowest CPU
+  /// when not split too. Needs bulk_threads > 0 and two CPUs (with one it does nothing).
+  bool partition_while_bulk = false;
   /// Longest a worker spends on one session before it serves the next (wall seconds).
   double slice_wall_s = 0.005;
   /// Wall clock for time stamps, nanoseconds since the epoch (tests may replace it).
@@ -214,26 +222,6 @@ struct ManagerHealth {
   double lateness_p50_s = 0, lateness_p99_s = 0, lateness_max_s = 0;  ///< real-time samples
 };
 
-/// The CPUs of `allowed` but its lowest, if it has two or more; otherwise `allowed` as it is
-/// (ManagerOptions::bulk_spare_cpu).
-std::vector<int> CpusSparingTheLowest(std::vector<int> allowed);
-
-/// What PartitionThisThreadsCpus did: the CPU the calling thread is pinned to and the CPUs for
-/// the bulk threads (ManagerOptions::bulk_cpus), or, if nothing was pinned, an empty `bulk` and
-/// why not.
-struct CpuPartition {
-  int interactive = -1;
-  std::vector<int> bulk;
-  std::string why_not;
-};
-
-/// Splits the calling thread's CPUs between interactive and bulk work (ServerConfig::
-/// cpu_partition): pins the calling thread to the lowest of them, so that every thread it starts
-/// afterwards (the transport's, the workers) runs there, and leaves the others to the bulk
-/// threads. With fewer than two CPUs, or if the thread cannot be pinned, it pins nothing. Linux
-/// CPU affinity.
-CpuPartition PartitionThisThreadsCpus();
-
 class SessionManager {
  public:
   /// Reads data_dir's run folders once, to start the run numbers above them, and to offer the
@@ -256,6 +244,8 @@ class SessionManager {
   size_t session_count() const;
   std::vector<SessionInfoView> List() const;
   ManagerHealth Health();
+  /// How many times ManagerOptions::partition_while_bulk split the CPUs (0 without it).
+  uint64_t CpuPartitionSplits() const { return partition_ ? partition_->splits() : 0; }
   const ManagerOptions& options() const { return options_; }
   /// The highest run number given to a session so far (or found in data_dir at the start).
   uint32_t last_run() const { return runs_.last_issued(); }
@@ -375,7 +365,10 @@ class SessionManager {
   std::deque<std::shared_ptr<Entry>> bulk_ready_;  // served by the bulk threads only
   std::condition_variable bulk_cv_;
   std::vector<std::thread> bulk_workers_;
-  bool bulk_lane_ = false;  // bulk threads run (under schedule_mutex_)
+  bool bulk_lane_ = false;                   // bulk threads run (under schedule_mutex_)
+  std::vector<const Entry*> bulk_in_slice_;  // the sessions the bulk threads serve now (under
+                                             // schedule_mutex_)
+  std::unique_ptr<WhileBulkCpuPartition> partition_;  // ManagerOptions::partition_while_bulk
   std::priority_queue<Due, std::vector<Due>, std::greater<Due>> schedule_;
   std::vector<std::thread> workers_;
   bool stopping_ = false;

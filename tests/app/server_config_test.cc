@@ -255,17 +255,28 @@ TEST(ServerConfigTest, TheBulkPolicyIsNiceByDefaultOrIdleAndNothingElse) {
   EXPECT_NE(list.find("bulk_policy"), std::string::npos) << list;
 }
 
-TEST(ServerConfigTest, CpuPartitionIsOffByDefaultAndTrueOrFalse) {
-  EXPECT_FALSE(ServerConfig{}.cpu_partition);
+TEST(ServerConfigTest, CpuPartitionIsWhileBulkByDefaultAndOneOfThreeModes) {
+  EXPECT_EQ(ServerConfig{}.cpu_partition, "while_bulk");
+  EXPECT_TRUE(ToManagerOptions(ServerConfig{}).partition_while_bulk);
   const std::string path = ::testing::TempDir() + "/server_config_cpu_partition.yaml";
-  std::ofstream(path) << "cpu_partition: true\n";
-  ServerConfig config;
-  LoadServerConfig(path, &config);
-  EXPECT_TRUE(config.cpu_partition);
-  EXPECT_EQ(ErrorOf("cpu_partition: false\n"), "");
+  for (const auto& [text, mode] : std::vector<std::pair<std::string, std::string>>{
+           {"off", "off"},
+           {"always", "always"},
+           {"while_bulk", "while_bulk"},
+           {"true", "always"},  // the boolean of earlier versions
+           {"false", "off"}}) {
+    std::ofstream(path) << "cpu_partition: " << text << "\n";
+    ServerConfig config;
+    LoadServerConfig(path, &config);
+    EXPECT_EQ(config.cpu_partition, mode) << text;
+    EXPECT_EQ(ToManagerOptions(config).partition_while_bulk, mode == "while_bulk") << text;
+  }
   const std::string word = ErrorOf("cpu_partition: lowest\n");
-  EXPECT_NE(word.find(":1: cpu_partition"), std::string::npos) << word;
-  EXPECT_NE(word.find("true or false"), std::string::npos) << word;
+  EXPECT_NE(word.find(":1: cpu_partition: 'lowest'; allowed: off, always, while_bulk"),
+            std::string::npos)
+      << word;
+  const std::string list = ErrorOf("cpu_partition: [always]\n");
+  EXPECT_NE(list.find(":1: cpu_partition: expected a string"), std::string::npos) << list;
   const std::string typo = ErrorOf("cpu_partitions: true\n");
   EXPECT_NE(typo.find("bulk_policy, cpu_partition, log_level"), std::string::npos) << typo;
 }

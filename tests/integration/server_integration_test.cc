@@ -1178,10 +1178,11 @@ TEST(ServerLifecycleTest, OnOneCpuBulkSpareCpuIsSaidOnceAndChangesNothing) {
   const std::string cpu = std::to_string(CpusAllowed("/proc/self/status").front());
   const std::string id = "onecpu" + std::to_string(getpid());
   const std::string log = ::testing::TempDir() + "/parasim_it_" + id + ".log";
-  testing::Process server({"/usr/bin/taskset", "-c", cpu, kServerExe, "--loopback", "--domain",
-                           std::to_string(testing::TestDomain(39)), "--server-id", id, "--data-dir",
-                           "", "--log-level", "info", "--bulk-spare-cpu", "--cpu-partition"},
-                          log);
+  testing::Process server(
+      {"/usr/bin/taskset", "-c", cpu, kServerExe, "--loopback", "--domain",
+       std::to_string(testing::TestDomain(39)), "--server-id", id, "--data-dir", "", "--log-level",
+       "info", "--bulk-spare-cpu", "--cpu-partition", "always"},
+      log);
   ASSERT_TRUE(server.WaitForLog("ready", 20s)) << server.Log();
   // Both bulk threads are past their set-up once they have lowered their nice value (after the
   // CPU choice); their affinity is still the one CPU.
@@ -1222,7 +1223,7 @@ TEST(ServerLifecycleTest, CpuPartitionPutsTheBulkThreadsApartFromEveryOtherThrea
   if (mine.size() < 2) GTEST_SKIP() << "needs two CPUs, this process may use " << mine.size();
   const std::vector<int> bulk_cpus(mine.begin() + 1, mine.end());
   const std::string id = "partition" + std::to_string(getpid());
-  Server server = StartServer(id, testing::TestDomain(126), false, {"--cpu-partition"});
+  Server server = StartServer(id, testing::TestDomain(126), false, {"--cpu-partition", "always"});
   const std::vector<std::vector<int>> bulk =
       PollUntil([&] { return BulkThreadsCpus(server.process->pid()); },
                 [&](const auto& cpus) {
@@ -1245,6 +1246,79 @@ TEST(ServerLifecycleTest, CpuPartitionPutsTheBulkThreadsApartFromEveryOtherThrea
                                        std::to_string(mine.front())),
             std::string::npos)
       << server.process->Log();
+  server.process->Terminate();
+  EXPECT_EQ(server.process->Wait(20s), std::optional<int>(0)) << server.process->Log();
+}
+
+// cpu_partition while_bulk, the default: while no bulk work runs every thread may use every
+// CPU; while a client runs an SM2 session to the ground again and again (one bulk session, and
+// no other load), the bulk threads move to every CPU but the lowest and every other thread to
+// the lowest; once the runs have ended, every thread is back on every CPU. The lockstep
+// benchmark measures what it buys (bench/README.md).
+TEST(ServerLifecycleTest, WhileBulkSplitsTheCpusOnlyWhileBulkWorkRuns) {
+  const std::vector<int> mine = CpusAllowed("/proc/self/status");
+  if (mine.size() < 2) GTEST_SKIP() << "needs two CPUs, this process may use " << mine.size();
+  const std::vector<int> bulk_cpus(mine.begin() + 1, mine.end());
+  const std::vector<int> lowest{mine.front()};
+  const std::string id = "whilebulk" + std::to_string(getpid());
+  Server server = StartServer(id, testing::TestDomain(127));  // the shipped configuration
+  const pid_t pid = server.process->pid();
+  auto all_on = [](const auto& threads, const std::vector<int>& cpus) {
+    for (const auto& t : threads) {
+      if (t != cpus) return false;
+    }
+    return !threads.empty();
+  };
+  auto others_on = [](const std::map<std::string, std::vector<int>>& threads,
+                      const std::vector<int>& cpus) {
+    for (const auto& [name, t] : threads) {
+      if (t != cpus) return false;
+    }
+    return !threads.empty();
+  };
+  std::unique_ptr<Client> client = MakeClient(server);
+  Must(client->Create(Lockstep("idle")));
+  Must(client->Step("idle", 10));
+  EXPECT_TRUE(all_on(BulkThreadsCpus(pid), mine)) << "no bulk work yet";
+  EXPECT_TRUE(others_on(OtherThreadsCpus(pid), mine)) << "no bulk work yet";
+  EXPECT_NE(server.process->Log().find("cpu_partition while_bulk:"), std::string::npos)
+      << server.process->Log();
+
+  std::unique_ptr<Client> runner = MakeClient(server, "runner");
+  CreateRequest busy = Lockstep("busy");
+  busy.model = "sm2";
+  Must(runner->Create(busy));
+  std::atomic<bool> stop{false};
+  std::thread bulk_client([&] {
+    while (!stop) {
+      (void)runner->RunUntilAltitude("busy", 0.0, 120s);
+      (void)runner->Reset("busy");
+    }
+  });
+  using Split = std::pair<std::vector<std::vector<int>>, std::map<std::string, std::vector<int>>>;
+  const Split split = PollUntil(
+      [&] {
+        return Split{BulkThreadsCpus(pid), OtherThreadsCpus(pid)};
+      },
+      [&](const Split& now) {
+        return all_on(now.first, bulk_cpus) && others_on(now.second, lowest);
+      },
+      20s);
+  stop = true;
+  Must(client->Reset("busy"));  // cancels the run in progress
+  bulk_client.join();
+  EXPECT_TRUE(all_on(split.first, bulk_cpus)) << "the bulk threads while the runs went on";
+  for (const auto& [thread, cpus] : split.second) EXPECT_EQ(cpus, lowest) << thread;
+  const Split joined = PollUntil(
+      [&] {
+        return Split{BulkThreadsCpus(pid), OtherThreadsCpus(pid)};
+      },
+      [&](const Split& now) { return all_on(now.first, mine) && others_on(now.second, mine); },
+      10s);
+  EXPECT_TRUE(all_on(joined.first, mine)) << "the bulk threads after the runs";
+  for (const auto& [thread, cpus] : joined.second) EXPECT_EQ(cpus, mine) << thread;
+  // The lockstep session still answers, as before.
+  Must(client->Step("idle", 10));
   server.process->Terminate();
   EXPECT_EQ(server.process->Wait(20s), std::optional<int>(0)) << server.process->Log();
 }

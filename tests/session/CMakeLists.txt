@@ -3,3 +3,4 @@ parasim_add_test(session_manager_test SOURCES session_manager_test.cc LIBS paras
 parasim_add_test(session_manager_actor_test SOURCES session_manager_actor_test.cc LIBS parasim_session)
 parasim_add_test(recorder_test SOURCES recorder_test.cc LIBS parasim_session)
 parasim_add_test(campaign_session_test SOURCES campaign_session_test.cc LIBS parasim_session parasim_app_lib)
+parasim_add_test(cpu_partition_test SOURCES cpu_partition_test.cc LIBS parasim_session)

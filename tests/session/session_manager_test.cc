@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <sched.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -128,65 +127,6 @@ CommandRequest Simple(CommandKind kind, const std::string& id) {
   r.kind = kind;
   r.session_id = id;
   return r;
-}
-
-TEST(SessionManagerTest, TheBulkThreadsSpareTheLowestCpuOnlyWhenThereAreTwoOrMore) {
-  using Cpus = std::vector<int>;
-  EXPECT_EQ(CpusSparingTheLowest({}), Cpus{});
-  EXPECT_EQ(CpusSparingTheLowest({3}), Cpus{3});  // one CPU: nothing to spare
-  EXPECT_EQ(CpusSparingTheLowest({0, 1}), Cpus{1});
-  EXPECT_EQ(CpusSparingTheLowest({5, 2, 7}), (Cpus{5, 7}));  // the lowest, not the first listed
-  EXPECT_EQ(CpusSparingTheLowest({1, 1, 2}), Cpus{2});
-}
-
-// The calling thread's CPUs, in increasing order (sched_getaffinity of the thread itself).
-std::vector<int> CallingThreadsCpus() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  std::vector<int> cpus;
-  if (sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
-  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
-    if (CPU_ISSET(cpu, &set)) cpus.push_back(cpu);
-  }
-  return cpus;
-}
-
-// Run on a thread of its own, so that the pin does not outlive the test.
-TEST(SessionManagerTest, PartitionPinsTheCallingThreadToItsLowestCpuAndLeavesTheRestToBulk) {
-  CpuPartition partition;
-  std::vector<int> before, after;
-  std::thread([&] {
-    before = CallingThreadsCpus();
-    partition = PartitionThisThreadsCpus();
-    after = CallingThreadsCpus();
-  }).join();
-  if (before.size() < 2) GTEST_SKIP() << "needs two CPUs, this process may use " << before.size();
-  EXPECT_EQ(partition.why_not, "");
-  EXPECT_EQ(partition.interactive, before.front());
-  EXPECT_EQ(partition.bulk, std::vector<int>(before.begin() + 1, before.end()));
-  EXPECT_EQ(after, std::vector<int>{before.front()});
-}
-
-TEST(SessionManagerTest, OnOneCpuPartitionPinsNothingAndSaysWhy) {
-  CpuPartition partition;
-  std::vector<int> one, after;
-  std::thread([&] {
-    const int cpu = CallingThreadsCpus().back();
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(cpu, &set);
-    ASSERT_EQ(sched_setaffinity(0, sizeof set, &set), 0);
-    one = CallingThreadsCpus();
-    partition = PartitionThisThreadsCpus();
-    after = CallingThreadsCpus();
-  }).join();
-  ASSERT_EQ(one.size(), 1u);
-  EXPECT_EQ(partition.interactive, -1);
-  EXPECT_TRUE(partition.bulk.empty());
-  EXPECT_NE(partition.why_not.find("cpu_partition needs two or more CPUs, this process has 1"),
-            std::string::npos)
-      << partition.why_not;
-  EXPECT_EQ(after, one);
 }
 
 TEST(SessionManagerTest, CreateListGetDeleteWithCanonicalCodes) {
