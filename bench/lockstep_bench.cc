@@ -274,7 +274,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 256));
   app.add_flag("--bulk-spare-cpu", bulk_spare_cpu, "Start the server with --bulk-spare-cpu");
   app.add_option("--cpu-partition", cpu_partition, "Start the server with --cpu-partition MODE")
-      ->check(CLI::IsMember({"off", "always", "while_bulk"}));
+      ->check(CLI::IsMember(parasim::session::kCpuPartitionModes));
   app.add_option("--bulk-policy", bulk_policy, "The server's --bulk-policy (default: its own)")
       ->check(CLI::IsMember({"nice", "idle"}));
   if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {

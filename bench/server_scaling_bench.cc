@@ -263,7 +263,7 @@ int main(int argc, char** argv) {
                  "the lowest, the bulk threads on the others, always or while_bulk (the "
                  "server's default), or off (the display keeps every CPU)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"off", "always", "while_bulk"}));
+      ->check(CLI::IsMember(parasim::session::kCpuPartitionModes));
   app.add_flag("--bulk", bulk,
                "Bulk work beside the real-time sessions: an SM2 session run to the ground "
                "again and again");

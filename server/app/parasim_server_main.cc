@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
                  "time sessions then get one CPU); while_bulk (the shipped configuration's), "
                  "only while bulk work runs on one session per spare CPU and the server's "
                  "threads need little CPU (needs 2+ CPUs; docs/hil.md)")
-      ->check(CLI::IsMember({"off", "always", "while_bulk"}));
+      ->check(CLI::IsMember(parasim::session::kCpuPartitionModes));
   app.add_option("--bulk-policy", bulk_policy,
                  "The bulk threads' scheduling: nice (at bulk_nice) or idle (Linux SCHED_IDLE: "
                  "CPU time only when nothing else wants it; with --bulk-spare-cpu, for HIL rigs)");

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -116,9 +117,11 @@ void LoadServerConfigFromString(const std::string& text, const std::string& orig
       c->cpu_partition = Scalar<std::string>(path, v, key, "a string");
       if (c->cpu_partition == "true") c->cpu_partition = "always";
       if (c->cpu_partition == "false") c->cpu_partition = "off";
-      if (c->cpu_partition != "off" && c->cpu_partition != "always" &&
-          c->cpu_partition != "while_bulk") {
-        Fail(path, v, key, "'" + c->cpu_partition + "'; allowed: off, always, while_bulk");
+      const auto& modes = session::kCpuPartitionModes;
+      if (std::find(modes.begin(), modes.end(), c->cpu_partition) == modes.end()) {
+        std::string listed;
+        for (const std::string& mode : modes) listed += (listed.empty() ? "" : ", ") + mode;
+        Fail(path, v, key, "'" + c->cpu_partition + "'; allowed: " + listed);
       }
     } else if (key == "log_level") {
       c->log_level = Scalar<std::string>(path, v, key, "a string");

@@ -18,6 +18,10 @@
 
 namespace parasim::session {
 
+/// ServerConfig::cpu_partition's values, in the order the help and the errors list them: off;
+/// always (PartitionThisThreadsCpus); while_bulk (WhileBulkCpuPartition).
+inline const std::vector<std::string> kCpuPartitionModes = {"off", "always", "while_bulk"};
+
 /// The CPUs of `allowed` but its lowest, if it has two or more; otherwise `allowed` as it is
 /// (ManagerOptions::bulk_spare_cpu), sorted, each once.
 std::vector<int> CpusSparingTheLowest(std::vector<int> allowed);

@@ -1521,7 +1521,8 @@ void SessionManager::BulkWorkerLoop() {
   SetUpBulkThread();
   std::unique_lock<std::mutex> lock(schedule_mutex_);
   // Tells the partition (if any) whether bulk work runs, with schedule_mutex_ released: it may
-  // move every other thread of the process.
+  // move every other thread of the process. On the real monotonic clock, not SteadyNow()'s
+  // (which tests may replace): its windows are divided into real CPU time.
   auto update_partition = [this, &lock] {
     // The sessions with bulk work: in a slice, or queued (a session in a slice may be queued
     // again already, for its next one).

@@ -1269,12 +1269,11 @@ TEST(ServerLifecycleTest, WhileBulkSplitsTheCpusOnlyWhileBulkWorkRuns) {
     }
     return !threads.empty();
   };
-  auto others_on = [](const std::map<std::string, std::vector<int>>& threads,
-                      const std::vector<int>& cpus) {
-    for (const auto& [name, t] : threads) {
-      if (t != cpus) return false;
-    }
-    return !threads.empty();
+  auto others_on = [&](const std::map<std::string, std::vector<int>>& threads,
+                       const std::vector<int>& cpus) {
+    std::vector<std::vector<int>> each;
+    for (const auto& [name, t] : threads) each.push_back(t);
+    return all_on(each, cpus);
   };
   std::unique_ptr<Client> client = MakeClient(server);
   Must(client->Create(Lockstep("idle")));
