@@ -243,7 +243,13 @@ int main(int argc, char** argv) {
           parasim::StatusCode::kPermissionDenied) {
         // A client that may not command (the monitor role under DDS Security, docs/security.md)
         // gets no LIST or GET answers: the latest values of the transient-local info and state
-        // streams stand in for them, read until nothing new came for 300 ms.
+        // streams stand in for them, read until every session seen has both and nothing new
+        // came for 300 ms. The wait until then is the timeout's: each session's writers are
+        // discovered anew for this subscription, which DDS Security can take seconds to do,
+        // the info's and the state's each in its own time. A server that says it holds no
+        // session has nothing to wait for.
+        std::uint64_t sessions_held = 0;
+        for (const auto& s : got->servers) sessions_held += s.session_count;
         client::PullStreams pull;
         pull.info = client::PullOptions::Latest();
         pull.state = client::PullOptions::Latest();
@@ -253,8 +259,16 @@ int main(int argc, char** argv) {
                                 std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
           auto quiet_since = std::chrono::steady_clock::now();
           uint64_t seen = 0;
-          while (std::chrono::steady_clock::now() < deadline &&
-                 std::chrono::steady_clock::now() - quiet_since < std::chrono::milliseconds(300)) {
+          auto both_seen = [&] {
+            std::set<std::string> with_info, with_state;
+            for (const auto& s : latest->infos().LatestAll()) with_info.insert(s.session_id);
+            for (const auto& s : latest->states().LatestAll()) with_state.insert(s.session_id);
+            return !with_info.empty() && with_info == with_state;
+          };
+          while (sessions_held > 0 && std::chrono::steady_clock::now() < deadline &&
+                 (seen == 0 ||
+                  std::chrono::steady_clock::now() - quiet_since < std::chrono::milliseconds(300) ||
+                  !both_seen())) {
             std::this_thread::sleep_for(std::chrono::milliseconds(20));
             const uint64_t now_seen = latest->infos().pushed() + latest->states().pushed();
             if (now_seen != seen) quiet_since = std::chrono::steady_clock::now();

@@ -71,6 +71,34 @@ CreateRequest Lockstep(const std::string& id) {
 // The reply of a call that must reach the server and succeed.
 using testing::Must;
 
+// How long these tests let a secure client take to be matched with the server both ways. What
+// they check is who may do what, not how fast DDS Security discovers: Fast DDS 2.9 repairs a
+// handshake, crypto-token or discovery message that was lost (or arrived before the keys to
+// read it) on its own timers of 1 s and 3 s, so on a loaded machine that drops datagrams a
+// client's endpoints can take tens of seconds to match (docs/security.md, "Discovery": up to
+// 26 s at 5 % datagram loss). An unlucky client shows it in two ways, both seen on a loaded
+// 2-core machine: WaitForServer runs out, or the server has not yet matched the client's reply
+// reader when its first reply is written.
+constexpr auto kSecureDiscovery = 60s;
+
+// Waits until `c` is matched with the server both ways: its own endpoints with the server's
+// (WaitForServer), and the server's reply writer with its reply reader, shown by an answered
+// LIST (any reply: a monitor's is PERMISSION_DENIED). The server holds a reply for up to 10 s
+// for the asker's reply reader to match, then writes it anyway, so a LIST unanswered for 12 s
+// is asked again.
+Status AwaitSecureMatch(Client& c) {
+  const auto deadline = std::chrono::steady_clock::now() + kSecureDiscovery;
+  if (Status matched = c.WaitForServer(kSecureDiscovery); !matched.ok()) return matched;
+  while (true) {
+    const auto listed = c.List(12s);
+    if (listed.ok()) return OkStatus();
+    if (listed.status().code() != StatusCode::kDeadlineExceeded ||
+        std::chrono::steady_clock::now() >= deadline) {
+      return listed.status();
+    }
+  }
+}
+
 class SecurityTest : public ::testing::Test {
  protected:
   // googletest skips every test of a suite whose SetUpTestSuite failed, and CTest counts a
@@ -112,7 +140,8 @@ class SecurityTest : public ::testing::Test {
   }
   static std::unique_ptr<Client> Connect(const std::string& identity, const std::string& name) {
     auto c = std::make_unique<Client>(Options(kDemoDir + "/" + identity, name));
-    EXPECT_TRUE(c->WaitForServer(10s).ok()) << identity;
+    const Status matched = AwaitSecureMatch(*c);
+    EXPECT_TRUE(matched.ok()) << identity << ": " << matched.ToString();
     return c;
   }
   static std::string Key(const std::string& session, const std::string& stream) {
@@ -182,7 +211,7 @@ TEST_F(SecurityTest, AnOperatorCommandsASessionAndReceivesItsState) {
   ASSERT_TRUE(stepped.result_state.has_value());
   // The stream delivers, through the encrypted topic, the very sample the reply names.
   std::optional<client::StateSample> last;
-  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  const auto deadline = std::chrono::steady_clock::now() + kSecureDiscovery;
   while (std::chrono::steady_clock::now() < deadline &&
          !(last && last->seq == stepped.result_state->seq)) {
     if (auto s = sub->states().PopFor(100ms)) last = s;
@@ -204,13 +233,13 @@ TEST_F(SecurityTest, AnOperatorReadsASessionsSensorsAndACampaignsProgress) {
   CreateRequest hil = Lockstep("hil1");
   hil.mission_name = "ard_hil";
   Must(op->Create(hil));
-  ASSERT_TRUE(sensors.WaitForWriter(10s).ok());
+  ASSERT_TRUE(sensors.WaitForWriter(kSecureDiscovery).ok());
   Must(op->Start("hil1"));
   // The reader having matched the writer does not mean the server's writer has matched the
   // reader yet (the two sides' secure handshakes finish apart), and readings written before it
   // has reach no one: step again until 0.1 s of the 100 Hz IMU has arrived.
   std::vector<client::SensorReading> got;
-  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  const auto deadline = std::chrono::steady_clock::now() + kSecureDiscovery;
   while (std::chrono::steady_clock::now() < deadline && got.size() < 10) {
     Must(op->StepFor("hil1", 0.1));
     const auto collect_until = std::chrono::steady_clock::now() + 500ms;
@@ -229,7 +258,7 @@ TEST_F(SecurityTest, AnOperatorReadsASessionsSensorsAndACampaignsProgress) {
       "mission: ballistic.yaml\nruns: 2\nseed: 1\ndispersions:\n"
       "  - {path: vehicle.mass.mass_kg, normal: {sigma: 10, truncate_sigma: 3}}\n";
   Must(op->Create(campaign));
-  ASSERT_TRUE(progress.WaitForWriter(10s).ok());
+  ASSERT_TRUE(progress.WaitForWriter(kSecureDiscovery).ok());
   Must(op->Start("mc1"));
   std::optional<client::CampaignProgressSample> last;
   const auto until = std::chrono::steady_clock::now() + 60s;
@@ -280,7 +309,7 @@ TEST_F(SecurityTest, AMonitorReadsTheStreamsButAccessControlRefusesItsCommands) 
   Must(op->Start("mon1"));
   const client::ReplyResult stepped = Must(op->Step("mon1", 5));
   std::optional<client::StateSample> last;
-  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  const auto deadline = std::chrono::steady_clock::now() + kSecureDiscovery;
   while (std::chrono::steady_clock::now() < deadline &&
          !(last && last->seq == stepped.result_state->seq)) {
     if (auto s = sub->states().PopFor(100ms)) last = s;
@@ -301,9 +330,10 @@ TEST_F(SecurityTest, AMonitorsSnapshotShowsTheSessionsFromTheStreams) {
   ASSERT_TRUE(stepped.result_state.has_value());
   testing::Process monitor(
       {kMonitorExe, "--loopback", "--domain", std::to_string(domain_), "--server", server_id_,
-       "--security-dir", kDemoDir + "/monitor", "--once", "--timeout", "5"},
+       "--security-dir", kDemoDir + "/monitor", "--once", "--timeout",
+       std::to_string(kSecureDiscovery.count())},
       ::testing::TempDir() + "/parasim_security_monitor_" + server_id_ + ".log");
-  ASSERT_EQ(monitor.Wait(20s), std::optional<int>(0)) << monitor.Log();
+  ASSERT_EQ(monitor.Wait(kSecureDiscovery + 20s), std::optional<int>(0)) << monitor.Log();
   const std::string out = monitor.Log();
   const size_t row = out.find("\nsnap1 ");
   ASSERT_NE(row, std::string::npos) << out;
@@ -397,7 +427,8 @@ TEST_F(SecurityTest, AnOfferedSessionIsStillItsOwnersAfterARestart) {
     o.domain_id = domain;
     o.server_id = id;
     auto c = std::make_unique<Client>(o);
-    EXPECT_TRUE(c->WaitForServer(10s).ok()) << identity;
+    const Status matched = AwaitSecureMatch(*c);
+    EXPECT_TRUE(matched.ok()) << identity << ": " << matched.ToString();
     return c;
   };
   {
@@ -454,7 +485,8 @@ TEST_F(SecurityTest, TheServerRefusesAMonitorWhosePermissionsWereIssuedTooWide) 
                   kDemoDir + "/ca/permissions_ca.key"),
             0);
   auto monitor = std::make_unique<Client>(Options(wide, "wide-monitor"));
-  ASSERT_TRUE(monitor->WaitForServer(10s).ok());
+  const Status matched = AwaitSecureMatch(*monitor);
+  ASSERT_TRUE(matched.ok()) << matched.ToString();
   const auto created = monitor->Create(Lockstep("wide1"));
   ASSERT_TRUE(created.ok()) << created.status().ToString();
   EXPECT_EQ(created->code, StatusCode::kPermissionDenied) << created->message;
