@@ -61,14 +61,19 @@ if(TARGET parasim_client)
   add_dependencies(parasim_hil_loop_bench parasim-server)
 endif()
 
-# One `parasim-ctl list` against an idle server, as a user runs it (process start to exit).
+# One `parasim-ctl list` against an idle server, as a user runs it (process start to exit);
+# --loss preloads the datagram-dropping shim into both.
 if(TARGET parasim-ctl)
+  add_library(parasim_datagram_loss_shim MODULE datagram_loss_shim.cc)
+  target_link_libraries(parasim_datagram_loss_shim PRIVATE parasim_warnings ${CMAKE_DL_LIBS})
   add_executable(parasim_ctl_latency_bench ctl_latency_bench.cc)
   target_link_libraries(parasim_ctl_latency_bench PRIVATE parasim_warnings)
   target_compile_definitions(parasim_ctl_latency_bench PRIVATE
                              PARASIM_SERVER_EXE="$<TARGET_FILE:parasim-server>"
-                             PARASIM_CTL_EXE="$<TARGET_FILE:parasim-ctl>")
-  add_dependencies(parasim_ctl_latency_bench parasim-server parasim-ctl)
+                             PARASIM_CTL_EXE="$<TARGET_FILE:parasim-ctl>"
+                             PARASIM_DATAGRAM_LOSS_SHIM="$<TARGET_FILE:parasim_datagram_loss_shim>")
+  add_dependencies(parasim_ctl_latency_bench parasim-server parasim-ctl
+                   parasim_datagram_loss_shim)
 endif()
 
 # The integrator's step sizes and orders along the ARD descent, and which components set them.

@@ -1,9 +1,13 @@
 // How long one `parasim-ctl list` takes against an idle real server on loopback, as a user runs
 // it: process start, discovery, LIST and its reply, exit. Starts parasim-server on a domain of its
-// own, runs parasim-ctl N times one after the other, prints every time, p50 and max, and says
-// whether the p50 meets the 0.5 s target (README, performance).
+// own, runs parasim-ctl N times one after the other, prints every time, p50, p90 and max, and
+// says whether the p50 meets the 0.5 s target (README, performance). With --security-dir, both
+// run with DDS Security (the server's and the operator's identities of a folder made by
+// scripts/make-security-demo.sh); with --loss, every process drops that fraction of the UDP
+// datagrams it sends (datagram_loss_shim.cc, preloaded), to see how discovery copes.
 //
-//   parasim_ctl_latency_bench [--runs N] [--domain D]
+//   parasim_ctl_latency_bench [--runs N] [--domain D] [--security-dir DIR] [--loss F]
+//                             [--timeout S]
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -27,6 +31,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The environment of the spawned processes: this one's, plus the loss shim when asked for.
+std::vector<std::string> child_environment;
+
 pid_t Spawn(const std::vector<std::string>& argv, const std::string& out_path) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -37,8 +44,12 @@ pid_t Spawn(const std::vector<std::string>& argv, const std::string& out_path) {
   std::vector<char*> args;
   for (std::string& a : copy) args.push_back(a.data());
   args.push_back(nullptr);
+  std::vector<char*> env;
+  for (std::string& e : child_environment) env.push_back(e.data());
+  env.push_back(nullptr);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(),
+                             child_environment.empty() ? environ : env.data());
   posix_spawn_file_actions_destroy(&actions);
   return rc == 0 ? pid : -1;
 }
@@ -69,14 +80,42 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100000));
   app.add_option("--domain", domain, "DDS domain id (default: 150 + pid % 50)")
       ->check(CLI::Range(0, 232));
+  std::string security_dir;
+  app.add_option("--security-dir", security_dir,
+                 "DDS Security for both: DIR/server for the server, DIR/operator for parasim-ctl "
+                 "(a folder made by scripts/make-security-demo.sh)")
+      ->check(CLI::ExistingDirectory);
+  double loss = 0;
+  app.add_option("--loss", loss,
+                 "fraction of the UDP datagrams every process drops when it sends them")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.5));
+  double timeout_s = 5;
+  app.add_option("--timeout", timeout_s, "parasim-ctl's --timeout, in seconds")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 600.0));
   if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
     return *exit_code;
   }
+  if (loss > 0) {
+    for (char** e = environ; *e != nullptr; ++e) child_environment.emplace_back(*e);
+    child_environment.push_back(std::string("LD_PRELOAD=") + PARASIM_DATAGRAM_LOSS_SHIM);
+    child_environment.push_back("PARASIM_DATAGRAM_LOSS=" + std::to_string(loss));
+  }
+  // Appends the identity's --security-dir (both programs take it among their options).
+  auto with_security = [&](std::vector<std::string> command, const char* identity) {
+    if (!security_dir.empty()) {
+      command.insert(command.end(), {"--security-dir", security_dir + "/" + identity});
+    }
+    return command;
+  };
   const std::string dir = "/tmp/parasim_ctl_latency_bench_" + std::to_string(getpid());
   const std::string server_id = "bench";
-  const pid_t server = Spawn({PARASIM_SERVER_EXE, "--loopback", "--domain", std::to_string(domain),
-                              "--server-id", server_id, "--data-dir", "", "--log-level", "warn"},
-                             dir + "_server.log");
+  const pid_t server =
+      Spawn(with_security({PARASIM_SERVER_EXE, "--loopback", "--domain", std::to_string(domain),
+                           "--server-id", server_id, "--data-dir", "", "--log-level", "warn"},
+                          "server"),
+            dir + "_server.log");
   if (server < 0) {
     std::fprintf(stderr, "could not start %s\n", PARASIM_SERVER_EXE);
     return 1;
@@ -87,10 +126,14 @@ int main(int argc, char** argv) {
   int failures = 0;
   for (int i = 0; i < runs; ++i) {
     const auto start = Clock::now();
-    const pid_t ctl = Spawn({PARASIM_CTL_EXE, "--loopback", "--domain", std::to_string(domain),
-                             "--server", server_id, "list"},
-                            dir + "_ctl.log");
-    const int code = ctl < 0 ? -1 : WaitFor(ctl, std::chrono::seconds(20));
+    std::vector<std::string> command =
+        with_security({PARASIM_CTL_EXE, "--loopback", "--domain", std::to_string(domain),
+                       "--server", server_id, "--timeout", std::to_string(timeout_s)},
+                      "operator");
+    command.push_back("list");
+    const pid_t ctl = Spawn(command, dir + "_ctl.log");
+    const int code =
+        ctl < 0 ? -1 : WaitFor(ctl, std::chrono::seconds(20 + static_cast<int>(2 * timeout_s)));
     const double s = std::chrono::duration<double>(Clock::now() - start).count();
     if (code != 0) ++failures;
     seconds.push_back(s);
@@ -102,9 +145,11 @@ int main(int argc, char** argv) {
   std::vector<double> sorted = seconds;
   std::sort(sorted.begin(), sorted.end());
   const double p50 = sorted[sorted.size() / 2];
+  const double p90 = sorted[std::min(sorted.size() - 1, sorted.size() * 9 / 10)];
   std::printf(
-      "parasim-ctl list, %d runs against an idle server: p50 %.3f s, max %.3f s, "
-      "%d failed; target p50 <= 0.5 s: %s\n",
-      runs, p50, sorted.back(), failures, p50 <= 0.5 ? "met" : "NOT met");
+      "parasim-ctl list, %d runs against an idle server (DDS Security %s, %.0f %% of datagrams "
+      "dropped): p50 %.3f s, p90 %.3f s, max %.3f s, %d failed; target p50 <= 0.5 s: %s\n",
+      runs, security_dir.empty() ? "off" : "on", 100 * loss, p50, p90, sorted.back(), failures,
+      p50 <= 0.5 ? "met" : "NOT met");
   return failures == 0 ? 0 : 1;
 }

@@ -14,3 +14,11 @@ endforeach()
 add_test(NAME BenchCommandLineTest
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench_cli_test.py ${program_args})
 set_tests_properties(BenchCommandLineTest PROPERTIES TIMEOUT 300)
+
+# The datagram-loss shim that parasim_ctl_latency_bench --loss preloads.
+if(TARGET parasim_datagram_loss_shim)
+  add_test(NAME DatagramLossShimTest
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/datagram_loss_shim_test.py
+                   $<TARGET_FILE:parasim_datagram_loss_shim>)
+  set_tests_properties(DatagramLossShimTest PROPERTIES TIMEOUT 120)
+endif()
