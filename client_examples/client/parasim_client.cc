@@ -391,18 +391,25 @@ namespace {
 
 Status NoServer(const ClientOptions& options, const std::string& server_id, int reply_matched,
                 int command_matched, std::chrono::milliseconds timeout) {
-  std::string detail;
-  if (reply_matched > 0) {
-    detail = "; its reply writer was found but no command reader";
-  } else if (command_matched > 0) {
-    detail = "; its command reader was found but no reply writer";
+  const std::string where =
+      "parasim server with id '" + server_id + "' on domain " + std::to_string(options.domain_id);
+  if (reply_matched == 0 && command_matched == 0) {
+    return Status(StatusCode::kUnavailable,
+                  "no " + where + " (nothing matched in partition parasim/" + server_id +
+                      " within " + std::to_string(Ms(timeout)) +
+                      " ms; is the server running with that id and domain, and is --loopback "
+                      "given to both or neither?)");
   }
+  // Half a match: the server is there and discovery is still under way.
+  const std::string half = reply_matched > 0
+                               ? "its reply writer was found but not its command reader"
+                               : "its command reader was found but not its reply writer";
   return Status(StatusCode::kUnavailable,
-                "no parasim server with id '" + server_id + "' on domain " +
-                    std::to_string(options.domain_id) + " (nothing matched in partition parasim/" +
-                    server_id + " within " + std::to_string(Ms(timeout)) + " ms" + detail +
-                    "; is the server running with that id and domain, and is --loopback given "
-                    "to both or neither?)");
+                where + " not yet matched within " + std::to_string(Ms(timeout)) + " ms: " + half +
+                    (options.security.enabled()
+                         ? "; DDS Security's discovery can take tens of seconds on a loaded "
+                           "machine or a lossy network (docs/security.md): allow a longer timeout"
+                         : "; discovery is still under way: allow a longer timeout"));
 }
 
 Status NoReply(const std::string& server_id, CommandKind kind, const std::string& session_id,

@@ -356,6 +356,26 @@ TEST_F(ClientLoopbackTest, CallWithNoServerIsUnavailableWithinTheTimeout) {
   std::printf("[ measure  ] UNAVAILABLE after %.1f ms (timeout 500 ms)\n", ms);
 }
 
+// A server found only by half (its command reader matched, no reply writer): UNAVAILABLE that
+// says which half was found and that discovery is still under way, not "no server".
+TEST_F(ClientLoopbackTest, AServerFoundByHalfIsUnavailableNamingTheHalfFound) {
+  Server("half", {"--no-reply-writer"});
+  Client& client = ClientOf("half");
+  const Status waited = client.WaitForServer(milliseconds(3000));
+  EXPECT_EQ(waited.code(), StatusCode::kUnavailable);
+  EXPECT_NE(waited.message().find("'half' on domain " + std::to_string(domain_) +
+                                  " not yet matched within 3000 ms: its command reader was "
+                                  "found but not its reply writer; discovery is still under way"),
+            std::string::npos)
+      << waited.message();
+  StatusOr<ReplyResult> r = client.List(milliseconds(500));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kUnavailable);
+  EXPECT_NE(r.status().message().find("its command reader was found but not its reply writer"),
+            std::string::npos)
+      << r.status().message();
+}
+
 TEST_F(ClientLoopbackTest, CallThatGetsNoReplyIsDeadlineExceeded) {
   Server("fakeA");
   Client& client = ClientOf("fakeA");

@@ -1,6 +1,6 @@
 // A fake parasim server for the client tests, run as a separate process:
 //
-//   parasim_fake_server DOMAIN SERVER_ID [--manual-liveliness] SESSION...
+//   parasim_fake_server DOMAIN SERVER_ID [--manual-liveliness] [--no-reply-writer] SESSION...
 //
 // It speaks the wire protocol of docs/transport.md and docs/protocol.md with canned content, built
 // from the IDL types directly (not through the client's conversions, which the tests check):
@@ -18,6 +18,8 @@
 // lease) and asserts it every 0.5 s, the change the client proposes for parasim-server so that a
 // killed server is noticed within the lease even while other servers run (Fast DDS 2.9 asserts
 // all AUTOMATIC writers on any participant's liveliness message; see parasim_client.cc).
+// --no-reply-writer: no reply writer at all (commands are read and never answered), a server
+// that a client finds only half of, as one whose discovery is still under way.
 //
 // Stdin, one command a line (answers on stdout):
 //   state SESSION     write the next State of SESSION          -> "STATE SESSION SEQ"
@@ -91,7 +93,7 @@ struct Session {
 
 class FakeServer {
  public:
-  FakeServer(int domain, std::string server_id, bool manual_liveliness)
+  FakeServer(int domain, std::string server_id, bool manual_liveliness, bool reply_writer)
       : server_id_(std::move(server_id)), manual_liveliness_(manual_liveliness) {
     transport::ParticipantOptions options;
     options.domain_id = domain;
@@ -107,14 +109,16 @@ class FakeServer {
         [manual_liveliness](dds::DataWriterQos& qos) {
           if (manual_liveliness) qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
         });
-    reply_writer_ = participant_->CreateWriter(server_publisher_, topics_.reply,
-                                               transport::WriterProfile(transport::Role::kReply));
+    if (reply_writer) {
+      reply_writer_ = participant_->CreateWriter(server_publisher_, topics_.reply,
+                                                 transport::WriterProfile(transport::Role::kReply));
+    }
     state_writer_ = participant_->CreateWriter(server_publisher_, topics_.state,
                                                transport::WriterProfile(transport::Role::kState));
     info_writer_ = participant_->CreateWriter(server_publisher_, topics_.session_info,
                                               transport::WriterProfile(transport::Role::kInfo));
-    events_writer_ = participant_->CreateWriter(
-        server_publisher_, topics_.events, transport::WriterProfile(transport::Role::kEvents));
+    events_writer_ = participant_->CreateWriter(server_publisher_, topics_.events,
+                                                transport::WriterProfile(transport::Role::kEvents));
     dds::Subscriber* subscriber = participant_->CreateSubscriber({partition});
     command_reader_ = participant_->CreateReader(
         subscriber, topics_.command, transport::ReaderProfile(transport::Role::kCommand));
@@ -275,7 +279,7 @@ class FakeServer {
     const std::string kind = command.kind() <= idl::GET ? kNames[command.kind()] : "UNKNOWN";
     Print("COMMAND " + kind + " " + command.request_id().to_string());
     const std::string session = command.session_id().to_string();
-    if (session == "no-reply") return;
+    if (session == "no-reply" || reply_writer_ == nullptr) return;
 
     idl::Reply reply;
     reply.request_id(command.request_id());
@@ -385,22 +389,28 @@ void ReadCommands(int timeout_ms, const Handler& handle) {
 
 int Run(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s DOMAIN SERVER_ID [--manual-liveliness] SESSION...\n", argv[0]);
+    std::fprintf(stderr,
+                 "usage: %s DOMAIN SERVER_ID [--manual-liveliness] [--no-reply-writer] "
+                 "SESSION...\n",
+                 argv[0]);
     return 2;
   }
   transport::RouteFastDdsLog(transport::StderrDdsLogSink(), transport::DdsLogLevel::kWarning);
   const int domain = std::atoi(argv[1]);
   const std::string server_id = argv[2];
   bool manual_liveliness = false;
+  bool reply_writer = true;
   std::vector<std::string> sessions;
   for (int i = 3; i < argc; ++i) {
     if (std::string(argv[i]) == "--manual-liveliness") {
       manual_liveliness = true;
+    } else if (std::string(argv[i]) == "--no-reply-writer") {
+      reply_writer = false;
     } else {
       sessions.push_back(argv[i]);
     }
   }
-  FakeServer server(domain, server_id, manual_liveliness);
+  FakeServer server(domain, server_id, manual_liveliness, reply_writer);
   for (const std::string& s : sessions) server.AddSession(s);
   server.Start();
   Print("READY");

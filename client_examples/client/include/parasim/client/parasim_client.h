@@ -614,7 +614,8 @@ class Client {
 
   /// Sends one command to options().server_id and waits for its reply, `timeout` in all:
   /// UNAVAILABLE "no parasim server with id X on domain D" if the reply reader and the command
-  /// writer are not both matched with the server in time, DEADLINE_EXCEEDED if the reply does not
+  /// writer are not both matched with the server in time ("... not yet matched ...", naming the
+  /// half found, if one of them is), DEADLINE_EXCEEDED if the reply does not
   /// come in time, INVALID_ARGUMENT for a request that does not fit the wire type (an id that is
   /// not a key-expression level, a string longer than its IDL bound).
   StatusOr<ReplyResult> Call(const CommandRequest& request,
