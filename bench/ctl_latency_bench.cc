@@ -24,15 +24,13 @@
 #include <vector>
 
 #include "bench_cli.h"
+#include "percentile.h"
 
 extern char** environ;
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// The environment of the spawned processes: this one's, plus the loss shim when asked for.
-std::vector<std::string> child_environment;
 
 pid_t Spawn(const std::vector<std::string>& argv, const std::string& out_path) {
   posix_spawn_file_actions_t actions;
@@ -44,12 +42,8 @@ pid_t Spawn(const std::vector<std::string>& argv, const std::string& out_path) {
   std::vector<char*> args;
   for (std::string& a : copy) args.push_back(a.data());
   args.push_back(nullptr);
-  std::vector<char*> env;
-  for (std::string& e : child_environment) env.push_back(e.data());
-  env.push_back(nullptr);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(),
-                             child_environment.empty() ? environ : env.data());
+  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   return rc == 0 ? pid : -1;
 }
@@ -97,10 +91,10 @@ int main(int argc, char** argv) {
   if (const std::optional<int> exit_code = parasim::bench::ParseCommandLine(app, argc, argv)) {
     return *exit_code;
   }
+  // The spawned processes inherit the shim; this one, already loaded, sends no datagram.
   if (loss > 0) {
-    for (char** e = environ; *e != nullptr; ++e) child_environment.emplace_back(*e);
-    child_environment.push_back(std::string("LD_PRELOAD=") + PARASIM_DATAGRAM_LOSS_SHIM);
-    child_environment.push_back("PARASIM_DATAGRAM_LOSS=" + std::to_string(loss));
+    setenv("LD_PRELOAD", PARASIM_DATAGRAM_LOSS_SHIM, 1);
+    setenv("PARASIM_DATAGRAM_LOSS", std::to_string(loss).c_str(), 1);
   }
   // Appends the identity's --security-dir (both programs take it among their options).
   auto with_security = [&](std::vector<std::string> command, const char* identity) {
@@ -142,14 +136,13 @@ int main(int argc, char** argv) {
   kill(server, SIGINT);
   WaitFor(server, std::chrono::seconds(20));
 
-  std::vector<double> sorted = seconds;
-  std::sort(sorted.begin(), sorted.end());
-  const double p50 = sorted[sorted.size() / 2];
-  const double p90 = sorted[std::min(sorted.size() - 1, sorted.size() * 9 / 10)];
+  using parasim::bench::Percentile;
+  const double p50 = Percentile(seconds, 0.5);
+  const double p90 = Percentile(seconds, 0.9);
   std::printf(
       "parasim-ctl list, %d runs against an idle server (DDS Security %s, %.0f %% of datagrams "
       "dropped): p50 %.3f s, p90 %.3f s, max %.3f s, %d failed; target p50 <= 0.5 s: %s\n",
-      runs, security_dir.empty() ? "off" : "on", 100 * loss, p50, p90, sorted.back(), failures,
-      p50 <= 0.5 ? "met" : "NOT met");
+      runs, security_dir.empty() ? "off" : "on", 100 * loss, p50, p90, Percentile(seconds, 1.0),
+      failures, p50 <= 0.5 ? "met" : "NOT met");
   return failures == 0 ? 0 : 1;
 }

@@ -47,6 +47,7 @@
 #include "null_sink.h"
 #include "parasim.h"
 #include "parasim/client/parasim_client.h"
+#include "percentile.h"
 #include "session/session_manager.h"
 #include "transport/fastdds_log.h"
 #include "transport/participant.h"
@@ -61,10 +62,7 @@ namespace dds = eprosima::fastdds::dds;
 namespace transport = parasim::transport;
 using Clock = std::chrono::steady_clock;
 
-double Percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
-}
+using parasim::bench::Percentile;
 
 void Report(const char* what, const std::vector<double>& us) {
   std::printf("  %-34s %8zu %9.1f %9.1f %9.1f %9.1f\n", what, us.size(), Percentile(us, 0.5),

@@ -52,6 +52,7 @@
 
 #include "bench_cli.h"
 #include "parasim/client/parasim_client.h"
+#include "percentile.h"
 #include "session/session_manager.h"
 #include "transport/fastdds_log.h"
 #include "transport/server_bridge.h"
@@ -100,11 +101,7 @@ UdpCounters ReadUdpCounters() {
   return {};
 }
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
-}
+using parasim::bench::Percentile;
 
 // The display: a child process subscribed to parasim/<server>/*/state, reliable, keeping 8
 // samples per session (it must see every one). On each line "report" on its stdin it prints

@@ -15,6 +15,7 @@
 
 #include "bench_cli.h"
 #include "null_sink.h"
+#include "percentile.h"
 #include "session/session_manager.h"
 
 namespace {
@@ -22,10 +23,7 @@ namespace {
 namespace session = parasim::session;
 using Clock = std::chrono::steady_clock;
 
-double Percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
-}
+using parasim::bench::Percentile;
 
 }  // namespace
 

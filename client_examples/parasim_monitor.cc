@@ -266,8 +266,7 @@ int main(int argc, char** argv) {
             return !with_info.empty() && with_info == with_state;
           };
           while (sessions_held > 0 && std::chrono::steady_clock::now() < deadline &&
-                 (seen == 0 ||
-                  std::chrono::steady_clock::now() - quiet_since < std::chrono::milliseconds(300) ||
+                 (std::chrono::steady_clock::now() - quiet_since < std::chrono::milliseconds(300) ||
                   !both_seen())) {
             std::this_thread::sleep_for(std::chrono::milliseconds(20));
             const uint64_t now_seen = latest->infos().pushed() + latest->states().pushed();

@@ -139,7 +139,13 @@ class SecurityTest : public ::testing::Test {
     return o;
   }
   static std::unique_ptr<Client> Connect(const std::string& identity, const std::string& name) {
-    auto c = std::make_unique<Client>(Options(kDemoDir + "/" + identity, name));
+    return ConnectWith(Options(kDemoDir + "/" + identity, name), identity);
+  }
+  // A client of `options`, matched with its server both ways (AwaitSecureMatch; a failure names
+  // `identity`).
+  static std::unique_ptr<Client> ConnectWith(const ClientOptions& options,
+                                             const std::string& identity) {
+    auto c = std::make_unique<Client>(options);
     const Status matched = AwaitSecureMatch(*c);
     EXPECT_TRUE(matched.ok()) << identity << ": " << matched.ToString();
     return c;
@@ -426,10 +432,7 @@ TEST_F(SecurityTest, AnOfferedSessionIsStillItsOwnersAfterARestart) {
     ClientOptions o = Options(kDemoDir + "/" + identity, name);
     o.domain_id = domain;
     o.server_id = id;
-    auto c = std::make_unique<Client>(o);
-    const Status matched = AwaitSecureMatch(*c);
-    EXPECT_TRUE(matched.ok()) << identity << ": " << matched.ToString();
-    return c;
+    return ConnectWith(o, identity);
   };
   {
     auto server = start_server(data + "-1.log");
